@@ -35,6 +35,7 @@
  *  11 >>newton      Newton / Gauss-Newton with pseudo-transient fallback (S4)
  *  12 >>quasistatic incremental quasi-static driver and history   (S4, Fig. S2.B)
  *  13 >>stability   constrained reduced-Hessian criterion          (S9, S11)
+ *  14 >>calibration measured data, S10 calibration, residual loop  (S10)
  *
  * UNITS: mm, N, s. Angles are radians in the API; *_deg fields are degrees.
  */
@@ -142,6 +143,14 @@ MFTDEF double mft_strip_energy(const mft_law *law, double L, double wa, double w
                                double g[2], double h[3]);
 /* Length fractions of the strip in phase 0 (closed), 1 (spinodal), 2 (open). */
 MFTDEF void mft_strip_phase_fractions(const mft_law *law, double wa, double wb, double frac[3]);
+
+/* >>core-api-end (sections 4-13 are declared above this line) */
+
+/* ======================================================================
+ * 14 >>calibration : measured data files, S10 calibration and the
+ * residual loop (issue 4). Declarations.
+ * ==================================================================== */
+/* >>calibration-api-end */
 
 #ifdef __cplusplus
 }
@@ -377,6 +386,11 @@ MFT__DEF void mft_strip_phase_fractions(const mft_law *law, double wa, double wb
         frac[2] = (w1 - b) / span;
     }
 }
+
+/* >>core-impl-end (sections 4-13 are implemented above this line) */
+
+/* >>calibration-impl (issue 4) */
+/* >>calibration-impl-end */
 
 #endif /* MFT__IMPLEMENTATION_DONE */
 #endif /* MFT_IMPLEMENTATION */
