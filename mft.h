@@ -36,6 +36,8 @@
  *  12 >>quasistatic incremental quasi-static driver and history   (S4, Fig. S2.B)
  *  13 >>stability   constrained reduced-Hessian criterion          (S9, S11)
  *  14 >>calibration measured data, S10 calibration, residual loop  (S10)
+ *  15 >>dynamic     inertia, implicit Newton time integration      (S3, S4)
+ *  16 >>studies     state sweeps, graphs, distributions, maps      (S9, S11, S12)
  *
  * UNITS: mm, N, s. Angles are radians in the API; *_deg fields are degrees.
  */
@@ -144,7 +146,254 @@ MFTDEF double mft_strip_energy(const mft_law *law, double L, double wa, double w
 /* Length fractions of the strip in phase 0 (closed), 1 (spinodal), 2 (open). */
 MFTDEF void mft_strip_phase_fractions(const mft_law *law, double wa, double wb, double frac[3]);
 
+/* ======================================================================
+ * 4 >>model : the structure description (immutable during a solve).
+ *
+ * Modules m = 0..N-1 (0 sits on the clamped base, N-1 carries the free
+ * end). Interface j = 0..N-2 joins module j (upstream, SI "k") to module
+ * j+1 (downstream, SI "m"/"n"); it carries gamma_j and a circular fold.
+ * Generalised coordinates q (nq = 4N-1), SI Eq. 21:
+ *   q[3m+0] = u_m, q[3m+1] = phi1_m, q[3m+2] = phi2_m,  q[3N+j] = gamma_j.
+ * Unknown vector x (n = nq + 2N + 3N-1 [+1]):
+ *   x[0..nq)             q
+ *   x[nq+2m+0, +1]       multipliers of g_C, g_F of module m    (S6)
+ *   x[nq+2N+2m+0, +1]    contact multipliers at w0, wa of module m (S7)
+ *   x[nq+4N+j]           contact multiplier of connector j      (Eq. 20)
+ *   x[n-1]               end-displacement multiplier (only under
+ *                        MFT_CONTROL_DISP; reaction force = -x[n-1])
+ * ==================================================================== */
+#define MFT_MAX_MODULES 32
+#define MFT_NODES 7 /* A B C D E F G, SI S5.A */
+
+enum { MFT_CON_DEFAULT = 0, MFT_CON_SPC = 1, MFT_CON_TPC = 2 };
+enum { MFT_HAND_DEFAULT = 0, MFT_HAND_STANDARD = 1, MFT_HAND_MIRRORED = 2 };
+enum { MFT_CONTACT_DE_DEFAULT = 0, MFT_CONTACT_DE_OFF = 1, MFT_CONTACT_DE_ON = 2 };
+enum { MFT_NODE_A, MFT_NODE_B, MFT_NODE_C, MFT_NODE_D, MFT_NODE_E, MFT_NODE_F, MFT_NODE_G };
+
+/* Zero-initialised = Table S1 semi-bistable MFT with the documented choices. */
+typedef struct mft_config {
+    int    n_modules;      /* N; default 6 (Table S1), 1..MFT_MAX_MODULES           */
+    double R;              /* tube radius [mm]; default 2.0                          */
+    double l;              /* module length [mm]; default 3.6                        */
+    double beta_deg;       /* helical fold inclination [deg]; default 60             */
+    double H;              /* development height [mm]; 0 => H_factor*pi*R           */
+    double H_factor;       /* H = H_factor*pi*R when H == 0; default 1 (choice)      */
+    double eps;            /* smoothed Fischer-Burmeister epsilon; default 1e-4      */
+    double end_s;          /* s of the end point on face B-C of module N-1 as a
+                              fraction of H; default 0.5 (mid-face)                   */
+    int    contact_de;     /* contact at the D/E end of the helical BiPlans (S7):
+                              MFT_CONTACT_DE_DEFAULT = off (w0 >= 0 holds by the
+                              kinematics, docs/MODEL.md), MFT_CONTACT_DE_ON = the
+                              literal SI (needs eps >= ~1e-4 to converge)             */
+    int    connector[MFT_MAX_MODULES]; /* (N-1) type of interface j; default
+                              alternating SPC, TPC, SPC, ... (choice)               */
+    int    hand[MFT_MAX_MODULES];      /* (N) handedness of module m; default standard */
+    mft_law helic[MFT_MAX_MODULES];    /* (N) helical fold law of module m; nseg == 0
+                              => helic_default                                      */
+    mft_law circ[MFT_MAX_MODULES];     /* (N-1) circular fold law of interface j;
+                              nseg == 0 => circ_default                             */
+    mft_law helic_default; /* nseg == 0 => Table S1 linear 1.3 N/mm^2              */
+    mft_law circ_default;  /* nseg == 0 => Table S1 trilinear                      */
+} mft_config;
+
+typedef struct mft_model {
+    int    N, nq, nmu, nlam;  /* sizes; n = nq+nmu+nlam (+1 under MFT_CONTROL_DISP) */
+    double R, l, beta, H, H1, H2, a, eps, end_s;
+    double cb, sb;            /* cos(beta), sin(beta)                               */
+    int    con[MFT_MAX_MODULES];   /* (N-1) MFT_CON_SPC / MFT_CON_TPC              */
+    int    sig[MFT_MAX_MODULES];   /* (N) +1 standard, -1 mirrored                  */
+    int    contact_de;             /* 1: D/E contact enforced, 0: its multiplier is 0 */
+    mft_law helic[MFT_MAX_MODULES];
+    mft_law circ[MFT_MAX_MODULES];
+    double node0[MFT_NODES][2];    /* reference nodes of a standard module          */
+} mft_model;
+
+MFTDEF mft_config mft_config_default(void);
+/* Validate cfg and fill model. Returns MFT_OK or a negative code; msg (may be
+ * NULL) receives a sentence naming the offending field (msg_len bytes). */
+MFTDEF int mft_model_init(mft_model *model, const mft_config *cfg, char *msg, size_t msg_len);
+/* Size of the unknown vector x for the given control (MFT_CONTROL_*). */
+MFTDEF int mft_model_nx(const mft_model *model, int control);
+
+/* ======================================================================
+ * Loads (global frame, virtual work, S8 last paragraph).
+ * ==================================================================== */
+enum { MFT_CONTROL_FORCE = 0, MFT_CONTROL_DISP = 1 };
+typedef struct mft_load {
+    int    control;   /* MFT_CONTROL_FORCE (default) or MFT_CONTROL_DISP         */
+    double Fz, Fs;    /* end force [N]: axial (tension +) and transverse (s)     */
+    double M;         /* end moment [N mm], work-conjugate to the end slope       */
+    double uz;        /* prescribed axial end displacement [mm] (DISP only)       */
+} mft_load;
+
+/* End outputs (S9, S12): displacement of the end point and end slope. */
+typedef struct mft_end {
+    double uz, us;    /* axial and transverse (radial) end displacement [mm]     */
+    double theta;     /* end slope: global rotation of module N-1's element 1    */
+    double reaction;  /* axial end force [N] (the multiplier under DISP)          */
+} mft_end;
+
+typedef struct mft_energies {
+    double helical, connector, contact, external, total; /* [N mm]; contact = -sum lambda w,
+                       external = -W_ext; total = helical + connector + external  */
+} mft_energies;
+
+/* ======================================================================
+ * 5-8 : kinematics evaluated on q (no multipliers needed).
+ * ==================================================================== */
+/* Boundary elongations [w0, wa] of module m's helical BiPlan (Eq. 12, with the
+ * sign that makes opening positive, docs/MODEL.md). */
+MFTDEF void mft_module_elongations(const mft_model *model, const double *q, int m, double w[2]);
+/* Constraint measures [g_C, g_F] of module m (Eq. 18). */
+MFTDEF void mft_module_constraints(const mft_model *model, const double *q, int m, double g[2]);
+/* End elongations of connector j's pairs: SPC -> 1 pair, TPC -> 2 pairs.
+ * w[2*p+0] at x=0, w[2*p+1] at x=H_p (Eq. 15). Returns the number of pairs. */
+MFTDEF int mft_connector_elongations(const mft_model *model, const double *q, int j, double w[4]);
+/* Global node positions (Eq. 28): X[(m*7 + node)*2 + {0,1}], (N*7*2). */
+MFTDEF void mft_global_nodes(const mft_model *model, const double *q, double *X);
+/* End point global position P[2] and end outputs (reaction left 0). */
+MFTDEF void mft_end_outputs(const mft_model *model, const double *q, mft_end *out);
+
+/* ======================================================================
+ * 9 >>assembly : the augmented system.
+ * ==================================================================== */
+/* Energies at x (contact uses the multipliers in x). */
+MFTDEF void mft_energies_eval(const mft_model *model, const mft_load *load, const double *x,
+                              mft_energies *e);
+/* Residual r (nx) and, if J != NULL, its Jacobian J (nx*nx, row-major,
+ * J[i*nx+k] = dr_i/dx_k). Returns MFT_OK or MFT_ERR_NONFINITE. */
+MFTDEF int mft_residual(const mft_model *model, const mft_load *load, const double *x, double *r,
+                        double *J);
+/* Potential Pi(q) - W_ext(q), its gradient g (nq) and Hessian Hs (nq*nq),
+ * both optional (no constraints, no contact). */
+MFTDEF double mft_potential(const mft_model *model, const mft_load *load, const double *q,
+                            double *g, double *Hs);
+
+/* ======================================================================
+ * 10-11 >>newton : solvers.
+ * ==================================================================== */
+enum {
+    MFT_SOLVER_LU = 0,          /* built-in Newton, partial-pivot LU (default)  */
+    MFT_SOLVER_GN_CHOLESKY = 1, /* built-in Gauss-Newton, normal equations + Cholesky */
+    MFT_SOLVER_LAPACK_LU = 2,   /* LAPACKE_dgesv (MFT_USE_LAPACKE)              */
+    MFT_SOLVER_LAPACK_CHOL = 3  /* LAPACKE_dposv on the normal equations        */
+};
+typedef struct mft_newton_opts {
+    int    solver;      /* MFT_SOLVER_*; default MFT_SOLVER_LU                    */
+    int    max_iter;    /* default 60                                             */
+    double tol_res;     /* max-norm of the residual; default 1e-9                 */
+    double tol_step;    /* max-norm of the coordinate step dq relative to 1+|q|;
+                           default 1e-9 (multipliers excluded: docs/MODEL.md)     */
+    int    relax;       /* 1: pseudo-transient continuation from the start (finds
+                           a nearby stable state); 0: Newton + line search, falling
+                           back to relaxation when it stalls (default)            */
+    int    no_fallback; /* 1: never fall back to relaxation                        */
+    double lm;          /* Levenberg-Marquardt damping of GN (scaled); default 1e-12 */
+} mft_newton_opts;
+typedef struct mft_solve_info {
+    int    status;      /* MFT_OK or negative                                     */
+    int    iterations;
+    int    relaxed;     /* 1 if pseudo-transient relaxation was used              */
+    double res_norm, step_norm;
+} mft_solve_info;
+MFTDEF mft_newton_opts mft_newton_opts_default(void);
+/* Bytes of workspace mft_newton needs for nx unknowns. */
+MFTDEF size_t mft_newton_workspace_size(int nx);
+/* Solve r(x) = 0 in place. work: mft_newton_workspace_size(nx) bytes, or NULL
+ * to allocate with MFT_MALLOC (ctx = NULL). Returns info->status. */
+MFTDEF int mft_newton(const mft_model *model, const mft_load *load, double *x,
+                      const mft_newton_opts *opts, mft_solve_info *info, void *work);
+/* Dense kernels (row-major). Return MFT_OK or MFT_ERR_SINGULAR. */
+MFTDEF int mft_lu_solve(int n, double *A, double *b, int *piv);
+MFTDEF int mft_cholesky_solve(int n, double *A, double *b);
+/* Symmetric eigenvalues (cyclic Jacobi): A (n*n, destroyed), eig (n, ascending),
+ * V (n*n, columns = eigenvectors) may be NULL. */
+MFTDEF void mft_sym_eig(int n, double *A, double *eig, double *V);
+
+/* ======================================================================
+ * 12 >>quasistatic : incremental driver (S4, Fig. S2.B).
+ * ==================================================================== */
+typedef struct mft_record {
+    double       t;          /* load parameter in [0, 1]                      */
+    mft_load     load;       /* the load of this step                         */
+    mft_energies e;
+    mft_end      end;
+    int          iterations, relaxed, stable;  /* stable: -1 if not tested    */
+    double      *x;          /* (nx) solution                                  */
+    double      *nodes;      /* (N*7*2) global nodes                           */
+} mft_record;
+
+typedef struct mft_history {
+    int         count, cap, nx, N;
+    int         status;      /* MFT_OK, or the code of the step that failed    */
+    int         failed_step; /* -1 or the step index that did not converge     */
+    mft_record *rec;         /* (cap)                                          */
+    void       *owned;       /* memory owned by the history (mft_history_free) */
+} mft_history;
+
+typedef struct mft_qs_opts {
+    int             nsteps;     /* load steps after the reference state; default 40 */
+    mft_load        load_start; /* load at t = 0 (default zero)                    */
+    mft_load        load_end;   /* load at t = 1                                   */
+    mft_newton_opts newton;
+    int             stability;  /* 1: classify each step (default 0)               */
+    void (*progress)(void *user, int step, int nsteps); /* may be NULL            */
+    void           *user;
+} mft_qs_opts;
+
+/* History storage: bytes for cap records, init into a caller buffer, or
+ * allocate (pair with mft_history_free). */
+MFTDEF size_t mft_history_size(const mft_model *model, int control, int cap);
+MFTDEF int    mft_history_init(mft_history *h, const mft_model *model, int control, int cap,
+                               void *buf, size_t bytes);
+MFTDEF int    mft_history_alloc(mft_history *h, const mft_model *model, int control, int cap);
+MFTDEF void   mft_history_free(mft_history *h);
+/* Reference relaxation (clamped base only) into x (nx for load->control). */
+MFTDEF int mft_reference(const mft_model *model, int control, double *x, mft_solve_info *info);
+/* Run the sweep; the history holds record 0 (reference) and one record per
+ * converged step. On a failed step the sweep stops, hist->status and
+ * hist->failed_step say why, and every converged record is kept. */
+MFTDEF int mft_quasistatic(const mft_model *model, const mft_qs_opts *opts, mft_history *hist);
+/* Write a history as CSV (one row per record). Returns MFT_OK or MFT_ERR_ARG. */
+MFTDEF int mft_history_write_csv(const mft_model *model, const mft_history *h, const char *path);
+
+/* ======================================================================
+ * 13 >>stability : constrained reduced Hessian (Hessian of the Lagrangian on
+ * the null space of the active constraint and contact Jacobian).
+ * ==================================================================== */
+typedef struct mft_stability_info {
+    int    stable;        /* 1 iff the reduced Hessian is positive definite       */
+    int    ndof;          /* dimension of the null space                          */
+    int    nactive;       /* active contacts                                      */
+    double min_eig;       /* smallest reduced eigenvalue (scaled coordinates)     */
+    double eig[4 * MFT_MAX_MODULES]; /* (ndof) ascending                          */
+} mft_stability_info;
+/* work: NULL to allocate, or mft_stability_workspace_size(nx) bytes.
+ * dir (nq, may be NULL) receives the eigenvector of the smallest eigenvalue. */
+MFTDEF size_t mft_stability_workspace_size(int nx);
+MFTDEF int mft_stability(const mft_model *model, const mft_load *load, const double *x,
+                         mft_stability_info *info, double *dir, void *work);
+/* Fold states (0 closed / 1 open by the stable phase over the greater fraction
+ * of the fold's length, S11). bits[] has 2N-1 entries in S11 order: from the
+ * free end to the base: helical N-1, circular N-2, helical N-2, ..., circular 0,
+ * helical 0. Returns the number of folds. */
+MFTDEF int mft_fold_states(const mft_model *model, const double *q, int *bits);
+/* Label of a bit string (S11/Fig. S4): hex of the bits with leading zeros
+ * padded to whole hex digits. buf >= (nbits+3)/4+1 bytes. */
+MFTDEF void mft_state_label(const int *bits, int nbits, char *buf);
+
 /* >>core-api-end (sections 4-13 are declared above this line) */
+
+/* ======================================================================
+ * 15 >>dynamic : inertia and the implicit time integrator (S3, S4, Fig. S2.C).
+ * ==================================================================== */
+/* >>dynamic-api-end */
+
+/* ======================================================================
+ * 16 >>studies : fold-state sweeps, transition graphs, distributions, maps
+ * (S9, S11, S12).
+ * ==================================================================== */
+/* >>studies-api-end */
 
 /* ======================================================================
  * 14 >>calibration : measured data files, S10 calibration and the
@@ -165,6 +414,7 @@ MFTDEF void mft_strip_phase_fractions(const mft_law *law, double wa, double wb, 
 #define MFT__IMPLEMENTATION_DONE
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #if defined(MFT_MALLOC) != defined(MFT_FREE)
@@ -387,7 +637,1323 @@ MFT__DEF void mft_strip_phase_fractions(const mft_law *law, double wa, double wb
     }
 }
 
+/* >>model */
+#define MFT__IU(m) (3 * (m))
+#define MFT__IP1(m) (3 * (m) + 1)
+#define MFT__IP2(m) (3 * (m) + 2)
+#define MFT__IG(M, j) (3 * (M)->N + (j))
+
+static void mft__msg(char *msg, size_t len, const char *text)
+{
+    size_t i;
+    if (!msg || len == 0) return;
+    for (i = 0; i + 1 < len && text[i]; ++i) msg[i] = text[i];
+    msg[i] = 0;
+}
+
+MFT__DEF mft_config mft_config_default(void)
+{
+    mft_config c;
+    memset(&c, 0, sizeof c);
+    return c;
+}
+
+static int mft__law_ok(const mft_law *L)
+{
+    int j;
+    if (L->nseg < 1 || L->nseg > MFT_LAW_MAX_SEG) return 0;
+    for (j = 0; j < L->nseg; ++j) if (!mft__finite(L->k[j])) return 0;
+    for (j = 0; j + 1 < L->nseg; ++j)
+        if (!mft__finite(L->brk[j]) || L->brk[j] <= 0.0 || (j && L->brk[j] <= L->brk[j - 1])) return 0;
+    return 1;
+}
+
+MFT__DEF int mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size_t msg_len)
+{
+    mft_config c;
+    mft_law hd, cd;
+    int m;
+    if (!M) { mft__msg(msg, msg_len, "model is NULL"); return MFT_ERR_ARG; }
+    memset(M, 0, sizeof *M);
+    if (cfg) c = *cfg; else c = mft_config_default();
+    if (c.n_modules == 0) c.n_modules = 6;
+    if (c.R == 0.0) c.R = 2.0;
+    if (c.l == 0.0) c.l = 3.6;
+    if (c.beta_deg == 0.0) c.beta_deg = 60.0;
+    if (c.H_factor == 0.0) c.H_factor = 1.0;
+    if (c.eps == 0.0) c.eps = 1e-4;
+    if (c.end_s == 0.0) c.end_s = 0.5;
+    if (!mft__finite(c.R) || !mft__finite(c.l) || !mft__finite(c.beta_deg) || !mft__finite(c.H) ||
+        !mft__finite(c.H_factor) || !mft__finite(c.eps) || !mft__finite(c.end_s)) {
+        mft__msg(msg, msg_len, "config: R, l, beta_deg, H, H_factor, eps and end_s must be finite");
+        return MFT_ERR_NONFINITE;
+    }
+    if (c.n_modules < 1 || c.n_modules > MFT_MAX_MODULES) {
+        mft__msg(msg, msg_len, "config.n_modules must be in 1..MFT_MAX_MODULES (32)");
+        return MFT_ERR_ARG;
+    }
+    if (c.R <= 0.0 || c.l <= 0.0) { mft__msg(msg, msg_len, "config.R and config.l must be > 0"); return MFT_ERR_GEOMETRY; }
+    if (!(c.beta_deg > 0.0 && c.beta_deg < 90.0)) {
+        mft__msg(msg, msg_len, "config.beta_deg must lie strictly between 0 and 90 degrees");
+        return MFT_ERR_GEOMETRY;
+    }
+    if (c.eps < 0.0 || c.end_s < 0.0 || c.end_s > 1.0 || c.H < 0.0 || c.H_factor < 0.0) {
+        mft__msg(msg, msg_len, "config: eps, H, H_factor must be >= 0 and end_s in [0,1]");
+        return MFT_ERR_ARG;
+    }
+    if (c.contact_de < 0 || c.contact_de > MFT_CONTACT_DE_ON) {
+        mft__msg(msg, msg_len, "config.contact_de must be MFT_CONTACT_DE_DEFAULT, _OFF or _ON");
+        return MFT_ERR_ARG;
+    }
+    M->N = c.n_modules;
+    M->contact_de = c.contact_de == MFT_CONTACT_DE_ON;
+    M->R = c.R; M->l = c.l;
+    M->beta = c.beta_deg * MFT__PI / 180.0;
+    M->cb = cos(M->beta); M->sb = sin(M->beta);
+    M->H = c.H > 0.0 ? c.H : c.H_factor * MFT__PI * c.R;
+    M->H2 = c.l * tan(M->beta);
+    M->H1 = M->H - M->H2;
+    M->a = c.l / M->cb;
+    M->eps = c.eps;
+    M->end_s = c.end_s * M->H;
+    if (!(M->H2 > 0.0 && M->H1 > 0.0)) {
+        mft__msg(msg, msg_len, "geometry: H2 = l*tan(beta) must be < H (raise H or H_factor, or lower beta_deg or l)");
+        return MFT_ERR_GEOMETRY;
+    }
+    hd = c.helic_default; cd = c.circ_default;
+    if (hd.nseg == 0) mft_law_table_s1_helic(&hd);
+    else if (!mft__law_ok(&hd) || mft_law_init(&hd, hd.nseg, hd.k, hd.brk) != MFT_OK) {
+        mft__msg(msg, msg_len, "config.helic_default: invalid law (segments 1..8, breakpoints > 0 increasing, finite)");
+        return MFT_ERR_LAW;
+    }
+    if (cd.nseg == 0) mft_law_table_s1_circ(&cd);
+    else if (!mft__law_ok(&cd) || mft_law_init(&cd, cd.nseg, cd.k, cd.brk) != MFT_OK) {
+        mft__msg(msg, msg_len, "config.circ_default: invalid law (segments 1..8, breakpoints > 0 increasing, finite)");
+        return MFT_ERR_LAW;
+    }
+    for (m = 0; m < M->N; ++m) {
+        int h = c.hand[m];
+        if (h != MFT_HAND_DEFAULT && h != MFT_HAND_STANDARD && h != MFT_HAND_MIRRORED) {
+            mft__msg(msg, msg_len, "config.hand[m] must be MFT_HAND_DEFAULT, _STANDARD or _MIRRORED");
+            return MFT_ERR_ARG;
+        }
+        M->sig[m] = h == MFT_HAND_MIRRORED ? -1 : 1;
+        if (c.helic[m].nseg == 0) M->helic[m] = hd;
+        else if (!mft__law_ok(&c.helic[m]) ||
+                 mft_law_init(&M->helic[m], c.helic[m].nseg, c.helic[m].k, c.helic[m].brk) != MFT_OK) {
+            mft__msg(msg, msg_len, "config.helic[m]: invalid law (segments 1..8, breakpoints > 0 increasing, finite)");
+            return MFT_ERR_LAW;
+        }
+        if (m + 1 < M->N) {
+            int t = c.connector[m];
+            if (t != MFT_CON_DEFAULT && t != MFT_CON_SPC && t != MFT_CON_TPC) {
+                mft__msg(msg, msg_len, "config.connector[j] must be MFT_CON_DEFAULT, _SPC or _TPC");
+                return MFT_ERR_ARG;
+            }
+            M->con[m] = t == MFT_CON_DEFAULT ? (m % 2 == 0 ? MFT_CON_SPC : MFT_CON_TPC) : t;
+            if (c.circ[m].nseg == 0) M->circ[m] = cd;
+            else if (!mft__law_ok(&c.circ[m]) ||
+                     mft_law_init(&M->circ[m], c.circ[m].nseg, c.circ[m].k, c.circ[m].brk) != MFT_OK) {
+                mft__msg(msg, msg_len, "config.circ[j]: invalid law (segments 1..8, breakpoints > 0 increasing, finite)");
+                return MFT_ERR_LAW;
+            }
+        }
+    }
+    M->nq = 4 * M->N - 1;
+    M->nmu = 2 * M->N;
+    M->nlam = 3 * M->N - 1;
+    /* reference nodes, standard module (S5.A) */
+    M->node0[MFT_NODE_A][0] = 0.0;  M->node0[MFT_NODE_A][1] = 0.0;
+    M->node0[MFT_NODE_B][0] = M->l; M->node0[MFT_NODE_B][1] = 0.0;
+    M->node0[MFT_NODE_C][0] = M->l; M->node0[MFT_NODE_C][1] = M->H;
+    M->node0[MFT_NODE_D][0] = 0.0;  M->node0[MFT_NODE_D][1] = M->H1;
+    M->node0[MFT_NODE_E][0] = 0.0;  M->node0[MFT_NODE_E][1] = M->H1;
+    M->node0[MFT_NODE_F][0] = M->l; M->node0[MFT_NODE_F][1] = M->H;
+    M->node0[MFT_NODE_G][0] = 0.0;  M->node0[MFT_NODE_G][1] = M->H;
+    mft__msg(msg, msg_len, "ok");
+    return MFT_OK;
+}
+
+MFT__DEF int mft_model_nx(const mft_model *M, int control)
+{
+    return M->nq + M->nmu + M->nlam + (control == MFT_CONTROL_DISP ? 1 : 0);
+}
+
+/* >>module
+ * A scalar s(q) with its derivatives over at most 4 coordinates. */
+typedef struct mft__sc {
+    double v;
+    int    n;
+    int    idx[4];
+    double g[4];
+    double h[4][4];
+} mft__sc;
+
+static void mft__sc_zero(mft__sc *s) { memset(s, 0, sizeof *s); }
+static int mft__sc_var(mft__sc *s, int gi)
+{
+    int i;
+    for (i = 0; i < s->n; ++i) if (s->idx[i] == gi) return i;
+    s->idx[s->n] = gi;
+    return s->n++;
+}
+
+/* T(alpha) = (R(alpha) p) . n and its first two derivatives in alpha. */
+/* t[0] is ((R(alpha) - I) p) . n, computed with cos(alpha) - 1 = -2 sin^2(alpha/2)
+ * so that the second-order opening of a wedge (w0 ~ u^2, MODEL-NOTES §9) is
+ * not lost to cancellation; t[1], t[2] are d/dalpha and d2/dalpha2. */
+static void mft__rot_dot(double al, const double p[2], const double n[2], double t[3])
+{
+    double c = cos(al), s = sin(al), h = sin(0.5 * al), cm1 = -2.0 * h * h;
+    double dz = cm1 * p[0] - s * p[1], ds = s * p[0] + cm1 * p[1];
+    double rz = c * p[0] - s * p[1], rs = s * p[0] + c * p[1];
+    t[0] = dz * n[0] + ds * n[1];
+    t[1] = -rs * n[0] + rz * n[1];
+    t[2] = -(rz * n[0] + rs * n[1]);
+}
+
+/* Add c * T(sig*phi) (variable gi) into s. */
+static void mft__sc_add_rot(mft__sc *s, int gi, double phi, int sig, const double p[2],
+                            const double n[2], double c)
+{
+    double t[3];
+    int k = mft__sc_var(s, gi);
+    mft__rot_dot(sig * phi, p, n, t);
+    s->v += c * t[0];
+    s->g[k] += c * sig * t[1];
+    s->h[k][k] += c * t[2];
+}
+
+/* w0 (which = 0) or wa (which = 1) of module m, opening positive:
+ * w = (r_elem2 - r_elem1) . n_sp, n_sp = [-sin b, cos b] in the module's own
+ * (standard) frame; the SI's Eq. 10 difference reversed (docs/MODEL.md). */
+static void mft__module_w(const mft_model *M, const double *q, int m, int which, mft__sc *s)
+{
+    double n[2], p1[2], p2[2];
+    int sg = M->sig[m];
+    n[0] = -M->sb; n[1] = M->cb;
+    mft__sc_zero(s);
+    if (which == 0) { p2[0] = 0.0; p2[1] = -M->H2; p1[0] = 0.0; p1[1] = M->H1; }
+    else { p2[0] = M->l; p2[1] = 0.0; p1[0] = M->l; p1[1] = M->H; }
+    /* w = ((R2 - I) p2 - (R1 - I) p1) . n_sp: the reference part
+     * (p2 + [0,H] - p1) . n_sp vanishes because D = E and C = F at q = 0 */
+    s->v = 0.0;
+    mft__sc_add_rot(s, MFT__IP2(m), q[MFT__IP2(m)], sg, p2, n, 1.0);
+    mft__sc_add_rot(s, MFT__IP1(m), q[MFT__IP1(m)], sg, p1, n, -1.0);
+}
+
+/* g_C (which = 0) or g_F (which = 1), Eq. 18. */
+static void mft__module_g(const mft_model *M, const double *q, int m, int which, mft__sc *s)
+{
+    double nc[2], p[2];
+    int sg = M->sig[m], k;
+    nc[0] = M->cb; nc[1] = M->sb;
+    mft__sc_zero(s);
+    /* g = ((R - I) p) . n_c + u cos(beta), p = C - pivot (exact reference part 0) */
+    if (which == 0) { p[0] = M->l; p[1] = M->H; mft__sc_add_rot(s, MFT__IP1(m), q[MFT__IP1(m)], sg, p, nc, 1.0); }
+    else { p[0] = M->l; p[1] = 0.0; mft__sc_add_rot(s, MFT__IP2(m), q[MFT__IP2(m)], sg, p, nc, 1.0); }
+    k = mft__sc_var(s, MFT__IU(m));
+    s->v += q[MFT__IU(m)] * M->cb;
+    s->g[k] += M->cb;
+}
+
+MFT__DEF void mft_module_elongations(const mft_model *M, const double *q, int m, double w[2])
+{
+    mft__sc s;
+    mft__module_w(M, q, m, 0, &s); w[0] = s.v;
+    mft__module_w(M, q, m, 1, &s); w[1] = s.v;
+}
+
+MFT__DEF void mft_module_constraints(const mft_model *M, const double *q, int m, double g[2])
+{
+    mft__sc s;
+    mft__module_g(M, q, m, 0, &s); g[0] = s.v;
+    mft__module_g(M, q, m, 1, &s); g[1] = s.v;
+}
+
+/* >>connector
+ * Pair p of connector j: strip length L, end elongations wa (x=0), wb (x=L)
+ * (Eq. 15). Angles enter through the module's own frame (sig*phi). */
+static int mft__connector_pairs(const mft_model *M, const double *q, int j, mft__sc wa[2],
+                                mft__sc wb[2], double L[2])
+{
+    int gi = MFT__IG(M, j), k = j, n = j + 1, p, np;
+    np = M->con[j] == MFT_CON_SPC ? 1 : 2;
+    for (p = 0; p < np; ++p) {
+        int a;
+        mft__sc_zero(&wa[p]); mft__sc_zero(&wb[p]);
+        a = mft__sc_var(&wa[p], gi); wa[p].v = q[gi]; wa[p].g[a] = 1.0;
+        a = mft__sc_var(&wb[p], gi); wb[p].v = q[gi]; wb[p].g[a] = 1.0;
+    }
+    if (np == 1) {
+        /* SPC: w(x) = gamma - x tan(phi1 of the downstream module), x in [0,H] */
+        int gp = MFT__IP1(n), sg = M->sig[n];
+        double al = sg * q[gp], t = tan(al), s2 = 1.0 + t * t;
+        int a = mft__sc_var(&wb[0], gp);
+        L[0] = M->H;
+        wb[0].v -= M->H * t;
+        wb[0].g[a] -= M->H * sg * s2;
+        wb[0].h[a][a] -= M->H * 2.0 * s2 * t;
+    } else {
+        /* TPC: w(x_p) = gamma + x_p [tan(phi_p^(n)) - tan(phi_p^(k))], x_p in [0,H_p] */
+        for (p = 0; p < 2; ++p) {
+            int gn = p == 0 ? MFT__IP1(n) : MFT__IP2(n), gk = p == 0 ? MFT__IP1(k) : MFT__IP2(k);
+            double Lp = p == 0 ? M->H1 : M->H2;
+            double tn = tan(M->sig[n] * q[gn]), tk = tan(M->sig[k] * q[gk]);
+            double sn = 1.0 + tn * tn, sk = 1.0 + tk * tk;
+            int an = mft__sc_var(&wb[p], gn), ak = mft__sc_var(&wb[p], gk);
+            L[p] = Lp;
+            wb[p].v += Lp * (tn - tk);
+            wb[p].g[an] += Lp * M->sig[n] * sn;
+            wb[p].g[ak] -= Lp * M->sig[k] * sk;
+            wb[p].h[an][an] += Lp * 2.0 * sn * tn;
+            wb[p].h[ak][ak] -= Lp * 2.0 * sk * tk;
+        }
+    }
+    return np;
+}
+
+MFT__DEF int mft_connector_elongations(const mft_model *M, const double *q, int j, double w[4])
+{
+    mft__sc wa[2], wb[2];
+    double L[2];
+    int np = mft__connector_pairs(M, q, j, wa, wb, L), p;
+    for (p = 0; p < np; ++p) { w[2 * p] = wa[p].v; w[2 * p + 1] = wb[p].v; }
+    return np;
+}
+
+/* The connector's contact gap (Eq. 20): the minimum end elongation; the
+ * derivative is that of the active minimiser (semismooth Newton). */
+static void mft__connector_gap(const mft_model *M, const double *q, int j, mft__sc *gap)
+{
+    mft__sc wa[2], wb[2];
+    double L[2];
+    int np = mft__connector_pairs(M, q, j, wa, wb, L), p;
+    *gap = wa[0];
+    for (p = 0; p < np; ++p) {
+        if (wa[p].v < gap->v) *gap = wa[p];
+        if (wb[p].v < gap->v) *gap = wb[p];
+    }
+}
+
+/* >>contact : smoothed Fischer-Burmeister function (Eq. 2). */
+static double mft__sfb(double w, double lam, double eps, double *dw, double *dl)
+{
+    double s = sqrt(w * w + lam * lam + eps * eps);
+    if (s > 0.0) { *dw = w / s - 1.0; *dl = lam / s - 1.0; }
+    else { *dw = -1.0; *dl = -1.0; } /* eps = 0 at the kink: a generalised derivative */
+    return s - (w + lam);
+}
+
+/* >>chain : T_j of Eq. 25 for interface j as a function of up to four
+ * coordinates, with first and second derivatives; the last factor is the end
+ * point [X_P; 1] stored as the third column of a 3x3 matrix. */
+typedef struct mft__factor {
+    int    nv;
+    int    idx[4];
+    double F[9];
+    double dF[4][9];
+    double d2F[4][4][9];
+} mft__factor;
+
+static void mft__mat3_mul(const double *A, const double *B, double *C)
+{
+    int i, k;
+    double T[9];
+    for (i = 0; i < 3; ++i)
+        for (k = 0; k < 3; ++k) T[3 * i + k] = A[3 * i] * B[k] + A[3 * i + 1] * B[3 + k] + A[3 * i + 2] * B[6 + k];
+    memcpy(C, T, sizeof T);
+}
+
+static void mft__chain_factor(const mft_model *M, const double *q, int j, mft__factor *f)
+{
+    int k = j, n = j + 1;
+    double D = q[MFT__IG(M, j)] - q[MFT__IU(n)] + M->l; /* Eq. 24 */
+    memset(f, 0, sizeof *f);
+    if (M->con[j] == MFT_CON_TPC) {
+        f->nv = 2;
+        f->idx[0] = MFT__IG(M, j); f->idx[1] = MFT__IU(n);
+        f->F[0] = f->F[4] = f->F[8] = 1.0;
+        f->F[2] = D;
+        f->dF[0][2] = 1.0; f->dF[1][2] = -1.0;
+    } else {
+        double th = q[MFT__IP1(k)], c = cos(th), s = sin(th), t = tan(th), s2 = 1.0 + t * t;
+        double uk = q[MFT__IU(k)];
+        f->nv = 4;
+        f->idx[0] = MFT__IP1(k); f->idx[1] = MFT__IU(k); f->idx[2] = MFT__IG(M, j); f->idx[3] = MFT__IU(n);
+        /* H^SPC: rotation theta about p = [u_k, 0] (node A of module k); then a = D [1, tan theta] */
+        f->F[0] = c; f->F[1] = -s; f->F[2] = uk * (1.0 - c) + D;
+        f->F[3] = s; f->F[4] = c;  f->F[5] = -s * uk + D * t;
+        f->F[8] = 1.0;
+        /* d/dtheta */
+        f->dF[0][0] = -s; f->dF[0][1] = -c; f->dF[0][2] = uk * s;
+        f->dF[0][3] = c;  f->dF[0][4] = -s; f->dF[0][5] = -c * uk + D * s2;
+        /* d/du_k */
+        f->dF[1][2] = 1.0 - c; f->dF[1][5] = -s;
+        /* d/dgamma, d/du_n */
+        f->dF[2][2] = 1.0; f->dF[2][5] = t;
+        f->dF[3][2] = -1.0; f->dF[3][5] = -t;
+        /* second derivatives */
+        f->d2F[0][0][0] = -c; f->d2F[0][0][1] = s; f->d2F[0][0][2] = uk * c;
+        f->d2F[0][0][3] = -s; f->d2F[0][0][4] = -c; f->d2F[0][0][5] = s * uk + 2.0 * D * s2 * t;
+        f->d2F[0][1][2] = s; f->d2F[0][1][5] = -c;
+        f->d2F[0][2][5] = s2; f->d2F[0][3][5] = -s2;
+        memcpy(f->d2F[1][0], f->d2F[0][1], sizeof f->d2F[0][1]);
+        memcpy(f->d2F[2][0], f->d2F[0][2], sizeof f->d2F[0][2]);
+        memcpy(f->d2F[3][0], f->d2F[0][3], sizeof f->d2F[0][3]);
+    }
+}
+
+/* Local position of a material point r0 (standard-frame reference coordinates)
+ * of element e (1 or 2) of module m, Eq. 9 with the pivot added back; a
+ * mirrored module is the reflection s -> -s of the standard one. */
+static void mft__local_point(const mft_model *M, const double *q, int m, int e, const double r0[2],
+                             double out[2])
+{
+    int sg = M->sig[m];
+    double pv[2], d[2], phi = q[e == 1 ? MFT__IP1(m) : MFT__IP2(m)], c = cos(phi), s = sin(phi);
+    pv[0] = 0.0; pv[1] = e == 1 ? 0.0 : sg * M->H;
+    d[0] = r0[0] - pv[0]; d[1] = sg * r0[1] - pv[1];
+    out[0] = c * d[0] - s * d[1] + pv[0] + q[MFT__IU(m)];
+    out[1] = s * d[0] + c * d[1] + pv[1];
+}
+
+static void mft__end_factor(const mft_model *M, const double *q, mft__factor *f)
+{
+    int m = M->N - 1;
+    double e[2], phi = q[MFT__IP1(m)], c = cos(phi), s = sin(phi);
+    e[0] = M->l; e[1] = M->sig[m] * M->end_s;
+    memset(f, 0, sizeof *f);
+    f->nv = 2;
+    f->idx[0] = MFT__IP1(m); f->idx[1] = MFT__IU(m);
+    f->F[2] = c * e[0] - s * e[1] + q[MFT__IU(m)];
+    f->F[5] = s * e[0] + c * e[1];
+    f->F[8] = 1.0;
+    f->dF[0][2] = -s * e[0] - c * e[1]; f->dF[0][5] = c * e[0] - s * e[1];
+    f->dF[1][2] = 1.0;
+    f->d2F[0][0][2] = -(c * e[0] - s * e[1]); f->d2F[0][0][5] = -(s * e[0] + c * e[1]);
+}
+
+/* End point P (global) with gradients gz, gs (nq, may be NULL) and, if Hs is
+ * not NULL, Hs[a*ld+b] += cz d2Pz + cs d2Ps. */
+static void mft__chain_end(const mft_model *M, const double *q, double P[2], double *gz, double *gs,
+                           double *Hs, int ld, double cz, double cs)
+{
+    mft__factor fac[MFT_MAX_MODULES];
+    double pre[MFT_MAX_MODULES][9], suf[MFT_MAX_MODULES][3];
+    int K = M->N, i, jj, a, b, r;
+    for (i = 0; i + 1 < K; ++i) mft__chain_factor(M, q, i, &fac[i]);
+    mft__end_factor(M, q, &fac[K - 1]);
+    memset(pre[0], 0, sizeof pre[0]);
+    pre[0][0] = pre[0][4] = pre[0][8] = 1.0;
+    for (i = 1; i < K; ++i) mft__mat3_mul(pre[i - 1], fac[i - 1].F, pre[i]);
+    suf[K - 1][0] = 0.0; suf[K - 1][1] = 0.0; suf[K - 1][2] = 1.0; /* picks column 2 */
+    for (i = K - 2; i >= 0; --i)
+        for (r = 0; r < 3; ++r)
+            suf[i][r] = fac[i + 1].F[3 * r] * suf[i + 1][0] + fac[i + 1].F[3 * r + 1] * suf[i + 1][1] +
+                        fac[i + 1].F[3 * r + 2] * suf[i + 1][2];
+    {
+        double Pf[9];
+        mft__mat3_mul(pre[K - 1], fac[K - 1].F, Pf);
+        P[0] = Pf[2]; P[1] = Pf[5];
+    }
+    if (gz) memset(gz, 0, sizeof(double) * (size_t)M->nq);
+    if (gs) memset(gs, 0, sizeof(double) * (size_t)M->nq);
+    for (i = 0; i < K; ++i) {
+        for (a = 0; a < fac[i].nv; ++a) {
+            double A[9], v[3];
+            mft__mat3_mul(pre[i], fac[i].dF[a], A);
+            for (r = 0; r < 2; ++r) v[r] = A[3 * r] * suf[i][0] + A[3 * r + 1] * suf[i][1] + A[3 * r + 2] * suf[i][2];
+            if (gz) gz[fac[i].idx[a]] += v[0];
+            if (gs) gs[fac[i].idx[a]] += v[1];
+            if (!Hs) continue;
+            for (b = 0; b < fac[i].nv; ++b) {
+                double B[9], w0, w1;
+                mft__mat3_mul(pre[i], fac[i].d2F[a][b], B);
+                w0 = B[0] * suf[i][0] + B[1] * suf[i][1] + B[2] * suf[i][2];
+                w1 = B[3] * suf[i][0] + B[4] * suf[i][1] + B[5] * suf[i][2];
+                Hs[fac[i].idx[a] * ld + fac[i].idx[b]] += cz * w0 + cs * w1;
+            }
+            /* cross terms with later factors */
+            {
+                double Bm[9];
+                memcpy(Bm, A, sizeof A);
+                for (jj = i + 1; jj < K; ++jj) {
+                    for (b = 0; b < fac[jj].nv; ++b) {
+                        double C[9], w0, w1;
+                        int ia = fac[i].idx[a], ib = fac[jj].idx[b];
+                        mft__mat3_mul(Bm, fac[jj].dF[b], C);
+                        w0 = C[0] * suf[jj][0] + C[1] * suf[jj][1] + C[2] * suf[jj][2];
+                        w1 = C[3] * suf[jj][0] + C[4] * suf[jj][1] + C[5] * suf[jj][2];
+                        Hs[ia * ld + ib] += cz * w0 + cs * w1;
+                        Hs[ib * ld + ia] += cz * w0 + cs * w1;
+                    }
+                    mft__mat3_mul(Bm, fac[jj].F, Bm);
+                }
+            }
+        }
+    }
+}
+
+/* End slope: SPC interfaces carry phi1 of their upstream module (Eq. 22),
+ * plus the rotation of module N-1's element 1. Linear in q. */
+static double mft__end_slope(const mft_model *M, const double *q, double *g)
+{
+    double th = q[MFT__IP1(M->N - 1)];
+    int j;
+    if (g) { memset(g, 0, sizeof(double) * (size_t)M->nq); g[MFT__IP1(M->N - 1)] = 1.0; }
+    for (j = 0; j + 1 < M->N; ++j)
+        if (M->con[j] == MFT_CON_SPC) { th += q[MFT__IP1(j)]; if (g) g[MFT__IP1(j)] += 1.0; }
+    return th;
+}
+
+static void mft__end_ref(const mft_model *M, double P0[2])
+{
+    double z[4 * MFT_MAX_MODULES];
+    memset(z, 0, sizeof z);
+    mft__chain_end(M, z, P0, NULL, NULL, NULL, 0, 0.0, 0.0);
+}
+
+MFT__DEF void mft_end_outputs(const mft_model *M, const double *q, mft_end *out)
+{
+    double P[2], P0[2];
+    mft__chain_end(M, q, P, NULL, NULL, NULL, 0, 0.0, 0.0);
+    mft__end_ref(M, P0);
+    out->uz = P[0] - P0[0];
+    out->us = P[1] - P0[1];
+    out->theta = mft__end_slope(M, q, NULL);
+    out->reaction = 0.0;
+}
+
+MFT__DEF void mft_global_nodes(const mft_model *M, const double *q, double *X)
+{
+    double T[9];
+    int m, nd;
+    memset(T, 0, sizeof T);
+    T[0] = T[4] = T[8] = 1.0;
+    for (m = 0; m < M->N; ++m) {
+        if (m > 0) {
+            mft__factor f;
+            mft__chain_factor(M, q, m - 1, &f);
+            mft__mat3_mul(T, f.F, T);
+        }
+        for (nd = 0; nd < MFT_NODES; ++nd) {
+            double loc[2];
+            int e = (nd == MFT_NODE_E || nd == MFT_NODE_F || nd == MFT_NODE_G) ? 2 : 1;
+            mft__local_point(M, q, m, e, M->node0[nd], loc);
+            X[(m * MFT_NODES + nd) * 2 + 0] = T[0] * loc[0] + T[1] * loc[1] + T[2];
+            X[(m * MFT_NODES + nd) * 2 + 1] = T[3] * loc[0] + T[4] * loc[1] + T[5];
+        }
+    }
+}
+
+/* >>assembly */
+static void mft__acc_g(double *g, const mft__sc *s, double c)
+{
+    int i;
+    for (i = 0; i < s->n; ++i) g[s->idx[i]] += c * s->g[i];
+}
+static void mft__acc_h2(double *H, int ld, const mft__sc *s, double c)
+{
+    int i, k;
+    for (i = 0; i < s->n; ++i)
+        for (k = 0; k < s->n; ++k) H[s->idx[i] * ld + s->idx[k]] += c * s->h[i][k];
+}
+static void mft__acc_hh(double *H, int ld, const mft__sc *a, const mft__sc *b, double c)
+{
+    int i, k;
+    for (i = 0; i < a->n; ++i)
+        for (k = 0; k < b->n; ++k) H[a->idx[i] * ld + b->idx[k]] += c * a->g[i] * b->g[k];
+}
+
+/* Strip energy through its end elongations, chain rule into g and H. */
+static double mft__acc_strip(const mft_law *law, double L, const mft__sc *wa, const mft__sc *wb,
+                             double *g, double *H, int ld)
+{
+    double e, gg[2], hh[3];
+    e = mft_strip_energy(law, L, wa->v, wb->v, gg, hh);
+    if (g) { mft__acc_g(g, wa, gg[0]); mft__acc_g(g, wb, gg[1]); }
+    if (H) {
+        mft__acc_hh(H, ld, wa, wa, hh[0]);
+        mft__acc_hh(H, ld, wa, wb, hh[1]);
+        mft__acc_hh(H, ld, wb, wa, hh[1]);
+        mft__acc_hh(H, ld, wb, wb, hh[2]);
+        mft__acc_h2(H, ld, wa, gg[0]);
+        mft__acc_h2(H, ld, wb, gg[1]);
+    }
+    return e;
+}
+
+/* Internal energy: helical and connector parts, gradient and Hessian
+ * accumulated (g, H may be NULL). */
+static void mft__internal(const mft_model *M, const double *q, double *g, double *H, int ld,
+                          double *eh, double *ec)
+{
+    int m, j, p;
+    *eh = *ec = 0.0;
+    for (m = 0; m < M->N; ++m) {
+        mft__sc w0, wa;
+        mft__module_w(M, q, m, 0, &w0);
+        mft__module_w(M, q, m, 1, &wa);
+        *eh += mft__acc_strip(&M->helic[m], M->a, &w0, &wa, g, H, ld);
+    }
+    for (j = 0; j + 1 < M->N; ++j) {
+        mft__sc wa[2], wb[2];
+        double L[2];
+        int np = mft__connector_pairs(M, q, j, wa, wb, L);
+        for (p = 0; p < np; ++p) *ec += mft__acc_strip(&M->circ[j], L[p], &wa[p], &wb[p], g, H, ld);
+    }
+}
+
+/* External work W_ext = Fz (Pz-P0z) + Fs (Ps-P0s) + M theta. */
+static double mft__external(const mft_model *M, const mft_load *ld_, const double *q, double *g,
+                            double *H, int ld)
+{
+    double P[2], P0[2], gz[4 * MFT_MAX_MODULES], gs[4 * MFT_MAX_MODULES], gt[4 * MFT_MAX_MODULES], W;
+    int i;
+    if (!ld_) return 0.0;
+    if (ld_->Fz == 0.0 && ld_->Fs == 0.0 && ld_->M == 0.0) return 0.0;
+    mft__chain_end(M, q, P, gz, gs, H, ld, -ld_->Fz, -ld_->Fs); /* H gets -d2W */
+    mft__end_ref(M, P0);
+    W = ld_->Fz * (P[0] - P0[0]) + ld_->Fs * (P[1] - P0[1]) + ld_->M * mft__end_slope(M, q, gt);
+    if (g)
+        for (i = 0; i < M->nq; ++i) g[i] -= ld_->Fz * gz[i] + ld_->Fs * gs[i] + ld_->M * gt[i];
+    return W;
+}
+
+MFT__DEF double mft_potential(const mft_model *M, const mft_load *load, const double *q, double *g,
+                              double *Hs)
+{
+    double eh, ec, W;
+    if (g) memset(g, 0, sizeof(double) * (size_t)M->nq);
+    if (Hs) memset(Hs, 0, sizeof(double) * (size_t)M->nq * (size_t)M->nq);
+    mft__internal(M, q, g, Hs, M->nq, &eh, &ec);
+    W = mft__external(M, load, q, g, Hs, M->nq);
+    return eh + ec - W;
+}
+
+/* The D/E contact of a helical BiPlan is off unless config.contact_de asks for it. */
+static int mft__contact_off(const mft_model *M, int k) { return k < 2 * M->N && k % 2 == 0 && !M->contact_de; }
+
+/* Contact gap k (0..nlam-1) as a scalar with derivatives. */
+static void mft__contact_gap(const mft_model *M, const double *q, int k, mft__sc *s)
+{
+    if (k < 2 * M->N) mft__module_w(M, q, k / 2, k % 2, s);
+    else mft__connector_gap(M, q, k - 2 * M->N, s);
+}
+
+MFT__DEF void mft_energies_eval(const mft_model *M, const mft_load *load, const double *x, mft_energies *e)
+{
+    int k;
+    double eh, ec;
+    mft__internal(M, x, NULL, NULL, 0, &eh, &ec);
+    e->helical = eh;
+    e->connector = ec;
+    e->contact = 0.0;
+    for (k = 0; k < M->nlam; ++k) {
+        mft__sc s;
+        if (mft__contact_off(M, k)) continue;
+        mft__contact_gap(M, x, k, &s);
+        e->contact -= x[M->nq + M->nmu + k] * s.v;
+    }
+    e->external = load ? -mft__external(M, load, x, NULL, NULL, 0) : 0.0;
+    e->total = e->helical + e->connector + e->external;
+}
+
+MFT__DEF int mft_residual(const mft_model *M, const mft_load *load, const double *x, double *r, double *J)
+{
+    int nq = M->nq, disp = load && load->control == MFT_CONTROL_DISP;
+    int n = nq + M->nmu + M->nlam + (disp ? 1 : 0), i, m, k;
+    double eh, ec;
+    for (i = 0; i < n; ++i) if (!mft__finite(x[i])) return MFT_ERR_NONFINITE;
+    memset(r, 0, sizeof(double) * (size_t)n);
+    if (J) memset(J, 0, sizeof(double) * (size_t)n * (size_t)n);
+    /* dPi/dq and d2Pi/dq2 straight into the first nq rows of r and J */
+    mft__internal(M, x, r, J, n, &eh, &ec);
+    (void)mft__external(M, load, x, r, J, n);
+    /* displacement constraints g_C, g_F (S6) */
+    for (m = 0; m < M->N; ++m) {
+        for (k = 0; k < 2; ++k) {
+            mft__sc g;
+            int row = nq + 2 * m + k;
+            double mu = x[row];
+            mft__module_g(M, x, m, k, &g);
+            r[row] = g.v;
+            mft__acc_g(r, &g, mu);
+            if (J) {
+                for (i = 0; i < g.n; ++i) { J[row * n + g.idx[i]] += g.g[i]; J[g.idx[i] * n + row] += g.g[i]; }
+                mft__acc_h2(J, n, &g, mu);
+            }
+        }
+    }
+    /* contact (S2, S7): -lambda w in the Lagrangian, SFB rows */
+    for (k = 0; k < M->nlam; ++k) {
+        mft__sc w;
+        int row = nq + M->nmu + k;
+        double lam = x[row], dw, dl;
+        if (mft__contact_off(M, k)) { r[row] = lam; if (J) J[row * n + row] = 1.0; continue; }
+        mft__contact_gap(M, x, k, &w);
+        r[row] = mft__sfb(w.v, lam, M->eps, &dw, &dl);
+        mft__acc_g(r, &w, -lam);
+        if (J) {
+            for (i = 0; i < w.n; ++i) { J[row * n + w.idx[i]] += dw * w.g[i]; J[w.idx[i] * n + row] -= w.g[i]; }
+            J[row * n + row] += dl;
+            mft__acc_h2(J, n, &w, -lam);
+        }
+    }
+    /* prescribed axial end displacement: nu (Pz - P0z - uz) */
+    if (disp) {
+        double P[2], P0[2], gz[4 * MFT_MAX_MODULES];
+        int row = n - 1;
+        double nu = x[row];
+        mft__chain_end(M, x, P, gz, NULL, J, n, nu, 0.0);
+        mft__end_ref(M, P0);
+        r[row] = P[0] - P0[0] - load->uz;
+        for (i = 0; i < nq; ++i) {
+            r[i] += nu * gz[i];
+            if (J) { J[row * n + i] += gz[i]; J[i * n + row] += gz[i]; }
+        }
+    }
+    for (i = 0; i < n; ++i) if (!mft__finite(r[i])) return MFT_ERR_NONFINITE;
+    return MFT_OK;
+}
+
+/* >>linalg */
+MFT__DEF int mft_lu_solve(int n, double *A, double *b, int *piv)
+{
+    int i, j, k;
+    double amax = 0.0;
+    for (i = 0; i < n * n; ++i) if (fabs(A[i]) > amax) amax = fabs(A[i]);
+    for (k = 0; k < n; ++k) {
+        int p = k;
+        double best = fabs(A[k * n + k]);
+        for (i = k + 1; i < n; ++i) if (fabs(A[i * n + k]) > best) { best = fabs(A[i * n + k]); p = i; }
+        piv[k] = p;
+        if (!(best > 1e-14 * amax)) return MFT_ERR_SINGULAR;
+        if (p != k) {
+            for (j = 0; j < n; ++j) { double t = A[k * n + j]; A[k * n + j] = A[p * n + j]; A[p * n + j] = t; }
+            { double t = b[k]; b[k] = b[p]; b[p] = t; }
+        }
+        for (i = k + 1; i < n; ++i) {
+            double f = A[i * n + k] / A[k * n + k];
+            if (f == 0.0) continue;
+            A[i * n + k] = f;
+            for (j = k + 1; j < n; ++j) A[i * n + j] -= f * A[k * n + j];
+            b[i] -= f * b[k];
+        }
+    }
+    for (i = n - 1; i >= 0; --i) {
+        double s = b[i];
+        for (j = i + 1; j < n; ++j) s -= A[i * n + j] * b[j];
+        b[i] = s / A[i * n + i];
+    }
+    return MFT_OK;
+}
+
+MFT__DEF int mft_cholesky_solve(int n, double *A, double *b)
+{
+    int i, j, k;
+    for (j = 0; j < n; ++j) {
+        double d = A[j * n + j];
+        for (k = 0; k < j; ++k) d -= A[j * n + k] * A[j * n + k];
+        if (!(d > 0.0)) return MFT_ERR_SINGULAR;
+        d = sqrt(d);
+        A[j * n + j] = d;
+        for (i = j + 1; i < n; ++i) {
+            double s = A[i * n + j];
+            for (k = 0; k < j; ++k) s -= A[i * n + k] * A[j * n + k];
+            A[i * n + j] = s / d;
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        double s = b[i];
+        for (k = 0; k < i; ++k) s -= A[i * n + k] * b[k];
+        b[i] = s / A[i * n + i];
+    }
+    for (i = n - 1; i >= 0; --i) {
+        double s = b[i];
+        for (k = i + 1; k < n; ++k) s -= A[k * n + i] * b[k];
+        b[i] = s / A[i * n + i];
+    }
+    return MFT_OK;
+}
+
+MFT__DEF void mft_sym_eig(int n, double *A, double *eig, double *V)
+{
+    int i, j, k, sweep;
+    if (V) { for (i = 0; i < n * n; ++i) V[i] = 0.0; for (i = 0; i < n; ++i) V[i * n + i] = 1.0; }
+    for (sweep = 0; sweep < 100; ++sweep) {
+        double off = 0.0, tot = 0.0;
+        for (i = 0; i < n; ++i)
+            for (j = 0; j < n; ++j) { double v = A[i * n + j] * A[i * n + j]; tot += v; if (i != j) off += v; }
+        if (off <= 1e-30 * tot || off == 0.0) break;
+        for (i = 0; i < n; ++i)
+            for (j = i + 1; j < n; ++j) {
+                double apq = A[i * n + j], app, aqq, th, t, c, s;
+                if (fabs(apq) < 1e-300) continue;
+                app = A[i * n + i]; aqq = A[j * n + j];
+                th = (aqq - app) / (2.0 * apq);
+                t = (th >= 0.0 ? 1.0 : -1.0) / (fabs(th) + sqrt(th * th + 1.0));
+                c = 1.0 / sqrt(t * t + 1.0); s = t * c;
+                for (k = 0; k < n; ++k) {
+                    double akp = A[k * n + i], akq = A[k * n + j];
+                    A[k * n + i] = c * akp - s * akq;
+                    A[k * n + j] = s * akp + c * akq;
+                }
+                for (k = 0; k < n; ++k) {
+                    double apk = A[i * n + k], aqk = A[j * n + k];
+                    A[i * n + k] = c * apk - s * aqk;
+                    A[j * n + k] = s * apk + c * aqk;
+                }
+                if (V)
+                    for (k = 0; k < n; ++k) {
+                        double vkp = V[k * n + i], vkq = V[k * n + j];
+                        V[k * n + i] = c * vkp - s * vkq;
+                        V[k * n + j] = s * vkp + c * vkq;
+                    }
+            }
+    }
+    for (i = 0; i < n; ++i) eig[i] = A[i * n + i];
+    /* sort ascending (with vectors) */
+    for (i = 0; i < n; ++i) {
+        int b = i;
+        for (j = i + 1; j < n; ++j) if (eig[j] < eig[b]) b = j;
+        if (b != i) {
+            double t = eig[i]; eig[i] = eig[b]; eig[b] = t;
+            if (V) for (k = 0; k < n; ++k) { t = V[k * n + i]; V[k * n + i] = V[k * n + b]; V[k * n + b] = t; }
+        }
+    }
+}
+
+#ifdef MFT_USE_LAPACKE
+#include <lapacke.h>
+#endif
+
+/* >>newton */
+MFT__DEF mft_newton_opts mft_newton_opts_default(void)
+{
+    mft_newton_opts o;
+    memset(&o, 0, sizeof o);
+    return o;
+}
+
+static void mft__newton_fill(mft_newton_opts *o)
+{
+    if (o->max_iter <= 0) o->max_iter = 60;
+    if (o->tol_res <= 0.0) o->tol_res = 1e-9;
+    if (o->tol_step <= 0.0) o->tol_step = 1e-9;
+    if (o->lm <= 0.0) o->lm = 1e-12;
+}
+
+MFT__DEF size_t mft_newton_workspace_size(int nx)
+{
+    size_t n = (size_t)nx;
+    return sizeof(double) * (3 * n * n + 9 * n) + sizeof(int) * n + 64;
+}
+
+typedef struct mft__nws {
+    double *J, *A, *N2, *r, *dx, *xt, *rt, *rs, *cs, *b, *d0, *x0;
+    int    *piv;
+} mft__nws;
+
+static void mft__nws_layout(mft__nws *w, void *mem, int nx)
+{
+    size_t n = (size_t)nx;
+    double *p = (double *)mem;
+    w->J = p; p += n * n;
+    w->A = p; p += n * n;
+    w->N2 = p; p += n * n;
+    w->r = p; p += n; w->dx = p; p += n; w->xt = p; p += n; w->rt = p; p += n;
+    w->rs = p; p += n; w->cs = p; p += n; w->b = p; p += n; w->d0 = p; p += n;
+    w->x0 = p; p += n;
+    w->piv = (int *)p;
+}
+
+static double mft__maxabs(const double *v, int n)
+{
+    double m = 0.0;
+    int i;
+    for (i = 0; i < n; ++i) if (fabs(v[i]) > m) m = fabs(v[i]);
+    return m;
+}
+static double mft__norm2sq(const double *v, int n)
+{
+    double s = 0.0;
+    int i;
+    for (i = 0; i < n; ++i) s += v[i] * v[i];
+    return s;
+}
+
+/* Solve A dx = -r with row/column equilibration through the chosen back end.
+ * A is destroyed. */
+static int mft__linsolve(int solver, int n, double *A, const double *r, double *dx, mft__nws *w, double lm)
+{
+    int i, j, k, st;
+    for (i = 0; i < n; ++i) { w->rs[i] = 0.0; w->cs[i] = 0.0; }
+    for (i = 0; i < n; ++i)
+        for (j = 0; j < n; ++j) if (fabs(A[i * n + j]) > w->rs[i]) w->rs[i] = fabs(A[i * n + j]);
+    for (i = 0; i < n; ++i) w->rs[i] = w->rs[i] > 0.0 ? 1.0 / w->rs[i] : 1.0;
+    for (i = 0; i < n; ++i)
+        for (j = 0; j < n; ++j) {
+            double v = fabs(A[i * n + j]) * w->rs[i];
+            if (v > w->cs[j]) w->cs[j] = v;
+        }
+    for (j = 0; j < n; ++j) w->cs[j] = w->cs[j] > 0.0 ? 1.0 / w->cs[j] : 1.0;
+    for (i = 0; i < n; ++i) {
+        for (j = 0; j < n; ++j) A[i * n + j] *= w->rs[i] * w->cs[j];
+        w->b[i] = -r[i] * w->rs[i];
+    }
+    if (solver == MFT_SOLVER_GN_CHOLESKY || solver == MFT_SOLVER_LAPACK_CHOL) {
+        /* normal equations (A^T A + lm I) y = A^T b */
+        double *N2 = w->N2;
+        for (i = 0; i < n; ++i) {
+            for (j = i; j < n; ++j) {
+                double s = 0.0;
+                for (k = 0; k < n; ++k) s += A[k * n + i] * A[k * n + j];
+                N2[i * n + j] = N2[j * n + i] = s;
+            }
+            N2[i * n + i] += lm;
+        }
+        for (i = 0; i < n; ++i) {
+            double s = 0.0;
+            for (k = 0; k < n; ++k) s += A[k * n + i] * w->b[k];
+            dx[i] = s;
+        }
+        if (solver == MFT_SOLVER_GN_CHOLESKY) st = mft_cholesky_solve(n, N2, dx);
+        else {
+#ifdef MFT_USE_LAPACKE
+            st = LAPACKE_dposv(LAPACK_ROW_MAJOR, 'U', n, 1, N2, n, dx, 1) == 0 ? MFT_OK : MFT_ERR_SINGULAR;
+#else
+            st = MFT_ERR_UNSUPPORTED;
+#endif
+        }
+    } else {
+        for (i = 0; i < n; ++i) dx[i] = w->b[i];
+        if (solver == MFT_SOLVER_LU) st = mft_lu_solve(n, A, dx, w->piv);
+        else {
+#ifdef MFT_USE_LAPACKE
+            st = LAPACKE_dgesv(LAPACK_ROW_MAJOR, n, 1, A, n, w->piv, dx, 1) == 0 ? MFT_OK : MFT_ERR_SINGULAR;
+#else
+            st = MFT_ERR_UNSUPPORTED;
+#endif
+        }
+    }
+    if (st != MFT_OK) return st;
+    for (j = 0; j < n; ++j) dx[j] *= w->cs[j];
+    return MFT_OK;
+}
+
+/* One run of Newton (relax = 0, with backtracking on |r|^2) or pseudo-transient
+ * continuation (relax = 1: A = J + D/tau on the q block, tau grown by the
+ * switched-evolution-relaxation rule, so the iterates follow a damped
+ * gradient flow into a stable equilibrium and end with full Newton steps). */
+static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, int nx,
+                           const mft_newton_opts *o, int relax, mft__nws *w, mft_solve_info *info)
+{
+    int it, i, st, nq = M->nq;
+    double res, res0 = 0.0, tau = 1.0, step = HUGE_VAL;
+    st = mft_residual(M, load, x, w->r, w->J);
+    if (st != MFT_OK) return st;
+    res = mft__maxabs(w->r, nx);
+    for (i = 0; i < nq; ++i) w->d0[i] = fabs(w->J[i * nx + i]) + 1e-12;
+    res0 = res;
+    for (it = 0; it < o->max_iter; ++it) {
+        double f0 = mft__norm2sq(w->r, nx), alpha = 1.0, xn;
+        info->iterations++;
+        if (res < o->tol_res && step < o->tol_step) { info->res_norm = res; info->step_norm = step; return MFT_OK; }
+        memcpy(w->A, w->J, sizeof(double) * (size_t)nx * (size_t)nx);
+        if (relax) for (i = 0; i < nq; ++i) w->A[i * nx + i] += w->d0[i] / tau;
+        st = mft__linsolve(o->solver, nx, w->A, w->r, w->dx, w, o->lm);
+        if (st != MFT_OK) {
+            if (!relax) return st;
+            tau *= 0.1; /* more damping */
+            if (tau < 1e-12) return st;
+            continue;
+        }
+        /* step-size test on the coordinates q only: a multiplier of a degenerate
+         * contact (w0 of a wedge, LICQ fails at q = 0) is not identifiable as
+         * eps -> 0 and creeps without changing the state (docs/MODEL.md) */
+        xn = mft__maxabs(x, nq);
+        step = mft__maxabs(w->dx, nq) / (1.0 + xn);
+        /* backtracking line search on |r|^2 (Newton) or a plain step (relaxation) */
+        for (;;) {
+            for (i = 0; i < nx; ++i) w->xt[i] = x[i] + alpha * w->dx[i];
+            st = mft_residual(M, load, w->xt, w->rt, NULL);
+            if (st == MFT_OK) {
+                double f1 = mft__norm2sq(w->rt, nx);
+                if (relax || f1 <= (1.0 - 1e-4 * alpha) * f0 || alpha < 1e-3) break;
+            }
+            alpha *= 0.5;
+            if (alpha < 1e-6) break;
+        }
+        if (st != MFT_OK) { if (!relax) return st; tau *= 0.1; continue; }
+        memcpy(x, w->xt, sizeof(double) * (size_t)nx);
+        step *= alpha;
+        st = mft_residual(M, load, x, w->r, w->J);
+        if (st != MFT_OK) return st;
+        {
+            double rn = mft__maxabs(w->r, nx);
+            /* pseudo-time grows geometrically while the residual stays bounded: the
+             * residual does not fall during a snap (the force imbalance persists
+             * while the folds cross the spinodal), so the SER rule would stall */
+            if (relax) { tau *= rn < res ? 2.0 : 0.5; if (tau > 1e12) tau = 1e12; if (tau < 0.5) tau = 0.5; }
+            else if (alpha < 1e-3 && rn > 0.999 * res) { res = rn; break; } /* stalled */
+            res = rn;
+        }
+    }
+    (void)res0;
+    info->res_norm = res;
+    info->step_norm = step;
+    if (res < o->tol_res && step < o->tol_step) return MFT_OK;
+    return MFT_ERR_NOT_CONVERGED;
+}
+
+MFT__DEF int mft_newton(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
+                        mft_solve_info *info, void *work)
+{
+    mft_newton_opts o = opts ? *opts : mft_newton_opts_default();
+    mft_solve_info dummy;
+    mft__nws w;
+    int nx, st, i;
+    void *mem = work;
+    if (!info) info = &dummy;
+    memset(info, 0, sizeof *info);
+    if (!M || !x) { info->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
+    nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
+    mft__newton_fill(&o);
+    if (load && (!mft__finite(load->Fz) || !mft__finite(load->Fs) || !mft__finite(load->M) || !mft__finite(load->uz))) {
+        info->status = MFT_ERR_NONFINITE; return MFT_ERR_NONFINITE;
+    }
+#ifndef MFT_USE_LAPACKE
+    if (o.solver == MFT_SOLVER_LAPACK_LU || o.solver == MFT_SOLVER_LAPACK_CHOL) {
+        info->status = MFT_ERR_UNSUPPORTED; return MFT_ERR_UNSUPPORTED;
+    }
+#endif
+    if (!mem) {
+        mem = MFT_MALLOC(mft_newton_workspace_size(nx), NULL);
+        if (!mem) { info->status = MFT_ERR_NOMEM; return MFT_ERR_NOMEM; }
+    }
+    mft__nws_layout(&w, mem, nx);
+    if (o.relax) { info->relaxed = 1; st = mft__newton_run(M, load, x, nx, &o, 1, &w, info); }
+    else {
+        memcpy(w.x0, x, sizeof(double) * (size_t)nx); /* keep the start for the fallback */
+        st = mft__newton_run(M, load, x, nx, &o, 0, &w, info);
+        if (st != MFT_OK && st != MFT_ERR_NONFINITE && !o.no_fallback) {
+            memcpy(x, w.x0, sizeof(double) * (size_t)nx); /* relax from the start point */
+            info->relaxed = 1;
+            o.max_iter *= 4;
+            st = mft__newton_run(M, load, x, nx, &o, 1, &w, info);
+        }
+    }
+    for (i = 0; i < nx; ++i) if (!mft__finite(x[i])) st = MFT_ERR_NONFINITE;
+    if (!work) MFT_FREE(mem, NULL);
+    info->status = st;
+    return st;
+}
+
+/* >>stability */
+MFT__DEF size_t mft_stability_workspace_size(int nx)
+{
+    size_t n = (size_t)nx;
+    return sizeof(double) * (5 * n * n + 4 * n) + 64;
+}
+
+static int mft__contact_active(double w, double lam) { return lam > w; }
+
+MFT__DEF int mft_stability(const mft_model *M, const mft_load *load, const double *x,
+                           mft_stability_info *info, double *dir, void *work)
+{
+    int nx, nq = M->nq, i, j, k, na = 0, nz = 0, disp;
+    double *J, *A, *AtA, *V, *Z, *r, *ev, *sc, amax = 0.0;
+    void *mem = work;
+    if (!M || !x || !info) return MFT_ERR_ARG;
+    memset(info, 0, sizeof *info);
+    disp = load && load->control == MFT_CONTROL_DISP;
+    nx = mft_model_nx(M, disp ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE);
+    if (!mem) { mem = MFT_MALLOC(mft_stability_workspace_size(nx), NULL); if (!mem) return MFT_ERR_NOMEM; }
+    J = (double *)mem; A = J + (size_t)nx * nx; AtA = A + (size_t)nx * nx; V = AtA + (size_t)nx * nx;
+    Z = V + (size_t)nx * nx; r = Z + (size_t)nx * nx; ev = r + nx; sc = ev + nx;
+    if (mft_residual(M, load, x, r, J) != MFT_OK) { if (!work) MFT_FREE(mem, NULL); return MFT_ERR_NONFINITE; }
+    /* coordinate scaling (the Hessian diagonal): inertia is invariant, the
+     * rank decisions are better conditioned (u is ~1/H1 times stiffer). */
+    for (i = 0; i < nq; ++i) { double d = fabs(J[i * nx + i]); sc[i] = 1.0 / sqrt(d > 1e-12 ? d : 1e-12); }
+    /* active constraint rows: g_C, g_F, active contacts, end constraint */
+    for (k = 0; k < nx - nq; ++k) {
+        int row = nq + k, use;
+        if (k < M->nmu) use = 1;
+        else if (k < M->nmu + M->nlam) {
+            mft__sc w;
+            if (mft__contact_off(M, k - M->nmu)) continue;
+            mft__contact_gap(M, x, k - M->nmu, &w);
+            use = mft__contact_active(w.v, x[row]);
+            if (use) info->nactive++;
+        } else use = 1;
+        if (!use) continue;
+        {
+            double nrm = 0.0;
+            for (j = 0; j < nq; ++j) { A[na * nq + j] = J[j * nx + row] * sc[j]; nrm += A[na * nq + j] * A[na * nq + j]; }
+            nrm = sqrt(nrm);
+            if (nrm > 0.0) for (j = 0; j < nq; ++j) A[na * nq + j] /= nrm;
+        }
+        ++na;
+    }
+    for (i = 0; i < nq; ++i)
+        for (j = 0; j < nq; ++j) {
+            double s = 0.0;
+            for (k = 0; k < na; ++k) s += A[k * nq + i] * A[k * nq + j];
+            AtA[i * nq + j] = s;
+        }
+    mft_sym_eig(nq, AtA, ev, V);
+    for (i = 0; i < nq; ++i) if (fabs(ev[i]) > amax) amax = fabs(ev[i]);
+    for (i = 0; i < nq; ++i)
+        if (ev[i] <= 1e-10 * (amax > 1.0 ? amax : 1.0)) {
+            for (j = 0; j < nq; ++j) Z[j * nq + nz] = V[j * nq + i];
+            ++nz;
+        }
+    info->ndof = nz;
+    if (nz == 0) { info->stable = 1; info->min_eig = HUGE_VAL; if (!work) MFT_FREE(mem, NULL); return MFT_OK; }
+    /* reduced Hessian Z^T (S H S) Z, H = Hessian of the Lagrangian (the q block of J) */
+    for (i = 0; i < nq; ++i)
+        for (j = 0; j < nz; ++j) {
+            double s = 0.0;
+            for (k = 0; k < nq; ++k) s += sc[i] * J[i * nx + k] * sc[k] * Z[k * nq + j];
+            A[i * nz + j] = s;
+        }
+    for (i = 0; i < nz; ++i)
+        for (j = 0; j < nz; ++j) {
+            double s = 0.0;
+            for (k = 0; k < nq; ++k) s += Z[k * nq + i] * A[k * nz + j];
+            AtA[i * nz + j] = s;
+        }
+    for (i = 0; i < nz; ++i)
+        for (j = i + 1; j < nz; ++j) { double m = 0.5 * (AtA[i * nz + j] + AtA[j * nz + i]); AtA[i * nz + j] = AtA[j * nz + i] = m; }
+    mft_sym_eig(nz, AtA, ev, V);
+    for (i = 0; i < nz && i < 4 * MFT_MAX_MODULES; ++i) info->eig[i] = ev[i];
+    info->min_eig = ev[0];
+    {
+        double emax = fabs(ev[nz - 1]) > fabs(ev[0]) ? fabs(ev[nz - 1]) : fabs(ev[0]);
+        info->stable = ev[0] > 1e-9 * (emax > 0.0 ? emax : 1.0);
+    }
+    if (dir)
+        for (i = 0; i < nq; ++i) {
+            double s = 0.0;
+            for (k = 0; k < nz; ++k) s += Z[i * nq + k] * V[k * nz + 0];
+            dir[i] = sc[i] * s;
+        }
+    if (!work) MFT_FREE(mem, NULL);
+    return MFT_OK;
+}
+
+static int mft__strip_open(const mft_law *law, const double *wa, const double *wb, const double *L, int np)
+{
+    double op = 0.0, cl = 0.0, f[3];
+    int p;
+    for (p = 0; p < np; ++p) {
+        mft_strip_phase_fractions(law, wa[p], wb[p], f);
+        cl += L[p] * f[0];
+        op += L[p] * f[2];
+    }
+    return op > cl;
+}
+
+MFT__DEF int mft_fold_states(const mft_model *M, const double *q, int *bits)
+{
+    int m, nb = 0;
+    for (m = M->N - 1; m >= 0; --m) {
+        double w[2], L = M->a;
+        mft_module_elongations(M, q, m, w);
+        bits[nb++] = mft__strip_open(&M->helic[m], &w[0], &w[1], &L, 1);
+        if (m > 0) {
+            mft__sc wa[2], wb[2];
+            double Lp[2], a[2], b[2];
+            int np = mft__connector_pairs(M, q, m - 1, wa, wb, Lp), p;
+            for (p = 0; p < np; ++p) { a[p] = wa[p].v; b[p] = wb[p].v; }
+            bits[nb++] = mft__strip_open(&M->circ[m - 1], a, b, Lp, np);
+        }
+    }
+    return nb;
+}
+
+MFT__DEF void mft_state_label(const int *bits, int nbits, char *buf)
+{
+    static const char hex[] = "0123456789ABCDEF";
+    int nd = (nbits + 3) / 4, d, pad = 4 * nd - nbits;
+    for (d = 0; d < nd; ++d) {
+        int v = 0, b;
+        for (b = 0; b < 4; ++b) {
+            int pos = 4 * d + b - pad; /* leading zeros first */
+            v = 2 * v + (pos >= 0 ? (bits[pos] != 0) : 0);
+        }
+        buf[d] = hex[v];
+    }
+    buf[nd] = 0;
+}
+
+/* >>quasistatic */
+MFT__DEF size_t mft_history_size(const mft_model *M, int control, int cap)
+{
+    size_t nx = (size_t)mft_model_nx(M, control), nn = (size_t)M->N * MFT_NODES * 2;
+    return (size_t)cap * (sizeof(mft_record) + sizeof(double) * (nx + nn)) + 16;
+}
+
+MFT__DEF int mft_history_init(mft_history *h, const mft_model *M, int control, int cap, void *buf, size_t bytes)
+{
+    char *p = (char *)buf;
+    int i, nx;
+    size_t nn = (size_t)M->N * MFT_NODES * 2;
+    if (!h || !M || cap < 1 || !buf) return MFT_ERR_ARG;
+    if (bytes < mft_history_size(M, control, cap)) return MFT_ERR_NOMEM;
+    memset(h, 0, sizeof *h);
+    nx = mft_model_nx(M, control);
+    h->cap = cap; h->nx = nx; h->N = M->N; h->failed_step = -1;
+    h->rec = (mft_record *)p;
+    p += sizeof(mft_record) * (size_t)cap;
+    for (i = 0; i < cap; ++i) {
+        memset(&h->rec[i], 0, sizeof(mft_record));
+        h->rec[i].x = (double *)(void *)p; p += sizeof(double) * (size_t)nx;
+        h->rec[i].nodes = (double *)(void *)p; p += sizeof(double) * nn;
+    }
+    return MFT_OK;
+}
+
+MFT__DEF int mft_history_alloc(mft_history *h, const mft_model *M, int control, int cap)
+{
+    size_t b;
+    void *mem;
+    int st;
+    if (!h || !M || cap < 1) return MFT_ERR_ARG;
+    b = mft_history_size(M, control, cap);
+    mem = MFT_MALLOC(b, NULL);
+    if (!mem) return MFT_ERR_NOMEM;
+    st = mft_history_init(h, M, control, cap, mem, b);
+    if (st != MFT_OK) { MFT_FREE(mem, NULL); return st; }
+    h->owned = mem;
+    return MFT_OK;
+}
+
+MFT__DEF void mft_history_free(mft_history *h)
+{
+    if (h && h->owned) { MFT_FREE(h->owned, NULL); }
+    if (h) memset(h, 0, sizeof *h);
+}
+
+MFT__DEF int mft_reference(const mft_model *M, int control, double *x, mft_solve_info *info)
+{
+    mft_load z;
+    mft_newton_opts o = mft_newton_opts_default();
+    int nx = mft_model_nx(M, control), k;
+    memset(&z, 0, sizeof z);
+    memset(x, 0, sizeof(double) * (size_t)nx);
+    for (k = 0; k < M->nlam; ++k) x[M->nq + M->nmu + k] = mft__contact_off(M, k) ? 0.0 : M->eps;
+    /* under displacement control the end constraint is only activated after
+     * the reference solve (S4); solve the force-controlled system here */
+    k = mft_newton(M, &z, x, &o, info, NULL);
+    if (control == MFT_CONTROL_DISP) x[nx - 1] = 0.0;
+    return k;
+}
+
+static void mft__load_lerp(const mft_load *a, const mft_load *b, double t, mft_load *o)
+{
+    o->control = b->control;
+    o->Fz = (1.0 - t) * a->Fz + t * b->Fz;
+    o->Fs = (1.0 - t) * a->Fs + t * b->Fs;
+    o->M = (1.0 - t) * a->M + t * b->M;
+    o->uz = (1.0 - t) * a->uz + t * b->uz;
+}
+
+static void mft__store(const mft_model *M, const mft_load *load, const double *x, int nx, double t,
+                       const mft_solve_info *inf, mft_record *rec, int stab)
+{
+    rec->t = t;
+    rec->load = *load;
+    memcpy(rec->x, x, sizeof(double) * (size_t)nx);
+    mft_energies_eval(M, load, x, &rec->e);
+    mft_end_outputs(M, x, &rec->end);
+    rec->end.reaction = load->control == MFT_CONTROL_DISP ? -x[nx - 1] : load->Fz;
+    mft_global_nodes(M, x, rec->nodes);
+    rec->iterations = inf->iterations;
+    rec->relaxed = inf->relaxed;
+    rec->stable = -1;
+    if (stab) {
+        mft_stability_info si;
+        if (mft_stability(M, load, x, &si, NULL, NULL) == MFT_OK) rec->stable = si.stable;
+    }
+}
+
+MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_history *h)
+{
+    mft_qs_opts o;
+    mft_solve_info inf;
+    double *x, *xprev;
+    int nx, st, s;
+    void *work;
+    if (!M || !opts || !h || !h->rec) return MFT_ERR_ARG;
+    o = *opts;
+    if (o.nsteps <= 0) o.nsteps = 40;
+    nx = mft_model_nx(M, o.load_end.control);
+    if (nx != h->nx) { h->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
+    h->count = 0; h->status = MFT_OK; h->failed_step = -1;
+    work = MFT_MALLOC(mft_newton_workspace_size(nx) + 2 * sizeof(double) * (size_t)nx, NULL);
+    if (!work) { h->status = MFT_ERR_NOMEM; return MFT_ERR_NOMEM; }
+    x = (double *)((char *)work + mft_newton_workspace_size(nx));
+    xprev = x + nx;
+    st = mft_reference(M, o.load_end.control, x, &inf);
+    if (st != MFT_OK) { h->status = st; h->failed_step = 0; MFT_FREE(work, NULL); return st; }
+    {
+        mft_load l0 = o.load_start;
+        l0.control = o.load_end.control;
+        if (l0.control == MFT_CONTROL_DISP) { mft_end e; mft_end_outputs(M, x, &e); (void)e; }
+        mft__store(M, &l0, x, nx, 0.0, &inf, &h->rec[h->count++], o.stability);
+    }
+    for (s = 1; s <= o.nsteps; ++s) {
+        mft_load ld;
+        double t = (double)s / o.nsteps;
+        if (h->count >= h->cap) { h->status = MFT_ERR_CAPACITY; h->failed_step = s; break; }
+        mft__load_lerp(&o.load_start, &o.load_end, t, &ld);
+        memcpy(xprev, x, sizeof(double) * (size_t)nx);
+        st = mft_newton(M, &ld, x, &o.newton, &inf, work);
+        if (st != MFT_OK) {
+            memcpy(x, xprev, sizeof(double) * (size_t)nx);
+            h->status = st; h->failed_step = s;
+            break;
+        }
+        mft__store(M, &ld, x, nx, t, &inf, &h->rec[h->count++], o.stability);
+        if (o.progress) o.progress(o.user, s, o.nsteps);
+    }
+    MFT_FREE(work, NULL);
+    return h->status;
+}
+
+MFT__DEF int mft_history_write_csv(const mft_model *M, const mft_history *h, const char *path)
+{
+    FILE *f;
+    int i, m;
+    if (!M || !h || !path) return MFT_ERR_ARG;
+    f = fopen(path, "w");
+    if (!f) return MFT_ERR_ARG;
+    fprintf(f, "step,t,Fz,uz_prescribed,reaction,end_uz,end_us,end_theta,E_helical,E_connector,E_contact,E_external,E_total,iterations,relaxed,stable");
+    for (m = 0; m < M->N; ++m) fprintf(f, ",u%d,phi1_%d,phi2_%d", m, m, m);
+    for (m = 0; m + 1 < M->N; ++m) fprintf(f, ",gamma%d", m);
+    fprintf(f, "\n");
+    for (i = 0; i < h->count; ++i) {
+        const mft_record *r = &h->rec[i];
+        fprintf(f, "%d,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,%d,%d", i, r->t,
+                r->load.Fz, r->load.uz, r->end.reaction, r->end.uz, r->end.us, r->end.theta, r->e.helical,
+                r->e.connector, r->e.contact, r->e.external, r->e.total, r->iterations, r->relaxed, r->stable);
+        for (m = 0; m < M->nq; ++m) fprintf(f, ",%.12g", r->x[m]);
+        fprintf(f, "\n");
+    }
+    fclose(f);
+    return MFT_OK;
+}
+
 /* >>core-impl-end (sections 4-13 are implemented above this line) */
+
+/* >>dynamic-impl */
+/* >>dynamic-impl-end */
+
+/* >>studies-impl */
+/* >>studies-impl-end */
 
 /* >>calibration-impl (issue 4) */
 /* >>calibration-impl-end */
