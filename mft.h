@@ -780,13 +780,14 @@ MFT__DEF int mft_model_nx(const mft_model *M, int control)
 }
 
 /* >>module
- * A scalar s(q) with its derivatives over at most 4 coordinates. */
+ * A scalar s(q) with its derivatives over at most MFT__SC_MAX coordinates. */
+#define MFT__SC_MAX 6
 typedef struct mft__sc {
     double v;
     int    n;
-    int    idx[4];
-    double g[4];
-    double h[4][4];
+    int    idx[MFT__SC_MAX];
+    double g[MFT__SC_MAX];
+    double h[MFT__SC_MAX][MFT__SC_MAX];
 } mft__sc;
 
 static void mft__sc_zero(mft__sc *s) { memset(s, 0, sizeof *s); }
@@ -922,18 +923,55 @@ MFT__DEF int mft_connector_elongations(const mft_model *M, const double *q, int 
     return np;
 }
 
-/* The connector's contact gap (Eq. 20): the minimum end elongation; the
- * derivative is that of the active minimiser (semismooth Newton). */
+/* The connector's contact gap (Eq. 20): the most restrictive end elongation.
+ * The literal min is non-smooth, and at the reference state all ends tie
+ * (w = gamma everywhere), so a semismooth Newton flips its active minimiser
+ * from one iteration to the next and cycles. We use the soft-min at the
+ * smoothing scale of the SFB function, tau = eps:
+ *     w_d = m - tau log sum_i exp(-(w_i - m)/tau),  m = min_i w_i,
+ * over the distinct end values (SPC: gamma, gamma - H tan phi1; TPC: gamma and
+ * the two far ends). It lies within tau*log(3) below the min, equals it once the
+ * ends differ by a few tau, and where ends tie under contact it gives the
+ * two-point resistance to relative rotation that a single min cannot
+ * (docs/MODEL.md). d w_d = sum p_i d w_i, p_i the soft-max weights;
+ * d2 w_d = sum p_i d2 w_i - (1/tau)(sum p_i dw_i dw_i^T - dw_d dw_d^T). */
+static void mft__sc_axpy(mft__sc *dst, const mft__sc *src, double c)
+{
+    int i, k;
+    for (i = 0; i < src->n; ++i) {
+        int a = mft__sc_var(dst, src->idx[i]);
+        dst->g[a] += c * src->g[i];
+        for (k = 0; k < src->n; ++k) {
+            int b = mft__sc_var(dst, src->idx[k]);
+            dst->h[a][b] += c * src->h[i][k];
+        }
+    }
+}
+
 static void mft__connector_gap(const mft_model *M, const double *q, int j, mft__sc *gap)
 {
-    mft__sc wa[2], wb[2];
-    double L[2];
-    int np = mft__connector_pairs(M, q, j, wa, wb, L), p;
-    *gap = wa[0];
-    for (p = 0; p < np; ++p) {
-        if (wa[p].v < gap->v) *gap = wa[p];
-        if (wb[p].v < gap->v) *gap = wb[p];
+    mft__sc wa[2], wb[2], *e[3];
+    double L[2], m, S = 0.0, p[3], tau = M->eps > 0.0 ? M->eps : 1e-12;
+    int np = mft__connector_pairs(M, q, j, wa, wb, L), ne = 0, i, a, b, k;
+    e[ne++] = &wa[0];
+    for (i = 0; i < np; ++i) e[ne++] = &wb[i];
+    m = e[0]->v;
+    for (i = 1; i < ne; ++i) if (e[i]->v < m) m = e[i]->v;
+    for (i = 0; i < ne; ++i) { p[i] = exp(-(e[i]->v - m) / tau); S += p[i]; }
+    for (i = 0; i < ne; ++i) p[i] /= S;
+    mft__sc_zero(gap);
+    gap->v = m - tau * log(S);
+    for (i = 0; i < ne; ++i) mft__sc_axpy(gap, e[i], p[i]);
+    /* curvature of the soft-min: -(1/tau) (sum p_i g_i g_i^T - g g^T) */
+    for (i = 0; i < ne; ++i) {
+        double gi[MFT__SC_MAX];
+        memset(gi, 0, sizeof gi);
+        for (k = 0; k < e[i]->n; ++k) gi[mft__sc_var(gap, e[i]->idx[k])] = e[i]->g[k];
+        for (a = 0; a < gap->n; ++a)
+            for (b = 0; b < gap->n; ++b) gap->h[a][b] -= p[i] * gi[a] * gi[b] / tau;
     }
+    for (a = 0; a < gap->n; ++a)
+        for (b = 0; b < gap->n; ++b) gap->h[a][b] += gap->g[a] * gap->g[b] / tau;
 }
 
 /* >>contact : smoothed Fischer-Burmeister function (Eq. 2). */
