@@ -168,6 +168,15 @@ MFTDEF void mft_strip_phase_fractions(const mft_law *law, double wa, double wb, 
 enum { MFT_CON_DEFAULT = 0, MFT_CON_SPC = 1, MFT_CON_TPC = 2 };
 enum { MFT_HAND_DEFAULT = 0, MFT_HAND_STANDARD = 1, MFT_HAND_MIRRORED = 2 };
 enum { MFT_CONTACT_DE_DEFAULT = 0, MFT_CONTACT_DE_OFF = 1, MFT_CONTACT_DE_ON = 2 };
+/* Module kinematics readings (docs/MODEL.md, reading study):
+ *  LITERAL    : S5.A-S6 as written: pivots A, G, one shared u, g_C = g_F = 0 on
+ *               every module -> one internal dof, the helical BiPlan is a wedge
+ *               hinged at D/E.
+ *  FREE_ENDS  : S6 read as boundary conditions of the test of Fig. 2.C, not of
+ *               every module: g_C, g_F are not imposed, the axial translation u
+ *               (then a zero-energy gauge mode) is pinned to 0 by the g_C
+ *               multiplier; phi1, phi2 set w0 and wa independently. */
+enum { MFT_KIN_DEFAULT = 0, MFT_KIN_LITERAL = 1, MFT_KIN_FREE_ENDS = 2, MFT_KIN_COUNT_ = 3 };
 enum { MFT_NODE_A, MFT_NODE_B, MFT_NODE_C, MFT_NODE_D, MFT_NODE_E, MFT_NODE_F, MFT_NODE_G };
 
 /* Zero-initialised = Table S1 semi-bistable MFT with the documented choices. */
@@ -184,7 +193,9 @@ typedef struct mft_config {
     int    contact_de;     /* contact at the D/E end of the helical BiPlans (S7):
                               MFT_CONTACT_DE_DEFAULT = off (w0 >= 0 holds by the
                               kinematics, docs/MODEL.md), MFT_CONTACT_DE_ON = the
-                              literal SI (needs eps >= ~1e-4 to converge)             */
+                              literal SI (needs eps >= ~1e-4 to converge); the
+                              default is ON under MFT_KIN_FREE_ENDS (regular there)  */
+    int    kinematics;     /* MFT_KIN_*; default MFT_KIN_LITERAL                     */
     int    connector[MFT_MAX_MODULES]; /* (N-1) type of interface j; default
                               alternating SPC, TPC, SPC, ... (choice)               */
     int    hand[MFT_MAX_MODULES];      /* (N) handedness of module m; default standard */
@@ -203,6 +214,7 @@ typedef struct mft_model {
     int    con[MFT_MAX_MODULES];   /* (N-1) MFT_CON_SPC / MFT_CON_TPC              */
     int    sig[MFT_MAX_MODULES];   /* (N) +1 standard, -1 mirrored                  */
     int    contact_de;             /* 1: D/E contact enforced, 0: its multiplier is 0 */
+    int    kin;                    /* MFT_KIN_LITERAL or MFT_KIN_FREE_ENDS           */
     mft_law helic[MFT_MAX_MODULES];
     mft_law circ[MFT_MAX_MODULES];
     double node0[MFT_NODES][2];    /* reference nodes of a standard module          */
@@ -378,6 +390,15 @@ MFTDEF int mft_stability(const mft_model *model, const mft_load *load, const dou
  * free end to the base: helical N-1, circular N-2, helical N-2, ..., circular 0,
  * helical 0. Returns the number of folds. */
 MFTDEF int mft_fold_states(const mft_model *model, const double *q, int *bits);
+/* Initial guess x (nx for MFT_CONTROL_FORCE) toward prescribed fold branches
+ * (S11): bits in the mft_fold_states order, 1 = start the fold in its law's
+ * open stable phase (scaled by `open_scale`, default 1 when <= 0: use > 1 to
+ * start a wedge past its open threshold). LITERAL kinematics: the helical fold
+ * is placed on the exact constraint manifold (parametrised by phi1; u and phi2
+ * solved from g_C = g_F = 0) with w_a = open_scale * w*; FREE_ENDS: phi1, phi2
+ * give w0 = wa = open_scale * w* to first order. Connectors: gamma = w*.
+ * A fold whose law has no open phase is left closed. Returns MFT_OK. */
+MFTDEF int mft_state_guess(const mft_model *model, const int *bits, double open_scale, double *x);
 /* Label of a bit string (S11/Fig. S4): hex of the bits with leading zeros
  * padded to whole hex digits. buf >= (nbits+3)/4+1 bytes. */
 MFTDEF void mft_state_label(const int *bits, int nbits, char *buf);
@@ -449,11 +470,15 @@ MFT__DEF const char *mft_result_string(int code)
 MFT__DEF const char *mft_version(void) { return MFT_VERSION_STRING; }
 
 /* >>laws */
-MFT__DEF int mft_law_init(mft_law *law, int nseg, const double *k, const double *brk)
+MFT__DEF int mft_law_init(mft_law *law, int nseg, const double *k_in, const double *brk_in)
 {
     int j;
-    if (!law || !k || nseg < 1 || nseg > MFT_LAW_MAX_SEG) return MFT_ERR_LAW;
-    if (nseg > 1 && !brk) return MFT_ERR_LAW;
+    double k[MFT_LAW_MAX_SEG], brk[MFT_LAW_MAX_SEG];
+    if (!law || !k_in || nseg < 1 || nseg > MFT_LAW_MAX_SEG) return MFT_ERR_LAW;
+    if (nseg > 1 && !brk_in) return MFT_ERR_LAW;
+    /* copy first: k_in / brk_in may be law's own arrays */
+    for (j = 0; j < nseg; ++j) k[j] = k_in[j];
+    for (j = 0; j + 1 < nseg; ++j) brk[j] = brk_in[j];
     memset(law, 0, sizeof *law);
     law->nseg = nseg;
     for (j = 0; j < nseg; ++j) {
@@ -705,8 +730,14 @@ MFT__DEF int mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size
         mft__msg(msg, msg_len, "config.contact_de must be MFT_CONTACT_DE_DEFAULT, _OFF or _ON");
         return MFT_ERR_ARG;
     }
+    if (c.kinematics < 0 || c.kinematics >= MFT_KIN_COUNT_) {
+        mft__msg(msg, msg_len, "config.kinematics must be MFT_KIN_DEFAULT, _LITERAL or _FREE_ENDS");
+        return MFT_ERR_ARG;
+    }
     M->N = c.n_modules;
-    M->contact_de = c.contact_de == MFT_CONTACT_DE_ON;
+    M->kin = c.kinematics == MFT_KIN_FREE_ENDS ? MFT_KIN_FREE_ENDS : MFT_KIN_LITERAL;
+    M->contact_de = c.contact_de == MFT_CONTACT_DE_ON ||
+                    (c.contact_de == MFT_CONTACT_DE_DEFAULT && M->kin == MFT_KIN_FREE_ENDS);
     M->R = c.R; M->l = c.l;
     M->beta = c.beta_deg * MFT__PI / 180.0;
     M->cb = cos(M->beta); M->sb = sin(M->beta);
@@ -850,6 +881,11 @@ static void mft__module_g(const mft_model *M, const double *q, int m, int which,
     int sg = M->sig[m], k;
     nc[0] = M->cb; nc[1] = M->sb;
     mft__sc_zero(s);
+    if (M->kin == MFT_KIN_FREE_ENDS) {
+        /* g_C slot pins the gauge u = 0; g_F slot is empty (its multiplier is 0) */
+        if (which == 0) { k = mft__sc_var(s, MFT__IU(m)); s->v = q[MFT__IU(m)]; s->g[k] = 1.0; }
+        return;
+    }
     /* g = ((R - I) p) . n_c + u cos(beta), p = C - pivot (exact reference part 0) */
     if (which == 0) { p[0] = M->l; p[1] = M->H; mft__sc_add_rot(s, MFT__IP1(m), q[MFT__IP1(m)], sg, p, nc, 1.0); }
     else { p[0] = M->l; p[1] = 0.0; mft__sc_add_rot(s, MFT__IP2(m), q[MFT__IP2(m)], sg, p, nc, 1.0); }
@@ -1315,6 +1351,7 @@ MFT__DEF int mft_residual(const mft_model *M, const mft_load *load, const double
             mft__sc g;
             int row = nq + 2 * m + k;
             double mu = x[row];
+            if (k == 1 && M->kin == MFT_KIN_FREE_ENDS) { r[row] = mu; if (J) J[row * n + row] = 1.0; continue; }
             mft__module_g(M, x, m, k, &g);
             r[row] = g.v;
             mft__acc_g(r, &g, mu);
@@ -1810,6 +1847,65 @@ MFT__DEF int mft_fold_states(const mft_model *M, const double *q, int *bits)
         }
     }
     return nb;
+}
+
+static double mft__open_phase(const mft_law *law)
+{
+    double w[MFT_LAW_MAX_SEG];
+    int n = mft_law_stable_phases(law, w, MFT_LAW_MAX_SEG), i;
+    for (i = n - 1; i >= 0; --i) if (w[i] > 0.0) return w[i];
+    return 0.0;
+}
+
+MFT__DEF int mft_state_guess(const mft_model *M, const int *bits, double open_scale, double *x)
+{
+    int nx = mft_model_nx(M, MFT_CONTROL_FORCE), m, b = 0, k;
+    if (!M || !bits || !x) return MFT_ERR_ARG;
+    if (open_scale <= 0.0) open_scale = 1.0;
+    memset(x, 0, sizeof(double) * (size_t)nx);
+    for (m = M->N - 1; m >= 0; --m) {
+        int hb = bits[b++], sg = M->sig[m];
+        double ws = mft__open_phase(&M->helic[m]) * open_scale;
+        if (hb && ws > 0.0) {
+            if (M->kin == MFT_KIN_LITERAL) {
+                /* wa ~ -(H sb + l cb) al1 on the manifold; refine al1 by secant steps */
+                double al = -ws / (M->H * M->sb + M->l * M->cb), T0 = M->l * M->cb + M->H * M->sb;
+                int it;
+                for (it = 0; it < 30; ++it) {
+                    double u, c2, al2, w[2], dw, alp = al * 1.0001 + 1e-9, up, c2p, al2p, wp[2];
+                    u = (T0 - (M->l * cos(M->beta - al) + M->H * sin(M->beta - al))) / M->cb;
+                    c2 = M->cb - u * M->cb / M->l; if (c2 > 1.0) c2 = 1.0; if (c2 < -1.0) c2 = -1.0;
+                    al2 = M->beta - acos(c2);
+                    x[MFT__IU(m)] = u; x[MFT__IP1(m)] = sg * al; x[MFT__IP2(m)] = sg * al2;
+                    mft_module_elongations(M, x, m, w);
+                    up = (T0 - (M->l * cos(M->beta - alp) + M->H * sin(M->beta - alp))) / M->cb;
+                    c2p = M->cb - up * M->cb / M->l; if (c2p > 1.0) c2p = 1.0; if (c2p < -1.0) c2p = -1.0;
+                    al2p = M->beta - acos(c2p);
+                    x[MFT__IU(m)] = up; x[MFT__IP1(m)] = sg * alp; x[MFT__IP2(m)] = sg * al2p;
+                    mft_module_elongations(M, x, m, wp);
+                    dw = (wp[1] - w[1]) / (alp - al);
+                    x[MFT__IU(m)] = u; x[MFT__IP1(m)] = sg * al; x[MFT__IP2(m)] = sg * al2;
+                    if (dw == 0.0 || fabs(w[1] - ws) < 1e-12) break;
+                    al -= (w[1] - ws) / dw;
+                    if (al > 0.0) al = -1e-6;
+                    if (al < -1.2) al = -1.2;
+                }
+            } else {
+                /* [w0; wa] = [[-H1 sb, -H2 sb], [-(H sb + l cb), l cb]] [al1; al2] */
+                double a11 = -M->H1 * M->sb, a12 = -M->H2 * M->sb, a21 = -(M->H * M->sb + M->l * M->cb),
+                       a22 = M->l * M->cb, det = a11 * a22 - a12 * a21;
+                x[MFT__IP1(m)] = sg * ws * (a22 - a12) / det;
+                x[MFT__IP2(m)] = sg * ws * (a11 - a21) / det;
+            }
+        }
+        if (m > 0) {
+            int cbit = bits[b++];
+            double wc = mft__open_phase(&M->circ[m - 1]);
+            if (cbit && wc > 0.0) x[MFT__IG(M, m - 1)] = wc;
+        }
+    }
+    for (k = 0; k < M->nlam; ++k) x[M->nq + M->nmu + k] = mft__contact_off(M, k) ? 0.0 : M->eps;
+    return MFT_OK;
 }
 
 MFT__DEF void mft_state_label(const int *bits, int nbits, char *buf)
