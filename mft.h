@@ -166,7 +166,13 @@ MFTDEF void mft_strip_phase_fractions(const mft_law *law, double wa, double wb, 
 #define MFT_NODES 7 /* A B C D E F G, SI S5.A */
 
 enum { MFT_CON_DEFAULT = 0, MFT_CON_SPC = 1, MFT_CON_TPC = 2 };
-enum { MFT_HAND_DEFAULT = 0, MFT_HAND_STANDARD = 1, MFT_HAND_MIRRORED = 2 };
+/* Handedness of a module (docs/MODEL.md §4):
+ *  MIRRORED   : mirror image about its axis line s = 0 (s -> -s);
+ *  MIRRORED_Z : mirror image about the plane z = l/2 across the tube axis: the
+ *               helix handedness flips AND the faces swap ends, so its upstream
+ *               face is element 1's full face B-C (an SPC faces it) and its
+ *               downstream face is split H1 | H2 (a TPC faces it). */
+enum { MFT_HAND_DEFAULT = 0, MFT_HAND_STANDARD = 1, MFT_HAND_MIRRORED = 2, MFT_HAND_MIRRORED_Z = 3 };
 enum { MFT_CONTACT_DE_DEFAULT = 0, MFT_CONTACT_DE_OFF = 1, MFT_CONTACT_DE_ON = 2 };
 /* Module kinematics readings (docs/MODEL.md, reading study):
  *  LITERAL    : S5.A-S6 as written: pivots A, G, one shared u, g_C = g_F = 0 on
@@ -212,7 +218,8 @@ typedef struct mft_model {
     double R, l, beta, H, H1, H2, a, eps, end_s;
     double cb, sb;            /* cos(beta), sin(beta)                               */
     int    con[MFT_MAX_MODULES];   /* (N-1) MFT_CON_SPC / MFT_CON_TPC              */
-    int    sig[MFT_MAX_MODULES];   /* (N) +1 standard, -1 mirrored                  */
+    int    sig[MFT_MAX_MODULES];   /* (N) own-frame angle = sig * phi (+1 / -1)      */
+    int    mir[MFT_MAX_MODULES];   /* (N) 0 standard, 1 mirrored in s, 2 mirrored in z */
     int    contact_de;             /* 1: D/E contact enforced, 0: its multiplier is 0 */
     int    kin;                    /* MFT_KIN_LITERAL or MFT_KIN_FREE_ENDS           */
     mft_law helic[MFT_MAX_MODULES];
@@ -764,11 +771,12 @@ MFT__DEF int mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size
     }
     for (m = 0; m < M->N; ++m) {
         int h = c.hand[m];
-        if (h != MFT_HAND_DEFAULT && h != MFT_HAND_STANDARD && h != MFT_HAND_MIRRORED) {
-            mft__msg(msg, msg_len, "config.hand[m] must be MFT_HAND_DEFAULT, _STANDARD or _MIRRORED");
+        if (h != MFT_HAND_DEFAULT && h != MFT_HAND_STANDARD && h != MFT_HAND_MIRRORED && h != MFT_HAND_MIRRORED_Z) {
+            mft__msg(msg, msg_len, "config.hand[m] must be MFT_HAND_DEFAULT, _STANDARD, _MIRRORED or _MIRRORED_Z");
             return MFT_ERR_ARG;
         }
-        M->sig[m] = h == MFT_HAND_MIRRORED ? -1 : 1;
+        M->sig[m] = (h == MFT_HAND_MIRRORED || h == MFT_HAND_MIRRORED_Z) ? -1 : 1;
+        M->mir[m] = h == MFT_HAND_MIRRORED ? 1 : (h == MFT_HAND_MIRRORED_Z ? 2 : 0);
         if (c.helic[m].nseg == 0) M->helic[m] = hd;
         else if (!mft__law_ok(&c.helic[m]) ||
                  mft_law_init(&M->helic[m], c.helic[m].nseg, c.helic[m].k, c.helic[m].brk) != MFT_OK) {
@@ -909,7 +917,11 @@ MFT__DEF void mft_module_constraints(const mft_model *M, const double *q, int m,
 }
 
 /* >>connector
- * Pair p of connector j: strip length L, end elongations wa (x=0), wb (x=L)
+ * The angle a connector sees is the geometric rotation of the face it meets:
+ * -phi for a module mirrored in s (its face runs the other way), +phi else. */
+static int mft__csig(const mft_model *M, int m) { return M->mir[m] == 1 ? -1 : 1; }
+
+/* Pair p of connector j: strip length L, end elongations wa (x=0), wb (x=L)
  * (Eq. 15). Angles enter through the module's own frame (sig*phi). */
 static int mft__connector_pairs(const mft_model *M, const double *q, int j, mft__sc wa[2],
                                 mft__sc wb[2], double L[2])
@@ -924,7 +936,7 @@ static int mft__connector_pairs(const mft_model *M, const double *q, int j, mft_
     }
     if (np == 1) {
         /* SPC: w(x) = gamma - x tan(phi1 of the downstream module), x in [0,H] */
-        int gp = MFT__IP1(n), sg = M->sig[n];
+        int gp = MFT__IP1(n), sg = mft__csig(M, n);
         double al = sg * q[gp], t = tan(al), s2 = 1.0 + t * t;
         int a = mft__sc_var(&wb[0], gp);
         L[0] = M->H;
@@ -936,13 +948,14 @@ static int mft__connector_pairs(const mft_model *M, const double *q, int j, mft_
         for (p = 0; p < 2; ++p) {
             int gn = p == 0 ? MFT__IP1(n) : MFT__IP2(n), gk = p == 0 ? MFT__IP1(k) : MFT__IP2(k);
             double Lp = p == 0 ? M->H1 : M->H2;
-            double tn = tan(M->sig[n] * q[gn]), tk = tan(M->sig[k] * q[gk]);
+            int sn_ = mft__csig(M, n), sk_ = mft__csig(M, k);
+            double tn = tan(sn_ * q[gn]), tk = tan(sk_ * q[gk]);
             double sn = 1.0 + tn * tn, sk = 1.0 + tk * tk;
             int an = mft__sc_var(&wb[p], gn), ak = mft__sc_var(&wb[p], gk);
             L[p] = Lp;
             wb[p].v += Lp * (tn - tk);
-            wb[p].g[an] += Lp * M->sig[n] * sn;
-            wb[p].g[ak] -= Lp * M->sig[k] * sk;
+            wb[p].g[an] += Lp * sn_ * sn;
+            wb[p].g[ak] -= Lp * sk_ * sk;
             wb[p].h[an][an] += Lp * 2.0 * sn * tn;
             wb[p].h[ak][ak] -= Lp * 2.0 * sk * tk;
         }
@@ -1042,17 +1055,21 @@ static void mft__mat3_mul(const double *A, const double *B, double *C)
 static void mft__chain_factor(const mft_model *M, const double *q, int j, mft__factor *f)
 {
     int k = j, n = j + 1;
-    double D = q[MFT__IG(M, j)] - q[MFT__IU(n)] + M->l; /* Eq. 24 */
+    /* Eq. 24; zn = -1 for a module mirrored in z, whose own translation u_n runs
+     * along -z, so that Delta still cancels it (docs/MODEL.md §5) */
+    double zn = M->mir[n] == 2 ? -1.0 : 1.0, zk = M->mir[k] == 2 ? -1.0 : 1.0;
+    double D = q[MFT__IG(M, j)] - zn * q[MFT__IU(n)] + M->l;
     memset(f, 0, sizeof *f);
     if (M->con[j] == MFT_CON_TPC) {
         f->nv = 2;
         f->idx[0] = MFT__IG(M, j); f->idx[1] = MFT__IU(n);
         f->F[0] = f->F[4] = f->F[8] = 1.0;
         f->F[2] = D;
-        f->dF[0][2] = 1.0; f->dF[1][2] = -1.0;
+        f->dF[0][2] = 1.0; f->dF[1][2] = -zn;
     } else {
         double th = q[MFT__IP1(k)], c = cos(th), s = sin(th), t = tan(th), s2 = 1.0 + t * t;
-        double uk = q[MFT__IU(k)];
+        /* pivot p = node A of module k in its local frame: [pz, 0], pz = a + zk u_k */
+        double uk = (M->mir[k] == 2 ? M->l : 0.0) + zk * q[MFT__IU(k)];
         f->nv = 4;
         f->idx[0] = MFT__IP1(k); f->idx[1] = MFT__IU(k); f->idx[2] = MFT__IG(M, j); f->idx[3] = MFT__IU(n);
         /* H^SPC: rotation theta about p = [u_k, 0] (node A of module k); then a = D [1, tan theta] */
@@ -1063,49 +1080,82 @@ static void mft__chain_factor(const mft_model *M, const double *q, int j, mft__f
         f->dF[0][0] = -s; f->dF[0][1] = -c; f->dF[0][2] = uk * s;
         f->dF[0][3] = c;  f->dF[0][4] = -s; f->dF[0][5] = -c * uk + D * s2;
         /* d/du_k */
-        f->dF[1][2] = 1.0 - c; f->dF[1][5] = -s;
+        f->dF[1][2] = zk * (1.0 - c); f->dF[1][5] = -zk * s;
         /* d/dgamma, d/du_n */
         f->dF[2][2] = 1.0; f->dF[2][5] = t;
-        f->dF[3][2] = -1.0; f->dF[3][5] = -t;
+        f->dF[3][2] = -zn; f->dF[3][5] = -zn * t;
         /* second derivatives */
         f->d2F[0][0][0] = -c; f->d2F[0][0][1] = s; f->d2F[0][0][2] = uk * c;
         f->d2F[0][0][3] = -s; f->d2F[0][0][4] = -c; f->d2F[0][0][5] = s * uk + 2.0 * D * s2 * t;
-        f->d2F[0][1][2] = s; f->d2F[0][1][5] = -c;
-        f->d2F[0][2][5] = s2; f->d2F[0][3][5] = -s2;
+        f->d2F[0][1][2] = zk * s; f->d2F[0][1][5] = -zk * c;
+        f->d2F[0][2][5] = s2; f->d2F[0][3][5] = -zn * s2;
         memcpy(f->d2F[1][0], f->d2F[0][1], sizeof f->d2F[0][1]);
         memcpy(f->d2F[2][0], f->d2F[0][2], sizeof f->d2F[0][2]);
         memcpy(f->d2F[3][0], f->d2F[0][3], sizeof f->d2F[0][3]);
     }
 }
 
-/* Local position of a material point r0 (standard-frame reference coordinates)
- * of element e (1 or 2) of module m, Eq. 9 with the pivot added back; a
- * mirrored module is the reflection s -> -s of the standard one. */
+/* Own-frame position of the material point r0 (standard reference coordinates)
+ * of element e (1 or 2) of module m: Eq. 9 with the pivot added back, own-frame
+ * angle al = sig*phi_e. d1, d2 (may be NULL): derivatives in phi_e. */
+static void mft__own_point(const mft_model *M, const double *q, int m, int e, const double r0[2],
+                           double out[2], double d1[2], double d2[2])
+{
+    int sg = M->sig[m];
+    double al = sg * q[e == 1 ? MFT__IP1(m) : MFT__IP2(m)], c = cos(al), s = sin(al), d[2], pv[2];
+    pv[0] = 0.0; pv[1] = e == 1 ? 0.0 : M->H;
+    d[0] = r0[0] - pv[0]; d[1] = r0[1] - pv[1];
+    out[0] = c * d[0] - s * d[1] + pv[0] + q[MFT__IU(m)];
+    out[1] = s * d[0] + c * d[1] + pv[1];
+    if (d1) { d1[0] = sg * (-s * d[0] - c * d[1]); d1[1] = sg * (c * d[0] - s * d[1]); }
+    if (d2) { d2[0] = -(c * d[0] - s * d[1]); d2[1] = -(s * d[0] + c * d[1]); }
+}
+
+/* From the module's own (standard) frame to its local frame in the chain:
+ * identity, mirror in s (z, -s), or mirror in z (l - z, s). lin: diagonal of
+ * the linear part. */
+static void mft__mirror(const mft_model *M, int m, const double in[2], double out[2], double lin[2])
+{
+    lin[0] = M->mir[m] == 2 ? -1.0 : 1.0;
+    lin[1] = M->mir[m] == 1 ? -1.0 : 1.0;
+    out[0] = lin[0] * in[0] + (M->mir[m] == 2 ? M->l : 0.0);
+    out[1] = lin[1] * in[1];
+}
+
 static void mft__local_point(const mft_model *M, const double *q, int m, int e, const double r0[2],
                              double out[2])
 {
-    int sg = M->sig[m];
-    double pv[2], d[2], phi = q[e == 1 ? MFT__IP1(m) : MFT__IP2(m)], c = cos(phi), s = sin(phi);
-    pv[0] = 0.0; pv[1] = e == 1 ? 0.0 : sg * M->H;
-    d[0] = r0[0] - pv[0]; d[1] = sg * r0[1] - pv[1];
-    out[0] = c * d[0] - s * d[1] + pv[0] + q[MFT__IU(m)];
-    out[1] = s * d[0] + c * d[1] + pv[1];
+    double own[2], lin[2];
+    mft__own_point(M, q, m, e, r0, own, NULL, NULL);
+    mft__mirror(M, m, own, out, lin);
+}
+
+/* The end point: the material point on the last module's downstream face at
+ * height end_s (own frame (l, end_s) on element 1; for a module mirrored in z
+ * the downstream face is the split face z_own = 0, element 1 below H1,
+ * element 2 above). */
+static int mft__end_point_ref(const mft_model *M, double r0[2])
+{
+    int m = M->N - 1;
+    if (M->mir[m] == 2) { r0[0] = 0.0; r0[1] = M->end_s; return M->end_s < M->H1 ? 1 : 2; }
+    r0[0] = M->l; r0[1] = M->end_s;
+    return 1;
 }
 
 static void mft__end_factor(const mft_model *M, const double *q, mft__factor *f)
 {
-    int m = M->N - 1;
-    double e[2], phi = q[MFT__IP1(m)], c = cos(phi), s = sin(phi);
-    e[0] = M->l; e[1] = M->sig[m] * M->end_s;
+    int m = M->N - 1, e;
+    double r0[2], own[2], d1[2], d2[2], lin[2], loc[2];
+    e = mft__end_point_ref(M, r0);
+    mft__own_point(M, q, m, e, r0, own, d1, d2);
+    mft__mirror(M, m, own, loc, lin);
     memset(f, 0, sizeof *f);
     f->nv = 2;
-    f->idx[0] = MFT__IP1(m); f->idx[1] = MFT__IU(m);
-    f->F[2] = c * e[0] - s * e[1] + q[MFT__IU(m)];
-    f->F[5] = s * e[0] + c * e[1];
-    f->F[8] = 1.0;
-    f->dF[0][2] = -s * e[0] - c * e[1]; f->dF[0][5] = c * e[0] - s * e[1];
-    f->dF[1][2] = 1.0;
-    f->d2F[0][0][2] = -(c * e[0] - s * e[1]); f->d2F[0][0][5] = -(s * e[0] + c * e[1]);
+    f->idx[0] = e == 1 ? MFT__IP1(m) : MFT__IP2(m); f->idx[1] = MFT__IU(m);
+    f->F[2] = loc[0]; f->F[5] = loc[1]; f->F[8] = 1.0;
+    f->dF[0][2] = lin[0] * d1[0]; f->dF[0][5] = lin[1] * d1[1];
+    f->dF[1][2] = lin[0];
+    f->d2F[0][0][2] = lin[0] * d2[0]; f->d2F[0][0][5] = lin[1] * d2[1];
 }
 
 /* End point P (global) with gradients gz, gs (nq, may be NULL) and, if Hs is
@@ -1173,9 +1223,10 @@ static void mft__chain_end(const mft_model *M, const double *q, double P[2], dou
  * plus the rotation of module N-1's element 1. Linear in q. */
 static double mft__end_slope(const mft_model *M, const double *q, double *g)
 {
-    double th = q[MFT__IP1(M->N - 1)];
-    int j;
-    if (g) { memset(g, 0, sizeof(double) * (size_t)M->nq); g[MFT__IP1(M->N - 1)] = 1.0; }
+    double r0[2];
+    int e = mft__end_point_ref(M, r0), ie = e == 1 ? MFT__IP1(M->N - 1) : MFT__IP2(M->N - 1), j;
+    double th = q[ie];
+    if (g) { memset(g, 0, sizeof(double) * (size_t)M->nq); g[ie] = 1.0; }
     for (j = 0; j + 1 < M->N; ++j)
         if (M->con[j] == MFT_CON_SPC) { th += q[MFT__IP1(j)]; if (g) g[MFT__IP1(j)] += 1.0; }
     return th;
@@ -1901,8 +1952,18 @@ MFT__DEF int mft_state_guess(const mft_model *M, const int *bits, double open_sc
         if (m > 0) {
             int cbit = bits[b++];
             double wc = mft__open_phase(&M->circ[m - 1]);
-            if (cbit && wc > 0.0) x[MFT__IG(M, m - 1)] = wc;
+            x[MFT__IG(M, m - 1)] = (cbit && wc > 0.0) ? wc : 0.0;
         }
+    }
+    /* the helical openings tilt the faces a connector meets: shift each gamma so
+     * that the connector's least-open end starts on its prescribed branch
+     * (angles are final now, Eq. 15 is linear in gamma) */
+    for (k = 0; k + 1 < M->N; ++k) {
+        double w[4], mn;
+        int np = mft_connector_elongations(M, x, k, w), p;
+        mn = w[0];
+        for (p = 0; p < 2 * np; ++p) if (w[p] < mn) mn = w[p];
+        x[MFT__IG(M, k)] += x[MFT__IG(M, k)] - mn;
     }
     for (k = 0; k < M->nlam; ++k) x[M->nq + M->nmu + k] = mft__contact_off(M, k) ? 0.0 : M->eps;
     return MFT_OK;
