@@ -283,8 +283,8 @@ static int write_planar(const char *path, const mft_model *M, const mft_history 
         svg_text_px(&g, x + 28, y, 11, "start", "#222", "fold closed");
         x += 100;
         svg_rect_px(&g, x, y - 10, 22, 12, COL_OPEN, COL_OPEN, 0.6);
-        svg_text_px(&g, x + 28, y, 11, "start", "#222", "fold open (stable open phase over most of its length)");
-        x += 330;
+        svg_text_px(&g, x + 28, y, 11, "start", "#222", "fold open (open phase over most of its length)");
+        x += 290;
         fprintf(g.f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"4\" fill=\"black\"/>\n", x + 8, y - 4);
         svg_text_px(&g, x + 18, y, 11, "start", "#222", "end point P (mid face B-C)");
     }
@@ -427,7 +427,7 @@ static void scene_edge(scene *S, const double *a, const double *b, const char *c
         P->n = 2;
         project(S, p0, &P->xy[0], &P->xy[1]);
         project(S, p1, &P->xy[2], &P->xy[3]);
-        P->depth = 0.5 * (view_depth(S, p0) + view_depth(S, p1)) + 0.25; /* just in front of its surface */
+        P->depth = 0.5 * (view_depth(S, p0) + view_depth(S, p1)) + 1.0; /* in front of its surface (patch depths vary by ~0.8 mm along z) */
         strcpy(P->stroke, col);
         P->sw = sw;
         P->op = 1.0;
@@ -507,7 +507,7 @@ static int write_cylinder(const char *path, const mft_model *M, const mft_histor
     snprintf(buf, sizeof buf, "Reconstructed cylindrical response: the development wrapped on the tube, s &#8594; angle s/R (R = %.2f mm)", M->R);
     svg_text_px(&g, W / 2, 22, 16, "middle", "black", buf);
     snprintf(buf, sizeof buf,
-             "H = %.3f mm = &#960;R: the model's development is half the circumference (the symmetric other half is not drawn); orthographic view from above the front",
+             "H = &#960;R = %.3f mm: the development is half the circumference (the symmetric other half is not drawn); orthographic view",
              M->H);
     svg_text_px(&g, W / 2, 42, 12, "middle", "#444", buf);
     for (k = 0; k < nsel; ++k) {
