@@ -563,11 +563,11 @@ static int write_connectors_svg(const char *path)
 {
     state2 *S = (state2 *)malloc(2 * sizeof(state2));
     svg g;
-    double sc = 30.0, W = 1500.0, Hpx;
+    double sc = 30.0, W = 1530.0, Hpx;
     int ok;
     if (!S) return 0;
     if (solve_pair(&S[0], MFT_CON_SPC, 0.5) != MFT_OK || solve_pair(&S[1], MFT_CON_TPC, 0.5) != MFT_OK) { free(S); return 0; }
-    Hpx = 120 + S[0].M.H * sc + 140;
+    Hpx = 120 + S[0].M.H * sc + 170;
     if (!svg_open(&g, path, W, Hpx)) { free(S); return 0; }
     text_px(&g, W / 2, 26, 18, "middle", "black", "Circular-crease connectors between module k (upstream) and module n (downstream), as implemented");
     text_px(&g, W / 2, 48, 12, "middle", "#333",
@@ -577,6 +577,24 @@ static int write_connectors_svg(const char *path)
             "all numbers are the unexaggerated values from mft_connector_elongations (Eq. 15) and from the gap between the reconstructed nodes (mft_global_nodes).");
     connector_panel(&g, &S[0], "SPC: single pair over [0, H]", 20, 130, sc);
     connector_panel(&g, &S[1], "TPC: two pairs over [0, H" SUB("1") "] and [0, H" SUB("2") "]", 760, 130, sc);
+    {
+        /* legend */
+        double y = Hpx - 14, x = 40;
+        fprintf(g.f, "<rect x=\"%.0f\" y=\"%.0f\" width=\"22\" height=\"12\" fill=\"%s\" fill-opacity=\"0.5\" stroke=\"%s\"/>\n", x, y - 10, COL_OPEN, COL_OPEN);
+        text_px(&g, x + 28, y, 12, "start", "#222", "circular fold: SPC pair / TPC pair 1");
+        x += 270;
+        fprintf(g.f, "<rect x=\"%.0f\" y=\"%.0f\" width=\"22\" height=\"12\" fill=\"#ff7f0e\" fill-opacity=\"0.5\" stroke=\"#ff7f0e\"/>\n", x, y - 10);
+        text_px(&g, x + 28, y, 12, "start", "#222", "TPC pair 2");
+        x += 120;
+        fprintf(g.f, "<rect x=\"%.0f\" y=\"%.0f\" width=\"22\" height=\"12\" fill=\"%s\" fill-opacity=\"0.4\" stroke=\"%s\"/>\n", x, y - 10, COL_CREASE, COL_CREASE);
+        text_px(&g, x + 28, y, 12, "start", "#222", "helical BiPlan D-C-F-E (opens w0 &#8594; wa)");
+        x += 300;
+        fprintf(g.f, "<rect x=\"%.0f\" y=\"%.0f\" width=\"22\" height=\"12\" fill=\"none\" stroke=\"#888\" stroke-dasharray=\"4,3\"/>\n", x, y - 10);
+        text_px(&g, x + 28, y, 12, "start", "#222", "reference state q = 0");
+        x += 180;
+        fprintf(g.f, "<circle cx=\"%.0f\" cy=\"%.0f\" r=\"6\" fill=\"white\" stroke=\"#000\" stroke-width=\"1.6\"/>\n", x + 8, y - 4);
+        text_px(&g, x + 20, y, 12, "start", "#222", "pivots A (element 1) and G (element 2)");
+    }
     ok = svg_close(&g);
     free(S);
     return ok;
