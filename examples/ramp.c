@@ -452,12 +452,12 @@ static void scene_record(scene *S, const mft_model *M, const mft_record *r)
             for (i = 0; i < n; ++i) scene_edge(S, xy + 2 * i, xy + 2 * ((i + 1) % n), "#333333", 0.7, 12);
         }
     for (j = 0; j + 1 < M->N; ++j) {
-        int open = bits[bit_circular(M, j)], n = circular_poly(r, j, xy);
+        int open = bits[bit_circular(M, j)];
         /* the circular fold strip (convex enough for band clipping: B C G A) */
         double q4[8];
+        circular_poly(r, j, xy);
         q4[0] = xy[0]; q4[1] = xy[1]; q4[2] = xy[2]; q4[3] = xy[3];
         q4[4] = xy[6]; q4[5] = xy[7]; q4[6] = xy[12]; q4[7] = xy[13];
-        (void)n;
         scene_poly(S, q4, 4, open ? COL_OPEN : COL_CLOSED, 1.0, ds, -2.0, M->H + 2.0);
         scene_edge(S, xy + 0, xy + 2, open ? COL_OPEN : COL_CLOSED, 1.6, 16);
         scene_edge(S, xy + 12, xy + 6, open ? COL_OPEN : COL_CLOSED, 1.6, 16);
