@@ -814,14 +814,14 @@ int main(int argc, char **argv)
         for (j = 0; j + 1 < M.N; ++j) gam_mean += h.rec[h.count - 1].x[3 * M.N + j];
         gam_mean /= M.N - 1;
         printf("\nsummary\n");
-        if (snap > 0)
+        if (snap > 0) {
             printf("  snap: the circular folds open between step %d (F = %.4f N) and step %d (F = %.4f N),\n"
                    "        end uz jumps %.4f -> %.4f mm\n",
                    snap - 1, h.rec[snap - 1].load.Fz, snap, h.rec[snap].load.Fz, h.rec[snap - 1].end.uz, h.rec[snap_end].end.uz);
-        if (snap_end > snap)
-            printf("        (the openings continue to step %d, F = %.4f N: %d of %d open)\n", snap_end, h.rec[snap_end].load.Fz,
-                   count_open_circular(&M, h.rec[snap_end].x), M.N - 1);
-        else
+            if (snap_end > snap)
+                printf("        (the openings continue to step %d, F = %.4f N: %d of %d open)\n", snap_end,
+                       h.rec[snap_end].load.Fz, count_open_circular(&M, h.rec[snap_end].x), M.N - 1);
+        } else
             printf("  snap: none - no circular fold opened up to F = %.4f N\n", h.rec[h.count - 1].load.Fz);
         printf("  hand-derived snap force f(l1)*H = %.3g N/mm * %.4f mm = %.4f N  (%s)\n", fl1, M.H, F_hand,
                snap > 0 ? (F_hand > h.rec[snap - 1].load.Fz && F_hand <= h.rec[snap].load.Fz ? "inside the bracket"
