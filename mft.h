@@ -452,8 +452,13 @@ MFT__DEF const char *mft_version(void) { return MFT_VERSION_STRING; }
 MFT__DEF int mft_law_init(mft_law *law, int nseg, const double *k, const double *brk)
 {
     int j;
+    double kk[MFT_LAW_MAX_SEG], bb[MFT_LAW_MAX_SEG];
     if (!law || !k || nseg < 1 || nseg > MFT_LAW_MAX_SEG) return MFT_ERR_LAW;
     if (nseg > 1 && !brk) return MFT_ERR_LAW;
+    /* copy first: k and brk may point into *law itself (re-initialising a law) */
+    for (j = 0; j < nseg; ++j) kk[j] = k[j];
+    for (j = 0; j + 1 < nseg; ++j) bb[j] = brk[j];
+    k = kk; brk = bb;
     memset(law, 0, sizeof *law);
     law->nseg = nseg;
     for (j = 0; j < nseg; ++j) {
