@@ -1,0 +1,44 @@
+# mft.h - build, tests, demo and benchmark. Outputs go to build/.
+#   make test    build and run every tests/*.c (C99 strict, C++, clang,
+#                ASan/UBSan, LAPACKE when available); final "N passed, N failed"
+#   make demo    build and run examples/ramp.c (if present)
+#   make bench   solver step micro-benchmark (bench/bench_step.c)
+#   make clean   remove build/
+ifeq ($(origin CC),default)
+CC := gcc
+endif
+ifeq ($(origin CXX),default)
+CXX := g++
+endif
+BUILD   := build
+WARN    := -Wall -Wextra -Wpedantic -Werror
+CFLAGS  := -std=c99 -O2 $(WARN) -I.
+LAPACKE := $(wildcard /usr/include/lapacke.h)
+
+.PHONY: all test demo bench clean
+all: test
+
+test:
+	@CC="$(CC)" CXX="$(CXX)" BUILD="$(BUILD)" bash tests/run_all.sh
+
+$(BUILD):
+	@mkdir -p $(BUILD)
+
+demo: | $(BUILD)
+	@if [ -f examples/ramp.c ]; then \
+		$(CC) $(CFLAGS) examples/ramp.c -o $(BUILD)/ramp -lm && ./$(BUILD)/ramp; \
+	else \
+		echo "make demo: examples/ramp.c does not exist yet (it comes from the examples branch); nothing to run"; \
+	fi
+
+ifneq ($(LAPACKE),)
+BENCH_FLAGS := -DMFT_USE_LAPACKE
+BENCH_LIBS  := -llapacke
+endif
+
+bench: | $(BUILD)
+	$(CC) $(CFLAGS) $(BENCH_FLAGS) bench/bench_step.c -o $(BUILD)/bench_step $(BENCH_LIBS) -lm
+	./$(BUILD)/bench_step
+
+clean:
+	rm -rf $(BUILD)
