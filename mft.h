@@ -1160,9 +1160,12 @@ static void mft__acc_g(double *g, const mft__sc *s, double c)
 }
 static void mft__acc_h2(double *H, int ld, const mft__sc *s, double c)
 {
-    int i, k;
-    for (i = 0; i < s->n; ++i)
-        for (k = 0; k < s->n; ++k) H[s->idx[i] * ld + s->idx[k]] += c * s->h[i][k];
+    int i, k, n = s->n;
+    for (i = 0; i < n; ++i) {
+        double *row = H + (size_t)s->idx[i] * (size_t)ld;
+        const double *hi = s->h[i];
+        for (k = 0; k < n; ++k) row[s->idx[k]] += c * hi[k];
+    }
 }
 static void mft__acc_hh(double *H, int ld, const mft__sc *a, const mft__sc *b, double c)
 {
