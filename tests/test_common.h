@@ -8,7 +8,7 @@
 
 /* Model with N modules, connector string like "ST" (S = SPC, T = TPC) and
  * handedness string like "sm" (s standard, m mirrored); NULL = default. */
-static int tc_model(mft_model *M, int N, const char *con, const char *hand, int contact_de)
+static inline int tc_model(mft_model *M, int N, const char *con, const char *hand, int contact_de)
 {
     mft_config c = mft_config_default();
     char msg[256];
@@ -24,7 +24,7 @@ static int tc_model(mft_model *M, int N, const char *con, const char *hand, int 
 
 /* Random coordinates: u small, angles in +-amax, gamma in [-0.1, 2.0] (all
  * phases of the Table S1 circular law). */
-static void tc_random_q(const mft_model *M, mft_test_rng *rng, double *q, double amax)
+static inline void tc_random_q(const mft_model *M, mft_test_rng *rng, double *q, double amax)
 {
     int m, j;
     for (m = 0; m < M->N; ++m) {
@@ -36,7 +36,7 @@ static void tc_random_q(const mft_model *M, mft_test_rng *rng, double *q, double
 }
 
 /* Relative error with a floor: |a-b| / max(|a|, |b|, floor). */
-static double tc_relerr(double a, double b, double floor_)
+static inline double tc_relerr(double a, double b, double floor_)
 {
     double s = fabs(a) > fabs(b) ? fabs(a) : fabs(b);
     if (s < floor_) s = floor_;
@@ -45,13 +45,13 @@ static double tc_relerr(double a, double b, double floor_)
 }
 
 /* Worst relative error of a vector a against b (n), floor = fl * max|b| (+tiny). */
-static double tc_vec_err_abs(const double *a, const double *b, int n, double fl, double abs_floor, int *worst);
-static double tc_vec_err(const double *a, const double *b, int n, double fl, int *worst)
+static inline double tc_vec_err_abs(const double *a, const double *b, int n, double fl, double abs_floor, int *worst);
+static inline double tc_vec_err(const double *a, const double *b, int n, double fl, int *worst)
 {
     return tc_vec_err_abs(a, b, n, fl, 0.0, worst);
 }
 /* as tc_vec_err, with the floor at least abs_floor (FD noise on zero blocks) */
-static double tc_vec_err_abs(const double *a, const double *b, int n, double fl, double abs_floor, int *worst)
+static inline double tc_vec_err_abs(const double *a, const double *b, int n, double fl, double abs_floor, int *worst)
 {
     double mx = 0.0, e = 0.0;
     int i;

@@ -43,7 +43,8 @@ static void check_scalar(const mft_model *M, const double *x0, int col, double s
                          const char *what)
 {
     int nq = M->nq, n = mft_model_nx(M, MFT_CONTROL_FORCE), i, k;
-    double ga[4 * MFT_MAX_MODULES], gf[4 * MFT_MAX_MODULES], Ha[64 * 64], Hf[64 * 64], x[NXMAX], e;
+    double ga[4 * MFT_MAX_MODULES] = {0}, gf[4 * MFT_MAX_MODULES] = {0}, x[NXMAX], e;
+    static double Ha[64 * 64], Hf[64 * 64];
     char buf[200];
     memcpy(x, x0, sizeof(double) * (size_t)n);
     x[col] = 0.0;
