@@ -1,0 +1,190 @@
+/* test_quasistatic.c - the incremental driver (section 12) on Table S1.
+ * The snap force and the open-branch gamma are derived here from the law:
+ * a connector with uniform elongation w = gamma carries F = f(w) H, so the
+ * closed branch ends at F* = f(l1) H = 0.18 pi R, and on the open branch
+ * f(gamma) = F/H on the third segment: gamma = l2 + (F/H - f(l2))/k3. */
+#define MFT_IMPLEMENTATION
+#include "mft.h"
+#include "tests/mft_test.h"
+#include "tests/test_common.h"
+
+static int n_circ_open(const mft_model *M, const double *q)
+{
+    int bits[2 * MFT_MAX_MODULES], nb = mft_fold_states(M, q, bits), i, n = 0;
+    for (i = 1; i < nb; i += 2) n += bits[i]; /* odd positions are circular folds (S11 order) */
+    return n;
+}
+
+static void test_force_ramp(void)
+{
+    mft_model M;
+    mft_qs_opts o;
+    mft_history h;
+    mft_law c;
+    int s, snap = -1, j;
+    double dF = 0.025, Ff = 1.6, Fsnap, w2, gam_open;
+    TEST_SECTION("Table S1 force ramp: snap force and open-branch gamma from the law");
+    tc_model(&M, 6, NULL, NULL, 0);
+    mft_law_table_s1_circ(&c);
+    Fsnap = mft_law_force(&c, c.brk[0]) * M.H;
+    w2 = c.brk[1];
+    gam_open = w2 + (Ff / M.H - mft_law_force(&c, w2)) / c.k[2];
+    printf("   F* = f(l1) H = %.4f N; open-branch gamma at %.2f N = %.4f mm\n", Fsnap, Ff, gam_open);
+    memset(&o, 0, sizeof o);
+    o.nsteps = (int)(Ff / dF + 0.5);
+    o.load_end.Fz = Ff;
+    mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, o.nsteps + 1);
+    EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h), MFT_OK);
+    EXPECT_EQ_INT(h.count, o.nsteps + 1);
+    for (s = 0; s < h.count; ++s)
+        if (n_circ_open(&M, h.rec[s].x) == M.N - 1) { snap = s; break; }
+    EXPECT_TRUE(snap > 0);
+    if (snap > 0) {
+        printf("   all %d circular folds open first at step %d, F = %.3f N (previous step %.3f N: %d open)\n", M.N - 1, snap,
+               h.rec[snap].load.Fz, h.rec[snap - 1].load.Fz, n_circ_open(&M, h.rec[snap - 1].x));
+        EXPECT_TRUE(h.rec[snap].load.Fz >= Fsnap);
+        EXPECT_TRUE(h.rec[snap - 1].load.Fz < Fsnap); /* first step past F* */
+        EXPECT_EQ_INT(n_circ_open(&M, h.rec[snap - 1].x), 0);
+    }
+    for (j = 0; j + 1 < M.N; ++j) {
+        double g = h.rec[h.count - 1].x[3 * M.N + j];
+        EXPECT_REL(g, gam_open, 2e-3, 0.0); /* helical/SPC rotations make w slightly non-uniform */
+    }
+    printf("   final gammas: ");
+    for (j = 0; j + 1 < M.N; ++j) printf("%.5f ", h.rec[h.count - 1].x[3 * M.N + j]);
+    printf("\n");
+    /* every kept record is an equilibrium */
+    {
+        double r[200], mx = 0.0;
+        int i;
+        for (s = 0; s < h.count; ++s) {
+            mft_residual(&M, &h.rec[s].load, h.rec[s].x, r, NULL);
+            for (i = 0; i < h.nx; ++i) mx = fmax(mx, fabs(r[i]));
+        }
+        EXPECT_TRUE(mx < 1e-8);
+    }
+    /* displacement control reproduces the force-controlled curve: at each
+     * force-controlled point before the snap, prescribe its uz and compare
+     * the reaction with the force */
+    {
+        mft_model *Mp = &M;
+        int nxd = mft_model_nx(Mp, MFT_CONTROL_DISP), k, nchk = 0;
+        double x[200], worst = 0.0;
+        for (s = 1; s < snap; s += 5) {
+            mft_load L;
+            mft_solve_info inf;
+            memset(&L, 0, sizeof L);
+            L.control = MFT_CONTROL_DISP;
+            L.uz = h.rec[s].end.uz;
+            for (k = 0; k < nxd - 1; ++k) x[k] = h.rec[s].x[k];
+            x[nxd - 1] = 0.0; /* start the reaction multiplier from 0 */
+            if (mft_newton(Mp, &L, x, NULL, &inf, NULL) != MFT_OK) { EXPECT_TRUE(0); continue; }
+            worst = fmax(worst, fabs(-x[nxd - 1] - h.rec[s].load.Fz));
+            ++nchk;
+        }
+        printf("   displacement control at %d points of the force curve: max |reaction - F| = %.2e N\n", nchk, worst);
+        EXPECT_TRUE(nchk >= 5);
+        EXPECT_NEAR(worst, 0.0, 1e-7);
+    }
+    /* and the driver itself under displacement control up to the uz of F = 1 N */
+    {
+        mft_qs_opts od;
+        mft_history hd;
+        int s40 = (int)(1.0 / dF + 0.5);
+        memset(&od, 0, sizeof od);
+        od.nsteps = 20;
+        od.load_end.control = MFT_CONTROL_DISP;
+        od.load_end.uz = h.rec[s40].end.uz;
+        mft_history_alloc(&hd, &M, MFT_CONTROL_DISP, od.nsteps + 1);
+        EXPECT_EQ_INT(mft_quasistatic(&M, &od, &hd), MFT_OK);
+        EXPECT_EQ_INT(hd.count, od.nsteps + 1);
+        EXPECT_NEAR(hd.rec[hd.count - 1].end.reaction, h.rec[s40].load.Fz, 1e-6);
+        EXPECT_NEAR(hd.rec[hd.count - 1].end.uz, h.rec[s40].end.uz, 1e-9);
+        mft_history_free(&hd);
+    }
+    mft_history_free(&h);
+}
+
+static void test_failure_keeps_history(void)
+{
+    mft_model M;
+    mft_qs_opts o;
+    mft_history h;
+    int s, i;
+    TEST_SECTION("a failed step stops the sweep and keeps the converged records");
+    tc_model(&M, 6, NULL, NULL, 0);
+    memset(&o, 0, sizeof o);
+    o.nsteps = 64;
+    o.load_end.Fz = 1.6;
+    o.newton.max_iter = 8; /* enough for the smooth steps (6 is not), not for the snap */
+    o.newton.no_fallback = 1;
+    mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, o.nsteps + 1);
+    EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h), MFT_ERR_NOT_CONVERGED);
+    EXPECT_EQ_INT(h.status, MFT_ERR_NOT_CONVERGED);
+    printf("   failed_step = %d, count = %d\n", h.failed_step, h.count);
+    EXPECT_TRUE(h.failed_step > 1);
+    EXPECT_TRUE(h.failed_step * 1.6 / 64.0 >= 0.18 * M.H); /* it fails at the snap, not before */
+    EXPECT_EQ_INT(h.count, h.failed_step); /* records 0 .. failed_step-1 */
+    {
+        double r[200], mx = 0.0;
+        for (s = 0; s < h.count; ++s) {
+            mft_residual(&M, &h.rec[s].load, h.rec[s].x, r, NULL);
+            for (i = 0; i < h.nx; ++i) mx = fmax(mx, fabs(r[i]));
+            EXPECT_NEAR(h.rec[s].load.Fz, 1.6 * s / 64.0, 1e-12);
+        }
+        EXPECT_TRUE(mx < 1e-8);
+    }
+    mft_history_free(&h);
+}
+
+static void test_invalid_configs(void)
+{
+    mft_config c;
+    mft_model M;
+    char msg[256];
+    TEST_SECTION("invalid configurations refused");
+#define CHK(field_set, code)                                   \
+    do {                                                       \
+        c = mft_config_default();                              \
+        field_set;                                             \
+        EXPECT_EQ_INT(mft_model_init(&M, &c, msg, sizeof msg), code); \
+    } while (0)
+    CHK((void)0, MFT_OK);
+    CHK(c.beta_deg = 90.0, MFT_ERR_GEOMETRY);
+    CHK(c.beta_deg = -10.0, MFT_ERR_GEOMETRY);
+    CHK(c.beta_deg = 120.0, MFT_ERR_GEOMETRY);
+    CHK(c.beta_deg = nan(""), MFT_ERR_NONFINITE);
+    CHK(c.beta_deg = 61.0, MFT_ERR_GEOMETRY); /* H2 = 3.6 tan 61 = 6.49 > H = 6.28 */
+    CHK((c.beta_deg = 60.0, c.H = 6.0), MFT_ERR_GEOMETRY); /* H2 = 6.235 >= H */
+    CHK(c.n_modules = 33, MFT_ERR_ARG);
+    CHK(c.n_modules = -1, MFT_ERR_ARG);
+    CHK(c.n_modules = 32, MFT_OK);
+    CHK(c.R = -2.0, MFT_ERR_GEOMETRY);
+    CHK(c.l = HUGE_VAL, MFT_ERR_NONFINITE);
+    CHK(c.eps = nan(""), MFT_ERR_NONFINITE);
+    CHK(c.connector[1] = 7, MFT_ERR_ARG);
+    CHK(c.hand[0] = 5, MFT_ERR_ARG);
+    CHK(c.contact_de = 9, MFT_ERR_ARG);
+    CHK((c.circ_default.nseg = 3, c.circ_default.k[0] = 0.9, c.circ_default.k[1] = -0.2, c.circ_default.k[2] = 0.6,
+         c.circ_default.brk[0] = 1.3, c.circ_default.brk[1] = 0.2), MFT_ERR_LAW);
+    CHK(c.helic_default.nseg = 9, MFT_ERR_LAW);
+    /* zero means default: beta 0 and N = 0 are the Table S1 values (documented) */
+    CHK(c.beta_deg = 0.0, MFT_OK);
+    EXPECT_NEAR(M.beta, MFT__PI / 3.0, 1e-15);
+    CHK(c.n_modules = 0, MFT_OK);
+    EXPECT_EQ_INT(M.N, 6);
+    c = mft_config_default();
+    c.beta_deg = 90.0;
+    mft_model_init(&M, &c, msg, sizeof msg);
+    EXPECT_TRUE(strstr(msg, "beta") != NULL); /* the message names the field */
+#undef CHK
+}
+
+int main(void)
+{
+    printf("test_quasistatic (mft %s)\n", mft_version());
+    test_force_ramp();
+    test_failure_keeps_history();
+    test_invalid_configs();
+    return mft_test_report();
+}
