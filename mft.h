@@ -1456,7 +1456,9 @@ static void mft__newton_fill(mft_newton_opts *o)
 MFT__DEF size_t mft_newton_workspace_size(int nx)
 {
     size_t n = (size_t)nx;
-    return sizeof(double) * (3 * n * n + 9 * n) + sizeof(int) * n + 64;
+    /* the pivots take a double slot each so the size stays a multiple of 8:
+     * mft_quasistatic places its state vectors right after this workspace */
+    return sizeof(double) * (3 * n * n + 10 * n) + 64;
 }
 
 typedef struct mft__nws {
