@@ -22,7 +22,7 @@
 static int mft_test_passed_ = 0;
 static int mft_test_failed_ = 0;
 
-static int mft_test_verbose_(void)
+static inline int mft_test_verbose_(void)
 {
     static int v = -1;
     if (v < 0) {
@@ -32,9 +32,9 @@ static int mft_test_verbose_(void)
     return v;
 }
 
-static int mft_test_isfinite_(double v) { return v == v && v - v == 0.0; }
+static inline int mft_test_isfinite_(double v) { return v == v && v - v == 0.0; }
 
-static void mft_test_record_(int ok, const char *file, int line, const char *what)
+static inline void mft_test_record_(int ok, const char *file, int line, const char *what)
 {
     if (ok) {
         ++mft_test_passed_;
@@ -45,7 +45,7 @@ static void mft_test_record_(int ok, const char *file, int line, const char *wha
     }
 }
 
-static int mft_test_near_(double a, double b, double tol, const char *file, int line,
+static inline int mft_test_near_(double a, double b, double tol, const char *file, int line,
                           const char *ea, const char *eb)
 {
     int ok = mft_test_isfinite_(a) && mft_test_isfinite_(b) && fabs(a - b) <= tol;
@@ -56,7 +56,7 @@ static int mft_test_near_(double a, double b, double tol, const char *file, int 
     return ok;
 }
 
-static int mft_test_rel_(double a, double b, double rtol, double atol, const char *file, int line,
+static inline int mft_test_rel_(double a, double b, double rtol, double atol, const char *file, int line,
                          const char *ea, const char *eb)
 {
     double s = fabs(a) > fabs(b) ? fabs(a) : fabs(b);
@@ -85,7 +85,7 @@ static int mft_test_rel_(double a, double b, double rtol, double atol, const cha
 
 /* Small deterministic RNG (xorshift64*), uniform in [lo, hi). */
 typedef struct mft_test_rng { unsigned long long s; } mft_test_rng;
-static double mft_test_uniform(mft_test_rng *r, double lo, double hi)
+static inline double mft_test_uniform(mft_test_rng *r, double lo, double hi)
 {
     unsigned long long x = r->s;
     x ^= x >> 12; x ^= x << 25; x ^= x >> 27;
@@ -93,7 +93,7 @@ static double mft_test_uniform(mft_test_rng *r, double lo, double hi)
     return lo + (hi - lo) * (double)((x * 2685821657736338717ULL) >> 11) / 9007199254740992.0;
 }
 
-static int mft_test_report(void)
+static inline int mft_test_report(void)
 {
     printf("%d passed, %d failed\n", mft_test_passed_, mft_test_failed_);
     return mft_test_failed_ ? 1 : 0;
