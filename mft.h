@@ -977,10 +977,11 @@ MFT__DEF int mft_connector_elongations(const mft_model *M, const double *q, int 
  * (w = gamma everywhere), so a semismooth Newton flips its active minimiser
  * from one iteration to the next and cycles. We use the soft-min at the
  * smoothing scale of the SFB function, tau = eps:
- *     w_d = m - tau log sum_i exp(-(w_i - m)/tau),  m = min_i w_i,
- * over the distinct end values (SPC: gamma, gamma - H tan phi1; TPC: gamma and
- * the two far ends). It lies within tau*log(3) below the min, equals it once the
- * ends differ by a few tau, and where ends tie under contact it gives the
+ *     w_d = m - tau log((1/n) sum_i exp(-(w_i - m)/tau)),  m = min_i w_i,
+ * over the n distinct end values (SPC: gamma, gamma - H tan phi1; TPC: gamma
+ * and the two far ends). It equals the min where all ends tie (the reference
+ * state) and lies at most tau*log(n) above it once one end is a few tau below
+ * the others, and where ends tie under contact it gives the
  * two-point resistance to relative rotation that a single min cannot
  * (docs/MODEL.md). d w_d = sum p_i d w_i, p_i the soft-max weights;
  * d2 w_d = sum p_i d2 w_i - (1/tau)(sum p_i dw_i dw_i^T - dw_d dw_d^T). */
@@ -1009,7 +1010,7 @@ static void mft__connector_gap(const mft_model *M, const double *q, int j, mft__
     for (i = 0; i < ne; ++i) { p[i] = exp(-(e[i]->v - m) / tau); S += p[i]; }
     for (i = 0; i < ne; ++i) p[i] /= S;
     mft__sc_zero(gap);
-    gap->v = m - tau * log(S);
+    gap->v = m - tau * log(S / ne); /* normalised: exact where all ends tie (q = 0) */
     for (i = 0; i < ne; ++i) mft__sc_axpy(gap, e[i], p[i]);
     /* curvature of the soft-min: -(1/tau) (sum p_i g_i g_i^T - g g^T) */
     for (i = 0; i < ne; ++i) {
@@ -1577,7 +1578,9 @@ static void mft__newton_fill(mft_newton_opts *o)
 MFT__DEF size_t mft_newton_workspace_size(int nx)
 {
     size_t n = (size_t)nx;
-    return sizeof(double) * (3 * n * n + 9 * n) + sizeof(int) * n + 64;
+    /* the pivots take a double slot each so the size stays a multiple of 8:
+     * mft_quasistatic places its state vectors right after this workspace */
+    return sizeof(double) * (3 * n * n + 10 * n) + 64;
 }
 
 typedef struct mft__nws {
