@@ -452,8 +452,15 @@ MFT__DEF const char *mft_version(void) { return MFT_VERSION_STRING; }
 MFT__DEF int mft_law_init(mft_law *law, int nseg, const double *k, const double *brk)
 {
     int j;
+    double kc[MFT_LAW_MAX_SEG], bc[MFT_LAW_MAX_SEG];
     if (!law || !k || nseg < 1 || nseg > MFT_LAW_MAX_SEG) return MFT_ERR_LAW;
     if (nseg > 1 && !brk) return MFT_ERR_LAW;
+    /* k and brk may point into *law itself (mft_model_init re-initialises a
+     * law in place): copy them before clearing it */
+    for (j = 0; j < nseg; ++j) kc[j] = k[j];
+    for (j = 0; j + 1 < nseg; ++j) bc[j] = brk[j];
+    k = kc;
+    brk = bc;
     memset(law, 0, sizeof *law);
     law->nseg = nseg;
     for (j = 0; j < nseg; ++j) {
