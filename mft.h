@@ -1683,7 +1683,16 @@ MFT__DEF int mft_stability(const mft_model *M, const mft_load *load, const doubl
     if (mft_residual(M, load, x, r, J) != MFT_OK) { if (!work) MFT_FREE(mem, NULL); return MFT_ERR_NONFINITE; }
     /* coordinate scaling (the Hessian diagonal): inertia is invariant, the
      * rank decisions are better conditioned (u is ~1/H1 times stiffer). */
-    for (i = 0; i < nq; ++i) { double d = fabs(J[i * nx + i]); sc[i] = 1.0 / sqrt(d > 1e-12 ? d : 1e-12); }
+    {
+        /* floor relative to the largest diagonal: a coordinate the energy does
+         * not see directly (u of a module, held only by g_C, g_F) has a zero
+         * diagonal, and an absolute floor scaled it by 1e6, which made the
+         * constraint rows nearly dependent and the null space too large */
+        double dmax = 0.0;
+        for (i = 0; i < nq; ++i) if (fabs(J[i * nx + i]) > dmax) dmax = fabs(J[i * nx + i]);
+        if (!(dmax > 0.0)) dmax = 1.0;
+        for (i = 0; i < nq; ++i) { double d = fabs(J[i * nx + i]); sc[i] = 1.0 / sqrt(d > 1e-6 * dmax ? d : 1e-6 * dmax); }
+    }
     /* active constraint rows: g_C, g_F, active contacts, end constraint */
     for (k = 0; k < nx - nq; ++k) {
         int row = nq + k, use;
