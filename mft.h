@@ -393,6 +393,112 @@ MFTDEF void mft_state_label(const int *bits, int nbits, char *buf);
  * 16 >>studies : fold-state sweeps, transition graphs, distributions, maps
  * (S9, S11, S12).
  * ==================================================================== */
+/* A stable state found by the sweep. bits in S11 order (free end -> base:
+ * helical N-1, circular N-2, helical N-2, ..., circular 0, helical 0);
+ * code = the bits as a binary number (first bit most significant), so the
+ * hex label is code printed in hex with whole digits. */
+#define MFT_STATE_MAX_X (9 * MFT_MAX_MODULES)
+typedef struct mft_state {
+    int                nbits;
+    int                bits[2 * MFT_MAX_MODULES];
+    unsigned long long code;
+    char               label[20];
+    int                nx;                 /* force-control unknowns             */
+    double             x[MFT_STATE_MAX_X]; /* (nx) q, multipliers               */
+    mft_end            end;                /* end outputs at zero load           */
+    double             energy;             /* internal energy [N mm]             */
+    double             min_eig;            /* smallest reduced eigenvalue        */
+    int                seeds;              /* combinations that relaxed here     */
+    int                first_seed;         /* code of the first such combination */
+    int                twin;               /* 1: another kept state has this label */
+} mft_state;
+
+typedef struct mft_sweep_opts {
+    double          tol_merge;   /* max |dq| for "same configuration"; default 1e-5 */
+    int             no_perturb;  /* 1: do not perturb saddles along the unstable mode */
+    double          perturb;     /* max |dq| of that perturbation; default 0.02       */
+    mft_newton_opts newton;      /* relaxation options (relax forced to 1);
+                                    max_iter default 400                             */
+} mft_sweep_opts;
+
+typedef struct mft_sweep_info {
+    int ncombos;      /* 2^nbits                                         */
+    int nconverged;   /* relaxations that converged                       */
+    int nsaddle;      /* relaxations that ended on an unstable equilibrium */
+    int nrescued;     /* ... of which a perturbation found a stable state  */
+    int nfailed;      /* relaxations that did not converge                 */
+    int ntwins;       /* labels held by two or more distinct configurations */
+} mft_sweep_info;
+
+/* Wedge moment h(w) = int_0^w s f(s) ds of a law (MODEL-NOTES §9): a helical
+ * fold whose elongation grows linearly along it is stationary where h = 0. */
+MFTDEF double mft_law_wedge_moment(const mft_law *law, double w);
+/* Bit index (S11 order) of module m's helical fold / interface j's circular fold. */
+MFTDEF int mft_fold_bit_helical(const mft_model *model, int m);
+MFTDEF int mft_fold_bit_circular(const mft_model *model, int j);
+/* Initial point x (force-control size) for a fold-state combination: closed
+ * folds near w = 0, open folds toward the law's open stable phase. code holds
+ * the bits (bit nbits-1-i of code = bits[i]). Returns MFT_OK. */
+MFTDEF int mft_sweep_seed(const mft_model *model, unsigned long long code, double *x);
+/* Relax x (force control, load may be NULL = unloaded) into a nearby
+ * equilibrium and classify it; on a saddle, perturb along the unstable mode
+ * (both signs) and relax again unless no_perturb. Returns MFT_OK (x stable),
+ * 1 (x converged but unstable), or a negative code. */
+MFTDEF int mft_relax_stable(const mft_model *model, const mft_load *load, double *x,
+                            const mft_sweep_opts *opts, mft_stability_info *si, int *rescued);
+/* All 2^n combinations (n = 2N-1 <= 24): seed, relax, keep the stable ones,
+ * merge duplicates. states: caller array of cap entries; combo_state
+ * (2^n, may be NULL) receives the kept state index of each combination or -1.
+ * Returns the number of stable states (>= 0) or a negative code
+ * (MFT_ERR_CAPACITY if more than cap states). */
+MFTDEF int mft_sweep(const mft_model *model, const mft_sweep_opts *opts, mft_state *states, int cap,
+                     int *combo_state, mft_sweep_info *info);
+/* Label <-> bits: parse a hex label into nbits bits (S11 order). */
+MFTDEF int mft_label_to_bits(const char *label, int nbits, int *bits);
+/* Index of the state with this label (first one), or -1. */
+MFTDEF int mft_state_find(const mft_state *s, int n, const char *label);
+/* Number of open helical folds of a state. */
+MFTDEF int mft_state_open_helical(const mft_model *model, const mft_state *s);
+/* Hamming-1 graph: edges[2e], edges[2e+1] (i < j). Returns the number of
+ * edges, or MFT_ERR_CAPACITY if more than cap. */
+MFTDEF int mft_graph_hamming(const mft_state *s, int n, int *edges, int cap);
+/* Shortest path (BFS) over edges (directed = 0: both ways). path receives the
+ * state indices from -> to; returns its number of nodes, 0 if unreachable. */
+MFTDEF int mft_graph_shortest_path(int n, const int *edges, int ne, int directed, int from, int to,
+                                   int *path, int cap);
+
+/* Mechanical transitions (beyond the Hamming graph). */
+enum { MFT_RAMP_FORCE_UP = 0, MFT_RAMP_FORCE_DOWN = 1, MFT_RAMP_DISP_UP = 2, MFT_RAMP_DISP_DOWN = 3 };
+typedef struct mft_transition {
+    int    from, to;     /* state indices; to = -1: landed in no listed state    */
+    int    ramp;         /* MFT_RAMP_*                                          */
+    double load;         /* switching end force [N] or end displacement [mm]    */
+    int    nflip;        /* folds that changed in the snap (>1: avalanche)       */
+    char   label[20];    /* fold-state label right after the snap (under load)   */
+} mft_transition;
+typedef struct mft_ramp_opts {
+    double fmax;      /* force ramp range [N]; default 3                          */
+    double umax;      /* displacement ramp range [mm]; default 8                  */
+    int    nsteps;    /* steps over the range; default 60                         */
+    int    nbisect;   /* bisections of the switching load; default 6              */
+    int    ramps;     /* bit mask of (1 << MFT_RAMP_*); 0 = all four               */
+    mft_sweep_opts sweep;
+} mft_ramp_opts;
+/* From each state ramp the end load until the fold state changes; unload the
+ * landed configuration back to zero load and match it among states. Writes up
+ * to cap transitions; returns their number or a negative code. */
+MFTDEF int mft_transitions(const mft_model *model, const mft_state *s, int n, const mft_ramp_opts *opts,
+                           mft_transition *out, int cap);
+
+/* Outputs. theta_ref > 0 normalises the end slope of the node colours. */
+MFTDEF int mft_states_write_csv(const char *path, const mft_model *model, const mft_state *s, int n,
+                                double theta_ref, double l0);
+MFTDEF int mft_graph_write_dot(const char *path, const mft_state *s, int n, const int *edges, int ne,
+                               const mft_transition *tr, int ntr, double theta_ref, const char *title);
+MFTDEF int mft_graph_write_svg(const char *path, const mft_state *s, int n, const int *edges, int ne,
+                               const mft_transition *tr, int ntr, double theta_ref, const char *title);
+/* Equal-weight histogram of v (n values) over [lo, hi) in nbins bins. */
+MFTDEF void mft_histogram(const double *v, int n, double lo, double hi, int nbins, int *counts);
 /* >>studies-api-end */
 
 /* ======================================================================
@@ -1969,6 +2075,592 @@ MFT__DEF int mft_history_write_csv(const mft_model *M, const mft_history *h, con
 /* >>dynamic-impl-end */
 
 /* >>studies-impl */
+MFT__DEF double mft_law_wedge_moment(const mft_law *L, double w)
+{
+    /* int_0^w s f(s) ds: the integrand is cubic on each segment, so Simpson's
+     * rule between breakpoints is exact */
+    double a = 0.0, h = 0.0;
+    int j;
+    if (!(w > 0.0)) return 0.0;
+    for (j = 0; j <= L->nseg - 1 && a < w; ++j) {
+        double b = j + 1 < L->nseg ? L->brk[j] : w, m;
+        if (b > w) b = w;
+        if (b <= a) continue;
+        m = 0.5 * (a + b);
+        h += (b - a) / 6.0 * (a * mft_law_force(L, a) + 4.0 * m * mft_law_force(L, m) + b * mft_law_force(L, b));
+        a = b;
+    }
+    return h;
+}
+
+MFT__DEF int mft_fold_bit_helical(const mft_model *M, int m) { return 2 * (M->N - 1 - m); }
+MFT__DEF int mft_fold_bit_circular(const mft_model *M, int j) { return 2 * (M->N - 1 - j) - 1; }
+
+static int mft__code_bit(unsigned long long code, int nbits, int i) { return (int)((code >> (nbits - 1 - i)) & 1ULL); }
+
+static unsigned long long mft__bits_code(const int *bits, int nb)
+{
+    unsigned long long c = 0;
+    int i;
+    for (i = 0; i < nb; ++i) c = (c << 1) | (unsigned long long)(bits[i] != 0);
+    return c;
+}
+
+/* Largest open stable phase of a law; a law without one gets 1 mm (a nominal
+ * opening: the relaxation then shows that the fold cannot stay open). */
+static double mft__open_target(const mft_law *L)
+{
+    double w[MFT_LAW_MAX_SEG], t = 0.0;
+    int n = mft_law_stable_phases(L, w, MFT_LAW_MAX_SEG), i;
+    for (i = 0; i < n && i < MFT_LAW_MAX_SEG; ++i) if (w[i] > t) t = w[i];
+    return t > 0.0 ? t : 1.0;
+}
+
+/* On the manifold g_C = g_F = 0 of a module, parametrised by alpha1 = sig*phi1:
+ * g_C gives u, g_F gives alpha2 on the branch through 0. */
+static int mft__module_on_manifold(const mft_model *M, double al1, double *u, double *al2)
+{
+    double s = sin(al1), h = sin(0.5 * al1), cm1 = -2.0 * h * h, c0;
+    double dz = M->l * cm1 - M->H * s, ds = M->l * s + M->H * cm1;
+    *u = -(dz * M->cb + ds * M->sb) / M->cb;
+    c0 = M->cb * (1.0 - *u / M->l);
+    if (c0 > 1.0 || c0 < -1.0) return 0;
+    *al2 = M->beta - acos(c0);
+    return 1;
+}
+
+static double mft__module_wa_at(const mft_model *M, double *q, int m, double al1)
+{
+    double u, al2, w[2];
+    if (!mft__module_on_manifold(M, al1, &u, &al2)) return -HUGE_VAL;
+    q[3 * m] = u; q[3 * m + 1] = M->sig[m] * al1; q[3 * m + 2] = M->sig[m] * al2;
+    mft_module_elongations(M, q, m, w);
+    if (w[0] < -1e-9) return -HUGE_VAL; /* D/E end would penetrate */
+    return w[1];
+}
+
+/* Open module m so that wa = target (the smallest |alpha1| that reaches it). */
+static void mft__module_open(const mft_model *M, double *q, int m, double target)
+{
+    double best_a = 0.0, best_w = -HUGE_VAL;
+    int sg, k, found = 0;
+    for (k = 1; k <= 300 && !found; ++k) {
+        for (sg = -1; sg <= 1; sg += 2) {
+            double a1 = sg * 0.004 * k, w1 = mft__module_wa_at(M, q, m, a1);
+            if (w1 > best_w) { best_w = w1; best_a = a1; }
+            if (w1 >= target) {
+                double lo = sg * 0.004 * (k - 1), hi = a1;
+                int it;
+                for (it = 0; it < 50; ++it) {
+                    double mid = 0.5 * (lo + hi);
+                    if (mft__module_wa_at(M, q, m, mid) >= target) hi = mid; else lo = mid;
+                }
+                best_a = hi; found = 1;
+                break;
+            }
+        }
+    }
+    (void)mft__module_wa_at(M, q, m, best_a);
+}
+
+MFT__DEF int mft_sweep_seed(const mft_model *M, unsigned long long code, double *x)
+{
+    int nb, m, j, k, nx;
+    if (!M || !x) return MFT_ERR_ARG;
+    nb = 2 * M->N - 1;
+    nx = mft_model_nx(M, MFT_CONTROL_FORCE);
+    memset(x, 0, sizeof(double) * (size_t)nx);
+    for (m = 0; m < M->N; ++m)
+        if (mft__code_bit(code, nb, mft_fold_bit_helical(M, m)))
+            mft__module_open(M, x, m, mft__open_target(&M->helic[m]));
+    for (j = 0; j + 1 < M->N; ++j) {
+        double w[4], L[2], mean = 0.0, lsum = 0.0, wmin = 0.0;
+        int np, p, gi = 3 * M->N + j;
+        x[gi] = 0.0;
+        np = mft_connector_elongations(M, x, j, w);
+        L[0] = np == 1 ? M->H : M->H1; L[1] = M->H2;
+        for (p = 0; p < np; ++p) {
+            lsum += L[p];
+            if (w[2 * p + 1] < wmin) wmin = w[2 * p + 1];
+        }
+        /* mean elongation over the pairs: each pair varies linearly 0 -> w_b */
+        mean = 0.0;
+        for (p = 0; p < np; ++p) mean += 0.5 * L[p] * w[2 * p + 1];
+        mean /= lsum;
+        if (mft__code_bit(code, nb, mft_fold_bit_circular(M, j))) x[gi] = mft__open_target(&M->circ[j]) - mean;
+        else x[gi] = -wmin;
+    }
+    for (k = 0; k < M->nlam; ++k) x[M->nq + M->nmu + k] = mft__contact_off(M, k) ? 0.0 : M->eps;
+    return MFT_OK;
+}
+
+static void mft__sweep_fill(mft_sweep_opts *o, const mft_sweep_opts *in)
+{
+    if (in) *o = *in; else memset(o, 0, sizeof *o);
+    if (o->tol_merge <= 0.0) o->tol_merge = 1e-5;
+    if (o->perturb <= 0.0) o->perturb = 0.02;
+    if (o->newton.max_iter <= 0) o->newton.max_iter = 400;
+    o->newton.relax = 1;
+}
+
+MFT__DEF int mft_relax_stable(const mft_model *M, const mft_load *load, double *x, const mft_sweep_opts *opts,
+                              mft_stability_info *si, int *rescued)
+{
+    mft_sweep_opts o;
+    mft_solve_info inf;
+    mft_stability_info sdummy;
+    double dir[4 * MFT_MAX_MODULES], xt[MFT_STATE_MAX_X + 1];
+    int st, nx, sg, i;
+    if (!M || !x) return MFT_ERR_ARG;
+    if (!si) si = &sdummy;
+    if (rescued) *rescued = 0;
+    mft__sweep_fill(&o, opts);
+    nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
+    st = mft_newton(M, load, x, &o.newton, &inf, NULL);
+    if (st != MFT_OK) return st;
+    st = mft_stability(M, load, x, si, dir, NULL);
+    if (st != MFT_OK) return st;
+    if (si->stable) return MFT_OK;
+    if (o.no_perturb) return 1;
+    {
+        double dm = mft__maxabs(dir, M->nq);
+        if (!(dm > 0.0)) return 1;
+        for (sg = -1; sg <= 1; sg += 2) {
+            mft_stability_info s2;
+            memcpy(xt, x, sizeof(double) * (size_t)nx);
+            for (i = 0; i < M->nq; ++i) xt[i] += sg * o.perturb * dir[i] / dm;
+            if (mft_newton(M, load, xt, &o.newton, &inf, NULL) != MFT_OK) continue;
+            if (mft_stability(M, load, xt, &s2, NULL, NULL) != MFT_OK || !s2.stable) continue;
+            memcpy(x, xt, sizeof(double) * (size_t)nx);
+            *si = s2;
+            if (rescued) *rescued = 1;
+            return MFT_OK;
+        }
+    }
+    return 1;
+}
+
+static double mft__qdist(const double *a, const double *b, int n)
+{
+    double d = 0.0;
+    int i;
+    for (i = 0; i < n; ++i) if (fabs(a[i] - b[i]) > d) d = fabs(a[i] - b[i]);
+    return d;
+}
+
+static void mft__state_fill(const mft_model *M, const double *x, const mft_stability_info *si, mft_state *s)
+{
+    mft_energies e;
+    memset(s, 0, sizeof *s);
+    s->nx = mft_model_nx(M, MFT_CONTROL_FORCE);
+    memcpy(s->x, x, sizeof(double) * (size_t)s->nx);
+    s->nbits = mft_fold_states(M, x, s->bits);
+    s->code = mft__bits_code(s->bits, s->nbits);
+    mft_state_label(s->bits, s->nbits, s->label);
+    mft_end_outputs(M, x, &s->end);
+    mft_energies_eval(M, NULL, x, &e);
+    s->energy = e.helical + e.connector;
+    s->min_eig = si ? si->min_eig : 0.0;
+}
+
+MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state *states, int cap,
+                       int *combo_state, mft_sweep_info *info)
+{
+    mft_sweep_opts o;
+    mft_sweep_info dummy;
+    double x[MFT_STATE_MAX_X];
+    int nb, n = 0, i, j;
+    unsigned long long c, nc;
+    if (!M || !states || cap < 1) return MFT_ERR_ARG;
+    if (!info) info = &dummy;
+    memset(info, 0, sizeof *info);
+    mft__sweep_fill(&o, opts);
+    nb = 2 * M->N - 1;
+    if (nb > 24) return MFT_ERR_CAPACITY;
+    nc = 1ULL << nb;
+    info->ncombos = (int)nc;
+    for (c = 0; c < nc; ++c) {
+        mft_stability_info si;
+        int rc, resc = 0, bits[2 * MFT_MAX_MODULES], found = -1;
+        unsigned long long code;
+        if (combo_state) combo_state[c] = -1;
+        mft_sweep_seed(M, c, x);
+        rc = mft_relax_stable(M, NULL, x, &o, &si, &resc);
+        if (rc < 0) { info->nfailed++; continue; }
+        info->nconverged++;
+        if (rc == 1 || resc) info->nsaddle++;
+        if (rc == 1) continue;
+        if (resc) info->nrescued++;
+        mft_fold_states(M, x, bits);
+        code = mft__bits_code(bits, nb);
+        for (i = 0; i < n; ++i)
+            if (states[i].code == code && mft__qdist(states[i].x, x, M->nq) < o.tol_merge) { found = i; break; }
+        if (found < 0) {
+            if (n >= cap) return MFT_ERR_CAPACITY;
+            mft__state_fill(M, x, &si, &states[n]);
+            states[n].first_seed = (int)c;
+            found = n++;
+        }
+        states[found].seeds++;
+        if (combo_state) combo_state[c] = found;
+    }
+    /* sort by code (insertion sort), remap the combination indices through
+     * first_seed (unique: each state was first reached by one combination) */
+    {
+        int *oldseed = NULL, *seedmap = NULL;
+        mft_state tmp;
+        if (combo_state) {
+            oldseed = (int *)MFT_MALLOC(sizeof(int) * ((size_t)n + 1 + (size_t)nc), NULL);
+            if (!oldseed) return MFT_ERR_NOMEM;
+            seedmap = oldseed + n + 1;
+            for (i = 0; i < n; ++i) oldseed[i] = states[i].first_seed;
+        }
+        for (i = 1; i < n; ++i) {
+            tmp = states[i];
+            for (j = i - 1; j >= 0 && states[j].code > tmp.code; --j) states[j + 1] = states[j];
+            states[j + 1] = tmp;
+        }
+        if (combo_state) {
+            for (i = 0; i < n; ++i) seedmap[states[i].first_seed] = i;
+            for (c = 0; c < nc; ++c)
+                if (combo_state[c] >= 0) combo_state[c] = seedmap[oldseed[combo_state[c]]];
+            MFT_FREE(oldseed, NULL);
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        states[i].twin = 0;
+        for (j = 0; j < n; ++j) if (j != i && states[j].code == states[i].code) states[i].twin = 1;
+    }
+    for (i = 0; i < n; ++i)
+        if (states[i].twin && (i == 0 || states[i - 1].code != states[i].code)) info->ntwins++;
+    return n;
+}
+
+MFT__DEF int mft_label_to_bits(const char *label, int nbits, int *bits)
+{
+    unsigned long long c = 0;
+    int nd, i, pad;
+    if (!label || !bits || nbits < 1 || nbits > 63) return MFT_ERR_ARG;
+    nd = (int)strlen(label);
+    if (nd != (nbits + 3) / 4) return MFT_ERR_PARSE;
+    for (i = 0; i < nd; ++i) {
+        int ch = label[i], v;
+        if (ch >= '0' && ch <= '9') v = ch - '0';
+        else if (ch >= 'A' && ch <= 'F') v = ch - 'A' + 10;
+        else if (ch >= 'a' && ch <= 'f') v = ch - 'a' + 10;
+        else return MFT_ERR_PARSE;
+        c = (c << 4) | (unsigned long long)v;
+    }
+    pad = 4 * nd - nbits;
+    if (pad > 0 && (c >> nbits) != 0) return MFT_ERR_PARSE; /* padding must be zero */
+    for (i = 0; i < nbits; ++i) bits[i] = mft__code_bit(c, nbits, i);
+    return MFT_OK;
+}
+
+MFT__DEF int mft_state_find(const mft_state *s, int n, const char *label)
+{
+    int i;
+    for (i = 0; i < n; ++i) if (strcmp(s[i].label, label) == 0) return i;
+    return -1;
+}
+
+MFT__DEF int mft_state_open_helical(const mft_model *M, const mft_state *s)
+{
+    int m, c = 0;
+    for (m = 0; m < M->N; ++m) c += s->bits[mft_fold_bit_helical(M, m)] != 0;
+    return c;
+}
+
+static int mft__popcount(unsigned long long v)
+{
+    int c = 0;
+    while (v) { v &= v - 1; ++c; }
+    return c;
+}
+
+MFT__DEF int mft_graph_hamming(const mft_state *s, int n, int *edges, int cap)
+{
+    int i, j, ne = 0;
+    for (i = 0; i < n; ++i)
+        for (j = i + 1; j < n; ++j)
+            if (mft__popcount(s[i].code ^ s[j].code) == 1) {
+                if (ne >= cap) return MFT_ERR_CAPACITY;
+                edges[2 * ne] = i; edges[2 * ne + 1] = j;
+                ++ne;
+            }
+    return ne;
+}
+
+MFT__DEF int mft_graph_shortest_path(int n, const int *edges, int ne, int directed, int from, int to, int *path,
+                                     int cap)
+{
+    int *prev, *queue, head = 0, tail = 0, e, len = 0, v;
+    if (n < 1 || from < 0 || from >= n || to < 0 || to >= n || !path || cap < 1) return MFT_ERR_ARG;
+    prev = (int *)MFT_MALLOC(sizeof(int) * 2 * (size_t)n, NULL);
+    if (!prev) return MFT_ERR_NOMEM;
+    queue = prev + n;
+    for (v = 0; v < n; ++v) prev[v] = -2;
+    prev[from] = -1;
+    queue[tail++] = from;
+    while (head < tail && prev[to] == -2) {
+        int u = queue[head++];
+        for (e = 0; e < ne; ++e) {
+            int a = edges[2 * e], b = edges[2 * e + 1], w = -1;
+            if (a == u) w = b;
+            else if (!directed && b == u) w = a;
+            if (w >= 0 && w < n && prev[w] == -2) { prev[w] = u; queue[tail++] = w; }
+        }
+    }
+    if (prev[to] != -2) {
+        for (v = to; v != -1; v = prev[v]) ++len;
+        if (len > cap) { MFT_FREE(prev, NULL); return MFT_ERR_CAPACITY; }
+        e = len;
+        for (v = to; v != -1; v = prev[v]) path[--e] = v;
+    }
+    MFT_FREE(prev, NULL);
+    return len;
+}
+
+static void mft__ramp_load(int ramp, double val, double uz0, mft_load *ld)
+{
+    memset(ld, 0, sizeof *ld);
+    if (ramp >= MFT_RAMP_DISP_UP) { ld->control = MFT_CONTROL_DISP; ld->uz = uz0 + val; }
+    else ld->Fz = val;
+}
+
+static int mft__same_bits(const int *a, const int *b, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) if ((a[i] != 0) != (b[i] != 0)) return 0;
+    return 1;
+}
+
+/* One ramp from state `from`; returns 1 and fills t if the fold state changed. */
+static int mft__ramp_one(const mft_model *M, const mft_state *s, int n, int from, int ramp, const mft_ramp_opts *o,
+                         mft_transition *t)
+{
+    double x[MFT_STATE_MAX_X + 1], xl[MFT_STATE_MAX_X + 1], xh[MFT_STATE_MAX_X + 1];
+    double range = ramp >= MFT_RAMP_DISP_UP ? o->umax : o->fmax, sgn = (ramp % 2 == 0) ? 1.0 : -1.0;
+    double dl = range / o->nsteps, lo = 0.0, hi = 0.0, uz0 = s[from].end.uz;
+    int nx = mft_model_nx(M, ramp >= MFT_RAMP_DISP_UP ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE);
+    int nxf = mft_model_nx(M, MFT_CONTROL_FORCE), step, bits[2 * MFT_MAX_MODULES], nb = s[from].nbits, k, changed = 0;
+    mft_load ld;
+    memset(x, 0, sizeof x);
+    memcpy(x, s[from].x, sizeof(double) * (size_t)nxf);
+    memcpy(xl, x, sizeof x);
+    for (step = 1; step <= o->nsteps && !changed; ++step) {
+        double val = sgn * dl * step;
+        memcpy(xh, xl, sizeof x);
+        mft__ramp_load(ramp, val, uz0, &ld);
+        if (mft_relax_stable(M, &ld, xh, &o->sweep, NULL, NULL) != MFT_OK) return 0; /* lost: stop here */
+        mft_fold_states(M, xh, bits);
+        if (!mft__same_bits(bits, s[from].bits, nb)) { changed = 1; hi = val; }
+        else { lo = val; memcpy(xl, xh, sizeof x); }
+    }
+    if (!changed) return 0;
+    for (k = 0; k < o->nbisect; ++k) {
+        double mid = 0.5 * (lo + hi);
+        memcpy(x, xl, sizeof x);
+        mft__ramp_load(ramp, mid, uz0, &ld);
+        if (mft_relax_stable(M, &ld, x, &o->sweep, NULL, NULL) != MFT_OK) break;
+        mft_fold_states(M, x, bits);
+        if (!mft__same_bits(bits, s[from].bits, nb)) { hi = mid; memcpy(xh, x, sizeof x); }
+        else { lo = mid; memcpy(xl, x, sizeof x); }
+    }
+    memset(t, 0, sizeof *t);
+    t->from = from;
+    t->ramp = ramp;
+    t->load = hi;
+    mft_fold_states(M, xh, bits);
+    mft_state_label(bits, nb, t->label);
+    for (k = 0; k < nb; ++k) t->nflip += (bits[k] != 0) != (s[from].bits[k] != 0);
+    /* unload in the same steps, then release the end */
+    {
+        int ns = (int)ceil(fabs(hi) / dl - 1e-9), i, best = -1;
+        double bd = HUGE_VAL;
+        unsigned long long code;
+        for (i = ns - 1; i >= 0; --i) {
+            double val = hi * i / (ns > 0 ? ns : 1);
+            mft__ramp_load(ramp, val, uz0, &ld);
+            if (mft_relax_stable(M, &ld, xh, &o->sweep, NULL, NULL) != MFT_OK) break;
+        }
+        (void)nx;
+        if (mft_relax_stable(M, NULL, xh, &o->sweep, NULL, NULL) != MFT_OK) { t->to = -1; return 1; }
+        mft_fold_states(M, xh, bits);
+        code = mft__bits_code(bits, nb);
+        for (i = 0; i < n; ++i) {
+            double d;
+            if (s[i].code != code) continue;
+            d = mft__qdist(s[i].x, xh, M->nq);
+            if (d < bd) { bd = d; best = i; }
+        }
+        t->to = best;
+    }
+    return 1;
+}
+
+MFT__DEF int mft_transitions(const mft_model *M, const mft_state *s, int n, const mft_ramp_opts *opts,
+                             mft_transition *out, int cap)
+{
+    mft_ramp_opts o;
+    int i, r, nt = 0;
+    if (!M || !s || n < 0 || (!out && cap > 0)) return MFT_ERR_ARG;
+    if (opts) o = *opts; else memset(&o, 0, sizeof o);
+    if (o.fmax <= 0.0) o.fmax = 3.0;
+    if (o.umax <= 0.0) o.umax = 8.0;
+    if (o.nsteps <= 0) o.nsteps = 60;
+    if (o.nbisect <= 0) o.nbisect = 6;
+    if (o.ramps == 0) o.ramps = 15;
+    for (i = 0; i < n; ++i)
+        for (r = 0; r < 4; ++r) {
+            mft_transition t;
+            if (!(o.ramps & (1 << r))) continue;
+            if (!mft__ramp_one(M, s, n, i, r, &o, &t)) continue;
+            if (nt >= cap) return MFT_ERR_CAPACITY;
+            out[nt++] = t;
+        }
+    return nt;
+}
+
+static void mft__colour(double t, char *buf)
+{
+    /* diverging map: -1 blue, 0 light grey, +1 red */
+    double r, g, b;
+    if (!(t == t)) t = 0.0;
+    if (t > 1.0) t = 1.0;
+    if (t < -1.0) t = -1.0;
+    if (t >= 0.0) { r = 0.93 + 0.07 * t; g = 0.93 - 0.75 * t; b = 0.93 - 0.80 * t; }
+    else { r = 0.93 + 0.80 * t; g = 0.93 + 0.55 * t; b = 0.93 + 0.07 * t; }
+    sprintf(buf, "#%02x%02x%02x", (int)(255 * r + 0.5), (int)(255 * g + 0.5), (int)(255 * b + 0.5));
+}
+
+static const char *mft__ramp_name(int r)
+{
+    static const char *nm[4] = {"F+", "F-", "u+", "u-"};
+    return r >= 0 && r < 4 ? nm[r] : "?";
+}
+
+MFT__DEF int mft_states_write_csv(const char *path, const mft_model *M, const mft_state *s, int n, double theta_ref,
+                                  double l0)
+{
+    FILE *f;
+    int i, k;
+    if (!path || !M || (!s && n > 0)) return MFT_ERR_ARG;
+    f = fopen(path, "w");
+    if (!f) return MFT_ERR_ARG;
+    fprintf(f, "index,label,bits,open_helical,seeds,twin,theta,theta_norm,uz,us,uz_l0,us_l0,energy,min_eig\n");
+    for (i = 0; i < n; ++i) {
+        fprintf(f, "%d,%s,", i, s[i].label);
+        for (k = 0; k < s[i].nbits; ++k) fputc(s[i].bits[k] ? '1' : '0', f);
+        fprintf(f, ",%d,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g\n", mft_state_open_helical(M, &s[i]), s[i].seeds,
+                s[i].twin, s[i].end.theta, theta_ref > 0.0 ? s[i].end.theta / theta_ref : 0.0, s[i].end.uz,
+                s[i].end.us, s[i].end.uz / l0, s[i].end.us / l0, s[i].energy, s[i].min_eig);
+    }
+    fclose(f);
+    return MFT_OK;
+}
+
+MFT__DEF int mft_graph_write_dot(const char *path, const mft_state *s, int n, const int *edges, int ne,
+                                 const mft_transition *tr, int ntr, double theta_ref, const char *title)
+{
+    FILE *f;
+    int i;
+    char col[16];
+    if (!path || (!s && n > 0)) return MFT_ERR_ARG;
+    f = fopen(path, "w");
+    if (!f) return MFT_ERR_ARG;
+    fprintf(f, "digraph mft_states {\n  label=\"%s\";\n  node [shape=circle, style=filled, fontname=\"Helvetica\"];\n",
+            title ? title : "");
+    for (i = 0; i < n; ++i) {
+        mft__colour(theta_ref > 0.0 ? s[i].end.theta / theta_ref : 0.0, col);
+        fprintf(f, "  s%d [label=\"%s\", fillcolor=\"%s\", tooltip=\"theta=%.4g uz=%.4g us=%.4g\"];\n", i, s[i].label,
+                col, s[i].end.theta, s[i].end.uz, s[i].end.us);
+    }
+    for (i = 0; i < ne; ++i) fprintf(f, "  s%d -> s%d [dir=none, color=\"#777777\"];\n", edges[2 * i], edges[2 * i + 1]);
+    for (i = 0; i < ntr; ++i) {
+        if (tr[i].to < 0 || tr[i].to == tr[i].from) continue;
+        fprintf(f, "  s%d -> s%d [color=\"%s\", label=\"%s %.3g%s\", constraint=false];\n", tr[i].from, tr[i].to,
+                tr[i].ramp < 2 ? "#1f6fd0" : "#d07a1f", mft__ramp_name(tr[i].ramp), tr[i].load,
+                tr[i].nflip > 1 ? " av" : "");
+    }
+    fprintf(f, "}\n");
+    fclose(f);
+    return MFT_OK;
+}
+
+MFT__DEF int mft_graph_write_svg(const char *path, const mft_state *s, int n, const int *edges, int ne,
+                                 const mft_transition *tr, int ntr, double theta_ref, const char *title)
+{
+    FILE *f;
+    double *px, *py;
+    int i, e, maxl = 0, maxc = 1, *cnt, W, Hh;
+    char col[16];
+    if (!path || (!s && n > 0)) return MFT_ERR_ARG;
+    px = (double *)MFT_MALLOC(sizeof(double) * 2 * (size_t)(n + 1) + sizeof(int) * 70, NULL);
+    if (!px) return MFT_ERR_NOMEM;
+    py = px + n + 1;
+    cnt = (int *)(void *)(py + n + 1);
+    for (i = 0; i < 70; ++i) cnt[i] = 0;
+    /* layout: column = number of open folds, rows by code */
+    for (i = 0; i < n; ++i) {
+        int l = mft__popcount(s[i].code);
+        if (l > maxl) maxl = l;
+        px[i] = l;
+        py[i] = cnt[l]++;
+        if (cnt[l] > maxc) maxc = cnt[l];
+    }
+    W = 140 + 110 * (maxl + 1);
+    Hh = 140 + 46 * maxc;
+    for (i = 0; i < n; ++i) {
+        int l = (int)px[i];
+        px[i] = 90 + 110 * l;
+        py[i] = 80 + 46 * (py[i] + 0.5 * (maxc - cnt[l]));
+    }
+    f = fopen(path, "w");
+    if (!f) { MFT_FREE(px, NULL); return MFT_ERR_ARG; }
+    fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" font-family=\"Helvetica,Arial\">\n", W, Hh);
+    fprintf(f, "<defs><marker id=\"ar\" viewBox=\"0 0 10 10\" refX=\"10\" refY=\"5\" markerWidth=\"6\" markerHeight=\"6\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"#1f6fd0\"/></marker>"
+               "<marker id=\"ao\" viewBox=\"0 0 10 10\" refX=\"10\" refY=\"5\" markerWidth=\"6\" markerHeight=\"6\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"#d07a1f\"/></marker></defs>\n");
+    fprintf(f, "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n");
+    fprintf(f, "<text x=\"10\" y=\"22\" font-size=\"14\">%s</text>\n", title ? title : "");
+    fprintf(f, "<text x=\"10\" y=\"40\" font-size=\"11\">columns: number of open folds; grey lines: Hamming-1 pairs; arrows: mechanical transitions (blue force, orange displacement); colour: end slope (blue -, red +)</text>\n");
+    for (e = 0; e < ne; ++e) {
+        int a = edges[2 * e], b = edges[2 * e + 1];
+        fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#999\" stroke-width=\"1\"/>\n", px[a], py[a], px[b], py[b]);
+    }
+    for (e = 0; e < ntr; ++e) {
+        int a = tr[e].from, b = tr[e].to;
+        double dx, dy, d, mx, my;
+        if (b < 0 || b == a) continue;
+        dx = px[b] - px[a]; dy = py[b] - py[a]; d = sqrt(dx * dx + dy * dy);
+        if (d <= 0.0) continue;
+        mx = 0.5 * (px[a] + px[b]) - 0.2 * dy; my = 0.5 * (py[a] + py[b]) + 0.2 * dx;
+        fprintf(f, "<path d=\"M%.1f,%.1f Q%.1f,%.1f %.1f,%.1f\" fill=\"none\" stroke=\"%s\" stroke-width=\"%s\" marker-end=\"url(#%s)\" opacity=\"0.7\"/>\n",
+                px[a], py[a], mx, my, px[b] - 19 * dx / d, py[b] - 19 * dy / d, tr[e].ramp < 2 ? "#1f6fd0" : "#d07a1f",
+                tr[e].nflip > 1 ? "2.2" : "1.2", tr[e].ramp < 2 ? "ar" : "ao");
+    }
+    for (i = 0; i < n; ++i) {
+        mft__colour(theta_ref > 0.0 ? s[i].end.theta / theta_ref : 0.0, col);
+        fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"18\" fill=\"%s\" stroke=\"#333\"/>\n", px[i], py[i], col);
+        fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"12\" text-anchor=\"middle\">%s</text>\n", px[i], py[i] + 4, s[i].label);
+    }
+    fprintf(f, "</svg>\n");
+    fclose(f);
+    MFT_FREE(px, NULL);
+    return MFT_OK;
+}
+
+MFT__DEF void mft_histogram(const double *v, int n, double lo, double hi, int nbins, int *counts)
+{
+    int i;
+    for (i = 0; i < nbins; ++i) counts[i] = 0;
+    if (!(hi > lo) || nbins < 1) return;
+    for (i = 0; i < n; ++i) {
+        int b = (int)floor((v[i] - lo) / (hi - lo) * nbins);
+        if (v[i] == hi) b = nbins - 1;
+        if (b >= 0 && b < nbins) counts[b]++;
+    }
+}
 /* >>studies-impl-end */
 
 /* >>calibration-impl (issue 4) */

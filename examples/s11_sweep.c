@@ -1,0 +1,139 @@
+/* S11 state sweep of the four-module fully bistable MFT, its Hamming-1
+ * transition graph, the p2-style pathway to 1B, and the S12 distributions.
+ *
+ *   cc -O2 -I.. s11_sweep.c -lm && ./a.out [outdir]
+ *
+ * The helical fold law is CHOSEN, NOT FROM THE SI: trilinear k = [1.3, -1.0,
+ * 1.3] N/mm^2, breakpoints [0.2, 1.3] mm (docs/STUDIES.md); Table S1's law
+ * cannot hold a helical wedge open (MODEL-NOTES §9). Circular folds: Table
+ * S1. Interfaces SPC, TPC, SPC; all modules standard; H = pi R.
+ * Writes s11_states.csv, s11_graph.dot, s11_graph.svg, s12_hist.csv,
+ * s12_hist.svg into outdir. */
+#define MFT_IMPLEMENTATION
+#include "../mft.h"
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#define NBIN 16
+
+static void hist_svg(FILE *f, int ox, int oy, const char *name, const int *c, int nb, double lo, double hi,
+                     const char *unit)
+{
+    int i, cm = 1;
+    for (i = 0; i < nb; ++i) if (c[i] > cm) cm = c[i];
+    fprintf(f, "<text x=\"%d\" y=\"%d\" font-size=\"13\">%s</text>\n", ox, oy - 150, name);
+    for (i = 0; i < nb; ++i) {
+        double h = 130.0 * c[i] / cm;
+        fprintf(f, "<rect x=\"%d\" y=\"%.1f\" width=\"%d\" height=\"%.1f\" fill=\"#4a7fb5\" stroke=\"#fff\"/>\n",
+                ox + 15 * i, oy - h, 15, h);
+        if (c[i]) fprintf(f, "<text x=\"%d\" y=\"%.1f\" font-size=\"9\" text-anchor=\"middle\">%d</text>\n", ox + 15 * i + 7, oy - h - 2, c[i]);
+    }
+    fprintf(f, "<line x1=\"%d\" y1=\"%d\" x2=\"%d\" y2=\"%d\" stroke=\"#000\"/>\n", ox, oy, ox + 15 * nb, oy);
+    fprintf(f, "<text x=\"%d\" y=\"%d\" font-size=\"10\">%.3g</text><text x=\"%d\" y=\"%d\" font-size=\"10\" text-anchor=\"end\">%.3g</text>\n",
+            ox, oy + 13, lo, ox + 15 * nb, oy + 13, hi);
+    fprintf(f, "<text x=\"%d\" y=\"%d\" font-size=\"10\" text-anchor=\"middle\">%s</text>\n", ox + 15 * nb / 2, oy + 26, unit);
+}
+
+int main(int argc, char **argv)
+{
+    const char *dir = argc > 1 ? argv[1] : ".";
+    char path[512], msg[160];
+    mft_config cfg = mft_config_default();
+    mft_model M;
+    static mft_state st[256];
+    int edges[4096], path_idx[64], n, ne, i, k, from, to, np;
+    mft_sweep_info info;
+    double kh[3] = {1.3, -1.0, 1.3}, bh[2] = {0.2, 1.3}, tref = 0.0, l0;
+    double th[256], el[256], de[256];
+    int ch[NBIN], ce[NBIN], cd[NBIN];
+    clock_t t0 = clock();
+    double secs;
+    FILE *f;
+
+    cfg.n_modules = 4;
+    mft_law_trilinear(&cfg.helic_default, kh, bh);
+    if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return 1; }
+    n = mft_sweep(&M, NULL, st, 256, NULL, &info);
+    secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
+    if (n < 0) { fprintf(stderr, "sweep: %s\n", mft_result_string(n)); return 1; }
+    l0 = M.N * M.l;
+    for (i = 0; i < n; ++i) if (fabs(st[i].end.theta) > fabs(tref)) tref = st[i].end.theta; /* signed */
+    printf("four-module fully bistable MFT, helical law CHOSEN (not from the SI) k=[1.3,-1.0,1.3] brk=[0.2,1.3];\n");
+    printf("circular Table S1; interfaces SPC,TPC,SPC; standard; H = pi R\n");
+    printf("combinations %d, converged %d, saddles %d (rescued by the unstable mode %d), failed %d\n",
+           info.ncombos, info.nconverged, info.nsaddle, info.nrescued, info.nfailed);
+    printf("stable states: %d (SI: 34); labels held by two configurations: %d\n", n, info.ntwins);
+    printf("sweep time: %.3f s (one core)\n", secs);
+    printf("label bits    openH seeds   theta/ref  uz/l0     us/l0\n");
+    for (i = 0; i < n; ++i) {
+        printf("%-5s ", st[i].label);
+        for (k = 0; k < st[i].nbits; ++k) putchar(st[i].bits[k] ? '1' : '0');
+        printf("  %d   %3d  %8.4f  %8.4f  %8.4f%s\n", mft_state_open_helical(&M, &st[i]), st[i].seeds,
+               st[i].end.theta / tref, st[i].end.uz / l0, st[i].end.us / l0, st[i].twin ? "  (twin)" : "");
+    }
+    printf("labels:");
+    for (i = 0; i < n; ++i) printf(" %s", st[i].label);
+    printf("\n");
+    ne = mft_graph_hamming(st, n, edges, 2048);
+    printf("Hamming-1 edges: %d\n", ne);
+    from = mft_state_find(st, n, "00");
+    to = mft_state_find(st, n, "1B");
+    if (to < 0) printf("1B (0011011) is NOT a stable state in this reading\n");
+    else if (from < 0) printf("00 is not stable: no pathway\n");
+    else {
+        np = mft_graph_shortest_path(n, edges, ne, 0, from, to, path_idx, 64);
+        if (np <= 0) printf("pathway 00 -> 1B: none in the Hamming graph\n");
+        else {
+            printf("pathway (p2-style) 00 -> 1B:");
+            for (i = 0; i < np; ++i) printf(" %s%s", i ? "-> " : "", st[path_idx[i]].label);
+            printf("\n");
+        }
+    }
+    snprintf(path, sizeof path, "%s/s11_states.csv", dir);
+    mft_states_write_csv(path, &M, st, n, tref, l0);
+    snprintf(path, sizeof path, "%s/s11_graph.dot", dir);
+    mft_graph_write_dot(path, st, n, edges, ne, NULL, 0, tref,
+                        "S11 four-module MFT (helical law chosen, not from the SI)");
+    snprintf(path, sizeof path, "%s/s11_graph.svg", dir);
+    mft_graph_write_svg(path, st, n, edges, ne, NULL, 0, tref,
+                        "S11 four-module MFT, Hamming-1 graph (helical law chosen, not from the SI)");
+    /* S12 distributions (equal weight per stable state) */
+    for (i = 0; i < n; ++i) { th[i] = st[i].end.theta / tref; el[i] = st[i].end.uz / l0; de[i] = st[i].end.us / l0; }
+    {
+        double elo = 0.0, ehi = 0.0, dlo = 0.0, dhi = 0.0;
+        for (i = 0; i < n; ++i) {
+            if (el[i] < elo) elo = el[i];
+            if (el[i] > ehi) ehi = el[i];
+            if (de[i] < dlo) dlo = de[i];
+            if (de[i] > dhi) dhi = de[i];
+        }
+        ehi += 1e-9; dhi += 1e-9;
+        mft_histogram(th, n, -1.0, 1.0 + 1e-9, NBIN, ch);
+        mft_histogram(el, n, elo, ehi, NBIN, ce);
+        mft_histogram(de, n, dlo, dhi, NBIN, cd);
+        snprintf(path, sizeof path, "%s/s12_hist.csv", dir);
+        f = fopen(path, "w");
+        if (f) {
+            fprintf(f, "quantity,bin,lo,hi,count\n");
+            for (i = 0; i < NBIN; ++i) fprintf(f, "theta_norm,%d,%.6g,%.6g,%d\n", i, -1.0 + 2.0 * i / NBIN, -1.0 + 2.0 * (i + 1) / NBIN, ch[i]);
+            for (i = 0; i < NBIN; ++i) fprintf(f, "uz_l0,%d,%.6g,%.6g,%d\n", i, elo + (ehi - elo) * i / NBIN, elo + (ehi - elo) * (i + 1) / NBIN, ce[i]);
+            for (i = 0; i < NBIN; ++i) fprintf(f, "us_l0,%d,%.6g,%.6g,%d\n", i, dlo + (dhi - dlo) * i / NBIN, dlo + (dhi - dlo) * (i + 1) / NBIN, cd[i]);
+            fclose(f);
+        }
+        snprintf(path, sizeof path, "%s/s12_hist.svg", dir);
+        f = fopen(path, "w");
+        if (f) {
+            fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"860\" height=\"260\" font-family=\"Helvetica,Arial\">\n<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n");
+            fprintf(f, "<text x=\"10\" y=\"18\" font-size=\"12\">S12: %d stable states, equal weight (helical law chosen, not from the SI)</text>\n", n);
+            hist_svg(f, 30, 210, "end slope theta / max|theta|", ch, NBIN, -1.0, 1.0, "theta_norm");
+            hist_svg(f, 310, 210, "elongation u_z / l0", ce, NBIN, elo, ehi, "u_z/l0 (l0 = N l)");
+            hist_svg(f, 590, 210, "deflection u_r / l0", cd, NBIN, dlo, dhi, "u_r/l0");
+            fprintf(f, "</svg>\n");
+            fclose(f);
+        }
+    }
+    printf("wrote %s/s11_states.csv, s11_graph.dot, s11_graph.svg, s12_hist.csv, s12_hist.svg\n", dir);
+    return 0;
+}
