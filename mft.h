@@ -2203,6 +2203,19 @@ static void mft__sweep_fill(mft_sweep_opts *o, const mft_sweep_opts *in)
     o->newton.relax = 1;
 }
 
+/* Rotations enter only through sin, cos and tan: phi and phi + 2 pi are the
+ * same configuration. Bring every phi into (-pi, pi]. */
+static void mft__wrap_angles(const mft_model *M, double *x)
+{
+    int m, e;
+    for (m = 0; m < M->N; ++m)
+        for (e = 1; e <= 2; ++e) {
+            double *p = &x[3 * m + e];
+            while (*p > MFT__PI) *p -= 2.0 * MFT__PI;
+            while (*p <= -MFT__PI) *p += 2.0 * MFT__PI;
+        }
+}
+
 MFT__DEF int mft_relax_stable(const mft_model *M, const mft_load *load, double *x, const mft_sweep_opts *opts,
                               mft_stability_info *si, int *rescued)
 {
@@ -2216,8 +2229,19 @@ MFT__DEF int mft_relax_stable(const mft_model *M, const mft_load *load, double *
     if (rescued) *rescued = 0;
     mft__sweep_fill(&o, opts);
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
+    memcpy(xt, x, sizeof(double) * (size_t)nx);
     st = mft_newton(M, load, x, &o.newton, &inf, NULL);
+    if (st != MFT_OK && st != MFT_ERR_NONFINITE) {
+        /* the pseudo-transient run can cycle; retry from the start with
+         * Newton + line search and the core's own relaxation fallback */
+        mft_newton_opts o2 = o.newton;
+        o2.relax = 0;
+        o2.no_fallback = 0;
+        memcpy(x, xt, sizeof(double) * (size_t)nx);
+        st = mft_newton(M, load, x, &o2, &inf, NULL);
+    }
     if (st != MFT_OK) return st;
+    mft__wrap_angles(M, x);
     st = mft_stability(M, load, x, si, dir, NULL);
     if (st != MFT_OK) return st;
     if (si->stable) return MFT_OK;
@@ -2230,6 +2254,7 @@ MFT__DEF int mft_relax_stable(const mft_model *M, const mft_load *load, double *
             memcpy(xt, x, sizeof(double) * (size_t)nx);
             for (i = 0; i < M->nq; ++i) xt[i] += sg * o.perturb * dir[i] / dm;
             if (mft_newton(M, load, xt, &o.newton, &inf, NULL) != MFT_OK) continue;
+            mft__wrap_angles(M, xt);
             if (mft_stability(M, load, xt, &s2, NULL, NULL) != MFT_OK || !s2.stable) continue;
             memcpy(x, xt, sizeof(double) * (size_t)nx);
             *si = s2;
@@ -2553,7 +2578,7 @@ MFT__DEF int mft_states_write_csv(const char *path, const mft_model *M, const mf
         fprintf(f, "%d,%s,", i, s[i].label);
         for (k = 0; k < s[i].nbits; ++k) fputc(s[i].bits[k] ? '1' : '0', f);
         fprintf(f, ",%d,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g\n", mft_state_open_helical(M, &s[i]), s[i].seeds,
-                s[i].twin, s[i].end.theta, theta_ref > 0.0 ? s[i].end.theta / theta_ref : 0.0, s[i].end.uz,
+                s[i].twin, s[i].end.theta, theta_ref != 0.0 ? s[i].end.theta / theta_ref : 0.0, s[i].end.uz,
                 s[i].end.us, s[i].end.uz / l0, s[i].end.us / l0, s[i].energy, s[i].min_eig);
     }
     fclose(f);
@@ -2572,7 +2597,7 @@ MFT__DEF int mft_graph_write_dot(const char *path, const mft_state *s, int n, co
     fprintf(f, "digraph mft_states {\n  label=\"%s\";\n  node [shape=circle, style=filled, fontname=\"Helvetica\"];\n",
             title ? title : "");
     for (i = 0; i < n; ++i) {
-        mft__colour(theta_ref > 0.0 ? s[i].end.theta / theta_ref : 0.0, col);
+        mft__colour(theta_ref != 0.0 ? s[i].end.theta / theta_ref : 0.0, col);
         fprintf(f, "  s%d [label=\"%s\", fillcolor=\"%s\", tooltip=\"theta=%.4g uz=%.4g us=%.4g\"];\n", i, s[i].label,
                 col, s[i].end.theta, s[i].end.uz, s[i].end.us);
     }
@@ -2640,7 +2665,7 @@ MFT__DEF int mft_graph_write_svg(const char *path, const mft_state *s, int n, co
                 tr[e].nflip > 1 ? "2.2" : "1.2", tr[e].ramp < 2 ? "ar" : "ao");
     }
     for (i = 0; i < n; ++i) {
-        mft__colour(theta_ref > 0.0 ? s[i].end.theta / theta_ref : 0.0, col);
+        mft__colour(theta_ref != 0.0 ? s[i].end.theta / theta_ref : 0.0, col);
         fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"18\" fill=\"%s\" stroke=\"#333\"/>\n", px[i], py[i], col);
         fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"12\" text-anchor=\"middle\">%s</text>\n", px[i], py[i] + 4, s[i].label);
     }
