@@ -415,6 +415,7 @@ typedef struct mft_state {
 
 typedef struct mft_sweep_opts {
     double          tol_merge;   /* max |dq| for "same configuration"; default 1e-5 */
+                                 /* newton.tol_res default here: 1e-7 (see mft__sweep_fill) */
     int             no_perturb;  /* 1: do not perturb saddles along the unstable mode */
     double          perturb;     /* max |dq| of that perturbation; default 0.02       */
     mft_newton_opts newton;      /* relaxation options (relax forced to 1);
@@ -2200,6 +2201,10 @@ static void mft__sweep_fill(mft_sweep_opts *o, const mft_sweep_opts *in)
     if (o->tol_merge <= 0.0) o->tol_merge = 1e-5;
     if (o->perturb <= 0.0) o->perturb = 0.02;
     if (o->newton.max_iter <= 0) o->newton.max_iter = 400;
+    /* 1e-7 N: a tie between the end elongations of a TPC connector (its gap
+     * is their minimum) leaves a residual floor of about lambda*H_p with the
+     * smoothed multiplier lambda ~ eps^2/(2w), about 2e-8 at eps = 1e-4 */
+    if (o->newton.tol_res <= 0.0) o->newton.tol_res = 1e-7;
     o->newton.relax = 1;
 }
 
