@@ -1,0 +1,72 @@
+/* Mechanical transition graph of the four-module fully bistable MFT (the
+ * default case of s11_sweep.c; helical law CHOSEN, NOT FROM THE SI): from
+ * each stable state the end force is ramped up and down, and the end
+ * displacement up and down, until the fold state changes; the landed
+ * configuration is unloaded and matched among the stable states.
+ *
+ *   cc -O2 -I.. s11_transitions.c -lm && ./a.out [outdir] [ramp-mask]
+ *
+ * ramp-mask: 1 = force up, 2 = force down, 4 = displacement up, 8 = down
+ * (default 15). Writes s11_transitions.csv, s11_mech.dot, s11_mech.svg. */
+#define MFT_IMPLEMENTATION
+#include "../mft.h"
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+
+int main(int argc, char **argv)
+{
+    const char *dir = argc > 1 ? argv[1] : ".";
+    int mask = argc > 2 ? atoi(argv[2]) : 15;
+    char path[512], msg[160];
+    mft_config cfg = mft_config_default();
+    mft_model M;
+    static mft_state st[256];
+    static mft_transition tr[1024];
+    mft_ramp_opts ro;
+    int edges[4096], n, ne, nt, i, nav = 0, nlost = 0, ncount[4] = {0, 0, 0, 0};
+    double kh[3] = {1.3, -1.0, 1.3}, bh[2] = {0.2, 1.3}, tref = 0.0;
+    clock_t t0;
+    FILE *f;
+    static const char *rn[4] = {"force up", "force down", "disp up", "disp down"};
+
+    cfg.n_modules = 4;
+    mft_law_trilinear(&cfg.helic_default, kh, bh);
+    if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return 1; }
+    n = mft_sweep(&M, NULL, st, 256, NULL, NULL);
+    if (n < 0) return 1;
+    for (i = 0; i < n; ++i) if (fabs(st[i].end.theta) > fabs(tref)) tref = st[i].end.theta;
+    ne = mft_graph_hamming(st, n, edges, 2048);
+    memset(&ro, 0, sizeof ro);
+    ro.fmax = 3.0; ro.umax = 8.0; ro.nsteps = 60; ro.nbisect = 6; ro.ramps = mask;
+    t0 = clock();
+    nt = mft_transitions(&M, st, n, &ro, tr, 1024);
+    if (nt < 0) { fprintf(stderr, "transitions: %s\n", mft_result_string(nt)); return 1; }
+    printf("%d stable states (helical law chosen, not from the SI); %d mechanical transitions in %.1f s\n", n, nt,
+           (double)(clock() - t0) / CLOCKS_PER_SEC);
+    snprintf(path, sizeof path, "%s/s11_transitions.csv", dir);
+    f = fopen(path, "w");
+    if (f) fprintf(f, "from,ramp,switching_load,label_after_snap,nflip,to,hamming1_edge\n");
+    for (i = 0; i < nt; ++i) {
+        int a = tr[i].from, b = tr[i].to, h1 = 0, e;
+        for (e = 0; e < ne && b >= 0; ++e)
+            if ((edges[2 * e] == a && edges[2 * e + 1] == b) || (edges[2 * e] == b && edges[2 * e + 1] == a)) h1 = 1;
+        ncount[tr[i].ramp]++;
+        if (tr[i].nflip > 1) ++nav;
+        if (b < 0) ++nlost;
+        printf("%-4s %-10s at %7.4f %s -> snap %-4s (%d fold%s) -> unloaded %s%s\n", st[a].label, rn[tr[i].ramp], tr[i].load,
+               tr[i].ramp < 2 ? "N " : "mm", tr[i].label, tr[i].nflip, tr[i].nflip > 1 ? "s, avalanche" : "",
+               b >= 0 ? st[b].label : "(none)", h1 ? "  [Hamming-1 edge]" : "");
+        if (f) fprintf(f, "%s,%s,%.6g,%s,%d,%s,%d\n", st[a].label, rn[tr[i].ramp], tr[i].load, tr[i].label, tr[i].nflip,
+                       b >= 0 ? st[b].label : "", h1);
+    }
+    if (f) fclose(f);
+    printf("per ramp: force up %d, force down %d, disp up %d, disp down %d; avalanches %d; unmatched %d\n", ncount[0],
+           ncount[1], ncount[2], ncount[3], nav, nlost);
+    snprintf(path, sizeof path, "%s/s11_mech.dot", dir);
+    mft_graph_write_dot(path, st, n, edges, ne, tr, nt, tref, "S11 four-module MFT: Hamming graph (grey) and mechanical transitions (helical law chosen, not from the SI)");
+    snprintf(path, sizeof path, "%s/s11_mech.svg", dir);
+    mft_graph_write_svg(path, st, n, edges, ne, tr, nt, tref, "S11 four-module MFT: Hamming graph + mechanical transitions (helical law chosen, not from the SI)");
+    printf("wrote %s/s11_transitions.csv, s11_mech.dot, s11_mech.svg\n", dir);
+    return 0;
+}
