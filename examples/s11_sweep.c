@@ -91,6 +91,21 @@ int main(int argc, char **argv)
             printf("\n");
         }
     }
+    /* a second pathway, all closed -> all open, to show the BFS when 1B is absent */
+    {
+        char top[20];
+        int allb[64] = {0}, t;
+        for (k = 0; k < 2 * M.N - 1; ++k) allb[k] = 1;
+        mft_state_label(allb, 2 * M.N - 1, top);
+        t = mft_state_find(st, n, top);
+        if (from >= 0 && t >= 0) {
+            np = mft_graph_shortest_path(n, edges, ne, 0, from, t, path_idx, 64);
+            printf("pathway 00 -> %s:", top);
+            if (np <= 0) printf(" none");
+            for (i = 0; i < np; ++i) printf(" %s%s", i ? "-> " : "", st[path_idx[i]].label);
+            printf("\n");
+        }
+    }
     snprintf(path, sizeof path, "%s/s11_states.csv", dir);
     mft_states_write_csv(path, &M, st, n, tref, l0);
     snprintf(path, sizeof path, "%s/s11_graph.dot", dir);
