@@ -500,6 +500,15 @@ MFTDEF int mft_graph_write_svg(const char *path, const mft_state *s, int n, cons
                                const mft_transition *tr, int ntr, double theta_ref, const char *title);
 /* Equal-weight histogram of v (n values) over [lo, hi) in nbins bins. */
 MFTDEF void mft_histogram(const double *v, int n, double lo, double hi, int nbins, int *counts);
+/* Deflated Newton (Farrell, Birkisson and Funke 2015): Newton on
+ * M(q) r(x) with M = prod_i (1/|q - q_i|^2 + 1) over nroots known roots
+ * (roots[i*ld + k], k < nq), so that converging to a known root is
+ * penalised and the iteration finds another equilibrium, stable or not.
+ * The step is the Newton step scaled by 1/(1 - grad(log M).dq). opts: max_iter
+ * (default 60), tol_res (default 1e-9), tol_step; relax and solver ignored
+ * (built-in LU). Returns MFT_OK, MFT_ERR_NOT_CONVERGED or another code. */
+MFTDEF int mft_newton_deflated(const mft_model *model, const mft_load *load, double *x, const double *roots,
+                               int nroots, int ld, const mft_newton_opts *opts, mft_solve_info *info);
 /* >>studies-api-end */
 
 /* ======================================================================
@@ -2690,6 +2699,49 @@ MFT__DEF void mft_histogram(const double *v, int n, double lo, double hi, int nb
         if (v[i] == hi) b = nbins - 1;
         if (b >= 0 && b < nbins) counts[b]++;
     }
+}
+
+MFT__DEF int mft_newton_deflated(const mft_model *M, const mft_load *load, double *x, const double *roots,
+                                 int nroots, int ld, const mft_newton_opts *opts, mft_solve_info *info)
+{
+    mft_newton_opts o = opts ? *opts : mft_newton_opts_default();
+    mft_solve_info dummy;
+    double *J, *r, *dx;
+    int *piv, nx, it, i, k, st = MFT_ERR_NOT_CONVERGED;
+    if (!info) info = &dummy;
+    memset(info, 0, sizeof *info);
+    if (!M || !x || (nroots > 0 && !roots)) return info->status = MFT_ERR_ARG;
+    mft__newton_fill(&o);
+    nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
+    J = (double *)MFT_MALLOC(sizeof(double) * ((size_t)nx * nx + 2 * (size_t)nx) + sizeof(int) * (size_t)nx, NULL);
+    if (!J) return info->status = MFT_ERR_NOMEM;
+    r = J + (size_t)nx * nx; dx = r + nx; piv = (int *)(void *)(dx + nx);
+    for (it = 0; it < o.max_iter; ++it) {
+        double res, wd = 0.0, tau, step;
+        info->iterations++;
+        if (mft_residual(M, load, x, r, J) != MFT_OK) { st = MFT_ERR_NONFINITE; break; }
+        res = mft__maxabs(r, nx);
+        for (i = 0; i < nx; ++i) dx[i] = -r[i];
+        if (mft_lu_solve(nx, J, dx, piv) != MFT_OK) { st = MFT_ERR_SINGULAR; break; }
+        /* w = grad log M = sum_i -2 (q - q_i) / (d^4 (1/d^2 + 1)) */
+        for (k = 0; k < nroots; ++k) {
+            double d2 = 0.0, c;
+            for (i = 0; i < M->nq; ++i) { double t = x[i] - roots[(size_t)k * ld + i]; d2 += t * t; }
+            if (d2 < 1e-300) d2 = 1e-300;
+            c = -2.0 / (d2 * d2 * (1.0 / d2 + 1.0));
+            for (i = 0; i < M->nq; ++i) wd += c * (x[i] - roots[(size_t)k * ld + i]) * dx[i];
+        }
+        tau = 1.0 - wd;
+        tau = fabs(tau) > 1e-1 ? 1.0 / tau : (tau >= 0.0 ? 10.0 : -10.0);
+        step = mft__maxabs(dx, M->nq) * fabs(tau) / (1.0 + mft__maxabs(x, M->nq));
+        info->res_norm = res;
+        info->step_norm = step;
+        if (res < o.tol_res && step < o.tol_step) { st = MFT_OK; break; }
+        for (i = 0; i < nx; ++i) x[i] += tau * dx[i];
+    }
+    for (i = 0; i < nx; ++i) if (!mft__finite(x[i])) st = MFT_ERR_NONFINITE;
+    MFT_FREE(J, NULL);
+    return info->status = st;
 }
 /* >>studies-impl-end */
 

@@ -8,10 +8,12 @@
  *   (a) the 2^(N-1) circular fold-state seeds (helical folds closed: with a
  *       linear helical law a helical fold has no open phase), and
  *   (b) the equilibria of the previous uz (continuation),
+ * and (c) deflated Newton (mft_newton_deflated) from every fold-state seed
+ * with all roots found so far at that uz,
  * by plain Newton (relax = 0, no_fallback = 1, so unstable equilibria are
  * found too; a fold-state seed on which it fails is first relaxed unloaded
- * and then solved again by plain Newton), classified with mft_stability. No deflation, no arclength:
- * branches that no seed reaches are missed (docs/STUDIES.md §6).
+ * and then solved again by plain Newton), classified with mft_stability. No arclength:
+ * branches that neither seeds nor deflation reach are missed (docs/STUDIES.md §6).
  *
  *   cc -O2 -I.. s9_map.c -lm && ./a.out [outdir]
  * Writes s9_map.csv and s9_map.svg. */
@@ -36,6 +38,26 @@ static double qd(const double *a, const double *b, int n)
     return d;
 }
 
+/* Admissible: every element rotation within 1 rad (beyond, the rigid
+ * elements would pass through each other and tan(phi) in Eq. 15 runs off)
+ * and no contact gap below -1e-3 mm. */
+static int admissible(const mft_model *M, const double *x)
+{
+    int m, j;
+    for (m = 0; m < M->N; ++m) {
+        double w[2];
+        if (fabs(x[3 * m + 1]) > 1.0 || fabs(x[3 * m + 2]) > 1.0) return 0;
+        mft_module_elongations(M, x, m, w);
+        if (w[1] < -1e-3) return 0;
+    }
+    for (j = 0; j + 1 < M->N; ++j) {
+        double w[4];
+        int np = mft_connector_elongations(M, x, j, w), p;
+        for (p = 0; p < 2 * np; ++p) if (w[p] < -1e-3) return 0;
+    }
+    return 1;
+}
+
 int main(int argc, char **argv)
 {
     const char *dir = argc > 1 ? argv[1] : ".";
@@ -43,7 +65,7 @@ int main(int argc, char **argv)
     static eq found[NC][NU][MAXEQ];
     static int nfound[NC][NU];
     char path[512], msg[160];
-    int ic, iu, k, totfail = 0, totsolve = 0;
+    int ic, iu, k, totfail = 0, totsolve = 0, ndefl = 0, ndeflnew = 0, nrej = 0;
     double fmin = 1e300, fmax = -1e300, umax = 8.0;
     clock_t t0 = clock();
     FILE *f;
@@ -101,6 +123,7 @@ int main(int argc, char **argv)
                         if (mft_newton(&M, &ld, x, &o, &inf, NULL) != MFT_OK) { ++totfail; continue; }
                     }
                 }
+                if (!admissible(&M, x)) { ++nrej; continue; }
                 for (j = 0; j < nfound[ic][iu]; ++j) if (qd(found[ic][iu][j].x, x, M.nq) < 1e-5) dup = 1;
                 if (dup || nfound[ic][iu] >= MAXEQ) continue;
                 if (mft_stability(&M, &ld, x, &si, NULL, NULL) != MFT_OK) continue;
@@ -117,6 +140,42 @@ int main(int argc, char **argv)
                             e->label, e->stable, e->force, si.min_eig, s < ncomb ? "seed" : "continuation");
                 }
             }
+            /* deflation: from every fold-state seed, Newton on the deflated
+             * residual with all roots found so far at this uz */
+            for (s = 0; s < ncomb && nfound[ic][iu] < MAXEQ; ++s) {
+                double x[MFT_STATE_MAX_X + 1], roots[MAXEQ * (MFT_STATE_MAX_X + 1)];
+                mft_newton_opts o = mft_newton_opts_default();
+                mft_solve_info inf;
+                mft_stability_info si;
+                unsigned long long code = 0;
+                int j, dup = 0, bits[64];
+                for (j = 0; j < nfound[ic][iu]; ++j) memcpy(roots + (size_t)j * (MFT_STATE_MAX_X + 1), found[ic][iu][j].x, sizeof(double) * (size_t)nx);
+                for (j = 0; j + 1 < M.N; ++j)
+                    if ((s >> j) & 1) code |= 1ULL << (2 * M.N - 2 - mft_fold_bit_circular(&M, j));
+                memset(x, 0, sizeof x);
+                mft_sweep_seed(&M, code, x);
+                x[nx - 1] = 0.0;
+                o.max_iter = 80; o.tol_res = 1e-7;
+                ++totsolve; ++ndefl;
+                if (mft_newton_deflated(&M, &ld, x, roots, nfound[ic][iu], MFT_STATE_MAX_X + 1, &o, &inf) != MFT_OK) { ++totfail; continue; }
+                if (!admissible(&M, x)) { ++nrej; continue; }
+                for (j = 0; j < nfound[ic][iu]; ++j) if (qd(found[ic][iu][j].x, x, M.nq) < 1e-5) dup = 1;
+                if (dup) continue;
+                if (mft_stability(&M, &ld, x, &si, NULL, NULL) != MFT_OK) continue;
+                {
+                    eq *e = &found[ic][iu][nfound[ic][iu]++];
+                    int nb = mft_fold_states(&M, x, bits);
+                    memcpy(e->x, x, sizeof(double) * (size_t)nx);
+                    e->stable = si.stable;
+                    e->force = -x[nx - 1];
+                    mft_state_label(bits, nb, e->label);
+                    if (e->force < fmin) fmin = e->force;
+                    if (e->force > fmax) fmax = e->force;
+                    ++ndeflnew;
+                    fprintf(f, "%.6g,%.6g,%.6g,%d,%s,%d,%.9g,%.6g,deflation\n", Cs[ic], 0.9 * Cs[ic], uz, nfound[ic][iu] - 1,
+                            e->label, e->stable, e->force, si.min_eig);
+                }
+            }
         }
         {
             int ns = 0, nu = 0;
@@ -127,7 +186,9 @@ int main(int argc, char **argv)
         }
     }
     fclose(f);
-    printf("%d Newton solves, %d did not converge; %.1f s\n", totsolve, totfail, (double)(clock() - t0) / CLOCKS_PER_SEC);
+    printf("%d converged equilibria rejected as inadmissible (|phi| > 1 rad or a gap < -1e-3 mm)\n", nrej);
+    printf("%d Newton solves, %d did not converge; deflation: %d runs, %d new equilibria; %.1f s\n", totsolve, totfail,
+           ndefl, ndeflnew, (double)(clock() - t0) / CLOCKS_PER_SEC);
     /* picture: one panel per C, reaction force vs prescribed displacement */
     snprintf(path, sizeof path, "%s/s9_map.svg", dir);
     f = fopen(path, "w");

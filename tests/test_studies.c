@@ -291,6 +291,30 @@ int main(void)
         }
     }
 
+    /* deflation, two modules SPC: with the closed state and the open phase
+     * deflated, Newton from gamma = 1.3 must find the third equilibrium with
+     * angles 0 derived by hand: the spinodal zero gamma = 1.1 (unstable) */
+    {
+        double roots[2 * MFT_STATE_MAX_X], x[MFT_STATE_MAX_X];
+        mft_newton_opts o = mft_newton_opts_default();
+        mft_solve_info inf;
+        mft_stability_info si;
+        int rc;
+        make(&M, 2, 0, MFT_CON_SPC);
+        n = mft_sweep(&M, NULL, st, 256, NULL, &info);
+        if (n == 2) {
+            memcpy(roots, st[0].x, sizeof(double) * (size_t)st[0].nx);
+            memcpy(roots + MFT_STATE_MAX_X, st[1].x, sizeof(double) * (size_t)st[1].nx);
+            memcpy(x, st[1].x, sizeof(double) * (size_t)st[1].nx);
+            x[6] = 1.3;
+            o.tol_res = 1e-8;
+            rc = mft_newton_deflated(&M, NULL, x, roots, 2, MFT_STATE_MAX_X, &o, &inf);
+            mft_stability(&M, NULL, x, &si, NULL, NULL);
+            CHECK(rc == MFT_OK && fabs(x[6] - 1.1) < 1e-3 && !si.stable,
+                  "deflation: rc %d gamma %g stable %d (expected the unstable spinodal root 1.1)", rc, x[6], si.stable);
+        } else CHECK(0, "deflation test needs the two SPC states");
+    }
+
     /* two modules, linear circular law as well: all monostable -> 1 state */
     {
         mft_config c = mft_config_default();
