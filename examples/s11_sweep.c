@@ -16,7 +16,7 @@
 #include <string.h>
 #include <time.h>
 
-#define NBIN 16
+#define NBIN 13
 
 static void hist_svg(FILE *f, int ox, int oy, const char *name, const int *c, int nb, double lo, double hi,
                      const char *unit)
@@ -125,14 +125,14 @@ int main(int argc, char **argv)
             if (de[i] > dhi) dhi = de[i];
         }
         ehi += 1e-9; dhi += 1e-9;
-        mft_histogram(th, n, -1.0, 1.0 + 1e-9, NBIN, ch);
+        mft_histogram(th, n, -1.0 / 24.0, 1.0 + 1.0 / 24.0, NBIN, ch); /* 13 bins centred at k/12 */
         mft_histogram(el, n, elo, ehi, NBIN, ce);
         mft_histogram(de, n, dlo, dhi, NBIN, cd);
         snprintf(path, sizeof path, "%s/s12_hist.csv", dir);
         f = fopen(path, "w");
         if (f) {
             fprintf(f, "quantity,bin,lo,hi,count\n");
-            for (i = 0; i < NBIN; ++i) fprintf(f, "theta_norm,%d,%.6g,%.6g,%d\n", i, -1.0 + 2.0 * i / NBIN, -1.0 + 2.0 * (i + 1) / NBIN, ch[i]);
+            for (i = 0; i < NBIN; ++i) fprintf(f, "theta_norm,%d,%.6g,%.6g,%d\n", i, (i - 0.5) / 12.0, (i + 0.5) / 12.0, ch[i]);
             for (i = 0; i < NBIN; ++i) fprintf(f, "uz_l0,%d,%.6g,%.6g,%d\n", i, elo + (ehi - elo) * i / NBIN, elo + (ehi - elo) * (i + 1) / NBIN, ce[i]);
             for (i = 0; i < NBIN; ++i) fprintf(f, "us_l0,%d,%.6g,%.6g,%d\n", i, dlo + (dhi - dlo) * i / NBIN, dlo + (dhi - dlo) * (i + 1) / NBIN, cd[i]);
             fclose(f);
@@ -142,7 +142,7 @@ int main(int argc, char **argv)
         if (f) {
             fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"860\" height=\"260\" font-family=\"Helvetica,Arial\">\n<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n");
             fprintf(f, "<text x=\"10\" y=\"18\" font-size=\"12\">S12: %d stable states, equal weight (helical law chosen, not from the SI)</text>\n", n);
-            hist_svg(f, 30, 210, "end slope theta / max|theta|", ch, NBIN, -1.0, 1.0, "theta_norm");
+            hist_svg(f, 30, 210, "end slope Theta = theta / theta_ref", ch, NBIN, -1.0 / 24.0, 1.0 + 1.0 / 24.0, "Theta (bins centred at k/12)");
             hist_svg(f, 310, 210, "elongation u_z / l0", ce, NBIN, elo, ehi, "u_z/l0 (l0 = N l)");
             hist_svg(f, 590, 210, "deflection u_r / l0", cd, NBIN, dlo, dhi, "u_r/l0");
             fprintf(f, "</svg>\n");
