@@ -105,6 +105,7 @@ int main(int argc, char **argv)
     static mft_state st[512];
     double kc[3] = {0.9, -0.2, 0.6}, bc[2] = {0.2, 1.3}, kh[3] = {1.3, -1.0, 1.3}, bh[2] = {0.2, 1.3};
     int law, pat, hand, hf, ncell = 0, nmeet = 0;
+    static char lablines[64][1200];
     FILE *f = fopen(out, "w");
     clock_t t0 = clock();
     if (!f) { fprintf(stderr, "cannot write %s\n", out); return 1; }
@@ -143,6 +144,8 @@ int main(int argc, char **argv)
                             info.ntwins ? " (twins)" : "", info.nfailed, yn(sc.has1b), sc.one_open_frac, yn(sc.uni), yn(sc.peak13),
                             yn(sc.branches), sc.elong_modes, yn(sc.zero_peak), yn(sc.free_end_zero),
                             yn(sc.second_peak), meets ? "**yes**" : "no");
+                    snprintf(lablines[ncell - 1], sizeof lablines[0], "- %s, %s, %s, H = %d pi R (%d): %s",
+                             law ? "chosen" : "Table S1 trilinear", pname, hand ? "alt" : "std", hf, n, sc.labels);
                     printf("%-8s %s %s H=%dpiR: %3d states (failed %d, saddles %d, rescued %d, twins %d) 1B %s | %s\n",
                            law ? "chosen" : "S1-tri", pname, hand ? "alt" : "std", hf, n, info.nfailed, info.nsaddle,
                            info.nrescued, info.ntwins, yn(sc.has1b), sc.labels);
@@ -151,6 +154,8 @@ int main(int argc, char **argv)
                "Helical law \"chosen\": trilinear k = [1.3, -1.0, 1.3] N/mm^2, breakpoints [0.2, 1.3] mm, chosen, not from the SI. "
                "Interfaces listed from interface 0 (at the base) to 2; S = SPC, T = TPC; hand alt = modules 1 and 3 mirrored.\n",
             ncell, nmeet);
+    fprintf(f, "\nStable-state labels per cell (SI: 34 states including 1B; twins appear twice):\n\n");
+    for (law = 0; law < ncell; ++law) fprintf(f, "%s\n", lablines[law]);
     fclose(f);
     printf("%d cells, %d meet every statement; %.1f s; table in %s\n", ncell, nmeet,
            (double)(clock() - t0) / CLOCKS_PER_SEC, out);

@@ -60,22 +60,20 @@ static double module_energy_on_manifold(const mft_model *M, double a1, double *q
     return mft_strip_energy(&M->helic[0], M->a, w[0], w[1], NULL, NULL);
 }
 
-/* Count the local minima of E(alpha1) on [-1, 1] (closed state at 0 included:
- * the contact wa >= 0 makes one side infeasible). */
+/* Count the local minima of E(alpha1) on [-1, 1] (step 1/400). */
 static int count_manifold_minima(const mft_model *M)
 {
     double q[3] = {0, 0, 0}, E[801];
     int i, n = 0;
-    for (i = 0; i <= 800; ++i) { q[0] = 0; q[2] = 0; E[i] = 0; }
     /* march out from 0 in each direction, continuing u, phi2 */
     q[0] = q[1] = q[2] = 0.0;
     for (i = 400; i <= 800; ++i) E[i] = module_energy_on_manifold(M, (i - 400) / 400.0, q);
     q[0] = q[1] = q[2] = 0.0;
     for (i = 400; i >= 0; --i) E[i] = module_energy_on_manifold(M, (i - 400) / 400.0, q);
+    /* a local minimum; the closed state alpha1 = 0 sits on the contact
+     * boundary (the side where wa < 0 is infeasible, E = HUGE_VAL) */
     for (i = 1; i < 800; ++i)
         if (E[i] < HUGE_VAL && E[i] <= E[i - 1] && E[i] < E[i + 1]) ++n;
-    /* the closed state sits on the contact boundary (w = 0 on one side) */
-    if (E[400] <= E[399] || E[399] == HUGE_VAL) { if (!(E[400] <= E[399] && E[400] < E[401])) ++n; }
     return n;
 }
 
