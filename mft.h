@@ -414,8 +414,8 @@ typedef struct mft_state {
 } mft_state;
 
 typedef struct mft_sweep_opts {
-    double          tol_merge;   /* max |dq| for "same configuration"; default 1e-5 */
-                                 /* newton.tol_res default here: 1e-7 (see mft__sweep_fill) */
+    double          tol_merge;   /* max |dq| for "same configuration"; default 1e-5;
+                                    newton.tol_res defaults to 1e-7 here          */
     int             no_perturb;  /* 1: do not perturb saddles along the unstable mode */
     double          perturb;     /* max |dq| of that perturbation; default 0.02       */
     mft_newton_opts newton;      /* relaxation options (relax forced to 1);
@@ -441,10 +441,13 @@ MFTDEF int mft_fold_bit_circular(const mft_model *model, int j);
  * folds near w = 0, open folds toward the law's open stable phase. code holds
  * the bits (bit nbits-1-i of code = bits[i]). Returns MFT_OK. */
 MFTDEF int mft_sweep_seed(const mft_model *model, unsigned long long code, double *x);
-/* Relax x (force control, load may be NULL = unloaded) into a nearby
- * equilibrium and classify it; on a saddle, perturb along the unstable mode
- * (both signs) and relax again unless no_perturb. Returns MFT_OK (x stable),
- * 1 (x converged but unstable), or a negative code. */
+/* Relax x into a nearby equilibrium under load (NULL = unloaded, force
+ * control; under MFT_CONTROL_DISP x has the extra multiplier) and classify
+ * it. If the pseudo-transient run does not converge it is retried from the
+ * start with Newton + line search (core fallback). Angles are wrapped into
+ * (-pi, pi]. On a saddle, perturb along the unstable mode (both signs,
+ * opts->perturb) and relax again unless no_perturb. Returns MFT_OK (x
+ * stable), 1 (x converged but unstable), or a negative code. */
 MFTDEF int mft_relax_stable(const mft_model *model, const mft_load *load, double *x,
                             const mft_sweep_opts *opts, mft_stability_info *si, int *rescued);
 /* All 2^n combinations (n = 2N-1 <= 24): seed, relax, keep the stable ones,
@@ -2481,7 +2484,6 @@ static int mft__ramp_one(const mft_model *M, const mft_state *s, int n, int from
     double x[MFT_STATE_MAX_X + 1], xl[MFT_STATE_MAX_X + 1], xh[MFT_STATE_MAX_X + 1];
     double range = ramp >= MFT_RAMP_DISP_UP ? o->umax : o->fmax, sgn = (ramp % 2 == 0) ? 1.0 : -1.0;
     double dl = range / o->nsteps, lo = 0.0, hi = 0.0, uz0 = s[from].end.uz;
-    int nx = mft_model_nx(M, ramp >= MFT_RAMP_DISP_UP ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE);
     int nxf = mft_model_nx(M, MFT_CONTROL_FORCE), step, bits[2 * MFT_MAX_MODULES], nb = s[from].nbits, k, changed = 0;
     mft_load ld;
     memset(x, 0, sizeof x);
@@ -2523,7 +2525,6 @@ static int mft__ramp_one(const mft_model *M, const mft_state *s, int n, int from
             mft__ramp_load(ramp, val, uz0, &ld);
             if (mft_relax_stable(M, &ld, xh, &o->sweep, NULL, NULL) != MFT_OK) break;
         }
-        (void)nx;
         if (mft_relax_stable(M, NULL, xh, &o->sweep, NULL, NULL) != MFT_OK) { t->to = -1; return 1; }
         mft_fold_states(M, xh, bits);
         code = mft__bits_code(bits, nb);
