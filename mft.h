@@ -479,6 +479,10 @@ typedef struct mft_transition {
     double load;         /* switching end force [N] or end displacement [mm]    */
     int    nflip;        /* folds that changed in the snap (>1: avalanche)       */
     char   label[20];    /* fold-state label right after the snap (under load)   */
+    int    unconverged;  /* 1: the relaxation under load did not converge (the
+                            label is that of its last iterate; a tie of contact
+                            end elongations, docs/STUDIES.md §10); the unloaded
+                            state is still converged and matched           */
 } mft_transition;
 typedef struct mft_ramp_opts {
     double fmax;      /* force ramp range [N]; default 3                          */
@@ -2489,26 +2493,34 @@ static int mft__ramp_one(const mft_model *M, const mft_state *s, int n, int from
     memset(x, 0, sizeof x);
     memcpy(x, s[from].x, sizeof(double) * (size_t)nxf);
     memcpy(xl, x, sizeof x);
+    int unconv = 0;
     for (step = 1; step <= o->nsteps && !changed; ++step) {
         double val = sgn * dl * step;
+        int rc;
         memcpy(xh, xl, sizeof x);
         mft__ramp_load(ramp, val, uz0, &ld);
-        if (mft_relax_stable(M, &ld, xh, &o->sweep, NULL, NULL) != MFT_OK) return 0; /* lost: stop here */
+        rc = mft_relax_stable(M, &ld, xh, &o->sweep, NULL, NULL);
+        if (rc == MFT_ERR_NONFINITE) return 0;
         mft_fold_states(M, xh, bits);
-        if (!mft__same_bits(bits, s[from].bits, nb)) { changed = 1; hi = val; }
+        if (!mft__same_bits(bits, s[from].bits, nb)) { changed = 1; hi = val; unconv = rc != MFT_OK; }
+        else if (rc != MFT_OK) return 0; /* lost without a change: stop here */
         else { lo = val; memcpy(xl, xh, sizeof x); }
     }
     if (!changed) return 0;
     for (k = 0; k < o->nbisect; ++k) {
         double mid = 0.5 * (lo + hi);
+        int rc;
         memcpy(x, xl, sizeof x);
         mft__ramp_load(ramp, mid, uz0, &ld);
-        if (mft_relax_stable(M, &ld, x, &o->sweep, NULL, NULL) != MFT_OK) break;
+        rc = mft_relax_stable(M, &ld, x, &o->sweep, NULL, NULL);
+        if (rc == MFT_ERR_NONFINITE) break;
         mft_fold_states(M, x, bits);
-        if (!mft__same_bits(bits, s[from].bits, nb)) { hi = mid; memcpy(xh, x, sizeof x); }
+        if (!mft__same_bits(bits, s[from].bits, nb)) { hi = mid; memcpy(xh, x, sizeof x); unconv = rc != MFT_OK; }
+        else if (rc != MFT_OK) break;
         else { lo = mid; memcpy(xl, x, sizeof x); }
     }
     memset(t, 0, sizeof *t);
+    t->unconverged = unconv;
     t->from = from;
     t->ramp = ramp;
     t->load = hi;
@@ -2523,7 +2535,7 @@ static int mft__ramp_one(const mft_model *M, const mft_state *s, int n, int from
         for (i = ns - 1; i >= 0; --i) {
             double val = hi * i / (ns > 0 ? ns : 1);
             mft__ramp_load(ramp, val, uz0, &ld);
-            if (mft_relax_stable(M, &ld, xh, &o->sweep, NULL, NULL) != MFT_OK) break;
+            if (mft_relax_stable(M, &ld, xh, &o->sweep, NULL, NULL) == MFT_ERR_NONFINITE) { t->to = -1; return 1; }
         }
         if (mft_relax_stable(M, NULL, xh, &o->sweep, NULL, NULL) != MFT_OK) { t->to = -1; return 1; }
         mft_fold_states(M, xh, bits);

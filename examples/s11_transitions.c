@@ -24,7 +24,7 @@ int main(int argc, char **argv)
     static mft_state st[256];
     static mft_transition tr[1024];
     mft_ramp_opts ro;
-    int edges[4096], n, ne, nt, i, nav = 0, nlost = 0, ncount[4] = {0, 0, 0, 0};
+    int edges[4096], n, ne, nt, i, nav = 0, nlost = 0, nunc = 0, ncount[4] = {0, 0, 0, 0};
     double kh[3] = {1.3, -1.0, 1.3}, bh[2] = {0.2, 1.3}, tref = 0.0;
     clock_t t0;
     FILE *f;
@@ -46,7 +46,7 @@ int main(int argc, char **argv)
            (double)(clock() - t0) / CLOCKS_PER_SEC);
     snprintf(path, sizeof path, "%s/s11_transitions.csv", dir);
     f = fopen(path, "w");
-    if (f) fprintf(f, "from,ramp,switching_load,label_after_snap,nflip,to,hamming1_edge\n");
+    if (f) fprintf(f, "from,ramp,switching_load,label_after_snap,nflip,to,hamming1_edge,unconverged_under_load\n");
     for (i = 0; i < nt; ++i) {
         int a = tr[i].from, b = tr[i].to, h1 = 0, e;
         for (e = 0; e < ne && b >= 0; ++e)
@@ -57,12 +57,13 @@ int main(int argc, char **argv)
         printf("%-4s %-10s at %7.4f %s -> snap %-4s (%d fold%s) -> unloaded %s%s\n", st[a].label, rn[tr[i].ramp], tr[i].load,
                tr[i].ramp < 2 ? "N " : "mm", tr[i].label, tr[i].nflip, tr[i].nflip > 1 ? "s, avalanche" : "",
                b >= 0 ? st[b].label : "(none)", h1 ? "  [Hamming-1 edge]" : "");
-        if (f) fprintf(f, "%s,%s,%.6g,%s,%d,%s,%d\n", st[a].label, rn[tr[i].ramp], tr[i].load, tr[i].label, tr[i].nflip,
-                       b >= 0 ? st[b].label : "", h1);
+        if (f) fprintf(f, "%s,%s,%.6g,%s,%d,%s,%d,%d\n", st[a].label, rn[tr[i].ramp], tr[i].load, tr[i].label, tr[i].nflip,
+                       b >= 0 ? st[b].label : "", h1, tr[i].unconverged);
+        if (tr[i].unconverged) ++nunc;
     }
     if (f) fclose(f);
-    printf("per ramp: force up %d, force down %d, disp up %d, disp down %d; avalanches %d; unmatched %d\n", ncount[0],
-           ncount[1], ncount[2], ncount[3], nav, nlost);
+    printf("per ramp: force up %d, force down %d, disp up %d, disp down %d; avalanches %d; unmatched %d; "
+           "unconverged under load %d\n", ncount[0], ncount[1], ncount[2], ncount[3], nav, nlost, nunc);
     snprintf(path, sizeof path, "%s/s11_mech.dot", dir);
     mft_graph_write_dot(path, st, n, edges, ne, tr, nt, tref, "S11 four-module MFT: Hamming graph (grey) and mechanical transitions (helical law chosen, not from the SI)");
     snprintf(path, sizeof path, "%s/s11_mech.svg", dir);

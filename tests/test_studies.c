@@ -313,6 +313,29 @@ int main(void)
         } else CHECK(0, "deflation test needs the two SPC states");
     }
 
+    /* mechanical transitions, two modules SPC. Hand: with the angles at 0
+     * the end force F loads the connector uniformly, H f(gamma) = F, so the
+     * closed branch ends at F = f(l1) H = 0.18 H (snap to the open phase) and
+     * the open branch at F = f(l2) H = -0.04 H (snap back closed). */
+    {
+        mft_transition tr[8];
+        mft_ramp_opts ro;
+        int nt, k, up = -1, down = -1;
+        make(&M, 2, 0, MFT_CON_SPC);
+        n = mft_sweep(&M, NULL, st, 256, NULL, &info);
+        memset(&ro, 0, sizeof ro);
+        ro.ramps = (1 << MFT_RAMP_FORCE_UP) | (1 << MFT_RAMP_FORCE_DOWN);
+        nt = mft_transitions(&M, st, n, &ro, tr, 8);
+        for (k = 0; k < nt; ++k) {
+            if (tr[k].from == 0 && tr[k].ramp == MFT_RAMP_FORCE_UP) up = k;
+            if (tr[k].from == 1 && tr[k].ramp == MFT_RAMP_FORCE_DOWN) down = k;
+        }
+        CHECK(n == 2 && up >= 0 && tr[up].to == 1 && tr[up].nflip == 1 && fabs(tr[up].load - 0.18 * M.H) < 0.01,
+              "force-up snap 0 -> 2 at %g N, hand value %g", up >= 0 ? tr[up].load : 0.0, 0.18 * M.H);
+        CHECK(n == 2 && down >= 0 && tr[down].to == 0 && fabs(tr[down].load + 0.04 * M.H) < 0.01,
+              "force-down snap 2 -> 0 at %g N, hand value %g", down >= 0 ? tr[down].load : 0.0, -0.04 * M.H);
+    }
+
     /* two modules, linear circular law as well: all monostable -> 1 state */
     {
         mft_config c = mft_config_default();
