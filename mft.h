@@ -2662,11 +2662,11 @@ MFT__DEF int mft_graph_write_svg(const char *path, const mft_state *s, int n, co
         if (cnt[l] > maxc) maxc = cnt[l];
     }
     W = 140 + 110 * (maxl + 1);
-    Hh = 140 + 46 * maxc;
+    Hh = 150 + 46 * maxc;
     for (i = 0; i < n; ++i) {
         int l = (int)px[i];
         px[i] = 90 + 110 * l;
-        py[i] = 80 + 46 * (py[i] + 0.5 * (maxc - cnt[l]));
+        py[i] = 90 + 46 * (py[i] + 0.5 * (maxc - cnt[l]));
     }
     f = fopen(path, "w");
     if (!f) { MFT_FREE(px, NULL); return MFT_ERR_ARG; }
@@ -2675,7 +2675,8 @@ MFT__DEF int mft_graph_write_svg(const char *path, const mft_state *s, int n, co
                "<marker id=\"ao\" viewBox=\"0 0 10 10\" refX=\"10\" refY=\"5\" markerWidth=\"6\" markerHeight=\"6\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"#d07a1f\"/></marker></defs>\n");
     fprintf(f, "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n");
     fprintf(f, "<text x=\"10\" y=\"22\" font-size=\"14\">%s</text>\n", title ? title : "");
-    fprintf(f, "<text x=\"10\" y=\"40\" font-size=\"11\">columns: number of open folds; grey lines: Hamming-1 pairs; arrows: mechanical transitions (blue force, orange displacement); colour: end slope / theta_ref (red: same sign as theta_ref, blue: opposite)</text>\n");
+    fprintf(f, "<text x=\"10\" y=\"38\" font-size=\"11\">columns: number of open folds; grey lines: Hamming-1 pairs; arrows: mechanical transitions (blue force, orange displacement, thick = avalanche)</text>\n");
+    fprintf(f, "<text x=\"10\" y=\"52\" font-size=\"11\">colour: end slope theta / theta_ref (white 0, red same sign as theta_ref, blue opposite)</text>\n");
     for (e = 0; e < ne; ++e) {
         int a = edges[2 * e], b = edges[2 * e + 1];
         fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#999\" stroke-width=\"1\"/>\n", px[a], py[a], px[b], py[b]);
