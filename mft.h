@@ -2379,6 +2379,13 @@ MFT__DEF int mft_sweep_seed(const mft_model *M, unsigned long long code, double 
     int nb, m, j, k, nx;
     if (!M || !x) return MFT_ERR_ARG;
     nb = 2 * M->N - 1;
+    if (M->kin != MFT_KIN_LITERAL) {
+        /* no constraint manifold to search: the core's guess places the open
+         * folds (uniform opening under FREE_ENDS) */
+        int bits[2 * MFT_MAX_MODULES];
+        for (k = 0; k < nb; ++k) bits[k] = (int)((code >> (nb - 1 - k)) & 1ULL);
+        return mft_state_guess(M, bits, 1.0, x);
+    }
     nx = mft_model_nx(M, MFT_CONTROL_FORCE);
     memset(x, 0, sizeof(double) * (size_t)nx);
     for (m = 0; m < M->N; ++m)
