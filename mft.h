@@ -448,6 +448,11 @@ typedef struct mft_sweep_opts {
     double          perturb;     /* max |dq| of that perturbation; default 0.02       */
     mft_newton_opts newton;      /* relaxation options (relax forced to 1);
                                     max_iter default 400                             */
+    double          max_angle;   /* admissibility: a state with any |phi| above this
+                                    is dropped (counted in ninadmissible); default
+                                    pi/2: past a quarter turn an element would pass
+                                    through its neighbours, which the end-point
+                                    contacts of S7 cannot see; < 0: keep all       */
 } mft_sweep_opts;
 
 typedef struct mft_sweep_info {
@@ -457,6 +462,7 @@ typedef struct mft_sweep_info {
     int nrescued;     /* ... of which a perturbation found a stable state  */
     int nfailed;      /* relaxations that did not converge                 */
     int ntwins;       /* labels held by two or more distinct configurations */
+    int ninadmissible;/* stable states dropped by max_angle               */
 } mft_sweep_info;
 
 /* Wedge moment h(w) = int_0^w s f(s) ds of a law (MODEL-NOTES §9): a helical
@@ -2417,6 +2423,7 @@ static void mft__sweep_fill(mft_sweep_opts *o, const mft_sweep_opts *in)
     if (in) *o = *in; else memset(o, 0, sizeof *o);
     if (o->tol_merge <= 0.0) o->tol_merge = 1e-5;
     if (o->perturb <= 0.0) o->perturb = 0.02;
+    if (o->max_angle == 0.0) o->max_angle = 0.5 * MFT__PI;
     if (o->newton.max_iter <= 0) o->newton.max_iter = 400;
     /* 1e-7 N: a tie between the end elongations of a TPC connector (its gap
      * is their minimum) leaves a residual floor of about lambda*H_p with the
@@ -2538,6 +2545,12 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
         if (rc == 1 || resc) info->nsaddle++;
         if (rc == 1) continue;
         if (resc) info->nrescued++;
+        if (o.max_angle > 0.0) {
+            int bad = 0;
+            for (i = 0; i < M->N; ++i)
+                if (fabs(x[3 * i + 1]) > o.max_angle || fabs(x[3 * i + 2]) > o.max_angle) bad = 1;
+            if (bad) { info->ninadmissible++; continue; }
+        }
         mft_fold_states(M, x, bits);
         code = mft__bits_code(bits, nb);
         for (i = 0; i < n; ++i)

@@ -97,24 +97,26 @@ static void score_cell(const mft_model *M, const mft_state *s, int n, score *sc)
     }
 }
 
-static const char *yn(int v) { return v ? "yes" : "no"; }
+static const char *yesno(int v) { return v ? "yes" : "no"; }
 
 int main(int argc, char **argv)
 {
     const char *out = argc > 1 ? argv[1] : "reading_table.md";
     static mft_state st[512];
     double kc[3] = {0.9, -0.2, 0.6}, bc[2] = {0.2, 1.3}, kh[3] = {1.3, -1.0, 1.3}, bh[2] = {0.2, 1.3};
-    int law, pat, hand, hf, ncell = 0, nmeet = 0;
-    static char lablines[64][1200];
+    int kin, law, pat, hand, hf, ncell = 0, nmeet = 0, nsat, best = 0;
+    static char lablines[192][1200];
     FILE *f = fopen(out, "w");
     clock_t t0 = clock();
     if (!f) { fprintf(stderr, "cannot write %s\n", out); return 1; }
-    fprintf(f, "| helical law | interfaces | hand | H | states | failed relax. | 1B | 1 open helical | slope unimodal / peak 1/3 / branches | elong. modes | defl. zero peak / free-end in zero / 2nd peak | meets SI |\n");
-    fprintf(f, "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    fprintf(f, "| kinematics | helical law | interfaces | hand | H | states | failed / inadmissible | 1B | 1 open helical | slope unimodal / peak 1/3 / branches | elong. modes | defl. zero peak / free-end in zero / 2nd peak | SI statements met |\n");
+    fprintf(f, "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (kin = 0; kin < 2; ++kin)
     for (law = 0; law < 2; ++law)
         for (pat = 0; pat < 8; ++pat)
-            for (hand = 0; hand < 2; ++hand)
+            for (hand = 0; hand < 3; ++hand)
                 for (hf = 1; hf <= 2; ++hf) {
+                    static const char *hname[3] = {"std", "alt-s", "alt-z"};
                     mft_config cfg = mft_config_default();
                     mft_model M;
                     mft_sweep_info info;
@@ -123,6 +125,7 @@ int main(int argc, char **argv)
                     int m, n, meets;
                     cfg.n_modules = 4;
                     cfg.H_factor = hf;
+                    cfg.kinematics = kin ? MFT_KIN_FREE_ENDS : MFT_KIN_LITERAL;
                     if (law == 0) mft_law_trilinear(&cfg.helic_default, kc, bc);
                     else mft_law_trilinear(&cfg.helic_default, kh, bh);
                     for (m = 0; m < 3; ++m) {
@@ -130,30 +133,38 @@ int main(int argc, char **argv)
                         pname[m] = cfg.connector[m] == MFT_CON_SPC ? 'S' : 'T';
                     }
                     pname[3] = 0;
-                    for (m = 0; m < 4; ++m) cfg.hand[m] = hand && (m % 2) ? MFT_HAND_MIRRORED : MFT_HAND_STANDARD;
+                    for (m = 0; m < 4; ++m)
+                        cfg.hand[m] = hand && (m % 2) ? (hand == 1 ? MFT_HAND_MIRRORED : MFT_HAND_MIRRORED_Z) : MFT_HAND_STANDARD;
                     if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return 1; }
                     n = mft_sweep(&M, NULL, st, 512, NULL, &info);
                     if (n < 0) { fprintf(stderr, "sweep failed: %s\n", mft_result_string(n)); return 1; }
                     score_cell(&M, st, n, &sc);
                     meets = n == 34 && sc.has1b && sc.one_open_ok && sc.uni && sc.peak13 && sc.branches &&
                             sc.elong_modes == 2 && sc.zero_peak && sc.free_end_zero && sc.second_peak;
+                    nsat = (n == 34) + sc.has1b + sc.one_open_ok + (sc.uni && sc.peak13 && sc.branches) +
+                           (sc.elong_modes == 2) + (sc.zero_peak && sc.free_end_zero && sc.second_peak);
+                    if (nsat > best) best = nsat;
                     ++ncell;
                     nmeet += meets;
-                    fprintf(f, "| %s | %s | %s | %dπR | %d%s | %d | %s | %.2f | %s / %s / %s | %d | %s / %s / %s | %s |\n",
-                            law ? "chosen, not from the SI" : "Table S1 trilinear", pname, hand ? "alt" : "std", hf, n,
-                            info.ntwins ? " (twins)" : "", info.nfailed, yn(sc.has1b), sc.one_open_frac, yn(sc.uni), yn(sc.peak13),
-                            yn(sc.branches), sc.elong_modes, yn(sc.zero_peak), yn(sc.free_end_zero),
-                            yn(sc.second_peak), meets ? "**yes**" : "no");
-                    snprintf(lablines[ncell - 1], sizeof lablines[0], "- %s, %s, %s, H = %d pi R (%d): %s",
-                             law ? "chosen" : "Table S1 trilinear", pname, hand ? "alt" : "std", hf, n, sc.labels);
-                    printf("%-8s %s %s H=%dpiR: %3d states (failed %d, saddles %d, rescued %d, twins %d) 1B %s | %s\n",
-                           law ? "chosen" : "S1-tri", pname, hand ? "alt" : "std", hf, n, info.nfailed, info.nsaddle,
-                           info.nrescued, info.ntwins, yn(sc.has1b), sc.labels);
+                    fprintf(f, "| %s | %s | %s | %s | %dπR | %d%s | %d / %d | %s | %.2f | %s / %s / %s | %d | %s / %s / %s | %d/6 |\n",
+                            kin ? "free ends" : "literal", law ? "chosen, not from the SI" : "Table S1 trilinear", pname,
+                            hname[hand], hf, n, info.ntwins ? " (twins)" : "", info.nfailed, info.ninadmissible, yesno(sc.has1b),
+                            sc.one_open_frac, yesno(sc.uni), yesno(sc.peak13), yesno(sc.branches), sc.elong_modes,
+                            yesno(sc.zero_peak), yesno(sc.free_end_zero), yesno(sc.second_peak), nsat);
+                    snprintf(lablines[ncell - 1], sizeof lablines[0], "- %s, %s, %s, %s, H = %d pi R (%d): %s",
+                             kin ? "free ends" : "literal", law ? "chosen" : "Table S1 trilinear", pname, hname[hand], hf, n, sc.labels);
+                    printf("%-9s %-8s %s %-5s H=%dpiR: %3d states (failed %d, inadmissible %d, saddles %d, twins %d) 1B %s, %d/6\n",
+                           kin ? "free-ends" : "literal", law ? "chosen" : "S1-tri", pname, hname[hand], hf, n, info.nfailed,
+                           info.ninadmissible, info.nsaddle, info.ntwins, yesno(sc.has1b), nsat);
+                    fflush(stdout);
                 }
-    fprintf(f, "\n%d cells run (2 helical laws x 8 interface patterns x 2 handedness patterns x 2 H), %d meet every statement. "
+    fprintf(f, "\n%d cells run (2 kinematics x 2 helical laws x 8 interface patterns x 3 handedness patterns x 2 H), %d meet every statement, the best meets %d of 6. "
                "Helical law \"chosen\": trilinear k = [1.3, -1.0, 1.3] N/mm^2, breakpoints [0.2, 1.3] mm, chosen, not from the SI. "
-               "Interfaces listed from interface 0 (at the base) to 2; S = SPC, T = TPC; hand alt = modules 1 and 3 mirrored.\n",
-            ncell, nmeet);
+               "Interfaces listed from interface 0 (at the base) to 2; S = SPC, T = TPC; alt-s / alt-z = modules 1 and 3 mirrored in s / in z. "
+               "States with an element rotation above pi/2 are inadmissible (counted, not kept). The six statements: 34 states; 1B stable; "
+               "most states with one open helical fold; slope unimodal with peak and branches at 1/3, 2/3; elongation bimodal; deflection "
+               "zero peak incl. free-end-only states and a secondary peak over [1/8, 5/8].\n",
+            ncell, nmeet, best);
     fprintf(f, "\nStable-state labels per cell (SI: 34 states including 1B; twins appear twice):\n\n");
     for (law = 0; law < ncell; ++law) fprintf(f, "%s\n", lablines[law]);
     fclose(f);
