@@ -387,6 +387,106 @@ MFTDEF void mft_state_label(const int *bits, int nbits, char *buf);
 /* ======================================================================
  * 15 >>dynamic : inertia and the implicit time integrator (S3, S4, Fig. S2.C).
  * ==================================================================== */
+/* Inertia (S3). The global position of a material point r0 (standard-frame
+ * reference coordinates [z, s] of element e of module m, element 1 = the
+ * quadrilateral A-B-C-D, element 2 = the triangle E-F-G, a mirrored module
+ * reflects s) is affine in r0 for fixed q: r = G(q) [r0; 1], G = 2x3, built
+ * from the chain factors of every upstream interface (chain-transported, so a
+ * swinging free end carries the inertia of every module downstream). Hence
+ *   M_ij(q) = mu sum_elements tr(G_i^T G_j S_e),  G_i = dG/dq_i,
+ * with S_e = int [r0;1][r0;1]^T dA (area, first and second moments of the
+ * element polygon, closed form). docs/DYNAMICS.md.
+ * MFT_DYN_MU_DEFAULT: TPU shell, density 1.2e-9 N s^2/mm^4 (1.2 g/cm^3) times
+ * thickness 0.5 mm = 6.0e-10 N s^2/mm^3 (a choice: Table S1 gives none). */
+#define MFT_DYN_MU_DEFAULT 6.0e-10
+
+/* Moment matrix of element e (1 or 2) in standard reference coordinates:
+ * S = [[Izz, Izs, Sz], [Izs, Iss, Ss], [Sz, Ss, A]] (row-major 3x3). */
+MFTDEF void mft_element_moments(const mft_model *model, int e, double S[9]);
+/* Mass matrix Mq (nq*nq, row-major) at q for surface density mu [N s^2/mm^3]
+ * (mu <= 0 => MFT_DYN_MU_DEFAULT). dM (nq*nq*nq, may be NULL) receives
+ * dM[(k*nq + i)*nq + j] = dM_ij/dq_k. Either output may be NULL. */
+MFTDEF int mft_mass_matrix(const mft_model *model, const double *q, double mu, double *Mq, double *dM);
+/* Kinetic energy T = 1/2 v^T M(q) v. */
+MFTDEF double mft_kinetic_energy(const mft_model *model, const double *q, const double *v, double mu);
+/* Generalised inertia force f (nq) = d/dt(dT/dv) - dT/dq = M(q) a + c(q, v),
+ * c_i = mu int (dr/dq_i) . (d2r/dq2 [v, v]) dA (Coriolis/centrifugal terms,
+ * exact from the second derivatives of r). a may be NULL (taken as 0). */
+MFTDEF int mft_inertia_force(const mft_model *model, const double *q, const double *v, const double *a,
+                             double mu, double *f);
+
+/* Implicit time integration (S4, Fig. S2.C): generalized-alpha in the
+ * Arnold-Bruls form for index-3 constrained systems. At every step the full
+ * augmented residual at t_{n+1} (mft_residual: potential, g_C, g_F, the SFB
+ * contact rows, the end-displacement row) plus the inertia M(q)qdd + c(q,v)
+ * and the fold damping is driven to zero by Newton (same back ends as
+ * mft_newton through opts.newton.solver). The step is halved when Newton fails
+ * or a step moves a coordinate by more than dq_max, and doubled again after
+ * grow_after successes: snap-throughs are resolved on their own time scale. */
+typedef struct mft_dyn_opts {
+    double t_end;       /* final time [s]; default 1                                  */
+    int    n_out;       /* outputs at t_end*k/n_out, k = 1..n_out; default 100        */
+    const double *t_out; /* (n_t_out) optional explicit increasing output times > 0;
+                           overrides t_end/n_out                                      */
+    int    n_t_out;
+    double h_max;       /* largest time step [s]; default the output interval         */
+    int    max_halvings;/* halvings of h_max allowed; default 24                      */
+    int    grow_after;  /* successes before h is doubled again; default 3             */
+    double dq_max;      /* largest change of any coordinate in one step; default 0.2  */
+    double rho_inf;     /* spectral radius at infinite frequency, in (0,1]; 0 =>
+                           default 0.8; negative => exactly 0 (annihilation). 1 is
+                           the trapezoidal rule (no numerical dissipation)            */
+    double mu;          /* surface density; 0 => MFT_DYN_MU_DEFAULT                   */
+    double c_helic[MFT_MAX_MODULES]; /* (N) viscous rate coefficient of the helical
+                           fold of module m [N s/mm^3]; default 0: Rayleigh function
+                           1/2 c int_0^L wdot(x)^2 dx                                 */
+    double c_circ[MFT_MAX_MODULES];  /* (N-1) same for the circular fold of interface j */
+    mft_load load_start; /* load at t = 0 (default zero)                              */
+    mft_load load_end;   /* load at t = t_end, linear in between (F(t) = Fdot t)      */
+    void (*load_fn)(void *user, double t, mft_load *out); /* overrides the ramp; may be NULL */
+    mft_newton_opts newton; /* solver, max_iter (default 40), tol_res, tol_step, lm    */
+    const double *x0;   /* (nx) initial state; NULL => mft_reference()                */
+    const double *v0;   /* (nq) initial velocity; NULL => rest                        */
+    void (*progress)(void *user, int k, int n_out); /* may be NULL                    */
+    void  *user;
+} mft_dyn_opts;
+
+typedef struct mft_dyn_record {
+    double       t;
+    mft_load     load;
+    mft_energies e;          /* helical, connector, contact; e.external = -F.(P-P0)  */
+    double       kinetic;    /* 1/2 v^T M v [N mm]                                   */
+    double       work;       /* external work done since t = 0 (trapezoidal in t)    */
+    double       dissipated; /* energy taken by the fold damping since t = 0          */
+    double       balance;    /* kinetic + helical + connector - work + dissipated      */
+    mft_end      end;
+    int          steps, iterations, halvings; /* since the previous output           */
+    double       h_min;      /* smallest step used since the previous output          */
+    double      *x;          /* (nx) coordinates and multipliers                      */
+    double      *v;          /* (nq) velocities                                       */
+    double      *nodes;      /* (N*7*2) global nodes                                  */
+} mft_dyn_record;
+
+typedef struct mft_dyn_history {
+    int             count, cap, nx, nq, N;
+    int             status;   /* MFT_OK, or the code of the step that failed          */
+    double          failed_t; /* time at which the run stopped (-1 if it did not)      */
+    int             total_steps, total_iterations;
+    mft_dyn_record *rec;      /* (cap) record 0 = initial state                        */
+    void           *owned;
+} mft_dyn_history;
+
+MFTDEF mft_dyn_opts mft_dyn_opts_default(void);
+MFTDEF size_t mft_dyn_history_size(const mft_model *model, int control, int cap);
+MFTDEF int    mft_dyn_history_init(mft_dyn_history *h, const mft_model *model, int control, int cap,
+                                   void *buf, size_t bytes);
+MFTDEF int    mft_dyn_history_alloc(mft_dyn_history *h, const mft_model *model, int control, int cap);
+MFTDEF void   mft_dyn_history_free(mft_dyn_history *h);
+/* Run from the initial state to the last output time; cap >= outputs + 1.
+ * A step that fails even at the smallest step size stops the run: hist->status
+ * and hist->failed_t say why and every record so far is kept. */
+MFTDEF int mft_dynamic(const mft_model *model, const mft_dyn_opts *opts, mft_dyn_history *hist);
+MFTDEF int mft_dyn_history_write_csv(const mft_model *model, const mft_dyn_history *h, const char *path);
 /* >>dynamic-api-end */
 
 /* ======================================================================
@@ -1950,6 +2050,716 @@ MFT__DEF int mft_history_write_csv(const mft_model *M, const mft_history *h, con
 /* >>core-impl-end (sections 4-13 are implemented above this line) */
 
 /* >>dynamic-impl */
+/* Inertia. A "jet" carries a homogeneous 3x3 transform P(q) together with its
+ * partials dP[i] (all nq coordinates), its first and second derivatives along
+ * a direction v (Pd, Pdd) and the derivative of the partials along v (dPd).
+ * The chain factors of section 8 and the local element transform (the affine
+ * form of mft__local_point) are multiplied in with the product rule. */
+typedef struct mft__jet {
+    double P[9], Pd[9], Pdd[9];
+    double dP[4 * MFT_MAX_MODULES][9];
+    double dPd[4 * MFT_MAX_MODULES][9];
+} mft__jet;
+
+static void mft__jet_identity(mft__jet *J, int nq)
+{
+    memset(J->P, 0, sizeof J->P);
+    memset(J->Pd, 0, sizeof J->Pd);
+    memset(J->Pdd, 0, sizeof J->Pdd);
+    memset(J->dP, 0, sizeof(double) * 9 * (size_t)nq);
+    memset(J->dPd, 0, sizeof(double) * 9 * (size_t)nq);
+    J->P[0] = J->P[4] = J->P[8] = 1.0;
+}
+
+static void mft__mat3_addmul(const double *A, const double *B, double c, double *C)
+{
+    double T[9];
+    int k;
+    mft__mat3_mul(A, B, T);
+    for (k = 0; k < 9; ++k) C[k] += c * T[k];
+}
+
+/* J <- J * f. v (nq) may be NULL (no directional parts); want_dpd: update dPd. */
+static void mft__jet_mul(mft__jet *J, const mft__factor *f, const double *v, int nq, int want_dpd)
+{
+    double Fd[9], Fdd[9], dFd[4][9], T[9];
+    int a, b, i, k;
+    memset(Fd, 0, sizeof Fd); memset(Fdd, 0, sizeof Fdd); memset(dFd, 0, sizeof dFd);
+    if (v)
+        for (a = 0; a < f->nv; ++a) {
+            double va = v[f->idx[a]];
+            for (k = 0; k < 9; ++k) Fd[k] += f->dF[a][k] * va;
+            for (b = 0; b < f->nv; ++b) {
+                double vb = v[f->idx[b]];
+                for (k = 0; k < 9; ++k) {
+                    dFd[a][k] += f->d2F[a][b][k] * vb;
+                    Fdd[k] += f->d2F[a][b][k] * va * vb;
+                }
+            }
+        }
+    if (v && want_dpd) {
+        for (i = 0; i < nq; ++i) {
+            mft__mat3_mul(J->dPd[i], f->F, T);
+            mft__mat3_addmul(J->dP[i], Fd, 1.0, T);
+            memcpy(J->dPd[i], T, sizeof T);
+        }
+        for (a = 0; a < f->nv; ++a) {
+            mft__mat3_addmul(J->Pd, f->dF[a], 1.0, J->dPd[f->idx[a]]);
+            mft__mat3_addmul(J->P, dFd[a], 1.0, J->dPd[f->idx[a]]);
+        }
+    }
+    if (v) {
+        mft__mat3_mul(J->Pdd, f->F, T);
+        mft__mat3_addmul(J->Pd, Fd, 2.0, T);
+        mft__mat3_addmul(J->P, Fdd, 1.0, T);
+        memcpy(J->Pdd, T, sizeof T);
+        mft__mat3_mul(J->Pd, f->F, T);
+        mft__mat3_addmul(J->P, Fd, 1.0, T);
+        memcpy(J->Pd, T, sizeof T);
+    }
+    for (i = 0; i < nq; ++i) mft__mat3_mul(J->dP[i], f->F, J->dP[i]);
+    for (a = 0; a < f->nv; ++a) mft__mat3_addmul(J->P, f->dF[a], 1.0, J->dP[f->idx[a]]);
+    mft__mat3_mul(J->P, f->F, J->P);
+}
+
+/* Local transform of element e of module m: r_loc = L [r0; 1] with
+ * L = [R(phi) diag(1, sig), pv - R(phi) pv + (u, 0); 0 0 1], pv = (0, p),
+ * p = 0 (element 1) or sig*H (element 2), as in mft__local_point. */
+static void mft__elem_factor(const mft_model *M, const double *q, int m, int e, mft__factor *f)
+{
+    int sg = M->sig[m], ip = e == 1 ? MFT__IP1(m) : MFT__IP2(m);
+    double phi = q[ip], c = cos(phi), s = sin(phi), p = e == 1 ? 0.0 : sg * M->H;
+    memset(f, 0, sizeof *f);
+    f->nv = 2;
+    f->idx[0] = ip; f->idx[1] = MFT__IU(m);
+    f->F[0] = c; f->F[1] = -s * sg; f->F[2] = s * p + q[MFT__IU(m)];
+    f->F[3] = s; f->F[4] = c * sg;  f->F[5] = p - c * p;
+    f->F[8] = 1.0;
+    f->dF[0][0] = -s; f->dF[0][1] = -c * sg; f->dF[0][2] = c * p;
+    f->dF[0][3] = c;  f->dF[0][4] = -s * sg; f->dF[0][5] = s * p;
+    f->dF[1][2] = 1.0;
+    f->d2F[0][0][0] = -c; f->d2F[0][0][1] = s * sg; f->d2F[0][0][2] = -s * p;
+    f->d2F[0][0][3] = -s; f->d2F[0][0][4] = -c * sg; f->d2F[0][0][5] = c * p;
+}
+
+static void mft__poly_moments(const double (*p)[2], int n, double S[9])
+{
+    double A = 0.0, Sz = 0.0, Ss = 0.0, Izz = 0.0, Iss = 0.0, Izs = 0.0;
+    int i;
+    for (i = 0; i < n; ++i) {
+        const double *a = p[i], *b = p[(i + 1) % n];
+        double c = a[0] * b[1] - b[0] * a[1];
+        A += c;
+        Sz += (a[0] + b[0]) * c;
+        Ss += (a[1] + b[1]) * c;
+        Izz += (a[0] * a[0] + a[0] * b[0] + b[0] * b[0]) * c;
+        Iss += (a[1] * a[1] + a[1] * b[1] + b[1] * b[1]) * c;
+        Izs += (a[0] * b[1] + 2.0 * a[0] * a[1] + 2.0 * b[0] * b[1] + b[0] * a[1]) * c;
+    }
+    A *= 0.5; Sz /= 6.0; Ss /= 6.0; Izz /= 12.0; Iss /= 12.0; Izs /= 24.0;
+    if (A < 0.0) { A = -A; Sz = -Sz; Ss = -Ss; Izz = -Izz; Iss = -Iss; Izs = -Izs; }
+    S[0] = Izz; S[1] = Izs; S[2] = Sz;
+    S[3] = Izs; S[4] = Iss; S[5] = Ss;
+    S[6] = Sz;  S[7] = Ss;  S[8] = A;
+}
+
+MFT__DEF void mft_element_moments(const mft_model *M, int e, double S[9])
+{
+    double p[4][2];
+    static const int n1[4] = {MFT_NODE_A, MFT_NODE_B, MFT_NODE_C, MFT_NODE_D};
+    static const int n2[3] = {MFT_NODE_E, MFT_NODE_F, MFT_NODE_G};
+    int i, n = e == 1 ? 4 : 3;
+    for (i = 0; i < n; ++i) {
+        int nd = e == 1 ? n1[i] : n2[i];
+        p[i][0] = M->node0[nd][0];
+        p[i][1] = M->node0[nd][1];
+    }
+    mft__poly_moments((const double (*)[2])p, n, S);
+}
+
+/* What mft__dyn_kin accumulates (NULL pointers are skipped). */
+typedef struct mft__dynk {
+    const double *v;   /* (nq) velocity / direction, or NULL                    */
+    const double *acc; /* (nq) acceleration, or NULL                            */
+    double        mu;
+    double       *Mq;  /* (nq*nq) += M                                           */
+    double       *dMv; /* (nq*nq) += sum_k dM/dq_k v_k                           */
+    double       *f;   /* (nq) += M acc + c(q, v)                                */
+    double        T;   /* += 1/2 v^T M v                                         */
+} mft__dynk;
+
+/* sum_{r<2, b<3} (X S)[r][b] Y[r][b] for the top two rows of 3x3 X, Y. */
+static double mft__trace_xsy(const double *X, const double *S, const double *Y)
+{
+    double s = 0.0;
+    int r, a, b;
+    for (r = 0; r < 2; ++r)
+        for (a = 0; a < 3; ++a) {
+            double xa = X[3 * r + a];
+            if (xa == 0.0) continue;
+            for (b = 0; b < 3; ++b) s += xa * S[3 * a + b] * Y[3 * r + b];
+        }
+    return s;
+}
+
+static void mft__dyn_kin(const mft_model *M, const double *q, mft__dynk *k, mft__jet *mod, mft__jet *el)
+{
+    int nq = M->nq, m, e, i, j, want_dpd = k->dMv != NULL;
+    double S[2][9], Ga[9];
+    int used[4 * MFT_MAX_MODULES], nu;
+    mft_element_moments(M, 1, S[0]);
+    mft_element_moments(M, 2, S[1]);
+    mft__jet_identity(mod, nq);
+    for (m = 0; m < M->N; ++m) {
+        if (m > 0) {
+            mft__factor f;
+            mft__chain_factor(M, q, m - 1, &f);
+            mft__jet_mul(mod, &f, k->v, nq, want_dpd);
+        }
+        for (e = 1; e <= 2; ++e) {
+            mft__factor f;
+            const double *Se = S[e - 1];
+            memcpy(el, mod, sizeof *el);
+            mft__elem_factor(M, q, m, e, &f);
+            mft__jet_mul(el, &f, k->v, nq, want_dpd);
+            nu = 0;
+            for (i = 0; i < nq; ++i) {
+                int r, nz = 0;
+                for (r = 0; r < 6; ++r) if (el->dP[i][r] != 0.0 || (want_dpd && el->dPd[i][r] != 0.0)) nz = 1;
+                if (nz) used[nu++] = i;
+            }
+            if (k->Mq || k->dMv)
+                for (i = 0; i < nu; ++i)
+                    for (j = 0; j < nu; ++j) {
+                        int a = used[i], b = used[j];
+                        if (k->Mq) k->Mq[a * nq + b] += k->mu * mft__trace_xsy(el->dP[a], Se, el->dP[b]);
+                        if (k->dMv)
+                            k->dMv[a * nq + b] += k->mu * (mft__trace_xsy(el->dPd[a], Se, el->dP[b]) +
+                                                           mft__trace_xsy(el->dP[a], Se, el->dPd[b]));
+                    }
+            if (k->f) {
+                memset(Ga, 0, sizeof Ga);
+                if (k->acc)
+                    for (i = 0; i < nu; ++i) {
+                        int a = used[i], r;
+                        for (r = 0; r < 6; ++r) Ga[r] += k->acc[a] * el->dP[a][r];
+                    }
+                if (k->v) for (i = 0; i < 6; ++i) Ga[i] += el->Pdd[i];
+                for (i = 0; i < nu; ++i) k->f[used[i]] += k->mu * mft__trace_xsy(el->dP[used[i]], Se, Ga);
+            }
+            if (k->v) k->T += 0.5 * k->mu * mft__trace_xsy(el->Pd, Se, el->Pd);
+        }
+    }
+}
+
+static double mft__dyn_mu(double mu) { return mu > 0.0 ? mu : MFT_DYN_MU_DEFAULT; }
+
+MFT__DEF int mft_mass_matrix(const mft_model *M, const double *q, double mu, double *Mq, double *dM)
+{
+    mft__jet *jets;
+    mft__dynk k;
+    int nq, i;
+    if (!M || !q) return MFT_ERR_ARG;
+    nq = M->nq;
+    for (i = 0; i < nq; ++i) if (!mft__finite(q[i])) return MFT_ERR_NONFINITE;
+    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet) + sizeof(double) * (size_t)nq, NULL);
+    if (!jets) return MFT_ERR_NOMEM;
+    memset(&k, 0, sizeof k);
+    k.mu = mft__dyn_mu(mu);
+    if (Mq) {
+        memset(Mq, 0, sizeof(double) * (size_t)nq * (size_t)nq);
+        k.Mq = Mq;
+        mft__dyn_kin(M, q, &k, &jets[0], &jets[1]);
+    }
+    if (dM) {
+        double *dir = (double *)(void *)(jets + 2);
+        int c;
+        k.Mq = NULL;
+        k.v = dir;
+        for (c = 0; c < nq; ++c) {
+            memset(dir, 0, sizeof(double) * (size_t)nq);
+            dir[c] = 1.0;
+            k.dMv = dM + (size_t)c * nq * nq;
+            memset(k.dMv, 0, sizeof(double) * (size_t)nq * (size_t)nq);
+            mft__dyn_kin(M, q, &k, &jets[0], &jets[1]);
+        }
+    }
+    MFT_FREE(jets, NULL);
+    return MFT_OK;
+}
+
+MFT__DEF double mft_kinetic_energy(const mft_model *M, const double *q, const double *v, double mu)
+{
+    mft__jet *jets;
+    mft__dynk k;
+    if (!M || !q || !v) return 0.0;
+    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet), NULL);
+    if (!jets) return 0.0;
+    memset(&k, 0, sizeof k);
+    k.mu = mft__dyn_mu(mu);
+    k.v = v;
+    mft__dyn_kin(M, q, &k, &jets[0], &jets[1]);
+    MFT_FREE(jets, NULL);
+    return k.T;
+}
+
+MFT__DEF int mft_inertia_force(const mft_model *M, const double *q, const double *v, const double *a,
+                               double mu, double *f)
+{
+    mft__jet *jets;
+    mft__dynk k;
+    if (!M || !q || !f) return MFT_ERR_ARG;
+    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet), NULL);
+    if (!jets) return MFT_ERR_NOMEM;
+    memset(&k, 0, sizeof k);
+    memset(f, 0, sizeof(double) * (size_t)M->nq);
+    k.mu = mft__dyn_mu(mu);
+    k.v = v;
+    k.acc = a;
+    k.f = f;
+    mft__dyn_kin(M, q, &k, &jets[0], &jets[1]);
+    MFT_FREE(jets, NULL);
+    return MFT_OK;
+}
+
+/* Fold damping: Rayleigh function 1/2 c int_0^L wdot^2 dx of a strip with
+ * linear elongation; wdot(0) = a, wdot(L) = b => 1/2 c L (a^2 + ab + b^2)/3.
+ * Force into f, d(force)/dv * scale into J (ld), returns the power. */
+static double mft__dyn_damp_strip(const mft__sc *wa, const mft__sc *wb, double L, double c, const double *v,
+                                  double *f, double *J, int ld, double scale)
+{
+    double a = 0.0, b = 0.0, k = c * L / 6.0;
+    int i;
+    for (i = 0; i < wa->n; ++i) a += wa->g[i] * v[wa->idx[i]];
+    for (i = 0; i < wb->n; ++i) b += wb->g[i] * v[wb->idx[i]];
+    if (f) { mft__acc_g(f, wa, k * (2.0 * a + b)); mft__acc_g(f, wb, k * (a + 2.0 * b)); }
+    if (J) {
+        mft__acc_hh(J, ld, wa, wa, 2.0 * k * scale);
+        mft__acc_hh(J, ld, wa, wb, k * scale);
+        mft__acc_hh(J, ld, wb, wa, k * scale);
+        mft__acc_hh(J, ld, wb, wb, 2.0 * k * scale);
+    }
+    return 2.0 * k * (a * a + a * b + b * b);
+}
+
+static double mft__dyn_damping(const mft_model *M, const mft_dyn_opts *o, const double *q, const double *v,
+                               double *f, double *J, int ld, double scale)
+{
+    double pw = 0.0;
+    int m, j, p;
+    for (m = 0; m < M->N; ++m) {
+        mft__sc w0, wa;
+        if (o->c_helic[m] == 0.0) continue;
+        mft__module_w(M, q, m, 0, &w0);
+        mft__module_w(M, q, m, 1, &wa);
+        pw += mft__dyn_damp_strip(&w0, &wa, M->a, o->c_helic[m], v, f, J, ld, scale);
+    }
+    for (j = 0; j + 1 < M->N; ++j) {
+        mft__sc wa[2], wb[2];
+        double L[2];
+        int np;
+        if (o->c_circ[j] == 0.0) continue;
+        np = mft__connector_pairs(M, q, j, wa, wb, L);
+        for (p = 0; p < np; ++p) pw += mft__dyn_damp_strip(&wa[p], &wb[p], L[p], o->c_circ[j], v, f, J, ld, scale);
+    }
+    return pw;
+}
+
+MFT__DEF mft_dyn_opts mft_dyn_opts_default(void)
+{
+    mft_dyn_opts o;
+    memset(&o, 0, sizeof o);
+    return o;
+}
+
+MFT__DEF size_t mft_dyn_history_size(const mft_model *M, int control, int cap)
+{
+    size_t nx = (size_t)mft_model_nx(M, control), nn = (size_t)M->N * MFT_NODES * 2;
+    return (size_t)cap * (sizeof(mft_dyn_record) + sizeof(double) * (nx + (size_t)M->nq + nn)) + 16;
+}
+
+MFT__DEF int mft_dyn_history_init(mft_dyn_history *h, const mft_model *M, int control, int cap, void *buf,
+                                  size_t bytes)
+{
+    char *p = (char *)buf;
+    int i, nx;
+    size_t nn;
+    if (!h || !M || cap < 1 || !buf) return MFT_ERR_ARG;
+    if (bytes < mft_dyn_history_size(M, control, cap)) return MFT_ERR_NOMEM;
+    nn = (size_t)M->N * MFT_NODES * 2;
+    memset(h, 0, sizeof *h);
+    nx = mft_model_nx(M, control);
+    h->cap = cap; h->nx = nx; h->nq = M->nq; h->N = M->N; h->failed_t = -1.0;
+    h->rec = (mft_dyn_record *)(void *)p;
+    p += sizeof(mft_dyn_record) * (size_t)cap;
+    for (i = 0; i < cap; ++i) {
+        memset(&h->rec[i], 0, sizeof(mft_dyn_record));
+        h->rec[i].x = (double *)(void *)p; p += sizeof(double) * (size_t)nx;
+        h->rec[i].v = (double *)(void *)p; p += sizeof(double) * (size_t)M->nq;
+        h->rec[i].nodes = (double *)(void *)p; p += sizeof(double) * nn;
+    }
+    return MFT_OK;
+}
+
+MFT__DEF int mft_dyn_history_alloc(mft_dyn_history *h, const mft_model *M, int control, int cap)
+{
+    size_t b;
+    void *mem;
+    int st;
+    if (!h || !M || cap < 1) return MFT_ERR_ARG;
+    b = mft_dyn_history_size(M, control, cap);
+    mem = MFT_MALLOC(b, NULL);
+    if (!mem) return MFT_ERR_NOMEM;
+    st = mft_dyn_history_init(h, M, control, cap, mem, b);
+    if (st != MFT_OK) { MFT_FREE(mem, NULL); return st; }
+    h->owned = mem;
+    return MFT_OK;
+}
+
+MFT__DEF void mft_dyn_history_free(mft_dyn_history *h)
+{
+    if (h && h->owned) { MFT_FREE(h->owned, NULL); }
+    if (h) memset(h, 0, sizeof *h);
+}
+
+/* Integrator state. */
+typedef struct mft__dyn {
+    const mft_model    *M;
+    const mft_dyn_opts *o;
+    mft_newton_opts     nw;
+    int                 nx, nq, control;
+    double              am, af, gam, bet, mu, t_end;
+    mft__nws            w;
+    mft__jet           *jets;
+    double *Mq, *qs, *v1, *a1, *qdd1, *vn, *an, *qddn, *xn, *xt, *fd;
+} mft__dyn;
+
+static void mft__dyn_load(const mft__dyn *D, double t, mft_load *ld)
+{
+    if (D->o->load_fn) { memset(ld, 0, sizeof *ld); D->o->load_fn(D->o->user, t, ld); ld->control = D->control; }
+    else mft__load_lerp(&D->o->load_start, &D->o->load_end, D->t_end > 0.0 ? t / D->t_end : 1.0, ld);
+}
+
+/* a, v, qdd at n+1 from q_{n+1} (Newmark relations and the alpha average). */
+static void mft__dyn_kinematics(mft__dyn *D, const double *x, double h)
+{
+    int i;
+    double bh2 = D->bet * h * h;
+    for (i = 0; i < D->nq; ++i) {
+        D->a1[i] = (x[i] - D->qs[i]) / bh2;
+        D->v1[i] = D->vn[i] + h * (1.0 - D->gam) * D->an[i] + h * D->gam * D->a1[i];
+        D->qdd1[i] = ((1.0 - D->am) * D->a1[i] + D->am * D->an[i] - D->af * D->qddn[i]) / (1.0 - D->af);
+    }
+}
+
+/* Dynamic residual at t_{n+1}: static residual + inertia + damping. */
+static int mft__dyn_res(mft__dyn *D, const mft_load *ld, const double *x, double h, double *r, double *J)
+{
+    int st, i, j, nq = D->nq, nx = D->nx;
+    mft__dynk k;
+    mft__dyn_kinematics(D, x, h);
+    st = mft_residual(D->M, ld, x, r, J);
+    if (st != MFT_OK) return st;
+    memset(&k, 0, sizeof k);
+    k.mu = D->mu; k.v = D->v1; k.acc = D->qdd1; k.f = r;
+    if (J) { memset(D->Mq, 0, sizeof(double) * (size_t)nq * (size_t)nq); k.Mq = D->Mq; }
+    mft__dyn_kin(D->M, x, &k, &D->jets[0], &D->jets[1]);
+    (void)mft__dyn_damping(D->M, D->o, x, D->v1, r, J, nx, D->gam / (D->bet * h));
+    if (J) {
+        double cb = (1.0 - D->am) / ((1.0 - D->af) * D->bet * h * h);
+        for (i = 0; i < nq; ++i)
+            for (j = 0; j < nq; ++j) J[i * nx + j] += cb * D->Mq[i * nq + j];
+    }
+    for (i = 0; i < nx; ++i) if (!mft__finite(r[i])) return MFT_ERR_NONFINITE;
+    return MFT_OK;
+}
+
+/* Newton on the step (Jacobian: static Jacobian + beta' M + gamma' C_damp; the
+ * q-derivatives of M and c are left out: modified Newton, the exact residual
+ * decides convergence). Backtracking on |r|^2. */
+static int mft__dyn_newton(mft__dyn *D, const mft_load *ld, double *x, double h, int *iters)
+{
+    mft__nws *w = &D->w;
+    int nx = D->nx, nq = D->nq, it, i, st;
+    double res, step = HUGE_VAL;
+    st = mft__dyn_res(D, ld, x, h, w->r, w->J);
+    if (st != MFT_OK) return st;
+    res = mft__maxabs(w->r, nx);
+    for (it = 0; it < D->nw.max_iter; ++it) {
+        double f0 = mft__norm2sq(w->r, nx), alpha = 1.0, f1 = f0;
+        if (res < D->nw.tol_res && step < D->nw.tol_step) return MFT_OK;
+        ++*iters;
+        memcpy(w->A, w->J, sizeof(double) * (size_t)nx * (size_t)nx);
+        st = mft__linsolve(D->nw.solver, nx, w->A, w->r, w->dx, w, D->nw.lm);
+        if (st != MFT_OK) return st;
+        step = mft__maxabs(w->dx, nq) / (1.0 + mft__maxabs(x, nq));
+        for (;;) {
+            for (i = 0; i < nx; ++i) w->xt[i] = x[i] + alpha * w->dx[i];
+            st = mft__dyn_res(D, ld, w->xt, h, w->rt, NULL);
+            if (st == MFT_OK) {
+                f1 = mft__norm2sq(w->rt, nx);
+                if (f1 <= (1.0 - 1e-4 * alpha) * f0 || alpha < 0.02) break;
+            }
+            alpha *= 0.5;
+            if (alpha < 0.01) break;
+        }
+        if (st != MFT_OK) return st;
+        if (alpha < 0.02 && f1 > 0.999 * f0) return MFT_ERR_NOT_CONVERGED; /* stalled */
+        memcpy(x, w->xt, sizeof(double) * (size_t)nx);
+        step *= alpha;
+        st = mft__dyn_res(D, ld, x, h, w->r, w->J);
+        if (st != MFT_OK) return st;
+        res = mft__maxabs(w->r, nx);
+    }
+    if (res < D->nw.tol_res && step < D->nw.tol_step) return MFT_OK;
+    return MFT_ERR_NOT_CONVERGED;
+}
+
+/* Consistent initial acceleration: [M A^T; A 0][qdd; dmu] = [-(r_q + c + f_d); -curv],
+ * A = the g_C, g_F rows, the active contacts and the end-displacement row. */
+static int mft__dyn_init_acc(mft__dyn *D, const mft_load *ld, const double *x, const double *v, double *qdd)
+{
+    const mft_model *M = D->M;
+    mft__nws *w = &D->w;
+    mft__dynk k;
+    int nx = D->nx, nq = nx > 0 ? D->nq : 0, rows[8 * MFT_MAX_MODULES], na = 0, n2, i, j, st;
+    double curv[8 * MFT_MAX_MODULES];
+    st = mft_residual(M, ld, x, w->r, w->J);
+    if (st != MFT_OK) return st;
+    memset(&k, 0, sizeof k);
+    memset(D->Mq, 0, sizeof(double) * (size_t)nq * (size_t)nq);
+    k.mu = D->mu; k.v = v; k.f = w->r; k.Mq = D->Mq;
+    mft__dyn_kin(M, x, &k, &D->jets[0], &D->jets[1]);
+    (void)mft__dyn_damping(M, D->o, x, v, w->r, NULL, nx, 0.0);
+    for (i = 0; i < nx - nq; ++i) {
+        int row = nq + i;
+        double c = 0.0;
+        mft__sc s;
+        if (i < M->nmu) {
+            mft__module_g(M, x, i / 2, i % 2, &s);
+        } else if (i < M->nmu + M->nlam) {
+            int kc = i - M->nmu;
+            if (mft__contact_off(M, kc)) continue;
+            mft__contact_gap(M, x, kc, &s);
+            if (!mft__contact_active(s.v, x[row])) continue;
+            for (j = 0; j < s.n; ++j) s.g[j] = -s.g[j];
+            { int a, b; for (a = 0; a < s.n; ++a) for (b = 0; b < s.n; ++b) s.h[a][b] = -s.h[a][b]; }
+        } else {
+            s.n = 0; /* end-displacement row: curvature left out */
+        }
+        {
+            int a, b;
+            for (a = 0; a < s.n; ++a)
+                for (b = 0; b < s.n; ++b) c += s.h[a][b] * v[s.idx[a]] * v[s.idx[b]];
+        }
+        rows[na] = row; curv[na] = c; ++na;
+    }
+    n2 = nq + na;
+    memset(w->A, 0, sizeof(double) * (size_t)n2 * (size_t)n2);
+    for (i = 0; i < nq; ++i) {
+        for (j = 0; j < nq; ++j) w->A[i * n2 + j] = D->Mq[i * nq + j];
+        for (j = 0; j < na; ++j) w->A[i * n2 + nq + j] = w->A[(nq + j) * n2 + i] = w->J[i * nx + rows[j]];
+        w->rt[i] = w->r[i];
+    }
+    for (j = 0; j < na; ++j) w->rt[nq + j] = curv[j];
+    st = mft__linsolve(MFT_SOLVER_LU, n2, w->A, w->rt, w->dx, w, 0.0);
+    if (st != MFT_OK) return st;
+    memcpy(qdd, w->dx, sizeof(double) * (size_t)nq);
+    return MFT_OK;
+}
+
+static void mft__dyn_work_vec(const mft__dyn *D, const mft_load *ld, const double *x, double F[3], double P[3])
+{
+    mft_end e;
+    mft_end_outputs(D->M, x, &e);
+    P[0] = e.uz; P[1] = e.us; P[2] = e.theta;
+    F[0] = ld->control == MFT_CONTROL_DISP ? -x[D->nx - 1] : ld->Fz;
+    F[1] = ld->Fs; F[2] = ld->M;
+}
+
+static void mft__dyn_store(mft__dyn *D, const mft_load *ld, const double *x, const double *v, double t,
+                           double work, double diss, mft_dyn_record *rec)
+{
+    rec->t = t;
+    rec->load = *ld;
+    memcpy(rec->x, x, sizeof(double) * (size_t)D->nx);
+    memcpy(rec->v, v, sizeof(double) * (size_t)D->nq);
+    mft_energies_eval(D->M, ld, x, &rec->e);
+    rec->kinetic = mft_kinetic_energy(D->M, x, v, D->mu);
+    rec->work = work;
+    rec->dissipated = diss;
+    rec->balance = rec->kinetic + rec->e.helical + rec->e.connector - work + diss;
+    mft_end_outputs(D->M, x, &rec->end);
+    rec->end.reaction = ld->control == MFT_CONTROL_DISP ? -x[D->nx - 1] : ld->Fz;
+    mft_global_nodes(D->M, x, rec->nodes);
+}
+
+MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_history *h)
+{
+    mft_dyn_opts o;
+    mft__dyn D;
+    mft_load ld;
+    mft_solve_info inf;
+    void *mem;
+    size_t nws;
+    double *x, rho, hmax, hcur, hfloor, t = 0.0, work = 0.0, diss = 0.0, Fn[3], Pn[3], pwn;
+    int nx, nq, nout, kout, i, st = MFT_OK, succ = 0;
+    int steps = 0, iters = 0, halv = 0;
+    double hmin_seen;
+    if (!M || !opts || !h || !h->rec) return MFT_ERR_ARG;
+    o = *opts;
+    if (o.t_end <= 0.0) o.t_end = 1.0;
+    if (o.n_out <= 0) o.n_out = 100;
+    if (o.max_halvings <= 0) o.max_halvings = 24;
+    if (o.grow_after <= 0) o.grow_after = 3;
+    if (o.dq_max <= 0.0) o.dq_max = 0.2;
+    rho = o.rho_inf == 0.0 ? 0.8 : (o.rho_inf < 0.0 ? 0.0 : o.rho_inf);
+    if (rho > 1.0 || !mft__finite(rho)) { h->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
+    nout = o.t_out ? o.n_t_out : o.n_out;
+    if (nout < 1) { h->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
+    if (o.t_out) {
+        for (i = 0; i < nout; ++i)
+            if (!mft__finite(o.t_out[i]) || o.t_out[i] <= (i ? o.t_out[i - 1] : 0.0)) { h->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
+        o.t_end = o.t_out[nout - 1];
+    }
+    hmax = o.h_max;
+    if (hmax <= 0.0) {
+        hmax = HUGE_VAL;
+        for (i = 0; i < nout; ++i) {
+            double t1 = o.t_out ? o.t_out[i] : o.t_end * (i + 1) / nout, t0 = i ? (o.t_out ? o.t_out[i - 1] : o.t_end * i / nout) : 0.0;
+            if (t1 - t0 < hmax) hmax = t1 - t0;
+        }
+    }
+    memset(&D, 0, sizeof D);
+    D.M = M; D.o = &o;
+    D.control = o.load_end.control;
+    D.nw = o.newton;
+    if (D.nw.max_iter <= 0) D.nw.max_iter = 40;
+    mft__newton_fill(&D.nw);
+#ifndef MFT_USE_LAPACKE
+    if (D.nw.solver == MFT_SOLVER_LAPACK_LU || D.nw.solver == MFT_SOLVER_LAPACK_CHOL) { h->status = MFT_ERR_UNSUPPORTED; return MFT_ERR_UNSUPPORTED; }
+#endif
+    nx = mft_model_nx(M, D.control);
+    nq = M->nq;
+    if (nx != h->nx) { h->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
+    D.nx = nx; D.nq = nq; D.mu = mft__dyn_mu(o.mu); D.t_end = o.t_end;
+    D.am = (2.0 * rho - 1.0) / (rho + 1.0);
+    D.af = rho / (rho + 1.0);
+    D.gam = 0.5 + D.af - D.am;
+    D.bet = 0.25 * (D.gam + 0.5) * (D.gam + 0.5);
+    h->count = 0; h->status = MFT_OK; h->failed_t = -1.0; h->total_steps = h->total_iterations = 0;
+    nws = mft_newton_workspace_size(nx);
+    mem = MFT_MALLOC(nws + 2 * sizeof(mft__jet) + sizeof(double) * ((size_t)nq * nq + 9 * (size_t)nq + 3 * (size_t)nx), NULL);
+    if (!mem) { h->status = MFT_ERR_NOMEM; return MFT_ERR_NOMEM; }
+    mft__nws_layout(&D.w, mem, nx);
+    D.jets = (mft__jet *)(void *)((char *)mem + nws);
+    D.Mq = (double *)(void *)(D.jets + 2);
+    D.qs = D.Mq + (size_t)nq * nq; D.v1 = D.qs + nq; D.a1 = D.v1 + nq; D.qdd1 = D.a1 + nq;
+    D.vn = D.qdd1 + nq; D.an = D.vn + nq; D.qddn = D.an + nq; D.fd = D.qddn + nq;
+    x = D.fd + nq; D.xn = x + nx; D.xt = D.xn + nx;
+    /* initial state */
+    if (o.x0) { memcpy(x, o.x0, sizeof(double) * (size_t)nx); st = MFT_OK; }
+    else st = mft_reference(M, D.control, x, &inf);
+    if (o.v0) memcpy(D.vn, o.v0, sizeof(double) * (size_t)nq);
+    else memset(D.vn, 0, sizeof(double) * (size_t)nq);
+    mft__dyn_load(&D, 0.0, &ld);
+    if (st == MFT_OK) st = mft__dyn_init_acc(&D, &ld, x, D.vn, D.qddn);
+    if (st != MFT_OK) { h->status = st; h->failed_t = 0.0; MFT_FREE(mem, NULL); return st; }
+    memcpy(D.an, D.qddn, sizeof(double) * (size_t)nq);
+    mft__dyn_store(&D, &ld, x, D.vn, 0.0, 0.0, 0.0, &h->rec[h->count++]);
+    mft__dyn_work_vec(&D, &ld, x, Fn, Pn);
+    pwn = mft__dyn_damping(M, &o, x, D.vn, NULL, NULL, 0, 0.0);
+    hcur = hmax;
+    hfloor = hmax * ldexp(1.0, -o.max_halvings);
+    hmin_seen = HUGE_VAL;
+    for (kout = 0; kout < nout && st == MFT_OK; ++kout) {
+        double tk = o.t_out ? o.t_out[kout] : o.t_end * (kout + 1) / nout;
+        while (t < tk - 1e-12 * (tk > 1.0 ? tk : 1.0)) {
+            double hs = hcur, bh2, dqm = 0.0;
+            int sst, clipped = 0;
+            if (t + hs >= tk - 1e-9 * hs) { hs = tk - t; clipped = 1; }
+            mft__dyn_load(&D, t + hs, &ld);
+            bh2 = D.bet * hs * hs;
+            for (i = 0; i < nq; ++i) D.qs[i] = x[i] + hs * D.vn[i] + hs * hs * (0.5 - D.bet) * D.an[i];
+            /* predictor a_{n+1} = a_n, multipliers kept */
+            memcpy(D.xt, x, sizeof(double) * (size_t)nx);
+            for (i = 0; i < nq; ++i) D.xt[i] = D.qs[i] + bh2 * D.an[i];
+            sst = mft__dyn_newton(&D, &ld, D.xt, hs, &iters);
+            if (sst != MFT_OK && sst != MFT_ERR_NONFINITE) { /* retry from the last state */
+                memcpy(D.xt, x, sizeof(double) * (size_t)nx);
+                sst = mft__dyn_newton(&D, &ld, D.xt, hs, &iters);
+            }
+            if (sst == MFT_OK) {
+                for (i = 0; i < nq; ++i) if (fabs(D.xt[i] - x[i]) > dqm) dqm = fabs(D.xt[i] - x[i]);
+                if (dqm > o.dq_max && hs > hfloor) sst = MFT_ERR_NOT_CONVERGED;
+            }
+            if (sst != MFT_OK) {
+                succ = 0;
+                ++halv;
+                hcur = hs * 0.5;
+                if (hcur < hfloor) { st = sst; h->status = sst; h->failed_t = t; break; }
+                continue;
+            }
+            /* accept */
+            {
+                double F1[3], P1[3], pw1;
+                mft__dyn_kinematics(&D, D.xt, hs);
+                mft__dyn_work_vec(&D, &ld, D.xt, F1, P1);
+                for (i = 0; i < 3; ++i) work += 0.5 * (Fn[i] + F1[i]) * (P1[i] - Pn[i]);
+                pw1 = mft__dyn_damping(M, &o, D.xt, D.v1, NULL, NULL, 0, 0.0);
+                diss += 0.5 * hs * (pwn + pw1);
+                memcpy(Fn, F1, sizeof F1); memcpy(Pn, P1, sizeof P1); pwn = pw1;
+            }
+            memcpy(x, D.xt, sizeof(double) * (size_t)nx);
+            memcpy(D.vn, D.v1, sizeof(double) * (size_t)nq);
+            memcpy(D.an, D.a1, sizeof(double) * (size_t)nq);
+            memcpy(D.qddn, D.qdd1, sizeof(double) * (size_t)nq);
+            t = clipped ? tk : t + hs;
+            ++steps;
+            if (hs < hmin_seen) hmin_seen = hs;
+            if (!clipped || hs >= hcur) {
+                if (++succ >= o.grow_after && hcur < hmax) { hcur *= 2.0; if (hcur > hmax) hcur = hmax; succ = 0; }
+            }
+        }
+        if (st != MFT_OK) break;
+        if (h->count >= h->cap) { st = h->status = MFT_ERR_CAPACITY; h->failed_t = t; break; }
+        {
+            mft_dyn_record *rec = &h->rec[h->count++];
+            mft__dyn_store(&D, &ld, x, D.vn, t, work, diss, rec);
+            rec->steps = steps; rec->iterations = iters; rec->halvings = halv; rec->h_min = hmin_seen;
+            h->total_steps += steps; h->total_iterations += iters;
+            steps = iters = halv = 0; hmin_seen = HUGE_VAL;
+        }
+        if (o.progress) o.progress(o.user, kout + 1, nout);
+    }
+    MFT_FREE(mem, NULL);
+    return h->status;
+}
+
+MFT__DEF int mft_dyn_history_write_csv(const mft_model *M, const mft_dyn_history *h, const char *path)
+{
+    FILE *f;
+    int i, m;
+    if (!M || !h || !path) return MFT_ERR_ARG;
+    f = fopen(path, "w");
+    if (!f) return MFT_ERR_ARG;
+    fprintf(f, "t,Fz,reaction,end_uz,end_us,end_theta,E_kinetic,E_helical,E_connector,E_contact,W_external,E_dissipated,E_balance,steps,iterations,halvings,h_min");
+    for (m = 0; m < M->nq; ++m) fprintf(f, ",q%d", m);
+    for (m = 0; m < M->nq; ++m) fprintf(f, ",v%d", m);
+    fprintf(f, "\n");
+    for (i = 0; i < h->count; ++i) {
+        const mft_dyn_record *r = &h->rec[i];
+        fprintf(f, "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,%d,%d,%.6g", r->t,
+                r->load.Fz, r->end.reaction, r->end.uz, r->end.us, r->end.theta, r->kinetic, r->e.helical,
+                r->e.connector, r->e.contact, r->work, r->dissipated, r->balance, r->steps, r->iterations,
+                r->halvings, r->h_min < HUGE_VAL ? r->h_min : 0.0);
+        for (m = 0; m < M->nq; ++m) fprintf(f, ",%.12g", r->x[m]);
+        for (m = 0; m < M->nq; ++m) fprintf(f, ",%.12g", r->v[m]);
+        fprintf(f, "\n");
+    }
+    fclose(f);
+    return MFT_OK;
+}
 /* >>dynamic-impl-end */
 
 /* >>studies-impl */
