@@ -432,6 +432,15 @@ typedef struct mft_dyn_opts {
     double h_max;       /* largest time step [s]; default the output interval         */
     int    max_halvings;/* halvings of h_max allowed; default 24                      */
     int    grow_after;  /* successes before h is doubled again; default 3             */
+    int    no_impact;   /* 1: plain generalized-alpha through contact closures. 0
+                           (default): when a contact closes during a step the
+                           velocity is projected on the admissible velocities (a
+                           perfectly inelastic impact, the loss is booked in
+                           dissipated) and the integrator restarts from a consistent
+                           acceleration; without it impacts pump energy in        */
+    int    jacobian;    /* 0: exact Newton (inertia and damping Jacobian by forward
+                           differences, default); 1: modified Newton (beta' M +
+                           gamma' C only: cheaper per iteration, slower at impacts)   */
     double dq_max;      /* largest change of any coordinate in one step; default 0.2  */
     double rho_inf;     /* spectral radius at infinite frequency, in (0,1]; 0 =>
                            default 0.8; negative => exactly 0 (annihilation). 1 is
@@ -457,10 +466,11 @@ typedef struct mft_dyn_record {
     mft_energies e;          /* helical, connector, contact; e.external = -F.(P-P0)  */
     double       kinetic;    /* 1/2 v^T M v [N mm]                                   */
     double       work;       /* external work done since t = 0 (trapezoidal in t)    */
-    double       dissipated; /* energy taken by the fold damping since t = 0          */
+    double       dissipated; /* energy taken by the fold damping and the inelastic
+                                contact impacts since t = 0                          */
     double       balance;    /* kinetic + helical + connector - work + dissipated      */
     mft_end      end;
-    int          steps, iterations, halvings; /* since the previous output           */
+    int          steps, iterations, halvings, impacts; /* since the previous output  */
     double       h_min;      /* smallest step used since the previous output          */
     double      *x;          /* (nx) coordinates and multipliers                      */
     double      *v;          /* (nq) velocities                                       */
@@ -2429,6 +2439,9 @@ typedef struct mft__dyn {
     mft_newton_opts     nw;
     int                 nx, nq, control;
     double              am, af, gam, bet, mu, t_end;
+    double              floor;  /* round-off level of the inertia rows            */
+    int                 fdjac;  /* 1: exact inertia Jacobian by differences       */
+    double             *xp;
     mft__nws            w;
     mft__jet           *jets;
     double *Mq, *qs, *v1, *a1, *qdd1, *vn, *an, *qddn, *xn, *xt, *fd;
@@ -2452,6 +2465,18 @@ static void mft__dyn_kinematics(mft__dyn *D, const double *x, double h)
     }
 }
 
+/* Inertia + damping force (nq) at the coordinates xq (nq) of step h. */
+static void mft__dyn_force(mft__dyn *D, const double *xq, double h, double *f)
+{
+    mft__dynk k;
+    mft__dyn_kinematics(D, xq, h);
+    memset(f, 0, sizeof(double) * (size_t)D->nq);
+    memset(&k, 0, sizeof k);
+    k.mu = D->mu; k.v = D->v1; k.acc = D->qdd1; k.f = f;
+    mft__dyn_kin(D->M, xq, &k, &D->jets[0], &D->jets[1]);
+    (void)mft__dyn_damping(D->M, D->o, xq, D->v1, f, NULL, 0, 0.0);
+}
+
 /* Dynamic residual at t_{n+1}: static residual + inertia + damping. */
 static int mft__dyn_res(mft__dyn *D, const mft_load *ld, const double *x, double h, double *r, double *J)
 {
@@ -2464,11 +2489,30 @@ static int mft__dyn_res(mft__dyn *D, const mft_load *ld, const double *x, double
     k.mu = D->mu; k.v = D->v1; k.acc = D->qdd1; k.f = r;
     if (J) { memset(D->Mq, 0, sizeof(double) * (size_t)nq * (size_t)nq); k.Mq = D->Mq; }
     mft__dyn_kin(D->M, x, &k, &D->jets[0], &D->jets[1]);
-    (void)mft__dyn_damping(D->M, D->o, x, D->v1, r, J, nx, D->gam / (D->bet * h));
+    (void)mft__dyn_damping(D->M, D->o, x, D->v1, r, NULL, nx, 0.0);
     if (J) {
         double cb = (1.0 - D->am) / ((1.0 - D->af) * D->bet * h * h);
-        for (i = 0; i < nq; ++i)
-            for (j = 0; j < nq; ++j) J[i * nx + j] += cb * D->Mq[i * nq + j];
+        /* M qdd carries q/(beta h^2): its rounding error is ~ eps |q| cb |M| */
+        D->floor = 1e-14 * (1.0 + mft__maxabs(x, nq)) * cb * mft__maxabs(D->Mq, nq * nq);
+        if (D->fdjac) {
+            /* exact Jacobian of the inertia and damping forces by forward
+             * differences (dM/dq qdd, dc/dq and dc/dv included) */
+            double *f0 = D->fd, *f1 = D->fd + nq, *xp = D->xp;
+            memcpy(xp, x, sizeof(double) * (size_t)nq);
+            mft__dyn_force(D, xp, h, f0);
+            for (j = 0; j < nq; ++j) {
+                double dj = 1e-7 * (1.0 + fabs(x[j]));
+                xp[j] = x[j] + dj;
+                mft__dyn_force(D, xp, h, f1);
+                xp[j] = x[j];
+                for (i = 0; i < nq; ++i) J[i * nx + j] += (f1[i] - f0[i]) / dj;
+            }
+            mft__dyn_kinematics(D, x, h);
+        } else {
+            for (i = 0; i < nq; ++i)
+                for (j = 0; j < nq; ++j) J[i * nx + j] += cb * D->Mq[i * nq + j];
+            (void)mft__dyn_damping(D->M, D->o, x, D->v1, NULL, J, nx, D->gam / (D->bet * h));
+        }
     }
     for (i = 0; i < nx; ++i) if (!mft__finite(r[i])) return MFT_ERR_NONFINITE;
     return MFT_OK;
@@ -2480,19 +2524,21 @@ static int mft__dyn_res(mft__dyn *D, const mft_load *ld, const double *x, double
 static int mft__dyn_newton(mft__dyn *D, const mft_load *ld, double *x, double h, int *iters)
 {
     mft__nws *w = &D->w;
-    int nx = D->nx, nq = D->nq, it, i, st;
+    int nx = D->nx, nq = D->nq, it, i, st, nfull = 0;
     double res, step = HUGE_VAL;
     st = mft__dyn_res(D, ld, x, h, w->r, w->J);
     if (st != MFT_OK) return st;
     res = mft__maxabs(w->r, nx);
     for (it = 0; it < D->nw.max_iter; ++it) {
-        double f0 = mft__norm2sq(w->r, nx), alpha = 1.0, f1 = f0;
-        if (res < D->nw.tol_res && step < D->nw.tol_step) return MFT_OK;
+        double f0 = mft__norm2sq(w->r, nx), alpha = 1.0, f1 = f0, tol;
+        tol = D->nw.tol_res > D->floor ? D->nw.tol_res : D->floor;
+        if (res < tol && step < D->nw.tol_step) return MFT_OK;
         ++*iters;
         memcpy(w->A, w->J, sizeof(double) * (size_t)nx * (size_t)nx);
         st = mft__linsolve(D->nw.solver, nx, w->A, w->r, w->dx, w, D->nw.lm);
         if (st != MFT_OK) return st;
         step = mft__maxabs(w->dx, nq) / (1.0 + mft__maxabs(x, nq));
+        if (res < tol && step < D->nw.tol_step) return MFT_OK; /* the next step would be noise */
         for (;;) {
             for (i = 0; i < nx; ++i) w->xt[i] = x[i] + alpha * w->dx[i];
             st = mft__dyn_res(D, ld, w->xt, h, w->rt, NULL);
@@ -2503,6 +2549,16 @@ static int mft__dyn_newton(mft__dyn *D, const mft_load *ld, double *x, double h,
             alpha *= 0.5;
             if (alpha < 0.01) break;
         }
+        if (st == MFT_OK && alpha < 0.02 && f1 > 0.999 * f0 && nfull < 4) {
+            /* no descent on |r|^2 near a kink of the semismooth system (the
+             * min() of a connector gap, a contact switching): take the full
+             * Newton step a few times (non-monotone watchdog) */
+            ++nfull;
+            alpha = 1.0;
+            for (i = 0; i < nx; ++i) w->xt[i] = x[i] + w->dx[i];
+            st = mft__dyn_res(D, ld, w->xt, h, w->rt, NULL);
+            f1 = 0.0;
+        }
         if (st != MFT_OK) return st;
         if (alpha < 0.02 && f1 > 0.999 * f0) return MFT_ERR_NOT_CONVERGED; /* stalled */
         memcpy(x, w->xt, sizeof(double) * (size_t)nx);
@@ -2511,7 +2567,7 @@ static int mft__dyn_newton(mft__dyn *D, const mft_load *ld, double *x, double h,
         if (st != MFT_OK) return st;
         res = mft__maxabs(w->r, nx);
     }
-    if (res < D->nw.tol_res && step < D->nw.tol_step) return MFT_OK;
+    if (res < (D->nw.tol_res > D->floor ? D->nw.tol_res : D->floor) && step < D->nw.tol_step) return MFT_OK;
     return MFT_ERR_NOT_CONVERGED;
 }
 
@@ -2568,6 +2624,54 @@ static int mft__dyn_init_acc(mft__dyn *D, const mft_load *ld, const double *x, c
     return MFT_OK;
 }
 
+/* Active contacts at x (1/0 per contact, off contacts 0). Returns the count. */
+static int mft__dyn_active(const mft_model *M, const double *x, unsigned char *act)
+{
+    int k, n = 0;
+    for (k = 0; k < M->nlam; ++k) {
+        mft__sc s;
+        act[k] = 0;
+        if (mft__contact_off(M, k)) continue;
+        mft__contact_gap(M, x, k, &s);
+        act[k] = (unsigned char)mft__contact_active(s.v, x[M->nq + M->nmu + k]);
+        n += act[k];
+    }
+    return n;
+}
+
+/* Inelastic impact (a contact closed during the step): v <- the M-orthogonal
+ * projection of v on the velocities allowed by g_C, g_F, the end row and the
+ * active contacts, [M A^T; A 0][v'; nu] = [M v; 0]. */
+static int mft__dyn_impact(mft__dyn *D, const mft_load *ld, const double *x, double *v)
+{
+    const mft_model *M = D->M;
+    mft__nws *w = &D->w;
+    int nx = D->nx, nq = D->nq, rows[8 * MFT_MAX_MODULES], na = 0, n2, i, j, st;
+    unsigned char act[4 * MFT_MAX_MODULES];
+    st = mft_residual(M, ld, x, w->r, w->J);
+    if (st != MFT_OK) return st;
+    st = mft_mass_matrix(M, x, D->mu, D->Mq, NULL);
+    if (st != MFT_OK) return st;
+    (void)mft__dyn_active(M, x, act);
+    for (i = 0; i < nx - nq; ++i) {
+        if (i >= M->nmu && i < M->nmu + M->nlam && !act[i - M->nmu]) continue;
+        rows[na++] = nq + i;
+    }
+    n2 = nq + na;
+    memset(w->A, 0, sizeof(double) * (size_t)n2 * (size_t)n2);
+    for (i = 0; i < nq; ++i) {
+        double s = 0.0;
+        for (j = 0; j < nq; ++j) { w->A[i * n2 + j] = D->Mq[i * nq + j]; s += D->Mq[i * nq + j] * v[j]; }
+        for (j = 0; j < na; ++j) w->A[i * n2 + nq + j] = w->A[(nq + j) * n2 + i] = w->J[i * nx + rows[j]];
+        w->rt[i] = -s;
+    }
+    for (j = 0; j < na; ++j) w->rt[nq + j] = 0.0;
+    st = mft__linsolve(MFT_SOLVER_LU, n2, w->A, w->rt, w->dx, w, 0.0);
+    if (st != MFT_OK) return st;
+    memcpy(v, w->dx, sizeof(double) * (size_t)nq);
+    return MFT_OK;
+}
+
 static void mft__dyn_work_vec(const mft__dyn *D, const mft_load *ld, const double *x, double F[3], double P[3])
 {
     mft_end e;
@@ -2604,7 +2708,8 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     size_t nws;
     double *x, rho, hmax, hcur, hfloor, t = 0.0, work = 0.0, diss = 0.0, Fn[3], Pn[3], pwn;
     int nx, nq, nout, kout, i, st = MFT_OK, succ = 0;
-    int steps = 0, iters = 0, halv = 0;
+    int steps = 0, iters = 0, halv = 0, impacts = 0;
+    unsigned char act0[4 * MFT_MAX_MODULES], act1[4 * MFT_MAX_MODULES];
     double hmin_seen;
     if (!M || !opts || !h || !h->rec) return MFT_ERR_ARG;
     o = *opts;
@@ -2649,14 +2754,16 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     D.bet = 0.25 * (D.gam + 0.5) * (D.gam + 0.5);
     h->count = 0; h->status = MFT_OK; h->failed_t = -1.0; h->total_steps = h->total_iterations = 0;
     nws = mft_newton_workspace_size(nx);
-    mem = MFT_MALLOC(nws + 2 * sizeof(mft__jet) + sizeof(double) * ((size_t)nq * nq + 9 * (size_t)nq + 3 * (size_t)nx), NULL);
+    mem = MFT_MALLOC(nws + 2 * sizeof(mft__jet) + sizeof(double) * ((size_t)nq * nq + 12 * (size_t)nq + 3 * (size_t)nx), NULL);
     if (!mem) { h->status = MFT_ERR_NOMEM; return MFT_ERR_NOMEM; }
     mft__nws_layout(&D.w, mem, nx);
     D.jets = (mft__jet *)(void *)((char *)mem + nws);
     D.Mq = (double *)(void *)(D.jets + 2);
     D.qs = D.Mq + (size_t)nq * nq; D.v1 = D.qs + nq; D.a1 = D.v1 + nq; D.qdd1 = D.a1 + nq;
     D.vn = D.qdd1 + nq; D.an = D.vn + nq; D.qddn = D.an + nq; D.fd = D.qddn + nq;
-    x = D.fd + nq; D.xn = x + nx; D.xt = D.xn + nx;
+    D.xp = D.fd + 2 * nq;
+    x = D.xp + nq; D.xn = x + nx; D.xt = D.xn + nx;
+    D.fdjac = o.jacobian == 0;
     /* initial state */
     if (o.x0) { memcpy(x, o.x0, sizeof(double) * (size_t)nx); st = MFT_OK; }
     else st = mft_reference(M, D.control, x, &inf);
@@ -2666,6 +2773,7 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     if (st == MFT_OK) st = mft__dyn_init_acc(&D, &ld, x, D.vn, D.qddn);
     if (st != MFT_OK) { h->status = st; h->failed_t = 0.0; MFT_FREE(mem, NULL); return st; }
     memcpy(D.an, D.qddn, sizeof(double) * (size_t)nq);
+    (void)mft__dyn_active(M, x, act0);
     mft__dyn_store(&D, &ld, x, D.vn, 0.0, 0.0, 0.0, &h->rec[h->count++]);
     mft__dyn_work_vec(&D, &ld, x, Fn, Pn);
     pwn = mft__dyn_damping(M, &o, x, D.vn, NULL, NULL, 0, 0.0);
@@ -2714,6 +2822,24 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
             memcpy(D.vn, D.v1, sizeof(double) * (size_t)nq);
             memcpy(D.an, D.a1, sizeof(double) * (size_t)nq);
             memcpy(D.qddn, D.qdd1, sizeof(double) * (size_t)nq);
+            {
+                int closed = 0;
+                (void)mft__dyn_active(M, x, act1);
+                for (i = 0; i < M->nlam; ++i) if (act1[i] && !act0[i]) closed = 1;
+                memcpy(act0, act1, sizeof act1);
+                if (closed && !o.no_impact) {
+                    double T0 = mft_kinetic_energy(M, x, D.vn, D.mu), T1;
+                    int ist = mft__dyn_impact(&D, &ld, x, D.vn);
+                    if (ist == MFT_OK) ist = mft__dyn_init_acc(&D, &ld, x, D.vn, D.qdd1);
+                    if (ist == MFT_OK) {
+                        memcpy(D.qddn, D.qdd1, sizeof(double) * (size_t)nq);
+                        memcpy(D.an, D.qdd1, sizeof(double) * (size_t)nq);
+                        T1 = mft_kinetic_energy(M, x, D.vn, D.mu);
+                        diss += T0 - T1;
+                        ++impacts;
+                    }
+                }
+            }
             t = clipped ? tk : t + hs;
             ++steps;
             if (hs < hmin_seen) hmin_seen = hs;
@@ -2727,8 +2853,9 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
             mft_dyn_record *rec = &h->rec[h->count++];
             mft__dyn_store(&D, &ld, x, D.vn, t, work, diss, rec);
             rec->steps = steps; rec->iterations = iters; rec->halvings = halv; rec->h_min = hmin_seen;
+            rec->impacts = impacts;
             h->total_steps += steps; h->total_iterations += iters;
-            steps = iters = halv = 0; hmin_seen = HUGE_VAL;
+            steps = iters = halv = impacts = 0; hmin_seen = HUGE_VAL;
         }
         if (o.progress) o.progress(o.user, kout + 1, nout);
     }

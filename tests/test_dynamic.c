@@ -241,9 +241,203 @@ static void test_mass(void)
     free(dM);
 }
 
+
+/* Static equilibrium of the 3-module MFT at Fz = F, reached in steps of 0.1 N. */
+static void static_state(const mft_model *M, double F, double *x)
+{
+    mft_solve_info inf;
+    mft_load ld;
+    int i, n = (int)ceil(F / 0.1 - 1e-9);
+    memset(&ld, 0, sizeof ld);
+    mft_reference(M, MFT_CONTROL_FORCE, x, &inf);
+    for (i = 1; i <= n; ++i) {
+        ld.Fz = F * i / n;
+        if (mft_newton(M, &ld, x, NULL, &inf, NULL) != MFT_OK) printf("static solve failed at %g N\n", ld.Fz);
+    }
+}
+
+/* Free oscillation: start at rest from the equilibrium at 0.9 N, then hold the
+ * end force at 1.0 N (a dead load, so T + Pi_int - W is conserved). At zero
+ * load every fold of this MFT rests exactly on its contact (w = 0, lambda ~ 0)
+ * and any motion is a sequence of impacts, so the load keeps every contact
+ * either clearly open or clearly pressed during the oscillation. */
+static void test_energy(void)
+{
+    mft_model M;
+    mft_dyn_opts o = mft_dyn_opts_default();
+    mft_dyn_history h;
+    double x[128], tmax = 0.0, dev = 0.0, e0, drift;
+    int i, st, nsteps = 2000, ncross = 0;
+    model3(&M, 0);
+    static_state(&M, 0.9, x);
+    o.t_end = 8.0; o.n_out = nsteps; o.rho_inf = 1.0; o.mu = 1e-3; o.x0 = x;
+    o.load_start.Fz = o.load_end.Fz = 1.0;
+    mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, nsteps + 1);
+    st = mft_dynamic(&M, &o, &h);
+    check(st == MFT_OK && h.count == nsteps + 1, "free oscillation: run completes", (double)st, 0.0);
+    e0 = h.rec[0].balance;
+    for (i = 1; i < h.count; ++i) {
+        if (fabs(h.rec[i].balance - e0) > dev) dev = fabs(h.rec[i].balance - e0);
+        if (h.rec[i].kinetic > tmax) tmax = h.rec[i].kinetic;
+        if ((h.rec[i].v[MFT_NODE_A + 1] > 0.0) != (h.rec[i - 1].v[MFT_NODE_A + 1] > 0.0)) ++ncross;
+    }
+    drift = fabs(h.rec[h.count - 1].balance - e0);
+    printf("     oscillation: %d sign changes of dphi1_0/dt over 8 s, max kinetic %.3e N mm, h = %.1e s\n", ncross, tmax, 8.0 / nsteps);
+    /* trapezoidal rule (rho_inf = 1): the energy error is bounded, O((omega h)^2)
+     * per oscillation and does not drift; 1e-3 of the oscillation energy */
+    check(ncross >= 20, "free oscillation: at least 10 periods", (double)ncross, 20.0);
+    check(dev < 1e-3 * tmax, "free oscillation: |E(t) - E(0)| / max T over 8 s", dev / tmax, 1e-3);
+    check(drift < 1e-3 * tmax, "free oscillation: energy drift at the end / max T", drift / tmax, 1e-3);
+    mft_dyn_history_free(&h);
+}
+
+/* Second order: a smooth forced response (equilibrium at 1.0 N, then F = 1.0
+ * + 0.5 t for 0.5 s), solved with h, h/2, h/4 and compared with h/32. */
+static void run_fixed(const mft_model *M, const double *x0, double h, double rho, double *qend)
+{
+    mft_dyn_opts o = mft_dyn_opts_default();
+    mft_dyn_history hist;
+    int n = (int)floor(0.5 / h + 0.5), st;
+    o.t_end = 0.5; o.n_out = 1; o.h_max = h; o.rho_inf = rho; o.mu = 1e-3; o.x0 = x0;
+    o.load_start.Fz = 1.0; o.load_end.Fz = 1.25;
+    o.newton.tol_res = 1e-12; o.newton.tol_step = 1e-12;
+    mft_dyn_history_alloc(&hist, M, MFT_CONTROL_FORCE, 2);
+    st = mft_dynamic(M, &o, &hist);
+    if (st != MFT_OK || hist.rec[1].halvings) printf("     run h=%g: status %d, halvings %d\n", h, st, hist.rec[1].halvings);
+    (void)n;
+    memcpy(qend, hist.rec[1].x, sizeof(double) * (size_t)M->nq);
+    mft_dyn_history_free(&hist);
+}
+
+static void test_order(void)
+{
+    mft_model M;
+    double x[128], qr[64], q1[64], q2[64], q3[64], e1 = 0, e2 = 0, e3 = 0, h = 0.01;
+    int i, k;
+    double rhos[2] = {1.0, 0.6};
+    model3(&M, 0);
+    static_state(&M, 1.0, x);
+    for (k = 0; k < 2; ++k) {
+        char what[128];
+        e1 = e2 = e3 = 0.0;
+        run_fixed(&M, x, h / 32.0, rhos[k], qr);
+        run_fixed(&M, x, h, rhos[k], q1);
+        run_fixed(&M, x, h / 2.0, rhos[k], q2);
+        run_fixed(&M, x, h / 4.0, rhos[k], q3);
+        for (i = 0; i < M.nq; ++i) {
+            if (fabs(q1[i] - qr[i]) > e1) e1 = fabs(q1[i] - qr[i]);
+            if (fabs(q2[i] - qr[i]) > e2) e2 = fabs(q2[i] - qr[i]);
+            if (fabs(q3[i] - qr[i]) > e3) e3 = fabs(q3[i] - qr[i]);
+        }
+        printf("     rho_inf %.1f: error at t = 0.5 s: h %.3e, h/2 %.3e, h/4 %.3e\n", rhos[k], e1, e2, e3);
+        /* the phase errors of several modes make single ratios wander around 4
+         * (measured 3.3..4.9); the order over two halvings is the robust figure */
+        sprintf(what, "second order (rho_inf %.1f): log2(e(h)/e(h/4))/2", rhos[k]);
+        check(fabs(0.5 * log(e1 / e3) / log(2.0) - 2.0) < 0.2, what, 0.5 * log(e1 / e3) / log(2.0), 2.0);
+    }
+}
+
+/* Slow loading approaches the quasi-static response: F = 0.8 t/t_ramp N on the
+ * 3-module MFT (default mu: periods ~1 ms), end displacement at 0.8 N against
+ * mft_quasistatic at the same force. */
+static void test_quasistatic_limit(void)
+{
+    mft_model M;
+    mft_qs_opts qo;
+    mft_history qh;
+    double uqs, dev[3], ramps[3] = {0.002, 0.02, 0.2};
+    int k, st;
+    model3(&M, 0);
+    memset(&qo, 0, sizeof qo);
+    qo.nsteps = 16;
+    qo.load_end.Fz = 0.8;
+    mft_history_alloc(&qh, &M, MFT_CONTROL_FORCE, qo.nsteps + 1);
+    st = mft_quasistatic(&M, &qo, &qh);
+    uqs = qh.rec[qh.count - 1].end.uz;
+    check(st == MFT_OK, "quasi-static reference sweep", (double)st, 0.0);
+    for (k = 0; k < 3; ++k) {
+        mft_dyn_opts o = mft_dyn_opts_default();
+        mft_dyn_history h;
+        o.t_end = ramps[k]; o.n_out = 1; o.h_max = ramps[k] / 400.0; o.rho_inf = 0.8;
+        o.load_end.Fz = 0.8;
+        mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, 2);
+        st = mft_dynamic(&M, &o, &h);
+        dev[k] = fabs(h.rec[h.count - 1].end.uz - uqs);
+        printf("     ramp 0 -> 0.8 N in %.3f s: status %d, uz %.6f (quasi-static %.6f), |diff| %.3e\n", ramps[k], st,
+               h.rec[h.count - 1].end.uz, uqs, dev[k]);
+        mft_dyn_history_free(&h);
+    }
+    check(dev[1] < 0.5 * dev[0] && dev[2] < 0.5 * dev[1], "slower ramps move closer to quasi-static", dev[2] / dev[0], 0.25);
+    check(dev[2] < 1e-3 * fabs(uqs), "slowest ramp: |uz - uz_qs| / |uz_qs|", dev[2] / fabs(uqs), 1e-3);
+    mft_history_free(&qh);
+}
+
+/* Fold damping: the same free oscillation with c = 1e-3 N s/mm^3 on every fold
+ * loses mechanical energy, and T + Pi_int - W + D stays constant (D = the
+ * dissipated energy, trapezoidal in time). */
+static void test_damping(void)
+{
+    mft_model M;
+    mft_dyn_opts o = mft_dyn_opts_default();
+    mft_dyn_history h;
+    double x[128], dev = 0.0, e0;
+    int i, st, nsteps = 1000;
+    model3(&M, 0);
+    static_state(&M, 0.9, x);
+    o.t_end = 4.0; o.n_out = nsteps; o.rho_inf = 1.0; o.mu = 1e-3; o.x0 = x;
+    o.load_start.Fz = o.load_end.Fz = 1.0;
+    for (i = 0; i < M.N; ++i) { o.c_helic[i] = 1e-3; o.c_circ[i] = 1e-3; }
+    mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, nsteps + 1);
+    st = mft_dynamic(&M, &o, &h);
+    e0 = h.rec[0].balance;
+    for (i = 1; i < h.count; ++i) if (fabs(h.rec[i].balance - e0) > dev) dev = fabs(h.rec[i].balance - e0);
+    printf("     damped: dissipated %.3e N mm by t = 4 s, kinetic energy at the end %.3e N mm\n", h.rec[h.count - 1].dissipated, h.rec[h.count - 1].kinetic);
+    check(st == MFT_OK && h.rec[h.count - 1].dissipated > 0.0, "fold damping dissipates energy", h.rec[h.count - 1].dissipated, 0.0);
+    check(dev < 1e-2 * h.rec[h.count - 1].dissipated, "damped: |balance(t) - balance(0)| / dissipated", dev / h.rec[h.count - 1].dissipated, 1e-2);
+    mft_dyn_history_free(&h);
+}
+
+/* A fast ramp through contact closures: every impact is booked as dissipated
+ * energy, so the balance stays at its initial value; and the error path: a
+ * run whose steps cannot converge stops with a status and keeps its history. */
+static void test_impacts_and_failure(void)
+{
+    mft_model M;
+    mft_dyn_opts o = mft_dyn_opts_default();
+    mft_dyn_history h;
+    double dev = 0.0, wmax = 0.0;
+    int i, st, imp = 0;
+    model3(&M, 0);
+    o.t_end = 0.002; o.n_out = 40; o.h_max = 0.002 / 400.0; o.rho_inf = 0.8;
+    o.load_end.Fz = 0.8;
+    mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, 41);
+    st = mft_dynamic(&M, &o, &h);
+    for (i = 1; i < h.count; ++i) {
+        if (fabs(h.rec[i].balance - h.rec[0].balance) > dev) dev = fabs(h.rec[i].balance - h.rec[0].balance);
+        if (h.rec[i].work > wmax) wmax = h.rec[i].work;
+        imp += h.rec[i].impacts;
+    }
+    printf("     fast ramp: %d impacts, external work %.3e N mm, dissipated %.3e N mm\n", imp, wmax, h.rec[h.count - 1].dissipated);
+    check(st == MFT_OK && imp > 0, "fast ramp runs through contact impacts", (double)imp, 1.0);
+    check(dev < 1e-3 * wmax, "fast ramp: |balance(t) - balance(0)| / external work", dev / wmax, 1e-3);
+    mft_dyn_history_free(&h);
+    /* failure path: one Newton iteration allowed and no halving room */
+    o = mft_dyn_opts_default();
+    o.t_end = 2.0; o.n_out = 20; o.load_end.Fz = 1.6; o.newton.max_iter = 1; o.max_halvings = 2;
+    mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, 21);
+    st = mft_dynamic(&M, &o, &h);
+    check(st < 0 && h.status == st && h.count >= 1 && h.failed_t >= 0.0, "failed step: status returned, history kept", (double)h.count, 1.0);
+    mft_dyn_history_free(&h);
+}
+
 int main(void)
 {
     test_mass();
+    test_energy();
+    test_order();
+    test_quasistatic_limit();
+    test_damping();
+    test_impacts_and_failure();
     printf("%d passed, %d failed\n", g_pass, g_fail);
     return g_fail ? 1 : 0;
 }
