@@ -832,12 +832,14 @@ MFT__DEF int mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size
     }
     hd = c.helic_default; cd = c.circ_default;
     if (hd.nseg == 0) mft_law_table_s1_helic(&hd);
-    else if (!mft__law_ok(&hd) || mft_law_init(&hd, hd.nseg, hd.k, hd.brk) != MFT_OK) {
+    else if (!mft__law_ok(&c.helic_default) ||
+             mft_law_init(&hd, c.helic_default.nseg, c.helic_default.k, c.helic_default.brk) != MFT_OK) {
         mft__msg(msg, msg_len, "config.helic_default: invalid law (segments 1..8, breakpoints > 0 increasing, finite)");
         return MFT_ERR_LAW;
     }
     if (cd.nseg == 0) mft_law_table_s1_circ(&cd);
-    else if (!mft__law_ok(&cd) || mft_law_init(&cd, cd.nseg, cd.k, cd.brk) != MFT_OK) {
+    else if (!mft__law_ok(&c.circ_default) ||
+             mft_law_init(&cd, c.circ_default.nseg, c.circ_default.k, c.circ_default.brk) != MFT_OK) {
         mft__msg(msg, msg_len, "config.circ_default: invalid law (segments 1..8, breakpoints > 0 increasing, finite)");
         return MFT_ERR_LAW;
     }
