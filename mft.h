@@ -453,7 +453,7 @@ typedef struct mft_dyn_opts {
     mft_load load_start; /* load at t = 0 (default zero)                              */
     mft_load load_end;   /* load at t = t_end, linear in between (F(t) = Fdot t)      */
     void (*load_fn)(void *user, double t, mft_load *out); /* overrides the ramp; may be NULL */
-    mft_newton_opts newton; /* solver, max_iter (default 40), tol_res, tol_step, lm    */
+    mft_newton_opts newton; /* solver, max_iter (default 20), tol_res, tol_step, lm    */
     const double *x0;   /* (nx) initial state; NULL => mft_reference()                */
     const double *v0;   /* (nq) initial velocity; NULL => rest                        */
     void (*progress)(void *user, int k, int n_out); /* may be NULL                    */
@@ -2071,6 +2071,7 @@ typedef struct mft__jet {
     double P[9], Pd[9], Pdd[9];
     double dP[4 * MFT_MAX_MODULES][9];
     double dPd[4 * MFT_MAX_MODULES][9];
+    unsigned char live[4 * MFT_MAX_MODULES]; /* 1 where dP or dPd may be nonzero */
 } mft__jet;
 
 static void mft__jet_identity(mft__jet *J, int nq)
@@ -2080,7 +2081,18 @@ static void mft__jet_identity(mft__jet *J, int nq)
     memset(J->Pdd, 0, sizeof J->Pdd);
     memset(J->dP, 0, sizeof(double) * 9 * (size_t)nq);
     memset(J->dPd, 0, sizeof(double) * 9 * (size_t)nq);
+    memset(J->live, 0, (size_t)nq);
     J->P[0] = J->P[4] = J->P[8] = 1.0;
+}
+
+static void mft__jet_copy(mft__jet *d, const mft__jet *s, int nq, int want_dpd)
+{
+    memcpy(d->P, s->P, sizeof s->P);
+    memcpy(d->Pd, s->Pd, sizeof s->Pd);
+    memcpy(d->Pdd, s->Pdd, sizeof s->Pdd);
+    memcpy(d->dP, s->dP, sizeof(double) * 9 * (size_t)nq);
+    if (want_dpd) memcpy(d->dPd, s->dPd, sizeof(double) * 9 * (size_t)nq);
+    memcpy(d->live, s->live, (size_t)nq);
 }
 
 static void mft__mat3_addmul(const double *A, const double *B, double c, double *C)
@@ -2111,6 +2123,7 @@ static void mft__jet_mul(mft__jet *J, const mft__factor *f, const double *v, int
         }
     if (v && want_dpd) {
         for (i = 0; i < nq; ++i) {
+            if (!J->live[i]) continue;
             mft__mat3_mul(J->dPd[i], f->F, T);
             mft__mat3_addmul(J->dP[i], Fd, 1.0, T);
             memcpy(J->dPd[i], T, sizeof T);
@@ -2129,8 +2142,8 @@ static void mft__jet_mul(mft__jet *J, const mft__factor *f, const double *v, int
         mft__mat3_addmul(J->P, Fd, 1.0, T);
         memcpy(J->Pd, T, sizeof T);
     }
-    for (i = 0; i < nq; ++i) mft__mat3_mul(J->dP[i], f->F, J->dP[i]);
-    for (a = 0; a < f->nv; ++a) mft__mat3_addmul(J->P, f->dF[a], 1.0, J->dP[f->idx[a]]);
+    for (i = 0; i < nq; ++i) if (J->live[i]) mft__mat3_mul(J->dP[i], f->F, J->dP[i]);
+    for (a = 0; a < f->nv; ++a) { mft__mat3_addmul(J->P, f->dF[a], 1.0, J->dP[f->idx[a]]); J->live[f->idx[a]] = 1; }
     mft__mat3_mul(J->P, f->F, J->P);
 }
 
@@ -2231,15 +2244,11 @@ static void mft__dyn_kin(const mft_model *M, const double *q, mft__dynk *k, mft_
         for (e = 1; e <= 2; ++e) {
             mft__factor f;
             const double *Se = S[e - 1];
-            memcpy(el, mod, sizeof *el);
+            mft__jet_copy(el, mod, nq, want_dpd);
             mft__elem_factor(M, q, m, e, &f);
             mft__jet_mul(el, &f, k->v, nq, want_dpd);
             nu = 0;
-            for (i = 0; i < nq; ++i) {
-                int r, nz = 0;
-                for (r = 0; r < 6; ++r) if (el->dP[i][r] != 0.0 || (want_dpd && el->dPd[i][r] != 0.0)) nz = 1;
-                if (nz) used[nu++] = i;
-            }
+            for (i = 0; i < nq; ++i) if (el->live[i]) used[nu++] = i;
             if (k->Mq || k->dMv)
                 for (i = 0; i < nu; ++i)
                     for (j = 0; j < nu; ++j) {
@@ -2496,7 +2505,12 @@ static int mft__dyn_res(mft__dyn *D, const mft_load *ld, const double *x, double
         double cb = (1.0 - D->am) / ((1.0 - D->af) * D->bet * h * h);
         /* M qdd carries q/(beta h^2): its rounding error is ~ eps |q| cb |M| */
         D->floor = 1e-14 * (1.0 + mft__maxabs(x, nq)) * cb * mft__maxabs(D->Mq, nq * nq);
-        if (D->fdjac) {
+        double kmax = 0.0, mmax = cb * mft__maxabs(D->Mq, nq * nq);
+        for (i = 0; i < nq; ++i)
+            for (j = 0; j < nq; ++j) if (fabs(J[i * nx + j]) > kmax) kmax = fabs(J[i * nx + j]);
+        /* the velocity terms matter only where inertia does: below 1e-6 of the
+         * stiffness the modified Jacobian is as good and much cheaper */
+        if (D->fdjac && mmax > 1e-6 * kmax) {
             /* exact Jacobian of the inertia and damping forces by forward
              * differences (dM/dq qdd, dc/dq and dc/dv included) */
             double *f0 = D->fd, *f1 = D->fd + nq, *xp = D->xp;
@@ -2527,7 +2541,7 @@ static int mft__dyn_newton(mft__dyn *D, const mft_load *ld, double *x, double h,
 {
     mft__nws *w = &D->w;
     int nx = D->nx, nq = D->nq, it, i, st, nfull = 0;
-    double res, step = HUGE_VAL;
+    double res, step = HUGE_VAL, res4 = HUGE_VAL;
     st = mft__dyn_res(D, ld, x, h, w->r, w->J);
     if (st != MFT_OK) return st;
     res = mft__maxabs(w->r, nx);
@@ -2568,6 +2582,8 @@ static int mft__dyn_newton(mft__dyn *D, const mft_load *ld, double *x, double h,
         st = mft__dyn_res(D, ld, x, h, w->r, w->J);
         if (st != MFT_OK) return st;
         res = mft__maxabs(w->r, nx);
+        if (it == 3) res4 = res;
+        if (it >= 7 && res > 0.1 * res4) return MFT_ERR_NOT_CONVERGED; /* not converging: halve */
     }
     if (res < (D->nw.tol_res > D->floor ? D->nw.tol_res : D->floor) && step < D->nw.tol_step) return MFT_OK;
     return MFT_ERR_NOT_CONVERGED;
@@ -2741,7 +2757,7 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     D.M = M; D.o = &o;
     D.control = o.load_end.control;
     D.nw = o.newton;
-    if (D.nw.max_iter <= 0) D.nw.max_iter = 40;
+    if (D.nw.max_iter <= 0) D.nw.max_iter = 20;
     mft__newton_fill(&D.nw);
 #ifndef MFT_USE_LAPACKE
     if (D.nw.solver == MFT_SOLVER_LAPACK_LU || D.nw.solver == MFT_SOLVER_LAPACK_CHOL) { h->status = MFT_ERR_UNSUPPORTED; return MFT_ERR_UNSUPPORTED; }
