@@ -482,6 +482,7 @@ typedef struct mft_dyn_history {
     int             status;   /* MFT_OK, or the code of the step that failed          */
     double          failed_t; /* time at which the run stopped (-1 if it did not)      */
     int             total_steps, total_iterations;
+    int             ref_status; /* status of mft_reference (when x0 == NULL)          */
     mft_dyn_record *rec;      /* (cap) record 0 = initial state                        */
     void           *owned;
 } mft_dyn_history;
@@ -2726,7 +2727,7 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     size_t nws;
     double *x, rho, hmax, hcur, hfloor, t = 0.0, work = 0.0, diss = 0.0, Fn[3], Pn[3], pwn;
     int nx, nq, nout, kout, i, st = MFT_OK, succ = 0;
-    int steps = 0, iters = 0, halv = 0, impacts = 0;
+    int steps = 0, iters = 0, halv = 0, impacts = 0, bigtry = 0;
     unsigned char act0[4 * MFT_MAX_MODULES], act1[4 * MFT_MAX_MODULES];
     double hmin_seen;
     if (!M || !opts || !h || !h->rec) return MFT_ERR_ARG;
@@ -2771,6 +2772,7 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     D.gam = 0.5 + D.af - D.am;
     D.bet = 0.25 * (D.gam + 0.5) * (D.gam + 0.5);
     h->count = 0; h->status = MFT_OK; h->failed_t = -1.0; h->total_steps = h->total_iterations = 0;
+    h->ref_status = MFT_OK;
     nws = mft_newton_workspace_size(nx);
     mem = MFT_MALLOC(nws + 2 * sizeof(mft__jet) + sizeof(double) * ((size_t)nq * nq + 12 * (size_t)nq + 3 * (size_t)nx), NULL);
     if (!mem) { h->status = MFT_ERR_NOMEM; return MFT_ERR_NOMEM; }
@@ -2784,7 +2786,15 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     D.fdjac = o.jacobian == 0;
     /* initial state */
     if (o.x0) { memcpy(x, o.x0, sizeof(double) * (size_t)nx); st = MFT_OK; }
-    else st = mft_reference(M, D.control, x, &inf);
+    else {
+        st = mft_reference(M, D.control, x, &inf);
+        h->ref_status = st;
+        /* the reference relaxation can stall at the contact kinks of the
+         * all-closed state (q ~ 0); its iterate is then within a few 1e-4 N of
+         * equilibrium and the first time steps, regularised by the inertia,
+         * settle it. hist->ref_status reports it. */
+        if (st == MFT_ERR_NOT_CONVERGED && mft__maxabs(x, nq) < 1e-2) st = MFT_OK;
+    }
     if (o.v0) memcpy(D.vn, o.v0, sizeof(double) * (size_t)nq);
     else memset(D.vn, 0, sizeof(double) * (size_t)nq);
     mft__dyn_load(&D, 0.0, &ld);
@@ -2815,6 +2825,15 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
                 memcpy(D.xt, x, sizeof(double) * (size_t)nx);
                 sst = mft__dyn_newton(&D, &ld, D.xt, hs, &iters);
             }
+            if (sst != MFT_OK && sst != MFT_ERR_NONFINITE) {
+                /* and with the other Jacobian: near a kink of the semismooth
+                 * system (a pressed connector contact whose gap switches end)
+                 * the simpler modified Jacobian often gets through */
+                memcpy(D.xt, x, sizeof(double) * (size_t)nx);
+                D.fdjac = !D.fdjac;
+                sst = mft__dyn_newton(&D, &ld, D.xt, hs, &iters);
+                D.fdjac = !D.fdjac;
+            }
             if (sst == MFT_OK) {
                 for (i = 0; i < nq; ++i) if (fabs(D.xt[i] - x[i]) > dqm) dqm = fabs(D.xt[i] - x[i]);
                 if (dqm > o.dq_max && hs > hfloor) sst = MFT_ERR_NOT_CONVERGED;
@@ -2823,10 +2842,17 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
                 succ = 0;
                 ++halv;
                 hcur = hs * 0.5;
-                if (hcur < hfloor) { st = sst; h->status = sst; h->failed_t = t; break; }
+                if (hcur < hfloor) {
+                    /* stuck at a kink on the smallest scale: one more try with a
+                     * large step (with rho_inf < 1 it lands near the state after
+                     * the event) before giving up */
+                    if (!bigtry) { bigtry = 1; hcur = hmax; continue; }
+                    st = sst; h->status = sst; h->failed_t = t; break;
+                }
                 continue;
             }
             /* accept */
+            bigtry = 0;
             {
                 double F1[3], P1[3], pw1;
                 mft__dyn_kinematics(&D, D.xt, hs);
