@@ -442,9 +442,13 @@ typedef struct mft_dyn_opts {
                            differences, default); 1: modified Newton (beta' M +
                            gamma' C only: cheaper per iteration, slower at impacts)   */
     double dq_max;      /* largest change of any coordinate in one step; default 0.2  */
-    double rho_inf;     /* spectral radius at infinite frequency, in (0,1]; 0 =>
-                           default 0.8; negative => exactly 0 (annihilation). 1 is
-                           the trapezoidal rule (no numerical dissipation)            */
+    double rho_inf;     /* spectral radius at infinite frequency, in [0,1]; default 0
+                           (asymptotic annihilation: unresolved modes die in one or
+                           two steps, the safe choice for large steps through snaps
+                           and contacts; intermediate values can lock into period-2
+                           contact chatter there, docs/DYNAMICS.md). 1 is the
+                           trapezoidal rule (no numerical dissipation). Negative
+                           values are taken as 0                                      */
     double mu;          /* surface density; 0 => MFT_DYN_MU_DEFAULT                   */
     double c_helic[MFT_MAX_MODULES]; /* (N) viscous rate coefficient of the helical
                            fold of module m [N s/mm^3]; default 0: Rayleigh function
@@ -2737,7 +2741,7 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     if (o.max_halvings <= 0) o.max_halvings = 24;
     if (o.grow_after <= 0) o.grow_after = 3;
     if (o.dq_max <= 0.0) o.dq_max = 0.2;
-    rho = o.rho_inf == 0.0 ? 0.8 : (o.rho_inf < 0.0 ? 0.0 : o.rho_inf);
+    rho = o.rho_inf < 0.0 ? 0.0 : o.rho_inf;
     if (rho > 1.0 || !mft__finite(rho)) { h->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
     nout = o.t_out ? o.n_t_out : o.n_out;
     if (nout < 1) { h->status = MFT_ERR_ARG; return MFT_ERR_ARG; }

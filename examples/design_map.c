@@ -51,7 +51,7 @@ static int run_cell(cell *c)
     o.t_end = 2.0;
     o.n_out = 40;            /* h_max = 0.05 s */
     o.load_end.Fz = 1.6;     /* F(t) = 0.8 t */
-    o.rho_inf = -1.0;        /* rho_inf = 0: snap-through ringing annihilated once h >> period */
+    o.rho_inf = 0.0;         /* (default) rho_inf = 0: snap-through ringing annihilated once h >> period */
     o.dq_max = 1.0;          /* a step may move a coordinate by at most 1 (rad or mm) */
     o.jacobian = jac;        /* 1: modified Newton first (exact Jacobian as the fallback) */
     if (mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, o.n_out + 1) != MFT_OK) { c->status = MFT_ERR_NOMEM; return c->status; }

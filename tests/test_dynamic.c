@@ -430,12 +430,61 @@ static void test_impacts_and_failure(void)
     mft_dyn_history_free(&h);
 }
 
+/* Dissipative schemes on unresolved motion: the default mu (periods ~0.5 ms)
+ * and h = 10 ms put every mode far beyond omega h = 1. Released from the
+ * 0.98 N equilibrium under a held 1.0 N, the trapezoidal rule (rho_inf = 1)
+ * keeps the oscillation energy E(0) - E_eq (its spectral radius is 1 at every
+ * omega h), while rho_inf = 0 (spectral radius 0 at infinite frequency)
+ * removes it and lands on the static equilibrium within a few steps.
+ * E_eq = Pi_int(q_eq) - F (uz_eq - uz_0). */
+static void test_rho_inf(void)
+{
+    mft_model M;
+    mft_load ld;
+    mft_energies eq;
+    mft_end end0, endq;
+    double x[128], xeq[128], Eeq, rhos[2] = {1.0, 0.0};
+    int k, i, n = 40;
+    model3(&M, 0);
+    static_state(&M, 1.0, xeq);
+    static_state(&M, 0.98, x);
+    memset(&ld, 0, sizeof ld);
+    mft_energies_eval(&M, &ld, xeq, &eq);
+    mft_end_outputs(&M, x, &end0);
+    mft_end_outputs(&M, xeq, &endq);
+    Eeq = eq.helical + eq.connector - 1.0 * (endq.uz - end0.uz);
+    for (k = 0; k < 2; ++k) {
+        mft_dyn_opts o = mft_dyn_opts_default();
+        mft_dyn_history h;
+        double E0, left, dq = 0.0;
+        int st;
+        o.t_end = 0.01 * n; o.n_out = n; o.rho_inf = rhos[k]; o.x0 = x;
+        o.load_start.Fz = o.load_end.Fz = 1.0;
+        o.newton.tol_res = 1e-13; o.newton.tol_step = 1e-13;
+        mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, n + 1);
+        st = mft_dynamic(&M, &o, &h);
+        E0 = h.rec[0].balance;
+        left = (h.rec[h.count - 1].balance - Eeq) / (E0 - Eeq);
+        for (i = 0; i < M.nq; ++i) if (fabs(h.rec[h.count - 1].x[i] - xeq[i]) > dq) dq = fabs(h.rec[h.count - 1].x[i] - xeq[i]);
+        printf("     rho_inf %.1f, h = 10 ms: oscillation energy left after %d steps %.3e of %.3e N mm, |q - q_eq| %.1e\n",
+               rhos[k], n, h.rec[h.count - 1].balance - Eeq, E0 - Eeq, dq);
+        if (rhos[k] == 1.0) {
+            check(st == MFT_OK && fabs(left - 1.0) < 1e-2, "rho_inf 1 keeps the unresolved oscillation energy", left, 1.0);
+        } else {
+            check(st == MFT_OK && fabs(left) < 1e-3, "rho_inf 0 removes it (fraction left)", fabs(left), 1e-3);
+            check(dq < 1e-6, "rho_inf 0 ends on the static equilibrium: |q - q_eq|", dq, 1e-6);
+        }
+        mft_dyn_history_free(&h);
+    }
+}
+
 int main(void)
 {
     test_mass();
     test_energy();
     test_order();
     test_quasistatic_limit();
+    test_rho_inf();
     test_damping();
     test_impacts_and_failure();
     printf("%d passed, %d failed\n", g_pass, g_fail);
