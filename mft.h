@@ -2594,6 +2594,21 @@ static int mft__dyn_newton(mft__dyn *D, const mft_load *ld, double *x, double h,
     return MFT_ERR_NOT_CONVERGED;
 }
 
+/* Solve the KKT system in w->A (n2), rhs -w->rt, into w->dx. The rows of
+ * degenerate contacts (q = 0: every fold closed, LICQ fails) can make it
+ * singular: then the regularised least-squares solution (Gauss-Newton,
+ * Levenberg-Marquardt 1e-12) is used, which picks the minimum-norm multipliers. */
+static int mft__dyn_kkt_solve(mft__dyn *D, int n2)
+{
+    mft__nws *w = &D->w;
+    int st;
+    memcpy(w->N2, w->A, sizeof(double) * (size_t)n2 * (size_t)n2); /* N2 is free here: keep a copy */
+    st = mft__linsolve(MFT_SOLVER_LU, n2, w->A, w->rt, w->dx, w, 0.0);
+    if (st == MFT_OK) return MFT_OK;
+    memcpy(w->A, w->N2, sizeof(double) * (size_t)n2 * (size_t)n2);
+    return mft__linsolve(MFT_SOLVER_GN_CHOLESKY, n2, w->A, w->rt, w->dx, w, 1e-12);
+}
+
 /* Consistent initial acceleration: [M A^T; A 0][qdd; dmu] = [-(r_q + c + f_d); -curv],
  * A = the g_C, g_F rows, the active contacts and the end-displacement row. */
 static int mft__dyn_init_acc(mft__dyn *D, const mft_load *ld, const double *x, const double *v, double *qdd)
@@ -2641,7 +2656,7 @@ static int mft__dyn_init_acc(mft__dyn *D, const mft_load *ld, const double *x, c
         w->rt[i] = w->r[i];
     }
     for (j = 0; j < na; ++j) w->rt[nq + j] = curv[j];
-    st = mft__linsolve(MFT_SOLVER_LU, n2, w->A, w->rt, w->dx, w, 0.0);
+    st = mft__dyn_kkt_solve(D, n2);
     if (st != MFT_OK) return st;
     memcpy(qdd, w->dx, sizeof(double) * (size_t)nq);
     return MFT_OK;
@@ -2689,7 +2704,7 @@ static int mft__dyn_impact(mft__dyn *D, const mft_load *ld, const double *x, dou
         w->rt[i] = -s;
     }
     for (j = 0; j < na; ++j) w->rt[nq + j] = 0.0;
-    st = mft__linsolve(MFT_SOLVER_LU, n2, w->A, w->rt, w->dx, w, 0.0);
+    st = mft__dyn_kkt_solve(D, n2);
     if (st != MFT_OK) return st;
     memcpy(v, w->dx, sizeof(double) * (size_t)nq);
     return MFT_OK;

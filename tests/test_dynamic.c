@@ -478,6 +478,87 @@ static void test_rho_inf(void)
     }
 }
 
+/* Displacement control, the solver back ends, the history CSV and argument
+ * errors. */
+static void test_api(void)
+{
+    mft_model M;
+    mft_qs_opts qo;
+    mft_history qh;
+    mft_dyn_opts o = mft_dyn_opts_default();
+    mft_dyn_history h;
+    double Rqs, Rdyn, uzq;
+    int st, solvers[3] = {MFT_SOLVER_GN_CHOLESKY, MFT_SOLVER_LAPACK_LU, MFT_SOLVER_LAPACK_CHOL}, k;
+    char buf[64];
+    model3(&M, 0);
+    /* slow displacement ramp 0 -> 2 mm in 1 s vs the quasi-static sweep */
+    memset(&qo, 0, sizeof qo);
+    qo.nsteps = 20; qo.load_end.control = MFT_CONTROL_DISP; qo.load_end.uz = 2.0;
+    mft_history_alloc(&qh, &M, MFT_CONTROL_DISP, 21);
+    st = mft_quasistatic(&M, &qo, &qh);
+    Rqs = qh.rec[qh.count - 1].end.reaction;
+    o.t_end = 1.0; o.n_out = 20; o.load_start.control = o.load_end.control = MFT_CONTROL_DISP; o.load_end.uz = 2.0;
+    mft_dyn_history_alloc(&h, &M, MFT_CONTROL_DISP, 21);
+    st = mft_dynamic(&M, &o, &h);
+    Rdyn = h.rec[h.count - 1].end.reaction;
+    uzq = h.rec[h.count - 1].end.uz;
+    printf("     displacement control to 2 mm: reaction %.6f N (quasi-static %.6f N), uz %.6f\n", Rdyn, Rqs, uzq);
+    check(st == MFT_OK && fabs(Rdyn - Rqs) < 1e-6 && fabs(uzq - 2.0) < 1e-9, "displacement control: end reaction = quasi-static", fabs(Rdyn - Rqs), 1e-6);
+    check(mft_dyn_history_write_csv(&M, &h, "test_dynamic_history.csv") == MFT_OK, "history CSV written", 0.0, 0.0);
+    {
+        FILE *f = fopen("test_dynamic_history.csv", "r");
+        int lines = 0;
+        while (f && fgets(buf, sizeof buf, f)) if (strchr(buf, '\n')) ++lines;
+        if (f) fclose(f);
+        remove("test_dynamic_history.csv");
+        check(lines == h.count + 1, "history CSV: header + one row per record", (double)lines, (double)(h.count + 1));
+    }
+    mft_dyn_history_free(&h);
+    mft_history_free(&qh);
+    /* back ends: the same smooth forced response with each solver */
+    {
+        double x[128], ref[64];
+        int i;
+        static_state(&M, 1.0, x);
+        for (k = -1; k < 3; ++k) {
+            mft_dyn_opts p = mft_dyn_opts_default();
+            double err = 0.0;
+            p.t_end = 0.1; p.n_out = 1; p.h_max = 0.01; p.rho_inf = 1.0; p.mu = 1e-3; p.x0 = x;
+            p.load_start.Fz = 1.0; p.load_end.Fz = 1.05;
+            if (k >= 0) p.newton.solver = solvers[k];
+            mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, 2);
+            st = mft_dynamic(&M, &p, &h);
+            if (k < 0) { memcpy(ref, h.rec[1].x, sizeof(double) * (size_t)M.nq); mft_dyn_history_free(&h); continue; }
+#ifndef MFT_USE_LAPACKE
+            if (k >= 1) {
+                check(st == MFT_ERR_UNSUPPORTED, "LAPACK back end without MFT_USE_LAPACKE: MFT_ERR_UNSUPPORTED", (double)st, (double)MFT_ERR_UNSUPPORTED);
+                mft_dyn_history_free(&h);
+                continue;
+            }
+#endif
+            for (i = 0; i < M.nq; ++i) if (fabs(h.rec[1].x[i] - ref[i]) > err) err = fabs(h.rec[1].x[i] - ref[i]);
+            sprintf(buf, "solver %d gives the LU result", solvers[k]);
+            check(st == MFT_OK && err < 1e-7, buf, err, 1e-7);
+            mft_dyn_history_free(&h);
+        }
+    }
+    /* argument errors */
+    o = mft_dyn_opts_default();
+    o.rho_inf = 1.5;
+    mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, 4);
+    check(mft_dynamic(&M, &o, &h) == MFT_ERR_ARG, "rho_inf > 1 rejected", 0.0, 0.0);
+    o.rho_inf = 0.0;
+    o.n_out = 10; /* needs 11 records, the history holds 4 */
+    st = mft_dynamic(&M, &o, &h);
+    check(st == MFT_ERR_CAPACITY && h.count == 4, "too small a history: MFT_ERR_CAPACITY, records kept", (double)h.count, 4.0);
+    mft_dyn_history_free(&h);
+    {
+        char small[64];
+        check(mft_dyn_history_init(&h, &M, MFT_CONTROL_FORCE, 4, small, sizeof small) == MFT_ERR_NOMEM,
+              "history init into a too small buffer: MFT_ERR_NOMEM", 0.0, 0.0);
+    }
+}
+
 int main(void)
 {
     test_mass();
@@ -487,6 +568,7 @@ int main(void)
     test_rho_inf();
     test_damping();
     test_impacts_and_failure();
+    test_api();
     printf("%d passed, %d failed\n", g_pass, g_fail);
     return g_fail ? 1 : 0;
 }
