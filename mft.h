@@ -2792,7 +2792,7 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     D.bet = 0.25 * (D.gam + 0.5) * (D.gam + 0.5);
     h->count = 0; h->status = MFT_OK; h->failed_t = -1.0; h->total_steps = h->total_iterations = 0;
     h->ref_status = MFT_OK;
-    nws = mft_newton_workspace_size(nx);
+    nws = (mft_newton_workspace_size(nx) + 15) / 16 * 16; /* keep what follows 16-byte aligned */
     mem = MFT_MALLOC(nws + 2 * sizeof(mft__jet) + sizeof(double) * ((size_t)nq * nq + 12 * (size_t)nq + 3 * (size_t)nx), NULL);
     if (!mem) { h->status = MFT_ERR_NOMEM; return MFT_ERR_NOMEM; }
     mft__nws_layout(&D.w, mem, nx);
