@@ -2010,9 +2010,11 @@ MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_hi
     nx = mft_model_nx(M, o.load_end.control);
     if (nx != h->nx) { h->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
     h->count = 0; h->status = MFT_OK; h->failed_step = -1;
-    work = MFT_MALLOC(mft_newton_workspace_size(nx) + 2 * sizeof(double) * (size_t)nx, NULL);
+    /* round the workspace up so that x is 8-byte aligned (the size ends with
+     * nx ints) */
+    work = MFT_MALLOC((mft_newton_workspace_size(nx) + 15) / 16 * 16 + 2 * sizeof(double) * (size_t)nx, NULL);
     if (!work) { h->status = MFT_ERR_NOMEM; return MFT_ERR_NOMEM; }
-    x = (double *)((char *)work + mft_newton_workspace_size(nx));
+    x = (double *)(void *)((char *)work + (mft_newton_workspace_size(nx) + 15) / 16 * 16);
     xprev = x + nx;
     st = mft_reference(M, o.load_end.control, x, &inf);
     if (st != MFT_OK) { h->status = st; h->failed_step = 0; MFT_FREE(work, NULL); return st; }
