@@ -1,0 +1,171 @@
+/* calibrate.c - run the S10 calibration and the residual loop of mft.h on a
+ * data file and print the report (issue 4).
+ *
+ *   cc -std=c99 -O2 -I. examples/calibrate.c -o calibrate -lm
+ *   ./calibrate DATA.csv [--json FILE] [--svg FILE]
+ *   ./calibrate            (no file: generates demo.csv with a hidden effect
+ *                           and calibrates it)
+ *
+ * --svg writes measured vs model (before and after the loop) for the first
+ * held-out trial: force-displacement on the left, residual over time on
+ * the right.
+ */
+#define MFT_IMPLEMENTATION
+#define GEN_DATA_NO_MAIN
+#include "gen_data.c"
+
+static int write_file(const char *path, const char *s, size_t n)
+{
+    FILE *fp = fopen(path, "wb");
+    if (!fp) { fprintf(stderr, "calibrate: cannot write %s\n", path); return 1; }
+    fwrite(s, 1, n, fp);
+    fclose(fp);
+    return 0;
+}
+
+static void svg_poly(FILE *fp, const double *x, const double *y, int n, double x0, double x1, double y0, double y1,
+                     double ox, double oy, double w, double h, const char *style)
+{
+    int i;
+    fprintf(fp, "<polyline fill=\"none\" style=\"%s\" points=\"", style);
+    for (i = 0; i < n; ++i)
+        fprintf(fp, "%.1f,%.1f ", ox + (x[i] - x0) / (x1 - x0) * w, oy + h - (y[i] - y0) / (y1 - y0) * h);
+    fprintf(fp, "\"/>\n");
+}
+
+static void svg_axes(FILE *fp, double ox, double oy, double w, double h, double x0, double x1, double y0,
+                     double y1, const char *xl, const char *yl, const char *title)
+{
+    fprintf(fp, "<rect x=\"%.0f\" y=\"%.0f\" width=\"%.0f\" height=\"%.0f\" fill=\"white\" stroke=\"black\"/>\n", ox, oy, w, h);
+    fprintf(fp, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"14\" text-anchor=\"middle\">%s</text>\n", ox + w / 2, oy - 8, title);
+    fprintf(fp, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"12\" text-anchor=\"middle\">%s</text>\n", ox + w / 2, oy + h + 32, xl);
+    fprintf(fp, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"12\" text-anchor=\"middle\" transform=\"rotate(-90 %.0f %.0f)\">%s</text>\n",
+            ox - 42, oy + h / 2, ox - 42, oy + h / 2, yl);
+    fprintf(fp, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"11\" text-anchor=\"start\">%.3g</text>\n", ox, oy + h + 15, x0);
+    fprintf(fp, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"11\" text-anchor=\"end\">%.3g</text>\n", ox + w, oy + h + 15, x1);
+    fprintf(fp, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"11\" text-anchor=\"end\">%.3g</text>\n", ox - 4, oy + h, y0);
+    fprintf(fp, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"11\" text-anchor=\"end\">%.3g</text>\n", ox - 4, oy + 10, y1);
+    if (y0 < 0 && y1 > 0)
+        fprintf(fp, "<line x1=\"%.0f\" x2=\"%.0f\" y1=\"%.1f\" y2=\"%.1f\" stroke=\"#aaa\"/>\n", ox, ox + w,
+                oy + h - (0 - y0) / (y1 - y0) * h, oy + h - (0 - y0) / (y1 - y0) * h);
+}
+
+static int write_svg(const char *path, const mft_cal_data *d, const mft_cal_report *rep)
+{
+    int n = d->n, tr, a = 0, b = 0, i, *ho = (int *)malloc(sizeof(int) * (size_t)n);
+    double *u0 = (double *)malloc(sizeof(double) * (size_t)n * 4), *u1 = u0 + n, *r0 = u1 + n, *r1 = r0 + n;
+    double f0 = 1e300, f1 = -1e300, y0 = 1e300, y1 = -1e300, t0, t1, e0 = 0, e1 = 0;
+    FILE *fp;
+    if (!ho || !u0) return 1;
+    if (mft_cal_predict(d, rep, NULL, 0, u0, ho) || mft_cal_predict(d, rep, NULL, 1, u1, NULL)) return 1;
+    for (tr = 0; tr < d->ntrial; ++tr)
+        if (ho[d->trial_start[tr]]) { a = d->trial_start[tr]; b = d->trial_start[tr + 1]; break; }
+    if (b == 0) { a = 0; b = d->trial_start[1]; }
+    for (i = a; i < b; ++i) {
+        double F = d->col[MFT_CAL_COL_F][i], u = d->col[MFT_CAL_COL_U][i];
+        f0 = F < f0 ? F : f0; f1 = F > f1 ? F : f1;
+        y0 = u < y0 ? u : y0; y1 = u > y1 ? u : y1;
+        r0[i] = u - u0[i];
+        r1[i] = u - u1[i];
+        e0 = r0[i] < e0 ? r0[i] : e0; e1 = r0[i] > e1 ? r0[i] : e1;
+        e0 = r1[i] < e0 ? r1[i] : e0; e1 = r1[i] > e1 ? r1[i] : e1;
+    }
+    y1 += 0.05 * (y1 - y0); y0 -= 0.05 * (y1 - y0);
+    e1 += 0.05 * (e1 - e0) + 1e-6; e0 -= 0.05 * (e1 - e0) + 1e-6;
+    t0 = d->col[MFT_CAL_COL_T] ? d->col[MFT_CAL_COL_T][a] : 0;
+    t1 = d->col[MFT_CAL_COL_T] ? d->col[MFT_CAL_COL_T][b - 1] : (double)(b - a);
+    fp = fopen(path, "wb");
+    if (!fp) return 1;
+    fprintf(fp, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1000\" height=\"440\" font-family=\"sans-serif\">\n"
+                "<rect width=\"1000\" height=\"440\" fill=\"white\"/>\n");
+    svg_axes(fp, 70, 40, 380, 330, f0, f1, y0, y1, "F [N]", "u [mm]", "held-out trial: measured vs model");
+    for (i = a; i < b; ++i) {
+        double x = 70 + (d->col[MFT_CAL_COL_F][i] - f0) / (f1 - f0) * 380,
+               y = 40 + 330 - (d->col[MFT_CAL_COL_U][i] - y0) / (y1 - y0) * 330;
+        fprintf(fp, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"1.6\" fill=\"#444\"/>\n", x, y);
+    }
+    svg_poly(fp, d->col[MFT_CAL_COL_F] + a, u0 + a, b - a, f0, f1, y0, y1, 70, 40, 380, 330, "stroke:#d62728;stroke-width:1.2");
+    svg_poly(fp, d->col[MFT_CAL_COL_F] + a, u1 + a, b - a, f0, f1, y0, y1, 70, 40, 380, 330, "stroke:#1f77b4;stroke-width:1.2");
+    {
+        double *tt = (double *)malloc(sizeof(double) * (size_t)(b - a));
+        for (i = a; i < b; ++i) tt[i - a] = d->col[MFT_CAL_COL_T] ? d->col[MFT_CAL_COL_T][i] : (double)(i - a);
+        svg_axes(fp, 570, 40, 400, 330, t0, t1, e0, e1, "t [s]", "measured - model [mm]", "residual before (red) and after (blue)");
+        svg_poly(fp, tt, r0 + a, b - a, t0, t1, e0, e1, 570, 40, 400, 330, "stroke:#d62728;stroke-width:1");
+        svg_poly(fp, tt, r1 + a, b - a, t0, t1, e0, e1, 570, 40, 400, 330, "stroke:#1f77b4;stroke-width:1");
+        free(tt);
+    }
+    fprintf(fp, "<text x=\"80\" y=\"425\" font-size=\"12\"><tspan fill=\"#444\">&#9679; measured</tspan>"
+                "<tspan fill=\"#d62728\">   baseline (S10 law) RMS %.4f mm</tspan><tspan fill=\"#1f77b4\">   after loop RMS %.4f mm</tspan>"
+                "<tspan fill=\"black\">   (held-out data; effects added:",
+            rep->rms_before, rep->rms_after);
+    for (i = 0; i < rep->n_added; ++i) fprintf(fp, " %s", mft_cal_effect_name(rep->effects_added[i]));
+    fprintf(fp, "%s)</tspan></text>\n</svg>\n", rep->n_added ? "" : " none");
+    fclose(fp);
+    free(ho);
+    free(u0);
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    const char *path = NULL, *json = NULL, *svg = NULL;
+    mft_cal_data d;
+    mft_cal_report rep;
+    mft_cal_options opt = mft_cal_options_default();
+    char *buf;
+    size_t n;
+    int i, rc;
+    for (i = 1; i < argc; ++i) {
+        if (!strcmp(argv[i], "--json") && i + 1 < argc) json = argv[++i];
+        else if (!strcmp(argv[i], "--svg") && i + 1 < argc) svg = argv[++i];
+        else if (argv[i][0] == '-') {
+            fprintf(stderr, "usage: calibrate [DATA.csv] [--json FILE] [--svg FILE]\n");
+            return 2;
+        } else path = argv[i];
+    }
+    if (!path) {
+        gen_config c = gen_default();
+        char *csv, *truth;
+        c.effect = "friction";
+        c.specimens = 6;
+        c.seed = 2026;
+        printf("no data file given: generating demo.csv (6 specimens x 3 rates, hidden effect in demo_truth.txt)\n"
+               "usage: calibrate DATA.csv [--json FILE] [--svg FILE]\n\n");
+        if (gen_make(&c, &csv, &truth)) return 1;
+        if (write_file("demo.csv", csv, strlen(csv)) || write_file("demo_truth.txt", truth, strlen(truth))) return 1;
+        free(csv);
+        free(truth);
+        path = "demo.csv";
+    }
+    rc = mft_cal_load(&d, path, NULL);
+    if (rc) {
+        if (rc == MFT_ERR_PARSE) fprintf(stderr, "%s:%d: %s\n", path, d.err_line, d.err_msg);
+        else fprintf(stderr, "%s: %s %s\n", path, mft_result_string(rc), d.err_msg);
+        return 1;
+    }
+    rc = mft_cal_run(&d, &opt, &rep);
+    n = mft_cal_report_text(&rep, &d, NULL, 0);
+    buf = (char *)malloc(n + 1);
+    mft_cal_report_text(&rep, &d, buf, n + 1);
+    fputs(buf, stdout);
+    free(buf);
+    if (rc) {
+        fprintf(stderr, "calibrate: %s\n", mft_result_string(rc));
+        mft_cal_data_free(&d);
+        return 1;
+    }
+    if (json) {
+        n = mft_cal_report_json(&rep, NULL, 0);
+        buf = (char *)malloc(n + 1);
+        mft_cal_report_json(&rep, buf, n + 1);
+        rc = write_file(json, buf, n);
+        free(buf);
+        if (!rc) printf("json report: %s\n", json);
+    }
+    if (svg && !rc) {
+        rc = write_svg(svg, &d, &rep);
+        if (!rc) printf("picture: %s\n", svg);
+    }
+    mft_cal_data_free(&d);
+    return rc;
+}
