@@ -247,8 +247,9 @@ typedef struct mft_cft_model {
     double  force_scale;       /* specimen factor a (0 means 1)            */
     double  gravity_sign;      /* +1 free end down, -1 free end up, 0 none */
     double  effect[MFT_CAL_P_COUNT];
-    int     substeps;          /* implicit-Euler steps per sample interval
-                                  when damping/creep are on (0 -> automatic) */
+    int     substeps;          /* with damping/creep: at most 2^substeps
+                                  implicit-Euler steps per sample interval,
+                                  chosen by step doubling (0 -> 6)        */
 } mft_cft_model;
 
 /* Simulate one force-controlled trial: F (n) applied, zero-order hold
@@ -261,7 +262,9 @@ MFTDEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, cons
  * Jacobian). resid(user, theta, changed, r) writes the m residuals and
  * returns MFT_OK (a negative value rejects the point); changed is the only
  * index of theta moved since the last call with changed == -1 (a Jacobian
- * column), or -1. step (np) are the difference steps. */
+ * column), or -1. step (np) are the difference steps; a zero step holds
+ * that parameter fixed (its row and column of cov_unscaled are zero and the
+ * rank and condition refer to the free parameters). */
 typedef int (*mft_cal_resid_fn)(void *user, const double *theta, int changed, double *r);
 typedef struct mft_cal_lsq_info {
     int    iterations;         /* LM iterations used                        */
@@ -981,68 +984,91 @@ static double mft__cft_fold_solve(const mft_law *law, double S, double w0, doubl
     }
 }
 
+typedef struct mft__cft_env {
+    const mft_law *law;
+    double S, c, Ff, w0, kv, tau;
+    int ok;
+} mft__cft_env;
+
+/* one implicit-Euler step of length dt under the fold load Fi */
+static void mft__cft_step(mft__cft_env *E, const double in[3], double dt, double Fi, double out[3])
+{
+    double fe = in[2], wn = in[0], qn = in[1];
+    double rel = E->kv > 0.0 ? 1.0 / (1.0 + dt / E->tau) : 0.0, A = E->c / dt + E->S * E->kv * rel, w;
+    if (E->Ff > 0.0) {
+        if (fe < Fi - E->Ff) fe = Fi - E->Ff;
+        if (fe > Fi + E->Ff) fe = Fi + E->Ff;
+    } else fe = Fi;
+    w = mft__cft_fold_solve(E->law, E->S, E->w0, A, wn, fe - qn * rel, &E->ok);
+    out[0] = w;
+    out[1] = (qn + E->S * E->kv * (w - wn)) * rel;
+    out[2] = fe;
+}
+
+/* step doubling: accept the two half steps when they agree with the full
+ * step to tol, else split (at most 2^depth substeps per sample) */
+static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fi, int depth, double tol)
+{
+    double full[3], half[3], two[3];
+    mft__cft_step(E, st, dt, Fi, full);
+    mft__cft_step(E, st, 0.5 * dt, Fi, half);
+    mft__cft_step(E, half, 0.5 * dt, Fi, two);
+    if (depth <= 0 || fabs(full[0] - two[0]) <= tol) {
+        st[0] = two[0]; st[1] = two[1]; st[2] = two[2];
+        return;
+    }
+    mft__cft_adapt(E, st, 0.5 * dt, Fi, depth - 1, tol);
+    mft__cft_adapt(E, st, 0.5 * dt, Fi, depth - 1, tol);
+}
+
 MFT__DEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *F,
                               double *u, double *w_out)
 {
-    double w[MFT_CAL_MAX_FOLDS], q[MFT_CAL_MAX_FOLDS], fe[MFT_CAL_MAX_FOLDS];
-    double S, c, Ff, W, w0, C, kv, tau, d0, kmax = 0.0;
-    int nf, i, j, s, ok = 1, rate;
+    double st[MFT_CAL_MAX_FOLDS][3], W, C, d0;
+    mft__cft_env E;
+    int nf, i, j, rate, depth;
     if (!m || !F || !u || n < 0) return MFT_ERR_ARG;
     nf = m->folds;
     if (nf < 1 || nf > MFT_CAL_MAX_FOLDS || !(m->R > 0.0) || m->law.nseg < 1) return MFT_ERR_ARG;
-    S = 2.0 * MFT__PI * m->R * (m->force_scale > 0.0 ? m->force_scale : 1.0);
-    c = m->effect[MFT_CAL_P_DAMPING];
-    Ff = m->effect[MFT_CAL_P_FRICTION];
+    E.law = &m->law;
+    E.S = 2.0 * MFT__PI * m->R * (m->force_scale > 0.0 ? m->force_scale : 1.0);
+    E.c = m->effect[MFT_CAL_P_DAMPING];
+    E.Ff = m->effect[MFT_CAL_P_FRICTION];
+    E.w0 = m->effect[MFT_CAL_P_REST_OFFSET];
+    E.kv = m->effect[MFT_CAL_P_CREEP_K];
+    E.tau = m->effect[MFT_CAL_P_CREEP_TAU];
+    E.ok = 1;
     W = m->effect[MFT_CAL_P_WEIGHT] * m->gravity_sign;
-    w0 = m->effect[MFT_CAL_P_REST_OFFSET];
     C = m->effect[MFT_CAL_P_COMPLIANCE];
-    kv = m->effect[MFT_CAL_P_CREEP_K];
-    tau = m->effect[MFT_CAL_P_CREEP_TAU];
     d0 = m->effect[MFT_CAL_P_SENSOR_OFFSET];
-    if (c < 0.0 || Ff < 0.0 || kv < 0.0 || (kv > 0.0 && !(tau > 0.0))) return MFT_ERR_ARG;
-    for (j = 0; j < m->law.nseg; ++j) kmax = fabs(m->law.k[j]) > kmax ? fabs(m->law.k[j]) : kmax;
-    rate = t && (c > 0.0 || kv > 0.0);
+    if (E.c < 0.0 || E.Ff < 0.0 || E.kv < 0.0 || (E.kv > 0.0 && !(E.tau > 0.0))) return MFT_ERR_ARG;
+    rate = t && (E.c > 0.0 || E.kv > 0.0);
+    depth = m->substeps > 0 ? m->substeps : 6;
     for (i = 0; i < n; ++i) {
-        int sub = 1;
-        double dt = 0.0;
-        if (i > 0 && rate) {
-            double dtot = t[i] - t[i - 1], tmin = HUGE_VAL;
-            if (!(dtot > 0.0)) return MFT_ERR_ARG;
-            if (c > 0.0 && kmax > 0.0) tmin = c / (S * kmax);
-            if (kv > 0.0 && tau < tmin) tmin = tau;
-            if (m->substeps > 0) sub = m->substeps;
-            else {
-                double want = 4.0 * dtot / tmin;
-                sub = want < 4.0 ? 4 : (want > 64.0 ? 64 : (int)ceil(want));
+        double sumw = 0.0;
+        if (i > 0 && rate && !(t[i] > t[i - 1])) return MFT_ERR_ARG;
+        for (j = 0; j < nf; ++j) {
+            double Fi = F[i] + W * (double)(nf - j);
+            if (i == 0) {
+                /* at rest before the first sample, quasi-static to F[0] */
+                double z[3] = {0.0, 0.0, 0.0};
+                mft__cft_env Q = E;
+                Q.c = 0.0;
+                Q.kv = 0.0;
+                mft__cft_step(&Q, z, 1.0, Fi, st[j]);
+                E.ok &= Q.ok;
+            } else if (rate) {
+                mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fi, depth, 2e-4);
+            } else {
+                double o[3];
+                mft__cft_step(&E, st[j], 1.0, Fi, o);
+                st[j][0] = o[0]; st[j][1] = o[1]; st[j][2] = o[2];
             }
-            dt = dtot / sub;
+            sumw += st[j][0];
         }
-        for (s = 0; s < sub; ++s) {
-            double sumw = 0.0;
-            for (j = 0; j < nf; ++j) {
-                double Fi = F[i] + W * (double)(nf - j), wn;
-                if (i == 0) { w[j] = 0.0; q[j] = 0.0; fe[j] = 0.0; }
-                wn = w[j];
-                if (Ff > 0.0) {
-                    if (fe[j] < Fi - Ff) fe[j] = Fi - Ff;
-                    if (fe[j] > Fi + Ff) fe[j] = Fi + Ff;
-                } else fe[j] = Fi;
-                if (i > 0 && rate) {
-                    double rel = kv > 0.0 ? 1.0 / (1.0 + dt / tau) : 0.0;
-                    double A = c / dt + S * kv * rel;
-                    w[j] = mft__cft_fold_solve(&m->law, S, w0, A, wn, fe[j] - q[j] * rel, &ok);
-                    q[j] = (q[j] + S * kv * (w[j] - wn)) * rel;
-                } else {
-                    w[j] = mft__cft_fold_solve(&m->law, S, w0, 0.0, wn, fe[j] - q[j], &ok);
-                }
-                sumw += w[j];
-            }
-            if (!ok) return MFT_ERR_LAW_UNSTABLE;
-            if (s + 1 == sub) {
-                u[i] = sumw + C * F[i] + d0;
-                if (w_out) for (j = 0; j < nf; ++j) w_out[(size_t)i * nf + j] = w[j];
-            }
-        }
+        if (!E.ok) return MFT_ERR_LAW_UNSTABLE;
+        u[i] = sumw + C * F[i] + d0;
+        if (w_out) for (j = 0; j < nf; ++j) w_out[(size_t)i * nf + j] = st[j][0];
     }
     return MFT_OK;
 }
@@ -1097,8 +1123,9 @@ static int mft__cal_pinv(const double *M, int n, double *out, double *cond, doub
 {
     double *a = work, *V = work + n * n, *ev = work + 2 * n * n, *sc = work + 2 * n * n + n;
     double emax = 0.0, emin = HUGE_VAL, thr;
-    int i, j, k, rank = 0;
+    int i, j, k, rank = 0, nz = 0;
     for (i = 0; i < n; ++i) sc[i] = M[i * n + i] > 0.0 ? 1.0 / sqrt(M[i * n + i]) : 0.0;
+    for (i = 0; i < n; ++i) nz += sc[i] > 0.0;
     for (i = 0; i < n; ++i)
         for (j = 0; j < n; ++j) a[i * n + j] = M[i * n + j] * sc[i] * sc[j];
     mft__cal_jacobi(a, n, ev, V);
@@ -1114,7 +1141,7 @@ static int mft__cal_pinv(const double *M, int n, double *out, double *cond, doub
                 if (ev[k] > thr) s += V[i * n + k] * V[j * n + k] / ev[k];
             out[i * n + j] = s * sc[i] * sc[j];
         }
-    if (cond) *cond = (rank == n && rank > 0) ? sqrt(emax / emin) : 1e300;
+    if (cond) *cond = (rank == nz && rank > 0) ? sqrt(emax / emin) : 1e300;
     return rank;
 }
 
@@ -1160,6 +1187,10 @@ static void mft__cal_jac(mft_cal_resid_fn resid, void *user, int np, int m, cons
     int j, i;
     for (j = 0; j < np; ++j) {
         double h = step[j];
+        if (h == 0.0) { /* held fixed */
+            for (i = 0; i < m; ++i) J[(size_t)i * np + j] = 0.0;
+            continue;
+        }
         memcpy(th, theta, sizeof(double) * (size_t)np);
         th[j] += h;
         if (resid(user, th, j, rt) != MFT_OK) {
@@ -1257,8 +1288,12 @@ MFT__DEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, doub
 }
 
 /* ---- >>calibration-fit : parameter vector of the loop ------------------ */
-/* theta = [law (5: k1, l1, k3, l2, f2 | 1: k1)] [eta_0..eta_{J-2}] [effects]
- * with f1 = k1 l1, k2 = (f2 - f1)/(l2 - l1); specimen force scales
+/* theta = [law (5: k1, f1, k3, ws, f2 | 1: k1)] [eta_0..eta_{J-2}] [effects]
+ * with l1 = f1/k1, l2 = ws + f2/k3 (ws: the open stable phase), k2 =
+ * (f2 - f1)/(l2 - l1). The branch parameters k1, k3, ws move with
+ * Levenberg-Marquardt; the instability forces f1, f2 (which the data fix
+ * only within the force steps that bracket each snap) by a 1-D scan of the
+ * training RSS; specimen force scales
  * a_j = exp(eta_j), eta_{J-1} = -sum (so the law is the geometric-mean
  * specimen); creep tau enters as ln tau. */
 typedef struct mft__cal_fit {
@@ -1273,6 +1308,7 @@ typedef struct mft__cal_fit {
     int   *row0;     /* (ntrial) offset in the residual vector, -1 if not in it */
     int    m;
     double *pred;    /* (n) predictions at the last base theta                  */
+    double  delta;   /* > 0: pseudo-Huber residuals with this scale [mm]        */
     double *tmp;     /* (longest trial)                                         */
 } mft__cal_fit;
 
@@ -1280,12 +1316,13 @@ static int mft__cal_law_from(const double *th, int nlaw, mft_law *law)
 {
     double k[3], b[2];
     if (nlaw == 1) return th[0] > 0.0 ? mft_law_linear(law, th[0]) : MFT_ERR_LAW;
-    if (!(th[0] > 0.0 && th[1] > 0.0 && th[3] > th[1] && th[2] > 0.0)) return MFT_ERR_LAW;
+    if (!(th[0] > 0.0 && th[1] > 0.0 && th[2] > 0.0)) return MFT_ERR_LAW;
+    b[0] = th[1] / th[0];
+    b[1] = th[3] + th[4] / th[2];
+    if (!(b[1] > b[0])) return MFT_ERR_LAW;
     k[0] = th[0];
-    k[1] = (th[4] - th[0] * th[1]) / (th[3] - th[1]);
+    k[1] = (th[4] - th[1]) / (b[1] - b[0]);
     k[2] = th[2];
-    b[0] = th[1];
-    b[1] = th[3];
     return mft_law_init(law, 3, k, b);
 }
 
@@ -1351,6 +1388,10 @@ static int mft__cal_resid(void *user, const double *th, int changed, double *r)
         for (i = 0; i < n; ++i) {
             double e = dst[i] - d->col[MFT_CAL_COL_U][a + i];
             if (!mft__finite(e)) return MFT_ERR_NONFINITE;
+            if (F->delta > 0.0) { /* sign(e) sqrt(2 rho(e)), rho pseudo-Huber */
+                double q = e / F->delta, rho = F->delta * F->delta * (sqrt(1.0 + q * q) - 1.0);
+                e = e < 0.0 ? -sqrt(2.0 * rho) : sqrt(2.0 * rho);
+            }
             r[F->row0[tr] + i] = e;
         }
     }
@@ -1688,7 +1729,8 @@ static int mft__cal_s10(const mft_cal_data *d, const mft_cal_options *opt, mft_c
     S.scratch = S.b2w + 4 * d->ntrial;
     for (tr = 0; tr < d->ntrial; ++tr) {
         int a0 = d->trial_start[tr], a1 = d->trial_start[tr + 1], unit, i1 = -1, i2 = -1;
-        double umin = HUGE_VAL, umax = -HUGE_VAL, jump = 0.0, thr, flo = -HUGE_VAL, fhi2 = HUGE_VAL;
+        double umin = HUGE_VAL, umax = -HUGE_VAL, jump = 0.0, jthr, flo = -HUGE_VAL, fhi2 = HUGE_VAL;
+        int ilast = -1;
         unit = unit_is_spec ? d->trial_spec[tr] : tr;
         if (unit >= 64) continue;
         for (i = a0; i < a1; ++i) {
@@ -1696,11 +1738,15 @@ static int mft__cal_s10(const mft_cal_data *d, const mft_cal_options *opt, mft_c
             if (u[i] > umax) umax = u[i];
             if (i > a0 && u[i] - u[i - 1] > jump) jump = u[i] - u[i - 1];
         }
-        thr = umin + 0.5 * (umax - umin);
-        if (jump > 0.3 * (umax - umin))
-            for (i = a0; i < a1; ++i) if (u[i] > thr) { i1 = i; break; }
-        if (i1 >= 0)
-            for (i = i1; i < a1; ++i) if (u[i] < thr) { i2 = i; break; }
+        /* snaps: sample-to-sample jumps larger than a quarter of the largest
+         * one, when that is at least 0.4 x range / folds (one fold's snap) */
+        jthr = 0.25 * jump;
+        if (jump > 0.4 * (umax - umin) / nf) {
+            for (i = a0 + 1; i < a1; ++i) if (u[i] - u[i - 1] > jthr) { i1 = i; break; }
+            for (i = i1 + 1; i1 >= 0 && i < a1; ++i) if (u[i] - u[i - 1] < -jthr) { i2 = i; break; }
+            ilast = i1;
+            for (i = i1 + 1; i < (i2 >= 0 ? i2 : a1); ++i) if (u[i] - u[i - 1] > jthr) ilast = i;
+        }
         for (i = a0; i < (i1 >= 0 ? i1 : a1); ++i) {
             int settled = i + 1 >= a1 || F[i + 1] != F[i];
             if (i1 >= 0 && F[i] > flo) flo = F[i];
@@ -1716,11 +1762,10 @@ static int mft__cal_s10(const mft_cal_data *d, const mft_cal_options *opt, mft_c
         S.b1[S.nb1] = 0.5 * (flo + F[i1]) / Lc;
         S.b1w[S.nb1] = fabs(F[i1] - flo) / Lc;
         S.b1u[S.nb1++] = unit;
-        for (i = i1; i < (i2 >= 0 ? i2 : a1); ++i) {
+        for (i = ilast + 1; i < (i2 >= 0 ? i2 : a1); ++i) {
             int settled = i + 1 >= a1 || F[i + 1] != F[i];
-            if (u[i] <= thr) continue;
             if (F[i] < fhi2) fhi2 = F[i];
-            if (settled && i > i1) {
+            if (settled) {
                 S.opn[S.nopn].f = F[i] / Lc;
                 S.opn[S.nopn].w = u[i] / nf;
                 S.opn[S.nopn].unit = unit;
@@ -1826,6 +1871,7 @@ typedef struct mft__cal_run {
     mft__cal_fit F;
     double nom[MFT_CAL_P_COUNT], step_nom[MFT_CAL_P_COUNT];
     double ratio, rho, noise_ref;
+    double fscan;              /* scan step for the instability forces [N/mm] */
     double *r, *rb, *J, *th_tmp, *rt;
     void *ctx;
     int max_iter;
@@ -1835,6 +1881,7 @@ static void mft__cal_steps(const mft__cal_run *R, const mft__cal_fit *F, const d
 {
     int i, p;
     for (i = 0; i < F->nlaw; ++i) step[i] = 1e-4 * (fabs(th[i]) > 1e-3 ? fabs(th[i]) : 1e-3);
+    if (F->nlaw == 5) step[1] = step[4] = 0.0; /* instability forces: scanned */
     for (i = F->nlaw; i < F->nlaw + F->neta; ++i) step[i] = 1e-4;
     for (p = 0; p < MFT_CAL_P_COUNT; ++p)
         if (F->use[p]) {
@@ -1853,14 +1900,57 @@ static void mft__cal_map(const mft__cal_fit *from, const double *tf, const mft__
         if (to->use[p]) tt[to->pidx[p]] = from->use[p] ? tf[from->pidx[p]] : init[p];
 }
 
+/* Scan theta[q] in steps h on the training set and move it to the centre of
+ * the lowest-RSS plateau (the RSS is piecewise constant in an instability
+ * force between force levels). Returns the plateau width. */
+static double mft__cal_scan(mft__cal_run *R, mft__cal_fit *F, double *th, int q, double h)
+{
+    double vals[25], c, best;
+    int k, kb, lo, hi, pass;
+    for (pass = 0; pass < 4; ++pass) {
+        c = th[q];
+        best = HUGE_VAL;
+        kb = 12;
+        for (k = 0; k < 25; ++k) {
+            th[q] = c + (k - 12) * h;
+            vals[k] = mft__cal_resid(F, th, -1, R->rb) == MFT_OK ? mft__cal_dot(R->rb, R->rb, F->m) : HUGE_VAL;
+            if (vals[k] < best || (vals[k] == best && abs(k - 12) < abs(kb - 12))) { best = vals[k]; kb = k; }
+        }
+        lo = hi = kb;
+        while (lo > 0 && vals[lo - 1] <= best * (1.0 + 1e-12)) --lo;
+        while (hi < 24 && vals[hi + 1] <= best * (1.0 + 1e-12)) ++hi;
+        th[q] = c + (0.5 * (lo + hi) - 12) * h;
+        if (lo > 0 && hi < 24) return (hi - lo + 1) * h;
+    }
+    return (hi - lo + 1) * h;
+}
+
 /* fit on the training set, evaluate on the held-out set */
 static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_cal_stage *st,
                               double *cov, mft_cal_lsq_info *info)
 {
-    double step[MFT_CAL_MAX_PARAMS], s2, neff;
-    int rc, i, N;
-    mft__cal_steps(R, F, th, step);
+    double step[MFT_CAL_MAX_PARAMS], s2, neff, wid[2] = {0.0, 0.0};
+    int rc, i, N, cyc;
     mft__cal_select(F, 0);
+    /* robust (pseudo-Huber) fits alternate with the instability-force scans,
+     * so that samples on the wrong side of a mis-placed snap do not drag the
+     * branch and effect parameters; the last fit is plain least squares */
+    F->delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
+    for (cyc = 0; cyc < (F->nlaw == 5 ? 3 : 1); ++cyc) {
+        mft__cal_steps(R, F, th, step);
+        rc = mft_cal_lsq(mft__cal_resid, F, F->np, F->m, th, step, R->max_iter, NULL, info, R->ctx);
+        if (rc) { F->delta = 0.0; return rc; }
+        if (F->nlaw == 5 && R->fscan > 0.0) {
+            wid[0] = mft__cal_scan(R, F, th, 1, R->fscan);
+            wid[1] = mft__cal_scan(R, F, th, 4, R->fscan);
+        }
+    }
+    F->delta = 0.0;
+    if (F->nlaw == 5 && R->fscan > 0.0) {
+        wid[0] = mft__cal_scan(R, F, th, 1, R->fscan);
+        wid[1] = mft__cal_scan(R, F, th, 4, R->fscan);
+    }
+    mft__cal_steps(R, F, th, step);
     rc = mft_cal_lsq(mft__cal_resid, F, F->np, F->m, th, step, R->max_iter, cov, info, R->ctx);
     if (rc) return rc;
     N = F->m;
@@ -1869,8 +1959,13 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
     st->rss_train = info->rss;
     st->bic = neff * log(info->rss / N > 1e-300 ? info->rss / N : 1e-300) + F->np * log(neff);
     s2 = N > F->np ? info->rss / (N - F->np) : info->rss;
-    if (cov)
+    if (cov) {
         for (i = 0; i < F->np * F->np; ++i) cov[i] *= s2 / R->ratio;
+        if (F->nlaw == 5) { /* uniform within the plateau of the scan */
+            cov[1 * F->np + 1] = wid[0] * wid[0] / 12.0;
+            cov[4 * F->np + 4] = wid[1] * wid[1] / 12.0;
+        }
+    }
     mft__cal_select(F, 1);
     if (F->m > 0) {
         rc = mft__cal_resid(F, th, -1, R->r);
@@ -1941,7 +2036,7 @@ static double mft__cal_score(mft__cal_run *R, mft__cal_fit *cur, const double *t
 static void mft__cal_fill_params(mft_cal_report *rep, const mft_cal_data *d, const mft__cal_fit *F,
                                  const double *th, const double *cov)
 {
-    static const char *const lawn[5] = {"k1", "l1", "k3", "l2", "f2"};
+    static const char *const lawn[5] = {"k1", "f1", "k3", "w_open", "f2"};
     int i, p, n = 0;
     for (i = 0; i < F->nlaw; ++i) {
         snprintf(rep->pname[n], sizeof rep->pname[0], "%s", lawn[i]);
@@ -2101,6 +2196,15 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
                 R.rb[nd++] = d->col[MFT_CAL_COL_T][i] - d->col[MFT_CAL_COL_T][i - 1];
         if (nd > 0) dtm = mft__cal_select_k(R.rb, nd, nd / 2);
     }
+    {
+        int nd = 0;
+        for (tr = 0; tr < d->ntrial; ++tr)
+            for (i = d->trial_start[tr] + 1; i < d->trial_start[tr + 1]; ++i) {
+                double df = fabs(d->col[MFT_CAL_COL_F][i] - d->col[MFT_CAL_COL_F][i - 1]);
+                if (df > 1e-12) R.rb[nd++] = df;
+            }
+        R.fscan = nd > 0 ? mft__cal_select_k(R.rb, nd, nd / 2) / (3.0 * 2.0 * MFT__PI * d->R) : 0.0;
+    }
     S = 2.0 * MFT__PI * d->R * rep->s10_p[0];
     R.nom[MFT_CAL_P_DAMPING] = 0.5 * S * dtm;
     R.nom[MFT_CAL_P_FRICTION] = 0.01 * Frange;
@@ -2121,9 +2225,9 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
     /* baseline: the S10 law refined on the training trials */
     th[0] = rep->s10_p[0];
     if (nlaw == 5) {
-        th[1] = rep->s10_p[3];
+        th[1] = rep->s10_f1;
         th[2] = rep->s10_p[2];
-        th[3] = rep->s10_p[4];
+        th[3] = rep->s10_p[4] - rep->s10_f2 / rep->s10_p[2];
         th[4] = rep->s10_f2;
     }
     for (i = nlaw; i < MFT_CAL_MAX_PARAMS; ++i) th[i] = 0.0;
@@ -2155,7 +2259,8 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
     for (round = 0; round < opt.max_rounds; ++round) {
         mft_cal_stage cur = rep->stage[rep->nstage - 1], cst[MFT_CAL_EFFECT_COUNT];
         double score[MFT_CAL_EFFECT_COUNT], cth[MFT_CAL_EFFECT_COUNT][MFT_CAL_MAX_PARAMS], best_rms = HUGE_VAL;
-        double ccov[MFT_CAL_MAX_PARAMS * MFT_CAL_MAX_PARAMS];
+        static const int ncv = MFT_CAL_MAX_PARAMS * MFT_CAL_MAX_PARAMS;
+        double ccov[MFT_CAL_MAX_PARAMS * MFT_CAL_MAX_PARAMS], ccovs[MFT_CAL_EFFECT_COUNT][MFT_CAL_MAX_PARAMS * MFT_CAL_MAX_PARAMS];
         mft__cal_fit cf[MFT_CAL_EFFECT_COUNT];
         mft_cal_lsq_info cinfo[MFT_CAL_EFFECT_COUNT];
         int order[MFT_CAL_EFFECT_COUNT], no = 0, k, best = -1, ok[MFT_CAL_EFFECT_COUNT];
@@ -2187,12 +2292,15 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
             for (s = 0; s < starts; ++s) {
                 double init[MFT_CAL_P_COUNT];
                 mft_cal_stage cs;
+                mft_cal_lsq_info ci;
                 memcpy(init, R.nom, sizeof init);
                 if (e == MFT_CAL_CREEP) init[MFT_CAL_P_CREEP_TAU] = log((s == 0 ? 3.0 : 30.0) * dtm);
                 mft__cal_map(F, th, &cf[e], tstart, init);
                 memset(&cs, 0, sizeof cs);
-                if (mft__cal_stage_fit(&R, &cf[e], tstart, &cs, ccov, &cinfo[e]) != MFT_OK) continue;
+                if (mft__cal_stage_fit(&R, &cf[e], tstart, &cs, ccov, &ci) != MFT_OK) continue;
                 if (cs.rss_train < bestrss) {
+                    cinfo[e] = ci;
+                    memcpy(ccovs[e], ccov, sizeof(double) * (size_t)ncv);
                     int q = cf[e].pidx[pe];
                     bestrss = cs.rss_train;
                     cst[e] = cs;
@@ -2226,19 +2334,11 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
         }
         {
             int ns = cf[best].np;
-            double step[MFT_CAL_MAX_PARAMS];
             *F = cf[best];
             memcpy(th, cth[best], sizeof(double) * (size_t)ns);
-            /* covariance at the accepted point */
-            mft__cal_steps(&R, F, th, step);
-            mft__cal_select(F, 0);
-            (void)mft_cal_lsq(mft__cal_resid, F, F->np, F->m, th, step, 0, cov, &info, R.ctx);
-            {
-                double s2 = F->m > F->np ? info.rss / (F->m - F->np) : info.rss;
-                for (i = 0; i < F->np * F->np; ++i) cov[i] *= s2 / R.ratio;
-            }
-            rep->rank = info.rank;
-            rep->cond = info.cond;
+            memcpy(cov, ccovs[best], sizeof(double) * (size_t)ncv);
+            rep->rank = cinfo[best].rank;
+            rep->cond = cinfo[best].cond;
         }
         rep->stage[rep->nstage++] = cst[best];
         rep->effects_added[rep->n_added++] = best;
