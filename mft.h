@@ -1339,8 +1339,16 @@ static double mft__cal_eta(const mft__cal_fit *F, const double *th, int spec)
 static int mft__cal_model(const mft__cal_fit *F, const double *th, int spec, mft_cft_model *m)
 {
     int p;
+    double tl[5];
     memset(m, 0, sizeof *m);
-    if (mft__cal_law_from(th, F->nlaw, &m->law) != MFT_OK) return MFT_ERR_LAW;
+    memcpy(tl, th, sizeof(double) * (size_t)F->nlaw);
+    if (F->nlaw == 5 && F->use[MFT_CAL_P_WEIGHT]) {
+        /* with gravity, f1 and f2 refer to the mean fold load F + W (n+1)/2 */
+        double sh = F->gsign * th[F->pidx[MFT_CAL_P_WEIGHT]] * (F->folds + 1) / (4.0 * MFT__PI * F->R);
+        tl[1] += sh;
+        tl[4] += sh;
+    }
+    if (mft__cal_law_from(tl, F->nlaw, &m->law) != MFT_OK) return MFT_ERR_LAW;
     m->folds = F->folds;
     m->R = F->R;
     m->gravity_sign = F->gsign;
@@ -1941,6 +1949,9 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
         rc = mft_cal_lsq(mft__cal_resid, F, F->np, F->m, th, step, R->max_iter, NULL, info, R->ctx);
         if (rc) { F->delta = 0.0; return rc; }
         if (F->nlaw == 5 && R->fscan > 0.0) {
+            /* the ring weight staggers the snaps: scan it with them */
+            if (F->use[MFT_CAL_P_WEIGHT])
+                (void)mft__cal_scan(R, F, th, F->pidx[MFT_CAL_P_WEIGHT], R->fscan * MFT__PI * F->R);
             wid[0] = mft__cal_scan(R, F, th, 1, R->fscan);
             wid[1] = mft__cal_scan(R, F, th, 4, R->fscan);
         }
@@ -1949,8 +1960,16 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
     if (F->nlaw == 5 && R->fscan > 0.0) {
         wid[0] = mft__cal_scan(R, F, th, 1, R->fscan);
         wid[1] = mft__cal_scan(R, F, th, 4, R->fscan);
+        (void)mft__cal_scan(R, F, th, 1, R->fscan / 12.0);
+        (void)mft__cal_scan(R, F, th, 4, R->fscan / 12.0);
     }
     mft__cal_steps(R, F, th, step);
+    if (F->nlaw == 5 && (F->use[MFT_CAL_P_DAMPING] || F->use[MFT_CAL_P_CREEP_K])) {
+        /* with a rate effect the snap time, hence the RSS, varies smoothly
+         * with the instability forces: let the last fit move them too */
+        step[1] = 1e-4 * fabs(th[1]) + 1e-7;
+        step[4] = 1e-4 * fabs(th[4]) + 1e-7;
+    }
     rc = mft_cal_lsq(mft__cal_resid, F, F->np, F->m, th, step, R->max_iter, cov, info, R->ctx);
     if (rc) return rc;
     N = F->m;
@@ -2059,7 +2078,11 @@ static void mft__cal_fill_params(mft_cal_report *rep, const mft_cal_data *d, con
             ++n;
         }
     rep->np = n;
-    (void)mft__cal_law_from(th, F->nlaw, &rep->law);
+    {
+        mft_cft_model m;
+        if (mft__cal_model(F, th, 0, &m) == MFT_OK) rep->law = m.law;
+        else (void)mft__cal_law_from(th, F->nlaw, &rep->law);
+    }
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) rep->effect[p] = F->use[p] ? th[F->pidx[p]] : 0.0;
     if (F->use[MFT_CAL_P_CREEP_TAU]) rep->effect[MFT_CAL_P_CREEP_TAU] = exp(th[F->pidx[MFT_CAL_P_CREEP_TAU]]);
 }
@@ -2288,13 +2311,16 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
             if (e == MFT_CAL_CREEP) use[MFT_CAL_P_CREEP_TAU] = 1;
             cf[e] = *F;
             mft__cal_layout(&cf[e], use);
-            starts = e == MFT_CAL_CREEP ? 2 : 1;
+            /* several starts where the effect moves the snaps (RSS is then
+             * piecewise constant in it) or enters through a time constant */
+            starts = e == MFT_CAL_CREEP ? 2 : ((e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) ? 3 : 1);
             for (s = 0; s < starts; ++s) {
                 double init[MFT_CAL_P_COUNT];
                 mft_cal_stage cs;
                 mft_cal_lsq_info ci;
                 memcpy(init, R.nom, sizeof init);
                 if (e == MFT_CAL_CREEP) init[MFT_CAL_P_CREEP_TAU] = log((s == 0 ? 3.0 : 30.0) * dtm);
+                if (e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) init[pe] *= s == 0 ? 1.0 : (s == 1 ? 4.0 : 16.0);
                 mft__cal_map(F, th, &cf[e], tstart, init);
                 memset(&cs, 0, sizeof cs);
                 if (mft__cal_stage_fit(&R, &cf[e], tstart, &cs, ccov, &ci) != MFT_OK) continue;
