@@ -286,7 +286,8 @@ typedef int (*mft_cal_forward_fn)(void *user, const mft_cal_data *d, int trial,
 
 typedef struct mft_cal_options {
     int      max_rounds;       /* effects added at most (0 -> 3)            */
-    int      screen;           /* candidates refitted per round (0 -> 4)    */
+    int      screen;           /* candidates refitted per round, best signature
+                                  scores first (0 -> all 7)                 */
     int      max_iter;         /* LM iterations per fit (0 -> 40)           */
     double   min_gain;         /* relative held-out RMS gain to accept (0 -> 0.05) */
     int      bootstrap;        /* S10 bootstrap resamples (0 -> 200)        */
@@ -1059,7 +1060,7 @@ MFT__DEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, co
                 E.ok &= Q.ok;
             } else if (rate) {
                 mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fi, depth, 2e-4);
-            } else {
+            } else if (F[i] != F[i - 1]) { /* rate independent: same F, same state */
                 double o[3];
                 mft__cft_step(&E, st[j], 1.0, Fi, o);
                 st[j][0] = o[0]; st[j][1] = o[1]; st[j][2] = o[2];
@@ -1841,7 +1842,7 @@ MFT__DEF mft_cal_options mft_cal_options_default(void)
     mft_cal_options o;
     memset(&o, 0, sizeof o);
     o.max_rounds = 3;
-    o.screen = 4;
+    o.screen = MFT_CAL_EFFECT_COUNT;
     o.max_iter = 40;
     o.min_gain = 0.05;
     o.bootstrap = 200;
@@ -1935,7 +1936,7 @@ static double mft__cal_scan(mft__cal_run *R, mft__cal_fit *F, double *th, int q,
 
 /* fit on the training set, evaluate on the held-out set */
 static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_cal_stage *st,
-                              double *cov, mft_cal_lsq_info *info)
+                              double *cov, mft_cal_lsq_info *info, double abort_rss)
 {
     double step[MFT_CAL_MAX_PARAMS], s2, neff, wid[2] = {0.0, 0.0};
     int rc, i, N, cyc;
@@ -1954,6 +1955,15 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
                 (void)mft__cal_scan(R, F, th, F->pidx[MFT_CAL_P_WEIGHT], R->fscan * MFT__PI * F->R);
             wid[0] = mft__cal_scan(R, F, th, 1, R->fscan);
             wid[1] = mft__cal_scan(R, F, th, 4, R->fscan);
+        }
+        if (cyc == 0 && abort_rss > 0.0) {
+            /* a candidate that does not even reduce the training RSS after
+             * the first cycle is dropped (saves the remaining cycles) */
+            double dl = F->delta;
+            F->delta = 0.0;
+            rc = mft__cal_resid(F, th, -1, R->rb);
+            F->delta = dl;
+            if (rc || mft__cal_dot(R->rb, R->rb, F->m) > abort_rss) { F->delta = 0.0; return MFT_ERR_NOT_CONVERGED; }
         }
     }
     F->delta = 0.0;
@@ -2021,8 +2031,15 @@ static double mft__cal_score(mft__cal_run *R, mft__cal_fit *cur, const double *t
     use[p] = 1;
     if (e == MFT_CAL_CREEP) use[MFT_CAL_P_CREEP_TAU] = 1;
     mft__cal_layout(&G, use);
-    mft__cal_map(cur, thc, &G, thg, R->nom);
-    nomv = R->nom[p];
+    {
+        /* a small step: the signature of the branches, not of snaps that a
+         * large step would move across force levels */
+        double init[MFT_CAL_P_COUNT];
+        memcpy(init, R->nom, sizeof init);
+        init[p] *= 0.01;
+        mft__cal_map(cur, thc, &G, thg, init);
+        nomv = init[p];
+    }
     G.pred = cur->pred; /* shares the cache; base recomputed below */
     mft__cal_select(&G, 0);
     if (mft__cal_resid(&G, thg, -1, s) != MFT_OK) { (void)mft__cal_resid(cur, thc, -1, r); return 0.0; }
@@ -2043,10 +2060,13 @@ static double mft__cal_score(mft__cal_run *R, mft__cal_fit *cur, const double *t
         for (j = 0; j < np; ++j) x[i] += P[i * np + j] * js[j];
     }
     for (k = 0; k < m; ++k) {
-        double sp = s[k];
+        /* residuals clipped at 3 noise SD: samples beside a mis-placed snap
+         * would otherwise swamp every smooth signature */
+        double sp = s[k], rc = r[k], cl = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
+        rc = rc > cl ? cl : (rc < -cl ? -cl : rc);
         for (i = 0; i < np; ++i) sp -= J[(size_t)k * np + i] * x[i];
-        rr += r[k] * r[k];
-        rs += r[k] * sp;
+        rr += rc * rc;
+        rs += rc * sp;
         ss += sp * sp;
     }
     return (rr > 0.0 && ss > 0.0) ? rs * rs / (rr * ss) : 0.0;
@@ -2154,7 +2174,7 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
     rep->noise_declared = -1.0;
     if (opt.max_rounds <= 0) opt.max_rounds = 3;
     if (opt.max_rounds > MFT_CAL_EFFECT_COUNT) opt.max_rounds = MFT_CAL_EFFECT_COUNT;
-    if (opt.screen <= 0) opt.screen = 4;
+    if (opt.screen <= 0) opt.screen = MFT_CAL_EFFECT_COUNT;
     if (opt.max_iter <= 0) opt.max_iter = 40;
     if (!(opt.min_gain > 0.0)) opt.min_gain = 0.05;
     rc = mft__cal_check(d, &opt, rep->message, sizeof rep->message);
@@ -2260,7 +2280,7 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
         mft__cal_layout(F, use0);
     }
     memset(&st, 0, sizeof st);
-    rc = mft__cal_stage_fit(&R, F, th, &st, cov, &info);
+    rc = mft__cal_stage_fit(&R, F, th, &st, cov, &info, 0.0);
     if (rc) {
         snprintf(rep->message, sizeof rep->message, "baseline fit failed: %s", mft_result_string(rc));
         MFT_FREE(mem, opt.alloc_ctx);
@@ -2323,7 +2343,7 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
                 if (e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) init[pe] *= s == 0 ? 1.0 : (s == 1 ? 4.0 : 16.0);
                 mft__cal_map(F, th, &cf[e], tstart, init);
                 memset(&cs, 0, sizeof cs);
-                if (mft__cal_stage_fit(&R, &cf[e], tstart, &cs, ccov, &ci) != MFT_OK) continue;
+                if (mft__cal_stage_fit(&R, &cf[e], tstart, &cs, ccov, &ci, 0.98 * cur.rss_train) != MFT_OK) continue;
                 if (cs.rss_train < bestrss) {
                     cinfo[e] = ci;
                     memcpy(ccovs[e], ccov, sizeof(double) * (size_t)ncv);

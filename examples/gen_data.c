@@ -79,7 +79,7 @@ static gen_config gen_default(void)
 static const char *const gen_effect_names[] = {"damping", "friction", "gravity", "rest_offset",
                                                 "compliance", "creep", "sensor_offset", "none",
                                                 "stiffening", "periodic"};
-static const double gen_effect_default[] = {3.0, 0.08, 0.1, 0.06, 0.15, 0.3, 0.15, 0.0, 1.5, 0.05};
+static const double gen_effect_default[] = {3.0, 0.3, 0.1, 0.06, 0.15, 0.3, 0.15, 0.0, 1.5, 0.05};
 
 static int gen_effect_index(const char *name)
 {

@@ -1,0 +1,286 @@
+/* test_calibration.c - tests of the calibration layer of mft.h (issue 4).
+ *
+ *   cc -std=c99 -Wall -Wextra -Wpedantic -Werror -I. tests/test_calibration.c -lm && ./a.out
+ *
+ * Data come from examples/gen_data.c (included as a library): each of the
+ * seven candidate effects hidden in turn, clean data, and two effects
+ * outside the candidate list. Every figure checked is computed here.
+ */
+#define MFT_IMPLEMENTATION
+#define GEN_DATA_NO_MAIN
+#include "examples/gen_data.c"
+#include <time.h>
+
+static int n_pass = 0, n_fail = 0;
+#define CHECK(cond, ...) do { if (cond) ++n_pass; else { ++n_fail; printf("FAIL %s:%d: ", __FILE__, __LINE__); printf(__VA_ARGS__); printf("\n"); } } while (0)
+
+static int parse_str(mft_cal_data *d, const char *s) { return mft_cal_parse(d, s, strlen(s), NULL); }
+
+static void test_parser(void)
+{
+    mft_cal_data d;
+    const char *good = "# structure: cft\n# folds: 3\n# R: 2\n# gravity: free_end_down\n# operator: ann\n"
+                       "# a plain comment without colon\n"
+                       "specimen,trial,t,F,u,extra\n1,1,0.1,0,0,5\n1,1,0.2,0.1,0.01,5\n\n2,2,0.1,0,0,5\n";
+    int rc = parse_str(&d, good);
+    CHECK(rc == MFT_OK, "valid file parses (rc %d, line %d: %s)", rc, d.err_line, d.err_msg);
+    if (rc == MFT_OK) {
+        CHECK(d.n == 3 && d.ntrial == 2 && d.nspec == 2, "3 rows, 2 trials, 2 specimens (got %d %d %d)", d.n, d.ntrial, d.nspec);
+        CHECK(d.folds == 3 && d.R == 2.0 && d.gravity == MFT_CAL_GRAVITY_FREE_END_DOWN, "header keys read");
+        CHECK(d.nignored == 2, "unknown key and column reported as ignored (got %d)", d.nignored);
+        CHECK(d.col[MFT_CAL_COL_UR] == NULL && d.col[MFT_CAL_COL_F][1] == 0.1, "columns mapped by name");
+        mft_cal_data_free(&d);
+    }
+    {
+        struct { const char *text; int line; const char *what; } bad[] = {
+            {"F,u\n0,0\n0,abc\n", 3, "non-number"},
+            {"F,u\n0,0\n0\n", 3, "too few fields"},
+            {"F,u\n0,0,1\n", 2, "too many fields"},
+            {"t,u\n0,0\n", 1, "missing F column"},
+            {"# folds: three\nF,u\n", 1, "bad folds value"},
+            {"# gravity: sideways\nF,u\n0,0\n", 1, "bad gravity value"},
+            {"trial,F,u\n1,0,0\n2,0,0\n1,0,0\n", 4, "non-contiguous trial"},
+            {"trial,t,F,u\n1,0,0,0\n1,0,0,0\n", 3, "t not increasing"},
+            {"F,u\n0,nan\n", 2, "nan"},
+            {"F,u,F\n", 1, "duplicate column"},
+            {"# R: 2\n# R: 3\nF,u\n", 2, "duplicate key"},
+            {"", 1, "empty file"},
+            {"F,u\n", 2, "no data rows"},
+            {"F,u\n1e999,0\n", 2, "overflow"},
+        };
+        int i;
+        for (i = 0; i < (int)(sizeof bad / sizeof bad[0]); ++i) {
+            rc = parse_str(&d, bad[i].text);
+            CHECK(rc == MFT_ERR_PARSE && d.err_line == bad[i].line && d.err_msg[0],
+                  "%s: rc %d line %d (want %d) msg '%s'", bad[i].what, rc, d.err_line, bad[i].line, d.err_msg);
+            if (rc == MFT_OK) mft_cal_data_free(&d);
+        }
+        {
+            char nul[] = "F,u\n0,0\n0,0\n";
+            nul[9] = '\0';
+            rc = mft_cal_parse(&d, nul, sizeof nul - 1, NULL);
+            CHECK(rc == MFT_ERR_PARSE && d.err_line == 3, "NUL byte rejected on its line (rc %d line %d)", rc, d.err_line);
+        }
+    }
+}
+
+static void test_fuzz(void)
+{
+    const char *seed = "# structure: cft\n# folds: 3\n# R: 2\ntrial,specimen,t,F,u\n1,1,0.1,0,0\n1,1,0.2,0.06,0.01\n"
+                       "1,1,0.3,0.12,0.02\n2,1,0.1,0,0\n2,1,0.2,-0.06,0.0\n";
+    char buf[512];
+    unsigned long long r = 99;
+    int it, crashes_avoided = 0, bad_line = 0, ok = 0;
+    size_t n0 = strlen(seed);
+    for (it = 0; it < 20000; ++it) {
+        mft_cal_data d;
+        size_t n = n0, k, lines = 1;
+        int rc, m, nm = 1 + (int)(gen_uniform(&r) * 6);
+        memcpy(buf, seed, n0);
+        if (it % 4 == 0) { /* random bytes */
+            n = (size_t)(gen_uniform(&r) * 200);
+            for (k = 0; k < n; ++k) buf[k] = (char)(gen_uniform(&r) * 256);
+        } else
+            for (m = 0; m < nm; ++m) { /* mutate, insert or delete bytes */
+                size_t at = (size_t)(gen_uniform(&r) * (double)n);
+                double c = gen_uniform(&r);
+                static const char pick[] = ",:#\n\r\t -.e0123456789abcFu";
+                char ch = c < 0.5 ? pick[(int)(gen_uniform(&r) * (sizeof pick - 1))] : (char)(gen_uniform(&r) * 256);
+                if (c < 0.4 && at < n) buf[at] = ch;
+                else if (c < 0.7 && n + 1 < sizeof buf) { memmove(buf + at + 1, buf + at, n - at); buf[at] = ch; ++n; }
+                else if (n > 0 && at < n) { memmove(buf + at, buf + at + 1, n - at - 1); --n; }
+            }
+        for (k = 0; k < n; ++k) lines += buf[k] == '\n';
+        rc = mft_cal_parse(&d, buf, n, NULL);
+        ++crashes_avoided;
+        if (rc == MFT_OK) {
+            ++ok;
+            if (d.n < 1 || d.ntrial < 1 || d.trial_start[d.ntrial] != d.n) bad_line++;
+            mft_cal_data_free(&d);
+        } else if (rc != MFT_ERR_PARSE || d.err_line < 1 || (size_t)d.err_line > lines || !d.err_msg[0]) {
+            if (bad_line < 3) printf("  fuzz: rc %d line %d of %d msg '%s'\n", rc, d.err_line, (int)lines, d.err_msg);
+            bad_line++;
+        }
+    }
+    CHECK(bad_line == 0, "fuzz: every rejection names a line in the file and a reason (%d of %d bad)", bad_line, crashes_avoided);
+    CHECK(ok > 100 && ok < crashes_avoided, "fuzz: both accepted (%d) and rejected inputs", ok);
+}
+
+static void test_model(void)
+{
+    /* force ramp on three Table S1 folds: closed branch u = n F / (Lc k1),
+     * all folds snap open just above F = Lc f(l1), and close below Lc f(l2) */
+    mft_cft_model m;
+    double F[400], u[400], Lc = 2.0 * 3.14159265358979323846 * 2.0, Fs = Lc * 0.18, Fc = Lc * (0.18 - 0.2 * 1.1);
+    int i, up = -1, down = -1, rc;
+    memset(&m, 0, sizeof m);
+    mft_law_table_s1_circ(&m.law);
+    m.folds = 3;
+    m.R = 2.0;
+    for (i = 0; i < 200; ++i) F[i] = 3.0 * i / 199.0;
+    for (i = 200; i < 400; ++i) F[i] = 3.0 - 4.0 * (i - 200) / 199.0;
+    rc = mft_cft_simulate(&m, 400, NULL, F, u, NULL);
+    CHECK(rc == MFT_OK, "simulate rc %d", rc);
+    for (i = 1; i < 400; ++i) {
+        if (up < 0 && u[i] - u[i - 1] > 1.0) up = i;
+        if (down < 0 && u[i] - u[i - 1] < -1.0) down = i;
+    }
+    CHECK(up > 0 && F[up - 1] < Fs && F[up] >= Fs, "snap open between %.4f and %.4f, expected %.4f", up > 0 ? F[up - 1] : 0, up > 0 ? F[up] : 0, Fs);
+    CHECK(down > 0 && F[down - 1] > Fc && F[down] <= Fc, "snap closed below %.4f", Fc);
+    CHECK(fabs(u[50] - 3 * F[50] / (Lc * 0.9)) < 1e-12, "closed branch u = n F/(Lc k1): %.12g vs %.12g", u[50], 3 * F[50] / (Lc * 0.9));
+    CHECK(fabs(u[up + 5] - 3 * (1.3 + (F[up + 5] / Lc - (0.18 - 0.22)) / 0.6)) < 1e-12, "open branch exact");
+    CHECK(u[399] == 0.0, "fold contact under compression: u = 0 (got %g)", u[399]);
+}
+
+typedef struct run_result {
+    mft_cal_report rep;
+    double noise, secs;
+    int rc;
+} run_result;
+
+static void run_case(const char *effect, unsigned long long seed, run_result *out)
+{
+    gen_config c = gen_default();
+    char *csv = NULL, *truth = NULL;
+    mft_cal_data d;
+    clock_t t0 = clock();
+    c.effect = effect;
+    c.seed = seed;
+    out->noise = c.noise_sd;
+    memset(&out->rep, 0, sizeof out->rep);
+    if (gen_make(&c, &csv, &truth)) { out->rc = -100; return; }
+    out->rc = mft_cal_parse(&d, csv, strlen(csv), NULL);
+    free(csv);
+    free(truth);
+    if (out->rc) return;
+    out->rc = mft_cal_run(&d, NULL, &out->rep);
+    mft_cal_data_free(&d);
+    out->secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
+}
+
+static void print_case(const char *effect, const run_result *r)
+{
+    int i;
+    printf("  %-14s before %.4f  after %.4f mm (noise %.3f; x%.2f)  added:", effect, r->rep.rms_before, r->rep.rms_after,
+           r->noise, r->rep.rms_after / r->noise);
+    for (i = 0; i < r->rep.n_added; ++i) printf(" %s", mft_cal_effect_name(r->rep.effects_added[i]));
+    if (!r->rep.n_added) printf(" none");
+    printf("  unexplained %d  %.1fs\n", r->rep.unexplained, r->secs);
+}
+
+static void test_effects(void)
+{
+    int e;
+    for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) {
+        run_result r;
+        run_case(mft_cal_effect_name(e), 11 + (unsigned long long)e, &r);
+        CHECK(r.rc == MFT_OK, "%s: run rc %d (%s)", mft_cal_effect_name(e), r.rc, r.rep.message);
+        print_case(mft_cal_effect_name(e), &r);
+        CHECK(r.rep.n_added >= 1 && r.rep.effects_added[0] == e, "%s: diagnosed first", mft_cal_effect_name(e));
+        CHECK(r.rep.rms_before > 3.0 * r.noise, "%s: before %.4f well above noise %.3f", mft_cal_effect_name(e), r.rep.rms_before, r.noise);
+        CHECK(r.rep.rms_after <= 1.5 * r.noise, "%s: after %.4f <= 1.5 x noise %.3f", mft_cal_effect_name(e), r.rep.rms_after, r.noise);
+        CHECK(!r.rep.unexplained, "%s: verdict explained", mft_cal_effect_name(e));
+    }
+}
+
+static void test_clean(void)
+{
+    static const char *const nm[5] = {"k1", "k2", "k3", "l1", "l2"};
+    const double truth[5] = {0.9, -0.2, 0.6, 0.2, 1.3};
+    run_result r;
+    int i;
+    char *js;
+    size_t n;
+    run_case("none", 5, &r);
+    CHECK(r.rc == MFT_OK, "clean: rc %d", r.rc);
+    print_case("none", &r);
+    CHECK(r.rep.n_added == 0, "clean data: no effect added (%d)", r.rep.n_added);
+    CHECK(!r.rep.unexplained, "clean data: nothing unexplained");
+    CHECK(r.rep.rms_after <= 1.5 * r.noise, "clean data: held-out RMS %.4f <= 1.5 x noise", r.rep.rms_after);
+    CHECK(r.rep.s10_trilinear && r.rep.s10_rank == 5, "S10: trilinear law with full-rank covariance");
+    for (i = 0; i < 5; ++i) {
+        double z = (r.rep.s10_p[i] - truth[i]) / r.rep.s10_sd[i];
+        printf("  S10 %s = %.4f +- %.4f (truth %.2f, z %.2f)\n", nm[i], r.rep.s10_p[i], r.rep.s10_sd[i], truth[i], z);
+        CHECK(r.rep.s10_sd[i] > 0.0 && fabs(z) <= 3.0, "S10 %s within 3 SD of the truth", nm[i]);
+        CHECK(r.rep.s10_sd[i] < 0.05 * fabs(truth[i]), "S10 %s uncertainty below 5%%", nm[i]);
+    }
+    CHECK(fabs(r.rep.noise_floor - r.noise) < 0.25 * r.noise, "noise floor %.4f estimated within 25%% of %.3f", r.rep.noise_floor, r.noise);
+    n = mft_cal_report_json(&r.rep, NULL, 0);
+    js = (char *)malloc(n + 1);
+    CHECK(mft_cal_report_json(&r.rep, js, n + 1) == n, "json length query agrees");
+    CHECK(strstr(js, "\"effects_added\": []") && strstr(js, "\"rms_before\"") && strstr(js, "\"rms_after\"") &&
+              strstr(js, "\"noise_floor\"") && strstr(js, "\"unexplained\": false") && strstr(js, "\"params\""),
+          "json has the required keys");
+    free(js);
+}
+
+static void test_outside(void)
+{
+    static const char *const names[2] = {"stiffening", "periodic"};
+    int k;
+    for (k = 0; k < 2; ++k) {
+        run_result r;
+        run_case(names[k], 21 + (unsigned long long)k, &r);
+        CHECK(r.rc == MFT_OK, "%s: rc %d", names[k], r.rc);
+        print_case(names[k], &r);
+        CHECK(r.rep.unexplained, "%s: reported unexplained (or partly explained), not confidently attributed", names[k]);
+    }
+}
+
+/* a forward model passed in by pointer (the MFT hook) reproduces the built-in one */
+static int fwd_cft(void *user, const mft_cal_data *d, int trial, const mft_law *law, double force_scale,
+                   const double effect[MFT_CAL_P_COUNT], double *u_out)
+{
+    mft_cft_model m;
+    int a = d->trial_start[trial];
+    (void)user;
+    memset(&m, 0, sizeof m);
+    m.law = *law;
+    m.folds = d->folds;
+    m.R = d->R;
+    m.force_scale = force_scale;
+    m.gravity_sign = d->gravity == MFT_CAL_GRAVITY_FREE_END_DOWN ? 1.0 : d->gravity == MFT_CAL_GRAVITY_FREE_END_UP ? -1.0 : 0.0;
+    memcpy(m.effect, effect, sizeof m.effect);
+    return mft_cft_simulate(&m, d->trial_start[trial + 1] - a, d->col[MFT_CAL_COL_T] + a, d->col[MFT_CAL_COL_F] + a, u_out, NULL);
+}
+
+static void test_forward_hook(void)
+{
+    gen_config c = gen_default();
+    char *csv, *truth;
+    mft_cal_data d;
+    mft_cal_report a, b;
+    mft_cal_options o = mft_cal_options_default();
+    c.effect = "sensor_offset";
+    c.specimens = 3;
+    if (gen_make(&c, &csv, &truth) || mft_cal_parse(&d, csv, strlen(csv), NULL)) { CHECK(0, "hook data"); return; }
+    free(csv);
+    free(truth);
+    CHECK(mft_cal_run(&d, &o, &a) == MFT_OK, "built-in run");
+    o.forward = fwd_cft;
+    CHECK(mft_cal_run(&d, &o, &b) == MFT_OK, "hooked run");
+    CHECK(a.rms_after == b.rms_after && a.n_added == b.n_added, "forward hook gives the built-in result (%.6g vs %.6g)", a.rms_after, b.rms_after);
+    d.structure = 1;
+    o.forward = NULL;
+    CHECK(mft_cal_run(&d, &o, &b) == MFT_ERR_UNSUPPORTED && b.message[0], "mft data without a forward model: unsupported, with a reason");
+    mft_cal_data_free(&d);
+}
+
+int main(void)
+{
+    clock_t t0 = clock();
+    printf("parser\n");
+    test_parser();
+    test_fuzz();
+    printf("forward model\n");
+    test_model();
+    printf("clean CFT data\n");
+    test_clean();
+    printf("hidden effects (generator noise 0.01 mm, AR(1) 0.6)\n");
+    test_effects();
+    printf("effects outside the candidate list\n");
+    test_outside();
+    test_forward_hook();
+    printf("%d passed, %d failed (%.1f s)\n", n_pass, n_fail, (double)(clock() - t0) / CLOCKS_PER_SEC);
+    return n_fail != 0;
+}
