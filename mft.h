@@ -288,7 +288,7 @@ typedef struct mft_cal_options {
     int      max_rounds;       /* effects added at most (0 -> 3)            */
     int      screen;           /* candidates refitted per round, best signature
                                   scores first (0 -> all 7)                 */
-    int      max_iter;         /* LM iterations per fit (0 -> 40)           */
+    int      max_iter;         /* LM iterations per fit (0 -> 20)           */
     double   min_gain;         /* relative held-out RMS gain to accept (0 -> 0.05) */
     int      bootstrap;        /* S10 bootstrap resamples (0 -> 200)        */
     unsigned seed;             /* bootstrap seed (0 -> 12345)               */
@@ -1290,6 +1290,8 @@ MFT__DEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, doub
 
 /* ---- >>calibration-fit : parameter vector of the loop ------------------ */
 /* theta = [law (5: k1, f1, k3, ws, f2 | 1: k1)] [eta_0..eta_{J-2}] [effects]
+ * (f1, f2 are the apparent snap forces per length: with gravity they refer
+ * to the mean fold load, with friction they include the friction force)
  * with l1 = f1/k1, l2 = ws + f2/k3 (ws: the open stable phase), k2 =
  * (f2 - f1)/(l2 - l1). The branch parameters k1, k3, ws move with
  * Levenberg-Marquardt; the instability forces f1, f2 (which the data fix
@@ -1347,6 +1349,13 @@ static int mft__cal_model(const mft__cal_fit *F, const double *th, int spec, mft
         /* with gravity, f1 and f2 refer to the mean fold load F + W (n+1)/2 */
         double sh = F->gsign * th[F->pidx[MFT_CAL_P_WEIGHT]] * (F->folds + 1) / (4.0 * MFT__PI * F->R);
         tl[1] += sh;
+        tl[4] += sh;
+    }
+    if (F->nlaw == 5 && F->use[MFT_CAL_P_FRICTION]) {
+        /* with friction, f1 and f2 are the apparent snap forces: the fold
+         * snaps open at Lc f1 + Ff and closed at Lc f2 - Ff */
+        double sh = th[F->pidx[MFT_CAL_P_FRICTION]] / (2.0 * MFT__PI * F->R);
+        tl[1] -= sh;
         tl[4] += sh;
     }
     if (mft__cal_law_from(tl, F->nlaw, &m->law) != MFT_OK) return MFT_ERR_LAW;
@@ -1843,7 +1852,7 @@ MFT__DEF mft_cal_options mft_cal_options_default(void)
     memset(&o, 0, sizeof o);
     o.max_rounds = 3;
     o.screen = MFT_CAL_EFFECT_COUNT;
-    o.max_iter = 40;
+    o.max_iter = 20;
     o.min_gain = 0.05;
     o.bootstrap = 200;
     o.seed = 12345u;
@@ -2175,7 +2184,7 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
     if (opt.max_rounds <= 0) opt.max_rounds = 3;
     if (opt.max_rounds > MFT_CAL_EFFECT_COUNT) opt.max_rounds = MFT_CAL_EFFECT_COUNT;
     if (opt.screen <= 0) opt.screen = MFT_CAL_EFFECT_COUNT;
-    if (opt.max_iter <= 0) opt.max_iter = 40;
+    if (opt.max_iter <= 0) opt.max_iter = 20;
     if (!(opt.min_gain > 0.0)) opt.min_gain = 0.05;
     rc = mft__cal_check(d, &opt, rep->message, sizeof rep->message);
     if (rc) return rc;
