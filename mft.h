@@ -318,6 +318,8 @@ typedef struct mft_cal_report {
     int     s10_rank;          /* rank of s10_cov                           */
     double  s10_cond;          /* condition of the open-branch LSQ design   */
     double  s10_f1, s10_f2;    /* instability forces per length [N/mm]      */
+    int     s10_f2_bound;      /* 1: contraction instability never reached,
+                                  s10_f2 is only an upper bound            */
     int     s10_units;         /* specimens (or trials) the median runs over */
     /* loop */
     int     ntrain, ntest;     /* samples used for fitting / held out       */
@@ -1794,9 +1796,17 @@ static int mft__cal_s10(const mft_cal_data *d, const mft_cal_options *opt, mft_c
             S.b2[S.nb2] = 0.5 * (fhi2 + F[i2]) / Lc;
             S.b2w[S.nb2] = fabs(fhi2 - F[i2]) / Lc;
             S.b2u[S.nb2++] = unit;
+        } else if (fhi2 < HUGE_VAL) {
+            /* never closed again: the contraction instability lies below the
+             * lowest force held open; one force step below it is used */
+            double wf = fabs(F[i1] - flo);
+            S.b2[S.nb2] = (fhi2 - 0.5 * wf) / Lc;
+            S.b2w[S.nb2] = wf / Lc;
+            S.b2u[S.nb2++] = unit;
+            rep->s10_f2_bound = 1;
         }
     }
-    if (S.nb2 == 0) S.nb1 = 0; /* no contraction instability seen: linear law */
+    if (S.nb2 == 0) S.nb1 = 0; /* no open branch seen: linear law */
     for (i = 0; i < S.nunit; ++i) cnt[i] = 1;
     kind = mft__cal_s10_eval(&S, cnt, NULL, p, &f1, &f2, &cond);
     rep->s10_units = S.nunit;
@@ -2428,6 +2438,11 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
                      rep->n_added ? " (partly explained by " : "", rep->n_added ? names : "",
                      rep->n_added ? ")" : "", fin.rms, ratio,
                      R.noise_ref, fin.white_p);
+        if (rep->indistinct[0]) {
+            L = strlen(rep->verdict);
+            snprintf(rep->verdict + L, sizeof rep->verdict - L,
+                     "; the attribution is ambiguous: another effect fits as well (see indistinguishable)");
+        }
     }
     MFT_FREE(mem, opt.alloc_ctx);
     return MFT_OK;
@@ -2528,6 +2543,8 @@ MFT__DEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_dat
             mft__cal_put(&sb, "  instability forces per length f1 = %.4f, f2 = %.4f N/mm; covariance rank %d/5; "
                               "open-branch LSQ condition %.3g\n",
                          rep->s10_f1, rep->s10_f2, rep->s10_rank, rep->s10_cond);
+        if (rep->s10_f2_bound)
+            mft__cal_put(&sb, "  note: some trials never snapped closed; f2 there is an upper bound only\n");
     }
     if (!rep->nstage) return sb.len;
     mft__cal_put(&sb, "\nresidual loop: %d training / %d held-out samples (%s held out)\n", rep->ntrain,

@@ -228,6 +228,33 @@ static void test_outside(void)
     }
 }
 
+/* without compression into fold contact a rest offset and a sensor offset
+ * predict the same data: the report must say so and name the experiment */
+static void test_indistinct(void)
+{
+    gen_config c = gen_default();
+    char *csv, *truth;
+    mft_cal_data d;
+    mft_cal_report rep;
+    int e0;
+    c.effect = "rest_offset";
+    c.specimens = 3;
+    c.seed = 31;
+    c.Fmin = -0.3;
+    if (gen_make(&c, &csv, &truth) || mft_cal_parse(&d, csv, strlen(csv), NULL)) { CHECK(0, "indistinct data"); return; }
+    free(csv);
+    free(truth);
+    CHECK(mft_cal_run(&d, NULL, &rep) == MFT_OK, "indistinct run");
+    e0 = rep.n_added ? rep.effects_added[0] : -1;
+    printf("  rest_offset, no contact: added %s, after %.4f mm\n  indistinguishable: %s\n", mft_cal_effect_name(e0),
+           rep.rms_after, rep.indistinct);
+    CHECK(e0 == MFT_CAL_REST_OFFSET || e0 == MFT_CAL_SENSOR_OFFSET, "an offset effect is added");
+    CHECK(strstr(rep.indistinct, "rest_offset") && strstr(rep.indistinct, "sensor_offset") && strstr(rep.indistinct, "contact"),
+          "rest_offset / sensor_offset reported indistinguishable, with the separating experiment");
+    CHECK(rep.rms_after <= 1.5 * c.noise_sd, "offset explains the data (%.4f)", rep.rms_after);
+    mft_cal_data_free(&d);
+}
+
 /* a forward model passed in by pointer (the MFT hook) reproduces the built-in one */
 static int fwd_cft(void *user, const mft_cal_data *d, int trial, const mft_law *law, double force_scale,
                    const double effect[MFT_CAL_P_COUNT], double *u_out)
@@ -281,6 +308,8 @@ int main(void)
     test_effects();
     printf("effects outside the candidate list\n");
     test_outside();
+    printf("indistinguishable effects\n");
+    test_indistinct();
     test_forward_hook();
     printf("%d passed, %d failed (%.1f s)\n", n_pass, n_fail, (double)(clock() - t0) / CLOCKS_PER_SEC);
     return n_fail != 0;
