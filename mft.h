@@ -1010,18 +1010,24 @@ static void mft__cft_step(mft__cft_env *E, const double in[3], double dt, double
 
 /* step doubling: accept the two half steps when they agree with the full
  * step to tol, else split (at most 2^depth substeps per sample) */
-static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fi, int depth, double tol)
+static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fi, int depth, double tol,
+                           const double *full_in)
 {
     double full[3], half[3], two[3];
-    mft__cft_step(E, st, dt, Fi, full);
+    if (full_in) { full[0] = full_in[0]; full[1] = full_in[1]; full[2] = full_in[2]; }
+    else mft__cft_step(E, st, dt, Fi, full);
+    if (fabs(full[0] - st[0]) <= 1e-3 * tol && fabs(full[1] - st[1]) <= 1e-3 * tol * E->S * E->kv) {
+        st[0] = full[0]; st[1] = full[1]; st[2] = full[2]; /* at rest */
+        return;
+    }
     mft__cft_step(E, st, 0.5 * dt, Fi, half);
     mft__cft_step(E, half, 0.5 * dt, Fi, two);
     if (depth <= 0 || fabs(full[0] - two[0]) <= tol) {
         st[0] = two[0]; st[1] = two[1]; st[2] = two[2];
         return;
     }
-    mft__cft_adapt(E, st, 0.5 * dt, Fi, depth - 1, tol);
-    mft__cft_adapt(E, st, 0.5 * dt, Fi, depth - 1, tol);
+    mft__cft_adapt(E, st, 0.5 * dt, Fi, depth - 1, tol, half); /* its full step is `half` */
+    mft__cft_adapt(E, st, 0.5 * dt, Fi, depth - 1, tol, NULL);
 }
 
 MFT__DEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *F,
@@ -1061,7 +1067,7 @@ MFT__DEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, co
                 mft__cft_step(&Q, z, 1.0, Fi, st[j]);
                 E.ok &= Q.ok;
             } else if (rate) {
-                mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fi, depth, 2e-4);
+                mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fi, depth, 2e-4, NULL);
             } else if (F[i] != F[i - 1]) { /* rate independent: same F, same state */
                 double o[3];
                 mft__cft_step(&E, st[j], 1.0, Fi, o);
@@ -1933,22 +1939,22 @@ static void mft__cal_map(const mft__cal_fit *from, const double *tf, const mft__
  * force between force levels). Returns the plateau width. */
 static double mft__cal_scan(mft__cal_run *R, mft__cal_fit *F, double *th, int q, double h)
 {
-    double vals[25], c, best;
-    int k, kb, lo, hi, pass;
-    for (pass = 0; pass < 4; ++pass) {
+    double vals[13], c, best;
+    int k, kb, lo = 6, hi = 6, pass;
+    for (pass = 0; pass < 6; ++pass) {
         c = th[q];
         best = HUGE_VAL;
-        kb = 12;
-        for (k = 0; k < 25; ++k) {
-            th[q] = c + (k - 12) * h;
+        kb = 6;
+        for (k = 0; k < 13; ++k) {
+            th[q] = c + (k - 6) * h;
             vals[k] = mft__cal_resid(F, th, -1, R->rb) == MFT_OK ? mft__cal_dot(R->rb, R->rb, F->m) : HUGE_VAL;
-            if (vals[k] < best || (vals[k] == best && abs(k - 12) < abs(kb - 12))) { best = vals[k]; kb = k; }
+            if (vals[k] < best || (vals[k] == best && abs(k - 6) < abs(kb - 6))) { best = vals[k]; kb = k; }
         }
         lo = hi = kb;
         while (lo > 0 && vals[lo - 1] <= best * (1.0 + 1e-12)) --lo;
-        while (hi < 24 && vals[hi + 1] <= best * (1.0 + 1e-12)) ++hi;
-        th[q] = c + (0.5 * (lo + hi) - 12) * h;
-        if (lo > 0 && hi < 24) return (hi - lo + 1) * h;
+        while (hi < 12 && vals[hi + 1] <= best * (1.0 + 1e-12)) ++hi;
+        th[q] = c + (0.5 * (lo + hi) - 6) * h;
+        if (lo > 0 && hi < 12) return (hi - lo + 1) * h;
     }
     return (hi - lo + 1) * h;
 }
@@ -1976,12 +1982,10 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
             wid[1] = mft__cal_scan(R, F, th, 4, R->fscan);
         }
         if (cyc == 0 && abort_rss > 0.0) {
-            /* a candidate that does not even reduce the training RSS after
-             * the first cycle is dropped (saves the remaining cycles) */
-            double dl = F->delta;
-            F->delta = 0.0;
+            /* a candidate that does not reduce the robust training objective
+             * of the current model after the first cycle is dropped (it
+             * nests the current model, so a useful effect must) */
             rc = mft__cal_resid(F, th, -1, R->rb);
-            F->delta = dl;
             if (rc || mft__cal_dot(R->rb, R->rb, F->m) > abort_rss) { F->delta = 0.0; return MFT_ERR_NOT_CONVERGED; }
         }
     }
@@ -2326,7 +2330,12 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
         mft__cal_fit cf[MFT_CAL_EFFECT_COUNT];
         mft_cal_lsq_info cinfo[MFT_CAL_EFFECT_COUNT];
         int order[MFT_CAL_EFFECT_COUNT], no = 0, k, best = -1, ok[MFT_CAL_EFFECT_COUNT];
+        double rob_cur = 0.0;
         if (cur.rms <= 1.1 * R.noise_ref) break; /* nothing left above the noise */
+        mft__cal_select(F, 0);
+        F->delta = 3.0 * (R.noise_ref > 0.0 ? R.noise_ref : 1e-3);
+        if (mft__cal_resid(F, th, -1, R.rb) == MFT_OK) rob_cur = mft__cal_dot(R.rb, R.rb, F->m);
+        F->delta = 0.0;
         for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) {
             ok[e] = 0;
             score[e] = -1.0;
@@ -2362,7 +2371,7 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
                 if (e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) init[pe] *= s == 0 ? 1.0 : (s == 1 ? 4.0 : 16.0);
                 mft__cal_map(F, th, &cf[e], tstart, init);
                 memset(&cs, 0, sizeof cs);
-                if (mft__cal_stage_fit(&R, &cf[e], tstart, &cs, ccov, &ci, 0.98 * cur.rss_train) != MFT_OK) continue;
+                if (mft__cal_stage_fit(&R, &cf[e], tstart, &cs, ccov, &ci, 0.99 * rob_cur) != MFT_OK) continue;
                 if (cs.rss_train < bestrss) {
                     cinfo[e] = ci;
                     memcpy(ccovs[e], ccov, sizeof(double) * (size_t)ncv);

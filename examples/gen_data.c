@@ -289,6 +289,9 @@ int main(int argc, char **argv)
         else if (!strcmp(a, "--noise")) c.noise_sd = atof(v);
         else if (!strcmp(a, "--scatter")) c.scatter = atof(v);
         else if (!strcmp(a, "--gravity")) c.gravity = atoi(v);
+        else if (!strcmp(a, "--dF")) c.dF = atof(v);
+        else if (!strcmp(a, "--Fmin")) c.Fmin = atof(v);
+        else if (!strcmp(a, "--Fmax")) c.Fmax = atof(v);
         else if (!strcmp(a, "--out")) out = v;
         else if (!strcmp(a, "--truth")) truth = v;
         else if (!strcmp(a, "--structure")) {
@@ -300,7 +303,8 @@ int main(int argc, char **argv)
             fprintf(stderr,
                     "usage: gen_data [--effect none|damping|friction|gravity|rest_offset|compliance|creep|sensor_offset|stiffening|periodic]\n"
                     "                [--amp X] [--tau S] [--seed N] [--specimens J] [--trials T] [--folds N]\n"
-                    "                [--noise SD] [--scatter S] [--gravity 0..3] [--declare-noise] [--out FILE] [--truth FILE]\n");
+                    "                [--noise SD] [--scatter S] [--gravity 0..3] [--dF N] [--Fmin N] [--Fmax N]\n"
+                    "                [--declare-noise] [--out FILE] [--truth FILE]\n");
             return 2;
         }
         ++i;

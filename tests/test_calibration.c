@@ -146,7 +146,7 @@ static void run_case(const char *effect, unsigned long long seed, run_result *ou
     clock_t t0 = clock();
     c.effect = effect;
     c.seed = seed;
-    c.specimens = 3; /* 9 trials, about 3900 samples: keeps the suite fast */
+    c.specimens = 3; /* 9 trials, about 4000 samples: keeps the suite fast */
     out->noise = c.noise_sd;
     memset(&out->rep, 0, sizeof out->rep);
     if (gen_make(&c, &csv, &truth)) { out->rc = -100; return; }
