@@ -6,7 +6,7 @@
  * unexplained.
  *
  *   cc -std=c99 -O2 -I. examples/calib_sweep.c -o calib_sweep -lm
- *   ./calib_sweep [N=5] [specimens=3]
+ *   ./calib_sweep [N=5] [specimens=3] [force step dF=0.06]
  */
 #define MFT_IMPLEMENTATION
 #define GEN_DATA_NO_MAIN
@@ -18,6 +18,7 @@ int main(int argc, char **argv)
     static const char *const cases[10] = {"damping", "friction", "gravity", "rest_offset", "compliance",
                                           "creep", "sensor_offset", "none", "stiffening", "periodic"};
     int N = argc > 1 ? atoi(argv[1]) : 5, J = argc > 2 ? atoi(argv[2]) : 3, k, s;
+    double dF = argc > 3 ? atof(argv[3]) : 0.06;
     printf("%-14s %5s %7s %7s %9s %9s %9s %6s\n", "hidden", "runs", "right", "unexpl", "before", "after/sd",
            "worst", "s/run");
     for (k = 0; k < 10; ++k) {
@@ -31,6 +32,7 @@ int main(int argc, char **argv)
             clock_t t0 = clock();
             c.effect = cases[k];
             c.specimens = J;
+            c.dF = dF;
             c.seed = 1000 + 17 * (unsigned long long)s + (unsigned long long)k;
             if (gen_make(&c, &csv, &truth) || mft_cal_parse(&d, csv, strlen(csv), NULL)) return 1;
             free(csv);
