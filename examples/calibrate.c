@@ -84,7 +84,7 @@ static int write_svg(const char *path, const mft_cal_data *d, const mft_cal_repo
                y = 40 + 330 - (d->col[MFT_CAL_COL_U][i] - y0) / (y1 - y0) * 330;
         fprintf(fp, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"1.6\" fill=\"#444\"/>\n", x, y);
     }
-    svg_poly(fp, d->col[MFT_CAL_COL_F] + a, u0 + a, b - a, f0, f1, y0, y1, 70, 40, 380, 330, "stroke:#d62728;stroke-width:1.2");
+    svg_poly(fp, d->col[MFT_CAL_COL_F] + a, u0 + a, b - a, f0, f1, y0, y1, 70, 40, 380, 330, "stroke:#d62728;stroke-width:2.2;stroke-dasharray:7 4");
     svg_poly(fp, d->col[MFT_CAL_COL_F] + a, u1 + a, b - a, f0, f1, y0, y1, 70, 40, 380, 330, "stroke:#1f77b4;stroke-width:1.2");
     {
         double *tt = (double *)malloc(sizeof(double) * (size_t)(b - a));
@@ -94,9 +94,9 @@ static int write_svg(const char *path, const mft_cal_data *d, const mft_cal_repo
         svg_poly(fp, tt, r1 + a, b - a, t0, t1, e0, e1, 570, 40, 400, 330, "stroke:#1f77b4;stroke-width:1");
         free(tt);
     }
-    fprintf(fp, "<text x=\"80\" y=\"425\" font-size=\"12\"><tspan fill=\"#444\">&#9679; measured</tspan>"
-                "<tspan fill=\"#d62728\">   baseline (S10 law) RMS %.4f mm</tspan><tspan fill=\"#1f77b4\">   after loop RMS %.4f mm</tspan>"
-                "<tspan fill=\"black\">   (held-out data; effects added:",
+    fprintf(fp, "<text x=\"70\" y=\"425\" font-size=\"12\" xml:space=\"preserve\"><tspan fill=\"#444\">&#9679; measured</tspan>"
+                "<tspan fill=\"#d62728\">    - - baseline (no effect) RMS %.4f mm</tspan><tspan fill=\"#1f77b4\">    &#8212; after the loop RMS %.4f mm</tspan>"
+                "<tspan fill=\"black\">    (held-out trial set; effects added:",
             rep->rms_before, rep->rms_after);
     for (i = 0; i < rep->n_added; ++i) fprintf(fp, " %s", mft_cal_effect_name(rep->effects_added[i]));
     fprintf(fp, "%s)</tspan></text>\n</svg>\n", rep->n_added ? "" : " none");

@@ -212,7 +212,7 @@ static int gen_make(const gen_config *c, char **csv, char **truth)
     gen_put(&out, "# structure: cft\n# folds: %d\n# R: %g\n# control: force\n# gravity: %s\n", c->folds, c->R,
             gname[c->gravity & 3]);
     if (c->declare_noise) gen_put(&out, "# noise_sd: %g\n", c->noise_sd);
-    gen_put(&out, "# generator: gen_data (the effect, if any, is not declared here)\n");
+    gen_put(&out, "# generator: gen_data, effect not declared\n");
     gen_put(&out, "trial,specimen,t,F,u\n");
     gen_put(&tr, "effect: %s\namplitude: %g\nparameter2: %g\nnoise_sd: %g\nnoise_phi: %g\nscatter: %g\n",
             c->effect, amp, par, c->noise_sd, c->noise_phi, c->scatter);
