@@ -255,6 +255,34 @@ static void test_indistinct(void)
     mft_cal_data_free(&d);
 }
 
+/* degenerate but valid files: the run fails cleanly or reports, never crashes */
+static void test_degenerate(void)
+{
+    static const char *const files[] = {
+        "# folds: 3\n# R: 2\nF,u\n0,0\n",
+        "# folds: 3\n# R: 2\nF,u\n0,0\n1,0.1\n2,0.2\n3,0.3\n",
+        "# folds: 3\n# R: 2\nt,F,u\n1,1,1\n2,1,1\n3,1,1\n4,1,1\n",
+        "# folds: 2\n# R: 1\ntrial,t,F,u\n1,0,0,0\n1,1,0.5,5\n1,2,1,9\n1,3,0.5,9\n1,4,-1,0\n2,0,0,0\n2,1,1,8\n",
+        "F,u\n0,0\n1,1\n",
+        "# structure: mft\n# modules: 4\nF,u\n0,0\n1,1\n",
+        "# control: displacement\n# folds: 3\n# R: 2\nF,u\n0,0\n1,1\n",
+    };
+    int i, bad = 0;
+    for (i = 0; i < (int)(sizeof files / sizeof files[0]); ++i) {
+        mft_cal_data d;
+        mft_cal_report rep;
+        char txt[256];
+        int rc;
+        if (parse_str(&d, files[i]) != MFT_OK) { ++bad; continue; }
+        rc = mft_cal_run(&d, NULL, &rep);
+        if (rc != MFT_OK && !rep.message[0]) ++bad;
+        (void)mft_cal_report_text(&rep, &d, txt, sizeof txt);
+        (void)mft_cal_report_json(&rep, txt, sizeof txt);
+        mft_cal_data_free(&d);
+    }
+    CHECK(bad == 0, "degenerate files: clean failure with a message, or a report (%d bad)", bad);
+}
+
 /* a forward model passed in by pointer (the MFT hook) reproduces the built-in one */
 static int fwd_cft(void *user, const mft_cal_data *d, int trial, const mft_law *law, double force_scale,
                    const double effect[MFT_CAL_P_COUNT], double *u_out)
@@ -311,6 +339,7 @@ int main(void)
     printf("indistinguishable effects\n");
     test_indistinct();
     test_forward_hook();
+    test_degenerate();
     printf("%d passed, %d failed (%.1f s)\n", n_pass, n_fail, (double)(clock() - t0) / CLOCKS_PER_SEC);
     return n_fail != 0;
 }
