@@ -2434,18 +2434,19 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
         memcpy(rep->theta_after_, th, sizeof(double) * (size_t)F->np);
         for (p = 0; p < MFT_CAL_P_COUNT; ++p) { rep->use_after_[p] = F->use[p]; rep->use_before_[p] = 0; }
         mft__cal_fill_params(rep, d, F, th, cov);
+        const char *what = rep->ntest > 0 ? "held-out" : "in-sample";
         rep->unexplained = ratio > 1.5;
         if (!rep->unexplained)
             snprintf(rep->verdict, sizeof rep->verdict,
-                     "%s%s: held-out RMS %.3g mm = %.2f x noise floor %.3g mm; residual whiteness p = %.2g",
-                     rep->n_added ? "explained after adding " : "no effect needed", names, fin.rms, ratio,
+                     "%s%s: %s RMS %.3g mm = %.2f x noise floor %.3g mm; residual whiteness p = %.2g",
+                     rep->n_added ? "explained after adding " : "no effect needed", names, what, fin.rms, ratio,
                      R.noise_ref, fin.white_p);
         else
             snprintf(rep->verdict, sizeof rep->verdict,
-                     "unexplained%s%s%s: held-out RMS %.3g mm = %.2f x noise floor %.3g mm remains structured "
+                     "unexplained%s%s%s: %s RMS %.3g mm = %.2f x noise floor %.3g mm remains structured "
                      "(whiteness p = %.2g) and no candidate effect explains it",
                      rep->n_added ? " (partly explained by " : "", rep->n_added ? names : "",
-                     rep->n_added ? ")" : "", fin.rms, ratio,
+                     rep->n_added ? ")" : "", what, fin.rms, ratio,
                      R.noise_ref, fin.white_p);
         if (rep->indistinct[0]) {
             L = strlen(rep->verdict);
@@ -2556,8 +2557,12 @@ MFT__DEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_dat
             mft__cal_put(&sb, "  note: some trials never snapped closed; f2 there is an upper bound only\n");
     }
     if (!rep->nstage) return sb.len;
-    mft__cal_put(&sb, "\nresidual loop: %d training / %d held-out samples (%s held out)\n", rep->ntrain,
-                 rep->ntest, rep->holdout_specimens ? "whole specimens" : "whole trials");
+    if (rep->ntest > 0)
+        mft__cal_put(&sb, "\nresidual loop: %d training / %d held-out samples (%s held out)\n", rep->ntrain,
+                     rep->ntest, rep->holdout_specimens ? "whole specimens" : "whole trials");
+    else
+        mft__cal_put(&sb, "\nresidual loop: %d samples, one trial only: nothing can be held out, "
+                          "every RMS below is in-sample (record more trials)\n", rep->ntrain);
     mft__cal_put(&sb, "noise floor: %.4g mm estimated (lag-1 correlation %.2f)", rep->noise_floor, rep->noise_rho);
     if (rep->noise_declared >= 0.0) mft__cal_put(&sb, ", %.4g mm declared", rep->noise_declared);
     mft__cal_put(&sb, "; effective sample size %.2f x N\n", rep->n_eff_ratio);
