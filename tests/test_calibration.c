@@ -340,6 +340,7 @@ int main(void)
     test_indistinct();
     test_forward_hook();
     test_degenerate();
-    printf("%d passed, %d failed (%.1f s)\n", n_pass, n_fail, (double)(clock() - t0) / CLOCKS_PER_SEC);
+    printf("time %.1f s\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
+    printf("%d passed, %d failed\n", n_pass, n_fail);
     return n_fail != 0;
 }
