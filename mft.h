@@ -912,7 +912,11 @@ MFTDEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t c
 #endif
 
 #ifdef MFT_STATIC
+#if defined(__GNUC__) || defined(__clang__)
+#define MFT__DEF static __attribute__((unused)) /* a user need not call every function */
+#else
 #define MFT__DEF static
+#endif
 #else
 #define MFT__DEF
 #endif

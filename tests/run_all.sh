@@ -73,6 +73,15 @@ if command -v "$CLANG" >/dev/null 2>&1; then
     done
 fi
 
+echo "== header-only builds: MFT_STATIC, and the examples as users build them"
+printf '#define MFT_STATIC\n#define MFT_IMPLEMENTATION\n#include "mft.h"\nint main(void){return 0;}\n' > "$B/static_check.c"
+build "static_check" $CC $CFLAGS "$B/static_check.c" -o "$B/static_check" -lm || true
+for src in examples/*.c bench/*.c; do
+    [[ -f $src ]] || continue
+    name=$(basename "$src" .c)
+    build "example_$name" $CC $CFLAGS "$src" -o "$B/ex_$name" -lm || true
+done
+
 echo "== sanitizers (-fsanitize=address,undefined)"
 for name in test_assembly test_quasistatic; do
     [[ -f tests/$name.c ]] || continue
