@@ -15,7 +15,7 @@ WARN    := -Wall -Wextra -Wpedantic -Werror
 CFLAGS  := -std=c99 -O2 $(WARN) -I.
 LAPACKE := $(wildcard /usr/include/lapacke.h)
 
-.PHONY: all test demo bench clean
+.PHONY: all test demo bench clean reading-table examples
 all: test
 
 test:
@@ -42,3 +42,12 @@ bench: | $(BUILD)
 
 clean:
 	rm -rf $(BUILD)
+
+# the reading study of docs/MODEL.md §12 (192 cells, ~1 min on one core)
+reading-table: | $(BUILD)
+	$(CC) $(CFLAGS) examples/reading_table.c -o $(BUILD)/reading_table -lm
+	./$(BUILD)/reading_table docs/reading_table.md
+
+# build every example program into build/
+examples: | $(BUILD)
+	@for f in examples/*.c; do n=$$(basename $$f .c); echo "cc $$f"; $(CC) $(CFLAGS) $$f -o $(BUILD)/$$n -lm || exit 1; done

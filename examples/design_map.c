@@ -13,6 +13,16 @@
  * Build: cc -std=c99 -O2 -I. examples/design_map.c -o design_map -lm
  * Run:   ./design_map [nb nC [prefix]]     (default 8 x 8, prefix "design_map")
  */
+#if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 200809L
+#endif
+#ifdef _WIN32
+#include <direct.h>
+#define ex_mkdir(p) _mkdir(p)
+#else
+#include <sys/stat.h>
+#define ex_mkdir(p) mkdir((p), 0777)
+#endif
 #define MFT_IMPLEMENTATION
 #include "mft.h"
 #include <math.h>
@@ -134,7 +144,8 @@ static void panel(FILE *f, const cell *g, int nb, int nc, int which, double x0, 
 int main(int argc, char **argv)
 {
     int nb = argc > 1 ? atoi(argv[1]) : 8, nc = argc > 2 ? atoi(argv[2]) : 8, i, j, nfail = 0;
-    const char *prefix = argc > 3 ? argv[3] : "design_map";
+    const char *prefix = argc > 3 ? argv[3] : "out/design_map";
+    if (argc <= 3) (void)ex_mkdir("out");
     char path[512];
     cell *g;
     FILE *f;

@@ -9,6 +9,16 @@
  * S1. Interfaces SPC, TPC, SPC; all modules standard; H = pi R.
  * Writes s11_states.csv, s11_graph.dot, s11_graph.svg, s12_hist.csv,
  * s12_hist.svg into outdir. */
+#if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 200809L
+#endif
+#ifdef _WIN32
+#include <direct.h>
+#define ex_mkdir(p) _mkdir(p)
+#else
+#include <sys/stat.h>
+#define ex_mkdir(p) mkdir((p), 0777)
+#endif
 #define MFT_IMPLEMENTATION
 #include "../mft.h"
 #include <stdio.h>
@@ -38,7 +48,8 @@ static void hist_svg(FILE *f, int ox, int oy, const char *name, const int *c, in
 
 int main(int argc, char **argv)
 {
-    const char *dir = argc > 1 ? argv[1] : ".";
+    const char *dir = argc > 1 ? argv[1] : "out";
+    (void)ex_mkdir(dir); /* default output directory out/ (exists -> fine) */
     char path[512], msg[160];
     mft_config cfg = mft_config_default();
     mft_model M;

@@ -8,6 +8,16 @@
  *
  * ramp-mask: 1 = force up, 2 = force down, 4 = displacement up, 8 = down
  * (default 15). Writes s11_transitions.csv, s11_mech.dot, s11_mech.svg. */
+#if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 200809L
+#endif
+#ifdef _WIN32
+#include <direct.h>
+#define ex_mkdir(p) _mkdir(p)
+#else
+#include <sys/stat.h>
+#define ex_mkdir(p) mkdir((p), 0777)
+#endif
 #define MFT_IMPLEMENTATION
 #include "../mft.h"
 #include <stdio.h>
@@ -16,7 +26,8 @@
 
 int main(int argc, char **argv)
 {
-    const char *dir = argc > 1 ? argv[1] : ".";
+    const char *dir = argc > 1 ? argv[1] : "out";
+    (void)ex_mkdir(dir); /* default output directory out/ (exists -> fine) */
     int mask = argc > 2 ? atoi(argv[2]) : 15;
     char path[512], msg[160];
     mft_config cfg = mft_config_default();

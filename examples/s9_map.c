@@ -17,6 +17,16 @@
  *
  *   cc -O2 -I.. s9_map.c -lm && ./a.out [outdir]
  * Writes s9_map.csv and s9_map.svg. */
+#if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 200809L
+#endif
+#ifdef _WIN32
+#include <direct.h>
+#define ex_mkdir(p) _mkdir(p)
+#else
+#include <sys/stat.h>
+#define ex_mkdir(p) mkdir((p), 0777)
+#endif
 #define MFT_IMPLEMENTATION
 #include "../mft.h"
 #include <stdio.h>
@@ -60,7 +70,8 @@ static int admissible(const mft_model *M, const double *x)
 
 int main(int argc, char **argv)
 {
-    const char *dir = argc > 1 ? argv[1] : ".";
+    const char *dir = argc > 1 ? argv[1] : "out";
+    (void)ex_mkdir(dir); /* default output directory out/ (exists -> fine) */
     static const double Cs[NC] = {0.5, 1.0, 1.3 / 0.9, 2.0, 4.0};
     static eq found[NC][NU][MAXEQ];
     static int nfound[NC][NU];
