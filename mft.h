@@ -225,6 +225,7 @@ typedef struct mft_model {
     mft_law helic[MFT_MAX_MODULES];
     mft_law circ[MFT_MAX_MODULES];
     double node0[MFT_NODES][2];    /* reference nodes of a standard module          */
+    double end0[2];                /* reference (q = 0) global end point            */
 } mft_model;
 
 MFTDEF mft_config mft_config_default(void);
@@ -1161,6 +1162,8 @@ static int mft__law_ok(const mft_law *L)
     return 1;
 }
 
+static void mft__end_ref_compute(const mft_model *M, double P0[2]);
+
 MFT__DEF int mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size_t msg_len)
 {
     mft_config c;
@@ -1272,6 +1275,7 @@ MFT__DEF int mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size
     M->node0[MFT_NODE_E][0] = 0.0;  M->node0[MFT_NODE_E][1] = M->H1;
     M->node0[MFT_NODE_F][0] = M->l; M->node0[MFT_NODE_F][1] = M->H;
     M->node0[MFT_NODE_G][0] = 0.0;  M->node0[MFT_NODE_G][1] = M->H;
+    mft__end_ref_compute(M, M->end0);
     mft__msg(msg, msg_len, "ok");
     return MFT_OK;
 }
@@ -1696,12 +1700,14 @@ static double mft__end_slope(const mft_model *M, const double *q, double *g)
     return th;
 }
 
-static void mft__end_ref(const mft_model *M, double P0[2])
+/* Reference end point P0 (q = 0), computed once by mft_model_init. */
+static void mft__end_ref_compute(const mft_model *M, double P0[2])
 {
     double z[4 * MFT_MAX_MODULES];
     memset(z, 0, sizeof z);
     mft__chain_end(M, z, P0, NULL, NULL, NULL, 0, 0.0, 0.0);
 }
+static void mft__end_ref(const mft_model *M, double P0[2]) { P0[0] = M->end0[0]; P0[1] = M->end0[1]; }
 
 MFT__DEF void mft_end_outputs(const mft_model *M, const double *q, mft_end *out)
 {
