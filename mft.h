@@ -805,6 +805,31 @@ typedef int (*mft_cal_forward_fn)(void *user, const mft_cal_data *d, int trial,
                                   const mft_law *law, double force_scale,
                                   const double effect[MFT_CAL_P_COUNT], double *u_out);
 
+/* MFT forward model (structure: mft data): the quasi-static MFT of the core
+ * (sections 4-13, zero config plus n_modules, R, l, beta_deg and the two
+ * laws) stepped along a measured force history F (force control, any sign
+ * of increment), each solve starting from the previous state; an increment
+ * larger than max_dF is split; a snap is resolved by the core's relaxation
+ * fallback (and, if that stalls, a longer relaxation). The specimen force
+ * scale a multiplies every fold force: u(F; a) = u(F/a; 1). Effects that an
+ * MFT admits here: compliance (u += C F) and sensor_offset (u += d0), both on
+ * u only; every other effect parameter must be 0 (MFT_ERR_UNSUPPORTED). */
+typedef struct mft_cal_mft_model {
+    int     n_modules;         /* N, 1..MFT_MAX_MODULES                     */
+    double  R, l, beta_deg;    /* geometry; 0 -> core defaults (2, 3.6, 60) */
+    mft_law circ, helic;       /* laws; nseg == 0 -> Table S1               */
+    double  force_scale;       /* specimen factor a (0 means 1)             */
+    double  effect[MFT_CAL_P_COUNT];
+    double  max_dF;            /* largest force increment per solve [N] (0 -> 0.02) */
+    double  tol_res;           /* Newton residual tolerance (0 -> 1e-9)     */
+} mft_cal_mft_model;
+/* Simulate one trial: F (n) applied in order, starting from the reference
+ * state at F = 0. Writes u (n) and, if not NULL, ur (n, radial end
+ * displacement) and theta (n, end slope). Returns MFT_OK or the code of a
+ * solve that failed. */
+MFTDEF int mft_cal_mft_simulate(const mft_cal_mft_model *m, int n, const double *F, double *u,
+                                double *ur, double *theta, void *alloc_ctx);
+
 typedef struct mft_cal_options {
     int      max_rounds;       /* effects added at most (0 -> 3)            */
     int      screen;           /* candidates refitted per round, best signature
@@ -816,6 +841,12 @@ typedef struct mft_cal_options {
     mft_cal_forward_fn forward;/* NULL -> built-in CFT model                */
     void    *forward_user;
     void    *alloc_ctx;
+    /* structure: mft without a forward function: the built-in MFT model
+     * with these laws held fixed (calibrate them on CFT data first; nseg
+     * == 0 -> Table S1); the loop then fits the specimen scales and the
+     * effects that apply to an MFT (compliance, sensor_offset). */
+    mft_law  mft_circ, mft_helic;
+    double   mft_max_dF;       /* force increment per solve (0 -> 0.02 N)   */
 } mft_cal_options;
 MFTDEF mft_cal_options mft_cal_options_default(void);
 
@@ -872,6 +903,8 @@ typedef struct mft_cal_report {
     int     nlaw_, np_before_, np_after_, use_before_[MFT_CAL_P_COUNT], use_after_[MFT_CAL_P_COUNT];
     double  theta_before_[MFT_CAL_MAX_PARAMS], theta_after_[MFT_CAL_MAX_PARAMS];
     char    message[160];      /* reason when mft_cal_run fails             */
+    int     is_mft;            /* 1: MFT data compared with the built-in MFT model */
+    mft_law mft_helic;         /* the helical law used (is_mft)             */
 } mft_cal_report;
 
 /* S10 calibration and the residual loop on a CFT data set. */
@@ -4668,6 +4701,161 @@ MFT__DEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, co
     return MFT_OK;
 }
 
+/* ---- >>calibration-mft : the MFT forward model ------------------------- */
+MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const double *F, double *u,
+                                  double *ur, double *theta, void *alloc_ctx)
+{
+    mft_config c;
+    mft_model *model;
+    mft_newton_opts o, o2, o3;
+    mft_solve_info inf;
+    mft_load L;
+    mft_end e;
+    double *x, *xs, a, dFm, Fprev = 0.0, C, d0;
+    void *mem, *work;
+    size_t wsz, msz;
+    int nx, i, p, rc;
+    (void)alloc_ctx;
+    if (!mm || !F || !u || n < 0) return MFT_ERR_ARG;
+    for (p = 0; p < MFT_CAL_P_COUNT; ++p)
+        if (p != MFT_CAL_P_COMPLIANCE && p != MFT_CAL_P_SENSOR_OFFSET && mm->effect[p] != 0.0)
+            return MFT_ERR_UNSUPPORTED;
+    a = mm->force_scale > 0.0 ? mm->force_scale : 1.0;
+    dFm = mm->max_dF > 0.0 ? mm->max_dF : 0.02;
+    C = mm->effect[MFT_CAL_P_COMPLIANCE];
+    d0 = mm->effect[MFT_CAL_P_SENSOR_OFFSET];
+    memset(&c, 0, sizeof c);
+    c.n_modules = mm->n_modules;
+    c.R = mm->R;
+    c.l = mm->l;
+    c.beta_deg = mm->beta_deg;
+    c.circ_default = mm->circ;
+    c.helic_default = mm->helic;
+    if (mm->n_modules < 1 || mm->n_modules > MFT_MAX_MODULES) return MFT_ERR_ARG;
+    msz = (sizeof(mft_model) + sizeof(double) - 1) / sizeof(double) * sizeof(double);
+    mem = MFT_MALLOC(msz + sizeof(double) * (size_t)(2 * (9 * MFT_MAX_MODULES + 2)) +
+                     mft_newton_workspace_size(9 * MFT_MAX_MODULES + 2), alloc_ctx);
+    if (!mem) return MFT_ERR_NOMEM;
+    model = (mft_model *)mem;
+    rc = mft_model_init(model, &c, NULL, 0);
+    if (rc) { MFT_FREE(mem, alloc_ctx); return rc; }
+    nx = mft_model_nx(model, MFT_CONTROL_FORCE);
+    x = (double *)((char *)mem + msz);
+    xs = x + (9 * MFT_MAX_MODULES + 2);
+    work = (void *)(xs + (9 * MFT_MAX_MODULES + 2));
+    wsz = mft_newton_workspace_size(nx);
+    (void)wsz;
+    rc = mft_reference(model, MFT_CONTROL_FORCE, x, &inf);
+    o = mft_newton_opts_default();
+    if (mm->tol_res > 0.0) o.tol_res = mm->tol_res;
+    o2 = o;
+    o2.relax = 1;
+    o2.max_iter = 2000;
+    o3 = o2;
+    o3.tol_res = 1e-6;
+    o3.tol_step = 1e-6;
+    memset(&L, 0, sizeof L);
+    L.control = MFT_CONTROL_FORCE;
+    for (i = 0; i < n && rc == MFT_OK; ++i) {
+        double target = F[i] / a;
+        int k, nsub;
+        if (!mft__finite(target)) { rc = MFT_ERR_NONFINITE; break; }
+        nsub = (int)ceil(fabs(target - Fprev) / dFm - 1e-9);
+        if (nsub < 1) nsub = i == 0 ? 1 : 0;
+        for (k = 1; k <= nsub && rc == MFT_OK; ++k) {
+            double f0 = Fprev + (target - Fprev) * (k - 1) / nsub, f1 = Fprev + (target - Fprev) * k / nsub;
+            int j, nn = 1, tries;
+            memcpy(xs, x, sizeof(double) * (size_t)nx);
+            /* a snap: relax longer; if that stalls, redo the increment from
+             * the last converged state in 4, then 16 smaller steps */
+            for (tries = 0; tries < 3; ++tries, nn *= 4) {
+                if (tries) memcpy(x, xs, sizeof(double) * (size_t)nx);
+                for (j = 1, rc = MFT_OK; j <= nn && rc == MFT_OK; ++j) {
+                    L.Fz = f0 + (f1 - f0) * j / nn;
+                    rc = mft_newton(model, &L, x, &o, &inf, work);
+                    if (rc) rc = mft_newton(model, &L, x, &o2, &inf, work);
+                }
+                if (rc == MFT_OK) break;
+            }
+            if (rc) { /* last resort: a looser tolerance (a creeping contact multiplier) */
+                rc = mft_newton(model, &L, x, &o3, &inf, work);
+            }
+        }
+        Fprev = target;
+        mft_end_outputs(model, x, &e);
+        u[i] = e.uz + C * F[i] + d0;
+        if (ur) ur[i] = e.us;
+        if (theta) theta[i] = e.theta;
+    }
+    MFT_FREE(mem, alloc_ctx);
+    return rc;
+}
+
+/* the built-in forward function of the loop for MFT data: laws fixed, the
+ * raw MFT response of a trial cached per specimen force scale (compliance
+ * and sensor offset are added afterwards, so fitting them costs nothing) */
+typedef struct mft__cal_mftfw {
+    mft_cal_mft_model base;
+    double *raw;   /* (2n) cached u without effects, two slots per trial   */
+    double *scale; /* (2 ntrial) force scale of each slot, 0 = empty        */
+    int    *last;  /* (ntrial) slot used last                               */
+    void   *ctx;
+} mft__cal_mftfw;
+
+static int mft__cal_mft_forward(void *user, const mft_cal_data *d, int trial, const mft_law *law,
+                                double fs, const double effect[MFT_CAL_P_COUNT], double *u)
+{
+    mft__cal_mftfw *W = (mft__cal_mftfw *)user;
+    int a = d->trial_start[trial], n = d->trial_start[trial + 1] - a, i, p, rc, slot;
+    const double *F = d->col[MFT_CAL_COL_F] + a, *raw;
+    for (p = 0; p < MFT_CAL_P_COUNT; ++p)
+        if (p != MFT_CAL_P_COMPLIANCE && p != MFT_CAL_P_SENSOR_OFFSET && effect[p] != 0.0)
+            return MFT_ERR_UNSUPPORTED;
+    /* two slots: the base point and one perturbed specimen scale alternate
+     * in the finite-difference Jacobian */
+    if (W->scale[2 * trial] == fs) slot = 0;
+    else if (W->scale[2 * trial + 1] == fs) slot = 1;
+    else {
+        mft_cal_mft_model m = W->base;
+        slot = W->last[trial] ^ 1;
+        m.circ = *law;
+        m.force_scale = fs;
+        W->scale[2 * trial + slot] = 0.0;
+        rc = mft_cal_mft_simulate(&m, n, F, W->raw + 2 * a + slot * n, NULL, NULL, W->ctx);
+        if (rc) return rc;
+        W->scale[2 * trial + slot] = fs;
+    }
+    W->last[trial] = slot;
+    raw = W->raw + 2 * a + slot * n;
+    for (i = 0; i < n; ++i)
+        u[i] = raw[i] + effect[MFT_CAL_P_COMPLIANCE] * F[i] + effect[MFT_CAL_P_SENSOR_OFFSET];
+    return MFT_OK;
+}
+
+/* structure: mft and no forward function: install the built-in MFT model
+ * (raw: 2n + 3 ntrial doubles). Returns 1 if installed. */
+static int mft__cal_mft_install(const mft_cal_data *d, mft_cal_options *o, mft__cal_mftfw *W, double *raw)
+{
+    int tr;
+    memset(W, 0, sizeof *W);
+    if (!d || d->structure != 1 || o->forward) return 0;
+    W->base.n_modules = d->modules;
+    W->base.R = d->R;
+    W->base.l = d->l;
+    W->base.beta_deg = d->beta_deg;
+    if (o->mft_circ.nseg > 0) W->base.circ = o->mft_circ; else mft_law_table_s1_circ(&W->base.circ);
+    if (o->mft_helic.nseg > 0) W->base.helic = o->mft_helic; else mft_law_table_s1_helic(&W->base.helic);
+    W->base.max_dF = o->mft_max_dF;
+    W->raw = raw;
+    W->scale = raw + 2 * d->n;
+    W->last = (int *)(W->scale + 2 * d->ntrial);
+    for (tr = 0; tr < d->ntrial; ++tr) W->scale[2 * tr] = W->scale[2 * tr + 1] = 0.0, W->last[tr] = 1;
+    W->ctx = o->alloc_ctx;
+    o->forward = mft__cal_mft_forward;
+    o->forward_user = W;
+    return 1;
+}
+
 /* ---- >>calibration-linalg : small dense helpers ------------------------ */
 /* Cyclic Jacobi: a (n x n symmetric, destroyed) -> eigenvalues ev, vectors V (columns). */
 static void mft__cal_jacobi(double *a, int n, double *ev, double *V)
@@ -4907,6 +5095,7 @@ typedef struct mft__cal_fit {
     double *pred;    /* (n) predictions at the last base theta                  */
     double  delta;   /* > 0: pseudo-Huber residuals with this scale [mm]        */
     double *tmp;     /* (longest trial)                                         */
+    mft_law fixed;   /* nlaw == 0 (MFT data): the circular law, held fixed      */
 } mft__cal_fit;
 
 static int mft__cal_law_from(const double *th, int nlaw, mft_law *law)
@@ -4938,7 +5127,7 @@ static int mft__cal_model(const mft__cal_fit *F, const double *th, int spec, mft
     int p;
     double tl[5];
     memset(m, 0, sizeof *m);
-    memcpy(tl, th, sizeof(double) * (size_t)F->nlaw);
+    if (F->nlaw > 0) memcpy(tl, th, sizeof(double) * (size_t)F->nlaw);
     if (F->nlaw == 5 && F->use[MFT_CAL_P_WEIGHT]) {
         /* with gravity, f1 and f2 refer to the mean fold load F + W (n+1)/2 */
         double sh = F->gsign * th[F->pidx[MFT_CAL_P_WEIGHT]] * (F->folds + 1) / (4.0 * MFT__PI * F->R);
@@ -4952,7 +5141,8 @@ static int mft__cal_model(const mft__cal_fit *F, const double *th, int spec, mft
         tl[1] -= sh;
         tl[4] += sh;
     }
-    if (mft__cal_law_from(tl, F->nlaw, &m->law) != MFT_OK) return MFT_ERR_LAW;
+    if (F->nlaw == 0) m->law = F->fixed;
+    else if (mft__cal_law_from(tl, F->nlaw, &m->law) != MFT_OK) return MFT_ERR_LAW;
     m->folds = F->folds;
     m->R = F->R;
     m->gravity_sign = F->gsign;
@@ -5545,6 +5735,20 @@ static double mft__cal_scan(mft__cal_run *R, mft__cal_fit *F, double *th, int q,
     return (hi - lo + 1) * h;
 }
 
+/* mft_cal_lsq, or just the RSS when nothing is free (MFT baseline) */
+static int mft__cal_lsq_or_eval(mft__cal_run *R, mft__cal_fit *F, double *th, const double *step,
+                                double *cov, mft_cal_lsq_info *info)
+{
+    int rc;
+    if (F->np > 0) return mft_cal_lsq(mft__cal_resid, F, F->np, F->m, th, step, R->max_iter, cov, info, R->ctx);
+    memset(info, 0, sizeof *info);
+    rc = mft__cal_resid(F, th, -1, R->rb);
+    if (rc) return rc;
+    info->rss = mft__cal_dot(R->rb, R->rb, F->m);
+    info->cond = 1.0;
+    return MFT_OK;
+}
+
 /* fit on the training set, evaluate on the held-out set */
 static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_cal_stage *st,
                               double *cov, mft_cal_lsq_info *info, double abort_rss)
@@ -5558,7 +5762,7 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
     F->delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
     for (cyc = 0; cyc < (F->nlaw == 5 ? 3 : 1); ++cyc) {
         mft__cal_steps(R, F, th, step);
-        rc = mft_cal_lsq(mft__cal_resid, F, F->np, F->m, th, step, R->max_iter, NULL, info, R->ctx);
+        rc = mft__cal_lsq_or_eval(R, F, th, step, NULL, info);
         if (rc) { F->delta = 0.0; return rc; }
         if (F->nlaw == 5 && R->fscan > 0.0) {
             /* the ring weight staggers the snaps: scan it with them */
@@ -5589,7 +5793,7 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
         step[1] = 1e-4 * fabs(th[1]) + 1e-7;
         step[4] = 1e-4 * fabs(th[4]) + 1e-7;
     }
-    rc = mft_cal_lsq(mft__cal_resid, F, F->np, F->m, th, step, R->max_iter, cov, info, R->ctx);
+    rc = mft__cal_lsq_or_eval(R, F, th, step, cov, info);
     if (rc) return rc;
     N = F->m;
     neff = N * R->ratio;
@@ -5663,7 +5867,7 @@ static double mft__cal_score(mft__cal_run *R, mft__cal_fit *cur, const double *t
             JTJ[i * np + j] = JTJ[j * np + i] = t;
         }
     }
-    (void)mft__cal_pinv(JTJ, np, P, &cond, work);
+    if (np > 0) (void)mft__cal_pinv(JTJ, np, P, &cond, work);
     for (i = 0; i < np; ++i) {
         x[i] = 0.0;
         for (j = 0; j < np; ++j) x[i] += P[i * np + j] * js[j];
@@ -5727,6 +5931,8 @@ static void mft__cal_setup(const mft_cal_data *d, mft__cal_fit *F, int nlaw, int
     F->folds = d->folds;
     F->R = d->R;
     F->set = set;
+    if (opt && opt->mft_circ.nseg > 0) F->fixed = opt->mft_circ;
+    else mft_law_table_s1_circ(&F->fixed);
     F->row0 = row0;
     F->pred = pred;
     F->tmp = tmp;
@@ -5753,10 +5959,11 @@ static int mft__cal_check(const mft_cal_data *d, const mft_cal_options *opt, cha
         return MFT_ERR_UNSUPPORTED;
     }
     if (d->structure == 1 && !opt->forward) {
-        snprintf(msg, cap, "structure: mft needs an MFT forward model (set mft_cal_options.forward); the built-in model is the CFT");
-        return MFT_ERR_UNSUPPORTED;
-    }
-    if (d->folds < 1 || !(d->R > 0.0)) {
+        if (d->modules < 1 || d->modules > MFT_MAX_MODULES || !(d->R > 0.0)) {
+            snprintf(msg, cap, "an MFT file must declare '# modules: N' (1..%d) and '# R: radius'", MFT_MAX_MODULES);
+            return MFT_ERR_ARG;
+        }
+    } else if (d->folds < 1 || !(d->R > 0.0)) {
         snprintf(msg, cap, "a CFT file must declare '# folds: N' and '# R: radius'");
         return MFT_ERR_ARG;
     }
@@ -5777,6 +5984,8 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
         Frange, urange, dtm = 1.0, S, fmin = HUGE_VAL, fmax = -HUGE_VAL, umin = HUGE_VAL, umax = -HUGE_VAL;
     mft_cal_lsq_info info;
     mft_cal_stage st;
+    mft__cal_mftfw W;
+    int mftb;
     size_t need;
     if (!rep) return MFT_ERR_ARG;
     memset(rep, 0, sizeof *rep);
@@ -5788,12 +5997,13 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
     if (!(opt.min_gain > 0.0)) opt.min_gain = 0.05;
     rc = mft__cal_check(d, &opt, rep->message, sizeof rep->message);
     if (rc) return rc;
+    mftb = d->structure == 1 && !opt.forward;
     for (tr = 0; tr < d->ntrial; ++tr) {
         int n = d->trial_start[tr + 1] - d->trial_start[tr];
         if (n > maxlen) maxlen = n;
     }
-    need = 5 * (size_t)d->n + (size_t)maxlen + (size_t)d->n * MFT_CAL_MAX_PARAMS + MFT_CAL_MAX_PARAMS +
-           (size_t)d->ntrial * 2 + 16;
+    need = 7 * (size_t)d->n + (size_t)maxlen + (size_t)d->n * MFT_CAL_MAX_PARAMS + MFT_CAL_MAX_PARAMS +
+           (size_t)d->ntrial * 5 + 16;
     mem = (double *)MFT_MALLOC(sizeof(double) * need, opt.alloc_ctx);
     if (!mem) return MFT_ERR_NOMEM;
     memset(&R, 0, sizeof R);
@@ -5806,7 +6016,8 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
     R.J = R.th_tmp + MFT_CAL_MAX_PARAMS;
     pred = R.J + (size_t)d->n * MFT_CAL_MAX_PARAMS;
     tmp = pred + d->n;
-    iset = (int *)(tmp + maxlen);
+    (void)mft__cal_mft_install(d, &opt, &W, tmp + maxlen);
+    iset = (int *)(tmp + maxlen + 2 * d->n + 3 * d->ntrial);
     row0 = iset + d->ntrial;
     mft__cal_noise(d, R.r, &sd, &rho);
     rep->noise_floor = sd;
@@ -5816,14 +6027,22 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
     R.rho = rho > 0.0 ? rho : 0.0;
     R.ratio = (1.0 - R.rho) / (1.0 + R.rho);
     rep->n_eff_ratio = R.ratio;
-    rc = mft__cal_s10(d, &opt, rep, opt.alloc_ctx);
-    if (rc || !rep->s10_ok) {
-        snprintf(rep->message, sizeof rep->message,
-                 "S10 fit failed: no usable extension branch (need force ramps from F = 0 upward)");
-        MFT_FREE(mem, opt.alloc_ctx);
-        return rc ? rc : MFT_ERR_LAW;
+    if (mftb) {
+        /* MFT data: no S10 fit here (the laws come from CFT data); the
+         * laws are held fixed and the comparison is the baseline */
+        rep->is_mft = 1;
+        rep->mft_helic = W.base.helic;
+        nlaw = 0;
+    } else {
+        rc = mft__cal_s10(d, &opt, rep, opt.alloc_ctx);
+        if (rc || !rep->s10_ok) {
+            snprintf(rep->message, sizeof rep->message,
+                     "S10 fit failed: no usable extension branch (need force ramps from F = 0 upward)");
+            MFT_FREE(mem, opt.alloc_ctx);
+            return rc ? rc : MFT_ERR_LAW;
+        }
+        nlaw = rep->s10_trilinear ? 5 : 1;
     }
-    nlaw = rep->s10_trilinear ? 5 : 1;
     mft__cal_setup(d, F, nlaw, iset, row0, pred, tmp, &opt, &by_spec);
     rep->holdout_specimens = by_spec;
     rep->nlaw_ = nlaw;
@@ -5860,8 +6079,8 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
     S = 2.0 * MFT__PI * d->R * rep->s10_p[0];
     R.nom[MFT_CAL_P_DAMPING] = 0.5 * S * dtm;
     R.nom[MFT_CAL_P_FRICTION] = 0.01 * Frange;
-    R.nom[MFT_CAL_P_WEIGHT] = 0.01 * Frange / d->folds;
-    R.nom[MFT_CAL_P_REST_OFFSET] = 0.01 * urange / d->folds;
+    R.nom[MFT_CAL_P_WEIGHT] = 0.01 * Frange / (d->folds > 0 ? d->folds : 1);
+    R.nom[MFT_CAL_P_REST_OFFSET] = 0.01 * urange / (d->folds > 0 ? d->folds : 1);
     R.nom[MFT_CAL_P_COMPLIANCE] = 0.01 * urange / Frange;
     R.nom[MFT_CAL_P_CREEP_K] = 0.2 * rep->s10_p[0];
     R.nom[MFT_CAL_P_CREEP_TAU] = log(5.0 * dtm);
@@ -5874,8 +6093,11 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
     }
     if (!d->col[MFT_CAL_COL_T]) rep->applicable[MFT_CAL_DAMPING] = rep->applicable[MFT_CAL_CREEP] = 0;
     if (F->gsign == 0.0) rep->applicable[MFT_CAL_GRAVITY] = 0;
+    if (mftb) /* the MFT model takes only the effects outside the folds */
+        for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e)
+            rep->applicable[e] = e == MFT_CAL_COMPLIANCE || e == MFT_CAL_SENSOR_OFFSET;
     /* baseline: the S10 law refined on the training trials */
-    th[0] = rep->s10_p[0];
+    th[0] = mftb ? 0.0 : rep->s10_p[0];
     if (nlaw == 5) {
         th[1] = rep->s10_f1;
         th[2] = rep->s10_p[2];
@@ -6051,12 +6273,14 @@ MFT__DEF int mft_cal_predict(const mft_cal_data *d, const mft_cal_report *rep,
     int by_spec, tr, *iset, *row0, maxlen = 0, use0[MFT_CAL_P_COUNT], p, rc = MFT_OK;
     double *tmp;
     mft_cal_options o = opt ? *opt : mft_cal_options_default();
-    if (!d || !rep || !u || !rep->nlaw_) return MFT_ERR_ARG;
+    if (!d || !rep || !u || (!rep->nlaw_ && !rep->is_mft)) return MFT_ERR_ARG;
     for (tr = 0; tr < d->ntrial; ++tr)
         if (d->trial_start[tr + 1] - d->trial_start[tr] > maxlen) maxlen = d->trial_start[tr + 1] - d->trial_start[tr];
-    tmp = (double *)MFT_MALLOC(sizeof(double) * ((size_t)maxlen + (size_t)d->ntrial + 2), o.alloc_ctx);
+    mft__cal_mftfw W;
+    tmp = (double *)MFT_MALLOC(sizeof(double) * ((size_t)maxlen + 2 * (size_t)d->n + 5 * (size_t)d->ntrial + 2), o.alloc_ctx);
     if (!tmp) return MFT_ERR_NOMEM;
-    iset = (int *)(tmp + maxlen);
+    (void)mft__cal_mft_install(d, &o, &W, tmp + maxlen);
+    iset = (int *)(tmp + maxlen + 2 * d->n + 3 * d->ntrial);
     row0 = iset + d->ntrial;
     mft__cal_setup(d, &F, rep->nlaw_, iset, row0, u, tmp, &o, &by_spec);
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) use0[p] = which ? rep->use_after_[p] : 0;
@@ -6125,6 +6349,20 @@ MFT__DEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_dat
             mft__cal_put(&sb, "ignored: ... %d more\n", d->nignored - MFT_CAL_MAX_IGNORED);
     }
     if (rep->message[0]) mft__cal_put(&sb, "error: %s\n", rep->message);
+    if (d && d->structure == 1)
+        mft__cal_put(&sb, "MFT: %d modules, R %g mm, l %g mm, beta %g deg (0 = core default)\n", d->modules, d->R, d->l,
+                     d->beta_deg);
+    if (rep->is_mft) {
+        mft__cal_put(&sb, "\nMFT comparison: the quasi-static MFT of the core built from the given laws (held fixed):\n");
+        if (rep->law.nseg == 3)
+            mft__cal_put(&sb, "  circular law k = [%.4f, %.4f, %.4f] N/mm^2, breakpoints [%.4f, %.4f] mm\n", rep->law.k[0],
+                         rep->law.k[1], rep->law.k[2], rep->law.brk[0], rep->law.brk[1]);
+        else if (rep->law.nseg >= 1)
+            mft__cal_put(&sb, "  circular law %d segments, k[0] = %.4f N/mm^2\n", rep->law.nseg, rep->law.k[0]);
+        mft__cal_put(&sb, "  helical law  k = %.4f N/mm^2%s\n", rep->mft_helic.k[0],
+                     rep->mft_helic.nseg == 1 ? " (linear)" : " (first segment)");
+        mft__cal_put(&sb, "  baseline = that MFT with no effect (and specimen force scales when trials repeat)\n");
+    }
     if (rep->s10_ok) {
         mft__cal_put(&sb, "\nS10 calibration (%s law, median over %d %s, bootstrap SD):\n",
                      rep->s10_trilinear ? "trilinear" : "linear", rep->s10_units,

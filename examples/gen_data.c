@@ -23,6 +23,8 @@
  * quadratic term on the open branch) and periodic (a sinusoidal
  * displacement disturbance).
  *
+ * --structure mft: MFT experiments simulated with the core (gen_make_mft).
+ *
  * Define GEN_DATA_NO_MAIN to include this file as a library (the tests do).
  */
 #ifndef GEN_DATA_NO_MAIN
@@ -50,6 +52,10 @@ typedef struct gen_config {
     int gravity;                  /* orientation written to the file (mft_cal_gravity) */
     int declare_noise;            /* write "# noise_sd:" too                      */
     int substeps;                 /* generator substeps per sample interval       */
+    int structure;                /* 0 cft, 1 mft                                 */
+    int modules;                  /* MFT: number of modules                       */
+    double l, beta_deg;           /* MFT: module length [mm], helix angle [deg]   */
+    double mft_dF;                /* MFT: force increment per core solve [N]      */
     unsigned long long seed;
 } gen_config;
 
@@ -73,6 +79,10 @@ static gen_config gen_default(void)
     c.gravity = MFT_CAL_GRAVITY_FREE_END_DOWN;
     c.substeps = 64;
     c.seed = 1;
+    c.modules = 3;
+    c.l = 3.6;
+    c.beta_deg = 60.0;
+    c.mft_dF = 0.005;
     return c;
 }
 
@@ -259,6 +269,73 @@ static int gen_make(const gen_config *c, char **csv, char **truth)
     return 0;
 }
 
+/* MFT experiments: the quasi-static MFT of mft.h (Table S1 laws, specimen
+ * force scale), stepped along the force history in increments of mft_dF
+ * (0.005 N; the fit uses 0.02 N) with a Newton tolerance of 1e-11 (the fit:
+ * 1e-9); hidden effects: none, compliance, sensor_offset, periodic. One force
+ * level is held for samples_per_step samples (quasi-static: only the noise
+ * changes). Columns trial, specimen, t, F, u, ur, theta. */
+static int gen_make_mft(const gen_config *c, char **csv, char **truth)
+{
+    gen_str out = {NULL, 0, 0}, tr = {NULL, 0, 0};
+    int eff = gen_effect_index(c->effect), sp, t, i, k, nlev, n, rc;
+    double amp, par, lv[2048], C = 0, d0 = 0, pa = 0, pper = 1, *F, *u, *ur, *th;
+    unsigned long long rng = c->seed * 0x9E3779B97F4A7C15ULL + 11;
+    mft_cal_mft_model m;
+    if (eff != 4 && eff != 6 && eff != 7 && eff != 9) return -1;
+    amp = c->amp != 0.0 ? c->amp : gen_effect_default[eff];
+    par = c->tau > 0.0 ? c->tau : 7.0;
+    if (eff == 4) C = amp;
+    if (eff == 6) d0 = amp;
+    if (eff == 9) { pa = amp; pper = par; }
+    memset(&m, 0, sizeof m);
+    m.n_modules = c->modules;
+    m.R = c->R;
+    m.l = c->l;
+    m.beta_deg = c->beta_deg;
+    mft_law_table_s1_circ(&m.circ);
+    mft_law_table_s1_helic(&m.helic);
+    m.max_dF = c->mft_dF;
+    m.tol_res = 1e-9;
+    nlev = gen_levels(c, lv, 2048);
+    n = nlev * c->samples_per_step;
+    F = (double *)malloc(sizeof(double) * (size_t)n * 4);
+    if (!F) return -1;
+    u = F + n; ur = u + n; th = ur + n;
+    for (i = 0; i < nlev; ++i)
+        for (k = 0; k < c->samples_per_step; ++k) F[i * c->samples_per_step + k] = lv[i];
+    gen_put(&out, "# structure: mft\n# modules: %d\n# R: %g\n# l: %g\n# beta_deg: %g\n# control: force\n# gravity: none\n",
+            c->modules, c->R, c->l, c->beta_deg);
+    if (c->declare_noise) gen_put(&out, "# noise_sd: %g\n", c->noise_sd);
+    gen_put(&out, "# generator: gen_data, effect not declared\n");
+    gen_put(&out, "trial,specimen,t,F,u,ur,theta\n");
+    gen_put(&tr, "structure: mft\neffect: %s\namplitude: %g\nparameter2: %g\nnoise_sd: %g\nnoise_phi: %g\nscatter: %g\n",
+            c->effect, amp, par, c->noise_sd, c->noise_phi, c->scatter);
+    gen_put(&tr, "circ_k: %g %g %g\ncirc_brk: %g %g\nhelic_k: %g\nmft_dF: %g\n", m.circ.k[0], m.circ.k[1], m.circ.k[2],
+            m.circ.brk[0], m.circ.brk[1], m.helic.k[0], m.max_dF);
+    for (sp = 0; sp < c->specimens; ++sp) {
+        m.force_scale = exp(c->scatter * gen_normal(&rng));
+        gen_put(&tr, "specimen %d force_scale: %.6f\n", sp + 1, m.force_scale);
+        rc = mft_cal_mft_simulate(&m, n, F, u, ur, th, NULL);
+        if (rc) { free(F); free(out.s); free(tr.s); return rc; }
+        for (t = 0; t < c->trials; ++t) {
+            double dwell = c->dwell0 * pow(4.0, t), hint = dwell / c->samples_per_step, time = 0.0;
+            double e = c->noise_sd * gen_normal(&rng);
+            int id = sp * c->trials + t + 1;
+            for (i = 0; i < n; ++i) {
+                time += hint;
+                e = c->noise_phi * e + sqrt(1.0 - c->noise_phi * c->noise_phi) * c->noise_sd * gen_normal(&rng);
+                gen_put(&out, "%d,%d,%.6f,%.5f,%.6f,%.6f,%.6f\n", id, sp + 1, time, F[i],
+                        u[i] + C * F[i] + d0 + pa * sin(2.0 * 3.14159265358979323846 * time / pper) + e, ur[i], th[i]);
+            }
+        }
+    }
+    free(F);
+    *csv = out.s;
+    *truth = tr.s;
+    return 0;
+}
+
 #ifndef GEN_DATA_NO_MAIN
 static int gen_write(const char *path, const char *s)
 {
@@ -274,7 +351,7 @@ int main(int argc, char **argv)
     gen_config c = gen_default();
     const char *out = NULL, *truth = "truth.txt";
     char *csv = NULL, *tr = NULL;
-    int i, rc;
+    int i, rc, fmin_set = 0, fmax_set = 0;
     for (i = 1; i < argc; ++i) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(a, "--declare-noise")) { c.declare_noise = 1; continue; }
@@ -290,21 +367,27 @@ int main(int argc, char **argv)
         else if (!strcmp(a, "--scatter")) c.scatter = atof(v);
         else if (!strcmp(a, "--gravity")) c.gravity = atoi(v);
         else if (!strcmp(a, "--dF")) c.dF = atof(v);
-        else if (!strcmp(a, "--Fmin")) c.Fmin = atof(v);
-        else if (!strcmp(a, "--Fmax")) c.Fmax = atof(v);
+        else if (!strcmp(a, "--Fmin")) { c.Fmin = atof(v); fmin_set = 1; }
+        else if (!strcmp(a, "--Fmax")) { c.Fmax = atof(v); fmax_set = 1; }
         else if (!strcmp(a, "--out")) out = v;
         else if (!strcmp(a, "--truth")) truth = v;
+        else if (!strcmp(a, "--modules")) c.modules = atoi(v);
+        else if (!strcmp(a, "--l")) c.l = atof(v);
+        else if (!strcmp(a, "--beta")) c.beta_deg = atof(v);
+        else if (!strcmp(a, "--R")) c.R = atof(v);
+        else if (!strcmp(a, "--samples")) c.samples_per_step = atoi(v);
         else if (!strcmp(a, "--structure")) {
-            if (strcmp(v, "cft") != 0) {
-                fprintf(stderr, "gen_data: only --structure cft is generated in this build (the MFT driver of mft.h is not ready)\n");
-                return 2;
-            }
+            if (!strcmp(v, "cft")) c.structure = 0;
+            else if (!strcmp(v, "mft")) c.structure = 1;
+            else { fprintf(stderr, "gen_data: --structure cft or mft\n"); return 2; }
         } else {
             fprintf(stderr,
                     "usage: gen_data [--effect none|damping|friction|gravity|rest_offset|compliance|creep|sensor_offset|stiffening|periodic]\n"
                     "                [--amp X] [--tau S] [--seed N] [--specimens J] [--trials T] [--folds N]\n"
                     "                [--noise SD] [--scatter S] [--gravity 0..3] [--dF N] [--Fmin N] [--Fmax N]\n"
-                    "                [--declare-noise] [--out FILE] [--truth FILE]\n");
+                    "                [--declare-noise] [--out FILE] [--truth FILE]\n"
+                    "                [--structure cft|mft] [--modules N] [--R mm] [--l mm] [--beta deg] [--samples K]\n"
+                    "  mft: effects none, compliance, sensor_offset, periodic; defaults 3 modules, Fmax 1.6, Fmin -0.15 N\n");
             return 2;
         }
         ++i;
@@ -313,8 +396,15 @@ int main(int argc, char **argv)
         fprintf(stderr, "gen_data: need specimens, trials >= 1 and folds in 1..%d\n", MFT_CAL_MAX_FOLDS);
         return 2;
     }
-    rc = gen_make(&c, &csv, &tr);
-    if (rc) { fprintf(stderr, "gen_data: unknown effect '%s'\n", c.effect); return 2; }
+    if (c.structure == 1) {
+        if (!fmax_set) c.Fmax = 1.6;
+        if (!fmin_set) c.Fmin = -0.15;
+        rc = gen_make_mft(&c, &csv, &tr);
+        if (rc) { fprintf(stderr, "gen_data: effect '%s' not generated for an MFT (none, compliance, sensor_offset, periodic) or the MFT solve failed (%d)\n", c.effect, rc); return 2; }
+    } else {
+        rc = gen_make(&c, &csv, &tr);
+        if (rc) { fprintf(stderr, "gen_data: unknown effect '%s'\n", c.effect); return 2; }
+    }
     rc = gen_write(out, csv) | gen_write(truth, tr);
     free(csv);
     free(tr);

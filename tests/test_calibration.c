@@ -318,8 +318,62 @@ static void test_forward_hook(void)
     CHECK(a.rms_after == b.rms_after && a.n_added == b.n_added, "forward hook gives the built-in result (%.6g vs %.6g)", a.rms_after, b.rms_after);
     d.structure = 1;
     o.forward = NULL;
-    CHECK(mft_cal_run(&d, &o, &b) == MFT_ERR_UNSUPPORTED && b.message[0], "mft data without a forward model: unsupported, with a reason");
+    CHECK(mft_cal_run(&d, &o, &b) == MFT_ERR_ARG && b.message[0], "mft data without '# modules': rejected, with a reason");
     mft_cal_data_free(&d);
+}
+
+/* MFT comparison: data from the core's quasi-static MFT (3 modules, Table S1
+ * laws, 0.005 N force increments, Newton tol 1e-11) with a hidden effect;
+ * the loop uses the same laws as given (the S10 step on CFT data is tested
+ * above) with 0.02 N increments and tol 1e-9. Three specimens, one trial
+ * each: whole specimens are held out. */
+static void test_mft(void)
+{
+    static const char *const eff[3] = {"sensor_offset", "compliance", "none"};
+    static const int want[3] = {MFT_CAL_SENSOR_OFFSET, MFT_CAL_COMPLIANCE, -1};
+    int k;
+    for (k = 0; k < 3; ++k) {
+        gen_config c = gen_default();
+        char *csv = NULL, *truth = NULL;
+        mft_cal_data d;
+        mft_cal_options o = mft_cal_options_default();
+        mft_cal_report rep;
+        int rc;
+        c.structure = 1;
+        c.effect = eff[k];
+        c.specimens = 3;
+        c.trials = 1;
+        c.scatter = 0.0;
+        c.samples_per_step = 2;
+        c.Fmax = 1.6;
+        c.Fmin = -0.15;
+        c.seed = 5 + (unsigned long long)k;
+        rc = gen_make_mft(&c, &csv, &truth);
+        CHECK(rc == 0, "mft %s: generated (rc %d)", eff[k], rc);
+        if (rc) continue;
+        rc = parse_str(&d, csv);
+        CHECK(rc == MFT_OK && d.structure == 1 && d.modules == 3, "mft %s: parses", eff[k]);
+        if (rc == MFT_OK) {
+            rc = mft_cal_run(&d, &o, &rep);
+            CHECK(rc == MFT_OK && rep.is_mft, "mft %s: run rc %d (%s)", eff[k], rc, rep.message);
+            printf("  mft %-14s before %.4f  after %.4f  (x noise %.2f -> %.2f)  added %s\n", eff[k], rep.rms_before,
+                   rep.rms_after, rep.rms_before / c.noise_sd, rep.rms_after / c.noise_sd,
+                   rep.n_added ? mft_cal_effect_name(rep.effects_added[0]) : "none");
+            if (want[k] >= 0) {
+                CHECK(rep.n_added == 1 && rep.effects_added[0] == want[k], "mft %s: diagnosed (%d added)", eff[k], rep.n_added);
+                CHECK(rep.rms_before > 5.0 * c.noise_sd, "mft %s: before %.4f well above noise", eff[k], rep.rms_before);
+                CHECK(rep.rms_after <= 1.5 * c.noise_sd, "mft %s: after %.4f <= 1.5 x noise", eff[k], rep.rms_after);
+            } else {
+                CHECK(rep.n_added == 0, "mft clean: no effect added (%d)", rep.n_added);
+                CHECK(rep.rms_before <= 1.5 * c.noise_sd, "mft clean: comparison %.4f within 1.5 x noise", rep.rms_before);
+            }
+            CHECK(!rep.applicable[MFT_CAL_DAMPING] && !rep.applicable[MFT_CAL_REST_OFFSET] && rep.applicable[MFT_CAL_COMPLIANCE],
+                  "mft %s: only the effects the MFT model takes are candidates", eff[k]);
+            mft_cal_data_free(&d);
+        }
+        free(csv);
+        free(truth);
+    }
 }
 
 int main(void)
@@ -340,6 +394,8 @@ int main(void)
     test_indistinct();
     test_forward_hook();
     test_degenerate();
+    printf("MFT comparison (laws given, hidden effect)\n");
+    test_mft();
     printf("time %.1f s\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
     printf("%d passed, %d failed\n", n_pass, n_fail);
     return n_fail != 0;
