@@ -5947,7 +5947,10 @@ static void mft__cal_setup(const mft_cal_data *d, mft__cal_fit *F, int nlaw, int
             for (tr = 0; tr < d->ntrial; ++tr) has |= d->trial_spec[tr] == sp && F->set[tr] == 0;
             if (!has) ok = 0;
         }
-        if (ok) F->neta = d->nspec - 1;
+        /* with the law fitted, the scales are relative (sum of eta = 0, the
+         * law is the geometric-mean specimen); with the law held fixed
+         * (nlaw == 0, MFT data) every specimen has its own scale */
+        if (ok) F->neta = nlaw == 0 ? d->nspec : d->nspec - 1;
     }
 }
 
@@ -6340,8 +6343,9 @@ MFT__DEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_dat
     if (!rep) return 0;
     mft__cal_put(&sb, "== mft calibration report ==\n");
     if (d) {
-        mft__cal_put(&sb, "data: %d samples, %d trials, %d specimens, %s, folds %d, R %g mm, gravity %s\n",
-                     d->n, d->ntrial, d->nspec, d->structure ? "mft" : "cft", d->folds, d->R,
+        mft__cal_put(&sb, "data: %d samples, %d trials, %d specimens, %s, %s %d, R %g mm, gravity %s\n",
+                     d->n, d->ntrial, d->nspec, d->structure ? "mft" : "cft", d->structure ? "modules" : "folds",
+                     d->structure ? d->modules : d->folds, d->R,
                      d->gravity == 1 ? "free_end_down" : d->gravity == 2 ? "free_end_up" : d->gravity == 3 ? "horizontal" : "none");
         for (i = 0; i < d->nignored && i < MFT_CAL_MAX_IGNORED; ++i)
             mft__cal_put(&sb, "ignored: %s\n", d->ignored[i]);

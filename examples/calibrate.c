@@ -6,6 +6,16 @@
  *   ./calibrate            (no file: generates demo.csv with a hidden effect
  *                           and calibrates it)
  *
+ * MFT data (# structure: mft): the laws are calibrated first on CFT data
+ * and then held fixed while the MFT built from them is compared with the
+ * MFT measurements (and the residual loop runs on that comparison):
+ *   ./calibrate MFT.csv --cft CFT.csv [--cft-helic HCFT.csv]
+ *   ./calibrate MFT.csv --circ k1,k2,k3,l1,l2 --helic K
+ *   ./calibrate --demo-mft   (generates mft_demo_cft.csv and mft_demo.csv,
+ *                             a sensor offset hidden in the MFT data)
+ * Without --cft/--circ the circular law is Table S1's; without
+ * --cft-helic/--helic the helical law is Table S1's (linear, 1.3 N/mm^2).
+ *
  * --svg writes measured vs model (before and after the loop) for the first
  * held-out trial: force-displacement on the left, residual over time on
  * the right.
@@ -50,14 +60,14 @@ static void svg_axes(FILE *fp, double ox, double oy, double w, double h, double 
                 oy + h - (0 - y0) / (y1 - y0) * h, oy + h - (0 - y0) / (y1 - y0) * h);
 }
 
-static int write_svg(const char *path, const mft_cal_data *d, const mft_cal_report *rep)
+static int write_svg(const char *path, const mft_cal_data *d, const mft_cal_report *rep, const mft_cal_options *opt)
 {
     int n = d->n, tr, a = 0, b = 0, i, *ho = (int *)malloc(sizeof(int) * (size_t)n);
     double *u0 = (double *)malloc(sizeof(double) * (size_t)n * 4), *u1 = u0 + n, *r0 = u1 + n, *r1 = r0 + n;
     double f0 = 1e300, f1 = -1e300, y0 = 1e300, y1 = -1e300, t0, t1, e0 = 0, e1 = 0;
     FILE *fp;
     if (!ho || !u0) return 1;
-    if (mft_cal_predict(d, rep, NULL, 0, u0, ho) || mft_cal_predict(d, rep, NULL, 1, u1, NULL)) return 1;
+    if (mft_cal_predict(d, rep, opt, 0, u0, ho) || mft_cal_predict(d, rep, opt, 1, u1, NULL)) return 1;
     for (tr = 0; tr < d->ntrial; ++tr)
         if (ho[d->trial_start[tr]]) { a = d->trial_start[tr]; b = d->trial_start[tr + 1]; break; }
     if (b == 0) { a = 0; b = d->trial_start[1]; }
@@ -106,6 +116,85 @@ static int write_svg(const char *path, const mft_cal_data *d, const mft_cal_repo
     return 0;
 }
 
+/* S10 calibration of a CFT file: the final law of its loop (with the
+ * effects the CFT data needed removed from it) */
+static int calibrate_cft(const char *path, mft_law *law)
+{
+    mft_cal_data d;
+    mft_cal_report rep;
+    mft_cal_options opt = mft_cal_options_default();
+    int rc = mft_cal_load(&d, path, NULL);
+    if (rc) {
+        fprintf(stderr, "%s:%d: %s\n", path, d.err_line, d.err_msg);
+        return 1;
+    }
+    if (d.structure != 0) { fprintf(stderr, "%s: --cft needs a CFT data file\n", path); mft_cal_data_free(&d); return 1; }
+    rc = mft_cal_run(&d, &opt, &rep);
+    if (rc) { fprintf(stderr, "%s: calibration failed: %s\n", path, rep.message); mft_cal_data_free(&d); return 1; }
+    *law = rep.law;
+    printf("CFT calibration of %s: %d samples, S10 %s law", path, d.n, rep.s10_trilinear ? "trilinear" : "linear");
+    if (rep.n_added) {
+        int i;
+        printf(", effects added:");
+        for (i = 0; i < rep.n_added; ++i) printf(" %s", mft_cal_effect_name(rep.effects_added[i]));
+    }
+    printf("; held-out RMS %.4g mm (noise %.4g mm)\n  law: k = [", rep.rms_after, rep.noise_floor);
+    for (rc = 0; rc < law->nseg; ++rc) printf("%s%.4f", rc ? ", " : "", law->k[rc]);
+    printf("] N/mm^2, breakpoints [");
+    for (rc = 0; rc + 1 < law->nseg; ++rc) printf("%s%.4f", rc ? ", " : "", law->brk[rc]);
+    printf("] mm\n");
+    mft_cal_data_free(&d);
+    return 0;
+}
+
+/* ur and theta of the MFT data against the final model (they are not fitted) */
+static void compare_ur_theta(const mft_cal_data *d, const mft_cal_report *rep, const mft_cal_options *opt)
+{
+    int tr, i, k, cnt = 0;
+    double sr = 0, st = 0, rr = 0, rt = 0;
+    mft_cal_mft_model m;
+    if (!d->col[MFT_CAL_COL_UR] && !d->col[MFT_CAL_COL_THETA]) return;
+    memset(&m, 0, sizeof m);
+    m.n_modules = d->modules; m.R = d->R; m.l = d->l; m.beta_deg = d->beta_deg;
+    m.circ = opt->mft_circ; m.helic = opt->mft_helic;
+    if (m.circ.nseg == 0) mft_law_table_s1_circ(&m.circ);
+    if (m.helic.nseg == 0) mft_law_table_s1_helic(&m.helic);
+    m.max_dF = opt->mft_max_dF;
+    for (tr = 0; tr < d->ntrial; ++tr) {
+        int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a;
+        double *u = (double *)malloc(sizeof(double) * (size_t)n * 3), *ur = u + n, *th = ur + n;
+        char name[32];
+        m.force_scale = 1.0;
+        snprintf(name, sizeof name, "eta_specimen_%d", d->spec_id[d->trial_spec[tr]]);
+        for (k = 0; k < rep->np; ++k) if (!strcmp(rep->pname[k], name)) m.force_scale = exp(rep->pval[k]);
+        if (u && mft_cal_mft_simulate(&m, n, d->col[MFT_CAL_COL_F] + a, u, ur, th, NULL) == MFT_OK)
+            for (i = 0; i < n; ++i) {
+                if (d->col[MFT_CAL_COL_UR]) { double e = d->col[MFT_CAL_COL_UR][a + i] - ur[i]; sr += e * e; rr += ur[i] * ur[i]; }
+                if (d->col[MFT_CAL_COL_THETA]) { double e = d->col[MFT_CAL_COL_THETA][a + i] - th[i]; st += e * e; rt += th[i] * th[i]; }
+                ++cnt;
+            }
+        free(u);
+    }
+    if (!cnt) return;
+    printf("MFT outputs not fitted (final model, all trials):");
+    if (d->col[MFT_CAL_COL_UR]) printf(" ur RMS error %.4g mm (RMS ur %.4g mm);", sqrt(sr / cnt), sqrt(rr / cnt));
+    if (d->col[MFT_CAL_COL_THETA]) printf(" theta RMS error %.4g rad (RMS theta %.4g rad)", sqrt(st / cnt), sqrt(rt / cnt));
+    printf("\n");
+}
+
+static int parse_list(const char *s, double *v, int max)
+{
+    int n = 0;
+    char *end;
+    while (n < max) {
+        v[n++] = strtod(s, &end);
+        if (end == s) return -1;
+        if (*end != ',') break;
+        s = end + 1;
+    }
+    return n;
+}
+
 int main(int argc, char **argv)
 {
     const char *path = NULL, *json = NULL, *svg = NULL;
@@ -114,14 +203,59 @@ int main(int argc, char **argv)
     mft_cal_options opt = mft_cal_options_default();
     char *buf;
     size_t n;
-    int i, rc;
+    int i, rc, demo_mft = 0;
+    const char *cft = NULL, *cft_helic = NULL;
     for (i = 1; i < argc; ++i) {
+        double v[5];
         if (!strcmp(argv[i], "--json") && i + 1 < argc) json = argv[++i];
         else if (!strcmp(argv[i], "--svg") && i + 1 < argc) svg = argv[++i];
-        else if (argv[i][0] == '-') {
-            fprintf(stderr, "usage: calibrate [DATA.csv] [--json FILE] [--svg FILE]\n");
+        else if (!strcmp(argv[i], "--cft") && i + 1 < argc) cft = argv[++i];
+        else if (!strcmp(argv[i], "--cft-helic") && i + 1 < argc) cft_helic = argv[++i];
+        else if (!strcmp(argv[i], "--demo-mft")) demo_mft = 1;
+        else if (!strcmp(argv[i], "--circ") && i + 1 < argc && parse_list(argv[i + 1], v, 5) == 5) {
+            double b[2] = {v[3], v[4]};
+            ++i;
+            if (mft_law_trilinear(&opt.mft_circ, v, b)) { fprintf(stderr, "calibrate: --circ: invalid law\n"); return 2; }
+        } else if (!strcmp(argv[i], "--helic") && i + 1 < argc && parse_list(argv[i + 1], v, 1) == 1) {
+            ++i;
+            if (mft_law_linear(&opt.mft_helic, v[0])) { fprintf(stderr, "calibrate: --helic: invalid law\n"); return 2; }
+        } else if (argv[i][0] == '-') {
+            fprintf(stderr, "usage: calibrate [DATA.csv] [--json FILE] [--svg FILE]\n"
+                            "                 [--cft CFT.csv] [--cft-helic HCFT.csv] [--circ k1,k2,k3,l1,l2] [--helic K]\n"
+                            "       calibrate --demo-mft [--json FILE] [--svg FILE]\n");
             return 2;
         } else path = argv[i];
+    }
+    if (demo_mft) {
+        gen_config c = gen_default(), m = gen_default();
+        char *csv, *truth;
+        c.specimens = 3;
+        c.seed = 77;
+        m.structure = 1;
+        m.effect = "sensor_offset";
+        m.specimens = 3;
+        m.trials = 2;
+        m.Fmax = 1.6;
+        m.Fmin = -0.15;
+        m.seed = 78;
+        printf("--demo-mft: generating mft_demo_cft.csv (clean CFT, 3 specimens x 3 rates) and mft_demo.csv\n"
+               "(3-module MFT, 3 specimens x 2 trials, a hidden effect: truth in mft_demo_truth.txt)\n\n");
+        if (gen_make(&c, &csv, &truth)) return 1;
+        if (write_file("mft_demo_cft.csv", csv, strlen(csv))) return 1;
+        free(csv);
+        free(truth);
+        if (gen_make_mft(&m, &csv, &truth)) return 1;
+        if (write_file("mft_demo.csv", csv, strlen(csv)) || write_file("mft_demo_truth.txt", truth, strlen(truth))) return 1;
+        free(csv);
+        free(truth);
+        path = "mft_demo.csv";
+        cft = "mft_demo_cft.csv";
+    }
+    if (cft && calibrate_cft(cft, &opt.mft_circ)) return 1;
+    if (cft_helic) {
+        mft_law hl;
+        if (calibrate_cft(cft_helic, &hl)) return 1;
+        if (mft_law_linear(&opt.mft_helic, hl.k[0])) return 1; /* the helical fold is linear */
     }
     if (!path) {
         gen_config c = gen_default();
@@ -143,12 +277,15 @@ int main(int argc, char **argv)
         else fprintf(stderr, "%s: %s %s\n", path, mft_result_string(rc), d.err_msg);
         return 1;
     }
+    if (d.structure == 1 && !cft && opt.mft_circ.nseg == 0)
+        printf("note: MFT data without --cft or --circ: the circular law is Table S1's\n");
     rc = mft_cal_run(&d, &opt, &rep);
     n = mft_cal_report_text(&rep, &d, NULL, 0);
     buf = (char *)malloc(n + 1);
     mft_cal_report_text(&rep, &d, buf, n + 1);
     fputs(buf, stdout);
     free(buf);
+    if (!rc && rep.is_mft) compare_ur_theta(&d, &rep, &opt);
     if (rc) {
         fprintf(stderr, "calibrate: %s\n", mft_result_string(rc));
         mft_cal_data_free(&d);
@@ -163,7 +300,7 @@ int main(int argc, char **argv)
         if (!rc) printf("json report: %s\n", json);
     }
     if (svg && !rc) {
-        rc = write_svg(svg, &d, &rep);
+        rc = write_svg(svg, &d, &rep, &opt);
         if (!rc) printf("picture: %s\n", svg);
     }
     mft_cal_data_free(&d);
