@@ -692,6 +692,12 @@ MFTDEF int mft_newton_deflated(const mft_model *model, const mft_load *load, dou
  * imbalance, so each fold stays on its branch and snaps when the branch
  * ends. Without c and kv the model is rate independent (one solve per
  * sample).
+ *
+ * MFT data (structure: mft): the laws are held fixed (calibrated on CFT
+ * data first, mft_cal_options.mft_circ / mft_helic) and the quasi-static
+ * MFT of sections 4-13 built from them (mft_cal_mft_simulate) is compared
+ * with the measurements; the loop fits specimen force scales and the
+ * effects an MFT admits here (compliance, sensor_offset).
  * ==================================================================== */
 #define MFT_CAL_MAX_FOLDS   64
 #define MFT_CAL_MAX_SPEC    32
@@ -798,9 +804,9 @@ MFTDEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, double
                        const double *step, int max_iter, double *cov_unscaled,
                        mft_cal_lsq_info *info, void *alloc_ctx);
 
-/* Plug-in forward model (for MFT data, once the MFT driver exists): predict
- * u for rows first..first+count-1 of one trial from the circular fold law,
- * the specimen force scale and the effect parameters. */
+/* Plug-in forward model (replaces the built-in CFT or MFT model): predict u
+ * for the rows of one trial from the circular fold law, the specimen force
+ * scale and the effect parameters. */
 typedef int (*mft_cal_forward_fn)(void *user, const mft_cal_data *d, int trial,
                                   const mft_law *law, double force_scale,
                                   const double effect[MFT_CAL_P_COUNT], double *u_out);
@@ -907,7 +913,8 @@ typedef struct mft_cal_report {
     mft_law mft_helic;         /* the helical law used (is_mft)             */
 } mft_cal_report;
 
-/* S10 calibration and the residual loop on a CFT data set. */
+/* S10 calibration and the residual loop on a CFT data set; on MFT data the
+ * comparison with the MFT built from the given laws, and the loop on it. */
 MFTDEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt, mft_cal_report *rep);
 /* Model prediction of every sample (u, n) with the baseline (which = 0) or
  * the final model (which = 1); is_heldout (n, may be NULL) flags held-out rows. */

@@ -344,7 +344,7 @@ static void test_mft(void)
         c.specimens = 3;
         c.trials = 1;
         c.scatter = 0.0;
-        c.samples_per_step = 2;
+        c.samples_per_step = 3;
         c.Fmax = 1.6;
         c.Fmin = -0.15;
         c.seed = 5 + (unsigned long long)k;
@@ -356,9 +356,9 @@ static void test_mft(void)
         if (rc == MFT_OK) {
             rc = mft_cal_run(&d, &o, &rep);
             CHECK(rc == MFT_OK && rep.is_mft, "mft %s: run rc %d (%s)", eff[k], rc, rep.message);
-            printf("  mft %-14s before %.4f  after %.4f  (x noise %.2f -> %.2f)  added %s\n", eff[k], rep.rms_before,
-                   rep.rms_after, rep.rms_before / c.noise_sd, rep.rms_after / c.noise_sd,
-                   rep.n_added ? mft_cal_effect_name(rep.effects_added[0]) : "none");
+            printf("  mft %-14s before %.4f  after %.4f  (x noise %.2f -> %.2f)  added %s  (noise floor est. %.4f)\n", eff[k],
+                   rep.rms_before, rep.rms_after, rep.rms_before / c.noise_sd, rep.rms_after / c.noise_sd,
+                   rep.n_added ? mft_cal_effect_name(rep.effects_added[0]) : "none", rep.noise_floor);
             if (want[k] >= 0) {
                 CHECK(rep.n_added == 1 && rep.effects_added[0] == want[k], "mft %s: diagnosed (%d added)", eff[k], rep.n_added);
                 CHECK(rep.rms_before > 5.0 * c.noise_sd, "mft %s: before %.4f well above noise", eff[k], rep.rms_before);
@@ -374,6 +374,55 @@ static void test_mft(void)
         free(csv);
         free(truth);
     }
+}
+
+/* The whole S10 chain: the circular law calibrated on clean CFT data (3
+ * specimens with 3% force scatter, so the law is the geometric-mean CFT
+ * specimen, not Table S1), then held fixed in the MFT comparison. The law
+ * error propagates into the MFT residual, so only the diagnosis and a large
+ * gain are asserted here; the figures are printed (docs §11). */
+static void test_mft_chain(void)
+{
+    gen_config c = gen_default(), m = gen_default();
+    char *csv = NULL, *truth = NULL;
+    mft_cal_data d;
+    mft_cal_options o = mft_cal_options_default();
+    mft_cal_report rep;
+    mft_law law;
+    int rc;
+    c.specimens = 3;
+    c.seed = 300;
+    if (gen_make(&c, &csv, &truth)) { CHECK(0, "chain: CFT generated"); return; }
+    rc = parse_str(&d, csv);
+    free(csv); free(truth);
+    if (rc) { CHECK(0, "chain: CFT parses"); return; }
+    rc = mft_cal_run(&d, &o, &rep);
+    mft_cal_data_free(&d);
+    CHECK(rc == MFT_OK && rep.law.nseg == 3, "chain: CFT calibration rc %d", rc);
+    if (rc) return;
+    law = rep.law;
+    m.structure = 1;
+    m.effect = "sensor_offset";
+    m.specimens = 3;
+    m.trials = 1;
+    m.scatter = 0.0;
+    m.Fmax = 1.6;
+    m.Fmin = -0.15;
+    m.seed = 400;
+    if (gen_make_mft(&m, &csv, &truth)) { CHECK(0, "chain: MFT generated"); return; }
+    rc = parse_str(&d, csv);
+    free(csv); free(truth);
+    if (rc) { CHECK(0, "chain: MFT parses"); return; }
+    o = mft_cal_options_default();
+    o.mft_circ = law;
+    rc = mft_cal_run(&d, &o, &rep);
+    CHECK(rc == MFT_OK, "chain: MFT run rc %d", rc);
+    printf("  chain: CFT law k = [%.4f, %.4f, %.4f], brk [%.4f, %.4f]; MFT sensor_offset before %.4f after %.4f (x noise %.2f -> %.2f) added %s\n",
+           law.k[0], law.k[1], law.k[2], law.brk[0], law.brk[1], rep.rms_before, rep.rms_after, rep.rms_before / m.noise_sd,
+           rep.rms_after / m.noise_sd, rep.n_added ? mft_cal_effect_name(rep.effects_added[0]) : "none");
+    CHECK(rep.n_added >= 1 && rep.effects_added[0] == MFT_CAL_SENSOR_OFFSET, "chain: sensor_offset diagnosed");
+    CHECK(rep.rms_after < 0.25 * rep.rms_before, "chain: after %.4f < before %.4f / 4", rep.rms_after, rep.rms_before);
+    mft_cal_data_free(&d);
 }
 
 int main(void)
@@ -396,6 +445,7 @@ int main(void)
     test_degenerate();
     printf("MFT comparison (laws given, hidden effect)\n");
     test_mft();
+    test_mft_chain();
     printf("time %.1f s\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
     printf("%d passed, %d failed\n", n_pass, n_fail);
     return n_fail != 0;
