@@ -3,7 +3,7 @@
  *
  *   cc -std=c99 -O2 -I. examples/calibrate.c -o calibrate -lm
  *   ./calibrate DATA.csv [--json FILE] [--svg FILE]
- *   ./calibrate            (no file: generates demo.csv with a hidden effect
+ *   ./calibrate            (no file: generates out/demo.csv with a hidden effect
  *                           and calibrates it)
  *
  * MFT data (# structure: mft): the laws are calibrated first on CFT data
@@ -11,7 +11,7 @@
  * MFT measurements (and the residual loop runs on that comparison):
  *   ./calibrate MFT.csv --cft CFT.csv [--cft-helic HCFT.csv]
  *   ./calibrate MFT.csv --circ k1,k2,k3,l1,l2 --helic K
- *   ./calibrate --demo-mft   (generates mft_demo_cft.csv and mft_demo.csv,
+ *   ./calibrate --demo-mft   (generates out/mft_demo_cft.csv and out/mft_demo.csv,
  *                             a sensor offset hidden in the MFT data)
  * Without --cft/--circ the circular law is Table S1's; without
  * --cft-helic/--helic the helical law is Table S1's (linear, 1.3 N/mm^2).
@@ -20,13 +20,25 @@
  * held-out trial: force-displacement on the left, residual over time on
  * the right.
  */
+#if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 200809L
+#endif
+#ifdef _WIN32
+#include <direct.h>
+#define ex_mkdir(p) _mkdir(p)
+#else
+#include <sys/stat.h>
+#define ex_mkdir(p) mkdir((p), 0777)
+#endif
 #define MFT_IMPLEMENTATION
 #define GEN_DATA_NO_MAIN
 #include "gen_data.c"
 
 static int write_file(const char *path, const char *s, size_t n)
 {
-    FILE *fp = fopen(path, "wb");
+    FILE *fp;
+    if (!strncmp(path, "out/", 4)) (void)ex_mkdir("out"); /* demo files go to out/ */
+    fp = fopen(path, "wb");
     if (!fp) { fprintf(stderr, "calibrate: cannot write %s\n", path); return 1; }
     fwrite(s, 1, n, fp);
     fclose(fp);
@@ -239,17 +251,17 @@ int main(int argc, char **argv)
         m.Fmin = -0.15;
         m.seed = 78;
         printf("--demo-mft: generating mft_demo_cft.csv (clean CFT, 3 specimens x 3 rates) and mft_demo.csv\n"
-               "(3-module MFT, 3 specimens x 2 trials, a hidden effect: truth in mft_demo_truth.txt)\n\n");
+               "(3-module MFT, 3 specimens x 2 trials, a hidden effect: truth in mft_out/demo_truth.txt)\n\n");
         if (gen_make(&c, &csv, &truth)) return 1;
-        if (write_file("mft_demo_cft.csv", csv, strlen(csv))) return 1;
+        if (write_file("out/mft_demo_cft.csv", csv, strlen(csv))) return 1;
         free(csv);
         free(truth);
         if (gen_make_mft(&m, &csv, &truth)) return 1;
-        if (write_file("mft_demo.csv", csv, strlen(csv)) || write_file("mft_demo_truth.txt", truth, strlen(truth))) return 1;
+        if (write_file("out/mft_demo.csv", csv, strlen(csv)) || write_file("out/mft_demo_truth.txt", truth, strlen(truth))) return 1;
         free(csv);
         free(truth);
-        path = "mft_demo.csv";
-        cft = "mft_demo_cft.csv";
+        path = "out/mft_demo.csv";
+        cft = "out/mft_demo_cft.csv";
     }
     if (cft && calibrate_cft(cft, &opt.mft_circ)) return 1;
     if (cft_helic) {
@@ -263,13 +275,13 @@ int main(int argc, char **argv)
         c.effect = "friction";
         c.specimens = 6;
         c.seed = 2026;
-        printf("no data file given: generating demo.csv (6 specimens x 3 rates, hidden effect in demo_truth.txt)\n"
+        printf("no data file given: generating out/demo.csv (6 specimens x 3 rates, hidden effect in out/demo_truth.txt)\n"
                "usage: calibrate DATA.csv [--json FILE] [--svg FILE]\n\n");
         if (gen_make(&c, &csv, &truth)) return 1;
-        if (write_file("demo.csv", csv, strlen(csv)) || write_file("demo_truth.txt", truth, strlen(truth))) return 1;
+        if (write_file("out/demo.csv", csv, strlen(csv)) || write_file("out/demo_truth.txt", truth, strlen(truth))) return 1;
         free(csv);
         free(truth);
-        path = "demo.csv";
+        path = "out/demo.csv";
     }
     rc = mft_cal_load(&d, path, NULL);
     if (rc) {

@@ -275,6 +275,9 @@ static int gen_make(const gen_config *c, char **csv, char **truth)
  * 1e-9); hidden effects: none, compliance, sensor_offset, periodic. One force
  * level is held for samples_per_step samples (quasi-static: only the noise
  * changes). Columns trial, specimen, t, F, u, ur, theta. */
+#if defined(__GNUC__) || defined(__clang__)
+__attribute__((unused)) /* used by main and the tests, not by every includer */
+#endif
 static int gen_make_mft(const gen_config *c, char **csv, char **truth)
 {
     gen_str out = {NULL, 0, 0}, tr = {NULL, 0, 0};
