@@ -2192,7 +2192,8 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
                            const mft_newton_opts *o, int relax, mft__nws *w, mft_solve_info *info)
 {
     int it, i, st, nq = M->nq;
-    double res, res0 = 0.0, tau = 1.0, step = HUGE_VAL;
+    double res, res0 = 0.0, tau = 1.0, step = HUGE_VAL, best = HUGE_VAL, tau_cap = 1e12;
+    int since_best = 0;
     st = mft_residual(M, load, x, w->r, w->J);
     if (st != MFT_OK) return st;
     res = mft__maxabs(w->r, nx);
@@ -2237,7 +2238,21 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
             /* pseudo-time grows geometrically while the residual stays bounded: the
              * residual does not fall during a snap (the force imbalance persists
              * while the folds cross the spinodal), so the SER rule would stall */
-            if (relax) { tau *= rn < res ? 2.0 : 0.5; if (tau > 1e12) tau = 1e12; if (tau < 0.5) tau = 0.5; }
+            if (relax) {
+                tau *= rn < res ? 2.0 : 0.5;
+                /* a kink of a piecewise-linear law (slope k2 < 0 next to k3 > 0)
+                 * can hold Newton-like steps (large tau) in a limit cycle in
+                 * which the x2 / x0.5 rule alternates for ever: when the
+                 * residual has not beaten its best for 15 iterations, fall back
+                 * to the damped flow (tau at its floor, capped for 30 more
+                 * iterations) which crosses the kink */
+                if (rn < 0.9 * best) { best = rn; since_best = 0; }
+                else if (++since_best >= 15) { tau = 0.5; tau_cap = 4.0; since_best = -15; }
+                if (since_best == 0 && tau_cap < 1e12) tau_cap *= 4.0;
+                if (tau > tau_cap) tau = tau_cap;
+                if (tau > 1e12) tau = 1e12;
+                if (tau < 0.5) tau = 0.5;
+            }
             else if (alpha < 1e-3 && rn > 0.999 * res) { res = rn; break; } /* stalled */
             res = rn;
         }
