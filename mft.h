@@ -2220,7 +2220,10 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
         /* backtracking line search on |r|^2 (Newton) or a plain step (relaxation) */
         for (;;) {
             for (i = 0; i < nx; ++i) w->xt[i] = x[i] + alpha * w->dx[i];
-            st = mft_residual(M, load, w->xt, w->rt, NULL);
+            /* the full step is nearly always accepted: assemble its Jacobian now
+             * (into N2, free after the solve) instead of evaluating the
+             * residual twice at the accepted point */
+            st = mft_residual(M, load, w->xt, w->rt, alpha == 1.0 ? w->N2 : NULL);
             if (st == MFT_OK) {
                 double f1 = mft__norm2sq(w->rt, nx);
                 if (relax || f1 <= (1.0 - 1e-4 * alpha) * f0 || alpha < 1e-3) break;
@@ -2231,8 +2234,14 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
         if (st != MFT_OK) { if (!relax) return st; tau *= 0.1; continue; }
         memcpy(x, w->xt, sizeof(double) * (size_t)nx);
         step *= alpha;
-        st = mft_residual(M, load, x, w->r, w->J);
-        if (st != MFT_OK) return st;
+        if (alpha == 1.0) {
+            double *t = w->J;
+            w->J = w->N2; w->N2 = t;
+            memcpy(w->r, w->rt, sizeof(double) * (size_t)nx);
+        } else {
+            st = mft_residual(M, load, x, w->r, w->J);
+            if (st != MFT_OK) return st;
+        }
         {
             double rn = mft__maxabs(w->r, nx);
             /* pseudo-time grows geometrically while the residual stays bounded: the

@@ -75,6 +75,24 @@ static void setup(bench_case *c, int N)
     mft_residual(&c->M, &c->L, c->x, c->r, c->J);
 }
 
+/* A = J^T J + 1e-12 I, b = -J^T (r + 1e-3): the Gauss-Newton system, built
+ * the same way for the built-in and the LAPACK Cholesky */
+static void normal_equations(bench_case *c)
+{
+    int n = c->nx, a, bb, kk;
+    for (a = 0; a < n; ++a)
+        for (bb = a; bb < n; ++bb) {
+            double s = 0.0;
+            for (kk = 0; kk < n; ++kk) s += c->J[kk * n + a] * c->J[kk * n + bb];
+            c->A[a * n + bb] = c->A[bb * n + a] = s + (a == bb ? 1e-12 : 0.0);
+        }
+    for (a = 0; a < n; ++a) {
+        double s = 0.0;
+        for (kk = 0; kk < n; ++kk) s -= c->J[kk * n + a] * (c->r[kk] + 1e-3);
+        c->b[a] = s;
+    }
+}
+
 /* time one batch of kernel k, return seconds per call */
 static double run(bench_case *c, int k, int batch)
 {
@@ -90,24 +108,11 @@ static double run(bench_case *c, int k, int batch)
             mft_lu_solve(n, c->A, c->b, c->piv);
             sink += c->b[0];
             break;
-        case K_GN: {
-            /* normal equations J^T J y = -J^T r, then Cholesky (as MFT_SOLVER_GN_CHOLESKY) */
-            int a, bb, kk;
-            for (a = 0; a < n; ++a)
-                for (bb = a; bb < n; ++bb) {
-                    double s = 0.0;
-                    for (kk = 0; kk < n; ++kk) s += c->J[kk * n + a] * c->J[kk * n + bb];
-                    c->A[a * n + bb] = c->A[bb * n + a] = s + (a == bb ? 1e-12 : 0.0);
-                }
-            for (a = 0; a < n; ++a) {
-                double s = 0.0;
-                for (kk = 0; kk < n; ++kk) s -= c->J[kk * n + a] * (c->r[kk] + 1e-3);
-                c->b[a] = s;
-            }
+        case K_GN: /* normal equations, then Cholesky (as MFT_SOLVER_GN_CHOLESKY) */
+            normal_equations(c);
             mft_cholesky_solve(n, c->A, c->b);
             sink += c->b[0];
             break;
-        }
 #ifdef MFT_USE_LAPACKE
         case K_LLU:
             memcpy(c->A, c->J, sizeof(double) * (size_t)n * (size_t)n);
@@ -115,19 +120,11 @@ static double run(bench_case *c, int k, int batch)
             LAPACKE_dgesv(LAPACK_ROW_MAJOR, n, 1, c->A, n, c->piv, c->b, 1);
             sink += c->b[0];
             break;
-        case K_LCH: {
-            int a, bb, kk;
-            for (a = 0; a < n; ++a)
-                for (bb = a; bb < n; ++bb) {
-                    double s = 0.0;
-                    for (kk = 0; kk < n; ++kk) s += c->J[kk * n + a] * c->J[kk * n + bb];
-                    c->A[a * n + bb] = c->A[bb * n + a] = s + (a == bb ? 1e-12 : 0.0);
-                }
-            for (a = 0; a < n; ++a) c->b[a] = -c->r[a];
+        case K_LCH:
+            normal_equations(c);
             LAPACKE_dposv(LAPACK_ROW_MAJOR, 'U', n, 1, c->A, n, c->b, 1);
             sink += c->b[0];
             break;
-        }
 #endif
         case K_NEWTON: {
             /* one load step: 0.8 -> 0.82 N from the converged state */
