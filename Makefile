@@ -1,7 +1,8 @@
 # mft.h - build, tests, demo and benchmark. Outputs go to build/.
-#   make test    build and run every tests/*.c (C99 strict, C++, clang,
+#   make         build every example program into build/
+#   make test    build and run every tests/test_*.c (C99 strict, C++, clang,
 #                ASan/UBSan, LAPACKE when available); final "N passed, N failed"
-#   make demo    build and run examples/ramp.c (if present)
+#   make demo    build and run examples/ramp.c
 #   make bench   solver step micro-benchmark (bench/bench_step.c)
 #   make clean   remove build/
 ifeq ($(origin CC),default)
@@ -16,7 +17,7 @@ CFLAGS  := -std=c99 -O2 $(WARN) -I.
 LAPACKE := $(wildcard /usr/include/lapacke.h)
 
 .PHONY: all test demo bench clean reading-table examples
-all: test
+all: examples
 
 test:
 	@CC="$(CC)" CXX="$(CXX)" BUILD="$(BUILD)" bash tests/run_all.sh
@@ -25,11 +26,8 @@ $(BUILD):
 	@mkdir -p $(BUILD)
 
 demo: | $(BUILD)
-	@if [ -f examples/ramp.c ]; then \
-		$(CC) $(CFLAGS) examples/ramp.c -o $(BUILD)/ramp -lm && ./$(BUILD)/ramp; \
-	else \
-		echo "make demo: examples/ramp.c does not exist yet (it comes from the examples branch); nothing to run"; \
-	fi
+	$(CC) $(CFLAGS) examples/ramp.c -o $(BUILD)/ramp -lm
+	./$(BUILD)/ramp
 
 ifneq ($(LAPACKE),)
 BENCH_FLAGS := -DMFT_USE_LAPACKE

@@ -18,6 +18,9 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
+
+#define TC_PI 3.14159265358979323846
 
 static int mft_test_passed_ = 0;
 static int mft_test_failed_ = 0;

@@ -1,105 +1,137 @@
 #!/usr/bin/env bash
-# tests/run_all.sh - driven by `make test`. Builds and runs every tests/*.c
-# (C99, strict warnings), then a C++ build, a clang build, sanitizer builds of
-# the assembly and quasi-static tests, and the LAPACKE build of the solver
-# test when /usr/include/lapacke.h exists. Sums the per-file
-# "N passed, N failed" lines; a build failure or a test binary that dies
-# without its final line counts as one failure. Exits nonzero on any failure.
+# tests/run_all.sh - driven by `make test`.
+#
+# The implementation (tests/mft_impl.c) is compiled once per build variant and
+# linked into every test, as a user's program links its one
+# MFT_IMPLEMENTATION file:
+#   C99 gcc -O2 strict .......... every tests/test_*.c is built and run
+#   C++ (g++ -x c++) ............ every test built, every test run
+#   clang -std=c99 strict ....... implementation and every test compiled
+#   ASan + UBSan ................ the implementation and the listed tests run
+#   LAPACKE ..................... test_solvers with -DMFT_USE_LAPACKE
+#   header-only ................. MFT_STATIC, and every example/bench file built
+#                                 as a user builds it (implementation included)
+# A variant whose compiler or library is missing prints "skipped: ..." and
+# counts nothing. Each result line is printed as soon as it is known; the
+# closing line is "N passed, N failed". Exits nonzero on any failure.
+# Environment: CC, CXX, CLANG, BUILD; MFT_TEST_QUICK=1 runs only the C99 pass.
 set -u
 CC=${CC:-gcc}
 CXX=${CXX:-g++}
 CLANG=${CLANG:-clang}
-B=${BUILD:-build}
+B=${BUILD:-build}/tests
 WARN="-Wall -Wextra -Wpedantic -Werror"
 CFLAGS="-std=c99 -O2 $WARN -I."
+ASAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+ASAN_TESTS="test_laws test_assembly test_quasistatic test_solvers test_stability"
 mkdir -p "$B"
 total_p=0
 total_f=0
-summary=()
+T0=$(date +%s)
 
-note() { summary+=("$1"); }
+say() { printf '%s\n' "$*"; }
+secs() { awk -v a="$1" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b-a}'; }
 
-# run NAME BINARY: run a test binary, parse its final line
+# run NAME BINARY: run a test binary, read its final line, print one line
 run() {
-    local name=$1 bin=$2 log="$B/$1.log" line p f rc t0 t1
+    local name=$1 bin=$2 log="$B/$1.log" line p f rc t0
     t0=$(date +%s.%N)
     "$bin" >"$log" 2>&1
     rc=$?
-    t1=$(date +%s.%N)
     line=$(tail -n 1 "$log")
     if [[ $line =~ ^([0-9]+)\ passed,\ ([0-9]+)\ failed$ ]]; then
         p=${BASH_REMATCH[1]}; f=${BASH_REMATCH[2]}
         if [[ $rc -ne 0 && $f -eq 0 ]]; then f=1; fi
     else
         p=0; f=1
-        echo "!! $name: no final 'N passed, N failed' line (exit $rc); see $log"
+        say "!! $name: no final 'N passed, N failed' line (exit $rc); see $log"
         tail -n 20 "$log"
     fi
     if [[ $f -ne 0 ]]; then grep -E "FAIL|error|runtime error|ERROR" "$log" | head -n 30; fi
     total_p=$((total_p + p)); total_f=$((total_f + f))
-    note "$(printf '%-28s %6d passed, %3d failed  (%.1f s)' "$name" "$p" "$f" "$(awk -v a="$t0" -v b="$t1" 'BEGIN{print b-a}')")"
+    printf '  %-30s %6d passed, %3d failed  (%s s)\n' "$name" "$p" "$f" "$(secs "$t0")"
 }
 
 # build NAME CMD...: one build, counted as a failure if it does not compile
 build() {
     local name=$1; shift
     if ! "$@" >"$B/$name.build.log" 2>&1; then
-        echo "!! build failed: $name"; cat "$B/$name.build.log"
+        say "!! build failed: $name"; head -n 40 "$B/$name.build.log"
         total_f=$((total_f + 1))
-        note "$(printf '%-28s build FAILED' "$name")"
         return 1
     fi
     return 0
 }
 
-echo "== C99 ($CC) tests"
-for src in tests/*.c; do
-    name=$(basename "$src" .c)
-    build "$name" $CC $CFLAGS "$src" -o "$B/$name" -lm && run "$name" "$B/$name"
-done
+tests=()
+for src in tests/test_*.c; do tests+=("$(basename "$src" .c)"); done
 
-echo "== C++ ($CXX -x c++) build of every test, run of test_laws"
-for src in tests/*.c; do
-    name=$(basename "$src" .c)
-    build "cxx_$name" $CXX -x c++ -O1 -Wall -Wextra -Werror -I. "$src" -o "$B/cxx_$name" -lm || true
-done
-[[ -x $B/cxx_test_laws ]] && run "cxx_test_laws" "$B/cxx_test_laws"
-
-if command -v "$CLANG" >/dev/null 2>&1; then
-    echo "== clang -std=c99 strict build of every test (compile only)"
-    for src in tests/*.c; do
-        name=$(basename "$src" .c)
-        build "clang_$name" $CLANG -std=c99 $WARN -I. -fsyntax-only "$src" || true
+say "== C99 ($CC -std=c99 -O2 strict): implementation once, then each test"
+if build impl_c99 $CC $CFLAGS -c tests/mft_impl.c -o "$B/impl_c99.o"; then
+    for t in "${tests[@]}"; do
+        build "$t" $CC $CFLAGS "tests/$t.c" "$B/impl_c99.o" -o "$B/$t" -lm && run "$t" "$B/$t"
     done
 fi
 
-echo "== header-only builds: MFT_STATIC, and the examples as users build them"
-printf '#define MFT_STATIC\n#define MFT_IMPLEMENTATION\n#include "mft.h"\nint main(void){return 0;}\n' > "$B/static_check.c"
-build "static_check" $CC $CFLAGS "$B/static_check.c" -o "$B/static_check" -lm || true
-for src in examples/*.c bench/*.c; do
-    [[ -f $src ]] || continue
-    name=$(basename "$src" .c)
-    build "example_$name" $CC $CFLAGS "$src" -o "$B/ex_$name" -lm || true
-done
-
-echo "== sanitizers (-fsanitize=address,undefined)"
-for name in test_assembly test_quasistatic; do
-    [[ -f tests/$name.c ]] || continue
-    build "asan_$name" $CC -std=c99 -O1 -g $WARN -I. -fsanitize=address,undefined -fno-sanitize-recover=undefined \
-        -fno-omit-frame-pointer "tests/$name.c" -o "$B/asan_$name" -lm &&
-        ASAN_OPTIONS=detect_leaks=1 run "asan_$name" "$B/asan_$name"
-done
-
-if [[ -f /usr/include/lapacke.h && -f tests/test_solvers.c ]]; then
-    echo "== LAPACKE build of test_solvers (-DMFT_USE_LAPACKE)"
-    build "lapacke_test_solvers" $CC $CFLAGS -DMFT_USE_LAPACKE tests/test_solvers.c -o "$B/lapacke_test_solvers" -llapacke -lm &&
-        run "lapacke_test_solvers" "$B/lapacke_test_solvers"
+if [[ ${MFT_TEST_QUICK:-0} != 0 ]]; then
+    say "skipped: C++, clang, sanitizers, LAPACKE, header-only builds (MFT_TEST_QUICK=1)"
 else
-    note "lapacke_test_solvers         skipped (no /usr/include/lapacke.h or no tests/test_solvers.c)"
+    if command -v "$CXX" >/dev/null 2>&1; then
+        say "== C++ ($CXX -x c++ -O1): implementation once, every test built and run"
+        if build impl_cxx $CXX -x c++ -O1 -Wall -Wextra -Werror -I. -c tests/mft_impl.c -o "$B/impl_cxx.o"; then
+            for t in "${tests[@]}"; do
+                build "cxx_$t" $CXX -x c++ -O1 -Wall -Wextra -Werror -I. "tests/$t.c" -x none "$B/impl_cxx.o" -o "$B/cxx_$t" -lm &&
+                    run "cxx_$t" "$B/cxx_$t"
+            done
+        fi
+    else
+        say "skipped: no $CXX (C++ build; install g++ to run it)"
+    fi
+
+    if command -v "$CLANG" >/dev/null 2>&1; then
+        say "== clang -std=c99 strict: implementation and every test compiled"
+        n=0
+        build clang_impl $CLANG -std=c99 -O1 $WARN -I. -c tests/mft_impl.c -o "$B/impl_clang.o" && n=$((n + 1))
+        for t in "${tests[@]}"; do
+            build "clang_$t" $CLANG -std=c99 $WARN -I. -fsyntax-only "tests/$t.c" && n=$((n + 1))
+        done
+        say "  clang: $n of $(( ${#tests[@]} + 1 )) translation units compiled"
+    else
+        say "skipped: no $CLANG (clang build; install clang to run it)"
+    fi
+
+    say "== ASan + UBSan ($CC -O1): implementation once, then $ASAN_TESTS"
+    if build impl_asan $CC -std=c99 -O1 -g $WARN -I. $ASAN -c tests/mft_impl.c -o "$B/impl_asan.o"; then
+        for t in $ASAN_TESTS; do
+            [[ -f tests/$t.c ]] || continue
+            build "asan_$t" $CC -std=c99 -O1 -g $WARN -I. $ASAN "tests/$t.c" "$B/impl_asan.o" -o "$B/asan_$t" -lm &&
+                ASAN_OPTIONS=detect_leaks=1 run "asan_$t" "$B/asan_$t"
+        done
+    fi
+
+    if [[ -f /usr/include/lapacke.h ]]; then
+        say "== LAPACKE (-DMFT_USE_LAPACKE): test_solvers"
+        build impl_lapacke $CC $CFLAGS -DMFT_USE_LAPACKE -c tests/mft_impl.c -o "$B/impl_lapacke.o" &&
+            build lapacke_test_solvers $CC $CFLAGS -DMFT_USE_LAPACKE tests/test_solvers.c "$B/impl_lapacke.o" \
+                -o "$B/lapacke_test_solvers" -llapacke -lm &&
+            run "lapacke_test_solvers" "$B/lapacke_test_solvers"
+    else
+        say "skipped: no /usr/include/lapacke.h (LAPACKE build; apt-get install liblapacke-dev to run it)"
+    fi
+
+    say "== header-only builds as users build them: MFT_STATIC (-O2), examples and bench (-O0)"
+    printf '#define MFT_STATIC\n#define MFT_IMPLEMENTATION\n#include "mft.h"\nint main(void){return 0;}\n' > "$B/static_check.c"
+    n=0; m=0
+    build static_check $CC $CFLAGS "$B/static_check.c" -o "$B/static_check" -lm && n=$((n + 1)); m=$((m + 1))
+    for src in examples/*.c bench/*.c; do
+        [[ -f $src ]] || continue
+        name=$(basename "$src" .c); m=$((m + 1))
+        build "example_$name" $CC -std=c99 -O0 $WARN -I. "$src" -o "$B/ex_$name" -lm && n=$((n + 1))
+    done
+    say "  $n of $m programs built"
 fi
 
-echo
-echo "== summary"
-printf '%s\n' "${summary[@]}"
-echo "$total_p passed, $total_f failed"
+say
+say "== $(( $(date +%s) - T0 )) s"
+say "$total_p passed, $total_f failed"
 [[ $total_f -eq 0 ]]

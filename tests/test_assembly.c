@@ -6,7 +6,6 @@
  * unloaded structure; internal energy equals the work of the end force along
  * a quasi-static ramp below the snap. Jacobian metric: |Ja - Jfd| /
  * max(|Ja|, |Jfd|, 1e-3 * largest |entry| of the row, 1e-6), bound 1e-6. */
-#define MFT_IMPLEMENTATION
 #include "mft.h"
 #include "tests/mft_test.h"
 #include "tests/test_common.h"

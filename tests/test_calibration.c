@@ -6,7 +6,6 @@
  * seven candidate effects hidden in turn, clean data, and two effects
  * outside the candidate list. Every figure checked is computed here.
  */
-#define MFT_IMPLEMENTATION
 #define GEN_DATA_NO_MAIN
 #include "examples/gen_data.c"
 #include <time.h>

@@ -1,6 +1,5 @@
 /* tests/test_dynamic.c - inertia and the implicit time integrator (issue 3).
  * Build: cc -std=c99 -O2 -I. tests/test_dynamic.c -o test_dynamic -lm */
-#define MFT_IMPLEMENTATION
 #include "mft.h"
 #include <math.h>
 #include <stdio.h>

@@ -11,7 +11,6 @@
  * unloaded ones are -F dP/dq and -F d2P/dq2. Error metric: |a-b| / max(|a|,
  * |b|, 1e-3 * largest entry), bound 1e-6.
  * Then the MODEL-NOTES §9 claims (a)-(d), with numbers. */
-#define MFT_IMPLEMENTATION
 #include "mft.h"
 #include "tests/mft_test.h"
 #include "tests/test_common.h"
@@ -414,8 +413,8 @@ static void test_model_notes(void)
     }
     TEST_SECTION("MODEL-NOTES §9 (c): H = pi R gives H1 = pi R - l tan(beta) ~ 0.0478 mm");
     tc_model(&M, 6, NULL, NULL, 0);
-    EXPECT_NEAR(M.H, MFT__PI * 2.0, 1e-15);
-    EXPECT_NEAR(M.H1, MFT__PI * 2.0 - 3.6 * tan(MFT__PI / 3.0), 1e-14);
+    EXPECT_NEAR(M.H, TC_PI * 2.0, 1e-15);
+    EXPECT_NEAR(M.H1, TC_PI * 2.0 - 3.6 * tan(TC_PI / 3.0), 1e-14);
     EXPECT_NEAR(M.H1, 0.0478, 5e-5);
     printf("   H1 = %.6f mm, H2 = %.6f mm\n", M.H1, M.H2);
     TEST_SECTION("MODEL-NOTES §9 (d): Delta_m = gamma_m - u_m + l cancels module m's translation");

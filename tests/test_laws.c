@@ -7,7 +7,6 @@
  * wa == wb exactly, and for ends straddling 0, 1 or 2 breakpoints in both
  * orders. Relative error bound: 1e-6 (relative-plus-absolute metric, the
  * absolute floor is 1e-9 of the quantity's natural scale). */
-#define MFT_IMPLEMENTATION
 #include "mft.h"
 #include "tests/mft_test.h"
 

@@ -3,7 +3,6 @@
  * a connector with uniform elongation w = gamma carries F = f(w) H, so the
  * closed branch ends at F* = f(l1) H = 0.18 pi R, and on the open branch
  * f(gamma) = F/H on the third segment: gamma = l2 + (F/H - f(l2))/k3. */
-#define MFT_IMPLEMENTATION
 #include "mft.h"
 #include "tests/mft_test.h"
 #include "tests/test_common.h"
@@ -171,7 +170,7 @@ static void test_invalid_configs(void)
     CHK(c.helic_default.nseg = 9, MFT_ERR_LAW);
     /* zero means default: beta 0 and N = 0 are the Table S1 values (documented) */
     CHK(c.beta_deg = 0.0, MFT_OK);
-    EXPECT_NEAR(M.beta, MFT__PI / 3.0, 1e-15);
+    EXPECT_NEAR(M.beta, TC_PI / 3.0, 1e-15);
     CHK(c.n_modules = 0, MFT_OK);
     EXPECT_EQ_INT(M.N, 6);
     c = mft_config_default();

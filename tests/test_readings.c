@@ -10,9 +10,8 @@
  *    of the four-module MFT gives exactly the 8 states with every helical fold
  *    closed and the three circular folds in all combinations.
  */
-#define MFT_IMPLEMENTATION
 #include "../mft.h"
-#include "mft_test.h"
+#include "tests/mft_test.h"
 
 #include <stdlib.h>
 
@@ -79,7 +78,7 @@ static int sweep(const mft_model *M, int *found, int nfound_cap)
         if (mft_newton(M, &z, x, &o, &inf, NULL) != MFT_OK) continue;
         if (mft_stability(M, &z, x, &si, NULL, NULL) != MFT_OK || !si.stable) continue;
         for (i = 0; i < M->N; ++i)
-            if (fabs(x[3 * i + 1]) > 0.5 * MFT__PI || fabs(x[3 * i + 2]) > 0.5 * MFT__PI) ok = 0;
+            if (fabs(x[3 * i + 1]) > 0.5 * TC_PI || fabs(x[3 * i + 2]) > 0.5 * TC_PI) ok = 0;
         if (!ok) continue;
         mft_fold_states(M, x, fb);
         for (b = 0; b < nb; ++b) code = 2 * code + fb[b];

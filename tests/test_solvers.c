@@ -1,5 +1,4 @@
 /* test_solvers.c - dense kernels and the Newton solvers (sections 10-11). */
-#define MFT_IMPLEMENTATION
 #include "mft.h"
 #include "tests/mft_test.h"
 #include "tests/test_common.h"

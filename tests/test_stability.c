@@ -1,6 +1,5 @@
 /* test_stability.c - the constrained reduced-Hessian criterion (section 13)
  * against a finite perturbation test (perturb, relax with opts.relax). */
-#define MFT_IMPLEMENTATION
 #include "mft.h"
 #include "tests/mft_test.h"
 #include "tests/test_common.h"

@@ -2,8 +2,8 @@
  * enough to reason about by hand, stability of what it keeps and drops,
  * labels, the Hamming graph and BFS.
  *   cc -std=c99 -O2 -I.. test_studies.c -lm && ./a.out */
-#define MFT_IMPLEMENTATION
-#include "../mft.h"
+#include "mft.h"
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -75,6 +75,14 @@ static int count_manifold_minima(const mft_model *M)
     for (i = 1; i < 800; ++i)
         if (E[i] < HUGE_VAL && E[i] <= E[i - 1] && E[i] < E[i + 1]) ++n;
     return n;
+}
+
+static double maxabs(const double *v, int n)
+{
+    double m = 0;
+    int i;
+    for (i = 0; i < n; ++i) if (fabs(v[i]) > m) m = fabs(v[i]);
+    return m;
 }
 
 static double qdist(const double *a, const double *b, int n)
@@ -259,7 +267,7 @@ int main(void)
                 CHECK(strcmp(st[0].label, "0") == 0 && strcmp(st[1].label, "2") == 0, "%s: labels %s %s", nm, st[0].label, st[1].label);
                 CHECK(fabs(st[0].x[6]) < 1e-3, "%s: closed gamma %g", nm, st[0].x[6]);
                 CHECK(fabs(st[1].x[6] - ws) < 1e-3, "%s: open gamma %g, expected %g", nm, st[1].x[6], ws);
-                CHECK(mft__maxabs(st[1].x, 6) < 1e-3, "%s: open state angles not ~0", nm);
+                CHECK(maxabs(st[1].x, 6) < 1e-3, "%s: open state angles not ~0", nm);
             }
             check_kept_stable(&M, st, n, nm);
             check_dropped_unstable(&M, combo, 8, nm);
