@@ -38,6 +38,7 @@
  *  14 >>calibration measured data, S10 calibration, residual loop  (S10)
  *  15 >>dynamic     inertia, implicit Newton time integration      (S3, S4)
  *  16 >>studies     state sweeps, graphs, distributions, maps      (S9, S11, S12)
+ *  17 >>continuation pseudo-arclength path following, special points (S4, S9)
  *
  * UNITS: mm, N, s. Angles are radians in the API; *_deg fields are degrees.
  */
@@ -410,6 +411,153 @@ MFTDEF int mft_state_guess(const mft_model *model, const int *bits, double open_
 /* Label of a bit string (S11/Fig. S4): hex of the bits with leading zeros
  * padded to whole hex digits. buf >= (nbits+3)/4+1 bytes. */
 MFTDEF void mft_state_label(const int *bits, int nbits, char *buf);
+
+/* ======================================================================
+ * 17 >>continuation : pseudo-arclength path following (docs/MODEL.md §14).
+ *
+ * The equilibrium path is the curve R(x, lambda) = 0 in (x, lambda), where
+ * lambda is a load parameter (end force Fz, Fs, end moment M, prescribed end
+ * displacement uz) or a model parameter set by a callback. Each step
+ * predicts along the unit tangent t (weighted norm: the nq coordinates q
+ * and lambda_weight * lambda; multipliers carry no weight) and corrects by
+ * Newton on the bordered system
+ *     [ J    dR/dlambda ] [dx     ]     [ R                          ]
+ *     [ W t^T           ] [dlambda] = - [ W t^T (y - y_prev) - ds     ]
+ * (J the analytic Jacobian of mft_residual, contact complementarity rows
+ * included). The step length adapts (cut on a failed corrector or a tangent
+ * turn above ~25 deg, grown after easy steps). Between two points the
+ * driver detects
+ *   MFT_PT_FOLD    : the lambda component of the tangent changes sign
+ *                    (limit point: the load turns);
+ *   MFT_PT_BRANCH  : the number of negative reduced-Hessian eigenvalues
+ *                    changes without a turn (bifurcation);
+ *   MFT_PT_CONTACT : the set of active contacts changes;
+ * and locates each by bisection in arclength (to opts.tol_locate), stored
+ * as an extra point in path order with its kind. Every point carries its
+ * stability (constrained reduced Hessian, mft_stability) and the number of
+ * its negative eigenvalues.
+ * ==================================================================== */
+enum { MFT_PARAM_FZ = 0, MFT_PARAM_FS = 1, MFT_PARAM_M = 2, MFT_PARAM_UZ = 3, MFT_PARAM_USER = 4 };
+enum { MFT_PT_REGULAR = 0, MFT_PT_START = 1, MFT_PT_FOLD = 2, MFT_PT_BRANCH = 3, MFT_PT_CONTACT = 4,
+       MFT_PT_END = 5 };
+/* Why a path ended (mft_path.stop). */
+enum { MFT_STOP_NONE = 0, MFT_STOP_BOUND = 1, MFT_STOP_STEPS = 2, MFT_STOP_CLOSED = 3,
+       MFT_STOP_FAILED = 4, MFT_STOP_CAPACITY = 5 };
+
+typedef struct mft_path_point {
+    double lambda;      /* load parameter                                        */
+    double s;           /* arclength from the start (weighted norm)              */
+    double tl;          /* lambda component of the unit tangent (0 at a fold)    */
+    int    kind;        /* MFT_PT_*                                              */
+    int    stable;      /* 1 stable, 0 unstable, -1 not classified                */
+    int    nneg;        /* negative reduced-Hessian eigenvalues (-1 unknown)      */
+    int    ndof;        /* dimension of the reduced Hessian                       */
+    int    nactive;     /* active contacts                                       */
+    int    iterations;  /* corrector iterations                                  */
+    double min_eig;     /* smallest reduced eigenvalue (scaled coordinates)      */
+    double reaction;    /* mft_continue: axial end force [N] (the multiplier
+                           under displacement control, else Fz)                  */
+    double end_uz;      /* mft_continue: axial end displacement [mm]             */
+    char   label[20];   /* mft_continue: fold-state label (mft_state_label)      */
+    double *x;          /* (nx) state                                             */
+} mft_path_point;
+
+typedef struct mft_path {
+    int count, cap, nx;
+    int status;          /* MFT_OK, or the code of the failure                   */
+    int stop;            /* MFT_STOP_*                                           */
+    int nfold, nbranch, ncontact; /* located special points                       */
+    int nsolves;         /* linear solves of the bordered system                  */
+    mft_path_point *pt;  /* (cap)                                                */
+    void *owned;
+} mft_path;
+
+typedef struct mft_cont_opts {
+    int    max_steps;     /* continuation steps; default 400                      */
+    double ds;            /* first step length; default 0.02                      */
+    double ds_min;        /* floor of the step cut; default 1e-6                  */
+    double ds_max;        /* default 20 * ds                                       */
+    double lambda_min, lambda_max; /* stop (with an MFT_PT_END point exactly on
+                             the bound) when lambda leaves [min, max]; ignored
+                             unless lambda_min < lambda_max                        */
+    int    direction;     /* sign of the first dlambda: +1 (default, 0) or -1     */
+    double lambda_weight; /* weight of lambda in the arclength; default 1          */
+    int    max_iter;      /* corrector iterations; default 12                      */
+    double tol_res;       /* max-norm of R; default 1e-10                          */
+    double tol_locate;    /* arclength tolerance of special points; default 1e-11 */
+    int    no_locate;     /* 1: detect special points but do not locate them      */
+    int    no_stability;  /* 1: skip the reduced Hessian (no branch points)       */
+    int    stop_closed;   /* 1: stop when the path returns to its start (default 0) */
+} mft_cont_opts;
+
+/* A continuation problem given by callbacks (the MFT model is one instance,
+ * mft_continue). x has nx entries; its first nq are coordinates, the rest
+ * multipliers. residual: R (nx) and, if J != NULL, J (nx*nx row-major);
+ * returns MFT_OK or a negative code. stability (may be NULL: then the reduced
+ * Hessian is built from J, with rows nq..nx-1 as equality constraints) fills
+ * stable, nneg, ndof, min_eig, and a 64-bit mask of active contacts; dir
+ * (nq, may be NULL) gets the eigenvector of the smallest eigenvalue.
+ * annotate (may be NULL) adds problem outputs to a stored point. h_lambda:
+ * step of the central difference for dR/dlambda (0: 1e-6 (1 + |lambda|); a
+ * residual affine in lambda is differenced exactly with any step). */
+typedef struct mft_cont_problem {
+    int nx, nq;
+    int (*residual)(void *user, double lambda, const double *x, double *r, double *J);
+    int (*stability)(void *user, double lambda, const double *x, int *stable, int *nneg, int *ndof,
+                     double *min_eig, unsigned long long *active, double *dir);
+    void (*annotate)(void *user, double lambda, const double *x, mft_path_point *pt);
+    double h_lambda;
+    void *user;
+} mft_cont_problem;
+
+/* The parameter of mft_continue: which component of `load` lambda sets.
+ * MFT_PARAM_UZ implies displacement control; MFT_PARAM_USER calls
+ * set(user, lambda, model, load) on a private copy of the model and of
+ * `load` before every evaluation: it must set every field it changes from
+ * lambda alone (absolute, not incremental). */
+typedef struct mft_cont_param {
+    int      kind;        /* MFT_PARAM_*                                           */
+    mft_load load;        /* the other load components; control taken from kind
+                             (MFT_PARAM_USER: from load.control)                   */
+    int    (*set)(void *user, double lambda, mft_model *model, mft_load *load);
+    void    *user;
+} mft_cont_param;
+
+MFTDEF mft_cont_opts mft_cont_opts_default(void);
+/* Path storage: bytes for cap points of nx unknowns, init into a caller
+ * buffer, or allocate (pair with mft_path_free). */
+MFTDEF size_t mft_path_size(int nx, int cap);
+MFTDEF int    mft_path_init(mft_path *path, int nx, int cap, void *buf, size_t bytes);
+MFTDEF int    mft_path_alloc(mft_path *path, int nx, int cap);
+MFTDEF void   mft_path_free(mft_path *path);
+/* Trace the path of a callback problem from (x0, lambda0); x0 need not be
+ * converged (it is corrected at lambda0 first). Points: the start
+ * (MFT_PT_START), the regular steps, the located special points in path
+ * order, the bound (MFT_PT_END). Bounded by max_steps and the capacity;
+ * on a failure every point traced so far is kept, path->status and
+ * path->stop say why. Returns path->status. */
+MFTDEF int mft_continue_problem(const mft_cont_problem *problem, double lambda0, const double *x0,
+                                const mft_cont_opts *opts, mft_path *path);
+/* The same on the MFT model (mft_residual, mft_stability), x0 sized for the
+ * control of the parameter (mft_model_nx). */
+MFTDEF int mft_continue(const mft_model *model, const mft_cont_param *param, double lambda0,
+                        const double *x0, const mft_cont_opts *opts, mft_path *path);
+/* Branch switching: from a located MFT_PT_BRANCH point of `from`, start a
+ * new path along the critical eigenvector (sign +1 or -1) instead of the
+ * traced branch. */
+MFTDEF int mft_continue_branch(const mft_model *model, const mft_cont_param *param, const mft_path *from,
+                               int point, int sign, const mft_cont_opts *opts, mft_path *path);
+/* The snap at a fold point of a force-controlled path: the load held at the
+ * fold (pushed past it by rel_overload * |lambda|, default 1e-6 when <= 0),
+ * the state perturbed along the path tangent beyond the fold and relaxed
+ * (pseudo-transient Newton, then mft_relax_stable's escape from a saddle):
+ * x_target (nx) is the stable equilibrium the structure jumps to at
+ * *lambda_target. Returns MFT_OK, MFT_ERR_ARG if the point is not a fold,
+ * or the relaxation's failure code. */
+MFTDEF int mft_cont_jump(const mft_model *model, const mft_cont_param *param, const mft_path *path,
+                         int point, double rel_overload, double *x_target, double *lambda_target);
+
+/* >>continuation-api-end */
 
 /* >>core-api-end (sections 4-13 are declared above this line) */
 
@@ -2691,6 +2839,783 @@ MFT__DEF int mft_history_write_csv(const mft_model *M, const mft_history *h, con
     fclose(f);
     return MFT_OK;
 }
+
+/* >>continuation */
+MFT__DEF mft_cont_opts mft_cont_opts_default(void)
+{
+    mft_cont_opts o;
+    memset(&o, 0, sizeof o);
+    return o;
+}
+
+static void mft__cont_fill(mft_cont_opts *o)
+{
+    if (o->max_steps <= 0) o->max_steps = 400;
+    if (!(o->ds > 0.0)) o->ds = 0.02;
+    if (!(o->ds_min > 0.0)) o->ds_min = 1e-6;
+    if (!(o->ds_max > 0.0)) o->ds_max = 20.0 * o->ds;
+    if (o->ds_max < o->ds) o->ds_max = o->ds;
+    if (o->ds_min > o->ds) o->ds_min = o->ds;
+    if (o->direction == 0) o->direction = 1;
+    if (!(o->lambda_weight > 0.0)) o->lambda_weight = 1.0;
+    if (o->max_iter <= 0) o->max_iter = 12;
+    if (!(o->tol_res > 0.0)) o->tol_res = 1e-10;
+    if (!(o->tol_locate > 0.0)) o->tol_locate = 1e-11;
+}
+
+static int mft__cont_opts_check(const mft_cont_opts *o)
+{
+    if (o->max_steps < 0 || o->max_iter < 0 || o->ds < 0.0 || o->ds_min < 0.0 || o->ds_max < 0.0 ||
+        o->lambda_weight < 0.0 || o->tol_res < 0.0 || o->tol_locate < 0.0 || o->direction < -1 || o->direction > 1)
+        return MFT_ERR_ARG;
+    if (!mft__finite(o->ds) || !mft__finite(o->ds_min) || !mft__finite(o->ds_max) || !mft__finite(o->lambda_min) ||
+        !mft__finite(o->lambda_max) || !mft__finite(o->lambda_weight) || !mft__finite(o->tol_res) ||
+        !mft__finite(o->tol_locate))
+        return MFT_ERR_NONFINITE;
+    return MFT_OK;
+}
+
+MFT__DEF size_t mft_path_size(int nx, int cap)
+{
+    if (nx < 1 || cap < 1) return 0;
+    return (size_t)cap * (sizeof(mft_path_point) + sizeof(double) * (size_t)nx) + 16;
+}
+
+MFT__DEF int mft_path_init(mft_path *p, int nx, int cap, void *buf, size_t bytes)
+{
+    char *c = (char *)buf;
+    int i;
+    if (!p || nx < 1 || cap < 1 || !buf) return MFT_ERR_ARG;
+    if (bytes < mft_path_size(nx, cap)) return MFT_ERR_NOMEM;
+    memset(p, 0, sizeof *p);
+    p->cap = cap; p->nx = nx;
+    p->pt = (mft_path_point *)(void *)c;
+    c += sizeof(mft_path_point) * (size_t)cap;
+    for (i = 0; i < cap; ++i) {
+        memset(&p->pt[i], 0, sizeof(mft_path_point));
+        p->pt[i].x = (double *)(void *)c;
+        c += sizeof(double) * (size_t)nx;
+    }
+    return MFT_OK;
+}
+
+MFT__DEF int mft_path_alloc(mft_path *p, int nx, int cap)
+{
+    size_t b;
+    void *mem;
+    int st;
+    if (!p || nx < 1 || cap < 1) return MFT_ERR_ARG;
+    b = mft_path_size(nx, cap);
+    mem = MFT_MALLOC(b, NULL);
+    if (!mem) return MFT_ERR_NOMEM;
+    st = mft_path_init(p, nx, cap, mem, b);
+    if (st != MFT_OK) { MFT_FREE(mem, NULL); return st; }
+    p->owned = mem;
+    return MFT_OK;
+}
+
+MFT__DEF void mft_path_free(mft_path *p)
+{
+    if (p && p->owned) MFT_FREE(p->owned, NULL);
+    if (p) memset(p, 0, sizeof *p);
+}
+
+/* Workspace of one continuation run. y = (x, lambda) has n1 = nx + 1
+ * entries. The only linear-algebra call is mft__cont_lsolve. */
+typedef struct mft__cw {
+    const mft_cont_problem *pb;
+    mft_cont_opts o;
+    int nx, n1, nq, nsolves;
+    double cstep;         /* parameter length of the last corner step */
+    double *J, *B, *r, *rl, *rp, *dy, *c, *ya, *ta, *yb, *tb, *yp, *tp, *ys;
+    double *sd, *sc, *ov; /* step predictor direction, its constraint (sc.sd = 1), orientation */
+    int *piv;
+} mft__cw;
+
+/* The one linear solve of the driver (dense LU on the bordered system). */
+static int mft__cont_lsolve(mft__cw *w, double *A, double *b) { ++w->nsolves; return mft_lu_solve(w->n1, A, b, w->piv); }
+
+static int mft__cont_eval(mft__cw *w, const double *y, double *r, double *J, double *rl)
+{
+    const mft_cont_problem *pb = w->pb;
+    double lam = y[w->nx], h = pb->h_lambda > 0.0 ? pb->h_lambda : 1e-6 * (1.0 + fabs(lam));
+    int st = pb->residual(pb->user, lam, y, r, J), i;
+    if (st != MFT_OK || !rl) return st;
+    st = pb->residual(pb->user, lam + h, y, rl, NULL);
+    if (st != MFT_OK) return st;
+    st = pb->residual(pb->user, lam - h, y, w->rp, NULL);
+    if (st != MFT_OK) return st;
+    for (i = 0; i < w->nx; ++i) rl[i] = (rl[i] - w->rp[i]) / (2.0 * h);
+    return MFT_OK;
+}
+
+/* weighted inner product of two n1-vectors (q block and lambda) */
+static double mft__cont_dot(const mft__cw *w, const double *a, const double *b)
+{
+    double s = 0.0, wl = w->o.lambda_weight;
+    int i;
+    for (i = 0; i < w->nq; ++i) s += a[i] * b[i];
+    return s + wl * wl * a[w->nx] * b[w->nx];
+}
+
+/* Bordered matrix [J rl; c^T] into w->B from w->J, w->rl and c (n1). */
+static void mft__cont_border(mft__cw *w, const double *c)
+{
+    int i, k, nx = w->nx, n1 = w->n1;
+    for (i = 0; i < nx; ++i) {
+        for (k = 0; k < nx; ++k) w->B[i * n1 + k] = w->J[i * nx + k];
+        w->B[i * n1 + nx] = w->rl[i];
+    }
+    for (k = 0; k < n1; ++k) w->B[nx * n1 + k] = c[k];
+}
+
+/* Corrector: Newton on R(y) = 0, c.(y - yref) = sigma, from y (in/out).
+ * c is the weighted direction (n1). Returns MFT_OK or a negative code. */
+static int mft__cont_correct(mft__cw *w, const double *yref, const double *c, double sigma, double *y, int *iters)
+{
+    int it, i, st;
+    double rn = HUGE_VAL, g;
+    for (it = 0; it <= w->o.max_iter; ++it) {
+        st = mft__cont_eval(w, y, w->r, w->J, w->rl);
+        if (st != MFT_OK) return st;
+        rn = mft__maxabs(w->r, w->nx);
+        g = -sigma;
+        for (i = 0; i < w->n1; ++i) g += c[i] * (y[i] - yref[i]);
+        if (!mft__finite(rn) || rn > 1e8) return MFT_ERR_NOT_CONVERGED;
+        if (rn < w->o.tol_res && fabs(g) < 1e-12 * (1.0 + fabs(sigma))) { if (iters) *iters = it; return MFT_OK; }
+        if (it == w->o.max_iter) break;
+        mft__cont_border(w, c);
+        for (i = 0; i < w->nx; ++i) w->dy[i] = -w->r[i];
+        w->dy[w->nx] = -g;
+        if (mft__cont_lsolve(w, w->B, w->dy) != MFT_OK) return MFT_ERR_SINGULAR;
+        for (i = 0; i < w->n1; ++i) y[i] += w->dy[i];
+    }
+    if (iters) *iters = it;
+    return MFT_ERR_NOT_CONVERGED;
+}
+
+/* Unit tangent at y: [J rl; (W ov)^T] t = e_n1, normalised: the tangent
+ * whose weighted product with ov is positive (ov = the secant from the
+ * previous point keeps the orientation through folds and corners). */
+static int mft__cont_tangent(mft__cw *w, const double *y, const double *ov, double *t)
+{
+    int i, st;
+    double nrm, wl = w->o.lambda_weight;
+    st = mft__cont_eval(w, y, w->r, w->J, w->rl);
+    if (st != MFT_OK) return st;
+    for (i = 0; i < w->n1; ++i) w->c[i] = 0.0;
+    for (i = 0; i < w->nq; ++i) w->c[i] = ov[i];
+    w->c[w->nx] = wl * wl * ov[w->nx];
+    mft__cont_border(w, w->c);
+    for (i = 0; i < w->n1; ++i) t[i] = 0.0;
+    t[w->nx] = 1.0;
+    if (mft__cont_lsolve(w, w->B, t) != MFT_OK) return MFT_ERR_SINGULAR;
+    nrm = sqrt(mft__cont_dot(w, t, t));
+    if (!(nrm > 0.0) || !mft__finite(nrm)) return MFT_ERR_SINGULAR;
+    for (i = 0; i < w->n1; ++i) t[i] /= nrm;
+    return MFT_OK;
+}
+
+/* Tangent at y oriented along the secant y - ya. */
+static int mft__cont_tangent_from(mft__cw *w, const double *ya, const double *y, double *t)
+{
+    int i;
+    for (i = 0; i < w->n1; ++i) w->ov[i] = y[i] - ya[i];
+    return mft__cont_tangent(w, y, w->ov, t);
+}
+
+/* Reduced Hessian of a callback problem from J: q block, rows nq.. as
+ * equality constraints (null space from the eigenvectors of A^T A). */
+static int mft__cont_generic_stab(mft__cw *w, const double *y, int *stable, int *nneg, int *ndof, double *min_eig,
+                                  double *dir)
+{
+    int nx = w->nx, nq = w->nq, nc = nx - nq, i, j, k, nz = 0, st;
+    double *AtA, *V, *Z, *HZ, *ev, amax = 0.0, emax;
+    size_t q2 = (size_t)nq * (size_t)nq;
+    void *mem;
+    st = mft__cont_eval(w, y, w->r, w->J, NULL);
+    if (st != MFT_OK) return st;
+    mem = MFT_MALLOC(sizeof(double) * (4 * q2 + (size_t)nq), NULL);
+    if (!mem) return MFT_ERR_NOMEM;
+    AtA = (double *)mem; V = AtA + q2; Z = V + q2; HZ = Z + q2; ev = HZ + q2;
+    for (i = 0; i < nq; ++i)
+        for (j = 0; j < nq; ++j) {
+            double s = 0.0;
+            for (k = 0; k < nc; ++k) s += w->J[(nq + k) * nx + i] * w->J[(nq + k) * nx + j];
+            AtA[i * nq + j] = s;
+        }
+    mft_sym_eig(nq, AtA, ev, V);
+    for (i = 0; i < nq; ++i) if (fabs(ev[i]) > amax) amax = fabs(ev[i]);
+    for (i = 0; i < nq; ++i)
+        if (ev[i] <= 1e-10 * (amax > 1.0 ? amax : 1.0)) { for (j = 0; j < nq; ++j) Z[j * nq + nz] = V[j * nq + i]; ++nz; }
+    *ndof = nz; *nneg = 0; *stable = 1; *min_eig = HUGE_VAL;
+    if (nz > 0) {
+        for (i = 0; i < nq; ++i)
+            for (j = 0; j < nz; ++j) {
+                double s = 0.0;
+                for (k = 0; k < nq; ++k) s += 0.5 * (w->J[i * nx + k] + w->J[k * nx + i]) * Z[k * nq + j];
+                HZ[i * nz + j] = s;
+            }
+        for (i = 0; i < nz; ++i)
+            for (j = 0; j < nz; ++j) {
+                double s = 0.0;
+                for (k = 0; k < nq; ++k) s += Z[k * nq + i] * HZ[k * nz + j];
+                AtA[i * nz + j] = s;
+            }
+        mft_sym_eig(nz, AtA, ev, V);
+        emax = fabs(ev[0]) > fabs(ev[nz - 1]) ? fabs(ev[0]) : fabs(ev[nz - 1]);
+        if (!(emax > 0.0)) emax = 1.0;
+        for (i = 0; i < nz; ++i) if (ev[i] < -1e-9 * emax) ++*nneg;
+        *min_eig = ev[0];
+        *stable = ev[0] > 1e-9 * emax;
+        if (dir)
+            for (i = 0; i < nq; ++i) {
+                double s = 0.0;
+                for (k = 0; k < nz; ++k) s += Z[i * nq + k] * V[k * nz];
+                dir[i] = s;
+            }
+    }
+    MFT_FREE(mem, NULL);
+    return MFT_OK;
+}
+
+typedef struct mft__cpt { int stable, nneg, ndof; double min_eig; unsigned long long active; } mft__cpt;
+#define MFT__CONT_MAXEV 10
+
+static int mft__cont_classify(mft__cw *w, const double *y, mft__cpt *c, double *dir)
+{
+    const mft_cont_problem *pb = w->pb;
+    memset(c, 0, sizeof *c);
+    if (w->o.no_stability) { c->stable = -1; c->nneg = -1; }
+    if (pb->stability) {
+        int st = pb->stability(pb->user, y[w->nx], y, &c->stable, &c->nneg, &c->ndof, &c->min_eig, &c->active, dir);
+        if (w->o.no_stability) { c->stable = -1; c->nneg = -1; }
+        return st;
+    }
+    if (w->o.no_stability) return MFT_OK;
+    return mft__cont_generic_stab(w, y, &c->stable, &c->nneg, &c->ndof, &c->min_eig, dir);
+}
+
+static int mft__cont_popcount(unsigned long long v) { int n = 0; while (v) { n += (int)(v & 1ULL); v >>= 1; } return n; }
+
+static int mft__cont_store(mft__cw *w, mft_path *p, const double *y, const double *t, double s, int kind,
+                           const mft__cpt *c, int iters)
+{
+    mft_path_point *pt;
+    if (p->count >= p->cap) return MFT_ERR_CAPACITY;
+    pt = &p->pt[p->count++];
+    memcpy(pt->x, y, sizeof(double) * (size_t)w->nx);
+    pt->lambda = y[w->nx];
+    pt->s = s;
+    pt->tl = t ? t[w->nx] : 0.0;
+    pt->kind = kind;
+    pt->stable = c->stable; pt->nneg = c->nneg; pt->ndof = c->ndof; pt->min_eig = c->min_eig;
+    pt->nactive = mft__cont_popcount(c->active);
+    pt->iterations = iters;
+    pt->reaction = 0.0; pt->end_uz = 0.0; pt->label[0] = 0;
+    if (w->pb->annotate) w->pb->annotate(w->pb->user, pt->lambda, pt->x, pt);
+    if (kind == MFT_PT_FOLD) ++p->nfold;
+    if (kind == MFT_PT_BRANCH) ++p->nbranch;
+    if (kind == MFT_PT_CONTACT) ++p->ncontact;
+    return MFT_OK;
+}
+
+/* Step parametrisations: pseudo-arclength (predictor along ta, constraint
+ * W ta . (y - ya) = sigma) or a local one in coordinate i (y_i - ya_i =
+ * sigma ta_i, used where a corner of a piecewise-linear law turns the path
+ * by more than 90 degrees and no arclength hyperplane meets it ahead). */
+static void mft__cont_set_arc(mft__cw *w, const double *ta)
+{
+    int i;
+    for (i = 0; i < w->n1; ++i) { w->sd[i] = ta[i]; w->sc[i] = 0.0; }
+    for (i = 0; i < w->nq; ++i) w->sc[i] = ta[i];
+    w->sc[w->nx] = w->o.lambda_weight * w->o.lambda_weight * ta[w->nx];
+}
+static void mft__cont_set_local(mft__cw *w, const double *ta, int k)
+{
+    int i;
+    for (i = 0; i < w->n1; ++i) { w->sd[i] = ta[i]; w->sc[i] = 0.0; }
+    w->sc[k] = 1.0 / ta[k];
+}
+
+/* Point at parameter sigma of the current step from ya into y. */
+static int mft__cont_probe(mft__cw *w, const double *ya, double sigma, double *y, int *iters)
+{
+    int i;
+    for (i = 0; i < w->n1; ++i) y[i] = ya[i] + sigma * w->sd[i];
+    return mft__cont_correct(w, ya, w->sc, sigma, y, iters);
+}
+
+/* Point at parameter sigma of the current step, predicted from the
+ * converged point y0 at parameter s0 of the same step. */
+static int mft__cont_probe_from(mft__cw *w, const double *ya, const double *y0, double s0, double sigma, double *y)
+{
+    int i;
+    for (i = 0; i < w->n1; ++i) y[i] = y0[i] + (sigma - s0) * w->sd[i];
+    return mft__cont_correct(w, ya, w->sc, sigma, y, NULL);
+}
+
+/* Locate an event of `kind` inside (0, ds] of the step from ya (whose
+ * converged end is yb) by bisection on an indicator: fold -> sign of
+ * t_lambda (sa at ya), branch -> nneg, contact -> the active mask. Each
+ * probe is predicted from the nearer bracket end. The point returned lies
+ * just past the event. */
+static int mft__cont_locate(mft__cw *w, int kind, const double *ya, double a, const double *y0, double sa,
+                            const mft__cpt *ca, double ds, const double *yb, double *sig_out, double *y_out,
+                            double *t_out, mft__cpt *c_out)
+{
+    double b = ds, *ylo = w->yp;
+    int it = 0, st;
+    mft__cpt cb;
+    memcpy(ylo, y0, sizeof(double) * (size_t)w->n1);
+    memcpy(y_out, yb, sizeof(double) * (size_t)w->n1);
+    while (b - a > w->o.tol_locate && it < 100) {
+        double m = 0.5 * (a + b);
+        int same;
+        ++it;
+        st = mft__cont_probe_from(w, ya, ylo, a, m, w->ys);
+        if (st != MFT_OK) st = mft__cont_probe_from(w, ya, y_out, b, m, w->ys);
+        if (st != MFT_OK) { /* Newton cycling between the pieces of a kink: more iterations */
+            int mi = w->o.max_iter;
+            w->o.max_iter = 5 * mi;
+            st = mft__cont_probe_from(w, ya, ylo, a, m, w->ys);
+            w->o.max_iter = mi;
+        }
+        if (st != MFT_OK) return st;
+        if (kind == MFT_PT_FOLD) {
+            st = mft__cont_tangent_from(w, ya, w->ys, w->tp);
+            if (st != MFT_OK) return st;
+            same = (w->tp[w->nx] > 0.0) == (sa > 0.0);
+        } else {
+            st = mft__cont_classify(w, w->ys, &cb, NULL);
+            if (st != MFT_OK) return st;
+            same = kind == MFT_PT_BRANCH ? cb.nneg == ca->nneg : cb.active == ca->active;
+        }
+        if (same) { a = m; memcpy(ylo, w->ys, sizeof(double) * (size_t)w->n1); }
+        else { b = m; memcpy(y_out, w->ys, sizeof(double) * (size_t)w->n1); }
+    }
+    st = mft__cont_tangent_from(w, ya, y_out, t_out);
+    if (st == MFT_OK) st = mft__cont_classify(w, y_out, c_out, NULL);
+    *sig_out = b;
+    return st;
+}
+
+/* Corner step: the local parametrisation in each of the (up to 8) entries
+ * of y with the largest tangent components; the first that converges is
+ * the step (its size is the initial ds along the tangent). */
+static int mft__cont_corner(mft__cw *w, double *ds, int *iters)
+{
+    int used[MFT_STATE_MAX_X + 2], tries, i, st = MFT_ERR_NOT_CONVERGED;
+    double h = w->o.ds;
+    for (i = 0; i < w->n1 && i < MFT_STATE_MAX_X + 2; ++i) used[i] = 0;
+    for (tries = 0; tries < 8; ++tries) {
+        int k = -1;
+        double best = 0.0, wl = w->o.lambda_weight;
+        for (i = 0; i < w->n1 && i < MFT_STATE_MAX_X + 2; ++i) {
+            double v = i == w->nx ? wl * fabs(w->ta[i]) : (i < w->nq ? fabs(w->ta[i]) : 0.0);
+            if (!used[i] && v > best) { best = v; k = i; }
+        }
+        if (k < 0 || best < 1e-3) break;
+        used[k] = 1;
+        mft__cont_set_local(w, w->ta, k);
+        st = mft__cont_probe(w, w->ya, h, w->yb, iters);
+        if (st == MFT_OK) st = mft__cont_tangent_from(w, w->ya, w->yb, w->tb);
+        if (st == MFT_OK) {
+            double d;
+            for (i = 0; i < w->n1; ++i) w->ov[i] = w->yb[i] - w->ya[i];
+            d = sqrt(mft__cont_dot(w, w->ov, w->ov));
+            /* the step as a parameter of this parametrisation; ds is the length taken */
+            *ds = d > w->o.ds_min ? d : w->o.ds_min;
+            w->cstep = h;
+            return MFT_OK;
+        }
+    }
+    return st;
+}
+
+static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const double *t0, const mft_cont_opts *opts,
+                         mft_path *p)
+{
+    mft__cw w;
+    void *mem;
+    size_t n1, bytes;
+    int st, i, step, iters = 0, bounded, nev, e;
+    double ds, s = 0.0, lo, hi, sig, len;
+    mft__cpt ca, cb, cev[MFT__CONT_MAXEV];
+    double sev[MFT__CONT_MAXEV];
+    int kev[MFT__CONT_MAXEV];
+    double *yev[MFT__CONT_MAXEV], *tev[MFT__CONT_MAXEV], *ystart, *tstart;
+    memset(&w, 0, sizeof w);
+    w.pb = pb;
+    w.o = *opts;
+    mft__cont_fill(&w.o);
+    w.nx = pb->nx; w.n1 = pb->nx + 1; w.nq = pb->nq;
+    n1 = (size_t)w.n1;
+    bytes = sizeof(double) * ((size_t)w.nx * (size_t)w.nx + n1 * n1 + (18 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(int) * n1 + 64;
+    p->count = 0; p->status = MFT_OK; p->stop = MFT_STOP_NONE; p->nfold = p->nbranch = p->ncontact = 0;
+    p->nsolves = 0;
+    mem = MFT_MALLOC(bytes, NULL);
+    if (!mem) { p->status = MFT_ERR_NOMEM; p->stop = MFT_STOP_FAILED; return MFT_ERR_NOMEM; }
+    w.J = (double *)mem; w.B = w.J + (size_t)w.nx * (size_t)w.nx;
+    w.r = w.B + n1 * n1; w.rl = w.r + n1; w.rp = w.rl + n1; w.dy = w.rp + n1; w.c = w.dy + n1;
+    w.ya = w.c + n1; w.ta = w.ya + n1; w.yb = w.ta + n1; w.tb = w.yb + n1; w.yp = w.tb + n1; w.tp = w.yp + n1;
+    w.ys = w.tp + n1;
+    for (e = 0; e < MFT__CONT_MAXEV; ++e) { yev[e] = w.ys + n1 * (size_t)(1 + 2 * e); tev[e] = yev[e] + n1; }
+    ystart = tev[MFT__CONT_MAXEV - 1] + n1; tstart = ystart + n1;
+    w.sd = tstart + n1; w.sc = w.sd + n1; w.ov = w.sc + n1;
+    w.piv = (int *)(void *)(w.ov + n1);
+    bounded = w.o.lambda_min < w.o.lambda_max;
+    lo = w.o.lambda_min; hi = w.o.lambda_max;
+    ds = w.o.ds;
+    memcpy(w.ya, y0, sizeof(double) * n1);
+    if (t0) {
+        memcpy(w.ta, t0, sizeof(double) * n1);
+        st = mft__cont_eval(&w, w.ya, w.r, NULL, NULL);
+        if (st == MFT_OK && !(mft__maxabs(w.r, w.nx) < 1e3 * w.o.tol_res)) st = MFT_ERR_NOT_CONVERGED;
+    } else {
+        /* the start, corrected at fixed lambda0 */
+        memcpy(w.yb, y0, sizeof(double) * n1);
+        for (i = 0; i < w.n1; ++i) w.c[i] = 0.0;
+        w.c[w.nx] = 1.0;
+        st = mft__cont_correct(&w, w.yb, w.c, 0.0, w.ya, &iters);
+        for (i = 0; i < w.n1; ++i) w.ov[i] = 0.0;
+        w.ov[w.nx] = (double)w.o.direction;
+        if (st == MFT_OK) st = mft__cont_tangent(&w, w.ya, w.ov, w.ta);
+    }
+    if (st == MFT_OK) st = mft__cont_classify(&w, w.ya, &ca, NULL);
+    if (st == MFT_OK) st = mft__cont_store(&w, p, w.ya, w.ta, 0.0, MFT_PT_START, &ca, iters);
+    if (st != MFT_OK) { p->status = st; p->stop = MFT_STOP_FAILED; p->nsolves = w.nsolves; MFT_FREE(mem, NULL); return st; }
+    memcpy(ystart, w.ya, sizeof(double) * n1);
+    memcpy(tstart, w.ta, sizeof(double) * n1);
+    for (step = 0; step < w.o.max_steps; ++step) {
+        /* predictor-corrector, cutting the step on failure or a sharp turn */
+        w.cstep = 0.0;
+        for (;;) {
+            mft__cont_set_arc(&w, w.ta);
+            st = mft__cont_probe(&w, w.ya, ds, w.yb, &iters);
+            if (st == MFT_OK) st = mft__cont_tangent_from(&w, w.ya, w.yb, w.tb);
+            if (st == MFT_OK && mft__cont_dot(&w, w.ta, w.tb) < 0.9 && ds > 4.0 * w.o.ds_min) st = MFT_ERR_NOT_CONVERGED;
+            if (st == MFT_OK) break;
+#ifdef MFT_CONT_DEBUG
+            fprintf(stderr, "cont: step %d ds %.3g st %d lam %.9g\n", step, ds, st, w.ya[w.nx]);
+#endif
+            ds *= 0.5;
+            if (ds < w.o.ds_min) {
+                /* a corner: step in the coordinates that move most, one at a time */
+                st = mft__cont_corner(&w, &ds, &iters);
+                break;
+            }
+        }
+        if (st != MFT_OK) { p->status = st; p->stop = MFT_STOP_FAILED; break; }
+        /* sig: extent of the step in its own parameter; len: its arclength */
+        sig = w.cstep > 0.0 ? w.cstep : ds;
+        len = ds;
+        st = mft__cont_classify(&w, w.yb, &cb, NULL);
+        if (st != MFT_OK) { p->status = st; p->stop = MFT_STOP_FAILED; break; }
+        /* events of this step, located in arclength */
+        nev = 0;
+        if ((w.ta[w.nx] > 0.0) != (w.tb[w.nx] > 0.0)) kev[nev++] = MFT_PT_FOLD;
+        else if (cb.nneg >= 0 && ca.nneg >= 0 && cb.nneg != ca.nneg) kev[nev++] = MFT_PT_BRANCH;
+        if (cb.active != ca.active) kev[nev++] = MFT_PT_CONTACT;
+        for (e = 0; e < nev; ++e) {
+            if (w.o.no_locate) { sev[e] = sig; memcpy(yev[e], w.yb, sizeof(double) * n1); memcpy(tev[e], w.tb, sizeof(double) * n1); cev[e] = cb; continue; }
+            st = mft__cont_locate(&w, kev[e], w.ya, 0.0, w.ya, w.ta[w.nx], &ca, sig, w.yb, &sev[e], yev[e], tev[e], &cev[e]);
+            /* several eigenvalues crossing in one step: one branch point each */
+            while (st == MFT_OK && kev[e] == MFT_PT_BRANCH && cev[e].nneg != cb.nneg && nev < MFT__CONT_MAXEV &&
+                   sev[e] < sig * (1.0 - 1e-12)) {
+                kev[nev] = MFT_PT_BRANCH;
+                st = mft__cont_locate(&w, MFT_PT_BRANCH, w.ya, sev[e], yev[e], 0.0, &cev[e], sig, w.yb, &sev[nev],
+                                      yev[nev], tev[nev], &cev[nev]);
+                if (st != MFT_OK) { st = MFT_OK; break; } /* the ones located stand */
+                e = nev++;
+            }
+            if (st != MFT_OK) { /* not located: the step still stands */
+#ifdef MFT_CONT_DEBUG
+                fprintf(stderr, "cont: locate kind %d failed %d at lam %.9g\n", kev[e], st, w.ya[w.nx]);
+#endif
+                kev[e] = -1; st = MFT_OK;
+            }
+        }
+        /* the bound: an end point exactly on it */
+        if (bounded && (w.yb[w.nx] > hi || w.yb[w.nx] < lo)) {
+            double bnd = w.yb[w.nx] > hi ? hi : lo, la = w.ya[w.nx], fr = (bnd - la) / (w.yb[w.nx] - la);
+            int it3 = 0;
+            for (i = 0; i < w.n1; ++i) { w.yp[i] = w.ya[i] + fr * (w.yb[i] - w.ya[i]); w.c[i] = 0.0; }
+            w.c[w.nx] = 1.0;
+            st = mft__cont_correct(&w, w.ya, w.c, bnd - la, w.yp, &it3);
+            for (e = 0; e < nev; ++e)
+                if (kev[e] >= 0 && yev[e][w.nx] >= lo && yev[e][w.nx] <= hi && sev[e] < fr * sig)
+                    if (mft__cont_store(&w, p, yev[e], tev[e], s + sev[e] / sig * len, kev[e], &cev[e], 0) != MFT_OK) break;
+            if (st == MFT_OK) st = mft__cont_tangent_from(&w, w.ya, w.yp, w.tp);
+            if (st == MFT_OK) st = mft__cont_classify(&w, w.yp, &cb, NULL);
+            if (st == MFT_OK) st = mft__cont_store(&w, p, w.yp, w.tp, s + fr * len, MFT_PT_END, &cb, it3);
+            p->status = st;
+            p->stop = st == MFT_OK ? MFT_STOP_BOUND : (st == MFT_ERR_CAPACITY ? MFT_STOP_CAPACITY : MFT_STOP_FAILED);
+            break;
+        }
+        /* store the located events in arclength order, then the step */
+        for (;;) {
+            int best = -1;
+            for (e = 0; e < nev; ++e) if (kev[e] >= 0 && (best < 0 || sev[e] < sev[best])) best = e;
+            if (best < 0) break;
+            st = mft__cont_store(&w, p, yev[best], tev[best], s + sev[best] / sig * len, kev[best], &cev[best], 0);
+            kev[best] = -1;
+            if (st != MFT_OK) break;
+        }
+        if (st == MFT_OK) st = mft__cont_store(&w, p, w.yb, w.tb, s + len, MFT_PT_REGULAR, &cb, iters);
+        if (st != MFT_OK) { p->status = st; p->stop = st == MFT_ERR_CAPACITY ? MFT_STOP_CAPACITY : MFT_STOP_FAILED; break; }
+        s += len;
+        if (w.o.stop_closed && step > 2) {
+            double d2 = 0.0;
+            for (i = 0; i < w.n1; ++i) w.yp[i] = w.yb[i] - ystart[i];
+            d2 = sqrt(mft__cont_dot(&w, w.yp, w.yp));
+            if (d2 < 0.5 * ds && mft__cont_dot(&w, tstart, w.tb) > 0.0) { p->stop = MFT_STOP_CLOSED; break; }
+        }
+        memcpy(w.ya, w.yb, sizeof(double) * n1);
+        memcpy(w.ta, w.tb, sizeof(double) * n1);
+        ca = cb;
+        if (iters <= 3) ds = ds * 1.5 < w.o.ds_max ? ds * 1.5 : w.o.ds_max;
+        else if (iters >= 7) ds = ds * 0.6 > w.o.ds_min ? ds * 0.6 : w.o.ds_min;
+    }
+    if (p->stop == MFT_STOP_NONE) p->stop = MFT_STOP_STEPS;
+    p->nsolves = w.nsolves;
+    MFT_FREE(mem, NULL);
+    return p->status;
+}
+
+MFT__DEF int mft_continue_problem(const mft_cont_problem *pb, double lambda0, const double *x0,
+                                  const mft_cont_opts *opts, mft_path *p)
+{
+    mft_cont_opts o;
+    double *y;
+    int st;
+    if (!pb || !x0 || !p || !p->pt || !pb->residual || pb->nx < 1 || pb->nq < 1 || pb->nq > pb->nx) return MFT_ERR_ARG;
+    if (pb->nx != p->nx) { p->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
+    if (!mft__finite(lambda0) || !mft__finite(pb->h_lambda)) return MFT_ERR_NONFINITE;
+    o = opts ? *opts : mft_cont_opts_default();
+    st = mft__cont_opts_check(&o);
+    if (st != MFT_OK) { p->status = st; return st; }
+    y = (double *)MFT_MALLOC(sizeof(double) * ((size_t)pb->nx + 1), NULL);
+    if (!y) { p->status = MFT_ERR_NOMEM; return MFT_ERR_NOMEM; }
+    memcpy(y, x0, sizeof(double) * (size_t)pb->nx);
+    y[pb->nx] = lambda0;
+    st = mft__cont_run(pb, y, NULL, &o, p);
+    MFT_FREE(y, NULL);
+    return st;
+}
+
+/* ---- the MFT model as a continuation problem ---- */
+typedef struct mft__cctx {
+    const mft_model *M;
+    mft_model *Mw;          /* private copy for MFT_PARAM_USER */
+    mft_cont_param par;
+    int control, nx;
+    void *swork;            /* mft_stability workspace */
+} mft__cctx;
+
+static const mft_model *mft__cctx_at(mft__cctx *c, double lam, mft_load *L, int *st)
+{
+    *L = c->par.load;
+    L->control = c->control;
+    *st = MFT_OK;
+    switch (c->par.kind) {
+    case MFT_PARAM_FZ: L->Fz = lam; break;
+    case MFT_PARAM_FS: L->Fs = lam; break;
+    case MFT_PARAM_M: L->M = lam; break;
+    case MFT_PARAM_UZ: L->uz = lam; break;
+    default:
+        *st = c->par.set(c->par.user, lam, c->Mw, L);
+        L->control = c->control;
+        return c->Mw;
+    }
+    return c->M;
+}
+
+static int mft__cctx_residual(void *u, double lam, const double *x, double *r, double *J)
+{
+    mft__cctx *c = (mft__cctx *)u;
+    mft_load L;
+    int st;
+    const mft_model *M = mft__cctx_at(c, lam, &L, &st);
+    if (st != MFT_OK) return st;
+    return mft_residual(M, &L, x, r, J);
+}
+
+static int mft__cctx_stability(void *u, double lam, const double *x, int *stable, int *nneg, int *ndof,
+                               double *min_eig, unsigned long long *active, double *dir)
+{
+    mft__cctx *c = (mft__cctx *)u;
+    mft_load L;
+    mft_stability_info si;
+    int st, i, k;
+    double emax;
+    const mft_model *M = mft__cctx_at(c, lam, &L, &st);
+    if (st != MFT_OK) return st;
+    st = mft_stability(M, &L, x, &si, dir, c->swork);
+    if (st != MFT_OK) return st;
+    *stable = si.stable;
+    *ndof = si.ndof;
+    *min_eig = si.min_eig;
+    *nneg = 0;
+    if (si.ndof > 0) {
+        int nz = si.ndof < 4 * MFT_MAX_MODULES ? si.ndof : 4 * MFT_MAX_MODULES;
+        emax = fabs(si.eig[0]) > fabs(si.eig[nz - 1]) ? fabs(si.eig[0]) : fabs(si.eig[nz - 1]);
+        if (!(emax > 0.0)) emax = 1.0;
+        for (i = 0; i < nz; ++i) if (si.eig[i] < -1e-9 * emax) ++*nneg;
+    }
+    *active = 0ULL;
+    for (k = 0; k < M->nlam && k < 64; ++k) {
+        mft__sc g;
+        if (mft__contact_off(M, k)) continue;
+        mft__contact_gap(M, x, k, &g);
+        if (mft__contact_active(g.v, x[M->nq + M->nmu + k])) *active |= 1ULL << k;
+    }
+    return MFT_OK;
+}
+
+static void mft__cctx_annotate(void *u, double lam, const double *x, mft_path_point *pt)
+{
+    mft__cctx *c = (mft__cctx *)u;
+    mft_load L;
+    mft_end e;
+    int st, bits[2 * MFT_MAX_MODULES], nb;
+    const mft_model *M = mft__cctx_at(c, lam, &L, &st);
+    mft_end_outputs(M, x, &e);
+    pt->end_uz = e.uz;
+    pt->reaction = c->control == MFT_CONTROL_DISP ? -x[c->nx - 1] : L.Fz;
+    nb = mft_fold_states(M, x, bits);
+    mft_state_label(bits, nb, pt->label);
+}
+
+/* Set up the context and problem; mem receives what must be freed. */
+static int mft__cctx_init(mft__cctx *c, mft_cont_problem *pb, const mft_model *M, const mft_cont_param *par, void **mem)
+{
+    int nx;
+    size_t sw;
+    *mem = NULL;
+    if (!M || !par) return MFT_ERR_ARG;
+    if (par->kind < MFT_PARAM_FZ || par->kind > MFT_PARAM_USER) return MFT_ERR_ARG;
+    if (par->kind == MFT_PARAM_USER && !par->set) return MFT_ERR_ARG;
+    if (par->kind == MFT_PARAM_USER && par->load.control != MFT_CONTROL_FORCE && par->load.control != MFT_CONTROL_DISP)
+        return MFT_ERR_ARG;
+    memset(c, 0, sizeof *c);
+    c->M = M;
+    c->par = *par;
+    c->control = par->kind == MFT_PARAM_UZ ? MFT_CONTROL_DISP
+               : par->kind == MFT_PARAM_USER ? par->load.control : MFT_CONTROL_FORCE;
+    if (par->kind != MFT_PARAM_UZ && par->kind != MFT_PARAM_USER && par->load.control == MFT_CONTROL_DISP)
+        return MFT_ERR_ARG; /* a force parameter under displacement control */
+    nx = mft_model_nx(M, c->control);
+    c->nx = nx;
+    sw = (mft_stability_workspace_size(nx) + 15) / 16 * 16;
+    *mem = MFT_MALLOC(sw + sizeof(mft_model), NULL);
+    if (!*mem) return MFT_ERR_NOMEM;
+    c->swork = *mem;
+    c->Mw = (mft_model *)(void *)((char *)*mem + sw);
+    memcpy(c->Mw, M, sizeof *M);
+    memset(pb, 0, sizeof *pb);
+    pb->nx = nx;
+    pb->nq = M->nq;
+    pb->residual = mft__cctx_residual;
+    pb->stability = mft__cctx_stability;
+    pb->annotate = mft__cctx_annotate;
+    pb->h_lambda = par->kind == MFT_PARAM_USER ? 0.0 : 1.0; /* the loads enter R affinely: exact */
+    pb->user = c;
+    return MFT_OK;
+}
+
+MFT__DEF int mft_continue(const mft_model *M, const mft_cont_param *par, double lambda0, const double *x0,
+                          const mft_cont_opts *opts, mft_path *p)
+{
+    mft__cctx c;
+    mft_cont_problem pb;
+    void *mem;
+    int st;
+    if (!M || !par || !x0 || !p || !p->pt) return MFT_ERR_ARG;
+    st = mft__cctx_init(&c, &pb, M, par, &mem);
+    if (st != MFT_OK) { if (mem) MFT_FREE(mem, NULL); p->status = st; return st; }
+    st = mft_continue_problem(&pb, lambda0, x0, opts, p);
+    MFT_FREE(mem, NULL);
+    return st;
+}
+
+MFT__DEF int mft_continue_branch(const mft_model *M, const mft_cont_param *par, const mft_path *from, int k, int sign,
+                                 const mft_cont_opts *opts, mft_path *p)
+{
+    mft__cctx c;
+    mft_cont_problem pb;
+    mft_cont_opts o;
+    void *mem;
+    double *y, *t, nrm = 0.0, dmin;
+    int st, i, stable, nneg, ndof;
+    unsigned long long act;
+    if (!M || !par || !from || !p || !p->pt || !from->pt || k < 0 || k >= from->count || (sign != 1 && sign != -1))
+        return MFT_ERR_ARG;
+    if (from->pt[k].kind != MFT_PT_BRANCH || from->nx != p->nx) return MFT_ERR_ARG;
+    o = opts ? *opts : mft_cont_opts_default();
+    st = mft__cont_opts_check(&o);
+    if (st != MFT_OK) return st;
+    st = mft__cctx_init(&c, &pb, M, par, &mem);
+    if (st != MFT_OK) { if (mem) MFT_FREE(mem, NULL); return st; }
+    if (pb.nx != from->nx) { MFT_FREE(mem, NULL); return MFT_ERR_ARG; }
+    y = (double *)MFT_MALLOC(sizeof(double) * 2 * ((size_t)pb.nx + 1), NULL);
+    if (!y) { MFT_FREE(mem, NULL); return MFT_ERR_NOMEM; }
+    t = y + pb.nx + 1;
+    memcpy(y, from->pt[k].x, sizeof(double) * (size_t)pb.nx);
+    y[pb.nx] = from->pt[k].lambda;
+    for (i = 0; i <= pb.nx; ++i) t[i] = 0.0;
+    /* the critical eigenvector (q block) with dlambda = 0 */
+    st = mft__cctx_stability(&c, y[pb.nx], y, &stable, &nneg, &ndof, &dmin, &act, t);
+    if (st == MFT_OK) {
+        for (i = 0; i < pb.nq; ++i) nrm += t[i] * t[i];
+        nrm = sqrt(nrm);
+        if (!(nrm > 0.0)) st = MFT_ERR_SINGULAR;
+        else for (i = 0; i < pb.nq; ++i) t[i] *= sign / nrm;
+    }
+    if (st == MFT_OK) st = mft__cont_run(&pb, y, t, &o, p);
+    else p->status = st;
+    MFT_FREE(y, NULL);
+    MFT_FREE(mem, NULL);
+    return st;
+}
+
+MFT__DEF int mft_cont_jump(const mft_model *M, const mft_cont_param *par, const mft_path *path, int k,
+                           double rel_overload, double *xt, double *lam_out)
+{
+    mft__cctx c;
+    mft_cont_problem pb;
+    mft_load L;
+    mft_stability_info si;
+    void *mem;
+    const mft_path_point *pt;
+    double lam, dl, dmax = 0.0;
+    int st, i, nb;
+    if (!M || !par || !path || !path->pt || !xt || !lam_out || k < 1 || k >= path->count) return MFT_ERR_ARG;
+    pt = &path->pt[k];
+    if (pt->kind != MFT_PT_FOLD) return MFT_ERR_ARG;
+    if (!(rel_overload > 0.0)) rel_overload = 1e-6;
+    if (!mft__finite(rel_overload)) return MFT_ERR_NONFINITE;
+    st = mft__cctx_init(&c, &pb, M, par, &mem);
+    if (st != MFT_OK) { if (mem) MFT_FREE(mem, NULL); return st; }
+    if (pb.nx != path->nx) { MFT_FREE(mem, NULL); return MFT_ERR_ARG; }
+    /* loading direction: the side the path came from */
+    dl = pt->lambda >= path->pt[k - 1].lambda ? 1.0 : -1.0;
+    lam = pt->lambda + dl * rel_overload * (fabs(pt->lambda) > 1e-3 ? fabs(pt->lambda) : 1e-3);
+    /* perturb toward the side beyond the fold (the next traced point) */
+    nb = k + 1 < path->count ? k + 1 : k;
+    for (i = 0; i < pb.nq; ++i) if (fabs(path->pt[nb].x[i] - pt->x[i]) > dmax) dmax = fabs(path->pt[nb].x[i] - pt->x[i]);
+    memcpy(xt, pt->x, sizeof(double) * (size_t)pb.nx);
+    if (dmax > 0.0) for (i = 0; i < pb.nq; ++i) xt[i] += 1e-3 * (path->pt[nb].x[i] - pt->x[i]) / dmax;
+    {
+        const mft_model *Mp = mft__cctx_at(&c, lam, &L, &st);
+        if (st == MFT_OK) st = mft_relax_stable(Mp, &L, xt, NULL, &si, NULL);
+        if (st == 1) st = MFT_ERR_NOT_CONVERGED; /* ended on a saddle */
+    }
+    *lam_out = lam;
+    MFT_FREE(mem, NULL);
+    return st;
+}
+/* >>continuation-impl-end */
 
 /* >>core-impl-end (sections 4-13 are implemented above this line) */
 
