@@ -340,6 +340,8 @@ typedef struct mft_record {
     mft_energies e;
     mft_end      end;
     int          iterations, relaxed, stable;  /* stable: -1 if not tested    */
+    int          substeps;   /* Newton solves that reached this record (1 = the
+                                step was not cut)                              */
     double      *x;          /* (nx) solution                                  */
     double      *nodes;      /* (N*7*2) global nodes                           */
 } mft_record;
@@ -358,6 +360,11 @@ typedef struct mft_qs_opts {
     mft_load        load_end;   /* load at t = 1                                   */
     mft_newton_opts newton;
     int             stability;  /* 1: classify each step (default 0)               */
+    int             max_cuts;   /* a failed step is halved up to max_cuts times
+                                   (floor: the step / 2^max_cuts) before the sweep
+                                   stops; each converged part doubles the step
+                                   again, up to the nominal one; default 10       */
+    int             no_cut;     /* 1: stop at the first failed step (no cutting)   */
     void (*progress)(void *user, int step, int nsteps); /* may be NULL            */
     void           *user;
 } mft_qs_opts;
@@ -371,9 +378,12 @@ MFTDEF int    mft_history_alloc(mft_history *h, const mft_model *model, int cont
 MFTDEF void   mft_history_free(mft_history *h);
 /* Reference relaxation (clamped base only) into x (nx for load->control). */
 MFTDEF int mft_reference(const mft_model *model, int control, double *x, mft_solve_info *info);
-/* Run the sweep; the history holds record 0 (reference) and one record per
- * converged step. On a failed step the sweep stops, hist->status and
- * hist->failed_step say why, and every converged record is kept. */
+/* Run the sweep; the history holds record 0 (the equilibrium at load_start:
+ * the reference, carried to load_start first when that load is not zero)
+ * and one record per converged step. A step whose Newton solve fails is cut
+ * (see max_cuts); when it still fails at the floor the sweep stops,
+ * hist->status and hist->failed_step say why, and every converged record is
+ * kept. */
 MFTDEF int mft_quasistatic(const mft_model *model, const mft_qs_opts *opts, mft_history *hist);
 /* Write a history as CSV (one row per record). Returns MFT_OK or MFT_ERR_ARG. */
 MFTDEF int mft_history_write_csv(const mft_model *model, const mft_history *h, const char *path);
@@ -2771,13 +2781,45 @@ static void mft__store(const mft_model *M, const mft_load *load, const double *x
     }
 }
 
+/* Carry x from the equilibrium at load a to load b (loads lerped in t in
+ * [0, 1]) with step cutting: a failed solve is retried from the last
+ * converged state with half the step, down to 2^-max_cuts; each converged
+ * part doubles the step again (up to the whole). *nsub: solves that
+ * converged. On failure x is the last converged state. */
+static int mft__qs_advance(const mft_model *M, const mft_qs_opts *o, const mft_load *a, const mft_load *b, double *x,
+                           double *xprev, int nx, void *work, mft_solve_info *inf, int *nsub)
+{
+    double t = 0.0, dt = 1.0, floor_ = 1.0;
+    int st = MFT_OK, cuts = o->no_cut ? 0 : (o->max_cuts > 0 ? o->max_cuts : 10), k, guard = 0;
+    for (k = 0; k < cuts; ++k) floor_ *= 0.5;
+    *nsub = 0;
+    while (t < 1.0 && guard++ < 1000000) {
+        mft_load ld;
+        double tt = t + dt > 1.0 - 1e-12 ? 1.0 : t + dt;
+        mft__load_lerp(a, b, tt, &ld);
+        memcpy(xprev, x, sizeof(double) * (size_t)nx);
+        st = mft_newton(M, &ld, x, &o->newton, inf, work);
+        if (st != MFT_OK) {
+            memcpy(x, xprev, sizeof(double) * (size_t)nx);
+            dt *= 0.5;
+            if (dt < floor_ * (1.0 - 1e-12)) return st;
+            continue;
+        }
+        ++*nsub;
+        t = tt;
+        dt = dt * 2.0 > 1.0 ? 1.0 : dt * 2.0; /* the cut undone */
+    }
+    return st;
+}
+
 MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_history *h)
 {
     mft_qs_opts o;
     mft_solve_info inf;
     double *x, *xprev;
-    int nx, st, s;
+    int nx, st, s, nsub = 1;
     void *work;
+    mft_load l0, lprev;
     if (!M || !opts || !h || !h->rec) return MFT_ERR_ARG;
     o = *opts;
     if (o.nsteps <= 0) o.nsteps = 40;
@@ -2792,25 +2834,38 @@ MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_hi
     xprev = x + nx;
     st = mft_reference(M, o.load_end.control, x, &inf);
     if (st != MFT_OK) { h->status = st; h->failed_step = 0; MFT_FREE(work, NULL); return st; }
+    l0 = o.load_start;
+    l0.control = o.load_end.control;
     {
-        mft_load l0 = o.load_start;
-        l0.control = o.load_end.control;
-        if (l0.control == MFT_CONTROL_DISP) { mft_end e; mft_end_outputs(M, x, &e); (void)e; }
-        mft__store(M, &l0, x, nx, 0.0, &inf, &h->rec[h->count++], o.stability);
+        /* record 0 is the equilibrium at load_start: carry the unloaded
+         * reference there unless it already is one (under displacement
+         * control the reference's own end displacement is the start) */
+        mft_load z;
+        double *r = xprev, rmax = 0.0, tol = o.newton.tol_res > 0.0 ? o.newton.tol_res : 1e-9;
+        int i;
+        memset(&z, 0, sizeof z);
+        z.control = l0.control;
+        if (z.control == MFT_CONTROL_DISP) { mft_end e; mft_end_outputs(M, x, &e); z.uz = e.uz; }
+        if (mft_residual(M, &l0, x, r, NULL) != MFT_OK) rmax = HUGE_VAL;
+        else for (i = 0; i < nx; ++i) if (fabs(r[i]) > rmax) rmax = fabs(r[i]);
+        if (rmax > tol) {
+            st = mft__qs_advance(M, &o, &z, &l0, x, xprev, nx, work, &inf, &nsub);
+            if (st != MFT_OK) { h->status = st; h->failed_step = 0; MFT_FREE(work, NULL); return st; }
+        }
+        mft__store(M, &l0, x, nx, 0.0, &inf, &h->rec[h->count], o.stability);
+        h->rec[h->count++].substeps = nsub;
     }
+    lprev = l0;
     for (s = 1; s <= o.nsteps; ++s) {
         mft_load ld;
         double t = (double)s / o.nsteps;
         if (h->count >= h->cap) { h->status = MFT_ERR_CAPACITY; h->failed_step = s; break; }
         mft__load_lerp(&o.load_start, &o.load_end, t, &ld);
-        memcpy(xprev, x, sizeof(double) * (size_t)nx);
-        st = mft_newton(M, &ld, x, &o.newton, &inf, work);
-        if (st != MFT_OK) {
-            memcpy(x, xprev, sizeof(double) * (size_t)nx);
-            h->status = st; h->failed_step = s;
-            break;
-        }
-        mft__store(M, &ld, x, nx, t, &inf, &h->rec[h->count++], o.stability);
+        st = mft__qs_advance(M, &o, &lprev, &ld, x, xprev, nx, work, &inf, &nsub);
+        if (st != MFT_OK) { h->status = st; h->failed_step = s; break; }
+        mft__store(M, &ld, x, nx, t, &inf, &h->rec[h->count], o.stability);
+        h->rec[h->count++].substeps = nsub;
+        lprev = ld;
         if (o.progress) o.progress(o.user, s, o.nsteps);
     }
     MFT_FREE(work, NULL);
@@ -2994,19 +3049,18 @@ static int mft__cont_correct(mft__cw *w, const double *yref, const double *c, do
     return MFT_ERR_NOT_CONVERGED;
 }
 
-/* Unit tangent at y: [J rl; (W ov)^T] t = e_n1, normalised: the tangent
- * whose weighted product with ov is positive (ov = the secant from the
- * previous point keeps the orientation through folds and corners). */
-static int mft__cont_tangent(mft__cw *w, const double *y, const double *ov, double *t)
+/* Unit tangent at y: [J rl; c^T] t = e_n1, normalised, so that c.t > 0.
+ * c is the constraint row of the current step (w->sc): W ta for an arclength
+ * step (the orientation of the previous tangent), e_k / ta_k for a local
+ * step in coordinate k (y_k keeps moving the way it did), which keeps the
+ * orientation through folds and through corners of the laws. */
+static int mft__cont_tangent(mft__cw *w, const double *y, const double *c, double *t)
 {
     int i, st;
-    double nrm, wl = w->o.lambda_weight;
+    double nrm;
     st = mft__cont_eval(w, y, w->r, w->J, w->rl);
     if (st != MFT_OK) return st;
-    for (i = 0; i < w->n1; ++i) w->c[i] = 0.0;
-    for (i = 0; i < w->nq; ++i) w->c[i] = ov[i];
-    w->c[w->nx] = wl * wl * ov[w->nx];
-    mft__cont_border(w, w->c);
+    mft__cont_border(w, c);
     for (i = 0; i < w->n1; ++i) t[i] = 0.0;
     t[w->nx] = 1.0;
     if (mft__cont_lsolve(w, w->B, t) != MFT_OK) return MFT_ERR_SINGULAR;
@@ -3016,12 +3070,11 @@ static int mft__cont_tangent(mft__cw *w, const double *y, const double *ov, doub
     return MFT_OK;
 }
 
-/* Tangent at y oriented along the secant y - ya. */
+/* Tangent at y of the current step. */
 static int mft__cont_tangent_from(mft__cw *w, const double *ya, const double *y, double *t)
 {
-    int i;
-    for (i = 0; i < w->n1; ++i) w->ov[i] = y[i] - ya[i];
-    return mft__cont_tangent(w, y, w->ov, t);
+    (void)ya;
+    return mft__cont_tangent(w, y, w->sc, t);
 }
 
 /* Reduced Hessian of a callback problem from J: q block, rows nq.. as
@@ -3610,6 +3663,18 @@ MFT__DEF int mft_cont_jump(const mft_model *M, const mft_cont_param *par, const 
         const mft_model *Mp = mft__cctx_at(&c, lam, &L, &st);
         if (st == MFT_OK) st = mft_relax_stable(Mp, &L, xt, NULL, &si, NULL);
         if (st == 1) st = MFT_ERR_NOT_CONVERGED; /* ended on a saddle */
+        if (st == MFT_OK) {
+            /* polish to the Newton tolerance (the relaxation stops looser) */
+            mft_newton_opts no = mft_newton_opts_default();
+            mft_solve_info inf;
+            double *x2 = (double *)MFT_MALLOC(sizeof(double) * (size_t)pb.nx, NULL);
+            if (x2) {
+                memcpy(x2, xt, sizeof(double) * (size_t)pb.nx);
+                no.no_fallback = 1;
+                if (mft_newton(Mp, &L, x2, &no, &inf, NULL) == MFT_OK) memcpy(xt, x2, sizeof(double) * (size_t)pb.nx);
+                MFT_FREE(x2, NULL);
+            }
+        }
     }
     *lam_out = lam;
     MFT_FREE(mem, NULL);

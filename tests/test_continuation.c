@@ -1,0 +1,424 @@
+/* test_continuation.c - pseudo-arclength path following (section 17) and the
+ * quasi-static driver's step control (section 12).
+ *
+ * Closed-form cases (docs/MODEL.md §14): bistable folds with the Table S1
+ * trilinear law f (slopes 0.9, -0.2, 0.6 N/mm^2, breakpoints l1 = 0.2,
+ * l2 = 1.3 mm), written as callback problems whose residual is the law
+ * itself:
+ *  - one fold under its force F: R = f(w) - F. The path is F = f(w); the
+ *    limit points are the kinks of f: w = l1, F = f(l1) = 0.9 l1 = 0.18 and
+ *    w = l2, F = f(l2) = 0.18 - 0.2 (l2 - l1) = -0.04; stable iff f'(w) > 0.
+ *  - a two-fold chain in series under F (folds 1 and 2, law 2 = s * law 1,
+ *    s = 1.5): both carry F, so the limit points are the kinks of each fold:
+ *    F = 0.18 (fold 1 at l1), -0.04 (fold 1 at l2), then 0.27 and -0.06 for
+ *    fold 2 (s times), each with the other fold's w = f^-1(F) on its
+ *    current segment.
+ *  - a symmetric chain of two equal folds under a prescribed total
+ *    elongation u = w1 + w2 (multiplier F): on the symmetric branch
+ *    w1 = w2 = u/2 the reduced Hessian on the constraint's null space
+ *    (1, -1)/sqrt 2 is (f'(w1) + f'(w2))/2, which changes sign at u = 2 l1
+ *    (F = 0.18) without a turn of u: a branch point.
+ * The Table S1 MFT's first limit point is compared with the force ramp's
+ * bracket of its snap, and the jump target with the ramp's state after it. */
+#include "mft.h"
+#include "tests/mft_test.h"
+#include "tests/test_common.h"
+
+static mft_law law1, law2;
+
+static int res_one(void *u, double F, const double *x, double *r, double *J)
+{
+    (void)u;
+    r[0] = mft_law_force(&law1, x[0]) - F;
+    if (J) J[0] = mft_law_stiffness(&law1, x[0]);
+    return MFT_OK;
+}
+
+static int res_chain(void *u, double F, const double *x, double *r, double *J)
+{
+    (void)u;
+    r[0] = mft_law_force(&law1, x[0]) - F;
+    r[1] = mft_law_force(&law2, x[1]) - F;
+    if (J) {
+        J[0] = mft_law_stiffness(&law1, x[0]); J[1] = 0.0;
+        J[2] = 0.0; J[3] = mft_law_stiffness(&law2, x[1]);
+    }
+    return MFT_OK;
+}
+
+/* x = (w1, w2, F), lambda = u: Lagrangian Psi(w1) + Psi(w2) - F (w1 + w2 - u) */
+static int res_sym(void *u, double uz, const double *x, double *r, double *J)
+{
+    (void)u;
+    r[0] = mft_law_force(&law1, x[0]) - x[2];
+    r[1] = mft_law_force(&law1, x[1]) - x[2];
+    r[2] = -(x[0] + x[1] - uz);
+    if (J) {
+        memset(J, 0, 9 * sizeof(double));
+        J[0] = mft_law_stiffness(&law1, x[0]); J[2] = -1.0;
+        J[4] = mft_law_stiffness(&law1, x[1]); J[5] = -1.0;
+        J[6] = -1.0; J[7] = -1.0;
+    }
+    return MFT_OK;
+}
+
+/* w on the segment `seg` of law L where f = F */
+static double w_on_segment(const mft_law *L, int seg, double F)
+{
+    double w0 = seg == 0 ? 0.0 : L->brk[seg - 1], f0 = seg == 0 ? 0.0 : L->fb[seg - 1];
+    return w0 + (F - f0) / L->k[seg];
+}
+
+static void test_one_fold(void)
+{
+    mft_cont_problem pb;
+    mft_cont_opts o = mft_cont_opts_default();
+    mft_path p, b;
+    double x0 = 0.0, worst = 0.0, l1 = law1.brk[0], l2 = law1.brk[1];
+    double F1 = 0.9 * l1, F2 = F1 - 0.2 * (l2 - l1);
+    int i, nf = 0, stab_ok = 1, nreg = 0;
+    TEST_SECTION("one bistable fold under force: path F = f(w), limit points at the kinks");
+    memset(&pb, 0, sizeof pb);
+    pb.nx = pb.nq = 1;
+    pb.residual = res_one;
+    pb.h_lambda = 1.0;
+    o.ds = 0.05; o.lambda_min = -0.1; o.lambda_max = 0.5;
+    mft_path_alloc(&p, 1, 400);
+    EXPECT_EQ_INT(mft_continue_problem(&pb, 0.0, &x0, &o, &p), MFT_OK);
+    EXPECT_EQ_INT(p.stop, MFT_STOP_BOUND);
+    EXPECT_EQ_INT(p.nfold, 2);
+    for (i = 0; i < p.count; ++i) {
+        const mft_path_point *q = &p.pt[i];
+        double w = q->x[0];
+        worst = fmax(worst, fabs(q->lambda - mft_law_force(&law1, w)));
+        if (q->kind == MFT_PT_REGULAR) {
+            ++nreg;
+            if (q->stable != (mft_law_stiffness(&law1, w) > 0.0) || q->nneg != (q->stable ? 0 : 1)) stab_ok = 0;
+        }
+        if (q->kind == MFT_PT_FOLD) {
+            double wl = nf == 0 ? l1 : l2, Fl = nf == 0 ? F1 : F2;
+            printf("   fold %d: w = %.12f (law %.3f), F = %.12f (law %.3f)\n", nf, w, wl, q->lambda, Fl);
+            EXPECT_NEAR(w, wl, 1e-8);
+            EXPECT_NEAR(q->lambda, Fl, 1e-8);
+            ++nf;
+        }
+    }
+    printf("   %d points, max |F - f(w)| = %.2e, %d linear solves\n", p.count, worst, p.nsolves);
+    EXPECT_TRUE(worst < 1e-9);
+    EXPECT_TRUE(nreg > 10);
+    EXPECT_TRUE(stab_ok);
+    /* the end point lies on the bound, on the open branch */
+    EXPECT_NEAR(p.pt[p.count - 1].lambda, 0.5, 1e-12);
+    EXPECT_NEAR(p.pt[p.count - 1].x[0], w_on_segment(&law1, 2, 0.5), 1e-9);
+    /* back from the end: the same two folds, and the start branch again */
+    mft_path_alloc(&b, 1, 400);
+    o.direction = -1;
+    EXPECT_EQ_INT(mft_continue_problem(&pb, 0.5, p.pt[p.count - 1].x, &o, &b), MFT_OK);
+    EXPECT_EQ_INT(b.nfold, 2);
+    EXPECT_NEAR(b.pt[b.count - 1].lambda, -0.1, 1e-12);
+    EXPECT_NEAR(b.pt[b.count - 1].x[0], -0.1 / 0.9, 1e-9);
+    for (i = 0, nf = 0; i < b.count; ++i)
+        if (b.pt[i].kind == MFT_PT_FOLD) { EXPECT_NEAR(b.pt[i].lambda, nf == 0 ? F2 : F1, 1e-8); ++nf; }
+    mft_path_free(&b);
+    /* bounded in steps: the history up to the bound of steps is kept */
+    o.direction = 1; o.max_steps = 5;
+    EXPECT_EQ_INT(mft_continue_problem(&pb, 0.0, &x0, &o, &p), MFT_OK);
+    EXPECT_EQ_INT(p.stop, MFT_STOP_STEPS);
+    EXPECT_TRUE(p.count >= 6);
+    /* capacity: kept and reported */
+    {
+        mft_path s;
+        o.max_steps = 0;
+        mft_path_alloc(&s, 1, 4);
+        EXPECT_EQ_INT(mft_continue_problem(&pb, 0.0, &x0, &o, &s), MFT_ERR_CAPACITY);
+        EXPECT_EQ_INT(s.count, 4);
+        EXPECT_EQ_INT(s.stop, MFT_STOP_CAPACITY);
+        mft_path_free(&s);
+    }
+    /* bad options: an error, not a default */
+    o = mft_cont_opts_default();
+    o.ds = -1.0;
+    EXPECT_EQ_INT(mft_continue_problem(&pb, 0.0, &x0, &o, &p), MFT_ERR_ARG);
+    o.ds = 0.0; o.tol_res = NAN;
+    EXPECT_EQ_INT(mft_continue_problem(&pb, 0.0, &x0, &o, &p), MFT_ERR_NONFINITE);
+    EXPECT_EQ_INT(mft_continue_problem(NULL, 0.0, &x0, NULL, &p), MFT_ERR_ARG);
+    mft_path_free(&p);
+}
+
+static void test_chain(void)
+{
+    mft_cont_problem pb;
+    mft_cont_opts o = mft_cont_opts_default();
+    mft_path p;
+    double x0[2] = {0.0, 0.0}, l1 = law1.brk[0], l2 = law1.brk[1], s = 1.5, worst = 0.0;
+    /* limit points in path order (F, w1, w2), derived from the law: along
+     * the path dF = k1 dw1 = k2 dw2, so when fold i crosses a kink where
+     * its slope changes sign it keeps moving the same way, F turns and the
+     * other fold reverses. Starting up from 0: fold 1 peaks (0.18), reaches
+     * l2 (-0.04), fold 2 peaks (0.27, fold 1 retreating on segment 3),
+     * fold 1 re-enters its falling segment at l2 (-0.04) and leaves it at
+     * l1 (0.18) with fold 2 still falling, fold 2 reaches l2 (-0.06), then
+     * fold 1 crosses its falling segment once more (0.18, -0.04) and both
+     * stiffen on segment 3. */
+    double f1l2 = mft_law_force(&law1, l2), F[8], w1[8], w2[8];
+    int i, nf = 0;
+    TEST_SECTION("two-fold chain under force: eight limit points from the law");
+    F[0] = 0.9 * l1;  w1[0] = l1;                           w2[0] = w_on_segment(&law2, 0, F[0]);
+    F[1] = f1l2;      w1[1] = l2;                           w2[1] = w_on_segment(&law2, 0, F[1]);
+    F[2] = s * F[0];  w1[2] = w_on_segment(&law1, 2, F[2]); w2[2] = l1;
+    F[3] = f1l2;      w1[3] = l2;                           w2[3] = w_on_segment(&law2, 1, F[3]);
+    F[4] = F[0];      w1[4] = l1;                           w2[4] = w_on_segment(&law2, 1, F[4]);
+    F[5] = s * f1l2;  w1[5] = w_on_segment(&law1, 0, F[5]); w2[5] = l2;
+    F[6] = F[0];      w1[6] = l1;                           w2[6] = w_on_segment(&law2, 2, F[6]);
+    F[7] = f1l2;      w1[7] = l2;                           w2[7] = w_on_segment(&law2, 2, F[7]);
+    memset(&pb, 0, sizeof pb);
+    pb.nx = pb.nq = 2;
+    pb.residual = res_chain;
+    pb.h_lambda = 1.0;
+    o.ds = 0.05; o.lambda_min = -0.2; o.lambda_max = 0.6;
+    mft_path_alloc(&p, 2, 800);
+    EXPECT_EQ_INT(mft_continue_problem(&pb, 0.0, x0, &o, &p), MFT_OK);
+    EXPECT_EQ_INT(p.nfold, 8);
+    for (i = 0; i < p.count; ++i) {
+        const mft_path_point *q = &p.pt[i];
+        worst = fmax(worst, fmax(fabs(q->lambda - mft_law_force(&law1, q->x[0])), fabs(q->lambda - mft_law_force(&law2, q->x[1]))));
+        if (q->kind == MFT_PT_FOLD && nf < 8) {
+            printf("   fold %d: F = %.12f (law %.4f), w = (%.10f, %.10f), law (%.10f, %.10f), nneg %d\n", nf, q->lambda, F[nf],
+                   q->x[0], q->x[1], w1[nf], w2[nf], q->nneg);
+            EXPECT_NEAR(q->lambda, F[nf], 1e-8);
+            EXPECT_NEAR(q->x[0], w1[nf], 1e-8);
+            EXPECT_NEAR(q->x[1], w2[nf], 1e-8);
+            ++nf;
+        }
+    }
+    /* between the first two folds one fold is on its falling segment */
+    for (i = 0; i < p.count; ++i)
+        if (p.pt[i].kind == MFT_PT_REGULAR) {
+            int neg = (mft_law_stiffness(&law1, p.pt[i].x[0]) < 0.0) + (mft_law_stiffness(&law2, p.pt[i].x[1]) < 0.0);
+            if (p.pt[i].nneg != neg) { EXPECT_EQ_INT(p.pt[i].nneg, neg); break; }
+        }
+    printf("   %d points, max residual %.2e\n", p.count, worst);
+    EXPECT_TRUE(worst < 1e-9);
+    mft_path_free(&p);
+}
+
+static void test_symmetric_branch(void)
+{
+    mft_cont_problem pb;
+    mft_cont_opts o = mft_cont_opts_default();
+    mft_path p;
+    double x0[3] = {0.0, 0.0, 0.0}, l1 = law1.brk[0];
+    int i, nb = 0;
+    TEST_SECTION("symmetric two-fold chain under displacement: branch point where the reduced Hessian turns indefinite");
+    memset(&pb, 0, sizeof pb);
+    pb.nx = 3; pb.nq = 2;
+    pb.residual = res_sym;
+    pb.h_lambda = 1.0;
+    o.ds = 0.05; o.lambda_min = -0.1; o.lambda_max = 1.0;
+    mft_path_alloc(&p, 3, 400);
+    EXPECT_EQ_INT(mft_continue_problem(&pb, 0.0, x0, &o, &p), MFT_OK);
+    EXPECT_EQ_INT(p.nfold, 0); /* u never turns on the symmetric branch */
+    EXPECT_TRUE(p.nbranch >= 1);
+    for (i = 0; i < p.count; ++i) {
+        const mft_path_point *q = &p.pt[i];
+        EXPECT_TRUE(fabs(q->x[0] - q->x[1]) < 1e-9 || i == 0); /* stays symmetric */
+        if (q->kind == MFT_PT_BRANCH && nb++ == 0) {
+            printf("   branch point at u = %.12f (law 2 l1 = %.3f), F = %.12f (law %.3f), nneg %d -> %d, min eig %.3f\n",
+                   q->lambda, 2 * l1, q->x[2], 0.9 * l1, p.pt[i - 1].nneg, q->nneg, q->min_eig);
+            EXPECT_NEAR(q->lambda, 2.0 * l1, 1e-8);
+            EXPECT_NEAR(q->x[2], 0.9 * l1, 1e-8);
+            EXPECT_EQ_INT(p.pt[i - 1].nneg, 0);
+            EXPECT_EQ_INT(q->nneg, 1);
+            EXPECT_TRUE(p.pt[i - 1].min_eig > 0.0 && q->min_eig < 0.0);
+            EXPECT_NEAR(q->min_eig, -0.2, 1e-9); /* (f' + f')/2 on the falling segment */
+        }
+    }
+    mft_path_free(&p);
+}
+
+static int n_circ_open(const mft_model *M, const double *q)
+{
+    int bits[2 * MFT_MAX_MODULES], nb = mft_fold_states(M, q, bits), i, n = 0;
+    for (i = 1; i < nb; i += 2) n += bits[i];
+    return n;
+}
+
+static void test_mft_snap(void)
+{
+    mft_model M;
+    mft_cont_param par;
+    mft_cont_opts o = mft_cont_opts_default();
+    mft_path p;
+    mft_qs_opts qo;
+    mft_history h;
+    mft_law c;
+    double x[TC_MAXX], Ffold = 0.0, Flaw, xt[TC_MAXX], Ft = 0.0;
+    int nx, i, kf = -1, s, snap = -1;
+    TEST_SECTION("Table S1 MFT: snap force from the limit point = the force ramp's bracket; jump target");
+    tc_model(&M, 6, NULL, NULL, 0);
+    mft_law_table_s1_circ(&c);
+    Flaw = mft_law_force(&c, c.brk[0]) * M.H;
+    nx = mft_model_nx(&M, MFT_CONTROL_FORCE);
+    EXPECT_EQ_INT(mft_reference(&M, MFT_CONTROL_FORCE, x, NULL), MFT_OK);
+    memset(&par, 0, sizeof par);
+    par.kind = MFT_PARAM_FZ;
+    o.ds = 0.02; o.lambda_min = -0.5; o.lambda_max = 1.6; o.max_steps = 100;
+    mft_path_alloc(&p, nx, 400);
+    EXPECT_TRUE(mft_continue(&M, &par, 0.0, x, &o, &p) == MFT_OK || p.stop == MFT_STOP_STEPS);
+    for (i = 0; i < p.count; ++i) if (p.pt[i].kind == MFT_PT_FOLD) { kf = i; Ffold = p.pt[i].lambda; break; }
+    EXPECT_TRUE(kf > 0);
+    if (kf <= 0) { mft_path_free(&p); return; }
+    printf("   first limit point: F = %.9f N (f(l1) H = %.6f), stable before: %d, after: nneg %d\n", Ffold, Flaw,
+           p.pt[kf - 1].stable, p.pt[kf].nneg);
+    EXPECT_REL(Ffold, Flaw, 2e-3, 0.0);
+    EXPECT_EQ_INT(p.pt[kf - 1].stable, 1);
+    EXPECT_EQ_INT(p.pt[kf].nneg, 1);
+    for (i = 1; i < kf; ++i) EXPECT_TRUE(p.pt[i].lambda >= p.pt[i - 1].lambda); /* loading up to it */
+    /* the force ramp brackets it: 1 mN steps from 1.100 N (record 0 at the
+     * start load) */
+    memset(&qo, 0, sizeof qo);
+    qo.nsteps = 60;
+    qo.load_start.Fz = 1.10;
+    qo.load_end.Fz = 1.16;
+    mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, qo.nsteps + 1);
+    EXPECT_EQ_INT(mft_quasistatic(&M, &qo, &h), MFT_OK);
+    for (s = 0; s < h.count; ++s) if (n_circ_open(&M, h.rec[s].x) > 0) { snap = s; break; }
+    EXPECT_TRUE(snap > 0);
+    if (snap > 0) {
+        printf("   ramp: closed at %.4f N, snapped at %.4f N\n", h.rec[snap - 1].load.Fz, h.rec[snap].load.Fz);
+        EXPECT_TRUE(h.rec[snap - 1].load.Fz < Ffold && Ffold <= h.rec[snap].load.Fz);
+    }
+    /* the jump: relaxed from the limit point under its load, a stable state
+     * with the folds the ramp found after the snap */
+    EXPECT_EQ_INT(mft_cont_jump(&M, &par, &p, kf, 0.0, xt, &Ft), MFT_OK);
+    {
+        mft_stability_info si;
+        mft_load L;
+        memset(&L, 0, sizeof L);
+        L.Fz = Ft;
+        EXPECT_EQ_INT(mft_stability(&M, &L, xt, &si, NULL, NULL), MFT_OK);
+        EXPECT_EQ_INT(si.stable, 1);
+        printf("   jump at %.9f N: %d circular folds open (ramp after the snap: %d)\n", Ft, n_circ_open(&M, xt),
+               snap > 0 ? n_circ_open(&M, h.rec[snap].x) : -1);
+        EXPECT_NEAR(Ft, Ffold, 1e-5);
+        /* it left the closed branch as the ramp did (the ramp, relaxed from
+         * 1 mN below, may open more of the five nearly equal folds) */
+        EXPECT_TRUE(n_circ_open(&M, xt) >= 1);
+        if (snap > 0) EXPECT_TRUE(n_circ_open(&M, h.rec[snap].x) >= n_circ_open(&M, xt));
+        {
+            double r[TC_MAXX], mx = 0.0;
+            mft_residual(&M, &L, xt, r, NULL);
+            for (i = 0; i < nx; ++i) mx = fmax(mx, fabs(r[i]));
+            printf("   jump target residual %.2e\n", mx);
+            EXPECT_TRUE(mx < 1e-8);
+        }
+    }
+    EXPECT_EQ_INT(mft_cont_jump(&M, &par, &p, 0, 0.0, xt, &Ft), MFT_ERR_ARG); /* not a fold */
+    mft_history_free(&h);
+    mft_path_free(&p);
+}
+
+static void test_mft_forward_back(void)
+{
+    mft_model M;
+    mft_cont_param par;
+    mft_cont_opts o = mft_cont_opts_default();
+    mft_path p, b;
+    double x[TC_MAXX], d = 0.0;
+    int nx, i;
+    TEST_SECTION("Table S1 MFT under displacement: forward to 0.8 mm and back returns to the same state");
+    tc_model(&M, 6, NULL, NULL, 0);
+    nx = mft_model_nx(&M, MFT_CONTROL_DISP);
+    EXPECT_EQ_INT(mft_reference(&M, MFT_CONTROL_DISP, x, NULL), MFT_OK);
+    memset(&par, 0, sizeof par);
+    par.kind = MFT_PARAM_UZ;
+    o.ds = 0.05; o.lambda_min = 0.02; o.lambda_max = 0.8;
+    mft_path_alloc(&p, nx, 200);
+    mft_path_alloc(&b, nx, 200);
+    EXPECT_EQ_INT(mft_continue(&M, &par, 0.02, x, &o, &p), MFT_OK);
+    EXPECT_EQ_INT(p.stop, MFT_STOP_BOUND);
+    o.direction = -1;
+    EXPECT_EQ_INT(mft_continue(&M, &par, 0.8, p.pt[p.count - 1].x, &o, &b), MFT_OK);
+    EXPECT_EQ_INT(b.stop, MFT_STOP_BOUND);
+    EXPECT_NEAR(b.pt[b.count - 1].lambda, 0.02, 1e-12);
+    for (i = 0; i < nx; ++i) d = fmax(d, fabs(b.pt[b.count - 1].x[i] - p.pt[0].x[i]));
+    printf("   %d points out, %d back; max |x_back - x_start| = %.2e; end reaction %.6f N at uz %.4f mm\n", p.count, b.count,
+           d, p.pt[p.count - 1].reaction, p.pt[p.count - 1].end_uz);
+    EXPECT_TRUE(d < 1e-8);
+    EXPECT_NEAR(p.pt[p.count - 1].end_uz, 0.8, 1e-9); /* the constraint holds */
+    for (i = 0; i < p.count; ++i) EXPECT_EQ_INT(p.pt[i].stable, 1);
+    mft_path_free(&p);
+    mft_path_free(&b);
+}
+
+static void test_qs_step_control(void)
+{
+    mft_model M;
+    mft_qs_opts o;
+    mft_history h;
+    double r[TC_MAXX], mx = 0.0;
+    int s, i, cut = 0;
+    TEST_SECTION("quasi-static step control: a failed step is cut, record 0 is at the start load");
+    tc_model(&M, 6, NULL, NULL, 0);
+    memset(&o, 0, sizeof o);
+    o.nsteps = 2;
+    o.load_end.Fz = 1.0;
+    o.newton.max_iter = 6;      /* too few for a 0.5 N step, enough for its parts */
+    o.newton.no_fallback = 1;
+    mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, 3);
+    o.no_cut = 1;
+    EXPECT_TRUE(mft_quasistatic(&M, &o, &h) != MFT_OK);
+    EXPECT_EQ_INT(h.failed_step, 1);
+    EXPECT_EQ_INT(h.count, 1); /* the reference is kept */
+    o.no_cut = 0;
+    EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h), MFT_OK);
+    EXPECT_EQ_INT(h.count, 3);
+    for (s = 0; s < h.count; ++s) {
+        mft_residual(&M, &h.rec[s].load, h.rec[s].x, r, NULL);
+        for (i = 0; i < h.nx; ++i) mx = fmax(mx, fabs(r[i]));
+        if (h.rec[s].substeps > 1) ++cut;
+    }
+    printf("   cut steps: %d of 2 (substeps %d, %d); max residual %.2e\n", cut, h.rec[1].substeps, h.rec[2].substeps, mx);
+    EXPECT_TRUE(cut >= 1);
+    EXPECT_TRUE(mx < 1e-8);
+    EXPECT_NEAR(h.rec[2].load.Fz, 1.0, 1e-15);
+    o.max_cuts = 1; /* the floor reached: stops, history kept */
+    EXPECT_TRUE(mft_quasistatic(&M, &o, &h) != MFT_OK);
+    EXPECT_TRUE(h.count >= 1 && h.failed_step >= 1);
+    mft_history_free(&h);
+    /* record 0 of ramps that start loaded: an equilibrium at its own load */
+    {
+        int ctl;
+        for (ctl = 0; ctl < 2; ++ctl) {
+            memset(&o, 0, sizeof o);
+            o.nsteps = 4;
+            o.load_start.control = o.load_end.control = ctl;
+            if (ctl == MFT_CONTROL_FORCE) { o.load_start.Fz = 0.6; o.load_end.Fz = 0.8; }
+            else { o.load_start.uz = 0.5; o.load_end.uz = 0.7; }
+            mft_history_alloc(&h, &M, ctl, 5);
+            EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h), MFT_OK);
+            mft_residual(&M, &h.rec[0].load, h.rec[0].x, r, NULL);
+            for (i = 0, mx = 0.0; i < h.nx; ++i) mx = fmax(mx, fabs(r[i]));
+            printf("   %s start: record 0 residual %.2e, end uz %.6f\n", ctl ? "displacement" : "force", mx, h.rec[0].end.uz);
+            EXPECT_TRUE(mx < 1e-8);
+            if (ctl == MFT_CONTROL_DISP) EXPECT_NEAR(h.rec[0].end.uz, 0.5, 1e-8);
+            else EXPECT_NEAR(h.rec[0].end.reaction, 0.6, 1e-15);
+            mft_history_free(&h);
+        }
+    }
+}
+
+int main(void)
+{
+    double k[3] = {0.9, -0.2, 0.6}, b[2] = {0.2, 1.3}, k2[3] = {1.35, -0.3, 0.9};
+    printf("test_continuation (mft %s)\n", mft_version());
+    mft_law_trilinear(&law1, k, b);
+    mft_law_trilinear(&law2, k2, b);
+    test_one_fold();
+    test_chain();
+    test_symmetric_branch();
+    test_mft_snap();
+    test_mft_forward_back();
+    test_qs_step_control();
+    return mft_test_report();
+}
