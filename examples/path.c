@@ -1,0 +1,329 @@
+/* path.c - the Table S1 MFT's force-displacement path through its snaps.
+ *
+ * 1. Pseudo-arclength continuation in the end force Fz (mft_continue) from
+ *    the unloaded reference, -0.5 N <= Fz <= 1.6 N: stable and unstable
+ *    parts, limit points (the load turns), branch points, contact changes.
+ * 2. The same equilibria traced under a prescribed end displacement
+ *    (0 <= uz <= 8 mm): stability under displacement control, branch points.
+ * 3. The force-controlled ramp (mft_quasistatic) up to 1.6 N and back down
+ *    to -0.5 N, and the snaps it makes, reported as what they are: the limit
+ *    point where the loading branch ends, the state it jumps to
+ *    (mft_cont_jump: relaxed under the limit load), and the return limit
+ *    point of the branch jumped to (continued down from the target), which
+ *    closes the hysteresis loop.
+ *
+ *   cc -O2 -I.. path.c -lm && ./a.out [outdir]        (default out/)
+ *   ./a.out --compress                                 -10 mm compression runs
+ * Writes path.csv, path_disp.csv, path_ramp.csv, path.svg. */
+#if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 200809L
+#endif
+#ifdef _WIN32
+#include <direct.h>
+#define ex_mkdir(p) _mkdir(p)
+#else
+#include <sys/stat.h>
+#define ex_mkdir(p) mkdir((p), 0777)
+#endif
+#define MFT_IMPLEMENTATION
+#include "../mft.h"
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static const char *kind_name(int k)
+{
+    static const char *n[] = {"regular", "start", "fold", "branch", "contact", "end"};
+    return k >= 0 && k <= 5 ? n[k] : "?";
+}
+
+static void write_path_csv(const char *file, const mft_path *p, const char *param)
+{
+    FILE *f = fopen(file, "w");
+    int i;
+    if (!f) return;
+    fprintf(f, "point,%s,s,kind,stable,nneg,end_uz,reaction,label\n", param);
+    for (i = 0; i < p->count; ++i) {
+        const mft_path_point *q = &p->pt[i];
+        fprintf(f, "%d,%.10g,%.8g,%s,%d,%d,%.10g,%.10g,%s\n", i, q->lambda, q->s, kind_name(q->kind), q->stable, q->nneg,
+                q->end_uz, q->reaction, q->label);
+    }
+    fclose(f);
+}
+
+/* ---- minimal SVG plotting -------------------------------------------- */
+typedef struct panel { double x0, y0, w, h, umin, umax, fmin, fmax; } panel;
+static double px(const panel *P, double u) { return P->x0 + P->w * (u - P->umin) / (P->umax - P->umin); }
+static double py(const panel *P, double F) { return P->y0 + P->h * (P->fmax - F) / (P->fmax - P->fmin); }
+
+static void axes(FILE *f, const panel *P, const char *title)
+{
+    double t;
+    fprintf(f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"none\" stroke=\"#444\"/>\n", P->x0, P->y0, P->w, P->h);
+    fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"13\">%s</text>\n", P->x0, P->y0 - 8, title);
+    for (t = 0.0; t <= P->umax + 1e-9; t += 1.0) {
+        fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#eee\"/>\n", px(P, t), P->y0, px(P, t), P->y0 + P->h);
+        fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"10\" text-anchor=\"middle\">%g</text>\n", px(P, t), P->y0 + P->h + 13, t);
+    }
+    for (t = -0.5; t <= P->fmax + 1e-9; t += 0.5) {
+        fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\"/>\n", P->x0, py(P, t), P->x0 + P->w, py(P, t), t == 0.0 ? "#999" : "#eee");
+        fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"10\" text-anchor=\"end\">%.1f</text>\n", P->x0 - 4, py(P, t) + 3, t);
+    }
+    fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"11\" text-anchor=\"middle\">end displacement u_z [mm]</text>\n", P->x0 + P->w / 2, P->y0 + P->h + 28);
+    fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"11\" transform=\"rotate(-90 %.1f %.1f)\" text-anchor=\"middle\">axial end force [N]</text>\n",
+            P->x0 - 34, P->y0 + P->h / 2, P->x0 - 34, P->y0 + P->h / 2);
+}
+
+/* the path as runs of equal stability: stable solid, unstable dashed */
+static void draw_path(FILE *f, const panel *P, const mft_path *p, const char *cs, const char *cu)
+{
+    int i = 0;
+    while (i + 1 < p->count) {
+        int st = p->pt[i + 1].stable, j = i;
+        fprintf(f, "<polyline fill=\"none\" stroke=\"%s\" stroke-width=\"%s\"%s points=\"", st ? cs : cu, st ? "2" : "1.5",
+                st ? "" : " stroke-dasharray=\"5,3\"");
+        fprintf(f, "%.1f,%.1f ", px(P, p->pt[i].end_uz), py(P, p->pt[i].reaction));
+        while (j + 1 < p->count && p->pt[j + 1].stable == st) {
+            ++j;
+            fprintf(f, "%.1f,%.1f ", px(P, p->pt[j].end_uz), py(P, p->pt[j].reaction));
+        }
+        fprintf(f, "\"/>\n");
+        i = j;
+    }
+    for (i = 0; i < p->count; ++i) {
+        const mft_path_point *q = &p->pt[i];
+        double x = px(P, q->end_uz), y = py(P, q->reaction);
+        if (q->kind == MFT_PT_FOLD)
+            fprintf(f, "<path d=\"M%.1f,%.1f l4.5,7.5 l-9,0 z\" fill=\"black\"/>\n", x, y - 5);
+        else if (q->kind == MFT_PT_BRANCH)
+            fprintf(f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"7\" height=\"7\" fill=\"#1a9a3a\"/>\n", x - 3.5, y - 3.5);
+        else if (q->kind == MFT_PT_CONTACT)
+            fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"2.5\" fill=\"none\" stroke=\"#777\"/>\n", x, y);
+    }
+}
+
+/* ---- the -10 mm compression runs (step control) ------------------------ */
+static int compress_runs(void)
+{
+    static const double Cs[6] = {1.3 / 0.9, 0.5, 1.0, 2.0, 4.0, 1.3 / 0.9};
+    static const int Ns[6] = {6, 6, 6, 6, 6, 4}, steps[4] = {10, 20, 40, 80};
+    int v, k, ok = 0, okadm = 0, first = 0, total = 0, cut;
+    for (cut = 1; cut >= 0; --cut) {
+        ok = okadm = first = total = 0;
+        for (v = 0; v < 6; ++v)
+            for (k = 0; k < 4; ++k) {
+                mft_config cfg = mft_config_default();
+                mft_model M;
+                char msg[200];
+                mft_qs_opts o;
+                mft_history h;
+                int st, i;
+                double pm = 0.0;
+                cfg.n_modules = Ns[v];
+                mft_law_linear(&cfg.helic_default, 0.9 * Cs[v]);
+                if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return 1; }
+                memset(&o, 0, sizeof o);
+                o.nsteps = steps[k];
+                o.no_cut = !cut;
+                o.load_start.control = o.load_end.control = MFT_CONTROL_DISP;
+                o.load_end.uz = -10.0;
+                if (mft_history_alloc(&h, &M, MFT_CONTROL_DISP, o.nsteps + 1) != MFT_OK) return 1;
+                st = mft_quasistatic(&M, &o, &h);
+                ++total;
+                for (i = 0; i < M.N; ++i) {
+                    const double *x = h.rec[h.count - 1].x;
+                    if (fabs(x[3 * i + 1]) > pm) pm = fabs(x[3 * i + 1]);
+                    if (fabs(x[3 * i + 2]) > pm) pm = fabs(x[3 * i + 2]);
+                }
+                if (st == MFT_OK) { ++ok; if (pm <= 1.0) ++okadm; }
+                else if (h.failed_step == 1) ++first;
+                printf("  %s N=%d C=%.3f nsteps=%2d: %-6s records %2d, end uz %8.4f mm, reaction %9.4g N, max |phi| %8.3f rad\n",
+                       cut ? "cut" : "no-cut", Ns[v], Cs[v], steps[k], st == MFT_OK ? "ok" : "FAILED", h.count,
+                       h.rec[h.count - 1].end.uz, h.rec[h.count - 1].end.reaction, pm);
+                mft_history_free(&h);
+            }
+        printf("%s: %d of %d runs reach -10 mm (%d with every |phi| <= 1 rad); %d fail at the first step\n",
+               cut ? "with step cutting" : "without step cutting", ok, total, okadm, first);
+    }
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    const char *dir = "out";
+    char path[512], msg[200];
+    mft_config cfg = mft_config_default();
+    mft_model M;
+    mft_cont_param par, pard;
+    mft_cont_opts o = mft_cont_opts_default();
+    mft_path pf, pd, ret;
+    mft_qs_opts qo;
+    mft_history up, down;
+    double x[MFT_STATE_MAX_X + 1], xt[MFT_STATE_MAX_X + 1], lt;
+    int nx, nxd, i, nsnap = 0, nbr = 0;
+    mft_path br[2];
+    clock_t t0;
+    FILE *f;
+    if (argc > 1 && strcmp(argv[1], "--compress") == 0) return compress_runs();
+    if (argc > 1) dir = argv[1];
+    (void)ex_mkdir(dir);
+    if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return 1; }
+    nx = mft_model_nx(&M, MFT_CONTROL_FORCE);
+    nxd = mft_model_nx(&M, MFT_CONTROL_DISP);
+
+    /* 1. continuation in Fz */
+    memset(&par, 0, sizeof par);
+    par.kind = MFT_PARAM_FZ;
+    o.ds = 0.02; o.lambda_min = -0.5; o.lambda_max = 1.6; o.max_steps = 3000;
+    if (mft_path_alloc(&pf, nx, 4000) != MFT_OK || mft_reference(&M, MFT_CONTROL_FORCE, x, NULL) != MFT_OK) return 1;
+    t0 = clock();
+    mft_continue(&M, &par, 0.0, x, &o, &pf);
+    printf("force continuation: %d points, %d limit points, %d branch points, %d contact changes, %d linear solves, "
+           "%.2f s (%s)\n", pf.count, pf.nfold, pf.nbranch, pf.ncontact, pf.nsolves, (double)(clock() - t0) / CLOCKS_PER_SEC,
+           pf.status == MFT_OK ? "reached the bound" : mft_result_string(pf.status));
+    for (i = 0; i < pf.count; ++i)
+        if (pf.pt[i].kind == MFT_PT_FOLD || pf.pt[i].kind == MFT_PT_BRANCH)
+            printf("  %-6s Fz = %9.6f N  uz = %7.4f mm  state %s  negative eigenvalues after: %d\n", kind_name(pf.pt[i].kind),
+                   pf.pt[i].lambda, pf.pt[i].end_uz, pf.pt[i].label, pf.pt[i].nneg);
+    snprintf(path, sizeof path, "%s/path.csv", dir);
+    write_path_csv(path, &pf, "Fz");
+
+    /* 2. the same equilibria under displacement control */
+    memset(&pard, 0, sizeof pard);
+    pard.kind = MFT_PARAM_UZ;
+    o.lambda_min = 0.0; o.lambda_max = 8.0;
+    if (mft_path_alloc(&pd, nxd, 4000) != MFT_OK || mft_reference(&M, MFT_CONTROL_DISP, x, NULL) != MFT_OK) return 1;
+    t0 = clock();
+    mft_continue(&M, &pard, 0.0, x, &o, &pd);
+    printf("displacement continuation: %d points, %d limit points, %d branch points, %d contact changes, %.2f s (%s)\n",
+           pd.count, pd.nfold, pd.nbranch, pd.ncontact, (double)(clock() - t0) / CLOCKS_PER_SEC,
+           pd.status == MFT_OK ? "reached the bound" : mft_result_string(pd.status));
+    for (i = 0; i < pd.count; ++i)
+        if (pd.pt[i].kind == MFT_PT_FOLD || pd.pt[i].kind == MFT_PT_BRANCH)
+            printf("  %-6s uz = %7.4f mm  F = %9.6f N  state %s  negative eigenvalues after: %d\n", kind_name(pd.pt[i].kind),
+                   pd.pt[i].lambda, pd.pt[i].reaction, pd.pt[i].label, pd.pt[i].nneg);
+    snprintf(path, sizeof path, "%s/path_disp.csv", dir);
+    write_path_csv(path, &pd, "uz");
+    /* branch switching at the first branch point: the branches that leave
+     * the symmetric one there, in both senses of the critical mode */
+    nbr = 0;
+    for (i = 0; i < pd.count && nbr == 0; ++i)
+        if (pd.pt[i].kind == MFT_PT_BRANCH) {
+            int sg;
+            for (sg = -1; sg <= 1; sg += 2) {
+                mft_path *b = &br[nbr];
+                if (mft_path_alloc(b, nxd, 4000) != MFT_OK) return 1;
+                mft_continue_branch(&M, &pard, &pd, i, sg, &o, b);
+                printf("  switched at uz = %.4f mm (sense %+d): %d points, %d limit, %d branch points, end uz %.4f mm, F %.4f N, "
+                       "state %s, stable %d (%s)\n", pd.pt[i].lambda, sg, b->count, b->nfold, b->nbranch,
+                       b->pt[b->count - 1].lambda, b->pt[b->count - 1].reaction, b->pt[b->count - 1].label,
+                       b->pt[b->count - 1].stable, b->status == MFT_OK ? "ok" : mft_result_string(b->status));
+                ++nbr;
+            }
+        }
+
+    /* 3. the force ramp up and down; the snaps as limit point + jump + return */
+    memset(&qo, 0, sizeof qo);
+    qo.nsteps = 80; qo.load_end.Fz = 1.6; qo.stability = 1;
+    if (mft_history_alloc(&up, &M, MFT_CONTROL_FORCE, qo.nsteps + 1) != MFT_OK) return 1;
+    mft_quasistatic(&M, &qo, &up);
+    qo.nsteps = 105; qo.load_start.Fz = 1.6; qo.load_end.Fz = -0.5;
+    if (mft_history_alloc(&down, &M, MFT_CONTROL_FORCE, qo.nsteps + 1) != MFT_OK) return 1;
+    mft_quasistatic(&M, &qo, &down);
+    printf("force ramp: up %d records (%s), down %d records (%s)\n", up.count, up.status ? mft_result_string(up.status) : "ok",
+           down.count, down.status ? mft_result_string(down.status) : "ok");
+    for (i = 1; i < up.count; ++i)
+        if (fabs(up.rec[i].end.uz - up.rec[i - 1].end.uz) > 0.3)
+            printf("  ramp up jumps between %.3f and %.3f N: uz %.4f -> %.4f mm\n", up.rec[i - 1].load.Fz, up.rec[i].load.Fz,
+                   up.rec[i - 1].end.uz, up.rec[i].end.uz);
+    for (i = 1; i < down.count; ++i)
+        if (fabs(down.rec[i].end.uz - down.rec[i - 1].end.uz) > 0.3)
+            printf("  ramp down jumps between %.3f and %.3f N: uz %.4f -> %.4f mm\n", down.rec[i - 1].load.Fz,
+                   down.rec[i].load.Fz, down.rec[i - 1].end.uz, down.rec[i].end.uz);
+    snprintf(path, sizeof path, "%s/path_ramp.csv", dir);
+    f = fopen(path, "w");
+    if (f) {
+        fprintf(f, "leg,record,Fz,end_uz,stable\n");
+        for (i = 0; i < up.count; ++i) fprintf(f, "up,%d,%.8g,%.8g,%d\n", i, up.rec[i].load.Fz, up.rec[i].end.uz, up.rec[i].stable);
+        for (i = 0; i < down.count; ++i) fprintf(f, "down,%d,%.8g,%.8g,%d\n", i, down.rec[i].load.Fz, down.rec[i].end.uz, down.rec[i].stable);
+        fclose(f);
+    }
+    /* the first limit point where the stable loading branch ends */
+    mft_path_alloc(&ret, nx, 2000);
+    {
+        mft_end e;
+        int bits[64], nb;
+        double Fup = 0.0;
+        char lab[20];
+        for (i = 1; i < pf.count; ++i)
+            if (pf.pt[i].kind == MFT_PT_FOLD && pf.pt[i - 1].stable == 1) break;
+        if (i < pf.count && mft_cont_jump(&M, &par, &pf, i, 0.0, xt, &lt) == MFT_OK) {
+            mft_end_outputs(&M, xt, &e);
+            nb = mft_fold_states(&M, xt, bits);
+            mft_state_label(bits, nb, lab);
+            printf("snap (loading): limit point Fz = %.6f N at uz = %.4f mm (state %s) -> jumps to uz = %.4f mm (state %s, stable)\n",
+                   pf.pt[i].lambda, pf.pt[i].end_uz, pf.pt[i].label, e.uz, lab);
+            ++nsnap;
+            Fup = pf.pt[i].lambda;
+            /* the branch jumped to, unloaded until it ends: the return limit point */
+            o.lambda_min = -0.5; o.lambda_max = 1.6; o.direction = -1;
+            mft_continue(&M, &par, lt, xt, &o, &ret);
+            for (i = 1; i < ret.count; ++i)
+                if (ret.pt[i].kind == MFT_PT_FOLD && ret.pt[i - 1].stable == 1) break;
+            if (i < ret.count && mft_cont_jump(&M, &par, &ret, i, 0.0, xt, &lt) == MFT_OK) {
+                mft_end_outputs(&M, xt, &e);
+                nb = mft_fold_states(&M, xt, bits);
+                mft_state_label(bits, nb, lab);
+                printf("snap (unloading): limit point Fz = %.6f N at uz = %.4f mm (state %s) -> jumps to uz = %.4f mm (state %s, stable)\n",
+                       ret.pt[i].lambda, ret.pt[i].end_uz, ret.pt[i].label, e.uz, lab);
+                printf("hysteresis loop: loading snaps at %.6f N, unloading snaps back at %.6f N\n", Fup, ret.pt[i].lambda);
+                ++nsnap;
+            }
+        }
+    }
+
+    /* picture */
+    snprintf(path, sizeof path, "%s/path.svg", dir);
+    f = fopen(path, "w");
+    if (!f) return 1;
+    {
+        panel A = {60, 50, 520, 380, 0.0, 9.5, -0.6, 1.7}, B = {680, 50, 520, 380, 0.0, 9.5, -0.6, 1.7};
+        fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1240\" height=\"530\" font-family=\"Helvetica,Arial\">\n"
+                   "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n");
+        axes(f, &A, "Table S1 MFT, continuation in the end force (stability under force control)");
+        draw_path(f, &A, &pf, "#1f5fbf", "#d03020");
+        /* the ramp: records and jumps */
+        for (i = 0; i < up.count; ++i)
+            fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"2\" fill=\"#f08a00\"/>\n", px(&A, up.rec[i].end.uz), py(&A, up.rec[i].load.Fz));
+        for (i = 0; i < down.count; ++i)
+            fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"2\" fill=\"#8a2be2\"/>\n", px(&A, down.rec[i].end.uz), py(&A, down.rec[i].load.Fz));
+        for (i = 1; i < up.count; ++i)
+            if (fabs(up.rec[i].end.uz - up.rec[i - 1].end.uz) > 0.3)
+                fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#f08a00\" stroke-width=\"1.5\" stroke-dasharray=\"2,2\"/>\n",
+                        px(&A, up.rec[i - 1].end.uz), py(&A, up.rec[i - 1].load.Fz), px(&A, up.rec[i].end.uz), py(&A, up.rec[i].load.Fz));
+        for (i = 1; i < down.count; ++i)
+            if (fabs(down.rec[i].end.uz - down.rec[i - 1].end.uz) > 0.3)
+                fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#8a2be2\" stroke-width=\"1.5\" stroke-dasharray=\"2,2\"/>\n",
+                        px(&A, down.rec[i - 1].end.uz), py(&A, down.rec[i - 1].load.Fz), px(&A, down.rec[i].end.uz), py(&A, down.rec[i].load.Fz));
+        axes(f, &B, "prescribed end displacement (stability under displacement control)");
+        for (i = 0; i < nbr; ++i) draw_path(f, &B, &br[i], "#1f5fbf", "#d03020");
+        draw_path(f, &B, &pd, "#1f5fbf", "#d03020");
+        /* legend */
+        fprintf(f, "<g font-size=\"11\" transform=\"translate(60,490)\">"
+                   "<line x1=\"0\" y1=\"0\" x2=\"24\" y2=\"0\" stroke=\"#1f5fbf\" stroke-width=\"2\"/><text x=\"30\" y=\"4\">stable</text>"
+                   "<line x1=\"90\" y1=\"0\" x2=\"114\" y2=\"0\" stroke=\"#d03020\" stroke-width=\"1.5\" stroke-dasharray=\"5,3\"/><text x=\"120\" y=\"4\">unstable</text>"
+                   "<path d=\"M196,-5 l4.5,7.5 l-9,0 z\"/><text x=\"206\" y=\"4\">limit point</text>"
+                   "<rect x=\"282\" y=\"-3.5\" width=\"7\" height=\"7\" fill=\"#1a9a3a\"/><text x=\"296\" y=\"4\">branch point</text>"
+                   "<circle cx=\"384\" cy=\"0\" r=\"2.5\" fill=\"none\" stroke=\"#777\"/><text x=\"392\" y=\"4\">contact change</text>"
+                   "<circle cx=\"490\" cy=\"0\" r=\"2.5\" fill=\"#f08a00\"/><text x=\"498\" y=\"4\">force ramp up (jumps dotted)</text>"
+                   "<circle cx=\"670\" cy=\"0\" r=\"2.5\" fill=\"#8a2be2\"/><text x=\"678\" y=\"4\">force ramp down</text></g>\n");
+        fprintf(f, "</svg>\n");
+    }
+    fclose(f);
+    printf("wrote %s/path.csv, path_disp.csv, path_ramp.csv, path.svg (%d snaps reported)\n", dir, nsnap);
+    mft_path_free(&pf); mft_path_free(&pd); mft_path_free(&ret);
+    for (i = 0; i < nbr; ++i) mft_path_free(&br[i]);
+    mft_history_free(&up); mft_history_free(&down);
+    return 0;
+}
