@@ -452,7 +452,7 @@ enum { MFT_PT_REGULAR = 0, MFT_PT_START = 1, MFT_PT_FOLD = 2, MFT_PT_BRANCH = 3,
        MFT_PT_END = 5 };
 /* Why a path ended (mft_path.stop). */
 enum { MFT_STOP_NONE = 0, MFT_STOP_BOUND = 1, MFT_STOP_STEPS = 2, MFT_STOP_CLOSED = 3,
-       MFT_STOP_FAILED = 4, MFT_STOP_CAPACITY = 5 };
+       MFT_STOP_FAILED = 4, MFT_STOP_CAPACITY = 5, MFT_STOP_USER = 6 };
 
 typedef struct mft_path_point {
     double lambda;      /* load parameter                                        */
@@ -498,6 +498,16 @@ typedef struct mft_cont_opts {
     int    no_locate;     /* 1: detect special points but do not locate them      */
     int    no_stability;  /* 1: skip the reduced Hessian (no branch points)       */
     int    stop_closed;   /* 1: stop when the path returns to its start (default 0) */
+    int    no_contact;    /* 1: contact changes are not reported as points        */
+    int  (*stop)(void *user, double lambda, const double *x); /* may be NULL: a
+                             nonzero return ends the path after that point
+                             (MFT_STOP_USER)                                       */
+    void  *stop_user;
+    int    corner_after;  /* > 0: try the corner step (a local parametrisation,
+                             see docs/MODEL.md §14) after this many cuts instead
+                             of only at ds_min: faster through the kinks of the
+                             laws, but near-coincident branches can be swapped;
+                             default 0                                             */
 } mft_cont_opts;
 
 /* A continuation problem given by callbacks (the MFT model is one instance,
@@ -2920,7 +2930,7 @@ static void mft__cont_fill(mft_cont_opts *o)
 
 static int mft__cont_opts_check(const mft_cont_opts *o)
 {
-    if (o->max_steps < 0 || o->max_iter < 0 || o->ds < 0.0 || o->ds_min < 0.0 || o->ds_max < 0.0 ||
+    if (o->max_steps < 0 || o->max_iter < 0 || o->corner_after < 0 || o->ds < 0.0 || o->ds_min < 0.0 || o->ds_max < 0.0 ||
         o->lambda_weight < 0.0 || o->tol_res < 0.0 || o->tol_locate < 0.0 || o->direction < -1 || o->direction > 1)
         return MFT_ERR_ARG;
     if (!mft__finite(o->ds) || !mft__finite(o->ds_min) || !mft__finite(o->ds_max) || !mft__finite(o->lambda_min) ||
@@ -3037,6 +3047,7 @@ static int mft__cont_correct(mft__cw *w, const double *yref, const double *c, do
         g = -sigma;
         for (i = 0; i < w->n1; ++i) g += c[i] * (y[i] - yref[i]);
         if (!mft__finite(rn) || rn > 1e8) return MFT_ERR_NOT_CONVERGED;
+        if (it >= 6 && rn > 1e-4) return MFT_ERR_NOT_CONVERGED; /* cycling between law pieces */
         if (rn < w->o.tol_res && fabs(g) < 1e-12 * (1.0 + fabs(sigma))) { if (iters) *iters = it; return MFT_OK; }
         if (it == w->o.max_iter) break;
         mft__cont_border(w, c);
@@ -3254,12 +3265,11 @@ static int mft__cont_locate(mft__cw *w, int kind, const double *ya, double a, co
 }
 
 /* Corner step: the local parametrisation in each of the (up to 8) entries
- * of y with the largest tangent components; the first that converges is
- * the step (its size is the initial ds along the tangent). */
-static int mft__cont_corner(mft__cw *w, double *ds, int *iters)
+ * of y with the largest tangent components; the first that converges
+ * within dmax of ya is the step (parameter h along the tangent). */
+static int mft__cont_corner(mft__cw *w, double h, double dmax, double *ds, int *iters)
 {
     int used[MFT_STATE_MAX_X + 2], tries, i, st = MFT_ERR_NOT_CONVERGED;
-    double h = w->o.ds;
     for (i = 0; i < w->n1 && i < MFT_STATE_MAX_X + 2; ++i) used[i] = 0;
     for (tries = 0; tries < 8; ++tries) {
         int k = -1;
@@ -3277,6 +3287,7 @@ static int mft__cont_corner(mft__cw *w, double *ds, int *iters)
             double d;
             for (i = 0; i < w->n1; ++i) w->ov[i] = w->yb[i] - w->ya[i];
             d = sqrt(mft__cont_dot(w, w->ov, w->ov));
+            if (d > dmax) { st = MFT_ERR_NOT_CONVERGED; continue; } /* landed elsewhere */
             /* the step as a parameter of this parametrisation; ds is the length taken */
             *ds = d > w->o.ds_min ? d : w->o.ds_min;
             w->cstep = h;
@@ -3292,7 +3303,7 @@ static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const dou
     mft__cw w;
     void *mem;
     size_t n1, bytes;
-    int st, i, step, iters = 0, bounded, nev, e;
+    int st, i, step, iters = 0, bounded, nev, e, ncut;
     double ds, s = 0.0, lo, hi, sig, len;
     mft__cpt ca, cb, cev[MFT__CONT_MAXEV];
     double sev[MFT__CONT_MAXEV];
@@ -3343,6 +3354,7 @@ static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const dou
     for (step = 0; step < w.o.max_steps; ++step) {
         /* predictor-corrector, cutting the step on failure or a sharp turn */
         w.cstep = 0.0;
+        ncut = 0;
         for (;;) {
             mft__cont_set_arc(&w, w.ta);
             st = mft__cont_probe(&w, w.ya, ds, w.yb, &iters);
@@ -3353,10 +3365,14 @@ static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const dou
             fprintf(stderr, "cont: step %d ds %.3g st %d lam %.9g\n", step, ds, st, w.ya[w.nx]);
 #endif
             ds *= 0.5;
-            if (ds < w.o.ds_min) {
-                /* a corner: step in the coordinates that move most, one at a time */
-                st = mft__cont_corner(&w, &ds, &iters);
-                break;
+            if ((++ncut == w.o.corner_after && ncut > 0) || ds < w.o.ds_min) {
+                /* a corner: step in the coordinates that move most, one at a
+                 * time (at the floor, and after corner_after cuts if set) */
+                double ds_keep = ds;
+                if (ds < w.o.ds_min) st = mft__cont_corner(&w, w.o.ds, HUGE_VAL, &ds, &iters);
+                else st = mft__cont_corner(&w, ds, 3.0 * ds, &ds, &iters);
+                if (st == MFT_OK || ds_keep < w.o.ds_min) break;
+                ds = ds_keep;
             }
         }
         if (st != MFT_OK) { p->status = st; p->stop = MFT_STOP_FAILED; break; }
@@ -3369,7 +3385,7 @@ static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const dou
         nev = 0;
         if ((w.ta[w.nx] > 0.0) != (w.tb[w.nx] > 0.0)) kev[nev++] = MFT_PT_FOLD;
         else if (cb.nneg >= 0 && ca.nneg >= 0 && cb.nneg != ca.nneg) kev[nev++] = MFT_PT_BRANCH;
-        if (cb.active != ca.active) kev[nev++] = MFT_PT_CONTACT;
+        if (cb.active != ca.active && !w.o.no_contact) kev[nev++] = MFT_PT_CONTACT;
         for (e = 0; e < nev; ++e) {
             if (w.o.no_locate) { sev[e] = sig; memcpy(yev[e], w.yb, sizeof(double) * n1); memcpy(tev[e], w.tb, sizeof(double) * n1); cev[e] = cb; continue; }
             st = mft__cont_locate(&w, kev[e], w.ya, 0.0, w.ya, w.ta[w.nx], &ca, sig, w.yb, &sev[e], yev[e], tev[e], &cev[e]);
@@ -3418,6 +3434,7 @@ static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const dou
         if (st == MFT_OK) st = mft__cont_store(&w, p, w.yb, w.tb, s + len, MFT_PT_REGULAR, &cb, iters);
         if (st != MFT_OK) { p->status = st; p->stop = st == MFT_ERR_CAPACITY ? MFT_STOP_CAPACITY : MFT_STOP_FAILED; break; }
         s += len;
+        if (w.o.stop && w.o.stop(w.o.stop_user, w.yb[w.nx], w.yb)) { p->stop = MFT_STOP_USER; break; }
         if (w.o.stop_closed && step > 2) {
             double d2 = 0.0;
             for (i = 0; i < w.n1; ++i) w.yp[i] = w.yb[i] - ystart[i];

@@ -3,20 +3,32 @@
  * trilinear circular law, SPC/TPC alternating, H = pi R), stiffness ratio
  * C = k_helic / 0.9 (k_helic varied, circular law fixed).
  *
- * At each prescribed end displacement uz (MFT_CONTROL_DISP) every distinct
- * equilibrium found from
- *   (a) the 2^(N-1) circular fold-state seeds (helical folds closed: with a
- *       linear helical law a helical fold has no open phase), and
- *   (b) the equilibria of the previous uz (continuation),
- * and (c) deflated Newton (mft_newton_deflated) from every fold-state seed
- * with all roots found so far at that uz,
- * by plain Newton (relax = 0, no_fallback = 1, so unstable equilibria are
- * found too; a fold-state seed on which it fails is first relaxed unloaded
- * and then solved again by plain Newton), classified with mft_stability. No arclength:
- * branches that neither seeds nor deflation reach are missed (docs/STUDIES.md §6).
+ * For each C the equilibrium branches over the prescribed end displacement
+ * uz in [0.02, 8] mm are traced by pseudo-arclength continuation
+ * (mft_continue, MFT_PARAM_UZ), stable and unstable parts alike, through
+ * limit points (uz turns: snap-backs) and branch points:
+ *   (a) seeds: the 2^(N-1) circular fold-state combinations (helical folds
+ *       closed: a linear helical law has no open phase), solved by plain
+ *       Newton at uz = 0.02, 2, 4, 6, 8 mm (a seed on which it fails is
+ *       relaxed unloaded first); a seed equilibrium that lies on a branch
+ *       already traced is dropped, any other starts a new branch, traced
+ *       both ways until it leaves [0.02, 8] mm, closes, or 800 steps;
+ *   (b) branch switching at every located branch point (both senses of the
+ *       critical mode); a switched path whose first points lie on a branch
+ *       already traced is dropped.
+ * The equilibria at the 33 displacements of the former map are where the
+ * branches cross them (each crossing corrected by Newton at that uz,
+ * classified by mft_stability). Admissible = every |phi| <= 1 rad and no
+ * contact gap below -1e-3 mm (drawn grey, not counted, otherwise).
  *
- *   cc -O2 -I.. s9_map.c -lm && ./a.out [outdir]
- * Writes s9_map.csv and s9_map.svg. */
+ * With --compare the former map (isolated Newton solves from fold-state
+ * seeds, the previous displacement's roots and deflation, kept below as
+ * old_map) is run too and each of its equilibria is looked up among the
+ * branch crossings.
+ *
+ *   cc -O2 -I.. s9_map.c -lm && ./a.out [outdir] [--compare]
+ * Writes s9_map.csv (branch crossings), s9_branches.csv (the traced points)
+ * and s9_map.svg; with --compare also s9_map_old.csv. */
 #if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
 #define _POSIX_C_SOURCE 200809L
 #endif
@@ -37,8 +49,18 @@
 #define NU 33
 #define NC 5
 #define MAXEQ 96
+#define MAXB 160    /* traced paths per C */
+#define PCAP 1600   /* points per path while it is traced (then shrunk) */
 
 typedef struct eq { double x[MFT_STATE_MAX_X + 1]; int stable; double force; char label[20]; } eq;
+
+static const double Cs[NC] = {0.5, 1.0, 1.3 / 0.9, 2.0, 4.0};
+static eq found[NC][NU][MAXEQ];   /* the former map's equilibria (--compare) */
+static int nfound[NC][NU];
+static eq cross[NC][NU][MAXEQ];   /* branch crossings of the grid */
+static int ncross[NC][NU];
+
+static double grid_uz(int iu) { return iu == 0 ? 0.02 : 8.0 * iu / (NU - 1); }
 
 static double qd(const double *a, const double *b, int n)
 {
@@ -68,28 +90,23 @@ static int admissible(const mft_model *M, const double *x)
     return 1;
 }
 
-int main(int argc, char **argv)
+static double old_map(const char *dir)
 {
-    const char *dir = argc > 1 ? argv[1] : "out";
-    (void)ex_mkdir(dir); /* default output directory out/ (exists -> fine) */
-    static const double Cs[NC] = {0.5, 1.0, 1.3 / 0.9, 2.0, 4.0};
-    static eq found[NC][NU][MAXEQ];
-    static int nfound[NC][NU];
     char path[512], msg[160];
     int ic, iu, k, totfail = 0, totsolve = 0, ndefl = 0, ndeflnew = 0, nrej = 0;
-    double fmin = 1e300, fmax = -1e300, umax = 8.0;
+    double umax = 8.0;
     clock_t t0 = clock();
     FILE *f;
-    snprintf(path, sizeof path, "%s/s9_map.csv", dir);
+    snprintf(path, sizeof path, "%s/s9_map_old.csv", dir);
     f = fopen(path, "w");
-    if (!f) return 1;
+    if (!f) return -1.0;
     fprintf(f, "C,k_helic,uz,index,label,stable,reaction,min_eig,source\n");
     for (ic = 0; ic < NC; ++ic) {
         mft_config cfg = mft_config_default();
         mft_model M;
         int nx, ncomb;
         mft_law_linear(&cfg.helic_default, 0.9 * Cs[ic]);
-        if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return 1; }
+        if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return -1.0; }
         nx = mft_model_nx(&M, MFT_CONTROL_DISP);
         ncomb = 1 << (M.N - 1);
         for (iu = 0; iu < NU; ++iu) {
@@ -145,8 +162,6 @@ int main(int argc, char **argv)
                     e->stable = si.stable;
                     e->force = -x[nx - 1];
                     mft_state_label(bits, nb, e->label);
-                    if (e->force < fmin) fmin = e->force;
-                    if (e->force > fmax) fmax = e->force;
                     fprintf(f, "%.6g,%.6g,%.6g,%d,%s,%d,%.9g,%.6g,%s\n", Cs[ic], 0.9 * Cs[ic], uz, nfound[ic][iu] - 1,
                             e->label, e->stable, e->force, si.min_eig, s < ncomb ? "seed" : "continuation");
                 }
@@ -180,8 +195,6 @@ int main(int argc, char **argv)
                     e->stable = si.stable;
                     e->force = -x[nx - 1];
                     mft_state_label(bits, nb, e->label);
-                    if (e->force < fmin) fmin = e->force;
-                    if (e->force > fmax) fmax = e->force;
                     ++ndeflnew;
                     fprintf(f, "%.6g,%.6g,%.6g,%d,%s,%d,%.9g,%.6g,deflation\n", Cs[ic], 0.9 * Cs[ic], uz, nfound[ic][iu] - 1,
                             e->label, e->stable, e->force, si.min_eig);
@@ -192,49 +205,372 @@ int main(int argc, char **argv)
             int ns = 0, nu = 0;
             for (iu = 0; iu < NU; ++iu)
                 for (k = 0; k < nfound[ic][iu]; ++k) { if (found[ic][iu][k].stable) ++ns; else ++nu; }
-            printf("C = %.3f (k_helic = %.3f): %d stable and %d unstable equilibria over %d displacements\n", Cs[ic],
+            printf("old map C = %.3f (k_helic = %.3f): %d stable and %d unstable equilibria over %d displacements\n", Cs[ic],
                    0.9 * Cs[ic], ns, nu, NU);
         }
     }
     fclose(f);
-    printf("%d converged equilibria rejected as inadmissible (|phi| > 1 rad or a gap < -1e-3 mm)\n", nrej);
-    printf("%d Newton solves, %d did not converge; deflation: %d runs, %d new equilibria; %.1f s\n", totsolve, totfail,
+    printf("old map: %d converged equilibria rejected as inadmissible (|phi| > 1 rad or a gap < -1e-3 mm)\n", nrej);
+    printf("old map: %d Newton solves, %d did not converge; deflation: %d runs, %d new equilibria; %.1f s\n", totsolve, totfail,
            ndefl, ndeflnew, (double)(clock() - t0) / CLOCKS_PER_SEC);
+    return (double)(clock() - t0) / CLOCKS_PER_SEC;
+}
+
+/* ---- the map on continuation ------------------------------------------ */
+typedef struct cmap {
+    mft_path p[MAXB];
+    int np, nseed_new, nseed_on, nswitch, nswitch_new;
+    int nfold, nbranch, nsolves;
+} cmap;
+static cmap maps[NC];
+
+static int newton_at(const mft_model *M, double uz, double *x)
+{
+    mft_load ld;
+    mft_newton_opts o = mft_newton_opts_default();
+    mft_solve_info inf;
+    memset(&ld, 0, sizeof ld);
+    ld.control = MFT_CONTROL_DISP;
+    ld.uz = uz;
+    o.relax = 0; o.no_fallback = 1; o.max_iter = 40; o.tol_res = 1e-9;
+    return mft_newton(M, &ld, x, &o, &inf, NULL);
+}
+
+/* Does equilibrium x at uz lie on path P? Segments of P that straddle uz are
+ * interpolated, the interpolant is corrected by Newton at uz and compared. */
+static int on_path(const mft_model *M, const mft_path *P, double uz, const double *x, int nx)
+{
+    int i, k;
+    double y[MFT_STATE_MAX_X + 1];
+    for (i = 0; i + 1 < P->count; ++i) {
+        double a = P->pt[i].lambda, b = P->pt[i + 1].lambda, t;
+        if ((a - uz) * (b - uz) > 0.0 || a == b) continue;
+        t = (uz - a) / (b - a);
+        for (k = 0; k < nx; ++k) y[k] = P->pt[i].x[k] + t * (P->pt[i + 1].x[k] - P->pt[i].x[k]);
+        if (qd(y, x, M->nq) > 0.2) continue;
+        if (newton_at(M, uz, y) != MFT_OK) continue;
+        if (qd(y, x, M->nq) < 1e-5) return 1;
+    }
+    return 0;
+}
+
+static int on_map(const mft_model *M, const cmap *c, double uz, const double *x, int nx)
+{
+    int b;
+    for (b = 0; b < c->np; ++b) if (on_path(M, &c->p[b], uz, x, nx)) return 1;
+    return 0;
+}
+
+/* A path ends where it leaves the admissible set or runs into a branch
+ * already traced (checked every 8th point: the rest of that branch is on
+ * the map). */
+typedef struct stopper { const mft_model *M; const cmap *c; const mft_path *self; int nx, calls, merged; } stopper;
+/* keep only the points traced */
+static void shrink(mft_path *P)
+{
+    mft_path q;
+    int i, nx = P->nx;
+    if (P->count < 1 || mft_path_alloc(&q, nx, P->count) != MFT_OK) return;
+    for (i = 0; i < P->count; ++i) {
+        double *x = q.pt[i].x;
+        q.pt[i] = P->pt[i];
+        q.pt[i].x = x;
+        memcpy(x, P->pt[i].x, sizeof(double) * (size_t)nx);
+    }
+    q.count = P->count; q.status = P->status; q.stop = P->stop; q.nfold = P->nfold; q.nbranch = P->nbranch;
+    q.ncontact = P->ncontact; q.nsolves = P->nsolves;
+    mft_path_free(P);
+    *P = q;
+}
+
+static int stop_check(void *u, double uz, const double *x)
+{
+    stopper *s = (stopper *)u;
+    if (!admissible(s->M, x)) return 1;
+    if (++s->calls % 8 == 0) {
+        if (on_map(s->M, s->c, uz, x, s->nx)) { s->merged = 1; return 1; }
+        /* or into its own earlier part (a loop entered at a crossing) */
+        if (s->self->count > 40) {
+            mft_path head = *s->self;
+            head.count -= 30;
+            if (on_path(s->M, &head, uz, x, s->nx)) { s->merged = 2; return 1; }
+        }
+    }
+    return 0;
+}
+
+static void trace(const mft_model *M, const mft_cont_param *par, cmap *c, double uz, const double *x, int nx, int dir)
+{
+    mft_cont_opts o = mft_cont_opts_default();
+    mft_path *P;
+    stopper st;
+    if (c->np >= MAXB) return;
+    P = &c->p[c->np];
+    st.M = M; st.c = c; st.self = P; st.nx = nx; st.calls = 0; st.merged = 0;
+    if (mft_path_alloc(P, nx, PCAP) != MFT_OK) return;
+    o.ds = 0.02; o.ds_max = 0.25; o.lambda_min = 0.02; o.lambda_max = 8.0; o.max_steps = 800;
+    o.direction = dir; o.stop_closed = 1; o.no_contact = 1; o.tol_locate = 1e-7; o.corner_after = 3;
+    o.stop = stop_check; o.stop_user = &st;
+    mft_continue(M, par, uz, x, &o, P);
+    shrink(P);
+    c->nfold += P->nfold; c->nbranch += P->nbranch; c->nsolves += P->nsolves;
+    ++c->np;
+}
+
+static double new_map(void)
+{
+    static const double useed[5] = {0.02, 2.0, 4.0, 6.0, 8.0};
+    clock_t t0 = clock();
+    char msg[160];
+    int ic;
+    for (ic = 0; ic < NC; ++ic) {
+        mft_config cfg = mft_config_default();
+        mft_model M;
+        mft_cont_param par;
+        cmap *c = &maps[ic];
+        int nx, ncomb, is, s, b, i, iu, k;
+        mft_law_linear(&cfg.helic_default, 0.9 * Cs[ic]);
+        if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return -1.0; }
+        nx = mft_model_nx(&M, MFT_CONTROL_DISP);
+        ncomb = 1 << (M.N - 1);
+        memset(&par, 0, sizeof par);
+        par.kind = MFT_PARAM_UZ;
+        /* (a) fold-state seeds at a few displacements */
+        for (is = 0; is < 5; ++is)
+            for (s = 0; s < ncomb; ++s) {
+                double x[MFT_STATE_MAX_X + 1], x0[MFT_STATE_MAX_X + 1];
+                unsigned long long code = 0;
+                int j;
+                memset(x, 0, sizeof x);
+                for (j = 0; j + 1 < M.N; ++j)
+                    if ((s >> j) & 1) code |= 1ULL << (2 * M.N - 2 - mft_fold_bit_circular(&M, j));
+                mft_sweep_seed(&M, code, x);
+                x[nx - 1] = 0.0;
+                memcpy(x0, x, sizeof x0);
+                if (newton_at(&M, useed[is], x) != MFT_OK) {
+                    memcpy(x, x0, sizeof x0);
+                    (void)mft_relax_stable(&M, NULL, x, NULL, NULL, NULL);
+                    x[nx - 1] = 0.0;
+                    if (newton_at(&M, useed[is], x) != MFT_OK) continue;
+                }
+                if (!admissible(&M, x)) continue;
+                if (on_map(&M, c, useed[is], x, nx)) { ++c->nseed_on; continue; }
+                ++c->nseed_new;
+                trace(&M, &par, c, useed[is], x, nx, 1);
+                trace(&M, &par, c, useed[is], x, nx, -1);
+            }
+        /* (b) branch switching at every branch point found so far (and on the
+         * switched paths too, while there is room) */
+        for (b = 0; b < c->np && c->np < MAXB; ++b) {
+            mft_path *P = &c->p[b];
+            for (i = 0; i < P->count && c->np < MAXB; ++i) {
+                int sg;
+                if (P->pt[i].kind != MFT_PT_BRANCH) continue;
+                for (sg = -1; sg <= 1 && c->np < MAXB; sg += 2) {
+                    mft_cont_opts o = mft_cont_opts_default();
+                    mft_path *Q = &c->p[c->np];
+                    int kk, isnew = 1;
+                    stopper st;
+                    st.M = &M; st.c = c; st.self = Q; st.nx = nx; st.calls = 0; st.merged = 0;
+                    if (mft_path_alloc(Q, nx, PCAP) != MFT_OK) break;
+                    o.ds = 0.02; o.ds_max = 0.25; o.lambda_min = 0.02; o.lambda_max = 8.0;
+                    o.stop_closed = 1; o.no_contact = 1; o.tol_locate = 1e-7; o.corner_after = 3;
+                    ++c->nswitch;
+                    /* a short unclassified probe first: new unless its first
+                     * points beyond the switch lie on a known branch */
+                    o.max_steps = 4; o.no_stability = 1; o.no_locate = 1;
+                    if (mft_continue_branch(&M, &par, P, i, sg, &o, Q) != MFT_OK && Q->count < 3) { mft_path_free(Q); continue; }
+                    kk = Q->count > 4 ? 4 : Q->count - 1;
+                    if (kk < 1 || on_map(&M, c, Q->pt[kk].lambda, Q->pt[kk].x, nx)) isnew = 0;
+                    if (!isnew) { mft_path_free(Q); continue; }
+                    o.max_steps = 800; o.no_stability = 0; o.no_locate = 0;
+                    o.stop = stop_check; o.stop_user = &st;
+                    if (mft_continue_branch(&M, &par, P, i, sg, &o, Q) != MFT_OK && Q->count < 3) { mft_path_free(Q); continue; }
+                    ++c->nswitch_new;
+                    shrink(Q);
+                    c->nfold += Q->nfold; c->nbranch += Q->nbranch; c->nsolves += Q->nsolves;
+                    ++c->np;
+                }
+            }
+        }
+        /* crossings of the 33 displacements */
+        for (iu = 0; iu < NU; ++iu) {
+            double uz = grid_uz(iu);
+            mft_load ld;
+            memset(&ld, 0, sizeof ld);
+            ld.control = MFT_CONTROL_DISP;
+            ld.uz = uz;
+            ncross[ic][iu] = 0;
+            for (b = 0; b < c->np; ++b) {
+                const mft_path *P = &c->p[b];
+                for (i = 0; i + 1 < P->count; ++i) {
+                    double a = P->pt[i].lambda, bb = P->pt[i + 1].lambda, t, y[MFT_STATE_MAX_X + 1];
+                    mft_stability_info si;
+                    int dup = 0, bits[64], nbits;
+                    if ((a - uz) * (bb - uz) > 0.0 || a == bb) continue;
+                    if (i + 2 < P->count && P->pt[i + 1].lambda == uz) continue; /* counted once */
+                    t = (uz - a) / (bb - a);
+                    for (k = 0; k < nx; ++k) y[k] = P->pt[i].x[k] + t * (P->pt[i + 1].x[k] - P->pt[i].x[k]);
+                    if (newton_at(&M, uz, y) != MFT_OK || !admissible(&M, y)) continue;
+                    for (k = 0; k < ncross[ic][iu]; ++k) if (qd(cross[ic][iu][k].x, y, M.nq) < 1e-5) dup = 1;
+                    if (dup || ncross[ic][iu] >= MAXEQ) continue;
+                    if (mft_stability(&M, &ld, y, &si, NULL, NULL) != MFT_OK) continue;
+                    {
+                        eq *e = &cross[ic][iu][ncross[ic][iu]++];
+                        memcpy(e->x, y, sizeof(double) * (size_t)nx);
+                        e->stable = si.stable;
+                        e->force = -y[nx - 1];
+                        nbits = mft_fold_states(&M, y, bits);
+                        mft_state_label(bits, nbits, e->label);
+                    }
+                }
+            }
+        }
+    }
+    return (double)(clock() - t0) / CLOCKS_PER_SEC;
+}
+
+static void svg_path(FILE *f, const mft_model *M, const mft_path *P, int ox, int oy, int pw, int ph, double fmin, double fmax)
+{
+    int i = 0;
+    /* runs of equal (stable, admissible): stable solid, unstable dashed,
+     * inadmissible grey */
+    while (i + 1 < P->count) {
+        int st = P->pt[i + 1].stable, ad = admissible(M, P->pt[i + 1].x), j = i;
+        fprintf(f, "<polyline fill=\"none\" stroke=\"%s\" stroke-width=\"%s\"%s points=\"", !ad ? "#c8c8c8" : st ? "#1f5fbf" : "#d03020",
+                st && ad ? "1.6" : "1.1", st || !ad ? "" : " stroke-dasharray=\"4,2\"");
+        fprintf(f, "%.1f,%.1f ", ox + pw * P->pt[i].lambda / 8.0, oy + ph * (fmax - P->pt[i].reaction) / (fmax - fmin));
+        while (j + 1 < P->count && P->pt[j + 1].stable == st && admissible(M, P->pt[j + 1].x) == ad) {
+            ++j;
+            fprintf(f, "%.1f,%.1f ", ox + pw * P->pt[j].lambda / 8.0, oy + ph * (fmax - P->pt[j].reaction) / (fmax - fmin));
+        }
+        fprintf(f, "\"/>\n");
+        i = j;
+    }
+    for (i = 0; i < P->count; ++i) {
+        double x = ox + pw * P->pt[i].lambda / 8.0, y = oy + ph * (fmax - P->pt[i].reaction) / (fmax - fmin);
+        if (P->pt[i].kind == MFT_PT_FOLD) fprintf(f, "<path d=\"M%.1f,%.1f l3.5,6 l-7,0 z\" fill=\"black\"/>\n", x, y - 4);
+        if (P->pt[i].kind == MFT_PT_BRANCH) fprintf(f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"5\" height=\"5\" fill=\"#1a9a3a\"/>\n", x - 2.5, y - 2.5);
+    }
+}
+
+int main(int argc, char **argv)
+{
+    const char *dir = "out";
+    int compare = 0, a, ic, iu, k, b;
+    double tnew, told = -1.0, fmin = -0.7, fmax = 1.6;
+    char path[512], msg[160];
+    FILE *f;
+    for (a = 1; a < argc; ++a) {
+        if (strcmp(argv[a], "--compare") == 0) compare = 1;
+        else dir = argv[a];
+    }
+    (void)ex_mkdir(dir); /* default output directory out/ (exists -> fine) */
+    tnew = new_map();
+    if (tnew < 0.0) return 1;
+    for (ic = 0; ic < NC; ++ic) {
+        cmap *c = &maps[ic];
+        int ns = 0, nu = 0;
+        for (iu = 0; iu < NU; ++iu)
+            for (k = 0; k < ncross[ic][iu]; ++k) { if (cross[ic][iu][k].stable) ++ns; else ++nu; }
+        printf("C = %.3f (k_helic = %.3f): %d paths (%d from seeds, %d switched), %d limit and %d branch points; "
+               "%d stable and %d unstable equilibria over %d displacements\n", Cs[ic], 0.9 * Cs[ic], c->np, 2 * c->nseed_new,
+               c->nswitch_new, c->nfold, c->nbranch, ns, nu, NU);
+    }
+    printf("continuation map: %.1f s\n", tnew);
+    /* crossings and branches as CSV */
+    snprintf(path, sizeof path, "%s/s9_map.csv", dir);
+    f = fopen(path, "w");
+    if (!f) return 1;
+    fprintf(f, "C,k_helic,uz,index,label,stable,reaction\n");
+    for (ic = 0; ic < NC; ++ic)
+        for (iu = 0; iu < NU; ++iu)
+            for (k = 0; k < ncross[ic][iu]; ++k)
+                fprintf(f, "%.6g,%.6g,%.6g,%d,%s,%d,%.9g\n", Cs[ic], 0.9 * Cs[ic], grid_uz(iu), k, cross[ic][iu][k].label,
+                        cross[ic][iu][k].stable, cross[ic][iu][k].force);
+    fclose(f);
+    snprintf(path, sizeof path, "%s/s9_branches.csv", dir);
+    f = fopen(path, "w");
+    if (!f) return 1;
+    fprintf(f, "C,path,point,uz,reaction,kind,stable,nneg,label\n");
+    for (ic = 0; ic < NC; ++ic)
+        for (b = 0; b < maps[ic].np; ++b)
+            for (k = 0; k < maps[ic].p[b].count; ++k) {
+                const mft_path_point *q = &maps[ic].p[b].pt[k];
+                fprintf(f, "%.6g,%d,%d,%.8g,%.8g,%d,%d,%d,%s\n", Cs[ic], b, k, q->lambda, q->reaction, q->kind, q->stable, q->nneg, q->label);
+            }
+    fclose(f);
+    if (compare) {
+        int tot = 0, hit = 0, miss_st = 0, miss_un = 0, extra = 0;
+        told = old_map(dir);
+        for (ic = 0; ic < NC; ++ic) {
+            int hc = 0, tc = 0;
+            for (iu = 0; iu < NU; ++iu) {
+                for (k = 0; k < nfound[ic][iu]; ++k) {
+                    int j, in = 0;
+                    for (j = 0; j < ncross[ic][iu]; ++j) if (qd(found[ic][iu][k].x, cross[ic][iu][j].x, 4 * 6 - 1) < 1e-5) in = 1;
+                    ++tot; ++tc;
+                    if (in) { ++hit; ++hc; }
+                    else if (found[ic][iu][k].stable) ++miss_st;
+                    else ++miss_un;
+                }
+                for (k = 0; k < ncross[ic][iu]; ++k) {
+                    int j, in = 0;
+                    for (j = 0; j < nfound[ic][iu]; ++j) if (qd(found[ic][iu][j].x, cross[ic][iu][k].x, 4 * 6 - 1) < 1e-5) in = 1;
+                    if (!in) ++extra;
+                }
+            }
+            printf("C = %.3f: %d of the former map's %d equilibria lie on the traced branches\n", Cs[ic], hc, tc);
+        }
+        printf("former map: %d equilibria, %d on the branches, %d not (%d stable, %d unstable); %d branch crossings the former map "
+               "did not find; former map %.1f s, continuation %.1f s\n", tot, hit, tot - hit, miss_st, miss_un, extra, told, tnew);
+    }
     /* picture: one panel per C, reaction force vs prescribed displacement */
     snprintf(path, sizeof path, "%s/s9_map.svg", dir);
     f = fopen(path, "w");
     if (!f) return 1;
     {
-        int W = 3 * 400 + 60, Hh = 2 * 340 + 40;
-        double pad = 0.05 * (fmax - fmin + 1e-9);
-        fmin -= pad; fmax += pad;
+        int W = 3 * 400 + 60, Hh = 2 * 340 + 60;
         fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" font-family=\"Helvetica,Arial\">\n<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n", W, Hh);
-        fprintf(f, "<text x=\"10\" y=\"18\" font-size=\"13\">S9 displacement-controlled map, b = 0.58 (beta = 60 deg), Table S1 MFT N = 6: reaction force [N] vs end displacement [mm]; filled blue = stable, red ring = unstable</text>\n");
+        fprintf(f, "<text x=\"10\" y=\"18\" font-size=\"13\">S9 displacement-controlled map by continuation, b = 0.58 (beta = 60 deg), Table S1 MFT N = 6: reaction force [N] vs end displacement [mm]</text>\n");
         for (ic = 0; ic < NC; ++ic) {
+            mft_config cfg = mft_config_default();
+            mft_model M;
             int ox = 50 + 400 * (ic % 3), oy = 40 + 340 * (ic / 3), pw = 360, ph = 290;
-            fprintf(f, "<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"none\" stroke=\"#444\"/>\n", ox, oy, pw, ph);
-            fprintf(f, "<text x=\"%d\" y=\"%d\" font-size=\"12\">C = %.3g</text>\n", ox + 5, oy + 14, Cs[ic]);
-            if (fmin < 0 && fmax > 0) {
+            mft_law_linear(&cfg.helic_default, 0.9 * Cs[ic]);
+            if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) return 1;
+            fprintf(f, "<svg x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" overflow=\"hidden\"><g transform=\"translate(%d,%d)\">\n", ox, oy, pw, ph, -ox, -oy);
+            {
                 double yz = oy + ph * (fmax - 0.0) / (fmax - fmin);
                 fprintf(f, "<line x1=\"%d\" y1=\"%.1f\" x2=\"%d\" y2=\"%.1f\" stroke=\"#bbb\" stroke-dasharray=\"3,3\"/>\n", ox, yz, ox + pw, yz);
             }
-            for (iu = 0; iu < NU; ++iu)
-                for (k = 0; k < nfound[ic][iu]; ++k) {
-                    eq *e = &found[ic][iu][k];
-                    double px = ox + pw * (iu == 0 ? 0.02 / umax : (double)iu / (NU - 1)), py = oy + ph * (fmax - e->force) / (fmax - fmin);
-                    if (e->stable) fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"2.2\" fill=\"#1f5fbf\"/>\n", px, py);
-                    else fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"2.8\" fill=\"none\" stroke=\"#d03020\" stroke-width=\"1.2\"/>\n", px, py);
-                }
-            fprintf(f, "<text x=\"%d\" y=\"%d\" font-size=\"10\">0</text><text x=\"%d\" y=\"%d\" font-size=\"10\" text-anchor=\"end\">%.0f mm</text>\n",
-                    ox, oy + ph + 13, ox + pw, oy + ph + 13, umax);
+            for (b = 0; b < maps[ic].np; ++b) svg_path(f, &M, &maps[ic].p[b], ox, oy, pw, ph, fmin, fmax);
+            if (compare)
+                for (iu = 0; iu < NU; ++iu)
+                    for (k = 0; k < nfound[ic][iu]; ++k)
+                        fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"1.3\" fill=\"black\"/>\n", ox + pw * grid_uz(iu) / 8.0,
+                                oy + ph * (fmax - found[ic][iu][k].force) / (fmax - fmin));
+            fprintf(f, "</g></svg>\n");
+            fprintf(f, "<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"none\" stroke=\"#444\"/>\n", ox, oy, pw, ph);
+            fprintf(f, "<text x=\"%d\" y=\"%d\" font-size=\"12\">C = %.3g</text>\n", ox + 5, oy + 14, Cs[ic]);
+            fprintf(f, "<text x=\"%d\" y=\"%d\" font-size=\"10\">0</text><text x=\"%d\" y=\"%d\" font-size=\"10\" text-anchor=\"end\">8 mm</text>\n",
+                    ox, oy + ph + 13, ox + pw, oy + ph + 13);
             if (ic % 3 == 0)
                 fprintf(f, "<text x=\"%d\" y=\"%d\" font-size=\"10\" text-anchor=\"end\">%.2f</text><text x=\"%d\" y=\"%d\" font-size=\"10\" text-anchor=\"end\">%.2f</text>\n",
                         ox - 3, oy + 8, fmax, ox - 3, oy + ph, fmin);
             fprintf(f, "<text x=\"%d\" y=\"%d\" font-size=\"10\" text-anchor=\"middle\">prescribed u_z [mm]</text>\n", ox + pw / 2, oy + ph + 13);
         }
+        fprintf(f, "<g font-size=\"11\" transform=\"translate(860,420)\">"
+                   "<line x1=\"0\" y1=\"0\" x2=\"24\" y2=\"0\" stroke=\"#1f5fbf\" stroke-width=\"1.6\"/><text x=\"30\" y=\"4\">stable</text>"
+                   "<line x1=\"0\" y1=\"20\" x2=\"24\" y2=\"20\" stroke=\"#d03020\" stroke-dasharray=\"4,2\"/><text x=\"30\" y=\"24\">unstable</text>"
+                   "<line x1=\"0\" y1=\"40\" x2=\"24\" y2=\"40\" stroke=\"#c8c8c8\"/><text x=\"30\" y=\"44\">inadmissible (|phi| &gt; 1 rad or a gap &lt; -1e-3 mm)</text>"
+                   "<path d=\"M12,56 l3.5,6 l-7,0 z\"/><text x=\"30\" y=\"64\">limit point (u_z turns)</text>"
+                   "<rect x=\"9.5\" y=\"77.5\" width=\"5\" height=\"5\" fill=\"#1a9a3a\"/><text x=\"30\" y=\"84\">branch point</text>"
+                   "%s</g>\n", compare ? "<circle cx=\"12\" cy=\"100\" r=\"1.6\"/><text x=\"30\" y=\"104\">equilibria of the former map (isolated solves + deflation)</text>" : "");
         fprintf(f, "</svg>\n");
     }
     fclose(f);
-    printf("wrote %s/s9_map.csv and s9_map.svg\n", dir);
+    printf("wrote %s/s9_map.csv, s9_branches.csv and s9_map.svg\n", dir);
+    for (ic = 0; ic < NC; ++ic) for (b = 0; b < maps[ic].np; ++b) mft_path_free(&maps[ic].p[b]);
     return 0;
 }
