@@ -2992,6 +2992,8 @@ typedef struct mft__cw {
     mft_cont_opts o;
     int nx, n1, nq, nsolves;
     double cstep;         /* parameter length of the last corner step */
+    const double *jat;    /* the point w->J and w->rl were last evaluated at by a
+                             converged corrector (NULL: unknown)                */
     double *J, *B, *r, *rl, *rp, *dy, *c, *ya, *ta, *yb, *tb, *yp, *tp, *ys;
     double *sd, *sc, *ov; /* step predictor direction, its constraint (sc.sd = 1), orientation */
     int *piv;
@@ -3004,7 +3006,9 @@ static int mft__cont_eval(mft__cw *w, const double *y, double *r, double *J, dou
 {
     const mft_cont_problem *pb = w->pb;
     double lam = y[w->nx], h = pb->h_lambda > 0.0 ? pb->h_lambda : 1e-6 * (1.0 + fabs(lam));
-    int st = pb->residual(pb->user, lam, y, r, J), i;
+    int st, i;
+    if (J) w->jat = NULL;
+    st = pb->residual(pb->user, lam, y, r, J);
     if (st != MFT_OK || !rl) return st;
     st = pb->residual(pb->user, lam + h, y, rl, NULL);
     if (st != MFT_OK) return st;
@@ -3048,7 +3052,11 @@ static int mft__cont_correct(mft__cw *w, const double *yref, const double *c, do
         for (i = 0; i < w->n1; ++i) g += c[i] * (y[i] - yref[i]);
         if (!mft__finite(rn) || rn > 1e8) return MFT_ERR_NOT_CONVERGED;
         if (it >= 6 && rn > 1e-4) return MFT_ERR_NOT_CONVERGED; /* cycling between law pieces */
-        if (rn < w->o.tol_res && fabs(g) < 1e-12 * (1.0 + fabs(sigma))) { if (iters) *iters = it; return MFT_OK; }
+        if (rn < w->o.tol_res && fabs(g) < 1e-12 * (1.0 + fabs(sigma))) {
+            if (iters) *iters = it;
+            w->jat = y; /* J, rl at the converged y: the tangent reuses them */
+            return MFT_OK;
+        }
         if (it == w->o.max_iter) break;
         mft__cont_border(w, c);
         for (i = 0; i < w->nx; ++i) w->dy[i] = -w->r[i];
@@ -3069,8 +3077,11 @@ static int mft__cont_tangent(mft__cw *w, const double *y, const double *c, doubl
 {
     int i, st;
     double nrm;
-    st = mft__cont_eval(w, y, w->r, w->J, w->rl);
-    if (st != MFT_OK) return st;
+    if (w->jat != y) {
+        st = mft__cont_eval(w, y, w->r, w->J, w->rl);
+        if (st != MFT_OK) return st;
+    }
+    w->jat = NULL;
     mft__cont_border(w, c);
     for (i = 0; i < w->n1; ++i) t[i] = 0.0;
     t[w->nx] = 1.0;

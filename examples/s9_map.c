@@ -308,8 +308,8 @@ static void trace(const mft_model *M, const mft_cont_param *par, cmap *c, double
     P = &c->p[c->np];
     st.M = M; st.c = c; st.self = P; st.nx = nx; st.calls = 0; st.merged = 0;
     if (mft_path_alloc(P, nx, PCAP) != MFT_OK) return;
-    o.ds = 0.02; o.ds_max = 0.25; o.lambda_min = 0.02; o.lambda_max = 8.0; o.max_steps = 800;
-    o.direction = dir; o.stop_closed = 1; o.no_contact = 1; o.tol_locate = 1e-7; o.corner_after = 3;
+    o.ds = 0.02; o.ds_max = 0.5; o.lambda_min = 0.02; o.lambda_max = 8.0; o.max_steps = 800;
+    o.direction = dir; o.stop_closed = 1; o.no_contact = 1; o.tol_locate = 1e-5; o.corner_after = 3;
     o.stop = stop_check; o.stop_user = &st;
     mft_continue(M, par, uz, x, &o, P);
     shrink(P);
@@ -373,8 +373,8 @@ static double new_map(void)
                     stopper st;
                     st.M = &M; st.c = c; st.self = Q; st.nx = nx; st.calls = 0; st.merged = 0;
                     if (mft_path_alloc(Q, nx, PCAP) != MFT_OK) break;
-                    o.ds = 0.02; o.ds_max = 0.25; o.lambda_min = 0.02; o.lambda_max = 8.0;
-                    o.stop_closed = 1; o.no_contact = 1; o.tol_locate = 1e-7; o.corner_after = 3;
+                    o.ds = 0.02; o.ds_max = 0.5; o.lambda_min = 0.02; o.lambda_max = 8.0;
+                    o.stop_closed = 1; o.no_contact = 1; o.tol_locate = 1e-5; o.corner_after = 3;
                     ++c->nswitch;
                     /* a short unclassified probe first: new unless its first
                      * points beyond the switch lie on a known branch */
