@@ -1,55 +1,42 @@
 /* S11 state sweep of the four-module fully bistable MFT, its Hamming-1
  * transition graph, the p2-style pathway to 1B, and the S12 distributions.
  *
- *   cc -O2 -I.. s11_sweep.c -lm && ./a.out [outdir]
+ *   cc -std=c99 -O2 -I. examples/s11_sweep.c -o build/s11_sweep -lm
+ *   build/s11_sweep [outdir]        (default out/)
  *
  * The helical fold law is CHOSEN, NOT FROM THE SI: trilinear k = [1.3, -1.0,
  * 1.3] N/mm^2, breakpoints [0.2, 1.3] mm (docs/STUDIES.md); Table S1's law
- * cannot hold a helical wedge open (MODEL-NOTES §9). Circular folds: Table
- * S1. Interfaces SPC, TPC, SPC; all modules standard; H = pi R.
- * Writes s11_states.csv, s11_graph.dot, s11_graph.svg, s12_hist.csv,
- * s12_hist.svg into outdir. */
+ * cannot hold a helical wedge open (docs/MODEL.md, "The wedge"). Circular
+ * folds: Table S1. Interfaces SPC, TPC, SPC; all modules standard; H = pi R.
+ * Writes s11_states.csv, s11_graph.dot, s11_graph.svg (drawn by the
+ * library), s12_hist.csv and s12_hist.svg into outdir. */
 #if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
 #define _POSIX_C_SOURCE 200809L
 #endif
-#ifdef _WIN32
-#include <direct.h>
-#define ex_mkdir(p) _mkdir(p)
-#else
-#include <sys/stat.h>
-#define ex_mkdir(p) mkdir((p), 0777)
-#endif
 #define MFT_IMPLEMENTATION
-#include "../mft.h"
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-#include <time.h>
+#include "mft.h"
+#include "mft_svg.h"
 
 #define NBIN 13
 
-static void hist_svg(FILE *f, int ox, int oy, const char *name, const int *c, int nb, double lo, double hi,
-                     const char *unit)
+/* one histogram panel: counts of n values in NBIN bins over [lo, hi] */
+static void hist_panel(msvg *g, double px, const double *v, int n, double lo, double hi, const char *title,
+                       const char *xlabel)
 {
-    int i, cm = 1;
-    for (i = 0; i < nb; ++i) if (c[i] > cm) cm = c[i];
-    fprintf(f, "<text x=\"%d\" y=\"%d\" font-size=\"13\">%s</text>\n", ox, oy - 150, name);
-    for (i = 0; i < nb; ++i) {
-        double h = 130.0 * c[i] / cm;
-        fprintf(f, "<rect x=\"%d\" y=\"%.1f\" width=\"%d\" height=\"%.1f\" fill=\"#4a7fb5\" stroke=\"#fff\"/>\n",
-                ox + 15 * i, oy - h, 15, h);
-        if (c[i]) fprintf(f, "<text x=\"%d\" y=\"%.1f\" font-size=\"9\" text-anchor=\"middle\">%d</text>\n", ox + 15 * i + 7, oy - h - 2, c[i]);
-    }
-    fprintf(f, "<line x1=\"%d\" y1=\"%d\" x2=\"%d\" y2=\"%d\" stroke=\"#000\"/>\n", ox, oy, ox + 15 * nb, oy);
-    fprintf(f, "<text x=\"%d\" y=\"%d\" font-size=\"10\">%.3g</text><text x=\"%d\" y=\"%d\" font-size=\"10\" text-anchor=\"end\">%.3g</text>\n",
-            ox, oy + 13, lo, ox + 15 * nb, oy + 13, hi);
-    fprintf(f, "<text x=\"%d\" y=\"%d\" font-size=\"10\" text-anchor=\"middle\">%s</text>\n", ox + 15 * nb / 2, oy + 26, unit);
+    msvg_plot p;
+    int c[NBIN], i, cmax = 1;
+    double cv[NBIN];
+    mft_histogram(v, n, lo, hi, NBIN, c);
+    for (i = 0; i < NBIN; ++i) { cv[i] = c[i]; if (c[i] > cmax) cmax = c[i]; }
+    msvg_plot_begin(&p, g, px, 80, 215, 190, lo, hi, 0.0, cmax * 1.15, xlabel, "stable states [count]", title);
+    msvg_bars(&p, lo, hi, cv, NBIN, msvg_area("#4a7fb5", "white", 1.0), 1);
+    msvg_zero_lines(&p);
+    msvg_plot_end(&p);
 }
 
 int main(int argc, char **argv)
 {
     const char *dir = argc > 1 ? argv[1] : "out";
-    (void)ex_mkdir(dir); /* default output directory out/ (exists -> fine) */
     char path[512], msg[160];
     mft_config cfg = mft_config_default();
     mft_model M;
@@ -62,7 +49,9 @@ int main(int argc, char **argv)
     clock_t t0 = clock();
     double secs;
     FILE *f;
+    msvg g;
 
+    if (!ex_mkdir_p(dir)) return 1;
     cfg.n_modules = 4;
     mft_law_trilinear(&cfg.helic_default, kh, bh);
     if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return 1; }
@@ -149,15 +138,13 @@ int main(int argc, char **argv)
             fclose(f);
         }
         snprintf(path, sizeof path, "%s/s12_hist.svg", dir);
-        f = fopen(path, "w");
-        if (f) {
-            fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"860\" height=\"260\" font-family=\"Helvetica,Arial\">\n<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n");
-            fprintf(f, "<text x=\"10\" y=\"18\" font-size=\"12\">S12: %d stable states, equal weight (helical law chosen, not from the SI)</text>\n", n);
-            hist_svg(f, 30, 210, "end slope Theta = theta / theta_ref", ch, NBIN, -1.0 / 24.0, 1.0 + 1.0 / 24.0, "Theta (bins centred at k/12)");
-            hist_svg(f, 310, 210, "elongation u_z / l0", ce, NBIN, elo, ehi, "u_z/l0 (l0 = N l)");
-            hist_svg(f, 590, 210, "deflection u_r / l0", cd, NBIN, dlo, dhi, "u_r/l0");
-            fprintf(f, "</svg>\n");
-            fclose(f);
+        if (msvg_open(&g, path, 980, 330)) {
+            msvg_title(&g, "S12: distributions over the stable states (equal weight; helical law chosen, not from the SI)", "");
+            hist_panel(&g, 80, th, n, -1.0 / 24.0, 1.0 + 1.0 / 24.0, "end slope (bins centred at k/12)",
+                       "&#920; = &#952; / &#952;_ref [-]");
+            hist_panel(&g, 400, el, n, elo, ehi, "elongation", "u_z / l0 [-] (l0 = N l)");
+            hist_panel(&g, 720, de, n, dlo, dhi, "deflection", "u_r / l0 [-]");
+            if (!msvg_close(&g)) fprintf(stderr, "cannot write %s\n", path);
         }
     }
     printf("wrote %s/s11_states.csv, s11_graph.dot, s11_graph.svg, s12_hist.csv, s12_hist.svg\n", dir);

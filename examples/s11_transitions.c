@@ -4,31 +4,26 @@
  * displacement up and down, until the fold state changes; the landed
  * configuration is unloaded and matched among the stable states.
  *
- *   cc -O2 -I.. s11_transitions.c -lm && ./a.out [outdir] [ramp-mask]
+ *   cc -std=c99 -O2 -I. examples/s11_transitions.c -o build/s11_transitions -lm
+ *   build/s11_transitions [--quiet] [outdir [ramp-mask]]    (default out/, 15)
  *
- * ramp-mask: 1 = force up, 2 = force down, 4 = displacement up, 8 = down
- * (default 15). Writes s11_transitions.csv, s11_mech.dot, s11_mech.svg. */
+ * ramp-mask: 1 = force up, 2 = force down, 4 = displacement up, 8 = down.
+ * The four ramps run one after another (a progress line on stderr).
+ * Writes s11_transitions.csv, s11_mech.dot and s11_mech.svg (drawn by the
+ * library: Hamming graph in grey, mechanical transitions as arrows). */
 #if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
 #define _POSIX_C_SOURCE 200809L
 #endif
-#ifdef _WIN32
-#include <direct.h>
-#define ex_mkdir(p) _mkdir(p)
-#else
-#include <sys/stat.h>
-#define ex_mkdir(p) mkdir((p), 0777)
-#endif
 #define MFT_IMPLEMENTATION
-#include "../mft.h"
-#include <stdio.h>
-#include <stdlib.h>
-#include <time.h>
+#include "mft.h"
+#include "mft_svg.h"
 
 int main(int argc, char **argv)
 {
-    const char *dir = argc > 1 ? argv[1] : "out";
-    (void)ex_mkdir(dir); /* default output directory out/ (exists -> fine) */
-    int mask = argc > 2 ? atoi(argv[2]) : 15;
+    int quiet = ex_has_flag(argc, argv, "--quiet"), a0 = 1 + (argc > 1 && !strcmp(argv[1], "--quiet"));
+    const char *dir = argc > a0 ? argv[a0] : "out";
+    int mask = argc > a0 + 1 ? atoi(argv[a0 + 1]) : 15, r, got;
+    ex_progress prog;
     char path[512], msg[160];
     mft_config cfg = mft_config_default();
     mft_model M;
@@ -37,10 +32,11 @@ int main(int argc, char **argv)
     mft_ramp_opts ro;
     int edges[4096], n, ne, nt, i, nav = 0, nlost = 0, nunc = 0, ncount[4] = {0, 0, 0, 0};
     double kh[3] = {1.3, -1.0, 1.3}, bh[2] = {0.2, 1.3}, tref = 0.0;
-    clock_t t0;
+    double t0;
     FILE *f;
     static const char *rn[4] = {"force up", "force down", "disp up", "disp down"};
 
+    if (!ex_mkdir_p(dir)) return 1;
     cfg.n_modules = 4;
     mft_law_trilinear(&cfg.helic_default, kh, bh);
     if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return 1; }
@@ -49,12 +45,22 @@ int main(int argc, char **argv)
     for (i = 0; i < n; ++i) if (fabs(st[i].end.theta) > fabs(tref)) tref = st[i].end.theta;
     ne = mft_graph_hamming(st, n, edges, 2048);
     memset(&ro, 0, sizeof ro);
-    ro.fmax = 3.0; ro.umax = 8.0; ro.nsteps = 60; ro.nbisect = 6; ro.ramps = mask;
-    t0 = clock();
-    nt = mft_transitions(&M, st, n, &ro, tr, 1024);
-    if (nt < 0) { fprintf(stderr, "transitions: %s\n", mft_result_string(nt)); return 1; }
+    ro.fmax = 3.0; ro.umax = 8.0; ro.nsteps = 60; ro.nbisect = 6;
+    t0 = ex_now();
+    nt = 0;
+    ex_progress_begin(&prog, "transitions (ramps)", 4, quiet);
+    for (r = 0; r < 4; ++r) { /* one ramp kind at a time, for the progress line */
+        ex_progress_step(&prog, r);
+        if (!(mask & (1 << r))) continue;
+        ro.ramps = 1 << r;
+        got = mft_transitions(&M, st, n, &ro, tr + nt, 1024 - nt);
+        if (got < 0) { fprintf(stderr, "transitions: %s\n", mft_result_string(got)); return 1; }
+        nt += got;
+    }
+    ex_progress_step(&prog, 4);
+    ex_progress_end(&prog);
     printf("%d stable states (helical law chosen, not from the SI); %d mechanical transitions in %.1f s\n", n, nt,
-           (double)(clock() - t0) / CLOCKS_PER_SEC);
+           ex_now() - t0);
     snprintf(path, sizeof path, "%s/s11_transitions.csv", dir);
     f = fopen(path, "w");
     if (f) fprintf(f, "from,ramp,switching_load,label_after_snap,nflip,to,hamming1_edge,unconverged_under_load\n");
