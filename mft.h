@@ -76,14 +76,22 @@ extern "C" {
     X(MFT_ERR_NOT_CONVERGED,  -8, "Newton did not converge (raise max_iter, use more load steps, or loosen tol_res)") \
     X(MFT_ERR_PARSE,          -9, "malformed input data") \
     X(MFT_ERR_UNSUPPORTED,   -10, "not available in this build (define MFT_USE_LAPACKE and link -llapacke)") \
-    X(MFT_ERR_CAPACITY,      -11, "capacity exceeded (too many modules, segments or records)")
+    X(MFT_ERR_CAPACITY,      -11, "capacity exceeded (too many modules, segments or records)") \
+    X(MFT_ERR_LIMIT,         -12, "a work bound was reached (iterations, steps or substeps; the message names the bound to raise)") \
+    X(MFT_ERR_CONTROL,       -13, "load control mismatch (the history or state vector was sized for the other MFT_CONTROL_*)") \
+    X(MFT_ERR_IO,            -14, "a file could not be opened, read or written")
 
 typedef enum mft_result {
 #define MFT__X(name, val, msg) name = val,
     MFT__RESULT_LIST(MFT__X)
 #undef MFT__X
-    MFT_RESULT_MIN_ = -12
+    MFT_RESULT_MIN_ = -15
 } mft_result;
+
+/* Error text: the structs that report a result (mft_solve_info, mft_history,
+ * mft_dyn_history, mft_sweep_info) carry msg[MFT_MSG_LEN], a sentence naming
+ * the offending argument, option field or bound ("" on success). */
+#define MFT_MSG_LEN 128
 
 /* Text for a result code (never NULL). */
 MFTDEF const char *mft_result_string(int code);
@@ -211,6 +219,9 @@ typedef struct mft_config {
                               nseg == 0 => circ_default                             */
     mft_law helic_default; /* nseg == 0 => Table S1 linear 1.3 N/mm^2              */
     mft_law circ_default;  /* nseg == 0 => Table S1 trilinear                      */
+    void   *alloc_ctx;     /* user pointer handed to MFT_MALLOC/MFT_FREE by every
+                              allocation made for this model (copied to
+                              mft_model.alloc_ctx); NULL by default              */
 } mft_config;
 
 typedef struct mft_model {
@@ -226,6 +237,7 @@ typedef struct mft_model {
     mft_law circ[MFT_MAX_MODULES];
     double node0[MFT_NODES][2];    /* reference nodes of a standard module          */
     double end0[2];                /* reference (q = 0) global end point            */
+    void  *alloc_ctx;              /* from mft_config.alloc_ctx                      */
 } mft_model;
 
 MFTDEF mft_config mft_config_default(void);
@@ -315,12 +327,21 @@ typedef struct mft_solve_info {
     int    iterations;
     int    relaxed;     /* 1 if pseudo-transient relaxation was used              */
     double res_norm, step_norm;
+    char   msg[MFT_MSG_LEN]; /* on failure: what failed, naming the field/bound */
 } mft_solve_info;
+/* Defaults (a zeroed struct resolves to the same values): solver LU,
+ * max_iter 60, tol_res 1e-9, tol_step 1e-9, relax 0, no_fallback 0, lm 1e-12. */
 MFTDEF mft_newton_opts mft_newton_opts_default(void);
+/* The values a solver will use for in (NULL = defaults): zero fields take the
+ * defaults; a negative, non-finite or out-of-range field gives MFT_ERR_ARG and
+ * msg (MFT_MSG_LEN bytes, may be NULL) names it. */
+#define MFT_NEWTON_MAX_ITER 100000000
+MFTDEF int mft_newton_opts_resolve(const mft_newton_opts *in, mft_newton_opts *out, char *msg);
 /* Bytes of workspace mft_newton needs for nx unknowns. */
 MFTDEF size_t mft_newton_workspace_size(int nx);
 /* Solve r(x) = 0 in place. work: mft_newton_workspace_size(nx) bytes, or NULL
- * to allocate with MFT_MALLOC (ctx = NULL). Returns info->status. */
+ * to allocate with MFT_MALLOC (ctx = model->alloc_ctx). Returns info->status;
+ * info->msg names the failing option field or bound. */
 MFTDEF int mft_newton(const mft_model *model, const mft_load *load, double *x,
                       const mft_newton_opts *opts, mft_solve_info *info, void *work);
 /* Dense kernels (row-major). Return MFT_OK or MFT_ERR_SINGULAR. */
@@ -349,6 +370,8 @@ typedef struct mft_history {
     int         failed_step; /* -1 or the step index that did not converge     */
     mft_record *rec;         /* (cap)                                          */
     void       *owned;       /* memory owned by the history (mft_history_free) */
+    void       *alloc_ctx;   /* allocator user pointer of owned (model's)      */
+    char        msg[MFT_MSG_LEN]; /* why the run stopped ("" on success)       */
 } mft_history;
 
 typedef struct mft_qs_opts {
@@ -370,10 +393,16 @@ MFTDEF int    mft_history_alloc(mft_history *h, const mft_model *model, int cont
 MFTDEF void   mft_history_free(mft_history *h);
 /* Reference relaxation (clamped base only) into x (nx for load->control). */
 MFTDEF int mft_reference(const mft_model *model, int control, double *x, mft_solve_info *info);
-/* Run the sweep; the history holds record 0 (reference) and one record per
- * converged step. On a failed step the sweep stops, hist->status and
+/* Run the sweep (opts NULL = defaults); the history holds record 0 (reference)
+ * and one record per converged step. On a failed step the sweep stops, hist->status and
  * hist->failed_step say why, and every converged record is kept. */
 MFTDEF int mft_quasistatic(const mft_model *model, const mft_qs_opts *opts, mft_history *hist);
+/* Defaults (a zeroed struct or NULL resolves to the same): nsteps 40, zero
+ * loads, Newton as mft_newton_opts_default(), stability 0. resolve: the values
+ * mft_quasistatic uses, or MFT_ERR_ARG/_CONTROL/_NONFINITE naming the field. */
+#define MFT_QS_MAX_STEPS 10000000
+MFTDEF mft_qs_opts mft_qs_opts_default(void);
+MFTDEF int mft_qs_opts_resolve(const mft_qs_opts *in, mft_qs_opts *out, char *msg);
 /* Write a history as CSV (one row per record). Returns MFT_OK or MFT_ERR_ARG. */
 MFTDEF int mft_history_write_csv(const mft_model *model, const mft_history *h, const char *path);
 
@@ -408,8 +437,9 @@ MFTDEF int mft_fold_states(const mft_model *model, const double *q, int *bits);
  * A fold whose law has no open phase is left closed. Returns MFT_OK. */
 MFTDEF int mft_state_guess(const mft_model *model, const int *bits, double open_scale, double *x);
 /* Label of a bit string (S11/Fig. S4): hex of the bits with leading zeros
- * padded to whole hex digits. buf >= (nbits+3)/4+1 bytes. */
-MFTDEF void mft_state_label(const int *bits, int nbits, char *buf);
+ * padded to whole hex digits. buf >= (nbits+3)/4+1 bytes, 0 <= nbits <= 64.
+ * Returns MFT_OK or MFT_ERR_ARG (NULL, nbits out of range; buf untouched). */
+MFTDEF int mft_state_label(const int *bits, int nbits, char *buf);
 
 /* >>core-api-end (sections 4-13 are declared above this line) */
 
@@ -436,7 +466,7 @@ MFTDEF void mft_element_moments(const mft_model *model, int e, double S[9]);
  * (mu <= 0 => MFT_DYN_MU_DEFAULT). dM (nq*nq*nq, may be NULL) receives
  * dM[(k*nq + i)*nq + j] = dM_ij/dq_k. Either output may be NULL. */
 MFTDEF int mft_mass_matrix(const mft_model *model, const double *q, double mu, double *Mq, double *dM);
-/* Kinetic energy T = 1/2 v^T M(q) v. */
+/* Kinetic energy T = 1/2 v^T M(q) v; NaN for NULL arguments or out of memory. */
 MFTDEF double mft_kinetic_energy(const mft_model *model, const double *q, const double *v, double mu);
 /* Generalised inertia force f (nq) = d/dt(dT/dv) - dT/dq = M(q) a + c(q, v),
  * c_i = mu int (dr/dq_i) . (d2r/dq2 [v, v]) dA (Coriolis/centrifugal terms,
@@ -476,8 +506,8 @@ typedef struct mft_dyn_opts {
                            two steps, the safe choice for large steps through snaps
                            and contacts; intermediate values can lock into period-2
                            contact chatter there, docs/DYNAMICS.md). 1 is the
-                           trapezoidal rule (no numerical dissipation). Negative
-                           values are taken as 0                                      */
+                           trapezoidal rule (no numerical dissipation); outside
+                           [0, 1] is an error                                         */
     double mu;          /* surface density; 0 => MFT_DYN_MU_DEFAULT                   */
     double c_helic[MFT_MAX_MODULES]; /* (N) viscous rate coefficient of the helical
                            fold of module m [N s/mm^3]; default 0: Rayleigh function
@@ -491,6 +521,9 @@ typedef struct mft_dyn_opts {
     const double *v0;   /* (nq) initial velocity; NULL => rest                        */
     void (*progress)(void *user, int k, int n_out); /* may be NULL                    */
     void  *user;
+    int    max_steps;   /* cap on time-step attempts (accepted + rejected) over the
+                           run; default 1000000; reaching it stops the run with
+                           MFT_ERR_LIMIT, records so far kept                         */
 } mft_dyn_opts;
 
 typedef struct mft_dyn_record {
@@ -518,9 +551,18 @@ typedef struct mft_dyn_history {
     int             ref_status; /* status of mft_reference (when x0 == NULL)          */
     mft_dyn_record *rec;      /* (cap) record 0 = initial state                        */
     void           *owned;
+    void           *alloc_ctx; /* allocator user pointer of owned (model's)           */
+    char            msg[MFT_MSG_LEN]; /* why the run stopped ("" on success)          */
 } mft_dyn_history;
 
+/* Defaults (a zeroed struct or NULL resolves to the same): t_end 1, n_out 100,
+ * h_max 0 (= the shortest output interval, derived by resolve), max_halvings
+ * 24, grow_after 3, dq_max 0.2, rho_inf 0, mu MFT_DYN_MU_DEFAULT, newton as
+ * mft_newton_opts_default() but max_iter 20, max_steps 1000000. */
 MFTDEF mft_dyn_opts mft_dyn_opts_default(void);
+/* The values mft_dynamic uses (h_max derived when 0), or an error naming the
+ * field (MFT_ERR_ARG, _NONFINITE, _CONTROL). */
+MFTDEF int mft_dyn_opts_resolve(const mft_dyn_opts *in, mft_dyn_opts *out, char *msg);
 MFTDEF size_t mft_dyn_history_size(const mft_model *model, int control, int cap);
 MFTDEF int    mft_dyn_history_init(mft_dyn_history *h, const mft_model *model, int control, int cap,
                                    void *buf, size_t bytes);
@@ -579,6 +621,7 @@ typedef struct mft_sweep_info {
     int nfailed;      /* relaxations that did not converge                 */
     int ntwins;       /* labels held by two or more distinct configurations */
     int ninadmissible;/* stable states dropped by max_angle               */
+    char msg[MFT_MSG_LEN]; /* on a negative return: why                   */
 } mft_sweep_info;
 
 /* Wedge moment h(w) = int_0^w s f(s) ds of a law (MODEL-NOTES §9): a helical
@@ -598,6 +641,12 @@ MFTDEF int mft_sweep_seed(const mft_model *model, unsigned long long code, doubl
  * (-pi, pi]. On a saddle, perturb along the unstable mode (both signs,
  * opts->perturb) and relax again unless no_perturb. Returns MFT_OK (x
  * stable), 1 (x converged but unstable), or a negative code. */
+/* Defaults (a zeroed struct or NULL resolves to the same): tol_merge 1e-5,
+ * perturb 0.02, max_angle pi/2, and the sweep's own relaxation settings
+ * newton.max_iter 400, newton.tol_res 1e-7, newton.relax forced to 1 (the
+ * rest as mft_newton_opts_default()). */
+MFTDEF mft_sweep_opts mft_sweep_opts_default(void);
+MFTDEF int mft_sweep_opts_resolve(const mft_sweep_opts *in, mft_sweep_opts *out, char *msg);
 MFTDEF int mft_relax_stable(const mft_model *model, const mft_load *load, double *x,
                             const mft_sweep_opts *opts, mft_stability_info *si, int *rescued);
 /* All 2^n combinations (n = 2N-1 <= 24): seed, relax, keep the stable ones,
@@ -642,6 +691,10 @@ typedef struct mft_ramp_opts {
     int    ramps;     /* bit mask of (1 << MFT_RAMP_*); 0 = all four               */
     mft_sweep_opts sweep;
 } mft_ramp_opts;
+/* Defaults (zeroed or NULL the same): fmax 3, umax 8, nsteps 60, nbisect 6,
+ * ramps all four, sweep as mft_sweep_opts_default(). */
+MFTDEF mft_ramp_opts mft_ramp_opts_default(void);
+MFTDEF int mft_ramp_opts_resolve(const mft_ramp_opts *in, mft_ramp_opts *out, char *msg);
 /* From each state ramp the end load until the fold state changes; unload the
  * landed configuration back to zero load and match it among states. Writes up
  * to cap transitions; returns their number or a negative code. */
@@ -940,6 +993,7 @@ MFTDEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t c
 #define MFT__IMPLEMENTATION_DONE
 
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -977,6 +1031,24 @@ MFT__DEF const char *mft_result_string(int code)
     }
 }
 MFT__DEF const char *mft_version(void) { return MFT_VERSION_STRING; }
+
+/* The one error-text writer: formats a sentence naming the offending field
+ * into msg (MFT_MSG_LEN bytes, may be NULL) and returns code. */
+#if defined(__GNUC__) || defined(__clang__)
+__attribute__((format(printf, 3, 4)))
+#endif
+static int mft__fail(char *msg, int code, const char *fmt, ...)
+{
+    if (msg) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(msg, MFT_MSG_LEN, fmt, ap);
+        va_end(ap);
+    }
+    return code;
+}
+/* value v is finite and in [lo, hi] */
+static int mft__in(double v, double lo, double hi) { return v == v && v >= lo && v <= hi; }
 
 /* >>laws */
 MFT__DEF int mft_law_init(mft_law *law, int nseg, const double *k_in, const double *brk_in)
@@ -1233,10 +1305,16 @@ MFT__DEF int mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size
         mft__msg(msg, msg_len, "config.beta_deg must lie strictly between 0 and 90 degrees");
         return MFT_ERR_GEOMETRY;
     }
-    if (c.eps < 0.0 || c.end_s < 0.0 || c.end_s > 1.0 || c.H < 0.0 || c.H_factor < 0.0) {
-        mft__msg(msg, msg_len, "config: eps, H, H_factor must be >= 0 and end_s in [0,1]");
-        return MFT_ERR_ARG;
+    if (c.H < 0.0 || c.H_factor < 0.0) {
+        mft__msg(msg, msg_len, c.H < 0.0 ? "config.H must be >= 0 (0 = H_factor*pi*R)" : "config.H_factor must be >= 0");
+        return MFT_ERR_GEOMETRY;
     }
+    if (c.R < 1e-6 || c.R > 1e6 || c.l < 1e-6 || c.l > 1e6 || c.H > 1e6 || c.H_factor > 1e6) {
+        mft__msg(msg, msg_len, "config: R and l must lie in [1e-6, 1e6] mm, H and H_factor at most 1e6");
+        return MFT_ERR_GEOMETRY;
+    }
+    if (c.eps < 0.0 || c.eps > 1.0) { mft__msg(msg, msg_len, "config.eps must lie in [0, 1] (0 = 1e-4)"); return MFT_ERR_ARG; }
+    if (c.end_s < 0.0 || c.end_s > 1.0) { mft__msg(msg, msg_len, "config.end_s must lie in [0, 1]"); return MFT_ERR_ARG; }
     if (c.contact_de < 0 || c.contact_de > MFT_CONTACT_DE_ON) {
         mft__msg(msg, msg_len, "config.contact_de must be MFT_CONTACT_DE_DEFAULT, _OFF or _ON");
         return MFT_ERR_ARG;
@@ -1246,6 +1324,7 @@ MFT__DEF int mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size
         return MFT_ERR_ARG;
     }
     M->N = c.n_modules;
+    M->alloc_ctx = c.alloc_ctx;
     M->kin = c.kinematics == MFT_KIN_FREE_ENDS ? MFT_KIN_FREE_ENDS : MFT_KIN_LITERAL;
     M->contact_de = c.contact_de == MFT_CONTACT_DE_ON ||
                     (c.contact_de == MFT_CONTACT_DE_DEFAULT && M->kin == MFT_KIN_FREE_ENDS);
@@ -1322,6 +1401,8 @@ MFT__DEF int mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size
 
 MFT__DEF int mft_model_nx(const mft_model *M, int control)
 {
+    if (!M || M->N < 1 || M->N > MFT_MAX_MODULES || (control != MFT_CONTROL_FORCE && control != MFT_CONTROL_DISP))
+        return MFT_ERR_ARG;
     return M->nq + M->nmu + M->nlam + (control == MFT_CONTROL_DISP ? 1 : 0);
 }
 
@@ -1900,9 +1981,12 @@ MFT__DEF void mft_energies_eval(const mft_model *M, const mft_load *load, const 
 
 MFT__DEF int mft_residual(const mft_model *M, const mft_load *load, const double *x, double *r, double *J)
 {
-    int nq = M->nq, disp = load && load->control == MFT_CONTROL_DISP;
-    int n = nq + M->nmu + M->nlam + (disp ? 1 : 0), i, m, k;
+    int nq, disp, n, i, m, k;
     double eh, ec;
+    if (!M || !x || !r || (load && load->control != MFT_CONTROL_FORCE && load->control != MFT_CONTROL_DISP))
+        return MFT_ERR_ARG;
+    nq = M->nq; disp = load && load->control == MFT_CONTROL_DISP;
+    n = nq + M->nmu + M->nlam + (disp ? 1 : 0);
     for (i = 0; i < n; ++i) if (!mft__finite(x[i])) return MFT_ERR_NONFINITE;
     memset(r, 0, sizeof(double) * (size_t)n);
     if (J) memset(J, 0, sizeof(double) * (size_t)n * (size_t)n);
@@ -1958,10 +2042,13 @@ MFT__DEF int mft_residual(const mft_model *M, const mft_load *load, const double
 }
 
 /* >>linalg */
+/* largest n of the dense kernels: n*n must fit an int */
+#define MFT__DENSE_MAX 46340
 MFT__DEF int mft_lu_solve(int n, double *A, double *b, int *piv)
 {
     int i, j, k;
     double amax = 0.0;
+    if (n < 0 || n > MFT__DENSE_MAX || (n > 0 && (!A || !b || !piv))) return MFT_ERR_ARG;
     for (i = 0; i < n * n; ++i) if (fabs(A[i]) > amax) amax = fabs(A[i]);
     for (k = 0; k < n; ++k) {
         int p = k;
@@ -1992,6 +2079,7 @@ MFT__DEF int mft_lu_solve(int n, double *A, double *b, int *piv)
 MFT__DEF int mft_cholesky_solve(int n, double *A, double *b)
 {
     int i, j, k;
+    if (n < 0 || n > MFT__DENSE_MAX || (n > 0 && (!A || !b))) return MFT_ERR_ARG;
     for (j = 0; j < n; ++j) {
         double d = A[j * n + j];
         for (k = 0; k < j; ++k) d -= A[j * n + k] * A[j * n + k];
@@ -2020,6 +2108,7 @@ MFT__DEF int mft_cholesky_solve(int n, double *A, double *b)
 MFT__DEF void mft_sym_eig(int n, double *A, double *eig, double *V)
 {
     int i, j, k, sweep;
+    if (n <= 0 || n > MFT__DENSE_MAX || !A || !eig) return;
     if (V) { for (i = 0; i < n * n; ++i) V[i] = 0.0; for (i = 0; i < n; ++i) V[i * n + i] = 1.0; }
     for (sweep = 0; sweep < 100; ++sweep) {
         double off = 0.0, tot = 0.0;
@@ -2069,19 +2158,65 @@ MFT__DEF void mft_sym_eig(int n, double *A, double *eig, double *V)
 #endif
 
 /* >>newton */
+/* The one place where Newton options are resolved (docs/RELIABILITY.md):
+ * zero = default, anything else outside its range is an error naming the
+ * field. `pre` prefixes the field name ("opts.newton." etc.). */
+static int mft__newton_resolve(mft_newton_opts *o, const char *pre, char *msg)
+{
+    if (o->solver < MFT_SOLVER_LU || o->solver > MFT_SOLVER_LAPACK_CHOL)
+        return mft__fail(msg, MFT_ERR_ARG, "%ssolver = %d: must be MFT_SOLVER_LU, _GN_CHOLESKY, _LAPACK_LU or _LAPACK_CHOL (0..3)", pre, o->solver);
+#ifndef MFT_USE_LAPACKE
+    if (o->solver == MFT_SOLVER_LAPACK_LU || o->solver == MFT_SOLVER_LAPACK_CHOL)
+        return mft__fail(msg, MFT_ERR_UNSUPPORTED, "%ssolver = %d is a LAPACKE back end: define MFT_USE_LAPACKE and link -llapacke", pre, o->solver);
+#endif
+    if (o->max_iter < 0 || o->max_iter > MFT_NEWTON_MAX_ITER)
+        return mft__fail(msg, MFT_ERR_ARG, "%smax_iter = %d: must lie in 0..%d (0 = default)", pre, o->max_iter, MFT_NEWTON_MAX_ITER);
+    if (!mft__in(o->tol_res, 0.0, 1e300)) return mft__fail(msg, MFT_ERR_ARG, "%stol_res must be finite and >= 0 (0 = default)", pre);
+    if (!mft__in(o->tol_step, 0.0, 1e300)) return mft__fail(msg, MFT_ERR_ARG, "%stol_step must be finite and >= 0 (0 = default)", pre);
+    if (!mft__in(o->lm, 0.0, 1e300)) return mft__fail(msg, MFT_ERR_ARG, "%slm must be finite and >= 0 (0 = default)", pre);
+    if (o->relax != 0 && o->relax != 1) return mft__fail(msg, MFT_ERR_ARG, "%srelax = %d: must be 0 or 1", pre, o->relax);
+    if (o->no_fallback != 0 && o->no_fallback != 1)
+        return mft__fail(msg, MFT_ERR_ARG, "%sno_fallback = %d: must be 0 or 1", pre, o->no_fallback);
+    if (o->max_iter == 0) o->max_iter = 60;
+    if (o->tol_res == 0.0) o->tol_res = 1e-9;
+    if (o->tol_step == 0.0) o->tol_step = 1e-9;
+    if (o->lm == 0.0) o->lm = 1e-12;
+    return MFT_OK;
+}
+
+/* A load: control 0/1 and finite, bounded values (|value| <= 1e12). */
+static int mft__load_check(const mft_load *ld, const char *pre, char *msg)
+{
+    if (!ld) return MFT_OK;
+    if (ld->control != MFT_CONTROL_FORCE && ld->control != MFT_CONTROL_DISP)
+        return mft__fail(msg, MFT_ERR_ARG, "%scontrol = %d: must be MFT_CONTROL_FORCE or MFT_CONTROL_DISP", pre, ld->control);
+    if (!mft__finite(ld->Fz) || !mft__finite(ld->Fs) || !mft__finite(ld->M) || !mft__finite(ld->uz))
+        return mft__fail(msg, MFT_ERR_NONFINITE, "%sFz, Fs, M and uz must be finite", pre);
+    if (!mft__in(ld->Fz, -1e12, 1e12) || !mft__in(ld->Fs, -1e12, 1e12) || !mft__in(ld->M, -1e12, 1e12) ||
+        !mft__in(ld->uz, -1e12, 1e12))
+        return mft__fail(msg, MFT_ERR_ARG, "%sFz, Fs, M and uz must have |value| <= 1e12", pre);
+    return MFT_OK;
+}
+
+MFT__DEF int mft_newton_opts_resolve(const mft_newton_opts *in, mft_newton_opts *out, char *msg)
+{
+    mft_newton_opts o;
+    int st;
+    if (msg) msg[0] = 0;
+    if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_newton_opts_resolve: out is NULL");
+    if (in) o = *in; else memset(&o, 0, sizeof o);
+    st = mft__newton_resolve(&o, "newton.", msg);
+    if (st != MFT_OK) return st;
+    *out = o;
+    return MFT_OK;
+}
+
 MFT__DEF mft_newton_opts mft_newton_opts_default(void)
 {
     mft_newton_opts o;
     memset(&o, 0, sizeof o);
+    (void)mft__newton_resolve(&o, "", NULL);
     return o;
-}
-
-static void mft__newton_fill(mft_newton_opts *o)
-{
-    if (o->max_iter <= 0) o->max_iter = 60;
-    if (o->tol_res <= 0.0) o->tol_res = 1e-9;
-    if (o->tol_step <= 0.0) o->tol_step = 1e-9;
-    if (o->lm <= 0.0) o->lm = 1e-12;
 }
 
 MFT__DEF size_t mft_newton_workspace_size(int nx)
@@ -2276,27 +2411,24 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
 MFT__DEF int mft_newton(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
                         mft_solve_info *info, void *work)
 {
-    mft_newton_opts o = opts ? *opts : mft_newton_opts_default();
+    mft_newton_opts o;
     mft_solve_info dummy;
     mft__nws w;
     int nx, st, i;
     void *mem = work;
     if (!info) info = &dummy;
     memset(info, 0, sizeof *info);
-    if (!M || !x) { info->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
+    if (!M || !x) return info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton: %s is NULL", M ? "x" : "model");
+    if (opts) o = *opts; else memset(&o, 0, sizeof o);
+    st = mft__newton_resolve(&o, "opts->", info->msg);
+    if (st != MFT_OK) return info->status = st;
+    st = mft__load_check(load, "load->", info->msg);
+    if (st != MFT_OK) return info->status = st;
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
-    mft__newton_fill(&o);
-    if (load && (!mft__finite(load->Fz) || !mft__finite(load->Fs) || !mft__finite(load->M) || !mft__finite(load->uz))) {
-        info->status = MFT_ERR_NONFINITE; return MFT_ERR_NONFINITE;
-    }
-#ifndef MFT_USE_LAPACKE
-    if (o.solver == MFT_SOLVER_LAPACK_LU || o.solver == MFT_SOLVER_LAPACK_CHOL) {
-        info->status = MFT_ERR_UNSUPPORTED; return MFT_ERR_UNSUPPORTED;
-    }
-#endif
+    if (nx < 0) return info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton: model is not initialised (model->N = %d)", M->N);
     if (!mem) {
-        mem = MFT_MALLOC(mft_newton_workspace_size(nx), NULL);
-        if (!mem) { info->status = MFT_ERR_NOMEM; return MFT_ERR_NOMEM; }
+        mem = MFT_MALLOC(mft_newton_workspace_size(nx), M->alloc_ctx);
+        if (!mem) return info->status = mft__fail(info->msg, MFT_ERR_NOMEM, "mft_newton: workspace allocation failed");
     }
     mft__nws_layout(&w, mem, nx);
     if (o.relax) { info->relaxed = 1; st = mft__newton_run(M, load, x, nx, &o, 1, &w, info); }
@@ -2306,12 +2438,16 @@ MFT__DEF int mft_newton(const mft_model *M, const mft_load *load, double *x, con
         if (st != MFT_OK && st != MFT_ERR_NONFINITE && !o.no_fallback) {
             memcpy(x, w.x0, sizeof(double) * (size_t)nx); /* relax from the start point */
             info->relaxed = 1;
-            o.max_iter *= 4;
+            o.max_iter = o.max_iter > MFT_NEWTON_MAX_ITER / 4 ? MFT_NEWTON_MAX_ITER : 4 * o.max_iter;
             st = mft__newton_run(M, load, x, nx, &o, 1, &w, info);
         }
     }
     for (i = 0; i < nx; ++i) if (!mft__finite(x[i])) st = MFT_ERR_NONFINITE;
-    if (!work) MFT_FREE(mem, NULL);
+    if (!work) MFT_FREE(mem, M->alloc_ctx);
+    if (st == MFT_ERR_NOT_CONVERGED)
+        (void)mft__fail(info->msg, st, "Newton: not converged in opts->max_iter = %d iterations (residual %.3g, tol_res %.3g)",
+                        o.max_iter, info->res_norm, o.tol_res);
+    else if (st != MFT_OK && !info->msg[0]) (void)mft__fail(info->msg, st, "Newton: %s", mft_result_string(st));
     info->status = st;
     return st;
 }
@@ -2328,17 +2464,19 @@ static int mft__contact_active(double w, double lam) { return lam > w; }
 MFT__DEF int mft_stability(const mft_model *M, const mft_load *load, const double *x,
                            mft_stability_info *info, double *dir, void *work)
 {
-    int nx, nq = M->nq, i, j, k, na = 0, nz = 0, disp;
+    int nx, nq, i, j, k, na = 0, nz = 0, disp;
     double *J, *A, *AtA, *V, *Z, *r, *ev, *sc, amax = 0.0;
     void *mem = work;
-    if (!M || !x || !info) return MFT_ERR_ARG;
+    if (!M || !x || !info || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || mft__load_check(load, "", NULL) != MFT_OK)
+        return MFT_ERR_ARG;
     memset(info, 0, sizeof *info);
+    nq = M->nq;
     disp = load && load->control == MFT_CONTROL_DISP;
     nx = mft_model_nx(M, disp ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE);
-    if (!mem) { mem = MFT_MALLOC(mft_stability_workspace_size(nx), NULL); if (!mem) return MFT_ERR_NOMEM; }
+    if (!mem) { mem = MFT_MALLOC(mft_stability_workspace_size(nx), M->alloc_ctx); if (!mem) return MFT_ERR_NOMEM; }
     J = (double *)mem; A = J + (size_t)nx * nx; AtA = A + (size_t)nx * nx; V = AtA + (size_t)nx * nx;
     Z = V + (size_t)nx * nx; r = Z + (size_t)nx * nx; ev = r + nx; sc = ev + nx;
-    if (mft_residual(M, load, x, r, J) != MFT_OK) { if (!work) MFT_FREE(mem, NULL); return MFT_ERR_NONFINITE; }
+    if (mft_residual(M, load, x, r, J) != MFT_OK) { if (!work) MFT_FREE(mem, M->alloc_ctx); return MFT_ERR_NONFINITE; }
     /* coordinate scaling (the Hessian diagonal): inertia is invariant, the
      * rank decisions are better conditioned (u is ~1/H1 times stiffer). */
     {
@@ -2385,7 +2523,7 @@ MFT__DEF int mft_stability(const mft_model *M, const mft_load *load, const doubl
             ++nz;
         }
     info->ndof = nz;
-    if (nz == 0) { info->stable = 1; info->min_eig = HUGE_VAL; if (!work) MFT_FREE(mem, NULL); return MFT_OK; }
+    if (nz == 0) { info->stable = 1; info->min_eig = HUGE_VAL; if (!work) MFT_FREE(mem, M->alloc_ctx); return MFT_OK; }
     /* reduced Hessian Z^T (S H S) Z, H = Hessian of the Lagrangian (the q block of J) */
     for (i = 0; i < nq; ++i)
         for (j = 0; j < nz; ++j) {
@@ -2414,7 +2552,8 @@ MFT__DEF int mft_stability(const mft_model *M, const mft_load *load, const doubl
             for (k = 0; k < nz; ++k) s += Z[i * nq + k] * V[k * nz + 0];
             dir[i] = sc[i] * s;
         }
-    if (!work) MFT_FREE(mem, NULL);
+    if (!work) MFT_FREE(mem, M->alloc_ctx);
+    if (!mft__finite(info->min_eig)) return MFT_ERR_NONFINITE;
     return MFT_OK;
 }
 
@@ -2433,6 +2572,7 @@ static int mft__strip_open(const mft_law *law, const double *wa, const double *w
 MFT__DEF int mft_fold_states(const mft_model *M, const double *q, int *bits)
 {
     int m, nb = 0;
+    if (!M || !q || !bits || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
     for (m = M->N - 1; m >= 0; --m) {
         double w[2], L = M->a;
         mft_module_elongations(M, q, m, w);
@@ -2459,8 +2599,9 @@ static double mft__open_phase(const mft_law *law)
 MFT__DEF int mft_state_guess(const mft_model *M, const int *bits, double open_scale, double *x)
 {
     int nx = mft_model_nx(M, MFT_CONTROL_FORCE), m, b = 0, k;
-    if (!M || !bits || !x) return MFT_ERR_ARG;
-    if (open_scale <= 0.0) open_scale = 1.0;
+    if (!M || !bits || !x || nx < 0) return MFT_ERR_ARG;
+    if (!mft__in(open_scale, 0.0, 1e6)) return MFT_ERR_ARG; /* 0 = default 1 */
+    if (open_scale == 0.0) open_scale = 1.0;
     memset(x, 0, sizeof(double) * (size_t)nx);
     for (m = M->N - 1; m >= 0; --m) {
         int hb = bits[b++], sg = M->sig[m];
@@ -2517,10 +2658,12 @@ MFT__DEF int mft_state_guess(const mft_model *M, const int *bits, double open_sc
     return MFT_OK;
 }
 
-MFT__DEF void mft_state_label(const int *bits, int nbits, char *buf)
+MFT__DEF int mft_state_label(const int *bits, int nbits, char *buf)
 {
     static const char hex[] = "0123456789ABCDEF";
-    int nd = (nbits + 3) / 4, d, pad = 4 * nd - nbits;
+    int nd, d, pad;
+    if (!buf || nbits < 0 || nbits > 64 || (nbits > 0 && !bits)) return MFT_ERR_ARG;
+    nd = (nbits + 3) / 4; pad = 4 * nd - nbits;
     for (d = 0; d < nd; ++d) {
         int v = 0, b;
         for (b = 0; b < 4; ++b) {
@@ -2530,12 +2673,15 @@ MFT__DEF void mft_state_label(const int *bits, int nbits, char *buf)
         buf[d] = hex[v];
     }
     buf[nd] = 0;
+    return MFT_OK;
 }
 
 /* >>quasistatic */
 MFT__DEF size_t mft_history_size(const mft_model *M, int control, int cap)
 {
-    size_t nx = (size_t)mft_model_nx(M, control), nn = (size_t)M->N * MFT_NODES * 2;
+    size_t nx, nn;
+    if (mft_model_nx(M, control) < 0 || cap < 1) return 0; /* NULL model, bad control or cap */
+    nx = (size_t)mft_model_nx(M, control); nn = (size_t)M->N * MFT_NODES * 2;
     return (size_t)cap * (sizeof(mft_record) + sizeof(double) * (nx + nn)) + 16;
 }
 
@@ -2543,10 +2689,17 @@ MFT__DEF int mft_history_init(mft_history *h, const mft_model *M, int control, i
 {
     char *p = (char *)buf;
     int i, nx;
-    size_t nn = (size_t)M->N * MFT_NODES * 2;
-    if (!h || !M || cap < 1 || !buf) return MFT_ERR_ARG;
-    if (bytes < mft_history_size(M, control, cap)) return MFT_ERR_NOMEM;
+    size_t nn;
+    if (!h) return MFT_ERR_ARG;
     memset(h, 0, sizeof *h);
+    if (!M || !buf) return mft__fail(h->msg, MFT_ERR_ARG, "mft_history_init: %s is NULL", M ? "buf" : "model");
+    if (mft_model_nx(M, control) < 0)
+        return mft__fail(h->msg, MFT_ERR_ARG, "mft_history_init: control = %d (or the model is not initialised)", control);
+    if (cap < 1) return mft__fail(h->msg, MFT_ERR_ARG, "mft_history_init: cap = %d must be >= 1", cap);
+    if (bytes < mft_history_size(M, control, cap))
+        return mft__fail(h->msg, MFT_ERR_NOMEM, "mft_history_init: %lu bytes given, mft_history_size says %lu",
+                         (unsigned long)bytes, (unsigned long)mft_history_size(M, control, cap));
+    nn = (size_t)M->N * MFT_NODES * 2;
     nx = mft_model_nx(M, control);
     h->cap = cap; h->nx = nx; h->N = M->N; h->failed_step = -1;
     h->rec = (mft_record *)p;
@@ -2564,19 +2717,21 @@ MFT__DEF int mft_history_alloc(mft_history *h, const mft_model *M, int control, 
     size_t b;
     void *mem;
     int st;
-    if (!h || !M || cap < 1) return MFT_ERR_ARG;
+    if (!h) return MFT_ERR_ARG;
     b = mft_history_size(M, control, cap);
-    mem = MFT_MALLOC(b, NULL);
-    if (!mem) return MFT_ERR_NOMEM;
+    if (b == 0) return mft_history_init(h, M, control, cap, NULL, 0); /* names the bad argument */
+    mem = MFT_MALLOC(b, M->alloc_ctx);
+    if (!mem) { memset(h, 0, sizeof *h); return mft__fail(h->msg, MFT_ERR_NOMEM, "mft_history_alloc: %lu bytes", (unsigned long)b); }
     st = mft_history_init(h, M, control, cap, mem, b);
-    if (st != MFT_OK) { MFT_FREE(mem, NULL); return st; }
+    if (st != MFT_OK) { MFT_FREE(mem, M->alloc_ctx); return st; }
     h->owned = mem;
+    h->alloc_ctx = M->alloc_ctx;
     return MFT_OK;
 }
 
 MFT__DEF void mft_history_free(mft_history *h)
 {
-    if (h && h->owned) { MFT_FREE(h->owned, NULL); }
+    if (h && h->owned) { MFT_FREE(h->owned, h->alloc_ctx); }
     if (h) memset(h, 0, sizeof *h);
 }
 
@@ -2585,6 +2740,10 @@ MFT__DEF int mft_reference(const mft_model *M, int control, double *x, mft_solve
     mft_load z;
     mft_newton_opts o = mft_newton_opts_default();
     int nx = mft_model_nx(M, control), k;
+    if (!M || !x || nx < 0) {
+        if (info) { memset(info, 0, sizeof *info); info->status = MFT_ERR_ARG; }
+        return mft__fail(info ? info->msg : NULL, MFT_ERR_ARG, "mft_reference: %s", !M ? "model is NULL" : !x ? "x is NULL" : "control must be MFT_CONTROL_FORCE or MFT_CONTROL_DISP");
+    }
     memset(&z, 0, sizeof z);
     memset(x, 0, sizeof(double) * (size_t)nx);
     for (k = 0; k < M->nlam; ++k) x[M->nq + M->nmu + k] = mft__contact_off(M, k) ? 0.0 : M->eps;
@@ -2623,6 +2782,43 @@ static void mft__store(const mft_model *M, const mft_load *load, const double *x
     }
 }
 
+/* The one place where quasi-static options are resolved (NULL = defaults). */
+static int mft__qs_resolve(mft_qs_opts *o, char *msg)
+{
+    int st;
+    if (o->nsteps < 0 || o->nsteps > MFT_QS_MAX_STEPS)
+        return mft__fail(msg, MFT_ERR_ARG, "opts->nsteps = %d: must lie in 0..%d (0 = default 40)", o->nsteps, MFT_QS_MAX_STEPS);
+    if ((st = mft__load_check(&o->load_end, "opts->load_end.", msg)) != MFT_OK) return st;
+    if ((st = mft__load_check(&o->load_start, "opts->load_start.", msg)) != MFT_OK) return st;
+    if (o->load_start.control != MFT_CONTROL_FORCE && o->load_start.control != o->load_end.control)
+        return mft__fail(msg, MFT_ERR_CONTROL, "opts->load_start.control differs from opts->load_end.control (the run uses load_end's)");
+    if (o->stability != 0 && o->stability != 1)
+        return mft__fail(msg, MFT_ERR_ARG, "opts->stability = %d: must be 0 or 1", o->stability);
+    if ((st = mft__newton_resolve(&o->newton, "opts->newton.", msg)) != MFT_OK) return st;
+    if (o->nsteps == 0) o->nsteps = 40;
+    return MFT_OK;
+}
+
+MFT__DEF int mft_qs_opts_resolve(const mft_qs_opts *in, mft_qs_opts *out, char *msg)
+{
+    mft_qs_opts o;
+    int st;
+    if (msg) msg[0] = 0;
+    if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_qs_opts_resolve: out is NULL");
+    if (in) o = *in; else memset(&o, 0, sizeof o);
+    if ((st = mft__qs_resolve(&o, msg)) != MFT_OK) return st;
+    *out = o;
+    return MFT_OK;
+}
+
+MFT__DEF mft_qs_opts mft_qs_opts_default(void)
+{
+    mft_qs_opts o;
+    memset(&o, 0, sizeof o);
+    (void)mft__qs_resolve(&o, NULL);
+    return o;
+}
+
 MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_history *h)
 {
     mft_qs_opts o;
@@ -2630,20 +2826,26 @@ MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_hi
     double *x, *xprev;
     int nx, st, s;
     void *work;
-    if (!M || !opts || !h || !h->rec) return MFT_ERR_ARG;
-    o = *opts;
-    if (o.nsteps <= 0) o.nsteps = 40;
+    if (!h) return MFT_ERR_ARG;
+    h->msg[0] = 0;
+    if (!M || !h->rec) return h->status = mft__fail(h->msg, MFT_ERR_ARG, "mft_quasistatic: %s", !M ? "model is NULL" : "history not initialised (mft_history_alloc)");
+    if (opts) o = *opts; else memset(&o, 0, sizeof o);
+    if ((st = mft__qs_resolve(&o, h->msg)) != MFT_OK) return h->status = st;
     nx = mft_model_nx(M, o.load_end.control);
-    if (nx != h->nx) { h->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
+    if (nx != h->nx)
+        return h->status = mft__fail(h->msg, MFT_ERR_CONTROL, "mft_quasistatic: history holds %d unknowns, opts->load_end.control = %d needs %d (allocate it with the same control)", h->nx, o.load_end.control, nx);
     h->count = 0; h->status = MFT_OK; h->failed_step = -1;
     /* round the workspace up so that x is 8-byte aligned (the size ends with
      * nx ints) */
-    work = MFT_MALLOC((mft_newton_workspace_size(nx) + 15) / 16 * 16 + 2 * sizeof(double) * (size_t)nx, NULL);
-    if (!work) { h->status = MFT_ERR_NOMEM; return MFT_ERR_NOMEM; }
+    work = MFT_MALLOC((mft_newton_workspace_size(nx) + 15) / 16 * 16 + 2 * sizeof(double) * (size_t)nx, M->alloc_ctx);
+    if (!work) return h->status = mft__fail(h->msg, MFT_ERR_NOMEM, "mft_quasistatic: workspace allocation failed");
     x = (double *)(void *)((char *)work + (mft_newton_workspace_size(nx) + 15) / 16 * 16);
     xprev = x + nx;
     st = mft_reference(M, o.load_end.control, x, &inf);
-    if (st != MFT_OK) { h->status = st; h->failed_step = 0; MFT_FREE(work, NULL); return st; }
+    if (st != MFT_OK) {
+        h->status = st; h->failed_step = 0; MFT_FREE(work, M->alloc_ctx);
+        return mft__fail(h->msg, st, "reference state: %s", inf.msg);
+    }
     {
         mft_load l0 = o.load_start;
         l0.control = o.load_end.control;
@@ -2653,19 +2855,23 @@ MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_hi
     for (s = 1; s <= o.nsteps; ++s) {
         mft_load ld;
         double t = (double)s / o.nsteps;
-        if (h->count >= h->cap) { h->status = MFT_ERR_CAPACITY; h->failed_step = s; break; }
+        if (h->count >= h->cap) {
+            h->status = mft__fail(h->msg, MFT_ERR_CAPACITY, "history cap = %d records: step %d of opts->nsteps = %d needs more", h->cap, s, o.nsteps);
+            h->failed_step = s; break;
+        }
         mft__load_lerp(&o.load_start, &o.load_end, t, &ld);
         memcpy(xprev, x, sizeof(double) * (size_t)nx);
         st = mft_newton(M, &ld, x, &o.newton, &inf, work);
         if (st != MFT_OK) {
             memcpy(x, xprev, sizeof(double) * (size_t)nx);
             h->status = st; h->failed_step = s;
+            (void)mft__fail(h->msg, st, "step %d of %d: %s", s, o.nsteps, inf.msg);
             break;
         }
         mft__store(M, &ld, x, nx, t, &inf, &h->rec[h->count++], o.stability);
         if (o.progress) o.progress(o.user, s, o.nsteps);
     }
-    MFT_FREE(work, NULL);
+    MFT_FREE(work, M->alloc_ctx);
     return h->status;
 }
 
@@ -2675,7 +2881,7 @@ MFT__DEF int mft_history_write_csv(const mft_model *M, const mft_history *h, con
     int i, m;
     if (!M || !h || !path) return MFT_ERR_ARG;
     f = fopen(path, "w");
-    if (!f) return MFT_ERR_ARG;
+    if (!f) return MFT_ERR_IO; /* could not open path */
     fprintf(f, "step,t,Fz,uz_prescribed,reaction,end_uz,end_us,end_theta,E_helical,E_connector,E_contact,E_external,E_total,iterations,relaxed,stable");
     for (m = 0; m < M->N; ++m) fprintf(f, ",u%d,phi1_%d,phi2_%d", m, m, m);
     for (m = 0; m + 1 < M->N; ++m) fprintf(f, ",gamma%d", m);
@@ -2916,7 +3122,7 @@ MFT__DEF int mft_mass_matrix(const mft_model *M, const double *q, double mu, dou
     if (!M || !q) return MFT_ERR_ARG;
     nq = M->nq;
     for (i = 0; i < nq; ++i) if (!mft__finite(q[i])) return MFT_ERR_NONFINITE;
-    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet) + sizeof(double) * (size_t)nq, NULL);
+    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet) + sizeof(double) * (size_t)nq, M->alloc_ctx);
     if (!jets) return MFT_ERR_NOMEM;
     memset(&k, 0, sizeof k);
     k.mu = mft__dyn_mu(mu);
@@ -2938,7 +3144,7 @@ MFT__DEF int mft_mass_matrix(const mft_model *M, const double *q, double mu, dou
             mft__dyn_kin(M, q, &k, &jets[0], &jets[1]);
         }
     }
-    MFT_FREE(jets, NULL);
+    MFT_FREE(jets, M->alloc_ctx);
     return MFT_OK;
 }
 
@@ -2946,14 +3152,14 @@ MFT__DEF double mft_kinetic_energy(const mft_model *M, const double *q, const do
 {
     mft__jet *jets;
     mft__dynk k;
-    if (!M || !q || !v) return 0.0;
-    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet), NULL);
-    if (!jets) return 0.0;
+    if (!M || !q || !v) return 0.0 * HUGE_VAL; /* NaN: no kinetic energy */
+    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet), M->alloc_ctx);
+    if (!jets) return 0.0 * HUGE_VAL; /* NaN: out of memory */
     memset(&k, 0, sizeof k);
     k.mu = mft__dyn_mu(mu);
     k.v = v;
     mft__dyn_kin(M, q, &k, &jets[0], &jets[1]);
-    MFT_FREE(jets, NULL);
+    MFT_FREE(jets, M->alloc_ctx);
     return k.T;
 }
 
@@ -2963,7 +3169,7 @@ MFT__DEF int mft_inertia_force(const mft_model *M, const double *q, const double
     mft__jet *jets;
     mft__dynk k;
     if (!M || !q || !f) return MFT_ERR_ARG;
-    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet), NULL);
+    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet), M->alloc_ctx);
     if (!jets) return MFT_ERR_NOMEM;
     memset(&k, 0, sizeof k);
     memset(f, 0, sizeof(double) * (size_t)M->nq);
@@ -2972,7 +3178,7 @@ MFT__DEF int mft_inertia_force(const mft_model *M, const double *q, const double
     k.acc = a;
     k.f = f;
     mft__dyn_kin(M, q, &k, &jets[0], &jets[1]);
-    MFT_FREE(jets, NULL);
+    MFT_FREE(jets, M->alloc_ctx);
     return MFT_OK;
 }
 
@@ -3019,16 +3225,86 @@ static double mft__dyn_damping(const mft_model *M, const mft_dyn_opts *o, const 
     return pw;
 }
 
+/* The one place where dynamic options are resolved; derive = 1 also fills
+ * the derived h_max (0 = the shortest output interval). */
+static int mft__dyn_resolve(mft_dyn_opts *o, int derive, char *msg)
+{
+    int st, i, nout;
+    if (!mft__in(o->t_end, 0.0, 1e12)) return mft__fail(msg, mft__finite(o->t_end) ? MFT_ERR_ARG : MFT_ERR_NONFINITE, "opts->t_end must be finite, in [0, 1e12] s (0 = default 1)");
+    if (o->n_out < 0 || o->n_out > 100000000) return mft__fail(msg, MFT_ERR_ARG, "opts->n_out = %d: must lie in 0..1e8 (0 = default 100)", o->n_out);
+    if (o->t_out) {
+        if (o->n_t_out < 1 || o->n_t_out > 100000000) return mft__fail(msg, MFT_ERR_ARG, "opts->n_t_out = %d: must lie in 1..1e8 with t_out", o->n_t_out);
+        for (i = 0; i < o->n_t_out; ++i)
+            if (!mft__in(o->t_out[i], 0.0, 1e12) || o->t_out[i] <= (i ? o->t_out[i - 1] : 0.0))
+                return mft__fail(msg, MFT_ERR_ARG, "opts->t_out[%d]: output times must be finite, > 0, <= 1e12 and increasing", i);
+    } else if (o->n_t_out != 0) return mft__fail(msg, MFT_ERR_ARG, "opts->n_t_out = %d without opts->t_out", o->n_t_out);
+    if (!mft__in(o->h_max, 0.0, 1e12)) return mft__fail(msg, mft__finite(o->h_max) ? MFT_ERR_ARG : MFT_ERR_NONFINITE, "opts->h_max must be finite and >= 0 (0 = the output interval)");
+    if (o->max_halvings < 0 || o->max_halvings > 60) return mft__fail(msg, MFT_ERR_ARG, "opts->max_halvings = %d: must lie in 0..60 (0 = default 24)", o->max_halvings);
+    if (o->grow_after < 0 || o->grow_after > 1000000) return mft__fail(msg, MFT_ERR_ARG, "opts->grow_after = %d: must lie in 0..1e6 (0 = default 3)", o->grow_after);
+    if (o->no_impact != 0 && o->no_impact != 1) return mft__fail(msg, MFT_ERR_ARG, "opts->no_impact = %d: must be 0 or 1", o->no_impact);
+    if (o->jacobian != 0 && o->jacobian != 1) return mft__fail(msg, MFT_ERR_ARG, "opts->jacobian = %d: must be 0 or 1", o->jacobian);
+    if (!mft__in(o->dq_max, 0.0, 1e6)) return mft__fail(msg, MFT_ERR_ARG, "opts->dq_max must be finite, in [0, 1e6] (0 = default 0.2)");
+    if (!mft__in(o->rho_inf, 0.0, 1.0)) return mft__fail(msg, MFT_ERR_ARG, "opts->rho_inf must lie in [0, 1]");
+    if (!mft__in(o->mu, 0.0, 1e6)) return mft__fail(msg, MFT_ERR_ARG, "opts->mu must be finite, in [0, 1e6] (0 = MFT_DYN_MU_DEFAULT)");
+    for (i = 0; i < MFT_MAX_MODULES; ++i) {
+        if (!mft__in(o->c_helic[i], 0.0, 1e12)) return mft__fail(msg, MFT_ERR_ARG, "opts->c_helic[%d] must be finite, in [0, 1e12]", i);
+        if (!mft__in(o->c_circ[i], 0.0, 1e12)) return mft__fail(msg, MFT_ERR_ARG, "opts->c_circ[%d] must be finite, in [0, 1e12]", i);
+    }
+    if (o->max_steps < 0) return mft__fail(msg, MFT_ERR_ARG, "opts->max_steps = %d: must be >= 0 (0 = default 1000000)", o->max_steps);
+    if ((st = mft__load_check(&o->load_end, "opts->load_end.", msg)) != MFT_OK) return st;
+    if ((st = mft__load_check(&o->load_start, "opts->load_start.", msg)) != MFT_OK) return st;
+    if (o->load_start.control != MFT_CONTROL_FORCE && o->load_start.control != o->load_end.control)
+        return mft__fail(msg, MFT_ERR_CONTROL, "opts->load_start.control differs from opts->load_end.control");
+    if (o->newton.max_iter == 0) o->newton.max_iter = 20; /* the integrator's own default */
+    if ((st = mft__newton_resolve(&o->newton, "opts->newton.", msg)) != MFT_OK) return st;
+    if (o->t_end == 0.0) o->t_end = 1.0;
+    if (o->n_out == 0) o->n_out = 100;
+    if (o->max_halvings == 0) o->max_halvings = 24;
+    if (o->grow_after == 0) o->grow_after = 3;
+    if (o->dq_max == 0.0) o->dq_max = 0.2;
+    if (o->mu == 0.0) o->mu = MFT_DYN_MU_DEFAULT;
+    if (o->max_steps == 0) o->max_steps = 1000000;
+    if (o->t_out) o->t_end = o->t_out[o->n_t_out - 1];
+    nout = o->t_out ? o->n_t_out : o->n_out;
+    if (derive && o->h_max == 0.0) {
+        double hm = HUGE_VAL;
+        for (i = 0; i < nout; ++i) {
+            double t1 = o->t_out ? o->t_out[i] : o->t_end * (i + 1) / nout,
+                   t0 = i ? (o->t_out ? o->t_out[i - 1] : o->t_end * i / nout) : 0.0;
+            if (t1 - t0 < hm) hm = t1 - t0;
+        }
+        o->h_max = hm;
+    }
+    if (derive && !(o->h_max > 0.0 && o->t_end + o->h_max > o->t_end))
+        return mft__fail(msg, MFT_ERR_ARG, "opts->h_max = %.3g is below the round-off of t_end = %.3g", o->h_max, o->t_end);
+    return MFT_OK;
+}
+
+MFT__DEF int mft_dyn_opts_resolve(const mft_dyn_opts *in, mft_dyn_opts *out, char *msg)
+{
+    mft_dyn_opts o;
+    int st;
+    if (msg) msg[0] = 0;
+    if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_dyn_opts_resolve: out is NULL");
+    if (in) o = *in; else memset(&o, 0, sizeof o);
+    if ((st = mft__dyn_resolve(&o, 1, msg)) != MFT_OK) return st;
+    *out = o;
+    return MFT_OK;
+}
+
 MFT__DEF mft_dyn_opts mft_dyn_opts_default(void)
 {
     mft_dyn_opts o;
     memset(&o, 0, sizeof o);
+    (void)mft__dyn_resolve(&o, 0, NULL); /* h_max stays 0: derived from t_end, n_out */
     return o;
 }
 
 MFT__DEF size_t mft_dyn_history_size(const mft_model *M, int control, int cap)
 {
-    size_t nx = (size_t)mft_model_nx(M, control), nn = (size_t)M->N * MFT_NODES * 2;
+    size_t nx, nn;
+    if (mft_model_nx(M, control) < 0 || cap < 1) return 0; /* NULL model, bad control or cap */
+    nx = (size_t)mft_model_nx(M, control); nn = (size_t)M->N * MFT_NODES * 2;
     return (size_t)cap * (sizeof(mft_dyn_record) + sizeof(double) * (nx + (size_t)M->nq + nn)) + 16;
 }
 
@@ -3038,10 +3314,16 @@ MFT__DEF int mft_dyn_history_init(mft_dyn_history *h, const mft_model *M, int co
     char *p = (char *)buf;
     int i, nx;
     size_t nn;
-    if (!h || !M || cap < 1 || !buf) return MFT_ERR_ARG;
-    if (bytes < mft_dyn_history_size(M, control, cap)) return MFT_ERR_NOMEM;
-    nn = (size_t)M->N * MFT_NODES * 2;
+    if (!h) return MFT_ERR_ARG;
     memset(h, 0, sizeof *h);
+    if (!M || !buf) return mft__fail(h->msg, MFT_ERR_ARG, "mft_dyn_history_init: %s is NULL", M ? "buf" : "model");
+    if (mft_model_nx(M, control) < 0)
+        return mft__fail(h->msg, MFT_ERR_ARG, "mft_dyn_history_init: control = %d (or the model is not initialised)", control);
+    if (cap < 1) return mft__fail(h->msg, MFT_ERR_ARG, "mft_dyn_history_init: cap = %d must be >= 1", cap);
+    if (bytes < mft_dyn_history_size(M, control, cap))
+        return mft__fail(h->msg, MFT_ERR_NOMEM, "mft_dyn_history_init: %lu bytes given, mft_dyn_history_size says %lu",
+                         (unsigned long)bytes, (unsigned long)mft_dyn_history_size(M, control, cap));
+    nn = (size_t)M->N * MFT_NODES * 2;
     nx = mft_model_nx(M, control);
     h->cap = cap; h->nx = nx; h->nq = M->nq; h->N = M->N; h->failed_t = -1.0;
     h->rec = (mft_dyn_record *)(void *)p;
@@ -3060,19 +3342,21 @@ MFT__DEF int mft_dyn_history_alloc(mft_dyn_history *h, const mft_model *M, int c
     size_t b;
     void *mem;
     int st;
-    if (!h || !M || cap < 1) return MFT_ERR_ARG;
+    if (!h) return MFT_ERR_ARG;
     b = mft_dyn_history_size(M, control, cap);
-    mem = MFT_MALLOC(b, NULL);
-    if (!mem) return MFT_ERR_NOMEM;
+    if (b == 0) return mft_dyn_history_init(h, M, control, cap, NULL, 0); /* names the bad argument */
+    mem = MFT_MALLOC(b, M->alloc_ctx);
+    if (!mem) { memset(h, 0, sizeof *h); return mft__fail(h->msg, MFT_ERR_NOMEM, "mft_dyn_history_alloc: %lu bytes", (unsigned long)b); }
     st = mft_dyn_history_init(h, M, control, cap, mem, b);
-    if (st != MFT_OK) { MFT_FREE(mem, NULL); return st; }
+    if (st != MFT_OK) { MFT_FREE(mem, M->alloc_ctx); return st; }
     h->owned = mem;
+    h->alloc_ctx = M->alloc_ctx;
     return MFT_OK;
 }
 
 MFT__DEF void mft_dyn_history_free(mft_dyn_history *h)
 {
-    if (h && h->owned) { MFT_FREE(h->owned, NULL); }
+    if (h && h->owned) { MFT_FREE(h->owned, h->alloc_ctx); }
     if (h) memset(h, 0, sizeof *h);
 }
 
@@ -3347,6 +3631,17 @@ static void mft__dyn_work_vec(const mft__dyn *D, const mft_load *ld, const doubl
     F[1] = ld->Fs; F[2] = ld->M;
 }
 
+/* 1/2 v^T M v on the integrator's own jets (no allocation) */
+static double mft__dyn_T(mft__dyn *D, const double *x, const double *v)
+{
+    mft__dynk k;
+    memset(&k, 0, sizeof k);
+    k.mu = D->mu;
+    k.v = v;
+    mft__dyn_kin(D->M, x, &k, &D->jets[0], &D->jets[1]);
+    return k.T;
+}
+
 static void mft__dyn_store(mft__dyn *D, const mft_load *ld, const double *x, const double *v, double t,
                            double work, double diss, mft_dyn_record *rec)
 {
@@ -3355,7 +3650,7 @@ static void mft__dyn_store(mft__dyn *D, const mft_load *ld, const double *x, con
     memcpy(rec->x, x, sizeof(double) * (size_t)D->nx);
     memcpy(rec->v, v, sizeof(double) * (size_t)D->nq);
     mft_energies_eval(D->M, ld, x, &rec->e);
-    rec->kinetic = mft_kinetic_energy(D->M, x, v, D->mu);
+    rec->kinetic = mft__dyn_T(D, x, v);
     rec->work = work;
     rec->dissipated = diss;
     rec->balance = rec->kinetic + rec->e.helical + rec->e.connector - work + diss;
@@ -3377,42 +3672,23 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     int steps = 0, iters = 0, halv = 0, impacts = 0, bigtry = 0;
     unsigned char act0[4 * MFT_MAX_MODULES], act1[4 * MFT_MAX_MODULES];
     double hmin_seen;
-    if (!M || !opts || !h || !h->rec) return MFT_ERR_ARG;
-    o = *opts;
-    if (o.t_end <= 0.0) o.t_end = 1.0;
-    if (o.n_out <= 0) o.n_out = 100;
-    if (o.max_halvings <= 0) o.max_halvings = 24;
-    if (o.grow_after <= 0) o.grow_after = 3;
-    if (o.dq_max <= 0.0) o.dq_max = 0.2;
-    rho = o.rho_inf < 0.0 ? 0.0 : o.rho_inf;
-    if (rho > 1.0 || !mft__finite(rho)) { h->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
+    long attempts = 0;
+    if (!h) return MFT_ERR_ARG;
+    h->msg[0] = 0;
+    if (!M || !h->rec) return h->status = mft__fail(h->msg, MFT_ERR_ARG, "mft_dynamic: %s", !M ? "model is NULL" : "history not initialised (mft_dyn_history_alloc)");
+    if (opts) o = *opts; else memset(&o, 0, sizeof o);
+    if ((st = mft__dyn_resolve(&o, 1, h->msg)) != MFT_OK) return h->status = st;
+    rho = o.rho_inf;
     nout = o.t_out ? o.n_t_out : o.n_out;
-    if (nout < 1) { h->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
-    if (o.t_out) {
-        for (i = 0; i < nout; ++i)
-            if (!mft__finite(o.t_out[i]) || o.t_out[i] <= (i ? o.t_out[i - 1] : 0.0)) { h->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
-        o.t_end = o.t_out[nout - 1];
-    }
     hmax = o.h_max;
-    if (hmax <= 0.0) {
-        hmax = HUGE_VAL;
-        for (i = 0; i < nout; ++i) {
-            double t1 = o.t_out ? o.t_out[i] : o.t_end * (i + 1) / nout, t0 = i ? (o.t_out ? o.t_out[i - 1] : o.t_end * i / nout) : 0.0;
-            if (t1 - t0 < hmax) hmax = t1 - t0;
-        }
-    }
     memset(&D, 0, sizeof D);
     D.M = M; D.o = &o;
     D.control = o.load_end.control;
     D.nw = o.newton;
-    if (D.nw.max_iter <= 0) D.nw.max_iter = 20;
-    mft__newton_fill(&D.nw);
-#ifndef MFT_USE_LAPACKE
-    if (D.nw.solver == MFT_SOLVER_LAPACK_LU || D.nw.solver == MFT_SOLVER_LAPACK_CHOL) { h->status = MFT_ERR_UNSUPPORTED; return MFT_ERR_UNSUPPORTED; }
-#endif
     nx = mft_model_nx(M, D.control);
     nq = M->nq;
-    if (nx != h->nx) { h->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
+    if (nx != h->nx)
+        return h->status = mft__fail(h->msg, MFT_ERR_CONTROL, "mft_dynamic: history holds %d unknowns, opts->load_end.control = %d needs %d (allocate it with the same control)", h->nx, D.control, nx);
     D.nx = nx; D.nq = nq; D.mu = mft__dyn_mu(o.mu); D.t_end = o.t_end;
     D.am = (2.0 * rho - 1.0) / (rho + 1.0);
     D.af = rho / (rho + 1.0);
@@ -3421,8 +3697,8 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     h->count = 0; h->status = MFT_OK; h->failed_t = -1.0; h->total_steps = h->total_iterations = 0;
     h->ref_status = MFT_OK;
     nws = (mft_newton_workspace_size(nx) + 15) / 16 * 16; /* keep what follows 16-byte aligned */
-    mem = MFT_MALLOC(nws + 2 * sizeof(mft__jet) + sizeof(double) * ((size_t)nq * nq + 12 * (size_t)nq + 3 * (size_t)nx), NULL);
-    if (!mem) { h->status = MFT_ERR_NOMEM; return MFT_ERR_NOMEM; }
+    mem = MFT_MALLOC(nws + 2 * sizeof(mft__jet) + sizeof(double) * ((size_t)nq * nq + 12 * (size_t)nq + 3 * (size_t)nx), M->alloc_ctx);
+    if (!mem) return h->status = mft__fail(h->msg, MFT_ERR_NOMEM, "mft_dynamic: workspace allocation failed");
     mft__nws_layout(&D.w, mem, nx);
     D.jets = (mft__jet *)(void *)((char *)mem + nws);
     D.Mq = (double *)(void *)(D.jets + 2);
@@ -3446,7 +3722,10 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     else memset(D.vn, 0, sizeof(double) * (size_t)nq);
     mft__dyn_load(&D, 0.0, &ld);
     if (st == MFT_OK) st = mft__dyn_init_acc(&D, &ld, x, D.vn, D.qddn);
-    if (st != MFT_OK) { h->status = st; h->failed_t = 0.0; MFT_FREE(mem, NULL); return st; }
+    if (st != MFT_OK) {
+        h->status = st; h->failed_t = 0.0; MFT_FREE(mem, M->alloc_ctx);
+        return mft__fail(h->msg, st, "initial state: %s", o.x0 ? mft_result_string(st) : inf.msg);
+    }
     memcpy(D.an, D.qddn, sizeof(double) * (size_t)nq);
     (void)mft__dyn_active(M, x, act0);
     mft__dyn_store(&D, &ld, x, D.vn, 0.0, 0.0, 0.0, &h->rec[h->count++]);
@@ -3460,6 +3739,10 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
         while (t < tk - 1e-12 * (tk > 1.0 ? tk : 1.0)) {
             double hs = hcur, bh2, dqm = 0.0;
             int sst, clipped = 0;
+            if (++attempts > o.max_steps) {
+                st = h->status = mft__fail(h->msg, MFT_ERR_LIMIT, "opts->max_steps = %d time-step attempts reached at t = %.6g s", o.max_steps, t);
+                h->failed_t = t; break;
+            }
             if (t + hs >= tk - 1e-9 * hs) { hs = tk - t; clipped = 1; }
             mft__dyn_load(&D, t + hs, &ld);
             bh2 = D.bet * hs * hs;
@@ -3494,7 +3777,9 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
                      * large step (with rho_inf < 1 it lands near the state after
                      * the event) before giving up */
                     if (!bigtry) { bigtry = 1; hcur = hmax; continue; }
-                    st = sst; h->status = sst; h->failed_t = t; break;
+                    st = sst; h->status = sst; h->failed_t = t;
+                    (void)mft__fail(h->msg, sst, "time step failed at t = %.6g s below h_max/2^max_halvings = %.3g s: %s", t, hfloor, mft_result_string(sst));
+                    break;
                 }
                 continue;
             }
@@ -3519,13 +3804,13 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
                 for (i = 0; i < M->nlam; ++i) if (act1[i] && !act0[i]) closed = 1;
                 memcpy(act0, act1, sizeof act1);
                 if (closed && !o.no_impact) {
-                    double T0 = mft_kinetic_energy(M, x, D.vn, D.mu), T1;
+                    double T0 = mft__dyn_T(&D, x, D.vn), T1;
                     int ist = mft__dyn_impact(&D, &ld, x, D.vn);
                     if (ist == MFT_OK) ist = mft__dyn_init_acc(&D, &ld, x, D.vn, D.qdd1);
                     if (ist == MFT_OK) {
                         memcpy(D.qddn, D.qdd1, sizeof(double) * (size_t)nq);
                         memcpy(D.an, D.qdd1, sizeof(double) * (size_t)nq);
-                        T1 = mft_kinetic_energy(M, x, D.vn, D.mu);
+                        T1 = mft__dyn_T(&D, x, D.vn);
                         diss += T0 - T1;
                         ++impacts;
                     }
@@ -3539,10 +3824,18 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
             }
         }
         if (st != MFT_OK) break;
-        if (h->count >= h->cap) { st = h->status = MFT_ERR_CAPACITY; h->failed_t = t; break; }
+        if (h->count >= h->cap) {
+            st = h->status = mft__fail(h->msg, MFT_ERR_CAPACITY, "history cap = %d records: output %d of %d needs more", h->cap, kout + 1, nout);
+            h->failed_t = t; break;
+        }
         {
-            mft_dyn_record *rec = &h->rec[h->count++];
+            mft_dyn_record *rec = &h->rec[h->count];
             mft__dyn_store(&D, &ld, x, D.vn, t, work, diss, rec);
+            if (!mft__finite(rec->kinetic) || !mft__finite(rec->balance) || !mft__finite(rec->e.total)) {
+                st = h->status = mft__fail(h->msg, MFT_ERR_NONFINITE, "non-finite energy at t = %.6g s", t);
+                h->failed_t = t; break;
+            }
+            h->count++;
             rec->steps = steps; rec->iterations = iters; rec->halvings = halv; rec->h_min = hmin_seen;
             rec->impacts = impacts;
             h->total_steps += steps; h->total_iterations += iters;
@@ -3550,7 +3843,7 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
         }
         if (o.progress) o.progress(o.user, kout + 1, nout);
     }
-    MFT_FREE(mem, NULL);
+    MFT_FREE(mem, M->alloc_ctx);
     return h->status;
 }
 
@@ -3560,7 +3853,7 @@ MFT__DEF int mft_dyn_history_write_csv(const mft_model *M, const mft_dyn_history
     int i, m;
     if (!M || !h || !path) return MFT_ERR_ARG;
     f = fopen(path, "w");
-    if (!f) return MFT_ERR_ARG;
+    if (!f) return MFT_ERR_IO; /* could not open path */
     fprintf(f, "t,Fz,reaction,end_uz,end_us,end_theta,E_kinetic,E_helical,E_connector,E_contact,W_external,E_dissipated,E_balance,steps,iterations,halvings,h_min");
     for (m = 0; m < M->nq; ++m) fprintf(f, ",q%d", m);
     for (m = 0; m < M->nq; ++m) fprintf(f, ",v%d", m);
@@ -3707,18 +4000,86 @@ MFT__DEF int mft_sweep_seed(const mft_model *M, unsigned long long code, double 
     return MFT_OK;
 }
 
-static void mft__sweep_fill(mft_sweep_opts *o, const mft_sweep_opts *in)
+/* The one place where sweep options are resolved (in NULL = defaults). */
+static int mft__sweep_resolve(mft_sweep_opts *o, const mft_sweep_opts *in, const char *pre, char *msg)
 {
     if (in) *o = *in; else memset(o, 0, sizeof *o);
-    if (o->tol_merge <= 0.0) o->tol_merge = 1e-5;
-    if (o->perturb <= 0.0) o->perturb = 0.02;
+    if (!mft__in(o->tol_merge, 0.0, 1e6)) return mft__fail(msg, MFT_ERR_ARG, "%stol_merge must be finite, in [0, 1e6] (0 = default 1e-5)", pre);
+    if (!mft__in(o->perturb, 0.0, 10.0)) return mft__fail(msg, MFT_ERR_ARG, "%sperturb must be finite, in [0, 10] (0 = default 0.02)", pre);
+    if (!mft__in(o->max_angle, -1e300, 1e300)) return mft__fail(msg, MFT_ERR_ARG, "%smax_angle must be finite (0 = pi/2, < 0 = keep all)", pre);
+    if (o->no_perturb != 0 && o->no_perturb != 1) return mft__fail(msg, MFT_ERR_ARG, "%sno_perturb = %d: must be 0 or 1", pre, o->no_perturb);
+    if (o->tol_merge == 0.0) o->tol_merge = 1e-5;
+    if (o->perturb == 0.0) o->perturb = 0.02;
     if (o->max_angle == 0.0) o->max_angle = 0.5 * MFT__PI;
-    if (o->newton.max_iter <= 0) o->newton.max_iter = 400;
-    /* 1e-7 N: a tie between the end elongations of a TPC connector (its gap
-     * is their minimum) leaves a residual floor of about lambda*H_p with the
-     * smoothed multiplier lambda ~ eps^2/(2w), about 2e-8 at eps = 1e-4 */
-    if (o->newton.tol_res <= 0.0) o->newton.tol_res = 1e-7;
+    /* the sweep's own relaxation defaults: max_iter 400 and 1e-7 N: a tie
+     * between the end elongations of a TPC connector (its gap is their
+     * minimum) leaves a residual floor of about lambda*H_p with the smoothed
+     * multiplier lambda ~ eps^2/(2w), about 2e-8 at eps = 1e-4 */
+    if (o->newton.max_iter == 0) o->newton.max_iter = 400;
+    if (o->newton.tol_res == 0.0) o->newton.tol_res = 1e-7;
     o->newton.relax = 1;
+    {
+        char p2[48];
+        snprintf(p2, sizeof p2, "%snewton.", pre);
+        return mft__newton_resolve(&o->newton, p2, msg);
+    }
+}
+
+MFT__DEF int mft_sweep_opts_resolve(const mft_sweep_opts *in, mft_sweep_opts *out, char *msg)
+{
+    mft_sweep_opts o;
+    int st;
+    if (msg) msg[0] = 0;
+    if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_sweep_opts_resolve: out is NULL");
+    if ((st = mft__sweep_resolve(&o, in, "opts->", msg)) != MFT_OK) return st;
+    *out = o;
+    return MFT_OK;
+}
+
+MFT__DEF mft_sweep_opts mft_sweep_opts_default(void)
+{
+    mft_sweep_opts o;
+    (void)mft__sweep_resolve(&o, NULL, "", NULL);
+    return o;
+}
+
+/* The one place where ramp options are resolved (in NULL = defaults). */
+static int mft__ramp_resolve(mft_ramp_opts *o, const mft_ramp_opts *in, char *msg)
+{
+    mft_sweep_opts sw;
+    int st;
+    if (in) *o = *in; else memset(o, 0, sizeof *o);
+    if (!mft__in(o->fmax, 0.0, 1e12)) return mft__fail(msg, MFT_ERR_ARG, "opts->fmax must be finite, in [0, 1e12] N (0 = default 3)");
+    if (!mft__in(o->umax, 0.0, 1e12)) return mft__fail(msg, MFT_ERR_ARG, "opts->umax must be finite, in [0, 1e12] mm (0 = default 8)");
+    if (o->nsteps < 0 || o->nsteps > 10000000) return mft__fail(msg, MFT_ERR_ARG, "opts->nsteps = %d: must lie in 0..1e7 (0 = default 60)", o->nsteps);
+    if (o->nbisect < 0 || o->nbisect > 60) return mft__fail(msg, MFT_ERR_ARG, "opts->nbisect = %d: must lie in 0..60 (0 = default 6)", o->nbisect);
+    if (o->ramps < 0 || o->ramps > 15) return mft__fail(msg, MFT_ERR_ARG, "opts->ramps = %d: a mask of (1 << MFT_RAMP_*), 0..15 (0 = all four)", o->ramps);
+    if ((st = mft__sweep_resolve(&sw, &o->sweep, "opts->sweep.", msg)) != MFT_OK) return st;
+    o->sweep = sw;
+    if (o->fmax == 0.0) o->fmax = 3.0;
+    if (o->umax == 0.0) o->umax = 8.0;
+    if (o->nsteps == 0) o->nsteps = 60;
+    if (o->nbisect == 0) o->nbisect = 6;
+    if (o->ramps == 0) o->ramps = 15;
+    return MFT_OK;
+}
+
+MFT__DEF int mft_ramp_opts_resolve(const mft_ramp_opts *in, mft_ramp_opts *out, char *msg)
+{
+    mft_ramp_opts o;
+    int st;
+    if (msg) msg[0] = 0;
+    if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_ramp_opts_resolve: out is NULL");
+    if ((st = mft__ramp_resolve(&o, in, msg)) != MFT_OK) return st;
+    *out = o;
+    return MFT_OK;
+}
+
+MFT__DEF mft_ramp_opts mft_ramp_opts_default(void)
+{
+    mft_ramp_opts o;
+    (void)mft__ramp_resolve(&o, NULL, NULL);
+    return o;
 }
 
 /* Rotations enter only through sin, cos and tan: phi and phi + 2 pi are the
@@ -3742,10 +4103,11 @@ MFT__DEF int mft_relax_stable(const mft_model *M, const mft_load *load, double *
     mft_stability_info sdummy;
     double dir[4 * MFT_MAX_MODULES], xt[MFT_STATE_MAX_X + 1];
     int st, nx, sg, i;
-    if (!M || !x) return MFT_ERR_ARG;
+    if (!M || !x || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
     if (!si) si = &sdummy;
     if (rescued) *rescued = 0;
-    mft__sweep_fill(&o, opts);
+    if ((st = mft__sweep_resolve(&o, opts, "opts->", NULL)) != MFT_OK) return st;
+    if ((st = mft__load_check(load, "load->", NULL)) != MFT_OK) return st;
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
     memcpy(xt, x, sizeof(double) * (size_t)nx);
     st = mft_newton(M, load, x, &o.newton, &inf, NULL);
@@ -3814,12 +4176,17 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
     double x[MFT_STATE_MAX_X];
     int nb, n = 0, i, j;
     unsigned long long c, nc;
-    if (!M || !states || cap < 1) return MFT_ERR_ARG;
     if (!info) info = &dummy;
     memset(info, 0, sizeof *info);
-    mft__sweep_fill(&o, opts);
+    if (!M || !states || mft_model_nx(M, MFT_CONTROL_FORCE) < 0)
+        return mft__fail(info->msg, MFT_ERR_ARG, "mft_sweep: %s", !M ? "model is NULL" : !states ? "states is NULL" : "model not initialised");
+    if (cap < 1) return mft__fail(info->msg, MFT_ERR_ARG, "mft_sweep: cap = %d must be >= 1", cap);
+    {
+        int st = mft__sweep_resolve(&o, opts, "opts->", info->msg);
+        if (st != MFT_OK) return st;
+    }
     nb = 2 * M->N - 1;
-    if (nb > 24) return MFT_ERR_CAPACITY;
+    if (nb > 24) return mft__fail(info->msg, MFT_ERR_CAPACITY, "mft_sweep: 2N-1 = %d folds, at most 24 (2^24 combinations)", nb);
     nc = 1ULL << nb;
     info->ncombos = (int)nc;
     for (c = 0; c < nc; ++c) {
@@ -3845,7 +4212,7 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
         for (i = 0; i < n; ++i)
             if (states[i].code == code && mft__qdist(states[i].x, x, M->nq) < o.tol_merge) { found = i; break; }
         if (found < 0) {
-            if (n >= cap) return MFT_ERR_CAPACITY;
+            if (n >= cap) return mft__fail(info->msg, MFT_ERR_CAPACITY, "mft_sweep: more than cap = %d stable states", cap);
             mft__state_fill(M, x, &si, &states[n]);
             states[n].first_seed = (int)c;
             found = n++;
@@ -3859,8 +4226,8 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
         int *oldseed = NULL, *seedmap = NULL;
         mft_state tmp;
         if (combo_state) {
-            oldseed = (int *)MFT_MALLOC(sizeof(int) * ((size_t)n + 1 + (size_t)nc), NULL);
-            if (!oldseed) return MFT_ERR_NOMEM;
+            oldseed = (int *)MFT_MALLOC(sizeof(int) * ((size_t)n + 1 + (size_t)nc), M->alloc_ctx);
+            if (!oldseed) return mft__fail(info->msg, MFT_ERR_NOMEM, "mft_sweep: allocation of the state map failed");
             seedmap = oldseed + n + 1;
             for (i = 0; i < n; ++i) oldseed[i] = states[i].first_seed;
         }
@@ -3873,7 +4240,7 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
             for (i = 0; i < n; ++i) seedmap[states[i].first_seed] = i;
             for (c = 0; c < nc; ++c)
                 if (combo_state[c] >= 0) combo_state[c] = seedmap[oldseed[combo_state[c]]];
-            MFT_FREE(oldseed, NULL);
+            MFT_FREE(oldseed, M->alloc_ctx);
         }
     }
     for (i = 0; i < n; ++i) {
@@ -4058,14 +4425,9 @@ MFT__DEF int mft_transitions(const mft_model *M, const mft_state *s, int n, cons
                              mft_transition *out, int cap)
 {
     mft_ramp_opts o;
-    int i, r, nt = 0;
-    if (!M || !s || n < 0 || (!out && cap > 0)) return MFT_ERR_ARG;
-    if (opts) o = *opts; else memset(&o, 0, sizeof o);
-    if (o.fmax <= 0.0) o.fmax = 3.0;
-    if (o.umax <= 0.0) o.umax = 8.0;
-    if (o.nsteps <= 0) o.nsteps = 60;
-    if (o.nbisect <= 0) o.nbisect = 6;
-    if (o.ramps == 0) o.ramps = 15;
+    int i, r, nt = 0, st;
+    if (!M || !s || n < 0 || cap < 0 || (!out && cap > 0) || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
+    if ((st = mft__ramp_resolve(&o, opts, NULL)) != MFT_OK) return st;
     for (i = 0; i < n; ++i)
         for (r = 0; r < 4; ++r) {
             mft_transition t;
@@ -4102,7 +4464,7 @@ MFT__DEF int mft_states_write_csv(const char *path, const mft_model *M, const mf
     int i, k;
     if (!path || !M || (!s && n > 0)) return MFT_ERR_ARG;
     f = fopen(path, "w");
-    if (!f) return MFT_ERR_ARG;
+    if (!f) return MFT_ERR_IO; /* could not open path */
     fprintf(f, "index,label,bits,open_helical,seeds,twin,theta,theta_norm,uz,us,uz_l0,us_l0,energy,min_eig\n");
     for (i = 0; i < n; ++i) {
         fprintf(f, "%d,%s,", i, s[i].label);
@@ -4123,7 +4485,7 @@ MFT__DEF int mft_graph_write_dot(const char *path, const mft_state *s, int n, co
     char col[16];
     if (!path || (!s && n > 0)) return MFT_ERR_ARG;
     f = fopen(path, "w");
-    if (!f) return MFT_ERR_ARG;
+    if (!f) return MFT_ERR_IO; /* could not open path */
     fprintf(f, "digraph mft_states {\n  label=\"%s\";\n  node [shape=circle, style=filled, fontname=\"Helvetica\"];\n",
             title ? title : "");
     for (i = 0; i < n; ++i) {
@@ -4172,7 +4534,7 @@ MFT__DEF int mft_graph_write_svg(const char *path, const mft_state *s, int n, co
         py[i] = 90 + 46 * (py[i] + 0.5 * (maxc - cnt[l]));
     }
     f = fopen(path, "w");
-    if (!f) { MFT_FREE(px, NULL); return MFT_ERR_ARG; }
+    if (!f) { MFT_FREE(px, NULL); return MFT_ERR_IO; /* could not open path */ }
     fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" font-family=\"Helvetica,Arial\">\n", W, Hh);
     fprintf(f, "<defs><marker id=\"ar\" viewBox=\"0 0 10 10\" refX=\"10\" refY=\"5\" markerWidth=\"6\" markerHeight=\"6\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"#1f6fd0\"/></marker>"
                "<marker id=\"ao\" viewBox=\"0 0 10 10\" refX=\"10\" refY=\"5\" markerWidth=\"6\" markerHeight=\"6\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"#d07a1f\"/></marker></defs>\n");
@@ -4221,17 +4583,23 @@ MFT__DEF void mft_histogram(const double *v, int n, double lo, double hi, int nb
 MFT__DEF int mft_newton_deflated(const mft_model *M, const mft_load *load, double *x, const double *roots,
                                  int nroots, int ld, const mft_newton_opts *opts, mft_solve_info *info)
 {
-    mft_newton_opts o = opts ? *opts : mft_newton_opts_default();
+    mft_newton_opts o;
     mft_solve_info dummy;
     double *J, *r, *dx;
     int *piv, nx, it, i, k, st = MFT_ERR_NOT_CONVERGED;
     if (!info) info = &dummy;
     memset(info, 0, sizeof *info);
-    if (!M || !x || (nroots > 0 && !roots)) return info->status = MFT_ERR_ARG;
-    mft__newton_fill(&o);
+    if (!M || !x || mft_model_nx(M, MFT_CONTROL_FORCE) < 0)
+        return info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton_deflated: %s", !M ? "model is NULL" : !x ? "x is NULL" : "model not initialised");
+    if (nroots < 0 || (nroots > 0 && (!roots || ld < M->nq)))
+        return info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton_deflated: nroots = %d, ld = %d: need nroots >= 0 and, with roots, roots != NULL and ld >= nq = %d", nroots, ld, M->nq);
+    if (opts) o = *opts; else memset(&o, 0, sizeof o);
+    if ((st = mft__newton_resolve(&o, "opts->", info->msg)) != MFT_OK) return info->status = st;
+    if ((st = mft__load_check(load, "load->", info->msg)) != MFT_OK) return info->status = st;
+    st = MFT_ERR_NOT_CONVERGED;
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
-    J = (double *)MFT_MALLOC(sizeof(double) * ((size_t)nx * nx + 2 * (size_t)nx) + sizeof(int) * (size_t)nx, NULL);
-    if (!J) return info->status = MFT_ERR_NOMEM;
+    J = (double *)MFT_MALLOC(sizeof(double) * ((size_t)nx * nx + 2 * (size_t)nx) + sizeof(int) * (size_t)nx, M->alloc_ctx);
+    if (!J) return info->status = mft__fail(info->msg, MFT_ERR_NOMEM, "mft_newton_deflated: workspace allocation failed");
     r = J + (size_t)nx * nx; dx = r + nx; piv = (int *)(void *)(dx + nx);
     for (it = 0; it < o.max_iter; ++it) {
         double res, wd = 0.0, tau, step;
@@ -4257,7 +4625,9 @@ MFT__DEF int mft_newton_deflated(const mft_model *M, const mft_load *load, doubl
         for (i = 0; i < nx; ++i) x[i] += tau * dx[i];
     }
     for (i = 0; i < nx; ++i) if (!mft__finite(x[i])) st = MFT_ERR_NONFINITE;
-    MFT_FREE(J, NULL);
+    MFT_FREE(J, M->alloc_ctx);
+    if (st == MFT_ERR_NOT_CONVERGED) (void)mft__fail(info->msg, st, "mft_newton_deflated: not converged in opts->max_iter = %d iterations", o.max_iter);
+    else if (st != MFT_OK) (void)mft__fail(info->msg, st, "mft_newton_deflated: %s", mft_result_string(st));
     return info->status = st;
 }
 /* >>studies-impl-end */
