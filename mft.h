@@ -1050,6 +1050,20 @@ static int mft__fail(char *msg, int code, const char *fmt, ...)
 /* value v is finite and in [lo, hi] */
 static int mft__in(double v, double lo, double hi) { return v == v && v >= lo && v <= hi; }
 
+/* A load: control 0/1 and finite, bounded values (|value| <= 1e12). */
+static int mft__load_check(const mft_load *ld, const char *pre, char *msg)
+{
+    if (!ld) return MFT_OK;
+    if (ld->control != MFT_CONTROL_FORCE && ld->control != MFT_CONTROL_DISP)
+        return mft__fail(msg, MFT_ERR_ARG, "%scontrol = %d: must be MFT_CONTROL_FORCE or MFT_CONTROL_DISP", pre, ld->control);
+    if (!mft__finite(ld->Fz) || !mft__finite(ld->Fs) || !mft__finite(ld->M) || !mft__finite(ld->uz))
+        return mft__fail(msg, MFT_ERR_NONFINITE, "%sFz, Fs, M and uz must be finite", pre);
+    if (!mft__in(ld->Fz, -1e12, 1e12) || !mft__in(ld->Fs, -1e12, 1e12) || !mft__in(ld->M, -1e12, 1e12) ||
+        !mft__in(ld->uz, -1e12, 1e12))
+        return mft__fail(msg, MFT_ERR_ARG, "%sFz, Fs, M and uz must have |value| <= 1e12", pre);
+    return MFT_OK;
+}
+
 /* >>laws */
 MFT__DEF int mft_law_init(mft_law *law, int nseg, const double *k_in, const double *brk_in)
 {
@@ -1101,9 +1115,13 @@ MFT__DEF void mft_law_table_s1_circ(mft_law *law)
 
 MFT__DEF void mft_law_table_s1_helic(mft_law *law) { (void)mft_law_linear(law, 1.3); }
 
+/* a law usable by the evaluators: nseg in 1..MFT_LAW_MAX_SEG */
+static int mft__law_usable(const mft_law *law) { return law && law->nseg >= 1 && law->nseg <= MFT_LAW_MAX_SEG; }
+
 MFT__DEF int mft_law_segment(const mft_law *law, double w)
 {
     int j = 0;
+    if (!mft__law_usable(law)) return MFT_ERR_ARG;
     while (j + 1 < law->nseg && w >= law->brk[j]) ++j;
     return j;
 }
@@ -1111,6 +1129,7 @@ MFT__DEF int mft_law_segment(const mft_law *law, double w)
 MFT__DEF double mft_law_force(const mft_law *law, double w)
 {
     int j = mft_law_segment(law, w);
+    if (j < 0) return 0.0 * HUGE_VAL; /* NaN: NULL or uninitialised law */
     if (j == 0) return law->k[0] * w;
     return law->fb[j - 1] + law->k[j] * (w - law->brk[j - 1]);
 }
@@ -1119,6 +1138,7 @@ MFT__DEF double mft_law_energy(const mft_law *law, double w)
 {
     int j = mft_law_segment(law, w);
     double d;
+    if (j < 0) return 0.0 * HUGE_VAL; /* NaN: NULL or uninitialised law */
     if (j == 0) return 0.5 * law->k[0] * w * w;
     d = w - law->brk[j - 1];
     return law->pb[j - 1] + law->fb[j - 1] * d + 0.5 * law->k[j] * d * d;
@@ -1126,12 +1146,15 @@ MFT__DEF double mft_law_energy(const mft_law *law, double w)
 
 MFT__DEF double mft_law_stiffness(const mft_law *law, double w)
 {
-    return law->k[mft_law_segment(law, w)];
+    int j = mft_law_segment(law, w);
+    if (j < 0) return 0.0 * HUGE_VAL; /* NaN: NULL or uninitialised law */
+    return law->k[j];
 }
 
 MFT__DEF int mft_law_stable_phases(const mft_law *law, double *w_out, int max)
 {
     int j, n = 0;
+    if (!mft__law_usable(law) || max < 0) return MFT_ERR_ARG;
     for (j = 0; j < law->nseg; ++j) {
         double w0 = j == 0 ? 0.0 : law->brk[j - 1];
         double f0 = j == 0 ? 0.0 : law->fb[j - 1];
@@ -1171,6 +1194,7 @@ static int mft__law_spinodal(const mft_law *law, double *lo, double *hi)
 MFT__DEF int mft_law_phase(const mft_law *law, double w)
 {
     double lo, hi;
+    if (!mft__law_usable(law)) return MFT_ERR_ARG;
     if (!mft__law_spinodal(law, &lo, &hi)) return 0;
     return w < lo ? 0 : (w < hi ? 1 : 2);
 }
@@ -1214,6 +1238,7 @@ MFT__DEF double mft_strip_energy(const mft_law *law, double L, double wa, double
     double acc[6] = {0, 0, 0, 0, 0, 0}, cuts[MFT_LAW_MAX_SEG + 2], lo = wa < wb ? wa : wb,
            hi = wa < wb ? wb : wa;
     int nc = 0, j;
+    if (!mft__law_usable(law)) return 0.0 * HUGE_VAL; /* NaN: NULL or uninitialised law */
     cuts[nc++] = 0.0;
     for (j = 0; j + 1 < law->nseg; ++j) {
         double b = law->brk[wa < wb ? j : law->nseg - 2 - j];
@@ -1232,7 +1257,9 @@ MFT__DEF double mft_strip_energy(const mft_law *law, double L, double wa, double
 MFT__DEF void mft_strip_phase_fractions(const mft_law *law, double wa, double wb, double frac[3])
 {
     double lo, hi, w0 = wa < wb ? wa : wb, w1 = wa < wb ? wb : wa, span = w1 - w0;
+    if (!frac) return;
     frac[0] = frac[1] = frac[2] = 0.0;
+    if (!mft__law_usable(law) || !mft__finite(wa) || !mft__finite(wb)) { frac[0] = frac[1] = frac[2] = 0.0 * HUGE_VAL; return; }
     if (!mft__law_spinodal(law, &lo, &hi)) { frac[0] = 1.0; return; }
     if (span <= 0.0) { frac[mft_law_phase(law, w0)] = 1.0; return; }
     {
@@ -1490,9 +1517,18 @@ static void mft__module_g(const mft_model *M, const double *q, int m, int which,
     s->g[k] += M->cb;
 }
 
+/* guard of the void kinematics evaluators: NULL or out-of-range arguments
+ * leave NaN in the outputs (they have no return code) */
+static int mft__kin_bad(const mft_model *M, const double *q, int idx, int lim)
+{
+    return !M || !q || M->N < 1 || M->N > MFT_MAX_MODULES || idx < 0 || idx >= lim;
+}
+
 MFT__DEF void mft_module_elongations(const mft_model *M, const double *q, int m, double w[2])
 {
     mft__sc s;
+    if (!w) return;
+    if (mft__kin_bad(M, q, m, M ? M->N : 0)) { w[0] = w[1] = 0.0 * HUGE_VAL; return; }
     mft__module_w(M, q, m, 0, &s); w[0] = s.v;
     mft__module_w(M, q, m, 1, &s); w[1] = s.v;
 }
@@ -1500,6 +1536,8 @@ MFT__DEF void mft_module_elongations(const mft_model *M, const double *q, int m,
 MFT__DEF void mft_module_constraints(const mft_model *M, const double *q, int m, double g[2])
 {
     mft__sc s;
+    if (!g) return;
+    if (mft__kin_bad(M, q, m, M ? M->N : 0)) { g[0] = g[1] = 0.0 * HUGE_VAL; return; }
     mft__module_g(M, q, m, 0, &s); g[0] = s.v;
     mft__module_g(M, q, m, 1, &s); g[1] = s.v;
 }
@@ -1555,7 +1593,9 @@ MFT__DEF int mft_connector_elongations(const mft_model *M, const double *q, int 
 {
     mft__sc wa[2], wb[2];
     double L[2];
-    int np = mft__connector_pairs(M, q, j, wa, wb, L), p;
+    int np, p;
+    if (!w || mft__kin_bad(M, q, j, M ? M->N - 1 : 0)) return MFT_ERR_ARG;
+    np = mft__connector_pairs(M, q, j, wa, wb, L);
     for (p = 0; p < np; ++p) { w[2 * p] = wa[p].v; w[2 * p + 1] = wb[p].v; }
     return np;
 }
@@ -1833,6 +1873,8 @@ static void mft__end_ref(const mft_model *M, double P0[2]) { P0[0] = M->end0[0];
 MFT__DEF void mft_end_outputs(const mft_model *M, const double *q, mft_end *out)
 {
     double P[2], P0[2];
+    if (!out) return;
+    if (mft__kin_bad(M, q, 0, 1)) { out->uz = out->us = out->theta = out->reaction = 0.0 * HUGE_VAL; return; }
     mft__chain_end(M, q, P, NULL, NULL, NULL, 0, 0.0, 0.0);
     mft__end_ref(M, P0);
     out->uz = P[0] - P0[0];
@@ -1845,6 +1887,7 @@ MFT__DEF void mft_global_nodes(const mft_model *M, const double *q, double *X)
 {
     double T[9];
     int m, nd;
+    if (!X || mft__kin_bad(M, q, 0, 1)) return;
     memset(T, 0, sizeof T);
     T[0] = T[4] = T[8] = 1.0;
     for (m = 0; m < M->N; ++m) {
@@ -1944,6 +1987,7 @@ MFT__DEF double mft_potential(const mft_model *M, const mft_load *load, const do
                               double *Hs)
 {
     double eh, ec, W;
+    if (mft__kin_bad(M, q, 0, 1) || mft__load_check(load, "", NULL) != MFT_OK) return 0.0 * HUGE_VAL;
     if (g) memset(g, 0, sizeof(double) * (size_t)M->nq);
     if (Hs) memset(Hs, 0, sizeof(double) * (size_t)M->nq * (size_t)M->nq);
     mft__internal(M, q, g, Hs, M->nq, &eh, &ec);
@@ -1965,6 +2009,11 @@ MFT__DEF void mft_energies_eval(const mft_model *M, const mft_load *load, const 
 {
     int k;
     double eh, ec;
+    if (!e) return;
+    if (mft__kin_bad(M, x, 0, 1) || mft__load_check(load, "", NULL) != MFT_OK) {
+        e->helical = e->connector = e->contact = e->external = e->total = 0.0 * HUGE_VAL;
+        return;
+    }
     mft__internal(M, x, NULL, NULL, 0, &eh, &ec);
     e->helical = eh;
     e->connector = ec;
@@ -2181,20 +2230,6 @@ static int mft__newton_resolve(mft_newton_opts *o, const char *pre, char *msg)
     if (o->tol_res == 0.0) o->tol_res = 1e-9;
     if (o->tol_step == 0.0) o->tol_step = 1e-9;
     if (o->lm == 0.0) o->lm = 1e-12;
-    return MFT_OK;
-}
-
-/* A load: control 0/1 and finite, bounded values (|value| <= 1e12). */
-static int mft__load_check(const mft_load *ld, const char *pre, char *msg)
-{
-    if (!ld) return MFT_OK;
-    if (ld->control != MFT_CONTROL_FORCE && ld->control != MFT_CONTROL_DISP)
-        return mft__fail(msg, MFT_ERR_ARG, "%scontrol = %d: must be MFT_CONTROL_FORCE or MFT_CONTROL_DISP", pre, ld->control);
-    if (!mft__finite(ld->Fz) || !mft__finite(ld->Fs) || !mft__finite(ld->M) || !mft__finite(ld->uz))
-        return mft__fail(msg, MFT_ERR_NONFINITE, "%sFz, Fs, M and uz must be finite", pre);
-    if (!mft__in(ld->Fz, -1e12, 1e12) || !mft__in(ld->Fs, -1e12, 1e12) || !mft__in(ld->M, -1e12, 1e12) ||
-        !mft__in(ld->uz, -1e12, 1e12))
-        return mft__fail(msg, MFT_ERR_ARG, "%sFz, Fs, M and uz must have |value| <= 1e12", pre);
     return MFT_OK;
 }
 
@@ -3033,6 +3068,8 @@ MFT__DEF void mft_element_moments(const mft_model *M, int e, double S[9])
     static const int n1[4] = {MFT_NODE_A, MFT_NODE_B, MFT_NODE_C, MFT_NODE_D};
     static const int n2[3] = {MFT_NODE_E, MFT_NODE_F, MFT_NODE_G};
     int i, n = e == 1 ? 4 : 3;
+    if (!S) return;
+    if (!M || (e != 1 && e != 2)) { for (i = 0; i < 9; ++i) S[i] = 0.0 * HUGE_VAL; return; }
     for (i = 0; i < n; ++i) {
         int nd = e == 1 ? n1[i] : n2[i];
         p[i][0] = M->node0[nd][0];
@@ -3880,6 +3917,7 @@ MFT__DEF double mft_law_wedge_moment(const mft_law *L, double w)
      * rule between breakpoints is exact */
     double a = 0.0, h = 0.0;
     int j;
+    if (!mft__law_usable(L) || w != w) return 0.0 * HUGE_VAL; /* NaN: bad law or w */
     if (!(w > 0.0)) return 0.0;
     for (j = 0; j <= L->nseg - 1 && a < w; ++j) {
         double b = j + 1 < L->nseg ? L->brk[j] : w, m;
@@ -3892,8 +3930,25 @@ MFT__DEF double mft_law_wedge_moment(const mft_law *L, double w)
     return h;
 }
 
-MFT__DEF int mft_fold_bit_helical(const mft_model *M, int m) { return 2 * (M->N - 1 - m); }
-MFT__DEF int mft_fold_bit_circular(const mft_model *M, int j) { return 2 * (M->N - 1 - j) - 1; }
+MFT__DEF int mft_fold_bit_helical(const mft_model *M, int m)
+{
+    if (mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || m < 0 || m >= M->N) return MFT_ERR_ARG;
+    return 2 * (M->N - 1 - m);
+}
+MFT__DEF int mft_fold_bit_circular(const mft_model *M, int j)
+{
+    if (mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || j < 0 || j >= M->N - 1) return MFT_ERR_ARG;
+    return 2 * (M->N - 1 - j) - 1;
+}
+
+/* edges (2*ne ints) all in 0..n-1 */
+static int mft__edges_ok(const int *edges, int ne, int n)
+{
+    int e;
+    if (ne < 0 || (ne > 0 && !edges)) return 0;
+    for (e = 0; e < 2 * ne; ++e) if (edges[e] < 0 || edges[e] >= n) return 0;
+    return 1;
+}
 
 static int mft__code_bit(unsigned long long code, int nbits, int i) { return (int)((code >> (nbits - 1 - i)) & 1ULL); }
 
@@ -3965,8 +4020,9 @@ static void mft__module_open(const mft_model *M, double *q, int m, double target
 MFT__DEF int mft_sweep_seed(const mft_model *M, unsigned long long code, double *x)
 {
     int nb, m, j, k, nx;
-    if (!M || !x) return MFT_ERR_ARG;
+    if (!M || !x || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
     nb = 2 * M->N - 1;
+    if (nb < 64 && (code >> nb) != 0) return MFT_ERR_ARG; /* more bits than folds */
     if (M->kin != MFT_KIN_LITERAL) {
         /* no constraint manifold to search: the core's guess places the open
          * folds (uniform opening under FREE_ENDS) */
@@ -4090,8 +4146,10 @@ static void mft__wrap_angles(const mft_model *M, double *x)
     for (m = 0; m < M->N; ++m)
         for (e = 1; e <= 2; ++e) {
             double *p = &x[3 * m + e];
-            while (*p > MFT__PI) *p -= 2.0 * MFT__PI;
-            while (*p <= -MFT__PI) *p += 2.0 * MFT__PI;
+            /* fmod first: a repeated -2 pi does not move a large angle (1e300) */
+            if (*p > MFT__PI || *p <= -MFT__PI) *p = fmod(*p, 2.0 * MFT__PI);
+            if (*p > MFT__PI) *p -= 2.0 * MFT__PI;
+            else if (*p <= -MFT__PI) *p += 2.0 * MFT__PI;
         }
 }
 
@@ -4276,6 +4334,7 @@ MFT__DEF int mft_label_to_bits(const char *label, int nbits, int *bits)
 MFT__DEF int mft_state_find(const mft_state *s, int n, const char *label)
 {
     int i;
+    if (!label || n < 0 || (n > 0 && !s)) return MFT_ERR_ARG;
     for (i = 0; i < n; ++i) if (strcmp(s[i].label, label) == 0) return i;
     return -1;
 }
@@ -4283,6 +4342,7 @@ MFT__DEF int mft_state_find(const mft_state *s, int n, const char *label)
 MFT__DEF int mft_state_open_helical(const mft_model *M, const mft_state *s)
 {
     int m, c = 0;
+    if (!s || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || s->nbits != 2 * M->N - 1) return MFT_ERR_ARG;
     for (m = 0; m < M->N; ++m) c += s->bits[mft_fold_bit_helical(M, m)] != 0;
     return c;
 }
@@ -4297,6 +4357,7 @@ static int mft__popcount(unsigned long long v)
 MFT__DEF int mft_graph_hamming(const mft_state *s, int n, int *edges, int cap)
 {
     int i, j, ne = 0;
+    if (n < 0 || cap < 0 || (n > 0 && !s) || (cap > 0 && !edges)) return MFT_ERR_ARG;
     for (i = 0; i < n; ++i)
         for (j = i + 1; j < n; ++j)
             if (mft__popcount(s[i].code ^ s[j].code) == 1) {
@@ -4311,7 +4372,8 @@ MFT__DEF int mft_graph_shortest_path(int n, const int *edges, int ne, int direct
                                      int cap)
 {
     int *prev, *queue, head = 0, tail = 0, e, len = 0, v;
-    if (n < 1 || from < 0 || from >= n || to < 0 || to >= n || !path || cap < 1) return MFT_ERR_ARG;
+    if (n < 1 || from < 0 || from >= n || to < 0 || to >= n || !path || cap < 1 || !mft__edges_ok(edges, ne, n))
+        return MFT_ERR_ARG;
     prev = (int *)MFT_MALLOC(sizeof(int) * 2 * (size_t)n, NULL);
     if (!prev) return MFT_ERR_NOMEM;
     queue = prev + n;
@@ -4483,7 +4545,7 @@ MFT__DEF int mft_graph_write_dot(const char *path, const mft_state *s, int n, co
     FILE *f;
     int i;
     char col[16];
-    if (!path || (!s && n > 0)) return MFT_ERR_ARG;
+    if (!path || n < 0 || (!s && n > 0) || !mft__edges_ok(edges, ne, n) || ntr < 0 || (ntr > 0 && !tr)) return MFT_ERR_ARG;
     f = fopen(path, "w");
     if (!f) return MFT_ERR_IO; /* could not open path */
     fprintf(f, "digraph mft_states {\n  label=\"%s\";\n  node [shape=circle, style=filled, fontname=\"Helvetica\"];\n",
@@ -4512,7 +4574,7 @@ MFT__DEF int mft_graph_write_svg(const char *path, const mft_state *s, int n, co
     double *px, *py;
     int i, e, maxl = 0, maxc = 1, *cnt, W, Hh;
     char col[16];
-    if (!path || (!s && n > 0)) return MFT_ERR_ARG;
+    if (!path || n < 0 || (!s && n > 0) || !mft__edges_ok(edges, ne, n) || ntr < 0 || (ntr > 0 && !tr)) return MFT_ERR_ARG;
     px = (double *)MFT_MALLOC(sizeof(double) * 2 * (size_t)(n + 1) + sizeof(int) * 70, NULL);
     if (!px) return MFT_ERR_NOMEM;
     py = px + n + 1;
@@ -4571,12 +4633,16 @@ MFT__DEF int mft_graph_write_svg(const char *path, const mft_state *s, int n, co
 MFT__DEF void mft_histogram(const double *v, int n, double lo, double hi, int nbins, int *counts)
 {
     int i;
+    if (!counts || nbins < 1) return;
     for (i = 0; i < nbins; ++i) counts[i] = 0;
-    if (!(hi > lo) || nbins < 1) return;
+    if (!(hi > lo) || !mft__finite(hi - lo) || n < 0 || (n > 0 && !v)) return;
     for (i = 0; i < n; ++i) {
-        int b = (int)floor((v[i] - lo) / (hi - lo) * nbins);
-        if (v[i] == hi) b = nbins - 1;
-        if (b >= 0 && b < nbins) counts[b]++;
+        double fb = floor((v[i] - lo) / (hi - lo) * nbins); /* checked before the int conversion */
+        int b;
+        if (v[i] == hi) fb = nbins - 1;
+        if (!(fb >= 0.0 && fb < (double)nbins)) continue; /* NaN, outside [lo, hi] */
+        b = (int)fb;
+        counts[b]++;
     }
 }
 
