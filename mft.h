@@ -2727,10 +2727,11 @@ MFT__DEF int mft_history_init(mft_history *h, const mft_model *M, int control, i
     size_t nn;
     if (!h) return MFT_ERR_ARG;
     memset(h, 0, sizeof *h);
-    if (!M || !buf) return mft__fail(h->msg, MFT_ERR_ARG, "mft_history_init: %s is NULL", M ? "buf" : "model");
+    if (!M) return mft__fail(h->msg, MFT_ERR_ARG, "mft_history_init: model is NULL");
     if (mft_model_nx(M, control) < 0)
         return mft__fail(h->msg, MFT_ERR_ARG, "mft_history_init: control = %d (or the model is not initialised)", control);
     if (cap < 1) return mft__fail(h->msg, MFT_ERR_ARG, "mft_history_init: cap = %d must be >= 1", cap);
+    if (!buf) return mft__fail(h->msg, MFT_ERR_ARG, "mft_history_init: buf is NULL");
     if (bytes < mft_history_size(M, control, cap))
         return mft__fail(h->msg, MFT_ERR_NOMEM, "mft_history_init: %lu bytes given, mft_history_size says %lu",
                          (unsigned long)bytes, (unsigned long)mft_history_size(M, control, cap));
@@ -3353,10 +3354,11 @@ MFT__DEF int mft_dyn_history_init(mft_dyn_history *h, const mft_model *M, int co
     size_t nn;
     if (!h) return MFT_ERR_ARG;
     memset(h, 0, sizeof *h);
-    if (!M || !buf) return mft__fail(h->msg, MFT_ERR_ARG, "mft_dyn_history_init: %s is NULL", M ? "buf" : "model");
+    if (!M) return mft__fail(h->msg, MFT_ERR_ARG, "mft_dyn_history_init: model is NULL");
     if (mft_model_nx(M, control) < 0)
         return mft__fail(h->msg, MFT_ERR_ARG, "mft_dyn_history_init: control = %d (or the model is not initialised)", control);
     if (cap < 1) return mft__fail(h->msg, MFT_ERR_ARG, "mft_dyn_history_init: cap = %d must be >= 1", cap);
+    if (!buf) return mft__fail(h->msg, MFT_ERR_ARG, "mft_dyn_history_init: buf is NULL");
     if (bytes < mft_dyn_history_size(M, control, cap))
         return mft__fail(h->msg, MFT_ERR_NOMEM, "mft_dyn_history_init: %lu bytes given, mft_dyn_history_size says %lu",
                          (unsigned long)bytes, (unsigned long)mft_dyn_history_size(M, control, cap));

@@ -1,0 +1,366 @@
+/* test_reliability.c - bad input gets an error code and a message naming the
+ * field, every loop has a bound, results are finite before MFT_OK, and every
+ * option struct resolves its defaults in one place (docs/RELIABILITY.md).
+ * Each check below is a regression test of a defect of the reliability list
+ * (most crashed, hung or returned MFT_OK on the old code). */
+#include "mft.h"
+#include "tests/mft_test.h"
+#include <stdio.h>
+
+static int has(const char *msg, const char *word) { return msg && strstr(msg, word) != NULL; }
+
+static void small_model(mft_model *M, int N)
+{
+    mft_config c = mft_config_default();
+    char msg[256];
+    c.n_modules = N;
+    if (mft_model_init(M, &c, msg, sizeof msg) != MFT_OK) printf("  model init failed: %s\n", msg);
+}
+
+/* ---- NULL, negative and absurd sizes ---------------------------------- */
+static void test_null_and_sizes(void)
+{
+    mft_model M;
+    mft_solve_info inf;
+    mft_stability_info si;
+    mft_history h;
+    double x[64], r[64], A[4] = {1, 0, 0, 1}, b[2] = {1, 1}, roots[64];
+    int piv[2], bits[8] = {1, 0, 1, 1, 0, 0, 1, 0};
+    char lab[32] = "unchanged";
+    TEST_SECTION("NULL arguments and negative sizes");
+    small_model(&M, 2);
+    memset(x, 0, sizeof x);
+    EXPECT_EQ_INT(mft_reference(NULL, MFT_CONTROL_FORCE, x, &inf), MFT_ERR_ARG);
+    EXPECT_TRUE(has(inf.msg, "model"));
+    EXPECT_EQ_INT(mft_reference(&M, MFT_CONTROL_FORCE, NULL, &inf), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_reference(&M, 7, x, &inf), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_stability(NULL, NULL, x, &si, NULL, NULL), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_stability(&M, NULL, NULL, &si, NULL, NULL), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_history_init(&h, NULL, MFT_CONTROL_FORCE, 4, x, sizeof x), MFT_ERR_ARG);
+    EXPECT_TRUE(has(h.msg, "model"));
+    EXPECT_EQ_INT(mft_history_init(NULL, &M, MFT_CONTROL_FORCE, 4, x, sizeof x), MFT_ERR_ARG);
+    EXPECT_TRUE(mft_history_size(NULL, MFT_CONTROL_FORCE, 4) == 0);
+    EXPECT_TRUE(mft_history_size(&M, MFT_CONTROL_FORCE, -3) == 0);
+    EXPECT_TRUE(mft_dyn_history_size(NULL, MFT_CONTROL_FORCE, 4) == 0);
+    EXPECT_EQ_INT(mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, 0), MFT_ERR_ARG);
+    EXPECT_TRUE(has(h.msg, "cap"));
+    EXPECT_TRUE(mft_model_nx(NULL, MFT_CONTROL_FORCE) < 0);
+    EXPECT_TRUE(mft_model_nx(&M, 5) < 0);
+    EXPECT_EQ_INT(mft_model_nx(&M, MFT_CONTROL_FORCE), 4 * 2 - 1 + 2 * 2 + 3 * 2 - 1);
+    EXPECT_TRUE(mft_fold_states(NULL, x, bits) < 0);
+    EXPECT_TRUE(mft_fold_states(&M, NULL, bits) < 0);
+    EXPECT_EQ_INT(mft_residual(NULL, NULL, x, r, NULL), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_residual(&M, NULL, NULL, r, NULL), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_residual(&M, NULL, x, NULL, NULL), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_newton(NULL, NULL, x, NULL, &inf, NULL), MFT_ERR_ARG);
+    /* negative sizes: no read or write out of bounds, no MFT_OK */
+    EXPECT_EQ_INT(mft_lu_solve(-1, A, b, piv), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_lu_solve(2, NULL, b, piv), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_lu_solve(100000, A, b, piv), MFT_ERR_ARG); /* n*n overflows an int */
+    EXPECT_EQ_INT(mft_cholesky_solve(-4, A, b), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_lu_solve(2, A, b, piv), MFT_OK);
+    EXPECT_EQ_INT(mft_state_label(bits, -1, lab), MFT_ERR_ARG);
+    EXPECT_TRUE(strcmp(lab, "unchanged") == 0);
+    EXPECT_EQ_INT(mft_state_label(bits, 65, lab), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_state_label(NULL, 3, lab), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_state_label(bits, 7, lab), MFT_OK);
+    EXPECT_TRUE(strcmp(lab, "59") == 0); /* 1011001 -> 0x59 */
+    memset(roots, 0, sizeof roots);
+    EXPECT_EQ_INT(mft_newton_deflated(&M, NULL, x, roots, 1, -5, NULL, &inf), MFT_ERR_ARG);
+    EXPECT_TRUE(has(inf.msg, "ld"));
+    EXPECT_EQ_INT(mft_newton_deflated(&M, NULL, x, roots, -1, 0, NULL, &inf), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_newton_deflated(&M, NULL, x, NULL, 2, M.nq, NULL, &inf), MFT_ERR_ARG);
+    /* studies */
+    EXPECT_TRUE(mft_fold_bit_helical(&M, 5) < 0);
+    EXPECT_TRUE(mft_fold_bit_circular(&M, -1) < 0);
+    EXPECT_TRUE(mft_fold_bit_helical(NULL, 0) < 0);
+    EXPECT_EQ_INT(mft_sweep_seed(&M, 1ULL << 40, x), MFT_ERR_ARG);
+    EXPECT_TRUE(mft_state_find(NULL, 3, "0") < 0); /* no crash (-1: "not found" and MFT_ERR_ARG alike) */
+    EXPECT_TRUE(mft_graph_hamming(NULL, 3, NULL, 0) < 0);
+    {
+        int edges[2] = {0, 9}, path[4];
+        EXPECT_EQ_INT(mft_graph_shortest_path(3, edges, 1, 0, 0, 1, path, 4), MFT_ERR_ARG); /* edge to 9 */
+        EXPECT_EQ_INT(mft_graph_shortest_path(3, NULL, 2, 0, 0, 1, path, 4), MFT_ERR_ARG);
+    }
+    {
+        /* the histogram converts only checked values to int */
+        double v[4] = {0.5, 0.0 * HUGE_VAL, 1e300, -1e300};
+        int cnt[2] = {7, 7};
+        mft_histogram(v, 4, 0.0, 1.0, 2, cnt);
+        EXPECT_EQ_INT(cnt[0] + cnt[1], 1);
+    }
+    /* law evaluators on a NULL law: NaN, not a crash */
+    EXPECT_TRUE(mft_law_force(NULL, 0.1) != mft_law_force(NULL, 0.1));
+    EXPECT_TRUE(mft_law_segment(NULL, 0.1) < 0);
+    EXPECT_TRUE(mft_kinetic_energy(NULL, x, x, 0.0) != mft_kinetic_energy(NULL, x, x, 0.0));
+}
+
+/* ---- option fields: zero = default, out of range = error naming it ----- */
+static void test_option_errors(void)
+{
+    mft_model M;
+    mft_history h;
+    mft_dyn_history dh;
+    mft_qs_opts q;
+    mft_dyn_opts d;
+    mft_newton_opts n;
+    mft_solve_info inf;
+    mft_config c;
+    char msg[256];
+    double x[64];
+    int st;
+    TEST_SECTION("out-of-range option fields are errors with the field named");
+    small_model(&M, 2);
+    EXPECT_EQ_INT(mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, 8), MFT_OK);
+    EXPECT_EQ_INT(mft_dyn_history_alloc(&dh, &M, MFT_CONTROL_FORCE, 8), MFT_OK);
+
+    q = mft_qs_opts_default();
+    q.nsteps = -3;
+    EXPECT_EQ_INT(mft_quasistatic(&M, &q, &h), MFT_ERR_ARG);
+    EXPECT_TRUE(has(h.msg, "nsteps"));
+    q = mft_qs_opts_default();
+    q.newton.solver = 42;
+    st = mft_quasistatic(&M, &q, &h);
+    EXPECT_EQ_INT(st, MFT_ERR_ARG);
+    EXPECT_TRUE(has(h.msg, "solver") && !has(h.msg, "LAPACKE"));
+    q = mft_qs_opts_default();
+    q.load_end.control = MFT_CONTROL_DISP; /* history was sized for force control */
+    q.load_end.uz = -1.0;
+    st = mft_quasistatic(&M, &q, &h);
+    EXPECT_EQ_INT(st, MFT_ERR_CONTROL);
+    EXPECT_TRUE(has(h.msg, "control"));
+    q = mft_qs_opts_default();
+    q.load_end.Fz = 0.0 * HUGE_VAL;
+    EXPECT_EQ_INT(mft_quasistatic(&M, &q, &h), MFT_ERR_NONFINITE);
+    EXPECT_TRUE(has(h.msg, "load_end"));
+    q = mft_qs_opts_default();
+    q.stability = 3;
+    EXPECT_EQ_INT(mft_quasistatic(&M, &q, &h), MFT_ERR_ARG);
+    EXPECT_TRUE(has(h.msg, "stability"));
+
+    /* Newton: max_iter above the bound is refused (it overflowed an int in the
+     * fallback, max_iter * 4); the bound itself is accepted */
+    memset(x, 0, sizeof x);
+    n = mft_newton_opts_default();
+    n.max_iter = 600000000;
+    EXPECT_EQ_INT(mft_newton(&M, NULL, x, &n, &inf, NULL), MFT_ERR_ARG);
+    EXPECT_TRUE(has(inf.msg, "max_iter"));
+    n.max_iter = -1;
+    EXPECT_EQ_INT(mft_newton(&M, NULL, x, &n, &inf, NULL), MFT_ERR_ARG);
+    n = mft_newton_opts_default();
+    n.tol_res = -1e-9;
+    EXPECT_EQ_INT(mft_newton(&M, NULL, x, &n, &inf, NULL), MFT_ERR_ARG);
+    EXPECT_TRUE(has(inf.msg, "tol_res"));
+    n = mft_newton_opts_default();
+    n.lm = 0.0 * HUGE_VAL;
+    EXPECT_EQ_INT(mft_newton(&M, NULL, x, &n, &inf, NULL), MFT_ERR_ARG);
+    n = mft_newton_opts_default();
+    n.max_iter = MFT_NEWTON_MAX_ITER;
+    EXPECT_EQ_INT(mft_reference(&M, MFT_CONTROL_FORCE, x, &inf), MFT_OK);
+    EXPECT_EQ_INT(mft_newton(&M, NULL, x, &n, &inf, NULL), MFT_OK);
+
+    /* dynamics: NaN / inf times return (no hang), with the field named */
+    d = mft_dyn_opts_default();
+    d.h_max = 0.0 * HUGE_VAL;
+    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_NONFINITE);
+    EXPECT_TRUE(has(dh.msg, "h_max"));
+    d = mft_dyn_opts_default();
+    d.t_end = 0.0 * HUGE_VAL;
+    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_NONFINITE);
+    EXPECT_TRUE(has(dh.msg, "t_end") && dh.count == 0);
+    d.t_end = HUGE_VAL;
+    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_NONFINITE);
+    d = mft_dyn_opts_default();
+    d.rho_inf = -0.5; /* was silently taken as 0 */
+    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_ARG);
+    EXPECT_TRUE(has(dh.msg, "rho_inf"));
+    d = mft_dyn_opts_default();
+    d.mu = -1.0;
+    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_ARG);
+    EXPECT_TRUE(has(dh.msg, "mu"));
+    d = mft_dyn_opts_default();
+    d.c_helic[1] = -2.0;
+    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_ARG);
+    EXPECT_TRUE(has(dh.msg, "c_helic[1]"));
+    d = mft_dyn_opts_default();
+    d.n_t_out = 3; /* without t_out */
+    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_ARG);
+    d = mft_dyn_opts_default();
+    d.t_end = 1e12; d.h_max = 1e-9; /* below the round-off of t */
+    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_ARG);
+    EXPECT_TRUE(has(dh.msg, "h_max"));
+    /* a cap on the steps: 7 attempts, then MFT_ERR_LIMIT with the records so far */
+    d = mft_dyn_opts_default();
+    d.t_end = 0.01; d.n_out = 4; d.h_max = 0.0005; d.max_steps = 7; d.load_end.Fz = 0.2;
+    st = mft_dynamic(&M, &d, &dh);
+    EXPECT_EQ_INT(st, MFT_ERR_LIMIT);
+    EXPECT_TRUE(has(dh.msg, "max_steps") && dh.count >= 1 && dh.failed_t >= 0.0);
+    d.max_steps = 0; /* default: the same run completes */
+    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_OK);
+    EXPECT_EQ_INT(dh.count, 5);
+
+    /* configuration: a negative H, absurd sizes, distinct codes from a
+     * control mismatch and a file that cannot be written */
+    c = mft_config_default();
+    c.H = -1.0;
+    EXPECT_EQ_INT(mft_model_init(&M, &c, msg, sizeof msg), MFT_ERR_GEOMETRY);
+    EXPECT_TRUE(has(msg, "config.H"));
+    c = mft_config_default();
+    c.R = 1e308; /* H = pi R overflowed to inf */
+    EXPECT_EQ_INT(mft_model_init(&M, &c, msg, sizeof msg), MFT_ERR_GEOMETRY);
+    EXPECT_TRUE(has(msg, "R"));
+    c = mft_config_default();
+    c.n_modules = -2;
+    EXPECT_EQ_INT(mft_model_init(&M, &c, msg, sizeof msg), MFT_ERR_ARG);
+    EXPECT_TRUE(has(msg, "n_modules"));
+    small_model(&M, 2);
+    EXPECT_EQ_INT(mft_history_write_csv(&M, &h, "/nonexistent-dir/rel/h.csv"), MFT_ERR_IO);
+    EXPECT_TRUE(MFT_ERR_IO != MFT_ERR_CONTROL && MFT_ERR_CONTROL != MFT_ERR_GEOMETRY);
+    EXPECT_TRUE(strstr(mft_result_string(MFT_ERR_LIMIT), "MFT_ERR_LIMIT") != NULL);
+    mft_history_free(&h);
+    mft_dyn_history_free(&dh);
+}
+
+/* ---- defaults: one function per struct, zeroed == default -------------- */
+static int newton_eq(const mft_newton_opts *a, const mft_newton_opts *b)
+{
+    return a->solver == b->solver && a->max_iter == b->max_iter && a->tol_res == b->tol_res &&
+           a->tol_step == b->tol_step && a->relax == b->relax && a->no_fallback == b->no_fallback && a->lm == b->lm;
+}
+static int sweep_eq(const mft_sweep_opts *a, const mft_sweep_opts *b)
+{
+    return a->tol_merge == b->tol_merge && a->no_perturb == b->no_perturb && a->perturb == b->perturb &&
+           a->max_angle == b->max_angle && newton_eq(&a->newton, &b->newton);
+}
+
+static void test_defaults(void)
+{
+    mft_newton_opts n0, n1, nz;
+    mft_qs_opts q0, q1, qz;
+    mft_dyn_opts d0, d1, dz;
+    mft_sweep_opts s0, s1, sz;
+    mft_ramp_opts r0, r1, rz;
+    mft_model M, Mz;
+    mft_config cz;
+    mft_history h;
+    mft_dyn_history dh;
+    char msg[MFT_MSG_LEN];
+    TEST_SECTION("defaults: *_default() and a zeroed struct resolve to the same values");
+    memset(&nz, 0, sizeof nz);
+    EXPECT_EQ_INT(mft_newton_opts_resolve(&nz, &n0, msg), MFT_OK);
+    n1 = mft_newton_opts_default();
+    EXPECT_TRUE(newton_eq(&n0, &n1));
+    EXPECT_EQ_INT(mft_newton_opts_resolve(NULL, &n1, msg), MFT_OK);
+    EXPECT_TRUE(newton_eq(&n0, &n1));
+    EXPECT_EQ_INT(n0.max_iter, 60);
+    EXPECT_NEAR(n0.tol_res, 1e-9, 0.0);
+    EXPECT_NEAR(n0.tol_step, 1e-9, 0.0);
+    EXPECT_NEAR(n0.lm, 1e-12, 0.0);
+
+    memset(&qz, 0, sizeof qz);
+    EXPECT_EQ_INT(mft_qs_opts_resolve(&qz, &q0, msg), MFT_OK);
+    q1 = mft_qs_opts_default();
+    EXPECT_EQ_INT(mft_qs_opts_resolve(&q1, &q1, msg), MFT_OK);
+    EXPECT_TRUE(q0.nsteps == q1.nsteps && q0.stability == q1.stability && newton_eq(&q0.newton, &q1.newton));
+    EXPECT_EQ_INT(q0.nsteps, 40);
+    EXPECT_EQ_INT(q0.newton.max_iter, 60);
+
+    memset(&dz, 0, sizeof dz);
+    EXPECT_EQ_INT(mft_dyn_opts_resolve(&dz, &d0, msg), MFT_OK);
+    d1 = mft_dyn_opts_default();
+    EXPECT_NEAR(d1.h_max, 0.0, 0.0); /* derived: stays 0 in the default */
+    EXPECT_EQ_INT(mft_dyn_opts_resolve(&d1, &d1, msg), MFT_OK);
+    EXPECT_TRUE(d0.t_end == d1.t_end && d0.n_out == d1.n_out && d0.h_max == d1.h_max &&
+                d0.max_halvings == d1.max_halvings && d0.grow_after == d1.grow_after && d0.dq_max == d1.dq_max &&
+                d0.rho_inf == d1.rho_inf && d0.mu == d1.mu && d0.max_steps == d1.max_steps &&
+                newton_eq(&d0.newton, &d1.newton));
+    EXPECT_NEAR(d0.t_end, 1.0, 0.0);
+    EXPECT_EQ_INT(d0.n_out, 100);
+    EXPECT_NEAR(d0.h_max, 0.01, 1e-15);
+    EXPECT_EQ_INT(d0.max_halvings, 24);
+    EXPECT_EQ_INT(d0.grow_after, 3);
+    EXPECT_NEAR(d0.dq_max, 0.2, 0.0);
+    EXPECT_NEAR(d0.mu, MFT_DYN_MU_DEFAULT, 0.0);
+    EXPECT_EQ_INT(d0.max_steps, 1000000);
+    EXPECT_EQ_INT(d0.newton.max_iter, 20); /* the integrator's own documented default */
+
+    memset(&sz, 0, sizeof sz);
+    EXPECT_EQ_INT(mft_sweep_opts_resolve(&sz, &s0, msg), MFT_OK);
+    s1 = mft_sweep_opts_default();
+    EXPECT_EQ_INT(mft_sweep_opts_resolve(&s1, &s1, msg), MFT_OK);
+    EXPECT_TRUE(sweep_eq(&s0, &s1));
+    EXPECT_EQ_INT(s0.newton.max_iter, 400); /* the sweep's own relaxation default */
+    EXPECT_NEAR(s0.newton.tol_res, 1e-7, 0.0);
+    EXPECT_EQ_INT(s0.newton.relax, 1);
+    EXPECT_NEAR(s0.max_angle, 0.5 * TC_PI, 1e-15);
+
+    memset(&rz, 0, sizeof rz);
+    EXPECT_EQ_INT(mft_ramp_opts_resolve(&rz, &r0, msg), MFT_OK);
+    r1 = mft_ramp_opts_default();
+    EXPECT_EQ_INT(mft_ramp_opts_resolve(&r1, &r1, msg), MFT_OK);
+    EXPECT_TRUE(r0.fmax == r1.fmax && r0.umax == r1.umax && r0.nsteps == r1.nsteps && r0.nbisect == r1.nbisect &&
+                r0.ramps == r1.ramps && sweep_eq(&r0.sweep, &r1.sweep) && sweep_eq(&r0.sweep, &s0));
+    EXPECT_TRUE(r0.fmax == 3.0 && r0.umax == 8.0 && r0.nsteps == 60 && r0.nbisect == 6 && r0.ramps == 15);
+
+    /* the configuration resolves in mft_model_init: zeroed == default */
+    memset(&cz, 0, sizeof cz);
+    EXPECT_EQ_INT(mft_model_init(&Mz, &cz, msg, sizeof msg), MFT_OK);
+    EXPECT_EQ_INT(mft_model_init(&M, NULL, msg, sizeof msg), MFT_OK);
+    EXPECT_TRUE(M.N == Mz.N && M.N == 6 && M.R == Mz.R && M.H == Mz.H && M.eps == Mz.eps && M.kin == Mz.kin);
+
+    /* errors from resolve name the field */
+    rz.ramps = 99;
+    EXPECT_EQ_INT(mft_ramp_opts_resolve(&rz, &r0, msg), MFT_ERR_ARG);
+    EXPECT_TRUE(has(msg, "ramps"));
+    memset(&sz, 0, sizeof sz);
+    sz.newton.max_iter = -5;
+    EXPECT_EQ_INT(mft_sweep_opts_resolve(&sz, &s0, msg), MFT_ERR_ARG);
+    EXPECT_TRUE(has(msg, "newton.max_iter"));
+
+    /* one rule for NULL options: NULL = defaults, in the drivers too */
+    small_model(&M, 2);
+    EXPECT_EQ_INT(mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, 41), MFT_OK);
+    EXPECT_EQ_INT(mft_quasistatic(&M, NULL, &h), MFT_OK);
+    EXPECT_EQ_INT(h.count, 41);
+    mft_history_free(&h);
+    EXPECT_EQ_INT(mft_dyn_history_alloc(&dh, &M, MFT_CONTROL_FORCE, 101), MFT_OK);
+    EXPECT_EQ_INT(mft_dynamic(&M, NULL, &dh), MFT_OK);
+    EXPECT_EQ_INT(dh.count, 101);
+    mft_dyn_history_free(&dh);
+}
+
+/* ---- results are finite before MFT_OK ----------------------------------- */
+static void test_finite_results(void)
+{
+    mft_model M;
+    mft_history h;
+    mft_qs_opts q = mft_qs_opts_default();
+    int i, k, ok = 1;
+    TEST_SECTION("every record of a successful run is finite");
+    small_model(&M, 3);
+    EXPECT_EQ_INT(mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, 11), MFT_OK);
+    q.nsteps = 10;
+    q.load_end.Fz = 1.0;
+    EXPECT_EQ_INT(mft_quasistatic(&M, &q, &h), MFT_OK);
+    EXPECT_TRUE(h.msg[0] == 0);
+    for (i = 0; i < h.count; ++i) {
+        for (k = 0; k < h.nx; ++k) ok &= h.rec[i].x[k] == h.rec[i].x[k] && h.rec[i].x[k] - h.rec[i].x[k] == 0.0;
+        ok &= h.rec[i].e.total - h.rec[i].e.total == 0.0;
+    }
+    EXPECT_TRUE(ok);
+    /* a load the structure cannot carry: an error with the step named, records kept */
+    q.load_end.Fz = 1e9;
+    q.nsteps = 2;
+    EXPECT_TRUE(mft_quasistatic(&M, &q, &h) < 0);
+    EXPECT_TRUE(h.count >= 1 && has(h.msg, "step"));
+    mft_history_free(&h);
+}
+
+int main(void)
+{
+    test_null_and_sizes();
+    test_option_errors();
+    test_defaults();
+    test_finite_results();
+    return mft_test_report();
+}
