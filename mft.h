@@ -2799,8 +2799,10 @@ static void mft__load_lerp(const mft_load *a, const mft_load *b, double t, mft_l
     o->uz = (1.0 - t) * a->uz + t * b->uz;
 }
 
-static void mft__store(const mft_model *M, const mft_load *load, const double *x, int nx, double t,
-                       const mft_solve_info *inf, mft_record *rec, int stab)
+/* Fill a record; MFT_OK, or the code of a failed stability test (out of
+ * memory) or of a non-finite output. */
+static int mft__store(const mft_model *M, const mft_load *load, const double *x, int nx, double t,
+                      const mft_solve_info *inf, mft_record *rec, int stab)
 {
     rec->t = t;
     rec->load = *load;
@@ -2814,8 +2816,12 @@ static void mft__store(const mft_model *M, const mft_load *load, const double *x
     rec->stable = -1;
     if (stab) {
         mft_stability_info si;
-        if (mft_stability(M, load, x, &si, NULL, NULL) == MFT_OK) rec->stable = si.stable;
+        int st = mft_stability(M, load, x, &si, NULL, NULL);
+        if (st == MFT_ERR_NOMEM) return st;
+        if (st == MFT_OK) rec->stable = si.stable;
     }
+    if (!mft__finite(rec->e.total) || !mft__finite(rec->end.uz) || !mft__finite(rec->end.theta)) return MFT_ERR_NONFINITE;
+    return MFT_OK;
 }
 
 /* The one place where quasi-static options are resolved (NULL = defaults). */
@@ -2886,7 +2892,11 @@ MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_hi
         mft_load l0 = o.load_start;
         l0.control = o.load_end.control;
         if (l0.control == MFT_CONTROL_DISP) { mft_end e; mft_end_outputs(M, x, &e); (void)e; }
-        mft__store(M, &l0, x, nx, 0.0, &inf, &h->rec[h->count++], o.stability);
+        if ((st = mft__store(M, &l0, x, nx, 0.0, &inf, &h->rec[h->count], o.stability)) != MFT_OK) {
+            h->status = st; h->failed_step = 0; MFT_FREE(work, M->alloc_ctx);
+            return mft__fail(h->msg, st, "reference record: %s", mft_result_string(st));
+        }
+        h->count++;
     }
     for (s = 1; s <= o.nsteps; ++s) {
         mft_load ld;
@@ -2904,7 +2914,12 @@ MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_hi
             (void)mft__fail(h->msg, st, "step %d of %d: %s", s, o.nsteps, inf.msg);
             break;
         }
-        mft__store(M, &ld, x, nx, t, &inf, &h->rec[h->count++], o.stability);
+        if ((st = mft__store(M, &ld, x, nx, t, &inf, &h->rec[h->count], o.stability)) != MFT_OK) {
+            h->status = st; h->failed_step = s;
+            (void)mft__fail(h->msg, st, "record of step %d: %s", s, mft_result_string(st));
+            break;
+        }
+        h->count++;
         if (o.progress) o.progress(o.user, s, o.nsteps);
     }
     MFT_FREE(work, M->alloc_ctx);
@@ -3845,6 +3860,10 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
                 if (closed && !o.no_impact) {
                     double T0 = mft__dyn_T(&D, x, D.vn), T1;
                     int ist = mft__dyn_impact(&D, &ld, x, D.vn);
+                    if (ist == MFT_ERR_NOMEM) {
+                        st = h->status = mft__fail(h->msg, ist, "impact projection at t = %.6g s: out of memory", t);
+                        h->failed_t = t; break;
+                    }
                     if (ist == MFT_OK) ist = mft__dyn_init_acc(&D, &ld, x, D.vn, D.qdd1);
                     if (ist == MFT_OK) {
                         memcpy(D.qddn, D.qdd1, sizeof(double) * (size_t)nq);
@@ -4171,6 +4190,7 @@ MFT__DEF int mft_relax_stable(const mft_model *M, const mft_load *load, double *
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
     memcpy(xt, x, sizeof(double) * (size_t)nx);
     st = mft_newton(M, load, x, &o.newton, &inf, NULL);
+    if (st == MFT_ERR_NOMEM) return st; /* reported, not masked by the retry */
     if (st != MFT_OK && st != MFT_ERR_NONFINITE) {
         /* the pseudo-transient run can cycle; retry from the start with
          * Newton + line search and the core's own relaxation fallback */
@@ -4193,9 +4213,13 @@ MFT__DEF int mft_relax_stable(const mft_model *M, const mft_load *load, double *
             mft_stability_info s2;
             memcpy(xt, x, sizeof(double) * (size_t)nx);
             for (i = 0; i < M->nq; ++i) xt[i] += sg * o.perturb * dir[i] / dm;
-            if (mft_newton(M, load, xt, &o.newton, &inf, NULL) != MFT_OK) continue;
+            st = mft_newton(M, load, xt, &o.newton, &inf, NULL);
+            if (st == MFT_ERR_NOMEM) return st;
+            if (st != MFT_OK) continue;
             mft__wrap_angles(M, xt);
-            if (mft_stability(M, load, xt, &s2, NULL, NULL) != MFT_OK || !s2.stable) continue;
+            st = mft_stability(M, load, xt, &s2, NULL, NULL);
+            if (st == MFT_ERR_NOMEM) return st;
+            if (st != MFT_OK || !s2.stable) continue;
             memcpy(x, xt, sizeof(double) * (size_t)nx);
             *si = s2;
             if (rescued) *rescued = 1;
@@ -4256,6 +4280,7 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
         if (combo_state) combo_state[c] = -1;
         mft_sweep_seed(M, c, x);
         rc = mft_relax_stable(M, NULL, x, &o, &si, &resc);
+        if (rc == MFT_ERR_NOMEM) return mft__fail(info->msg, rc, "mft_sweep: out of memory in the relaxation of combination %llu", c);
         if (rc < 0) { info->nfailed++; continue; }
         info->nconverged++;
         if (rc == 1 || resc) info->nsaddle++;

@@ -1,0 +1,183 @@
+/* fault_inject.c - allocation-failure injection (docs/RELIABILITY.md).
+ *
+ * A user program (it defines MFT_IMPLEMENTATION with its own MFT_MALLOC /
+ * MFT_FREE, as a user embedding mft.h does) whose allocator counts the
+ * allocations made with its context and fails the k-th. The workload is the
+ * library calls of the examples: ramp.c (model, history, quasi-static ramp
+ * with stability, CSV), s11_sweep.c (sweep with combination map), a dynamic
+ * run (as in test_dynamic), the inertia functions, deflated Newton, and
+ * calibrate.c (parse a data file, run the calibration loop).
+ *
+ * One clean run counts K allocations; then for every k = 1..K the run is
+ * repeated with allocation k failing. Each must stop with MFT_ERR_NOMEM
+ * reported by the call that allocated, release everything (live count 0; run
+ * under ASan with detect_leaks=1, a leak also fails the exit), and every
+ * allocation must carry the caller's context (none with ctx NULL).
+ * Prints "N passed, N failed" like the test harness. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct fi_ctx {
+    long count;   /* allocations asked with this context             */
+    long fail_at; /* the allocation to fail (0 = none)                */
+    long live;    /* allocated minus freed                            */
+    long failed;  /* 1 once the injected failure happened             */
+} fi_ctx;
+
+static long fi_null_ctx = 0; /* allocations that arrived without the context */
+
+static void *fi_malloc(size_t sz, void *ctx)
+{
+    fi_ctx *c = (fi_ctx *)ctx;
+    void *p;
+    if (!c) { ++fi_null_ctx; return malloc(sz); }
+    if (++c->count == c->fail_at) { c->failed = 1; return NULL; }
+    p = malloc(sz);
+    if (p) ++c->live;
+    return p;
+}
+static void fi_free(void *p, void *ctx)
+{
+    fi_ctx *c = (fi_ctx *)ctx;
+    if (!p) return;
+    if (c) --c->live;
+    free(p);
+}
+
+#define MFT_MALLOC(sz, ctx) fi_malloc((sz), (ctx))
+#define MFT_FREE(p, ctx) fi_free((p), (ctx))
+#define MFT_IMPLEMENTATION
+#include "mft.h"
+
+/* calibrate.c's input: a CFT data file made by the CFT forward model itself
+ * (2 folds, Table S1 law, 2 specimens x 2 force ramps 0 -> 4 N) */
+static char cal_text[16384];
+static size_t cal_len;
+static void make_cal_text(void)
+{
+    mft_cft_model m;
+    double t[40], F[40], u[40];
+    int sp, tr, i, n = 40;
+    size_t o;
+    memset(&m, 0, sizeof m);
+    mft_law_table_s1_circ(&m.law);
+    m.folds = 2;
+    m.R = 2.0;
+    o = (size_t)snprintf(cal_text, sizeof cal_text, "# structure: cft\n# folds: 2\n# R: 2\ntrial,specimen,t,F,u\n");
+    for (sp = 0; sp < 2; ++sp)
+        for (tr = 0; tr < 2; ++tr) {
+            m.force_scale = sp ? 1.05 : 1.0;
+            for (i = 0; i < n; ++i) { t[i] = 0.1 * (i + 1); F[i] = 4.0 * i / (n - 1); }
+            if (mft_cft_simulate(&m, n, t, F, u, NULL) != MFT_OK) { printf("cft_simulate failed\n"); exit(1); }
+            for (i = 0; i < n; ++i)
+                o += (size_t)snprintf(cal_text + o, sizeof cal_text - o, "%d,%d,%.2f,%.6f,%.6f\n", 2 * sp + tr + 1, sp + 1,
+                                      t[i], F[i], u[i] + 0.002 * ((i * 7 + tr * 3 + sp) % 5 - 2));
+        }
+    cal_len = o;
+}
+
+#define STAGE(call)                                  \
+    do {                                             \
+        st = (call);                                 \
+        if (st != MFT_OK) { *where = #call; goto out; } \
+    } while (0)
+
+/* The workload. Returns MFT_OK or the first failure (where = the call). */
+static int workload(fi_ctx *ctx, const char **where, int with_cal)
+{
+    mft_config cfg = mft_config_default();
+    mft_model M, M2;
+    mft_history h;
+    mft_dyn_history dh;
+    mft_qs_opts qo = mft_qs_opts_default();
+    mft_dyn_opts dyo = mft_dyn_opts_default();
+    mft_state states[16];
+    int combo[8], st = MFT_OK, bits[8];
+    double Mq[11 * 11], f[11], v[11], x[64], roots[64];
+    mft_solve_info inf;
+    mft_sweep_info si;
+    mft_cal_data d;
+    mft_cal_report rep;
+    mft_cal_options co = mft_cal_options_default();
+    char msg[256];
+    memset(&h, 0, sizeof h);
+    memset(&dh, 0, sizeof dh);
+    memset(&d, 0, sizeof d);
+    memset(&rep, 0, sizeof rep);
+    *where = "";
+    cfg.n_modules = 3;
+    cfg.alloc_ctx = ctx;
+    STAGE(mft_model_init(&M, &cfg, msg, sizeof msg));
+    /* ramp.c */
+    STAGE(mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, 9));
+    qo.nsteps = 8; qo.load_end.Fz = 1.0; qo.stability = 1;
+    STAGE(mft_quasistatic(&M, &qo, &h));
+    STAGE(mft_fold_states(&M, h.rec[h.count - 1].x, bits) == 2 * M.N - 1 ? MFT_OK : MFT_ERR_ARG);
+    /* dynamics */
+    STAGE(mft_dyn_history_alloc(&dh, &M, MFT_CONTROL_FORCE, 3));
+    dyo.t_end = 0.004; dyo.n_out = 2; dyo.load_end.Fz = 0.3;
+    STAGE(mft_dynamic(&M, &dyo, &dh));
+    memset(v, 0, sizeof v); v[1] = 0.1;
+    STAGE(mft_mass_matrix(&M, dh.rec[dh.count - 1].x, 0.0, Mq, NULL));
+    STAGE(mft_inertia_force(&M, dh.rec[dh.count - 1].x, v, NULL, 0.0, f));
+    STAGE(mft_kinetic_energy(&M, dh.rec[dh.count - 1].x, v, 0.0) >= 0.0 ? MFT_OK : MFT_ERR_NOMEM);
+    /* s11_sweep.c on two modules, then deflation from the first state */
+    cfg.n_modules = 2;
+    STAGE(mft_model_init(&M2, &cfg, msg, sizeof msg));
+    st = mft_sweep(&M2, NULL, states, 16, combo, &si);
+    if (st < 0) { *where = "mft_sweep"; goto out; }
+    memcpy(x, states[0].x, sizeof(double) * (size_t)states[0].nx);
+    memcpy(roots, states[0].x, sizeof(double) * (size_t)M2.nq);
+    x[1] += 0.05;
+    st = mft_newton_deflated(&M2, NULL, x, roots, 1, M2.nq, NULL, &inf);
+    if (st == MFT_ERR_NOMEM) { *where = "mft_newton_deflated"; goto out; }
+    st = MFT_OK;
+    /* calibrate.c */
+    if (with_cal) {
+        STAGE(mft_cal_parse(&d, cal_text, cal_len, ctx));
+        co.alloc_ctx = ctx; co.bootstrap = 8; co.max_rounds = 1;
+        st = mft_cal_run(&d, &co, &rep);
+        if (getenv("FI_DEBUG")) printf("cal_run: %d %s\n", st, rep.message);
+        if (st != MFT_OK) { *where = "mft_cal_run"; goto out; }
+    }
+out:
+    mft_cal_data_free(&d);
+    mft_history_free(&h);
+    mft_dyn_history_free(&dh);
+    return st;
+}
+
+int main(int argc, char **argv)
+{
+    fi_ctx c;
+    const char *where;
+    long K, k, passed = 0, failed = 0, reported = 0;
+    int st, with_cal = !(argc > 1 && strcmp(argv[1], "--core") == 0);
+    make_cal_text();
+    fi_null_ctx = 0;
+    memset(&c, 0, sizeof c);
+    st = workload(&c, &where, with_cal);
+    K = c.count;
+    printf("clean run: %s (%s), %ld allocations with the context, %ld without, %ld live after\n",
+           mft_result_string(st), where, K, fi_null_ctx, c.live);
+    if (st == MFT_OK && c.live == 0 && K > 0) ++passed; else { ++failed; printf("  FAIL clean run\n"); }
+    if (fi_null_ctx == 0) ++passed; else { ++failed; printf("  FAIL %ld allocations without the user context\n", fi_null_ctx); }
+    for (k = 1; k <= K; ++k) {
+        memset(&c, 0, sizeof c);
+        c.fail_at = k;
+        st = workload(&c, &where, with_cal);
+        if (!c.failed) continue; /* the run took another path before reaching k */
+        ++reported;
+        if (st == MFT_ERR_NOMEM && c.live == 0) ++passed;
+        else {
+            ++failed;
+            printf("  FAIL allocation %ld of %ld: %s at %s, %ld blocks still live\n", k, K, mft_result_string(st), where,
+                   c.live);
+        }
+    }
+    printf("allocation failures injected: %ld of %ld reached, %ld reported as MFT_ERR_NOMEM with nothing leaked\n",
+           reported, K, reported - failed);
+    printf("%ld passed, %ld failed\n", passed, failed);
+    return failed ? 1 : 0;
+}
