@@ -1,6 +1,7 @@
 /* mft.h - Mixed Folded Tubes (MFT) with the BiPlan model, in one C header.
  *
- * Version 0.1.0 (2026-12-14). Public domain / MIT, see the end of the file.
+ * Version 0.2.0 (2026-12-15). MIT License, full text at the end of the file
+ * and in LICENSE. Changes per release: CHANGELOG.md.
  *
  * Simulates origami-inspired mixed folded tubes: rigid elements joined by
  * bistable planar fold strips ("BiPlans"), following the supporting
@@ -40,6 +41,23 @@
  *  16 >>studies     state sweeps, graphs, distributions, maps      (S9, S11, S12)
  *
  * UNITS: mm, N, s. Angles are radians in the API; *_deg fields are degrees.
+ *
+ * THREAD SAFETY
+ *   The library has no mutable global or static state: every function works
+ *   only on the objects passed to it. Calls on different objects may run in
+ *   parallel threads (one model may be shared read-only by many solves; a
+ *   history, workspace or options struct belongs to one call at a time).
+ *   Checked outside the test suite: parallel quasi-static ramps on one
+ *   shared model run clean under ThreadSanitizer.
+ *
+ * ERROR HANDLING
+ *   Failures are reported, never fatal: nothing prints, exits or aborts.
+ *   Status results are MFT_OK (0) or a negative MFT_ERR_* code, and
+ *   mft_result_string(code) gives its text. Bad input is refused with a code
+ *   and, where the call takes a message buffer (mft_model_init, the data
+ *   parser, the calibration report), a sentence naming the offending field.
+ *   Drivers keep every record computed before a failure (history status and
+ *   failed step say where it stopped).
  */
 #ifndef MFT_H_INCLUDED
 #define MFT_H_INCLUDED
@@ -47,9 +65,9 @@
 #include <stddef.h>
 
 #define MFT_VERSION_MAJOR 0
-#define MFT_VERSION_MINOR 1
+#define MFT_VERSION_MINOR 2
 #define MFT_VERSION_PATCH 0
-#define MFT_VERSION_STRING "0.1.0"
+#define MFT_VERSION_STRING "0.2.0"
 
 #ifdef MFT_STATIC
 #define MFTDEF static
@@ -6534,14 +6552,28 @@ MFT__DEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t
 
 /*
 ------------------------------------------------------------------------------
-LICENSE: MIT. Copyright (c) 2026 the mft.h authors.
-Permission is hereby granted, free of charge, to any person obtaining a copy of
-this software and associated documentation files (the "Software"), to deal in
-the Software without restriction, including without limitation the rights to
-use, copy, modify, merge, publish, distribute, sublicense, and/or sell copies
-of the Software, and to permit persons to whom the Software is furnished to do
-so, subject to the following conditions: The above copyright notice and this
-permission notice shall be included in all copies or substantial portions of
-the Software. THE SOFTWARE IS PROVIDED "AS IS", WITHOUT WARRANTY OF ANY KIND.
+This software is available under the MIT License (also in the file LICENSE).
+
+MIT License
+
+Copyright (c) 2026 the mft.h authors
+
+Permission is hereby granted, free of charge, to any person obtaining a copy
+of this software and associated documentation files (the "Software"), to deal
+in the Software without restriction, including without limitation the rights
+to use, copy, modify, merge, publish, distribute, sublicense, and/or sell
+copies of the Software, and to permit persons to whom the Software is
+furnished to do so, subject to the following conditions:
+
+The above copyright notice and this permission notice shall be included in all
+copies or substantial portions of the Software.
+
+THE SOFTWARE IS PROVIDED "AS IS", WITHOUT WARRANTY OF ANY KIND, EXPRESS OR
+IMPLIED, INCLUDING BUT NOT LIMITED TO THE WARRANTIES OF MERCHANTABILITY,
+FITNESS FOR A PARTICULAR PURPOSE AND NONINFRINGEMENT. IN NO EVENT SHALL THE
+AUTHORS OR COPYRIGHT HOLDERS BE LIABLE FOR ANY CLAIM, DAMAGES OR OTHER
+LIABILITY, WHETHER IN AN ACTION OF CONTRACT, TORT OR OTHERWISE, ARISING FROM,
+OUT OF OR IN CONNECTION WITH THE SOFTWARE OR THE USE OR OTHER DEALINGS IN THE
+SOFTWARE.
 ------------------------------------------------------------------------------
 */

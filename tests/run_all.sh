@@ -11,6 +11,8 @@
 #   LAPACKE ..................... test_solvers with -DMFT_USE_LAPACKE
 #   header-only ................. MFT_STATIC, and every example/bench file built
 #                                 as a user builds it (implementation included)
+#   hello ....................... examples/hello.c (the README snippet) built and run
+#   Python ...................... build/libmft.so + python/test_mft.py (python3 only)
 # A variant whose compiler or library is missing prints "skipped: ..." and
 # counts nothing. Each result line is printed as soon as it is known; the
 # closing line is "N passed, N failed". Exits nonzero on any failure.
@@ -32,11 +34,12 @@ T0=$(date +%s)
 say() { printf '%s\n' "$*"; }
 secs() { awk -v a="$1" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b-a}'; }
 
-# run NAME BINARY: run a test binary, read its final line, print one line
+# run NAME BINARY [ARGS]: run a test binary, read its final line, print one line
 run() {
     local name=$1 bin=$2 log="$B/$1.log" line p f rc t0
+    shift 2
     t0=$(date +%s.%N)
-    "$bin" >"$log" 2>&1
+    "$bin" "$@" >"$log" 2>&1
     rc=$?
     line=$(tail -n 1 "$log")
     if [[ $line =~ ^([0-9]+)\ passed,\ ([0-9]+)\ failed$ ]]; then
@@ -71,6 +74,23 @@ if build impl_c99 $CC $CFLAGS -c tests/mft_impl.c -o "$B/impl_c99.o"; then
     for t in "${tests[@]}"; do
         build "$t" $CC $CFLAGS "tests/$t.c" "$B/impl_c99.o" -o "$B/$t" -lm && run "$t" "$B/$t"
     done
+fi
+
+say "== hello (examples/hello.c, the README snippet, built and run as a user does)"
+if build hello $CC $CFLAGS examples/hello.c -o "$B/hello" -lm; then
+    if "$B/hello" >"$B/hello.log" 2>&1; then
+        total_p=$((total_p + 1)); printf '  %-30s %6d passed, %3d failed\n' hello 1 0
+    else
+        total_f=$((total_f + 1)); say "!! hello failed:"; cat "$B/hello.log"
+    fi
+fi
+
+if command -v python3 >/dev/null 2>&1; then
+    say "== Python (python/mft.py over build/tests/libmft.so)"
+    build libmft $CC $CFLAGS -fPIC -shared -fvisibility=hidden python/mft_py.c -o "$B/libmft.so" -lm &&
+        MFT_LIB="$B/libmft.so" run python_test python3 python/test_mft.py
+else
+    say "skipped: no python3 (Python module tests)"
 fi
 
 if [[ ${MFT_TEST_QUICK:-0} != 0 ]]; then
