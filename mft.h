@@ -47,8 +47,8 @@
  *   only on the objects passed to it. Calls on different objects may run in
  *   parallel threads (one model may be shared read-only by many solves; a
  *   history, workspace or options struct belongs to one call at a time).
- *   Checked outside the test suite: parallel quasi-static ramps on one
- *   shared model run clean under ThreadSanitizer.
+ *   tests/thread_check.c runs ramps and a sweep in four threads on one
+ *   shared model under ThreadSanitizer (part of make test).
  *
  * ERROR HANDLING
  *   Failures are reported, never fatal: nothing prints, exits or aborts.

@@ -207,12 +207,16 @@ static int write_connectors_svg(const char *path)
 
 int main(int argc, char **argv)
 {
-    const char *dir = argc > 1 ? argv[1] : "out";
+    const char *dir = "out";
     char path[1024];
-    int rc = 0;
-    if (argc > 2 || (argc == 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")))) {
-        printf("usage: draw_module [DIR]   writes DIR/module.svg and DIR/connectors.svg (default DIR: out)\n");
-        return argc > 2 ? 2 : 0;
+    int rc = 0, i, ndir = 0;
+    for (i = 1; i < argc; ++i) {
+        if (!strcmp(argv[i], "--quiet")) continue; /* nothing to silence: it takes ~0.02 s */
+        if (argv[i][0] == '-' || ndir++) {
+            printf("usage: draw_module [--quiet] [DIR]   writes DIR/module.svg and DIR/connectors.svg (default DIR: out)\n");
+            return strcmp(argv[i], "--help") && strcmp(argv[i], "-h") ? 2 : 0;
+        }
+        dir = argv[i];
     }
     if (!ex_mkdir_p(dir)) return 1;
     snprintf(path, sizeof path, "%s/module.svg", dir);

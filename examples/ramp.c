@@ -32,12 +32,12 @@ static int write_curve(const char *path, const mft_model *M, const mft_history *
     msvg_plot p;
     double u0 = 0.0, u1 = -HUGE_VAL, f0 = 0.0, f1 = F_hand, ju[2], jf[2];
     size_t rs = sizeof h->rec[0];
-    int i, n_closed = snap > 0 ? snap : h->count;
+    int i, n_closed = snap > 0 ? snap : h->count, n_unstable = 0;
     for (i = 0; i < h->count; ++i) { msvg_grow(&u0, &u1, h->rec[i].end.uz); msvg_grow(&f0, &f1, h->rec[i].load.Fz); }
     msvg_nice_range(&u0, &u1, 6);
     msvg_nice_range(&f0, &f1, 5);
     if (!msvg_open(&g, path, 700, 480)) return 0;
-    msvg_title(&g, "Force-controlled ramp of the Table S1 MFT", "one marker per load step; filled = stable (reduced Hessian)");
+    msvg_title(&g, "Force-controlled ramp of the Table S1 MFT", "one marker per load step; stability by the constrained reduced Hessian");
     msvg_plot_begin(&p, &g, 80, 70, 580, 340, u0, u1, f0, f1, "axial end displacement u_z [mm]", "axial end force F [N]", NULL);
     msvg_zero_lines(&p);
     msvg_hline(&p, F_hand, msvg_dashed("#2a8a2a", 1.2), "");
@@ -55,12 +55,14 @@ static int write_curve(const char *path, const mft_model *M, const mft_history *
         const mft_record *r = &h->rec[i];
         const char *c = msvg_mft_open_circular(M, r->x) ? MSVG_COL_OPEN : MSVG_COL_CLOSED;
         msvg_point(&p, r->end.uz, r->load.Fz, msvg_mark(r->stable == 0 ? MSVG_MARK_CIRCLE : MSVG_MARK_DOT, c, 2.8));
+        n_unstable += r->stable == 0;
     }
     p.legend_at = MSVG_LEGEND_BOTTOM_RIGHT;
     msvg_legend(&p, msvg_solid(MSVG_COL_CLOSED, 2.0), "all circular folds closed");
     msvg_legend(&p, msvg_solid(MSVG_COL_OPEN, 2.0), "circular folds open");
     msvg_legend(&p, msvg_dotted("#555", 1.5), "snap-through (jump between steps)");
-    msvg_legend(&p, msvg_mark(MSVG_MARK_CIRCLE, "#555", 2.8), "unstable step (none expected)");
+    msvg_legend(&p, msvg_mark(MSVG_MARK_DOT, "#555", 2.8), "stable load step");
+    if (n_unstable) msvg_legend(&p, msvg_mark(MSVG_MARK_CIRCLE, "#555", 2.8), "unstable load step");
     msvg_legend(&p, msvg_dashed("#2a8a2a", 1.2), "hand-derived snap force f(l1) H");
     msvg_plot_end(&p);
     return msvg_close(&g);

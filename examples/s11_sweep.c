@@ -36,7 +36,7 @@ static void hist_panel(msvg *g, double px, const double *v, int n, double lo, do
 
 int main(int argc, char **argv)
 {
-    const char *dir = argc > 1 ? argv[1] : "out";
+    const char *dir = "out";
     char path[512], msg[160];
     mft_config cfg = mft_config_default();
     mft_model M;
@@ -51,6 +51,8 @@ int main(int argc, char **argv)
     FILE *f;
     msvg g;
 
+    for (i = 1; i < argc; ++i) /* [--quiet] [outdir]: --quiet accepted, the sweep takes ~0.1 s */
+        if (strcmp(argv[i], "--quiet")) dir = argv[i];
     if (!ex_mkdir_p(dir)) return 1;
     cfg.n_modules = 4;
     mft_law_trilinear(&cfg.helic_default, kh, bh);

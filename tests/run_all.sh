@@ -11,6 +11,7 @@
 #   LAPACKE ..................... test_solvers with -DMFT_USE_LAPACKE
 #   header-only ................. MFT_STATIC, and every example/bench file built
 #                                 as a user builds it (implementation included)
+#   ThreadSanitizer ............. tests/thread_check.c: threads sharing one model
 #   hello ....................... examples/hello.c (the README snippet) built and run
 #   Python ...................... build/libmft.so + python/test_mft.py (python3 only)
 # A variant whose compiler or library is missing prints "skipped: ..." and
@@ -127,6 +128,15 @@ else
             build "asan_$t" $CC -std=c99 -O1 -g $WARN -I. $ASAN "tests/$t.c" "$B/impl_asan.o" -o "$B/asan_$t" -lm &&
                 ASAN_OPTIONS=detect_leaks=1 run "asan_$t" "$B/asan_$t"
         done
+    fi
+
+    printf 'int main(void){return 0;}\n' > "$B/tsan_probe.c"
+    if $CC -fsanitize=thread -pthread "$B/tsan_probe.c" -o "$B/tsan_probe" >/dev/null 2>&1 && "$B/tsan_probe" >/dev/null 2>&1; then
+        say "== ThreadSanitizer ($CC -fsanitize=thread): tests/thread_check.c, 4 threads on one shared model"
+        build thread_check $CC -std=c99 -O1 -g $WARN -I. -fsanitize=thread tests/thread_check.c -o "$B/thread_check" -lm -pthread &&
+            run thread_check "$B/thread_check"
+    else
+        say "skipped: no ThreadSanitizer with $CC (thread-safety check)"
     fi
 
     if [[ -f /usr/include/lapacke.h ]]; then
