@@ -2,7 +2,7 @@
  *
  *   cc -std=c99 -O2 -I. examples/hello.c -o hello -lm && ./hello
  *
- * Builds the Table S1 MFT, ramps the axial end force from 0 to 1.6 N in 64
+ * Builds the Table S1 MFT, ramps the axial end force from 0 to 2.5 N in 64
  * quasi-static steps and prints where the circular folds snap open.
  */
 #define MFT_IMPLEMENTATION /* in exactly one .c file */
@@ -23,7 +23,7 @@ int main(void)
 
     memset(&qs, 0, sizeof qs);  /* zero fields take their documented defaults */
     qs.nsteps = 64;
-    qs.load_end.Fz = 1.6;       /* N, axial end force at the end of the ramp */
+    qs.load_end.Fz = 2.5;       /* N, axial end force at the end of the ramp */
     if (mft_history_alloc(&h, &model, MFT_CONTROL_FORCE, qs.nsteps + 1) != MFT_OK) return 1;
     st = mft_quasistatic(&model, &qs, &h); /* converged records are kept even if st < 0 */
     printf("%s: %d records, end uz = %.3f mm at F = %.3f N\n", mft_result_string(st), h.count,

@@ -243,8 +243,8 @@ class Model(object):
     def fold_states(self, x):
         """Fold states of the state vector x: (bits, label), bits in S11
         order (free end first), 1 = open."""
-        bits = (ctypes.c_int * (2 * 32))()
-        lab = ctypes.create_string_buffer(32)
+        bits = (ctypes.c_int * (2 * self.N))()
+        lab = ctypes.create_string_buffer(2 * self.N // 4 + 8)
         n = self._lib.mftpy_fold_states(self._h, _dbl(x), bits, lab)
         return list(bits[:n]), lab.value.decode()
 
@@ -275,8 +275,8 @@ class Model(object):
             states = []
             nx = self.nx(FORCE)
             for k in range(n):
-                lab, bits, num, x = ctypes.create_string_buffer(32), (ctypes.c_int * 64)(), (ctypes.c_double * 7)(), \
-                    (ctypes.c_double * nx)()
+                lab, bits, num, x = ctypes.create_string_buffer(2 * self.N // 4 + 8), (ctypes.c_int * (2 * self.N))(), \
+                    (ctypes.c_double * 7)(), (ctypes.c_double * nx)()
                 nb = self._lib.mftpy_state_get(S, k, lab, bits, num, x)
                 states.append(State(lab.value.decode(), list(bits[:nb]), num[0], num[1], num[2], num[3], num[4],
                                     int(num[5]), bool(num[6]), _out(x)))

@@ -267,7 +267,7 @@ MFTPY_API void mftpy_hist_free(void *hist)
 }
 
 /* ---- fold states and stability ---------------------------------------- */
-/* bits (2N-1) and label (>= 20 bytes) of the state x; returns the bit count */
+/* bits (2N-1) and label ((2N-1+3)/4+1 bytes) of the state x; returns the bit count */
 MFTPY_API int mftpy_fold_states(const void *model, const double *x, int *bits, char *label)
 {
     int nb = mft_fold_states((const mft_model *)model, x, bits);
@@ -322,7 +322,7 @@ MFTPY_API void mftpy_states_info(const void *states, int *out7)
     out7[0] = i->ncombos; out7[1] = i->nconverged; out7[2] = i->nsaddle; out7[3] = i->nrescued;
     out7[4] = i->nfailed; out7[5] = i->ntwins; out7[6] = i->ninadmissible;
 }
-/* state k: label (>= 20 bytes), bits (returns nbits), num: uz, us, theta, energy,
+/* state k: label (sizeof mft_state.label <= 2N/4+8 bytes), bits (returns nbits), num: uz, us, theta, energy,
  * min_eig, seeds, twin; x (nx values, may be NULL) */
 MFTPY_API int mftpy_state_get(const void *states, int k, char *label, int *bits, double *num7, double *x)
 {
@@ -330,7 +330,7 @@ MFTPY_API int mftpy_state_get(const void *states, int k, char *label, int *bits,
     const mft_state *s;
     if (k < 0 || k >= S->n) return MFT_ERR_ARG;
     s = &S->s[k];
-    memcpy(label, s->label, sizeof s->label);
+    strcpy(label, s->label);
     memcpy(bits, s->bits, sizeof(int) * (size_t)s->nbits);
     num7[0] = s->end.uz; num7[1] = s->end.us; num7[2] = s->end.theta; num7[3] = s->energy; num7[4] = s->min_eig;
     num7[5] = s->seeds; num7[6] = s->twin;

@@ -47,20 +47,24 @@ class RampTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.m = mft.Model()
-        cls.h = cls.m.quasistatic(F=1.6, steps=64, stability=True)
+        # every connector carries F = f(gamma) H; the closed branch ends at
+        # f(l1) = 0.9 * 0.2 N/mm, so the snap force is 0.18 H: ramp past it
+        cls.F_hand = 0.18 * cls.m.H
+        cls.F_end = 1.4 * cls.F_hand
+        cls.h = cls.m.quasistatic(F=cls.F_end, steps=64, stability=True)
 
     def test_snap_at_the_hand_force(self):
-        # every connector carries F = f(gamma) H; the closed branch ends at
-        # f(l1) = 0.9 * 0.2 N/mm, so the snap force is 0.18 H
         F, uz = list(self.h["Fz"]), list(self.h["uz"])
         jumps = [i for i in range(1, len(F)) if uz[i] - uz[i - 1] > 1.0]
         self.assertEqual(len(jumps), 1)
         i = jumps[0]
-        F_hand = 0.18 * self.m.H
-        self.assertLess(F[i - 1], F_hand)
-        self.assertGreaterEqual(F[i], F_hand)
-        self.assertEqual(self.h.label(i - 1), "000")
-        self.assertEqual(self.h.label(-1), "2AA")  # all five circular folds open
+        self.assertLess(F[i - 1], self.F_hand)
+        self.assertGreaterEqual(F[i], self.F_hand)
+        bits0, _ = self.m.fold_states(self.h.x(i - 1))
+        bits1, _ = self.m.fold_states(self.h.x(-1))
+        circ = range(1, 2 * self.m.N - 1, 2)  # circular folds in S11 order
+        self.assertEqual([bits0[k] for k in circ], [0] * (self.m.N - 1))
+        self.assertEqual([bits1[k] for k in circ], [1] * (self.m.N - 1))  # all circular folds open
         self.assertTrue(all(s == 1.0 for s in self.h["stable"]))
 
     def test_open_branch_gamma_by_hand(self):
@@ -68,7 +72,7 @@ class RampTest(unittest.TestCase):
         x = self.h.x(-1)
         N = self.m.N
         f_l2 = 0.9 * 0.2 - 0.2 * (1.3 - 0.2)
-        g_hand = 1.3 + (1.6 / self.m.H - f_l2) / 0.6
+        g_hand = 1.3 + (self.F_end / self.m.H - f_l2) / 0.6
         for j in range(N - 1):
             self.assertAlmostEqual(x[3 * N + j], g_hand, delta=2e-3)
 
@@ -78,7 +82,7 @@ class RampTest(unittest.TestCase):
         self.assertAlmostEqual(d["reaction"][-1], self.h["Fz"][10], delta=1e-6)
 
     def test_dynamic_ends_where_the_quasistatic_ramp_ends(self):
-        d = self.m.dynamic(2.0, 1.6, n_out=40, dq_max=1.0)
+        d = self.m.dynamic(2.0, self.F_end, n_out=40, dq_max=1.0)
         self.assertEqual(len(d), 41)
         self.assertAlmostEqual(d["t"][-1], 2.0, places=12)
         self.assertAlmostEqual(d["uz"][-1], self.h["uz"][-1], delta=1e-5)
