@@ -5,6 +5,9 @@
 # (or the installed target mft::lapacke) it adds MFT_USE_LAPACKE and -llapacke.
 # One file in your program must #define MFT_IMPLEMENTATION before the include.
 cmake_minimum_required(VERSION 3.14)
+if(CMAKE_SOURCE_DIR STREQUAL CMAKE_BINARY_DIR AND CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
+  message(FATAL_ERROR "mft: configure out of source (cmake -S . -B build): an in-source build would overwrite the Makefile")
+endif()
 file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/mft.h" _mft_v REGEX "^#define MFT_VERSION_STRING")
 string(REGEX REPLACE ".*\"([0-9.]+)\".*" "\\1" MFT_VERSION "${_mft_v}")
 project(mft VERSION ${MFT_VERSION} LANGUAGES C)

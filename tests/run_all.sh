@@ -35,10 +35,10 @@ T0=$(date +%s)
 say() { printf '%s\n' "$*"; }
 secs() { awk -v a="$1" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b-a}'; }
 
-# run NAME BINARY [ARGS]: run a test binary, read its final line, print one line
+# run NAME BINARY: run a test binary, read its final line, print one line
 run() {
     local name=$1 bin=$2 log="$B/$1.log" line p f rc t0
-    shift 2
+    shift 2 # any further arguments go to the binary
     t0=$(date +%s.%N)
     "$bin" "$@" >"$log" 2>&1
     rc=$?
@@ -130,15 +130,6 @@ else
         done
     fi
 
-    printf 'int main(void){return 0;}\n' > "$B/tsan_probe.c"
-    if $CC -fsanitize=thread -pthread "$B/tsan_probe.c" -o "$B/tsan_probe" >/dev/null 2>&1 && "$B/tsan_probe" >/dev/null 2>&1; then
-        say "== ThreadSanitizer ($CC -fsanitize=thread): tests/thread_check.c, 4 threads on one shared model"
-        build thread_check $CC -std=c99 -O1 -g $WARN -I. -fsanitize=thread tests/thread_check.c -o "$B/thread_check" -lm -pthread &&
-            run thread_check "$B/thread_check"
-    else
-        say "skipped: no ThreadSanitizer with $CC (thread-safety check)"
-    fi
-
     if [[ -f /usr/include/lapacke.h ]]; then
         say "== LAPACKE (-DMFT_USE_LAPACKE): test_solvers"
         build impl_lapacke $CC $CFLAGS -DMFT_USE_LAPACKE -c tests/mft_impl.c -o "$B/impl_lapacke.o" &&
@@ -147,6 +138,15 @@ else
             run "lapacke_test_solvers" "$B/lapacke_test_solvers"
     else
         say "skipped: no /usr/include/lapacke.h (LAPACKE build; apt-get install liblapacke-dev to run it)"
+    fi
+
+    printf 'int main(void){return 0;}\n' > "$B/tsan_probe.c"
+    if $CC -fsanitize=thread -pthread "$B/tsan_probe.c" -o "$B/tsan_probe" >/dev/null 2>&1 && "$B/tsan_probe" >/dev/null 2>&1; then
+        say "== ThreadSanitizer ($CC -fsanitize=thread): tests/thread_check.c, 4 threads on shared models"
+        build thread_check $CC -std=c99 -O1 -g $WARN -I. -fsanitize=thread tests/thread_check.c -o "$B/thread_check" -lm -pthread &&
+            run thread_check "$B/thread_check"
+    else
+        say "skipped: no ThreadSanitizer with $CC (thread-safety check)"
     fi
 
     say "== header-only builds as users build them: MFT_STATIC (-O2), examples and bench (-O0)"
