@@ -37,6 +37,12 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 #endif
+#if defined(_POSIX_C_SOURCE) && _POSIX_C_SOURCE >= 200112L
+#include <unistd.h>
+#define EX_STDERR_IS_TTY() isatty(fileno(stderr))
+#else
+#define EX_STDERR_IS_TTY() 1
+#endif
 
 #define MSVG_PI 3.14159265358979323846
 
@@ -586,7 +592,7 @@ static inline void msvg_colorbar(msvg_plot *p, double lo, double hi, int divergi
  * ------------------------------------------------------------------ */
 typedef struct ex_progress {
     const char *what;
-    int    total, quiet, shown;
+    int    total, quiet, shown, tty, last_tenth;
     double t0, last;
 } ex_progress;
 
@@ -600,29 +606,36 @@ static inline double ex_now(void)
 }
 static inline void ex_progress_begin(ex_progress *p, const char *what, int total, int quiet)
 {
-    p->what = what; p->total = total; p->quiet = quiet; p->shown = 0;
+    p->what = what; p->total = total; p->quiet = quiet; p->shown = 0; p->last_tenth = 0;
+    p->tty = EX_STDERR_IS_TTY();
     p->t0 = p->last = ex_now();
 }
-/* done items of total are finished. Prints at most ~4 times a second, and
- * only after the first 0.7 s. */
+/* done items of total are finished. On a terminal one line is rewritten at
+ * most ~4 times a second; into a file or pipe a line is added per tenth.
+ * Nothing in the first 0.7 s. */
 static inline void ex_progress_step(ex_progress *p, int done)
 {
     double t = ex_now(), el = t - p->t0;
-    if (p->quiet || el < 0.7 || (t - p->last < 0.25 && done < p->total)) return;
+    int tenth = p->total > 0 ? 10 * done / p->total : 10;
+    if (p->quiet || el < 0.7) return;
+    if (p->tty ? (t - p->last < 0.25 && done < p->total) : tenth <= p->last_tenth) return;
     p->last = t;
+    p->last_tenth = tenth;
     p->shown = 1;
+    if (p->tty) fputc('\r', stderr);
     if (done > 0 && done < p->total)
-        fprintf(stderr, "\r%s: %d/%d, %.0f s elapsed, ~%.0f s left   ", p->what, done, p->total, el,
+        fprintf(stderr, "%s: %d/%d, %.0f s elapsed, ~%.0f s left   ", p->what, done, p->total, el,
                 el * (p->total - done) / done);
     else
-        fprintf(stderr, "\r%s: %d/%d, %.0f s elapsed              ", p->what, done, p->total, el);
+        fprintf(stderr, "%s: %d/%d, %.0f s elapsed              ", p->what, done, p->total, el);
+    if (!p->tty) fputc('\n', stderr);
     fflush(stderr);
 }
 /* Close the line (prints the total time when a line was shown). */
 static inline void ex_progress_end(ex_progress *p)
 {
     if (p->quiet || !p->shown) return;
-    fprintf(stderr, "\r%s: %d/%d done in %.1f s                  \n", p->what, p->total, p->total, ex_now() - p->t0);
+    fprintf(stderr, "%s%s: %d/%d done in %.1f s\n", p->tty ? "\r" : "", p->what, p->total, p->total, ex_now() - p->t0);
 }
 /* Adapter for the library's progress callbacks (mft_qs_opts.progress,
  * mft_dyn_opts.progress): pass the ex_progress as the user pointer. */
