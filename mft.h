@@ -672,13 +672,18 @@ MFTDEF int mft_newton_deflated(const mft_model *model, const mft_load *load, dou
  * 14 >>calibration : measured data files, S10 calibration and the
  * residual loop (issue 4). Declarations.
  *
- * Data file (plain CSV, see docs/CALIBRATION.md): lines "# key: value" set
- * up the test (structure, folds, modules, R, l, beta_deg, control, gravity,
- * noise_sd; other keys are kept and reported as ignored), a "#" line
- * without a colon is a comment, then one header line naming the columns
- * (trial, specimen, t, F, u, ur, theta; any order, any subset holding F
- * and u), then one sample per row. Rows of one trial are contiguous and t
- * increases strictly within a trial.
+ * Data file (docs/CALIBRATION.md section 1): set-up lines "# key: value"
+ * (structure, folds, modules, R, l, beta_deg, control, gravity, noise_sd,
+ * specimen; a length may carry its unit, "R: 2 mm"; other keys are kept and
+ * reported as ignored; a "#" line without a colon is a comment), or a
+ * machine's text preamble holding "Key: value" lines; then one header line
+ * naming the columns through an alias list or the columns option (trial,
+ * specimen, t, F, u, ur, theta; any order, any subset holding F and u),
+ * optionally a units row, then one sample per row. Fields are separated by
+ * ',', ';' or tab (found from the header), may be quoted, and numbers may
+ * use a decimal comma when the separator is not ','. Rows of one trial are
+ * contiguous and t increases strictly within a trial. Numbers are read in
+ * the "C" format whatever the locale.
  *
  * Circular Folded Tube (CFT) forward model: n circular folds in series,
  * each a BiPlan of length Lc = 2 pi R with uniform opening w_i, loaded by
@@ -715,7 +720,10 @@ typedef enum mft_cal_gravity {
     MFT_CAL_GRAVITY_HORIZONTAL, MFT_CAL_GRAVITY_COUNT
 } mft_cal_gravity;
 
-/* A parsed data file. Owned by the caller; free with mft_cal_data_free. */
+/* A parsed data set (one file, or several files read as one). Owned by the
+ * caller; free with mft_cal_data_free. Only the columns present in the
+ * files are allocated (col[c] == NULL otherwise). Values are stored in mm,
+ * N, s and rad whatever units the file used (see unit_factor). */
 typedef struct mft_cal_data {
     int    structure;          /* 0 = cft (default), 1 = mft               */
     int    folds, modules;     /* 0 when not declared                      */
@@ -724,28 +732,75 @@ typedef struct mft_cal_data {
     int    gravity;            /* mft_cal_gravity, default NONE            */
     double noise_sd;           /* declared noise SD [mm], < 0 if absent    */
     int    n;                  /* number of samples                        */
-    int    has[MFT_CAL_COL_COUNT];     /* column present in the file        */
+    int    has[MFT_CAL_COL_COUNT];     /* column present in the file(s)     */
     double *col[MFT_CAL_COL_COUNT];    /* (n) each, NULL when absent        */
     int    ntrial;             /* trials (contiguous row groups)           */
     int   *trial_start;        /* (ntrial + 1) first row of each trial     */
     int   *trial_id;           /* (ntrial) trial number from the file      */
     int   *trial_spec;         /* (ntrial) index into spec_id              */
     int    nspec;
-    int   *spec_id;            /* (nspec) specimen numbers from the file   */
+    int   *spec_id;            /* (nspec) specimen numbers (see spec_source) */
     int    nignored;           /* ignored keys/columns (first 16 stored)   */
     char   ignored[MFT_CAL_MAX_IGNORED][48];
     int    err_line;           /* on MFT_ERR_PARSE: 1-based line, 0 = none */
-    char   err_msg[160];       /* on MFT_ERR_PARSE: the reason             */
+    char   err_msg[160];       /* on failure: the reason                   */
     void  *alloc_ctx;
     void  *mem_d, *mem_i;      /* private: the two allocations            */
+    /* how the file was read (set by every successful parse) */
+    int    err_field;          /* on MFT_ERR_PARSE: 1-based field, 0 = line */
+    int    err_file;           /* mft_cal_load_files: failing file, -1 none */
+    int    nfiles;             /* files read into this data set            */
+    char   sep;                /* field separator: ',', ';' or '\t'        */
+    int    decimal_comma;      /* 1: numbers were written with ',' marks   */
+    int    spec_source;        /* mft_cal_spec_source                      */
+    char   colname[MFT_CAL_COL_COUNT][32]; /* header name read as column c */
+    double unit_factor[MFT_CAL_COL_COUNT]; /* file value x factor x sign =
+                                             stored value                */
+    int    key_line_[16];      /* private: line of each set-up key         */
+    int    header_line_;       /* private: line of the header              */
 } mft_cal_data;
 
+/* Where the specimen numbers came from. */
+typedef enum mft_cal_spec_source {
+    MFT_CAL_SPEC_NONE,         /* no specimen column or key: specimen 0    */
+    MFT_CAL_SPEC_COLUMN,       /* the specimen column                      */
+    MFT_CAL_SPEC_KEY,          /* a "specimen: N" line in the preamble     */
+    MFT_CAL_SPEC_FILE          /* several files: the file's number 1, 2, ... */
+} mft_cal_spec_source;
+
+/* How to read a file (a zeroed struct, or NULL, reads the documented
+ * format with the alias list of docs/CALIBRATION.md). */
+typedef struct mft_cal_read_options {
+    /* "t=Time,u=Extension,F=Load": the header name (case-insensitive, any
+     * unit suffix "(mm)" or "[mm]" dropped) read as each column; columns
+     * not named here are found through the alias list. NULL: aliases only. */
+    const char *columns;
+    /* "compression-positive" (F and u negated: fixtures that report
+     * compression and shortening positive) or a list such as "F=-1,u=-1"
+     * over F, u, ur, theta. NULL: signs as in the file. */
+    const char *sign;
+} mft_cal_read_options;
+
 /* Parse len bytes of text (need not be NUL-terminated). On MFT_ERR_PARSE,
- * d->err_line and d->err_msg say where and why; nothing stays allocated.
- * On MFT_OK free with mft_cal_data_free. */
+ * d->err_line (and err_field) and d->err_msg say where and why; nothing
+ * stays allocated. On MFT_OK free with mft_cal_data_free. */
 MFTDEF int  mft_cal_parse(mft_cal_data *d, const char *text, size_t len, void *alloc_ctx);
-/* Read and parse a file (MFT_ERR_ARG with err_msg set if it cannot be read). */
+/* The same with reading options (ro may be NULL; a malformed option string
+ * gives MFT_ERR_ARG with err_msg naming it). */
+MFTDEF int  mft_cal_parse_ex(mft_cal_data *d, const char *text, size_t len,
+                             const mft_cal_read_options *ro, void *alloc_ctx);
+/* Read and parse a file (MFT_ERR_ARG with err_msg set if it cannot be read:
+ * missing, a directory, unreadable). */
 MFTDEF int  mft_cal_load(mft_cal_data *d, const char *path, void *alloc_ctx);
+MFTDEF int  mft_cal_load_ex(mft_cal_data *d, const char *path, const mft_cal_read_options *ro,
+                            void *alloc_ctx);
+/* Several files (one per specimen, or any split) read as one data set, in
+ * the order given. The set-up keys declared in several files must agree and
+ * the files must hold the same measured columns (t, F, u, ur, theta). A
+ * file without a specimen column or "specimen:" key is specimen k (1-based
+ * position in paths). On failure d->err_file is the index of the file. */
+MFTDEF int  mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *paths,
+                               const mft_cal_read_options *ro, void *alloc_ctx);
 MFTDEF void mft_cal_data_free(mft_cal_data *d);
 
 /* Candidate effects, named exactly as in the output. */
@@ -4277,7 +4332,25 @@ MFT__DEF const char *mft_cal_effect_name(int effect)
 }
 
 /* ---- >>calibration-parser ---------------------------------------------- */
-static void mft__cal_copy_clean(char *dst, size_t cap, const char *s, const char *e)
+/* Reader of measured data files (format and alias list: docs/CALIBRATION.md
+ * section 1). One pass over the text; numbers are read by a C-locale reader
+ * of its own (no strtod, no locale); trials and specimens are looked up in
+ * hash tables, so the time is linear in the file size; the columns grow by
+ * doubling and are compacted at the end to exactly what is kept. */
+#include <errno.h>
+
+#define MFT__RD_MAXF 64         /* fields per line (columns kept: 32)      */
+#define MFT__RD_LIMIT 1e9       /* |value| limit of every measured column  */
+#define MFT__RD_LEN_LIMIT 1e6   /* R, l, noise_sd [mm] limit               */
+
+typedef struct mft__rd_fld { const char *s, *e; } mft__rd_fld;
+
+typedef struct mft__rd_hash { int *kv; size_t cap, count; } mft__rd_hash;
+
+static const char *const mft__rd_colnames[MFT_CAL_COL_COUNT] = {"trial", "specimen", "t", "F",
+                                                                "u", "ur", "theta"};
+
+static void mft__rd_copy_clean(char *dst, size_t cap, const char *s, const char *e)
 {
     size_t n = 0;
     while (s < e && n + 1 < cap) {
@@ -4287,112 +4360,616 @@ static void mft__cal_copy_clean(char *dst, size_t cap, const char *s, const char
     dst[n] = '\0';
 }
 
-static int mft__cal_fail(mft_cal_data *d, int line, const char *msg, const char *detail)
+static int mft__rd_fail(mft_cal_data *d, int line, int field, const char *msg, const char *detail)
 {
     d->err_line = line;
-    snprintf(d->err_msg, sizeof d->err_msg, "%s%s%s", msg, detail ? ": " : "",
-             detail ? detail : "");
+    d->err_field = field;
+    snprintf(d->err_msg, sizeof d->err_msg, "%s%s%s", msg, detail ? ": " : "", detail ? detail : "");
     return MFT_ERR_PARSE;
 }
 
-static int mft__cal_space(char ch) { return ch == ' ' || ch == '\t' || ch == '\r' || ch == '\v' || ch == '\f'; }
+static int mft__rd_space(char ch) { return ch == ' ' || ch == '\t' || ch == '\r' || ch == '\v' || ch == '\f'; }
 
-static void mft__cal_trim(const char **s, const char **e)
+static void mft__rd_trim(const char **s, const char **e)
 {
-    while (*s < *e && mft__cal_space(**s)) ++*s;
-    while (*e > *s && mft__cal_space((*e)[-1])) --*e;
+    while (*s < *e && mft__rd_space(**s)) ++*s;
+    while (*e > *s && mft__rd_space((*e)[-1])) --*e;
 }
 
-/* a finite number filling [s, e) exactly */
-static int mft__cal_num(const char *s, const char *e, double *v)
+static int mft__rd_lower(int c) { return (c >= 'A' && c <= 'Z') ? c + 32 : c; }
+
+/* [s, e) equals word; ci: case-insensitive with ' ', '-' and '_' alike */
+static int mft__rd_eq(const char *s, const char *e, const char *word, int ci)
 {
-    char buf[64], *end;
-    size_t n;
-    mft__cal_trim(&s, &e);
-    n = (size_t)(e - s);
-    if (n == 0 || n >= sizeof buf) return 0;
-    memcpy(buf, s, n);
-    buf[n] = '\0';
-    *v = strtod(buf, &end);
-    if (end == buf || *end != '\0') return 0;
-    return mft__finite(*v);
+    size_t n = strlen(word), i;
+    if ((size_t)(e - s) != n) return 0;
+    if (!ci) return memcmp(s, word, n) == 0;
+    for (i = 0; i < n; ++i) {
+        int a = mft__rd_lower((unsigned char)s[i]), b = mft__rd_lower((unsigned char)word[i]);
+        if (a == ' ' || a == '-') a = '_';
+        if (b == ' ' || b == '-') b = '_';
+        if (a != b) return 0;
+    }
+    return 1;
 }
 
-static int mft__cal_eq(const char *s, const char *e, const char *word)
+/* C-locale number: [+-] digits [mark digits] [(e|E) [+-] digits], mark '.'
+ * or, when allow_comma, ','. Reads from s, stops at e or the first char
+ * that cannot continue the number (*end). Returns 0 or a reason:
+ * 1 not a number, 2 hex, 3 inf/nan, 4 out of range, 5 both marks.
+ * *mark receives the decimal mark used ('.', ',' or 0); the value is
+ * multiplied by 10^shift before rounding (units such as kN, mm). Exact (correctly
+ * rounded) for up to 15 significant digits and |exponent| <= 22, within
+ * two units in the last place otherwise. */
+static int mft__rd_number(const char *s, const char *e, int allow_comma, int shift, double *v,
+                          const char **end, int *mark)
 {
-    size_t n = strlen(word);
-    return (size_t)(e - s) == n && memcmp(s, word, n) == 0;
+    static const double p10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                   1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                   1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+    unsigned long long m = 0;
+    long ex = 0, ee = 0;
+    int neg = 0, nd = 0, sig = 0, mk = 0, eneg = 0;
+    double x;
+    const char *p = s;
+    *mark = 0;
+    if (p < e && (*p == '+' || *p == '-')) neg = *p++ == '-';
+    if (p + 1 < e && p[0] == '0' && (p[1] == 'x' || p[1] == 'X')) return 2;
+    if (p < e && (mft__rd_lower((unsigned char)*p) == 'i' || mft__rd_lower((unsigned char)*p) == 'n')) return 3;
+    for (; p < e; ++p) {
+        char c = *p;
+        if (c >= '0' && c <= '9') {
+            ++nd;
+            if (sig < 19) {
+                if (m || c != '0') { m = m * 10u + (unsigned)(c - '0'); ++sig; }
+                if (mk) --ex;
+            } else if (!mk) ++ex; /* digits beyond 19 are dropped */
+        } else if ((c == '.' || (c == ',' && allow_comma))) {
+            if (mk) return mk == c ? 1 : 5;
+            mk = c;
+        } else break;
+    }
+    if (nd == 0) return 1;
+    if (p < e && (*p == 'e' || *p == 'E')) {
+        const char *q = p + 1;
+        if (q < e && (*q == '+' || *q == '-')) eneg = *q++ == '-';
+        if (q < e && *q >= '0' && *q <= '9') {
+            for (; q < e && *q >= '0' && *q <= '9'; ++q)
+                if (ee < 100000) ee = ee * 10 + (*q - '0');
+            ex += eneg ? -ee : ee;
+            p = q;
+        }
+    }
+    *end = p;
+    *mark = mk;
+    ex += shift; /* a unit that is a power of ten: exact */
+    if (m == 0) x = 0.0;
+    else if (ex > 330) return 4;
+    else if (ex < -360) x = 0.0;
+    else if (m <= 9007199254740992ULL && ex >= -22 && ex <= 22) /* exact operands: one rounding */
+        x = ex >= 0 ? (double)m * p10[ex] : (double)m / p10[-ex];
+    else { /* extended precision where the platform has it (m is exact in 64 bits) */
+        long double y = (long double)m, p = 1.0L, b = 10.0L;
+        long k = ex >= 0 ? ex : -ex;
+        while (k) { if (k & 1) p *= b; b *= b; k >>= 1; }
+        y = ex >= 0 ? y * p : y / p;
+        x = (double)y;
+        if (!mft__finite(x)) return 4;
+    }
+    *v = neg ? -x : x;
+    return 0;
 }
 
-static int mft__cal_key(mft_cal_data *d, int line, const char *p, const char *q, unsigned *seen)
+static const char *mft__rd_num_reason(int why)
 {
-    static const char *const keys[9] = {"structure", "folds", "modules", "R", "l",
-                                        "beta_deg", "control", "gravity", "noise_sd"};
-    static const char *const grav[MFT_CAL_GRAVITY_COUNT] = {"none", "free_end_down",
-                                                           "free_end_up", "horizontal"};
+    switch (why) {
+    case 2: return "hex numbers are not allowed";
+    case 3: return "inf and nan are not allowed";
+    case 4: return "number out of range";
+    case 5: return "number has both '.' and ',' (no thousands separators)";
+    default: return "field is not a number";
+    }
+}
+
+/* a number filling [s, e) after trimming; 0 or a reason as above, 1 if
+ * text is left over */
+static int mft__rd_field_num(const char *s, const char *e, int allow_comma, int shift, double *v, int *mark)
+{
+    const char *end = s;
+    int why;
+    mft__rd_trim(&s, &e);
+    if (s == e) return 1;
+    why = mft__rd_number(s, e, allow_comma, shift, v, &end, mark);
+    if (why) return why;
+    return end == e ? 0 : 1;
+}
+
+/* split [p, q) on sep into at most cap fields, "..." quotes honoured (the
+ * field is then the text inside them); returns the count (cap + 1 when
+ * there are more), -1 on an unterminated quote */
+static int mft__rd_split(const char *p, const char *q, char sep, mft__rd_fld *f, int cap)
+{
+    int n = 0;
+    for (;;) {
+        const char *s = p, *e;
+        while (s < q && *s != sep && mft__rd_space(*s)) ++s;
+        if (s < q && *s == '"') {
+            const char *c = s + 1;
+            for (;;) {
+                while (c < q && *c != '"') ++c;
+                if (c >= q) return -1;
+                if (c + 1 < q && c[1] == '"') { c += 2; continue; }
+                break;
+            }
+            e = c + 1;
+            while (e < q && *e != sep) ++e;
+            if (n < cap) { f[n].s = s + 1; f[n].e = c; }
+        } else {
+            e = s;
+            while (e < q && *e != sep) ++e;
+            if (n < cap) { f[n].s = s; f[n].e = e; mft__rd_trim(&f[n].s, &f[n].e); }
+        }
+        ++n;
+        if (n > cap) return cap + 1;
+        if (e >= q) break;
+        p = e + 1;
+    }
+    return n;
+}
+
+/* field separator of a header-like line: tab, else ';', else ',' (outside quotes) */
+static char mft__rd_sep_of(const char *p, const char *q)
+{
+    int tab = 0, semi = 0, inq = 0;
+    for (; p < q; ++p) {
+        if (*p == '"') inq = !inq;
+        else if (!inq && *p == '\t') tab = 1;
+        else if (!inq && *p == ';') semi = 1;
+    }
+    return tab ? '\t' : (semi ? ';' : ',');
+}
+
+/* ---- hash of int ids -> index (open addressing, linear probing) ---- */
+static int mft__rd_hash_find(const mft__rd_hash *h, int key)
+{
+    size_t i;
+    if (!h->cap) return -1;
+    i = ((unsigned)key * 2654435761u) & (h->cap - 1);
+    for (;;) {
+        if (h->kv[2 * i + 1] < 0) return -1;
+        if (h->kv[2 * i] == key) return h->kv[2 * i + 1];
+        i = (i + 1) & (h->cap - 1);
+    }
+}
+
+static int mft__rd_hash_put(mft__rd_hash *h, int key, int val, void *ctx)
+{
+    size_t i;
+    if (2 * (h->count + 1) > h->cap) {
+        size_t nc = h->cap ? 2 * h->cap : 64, k;
+        int *kv = (int *)MFT_MALLOC(sizeof(int) * 2 * nc, ctx);
+        if (!kv) return MFT_ERR_NOMEM;
+        for (k = 0; k < nc; ++k) kv[2 * k + 1] = -1;
+        for (k = 0; k < h->cap; ++k)
+            if (h->kv[2 * k + 1] >= 0) {
+                i = ((unsigned)h->kv[2 * k] * 2654435761u) & (nc - 1);
+                while (kv[2 * i + 1] >= 0) i = (i + 1) & (nc - 1);
+                kv[2 * i] = h->kv[2 * k];
+                kv[2 * i + 1] = h->kv[2 * k + 1];
+            }
+        if (h->kv) MFT_FREE(h->kv, ctx);
+        h->kv = kv;
+        h->cap = nc;
+    }
+    i = ((unsigned)key * 2654435761u) & (h->cap - 1);
+    while (h->kv[2 * i + 1] >= 0) i = (i + 1) & (h->cap - 1);
+    h->kv[2 * i] = key;
+    h->kv[2 * i + 1] = val;
+    h->count++;
+    return MFT_OK;
+}
+
+/* grow *p (elements of size el, *cap of them used as storage) to hold need */
+static int mft__rd_grow(void **p, size_t *cap, size_t need, size_t el, void *ctx)
+{
+    size_t nc;
+    void *q;
+    if (need <= *cap) return MFT_OK;
+    nc = *cap ? *cap : 256;
+    while (nc < need) nc *= 2;
+    if (nc > ((size_t)-1) / 4 / el) return MFT_ERR_NOMEM;
+    q = MFT_MALLOC(nc * el, ctx);
+    if (!q) return MFT_ERR_NOMEM;
+    if (*p) {
+        memcpy(q, *p, *cap * el);
+        MFT_FREE(*p, ctx);
+    }
+    *p = q;
+    *cap = nc;
+    return MFT_OK;
+}
+
+/* ---- units ---- */
+/* unit text u (brackets and quotes stripped) for quantity kind: 0 time,
+ * 1 force, 2 length, 3 angle; returns the factor to s, N, mm, rad, or 0 */
+static double mft__rd_unit(const char *s, const char *e, int kind)
+{
+    static const char *const nm[4][6] = {{"s", "sec", "ms", "min", "h", NULL},
+                                         {"N", "kN", "mN", NULL, NULL, NULL},
+                                         {"mm", "m", "cm", "um", "\xC2\xB5m", "\xCE\xBCm"},
+                                         {"rad", "mrad", "deg", "\xC2\xB0", NULL, NULL}};
+    static const double fac[4][6] = {{1, 1, 1e-3, 60, 3600, 0},
+                                     {1, 1e3, 1e-3, 0, 0, 0},
+                                     {1, 1e3, 10, 1e-3, 1e-3, 1e-3},
+                                     {1, 1e-3, MFT__PI / 180.0, MFT__PI / 180.0, 0, 0}};
+    int i;
+    for (;;) {
+        mft__rd_trim(&s, &e);
+        if (e - s >= 2 && ((*s == '(' && e[-1] == ')') || (*s == '[' && e[-1] == ']') ||
+                           (*s == '"' && e[-1] == '"'))) { ++s; --e; continue; }
+        break;
+    }
+    if (s == e) return 1.0; /* no unit given: the canonical one */
+    if (kind < 0 || kind > 3) return 1.0;
+    for (i = 0; i < 6 && nm[kind][i]; ++i)
+        if (mft__rd_eq(s, e, nm[kind][i], 0)) return fac[kind][i];
+    return 0.0;
+}
+
+static int mft__rd_kind(int col)
+{
+    return col == MFT_CAL_COL_T ? 0 : col == MFT_CAL_COL_F ? 1 : col == MFT_CAL_COL_THETA ? 3
+         : (col == MFT_CAL_COL_U || col == MFT_CAL_COL_UR) ? 2 : -1;
+}
+
+static const char *mft__rd_unit_list(int kind)
+{
+    return kind == 0 ? "s, ms, min, h" : kind == 1 ? "N, kN, mN" : kind == 2 ? "mm, m, cm, um"
+         : "rad, mrad, deg";
+}
+
+/* ---- column names ---- */
+/* Alias list (docs/CALIBRATION.md section 1): one-letter names match
+ * exactly, the others case-insensitively with ' ', '-', '_' alike. */
+static int mft__rd_alias(const char *s, const char *e)
+{
+    static const char *const al[] = {
+        "trial", "trial_id", "trial_no", "test_no", "run", NULL,
+        "specimen", "specimen_id", "specimen_no", "sample", "sample_id", "sample_no", NULL,
+        "t", "time", "time_s", "test_time", "elapsed_time", NULL,
+        "F", "force", "load", "standard_force", "force_n", "load_n", "f_n", NULL,
+        "u", "extension", "displacement", "position", "crosshead", "crosshead_position",
+        "standard_travel", "elongation", "u_mm", "extension_mm", "displacement_mm", NULL,
+        "ur", "u_r", "radial_displacement", NULL,
+        "theta", "end_slope", "slope", NULL};
+    int c = 0, i = 0;
+    for (c = 0; c < MFT_CAL_COL_COUNT; ++c, ++i)
+        for (; al[i]; ++i)
+            if (mft__rd_eq(s, e, al[i], al[i][1] != '\0')) return c;
+    return -1;
+}
+
+/* split a header field "Load (kN)" / "Load [kN]" into name and unit */
+static void mft__rd_name_unit(const char *s, const char *e, const char **ne, const char **us)
+{
+    const char *p = e;
+    *ne = e;
+    *us = e;
+    if (s < e && (e[-1] == ')' || e[-1] == ']')) {
+        char open = e[-1] == ')' ? '(' : '[';
+        for (p = e - 1; p > s; --p)
+            if (p[-1] == open) break;
+        if (p > s + 1) {
+            *ne = p - 1;
+            *us = p - 1;
+            while (*ne > s && mft__rd_space((*ne)[-1])) --*ne;
+        }
+    }
+}
+
+/* parsed reading options */
+typedef struct mft__rd_opts {
+    const char *cs[MFT_CAL_COL_COUNT], *ce[MFT_CAL_COL_COUNT]; /* --columns names */
+    double sign[MFT_CAL_COL_COUNT];
+} mft__rd_opts;
+
+static int mft__rd_target(const char *s, const char *e)
+{
+    int c;
+    for (c = 0; c < MFT_CAL_COL_COUNT; ++c)
+        if (mft__rd_eq(s, e, mft__rd_colnames[c], 0)) return c;
+    return -1;
+}
+
+static int mft__rd_opts_parse(mft_cal_data *d, const mft_cal_read_options *ro, mft__rd_opts *o)
+{
+    int c;
+    char det[48];
+    memset(o, 0, sizeof *o);
+    for (c = 0; c < MFT_CAL_COL_COUNT; ++c) o->sign[c] = 1.0;
+    if (!ro) return MFT_OK;
+    if (ro->columns) {
+        const char *p = ro->columns, *q = p + strlen(p);
+        while (p < q) {
+            const char *e = p, *eq, *ts, *te, *ns, *ne;
+            while (e < q && *e != ',') ++e;
+            for (eq = p; eq < e && *eq != '='; ++eq) {}
+            ts = p; te = eq; ns = eq < e ? eq + 1 : e; ne = e;
+            mft__rd_trim(&ts, &te);
+            mft__rd_trim(&ns, &ne);
+            mft__rd_copy_clean(det, sizeof det, p, e);
+            if (eq == e || ns == ne) {
+                snprintf(d->err_msg, sizeof d->err_msg, "columns option: '%s' is not COLUMN=NAME", det);
+                return MFT_ERR_ARG;
+            }
+            c = mft__rd_target(ts, te);
+            if (c < 0) {
+                snprintf(d->err_msg, sizeof d->err_msg,
+                         "columns option: '%s': column must be trial, specimen, t, F, u, ur or theta", det);
+                return MFT_ERR_ARG;
+            }
+            if (o->cs[c]) {
+                snprintf(d->err_msg, sizeof d->err_msg, "columns option: %s given twice", mft__rd_colnames[c]);
+                return MFT_ERR_ARG;
+            }
+            o->cs[c] = ns;
+            o->ce[c] = ne;
+            p = e < q ? e + 1 : e;
+        }
+    }
+    if (ro->sign) {
+        const char *p = ro->sign, *q = p + strlen(p);
+        if (mft__rd_eq(p, q, "compression-positive", 1) || mft__rd_eq(p, q, "compression", 1)) {
+            o->sign[MFT_CAL_COL_F] = o->sign[MFT_CAL_COL_U] = -1.0;
+            return MFT_OK;
+        }
+        while (p < q) {
+            const char *e = p, *eq, *ts, *te, *vs, *ve;
+            while (e < q && *e != ',') ++e;
+            for (eq = p; eq < e && *eq != '='; ++eq) {}
+            ts = p; te = eq; vs = eq < e ? eq + 1 : e; ve = e;
+            mft__rd_trim(&ts, &te);
+            mft__rd_trim(&vs, &ve);
+            c = mft__rd_target(ts, te);
+            mft__rd_copy_clean(det, sizeof det, p, e);
+            if (c < MFT_CAL_COL_F || !(mft__rd_eq(vs, ve, "-1", 0) || mft__rd_eq(vs, ve, "+1", 0) ||
+                                       mft__rd_eq(vs, ve, "1", 0))) {
+                snprintf(d->err_msg, sizeof d->err_msg,
+                         "sign option: '%s': use compression-positive or COLUMN=-1 with F, u, ur, theta", det);
+                return MFT_ERR_ARG;
+            }
+            o->sign[c] = *vs == '-' ? -1.0 : 1.0;
+            p = e < q ? e + 1 : e;
+        }
+    }
+    return MFT_OK;
+}
+
+/* ---- set-up keys ---- */
+#define MFT__RD_NKEY 11
+static const char *const mft__rd_keys[MFT__RD_NKEY] = {
+    "structure", "folds", "modules", "R", "l", "beta_deg", "control", "gravity", "noise_sd", "specimen",
+    "radius"};
+
+/* value text [vs, ve) = number and optional unit; kind as mft__rd_unit */
+static int mft__rd_key_num(const char *vs, const char *ve, int kind, double *x, int *bad_unit)
+{
+    const char *end = vs;
+    int mark;
+    double f;
+    *bad_unit = 0;
+    mft__rd_trim(&vs, &ve);
+    if (vs == ve || mft__rd_number(vs, ve, 1, 0, x, &end, &mark)) return 0;
+    if (end == ve) return 1;
+    if (kind < 0) return 0;
+    f = mft__rd_unit(end, ve, kind);
+    if (f == 0.0) { *bad_unit = 1; return 0; }
+    *x *= f;
+    return 2; /* a unit was given */
+}
+
+/* "key: value" in [p, q) (after '#' or a preamble line); after_data: a
+ * data row was read already (a set-up key is then an error) */
+static int mft__rd_key(mft_cal_data *d, int line, const char *p, const char *q, unsigned *seen,
+                       int after_data, int *spec_key, int *has_spec_key)
+{
+    static const char *const grav[MFT_CAL_GRAVITY_COUNT] = {"none", "free_end_down", "free_end_up",
+                                                           "horizontal"};
     const char *colon = p, *ks, *ke, *vs, *ve;
-    char det[64];
-    int idx = -1, i;
+    char det[96];
+    int idx = -1, i, bu = 0;
     double x = 0.0;
     while (colon < q && *colon != ':') ++colon;
     if (colon == q) return MFT_OK; /* a plain comment */
     ks = p; ke = colon; vs = colon + 1; ve = q;
-    mft__cal_trim(&ks, &ke);
-    mft__cal_trim(&vs, &ve);
+    mft__rd_trim(&ks, &ke);
+    mft__rd_trim(&vs, &ve);
     if (ks == ke) return MFT_OK;
-    for (i = 0; i < 9; ++i)
-        if (mft__cal_eq(ks, ke, keys[i])) idx = i;
+    for (i = 0; i < MFT__RD_NKEY; ++i)
+        if (mft__rd_eq(ks, ke, mft__rd_keys[i], 1)) idx = i;
+    if (idx == 10) idx = 3;
     if (idx < 0) {
         if (d->nignored < MFT_CAL_MAX_IGNORED)
-            mft__cal_copy_clean(d->ignored[d->nignored], sizeof d->ignored[0], ks, ve);
+            mft__rd_copy_clean(d->ignored[d->nignored], sizeof d->ignored[0], ks, ve);
         d->nignored++;
         return MFT_OK;
     }
-    mft__cal_copy_clean(det, sizeof det, ks, ke);
-    if (*seen & (1u << idx)) return mft__cal_fail(d, line, "duplicate key", det);
+    mft__rd_copy_clean(det, sizeof det, ks, ke);
+    if (after_data)
+        return mft__rd_fail(d, line, 0, "set-up key after the data rows (declare it before the header)", det);
+    if (*seen & (1u << idx)) return mft__rd_fail(d, line, 0, "duplicate key", det);
     *seen |= 1u << idx;
+    d->key_line_[idx] = line;
     switch (idx) {
     case 0:
-        if (mft__cal_eq(vs, ve, "cft")) d->structure = 0;
-        else if (mft__cal_eq(vs, ve, "mft")) d->structure = 1;
-        else return mft__cal_fail(d, line, "structure must be cft or mft", NULL);
+        if (mft__rd_eq(vs, ve, "cft", 1)) d->structure = 0;
+        else if (mft__rd_eq(vs, ve, "mft", 1)) d->structure = 1;
+        else return mft__rd_fail(d, line, 0, "structure must be cft or mft", NULL);
         break;
     case 1: case 2:
-        if (!mft__cal_num(vs, ve, &x) || x != floor(x) || x < 1 || x > MFT_CAL_MAX_FOLDS)
-            return mft__cal_fail(d, line, "must be an integer in 1..64", det);
+        if (!mft__rd_key_num(vs, ve, -1, &x, &bu) || x != floor(x) || x < 1 || x > MFT_CAL_MAX_FOLDS)
+            return mft__rd_fail(d, line, 0, "must be an integer in 1..64", det);
         if (idx == 1) d->folds = (int)x; else d->modules = (int)x;
         break;
-    case 3: case 4:
-        if (!mft__cal_num(vs, ve, &x) || !(x > 0.0))
-            return mft__cal_fail(d, line, "must be a positive number in mm (no unit text)", det);
-        if (idx == 3) d->R = x; else d->l = x;
+    case 3: case 4: case 8:
+        if (!mft__rd_key_num(vs, ve, 2, &x, &bu)) {
+            if (bu) {
+                size_t n = strlen(det);
+                snprintf(det + n, sizeof det - n, " (unit must be one of %s)", mft__rd_unit_list(2));
+                return mft__rd_fail(d, line, 0, "unknown unit", det);
+            }
+            return mft__rd_fail(d, line, 0, "must be a number, optionally with a unit (e.g. 2 mm)", det);
+        }
+        if (idx == 8) {
+            if (!(x >= 0.0 && x <= MFT__RD_LEN_LIMIT))
+                return mft__rd_fail(d, line, 0, "must be in [0, 1e6] mm", det);
+            d->noise_sd = x;
+        } else {
+            if (!(x > 0.0 && x <= MFT__RD_LEN_LIMIT))
+                return mft__rd_fail(d, line, 0, "must be a length in (0, 1e6] mm", det);
+            if (idx == 3) d->R = x; else d->l = x;
+        }
         break;
     case 5:
-        if (!mft__cal_num(vs, ve, &x) || !(x > 0.0 && x < 90.0))
-            return mft__cal_fail(d, line, "beta_deg must be a number in (0, 90)", NULL);
+        i = mft__rd_key_num(vs, ve, 3, &x, &bu);
+        if (!i) return mft__rd_fail(d, line, 0, "beta_deg must be a number in (0, 90) (degrees)", NULL);
+        if (i == 2) x *= 180.0 / MFT__PI; /* a unit was given: from rad back to degrees */
+        if (!(x > 0.0 && x < 90.0))
+            return mft__rd_fail(d, line, 0, "beta_deg must be a number in (0, 90) (degrees)", NULL);
         d->beta_deg = x;
         break;
     case 6:
-        if (mft__cal_eq(vs, ve, "force")) d->control = 0;
-        else if (mft__cal_eq(vs, ve, "displacement")) d->control = 1;
-        else return mft__cal_fail(d, line, "control must be force or displacement", NULL);
+        if (mft__rd_eq(vs, ve, "force", 1)) d->control = 0;
+        else if (mft__rd_eq(vs, ve, "displacement", 1) || mft__rd_eq(vs, ve, "position", 1)) d->control = 1;
+        else return mft__rd_fail(d, line, 0, "control must be force or displacement", NULL);
         break;
     case 7:
         for (i = 0; i < MFT_CAL_GRAVITY_COUNT; ++i)
-            if (mft__cal_eq(vs, ve, grav[i])) break;
+            if (mft__rd_eq(vs, ve, grav[i], 1)) break;
         if (i == MFT_CAL_GRAVITY_COUNT)
-            return mft__cal_fail(d, line,
-                                 "gravity must be none, free_end_down, free_end_up or horizontal",
-                                 NULL);
+            return mft__rd_fail(d, line, 0, "gravity must be none, free_end_down, free_end_up or horizontal", NULL);
         d->gravity = i;
         break;
-    default:
-        if (!mft__cal_num(vs, ve, &x) || x < 0.0)
-            return mft__cal_fail(d, line, "noise_sd must be a number >= 0 (mm)", NULL);
-        d->noise_sd = x;
+    default: /* specimen */
+        if (!mft__rd_key_num(vs, ve, -1, &x, &bu) || x != floor(x) || fabs(x) > 1e9)
+            return mft__rd_fail(d, line, 0, "must be an integer", det);
+        *spec_key = (int)x;
+        *has_spec_key = 1;
         break;
     }
     return MFT_OK;
+}
+
+/* a preamble line (no '#') that may be "Key: value unit", possibly quoted or
+ * with the value in the next field: quotes dropped, separators after the
+ * colon read as spaces */
+static int mft__rd_preamble(mft_cal_data *d, int line, const char *p, const char *q, unsigned *seen,
+                            int *spec_key, int *has_spec_key)
+{
+    char buf[256];
+    size_t n = 0;
+    int after_colon = 0;
+    const char *s;
+    for (s = p; s < q && n + 1 < sizeof buf; ++s) {
+        char c = *s;
+        if (c == '"') continue;
+        if (after_colon && (c == '\t' || c == ';')) c = ' ';
+        if (c == ':') after_colon = 1;
+        buf[n++] = c;
+    }
+    if (s < q) return MFT_OK; /* too long for a set-up line: text */
+    buf[n] = '\0';
+    {
+        /* a comma straight after the colon is a field separator too */
+        char *c = strchr(buf, ':');
+        if (c) {
+            char *r = c + 1;
+            while (*r == ' ') ++r;
+            if (*r == ',') {
+                for (; *r; ++r)
+                    if (*r == ',') *r = ' ';
+            }
+        }
+    }
+    return mft__rd_key(d, line, buf, buf + n, seen, 0, spec_key, has_spec_key);
+}
+
+/* ---- the parser ---- */
+typedef struct mft__rd_state {
+    double *block;             /* kept columns, rowcap rows each */
+    double *cv[MFT_CAL_COL_COUNT];
+    size_t rowcap, trcap, spcap;
+    int *ts, *tid, *tsp, *sid;
+    mft__rd_hash trials, specs;
+} mft__rd_state;
+
+static void mft__rd_state_free(mft__rd_state *st, void *ctx)
+{
+    if (st->block) MFT_FREE(st->block, ctx);
+    if (st->ts) MFT_FREE(st->ts, ctx);
+    if (st->tid) MFT_FREE(st->tid, ctx);
+    if (st->tsp) MFT_FREE(st->tsp, ctx);
+    if (st->sid) MFT_FREE(st->sid, ctx);
+    if (st->trials.kv) MFT_FREE(st->trials.kv, ctx);
+    if (st->specs.kv) MFT_FREE(st->specs.kv, ctx);
+    memset(st, 0, sizeof *st);
+}
+
+/* the column block (columns moved down to n rows each, in place) and the
+ * trial arrays (copied to one exact allocation) become the data set */
+static int mft__rd_compact(mft_cal_data *d, mft__rd_state *st, void *ctx)
+{
+    size_t ni = 3 * (size_t)d->ntrial + 1 + (size_t)d->nspec, off = 0;
+    int c;
+    int *im = (int *)MFT_MALLOC(sizeof(int) * ni, ctx);
+    if (!im) return MFT_ERR_NOMEM;
+    for (c = 0; c < MFT_CAL_COL_COUNT; ++c) {
+        d->col[c] = NULL;
+        if (!d->has[c]) continue;
+        d->col[c] = st->block + off;
+        if (d->col[c] != st->cv[c]) memmove(d->col[c], st->cv[c], sizeof(double) * (size_t)d->n);
+        off += (size_t)d->n;
+    }
+    d->trial_start = im;
+    d->trial_id = im + d->ntrial + 1;
+    d->trial_spec = im + 2 * d->ntrial + 1;
+    d->spec_id = im + 3 * d->ntrial + 1;
+    memcpy(d->trial_start, st->ts, sizeof(int) * (size_t)d->ntrial);
+    d->trial_start[d->ntrial] = d->n;
+    memcpy(d->trial_id, st->tid, sizeof(int) * (size_t)d->ntrial);
+    memcpy(d->trial_spec, st->tsp, sizeof(int) * (size_t)d->ntrial);
+    memcpy(d->spec_id, st->sid, sizeof(int) * (size_t)d->nspec);
+    d->mem_d = st->block;
+    st->block = NULL;
+    d->mem_i = im;
+    return MFT_OK;
+}
+
+static void mft__rd_reset(mft_cal_data *d, void *alloc_ctx)
+{
+    int c;
+    memset(d, 0, sizeof *d);
+    d->alloc_ctx = alloc_ctx;
+    d->noise_sd = -1.0;
+    d->err_file = -1;
+    d->sep = ',';
+    for (c = 0; c < MFT_CAL_COL_COUNT; ++c) d->unit_factor[c] = 1.0;
+}
+
+/* keep the error, drop everything else */
+static int mft__rd_failed(mft_cal_data *d, int rc)
+{
+    int el = d->err_line, ef = d->err_field, efile = d->err_file;
+    char msg[sizeof d->err_msg];
+    void *ctx = d->alloc_ctx;
+    memcpy(msg, d->err_msg, sizeof msg);
+    mft_cal_data_free(d);
+    mft__rd_reset(d, ctx);
+    d->err_line = el;
+    d->err_field = ef;
+    d->err_file = efile;
+    memcpy(d->err_msg, msg, sizeof msg);
+    return rc;
 }
 
 MFT__DEF void mft_cal_data_free(mft_cal_data *d)
@@ -4406,201 +4983,630 @@ MFT__DEF void mft_cal_data_free(mft_cal_data *d)
     d->trial_start = d->trial_id = d->trial_spec = d->spec_id = NULL;
 }
 
-MFT__DEF int mft_cal_parse(mft_cal_data *d, const char *text, size_t len, void *alloc_ctx)
+/* two ranges equal, case-insensitive with ' ', '-', '_' alike */
+static int mft__rd_eqr(const char *s, const char *e, const char *s2, const char *e2)
 {
-    static const char *const names[MFT_CAL_COL_COUNT] = {"trial", "specimen", "t", "F",
-                                                        "u", "ur", "theta"};
-    size_t nl = 1, i, pos = 0;
-    int line = 0, header = 0, ncols = 0, colmap[32], c, rc = MFT_OK, cur_trial = 0,
-        cur_spec = 0;
-    unsigned seen = 0;
-    double last_t = 0.0, *dm;
-    int *im;
-    char det[80];
-    if (!d) return MFT_ERR_ARG;
-    memset(d, 0, sizeof *d);
-    d->alloc_ctx = alloc_ctx;
-    d->noise_sd = -1.0;
-    if (!text && len) return MFT_ERR_ARG;
-    for (i = 0; i < len; ++i)
-        if (text[i] == '\n') ++nl;
-    if (nl > 100000000u) return mft__cal_fail(d, 0, "file too large (more than 1e8 lines)", NULL);
-    dm = (double *)MFT_MALLOC(sizeof(double) * MFT_CAL_COL_COUNT * nl, alloc_ctx);
-    im = (int *)MFT_MALLOC(sizeof(int) * (4 * nl + 1), alloc_ctx);
-    if (!dm || !im) {
-        if (dm) MFT_FREE(dm, alloc_ctx);
-        if (im) MFT_FREE(im, alloc_ctx);
-        return MFT_ERR_NOMEM;
+    size_t i, n = (size_t)(e - s);
+    if ((size_t)(e2 - s2) != n) return 0;
+    for (i = 0; i < n; ++i) {
+        int a = mft__rd_lower((unsigned char)s[i]), b = mft__rd_lower((unsigned char)s2[i]);
+        if (a == ' ' || a == '-') a = '_';
+        if (b == ' ' || b == '-') b = '_';
+        if (a != b) return 0;
     }
-    d->mem_d = dm;
-    d->mem_i = im;
-    for (c = 0; c < MFT_CAL_COL_COUNT; ++c) d->col[c] = dm + (size_t)c * nl;
-    d->trial_start = im;
-    d->trial_id = im + nl + 1;
-    d->trial_spec = im + 2 * nl + 1;
-    d->spec_id = im + 3 * nl + 1;
+    return 1;
+}
+
+static void mft__rd_col_label(char *buf, size_t cap, const mft_cal_data *d, int c)
+{
+    if (d->colname[c][0] && strcmp(d->colname[c], mft__rd_colnames[c]) != 0)
+        snprintf(buf, cap, "column %s (%s)", d->colname[c], mft__rd_colnames[c]);
+    else
+        snprintf(buf, cap, "column %s", mft__rd_colnames[c]);
+}
+
+/* Resolve the names of a header-like line. Returns 1 if it is the header
+ * (F and u resolve), 0 if not; *rc set on an error in a header. */
+static int mft__rd_header(mft_cal_data *d, const mft__rd_opts *o, const mft__rd_fld *f, int nf,
+                          int *colmap, double *hunit, int line, int *rc)
+{
+    int i, c, pos[MFT_CAL_COL_COUNT], dup = -1, dupk = 0;
+    char det[96];
+    *rc = MFT_OK;
+    for (c = 0; c < MFT_CAL_COL_COUNT; ++c) pos[c] = -1;
+    for (i = 0; i < nf; ++i) {
+        const char *ne, *us;
+        int k = -1;
+        colmap[i] = -1;
+        hunit[i] = 1.0;
+        mft__rd_name_unit(f[i].s, f[i].e, &ne, &us);
+        for (c = 0; c < MFT_CAL_COL_COUNT && k < 0; ++c)
+            if (o->cs[c] && (mft__rd_eqr(f[i].s, ne, o->cs[c], o->ce[c]) ||
+                             mft__rd_eqr(f[i].s, f[i].e, o->cs[c], o->ce[c])))
+                k = c;
+        if (k < 0) {
+            k = mft__rd_alias(f[i].s, ne);
+            if (k >= 0 && o->cs[k]) k = -1; /* named by the option instead */
+        }
+        if (k >= 0 && pos[k] >= 0) {
+            if (dup < 0) { dup = i; dupk = k; }
+            continue;
+        }
+        if (k >= 0) {
+            pos[k] = i;
+            colmap[i] = k;
+            if (us < f[i].e) {
+                int kind = mft__rd_kind(k);
+                double fac = mft__rd_unit(us, f[i].e, kind);
+                if (fac == 0.0) { hunit[i] = -1.0; } /* checked once this is the header */
+                else hunit[i] = fac;
+            }
+        }
+    }
+    if (pos[MFT_CAL_COL_F] < 0 || pos[MFT_CAL_COL_U] < 0) return 0;
+    if (dup >= 0) {
+        size_t n;
+        mft__rd_copy_clean(det, sizeof det, f[dup].s, f[dup].e);
+        n = strlen(det);
+        snprintf(det + n, sizeof det - n, " read as %s like field %d", mft__rd_colnames[dupk], pos[dupk] + 1);
+        *rc = mft__rd_fail(d, line, dup + 1, "duplicate column", det);
+        return 1;
+    }
+    for (c = 0; c < MFT_CAL_COL_COUNT; ++c)
+        if (o->cs[c] && pos[c] < 0) {
+            mft__rd_copy_clean(det, sizeof det, o->cs[c], o->ce[c]);
+            *rc = mft__rd_fail(d, line, 0, "columns option names a column the header does not have", det);
+            return 1;
+        }
+    for (i = 0; i < nf; ++i) {
+        const char *ne, *us;
+        mft__rd_name_unit(f[i].s, f[i].e, &ne, &us);
+        c = colmap[i];
+        if (c < 0) {
+            if (f[i].s == f[i].e && i == nf - 1) continue; /* trailing separator */
+            if (d->nignored < MFT_CAL_MAX_IGNORED) {
+                memcpy(d->ignored[d->nignored], "column ", 8);
+                mft__rd_copy_clean(d->ignored[d->nignored] + 7, sizeof d->ignored[0] - 7, f[i].s, f[i].e);
+            }
+            d->nignored++;
+            continue;
+        }
+        d->has[c] = 1;
+        mft__rd_copy_clean(d->colname[c], sizeof d->colname[0], f[i].s, ne);
+        if (hunit[i] < 0.0) {
+            char lab[64];
+            int kind = mft__rd_kind(c);
+            mft__rd_col_label(lab, sizeof lab, d, c);
+            mft__rd_copy_clean(det, sizeof det, us, f[i].e);
+            snprintf(det + strlen(det), sizeof det - strlen(det), " for %s (known: %s)", lab + 7,
+                     mft__rd_unit_list(kind));
+            *rc = mft__rd_fail(d, line, i + 1, "unknown unit", det);
+            return 1;
+        }
+    }
+    return 1;
+}
+
+/* a units row under the header: every kept column's unit known */
+static int mft__rd_units(mft_cal_data *d, const mft__rd_fld *f, int nf, const int *colmap, int ncols,
+                         double *hunit, int line)
+{
+    int i;
+    char det[120], lab[64];
+    for (i = 0; i < nf && i < ncols; ++i) {
+        int c = colmap[i], kind;
+        double fac;
+        if (c < 0) continue;
+        kind = mft__rd_kind(c);
+        fac = mft__rd_unit(f[i].s, f[i].e, kind);
+        mft__rd_col_label(lab, sizeof lab, d, c);
+        if (fac == 0.0) {
+            mft__rd_copy_clean(det, sizeof det, f[i].s, f[i].e);
+            snprintf(det + strlen(det), sizeof det - strlen(det), " for %s (known: %s)", lab + 7,
+                     mft__rd_unit_list(kind));
+            return mft__rd_fail(d, line, i + 1, "unknown unit", det);
+        }
+        if (f[i].s < f[i].e && kind >= 0) {
+            if (hunit[i] != 1.0 && hunit[i] != fac)
+                return mft__rd_fail(d, line, i + 1, "units row and header disagree", lab);
+            hunit[i] = fac;
+        }
+    }
+    return MFT_OK;
+}
+
+static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mft__rd_opts *o,
+                         void *alloc_ctx)
+{
+    mft__rd_state st;
+    mft__rd_fld f[MFT__RD_MAXF + 1];
+    size_t i, pos = 0;
+    int line = 0, state = 0, ncols = 0, colmap[MFT__RD_MAXF + 1], c, rc = MFT_OK, cur_trial = 0,
+        cur_spec = 0, auto_trial = 0, cand_line = 0, spec_key = 0, has_spec_key = 0, mark_seen = 0;
+    double hunit[MFT__RD_MAXF + 1], fac[MFT_CAL_COL_COUNT], last_t = 0.0;
+    int shift[MFT_CAL_COL_COUNT];
+    unsigned seen = 0;
+    char det[120], cand[48];
+    /* state: 0 preamble, 1 after the header (units row possible), 2 data */
+    memset(&st, 0, sizeof st);
+    cand[0] = '\0';
     if (len >= 3 && (unsigned char)text[0] == 0xEF && (unsigned char)text[1] == 0xBB &&
         (unsigned char)text[2] == 0xBF)
         pos = 3;
     while (pos <= len && rc == MFT_OK) {
-        size_t s = pos, e = pos;
+        size_t s = pos, e;
         const char *p, *q;
-        while (e < len && text[e] != '\n') ++e;
+        const char *nl = len > s ? (const char *)memchr(text + s, '\n', len - s) : NULL;
+        e = nl ? (size_t)(nl - text) : len;
         pos = e + 1;
         ++line;
-        for (i = s; i < e; ++i)
-            if (text[i] == '\0') { rc = mft__cal_fail(d, line, "NUL byte in line", NULL); break; }
-        if (rc) break;
+        if (line > 100000000) { rc = mft__rd_fail(d, line, 0, "file too large (more than 1e8 lines)", NULL); break; }
+        if (memchr(text + s, '\0', e - s)) { rc = mft__rd_fail(d, line, 0, "NUL byte in line", NULL); break; }
         p = text + s;
         q = text + e;
-        mft__cal_trim(&p, &q);
+        mft__rd_trim(&p, &q);
         if (p == q) continue;
-        if (*p == '#') { rc = mft__cal_key(d, line, p + 1, q, &seen); continue; }
-        if (!header) {
-            const char *f = p;
-            header = 1;
-            for (;;) {
-                const char *fe = f, *a, *b;
-                int k = -1;
-                while (fe < q && *fe != ',') ++fe;
-                a = f; b = fe;
-                mft__cal_trim(&a, &b);
-                if (ncols >= 32) { rc = mft__cal_fail(d, line, "more than 32 columns", NULL); break; }
-                if (a == b) { rc = mft__cal_fail(d, line, "empty column name in header", NULL); break; }
-                for (c = 0; c < MFT_CAL_COL_COUNT; ++c)
-                    if (mft__cal_eq(a, b, names[c])) k = c;
-                if (k >= 0 && d->has[k]) {
-                    rc = mft__cal_fail(d, line, "duplicate column", names[k]);
-                    break;
-                }
-                if (k >= 0) d->has[k] = 1;
-                else {
-                    if (d->nignored < MFT_CAL_MAX_IGNORED) {
-                        memcpy(d->ignored[d->nignored], "column ", 7);
-                        mft__cal_copy_clean(d->ignored[d->nignored] + 7, sizeof d->ignored[0] - 7, a, b);
+        if (*p == '#') {
+            rc = mft__rd_key(d, line, p + 1, q, &seen, state == 2, &spec_key, &has_spec_key);
+            continue;
+        }
+        if (state == 0) {
+            char sep = mft__rd_sep_of(p, q);
+            int nf = mft__rd_split(p, q, sep, f, MFT__RD_MAXF), isnum = 1, isdata, mk;
+            double x;
+            if (nf < 0) { rc = mft__rd_fail(d, line, 0, "unterminated quote", NULL); break; }
+            if (nf > 32) { rc = mft__rd_fail(d, line, 0, "more than 32 columns", NULL); break; }
+            if (mft__rd_header(d, o, f, nf, colmap, hunit, line, &rc)) {
+                if (rc) break;
+                ncols = nf;
+                d->sep = sep;
+                d->header_line_ = line;
+                state = 1;
+                { /* every later line may be a data row: one block of the kept columns */
+                    size_t rows = 1, nk = 0, at = pos;
+                    const char *hit;
+                    while (at < len && (hit = (const char *)memchr(text + at, '\n', len - at)) != NULL) {
+                        ++rows;
+                        at = (size_t)(hit - text) + 1;
                     }
-                    d->nignored++;
+                    for (c = 0; c < MFT_CAL_COL_COUNT; ++c) nk += (size_t)d->has[c];
+                    if (rows > ((size_t)-1) / 16 / nk) { rc = MFT_ERR_NOMEM; break; }
+                    st.block = (double *)MFT_MALLOC(sizeof(double) * nk * rows, alloc_ctx);
+                    if (!st.block) { rc = MFT_ERR_NOMEM; break; }
+                    st.rowcap = rows;
+                    for (c = 0, nk = 0; c < MFT_CAL_COL_COUNT; ++c)
+                        if (d->has[c]) st.cv[c] = st.block + rows * nk++;
                 }
-                colmap[ncols++] = k;
-                if (fe >= q) break;
-                f = fe + 1;
+                continue;
             }
-            if (!rc && (!d->has[MFT_CAL_COL_F] || !d->has[MFT_CAL_COL_U]))
-                rc = mft__cal_fail(d, line, "header must name the columns F and u (e.g. trial,specimen,t,F,u)", NULL);
+            if (rc) break;
+            for (i = 0; i < (size_t)nf; ++i)
+                if (mft__rd_field_num(f[i].s, f[i].e, sep != ',', 0, &x, &mk)) isnum = 0;
+            isdata = isnum && nf >= 2;
+            if (isdata) {
+                if (cand_line) {
+                    size_t n;
+                    snprintf(det, sizeof det, "found '%s'", cand);
+                    n = strlen(det);
+                    snprintf(det + n, sizeof det - n, "; name them with the columns option or the alias list");
+                    rc = mft__rd_fail(d, cand_line, 0, "header must name the columns F and u", det);
+                } else
+                    rc = mft__rd_fail(d, line, 0, "data row before a header naming the columns F and u", NULL);
+                break;
+            }
+            {
+                const char *c2 = p;
+                while (c2 < q && *c2 != ':') ++c2;
+                if (c2 < q) { rc = mft__rd_preamble(d, line, p, q, &seen, &spec_key, &has_spec_key); continue; }
+            }
+            if (nf >= 2) { cand_line = line; mft__rd_copy_clean(cand, sizeof cand, p, q); }
             continue;
         }
         {
-            double v[MFT_CAL_COL_COUNT];
-            int nf = 0, tr, sp;
-            const char *f = p;
-            for (c = 0; c < MFT_CAL_COL_COUNT; ++c) v[c] = 0.0;
-            for (;;) {
-                const char *fe = f;
-                while (fe < q && *fe != ',') ++fe;
-                if (nf >= ncols) {
-                    snprintf(det, sizeof det, "expected %d", ncols);
-                    rc = mft__cal_fail(d, line, "too many fields", det);
-                    break;
+            int nf = mft__rd_split(p, q, d->sep, f, MFT__RD_MAXF), tr, sp, anynum = 0, mk;
+            double v[MFT_CAL_COL_COUNT], x;
+            if (nf < 0) { rc = mft__rd_fail(d, line, 0, "unterminated quote", NULL); break; }
+            if (nf == ncols + 1 && f[nf - 1].s == f[nf - 1].e) --nf; /* trailing separator */
+            if (state == 1) {
+                for (i = 0; i < (size_t)nf && i < (size_t)MFT__RD_MAXF; ++i)
+                    if (!mft__rd_field_num(f[i].s, f[i].e, d->sep != ',', 0, &x, &mk)) anynum = 1;
+                if (!anynum) { /* a units row */
+                    rc = mft__rd_units(d, f, nf, colmap, ncols, hunit, line);
+                    state = 2;
+                    continue;
                 }
-                if (colmap[nf] >= 0 && !mft__cal_num(f, fe, &v[colmap[nf]])) {
-                    snprintf(det, sizeof det, "column %s", names[colmap[nf]]);
-                    rc = mft__cal_fail(d, line, "field is not a finite number", det);
-                    break;
-                }
-                ++nf;
-                if (fe >= q) break;
-                f = fe + 1;
+                state = 2;
             }
-            if (rc) break;
-            if (nf != ncols) {
+            if (nf > ncols) {
                 snprintf(det, sizeof det, "found %d, expected %d", nf, ncols);
-                rc = mft__cal_fail(d, line, "too few fields", det);
+                rc = mft__rd_fail(d, line, ncols + 1, "too many fields", det);
                 break;
             }
-            for (c = 0; c < 2; ++c)
-                if (v[c] != floor(v[c]) || fabs(v[c]) > 1e9) {
-                    rc = mft__cal_fail(d, line, "must be an integer", names[c]);
+            if (nf < ncols) {
+                snprintf(det, sizeof det, "found %d, expected %d", nf, ncols);
+                rc = mft__rd_fail(d, line, nf, "too few fields", det);
+                break;
+            }
+            if (d->n == 0) { /* factors fixed by the header and units row */
+                for (c = 0; c < MFT_CAL_COL_COUNT; ++c) fac[c] = o->sign[c];
+                for (i = 0; i < (size_t)ncols; ++i)
+                    if (colmap[i] >= 0) fac[colmap[i]] *= hunit[i];
+                for (c = 0; c < MFT_CAL_COL_COUNT; ++c) { /* powers of ten go into the reader */
+                    static const double pw[7] = {1e-3, 1e-2, 1e-1, 1.0, 1e1, 1e2, 1e3};
+                    int k;
+                    d->unit_factor[c] = fac[c];
+                    shift[c] = 0;
+                    for (k = 0; k < 7; ++k)
+                        if (fabs(fac[c]) == pw[k]) {
+                            shift[c] = k - 3;
+                            fac[c] = fac[c] < 0.0 ? -1.0 : 1.0;
+                            break;
+                        }
+                }
+            }
+            for (c = 0; c < MFT_CAL_COL_COUNT; ++c) v[c] = 0.0;
+            for (i = 0; i < (size_t)nf; ++i) {
+                int cc = colmap[i], why;
+                const char *what = NULL;
+                if (cc < 0) continue;
+                why = mft__rd_field_num(f[i].s, f[i].e, d->sep != ',', shift[cc], &v[cc], &mk);
+                if (why) what = why == 1 && f[i].s == f[i].e ? "empty field" : mft__rd_num_reason(why);
+                else if (mk && mark_seen && mark_seen != mk)
+                    what = mk == ',' ? "decimal comma in a file that uses decimal points"
+                                     : "decimal point in a file that uses decimal commas";
+                else {
+                    if (mk) mark_seen = mk;
+                    v[cc] *= fac[cc];
+                    if (cc >= MFT_CAL_COL_T && !(fabs(v[cc]) <= MFT__RD_LIMIT)) what = "value out of range (|value| > 1e9)";
+                    else if (cc < MFT_CAL_COL_T && (v[cc] != floor(v[cc]) || fabs(v[cc]) > 1e9)) what = "must be an integer";
+                }
+                if (what) {
+                    char lab[64];
+                    mft__rd_col_label(lab, sizeof lab, d, cc);
+                    rc = mft__rd_fail(d, line, (int)i + 1, what, lab);
                     break;
                 }
+            }
             if (rc) break;
+            if (!d->has[MFT_CAL_COL_SPECIMEN] && has_spec_key) v[MFT_CAL_COL_SPECIMEN] = spec_key;
             tr = (int)v[MFT_CAL_COL_TRIAL];
             sp = (int)v[MFT_CAL_COL_SPECIMEN];
+            if (!d->has[MFT_CAL_COL_TRIAL]) { /* no trial column: one trial per specimen block */
+                if (d->n > 0 && sp != cur_spec) ++auto_trial;
+                tr = auto_trial;
+            }
             if (d->n == 0 || tr != cur_trial) {
-                int k, si = -1;
-                for (k = 0; k < d->ntrial; ++k)
-                    if (d->trial_id[k] == tr) break;
-                if (k < d->ntrial) {
+                int si;
+                if (mft__rd_hash_find(&st.trials, tr) >= 0) {
                     snprintf(det, sizeof det, "trial %d", tr);
-                    rc = mft__cal_fail(d, line, "rows of a trial must be contiguous", det);
+                    rc = mft__rd_fail(d, line, 0, "rows of a trial must be contiguous", det);
                     break;
                 }
-                for (k = 0; k < d->nspec; ++k)
-                    if (d->spec_id[k] == sp) si = k;
-                if (si < 0) { si = d->nspec; d->spec_id[d->nspec++] = sp; }
-                d->trial_id[d->ntrial] = tr;
-                d->trial_spec[d->ntrial] = si;
-                d->trial_start[d->ntrial] = d->n;
+                si = mft__rd_hash_find(&st.specs, sp);
+                if (si < 0) {
+                    si = d->nspec;
+                    if ((rc = mft__rd_grow((void **)&st.sid, &st.spcap, (size_t)d->nspec + 1, sizeof(int), alloc_ctx)) ||
+                        (rc = mft__rd_hash_put(&st.specs, sp, si, alloc_ctx)))
+                        break;
+                    st.sid[d->nspec++] = sp;
+                }
+                {
+                    size_t cap0 = st.trcap;
+                    if ((rc = mft__rd_grow((void **)&st.ts, &st.trcap, (size_t)d->ntrial + 1, sizeof(int), alloc_ctx)))
+                        break;
+                    if (st.trcap != cap0) {
+                        size_t c1 = cap0, c2 = cap0;
+                        if ((rc = mft__rd_grow((void **)&st.tid, &c1, st.trcap, sizeof(int), alloc_ctx)) ||
+                            (rc = mft__rd_grow((void **)&st.tsp, &c2, st.trcap, sizeof(int), alloc_ctx)))
+                            break;
+                    }
+                }
+                if ((rc = mft__rd_hash_put(&st.trials, tr, d->ntrial, alloc_ctx))) break;
+                st.tid[d->ntrial] = tr;
+                st.tsp[d->ntrial] = si;
+                st.ts[d->ntrial] = d->n;
                 d->ntrial++;
                 cur_trial = tr;
                 cur_spec = sp;
             } else {
                 if (sp != cur_spec) {
-                    rc = mft__cal_fail(d, line, "specimen changes within a trial", NULL);
+                    rc = mft__rd_fail(d, line, 0, "specimen changes within a trial", NULL);
                     break;
                 }
                 if (d->has[MFT_CAL_COL_T] && !(v[MFT_CAL_COL_T] > last_t)) {
-                    rc = mft__cal_fail(d, line, "t must increase strictly within a trial", NULL);
+                    rc = mft__rd_fail(d, line, 0, "t must increase strictly within a trial", NULL);
                     break;
                 }
             }
             last_t = v[MFT_CAL_COL_T];
-            for (c = 0; c < MFT_CAL_COL_COUNT; ++c) d->col[c][d->n] = v[c];
+            if ((size_t)d->n >= st.rowcap) { rc = mft__rd_fail(d, line, 0, "internal: row count", NULL); break; }
+            if (d->n >= 2147483000) { rc = mft__rd_fail(d, line, 0, "too many rows", NULL); break; }
+            for (c = 0; c < MFT_CAL_COL_COUNT; ++c)
+                if (d->has[c]) st.cv[c][d->n] = v[c];
             d->n++;
         }
     }
-    if (!rc && !header) rc = mft__cal_fail(d, line, "no header line (e.g. trial,specimen,t,F,u)", NULL);
-    if (!rc && d->n == 0) rc = mft__cal_fail(d, line, "no data rows", NULL);
+    if (!rc && state == 0) {
+        if (cand_line) {
+            snprintf(det, sizeof det, "found '%s'", cand);
+            rc = mft__rd_fail(d, cand_line, 0, "header must name the columns F and u", det);
+        } else
+            rc = mft__rd_fail(d, line, 0, "no header line naming the columns F and u (e.g. trial,specimen,t,F,u)", NULL);
+    }
+    if (!rc && d->n == 0) rc = mft__rd_fail(d, line, 0, "no data rows", NULL);
+    d->decimal_comma = mark_seen == ',';
+    d->spec_source = d->has[MFT_CAL_COL_SPECIMEN] ? MFT_CAL_SPEC_COLUMN
+                   : has_spec_key ? MFT_CAL_SPEC_KEY : MFT_CAL_SPEC_NONE;
+    if (!rc) rc = mft__rd_compact(d, &st, alloc_ctx);
+    mft__rd_state_free(&st, alloc_ctx);
+    if (rc == MFT_ERR_NOMEM && !d->err_msg[0]) snprintf(d->err_msg, sizeof d->err_msg, "out of memory at line %d", line);
+    return rc;
+}
+
+MFT__DEF int mft_cal_parse_ex(mft_cal_data *d, const char *text, size_t len,
+                              const mft_cal_read_options *ro, void *alloc_ctx)
+{
+    mft__rd_opts o;
+    int rc;
+    if (!d) return MFT_ERR_ARG;
+    mft__rd_reset(d, alloc_ctx);
+    if (!text && len) {
+        snprintf(d->err_msg, sizeof d->err_msg, "text is NULL with len %lu", (unsigned long)len);
+        return MFT_ERR_ARG;
+    }
+    if ((rc = mft__rd_opts_parse(d, ro, &o))) return rc;
+    d->nfiles = 1;
+    rc = mft__rd_parse(d, text ? text : "", len, &o, alloc_ctx);
+    return rc ? mft__rd_failed(d, rc) : MFT_OK;
+}
+
+MFT__DEF int mft_cal_parse(mft_cal_data *d, const char *text, size_t len, void *alloc_ctx)
+{
+    return mft_cal_parse_ex(d, text, len, NULL, alloc_ctx);
+}
+
+/* whole file into a buffer, read in chunks (no size query: works on pipes
+ * and fails cleanly on directories) */
+static int mft__rd_slurp(mft_cal_data *d, const char *path, char **out, size_t *outlen, void *ctx)
+{
+    FILE *fp;
+    char *buf = NULL;
+    size_t cap = 0, n = 0;
+    int rc = MFT_OK;
+    errno = 0;
+    fp = fopen(path, "rb");
+    if (!fp) {
+        snprintf(d->err_msg, sizeof d->err_msg, "cannot open %.100s: %s", path,
+                 errno ? strerror(errno) : "unknown error");
+        return MFT_ERR_ARG;
+    }
+    for (;;) {
+        size_t got;
+        if (n + 65536 > cap && (rc = mft__rd_grow((void **)&buf, &cap, n + 65536, 1, ctx))) break;
+        got = fread(buf + n, 1, cap - n, fp);
+        n += got;
+        if (got == 0) {
+            if (ferror(fp)) {
+                snprintf(d->err_msg, sizeof d->err_msg, "cannot read %.100s: %s", path,
+                         errno == EISDIR ? "is a directory" : errno ? strerror(errno) : "read error");
+                rc = MFT_ERR_ARG;
+            }
+            break;
+        }
+    }
+    fclose(fp);
     if (rc) {
-        int el = d->err_line;
-        char msg[sizeof d->err_msg];
-        memcpy(msg, d->err_msg, sizeof msg);
-        mft_cal_data_free(d);
-        memset(d, 0, sizeof *d);
-        d->err_line = el;
-        memcpy(d->err_msg, msg, sizeof msg);
-        d->noise_sd = -1.0;
+        if (buf) MFT_FREE(buf, ctx);
+        if (rc == MFT_ERR_NOMEM) snprintf(d->err_msg, sizeof d->err_msg, "out of memory reading %.100s", path);
         return rc;
     }
-    d->trial_start[d->ntrial] = d->n;
-    for (c = 0; c < MFT_CAL_COL_COUNT; ++c)
-        if (!d->has[c] && c != MFT_CAL_COL_TRIAL && c != MFT_CAL_COL_SPECIMEN) d->col[c] = NULL;
+    *out = buf;
+    *outlen = n;
     return MFT_OK;
+}
+
+MFT__DEF int mft_cal_load_ex(mft_cal_data *d, const char *path, const mft_cal_read_options *ro,
+                             void *alloc_ctx)
+{
+    char *buf = NULL;
+    size_t n = 0;
+    int rc;
+    mft__rd_opts o;
+    if (!d) return MFT_ERR_ARG;
+    mft__rd_reset(d, alloc_ctx);
+    if (!path) { snprintf(d->err_msg, sizeof d->err_msg, "path is NULL"); return MFT_ERR_ARG; }
+    if ((rc = mft__rd_opts_parse(d, ro, &o))) return rc;
+    if ((rc = mft__rd_slurp(d, path, &buf, &n, alloc_ctx))) return rc;
+    d->nfiles = 1;
+    rc = mft__rd_parse(d, buf ? buf : "", n, &o, alloc_ctx);
+    if (buf) MFT_FREE(buf, alloc_ctx);
+    return rc ? mft__rd_failed(d, rc) : MFT_OK;
 }
 
 MFT__DEF int mft_cal_load(mft_cal_data *d, const char *path, void *alloc_ctx)
 {
-    FILE *fp;
-    long sz;
-    char *buf;
-    size_t got;
-    int rc;
-    if (!d || !path) return MFT_ERR_ARG;
-    memset(d, 0, sizeof *d);
-    d->noise_sd = -1.0;
-    fp = fopen(path, "rb");
-    if (!fp) { snprintf(d->err_msg, sizeof d->err_msg, "cannot open %s", path); return MFT_ERR_ARG; }
-    if (fseek(fp, 0, SEEK_END) != 0 || (sz = ftell(fp)) < 0 || fseek(fp, 0, SEEK_SET) != 0) {
-        fclose(fp);
-        snprintf(d->err_msg, sizeof d->err_msg, "cannot read %s", path);
+    return mft_cal_load_ex(d, path, NULL, alloc_ctx);
+}
+
+/* merge the set-up of file b (index k) into a; 0 or an error on a */
+static int mft__rd_merge_keys(mft_cal_data *a, unsigned *aseen, const mft_cal_data *b, int k)
+{
+    int i;
+    char det[120];
+    for (i = 0; i < 9; ++i) {
+        int bset = b->key_line_[i] > 0, differ = 0;
+        if (!bset) continue;
+        if (!(*aseen & (1u << i))) {
+            *aseen |= 1u << i;
+            switch (i) {
+            case 0: a->structure = b->structure; break;
+            case 1: a->folds = b->folds; break;
+            case 2: a->modules = b->modules; break;
+            case 3: a->R = b->R; break;
+            case 4: a->l = b->l; break;
+            case 5: a->beta_deg = b->beta_deg; break;
+            case 6: a->control = b->control; break;
+            case 7: a->gravity = b->gravity; break;
+            default: a->noise_sd = b->noise_sd; break;
+            }
+            continue;
+        }
+        switch (i) {
+        case 0: differ = a->structure != b->structure; break;
+        case 1: differ = a->folds != b->folds; break;
+        case 2: differ = a->modules != b->modules; break;
+        case 3: differ = a->R != b->R; break;
+        case 4: differ = a->l != b->l; break;
+        case 5: differ = a->beta_deg != b->beta_deg; break;
+        case 6: differ = a->control != b->control; break;
+        case 7: differ = a->gravity != b->gravity; break;
+        default: differ = a->noise_sd != b->noise_sd; break;
+        }
+        if (differ) {
+            snprintf(det, sizeof det, "%s differs from an earlier file", mft__rd_keys[i]);
+            a->err_file = k;
+            return mft__rd_fail(a, b->key_line_[i], 0, "set-up key disagrees between files", det);
+        }
+    }
+    return MFT_OK;
+}
+
+MFT__DEF int mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *paths,
+                                const mft_cal_read_options *ro, void *alloc_ctx)
+{
+    mft_cal_data *part;
+    mft__rd_hash specs;
+    size_t nrow = 0, ntr = 0, nd = 0, off;
+    int k, c, rc = MFT_OK, nsp = 0;
+    unsigned aseen = 0;
+    double *dm;
+    int *im;
+    if (!d) return MFT_ERR_ARG;
+    mft__rd_reset(d, alloc_ctx);
+    if (nfiles < 1 || nfiles > 1000000 || !paths) {
+        snprintf(d->err_msg, sizeof d->err_msg, "nfiles must be in 1..1e6 and paths not NULL (nfiles %d)", nfiles);
         return MFT_ERR_ARG;
     }
-    buf = (char *)MFT_MALLOC((size_t)sz + 1, alloc_ctx);
-    if (!buf) { fclose(fp); return MFT_ERR_NOMEM; }
-    got = fread(buf, 1, (size_t)sz, fp);
-    fclose(fp);
-    rc = mft_cal_parse(d, buf, got, alloc_ctx);
-    MFT_FREE(buf, alloc_ctx);
-    return rc;
+    if (nfiles == 1) {
+        rc = mft_cal_load_ex(d, paths[0], ro, alloc_ctx);
+        if (rc) d->err_file = 0;
+        return rc;
+    }
+    part = (mft_cal_data *)MFT_MALLOC(sizeof(mft_cal_data) * (size_t)nfiles, alloc_ctx);
+    if (!part) { snprintf(d->err_msg, sizeof d->err_msg, "out of memory"); return MFT_ERR_NOMEM; }
+    memset(part, 0, sizeof(mft_cal_data) * (size_t)nfiles);
+    memset(&specs, 0, sizeof specs);
+    for (k = 0; k < nfiles; ++k) {
+        rc = mft_cal_load_ex(&part[k], paths[k], ro, alloc_ctx);
+        if (rc) {
+            d->err_line = part[k].err_line;
+            d->err_field = part[k].err_field;
+            memcpy(d->err_msg, part[k].err_msg, sizeof d->err_msg);
+            d->err_file = k;
+            break;
+        }
+    }
+    if (!rc) {
+        for (k = 0; k < nfiles && !rc; ++k) {
+            const mft_cal_data *b = &part[k];
+            rc = mft__rd_merge_keys(d, &aseen, b, k);
+            for (c = MFT_CAL_COL_T; c < MFT_CAL_COL_COUNT && !rc; ++c)
+                if (b->has[c] != part[0].has[c]) {
+                    char det[80];
+                    snprintf(det, sizeof det, "column %s %s", mft__rd_colnames[c],
+                             b->has[c] ? "is not in the first file" : "is missing (the first file has it)");
+                    d->err_file = k;
+                    rc = mft__rd_fail(d, b->header_line_, 0, "files hold different columns", det);
+                }
+            nrow += (size_t)b->n;
+            ntr += (size_t)b->ntrial;
+            if (nrow > 2147483000u) { d->err_file = k; rc = mft__rd_fail(d, 1, 0, "too many rows in all", NULL); }
+        }
+    }
+    if (rc) {
+        for (c = 0; c < nfiles; ++c) mft_cal_data_free(&part[c]);
+        MFT_FREE(part, alloc_ctx);
+        return mft__rd_failed(d, rc);
+    }
+    for (c = 0; c < MFT_CAL_COL_COUNT; ++c) {
+        for (k = 0; k < nfiles; ++k) d->has[c] |= part[k].has[c];
+        d->unit_factor[c] = part[0].unit_factor[c];
+        memcpy(d->colname[c], part[0].colname[c], sizeof d->colname[0]);
+    }
+    d->has[MFT_CAL_COL_SPECIMEN] = 1;
+    d->has[MFT_CAL_COL_TRIAL] = 1;
+    for (c = 0; c < MFT_CAL_COL_COUNT; ++c)
+        if (d->has[c]) nd += nrow;
+    /* specimen ids: column or key of the file, else its number 1..nfiles */
+    dm = (double *)MFT_MALLOC(sizeof(double) * (nd ? nd : 1), alloc_ctx);
+    im = (int *)MFT_MALLOC(sizeof(int) * (3 * ntr + 1 + ntr), alloc_ctx);
+    if (!dm || !im) {
+        if (dm) MFT_FREE(dm, alloc_ctx);
+        if (im) MFT_FREE(im, alloc_ctx);
+        for (k = 0; k < nfiles; ++k) mft_cal_data_free(&part[k]);
+        MFT_FREE(part, alloc_ctx);
+        snprintf(d->err_msg, sizeof d->err_msg, "out of memory");
+        return mft__rd_failed(d, MFT_ERR_NOMEM);
+    }
+    d->ntrial = (int)ntr;
+    d->n = (int)nrow;
+    d->trial_start = im;
+    d->trial_id = im + ntr + 1;
+    d->trial_spec = im + 2 * ntr + 1;
+    d->spec_id = im + 3 * ntr + 1;
+    off = 0;
+    for (c = 0; c < MFT_CAL_COL_COUNT; ++c) {
+        d->col[c] = NULL;
+        if (d->has[c]) { d->col[c] = dm + off; off += nrow; }
+    }
+    {
+        size_t row = 0, tr = 0;
+        for (k = 0; k < nfiles && !rc; ++k) {
+            const mft_cal_data *b = &part[k];
+            int t, r;
+            for (t = 0; t < b->ntrial && !rc; ++t) {
+                int sid = b->spec_source == MFT_CAL_SPEC_NONE ? k + 1 : b->spec_id[b->trial_spec[t]];
+                int si = mft__rd_hash_find(&specs, sid);
+                if (si < 0) {
+                    si = nsp;
+                    if ((rc = mft__rd_hash_put(&specs, sid, si, alloc_ctx))) break;
+                    d->spec_id[nsp++] = sid;
+                }
+                d->trial_start[tr] = (int)row + b->trial_start[t];
+                d->trial_id[tr] = b->trial_id[t];
+                d->trial_spec[tr] = si;
+                for (r = b->trial_start[t]; r < b->trial_start[t + 1]; ++r) {
+                    d->col[MFT_CAL_COL_TRIAL][row + (size_t)r] = b->trial_id[t];
+                    d->col[MFT_CAL_COL_SPECIMEN][row + (size_t)r] = sid;
+                }
+                ++tr;
+            }
+            for (c = MFT_CAL_COL_T; c < MFT_CAL_COL_COUNT; ++c)
+                if (d->has[c]) memcpy(d->col[c] + row, b->col[c], sizeof(double) * (size_t)b->n);
+            row += (size_t)b->n;
+            if (b->sep != ',') d->sep = b->sep;
+            d->decimal_comma |= b->decimal_comma;
+            d->nignored += b->nignored;
+            {
+                int j;
+                for (j = 0; j < b->nignored && j < MFT_CAL_MAX_IGNORED; ++j) {
+                    int at = d->nignored - b->nignored + j;
+                    if (at < MFT_CAL_MAX_IGNORED) memcpy(d->ignored[at], b->ignored[j], sizeof d->ignored[0]);
+                }
+            }
+        }
+        d->trial_start[ntr] = (int)nrow;
+    }
+    d->nspec = nsp;
+    d->mem_d = dm;
+    d->mem_i = im;
+    d->nfiles = nfiles;
+    d->spec_source = MFT_CAL_SPEC_FILE;
+    for (k = 0; k < nfiles; ++k) mft_cal_data_free(&part[k]);
+    MFT_FREE(part, alloc_ctx);
+    if (specs.kv) MFT_FREE(specs.kv, alloc_ctx);
+    if (rc) { snprintf(d->err_msg, sizeof d->err_msg, "out of memory"); return mft__rd_failed(d, rc); }
+    return MFT_OK;
 }
 
 /* ---- >>calibration-cft : the Circular Folded Tube forward model --------- */

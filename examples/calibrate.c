@@ -1,8 +1,11 @@
 /* calibrate.c - run the S10 calibration and the residual loop of mft.h on a
- * data file and print the report (issue 4).
+ * data file and print the report.
  *
  *   cc -std=c99 -O2 -I. examples/calibrate.c -o calibrate -lm
  *   ./calibrate DATA.csv [--json FILE] [--svg FILE]
+ *   ./calibrate SPEC1.csv SPEC2.csv ... [--columns t=Time,u=Extension,F=Load]
+ *               [--sign compression-positive]   (one file per specimen, a
+ *               machine's export: docs/CALIBRATION.md section 1)
  *   ./calibrate            (no file: generates out/demo.csv with a hidden effect
  *                           and calibrates it)
  *
@@ -217,6 +220,10 @@ int main(int argc, char **argv)
     size_t n;
     int i, rc, demo_mft = 0;
     const char *cft = NULL, *cft_helic = NULL;
+    const char *paths[256]; /* several data files (one per specimen) read as one set */
+    int npath = 0;
+    mft_cal_read_options ro;
+    memset(&ro, 0, sizeof ro);
     for (i = 1; i < argc; ++i) {
         double v[5];
         if (!strcmp(argv[i], "--json") && i + 1 < argc) json = argv[++i];
@@ -224,6 +231,8 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--cft") && i + 1 < argc) cft = argv[++i];
         else if (!strcmp(argv[i], "--cft-helic") && i + 1 < argc) cft_helic = argv[++i];
         else if (!strcmp(argv[i], "--demo-mft")) demo_mft = 1;
+        else if (!strcmp(argv[i], "--columns") && i + 1 < argc) ro.columns = argv[++i];
+        else if (!strcmp(argv[i], "--sign") && i + 1 < argc) ro.sign = argv[++i];
         else if (!strcmp(argv[i], "--circ") && i + 1 < argc && parse_list(argv[i + 1], v, 5) == 5) {
             double b[2] = {v[3], v[4]};
             ++i;
@@ -232,11 +241,13 @@ int main(int argc, char **argv)
             ++i;
             if (mft_law_linear(&opt.mft_helic, v[0])) { fprintf(stderr, "calibrate: --helic: invalid law\n"); return 2; }
         } else if (argv[i][0] == '-') {
-            fprintf(stderr, "usage: calibrate [DATA.csv] [--json FILE] [--svg FILE]\n"
+            fprintf(stderr, "usage: calibrate [DATA.csv ...] [--json FILE] [--svg FILE]\n"
+                            "                 [--columns t=Time,u=Extension,F=Load] [--sign compression-positive]\n"
                             "                 [--cft CFT.csv] [--cft-helic HCFT.csv] [--circ k1,k2,k3,l1,l2] [--helic K]\n"
                             "       calibrate --demo-mft [--json FILE] [--svg FILE]\n");
             return 2;
-        } else path = argv[i];
+        } else if (npath < (int)(sizeof paths / sizeof paths[0])) path = paths[npath++] = argv[i];
+        else { fprintf(stderr, "calibrate: more than %d data files\n", (int)(sizeof paths / sizeof paths[0])); return 2; }
     }
     if (demo_mft) {
         gen_config c = gen_default(), m = gen_default();
@@ -283,10 +294,13 @@ int main(int argc, char **argv)
         free(truth);
         path = "out/demo.csv";
     }
-    rc = mft_cal_load(&d, path, NULL);
+    if (npath == 0) paths[npath++] = path;
+    rc = mft_cal_load_files(&d, npath, paths, &ro, NULL);
     if (rc) {
-        if (rc == MFT_ERR_PARSE) fprintf(stderr, "%s:%d: %s\n", path, d.err_line, d.err_msg);
-        else fprintf(stderr, "%s: %s %s\n", path, mft_result_string(rc), d.err_msg);
+        const char *bad = d.err_file >= 0 && d.err_file < npath ? paths[d.err_file] : "calibrate";
+        if (rc == MFT_ERR_PARSE && d.err_field > 0) fprintf(stderr, "%s:%d: field %d: %s\n", bad, d.err_line, d.err_field, d.err_msg);
+        else if (rc == MFT_ERR_PARSE) fprintf(stderr, "%s:%d: %s\n", bad, d.err_line, d.err_msg);
+        else fprintf(stderr, "%s: %s\n", bad, d.err_msg[0] ? d.err_msg : mft_result_string(rc));
         return 1;
     }
     if (d.structure == 1 && !cft && opt.mft_circ.nseg == 0)
