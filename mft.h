@@ -758,6 +758,7 @@ typedef struct mft_cal_data {
                                              stored value                */
     int    key_line_[16];      /* private: line of each set-up key         */
     int    header_line_;       /* private: line of the header              */
+    int    sign_key_;          /* private: file's "sign:" key, -1 compression positive */
 } mft_cal_data;
 
 /* Where the specimen numbers came from. */
@@ -4634,7 +4635,7 @@ static const char *mft__rd_unit_list(int kind)
 static int mft__rd_alias(const char *s, const char *e)
 {
     static const char *const al[] = {
-        "trial", "trial_id", "trial_no", "test_no", "run", NULL,
+        "trial", "trial_id", "trial_no", "test_no", "run", "cycle", NULL,
         "specimen", "specimen_id", "specimen_no", "sample", "sample_id", "sample_no", NULL,
         "t", "time", "time_s", "test_time", "elapsed_time", NULL,
         "F", "force", "load", "standard_force", "force_n", "load_n", "f_n", NULL,
@@ -4671,6 +4672,7 @@ static void mft__rd_name_unit(const char *s, const char *e, const char **ne, con
 typedef struct mft__rd_opts {
     const char *cs[MFT_CAL_COL_COUNT], *ce[MFT_CAL_COL_COUNT]; /* --columns names */
     double sign[MFT_CAL_COL_COUNT];
+    int sign_set;              /* the sign option was given: it wins over a "sign:" key */
 } mft__rd_opts;
 
 static int mft__rd_target(const char *s, const char *e)
@@ -4719,6 +4721,7 @@ static int mft__rd_opts_parse(mft_cal_data *d, const mft_cal_read_options *ro, m
     }
     if (ro->sign) {
         const char *p = ro->sign, *q = p + strlen(p);
+        o->sign_set = 1;
         if (mft__rd_eq(p, q, "compression-positive", 1) || mft__rd_eq(p, q, "compression", 1)) {
             o->sign[MFT_CAL_COL_F] = o->sign[MFT_CAL_COL_U] = -1.0;
             return MFT_OK;
@@ -4746,10 +4749,10 @@ static int mft__rd_opts_parse(mft_cal_data *d, const mft_cal_read_options *ro, m
 }
 
 /* ---- set-up keys ---- */
-#define MFT__RD_NKEY 11
+#define MFT__RD_NKEY 13
 static const char *const mft__rd_keys[MFT__RD_NKEY] = {
     "structure", "folds", "modules", "R", "l", "beta_deg", "control", "gravity", "noise_sd", "specimen",
-    "radius"};
+    "sign", "radius", "orientation"};
 
 /* value text [vs, ve) = number and optional unit; kind as mft__rd_unit */
 static int mft__rd_key_num(const char *vs, const char *ve, int kind, double *x, int *bad_unit)
@@ -4787,7 +4790,8 @@ static int mft__rd_key(mft_cal_data *d, int line, const char *p, const char *q, 
     if (ks == ke) return MFT_OK;
     for (i = 0; i < MFT__RD_NKEY; ++i)
         if (mft__rd_eq(ks, ke, mft__rd_keys[i], 1)) idx = i;
-    if (idx == 10) idx = 3;
+    if (idx == 11) idx = 3;      /* radius */
+    if (idx == 12) idx = 7;      /* orientation */
     if (idx < 0) {
         if (d->nignored < MFT_CAL_MAX_IGNORED)
             mft__rd_copy_clean(d->ignored[d->nignored], sizeof d->ignored[0], ks, ve);
@@ -4850,11 +4854,27 @@ static int mft__rd_key(mft_cal_data *d, int line, const char *p, const char *q, 
             return mft__rd_fail(d, line, 0, "gravity must be none, free_end_down, free_end_up or horizontal", NULL);
         d->gravity = i;
         break;
-    default: /* specimen */
-        if (!mft__rd_key_num(vs, ve, -1, &x, &bu) || x != floor(x) || fabs(x) > 1e9)
-            return mft__rd_fail(d, line, 0, "must be an integer", det);
+    case 9: /* specimen: an integer, or a label ending in one ("CFT-3") */
+        {
+            const char *a = vs;
+            while (a < ve && ((*a >= 'A' && *a <= 'Z') || (*a >= 'a' && *a <= 'z') || *a == '-' ||
+                              *a == '_' || *a == ' ' || *a == '#'))
+                ++a;
+            if (a > vs && a < ve && a[-1] == '-') --a; /* "CFT-3" is specimen 3, not -3 */
+            if (a > vs && a < ve && *a == '-') ++a;
+            if (!mft__rd_key_num(a, ve, -1, &x, &bu) || x != floor(x) || fabs(x) > 1e9)
+                return mft__rd_fail(d, line, 0, "must be an integer (or a label ending in one, e.g. CFT-3)", det);
+        }
         *spec_key = (int)x;
         *has_spec_key = 1;
+        break;
+    default: /* sign convention of the file */
+        if (mft__rd_eq(vs, ve, "compression positive", 1) || mft__rd_eq(vs, ve, "compression_positive", 1))
+            d->sign_key_ = -1;
+        else if (mft__rd_eq(vs, ve, "tension positive", 1) || mft__rd_eq(vs, ve, "tension_positive", 1))
+            d->sign_key_ = 1;
+        else
+            return mft__rd_fail(d, line, 0, "sign must be tension positive or compression positive", NULL);
         break;
     }
     return MFT_OK;
@@ -5229,6 +5249,8 @@ static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mf
             }
             if (d->n == 0) { /* factors fixed by the header and units row */
                 for (c = 0; c < MFT_CAL_COL_COUNT; ++c) fac[c] = o->sign[c];
+                if (!o->sign_set && d->sign_key_ < 0) /* the file's own "sign:" key */
+                    fac[MFT_CAL_COL_F] = fac[MFT_CAL_COL_U] = -1.0;
                 for (i = 0; i < (size_t)ncols; ++i)
                     if (colmap[i] >= 0) fac[colmap[i]] *= hunit[i];
                 for (c = 0; c < MFT_CAL_COL_COUNT; ++c) { /* powers of ten go into the reader */

@@ -5,6 +5,7 @@
  * export formats. Every file is written by this test.
  */
 #include "mft.h"
+#include "examples/gen_data.h"
 #include "tests/mft_test.h"
 #include <locale.h>
 #include <time.h>
@@ -161,6 +162,24 @@ static void test_formats(void)
     rc = load_str(&d, "# beta_deg: 60 deg\nF,u\n0,0\n", NULL);
     EXPECT_EQ_INT(rc, MFT_OK);
     if (rc == MFT_OK) { EXPECT_NEAR(d.beta_deg, 60.0, 1e-12); mft_cal_data_free(&d); }
+    /* a file that declares its sign convention, a specimen label, Orientation, Cycle */
+    {
+        const char *txt = "Specimen: CFT-3\nOrientation: free_end_up\nSign: compression positive\n"
+                          "\"Cycle\",\"Time\",\"Extension\",\"Load\"\n1,0.1,0.5,2\n2,0.1,0.25,1\n";
+        mft_cal_read_options ro;
+        rc = load_str(&d, txt, NULL);
+        EXPECT_EQ_INT(rc, MFT_OK);
+        if (rc == MFT_OK) {
+            EXPECT_TRUE(d.spec_id[0] == 3 && d.gravity == MFT_CAL_GRAVITY_FREE_END_UP && d.ntrial == 2);
+            EXPECT_TRUE(d.col[MFT_CAL_COL_U][0] == -0.5 && d.col[MFT_CAL_COL_F][1] == -1.0);
+            mft_cal_data_free(&d);
+        }
+        memset(&ro, 0, sizeof ro);
+        ro.sign = "F=1"; /* the option wins over the file's key */
+        rc = load_str(&d, txt, &ro);
+        EXPECT_EQ_INT(rc, MFT_OK);
+        if (rc == MFT_OK) { EXPECT_TRUE(d.col[MFT_CAL_COL_U][0] == 0.5 && d.col[MFT_CAL_COL_F][0] == 2.0); mft_cal_data_free(&d); }
+    }
     /* displacement control loads */
     rc = load_str(&d, "# structure: cft\n# folds: 3\n# R: 2 mm\n# control: displacement\n"
                       "trial,specimen,t,u,F\n1,1,0.1,0.0,0.0\n1,1,0.2,-0.1,-0.02\n", NULL);
@@ -292,6 +311,69 @@ static void test_machine_split(void)
     if (rc2 == MFT_OK) mft_cal_data_free(&b);
 }
 
+/* 2c. the generator's machine exports (examples/gen_data.h) read back: the
+ * same numbers as its plain CSV, for several draws of the protocol family,
+ * separators, decimal commas, sign conventions and one file per trial */
+static void test_generator_exports(void)
+{
+    int seed, total = 0, same_all = 0;
+    for (seed = 1; seed <= 6; ++seed) {
+        gen_family fam = gen_family_default();
+        gen_protocol p;
+        gen_dataset gd;
+        gen_export_opts eo;
+        gen_str csv = {NULL, 0, 0};
+        mft_cal_data a, b;
+        const char *paths[64];
+        int sp, k, nf = 0, rc1, rc2, i, same = 0;
+        if (gen_draw(&p, (unsigned long long)seed, &fam) || gen_run(&p, &fam, &gd)) { EXPECT_TRUE(0); continue; }
+        memset(&eo, 0, sizeof eo);
+        eo.sep = seed % 3 == 0 ? ',' : seed % 3 == 1 ? ';' : '\t';
+        eo.decimal_comma = eo.sep != ',' && seed % 2 == 0;
+        eo.compression_positive = seed >= 4;
+        gen_write_csv(&p, &gd, &csv);
+        for (sp = 0; sp < p.nspec && nf < 60; ++sp) {
+            int ntr = 0, tr;
+            for (tr = 0; tr < p.ntrial; ++tr) ntr += p.plan[tr].specimen == sp;
+            for (k = seed == 5 ? 1 : 0; k <= (seed == 5 ? ntr : 0) && nf < 60; ++k) { /* seed 5: one file per trial */
+                gen_str ex = {NULL, 0, 0};
+                char name[32];
+                eo.trial = k;
+                if (gen_write_export(&p, &gd, sp, &eo, &ex)) { EXPECT_TRUE(0); break; }
+                snprintf(name, sizeof name, "gen_%d_%d.txt", sp, k);
+                snprintf(pathbuf[7], sizeof pathbuf[7], "%s/%s", tmpdir, name);
+                write_text(pathbuf[7], ex.s, ex.len);
+                paths[nf] = (const char *)malloc(strlen(pathbuf[7]) + 1);
+                if (paths[nf]) { strcpy((char *)paths[nf], pathbuf[7]); ++nf; }
+                free(ex.s);
+            }
+        }
+        rc1 = mft_cal_parse(&a, csv.s, csv.len, NULL);
+        rc2 = mft_cal_load_files(&b, nf, paths, NULL, NULL);
+        EXPECT_EQ_INT(rc1, MFT_OK);
+        EXPECT_EQ_INT(rc2, MFT_OK);
+        if (rc2) printf("  generator seed %d: file %d line %d field %d: %s\n", seed, b.err_file, b.err_line, b.err_field, b.err_msg);
+        if (rc1 == MFT_OK && rc2 == MFT_OK) {
+            EXPECT_TRUE(a.n == b.n && a.ntrial == b.ntrial && a.nspec == b.nspec && a.R == b.R && a.folds == b.folds &&
+                        a.gravity == b.gravity && a.control == b.control);
+            for (i = 0; i < a.n && a.n == b.n; ++i)
+                same += a.col[MFT_CAL_COL_F][i] == b.col[MFT_CAL_COL_F][i] && a.col[MFT_CAL_COL_U][i] == b.col[MFT_CAL_COL_U][i] &&
+                        a.col[MFT_CAL_COL_T][i] == b.col[MFT_CAL_COL_T][i];
+            EXPECT_EQ_INT(same, a.n);
+            for (i = 0; i < a.ntrial && a.ntrial == b.ntrial; ++i)
+                EXPECT_TRUE(a.trial_start[i] == b.trial_start[i] && a.spec_id[a.trial_spec[i]] == b.spec_id[b.trial_spec[i]]);
+            total += a.n;
+            same_all += same;
+        }
+        if (rc1 == MFT_OK) mft_cal_data_free(&a);
+        if (rc2 == MFT_OK) mft_cal_data_free(&b);
+        for (i = 0; i < nf; ++i) free((void *)paths[i]);
+        free(csv.s);
+        gen_dataset_free(&gd);
+    }
+    printf("  generator exports: %d of %d rows identical to the plain CSV\n", same_all, total);
+}
+
 /* 3. every bad input: its code, line, field and what the message names */
 static void test_rejections(void)
 {
@@ -328,6 +410,9 @@ static void test_rejections(void)
         {"trial,F,u\n1.5,0,0\n", NULL, MFT_ERR_PARSE, 2, 1, "integer", "column trial"},
         {"# control: sideways\nF,u\n0,0\n", NULL, MFT_ERR_PARSE, 1, 0, "control", "force or displacement"},
         {"# specimen: 2.5\nF,u\n0,0\n", NULL, MFT_ERR_PARSE, 1, 0, "integer", "specimen"},
+        {"Specimen: CFT\nF,u\n0,0\n", NULL, MFT_ERR_PARSE, 1, 0, "integer", "Specimen"},
+        {"Sign: sideways\nF,u\n0,0\n", NULL, MFT_ERR_PARSE, 1, 0, "sign must be", "compression positive"},
+        {"F,u\n", "u=A", MFT_ERR_PARSE, 1, 0, "header must name", "F,u"},
     };
     int i, n = (int)(sizeof bad / sizeof bad[0]);
     for (i = 0; i < n; ++i) {
@@ -588,6 +673,7 @@ int main(void)
     test_formats();
     test_files();
     test_machine_split();
+    test_generator_exports();
     test_rejections();
     test_numbers();
     test_many_trials();
