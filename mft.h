@@ -4394,14 +4394,51 @@ static int mft__rd_eq(const char *s, const char *e, const char *word, int ci)
     return 1;
 }
 
+/* double-double helpers (error-free transformations; no fma needed) */
+static void mft__rd_dd_split(double a, double *hi, double *lo)
+{
+    double t = 134217729.0 * a; /* 2^27 + 1 */
+    *hi = t - (t - a);
+    *lo = a - *hi;
+}
+
+static void mft__rd_two_prod(double a, double b, double *p, double *e)
+{
+    double ah, al, bh, bl;
+    *p = a * b;
+    mft__rd_dd_split(a, &ah, &al);
+    mft__rd_dd_split(b, &bh, &bl);
+    *e = ((ah * bh - *p) + ah * bl + al * bh) + al * bl;
+}
+
+static void mft__rd_dd_mul(double ah, double al, double bh, double bl, double *rh, double *rl)
+{
+    double p, e, s;
+    mft__rd_two_prod(ah, bh, &p, &e);
+    e += ah * bl + al * bh;
+    s = p + e;
+    *rl = e - (s - p);
+    *rh = s;
+}
+
+static void mft__rd_dd_sub(double ah, double al, double bh, double bl, double *rh, double *rl)
+{
+    double s = ah - bh, bb = s - ah, e = (ah - (s - bb)) + (-bh - bb), t;
+    e += al - bl;
+    t = s + e;
+    *rl = e - (t - s);
+    *rh = t;
+}
+
 /* C-locale number: [+-] digits [mark digits] [(e|E) [+-] digits], mark '.'
  * or, when allow_comma, ','. Reads from s, stops at e or the first char
  * that cannot continue the number (*end). Returns 0 or a reason:
  * 1 not a number, 2 hex, 3 inf/nan, 4 out of range, 5 both marks.
  * *mark receives the decimal mark used ('.', ',' or 0); the value is
- * multiplied by 10^shift before rounding (units such as kN, mm). Exact (correctly
- * rounded) for up to 15 significant digits and |exponent| <= 22, within
- * two units in the last place otherwise. */
+ * multiplied by 10^shift before rounding (units such as kN, mm). Correctly
+ * rounded for up to 15 significant digits and |exponent| <= 22 (one
+ * operation on exact doubles); otherwise computed in double-double and
+ * rounded once (correct except within about 2^-100 of a halfway case). */
 static int mft__rd_number(const char *s, const char *e, int allow_comma, int shift, double *v,
                           const char **end, int *mark)
 {
@@ -4449,12 +4486,35 @@ static int mft__rd_number(const char *s, const char *e, int allow_comma, int shi
     else if (ex < -360) x = 0.0;
     else if (m <= 9007199254740992ULL && ex >= -22 && ex <= 22) /* exact operands: one rounding */
         x = ex >= 0 ? (double)m * p10[ex] : (double)m / p10[-ex];
-    else { /* extended precision where the platform has it (m is exact in 64 bits) */
-        long double y = (long double)m, p = 1.0L, b = 10.0L;
+    else if (ex > 290 || ex < -290) { /* far outside any measured value: plain scaling */
         long k = ex >= 0 ? ex : -ex;
-        while (k) { if (k & 1) p *= b; b *= b; k >>= 1; }
-        y = ex >= 0 ? y * p : y / p;
-        x = (double)y;
+        x = (double)m;
+        while (k > 22) { x = ex > 0 ? x * 1e22 : x / 1e22; k -= 22; }
+        x = ex > 0 ? x * p10[k] : x / p10[k];
+        if (!mft__finite(x)) return 4;
+    } else { /* double-double (about 106 bits): m exact, 10^|ex| to 2^-100, one final rounding */
+        double mh = (double)m, ml, ph = 1.0, pl = 0.0, q1, q2, q3, rh, rl;
+        long k = ex >= 0 ? ex : -ex;
+        ml = (unsigned long long)mh <= m ? (double)(m - (unsigned long long)mh)
+                             : -(double)((unsigned long long)mh - m);
+        while (k > 0) {
+            int j = k > 22 ? 22 : (int)k;
+            mft__rd_dd_mul(ph, pl, p10[j], 0.0, &ph, &pl);
+            k -= j;
+        }
+        if (ex >= 0) {
+            mft__rd_dd_mul(mh, ml, ph, pl, &rh, &rl);
+            x = rh;
+        } else { /* long division: three quotient digits of about 53 bits */
+            q1 = mh / ph;
+            mft__rd_dd_mul(ph, pl, q1, 0.0, &rh, &rl);
+            mft__rd_dd_sub(mh, ml, rh, rl, &rh, &rl);
+            q2 = rh / ph;
+            mft__rd_dd_mul(ph, pl, q2, 0.0, &q3, &pl);
+            mft__rd_dd_sub(rh, rl, q3, pl, &rh, &rl);
+            q3 = rh / ph;
+            x = q1 + (q2 + q3);
+        }
         if (!mft__finite(x)) return 4;
     }
     *v = neg ? -x : x;

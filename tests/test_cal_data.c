@@ -467,7 +467,7 @@ static void test_numbers(void)
         char text[128];
         r ^= r << 13; r ^= r >> 7; r ^= r << 17;
         m = (double)(r >> 11) / 9007199254740992.0;
-        e = (int)((r >> 3) % 13) - 6;
+        e = i % 4 == 3 ? (int)((r >> 3) % 49) - 40 : (int)((r >> 3) % 13) - 6; /* |x| < 1e9: the column limit */
         x = (m - 0.5) * pow(10.0, e);
         snprintf(buf, sizeof buf, i % 2 ? "%.17g" : "%.6g", x);
         if (i % 2 == 0) x = atof(buf); /* short decimal text: must be exact */
@@ -480,9 +480,9 @@ static void test_numbers(void)
         if (fabs(y - x) <= 2.3e-16 * fabs(x)) ++within;
         else if (within + 5 > i) printf("  number %s read as %.17g\n", buf, y);
     }
-    printf("  numbers: %d of %d exact, %d within 1 ulp-ish\n", exact, n, within);
+    printf("  numbers: %d of %d read back exactly (%d within 1 ulp)\n", exact, n, within);
     EXPECT_EQ_INT(within, n);
-    EXPECT_TRUE(exact >= n / 2 + n / 4); /* every short one and most long ones */
+    EXPECT_EQ_INT(exact, n); /* correctly rounded: every %.17g text is the double it came from */
 }
 
 /* 5. 10^5 one-row trials (linear time: no timed assertion) */
