@@ -843,8 +843,8 @@ MFTDEF int  mft_cal_parse(mft_cal_data *d, const char *text, size_t len, void *a
  * gives MFT_ERR_ARG with err_msg naming it). */
 MFTDEF int  mft_cal_parse_ex(mft_cal_data *d, const char *text, size_t len,
                              const mft_cal_read_options *ro, void *alloc_ctx);
-/* Read and parse a file (MFT_ERR_ARG with err_msg set if it cannot be read:
- * missing, a directory, unreadable). */
+/* Read and parse a file (MFT_ERR_IO with err_msg set if it cannot be read:
+ * missing, a directory, unreadable; MFT_ERR_ARG for a NULL argument). */
 MFTDEF int  mft_cal_load(mft_cal_data *d, const char *path, void *alloc_ctx);
 MFTDEF int  mft_cal_load_ex(mft_cal_data *d, const char *path, const mft_cal_read_options *ro,
                             void *alloc_ctx);
@@ -5923,7 +5923,7 @@ static int mft__rd_slurp(mft_cal_data *d, const char *path, char **out, size_t *
     if (!fp) {
         snprintf(d->err_msg, sizeof d->err_msg, "cannot open %.100s: %s", path,
                  errno ? strerror(errno) : "unknown error");
-        return MFT_ERR_ARG;
+        return MFT_ERR_IO;
     }
     for (;;) {
         size_t got;
@@ -5934,7 +5934,7 @@ static int mft__rd_slurp(mft_cal_data *d, const char *path, char **out, size_t *
             if (ferror(fp)) {
                 snprintf(d->err_msg, sizeof d->err_msg, "cannot read %.100s: %s", path,
                          errno == EISDIR ? "is a directory" : errno ? strerror(errno) : "read error");
-                rc = MFT_ERR_ARG;
+                rc = MFT_ERR_IO;
             }
             break;
         }

@@ -249,7 +249,7 @@ static void test_files(void)
         /* a missing file */
         p3[1] = tpath(5, "does_not_exist.csv");
         rc = mft_cal_load_files(&d, 3, p3, NULL, NULL);
-        EXPECT_EQ_INT(rc, MFT_ERR_ARG);
+        EXPECT_EQ_INT(rc, MFT_ERR_IO);
         EXPECT_TRUE(d.err_file == 1 && has_sub(d.err_msg, "does_not_exist.csv"));
         rc = mft_cal_load_files(&d, 0, p3, NULL, NULL);
         EXPECT_EQ_INT(rc, MFT_ERR_ARG);
@@ -440,11 +440,11 @@ static void test_rejections(void)
     {
         mft_cal_data d;
         int rc = mft_cal_load(&d, tmpdir, NULL);
-        EXPECT_EQ_INT(rc, MFT_ERR_ARG);
+        EXPECT_EQ_INT(rc, MFT_ERR_IO);
         EXPECT_TRUE(has_sub(d.err_msg, "directory"));
         printf("  directory: %s\n", d.err_msg);
         rc = mft_cal_load(&d, tpath(6, "missing.csv"), NULL);
-        EXPECT_EQ_INT(rc, MFT_ERR_ARG);
+        EXPECT_EQ_INT(rc, MFT_ERR_IO);
         EXPECT_TRUE(has_sub(d.err_msg, "cannot open") && has_sub(d.err_msg, "missing.csv"));
         rc = mft_cal_load(&d, NULL, NULL);
         EXPECT_EQ_INT(rc, MFT_ERR_ARG);
