@@ -1,56 +1,80 @@
-/* calib_sweep.c - detection rates of the calibration loop over generator
- * seeds: for every hidden effect (the seven candidates, none, and two
- * outside the list) run gen_data + mft_cal_run for N seeds and count how
- * often the loop names the hidden effect first, how often it adds
- * anything to clean data, and how often an outside effect is reported
- * unexplained.
+/* calib_sweep.c - detection rates of the calibration loop on data drawn
+ * from the whole protocol family of examples/gen_data.h: for each control
+ * mode and each hidden effect (the seven library candidates, clean data,
+ * and three effects outside the library: a load-cell drift, a temperature
+ * cycle, open-branch stiffening) run N seeds, score every run with
+ * examples/cal_score.h and print
+ *   - per effect and control mode: how often the effect is named (library
+ *     effects), nothing is added (clean), or "unexplained" is reported
+ *     (outside effects); the held-out rms_after / noise (mean, worst); the
+ *     share of runs whose law lies within 3 reported SD;
+ *   - false positives on clean data: runs that added an effect or called
+ *     clean data unexplained.
  *
  *   cc -std=c99 -O2 -I. examples/calib_sweep.c -o calib_sweep -lm
- *   ./calib_sweep [N=5] [specimens=3] [force step dF=0.06]
+ *   ./calib_sweep [N=4] [first seed=1] [-v]
+ *
+ * -v prints one line per run. The family is the default one narrowed to
+ * 2-4 specimens, 1-3 trials each and at most 4000 samples per file, so one
+ * run takes seconds.
  */
 #define MFT_IMPLEMENTATION
-#define GEN_DATA_NO_MAIN
-#include "gen_data.c"
-#include <time.h>
+#include "mft.h"
+#include "cal_score.h"
 
 int main(int argc, char **argv)
 {
-    static const char *const cases[10] = {"damping", "friction", "gravity", "rest_offset", "compliance",
-                                          "creep", "sensor_offset", "none", "stiffening", "periodic"};
-    int N = argc > 1 ? atoi(argv[1]) : 5, J = argc > 2 ? atoi(argv[2]) : 3, k, s;
-    double dF = argc > 3 ? atof(argv[3]) : 0.06;
-    printf("%-14s %5s %7s %7s %9s %9s %9s %6s\n", "hidden", "runs", "right", "unexpl", "before", "after/sd",
-           "worst", "s/run");
-    for (k = 0; k < 10; ++k) {
-        int right = 0, unexpl = 0;
-        double sb = 0, sa = 0, worst = 0, secs = 0;
-        for (s = 0; s < N; ++s) {
-            gen_config c = gen_default();
-            char *csv, *truth;
-            mft_cal_data d;
-            mft_cal_report rep;
-            clock_t t0 = clock();
-            c.effect = cases[k];
-            c.specimens = J;
-            c.dF = dF;
-            c.seed = 1000 + 17 * (unsigned long long)s + (unsigned long long)k;
-            if (gen_make(&c, &csv, &truth) || mft_cal_parse(&d, csv, strlen(csv), NULL)) return 1;
-            free(csv);
-            free(truth);
-            if (mft_cal_run(&d, NULL, &rep) != MFT_OK) { printf("run failed: %s\n", rep.message); return 1; }
-            mft_cal_data_free(&d);
-            secs += (double)(clock() - t0) / CLOCKS_PER_SEC;
-            if (k < 7) right += rep.n_added >= 1 && rep.effects_added[0] == k;
-            else if (k == 7) right += rep.n_added == 0;
-            unexpl += rep.unexplained;
-            sb += rep.rms_before / c.noise_sd;
-            sa += rep.rms_after / c.noise_sd;
-            if (rep.rms_after / c.noise_sd > worst) worst = rep.rms_after / c.noise_sd;
+    int N = argc > 1 ? atoi(argv[1]) : 4, verbose = 0, ctrl, e, s, i;
+    unsigned long long seed0 = argc > 2 ? strtoull(argv[2], NULL, 10) : 1;
+    int cnt[2][GEN_FX_COUNT], ok[2][GEN_FX_COUNT], failed[2][GEN_FX_COUNT], lawok[2][GEN_FX_COUNT], rmsok[2][GEN_FX_COUNT];
+    double rsum[2][GEN_FX_COUNT], rmax[2][GEN_FX_COUNT], secs = 0.0;
+    int fp_added[2] = {0, 0}, fp_unexpl[2] = {0, 0};
+    for (i = 1; i < argc; ++i) if (!strcmp(argv[i], "-v")) verbose = 1;
+    if (N < 1) N = 1;
+    memset(cnt, 0, sizeof cnt); memset(ok, 0, sizeof ok); memset(failed, 0, sizeof failed);
+    memset(lawok, 0, sizeof lawok); memset(rmsok, 0, sizeof rmsok); memset(rsum, 0, sizeof rsum); memset(rmax, 0, sizeof rmax);
+    for (ctrl = 0; ctrl < 2; ++ctrl)
+        for (e = 0; e < GEN_FX_COUNT; ++e)
+            for (s = 0; s < N; ++s) {
+                gen_family fam = gen_family_default();
+                gen_protocol p;
+                gen_dataset d;
+                cal_score sc;
+                char line[400];
+                unsigned long long seed = seed0 + (unsigned long long)(100000 * ctrl + 1000 * e + s);
+                fam.control = ctrl;
+                fam.effect = e;
+                fam.spec_min = 2; fam.spec_max = 4;
+                fam.tps_min = 1; fam.tps_max = 3;
+                fam.max_samples = 4000;
+                if (gen_draw(&p, seed, &fam) || gen_run(&p, &fam, &d)) { --s; ++seed0; continue; } /* redraw */
+                cal_score_case(&p, &d, NULL, &sc, NULL);
+                gen_dataset_free(&d);
+                secs += sc.secs;
+                cnt[ctrl][e]++;
+                if (!sc.ran) failed[ctrl][e]++;
+                if (sc.pass) ok[ctrl][e]++;
+                if (sc.ran && sc.law_ok) lawok[ctrl][e]++;
+                if (sc.ran && sc.rms_ok) rmsok[ctrl][e]++;
+                if (sc.ran) { rsum[ctrl][e] += sc.ratio; if (sc.ratio > rmax[ctrl][e]) rmax[ctrl][e] = sc.ratio; }
+                if (e == GEN_FX_NONE && sc.ran) { fp_added[ctrl] += sc.n_added > 0; fp_unexpl[ctrl] += sc.unexplained; }
+                if (verbose) { cal_score_line(&p, &sc, line, sizeof line); printf("%s\n", line); fflush(stdout); }
+            }
+    printf("\n%-13s %-6s %4s %6s %6s %8s %8s %6s %6s\n", "hidden", "ctrl", "runs", "right", "failed", "rms/sd", "worst", "rms_ok", "law_ok");
+    for (ctrl = 0; ctrl < 2; ++ctrl)
+        for (e = 0; e < GEN_FX_COUNT; ++e) {
+            int ran = cnt[ctrl][e] - failed[ctrl][e];
+            printf("%-13s %-6s %4d %6d %6d %8.2f %8.2f %6d %6d\n", gen_fx_names[e], ctrl ? "disp" : "force", cnt[ctrl][e],
+                   ok[ctrl][e], failed[ctrl][e], ran ? rsum[ctrl][e] / ran : 0.0, rmax[ctrl][e], rmsok[ctrl][e], lawok[ctrl][e]);
         }
-        printf("%-14s %5d %7d %7d %8.2fx %8.2fx %8.2fx %6.1f\n", cases[k], N, right, unexpl, sb / N, sa / N, worst, secs / N);
-        fflush(stdout);
-    }
-    printf("right: hidden effect named first (none: no effect added; outside effects: n/a)\n"
-           "before/after: mean held-out RMS over runs in units of the generator noise SD; worst: largest after\n");
+    printf("\nright: library effect named (or tied with one named) with rms_after <= 1.2 noise and law within 3 SD;\n"
+           "       none: nothing added, nothing unexplained, same rms and law criteria; drift/temperature/stiffening:\n"
+           "       reported unexplained. failed: mft_cal_run refused the file. rms/sd: mean held-out rms_after over\n"
+           "       the true noise SD of the measured channel (runs that ran).\n");
+    for (ctrl = 0; ctrl < 2; ++ctrl)
+        printf("false positives on clean data (%s control): %d of %d runs added an effect, %d called it unexplained\n",
+               ctrl ? "displacement" : "force", fp_added[ctrl], cnt[ctrl][GEN_FX_NONE] - failed[ctrl][GEN_FX_NONE],
+               fp_unexpl[ctrl]);
+    printf("CPU %.1f s in the loop\n", secs);
     return 0;
 }

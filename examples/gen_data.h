@@ -439,6 +439,8 @@ typedef struct gen_trial_plan {
     int nwp;
     double wt[GEN_MAX_WP], wv[GEN_MAX_WP];
     double t_session;          /* session clock at the trial start [s]        */
+    double dt_grid;            /* sample interval: stepwise levels change just
+                                  after a sample                              */
 } gen_trial_plan;
 
 /* Everything drawn for one file (or one set of per-specimen files). */
@@ -508,6 +510,7 @@ typedef struct gen_chain {
     double q[GEN_MAX_FOLDS][5];
     double g[GEN_MAX_FOLDS];   /* extra load on fold i from the rings below it [N] */
     double Lc, kq, c, Ff, w0, kv, tau, eta;
+    int instant;
     double w[GEN_MAX_FOLDS], Q[GEN_MAX_FOLDS];
 } gen_chain;
 
@@ -525,32 +528,30 @@ GEN_UNUSED static double gen_phi(const gen_chain *ch, int i, double w, double s,
  * opening and creep force; returns dw/dP (0 when stuck or in contact). */
 GEN_UNUSED static double gen_fold_step(gen_chain *ch, int i, double P, double dt, double s, double *w_out, double *Q_out)
 {
-    double wk = ch->w[i], ex = ch->kv > 0.0 ? exp(-dt / ch->tau) : 0.0;
-    double Ac = ch->kv > 0.0 ? ch->Lc * ch->kv * ch->tau / dt * (1.0 - ex) : 0.0;
+    /* instant: a relaxation at frozen time (the creep arm acts as a spring) */
+    double wk = ch->w[i], ex = ch->kv > 0.0 ? (ch->instant ? 1.0 : exp(-dt / ch->tau)) : 0.0;
+    double Ac = ch->kv > 0.0 ? (ch->instant ? ch->Lc * ch->kv : ch->Lc * ch->kv * ch->tau / dt * (1.0 - ex)) : 0.0;
     double Bq = ch->kv > 0.0 ? ch->Q[i] * ex : 0.0;
-    double A = (ch->c + ch->eta) / dt + Ac, k, g0, target, lo, hi, w, step, dwdP = 0.0;
+    double A = ((ch->instant ? 0.0 : ch->c) + ch->eta) / dt + Ac, k, g0, target, lo, hi, w, step, dwdP = 0.0;
     int it;
     g0 = gen_phi(ch, i, wk, s, &k) + Bq - P;
     if (g0 < -ch->Ff) target = P - ch->Ff;
     else if (g0 > ch->Ff) target = P + ch->Ff;
     else { *w_out = wk; *Q_out = Bq; return 0.0; }
-    /* bracket the root of r(w) = h(w) - target, r increasing */
-    lo = hi = wk;
-    step = 1e-3;
-    if (g0 - (target - P) < 0.0) {
-        for (it = 0; it < 200; ++it) { hi = wk + step; if (gen_phi(ch, i, hi, s, &k) + A * (hi - wk) + Bq - target > 0.0) break; lo = hi; step *= 2.0; }
-    } else {
-        for (it = 0; it < 200; ++it) { lo = wk - step; if (gen_phi(ch, i, lo, s, &k) + A * (lo - wk) + Bq - target < 0.0) break; hi = lo; step *= 2.0; }
-    }
-    w = 0.5 * (lo + hi);
+    /* r(w) = h(w) - target is increasing and piecewise smooth: Newton from
+     * wk, safeguarded by the bracket the signs of r build up (bisection
+     * once both ends are known) */
+    (void)step;
+    lo = -1e300; hi = 1e300;
+    w = wk;
     for (it = 0; it < 200; ++it) {
         double r = gen_phi(ch, i, w, s, &k) + A * (w - wk) + Bq - target, wn;
-        if (r > 0.0) hi = w; else lo = w;
+        if (r > 0.0) hi = w; else if (r < 0.0) lo = w; else break;
         k += A;
         dwdP = 1.0 / k;
         wn = w - r / k;
-        if (!(wn > lo && wn < hi)) wn = 0.5 * (lo + hi);
-        if (fabs(wn - w) < 1e-14 || hi - lo < 1e-14) { w = wn; break; }
+        if (!(wn > lo && wn < hi)) wn = (lo > -1e300 && hi < 1e300) ? 0.5 * (lo + hi) : (r > 0.0 ? w - 1.0 : w + 1.0);
+        if (fabs(wn - w) < 1e-14 * (1.0 + fabs(w)) || hi - lo < 1e-14) { w = wn; break; }
         w = wn;
     }
     if (w < 0.0) { w = 0.0; dwdP = 0.0; }
@@ -818,6 +819,7 @@ GEN_UNUSED static int gen_draw(gen_protocol *p, unsigned long long seed, const g
             pl->rate = range / (nfast * dt) * p->rates_rel[gen_int(&rng, 0, p->nrates - 1)];
             pl->step = pl->stepwise ? range * gen_unif(&rng, 0.03, 0.08) : 0.0;
             pl->t_session = tsess;
+            pl->dt_grid = dt;
             nlegs = pl->kind == GEN_KIND_CYC ? 3 : 2;
             leg_h = gen_int(&rng, 0, nlegs - 1);
             leg_r = gen_int(&rng, 0, nlegs - 1);
@@ -884,6 +886,10 @@ GEN_UNUSED static double gen_cmd(const gen_trial_plan *pl, double t)
 {
     int k;
     double v;
+    if (pl->step > 0.0 && pl->dt_grid > 0.0) { /* the level set at the last sample before t */
+        int j = (int)ceil(t / pl->dt_grid - 1e-7) - 1;
+        t = j > 0 ? j * pl->dt_grid : 0.0;
+    }
     if (t <= pl->wt[0]) v = pl->wv[0];
     else if (t >= pl->wt[pl->nwp - 1]) v = pl->wv[pl->nwp - 1];
     else {
@@ -1011,6 +1017,20 @@ GEN_UNUSED static int gen_run(const gen_protocol *p, const gen_family *fam, gen_
                 }
                 if (rc) break;
                 t = j * dt;
+                if (ch.c == 0.0) { /* rate independent: a snap caught mid-way completes within the sample */
+                    double s = 1.0 - p->temp_beta * gen_temp(p, pl->t_session + t), wl[GEN_MAX_FOLDS], dmax = 1.0;
+                    int it;
+                    ch.instant = 1;
+                    for (it = 0; it < 400 && dmax > 1e-11; ++it) {
+                        for (i = 0; i < ch.n; ++i) wl[i] = ch.w[i];
+                        if (p->control == GEN_CTRL_FORCE) gen_chain_step(&ch, F, dts, s, 1, NULL);
+                        else if (gen_solve_F(&ch, gen_cmd(pl, t) - p->d0 - p->temp_alpha * (gen_temp(p, pl->t_session + t) - T0), p->C, &F, dts, s)) { rc = -1; break; }
+                        dmax = 0.0;
+                        for (i = 0; i < ch.n; ++i) if (fabs(ch.w[i] - wl[i]) > dmax) dmax = fabs(ch.w[i] - wl[i]);
+                    }
+                    ch.instant = 0;
+                    if (rc) break;
+                }
             }
             for (i = 0; i < ch.n; ++i) {
                 sum += ch.w[i];

@@ -1,0 +1,147 @@
+/* cal_score.h - score one run of the calibration loop of mft.h against the
+ * truth of a gen_data draw (examples/gen_data.h). Shared by the test
+ * matrix (tests/test_cal_matrix.c) and the sweep (examples/calib_sweep.c).
+ *
+ * A case passes when every criterion that applies to its hidden effect
+ * holds:
+ *   library effect  the effect is among those added, or in a group the
+ *                   report calls indistinguishable together with one added;
+ *   clean data      nothing added and nothing left unexplained;
+ *   outside effect  reported as unexplained;
+ *   library / clean held-out rms_after <= 1.2 x the true noise SD of the
+ *                   measured channel (u under force control, F under
+ *                   displacement control);
+ *   library / clean every law parameter the report names (k1 k2 k3 l1 l2
+ *                   f1 f2 w_open) within 3 reported SD of the median over
+ *                   the drawn specimens (the S10 population value).
+ */
+#ifndef CAL_SCORE_H
+#define CAL_SCORE_H
+#include "gen_data.h"
+#include <time.h>
+
+typedef struct cal_score {
+    int    ran;                /* mft_cal_run returned MFT_OK               */
+    int    rc;
+    char   msg[240];
+    int    n_added, first;     /* effects added, the first one (-1 none)    */
+    int    named;              /* library effect named (or tied with one named) */
+    int    clean_ok;           /* clean data: nothing added, nothing unexplained */
+    int    unexplained;
+    double rms_after, noise, ratio;
+    double law_z;              /* largest |estimate - truth| / SD over named law parameters */
+    int    nlawp;              /* law parameters compared                   */
+    int    law_ok, rms_ok;
+    int    pass;
+    double secs;               /* CPU seconds of parse + run                */
+} cal_score;
+
+static double cal__median(double *v, int n)
+{
+    int i, j;
+    for (i = 1; i < n; ++i)
+        for (j = i; j > 0 && v[j] < v[j - 1]; --j) { double t = v[j]; v[j] = v[j - 1]; v[j - 1] = t; }
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/* truth value of a named law parameter: median over specimens of the
+ * parameter computed per specimen; returns 0 if the name is not a law
+ * parameter */
+static int cal__law_truth(const gen_protocol *p, const char *name, double *out)
+{
+    double v[GEN_MAX_SPEC];
+    int sp;
+    for (sp = 0; sp < p->nspec; ++sp) {
+        const double *q = p->spec_law[sp];
+        double f1 = q[0] * q[3], f2 = f1 + q[1] * (q[4] - q[3]);
+        if (!strcmp(name, "k1")) v[sp] = q[0];
+        else if (!strcmp(name, "k2")) v[sp] = q[1];
+        else if (!strcmp(name, "k3")) v[sp] = q[2];
+        else if (!strcmp(name, "l1")) v[sp] = q[3];
+        else if (!strcmp(name, "l2")) v[sp] = q[4];
+        else if (!strcmp(name, "f1")) v[sp] = f1;
+        else if (!strcmp(name, "f2")) v[sp] = f2;
+        else if (!strcmp(name, "w_open")) v[sp] = q[4] - f2 / q[2];
+        else return 0;
+    }
+    *out = cal__median(v, p->nspec);
+    return 1;
+}
+
+/* is the effect name in the same indistinguishable group as an added one?
+ * (the report's text names the group) */
+static int cal__tied(const mft_cal_report *rep, const char *name)
+{
+    return rep->indistinct[0] && strstr(rep->indistinct, name) != NULL && rep->n_added > 0;
+}
+
+GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *ds, const mft_cal_options *opt,
+                                     cal_score *sc, mft_cal_report *rep_out)
+{
+    gen_str s = {NULL, 0, 0};
+    mft_cal_data d;
+    mft_cal_report rep;
+    clock_t t0 = clock();
+    int i;
+    memset(sc, 0, sizeof *sc);
+    sc->first = -1;
+    sc->noise = p->noise_sd;
+    gen_write_csv(p, ds, &s);
+    sc->rc = mft_cal_parse(&d, s.s, s.len, NULL);
+    free(s.s);
+    if (sc->rc != MFT_OK) {
+        snprintf(sc->msg, sizeof sc->msg, "parse: line %d: %s", d.err_line, d.err_msg);
+        sc->secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
+        return sc->rc;
+    }
+    memset(&rep, 0, sizeof rep);
+    sc->rc = mft_cal_run(&d, opt, &rep);
+    mft_cal_data_free(&d);
+    sc->secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
+    if (rep_out) *rep_out = rep;
+    if (sc->rc != MFT_OK) {
+        snprintf(sc->msg, sizeof sc->msg, "run: %s", rep.message);
+        return sc->rc;
+    }
+    sc->ran = 1;
+    sc->n_added = rep.n_added;
+    sc->first = rep.n_added > 0 ? rep.effects_added[0] : -1;
+    sc->unexplained = rep.unexplained;
+    sc->rms_after = rep.rms_after;
+    sc->ratio = p->noise_sd > 0 ? rep.rms_after / p->noise_sd : 0.0;
+    sc->rms_ok = sc->ratio <= 1.2;
+    if (GEN_FX_IN_LIBRARY(p->effect)) {
+        for (i = 0; i < rep.n_added; ++i)
+            if (rep.effects_added[i] == p->effect) sc->named = 1;
+        if (!sc->named && cal__tied(&rep, mft_cal_effect_name(p->effect))) sc->named = 1;
+    }
+    sc->clean_ok = rep.n_added == 0 && !rep.unexplained;
+    sc->law_ok = 1;
+    for (i = 0; i < rep.np; ++i) {
+        double tv, z;
+        if (!cal__law_truth(p, rep.pname[i], &tv)) continue;
+        z = rep.psd[i] > 0 ? fabs(rep.pval[i] - tv) / rep.psd[i] : (rep.pval[i] == tv ? 0.0 : 1e9);
+        if (z > sc->law_z) sc->law_z = z;
+        sc->nlawp++;
+    }
+    sc->law_ok = sc->nlawp > 0 && sc->law_z <= 3.0;
+    if (GEN_FX_IN_LIBRARY(p->effect)) sc->pass = sc->named && sc->rms_ok && sc->law_ok;
+    else if (p->effect == GEN_FX_NONE) sc->pass = sc->clean_ok && sc->rms_ok && sc->law_ok;
+    else sc->pass = sc->unexplained;
+    return MFT_OK;
+}
+
+/* one line describing a case */
+GEN_UNUSED static void cal_score_line(const gen_protocol *p, const cal_score *sc, char *buf, size_t cap)
+{
+    if (!sc->ran) {
+        snprintf(buf, cap, "seed %llu %s %-13s FAILED rc %d: %s", p->seed, p->control ? "disp " : "force",
+                 gen_fx_names[p->effect], sc->rc, sc->msg);
+        return;
+    }
+    snprintf(buf, cap, "seed %llu %s %-13s %s first=%s added=%d unexpl=%d rms/noise=%.2f law_z=%.2f(%d) %.1fs",
+             p->seed, p->control ? "disp " : "force", gen_fx_names[p->effect], sc->pass ? "pass" : "FAIL",
+             sc->first >= 0 ? mft_cal_effect_name(sc->first) : "-", sc->n_added, sc->unexplained, sc->ratio,
+             sc->law_z, sc->nlawp, sc->secs);
+}
+#endif /* CAL_SCORE_H */

@@ -1,0 +1,338 @@
+/* test_gen_data.c - the test-data generator of examples/gen_data.h checked
+ * against closed forms, so that the ground truth the calibration tests
+ * score against is itself tested:
+ *   - the draws cover the family (both control modes, every trial kind and
+ *     stop, stepwise and continuous ramps, holds, reversals, open starts
+ *     under negative force, one trial per specimen, every effect), and the
+ *     same seed gives the same file;
+ *   - force control, trials starting closed, up to the first instability:
+ *     u = sum_i max(w_start_i, w0 + (F - drift t + g_i - Ff) / (Lc k1 s))
+ *         + C (F - drift t) + d0 + alpha dT   (each effect on its own);
+ *     the first fold snaps between the two samples that bracket its
+ *     instability force Lc k1 l1 - g_i + Ff;
+ *   - displacement control, one fold, no friction: the force is the law at
+ *     the crosshead position, F = Lc s f(X - d0 - alpha dT - C F - w0) - g +
+ *     drift t, on every sample: the negative-stiffness segment included;
+ *   - the AR(1) noise has the drawn SD and lag-1 coefficient;
+ *   - the machine export has its preamble, quoted headers, units row,
+ *     separator, decimal commas and sign.
+ */
+#include "mft.h"
+#include "tests/mft_test.h"
+#include "examples/gen_data.h"
+
+#define CHECK(cond, ...)                                                  \
+    do {                                                                  \
+        char chk_msg_[400];                                               \
+        snprintf(chk_msg_, sizeof chk_msg_, __VA_ARGS__);                 \
+        mft_test_record_((cond) ? 1 : 0, __FILE__, __LINE__, chk_msg_);   \
+    } while (0)
+
+static gen_family small_family(int control, int effect)
+{
+    gen_family f = gen_family_default();
+    f.control = control;
+    f.effect = effect;
+    f.spec_max = 3;
+    f.tps_max = 3;
+    f.max_samples = 20000;
+    return f;
+}
+
+/* f(x) of the truth law (own copy: the check must not reuse gen_fl) */
+static double law_f(const double *q, double x)
+{
+    if (x < q[3]) return q[0] * x;
+    if (x < q[4]) return q[0] * q[3] + q[1] * (x - q[3]);
+    return q[0] * q[3] + q[1] * (q[4] - q[3]) + q[2] * (x - q[4]);
+}
+
+static double temp_at(const gen_protocol *p, double ts)
+{
+    return p->temp_amp * sin(2.0 * 3.14159265358979323846 * ts / p->temp_period + p->temp_phase);
+}
+
+static void test_coverage(void)
+{
+    gen_family f = gen_family_default();
+    int s, seen_ctrl[2] = {0, 0}, seen_kind[3] = {0, 0, 0}, seen_stop[3] = {0, 0, 0}, seen_fx[GEN_FX_COUNT];
+    int stepwise = 0, cont = 0, holds = 0, revs = 0, open_neg = 0, one_tps = 0, one_spec = 0, ten_spec = 0, t;
+    double fs_lo = 1e9, fs_hi = 0, phi_hi = 0;
+    memset(seen_fx, 0, sizeof seen_fx);
+    for (s = 1; s <= 300; ++s) {
+        gen_protocol p;
+        if (gen_draw(&p, (unsigned long long)s, &f)) { CHECK(0, "draw %d failed", s); continue; }
+        seen_ctrl[p.control]++;
+        seen_fx[p.effect]++;
+        one_tps += p.tps == 1;
+        one_spec += p.nspec == 1;
+        ten_spec += p.nspec == 10;
+        if (p.fs < fs_lo) fs_lo = p.fs;
+        if (p.fs > fs_hi) fs_hi = p.fs;
+        if (p.noise_phi > phi_hi) phi_hi = p.noise_phi;
+        for (t = 0; t < p.ntrial; ++t) {
+            const gen_trial_plan *pl = &p.plan[t];
+            seen_kind[pl->kind]++;
+            seen_stop[pl->stop]++;
+            stepwise += pl->stepwise;
+            cont += !pl->stepwise;
+            holds += pl->nholds > 0;
+            revs += pl->nrevs > 0;
+            open_neg += pl->start_open && pl->start_F < 0.0;
+        }
+    }
+    CHECK(seen_ctrl[0] > 100 && seen_ctrl[1] > 100, "both control modes drawn (%d force, %d displacement)", seen_ctrl[0], seen_ctrl[1]);
+    for (t = 0; t < GEN_FX_COUNT; ++t) CHECK(seen_fx[t] >= 10, "effect %s drawn (%d of 300)", gen_fx_names[t], seen_fx[t]);
+    for (t = 0; t < 3; ++t) CHECK(seen_kind[t] > 50, "trial kind %s drawn (%d)", gen_kind_names[t], seen_kind[t]);
+    for (t = 0; t < 3; ++t) CHECK(seen_stop[t] > 50, "stop %s drawn (%d)", gen_stop_names[t], seen_stop[t]);
+    CHECK(stepwise > 50 && cont > 50 && holds > 50 && revs > 50 && open_neg > 50,
+          "stepwise %d, continuous %d, holds %d, reversals %d, open starts under F < 0 %d", stepwise, cont, holds, revs, open_neg);
+    CHECK(one_tps > 20 && one_spec > 10 && ten_spec > 10, "one trial per specimen in %d files, one specimen in %d, ten in %d",
+          one_tps, one_spec, ten_spec);
+    CHECK(fs_lo < 1.5 && fs_hi > 15.0 && phi_hi > 0.7, "sampling %.2f..%.1f Hz, AR(1) up to %.2f", fs_lo, fs_hi, phi_hi);
+    {
+        gen_protocol a, b;
+        gen_dataset da, db;
+        gen_family g = small_family(-1, -1);
+        gen_str sa = {NULL, 0, 0}, sb = {NULL, 0, 0};
+        int ok = !gen_draw(&a, 77, &g) && !gen_draw(&b, 77, &g) && !gen_run(&a, &g, &da) && !gen_run(&b, &g, &db);
+        CHECK(ok, "seed 77 draws and runs twice");
+        if (ok) {
+            gen_write_csv(&a, &da, &sa);
+            gen_write_csv(&b, &db, &sb);
+            CHECK(sa.len == sb.len && memcmp(sa.s, sb.s, sa.len) == 0, "same seed, same file (%d bytes)", (int)sa.len);
+            free(sa.s); free(sb.s);
+            gen_dataset_free(&da); gen_dataset_free(&db);
+        }
+    }
+}
+
+/* force control: the closed branch up to the first instability, each
+ * rate-independent effect on its own */
+static void test_force_closed_branch(void)
+{
+    static const int fx[] = {GEN_FX_NONE, GEN_FX_FRICTION, GEN_FX_GRAVITY, GEN_FX_REST_OFFSET, GEN_FX_COMPLIANCE,
+                             GEN_FX_SENSOR_OFFSET, GEN_FX_DRIFT, GEN_FX_TEMPERATURE};
+    int k, s;
+    for (k = 0; k < (int)(sizeof fx / sizeof fx[0]); ++k) {
+        double worst = 0.0, scale = 1.0;
+        int checked = 0, snaps = 0, snap_ok = 0;
+        for (s = 0; s < 6; ++s) {
+            gen_family f = small_family(GEN_CTRL_FORCE, fx[k]);
+            gen_protocol p;
+            gen_dataset d;
+            int tr, i, j;
+            if (gen_draw(&p, 500u + 31u * (unsigned)k + (unsigned)s, &f) || gen_run(&p, &f, &d)) { CHECK(0, "draw/run %s %d", gen_fx_names[fx[k]], s); continue; }
+            scale = p.folds * p.law_nom[3];
+            for (tr = 0; tr < p.ntrial; ++tr) {
+                const gen_trial_plan *pl = &p.plan[tr];
+                const double *q = p.spec_law[pl->specimen];
+                double Lc = 2.0 * 3.14159265358979323846 * p.R, gs = p.gravity == MFT_CAL_GRAVITY_FREE_END_DOWN ? 1.0 : p.gravity == MFT_CAL_GRAVITY_FREE_END_UP ? -1.0 : 0.0;
+                double T0 = p.temp_amp != 0 ? temp_at(&p, pl->t_session) : 0.0, Fmax = -1e300;
+                int end = d.trial_start[tr + 1], ev = d.event[tr];
+                if (pl->start_open) continue;
+                for (i = d.trial_start[tr]; i < end; ++i) {
+                    double t = d.t[i], Ft = d.F[i] - p.drift_rate * t, dT = p.temp_amp != 0 ? temp_at(&p, pl->t_session + t) - T0 : 0.0;
+                    double sfac = 1.0 - p.temp_beta * (dT + T0), u = p.C * Ft + p.d0 + p.temp_alpha * dT;
+                    if (ev >= 0 && i - d.trial_start[tr] >= ev) {
+                        /* the first snap: between the last sample below the
+                         * smallest instability load and this one */
+                        double Fc = 1e300;
+                        for (j = 0; j < p.folds; ++j) {
+                            double fc = Lc * sfac * q[0] * q[3] * (1.0 + p.imperf[pl->specimen][j]) - gs * p.W * (p.folds - j) + p.Ff;
+                            if (fc < Fc) Fc = fc;
+                        }
+                        ++snaps;
+                        if (Fmax <= Fc * (1.0 + 1e-3) && Ft >= Fc * (1.0 - 1e-3)) ++snap_ok;
+                        else printf("  snap at F %g (largest before %g), instability %g\n", Ft, Fmax, Fc);
+                        break;
+                    }
+                    if (p.Ff > 0 && i + 1 < end && d.F[i + 1] < d.F[i]) break; /* friction: the first loading leg only (a reversal may
+                                                                               peak between two samples) */
+                    for (j = 0; j < p.folds; ++j) {
+                        double P = Ft + gs * p.W * (p.folds - j), w_start = p.w0 + gs * p.W * (p.folds - j) / (Lc * q[0] * (1.0 - p.temp_beta * T0));
+                        double w = p.w0 + (P - p.Ff) / (Lc * q[0] * sfac);
+                        if (w_start < 0) w_start = 0;
+                        if (p.Ff > 0 && w < w_start) w = w_start;
+                        u += w < 0.0 ? 0.0 : w;
+                    }
+                    if (fabs(d.clean[i] - u) > worst) worst = fabs(d.clean[i] - u);
+                    ++checked;
+                    if (Ft > Fmax) Fmax = Ft;
+                }
+            }
+            gen_dataset_free(&d);
+        }
+        CHECK(checked > 100 && worst < 1e-8 * scale, "force control, %s: closed branch to %.2g of n l1 on %d samples",
+              gen_fx_names[fx[k]], worst / scale, checked);
+        CHECK(snaps > 0 && snap_ok == snaps, "force control, %s: %d of %d first snaps at the instability force", gen_fx_names[fx[k]],
+              snap_ok, snaps);
+    }
+}
+
+/* displacement control, one fold: F is the law at the crosshead */
+static void test_disp_one_fold(void)
+{
+    static const int fx[] = {GEN_FX_NONE, GEN_FX_GRAVITY, GEN_FX_REST_OFFSET, GEN_FX_SENSOR_OFFSET, GEN_FX_COMPLIANCE, GEN_FX_DRIFT,
+                             GEN_FX_TEMPERATURE};
+    int k, s;
+    for (k = 0; k < (int)(sizeof fx / sizeof fx[0]); ++k) {
+        double worst = 0.0, f1 = 1.0;
+        int checked = 0, spin = 0;
+        for (s = 0; s < 4; ++s) {
+            gen_family f = small_family(GEN_CTRL_DISP, fx[k]);
+            gen_protocol p;
+            gen_dataset d;
+            int tr, i;
+            f.folds_min = f.folds_max = 1;
+            if (gen_draw(&p, 900u + 17u * (unsigned)k + (unsigned)s, &f) || gen_run(&p, &f, &d)) { CHECK(0, "draw/run disp %s %d", gen_fx_names[fx[k]], s); continue; }
+            f1 = 2.0 * 3.14159265358979323846 * p.R * p.law_nom[0] * p.law_nom[3];
+            for (tr = 0; tr < p.ntrial; ++tr) {
+                const gen_trial_plan *pl = &p.plan[tr];
+                const double *q = p.spec_law[pl->specimen];
+                double Lc = 2.0 * 3.14159265358979323846 * p.R, gs = p.gravity == MFT_CAL_GRAVITY_FREE_END_DOWN ? 1.0 : p.gravity == MFT_CAL_GRAVITY_FREE_END_UP ? -1.0 : 0.0;
+                double T0 = p.temp_amp != 0 ? temp_at(&p, pl->t_session) : 0.0, qq[5];
+                int m;
+                for (m = 0; m < 5; ++m) qq[m] = q[m];
+                qq[3] *= 1.0 + p.imperf[pl->specimen][0];
+                qq[4] *= 1.0 + p.imperf[pl->specimen][0];
+                if (p.C * Lc * (-qq[1]) > 0.9) continue; /* compliance beyond the snap limit: hysteresis */
+                for (i = d.trial_start[tr]; i < d.trial_start[tr + 1]; ++i) {
+                    double t = d.t[i], dT = p.temp_amp != 0 ? temp_at(&p, pl->t_session + t) - T0 : 0.0, sfac = 1.0 - p.temp_beta * (dT + T0);
+                    double Xt = d.u[i] - p.d0 - p.temp_alpha * dT, lo = -50.0, hi = 50.0, F = 0.0;
+                    int it;
+                    /* F = Lc s f(Xt - C F - w0) - g, solved by bisection (decreasing in F for C > 0) */
+                    for (it = 0; it < 200; ++it) {
+                        F = 0.5 * (lo + hi);
+                        if (Lc * sfac * law_f(qq, Xt - p.C * F - p.w0) - gs * p.W - F > 0.0) lo = F; else hi = F;
+                    }
+                    F += p.drift_rate * t;
+                    if (fabs(d.clean[i] - F) > worst) worst = fabs(d.clean[i] - F);
+                    if (Xt - p.C * F - p.w0 > qq[3] * 1.05 && Xt - p.C * F - p.w0 < qq[4] * 0.95) ++spin;
+                    ++checked;
+                }
+            }
+            gen_dataset_free(&d);
+        }
+        CHECK(checked > 100 && worst < 1e-8 * f1, "displacement control, one fold, %s: F = law(X) to %.2g of F1 on %d samples",
+              gen_fx_names[fx[k]], worst / f1, checked);
+        CHECK(fx[k] == GEN_FX_COMPLIANCE || spin > 10, "displacement control, %s: %d samples held on the negative-stiffness segment",
+              gen_fx_names[fx[k]], spin);
+    }
+}
+
+static void test_noise(void)
+{
+    int ctrl;
+    for (ctrl = 0; ctrl < 2; ++ctrl) {
+        gen_family f = small_family(ctrl, GEN_FX_NONE);
+        gen_protocol p;
+        gen_dataset d;
+        double s2 = 0.0, s01 = 0.0, s00 = 0.0;
+        int i, n = 0, tr, seed;
+        f.spec_min = f.spec_max = 4;
+        f.tps_min = f.tps_max = 3;
+        f.nfast_min = f.nfast_max = 60;
+        for (seed = 40; seed < 400; ++seed) { /* a draw with a long record */
+            double est = 0.0;
+            if (gen_draw(&p, (unsigned long long)seed, &f)) continue;
+            for (tr = 0; tr < p.ntrial; ++tr) est += p.plan[tr].wt[p.plan[tr].nwp - 1] * p.fs;
+            if (est > 3000 && !gen_run(&p, &f, &d)) break;
+        }
+        if (seed == 400) { CHECK(0, "no long record"); continue; }
+        for (tr = 0; tr < p.ntrial; ++tr)
+            for (i = d.trial_start[tr]; i < d.trial_start[tr + 1]; ++i) {
+                double e = (ctrl ? d.F[i] : d.u[i]) - d.clean[i];
+                s2 += e * e;
+                ++n;
+                if (i > d.trial_start[tr]) {
+                    double e0 = (ctrl ? d.F[i - 1] : d.u[i - 1]) - d.clean[i - 1];
+                    s01 += e * e0;
+                    s00 += e0 * e0;
+                }
+            }
+        {
+            double sd = sqrt(s2 / n), rho = s01 / s00, se = sqrt((1.0 + p.noise_phi) / (1.0 - p.noise_phi) / n);
+            CHECK(fabs(sd / p.noise_sd - 1.0) < 6.0 * se + 0.02 && fabs(rho - p.noise_phi) < 0.06,
+                  "%s control noise: SD %.4g (drawn %.4g), lag-1 %.3f (drawn %.3f), %d samples", ctrl ? "displacement" : "force", sd,
+                  p.noise_sd, rho, p.noise_phi, n);
+        }
+        gen_dataset_free(&d);
+    }
+}
+
+static void test_export(void)
+{
+    gen_family f = small_family(GEN_CTRL_FORCE, GEN_FX_NONE);
+    gen_protocol p;
+    gen_dataset d;
+    gen_export_opts o;
+    gen_str s = {NULL, 0, 0};
+    int rows = 0, tr, bad = 0, sp = 0;
+    const char *c;
+    f.spec_min = f.spec_max = 2;
+    f.tps_min = f.tps_max = 2;
+    if (gen_draw(&p, 5, &f) || gen_run(&p, &f, &d)) { CHECK(0, "export draw"); return; }
+    memset(&o, 0, sizeof o);
+    o.sep = '\t';
+    o.decimal_comma = 1;
+    o.compression_positive = 1;
+    CHECK(gen_write_export(&p, &d, sp, &o, &s) == 0, "export written");
+    CHECK(s.s && strstr(s.s, "\"Time\"\t\"Extension\"\t\"Load\"") && strstr(s.s, "\"(s)\"\t\"(mm)\"\t\"(N)\"") &&
+              strstr(s.s, "Specimen: CFT-1") && strstr(s.s, "\"Cycle\""),
+          "export: preamble, quoted headers with a units row, a Cycle column for two trials");
+    {
+        char want[32];
+        snprintf(want, sizeof want, "R: %g mm", p.R);
+        for (c = want; *c; ++c) if (*c == '.') want[c - want] = ',';
+        CHECK(s.s && strstr(s.s, want) != NULL, "export: header value with unit, decimal comma ('%s')", want);
+    }
+    /* data rows: tab separated, decimal commas, no decimal point */
+    c = s.s ? strstr(s.s, "\"(N)\"\n") : NULL;
+    if (c) {
+        c += 6;
+        while (*c) {
+            const char *e = strchr(c, '\n');
+            const char *x;
+            if (!e) break;
+            for (x = c; x < e; ++x) if (*x == '.') bad++;
+            ++rows;
+            c = e + 1;
+        }
+    }
+    for (tr = 0; tr < p.ntrial; ++tr) if (p.plan[tr].specimen == sp) rows -= d.trial_start[tr + 1] - d.trial_start[tr];
+    CHECK(c && rows == 0 && bad == 0, "export: one row per sample of the specimen (diff %d), %d decimal points", rows, bad);
+    {
+        /* sign: the first row after the open-start rest with F > 0 is written negative */
+        int i, found = 0;
+        for (i = d.trial_start[0]; i < d.trial_start[1]; ++i)
+            if (d.F[i] > 0.1) {
+                char num[64], *q;
+                snprintf(num, sizeof num, "%.6f", -d.F[i]);
+                for (q = num; *q; ++q) if (*q == '.') *q = ',';
+                found = strstr(s.s, num) != NULL;
+                break;
+            }
+        CHECK(found, "export: compression positive flips the sign of the load");
+    }
+    free(s.s);
+    o.sep = ',';
+    o.decimal_comma = 1;
+    s.s = NULL; s.len = s.cap = 0;
+    gen_write_export(&p, &d, 1, &o, &s);
+    CHECK(s.s && strstr(s.s, "\"Time\",\"Extension\",\"Load\"") && strstr(s.s, "Specimen: CFT-2"),
+          "export with comma separator keeps decimal points");
+    free(s.s);
+    CHECK(gen_write_export(&p, &d, 7, &o, &s) == -1, "export of a specimen that does not exist refused");
+    gen_dataset_free(&d);
+}
+
+int main(void)
+{
+    test_coverage();
+    test_force_closed_branch();
+    test_disp_one_fold();
+    test_noise();
+    test_export();
+    return mft_test_report();
+}
