@@ -1115,9 +1115,9 @@ GEN_UNUSED static int gen_write_export(const gen_protocol *p, const gen_dataset 
     multi = o->trial == 0 && ntr > 1;
     snprintf(Rtxt, sizeof Rtxt, "%g", p->R);
     if (dc) { char *c; for (c = Rtxt; *c; ++c) if (*c == '.') *c = ','; }
-    gen_put(out, "Test Report\nMethod: CFT %s test\nOperator: gen_data\nSpecimen: CFT-%d\n",
-            p->control == GEN_CTRL_FORCE ? "load-controlled" : "crosshead-controlled", sp + 1);
-    gen_put(out, "R: %s mm\nFolds: %d\nOrientation: %s\nControl: %s\nSign: %s\n\n", Rtxt, p->folds,
+    gen_put(out, "Test Report\nMethod: CFT %s test\nOperator: gen_data\nSample name: CFT-%d\nSpecimen: %d\n",
+            p->control == GEN_CTRL_FORCE ? "load-controlled" : "crosshead-controlled", sp + 1, sp + 1);
+    gen_put(out, "R: %s mm\nFolds: %d\nGravity: %s\nControl: %s\nSign: %s\n\n", Rtxt, p->folds,
             gen_gravity_names[p->gravity & 3], p->control == GEN_CTRL_FORCE ? "force" : "displacement",
             o->compression_positive ? "compression positive" : "tension positive");
     if (multi) gen_put(out, "\"Cycle\"%c", sep);

@@ -15,7 +15,8 @@
  *     drift t, on every sample: the negative-stiffness segment included;
  *   - the AR(1) noise has the drawn SD and lag-1 coefficient;
  *   - the machine export has its preamble, quoted headers, units row,
- *     separator, decimal commas and sign.
+ *     separator, decimal commas and sign, and the library's reader reads
+ *     it back to the written precision.
  */
 #include "mft.h"
 #include "tests/mft_test.h"
@@ -279,7 +280,7 @@ static void test_export(void)
     o.compression_positive = 1;
     CHECK(gen_write_export(&p, &d, sp, &o, &s) == 0, "export written");
     CHECK(s.s && strstr(s.s, "\"Time\"\t\"Extension\"\t\"Load\"") && strstr(s.s, "\"(s)\"\t\"(mm)\"\t\"(N)\"") &&
-              strstr(s.s, "Specimen: CFT-1") && strstr(s.s, "\"Cycle\""),
+              strstr(s.s, "Sample name: CFT-1") && strstr(s.s, "\"Cycle\""),
           "export: preamble, quoted headers with a units row, a Cycle column for two trials");
     {
         char want[32];
@@ -320,11 +321,62 @@ static void test_export(void)
     o.decimal_comma = 1;
     s.s = NULL; s.len = s.cap = 0;
     gen_write_export(&p, &d, 1, &o, &s);
-    CHECK(s.s && strstr(s.s, "\"Time\",\"Extension\",\"Load\"") && strstr(s.s, "Specimen: CFT-2"),
+    CHECK(s.s && strstr(s.s, "\"Time\",\"Extension\",\"Load\"") && strstr(s.s, "Sample name: CFT-2"),
           "export with comma separator keeps decimal points");
     free(s.s);
     CHECK(gen_write_export(&p, &d, 7, &o, &s) == -1, "export of a specimen that does not exist refused");
     gen_dataset_free(&d);
+}
+
+/* the machine export read back by the library's reader (one text per
+ * specimen; the trial column "Cycle" named through the columns option) */
+static void test_export_roundtrip(void)
+{
+    gen_family f = small_family(-1, -1);
+    int seed, files = 0, ok = 0;
+    double worst = 0.0;
+    for (seed = 1; seed <= 8; ++seed) {
+        gen_protocol p;
+        gen_dataset d;
+        gen_export_opts o;
+        int sp;
+        if (gen_draw(&p, (unsigned long long)seed, &f) || gen_run(&p, &f, &d)) { CHECK(0, "round trip draw %d", seed); continue; }
+        memset(&o, 0, sizeof o);
+        o.sep = seed % 3 == 0 ? '\t' : seed % 3 == 1 ? ';' : ',';
+        o.decimal_comma = o.sep != ',';
+        o.compression_positive = seed % 2;
+        for (sp = 0; sp < p.nspec; ++sp) {
+            gen_str s = {NULL, 0, 0};
+            mft_cal_read_options ro;
+            mft_cal_data cd;
+            int tr, k = 0, rc, good;
+            gen_write_export(&p, &d, sp, &o, &s);
+            memset(&ro, 0, sizeof ro);
+            ro.columns = p.tps > 1 ? "trial=Cycle" : NULL;
+            ro.sign = o.compression_positive ? "compression-positive" : NULL;
+            rc = mft_cal_parse_ex(&cd, s.s, s.len, &ro, NULL);
+            free(s.s);
+            ++files;
+            if (rc != MFT_OK) { printf("  seed %d specimen %d: %s (line %d)\n", seed, sp + 1, cd.err_msg, cd.err_line); continue; }
+            good = cd.ntrial == p.tps && cd.folds == p.folds && fabs(cd.R - p.R) < 1e-12 && cd.control == p.control &&
+                   cd.gravity == p.gravity;
+            for (tr = 0; tr < p.ntrial; ++tr) {
+                int i;
+                if (p.plan[tr].specimen != sp) continue;
+                for (i = d.trial_start[tr]; i < d.trial_start[tr + 1]; ++i, ++k) {
+                    double e = fabs(cd.col[MFT_CAL_COL_F][k] - d.F[i]) + fabs(cd.col[MFT_CAL_COL_U][k] - d.u[i]);
+                    if (k >= cd.n) { good = 0; break; }
+                    if (e > worst) worst = e;
+                }
+            }
+            good = good && k == cd.n;
+            ok += good;
+            mft_cal_data_free(&cd);
+        }
+        gen_dataset_free(&d);
+    }
+    CHECK(files > 8 && ok == files && worst < 2e-6,
+          "machine export read back: %d of %d files (comma/semicolon/tab, decimal commas, sign), values to %.2g", ok, files, worst);
 }
 
 int main(void)
@@ -334,5 +386,6 @@ int main(void)
     test_disp_one_fold();
     test_noise();
     test_export();
+    test_export_roundtrip();
     return mft_test_report();
 }
