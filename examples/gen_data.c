@@ -136,6 +136,14 @@ static int gen_main_family(int argc, char **argv)
         else if (!strcmp(a, "--trials")) fam.tps_min = fam.tps_max = atoi(v);
         else if (!strcmp(a, "--folds")) fam.folds_min = fam.folds_max = atoi(v);
         else if (!strcmp(a, "--amp-scale")) fam.amp_scale = atof(v);
+        else if (!strcmp(a, "--preset")) {
+            int ctl = fam.control, eff = fam.effect;
+            if (!strcmp(v, "s10")) fam = gen_family_s10();
+            else if (!strcmp(v, "family")) fam = gen_family_default();
+            else { fprintf(stderr, "gen_data: --preset family|s10\n"); return 2; }
+            if (eff >= 0) fam.effect = eff;
+            if (ctl >= 0 && !strcmp(v, "family")) fam.control = ctl;
+        }
         else if (!strcmp(a, "--out")) out = v;
         else if (!strcmp(a, "--truth")) truth = v;
         else if (!strcmp(a, "--export")) export_prefix = v;
@@ -145,7 +153,7 @@ static int gen_main_family(int argc, char **argv)
         } else {
             fprintf(stderr,
                     "usage: gen_data [--seed N] [--effect NAME|random] [--control force|displacement|random]\n"
-                    "                [--specimens J] [--trials T] [--folds N] [--amp-scale X]\n"
+                    "                [--preset family|s10] [--specimens J] [--trials T] [--folds N] [--amp-scale X]\n"
                     "                [--out FILE] [--truth FILE]\n"
                     "                [--export PREFIX [--sep comma|semicolon|tab] [--decimal-comma]\n"
                     "                 [--compression-positive] [--per-trial]]\n"

@@ -389,7 +389,9 @@ typedef struct gen_family {
     int tps_min, tps_max;      /* trials per specimen                         */
     double fs_min, fs_max;     /* sampling rate [Hz], log-uniform             */
     int nfast_min, nfast_max;  /* samples on one leg at the fastest rate      */
-    int nrates_max;            /* distinct rates per file, 1..3               */
+    int nrates_min, nrates_max;/* distinct rates per file, 1..3               */
+    double p_kind[3];          /* extension, contraction, cycle               */
+    double p_stop[3];          /* before, at, through the instability         */
     double noise_rel_min, noise_rel_max; /* noise SD / scale of the measured
                                   channel (force control: n*l1 [mm]; displacement
                                   control: the peak force [N]), log-uniform   */
@@ -414,7 +416,9 @@ GEN_UNUSED static gen_family gen_family_default(void)
     f.tps_min = 1; f.tps_max = 4;
     f.fs_min = 1.0; f.fs_max = 20.0;
     f.nfast_min = 25; f.nfast_max = 50;
-    f.nrates_max = 3;
+    f.nrates_min = 1; f.nrates_max = 3;
+    f.p_kind[0] = 0.4; f.p_kind[1] = 0.35; f.p_kind[2] = 0.25;
+    f.p_stop[0] = f.p_stop[1] = f.p_stop[2] = 1.0 / 3.0;
     f.noise_rel_min = 0.004; f.noise_rel_max = 0.02;
     f.phi_max = 0.8;
     f.scatter_max = 0.08;
@@ -423,6 +427,24 @@ GEN_UNUSED static gen_family gen_family_default(void)
     f.amp_scale = 1.0;
     f.max_samples = 0;
     f.substeps = 16;
+    return f;
+}
+
+/* The S10 protocol as the SI states it: ten specimens, each with
+ * extension trials from F = 0 up to the first instability and contraction
+ * trials from the open state under decreasing, negative force down to the
+ * second, every trial ending at its instability; continuous ramps at two
+ * rates with holds and small reversals; force control, AR(1) noise. */
+GEN_UNUSED static gen_family gen_family_s10(void)
+{
+    gen_family f = gen_family_default();
+    f.control = GEN_CTRL_FORCE;
+    f.spec_min = f.spec_max = 10;
+    f.tps_min = f.tps_max = 4;
+    f.nrates_min = f.nrates_max = 2;
+    f.p_kind[0] = 0.5; f.p_kind[1] = 0.5; f.p_kind[2] = 0.0;
+    f.p_stop[0] = 0.0; f.p_stop[1] = 1.0; f.p_stop[2] = 0.0;
+    f.p_stepwise = 0.0;
     return f;
 }
 
@@ -768,7 +790,11 @@ GEN_UNUSED static int gen_draw(gen_protocol *p, unsigned long long seed, const g
         }
     }
     /* rates: multipliers q^j of the fastest, leg samples nfast at the fastest */
-    p->nrates = gen_int(&rng, 1, fam->nrates_max < 1 ? 1 : fam->nrates_max > 3 ? 3 : fam->nrates_max);
+    {
+        int lo = fam->nrates_min < 1 ? 1 : fam->nrates_min > 3 ? 3 : fam->nrates_min;
+        int hi = fam->nrates_max < lo ? lo : fam->nrates_max > 3 ? 3 : fam->nrates_max;
+        p->nrates = gen_int(&rng, lo, hi);
+    }
     {
         double q = gen_unif(&rng, 2.0, 3.0);
         for (j = 0; j < p->nrates; ++j) p->rates_rel[j] = pow(q, -(double)j);
@@ -792,11 +818,15 @@ GEN_UNUSED static int gen_draw(gen_protocol *p, unsigned long long seed, const g
             pl->specimen = sp;
             {
                 double r = gen_u01(&rng);
-                pl->kind = r < 0.4 ? GEN_KIND_EXT : r < 0.75 ? GEN_KIND_CON : GEN_KIND_CYC;
+                pl->kind = r < fam->p_kind[0] ? GEN_KIND_EXT : r < fam->p_kind[0] + fam->p_kind[1] ? GEN_KIND_CON : GEN_KIND_CYC;
             }
             if (p->tps >= 2 && t == 0) pl->kind = GEN_KIND_EXT;        /* every specimen that */
             if (p->tps >= 2 && t == 1) pl->kind = GEN_KIND_CON;        /* has two trials sees both branches */
-            pl->stop = pl->kind == GEN_KIND_CYC ? GEN_STOP_THROUGH : gen_int(&rng, 0, 2);
+            {
+                double r = gen_u01(&rng);
+                pl->stop = r < fam->p_stop[0] ? GEN_STOP_BEFORE : r < fam->p_stop[0] + fam->p_stop[1] ? GEN_STOP_AT : GEN_STOP_THROUGH;
+                if (pl->kind == GEN_KIND_CYC) pl->stop = GEN_STOP_THROUGH;
+            }
             pl->stepwise = gen_u01(&rng) < fam->p_stepwise;
             pl->start_open = pl->kind == GEN_KIND_CON;
             pl->start_F = pl->start_open ? gen_unif(&rng, 0.0, 0.5) * F2 : 0.0;
@@ -854,7 +884,7 @@ GEN_UNUSED static int gen_draw(gen_protocol *p, unsigned long long seed, const g
             if (p->control == GEN_CTRL_DISP) {
                 /* the crosshead never pushes the closed chain into contact
                  * (hard contact: no force would reach it) */
-                double floor_X = gen_X_static(p, &ch, 0.0, 0) + 0.03 * p->folds * p->law_nom[3] +
+                double floor_X = gen_X_static(p, &ch, 0.0, 0) + 0.002 * p->folds * p->law_nom[3] +
                                  2.0 * fabs(p->temp_alpha * p->temp_amp);
                 int k;
                 for (k = 0; k < pl->nwp; ++k) if (pl->wv[k] < floor_X) pl->wv[k] = floor_X;

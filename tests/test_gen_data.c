@@ -92,6 +92,22 @@ static void test_coverage(void)
           one_tps, one_spec, ten_spec);
     CHECK(fs_lo < 1.5 && fs_hi > 15.0 && phi_hi > 0.7, "sampling %.2f..%.1f Hz, AR(1) up to %.2f", fs_lo, fs_hi, phi_hi);
     {
+        /* the S10 protocol as the SI states it */
+        gen_family g = gen_family_s10();
+        gen_protocol q;
+        int good = 0, nd = 0;
+        for (s = 1; s <= 20; ++s) {
+            int ok = !gen_draw(&q, (unsigned long long)s, &g) && q.nspec == 10 && q.control == GEN_CTRL_FORCE && q.nrates == 2;
+            for (t = 0; ok && t < q.ntrial; ++t)
+                ok = q.plan[t].stop == GEN_STOP_AT && !q.plan[t].stepwise && q.plan[t].kind != GEN_KIND_CYC &&
+                     (q.plan[t].kind == GEN_KIND_EXT) == !q.plan[t].start_open && (t % 4 != 1 || q.plan[t].kind == GEN_KIND_CON);
+            good += ok;
+            ++nd;
+        }
+        CHECK(good == nd, "S10 preset: ten specimens, extension from closed and contraction from open, every trial ending at "
+                          "its instability, continuous ramps at two rates (%d of %d draws)", good, nd);
+    }
+    {
         gen_protocol a, b;
         gen_dataset da, db;
         gen_family g = small_family(-1, -1);
