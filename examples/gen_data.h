@@ -389,7 +389,9 @@ typedef struct gen_family {
     int tps_min, tps_max;      /* trials per specimen                         */
     double fs_min, fs_max;     /* sampling rate [Hz], log-uniform             */
     int nfast_min, nfast_max;  /* samples on one leg at the fastest rate      */
-    int nrates_max;            /* distinct rates per file, 1..3               */
+    int nrates_min, nrates_max;/* distinct rates per file, 1..3               */
+    double p_kind[3];          /* extension, contraction, cycle               */
+    double p_stop[3];          /* before, at, through the instability         */
     double noise_rel_min, noise_rel_max; /* noise SD / scale of the measured
                                   channel (force control: n*l1 [mm]; displacement
                                   control: the peak force [N]), log-uniform   */
@@ -414,7 +416,9 @@ GEN_UNUSED static gen_family gen_family_default(void)
     f.tps_min = 1; f.tps_max = 4;
     f.fs_min = 1.0; f.fs_max = 20.0;
     f.nfast_min = 25; f.nfast_max = 50;
-    f.nrates_max = 3;
+    f.nrates_min = 1; f.nrates_max = 3;
+    f.p_kind[0] = 0.4; f.p_kind[1] = 0.35; f.p_kind[2] = 0.25;
+    f.p_stop[0] = f.p_stop[1] = f.p_stop[2] = 1.0 / 3.0;
     f.noise_rel_min = 0.004; f.noise_rel_max = 0.02;
     f.phi_max = 0.8;
     f.scatter_max = 0.08;
@@ -423,6 +427,24 @@ GEN_UNUSED static gen_family gen_family_default(void)
     f.amp_scale = 1.0;
     f.max_samples = 0;
     f.substeps = 16;
+    return f;
+}
+
+/* The S10 protocol as the SI states it: ten specimens, each with
+ * extension trials from F = 0 up to the first instability and contraction
+ * trials from the open state under decreasing, negative force down to the
+ * second, every trial ending at its instability; continuous ramps at two
+ * rates with holds and small reversals; force control, AR(1) noise. */
+GEN_UNUSED static gen_family gen_family_s10(void)
+{
+    gen_family f = gen_family_default();
+    f.control = GEN_CTRL_FORCE;
+    f.spec_min = f.spec_max = 10;
+    f.tps_min = f.tps_max = 4;
+    f.nrates_min = f.nrates_max = 2;
+    f.p_kind[0] = 0.5; f.p_kind[1] = 0.5; f.p_kind[2] = 0.0;
+    f.p_stop[0] = 0.0; f.p_stop[1] = 1.0; f.p_stop[2] = 0.0;
+    f.p_stepwise = 0.0;
     return f;
 }
 
@@ -439,6 +461,8 @@ typedef struct gen_trial_plan {
     int nwp;
     double wt[GEN_MAX_WP], wv[GEN_MAX_WP];
     double t_session;          /* session clock at the trial start [s]        */
+    double dt_grid;            /* sample interval: stepwise levels change just
+                                  after a sample                              */
 } gen_trial_plan;
 
 /* Everything drawn for one file (or one set of per-specimen files). */
@@ -508,6 +532,7 @@ typedef struct gen_chain {
     double q[GEN_MAX_FOLDS][5];
     double g[GEN_MAX_FOLDS];   /* extra load on fold i from the rings below it [N] */
     double Lc, kq, c, Ff, w0, kv, tau, eta;
+    int instant;
     double w[GEN_MAX_FOLDS], Q[GEN_MAX_FOLDS];
 } gen_chain;
 
@@ -525,32 +550,30 @@ GEN_UNUSED static double gen_phi(const gen_chain *ch, int i, double w, double s,
  * opening and creep force; returns dw/dP (0 when stuck or in contact). */
 GEN_UNUSED static double gen_fold_step(gen_chain *ch, int i, double P, double dt, double s, double *w_out, double *Q_out)
 {
-    double wk = ch->w[i], ex = ch->kv > 0.0 ? exp(-dt / ch->tau) : 0.0;
-    double Ac = ch->kv > 0.0 ? ch->Lc * ch->kv * ch->tau / dt * (1.0 - ex) : 0.0;
+    /* instant: a relaxation at frozen time (the creep arm acts as a spring) */
+    double wk = ch->w[i], ex = ch->kv > 0.0 ? (ch->instant ? 1.0 : exp(-dt / ch->tau)) : 0.0;
+    double Ac = ch->kv > 0.0 ? (ch->instant ? ch->Lc * ch->kv : ch->Lc * ch->kv * ch->tau / dt * (1.0 - ex)) : 0.0;
     double Bq = ch->kv > 0.0 ? ch->Q[i] * ex : 0.0;
-    double A = (ch->c + ch->eta) / dt + Ac, k, g0, target, lo, hi, w, step, dwdP = 0.0;
+    double A = ((ch->instant ? 0.0 : ch->c) + ch->eta) / dt + Ac, k, g0, target, lo, hi, w, step, dwdP = 0.0;
     int it;
     g0 = gen_phi(ch, i, wk, s, &k) + Bq - P;
     if (g0 < -ch->Ff) target = P - ch->Ff;
     else if (g0 > ch->Ff) target = P + ch->Ff;
     else { *w_out = wk; *Q_out = Bq; return 0.0; }
-    /* bracket the root of r(w) = h(w) - target, r increasing */
-    lo = hi = wk;
-    step = 1e-3;
-    if (g0 - (target - P) < 0.0) {
-        for (it = 0; it < 200; ++it) { hi = wk + step; if (gen_phi(ch, i, hi, s, &k) + A * (hi - wk) + Bq - target > 0.0) break; lo = hi; step *= 2.0; }
-    } else {
-        for (it = 0; it < 200; ++it) { lo = wk - step; if (gen_phi(ch, i, lo, s, &k) + A * (lo - wk) + Bq - target < 0.0) break; hi = lo; step *= 2.0; }
-    }
-    w = 0.5 * (lo + hi);
+    /* r(w) = h(w) - target is increasing and piecewise smooth: Newton from
+     * wk, safeguarded by the bracket the signs of r build up (bisection
+     * once both ends are known) */
+    (void)step;
+    lo = -1e300; hi = 1e300;
+    w = wk;
     for (it = 0; it < 200; ++it) {
         double r = gen_phi(ch, i, w, s, &k) + A * (w - wk) + Bq - target, wn;
-        if (r > 0.0) hi = w; else lo = w;
+        if (r > 0.0) hi = w; else if (r < 0.0) lo = w; else break;
         k += A;
         dwdP = 1.0 / k;
         wn = w - r / k;
-        if (!(wn > lo && wn < hi)) wn = 0.5 * (lo + hi);
-        if (fabs(wn - w) < 1e-14 || hi - lo < 1e-14) { w = wn; break; }
+        if (!(wn > lo && wn < hi)) wn = (lo > -1e300 && hi < 1e300) ? 0.5 * (lo + hi) : (r > 0.0 ? w - 1.0 : w + 1.0);
+        if (fabs(wn - w) < 1e-14 * (1.0 + fabs(w)) || hi - lo < 1e-14) { w = wn; break; }
         w = wn;
     }
     if (w < 0.0) { w = 0.0; dwdP = 0.0; }
@@ -767,7 +790,11 @@ GEN_UNUSED static int gen_draw(gen_protocol *p, unsigned long long seed, const g
         }
     }
     /* rates: multipliers q^j of the fastest, leg samples nfast at the fastest */
-    p->nrates = gen_int(&rng, 1, fam->nrates_max < 1 ? 1 : fam->nrates_max > 3 ? 3 : fam->nrates_max);
+    {
+        int lo = fam->nrates_min < 1 ? 1 : fam->nrates_min > 3 ? 3 : fam->nrates_min;
+        int hi = fam->nrates_max < lo ? lo : fam->nrates_max > 3 ? 3 : fam->nrates_max;
+        p->nrates = gen_int(&rng, lo, hi);
+    }
     {
         double q = gen_unif(&rng, 2.0, 3.0);
         for (j = 0; j < p->nrates; ++j) p->rates_rel[j] = pow(q, -(double)j);
@@ -791,11 +818,15 @@ GEN_UNUSED static int gen_draw(gen_protocol *p, unsigned long long seed, const g
             pl->specimen = sp;
             {
                 double r = gen_u01(&rng);
-                pl->kind = r < 0.4 ? GEN_KIND_EXT : r < 0.75 ? GEN_KIND_CON : GEN_KIND_CYC;
+                pl->kind = r < fam->p_kind[0] ? GEN_KIND_EXT : r < fam->p_kind[0] + fam->p_kind[1] ? GEN_KIND_CON : GEN_KIND_CYC;
             }
             if (p->tps >= 2 && t == 0) pl->kind = GEN_KIND_EXT;        /* every specimen that */
             if (p->tps >= 2 && t == 1) pl->kind = GEN_KIND_CON;        /* has two trials sees both branches */
-            pl->stop = pl->kind == GEN_KIND_CYC ? GEN_STOP_THROUGH : gen_int(&rng, 0, 2);
+            {
+                double r = gen_u01(&rng);
+                pl->stop = r < fam->p_stop[0] ? GEN_STOP_BEFORE : r < fam->p_stop[0] + fam->p_stop[1] ? GEN_STOP_AT : GEN_STOP_THROUGH;
+                if (pl->kind == GEN_KIND_CYC) pl->stop = GEN_STOP_THROUGH;
+            }
             pl->stepwise = gen_u01(&rng) < fam->p_stepwise;
             pl->start_open = pl->kind == GEN_KIND_CON;
             pl->start_F = pl->start_open ? gen_unif(&rng, 0.0, 0.5) * F2 : 0.0;
@@ -818,6 +849,7 @@ GEN_UNUSED static int gen_draw(gen_protocol *p, unsigned long long seed, const g
             pl->rate = range / (nfast * dt) * p->rates_rel[gen_int(&rng, 0, p->nrates - 1)];
             pl->step = pl->stepwise ? range * gen_unif(&rng, 0.03, 0.08) : 0.0;
             pl->t_session = tsess;
+            pl->dt_grid = dt;
             nlegs = pl->kind == GEN_KIND_CYC ? 3 : 2;
             leg_h = gen_int(&rng, 0, nlegs - 1);
             leg_r = gen_int(&rng, 0, nlegs - 1);
@@ -852,7 +884,7 @@ GEN_UNUSED static int gen_draw(gen_protocol *p, unsigned long long seed, const g
             if (p->control == GEN_CTRL_DISP) {
                 /* the crosshead never pushes the closed chain into contact
                  * (hard contact: no force would reach it) */
-                double floor_X = gen_X_static(p, &ch, 0.0, 0) + 0.03 * p->folds * p->law_nom[3] +
+                double floor_X = gen_X_static(p, &ch, 0.0, 0) + 0.002 * p->folds * p->law_nom[3] +
                                  2.0 * fabs(p->temp_alpha * p->temp_amp);
                 int k;
                 for (k = 0; k < pl->nwp; ++k) if (pl->wv[k] < floor_X) pl->wv[k] = floor_X;
@@ -884,6 +916,10 @@ GEN_UNUSED static double gen_cmd(const gen_trial_plan *pl, double t)
 {
     int k;
     double v;
+    if (pl->step > 0.0 && pl->dt_grid > 0.0) { /* the level set at the last sample before t */
+        int j = (int)ceil(t / pl->dt_grid - 1e-7) - 1;
+        t = j > 0 ? j * pl->dt_grid : 0.0;
+    }
     if (t <= pl->wt[0]) v = pl->wv[0];
     else if (t >= pl->wt[pl->nwp - 1]) v = pl->wv[pl->nwp - 1];
     else {
@@ -1011,6 +1047,20 @@ GEN_UNUSED static int gen_run(const gen_protocol *p, const gen_family *fam, gen_
                 }
                 if (rc) break;
                 t = j * dt;
+                if (ch.c == 0.0) { /* rate independent: a snap caught mid-way completes within the sample */
+                    double s = 1.0 - p->temp_beta * gen_temp(p, pl->t_session + t), wl[GEN_MAX_FOLDS], dmax = 1.0;
+                    int it;
+                    ch.instant = 1;
+                    for (it = 0; it < 400 && dmax > 1e-11; ++it) {
+                        for (i = 0; i < ch.n; ++i) wl[i] = ch.w[i];
+                        if (p->control == GEN_CTRL_FORCE) gen_chain_step(&ch, F, dts, s, 1, NULL);
+                        else if (gen_solve_F(&ch, gen_cmd(pl, t) - p->d0 - p->temp_alpha * (gen_temp(p, pl->t_session + t) - T0), p->C, &F, dts, s)) { rc = -1; break; }
+                        dmax = 0.0;
+                        for (i = 0; i < ch.n; ++i) if (fabs(ch.w[i] - wl[i]) > dmax) dmax = fabs(ch.w[i] - wl[i]);
+                    }
+                    ch.instant = 0;
+                    if (rc) break;
+                }
             }
             for (i = 0; i < ch.n; ++i) {
                 sum += ch.w[i];
@@ -1095,9 +1145,9 @@ GEN_UNUSED static int gen_write_export(const gen_protocol *p, const gen_dataset 
     multi = o->trial == 0 && ntr > 1;
     snprintf(Rtxt, sizeof Rtxt, "%g", p->R);
     if (dc) { char *c; for (c = Rtxt; *c; ++c) if (*c == '.') *c = ','; }
-    gen_put(out, "Test Report\nMethod: CFT %s test\nOperator: gen_data\nSpecimen: CFT-%d\n",
-            p->control == GEN_CTRL_FORCE ? "load-controlled" : "crosshead-controlled", sp + 1);
-    gen_put(out, "R: %s mm\nFolds: %d\nOrientation: %s\nControl: %s\nSign: %s\n\n", Rtxt, p->folds,
+    gen_put(out, "Test Report\nMethod: CFT %s test\nOperator: gen_data\nSample name: CFT-%d\nSpecimen: %d\n",
+            p->control == GEN_CTRL_FORCE ? "load-controlled" : "crosshead-controlled", sp + 1, sp + 1);
+    gen_put(out, "R: %s mm\nFolds: %d\nGravity: %s\nControl: %s\nSign: %s\n\n", Rtxt, p->folds,
             gen_gravity_names[p->gravity & 3], p->control == GEN_CTRL_FORCE ? "force" : "displacement",
             o->compression_positive ? "compression positive" : "tension positive");
     if (multi) gen_put(out, "\"Cycle\"%c", sep);
