@@ -166,7 +166,7 @@ int main(int argc, char **argv)
     clock_t t0;
     FILE *f;
     if (argc > 1 && strcmp(argv[1], "--compress") == 0) return compress_runs();
-    if (argc > 1) dir = argv[1];
+    if (argc > 1 && strcmp(argv[1], "--quiet") != 0) dir = argv[1];
     (void)ex_mkdir(dir);
     if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return 1; }
     nx = mft_model_nx(&M, MFT_CONTROL_FORCE);

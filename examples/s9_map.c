@@ -463,6 +463,7 @@ int main(int argc, char **argv)
     FILE *f;
     for (a = 1; a < argc; ++a) {
         if (strcmp(argv[a], "--compare") == 0) compare = 1;
+        else if (strcmp(argv[a], "--quiet") == 0) continue;
         else dir = argv[a];
     }
     (void)ex_mkdir(dir); /* default output directory out/ (exists -> fine) */
