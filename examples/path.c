@@ -146,6 +146,29 @@ static int compress_runs(void)
         printf("%s: %d of %d runs reach -10 mm (%d with every |phi| <= 1 rad); %d fail at the first step\n",
                cut ? "with step cutting" : "without step cutting", ok, total, okadm, first);
     }
+    /* the Table S1 tube's compression path by continuation in uz */
+    {
+        mft_config cfg = mft_config_default();
+        mft_model M;
+        mft_cont_param par;
+        mft_cont_opts o = mft_cont_opts_default();
+        mft_path p;
+        double x[MFT_STATE_MAX_X + 1], umin = 0.0, Rmin = 0.0;
+        char msg[200];
+        int i;
+        if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) return 1;
+        memset(&par, 0, sizeof par);
+        par.kind = MFT_PARAM_UZ;
+        o.direction = -1; o.lambda_min = -10.0; o.lambda_max = 8.0; o.max_steps = 200;
+        if (mft_path_alloc(&p, mft_model_nx(&M, MFT_CONTROL_DISP), 400) != MFT_OK ||
+            mft_reference(&M, MFT_CONTROL_DISP, x, NULL) != MFT_OK) return 1;
+        mft_continue(&M, &par, 0.0, x, &o, &p);
+        for (i = 0; i < p.count && p.pt[i].lambda <= 1e-9; ++i)
+            if (p.pt[i].lambda < umin) { umin = p.pt[i].lambda; Rmin = p.pt[i].reaction; }
+        printf("continuation from uz = 0 toward -10 mm (Table S1 tube): the most compressed point traced is uz = %.3g mm, "
+               "reaction %.4g N (%d points before uz turns positive again)\n", umin, Rmin, i);
+        mft_path_free(&p);
+    }
     return 0;
 }
 
@@ -214,7 +237,9 @@ int main(int argc, char **argv)
             for (sg = -1; sg <= 1; sg += 2) {
                 mft_path *b = &br[nbr];
                 if (mft_path_alloc(b, nxd, 4000) != MFT_OK) return 1;
+                o.max_steps = 400;
                 mft_continue_branch(&M, &pard, &pd, i, sg, &o, b);
+                o.max_steps = 3000;
                 printf("  switched at uz = %.4f mm (sense %+d): %d points, %d limit, %d branch points, end uz %.4f mm, F %.4f N, "
                        "state %s, stable %d (%s)\n", pd.pt[i].lambda, sg, b->count, b->nfold, b->nbranch,
                        b->pt[b->count - 1].lambda, b->pt[b->count - 1].reaction, b->pt[b->count - 1].label,
