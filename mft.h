@@ -5673,6 +5673,9 @@ static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mf
     /* state: 0 preamble, 1 after the header (units row possible), 2 data */
     memset(&st, 0, sizeof st);
     cand[0] = '\0';
+    if (len >= 2 && (((unsigned char)text[0] == 0xFF && (unsigned char)text[1] == 0xFE) ||
+                     ((unsigned char)text[0] == 0xFE && (unsigned char)text[1] == 0xFF)))
+        return mft__rd_fail(d, 1, 0, "the file is UTF-16 text: save it as UTF-8 (or ASCII)", NULL);
     if (len >= 3 && (unsigned char)text[0] == 0xEF && (unsigned char)text[1] == 0xBB &&
         (unsigned char)text[2] == 0xBF)
         pos = 3;

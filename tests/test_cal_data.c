@@ -436,6 +436,13 @@ static void test_rejections(void)
         EXPECT_TRUE(ok);
         if (rc == MFT_OK) mft_cal_data_free(&d);
     }
+    {
+        mft_cal_data d;
+        static const char u16[] = "\xFF\xFE" "F\0,\0u\0\n\0";
+        int rc = mft_cal_parse(&d, u16, sizeof u16 - 1, NULL);
+        EXPECT_EQ_INT(rc, MFT_ERR_PARSE);
+        EXPECT_TRUE(d.err_line == 1 && has_sub(d.err_msg, "UTF-16"));
+    }
     /* loading a directory or a missing file: a clear error, no huge allocation */
     {
         mft_cal_data d;
