@@ -5754,8 +5754,8 @@ static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mf
             if (nf < 0) { rc = mft__rd_fail(d, line, 0, "unterminated quote", NULL); break; }
             if (nf == ncols + 1 && f[nf - 1].s == f[nf - 1].e) --nf; /* trailing separator */
             if (state == 1) {
-                for (i = 0; i < (size_t)nf && i < (size_t)MFT__RD_MAXF; ++i)
-                    if (!mft__rd_field_num(f[i].s, f[i].e, d->sep != ',', 0, &x, &mk)) anynum = 1;
+                for (i = 0; i < (size_t)nf && i < (size_t)ncols; ++i) /* kept columns only */
+                    if (colmap[i] >= 0 && !mft__rd_field_num(f[i].s, f[i].e, d->sep != ',', 0, &x, &mk)) anynum = 1;
                 if (!anynum) { /* a units row */
                     rc = mft__rd_units(d, f, nf, colmap, ncols, hunit, line);
                     state = 2;

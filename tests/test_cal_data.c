@@ -111,6 +111,10 @@ static void test_formats(void)
             mft_cal_data_free(&d);
         }
     }
+    /* a units row with a number in an ignored column is still a units row */
+    rc = load_str(&d, "Time;Extension;Load;Gain\ns;mm;N;1\n0,1;0,2;0,3;1\n", NULL);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    if (rc == MFT_OK) { EXPECT_TRUE(d.n == 1 && d.col[MFT_CAL_COL_F][0] == 0.3); mft_cal_data_free(&d); }
     /* a column "T" (temperature) is not time: one-letter names match exactly */
     rc = load_str(&d, "T,u,F\n20,0.1,0.2\n", NULL);
     EXPECT_EQ_INT(rc, MFT_OK);
