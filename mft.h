@@ -4825,7 +4825,7 @@ MFT__DEF const char *mft_cal_effect_name(int effect)
 #define MFT__RD_LIMIT 1e9       /* |value| limit of every measured column  */
 #define MFT__RD_LEN_LIMIT 1e6   /* R, l, noise_sd [mm] limit               */
 
-typedef struct mft__rd_fld { const char *s, *e; } mft__rd_fld;
+typedef struct mft__rd_fld { const char *s, *e; int quoted; } mft__rd_fld;
 
 typedef struct mft__rd_hash { int *kv; size_t cap, count; } mft__rd_hash;
 
@@ -5045,11 +5045,11 @@ static int mft__rd_split(const char *p, const char *q, char sep, mft__rd_fld *f,
             }
             e = c + 1;
             while (e < q && *e != sep) ++e;
-            if (n < cap) { f[n].s = s + 1; f[n].e = c; }
+            if (n < cap) { f[n].s = s + 1; f[n].e = c; f[n].quoted = 1; }
         } else {
             e = s;
             while (e < q && *e != sep) ++e;
-            if (n < cap) { f[n].s = s; f[n].e = e; mft__rd_trim(&f[n].s, &f[n].e); }
+            if (n < cap) { f[n].s = s; f[n].e = e; f[n].quoted = 0; mft__rd_trim(&f[n].s, &f[n].e); }
         }
         ++n;
         if (n > cap) return cap + 1;
@@ -5745,7 +5745,7 @@ static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mf
             }
             if (rc) break;
             for (i = 0; i < (size_t)nf; ++i)
-                if (mft__rd_field_num(f[i].s, f[i].e, sep != ',', 0, &x, &mk)) isnum = 0;
+                if (mft__rd_field_num(f[i].s, f[i].e, sep != ',' || f[i].quoted, 0, &x, &mk)) isnum = 0;
             isdata = isnum && nf >= 2;
             if (isdata) {
                 if (cand_line) {
@@ -5773,7 +5773,7 @@ static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mf
             if (nf == ncols + 1 && f[nf - 1].s == f[nf - 1].e) --nf; /* trailing separator */
             if (state == 1) {
                 for (i = 0; i < (size_t)nf && i < (size_t)ncols; ++i) /* kept columns only */
-                    if (colmap[i] >= 0 && !mft__rd_field_num(f[i].s, f[i].e, d->sep != ',', 0, &x, &mk)) anynum = 1;
+                    if (colmap[i] >= 0 && !mft__rd_field_num(f[i].s, f[i].e, d->sep != ',' || f[i].quoted, 0, &x, &mk)) anynum = 1;
                 if (!anynum) { /* a units row */
                     rc = mft__rd_units(d, f, nf, colmap, ncols, hunit, line);
                     state = 2;
@@ -5815,7 +5815,7 @@ static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mf
                 int cc = colmap[i], why;
                 const char *what = NULL;
                 if (cc < 0) continue;
-                why = mft__rd_field_num(f[i].s, f[i].e, d->sep != ',', shift[cc], &v[cc], &mk);
+                why = mft__rd_field_num(f[i].s, f[i].e, d->sep != ',' || f[i].quoted, shift[cc], &v[cc], &mk);
                 if (why) what = why == 1 && f[i].s == f[i].e ? "empty field" : mft__rd_num_reason(why);
                 else if (mk && mark_seen && mark_seen != mk)
                     what = mk == ',' ? "decimal comma in a file that uses decimal points"

@@ -111,6 +111,14 @@ static void test_formats(void)
             mft_cal_data_free(&d);
         }
     }
+    /* comma-separated with decimal commas inside quotes */
+    rc = load_str(&d, "\"Time\",\"Extension\",\"Load\"\n\"0,1\",\"0,25\",\"1,5\"\n\"0,2\",\"0,5\",\"3\"\n", NULL);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    if (rc == MFT_OK) {
+        EXPECT_TRUE(d.n == 2 && d.decimal_comma && d.sep == ',');
+        EXPECT_TRUE(d.col[MFT_CAL_COL_U][0] == 0.25 && d.col[MFT_CAL_COL_F][0] == 1.5 && d.col[MFT_CAL_COL_F][1] == 3.0);
+        mft_cal_data_free(&d);
+    }
     /* a units row with a number in an ignored column is still a units row */
     rc = load_str(&d, "Time;Extension;Load;Gain\ns;mm;N;1\n0,1;0,2;0,3;1\n", NULL);
     EXPECT_EQ_INT(rc, MFT_OK);
