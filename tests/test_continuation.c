@@ -19,7 +19,10 @@
  *    (1, -1)/sqrt 2 is (f'(w1) + f'(w2))/2, which changes sign at u = 2 l1
  *    (F = 0.18) without a turn of u: a branch point.
  * The Table S1 MFT's first limit point is compared with the force ramp's
- * bracket of its snap, and the jump target with the ramp's state after it. */
+ * bracket of its snap, and the jump target with the ramp's state after it;
+ * under displacement control its symmetric path (all connectors alike) has a
+ * branch point, and switching there must reach states with a connector
+ * open; forward and back along uz returns to the start state. */
 #include "mft.h"
 #include "tests/mft_test.h"
 #include "tests/test_common.h"
@@ -351,6 +354,52 @@ static void test_mft_forward_back(void)
     mft_path_free(&b);
 }
 
+static void test_mft_branch_switch(void)
+{
+    mft_model M;
+    mft_cont_param par;
+    mft_cont_opts o = mft_cont_opts_default();
+    mft_path p, q;
+    double x[TC_MAXX], r[TC_MAXX];
+    int nx, i, k, kb = -1, nopen = 0, worst_ok = 1;
+    TEST_SECTION("Table S1 MFT under displacement: branch point of the symmetric path, switched onto the branch one connector opens");
+    tc_model(&M, 6, NULL, NULL, 0);
+    nx = mft_model_nx(&M, MFT_CONTROL_DISP);
+    EXPECT_EQ_INT(mft_reference(&M, MFT_CONTROL_DISP, x, NULL), MFT_OK);
+    memset(&par, 0, sizeof par);
+    par.kind = MFT_PARAM_UZ;
+    o.ds = 0.05; o.lambda_min = 0.02; o.lambda_max = 3.0;
+    mft_path_alloc(&p, nx, 400);
+    mft_path_alloc(&q, nx, 400);
+    EXPECT_EQ_INT(mft_continue(&M, &par, 0.02, x, &o, &p), MFT_OK);
+    for (i = 0; i < p.count; ++i) if (p.pt[i].kind == MFT_PT_BRANCH) { kb = i; break; }
+    EXPECT_TRUE(kb > 0);
+    if (kb <= 0) { mft_path_free(&p); mft_path_free(&q); return; }
+    /* the symmetric path stays closed (all connectors alike) past it */
+    for (i = kb; i < p.count; ++i) EXPECT_EQ_INT(n_circ_open(&M, p.pt[i].x), 0);
+    EXPECT_EQ_INT(mft_continue_branch(&M, &par, &p, 0, 1, &o, &q), MFT_ERR_ARG); /* point 0 is not a branch point */
+    o.max_steps = 40;
+    EXPECT_TRUE(mft_continue_branch(&M, &par, &p, kb, -1, &o, &q) == MFT_OK);
+    EXPECT_TRUE(q.count > 10);
+    for (k = 1; k < q.count; ++k) {
+        mft_load L;
+        double mx = 0.0;
+        memset(&L, 0, sizeof L);
+        L.control = MFT_CONTROL_DISP;
+        L.uz = q.pt[k].lambda;
+        mft_residual(&M, &L, q.pt[k].x, r, NULL);
+        for (i = 0; i < nx; ++i) mx = fmax(mx, fabs(r[i]));
+        if (mx > 1e-8) worst_ok = 0;
+        if (n_circ_open(&M, q.pt[k].x) >= 1) ++nopen;
+    }
+    printf("   branch point at uz = %.6f mm, F = %.6f N; switched path: %d points, %d with a connector open\n", p.pt[kb].lambda,
+           p.pt[kb].reaction, q.count, nopen);
+    EXPECT_TRUE(worst_ok);
+    EXPECT_TRUE(nopen > 0);
+    mft_path_free(&p);
+    mft_path_free(&q);
+}
+
 static void test_qs_step_control(void)
 {
     mft_model M;
@@ -419,6 +468,7 @@ int main(void)
     test_symmetric_branch();
     test_mft_snap();
     test_mft_forward_back();
+    test_mft_branch_switch();
     test_qs_step_control();
     return mft_test_report();
 }
