@@ -482,7 +482,7 @@ int main(int argc, char **argv)
     /* crossings and branches as CSV */
     snprintf(path, sizeof path, "%s/s9_map.csv", dir);
     f = fopen(path, "w");
-    if (!f) return 1;
+    if (!f) { fprintf(stderr, "s9_map: cannot write %s\n", path); return 1; }
     fprintf(f, "C,k_helic,uz,index,label,stable,reaction\n");
     for (ic = 0; ic < NC; ++ic)
         for (iu = 0; iu < NU; ++iu)
