@@ -8,6 +8,8 @@
 #   C++ (g++ -x c++) ............ every test built, every test run
 #   clang -std=c99 strict ....... implementation and every test compiled
 #   ASan + UBSan ................ the implementation and the listed tests run
+#   fuzz, fault injection, TSan . tests/fuzz targets (MFT_FUZZ_SECONDS CPU s
+#                                 each, default 8), tests/fault, tests/tsan
 #   LAPACKE ..................... test_solvers with -DMFT_USE_LAPACKE
 #   header-only ................. MFT_STATIC, and every example/bench file built
 #                                 as a user builds it (implementation included)
@@ -23,7 +25,7 @@ B=${BUILD:-build}/tests
 WARN="-Wall -Wextra -Wpedantic -Werror"
 CFLAGS="-std=c99 -O2 $WARN -I."
 ASAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
-ASAN_TESTS="test_laws test_assembly test_quasistatic test_solvers test_stability"
+ASAN_TESTS="test_laws test_assembly test_quasistatic test_solvers test_stability test_reliability"
 mkdir -p "$B"
 total_p=0
 total_f=0
@@ -35,8 +37,9 @@ secs() { awk -v a="$1" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b-a}'; }
 # run NAME BINARY: run a test binary, read its final line, print one line
 run() {
     local name=$1 bin=$2 log="$B/$1.log" line p f rc t0
+    shift 2 # any further arguments go to the binary
     t0=$(date +%s.%N)
-    "$bin" >"$log" 2>&1
+    "$bin" "$@" >"$log" 2>&1
     rc=$?
     line=$(tail -n 1 "$log")
     if [[ $line =~ ^([0-9]+)\ passed,\ ([0-9]+)\ failed$ ]]; then
@@ -107,6 +110,24 @@ else
             build "asan_$t" $CC -std=c99 -O1 -g $WARN -I. $ASAN "tests/$t.c" "$B/impl_asan.o" -o "$B/asan_$t" -lm &&
                 ASAN_OPTIONS=detect_leaks=1 run "asan_$t" "$B/asan_$t"
         done
+    fi
+
+    # reliability (docs/RELIABILITY.md): bounded fuzz pass, fault injection, TSan
+    FZ=${MFT_FUZZ_SECONDS:-8}
+    say "== fuzz under ASan + UBSan (plain-C driver): committed corpus + mutations, $FZ s CPU per target"
+    for t in cal drivers; do
+        build "fuzz_$t" $CC -std=c99 -O1 -g $WARN -I. $ASAN -DMFT_FUZZ_STANDALONE "tests/fuzz/fuzz_$t.c" "$B/impl_asan.o" \
+            -o "$B/fuzz_$t" -lm &&
+            MFT_FUZZ_TMP="$B/fuzz_load.tmp" run "fuzz_$t" "$B/fuzz_$t" -t "$FZ" -n 1000000 tests/fuzz/corpus/$t/* &&
+            grep -h "^fuzz " "$B/fuzz_$t.log"
+    done
+    say "== fault injection under ASan (every allocation of the workload failed in turn)"
+    build fault_inject $CC -std=c99 -O1 -g $WARN -I. $ASAN tests/fault/fault_inject.c -o "$B/fault_inject" -lm &&
+        ASAN_OPTIONS=detect_leaks=1 run fault_inject "$B/fault_inject" && grep -h "^allocation failures" "$B/fault_inject.log"
+    say "== ThreadSanitizer ($CC -fsanitize=thread): two studies in two threads"
+    if build impl_tsan $CC -std=c99 -O1 -g $WARN -I. -fsanitize=thread -c tests/mft_impl.c -o "$B/impl_tsan.o"; then
+        build tsan_threads $CC -std=c99 -O1 -g $WARN -I. -fsanitize=thread tests/tsan/test_threads.c "$B/impl_tsan.o" \
+            -o "$B/tsan_threads" -lm -pthread && TSAN_OPTIONS=halt_on_error=1 run tsan_threads "$B/tsan_threads"
     fi
 
     if [[ -f /usr/include/lapacke.h ]]; then

@@ -9,6 +9,13 @@
 
 static int has(const char *msg, const char *word) { return msg && strstr(msg, word) != NULL; }
 
+/* the table of docs/RELIABILITY.md: each bad input and what it now gets */
+static void show(const char *input, int code, const char *msg)
+{
+    const char *r = mft_result_string(code), *e = strchr(r, ':');
+    printf("  bad input | %-44s | %.*s | %s\n", input, e ? (int)(e - r) : (int)strlen(r), r, msg ? msg : "");
+}
+
 static void small_model(mft_model *M, int N)
 {
     mft_config c = mft_config_default();
@@ -32,12 +39,16 @@ static void test_null_and_sizes(void)
     memset(x, 0, sizeof x);
     EXPECT_EQ_INT(mft_reference(NULL, MFT_CONTROL_FORCE, x, &inf), MFT_ERR_ARG);
     EXPECT_TRUE(has(inf.msg, "model"));
+    show("mft_reference(NULL, ...)", MFT_ERR_ARG, inf.msg);
     EXPECT_EQ_INT(mft_reference(&M, MFT_CONTROL_FORCE, NULL, &inf), MFT_ERR_ARG);
     EXPECT_EQ_INT(mft_reference(&M, 7, x, &inf), MFT_ERR_ARG);
     EXPECT_EQ_INT(mft_stability(NULL, NULL, x, &si, NULL, NULL), MFT_ERR_ARG);
     EXPECT_EQ_INT(mft_stability(&M, NULL, NULL, &si, NULL, NULL), MFT_ERR_ARG);
     EXPECT_EQ_INT(mft_history_init(&h, NULL, MFT_CONTROL_FORCE, 4, x, sizeof x), MFT_ERR_ARG);
     EXPECT_TRUE(has(h.msg, "model"));
+    show("mft_history_init(h, NULL, ...)", MFT_ERR_ARG, h.msg);
+    show("mft_stability(NULL, ...), mft_residual(NULL..)", mft_stability(NULL, NULL, x, &si, NULL, NULL), "(code only)");
+    show("mft_model_nx(NULL, ...), mft_fold_states(NULL..)", mft_model_nx(NULL, 0), "(negative code returned)");
     EXPECT_EQ_INT(mft_history_init(NULL, &M, MFT_CONTROL_FORCE, 4, x, sizeof x), MFT_ERR_ARG);
     EXPECT_TRUE(mft_history_size(NULL, MFT_CONTROL_FORCE, 4) == 0);
     EXPECT_TRUE(mft_history_size(&M, MFT_CONTROL_FORCE, -3) == 0);
@@ -55,11 +66,13 @@ static void test_null_and_sizes(void)
     EXPECT_EQ_INT(mft_newton(NULL, NULL, x, NULL, &inf, NULL), MFT_ERR_ARG);
     /* negative sizes: no read or write out of bounds, no MFT_OK */
     EXPECT_EQ_INT(mft_lu_solve(-1, A, b, piv), MFT_ERR_ARG);
+    show("mft_lu_solve(n = -1, ...)", mft_lu_solve(-1, A, b, piv), "(code only)");
     EXPECT_EQ_INT(mft_lu_solve(2, NULL, b, piv), MFT_ERR_ARG);
     EXPECT_EQ_INT(mft_lu_solve(100000, A, b, piv), MFT_ERR_ARG); /* n*n overflows an int */
     EXPECT_EQ_INT(mft_cholesky_solve(-4, A, b), MFT_ERR_ARG);
     EXPECT_EQ_INT(mft_lu_solve(2, A, b, piv), MFT_OK);
     EXPECT_EQ_INT(mft_state_label(bits, -1, lab), MFT_ERR_ARG);
+    show("mft_state_label(bits, nbits = -1, buf)", mft_state_label(bits, -1, lab), "(code only; buf untouched)");
     EXPECT_TRUE(strcmp(lab, "unchanged") == 0);
     EXPECT_EQ_INT(mft_state_label(bits, 65, lab), MFT_ERR_ARG);
     EXPECT_EQ_INT(mft_state_label(NULL, 3, lab), MFT_ERR_ARG);
@@ -68,6 +81,7 @@ static void test_null_and_sizes(void)
     memset(roots, 0, sizeof roots);
     EXPECT_EQ_INT(mft_newton_deflated(&M, NULL, x, roots, 1, -5, NULL, &inf), MFT_ERR_ARG);
     EXPECT_TRUE(has(inf.msg, "ld"));
+    show("mft_newton_deflated(..., ld = -5, ...)", MFT_ERR_ARG, inf.msg);
     EXPECT_EQ_INT(mft_newton_deflated(&M, NULL, x, roots, -1, 0, NULL, &inf), MFT_ERR_ARG);
     EXPECT_EQ_INT(mft_newton_deflated(&M, NULL, x, NULL, 2, M.nq, NULL, &inf), MFT_ERR_ARG);
     /* studies */
@@ -118,17 +132,20 @@ static void test_option_errors(void)
     q.nsteps = -3;
     EXPECT_EQ_INT(mft_quasistatic(&M, &q, &h), MFT_ERR_ARG);
     EXPECT_TRUE(has(h.msg, "nsteps"));
+    show("qs opts.nsteps = -3", MFT_ERR_ARG, h.msg);
     q = mft_qs_opts_default();
     q.newton.solver = 42;
     st = mft_quasistatic(&M, &q, &h);
     EXPECT_EQ_INT(st, MFT_ERR_ARG);
     EXPECT_TRUE(has(h.msg, "solver") && !has(h.msg, "LAPACKE"));
+    show("qs opts.newton.solver = 42", st, h.msg);
     q = mft_qs_opts_default();
     q.load_end.control = MFT_CONTROL_DISP; /* history was sized for force control */
     q.load_end.uz = -1.0;
     st = mft_quasistatic(&M, &q, &h);
     EXPECT_EQ_INT(st, MFT_ERR_CONTROL);
     EXPECT_TRUE(has(h.msg, "control"));
+    show("qs control DISP into a force-control history", st, h.msg);
     q = mft_qs_opts_default();
     q.load_end.Fz = 0.0 * HUGE_VAL;
     EXPECT_EQ_INT(mft_quasistatic(&M, &q, &h), MFT_ERR_NONFINITE);
@@ -145,6 +162,7 @@ static void test_option_errors(void)
     n.max_iter = 600000000;
     EXPECT_EQ_INT(mft_newton(&M, NULL, x, &n, &inf, NULL), MFT_ERR_ARG);
     EXPECT_TRUE(has(inf.msg, "max_iter"));
+    show("newton max_iter = 6e8 (int overflow of 4*max_iter)", MFT_ERR_ARG, inf.msg);
     n.max_iter = -1;
     EXPECT_EQ_INT(mft_newton(&M, NULL, x, &n, &inf, NULL), MFT_ERR_ARG);
     n = mft_newton_opts_default();
@@ -164,16 +182,19 @@ static void test_option_errors(void)
     d.h_max = 0.0 * HUGE_VAL;
     EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_NONFINITE);
     EXPECT_TRUE(has(dh.msg, "h_max"));
+    show("mft_dynamic h_max = NaN (never returned)", MFT_ERR_NONFINITE, dh.msg);
     d = mft_dyn_opts_default();
     d.t_end = 0.0 * HUGE_VAL;
     EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_NONFINITE);
     EXPECT_TRUE(has(dh.msg, "t_end") && dh.count == 0);
+    show("mft_dynamic t_end = NaN (MFT_OK, no steps)", MFT_ERR_NONFINITE, dh.msg);
     d.t_end = HUGE_VAL;
     EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_NONFINITE);
     d = mft_dyn_opts_default();
     d.rho_inf = -0.5; /* was silently taken as 0 */
     EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_ARG);
     EXPECT_TRUE(has(dh.msg, "rho_inf"));
+    show("mft_dynamic rho_inf = -0.5 (was taken as 0)", MFT_ERR_ARG, dh.msg);
     d = mft_dyn_opts_default();
     d.mu = -1.0;
     EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_ARG);
@@ -195,6 +216,7 @@ static void test_option_errors(void)
     st = mft_dynamic(&M, &d, &dh);
     EXPECT_EQ_INT(st, MFT_ERR_LIMIT);
     EXPECT_TRUE(has(dh.msg, "max_steps") && dh.count >= 1 && dh.failed_t >= 0.0);
+    show("mft_dynamic max_steps = 7 (a run of ~20 steps)", st, dh.msg);
     d.max_steps = 0; /* default: the same run completes */
     EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_OK);
     EXPECT_EQ_INT(dh.count, 5);
@@ -205,16 +227,20 @@ static void test_option_errors(void)
     c.H = -1.0;
     EXPECT_EQ_INT(mft_model_init(&M, &c, msg, sizeof msg), MFT_ERR_GEOMETRY);
     EXPECT_TRUE(has(msg, "config.H"));
+    show("config.H = -1", MFT_ERR_GEOMETRY, msg);
     c = mft_config_default();
     c.R = 1e308; /* H = pi R overflowed to inf */
     EXPECT_EQ_INT(mft_model_init(&M, &c, msg, sizeof msg), MFT_ERR_GEOMETRY);
     EXPECT_TRUE(has(msg, "R"));
+    show("config.R = 1e308 (H = inf)", MFT_ERR_GEOMETRY, msg);
     c = mft_config_default();
     c.n_modules = -2;
     EXPECT_EQ_INT(mft_model_init(&M, &c, msg, sizeof msg), MFT_ERR_ARG);
     EXPECT_TRUE(has(msg, "n_modules"));
+    show("config.n_modules = -2", MFT_ERR_ARG, msg);
     small_model(&M, 2);
     EXPECT_EQ_INT(mft_history_write_csv(&M, &h, "/nonexistent-dir/rel/h.csv"), MFT_ERR_IO);
+    show("mft_history_write_csv to a missing directory", MFT_ERR_IO, "(code only)");
     EXPECT_TRUE(MFT_ERR_IO != MFT_ERR_CONTROL && MFT_ERR_CONTROL != MFT_ERR_GEOMETRY);
     EXPECT_TRUE(strstr(mft_result_string(MFT_ERR_LIMIT), "MFT_ERR_LIMIT") != NULL);
     mft_history_free(&h);
