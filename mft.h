@@ -19,7 +19,16 @@
  *   MFT_STATIC          make every function static (private to one file)
  *   MFT_USE_LAPACKE     enable the LAPACKE linear-solver back ends
  *   MFT_MALLOC/MFT_FREE your allocator: MFT_MALLOC(sz,ctx), MFT_FREE(p,ctx)
- *                       (define both or neither; ctx is the user pointer)
+ *                       (define both or neither; ctx is the user pointer:
+ *                       mft_config.alloc_ctx, copied into the model and
+ *                       passed by every allocation made for that model)
+ *
+ * OPTIONS STRUCTS (docs/RELIABILITY.md): each has mft_X_default() and
+ *   mft_X_resolve(); a zeroed struct and NULL mean the defaults, the same
+ *   values as mft_X_default(); a negative, non-finite or out-of-range field
+ *   is an error whose msg (MFT_MSG_LEN) names the field. Every loop has a
+ *   bound (iterations, steps, time-step attempts) that ends in MFT_ERR_LIMIT
+ *   or MFT_ERR_NOT_CONVERGED, and MFT_OK only comes with finite results.
  *
  * CONTENTS (sections follow the SI; grep for ">>name")
  *   1 >>results     error codes and messages
@@ -463,7 +472,7 @@ MFTDEF int mft_state_label(const int *bits, int nbits, char *buf);
  * S = [[Izz, Izs, Sz], [Izs, Iss, Ss], [Sz, Ss, A]] (row-major 3x3). */
 MFTDEF void mft_element_moments(const mft_model *model, int e, double S[9]);
 /* Mass matrix Mq (nq*nq, row-major) at q for surface density mu [N s^2/mm^3]
- * (mu <= 0 => MFT_DYN_MU_DEFAULT). dM (nq*nq*nq, may be NULL) receives
+ * (mu == 0 => MFT_DYN_MU_DEFAULT; negative or NaN mu is MFT_ERR_ARG). dM (nq*nq*nq, may be NULL) receives
  * dM[(k*nq + i)*nq + j] = dM_ij/dq_k. Either output may be NULL. */
 MFTDEF int mft_mass_matrix(const mft_model *model, const double *q, double mu, double *Mq, double *dM);
 /* Kinetic energy T = 1/2 v^T M(q) v; NaN for NULL arguments or out of memory. */
@@ -3172,7 +3181,7 @@ MFT__DEF int mft_mass_matrix(const mft_model *M, const double *q, double mu, dou
     mft__jet *jets;
     mft__dynk k;
     int nq, i;
-    if (!M || !q) return MFT_ERR_ARG;
+    if (!M || !q || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || !mft__in(mu, 0.0, 1e6)) return MFT_ERR_ARG;
     nq = M->nq;
     for (i = 0; i < nq; ++i) if (!mft__finite(q[i])) return MFT_ERR_NONFINITE;
     jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet) + sizeof(double) * (size_t)nq, M->alloc_ctx);
@@ -3198,6 +3207,7 @@ MFT__DEF int mft_mass_matrix(const mft_model *M, const double *q, double mu, dou
         }
     }
     MFT_FREE(jets, M->alloc_ctx);
+    if (Mq) for (i = 0; i < nq * nq; ++i) if (!mft__finite(Mq[i])) return MFT_ERR_NONFINITE;
     return MFT_OK;
 }
 
@@ -3205,7 +3215,7 @@ MFT__DEF double mft_kinetic_energy(const mft_model *M, const double *q, const do
 {
     mft__jet *jets;
     mft__dynk k;
-    if (!M || !q || !v) return 0.0 * HUGE_VAL; /* NaN: no kinetic energy */
+    if (!M || !q || !v || !mft__in(mu, 0.0, 1e6)) return 0.0 * HUGE_VAL; /* NaN: no kinetic energy */
     jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet), M->alloc_ctx);
     if (!jets) return 0.0 * HUGE_VAL; /* NaN: out of memory */
     memset(&k, 0, sizeof k);
@@ -3221,7 +3231,10 @@ MFT__DEF int mft_inertia_force(const mft_model *M, const double *q, const double
 {
     mft__jet *jets;
     mft__dynk k;
-    if (!M || !q || !f) return MFT_ERR_ARG;
+    int i;
+    if (!M || !q || !f || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || !mft__in(mu, 0.0, 1e6)) return MFT_ERR_ARG;
+    for (i = 0; i < M->nq; ++i)
+        if (!mft__finite(q[i]) || (v && !mft__finite(v[i])) || (a && !mft__finite(a[i]))) return MFT_ERR_NONFINITE;
     jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet), M->alloc_ctx);
     if (!jets) return MFT_ERR_NOMEM;
     memset(&k, 0, sizeof k);
@@ -3232,6 +3245,7 @@ MFT__DEF int mft_inertia_force(const mft_model *M, const double *q, const double
     k.f = f;
     mft__dyn_kin(M, q, &k, &jets[0], &jets[1]);
     MFT_FREE(jets, M->alloc_ctx);
+    for (i = 0; i < M->nq; ++i) if (!mft__finite(f[i])) return MFT_ERR_NONFINITE;
     return MFT_OK;
 }
 

@@ -78,13 +78,13 @@ static void test_fuzz(void)
         memcpy(buf, seed, n0);
         if (it % 4 == 0) { /* random bytes */
             n = (size_t)(gen_uniform(&r) * 200);
-            for (k = 0; k < n; ++k) buf[k] = (char)(gen_uniform(&r) * 256);
+            for (k = 0; k < n; ++k) buf[k] = (char)(unsigned char)(int)(gen_uniform(&r) * 256); /* via int: a double above CHAR_MAX into char is undefined */
         } else
             for (m = 0; m < nm; ++m) { /* mutate, insert or delete bytes */
                 size_t at = (size_t)(gen_uniform(&r) * (double)n);
                 double c = gen_uniform(&r);
                 static const char pick[] = ",:#\n\r\t -.e0123456789abcFu";
-                char ch = c < 0.5 ? pick[(int)(gen_uniform(&r) * (sizeof pick - 1))] : (char)(gen_uniform(&r) * 256);
+                char ch = c < 0.5 ? pick[(int)(gen_uniform(&r) * (sizeof pick - 1))] : (char)(unsigned char)(int)(gen_uniform(&r) * 256);
                 if (c < 0.4 && at < n) buf[at] = ch;
                 else if (c < 0.7 && n + 1 < sizeof buf) { memmove(buf + at + 1, buf + at, n - at); buf[at] = ch; ++n; }
                 else if (n > 0 && at < n) { memmove(buf + at, buf + at + 1, n - at - 1); --n; }

@@ -6,7 +6,8 @@
  * its own main). Built otherwise (-DMFT_FUZZ_STANDALONE) it adds a main that
  *   1. replays every file named on the command line (the committed corpus),
  *   2. then runs mutations of them (byte flips, inserts, deletes, splices,
- *      and tokens the format and the option palettes care about) until
+ *      runs of random bytes, and tokens the format and the option palettes
+ *      care about) until
  *      -n N executions or -t SECONDS of CPU time, whichever comes first,
  *   3. prints "fuzz NAME: E executions in S s (corpus C files)" and the
  *      harness line "N passed, 0 failed".
@@ -141,8 +142,10 @@ int main(int argc, char **argv)
     if (!buf) return 2;
     while (nc > 0 && execs < maxn + nc && (double)clock() / CLOCKS_PER_SEC - t0 < tmax) {
         int a = (int)fuzz_below_((size_t)nc), b = (int)fuzz_below_((size_t)nc);
-        size_t n = clen[a];
+        size_t n = clen[a], k;
         memcpy(buf, corpus[a], n);
+        if (fuzz_below_(8) == 0) /* one in 8: rewrite a run of random bytes (the corpus does not grow) */
+            for (k = fuzz_below_(n + 1), n = n > k ? n : k; k < n && fuzz_below_(64); ++k) buf[k] = (uint8_t)fuzz_next_();
         n = fuzz_mutate_(buf, n, FUZZ_MAX_IN, corpus[b], clen[b]);
         fuzz_run_(buf, n);
         ++execs;
