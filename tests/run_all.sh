@@ -8,11 +8,15 @@
 #   C++ (g++ -x c++) ............ every test built, every test run
 #   clang -std=c99 strict ....... implementation and every test compiled
 #   ASan + UBSan ................ the implementation and the listed tests run
-#   fuzz, fault injection, TSan . tests/fuzz targets (MFT_FUZZ_SECONDS CPU s
-#                                 each, default 8), tests/fault, tests/tsan
+#   fuzz, fault injection ....... tests/fuzz targets (MFT_FUZZ_SECONDS CPU s
+#                                 each, default 8), tests/fault (ASan)
 #   LAPACKE ..................... test_solvers with -DMFT_USE_LAPACKE
 #   header-only ................. MFT_STATIC, and every example/bench file built
 #                                 as a user builds it (implementation included)
+#   ThreadSanitizer ............. tests/thread_check.c: threads sharing one model;
+#                                 tests/tsan/test_threads.c: two studies at once
+#   hello ....................... examples/hello.c (the README snippet) built and run
+#   Python ...................... build/libmft.so + python/test_mft.py (python3 only)
 # A variant whose compiler or library is missing prints "skipped: ..." and
 # counts nothing. Each result line is printed as soon as it is known; the
 # closing line is "N passed, N failed". Exits nonzero on any failure.
@@ -76,6 +80,23 @@ if build impl_c99 $CC $CFLAGS -c tests/mft_impl.c -o "$B/impl_c99.o"; then
     done
 fi
 
+say "== hello (examples/hello.c, the README snippet, built and run as a user does)"
+if build hello $CC $CFLAGS examples/hello.c -o "$B/hello" -lm; then
+    if "$B/hello" >"$B/hello.log" 2>&1; then
+        total_p=$((total_p + 1)); printf '  %-30s %6d passed, %3d failed\n' hello 1 0
+    else
+        total_f=$((total_f + 1)); say "!! hello failed:"; cat "$B/hello.log"
+    fi
+fi
+
+if command -v python3 >/dev/null 2>&1; then
+    say "== Python (python/mft.py over build/tests/libmft.so)"
+    build libmft $CC $CFLAGS -fPIC -shared -fvisibility=hidden python/mft_py.c -o "$B/libmft.so" -lm &&
+        MFT_LIB="$B/libmft.so" run python_test python3 python/test_mft.py
+else
+    say "skipped: no python3 (Python module tests)"
+fi
+
 if [[ ${MFT_TEST_QUICK:-0} != 0 ]]; then
     say "skipped: C++, clang, sanitizers, LAPACKE, header-only builds (MFT_TEST_QUICK=1)"
 else
@@ -112,7 +133,7 @@ else
         done
     fi
 
-    # reliability (docs/RELIABILITY.md): bounded fuzz pass, fault injection, TSan
+    # reliability (docs/RELIABILITY.md): bounded fuzz pass, fault injection
     FZ=${MFT_FUZZ_SECONDS:-8}
     say "== fuzz under ASan + UBSan (plain-C driver): committed corpus + mutations, $FZ s CPU per target"
     for t in cal drivers; do
@@ -124,11 +145,6 @@ else
     say "== fault injection under ASan (every allocation of the workload failed in turn)"
     build fault_inject $CC -std=c99 -O1 -g $WARN -I. $ASAN tests/fault/fault_inject.c -o "$B/fault_inject" -lm &&
         ASAN_OPTIONS=detect_leaks=1 run fault_inject "$B/fault_inject" && grep -h "^allocation failures" "$B/fault_inject.log"
-    say "== ThreadSanitizer ($CC -fsanitize=thread): two studies in two threads"
-    if build impl_tsan $CC -std=c99 -O1 -g $WARN -I. -fsanitize=thread -c tests/mft_impl.c -o "$B/impl_tsan.o"; then
-        build tsan_threads $CC -std=c99 -O1 -g $WARN -I. -fsanitize=thread tests/tsan/test_threads.c "$B/impl_tsan.o" \
-            -o "$B/tsan_threads" -lm -pthread && TSAN_OPTIONS=halt_on_error=1 run tsan_threads "$B/tsan_threads"
-    fi
 
     if [[ -f /usr/include/lapacke.h ]]; then
         say "== LAPACKE (-DMFT_USE_LAPACKE): test_solvers"
@@ -138,6 +154,19 @@ else
             run "lapacke_test_solvers" "$B/lapacke_test_solvers"
     else
         say "skipped: no /usr/include/lapacke.h (LAPACKE build; apt-get install liblapacke-dev to run it)"
+    fi
+
+    printf 'int main(void){return 0;}\n' > "$B/tsan_probe.c"
+    if $CC -fsanitize=thread -pthread "$B/tsan_probe.c" -o "$B/tsan_probe" >/dev/null 2>&1 && "$B/tsan_probe" >/dev/null 2>&1; then
+        say "== ThreadSanitizer ($CC -fsanitize=thread): tests/thread_check.c, 4 threads on shared models"
+        build thread_check $CC -std=c99 -O1 -g $WARN -I. -fsanitize=thread tests/thread_check.c -o "$B/thread_check" -lm -pthread &&
+            run thread_check "$B/thread_check"
+        say "== ThreadSanitizer: tests/tsan/test_threads.c, two different studies (sweep + deflation; ramp + dynamics) in two threads"
+        build impl_tsan $CC -std=c99 -O1 -g $WARN -I. -fsanitize=thread -c tests/mft_impl.c -o "$B/impl_tsan.o" &&
+            build tsan_threads $CC -std=c99 -O1 -g $WARN -I. -fsanitize=thread tests/tsan/test_threads.c "$B/impl_tsan.o" \
+                -o "$B/tsan_threads" -lm -pthread && TSAN_OPTIONS=halt_on_error=1 run tsan_threads "$B/tsan_threads"
+    else
+        say "skipped: no ThreadSanitizer with $CC (thread-safety check)"
     fi
 
     say "== header-only builds as users build them: MFT_STATIC (-O2), examples and bench (-O0)"

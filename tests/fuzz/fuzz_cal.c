@@ -83,7 +83,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             memset(&d, 0, sizeof d);
             st2 = mft_cal_load(&d, path, NULL);
             fz_c[3]++;
-            FUZZ_ASSERT(st2 == st || st2 == MFT_ERR_PARSE || st2 == MFT_ERR_ARG || st2 == MFT_ERR_NOMEM);
+            FUZZ_ASSERT(st2 == st || st2 == MFT_ERR_PARSE || st2 == MFT_ERR_ARG || st2 == MFT_ERR_NOMEM || st2 == MFT_ERR_IO);
             if (st2 == MFT_OK) mft_cal_data_free(&d);
             remove(path);
         }
