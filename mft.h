@@ -4547,6 +4547,7 @@ static int mft__ramp_one(const mft_model *M, const mft_state *s, int n, int from
         memcpy(xh, xl, sizeof x);
         mft__ramp_load(ramp, val, uz0, &ld);
         rc = mft_relax_stable(M, &ld, xh, &o->sweep, NULL, NULL);
+        if (rc == MFT_ERR_NOMEM) return rc;
         if (rc == MFT_ERR_NONFINITE) return 0;
         mft_fold_states(M, xh, bits);
         if (!mft__same_bits(bits, s[from].bits, nb)) { changed = 1; hi = val; unconv = rc != MFT_OK; }
@@ -4560,6 +4561,7 @@ static int mft__ramp_one(const mft_model *M, const mft_state *s, int n, int from
         memcpy(x, xl, sizeof x);
         mft__ramp_load(ramp, mid, uz0, &ld);
         rc = mft_relax_stable(M, &ld, x, &o->sweep, NULL, NULL);
+        if (rc == MFT_ERR_NOMEM) return rc;
         if (rc == MFT_ERR_NONFINITE) break;
         mft_fold_states(M, x, bits);
         if (!mft__same_bits(bits, s[from].bits, nb)) { hi = mid; memcpy(xh, x, sizeof x); unconv = rc != MFT_OK; }
@@ -4581,10 +4583,17 @@ static int mft__ramp_one(const mft_model *M, const mft_state *s, int n, int from
         unsigned long long code;
         for (i = ns - 1; i >= 0; --i) {
             double val = hi * i / (ns > 0 ? ns : 1);
+            int rc;
             mft__ramp_load(ramp, val, uz0, &ld);
-            if (mft_relax_stable(M, &ld, xh, &o->sweep, NULL, NULL) == MFT_ERR_NONFINITE) { t->to = -1; return 1; }
+            rc = mft_relax_stable(M, &ld, xh, &o->sweep, NULL, NULL);
+            if (rc == MFT_ERR_NOMEM) return rc;
+            if (rc == MFT_ERR_NONFINITE) { t->to = -1; return 1; }
         }
-        if (mft_relax_stable(M, NULL, xh, &o->sweep, NULL, NULL) != MFT_OK) { t->to = -1; return 1; }
+        {
+            int rc = mft_relax_stable(M, NULL, xh, &o->sweep, NULL, NULL);
+            if (rc == MFT_ERR_NOMEM) return rc;
+            if (rc != MFT_OK) { t->to = -1; return 1; }
+        }
         mft_fold_states(M, xh, bits);
         code = mft__bits_code(bits, nb);
         for (i = 0; i < n; ++i) {
@@ -4606,10 +4615,14 @@ MFT__DEF int mft_transitions(const mft_model *M, const mft_state *s, int n, cons
     if (!M || !s || n < 0 || cap < 0 || (!out && cap > 0) || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
     if ((st = mft__ramp_resolve(&o, opts, NULL)) != MFT_OK) return st;
     for (i = 0; i < n; ++i)
+        if (s[i].nbits != 2 * M->N - 1 || s[i].nx != mft_model_nx(M, MFT_CONTROL_FORCE)) return MFT_ERR_ARG; /* not this model's states */
+    for (i = 0; i < n; ++i)
         for (r = 0; r < 4; ++r) {
             mft_transition t;
             if (!(o.ramps & (1 << r))) continue;
-            if (!mft__ramp_one(M, s, n, i, r, &o, &t)) continue;
+            st = mft__ramp_one(M, s, n, i, r, &o, &t);
+            if (st < 0) return st; /* out of memory */
+            if (!st) continue;
             if (nt >= cap) return MFT_ERR_CAPACITY;
             out[nt++] = t;
         }

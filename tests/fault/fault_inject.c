@@ -5,7 +5,8 @@
  * allocations made with its context and fails the k-th. The workload is the
  * library calls of the examples: ramp.c (model, history, quasi-static ramp
  * with stability, CSV), s11_sweep.c (sweep with combination map), a dynamic
- * run (as in test_dynamic), the inertia functions, deflated Newton, and
+ * run (as in test_dynamic), the inertia functions, deflated Newton,
+ * s11_transitions.c (a force ramp from each state), and
  * calibrate.c (parse a data file, run the calibration loop).
  *
  * One clean run counts K allocations; then for every k = 1..K the run is
@@ -93,7 +94,7 @@ static int workload(fi_ctx *ctx, const char **where, int with_cal)
     mft_qs_opts qo = mft_qs_opts_default();
     mft_dyn_opts dyo = mft_dyn_opts_default();
     mft_state states[16];
-    int combo[8], st = MFT_OK, bits[8];
+    int combo[8], st = MFT_OK, bits[8], nst = 0;
     double Mq[11 * 11], f[11], v[11], x[64], roots[64];
     mft_solve_info inf;
     mft_sweep_info si;
@@ -127,11 +128,20 @@ static int workload(fi_ctx *ctx, const char **where, int with_cal)
     STAGE(mft_model_init(&M2, &cfg, msg, sizeof msg));
     st = mft_sweep(&M2, NULL, states, 16, combo, &si);
     if (st < 0) { *where = "mft_sweep"; goto out; }
+    nst = st;
     memcpy(x, states[0].x, sizeof(double) * (size_t)states[0].nx);
     memcpy(roots, states[0].x, sizeof(double) * (size_t)M2.nq);
     x[1] += 0.05;
     st = mft_newton_deflated(&M2, NULL, x, roots, 1, M2.nq, NULL, &inf);
     if (st == MFT_ERR_NOMEM) { *where = "mft_newton_deflated"; goto out; }
+    /* s11_transitions.c: force ramps from each state (short ramps) */
+    {
+        mft_ramp_opts ro = mft_ramp_opts_default();
+        mft_transition tr[8];
+        ro.nsteps = 6; ro.nbisect = 2; ro.ramps = 1 << MFT_RAMP_FORCE_UP;
+        st = mft_transitions(&M2, states, nst, &ro, tr, 8);
+        if (st < 0) { *where = "mft_transitions"; goto out; }
+    }
     st = MFT_OK;
     /* calibrate.c */
     if (with_cal) {
