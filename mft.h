@@ -94,14 +94,22 @@ extern "C" {
     X(MFT_ERR_NOT_CONVERGED,  -8, "Newton did not converge (raise max_iter, use more load steps, or loosen tol_res)") \
     X(MFT_ERR_PARSE,          -9, "malformed input data") \
     X(MFT_ERR_UNSUPPORTED,   -10, "not available in this build (define MFT_USE_LAPACKE and link -llapacke)") \
-    X(MFT_ERR_CAPACITY,      -11, "capacity exceeded (too many modules, segments or records)")
+    X(MFT_ERR_CAPACITY,      -11, "capacity exceeded (too many modules, segments or records)") \
+    X(MFT_ERR_LIMIT,         -12, "a work bound was reached (iterations, steps or substeps; the message names the bound to raise)") \
+    X(MFT_ERR_CONTROL,       -13, "load control mismatch (the history or state vector was sized for the other MFT_CONTROL_*)") \
+    X(MFT_ERR_IO,            -14, "a file could not be opened, read or written")
 
 typedef enum mft_result {
 #define MFT__X(name, val, msg) name = val,
     MFT__RESULT_LIST(MFT__X)
 #undef MFT__X
-    MFT_RESULT_MIN_ = -12
+    MFT_RESULT_MIN_ = -15
 } mft_result;
+
+/* Error text: the structs that report a result (mft_solve_info, mft_history,
+ * mft_dyn_history, mft_sweep_info) carry msg[MFT_MSG_LEN], a sentence naming
+ * the offending argument, option field or bound ("" on success). */
+#define MFT_MSG_LEN 128
 
 /* Text for a result code (never NULL). */
 MFTDEF const char *mft_result_string(int code);
@@ -229,6 +237,9 @@ typedef struct mft_config {
                               nseg == 0 => circ_default                             */
     mft_law helic_default; /* nseg == 0 => Table S1 linear 1.3 N/mm^2              */
     mft_law circ_default;  /* nseg == 0 => Table S1 trilinear                      */
+    void   *alloc_ctx;     /* user pointer handed to MFT_MALLOC/MFT_FREE by every
+                              allocation made for this model (copied to
+                              mft_model.alloc_ctx); NULL by default              */
 } mft_config;
 
 typedef struct mft_model {
@@ -244,6 +255,7 @@ typedef struct mft_model {
     mft_law circ[MFT_MAX_MODULES];
     double node0[MFT_NODES][2];    /* reference nodes of a standard module          */
     double end0[2];                /* reference (q = 0) global end point            */
+    void  *alloc_ctx;              /* from mft_config.alloc_ctx                      */
 } mft_model;
 
 MFTDEF mft_config mft_config_default(void);
@@ -333,12 +345,21 @@ typedef struct mft_solve_info {
     int    iterations;
     int    relaxed;     /* 1 if pseudo-transient relaxation was used              */
     double res_norm, step_norm;
+    char   msg[MFT_MSG_LEN]; /* on failure: what failed, naming the field/bound */
 } mft_solve_info;
+/* Defaults (a zeroed struct resolves to the same values): solver LU,
+ * max_iter 60, tol_res 1e-9, tol_step 1e-9, relax 0, no_fallback 0, lm 1e-12. */
 MFTDEF mft_newton_opts mft_newton_opts_default(void);
+/* The values a solver will use for in (NULL = defaults): zero fields take the
+ * defaults; a negative, non-finite or out-of-range field gives MFT_ERR_ARG and
+ * msg (MFT_MSG_LEN bytes, may be NULL) names it. */
+#define MFT_NEWTON_MAX_ITER 100000000
+MFTDEF int mft_newton_opts_resolve(const mft_newton_opts *in, mft_newton_opts *out, char *msg);
 /* Bytes of workspace mft_newton needs for nx unknowns. */
 MFTDEF size_t mft_newton_workspace_size(int nx);
 /* Solve r(x) = 0 in place. work: mft_newton_workspace_size(nx) bytes, or NULL
- * to allocate with MFT_MALLOC (ctx = NULL). Returns info->status. */
+ * to allocate with MFT_MALLOC (ctx = model->alloc_ctx). Returns info->status;
+ * info->msg names the failing option field or bound. */
 MFTDEF int mft_newton(const mft_model *model, const mft_load *load, double *x,
                       const mft_newton_opts *opts, mft_solve_info *info, void *work);
 /* Dense kernels (row-major). Return MFT_OK or MFT_ERR_SINGULAR. */
@@ -367,6 +388,8 @@ typedef struct mft_history {
     int         failed_step; /* -1 or the step index that did not converge     */
     mft_record *rec;         /* (cap)                                          */
     void       *owned;       /* memory owned by the history (mft_history_free) */
+    void       *alloc_ctx;   /* allocator user pointer of owned (model's)      */
+    char        msg[MFT_MSG_LEN]; /* why the run stopped ("" on success)       */
 } mft_history;
 
 typedef struct mft_qs_opts {
@@ -388,10 +411,16 @@ MFTDEF int    mft_history_alloc(mft_history *h, const mft_model *model, int cont
 MFTDEF void   mft_history_free(mft_history *h);
 /* Reference relaxation (clamped base only) into x (nx for load->control). */
 MFTDEF int mft_reference(const mft_model *model, int control, double *x, mft_solve_info *info);
-/* Run the sweep; the history holds record 0 (reference) and one record per
- * converged step. On a failed step the sweep stops, hist->status and
+/* Run the sweep (opts NULL = defaults); the history holds record 0 (reference)
+ * and one record per converged step. On a failed step the sweep stops, hist->status and
  * hist->failed_step say why, and every converged record is kept. */
 MFTDEF int mft_quasistatic(const mft_model *model, const mft_qs_opts *opts, mft_history *hist);
+/* Defaults (a zeroed struct or NULL resolves to the same): nsteps 40, zero
+ * loads, Newton as mft_newton_opts_default(), stability 0. resolve: the values
+ * mft_quasistatic uses, or MFT_ERR_ARG/_CONTROL/_NONFINITE naming the field. */
+#define MFT_QS_MAX_STEPS 10000000
+MFTDEF mft_qs_opts mft_qs_opts_default(void);
+MFTDEF int mft_qs_opts_resolve(const mft_qs_opts *in, mft_qs_opts *out, char *msg);
 /* Write a history as CSV (one row per record). Returns MFT_OK or MFT_ERR_ARG. */
 MFTDEF int mft_history_write_csv(const mft_model *model, const mft_history *h, const char *path);
 
@@ -426,8 +455,9 @@ MFTDEF int mft_fold_states(const mft_model *model, const double *q, int *bits);
  * A fold whose law has no open phase is left closed. Returns MFT_OK. */
 MFTDEF int mft_state_guess(const mft_model *model, const int *bits, double open_scale, double *x);
 /* Label of a bit string (S11/Fig. S4): hex of the bits with leading zeros
- * padded to whole hex digits. buf >= (nbits+3)/4+1 bytes. */
-MFTDEF void mft_state_label(const int *bits, int nbits, char *buf);
+ * padded to whole hex digits. buf >= (nbits+3)/4+1 bytes, 0 <= nbits <= 64.
+ * Returns MFT_OK or MFT_ERR_ARG (NULL, nbits out of range; buf untouched). */
+MFTDEF int mft_state_label(const int *bits, int nbits, char *buf);
 
 /* >>core-api-end (sections 4-13 are declared above this line) */
 
@@ -454,7 +484,7 @@ MFTDEF void mft_element_moments(const mft_model *model, int e, double S[9]);
  * (mu <= 0 => MFT_DYN_MU_DEFAULT). dM (nq*nq*nq, may be NULL) receives
  * dM[(k*nq + i)*nq + j] = dM_ij/dq_k. Either output may be NULL. */
 MFTDEF int mft_mass_matrix(const mft_model *model, const double *q, double mu, double *Mq, double *dM);
-/* Kinetic energy T = 1/2 v^T M(q) v. */
+/* Kinetic energy T = 1/2 v^T M(q) v; NaN for NULL arguments or out of memory. */
 MFTDEF double mft_kinetic_energy(const mft_model *model, const double *q, const double *v, double mu);
 /* Generalised inertia force f (nq) = d/dt(dT/dv) - dT/dq = M(q) a + c(q, v),
  * c_i = mu int (dr/dq_i) . (d2r/dq2 [v, v]) dA (Coriolis/centrifugal terms,
@@ -494,8 +524,8 @@ typedef struct mft_dyn_opts {
                            two steps, the safe choice for large steps through snaps
                            and contacts; intermediate values can lock into period-2
                            contact chatter there, docs/DYNAMICS.md). 1 is the
-                           trapezoidal rule (no numerical dissipation). Negative
-                           values are taken as 0                                      */
+                           trapezoidal rule (no numerical dissipation); outside
+                           [0, 1] is an error                                         */
     double mu;          /* surface density; 0 => MFT_DYN_MU_DEFAULT                   */
     double c_helic[MFT_MAX_MODULES]; /* (N) viscous rate coefficient of the helical
                            fold of module m [N s/mm^3]; default 0: Rayleigh function
@@ -509,6 +539,9 @@ typedef struct mft_dyn_opts {
     const double *v0;   /* (nq) initial velocity; NULL => rest                        */
     void (*progress)(void *user, int k, int n_out); /* may be NULL                    */
     void  *user;
+    int    max_steps;   /* cap on time-step attempts (accepted + rejected) over the
+                           run; default 1000000; reaching it stops the run with
+                           MFT_ERR_LIMIT, records so far kept                         */
 } mft_dyn_opts;
 
 typedef struct mft_dyn_record {
@@ -536,9 +569,18 @@ typedef struct mft_dyn_history {
     int             ref_status; /* status of mft_reference (when x0 == NULL)          */
     mft_dyn_record *rec;      /* (cap) record 0 = initial state                        */
     void           *owned;
+    void           *alloc_ctx; /* allocator user pointer of owned (model's)           */
+    char            msg[MFT_MSG_LEN]; /* why the run stopped ("" on success)          */
 } mft_dyn_history;
 
+/* Defaults (a zeroed struct or NULL resolves to the same): t_end 1, n_out 100,
+ * h_max 0 (= the shortest output interval, derived by resolve), max_halvings
+ * 24, grow_after 3, dq_max 0.2, rho_inf 0, mu MFT_DYN_MU_DEFAULT, newton as
+ * mft_newton_opts_default() but max_iter 20, max_steps 1000000. */
 MFTDEF mft_dyn_opts mft_dyn_opts_default(void);
+/* The values mft_dynamic uses (h_max derived when 0), or an error naming the
+ * field (MFT_ERR_ARG, _NONFINITE, _CONTROL). */
+MFTDEF int mft_dyn_opts_resolve(const mft_dyn_opts *in, mft_dyn_opts *out, char *msg);
 MFTDEF size_t mft_dyn_history_size(const mft_model *model, int control, int cap);
 MFTDEF int    mft_dyn_history_init(mft_dyn_history *h, const mft_model *model, int control, int cap,
                                    void *buf, size_t bytes);
@@ -597,6 +639,7 @@ typedef struct mft_sweep_info {
     int nfailed;      /* relaxations that did not converge                 */
     int ntwins;       /* labels held by two or more distinct configurations */
     int ninadmissible;/* stable states dropped by max_angle               */
+    char msg[MFT_MSG_LEN]; /* on a negative return: why                   */
 } mft_sweep_info;
 
 /* Wedge moment h(w) = int_0^w s f(s) ds of a law (MODEL-NOTES §9): a helical
@@ -616,6 +659,12 @@ MFTDEF int mft_sweep_seed(const mft_model *model, unsigned long long code, doubl
  * (-pi, pi]. On a saddle, perturb along the unstable mode (both signs,
  * opts->perturb) and relax again unless no_perturb. Returns MFT_OK (x
  * stable), 1 (x converged but unstable), or a negative code. */
+/* Defaults (a zeroed struct or NULL resolves to the same): tol_merge 1e-5,
+ * perturb 0.02, max_angle pi/2, and the sweep's own relaxation settings
+ * newton.max_iter 400, newton.tol_res 1e-7, newton.relax forced to 1 (the
+ * rest as mft_newton_opts_default()). */
+MFTDEF mft_sweep_opts mft_sweep_opts_default(void);
+MFTDEF int mft_sweep_opts_resolve(const mft_sweep_opts *in, mft_sweep_opts *out, char *msg);
 MFTDEF int mft_relax_stable(const mft_model *model, const mft_load *load, double *x,
                             const mft_sweep_opts *opts, mft_stability_info *si, int *rescued);
 /* All 2^n combinations (n = 2N-1 <= 24): seed, relax, keep the stable ones,
@@ -660,6 +709,10 @@ typedef struct mft_ramp_opts {
     int    ramps;     /* bit mask of (1 << MFT_RAMP_*); 0 = all four               */
     mft_sweep_opts sweep;
 } mft_ramp_opts;
+/* Defaults (zeroed or NULL the same): fmax 3, umax 8, nsteps 60, nbisect 6,
+ * ramps all four, sweep as mft_sweep_opts_default(). */
+MFTDEF mft_ramp_opts mft_ramp_opts_default(void);
+MFTDEF int mft_ramp_opts_resolve(const mft_ramp_opts *in, mft_ramp_opts *out, char *msg);
 /* From each state ramp the end load until the fold state changes; unload the
  * landed configuration back to zero load and match it among states. Writes up
  * to cap transitions; returns their number or a negative code. */
@@ -690,13 +743,18 @@ MFTDEF int mft_newton_deflated(const mft_model *model, const mft_load *load, dou
  * 14 >>calibration : measured data files, S10 calibration and the
  * residual loop (issue 4). Declarations.
  *
- * Data file (plain CSV, see docs/CALIBRATION.md): lines "# key: value" set
- * up the test (structure, folds, modules, R, l, beta_deg, control, gravity,
- * noise_sd; other keys are kept and reported as ignored), a "#" line
- * without a colon is a comment, then one header line naming the columns
- * (trial, specimen, t, F, u, ur, theta; any order, any subset holding F
- * and u), then one sample per row. Rows of one trial are contiguous and t
- * increases strictly within a trial.
+ * Data file (docs/CALIBRATION.md section 1): set-up lines "# key: value"
+ * (structure, folds, modules, R, l, beta_deg, control, gravity, noise_sd,
+ * specimen; a length may carry its unit, "R: 2 mm"; other keys are kept and
+ * reported as ignored; a "#" line without a colon is a comment), or a
+ * machine's text preamble holding "Key: value" lines; then one header line
+ * naming the columns through an alias list or the columns option (trial,
+ * specimen, t, F, u, ur, theta; any order, any subset holding F and u),
+ * optionally a units row, then one sample per row. Fields are separated by
+ * ',', ';' or tab (found from the header), may be quoted, and numbers may
+ * use a decimal comma when the separator is not ','. Rows of one trial are
+ * contiguous and t increases strictly within a trial. Numbers are read in
+ * the "C" format whatever the locale.
  *
  * Circular Folded Tube (CFT) forward model: n circular folds in series,
  * each a BiPlan of length Lc = 2 pi R with uniform opening w_i, loaded by
@@ -733,7 +791,10 @@ typedef enum mft_cal_gravity {
     MFT_CAL_GRAVITY_HORIZONTAL, MFT_CAL_GRAVITY_COUNT
 } mft_cal_gravity;
 
-/* A parsed data file. Owned by the caller; free with mft_cal_data_free. */
+/* A parsed data set (one file, or several files read as one). Owned by the
+ * caller; free with mft_cal_data_free. Only the columns present in the
+ * files are allocated (col[c] == NULL otherwise). Values are stored in mm,
+ * N, s and rad whatever units the file used (see unit_factor). */
 typedef struct mft_cal_data {
     int    structure;          /* 0 = cft (default), 1 = mft               */
     int    folds, modules;     /* 0 when not declared                      */
@@ -742,28 +803,76 @@ typedef struct mft_cal_data {
     int    gravity;            /* mft_cal_gravity, default NONE            */
     double noise_sd;           /* declared noise SD [mm], < 0 if absent    */
     int    n;                  /* number of samples                        */
-    int    has[MFT_CAL_COL_COUNT];     /* column present in the file        */
+    int    has[MFT_CAL_COL_COUNT];     /* column present in the file(s)     */
     double *col[MFT_CAL_COL_COUNT];    /* (n) each, NULL when absent        */
     int    ntrial;             /* trials (contiguous row groups)           */
     int   *trial_start;        /* (ntrial + 1) first row of each trial     */
     int   *trial_id;           /* (ntrial) trial number from the file      */
     int   *trial_spec;         /* (ntrial) index into spec_id              */
     int    nspec;
-    int   *spec_id;            /* (nspec) specimen numbers from the file   */
+    int   *spec_id;            /* (nspec) specimen numbers (see spec_source) */
     int    nignored;           /* ignored keys/columns (first 16 stored)   */
     char   ignored[MFT_CAL_MAX_IGNORED][48];
     int    err_line;           /* on MFT_ERR_PARSE: 1-based line, 0 = none */
-    char   err_msg[160];       /* on MFT_ERR_PARSE: the reason             */
+    char   err_msg[160];       /* on failure: the reason                   */
     void  *alloc_ctx;
     void  *mem_d, *mem_i;      /* private: the two allocations            */
+    /* how the file was read (set by every successful parse) */
+    int    err_field;          /* on MFT_ERR_PARSE: 1-based field, 0 = line */
+    int    err_file;           /* mft_cal_load_files: failing file, -1 none */
+    int    nfiles;             /* files read into this data set            */
+    char   sep;                /* field separator: ',', ';' or '\t'        */
+    int    decimal_comma;      /* 1: numbers were written with ',' marks   */
+    int    spec_source;        /* mft_cal_spec_source                      */
+    char   colname[MFT_CAL_COL_COUNT][32]; /* header name read as column c */
+    double unit_factor[MFT_CAL_COL_COUNT]; /* file value x factor x sign =
+                                             stored value                */
+    int    key_line_[16];      /* private: line of each set-up key         */
+    int    header_line_;       /* private: line of the header              */
+    int    sign_key_;          /* private: file's "sign:" key, -1 compression positive */
 } mft_cal_data;
 
+/* Where the specimen numbers came from. */
+typedef enum mft_cal_spec_source {
+    MFT_CAL_SPEC_NONE,         /* no specimen column or key: specimen 0    */
+    MFT_CAL_SPEC_COLUMN,       /* the specimen column                      */
+    MFT_CAL_SPEC_KEY,          /* a "specimen: N" line in the preamble     */
+    MFT_CAL_SPEC_FILE          /* several files: the file's number 1, 2, ... */
+} mft_cal_spec_source;
+
+/* How to read a file (a zeroed struct, or NULL, reads the documented
+ * format with the alias list of docs/CALIBRATION.md). */
+typedef struct mft_cal_read_options {
+    /* "t=Time,u=Extension,F=Load": the header name (case-insensitive, any
+     * unit suffix "(mm)" or "[mm]" dropped) read as each column; columns
+     * not named here are found through the alias list. NULL: aliases only. */
+    const char *columns;
+    /* "compression-positive" (F and u negated: fixtures that report
+     * compression and shortening positive) or a list such as "F=-1,u=-1"
+     * over F, u, ur, theta. NULL: signs as in the file. */
+    const char *sign;
+} mft_cal_read_options;
+
 /* Parse len bytes of text (need not be NUL-terminated). On MFT_ERR_PARSE,
- * d->err_line and d->err_msg say where and why; nothing stays allocated.
- * On MFT_OK free with mft_cal_data_free. */
+ * d->err_line (and err_field) and d->err_msg say where and why; nothing
+ * stays allocated. On MFT_OK free with mft_cal_data_free. */
 MFTDEF int  mft_cal_parse(mft_cal_data *d, const char *text, size_t len, void *alloc_ctx);
-/* Read and parse a file (MFT_ERR_ARG with err_msg set if it cannot be read). */
+/* The same with reading options (ro may be NULL; a malformed option string
+ * gives MFT_ERR_ARG with err_msg naming it). */
+MFTDEF int  mft_cal_parse_ex(mft_cal_data *d, const char *text, size_t len,
+                             const mft_cal_read_options *ro, void *alloc_ctx);
+/* Read and parse a file (MFT_ERR_IO with err_msg set if it cannot be read:
+ * missing, a directory, unreadable; MFT_ERR_ARG for a NULL argument). */
 MFTDEF int  mft_cal_load(mft_cal_data *d, const char *path, void *alloc_ctx);
+MFTDEF int  mft_cal_load_ex(mft_cal_data *d, const char *path, const mft_cal_read_options *ro,
+                            void *alloc_ctx);
+/* Several files (one per specimen, or any split) read as one data set, in
+ * the order given. The set-up keys declared in several files must agree and
+ * the files must hold the same measured columns (t, F, u, ur, theta). A
+ * file without a specimen column or "specimen:" key is specimen k (1-based
+ * position in paths). On failure d->err_file is the index of the file. */
+MFTDEF int  mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *paths,
+                               const mft_cal_read_options *ro, void *alloc_ctx);
 MFTDEF void mft_cal_data_free(mft_cal_data *d);
 
 /* Candidate effects, named exactly as in the output. */
@@ -958,6 +1067,7 @@ MFTDEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t c
 #define MFT__IMPLEMENTATION_DONE
 
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -995,6 +1105,38 @@ MFT__DEF const char *mft_result_string(int code)
     }
 }
 MFT__DEF const char *mft_version(void) { return MFT_VERSION_STRING; }
+
+/* The one error-text writer: formats a sentence naming the offending field
+ * into msg (MFT_MSG_LEN bytes, may be NULL) and returns code. */
+#if defined(__GNUC__) || defined(__clang__)
+__attribute__((format(printf, 3, 4)))
+#endif
+static int mft__fail(char *msg, int code, const char *fmt, ...)
+{
+    if (msg) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(msg, MFT_MSG_LEN, fmt, ap);
+        va_end(ap);
+    }
+    return code;
+}
+/* value v is finite and in [lo, hi] */
+static int mft__in(double v, double lo, double hi) { return v == v && v >= lo && v <= hi; }
+
+/* A load: control 0/1 and finite, bounded values (|value| <= 1e12). */
+static int mft__load_check(const mft_load *ld, const char *pre, char *msg)
+{
+    if (!ld) return MFT_OK;
+    if (ld->control != MFT_CONTROL_FORCE && ld->control != MFT_CONTROL_DISP)
+        return mft__fail(msg, MFT_ERR_ARG, "%scontrol = %d: must be MFT_CONTROL_FORCE or MFT_CONTROL_DISP", pre, ld->control);
+    if (!mft__finite(ld->Fz) || !mft__finite(ld->Fs) || !mft__finite(ld->M) || !mft__finite(ld->uz))
+        return mft__fail(msg, MFT_ERR_NONFINITE, "%sFz, Fs, M and uz must be finite", pre);
+    if (!mft__in(ld->Fz, -1e12, 1e12) || !mft__in(ld->Fs, -1e12, 1e12) || !mft__in(ld->M, -1e12, 1e12) ||
+        !mft__in(ld->uz, -1e12, 1e12))
+        return mft__fail(msg, MFT_ERR_ARG, "%sFz, Fs, M and uz must have |value| <= 1e12", pre);
+    return MFT_OK;
+}
 
 /* >>laws */
 MFT__DEF int mft_law_init(mft_law *law, int nseg, const double *k_in, const double *brk_in)
@@ -1047,9 +1189,13 @@ MFT__DEF void mft_law_table_s1_circ(mft_law *law)
 
 MFT__DEF void mft_law_table_s1_helic(mft_law *law) { (void)mft_law_linear(law, 1.3); }
 
+/* a law usable by the evaluators: nseg in 1..MFT_LAW_MAX_SEG */
+static int mft__law_usable(const mft_law *law) { return law && law->nseg >= 1 && law->nseg <= MFT_LAW_MAX_SEG; }
+
 MFT__DEF int mft_law_segment(const mft_law *law, double w)
 {
     int j = 0;
+    if (!mft__law_usable(law)) return MFT_ERR_ARG;
     while (j + 1 < law->nseg && w >= law->brk[j]) ++j;
     return j;
 }
@@ -1057,6 +1203,7 @@ MFT__DEF int mft_law_segment(const mft_law *law, double w)
 MFT__DEF double mft_law_force(const mft_law *law, double w)
 {
     int j = mft_law_segment(law, w);
+    if (j < 0) return 0.0 * HUGE_VAL; /* NaN: NULL or uninitialised law */
     if (j == 0) return law->k[0] * w;
     return law->fb[j - 1] + law->k[j] * (w - law->brk[j - 1]);
 }
@@ -1065,6 +1212,7 @@ MFT__DEF double mft_law_energy(const mft_law *law, double w)
 {
     int j = mft_law_segment(law, w);
     double d;
+    if (j < 0) return 0.0 * HUGE_VAL; /* NaN: NULL or uninitialised law */
     if (j == 0) return 0.5 * law->k[0] * w * w;
     d = w - law->brk[j - 1];
     return law->pb[j - 1] + law->fb[j - 1] * d + 0.5 * law->k[j] * d * d;
@@ -1072,12 +1220,15 @@ MFT__DEF double mft_law_energy(const mft_law *law, double w)
 
 MFT__DEF double mft_law_stiffness(const mft_law *law, double w)
 {
-    return law->k[mft_law_segment(law, w)];
+    int j = mft_law_segment(law, w);
+    if (j < 0) return 0.0 * HUGE_VAL; /* NaN: NULL or uninitialised law */
+    return law->k[j];
 }
 
 MFT__DEF int mft_law_stable_phases(const mft_law *law, double *w_out, int max)
 {
     int j, n = 0;
+    if (!mft__law_usable(law) || max < 0) return MFT_ERR_ARG;
     for (j = 0; j < law->nseg; ++j) {
         double w0 = j == 0 ? 0.0 : law->brk[j - 1];
         double f0 = j == 0 ? 0.0 : law->fb[j - 1];
@@ -1117,6 +1268,7 @@ static int mft__law_spinodal(const mft_law *law, double *lo, double *hi)
 MFT__DEF int mft_law_phase(const mft_law *law, double w)
 {
     double lo, hi;
+    if (!mft__law_usable(law)) return MFT_ERR_ARG;
     if (!mft__law_spinodal(law, &lo, &hi)) return 0;
     return w < lo ? 0 : (w < hi ? 1 : 2);
 }
@@ -1160,6 +1312,7 @@ MFT__DEF double mft_strip_energy(const mft_law *law, double L, double wa, double
     double acc[6] = {0, 0, 0, 0, 0, 0}, cuts[MFT_LAW_MAX_SEG + 2], lo = wa < wb ? wa : wb,
            hi = wa < wb ? wb : wa;
     int nc = 0, j;
+    if (!mft__law_usable(law)) return 0.0 * HUGE_VAL; /* NaN: NULL or uninitialised law */
     cuts[nc++] = 0.0;
     for (j = 0; j + 1 < law->nseg; ++j) {
         double b = law->brk[wa < wb ? j : law->nseg - 2 - j];
@@ -1178,7 +1331,9 @@ MFT__DEF double mft_strip_energy(const mft_law *law, double L, double wa, double
 MFT__DEF void mft_strip_phase_fractions(const mft_law *law, double wa, double wb, double frac[3])
 {
     double lo, hi, w0 = wa < wb ? wa : wb, w1 = wa < wb ? wb : wa, span = w1 - w0;
+    if (!frac) return;
     frac[0] = frac[1] = frac[2] = 0.0;
+    if (!mft__law_usable(law) || !mft__finite(wa) || !mft__finite(wb)) { frac[0] = frac[1] = frac[2] = 0.0 * HUGE_VAL; return; }
     if (!mft__law_spinodal(law, &lo, &hi)) { frac[0] = 1.0; return; }
     if (span <= 0.0) { frac[mft_law_phase(law, w0)] = 1.0; return; }
     {
@@ -1251,10 +1406,16 @@ MFT__DEF int mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size
         mft__msg(msg, msg_len, "config.beta_deg must lie strictly between 0 and 90 degrees");
         return MFT_ERR_GEOMETRY;
     }
-    if (c.eps < 0.0 || c.end_s < 0.0 || c.end_s > 1.0 || c.H < 0.0 || c.H_factor < 0.0) {
-        mft__msg(msg, msg_len, "config: eps, H, H_factor must be >= 0 and end_s in [0,1]");
-        return MFT_ERR_ARG;
+    if (c.H < 0.0 || c.H_factor < 0.0) {
+        mft__msg(msg, msg_len, c.H < 0.0 ? "config.H must be >= 0 (0 = H_factor*pi*R)" : "config.H_factor must be >= 0");
+        return MFT_ERR_GEOMETRY;
     }
+    if (c.R < 1e-6 || c.R > 1e6 || c.l < 1e-6 || c.l > 1e6 || c.H > 1e6 || c.H_factor > 1e6) {
+        mft__msg(msg, msg_len, "config: R and l must lie in [1e-6, 1e6] mm, H and H_factor at most 1e6");
+        return MFT_ERR_GEOMETRY;
+    }
+    if (c.eps < 0.0 || c.eps > 1.0) { mft__msg(msg, msg_len, "config.eps must lie in [0, 1] (0 = 1e-4)"); return MFT_ERR_ARG; }
+    if (c.end_s < 0.0 || c.end_s > 1.0) { mft__msg(msg, msg_len, "config.end_s must lie in [0, 1]"); return MFT_ERR_ARG; }
     if (c.contact_de < 0 || c.contact_de > MFT_CONTACT_DE_ON) {
         mft__msg(msg, msg_len, "config.contact_de must be MFT_CONTACT_DE_DEFAULT, _OFF or _ON");
         return MFT_ERR_ARG;
@@ -1264,6 +1425,7 @@ MFT__DEF int mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size
         return MFT_ERR_ARG;
     }
     M->N = c.n_modules;
+    M->alloc_ctx = c.alloc_ctx;
     M->kin = c.kinematics == MFT_KIN_FREE_ENDS ? MFT_KIN_FREE_ENDS : MFT_KIN_LITERAL;
     M->contact_de = c.contact_de == MFT_CONTACT_DE_ON ||
                     (c.contact_de == MFT_CONTACT_DE_DEFAULT && M->kin == MFT_KIN_FREE_ENDS);
@@ -1340,6 +1502,8 @@ MFT__DEF int mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size
 
 MFT__DEF int mft_model_nx(const mft_model *M, int control)
 {
+    if (!M || M->N < 1 || M->N > MFT_MAX_MODULES || (control != MFT_CONTROL_FORCE && control != MFT_CONTROL_DISP))
+        return MFT_ERR_ARG;
     return M->nq + M->nmu + M->nlam + (control == MFT_CONTROL_DISP ? 1 : 0);
 }
 
@@ -1427,9 +1591,18 @@ static void mft__module_g(const mft_model *M, const double *q, int m, int which,
     s->g[k] += M->cb;
 }
 
+/* guard of the void kinematics evaluators: NULL or out-of-range arguments
+ * leave NaN in the outputs (they have no return code) */
+static int mft__kin_bad(const mft_model *M, const double *q, int idx, int lim)
+{
+    return !M || !q || M->N < 1 || M->N > MFT_MAX_MODULES || idx < 0 || idx >= lim;
+}
+
 MFT__DEF void mft_module_elongations(const mft_model *M, const double *q, int m, double w[2])
 {
     mft__sc s;
+    if (!w) return;
+    if (mft__kin_bad(M, q, m, M ? M->N : 0)) { w[0] = w[1] = 0.0 * HUGE_VAL; return; }
     mft__module_w(M, q, m, 0, &s); w[0] = s.v;
     mft__module_w(M, q, m, 1, &s); w[1] = s.v;
 }
@@ -1437,6 +1610,8 @@ MFT__DEF void mft_module_elongations(const mft_model *M, const double *q, int m,
 MFT__DEF void mft_module_constraints(const mft_model *M, const double *q, int m, double g[2])
 {
     mft__sc s;
+    if (!g) return;
+    if (mft__kin_bad(M, q, m, M ? M->N : 0)) { g[0] = g[1] = 0.0 * HUGE_VAL; return; }
     mft__module_g(M, q, m, 0, &s); g[0] = s.v;
     mft__module_g(M, q, m, 1, &s); g[1] = s.v;
 }
@@ -1492,7 +1667,9 @@ MFT__DEF int mft_connector_elongations(const mft_model *M, const double *q, int 
 {
     mft__sc wa[2], wb[2];
     double L[2];
-    int np = mft__connector_pairs(M, q, j, wa, wb, L), p;
+    int np, p;
+    if (!w || mft__kin_bad(M, q, j, M ? M->N - 1 : 0)) return MFT_ERR_ARG;
+    np = mft__connector_pairs(M, q, j, wa, wb, L);
     for (p = 0; p < np; ++p) { w[2 * p] = wa[p].v; w[2 * p + 1] = wb[p].v; }
     return np;
 }
@@ -1770,6 +1947,8 @@ static void mft__end_ref(const mft_model *M, double P0[2]) { P0[0] = M->end0[0];
 MFT__DEF void mft_end_outputs(const mft_model *M, const double *q, mft_end *out)
 {
     double P[2], P0[2];
+    if (!out) return;
+    if (mft__kin_bad(M, q, 0, 1)) { out->uz = out->us = out->theta = out->reaction = 0.0 * HUGE_VAL; return; }
     mft__chain_end(M, q, P, NULL, NULL, NULL, 0, 0.0, 0.0);
     mft__end_ref(M, P0);
     out->uz = P[0] - P0[0];
@@ -1782,6 +1961,7 @@ MFT__DEF void mft_global_nodes(const mft_model *M, const double *q, double *X)
 {
     double T[9];
     int m, nd;
+    if (!X || mft__kin_bad(M, q, 0, 1)) return;
     memset(T, 0, sizeof T);
     T[0] = T[4] = T[8] = 1.0;
     for (m = 0; m < M->N; ++m) {
@@ -1881,6 +2061,7 @@ MFT__DEF double mft_potential(const mft_model *M, const mft_load *load, const do
                               double *Hs)
 {
     double eh, ec, W;
+    if (mft__kin_bad(M, q, 0, 1) || mft__load_check(load, "", NULL) != MFT_OK) return 0.0 * HUGE_VAL;
     if (g) memset(g, 0, sizeof(double) * (size_t)M->nq);
     if (Hs) memset(Hs, 0, sizeof(double) * (size_t)M->nq * (size_t)M->nq);
     mft__internal(M, q, g, Hs, M->nq, &eh, &ec);
@@ -1902,6 +2083,11 @@ MFT__DEF void mft_energies_eval(const mft_model *M, const mft_load *load, const 
 {
     int k;
     double eh, ec;
+    if (!e) return;
+    if (mft__kin_bad(M, x, 0, 1) || mft__load_check(load, "", NULL) != MFT_OK) {
+        e->helical = e->connector = e->contact = e->external = e->total = 0.0 * HUGE_VAL;
+        return;
+    }
     mft__internal(M, x, NULL, NULL, 0, &eh, &ec);
     e->helical = eh;
     e->connector = ec;
@@ -1918,9 +2104,12 @@ MFT__DEF void mft_energies_eval(const mft_model *M, const mft_load *load, const 
 
 MFT__DEF int mft_residual(const mft_model *M, const mft_load *load, const double *x, double *r, double *J)
 {
-    int nq = M->nq, disp = load && load->control == MFT_CONTROL_DISP;
-    int n = nq + M->nmu + M->nlam + (disp ? 1 : 0), i, m, k;
+    int nq, disp, n, i, m, k;
     double eh, ec;
+    if (!M || !x || !r || (load && load->control != MFT_CONTROL_FORCE && load->control != MFT_CONTROL_DISP))
+        return MFT_ERR_ARG;
+    nq = M->nq; disp = load && load->control == MFT_CONTROL_DISP;
+    n = nq + M->nmu + M->nlam + (disp ? 1 : 0);
     for (i = 0; i < n; ++i) if (!mft__finite(x[i])) return MFT_ERR_NONFINITE;
     memset(r, 0, sizeof(double) * (size_t)n);
     if (J) memset(J, 0, sizeof(double) * (size_t)n * (size_t)n);
@@ -1976,10 +2165,13 @@ MFT__DEF int mft_residual(const mft_model *M, const mft_load *load, const double
 }
 
 /* >>linalg */
+/* largest n of the dense kernels: n*n must fit an int */
+#define MFT__DENSE_MAX 46340
 MFT__DEF int mft_lu_solve(int n, double *A, double *b, int *piv)
 {
     int i, j, k;
     double amax = 0.0;
+    if (n < 0 || n > MFT__DENSE_MAX || (n > 0 && (!A || !b || !piv))) return MFT_ERR_ARG;
     for (i = 0; i < n * n; ++i) if (fabs(A[i]) > amax) amax = fabs(A[i]);
     for (k = 0; k < n; ++k) {
         int p = k;
@@ -2010,6 +2202,7 @@ MFT__DEF int mft_lu_solve(int n, double *A, double *b, int *piv)
 MFT__DEF int mft_cholesky_solve(int n, double *A, double *b)
 {
     int i, j, k;
+    if (n < 0 || n > MFT__DENSE_MAX || (n > 0 && (!A || !b))) return MFT_ERR_ARG;
     for (j = 0; j < n; ++j) {
         double d = A[j * n + j];
         for (k = 0; k < j; ++k) d -= A[j * n + k] * A[j * n + k];
@@ -2038,6 +2231,7 @@ MFT__DEF int mft_cholesky_solve(int n, double *A, double *b)
 MFT__DEF void mft_sym_eig(int n, double *A, double *eig, double *V)
 {
     int i, j, k, sweep;
+    if (n <= 0 || n > MFT__DENSE_MAX || !A || !eig) return;
     if (V) { for (i = 0; i < n * n; ++i) V[i] = 0.0; for (i = 0; i < n; ++i) V[i * n + i] = 1.0; }
     for (sweep = 0; sweep < 100; ++sweep) {
         double off = 0.0, tot = 0.0;
@@ -2087,19 +2281,51 @@ MFT__DEF void mft_sym_eig(int n, double *A, double *eig, double *V)
 #endif
 
 /* >>newton */
+/* The one place where Newton options are resolved (docs/RELIABILITY.md):
+ * zero = default, anything else outside its range is an error naming the
+ * field. `pre` prefixes the field name ("opts.newton." etc.). */
+static int mft__newton_resolve(mft_newton_opts *o, const char *pre, char *msg)
+{
+    if (o->solver < MFT_SOLVER_LU || o->solver > MFT_SOLVER_LAPACK_CHOL)
+        return mft__fail(msg, MFT_ERR_ARG, "%ssolver = %d: must be MFT_SOLVER_LU, _GN_CHOLESKY, _LAPACK_LU or _LAPACK_CHOL (0..3)", pre, o->solver);
+#ifndef MFT_USE_LAPACKE
+    if (o->solver == MFT_SOLVER_LAPACK_LU || o->solver == MFT_SOLVER_LAPACK_CHOL)
+        return mft__fail(msg, MFT_ERR_UNSUPPORTED, "%ssolver = %d is a LAPACKE back end: define MFT_USE_LAPACKE and link -llapacke", pre, o->solver);
+#endif
+    if (o->max_iter < 0 || o->max_iter > MFT_NEWTON_MAX_ITER)
+        return mft__fail(msg, MFT_ERR_ARG, "%smax_iter = %d: must lie in 0..%d (0 = default)", pre, o->max_iter, MFT_NEWTON_MAX_ITER);
+    if (!mft__in(o->tol_res, 0.0, 1e300)) return mft__fail(msg, MFT_ERR_ARG, "%stol_res must be finite and >= 0 (0 = default)", pre);
+    if (!mft__in(o->tol_step, 0.0, 1e300)) return mft__fail(msg, MFT_ERR_ARG, "%stol_step must be finite and >= 0 (0 = default)", pre);
+    if (!mft__in(o->lm, 0.0, 1e300)) return mft__fail(msg, MFT_ERR_ARG, "%slm must be finite and >= 0 (0 = default)", pre);
+    if (o->relax != 0 && o->relax != 1) return mft__fail(msg, MFT_ERR_ARG, "%srelax = %d: must be 0 or 1", pre, o->relax);
+    if (o->no_fallback != 0 && o->no_fallback != 1)
+        return mft__fail(msg, MFT_ERR_ARG, "%sno_fallback = %d: must be 0 or 1", pre, o->no_fallback);
+    if (o->max_iter == 0) o->max_iter = 60;
+    if (o->tol_res == 0.0) o->tol_res = 1e-9;
+    if (o->tol_step == 0.0) o->tol_step = 1e-9;
+    if (o->lm == 0.0) o->lm = 1e-12;
+    return MFT_OK;
+}
+
+MFT__DEF int mft_newton_opts_resolve(const mft_newton_opts *in, mft_newton_opts *out, char *msg)
+{
+    mft_newton_opts o;
+    int st;
+    if (msg) msg[0] = 0;
+    if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_newton_opts_resolve: out is NULL");
+    if (in) o = *in; else memset(&o, 0, sizeof o);
+    st = mft__newton_resolve(&o, "newton.", msg);
+    if (st != MFT_OK) return st;
+    *out = o;
+    return MFT_OK;
+}
+
 MFT__DEF mft_newton_opts mft_newton_opts_default(void)
 {
     mft_newton_opts o;
     memset(&o, 0, sizeof o);
+    (void)mft__newton_resolve(&o, "", NULL);
     return o;
-}
-
-static void mft__newton_fill(mft_newton_opts *o)
-{
-    if (o->max_iter <= 0) o->max_iter = 60;
-    if (o->tol_res <= 0.0) o->tol_res = 1e-9;
-    if (o->tol_step <= 0.0) o->tol_step = 1e-9;
-    if (o->lm <= 0.0) o->lm = 1e-12;
 }
 
 MFT__DEF size_t mft_newton_workspace_size(int nx)
@@ -2294,27 +2520,24 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
 MFT__DEF int mft_newton(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
                         mft_solve_info *info, void *work)
 {
-    mft_newton_opts o = opts ? *opts : mft_newton_opts_default();
+    mft_newton_opts o;
     mft_solve_info dummy;
     mft__nws w;
     int nx, st, i;
     void *mem = work;
     if (!info) info = &dummy;
     memset(info, 0, sizeof *info);
-    if (!M || !x) { info->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
+    if (!M || !x) return info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton: %s is NULL", M ? "x" : "model");
+    if (opts) o = *opts; else memset(&o, 0, sizeof o);
+    st = mft__newton_resolve(&o, "opts->", info->msg);
+    if (st != MFT_OK) return info->status = st;
+    st = mft__load_check(load, "load->", info->msg);
+    if (st != MFT_OK) return info->status = st;
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
-    mft__newton_fill(&o);
-    if (load && (!mft__finite(load->Fz) || !mft__finite(load->Fs) || !mft__finite(load->M) || !mft__finite(load->uz))) {
-        info->status = MFT_ERR_NONFINITE; return MFT_ERR_NONFINITE;
-    }
-#ifndef MFT_USE_LAPACKE
-    if (o.solver == MFT_SOLVER_LAPACK_LU || o.solver == MFT_SOLVER_LAPACK_CHOL) {
-        info->status = MFT_ERR_UNSUPPORTED; return MFT_ERR_UNSUPPORTED;
-    }
-#endif
+    if (nx < 0) return info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton: model is not initialised (model->N = %d)", M->N);
     if (!mem) {
-        mem = MFT_MALLOC(mft_newton_workspace_size(nx), NULL);
-        if (!mem) { info->status = MFT_ERR_NOMEM; return MFT_ERR_NOMEM; }
+        mem = MFT_MALLOC(mft_newton_workspace_size(nx), M->alloc_ctx);
+        if (!mem) return info->status = mft__fail(info->msg, MFT_ERR_NOMEM, "mft_newton: workspace allocation failed");
     }
     mft__nws_layout(&w, mem, nx);
     if (o.relax) { info->relaxed = 1; st = mft__newton_run(M, load, x, nx, &o, 1, &w, info); }
@@ -2324,12 +2547,16 @@ MFT__DEF int mft_newton(const mft_model *M, const mft_load *load, double *x, con
         if (st != MFT_OK && st != MFT_ERR_NONFINITE && !o.no_fallback) {
             memcpy(x, w.x0, sizeof(double) * (size_t)nx); /* relax from the start point */
             info->relaxed = 1;
-            o.max_iter *= 4;
+            o.max_iter = o.max_iter > MFT_NEWTON_MAX_ITER / 4 ? MFT_NEWTON_MAX_ITER : 4 * o.max_iter;
             st = mft__newton_run(M, load, x, nx, &o, 1, &w, info);
         }
     }
     for (i = 0; i < nx; ++i) if (!mft__finite(x[i])) st = MFT_ERR_NONFINITE;
-    if (!work) MFT_FREE(mem, NULL);
+    if (!work) MFT_FREE(mem, M->alloc_ctx);
+    if (st == MFT_ERR_NOT_CONVERGED)
+        (void)mft__fail(info->msg, st, "Newton: not converged in opts->max_iter = %d iterations (residual %.3g, tol_res %.3g)",
+                        o.max_iter, info->res_norm, o.tol_res);
+    else if (st != MFT_OK && !info->msg[0]) (void)mft__fail(info->msg, st, "Newton: %s", mft_result_string(st));
     info->status = st;
     return st;
 }
@@ -2346,17 +2573,19 @@ static int mft__contact_active(double w, double lam) { return lam > w; }
 MFT__DEF int mft_stability(const mft_model *M, const mft_load *load, const double *x,
                            mft_stability_info *info, double *dir, void *work)
 {
-    int nx, nq = M->nq, i, j, k, na = 0, nz = 0, disp;
+    int nx, nq, i, j, k, na = 0, nz = 0, disp;
     double *J, *A, *AtA, *V, *Z, *r, *ev, *sc, amax = 0.0;
     void *mem = work;
-    if (!M || !x || !info) return MFT_ERR_ARG;
+    if (!M || !x || !info || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || mft__load_check(load, "", NULL) != MFT_OK)
+        return MFT_ERR_ARG;
     memset(info, 0, sizeof *info);
+    nq = M->nq;
     disp = load && load->control == MFT_CONTROL_DISP;
     nx = mft_model_nx(M, disp ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE);
-    if (!mem) { mem = MFT_MALLOC(mft_stability_workspace_size(nx), NULL); if (!mem) return MFT_ERR_NOMEM; }
+    if (!mem) { mem = MFT_MALLOC(mft_stability_workspace_size(nx), M->alloc_ctx); if (!mem) return MFT_ERR_NOMEM; }
     J = (double *)mem; A = J + (size_t)nx * nx; AtA = A + (size_t)nx * nx; V = AtA + (size_t)nx * nx;
     Z = V + (size_t)nx * nx; r = Z + (size_t)nx * nx; ev = r + nx; sc = ev + nx;
-    if (mft_residual(M, load, x, r, J) != MFT_OK) { if (!work) MFT_FREE(mem, NULL); return MFT_ERR_NONFINITE; }
+    if (mft_residual(M, load, x, r, J) != MFT_OK) { if (!work) MFT_FREE(mem, M->alloc_ctx); return MFT_ERR_NONFINITE; }
     /* coordinate scaling (the Hessian diagonal): inertia is invariant, the
      * rank decisions are better conditioned (u is ~1/H1 times stiffer). */
     {
@@ -2403,7 +2632,7 @@ MFT__DEF int mft_stability(const mft_model *M, const mft_load *load, const doubl
             ++nz;
         }
     info->ndof = nz;
-    if (nz == 0) { info->stable = 1; info->min_eig = HUGE_VAL; if (!work) MFT_FREE(mem, NULL); return MFT_OK; }
+    if (nz == 0) { info->stable = 1; info->min_eig = HUGE_VAL; if (!work) MFT_FREE(mem, M->alloc_ctx); return MFT_OK; }
     /* reduced Hessian Z^T (S H S) Z, H = Hessian of the Lagrangian (the q block of J) */
     for (i = 0; i < nq; ++i)
         for (j = 0; j < nz; ++j) {
@@ -2432,7 +2661,8 @@ MFT__DEF int mft_stability(const mft_model *M, const mft_load *load, const doubl
             for (k = 0; k < nz; ++k) s += Z[i * nq + k] * V[k * nz + 0];
             dir[i] = sc[i] * s;
         }
-    if (!work) MFT_FREE(mem, NULL);
+    if (!work) MFT_FREE(mem, M->alloc_ctx);
+    if (!mft__finite(info->min_eig)) return MFT_ERR_NONFINITE;
     return MFT_OK;
 }
 
@@ -2451,6 +2681,7 @@ static int mft__strip_open(const mft_law *law, const double *wa, const double *w
 MFT__DEF int mft_fold_states(const mft_model *M, const double *q, int *bits)
 {
     int m, nb = 0;
+    if (!M || !q || !bits || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
     for (m = M->N - 1; m >= 0; --m) {
         double w[2], L = M->a;
         mft_module_elongations(M, q, m, w);
@@ -2477,8 +2708,9 @@ static double mft__open_phase(const mft_law *law)
 MFT__DEF int mft_state_guess(const mft_model *M, const int *bits, double open_scale, double *x)
 {
     int nx = mft_model_nx(M, MFT_CONTROL_FORCE), m, b = 0, k;
-    if (!M || !bits || !x) return MFT_ERR_ARG;
-    if (open_scale <= 0.0) open_scale = 1.0;
+    if (!M || !bits || !x || nx < 0) return MFT_ERR_ARG;
+    if (!mft__in(open_scale, 0.0, 1e6)) return MFT_ERR_ARG; /* 0 = default 1 */
+    if (open_scale == 0.0) open_scale = 1.0;
     memset(x, 0, sizeof(double) * (size_t)nx);
     for (m = M->N - 1; m >= 0; --m) {
         int hb = bits[b++], sg = M->sig[m];
@@ -2535,10 +2767,12 @@ MFT__DEF int mft_state_guess(const mft_model *M, const int *bits, double open_sc
     return MFT_OK;
 }
 
-MFT__DEF void mft_state_label(const int *bits, int nbits, char *buf)
+MFT__DEF int mft_state_label(const int *bits, int nbits, char *buf)
 {
     static const char hex[] = "0123456789ABCDEF";
-    int nd = (nbits + 3) / 4, d, pad = 4 * nd - nbits;
+    int nd, d, pad;
+    if (!buf || nbits < 0 || nbits > 64 || (nbits > 0 && !bits)) return MFT_ERR_ARG;
+    nd = (nbits + 3) / 4; pad = 4 * nd - nbits;
     for (d = 0; d < nd; ++d) {
         int v = 0, b;
         for (b = 0; b < 4; ++b) {
@@ -2548,12 +2782,15 @@ MFT__DEF void mft_state_label(const int *bits, int nbits, char *buf)
         buf[d] = hex[v];
     }
     buf[nd] = 0;
+    return MFT_OK;
 }
 
 /* >>quasistatic */
 MFT__DEF size_t mft_history_size(const mft_model *M, int control, int cap)
 {
-    size_t nx = (size_t)mft_model_nx(M, control), nn = (size_t)M->N * MFT_NODES * 2;
+    size_t nx, nn;
+    if (mft_model_nx(M, control) < 0 || cap < 1) return 0; /* NULL model, bad control or cap */
+    nx = (size_t)mft_model_nx(M, control); nn = (size_t)M->N * MFT_NODES * 2;
     return (size_t)cap * (sizeof(mft_record) + sizeof(double) * (nx + nn)) + 16;
 }
 
@@ -2561,10 +2798,18 @@ MFT__DEF int mft_history_init(mft_history *h, const mft_model *M, int control, i
 {
     char *p = (char *)buf;
     int i, nx;
-    size_t nn = (size_t)M->N * MFT_NODES * 2;
-    if (!h || !M || cap < 1 || !buf) return MFT_ERR_ARG;
-    if (bytes < mft_history_size(M, control, cap)) return MFT_ERR_NOMEM;
+    size_t nn;
+    if (!h) return MFT_ERR_ARG;
     memset(h, 0, sizeof *h);
+    if (!M) return mft__fail(h->msg, MFT_ERR_ARG, "mft_history_init: model is NULL");
+    if (mft_model_nx(M, control) < 0)
+        return mft__fail(h->msg, MFT_ERR_ARG, "mft_history_init: control = %d (or the model is not initialised)", control);
+    if (cap < 1) return mft__fail(h->msg, MFT_ERR_ARG, "mft_history_init: cap = %d must be >= 1", cap);
+    if (!buf) return mft__fail(h->msg, MFT_ERR_ARG, "mft_history_init: buf is NULL");
+    if (bytes < mft_history_size(M, control, cap))
+        return mft__fail(h->msg, MFT_ERR_NOMEM, "mft_history_init: %lu bytes given, mft_history_size says %lu",
+                         (unsigned long)bytes, (unsigned long)mft_history_size(M, control, cap));
+    nn = (size_t)M->N * MFT_NODES * 2;
     nx = mft_model_nx(M, control);
     h->cap = cap; h->nx = nx; h->N = M->N; h->failed_step = -1;
     h->rec = (mft_record *)p;
@@ -2582,19 +2827,21 @@ MFT__DEF int mft_history_alloc(mft_history *h, const mft_model *M, int control, 
     size_t b;
     void *mem;
     int st;
-    if (!h || !M || cap < 1) return MFT_ERR_ARG;
+    if (!h) return MFT_ERR_ARG;
     b = mft_history_size(M, control, cap);
-    mem = MFT_MALLOC(b, NULL);
-    if (!mem) return MFT_ERR_NOMEM;
+    if (b == 0) return mft_history_init(h, M, control, cap, NULL, 0); /* names the bad argument */
+    mem = MFT_MALLOC(b, M->alloc_ctx);
+    if (!mem) { memset(h, 0, sizeof *h); return mft__fail(h->msg, MFT_ERR_NOMEM, "mft_history_alloc: %lu bytes", (unsigned long)b); }
     st = mft_history_init(h, M, control, cap, mem, b);
-    if (st != MFT_OK) { MFT_FREE(mem, NULL); return st; }
+    if (st != MFT_OK) { MFT_FREE(mem, M->alloc_ctx); return st; }
     h->owned = mem;
+    h->alloc_ctx = M->alloc_ctx;
     return MFT_OK;
 }
 
 MFT__DEF void mft_history_free(mft_history *h)
 {
-    if (h && h->owned) { MFT_FREE(h->owned, NULL); }
+    if (h && h->owned) { MFT_FREE(h->owned, h->alloc_ctx); }
     if (h) memset(h, 0, sizeof *h);
 }
 
@@ -2603,6 +2850,10 @@ MFT__DEF int mft_reference(const mft_model *M, int control, double *x, mft_solve
     mft_load z;
     mft_newton_opts o = mft_newton_opts_default();
     int nx = mft_model_nx(M, control), k;
+    if (!M || !x || nx < 0) {
+        if (info) { memset(info, 0, sizeof *info); info->status = MFT_ERR_ARG; }
+        return mft__fail(info ? info->msg : NULL, MFT_ERR_ARG, "mft_reference: %s", !M ? "model is NULL" : !x ? "x is NULL" : "control must be MFT_CONTROL_FORCE or MFT_CONTROL_DISP");
+    }
     memset(&z, 0, sizeof z);
     memset(x, 0, sizeof(double) * (size_t)nx);
     for (k = 0; k < M->nlam; ++k) x[M->nq + M->nmu + k] = mft__contact_off(M, k) ? 0.0 : M->eps;
@@ -2622,8 +2873,10 @@ static void mft__load_lerp(const mft_load *a, const mft_load *b, double t, mft_l
     o->uz = (1.0 - t) * a->uz + t * b->uz;
 }
 
-static void mft__store(const mft_model *M, const mft_load *load, const double *x, int nx, double t,
-                       const mft_solve_info *inf, mft_record *rec, int stab)
+/* Fill a record; MFT_OK, or the code of a failed stability test (out of
+ * memory) or of a non-finite output. */
+static int mft__store(const mft_model *M, const mft_load *load, const double *x, int nx, double t,
+                      const mft_solve_info *inf, mft_record *rec, int stab)
 {
     rec->t = t;
     rec->load = *load;
@@ -2637,8 +2890,49 @@ static void mft__store(const mft_model *M, const mft_load *load, const double *x
     rec->stable = -1;
     if (stab) {
         mft_stability_info si;
-        if (mft_stability(M, load, x, &si, NULL, NULL) == MFT_OK) rec->stable = si.stable;
+        int st = mft_stability(M, load, x, &si, NULL, NULL);
+        if (st == MFT_ERR_NOMEM) return st;
+        if (st == MFT_OK) rec->stable = si.stable;
     }
+    if (!mft__finite(rec->e.total) || !mft__finite(rec->end.uz) || !mft__finite(rec->end.theta)) return MFT_ERR_NONFINITE;
+    return MFT_OK;
+}
+
+/* The one place where quasi-static options are resolved (NULL = defaults). */
+static int mft__qs_resolve(mft_qs_opts *o, char *msg)
+{
+    int st;
+    if (o->nsteps < 0 || o->nsteps > MFT_QS_MAX_STEPS)
+        return mft__fail(msg, MFT_ERR_ARG, "opts->nsteps = %d: must lie in 0..%d (0 = default 40)", o->nsteps, MFT_QS_MAX_STEPS);
+    if ((st = mft__load_check(&o->load_end, "opts->load_end.", msg)) != MFT_OK) return st;
+    if ((st = mft__load_check(&o->load_start, "opts->load_start.", msg)) != MFT_OK) return st;
+    if (o->load_start.control != MFT_CONTROL_FORCE && o->load_start.control != o->load_end.control)
+        return mft__fail(msg, MFT_ERR_CONTROL, "opts->load_start.control differs from opts->load_end.control (the run uses load_end's)");
+    if (o->stability != 0 && o->stability != 1)
+        return mft__fail(msg, MFT_ERR_ARG, "opts->stability = %d: must be 0 or 1", o->stability);
+    if ((st = mft__newton_resolve(&o->newton, "opts->newton.", msg)) != MFT_OK) return st;
+    if (o->nsteps == 0) o->nsteps = 40;
+    return MFT_OK;
+}
+
+MFT__DEF int mft_qs_opts_resolve(const mft_qs_opts *in, mft_qs_opts *out, char *msg)
+{
+    mft_qs_opts o;
+    int st;
+    if (msg) msg[0] = 0;
+    if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_qs_opts_resolve: out is NULL");
+    if (in) o = *in; else memset(&o, 0, sizeof o);
+    if ((st = mft__qs_resolve(&o, msg)) != MFT_OK) return st;
+    *out = o;
+    return MFT_OK;
+}
+
+MFT__DEF mft_qs_opts mft_qs_opts_default(void)
+{
+    mft_qs_opts o;
+    memset(&o, 0, sizeof o);
+    (void)mft__qs_resolve(&o, NULL);
+    return o;
 }
 
 MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_history *h)
@@ -2648,42 +2942,61 @@ MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_hi
     double *x, *xprev;
     int nx, st, s;
     void *work;
-    if (!M || !opts || !h || !h->rec) return MFT_ERR_ARG;
-    o = *opts;
-    if (o.nsteps <= 0) o.nsteps = 40;
+    if (!h) return MFT_ERR_ARG;
+    h->msg[0] = 0;
+    if (!M || !h->rec) return h->status = mft__fail(h->msg, MFT_ERR_ARG, "mft_quasistatic: %s", !M ? "model is NULL" : "history not initialised (mft_history_alloc)");
+    if (opts) o = *opts; else memset(&o, 0, sizeof o);
+    if ((st = mft__qs_resolve(&o, h->msg)) != MFT_OK) return h->status = st;
     nx = mft_model_nx(M, o.load_end.control);
-    if (nx != h->nx) { h->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
+    if (nx != h->nx)
+        return h->status = mft__fail(h->msg, MFT_ERR_CONTROL, "mft_quasistatic: history holds %d unknowns, opts->load_end.control = %d needs %d (allocate it with the same control)", h->nx, o.load_end.control, nx);
     h->count = 0; h->status = MFT_OK; h->failed_step = -1;
     /* round the workspace up so that x is 8-byte aligned (the size ends with
      * nx ints) */
-    work = MFT_MALLOC((mft_newton_workspace_size(nx) + 15) / 16 * 16 + 2 * sizeof(double) * (size_t)nx, NULL);
-    if (!work) { h->status = MFT_ERR_NOMEM; return MFT_ERR_NOMEM; }
+    work = MFT_MALLOC((mft_newton_workspace_size(nx) + 15) / 16 * 16 + 2 * sizeof(double) * (size_t)nx, M->alloc_ctx);
+    if (!work) return h->status = mft__fail(h->msg, MFT_ERR_NOMEM, "mft_quasistatic: workspace allocation failed");
     x = (double *)(void *)((char *)work + (mft_newton_workspace_size(nx) + 15) / 16 * 16);
     xprev = x + nx;
     st = mft_reference(M, o.load_end.control, x, &inf);
-    if (st != MFT_OK) { h->status = st; h->failed_step = 0; MFT_FREE(work, NULL); return st; }
+    if (st != MFT_OK) {
+        h->status = st; h->failed_step = 0; MFT_FREE(work, M->alloc_ctx);
+        return mft__fail(h->msg, st, "reference state: %s", inf.msg);
+    }
     {
         mft_load l0 = o.load_start;
         l0.control = o.load_end.control;
         if (l0.control == MFT_CONTROL_DISP) { mft_end e; mft_end_outputs(M, x, &e); (void)e; }
-        mft__store(M, &l0, x, nx, 0.0, &inf, &h->rec[h->count++], o.stability);
+        if ((st = mft__store(M, &l0, x, nx, 0.0, &inf, &h->rec[h->count], o.stability)) != MFT_OK) {
+            h->status = st; h->failed_step = 0; MFT_FREE(work, M->alloc_ctx);
+            return mft__fail(h->msg, st, "reference record: %s", mft_result_string(st));
+        }
+        h->count++;
     }
     for (s = 1; s <= o.nsteps; ++s) {
         mft_load ld;
         double t = (double)s / o.nsteps;
-        if (h->count >= h->cap) { h->status = MFT_ERR_CAPACITY; h->failed_step = s; break; }
+        if (h->count >= h->cap) {
+            h->status = mft__fail(h->msg, MFT_ERR_CAPACITY, "history cap = %d records: step %d of opts->nsteps = %d needs more", h->cap, s, o.nsteps);
+            h->failed_step = s; break;
+        }
         mft__load_lerp(&o.load_start, &o.load_end, t, &ld);
         memcpy(xprev, x, sizeof(double) * (size_t)nx);
         st = mft_newton(M, &ld, x, &o.newton, &inf, work);
         if (st != MFT_OK) {
             memcpy(x, xprev, sizeof(double) * (size_t)nx);
             h->status = st; h->failed_step = s;
+            (void)mft__fail(h->msg, st, "step %d of %d: %s", s, o.nsteps, inf.msg);
             break;
         }
-        mft__store(M, &ld, x, nx, t, &inf, &h->rec[h->count++], o.stability);
+        if ((st = mft__store(M, &ld, x, nx, t, &inf, &h->rec[h->count], o.stability)) != MFT_OK) {
+            h->status = st; h->failed_step = s;
+            (void)mft__fail(h->msg, st, "record of step %d: %s", s, mft_result_string(st));
+            break;
+        }
+        h->count++;
         if (o.progress) o.progress(o.user, s, o.nsteps);
     }
-    MFT_FREE(work, NULL);
+    MFT_FREE(work, M->alloc_ctx);
     return h->status;
 }
 
@@ -2693,7 +3006,7 @@ MFT__DEF int mft_history_write_csv(const mft_model *M, const mft_history *h, con
     int i, m;
     if (!M || !h || !path) return MFT_ERR_ARG;
     f = fopen(path, "w");
-    if (!f) return MFT_ERR_ARG;
+    if (!f) return MFT_ERR_IO; /* could not open path */
     fprintf(f, "step,t,Fz,uz_prescribed,reaction,end_uz,end_us,end_theta,E_helical,E_connector,E_contact,E_external,E_total,iterations,relaxed,stable");
     for (m = 0; m < M->N; ++m) fprintf(f, ",u%d,phi1_%d,phi2_%d", m, m, m);
     for (m = 0; m + 1 < M->N; ++m) fprintf(f, ",gamma%d", m);
@@ -2845,6 +3158,8 @@ MFT__DEF void mft_element_moments(const mft_model *M, int e, double S[9])
     static const int n1[4] = {MFT_NODE_A, MFT_NODE_B, MFT_NODE_C, MFT_NODE_D};
     static const int n2[3] = {MFT_NODE_E, MFT_NODE_F, MFT_NODE_G};
     int i, n = e == 1 ? 4 : 3;
+    if (!S) return;
+    if (!M || (e != 1 && e != 2)) { for (i = 0; i < 9; ++i) S[i] = 0.0 * HUGE_VAL; return; }
     for (i = 0; i < n; ++i) {
         int nd = e == 1 ? n1[i] : n2[i];
         p[i][0] = M->node0[nd][0];
@@ -2934,7 +3249,7 @@ MFT__DEF int mft_mass_matrix(const mft_model *M, const double *q, double mu, dou
     if (!M || !q) return MFT_ERR_ARG;
     nq = M->nq;
     for (i = 0; i < nq; ++i) if (!mft__finite(q[i])) return MFT_ERR_NONFINITE;
-    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet) + sizeof(double) * (size_t)nq, NULL);
+    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet) + sizeof(double) * (size_t)nq, M->alloc_ctx);
     if (!jets) return MFT_ERR_NOMEM;
     memset(&k, 0, sizeof k);
     k.mu = mft__dyn_mu(mu);
@@ -2956,7 +3271,7 @@ MFT__DEF int mft_mass_matrix(const mft_model *M, const double *q, double mu, dou
             mft__dyn_kin(M, q, &k, &jets[0], &jets[1]);
         }
     }
-    MFT_FREE(jets, NULL);
+    MFT_FREE(jets, M->alloc_ctx);
     return MFT_OK;
 }
 
@@ -2964,14 +3279,14 @@ MFT__DEF double mft_kinetic_energy(const mft_model *M, const double *q, const do
 {
     mft__jet *jets;
     mft__dynk k;
-    if (!M || !q || !v) return 0.0;
-    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet), NULL);
-    if (!jets) return 0.0;
+    if (!M || !q || !v) return 0.0 * HUGE_VAL; /* NaN: no kinetic energy */
+    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet), M->alloc_ctx);
+    if (!jets) return 0.0 * HUGE_VAL; /* NaN: out of memory */
     memset(&k, 0, sizeof k);
     k.mu = mft__dyn_mu(mu);
     k.v = v;
     mft__dyn_kin(M, q, &k, &jets[0], &jets[1]);
-    MFT_FREE(jets, NULL);
+    MFT_FREE(jets, M->alloc_ctx);
     return k.T;
 }
 
@@ -2981,7 +3296,7 @@ MFT__DEF int mft_inertia_force(const mft_model *M, const double *q, const double
     mft__jet *jets;
     mft__dynk k;
     if (!M || !q || !f) return MFT_ERR_ARG;
-    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet), NULL);
+    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet), M->alloc_ctx);
     if (!jets) return MFT_ERR_NOMEM;
     memset(&k, 0, sizeof k);
     memset(f, 0, sizeof(double) * (size_t)M->nq);
@@ -2990,7 +3305,7 @@ MFT__DEF int mft_inertia_force(const mft_model *M, const double *q, const double
     k.acc = a;
     k.f = f;
     mft__dyn_kin(M, q, &k, &jets[0], &jets[1]);
-    MFT_FREE(jets, NULL);
+    MFT_FREE(jets, M->alloc_ctx);
     return MFT_OK;
 }
 
@@ -3037,16 +3352,86 @@ static double mft__dyn_damping(const mft_model *M, const mft_dyn_opts *o, const 
     return pw;
 }
 
+/* The one place where dynamic options are resolved; derive = 1 also fills
+ * the derived h_max (0 = the shortest output interval). */
+static int mft__dyn_resolve(mft_dyn_opts *o, int derive, char *msg)
+{
+    int st, i, nout;
+    if (!mft__in(o->t_end, 0.0, 1e12)) return mft__fail(msg, mft__finite(o->t_end) ? MFT_ERR_ARG : MFT_ERR_NONFINITE, "opts->t_end must be finite, in [0, 1e12] s (0 = default 1)");
+    if (o->n_out < 0 || o->n_out > 100000000) return mft__fail(msg, MFT_ERR_ARG, "opts->n_out = %d: must lie in 0..1e8 (0 = default 100)", o->n_out);
+    if (o->t_out) {
+        if (o->n_t_out < 1 || o->n_t_out > 100000000) return mft__fail(msg, MFT_ERR_ARG, "opts->n_t_out = %d: must lie in 1..1e8 with t_out", o->n_t_out);
+        for (i = 0; i < o->n_t_out; ++i)
+            if (!mft__in(o->t_out[i], 0.0, 1e12) || o->t_out[i] <= (i ? o->t_out[i - 1] : 0.0))
+                return mft__fail(msg, MFT_ERR_ARG, "opts->t_out[%d]: output times must be finite, > 0, <= 1e12 and increasing", i);
+    } else if (o->n_t_out != 0) return mft__fail(msg, MFT_ERR_ARG, "opts->n_t_out = %d without opts->t_out", o->n_t_out);
+    if (!mft__in(o->h_max, 0.0, 1e12)) return mft__fail(msg, mft__finite(o->h_max) ? MFT_ERR_ARG : MFT_ERR_NONFINITE, "opts->h_max must be finite and >= 0 (0 = the output interval)");
+    if (o->max_halvings < 0 || o->max_halvings > 60) return mft__fail(msg, MFT_ERR_ARG, "opts->max_halvings = %d: must lie in 0..60 (0 = default 24)", o->max_halvings);
+    if (o->grow_after < 0 || o->grow_after > 1000000) return mft__fail(msg, MFT_ERR_ARG, "opts->grow_after = %d: must lie in 0..1e6 (0 = default 3)", o->grow_after);
+    if (o->no_impact != 0 && o->no_impact != 1) return mft__fail(msg, MFT_ERR_ARG, "opts->no_impact = %d: must be 0 or 1", o->no_impact);
+    if (o->jacobian != 0 && o->jacobian != 1) return mft__fail(msg, MFT_ERR_ARG, "opts->jacobian = %d: must be 0 or 1", o->jacobian);
+    if (!mft__in(o->dq_max, 0.0, 1e6)) return mft__fail(msg, MFT_ERR_ARG, "opts->dq_max must be finite, in [0, 1e6] (0 = default 0.2)");
+    if (!mft__in(o->rho_inf, 0.0, 1.0)) return mft__fail(msg, MFT_ERR_ARG, "opts->rho_inf must lie in [0, 1]");
+    if (!mft__in(o->mu, 0.0, 1e6)) return mft__fail(msg, MFT_ERR_ARG, "opts->mu must be finite, in [0, 1e6] (0 = MFT_DYN_MU_DEFAULT)");
+    for (i = 0; i < MFT_MAX_MODULES; ++i) {
+        if (!mft__in(o->c_helic[i], 0.0, 1e12)) return mft__fail(msg, MFT_ERR_ARG, "opts->c_helic[%d] must be finite, in [0, 1e12]", i);
+        if (!mft__in(o->c_circ[i], 0.0, 1e12)) return mft__fail(msg, MFT_ERR_ARG, "opts->c_circ[%d] must be finite, in [0, 1e12]", i);
+    }
+    if (o->max_steps < 0) return mft__fail(msg, MFT_ERR_ARG, "opts->max_steps = %d: must be >= 0 (0 = default 1000000)", o->max_steps);
+    if ((st = mft__load_check(&o->load_end, "opts->load_end.", msg)) != MFT_OK) return st;
+    if ((st = mft__load_check(&o->load_start, "opts->load_start.", msg)) != MFT_OK) return st;
+    if (o->load_start.control != MFT_CONTROL_FORCE && o->load_start.control != o->load_end.control)
+        return mft__fail(msg, MFT_ERR_CONTROL, "opts->load_start.control differs from opts->load_end.control");
+    if (o->newton.max_iter == 0) o->newton.max_iter = 20; /* the integrator's own default */
+    if ((st = mft__newton_resolve(&o->newton, "opts->newton.", msg)) != MFT_OK) return st;
+    if (o->t_end == 0.0) o->t_end = 1.0;
+    if (o->n_out == 0) o->n_out = 100;
+    if (o->max_halvings == 0) o->max_halvings = 24;
+    if (o->grow_after == 0) o->grow_after = 3;
+    if (o->dq_max == 0.0) o->dq_max = 0.2;
+    if (o->mu == 0.0) o->mu = MFT_DYN_MU_DEFAULT;
+    if (o->max_steps == 0) o->max_steps = 1000000;
+    if (o->t_out) o->t_end = o->t_out[o->n_t_out - 1];
+    nout = o->t_out ? o->n_t_out : o->n_out;
+    if (derive && o->h_max == 0.0) {
+        double hm = HUGE_VAL;
+        for (i = 0; i < nout; ++i) {
+            double t1 = o->t_out ? o->t_out[i] : o->t_end * (i + 1) / nout,
+                   t0 = i ? (o->t_out ? o->t_out[i - 1] : o->t_end * i / nout) : 0.0;
+            if (t1 - t0 < hm) hm = t1 - t0;
+        }
+        o->h_max = hm;
+    }
+    if (derive && !(o->h_max > 0.0 && o->t_end + o->h_max > o->t_end))
+        return mft__fail(msg, MFT_ERR_ARG, "opts->h_max = %.3g is below the round-off of t_end = %.3g", o->h_max, o->t_end);
+    return MFT_OK;
+}
+
+MFT__DEF int mft_dyn_opts_resolve(const mft_dyn_opts *in, mft_dyn_opts *out, char *msg)
+{
+    mft_dyn_opts o;
+    int st;
+    if (msg) msg[0] = 0;
+    if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_dyn_opts_resolve: out is NULL");
+    if (in) o = *in; else memset(&o, 0, sizeof o);
+    if ((st = mft__dyn_resolve(&o, 1, msg)) != MFT_OK) return st;
+    *out = o;
+    return MFT_OK;
+}
+
 MFT__DEF mft_dyn_opts mft_dyn_opts_default(void)
 {
     mft_dyn_opts o;
     memset(&o, 0, sizeof o);
+    (void)mft__dyn_resolve(&o, 0, NULL); /* h_max stays 0: derived from t_end, n_out */
     return o;
 }
 
 MFT__DEF size_t mft_dyn_history_size(const mft_model *M, int control, int cap)
 {
-    size_t nx = (size_t)mft_model_nx(M, control), nn = (size_t)M->N * MFT_NODES * 2;
+    size_t nx, nn;
+    if (mft_model_nx(M, control) < 0 || cap < 1) return 0; /* NULL model, bad control or cap */
+    nx = (size_t)mft_model_nx(M, control); nn = (size_t)M->N * MFT_NODES * 2;
     return (size_t)cap * (sizeof(mft_dyn_record) + sizeof(double) * (nx + (size_t)M->nq + nn)) + 16;
 }
 
@@ -3056,10 +3441,17 @@ MFT__DEF int mft_dyn_history_init(mft_dyn_history *h, const mft_model *M, int co
     char *p = (char *)buf;
     int i, nx;
     size_t nn;
-    if (!h || !M || cap < 1 || !buf) return MFT_ERR_ARG;
-    if (bytes < mft_dyn_history_size(M, control, cap)) return MFT_ERR_NOMEM;
-    nn = (size_t)M->N * MFT_NODES * 2;
+    if (!h) return MFT_ERR_ARG;
     memset(h, 0, sizeof *h);
+    if (!M) return mft__fail(h->msg, MFT_ERR_ARG, "mft_dyn_history_init: model is NULL");
+    if (mft_model_nx(M, control) < 0)
+        return mft__fail(h->msg, MFT_ERR_ARG, "mft_dyn_history_init: control = %d (or the model is not initialised)", control);
+    if (cap < 1) return mft__fail(h->msg, MFT_ERR_ARG, "mft_dyn_history_init: cap = %d must be >= 1", cap);
+    if (!buf) return mft__fail(h->msg, MFT_ERR_ARG, "mft_dyn_history_init: buf is NULL");
+    if (bytes < mft_dyn_history_size(M, control, cap))
+        return mft__fail(h->msg, MFT_ERR_NOMEM, "mft_dyn_history_init: %lu bytes given, mft_dyn_history_size says %lu",
+                         (unsigned long)bytes, (unsigned long)mft_dyn_history_size(M, control, cap));
+    nn = (size_t)M->N * MFT_NODES * 2;
     nx = mft_model_nx(M, control);
     h->cap = cap; h->nx = nx; h->nq = M->nq; h->N = M->N; h->failed_t = -1.0;
     h->rec = (mft_dyn_record *)(void *)p;
@@ -3078,19 +3470,21 @@ MFT__DEF int mft_dyn_history_alloc(mft_dyn_history *h, const mft_model *M, int c
     size_t b;
     void *mem;
     int st;
-    if (!h || !M || cap < 1) return MFT_ERR_ARG;
+    if (!h) return MFT_ERR_ARG;
     b = mft_dyn_history_size(M, control, cap);
-    mem = MFT_MALLOC(b, NULL);
-    if (!mem) return MFT_ERR_NOMEM;
+    if (b == 0) return mft_dyn_history_init(h, M, control, cap, NULL, 0); /* names the bad argument */
+    mem = MFT_MALLOC(b, M->alloc_ctx);
+    if (!mem) { memset(h, 0, sizeof *h); return mft__fail(h->msg, MFT_ERR_NOMEM, "mft_dyn_history_alloc: %lu bytes", (unsigned long)b); }
     st = mft_dyn_history_init(h, M, control, cap, mem, b);
-    if (st != MFT_OK) { MFT_FREE(mem, NULL); return st; }
+    if (st != MFT_OK) { MFT_FREE(mem, M->alloc_ctx); return st; }
     h->owned = mem;
+    h->alloc_ctx = M->alloc_ctx;
     return MFT_OK;
 }
 
 MFT__DEF void mft_dyn_history_free(mft_dyn_history *h)
 {
-    if (h && h->owned) { MFT_FREE(h->owned, NULL); }
+    if (h && h->owned) { MFT_FREE(h->owned, h->alloc_ctx); }
     if (h) memset(h, 0, sizeof *h);
 }
 
@@ -3365,6 +3759,17 @@ static void mft__dyn_work_vec(const mft__dyn *D, const mft_load *ld, const doubl
     F[1] = ld->Fs; F[2] = ld->M;
 }
 
+/* 1/2 v^T M v on the integrator's own jets (no allocation) */
+static double mft__dyn_T(mft__dyn *D, const double *x, const double *v)
+{
+    mft__dynk k;
+    memset(&k, 0, sizeof k);
+    k.mu = D->mu;
+    k.v = v;
+    mft__dyn_kin(D->M, x, &k, &D->jets[0], &D->jets[1]);
+    return k.T;
+}
+
 static void mft__dyn_store(mft__dyn *D, const mft_load *ld, const double *x, const double *v, double t,
                            double work, double diss, mft_dyn_record *rec)
 {
@@ -3373,7 +3778,7 @@ static void mft__dyn_store(mft__dyn *D, const mft_load *ld, const double *x, con
     memcpy(rec->x, x, sizeof(double) * (size_t)D->nx);
     memcpy(rec->v, v, sizeof(double) * (size_t)D->nq);
     mft_energies_eval(D->M, ld, x, &rec->e);
-    rec->kinetic = mft_kinetic_energy(D->M, x, v, D->mu);
+    rec->kinetic = mft__dyn_T(D, x, v);
     rec->work = work;
     rec->dissipated = diss;
     rec->balance = rec->kinetic + rec->e.helical + rec->e.connector - work + diss;
@@ -3395,42 +3800,23 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     int steps = 0, iters = 0, halv = 0, impacts = 0, bigtry = 0;
     unsigned char act0[4 * MFT_MAX_MODULES], act1[4 * MFT_MAX_MODULES];
     double hmin_seen;
-    if (!M || !opts || !h || !h->rec) return MFT_ERR_ARG;
-    o = *opts;
-    if (o.t_end <= 0.0) o.t_end = 1.0;
-    if (o.n_out <= 0) o.n_out = 100;
-    if (o.max_halvings <= 0) o.max_halvings = 24;
-    if (o.grow_after <= 0) o.grow_after = 3;
-    if (o.dq_max <= 0.0) o.dq_max = 0.2;
-    rho = o.rho_inf < 0.0 ? 0.0 : o.rho_inf;
-    if (rho > 1.0 || !mft__finite(rho)) { h->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
+    long attempts = 0;
+    if (!h) return MFT_ERR_ARG;
+    h->msg[0] = 0;
+    if (!M || !h->rec) return h->status = mft__fail(h->msg, MFT_ERR_ARG, "mft_dynamic: %s", !M ? "model is NULL" : "history not initialised (mft_dyn_history_alloc)");
+    if (opts) o = *opts; else memset(&o, 0, sizeof o);
+    if ((st = mft__dyn_resolve(&o, 1, h->msg)) != MFT_OK) return h->status = st;
+    rho = o.rho_inf;
     nout = o.t_out ? o.n_t_out : o.n_out;
-    if (nout < 1) { h->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
-    if (o.t_out) {
-        for (i = 0; i < nout; ++i)
-            if (!mft__finite(o.t_out[i]) || o.t_out[i] <= (i ? o.t_out[i - 1] : 0.0)) { h->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
-        o.t_end = o.t_out[nout - 1];
-    }
     hmax = o.h_max;
-    if (hmax <= 0.0) {
-        hmax = HUGE_VAL;
-        for (i = 0; i < nout; ++i) {
-            double t1 = o.t_out ? o.t_out[i] : o.t_end * (i + 1) / nout, t0 = i ? (o.t_out ? o.t_out[i - 1] : o.t_end * i / nout) : 0.0;
-            if (t1 - t0 < hmax) hmax = t1 - t0;
-        }
-    }
     memset(&D, 0, sizeof D);
     D.M = M; D.o = &o;
     D.control = o.load_end.control;
     D.nw = o.newton;
-    if (D.nw.max_iter <= 0) D.nw.max_iter = 20;
-    mft__newton_fill(&D.nw);
-#ifndef MFT_USE_LAPACKE
-    if (D.nw.solver == MFT_SOLVER_LAPACK_LU || D.nw.solver == MFT_SOLVER_LAPACK_CHOL) { h->status = MFT_ERR_UNSUPPORTED; return MFT_ERR_UNSUPPORTED; }
-#endif
     nx = mft_model_nx(M, D.control);
     nq = M->nq;
-    if (nx != h->nx) { h->status = MFT_ERR_ARG; return MFT_ERR_ARG; }
+    if (nx != h->nx)
+        return h->status = mft__fail(h->msg, MFT_ERR_CONTROL, "mft_dynamic: history holds %d unknowns, opts->load_end.control = %d needs %d (allocate it with the same control)", h->nx, D.control, nx);
     D.nx = nx; D.nq = nq; D.mu = mft__dyn_mu(o.mu); D.t_end = o.t_end;
     D.am = (2.0 * rho - 1.0) / (rho + 1.0);
     D.af = rho / (rho + 1.0);
@@ -3439,8 +3825,8 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     h->count = 0; h->status = MFT_OK; h->failed_t = -1.0; h->total_steps = h->total_iterations = 0;
     h->ref_status = MFT_OK;
     nws = (mft_newton_workspace_size(nx) + 15) / 16 * 16; /* keep what follows 16-byte aligned */
-    mem = MFT_MALLOC(nws + 2 * sizeof(mft__jet) + sizeof(double) * ((size_t)nq * nq + 12 * (size_t)nq + 3 * (size_t)nx), NULL);
-    if (!mem) { h->status = MFT_ERR_NOMEM; return MFT_ERR_NOMEM; }
+    mem = MFT_MALLOC(nws + 2 * sizeof(mft__jet) + sizeof(double) * ((size_t)nq * nq + 12 * (size_t)nq + 3 * (size_t)nx), M->alloc_ctx);
+    if (!mem) return h->status = mft__fail(h->msg, MFT_ERR_NOMEM, "mft_dynamic: workspace allocation failed");
     mft__nws_layout(&D.w, mem, nx);
     D.jets = (mft__jet *)(void *)((char *)mem + nws);
     D.Mq = (double *)(void *)(D.jets + 2);
@@ -3464,7 +3850,10 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     else memset(D.vn, 0, sizeof(double) * (size_t)nq);
     mft__dyn_load(&D, 0.0, &ld);
     if (st == MFT_OK) st = mft__dyn_init_acc(&D, &ld, x, D.vn, D.qddn);
-    if (st != MFT_OK) { h->status = st; h->failed_t = 0.0; MFT_FREE(mem, NULL); return st; }
+    if (st != MFT_OK) {
+        h->status = st; h->failed_t = 0.0; MFT_FREE(mem, M->alloc_ctx);
+        return mft__fail(h->msg, st, "initial state: %s", o.x0 ? mft_result_string(st) : inf.msg);
+    }
     memcpy(D.an, D.qddn, sizeof(double) * (size_t)nq);
     (void)mft__dyn_active(M, x, act0);
     mft__dyn_store(&D, &ld, x, D.vn, 0.0, 0.0, 0.0, &h->rec[h->count++]);
@@ -3478,6 +3867,10 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
         while (t < tk - 1e-12 * (tk > 1.0 ? tk : 1.0)) {
             double hs = hcur, bh2, dqm = 0.0;
             int sst, clipped = 0;
+            if (++attempts > o.max_steps) {
+                st = h->status = mft__fail(h->msg, MFT_ERR_LIMIT, "opts->max_steps = %d time-step attempts reached at t = %.6g s", o.max_steps, t);
+                h->failed_t = t; break;
+            }
             if (t + hs >= tk - 1e-9 * hs) { hs = tk - t; clipped = 1; }
             mft__dyn_load(&D, t + hs, &ld);
             bh2 = D.bet * hs * hs;
@@ -3512,7 +3905,9 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
                      * large step (with rho_inf < 1 it lands near the state after
                      * the event) before giving up */
                     if (!bigtry) { bigtry = 1; hcur = hmax; continue; }
-                    st = sst; h->status = sst; h->failed_t = t; break;
+                    st = sst; h->status = sst; h->failed_t = t;
+                    (void)mft__fail(h->msg, sst, "time step failed at t = %.6g s below h_max/2^max_halvings = %.3g s: %s", t, hfloor, mft_result_string(sst));
+                    break;
                 }
                 continue;
             }
@@ -3537,13 +3932,17 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
                 for (i = 0; i < M->nlam; ++i) if (act1[i] && !act0[i]) closed = 1;
                 memcpy(act0, act1, sizeof act1);
                 if (closed && !o.no_impact) {
-                    double T0 = mft_kinetic_energy(M, x, D.vn, D.mu), T1;
+                    double T0 = mft__dyn_T(&D, x, D.vn), T1;
                     int ist = mft__dyn_impact(&D, &ld, x, D.vn);
+                    if (ist == MFT_ERR_NOMEM) {
+                        st = h->status = mft__fail(h->msg, ist, "impact projection at t = %.6g s: out of memory", t);
+                        h->failed_t = t; break;
+                    }
                     if (ist == MFT_OK) ist = mft__dyn_init_acc(&D, &ld, x, D.vn, D.qdd1);
                     if (ist == MFT_OK) {
                         memcpy(D.qddn, D.qdd1, sizeof(double) * (size_t)nq);
                         memcpy(D.an, D.qdd1, sizeof(double) * (size_t)nq);
-                        T1 = mft_kinetic_energy(M, x, D.vn, D.mu);
+                        T1 = mft__dyn_T(&D, x, D.vn);
                         diss += T0 - T1;
                         ++impacts;
                     }
@@ -3557,10 +3956,18 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
             }
         }
         if (st != MFT_OK) break;
-        if (h->count >= h->cap) { st = h->status = MFT_ERR_CAPACITY; h->failed_t = t; break; }
+        if (h->count >= h->cap) {
+            st = h->status = mft__fail(h->msg, MFT_ERR_CAPACITY, "history cap = %d records: output %d of %d needs more", h->cap, kout + 1, nout);
+            h->failed_t = t; break;
+        }
         {
-            mft_dyn_record *rec = &h->rec[h->count++];
+            mft_dyn_record *rec = &h->rec[h->count];
             mft__dyn_store(&D, &ld, x, D.vn, t, work, diss, rec);
+            if (!mft__finite(rec->kinetic) || !mft__finite(rec->balance) || !mft__finite(rec->e.total)) {
+                st = h->status = mft__fail(h->msg, MFT_ERR_NONFINITE, "non-finite energy at t = %.6g s", t);
+                h->failed_t = t; break;
+            }
+            h->count++;
             rec->steps = steps; rec->iterations = iters; rec->halvings = halv; rec->h_min = hmin_seen;
             rec->impacts = impacts;
             h->total_steps += steps; h->total_iterations += iters;
@@ -3568,7 +3975,7 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
         }
         if (o.progress) o.progress(o.user, kout + 1, nout);
     }
-    MFT_FREE(mem, NULL);
+    MFT_FREE(mem, M->alloc_ctx);
     return h->status;
 }
 
@@ -3578,7 +3985,7 @@ MFT__DEF int mft_dyn_history_write_csv(const mft_model *M, const mft_dyn_history
     int i, m;
     if (!M || !h || !path) return MFT_ERR_ARG;
     f = fopen(path, "w");
-    if (!f) return MFT_ERR_ARG;
+    if (!f) return MFT_ERR_IO; /* could not open path */
     fprintf(f, "t,Fz,reaction,end_uz,end_us,end_theta,E_kinetic,E_helical,E_connector,E_contact,W_external,E_dissipated,E_balance,steps,iterations,halvings,h_min");
     for (m = 0; m < M->nq; ++m) fprintf(f, ",q%d", m);
     for (m = 0; m < M->nq; ++m) fprintf(f, ",v%d", m);
@@ -3605,6 +4012,7 @@ MFT__DEF double mft_law_wedge_moment(const mft_law *L, double w)
      * rule between breakpoints is exact */
     double a = 0.0, h = 0.0;
     int j;
+    if (!mft__law_usable(L) || w != w) return 0.0 * HUGE_VAL; /* NaN: bad law or w */
     if (!(w > 0.0)) return 0.0;
     for (j = 0; j <= L->nseg - 1 && a < w; ++j) {
         double b = j + 1 < L->nseg ? L->brk[j] : w, m;
@@ -3617,8 +4025,25 @@ MFT__DEF double mft_law_wedge_moment(const mft_law *L, double w)
     return h;
 }
 
-MFT__DEF int mft_fold_bit_helical(const mft_model *M, int m) { return 2 * (M->N - 1 - m); }
-MFT__DEF int mft_fold_bit_circular(const mft_model *M, int j) { return 2 * (M->N - 1 - j) - 1; }
+MFT__DEF int mft_fold_bit_helical(const mft_model *M, int m)
+{
+    if (mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || m < 0 || m >= M->N) return MFT_ERR_ARG;
+    return 2 * (M->N - 1 - m);
+}
+MFT__DEF int mft_fold_bit_circular(const mft_model *M, int j)
+{
+    if (mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || j < 0 || j >= M->N - 1) return MFT_ERR_ARG;
+    return 2 * (M->N - 1 - j) - 1;
+}
+
+/* edges (2*ne ints) all in 0..n-1 */
+static int mft__edges_ok(const int *edges, int ne, int n)
+{
+    int e;
+    if (ne < 0 || (ne > 0 && !edges)) return 0;
+    for (e = 0; e < 2 * ne; ++e) if (edges[e] < 0 || edges[e] >= n) return 0;
+    return 1;
+}
 
 static int mft__code_bit(unsigned long long code, int nbits, int i) { return (int)((code >> (nbits - 1 - i)) & 1ULL); }
 
@@ -3690,8 +4115,9 @@ static void mft__module_open(const mft_model *M, double *q, int m, double target
 MFT__DEF int mft_sweep_seed(const mft_model *M, unsigned long long code, double *x)
 {
     int nb, m, j, k, nx;
-    if (!M || !x) return MFT_ERR_ARG;
+    if (!M || !x || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
     nb = 2 * M->N - 1;
+    if (nb < 64 && (code >> nb) != 0) return MFT_ERR_ARG; /* more bits than folds */
     if (M->kin != MFT_KIN_LITERAL) {
         /* no constraint manifold to search: the core's guess places the open
          * folds (uniform opening under FREE_ENDS) */
@@ -3725,18 +4151,86 @@ MFT__DEF int mft_sweep_seed(const mft_model *M, unsigned long long code, double 
     return MFT_OK;
 }
 
-static void mft__sweep_fill(mft_sweep_opts *o, const mft_sweep_opts *in)
+/* The one place where sweep options are resolved (in NULL = defaults). */
+static int mft__sweep_resolve(mft_sweep_opts *o, const mft_sweep_opts *in, const char *pre, char *msg)
 {
     if (in) *o = *in; else memset(o, 0, sizeof *o);
-    if (o->tol_merge <= 0.0) o->tol_merge = 1e-5;
-    if (o->perturb <= 0.0) o->perturb = 0.02;
+    if (!mft__in(o->tol_merge, 0.0, 1e6)) return mft__fail(msg, MFT_ERR_ARG, "%stol_merge must be finite, in [0, 1e6] (0 = default 1e-5)", pre);
+    if (!mft__in(o->perturb, 0.0, 10.0)) return mft__fail(msg, MFT_ERR_ARG, "%sperturb must be finite, in [0, 10] (0 = default 0.02)", pre);
+    if (!mft__in(o->max_angle, -1e300, 1e300)) return mft__fail(msg, MFT_ERR_ARG, "%smax_angle must be finite (0 = pi/2, < 0 = keep all)", pre);
+    if (o->no_perturb != 0 && o->no_perturb != 1) return mft__fail(msg, MFT_ERR_ARG, "%sno_perturb = %d: must be 0 or 1", pre, o->no_perturb);
+    if (o->tol_merge == 0.0) o->tol_merge = 1e-5;
+    if (o->perturb == 0.0) o->perturb = 0.02;
     if (o->max_angle == 0.0) o->max_angle = 0.5 * MFT__PI;
-    if (o->newton.max_iter <= 0) o->newton.max_iter = 400;
-    /* 1e-7 N: a tie between the end elongations of a TPC connector (its gap
-     * is their minimum) leaves a residual floor of about lambda*H_p with the
-     * smoothed multiplier lambda ~ eps^2/(2w), about 2e-8 at eps = 1e-4 */
-    if (o->newton.tol_res <= 0.0) o->newton.tol_res = 1e-7;
+    /* the sweep's own relaxation defaults: max_iter 400 and 1e-7 N: a tie
+     * between the end elongations of a TPC connector (its gap is their
+     * minimum) leaves a residual floor of about lambda*H_p with the smoothed
+     * multiplier lambda ~ eps^2/(2w), about 2e-8 at eps = 1e-4 */
+    if (o->newton.max_iter == 0) o->newton.max_iter = 400;
+    if (o->newton.tol_res == 0.0) o->newton.tol_res = 1e-7;
     o->newton.relax = 1;
+    {
+        char p2[48];
+        snprintf(p2, sizeof p2, "%snewton.", pre);
+        return mft__newton_resolve(&o->newton, p2, msg);
+    }
+}
+
+MFT__DEF int mft_sweep_opts_resolve(const mft_sweep_opts *in, mft_sweep_opts *out, char *msg)
+{
+    mft_sweep_opts o;
+    int st;
+    if (msg) msg[0] = 0;
+    if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_sweep_opts_resolve: out is NULL");
+    if ((st = mft__sweep_resolve(&o, in, "opts->", msg)) != MFT_OK) return st;
+    *out = o;
+    return MFT_OK;
+}
+
+MFT__DEF mft_sweep_opts mft_sweep_opts_default(void)
+{
+    mft_sweep_opts o;
+    (void)mft__sweep_resolve(&o, NULL, "", NULL);
+    return o;
+}
+
+/* The one place where ramp options are resolved (in NULL = defaults). */
+static int mft__ramp_resolve(mft_ramp_opts *o, const mft_ramp_opts *in, char *msg)
+{
+    mft_sweep_opts sw;
+    int st;
+    if (in) *o = *in; else memset(o, 0, sizeof *o);
+    if (!mft__in(o->fmax, 0.0, 1e12)) return mft__fail(msg, MFT_ERR_ARG, "opts->fmax must be finite, in [0, 1e12] N (0 = default 3)");
+    if (!mft__in(o->umax, 0.0, 1e12)) return mft__fail(msg, MFT_ERR_ARG, "opts->umax must be finite, in [0, 1e12] mm (0 = default 8)");
+    if (o->nsteps < 0 || o->nsteps > 10000000) return mft__fail(msg, MFT_ERR_ARG, "opts->nsteps = %d: must lie in 0..1e7 (0 = default 60)", o->nsteps);
+    if (o->nbisect < 0 || o->nbisect > 60) return mft__fail(msg, MFT_ERR_ARG, "opts->nbisect = %d: must lie in 0..60 (0 = default 6)", o->nbisect);
+    if (o->ramps < 0 || o->ramps > 15) return mft__fail(msg, MFT_ERR_ARG, "opts->ramps = %d: a mask of (1 << MFT_RAMP_*), 0..15 (0 = all four)", o->ramps);
+    if ((st = mft__sweep_resolve(&sw, &o->sweep, "opts->sweep.", msg)) != MFT_OK) return st;
+    o->sweep = sw;
+    if (o->fmax == 0.0) o->fmax = 3.0;
+    if (o->umax == 0.0) o->umax = 8.0;
+    if (o->nsteps == 0) o->nsteps = 60;
+    if (o->nbisect == 0) o->nbisect = 6;
+    if (o->ramps == 0) o->ramps = 15;
+    return MFT_OK;
+}
+
+MFT__DEF int mft_ramp_opts_resolve(const mft_ramp_opts *in, mft_ramp_opts *out, char *msg)
+{
+    mft_ramp_opts o;
+    int st;
+    if (msg) msg[0] = 0;
+    if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_ramp_opts_resolve: out is NULL");
+    if ((st = mft__ramp_resolve(&o, in, msg)) != MFT_OK) return st;
+    *out = o;
+    return MFT_OK;
+}
+
+MFT__DEF mft_ramp_opts mft_ramp_opts_default(void)
+{
+    mft_ramp_opts o;
+    (void)mft__ramp_resolve(&o, NULL, NULL);
+    return o;
 }
 
 /* Rotations enter only through sin, cos and tan: phi and phi + 2 pi are the
@@ -3747,8 +4241,10 @@ static void mft__wrap_angles(const mft_model *M, double *x)
     for (m = 0; m < M->N; ++m)
         for (e = 1; e <= 2; ++e) {
             double *p = &x[3 * m + e];
-            while (*p > MFT__PI) *p -= 2.0 * MFT__PI;
-            while (*p <= -MFT__PI) *p += 2.0 * MFT__PI;
+            /* fmod first: a repeated -2 pi does not move a large angle (1e300) */
+            if (*p > MFT__PI || *p <= -MFT__PI) *p = fmod(*p, 2.0 * MFT__PI);
+            if (*p > MFT__PI) *p -= 2.0 * MFT__PI;
+            else if (*p <= -MFT__PI) *p += 2.0 * MFT__PI;
         }
 }
 
@@ -3760,13 +4256,15 @@ MFT__DEF int mft_relax_stable(const mft_model *M, const mft_load *load, double *
     mft_stability_info sdummy;
     double dir[4 * MFT_MAX_MODULES], xt[MFT_STATE_MAX_X + 1];
     int st, nx, sg, i;
-    if (!M || !x) return MFT_ERR_ARG;
+    if (!M || !x || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
     if (!si) si = &sdummy;
     if (rescued) *rescued = 0;
-    mft__sweep_fill(&o, opts);
+    if ((st = mft__sweep_resolve(&o, opts, "opts->", NULL)) != MFT_OK) return st;
+    if ((st = mft__load_check(load, "load->", NULL)) != MFT_OK) return st;
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
     memcpy(xt, x, sizeof(double) * (size_t)nx);
     st = mft_newton(M, load, x, &o.newton, &inf, NULL);
+    if (st == MFT_ERR_NOMEM) return st; /* reported, not masked by the retry */
     if (st != MFT_OK && st != MFT_ERR_NONFINITE) {
         /* the pseudo-transient run can cycle; retry from the start with
          * Newton + line search and the core's own relaxation fallback */
@@ -3789,9 +4287,13 @@ MFT__DEF int mft_relax_stable(const mft_model *M, const mft_load *load, double *
             mft_stability_info s2;
             memcpy(xt, x, sizeof(double) * (size_t)nx);
             for (i = 0; i < M->nq; ++i) xt[i] += sg * o.perturb * dir[i] / dm;
-            if (mft_newton(M, load, xt, &o.newton, &inf, NULL) != MFT_OK) continue;
+            st = mft_newton(M, load, xt, &o.newton, &inf, NULL);
+            if (st == MFT_ERR_NOMEM) return st;
+            if (st != MFT_OK) continue;
             mft__wrap_angles(M, xt);
-            if (mft_stability(M, load, xt, &s2, NULL, NULL) != MFT_OK || !s2.stable) continue;
+            st = mft_stability(M, load, xt, &s2, NULL, NULL);
+            if (st == MFT_ERR_NOMEM) return st;
+            if (st != MFT_OK || !s2.stable) continue;
             memcpy(x, xt, sizeof(double) * (size_t)nx);
             *si = s2;
             if (rescued) *rescued = 1;
@@ -3832,12 +4334,17 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
     double x[MFT_STATE_MAX_X];
     int nb, n = 0, i, j;
     unsigned long long c, nc;
-    if (!M || !states || cap < 1) return MFT_ERR_ARG;
     if (!info) info = &dummy;
     memset(info, 0, sizeof *info);
-    mft__sweep_fill(&o, opts);
+    if (!M || !states || mft_model_nx(M, MFT_CONTROL_FORCE) < 0)
+        return mft__fail(info->msg, MFT_ERR_ARG, "mft_sweep: %s", !M ? "model is NULL" : !states ? "states is NULL" : "model not initialised");
+    if (cap < 1) return mft__fail(info->msg, MFT_ERR_ARG, "mft_sweep: cap = %d must be >= 1", cap);
+    {
+        int st = mft__sweep_resolve(&o, opts, "opts->", info->msg);
+        if (st != MFT_OK) return st;
+    }
     nb = 2 * M->N - 1;
-    if (nb > 24) return MFT_ERR_CAPACITY;
+    if (nb > 24) return mft__fail(info->msg, MFT_ERR_CAPACITY, "mft_sweep: 2N-1 = %d folds, at most 24 (2^24 combinations)", nb);
     nc = 1ULL << nb;
     info->ncombos = (int)nc;
     for (c = 0; c < nc; ++c) {
@@ -3847,6 +4354,7 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
         if (combo_state) combo_state[c] = -1;
         mft_sweep_seed(M, c, x);
         rc = mft_relax_stable(M, NULL, x, &o, &si, &resc);
+        if (rc == MFT_ERR_NOMEM) return mft__fail(info->msg, rc, "mft_sweep: out of memory in the relaxation of combination %llu", c);
         if (rc < 0) { info->nfailed++; continue; }
         info->nconverged++;
         if (rc == 1 || resc) info->nsaddle++;
@@ -3863,7 +4371,7 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
         for (i = 0; i < n; ++i)
             if (states[i].code == code && mft__qdist(states[i].x, x, M->nq) < o.tol_merge) { found = i; break; }
         if (found < 0) {
-            if (n >= cap) return MFT_ERR_CAPACITY;
+            if (n >= cap) return mft__fail(info->msg, MFT_ERR_CAPACITY, "mft_sweep: more than cap = %d stable states", cap);
             mft__state_fill(M, x, &si, &states[n]);
             states[n].first_seed = (int)c;
             found = n++;
@@ -3877,8 +4385,8 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
         int *oldseed = NULL, *seedmap = NULL;
         mft_state tmp;
         if (combo_state) {
-            oldseed = (int *)MFT_MALLOC(sizeof(int) * ((size_t)n + 1 + (size_t)nc), NULL);
-            if (!oldseed) return MFT_ERR_NOMEM;
+            oldseed = (int *)MFT_MALLOC(sizeof(int) * ((size_t)n + 1 + (size_t)nc), M->alloc_ctx);
+            if (!oldseed) return mft__fail(info->msg, MFT_ERR_NOMEM, "mft_sweep: allocation of the state map failed");
             seedmap = oldseed + n + 1;
             for (i = 0; i < n; ++i) oldseed[i] = states[i].first_seed;
         }
@@ -3891,7 +4399,7 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
             for (i = 0; i < n; ++i) seedmap[states[i].first_seed] = i;
             for (c = 0; c < nc; ++c)
                 if (combo_state[c] >= 0) combo_state[c] = seedmap[oldseed[combo_state[c]]];
-            MFT_FREE(oldseed, NULL);
+            MFT_FREE(oldseed, M->alloc_ctx);
         }
     }
     for (i = 0; i < n; ++i) {
@@ -3927,6 +4435,7 @@ MFT__DEF int mft_label_to_bits(const char *label, int nbits, int *bits)
 MFT__DEF int mft_state_find(const mft_state *s, int n, const char *label)
 {
     int i;
+    if (!label || n < 0 || (n > 0 && !s)) return MFT_ERR_ARG;
     for (i = 0; i < n; ++i) if (strcmp(s[i].label, label) == 0) return i;
     return -1;
 }
@@ -3934,6 +4443,7 @@ MFT__DEF int mft_state_find(const mft_state *s, int n, const char *label)
 MFT__DEF int mft_state_open_helical(const mft_model *M, const mft_state *s)
 {
     int m, c = 0;
+    if (!s || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || s->nbits != 2 * M->N - 1) return MFT_ERR_ARG;
     for (m = 0; m < M->N; ++m) c += s->bits[mft_fold_bit_helical(M, m)] != 0;
     return c;
 }
@@ -3948,6 +4458,7 @@ static int mft__popcount(unsigned long long v)
 MFT__DEF int mft_graph_hamming(const mft_state *s, int n, int *edges, int cap)
 {
     int i, j, ne = 0;
+    if (n < 0 || cap < 0 || (n > 0 && !s) || (cap > 0 && !edges)) return MFT_ERR_ARG;
     for (i = 0; i < n; ++i)
         for (j = i + 1; j < n; ++j)
             if (mft__popcount(s[i].code ^ s[j].code) == 1) {
@@ -3962,7 +4473,8 @@ MFT__DEF int mft_graph_shortest_path(int n, const int *edges, int ne, int direct
                                      int cap)
 {
     int *prev, *queue, head = 0, tail = 0, e, len = 0, v;
-    if (n < 1 || from < 0 || from >= n || to < 0 || to >= n || !path || cap < 1) return MFT_ERR_ARG;
+    if (n < 1 || from < 0 || from >= n || to < 0 || to >= n || !path || cap < 1 || !mft__edges_ok(edges, ne, n))
+        return MFT_ERR_ARG;
     prev = (int *)MFT_MALLOC(sizeof(int) * 2 * (size_t)n, NULL);
     if (!prev) return MFT_ERR_NOMEM;
     queue = prev + n;
@@ -4076,14 +4588,9 @@ MFT__DEF int mft_transitions(const mft_model *M, const mft_state *s, int n, cons
                              mft_transition *out, int cap)
 {
     mft_ramp_opts o;
-    int i, r, nt = 0;
-    if (!M || !s || n < 0 || (!out && cap > 0)) return MFT_ERR_ARG;
-    if (opts) o = *opts; else memset(&o, 0, sizeof o);
-    if (o.fmax <= 0.0) o.fmax = 3.0;
-    if (o.umax <= 0.0) o.umax = 8.0;
-    if (o.nsteps <= 0) o.nsteps = 60;
-    if (o.nbisect <= 0) o.nbisect = 6;
-    if (o.ramps == 0) o.ramps = 15;
+    int i, r, nt = 0, st;
+    if (!M || !s || n < 0 || cap < 0 || (!out && cap > 0) || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
+    if ((st = mft__ramp_resolve(&o, opts, NULL)) != MFT_OK) return st;
     for (i = 0; i < n; ++i)
         for (r = 0; r < 4; ++r) {
             mft_transition t;
@@ -4120,7 +4627,7 @@ MFT__DEF int mft_states_write_csv(const char *path, const mft_model *M, const mf
     int i, k;
     if (!path || !M || (!s && n > 0)) return MFT_ERR_ARG;
     f = fopen(path, "w");
-    if (!f) return MFT_ERR_ARG;
+    if (!f) return MFT_ERR_IO; /* could not open path */
     fprintf(f, "index,label,bits,open_helical,seeds,twin,theta,theta_norm,uz,us,uz_l0,us_l0,energy,min_eig\n");
     for (i = 0; i < n; ++i) {
         fprintf(f, "%d,%s,", i, s[i].label);
@@ -4139,9 +4646,9 @@ MFT__DEF int mft_graph_write_dot(const char *path, const mft_state *s, int n, co
     FILE *f;
     int i;
     char col[16];
-    if (!path || (!s && n > 0)) return MFT_ERR_ARG;
+    if (!path || n < 0 || (!s && n > 0) || !mft__edges_ok(edges, ne, n) || ntr < 0 || (ntr > 0 && !tr)) return MFT_ERR_ARG;
     f = fopen(path, "w");
-    if (!f) return MFT_ERR_ARG;
+    if (!f) return MFT_ERR_IO; /* could not open path */
     fprintf(f, "digraph mft_states {\n  label=\"%s\";\n  node [shape=circle, style=filled, fontname=\"Helvetica\"];\n",
             title ? title : "");
     for (i = 0; i < n; ++i) {
@@ -4168,7 +4675,7 @@ MFT__DEF int mft_graph_write_svg(const char *path, const mft_state *s, int n, co
     double *px, *py;
     int i, e, maxl = 0, maxc = 1, *cnt, W, Hh;
     char col[16];
-    if (!path || (!s && n > 0)) return MFT_ERR_ARG;
+    if (!path || n < 0 || (!s && n > 0) || !mft__edges_ok(edges, ne, n) || ntr < 0 || (ntr > 0 && !tr)) return MFT_ERR_ARG;
     px = (double *)MFT_MALLOC(sizeof(double) * 2 * (size_t)(n + 1) + sizeof(int) * 70, NULL);
     if (!px) return MFT_ERR_NOMEM;
     py = px + n + 1;
@@ -4190,7 +4697,7 @@ MFT__DEF int mft_graph_write_svg(const char *path, const mft_state *s, int n, co
         py[i] = 90 + 46 * (py[i] + 0.5 * (maxc - cnt[l]));
     }
     f = fopen(path, "w");
-    if (!f) { MFT_FREE(px, NULL); return MFT_ERR_ARG; }
+    if (!f) { MFT_FREE(px, NULL); return MFT_ERR_IO; /* could not open path */ }
     fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" font-family=\"Helvetica,Arial\">\n", W, Hh);
     fprintf(f, "<defs><marker id=\"ar\" viewBox=\"0 0 10 10\" refX=\"10\" refY=\"5\" markerWidth=\"6\" markerHeight=\"6\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"#1f6fd0\"/></marker>"
                "<marker id=\"ao\" viewBox=\"0 0 10 10\" refX=\"10\" refY=\"5\" markerWidth=\"6\" markerHeight=\"6\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"#d07a1f\"/></marker></defs>\n");
@@ -4227,29 +4734,39 @@ MFT__DEF int mft_graph_write_svg(const char *path, const mft_state *s, int n, co
 MFT__DEF void mft_histogram(const double *v, int n, double lo, double hi, int nbins, int *counts)
 {
     int i;
+    if (!counts || nbins < 1) return;
     for (i = 0; i < nbins; ++i) counts[i] = 0;
-    if (!(hi > lo) || nbins < 1) return;
+    if (!(hi > lo) || !mft__finite(hi - lo) || n < 0 || (n > 0 && !v)) return;
     for (i = 0; i < n; ++i) {
-        int b = (int)floor((v[i] - lo) / (hi - lo) * nbins);
-        if (v[i] == hi) b = nbins - 1;
-        if (b >= 0 && b < nbins) counts[b]++;
+        double fb = floor((v[i] - lo) / (hi - lo) * nbins); /* checked before the int conversion */
+        int b;
+        if (v[i] == hi) fb = nbins - 1;
+        if (!(fb >= 0.0 && fb < (double)nbins)) continue; /* NaN, outside [lo, hi] */
+        b = (int)fb;
+        counts[b]++;
     }
 }
 
 MFT__DEF int mft_newton_deflated(const mft_model *M, const mft_load *load, double *x, const double *roots,
                                  int nroots, int ld, const mft_newton_opts *opts, mft_solve_info *info)
 {
-    mft_newton_opts o = opts ? *opts : mft_newton_opts_default();
+    mft_newton_opts o;
     mft_solve_info dummy;
     double *J, *r, *dx;
     int *piv, nx, it, i, k, st = MFT_ERR_NOT_CONVERGED;
     if (!info) info = &dummy;
     memset(info, 0, sizeof *info);
-    if (!M || !x || (nroots > 0 && !roots)) return info->status = MFT_ERR_ARG;
-    mft__newton_fill(&o);
+    if (!M || !x || mft_model_nx(M, MFT_CONTROL_FORCE) < 0)
+        return info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton_deflated: %s", !M ? "model is NULL" : !x ? "x is NULL" : "model not initialised");
+    if (nroots < 0 || (nroots > 0 && (!roots || ld < M->nq)))
+        return info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton_deflated: nroots = %d, ld = %d: need nroots >= 0 and, with roots, roots != NULL and ld >= nq = %d", nroots, ld, M->nq);
+    if (opts) o = *opts; else memset(&o, 0, sizeof o);
+    if ((st = mft__newton_resolve(&o, "opts->", info->msg)) != MFT_OK) return info->status = st;
+    if ((st = mft__load_check(load, "load->", info->msg)) != MFT_OK) return info->status = st;
+    st = MFT_ERR_NOT_CONVERGED;
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
-    J = (double *)MFT_MALLOC(sizeof(double) * ((size_t)nx * nx + 2 * (size_t)nx) + sizeof(int) * (size_t)nx, NULL);
-    if (!J) return info->status = MFT_ERR_NOMEM;
+    J = (double *)MFT_MALLOC(sizeof(double) * ((size_t)nx * nx + 2 * (size_t)nx) + sizeof(int) * (size_t)nx, M->alloc_ctx);
+    if (!J) return info->status = mft__fail(info->msg, MFT_ERR_NOMEM, "mft_newton_deflated: workspace allocation failed");
     r = J + (size_t)nx * nx; dx = r + nx; piv = (int *)(void *)(dx + nx);
     for (it = 0; it < o.max_iter; ++it) {
         double res, wd = 0.0, tau, step;
@@ -4275,7 +4792,9 @@ MFT__DEF int mft_newton_deflated(const mft_model *M, const mft_load *load, doubl
         for (i = 0; i < nx; ++i) x[i] += tau * dx[i];
     }
     for (i = 0; i < nx; ++i) if (!mft__finite(x[i])) st = MFT_ERR_NONFINITE;
-    MFT_FREE(J, NULL);
+    MFT_FREE(J, M->alloc_ctx);
+    if (st == MFT_ERR_NOT_CONVERGED) (void)mft__fail(info->msg, st, "mft_newton_deflated: not converged in opts->max_iter = %d iterations", o.max_iter);
+    else if (st != MFT_OK) (void)mft__fail(info->msg, st, "mft_newton_deflated: %s", mft_result_string(st));
     return info->status = st;
 }
 /* >>studies-impl-end */
@@ -4295,7 +4814,25 @@ MFT__DEF const char *mft_cal_effect_name(int effect)
 }
 
 /* ---- >>calibration-parser ---------------------------------------------- */
-static void mft__cal_copy_clean(char *dst, size_t cap, const char *s, const char *e)
+/* Reader of measured data files (format and alias list: docs/CALIBRATION.md
+ * section 1). One pass over the text; numbers are read by a C-locale reader
+ * of its own (no strtod, no locale); trials and specimens are looked up in
+ * hash tables, so the time is linear in the file size; the columns grow by
+ * doubling and are compacted at the end to exactly what is kept. */
+#include <errno.h>
+
+#define MFT__RD_MAXF 64         /* fields per line (columns kept: 32)      */
+#define MFT__RD_LIMIT 1e9       /* |value| limit of every measured column  */
+#define MFT__RD_LEN_LIMIT 1e6   /* R, l, noise_sd [mm] limit               */
+
+typedef struct mft__rd_fld { const char *s, *e; } mft__rd_fld;
+
+typedef struct mft__rd_hash { int *kv; size_t cap, count; } mft__rd_hash;
+
+static const char *const mft__rd_colnames[MFT_CAL_COL_COUNT] = {"trial", "specimen", "t", "F",
+                                                                "u", "ur", "theta"};
+
+static void mft__rd_copy_clean(char *dst, size_t cap, const char *s, const char *e)
 {
     size_t n = 0;
     while (s < e && n + 1 < cap) {
@@ -4305,112 +4842,695 @@ static void mft__cal_copy_clean(char *dst, size_t cap, const char *s, const char
     dst[n] = '\0';
 }
 
-static int mft__cal_fail(mft_cal_data *d, int line, const char *msg, const char *detail)
+static int mft__rd_fail(mft_cal_data *d, int line, int field, const char *msg, const char *detail)
 {
     d->err_line = line;
-    snprintf(d->err_msg, sizeof d->err_msg, "%s%s%s", msg, detail ? ": " : "",
-             detail ? detail : "");
+    d->err_field = field;
+    snprintf(d->err_msg, sizeof d->err_msg, "%s%s%s", msg, detail ? ": " : "", detail ? detail : "");
     return MFT_ERR_PARSE;
 }
 
-static int mft__cal_space(char ch) { return ch == ' ' || ch == '\t' || ch == '\r' || ch == '\v' || ch == '\f'; }
+static int mft__rd_space(char ch) { return ch == ' ' || ch == '\t' || ch == '\r' || ch == '\v' || ch == '\f'; }
 
-static void mft__cal_trim(const char **s, const char **e)
+static void mft__rd_trim(const char **s, const char **e)
 {
-    while (*s < *e && mft__cal_space(**s)) ++*s;
-    while (*e > *s && mft__cal_space((*e)[-1])) --*e;
+    while (*s < *e && mft__rd_space(**s)) ++*s;
+    while (*e > *s && mft__rd_space((*e)[-1])) --*e;
 }
 
-/* a finite number filling [s, e) exactly */
-static int mft__cal_num(const char *s, const char *e, double *v)
+static int mft__rd_lower(int c) { return (c >= 'A' && c <= 'Z') ? c + 32 : c; }
+
+/* [s, e) equals word; ci: case-insensitive with ' ', '-' and '_' alike */
+static int mft__rd_eq(const char *s, const char *e, const char *word, int ci)
 {
-    char buf[64], *end;
-    size_t n;
-    mft__cal_trim(&s, &e);
-    n = (size_t)(e - s);
-    if (n == 0 || n >= sizeof buf) return 0;
-    memcpy(buf, s, n);
-    buf[n] = '\0';
-    *v = strtod(buf, &end);
-    if (end == buf || *end != '\0') return 0;
-    return mft__finite(*v);
+    size_t n = strlen(word), i;
+    if ((size_t)(e - s) != n) return 0;
+    if (!ci) return memcmp(s, word, n) == 0;
+    for (i = 0; i < n; ++i) {
+        int a = mft__rd_lower((unsigned char)s[i]), b = mft__rd_lower((unsigned char)word[i]);
+        if (a == ' ' || a == '-') a = '_';
+        if (b == ' ' || b == '-') b = '_';
+        if (a != b) return 0;
+    }
+    return 1;
 }
 
-static int mft__cal_eq(const char *s, const char *e, const char *word)
+/* double-double helpers (error-free transformations; no fma needed) */
+static void mft__rd_dd_split(double a, double *hi, double *lo)
 {
-    size_t n = strlen(word);
-    return (size_t)(e - s) == n && memcmp(s, word, n) == 0;
+    double t = 134217729.0 * a; /* 2^27 + 1 */
+    *hi = t - (t - a);
+    *lo = a - *hi;
 }
 
-static int mft__cal_key(mft_cal_data *d, int line, const char *p, const char *q, unsigned *seen)
+static void mft__rd_two_prod(double a, double b, double *p, double *e)
 {
-    static const char *const keys[9] = {"structure", "folds", "modules", "R", "l",
-                                        "beta_deg", "control", "gravity", "noise_sd"};
-    static const char *const grav[MFT_CAL_GRAVITY_COUNT] = {"none", "free_end_down",
-                                                           "free_end_up", "horizontal"};
+    double ah, al, bh, bl;
+    *p = a * b;
+    mft__rd_dd_split(a, &ah, &al);
+    mft__rd_dd_split(b, &bh, &bl);
+    *e = ((ah * bh - *p) + ah * bl + al * bh) + al * bl;
+}
+
+static void mft__rd_dd_mul(double ah, double al, double bh, double bl, double *rh, double *rl)
+{
+    double p, e, s;
+    mft__rd_two_prod(ah, bh, &p, &e);
+    e += ah * bl + al * bh;
+    s = p + e;
+    *rl = e - (s - p);
+    *rh = s;
+}
+
+static void mft__rd_dd_sub(double ah, double al, double bh, double bl, double *rh, double *rl)
+{
+    double s = ah - bh, bb = s - ah, e = (ah - (s - bb)) + (-bh - bb), t;
+    e += al - bl;
+    t = s + e;
+    *rl = e - (t - s);
+    *rh = t;
+}
+
+/* C-locale number: [+-] digits [mark digits] [(e|E) [+-] digits], mark '.'
+ * or, when allow_comma, ','. Reads from s, stops at e or the first char
+ * that cannot continue the number (*end). Returns 0 or a reason:
+ * 1 not a number, 2 hex, 3 inf/nan, 4 out of range, 5 both marks.
+ * *mark receives the decimal mark used ('.', ',' or 0); the value is
+ * multiplied by 10^shift before rounding (units such as kN, mm). Correctly
+ * rounded for up to 15 significant digits and |exponent| <= 22 (one
+ * operation on exact doubles); otherwise computed in double-double and
+ * rounded once (correct except within about 2^-100 of a halfway case). */
+static int mft__rd_number(const char *s, const char *e, int allow_comma, int shift, double *v,
+                          const char **end, int *mark)
+{
+    static const double p10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                   1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                   1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+    unsigned long long m = 0;
+    long ex = 0, ee = 0;
+    int neg = 0, nd = 0, sig = 0, mk = 0, eneg = 0;
+    double x;
+    const char *p = s;
+    *mark = 0;
+    if (p < e && (*p == '+' || *p == '-')) neg = *p++ == '-';
+    if (p + 1 < e && p[0] == '0' && (p[1] == 'x' || p[1] == 'X')) return 2;
+    if (p < e && (mft__rd_lower((unsigned char)*p) == 'i' || mft__rd_lower((unsigned char)*p) == 'n')) return 3;
+    for (; p < e; ++p) {
+        char c = *p;
+        if (c >= '0' && c <= '9') {
+            ++nd;
+            if (sig < 19) {
+                if (m || c != '0') { m = m * 10u + (unsigned)(c - '0'); ++sig; }
+                if (mk) --ex;
+            } else if (!mk) ++ex; /* digits beyond 19 are dropped */
+        } else if ((c == '.' || (c == ',' && allow_comma))) {
+            if (mk) return mk == c ? 1 : 5;
+            mk = c;
+        } else break;
+    }
+    if (nd == 0) return 1;
+    if (p < e && (*p == 'e' || *p == 'E')) {
+        const char *q = p + 1;
+        if (q < e && (*q == '+' || *q == '-')) eneg = *q++ == '-';
+        if (q < e && *q >= '0' && *q <= '9') {
+            for (; q < e && *q >= '0' && *q <= '9'; ++q)
+                if (ee < 100000) ee = ee * 10 + (*q - '0');
+            ex += eneg ? -ee : ee;
+            p = q;
+        }
+    }
+    *end = p;
+    *mark = mk;
+    ex += shift; /* a unit that is a power of ten: exact */
+    if (m == 0) x = 0.0;
+    else if (ex > 330) return 4;
+    else if (ex < -360) x = 0.0;
+    else if (m <= 9007199254740992ULL && ex >= -22 && ex <= 22) /* exact operands: one rounding */
+        x = ex >= 0 ? (double)m * p10[ex] : (double)m / p10[-ex];
+    else if (ex > 290 || ex < -290) { /* far outside any measured value: plain scaling */
+        long k = ex >= 0 ? ex : -ex;
+        x = (double)m;
+        while (k > 22) { x = ex > 0 ? x * 1e22 : x / 1e22; k -= 22; }
+        x = ex > 0 ? x * p10[k] : x / p10[k];
+        if (!mft__finite(x)) return 4;
+    } else { /* double-double (about 106 bits): m exact, 10^|ex| to 2^-100, one final rounding */
+        double mh = (double)m, ml, ph = 1.0, pl = 0.0, q1, q2, q3, rh, rl;
+        long k = ex >= 0 ? ex : -ex;
+        ml = (unsigned long long)mh <= m ? (double)(m - (unsigned long long)mh)
+                             : -(double)((unsigned long long)mh - m);
+        while (k > 0) {
+            int j = k > 22 ? 22 : (int)k;
+            mft__rd_dd_mul(ph, pl, p10[j], 0.0, &ph, &pl);
+            k -= j;
+        }
+        if (ex >= 0) {
+            mft__rd_dd_mul(mh, ml, ph, pl, &rh, &rl);
+            x = rh;
+        } else { /* long division: three quotient digits of about 53 bits */
+            q1 = mh / ph;
+            mft__rd_dd_mul(ph, pl, q1, 0.0, &rh, &rl);
+            mft__rd_dd_sub(mh, ml, rh, rl, &rh, &rl);
+            q2 = rh / ph;
+            mft__rd_dd_mul(ph, pl, q2, 0.0, &q3, &pl);
+            mft__rd_dd_sub(rh, rl, q3, pl, &rh, &rl);
+            q3 = rh / ph;
+            x = q1 + (q2 + q3);
+        }
+        if (!mft__finite(x)) return 4;
+    }
+    *v = neg ? -x : x;
+    return 0;
+}
+
+static const char *mft__rd_num_reason(int why)
+{
+    switch (why) {
+    case 2: return "hex numbers are not allowed";
+    case 3: return "inf and nan are not allowed";
+    case 4: return "number out of range";
+    case 5: return "number has both '.' and ',' (no thousands separators)";
+    default: return "field is not a number";
+    }
+}
+
+/* a number filling [s, e) after trimming; 0 or a reason as above, 1 if
+ * text is left over */
+static int mft__rd_field_num(const char *s, const char *e, int allow_comma, int shift, double *v, int *mark)
+{
+    const char *end = s;
+    int why;
+    mft__rd_trim(&s, &e);
+    if (s == e) return 1;
+    why = mft__rd_number(s, e, allow_comma, shift, v, &end, mark);
+    if (why) return why;
+    return end == e ? 0 : 1;
+}
+
+/* split [p, q) on sep into at most cap fields, "..." quotes honoured (the
+ * field is then the text inside them); returns the count (cap + 1 when
+ * there are more), -1 on an unterminated quote */
+static int mft__rd_split(const char *p, const char *q, char sep, mft__rd_fld *f, int cap)
+{
+    int n = 0;
+    for (;;) {
+        const char *s = p, *e;
+        while (s < q && *s != sep && mft__rd_space(*s)) ++s;
+        if (s < q && *s == '"') {
+            const char *c = s + 1;
+            for (;;) {
+                while (c < q && *c != '"') ++c;
+                if (c >= q) return -1;
+                if (c + 1 < q && c[1] == '"') { c += 2; continue; }
+                break;
+            }
+            e = c + 1;
+            while (e < q && *e != sep) ++e;
+            if (n < cap) { f[n].s = s + 1; f[n].e = c; }
+        } else {
+            e = s;
+            while (e < q && *e != sep) ++e;
+            if (n < cap) { f[n].s = s; f[n].e = e; mft__rd_trim(&f[n].s, &f[n].e); }
+        }
+        ++n;
+        if (n > cap) return cap + 1;
+        if (e >= q) break;
+        p = e + 1;
+    }
+    return n;
+}
+
+/* field separator of a header-like line: tab, else ';', else ',' (outside quotes) */
+static char mft__rd_sep_of(const char *p, const char *q)
+{
+    int tab = 0, semi = 0, inq = 0;
+    for (; p < q; ++p) {
+        if (*p == '"') inq = !inq;
+        else if (!inq && *p == '\t') tab = 1;
+        else if (!inq && *p == ';') semi = 1;
+    }
+    return tab ? '\t' : (semi ? ';' : ',');
+}
+
+/* ---- hash of int ids -> index (open addressing, linear probing) ---- */
+static int mft__rd_hash_find(const mft__rd_hash *h, int key)
+{
+    size_t i;
+    if (!h->cap) return -1;
+    i = ((unsigned)key * 2654435761u) & (h->cap - 1);
+    for (;;) {
+        if (h->kv[2 * i + 1] < 0) return -1;
+        if (h->kv[2 * i] == key) return h->kv[2 * i + 1];
+        i = (i + 1) & (h->cap - 1);
+    }
+}
+
+static int mft__rd_hash_put(mft__rd_hash *h, int key, int val, void *ctx)
+{
+    size_t i;
+    if (2 * (h->count + 1) > h->cap) {
+        size_t nc = h->cap ? 2 * h->cap : 64, k;
+        int *kv = (int *)MFT_MALLOC(sizeof(int) * 2 * nc, ctx);
+        if (!kv) return MFT_ERR_NOMEM;
+        for (k = 0; k < nc; ++k) kv[2 * k + 1] = -1;
+        for (k = 0; k < h->cap; ++k)
+            if (h->kv[2 * k + 1] >= 0) {
+                i = ((unsigned)h->kv[2 * k] * 2654435761u) & (nc - 1);
+                while (kv[2 * i + 1] >= 0) i = (i + 1) & (nc - 1);
+                kv[2 * i] = h->kv[2 * k];
+                kv[2 * i + 1] = h->kv[2 * k + 1];
+            }
+        if (h->kv) MFT_FREE(h->kv, ctx);
+        h->kv = kv;
+        h->cap = nc;
+    }
+    i = ((unsigned)key * 2654435761u) & (h->cap - 1);
+    while (h->kv[2 * i + 1] >= 0) i = (i + 1) & (h->cap - 1);
+    h->kv[2 * i] = key;
+    h->kv[2 * i + 1] = val;
+    h->count++;
+    return MFT_OK;
+}
+
+/* grow *p (elements of size el, *cap of them used as storage) to hold need */
+static int mft__rd_grow(void **p, size_t *cap, size_t need, size_t el, void *ctx)
+{
+    size_t nc;
+    void *q;
+    if (need <= *cap) return MFT_OK;
+    nc = *cap ? *cap : 256;
+    while (nc < need) nc *= 2;
+    if (nc > ((size_t)-1) / 4 / el) return MFT_ERR_NOMEM;
+    q = MFT_MALLOC(nc * el, ctx);
+    if (!q) return MFT_ERR_NOMEM;
+    if (*p) {
+        memcpy(q, *p, *cap * el);
+        MFT_FREE(*p, ctx);
+    }
+    *p = q;
+    *cap = nc;
+    return MFT_OK;
+}
+
+/* ---- units ---- */
+/* unit text u (brackets and quotes stripped) for quantity kind: 0 time,
+ * 1 force, 2 length, 3 angle; returns the factor to s, N, mm, rad, or 0 */
+static double mft__rd_unit(const char *s, const char *e, int kind)
+{
+    static const char *const nm[4][6] = {{"s", "sec", "ms", "min", "h", NULL},
+                                         {"N", "kN", "mN", NULL, NULL, NULL},
+                                         {"mm", "m", "cm", "um", "\xC2\xB5m", "\xCE\xBCm"},
+                                         {"rad", "mrad", "deg", "\xC2\xB0", NULL, NULL}};
+    static const double fac[4][6] = {{1, 1, 1e-3, 60, 3600, 0},
+                                     {1, 1e3, 1e-3, 0, 0, 0},
+                                     {1, 1e3, 10, 1e-3, 1e-3, 1e-3},
+                                     {1, 1e-3, MFT__PI / 180.0, MFT__PI / 180.0, 0, 0}};
+    int i;
+    for (;;) {
+        mft__rd_trim(&s, &e);
+        if (e - s >= 2 && ((*s == '(' && e[-1] == ')') || (*s == '[' && e[-1] == ']') ||
+                           (*s == '"' && e[-1] == '"'))) { ++s; --e; continue; }
+        break;
+    }
+    if (s == e) return 1.0; /* no unit given: the canonical one */
+    if (kind < 0 || kind > 3) return 1.0;
+    for (i = 0; i < 6 && nm[kind][i]; ++i)
+        if (mft__rd_eq(s, e, nm[kind][i], 0)) return fac[kind][i];
+    return 0.0;
+}
+
+static int mft__rd_kind(int col)
+{
+    return col == MFT_CAL_COL_T ? 0 : col == MFT_CAL_COL_F ? 1 : col == MFT_CAL_COL_THETA ? 3
+         : (col == MFT_CAL_COL_U || col == MFT_CAL_COL_UR) ? 2 : -1;
+}
+
+static const char *mft__rd_unit_list(int kind)
+{
+    return kind == 0 ? "s, ms, min, h" : kind == 1 ? "N, kN, mN" : kind == 2 ? "mm, m, cm, um"
+         : "rad, mrad, deg";
+}
+
+/* ---- column names ---- */
+/* Alias list (docs/CALIBRATION.md section 1): one-letter names match
+ * exactly, the others case-insensitively with ' ', '-', '_' alike. */
+static int mft__rd_alias(const char *s, const char *e)
+{
+    static const char *const al[] = {
+        "trial", "trial_id", "trial_no", "test_no", "run", "cycle", NULL,
+        "specimen", "specimen_id", "specimen_no", "sample", "sample_id", "sample_no", NULL,
+        "t", "time", "time_s", "test_time", "elapsed_time", NULL,
+        "F", "force", "load", "standard_force", "force_n", "load_n", "f_n", NULL,
+        "u", "extension", "displacement", "position", "crosshead", "crosshead_position",
+        "standard_travel", "elongation", "u_mm", "extension_mm", "displacement_mm", NULL,
+        "ur", "u_r", "radial_displacement", NULL,
+        "theta", "end_slope", "slope", NULL};
+    int c = 0, i = 0;
+    for (c = 0; c < MFT_CAL_COL_COUNT; ++c, ++i)
+        for (; al[i]; ++i)
+            if (mft__rd_eq(s, e, al[i], al[i][1] != '\0')) return c;
+    return -1;
+}
+
+/* split a header field "Load (kN)" / "Load [kN]" into name and unit */
+static void mft__rd_name_unit(const char *s, const char *e, const char **ne, const char **us)
+{
+    const char *p = e;
+    *ne = e;
+    *us = e;
+    if (s < e && (e[-1] == ')' || e[-1] == ']')) {
+        char open = e[-1] == ')' ? '(' : '[';
+        for (p = e - 1; p > s; --p)
+            if (p[-1] == open) break;
+        if (p > s + 1) {
+            *ne = p - 1;
+            *us = p - 1;
+            while (*ne > s && mft__rd_space((*ne)[-1])) --*ne;
+        }
+    }
+}
+
+/* parsed reading options */
+typedef struct mft__rd_opts {
+    const char *cs[MFT_CAL_COL_COUNT], *ce[MFT_CAL_COL_COUNT]; /* --columns names */
+    double sign[MFT_CAL_COL_COUNT];
+    int sign_set;              /* the sign option was given: it wins over a "sign:" key */
+} mft__rd_opts;
+
+static int mft__rd_target(const char *s, const char *e)
+{
+    int c;
+    for (c = 0; c < MFT_CAL_COL_COUNT; ++c)
+        if (mft__rd_eq(s, e, mft__rd_colnames[c], 0)) return c;
+    return -1;
+}
+
+static int mft__rd_opts_parse(mft_cal_data *d, const mft_cal_read_options *ro, mft__rd_opts *o)
+{
+    int c;
+    char det[48];
+    memset(o, 0, sizeof *o);
+    for (c = 0; c < MFT_CAL_COL_COUNT; ++c) o->sign[c] = 1.0;
+    if (!ro) return MFT_OK;
+    if (ro->columns) {
+        const char *p = ro->columns, *q = p + strlen(p);
+        while (p < q) {
+            const char *e = p, *eq, *ts, *te, *ns, *ne;
+            while (e < q && *e != ',') ++e;
+            for (eq = p; eq < e && *eq != '='; ++eq) {}
+            ts = p; te = eq; ns = eq < e ? eq + 1 : e; ne = e;
+            mft__rd_trim(&ts, &te);
+            mft__rd_trim(&ns, &ne);
+            mft__rd_copy_clean(det, sizeof det, p, e);
+            if (eq == e || ns == ne) {
+                snprintf(d->err_msg, sizeof d->err_msg, "columns option: '%s' is not COLUMN=NAME", det);
+                return MFT_ERR_ARG;
+            }
+            c = mft__rd_target(ts, te);
+            if (c < 0) {
+                snprintf(d->err_msg, sizeof d->err_msg,
+                         "columns option: '%s': column must be trial, specimen, t, F, u, ur or theta", det);
+                return MFT_ERR_ARG;
+            }
+            if (o->cs[c]) {
+                snprintf(d->err_msg, sizeof d->err_msg, "columns option: %s given twice", mft__rd_colnames[c]);
+                return MFT_ERR_ARG;
+            }
+            o->cs[c] = ns;
+            o->ce[c] = ne;
+            p = e < q ? e + 1 : e;
+        }
+    }
+    if (ro->sign) {
+        const char *p = ro->sign, *q = p + strlen(p);
+        o->sign_set = 1;
+        if (mft__rd_eq(p, q, "compression-positive", 1) || mft__rd_eq(p, q, "compression", 1)) {
+            o->sign[MFT_CAL_COL_F] = o->sign[MFT_CAL_COL_U] = -1.0;
+            return MFT_OK;
+        }
+        while (p < q) {
+            const char *e = p, *eq, *ts, *te, *vs, *ve;
+            while (e < q && *e != ',') ++e;
+            for (eq = p; eq < e && *eq != '='; ++eq) {}
+            ts = p; te = eq; vs = eq < e ? eq + 1 : e; ve = e;
+            mft__rd_trim(&ts, &te);
+            mft__rd_trim(&vs, &ve);
+            c = mft__rd_target(ts, te);
+            mft__rd_copy_clean(det, sizeof det, p, e);
+            if (c < MFT_CAL_COL_F || !(mft__rd_eq(vs, ve, "-1", 0) || mft__rd_eq(vs, ve, "+1", 0) ||
+                                       mft__rd_eq(vs, ve, "1", 0))) {
+                snprintf(d->err_msg, sizeof d->err_msg,
+                         "sign option: '%s': use compression-positive or COLUMN=-1 with F, u, ur, theta", det);
+                return MFT_ERR_ARG;
+            }
+            o->sign[c] = *vs == '-' ? -1.0 : 1.0;
+            p = e < q ? e + 1 : e;
+        }
+    }
+    return MFT_OK;
+}
+
+/* ---- set-up keys ---- */
+#define MFT__RD_NKEY 13
+static const char *const mft__rd_keys[MFT__RD_NKEY] = {
+    "structure", "folds", "modules", "R", "l", "beta_deg", "control", "gravity", "noise_sd", "specimen",
+    "sign", "radius", "orientation"};
+
+/* value text [vs, ve) = number and optional unit; kind as mft__rd_unit */
+static int mft__rd_key_num(const char *vs, const char *ve, int kind, double *x, int *bad_unit)
+{
+    const char *end = vs;
+    int mark;
+    double f;
+    *bad_unit = 0;
+    mft__rd_trim(&vs, &ve);
+    if (vs == ve || mft__rd_number(vs, ve, 1, 0, x, &end, &mark)) return 0;
+    if (end == ve) return 1;
+    if (kind < 0) return 0;
+    f = mft__rd_unit(end, ve, kind);
+    if (f == 0.0) { *bad_unit = 1; return 0; }
+    *x *= f;
+    return 2; /* a unit was given */
+}
+
+/* "key: value" in [p, q) (after '#' or a preamble line); after_data: a
+ * data row was read already (a set-up key is then an error) */
+static int mft__rd_key(mft_cal_data *d, int line, const char *p, const char *q, unsigned *seen,
+                       int after_data, int *spec_key, int *has_spec_key)
+{
+    static const char *const grav[MFT_CAL_GRAVITY_COUNT] = {"none", "free_end_down", "free_end_up",
+                                                           "horizontal"};
     const char *colon = p, *ks, *ke, *vs, *ve;
-    char det[64];
-    int idx = -1, i;
+    char det[96];
+    int idx = -1, i, bu = 0;
     double x = 0.0;
     while (colon < q && *colon != ':') ++colon;
     if (colon == q) return MFT_OK; /* a plain comment */
     ks = p; ke = colon; vs = colon + 1; ve = q;
-    mft__cal_trim(&ks, &ke);
-    mft__cal_trim(&vs, &ve);
+    mft__rd_trim(&ks, &ke);
+    mft__rd_trim(&vs, &ve);
     if (ks == ke) return MFT_OK;
-    for (i = 0; i < 9; ++i)
-        if (mft__cal_eq(ks, ke, keys[i])) idx = i;
+    for (i = 0; i < MFT__RD_NKEY; ++i)
+        if (mft__rd_eq(ks, ke, mft__rd_keys[i], 1)) idx = i;
+    if (idx == 11) idx = 3;      /* radius */
+    if (idx == 12) idx = 7;      /* orientation */
     if (idx < 0) {
         if (d->nignored < MFT_CAL_MAX_IGNORED)
-            mft__cal_copy_clean(d->ignored[d->nignored], sizeof d->ignored[0], ks, ve);
+            mft__rd_copy_clean(d->ignored[d->nignored], sizeof d->ignored[0], ks, ve);
         d->nignored++;
         return MFT_OK;
     }
-    mft__cal_copy_clean(det, sizeof det, ks, ke);
-    if (*seen & (1u << idx)) return mft__cal_fail(d, line, "duplicate key", det);
+    mft__rd_copy_clean(det, sizeof det, ks, ke);
+    if (after_data)
+        return mft__rd_fail(d, line, 0, "set-up key after the data rows (declare it before the header)", det);
+    if (*seen & (1u << idx)) return mft__rd_fail(d, line, 0, "duplicate key", det);
     *seen |= 1u << idx;
+    d->key_line_[idx] = line;
     switch (idx) {
     case 0:
-        if (mft__cal_eq(vs, ve, "cft")) d->structure = 0;
-        else if (mft__cal_eq(vs, ve, "mft")) d->structure = 1;
-        else return mft__cal_fail(d, line, "structure must be cft or mft", NULL);
+        if (mft__rd_eq(vs, ve, "cft", 1)) d->structure = 0;
+        else if (mft__rd_eq(vs, ve, "mft", 1)) d->structure = 1;
+        else return mft__rd_fail(d, line, 0, "structure must be cft or mft", NULL);
         break;
     case 1: case 2:
-        if (!mft__cal_num(vs, ve, &x) || x != floor(x) || x < 1 || x > MFT_CAL_MAX_FOLDS)
-            return mft__cal_fail(d, line, "must be an integer in 1..64", det);
+        if (!mft__rd_key_num(vs, ve, -1, &x, &bu) || x != floor(x) || x < 1 || x > MFT_CAL_MAX_FOLDS)
+            return mft__rd_fail(d, line, 0, "must be an integer in 1..64", det);
         if (idx == 1) d->folds = (int)x; else d->modules = (int)x;
         break;
-    case 3: case 4:
-        if (!mft__cal_num(vs, ve, &x) || !(x > 0.0))
-            return mft__cal_fail(d, line, "must be a positive number in mm (no unit text)", det);
-        if (idx == 3) d->R = x; else d->l = x;
+    case 3: case 4: case 8:
+        if (!mft__rd_key_num(vs, ve, 2, &x, &bu)) {
+            if (bu) {
+                size_t n = strlen(det);
+                snprintf(det + n, sizeof det - n, " (unit must be one of %s)", mft__rd_unit_list(2));
+                return mft__rd_fail(d, line, 0, "unknown unit", det);
+            }
+            return mft__rd_fail(d, line, 0, "must be a number, optionally with a unit (e.g. 2 mm)", det);
+        }
+        if (idx == 8) {
+            if (!(x >= 0.0 && x <= MFT__RD_LEN_LIMIT))
+                return mft__rd_fail(d, line, 0, "must be in [0, 1e6] mm", det);
+            d->noise_sd = x;
+        } else {
+            if (!(x > 0.0 && x <= MFT__RD_LEN_LIMIT))
+                return mft__rd_fail(d, line, 0, "must be a length in (0, 1e6] mm", det);
+            if (idx == 3) d->R = x; else d->l = x;
+        }
         break;
     case 5:
-        if (!mft__cal_num(vs, ve, &x) || !(x > 0.0 && x < 90.0))
-            return mft__cal_fail(d, line, "beta_deg must be a number in (0, 90)", NULL);
+        i = mft__rd_key_num(vs, ve, 3, &x, &bu);
+        if (!i) return mft__rd_fail(d, line, 0, "beta_deg must be a number in (0, 90) (degrees)", NULL);
+        if (i == 2) x *= 180.0 / MFT__PI; /* a unit was given: from rad back to degrees */
+        if (!(x > 0.0 && x < 90.0))
+            return mft__rd_fail(d, line, 0, "beta_deg must be a number in (0, 90) (degrees)", NULL);
         d->beta_deg = x;
         break;
     case 6:
-        if (mft__cal_eq(vs, ve, "force")) d->control = 0;
-        else if (mft__cal_eq(vs, ve, "displacement")) d->control = 1;
-        else return mft__cal_fail(d, line, "control must be force or displacement", NULL);
+        if (mft__rd_eq(vs, ve, "force", 1)) d->control = 0;
+        else if (mft__rd_eq(vs, ve, "displacement", 1) || mft__rd_eq(vs, ve, "position", 1)) d->control = 1;
+        else return mft__rd_fail(d, line, 0, "control must be force or displacement", NULL);
         break;
     case 7:
         for (i = 0; i < MFT_CAL_GRAVITY_COUNT; ++i)
-            if (mft__cal_eq(vs, ve, grav[i])) break;
+            if (mft__rd_eq(vs, ve, grav[i], 1)) break;
         if (i == MFT_CAL_GRAVITY_COUNT)
-            return mft__cal_fail(d, line,
-                                 "gravity must be none, free_end_down, free_end_up or horizontal",
-                                 NULL);
+            return mft__rd_fail(d, line, 0, "gravity must be none, free_end_down, free_end_up or horizontal", NULL);
         d->gravity = i;
         break;
-    default:
-        if (!mft__cal_num(vs, ve, &x) || x < 0.0)
-            return mft__cal_fail(d, line, "noise_sd must be a number >= 0 (mm)", NULL);
-        d->noise_sd = x;
+    case 9: /* specimen: an integer, or a label ending in one ("CFT-3") */
+        {
+            const char *a = vs;
+            while (a < ve && ((*a >= 'A' && *a <= 'Z') || (*a >= 'a' && *a <= 'z') || *a == '-' ||
+                              *a == '_' || *a == ' ' || *a == '#'))
+                ++a;
+            if (a > vs && a < ve && a[-1] == '-') --a; /* "CFT-3" is specimen 3, not -3 */
+            if (a > vs && a < ve && *a == '-') ++a;
+            if (!mft__rd_key_num(a, ve, -1, &x, &bu) || x != floor(x) || fabs(x) > 1e9)
+                return mft__rd_fail(d, line, 0, "must be an integer (or a label ending in one, e.g. CFT-3)", det);
+        }
+        *spec_key = (int)x;
+        *has_spec_key = 1;
+        break;
+    default: /* sign convention of the file */
+        if (mft__rd_eq(vs, ve, "compression positive", 1) || mft__rd_eq(vs, ve, "compression_positive", 1))
+            d->sign_key_ = -1;
+        else if (mft__rd_eq(vs, ve, "tension positive", 1) || mft__rd_eq(vs, ve, "tension_positive", 1))
+            d->sign_key_ = 1;
+        else
+            return mft__rd_fail(d, line, 0, "sign must be tension positive or compression positive", NULL);
         break;
     }
     return MFT_OK;
+}
+
+/* a preamble line (no '#') that may be "Key: value unit", possibly quoted or
+ * with the value in the next field: quotes dropped, separators after the
+ * colon read as spaces */
+static int mft__rd_preamble(mft_cal_data *d, int line, const char *p, const char *q, unsigned *seen,
+                            int *spec_key, int *has_spec_key)
+{
+    char buf[256];
+    size_t n = 0;
+    int after_colon = 0;
+    const char *s;
+    for (s = p; s < q && n + 1 < sizeof buf; ++s) {
+        char c = *s;
+        if (c == '"') continue;
+        if (after_colon && (c == '\t' || c == ';')) c = ' ';
+        if (c == ':') after_colon = 1;
+        buf[n++] = c;
+    }
+    if (s < q) return MFT_OK; /* too long for a set-up line: text */
+    buf[n] = '\0';
+    {
+        /* a comma straight after the colon is a field separator too */
+        char *c = strchr(buf, ':');
+        if (c) {
+            char *r = c + 1;
+            while (*r == ' ') ++r;
+            if (*r == ',') {
+                for (; *r; ++r)
+                    if (*r == ',') *r = ' ';
+            }
+        }
+    }
+    return mft__rd_key(d, line, buf, buf + n, seen, 0, spec_key, has_spec_key);
+}
+
+/* ---- the parser ---- */
+typedef struct mft__rd_state {
+    double *block;             /* kept columns, rowcap rows each */
+    double *cv[MFT_CAL_COL_COUNT];
+    size_t rowcap, trcap, spcap;
+    int *ts, *tid, *tsp, *sid;
+    mft__rd_hash trials, specs;
+} mft__rd_state;
+
+static void mft__rd_state_free(mft__rd_state *st, void *ctx)
+{
+    if (st->block) MFT_FREE(st->block, ctx);
+    if (st->ts) MFT_FREE(st->ts, ctx);
+    if (st->tid) MFT_FREE(st->tid, ctx);
+    if (st->tsp) MFT_FREE(st->tsp, ctx);
+    if (st->sid) MFT_FREE(st->sid, ctx);
+    if (st->trials.kv) MFT_FREE(st->trials.kv, ctx);
+    if (st->specs.kv) MFT_FREE(st->specs.kv, ctx);
+    memset(st, 0, sizeof *st);
+}
+
+/* the column block (columns moved down to n rows each, in place) and the
+ * trial arrays (copied to one exact allocation) become the data set */
+static int mft__rd_compact(mft_cal_data *d, mft__rd_state *st, void *ctx)
+{
+    size_t ni = 3 * (size_t)d->ntrial + 1 + (size_t)d->nspec, off = 0;
+    int c;
+    int *im = (int *)MFT_MALLOC(sizeof(int) * ni, ctx);
+    if (!im) return MFT_ERR_NOMEM;
+    for (c = 0; c < MFT_CAL_COL_COUNT; ++c) {
+        d->col[c] = NULL;
+        if (!d->has[c]) continue;
+        d->col[c] = st->block + off;
+        if (d->col[c] != st->cv[c]) memmove(d->col[c], st->cv[c], sizeof(double) * (size_t)d->n);
+        off += (size_t)d->n;
+    }
+    d->trial_start = im;
+    d->trial_id = im + d->ntrial + 1;
+    d->trial_spec = im + 2 * d->ntrial + 1;
+    d->spec_id = im + 3 * d->ntrial + 1;
+    memcpy(d->trial_start, st->ts, sizeof(int) * (size_t)d->ntrial);
+    d->trial_start[d->ntrial] = d->n;
+    memcpy(d->trial_id, st->tid, sizeof(int) * (size_t)d->ntrial);
+    memcpy(d->trial_spec, st->tsp, sizeof(int) * (size_t)d->ntrial);
+    memcpy(d->spec_id, st->sid, sizeof(int) * (size_t)d->nspec);
+    d->mem_d = st->block;
+    st->block = NULL;
+    d->mem_i = im;
+    return MFT_OK;
+}
+
+static void mft__rd_reset(mft_cal_data *d, void *alloc_ctx)
+{
+    int c;
+    memset(d, 0, sizeof *d);
+    d->alloc_ctx = alloc_ctx;
+    d->noise_sd = -1.0;
+    d->err_file = -1;
+    d->sep = ',';
+    for (c = 0; c < MFT_CAL_COL_COUNT; ++c) d->unit_factor[c] = 1.0;
+}
+
+/* keep the error, drop everything else */
+static int mft__rd_failed(mft_cal_data *d, int rc)
+{
+    int el = d->err_line, ef = d->err_field, efile = d->err_file;
+    char msg[sizeof d->err_msg];
+    void *ctx = d->alloc_ctx;
+    memcpy(msg, d->err_msg, sizeof msg);
+    mft_cal_data_free(d);
+    mft__rd_reset(d, ctx);
+    d->err_line = el;
+    d->err_field = ef;
+    d->err_file = efile;
+    memcpy(d->err_msg, msg, sizeof msg);
+    return rc;
 }
 
 MFT__DEF void mft_cal_data_free(mft_cal_data *d)
@@ -4424,201 +5544,632 @@ MFT__DEF void mft_cal_data_free(mft_cal_data *d)
     d->trial_start = d->trial_id = d->trial_spec = d->spec_id = NULL;
 }
 
-MFT__DEF int mft_cal_parse(mft_cal_data *d, const char *text, size_t len, void *alloc_ctx)
+/* two ranges equal, case-insensitive with ' ', '-', '_' alike */
+static int mft__rd_eqr(const char *s, const char *e, const char *s2, const char *e2)
 {
-    static const char *const names[MFT_CAL_COL_COUNT] = {"trial", "specimen", "t", "F",
-                                                        "u", "ur", "theta"};
-    size_t nl = 1, i, pos = 0;
-    int line = 0, header = 0, ncols = 0, colmap[32], c, rc = MFT_OK, cur_trial = 0,
-        cur_spec = 0;
-    unsigned seen = 0;
-    double last_t = 0.0, *dm;
-    int *im;
-    char det[80];
-    if (!d) return MFT_ERR_ARG;
-    memset(d, 0, sizeof *d);
-    d->alloc_ctx = alloc_ctx;
-    d->noise_sd = -1.0;
-    if (!text && len) return MFT_ERR_ARG;
-    for (i = 0; i < len; ++i)
-        if (text[i] == '\n') ++nl;
-    if (nl > 100000000u) return mft__cal_fail(d, 0, "file too large (more than 1e8 lines)", NULL);
-    dm = (double *)MFT_MALLOC(sizeof(double) * MFT_CAL_COL_COUNT * nl, alloc_ctx);
-    im = (int *)MFT_MALLOC(sizeof(int) * (4 * nl + 1), alloc_ctx);
-    if (!dm || !im) {
-        if (dm) MFT_FREE(dm, alloc_ctx);
-        if (im) MFT_FREE(im, alloc_ctx);
-        return MFT_ERR_NOMEM;
+    size_t i, n = (size_t)(e - s);
+    if ((size_t)(e2 - s2) != n) return 0;
+    for (i = 0; i < n; ++i) {
+        int a = mft__rd_lower((unsigned char)s[i]), b = mft__rd_lower((unsigned char)s2[i]);
+        if (a == ' ' || a == '-') a = '_';
+        if (b == ' ' || b == '-') b = '_';
+        if (a != b) return 0;
     }
-    d->mem_d = dm;
-    d->mem_i = im;
-    for (c = 0; c < MFT_CAL_COL_COUNT; ++c) d->col[c] = dm + (size_t)c * nl;
-    d->trial_start = im;
-    d->trial_id = im + nl + 1;
-    d->trial_spec = im + 2 * nl + 1;
-    d->spec_id = im + 3 * nl + 1;
+    return 1;
+}
+
+static void mft__rd_col_label(char *buf, size_t cap, const mft_cal_data *d, int c)
+{
+    if (d->colname[c][0] && strcmp(d->colname[c], mft__rd_colnames[c]) != 0)
+        snprintf(buf, cap, "column %s (%s)", d->colname[c], mft__rd_colnames[c]);
+    else
+        snprintf(buf, cap, "column %s", mft__rd_colnames[c]);
+}
+
+/* Resolve the names of a header-like line. Returns 1 if it is the header
+ * (F and u resolve), 0 if not; *rc set on an error in a header. */
+static int mft__rd_header(mft_cal_data *d, const mft__rd_opts *o, const mft__rd_fld *f, int nf,
+                          int *colmap, double *hunit, int line, int *rc)
+{
+    int i, c, pos[MFT_CAL_COL_COUNT], dup = -1, dupk = 0;
+    char det[96];
+    *rc = MFT_OK;
+    for (c = 0; c < MFT_CAL_COL_COUNT; ++c) pos[c] = -1;
+    for (i = 0; i < nf; ++i) {
+        const char *ne, *us;
+        int k = -1;
+        colmap[i] = -1;
+        hunit[i] = 1.0;
+        mft__rd_name_unit(f[i].s, f[i].e, &ne, &us);
+        for (c = 0; c < MFT_CAL_COL_COUNT && k < 0; ++c)
+            if (o->cs[c] && (mft__rd_eqr(f[i].s, ne, o->cs[c], o->ce[c]) ||
+                             mft__rd_eqr(f[i].s, f[i].e, o->cs[c], o->ce[c])))
+                k = c;
+        if (k < 0) {
+            k = mft__rd_alias(f[i].s, ne);
+            if (k >= 0 && o->cs[k]) k = -1; /* named by the option instead */
+        }
+        if (k >= 0 && pos[k] >= 0) {
+            if (dup < 0) { dup = i; dupk = k; }
+            continue;
+        }
+        if (k >= 0) {
+            pos[k] = i;
+            colmap[i] = k;
+            if (us < f[i].e) {
+                int kind = mft__rd_kind(k);
+                double fac = mft__rd_unit(us, f[i].e, kind);
+                if (fac == 0.0) { hunit[i] = -1.0; } /* checked once this is the header */
+                else hunit[i] = fac;
+            }
+        }
+    }
+    if (pos[MFT_CAL_COL_F] < 0 || pos[MFT_CAL_COL_U] < 0) return 0;
+    if (dup >= 0) {
+        size_t n;
+        mft__rd_copy_clean(det, sizeof det, f[dup].s, f[dup].e);
+        n = strlen(det);
+        snprintf(det + n, sizeof det - n, " read as %s like field %d", mft__rd_colnames[dupk], pos[dupk] + 1);
+        *rc = mft__rd_fail(d, line, dup + 1, "duplicate column", det);
+        return 1;
+    }
+    for (c = 0; c < MFT_CAL_COL_COUNT; ++c)
+        if (o->cs[c] && pos[c] < 0) {
+            mft__rd_copy_clean(det, sizeof det, o->cs[c], o->ce[c]);
+            *rc = mft__rd_fail(d, line, 0, "columns option names a column the header does not have", det);
+            return 1;
+        }
+    for (i = 0; i < nf; ++i) {
+        const char *ne, *us;
+        mft__rd_name_unit(f[i].s, f[i].e, &ne, &us);
+        c = colmap[i];
+        if (c < 0) {
+            if (f[i].s == f[i].e && i == nf - 1) continue; /* trailing separator */
+            if (d->nignored < MFT_CAL_MAX_IGNORED) {
+                memcpy(d->ignored[d->nignored], "column ", 8);
+                mft__rd_copy_clean(d->ignored[d->nignored] + 7, sizeof d->ignored[0] - 7, f[i].s, f[i].e);
+            }
+            d->nignored++;
+            continue;
+        }
+        d->has[c] = 1;
+        mft__rd_copy_clean(d->colname[c], sizeof d->colname[0], f[i].s, ne);
+        if (hunit[i] < 0.0) {
+            char lab[64];
+            int kind = mft__rd_kind(c);
+            mft__rd_col_label(lab, sizeof lab, d, c);
+            mft__rd_copy_clean(det, sizeof det, us, f[i].e);
+            snprintf(det + strlen(det), sizeof det - strlen(det), " for %s (known: %s)", lab + 7,
+                     mft__rd_unit_list(kind));
+            *rc = mft__rd_fail(d, line, i + 1, "unknown unit", det);
+            return 1;
+        }
+    }
+    return 1;
+}
+
+/* a units row under the header: every kept column's unit known */
+static int mft__rd_units(mft_cal_data *d, const mft__rd_fld *f, int nf, const int *colmap, int ncols,
+                         double *hunit, int line)
+{
+    int i;
+    char det[120], lab[64];
+    for (i = 0; i < nf && i < ncols; ++i) {
+        int c = colmap[i], kind;
+        double fac;
+        if (c < 0) continue;
+        kind = mft__rd_kind(c);
+        fac = mft__rd_unit(f[i].s, f[i].e, kind);
+        mft__rd_col_label(lab, sizeof lab, d, c);
+        if (fac == 0.0) {
+            mft__rd_copy_clean(det, sizeof det, f[i].s, f[i].e);
+            snprintf(det + strlen(det), sizeof det - strlen(det), " for %s (known: %s)", lab + 7,
+                     mft__rd_unit_list(kind));
+            return mft__rd_fail(d, line, i + 1, "unknown unit", det);
+        }
+        if (f[i].s < f[i].e && kind >= 0) {
+            if (hunit[i] != 1.0 && hunit[i] != fac)
+                return mft__rd_fail(d, line, i + 1, "units row and header disagree", lab);
+            hunit[i] = fac;
+        }
+    }
+    return MFT_OK;
+}
+
+static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mft__rd_opts *o,
+                         void *alloc_ctx)
+{
+    mft__rd_state st;
+    mft__rd_fld f[MFT__RD_MAXF + 1];
+    size_t i, pos = 0;
+    int line = 0, state = 0, ncols = 0, colmap[MFT__RD_MAXF + 1], c, rc = MFT_OK, cur_trial = 0,
+        cur_spec = 0, auto_trial = 0, cand_line = 0, spec_key = 0, has_spec_key = 0, mark_seen = 0;
+    double hunit[MFT__RD_MAXF + 1], fac[MFT_CAL_COL_COUNT], last_t = 0.0;
+    int shift[MFT_CAL_COL_COUNT];
+    unsigned seen = 0;
+    char det[120], cand[48];
+    /* state: 0 preamble, 1 after the header (units row possible), 2 data */
+    memset(&st, 0, sizeof st);
+    cand[0] = '\0';
     if (len >= 3 && (unsigned char)text[0] == 0xEF && (unsigned char)text[1] == 0xBB &&
         (unsigned char)text[2] == 0xBF)
         pos = 3;
     while (pos <= len && rc == MFT_OK) {
-        size_t s = pos, e = pos;
+        size_t s = pos, e;
         const char *p, *q;
-        while (e < len && text[e] != '\n') ++e;
+        const char *nl = len > s ? (const char *)memchr(text + s, '\n', len - s) : NULL;
+        e = nl ? (size_t)(nl - text) : len;
         pos = e + 1;
         ++line;
-        for (i = s; i < e; ++i)
-            if (text[i] == '\0') { rc = mft__cal_fail(d, line, "NUL byte in line", NULL); break; }
-        if (rc) break;
+        if (line > 100000000) { rc = mft__rd_fail(d, line, 0, "file too large (more than 1e8 lines)", NULL); break; }
+        if (memchr(text + s, '\0', e - s)) { rc = mft__rd_fail(d, line, 0, "NUL byte in line", NULL); break; }
         p = text + s;
         q = text + e;
-        mft__cal_trim(&p, &q);
+        mft__rd_trim(&p, &q);
         if (p == q) continue;
-        if (*p == '#') { rc = mft__cal_key(d, line, p + 1, q, &seen); continue; }
-        if (!header) {
-            const char *f = p;
-            header = 1;
-            for (;;) {
-                const char *fe = f, *a, *b;
-                int k = -1;
-                while (fe < q && *fe != ',') ++fe;
-                a = f; b = fe;
-                mft__cal_trim(&a, &b);
-                if (ncols >= 32) { rc = mft__cal_fail(d, line, "more than 32 columns", NULL); break; }
-                if (a == b) { rc = mft__cal_fail(d, line, "empty column name in header", NULL); break; }
-                for (c = 0; c < MFT_CAL_COL_COUNT; ++c)
-                    if (mft__cal_eq(a, b, names[c])) k = c;
-                if (k >= 0 && d->has[k]) {
-                    rc = mft__cal_fail(d, line, "duplicate column", names[k]);
-                    break;
-                }
-                if (k >= 0) d->has[k] = 1;
-                else {
-                    if (d->nignored < MFT_CAL_MAX_IGNORED) {
-                        memcpy(d->ignored[d->nignored], "column ", 7);
-                        mft__cal_copy_clean(d->ignored[d->nignored] + 7, sizeof d->ignored[0] - 7, a, b);
+        if (*p == '#') {
+            rc = mft__rd_key(d, line, p + 1, q, &seen, state == 2, &spec_key, &has_spec_key);
+            continue;
+        }
+        if (state == 0) {
+            char sep = mft__rd_sep_of(p, q);
+            int nf = mft__rd_split(p, q, sep, f, MFT__RD_MAXF), isnum = 1, isdata, mk;
+            double x;
+            if (nf < 0) { rc = mft__rd_fail(d, line, 0, "unterminated quote", NULL); break; }
+            if (nf > 32) { rc = mft__rd_fail(d, line, 0, "more than 32 columns", NULL); break; }
+            if (mft__rd_header(d, o, f, nf, colmap, hunit, line, &rc)) {
+                if (rc) break;
+                ncols = nf;
+                d->sep = sep;
+                d->header_line_ = line;
+                state = 1;
+                { /* every later line may be a data row: one block of the kept columns */
+                    size_t rows = 1, nk = 0, at = pos;
+                    const char *hit;
+                    while (at < len && (hit = (const char *)memchr(text + at, '\n', len - at)) != NULL) {
+                        ++rows;
+                        at = (size_t)(hit - text) + 1;
                     }
-                    d->nignored++;
+                    for (c = 0; c < MFT_CAL_COL_COUNT; ++c) nk += (size_t)d->has[c];
+                    if (rows > ((size_t)-1) / 16 / nk) { rc = MFT_ERR_NOMEM; break; }
+                    st.block = (double *)MFT_MALLOC(sizeof(double) * nk * rows, alloc_ctx);
+                    if (!st.block) { rc = MFT_ERR_NOMEM; break; }
+                    st.rowcap = rows;
+                    for (c = 0, nk = 0; c < MFT_CAL_COL_COUNT; ++c)
+                        if (d->has[c]) st.cv[c] = st.block + rows * nk++;
                 }
-                colmap[ncols++] = k;
-                if (fe >= q) break;
-                f = fe + 1;
+                continue;
             }
-            if (!rc && (!d->has[MFT_CAL_COL_F] || !d->has[MFT_CAL_COL_U]))
-                rc = mft__cal_fail(d, line, "header must name the columns F and u (e.g. trial,specimen,t,F,u)", NULL);
+            if (rc) break;
+            for (i = 0; i < (size_t)nf; ++i)
+                if (mft__rd_field_num(f[i].s, f[i].e, sep != ',', 0, &x, &mk)) isnum = 0;
+            isdata = isnum && nf >= 2;
+            if (isdata) {
+                if (cand_line) {
+                    size_t n;
+                    snprintf(det, sizeof det, "found '%s'", cand);
+                    n = strlen(det);
+                    snprintf(det + n, sizeof det - n, "; name them with the columns option or the alias list");
+                    rc = mft__rd_fail(d, cand_line, 0, "header must name the columns F and u", det);
+                } else
+                    rc = mft__rd_fail(d, line, 0, "data row before a header naming the columns F and u", NULL);
+                break;
+            }
+            {
+                const char *c2 = p;
+                while (c2 < q && *c2 != ':') ++c2;
+                if (c2 < q) { rc = mft__rd_preamble(d, line, p, q, &seen, &spec_key, &has_spec_key); continue; }
+            }
+            if (nf >= 2) { cand_line = line; mft__rd_copy_clean(cand, sizeof cand, p, q); }
             continue;
         }
         {
-            double v[MFT_CAL_COL_COUNT];
-            int nf = 0, tr, sp;
-            const char *f = p;
-            for (c = 0; c < MFT_CAL_COL_COUNT; ++c) v[c] = 0.0;
-            for (;;) {
-                const char *fe = f;
-                while (fe < q && *fe != ',') ++fe;
-                if (nf >= ncols) {
-                    snprintf(det, sizeof det, "expected %d", ncols);
-                    rc = mft__cal_fail(d, line, "too many fields", det);
-                    break;
+            int nf = mft__rd_split(p, q, d->sep, f, MFT__RD_MAXF), tr, sp, anynum = 0, mk;
+            double v[MFT_CAL_COL_COUNT], x;
+            if (nf < 0) { rc = mft__rd_fail(d, line, 0, "unterminated quote", NULL); break; }
+            if (nf == ncols + 1 && f[nf - 1].s == f[nf - 1].e) --nf; /* trailing separator */
+            if (state == 1) {
+                for (i = 0; i < (size_t)nf && i < (size_t)MFT__RD_MAXF; ++i)
+                    if (!mft__rd_field_num(f[i].s, f[i].e, d->sep != ',', 0, &x, &mk)) anynum = 1;
+                if (!anynum) { /* a units row */
+                    rc = mft__rd_units(d, f, nf, colmap, ncols, hunit, line);
+                    state = 2;
+                    continue;
                 }
-                if (colmap[nf] >= 0 && !mft__cal_num(f, fe, &v[colmap[nf]])) {
-                    snprintf(det, sizeof det, "column %s", names[colmap[nf]]);
-                    rc = mft__cal_fail(d, line, "field is not a finite number", det);
-                    break;
-                }
-                ++nf;
-                if (fe >= q) break;
-                f = fe + 1;
+                state = 2;
             }
-            if (rc) break;
-            if (nf != ncols) {
+            if (nf > ncols) {
                 snprintf(det, sizeof det, "found %d, expected %d", nf, ncols);
-                rc = mft__cal_fail(d, line, "too few fields", det);
+                rc = mft__rd_fail(d, line, ncols + 1, "too many fields", det);
                 break;
             }
-            for (c = 0; c < 2; ++c)
-                if (v[c] != floor(v[c]) || fabs(v[c]) > 1e9) {
-                    rc = mft__cal_fail(d, line, "must be an integer", names[c]);
+            if (nf < ncols) {
+                snprintf(det, sizeof det, "found %d, expected %d", nf, ncols);
+                rc = mft__rd_fail(d, line, nf, "too few fields", det);
+                break;
+            }
+            if (d->n == 0) { /* factors fixed by the header and units row */
+                for (c = 0; c < MFT_CAL_COL_COUNT; ++c) fac[c] = o->sign[c];
+                if (!o->sign_set && d->sign_key_ < 0) /* the file's own "sign:" key */
+                    fac[MFT_CAL_COL_F] = fac[MFT_CAL_COL_U] = -1.0;
+                for (i = 0; i < (size_t)ncols; ++i)
+                    if (colmap[i] >= 0) fac[colmap[i]] *= hunit[i];
+                for (c = 0; c < MFT_CAL_COL_COUNT; ++c) { /* powers of ten go into the reader */
+                    static const double pw[7] = {1e-3, 1e-2, 1e-1, 1.0, 1e1, 1e2, 1e3};
+                    int k;
+                    d->unit_factor[c] = fac[c];
+                    shift[c] = 0;
+                    for (k = 0; k < 7; ++k)
+                        if (fabs(fac[c]) == pw[k]) {
+                            shift[c] = k - 3;
+                            fac[c] = fac[c] < 0.0 ? -1.0 : 1.0;
+                            break;
+                        }
+                }
+            }
+            for (c = 0; c < MFT_CAL_COL_COUNT; ++c) v[c] = 0.0;
+            for (i = 0; i < (size_t)nf; ++i) {
+                int cc = colmap[i], why;
+                const char *what = NULL;
+                if (cc < 0) continue;
+                why = mft__rd_field_num(f[i].s, f[i].e, d->sep != ',', shift[cc], &v[cc], &mk);
+                if (why) what = why == 1 && f[i].s == f[i].e ? "empty field" : mft__rd_num_reason(why);
+                else if (mk && mark_seen && mark_seen != mk)
+                    what = mk == ',' ? "decimal comma in a file that uses decimal points"
+                                     : "decimal point in a file that uses decimal commas";
+                else {
+                    if (mk) mark_seen = mk;
+                    v[cc] *= fac[cc];
+                    if (cc >= MFT_CAL_COL_T && !(fabs(v[cc]) <= MFT__RD_LIMIT)) what = "value out of range (|value| > 1e9)";
+                    else if (cc < MFT_CAL_COL_T && (v[cc] != floor(v[cc]) || fabs(v[cc]) > 1e9)) what = "must be an integer";
+                }
+                if (what) {
+                    char lab[64];
+                    mft__rd_col_label(lab, sizeof lab, d, cc);
+                    rc = mft__rd_fail(d, line, (int)i + 1, what, lab);
                     break;
                 }
+            }
             if (rc) break;
+            if (!d->has[MFT_CAL_COL_SPECIMEN] && has_spec_key) v[MFT_CAL_COL_SPECIMEN] = spec_key;
             tr = (int)v[MFT_CAL_COL_TRIAL];
             sp = (int)v[MFT_CAL_COL_SPECIMEN];
+            if (!d->has[MFT_CAL_COL_TRIAL]) { /* no trial column: one trial per specimen block */
+                if (d->n > 0 && sp != cur_spec) ++auto_trial;
+                tr = auto_trial;
+            }
             if (d->n == 0 || tr != cur_trial) {
-                int k, si = -1;
-                for (k = 0; k < d->ntrial; ++k)
-                    if (d->trial_id[k] == tr) break;
-                if (k < d->ntrial) {
+                int si;
+                if (mft__rd_hash_find(&st.trials, tr) >= 0) {
                     snprintf(det, sizeof det, "trial %d", tr);
-                    rc = mft__cal_fail(d, line, "rows of a trial must be contiguous", det);
+                    rc = mft__rd_fail(d, line, 0, "rows of a trial must be contiguous", det);
                     break;
                 }
-                for (k = 0; k < d->nspec; ++k)
-                    if (d->spec_id[k] == sp) si = k;
-                if (si < 0) { si = d->nspec; d->spec_id[d->nspec++] = sp; }
-                d->trial_id[d->ntrial] = tr;
-                d->trial_spec[d->ntrial] = si;
-                d->trial_start[d->ntrial] = d->n;
+                si = mft__rd_hash_find(&st.specs, sp);
+                if (si < 0) {
+                    si = d->nspec;
+                    if ((rc = mft__rd_grow((void **)&st.sid, &st.spcap, (size_t)d->nspec + 1, sizeof(int), alloc_ctx)) ||
+                        (rc = mft__rd_hash_put(&st.specs, sp, si, alloc_ctx)))
+                        break;
+                    st.sid[d->nspec++] = sp;
+                }
+                {
+                    size_t cap0 = st.trcap;
+                    if ((rc = mft__rd_grow((void **)&st.ts, &st.trcap, (size_t)d->ntrial + 1, sizeof(int), alloc_ctx)))
+                        break;
+                    if (st.trcap != cap0) {
+                        size_t c1 = cap0, c2 = cap0;
+                        if ((rc = mft__rd_grow((void **)&st.tid, &c1, st.trcap, sizeof(int), alloc_ctx)) ||
+                            (rc = mft__rd_grow((void **)&st.tsp, &c2, st.trcap, sizeof(int), alloc_ctx)))
+                            break;
+                    }
+                }
+                if ((rc = mft__rd_hash_put(&st.trials, tr, d->ntrial, alloc_ctx))) break;
+                st.tid[d->ntrial] = tr;
+                st.tsp[d->ntrial] = si;
+                st.ts[d->ntrial] = d->n;
                 d->ntrial++;
                 cur_trial = tr;
                 cur_spec = sp;
             } else {
                 if (sp != cur_spec) {
-                    rc = mft__cal_fail(d, line, "specimen changes within a trial", NULL);
+                    rc = mft__rd_fail(d, line, 0, "specimen changes within a trial", NULL);
                     break;
                 }
                 if (d->has[MFT_CAL_COL_T] && !(v[MFT_CAL_COL_T] > last_t)) {
-                    rc = mft__cal_fail(d, line, "t must increase strictly within a trial", NULL);
+                    rc = mft__rd_fail(d, line, 0, "t must increase strictly within a trial", NULL);
                     break;
                 }
             }
             last_t = v[MFT_CAL_COL_T];
-            for (c = 0; c < MFT_CAL_COL_COUNT; ++c) d->col[c][d->n] = v[c];
+            if ((size_t)d->n >= st.rowcap) { rc = mft__rd_fail(d, line, 0, "internal: row count", NULL); break; }
+            if (d->n >= 2147483000) { rc = mft__rd_fail(d, line, 0, "too many rows", NULL); break; }
+            for (c = 0; c < MFT_CAL_COL_COUNT; ++c)
+                if (d->has[c]) st.cv[c][d->n] = v[c];
             d->n++;
         }
     }
-    if (!rc && !header) rc = mft__cal_fail(d, line, "no header line (e.g. trial,specimen,t,F,u)", NULL);
-    if (!rc && d->n == 0) rc = mft__cal_fail(d, line, "no data rows", NULL);
+    if (!rc && state == 0) {
+        if (cand_line) {
+            snprintf(det, sizeof det, "found '%s'", cand);
+            rc = mft__rd_fail(d, cand_line, 0, "header must name the columns F and u", det);
+        } else
+            rc = mft__rd_fail(d, line, 0, "no header line naming the columns F and u (e.g. trial,specimen,t,F,u)", NULL);
+    }
+    if (!rc && d->n == 0) rc = mft__rd_fail(d, line, 0, "no data rows", NULL);
+    d->decimal_comma = mark_seen == ',';
+    d->spec_source = d->has[MFT_CAL_COL_SPECIMEN] ? MFT_CAL_SPEC_COLUMN
+                   : has_spec_key ? MFT_CAL_SPEC_KEY : MFT_CAL_SPEC_NONE;
+    if (!rc) rc = mft__rd_compact(d, &st, alloc_ctx);
+    mft__rd_state_free(&st, alloc_ctx);
+    if (rc == MFT_ERR_NOMEM && !d->err_msg[0]) snprintf(d->err_msg, sizeof d->err_msg, "out of memory at line %d", line);
+    return rc;
+}
+
+MFT__DEF int mft_cal_parse_ex(mft_cal_data *d, const char *text, size_t len,
+                              const mft_cal_read_options *ro, void *alloc_ctx)
+{
+    mft__rd_opts o;
+    int rc;
+    if (!d) return MFT_ERR_ARG;
+    mft__rd_reset(d, alloc_ctx);
+    if (!text && len) {
+        snprintf(d->err_msg, sizeof d->err_msg, "text is NULL with len %lu", (unsigned long)len);
+        return MFT_ERR_ARG;
+    }
+    if ((rc = mft__rd_opts_parse(d, ro, &o))) return rc;
+    d->nfiles = 1;
+    rc = mft__rd_parse(d, text ? text : "", len, &o, alloc_ctx);
+    return rc ? mft__rd_failed(d, rc) : MFT_OK;
+}
+
+MFT__DEF int mft_cal_parse(mft_cal_data *d, const char *text, size_t len, void *alloc_ctx)
+{
+    return mft_cal_parse_ex(d, text, len, NULL, alloc_ctx);
+}
+
+/* whole file into a buffer, read in chunks (no size query: works on pipes
+ * and fails cleanly on directories) */
+static int mft__rd_slurp(mft_cal_data *d, const char *path, char **out, size_t *outlen, void *ctx)
+{
+    FILE *fp;
+    char *buf = NULL;
+    size_t cap = 0, n = 0;
+    int rc = MFT_OK;
+    errno = 0;
+    fp = fopen(path, "rb");
+    if (!fp) {
+        snprintf(d->err_msg, sizeof d->err_msg, "cannot open %.100s: %s", path,
+                 errno ? strerror(errno) : "unknown error");
+        return MFT_ERR_IO;
+    }
+    for (;;) {
+        size_t got;
+        if (n + 65536 > cap && (rc = mft__rd_grow((void **)&buf, &cap, n + 65536, 1, ctx))) break;
+        got = fread(buf + n, 1, cap - n, fp);
+        n += got;
+        if (got == 0) {
+            if (ferror(fp)) {
+                snprintf(d->err_msg, sizeof d->err_msg, "cannot read %.100s: %s", path,
+                         errno == EISDIR ? "is a directory" : errno ? strerror(errno) : "read error");
+                rc = MFT_ERR_IO;
+            }
+            break;
+        }
+    }
+    fclose(fp);
     if (rc) {
-        int el = d->err_line;
-        char msg[sizeof d->err_msg];
-        memcpy(msg, d->err_msg, sizeof msg);
-        mft_cal_data_free(d);
-        memset(d, 0, sizeof *d);
-        d->err_line = el;
-        memcpy(d->err_msg, msg, sizeof msg);
-        d->noise_sd = -1.0;
+        if (buf) MFT_FREE(buf, ctx);
+        if (rc == MFT_ERR_NOMEM) snprintf(d->err_msg, sizeof d->err_msg, "out of memory reading %.100s", path);
         return rc;
     }
-    d->trial_start[d->ntrial] = d->n;
-    for (c = 0; c < MFT_CAL_COL_COUNT; ++c)
-        if (!d->has[c] && c != MFT_CAL_COL_TRIAL && c != MFT_CAL_COL_SPECIMEN) d->col[c] = NULL;
+    *out = buf;
+    *outlen = n;
     return MFT_OK;
+}
+
+MFT__DEF int mft_cal_load_ex(mft_cal_data *d, const char *path, const mft_cal_read_options *ro,
+                             void *alloc_ctx)
+{
+    char *buf = NULL;
+    size_t n = 0;
+    int rc;
+    mft__rd_opts o;
+    if (!d) return MFT_ERR_ARG;
+    mft__rd_reset(d, alloc_ctx);
+    if (!path) { snprintf(d->err_msg, sizeof d->err_msg, "path is NULL"); return MFT_ERR_ARG; }
+    if ((rc = mft__rd_opts_parse(d, ro, &o))) return rc;
+    if ((rc = mft__rd_slurp(d, path, &buf, &n, alloc_ctx))) return rc;
+    d->nfiles = 1;
+    rc = mft__rd_parse(d, buf ? buf : "", n, &o, alloc_ctx);
+    if (buf) MFT_FREE(buf, alloc_ctx);
+    return rc ? mft__rd_failed(d, rc) : MFT_OK;
 }
 
 MFT__DEF int mft_cal_load(mft_cal_data *d, const char *path, void *alloc_ctx)
 {
-    FILE *fp;
-    long sz;
-    char *buf;
-    size_t got;
-    int rc;
-    if (!d || !path) return MFT_ERR_ARG;
-    memset(d, 0, sizeof *d);
-    d->noise_sd = -1.0;
-    fp = fopen(path, "rb");
-    if (!fp) { snprintf(d->err_msg, sizeof d->err_msg, "cannot open %s", path); return MFT_ERR_ARG; }
-    if (fseek(fp, 0, SEEK_END) != 0 || (sz = ftell(fp)) < 0 || fseek(fp, 0, SEEK_SET) != 0) {
-        fclose(fp);
-        snprintf(d->err_msg, sizeof d->err_msg, "cannot read %s", path);
+    return mft_cal_load_ex(d, path, NULL, alloc_ctx);
+}
+
+/* merge the set-up of file b (index k) into a; 0 or an error on a */
+static int mft__rd_merge_keys(mft_cal_data *a, unsigned *aseen, const mft_cal_data *b, int k)
+{
+    int i;
+    char det[120];
+    for (i = 0; i < 9; ++i) {
+        int bset = b->key_line_[i] > 0, differ = 0;
+        if (!bset) continue;
+        if (!(*aseen & (1u << i))) {
+            *aseen |= 1u << i;
+            switch (i) {
+            case 0: a->structure = b->structure; break;
+            case 1: a->folds = b->folds; break;
+            case 2: a->modules = b->modules; break;
+            case 3: a->R = b->R; break;
+            case 4: a->l = b->l; break;
+            case 5: a->beta_deg = b->beta_deg; break;
+            case 6: a->control = b->control; break;
+            case 7: a->gravity = b->gravity; break;
+            default: a->noise_sd = b->noise_sd; break;
+            }
+            continue;
+        }
+        switch (i) {
+        case 0: differ = a->structure != b->structure; break;
+        case 1: differ = a->folds != b->folds; break;
+        case 2: differ = a->modules != b->modules; break;
+        case 3: differ = a->R != b->R; break;
+        case 4: differ = a->l != b->l; break;
+        case 5: differ = a->beta_deg != b->beta_deg; break;
+        case 6: differ = a->control != b->control; break;
+        case 7: differ = a->gravity != b->gravity; break;
+        default: differ = a->noise_sd != b->noise_sd; break;
+        }
+        if (differ) {
+            snprintf(det, sizeof det, "%s differs from an earlier file", mft__rd_keys[i]);
+            a->err_file = k;
+            return mft__rd_fail(a, b->key_line_[i], 0, "set-up key disagrees between files", det);
+        }
+    }
+    return MFT_OK;
+}
+
+MFT__DEF int mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *paths,
+                                const mft_cal_read_options *ro, void *alloc_ctx)
+{
+    mft_cal_data *part;
+    mft__rd_hash specs;
+    size_t nrow = 0, ntr = 0, nd = 0, off;
+    int k, c, rc = MFT_OK, nsp = 0;
+    unsigned aseen = 0;
+    double *dm;
+    int *im;
+    if (!d) return MFT_ERR_ARG;
+    mft__rd_reset(d, alloc_ctx);
+    if (nfiles < 1 || nfiles > 1000000 || !paths) {
+        snprintf(d->err_msg, sizeof d->err_msg, "nfiles must be in 1..1e6 and paths not NULL (nfiles %d)", nfiles);
         return MFT_ERR_ARG;
     }
-    buf = (char *)MFT_MALLOC((size_t)sz + 1, alloc_ctx);
-    if (!buf) { fclose(fp); return MFT_ERR_NOMEM; }
-    got = fread(buf, 1, (size_t)sz, fp);
-    fclose(fp);
-    rc = mft_cal_parse(d, buf, got, alloc_ctx);
-    MFT_FREE(buf, alloc_ctx);
-    return rc;
+    if (nfiles == 1) {
+        rc = mft_cal_load_ex(d, paths[0], ro, alloc_ctx);
+        if (rc) d->err_file = 0;
+        return rc;
+    }
+    part = (mft_cal_data *)MFT_MALLOC(sizeof(mft_cal_data) * (size_t)nfiles, alloc_ctx);
+    if (!part) { snprintf(d->err_msg, sizeof d->err_msg, "out of memory"); return MFT_ERR_NOMEM; }
+    memset(part, 0, sizeof(mft_cal_data) * (size_t)nfiles);
+    memset(&specs, 0, sizeof specs);
+    for (k = 0; k < nfiles; ++k) {
+        rc = mft_cal_load_ex(&part[k], paths[k], ro, alloc_ctx);
+        if (rc) {
+            d->err_line = part[k].err_line;
+            d->err_field = part[k].err_field;
+            memcpy(d->err_msg, part[k].err_msg, sizeof d->err_msg);
+            d->err_file = k;
+            break;
+        }
+    }
+    if (!rc) {
+        for (k = 0; k < nfiles && !rc; ++k) {
+            const mft_cal_data *b = &part[k];
+            rc = mft__rd_merge_keys(d, &aseen, b, k);
+            for (c = MFT_CAL_COL_T; c < MFT_CAL_COL_COUNT && !rc; ++c)
+                if (b->has[c] != part[0].has[c]) {
+                    char det[80];
+                    snprintf(det, sizeof det, "column %s %s", mft__rd_colnames[c],
+                             b->has[c] ? "is not in the first file" : "is missing (the first file has it)");
+                    d->err_file = k;
+                    rc = mft__rd_fail(d, b->header_line_, 0, "files hold different columns", det);
+                }
+            nrow += (size_t)b->n;
+            ntr += (size_t)b->ntrial;
+            if (nrow > 2147483000u) { d->err_file = k; rc = mft__rd_fail(d, 1, 0, "too many rows in all", NULL); }
+        }
+    }
+    if (rc) {
+        for (c = 0; c < nfiles; ++c) mft_cal_data_free(&part[c]);
+        MFT_FREE(part, alloc_ctx);
+        return mft__rd_failed(d, rc);
+    }
+    for (c = 0; c < MFT_CAL_COL_COUNT; ++c) {
+        for (k = 0; k < nfiles; ++k) d->has[c] |= part[k].has[c];
+        d->unit_factor[c] = part[0].unit_factor[c];
+        memcpy(d->colname[c], part[0].colname[c], sizeof d->colname[0]);
+    }
+    d->has[MFT_CAL_COL_SPECIMEN] = 1;
+    d->has[MFT_CAL_COL_TRIAL] = 1;
+    for (c = 0; c < MFT_CAL_COL_COUNT; ++c)
+        if (d->has[c]) nd += nrow;
+    /* specimen ids: column or key of the file, else its number 1..nfiles */
+    dm = (double *)MFT_MALLOC(sizeof(double) * (nd ? nd : 1), alloc_ctx);
+    im = (int *)MFT_MALLOC(sizeof(int) * (3 * ntr + 1 + ntr), alloc_ctx);
+    if (!dm || !im) {
+        if (dm) MFT_FREE(dm, alloc_ctx);
+        if (im) MFT_FREE(im, alloc_ctx);
+        for (k = 0; k < nfiles; ++k) mft_cal_data_free(&part[k]);
+        MFT_FREE(part, alloc_ctx);
+        snprintf(d->err_msg, sizeof d->err_msg, "out of memory");
+        return mft__rd_failed(d, MFT_ERR_NOMEM);
+    }
+    d->ntrial = (int)ntr;
+    d->n = (int)nrow;
+    d->trial_start = im;
+    d->trial_id = im + ntr + 1;
+    d->trial_spec = im + 2 * ntr + 1;
+    d->spec_id = im + 3 * ntr + 1;
+    off = 0;
+    for (c = 0; c < MFT_CAL_COL_COUNT; ++c) {
+        d->col[c] = NULL;
+        if (d->has[c]) { d->col[c] = dm + off; off += nrow; }
+    }
+    {
+        size_t row = 0, tr = 0;
+        for (k = 0; k < nfiles && !rc; ++k) {
+            const mft_cal_data *b = &part[k];
+            int t, r;
+            for (t = 0; t < b->ntrial && !rc; ++t) {
+                int sid = b->spec_source == MFT_CAL_SPEC_NONE ? k + 1 : b->spec_id[b->trial_spec[t]];
+                int si = mft__rd_hash_find(&specs, sid);
+                if (si < 0) {
+                    si = nsp;
+                    if ((rc = mft__rd_hash_put(&specs, sid, si, alloc_ctx))) break;
+                    d->spec_id[nsp++] = sid;
+                }
+                d->trial_start[tr] = (int)row + b->trial_start[t];
+                d->trial_id[tr] = b->trial_id[t];
+                d->trial_spec[tr] = si;
+                for (r = b->trial_start[t]; r < b->trial_start[t + 1]; ++r) {
+                    d->col[MFT_CAL_COL_TRIAL][row + (size_t)r] = b->trial_id[t];
+                    d->col[MFT_CAL_COL_SPECIMEN][row + (size_t)r] = sid;
+                }
+                ++tr;
+            }
+            for (c = MFT_CAL_COL_T; c < MFT_CAL_COL_COUNT; ++c)
+                if (d->has[c]) memcpy(d->col[c] + row, b->col[c], sizeof(double) * (size_t)b->n);
+            row += (size_t)b->n;
+            if (b->sep != ',') d->sep = b->sep;
+            d->decimal_comma |= b->decimal_comma;
+            d->nignored += b->nignored;
+            {
+                int j;
+                for (j = 0; j < b->nignored && j < MFT_CAL_MAX_IGNORED; ++j) {
+                    int at = d->nignored - b->nignored + j;
+                    if (at < MFT_CAL_MAX_IGNORED) memcpy(d->ignored[at], b->ignored[j], sizeof d->ignored[0]);
+                }
+            }
+        }
+        d->trial_start[ntr] = (int)nrow;
+    }
+    d->nspec = nsp;
+    d->mem_d = dm;
+    d->mem_i = im;
+    d->nfiles = nfiles;
+    d->spec_source = MFT_CAL_SPEC_FILE;
+    for (k = 0; k < nfiles; ++k) mft_cal_data_free(&part[k]);
+    MFT_FREE(part, alloc_ctx);
+    if (specs.kv) MFT_FREE(specs.kv, alloc_ctx);
+    if (rc) { snprintf(d->err_msg, sizeof d->err_msg, "out of memory"); return mft__rd_failed(d, rc); }
+    return MFT_OK;
 }
 
 /* ---- >>calibration-cft : the Circular Folded Tube forward model --------- */
