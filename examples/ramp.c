@@ -6,8 +6,9 @@
  *
  * The default structure (mft_config_default() = Table S1: N = 6 modules,
  * R = 2 mm, l = 3.6 mm, beta = 60 deg, H = pi R, connectors SPC, TPC, SPC,
- * TPC, SPC) is loaded from F = 0 to F (default 1.6 N, the terminal force of
- * S9) in N steps (default 32). The program prints one row per step, finds
+ * TPC, SPC) is loaded from F = 0 to F in N steps (default 32). F defaults
+ * to 1.6 N, the terminal force of S9, raised to 1.4 times the snap force
+ * derived by hand when that is higher, so that the ramp passes the snap. The program prints one row per step, finds
  * where the circular folds snap open and compares it with the snap force
  * derived by hand from the fold law, and writes into DIR (default out/):
  *   ramp.csv           the history (mft_history_write_csv)
@@ -117,7 +118,8 @@ static int usage(FILE *f, int rc)
     fprintf(f, "usage: ramp [--steps N] [--force F] [--out DIR] [--quiet] [--help]\n"
                "  quasi-static axial force ramp 0 -> F on the Table S1 semi-bistable MFT\n"
                "  --steps N   load steps after the reference state (default 32, 1..4000)\n"
-               "  --force F   terminal axial end force in N (default 1.6, the S9 value)\n"
+               "  --force F   terminal axial end force in N (default 1.6, the S9 value,\n"
+               "              or 1.4 x the hand-derived snap force if that is higher)\n"
                "  --out DIR   output directory, created if missing (default out)\n"
                "  --quiet     no progress line on stderr\n");
     return rc;
@@ -132,7 +134,7 @@ int main(int argc, char **argv)
     ex_progress prog;
     char msg[256], path[1024], lab[MAXBITS / 4 + 2];
     const char *out = "out", *tags[4];
-    double Fend = 1.6, F_hand, fl1, gam_hand, gam_mean = 0.0;
+    double Fend = 0.0, F_hand, fl1, gam_hand, gam_mean = 0.0;
     int steps = 32, quiet = 0, i, j, st, snap = -1, snap_end = -1, rc = 0, sel[4], nsel = 0, bits[MAXBITS];
 
     for (i = 1; i < argc; ++i) {
@@ -161,6 +163,15 @@ int main(int argc, char **argv)
            mft_version(), M.N, M.R, M.l, M.beta * 180.0 / MSVG_PI, M.H);
     printf("  circular fold law k = [%g, %g, %g] N/mm^2, breakpoints [%g, %g] mm; helical k = %g N/mm^2\n", M.circ[0].k[0],
            M.circ[0].k[1], M.circ[0].k[2], M.circ[0].brk[0], M.circ[0].brk[1], M.helic[0].k[0]);
+
+    /* by hand: under an axial end force every connector strip carries a
+     * uniform opening gamma with F = f(gamma) H (SPC: one pair of length H,
+     * TPC: pairs of length H1 + H2 = H). The closed branch ends at the first
+     * breakpoint l1, so the snap force is f(l1) H */
+    fl1 = mft_law_force(&M.circ[0], M.circ[0].brk[0]);
+    F_hand = fl1 * M.H;
+    if (Fend == 0.0) Fend = 1.4 * F_hand > 1.6 ? ceil(14.0 * F_hand) / 10.0 : 1.6;
+    printf("  ramp: F = 0 -> %g N in %d steps\n", Fend, steps);
 
     /* 2. the ramp: force control, stability of every step */
     st = mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, steps + 1);
@@ -200,13 +211,8 @@ int main(int argc, char **argv)
                r->iterations, i == snap ? "  <- snap" : "");
     }
 
-    /* 4. by hand: under an axial end force every connector strip carries a
-     * uniform opening gamma with F = f(gamma) H (SPC: one pair of length H,
-     * TPC: pairs of length H1 + H2 = H). The closed branch ends at the first
-     * breakpoint l1, so the snap force is f(l1) H; on the open branch
-     * gamma = l2 + (F/H - f(l2)) / k3. */
-    fl1 = mft_law_force(&M.circ[0], M.circ[0].brk[0]);
-    F_hand = fl1 * M.H;
+    /* 4. against the hand values: the snap force above, and on the open
+     * branch gamma = l2 + (F/H - f(l2)) / k3 */
     gam_hand = M.circ[0].brk[1] + (Fend / M.H - M.circ[0].fb[1]) / M.circ[0].k[2];
     for (j = 0; j + 1 < M.N; ++j) gam_mean += h.rec[h.count - 1].x[3 * M.N + j] / (M.N - 1);
     printf("\nsummary\n");
