@@ -974,7 +974,8 @@ static inline int msvg_mft_cylinder(msvg_plot *p, const mft_model *M, const doub
     }
     msvg_mft_end_point(M, X, P);
     msvg_scene_project(&S, P[0], P[1], &u0, &v0, &d);
-    /* on the far side of the tube (depth < 0 from the axis): an open marker */
+    d -= P[0] * S.sy * S.cp; /* depth relative to the tube axis at the same z */
+    /* on the far side of the tube: an open marker */
     msvg_point(p, u0, v0, msvg_mark(d < 0.0 ? MSVG_MARK_CIRCLE : MSVG_MARK_DOT, "black", 4.0));
     msvg_label(p, u0, v0, 6, -5, 11, "start", "black", d < 0.0 ? "P (far side)" : "P");
     free(S.p);
