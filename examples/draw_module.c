@@ -190,7 +190,7 @@ static int write_connectors_svg(const char *path)
     msvg g;
     msvg_plot leg;
     int ok;
-    if (!msvg_open(&g, path, 1200, 640)) return 0;
+    if (!msvg_open(&g, path, 1250, 640)) return 0;
     msvg_title(&g, "Circular-crease connectors between module k (upstream, left) and module n (downstream)",
                "H = 2&#960;R. Dashed: reference. Filled: equilibrium at a prescribed end displacement of 0.5 mm, "
                "displacements drawn &#215;3; the numbers below are unscaled");
