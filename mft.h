@@ -14,7 +14,9 @@
  *       #define MFT_IMPLEMENTATION
  *       #include "mft.h"
  *   Everywhere else just #include "mft.h". Link with -lm (and -llapacke
- *   when MFT_USE_LAPACKE is defined).
+ *   when MFT_USE_LAPACKE is defined). Installed (make install): the flags
+ *   come from `pkg-config --cflags --libs mft` (or mft-lapacke), and CMake's
+ *   find_package(mft) / add_subdirectory give the target mft::mft.
  *
  * OPTIONS (define before including the implementation)
  *   MFT_STATIC          make every function static (private to one file)
