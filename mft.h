@@ -162,7 +162,12 @@ MFTDEF void mft_strip_phase_fractions(const mft_law *law, double wa, double wb, 
  *   x[n-1]               end-displacement multiplier (only under
  *                        MFT_CONTROL_DISP; reaction force = -x[n-1])
  * ==================================================================== */
-#define MFT_MAX_MODULES 32
+/* Largest N of the fixed-size arrays in mft_config / mft_model (override with
+ * -DMFT_MAX_MODULES=...; the solvers themselves size everything from the
+ * model: a ramp of a few thousand modules needs only this raised). */
+#ifndef MFT_MAX_MODULES
+#define MFT_MAX_MODULES 128
+#endif
 #define MFT_NODES 7 /* A B C D E F G, SI S5.A */
 
 enum { MFT_CON_DEFAULT = 0, MFT_CON_SPC = 1, MFT_CON_TPC = 2 };
@@ -296,8 +301,13 @@ enum {
     MFT_SOLVER_LU = 0,          /* built-in Newton, partial-pivot LU (default)  */
     MFT_SOLVER_GN_CHOLESKY = 1, /* built-in Gauss-Newton, normal equations + Cholesky */
     MFT_SOLVER_LAPACK_LU = 2,   /* LAPACKE_dgesv (MFT_USE_LAPACKE)              */
-    MFT_SOLVER_LAPACK_CHOL = 3  /* LAPACKE_dposv on the normal equations        */
+    MFT_SOLVER_LAPACK_CHOL = 3, /* LAPACKE_dposv on the normal equations        */
+    MFT_SOLVER_STRUCTURED = 4,  /* built-in structured (block-tridiagonal band) LU, O(N) */
+    MFT_SOLVER_DENSE_LU = 5     /* built-in dense partial-pivot LU at every N   */
 };
+/* MFT_SOLVER_LU picks the structured LU from MFT_STRUCTURED_MIN_N modules up
+ * and the dense LU below (same answers to rounding, docs/MODEL.md
+ * "structured solve"). */
 typedef struct mft_newton_opts {
     int    solver;      /* MFT_SOLVER_*; default MFT_SOLVER_LU                    */
     int    max_iter;    /* default 60                                             */
@@ -317,12 +327,28 @@ typedef struct mft_solve_info {
     double res_norm, step_norm;
 } mft_solve_info;
 MFTDEF mft_newton_opts mft_newton_opts_default(void);
-/* Bytes of workspace mft_newton needs for nx unknowns. */
+/* Bytes of workspace mft_newton needs for any model of at most nx unknowns:
+ * every solver up to MFT_DENSE_WS_MAX_N (64) modules, the structured path
+ * above (a dense solve there allocates its own workspace). */
 MFTDEF size_t mft_newton_workspace_size(int nx);
+/* Bytes for one solver choice (MFT_SOLVER_*) only. */
+MFTDEF size_t mft_newton_workspace_size_solver(int nx, int solver);
 /* Solve r(x) = 0 in place. work: mft_newton_workspace_size(nx) bytes, or NULL
  * to allocate with MFT_MALLOC (ctx = NULL). Returns info->status. */
 MFTDEF int mft_newton(const mft_model *model, const mft_load *load, double *x,
                       const mft_newton_opts *opts, mft_solve_info *info, void *work);
+/* Solve J(x) dx = rhs with the Jacobian of mft_residual at x through the
+ * given back end (MFT_SOLVER_*; LU = automatic choice, the normal-equation
+ * solvers return the least-squares step). Returns MFT_OK, MFT_ERR_SINGULAR,
+ * MFT_ERR_ARG, MFT_ERR_NOMEM or MFT_ERR_UNSUPPORTED. */
+MFTDEF int mft_jacobian_solve(const mft_model *model, const mft_load *load, const double *x, int solver,
+                              const double *rhs, double *dx);
+/* Bordered system [J c; d^T e] [dx; ds] = [rhs; g] (an arc-length step), by
+ * block elimination over one factorization of J (so J itself must be
+ * regular; c = d = NULL is mft_jacobian_solve). */
+MFTDEF int mft_jacobian_solve_bordered(const mft_model *model, const mft_load *load, const double *x, int solver,
+                                       const double *rhs, const double *c, const double *d, double e, double g,
+                                       double *dx, double *ds);
 /* Dense kernels (row-major). Return MFT_OK or MFT_ERR_SINGULAR. */
 MFTDEF int mft_lu_solve(int n, double *A, double *b, int *piv);
 MFTDEF int mft_cholesky_solve(int n, double *A, double *b);
@@ -600,7 +626,7 @@ MFTDEF int mft_sweep_seed(const mft_model *model, unsigned long long code, doubl
  * stable), 1 (x converged but unstable), or a negative code. */
 MFTDEF int mft_relax_stable(const mft_model *model, const mft_load *load, double *x,
                             const mft_sweep_opts *opts, mft_stability_info *si, int *rescued);
-/* All 2^n combinations (n = 2N-1 <= 24): seed, relax, keep the stable ones,
+/* All 2^n combinations (n = 2N-1 <= 30, N <= 15): seed, relax, keep the stable ones,
  * merge duplicates. states: caller array of cap entries; combo_state
  * (2^n, may be NULL) receives the kept state index of each combination or -1.
  * Returns the number of stable states (>= 0) or a negative code
@@ -1172,6 +1198,8 @@ MFT__DEF void mft_strip_phase_fractions(const mft_law *law, double wa, double wb
 }
 
 /* >>model */
+#define MFT__STR_(x) #x
+#define MFT__XSTR(x) MFT__STR_(x)
 #define MFT__IU(m) (3 * (m))
 #define MFT__IP1(m) (3 * (m) + 1)
 #define MFT__IP2(m) (3 * (m) + 2)
@@ -1225,7 +1253,7 @@ MFT__DEF int mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size
         return MFT_ERR_NONFINITE;
     }
     if (c.n_modules < 1 || c.n_modules > MFT_MAX_MODULES) {
-        mft__msg(msg, msg_len, "config.n_modules must be in 1..MFT_MAX_MODULES (32)");
+        mft__msg(msg, msg_len, "config.n_modules must be in 1..MFT_MAX_MODULES (" MFT__XSTR(MFT_MAX_MODULES) ")");
         return MFT_ERR_ARG;
     }
     if (c.R <= 0.0 || c.l <= 0.0) { mft__msg(msg, msg_len, "config.R and config.l must be > 0"); return MFT_ERR_GEOMETRY; }
@@ -1671,9 +1699,24 @@ static void mft__end_factor(const mft_model *M, const double *q, mft__factor *f)
 static void mft__chain_end(const mft_model *M, const double *q, double P[2], double *gz, double *gs,
                            double *Hs, int ld, double cz, double cs)
 {
-    mft__factor fac[MFT_MAX_MODULES];
-    double pre[MFT_MAX_MODULES][9], suf[MFT_MAX_MODULES][3];
+    /* up to 64 factors on the stack, more from the heap (a chain of
+     * thousands of modules would overflow the stack) */
+    mft__factor fac_s[64], *fac = fac_s;
+    double pre_s[64][9], suf_s[64][3], (*pre)[9] = pre_s, (*suf)[3] = suf_s;
+    void *heap = NULL;
     int K = M->N, i, jj, a, b, r;
+    if (K > 64) {
+        heap = MFT_MALLOC((sizeof(mft__factor) + 12 * sizeof(double)) * (size_t)K, NULL);
+        if (!heap) {
+            P[0] = P[1] = HUGE_VAL - HUGE_VAL; /* NaN: the residual reports MFT_ERR_NONFINITE */
+            if (gz) memset(gz, 0, sizeof(double) * (size_t)M->nq);
+            if (gs) memset(gs, 0, sizeof(double) * (size_t)M->nq);
+            return;
+        }
+        pre = (double (*)[9])heap;
+        suf = (double (*)[3])(void *)((double *)heap + 9 * (size_t)K);
+        fac = (mft__factor *)(void *)((double *)heap + 12 * (size_t)K);
+    }
     for (i = 0; i + 1 < K; ++i) mft__chain_factor(M, q, i, &fac[i]);
     mft__end_factor(M, q, &fac[K - 1]);
     memset(pre[0], 0, sizeof pre[0]);
@@ -1725,6 +1768,7 @@ static void mft__chain_end(const mft_model *M, const double *q, double P[2], dou
             }
         }
     }
+    if (heap) MFT_FREE(heap, NULL);
 }
 
 /* End slope: SPC interfaces carry phi1 of their upstream module (Eq. 22),
@@ -1783,19 +1827,28 @@ MFT__DEF void mft_global_nodes(const mft_model *M, const double *q, double *X)
 }
 
 /* >>assembly */
+/* Where a Jacobian goes: a dense row-major matrix (H, ld), the structured
+ * band of the block-tridiagonal system (B with layout L, docs/MODEL.md
+ * "structured solve"), or nowhere (both NULL). */
+struct mft__blay;
+typedef struct mft__jsink {
+    double           *H;
+    int               ld;
+    struct mft__blay *L;
+    double           *B;
+} mft__jsink;
+static void mft__badd(struct mft__blay *L, double *B, int pi, int pk, double v);
+static const int *mft__blay_perm(const struct mft__blay *L);
+static int mft__jon(const mft__jsink *s) { return s && (s->H || s->B); }
+static void mft__jadd(const mft__jsink *s, int i, int k, double v)
+{
+    if (s->B) { const int *p = mft__blay_perm(s->L); mft__badd(s->L, s->B, p[i], p[k], v); }
+    else s->H[(size_t)i * (size_t)s->ld + (size_t)k] += v;
+}
 static void mft__acc_g(double *g, const mft__sc *s, double c)
 {
     int i;
     for (i = 0; i < s->n; ++i) g[s->idx[i]] += c * s->g[i];
-}
-static void mft__acc_h2(double *H, int ld, const mft__sc *s, double c)
-{
-    int i, k, n = s->n;
-    for (i = 0; i < n; ++i) {
-        double *row = H + (size_t)s->idx[i] * (size_t)ld;
-        const double *hi = s->h[i];
-        for (k = 0; k < n; ++k) row[s->idx[k]] += c * hi[k];
-    }
 }
 static void mft__acc_hh(double *H, int ld, const mft__sc *a, const mft__sc *b, double c)
 {
@@ -1803,28 +1856,53 @@ static void mft__acc_hh(double *H, int ld, const mft__sc *a, const mft__sc *b, d
     for (i = 0; i < a->n; ++i)
         for (k = 0; k < b->n; ++k) H[a->idx[i] * ld + b->idx[k]] += c * a->g[i] * b->g[k];
 }
+static void mft__jacc_h2(const mft__jsink *J, const mft__sc *s, double c)
+{
+    int i, k, n = s->n;
+    if (J->B) {
+        for (i = 0; i < n; ++i)
+            for (k = 0; k < n; ++k) mft__jadd(J, s->idx[i], s->idx[k], c * s->h[i][k]);
+        return;
+    }
+    for (i = 0; i < n; ++i) {
+        double *row = J->H + (size_t)s->idx[i] * (size_t)J->ld;
+        const double *hi = s->h[i];
+        for (k = 0; k < n; ++k) row[s->idx[k]] += c * hi[k];
+    }
+}
+static void mft__jacc_hh(const mft__jsink *J, const mft__sc *a, const mft__sc *b, double c)
+{
+    int i, k;
+    if (J->B) {
+        for (i = 0; i < a->n; ++i)
+            for (k = 0; k < b->n; ++k) mft__jadd(J, a->idx[i], b->idx[k], c * a->g[i] * b->g[k]);
+        return;
+    }
+    for (i = 0; i < a->n; ++i)
+        for (k = 0; k < b->n; ++k) J->H[a->idx[i] * J->ld + b->idx[k]] += c * a->g[i] * b->g[k];
+}
 
 /* Strip energy through its end elongations, chain rule into g and H. */
 static double mft__acc_strip(const mft_law *law, double L, const mft__sc *wa, const mft__sc *wb,
-                             double *g, double *H, int ld)
+                             double *g, const mft__jsink *H)
 {
     double e, gg[2], hh[3];
     e = mft_strip_energy(law, L, wa->v, wb->v, gg, hh);
     if (g) { mft__acc_g(g, wa, gg[0]); mft__acc_g(g, wb, gg[1]); }
-    if (H) {
-        mft__acc_hh(H, ld, wa, wa, hh[0]);
-        mft__acc_hh(H, ld, wa, wb, hh[1]);
-        mft__acc_hh(H, ld, wb, wa, hh[1]);
-        mft__acc_hh(H, ld, wb, wb, hh[2]);
-        mft__acc_h2(H, ld, wa, gg[0]);
-        mft__acc_h2(H, ld, wb, gg[1]);
+    if (mft__jon(H)) {
+        mft__jacc_hh(H, wa, wa, hh[0]);
+        mft__jacc_hh(H, wa, wb, hh[1]);
+        mft__jacc_hh(H, wb, wa, hh[1]);
+        mft__jacc_hh(H, wb, wb, hh[2]);
+        mft__jacc_h2(H, wa, gg[0]);
+        mft__jacc_h2(H, wb, gg[1]);
     }
     return e;
 }
 
 /* Internal energy: helical and connector parts, gradient and Hessian
  * accumulated (g, H may be NULL). */
-static void mft__internal(const mft_model *M, const double *q, double *g, double *H, int ld,
+static void mft__internal(const mft_model *M, const double *q, double *g, const mft__jsink *H,
                           double *eh, double *ec)
 {
     int m, j, p;
@@ -1833,13 +1911,13 @@ static void mft__internal(const mft_model *M, const double *q, double *g, double
         mft__sc w0, wa;
         mft__module_w(M, q, m, 0, &w0);
         mft__module_w(M, q, m, 1, &wa);
-        *eh += mft__acc_strip(&M->helic[m], M->a, &w0, &wa, g, H, ld);
+        *eh += mft__acc_strip(&M->helic[m], M->a, &w0, &wa, g, H);
     }
     for (j = 0; j + 1 < M->N; ++j) {
         mft__sc wa[2], wb[2];
         double L[2];
         int np = mft__connector_pairs(M, q, j, wa, wb, L);
-        for (p = 0; p < np; ++p) *ec += mft__acc_strip(&M->circ[j], L[p], &wa[p], &wb[p], g, H, ld);
+        for (p = 0; p < np; ++p) *ec += mft__acc_strip(&M->circ[j], L[p], &wa[p], &wb[p], g, H);
     }
 }
 
@@ -1863,9 +1941,11 @@ MFT__DEF double mft_potential(const mft_model *M, const mft_load *load, const do
                               double *Hs)
 {
     double eh, ec, W;
+    mft__jsink hs;
+    hs.H = Hs; hs.ld = M->nq; hs.L = NULL; hs.B = NULL;
     if (g) memset(g, 0, sizeof(double) * (size_t)M->nq);
     if (Hs) memset(Hs, 0, sizeof(double) * (size_t)M->nq * (size_t)M->nq);
-    mft__internal(M, q, g, Hs, M->nq, &eh, &ec);
+    mft__internal(M, q, g, &hs, &eh, &ec);
     W = mft__external(M, load, q, g, Hs, M->nq);
     return eh + ec - W;
 }
@@ -1884,7 +1964,7 @@ MFT__DEF void mft_energies_eval(const mft_model *M, const mft_load *load, const 
 {
     int k;
     double eh, ec;
-    mft__internal(M, x, NULL, NULL, 0, &eh, &ec);
+    mft__internal(M, x, NULL, NULL, &eh, &ec);
     e->helical = eh;
     e->connector = ec;
     e->contact = 0.0;
@@ -1898,30 +1978,212 @@ MFT__DEF void mft_energies_eval(const mft_model *M, const mft_load *load, const 
     e->total = e->helical + e->connector + e->external;
 }
 
-MFT__DEF int mft_residual(const mft_model *M, const mft_load *load, const double *x, double *r, double *J)
+/* ---- structured layout (docs/MODEL.md "structured solve") -------------
+ * The unknowns are reordered module by module into blocks
+ *   block m = [nu (m = 0, DISP only)] u_m phi1_m phi2_m [gamma_m] mu_2m mu_2m+1
+ *             lam_2m lam_2m+1 [lamc_m]  S_m(2) T_m(2)
+ * where S_m, T_m are auxiliary unknowns of the end-load coupling: with
+ * w_{i,a} = dP/dq_a through chain factor i and u_{i,a} its left generator,
+ * the cross Hessian of c.P between factors i < k is u_{i,a}.w_{k,b}, and
+ *   S_i = S_{i+1} + sum_b w_{i,b} dx_b,   T_i = T_{i-1} + sum_b u_{i,b} dx_b
+ * (S_N = 0, T_-1 = [dnu, 0]) turn the whole-chain coupling into terms between
+ * neighbouring blocks. Every entry then lies within kl = ku = (largest pair of
+ * neighbouring blocks) - 1 of the diagonal: a band LU with partial pivoting
+ * solves it in O(N). */
+typedef struct mft__blay {
+    int          nx, ne, kl, ku, W, K, disp, nupos, bad;
+    int         *perm;  /* (nx) unknown -> position in the extended system   */
+    int         *aux;   /* (K) position of S_i; T_i follows at aux[i] + 2    */
+    mft__factor *fac;   /* (K) chain factors at the current point            */
+    double      *pre, *suf, *binv, *wv, *uv, *gt; /* K*9, K*3, K*4, K*8, K*8, nq */
+} mft__blay;
+
+static const int *mft__blay_perm(const mft__blay *L) { return L->perm; }
+static void mft__badd(mft__blay *L, double *B, int pi, int pk, double v)
+{
+    int d = pk - pi;
+    if (d < -L->kl || d > L->ku) { L->bad = 1; return; }
+    B[(size_t)pi * (size_t)L->W + (size_t)(d + L->kl)] += v;
+}
+
+/* Modules and the size of the extended system from nx alone: nx = 9N - 2
+ * (force control) or 9N - 1 (displacement control). */
+static int mft__blay_dims(int nx, int *N, int *disp, int *ne, int *kl)
+{
+    int n = (nx + 2) / 9, d = (nx + 2) % 9, b0, b1, bl;
+    if (n < 1 || d > 1) return MFT_ERR_ARG;
+    *N = n; *disp = d;
+    *ne = nx + 4 * n;
+    b0 = (n > 1 ? 13 : 11) + d;
+    b1 = n > 2 ? 13 : 11;
+    bl = n > 1 ? b0 + b1 : b0;
+    *kl = bl - 1;
+    return MFT_OK;
+}
+
+static size_t mft__blay_bytes(int nx)
+{
+    int N, d, ne, kl;
+    if (mft__blay_dims(nx, &N, &d, &ne, &kl) != MFT_OK) return 0;
+    return sizeof(mft__factor) * (size_t)N + sizeof(double) * ((size_t)N * 32 + (size_t)(4 * N)) +
+           sizeof(int) * ((size_t)nx + (size_t)N) + 16;
+}
+
+/* Lay out the extended system of model M in mem (mft__blay_bytes(nx)). */
+static int mft__blay_init(mft__blay *L, const mft_model *M, int control, void *mem)
+{
+    int N = M->N, nq = M->nq, nmu = M->nmu, m, pos = 0, d, ne, kl, n2;
+    char *p = (char *)mem;
+    L->nx = mft_model_nx(M, control);
+    if (mft__blay_dims(L->nx, &n2, &d, &ne, &kl) != MFT_OK || n2 != N) return MFT_ERR_ARG;
+    L->K = N; L->disp = d; L->ne = ne; L->kl = L->ku = kl; L->W = 2 * kl + kl + 1; L->bad = 0;
+    L->fac = (mft__factor *)(void *)p; p += sizeof(mft__factor) * (size_t)N;
+    L->pre = (double *)(void *)p; L->suf = L->pre + 9 * N; L->binv = L->suf + 3 * N;
+    L->wv = L->binv + 4 * N; L->uv = L->wv + 8 * N; L->gt = L->uv + 8 * N;
+    p += sizeof(double) * ((size_t)N * 32 + (size_t)(4 * N));
+    L->perm = (int *)(void *)p; L->aux = L->perm + L->nx;
+    L->nupos = -1;
+    for (m = 0; m < N; ++m) {
+        if (m == 0 && d) { L->nupos = pos; L->perm[L->nx - 1] = pos++; }
+        L->perm[MFT__IU(m)] = pos++; L->perm[MFT__IP1(m)] = pos++; L->perm[MFT__IP2(m)] = pos++;
+        if (m + 1 < N) L->perm[MFT__IG(M, m)] = pos++;
+        L->perm[nq + 2 * m] = pos++; L->perm[nq + 2 * m + 1] = pos++;
+        L->perm[nq + nmu + 2 * m] = pos++; L->perm[nq + nmu + 2 * m + 1] = pos++;
+        if (m + 1 < N) L->perm[nq + nmu + 2 * N + m] = pos++;
+        L->aux[m] = pos; pos += 4;
+    }
+    return pos == ne ? MFT_OK : MFT_ERR_ARG;
+}
+
+/* External work and the end-displacement constraint on the structured path:
+ * r gets c.dP (c = [-Fz + nu, -Fs]) - M dtheta and, under DISP, the
+ * constraint row; B (if not NULL) gets the within-factor Hessian, the S/T
+ * couplings and the auxiliary rows. O(N). */
+static void mft__external_band(const mft_model *M, const mft_load *ld_, const double *x, double *r,
+                               mft__blay *L, double *B)
+{
+    int K = M->N, i, a, b, l, disp = L->disp, nx = L->nx;
+    double Fz = ld_ ? ld_->Fz : 0.0, Fs = ld_ ? ld_->Fs : 0.0, Mo = ld_ ? ld_->M : 0.0;
+    double nu = disp ? x[nx - 1] : 0.0, cz, cs, P[2], Pf[9];
+    mft__factor *fac = L->fac;
+    double *pre = L->pre, *suf = L->suf;
+    if (!disp && Fz == 0.0 && Fs == 0.0 && Mo == 0.0) {
+        if (B)
+            for (i = 0; i < K; ++i)
+                for (l = 0; l < 4; ++l) mft__badd(L, B, L->aux[i] + l, L->aux[i] + l, 1.0);
+        return;
+    }
+    cz = -Fz + nu; cs = -Fs;
+    for (i = 0; i + 1 < K; ++i) mft__chain_factor(M, x, i, &fac[i]);
+    mft__end_factor(M, x, &fac[K - 1]);
+    memset(pre, 0, sizeof(double) * 9);
+    pre[0] = pre[4] = pre[8] = 1.0;
+    for (i = 1; i < K; ++i) mft__mat3_mul(pre + 9 * (i - 1), fac[i - 1].F, pre + 9 * i);
+    suf[3 * (K - 1)] = 0.0; suf[3 * (K - 1) + 1] = 0.0; suf[3 * (K - 1) + 2] = 1.0;
+    for (i = K - 2; i >= 0; --i)
+        for (l = 0; l < 3; ++l)
+            suf[3 * i + l] = fac[i + 1].F[3 * l] * suf[3 * (i + 1)] + fac[i + 1].F[3 * l + 1] * suf[3 * (i + 1) + 1] +
+                             fac[i + 1].F[3 * l + 2] * suf[3 * (i + 1) + 2];
+    mft__mat3_mul(pre + 9 * (K - 1), fac[K - 1].F, Pf);
+    P[0] = Pf[2]; P[1] = Pf[5];
+    /* inverse of the linear part of pre_{i+1} (the frame after factor i) */
+    for (i = 0; i + 1 < K; ++i) {
+        const double *T = pre + 9 * (i + 1);
+        double det = T[0] * T[4] - T[1] * T[3], *bi = L->binv + 4 * i;
+        bi[0] = T[4] / det; bi[1] = -T[1] / det; bi[2] = -T[3] / det; bi[3] = T[0] / det;
+    }
+    for (i = 0; i < K; ++i) {
+        const double *sf = suf + 3 * i;
+        for (a = 0; a < fac[i].nv; ++a) {
+            double A[9], *w = L->wv + 8 * i + 2 * a, *u = L->uv + 8 * i + 2 * a;
+            mft__mat3_mul(pre + 9 * i, fac[i].dF[a], A);
+            w[0] = A[0] * sf[0] + A[1] * sf[1] + A[2] * sf[2];
+            w[1] = A[3] * sf[0] + A[4] * sf[1] + A[5] * sf[2];
+            if (i + 1 < K) {
+                /* u = (X binv)^T c, X = 2x2 linear part of pre_i dF_a */
+                const double *bi = L->binv + 4 * i;
+                double Y0 = A[0] * bi[0] + A[1] * bi[2], Y1 = A[0] * bi[1] + A[1] * bi[3];
+                double Y2 = A[3] * bi[0] + A[4] * bi[2], Y3 = A[3] * bi[1] + A[4] * bi[3];
+                u[0] = cz * Y0 + cs * Y2;
+                u[1] = cz * Y1 + cs * Y3;
+            } else u[0] = u[1] = 0.0;
+            r[fac[i].idx[a]] += cz * w[0] + cs * w[1];
+        }
+    }
+    if (Mo != 0.0) {
+        (void)mft__end_slope(M, x, L->gt);
+        for (i = 0; i < M->nq; ++i) r[i] -= Mo * L->gt[i];
+    }
+    if (disp) {
+        double P0[2];
+        mft__end_ref(M, P0);
+        r[nx - 1] = P[0] - P0[0] - ld_->uz;
+    }
+    if (!B) return;
+    for (i = 0; i < K; ++i) {
+        const double *sf = suf + 3 * i;
+        int si = L->aux[i], ti = L->aux[i] + 2;
+        for (a = 0; a < fac[i].nv; ++a) {
+            const double *wa = L->wv + 8 * i + 2 * a, *ua = L->uv + 8 * i + 2 * a;
+            int pa = L->perm[fac[i].idx[a]];
+            for (b = 0; b < fac[i].nv; ++b) {
+                const double *wb = L->wv + 8 * i + 2 * b, *ub = L->uv + 8 * i + 2 * b;
+                double Bm[9], v0, v1;
+                mft__mat3_mul(pre + 9 * i, fac[i].d2F[a][b], Bm);
+                v0 = Bm[0] * sf[0] + Bm[1] * sf[1] + Bm[2] * sf[2];
+                v1 = Bm[3] * sf[0] + Bm[4] * sf[1] + Bm[5] * sf[2];
+                mft__badd(L, B, pa, L->perm[fac[i].idx[b]],
+                          cz * v0 + cs * v1 - (wa[0] * ub[0] + wa[1] * ub[1] + ua[0] * wb[0] + ua[1] * wb[1]));
+            }
+            for (l = 0; l < 2; ++l) {
+                mft__badd(L, B, pa, si + l, ua[l]);
+                mft__badd(L, B, pa, ti + l, wa[l]);
+                mft__badd(L, B, si + l, pa, -wa[l]);
+                mft__badd(L, B, ti + l, pa, -ua[l]);
+            }
+        }
+        for (l = 0; l < 2; ++l) {
+            mft__badd(L, B, si + l, si + l, 1.0);
+            mft__badd(L, B, ti + l, ti + l, 1.0);
+            if (i + 1 < K) mft__badd(L, B, si + l, L->aux[i + 1] + l, -1.0);
+            if (i > 0) mft__badd(L, B, ti + l, L->aux[i - 1] + 2 + l, -1.0);
+        }
+        if (i == 0 && disp) mft__badd(L, B, ti, L->nupos, -1.0);
+    }
+    if (disp) mft__badd(L, B, L->nupos, L->aux[0], 1.0);
+}
+
+/* The residual and its Jacobian into a sink (dense, band, or none). On the
+ * structured path (J->L set) the external work goes through
+ * mft__external_band; the dense path is unchanged. */
+static int mft__residual_gen(const mft_model *M, const mft_load *load, const double *x, double *r,
+                             const mft__jsink *J)
 {
     int nq = M->nq, disp = load && load->control == MFT_CONTROL_DISP;
-    int n = nq + M->nmu + M->nlam + (disp ? 1 : 0), i, m, k;
+    int n = nq + M->nmu + M->nlam + (disp ? 1 : 0), i, m, k, on = mft__jon(J);
     double eh, ec;
     for (i = 0; i < n; ++i) if (!mft__finite(x[i])) return MFT_ERR_NONFINITE;
     memset(r, 0, sizeof(double) * (size_t)n);
-    if (J) memset(J, 0, sizeof(double) * (size_t)n * (size_t)n);
+    if (J->H) memset(J->H, 0, sizeof(double) * (size_t)n * (size_t)n);
+    if (J->B) memset(J->B, 0, sizeof(double) * (size_t)J->L->ne * (size_t)J->L->W);
+    if (J->L) J->L->bad = 0;
     /* dPi/dq and d2Pi/dq2 straight into the first nq rows of r and J */
-    mft__internal(M, x, r, J, n, &eh, &ec);
-    (void)mft__external(M, load, x, r, J, n);
+    mft__internal(M, x, r, J, &eh, &ec);
+    if (J->L) mft__external_band(M, load, x, r, J->L, J->B);
+    else (void)mft__external(M, load, x, r, J->H, n);
     /* displacement constraints g_C, g_F (S6) */
     for (m = 0; m < M->N; ++m) {
         for (k = 0; k < 2; ++k) {
             mft__sc g;
             int row = nq + 2 * m + k;
             double mu = x[row];
-            if (k == 1 && M->kin == MFT_KIN_FREE_ENDS) { r[row] = mu; if (J) J[row * n + row] = 1.0; continue; }
+            if (k == 1 && M->kin == MFT_KIN_FREE_ENDS) { r[row] = mu; if (on) mft__jadd(J, row, row, 1.0); continue; }
             mft__module_g(M, x, m, k, &g);
             r[row] = g.v;
             mft__acc_g(r, &g, mu);
-            if (J) {
-                for (i = 0; i < g.n; ++i) { J[row * n + g.idx[i]] += g.g[i]; J[g.idx[i] * n + row] += g.g[i]; }
-                mft__acc_h2(J, n, &g, mu);
+            if (on) {
+                for (i = 0; i < g.n; ++i) { mft__jadd(J, row, g.idx[i], g.g[i]); mft__jadd(J, g.idx[i], row, g.g[i]); }
+                mft__jacc_h2(J, &g, mu);
             }
         }
     }
@@ -1930,31 +2192,40 @@ MFT__DEF int mft_residual(const mft_model *M, const mft_load *load, const double
         mft__sc w;
         int row = nq + M->nmu + k;
         double lam = x[row], dw, dl;
-        if (mft__contact_off(M, k)) { r[row] = lam; if (J) J[row * n + row] = 1.0; continue; }
+        if (mft__contact_off(M, k)) { r[row] = lam; if (on) mft__jadd(J, row, row, 1.0); continue; }
         mft__contact_gap(M, x, k, &w);
         r[row] = mft__sfb(w.v, lam, M->eps, &dw, &dl);
         mft__acc_g(r, &w, -lam);
-        if (J) {
-            for (i = 0; i < w.n; ++i) { J[row * n + w.idx[i]] += dw * w.g[i]; J[w.idx[i] * n + row] -= w.g[i]; }
-            J[row * n + row] += dl;
-            mft__acc_h2(J, n, &w, -lam);
+        if (on) {
+            for (i = 0; i < w.n; ++i) { mft__jadd(J, row, w.idx[i], dw * w.g[i]); mft__jadd(J, w.idx[i], row, -w.g[i]); }
+            mft__jadd(J, row, row, dl);
+            mft__jacc_h2(J, &w, -lam);
         }
     }
-    /* prescribed axial end displacement: nu (Pz - P0z - uz) */
-    if (disp) {
+    /* prescribed axial end displacement: nu (Pz - P0z - uz) (dense path;
+     * the structured path did it in mft__external_band) */
+    if (disp && !J->L) {
         double P[2], P0[2], gz[4 * MFT_MAX_MODULES];
         int row = n - 1;
         double nu = x[row];
-        mft__chain_end(M, x, P, gz, NULL, J, n, nu, 0.0);
+        mft__chain_end(M, x, P, gz, NULL, J->H, n, nu, 0.0);
         mft__end_ref(M, P0);
         r[row] = P[0] - P0[0] - load->uz;
         for (i = 0; i < nq; ++i) {
             r[i] += nu * gz[i];
-            if (J) { J[row * n + i] += gz[i]; J[i * n + row] += gz[i]; }
+            if (J->H) { J->H[row * n + i] += gz[i]; J->H[i * n + row] += gz[i]; }
         }
     }
     for (i = 0; i < n; ++i) if (!mft__finite(r[i])) return MFT_ERR_NONFINITE;
+    if (J->L && J->L->bad) return MFT_ERR_ARG; /* an entry outside the band: layout and chain disagree */
     return MFT_OK;
+}
+
+MFT__DEF int mft_residual(const mft_model *M, const mft_load *load, const double *x, double *r, double *J)
+{
+    mft__jsink s;
+    s.H = J; s.ld = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE); s.L = NULL; s.B = NULL;
+    return mft__residual_gen(M, load, x, r, &s);
 }
 
 /* >>linalg */
@@ -1987,6 +2258,59 @@ MFT__DEF int mft_lu_solve(int n, double *A, double *b, int *piv)
         b[i] = s / A[i * n + i];
     }
     return MFT_OK;
+}
+
+/* Band LU with partial pivoting, row-major band storage: entry (i, j) at
+ * B[i*W + j - i + kl] for j in [i - kl, i + kl + ku] (W = 2 kl + ku + 1; the
+ * extra kl columns take the fill of the row interchanges, as in LAPACK's
+ * gbtrf). The multipliers of column k stay where A(i, k) was. amax: the
+ * largest |entry| (the singularity test is relative to it, as in
+ * mft_lu_solve). */
+static int mft__band_lu(int ne, int kl, int ku, int W, double *B, int *piv, double amax)
+{
+    int k, i, j;
+    for (k = 0; k < ne; ++k) {
+        int p = k, ilast = k + kl < ne - 1 ? k + kl : ne - 1, jlast = k + kl + ku < ne - 1 ? k + kl + ku : ne - 1;
+        double best = fabs(B[(size_t)k * W + kl]), piv_v;
+        for (i = k + 1; i <= ilast; ++i) {
+            double v = fabs(B[(size_t)i * W + (k - i + kl)]);
+            if (v > best) { best = v; p = i; }
+        }
+        piv[k] = p;
+        if (!(best > 1e-14 * amax)) return MFT_ERR_SINGULAR;
+        if (p != k) {
+            double *rk = B + (size_t)k * W + kl - k, *rp = B + (size_t)p * W + kl - p;
+            for (j = k; j <= jlast; ++j) { double t = rk[j]; rk[j] = rp[j]; rp[j] = t; }
+        }
+        piv_v = B[(size_t)k * W + kl];
+        {
+            const double *rk = B + (size_t)k * W + kl - k;
+            for (i = k + 1; i <= ilast; ++i) {
+                double *ri = B + (size_t)i * W + kl - i, f = ri[k] / piv_v;
+                if (f == 0.0) continue;
+                ri[k] = f;
+                for (j = k + 1; j <= jlast; ++j) ri[j] -= f * rk[j];
+            }
+        }
+    }
+    return MFT_OK;
+}
+static void mft__band_solve(int ne, int kl, int ku, int W, const double *B, const int *piv, double *b)
+{
+    int k, i, j;
+    for (k = 0; k < ne; ++k) {
+        int ilast = k + kl < ne - 1 ? k + kl : ne - 1;
+        if (piv[k] != k) { double t = b[k]; b[k] = b[piv[k]]; b[piv[k]] = t; }
+        if (b[k] != 0.0)
+            for (i = k + 1; i <= ilast; ++i) b[i] -= B[(size_t)i * W + (k - i + kl)] * b[k];
+    }
+    for (i = ne - 1; i >= 0; --i) {
+        const double *ri = B + (size_t)i * W + kl - i;
+        int jlast = i + kl + ku < ne - 1 ? i + kl + ku : ne - 1;
+        double s = b[i];
+        for (j = i + 1; j <= jlast; ++j) s -= ri[j] * b[j];
+        b[i] = s / ri[i];
+    }
 }
 
 MFT__DEF int mft_cholesky_solve(int n, double *A, double *b)
@@ -2084,23 +2408,67 @@ static void mft__newton_fill(mft_newton_opts *o)
     if (o->lm <= 0.0) o->lm = 1e-12;
 }
 
-MFT__DEF size_t mft_newton_workspace_size(int nx)
+/* The structured path is taken from this many modules up (MFT_SOLVER_LU);
+ * measured by bench/bench_step.c (README, speed). */
+#ifndef MFT_STRUCTURED_MIN_N
+#define MFT_STRUCTURED_MIN_N 8
+#endif
+/* Above this many modules mft_newton_workspace_size covers the structured
+ * path only (the dense one needs O(nx^2) memory). */
+#ifndef MFT_DENSE_WS_MAX_N
+#define MFT_DENSE_WS_MAX_N 64
+#endif
+
+static size_t mft__dense_ws_bytes(int nx)
 {
     size_t n = (size_t)nx;
     /* the pivots take a double slot each so the size stays a multiple of 8:
      * mft_quasistatic places its state vectors right after this workspace */
     return sizeof(double) * (3 * n * n + 10 * n) + 64;
 }
+/* Structured workspace for any model with at most nx unknowns. */
+static size_t mft__band_ws_bytes(int nx)
+{
+    int N = (nx + 2 + 8) / 9, d, ne, kl, n2, nxu;
+    size_t W, e;
+    if (N < 1) N = 1;
+    nxu = 9 * N - 1; /* the largest model of N modules (displacement control) */
+    if (mft__blay_dims(nxu, &n2, &d, &ne, &kl) != MFT_OK) return 0;
+    W = (size_t)(3 * kl + 1); e = (size_t)ne;
+    return sizeof(double) * (3 * e * W + 5 * e + 10 * (size_t)nxu) + (mft__blay_bytes(nxu) + 15) / 8 * 8 + 64;
+}
+/* Which path mft_newton takes: 1 structured, 0 dense. */
+static int mft__use_band(int solver, int N)
+{
+    return solver == MFT_SOLVER_STRUCTURED || (solver == MFT_SOLVER_LU && N >= MFT_STRUCTURED_MIN_N);
+}
+
+MFT__DEF size_t mft_newton_workspace_size(int nx)
+{
+    int nd = nx < 9 * MFT_DENSE_WS_MAX_N - 1 ? nx : 9 * MFT_DENSE_WS_MAX_N - 1;
+    size_t d = mft__dense_ws_bytes(nd), b = mft__band_ws_bytes(nx);
+    if (nx < 1) return mft__dense_ws_bytes(1);
+    return d > b ? d : b;
+}
+
+MFT__DEF size_t mft_newton_workspace_size_solver(int nx, int solver)
+{
+    return mft__use_band(solver, (nx + 2) / 9) ? mft__band_ws_bytes(nx) : mft__dense_ws_bytes(nx);
+}
 
 typedef struct mft__nws {
-    double *J, *A, *N2, *r, *dx, *xt, *rt, *rs, *cs, *b, *d0, *x0;
-    int    *piv;
+    double   *J, *A, *N2, *r, *dx, *xt, *rt, *rs, *cs, *b, *d0, *x0;
+    int      *piv;
+    int       band;  /* 1: J, A, N2 are bands of the structured layout L     */
+    mft__blay L;
+    double   *re;    /* (ne) extended right-hand side / solution            */
 } mft__nws;
 
 static void mft__nws_layout(mft__nws *w, void *mem, int nx)
 {
     size_t n = (size_t)nx;
     double *p = (double *)mem;
+    w->band = 0;
     w->J = p; p += n * n;
     w->A = p; p += n * n;
     w->N2 = p; p += n * n;
@@ -2108,6 +2476,93 @@ static void mft__nws_layout(mft__nws *w, void *mem, int nx)
     w->rs = p; p += n; w->cs = p; p += n; w->b = p; p += n; w->d0 = p; p += n;
     w->x0 = p; p += n;
     w->piv = (int *)p;
+    w->re = NULL;
+}
+
+static int mft__nws_layout_band(mft__nws *w, void *mem, const mft_model *M, int control)
+{
+    int nx = mft_model_nx(M, control), N, d, ne, kl;
+    size_t n = (size_t)nx, e, W;
+    double *p = (double *)mem;
+    if (mft__blay_dims(nx, &N, &d, &ne, &kl) != MFT_OK) return MFT_ERR_ARG;
+    e = (size_t)ne; W = (size_t)(3 * kl + 1);
+    w->band = 1;
+    w->J = p; p += e * W;
+    w->A = p; p += e * W;
+    w->N2 = p; p += e * W;
+    w->r = p; p += n; w->dx = p; p += n; w->xt = p; p += n; w->rt = p; p += n;
+    w->b = p; p += n; w->d0 = p; p += n; w->x0 = p; p += n; p += 3 * n;
+    w->rs = p; p += e; w->cs = p; p += e; w->re = p; p += e; p += e;
+    w->piv = (int *)p; p += e; /* e doubles hold e ints */
+    return mft__blay_init(&w->L, M, control, p);
+}
+
+/* Residual and Jacobian (into Jb: dense matrix or band) on the path of w. */
+static int mft__nws_residual(const mft_model *M, const mft_load *load, const double *x, double *r, double *Jb,
+                             mft__nws *w)
+{
+    mft__jsink s;
+    if (!w->band) return mft_residual(M, load, x, r, Jb);
+    s.H = NULL; s.ld = 0; s.L = &w->L; s.B = Jb;
+    return mft__residual_gen(M, load, x, r, &s);
+}
+static double *mft__nws_diag(mft__nws *w, double *Jb, int nx, int i)
+{
+    if (w->band) return Jb + (size_t)w->L.perm[i] * (size_t)w->L.W + (size_t)w->L.kl;
+    return Jb + (size_t)i * (size_t)nx + (size_t)i;
+}
+static size_t mft__nws_jsize(const mft__nws *w, int nx)
+{
+    return w->band ? (size_t)w->L.ne * (size_t)w->L.W : (size_t)nx * (size_t)nx;
+}
+
+/* Structured factorization (docs/MODEL.md "structured solve"): A (band of
+ * the extended system) is equilibrated (row scales rs, column scales cs, the
+ * same rule as the dense path) and factored in place. */
+static int mft__band_factor(mft__blay *L, double *A, double *rs, double *cs, int *piv)
+{
+    int ne = L->ne, kl = L->kl, ku = L->ku, W = L->W, i, j;
+    double amax = 0.0;
+    for (i = 0; i < ne; ++i) {
+        const double *ri = A + (size_t)i * W + kl - i;
+        int j0 = i - kl > 0 ? i - kl : 0, j1 = i + ku < ne - 1 ? i + ku : ne - 1;
+        double m = 0.0;
+        for (j = j0; j <= j1; ++j) if (fabs(ri[j]) > m) m = fabs(ri[j]);
+        rs[i] = m > 0.0 ? 1.0 / m : 1.0;
+        cs[i] = 0.0;
+    }
+    for (i = 0; i < ne; ++i) {
+        const double *ri = A + (size_t)i * W + kl - i;
+        int j0 = i - kl > 0 ? i - kl : 0, j1 = i + ku < ne - 1 ? i + ku : ne - 1;
+        for (j = j0; j <= j1; ++j) { double v = fabs(ri[j]) * rs[i]; if (v > cs[j]) cs[j] = v; }
+    }
+    for (j = 0; j < ne; ++j) cs[j] = cs[j] > 0.0 ? 1.0 / cs[j] : 1.0;
+    for (i = 0; i < ne; ++i) {
+        double *ri = A + (size_t)i * W + kl - i;
+        int j0 = i - kl > 0 ? i - kl : 0, j1 = i + ku < ne - 1 ? i + ku : ne - 1;
+        for (j = j0; j <= j1; ++j) { ri[j] *= rs[i] * cs[j]; if (fabs(ri[j]) > amax) amax = fabs(ri[j]); }
+    }
+    return mft__band_lu(ne, kl, ku, W, A, piv, amax);
+}
+/* x = s * A^-1 b on the unknowns (nx entries; the auxiliary rows get 0),
+ * A factored by mft__band_factor; re: ne scratch. */
+static void mft__band_fsolve(const mft__blay *L, const double *A, const double *rs, const double *cs, const int *piv,
+                             const double *b, double s, double *x, double *re)
+{
+    int i;
+    for (i = 0; i < L->ne; ++i) re[i] = 0.0;
+    for (i = 0; i < L->nx; ++i) re[L->perm[i]] = s * b[i] * rs[L->perm[i]];
+    mft__band_solve(L->ne, L->kl, L->ku, L->W, A, piv, re);
+    for (i = 0; i < L->nx; ++i) x[i] = re[L->perm[i]] * cs[L->perm[i]];
+}
+/* A dx = -r on the structured path (A destroyed). */
+static int mft__band_linsolve(mft__blay *L, double *A, const double *r, double *dx, double *rs, double *cs,
+                              double *re, int *piv)
+{
+    int st = mft__band_factor(L, A, rs, cs, piv);
+    if (st != MFT_OK) return st;
+    mft__band_fsolve(L, A, rs, cs, piv, r, -1.0, dx, re);
+    return MFT_OK;
 }
 
 static double mft__maxabs(const double *v, int n)
@@ -2170,7 +2625,7 @@ static int mft__linsolve(int solver, int n, double *A, const double *r, double *
         }
     } else {
         for (i = 0; i < n; ++i) dx[i] = w->b[i];
-        if (solver == MFT_SOLVER_LU) st = mft_lu_solve(n, A, dx, w->piv);
+        if (solver == MFT_SOLVER_LU || solver == MFT_SOLVER_DENSE_LU) st = mft_lu_solve(n, A, dx, w->piv);
         else {
 #ifdef MFT_USE_LAPACKE
             st = LAPACKE_dgesv(LAPACK_ROW_MAJOR, n, 1, A, n, w->piv, dx, 1) == 0 ? MFT_OK : MFT_ERR_SINGULAR;
@@ -2194,18 +2649,19 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
     int it, i, st, nq = M->nq;
     double res, res0 = 0.0, tau = 1.0, step = HUGE_VAL, best = HUGE_VAL, tau_cap = 1e12;
     int since_best = 0;
-    st = mft_residual(M, load, x, w->r, w->J);
+    st = mft__nws_residual(M, load, x, w->r, w->J, w);
     if (st != MFT_OK) return st;
     res = mft__maxabs(w->r, nx);
-    for (i = 0; i < nq; ++i) w->d0[i] = fabs(w->J[i * nx + i]) + 1e-12;
+    for (i = 0; i < nq; ++i) w->d0[i] = fabs(*mft__nws_diag(w, w->J, nx, i)) + 1e-12;
     res0 = res;
     for (it = 0; it < o->max_iter; ++it) {
         double f0 = mft__norm2sq(w->r, nx), alpha = 1.0, xn;
         info->iterations++;
         if (res < o->tol_res && step < o->tol_step) { info->res_norm = res; info->step_norm = step; return MFT_OK; }
-        memcpy(w->A, w->J, sizeof(double) * (size_t)nx * (size_t)nx);
-        if (relax) for (i = 0; i < nq; ++i) w->A[i * nx + i] += w->d0[i] / tau;
-        st = mft__linsolve(o->solver, nx, w->A, w->r, w->dx, w, o->lm);
+        memcpy(w->A, w->J, sizeof(double) * mft__nws_jsize(w, nx));
+        if (relax) for (i = 0; i < nq; ++i) *mft__nws_diag(w, w->A, nx, i) += w->d0[i] / tau;
+        if (w->band) st = mft__band_linsolve(&w->L, w->A, w->r, w->dx, w->rs, w->cs, w->re, w->piv);
+        else st = mft__linsolve(o->solver, nx, w->A, w->r, w->dx, w, o->lm);
         if (st != MFT_OK) {
             if (!relax) return st;
             tau *= 0.1; /* more damping */
@@ -2223,7 +2679,7 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
             /* the full step is nearly always accepted: assemble its Jacobian now
              * (into N2, free after the solve) instead of evaluating the
              * residual twice at the accepted point */
-            st = mft_residual(M, load, w->xt, w->rt, alpha == 1.0 ? w->N2 : NULL);
+            st = mft__nws_residual(M, load, w->xt, w->rt, alpha == 1.0 ? w->N2 : NULL, w);
             if (st == MFT_OK) {
                 double f1 = mft__norm2sq(w->rt, nx);
                 if (relax || f1 <= (1.0 - 1e-4 * alpha) * f0 || alpha < 1e-3) break;
@@ -2239,7 +2695,7 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
             w->J = w->N2; w->N2 = t;
             memcpy(w->r, w->rt, sizeof(double) * (size_t)nx);
         } else {
-            st = mft_residual(M, load, x, w->r, w->J);
+            st = mft__nws_residual(M, load, x, w->r, w->J, w);
             if (st != MFT_OK) return st;
         }
         {
@@ -2279,7 +2735,7 @@ MFT__DEF int mft_newton(const mft_model *M, const mft_load *load, double *x, con
     mft_newton_opts o = opts ? *opts : mft_newton_opts_default();
     mft_solve_info dummy;
     mft__nws w;
-    int nx, st, i;
+    int nx, st, i, band;
     void *mem = work;
     if (!info) info = &dummy;
     memset(info, 0, sizeof *info);
@@ -2294,11 +2750,18 @@ MFT__DEF int mft_newton(const mft_model *M, const mft_load *load, double *x, con
         info->status = MFT_ERR_UNSUPPORTED; return MFT_ERR_UNSUPPORTED;
     }
 #endif
+    band = mft__use_band(o.solver, M->N);
+    /* above MFT_DENSE_WS_MAX_N a workspace of mft_newton_workspace_size(nx)
+     * bytes fits the structured path only: a dense solve allocates its own */
+    if (work && !band && M->N > MFT_DENSE_WS_MAX_N) { work = NULL; mem = NULL; }
     if (!mem) {
-        mem = MFT_MALLOC(mft_newton_workspace_size(nx), NULL);
+        mem = MFT_MALLOC(mft_newton_workspace_size_solver(nx, o.solver), NULL);
         if (!mem) { info->status = MFT_ERR_NOMEM; return MFT_ERR_NOMEM; }
     }
-    mft__nws_layout(&w, mem, nx);
+    if (band) {
+        st = mft__nws_layout_band(&w, mem, M, load ? load->control : MFT_CONTROL_FORCE);
+        if (st != MFT_OK) { if (!work) MFT_FREE(mem, NULL); info->status = st; return st; }
+    } else mft__nws_layout(&w, mem, nx);
     if (o.relax) { info->relaxed = 1; st = mft__newton_run(M, load, x, nx, &o, 1, &w, info); }
     else {
         memcpy(w.x0, x, sizeof(double) * (size_t)nx); /* keep the start for the fallback */
@@ -2314,6 +2777,65 @@ MFT__DEF int mft_newton(const mft_model *M, const mft_load *load, double *x, con
     if (!work) MFT_FREE(mem, NULL);
     info->status = st;
     return st;
+}
+
+/* Linear solves with the Jacobian at x (docs/MODEL.md "structured solve"). */
+MFT__DEF int mft_jacobian_solve_bordered(const mft_model *M, const mft_load *load, const double *x, int solver,
+                                         const double *rhs, const double *c, const double *d, double e, double g,
+                                         double *dx, double *ds)
+{
+    int control = load ? load->control : MFT_CONTROL_FORCE, nx, i, st, band;
+    mft__nws w;
+    void *mem;
+    if (!M || !x || !rhs || !dx || ((c || d) && !(c && d && ds))) return MFT_ERR_ARG;
+    if (solver < MFT_SOLVER_LU || solver > MFT_SOLVER_DENSE_LU) return MFT_ERR_ARG;
+#ifndef MFT_USE_LAPACKE
+    if (solver == MFT_SOLVER_LAPACK_LU || solver == MFT_SOLVER_LAPACK_CHOL) return MFT_ERR_UNSUPPORTED;
+#endif
+    nx = mft_model_nx(M, control);
+    band = mft__use_band(solver, M->N);
+    mem = MFT_MALLOC(mft_newton_workspace_size_solver(nx, solver), NULL);
+    if (!mem) return MFT_ERR_NOMEM;
+    if (band) st = mft__nws_layout_band(&w, mem, M, control);
+    else { mft__nws_layout(&w, mem, nx); st = MFT_OK; }
+    if (st == MFT_OK) st = mft__nws_residual(M, load, x, w.r, w.J, &w);
+    if (st == MFT_OK && band) {
+        st = mft__band_factor(&w.L, w.J, w.rs, w.cs, w.piv);
+        if (st == MFT_OK) {
+            mft__band_fsolve(&w.L, w.J, w.rs, w.cs, w.piv, rhs, 1.0, dx, w.re);
+            if (c) mft__band_fsolve(&w.L, w.J, w.rs, w.cs, w.piv, c, 1.0, w.dx, w.re);
+        }
+    } else if (st == MFT_OK) {
+        /* dense: one solve per right-hand side (the dense kernels factor and
+         * solve together) */
+        memcpy(w.A, w.J, sizeof(double) * (size_t)nx * (size_t)nx);
+        for (i = 0; i < nx; ++i) w.xt[i] = -rhs[i];
+        st = mft__linsolve(solver, nx, w.A, w.xt, dx, &w, 1e-12);
+        if (st == MFT_OK && c) {
+            memcpy(w.A, w.J, sizeof(double) * (size_t)nx * (size_t)nx);
+            for (i = 0; i < nx; ++i) w.xt[i] = -c[i];
+            st = mft__linsolve(solver, nx, w.A, w.xt, w.dx, &w, 1e-12);
+        }
+    }
+    if (st == MFT_OK && c) {
+        /* block elimination of the border: ds = (g - d.y) / (e - d.z),
+         * dx = y - z ds with y = J^-1 rhs, z = J^-1 c */
+        double dy = 0.0, dz = 0.0;
+        for (i = 0; i < nx; ++i) { dy += d[i] * dx[i]; dz += d[i] * w.dx[i]; }
+        if (!(fabs(e - dz) > 0.0)) st = MFT_ERR_SINGULAR;
+        else {
+            *ds = (g - dy) / (e - dz);
+            for (i = 0; i < nx; ++i) dx[i] -= w.dx[i] * *ds;
+        }
+    }
+    for (i = 0; st == MFT_OK && i < nx; ++i) if (!mft__finite(dx[i])) st = MFT_ERR_NONFINITE;
+    MFT_FREE(mem, NULL);
+    return st;
+}
+MFT__DEF int mft_jacobian_solve(const mft_model *M, const mft_load *load, const double *x, int solver,
+                                const double *rhs, double *dx)
+{
+    return mft_jacobian_solve_bordered(M, load, x, solver, rhs, NULL, NULL, 0.0, 0.0, dx, NULL);
 }
 
 /* >>stability */
@@ -3819,7 +4341,7 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
     memset(info, 0, sizeof *info);
     mft__sweep_fill(&o, opts);
     nb = 2 * M->N - 1;
-    if (nb > 24) return MFT_ERR_CAPACITY;
+    if (nb > 30) return MFT_ERR_CAPACITY; /* the counters of mft_sweep_info are int */
     nc = 1ULL << nb;
     info->ncombos = (int)nc;
     for (c = 0; c < nc; ++c) {

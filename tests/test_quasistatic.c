@@ -156,9 +156,9 @@ static void test_invalid_configs(void)
     CHK(c.beta_deg = nan(""), MFT_ERR_NONFINITE);
     CHK(c.beta_deg = 61.0, MFT_ERR_GEOMETRY); /* H2 = 3.6 tan 61 = 6.49 > H = 6.28 */
     CHK((c.beta_deg = 60.0, c.H = 6.0), MFT_ERR_GEOMETRY); /* H2 = 6.235 >= H */
-    CHK(c.n_modules = 33, MFT_ERR_ARG);
+    CHK(c.n_modules = MFT_MAX_MODULES + 1, MFT_ERR_ARG);
     CHK(c.n_modules = -1, MFT_ERR_ARG);
-    CHK(c.n_modules = 32, MFT_OK);
+    CHK(c.n_modules = MFT_MAX_MODULES, MFT_OK);
     CHK(c.R = -2.0, MFT_ERR_GEOMETRY);
     CHK(c.l = HUGE_VAL, MFT_ERR_NONFINITE);
     CHK(c.eps = nan(""), MFT_ERR_NONFINITE);
