@@ -2229,26 +2229,46 @@ MFT__DEF int mft_residual(const mft_model *M, const mft_load *load, const double
 }
 
 /* >>linalg */
-MFT__DEF int mft_lu_solve(int n, double *A, double *b, int *piv)
+/* Dense LU with partial pivoting in place (multipliers below the diagonal,
+ * piv[k] the row swapped with k), then the solve with it; mft_lu_solve is
+ * the two in a row (the same operations as one interleaved pass). */
+static int mft__lu_factor_amax(int n, double *A, int *piv, double amax)
 {
     int i, j, k;
-    double amax = 0.0;
-    for (i = 0; i < n * n; ++i) if (fabs(A[i]) > amax) amax = fabs(A[i]);
     for (k = 0; k < n; ++k) {
         int p = k;
         double best = fabs(A[k * n + k]);
         for (i = k + 1; i < n; ++i) if (fabs(A[i * n + k]) > best) { best = fabs(A[i * n + k]); p = i; }
         piv[k] = p;
         if (!(best > 1e-14 * amax)) return MFT_ERR_SINGULAR;
-        if (p != k) {
-            for (j = 0; j < n; ++j) { double t = A[k * n + j]; A[k * n + j] = A[p * n + j]; A[p * n + j] = t; }
-            { double t = b[k]; b[k] = b[p]; b[p] = t; }
-        }
+        /* columns >= k only: the multipliers of earlier columns stay with
+         * the step that made them (mft__lu_apply replays the steps in order) */
+        if (p != k)
+            for (j = k; j < n; ++j) { double t = A[k * n + j]; A[k * n + j] = A[p * n + j]; A[p * n + j] = t; }
         for (i = k + 1; i < n; ++i) {
             double f = A[i * n + k] / A[k * n + k];
-            if (f == 0.0) continue;
+            if (f == 0.0) { A[i * n + k] = 0.0; continue; }
             A[i * n + k] = f;
             for (j = k + 1; j < n; ++j) A[i * n + j] -= f * A[k * n + j];
+        }
+    }
+    return MFT_OK;
+}
+static int mft__lu_factor(int n, double *A, int *piv)
+{
+    int i;
+    double amax = 0.0;
+    for (i = 0; i < n * n; ++i) if (fabs(A[i]) > amax) amax = fabs(A[i]);
+    return mft__lu_factor_amax(n, A, piv, amax);
+}
+static void mft__lu_apply(int n, const double *A, const int *piv, double *b)
+{
+    int i, j, k;
+    for (k = 0; k < n; ++k) {
+        if (piv[k] != k) { double t = b[k]; b[k] = b[piv[k]]; b[piv[k]] = t; }
+        for (i = k + 1; i < n; ++i) {
+            double f = A[i * n + k];
+            if (f == 0.0) continue;
             b[i] -= f * b[k];
         }
     }
@@ -2257,6 +2277,12 @@ MFT__DEF int mft_lu_solve(int n, double *A, double *b, int *piv)
         for (j = i + 1; j < n; ++j) s -= A[i * n + j] * b[j];
         b[i] = s / A[i * n + i];
     }
+}
+MFT__DEF int mft_lu_solve(int n, double *A, double *b, int *piv)
+{
+    int st = mft__lu_factor(n, A, piv);
+    if (st != MFT_OK) return st;
+    mft__lu_apply(n, A, piv, b);
     return MFT_OK;
 }
 
@@ -2424,7 +2450,7 @@ static size_t mft__dense_ws_bytes(int nx)
     size_t n = (size_t)nx;
     /* the pivots take a double slot each so the size stays a multiple of 8:
      * mft_quasistatic places its state vectors right after this workspace */
-    return sizeof(double) * (3 * n * n + 10 * n) + 64;
+    return sizeof(double) * (3 * n * n + 11 * n) + 64;
 }
 /* Structured workspace for any model with at most nx unknowns. */
 static size_t mft__band_ws_bytes(int nx)
@@ -2457,7 +2483,7 @@ MFT__DEF size_t mft_newton_workspace_size_solver(int nx, int solver)
 }
 
 typedef struct mft__nws {
-    double   *J, *A, *N2, *r, *dx, *xt, *rt, *rs, *cs, *b, *d0, *x0;
+    double   *J, *A, *N2, *r, *dx, *xt, *rt, *rs, *cs, *b, *d0, *x0, *xc;
     int      *piv;
     int       band;  /* 1: J, A, N2 are bands of the structured layout L     */
     mft__blay L;
@@ -2474,7 +2500,7 @@ static void mft__nws_layout(mft__nws *w, void *mem, int nx)
     w->N2 = p; p += n * n;
     w->r = p; p += n; w->dx = p; p += n; w->xt = p; p += n; w->rt = p; p += n;
     w->rs = p; p += n; w->cs = p; p += n; w->b = p; p += n; w->d0 = p; p += n;
-    w->x0 = p; p += n;
+    w->x0 = p; p += n; w->xc = p; p += n;
     w->piv = (int *)p;
     w->re = NULL;
 }
@@ -2491,7 +2517,7 @@ static int mft__nws_layout_band(mft__nws *w, void *mem, const mft_model *M, int 
     w->A = p; p += e * W;
     w->N2 = p; p += e * W;
     w->r = p; p += n; w->dx = p; p += n; w->xt = p; p += n; w->rt = p; p += n;
-    w->b = p; p += n; w->d0 = p; p += n; w->x0 = p; p += n; p += 3 * n;
+    w->b = p; p += n; w->d0 = p; p += n; w->x0 = p; p += n; w->xc = p; p += n; p += 2 * n;
     w->rs = p; p += e; w->cs = p; p += e; w->re = p; p += e; p += e;
     w->piv = (int *)p; p += e; /* e doubles hold e ints */
     return mft__blay_init(&w->L, M, control, p);
@@ -2582,23 +2608,73 @@ static double mft__norm2sq(const double *v, int n)
 
 /* Solve A dx = -r with row/column equilibration through the chosen back end.
  * A is destroyed. */
+/* Row/column equilibration of the dense A in place: rs = 1 / row max,
+ * cs = 1 / column max of the row-scaled matrix. */
+static void mft__dense_scale(int n, double *A, double *rs, double *cs)
+{
+    int i, j;
+    for (i = 0; i < n; ++i) { rs[i] = 0.0; cs[i] = 0.0; }
+    for (i = 0; i < n; ++i)
+        for (j = 0; j < n; ++j) if (fabs(A[i * n + j]) > rs[i]) rs[i] = fabs(A[i * n + j]);
+    for (i = 0; i < n; ++i) rs[i] = rs[i] > 0.0 ? 1.0 / rs[i] : 1.0;
+    for (i = 0; i < n; ++i)
+        for (j = 0; j < n; ++j) {
+            double v = fabs(A[i * n + j]) * rs[i];
+            if (v > cs[j]) cs[j] = v;
+        }
+    for (j = 0; j < n; ++j) cs[j] = cs[j] > 0.0 ? 1.0 / cs[j] : 1.0;
+    for (i = 0; i < n; ++i)
+        for (j = 0; j < n; ++j) A[i * n + j] *= rs[i] * cs[j];
+}
+
+/* The dense LU solve of the Newton loop in three passes over J instead of
+ * five: copy, diagonal shift (relaxation: shift[i] on the first ns
+ * diagonal entries), equilibration and the largest entry fused; the same
+ * numbers as copy + mft__dense_scale + mft_lu_solve. */
+static int mft__dense_lu_step(int n, const double *J, double *A, const double *shift, int ns, const double *r,
+                              double *dx, double *rs, double *cs, int *piv)
+{
+    int i, j;
+    double amax = 0.0;
+    /* the diagonal entry of every row is handled apart from the loops over
+     * the off-diagonal ones, so the shifted value is used where it belongs */
+    for (i = 0; i < n; ++i) {
+        const double *ji = J + (size_t)i * n;
+        double m = 0.0, d = fabs(i < ns ? ji[i] + shift[i] : ji[i]);
+        if (d > m) m = d;
+        for (j = 0; j < i; ++j) if (fabs(ji[j]) > m) m = fabs(ji[j]);
+        for (j = i + 1; j < n; ++j) if (fabs(ji[j]) > m) m = fabs(ji[j]);
+        rs[i] = m > 0.0 ? 1.0 / m : 1.0;
+        cs[i] = 0.0;
+    }
+    for (i = 0; i < n; ++i) {
+        const double *ji = J + (size_t)i * n;
+        double ri = rs[i], v = fabs(i < ns ? ji[i] + shift[i] : ji[i]) * ri;
+        for (j = 0; j < i; ++j) { double u = fabs(ji[j]) * ri; if (u > cs[j]) cs[j] = u; }
+        if (v > cs[i]) cs[i] = v;
+        for (j = i + 1; j < n; ++j) { double u = fabs(ji[j]) * ri; if (u > cs[j]) cs[j] = u; }
+    }
+    for (j = 0; j < n; ++j) cs[j] = cs[j] > 0.0 ? 1.0 / cs[j] : 1.0;
+    for (i = 0; i < n; ++i) {
+        const double *ji = J + (size_t)i * n;
+        double *ai = A + (size_t)i * n, ri = rs[i];
+        for (j = 0; j < i; ++j) { ai[j] = ji[j] * (ri * cs[j]); if (fabs(ai[j]) > amax) amax = fabs(ai[j]); }
+        ai[i] = (i < ns ? ji[i] + shift[i] : ji[i]) * (ri * cs[i]);
+        if (fabs(ai[i]) > amax) amax = fabs(ai[i]);
+        for (j = i + 1; j < n; ++j) { ai[j] = ji[j] * (ri * cs[j]); if (fabs(ai[j]) > amax) amax = fabs(ai[j]); }
+        dx[i] = -r[i] * ri;
+    }
+    if (mft__lu_factor_amax(n, A, piv, amax) != MFT_OK) return MFT_ERR_SINGULAR;
+    mft__lu_apply(n, A, piv, dx);
+    for (j = 0; j < n; ++j) dx[j] *= cs[j];
+    return MFT_OK;
+}
+
 static int mft__linsolve(int solver, int n, double *A, const double *r, double *dx, mft__nws *w, double lm)
 {
     int i, j, k, st;
-    for (i = 0; i < n; ++i) { w->rs[i] = 0.0; w->cs[i] = 0.0; }
-    for (i = 0; i < n; ++i)
-        for (j = 0; j < n; ++j) if (fabs(A[i * n + j]) > w->rs[i]) w->rs[i] = fabs(A[i * n + j]);
-    for (i = 0; i < n; ++i) w->rs[i] = w->rs[i] > 0.0 ? 1.0 / w->rs[i] : 1.0;
-    for (i = 0; i < n; ++i)
-        for (j = 0; j < n; ++j) {
-            double v = fabs(A[i * n + j]) * w->rs[i];
-            if (v > w->cs[j]) w->cs[j] = v;
-        }
-    for (j = 0; j < n; ++j) w->cs[j] = w->cs[j] > 0.0 ? 1.0 / w->cs[j] : 1.0;
-    for (i = 0; i < n; ++i) {
-        for (j = 0; j < n; ++j) A[i * n + j] *= w->rs[i] * w->cs[j];
-        w->b[i] = -r[i] * w->rs[i];
-    }
+    mft__dense_scale(n, A, w->rs, w->cs);
+    for (i = 0; i < n; ++i) w->b[i] = -r[i] * w->rs[i];
     if (solver == MFT_SOLVER_GN_CHOLESKY || solver == MFT_SOLVER_LAPACK_CHOL) {
         /* normal equations (A^T A + lm I) y = A^T b */
         double *N2 = w->N2;
@@ -2649,6 +2725,13 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
     int it, i, st, nq = M->nq;
     double res, res0 = 0.0, tau = 1.0, step = HUGE_VAL, best = HUGE_VAL, tau_cap = 1e12;
     int since_best = 0;
+    /* stall test of the relaxation (docs/MODEL.md §8, "stall test"): a run
+     * that has entered a limit cycle (Brent's cycle finding on the state:
+     * q back within 1e-10 (1 + |q|) of a saved point with the same tau,
+     * best residual, kick counter and cap, the residual far from converged)
+     * repeats it until max_iter, so it gives up there */
+    double c_tau = 0.0, c_best = 0.0, c_cap = 0.0;
+    int c_since = 0, c_power = 1, c_lam = 0, c_on = relax && w->xc != NULL, c_valid = 0, c_period = 0;
     st = mft__nws_residual(M, load, x, w->r, w->J, w);
     if (st != MFT_OK) return st;
     res = mft__maxabs(w->r, nx);
@@ -2658,14 +2741,20 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
         double f0 = mft__norm2sq(w->r, nx), alpha = 1.0, xn;
         info->iterations++;
         if (res < o->tol_res && step < o->tol_step) { info->res_norm = res; info->step_norm = step; return MFT_OK; }
-        memcpy(w->A, w->J, sizeof(double) * mft__nws_jsize(w, nx));
-        if (relax) for (i = 0; i < nq; ++i) *mft__nws_diag(w, w->A, nx, i) += w->d0[i] / tau;
-        if (w->band) st = mft__band_linsolve(&w->L, w->A, w->r, w->dx, w->rs, w->cs, w->re, w->piv);
-        else st = mft__linsolve(o->solver, nx, w->A, w->r, w->dx, w, o->lm);
+        if (!w->band && (o->solver == MFT_SOLVER_LU || o->solver == MFT_SOLVER_DENSE_LU)) {
+            if (relax) for (i = 0; i < nq; ++i) w->b[i] = w->d0[i] / tau;
+            st = mft__dense_lu_step(nx, w->J, w->A, w->b, relax ? nq : 0, w->r, w->dx, w->rs, w->cs, w->piv);
+        } else {
+            memcpy(w->A, w->J, sizeof(double) * mft__nws_jsize(w, nx));
+            if (relax) for (i = 0; i < nq; ++i) *mft__nws_diag(w, w->A, nx, i) += w->d0[i] / tau;
+            if (w->band) st = mft__band_linsolve(&w->L, w->A, w->r, w->dx, w->rs, w->cs, w->re, w->piv);
+            else st = mft__linsolve(o->solver, nx, w->A, w->r, w->dx, w, o->lm);
+        }
         if (st != MFT_OK) {
             if (!relax) return st;
             tau *= 0.1; /* more damping */
             if (tau < 1e-12) return st;
+            c_valid = 0;
             continue;
         }
         /* step-size test on the coordinates q only: a multiplier of a degenerate
@@ -2687,7 +2776,7 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
             alpha *= 0.5;
             if (alpha < 1e-6) break;
         }
-        if (st != MFT_OK) { if (!relax) return st; tau *= 0.1; continue; }
+        if (st != MFT_OK) { if (!relax) return st; tau *= 0.1; c_valid = 0; continue; }
         memcpy(x, w->xt, sizeof(double) * (size_t)nx);
         step *= alpha;
         if (alpha == 1.0) {
@@ -2720,6 +2809,42 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
             }
             else if (alpha < 1e-3 && rn > 0.999 * res) { res = rn; break; } /* stalled */
             res = rn;
+        }
+        if (c_on) {
+            int closed = 0;
+            if (c_valid && tau == c_tau && best == c_best && since_best == c_since && tau_cap == c_cap &&
+                res > 1e3 * o->tol_res) {
+                double d = 0.0, xm = 0.0;
+                for (i = 0; i < nx; ++i) {
+                    double e = fabs(x[i] - w->xc[i]);
+                    if (e > d) d = e;
+                    if (fabs(x[i]) > xm) xm = fabs(x[i]);
+                }
+                closed = d <= 1e-13 * (1.0 + xm);
+            }
+            if (closed) {
+                /* closed with period c_lam + 1; stop once a second period
+                 * from a fresh save closes with the same length */
+                if (c_period == c_lam + 1) {
+                    /* a limit cycle: more iterations cannot help. Skip the
+                     * remaining whole periods and run the rest, so that the
+                     * final iterate (callers may use it) is the one of the
+                     * full run up to the cycle's rounding */
+                    int left = o->max_iter - 1 - it, skip = left / c_period * c_period;
+                    it += skip;
+                    info->iterations += skip;
+                    c_on = 0;
+                    continue;
+                }
+                c_period = c_lam + 1;
+                c_valid = 0;
+            } else if (c_period > 0 && c_lam + 1 >= c_period) c_period = 0;
+            if (!c_valid || ++c_lam >= c_power) {
+                memcpy(w->xc, x, sizeof(double) * (size_t)nx);
+                c_tau = tau; c_best = best; c_since = since_best; c_cap = tau_cap;
+                if (c_valid) c_power *= 2;
+                c_lam = 0; c_valid = 1;
+            }
         }
     }
     (void)res0;

@@ -1,18 +1,29 @@
-/* bench_step.c - cost of one Newton step of mft.h, as ratios measured side by
- * side in one run (machines here are shared and noisy: compare ratios, not
- * seconds).
+/* bench_step.c - cost of the solver pieces of mft.h against N, as ratios to
+ * the dense built-in path measured side by side in the same run (machines
+ * here are shared and noisy: compare ratios, not seconds).
  *
  *   cc -std=c99 -O2 -I. bench/bench_step.c -lm [-DMFT_USE_LAPACKE -llapacke]
- *   ./a.out [reps]
+ *   ./a.out [reps [csv [svg]]]      (make bench: reps 5, out/bench_step.*)
  *
- * For N = 2, 6, 12, 24 modules of the Table S1 MFT at a loaded, generic state
- * it times: the residual alone, residual + analytic Jacobian (the assembly),
- * the built-in LU solve, the built-in Gauss-Newton normal-equation Cholesky
- * solve, and (with MFT_USE_LAPACKE) LAPACKE_dgesv / LAPACKE_dposv on the same
- * systems, plus one whole mft_newton solve of a load step. Every figure is the
- * median over `reps` repetitions of a batch, divided by the median assembly
- * time at N = 6, measured in the same run. Nothing here asserts a time.
- */
+ * For the Table S1 MFT of N = 2, 6, 24, 64, 128, 256, 1024 modules at a
+ * converged state under an end force of 0.8 N it times, per back end (dense
+ * built-in LU, structured band LU, LAPACKE dgetrf/dgetrs when built with it):
+ *   assembly   residual + Jacobian (dense matrix or band)
+ *   factor     copy, equilibration and LU factorization
+ *   solve      the triangular solves of one right-hand side
+ *   iteration  one Newton iteration: factor + solve + assembly at the new point
+ *   load step  a whole mft_newton solve of the step 0.80 -> 0.82 N
+ * and, per solver choice, the 10-step ramp 0 -> 0.8 N (mft_quasistatic) and
+ * the S11 sweep (mft_sweep, N = 4, 128 combinations, the law of
+ * examples/s11_sweep.c). Each figure is the median of `reps` batches (each
+ * batch >= 20 ms of CPU) with the min and max; the ratio column divides the
+ * dense built-in median by the other one (> 1: faster than dense). The dense
+ * path is not run above N = 128 (O(N^2) memory, O(N^3) time). Nothing here
+ * asserts a time. The CSV holds every figure; the SVG plots the medians
+ * against N on log-log axes. */
+#ifndef MFT_MAX_MODULES
+#define MFT_MAX_MODULES 1024 /* the fixed arrays of mft_config / mft_model */
+#endif
 #define MFT_IMPLEMENTATION
 #include "../mft.h"
 
@@ -26,161 +37,301 @@
 #define HAVE_LAPACK 0
 #endif
 
+#define NN 7
+static const int Ns[NN] = {2, 6, 24, 64, 128, 256, 1024};
+#define DENSE_MAX_N 128
+
 /* CPU time (C99 has no portable wall clock); ratios are what is reported */
 static double now(void) { return (double)clock() / CLOCKS_PER_SEC; }
-
 static int cmp(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return x < y ? -1 : x > y;
 }
 
-enum { K_RES, K_ASM, K_LU, K_GN, K_LLU, K_LCH, K_NEWTON, K_COUNT };
-static const char *kname[K_COUNT] = {"residual", "assembly", "LU solve", "GN Cholesky", "LAPACK gesv", "LAPACK posv",
-                                     "Newton step solve"};
+enum { B_DENSE, B_BAND, B_LAPACK, B_COUNT };
+static const char *bname[B_COUNT] = {"dense", "structured", "lapacke"};
+enum { K_ASM, K_FAC, K_SOL, K_ITER, K_STEP, K_RAMP, K_SWEEP, K_COUNT };
+static const char *kname[K_COUNT] = {"assembly", "factor", "solve", "iteration", "load step", "ramp", "sweep"};
 
-typedef struct bench_case {
+typedef struct bcase {
     mft_model M;
     mft_load  L;
-    int       nx;
-    double   *x, *r, *J, *A, *b, *ws;
-    int      *piv;
-} bench_case;
+    int       nx, backend;
+    double   *x, *xs, *r, *ws;
+    mft__nws  w;
+} bcase;
 
-static void setup(bench_case *c, int N)
+static double sink_;
+
+static int setup(bcase *c, int N, int backend)
 {
-    mft_config cfg = mft_config_default();
     mft_qs_opts qo;
     mft_history h;
+    mft_config cfg = mft_config_default();
+    int solver = backend == B_BAND ? MFT_SOLVER_STRUCTURED : MFT_SOLVER_DENSE_LU, st;
     cfg.n_modules = N;
-    mft_model_init(&c->M, &cfg, NULL, 0);
+    if (mft_model_init(&c->M, &cfg, NULL, 0) != MFT_OK) return -1;
     memset(&c->L, 0, sizeof c->L);
     c->L.Fz = 0.8;
+    c->backend = backend;
     c->nx = mft_model_nx(&c->M, MFT_CONTROL_FORCE);
-    c->x = (double *)malloc(sizeof(double) * (size_t)c->nx);
-    c->r = (double *)malloc(sizeof(double) * (size_t)c->nx);
-    c->b = (double *)malloc(sizeof(double) * (size_t)c->nx);
-    c->J = (double *)malloc(sizeof(double) * (size_t)c->nx * (size_t)c->nx);
-    c->A = (double *)malloc(sizeof(double) * (size_t)c->nx * (size_t)c->nx);
-    c->piv = (int *)malloc(sizeof(int) * (size_t)c->nx);
-    c->ws = (double *)malloc(mft_newton_workspace_size(c->nx));
-    /* a converged state at 0.8 N (a generic point of the ramp) */
+    c->x = (double *)malloc(sizeof(double) * (size_t)c->nx * 3);
+    c->xs = c->x + c->nx; c->r = c->xs + c->nx;
+    c->ws = (double *)malloc(mft_newton_workspace_size_solver(c->nx, solver));
+    if (!c->x || !c->ws) return -1;
+    if (backend == B_BAND) st = mft__nws_layout_band(&c->w, c->ws, &c->M, MFT_CONTROL_FORCE);
+    else { mft__nws_layout(&c->w, c->ws, c->nx); st = MFT_OK; }
+    if (st != MFT_OK) return -1;
+    /* a converged state at 0.8 N (a generic point of the ramp), found with
+     * the structured path at every N */
     memset(&qo, 0, sizeof qo);
     qo.nsteps = 8;
     qo.load_end.Fz = 0.8;
+    qo.newton.solver = MFT_SOLVER_STRUCTURED;
     mft_history_alloc(&h, &c->M, MFT_CONTROL_FORCE, 9);
     mft_quasistatic(&c->M, &qo, &h);
     memcpy(c->x, h.rec[h.count - 1].x, sizeof(double) * (size_t)c->nx);
     mft_history_free(&h);
-    mft_residual(&c->M, &c->L, c->x, c->r, c->J);
+    return mft__nws_residual(&c->M, &c->L, c->x, c->w.r, c->w.J, &c->w);
 }
 
-/* A = J^T J + 1e-12 I, b = -J^T (r + 1e-3): the Gauss-Newton system, built
- * the same way for the built-in and the LAPACK Cholesky */
-static void normal_equations(bench_case *c)
+static void teardown(bcase *c) { free(c->x); free(c->ws); }
+
+static void assemble(bcase *c) { mft__nws_residual(&c->M, &c->L, c->x, c->r, c->w.N2, &c->w); sink_ += c->r[0]; }
+
+static void factor(bcase *c)
 {
-    int n = c->nx, a, bb, kk;
-    for (a = 0; a < n; ++a)
-        for (bb = a; bb < n; ++bb) {
-            double s = 0.0;
-            for (kk = 0; kk < n; ++kk) s += c->J[kk * n + a] * c->J[kk * n + bb];
-            c->A[a * n + bb] = c->A[bb * n + a] = s + (a == bb ? 1e-12 : 0.0);
-        }
-    for (a = 0; a < n; ++a) {
-        double s = 0.0;
-        for (kk = 0; kk < n; ++kk) s -= c->J[kk * n + a] * (c->r[kk] + 1e-3);
-        c->b[a] = s;
+    mft__nws *w = &c->w;
+    memcpy(w->A, w->J, sizeof(double) * mft__nws_jsize(w, c->nx));
+    if (c->backend == B_BAND) mft__band_factor(&w->L, w->A, w->rs, w->cs, w->piv);
+    else if (c->backend == B_DENSE) {
+        mft__dense_scale(c->nx, w->A, w->rs, w->cs);
+        mft__lu_factor(c->nx, w->A, w->piv);
     }
-}
-
-/* time one batch of kernel k, return seconds per call */
-static double run(bench_case *c, int k, int batch)
-{
-    int i, n = c->nx, j;
-    double t0 = now(), sink = 0.0;
-    for (i = 0; i < batch; ++i) {
-        switch (k) {
-        case K_RES: mft_residual(&c->M, &c->L, c->x, c->r, NULL); sink += c->r[0]; break;
-        case K_ASM: mft_residual(&c->M, &c->L, c->x, c->r, c->J); sink += c->J[0]; break;
-        case K_LU:
-            memcpy(c->A, c->J, sizeof(double) * (size_t)n * (size_t)n);
-            for (j = 0; j < n; ++j) c->b[j] = -c->r[j] + 1e-3;
-            mft_lu_solve(n, c->A, c->b, c->piv);
-            sink += c->b[0];
-            break;
-        case K_GN: /* normal equations, then Cholesky (as MFT_SOLVER_GN_CHOLESKY) */
-            normal_equations(c);
-            mft_cholesky_solve(n, c->A, c->b);
-            sink += c->b[0];
-            break;
 #ifdef MFT_USE_LAPACKE
-        case K_LLU:
-            memcpy(c->A, c->J, sizeof(double) * (size_t)n * (size_t)n);
-            for (j = 0; j < n; ++j) c->b[j] = -c->r[j] + 1e-3;
-            LAPACKE_dgesv(LAPACK_ROW_MAJOR, n, 1, c->A, n, c->piv, c->b, 1);
-            sink += c->b[0];
-            break;
-        case K_LCH:
-            normal_equations(c);
-            LAPACKE_dposv(LAPACK_ROW_MAJOR, 'U', n, 1, c->A, n, c->b, 1);
-            sink += c->b[0];
-            break;
+    else LAPACKE_dgetrf(LAPACK_ROW_MAJOR, c->nx, c->nx, w->A, c->nx, w->piv);
 #endif
-        case K_NEWTON: {
-            /* one load step: 0.8 -> 0.82 N from the converged state */
-            double *x = c->A; /* scratch, nx doubles */
-            mft_load L2 = c->L;
-            mft_solve_info inf;
-            L2.Fz = 0.82;
-            memcpy(x, c->x, sizeof(double) * (size_t)n);
-            mft_newton(&c->M, &L2, x, NULL, &inf, c->ws);
-            sink += x[0];
-            break;
-        }
-        default: break;
-        }
+}
+
+static void solve(bcase *c)
+{
+    mft__nws *w = &c->w;
+    int i, n = c->nx;
+    if (c->backend == B_BAND) mft__band_fsolve(&w->L, w->A, w->rs, w->cs, w->piv, w->r, -1.0, w->dx, w->re);
+    else if (c->backend == B_DENSE) {
+        for (i = 0; i < n; ++i) w->dx[i] = -w->r[i] * w->rs[i];
+        mft__lu_apply(n, w->A, w->piv, w->dx);
+        for (i = 0; i < n; ++i) w->dx[i] *= w->cs[i];
     }
-    if (sink == 12345.678) printf(" ");
-    return (now() - t0) / batch;
+#ifdef MFT_USE_LAPACKE
+    else {
+        for (i = 0; i < n; ++i) w->dx[i] = -w->r[i];
+        LAPACKE_dgetrs(LAPACK_ROW_MAJOR, 'N', n, 1, w->A, n, w->piv, w->dx, 1);
+    }
+#endif
+    sink_ += w->dx[0];
+}
+
+static void load_step(bcase *c)
+{
+    mft_newton_opts o = mft_newton_opts_default();
+    mft_solve_info inf;
+    mft_load L2 = c->L;
+    o.solver = c->backend == B_BAND ? MFT_SOLVER_STRUCTURED : c->backend == B_DENSE ? MFT_SOLVER_DENSE_LU : MFT_SOLVER_LAPACK_LU;
+    L2.Fz = 0.82;
+    memcpy(c->xs, c->x, sizeof(double) * (size_t)c->nx);
+    mft_newton(&c->M, &L2, c->xs, &o, &inf, c->ws);
+    sink_ += c->xs[0];
+}
+
+static void ramp(bcase *c)
+{
+    mft_qs_opts qo;
+    mft_history h;
+    memset(&qo, 0, sizeof qo);
+    qo.nsteps = 10;
+    qo.load_end.Fz = 0.8;
+    qo.newton.solver = c->backend == B_BAND ? MFT_SOLVER_STRUCTURED : c->backend == B_DENSE ? MFT_SOLVER_DENSE_LU : MFT_SOLVER_LAPACK_LU;
+    mft_history_alloc(&h, &c->M, MFT_CONTROL_FORCE, 11);
+    mft_quasistatic(&c->M, &qo, &h);
+    sink_ += h.rec[h.count - 1].end.uz;
+    mft_history_free(&h);
+}
+
+static void sweep(int backend)
+{
+    static mft_state st[256];
+    mft_config cfg = mft_config_default();
+    mft_model M;
+    mft_sweep_opts so;
+    mft_sweep_info info;
+    double kh[3] = {1.3, -1.0, 1.3}, bh[2] = {0.2, 1.3};
+    cfg.n_modules = 4;
+    mft_law_trilinear(&cfg.helic_default, kh, bh);
+    mft_model_init(&M, &cfg, NULL, 0);
+    memset(&so, 0, sizeof so);
+    so.newton.solver = backend == B_BAND ? MFT_SOLVER_STRUCTURED : backend == B_DENSE ? MFT_SOLVER_DENSE_LU : MFT_SOLVER_LAPACK_LU;
+    sink_ += mft_sweep(&M, &so, st, 256, NULL, &info);
+}
+
+static void kernel(bcase *c, int k)
+{
+    switch (k) {
+    case K_ASM: assemble(c); break;
+    case K_FAC: factor(c); break;
+    case K_SOL: solve(c); break;
+    case K_ITER: factor(c); solve(c); assemble(c); break;
+    case K_STEP: load_step(c); break;
+    case K_RAMP: ramp(c); break;
+    case K_SWEEP: sweep(c->backend); break;
+    default: break;
+    }
+}
+
+/* median, min, max seconds per call over reps batches of >= 20 ms */
+static void timeit(bcase *c, int k, int reps, double out[3])
+{
+    double *t = (double *)malloc(sizeof(double) * (size_t)reps), t0;
+    int batch = 1, i, r;
+    if (k == K_SOL) factor(c);
+    for (;;) {
+        t0 = now();
+        for (i = 0; i < batch; ++i) kernel(c, k);
+        if (now() - t0 >= 0.02 || batch >= (1 << 22)) break;
+        batch *= 2;
+    }
+    for (r = 0; r < reps; ++r) {
+        t0 = now();
+        for (i = 0; i < batch; ++i) kernel(c, k);
+        t[r] = (now() - t0) / batch;
+    }
+    qsort(t, (size_t)reps, sizeof(double), cmp);
+    out[0] = t[reps / 2]; out[1] = t[0]; out[2] = t[reps - 1];
+    free(t);
+}
+
+static double T[NN][B_COUNT][K_COUNT][3]; /* < 0: not run */
+
+static int runs(int in, int b, int k)
+{
+    int N = Ns[in];
+    if (b == B_LAPACK && !HAVE_LAPACK) return 0;
+    if (b != B_BAND && N > DENSE_MAX_N) return 0;
+    if (k == K_RAMP && b != B_BAND && N > 24) return 0;
+    if (k == K_SWEEP && in != 0) return 0; /* one sweep (N = 4), listed on the first row */
+    return 1;
+}
+
+static void svg(const char *path)
+{
+    FILE *f = fopen(path, "w");
+    static const char *col[B_COUNT] = {"#c0392b", "#1f6fb2", "#27ae60"};
+    static const int kk[3] = {K_ASM, K_FAC, K_STEP};
+    static const char *dash[3] = {"", "6,3", "2,3"};
+    double x0 = 70, y0 = 40, w = 520, h = 360, lmin = 1e-7, lmax = 1e2;
+    int in, b, j, d;
+    if (!f) { printf("cannot write %s\n", path); return; }
+    fprintf(f, "<svg xmlns='http://www.w3.org/2000/svg' width='760' height='460' font-family='sans-serif' font-size='12'>\n"
+               "<rect width='760' height='460' fill='white'/>\n");
+    fprintf(f, "<text x='%g' y='22' font-size='14'>mft.h: CPU seconds per call against N (bench/bench_step.c, medians)</text>\n", x0);
+    for (d = -7; d <= 2; ++d) {
+        double y = y0 + h - (d - log10(lmin)) / (log10(lmax) - log10(lmin)) * h;
+        fprintf(f, "<line x1='%g' y1='%g' x2='%g' y2='%g' stroke='#ddd'/><text x='%g' y='%g' text-anchor='end'>1e%d</text>\n",
+                x0, y, x0 + w, y, x0 - 6, y + 4, d);
+    }
+    for (in = 0; in < NN; ++in) {
+        double x = x0 + log10((double)Ns[in] / 2.0) / log10(1024.0 / 2.0) * w;
+        fprintf(f, "<line x1='%g' y1='%g' x2='%g' y2='%g' stroke='#ddd'/><text x='%g' y='%g' text-anchor='middle'>%d</text>\n",
+                x, y0, x, y0 + h, x, y0 + h + 16, Ns[in]);
+    }
+    fprintf(f, "<text x='%g' y='%g' text-anchor='middle'>modules N</text>\n", x0 + w / 2, y0 + h + 34);
+    fprintf(f, "<rect x='%g' y='%g' width='%g' height='%g' fill='none' stroke='black'/>\n", x0, y0, w, h);
+    for (b = 0; b < B_COUNT; ++b)
+        for (j = 0; j < 3; ++j) {
+            int first = 1;
+            fprintf(f, "<polyline fill='none' stroke='%s' stroke-width='2' stroke-dasharray='%s' points='", col[b], dash[j]);
+            for (in = 0; in < NN; ++in) {
+                double v = T[in][b][kk[j]][0], x, y;
+                if (v <= 0.0) continue;
+                x = x0 + log10((double)Ns[in] / 2.0) / log10(1024.0 / 2.0) * w;
+                y = y0 + h - (log10(v) - log10(lmin)) / (log10(lmax) - log10(lmin)) * h;
+                fprintf(f, "%s%.1f,%.1f", first ? "" : " ", x, y);
+                first = 0;
+            }
+            fprintf(f, "'/>\n");
+        }
+    for (b = 0; b < B_COUNT; ++b)
+        fprintf(f, "<line x1='610' y1='%d' x2='640' y2='%d' stroke='%s' stroke-width='3'/><text x='646' y='%d'>%s</text>\n",
+                60 + 18 * b, 60 + 18 * b, col[b], 64 + 18 * b, bname[b]);
+    for (j = 0; j < 3; ++j)
+        fprintf(f, "<line x1='610' y1='%d' x2='640' y2='%d' stroke='black' stroke-width='2' stroke-dasharray='%s'/><text x='646' y='%d'>%s</text>\n",
+                130 + 18 * j, 130 + 18 * j, dash[j], 134 + 18 * j, kname[kk[j]]);
+    fprintf(f, "</svg>\n");
+    fclose(f);
 }
 
 int main(int argc, char **argv)
 {
-    static const int Ns[4] = {2, 6, 12, 24};
-    int reps = argc > 1 ? atoi(argv[1]) : 7, in, k, r;
-    double med[4][K_COUNT], base;
+    int reps = argc > 1 ? atoi(argv[1]) : 5, in, b, k;
+    const char *csv = argc > 2 ? argv[2] : "bench_step.csv", *svgp = argc > 3 ? argv[3] : "bench_step.svg";
+    FILE *f;
     if (reps < 3) reps = 3;
-    printf("mft.h %s solver step micro-benchmark (median of %d batches, ratios to the N = 6 assembly)\n",
-           mft_version(), reps);
-    for (in = 0; in < 4; ++in) {
-        bench_case c;
-        double *t = (double *)malloc(sizeof(double) * (size_t)reps);
-        setup(&c, Ns[in]);
-        for (k = 0; k < K_COUNT; ++k) {
-            int batch = 1;
-            if ((k == K_LLU || k == K_LCH) && !HAVE_LAPACK) { med[in][k] = -1.0; continue; }
-            /* size the batch to ~20 ms */
-            while (run(&c, k, batch) * batch < 0.02 && batch < (1 << 20)) batch *= 2;
-            for (r = 0; r < reps; ++r) t[r] = run(&c, k, batch);
-            qsort(t, (size_t)reps, sizeof(double), cmp);
-            med[in][k] = t[reps / 2];
+    printf("mft.h %s solver cost against N: median [min, max] CPU s per call over %d batches;\n"
+           "ratio = dense built-in median / this median, same run (> 1: faster than dense)\n\n", mft_version(), reps);
+    for (in = 0; in < NN; ++in)
+        for (b = 0; b < B_COUNT; ++b) {
+            bcase c;
+            int need = 0;
+            for (k = 0; k < K_COUNT; ++k) { T[in][b][k][0] = -1.0; need |= runs(in, b, k); }
+            if (!need) continue;
+            if (setup(&c, Ns[in], b) != MFT_OK) { printf("setup failed N=%d %s\n", Ns[in], bname[b]); continue; }
+            for (k = 0; k < K_COUNT; ++k)
+                if (runs(in, b, k)) timeit(&c, k, reps, T[in][b][k]);
+            teardown(&c);
+            fprintf(stderr, "  N = %d %s done\n", Ns[in], bname[b]);
         }
-        free(t); free(c.x); free(c.r); free(c.b); free(c.J); free(c.A); free(c.piv); free(c.ws);
-    }
-    base = med[1][K_ASM];
-    printf("\n%-18s", "N modules (nx)");
-    for (in = 0; in < 4; ++in) printf("  %5d (%3d)", Ns[in], 9 * Ns[in] - 2);
+    f = fopen(csv, "w");
+    if (f) fprintf(f, "N,nx,backend,piece,median_s,min_s,max_s,ratio_to_dense\n");
+    printf("%-6s %-11s", "N", "backend");
+    for (k = 0; k < K_COUNT; ++k) printf(" %22s", kname[k]);
     printf("\n");
-    for (k = 0; k < K_COUNT; ++k) {
-        printf("%-18s", kname[k]);
-        for (in = 0; in < 4; ++in) {
-            if (med[in][k] < 0.0) printf("  %11s", "n/a");
-            else printf("  %11.3f", med[in][k] / base);
+    for (in = 0; in < NN; ++in)
+        for (b = 0; b < B_COUNT; ++b) {
+            int any = 0;
+            for (k = 0; k < K_COUNT; ++k) any |= T[in][b][k][0] > 0.0;
+            if (!any) continue;
+            printf("%-6d %-11s", Ns[in], bname[b]);
+            for (k = 0; k < K_COUNT; ++k) {
+                double *t = T[in][b][k], d = T[in][B_DENSE][k][0];
+                char cell[64];
+                if (t[0] <= 0.0) { printf(" %22s", "-"); continue; }
+                if (b != B_DENSE && d > 0.0) snprintf(cell, sizeof cell, "%.2e x%.3g", t[0], d / t[0]);
+                else snprintf(cell, sizeof cell, "%.2e", t[0]);
+                printf(" %22s", cell);
+                if (f)
+                    fprintf(f, "%d,%d,%s,%s,%.4e,%.4e,%.4e,%s%.4g\n", Ns[in] == Ns[0] && k == K_SWEEP ? 4 : Ns[in],
+                            Ns[in] == Ns[0] && k == K_SWEEP ? 34 : 9 * Ns[in] - 2, bname[b], kname[k], t[0], t[1], t[2],
+                            "", d > 0.0 ? d / t[0] : 0.0);
+            }
+            printf("\n");
         }
-        printf("\n");
+    if (f) fclose(f);
+    /* the summary figures the README quotes */
+    {
+        double s64 = T[3][B_BAND][K_STEP][0], s1024 = T[6][B_BAND][K_STEP][0];
+        printf("\nstructured vs dense at N = 128: load step x%.3g, iteration x%.3g, factor x%.3g, assembly x%.3g\n",
+               T[4][B_DENSE][K_STEP][0] / T[4][B_BAND][K_STEP][0], T[4][B_DENSE][K_ITER][0] / T[4][B_BAND][K_ITER][0],
+               T[4][B_DENSE][K_FAC][0] / T[4][B_BAND][K_FAC][0], T[4][B_DENSE][K_ASM][0] / T[4][B_BAND][K_ASM][0]);
+        printf("fitted exponent of the structured load step, N = 64 .. 1024: %.3f (iteration %.3f)\n",
+               log(s1024 / s64) / log(1024.0 / 64.0),
+               log(T[6][B_BAND][K_ITER][0] / T[3][B_BAND][K_ITER][0]) / log(1024.0 / 64.0));
+        printf("N = 6 iteration / bare factorization: dense %.2f (auto path at N = 6)\n",
+               T[1][B_DENSE][K_ITER][0] / T[1][B_DENSE][K_FAC][0]);
+        printf("S11 sweep (N = 4, 128 combinations): dense %.2e s, structured %.2e s\n", T[0][B_DENSE][K_SWEEP][0],
+               T[0][B_BAND][K_SWEEP][0]);
     }
-    printf("\n(1.000 = %.3g s, the residual + Jacobian assembly at N = 6, on this machine and in this run;\n"
-           " n/a: built without -DMFT_USE_LAPACKE -llapacke)\n", base);
-    printf("dense kernels scale as nx^3; the assembly as nx^2 (dense Jacobian fill) plus N^2 chain terms.\n");
-    return 0;
+    printf("\nCSV: %s   plot: %s (dense stops at N = %d: O(N^2) memory, O(N^3) time)\n", csv, svgp, DENSE_MAX_N);
+    svg(svgp);
+    return sink_ == 12345.678;
 }

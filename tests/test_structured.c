@@ -235,6 +235,49 @@ static void test_ramps(void)
     EXPECT_TRUE(worst < 1e-10);
 }
 
+/* workspace sizes: one mft_newton_workspace_size(nx) block serves every
+ * model up to nx unknowns on the structured path; above 64 modules a dense
+ * solve given such a block allocates its own and still agrees */
+static void test_workspace(void)
+{
+    mft_model M;
+    mft_load L = make_load(MFT_CONTROL_FORCE, 1.0);
+    mft_newton_opts o = mft_newton_opts_default();
+    mft_solve_info inf;
+    mft_test_rng rng = {5};
+    int nx, nxd, i, ok = 1;
+    double *x1, *x2;
+    void *ws;
+    TEST_SECTION("workspace: one block for smaller models, dense above 64 modules allocates its own");
+    for (i = 1; i < 2000; i += 7) {
+        int n9 = (i + 2) / 9 * 9 - 2; /* the largest force-control model with at most i unknowns */
+        ok &= mft_newton_workspace_size(i + 1) >= mft_newton_workspace_size(i);
+        if (n9 >= 7) ok &= mft_newton_workspace_size(i) >= mft_newton_workspace_size_solver(n9, MFT_SOLVER_STRUCTURED);
+        if (n9 >= 7 && n9 < 9 * 64) ok &= mft_newton_workspace_size(i) >= mft_newton_workspace_size_solver(n9, MFT_SOLVER_DENSE_LU);
+    }
+    EXPECT_TRUE(ok);
+    EXPECT_EQ_INT(make_model(&M, 70, 2), MFT_OK);
+    nx = mft_model_nx(&M, MFT_CONTROL_FORCE);
+    nxd = mft_model_nx(&M, MFT_CONTROL_DISP);
+    ws = malloc(mft_newton_workspace_size(nxd));
+    x1 = (double *)malloc(sizeof(double) * (size_t)nx * 2); x2 = x1 + nx;
+    random_x(&M, &rng, x1, nx);
+    memcpy(x2, x1, sizeof(double) * (size_t)nx);
+    o.max_iter = 1; o.no_fallback = 1;
+    o.solver = MFT_SOLVER_DENSE_LU; mft_newton(&M, &L, x1, &o, &inf, ws);
+    o.solver = MFT_SOLVER_LU; mft_newton(&M, &L, x2, &o, &inf, ws);
+    printf("  N = 70, dense (own workspace) vs auto (structured, caller workspace): %.2e\n", maxrel(x1, x2, nx));
+    EXPECT_TRUE(maxrel(x1, x2, nx) < 1e-10);
+    /* the smaller model in the same block */
+    EXPECT_EQ_INT(make_model(&M, 9, 1), MFT_OK);
+    nx = mft_model_nx(&M, MFT_CONTROL_FORCE);
+    random_x(&M, &rng, x1, nx);
+    o.max_iter = 40; o.no_fallback = 0; o.solver = MFT_SOLVER_LU;
+    L = make_load(MFT_CONTROL_FORCE, 0.2);
+    EXPECT_EQ_INT(mft_newton(&M, &L, x1, &o, &inf, ws), mft_newton(&M, &L, x1, &o, &inf, NULL));
+    free(ws); free(x1);
+}
+
 int main(void)
 {
     printf("test_structured (mft %s)\n", mft_version());
@@ -242,5 +285,6 @@ int main(void)
     test_solves();
     test_auto();
     test_ramps();
+    test_workspace();
     return mft_test_report();
 }
