@@ -3,7 +3,7 @@
 #   make test    build and run every tests/test_*.c (C99 strict, C++, clang,
 #                ASan/UBSan, LAPACKE when available); final "N passed, N failed"
 #   make demo    build and run examples/ramp.c
-#   make bench   solver step micro-benchmark (bench/bench_step.c)
+#   make bench   solver cost against N per back end (bench/bench_step.c; CSV + SVG in build/)
 #   make clean   remove build/
 ifeq ($(origin CC),default)
 CC := gcc
@@ -36,7 +36,7 @@ endif
 
 bench: | $(BUILD)
 	$(CC) $(CFLAGS) $(BENCH_FLAGS) bench/bench_step.c -o $(BUILD)/bench_step $(BENCH_LIBS) -lm
-	./$(BUILD)/bench_step
+	./$(BUILD)/bench_step 5 $(BUILD)/bench_step.csv $(BUILD)/bench_step.svg
 
 clean:
 	rm -rf $(BUILD)

@@ -1980,16 +1980,16 @@ MFT__DEF void mft_energies_eval(const mft_model *M, const mft_load *load, const 
 
 /* ---- structured layout (docs/MODEL.md "structured solve") -------------
  * The unknowns are reordered module by module into blocks
- *   block m = [nu (m = 0, DISP only)] u_m phi1_m phi2_m [gamma_m] mu_2m mu_2m+1
- *             lam_2m lam_2m+1 [lamc_m]  S_m(2) T_m(2)
+ *   block m = [nu (m = 0, DISP only)] u_m phi1_m phi2_m S_m(2) T_m(2)
+ *             mu_2m mu_2m+1 lam_2m lam_2m+1 [gamma_m lamc_m]
  * where S_m, T_m are auxiliary unknowns of the end-load coupling: with
  * w_{i,a} = dP/dq_a through chain factor i and u_{i,a} its left generator,
  * the cross Hessian of c.P between factors i < k is u_{i,a}.w_{k,b}, and
  *   S_i = S_{i+1} + sum_b w_{i,b} dx_b,   T_i = T_{i-1} + sum_b u_{i,b} dx_b
  * (S_N = 0, T_-1 = [dnu, 0]) turn the whole-chain coupling into terms between
- * neighbouring blocks. Every entry then lies within kl = ku = (largest pair of
- * neighbouring blocks) - 1 of the diagonal: a band LU with partial pivoting
- * solves it in O(N). */
+ * neighbouring blocks. Every entry then lies within kl = ku = 19 of the
+ * diagonal (only the first seven of a block couple backwards): a band LU
+ * with partial pivoting solves it in O(N). */
 typedef struct mft__blay {
     int          nx, ne, kl, ku, W, K, disp, nupos, bad;
     int         *perm;  /* (nx) unknown -> position in the extended system   */
@@ -2010,14 +2010,14 @@ static void mft__badd(mft__blay *L, double *B, int pi, int pk, double v)
  * (force control) or 9N - 1 (displacement control). */
 static int mft__blay_dims(int nx, int *N, int *disp, int *ne, int *kl)
 {
-    int n = (nx + 2) / 9, d = (nx + 2) % 9, b0, b1, bl;
+    int n = (nx + 2) / 9, d = (nx + 2) % 9;
     if (n < 1 || d > 1) return MFT_ERR_ARG;
     *N = n; *disp = d;
     *ne = nx + 4 * n;
-    b0 = (n > 1 ? 13 : 11) + d;
-    b1 = n > 2 ? 13 : 11;
-    bl = n > 1 ? b0 + b1 : b0;
-    *kl = bl - 1;
+    /* block m = [u phi1 phi2 S T | mu mu lam lam | gamma lamc]: only the
+     * first seven couple to block m-1, so the farthest entry joins the first
+     * of block m to the seventh of block m+1: 13 + 7 - 1 (one block: its size) */
+    *kl = n > 1 ? 19 : 10 + d;
     return MFT_OK;
 }
 
@@ -2046,11 +2046,11 @@ static int mft__blay_init(mft__blay *L, const mft_model *M, int control, void *m
     for (m = 0; m < N; ++m) {
         if (m == 0 && d) { L->nupos = pos; L->perm[L->nx - 1] = pos++; }
         L->perm[MFT__IU(m)] = pos++; L->perm[MFT__IP1(m)] = pos++; L->perm[MFT__IP2(m)] = pos++;
-        if (m + 1 < N) L->perm[MFT__IG(M, m)] = pos++;
+        L->aux[m] = pos; pos += 4;
         L->perm[nq + 2 * m] = pos++; L->perm[nq + 2 * m + 1] = pos++;
         L->perm[nq + nmu + 2 * m] = pos++; L->perm[nq + nmu + 2 * m + 1] = pos++;
+        if (m + 1 < N) L->perm[MFT__IG(M, m)] = pos++;
         if (m + 1 < N) L->perm[nq + nmu + 2 * N + m] = pos++;
-        L->aux[m] = pos; pos += 4;
     }
     return pos == ne ? MFT_OK : MFT_ERR_ARG;
 }
