@@ -607,7 +607,7 @@ typedef struct mft_sweep_info {
     int ninadmissible;/* stable states dropped by max_angle               */
 } mft_sweep_info;
 
-/* Wedge moment h(w) = int_0^w s f(s) ds of a law (MODEL-NOTES §9): a helical
+/* Wedge moment h(w) = int_0^w s f(s) ds of a law (docs/MODEL.md §2): a helical
  * fold whose elongation grows linearly along it is stationary where h = 0. */
 MFTDEF double mft_law_wedge_moment(const mft_law *law, double w);
 /* Bit index (S11 order) of module m's helical fold / interface j's circular fold. */
