@@ -11,6 +11,9 @@
 #   LAPACKE ..................... test_solvers with -DMFT_USE_LAPACKE
 #   header-only ................. MFT_STATIC, and every example/bench file built
 #                                 as a user builds it (implementation included)
+#   ThreadSanitizer ............. tests/thread_check.c: threads sharing one model
+#   hello ....................... examples/hello.c (the README snippet) built and run
+#   Python ...................... build/libmft.so + python/test_mft.py (python3 only)
 # A variant whose compiler or library is missing prints "skipped: ..." and
 # counts nothing. Each result line is printed as soon as it is known; the
 # closing line is "N passed, N failed". Exits nonzero on any failure.
@@ -35,8 +38,9 @@ secs() { awk -v a="$1" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b-a}'; }
 # run NAME BINARY: run a test binary, read its final line, print one line
 run() {
     local name=$1 bin=$2 log="$B/$1.log" line p f rc t0
+    shift 2 # any further arguments go to the binary
     t0=$(date +%s.%N)
-    "$bin" >"$log" 2>&1
+    "$bin" "$@" >"$log" 2>&1
     rc=$?
     line=$(tail -n 1 "$log")
     if [[ $line =~ ^([0-9]+)\ passed,\ ([0-9]+)\ failed$ ]]; then
@@ -71,6 +75,23 @@ if build impl_c99 $CC $CFLAGS -c tests/mft_impl.c -o "$B/impl_c99.o"; then
     for t in "${tests[@]}"; do
         build "$t" $CC $CFLAGS "tests/$t.c" "$B/impl_c99.o" -o "$B/$t" -lm && run "$t" "$B/$t"
     done
+fi
+
+say "== hello (examples/hello.c, the README snippet, built and run as a user does)"
+if build hello $CC $CFLAGS examples/hello.c -o "$B/hello" -lm; then
+    if "$B/hello" >"$B/hello.log" 2>&1; then
+        total_p=$((total_p + 1)); printf '  %-30s %6d passed, %3d failed\n' hello 1 0
+    else
+        total_f=$((total_f + 1)); say "!! hello failed:"; cat "$B/hello.log"
+    fi
+fi
+
+if command -v python3 >/dev/null 2>&1; then
+    say "== Python (python/mft.py over build/tests/libmft.so)"
+    build libmft $CC $CFLAGS -fPIC -shared -fvisibility=hidden python/mft_py.c -o "$B/libmft.so" -lm &&
+        MFT_LIB="$B/libmft.so" run python_test python3 python/test_mft.py
+else
+    say "skipped: no python3 (Python module tests)"
 fi
 
 if [[ ${MFT_TEST_QUICK:-0} != 0 ]]; then
@@ -117,6 +138,15 @@ else
             run "lapacke_test_solvers" "$B/lapacke_test_solvers"
     else
         say "skipped: no /usr/include/lapacke.h (LAPACKE build; apt-get install liblapacke-dev to run it)"
+    fi
+
+    printf 'int main(void){return 0;}\n' > "$B/tsan_probe.c"
+    if $CC -fsanitize=thread -pthread "$B/tsan_probe.c" -o "$B/tsan_probe" >/dev/null 2>&1 && "$B/tsan_probe" >/dev/null 2>&1; then
+        say "== ThreadSanitizer ($CC -fsanitize=thread): tests/thread_check.c, 4 threads on shared models"
+        build thread_check $CC -std=c99 -O1 -g $WARN -I. -fsanitize=thread tests/thread_check.c -o "$B/thread_check" -lm -pthread &&
+            run thread_check "$B/thread_check"
+    else
+        say "skipped: no ThreadSanitizer with $CC (thread-safety check)"
     fi
 
     say "== header-only builds as users build them: MFT_STATIC (-O2), examples and bench (-O0)"
