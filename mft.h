@@ -20,7 +20,16 @@
  *   MFT_STATIC          make every function static (private to one file)
  *   MFT_USE_LAPACKE     enable the LAPACKE linear-solver back ends
  *   MFT_MALLOC/MFT_FREE your allocator: MFT_MALLOC(sz,ctx), MFT_FREE(p,ctx)
- *                       (define both or neither; ctx is the user pointer)
+ *                       (define both or neither; ctx is the user pointer:
+ *                       mft_config.alloc_ctx, copied into the model and
+ *                       passed by every allocation made for that model)
+ *
+ * OPTIONS STRUCTS (docs/RELIABILITY.md): each has mft_X_default() and
+ *   mft_X_resolve(); a zeroed struct and NULL mean the defaults, the same
+ *   values as mft_X_default(); a negative, non-finite or out-of-range field
+ *   is an error whose msg (MFT_MSG_LEN) names the field. Every loop has a
+ *   bound (iterations, steps, time-step attempts) that ends in MFT_ERR_LIMIT
+ *   or MFT_ERR_NOT_CONVERGED, and MFT_OK only comes with finite results.
  *
  * CONTENTS (sections follow the SI; grep for ">>name")
  *   1 >>results     error codes and messages
@@ -507,7 +516,7 @@ MFTDEF int mft_state_label(const int *bits, int nbits, char *buf);
  * S = [[Izz, Izs, Sz], [Izs, Iss, Ss], [Sz, Ss, A]] (row-major 3x3). */
 MFTDEF void mft_element_moments(const mft_model *model, int e, double S[9]);
 /* Mass matrix Mq (nq*nq, row-major) at q for surface density mu [N s^2/mm^3]
- * (mu <= 0 => MFT_DYN_MU_DEFAULT). dM (nq*nq*nq, may be NULL) receives
+ * (mu == 0 => MFT_DYN_MU_DEFAULT; negative or NaN mu is MFT_ERR_ARG). dM (nq*nq*nq, may be NULL) receives
  * dM[(k*nq + i)*nq + j] = dM_ij/dq_k. Either output may be NULL. */
 MFTDEF int mft_mass_matrix(const mft_model *model, const double *q, double mu, double *Mq, double *dM);
 /* Kinetic energy T = 1/2 v^T M(q) v; NaN for NULL arguments or out of memory. */
@@ -3896,7 +3905,7 @@ MFT__DEF int mft_mass_matrix(const mft_model *M, const double *q, double mu, dou
     mft__jet *jets;
     mft__dynk k;
     int nq, i;
-    if (!M || !q) return MFT_ERR_ARG;
+    if (!M || !q || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || !mft__in(mu, 0.0, 1e6)) return MFT_ERR_ARG;
     nq = M->nq;
     for (i = 0; i < nq; ++i) if (!mft__finite(q[i])) return MFT_ERR_NONFINITE;
     jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet) + sizeof(double) * (size_t)nq, M->alloc_ctx);
@@ -3922,6 +3931,7 @@ MFT__DEF int mft_mass_matrix(const mft_model *M, const double *q, double mu, dou
         }
     }
     MFT_FREE(jets, M->alloc_ctx);
+    if (Mq) for (i = 0; i < nq * nq; ++i) if (!mft__finite(Mq[i])) return MFT_ERR_NONFINITE;
     return MFT_OK;
 }
 
@@ -3929,7 +3939,7 @@ MFT__DEF double mft_kinetic_energy(const mft_model *M, const double *q, const do
 {
     mft__jet *jets;
     mft__dynk k;
-    if (!M || !q || !v) return 0.0 * HUGE_VAL; /* NaN: no kinetic energy */
+    if (!M || !q || !v || !mft__in(mu, 0.0, 1e6)) return 0.0 * HUGE_VAL; /* NaN: no kinetic energy */
     jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet), M->alloc_ctx);
     if (!jets) return 0.0 * HUGE_VAL; /* NaN: out of memory */
     memset(&k, 0, sizeof k);
@@ -3945,7 +3955,10 @@ MFT__DEF int mft_inertia_force(const mft_model *M, const double *q, const double
 {
     mft__jet *jets;
     mft__dynk k;
-    if (!M || !q || !f) return MFT_ERR_ARG;
+    int i;
+    if (!M || !q || !f || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || !mft__in(mu, 0.0, 1e6)) return MFT_ERR_ARG;
+    for (i = 0; i < M->nq; ++i)
+        if (!mft__finite(q[i]) || (v && !mft__finite(v[i])) || (a && !mft__finite(a[i]))) return MFT_ERR_NONFINITE;
     jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet), M->alloc_ctx);
     if (!jets) return MFT_ERR_NOMEM;
     memset(&k, 0, sizeof k);
@@ -3956,6 +3969,7 @@ MFT__DEF int mft_inertia_force(const mft_model *M, const double *q, const double
     k.f = f;
     mft__dyn_kin(M, q, &k, &jets[0], &jets[1]);
     MFT_FREE(jets, M->alloc_ctx);
+    for (i = 0; i < M->nq; ++i) if (!mft__finite(f[i])) return MFT_ERR_NONFINITE;
     return MFT_OK;
 }
 
@@ -5184,6 +5198,7 @@ static int mft__ramp_one(const mft_model *M, const mft_state *s, int n, int from
         memcpy(xh, xl, sizeof x);
         mft__ramp_load(ramp, val, uz0, &ld);
         rc = mft_relax_stable(M, &ld, xh, &o->sweep, NULL, NULL);
+        if (rc == MFT_ERR_NOMEM) return rc;
         if (rc == MFT_ERR_NONFINITE) return 0;
         mft_fold_states(M, xh, bits);
         if (!mft__same_bits(bits, s[from].bits, nb)) { changed = 1; hi = val; unconv = rc != MFT_OK; }
@@ -5197,6 +5212,7 @@ static int mft__ramp_one(const mft_model *M, const mft_state *s, int n, int from
         memcpy(x, xl, sizeof x);
         mft__ramp_load(ramp, mid, uz0, &ld);
         rc = mft_relax_stable(M, &ld, x, &o->sweep, NULL, NULL);
+        if (rc == MFT_ERR_NOMEM) return rc;
         if (rc == MFT_ERR_NONFINITE) break;
         mft_fold_states(M, x, bits);
         if (!mft__same_bits(bits, s[from].bits, nb)) { hi = mid; memcpy(xh, x, sizeof x); unconv = rc != MFT_OK; }
@@ -5218,10 +5234,17 @@ static int mft__ramp_one(const mft_model *M, const mft_state *s, int n, int from
         unsigned long long code;
         for (i = ns - 1; i >= 0; --i) {
             double val = hi * i / (ns > 0 ? ns : 1);
+            int rc;
             mft__ramp_load(ramp, val, uz0, &ld);
-            if (mft_relax_stable(M, &ld, xh, &o->sweep, NULL, NULL) == MFT_ERR_NONFINITE) { t->to = -1; return 1; }
+            rc = mft_relax_stable(M, &ld, xh, &o->sweep, NULL, NULL);
+            if (rc == MFT_ERR_NOMEM) return rc;
+            if (rc == MFT_ERR_NONFINITE) { t->to = -1; return 1; }
         }
-        if (mft_relax_stable(M, NULL, xh, &o->sweep, NULL, NULL) != MFT_OK) { t->to = -1; return 1; }
+        {
+            int rc = mft_relax_stable(M, NULL, xh, &o->sweep, NULL, NULL);
+            if (rc == MFT_ERR_NOMEM) return rc;
+            if (rc != MFT_OK) { t->to = -1; return 1; }
+        }
         mft_fold_states(M, xh, bits);
         code = mft__bits_code(bits, nb);
         for (i = 0; i < n; ++i) {
@@ -5243,10 +5266,14 @@ MFT__DEF int mft_transitions(const mft_model *M, const mft_state *s, int n, cons
     if (!M || !s || n < 0 || cap < 0 || (!out && cap > 0) || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
     if ((st = mft__ramp_resolve(&o, opts, NULL)) != MFT_OK) return st;
     for (i = 0; i < n; ++i)
+        if (s[i].nbits != 2 * M->N - 1 || s[i].nx != mft_model_nx(M, MFT_CONTROL_FORCE)) return MFT_ERR_ARG; /* not this model's states */
+    for (i = 0; i < n; ++i)
         for (r = 0; r < 4; ++r) {
             mft_transition t;
             if (!(o.ramps & (1 << r))) continue;
-            if (!mft__ramp_one(M, s, n, i, r, &o, &t)) continue;
+            st = mft__ramp_one(M, s, n, i, r, &o, &t);
+            if (st < 0) return st; /* out of memory */
+            if (!st) continue;
             if (nt >= cap) return MFT_ERR_CAPACITY;
             out[nt++] = t;
         }

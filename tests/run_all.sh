@@ -8,10 +8,13 @@
 #   C++ (g++ -x c++) ............ every test built, every test run
 #   clang -std=c99 strict ....... implementation and every test compiled
 #   ASan + UBSan ................ the implementation and the listed tests run
+#   fuzz, fault injection ....... tests/fuzz targets (MFT_FUZZ_SECONDS CPU s
+#                                 each, default 8), tests/fault (ASan)
 #   LAPACKE ..................... test_solvers with -DMFT_USE_LAPACKE
 #   header-only ................. MFT_STATIC, and every example/bench file built
 #                                 as a user builds it (implementation included)
-#   ThreadSanitizer ............. tests/thread_check.c: threads sharing one model
+#   ThreadSanitizer ............. tests/thread_check.c: threads sharing one model;
+#                                 tests/tsan/test_threads.c: two studies at once
 #   hello ....................... examples/hello.c (the README snippet) built and run
 #   Python ...................... build/libmft.so + python/test_mft.py (python3 only)
 # A variant whose compiler or library is missing prints "skipped: ..." and
@@ -26,7 +29,7 @@ B=${BUILD:-build}/tests
 WARN="-Wall -Wextra -Wpedantic -Werror"
 CFLAGS="-std=c99 -O2 $WARN -I."
 ASAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
-ASAN_TESTS="test_laws test_assembly test_quasistatic test_solvers test_stability"
+ASAN_TESTS="test_laws test_assembly test_quasistatic test_solvers test_stability test_reliability"
 mkdir -p "$B"
 total_p=0
 total_f=0
@@ -130,6 +133,19 @@ else
         done
     fi
 
+    # reliability (docs/RELIABILITY.md): bounded fuzz pass, fault injection
+    FZ=${MFT_FUZZ_SECONDS:-8}
+    say "== fuzz under ASan + UBSan (plain-C driver): committed corpus + mutations, $FZ s CPU per target"
+    for t in cal drivers; do
+        build "fuzz_$t" $CC -std=c99 -O1 -g $WARN -I. $ASAN -DMFT_FUZZ_STANDALONE "tests/fuzz/fuzz_$t.c" "$B/impl_asan.o" \
+            -o "$B/fuzz_$t" -lm &&
+            MFT_FUZZ_TMP="$B/fuzz_load.tmp" run "fuzz_$t" "$B/fuzz_$t" -t "$FZ" -n 1000000 tests/fuzz/corpus/$t/* &&
+            grep -h "^fuzz " "$B/fuzz_$t.log"
+    done
+    say "== fault injection under ASan (every allocation of the workload failed in turn)"
+    build fault_inject $CC -std=c99 -O1 -g $WARN -I. $ASAN tests/fault/fault_inject.c -o "$B/fault_inject" -lm &&
+        ASAN_OPTIONS=detect_leaks=1 run fault_inject "$B/fault_inject" && grep -h "^allocation failures" "$B/fault_inject.log"
+
     if [[ -f /usr/include/lapacke.h ]]; then
         say "== LAPACKE (-DMFT_USE_LAPACKE): test_solvers"
         build impl_lapacke $CC $CFLAGS -DMFT_USE_LAPACKE -c tests/mft_impl.c -o "$B/impl_lapacke.o" &&
@@ -145,6 +161,10 @@ else
         say "== ThreadSanitizer ($CC -fsanitize=thread): tests/thread_check.c, 4 threads on shared models"
         build thread_check $CC -std=c99 -O1 -g $WARN -I. -fsanitize=thread tests/thread_check.c -o "$B/thread_check" -lm -pthread &&
             run thread_check "$B/thread_check"
+        say "== ThreadSanitizer: tests/tsan/test_threads.c, two different studies (sweep + deflation; ramp + dynamics) in two threads"
+        build impl_tsan $CC -std=c99 -O1 -g $WARN -I. -fsanitize=thread -c tests/mft_impl.c -o "$B/impl_tsan.o" &&
+            build tsan_threads $CC -std=c99 -O1 -g $WARN -I. -fsanitize=thread tests/tsan/test_threads.c "$B/impl_tsan.o" \
+                -o "$B/tsan_threads" -lm -pthread && TSAN_OPTIONS=halt_on_error=1 run tsan_threads "$B/tsan_threads"
     else
         say "skipped: no ThreadSanitizer with $CC (thread-safety check)"
     fi
