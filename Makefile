@@ -4,7 +4,7 @@
 #                  ASan/UBSan, LAPACKE when available), examples/hello.c and
 #                  the Python tests when python3 exists; final "N passed, N failed"
 #   make demo      build and run examples/ramp.c (pictures in out/)
-#   make bench     solver step micro-benchmark (bench/bench_step.c)
+#   make bench     solver cost against N per back end (bench/bench_step.c; CSV + SVG in build/)
 #   make python    build/libmft.so for the Python module python/mft.py
 #   make install   PREFIX=/usr/local (DESTDIR for staging): the header, the
 #                  pkg-config files mft.pc and mft-lapacke.pc, the CMake package
@@ -44,7 +44,7 @@ endif
 
 bench: | $(BUILD)
 	$(CC) $(CFLAGS) $(BENCH_FLAGS) bench/bench_step.c -o $(BUILD)/bench_step $(BENCH_LIBS) -lm
-	./$(BUILD)/bench_step
+	./$(BUILD)/bench_step 5 $(BUILD)/bench_step.csv $(BUILD)/bench_step.svg
 
 clean:
 	rm -rf $(BUILD) out
