@@ -183,6 +183,16 @@ enum { MFT_CONTACT_DE_DEFAULT = 0, MFT_CONTACT_DE_OFF = 1, MFT_CONTACT_DE_ON = 2
  *               (then a zero-energy gauge mode) is pinned to 0 by the g_C
  *               multiplier; phi1, phi2 set w0 and wa independently. */
 enum { MFT_KIN_DEFAULT = 0, MFT_KIN_LITERAL = 1, MFT_KIN_FREE_ENDS = 2, MFT_KIN_COUNT_ = 3 };
+/* Global reconstruction (docs/MODEL.md §5):
+ *  CLAMPED : (default) the base face of module 0 does not move; no module's own
+ *            translation u enters the reconstruction; interface j places the
+ *            downstream module at gap gamma_j from the upstream module's
+ *            downstream face, rotated with that face for an SPC:
+ *            T_j = Tr(p) R(theta) Tr([l + gamma - p_z, 0]) (SPC), Tr([l + gamma, 0])
+ *            (TPC); the reconstructed SPC gap is then Eq. 15's gap.
+ *  LITERAL : Eqs. 22-24 as written (u_0 translates the whole tube; the
+ *            reconstructed SPC gap is gamma - u_k). */
+enum { MFT_CHAIN_DEFAULT = 0, MFT_CHAIN_CLAMPED = 1, MFT_CHAIN_LITERAL = 2, MFT_CHAIN_COUNT_ = 3 };
 enum { MFT_NODE_A, MFT_NODE_B, MFT_NODE_C, MFT_NODE_D, MFT_NODE_E, MFT_NODE_F, MFT_NODE_G };
 
 /* Zero-initialised = Table S1 semi-bistable MFT with the documented choices. */
@@ -191,8 +201,13 @@ typedef struct mft_config {
     double R;              /* tube radius [mm]; default 2.0                          */
     double l;              /* module length [mm]; default 3.6                        */
     double beta_deg;       /* helical fold inclination [deg]; default 60             */
-    double H;              /* development height [mm]; 0 => H_factor*pi*R           */
-    double H_factor;       /* H = H_factor*pi*R when H == 0; default 1 (choice)      */
+    double H;              /* development height [mm]; 0 => H_factor*pi*R. It is
+                              the circumference of the tube the model describes: the
+                              length of every circular fold (mft_model_fold_length),
+                              and the end loads act on that whole tube
+                              (docs/MODEL.md §7)                                     */
+    double H_factor;       /* H = H_factor*pi*R when H == 0; default 2 (the full
+                              development of the tube of radius R)                   */
     double eps;            /* smoothed Fischer-Burmeister epsilon; default 1e-4      */
     double end_s;          /* s of the end point on face B-C of module N-1 as a
                               fraction of H; default 0.5 (mid-face)                   */
@@ -202,6 +217,7 @@ typedef struct mft_config {
                               literal SI (needs eps >= ~1e-4 to converge); the
                               default is ON under MFT_KIN_FREE_ENDS (regular there)  */
     int    kinematics;     /* MFT_KIN_*; default MFT_KIN_LITERAL                     */
+    int    chain;          /* MFT_CHAIN_*; default MFT_CHAIN_CLAMPED                 */
     int    connector[MFT_MAX_MODULES]; /* (N-1) type of interface j; default
                               alternating SPC, TPC, SPC, ... (choice)               */
     int    hand[MFT_MAX_MODULES];      /* (N) handedness of module m; default standard */
@@ -222,6 +238,7 @@ typedef struct mft_model {
     int    mir[MFT_MAX_MODULES];   /* (N) 0 standard, 1 mirrored in s, 2 mirrored in z */
     int    contact_de;             /* 1: D/E contact enforced, 0: its multiplier is 0 */
     int    kin;                    /* MFT_KIN_LITERAL or MFT_KIN_FREE_ENDS           */
+    int    chain;                  /* MFT_CHAIN_CLAMPED or MFT_CHAIN_LITERAL         */
     mft_law helic[MFT_MAX_MODULES];
     mft_law circ[MFT_MAX_MODULES];
     double node0[MFT_NODES][2];    /* reference nodes of a standard module          */
@@ -234,6 +251,12 @@ MFTDEF mft_config mft_config_default(void);
 MFTDEF int mft_model_init(mft_model *model, const mft_config *cfg, char *msg, size_t msg_len);
 /* Size of the unknown vector x for the given control (MFT_CONTROL_*). */
 MFTDEF int mft_model_nx(const mft_model *model, int control);
+/* Length of one circular fold [mm] = model->H, the circumference of the tube
+ * the development describes (docs/MODEL.md §7): a circular fold law f [N/mm]
+ * gives the uniform connector force f * mft_model_fold_length(model), the
+ * same as a Circular Folded Tube of that circumference. The one place the
+ * calibration reads the fold length of an MFT from. */
+MFTDEF double mft_model_fold_length(const mft_model *model);
 
 /* ======================================================================
  * Loads (global frame, virtual work, S8 last paragraph).
@@ -1216,7 +1239,7 @@ MFT__DEF int mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size
     if (c.R == 0.0) c.R = 2.0;
     if (c.l == 0.0) c.l = 3.6;
     if (c.beta_deg == 0.0) c.beta_deg = 60.0;
-    if (c.H_factor == 0.0) c.H_factor = 1.0;
+    if (c.H_factor == 0.0) c.H_factor = 2.0;
     if (c.eps == 0.0) c.eps = 1e-4;
     if (c.end_s == 0.0) c.end_s = 0.5;
     if (!mft__finite(c.R) || !mft__finite(c.l) || !mft__finite(c.beta_deg) || !mft__finite(c.H) ||
@@ -1245,7 +1268,12 @@ MFT__DEF int mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size
         mft__msg(msg, msg_len, "config.kinematics must be MFT_KIN_DEFAULT, _LITERAL or _FREE_ENDS");
         return MFT_ERR_ARG;
     }
+    if (c.chain < 0 || c.chain >= MFT_CHAIN_COUNT_) {
+        mft__msg(msg, msg_len, "config.chain must be MFT_CHAIN_DEFAULT, _CLAMPED or _LITERAL");
+        return MFT_ERR_ARG;
+    }
     M->N = c.n_modules;
+    M->chain = c.chain == MFT_CHAIN_LITERAL ? MFT_CHAIN_LITERAL : MFT_CHAIN_CLAMPED;
     M->kin = c.kinematics == MFT_KIN_FREE_ENDS ? MFT_KIN_FREE_ENDS : MFT_KIN_LITERAL;
     M->contact_de = c.contact_de == MFT_CONTACT_DE_ON ||
                     (c.contact_de == MFT_CONTACT_DE_DEFAULT && M->kin == MFT_KIN_FREE_ENDS);
@@ -1324,6 +1352,8 @@ MFT__DEF int mft_model_nx(const mft_model *M, int control)
 {
     return M->nq + M->nmu + M->nlam + (control == MFT_CONTROL_DISP ? 1 : 0);
 }
+
+MFT__DEF double mft_model_fold_length(const mft_model *M) { return M ? M->H : 0.0; }
 
 /* >>module
  * A scalar s(q) with its derivatives over at most MFT__SC_MAX coordinates. */
@@ -1560,9 +1590,53 @@ static void mft__mat3_mul(const double *A, const double *B, double *C)
     memcpy(C, T, sizeof T);
 }
 
+/* The module's own translation as it enters the reconstruction: u under the
+ * literal chain, 0 under the clamped chain (docs/MODEL.md §5). */
+static double mft__own_u(const mft_model *M, const double *q, int m)
+{
+    return M->chain == MFT_CHAIN_LITERAL ? q[MFT__IU(m)] : 0.0;
+}
+
+/* Clamped chain factor of interface j (docs/MODEL.md §5). The upstream module
+ * k's downstream face passes through b = p + R(theta)[l - p_z, 0] (node B of a
+ * standard module, node A of one mirrored in z), theta = phi1 of module k,
+ * p = (p_z, 0) its node A in its u-free local frame (p_z = 0, or l when it is
+ * mirrored in z). The downstream module's frame starts at gap gamma from b:
+ *   SPC: T = [R(theta), b + R(theta)[gamma, 0]]   (rotated with the face, Eq. 22)
+ *   TPC: T = [I,        b + [gamma, 0]]           (no rotation, Eq. 22)
+ * Coordinates: theta, gamma. */
+static void mft__chain_factor_clamped(const mft_model *M, const double *q, int j, mft__factor *f)
+{
+    int k = j, tpc = M->con[j] == MFT_CON_TPC;
+    double pz = M->mir[k] == 2 ? M->l : 0.0, L = M->l - pz, g = q[MFT__IG(M, j)];
+    double th = q[MFT__IP1(k)], c = cos(th), s = sin(th);
+    double D = tpc ? L : L + g; /* length rotated with the face */
+    memset(f, 0, sizeof *f);
+    f->nv = 2;
+    f->idx[0] = MFT__IP1(k); f->idx[1] = MFT__IG(M, j);
+    f->F[8] = 1.0;
+    f->F[2] = pz + c * D + (tpc ? g : 0.0);
+    f->F[5] = s * D;
+    f->dF[0][2] = -s * D; f->dF[0][5] = c * D;
+    f->d2F[0][0][2] = -c * D; f->d2F[0][0][5] = -s * D;
+    if (tpc) {
+        f->F[0] = f->F[4] = 1.0;
+        f->dF[1][2] = 1.0;
+    } else {
+        f->F[0] = c; f->F[1] = -s; f->F[3] = s; f->F[4] = c;
+        f->dF[0][0] = -s; f->dF[0][1] = -c; f->dF[0][3] = c; f->dF[0][4] = -s;
+        f->dF[1][2] = c;  f->dF[1][5] = s;
+        f->d2F[0][0][0] = -c; f->d2F[0][0][1] = s; f->d2F[0][0][3] = -s; f->d2F[0][0][4] = -c;
+        f->d2F[0][1][2] = -s; f->d2F[0][1][5] = c;
+        memcpy(f->d2F[1][0], f->d2F[0][1], sizeof f->d2F[0][1]);
+    }
+}
+
 static void mft__chain_factor(const mft_model *M, const double *q, int j, mft__factor *f)
 {
     int k = j, n = j + 1;
+    if (M->chain != MFT_CHAIN_LITERAL) { mft__chain_factor_clamped(M, q, j, f); return; }
+    {
     /* Eq. 24; zn = -1 for a module mirrored in z, whose own translation u_n runs
      * along -z, so that Delta still cancels it (docs/MODEL.md §5) */
     double zn = M->mir[n] == 2 ? -1.0 : 1.0, zk = M->mir[k] == 2 ? -1.0 : 1.0;
@@ -1601,6 +1675,7 @@ static void mft__chain_factor(const mft_model *M, const double *q, int j, mft__f
         memcpy(f->d2F[2][0], f->d2F[0][2], sizeof f->d2F[0][2]);
         memcpy(f->d2F[3][0], f->d2F[0][3], sizeof f->d2F[0][3]);
     }
+    }
 }
 
 /* Own-frame position of the material point r0 (standard reference coordinates)
@@ -1613,7 +1688,7 @@ static void mft__own_point(const mft_model *M, const double *q, int m, int e, co
     double al = sg * q[e == 1 ? MFT__IP1(m) : MFT__IP2(m)], c = cos(al), s = sin(al), d[2], pv[2];
     pv[0] = 0.0; pv[1] = e == 1 ? 0.0 : M->H;
     d[0] = r0[0] - pv[0]; d[1] = r0[1] - pv[1];
-    out[0] = c * d[0] - s * d[1] + pv[0] + q[MFT__IU(m)];
+    out[0] = c * d[0] - s * d[1] + pv[0] + mft__own_u(M, q, m);
     out[1] = s * d[0] + c * d[1] + pv[1];
     if (d1) { d1[0] = sg * (-s * d[0] - c * d[1]); d1[1] = sg * (c * d[0] - s * d[1]); }
     if (d2) { d2[0] = -(c * d[0] - s * d[1]); d2[1] = -(s * d[0] + c * d[1]); }
@@ -1662,7 +1737,7 @@ static void mft__end_factor(const mft_model *M, const double *q, mft__factor *f)
     f->idx[0] = e == 1 ? MFT__IP1(m) : MFT__IP2(m); f->idx[1] = MFT__IU(m);
     f->F[2] = loc[0]; f->F[5] = loc[1]; f->F[8] = 1.0;
     f->dF[0][2] = lin[0] * d1[0]; f->dF[0][5] = lin[1] * d1[1];
-    f->dF[1][2] = lin[0];
+    f->dF[1][2] = M->chain == MFT_CHAIN_LITERAL ? lin[0] : 0.0;
     f->d2F[0][0][2] = lin[0] * d2[0]; f->d2F[0][0][5] = lin[1] * d2[1];
 }
 
@@ -2780,24 +2855,43 @@ static void mft__jet_mul(mft__jet *J, const mft__factor *f, const double *v, int
     mft__mat3_mul(J->P, f->F, J->P);
 }
 
-/* Local transform of element e of module m: r_loc = L [r0; 1] with
- * L = [R(phi) diag(1, sig), pv - R(phi) pv + (u, 0); 0 0 1], pv = (0, p),
- * p = 0 (element 1) or sig*H (element 2), as in mft__local_point. */
+/* Local transform of element e of module m: r_loc = L [r0; 1], the affine
+ * form of mft__local_point for every handedness (docs/MODEL.md §4):
+ *   own = R(al)(r0 - pv) + pv + t_own,  al = sig*phi_e, pv = (0, 0) or (0, H),
+ *   loc = D own + o,  D = diag(lin) and o the mirror of mft__mirror,
+ * so L = [D R(al), D (pv - R(al) pv + t_own) + o; 0 0 1]. t_own = (u, 0) under
+ * the literal chain and 0 under the clamped chain (§5). The previous version
+ * wrote D R(al) as R(phi) diag(1, sig), which is right for the s-mirror
+ * (D = diag(1,-1)) but not for the z-mirror (D = diag(-1,1)). */
 static void mft__elem_factor(const mft_model *M, const double *q, int m, int e, mft__factor *f)
 {
-    int sg = M->sig[m], ip = e == 1 ? MFT__IP1(m) : MFT__IP2(m);
-    double phi = q[ip], c = cos(phi), s = sin(phi), p = e == 1 ? 0.0 : sg * M->H;
+    int sg = M->sig[m], ip = e == 1 ? MFT__IP1(m) : MFT__IP2(m), r, k;
+    double al = sg * q[ip], c = cos(al), s = sin(al), pv = e == 1 ? 0.0 : M->H;
+    double D[2], o0 = M->mir[m] == 2 ? M->l : 0.0, uo = mft__own_u(M, q, m);
+    /* R(al), dR/dal, d2R/dal2 (row-major 2x2) */
+    double R0[4], R1[4], R2[4];
+    D[0] = M->mir[m] == 2 ? -1.0 : 1.0;
+    D[1] = M->mir[m] == 1 ? -1.0 : 1.0;
+    R0[0] = c;  R0[1] = -s; R0[2] = s;  R0[3] = c;
+    R1[0] = -s; R1[1] = -c; R1[2] = c;  R1[3] = -s;
+    R2[0] = -c; R2[1] = s;  R2[2] = -s; R2[3] = -c;
     memset(f, 0, sizeof *f);
     f->nv = 2;
     f->idx[0] = ip; f->idx[1] = MFT__IU(m);
-    f->F[0] = c; f->F[1] = -s * sg; f->F[2] = s * p + q[MFT__IU(m)];
-    f->F[3] = s; f->F[4] = c * sg;  f->F[5] = p - c * p;
+    for (r = 0; r < 2; ++r) {
+        for (k = 0; k < 2; ++k) {
+            f->F[3 * r + k] = D[r] * R0[2 * r + k];
+            f->dF[0][3 * r + k] = D[r] * sg * R1[2 * r + k];
+            f->d2F[0][0][3 * r + k] = D[r] * R2[2 * r + k];
+        }
+        /* translation: D (pv_r - (R pv)_r + t_own_r) + o_r, (R pv)_r = R[r][1] pv */
+        f->F[3 * r + 2] = D[r] * ((r == 1 ? pv : 0.0) - R0[2 * r + 1] * pv + (r == 0 ? uo : 0.0)) +
+                          (r == 0 ? o0 : 0.0);
+        f->dF[0][3 * r + 2] = -D[r] * sg * R1[2 * r + 1] * pv;
+        f->d2F[0][0][3 * r + 2] = -D[r] * R2[2 * r + 1] * pv;
+    }
+    f->dF[1][2] = M->chain == MFT_CHAIN_LITERAL ? D[0] : 0.0;
     f->F[8] = 1.0;
-    f->dF[0][0] = -s; f->dF[0][1] = -c * sg; f->dF[0][2] = c * p;
-    f->dF[0][3] = c;  f->dF[0][4] = -s * sg; f->dF[0][5] = s * p;
-    f->dF[1][2] = 1.0;
-    f->d2F[0][0][0] = -c; f->d2F[0][0][1] = s * sg; f->d2F[0][0][2] = -s * p;
-    f->d2F[0][0][3] = -s; f->d2F[0][0][4] = -c * sg; f->d2F[0][0][5] = c * p;
 }
 
 static void mft__poly_moments(const double (*p)[2], int n, double S[9])

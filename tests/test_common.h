@@ -6,8 +6,12 @@
 
 #define TC_MAXX (4 * MFT_MAX_MODULES + 2 * MFT_MAX_MODULES + 3 * MFT_MAX_MODULES + 1)
 
+/* Chain reconstruction used by tc_model (MFT_CHAIN_DEFAULT = clamped). */
+static int tc_chain = MFT_CHAIN_DEFAULT;
+
 /* Model with N modules, connector string like "ST" (S = SPC, T = TPC) and
- * handedness string like "sm" (s standard, m mirrored); NULL = default. */
+ * handedness string like "smz" (s standard, m mirrored in s, z mirrored in
+ * z); NULL = default. The chain is tc_chain. */
 static inline int tc_model(mft_model *M, int N, const char *con, const char *hand, int contact_de)
 {
     mft_config c = mft_config_default();
@@ -15,7 +19,9 @@ static inline int tc_model(mft_model *M, int N, const char *con, const char *han
     int i, st;
     c.n_modules = N;
     for (i = 0; con && con[i] && i < N - 1; ++i) c.connector[i] = con[i] == 'T' ? MFT_CON_TPC : MFT_CON_SPC;
-    for (i = 0; hand && hand[i] && i < N; ++i) c.hand[i] = hand[i] == 'm' ? MFT_HAND_MIRRORED : MFT_HAND_STANDARD;
+    for (i = 0; hand && hand[i] && i < N; ++i)
+        c.hand[i] = hand[i] == 'm' ? MFT_HAND_MIRRORED : hand[i] == 'z' ? MFT_HAND_MIRRORED_Z : MFT_HAND_STANDARD;
+    c.chain = tc_chain;
     c.contact_de = contact_de ? MFT_CONTACT_DE_ON : MFT_CONTACT_DE_OFF;
     st = mft_model_init(M, &c, msg, sizeof msg);
     if (st != MFT_OK) printf("  model init failed: %s\n", msg);

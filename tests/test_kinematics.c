@@ -10,7 +10,7 @@
  * and under an end load the potential's gradient and Hessian minus the
  * unloaded ones are -F dP/dq and -F d2P/dq2. Error metric: |a-b| / max(|a|,
  * |b|, 1e-3 * largest entry), bound 1e-6.
- * Then the MODEL-NOTES §9 claims (a)-(d), with numbers. */
+ * Then the literal-reading consequences of docs/MODEL.md §2, §5 and §7, with numbers. */
 #include "mft.h"
 #include "tests/mft_test.h"
 #include "tests/test_common.h"
@@ -245,20 +245,24 @@ static void test_derivatives(void)
  * chain's end point and slope through the end loads. */
 static void test_potential_and_chain(void)
 {
-    const char *pat[5][3] = {{"STS", "ssss", "std S,T,S"}, {"TST", "ssss", "std T,S,T"}, {"STS", "mmmm", "mirrored S,T,S"},
-                             {"SST", "smsm", "alt S,S,T"}, {"TTS", "msms", "alt T,T,S"}};
+    const char *pat[7][3] = {{"STS", "ssss", "std S,T,S"}, {"TST", "ssss", "std T,S,T"}, {"STS", "mmmm", "mirrored S,T,S"},
+                             {"SST", "smsm", "alt S,S,T"}, {"TTS", "msms", "alt T,T,S"},
+                             {"STS", "szsz", "alt-z S,T,S"}, {"TSS", "zzsz", "z-mirrored T,S,S"}};
     mft_test_rng rng = {4242};
-    int p, rep, i, k, c;
+    int p, rep, i, k, c, ch;
     static double Ha[64 * 64], Hb[64 * 64], Hf[64 * 64];
-    TEST_SECTION("potential gradient/Hessian; end point, end slope and their derivatives via loads");
-    for (p = 0; p < 5; ++p)
+    TEST_SECTION("potential gradient/Hessian; end point, end slope and their derivatives via loads (clamped and literal chain)");
+    for (ch = 0; ch < 2; ++ch)
+    for (p = 0; p < 7; ++p)
         for (rep = 0; rep < 3; ++rep) {
             mft_model M;
             double q[4 * MFT_MAX_MODULES], ga[64], gb[64], gf[64], e;
             int nq;
             char buf[200];
             mft_load ld[3];
+            tc_chain = ch == 0 ? MFT_CHAIN_CLAMPED : MFT_CHAIN_LITERAL;
             tc_model(&M, 4, pat[p][0], pat[p][1], 0);
+            tc_chain = MFT_CHAIN_DEFAULT;
             nq = M.nq;
             tc_random_q(&M, &rng, q, 0.3);
             /* unloaded potential: gradient vs FD of the value, Hessian vs FD of the gradient */
@@ -353,7 +357,7 @@ static void test_model_notes(void)
     mft_model M, M5;
     double q[3], w[2], g[2], X[MFT_NODES * 2];
     int i;
-    TEST_SECTION("MODEL-NOTES §9 (a): sign of Eq. 12");
+    TEST_SECTION("docs/MODEL.md §2: sign of Eq. 12");
     tc_model(&M, 1, NULL, "s", 0);
     {
         double phis[4] = {-0.2, -0.05, -0.01, -0.001}, worst_g = 0.0, worst_sign = 0.0;
@@ -378,7 +382,7 @@ static void test_model_notes(void)
         }
         EXPECT_NEAR(worst_g, 0.0, 1e-13); /* the hand-solved manifold satisfies the library's g_C, g_F */
     }
-    TEST_SECTION("MODEL-NOTES §9 (b): the helical BiPlan is a wedge");
+    TEST_SECTION("docs/MODEL.md §2: the helical BiPlan is a wedge");
     {
         double ph[4] = {1e-2, 1e-3, 1e-4, 1e-5}, r0[4], ra[4], r0p[4], rap[4];
         double wmin = HUGE_VAL, wmax_a = 0.0;
@@ -411,13 +415,45 @@ static void test_model_notes(void)
         printf("   sampled %d points of phi1 in [-0.3, 0.3]: min w0 = %.3e, max |wa| = %.3e\n", n, wmin, wmax_a);
         EXPECT_TRUE(wmin >= 0.0);
     }
-    TEST_SECTION("MODEL-NOTES §9 (c): H = pi R gives H1 = pi R - l tan(beta) ~ 0.0478 mm");
+    TEST_SECTION("docs/MODEL.md §7: H = 2 pi R (default) gives H1 = 2 pi R - l tan(beta) = 6.331 mm; pi R gives 0.0478 mm");
     tc_model(&M, 6, NULL, NULL, 0);
-    EXPECT_NEAR(M.H, TC_PI * 2.0, 1e-15);
-    EXPECT_NEAR(M.H1, TC_PI * 2.0 - 3.6 * tan(TC_PI / 3.0), 1e-14);
-    EXPECT_NEAR(M.H1, 0.0478, 5e-5);
+    EXPECT_NEAR(M.H, TC_PI * 4.0, 1e-14);
+    EXPECT_NEAR(mft_model_fold_length(&M), M.H, 0.0);
+    EXPECT_NEAR(M.H1, TC_PI * 4.0 - 3.6 * tan(TC_PI / 3.0), 1e-14);
+    EXPECT_NEAR(M.H1, 6.3310, 5e-5);
     printf("   H1 = %.6f mm, H2 = %.6f mm\n", M.H1, M.H2);
-    TEST_SECTION("MODEL-NOTES §9 (d): Delta_m = gamma_m - u_m + l cancels module m's translation");
+    {
+        mft_config c = mft_config_default();
+        mft_model Mh;
+        c.H_factor = 1.0;
+        EXPECT_EQ_INT(mft_model_init(&Mh, &c, NULL, 0), MFT_OK);
+        EXPECT_NEAR(Mh.H1, TC_PI * 2.0 - 3.6 * tan(TC_PI / 3.0), 1e-14);
+        EXPECT_NEAR(Mh.H1, 0.0478, 5e-5);
+    }
+    TEST_SECTION("docs/MODEL.md §5 clamped chain: no module's own u moves the reconstruction; the base face is fixed");
+    {
+        mft_test_rng rng = {31};
+        static const char *cons[3] = {"STST", "TSTS", "SSTT"}, *hands[3] = {"sssss", "smsms", "szszs"};
+        int pi, rep, m, nd;
+        for (pi = 0; pi < 3; ++pi)
+            for (rep = 0; rep < 4; ++rep) {
+                double qq[4 * MFT_MAX_MODULES], X0[5 * MFT_NODES * 2], X1[5 * MFT_NODES * 2], dmax = 0.0, bmax = 0.0;
+                tc_model(&M5, 5, cons[pi], hands[pi], 0);
+                tc_random_q(&M5, &rng, qq, 0.3);
+                mft_global_nodes(&M5, qq, X0);
+                for (m = 0; m < M5.N; ++m) qq[3 * m] += 0.37; /* every own translation */
+                mft_global_nodes(&M5, qq, X1);
+                for (nd = 0; nd < 5 * MFT_NODES * 2; ++nd) dmax = fmax(dmax, fabs(X1[nd] - X0[nd]));
+                /* module 0's pivots A and G (its base face ends) stay at the reference */
+                bmax = fmax(fabs(X1[MFT_NODE_A * 2]), fabs(X1[MFT_NODE_A * 2 + 1]));
+                bmax = fmax(bmax, fabs(X1[MFT_NODE_G * 2]));
+                bmax = fmax(bmax, fabs(fabs(X1[MFT_NODE_G * 2 + 1]) - M5.H));
+                EXPECT_NEAR(dmax, 0.0, 0.0);
+                EXPECT_NEAR(bmax, 0.0, 1e-15);
+            }
+    }
+    TEST_SECTION("docs/MODEL.md §5 literal chain (option): Delta_m = gamma_m - u_m + l cancels module m's translation");
+    tc_chain = MFT_CHAIN_LITERAL;
     {
         mft_test_rng rng = {99};
         double qq[4 * MFT_MAX_MODULES], gz[64], dz_spc;
@@ -462,6 +498,7 @@ static void test_model_notes(void)
                dz_spc);
         EXPECT_TRUE(fabs(dz_spc) > 1e-6);
     }
+    tc_chain = MFT_CHAIN_DEFAULT;
 }
 
 int main(void)

@@ -1,8 +1,10 @@
 /* test_quasistatic.c - the incremental driver (section 12) on Table S1.
  * The snap force and the open-branch gamma are derived here from the law:
  * a connector with uniform elongation w = gamma carries F = f(w) H, so the
- * closed branch ends at F* = f(l1) H = 0.18 pi R, and on the open branch
- * f(gamma) = F/H on the third segment: gamma = l2 + (F/H - f(l2))/k3. */
+ * closed branch ends at F* = f(l1) H = 0.18 * 2 pi R = 2.262 N (H = 2 pi R, the full
+ * development, docs/MODEL.md §7), and on the open branch f(gamma) = F/H on the
+ * third segment: gamma = l2 + (F/H - f(l2))/k3. The ramp goes to 3 N, past F*
+ * (the SI's 1.6 N stays below F* for the full tube). */
 #include "mft.h"
 #include "tests/mft_test.h"
 #include "tests/test_common.h"
@@ -14,6 +16,15 @@ static int n_circ_open(const mft_model *M, const double *q)
     return n;
 }
 
+/* open circular folds at SPC (tpc = 0) or TPC (tpc = 1) interfaces */
+static int n_circ_open_type(const mft_model *M, const double *q, int tpc)
+{
+    int bits[2 * MFT_MAX_MODULES], nb = mft_fold_states(M, q, bits), j, n = 0;
+    for (j = 0; j + 1 < M->N; ++j)
+        if ((M->con[j] == MFT_CON_TPC) == tpc) n += bits[nb - 2 - 2 * j]; /* circular fold of interface j */
+    return n;
+}
+
 static void test_force_ramp(void)
 {
     mft_model M;
@@ -21,7 +32,7 @@ static void test_force_ramp(void)
     mft_history h;
     mft_law c;
     int s, snap = -1, j;
-    double dF = 0.025, Ff = 1.6, Fsnap, w2, gam_open;
+    double dF = 0.025, Ff = 3.0, Fsnap, w2, gam_open;
     TEST_SECTION("Table S1 force ramp: snap force and open-branch gamma from the law");
     tc_model(&M, 6, NULL, NULL, 0);
     mft_law_table_s1_circ(&c);
@@ -35,15 +46,26 @@ static void test_force_ramp(void)
     mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, o.nsteps + 1);
     EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h), MFT_OK);
     EXPECT_EQ_INT(h.count, o.nsteps + 1);
+    /* The SPC connectors stay uniform (their slope is tan phi1 of a module
+     * whose phi1 stays 0 under an end force at mid-face), so they snap at the
+     * first step past F*. A TPC pair's slope is tan phi_p(n) - tan phi_p(k),
+     * nonzero when the neighbours rotate differently: its largest end
+     * elongation exceeds the mean F/(k1 H), so it reaches l1 at F <= F*. */
     for (s = 0; s < h.count; ++s)
         if (n_circ_open(&M, h.rec[s].x) == M.N - 1) { snap = s; break; }
     EXPECT_TRUE(snap > 0);
     if (snap > 0) {
+        int stpc = -1;
         printf("   all %d circular folds open first at step %d, F = %.3f N (previous step %.3f N: %d open)\n", M.N - 1, snap,
                h.rec[snap].load.Fz, h.rec[snap - 1].load.Fz, n_circ_open(&M, h.rec[snap - 1].x));
         EXPECT_TRUE(h.rec[snap].load.Fz >= Fsnap);
         EXPECT_TRUE(h.rec[snap - 1].load.Fz < Fsnap); /* first step past F* */
-        EXPECT_EQ_INT(n_circ_open(&M, h.rec[snap - 1].x), 0);
+        EXPECT_EQ_INT(n_circ_open_type(&M, h.rec[snap - 1].x, 0), 0); /* no SPC open before F* */
+        for (s = 0; s < h.count; ++s)
+            if (n_circ_open_type(&M, h.rec[s].x, 1) == M.N / 2 - (M.N % 2 == 0 ? 1 : 0)) { stpc = s; break; }
+        printf("   the %d TPC folds open first at F = %.3f N (<= F* = %.3f N)\n", M.N / 2 - 1, stpc >= 0 ? h.rec[stpc].load.Fz : -1.0, Fsnap);
+        EXPECT_TRUE(stpc > 0 && h.rec[stpc].load.Fz <= Fsnap + dF);
+        if (stpc > 0) EXPECT_EQ_INT(n_circ_open(&M, h.rec[stpc - 1].x), 0);
     }
     for (j = 0; j + 1 < M.N; ++j) {
         double g = h.rec[h.count - 1].x[3 * M.N + j];
@@ -114,7 +136,7 @@ static void test_failure_keeps_history(void)
     tc_model(&M, 6, NULL, NULL, 0);
     memset(&o, 0, sizeof o);
     o.nsteps = 64;
-    o.load_end.Fz = 1.6;
+    o.load_end.Fz = 3.2; /* past the snap at 0.18 H = 2.262 N (step 46 of 64) */
     o.newton.max_iter = 20; /* enough for every smooth step (the first takes 9), not for the snap,
                                which has no nearby root and needs the relaxation fallback */
     o.newton.no_fallback = 1;
@@ -123,14 +145,17 @@ static void test_failure_keeps_history(void)
     EXPECT_EQ_INT(h.status, MFT_ERR_NOT_CONVERGED);
     printf("   failed_step = %d, count = %d\n", h.failed_step, h.count);
     EXPECT_TRUE(h.failed_step > 1);
-    EXPECT_TRUE(h.failed_step * 1.6 / 64.0 >= 0.18 * M.H); /* it fails at the snap, not before */
+    /* it fails at the first snap, not before: the last kept record is all
+     * closed, and the first opening is at F <= F* = 0.18 H (see above) */
+    EXPECT_TRUE(h.failed_step * 3.2 / 64.0 <= 0.18 * M.H + 3.2 / 64.0);
+    if (h.count > 0) EXPECT_EQ_INT(n_circ_open(&M, h.rec[h.count - 1].x), 0);
     EXPECT_EQ_INT(h.count, h.failed_step); /* records 0 .. failed_step-1 */
     {
         double r[200], mx = 0.0;
         for (s = 0; s < h.count; ++s) {
             mft_residual(&M, &h.rec[s].load, h.rec[s].x, r, NULL);
             for (i = 0; i < h.nx; ++i) mx = fmax(mx, fabs(r[i]));
-            EXPECT_NEAR(h.rec[s].load.Fz, 1.6 * s / 64.0, 1e-12);
+            EXPECT_NEAR(h.rec[s].load.Fz, 3.2 * s / 64.0, 1e-12);
         }
         EXPECT_TRUE(mx < 1e-8);
     }
@@ -154,7 +179,8 @@ static void test_invalid_configs(void)
     CHK(c.beta_deg = -10.0, MFT_ERR_GEOMETRY);
     CHK(c.beta_deg = 120.0, MFT_ERR_GEOMETRY);
     CHK(c.beta_deg = nan(""), MFT_ERR_NONFINITE);
-    CHK(c.beta_deg = 61.0, MFT_ERR_GEOMETRY); /* H2 = 3.6 tan 61 = 6.49 > H = 6.28 */
+    CHK(c.beta_deg = 75.0, MFT_ERR_GEOMETRY); /* H2 = 3.6 tan 75 = 13.44 > H = 2 pi R = 12.57 */
+    CHK((c.beta_deg = 61.0, c.H_factor = 1.0), MFT_ERR_GEOMETRY); /* H2 = 6.49 > H = pi R = 6.28 */
     CHK((c.beta_deg = 60.0, c.H = 6.0), MFT_ERR_GEOMETRY); /* H2 = 6.235 >= H */
     CHK(c.n_modules = 33, MFT_ERR_ARG);
     CHK(c.n_modules = -1, MFT_ERR_ARG);
