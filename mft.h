@@ -76,13 +76,14 @@ extern "C" {
     X(MFT_ERR_NOT_CONVERGED,  -8, "Newton did not converge (raise max_iter, use more load steps, or loosen tol_res)") \
     X(MFT_ERR_PARSE,          -9, "malformed input data") \
     X(MFT_ERR_UNSUPPORTED,   -10, "not available in this build (define MFT_USE_LAPACKE and link -llapacke)") \
-    X(MFT_ERR_CAPACITY,      -11, "capacity exceeded (too many modules, segments or records)")
+    X(MFT_ERR_CAPACITY,      -11, "capacity exceeded (too many modules, segments or records)") \
+    X(MFT_ERR_INADMISSIBLE,  -12, "a converged step is not admissible (an element rotation beyond a quarter turn, a jump beyond the per-step bound, or a non-finite energy; docs/MODEL.md §8b): the history ends before it")
 
 typedef enum mft_result {
 #define MFT__X(name, val, msg) name = val,
     MFT__RESULT_LIST(MFT__X)
 #undef MFT__X
-    MFT_RESULT_MIN_ = -12
+    MFT_RESULT_MIN_ = -13
 } mft_result;
 
 /* Text for a result code (never NULL). */
@@ -1857,6 +1858,32 @@ MFT__DEF void mft_global_nodes(const mft_model *M, const double *q, double *X)
     }
 }
 
+/* Admissibility of a converged step (docs/MODEL.md §8b), shared by the
+ * drivers' accept paths: x is the new state, xprev the last accepted one
+ * (may be NULL). Inadmissible: a non-finite coordinate or energy, an element
+ * rotation beyond a quarter turn (past it the elements pass through each
+ * other, which the end-point contacts of S7 cannot see), a rotation jump
+ * beyond an eighth of a turn or a translation/gap jump beyond one module
+ * length in one step (a Newton iterate that wandered to another branch of
+ * the trigonometric kinematics, not a snap: the snaps of the studies move
+ * gamma by < 2 mm and angles by < 0.3 rad). */
+#define MFT__ADMIT_PHI  (0.5 * MFT__PI)
+#define MFT__ADMIT_DPHI (0.25 * MFT__PI)
+static int mft__step_admissible(const mft_model *M, const mft_load *load, const double *x, const double *xprev)
+{
+    mft_energies e;
+    int i;
+    for (i = 0; i < M->nq; ++i) {
+        int ang = i < 3 * M->N && i % 3 != 0;
+        if (!mft__finite(x[i])) return MFT_ERR_INADMISSIBLE;
+        if (ang && fabs(x[i]) > MFT__ADMIT_PHI) return MFT_ERR_INADMISSIBLE;
+        if (xprev && fabs(x[i] - xprev[i]) > (ang ? MFT__ADMIT_DPHI : M->l)) return MFT_ERR_INADMISSIBLE;
+    }
+    mft_energies_eval(M, load, x, &e);
+    if (!mft__finite(e.total) || !mft__finite(e.contact)) return MFT_ERR_INADMISSIBLE;
+    return MFT_OK;
+}
+
 /* >>assembly */
 static void mft__acc_g(double *g, const mft__sc *s, double c)
 {
@@ -2732,6 +2759,7 @@ MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_hi
         mft__load_lerp(&o.load_start, &o.load_end, t, &ld);
         memcpy(xprev, x, sizeof(double) * (size_t)nx);
         st = mft_newton(M, &ld, x, &o.newton, &inf, work);
+        if (st == MFT_OK) st = mft__step_admissible(M, &ld, x, xprev);
         if (st != MFT_OK) {
             memcpy(x, xprev, sizeof(double) * (size_t)nx);
             h->status = st; h->failed_step = s;
@@ -3592,6 +3620,7 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
                 }
                 continue;
             }
+            if ((sst = mft__step_admissible(M, &ld, D.xt, x)) != MFT_OK) { st = h->status = sst; h->failed_t = t; break; }
             /* accept */
             bigtry = 0;
             {
