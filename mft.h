@@ -1602,34 +1602,58 @@ static double mft__own_u(const mft_model *M, const double *q, int m)
  * k's downstream face passes through b = p + R(theta)[l - p_z, 0] (node B of a
  * standard module, node A of one mirrored in z), theta = phi1 of module k,
  * p = (p_z, 0) its node A in its u-free local frame (p_z = 0, or l when it is
- * mirrored in z). The downstream module's frame starts at gap gamma from b:
- *   SPC: T = [R(theta), b + R(theta)[gamma, 0]]   (rotated with the face, Eq. 22)
- *   TPC: T = [I,        b + [gamma, 0]]           (no rotation, Eq. 22)
- * Coordinates: theta, gamma. */
+ * mirrored in z). The downstream module n's upstream face starts at c in its
+ * local frame: node A = (0, 0), or, mirrored in z, node B = (l (1 - cos psi),
+ * -l sin psi), psi = phi1 of module n (its face B-C turns about A, a module
+ * length away). The frame of n is placed so that c lands at gap gamma from b:
+ *   SPC: T = [R(theta), b + R(theta)([gamma, 0] - c)]  (rotated with the face, Eq. 22)
+ *   TPC: T = [I,        b + [gamma, 0] - c]            (no rotation, Eq. 22)
+ * Coordinates: theta, gamma (and psi when n is mirrored in z). */
 static void mft__chain_factor_clamped(const mft_model *M, const double *q, int j, mft__factor *f)
 {
-    int k = j, tpc = M->con[j] == MFT_CON_TPC;
+    int k = j, n = j + 1, tpc = M->con[j] == MFT_CON_TPC, zn = M->mir[n] == 2, r, v, w;
     double pz = M->mir[k] == 2 ? M->l : 0.0, L = M->l - pz, g = q[MFT__IG(M, j)];
     double th = q[MFT__IP1(k)], c = cos(th), s = sin(th);
-    double D = tpc ? L : L + g; /* length rotated with the face */
+    double ps = zn ? q[MFT__IP1(n)] : 0.0, cp = cos(ps), sp = sin(ps);
+    /* a = [gamma, 0] - c and its partials: [0] gamma, [1] psi; a_pp = d2a/dpsi2 */
+    double a[2], ag[2] = {1.0, 0.0}, ap[2], app[2];
+    double Rt[4], R1[4], R2[4], bt[2], b1[2], b2[2];
+    a[0] = g - (zn ? M->l * (1.0 - cp) : 0.0);
+    a[1] = zn ? M->l * sp : 0.0;
+    ap[0] = zn ? -M->l * sp : 0.0; ap[1] = zn ? M->l * cp : 0.0;
+    app[0] = zn ? -M->l * cp : 0.0; app[1] = zn ? -M->l * sp : 0.0;
+    /* rotation part (identity for a TPC) and its theta derivatives */
+    if (tpc) { Rt[0] = 1; Rt[1] = 0; Rt[2] = 0; Rt[3] = 1; memset(R1, 0, sizeof R1); memset(R2, 0, sizeof R2); }
+    else {
+        Rt[0] = c;  Rt[1] = -s; Rt[2] = s;  Rt[3] = c;
+        R1[0] = -s; R1[1] = -c; R1[2] = c;  R1[3] = -s;
+        R2[0] = -c; R2[1] = s;  R2[2] = -s; R2[3] = -c;
+    }
+    bt[0] = pz + c * L; bt[1] = s * L;
+    b1[0] = -s * L;     b1[1] = c * L;
+    b2[0] = -c * L;     b2[1] = -s * L;
     memset(f, 0, sizeof *f);
-    f->nv = 2;
+    f->nv = zn ? 3 : 2;
     f->idx[0] = MFT__IP1(k); f->idx[1] = MFT__IG(M, j);
+    if (zn) f->idx[2] = MFT__IP1(n);
     f->F[8] = 1.0;
-    f->F[2] = pz + c * D + (tpc ? g : 0.0);
-    f->F[5] = s * D;
-    f->dF[0][2] = -s * D; f->dF[0][5] = c * D;
-    f->d2F[0][0][2] = -c * D; f->d2F[0][0][5] = -s * D;
-    if (tpc) {
-        f->F[0] = f->F[4] = 1.0;
-        f->dF[1][2] = 1.0;
-    } else {
-        f->F[0] = c; f->F[1] = -s; f->F[3] = s; f->F[4] = c;
-        f->dF[0][0] = -s; f->dF[0][1] = -c; f->dF[0][3] = c; f->dF[0][4] = -s;
-        f->dF[1][2] = c;  f->dF[1][5] = s;
-        f->d2F[0][0][0] = -c; f->d2F[0][0][1] = s; f->d2F[0][0][3] = -s; f->d2F[0][0][4] = -c;
-        f->d2F[0][1][2] = -s; f->d2F[0][1][5] = c;
-        memcpy(f->d2F[1][0], f->d2F[0][1], sizeof f->d2F[0][1]);
+    for (r = 0; r < 2; ++r) {
+        for (v = 0; v < 2; ++v) {
+            f->F[3 * r + v] = Rt[2 * r + v];
+            f->dF[0][3 * r + v] = R1[2 * r + v];
+            f->d2F[0][0][3 * r + v] = R2[2 * r + v];
+        }
+        w = 3 * r + 2;
+        f->F[w] = bt[r] + Rt[2 * r] * a[0] + Rt[2 * r + 1] * a[1];
+        f->dF[0][w] = b1[r] + R1[2 * r] * a[0] + R1[2 * r + 1] * a[1];
+        f->dF[1][w] = Rt[2 * r] * ag[0] + Rt[2 * r + 1] * ag[1];
+        f->d2F[0][0][w] = b2[r] + R2[2 * r] * a[0] + R2[2 * r + 1] * a[1];
+        f->d2F[0][1][w] = f->d2F[1][0][w] = R1[2 * r] * ag[0] + R1[2 * r + 1] * ag[1];
+        if (zn) {
+            f->dF[2][w] = Rt[2 * r] * ap[0] + Rt[2 * r + 1] * ap[1];
+            f->d2F[0][2][w] = f->d2F[2][0][w] = R1[2 * r] * ap[0] + R1[2 * r + 1] * ap[1];
+            f->d2F[2][2][w] = Rt[2 * r] * app[0] + Rt[2 * r + 1] * app[1];
+        }
     }
 }
 
