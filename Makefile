@@ -4,6 +4,10 @@
 #                ASan/UBSan, LAPACKE when available); final "N passed, N failed"
 #   make demo    build and run examples/ramp.c
 #   make bench   solver step micro-benchmark (bench/bench_step.c)
+#   make docs    regenerate every committed figure, CSV and table under docs/
+#                from the code as it is (the only target that writes into docs/;
+#                examples write to out/ otherwise), and docs/numbers.txt, whose
+#                numbers tests/test_docs.c checks against README.md and docs/
 #   make clean   remove build/
 ifeq ($(origin CC),default)
 CC := gcc
@@ -16,7 +20,7 @@ WARN    := -Wall -Wextra -Wpedantic -Werror
 CFLAGS  := -std=c99 -O2 $(WARN) -I.
 LAPACKE := $(wildcard /usr/include/lapacke.h)
 
-.PHONY: all test demo bench clean reading-table examples
+.PHONY: all test demo bench clean reading-table examples docs
 all: examples
 
 test:
@@ -41,10 +45,37 @@ bench: | $(BUILD)
 clean:
 	rm -rf $(BUILD)
 
-# the reading study of docs/MODEL.md §12 (192 cells, ~1 min on one core)
+# the reading study of docs/MODEL.md §12 (192 cells + the wider scan, a few
+# minutes on one core); writes out/ (make docs writes docs/)
 reading-table: | $(BUILD)
 	$(CC) $(CFLAGS) examples/reading_table.c -o $(BUILD)/reading_table -lm
-	./$(BUILD)/reading_table docs/reading_table.md
+	@mkdir -p out
+	./$(BUILD)/reading_table out/reading_table.md out/reading_counts.md
+
+# every committed figure/CSV/table under docs/, from the code as it is.
+# SVG -> PNG with rsvg-convert when it is installed (else the PNGs are left).
+SVG2PNG := $(shell command -v rsvg-convert 2>/dev/null)
+png = $(if $(SVG2PNG),rsvg-convert -b white $(1) -o $(2),@echo "skipped (no rsvg-convert): $(2)")
+docs: examples
+	@mkdir -p $(BUILD)/docs docs/figures docs/img
+	./$(BUILD)/before_after > docs/numbers.txt
+	./$(BUILD)/draw_module docs/figures
+	$(call png,docs/figures/module.svg,docs/figures/module.png)
+	$(call png,docs/figures/connectors.svg,docs/figures/connectors.png)
+	./$(BUILD)/ramp --out $(BUILD)/docs > $(BUILD)/docs/ramp.log
+	cp $(BUILD)/docs/ramp_planar.svg $(BUILD)/docs/ramp_cylinder.svg $(BUILD)/docs/ramp_curve.svg docs/figures/
+	$(call png,docs/figures/ramp_planar.svg,docs/figures/ramp_planar.png)
+	$(call png,docs/figures/ramp_cylinder.svg,docs/figures/ramp_cylinder.png)
+	$(call png,docs/figures/ramp_curve.svg,docs/figures/ramp_curve.png)
+	./$(BUILD)/design_map 8 8 docs/design_map > $(BUILD)/docs/design_map.log
+	$(call png,docs/design_map.svg,docs/design_map.png)
+	./$(BUILD)/s11_sweep docs/img > $(BUILD)/docs/s11_sweep.log
+	./$(BUILD)/s11_transitions docs/img > $(BUILD)/docs/s11_transitions.log
+	./$(BUILD)/s9_map docs/img > $(BUILD)/docs/s9_map.log
+	./$(BUILD)/calibrate --svg docs/calibration_demo.svg > $(BUILD)/docs/calibrate.log
+	$(call png,docs/calibration_demo.svg,docs/calibration_demo.png)
+	./$(BUILD)/reading_table docs/reading_table.md docs/reading_counts.md > $(BUILD)/docs/reading_table.log
+	@echo "docs/ regenerated; run make test (tests/test_docs.c checks docs/numbers.txt against the code and README.md)"
 
 # build every example program into build/
 examples: | $(BUILD)

@@ -605,7 +605,7 @@ typedef struct mft_sweep_info {
     int ninadmissible;/* stable states dropped by max_angle               */
 } mft_sweep_info;
 
-/* Wedge moment h(w) = int_0^w s f(s) ds of a law (MODEL-NOTES §9): a helical
+/* Wedge moment h(w) = int_0^w s f(s) ds of a law (docs/MODEL.md §2c (b)): a helical
  * fold whose elongation grows linearly along it is stationary where h = 0. */
 MFTDEF double mft_law_wedge_moment(const mft_law *law, double w);
 /* Bit index (S11 order) of module m's helical fold / interface j's circular fold. */
@@ -1378,7 +1378,7 @@ static int mft__sc_var(mft__sc *s, int gi)
 
 /* T(alpha) = (R(alpha) p) . n and its first two derivatives in alpha. */
 /* t[0] is ((R(alpha) - I) p) . n, computed with cos(alpha) - 1 = -2 sin^2(alpha/2)
- * so that the second-order opening of a wedge (w0 ~ u^2, MODEL-NOTES §9) is
+ * so that the second-order opening of a wedge (w0 ~ u^2, docs/MODEL.md §2) is
  * not lost to cancellation; t[1], t[2] are d/dalpha and d2/dalpha2. */
 static void mft__rot_dot(double al, const double p[2], const double n[2], double t[3])
 {

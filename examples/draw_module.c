@@ -7,8 +7,8 @@
  * writes DIR/module.svg      the module's planar development as implemented:
  *                            nodes A..G, elements, pivots, helical crease,
  *                            n_c and n_sp, H, H1, H2, l, beta, the end point;
- *                            standard and mirrored module at H = 2 pi R, and
- *                            the default H = pi R with a zoom on H1
+ *                            standard and mirrored module at the default
+ *                            H = 2 pi R, and H = pi R with a zoom on H1
  *        DIR/connectors.svg  SPC and TPC between two modules, reference and
  *                            a displacement-controlled equilibrium, with the
  *                            library's pair elongations (Eq. 15) and the
@@ -259,6 +259,7 @@ static int write_module_svg(const char *path)
     if (st == MFT_OK) st = mft_model_init(&Mm, &c, msg, sizeof msg);
     memset(&c, 0, sizeof c);
     c.n_modules = 1;
+    c.H_factor = 1.0;
     if (st == MFT_OK) st = mft_model_init(&Md, &c, msg, sizeof msg);
     if (st != MFT_OK) { fprintf(stderr, "draw_module: %s (%s)\n", mft_result_string(st), msg); return 0; }
     Hpx = top + Ms.H * sc + 120.0;
@@ -266,12 +267,12 @@ static int write_module_svg(const char *path)
     g.sc = sc;
     text_px(&g, W / 2, 28, 19, "middle", "black", "The MFT module as implemented in mft.h (planar development, reference state q = 0, lengths in mm)");
     snprintf(buf, sizeof buf,
-             "(a), (b) are drawn with H = 2&#960;R = %.3f mm so that H" SUB("1") " is visible; the default (Table S1 reading) is H = &#960;R, panel (c), "
+             "(a), (b) at the default H = 2&#960;R = %.3f mm (the full development of the tube); panel (c) is H = &#960;R, a reading-study variant, "
              "where H" SUB("1") " is 48 &#956;m. R = %.0f, l = %.1f, &#946; = %.0f&#176;.",
              Ms.H, Ms.R, Ms.l, Ms.beta * 180 / PI);
     text_px(&g, W / 2, 52, 13, "middle", "#333", buf);
     text_px(&g, W / 2, 70, 13, "middle", "#333",
-            "Element 1 rotates by &#966;" SUB("1") " about A, element 2 by &#966;" SUB("2") " about G, both translate by u along z; "
+            "Element 1 rotates by &#966;" SUB("1") " about A, element 2 by &#966;" SUB("2") " about G; u enters g_C, g_F only (clamped chain); "
             "the helical BiPlan joins edge D-C to edge E-F: w" SUB("0") " at D/E, w" SUB("a") " at C/F, opening measured along n" SUB("sp") ".");
     text_px(&g, W / 2, 88, 13, "middle", "#333",
             "A mirrored module is computed in the standard frame and reflected s &#8594; &#8722;s, so its n" SUB("c") " and n" SUB("sp") " are the reflected vectors.");
@@ -282,7 +283,7 @@ static int write_module_svg(const char *path)
     /* (b) mirrored: s in [-H, 0] */
     g.ox = 850.0; g.oy = top;
     draw_module_panel(&g, &Mm, "(b) mirrored module (s &#8594; &#8722;s), H = 2&#960;R", top - 34);
-    /* (c) default H = pi R, same scale, with a zoom on H1 */
+    /* (c) H = pi R, same scale, with a zoom on H1 */
     {
         double q[4], Xn[MFT_NODES * 2], p[8], bx, by, bw = 210, bh = 150;
         const double *A, *B, *C, *D, *G;
@@ -295,7 +296,7 @@ static int write_module_svg(const char *path)
         A = nd(Xn, 0, MFT_NODE_A); B = nd(Xn, 0, MFT_NODE_B); C = nd(Xn, 0, MFT_NODE_C);
         D = nd(Xn, 0, MFT_NODE_D); G = nd(Xn, 0, MFT_NODE_G);
         g.ox = 1340.0; g.oy = top + Md.H * sc;
-        text_px(&g, X(&g, 0.5 * Md.l), top - 34, 15, "middle", "black", "(c) default H = &#960;R, same scale");
+        text_px(&g, X(&g, 0.5 * Md.l), top - 34, 15, "middle", "black", "(c) H = &#960;R, same scale");
         element_polys(&g, Xn, 0, 1.0, NULL);
         line(&g, D[0], D[1], C[0], C[1], COL_CREASE, 3.2, NULL, 0);
         pivot(&g, A[0], A[1]);

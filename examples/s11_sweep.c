@@ -5,8 +5,8 @@
  *
  * The helical fold law is CHOSEN, NOT FROM THE SI: trilinear k = [1.3, -1.0,
  * 1.3] N/mm^2, breakpoints [0.2, 1.3] mm (docs/STUDIES.md); Table S1's law
- * cannot hold a helical wedge open (MODEL-NOTES §9). Circular folds: Table
- * S1. Interfaces SPC, TPC, SPC; all modules standard; H = pi R.
+ * cannot hold a helical wedge open (docs/MODEL.md §2c (b)). Circular folds: Table
+ * S1. Interfaces SPC, TPC, SPC; all modules standard; H = 2 pi R (default).
  * Writes s11_states.csv, s11_graph.dot, s11_graph.svg, s12_hist.csv,
  * s12_hist.svg into outdir. */
 #if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
@@ -72,7 +72,7 @@ int main(int argc, char **argv)
     l0 = M.N * M.l;
     for (i = 0; i < n; ++i) if (fabs(st[i].end.theta) > fabs(tref)) tref = st[i].end.theta; /* signed */
     printf("four-module fully bistable MFT, helical law CHOSEN (not from the SI) k=[1.3,-1.0,1.3] brk=[0.2,1.3];\n");
-    printf("circular Table S1; interfaces SPC,TPC,SPC; standard; H = pi R\n");
+    printf("circular Table S1; interfaces SPC,TPC,SPC; standard; H = %g pi R\n", M.H / (3.14159265358979323846 * M.R));
     printf("combinations %d, converged %d, saddles %d (rescued by the unstable mode %d), failed %d\n",
            info.ncombos, info.nconverged, info.nsaddle, info.nrescued, info.nfailed);
     printf("stable states: %d (SI: 34); labels held by two configurations: %d\n", n, info.ntwins);

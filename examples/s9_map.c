@@ -1,6 +1,6 @@
 /* S9 displacement-controlled stability map at b = cot(beta) = 0.58 (beta =
  * 60 deg) for the Table S1 semi-bistable MFT (N = 6, linear helical law,
- * trilinear circular law, SPC/TPC alternating, H = pi R), stiffness ratio
+ * trilinear circular law, SPC/TPC alternating, H = 2 pi R), stiffness ratio
  * C = k_helic / 0.9 (k_helic varied, circular law fixed).
  *
  * At each prescribed end displacement uz (MFT_CONTROL_DISP) every distinct

@@ -1,4 +1,4 @@
-/* test_readings.c - the kinematic readings of the SI (issue 6).
+/* test_readings.c - the kinematic readings of the SI (docs/MODEL.md §12).
  *
  * Every reading (LITERAL, FREE_ENDS) with every handedness variant (standard,
  * mirrored in s, mirrored in z) passes the same finite-difference checks, and
@@ -6,7 +6,7 @@
  *  - one module, Table S1 trilinear helical law: the literal wedge is
  *    monostable (h(w) = int_0^w s f(s) ds > 0 for all w > 0), the free-ends
  *    module holds the open phase w* = 1.3667 mm uniformly -> 1 vs 2 states;
- *  - MODEL-NOTES §9: literal kinematics with Table S1's law on all seven folds
+ *  - docs/MODEL.md §2c (b): literal kinematics with Table S1's law on all seven folds
  *    of the four-module MFT gives exactly the 8 states with every helical fold
  *    closed and the three circular folds in all combinations.
  */
@@ -185,7 +185,7 @@ int main(void)
         }
     }
 
-    /* 4. MODEL-NOTES §9: literal, Table S1 law on all 7 folds, N = 4 -> exactly
+    /* 4. docs/MODEL.md §2c (b): literal, Table S1 law on all 7 folds, N = 4 -> exactly
      * the 8 states with all helical folds closed, for several patterns */
     {
         static const char *pats[3] = {"STS", "SSS", "TTT"};

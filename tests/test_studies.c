@@ -170,7 +170,7 @@ int main(void)
     mft_sweep_info info;
 
     /* wedge moment: exact vs a fine midpoint rule; Table S1 trilinear h > 0
-     * for w > 0 (MODEL-NOTES §9), the chosen law goes negative */
+     * for w > 0 (docs/MODEL.md §2c (b)), the chosen law goes negative */
     {
         mft_law a, c;
         double w, hmin = 1.0, hcmin = 1.0, err = 0.0;
