@@ -323,7 +323,10 @@ MFTDEF void mft_module_constraints(const mft_model *model, const double *q, int 
 /* End elongations of connector j's pairs: SPC -> 1 pair, TPC -> 2 pairs.
  * w[2*p+0] at x=0, w[2*p+1] at x=H_p (Eq. 15). Returns the number of pairs. */
 MFTDEF int mft_connector_elongations(const mft_model *model, const double *q, int j, double w[4]);
-/* Global node positions (Eq. 28): X[(m*7 + node)*2 + {0,1}], (N*7*2). */
+/* Global node positions (Eq. 28): X[(m*7 + node)*2 + {0,1}], (N*7*2). Under
+ * the default MFT_CHAIN_CLAMPED the base face of module 0 is fixed and each
+ * interface places its downstream module at the gap Eq. 15 uses; under
+ * MFT_CHAIN_LITERAL Eqs. 22-24 as written (docs/MODEL.md §5). */
 MFTDEF void mft_global_nodes(const mft_model *model, const double *q, double *X);
 /* End point global position P[2] and end outputs (reaction left 0). */
 MFTDEF void mft_end_outputs(const mft_model *model, const double *q, mft_end *out);

@@ -5,7 +5,7 @@
  *   build/ramp [--steps N] [--force F] [--out DIR] [--quiet] [--help]
  *
  * The default structure (mft_config_default() = Table S1: N = 6 modules,
- * R = 2 mm, l = 3.6 mm, beta = 60 deg, H = pi R, connectors SPC, TPC, SPC,
+ * R = 2 mm, l = 3.6 mm, beta = 60 deg, H = 2 pi R, connectors SPC, TPC, SPC,
  * TPC, SPC) is loaded from F = 0 to F (default 1.6 N, the terminal force of
  * S9) in N steps (default 32). The program prints one row per step, finds
  * where the circular folds snap open and compares it with the snap force
@@ -89,7 +89,7 @@ static int write_states(const char *path, const mft_model *M, const mft_history 
     if (!msvg_open(&g, path, pw + 110, 80 + n * (ph + 70) + 40)) return 0;
     if (cylinder)
         msvg_title(&g, "The development wrapped on the tube (s &#8594; angle s/R), orthographic view",
-                   "H = &#960;R: half the circumference is modelled (the symmetric half is not drawn); "
+                   "H = 2&#960;R: the development is the whole circumference and carries the whole end force; "
                    "axes: picture plane, yaw -12&#176;, pitch 28&#176;");
     else
         msvg_title(&g, "Planar development under the axial end force (Table S1 MFT)",
@@ -157,8 +157,8 @@ int main(int argc, char **argv)
     st = mft_model_init(&M, &cfg, msg, sizeof msg);
     if (st != MFT_OK) { fprintf(stderr, "ramp: model: %s (%s)\n", mft_result_string(st), msg); return 1; }
     if (!ex_mkdir_p(out)) return 1;
-    printf("mft.h %s - Table S1 semi-bistable MFT: N = %d, R = %g mm, l = %g mm, beta = %g deg, H = pi R = %.4f mm\n",
-           mft_version(), M.N, M.R, M.l, M.beta * 180.0 / MSVG_PI, M.H);
+    printf("mft.h %s - Table S1 semi-bistable MFT: N = %d, R = %g mm, l = %g mm, beta = %g deg, H = %g pi R = %.4f mm\n",
+           mft_version(), M.N, M.R, M.l, M.beta * 180.0 / MSVG_PI, M.H / (MSVG_PI * M.R), M.H);
     printf("  circular fold law k = [%g, %g, %g] N/mm^2, breakpoints [%g, %g] mm; helical k = %g N/mm^2\n", M.circ[0].k[0],
            M.circ[0].k[1], M.circ[0].k[2], M.circ[0].brk[0], M.circ[0].brk[1], M.helic[0].k[0]);
 
