@@ -1,0 +1,129 @@
+/* test_docs.c - committed numbers = what their command prints (docs/MODEL.md
+ * §7, README). `make docs` writes docs/numbers.txt with build/before_after;
+ * this test recomputes the cheap entries with the library as it is and
+ * requires (1) docs/numbers.txt to hold the same strings, (2) README.md and
+ * docs/MODEL.md to quote them where they say so, (3) README.md to carry the
+ * count tables of docs/reading_counts.md verbatim (written by
+ * build/reading_table under make docs). A drift in the code, or an edit of a
+ * quoted number by hand, fails here. Run from the repository root (make test). */
+#include "mft.h"
+#include "tests/mft_test.h"
+#include "tests/test_common.h"
+
+static char *slurp(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    char *b;
+    long n;
+    if (!f) return NULL;
+    fseek(f, 0, SEEK_END);
+    n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    b = (char *)malloc((size_t)n + 1);
+    if (b && fread(b, 1, (size_t)n, f) != (size_t)n) { free(b); b = NULL; }
+    if (b) b[n] = 0;
+    fclose(f);
+    return b;
+}
+
+/* value string of "key = value" in txt, into out */
+static int lookup(const char *txt, const char *key, char *out, size_t cap)
+{
+    char pat[128];
+    const char *p;
+    size_t i = 0;
+    snprintf(pat, sizeof pat, "\n%s = ", key);
+    p = strstr(txt, pat);
+    if (!p) return 0;
+    p += strlen(pat);
+    while (p[i] && p[i] != '\n' && i + 1 < cap) { out[i] = p[i]; ++i; }
+    out[i] = 0;
+    return 1;
+}
+
+static void check_key(const char *num, const char *key, const char *computed)
+{
+    char v[64], buf[256];
+    int ok = lookup(num, key, v, sizeof v) && strcmp(v, computed) == 0;
+    snprintf(buf, sizeof buf, "docs/numbers.txt %s = %s, the code gives %s", key, ok ? v : "(differs or missing)", computed);
+    mft_test_record_(ok, __FILE__, __LINE__, buf);
+}
+
+static void check_quote(const char *doc, const char *docname, const char *quote)
+{
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s quotes \"%s\"", docname, quote);
+    mft_test_record_(doc && strstr(doc, quote) != NULL, __FILE__, __LINE__, buf);
+}
+
+static void ramp_numbers(double hf, int chain, double out[6])
+{
+    mft_config c = mft_config_default();
+    mft_model M;
+    mft_qs_opts o;
+    mft_history h;
+    c.H_factor = hf;
+    c.chain = chain;
+    mft_model_init(&M, &c, NULL, 0);
+    memset(&o, 0, sizeof o);
+    o.nsteps = 32;
+    o.load_end.Fz = 1.6;
+    mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, o.nsteps + 1);
+    mft_quasistatic(&M, &o, &h);
+    out[0] = mft_model_fold_length(&M);
+    out[1] = 0.18 * out[0];
+    out[2] = h.rec[h.count - 1].end.uz;
+    out[3] = h.rec[h.count - 1].end.us;
+    out[4] = h.rec[h.count - 1].end.theta;
+    out[5] = M.H1;
+    mft_history_free(&h);
+}
+
+int main(void)
+{
+    char *num = slurp("docs/numbers.txt"), *readme = slurp("README.md"), *model = slurp("docs/MODEL.md");
+    char *counts = slurp("docs/reading_counts.md");
+    char s[64];
+    double a[6], b[6];
+    printf("test_docs (mft %s)\n", mft_version());
+    TEST_SECTION("docs/numbers.txt against the code (build/before_after entries recomputed)");
+    EXPECT_TRUE(num != NULL && readme != NULL && model != NULL && counts != NULL);
+    if (!num || !readme || !model || !counts) return mft_test_report();
+    ramp_numbers(2.0, MFT_CHAIN_CLAMPED, a);
+    ramp_numbers(1.0, MFT_CHAIN_LITERAL, b);
+    snprintf(s, sizeof s, "%.4f", a[0]); check_key(num, "ramp_after_fold_length_mm", s);
+    snprintf(s, sizeof s, "%.4f", a[1]); check_key(num, "ramp_after_uniform_snap_N", s);
+    snprintf(s, sizeof s, "%.3f", a[2]); check_key(num, "ramp_after_uz_at_1p6", s);
+    snprintf(s, sizeof s, "%.3f", a[3]); check_key(num, "ramp_after_us_at_1p6", s);
+    snprintf(s, sizeof s, "%.3f", a[4]); check_key(num, "ramp_after_theta_at_1p6", s);
+    snprintf(s, sizeof s, "%.4f", a[5]); check_key(num, "ramp_after_H1_mm", s);
+    snprintf(s, sizeof s, "%.3f", b[2]); check_key(num, "ramp_before_uz_at_1p6", s);
+    snprintf(s, sizeof s, "%.3f", b[3]); check_key(num, "ramp_before_us_at_1p6", s);
+    snprintf(s, sizeof s, "%.4f", b[1]); check_key(num, "ramp_before_uniform_snap_N", s);
+    {
+        static mft_state st[512];
+        mft_config c = mft_config_default();
+        mft_model M;
+        double kh[3] = {1.3, -1.0, 1.3}, bh[2] = {0.2, 1.3};
+        int n;
+        c.n_modules = 4;
+        mft_law_trilinear(&c.helic_default, kh, bh);
+        mft_model_init(&M, &c, NULL, 0);
+        n = mft_sweep(&M, NULL, st, 512, NULL, NULL);
+        snprintf(s, sizeof s, "%d", n); check_key(num, "s11_after_states", s);
+        snprintf(s, sizeof s, "%d", mft_state_find(st, n, "1B") >= 0); check_key(num, "s11_after_has_1B", s);
+    }
+    TEST_SECTION("README.md and docs/MODEL.md quote those numbers");
+    snprintf(s, sizeof s, "%.3f N", a[1]); check_quote(readme, "README.md", s);      /* 2.262 N */
+    snprintf(s, sizeof s, "u_z = %.3f mm", a[2]); check_quote(readme, "README.md", s);
+    snprintf(s, sizeof s, "u_z = %.3f mm", a[2]); check_quote(model, "docs/MODEL.md", s);
+    snprintf(s, sizeof s, "%.2f mm", a[5]); check_quote(model, "docs/MODEL.md", s); /* H1 6.33 mm */
+    snprintf(s, sizeof s, "%.3f N", b[1]); check_quote(model, "docs/MODEL.md", s);  /* 1.131 N */
+    TEST_SECTION("README.md carries the count tables of docs/reading_counts.md verbatim");
+    {
+        const char *body = strchr(counts, '\n'); /* skip the generator comment */
+        check_quote(readme, "README.md", body ? body + 1 : counts);
+    }
+    free(num); free(readme); free(model); free(counts);
+    return mft_test_report();
+}
