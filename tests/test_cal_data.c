@@ -111,6 +111,18 @@ static void test_formats(void)
             mft_cal_data_free(&d);
         }
     }
+    /* comma-separated with decimal commas inside quotes */
+    rc = load_str(&d, "\"Time\",\"Extension\",\"Load\"\n\"0,1\",\"0,25\",\"1,5\"\n\"0,2\",\"0,5\",\"3\"\n", NULL);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    if (rc == MFT_OK) {
+        EXPECT_TRUE(d.n == 2 && d.decimal_comma && d.sep == ',');
+        EXPECT_TRUE(d.col[MFT_CAL_COL_U][0] == 0.25 && d.col[MFT_CAL_COL_F][0] == 1.5 && d.col[MFT_CAL_COL_F][1] == 3.0);
+        mft_cal_data_free(&d);
+    }
+    /* a units row with a number in an ignored column is still a units row */
+    rc = load_str(&d, "Time;Extension;Load;Gain\ns;mm;N;1\n0,1;0,2;0,3;1\n", NULL);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    if (rc == MFT_OK) { EXPECT_TRUE(d.n == 1 && d.col[MFT_CAL_COL_F][0] == 0.3); mft_cal_data_free(&d); }
     /* a column "T" (temperature) is not time: one-letter names match exactly */
     rc = load_str(&d, "T,u,F\n20,0.1,0.2\n", NULL);
     EXPECT_EQ_INT(rc, MFT_OK);
@@ -435,6 +447,13 @@ static void test_rejections(void)
                    bad[i].rc, d.err_line, bad[i].line, d.err_field, bad[i].field, d.err_msg);
         EXPECT_TRUE(ok);
         if (rc == MFT_OK) mft_cal_data_free(&d);
+    }
+    {
+        mft_cal_data d;
+        static const char u16[] = "\xFF\xFE" "F\0,\0u\0\n\0";
+        int rc = mft_cal_parse(&d, u16, sizeof u16 - 1, NULL);
+        EXPECT_EQ_INT(rc, MFT_ERR_PARSE);
+        EXPECT_TRUE(d.err_line == 1 && has_sub(d.err_msg, "UTF-16"));
     }
     /* loading a directory or a missing file: a clear error, no huge allocation */
     {
