@@ -3120,7 +3120,7 @@ MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_hi
         mft__load_lerp(&o.load_start, &o.load_end, t, &ld);
         memcpy(xprev, x, sizeof(double) * (size_t)nx);
         st = mft_newton(M, &ld, x, &o.newton, &inf, work);
-        if (st == MFT_OK) st = mft__step_admissible(M, &ld, x, xprev);
+        if (st == MFT_OK && (st = mft__step_admissible(M, &ld, x, xprev)) != MFT_OK) (void)mft__fail(inf.msg, st, "%s", mft_result_string(st));
         if (st != MFT_OK) {
             memcpy(x, xprev, sizeof(double) * (size_t)nx);
             h->status = st; h->failed_step = s;
@@ -4074,7 +4074,7 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
                 }
                 continue;
             }
-            if ((sst = mft__step_admissible(M, &ld, D.xt, x)) != MFT_OK) { st = h->status = sst; h->failed_t = t; break; }
+            if ((sst = mft__step_admissible(M, &ld, D.xt, x)) != MFT_OK) { st = h->status = mft__fail(h->msg, sst, "step from t = %g: %s", t, mft_result_string(sst)); h->failed_t = t; break; }
             /* accept */
             bigtry = 0;
             {

@@ -45,6 +45,7 @@ int main(void)
         EXPECT_EQ_INT(h.status, MFT_ERR_INADMISSIBLE);
         EXPECT_EQ_INT(h.failed_step, 3); /* 0.15 N */
         EXPECT_EQ_INT(h.count, 3);       /* 0, 0.05, 0.10 N kept */
+        EXPECT_TRUE(strstr(h.msg, "not admissible") != NULL); /* the message says why */
         for (s = 0; s < h.count; ++s) {
             int i;
             worst = fmax(worst, max_rot(&M, h.rec[s].x));
@@ -95,6 +96,7 @@ int main(void)
                    h.failed_t, h.count, worst);
             EXPECT_EQ_INT(st, MFT_ERR_INADMISSIBLE);
             EXPECT_EQ_INT(h.status, MFT_ERR_INADMISSIBLE);
+            EXPECT_TRUE(strstr(h.msg, "not admissible") != NULL);
             EXPECT_TRUE(h.failed_t > 0.0 && h.count > 2 && h.count < o.n_out + 1);
             EXPECT_TRUE(worst <= 0.5 * TC_PI);
             mft_dyn_history_free(&h);
