@@ -5,7 +5,7 @@
  *   build/ramp [--steps N] [--force F] [--out DIR] [--quiet] [--help]
  *
  * The default structure (mft_config_default() = Table S1: N = 6 modules,
- * R = 2 mm, l = 3.6 mm, beta = 60 deg, H = pi R, connectors SPC, TPC, SPC,
+ * R = 2 mm, l = 3.6 mm, beta = 60 deg, H = 2 pi R, connectors SPC, TPC, SPC,
  * TPC, SPC) is loaded from F = 0 to F in N steps (default 32). F defaults
  * to 1.6 N, the terminal force of S9, raised to 1.4 times the snap force
  * derived by hand when that is higher, so that the ramp passes the snap. The program prints one row per step, finds
@@ -161,8 +161,8 @@ int main(int argc, char **argv)
     st = mft_model_init(&M, &cfg, msg, sizeof msg);
     if (st != MFT_OK) { fprintf(stderr, "ramp: model: %s (%s)\n", mft_result_string(st), msg); return 1; }
     if (!ex_mkdir_p(out)) return 1;
-    printf("mft.h %s - Table S1 semi-bistable MFT: N = %d, R = %g mm, l = %g mm, beta = %g deg, H = %.4f mm (%.3g pi R)\n",
-           mft_version(), M.N, M.R, M.l, M.beta * 180.0 / MSVG_PI, M.H, M.H / (MSVG_PI * M.R));
+    printf("mft.h %s - Table S1 semi-bistable MFT: N = %d, R = %g mm, l = %g mm, beta = %g deg, H = %g pi R = %.4f mm\n",
+           mft_version(), M.N, M.R, M.l, M.beta * 180.0 / MSVG_PI, M.H / (MSVG_PI * M.R), M.H);
     printf("  circular fold law k = [%g, %g, %g] N/mm^2, breakpoints [%g, %g] mm; helical k = %g N/mm^2\n", M.circ[0].k[0],
            M.circ[0].k[1], M.circ[0].k[2], M.circ[0].brk[0], M.circ[0].brk[1], M.helic[0].k[0]);
 
