@@ -6,7 +6,7 @@
  * writes DIR/module.svg      the planar development of one module at q = 0:
  *                            nodes A..G, elements, pivots, the helical crease,
  *                            n_c and n_sp, the end point; standard and mirrored
- *                            module at H = 2 pi R, the default H = pi R, and a
+ *                            module at the default H = 2 pi R, H = pi R, and a
  *                            zoom on the short face H1 of the default module
  *        DIR/connectors.svg  SPC and TPC between two modules at a prescribed
  *                            end displacement, with the library's pair
@@ -116,11 +116,11 @@ static int write_module_svg(const char *path)
         return 0;
     if (!msvg_open(&g, path, 1680, 660)) return 0;
     msvg_title(&g, "The MFT module as mft.h builds it: planar development at q = 0",
-               "(a), (b) at H = 2&#960;R so that H1 is visible; (c) the default H = &#960;R; (d) zoom on its face H1. "
+               "(a), (b) at the default H = 2&#960;R (the full development); (c) H = &#960;R, a reading-study variant; (d) zoom on its face H1. "
                "Element 1 turns about A, element 2 about G; the helical BiPlan joins D-C to E-F");
     module_panel(&g, &Ms, 70, 90, sc, "(a) standard module, H = 2&#960;R", 0);
     module_panel(&g, &Mm, 480, 90, sc, "(b) mirrored module (s &#8594; &#8722;s), H = 2&#960;R", 0);
-    module_panel(&g, &Md, 890, 90, sc, "(c) default module, H = &#960;R", 0);
+    module_panel(&g, &Md, 890, 90, sc, "(c) module at H = &#960;R", 0);
     module_panel(&g, &Md, 1300, 90, 960.0, "(d) zoom on A and D = E of (c)", 1);
     memset(&leg, 0, sizeof leg);
     leg.g = &g; leg.px = 1300; leg.py = 340; leg.pw = 330; leg.ph = 10; leg.legend_at = MSVG_LEGEND_TOP_LEFT;
@@ -190,7 +190,7 @@ static int write_connectors_svg(const char *path)
     msvg g;
     msvg_plot leg;
     int ok;
-    if (!msvg_open(&g, path, 1200, 640)) return 0;
+    if (!msvg_open(&g, path, 1250, 640)) return 0;
     msvg_title(&g, "Circular-crease connectors between module k (upstream, left) and module n (downstream)",
                "H = 2&#960;R. Dashed: reference. Filled: equilibrium at a prescribed end displacement of 0.5 mm, "
                "displacements drawn &#215;3; the numbers below are unscaled");

@@ -24,7 +24,7 @@ class ModelTest(unittest.TestCase):
         m = mft.Model()
         self.assertEqual(m.N, 6)
         self.assertAlmostEqual(m.R, 2.0)
-        self.assertAlmostEqual(m.H, math.pi * 2.0, places=12)
+        self.assertAlmostEqual(m.H, 2.0 * math.pi * 2.0, places=12)  # full development H = 2 pi R (docs/MODEL.md §7)
         self.assertAlmostEqual(m.H2, 3.6 * math.tan(math.radians(60)), places=12)
         self.assertEqual(m.connectors, ["SPC", "TPC", "SPC", "TPC", "SPC"])
         self.assertEqual(m.nx(mft.DISPLACEMENT), m.nx(mft.FORCE) + 1)
@@ -54,17 +54,34 @@ class RampTest(unittest.TestCase):
         cls.h = cls.m.quasistatic(F=cls.F_end, steps=64, stability=True)
 
     def test_snap_at_the_hand_force(self):
+        # An SPC stays uniform (w = gamma - x tan phi1 of a module whose phi1
+        # stays 0 under an end force at mid-face): it snaps at the first step
+        # past 0.18 H. A TPC pair's slope is tan phi(n) - tan phi(k), nonzero
+        # when the neighbours rotate differently, so its largest end reaches
+        # l1 first: the TPCs open at or before 0.18 H (docs/MODEL.md §7).
         F, uz = list(self.h["Fz"]), list(self.h["uz"])
+        N = self.m.N
+        nb = 2 * N - 1
+        spc = [nb - 2 - 2 * j for j in range(N - 1) if self.m.connectors[j] == "SPC"]
+        tpc = [nb - 2 - 2 * j for j in range(N - 1) if self.m.connectors[j] == "TPC"]
         jumps = [i for i in range(1, len(F)) if uz[i] - uz[i - 1] > 1.0]
-        self.assertEqual(len(jumps), 1)
-        i = jumps[0]
-        self.assertLess(F[i - 1], self.F_hand)
-        self.assertGreaterEqual(F[i], self.F_hand)
-        bits0, _ = self.m.fold_states(self.h.x(i - 1))
+        self.assertGreaterEqual(len(jumps), 1)
+        circ = range(1, 2 * N - 1, 2)  # circular folds in S11 order
+        for i in jumps:  # every jump of u_z is a snap: more circular folds open after it
+            n0 = sum(self.m.fold_states(self.h.x(i - 1))[0][k] for k in circ)
+            n1 = sum(self.m.fold_states(self.h.x(i))[0][k] for k in circ)
+            self.assertGreater(n1, n0)
+        first_spc = min(i for i in range(len(F)) if all(self.m.fold_states(self.h.x(i))[0][k] for k in spc))
+        self.assertLess(F[first_spc - 1], self.F_hand)
+        self.assertGreaterEqual(F[first_spc], self.F_hand)
+        first_tpc = min(i for i in range(len(F)) if all(self.m.fold_states(self.h.x(i))[0][k] for k in tpc))
+        self.assertLessEqual(F[first_tpc - 1], self.F_hand)
+        first_any = min(i for i in range(len(F)) if any(self.m.fold_states(self.h.x(i))[0][k] for k in circ))
+        self.assertLessEqual(F[first_any - 1], self.F_hand)
+        bits0, _ = self.m.fold_states(self.h.x(first_any - 1))
         bits1, _ = self.m.fold_states(self.h.x(-1))
-        circ = range(1, 2 * self.m.N - 1, 2)  # circular folds in S11 order
-        self.assertEqual([bits0[k] for k in circ], [0] * (self.m.N - 1))
-        self.assertEqual([bits1[k] for k in circ], [1] * (self.m.N - 1))  # all circular folds open
+        self.assertEqual([bits0[k] for k in circ], [0] * (N - 1))
+        self.assertEqual([bits1[k] for k in circ], [1] * (N - 1))  # all circular folds open
         self.assertTrue(all(s == 1.0 for s in self.h["stable"]))
 
     def test_open_branch_gamma_by_hand(self):
