@@ -702,7 +702,7 @@ MFTDEF int mft_newton_deflated(const mft_model *model, const mft_load *load, dou
  * ==================================================================== */
 #define MFT_CAL_MAX_FOLDS   64
 #define MFT_CAL_MAX_SPEC    32
-#define MFT_CAL_MAX_PARAMS  48
+#define MFT_CAL_MAX_PARAMS  176 /* 5 law + 5 per specimen (32) + 8 effects */
 #define MFT_CAL_MAX_IGNORED 16
 
 typedef enum mft_cal_column {
@@ -771,6 +771,10 @@ typedef enum mft_cal_param {
 typedef struct mft_cft_model {
     mft_law law;               /* fold law, force per unit fold length     */
     int     folds;             /* n, 1..MFT_CAL_MAX_FOLDS                  */
+    int     control;           /* 0 force: in = F, out = u; 1 displacement:
+                                  in = crosshead position, out = F         */
+    int     start_open;        /* folds (from the clamp) started on the open
+                                  branch at the first sample, 0..folds     */
     double  R;                 /* fold length is 2 pi R [mm]               */
     double  force_scale;       /* specimen factor a (0 means 1)            */
     double  gravity_sign;      /* +1 free end down, -1 free end up, 0 none */
@@ -780,11 +784,17 @@ typedef struct mft_cft_model {
                                   chosen by step doubling (0 -> 6)        */
 } mft_cft_model;
 
-/* Simulate one force-controlled trial: F (n) applied, zero-order hold
- * between samples, t (n) strictly increasing or NULL (rate-independent
- * only). Writes u (n); w (n x folds, row-major) may be NULL. */
-MFTDEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *F,
-                            double *u, double *w);
+/* Simulate one trial from its first sample, t (n) strictly increasing or
+ * NULL (rate-independent only). Force control (m->control 0): in = F (n)
+ * applied, zero-order hold between samples, out = u (n). Displacement
+ * control (1): in = crosshead position x (n), linear between samples, out
+ * = F (n); x = sum w + C F + d0 with the machine compliance C in series, so
+ * a fold can sit on its negative-stiffness segment while the rest of the
+ * chain holds it (friction is not modelled here: MFT_ERR_UNSUPPORTED).
+ * w (n x folds, row-major) may be NULL. MFT_ERR_NONFINITE on a non-finite
+ * input or result. */
+MFTDEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
+                            double *out, double *w);
 
 /* Generic nonlinear least squares (Levenberg-Marquardt, forward-difference
  * Jacobian). resid(user, theta, changed, r) writes the m residuals and
@@ -805,8 +815,9 @@ MFTDEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, double
                        const double *step, int max_iter, double *cov_unscaled,
                        mft_cal_lsq_info *info, void *alloc_ctx);
 
-/* Plug-in forward model (replaces the built-in CFT or MFT model): predict u
- * for the rows of one trial from the circular fold law, the specimen force
+/* Plug-in forward model (replaces the built-in CFT or MFT model): predict
+ * the measured channel (u under force control, F under displacement
+ * control) for the rows of one trial from the circular fold law, the specimen force
  * scale and the effect parameters. */
 typedef int (*mft_cal_forward_fn)(void *user, const mft_cal_data *d, int trial,
                                   const mft_law *law, double force_scale,
@@ -867,6 +878,13 @@ typedef struct mft_cal_stage {
     double white_p;            /* held-out whiteness p-value (AR(1) removed) */
 } mft_cal_stage;
 
+/* effects that fit equally well, and the experiment that tells them apart */
+typedef struct mft_cal_group {
+    int  n;
+    int  effect[MFT_CAL_EFFECT_COUNT];
+    char experiment[320];
+} mft_cal_group;
+
 typedef struct mft_cal_report {
     /* S10: law from the median over specimens, bootstrap covariance */
     int     s10_ok;            /* 1 if the S10 fit ran                      */
@@ -889,8 +907,25 @@ typedef struct mft_cal_report {
     double  n_eff_ratio;       /* effective / actual sample size            */
     int     nstage;
     mft_cal_stage stage[MFT_CAL_EFFECT_COUNT + 1];
-    int     n_added;
+    int     n_added;           /* effects named: added and not tied         */
     int     effects_added[MFT_CAL_EFFECT_COUNT];
+    int     n_model;           /* effects in the fitted model (a tie group is
+                                  represented by its first member)          */
+    int     model_effects[MFT_CAL_EFFECT_COUNT];
+    int     ngroup;            /* tie groups (indistinguishable effects)    */
+    mft_cal_group group[MFT_CAL_EFFECT_COUNT];
+    int     control;           /* 0 force control, 1 displacement control   */
+    char    rms_unit[4];       /* unit of every RMS and of the noise floor:
+                                  "mm" (force control) or "N"               */
+    int     nstart;            /* baseline starts that converged            */
+    double  start_spread;      /* (max - min) / min of their held-out RMS   */
+    double  spec_p[5], spec_sd[5]; /* k1,k2,k3,l1,l2: median, SD over specimens */
+    int     spec_n;            /* specimens in that summary (0: none)       */
+    int     n_open_snaps, n_close_snaps, n_spinodal; /* in the fitted model  */
+    int     f2_bound;          /* 1: no fold closed again, f2 only bounded  */
+    double  f2_bound_value;    /* f2 < this [N/mm]                          */
+    int     n_unident;         /* law values the data do not fix            */
+    char    not_identified[400];
     double  rms_before, rms_after, rms_before_sd, rms_after_sd;
     double  score[MFT_CAL_EFFECT_COUNT];     /* first-round signature score (0..1) */
     double  tried_rms[MFT_CAL_EFFECT_COUNT]; /* first-round held-out RMS if refitted, else -1 */
@@ -908,7 +943,7 @@ typedef struct mft_cal_report {
     double  effect[MFT_CAL_P_COUNT];   /* final effect parameters            */
     /* private: models for mft_cal_predict */
     int     nlaw_, np_before_, np_after_, use_before_[MFT_CAL_P_COUNT], use_after_[MFT_CAL_P_COUNT];
-    double  theta_before_[MFT_CAL_MAX_PARAMS], theta_after_[MFT_CAL_MAX_PARAMS];
+    double  theta_before_[MFT_CAL_MAX_PARAMS], theta_after_[MFT_CAL_MAX_PARAMS], dscale_[5];
     char    message[160];      /* reason when mft_cal_run fails             */
     int     is_mft;            /* 1: MFT data compared with the built-in MFT model */
     mft_law mft_helic;         /* the helical law used (is_mft)             */
@@ -4690,15 +4725,245 @@ static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fi, 
     mft__cft_adapt(E, st, 0.5 * dt, Fi, depth - 1, tol, NULL);
 }
 
-MFT__DEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *F,
-                              double *u, double *w_out)
+/* quasi-static state of the folds at the first sample under the fold loads
+ * Fi = F + W (n - j): the first start_open folds are started on the open
+ * branch (they stay there if it exists at that load), the others closed */
+static void mft__cft_start(mft__cft_env *E, const mft_cft_model *m, double F0, double W,
+                           double st[][3])
+{
+    mft__cft_env Q = *E;
+    int j, nf = m->folds;
+    double wopen = E->w0 + (m->law.nseg > 1 ? m->law.brk[m->law.nseg - 2] : 0.0);
+    Q.c = 0.0;
+    Q.kv = 0.0;
+    for (j = 0; j < nf; ++j) {
+        double z[3];
+        z[0] = j < m->start_open ? (wopen > 0.0 ? wopen : 0.0) : 0.0;
+        z[1] = 0.0;
+        z[2] = 0.0;
+        mft__cft_step(&Q, z, 1.0, F0 + W * (double)(nf - j), st[j]);
+    }
+    E->ok &= Q.ok;
+}
+
+/* Displacement control. The crosshead position x is prescribed; the folds
+ * and the series spring C carry one force F (fold j: F + W (n - j)). In one
+ * implicit step every fold obeys G_j(w_j) = F with the piecewise-linear
+ *   G_j(w) = S f(w - w0) + A (w - wn_j) + q_j rel - W (n - j),
+ * slope g = S k + A on each law segment, and sum_j w_j + C F + d0 = x.
+ * Within fixed segments the equations are linear: the state moves along
+ * them (mft__cft_dc_march) until a fold reaches a breakpoint or contact,
+ * where it changes segment. The chain is stable when no fold has g < 0 and
+ * C + sum 1/g > 0, or one fold has g < 0 and C + sum 1/g < 0 (the stiffer
+ * rest of the chain holds it on its negative-stiffness segment); otherwise
+ * that fold snaps, at the present force, to the next segment with g > 0 in
+ * its direction of motion. */
+typedef struct mft__cft_dc {
+    mft__cft_env *E;
+    int nf;
+    double A, rel, C, d0, F;
+    double w[MFT_CAL_MAX_FOLDS], wn[MFT_CAL_MAX_FOLDS], qr[MFT_CAL_MAX_FOLDS], Wg[MFT_CAL_MAX_FOLDS];
+    int seg[MFT_CAL_MAX_FOLDS], dir[MFT_CAL_MAX_FOLDS]; /* seg -1: contact at w = 0 */
+} mft__cft_dc;
+
+static double mft__cft_dc_G(const mft__cft_dc *D, int j, double w)
+{
+    return D->E->S * mft_law_force(D->E->law, w - D->E->w0) + D->A * (w - D->wn[j]) + D->qr[j] - D->Wg[j];
+}
+
+static double mft__cft_dc_slope(const mft__cft_dc *D, int j)
+{
+    double g = D->E->S * D->E->law->k[D->seg[j]] + D->A;
+    return fabs(g) > 1e-300 ? g : 1e-300;
+}
+
+/* the segment index of the law holding opening w (j - 1 at an exact lower
+ * breakpoint when coming from below is the caller's business) */
+static int mft__cft_dc_seg_at(const mft__cft_dc *D, int j)
+{
+    if (D->w[j] <= 0.0 && mft__cft_dc_G(D, j, 0.0) > D->F) return -1;
+    return mft_law_segment(D->E->law, D->w[j] - D->E->w0);
+}
+
+/* snap fold j at the present force to the first segment with g > 0 in the
+ * direction dir; returns 0 if there is none */
+static int mft__cft_dc_snap(mft__cft_dc *D, int j)
+{
+    const mft_law *L = D->E->law;
+    double w0 = D->E->w0, S = D->E->S;
+    int s, ns = L->nseg;
+    if (D->dir[j] >= 0) {
+        for (s = D->seg[j] + 1; s < ns; ++s) {
+            double lo = w0 + L->brk[s - 1], g = S * L->k[s] + D->A, hi = s + 1 < ns ? w0 + L->brk[s] : HUGE_VAL, w;
+            if (!(g > 0.0)) continue;
+            w = lo + (D->F - mft__cft_dc_G(D, j, lo)) / g;
+            if (w >= lo && w < hi) { D->w[j] = w; D->seg[j] = s; return 1; }
+        }
+        return 0;
+    }
+    for (s = D->seg[j] - 1; s >= 0; --s) {
+        double hi = w0 + L->brk[s], g = S * L->k[s] + D->A, lo = s > 0 ? w0 + L->brk[s - 1] : -HUGE_VAL, w;
+        if (!(g > 0.0)) continue;
+        if (hi <= 0.0) break;
+        w = hi + (D->F - mft__cft_dc_G(D, j, hi)) / g;
+        if (w < hi && w >= lo) {
+            if (w <= 0.0) { D->w[j] = 0.0; D->seg[j] = -1; } else { D->w[j] = w; D->seg[j] = s; }
+            return 1;
+        }
+    }
+    D->w[j] = 0.0; /* into contact */
+    D->seg[j] = -1;
+    return 1;
+}
+
+/* move the chain to the crosshead position x; MFT_OK or a failure code */
+static int mft__cft_dc_march(mft__cft_dc *D, double x)
+{
+    const mft_law *L = D->E->law;
+    double w0 = D->E->w0;
+    int it, j, nf = D->nf, maxev = 32 + 8 * nf * L->nseg;
+    for (it = 0; it < maxev; ++it) {
+        double Ct = D->C, num, sumw = 0.0, dF, lam = 1.0, dw[MFT_CAL_MAX_FOLDS];
+        int nneg = 0, neg = -1, ev = -1, kind = 0;
+        for (j = 0; j < nf; ++j) sumw += D->w[j];
+        num = x - (sumw + D->C * D->F + D->d0);
+        for (j = 0; j < nf; ++j) {
+            double g;
+            if (D->seg[j] < 0) continue;
+            g = mft__cft_dc_slope(D, j);
+            Ct += 1.0 / g;
+            num += (mft__cft_dc_G(D, j, D->w[j]) - D->F) / g;
+            if (g < 0.0) { ++nneg; neg = j; }
+        }
+        if (!((nneg == 0 && Ct > 0.0) || (nneg == 1 && Ct < 0.0))) {
+            if (nneg == 0) { /* every fold in contact, rigid machine */
+                double best = HUGE_VAL;
+                if (!(num > 0.0)) return fabs(num) <= 1e-12 * (1.0 + fabs(x)) ? MFT_OK : MFT_ERR_LAW_UNSTABLE;
+                for (j = 0; j < nf; ++j) {
+                    double g0 = mft__cft_dc_G(D, j, 0.0);
+                    if (g0 < best) { best = g0; ev = j; }
+                }
+                D->F = best;
+                D->seg[ev] = mft_law_segment(L, -w0);
+                D->dir[ev] = 1;
+                continue;
+            }
+            if (neg < 0 || !mft__cft_dc_snap(D, neg)) return MFT_ERR_LAW_UNSTABLE;
+            continue;
+        }
+        dF = num / Ct;
+        for (j = 0; j < nf; ++j) {
+            double b, l;
+            dw[j] = 0.0;
+            if (D->seg[j] < 0) { /* contact: released when F reaches G_j(0) */
+                double g0 = mft__cft_dc_G(D, j, 0.0);
+                if (dF > 0.0 && D->F + dF > g0) {
+                    l = (g0 - D->F) / dF;
+                    if (l < 0.0) l = 0.0;
+                    if (l < lam) { lam = l; ev = j; kind = 3; }
+                }
+                continue;
+            }
+            dw[j] = (dF - (mft__cft_dc_G(D, j, D->w[j]) - D->F)) / mft__cft_dc_slope(D, j);
+            if (dw[j] > 0.0 && D->seg[j] + 1 < L->nseg) {
+                b = w0 + L->brk[D->seg[j]];
+                l = (b - D->w[j]) / dw[j];
+                if (l < 0.0) l = 0.0;
+                if (l < lam) { lam = l; ev = j; kind = 1; }
+            } else if (dw[j] < 0.0) {
+                double lo = D->seg[j] > 0 ? w0 + L->brk[D->seg[j] - 1] : -HUGE_VAL;
+                int k2 = 2;
+                b = lo;
+                if (!(lo > 0.0)) { b = 0.0; k2 = 4; }
+                l = (b - D->w[j]) / dw[j];
+                if (l < 0.0) l = 0.0;
+                if (l < lam) { lam = l; ev = j; kind = k2; }
+            }
+        }
+        D->F += lam * dF;
+        for (j = 0; j < nf; ++j) {
+            D->w[j] += lam * dw[j];
+            if (dw[j] > 0.0) D->dir[j] = 1;
+            else if (dw[j] < 0.0) D->dir[j] = -1;
+        }
+        if (ev < 0) return MFT_OK;
+        if (kind == 1) { D->w[ev] = w0 + L->brk[D->seg[ev]]; D->seg[ev]++; }
+        else if (kind == 2) { D->seg[ev]--; D->w[ev] = w0 + L->brk[D->seg[ev]]; }
+        else if (kind == 4) { D->w[ev] = 0.0; D->seg[ev] = -1; }
+        else { D->w[ev] = 0.0; D->seg[ev] = mft_law_segment(L, -w0); D->dir[ev] = 1; }
+    }
+    return MFT_ERR_NOT_CONVERGED;
+}
+
+static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, const double *t,
+                             const double *x, double *F, double *w_out, double W, double C, double d0)
+{
+    mft__cft_dc D;
+    double st[MFT_CAL_MAX_FOLDS][3];
+    int i, j, k, nf = m->folds, rate = t && (E->c > 0.0 || E->kv > 0.0), nsub, rc;
+    if (E->Ff > 0.0) return MFT_ERR_UNSUPPORTED; /* friction: force control only */
+    memset(&D, 0, sizeof D);
+    D.E = E;
+    D.nf = nf;
+    D.C = C;
+    D.d0 = d0;
+    nsub = rate ? (m->substeps > 0 ? (m->substeps < 10 ? 1 << m->substeps : 1024) : 8) : 1;
+    /* at rest at F = 0, then quasi-statically to the first position */
+    mft__cft_start(E, m, 0.0, W, st);
+    if (!E->ok) return MFT_ERR_LAW_UNSTABLE;
+    D.F = 0.0;
+    for (j = 0; j < nf; ++j) {
+        D.w[j] = D.wn[j] = st[j][0];
+        D.Wg[j] = W * (double)(nf - j);
+        D.dir[j] = 1;
+        D.seg[j] = mft__cft_dc_seg_at(&D, j);
+    }
+    for (i = 0; i < n; ++i) {
+        double sumw = 0.0;
+        if (i == 0 || !rate) {
+            D.A = 0.0;
+            for (j = 0; j < nf; ++j) { D.qr[j] = 0.0; D.wn[j] = D.w[j]; }
+            if (i == 0 || x[i] != x[i - 1]) {
+                rc = mft__cft_dc_march(&D, x[i]);
+                if (rc) return rc;
+            }
+        } else {
+            double dt = (t[i] - t[i - 1]) / nsub;
+            double rel = E->kv > 0.0 ? 1.0 / (1.0 + dt / E->tau) : 0.0;
+            D.A = E->c / dt + E->S * E->kv * rel;
+            D.rel = rel;
+            for (k = 1; k <= nsub; ++k) {
+                for (j = 0; j < nf; ++j) { D.wn[j] = D.w[j]; D.qr[j] = st[j][1] * rel; }
+                rc = mft__cft_dc_march(&D, x[i - 1] + (x[i] - x[i - 1]) * (double)k / nsub);
+                if (rc) return rc;
+                for (j = 0; j < nf; ++j) st[j][1] = (st[j][1] + E->S * E->kv * (D.w[j] - D.wn[j])) * rel;
+            }
+        }
+        for (j = 0; j < nf; ++j) sumw += D.w[j];
+        F[i] = D.F;
+        if (w_out) for (j = 0; j < nf; ++j) w_out[(size_t)i * nf + j] = D.w[j];
+        (void)sumw;
+    }
+    return MFT_OK;
+}
+
+MFT__DEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
+                              double *out, double *w_out)
 {
     double st[MFT_CAL_MAX_FOLDS][3], W, C, d0;
     mft__cft_env E;
-    int nf, i, j, rate, depth;
-    if (!m || !F || !u || n < 0) return MFT_ERR_ARG;
+    int nf, i, j, p, rate, depth, rc;
+    if (!m || !in || !out || n < 0) return MFT_ERR_ARG;
     nf = m->folds;
-    if (nf < 1 || nf > MFT_CAL_MAX_FOLDS || !(m->R > 0.0) || m->law.nseg < 1) return MFT_ERR_ARG;
+    if (nf < 1 || nf > MFT_CAL_MAX_FOLDS || !(m->R > 0.0) || !mft__finite(m->R) || m->law.nseg < 1 ||
+        m->law.nseg > MFT_LAW_MAX_SEG || m->start_open < 0 || m->start_open > nf ||
+        (m->control != 0 && m->control != 1) || !mft__finite(m->force_scale) || m->force_scale < 0.0 ||
+        !mft__finite(m->gravity_sign))
+        return MFT_ERR_ARG;
+    for (j = 0; j < m->law.nseg; ++j)
+        if (!mft__finite(m->law.k[j]) || (j + 1 < m->law.nseg && !mft__finite(m->law.brk[j]))) return MFT_ERR_NONFINITE;
+    for (p = 0; p < MFT_CAL_P_COUNT; ++p) if (!mft__finite(m->effect[p])) return MFT_ERR_NONFINITE;
+    for (i = 0; i < n; ++i) if (!mft__finite(in[i]) || (t && !mft__finite(t[i]))) return MFT_ERR_NONFINITE;
     E.law = &m->law;
     E.S = 2.0 * MFT__PI * m->R * (m->force_scale > 0.0 ? m->force_scale : 1.0);
     E.c = m->effect[MFT_CAL_P_DAMPING];
@@ -4710,37 +4975,39 @@ MFT__DEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, co
     W = m->effect[MFT_CAL_P_WEIGHT] * m->gravity_sign;
     C = m->effect[MFT_CAL_P_COMPLIANCE];
     d0 = m->effect[MFT_CAL_P_SENSOR_OFFSET];
-    if (E.c < 0.0 || E.Ff < 0.0 || E.kv < 0.0 || (E.kv > 0.0 && !(E.tau > 0.0))) return MFT_ERR_ARG;
+    if (!mft__finite(E.S) || E.c < 0.0 || E.Ff < 0.0 || E.kv < 0.0 || C < 0.0 || (E.kv > 0.0 && !(E.tau > 0.0)))
+        return MFT_ERR_ARG;
     rate = t && (E.c > 0.0 || E.kv > 0.0);
-    depth = m->substeps > 0 ? m->substeps : 6;
-    for (i = 0; i < n; ++i) {
-        double sumw = 0.0;
-        if (i > 0 && rate && !(t[i] > t[i - 1])) return MFT_ERR_ARG;
-        for (j = 0; j < nf; ++j) {
-            double Fi = F[i] + W * (double)(nf - j);
-            if (i == 0) {
-                /* at rest before the first sample, quasi-static to F[0] */
-                double z[3] = {0.0, 0.0, 0.0};
-                mft__cft_env Q = E;
-                Q.c = 0.0;
-                Q.kv = 0.0;
-                mft__cft_step(&Q, z, 1.0, Fi, st[j]);
-                E.ok &= Q.ok;
-            } else if (rate) {
-                mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fi, depth, 2e-4, NULL);
-            } else if (F[i] != F[i - 1]) { /* rate independent: same F, same state */
-                double o[3];
-                mft__cft_step(&E, st[j], 1.0, Fi, o);
-                st[j][0] = o[0]; st[j][1] = o[1]; st[j][2] = o[2];
+    if (rate) for (i = 1; i < n; ++i) if (!(t[i] > t[i - 1])) return MFT_ERR_ARG;
+    if (m->control == 1) {
+        rc = mft__cft_sim_disp(&E, m, n, t, in, out, w_out, W, C, d0);
+        if (rc) return rc;
+    } else {
+        depth = m->substeps > 0 ? (m->substeps < 12 ? m->substeps : 12) : 6;
+        for (i = 0; i < n; ++i) {
+            double sumw = 0.0;
+            if (i == 0) mft__cft_start(&E, m, in[0], W, st);
+            for (j = 0; j < nf; ++j) {
+                double Fi = in[i] + W * (double)(nf - j);
+                if (i == 0) {
+                } else if (rate) {
+                    mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fi, depth, 2e-4, NULL);
+                } else if (in[i] != in[i - 1]) { /* rate independent: same F, same state */
+                    double o[3];
+                    mft__cft_step(&E, st[j], 1.0, Fi, o);
+                    st[j][0] = o[0]; st[j][1] = o[1]; st[j][2] = o[2];
+                }
+                sumw += st[j][0];
             }
-            sumw += st[j][0];
+            if (!E.ok) return MFT_ERR_LAW_UNSTABLE;
+            out[i] = sumw + C * in[i] + d0;
+            if (w_out) for (j = 0; j < nf; ++j) w_out[(size_t)i * nf + j] = st[j][0];
         }
-        if (!E.ok) return MFT_ERR_LAW_UNSTABLE;
-        u[i] = sumw + C * F[i] + d0;
-        if (w_out) for (j = 0; j < nf; ++j) w_out[(size_t)i * nf + j] = st[j][0];
     }
+    for (i = 0; i < n; ++i) if (!mft__finite(out[i])) return MFT_ERR_NONFINITE;
     return MFT_OK;
 }
+
 
 /* ---- >>calibration-mft : the MFT forward model ------------------------- */
 MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const double *F, double *u,
@@ -4756,8 +5023,8 @@ MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const doub
     void *mem, *work;
     size_t wsz, msz;
     int nx, i, p, rc;
-    (void)alloc_ctx;
     if (!mm || !F || !u || n < 0) return MFT_ERR_ARG;
+    if (!mft__finite(mm->max_dF) || mm->max_dF < 0.0 || !mft__finite(mm->force_scale)) return MFT_ERR_ARG;
     for (p = 0; p < MFT_CAL_P_COUNT; ++p)
         if (p != MFT_CAL_P_COMPLIANCE && p != MFT_CAL_P_SENSOR_OFFSET && mm->effect[p] != 0.0)
             return MFT_ERR_UNSUPPORTED;
@@ -4801,7 +5068,13 @@ MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const doub
         double target = F[i] / a;
         int k, nsub;
         if (!mft__finite(target)) { rc = MFT_ERR_NONFINITE; break; }
-        nsub = (int)ceil(fabs(target - Fprev) / dFm - 1e-9);
+        {
+            /* bounded: an increment that needs more than 10^6 solves is an
+             * input error (a typo like -66000 N), not a long computation */
+            double ns = ceil(fabs(target - Fprev) / dFm - 1e-9);
+            if (!(ns <= 1e6)) { rc = MFT_ERR_CAPACITY; break; }
+            nsub = (int)ns;
+        }
         if (nsub < 1) nsub = i == 0 ? 1 : 0;
         for (k = 1; k <= nsub && rc == MFT_OK; ++k) {
             double f0 = Fprev + (target - Fprev) * (k - 1) / nsub, f1 = Fprev + (target - Fprev) * k / nsub;
@@ -4897,67 +5170,26 @@ static int mft__cal_mft_install(const mft_cal_data *d, mft_cal_options *o, mft__
     return 1;
 }
 
-/* ---- >>calibration-linalg : small dense helpers ------------------------ */
-/* Cyclic Jacobi: a (n x n symmetric, destroyed) -> eigenvalues ev, vectors V (columns). */
-static void mft__cal_jacobi(double *a, int n, double *ev, double *V)
-{
-    int i, j, k, sweep;
-    for (i = 0; i < n; ++i)
-        for (j = 0; j < n; ++j) V[i * n + j] = i == j ? 1.0 : 0.0;
-    for (sweep = 0; sweep < 60; ++sweep) {
-        double off = 0.0, tot = 0.0;
-        for (i = 0; i < n; ++i)
-            for (j = 0; j < n; ++j) {
-                tot += a[i * n + j] * a[i * n + j];
-                if (i != j) off += a[i * n + j] * a[i * n + j];
-            }
-        if (off <= 1e-30 * tot || off == 0.0) break;
-        for (i = 0; i < n; ++i)
-            for (j = i + 1; j < n; ++j) {
-                double aij = a[i * n + j], th, tt, cs, sn;
-                if (fabs(aij) < 1e-300) continue;
-                th = (a[j * n + j] - a[i * n + i]) / (2.0 * aij);
-                tt = (th >= 0 ? 1.0 : -1.0) / (fabs(th) + sqrt(th * th + 1.0));
-                cs = 1.0 / sqrt(tt * tt + 1.0);
-                sn = tt * cs;
-                for (k = 0; k < n; ++k) {
-                    double aki = a[k * n + i], akj = a[k * n + j];
-                    a[k * n + i] = cs * aki - sn * akj;
-                    a[k * n + j] = sn * aki + cs * akj;
-                }
-                for (k = 0; k < n; ++k) {
-                    double aik = a[i * n + k], ajk = a[j * n + k];
-                    a[i * n + k] = cs * aik - sn * ajk;
-                    a[j * n + k] = sn * aik + cs * ajk;
-                }
-                for (k = 0; k < n; ++k) {
-                    double vki = V[k * n + i], vkj = V[k * n + j];
-                    V[k * n + i] = cs * vki - sn * vkj;
-                    V[k * n + j] = sn * vki + cs * vkj;
-                }
-            }
-    }
-    for (i = 0; i < n; ++i) ev[i] = a[i * n + i];
-}
 
-/* Pseudo-inverse of the symmetric PSD matrix M (n x n) after column scaling;
- * out (n x n). Returns the rank, writes the 2-norm condition of the scaled
- * square root (1e300 when rank deficient). */
+/* ---- >>calibration-lsq : Levenberg-Marquardt on the core's kernels ------ */
+/* Pseudo-inverse of the symmetric PSD matrix M (n x n) after column scaling,
+ * with the core's mft_sym_eig; out (n x n). Returns the rank, writes the
+ * 2-norm condition of the scaled square root (1e300 when rank deficient).
+ * work: 2 n^2 + 2 n doubles. */
 static int mft__cal_pinv(const double *M, int n, double *out, double *cond, double *work)
 {
-    double *a = work, *V = work + n * n, *ev = work + 2 * n * n, *sc = work + 2 * n * n + n;
+    double *a = work, *V = work + (size_t)n * n, *ev = V + (size_t)n * n, *sc = ev + n;
     double emax = 0.0, emin = HUGE_VAL, thr;
     int i, j, k, rank = 0, nz = 0;
     for (i = 0; i < n; ++i) sc[i] = M[i * n + i] > 0.0 ? 1.0 / sqrt(M[i * n + i]) : 0.0;
     for (i = 0; i < n; ++i) nz += sc[i] > 0.0;
     for (i = 0; i < n; ++i)
         for (j = 0; j < n; ++j) a[i * n + j] = M[i * n + j] * sc[i] * sc[j];
-    mft__cal_jacobi(a, n, ev, V);
+    mft_sym_eig(n, a, ev, V);
     for (i = 0; i < n; ++i) if (ev[i] > emax) emax = ev[i];
     thr = emax * 1e-12;
-    for (i = 0; i < n; ++i) {
+    for (i = 0; i < n; ++i)
         if (ev[i] > thr) { ++rank; if (ev[i] < emin) emin = ev[i]; }
-    }
     for (i = 0; i < n; ++i)
         for (j = 0; j < n; ++j) {
             double s = 0.0;
@@ -4969,39 +5201,31 @@ static int mft__cal_pinv(const double *M, int n, double *out, double *cond, doub
     return rank;
 }
 
-static int mft__cal_chol_solve(double *A, int n, double *b)
-{
-    int i, j, k;
-    for (j = 0; j < n; ++j) {
-        double s = A[j * n + j];
-        for (k = 0; k < j; ++k) s -= A[j * n + k] * A[j * n + k];
-        if (!(s > 0.0)) return 0;
-        A[j * n + j] = sqrt(s);
-        for (i = j + 1; i < n; ++i) {
-            double t = A[i * n + j];
-            for (k = 0; k < j; ++k) t -= A[i * n + k] * A[j * n + k];
-            A[i * n + j] = t / A[j * n + j];
-        }
-    }
-    for (i = 0; i < n; ++i) {
-        double s = b[i];
-        for (k = 0; k < i; ++k) s -= A[i * n + k] * b[k];
-        b[i] = s / A[i * n + i];
-    }
-    for (i = n - 1; i >= 0; --i) {
-        double s = b[i];
-        for (k = i + 1; k < n; ++k) s -= A[k * n + i] * b[k];
-        b[i] = s / A[i * n + i];
-    }
-    return 1;
-}
-
 static double mft__cal_dot(const double *a, const double *b, int n)
 {
     double s = 0.0;
     int i;
     for (i = 0; i < n; ++i) s += a[i] * b[i];
     return s;
+}
+
+/* J^T J (np x np) and J^T r of the m x np row-major J */
+static void mft__cal_normal(const double *J, const double *r, int m, int np, double *JTJ, double *g)
+{
+    int i, j, k;
+    for (i = 0; i < np * np; ++i) JTJ[i] = 0.0;
+    if (g) for (i = 0; i < np; ++i) g[i] = 0.0;
+    for (k = 0; k < m; ++k) {
+        const double *Jk = J + (size_t)k * np;
+        for (i = 0; i < np; ++i) {
+            double v = Jk[i];
+            if (v == 0.0) continue;
+            if (g) g[i] += v * r[k];
+            for (j = 0; j <= i; ++j) JTJ[i * np + j] += v * Jk[j];
+        }
+    }
+    for (i = 0; i < np; ++i)
+        for (j = 0; j < i; ++j) JTJ[j * np + i] = JTJ[i * np + j];
 }
 
 /* Forward-difference Jacobian at theta (resid already called at theta with -1). */
@@ -5033,40 +5257,34 @@ MFT__DEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, doub
                          const double *step, int max_iter, double *cov_unscaled,
                          mft_cal_lsq_info *info, void *alloc_ctx)
 {
-    double *J, *r, *rt, *th, *JTJ, *A, *g, *work, rss, lambda = 1e-3;
-    int it, i, j, k, rc, at_theta;
+    double *J, *r, *rt, *th, *JTJ, *A, *gv, *dl, *work, rss, lambda = 1e-3;
+    int it, i, rc, at_theta;
     size_t need;
-    if (!resid || !theta || !step || np < 1 || np > MFT_CAL_MAX_PARAMS || m < 1) return MFT_ERR_ARG;
-    need = (size_t)m * np + 2 * (size_t)m + 4 * (size_t)np * np + 4 * (size_t)np + 16;
+    if (info) memset(info, 0, sizeof *info);
+    if (!resid || !theta || !step || np < 1 || np > MFT_CAL_MAX_PARAMS || m < 1 || max_iter < 0) return MFT_ERR_ARG;
+    for (i = 0; i < np; ++i) if (!mft__finite(theta[i]) || !mft__finite(step[i])) return MFT_ERR_NONFINITE;
+    need = (size_t)m * np + 2 * (size_t)m + 4 * (size_t)np * np + 5 * (size_t)np + 16;
     J = (double *)MFT_MALLOC(sizeof(double) * need, alloc_ctx);
     if (!J) return MFT_ERR_NOMEM;
     r = J + (size_t)m * np;
     rt = r + m;
     JTJ = rt + m;
-    A = JTJ + np * np;
-    work = A + np * np; /* 2 np^2 + 2 np */
-    th = work + 2 * np * np + 2 * np;
-    g = th + np;
-    (void)g;
+    A = JTJ + (size_t)np * np;
+    work = A + (size_t)np * np; /* 2 np^2 + 2 np */
+    th = work + 2 * (size_t)np * np + 2 * np;
+    gv = th + np;
+    dl = gv + np;
     rc = resid(user, theta, -1, r);
+    if (rc == MFT_OK) for (i = 0; i < m; ++i) if (!mft__finite(r[i])) { rc = MFT_ERR_NONFINITE; break; }
     if (rc != MFT_OK) { MFT_FREE(J, alloc_ctx); return rc; }
     rss = mft__cal_dot(r, r, m);
     at_theta = 1;
-    if (info) memset(info, 0, sizeof *info);
     for (it = 0; it < max_iter; ++it) {
-        double gv[MFT_CAL_MAX_PARAMS], dl[MFT_CAL_MAX_PARAMS], gain = 0.0;
+        double gain = 0.0;
         int tries, accepted = 0;
         if (!at_theta) { (void)resid(user, theta, -1, r); at_theta = 1; }
         mft__cal_jac(resid, user, np, m, theta, step, r, J, th, rt);
-        for (i = 0; i < np; ++i) {
-            for (j = 0; j <= i; ++j) {
-                double s = 0.0;
-                for (k = 0; k < m; ++k) s += J[(size_t)k * np + i] * J[(size_t)k * np + j];
-                JTJ[i * np + j] = JTJ[j * np + i] = s;
-            }
-            gv[i] = 0.0;
-            for (k = 0; k < m; ++k) gv[i] += J[(size_t)k * np + i] * r[k];
-        }
+        mft__cal_normal(J, r, m, np, JTJ, gv);
         for (tries = 0; tries < 12 && !accepted; ++tries) {
             double rssn;
             memcpy(A, JTJ, sizeof(double) * (size_t)np * np);
@@ -5074,10 +5292,10 @@ MFT__DEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, doub
                 A[i * np + i] += lambda * (JTJ[i * np + i] > 0.0 ? JTJ[i * np + i] : 1.0) + 1e-300;
                 dl[i] = -gv[i];
             }
-            if (!mft__cal_chol_solve(A, np, dl)) { lambda *= 4.0; continue; }
+            if (mft_cholesky_solve(np, A, dl) != MFT_OK) { lambda *= 4.0; continue; }
             for (i = 0; i < np; ++i) th[i] = theta[i] + dl[i];
             at_theta = 0;
-            if (resid(user, th, -1, rt) == MFT_OK && (rssn = mft__cal_dot(rt, rt, m)) < rss) {
+            if (resid(user, th, -1, rt) == MFT_OK && (rssn = mft__cal_dot(rt, rt, m)) < rss && mft__finite(rssn)) {
                 gain = (rss - rssn) / (rss > 0.0 ? rss : 1.0);
                 memcpy(theta, th, sizeof(double) * (size_t)np);
                 memcpy(r, rt, sizeof(double) * (size_t)m);
@@ -5097,203 +5315,16 @@ MFT__DEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, doub
         int rank;
         mft__cal_jac(resid, user, np, m, theta, step, r, J, th, rt);
         (void)resid(user, theta, -1, r);
-        for (i = 0; i < np; ++i)
-            for (j = 0; j <= i; ++j) {
-                double s = 0.0;
-                for (k = 0; k < m; ++k) s += J[(size_t)k * np + i] * J[(size_t)k * np + j];
-                JTJ[i * np + j] = JTJ[j * np + i] = s;
-            }
+        mft__cal_normal(J, r, m, np, JTJ, NULL);
         rank = mft__cal_pinv(JTJ, np, A, &cond, work);
         if (cov_unscaled) memcpy(cov_unscaled, A, sizeof(double) * (size_t)np * np);
         if (info) { info->rank = rank; info->cond = cond; }
     }
     MFT_FREE(J, alloc_ctx);
-    return MFT_OK;
+    for (i = 0; i < np; ++i) if (!mft__finite(theta[i])) return MFT_ERR_NONFINITE;
+    return mft__finite(rss) ? MFT_OK : MFT_ERR_NONFINITE;
 }
 
-/* ---- >>calibration-fit : parameter vector of the loop ------------------ */
-/* theta = [law (5: k1, f1, k3, ws, f2 | 1: k1)] [eta_0..eta_{J-2}] [effects]
- * (f1, f2 are the apparent snap forces per length: with gravity they refer
- * to the mean fold load, with friction they include the friction force)
- * with l1 = f1/k1, l2 = ws + f2/k3 (ws: the open stable phase), k2 =
- * (f2 - f1)/(l2 - l1). The branch parameters k1, k3, ws move with
- * Levenberg-Marquardt; the instability forces f1, f2 (which the data fix
- * only within the force steps that bracket each snap) by a 1-D scan of the
- * training RSS; specimen force scales
- * a_j = exp(eta_j), eta_{J-1} = -sum (so the law is the geometric-mean
- * specimen); creep tau enters as ln tau. */
-typedef struct mft__cal_fit {
-    const mft_cal_data    *d;
-    const mft_cal_options *opt;
-    int    nlaw, neta, np;
-    int    use[MFT_CAL_P_COUNT], pidx[MFT_CAL_P_COUNT];
-    int    folds;
-    double R, gsign;
-    int   *set;      /* (ntrial) 0 training, 1 held out                         */
-    int    which;    /* set covered by the residual                             */
-    int   *row0;     /* (ntrial) offset in the residual vector, -1 if not in it */
-    int    m;
-    double *pred;    /* (n) predictions at the last base theta                  */
-    double  delta;   /* > 0: pseudo-Huber residuals with this scale [mm]        */
-    double *tmp;     /* (longest trial)                                         */
-    mft_law fixed;   /* nlaw == 0 (MFT data): the circular law, held fixed      */
-} mft__cal_fit;
-
-static int mft__cal_law_from(const double *th, int nlaw, mft_law *law)
-{
-    double k[3], b[2];
-    if (nlaw == 1) return th[0] > 0.0 ? mft_law_linear(law, th[0]) : MFT_ERR_LAW;
-    if (!(th[0] > 0.0 && th[1] > 0.0 && th[2] > 0.0)) return MFT_ERR_LAW;
-    b[0] = th[1] / th[0];
-    b[1] = th[3] + th[4] / th[2];
-    if (!(b[1] > b[0])) return MFT_ERR_LAW;
-    k[0] = th[0];
-    k[1] = (th[4] - th[1]) / (b[1] - b[0]);
-    k[2] = th[2];
-    return mft_law_init(law, 3, k, b);
-}
-
-static double mft__cal_eta(const mft__cal_fit *F, const double *th, int spec)
-{
-    int j;
-    double s = 0.0;
-    if (F->neta == 0) return 0.0;
-    if (spec < F->neta) return th[F->nlaw + spec];
-    for (j = 0; j < F->neta; ++j) s -= th[F->nlaw + j];
-    return s;
-}
-
-static int mft__cal_model(const mft__cal_fit *F, const double *th, int spec, mft_cft_model *m)
-{
-    int p;
-    double tl[5];
-    memset(m, 0, sizeof *m);
-    if (F->nlaw > 0) memcpy(tl, th, sizeof(double) * (size_t)F->nlaw);
-    if (F->nlaw == 5 && F->use[MFT_CAL_P_WEIGHT]) {
-        /* with gravity, f1 and f2 refer to the mean fold load F + W (n+1)/2 */
-        double sh = F->gsign * th[F->pidx[MFT_CAL_P_WEIGHT]] * (F->folds + 1) / (4.0 * MFT__PI * F->R);
-        tl[1] += sh;
-        tl[4] += sh;
-    }
-    if (F->nlaw == 5 && F->use[MFT_CAL_P_FRICTION]) {
-        /* with friction, f1 and f2 are the apparent snap forces: the fold
-         * snaps open at Lc f1 + Ff and closed at Lc f2 - Ff */
-        double sh = th[F->pidx[MFT_CAL_P_FRICTION]] / (2.0 * MFT__PI * F->R);
-        tl[1] -= sh;
-        tl[4] += sh;
-    }
-    if (F->nlaw == 0) m->law = F->fixed;
-    else if (mft__cal_law_from(tl, F->nlaw, &m->law) != MFT_OK) return MFT_ERR_LAW;
-    m->folds = F->folds;
-    m->R = F->R;
-    m->gravity_sign = F->gsign;
-    m->force_scale = exp(mft__cal_eta(F, th, spec));
-    for (p = 0; p < MFT_CAL_P_COUNT; ++p)
-        m->effect[p] = F->use[p] ? th[F->pidx[p]] : 0.0;
-    if (F->use[MFT_CAL_P_CREEP_TAU]) m->effect[MFT_CAL_P_CREEP_TAU] = exp(th[F->pidx[MFT_CAL_P_CREEP_TAU]]);
-    if (m->effect[MFT_CAL_P_WEIGHT] < 0.0 || m->effect[MFT_CAL_P_DAMPING] < 0.0 ||
-        m->effect[MFT_CAL_P_FRICTION] < 0.0 || m->effect[MFT_CAL_P_CREEP_K] < 0.0)
-        return MFT_ERR_ARG;
-    return MFT_OK;
-}
-
-static int mft__cal_sim_trial(const mft__cal_fit *F, const double *th, int tr, double *u)
-{
-    const mft_cal_data *d = F->d;
-    int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a, rc;
-    mft_cft_model m;
-    rc = mft__cal_model(F, th, d->trial_spec[tr], &m);
-    if (rc) return rc;
-    if (F->opt && F->opt->forward)
-        return F->opt->forward(F->opt->forward_user, d, tr, &m.law, m.force_scale, m.effect, u);
-    return mft_cft_simulate(&m, n, d->col[MFT_CAL_COL_T] ? d->col[MFT_CAL_COL_T] + a : NULL,
-                            d->col[MFT_CAL_COL_F] + a, u, NULL);
-}
-
-static int mft__cal_resid(void *user, const double *th, int changed, double *r)
-{
-    mft__cal_fit *F = (mft__cal_fit *)user;
-    const mft_cal_data *d = F->d;
-    int tr, i, rc;
-    for (tr = 0; tr < d->ntrial; ++tr) {
-        int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a, need = 1;
-        double *dst;
-        if (F->row0[tr] < 0) continue;
-        if (changed >= F->nlaw && changed < F->nlaw + F->neta) {
-            int sp = d->trial_spec[tr];
-            need = (sp == changed - F->nlaw) || sp >= F->neta;
-        }
-        dst = changed < 0 ? F->pred + a : (need ? F->tmp : F->pred + a);
-        if (need) {
-            rc = mft__cal_sim_trial(F, th, tr, dst);
-            if (rc) return rc;
-        }
-        for (i = 0; i < n; ++i) {
-            double e = dst[i] - d->col[MFT_CAL_COL_U][a + i];
-            if (!mft__finite(e)) return MFT_ERR_NONFINITE;
-            if (F->delta > 0.0) { /* sign(e) sqrt(2 rho(e)), rho pseudo-Huber */
-                double q = e / F->delta, rho = F->delta * F->delta * (sqrt(1.0 + q * q) - 1.0);
-                e = e < 0.0 ? -sqrt(2.0 * rho) : sqrt(2.0 * rho);
-            }
-            r[F->row0[tr] + i] = e;
-        }
-    }
-    return MFT_OK;
-}
-
-static void mft__cal_select(mft__cal_fit *F, int which)
-{
-    int tr;
-    F->which = which;
-    F->m = 0;
-    for (tr = 0; tr < F->d->ntrial; ++tr) {
-        if (F->set[tr] == which) {
-            F->row0[tr] = F->m;
-            F->m += F->d->trial_start[tr + 1] - F->d->trial_start[tr];
-        } else F->row0[tr] = -1;
-    }
-}
-
-static void mft__cal_layout(mft__cal_fit *F, const int use[MFT_CAL_P_COUNT])
-{
-    int p;
-    F->np = F->nlaw + F->neta;
-    for (p = 0; p < MFT_CAL_P_COUNT; ++p) {
-        F->use[p] = use[p];
-        F->pidx[p] = use[p] ? F->np++ : -1;
-    }
-}
-
-/* which trials are held out: one trial per specimen (rotating) when every
- * specimen has two or more, else every third specimen, else every third
- * trial. Returns 1 when whole specimens are held out. */
-static int mft__cal_split(const mft_cal_data *d, int *set)
-{
-    int tr, sp, all2 = 1, any = 0;
-    for (sp = 0; sp < d->nspec; ++sp) {
-        int cnt = 0;
-        for (tr = 0; tr < d->ntrial; ++tr) cnt += d->trial_spec[tr] == sp;
-        if (cnt < 2) all2 = 0;
-    }
-    for (tr = 0; tr < d->ntrial; ++tr) set[tr] = 0;
-    if (all2) {
-        for (sp = 0; sp < d->nspec; ++sp) {
-            int cnt = 0, k = 0, pick;
-            for (tr = 0; tr < d->ntrial; ++tr) cnt += d->trial_spec[tr] == sp;
-            pick = sp % cnt;
-            for (tr = 0; tr < d->ntrial; ++tr)
-                if (d->trial_spec[tr] == sp) { if (k == pick) set[tr] = 1; ++k; }
-        }
-        return 0;
-    }
-    if (d->nspec >= 3) {
-        for (tr = 0; tr < d->ntrial; ++tr) set[tr] = d->trial_spec[tr] % 3 == 2;
-        return 1;
-    }
-    for (tr = 0; tr < d->ntrial; ++tr) if ((set[tr] = (d->ntrial >= 2 && tr % 3 == 2 % d->ntrial))) any = 1;
-    if (!any && d->ntrial >= 2) set[d->ntrial - 1] = 1;
-    return 0;
-}
 
 /* ---- >>calibration-stats ------------------------------------------------ */
 static void mft__cal_sort(double *v, int n)
@@ -5339,36 +5370,286 @@ static double mft__cal_robust_sd(double *v, int n)
     return 1.4826 * mft__cal_select_k(v, n, n / 2);
 }
 
-/* noise SD and lag-1 correlation from repeated samples at one force level:
- * var(u_i - u_{i-1}) = 2 s^2 (1 - rho), var(u_i - u_{i-2}) = 2 s^2 (1 - rho^2);
- * without repeats, second differences assuming white noise. */
-static void mft__cal_noise(const mft_cal_data *d, double *work, double *sd, double *rho)
+
+/* rough noise SD of the measured channel before any fit (second
+ * differences, white): only the scale of the robust loss and of the first
+ * difference steps; the noise floor itself comes from the model residuals */
+static double mft__cal_noise_rough(const mft_cal_data *d, const double *y, double *work)
 {
-    const double *F = d->col[MFT_CAL_COL_F], *u = d->col[MFT_CAL_COL_U];
-    int tr, i, n1 = 0, n2 = 0;
-    double *d1 = work, *d2 = work + d->n, s1, s2, r;
-    for (tr = 0; tr < d->ntrial; ++tr)
-        for (i = d->trial_start[tr] + 1; i < d->trial_start[tr + 1]; ++i) {
-            if (F[i] == F[i - 1]) {
-                d1[n1++] = u[i] - u[i - 1];
-                if (i - 2 >= d->trial_start[tr] && F[i - 2] == F[i]) d2[n2++] = u[i] - u[i - 2];
-            }
-        }
-    if (n1 >= 20 && n2 >= 20) {
-        s1 = mft__cal_robust_sd(d1, n1);
-        s2 = mft__cal_robust_sd(d2, n2);
-        r = s1 > 0.0 ? s2 * s2 / (s1 * s1) - 1.0 : 0.0;
-        r = r < -0.5 ? -0.5 : (r > 0.95 ? 0.95 : r);
-        *rho = r;
-        *sd = s1 / sqrt(2.0 * (1.0 - r));
-        return;
-    }
-    n1 = 0;
+    int tr, i, n1 = 0;
     for (tr = 0; tr < d->ntrial; ++tr)
         for (i = d->trial_start[tr] + 2; i < d->trial_start[tr + 1]; ++i)
-            d1[n1++] = u[i] - 2.0 * u[i - 1] + u[i - 2];
+            work[n1++] = y[i] - 2.0 * y[i - 1] + y[i - 2];
+    return n1 >= 2 ? mft__cal_robust_sd(work, n1) / sqrt(6.0) : 0.0;
+}
+
+
+/* ---- >>calibration-fit : parameter vector, residual, validation split --- */
+/* theta = [law (5: k1, f1, k3, ws, f2 | 1: k1 | 0: MFT, law fixed)]
+ *         [specimen block: nd values per specimen]  [effects]
+ * (f1, f2 are the apparent snap forces per length: with gravity they refer
+ * to the mean fold load, with friction they include the friction force)
+ * with l1 = f1/k1, l2 = ws + f2/k3 (ws: the open stable phase), k2 =
+ * (f2 - f1)/(l2 - l1). Specimen s has the law theta_p + dscale_p dev_{s,p}
+ * (p over the nd = nlaw law values); a Gaussian shrinkage prior dev ~
+ * N(0, tau^2) enters as nd nspec extra residual rows sigma dev / tau. With
+ * the law fixed (MFT data) the block is one log force scale per specimen,
+ * without a prior. Under force control the RSS is piecewise constant in
+ * the snap forces (f1, f2 and their deviations): they are scanned, the
+ * rest moves with Levenberg-Marquardt; under displacement control the
+ * negative-stiffness segment is traced and everything moves with LM. Creep
+ * tau enters as ln tau. */
+typedef struct mft__cal_fit {
+    const mft_cal_data    *d;
+    const mft_cal_options *opt;
+    int    nlaw, nd, nspec, np;
+    int    use[MFT_CAL_P_COUNT], pidx[MFT_CAL_P_COUNT];
+    int    folds, control;
+    double R, gsign;
+    const double *xin, *ymeas; /* (n) prescribed input, measured channel    */
+    int   *rset;     /* (n) 0 training, 1 held out                              */
+    int    which;    /* set covered by the residual                             */
+    int   *roff;     /* (ntrial + 1) offset of each trial's rows in r            */
+    int    m;        /* data rows in the residual                               */
+    int    mprior;   /* prior rows after them                                   */
+    double *pred;    /* (n) predictions at the last base theta                  */
+    double  delta;   /* > 0: pseudo-Huber residuals with this scale             */
+    double *tmp;     /* (longest trial)                                         */
+    double  dscale[5], tau, sigma;
+    mft_law fixed;   /* nlaw == 0 (MFT data): the circular law, held fixed      */
+} mft__cal_fit;
+
+static int mft__cal_law_from(const double *th, int nlaw, mft_law *law)
+{
+    double k[3], b[2];
+    if (nlaw == 1) return th[0] > 0.0 ? mft_law_linear(law, th[0]) : MFT_ERR_LAW;
+    if (!(th[0] > 0.0 && th[1] > 0.0 && th[2] > 0.0)) return MFT_ERR_LAW;
+    b[0] = th[1] / th[0];
+    b[1] = th[3] + th[4] / th[2];
+    if (!(b[1] > b[0])) return MFT_ERR_LAW;
+    k[0] = th[0];
+    k[1] = (th[4] - th[1]) / (b[1] - b[0]);
+    k[2] = th[2];
+    return mft_law_init(law, 3, k, b);
+}
+
+/* The snap forces under force control are scanned specimen by specimen
+ * (their RSS is piecewise constant): all their deviations are free and the
+ * population value follows as the mean (mft__cal_recentre). Every other
+ * deviation is moved by LM: the last specimen's is minus the sum of the
+ * others, so that the population law is the mean specimen. */
+static int mft__cal_scanned(const mft__cal_fit *F, int p)
+{
+    return F->nlaw == 5 && F->control == 0 && (p == 1 || p == 4);
+}
+
+static double mft__cal_dev(const mft__cal_fit *F, const double *th, int s, int p)
+{
+    int k;
+    double v = 0.0;
+    if (s < F->nspec - 1 || mft__cal_scanned(F, p)) return th[F->nlaw + s * F->nd + p];
+    for (k = 0; k < F->nspec - 1; ++k) v -= th[F->nlaw + k * F->nd + p];
+    return v;
+}
+
+/* law values of specimen spec (spec < 0: the population) */
+static void mft__cal_law_values(const mft__cal_fit *F, const double *th, int spec, double *tl)
+{
+    int p;
+    for (p = 0; p < F->nlaw; ++p)
+        tl[p] = th[p] + (spec >= 0 && F->nd == F->nlaw ? F->dscale[p] * mft__cal_dev(F, th, spec, p) : 0.0);
+}
+
+static int mft__cal_model(const mft__cal_fit *F, const double *th, int spec, mft_cft_model *m)
+{
+    int p;
+    double tl[5];
+    memset(m, 0, sizeof *m);
+    mft__cal_law_values(F, th, spec, tl);
+    if (F->nlaw == 5 && F->use[MFT_CAL_P_WEIGHT]) {
+        /* with gravity, f1 and f2 refer to the mean fold load F + W (n+1)/2 */
+        double sh = F->gsign * th[F->pidx[MFT_CAL_P_WEIGHT]] * (F->folds + 1) / (4.0 * MFT__PI * F->R);
+        tl[1] += sh;
+        tl[4] += sh;
+    }
+    if (F->nlaw == 5 && F->use[MFT_CAL_P_FRICTION]) {
+        /* with friction, f1 and f2 are the apparent snap forces: the fold
+         * snaps open at Lc f1 + Ff and closed at Lc f2 - Ff */
+        double sh = th[F->pidx[MFT_CAL_P_FRICTION]] / (2.0 * MFT__PI * F->R);
+        tl[1] -= sh;
+        tl[4] += sh;
+    }
+    if (F->nlaw == 0) m->law = F->fixed;
+    else if (mft__cal_law_from(tl, F->nlaw, &m->law) != MFT_OK) return MFT_ERR_LAW;
+    m->folds = F->folds;
+    m->R = F->R;
+    m->control = F->control;
+    m->gravity_sign = F->gsign;
+    /* MFT data (law given): one force scale per specimen, geometric mean 1 */
+    m->force_scale = (F->nlaw == 0 && F->nd == 1 && spec >= 0) ? exp(mft__cal_dev(F, th, spec, 0)) : 1.0;
+    for (p = 0; p < MFT_CAL_P_COUNT; ++p)
+        m->effect[p] = F->use[p] ? th[F->pidx[p]] : 0.0;
+    if (F->use[MFT_CAL_P_CREEP_TAU]) m->effect[MFT_CAL_P_CREEP_TAU] = exp(th[F->pidx[MFT_CAL_P_CREEP_TAU]]);
+    /* the creep stiffness of a specimen scales with its closed-branch
+     * stiffness (kv is the population value) */
+    if (F->nlaw > 0 && spec >= 0 && th[0] > 0.0) m->effect[MFT_CAL_P_CREEP_K] *= tl[0] / th[0];
+    if (m->effect[MFT_CAL_P_WEIGHT] < 0.0 || m->effect[MFT_CAL_P_DAMPING] < 0.0 ||
+        m->effect[MFT_CAL_P_FRICTION] < 0.0 || m->effect[MFT_CAL_P_CREEP_K] < 0.0 ||
+        m->effect[MFT_CAL_P_COMPLIANCE] < 0.0 || !mft__finite(m->force_scale))
+        return MFT_ERR_ARG;
+    return MFT_OK;
+}
+
+/* Simulate trial tr into y (the measured channel). The trial starts from
+ * its own state: the number of folds open at the first sample is the one
+ * whose prediction of the first sample is closest to the measurement. */
+static int mft__cal_sim_trial(const mft__cal_fit *F, const double *th, int tr, double *y, double *w)
+{
+    const mft_cal_data *d = F->d;
+    int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a, rc, k, best = 0;
+    const double *t = d->col[MFT_CAL_COL_T] ? d->col[MFT_CAL_COL_T] + a : NULL;
+    double err = HUGE_VAL;
+    mft_cft_model m;
+    rc = mft__cal_model(F, th, d->trial_spec[tr], &m);
+    if (rc) return rc;
+    if (F->opt && F->opt->forward)
+        return F->opt->forward(F->opt->forward_user, d, tr, &m.law, m.force_scale, m.effect, y);
+    if (m.law.nseg > 1)
+        for (k = 0; k <= m.folds; ++k) {
+            double y0;
+            m.start_open = k;
+            if (mft_cft_simulate(&m, 1, t, F->xin + a, &y0, NULL) != MFT_OK) continue;
+            if (fabs(y0 - F->ymeas[a]) < err - 1e-12 * (1.0 + fabs(y0))) { err = fabs(y0 - F->ymeas[a]); best = k; }
+        }
+    m.start_open = best;
+    return mft_cft_simulate(&m, n, t, F->xin + a, y, w);
+}
+
+/* specimen whose block holds theta index q, or -1 (a global parameter) */
+static int mft__cal_nblock(const mft__cal_fit *F) { return F->nd * F->nspec; }
+
+static int mft__cal_param_spec(const mft__cal_fit *F, int q)
+{
+    if (q < F->nlaw || F->nd == 0 || q >= F->nlaw + mft__cal_nblock(F)) return -1;
+    return (q - F->nlaw) / F->nd;
+}
+
+/* does a change of theta[q] move trial tr? */
+static int mft__cal_moves(const mft__cal_fit *F, int q, int tr)
+{
+    int s = F->d->trial_spec[tr], sp = q >= 0 ? mft__cal_param_spec(F, q) : -1;
+    if (sp < 0) return 1;
+    return s == sp || (s == F->nspec - 1 && !mft__cal_scanned(F, (q - F->nlaw) % F->nd));
+}
+
+static int mft__cal_resid(void *user, const double *th, int changed, double *r)
+{
+    mft__cal_fit *F = (mft__cal_fit *)user;
+    const mft_cal_data *d = F->d;
+    int tr, i, rc;
+    for (tr = 0; tr < d->ntrial; ++tr) {
+        int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a, need, k = F->roff[tr];
+        double *dst;
+        if (F->roff[tr + 1] == k) continue;
+        need = changed < 0 || mft__cal_moves(F, changed, tr);
+        dst = changed < 0 ? F->pred + a : (need ? F->tmp : F->pred + a);
+        if (need) {
+            rc = mft__cal_sim_trial(F, th, tr, dst, NULL);
+            if (rc) return rc;
+        }
+        for (i = 0; i < n; ++i) {
+            double e;
+            if (F->rset[a + i] != F->which) continue;
+            e = dst[i] - F->ymeas[a + i];
+            if (!mft__finite(e)) return MFT_ERR_NONFINITE;
+            if (F->delta > 0.0) { /* sign(e) sqrt(2 rho(e)), rho pseudo-Huber */
+                double q = e / F->delta, rho = F->delta * F->delta * (sqrt(1.0 + q * q) - 1.0);
+                e = e < 0.0 ? -sqrt(2.0 * rho) : sqrt(2.0 * rho);
+            }
+            r[k++] = e;
+        }
+    }
+    for (i = 0; i < F->mprior; ++i) r[F->m + i] = F->sigma * mft__cal_dev(F, th, i / F->nd, i % F->nd) / F->tau;
+    return MFT_OK;
+}
+
+static void mft__cal_select(mft__cal_fit *F, int which)
+{
+    const mft_cal_data *d = F->d;
+    int tr, i;
+    F->which = which;
+    F->m = 0;
+    for (tr = 0; tr < d->ntrial; ++tr) {
+        F->roff[tr] = F->m;
+        for (i = d->trial_start[tr]; i < d->trial_start[tr + 1]; ++i) F->m += F->rset[i] == which;
+    }
+    F->roff[d->ntrial] = F->m;
+    F->mprior = which == 0 ? F->nd * F->nspec : 0;
+}
+
+static void mft__cal_layout(mft__cal_fit *F, const int use[MFT_CAL_P_COUNT])
+{
+    int p;
+    F->np = F->nlaw + mft__cal_nblock(F);
+    for (p = 0; p < MFT_CAL_P_COUNT; ++p) {
+        F->use[p] = use[p];
+        F->pidx[p] = use[p] ? F->np++ : -1;
+    }
+}
+
+/* Held-out blocks in time within every trial: each trial is cut into
+ * blocks of max(8, n/25) rows and every fifth block (offset by the trial
+ * index) is held out. The model always simulates the whole trial (its
+ * state depends on the history); the held-out rows only leave the training
+ * residual. Trials shorter than 20 rows stay in training. */
+static void mft__cal_split(const mft_cal_data *d, int *rset)
+{
+    int tr, i;
+    for (tr = 0; tr < d->ntrial; ++tr) {
+        int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a, L = n / 25 > 8 ? n / 25 : 8;
+        for (i = 0; i < n; ++i) rset[a + i] = n >= 20 && (i / L + tr) % 5 == 2;
+    }
+}
+
+/* noise SD and lag-1 correlation from the residual r of the rows in set
+ * `which`. Second differences at lag 1 and 2, d1 = r_i - 2 r_{i-1} +
+ * r_{i-2} and d2 = r_i - 2 r_{i-2} + r_{i-4}, remove any misfit that is
+ * locally linear in the sample index; for AR(1) noise of SD s and lag-1
+ * correlation rho, var d1 = 2 s^2 (1 - rho)(3 - rho) and var d2 =
+ * 2 s^2 (1 - rho^2)(3 - rho^2); their ratio fixes rho (bisection, it rises
+ * monotonically), then s. Robust SDs (MAD) discard the isolated jumps of a
+ * misplaced snap. work: 2 n doubles. */
+static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work, double *sd, double *rho)
+{
+    const mft_cal_data *d = F->d;
+    int tr, i, j, n1 = 0, n2 = 0;
+    double *d1 = work, *d2 = work + d->n, s1, s2, q, lo = -0.5, hi = 0.95, c = 0.0;
+    for (tr = 0; tr < d->ntrial; ++tr) {
+        int a = d->trial_start[tr], k = F->roff[tr], idx[5];
+        double v[5];
+        for (j = 0; j < 5; ++j) idx[j] = -9;
+        for (i = a; i < d->trial_start[tr + 1]; ++i) {
+            if (F->rset[i] != F->which) continue;
+            for (j = 4; j > 0; --j) { idx[j] = idx[j - 1]; v[j] = v[j - 1]; }
+            idx[0] = i;
+            v[0] = r[k++];
+            if (idx[1] == i - 1 && idx[2] == i - 2) d1[n1++] = v[0] - 2.0 * v[1] + v[2];
+            if (idx[4] == i - 4 && idx[2] == i - 2) d2[n2++] = v[0] - 2.0 * v[2] + v[4];
+        }
+    }
+    *sd = 0.0;
     *rho = 0.0;
-    *sd = n1 >= 2 ? mft__cal_robust_sd(d1, n1) / sqrt(6.0) : 0.0;
+    if (n1 < 10 || n2 < 10) return;
+    s1 = mft__cal_robust_sd(d1, n1);
+    s2 = mft__cal_robust_sd(d2, n2);
+    if (!(s1 > 0.0)) return;
+    q = s2 * s2 / (s1 * s1);
+    for (j = 0; j < 60; ++j) {
+        c = 0.5 * (lo + hi);
+        if ((1.0 + c) * (3.0 - c * c) / (3.0 - c) < q) lo = c; else hi = c;
+    }
+    *rho = c;
+    *sd = s1 / sqrt(2.0 * (1.0 - c) * (3.0 - c));
 }
 
 /* Ljung-Box on the AR(1)-prewhitened residual, lags 1..10, Wilson-Hilferty p. */
@@ -5379,9 +5660,9 @@ static double mft__cal_whiteness(const mft__cal_fit *F, const double *r, double 
     int tr, i, L, N = 0;
     for (L = 0; L <= 10; ++L) ac[L] = 0.0;
     for (tr = 0; tr < d->ntrial; ++tr) {
-        int n = d->trial_start[tr + 1] - d->trial_start[tr], o = F->row0[tr];
+        int n = F->roff[tr + 1] - F->roff[tr], o = F->roff[tr];
         double mean = 0.0;
-        if (o < 0 || n < 12) continue;
+        if (n < 12) continue;
         for (i = 1; i < n; ++i) mean += r[o + i] - rho * r[o + i - 1];
         mean /= (n - 1);
         for (i = 1; i < n; ++i) {
@@ -5399,19 +5680,19 @@ static double mft__cal_whiteness(const mft__cal_fit *F, const double *r, double 
     return 0.5 * erfc(z / sqrt(2.0));
 }
 
-/* held-out RMS over all held-out rows and its spread over held-out trials */
+/* RMS over the selected rows and its spread over trials */
 static void mft__cal_rms(const mft__cal_fit *F, const double *r, double *rms, double *sd)
 {
     const mft_cal_data *d = F->d;
     double ss = 0.0, s1 = 0.0, s2 = 0.0;
     int tr, i, nt = 0;
     for (tr = 0; tr < d->ntrial; ++tr) {
-        int n = d->trial_start[tr + 1] - d->trial_start[tr], o = F->row0[tr];
+        int n = F->roff[tr + 1] - F->roff[tr], o = F->roff[tr];
         double t = 0.0;
-        if (o < 0) continue;
+        if (n <= 0) continue;
         for (i = 0; i < n; ++i) t += r[o + i] * r[o + i];
         ss += t;
-        t = sqrt(t / (n > 0 ? n : 1));
+        t = sqrt(t / n);
         s1 += t;
         s2 += t * t;
         ++nt;
@@ -5419,6 +5700,7 @@ static void mft__cal_rms(const mft__cal_fit *F, const double *r, double *rms, do
     *rms = F->m > 0 ? sqrt(ss / F->m) : 0.0;
     *sd = nt > 1 ? sqrt(fabs(s2 - s1 * s1 / nt) / (nt - 1)) : 0.0;
 }
+
 
 /* ---- >>calibration-s10 : median over specimens, branch fits ------------- */
 typedef struct mft__cal_pt { double f, w; int unit; } mft__cal_pt;
@@ -5678,6 +5960,74 @@ static int mft__cal_s10(const mft_cal_data *d, const mft_cal_options *opt, mft_c
     return MFT_OK;
 }
 
+
+/* ---- >>calibration-start : start values under displacement control ----- */
+/* The S10 recipe reads force-controlled branches. Under displacement
+ * control the start is read off the first sawtooth of every trial that
+ * rises from about F = 0: k1 from the rising part, f1 at the first peak, f2
+ * at the valley after it, l2 from the crosshead travel between them (the
+ * other folds unload meanwhile), k3 from the slope after the valley; the
+ * median over trials. It is only a start: the fit moves all five. Returns 5
+ * (trilinear), 1 (linear: no peak seen) or 0. */
+static double mft__cal_slope(const double *x, const double *y, int a, int b)
+{
+    double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0, det;
+    int i;
+    for (i = a; i < b; ++i) { sx += x[i]; sy += y[i]; sxx += x[i] * x[i]; sxy += x[i] * y[i]; n += 1.0; }
+    det = n * sxx - sx * sx;
+    return n >= 2 && det > 0.0 ? (n * sxy - sx * sy) / det : 0.0;
+}
+
+static int mft__cal_start_disp(const mft_cal_data *d, double *work, double th[5])
+{
+    const double *F = d->col[MFT_CAL_COL_F], *x = d->col[MFT_CAL_COL_U];
+    double Lc = 2.0 * MFT__PI * d->R, nf = (double)d->folds, *v[5];
+    int tr, k, cnt[5] = {0, 0, 0, 0, 0}, nt = d->ntrial;
+    for (k = 0; k < 5; ++k) v[k] = work + (size_t)k * nt;
+    for (tr = 0; tr < nt; ++tr) {
+        int a = d->trial_start[tr], b = d->trial_start[tr + 1], i, ip = a, im, i1, i3;
+        double M = F[a], k1, s, Fm, l1, l2, f1, f2, k3 = 0.0, c3;
+        if (b - a < 8) continue;
+        for (i = a; i < b; ++i) {
+            if (F[i] > M) { M = F[i]; ip = i; }
+            else if (F[i] < M - 0.3 * (M - F[a])) break;
+        }
+        if (!(M > 0.0) || fabs(F[a]) > 0.2 * M) continue;
+        for (i1 = a; i1 < ip && F[i1] < 0.8 * M; ++i1) {}
+        s = mft__cal_slope(x, F, a, i1 > a + 2 ? i1 : ip + 1);
+        if (!(s > 0.0)) continue;
+        k1 = s * nf / Lc;
+        v[0][cnt[0]++] = k1;
+        if (i >= b) continue; /* no drop: linear as far as these data go */
+        Fm = F[i];
+        for (im = i; i < b; ++i) {
+            if (F[i] < Fm) { Fm = F[i]; im = i; }
+            else if (F[i] > Fm + 0.5 * (M - Fm)) break;
+        }
+        f1 = M / Lc;
+        f2 = Fm / Lc;
+        l1 = f1 / k1;
+        l2 = l1 + (x[im] - x[ip]) + (nf - 1.0) * (M - Fm) / (Lc * k1);
+        for (i3 = im + 1; i3 < b && F[i3] < Fm + 0.5 * (M - Fm); ++i3) {}
+        s = mft__cal_slope(x, F, im, i3);
+        if (s > 0.0) {
+            c3 = 1.0 / s - (nf - 1.0) / (Lc * k1);
+            if (c3 > 0.0) k3 = 1.0 / (Lc * c3);
+        }
+        if (!(k3 > 0.0) || k3 > 10.0 * k1) k3 = 0.67 * k1;
+        if (!(l2 > l1)) continue;
+        v[1][cnt[1]++] = f1;
+        v[2][cnt[2]++] = k3;
+        v[3][cnt[3]++] = l2 - f2 / k3;
+        v[4][cnt[4]++] = f2;
+    }
+    if (cnt[0] == 0) return 0;
+    for (k = 0; k < 5; ++k) th[k] = mft__cal_median(v[k], cnt[k]);
+    if (cnt[1] == 0) return 1;
+    return 5;
+}
+
+
 /* ---- >>calibration-loop : residual analysis and effect selection -------- */
 MFT__DEF mft_cal_options mft_cal_options_default(void)
 {
@@ -5718,22 +6068,38 @@ static const char *mft__cal_separate(int a, int b)
     return "add load reversals, force holds and compression into fold contact, at two rates a decade apart";
 }
 
+
 typedef struct mft__cal_run {
     mft__cal_fit F;
     double nom[MFT_CAL_P_COUNT], step_nom[MFT_CAL_P_COUNT];
-    double ratio, rho, noise_ref;
+    double ratio, rho, noise_ref, dtm;
     double fscan;              /* scan step for the instability forces [N/mm] */
-    double *r, *rb, *J, *th_tmp, *rt;
+    double *r, *rb, *J, *th_tmp, *rt, *jtj, *pm, *work, *cov, *ccov, *cth;
+    int npmax, rows;
     void *ctx;
     int max_iter;
 } mft__cal_run;
 
 static void mft__cal_steps(const mft__cal_run *R, const mft__cal_fit *F, const double *th, double *step)
 {
-    int i, p;
+    int i, p, nb = F->nlaw + mft__cal_nblock(F);
     for (i = 0; i < F->nlaw; ++i) step[i] = 1e-4 * (fabs(th[i]) > 1e-3 ? fabs(th[i]) : 1e-3);
-    if (F->nlaw == 5) step[1] = step[4] = 0.0; /* instability forces: scanned */
-    for (i = F->nlaw; i < F->nlaw + F->neta; ++i) step[i] = 1e-4;
+    for (i = F->nlaw; i < nb; ++i) {
+        int p = (i - F->nlaw) % (F->nd ? F->nd : 1), s = (i - F->nlaw) / (F->nd ? F->nd : 1);
+        step[i] = F->nlaw ? 1e-3 : 1e-4;
+        if (mft__cal_scanned(F, p) || s == F->nspec - 1) step[i] = 0.0; /* scanned, or implied */
+    }
+    if (F->nlaw == 5 && F->control == 0) step[1] = step[4] = 0.0; /* instability forces: scanned */
+    if (F->nlaw == 5 && F->control == 0 && (F->use[MFT_CAL_P_DAMPING] || F->use[MFT_CAL_P_CREEP_K])) {
+        /* with a rate effect the snap time, hence the RSS, varies smoothly
+         * with the instability forces: LM moves them too */
+        if (F->nd == 5)
+            for (i = 0; i < F->nspec; ++i) step[5 + 5 * i + 1] = step[5 + 5 * i + 4] = 1e-4;
+        else {
+            step[1] = 1e-4 * fabs(th[1]) + 1e-7;
+            step[4] = 1e-4 * fabs(th[4]) + 1e-7;
+        }
+    }
     for (p = 0; p < MFT_CAL_P_COUNT; ++p)
         if (F->use[p]) {
             double v = fabs(th[F->pidx[p]]), s = R->step_nom[p];
@@ -5746,34 +6112,95 @@ static void mft__cal_map(const mft__cal_fit *from, const double *tf, const mft__
                          double *tt, const double *init)
 {
     int i, p;
-    for (i = 0; i < to->nlaw + to->neta; ++i) tt[i] = tf[i];
+    for (i = 0; i < to->nlaw + mft__cal_nblock(to); ++i) tt[i] = tf[i];
     for (p = 0; p < MFT_CAL_P_COUNT; ++p)
         if (to->use[p]) tt[to->pidx[p]] = from->use[p] ? tf[from->pidx[p]] : init[p];
 }
 
-/* Scan theta[q] in steps h on the training set and move it to the centre of
- * the lowest-RSS plateau (the RSS is piecewise constant in an instability
- * force between force levels). Returns the plateau width. */
+/* predictions of specimen sp's trials at th into the cache */
+static void mft__cal_refresh(mft__cal_fit *F, const double *th, int q)
+{
+    int tr;
+    for (tr = 0; tr < F->d->ntrial; ++tr)
+        if (mft__cal_moves(F, q, tr) && F->roff[tr + 1] > F->roff[tr])
+            (void)mft__cal_sim_trial(F, th, tr, F->pred + F->d->trial_start[tr], NULL);
+}
+
+static double mft__cal_obj(mft__cal_run *R, mft__cal_fit *F, double *th, int changed)
+{
+    return mft__cal_resid(F, th, changed, R->rb) == MFT_OK ? mft__cal_dot(R->rb, R->rb, F->m + F->mprior) : HUGE_VAL;
+}
+
+/* Scan theta[q] in steps h and move it to the centre of the lowest-RSS
+ * plateau (the RSS is piecewise constant in an instability force between
+ * force levels). A specimen's parameter re-simulates that specimen only.
+ * Returns the plateau width. */
 static double mft__cal_scan(mft__cal_run *R, mft__cal_fit *F, double *th, int q, double h)
 {
     double vals[13], c, best;
-    int k, kb, lo = 6, hi = 6, pass;
+    int k, kb, lo = 6, hi = 6, pass, sp = mft__cal_param_spec(F, q), ch = sp >= 0 ? q : -1;
     for (pass = 0; pass < 6; ++pass) {
         c = th[q];
         best = HUGE_VAL;
         kb = 6;
         for (k = 0; k < 13; ++k) {
             th[q] = c + (k - 6) * h;
-            vals[k] = mft__cal_resid(F, th, -1, R->rb) == MFT_OK ? mft__cal_dot(R->rb, R->rb, F->m) : HUGE_VAL;
+            vals[k] = mft__cal_obj(R, F, th, ch);
             if (vals[k] < best || (vals[k] == best && abs(k - 6) < abs(kb - 6))) { best = vals[k]; kb = k; }
         }
         lo = hi = kb;
         while (lo > 0 && vals[lo - 1] <= best * (1.0 + 1e-12)) --lo;
         while (hi < 12 && vals[hi + 1] <= best * (1.0 + 1e-12)) ++hi;
         th[q] = c + (0.5 * (lo + hi) - 6) * h;
-        if (lo > 0 && hi < 12) return (hi - lo + 1) * h;
+        if (lo > 0 && hi < 12) break;
     }
+    if (sp >= 0) mft__cal_refresh(F, th, q);
+    else (void)mft__cal_resid(F, th, -1, R->rb);
     return (hi - lo + 1) * h;
+}
+
+/* the population snap forces become the mean over specimens (the model is
+ * unchanged); var (2) receives the variance of that mean: the plateau
+ * widths and the spread over specimens */
+static void mft__cal_recentre(mft__cal_fit *F, double *th, const double *w2sum, double *var)
+{
+    int s, k, p;
+    for (k = 0; k < 2; ++k) {
+        double mean = 0.0, ss = 0.0;
+        p = k ? 4 : 1;
+        for (s = 0; s < F->nspec; ++s) mean += th[5 + 5 * s + p] / F->nspec;
+        for (s = 0; s < F->nspec; ++s) {
+            th[5 + 5 * s + p] -= mean;
+            ss += th[5 + 5 * s + p] * th[5 + 5 * s + p];
+        }
+        th[p] += F->dscale[p] * mean;
+        var[k] = (w2sum[k] / 12.0 / F->nspec + F->dscale[p] * F->dscale[p] * ss / (F->nspec > 1 ? F->nspec - 1 : 1)) / F->nspec;
+    }
+}
+
+/* scan the snap forces: the population values, or every specimen's;
+ * var (2): their variance (uniform within the plateau of the scan) */
+static void mft__cal_scan_snaps(mft__cal_run *R, mft__cal_fit *F, double *th, double h, double var[2])
+{
+    int s;
+    double w2[2] = {0.0, 0.0}, w;
+    if (F->nlaw != 5 || F->control != 0 || !(R->fscan > 0.0)) return;
+    if (F->use[MFT_CAL_P_WEIGHT]) /* the ring weight staggers the snaps */
+        (void)mft__cal_scan(R, F, th, F->pidx[MFT_CAL_P_WEIGHT], h * MFT__PI * F->R);
+    if (F->nd != 5) {
+        w = mft__cal_scan(R, F, th, 1, h);
+        var[0] = w * w / 12.0;
+        w = mft__cal_scan(R, F, th, 4, h);
+        var[1] = w * w / 12.0;
+        return;
+    }
+    for (s = 0; s < F->nspec; ++s) {
+        w = mft__cal_scan(R, F, th, 5 + 5 * s + 1, h / F->dscale[1]) * F->dscale[1];
+        w2[0] += w * w;
+        w = mft__cal_scan(R, F, th, 5 + 5 * s + 4, h / F->dscale[4]) * F->dscale[4];
+        w2[1] += w * w;
+    }
+    mft__cal_recentre(F, th, w2, var);
 }
 
 /* mft_cal_lsq, or just the RSS when nothing is free (MFT baseline) */
@@ -5781,7 +6208,8 @@ static int mft__cal_lsq_or_eval(mft__cal_run *R, mft__cal_fit *F, double *th, co
                                 double *cov, mft_cal_lsq_info *info)
 {
     int rc;
-    if (F->np > 0) return mft_cal_lsq(mft__cal_resid, F, F->np, F->m, th, step, R->max_iter, cov, info, R->ctx);
+    if (F->np > 0)
+        return mft_cal_lsq(mft__cal_resid, F, F->np, F->m + F->mprior, th, step, R->max_iter, cov, info, R->ctx);
     memset(info, 0, sizeof *info);
     rc = mft__cal_resid(F, th, -1, R->rb);
     if (rc) return rc;
@@ -5790,78 +6218,84 @@ static int mft__cal_lsq_or_eval(mft__cal_run *R, mft__cal_fit *F, double *th, co
     return MFT_OK;
 }
 
-/* fit on the training set, evaluate on the held-out set */
+/* held-out RMS, spread and whiteness of the model th */
+static int mft__cal_heldout(mft__cal_run *R, mft__cal_fit *F, const double *th, mft_cal_stage *st, double train_rss)
+{
+    int rc = MFT_OK;
+    mft__cal_select(F, 1);
+    if (F->m > 0) {
+        rc = mft__cal_resid(F, th, -1, R->r);
+        if (!rc) {
+            mft__cal_rms(F, R->r, &st->rms, &st->rms_sd);
+            st->white_p = mft__cal_whiteness(F, R->r, R->rho);
+        }
+    } else {
+        mft__cal_select(F, 0);
+        st->rms = sqrt(train_rss / (F->m > 0 ? F->m : 1));
+        st->rms_sd = 0.0;
+        st->white_p = 1.0;
+    }
+    mft__cal_select(F, 0);
+    return rc;
+}
+
+/* information criterion with the effective sample size */
+static double mft__cal_bic(const mft__cal_run *R, const mft__cal_fit *F, double rss)
+{
+    double N = F->m > 0 ? F->m : 1, neff = N * R->ratio;
+    if (neff < F->np + 2.0) neff = F->np + 2.0;
+    return neff * log(rss / N > 1e-300 ? rss / N : 1e-300) + F->np * log(neff);
+}
+
+/* fit on the training rows, evaluate on the held-out rows */
 static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_cal_stage *st,
                               double *cov, mft_cal_lsq_info *info, double abort_rss)
 {
     double step[MFT_CAL_MAX_PARAMS], s2, neff, wid[2] = {0.0, 0.0};
-    int rc, i, N, cyc;
+    int rc, i, N, cyc, scans = F->nlaw == 5 && F->control == 0 && !F->use[MFT_CAL_P_DAMPING] && !F->use[MFT_CAL_P_CREEP_K];
     mft__cal_select(F, 0);
     /* robust (pseudo-Huber) fits alternate with the instability-force scans,
      * so that samples on the wrong side of a mis-placed snap do not drag the
      * branch and effect parameters; the last fit is plain least squares */
     F->delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
-    for (cyc = 0; cyc < (F->nlaw == 5 ? 3 : 1); ++cyc) {
+    for (cyc = 0; cyc < (scans ? 3 : 1); ++cyc) {
         mft__cal_steps(R, F, th, step);
         rc = mft__cal_lsq_or_eval(R, F, th, step, NULL, info);
         if (rc) { F->delta = 0.0; return rc; }
-        if (F->nlaw == 5 && R->fscan > 0.0) {
-            /* the ring weight staggers the snaps: scan it with them */
-            if (F->use[MFT_CAL_P_WEIGHT])
-                (void)mft__cal_scan(R, F, th, F->pidx[MFT_CAL_P_WEIGHT], R->fscan * MFT__PI * F->R);
-            wid[0] = mft__cal_scan(R, F, th, 1, R->fscan);
-            wid[1] = mft__cal_scan(R, F, th, 4, R->fscan);
-        }
-        if (cyc == 0 && abort_rss > 0.0) {
+        mft__cal_scan_snaps(R, F, th, R->fscan, wid);
+        if (cyc == 0 && abort_rss > 0.0 && mft__cal_obj(R, F, th, -1) > abort_rss) {
             /* a candidate that does not reduce the robust training objective
              * of the current model after the first cycle is dropped (it
              * nests the current model, so a useful effect must) */
-            rc = mft__cal_resid(F, th, -1, R->rb);
-            if (rc || mft__cal_dot(R->rb, R->rb, F->m) > abort_rss) { F->delta = 0.0; return MFT_ERR_NOT_CONVERGED; }
+            F->delta = 0.0;
+            return MFT_ERR_NOT_CONVERGED;
         }
     }
     F->delta = 0.0;
-    if (F->nlaw == 5 && R->fscan > 0.0) {
-        wid[0] = mft__cal_scan(R, F, th, 1, R->fscan);
-        wid[1] = mft__cal_scan(R, F, th, 4, R->fscan);
-        (void)mft__cal_scan(R, F, th, 1, R->fscan / 12.0);
-        (void)mft__cal_scan(R, F, th, 4, R->fscan / 12.0);
+    if (scans) {
+        mft__cal_scan_snaps(R, F, th, R->fscan, wid);
+        {
+            double w2[2];
+            mft__cal_scan_snaps(R, F, th, R->fscan / 12.0, w2);
+        }
     }
     mft__cal_steps(R, F, th, step);
-    if (F->nlaw == 5 && (F->use[MFT_CAL_P_DAMPING] || F->use[MFT_CAL_P_CREEP_K])) {
-        /* with a rate effect the snap time, hence the RSS, varies smoothly
-         * with the instability forces: let the last fit move them too */
-        step[1] = 1e-4 * fabs(th[1]) + 1e-7;
-        step[4] = 1e-4 * fabs(th[4]) + 1e-7;
-    }
     rc = mft__cal_lsq_or_eval(R, F, th, step, cov, info);
     if (rc) return rc;
     N = F->m;
     neff = N * R->ratio;
     if (neff < F->np + 2.0) neff = F->np + 2.0;
     st->rss_train = info->rss;
-    st->bic = neff * log(info->rss / N > 1e-300 ? info->rss / N : 1e-300) + F->np * log(neff);
+    st->bic = mft__cal_bic(R, F, info->rss);
     s2 = N > F->np ? info->rss / (N - F->np) : info->rss;
     if (cov) {
         for (i = 0; i < F->np * F->np; ++i) cov[i] *= s2 / R->ratio;
-        if (F->nlaw == 5) { /* uniform within the plateau of the scan */
-            cov[1 * F->np + 1] = wid[0] * wid[0] / 12.0;
-            cov[4 * F->np + 4] = wid[1] * wid[1] / 12.0;
+        if (scans) { /* from the scans */
+            cov[1 * F->np + 1] = wid[0];
+            cov[4 * F->np + 4] = wid[1];
         }
     }
-    mft__cal_select(F, 1);
-    if (F->m > 0) {
-        rc = mft__cal_resid(F, th, -1, R->r);
-        if (rc) { mft__cal_select(F, 0); return rc; }
-        mft__cal_rms(F, R->r, &st->rms, &st->rms_sd);
-        st->white_p = mft__cal_whiteness(F, R->r, R->rho);
-    } else {
-        st->rms = sqrt(info->rss / N);
-        st->rms_sd = 0.0;
-        st->white_p = 1.0;
-    }
-    mft__cal_select(F, 0);
-    return MFT_OK;
+    return mft__cal_heldout(R, F, th, st, info->rss);
 }
 
 /* signature score of effect e at the current model: the fraction of the
@@ -5870,31 +6304,26 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
 static double mft__cal_score(mft__cal_run *R, mft__cal_fit *cur, const double *thc, int e)
 {
     mft__cal_fit G = *cur;
-    double thg[MFT_CAL_MAX_PARAMS], step[MFT_CAL_MAX_PARAMS], JTJ[MFT_CAL_MAX_PARAMS * MFT_CAL_MAX_PARAMS],
-        P[MFT_CAL_MAX_PARAMS * MFT_CAL_MAX_PARAMS], work[2 * MFT_CAL_MAX_PARAMS * MFT_CAL_MAX_PARAMS + 2 * MFT_CAL_MAX_PARAMS],
-        js[MFT_CAL_MAX_PARAMS], x[MFT_CAL_MAX_PARAMS], rr = 0.0, rs = 0.0, ss = 0.0, cond;
+    double thg[MFT_CAL_MAX_PARAMS], step[MFT_CAL_MAX_PARAMS], js[MFT_CAL_MAX_PARAMS], x[MFT_CAL_MAX_PARAMS];
+    double rr = 0.0, rs = 0.0, ss = 0.0, cond, *s = R->rt, *r = R->rb, *J = R->J, nomv;
+    double cl = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3), init[MFT_CAL_P_COUNT];
     int use[MFT_CAL_P_COUNT], p, i, j, k, np = cur->np, m;
-    double *s = R->rt, *r = R->rb, *J = R->J, nomv;
     mft__cal_select(cur, 0);
     m = cur->m;
     if (mft__cal_resid(cur, thc, -1, r)) return 0.0;
     mft__cal_steps(R, cur, thc, step);
-    mft__cal_jac(mft__cal_resid, cur, np, m, thc, step, r, J, R->th_tmp, s);
+    mft__cal_jac(mft__cal_resid, cur, np, m + cur->mprior, thc, step, r, J, R->th_tmp, s);
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) use[p] = cur->use[p];
     p = mft__cal_eff_param[e];
     use[p] = 1;
     if (e == MFT_CAL_CREEP) use[MFT_CAL_P_CREEP_TAU] = 1;
     mft__cal_layout(&G, use);
-    {
-        /* a small step: the signature of the branches, not of snaps that a
-         * large step would move across force levels */
-        double init[MFT_CAL_P_COUNT];
-        memcpy(init, R->nom, sizeof init);
-        init[p] *= 0.01;
-        mft__cal_map(cur, thc, &G, thg, init);
-        nomv = init[p];
-    }
-    G.pred = cur->pred; /* shares the cache; base recomputed below */
+    /* a small step: the signature of the branches, not of snaps that a
+     * large step would move across force levels */
+    memcpy(init, R->nom, sizeof init);
+    init[p] *= 0.01;
+    mft__cal_map(cur, thc, &G, thg, init);
+    nomv = init[p];
     mft__cal_select(&G, 0);
     if (mft__cal_resid(&G, thg, -1, s) != MFT_OK) { (void)mft__cal_resid(cur, thc, -1, r); return 0.0; }
     for (i = 0; i < m; ++i) s[i] = (s[i] - r[i]) / nomv;
@@ -5902,21 +6331,17 @@ static double mft__cal_score(mft__cal_run *R, mft__cal_fit *cur, const double *t
     for (i = 0; i < np; ++i) {
         js[i] = 0.0;
         for (k = 0; k < m; ++k) js[i] += J[(size_t)k * np + i] * s[k];
-        for (j = 0; j <= i; ++j) {
-            double t = 0.0;
-            for (k = 0; k < m; ++k) t += J[(size_t)k * np + i] * J[(size_t)k * np + j];
-            JTJ[i * np + j] = JTJ[j * np + i] = t;
-        }
     }
-    if (np > 0) (void)mft__cal_pinv(JTJ, np, P, &cond, work);
+    mft__cal_normal(J, r, m, np, R->jtj, NULL);
+    if (np > 0) (void)mft__cal_pinv(R->jtj, np, R->pm, &cond, R->work);
     for (i = 0; i < np; ++i) {
         x[i] = 0.0;
-        for (j = 0; j < np; ++j) x[i] += P[i * np + j] * js[j];
+        for (j = 0; j < np; ++j) x[i] += R->pm[i * np + j] * js[j];
     }
     for (k = 0; k < m; ++k) {
         /* residuals clipped at 3 noise SD: samples beside a mis-placed snap
          * would otherwise swamp every smooth signature */
-        double sp = s[k], rc = r[k], cl = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
+        double sp = s[k], rc = r[k];
         rc = rc > cl ? cl : (rc < -cl ? -cl : rc);
         for (i = 0; i < np; ++i) sp -= J[(size_t)k * np + i] * x[i];
         rr += rc * rc;
@@ -5924,6 +6349,30 @@ static double mft__cal_score(mft__cal_run *R, mft__cal_fit *cur, const double *t
         ss += sp * sp;
     }
     return (rr > 0.0 && ss > 0.0) ? rs * rs / (rr * ss) : 0.0;
+}
+
+/* per-specimen laws: median and SD over specimens of k1, k2, k3, l1, l2 */
+static void mft__cal_spec_summary(mft_cal_report *rep, const mft__cal_fit *F, const double *th)
+{
+    double v[5][MFT_CAL_MAX_SPEC];
+    int s, k, n = 0;
+    rep->spec_n = 0;
+    if (F->nlaw != 5 || F->nd != 5) return;
+    for (s = 0; s < F->nspec; ++s) {
+        mft_cft_model m;
+        if (mft__cal_model(F, th, s, &m) != MFT_OK || m.law.nseg != 3) continue;
+        v[0][n] = m.law.k[0]; v[1][n] = m.law.k[1]; v[2][n] = m.law.k[2];
+        v[3][n] = m.law.brk[0]; v[4][n] = m.law.brk[1];
+        ++n;
+    }
+    rep->spec_n = n;
+    for (k = 0; k < 5 && n > 0; ++k) {
+        double mean = 0.0, ss = 0.0;
+        for (s = 0; s < n; ++s) mean += v[k][s] / n;
+        for (s = 0; s < n; ++s) ss += (v[k][s] - mean) * (v[k][s] - mean);
+        rep->spec_sd[k] = n > 1 ? sqrt(ss / (n - 1)) : 0.0;
+        rep->spec_p[k] = mft__cal_median(v[k], n);
+    }
 }
 
 static void mft__cal_fill_params(mft_cal_report *rep, const mft_cal_data *d, const mft__cal_fit *F,
@@ -5937,10 +6386,14 @@ static void mft__cal_fill_params(mft_cal_report *rep, const mft_cal_data *d, con
         rep->psd[n] = sqrt(fabs(cov[i * F->np + i]));
         ++n;
     }
-    for (i = 0; i < F->neta; ++i) {
-        snprintf(rep->pname[n], sizeof rep->pname[0], "eta_specimen_%d", d->spec_id[i]);
-        rep->pval[n] = th[F->nlaw + i];
-        rep->psd[n] = sqrt(fabs(cov[(F->nlaw + i) * F->np + F->nlaw + i]));
+    for (i = 0; i < mft__cal_nblock(F); ++i) {
+        int q = F->nlaw + i;
+        if (F->nlaw)
+            snprintf(rep->pname[n], sizeof rep->pname[0], "dev_%s_spec_%d", lawn[i % F->nd], d->spec_id[i / F->nd]);
+        else
+            snprintf(rep->pname[n], sizeof rep->pname[0], "eta_specimen_%d", d->spec_id[i]);
+        rep->pval[n] = th[q];
+        rep->psd[n] = sqrt(fabs(cov[q * F->np + q]));
         ++n;
     }
     for (p = 0; p < MFT_CAL_P_COUNT; ++p)
@@ -5954,68 +6407,519 @@ static void mft__cal_fill_params(mft_cal_report *rep, const mft_cal_data *d, con
     rep->np = n;
     {
         mft_cft_model m;
-        if (mft__cal_model(F, th, 0, &m) == MFT_OK) rep->law = m.law;
+        if (mft__cal_model(F, th, -1, &m) == MFT_OK) rep->law = m.law;
         else (void)mft__cal_law_from(th, F->nlaw, &rep->law);
     }
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) rep->effect[p] = F->use[p] ? th[F->pidx[p]] : 0.0;
     if (F->use[MFT_CAL_P_CREEP_TAU]) rep->effect[MFT_CAL_P_CREEP_TAU] = exp(th[F->pidx[MFT_CAL_P_CREEP_TAU]]);
+    mft__cal_spec_summary(rep, F, th);
 }
 
-static void mft__cal_setup(const mft_cal_data *d, mft__cal_fit *F, int nlaw, int *set, int *row0,
-                           double *pred, double *tmp, const mft_cal_options *opt, int *by_spec)
+static void mft__cal_setup(const mft_cal_data *d, mft__cal_fit *F, int nlaw, int *rset, int *roff,
+                           double *pred, double *tmp, const mft_cal_options *opt)
 {
-    int tr, sp;
     memset(F, 0, sizeof *F);
     F->d = d;
     F->opt = opt;
     F->nlaw = nlaw;
     F->folds = d->folds;
     F->R = d->R;
-    F->set = set;
+    F->control = d->control == 1;
+    F->xin = d->col[F->control ? MFT_CAL_COL_U : MFT_CAL_COL_F];
+    F->ymeas = d->col[F->control ? MFT_CAL_COL_F : MFT_CAL_COL_U];
+    F->rset = rset;
     if (opt && opt->mft_circ.nseg > 0) F->fixed = opt->mft_circ;
     else mft_law_table_s1_circ(&F->fixed);
-    F->row0 = row0;
+    F->roff = roff;
     F->pred = pred;
     F->tmp = tmp;
     F->gsign = d->gravity == MFT_CAL_GRAVITY_FREE_END_DOWN ? 1.0
              : (d->gravity == MFT_CAL_GRAVITY_FREE_END_UP ? -1.0 : 0.0);
-    *by_spec = mft__cal_split(d, F->set);
-    F->neta = 0;
-    if (!*by_spec && d->nspec >= 2) {
-        int ok = 1;
-        for (sp = 0; sp < d->nspec; ++sp) {
-            int has = 0;
-            for (tr = 0; tr < d->ntrial; ++tr) has |= d->trial_spec[tr] == sp && F->set[tr] == 0;
-            if (!has) ok = 0;
-        }
-        /* with the law fitted, the scales are relative (sum of eta = 0, the
-         * law is the geometric-mean specimen); with the law held fixed
-         * (nlaw == 0, MFT data) every specimen has its own scale */
-        if (ok) F->neta = nlaw == 0 ? d->nspec : d->nspec - 1;
-    }
+    mft__cal_split(d, rset);
+    F->nspec = d->nspec;
+    F->nd = d->nspec >= 2 ? (nlaw > 0 ? nlaw : 1) : 0;
+    F->tau = 0.1;
+    F->sigma = 1.0;
+    for (nlaw = 0; nlaw < 5; ++nlaw) F->dscale[nlaw] = 1.0;
 }
+
+/* the dev scales: each law value's magnitude (f2, near zero, on f1's) */
+static void mft__cal_dscales(mft__cal_fit *F, const double *th)
+{
+    int p;
+    for (p = 0; p < F->nlaw; ++p) F->dscale[p] = fabs(th[p]) > 1e-6 ? fabs(th[p]) : 1e-6;
+    if (F->nlaw == 5) F->dscale[4] = F->dscale[1];
+}
+
 
 static int mft__cal_check(const mft_cal_data *d, const mft_cal_options *opt, char *msg, size_t cap)
 {
+    static const char *const cn[MFT_CAL_COL_COUNT] = {"trial", "specimen", "t", "F", "u", "ur", "theta"};
+    int c, i;
     if (!d || d->n < 1 || d->ntrial < 1) { snprintf(msg, cap, "no data"); return MFT_ERR_ARG; }
-    if (d->control != 0) {
-        snprintf(msg, cap, "displacement control is not modelled yet (only control: force)");
-        return MFT_ERR_UNSUPPORTED;
+    if (d->control != 0 && d->control != 1) {
+        snprintf(msg, cap, "control %d is neither force (0) nor displacement (1)", d->control);
+        return MFT_ERR_ARG;
     }
+    if (!d->col[MFT_CAL_COL_F] || !d->col[MFT_CAL_COL_U]) { snprintf(msg, cap, "the data need both an F and a u column"); return MFT_ERR_ARG; }
+    for (c = MFT_CAL_COL_T; c <= MFT_CAL_COL_U; ++c)
+        if (d->col[c])
+            for (i = 0; i < d->n; ++i)
+                if (!mft__finite(d->col[c][i]) || fabs(d->col[c][i]) > 1e12) {
+                    snprintf(msg, cap, "%s = %g in data row %d is not a usable number (finite, |value| <= 1e12)", cn[c],
+                             d->col[c][i], i + 1);
+                    return MFT_ERR_NONFINITE;
+                }
     if (d->structure == 1 && !opt->forward) {
-        if (d->modules < 1 || d->modules > MFT_MAX_MODULES || !(d->R > 0.0)) {
+        if (d->modules < 1 || d->modules > MFT_MAX_MODULES || !(d->R > 0.0) || !mft__finite(d->R)) {
             snprintf(msg, cap, "an MFT file must declare '# modules: N' (1..%d) and '# R: radius'", MFT_MAX_MODULES);
             return MFT_ERR_ARG;
         }
-    } else if (d->folds < 1 || !(d->R > 0.0)) {
-        snprintf(msg, cap, "a CFT file must declare '# folds: N' and '# R: radius'");
+        if (d->control == 1) {
+            snprintf(msg, cap, "MFT data under displacement control: the built-in MFT model follows force histories only");
+            return MFT_ERR_UNSUPPORTED;
+        }
+    } else if (d->folds < 1 || d->folds > MFT_CAL_MAX_FOLDS || !(d->R > 0.0) || !(d->R < 1e6)) {
+        snprintf(msg, cap, "a CFT file must declare '# folds: N' (1..%d) and '# R: radius' (0 < R < 1e6 mm)", MFT_CAL_MAX_FOLDS);
         return MFT_ERR_ARG;
     }
     if (d->nspec > MFT_CAL_MAX_SPEC) {
-        snprintf(msg, cap, "more than %d specimens", MFT_CAL_MAX_SPEC);
+        snprintf(msg, cap, "%d specimens, at most %d", d->nspec, MFT_CAL_MAX_SPEC);
         return MFT_ERR_CAPACITY;
     }
     return MFT_OK;
+}
+
+/* one block for everything the run needs */
+static double *mft__cal_alloc(mft__cal_run *R, const mft_cal_data *d, void *ctx, double **pred, double **tmp,
+                              double **raw, int **rset, int **roff)
+{
+    int tr, maxlen = 0, np = 5 + 5 * d->nspec + MFT_CAL_P_COUNT, rows = d->n + 5 * d->nspec;
+    size_t need, q = (size_t)np * np;
+    double *mem;
+    if (np > MFT_CAL_MAX_PARAMS) np = MFT_CAL_MAX_PARAMS;
+    for (tr = 0; tr < d->ntrial; ++tr)
+        if (d->trial_start[tr + 1] - d->trial_start[tr] > maxlen) maxlen = d->trial_start[tr + 1] - d->trial_start[tr];
+    need = 3 * (size_t)rows + MFT_CAL_MAX_PARAMS + (size_t)rows * np + 2 * (size_t)d->n + (size_t)maxlen +
+           2 * (size_t)d->n + 3 * (size_t)d->ntrial + 8 * q + 2 * (size_t)np +
+           (size_t)MFT_CAL_EFFECT_COUNT * (q + MFT_CAL_MAX_PARAMS) + (size_t)d->n + (size_t)d->ntrial + 16;
+    mem = (double *)MFT_MALLOC(sizeof(double) * need, ctx);
+    if (!mem) return NULL;
+    R->npmax = np;
+    R->rows = rows;
+    R->r = mem;
+    R->rb = R->r + rows;
+    R->rt = R->rb + rows;
+    R->th_tmp = R->rt + rows;
+    R->J = R->th_tmp + MFT_CAL_MAX_PARAMS;
+    *pred = R->J + (size_t)rows * np;
+    *tmp = *pred + d->n;
+    *raw = *tmp + maxlen;                    /* 2n + 3 ntrial (MFT model cache) */
+    R->jtj = *raw + 2 * (size_t)d->n + 3 * (size_t)d->ntrial;
+    R->pm = R->jtj + q;
+    R->cov = R->pm + q;
+    R->work = R->cov + q;                    /* 2 q + 2 np */
+    R->ccov = R->work + 2 * q + 2 * (size_t)np;
+    R->cth = R->ccov + (size_t)MFT_CAL_EFFECT_COUNT * q;
+    *rset = (int *)(R->cth + (size_t)MFT_CAL_EFFECT_COUNT * MFT_CAL_MAX_PARAMS);
+    *roff = *rset + d->n;
+    return mem;
+}
+
+/* start values: the S10 recipe (force control), the first sawtooth
+ * (displacement control), or nothing (MFT: the laws are given) */
+static int mft__cal_start(mft__cal_run *R, const mft_cal_data *d, const mft_cal_options *opt, mft_cal_report *rep,
+                          int mftb, double *th, int *nlaw)
+{
+    int rc, i;
+    for (i = 0; i < MFT_CAL_MAX_PARAMS; ++i) th[i] = 0.0;
+    if (mftb) { *nlaw = 0; return MFT_OK; }
+    if (d->control == 0) {
+        rc = mft__cal_s10(d, opt, rep, R->ctx);
+        if (rc || !rep->s10_ok) {
+            snprintf(rep->message, sizeof rep->message,
+                     "no start for the fit: the S10 recipe found no extension branch (a force ramp from about F = 0 "
+                     "upward, with at least two settled samples)");
+            return rc ? rc : MFT_ERR_LAW;
+        }
+        *nlaw = rep->s10_trilinear ? 5 : 1;
+        th[0] = rep->s10_p[0];
+        if (*nlaw == 5) {
+            th[1] = rep->s10_f1;
+            th[2] = rep->s10_p[2];
+            th[3] = rep->s10_p[4] - rep->s10_f2 / rep->s10_p[2];
+            th[4] = rep->s10_f2;
+        }
+        return MFT_OK;
+    }
+    *nlaw = mft__cal_start_disp(d, R->J, th);
+    if (*nlaw == 0) {
+        snprintf(rep->message, sizeof rep->message,
+                 "no start for the fit: no trial rises from about F = 0 with increasing crosshead position");
+        return MFT_ERR_LAW;
+    }
+    for (i = 0; i < 5; ++i) rep->s10_p[i] = 0.0;
+    return MFT_OK;
+}
+
+/* data scales for start values and difference steps of the effects */
+static void mft__cal_scales(mft__cal_run *R, const mft_cal_data *d, const double *th)
+{
+    const double *F = d->col[MFT_CAL_COL_F], *u = d->col[MFT_CAL_COL_U];
+    double fmin = HUGE_VAL, fmax = -HUGE_VAL, umin = HUGE_VAL, umax = -HUGE_VAL, Fr, ur, S, k1;
+    int tr, i, nd = 0, p, nf = d->folds > 0 ? d->folds : 1;
+    for (i = 0; i < d->n; ++i) {
+        if (F[i] < fmin) fmin = F[i];
+        if (F[i] > fmax) fmax = F[i];
+        if (u[i] < umin) umin = u[i];
+        if (u[i] > umax) umax = u[i];
+    }
+    Fr = fmax - fmin > 1e-9 ? fmax - fmin : 1.0;
+    ur = umax - umin > 1e-9 ? umax - umin : 1.0;
+    R->dtm = 1.0;
+    if (d->col[MFT_CAL_COL_T]) {
+        for (tr = 0; tr < d->ntrial; ++tr)
+            for (i = d->trial_start[tr] + 1; i < d->trial_start[tr + 1]; ++i)
+                R->rb[nd++] = d->col[MFT_CAL_COL_T][i] - d->col[MFT_CAL_COL_T][i - 1];
+        if (nd > 0) R->dtm = mft__cal_select_k(R->rb, nd, nd / 2);
+    }
+    nd = 0;
+    for (tr = 0; tr < d->ntrial; ++tr)
+        for (i = d->trial_start[tr] + 1; i < d->trial_start[tr + 1]; ++i) {
+            double df = fabs(F[i] - F[i - 1]);
+            if (df > 1e-12) R->rb[nd++] = df;
+        }
+    R->fscan = nd > 0 ? mft__cal_select_k(R->rb, nd, nd / 2) / (3.0 * 2.0 * MFT__PI * d->R) : 0.0;
+    k1 = th[0] > 0.0 ? th[0] : 1.0;
+    S = 2.0 * MFT__PI * d->R * k1;
+    R->nom[MFT_CAL_P_DAMPING] = 0.5 * S * R->dtm;
+    R->nom[MFT_CAL_P_FRICTION] = 0.01 * Fr;
+    R->nom[MFT_CAL_P_WEIGHT] = 0.01 * Fr / nf;
+    R->nom[MFT_CAL_P_REST_OFFSET] = 0.01 * ur / nf;
+    R->nom[MFT_CAL_P_COMPLIANCE] = 0.01 * ur / Fr;
+    R->nom[MFT_CAL_P_CREEP_K] = 0.2 * k1;
+    R->nom[MFT_CAL_P_CREEP_TAU] = log(5.0 * R->dtm);
+    R->nom[MFT_CAL_P_SENSOR_OFFSET] = 0.01 * ur;
+    for (p = 0; p < MFT_CAL_P_COUNT; ++p) R->step_nom[p] = fabs(R->nom[p]);
+}
+
+/* noise floor and its lag-1 correlation from the training residual of th */
+static void mft__cal_noise_of(mft__cal_run *R, const double *th, double *sd, double *rho)
+{
+    mft__cal_fit *F = &R->F;
+    double dl = F->delta;
+    F->delta = 0.0;
+    mft__cal_select(F, 0);
+    *sd = *rho = 0.0;
+    if (mft__cal_resid(F, th, -1, R->r) == MFT_OK) mft__cal_noise(F, R->r, R->J, sd, rho);
+    F->delta = dl;
+}
+
+/* baseline: the start refined on the training rows, from several starts
+ * (the snap forces and the branch slopes moved by a few percent); the best
+ * training fit is kept, the spread of the held-out RMS over starts is
+ * reported */
+static int mft__cal_baseline(mft__cal_run *R, mft_cal_report *rep, double *th, mft_cal_lsq_info *info)
+{
+    static const double fac[3][3] = {{1.0, 1.0, 1.0}, {1.04, 0.96, 1.03}, {0.96, 1.04, 0.97}};
+    mft__cal_fit *F = &R->F;
+    double best_rss = HUGE_VAL, rmin = HUGE_VAL, rmax = 0.0, tb[MFT_CAL_MAX_PARAMS], t0[MFT_CAL_MAX_PARAMS];
+    int use0[MFT_CAL_P_COUNT], p, s, ns = F->nlaw == 5 ? 3 : 1, rc = MFT_ERR_NOT_CONVERGED, lastrc = MFT_OK;
+    mft_cal_stage st, bst;
+    mft_cal_lsq_info inf;
+    for (p = 0; p < MFT_CAL_P_COUNT; ++p) use0[p] = 0;
+    mft__cal_layout(F, use0);
+    memcpy(t0, th, sizeof t0);
+    memset(&bst, 0, sizeof bst);
+    rep->nstart = 0;
+    for (s = 0; s < ns; ++s) {
+        memcpy(tb, t0, sizeof tb);
+        if (F->nlaw == 5) {
+            tb[1] *= fac[s][0];
+            tb[4] += (fac[s][1] - 1.0) * fabs(t0[1]);
+            tb[0] *= fac[s][2];
+            tb[2] *= fac[s][2];
+        }
+        memset(&st, 0, sizeof st);
+        lastrc = mft__cal_stage_fit(R, F, tb, &st, R->ccov, &inf, 0.0);
+        if (lastrc) continue;
+        rep->nstart++;
+        if (st.rms < rmin) rmin = st.rms;
+        if (st.rms > rmax) rmax = st.rms;
+        if (st.rss_train < best_rss) {
+            best_rss = st.rss_train;
+            bst = st;
+            *info = inf;
+            memcpy(th, tb, sizeof(double) * (size_t)F->np);
+            memcpy(R->cov, R->ccov, sizeof(double) * (size_t)F->np * F->np);
+            rc = MFT_OK;
+        }
+    }
+    if (rc) {
+        snprintf(rep->message, sizeof rep->message, "baseline fit failed from every start: %s", mft_result_string(lastrc));
+        return lastrc ? lastrc : rc;
+    }
+    rep->start_spread = rmin > 0.0 ? (rmax - rmin) / rmin : 0.0;
+    bst.effect = -1;
+    bst.z = 0.0;
+    rep->stage[0] = bst;
+    rep->nstage = 1;
+    rep->rms_before = bst.rms;
+    rep->rms_before_sd = bst.rms_sd;
+    rep->np_before_ = F->np;
+    memcpy(rep->theta_before_, th, sizeof(double) * (size_t)F->np);
+    rep->rank = info->rank;
+    rep->cond = info->cond;
+    return MFT_OK;
+}
+
+/* candidate e refitted from the current model (several starts where the
+ * effect moves the snaps or enters through a time constant); 1 if it fitted */
+static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur, mft__cal_fit *cf,
+                        mft_cal_stage *cst, double *cth, double *ccov, mft_cal_lsq_info *cinfo)
+{
+    mft__cal_fit *F = &R->F;
+    int use[MFT_CAL_P_COUNT], pe = mft__cal_eff_param[e], p, s, ok = 0, starts;
+    double bestrss = HUGE_VAL, tstart[MFT_CAL_MAX_PARAMS], *cv = R->cov + 0;
+    for (p = 0; p < MFT_CAL_P_COUNT; ++p) use[p] = F->use[p];
+    use[pe] = 1;
+    if (e == MFT_CAL_CREEP) use[MFT_CAL_P_CREEP_TAU] = 1;
+    *cf = *F;
+    mft__cal_layout(cf, use);
+    starts = e == MFT_CAL_CREEP ? 2 : ((e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) ? 3 : 1);
+    cv = R->pm; /* scratch covariance */
+    for (s = 0; s < starts; ++s) {
+        double init[MFT_CAL_P_COUNT];
+        mft_cal_stage cs;
+        mft_cal_lsq_info ci;
+        memcpy(init, R->nom, sizeof init);
+        if (e == MFT_CAL_CREEP) init[MFT_CAL_P_CREEP_TAU] = log((s == 0 ? 3.0 : 30.0) * R->dtm);
+        if (e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) init[pe] *= s == 0 ? 1.0 : (s == 1 ? 4.0 : 16.0);
+        mft__cal_map(F, th, cf, tstart, init);
+        memset(&cs, 0, sizeof cs);
+        if (mft__cal_stage_fit(R, cf, tstart, &cs, cv, &ci, 0.99 * rob_cur) != MFT_OK) continue;
+        if (cs.rss_train < bestrss) {
+            int q = cf->pidx[pe];
+            bestrss = cs.rss_train;
+            *cinfo = ci;
+            memcpy(ccov, cv, sizeof(double) * (size_t)cf->np * cf->np);
+            *cst = cs;
+            cst->effect = e;
+            cst->z = cv[q * cf->np + q] > 0.0 ? fabs(tstart[q]) / sqrt(cv[q * cf->np + q]) : 0.0;
+            memcpy(cth, tstart, sizeof(double) * (size_t)cf->np);
+            ok = 1;
+        }
+    }
+    return ok;
+}
+
+static int mft__cal_accept(const mft_cal_stage *c, const mft_cal_stage *cur, double min_gain)
+{
+    return c->z > 3.0 && c->bic < cur->bic && c->rms < (1.0 - min_gain) * cur->rms;
+}
+
+/* one round of effect selection: score, refit the best-scored candidates,
+ * add the best if it earns its place; ties form a group. Returns 1 if an
+ * effect was added. */
+static int mft__cal_round(mft__cal_run *R, const mft_cal_options *opt, mft_cal_report *rep, double *th, int round)
+{
+    mft__cal_fit *F = &R->F, cf[MFT_CAL_EFFECT_COUNT];
+    mft_cal_stage cur = rep->stage[rep->nstage - 1], cst[MFT_CAL_EFFECT_COUNT];
+    mft_cal_lsq_info cinfo[MFT_CAL_EFFECT_COUNT];
+    double score[MFT_CAL_EFFECT_COUNT], best_rms = HUGE_VAL, rob_cur;
+    int order[MFT_CAL_EFFECT_COUNT], ok[MFT_CAL_EFFECT_COUNT], no = 0, i, k, e, best = -1;
+    size_t q = (size_t)R->npmax * R->npmax;
+    mft__cal_select(F, 0);
+    F->delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
+    rob_cur = mft__cal_obj(R, F, th, -1);
+    F->delta = 0.0;
+    for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) {
+        ok[e] = 0;
+        score[e] = -1.0;
+        if (!rep->applicable[e] || F->use[mft__cal_eff_param[e]]) continue;
+        score[e] = mft__cal_score(R, F, th, e);
+        order[no++] = e;
+    }
+    for (i = 1; i < no; ++i) {
+        int x = order[i];
+        for (k = i - 1; k >= 0 && score[order[k]] < score[x]; --k) order[k + 1] = order[k];
+        order[k + 1] = x;
+    }
+    if (round == 0) for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) rep->score[e] = score[e];
+    for (k = 0; k < no && k < opt->screen; ++k) {
+        e = order[k];
+        ok[e] = mft__cal_try(R, th, e, rob_cur, &cf[e], &cst[e], R->cth + (size_t)e * MFT_CAL_MAX_PARAMS,
+                             R->ccov + (size_t)e * q, &cinfo[e]);
+        if (!ok[e]) continue;
+        if (round == 0) rep->tried_rms[e] = cst[e].rms;
+        if (cst[e].rms < best_rms && mft__cal_accept(&cst[e], &cur, opt->min_gain)) { best_rms = cst[e].rms; best = e; }
+    }
+    if (best < 0) return 0;
+    {
+        /* effects that do as well cannot be told apart with these data */
+        mft_cal_group *g = &rep->group[rep->ngroup];
+        g->n = 0;
+        g->effect[g->n++] = best;
+        for (k = 0; k < no && k < opt->screen; ++k) {
+            e = order[k];
+            if (e == best || !ok[e] || !mft__cal_accept(&cst[e], &cur, opt->min_gain) || cst[e].rms > 1.05 * best_rms) continue;
+            g->effect[g->n++] = e;
+        }
+        if (g->n > 1) {
+            size_t L = strlen(rep->indistinct), Lg = 0;
+            g->experiment[0] = '\0';
+            for (i = 1; i < g->n; ++i) {
+                const char *sep = mft__cal_separate(best, g->effect[i]);
+                if (!strstr(g->experiment, sep)) {
+                    snprintf(g->experiment + Lg, sizeof g->experiment - Lg, "%s%s", Lg ? "; " : "", sep);
+                    Lg = strlen(g->experiment);
+                }
+                snprintf(rep->indistinct + L, sizeof rep->indistinct - L, "%s%s and %s fit equally well (held-out RMS %.4g vs %.4g); to separate them: %s.",
+                         L ? " " : "", mft__cal_effect_names[best], mft__cal_effect_names[g->effect[i]], best_rms,
+                         cst[g->effect[i]].rms, sep);
+                L = strlen(rep->indistinct);
+            }
+            rep->ngroup++;
+        } else rep->effects_added[rep->n_added++] = best;
+    }
+    *F = cf[best];
+    memcpy(th, R->cth + (size_t)best * MFT_CAL_MAX_PARAMS, sizeof(double) * (size_t)F->np);
+    memcpy(R->cov, R->ccov + (size_t)best * q, sizeof(double) * (size_t)F->np * F->np);
+    rep->rank = cinfo[best].rank;
+    rep->cond = cinfo[best].cond;
+    rep->stage[rep->nstage++] = cst[best];
+    rep->model_effects[rep->n_model++] = best;
+    return 1;
+}
+
+/* what the fitted model says about the protocol: snaps it went through,
+ * samples on each branch, and which law values the data cannot fix */
+static void mft__cal_identify(mft__cal_run *R, mft_cal_report *rep, const double *th)
+{
+    mft__cal_fit *F = &R->F;
+    const mft_cal_data *d = F->d;
+    int tr, i, j, nf = F->folds, maxlen = 0, nopen = 0, nspin = 0, opens = 0, closes = 0;
+    double *w, *y, fmin_open = HUGE_VAL, Lc = 2.0 * MFT__PI * F->R;
+    size_t L;
+    rep->not_identified[0] = '\0';
+    rep->n_unident = 0;
+    if (F->nlaw == 1) {
+        snprintf(rep->not_identified, sizeof rep->not_identified,
+                 "k2, k3, l1, l2: no fold snapped in these data, the law is linear as far as they go");
+        rep->n_unident = 4;
+    }
+    if (F->nlaw != 5 || (F->opt && F->opt->forward)) return;
+    for (tr = 0; tr < d->ntrial; ++tr)
+        if (d->trial_start[tr + 1] - d->trial_start[tr] > maxlen) maxlen = d->trial_start[tr + 1] - d->trial_start[tr];
+    w = (double *)MFT_MALLOC(sizeof(double) * (size_t)maxlen * (size_t)(nf + 1), R->ctx);
+    if (!w) return;
+    y = w + (size_t)maxlen * nf;
+    for (tr = 0; tr < d->ntrial; ++tr) {
+        int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a;
+        mft_cft_model m;
+        if (mft__cal_model(F, th, d->trial_spec[tr], &m) || mft__cal_sim_trial(F, th, tr, y, w)) continue;
+        for (i = 0; i < n; ++i)
+            for (j = 0; j < nf; ++j) {
+                double wij = w[(size_t)i * nf + j], Fi = F->control ? y[i] : F->xin[a + i];
+                int ph = wij > 0.0 ? mft_law_phase(&m.law, wij - m.effect[MFT_CAL_P_REST_OFFSET]) : 0;
+                int pp = i ? (w[(size_t)(i - 1) * nf + j] > 0.0 ? mft_law_phase(&m.law, w[(size_t)(i - 1) * nf + j] - m.effect[MFT_CAL_P_REST_OFFSET]) : 0) : ph;
+                if (ph == 2) { ++nopen; if (Fi / Lc < fmin_open) fmin_open = Fi / Lc; }
+                if (ph == 1) ++nspin;
+                if (pp == 0 && ph > 0) ++opens;
+                if (pp == 2 && ph < 2) ++closes;
+            }
+    }
+    MFT_FREE(w, R->ctx);
+    rep->n_open_snaps = opens;
+    rep->n_close_snaps = closes;
+    rep->n_spinodal = nspin;
+    rep->f2_bound = 0;
+    L = 0;
+    if (nopen == 0) {
+        snprintf(rep->not_identified, sizeof rep->not_identified, "k3, w_open, f2 (no fold is ever open in the fitted model)");
+        rep->n_unident = 3;
+        return;
+    }
+    if (closes == 0) {
+        rep->f2_bound = 1;
+        rep->f2_bound_value = fmin_open;
+        snprintf(rep->not_identified, sizeof rep->not_identified,
+                 "f2, hence l2 and k2: no fold closes again in these data (no contraction through the second instability), "
+                 "f2 is only bounded: f2 < %.4g N/mm; record contraction trials from the open state", fmin_open);
+        rep->n_unident = 3;
+        L = strlen(rep->not_identified);
+    }
+    if (F->control == 0 && nspin == 0 && L + 2 < sizeof rep->not_identified)
+        snprintf(rep->not_identified + L, sizeof rep->not_identified - L,
+                 "%sk2 is interpolated between the two instabilities (force control never holds a fold on the spinodal)",
+                 L ? "; " : "");
+}
+
+/* final noise estimate, verdict */
+static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *th)
+{
+    mft__cal_fit *F = &R->F;
+    mft_cal_stage fin = rep->stage[rep->nstage - 1];
+    double sd, rho, ratio, ref;
+    char names[200];
+    const char *what = rep->ntest > 0 ? "held-out" : "in-sample", *unit = rep->rms_unit;
+    size_t L;
+    int i;
+    mft__cal_noise_of(R, th, &sd, &rho);
+    if (sd > 0.0) { rep->noise_floor = sd; rep->noise_rho = rho; }
+    ref = rep->noise_declared >= 0.0 ? rep->noise_declared : rep->noise_floor;
+    ratio = ref > 0.0 ? fin.rms / ref : HUGE_VAL;
+    rep->rms_after = fin.rms;
+    rep->rms_after_sd = fin.rms_sd;
+    rep->np_after_ = F->np;
+    memcpy(rep->theta_after_, th, sizeof(double) * (size_t)F->np);
+    for (i = 0; i < MFT_CAL_P_COUNT; ++i) { rep->use_after_[i] = F->use[i]; rep->use_before_[i] = 0; }
+    for (i = 0; i < 5; ++i) rep->dscale_[i] = F->dscale[i];
+    mft__cal_fill_params(rep, F->d, F, th, R->cov);
+    mft__cal_identify(R, rep, th);
+    names[0] = '\0';
+    for (i = 0; i < rep->n_model; ++i) {
+        int e = rep->model_effects[i], k, g = -1;
+        for (k = 0; k < rep->ngroup; ++k) if (rep->group[k].effect[0] == e) g = k;
+        L = strlen(names);
+        if (g < 0) snprintf(names + L, sizeof names - L, "%s%s", i ? ", " : "", mft__cal_effect_names[e]);
+        else {
+            snprintf(names + L, sizeof names - L, "%sone of {", i ? ", " : "");
+            for (k = 0; k < rep->group[g].n; ++k) {
+                L = strlen(names);
+                snprintf(names + L, sizeof names - L, "%s%s", k ? ", " : "", mft__cal_effect_names[rep->group[g].effect[k]]);
+            }
+            L = strlen(names);
+            snprintf(names + L, sizeof names - L, "}");
+        }
+    }
+    rep->unexplained = ratio > 1.3;
+    if (!rep->unexplained)
+        snprintf(rep->verdict, sizeof rep->verdict,
+                 "%s%s: %s RMS %.3g %s = %.2f x noise floor %.3g %s; residual whiteness p = %.2g",
+                 rep->n_model ? "explained after adding " : "no effect needed", names, what, fin.rms, unit, ratio, ref, unit,
+                 fin.white_p);
+    else
+        snprintf(rep->verdict, sizeof rep->verdict,
+                 "unexplained%s%s%s: %s RMS %.3g %s = %.2f x noise floor %.3g %s remains structured "
+                 "(whiteness p = %.2g) and no candidate effect explains it",
+                 rep->n_model ? " (partly explained by " : "", rep->n_model ? names : "", rep->n_model ? ")" : "", what, fin.rms,
+                 unit, ratio, ref, unit, fin.white_p);
+    if (rep->ngroup) {
+        L = strlen(rep->verdict);
+        snprintf(rep->verdict + L, sizeof rep->verdict - L,
+                 "; the attribution is ambiguous: effects that fit equally are listed as indistinguishable");
+    }
+}
+
+static void mft__cal_resolve(mft_cal_options *o)
+{
+    if (o->max_rounds <= 0) o->max_rounds = 3;
+    if (o->max_rounds > MFT_CAL_EFFECT_COUNT) o->max_rounds = MFT_CAL_EFFECT_COUNT;
+    if (o->screen <= 0 || o->screen > MFT_CAL_EFFECT_COUNT) o->screen = MFT_CAL_EFFECT_COUNT;
+    if (o->max_iter <= 0) o->max_iter = 20;
+    if (o->max_iter > 1000) o->max_iter = 1000;
+    if (!(o->min_gain > 0.0) || !(o->min_gain < 1.0)) o->min_gain = 0.05;
 }
 
 MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, mft_cal_report *rep)
@@ -6023,289 +6927,66 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
     mft_cal_options opt = opt_in ? *opt_in : mft_cal_options_default();
     mft__cal_run R;
     mft__cal_fit *F = &R.F;
-    int tr, i, p, e, by_spec, maxlen = 0, rc, nlaw, round, *iset, *row0, tried[MFT_CAL_EFFECT_COUNT];
-    double *mem, *pred, *tmp, th[MFT_CAL_MAX_PARAMS], cov[MFT_CAL_MAX_PARAMS * MFT_CAL_MAX_PARAMS], sd, rho,
-        Frange, urange, dtm = 1.0, S, fmin = HUGE_VAL, fmax = -HUGE_VAL, umin = HUGE_VAL, umax = -HUGE_VAL;
+    int e, rc, nlaw = 0, round, *rset, *roff, mftb;
+    double *mem, *pred, *tmp, *raw, th[MFT_CAL_MAX_PARAMS], sd, rho;
     mft_cal_lsq_info info;
-    mft_cal_stage st;
     mft__cal_mftfw W;
-    int mftb;
-    size_t need;
     if (!rep) return MFT_ERR_ARG;
     memset(rep, 0, sizeof *rep);
     rep->noise_declared = -1.0;
-    if (opt.max_rounds <= 0) opt.max_rounds = 3;
-    if (opt.max_rounds > MFT_CAL_EFFECT_COUNT) opt.max_rounds = MFT_CAL_EFFECT_COUNT;
-    if (opt.screen <= 0) opt.screen = MFT_CAL_EFFECT_COUNT;
-    if (opt.max_iter <= 0) opt.max_iter = 20;
-    if (!(opt.min_gain > 0.0)) opt.min_gain = 0.05;
+    snprintf(rep->rms_unit, sizeof rep->rms_unit, "%s", d && d->control == 1 ? "N" : "mm");
+    rep->control = d && d->control == 1;
+    mft__cal_resolve(&opt);
     rc = mft__cal_check(d, &opt, rep->message, sizeof rep->message);
     if (rc) return rc;
     mftb = d->structure == 1 && !opt.forward;
-    for (tr = 0; tr < d->ntrial; ++tr) {
-        int n = d->trial_start[tr + 1] - d->trial_start[tr];
-        if (n > maxlen) maxlen = n;
-    }
-    need = 7 * (size_t)d->n + (size_t)maxlen + (size_t)d->n * MFT_CAL_MAX_PARAMS + MFT_CAL_MAX_PARAMS +
-           (size_t)d->ntrial * 5 + 16;
-    mem = (double *)MFT_MALLOC(sizeof(double) * need, opt.alloc_ctx);
-    if (!mem) return MFT_ERR_NOMEM;
     memset(&R, 0, sizeof R);
     R.ctx = opt.alloc_ctx;
     R.max_iter = opt.max_iter;
-    R.r = mem;
-    R.rb = R.r + d->n;
-    R.rt = R.rb + d->n;
-    R.th_tmp = R.rt + d->n;
-    R.J = R.th_tmp + MFT_CAL_MAX_PARAMS;
-    pred = R.J + (size_t)d->n * MFT_CAL_MAX_PARAMS;
-    tmp = pred + d->n;
-    (void)mft__cal_mft_install(d, &opt, &W, tmp + maxlen);
-    iset = (int *)(tmp + maxlen + 2 * d->n + 3 * d->ntrial);
-    row0 = iset + d->ntrial;
-    mft__cal_noise(d, R.r, &sd, &rho);
-    rep->noise_floor = sd;
-    rep->noise_rho = rho;
+    mem = mft__cal_alloc(&R, d, opt.alloc_ctx, &pred, &tmp, &raw, &rset, &roff);
+    if (!mem) { snprintf(rep->message, sizeof rep->message, "out of memory for %d samples", d->n); return MFT_ERR_NOMEM; }
+    (void)mft__cal_mft_install(d, &opt, &W, raw);
     rep->noise_declared = d->noise_sd;
-    R.noise_ref = d->noise_sd >= 0.0 ? d->noise_sd : sd;
-    R.rho = rho > 0.0 ? rho : 0.0;
-    R.ratio = (1.0 - R.rho) / (1.0 + R.rho);
-    rep->n_eff_ratio = R.ratio;
-    if (mftb) {
-        /* MFT data: no S10 fit here (the laws come from CFT data); the
-         * laws are held fixed and the comparison is the baseline */
-        rep->is_mft = 1;
-        rep->mft_helic = W.base.helic;
-        nlaw = 0;
-    } else {
-        rc = mft__cal_s10(d, &opt, rep, opt.alloc_ctx);
-        if (rc || !rep->s10_ok) {
-            snprintf(rep->message, sizeof rep->message,
-                     "S10 fit failed: no usable extension branch (need force ramps from F = 0 upward)");
-            MFT_FREE(mem, opt.alloc_ctx);
-            return rc ? rc : MFT_ERR_LAW;
-        }
-        nlaw = rep->s10_trilinear ? 5 : 1;
-    }
-    mft__cal_setup(d, F, nlaw, iset, row0, pred, tmp, &opt, &by_spec);
-    rep->holdout_specimens = by_spec;
+    if (mftb) { rep->is_mft = 1; rep->mft_helic = W.base.helic; }
+    rc = mft__cal_start(&R, d, &opt, rep, mftb, th, &nlaw);
+    if (rc) { MFT_FREE(mem, opt.alloc_ctx); return rc; }
+    mft__cal_setup(d, F, nlaw, rset, roff, pred, tmp, &opt);
+    mft__cal_dscales(F, th);
     rep->nlaw_ = nlaw;
     mft__cal_select(F, 1);
     rep->ntest = F->m;
     mft__cal_select(F, 0);
     rep->ntrain = F->m;
-    /* data scales for start values and difference steps */
-    for (i = 0; i < d->n; ++i) {
-        double f = d->col[MFT_CAL_COL_F][i], uu = d->col[MFT_CAL_COL_U][i];
-        if (f < fmin) fmin = f;
-        if (f > fmax) fmax = f;
-        if (uu < umin) umin = uu;
-        if (uu > umax) umax = uu;
-    }
-    Frange = fmax - fmin > 1e-9 ? fmax - fmin : 1.0;
-    urange = umax - umin > 1e-9 ? umax - umin : 1.0;
-    if (d->col[MFT_CAL_COL_T]) {
-        int nd = 0;
-        for (tr = 0; tr < d->ntrial; ++tr)
-            for (i = d->trial_start[tr] + 1; i < d->trial_start[tr + 1]; ++i)
-                R.rb[nd++] = d->col[MFT_CAL_COL_T][i] - d->col[MFT_CAL_COL_T][i - 1];
-        if (nd > 0) dtm = mft__cal_select_k(R.rb, nd, nd / 2);
-    }
-    {
-        int nd = 0;
-        for (tr = 0; tr < d->ntrial; ++tr)
-            for (i = d->trial_start[tr] + 1; i < d->trial_start[tr + 1]; ++i) {
-                double df = fabs(d->col[MFT_CAL_COL_F][i] - d->col[MFT_CAL_COL_F][i - 1]);
-                if (df > 1e-12) R.rb[nd++] = df;
-            }
-        R.fscan = nd > 0 ? mft__cal_select_k(R.rb, nd, nd / 2) / (3.0 * 2.0 * MFT__PI * d->R) : 0.0;
-    }
-    S = 2.0 * MFT__PI * d->R * rep->s10_p[0];
-    R.nom[MFT_CAL_P_DAMPING] = 0.5 * S * dtm;
-    R.nom[MFT_CAL_P_FRICTION] = 0.01 * Frange;
-    R.nom[MFT_CAL_P_WEIGHT] = 0.01 * Frange / (d->folds > 0 ? d->folds : 1);
-    R.nom[MFT_CAL_P_REST_OFFSET] = 0.01 * urange / (d->folds > 0 ? d->folds : 1);
-    R.nom[MFT_CAL_P_COMPLIANCE] = 0.01 * urange / Frange;
-    R.nom[MFT_CAL_P_CREEP_K] = 0.2 * rep->s10_p[0];
-    R.nom[MFT_CAL_P_CREEP_TAU] = log(5.0 * dtm);
-    R.nom[MFT_CAL_P_SENSOR_OFFSET] = 0.01 * urange;
-    for (p = 0; p < MFT_CAL_P_COUNT; ++p) R.step_nom[p] = fabs(R.nom[p]);
-    for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) {
-        rep->applicable[e] = 1;
-        rep->tried_rms[e] = -1.0;
-        tried[e] = 0;
-    }
+    mft__cal_scales(&R, d, th);
+    R.noise_ref = d->noise_sd >= 0.0 ? d->noise_sd : mft__cal_noise_rough(d, F->ymeas, R.r);
+    F->sigma = R.noise_ref > 0.0 ? R.noise_ref : 1e-3;
+    R.rho = 0.0;
+    R.ratio = 1.0;
+    for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) { rep->applicable[e] = 1; rep->tried_rms[e] = -1.0; }
     if (!d->col[MFT_CAL_COL_T]) rep->applicable[MFT_CAL_DAMPING] = rep->applicable[MFT_CAL_CREEP] = 0;
     if (F->gsign == 0.0) rep->applicable[MFT_CAL_GRAVITY] = 0;
-    if (mftb) /* the MFT model takes only the effects outside the folds */
-        for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e)
-            rep->applicable[e] = e == MFT_CAL_COMPLIANCE || e == MFT_CAL_SENSOR_OFFSET;
-    /* baseline: the S10 law refined on the training trials */
-    th[0] = mftb ? 0.0 : rep->s10_p[0];
-    if (nlaw == 5) {
-        th[1] = rep->s10_f1;
-        th[2] = rep->s10_p[2];
-        th[3] = rep->s10_p[4] - rep->s10_f2 / rep->s10_p[2];
-        th[4] = rep->s10_f2;
-    }
-    for (i = nlaw; i < MFT_CAL_MAX_PARAMS; ++i) th[i] = 0.0;
-    {
-        int use0[MFT_CAL_P_COUNT];
-        for (p = 0; p < MFT_CAL_P_COUNT; ++p) use0[p] = 0;
-        mft__cal_layout(F, use0);
-    }
-    memset(&st, 0, sizeof st);
-    rc = mft__cal_stage_fit(&R, F, th, &st, cov, &info, 0.0);
-    if (rc) {
-        snprintf(rep->message, sizeof rep->message, "baseline fit failed: %s", mft_result_string(rc));
-        MFT_FREE(mem, opt.alloc_ctx);
-        return rc;
-    }
-    st.effect = -1;
-    st.z = 0.0;
-    rep->stage[0] = st;
-    rep->nstage = 1;
-    rep->rms_before = st.rms;
-    rep->rms_before_sd = st.rms_sd;
-    rep->np_before_ = F->np;
-    memcpy(rep->theta_before_, th, sizeof(double) * (size_t)F->np);
-    mft__cal_fill_params(rep, d, F, th, cov);
-    rep->rank = info.rank;
-    rep->cond = info.cond;
-    rep->indistinct[0] = '\0';
-    /* the loop */
+    if (F->control) rep->applicable[MFT_CAL_FRICTION] = 0; /* not modelled under displacement control */
+    if (mftb)
+        for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) rep->applicable[e] = e == MFT_CAL_COMPLIANCE || e == MFT_CAL_SENSOR_OFFSET;
+    rc = mft__cal_baseline(&R, rep, th, &info);
+    if (rc) { MFT_FREE(mem, opt.alloc_ctx); return rc; }
+    /* the noise floor from the baseline residual; it sets the robust scale,
+     * the prior rows and the effective sample size from here on */
+    mft__cal_noise_of(&R, th, &sd, &rho);
+    rep->noise_floor = sd;
+    rep->noise_rho = rho;
+    if (d->noise_sd < 0.0 && sd > 0.0) R.noise_ref = sd;
+    F->sigma = R.noise_ref > 0.0 ? R.noise_ref : 1e-3;
+    R.rho = rho > 0.0 ? rho : 0.0;
+    R.ratio = (1.0 - R.rho) / (1.0 + R.rho);
+    rep->n_eff_ratio = R.ratio;
+    mft__cal_select(F, 0);
+    rep->stage[0].bic = mft__cal_bic(&R, F, rep->stage[0].rss_train);
     for (round = 0; round < opt.max_rounds; ++round) {
-        mft_cal_stage cur = rep->stage[rep->nstage - 1], cst[MFT_CAL_EFFECT_COUNT];
-        double score[MFT_CAL_EFFECT_COUNT], cth[MFT_CAL_EFFECT_COUNT][MFT_CAL_MAX_PARAMS], best_rms = HUGE_VAL;
-        static const int ncv = MFT_CAL_MAX_PARAMS * MFT_CAL_MAX_PARAMS;
-        double ccov[MFT_CAL_MAX_PARAMS * MFT_CAL_MAX_PARAMS], ccovs[MFT_CAL_EFFECT_COUNT][MFT_CAL_MAX_PARAMS * MFT_CAL_MAX_PARAMS];
-        mft__cal_fit cf[MFT_CAL_EFFECT_COUNT];
-        mft_cal_lsq_info cinfo[MFT_CAL_EFFECT_COUNT];
-        int order[MFT_CAL_EFFECT_COUNT], no = 0, k, best = -1, ok[MFT_CAL_EFFECT_COUNT];
-        double rob_cur = 0.0;
-        if (cur.rms <= 1.1 * R.noise_ref) break; /* nothing left above the noise */
-        mft__cal_select(F, 0);
-        F->delta = 3.0 * (R.noise_ref > 0.0 ? R.noise_ref : 1e-3);
-        if (mft__cal_resid(F, th, -1, R.rb) == MFT_OK) rob_cur = mft__cal_dot(R.rb, R.rb, F->m);
-        F->delta = 0.0;
-        for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) {
-            ok[e] = 0;
-            score[e] = -1.0;
-            if (!rep->applicable[e] || F->use[mft__cal_eff_param[e]]) continue;
-            score[e] = mft__cal_score(&R, F, th, e);
-            order[no++] = e;
-        }
-        for (i = 1; i < no; ++i) {
-            int x = order[i];
-            for (k = i - 1; k >= 0 && score[order[k]] < score[x]; --k) order[k + 1] = order[k];
-            order[k + 1] = x;
-        }
-        if (round == 0) for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) rep->score[e] = score[e];
-        for (k = 0; k < no && k < opt.screen; ++k) {
-            int use[MFT_CAL_P_COUNT], pe, starts, s;
-            double bestrss = HUGE_VAL, tstart[MFT_CAL_MAX_PARAMS];
-            e = order[k];
-            pe = mft__cal_eff_param[e];
-            for (p = 0; p < MFT_CAL_P_COUNT; ++p) use[p] = F->use[p];
-            use[pe] = 1;
-            if (e == MFT_CAL_CREEP) use[MFT_CAL_P_CREEP_TAU] = 1;
-            cf[e] = *F;
-            mft__cal_layout(&cf[e], use);
-            /* several starts where the effect moves the snaps (RSS is then
-             * piecewise constant in it) or enters through a time constant */
-            starts = e == MFT_CAL_CREEP ? 2 : ((e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) ? 3 : 1);
-            for (s = 0; s < starts; ++s) {
-                double init[MFT_CAL_P_COUNT];
-                mft_cal_stage cs;
-                mft_cal_lsq_info ci;
-                memcpy(init, R.nom, sizeof init);
-                if (e == MFT_CAL_CREEP) init[MFT_CAL_P_CREEP_TAU] = log((s == 0 ? 3.0 : 30.0) * dtm);
-                if (e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) init[pe] *= s == 0 ? 1.0 : (s == 1 ? 4.0 : 16.0);
-                mft__cal_map(F, th, &cf[e], tstart, init);
-                memset(&cs, 0, sizeof cs);
-                if (mft__cal_stage_fit(&R, &cf[e], tstart, &cs, ccov, &ci, 0.99 * rob_cur) != MFT_OK) continue;
-                if (cs.rss_train < bestrss) {
-                    cinfo[e] = ci;
-                    memcpy(ccovs[e], ccov, sizeof(double) * (size_t)ncv);
-                    int q = cf[e].pidx[pe];
-                    bestrss = cs.rss_train;
-                    cst[e] = cs;
-                    cst[e].effect = e;
-                    cst[e].z = ccov[q * cf[e].np + q] > 0.0 ? fabs(tstart[q]) / sqrt(ccov[q * cf[e].np + q]) : 0.0;
-                    memcpy(cth[e], tstart, sizeof(double) * (size_t)cf[e].np);
-                    ok[e] = 1;
-                }
-            }
-            if (!ok[e]) continue;
-            tried[e] = 1;
-            if (round == 0) rep->tried_rms[e] = cst[e].rms;
-            if (cst[e].rms < best_rms && cst[e].z > 3.0 && cst[e].bic < cur.bic &&
-                cst[e].rms < (1.0 - opt.min_gain) * cur.rms) {
-                best_rms = cst[e].rms;
-                best = e;
-            }
-        }
-        if (best < 0) break;
-        /* effects that do as well cannot be told apart with these data */
-        for (k = 0; k < no && k < opt.screen; ++k) {
-            e = order[k];
-            if (e == best || !ok[e]) continue;
-            if (cst[e].z > 3.0 && cst[e].bic < cur.bic && cst[e].rms <= 1.05 * best_rms) {
-                size_t L = strlen(rep->indistinct);
-                snprintf(rep->indistinct + L, sizeof rep->indistinct - L,
-                         "%s%s and %s fit equally well (held-out RMS %.4g vs %.4g mm); to separate them: %s.",
-                         L ? " " : "", mft__cal_effect_names[best], mft__cal_effect_names[e], best_rms,
-                         cst[e].rms, mft__cal_separate(best, e));
-            }
-        }
-        {
-            int ns = cf[best].np;
-            *F = cf[best];
-            memcpy(th, cth[best], sizeof(double) * (size_t)ns);
-            memcpy(cov, ccovs[best], sizeof(double) * (size_t)ncv);
-            rep->rank = cinfo[best].rank;
-            rep->cond = cinfo[best].cond;
-        }
-        rep->stage[rep->nstage++] = cst[best];
-        rep->effects_added[rep->n_added++] = best;
+        if (rep->stage[rep->nstage - 1].rms <= 1.1 * R.noise_ref) break; /* nothing left above the noise */
+        if (!mft__cal_round(&R, &opt, rep, th, round)) break;
     }
-    (void)tried;
-    {
-        mft_cal_stage fin = rep->stage[rep->nstage - 1];
-        double ratio = R.noise_ref > 0.0 ? fin.rms / R.noise_ref : HUGE_VAL;
-        size_t L;
-        char names[200];
-        names[0] = '\0';
-        for (i = 0; i < rep->n_added; ++i) {
-            L = strlen(names);
-            snprintf(names + L, sizeof names - L, "%s%s", i ? ", " : "", mft__cal_effect_names[rep->effects_added[i]]);
-        }
-        rep->rms_after = fin.rms;
-        rep->rms_after_sd = fin.rms_sd;
-        rep->np_after_ = F->np;
-        memcpy(rep->theta_after_, th, sizeof(double) * (size_t)F->np);
-        for (p = 0; p < MFT_CAL_P_COUNT; ++p) { rep->use_after_[p] = F->use[p]; rep->use_before_[p] = 0; }
-        mft__cal_fill_params(rep, d, F, th, cov);
-        const char *what = rep->ntest > 0 ? "held-out" : "in-sample";
-        rep->unexplained = ratio > 1.5;
-        if (!rep->unexplained)
-            snprintf(rep->verdict, sizeof rep->verdict,
-                     "%s%s: %s RMS %.3g mm = %.2f x noise floor %.3g mm; residual whiteness p = %.2g",
-                     rep->n_added ? "explained after adding " : "no effect needed", names, what, fin.rms, ratio,
-                     R.noise_ref, fin.white_p);
-        else
-            snprintf(rep->verdict, sizeof rep->verdict,
-                     "unexplained%s%s%s: %s RMS %.3g mm = %.2f x noise floor %.3g mm remains structured "
-                     "(whiteness p = %.2g) and no candidate effect explains it",
-                     rep->n_added ? " (partly explained by " : "", rep->n_added ? names : "",
-                     rep->n_added ? ")" : "", what, fin.rms, ratio,
-                     R.noise_ref, fin.white_p);
-        if (rep->indistinct[0]) {
-            L = strlen(rep->verdict);
-            snprintf(rep->verdict + L, sizeof rep->verdict - L,
-                     "; the attribution is ambiguous: another effect fits as well (see indistinguishable)");
-        }
-    }
+    mft__cal_finish(&R, rep, th);
     MFT_FREE(mem, opt.alloc_ctx);
     return MFT_OK;
 }
@@ -6314,27 +6995,25 @@ MFT__DEF int mft_cal_predict(const mft_cal_data *d, const mft_cal_report *rep,
                              const mft_cal_options *opt, int which, double *u, int *is_heldout)
 {
     mft__cal_fit F;
-    int by_spec, tr, *iset, *row0, maxlen = 0, use0[MFT_CAL_P_COUNT], p, rc = MFT_OK;
+    int tr, *rset, *roff, maxlen = 0, use0[MFT_CAL_P_COUNT], p, rc = MFT_OK, i;
     double *tmp;
     mft_cal_options o = opt ? *opt : mft_cal_options_default();
+    mft__cal_mftfw W;
     if (!d || !rep || !u || (!rep->nlaw_ && !rep->is_mft)) return MFT_ERR_ARG;
     for (tr = 0; tr < d->ntrial; ++tr)
         if (d->trial_start[tr + 1] - d->trial_start[tr] > maxlen) maxlen = d->trial_start[tr + 1] - d->trial_start[tr];
-    mft__cal_mftfw W;
-    tmp = (double *)MFT_MALLOC(sizeof(double) * ((size_t)maxlen + 2 * (size_t)d->n + 5 * (size_t)d->ntrial + 2), o.alloc_ctx);
+    tmp = (double *)MFT_MALLOC(sizeof(double) * ((size_t)maxlen + 3 * (size_t)d->n + 5 * (size_t)d->ntrial + 4), o.alloc_ctx);
     if (!tmp) return MFT_ERR_NOMEM;
     (void)mft__cal_mft_install(d, &o, &W, tmp + maxlen);
-    iset = (int *)(tmp + maxlen + 2 * d->n + 3 * d->ntrial);
-    row0 = iset + d->ntrial;
-    mft__cal_setup(d, &F, rep->nlaw_, iset, row0, u, tmp, &o, &by_spec);
+    rset = (int *)(tmp + maxlen + 2 * (size_t)d->n + 3 * (size_t)d->ntrial);
+    roff = rset + d->n;
+    mft__cal_setup(d, &F, rep->nlaw_, rset, roff, u, tmp, &o);
+    for (p = 0; p < 5; ++p) F.dscale[p] = rep->dscale_[p] > 0.0 ? rep->dscale_[p] : 1.0;
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) use0[p] = which ? rep->use_after_[p] : 0;
     mft__cal_layout(&F, use0);
-    for (tr = 0; tr < d->ntrial && rc == MFT_OK; ++tr) {
-        int a = d->trial_start[tr], i;
-        rc = mft__cal_sim_trial(&F, which ? rep->theta_after_ : rep->theta_before_, tr, u + a);
-        if (is_heldout)
-            for (i = a; i < d->trial_start[tr + 1]; ++i) is_heldout[i] = iset[tr];
-    }
+    for (tr = 0; tr < d->ntrial && rc == MFT_OK; ++tr)
+        rc = mft__cal_sim_trial(&F, which ? rep->theta_after_ : rep->theta_before_, tr, u + d->trial_start[tr], NULL);
+    if (is_heldout) for (i = 0; i < d->n; ++i) is_heldout[i] = rset[i];
     MFT_FREE(tmp, o.alloc_ctx);
     return rc;
 }
@@ -6368,10 +7047,28 @@ static void mft__cal_put_str(mft__cal_sb *sb, const char *s)
     mft__cal_put(sb, "\"");
 }
 
+/* JSON numbers are "C"-locale by definition: whatever decimal separator
+ * the caller's locale gives printf becomes '.' */
 static void mft__cal_put_num(mft__cal_sb *sb, double v)
 {
-    if (mft__finite(v) && fabs(v) < 1e299) mft__cal_put(sb, "%.6g", v);
-    else mft__cal_put(sb, "null");
+    char b[40];
+    int i;
+    if (!(mft__finite(v) && fabs(v) < 1e299)) { mft__cal_put(sb, "null"); return; }
+    snprintf(b, sizeof b, "%.6g", v);
+    for (i = 0; b[i]; ++i)
+        if (!(b[i] >= '0' && b[i] <= '9') && b[i] != '-' && b[i] != '+' && b[i] != 'e' && b[i] != 'E') b[i] = '.';
+    mft__cal_put(sb, "%s", b);
+}
+
+static void mft__cal_put_effects(mft__cal_sb *sb, const int *e, int n)
+{
+    int i;
+    mft__cal_put(sb, "[");
+    for (i = 0; i < n; ++i) {
+        mft__cal_put(sb, "%s", i ? ", " : "");
+        mft__cal_put_str(sb, mft_cal_effect_name(e[i]));
+    }
+    mft__cal_put(sb, "]");
 }
 
 MFT__DEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_data *d, char *buf, size_t cap)
@@ -6379,6 +7076,7 @@ MFT__DEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_dat
     static const char *const s10n[5] = {"k1 [N/mm^2]", "k2 [N/mm^2]", "k3 [N/mm^2]", "l1 [mm]", "l2 [mm]"};
     mft__cal_sb sb;
     int i, e;
+    const char *U;
     sb.buf = buf; sb.cap = cap; sb.len = 0;
     if (buf && cap) buf[0] = '\0';
     if (!rep) return 0;
@@ -6426,34 +7124,45 @@ MFT__DEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_dat
             mft__cal_put(&sb, "  note: some trials never snapped closed; f2 there is an upper bound only\n");
     }
     if (!rep->nstage) return sb.len;
+    U = rep->rms_unit[0] ? rep->rms_unit : "mm";
+    mft__cal_put(&sb, "\nmodel-based fit (%s control, residual in %s): %d baseline starts converged, held-out RMS "
+                      "spread over them %.2g %%\n", rep->control ? "displacement" : "force", rep->control ? "F" : "u",
+                 rep->nstart, 100.0 * rep->start_spread);
     if (rep->ntest > 0)
-        mft__cal_put(&sb, "\nresidual loop: %d training / %d held-out samples (%s held out)\n", rep->ntrain,
-                     rep->ntest, rep->holdout_specimens ? "whole specimens" : "whole trials");
+        mft__cal_put(&sb, "residual loop: %d training / %d held-out samples (blocks in time within every trial)\n",
+                     rep->ntrain, rep->ntest);
     else
         mft__cal_put(&sb, "\nresidual loop: %d samples, one trial only: nothing can be held out, "
                           "every RMS below is in-sample (record more trials)\n", rep->ntrain);
-    mft__cal_put(&sb, "noise floor: %.4g mm estimated (lag-1 correlation %.2f)", rep->noise_floor, rep->noise_rho);
-    if (rep->noise_declared >= 0.0) mft__cal_put(&sb, ", %.4g mm declared", rep->noise_declared);
+    mft__cal_put(&sb, "noise floor: %.4g %s from the model residual (lag-1 correlation %.2f)", rep->noise_floor, U, rep->noise_rho);
+    if (rep->noise_declared >= 0.0) mft__cal_put(&sb, ", %.4g %s declared", rep->noise_declared, U);
     mft__cal_put(&sb, "; effective sample size %.2f x N\n", rep->n_eff_ratio);
     mft__cal_put(&sb, "candidate signatures (share of the baseline training residual, first order):\n");
     for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) {
         if (!rep->applicable[e]) { mft__cal_put(&sb, "  %-14s not applicable to these data\n", mft_cal_effect_name(e)); continue; }
         mft__cal_put(&sb, "  %-14s score %.3f", mft_cal_effect_name(e), rep->score[e]);
-        if (rep->tried_rms[e] >= 0.0) mft__cal_put(&sb, "   refitted: held-out RMS %.4g mm", rep->tried_rms[e]);
+        if (rep->tried_rms[e] >= 0.0) mft__cal_put(&sb, "   refitted: held-out RMS %.4g %s", rep->tried_rms[e], U);
         mft__cal_put(&sb, "\n");
     }
     mft__cal_put(&sb, "stages (held-out RMS +- spread over trials):\n");
     for (i = 0; i < rep->nstage; ++i) {
         const mft_cal_stage *s = &rep->stage[i];
-        mft__cal_put(&sb, "  %-16s RMS %.4g +- %.3g mm  BIC %.1f  whiteness p %.2g", i ? mft_cal_effect_name(s->effect) : "baseline",
-                     s->rms, s->rms_sd, s->bic, s->white_p);
+        mft__cal_put(&sb, "  %-16s RMS %.4g +- %.3g %s  BIC %.1f  whiteness p %.2g", i ? mft_cal_effect_name(s->effect) : "baseline",
+                     s->rms, s->rms_sd, U, s->bic, s->white_p);
         if (i) mft__cal_put(&sb, "  |z| %.1f", s->z);
         mft__cal_put(&sb, "\n");
     }
     mft__cal_put(&sb, "effects added:");
     for (i = 0; i < rep->n_added; ++i) mft__cal_put(&sb, " %s", mft_cal_effect_name(rep->effects_added[i]));
     if (!rep->n_added) mft__cal_put(&sb, " none");
-    mft__cal_put(&sb, "\nheld-out RMS before %.4g mm, after %.4g mm\n", rep->rms_before, rep->rms_after);
+    for (i = 0; i < rep->ngroup; ++i) {
+        int k;
+        mft__cal_put(&sb, "\nindistinguishable group:");
+        for (k = 0; k < rep->group[i].n; ++k) mft__cal_put(&sb, " %s", mft_cal_effect_name(rep->group[i].effect[k]));
+        mft__cal_put(&sb, " (the model carries %s; to separate them: %s)", mft_cal_effect_name(rep->group[i].effect[0]),
+                     rep->group[i].experiment);
+    }
+    mft__cal_put(&sb, "\nheld-out RMS before %.4g %s, after %.4g %s\n", rep->rms_before, U, rep->rms_after, U);
     mft__cal_put(&sb, "fitted parameters (SD from the covariance, scaled by s^2 and N/n_eff; rank %d, condition %.3g):\n",
                  rep->rank, rep->cond);
     for (i = 0; i < rep->np; ++i)
@@ -6461,6 +7170,13 @@ MFT__DEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_dat
     if (rep->law.nseg == 3)
         mft__cal_put(&sb, "  law: k = [%.4f, %.4f, %.4f] N/mm^2, breakpoints [%.4f, %.4f] mm\n", rep->law.k[0],
                      rep->law.k[1], rep->law.k[2], rep->law.brk[0], rep->law.brk[1]);
+    if (rep->spec_n > 1)
+        mft__cal_put(&sb, "  per specimen (median +- SD over %d): k1 %.4f +- %.4f, k2 %.4f +- %.4f, k3 %.4f +- %.4f N/mm^2, "
+                          "l1 %.4f +- %.4f, l2 %.4f +- %.4f mm\n", rep->spec_n, rep->spec_p[0], rep->spec_sd[0], rep->spec_p[1],
+                     rep->spec_sd[1], rep->spec_p[2], rep->spec_sd[2], rep->spec_p[3], rep->spec_sd[3], rep->spec_p[4], rep->spec_sd[4]);
+    mft__cal_put(&sb, "fitted model: %d fold openings, %d closings, %d fold-samples on the negative-stiffness segment\n",
+                 rep->n_open_snaps, rep->n_close_snaps, rep->n_spinodal);
+    if (rep->not_identified[0]) mft__cal_put(&sb, "not identified: %s\n", rep->not_identified);
     if (rep->indistinct[0]) mft__cal_put(&sb, "indistinguishable: %s\n", rep->indistinct);
     mft__cal_put(&sb, "verdict: %s\n", rep->verdict);
     return sb.len;
@@ -6473,21 +7189,47 @@ MFT__DEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t
     sb.buf = buf; sb.cap = cap; sb.len = 0;
     if (buf && cap) buf[0] = '\0';
     if (!rep) return 0;
-    mft__cal_put(&sb, "{\n  \"effects_added\": [");
-    for (i = 0; i < rep->n_added; ++i) {
-        mft__cal_put(&sb, "%s", i ? ", " : "");
-        mft__cal_put_str(&sb, mft_cal_effect_name(rep->effects_added[i]));
+    mft__cal_put(&sb, "{\n  \"ok\": %s,\n  \"error\": ", rep->message[0] ? "false" : "true");
+    if (rep->message[0]) mft__cal_put_str(&sb, rep->message); else mft__cal_put(&sb, "null");
+    mft__cal_put(&sb, ",\n  \"control\": \"%s\",\n  \"rms_unit\": ", rep->control ? "displacement" : "force");
+    mft__cal_put_str(&sb, rep->rms_unit[0] ? rep->rms_unit : "mm");
+    mft__cal_put(&sb, ",\n  \"effects_added\": ");
+    mft__cal_put_effects(&sb, rep->effects_added, rep->n_added);
+    mft__cal_put(&sb, ",\n  \"model_effects\": ");
+    mft__cal_put_effects(&sb, rep->model_effects, rep->n_model);
+    mft__cal_put(&sb, ",\n  \"indistinguishable\": [");
+    for (i = 0; i < rep->ngroup; ++i) {
+        mft__cal_put(&sb, "%s\n    {\"effects\": ", i ? "," : "");
+        mft__cal_put_effects(&sb, rep->group[i].effect, rep->group[i].n);
+        mft__cal_put(&sb, ", \"experiment\": ");
+        mft__cal_put_str(&sb, rep->group[i].experiment);
+        mft__cal_put(&sb, "}");
     }
-    mft__cal_put(&sb, "],\n  \"rms_before\": "); mft__cal_put_num(&sb, rep->rms_before);
+    mft__cal_put(&sb, "%s],\n  \"rank\": %d,\n  \"n_params\": %d,\n  \"not_identified\": ", rep->ngroup ? "\n  " : "",
+                 rep->rank, rep->np);
+    mft__cal_put_str(&sb, rep->not_identified);
+    mft__cal_put(&sb, ",\n  \"f2_bound\": ");
+    if (rep->f2_bound) mft__cal_put_num(&sb, rep->f2_bound_value); else mft__cal_put(&sb, "null");
+    mft__cal_put(&sb, ",\n  \"model_snaps\": {\"open\": %d, \"close\": %d, \"spinodal_samples\": %d}", rep->n_open_snaps,
+                 rep->n_close_snaps, rep->n_spinodal);
+    mft__cal_put(&sb, ",\n  \"starts\": %d,\n  \"start_spread\": ", rep->nstart);
+    mft__cal_put_num(&sb, rep->start_spread);
+    mft__cal_put(&sb, ",\n  \"specimens\": {\"n\": %d, \"names\": [\"k1\", \"k2\", \"k3\", \"l1\", \"l2\"], \"median\": [", rep->spec_n);
+    for (i = 0; i < 5; ++i) { mft__cal_put(&sb, "%s", i ? ", " : ""); mft__cal_put_num(&sb, rep->spec_n ? rep->spec_p[i] : HUGE_VAL); }
+    mft__cal_put(&sb, "], \"sd\": [");
+    for (i = 0; i < 5; ++i) { mft__cal_put(&sb, "%s", i ? ", " : ""); mft__cal_put_num(&sb, rep->spec_n ? rep->spec_sd[i] : HUGE_VAL); }
+    mft__cal_put(&sb, "]}");
+    mft__cal_put(&sb, ",\n  \"rms_before\": "); mft__cal_put_num(&sb, rep->rms_before);
     mft__cal_put(&sb, ",\n  \"rms_before_sd\": "); mft__cal_put_num(&sb, rep->rms_before_sd);
     mft__cal_put(&sb, ",\n  \"rms_after\": "); mft__cal_put_num(&sb, rep->rms_after);
     mft__cal_put(&sb, ",\n  \"rms_after_sd\": "); mft__cal_put_num(&sb, rep->rms_after_sd);
     mft__cal_put(&sb, ",\n  \"noise_floor\": "); mft__cal_put_num(&sb, rep->noise_floor);
+    mft__cal_put(&sb, ",\n  \"noise_rho\": "); mft__cal_put_num(&sb, rep->noise_rho);
     mft__cal_put(&sb, ",\n  \"noise_declared\": ");
     if (rep->noise_declared >= 0.0) mft__cal_put_num(&sb, rep->noise_declared); else mft__cal_put(&sb, "null");
     mft__cal_put(&sb, ",\n  \"unexplained\": %s", rep->unexplained ? "true" : "false");
     mft__cal_put(&sb, ",\n  \"verdict\": "); mft__cal_put_str(&sb, rep->verdict);
-    mft__cal_put(&sb, ",\n  \"indistinguishable\": "); mft__cal_put_str(&sb, rep->indistinct);
+    mft__cal_put(&sb, ",\n  \"indistinguishable_text\": "); mft__cal_put_str(&sb, rep->indistinct);
     mft__cal_put(&sb, ",\n  \"params\": {");
     for (i = 0; i < rep->np; ++i) {
         mft__cal_put(&sb, "%s\n    ", i ? "," : "");

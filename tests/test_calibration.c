@@ -244,12 +244,31 @@ static void test_indistinct(void)
     free(csv);
     free(truth);
     CHECK(mft_cal_run(&d, NULL, &rep) == MFT_OK, "indistinct run");
-    e0 = rep.n_added ? rep.effects_added[0] : -1;
-    printf("  rest_offset, no contact: added %s, after %.4f mm\n  indistinguishable: %s\n", mft_cal_effect_name(e0),
-           rep.rms_after, rep.indistinct);
-    CHECK(e0 == MFT_CAL_REST_OFFSET || e0 == MFT_CAL_SENSOR_OFFSET, "an offset effect is added");
-    CHECK(strstr(rep.indistinct, "rest_offset") && strstr(rep.indistinct, "sensor_offset") && strstr(rep.indistinct, "contact"),
-          "rest_offset / sensor_offset reported indistinguishable, with the separating experiment");
+    e0 = rep.n_model ? rep.model_effects[0] : -1;
+    printf("  rest_offset, no contact: model carries %s, after %.4f mm, %d tie group(s)\n  indistinguishable: %s\n",
+           mft_cal_effect_name(e0), rep.rms_after, rep.ngroup, rep.indistinct);
+    CHECK(e0 == MFT_CAL_REST_OFFSET || e0 == MFT_CAL_SENSOR_OFFSET, "an offset effect is in the model");
+    {
+        int k, has_r = 0, has_s = 0;
+        for (k = 0; rep.ngroup > 0 && k < rep.group[0].n; ++k) {
+            has_r |= rep.group[0].effect[k] == MFT_CAL_REST_OFFSET;
+            has_s |= rep.group[0].effect[k] == MFT_CAL_SENSOR_OFFSET;
+        }
+        CHECK(rep.ngroup == 1 && has_r && has_s && strstr(rep.group[0].experiment, "contact"),
+              "rest_offset / sensor_offset form a tie group, with the separating experiment");
+        for (k = 0; k < rep.n_added; ++k)
+            CHECK(rep.effects_added[k] != MFT_CAL_REST_OFFSET && rep.effects_added[k] != MFT_CAL_SENSOR_OFFSET,
+                  "effects_added is no tie-break (%s)", mft_cal_effect_name(rep.effects_added[k]));
+    }
+    {
+        size_t n = mft_cal_report_json(&rep, NULL, 0);
+        char *js = (char *)malloc(n + 1);
+        mft_cal_report_json(&rep, js, n + 1);
+        CHECK(strstr(js, "\"indistinguishable\": [\n    {\"effects\": [") && strstr(js, "\"effects_added\": []") &&
+                  strstr(js, "\"rms_unit\": \"mm\""),
+              "json: indistinguishable is an array of groups, effects_added empty, rms_unit");
+        free(js);
+    }
     CHECK(rep.rms_after <= 1.5 * c.noise_sd, "offset explains the data (%.4f)", rep.rms_after);
     mft_cal_data_free(&d);
 }
