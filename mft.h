@@ -7034,6 +7034,44 @@ static int mft__cal_start_disp(const mft_cal_data *d, double *work, double th[5]
 }
 
 
+/* A start read off the (force, displacement) cloud, whatever the protocol:
+ * per fold f = F / (2 pi R), w = u / n; the closed branch is the lower
+ * band (w < wmax / 4, f > 0: k1 by least squares through the origin, f1
+ * its largest force), the open branch the upper band (w > 0.6 wmax: a
+ * line w = ws + f / k3, f2 its smallest force). Only a start: a trial
+ * that never reaches a band leaves its values to the fit. Returns 5, 1
+ * (no open band) or 0. */
+static int mft__cal_start_cloud(const mft_cal_data *d, double th[5])
+{
+    const double *F = d->col[MFT_CAL_COL_F], *u = d->col[MFT_CAL_COL_U];
+    double Lc = 2.0 * MFT__PI * d->R, nf = (double)d->folds, wmax = 0.0, sff = 0, sfw = 0, f1 = 0.0;
+    double sx = 0, sy = 0, sxx = 0, sxy = 0, cnt = 0, f2 = HUGE_VAL, k1, k3, ws, det;
+    int i;
+    for (i = 0; i < d->n; ++i) if (u[i] / nf > wmax) wmax = u[i] / nf;
+    if (!(wmax > 0.0)) return 0;
+    for (i = 0; i < d->n; ++i) {
+        double f = F[i] / Lc, w = u[i] / nf;
+        if (w < 0.25 * wmax && f > 0.0) { sff += f * f; sfw += f * w; if (f > f1) f1 = f; }
+        if (w > 0.6 * wmax) { sx += f; sy += w; sxx += f * f; sxy += f * w; cnt += 1.0; if (f < f2) f2 = f; }
+    }
+    if (!(sfw > 0.0)) return 0;
+    k1 = sff / sfw;
+    th[0] = k1;
+    if (cnt < 3.0 || wmax < 2.0 * f1 / k1) return 1;
+    det = cnt * sxx - sx * sx;
+    k3 = det > 0.0 && cnt * sxy - sx * sy > 0.0 ? det / (cnt * sxy - sx * sy) : 0.67 * k1;
+    if (!(k3 > 0.05 * k1 && k3 < 20.0 * k1)) k3 = 0.67 * k1;
+    ws = (sy - sx / k3) / cnt;
+    if (!(f1 > 0.0)) f1 = 0.15 * k1 * ws;
+    if (!(f2 < f1 - 0.2 * f1)) f2 = f1 - 0.2 * k1 * ws;
+    if (!(ws + f2 / k3 > 1.2 * f1 / k1)) return 1;
+    th[1] = f1;
+    th[2] = k3;
+    th[3] = ws;
+    th[4] = f2;
+    return 5;
+}
+
 /* ---- >>calibration-loop : residual analysis and effect selection -------- */
 MFT__DEF mft_cal_options mft_cal_options_default(void)
 {
@@ -7084,6 +7122,8 @@ typedef struct mft__cal_run {
     int npmax, rows;
     void *ctx;
     int max_iter;
+    int nstart;                /* start laws (S10, the data cloud, ...)     */
+    double start[3][5];
 } mft__cal_run;
 
 static void mft__cal_steps(const mft__cal_run *R, const mft__cal_fit *F, const double *th, double *step)
@@ -7201,6 +7241,11 @@ static void mft__cal_scan_snaps(mft__cal_run *R, mft__cal_fit *F, double *th, do
         return;
     }
     for (s = 0; s < F->nspec; ++s) {
+        /* coarse first: the RSS has local plateaus between force levels */
+        if (h >= R->fscan) {
+            (void)mft__cal_scan(R, F, th, 5 + 5 * s + 1, 8.0 * h / F->dscale[1]);
+            (void)mft__cal_scan(R, F, th, 5 + 5 * s + 4, 8.0 * h / F->dscale[4]);
+        }
         w = mft__cal_scan(R, F, th, 5 + 5 * s + 1, h / F->dscale[1]) * F->dscale[1];
         w2[0] += w * w;
         w = mft__cal_scan(R, F, th, 5 + 5 * s + 4, h / F->dscale[4]) * F->dscale[4];
@@ -7537,34 +7582,44 @@ static double *mft__cal_alloc(mft__cal_run *R, const mft_cal_data *d, void *ctx,
 static int mft__cal_start(mft__cal_run *R, const mft_cal_data *d, const mft_cal_options *opt, mft_cal_report *rep,
                           int mftb, double *th, int *nlaw)
 {
-    int rc, i;
+    int rc, i, k, kind[3] = {0, 0, 0};
+    double c[3][5];
     for (i = 0; i < MFT_CAL_MAX_PARAMS; ++i) th[i] = 0.0;
+    R->nstart = 0;
     if (mftb) { *nlaw = 0; return MFT_OK; }
     if (d->control == 0) {
         rc = mft__cal_s10(d, opt, rep, R->ctx);
-        if (rc || !rep->s10_ok) {
-            snprintf(rep->message, sizeof rep->message,
-                     "no start for the fit: the S10 recipe found no extension branch (a force ramp from about F = 0 "
-                     "upward, with at least two settled samples)");
-            return rc ? rc : MFT_ERR_LAW;
+        if (rc == MFT_OK && rep->s10_ok) {
+            kind[0] = rep->s10_trilinear ? 5 : 1;
+            c[0][0] = rep->s10_p[0];
+            if (kind[0] == 5) {
+                c[0][1] = rep->s10_f1;
+                c[0][2] = rep->s10_p[2];
+                c[0][3] = rep->s10_p[4] - rep->s10_f2 / rep->s10_p[2];
+                c[0][4] = rep->s10_f2;
+            }
         }
-        *nlaw = rep->s10_trilinear ? 5 : 1;
-        th[0] = rep->s10_p[0];
-        if (*nlaw == 5) {
-            th[1] = rep->s10_f1;
-            th[2] = rep->s10_p[2];
-            th[3] = rep->s10_p[4] - rep->s10_f2 / rep->s10_p[2];
-            th[4] = rep->s10_f2;
-        }
-        return MFT_OK;
-    }
-    *nlaw = mft__cal_start_disp(d, R->J, th);
+    } else kind[0] = mft__cal_start_disp(d, R->J, c[0]);
+    kind[1] = mft__cal_start_cloud(d, c[1]);
+    *nlaw = kind[0] == 5 || kind[1] == 5 ? 5 : (kind[0] || kind[1] ? 1 : 0);
     if (*nlaw == 0) {
         snprintf(rep->message, sizeof rep->message,
-                 "no start for the fit: no trial rises from about F = 0 with increasing crosshead position");
+                 "no start for the fit: no sample with F > 0 and u > 0 on the closed branch (%s)",
+                 d->control ? "no crosshead travel under tension" : "the S10 recipe found no extension branch either");
         return MFT_ERR_LAW;
     }
-    for (i = 0; i < 5; ++i) rep->s10_p[i] = 0.0;
+    if (*nlaw == 5 && kind[1] == 5 && kind[0] == 1) { /* S10 saw no snap: its k1 with the cloud's branches */
+        kind[2] = 5;
+        for (k = 0; k < 5; ++k) c[2][k] = c[1][k];
+        c[2][0] = c[0][0];
+        c[2][1] = c[1][1] * c[0][0] / c[1][0];
+    }
+    for (i = 0; i < 3; ++i)
+        if (kind[i] == *nlaw && R->nstart < 3) {
+            for (k = 0; k < 5; ++k) R->start[R->nstart][k] = c[i][k];
+            R->nstart++;
+        }
+    for (k = 0; k < 5; ++k) th[k] = R->start[0][k];
     return MFT_OK;
 }
 
@@ -7638,13 +7693,16 @@ static int mft__cal_baseline(mft__cal_run *R, mft_cal_report *rep, double *th, m
     memcpy(t0, th, sizeof t0);
     memset(&bst, 0, sizeof bst);
     rep->nstart = 0;
+    if (R->nstart > 1) ns = R->nstart + 2;
     for (s = 0; s < ns; ++s) {
+        int c = R->nstart > 1 ? (s < R->nstart ? s : 0) : 0, sp = R->nstart > 1 ? (s < R->nstart ? 0 : s - R->nstart + 1) : s;
         memcpy(tb, t0, sizeof tb);
+        for (p = 0; p < F->nlaw && R->nstart > 0; ++p) tb[p] = R->start[c][p];
         if (F->nlaw == 5) {
-            tb[1] *= fac[s][0];
-            tb[4] += (fac[s][1] - 1.0) * fabs(t0[1]);
-            tb[0] *= fac[s][2];
-            tb[2] *= fac[s][2];
+            tb[4] += (fac[sp][1] - 1.0) * fabs(tb[1]);
+            tb[1] *= fac[sp][0];
+            tb[0] *= fac[sp][2];
+            tb[2] *= fac[sp][2];
         }
         memset(&st, 0, sizeof st);
         lastrc = mft__cal_stage_fit(R, F, tb, &st, R->ccov, &inf, 0.0);

@@ -72,7 +72,11 @@ static int cal__law_truth(const gen_protocol *p, const char *name, double *out)
  * (the report's text names the group) */
 static int cal__tied(const mft_cal_report *rep, const char *name)
 {
-    return rep->indistinct[0] && strstr(rep->indistinct, name) != NULL && rep->n_added > 0;
+    int g, k;
+    for (g = 0; g < rep->ngroup; ++g)
+        for (k = 0; k < rep->group[g].n; ++k)
+            if (!strcmp(mft_cal_effect_name(rep->group[g].effect[k]), name)) return 1;
+    return 0;
 }
 
 GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *ds, const mft_cal_options *opt,
