@@ -35,7 +35,8 @@
  *  11 >>newton      Newton / Gauss-Newton with pseudo-transient fallback (S4)
  *  12 >>quasistatic incremental quasi-static driver and history   (S4, Fig. S2.B)
  *  13 >>stability   constrained reduced-Hessian criterion          (S9, S11)
- *  14 >>calibration measured data, S10 calibration, residual loop  (S10)
+ *  14 >>calibration measured data, model-based fit, effect loop    (S10)
+ *                   (MFT_NO_CALIBRATION leaves the whole section out)
  *  15 >>dynamic     inertia, implicit Newton time integration      (S3, S4)
  *  16 >>studies     state sweeps, graphs, distributions, maps      (S9, S11, S12)
  *
@@ -668,6 +669,7 @@ MFTDEF int mft_newton_deflated(const mft_model *model, const mft_load *load, dou
                                int nroots, int ld, const mft_newton_opts *opts, mft_solve_info *info);
 /* >>studies-api-end */
 
+#ifndef MFT_NO_CALIBRATION /* the whole calibration layer can be left out */
 /* ======================================================================
  * 14 >>calibration : measured data files, S10 calibration and the
  * residual loop (issue 4). Declarations.
@@ -999,7 +1001,7 @@ typedef struct mft_cal_report {
     /* private: models for mft_cal_predict */
     int     nlaw_, np_before_, np_after_, use_before_[MFT_CAL_P_COUNT], use_after_[MFT_CAL_P_COUNT];
     double  theta_before_[MFT_CAL_MAX_PARAMS], theta_after_[MFT_CAL_MAX_PARAMS], dscale_[5];
-    char    message[160];      /* reason when mft_cal_run fails             */
+    char    message[320];      /* reason when mft_cal_run fails             */
     int     is_mft;            /* 1: MFT data compared with the built-in MFT model */
     mft_law mft_helic;         /* the helical law used (is_mft)             */
 } mft_cal_report;
@@ -1015,6 +1017,7 @@ MFTDEF int mft_cal_predict(const mft_cal_data *d, const mft_cal_report *rep,
  * cap 0): returns the length needed, excluding the NUL. */
 MFTDEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_data *d, char *buf, size_t cap);
 MFTDEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t cap);
+#endif /* MFT_NO_CALIBRATION */
 /* >>calibration-api-end */
 
 #ifdef __cplusplus
@@ -4352,7 +4355,9 @@ MFT__DEF int mft_newton_deflated(const mft_model *M, const mft_load *load, doubl
 }
 /* >>studies-impl-end */
 
-/* >>calibration-impl (issue 4) */
+/* >>calibration-impl : the calibration layer (section 14); define
+ * MFT_NO_CALIBRATION to leave it out and embed only the mechanics */
+#ifndef MFT_NO_CALIBRATION
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -6605,15 +6610,21 @@ static void mft__cal_layout(mft__cal_fit *F, const int use[MFT_CAL_P_COUNT])
 
 /* Held-out blocks in time within every trial: each trial is cut into
  * blocks of max(8, n/25) rows and every fifth block (offset by the trial
- * index) is held out. The model always simulates the whole trial (its
- * state depends on the history); the held-out rows only leave the training
- * residual. Trials shorter than 20 rows stay in training. */
+ * index) is held out, never a trial's first or last block (its start
+ * state and the instability a trial often ends at). The model always
+ * simulates the whole trial (its state depends on the history); the
+ * held-out rows only leave the training residual. Trials shorter than 20
+ * rows stay in training. */
 static void mft__cal_split(const mft_cal_data *d, int *rset)
 {
     int tr, i;
     for (tr = 0; tr < d->ntrial; ++tr) {
         int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a, L = n / 25 > 8 ? n / 25 : 8;
-        for (i = 0; i < n; ++i) rset[a + i] = n >= 20 && (i / L + tr) % 5 == 2;
+        int nb = (n + L - 1) / L;
+        for (i = 0; i < n; ++i) {
+            int b = i / L;
+            rset[a + i] = n >= 20 && (b + tr) % 5 == 2 && b > 0 && b < nb - 1;
+        }
     }
 }
 
@@ -7750,7 +7761,7 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
     if (e == MFT_CAL_CREEP) use[MFT_CAL_P_CREEP_TAU] = 1;
     *cf = *F;
     mft__cal_layout(cf, use);
-    starts = e == MFT_CAL_CREEP ? 2 : ((e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) ? 3 : 1);
+    starts = e == MFT_CAL_CREEP || e == MFT_CAL_REST_OFFSET ? 2 : ((e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) ? 3 : 1);
     cv = R->pm; /* scratch covariance */
     for (s = 0; s < starts; ++s) {
         double init[MFT_CAL_P_COUNT];
@@ -7758,7 +7769,7 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
         mft_cal_lsq_info ci;
         memcpy(init, R->nom, sizeof init);
         if (e == MFT_CAL_CREEP) init[MFT_CAL_P_CREEP_TAU] = log((s == 0 ? 3.0 : 30.0) * R->dtm);
-        if (e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) init[pe] *= s == 0 ? 1.0 : (s == 1 ? 4.0 : 16.0);
+        if (e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION || e == MFT_CAL_REST_OFFSET) init[pe] *= s == 0 ? 1.0 : (s == 1 ? 4.0 : 16.0);
         mft__cal_map(F, th, cf, tstart, init);
         memset(&cs, 0, sizeof cs);
         if (mft__cal_stage_fit(R, cf, tstart, &cs, cv, &ci, 0.99 * rob_cur) != MFT_OK) continue;
@@ -8333,6 +8344,7 @@ MFT__DEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t
     mft__cal_put(&sb, "}\n}\n");
     return sb.len;
 }
+#endif /* MFT_NO_CALIBRATION */
 /* >>calibration-impl-end */
 
 #endif /* MFT__IMPLEMENTATION_DONE */

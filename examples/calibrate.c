@@ -75,6 +75,19 @@ static void svg_axes(FILE *fp, double ox, double oy, double w, double h, double 
                 oy + h - (0 - y0) / (y1 - y0) * h, oy + h - (0 - y0) / (y1 - y0) * h);
 }
 
+/* the JSON report (also on failure: "ok": false and the reason) */
+static int write_json(const char *path, const mft_cal_report *rep)
+{
+    size_t n = mft_cal_report_json(rep, NULL, 0);
+    char *buf = (char *)malloc(n + 1);
+    int rc;
+    if (!buf) return 1;
+    mft_cal_report_json(rep, buf, n + 1);
+    rc = write_file(path, buf, n);
+    free(buf);
+    return rc;
+}
+
 static int write_svg(const char *path, const mft_cal_data *d, const mft_cal_report *rep, const mft_cal_options *opt)
 {
     int n = d->n, tr, a = 0, b = 0, i, *ho = (int *)malloc(sizeof(int) * (size_t)n);
@@ -301,6 +314,11 @@ int main(int argc, char **argv)
         if (rc == MFT_ERR_PARSE && d.err_field > 0) fprintf(stderr, "%s:%d: field %d: %s\n", bad, d.err_line, d.err_field, d.err_msg);
         else if (rc == MFT_ERR_PARSE) fprintf(stderr, "%s:%d: %s\n", bad, d.err_line, d.err_msg);
         else fprintf(stderr, "%s: %s\n", bad, d.err_msg[0] ? d.err_msg : mft_result_string(rc));
+        if (json) { /* the JSON report is written on failure too, with the reason */
+            memset(&rep, 0, sizeof rep);
+            snprintf(rep.message, sizeof rep.message, "%.100s:%d: %.180s", bad, d.err_line, d.err_msg[0] ? d.err_msg : mft_result_string(rc));
+            write_json(json, &rep);
+        }
         return 1;
     }
     if (d.structure == 1 && !cft && opt.mft_circ.nseg == 0)
@@ -312,18 +330,11 @@ int main(int argc, char **argv)
     fputs(buf, stdout);
     free(buf);
     if (!rc && rep.is_mft) compare_ur_theta(&d, &rep, &opt);
+    if (json && write_json(json, &rep) == 0) printf("json report: %s\n", json);
     if (rc) {
-        fprintf(stderr, "calibrate: %s\n", mft_result_string(rc));
+        fprintf(stderr, "calibrate: %s\n", rep.message[0] ? rep.message : mft_result_string(rc));
         mft_cal_data_free(&d);
         return 1;
-    }
-    if (json) {
-        n = mft_cal_report_json(&rep, NULL, 0);
-        buf = (char *)malloc(n + 1);
-        mft_cal_report_json(&rep, buf, n + 1);
-        rc = write_file(json, buf, n);
-        free(buf);
-        if (!rc) printf("json report: %s\n", json);
     }
     if (svg && !rc) {
         rc = write_svg(svg, &d, &rep, &opt);
