@@ -672,7 +672,7 @@ MFTDEF int mft_newton_deflated(const mft_model *model, const mft_load *load, dou
 #ifndef MFT_NO_CALIBRATION /* the whole calibration layer can be left out */
 /* ======================================================================
  * 14 >>calibration : measured data files, S10 calibration and the
- * residual loop (issue 4). Declarations.
+ * effect loop. Declarations.
  *
  * Data file (docs/CALIBRATION.md section 1): set-up lines "# key: value"
  * (structure, folds, modules, R, l, beta_deg, control, gravity, noise_sd,

@@ -1,4 +1,4 @@
-/* test_calibration.c - tests of the calibration layer of mft.h (issue 4).
+/* test_calibration.c - tests of the calibration layer of mft.h (the fixed protocol).
  *
  *   cc -std=c99 -Wall -Wextra -Wpedantic -Werror -I. tests/test_calibration.c -lm && ./a.out
  *
