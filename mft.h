@@ -7762,6 +7762,7 @@ static double mft__cal_scan(mft__cal_run *R, mft__cal_fit *F, double *th, int q,
 {
     double vals[13], c, best;
     int k, kb, lo = 6, hi = 6, pass, sp = mft__cal_param_spec(F, q), ch = sp >= 0 ? q : -1;
+    double tol = F->mprior > 0 ? 0.25 * F->sigma * F->sigma : 0.0;
     for (pass = 0; pass < 6; ++pass) {
         c = th[q];
         best = HUGE_VAL;
@@ -7771,9 +7772,12 @@ static double mft__cal_scan(mft__cal_run *R, mft__cal_fit *F, double *th, int q,
             vals[k] = mft__cal_obj(R, F, th, ch);
             if (vals[k] < best || (vals[k] == best && abs(k - 6) < abs(kb - 6))) { best = vals[k]; kb = k; }
         }
+        /* a plateau: equal to within a quarter of one sample's noise
+         * variance (the prior rows tilt it slightly; a snap moved across a
+         * sample changes the RSS by far more) */
         lo = hi = kb;
-        while (lo > 0 && vals[lo - 1] <= best * (1.0 + 1e-12)) --lo;
-        while (hi < 12 && vals[hi + 1] <= best * (1.0 + 1e-12)) ++hi;
+        while (lo > 0 && vals[lo - 1] <= best * (1.0 + 1e-12) + tol) --lo;
+        while (hi < 12 && vals[hi + 1] <= best * (1.0 + 1e-12) + tol) ++hi;
         th[q] = c + (0.5 * (lo + hi) - 6) * h;
         if (lo > 0 && hi < 12) break;
     }
