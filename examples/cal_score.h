@@ -104,7 +104,7 @@ GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *d
     sc->secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
     if (rep_out) *rep_out = rep;
     if (sc->rc != MFT_OK) {
-        snprintf(sc->msg, sizeof sc->msg, "run: %s", rep.message);
+        snprintf(sc->msg, sizeof sc->msg, "run: %.230s", rep.message);
         return sc->rc;
     }
     sc->ran = 1;
