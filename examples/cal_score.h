@@ -72,7 +72,11 @@ static int cal__law_truth(const gen_protocol *p, const char *name, double *out)
  * (the report's text names the group) */
 static int cal__tied(const mft_cal_report *rep, const char *name)
 {
-    return rep->indistinct[0] && strstr(rep->indistinct, name) != NULL && rep->n_added > 0;
+    int g, k;
+    for (g = 0; g < rep->ngroup; ++g)
+        for (k = 0; k < rep->group[g].n; ++k)
+            if (!strcmp(mft_cal_effect_name(rep->group[g].effect[k]), name)) return 1;
+    return 0;
 }
 
 GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *ds, const mft_cal_options *opt,
@@ -100,7 +104,7 @@ GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *d
     sc->secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
     if (rep_out) *rep_out = rep;
     if (sc->rc != MFT_OK) {
-        snprintf(sc->msg, sizeof sc->msg, "run: %s", rep.message);
+        snprintf(sc->msg, sizeof sc->msg, "run: %.230s", rep.message);
         return sc->rc;
     }
     sc->ran = 1;
