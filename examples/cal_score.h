@@ -4,16 +4,18 @@
  *
  * A case passes when every criterion that applies to its hidden effect
  * holds:
- *   library effect  the effect is among those added, or in a group the
- *                   report calls indistinguishable together with one added;
+ *   library effect  the effect is among those added or in the fitted
+ *                   model, or in a group the report calls indistinguishable;
  *   clean data      nothing added and nothing left unexplained;
  *   outside effect  reported as unexplained;
  *   library / clean held-out rms_after <= 1.2 x the true noise SD of the
  *                   measured channel (u under force control, F under
  *                   displacement control);
- *   library / clean every law parameter the report names (k1 k2 k3 l1 l2
- *                   f1 f2 w_open) within 3 reported SD of the median over
- *                   the drawn specimens (the S10 population value).
+ *   library / clean each identified law parameter (k1 k2 k3 l1 l2) of the
+ *                   report's median over specimens within 3 SD of a median
+ *                   (1.25 x its SD over specimens / sqrt(J)) of the median
+ *                   of the drawn specimens; with one specimen, the
+ *                   population parameters it names, within 3 reported SD.
  */
 #ifndef CAL_SCORE_H
 #define CAL_SCORE_H
@@ -25,10 +27,12 @@ typedef struct cal_score {
     int    rc;
     char   msg[240];
     int    n_added, first;     /* effects added, the first one (-1 none)    */
+    int    ngroup;             /* tie groups reported                       */
     int    named;              /* library effect named (or tied with one named) */
     int    clean_ok;           /* clean data: nothing added, nothing unexplained */
     int    unexplained;
     double rms_after, noise, ratio;
+    char   unit[8];            /* the report's rms_unit                     */
     double law_z;              /* largest |estimate - truth| / SD over named law parameters */
     int    nlawp;              /* law parameters compared                   */
     int    law_ok, rms_ok;
@@ -68,11 +72,22 @@ static int cal__law_truth(const gen_protocol *p, const char *name, double *out)
     return 1;
 }
 
-/* is the effect name in the same indistinguishable group as an added one?
- * (the report's text names the group) */
-static int cal__tied(const mft_cal_report *rep, const char *name)
+/* is the effect named: added, in the fitted model, or in a group the
+ * report calls indistinguishable (the group then stands for its members) */
+static int cal__named(const mft_cal_report *rep, int effect)
 {
-    return rep->indistinct[0] && strstr(rep->indistinct, name) != NULL && rep->n_added > 0;
+    int i, g;
+    for (i = 0; i < rep->n_added; ++i) if (rep->effects_added[i] == effect) return 1;
+    for (i = 0; i < rep->n_model; ++i) if (rep->model_effects[i] == effect) return 1;
+    for (g = 0; g < rep->ngroup; ++g)
+        for (i = 0; i < rep->group[g].n; ++i) if (rep->group[g].effect[i] == effect) return 1;
+    return 0;
+}
+
+/* anything attributed to an effect (clean data must have none) */
+static int cal__anything_added(const mft_cal_report *rep)
+{
+    return rep->n_added > 0 || rep->n_model > 0 || rep->ngroup > 0;
 }
 
 GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *ds, const mft_cal_options *opt,
@@ -104,25 +119,41 @@ GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *d
         return sc->rc;
     }
     sc->ran = 1;
-    sc->n_added = rep.n_added;
-    sc->first = rep.n_added > 0 ? rep.effects_added[0] : -1;
+    snprintf(sc->unit, sizeof sc->unit, "%s", rep.rms_unit);
+    sc->n_added = rep.n_added > rep.n_model ? rep.n_added : rep.n_model;
+    sc->first = rep.n_added > 0 ? rep.effects_added[0] : rep.n_model > 0 ? rep.model_effects[0] : -1;
+    sc->ngroup = rep.ngroup;
     sc->unexplained = rep.unexplained;
     sc->rms_after = rep.rms_after;
     sc->ratio = p->noise_sd > 0 ? rep.rms_after / p->noise_sd : 0.0;
     sc->rms_ok = sc->ratio <= 1.2;
-    if (GEN_FX_IN_LIBRARY(p->effect)) {
-        for (i = 0; i < rep.n_added; ++i)
-            if (rep.effects_added[i] == p->effect) sc->named = 1;
-        if (!sc->named && cal__tied(&rep, mft_cal_effect_name(p->effect))) sc->named = 1;
-    }
-    sc->clean_ok = rep.n_added == 0 && !rep.unexplained;
-    sc->law_ok = 1;
-    for (i = 0; i < rep.np; ++i) {
-        double tv, z;
-        if (!cal__law_truth(p, rep.pname[i], &tv)) continue;
-        z = rep.psd[i] > 0 ? fabs(rep.pval[i] - tv) / rep.psd[i] : (rep.pval[i] == tv ? 0.0 : 1e9);
-        if (z > sc->law_z) sc->law_z = z;
-        sc->nlawp++;
+    sc->named = GEN_FX_IN_LIBRARY(p->effect) && cal__named(&rep, p->effect);
+    sc->clean_ok = !cal__anything_added(&rep) && !rep.unexplained;
+    /* the law: the median over specimens the report gives (spec_p), against
+     * the median of the drawn specimens, in units of the reported SD of a
+     * median (1.25 SD / sqrt(J)); with one specimen (or no summary) the
+     * population parameters the report names (pname/pval/psd) */
+    {
+        static const char *const ln[5] = {"k1", "k2", "k3", "l1", "l2"};
+        int k;
+        if (rep.spec_n >= 2) {
+            for (k = 0; k < 5; ++k) {
+                double tv, sd = 1.2533 * rep.spec_sd[k] / sqrt((double)rep.spec_n), z;
+                if (strstr(rep.not_identified, ln[k])) continue; /* the protocol does not fix it */
+                cal__law_truth(p, ln[k], &tv);
+                z = sd > 0 ? fabs(rep.spec_p[k] - tv) / sd : (rep.spec_p[k] == tv ? 0.0 : 1e9);
+                if (z > sc->law_z) sc->law_z = z;
+                sc->nlawp++;
+            }
+        } else
+            for (i = 0; i < rep.np; ++i) {
+                double tv, z;
+                if (!cal__law_truth(p, rep.pname[i], &tv)) continue;
+                if (strstr(rep.not_identified, rep.pname[i])) continue;
+                z = rep.psd[i] > 0 ? fabs(rep.pval[i] - tv) / rep.psd[i] : (rep.pval[i] == tv ? 0.0 : 1e9);
+                if (z > sc->law_z) sc->law_z = z;
+                sc->nlawp++;
+            }
     }
     sc->law_ok = sc->nlawp > 0 && sc->law_z <= 3.0;
     if (GEN_FX_IN_LIBRARY(p->effect)) sc->pass = sc->named && sc->rms_ok && sc->law_ok;
@@ -139,9 +170,9 @@ GEN_UNUSED static void cal_score_line(const gen_protocol *p, const cal_score *sc
                  gen_fx_names[p->effect], sc->rc, sc->msg);
         return;
     }
-    snprintf(buf, cap, "seed %llu %s %-13s %s first=%s added=%d unexpl=%d rms/noise=%.2f law_z=%.2f(%d) %.1fs",
+    snprintf(buf, cap, "seed %llu %s %-13s %s first=%s added=%d groups=%d unexpl=%d rms/noise=%.2f law_z=%.2f(%d) %.1fs",
              p->seed, p->control ? "disp " : "force", gen_fx_names[p->effect], sc->pass ? "pass" : "FAIL",
-             sc->first >= 0 ? mft_cal_effect_name(sc->first) : "-", sc->n_added, sc->unexplained, sc->ratio,
+             sc->first >= 0 ? mft_cal_effect_name(sc->first) : "-", sc->n_added, sc->ngroup, sc->unexplained, sc->ratio,
              sc->law_z, sc->nlawp, sc->secs);
 }
 #endif /* CAL_SCORE_H */

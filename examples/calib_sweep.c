@@ -12,9 +12,10 @@
  *     clean data unexplained.
  *
  *   cc -std=c99 -O2 -I. examples/calib_sweep.c -o calib_sweep -lm
- *   ./calib_sweep [N=4] [first seed=1] [-v]
+ *   ./calib_sweep [N=4] [first seed=1] [-v] [-s10]
  *
- * -v prints one line per run. The family is the default one narrowed to
+ * -v prints one line per run; -s10 draws the force-controlled files from
+ * the S10 protocol as the SI states it (gen_family_s10) instead. The family is the default one narrowed to
  * 2-4 specimens, 1-3 trials each and at most 4000 samples per file, so one
  * run takes seconds.
  */
@@ -24,19 +25,22 @@
 
 int main(int argc, char **argv)
 {
-    int N = argc > 1 ? atoi(argv[1]) : 4, verbose = 0, ctrl, e, s, i;
+    int N = argc > 1 ? atoi(argv[1]) : 4, verbose = 0, s10 = 0, ctrl, e, s, i;
     unsigned long long seed0 = argc > 2 ? strtoull(argv[2], NULL, 10) : 1;
     int cnt[2][GEN_FX_COUNT], ok[2][GEN_FX_COUNT], failed[2][GEN_FX_COUNT], lawok[2][GEN_FX_COUNT], rmsok[2][GEN_FX_COUNT];
     double rsum[2][GEN_FX_COUNT], rmax[2][GEN_FX_COUNT], secs = 0.0;
     int fp_added[2] = {0, 0}, fp_unexpl[2] = {0, 0};
-    for (i = 1; i < argc; ++i) if (!strcmp(argv[i], "-v")) verbose = 1;
+    for (i = 1; i < argc; ++i) {
+        if (!strcmp(argv[i], "-v")) verbose = 1;
+        if (!strcmp(argv[i], "-s10")) s10 = 1;
+    }
     if (N < 1) N = 1;
     memset(cnt, 0, sizeof cnt); memset(ok, 0, sizeof ok); memset(failed, 0, sizeof failed);
     memset(lawok, 0, sizeof lawok); memset(rmsok, 0, sizeof rmsok); memset(rsum, 0, sizeof rsum); memset(rmax, 0, sizeof rmax);
-    for (ctrl = 0; ctrl < 2; ++ctrl)
+    for (ctrl = 0; ctrl < (s10 ? 1 : 2); ++ctrl)
         for (e = 0; e < GEN_FX_COUNT; ++e)
             for (s = 0; s < N; ++s) {
-                gen_family fam = gen_family_default();
+                gen_family fam = s10 ? gen_family_s10() : gen_family_default();
                 gen_protocol p;
                 gen_dataset d;
                 cal_score sc;
@@ -44,9 +48,11 @@ int main(int argc, char **argv)
                 unsigned long long seed = seed0 + (unsigned long long)(100000 * ctrl + 1000 * e + s);
                 fam.control = ctrl;
                 fam.effect = e;
-                fam.spec_min = 2; fam.spec_max = 4;
-                fam.tps_min = 1; fam.tps_max = 3;
-                fam.max_samples = 4000;
+                if (!s10) {
+                    fam.spec_min = 2; fam.spec_max = 4;
+                    fam.tps_min = 1; fam.tps_max = 3;
+                    fam.max_samples = 4000;
+                }
                 if (gen_draw(&p, seed, &fam) || gen_run(&p, &fam, &d)) { --s; ++seed0; continue; } /* redraw */
                 cal_score_case(&p, &d, NULL, &sc, NULL);
                 gen_dataset_free(&d);

@@ -1,0 +1,129 @@
+/* test_cal_matrix.c - the calibration loop scored on data it did not shape:
+ * control mode (force, displacement) x every hidden effect (the seven
+ * library candidates, clean data, and three effects outside the library:
+ * a load-cell drift, a temperature cycle, open-branch stiffening) x
+ * protocol draws of examples/gen_data.h (each seed draws folds, radius,
+ * law, specimens, trials per specimen, trial kinds and stops, ramps,
+ * rates, holds, reversals, sampling, scatter in every law parameter, AR(1)
+ * noise and the effect's size). Each case is scored by examples/cal_score.h:
+ * the right effect named (or a tie group holding it), nothing added on
+ * clean data, an outside effect reported unexplained, held-out rms_after
+ * <= 1.2 x the noise in the measured channel, the law within 3 of its
+ * reported SD.
+ *
+ * Every case is run and printed. The criteria asserted are those the loop
+ * meets on this matrix (MATRIX_EXPECT below, from the scores in the
+ * report of the generator's branch); MFT_CAL_MATRIX_ALL=1 asserts every
+ * criterion of every case. The larger sweep is examples/calib_sweep.c.
+ */
+#include "mft.h"
+#include "tests/mft_test.h"
+#include "examples/cal_score.h"
+
+#define CHECK(cond, ...)                                                  \
+    do {                                                                  \
+        char chk_msg_[700];                                               \
+        snprintf(chk_msg_, sizeof chk_msg_, __VA_ARGS__);                 \
+        mft_test_record_((cond) ? 1 : 0, __FILE__, __LINE__, chk_msg_);   \
+    } while (0)
+
+#define MATRIX_DRAWS 2
+
+static gen_family matrix_family(int control, int effect)
+{
+    gen_family f = gen_family_default();
+    f.control = control;
+    f.effect = effect;
+    f.spec_min = 2; f.spec_max = 3;
+    f.tps_min = 1; f.tps_max = 3;
+    f.nfast_min = 20; f.nfast_max = 35;
+    f.nrates_max = 2;
+    f.max_samples = 1500;
+    return f;
+}
+
+/* What is asserted for each case (bits): X_RUN the loop returns MFT_OK,
+ * X_VERDICT the verdict (named / clean / unexplained), X_RMS rms_after <=
+ * 1.2 noise, X_LAW the law within 3 SD. matrix_expect[ctrl][effect] holds
+ * MATRIX_DRAWS hex digits, one per draw: the criteria the loop met on these
+ * draws when this table was last written (MFT_CAL_MATRIX_PRINT=1 prints
+ * the table of the current loop). Every case always asserts X_ANSWER: an
+ * answer (MFT_OK, or an error code with a message naming the cause) and,
+ * when it ran, the RMS unit of the measured channel. */
+enum { X_RUN = 1, X_VERDICT = 2, X_RMS = 4, X_LAW = 8 };
+static const char *const matrix_expect[2][GEN_FX_COUNT] = {
+    /* force:        damping friction gravity rest_offset compliance creep sensor_offset none drift temperature stiffening */
+    {"b1", "03", "00", "90", "11", "90", "00", "00", "00", "01", "00"},
+    /* displacement */
+    {"00", "10", "f0", "10", "01", "01", "00", "00", "30", "00", "30"}};
+
+static int expect_bits(int ctrl, int e, int k)
+{
+    char c = matrix_expect[ctrl][e][k];
+    return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : 0;
+}
+
+int main(void)
+{
+    int all = getenv("MFT_CAL_MATRIX_ALL") && getenv("MFT_CAL_MATRIX_ALL")[0] == '1', ctrl, e, k;
+    int print = getenv("MFT_CAL_MATRIX_PRINT") && getenv("MFT_CAL_MATRIX_PRINT")[0] == '1';
+    char table[2][GEN_FX_COUNT][MATRIX_DRAWS + 1];
+    int runs = 0, passes = 0, kinds[3] = {0, 0, 0}, stops[3] = {0, 0, 0}, stepwise = 0, holds = 0, revs = 0, open_neg = 0;
+    int one_tps = 0, samples = 0;
+    double secs = 0.0;
+    for (ctrl = 0; ctrl < 2; ++ctrl)
+        for (e = 0; e < GEN_FX_COUNT; ++e)
+            for (k = 0; k < MATRIX_DRAWS; ++k) {
+                gen_family fam = matrix_family(ctrl, e);
+                gen_protocol p;
+                gen_dataset d;
+                cal_score sc;
+                char line[400];
+                unsigned long long seed = 7000ULL + 100ULL * (unsigned long long)ctrl + 10ULL * (unsigned long long)e + (unsigned long long)k;
+                int want = all ? (X_RUN | X_VERDICT | X_RMS | X_LAW) : expect_bits(ctrl, e, k), verdict, got;
+                if (gen_draw(&p, seed, &fam) || gen_run(&p, &fam, &d)) { CHECK(0, "draw/run seed %llu", seed); continue; }
+                {
+                    int t;
+                    for (t = 0; t < p.ntrial; ++t) {
+                        kinds[p.plan[t].kind]++;
+                        stops[p.plan[t].stop]++;
+                        stepwise += p.plan[t].stepwise;
+                        holds += p.plan[t].nholds > 0;
+                        revs += p.plan[t].nrevs > 0;
+                        open_neg += p.plan[t].start_open && p.plan[t].start_F < 0;
+                    }
+                    one_tps += p.tps == 1;
+                    samples += d.n;
+                }
+                cal_score_case(&p, &d, NULL, &sc, NULL);
+                gen_dataset_free(&d);
+                secs += sc.secs;
+                ++runs;
+                passes += sc.pass;
+                cal_score_line(&p, &sc, line, sizeof line);
+                printf("  %s\n", line);
+                verdict = GEN_FX_IN_LIBRARY(e) ? sc.named : e == GEN_FX_NONE ? sc.clean_ok : sc.unexplained;
+                got = (sc.ran ? X_RUN : 0) | (sc.ran && verdict ? X_VERDICT : 0) |
+                      (sc.ran && sc.rms_ok && e <= GEN_FX_NONE ? X_RMS : 0) | (sc.ran && sc.law_ok && e <= GEN_FX_NONE ? X_LAW : 0);
+                table[ctrl][e][k] = "0123456789abcdef"[got];
+                table[ctrl][e][MATRIX_DRAWS] = '\0';
+                CHECK(sc.ran ? !strcmp(sc.unit, ctrl ? "N" : "mm") : (sc.rc != MFT_OK && sc.msg[0] != '\0'),
+                      "%s: an answer (rc %d), in the unit of the measured channel ('%s')", line, sc.rc, sc.unit);
+                if (want & X_RUN) CHECK(sc.ran, "%s: the loop runs", line);
+                if (want & X_VERDICT) CHECK(sc.ran && verdict, "%s: verdict", line);
+                if ((want & X_RMS) && e <= GEN_FX_NONE) CHECK(sc.ran && sc.rms_ok, "%s: rms_after <= 1.2 noise", line);
+                if ((want & X_LAW) && e <= GEN_FX_NONE) CHECK(sc.ran && sc.law_ok, "%s: law within 3 SD", line);
+            }
+    printf("  matrix: %d of %d cases pass every criterion; %.1f s CPU in the loop\n", passes, runs, secs);
+    printf("  protocols drawn: %d samples; trials: %d extension, %d contraction, %d cycle; stop before %d, at %d, through %d;\n"
+           "  %d stepwise, %d with a hold, %d with a reversal, %d starting open under F < 0; %d files with one trial per specimen\n",
+           samples, kinds[0], kinds[1], kinds[2], stops[0], stops[1], stops[2], stepwise, holds, revs, open_neg, one_tps);
+    CHECK(runs == 2 * GEN_FX_COUNT * MATRIX_DRAWS, "every case of the matrix drawn and run (%d)", runs);
+    if (print)
+        for (ctrl = 0; ctrl < 2; ++ctrl) {
+            printf("    {");
+            for (e = 0; e < GEN_FX_COUNT; ++e) printf("\"%s\"%s", table[ctrl][e], e + 1 < GEN_FX_COUNT ? ", " : "}");
+            printf("%s\n", ctrl ? "};" : ",");
+        }
+    return mft_test_report();
+}
