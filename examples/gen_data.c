@@ -19,7 +19,10 @@
  * headers with a units row, --sep comma|semicolon|tab, --decimal-comma,
  * --compression-positive, --per-trial (one file per trial).
  *
- * --legacy: the fixed protocol of gen_make (gen_config options below).
+ * --legacy: the fixed protocol of gen_make (gen_config options below);
+ * any option only it has (--structure mft, --noise, --dF, --Fmin, --Fmax,
+ * --scatter, --gravity, --samples, --declare-noise, --modules, --l, --beta,
+ * --R, --amp, --tau, --effect periodic) selects it too.
  *
  * Define GEN_DATA_NO_MAIN to include this file as a library (older tests
  * do; new code includes gen_data.h).
@@ -202,11 +205,22 @@ static int gen_main_family(int argc, char **argv)
     return rc;
 }
 
+/* options only the fixed protocol has: they select it (as --legacy does) */
+static int gen_legacy_only(const char *a, const char *v)
+{
+    static const char *const only[] = {"--legacy", "--structure", "--noise", "--scatter", "--gravity", "--dF", "--Fmin",
+                                       "--Fmax", "--samples", "--declare-noise", "--modules", "--l", "--beta", "--R",
+                                       "--amp", "--tau", NULL};
+    int k;
+    for (k = 0; only[k]; ++k) if (!strcmp(a, only[k])) return 1;
+    return !strcmp(a, "--effect") && v && !strcmp(v, "periodic");
+}
+
 int main(int argc, char **argv)
 {
     int i;
     for (i = 1; i < argc; ++i)
-        if (!strcmp(argv[i], "--legacy")) return gen_main_legacy(argc, argv);
+        if (gen_legacy_only(argv[i], i + 1 < argc ? argv[i + 1] : NULL)) return gen_main_legacy(argc, argv);
     return gen_main_family(argc, argv);
 }
 #endif
