@@ -402,6 +402,7 @@ typedef struct gen_family {
     double p_stepwise, p_hold, p_reversal; /* per trial                       */
     double amp_scale;          /* multiplies every drawn effect size (1)      */
     int max_samples;           /* cap on samples per file (0: none)           */
+    int cycles_only;           /* 1: no forced extension/contraction pair     */
     int substeps;              /* integration steps per sample interval (16)  */
 } gen_family;
 
@@ -445,6 +446,20 @@ GEN_UNUSED static gen_family gen_family_s10(void)
     f.p_kind[0] = 0.5; f.p_kind[1] = 0.5; f.p_kind[2] = 0.0;
     f.p_stop[0] = 0.0; f.p_stop[1] = 1.0; f.p_stop[2] = 0.0;
     f.p_stepwise = 0.0;
+    return f;
+}
+
+/* Load-unload cycles from the closed state through both instabilities
+ * (the most common test on a universal testing machine), 3-5 specimens,
+ * 2-3 cycles each: the narrowest protocol of the family, where a start
+ * from the first loading branch always exists. */
+GEN_UNUSED static gen_family gen_family_cycles(void)
+{
+    gen_family f = gen_family_default();
+    f.spec_min = 3; f.spec_max = 5;
+    f.tps_min = 2; f.tps_max = 3;
+    f.p_kind[0] = 0.0; f.p_kind[1] = 0.0; f.p_kind[2] = 1.0;
+    f.cycles_only = 1;
     return f;
 }
 
@@ -820,8 +835,8 @@ GEN_UNUSED static int gen_draw(gen_protocol *p, unsigned long long seed, const g
                 double r = gen_u01(&rng);
                 pl->kind = r < fam->p_kind[0] ? GEN_KIND_EXT : r < fam->p_kind[0] + fam->p_kind[1] ? GEN_KIND_CON : GEN_KIND_CYC;
             }
-            if (p->tps >= 2 && t == 0) pl->kind = GEN_KIND_EXT;        /* every specimen that */
-            if (p->tps >= 2 && t == 1) pl->kind = GEN_KIND_CON;        /* has two trials sees both branches */
+            if (p->tps >= 2 && t == 0 && !fam->cycles_only) pl->kind = GEN_KIND_EXT; /* every specimen that */
+            if (p->tps >= 2 && t == 1 && !fam->cycles_only) pl->kind = GEN_KIND_CON; /* has two trials sees both branches */
             {
                 double r = gen_u01(&rng);
                 pl->stop = r < fam->p_stop[0] ? GEN_STOP_BEFORE : r < fam->p_stop[0] + fam->p_stop[1] ? GEN_STOP_AT : GEN_STOP_THROUGH;
@@ -881,6 +896,15 @@ GEN_UNUSED static int gen_draw(gen_protocol *p, unsigned long long seed, const g
                 gen_plan_leg(pl, low, end, hold && leg_h == 2, rev && leg_r == 2, &rng);
             }
             gen_wp(pl, gen_unif(&rng, 1.0, 3.0) * dt, pl->wv[pl->nwp - 1]);
+            {   /* the machine changes segment at a sample (its control tick):
+                 * the command is linear between samples */
+                int k;
+                for (k = 1; k < pl->nwp; ++k) {
+                    double tk = dt * ceil(pl->wt[k] / dt - 1e-9);
+                    if (tk <= pl->wt[k - 1] + 0.5 * dt) tk = pl->wt[k - 1] + dt;
+                    pl->wt[k] = tk;
+                }
+            }
             if (p->control == GEN_CTRL_DISP) {
                 /* the crosshead never pushes the closed chain into contact
                  * (hard contact: no force would reach it) */
@@ -1004,6 +1028,10 @@ GEN_UNUSED static int gen_run(const gen_protocol *p, const gen_family *fam, gen_
 {
     unsigned long long rng = p->seed * 0xD1B54A32D192ED03ULL + 0x2545F4914F6CDD1DULL;
     int tr, i, K = p->substeps > 0 ? p->substeps : 16, rc = 0;
+    /* rate effects: the transients (a snap slowed by damping or by the creep
+     * arm) are resolved with 64x more steps (converged to 3 % of the noise
+     * against 4x more again) */
+    if ((p->c > 0.0 || p->kv > 0.0) && K < 1024) K *= 64;
     double dt = 1.0 / p->fs;
     memset(d, 0, sizeof *d);
     d->ntrial = p->ntrial;
@@ -1016,7 +1044,10 @@ GEN_UNUSED static int gen_run(const gen_protocol *p, const gen_family *fam, gen_
         gen_chain_setup(p, pl->specimen, &ch);
         ch.eta *= dts;
         for (i = 0; i < ch.n; ++i) {
-            ch.w[i] = gen_fold_static(&ch, i, pl->start_F + ch.g[i], 1.0 - p->temp_beta * T0, pl->start_open ? 2 : 0);
+            /* an open start was reached by unloading from rest at F = 0:
+             * friction holds the fold where the falling force left it */
+            double P0 = ch.g[i] + (pl->start_open && pl->start_F + p->Ff < 0.0 ? pl->start_F + p->Ff : pl->start_open ? 0.0 : pl->start_F);
+            ch.w[i] = gen_fold_static(&ch, i, P0, 1.0 - p->temp_beta * T0, pl->start_open ? 2 : 0);
             phase0[i] = gen_fold_phase(&ch, i);
         }
         F = pl->start_F;

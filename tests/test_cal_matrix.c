@@ -53,9 +53,9 @@ static gen_family matrix_family(int control, int effect)
 enum { X_RUN = 1, X_VERDICT = 2, X_RMS = 4, X_LAW = 8 };
 static const char *const matrix_expect[2][GEN_FX_COUNT] = {
     /* force:        damping friction gravity rest_offset compliance creep sensor_offset none drift temperature stiffening */
-    {"b1", "03", "00", "90", "11", "90", "00", "00", "00", "01", "00"},
+    {"b1", "07", "00", "30", "11", "90", "00", "00", "00", "03", "00"},
     /* displacement */
-    {"00", "10", "f0", "10", "01", "01", "00", "00", "30", "00", "30"}};
+    {"00", "00", "b0", "70", "00", "19", "00", "00", "33", "00", "00"}};
 
 static int expect_bits(int ctrl, int e, int k)
 {

@@ -14,6 +14,11 @@
  *     the crosshead position, F = Lc s f(X - d0 - alpha dT - C F - w0) - g +
  *     drift t, on every sample: the negative-stiffness segment included;
  *   - the AR(1) noise has the drawn SD and lag-1 coefficient;
+ *   - the library's forward model, given the drawn law and effect, follows
+ *     every generated trial to a fraction of the noise (rate-independent
+ *     effects, both control modes; at most 2 % of samples, at a snap that
+ *     falls one sample apart, beyond 0.25 x): the two simulations are independent
+ *     and agree on what each effect means;
  *   - the machine export has its preamble, quoted headers, units row,
  *     separator, decimal commas and sign, and the library's reader reads
  *     it back to the written precision.
@@ -395,6 +400,67 @@ static void test_export_roundtrip(void)
           "machine export read back: %d of %d files (comma/semicolon/tab, decimal commas, sign), values to %.2g", ok, files, worst);
 }
 
+/* the library's CFT forward model (mft_cft_simulate) with the drawn
+ * specimen law and effect, run along each clean trial from the trial's own
+ * start state, reproduces the generator's noise-free channel: the two
+ * independent simulations agree on every rate-independent effect, in both
+ * control modes (friction: force control; the library's displacement model
+ * has none) */
+static void test_against_library_model(void)
+{
+    static const int fx[] = {GEN_FX_NONE, GEN_FX_GRAVITY, GEN_FX_REST_OFFSET, GEN_FX_COMPLIANCE, GEN_FX_SENSOR_OFFSET, GEN_FX_FRICTION};
+    int ctrl, k, s;
+    for (ctrl = 0; ctrl < 2; ++ctrl)
+        for (k = 0; k < (int)(sizeof fx / sizeof fx[0]); ++k) {
+            double worst = 0.0;
+            int trials = 0, bad = 0, nsamp = 0, off = 0;
+            if (ctrl == GEN_CTRL_DISP && fx[k] == GEN_FX_FRICTION) continue;
+            for (s = 0; s < 3; ++s) {
+                gen_family f = small_family(ctrl, fx[k]);
+                gen_protocol p;
+                gen_dataset d;
+                int tr;
+                if (gen_draw(&p, 300u + 13u * (unsigned)k + 101u * (unsigned)ctrl + (unsigned)s, &f) || gen_run(&p, &f, &d)) { CHECK(0, "draw"); continue; }
+                for (tr = 0; tr < p.ntrial; ++tr) {
+                    const gen_trial_plan *pl = &p.plan[tr];
+                    const double *q = p.spec_law[pl->specimen];
+                    double kk[3], bb[2], *out;
+                    int a = d.trial_start[tr], n = d.trial_start[tr + 1] - a, i, rc;
+                    mft_cft_model m;
+                    memset(&m, 0, sizeof m);
+                    kk[0] = q[0]; kk[1] = q[1]; kk[2] = q[2]; bb[0] = q[3]; bb[1] = q[4];
+                    mft_law_trilinear(&m.law, kk, bb);
+                    m.folds = p.folds;
+                    m.control = ctrl;
+                    m.start_open = pl->start_open ? p.folds : 0;
+                    m.R = p.R;
+                    m.force_scale = 1.0;
+                    m.gravity_sign = p.gravity == MFT_CAL_GRAVITY_FREE_END_DOWN ? 1.0 : p.gravity == MFT_CAL_GRAVITY_FREE_END_UP ? -1.0 : 0.0;
+                    m.effect[MFT_CAL_P_FRICTION] = p.Ff;
+                    m.effect[MFT_CAL_P_WEIGHT] = p.W;
+                    m.effect[MFT_CAL_P_REST_OFFSET] = p.w0;
+                    m.effect[MFT_CAL_P_COMPLIANCE] = p.C;
+                    m.effect[MFT_CAL_P_SENSOR_OFFSET] = p.d0;
+                    out = (double *)malloc(sizeof(double) * (size_t)n);
+                    rc = out ? mft_cft_simulate(&m, n, d.t + a, ctrl ? d.u + a : d.F + a, out, NULL) : -1;
+                    if (rc) ++bad;
+                    for (i = 0; i < n && !rc; ++i) {
+                        double r = fabs(out[i] - d.clean[a + i]) / p.noise_sd;
+                        ++nsamp;
+                        if (r > 0.25) ++off; /* a snap one sample apart: the generator's folds differ by 1e-4 */
+                        else if (r > worst) worst = r;
+                    }
+                    free(out);
+                    ++trials;
+                }
+                gen_dataset_free(&d);
+            }
+            CHECK(bad == 0 && trials > 5 && off * 50 <= nsamp, "%s control, %s: the library's forward model reproduces %d generated trials: "
+                  "%d of %d samples to %.3f x the noise, %d (a snap one sample apart) beyond 0.25 x",
+                  ctrl ? "displacement" : "force", gen_fx_names[fx[k]], trials, nsamp - off, nsamp, worst, off);
+        }
+}
+
 int main(void)
 {
     test_coverage();
@@ -403,5 +469,6 @@ int main(void)
     test_noise();
     test_export();
     test_export_roundtrip();
+    test_against_library_model();
     return mft_test_report();
 }
