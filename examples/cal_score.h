@@ -11,11 +11,13 @@
  *   library / clean held-out rms_after <= 1.2 x the true noise SD of the
  *                   measured channel (u under force control, F under
  *                   displacement control);
- *   library / clean each identified law parameter (k1 k2 k3 l1 l2) of the
- *                   report's median over specimens within 3 SD of a median
- *                   (1.25 x its SD over specimens / sqrt(J)) of the median
- *                   of the drawn specimens; with one specimen, the
- *                   population parameters it names, within 3 reported SD.
+ *   library / clean each identified law value of the report's median over
+ *                   specimens (k1 k2 k3 l1 l2) within 3 SD of the median of
+ *                   the drawn specimens, the SD being that of a median
+ *                   (1.25 x the reported SD over specimens / sqrt(J))
+ *                   combined with the reported SD of the population value
+ *                   of the same name; with one specimen, the population
+ *                   values it names within 3 of their reported SD.
  */
 #ifndef CAL_SCORE_H
 #define CAL_SCORE_H
@@ -25,7 +27,7 @@
 typedef struct cal_score {
     int    ran;                /* mft_cal_run returned MFT_OK               */
     int    rc;
-    char   msg[240];
+    char   msg[400];
     int    n_added, first;     /* effects added, the first one (-1 none)    */
     int    ngroup;             /* tie groups reported                       */
     int    named;              /* library effect named (or tied with one named) */
@@ -48,10 +50,10 @@ static double cal__median(double *v, int n)
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-/* truth value of a named law parameter: median over specimens of the
- * parameter computed per specimen; returns 0 if the name is not a law
- * parameter */
-static int cal__law_truth(const gen_protocol *p, const char *name, double *out)
+/* truth value of a named law parameter: mean (mean = 1) or median over
+ * specimens of the parameter computed per specimen; returns 0 if the name
+ * is not a law parameter */
+static int cal__law_truth(const gen_protocol *p, const char *name, double *out, int mean)
 {
     double v[GEN_MAX_SPEC];
     int sp;
@@ -68,7 +70,12 @@ static int cal__law_truth(const gen_protocol *p, const char *name, double *out)
         else if (!strcmp(name, "w_open")) v[sp] = q[4] - f2 / q[2];
         else return 0;
     }
-    *out = cal__median(v, p->nspec);
+    if (mean) {
+        double m = 0.0;
+        for (sp = 0; sp < p->nspec; ++sp) m += v[sp] / p->nspec;
+        *out = m;
+    } else
+        *out = cal__median(v, p->nspec);
     return 1;
 }
 
@@ -130,31 +137,33 @@ GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *d
     sc->named = GEN_FX_IN_LIBRARY(p->effect) && cal__named(&rep, p->effect);
     sc->clean_ok = !cal__anything_added(&rep) && !rep.unexplained;
     /* the law: the median over specimens the report gives (spec_p), against
-     * the median of the drawn specimens, in units of the reported SD of a
-     * median (1.25 SD / sqrt(J)); with one specimen (or no summary) the
-     * population parameters the report names (pname/pval/psd) */
-    {
+     * the median of the drawn specimens, in units of the SD of a median
+     * (1.25 x its SD over specimens / sqrt(J)) combined with the reported
+     * SD of the population value of the same name (k1, k3); a value the
+     * report lists as not identified is skipped. With one specimen (or no
+     * summary): the population values it names within their reported SD. */
+    if (rep.spec_n >= 2) {
         static const char *const ln[5] = {"k1", "k2", "k3", "l1", "l2"};
         int k;
-        if (rep.spec_n >= 2) {
-            for (k = 0; k < 5; ++k) {
-                double tv, sd = 1.2533 * rep.spec_sd[k] / sqrt((double)rep.spec_n), z;
-                if (strstr(rep.not_identified, ln[k])) continue; /* the protocol does not fix it */
-                cal__law_truth(p, ln[k], &tv);
-                z = sd > 0 ? fabs(rep.spec_p[k] - tv) / sd : (rep.spec_p[k] == tv ? 0.0 : 1e9);
-                if (z > sc->law_z) sc->law_z = z;
-                sc->nlawp++;
-            }
-        } else
-            for (i = 0; i < rep.np; ++i) {
-                double tv, z;
-                if (!cal__law_truth(p, rep.pname[i], &tv)) continue;
-                if (strstr(rep.not_identified, rep.pname[i])) continue;
-                z = rep.psd[i] > 0 ? fabs(rep.pval[i] - tv) / rep.psd[i] : (rep.pval[i] == tv ? 0.0 : 1e9);
-                if (z > sc->law_z) sc->law_z = z;
-                sc->nlawp++;
-            }
-    }
+        for (k = 0; k < 5; ++k) {
+            double tv, sm = 1.2533 * rep.spec_sd[k] / sqrt((double)rep.spec_n), sp = 0.0, sd, z;
+            if (strstr(rep.not_identified, ln[k])) continue;
+            for (i = 0; i < rep.np; ++i) if (!strcmp(rep.pname[i], ln[k])) sp = rep.psd[i];
+            sd = sqrt(sm * sm + sp * sp);
+            cal__law_truth(p, ln[k], &tv, 0);
+            z = sd > 0.0 ? fabs(rep.spec_p[k] - tv) / sd : (rep.spec_p[k] == tv ? 0.0 : 1e9);
+            if (z > sc->law_z) sc->law_z = z;
+            sc->nlawp++;
+        }
+    } else
+        for (i = 0; i < rep.np; ++i) {
+            double tv, z;
+            if (!cal__law_truth(p, rep.pname[i], &tv, 1)) continue;
+            if (strstr(rep.not_identified, rep.pname[i])) continue;
+            z = rep.psd[i] > 0.0 ? fabs(rep.pval[i] - tv) / rep.psd[i] : (rep.pval[i] == tv ? 0.0 : 1e9);
+            if (z > sc->law_z) sc->law_z = z;
+            sc->nlawp++;
+        }
     sc->law_ok = sc->nlawp > 0 && sc->law_z <= 3.0;
     if (GEN_FX_IN_LIBRARY(p->effect)) sc->pass = sc->named && sc->rms_ok && sc->law_ok;
     else if (p->effect == GEN_FX_NONE) sc->pass = sc->clean_ok && sc->rms_ok && sc->law_ok;

@@ -44,7 +44,7 @@ int main(int argc, char **argv)
                 gen_protocol p;
                 gen_dataset d;
                 cal_score sc;
-                char line[400];
+                char line[600];
                 unsigned long long seed = seed0 + (unsigned long long)(100000 * ctrl + 1000 * e + s);
                 fam.control = ctrl;
                 fam.effect = e;

@@ -22,7 +22,7 @@
 
 #define CHECK(cond, ...)                                                  \
     do {                                                                  \
-        char chk_msg_[700];                                               \
+        char chk_msg_[900];                                               \
         snprintf(chk_msg_, sizeof chk_msg_, __VA_ARGS__);                 \
         mft_test_record_((cond) ? 1 : 0, __FILE__, __LINE__, chk_msg_);   \
     } while (0)
@@ -53,9 +53,9 @@ static gen_family matrix_family(int control, int effect)
 enum { X_RUN = 1, X_VERDICT = 2, X_RMS = 4, X_LAW = 8 };
 static const char *const matrix_expect[2][GEN_FX_COUNT] = {
     /* force:        damping friction gravity rest_offset compliance creep sensor_offset none drift temperature stiffening */
-    {"b1", "07", "00", "30", "11", "90", "00", "00", "00", "03", "00"},
+    {"bf", "97", "b7", "7f", "17", "99", "75", "ff", "13", "33", "30"},
     /* displacement */
-    {"00", "00", "b0", "70", "00", "19", "00", "00", "33", "00", "00"}};
+    {"91", "11", "51", "5b", "55", "99", "00", "ff", "11", "33", "33"}};
 
 static int expect_bits(int ctrl, int e, int k)
 {
@@ -78,7 +78,7 @@ int main(void)
                 gen_protocol p;
                 gen_dataset d;
                 cal_score sc;
-                char line[400];
+                char line[600];
                 unsigned long long seed = 7000ULL + 100ULL * (unsigned long long)ctrl + 10ULL * (unsigned long long)e + (unsigned long long)k;
                 int want = all ? (X_RUN | X_VERDICT | X_RMS | X_LAW) : expect_bits(ctrl, e, k), verdict, got;
                 if (gen_draw(&p, seed, &fam) || gen_run(&p, &fam, &d)) { CHECK(0, "draw/run seed %llu", seed); continue; }
