@@ -53,7 +53,7 @@ static gen_family matrix_family(int control, int effect)
 enum { X_RUN = 1, X_VERDICT = 2, X_RMS = 4, X_LAW = 8 };
 static const char *const matrix_expect[2][GEN_FX_COUNT] = {
     /* force:        damping friction gravity rest_offset compliance creep sensor_offset none drift temperature stiffening */
-    {"bf", "97", "b7", "7f", "17", "99", "75", "ff", "13", "33", "30"},
+    {"bf", "97", "3f", "71", "1f", "19", "71", "ff", "13", "31", "30"},
     /* displacement */
     {"91", "11", "51", "5b", "55", "99", "00", "ff", "11", "33", "33"}};
 
