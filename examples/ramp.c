@@ -27,13 +27,12 @@
 
 /* force against end displacement: closed branch, the snap (a jump between
  * equilibria, not a path: dotted), open branch; the hand-derived snap force */
-static int write_curve(const char *path, const mft_model *M, const mft_history *h, int snap, int snap_end, double F_hand)
+static int write_curve(const char *path, const mft_model *M, const mft_history *h, int snap, double F_hand)
 {
     msvg g;
     msvg_plot p;
     double u0 = 0.0, u1 = -HUGE_VAL, f0 = 0.0, f1 = F_hand, ju[2], jf[2];
-    size_t rs = sizeof h->rec[0];
-    int i, n_closed = snap > 0 ? snap : h->count, n_unstable = 0;
+    int i, n_unstable = 0;
     for (i = 0; i < h->count; ++i) { msvg_grow(&u0, &u1, h->rec[i].end.uz); msvg_grow(&f0, &f1, h->rec[i].load.Fz); }
     msvg_nice_range(&u0, &u1, 6);
     msvg_nice_range(&f0, &f1, 5);
@@ -42,16 +41,18 @@ static int write_curve(const char *path, const mft_model *M, const mft_history *
     msvg_plot_begin(&p, &g, 80, 70, 580, 340, u0, u1, f0, f1, "axial end displacement u_z [mm]", "axial end force F [N]", NULL);
     msvg_zero_lines(&p);
     msvg_hline(&p, F_hand, msvg_dashed("#2a8a2a", 1.2), "");
-    msvg_curve_stride(&p, &h->rec[0].end.uz, rs, &h->rec[0].load.Fz, rs, n_closed, msvg_solid(MSVG_COL_CLOSED, 2.0));
-    if (snap > 0) {
-        ju[0] = h->rec[snap - 1].end.uz; jf[0] = h->rec[snap - 1].load.Fz;
-        ju[1] = h->rec[snap_end].end.uz; jf[1] = h->rec[snap_end].load.Fz;
-        msvg_curve(&p, ju, jf, 2, msvg_dotted("#555", 1.5));
-        msvg_curve_stride(&p, &h->rec[snap_end].end.uz, rs, &h->rec[snap_end].load.Fz, rs, h->count - snap_end,
-                          msvg_solid(MSVG_COL_OPEN, 2.0));
-        msvg_label(&p, 0.5 * (ju[0] + ju[1]), jf[1], 0, -10, 11, "middle", "#333", "snap: u_z jumps %.2f &#8594; %.2f mm",
-                   ju[0], ju[1]);
+    /* consecutive steps joined: solid along a branch (blue: all circular
+     * folds closed, red: some open), dotted where folds snap open between
+     * two steps (a jump, not an equilibrium path) */
+    for (i = 1; i < h->count; ++i) {
+        int n0 = msvg_mft_open_circular(M, h->rec[i - 1].x), n1 = msvg_mft_open_circular(M, h->rec[i].x);
+        ju[0] = h->rec[i - 1].end.uz; jf[0] = h->rec[i - 1].load.Fz;
+        ju[1] = h->rec[i].end.uz; jf[1] = h->rec[i].load.Fz;
+        msvg_curve(&p, ju, jf, 2, n1 > n0 ? msvg_dotted("#555", 1.5) : msvg_solid(n1 ? MSVG_COL_OPEN : MSVG_COL_CLOSED, 2.0));
     }
+    if (snap > 0)
+        msvg_label(&p, h->rec[snap - 1].end.uz, h->rec[snap - 1].load.Fz, 8, 16, 11, "start", "#333",
+                   "first snap: u_z jumps %.2f &#8594; %.2f mm", h->rec[snap - 1].end.uz, h->rec[snap].end.uz);
     for (i = 0; i < h->count; ++i) {
         const mft_record *r = &h->rec[i];
         const char *c = msvg_mft_open_circular(M, r->x) ? MSVG_COL_OPEN : MSVG_COL_CLOSED;
@@ -60,7 +61,7 @@ static int write_curve(const char *path, const mft_model *M, const mft_history *
     }
     p.legend_at = MSVG_LEGEND_BOTTOM_RIGHT;
     msvg_legend(&p, msvg_solid(MSVG_COL_CLOSED, 2.0), "all circular folds closed");
-    msvg_legend(&p, msvg_solid(MSVG_COL_OPEN, 2.0), "circular folds open");
+    msvg_legend(&p, msvg_solid(MSVG_COL_OPEN, 2.0), "circular folds open (some or all)");
     msvg_legend(&p, msvg_dotted("#555", 1.5), "snap-through (jump between steps)");
     msvg_legend(&p, msvg_mark(MSVG_MARK_DOT, "#555", 2.8), "stable load step");
     if (n_unstable) msvg_legend(&p, msvg_mark(MSVG_MARK_CIRCLE, "#555", 2.8), "unstable load step");
@@ -234,7 +235,7 @@ int main(int argc, char **argv)
     if (mft_history_write_csv(&M, &h, path) != MFT_OK) { fprintf(stderr, "ramp: cannot write '%s'\n", path); rc = 1; }
     else printf("wrote %s\n", path);
     snprintf(path, sizeof path, "%s/ramp_curve.svg", out);
-    if (!write_curve(path, &M, &h, snap, snap_end, F_hand)) { fprintf(stderr, "ramp: cannot write '%s'\n", path); rc = 1; }
+    if (!write_curve(path, &M, &h, snap, F_hand)) { fprintf(stderr, "ramp: cannot write '%s'\n", path); rc = 1; }
     else printf("wrote %s\n", path);
     sel[nsel] = 0; tags[nsel++] = "(reference)";
     if (snap > 1) { sel[nsel] = snap - 1; tags[nsel++] = "(last step before the snap)"; }
