@@ -93,6 +93,9 @@ docs: examples
 	$(call png,docs/figures/ramp_planar.svg,docs/figures/ramp_planar.png)
 	$(call png,docs/figures/ramp_cylinder.svg,docs/figures/ramp_cylinder.png)
 	$(call png,docs/figures/ramp_curve.svg,docs/figures/ramp_curve.png)
+	./$(BUILD)/path $(BUILD)/docs > $(BUILD)/docs/path.log
+	cp $(BUILD)/docs/path.svg docs/figures/path.svg
+	$(call png,docs/figures/path.svg,docs/figures/path.png)
 	./$(BUILD)/design_map 8 8 docs/design_map > $(BUILD)/docs/design_map.log
 	$(call png,docs/design_map.svg,docs/design_map.png)
 	./$(BUILD)/s11_sweep docs/img > $(BUILD)/docs/s11_sweep.log

@@ -9569,6 +9569,9 @@ typedef struct mft__cal_run {
     int max_iter;
     int nstart;                /* start laws (S10, the data cloud, ...)     */
     double start[3][5];
+    int nomem;                 /* an allocation failed somewhere a candidate
+                                  could otherwise just be dropped: the run
+                                  reports MFT_ERR_NOMEM instead of a result */
 } mft__cal_run;
 
 static void mft__cal_steps(const mft__cal_run *R, const mft__cal_fit *F, const double *th, double *step)
@@ -9708,8 +9711,11 @@ static int mft__cal_lsq_or_eval(mft__cal_run *R, mft__cal_fit *F, double *th, co
                                 double *cov, mft_cal_lsq_info *info)
 {
     int rc;
-    if (F->np > 0)
-        return mft_cal_lsq(mft__cal_resid, F, F->np, F->m + F->mprior, th, step, R->max_iter, cov, info, R->ctx);
+    if (F->np > 0) {
+        rc = mft_cal_lsq(mft__cal_resid, F, F->np, F->m + F->mprior, th, step, R->max_iter, cov, info, R->ctx);
+        if (rc == MFT_ERR_NOMEM) R->nomem = 1;
+        return rc;
+    }
     memset(info, 0, sizeof *info);
     rc = mft__cal_resid(F, th, -1, R->rb);
     if (rc) return rc;
@@ -10038,6 +10044,7 @@ static int mft__cal_start(mft__cal_run *R, const mft_cal_data *d, const mft_cal_
     if (mftb) { *nlaw = 0; return MFT_OK; }
     if (d->control == 0) {
         rc = mft__cal_s10(d, opt, rep, R->ctx);
+        if (rc == MFT_ERR_NOMEM) R->nomem = 1;
         if (rc == MFT_OK && rep->s10_ok) {
             kind[0] = rep->s10_trilinear ? 5 : 1;
             c[0][0] = rep->s10_p[0];
@@ -10325,7 +10332,7 @@ static void mft__cal_identify(mft__cal_run *R, mft_cal_report *rep, const double
     for (tr = 0; tr < d->ntrial; ++tr)
         if (d->trial_start[tr + 1] - d->trial_start[tr] > maxlen) maxlen = d->trial_start[tr + 1] - d->trial_start[tr];
     w = (double *)MFT_MALLOC(sizeof(double) * (size_t)maxlen * (size_t)(nf + 1), R->ctx);
-    if (!w) return;
+    if (!w) { R->nomem = 1; return; }
     y = w + (size_t)maxlen * nf;
     for (tr = 0; tr < d->ntrial; ++tr) {
         int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a;
@@ -10501,6 +10508,10 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
     }
     mft__cal_finish(&R, rep, th);
     MFT_FREE(mem, opt.alloc_ctx);
+    if (R.nomem) {
+        snprintf(rep->message, sizeof rep->message, "out of memory during the fit (a candidate's allocation failed)");
+        return MFT_ERR_NOMEM;
+    }
     return MFT_OK;
 }
 

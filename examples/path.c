@@ -1,11 +1,11 @@
 /* path.c - the Table S1 MFT's force-displacement path through its snaps.
  *
  * 1. Pseudo-arclength continuation in the end force Fz (mft_continue) from
- *    the unloaded reference, -0.5 N <= Fz <= 1.6 N: stable and unstable
+ *    the unloaded reference, -0.5 N <= Fz <= 3 N: stable and unstable
  *    parts, limit points (the load turns), branch points, contact changes.
  * 2. The same equilibria traced under a prescribed end displacement
  *    (0 <= uz <= 8 mm): stability under displacement control, branch points.
- * 3. The force-controlled ramp (mft_quasistatic) up to 1.6 N and back down
+ * 3. The force-controlled ramp (mft_quasistatic) up to 3 N and back down
  *    to -0.5 N, and the snaps it makes, reported as what they are: the limit
  *    point where the loading branch ends, the state it jumps to
  *    (mft_cont_jump: relaxed under the limit load), and the return limit
@@ -53,6 +53,10 @@ static void write_path_csv(const char *file, const mft_path *p, const char *para
 }
 
 /* ---- minimal SVG plotting -------------------------------------------- */
+/* top of the force range [N]: above the hand-derived snap force f(l1) H =
+ * 0.18 N/mm * 2 pi R = 2.26 N of the Table S1 tube */
+#define FTOP 3.0
+
 typedef struct panel { double x0, y0, w, h, umin, umax, fmin, fmax; } panel;
 static double px(const panel *P, double u) { return P->x0 + P->w * (u - P->umin) / (P->umax - P->umin); }
 static double py(const panel *P, double F) { return P->y0 + P->h * (P->fmax - F) / (P->fmax - P->fmin); }
@@ -198,7 +202,7 @@ int main(int argc, char **argv)
     /* 1. continuation in Fz */
     memset(&par, 0, sizeof par);
     par.kind = MFT_PARAM_FZ;
-    o.ds = 0.02; o.lambda_min = -0.5; o.lambda_max = 1.6; o.max_steps = 3000;
+    o.ds = 0.02; o.lambda_min = -0.5; o.lambda_max = FTOP; o.max_steps = 3000;
     if (mft_path_alloc(&pf, nx, 4000) != MFT_OK || mft_reference(&M, MFT_CONTROL_FORCE, x, NULL) != MFT_OK) return 1;
     t0 = clock();
     mft_continue(&M, &par, 0.0, x, &o, &pf);
@@ -250,10 +254,10 @@ int main(int argc, char **argv)
 
     /* 3. the force ramp up and down; the snaps as limit point + jump + return */
     memset(&qo, 0, sizeof qo);
-    qo.nsteps = 80; qo.load_end.Fz = 1.6; qo.stability = 1;
+    qo.nsteps = 150; qo.load_end.Fz = FTOP; qo.stability = 1;
     if (mft_history_alloc(&up, &M, MFT_CONTROL_FORCE, qo.nsteps + 1) != MFT_OK) return 1;
     mft_quasistatic(&M, &qo, &up);
-    qo.nsteps = 105; qo.load_start.Fz = 1.6; qo.load_end.Fz = -0.5;
+    qo.nsteps = 175; qo.load_start.Fz = FTOP; qo.load_end.Fz = -0.5;
     if (mft_history_alloc(&down, &M, MFT_CONTROL_FORCE, qo.nsteps + 1) != MFT_OK) return 1;
     mft_quasistatic(&M, &qo, &down);
     printf("force ramp: up %d records (%s), down %d records (%s)\n", up.count, up.status ? mft_result_string(up.status) : "ok",
@@ -292,7 +296,7 @@ int main(int argc, char **argv)
             ++nsnap;
             Fup = pf.pt[i].lambda;
             /* the branch jumped to, unloaded until it ends: the return limit point */
-            o.lambda_min = -0.5; o.lambda_max = 1.6; o.direction = -1;
+            o.lambda_min = -0.5; o.lambda_max = FTOP; o.direction = -1;
             mft_continue(&M, &par, lt, xt, &o, &ret);
             for (i = 1; i < ret.count; ++i)
                 if (ret.pt[i].kind == MFT_PT_FOLD && ret.pt[i - 1].stable == 1) break;
@@ -313,7 +317,7 @@ int main(int argc, char **argv)
     f = fopen(path, "w");
     if (!f) return 1;
     {
-        panel A = {60, 50, 520, 380, 0.0, 9.5, -0.6, 1.7}, B = {680, 50, 520, 380, 0.0, 9.5, -0.6, 1.7};
+        panel A = {60, 50, 520, 380, 0.0, 9.5, -0.6, 3.1}, B = {680, 50, 520, 380, 0.0, 9.5, -0.6, 3.1};
         fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1240\" height=\"530\" font-family=\"Helvetica,Arial\">\n"
                    "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n");
         axes(f, &A, "Table S1 MFT, continuation in the end force (stability under force control)");

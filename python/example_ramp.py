@@ -1,4 +1,4 @@
-"""The README's Python example: the Table S1 MFT under a 0 -> 1.6 N force
+"""The README's Python example: the Table S1 MFT under a 0 -> 3 N force
 ramp, plotted as end force against end displacement.
 
     make python && python3 python/example_ramp.py      # writes out/ramp_python.svg
@@ -13,7 +13,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import mft  # noqa: E402
 
 model = mft.Model()                                  # Table S1, 6 modules
-h = model.quasistatic(F=1.6, steps=64, stability=True)
+h = model.quasistatic(F=3.0, steps=120, stability=True)
 uz, F = h["uz"], h["Fz"]
 snap = max(range(1, len(h)), key=lambda i: uz[i] - uz[i - 1])
 print("mft.h %s: %d records; snap between F = %.4f and %.4f N (hand: 0.18 H = %.4f N); state %s -> %s"

@@ -1,4 +1,4 @@
-/* tests/test_dynamic.c - inertia and the implicit time integrator (issue 3).
+/* tests/test_dynamic.c - inertia and the implicit time integrator.
  * Build: cc -std=c99 -O2 -I. tests/test_dynamic.c -o test_dynamic -lm */
 #include "mft.h"
 #include <math.h>
