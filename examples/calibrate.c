@@ -275,7 +275,7 @@ int main(int argc, char **argv)
         m.Fmin = -0.15;
         m.seed = 78;
         printf("--demo-mft: generating mft_demo_cft.csv (clean CFT, 3 specimens x 3 rates) and mft_demo.csv\n"
-               "(3-module MFT, 3 specimens x 2 trials, a hidden effect: truth in mft_out/demo_truth.txt)\n\n");
+               "(3-module MFT, 3 specimens x 2 trials, a hidden effect: truth in out/mft_demo_truth.txt)\n\n");
         if (gen_make(&c, &csv, &truth)) return 1;
         if (write_file("out/mft_demo_cft.csv", csv, strlen(csv))) return 1;
         free(csv);
