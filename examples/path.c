@@ -15,18 +15,9 @@
  *   cc -O2 -I.. path.c -lm && ./a.out [outdir]        (default out/)
  *   ./a.out --compress                                 -10 mm compression runs
  * Writes path.csv, path_disp.csv, path_ramp.csv, path.svg. */
-#if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
-#define _POSIX_C_SOURCE 200809L
-#endif
-#ifdef _WIN32
-#include <direct.h>
-#define ex_mkdir(p) _mkdir(p)
-#else
-#include <sys/stat.h>
-#define ex_mkdir(p) mkdir((p), 0777)
-#endif
 #define MFT_IMPLEMENTATION
 #include "../mft.h"
+#include "mft_svg.h" /* ex_mkdir_p */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -194,7 +185,7 @@ int main(int argc, char **argv)
     FILE *f;
     if (argc > 1 && strcmp(argv[1], "--compress") == 0) return compress_runs();
     if (argc > 1 && strcmp(argv[1], "--quiet") != 0) dir = argv[1];
-    (void)ex_mkdir(dir);
+    if (!ex_mkdir_p(dir)) return 1;
     if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return 1; }
     nx = mft_model_nx(&M, MFT_CONTROL_FORCE);
     nxd = mft_model_nx(&M, MFT_CONTROL_DISP);

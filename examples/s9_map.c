@@ -29,18 +29,9 @@
  *   cc -O2 -I.. s9_map.c -lm && ./a.out [outdir] [--compare]
  * Writes s9_map.csv (branch crossings), s9_branches.csv (the traced points)
  * and s9_map.svg; with --compare also s9_map_old.csv. */
-#if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
-#define _POSIX_C_SOURCE 200809L
-#endif
-#ifdef _WIN32
-#include <direct.h>
-#define ex_mkdir(p) _mkdir(p)
-#else
-#include <sys/stat.h>
-#define ex_mkdir(p) mkdir((p), 0777)
-#endif
 #define MFT_IMPLEMENTATION
 #include "../mft.h"
+#include "mft_svg.h" /* ex_mkdir_p */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -466,7 +457,7 @@ int main(int argc, char **argv)
         else if (strcmp(argv[a], "--quiet") == 0) continue;
         else dir = argv[a];
     }
-    (void)ex_mkdir(dir); /* default output directory out/ (exists -> fine) */
+    if (!ex_mkdir_p(dir)) return 1; /* default output directory out/ */
     tnew = new_map();
     if (tnew < 0.0) return 1;
     for (ic = 0; ic < NC; ++ic) {
