@@ -163,6 +163,9 @@ static void test_reports(void)
     rep.rms_after = 0.125;
     rep.noise_floor = 1.5;
     snprintf(rep.rms_unit, sizeof rep.rms_unit, "N");
+    (void)mft_cal_report_json(&rep, js, sizeof js); /* in the C locale */
+    EXPECT_TRUE(strstr(js, "\"rms_unit\": \"N\"") != NULL);
+    EXPECT_TRUE(strstr(js, "\"rms_after\": 0.125") != NULL);
     if (setlocale(LC_NUMERIC, "de_DE.UTF-8") || setlocale(LC_NUMERIC, "de_DE.utf8")) {
         char t[16];
         snprintf(t, sizeof t, "%.3f", 0.125);
