@@ -1282,6 +1282,10 @@ typedef struct mft_cal_report {
     int     nstart;            /* baseline starts that converged            */
     double  start_spread;      /* (max - min) / min of their held-out RMS   */
     double  spec_p[5], spec_sd[5]; /* k1,k2,k3,l1,l2: median, SD over specimens */
+    double  spec_se[5];        /* SD of each spec_p from the fit covariance
+                                  (delta method through the per-specimen
+                                  laws): the uncertainty of the median of
+                                  these specimens, not their spread        */
     int     spec_n;            /* specimens in that summary (0: none)       */
     int     n_open_snaps, n_close_snaps, n_spinodal; /* in the fitted model  */
     int     f2_bound;          /* 1: no fold closed again, f2 only bounded  */
@@ -9628,7 +9632,9 @@ static double mft__cal_obj(mft__cal_run *R, mft__cal_fit *F, double *th, int cha
 /* Scan theta[q] in steps h and move it to the centre of the lowest-RSS
  * plateau (the RSS is piecewise constant in an instability force between
  * force levels). A specimen's parameter re-simulates that specimen only.
- * Returns the plateau width. */
+ * Returns the plateau width, negated when the plateau reaches the edge of
+ * the last scan window (the data bound the value from one side only, or
+ * not at all: a specimen that never snaps there). */
 static double mft__cal_scan(mft__cal_run *R, mft__cal_fit *F, double *th, int q, double h)
 {
     double vals[13], c, best;
@@ -9654,7 +9660,7 @@ static double mft__cal_scan(mft__cal_run *R, mft__cal_fit *F, double *th, int q,
     }
     if (sp >= 0) mft__cal_refresh(F, th, q);
     else (void)mft__cal_resid(F, th, -1, R->rb);
-    return (hi - lo + 1) * h;
+    return (lo > 0 && hi < 12 ? 1.0 : -1.0) * (hi - lo + 1) * h;
 }
 
 /* the population snap forces become the mean over specimens (the model is
@@ -9678,30 +9684,34 @@ static void mft__cal_recentre(mft__cal_fit *F, double *th, const double *w2sum, 
 
 /* scan the snap forces: the population values, or every specimen's;
  * var (2): their variance (uniform within the plateau of the scan) */
-static void mft__cal_scan_snaps(mft__cal_run *R, mft__cal_fit *F, double *th, double h, double var[2])
+static void mft__cal_scan_snaps(mft__cal_run *R, mft__cal_fit *F, double *th, double h, double var[2], double *svar)
 {
-    int s;
+    int s, k;
     double w2[2] = {0.0, 0.0}, w;
     if (F->nlaw != 5 || F->control != 0 || !(R->fscan > 0.0)) return;
     if (F->use[MFT_CAL_P_WEIGHT]) /* the ring weight staggers the snaps */
         (void)mft__cal_scan(R, F, th, F->pidx[MFT_CAL_P_WEIGHT], h * MFT__PI * F->R);
     if (F->nd != 5) {
-        w = mft__cal_scan(R, F, th, 1, h);
+        w = fabs(mft__cal_scan(R, F, th, 1, h));
         var[0] = w * w / 12.0;
-        w = mft__cal_scan(R, F, th, 4, h);
+        w = fabs(mft__cal_scan(R, F, th, 4, h));
         var[1] = w * w / 12.0;
         return;
     }
     for (s = 0; s < F->nspec; ++s) {
-        /* coarse first: the RSS has local plateaus between force levels */
+        /* coarse first: the RSS has local plateaus between force levels;
+         * svar: the specimen's variance, the prior's where its data leave
+         * the value open */
         if (h >= R->fscan) {
             (void)mft__cal_scan(R, F, th, 5 + 5 * s + 1, 8.0 * h / F->dscale[1]);
             (void)mft__cal_scan(R, F, th, 5 + 5 * s + 4, 8.0 * h / F->dscale[4]);
         }
-        w = mft__cal_scan(R, F, th, 5 + 5 * s + 1, h / F->dscale[1]) * F->dscale[1];
-        w2[0] += w * w;
-        w = mft__cal_scan(R, F, th, 5 + 5 * s + 4, h / F->dscale[4]) * F->dscale[4];
-        w2[1] += w * w;
+        for (k = 0; k < 2; ++k) {
+            int p = k ? 4 : 1;
+            w = mft__cal_scan(R, F, th, 5 + 5 * s + p, h / F->dscale[p]) * F->dscale[p];
+            w2[k] += w * w;
+            if (svar) svar[2 * s + k] = w > 0.0 ? w * w / 12.0 : F->tau * F->tau * F->dscale[p] * F->dscale[p];
+        }
     }
     mft__cal_recentre(F, th, w2, var);
 }
@@ -9757,7 +9767,7 @@ static double mft__cal_bic(const mft__cal_run *R, const mft__cal_fit *F, double 
 static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_cal_stage *st,
                               double *cov, mft_cal_lsq_info *info, double abort_rss)
 {
-    double step[MFT_CAL_MAX_PARAMS], s2, neff, wid[2] = {0.0, 0.0};
+    double step[MFT_CAL_MAX_PARAMS], s2, neff, wid[2] = {0.0, 0.0}, svar[2 * MFT_CAL_MAX_SPEC];
     int rc, i, N, cyc, scans = F->nlaw == 5 && F->control == 0 && !F->use[MFT_CAL_P_DAMPING] && !F->use[MFT_CAL_P_CREEP_K];
     mft__cal_select(F, 0);
     /* robust (pseudo-Huber) fits alternate with the instability-force scans,
@@ -9768,7 +9778,7 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
         mft__cal_steps(R, F, th, step);
         rc = mft__cal_lsq_or_eval(R, F, th, step, NULL, info);
         if (rc) { F->delta = 0.0; return rc; }
-        mft__cal_scan_snaps(R, F, th, R->fscan, wid);
+        mft__cal_scan_snaps(R, F, th, R->fscan, wid, NULL);
         if (cyc == 0 && abort_rss > 0.0 && mft__cal_obj(R, F, th, -1) > abort_rss) {
             /* a candidate that does not reduce the robust training objective
              * of the current model after the first cycle is dropped (it
@@ -9779,10 +9789,10 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
     }
     F->delta = 0.0;
     if (scans) {
-        mft__cal_scan_snaps(R, F, th, R->fscan, wid);
+        mft__cal_scan_snaps(R, F, th, R->fscan, wid, NULL);
         {
             double w2[2];
-            mft__cal_scan_snaps(R, F, th, R->fscan / 12.0, w2);
+            mft__cal_scan_snaps(R, F, th, R->fscan / 12.0, w2, svar);
         }
     }
     mft__cal_steps(R, F, th, step);
@@ -9796,9 +9806,14 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
     s2 = N > F->np ? info->rss / (N - F->np) : info->rss;
     if (cov) {
         for (i = 0; i < F->np * F->np; ++i) cov[i] *= s2 / R->ratio;
-        if (scans) { /* from the scans */
+        if (scans) { /* from the scans: each specimen's plateau, and the mean's */
             cov[1 * F->np + 1] = wid[0];
             cov[4 * F->np + 4] = wid[1];
+            for (i = 0; F->nd == 5 && i < F->nspec; ++i) {
+                int q1 = 5 + 5 * i + 1, q4 = 5 + 5 * i + 4;
+                cov[q1 * F->np + q1] = svar[2 * i] / (F->dscale[1] * F->dscale[1]);
+                cov[q4 * F->np + q4] = svar[2 * i + 1] / (F->dscale[4] * F->dscale[4]);
+            }
         }
     }
     return mft__cal_heldout(R, F, th, st, info->rss);
@@ -9857,27 +9872,60 @@ static double mft__cal_score(mft__cal_run *R, mft__cal_fit *cur, const double *t
     return (rr > 0.0 && ss > 0.0) ? rs * rs / (rr * ss) : 0.0;
 }
 
-/* per-specimen laws: median and SD over specimens of k1, k2, k3, l1, l2 */
-static void mft__cal_spec_summary(mft_cal_report *rep, const mft__cal_fit *F, const double *th)
+/* per-specimen laws k1, k2, k3, l1, l2 of theta: their median (and SD
+ * over specimens, sd may be NULL); the number of specimens, 0 if one law
+ * is not trilinear */
+static int mft__cal_spec_values(const mft__cal_fit *F, const double *th, double med[5], double *sd)
 {
     double v[5][MFT_CAL_MAX_SPEC];
-    int s, k, n = 0;
-    rep->spec_n = 0;
-    if (F->nlaw != 5 || F->nd != 5) return;
+    int s, k;
     for (s = 0; s < F->nspec; ++s) {
         mft_cft_model m;
-        if (mft__cal_model(F, th, s, &m) != MFT_OK || m.law.nseg != 3) continue;
-        v[0][n] = m.law.k[0]; v[1][n] = m.law.k[1]; v[2][n] = m.law.k[2];
-        v[3][n] = m.law.brk[0]; v[4][n] = m.law.brk[1];
-        ++n;
+        if (mft__cal_model(F, th, s, &m) != MFT_OK || m.law.nseg != 3) return 0;
+        v[0][s] = m.law.k[0]; v[1][s] = m.law.k[1]; v[2][s] = m.law.k[2];
+        v[3][s] = m.law.brk[0]; v[4][s] = m.law.brk[1];
     }
-    rep->spec_n = n;
-    for (k = 0; k < 5 && n > 0; ++k) {
+    for (k = 0; k < 5; ++k) {
         double mean = 0.0, ss = 0.0;
-        for (s = 0; s < n; ++s) mean += v[k][s] / n;
-        for (s = 0; s < n; ++s) ss += (v[k][s] - mean) * (v[k][s] - mean);
-        rep->spec_sd[k] = n > 1 ? sqrt(ss / (n - 1)) : 0.0;
-        rep->spec_p[k] = mft__cal_median(v[k], n);
+        for (s = 0; s < F->nspec; ++s) mean += v[k][s] / F->nspec;
+        for (s = 0; s < F->nspec; ++s) ss += (v[k][s] - mean) * (v[k][s] - mean);
+        if (sd) sd[k] = F->nspec > 1 ? sqrt(ss / (F->nspec - 1)) : 0.0;
+        med[k] = mft__cal_median(v[k], F->nspec);
+    }
+    return F->nspec;
+}
+
+/* Per-specimen laws: median and SD over specimens of k1, k2, k3, l1, l2,
+ * and the SD of each median from the fit covariance cov (np x np): the
+ * gradient of the median with respect to theta by central differences,
+ * then g^T cov g. Under force control the population snap forces are the
+ * mean of the specimens' (their covariance entries hold the variance of
+ * that mean), so only the specimens' entries enter. */
+static void mft__cal_spec_summary(mft_cal_report *rep, const mft__cal_fit *F, const double *th, const double *cov)
+{
+    double tp[MFT_CAL_MAX_PARAMS], g[5][MFT_CAL_MAX_PARAMS], hi[5], lo[5];
+    int k, q, j, np = F->np;
+    rep->spec_n = 0;
+    if (F->nlaw != 5 || F->nd != 5) return;
+    if (!mft__cal_spec_values(F, th, rep->spec_p, rep->spec_sd)) return;
+    rep->spec_n = F->nspec;
+    memcpy(tp, th, sizeof(double) * (size_t)np);
+    for (q = 0; q < np; ++q) {
+        double h = 1e-6 * (fabs(th[q]) > 1e-3 ? fabs(th[q]) : 1e-3);
+        int ok;
+        tp[q] = th[q] + h;
+        ok = mft__cal_spec_values(F, tp, hi, NULL);
+        tp[q] = th[q] - h;
+        ok = ok && mft__cal_spec_values(F, tp, lo, NULL);
+        tp[q] = th[q];
+        for (k = 0; k < 5; ++k) g[k][q] = ok ? (hi[k] - lo[k]) / (2.0 * h) : 0.0;
+    }
+    if (mft__cal_scanned(F, 1)) for (k = 0; k < 5; ++k) g[k][1] = g[k][4] = 0.0;
+    for (k = 0; k < 5; ++k) {
+        double v = 0.0;
+        for (q = 0; q < np; ++q)
+            for (j = 0; j < np; ++j) v += g[k][q] * cov[(size_t)q * np + j] * g[k][j];
+        rep->spec_se[k] = sqrt(fabs(v));
     }
 }
 
@@ -9918,7 +9966,7 @@ static void mft__cal_fill_params(mft_cal_report *rep, const mft_cal_data *d, con
     }
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) rep->effect[p] = F->use[p] ? th[F->pidx[p]] : 0.0;
     if (F->use[MFT_CAL_P_CREEP_TAU]) rep->effect[MFT_CAL_P_CREEP_TAU] = exp(th[F->pidx[MFT_CAL_P_CREEP_TAU]]);
-    mft__cal_spec_summary(rep, F, th);
+    mft__cal_spec_summary(rep, F, th, cov);
 }
 
 static void mft__cal_setup(const mft_cal_data *d, mft__cal_fit *F, int nlaw, int *rset, int *roff,
@@ -10694,10 +10742,13 @@ MFT__DEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_dat
     if (rep->law.nseg == 3)
         mft__cal_put(&sb, "  law: k = [%.4f, %.4f, %.4f] N/mm^2, breakpoints [%.4f, %.4f] mm\n", rep->law.k[0],
                      rep->law.k[1], rep->law.k[2], rep->law.brk[0], rep->law.brk[1]);
-    if (rep->spec_n > 1)
+    if (rep->spec_n > 1) {
         mft__cal_put(&sb, "  per specimen (median +- SD over %d): k1 %.4f +- %.4f, k2 %.4f +- %.4f, k3 %.4f +- %.4f N/mm^2, "
                           "l1 %.4f +- %.4f, l2 %.4f +- %.4f mm\n", rep->spec_n, rep->spec_p[0], rep->spec_sd[0], rep->spec_p[1],
                      rep->spec_sd[1], rep->spec_p[2], rep->spec_sd[2], rep->spec_p[3], rep->spec_sd[3], rep->spec_p[4], rep->spec_sd[4]);
+        mft__cal_put(&sb, "  uncertainty of those medians (fit covariance): k1 %.3g, k2 %.3g, k3 %.3g N/mm^2, l1 %.3g, l2 %.3g mm\n",
+                     rep->spec_se[0], rep->spec_se[1], rep->spec_se[2], rep->spec_se[3], rep->spec_se[4]);
+    }
     mft__cal_put(&sb, "fitted model: %d fold openings, %d closings, %d fold-samples on the negative-stiffness segment\n",
                  rep->n_open_snaps, rep->n_close_snaps, rep->n_spinodal);
     if (rep->not_identified[0]) mft__cal_put(&sb, "not identified: %s\n", rep->not_identified);
@@ -10742,6 +10793,8 @@ MFT__DEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t
     for (i = 0; i < 5; ++i) { mft__cal_put(&sb, "%s", i ? ", " : ""); mft__cal_put_num(&sb, rep->spec_n ? rep->spec_p[i] : HUGE_VAL); }
     mft__cal_put(&sb, "], \"sd\": [");
     for (i = 0; i < 5; ++i) { mft__cal_put(&sb, "%s", i ? ", " : ""); mft__cal_put_num(&sb, rep->spec_n ? rep->spec_sd[i] : HUGE_VAL); }
+    mft__cal_put(&sb, "], \"median_sd\": [");
+    for (i = 0; i < 5; ++i) { mft__cal_put(&sb, "%s", i ? ", " : ""); mft__cal_put_num(&sb, rep->spec_n ? rep->spec_se[i] : HUGE_VAL); }
     mft__cal_put(&sb, "]}");
     mft__cal_put(&sb, ",\n  \"rms_before\": "); mft__cal_put_num(&sb, rep->rms_before);
     mft__cal_put(&sb, ",\n  \"rms_before_sd\": "); mft__cal_put_num(&sb, rep->rms_before_sd);

@@ -13,11 +13,12 @@
  *                   displacement control);
  *   library / clean each identified law value of the report's median over
  *                   specimens (k1 k2 k3 l1 l2) within 3 SD of the median of
- *                   the drawn specimens, the SD being that of a median
- *                   (1.25 x the reported SD over specimens / sqrt(J))
- *                   combined with the reported SD of the population value
- *                   of the same name; with one specimen, the population
- *                   values it names within 3 of their reported SD.
+ *                   the drawn specimens, the SD being the report's
+ *                   uncertainty of that median from the fit covariance
+ *                   (spec_se; the spread over specimens does not enter: the
+ *                   truth is the median of the same specimens); with one
+ *                   specimen, the law values it names within 3 of their
+ *                   reported SD.
  */
 #ifndef CAL_SCORE_H
 #define CAL_SCORE_H
@@ -137,19 +138,16 @@ GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *d
     sc->named = GEN_FX_IN_LIBRARY(p->effect) && cal__named(&rep, p->effect);
     sc->clean_ok = !cal__anything_added(&rep) && !rep.unexplained;
     /* the law: the median over specimens the report gives (spec_p), against
-     * the median of the drawn specimens, in units of the SD of a median
-     * (1.25 x its SD over specimens / sqrt(J)) combined with the reported
-     * SD of the population value of the same name (k1, k3); a value the
-     * report lists as not identified is skipped. With one specimen (or no
-     * summary): the population values it names within their reported SD. */
+     * the median of the drawn specimens, in units of the report's SD of
+     * that median (spec_se, from the fit covariance); a value the report
+     * lists as not identified is skipped. With one specimen (or no
+     * summary): the law values it names within their reported SD. */
     if (rep.spec_n >= 2) {
         static const char *const ln[5] = {"k1", "k2", "k3", "l1", "l2"};
         int k;
         for (k = 0; k < 5; ++k) {
-            double tv, sm = 1.2533 * rep.spec_sd[k] / sqrt((double)rep.spec_n), sp = 0.0, sd, z;
+            double tv, sd = rep.spec_se[k], z;
             if (strstr(rep.not_identified, ln[k])) continue;
-            for (i = 0; i < rep.np; ++i) if (!strcmp(rep.pname[i], ln[k])) sp = rep.psd[i];
-            sd = sqrt(sm * sm + sp * sp);
             cal__law_truth(p, ln[k], &tv, 0);
             z = sd > 0.0 ? fabs(rep.spec_p[k] - tv) / sd : (rep.spec_p[k] == tv ? 0.0 : 1e9);
             if (z > sc->law_z) sc->law_z = z;

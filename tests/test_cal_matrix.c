@@ -8,8 +8,10 @@
  * noise and the effect's size). Each case is scored by examples/cal_score.h:
  * the right effect named (or a tie group holding it), nothing added on
  * clean data, an outside effect reported unexplained, held-out rms_after
- * <= 1.2 x the noise in the measured channel, the law within 3 of its
- * reported SD.
+ * <= 1.2 x the noise in the measured channel, the law (median over
+ * specimens) within 3 of the reported SD of that median from the fit
+ * covariance (not the spread over specimens, which a wrong specimen law
+ * inflates).
  *
  * Every case is run and printed. The criteria asserted are those the loop
  * meets on this matrix (MATRIX_EXPECT below, from the scores in the
@@ -53,9 +55,9 @@ static gen_family matrix_family(int control, int effect)
 enum { X_RUN = 1, X_VERDICT = 2, X_RMS = 4, X_LAW = 8 };
 static const char *const matrix_expect[2][GEN_FX_COUNT] = {
     /* force:        damping friction gravity rest_offset compliance creep sensor_offset none drift temperature stiffening */
-    {"bf", "97", "3f", "71", "1f", "19", "71", "ff", "13", "31", "30"},
+    {"bf", "1f", "bf", "f9", "1f", "99", "f1", "f7", "13", "31", "30"},
     /* displacement */
-    {"91", "11", "51", "5b", "55", "99", "00", "ff", "11", "33", "33"}};
+    {"19", "99", "51", "5b", "55", "11", "00", "7f", "11", "33", "33"}};
 
 static int expect_bits(int ctrl, int e, int k)
 {
