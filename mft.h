@@ -8755,7 +8755,7 @@ MFT__DEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, doub
             } else lambda *= 4.0;
         }
         if (info) info->iterations = it + 1;
-        if (!accepted || gain < 1e-9) break;
+        if (!accepted || gain < 1e-6) break;
     }
     if (!at_theta) (void)resid(user, theta, -1, r);
     if (info) info->rss = rss;

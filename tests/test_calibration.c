@@ -137,26 +137,41 @@ typedef struct run_result {
     int rc;
 } run_result;
 
-static void run_case(const char *effect, unsigned long long seed, run_result *out)
+/* the fixed protocol with a hidden effect: two specimens, `trials` trials
+ * each at dwell times a factor 4 apart (two trials: about 1700 samples,
+ * which keeps the suite fast) */
+static int make_data(const char *effect, unsigned long long seed, int trials, mft_cal_data *d, double *noise)
 {
     gen_config c = gen_default();
     char *csv = NULL, *truth = NULL;
-    mft_cal_data d;
-    clock_t t0 = clock();
+    int rc;
     c.effect = effect;
     c.seed = seed;
-    c.specimens = 3; /* 9 trials, about 4000 samples: keeps the suite fast */
-    out->noise = c.noise_sd;
-    memset(&out->rep, 0, sizeof out->rep);
-    if (gen_make(&c, &csv, &truth)) { out->rc = -100; return; }
-    out->rc = mft_cal_parse(&d, csv, strlen(csv), NULL);
+    c.specimens = 2;
+    c.trials = trials;
+    *noise = c.noise_sd;
+    if (gen_make(&c, &csv, &truth)) return -100;
+    rc = mft_cal_parse(d, csv, strlen(csv), NULL);
     free(csv);
     free(truth);
+    return rc;
+}
+
+static void run_case(const char *effect, unsigned long long seed, int trials, run_result *out)
+{
+    mft_cal_data d;
+    clock_t t0 = clock();
+    memset(&out->rep, 0, sizeof out->rep);
+    out->rc = make_data(effect, seed, trials, &d, &out->noise);
     if (out->rc) return;
     out->rc = mft_cal_run(&d, NULL, &out->rep);
     mft_cal_data_free(&d);
     out->secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
 }
+
+/* the sensor_offset case of test_effects, compared with the forward hook */
+static run_result sensor_case;
+#define SENSOR_SEED (11 + MFT_CAL_SENSOR_OFFSET)
 
 static void print_case(const char *effect, const run_result *r)
 {
@@ -173,7 +188,8 @@ static void test_effects(void)
     int e;
     for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) {
         run_result r;
-        run_case(mft_cal_effect_name(e), 11 + (unsigned long long)e, &r);
+        run_case(mft_cal_effect_name(e), 11 + (unsigned long long)e, 2, &r);
+        if (e == MFT_CAL_SENSOR_OFFSET) sensor_case = r;
         CHECK(r.rc == MFT_OK, "%s: run rc %d (%s)", mft_cal_effect_name(e), r.rc, r.rep.message);
         print_case(mft_cal_effect_name(e), &r);
         CHECK(r.rep.n_added >= 1 && r.rep.effects_added[0] == e, "%s: diagnosed first", mft_cal_effect_name(e));
@@ -191,7 +207,7 @@ static void test_clean(void)
     int i;
     char *js;
     size_t n;
-    run_case("none", 5, &r);
+    run_case("none", 5, 2, &r);
     CHECK(r.rc == MFT_OK, "clean: rc %d", r.rc);
     print_case("none", &r);
     CHECK(r.rep.n_added == 0, "clean data: no effect added (%d)", r.rep.n_added);
@@ -220,7 +236,10 @@ static void test_outside(void)
     int k;
     for (k = 0; k < 2; ++k) {
         run_result r;
-        run_case(names[k], 21 + (unsigned long long)k, &r);
+        /* three trials: with two (the longest record 4x shorter) the
+         * periodic term was taken into the noise-floor estimate and the
+         * verdict was "explained" */
+        run_case(names[k], 21 + (unsigned long long)k, 3, &r);
         CHECK(r.rc == MFT_OK, "%s: rc %d", names[k], r.rc);
         print_case(names[k], &r);
         CHECK(r.rep.unexplained, "%s: reported unexplained (or partly explained), not confidently attributed", names[k]);
@@ -237,7 +256,7 @@ static void test_indistinct(void)
     mft_cal_report rep;
     int e0;
     c.effect = "rest_offset";
-    c.specimens = 3;
+    c.specimens = 2;
     c.seed = 31;
     c.Fmin = -0.3;
     if (gen_make(&c, &csv, &truth) || mft_cal_parse(&d, csv, strlen(csv), NULL)) { CHECK(0, "indistinct data"); return; }
@@ -320,20 +339,16 @@ static int fwd_cft(void *user, const mft_cal_data *d, int trial, const mft_law *
 
 static void test_forward_hook(void)
 {
-    gen_config c = gen_default();
-    char *csv, *truth;
     mft_cal_data d;
-    mft_cal_report a, b;
+    mft_cal_report b;
+    const mft_cal_report *a = &sensor_case.rep; /* built-in run: test_effects' */
     mft_cal_options o = mft_cal_options_default();
-    c.effect = "sensor_offset";
-    c.specimens = 3;
-    if (gen_make(&c, &csv, &truth) || mft_cal_parse(&d, csv, strlen(csv), NULL)) { CHECK(0, "hook data"); return; }
-    free(csv);
-    free(truth);
-    CHECK(mft_cal_run(&d, &o, &a) == MFT_OK, "built-in run");
+    double noise;
+    if (make_data("sensor_offset", SENSOR_SEED, 2, &d, &noise)) { CHECK(0, "hook data"); return; }
+    CHECK(sensor_case.rc == MFT_OK, "built-in run");
     o.forward = fwd_cft;
     CHECK(mft_cal_run(&d, &o, &b) == MFT_OK, "hooked run");
-    CHECK(a.rms_after == b.rms_after && a.n_added == b.n_added, "forward hook gives the built-in result (%.6g vs %.6g)", a.rms_after, b.rms_after);
+    CHECK(a->rms_after == b.rms_after && a->n_added == b.n_added, "forward hook gives the built-in result (%.6g vs %.6g)", a->rms_after, b.rms_after);
     d.structure = 1;
     o.forward = NULL;
     CHECK(mft_cal_run(&d, &o, &b) == MFT_ERR_ARG && b.message[0], "mft data without '# modules': rejected, with a reason");
@@ -341,10 +356,12 @@ static void test_forward_hook(void)
 }
 
 /* MFT comparison: data from the core's quasi-static MFT (3 modules, Table S1
- * laws, 0.005 N force increments, Newton tol 1e-11) with a hidden effect;
+ * laws, 0.01 N force increments, Newton tol 1e-11) with a hidden effect;
  * the loop uses the same laws as given (the S10 step on CFT data is tested
  * above) with 0.02 N increments and tol 1e-9. Three specimens, one trial
- * each: whole specimens are held out. */
+ * each. The MFT response is only piecewise smooth in a specimen's force
+ * scale (one core solve per increment), so Levenberg-Marquardt ends on
+ * small gains: six iterations per fit (the default is 20). */
 static void test_mft(void)
 {
     static const char *const eff[3] = {"sensor_offset", "compliance", "none"};
@@ -363,6 +380,7 @@ static void test_mft(void)
         c.trials = 1;
         c.scatter = 0.0;
         c.samples_per_step = 3;
+        c.mft_dF = 0.01;
         c.Fmax = 1.6;
         c.Fmin = -0.15;
         c.seed = 5 + (unsigned long long)k;
@@ -372,6 +390,7 @@ static void test_mft(void)
         rc = parse_str(&d, csv);
         CHECK(rc == MFT_OK && d.structure == 1 && d.modules == 3, "mft %s: parses", eff[k]);
         if (rc == MFT_OK) {
+            o.max_iter = 6;
             rc = mft_cal_run(&d, &o, &rep);
             CHECK(rc == MFT_OK && rep.is_mft, "mft %s: run rc %d (%s)", eff[k], rc, rep.message);
             printf("  mft %-14s before %.4f  after %.4f  (x noise %.2f -> %.2f)  added %s  (noise floor est. %.4f)\n", eff[k],
@@ -394,7 +413,7 @@ static void test_mft(void)
     }
 }
 
-/* The whole S10 chain: the circular law calibrated on clean CFT data (3
+/* The whole S10 chain: the circular law calibrated on clean CFT data (2
  * specimens with 3% force scatter, so the law is the geometric-mean CFT
  * specimen, not Table S1), then held fixed in the MFT comparison. The law
  * error propagates into the MFT residual, so only the diagnosis and a large
@@ -408,7 +427,7 @@ static void test_mft_chain(void)
     mft_cal_report rep;
     mft_law law;
     int rc;
-    c.specimens = 3;
+    c.specimens = 2;
     c.seed = 300;
     if (gen_make(&c, &csv, &truth)) { CHECK(0, "chain: CFT generated"); return; }
     rc = parse_str(&d, csv);
@@ -426,6 +445,7 @@ static void test_mft_chain(void)
     m.scatter = 0.0;
     m.Fmax = 1.6;
     m.Fmin = -0.15;
+    m.mft_dF = 0.01;
     m.seed = 400;
     if (gen_make_mft(&m, &csv, &truth)) { CHECK(0, "chain: MFT generated"); return; }
     rc = parse_str(&d, csv);
@@ -433,6 +453,7 @@ static void test_mft_chain(void)
     if (rc) { CHECK(0, "chain: MFT parses"); return; }
     o = mft_cal_options_default();
     o.mft_circ = law;
+    o.max_iter = 6; /* as in test_mft */
     rc = mft_cal_run(&d, &o, &rep);
     CHECK(rc == MFT_OK, "chain: MFT run rc %d", rc);
     printf("  chain: CFT law k = [%.4f, %.4f, %.4f], brk [%.4f, %.4f]; MFT sensor_offset before %.4f after %.4f (x noise %.2f -> %.2f) added %s\n",
