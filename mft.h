@@ -1152,7 +1152,9 @@ typedef struct mft_cft_model {
  * control (1): in = crosshead position x (n), linear between samples, out
  * = F (n); x = sum w + C F + d0 with the machine compliance C in series, so
  * a fold can sit on its negative-stiffness segment while the rest of the
- * chain holds it (friction is not modelled here: MFT_ERR_UNSUPPORTED).
+ * chain holds it (friction is not modelled here: MFT_ERR_UNSUPPORTED); a
+ * crosshead driven past full fold contact against a rigid machine (C = 0)
+ * meets a contact stiffness of 1000 a Lc k1 per fold.
  * w (n x folds, row-major) may be NULL. MFT_ERR_NONFINITE on a non-finite
  * input or result. */
 MFTDEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
@@ -8287,10 +8289,16 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
         if (!((nneg == 0 && Ct > 0.0) || (nneg == 1 && Ct < 0.0))) {
             if (nneg == 0) { /* every fold in contact, rigid machine */
                 double best = HUGE_VAL;
-                if (!(num > 0.0)) return fabs(num) <= 1e-12 * (1.0 + fabs(x)) ? MFT_OK : MFT_ERR_LAW_UNSTABLE;
                 for (j = 0; j < nf; ++j) {
                     double g0 = mft__cft_dc_G(D, j, 0.0);
                     if (g0 < best) { best = g0; ev = j; }
+                }
+                if (!(num > 0.0)) {
+                    /* the crosshead driven past full contact: the contact
+                     * takes a stiffness of 1000 S k1 per fold (a steep,
+                     * finite compressive force instead of none) */
+                    if (num < 0.0) D->F = best + num * 1e3 * D->E->S * L->k[0] / nf;
+                    return MFT_OK;
                 }
                 D->F = best;
                 D->seg[ev] = mft_law_segment(L, -w0);
@@ -9073,7 +9081,10 @@ static void mft__cal_split(const mft_cal_data *d, int *rset)
  * correlation rho, var d1 = 2 s^2 (1 - rho)(3 - rho) and var d2 =
  * 2 s^2 (1 - rho^2)(3 - rho^2); their ratio fixes rho (bisection, it rises
  * monotonically), then s. Robust SDs (MAD) discard the isolated jumps of a
- * misplaced snap. work: 2 n doubles. */
+ * misplaced snap. A correlation at the top of the bracket (0.95) says the
+ * residual is smooth misfit rather than noise: s is then the value for
+ * white noise (the smallest noise the lag-1 differences allow) and rho is
+ * reported as 0.95. work: 2 n doubles. */
 static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work, double *sd, double *rho)
 {
     const mft_cal_data *d = F->d;
@@ -9104,6 +9115,7 @@ static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work,
         if ((1.0 + c) * (3.0 - c * c) / (3.0 - c) < q) lo = c; else hi = c;
     }
     *rho = c;
+    if (c > 0.9499) c = 0.0; /* at the top of the bracket */
     *sd = s1 / sqrt(2.0 * (1.0 - c) * (3.0 - c));
 }
 
@@ -9419,11 +9431,13 @@ static int mft__cal_s10(const mft_cal_data *d, const mft_cal_options *opt, mft_c
 /* ---- >>calibration-start : start values under displacement control ----- */
 /* The S10 recipe reads force-controlled branches. Under displacement
  * control the start is read off the first sawtooth of every trial that
- * rises from about F = 0: k1 from the rising part, f1 at the first peak, f2
- * at the valley after it, l2 from the crosshead travel between them (the
- * other folds unload meanwhile), k3 from the slope after the valley; the
- * median over trials. It is only a start: the fit moves all five. Returns 5
- * (trilinear), 1 (linear: no peak seen) or 0. */
+ * rises on the closed branch (from F = 0, or from a tension below the
+ * peak when the crosshead zero is off the tube's rest): k1 from the rising
+ * part, f1 at the first peak, f2 at the valley after it, l2 from the
+ * crosshead travel between them (the other folds unload meanwhile), k3
+ * from the slope after the valley; the median over trials. It is only a
+ * start: the fit moves all five. Returns 5 (trilinear), 1 (linear: no peak
+ * seen) or 0. */
 static double mft__cal_slope(const double *x, const double *y, int a, int b)
 {
     double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0, det;
@@ -9441,13 +9455,16 @@ static int mft__cal_start_disp(const mft_cal_data *d, double *work, double th[5]
     for (k = 0; k < 5; ++k) v[k] = work + (size_t)k * nt;
     for (tr = 0; tr < nt; ++tr) {
         int a = d->trial_start[tr], b = d->trial_start[tr + 1], i, ip = a, im, i1, i3;
-        double M = F[a], k1, s, Fm, l1, l2, f1, f2, k3 = 0.0, c3;
+        double M = F[a], k1, s, Fm, l1, l2, f1, f2, k3 = 0.0, c3, Mt = F[a];
         if (b - a < 8) continue;
+        for (i = a; i < b; ++i) if (F[i] > Mt) Mt = F[i];
+        /* the first peak: a drop by 30 % of the rise, once the rise is a
+         * third of the trial's (noise on an initial hold is no peak) */
         for (i = a; i < b; ++i) {
             if (F[i] > M) { M = F[i]; ip = i; }
-            else if (F[i] < M - 0.3 * (M - F[a])) break;
+            else if (M - F[a] > 0.33 * (Mt - F[a]) && F[i] < M - 0.3 * (M - F[a])) break;
         }
-        if (!(M > 0.0) || fabs(F[a]) > 0.2 * M) continue;
+        if (!(M > 0.0) || F[a] < -0.2 * M || F[a] > 0.7 * M) continue;
         for (i1 = a; i1 < ip && F[i1] < 0.8 * M; ++i1) {}
         s = mft__cal_slope(x, F, a, i1 > a + 2 ? i1 : ip + 1);
         if (!(s > 0.0)) continue;
@@ -9566,6 +9583,9 @@ typedef struct mft__cal_run {
     mft__cal_fit F;
     double nom[MFT_CAL_P_COUNT], step_nom[MFT_CAL_P_COUNT];
     double ratio, rho, noise_ref, dtm;
+    double d0_data;            /* sensor offset read off the data (u at F =
+                                  0 on the closed branch, see
+                                  mft__cal_offset_start), 0 if none        */
     double fscan;              /* scan step for the instability forces [N/mm] */
     double *r, *rb, *J, *th_tmp, *rt, *jtj, *pm, *work, *cov, *ccov, *cth;
     int npmax, rows;
@@ -10127,6 +10147,52 @@ static int mft__cal_start(mft__cal_run *R, const mft_cal_data *d, const mft_cal_
     return MFT_OK;
 }
 
+/* A start for the sensor offset: the displacement at F = 0 on the closed
+ * branch. A trial that starts at rest (|F| < 2 % of the force range) gives
+ * its first u; one that starts under tension (a crosshead zero off the
+ * tube's rest: displacement control) the intercept of the line u(F)
+ * through its first samples (until F has moved by 5 % of the range, at
+ * most 20 samples). Trials starting under compression (open, or pushed
+ * into contact) give nothing; nor does a trial that starts open near F =
+ * 0, hence the smallest value over trials, 0 if none; work: ntrial
+ * doubles. */
+static double mft__cal_offset_start(const mft_cal_data *d, double Fr, double *work)
+{
+    const double *F = d->col[MFT_CAL_COL_F], *u = d->col[MFT_CAL_COL_U];
+    int tr, i, nd = 0;
+    for (tr = 0; tr < d->ntrial; ++tr) {
+        int a = d->trial_start[tr], b = d->trial_start[tr + 1];
+        double sf = 0, su = 0, sff = 0, sfu = 0, m = 0, det;
+        if (fabs(F[a]) < 0.02 * Fr) { work[nd++] = u[a]; continue; }
+        if (F[a] < 0.0) continue;
+        for (i = a; i < b && i < a + 20 && fabs(F[i] - F[a]) < 0.05 * Fr; ++i) {
+            sf += F[i]; su += u[i]; sff += F[i] * F[i]; sfu += F[i] * u[i]; m += 1.0;
+        }
+        det = m * sff - sf * sf;
+        if (m < 4.0 || !(det > 1e-12 * Fr * Fr * m * m)) continue;
+        if (!((m * sfu - sf * su) / det > 0.0)) continue;
+        work[nd++] = (su - (m * sfu - sf * su) / det * sf) / m;
+    }
+    return nd > 0 ? mft__cal_select_k(work, nd, 0) : 0.0;
+}
+
+/* the start law of the data with u shifted by -d0 (the displacement
+ * control recipe, else the data cloud): 5 if found, 0 otherwise
+ * (MFT_ERR_NOMEM sets R->nomem) */
+static int mft__cal_start_shifted(mft__cal_run *R, const mft_cal_data *d, double d0, double th[5])
+{
+    mft_cal_data dd = *d;
+    double *buf = (double *)MFT_MALLOC(sizeof(double) * ((size_t)d->n + 5 * (size_t)d->ntrial + 1), R->ctx);
+    int i, kind = 0;
+    if (!buf) { R->nomem = 1; return 0; }
+    for (i = 0; i < d->n; ++i) buf[i] = d->col[MFT_CAL_COL_U][i] - d0;
+    dd.col[MFT_CAL_COL_U] = buf;
+    if (d->control == 1) kind = mft__cal_start_disp(&dd, buf + d->n, th);
+    if (kind != 5) kind = mft__cal_start_cloud(&dd, th);
+    MFT_FREE(buf, R->ctx);
+    return kind == 5 ? 5 : 0;
+}
+
 /* data scales for start values and difference steps of the effects */
 static void mft__cal_scales(mft__cal_run *R, const mft_cal_data *d, const double *th)
 {
@@ -10166,6 +10232,7 @@ static void mft__cal_scales(mft__cal_run *R, const mft_cal_data *d, const double
     R->nom[MFT_CAL_P_CREEP_TAU] = log(5.0 * R->dtm);
     R->nom[MFT_CAL_P_SENSOR_OFFSET] = 0.01 * ur;
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) R->step_nom[p] = fabs(R->nom[p]);
+    R->d0_data = mft__cal_offset_start(d, Fr, R->rb);
 }
 
 /* noise floor and its lag-1 correlation from the training residual of th */
@@ -10197,9 +10264,11 @@ static int mft__cal_baseline(mft__cal_run *R, mft_cal_report *rep, double *th, m
     memcpy(t0, th, sizeof t0);
     memset(&bst, 0, sizeof bst);
     rep->nstart = 0;
-    if (R->nstart > 1) ns = R->nstart + 2;
+    /* every start law as read, then each perturbed (snap forces +-4 %,
+     * stiffnesses -+3 %): the fit must not hang on one start value */
+    if (R->nstart > 1) ns = 3 * R->nstart;
     for (s = 0; s < ns; ++s) {
-        int c = R->nstart > 1 ? (s < R->nstart ? s : 0) : 0, sp = R->nstart > 1 ? (s < R->nstart ? 0 : s - R->nstart + 1) : s;
+        int c = R->nstart > 1 ? s % R->nstart : 0, sp = R->nstart > 1 ? s / R->nstart : s;
         memcpy(tb, t0, sizeof tb);
         for (p = 0; p < F->nlaw && R->nstart > 0; ++p) tb[p] = R->start[c][p];
         if (F->nlaw == 5) {
@@ -10255,6 +10324,7 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
     *cf = *F;
     mft__cal_layout(cf, use);
     starts = e == MFT_CAL_CREEP || e == MFT_CAL_REST_OFFSET ? 2 : ((e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) ? 3 : 1);
+    if (e == MFT_CAL_SENSOR_OFFSET && R->d0_data != 0.0) starts = 2;
     cv = R->pm; /* scratch covariance */
     for (s = 0; s < starts; ++s) {
         double init[MFT_CAL_P_COUNT];
@@ -10263,7 +10333,17 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
         memcpy(init, R->nom, sizeof init);
         if (e == MFT_CAL_CREEP) init[MFT_CAL_P_CREEP_TAU] = log((s == 0 ? 3.0 : 30.0) * R->dtm);
         if (e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION || e == MFT_CAL_REST_OFFSET) init[pe] *= s == 0 ? 1.0 : (s == 1 ? 4.0 : 16.0);
+        if (e == MFT_CAL_SENSOR_OFFSET && s == 1) init[pe] = R->d0_data; /* the offset the data show at rest */
         mft__cal_map(F, th, cf, tstart, init);
+        if (e == MFT_CAL_SENSOR_OFFSET && s == 1 && cf->nlaw == 5) {
+            /* and the law read off the data corrected by it: an offset
+             * puts the baseline on the wrong branches */
+            double tl[5];
+            if (mft__cal_start_shifted(R, F->d, R->d0_data, tl) == 5) {
+                memcpy(tstart, tl, sizeof tl);
+                for (p = 5; p < 5 + mft__cal_nblock(cf); ++p) tstart[p] = 0.0; /* specimens at the population */
+            }
+        }
         memset(&cs, 0, sizeof cs);
         if (mft__cal_stage_fit(R, cf, tstart, &cs, cv, &ci, 0.99 * rob_cur) != MFT_OK) continue;
         if (cs.rss_train < bestrss) {

@@ -55,9 +55,9 @@ static gen_family matrix_family(int control, int effect)
 enum { X_RUN = 1, X_VERDICT = 2, X_RMS = 4, X_LAW = 8 };
 static const char *const matrix_expect[2][GEN_FX_COUNT] = {
     /* force:        damping friction gravity rest_offset compliance creep sensor_offset none drift temperature stiffening */
-    {"bf", "1f", "bf", "f9", "1f", "99", "f1", "f7", "13", "31", "30"},
+    {"bf", "ff", "bf", "f9", "1f", "f9", "ff", "f7", "13", "31", "30"},
     /* displacement */
-    {"19", "99", "51", "5b", "55", "11", "00", "7f", "11", "33", "33"}};
+    {"19", "91", "5b", "5b", "55", "31", "11", "7f", "33", "33", "31"}};
 
 static int expect_bits(int ctrl, int e, int k)
 {
