@@ -26,53 +26,22 @@
 #if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
 #define _POSIX_C_SOURCE 200809L
 #endif
-#ifdef _WIN32
-#include <direct.h>
-#define ex_mkdir(p) _mkdir(p)
-#else
-#include <sys/stat.h>
-#define ex_mkdir(p) mkdir((p), 0777)
-#endif
 #define MFT_IMPLEMENTATION
 #define GEN_DATA_NO_MAIN
 #include "gen_data.c"
+#include "mft_svg.h"
+#include "cal_docs.h"
 
+/* write n bytes to path (the folder of a path under out/ is created) */
 static int write_file(const char *path, const char *s, size_t n)
 {
     FILE *fp;
-    if (!strncmp(path, "out/", 4)) (void)ex_mkdir("out"); /* demo files go to out/ */
+    if (!strncmp(path, "out/", 4) && !ex_mkdir_p("out")) return 1;
     fp = fopen(path, "wb");
     if (!fp) { fprintf(stderr, "calibrate: cannot write %s\n", path); return 1; }
     fwrite(s, 1, n, fp);
     fclose(fp);
     return 0;
-}
-
-static void svg_poly(FILE *fp, const double *x, const double *y, int n, double x0, double x1, double y0, double y1,
-                     double ox, double oy, double w, double h, const char *style)
-{
-    int i;
-    fprintf(fp, "<polyline fill=\"none\" style=\"%s\" points=\"", style);
-    for (i = 0; i < n; ++i)
-        fprintf(fp, "%.1f,%.1f ", ox + (x[i] - x0) / (x1 - x0) * w, oy + h - (y[i] - y0) / (y1 - y0) * h);
-    fprintf(fp, "\"/>\n");
-}
-
-static void svg_axes(FILE *fp, double ox, double oy, double w, double h, double x0, double x1, double y0,
-                     double y1, const char *xl, const char *yl, const char *title)
-{
-    fprintf(fp, "<rect x=\"%.0f\" y=\"%.0f\" width=\"%.0f\" height=\"%.0f\" fill=\"white\" stroke=\"black\"/>\n", ox, oy, w, h);
-    fprintf(fp, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"14\" text-anchor=\"middle\">%s</text>\n", ox + w / 2, oy - 8, title);
-    fprintf(fp, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"12\" text-anchor=\"middle\">%s</text>\n", ox + w / 2, oy + h + 32, xl);
-    fprintf(fp, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"12\" text-anchor=\"middle\" transform=\"rotate(-90 %.0f %.0f)\">%s</text>\n",
-            ox - 42, oy + h / 2, ox - 42, oy + h / 2, yl);
-    fprintf(fp, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"11\" text-anchor=\"start\">%.3g</text>\n", ox, oy + h + 15, x0);
-    fprintf(fp, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"11\" text-anchor=\"end\">%.3g</text>\n", ox + w, oy + h + 15, x1);
-    fprintf(fp, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"11\" text-anchor=\"end\">%.3g</text>\n", ox - 4, oy + h, y0);
-    fprintf(fp, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"11\" text-anchor=\"end\">%.3g</text>\n", ox - 4, oy + 10, y1);
-    if (y0 < 0 && y1 > 0)
-        fprintf(fp, "<line x1=\"%.0f\" x2=\"%.0f\" y1=\"%.1f\" y2=\"%.1f\" stroke=\"#aaa\"/>\n", ox, ox + w,
-                oy + h - (0 - y0) / (y1 - y0) * h, oy + h - (0 - y0) / (y1 - y0) * h);
 }
 
 /* the JSON report (also on failure: "ok": false and the reason) */
@@ -88,62 +57,116 @@ static int write_json(const char *path, const mft_cal_report *rep)
     return rc;
 }
 
-static int write_svg(const char *path, const mft_cal_data *d, const mft_cal_report *rep, const mft_cal_options *opt)
+/* The picture: the trial --trial N (1-based, in file order), else the
+ * trial with held-out rows whose measured channel spans the most. */
+static int pick_trial(const mft_cal_data *d, const int *ho, int want)
 {
-    int n = d->n, tr, a = 0, b = 0, i, *ho = (int *)malloc(sizeof(int) * (size_t)n);
-    double *u0 = (double *)malloc(sizeof(double) * (size_t)n * 4), *u1 = u0 + n, *r0 = u1 + n, *r1 = r0 + n;
-    double f0 = 1e300, f1 = -1e300, y0 = 1e300, y1 = -1e300, t0, t1, e0 = 0, e1 = 0;
-    FILE *fp;
-    if (!ho || !u0) return 1;
-    if (mft_cal_predict(d, rep, opt, 0, u0, ho) || mft_cal_predict(d, rep, opt, 1, u1, NULL)) return 1;
-    for (tr = 0; tr < d->ntrial; ++tr)
-        if (ho[d->trial_start[tr]]) { a = d->trial_start[tr]; b = d->trial_start[tr + 1]; break; }
-    if (b == 0) { a = 0; b = d->trial_start[1]; }
-    for (i = a; i < b; ++i) {
-        double F = d->col[MFT_CAL_COL_F][i], u = d->col[MFT_CAL_COL_U][i];
-        f0 = F < f0 ? F : f0; f1 = F > f1 ? F : f1;
-        y0 = u < y0 ? u : y0; y1 = u > y1 ? u : y1;
-        r0[i] = u - u0[i];
-        r1[i] = u - u1[i];
-        e0 = r0[i] < e0 ? r0[i] : e0; e1 = r0[i] > e1 ? r0[i] : e1;
-        e0 = r1[i] < e0 ? r1[i] : e0; e1 = r1[i] > e1 ? r1[i] : e1;
+    const double *y = d->col[d->control ? MFT_CAL_COL_F : MFT_CAL_COL_U];
+    double best = -1.0;
+    int tr, i, pick = 0;
+    if (want >= 1 && want <= d->ntrial) return want - 1;
+    for (tr = 0; tr < d->ntrial; ++tr) {
+        double lo = HUGE_VAL, hi = -HUGE_VAL;
+        int nho = 0;
+        for (i = d->trial_start[tr]; i < d->trial_start[tr + 1]; ++i) { nho += ho[i] != 0; msvg_grow(&lo, &hi, y[i]); }
+        if (nho > 0 && hi - lo > best) { best = hi - lo; pick = tr; }
     }
-    y1 += 0.05 * (y1 - y0); y0 -= 0.05 * (y1 - y0);
-    e1 += 0.05 * (e1 - e0) + 1e-6; e0 -= 0.05 * (e1 - e0) + 1e-6;
-    t0 = d->col[MFT_CAL_COL_T] ? d->col[MFT_CAL_COL_T][a] : 0;
-    t1 = d->col[MFT_CAL_COL_T] ? d->col[MFT_CAL_COL_T][b - 1] : (double)(b - a);
-    fp = fopen(path, "wb");
-    if (!fp) return 1;
-    fprintf(fp, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1000\" height=\"440\" font-family=\"sans-serif\">\n"
-                "<rect width=\"1000\" height=\"440\" fill=\"white\"/>\n");
-    svg_axes(fp, 70, 40, 380, 330, f0, f1, y0, y1, "F [N]", "u [mm]", "held-out trial: measured vs model");
-    for (i = a; i < b; ++i) {
-        double x = 70 + (d->col[MFT_CAL_COL_F][i] - f0) / (f1 - f0) * 380,
-               y = 40 + 330 - (d->col[MFT_CAL_COL_U][i] - y0) / (y1 - y0) * 330;
-        fprintf(fp, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"1.6\" fill=\"#444\"/>\n", x, y);
-    }
-    svg_poly(fp, d->col[MFT_CAL_COL_F] + a, u0 + a, b - a, f0, f1, y0, y1, 70, 40, 380, 330, "stroke:#d62728;stroke-width:2.2;stroke-dasharray:7 4");
-    svg_poly(fp, d->col[MFT_CAL_COL_F] + a, u1 + a, b - a, f0, f1, y0, y1, 70, 40, 380, 330, "stroke:#1f77b4;stroke-width:1.2");
-    {
-        double *tt = (double *)malloc(sizeof(double) * (size_t)(b - a));
-        for (i = a; i < b; ++i) tt[i - a] = d->col[MFT_CAL_COL_T] ? d->col[MFT_CAL_COL_T][i] : (double)(i - a);
-        svg_axes(fp, 570, 40, 400, 330, t0, t1, e0, e1, "t [s]", "measured - model [mm]", "residual before (red) and after (blue)");
-        svg_poly(fp, tt, r0 + a, b - a, t0, t1, e0, e1, 570, 40, 400, 330, "stroke:#d62728;stroke-width:1");
-        svg_poly(fp, tt, r1 + a, b - a, t0, t1, e0, e1, 570, 40, 400, 330, "stroke:#1f77b4;stroke-width:1");
-        free(tt);
-    }
-    fprintf(fp, "<text x=\"70\" y=\"425\" font-size=\"12\" xml:space=\"preserve\"><tspan fill=\"#444\">&#9679; measured</tspan>"
-                "<tspan fill=\"#d62728\">    - - baseline (no effect) RMS %.4f mm</tspan><tspan fill=\"#1f77b4\">    &#8212; after the loop RMS %.4f mm</tspan>"
-                "<tspan fill=\"black\">    (held-out trial set; effects added:",
-            rep->rms_before, rep->rms_after);
-    for (i = 0; i < rep->n_added; ++i) fprintf(fp, " %s", mft_cal_effect_name(rep->effects_added[i]));
-    fprintf(fp, "%s)</tspan></text>\n</svg>\n", rep->n_added ? "" : " none");
-    fclose(fp);
-    free(ho);
-    free(u0);
-    return 0;
+    return pick;
 }
 
+/* shade the held-out blocks of rows [a, b) on the time axis */
+static void shade_heldout(msvg_plot *p, const double *t, const int *ho, int a, int b)
+{
+    int i = a;
+    while (i < b) {
+        int j = i;
+        if (!ho[i]) { ++i; continue; }
+        while (j + 1 < b && ho[j + 1]) ++j;
+        msvg_rect_px(p->g, msvg_X(p, t[i - a]), p->py, msvg_X(p, t[j - a]) - msvg_X(p, t[i - a]) + 1.0, p->ph, "#fff1c2",
+                     NULL, 1.0);
+        i = j + 1;
+    }
+}
+
+/* Measured vs model before and after the loop for one trial: F-u on the
+ * left (the model follows the measured input: F under force control, u
+ * under displacement control), the residual in the measured channel over
+ * time on the right, held-out blocks shaded. */
+static int write_svg(const char *path, const char *name, const mft_cal_data *d, const mft_cal_report *rep,
+                     const mft_cal_options *opt, int want_trial)
+{
+    int n = d->n, tr, a, b, i, m, ok = 0, *ho = (int *)malloc(sizeof(int) * (size_t)n), disp = d->control == 1;
+    double *buf = (double *)malloc(sizeof(double) * (size_t)n * 8), *p0 = buf, *p1 = buf + n;
+    const double *F = d->col[MFT_CAL_COL_F], *U = d->col[MFT_CAL_COL_U], *meas = disp ? F : U;
+    const char *unit = rep->rms_unit[0] ? rep->rms_unit : "mm";
+    double ulo = HUGE_VAL, uhi = -HUGE_VAL, flo = HUGE_VAL, fhi = -HUGE_VAL, tlo = HUGE_VAL, thi = -HUGE_VAL, rlo = HUGE_VAL, rhi = -HUGE_VAL;
+    double *x0, *y0, *x1, *y1, *t, *r0, *r1;
+    char sub[300], lab[400];
+    msvg g;
+    msvg_plot pl;
+    if (!ho || !buf) goto done;
+    if (mft_cal_predict(d, rep, opt, 0, p0, ho) || mft_cal_predict(d, rep, opt, 1, p1, NULL)) goto done;
+    tr = pick_trial(d, ho, want_trial);
+    a = d->trial_start[tr]; b = d->trial_start[tr + 1]; m = b - a;
+    x0 = buf + 2 * n; y0 = x0 + m; x1 = y0 + m; y1 = x1 + m; t = y1 + m; r0 = t + m; r1 = r0 + m;
+    for (i = 0; i < m; ++i) {
+        int k = a + i;
+        x0[i] = disp ? U[k] : p0[k]; y0[i] = disp ? p0[k] : F[k];
+        x1[i] = disp ? U[k] : p1[k]; y1[i] = disp ? p1[k] : F[k];
+        t[i] = d->col[MFT_CAL_COL_T] ? d->col[MFT_CAL_COL_T][k] : (double)i;
+        r0[i] = meas[k] - p0[k]; r1[i] = meas[k] - p1[k];
+        msvg_grow(&ulo, &uhi, U[k]); msvg_grow(&ulo, &uhi, x0[i]); msvg_grow(&ulo, &uhi, x1[i]);
+        msvg_grow(&flo, &fhi, F[k]); msvg_grow(&flo, &fhi, y0[i]); msvg_grow(&flo, &fhi, y1[i]);
+        msvg_grow(&tlo, &thi, t[i]); msvg_grow(&rlo, &rhi, r0[i]); msvg_grow(&rlo, &rhi, r1[i]);
+    }
+    msvg_grow(&rlo, &rhi, -1.5 * rep->noise_floor); msvg_grow(&rlo, &rhi, 1.5 * rep->noise_floor);
+    msvg_nice_range(&ulo, &uhi, 6); msvg_nice_range(&flo, &fhi, 5); msvg_nice_range(&rlo, &rhi, 5);
+    if (!msvg_open(&g, path, 1060, 520)) { fprintf(stderr, "calibrate: cannot write %s\n", path); goto done; }
+    snprintf(sub, sizeof sub, "held-out RMS %.4g &#8594; %.4g %s, noise floor %.4g %s; effects added:", rep->rms_before,
+             rep->rms_after, unit, rep->noise_floor, unit);
+    for (i = 0; i < rep->n_added; ++i)
+        snprintf(sub + strlen(sub), sizeof sub - strlen(sub), " %s", mft_cal_effect_name(rep->effects_added[i]));
+    if (!rep->n_added) snprintf(sub + strlen(sub), sizeof sub - strlen(sub), " none");
+    snprintf(lab, sizeof lab, "%.300s: trial %d of %d (specimen %d), %s control", name, tr + 1, d->ntrial,
+             d->spec_id[d->trial_spec[tr]], disp ? "displacement" : "force");
+    msvg_title(&g, lab, sub);
+    /* left: F over u */
+    msvg_plot_begin(&pl, &g, 80, 80, 410, 330, ulo, uhi, flo, fhi, "end displacement u [mm]", "end force F [N] (tension +)",
+                    disp ? "measured F at the measured u, and the model F" : "measured u at the measured F, and the model u");
+    msvg_zero_lines(&pl);
+    for (i = 0; i < m; ++i)
+        msvg_point(&pl, U[a + i], F[a + i], ho[a + i] ? msvg_mark(MSVG_MARK_CIRCLE, "#222", 2.6) : msvg_mark(MSVG_MARK_DOT, "#9a9a9a", 1.8));
+    msvg_curve(&pl, x0, y0, m, msvg_dashed("#d62728", 2.0));
+    msvg_curve(&pl, x1, y1, m, msvg_solid("#1f77b4", 1.6));
+    pl.legend_at = MSVG_LEGEND_BELOW;
+    msvg_legend(&pl, msvg_mark(MSVG_MARK_DOT, "#9a9a9a", 2.2), "fitted rows");
+    msvg_legend(&pl, msvg_mark(MSVG_MARK_CIRCLE, "#222", 2.6), "held-out rows");
+    msvg_legend(&pl, msvg_dashed("#d62728", 2.0), "baseline");
+    msvg_legend(&pl, msvg_solid("#1f77b4", 1.6), "after the loop");
+    msvg_plot_end(&pl);
+    /* right: residual over time */
+    snprintf(lab, sizeof lab, "measured &#8722; model, %s [%s]", disp ? "F" : "u", unit);
+    msvg_plot_begin(&pl, &g, 600, 80, 420, 330, tlo, thi, rlo, rhi, d->col[MFT_CAL_COL_T] ? "time t [s]" : "sample", lab,
+                    "residual in the measured channel");
+    shade_heldout(&pl, t, ho, a, b);
+    msvg_hline(&pl, rep->noise_floor, msvg_dotted("#555", 1.2), NULL);
+    msvg_hline(&pl, -rep->noise_floor, msvg_dotted("#555", 1.2), NULL);
+    msvg_hline(&pl, 0.0, msvg_solid("#222", 1.0), NULL);
+    msvg_curve(&pl, t, r0, m, msvg_solid("#d62728", 1.1));
+    msvg_curve(&pl, t, r1, m, msvg_solid("#1f77b4", 1.3));
+    pl.legend_at = MSVG_LEGEND_BELOW;
+    msvg_legend(&pl, msvg_solid("#d62728", 1.6), "baseline");
+    msvg_legend(&pl, msvg_solid("#1f77b4", 1.6), "after the loop");
+    msvg_legend(&pl, msvg_dotted("#555", 1.2), "&#177; noise floor");
+    msvg_legend(&pl, msvg_area("#fff1c2", NULL, 1.0), "held out");
+    msvg_plot_end(&pl);
+    msvg_text(&g, 80, 505, 12, "start", "#222", "verdict: %.150s", rep->verdict);
+    ok = msvg_close(&g);
+done:
+    free(ho);
+    free(buf);
+    return ok ? 0 : 1;
+}
 /* S10 calibration of a CFT file: the final law of its loop (with the
  * effects the CFT data needed removed from it) */
 static int calibrate_cft(const char *path, mft_law *law)
@@ -223,24 +246,97 @@ static int parse_list(const char *s, double *v, int max)
     return n;
 }
 
+/* the numbers README quotes (examples/cal_docs.h), appended to path */
+static int write_numbers(const char *path, const char *tag, const mft_cal_report *rep, int rc)
+{
+    char buf[4096];
+    size_t n = cal_docs_lines(tag, rep, rc, buf, sizeof buf);
+    FILE *fp = fopen(path, "ab");
+    if (!fp) { fprintf(stderr, "calibrate: cannot append to %s\n", path); return 1; }
+    fwrite(buf, 1, n, fp);
+    return fclose(fp) != 0;
+}
+
+static int usage(void)
+{
+    fprintf(stderr, "usage: calibrate [DATA.csv ...] [--json FILE] [--svg FILE [--trial N]] [--quiet]\n"
+                    "                 [--columns t=Time,u=Extension,F=Load] [--sign compression-positive]\n"
+                    "                 [--cft CFT.csv] [--cft-helic HCFT.csv] [--circ k1,k2,k3,l1,l2] [--helic K]\n"
+                    "                 [--numbers FILE --tag TAG]   (append the figures README quotes)\n"
+                    "       calibrate --demo-mft [--json FILE] [--svg FILE]\n");
+    return 2;
+}
+
+/* generate the data of --demo-mft (laws from a clean CFT set, a sensor
+ * offset hidden in the MFT set) */
+static int make_demo_mft(void)
+{
+    gen_config c = gen_default(), m = gen_default();
+    char *csv, *truth;
+    int rc;
+    c.specimens = 3;
+    c.seed = 77;
+    m.structure = 1;
+    m.effect = "sensor_offset";
+    m.specimens = 3;
+    m.trials = 2;
+    m.Fmax = 1.6;
+    m.Fmin = -0.15;
+    m.seed = 78;
+    printf("--demo-mft: generating out/mft_demo_cft.csv (clean CFT, 3 specimens x 3 rates) and out/mft_demo.csv\n"
+           "(3-module MFT, 3 specimens x 2 trials, a hidden effect: truth in out/mft_demo_truth.txt)\n\n");
+    if (gen_make(&c, &csv, &truth)) return 1;
+    rc = write_file("out/mft_demo_cft.csv", csv, strlen(csv));
+    free(csv);
+    free(truth);
+    if (rc || gen_make_mft(&m, &csv, &truth)) return 1;
+    rc = write_file("out/mft_demo.csv", csv, strlen(csv)) || write_file("out/mft_demo_truth.txt", truth, strlen(truth));
+    free(csv);
+    free(truth);
+    return rc;
+}
+
+/* no data file: a friction demo in out/demo.csv */
+static int make_demo(void)
+{
+    gen_config c = gen_default();
+    char *csv, *truth;
+    int rc;
+    c.effect = "friction";
+    c.specimens = 6;
+    c.seed = 2026;
+    printf("no data file given: generating out/demo.csv (6 specimens x 3 rates, hidden effect in out/demo_truth.txt)\n"
+           "usage: calibrate DATA.csv [--json FILE] [--svg FILE]\n\n");
+    if (gen_make(&c, &csv, &truth)) return 1;
+    rc = write_file("out/demo.csv", csv, strlen(csv)) || write_file("out/demo_truth.txt", truth, strlen(truth));
+    free(csv);
+    free(truth);
+    return rc;
+}
+
 int main(int argc, char **argv)
 {
-    const char *path = NULL, *json = NULL, *svg = NULL;
+    const char *json = NULL, *svg = NULL, *numbers = NULL, *tag = "cal";
     mft_cal_data d;
     mft_cal_report rep;
     mft_cal_options opt = mft_cal_options_default();
     char *buf;
     size_t n;
-    int i, rc, demo_mft = 0;
+    int i, rc, demo_mft = 0, trial = 0, quiet = 0;
     const char *cft = NULL, *cft_helic = NULL;
     const char *paths[256]; /* several data files (one per specimen) read as one set */
     int npath = 0;
     mft_cal_read_options ro;
+    ex_progress pr;
     memset(&ro, 0, sizeof ro);
     for (i = 1; i < argc; ++i) {
         double v[5];
         if (!strcmp(argv[i], "--json") && i + 1 < argc) json = argv[++i];
         else if (!strcmp(argv[i], "--svg") && i + 1 < argc) svg = argv[++i];
+        else if (!strcmp(argv[i], "--trial") && i + 1 < argc) trial = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--numbers") && i + 1 < argc) numbers = argv[++i];
+        else if (!strcmp(argv[i], "--tag") && i + 1 < argc) tag = argv[++i];
+        else if (!strcmp(argv[i], "--quiet")) quiet = 1;
         else if (!strcmp(argv[i], "--cft") && i + 1 < argc) cft = argv[++i];
         else if (!strcmp(argv[i], "--cft-helic") && i + 1 < argc) cft_helic = argv[++i];
         else if (!strcmp(argv[i], "--demo-mft")) demo_mft = 1;
@@ -253,61 +349,30 @@ int main(int argc, char **argv)
         } else if (!strcmp(argv[i], "--helic") && i + 1 < argc && parse_list(argv[i + 1], v, 1) == 1) {
             ++i;
             if (mft_law_linear(&opt.mft_helic, v[0])) { fprintf(stderr, "calibrate: --helic: invalid law\n"); return 2; }
-        } else if (argv[i][0] == '-') {
-            fprintf(stderr, "usage: calibrate [DATA.csv ...] [--json FILE] [--svg FILE]\n"
-                            "                 [--columns t=Time,u=Extension,F=Load] [--sign compression-positive]\n"
-                            "                 [--cft CFT.csv] [--cft-helic HCFT.csv] [--circ k1,k2,k3,l1,l2] [--helic K]\n"
-                            "       calibrate --demo-mft [--json FILE] [--svg FILE]\n");
-            return 2;
-        } else if (npath < (int)(sizeof paths / sizeof paths[0])) path = paths[npath++] = argv[i];
+        } else if (argv[i][0] == '-') return usage();
+        else if (npath < (int)(sizeof paths / sizeof paths[0])) paths[npath++] = argv[i];
         else { fprintf(stderr, "calibrate: more than %d data files\n", (int)(sizeof paths / sizeof paths[0])); return 2; }
     }
     if (demo_mft) {
-        gen_config c = gen_default(), m = gen_default();
-        char *csv, *truth;
-        c.specimens = 3;
-        c.seed = 77;
-        m.structure = 1;
-        m.effect = "sensor_offset";
-        m.specimens = 3;
-        m.trials = 2;
-        m.Fmax = 1.6;
-        m.Fmin = -0.15;
-        m.seed = 78;
-        printf("--demo-mft: generating mft_demo_cft.csv (clean CFT, 3 specimens x 3 rates) and mft_demo.csv\n"
-               "(3-module MFT, 3 specimens x 2 trials, a hidden effect: truth in out/mft_demo_truth.txt)\n\n");
-        if (gen_make(&c, &csv, &truth)) return 1;
-        if (write_file("out/mft_demo_cft.csv", csv, strlen(csv))) return 1;
-        free(csv);
-        free(truth);
-        if (gen_make_mft(&m, &csv, &truth)) return 1;
-        if (write_file("out/mft_demo.csv", csv, strlen(csv)) || write_file("out/mft_demo_truth.txt", truth, strlen(truth))) return 1;
-        free(csv);
-        free(truth);
-        path = "out/mft_demo.csv";
+        if (make_demo_mft()) return 1;
+        paths[0] = "out/mft_demo.csv";
+        npath = 1;
         cft = "out/mft_demo_cft.csv";
     }
+    if (npath == 0) {
+        if (make_demo()) return 1;
+        paths[npath++] = "out/demo.csv";
+    }
+    /* one progress line over the fits (each takes from a fraction of a second to a minute) */
+    ex_progress_begin(&pr, "calibrate: fits", 1 + (cft != NULL) + (cft_helic != NULL), quiet);
     if (cft && calibrate_cft(cft, &opt.mft_circ)) return 1;
+    ex_progress_step(&pr, cft != NULL);
     if (cft_helic) {
         mft_law hl;
         if (calibrate_cft(cft_helic, &hl)) return 1;
         if (mft_law_linear(&opt.mft_helic, hl.k[0])) return 1; /* the helical fold is linear */
+        ex_progress_step(&pr, 2);
     }
-    if (!path) {
-        gen_config c = gen_default();
-        char *csv, *truth;
-        c.effect = "friction";
-        c.specimens = 6;
-        c.seed = 2026;
-        printf("no data file given: generating out/demo.csv (6 specimens x 3 rates, hidden effect in out/demo_truth.txt)\n"
-               "usage: calibrate DATA.csv [--json FILE] [--svg FILE]\n\n");
-        if (gen_make(&c, &csv, &truth)) return 1;
-        if (write_file("out/demo.csv", csv, strlen(csv)) || write_file("out/demo_truth.txt", truth, strlen(truth))) return 1;
-        free(csv);
-        free(truth);
-        path = "out/demo.csv";
-    }
-    if (npath == 0) paths[npath++] = path;
     rc = mft_cal_load_files(&d, npath, paths, &ro, NULL);
     if (rc) {
         const char *bad = d.err_file >= 0 && d.err_file < npath ? paths[d.err_file] : "calibrate";
@@ -324,6 +389,8 @@ int main(int argc, char **argv)
     if (d.structure == 1 && !cft && opt.mft_circ.nseg == 0)
         printf("note: MFT data without --cft or --circ: the circular law is Table S1's\n");
     rc = mft_cal_run(&d, &opt, &rep);
+    ex_progress_step(&pr, pr.total);
+    ex_progress_end(&pr);
     n = mft_cal_report_text(&rep, &d, NULL, 0);
     buf = (char *)malloc(n + 1);
     mft_cal_report_text(&rep, &d, buf, n + 1);
@@ -331,13 +398,16 @@ int main(int argc, char **argv)
     free(buf);
     if (!rc && rep.is_mft) compare_ur_theta(&d, &rep, &opt);
     if (json && write_json(json, &rep) == 0) printf("json report: %s\n", json);
+    if (numbers && write_numbers(numbers, tag, &rep, rc) == 0) printf("numbers: %s (%s_*)\n", numbers, tag);
     if (rc) {
         fprintf(stderr, "calibrate: %s\n", rep.message[0] ? rep.message : mft_result_string(rc));
         mft_cal_data_free(&d);
         return 1;
     }
-    if (svg && !rc) {
-        rc = write_svg(svg, &d, &rep, &opt);
+    if (svg) {
+        char name[300];
+        snprintf(name, sizeof name, npath > 1 ? "%.200s and %d more files" : "%.200s", paths[0], npath - 1);
+        rc = write_svg(svg, name, &d, &rep, &opt, trial);
         if (!rc) printf("picture: %s\n", svg);
     }
     mft_cal_data_free(&d);
