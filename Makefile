@@ -25,7 +25,7 @@ WARN    := -Wall -Wextra -Wpedantic -Werror
 CFLAGS  := -std=c99 -O2 $(WARN) -I.
 LAPACKE := $(wildcard /usr/include/lapacke.h)
 
-.PHONY: all test demo bench clean reading-table examples python install uninstall docs
+.PHONY: all test demo bench clean reading-table examples python install uninstall docs docs-calibration
 PREFIX  ?= /usr/local
 DESTDIR ?=
 VERSION := $(shell sed -n 's/^\#define MFT_VERSION_STRING "\(.*\)"/\1/p' mft.h)
@@ -101,10 +101,46 @@ docs: examples
 	./$(BUILD)/s11_sweep docs/img > $(BUILD)/docs/s11_sweep.log
 	./$(BUILD)/s11_transitions docs/img > $(BUILD)/docs/s11_transitions.log
 	./$(BUILD)/s9_map docs/img > $(BUILD)/docs/s9_map.log
-	./$(BUILD)/calibrate --svg docs/calibration_demo.svg > $(BUILD)/docs/calibrate.log
+	./$(BUILD)/calibrate --quiet --svg docs/calibration_demo.svg > $(BUILD)/docs/calibrate.log
 	$(call png,docs/calibration_demo.svg,docs/calibration_demo.png)
+	$(MAKE) --no-print-directory BUILD=$(BUILD) docs-calibration
 	./$(BUILD)/reading_table docs/reading_table.md docs/reading_counts.md > $(BUILD)/docs/reading_table.log
 	@echo "docs/ regenerated; run make test (tests/test_docs.c checks docs/numbers.txt against the code and README.md)"
+
+# README's calibration walk-through: the data files under examples/data/
+# (gen_data), calibrate on each with its picture in docs/figures/ and the
+# figures README quotes appended to docs/numbers.txt (examples/cal_docs.h;
+# tests/test_docs.c recomputes them from these files), the truth of each
+# file, the MFT demo, and the detection rates of calib_sweep
+# (docs/calib_sweep.md, carried verbatim by README). Part of make docs.
+CAL_TRUTH = awk -F': ' -v tag=$(2) '{v[$$1] = $$2} END {e = v["effect"]; printf "%s_truth = %s %s, noise SD %s\n", tag, e, \
+  (e in v) ? v[e] : v["amplitude"], v["noise_sd"]}' $(1) >> docs/numbers.txt
+docs-calibration: | $(BUILD)
+	@mkdir -p $(BUILD)/docs docs/figures examples/data
+	./$(BUILD)/gen_data --seed 3 --control force --effect friction --specimens 4 --trials 2 \
+	  --out examples/data/cft_force.csv --truth examples/data/cft_force_truth.txt
+	./$(BUILD)/gen_data --seed 3 --control displacement --effect compliance --specimens 4 --trials 2 \
+	  --out examples/data/cft_displacement.csv --truth examples/data/cft_displacement_truth.txt
+	./$(BUILD)/gen_data --seed 11 --effect sensor_offset --specimens 3 --trials 2 --export examples/data/machine \
+	  --sep semicolon --decimal-comma --compression-positive --truth examples/data/machine_truth.txt
+	./$(BUILD)/calibrate examples/data/cft_force.csv --quiet --svg docs/figures/cal_force.svg \
+	  --numbers docs/numbers.txt --tag cal_force > $(BUILD)/docs/cal_force.log
+	./$(BUILD)/calibrate examples/data/cft_displacement.csv --quiet --svg docs/figures/cal_disp.svg \
+	  --numbers docs/numbers.txt --tag cal_disp > $(BUILD)/docs/cal_disp.log
+	./$(BUILD)/calibrate examples/data/machine_1.txt examples/data/machine_2.txt examples/data/machine_3.txt \
+	  --columns t=Time,u=Extension,F=Load --sign compression-positive --quiet --svg docs/figures/cal_export.svg \
+	  --numbers docs/numbers.txt --tag cal_export > $(BUILD)/docs/cal_export.log
+	$(call CAL_TRUTH,examples/data/cft_force_truth.txt,cal_force)
+	$(call CAL_TRUTH,examples/data/cft_displacement_truth.txt,cal_disp)
+	$(call CAL_TRUTH,examples/data/machine_truth.txt,cal_export)
+	./$(BUILD)/calibrate --demo-mft --quiet --svg docs/figures/cal_mft.svg --numbers docs/numbers.txt --tag cal_mft \
+	  > $(BUILD)/docs/cal_mft.log
+	$(call CAL_TRUTH,out/mft_demo_truth.txt,cal_mft)
+	./$(BUILD)/calib_sweep 3 1 --quiet --md docs/calib_sweep.md > $(BUILD)/docs/calib_sweep.log
+	$(call png,docs/figures/cal_force.svg,docs/figures/cal_force.png)
+	$(call png,docs/figures/cal_disp.svg,docs/figures/cal_disp.png)
+	$(call png,docs/figures/cal_export.svg,docs/figures/cal_export.png)
+	$(call png,docs/figures/cal_mft.svg,docs/figures/cal_mft.png)
 
 # build every example program into build/
 examples: | $(BUILD)

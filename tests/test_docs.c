@@ -9,6 +9,7 @@
 #include "mft.h"
 #include "tests/mft_test.h"
 #include "tests/test_common.h"
+#include "examples/cal_docs.h"
 
 static char *slurp(const char *path)
 {
@@ -43,7 +44,7 @@ static int lookup(const char *txt, const char *key, char *out, size_t cap)
 
 static void check_key(const char *num, const char *key, const char *computed)
 {
-    char v[64], buf[256];
+    char v[256], buf[400];
     int ok = lookup(num, key, v, sizeof v) && strcmp(v, computed) == 0;
     snprintf(buf, sizeof buf, "docs/numbers.txt %s = %s, the code gives %s", key, ok ? v : "(differs or missing)", computed);
     mft_test_record_(ok, __FILE__, __LINE__, buf);
@@ -77,6 +78,77 @@ static void ramp_numbers(double hf, int chain, double out[6])
     out[4] = h.rec[h.count - 1].end.theta;
     out[5] = M.H1;
     mft_history_free(&h);
+}
+
+/* The calibration walk-through of README: each data file under
+ * examples/data/ (written by gen_data under make docs) is calibrated as the
+ * command beside it in README does (build/calibrate FILES [--columns ..]
+ * [--sign ..] --numbers docs/numbers.txt --tag TAG), and the lines
+ * examples/cal_docs.h makes of the report must be in docs/numbers.txt. */
+typedef struct cal_walk {
+    const char *tag, *files[4], *columns, *sign;
+} cal_walk;
+
+static void check_calibration(const char *num)
+{
+    static const cal_walk W[] = {
+        {"cal_force", {"examples/data/cft_force.csv", NULL, NULL, NULL}, NULL, NULL},
+        {"cal_disp", {"examples/data/cft_displacement.csv", NULL, NULL, NULL}, NULL, NULL},
+        {"cal_export", {"examples/data/machine_1.txt", "examples/data/machine_2.txt", "examples/data/machine_3.txt", NULL},
+         "t=Time,u=Extension,F=Load", "compression-positive"},
+    };
+    size_t w;
+    for (w = 0; w < sizeof W / sizeof W[0]; ++w) {
+        mft_cal_data d;
+        mft_cal_read_options ro;
+        mft_cal_options opt = mft_cal_options_default();
+        static mft_cal_report rep;
+        char lines[4096], what[300], *line, *next;
+        int nf = 0, rc;
+        while (nf < 4 && W[w].files[nf]) ++nf;
+        memset(&ro, 0, sizeof ro);
+        ro.columns = W[w].columns;
+        ro.sign = W[w].sign;
+        rc = mft_cal_load_files(&d, nf, W[w].files, &ro, NULL);
+        snprintf(what, sizeof what, "%s read (%s)", W[w].files[0], rc ? d.err_msg : "ok");
+        mft_test_record_(rc == MFT_OK, __FILE__, __LINE__, what);
+        if (rc) continue;
+        memset(&rep, 0, sizeof rep);
+        rc = mft_cal_run(&d, &opt, &rep);
+        mft_cal_data_free(&d);
+        cal_docs_lines(W[w].tag, &rep, rc, lines, sizeof lines);
+        for (line = lines; *line; line = next) {
+            char key[128], *eq = strstr(line, " = ");
+            next = strchr(line, '\n');
+            *next++ = 0;
+            if (!eq || eq - line >= (long)sizeof key) continue;
+            memcpy(key, line, (size_t)(eq - line));
+            key[eq - line] = 0;
+            check_key(num, key, eq + 3);
+        }
+    }
+}
+
+/* README quotes every calibration figure of docs/numbers.txt (cal_*) */
+static void check_calibration_quotes(const char *num, const char *readme)
+{
+    const char *p = num;
+    int n = 0;
+    while ((p = strstr(p, "\ncal_")) != NULL) {
+        const char *eq = strstr(p, " = "), *end;
+        char v[256];
+        size_t len;
+        p += 1;
+        if (!eq) break;
+        end = strchr(eq, '\n');
+        len = end ? (size_t)(end - eq - 3) : strlen(eq + 3);
+        if (len >= sizeof v) len = sizeof v - 1;
+        memcpy(v, eq + 3, len);
+        v[len] = 0;
+        check_quote(readme, "README.md", v);
+        ++n;
+    }
+    EXPECT_TRUE(n >= 15); /* the walk-through's figures are there at all */
 }
 
 int main(void)
@@ -119,6 +191,25 @@ int main(void)
     snprintf(s, sizeof s, "u_z = %.3f mm", a[2]); check_quote(model, "docs/MODEL.md", s);
     snprintf(s, sizeof s, "%.2f mm", a[5]); check_quote(model, "docs/MODEL.md", s); /* H1 6.33 mm */
     snprintf(s, sizeof s, "%.3f N", b[1]); check_quote(model, "docs/MODEL.md", s);  /* 1.131 N */
+    TEST_SECTION("calibration walk-through: docs/numbers.txt = what calibrate prints for examples/data/");
+    check_calibration(num);
+    TEST_SECTION("README.md quotes every calibration figure of docs/numbers.txt and carries docs/calib_sweep.md");
+    check_calibration_quotes(num, readme);
+    {
+        char *sweep = slurp("docs/calib_sweep.md");
+        const char *body = sweep ? strchr(sweep, '\n') : NULL;
+        EXPECT_TRUE(sweep != NULL);
+        if (sweep) check_quote(readme, "README.md", body ? body + 1 : sweep);
+        free(sweep);
+    }
+    { /* the start of the machine export README shows, up to its units row */
+        char *ex = slurp("examples/data/machine_1.txt");
+        char *units = ex ? strstr(ex, "\n\"\";") : NULL;
+        char *eol = units ? strchr(units + 1, '\n') : NULL;
+        EXPECT_TRUE(eol != NULL);
+        if (eol) { eol[1] = 0; check_quote(readme, "README.md", ex); }
+        free(ex);
+    }
     TEST_SECTION("README.md carries the count tables of docs/reading_counts.md verbatim");
     {
         const char *body = strchr(counts, '\n'); /* skip the generator comment */
