@@ -101,7 +101,7 @@ docs: examples
 	./$(BUILD)/s11_sweep docs/img > $(BUILD)/docs/s11_sweep.log
 	./$(BUILD)/s11_transitions docs/img > $(BUILD)/docs/s11_transitions.log
 	./$(BUILD)/s9_map docs/img > $(BUILD)/docs/s9_map.log
-	./$(BUILD)/calibrate --quiet --svg docs/calibration_demo.svg > $(BUILD)/docs/calibrate.log
+	./$(BUILD)/calibrate --quiet --svg docs/calibration_demo.svg > docs/calibration_demo.txt
 	$(call png,docs/calibration_demo.svg,docs/calibration_demo.png)
 	$(MAKE) --no-print-directory BUILD=$(BUILD) docs-calibration
 	./$(BUILD)/reading_table docs/reading_table.md docs/reading_counts.md > $(BUILD)/docs/reading_table.log
@@ -134,7 +134,7 @@ docs-calibration: | $(BUILD)
 	$(call CAL_TRUTH,examples/data/cft_displacement_truth.txt,cal_disp)
 	$(call CAL_TRUTH,examples/data/machine_truth.txt,cal_export)
 	./$(BUILD)/calibrate --demo-mft --quiet --svg docs/figures/cal_mft.svg --numbers docs/numbers.txt --tag cal_mft \
-	  > $(BUILD)/docs/cal_mft.log
+	  > docs/calibration_mft_demo.txt
 	$(call CAL_TRUTH,out/mft_demo_truth.txt,cal_mft)
 	./$(BUILD)/calib_sweep 3 1 --quiet --md docs/calib_sweep.md > $(BUILD)/docs/calib_sweep.log
 	$(call png,docs/figures/cal_force.svg,docs/figures/cal_force.png)
