@@ -33,25 +33,28 @@
  *   bound (iterations, steps, time-step attempts) that ends in MFT_ERR_LIMIT
  *   or MFT_ERR_NOT_CONVERGED, and MFT_OK only comes with finite results.
  *
- * CONTENTS (sections follow the SI; grep for ">>name")
- *   1 >>results     error codes and messages
- *   2 >>laws        fold constitutive laws f = Psi'(w)            (S10, Table S1)
- *   3 >>strips      exact BiPlan strip integrals                   (Eqs. 13-16)
- *   4 >>model       structure description, Table S1 defaults       (Table S1)
- *   5 >>module      module kinematics, helical BiPlan, g_C, g_F    (S5.A, S6)
- *   6 >>connector   SPC / TPC circular-crease connectors           (S5.B)
- *   7 >>contact     smoothed Fischer-Burmeister contact            (S2, S7)
- *   8 >>chain       global reconstruction, end outputs             (S8)
- *   9 >>assembly    augmented residual and Jacobian
- *  10 >>linalg      dense LU, Cholesky, symmetric eigenvalues, LAPACKE
- *  11 >>newton      Newton / Gauss-Newton with pseudo-transient fallback (S4)
- *  12 >>quasistatic incremental quasi-static driver and history   (S4, Fig. S2.B)
- *  13 >>stability   constrained reduced-Hessian criterion          (S9, S11)
- *  14 >>calibration measured data, model-based fit, effect loop    (S10)
- *                   (MFT_NO_CALIBRATION leaves the whole section out)
- *  15 >>dynamic     inertia, implicit Newton time integration      (S3, S4)
- *  16 >>studies     state sweeps, graphs, distributions, maps      (S9, S11, S12)
- *  17 >>continuation pseudo-arclength path following, special points (S4, S9)
+ * CONTENTS (the model's order, from the fold law up; each section has one
+ * ">>name" marker on the declaration side and one on the implementation side,
+ * in the same order: grep for ">>name")
+ *   1 >>results      error codes and messages
+ *   2 >>laws         fold constitutive laws f = Psi'(w)            (S10, Table S1)
+ *   3 >>strips       exact BiPlan strip integrals                   (Eqs. 13-16)
+ *   4 >>model        structure description, loads, Table S1 defaults (Table S1)
+ *   5 >>module       module kinematics, helical BiPlan, g_C, g_F    (S5.A, S6)
+ *   6 >>connector    SPC / TPC circular-crease connectors           (S5.B)
+ *   7 >>contact      smoothed Fischer-Burmeister contact            (S2, S7)
+ *   8 >>chain        global reconstruction, end outputs             (S8)
+ *   9 >>assembly     augmented residual and Jacobian
+ *  10 >>linalg       dense LU, Cholesky, symmetric eigenvalues, LAPACKE
+ *  11 >>newton       Newton / Gauss-Newton with pseudo-transient fallback,
+ *                    the structured chain solve                     (S4)
+ *  12 >>stability    constrained reduced-Hessian criterion          (S9, S11)
+ *  13 >>quasistatic  incremental quasi-static driver and history    (S4, Fig. S2.B)
+ *  14 >>continuation pseudo-arclength path following, special points (S4, S9)
+ *  15 >>dynamic      inertia, implicit Newton time integration      (S3, S4)
+ *  16 >>studies      state sweeps, graphs, distributions, maps      (S9, S11, S12)
+ *  17 >>calibration  measured data, model-based fit, effect loop    (S10)
+ *                    (MFT_NO_CALIBRATION leaves the whole section out)
  *
  * UNITS: mm, N, s. Angles are radians in the API; *_deg fields are degrees.
  *
@@ -331,16 +334,29 @@ typedef struct mft_energies {
 } mft_energies;
 
 /* ======================================================================
- * 5-8 : kinematics evaluated on q (no multipliers needed).
+ * 5 >>module : module kinematics evaluated on q (no multipliers needed).
  * ==================================================================== */
 /* Boundary elongations [w0, wa] of module m's helical BiPlan (Eq. 12, with the
  * sign that makes opening positive, docs/MODEL.md). */
 MFTDEF void mft_module_elongations(const mft_model *model, const double *q, int m, double w[2]);
 /* Constraint measures [g_C, g_F] of module m (Eq. 18). */
 MFTDEF void mft_module_constraints(const mft_model *model, const double *q, int m, double g[2]);
+
+/* ======================================================================
+ * 6 >>connector : SPC / TPC connectors evaluated on q.
+ * ==================================================================== */
 /* End elongations of connector j's pairs: SPC -> 1 pair, TPC -> 2 pairs.
  * w[2*p+0] at x=0, w[2*p+1] at x=H_p (Eq. 15). Returns the number of pairs. */
 MFTDEF int mft_connector_elongations(const mft_model *model, const double *q, int j, double w[4]);
+
+/* ======================================================================
+ * 7 >>contact : the contact terms (S2, S7) have no public entry of their
+ * own; mft_residual assembles them, mft_energies_eval reports their energy.
+ * ==================================================================== */
+
+/* ======================================================================
+ * 8 >>chain : global reconstruction and end outputs (S8).
+ * ==================================================================== */
 /* Global node positions (Eq. 28): X[(m*7 + node)*2 + {0,1}], (N*7*2). Under
  * the default MFT_CHAIN_CLAMPED the base face of module 0 is fixed and each
  * interface places its downstream module at the gap Eq. 15 uses; under
@@ -365,7 +381,17 @@ MFTDEF double mft_potential(const mft_model *model, const mft_load *load, const 
                             double *g, double *Hs);
 
 /* ======================================================================
- * 10-11 >>newton : solvers.
+ * 10 >>linalg : dense kernels.
+ * ==================================================================== */
+/* Dense kernels (row-major). Return MFT_OK or MFT_ERR_SINGULAR. */
+MFTDEF int mft_lu_solve(int n, double *A, double *b, int *piv);
+MFTDEF int mft_cholesky_solve(int n, double *A, double *b);
+/* Symmetric eigenvalues (cyclic Jacobi): A (n*n, destroyed), eig (n, ascending),
+ * V (n*n, columns = eigenvectors) may be NULL. */
+MFTDEF void mft_sym_eig(int n, double *A, double *eig, double *V);
+
+/* ======================================================================
+ * 11 >>newton : Newton solvers and the Jacobian solve.
  * ==================================================================== */
 enum {
     MFT_SOLVER_LU = 0,          /* built-in Newton, partial-pivot LU (default)  */
@@ -428,15 +454,44 @@ MFTDEF int mft_jacobian_solve(const mft_model *model, const mft_load *load, cons
 MFTDEF int mft_jacobian_solve_bordered(const mft_model *model, const mft_load *load, const double *x, int solver,
                                        const double *rhs, const double *c, const double *d, double e, double g,
                                        double *dx, double *ds);
-/* Dense kernels (row-major). Return MFT_OK or MFT_ERR_SINGULAR. */
-MFTDEF int mft_lu_solve(int n, double *A, double *b, int *piv);
-MFTDEF int mft_cholesky_solve(int n, double *A, double *b);
-/* Symmetric eigenvalues (cyclic Jacobi): A (n*n, destroyed), eig (n, ascending),
- * V (n*n, columns = eigenvectors) may be NULL. */
-MFTDEF void mft_sym_eig(int n, double *A, double *eig, double *V);
 
 /* ======================================================================
- * 12 >>quasistatic : incremental driver (S4, Fig. S2.B).
+ * 12 >>stability : constrained reduced Hessian (Hessian of the Lagrangian on
+ * the null space of the active constraint and contact Jacobian).
+ * ==================================================================== */
+typedef struct mft_stability_info {
+    int    stable;        /* 1 iff the reduced Hessian is positive definite       */
+    int    ndof;          /* dimension of the null space                          */
+    int    nactive;       /* active contacts                                      */
+    double min_eig;       /* smallest reduced eigenvalue (scaled coordinates)     */
+    double eig[4 * MFT_MAX_MODULES]; /* (ndof) ascending                          */
+} mft_stability_info;
+/* work: NULL to allocate, or mft_stability_workspace_size(nx) bytes.
+ * dir (nq, may be NULL) receives the eigenvector of the smallest eigenvalue. */
+MFTDEF size_t mft_stability_workspace_size(int nx);
+MFTDEF int mft_stability(const mft_model *model, const mft_load *load, const double *x,
+                         mft_stability_info *info, double *dir, void *work);
+/* Fold states (0 closed / 1 open by the stable phase over the greater fraction
+ * of the fold's length, S11). bits[] has 2N-1 entries in S11 order: from the
+ * free end to the base: helical N-1, circular N-2, helical N-2, ..., circular 0,
+ * helical 0. Returns the number of folds. */
+MFTDEF int mft_fold_states(const mft_model *model, const double *q, int *bits);
+/* Initial guess x (nx for MFT_CONTROL_FORCE) toward prescribed fold branches
+ * (S11): bits in the mft_fold_states order, 1 = start the fold in its law's
+ * open stable phase (scaled by `open_scale`, default 1 when <= 0: use > 1 to
+ * start a wedge past its open threshold). LITERAL kinematics: the helical fold
+ * is placed on the exact constraint manifold (parametrised by phi1; u and phi2
+ * solved from g_C = g_F = 0) with w_a = open_scale * w*; FREE_ENDS: phi1, phi2
+ * give w0 = wa = open_scale * w* to first order. Connectors: gamma = w*.
+ * A fold whose law has no open phase is left closed. Returns MFT_OK. */
+MFTDEF int mft_state_guess(const mft_model *model, const int *bits, double open_scale, double *x);
+/* Label of a bit string (S11/Fig. S4): hex of the bits with leading zeros
+ * padded to whole hex digits. buf >= (nbits+3)/4+1 bytes, 0 <= nbits <= 64.
+ * Returns MFT_OK or MFT_ERR_ARG (NULL, nbits out of range; buf untouched). */
+MFTDEF int mft_state_label(const int *bits, int nbits, char *buf);
+
+/* ======================================================================
+ * 13 >>quasistatic : incremental driver (S4, Fig. S2.B).
  * ==================================================================== */
 typedef struct mft_record {
     double       t;          /* load parameter in [0, 1]                      */
@@ -501,42 +556,7 @@ MFTDEF int mft_qs_opts_resolve(const mft_qs_opts *in, mft_qs_opts *out, char *ms
 MFTDEF int mft_history_write_csv(const mft_model *model, const mft_history *h, const char *path);
 
 /* ======================================================================
- * 13 >>stability : constrained reduced Hessian (Hessian of the Lagrangian on
- * the null space of the active constraint and contact Jacobian).
- * ==================================================================== */
-typedef struct mft_stability_info {
-    int    stable;        /* 1 iff the reduced Hessian is positive definite       */
-    int    ndof;          /* dimension of the null space                          */
-    int    nactive;       /* active contacts                                      */
-    double min_eig;       /* smallest reduced eigenvalue (scaled coordinates)     */
-    double eig[4 * MFT_MAX_MODULES]; /* (ndof) ascending                          */
-} mft_stability_info;
-/* work: NULL to allocate, or mft_stability_workspace_size(nx) bytes.
- * dir (nq, may be NULL) receives the eigenvector of the smallest eigenvalue. */
-MFTDEF size_t mft_stability_workspace_size(int nx);
-MFTDEF int mft_stability(const mft_model *model, const mft_load *load, const double *x,
-                         mft_stability_info *info, double *dir, void *work);
-/* Fold states (0 closed / 1 open by the stable phase over the greater fraction
- * of the fold's length, S11). bits[] has 2N-1 entries in S11 order: from the
- * free end to the base: helical N-1, circular N-2, helical N-2, ..., circular 0,
- * helical 0. Returns the number of folds. */
-MFTDEF int mft_fold_states(const mft_model *model, const double *q, int *bits);
-/* Initial guess x (nx for MFT_CONTROL_FORCE) toward prescribed fold branches
- * (S11): bits in the mft_fold_states order, 1 = start the fold in its law's
- * open stable phase (scaled by `open_scale`, default 1 when <= 0: use > 1 to
- * start a wedge past its open threshold). LITERAL kinematics: the helical fold
- * is placed on the exact constraint manifold (parametrised by phi1; u and phi2
- * solved from g_C = g_F = 0) with w_a = open_scale * w*; FREE_ENDS: phi1, phi2
- * give w0 = wa = open_scale * w* to first order. Connectors: gamma = w*.
- * A fold whose law has no open phase is left closed. Returns MFT_OK. */
-MFTDEF int mft_state_guess(const mft_model *model, const int *bits, double open_scale, double *x);
-/* Label of a bit string (S11/Fig. S4): hex of the bits with leading zeros
- * padded to whole hex digits. buf >= (nbits+3)/4+1 bytes, 0 <= nbits <= 64.
- * Returns MFT_OK or MFT_ERR_ARG (NULL, nbits out of range; buf untouched). */
-MFTDEF int mft_state_label(const int *bits, int nbits, char *buf);
-
-/* ======================================================================
- * 17 >>continuation : pseudo-arclength path following (docs/MODEL.md §15).
+ * 14 >>continuation : pseudo-arclength path following (docs/MODEL.md §15).
  *
  * The equilibrium path is the curve R(x, lambda) = 0 in (x, lambda), where
  * lambda is a load parameter (end force Fz, Fs, end moment M, prescribed end
@@ -691,9 +711,6 @@ MFTDEF int mft_continue_branch(const mft_model *model, const mft_cont_param *par
 MFTDEF int mft_cont_jump(const mft_model *model, const mft_cont_param *param, const mft_path *path,
                          int point, double rel_overload, double *x_target, double *lambda_target);
 
-/* >>continuation-api-end */
-
-/* >>core-api-end (sections 4-13 are declared above this line) */
 
 /* ======================================================================
  * 15 >>dynamic : inertia and the implicit time integrator (S3, S4, Fig. S2.C).
@@ -825,7 +842,6 @@ MFTDEF void   mft_dyn_history_free(mft_dyn_history *h);
  * and hist->failed_t say why and every record so far is kept. */
 MFTDEF int mft_dynamic(const mft_model *model, const mft_dyn_opts *opts, mft_dyn_history *hist);
 MFTDEF int mft_dyn_history_write_csv(const mft_model *model, const mft_dyn_history *h, const char *path);
-/* >>dynamic-api-end */
 
 /* ======================================================================
  * 16 >>studies : fold-state sweeps, transition graphs, distributions, maps
@@ -971,11 +987,10 @@ MFTDEF void mft_histogram(const double *v, int n, double lo, double hi, int nbin
  * (built-in LU). Returns MFT_OK, MFT_ERR_NOT_CONVERGED or another code. */
 MFTDEF int mft_newton_deflated(const mft_model *model, const mft_load *load, double *x, const double *roots,
                                int nroots, int ld, const mft_newton_opts *opts, mft_solve_info *info);
-/* >>studies-api-end */
 
 #ifndef MFT_NO_CALIBRATION /* the whole calibration layer can be left out */
 /* ======================================================================
- * 14 >>calibration : measured data files, S10 calibration and the
+ * 17 >>calibration : measured data files, S10 calibration and the
  * effect loop. Declarations.
  *
  * Data file (docs/CALIBRATION.md section 1): set-up lines "# key: value"
@@ -1007,7 +1022,7 @@ MFTDEF int mft_newton_deflated(const mft_model *model, const mft_load *load, dou
  *
  * MFT data (structure: mft): the laws are held fixed (calibrated on CFT
  * data first, mft_cal_options.mft_circ / mft_helic) and the quasi-static
- * MFT of sections 4-13 built from them (mft_cal_mft_simulate) is compared
+ * MFT of sections 4-14 built from them (mft_cal_mft_simulate) is compared
  * with the measurements; the loop fits specimen force scales and the
  * effects an MFT admits here (compliance, sensor_offset).
  * ==================================================================== */
@@ -1186,7 +1201,7 @@ typedef int (*mft_cal_forward_fn)(void *user, const mft_cal_data *d, int trial,
                                   const double effect[MFT_CAL_P_COUNT], double *u_out);
 
 /* MFT forward model (structure: mft data): the quasi-static MFT of the core
- * (sections 4-13, zero config plus n_modules, R, l, beta_deg and the two
+ * (sections 4-14, zero config plus n_modules, R, l, beta_deg and the two
  * laws) stepped along a measured force history F (force control, any sign
  * of increment), each solve starting from the previous state; an increment
  * larger than max_dF is split; a snap is resolved by the core's relaxation
@@ -1323,7 +1338,6 @@ MFTDEF int mft_cal_predict(const mft_cal_data *d, const mft_cal_report *rep,
 MFTDEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_data *d, char *buf, size_t cap);
 MFTDEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t cap);
 #endif /* MFT_NO_CALIBRATION */
-/* >>calibration-api-end */
 
 #ifdef __cplusplus
 }
@@ -1365,7 +1379,7 @@ MFTDEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t c
 
 static int mft__finite(double v) { return v == v && v - v == 0.0; }
 
-/* >>results */
+/* 1 >>results */
 MFT__DEF const char *mft_result_string(int code)
 {
     switch (code) {
@@ -1409,7 +1423,7 @@ static int mft__load_check(const mft_load *ld, const char *pre, char *msg)
     return MFT_OK;
 }
 
-/* >>laws */
+/* 2 >>laws */
 MFT__DEF int mft_law_init(mft_law *law, int nseg, const double *k_in, const double *brk_in)
 {
     int j;
@@ -1544,7 +1558,7 @@ MFT__DEF int mft_law_phase(const mft_law *law, double w)
     return w < lo ? 0 : (w < hi ? 1 : 2);
 }
 
-/* >>strips
+/* 3 >>strips
  * On a sub-interval t in [t0,t1] of the strip parameter (x = L t) where w(t)
  * stays in one segment, Psi(w(t)) is quadratic in t, f(w(t)) t is quadratic,
  * f'(w) t^2 is quadratic: Simpson's rule is exact. Sub-intervals are cut at
@@ -1615,7 +1629,7 @@ MFT__DEF void mft_strip_phase_fractions(const mft_law *law, double wa, double wb
     }
 }
 
-/* >>model */
+/* 4 >>model */
 #define MFT__STR_(x) #x
 #define MFT__XSTR(x) MFT__STR_(x)
 #define MFT__IU(m) (3 * (m))
@@ -1787,7 +1801,7 @@ MFT__DEF int mft_model_nx(const mft_model *M, int control)
 
 MFT__DEF double mft_model_fold_length(const mft_model *M) { return M ? M->H : 0.0; }
 
-/* >>module
+/* 5 >>module
  * A scalar s(q) with its derivatives over at most MFT__SC_MAX coordinates. */
 #define MFT__SC_MAX 6
 typedef struct mft__sc {
@@ -1896,7 +1910,7 @@ MFT__DEF void mft_module_constraints(const mft_model *M, const double *q, int m,
     mft__module_g(M, q, m, 1, &s); g[1] = s.v;
 }
 
-/* >>connector
+/* 6 >>connector
  * The angle a connector sees is the geometric rotation of the face it meets:
  * -phi for a module mirrored in s (its face runs the other way), +phi else. */
 static int mft__csig(const mft_model *M, int m) { return M->mir[m] == 1 ? -1 : 1; }
@@ -2006,7 +2020,7 @@ static void mft__connector_gap(const mft_model *M, const double *q, int j, mft__
         for (b = 0; b < gap->n; ++b) gap->h[a][b] += gap->g[a] * gap->g[b] / tau;
 }
 
-/* >>contact : smoothed Fischer-Burmeister function (Eq. 2). */
+/* 7 >>contact : smoothed Fischer-Burmeister function (Eq. 2). */
 static double mft__sfb(double w, double lam, double eps, double *dw, double *dl)
 {
     double s = sqrt(w * w + lam * lam + eps * eps);
@@ -2015,7 +2029,7 @@ static double mft__sfb(double w, double lam, double eps, double *dw, double *dl)
     return s - (w + lam);
 }
 
-/* >>chain : T_j of Eq. 25 for interface j as a function of up to four
+/* 8 >>chain : T_j of Eq. 25 for interface j as a function of up to four
  * coordinates, with first and second derivatives; the last factor is the end
  * point [X_P; 1] stored as the third column of a 3x3 matrix. */
 typedef struct mft__factor {
@@ -2371,7 +2385,7 @@ static int mft__step_admissible(const mft_model *M, const mft_load *load, const 
     return MFT_OK;
 }
 
-/* >>assembly */
+/* 9 >>assembly */
 /* Where a Jacobian goes: a dense row-major matrix (H, ld), the structured
  * band of the block-tridiagonal system (B with layout L, docs/MODEL.md
  * "structured solve"), or nowhere (both NULL). */
@@ -2784,7 +2798,7 @@ MFT__DEF int mft_residual(const mft_model *M, const mft_load *load, const double
     return mft__residual_gen(M, load, x, r, &s);
 }
 
-/* >>linalg */
+/* 10 >>linalg */
 /* largest n of the dense kernels: n*n must fit an int */
 #define MFT__DENSE_MAX 46340
 /* Dense LU with partial pivoting in place (multipliers below the diagonal,
@@ -2980,7 +2994,7 @@ MFT__DEF void mft_sym_eig(int n, double *A, double *eig, double *V)
 #include <lapacke.h>
 #endif
 
-/* >>newton */
+/* 11 >>newton */
 /* The one place where Newton options are resolved (docs/RELIABILITY.md):
  * zero = default, anything else outside its range is an error naming the
  * field. `pre` prefixes the field name ("opts.newton." etc.). */
@@ -3558,7 +3572,7 @@ MFT__DEF int mft_jacobian_solve(const mft_model *M, const mft_load *load, const 
     return mft_jacobian_solve_bordered(M, load, x, solver, rhs, NULL, NULL, 0.0, 0.0, dx, NULL);
 }
 
-/* >>stability */
+/* 12 >>stability */
 MFT__DEF size_t mft_stability_workspace_size(int nx)
 {
     size_t n = (size_t)nx;
@@ -3782,7 +3796,7 @@ MFT__DEF int mft_state_label(const int *bits, int nbits, char *buf)
     return MFT_OK;
 }
 
-/* >>quasistatic */
+/* 13 >>quasistatic */
 MFT__DEF size_t mft_history_size(const mft_model *M, int control, int cap)
 {
     size_t nx, nn;
@@ -4084,7 +4098,7 @@ MFT__DEF int mft_history_write_csv(const mft_model *M, const mft_history *h, con
     return MFT_OK;
 }
 
-/* >>continuation */
+/* 14 >>continuation */
 MFT__DEF mft_cont_opts mft_cont_opts_default(void)
 {
     mft_cont_opts o;
@@ -4888,11 +4902,8 @@ MFT__DEF int mft_cont_jump(const mft_model *M, const mft_cont_param *par, const 
     MFT_FREE(mem, M->alloc_ctx);
     return st;
 }
-/* >>continuation-impl-end */
 
-/* >>core-impl-end (sections 4-13 are implemented above this line) */
-
-/* >>dynamic-impl */
+/* 15 >>dynamic */
 /* Inertia. A "jet" carries a homogeneous 3x3 transform P(q) together with its
  * partials dP[i] (all nq coordinates), its first and second derivatives along
  * a direction v (Pd, Pdd) and the derivative of the partials along v (dPd).
@@ -5895,9 +5906,8 @@ MFT__DEF int mft_dyn_history_write_csv(const mft_model *M, const mft_dyn_history
     fclose(f);
     return MFT_OK;
 }
-/* >>dynamic-impl-end */
 
-/* >>studies-impl */
+/* 16 >>studies */
 MFT__DEF double mft_law_wedge_moment(const mft_law *L, double w)
 {
     /* int_0^w s f(s) ds: the integrand is cubic on each segment, so Simpson's
@@ -6703,9 +6713,8 @@ MFT__DEF int mft_newton_deflated(const mft_model *M, const mft_load *load, doubl
     else if (st != MFT_OK) (void)mft__fail(info->msg, st, "mft_newton_deflated: %s", mft_result_string(st));
     return info->status = st;
 }
-/* >>studies-impl-end */
 
-/* >>calibration-impl : the calibration layer (section 14); define
+/* 17 >>calibration : the calibration layer; define
  * MFT_NO_CALIBRATION to leave it out and embed only the mechanics */
 #ifndef MFT_NO_CALIBRATION
 #include <stdarg.h>
@@ -10794,7 +10803,6 @@ MFT__DEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t
     return sb.len;
 }
 #endif /* MFT_NO_CALIBRATION */
-/* >>calibration-impl-end */
 
 #endif /* MFT__IMPLEMENTATION_DONE */
 #endif /* MFT_IMPLEMENTATION */

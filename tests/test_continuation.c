@@ -1,5 +1,5 @@
-/* test_continuation.c - pseudo-arclength path following (section 17) and the
- * quasi-static driver's step control (section 12).
+/* test_continuation.c - pseudo-arclength path following (section 14) and the
+ * quasi-static driver's step control (section 13).
  *
  * Closed-form cases (docs/MODEL.md §15): bistable folds with the Table S1
  * trilinear law f (slopes 0.9, -0.2, 0.6 N/mm^2, breakpoints l1 = 0.2,

@@ -1,4 +1,4 @@
-/* test_quasistatic.c - the incremental driver (section 12) on Table S1.
+/* test_quasistatic.c - the incremental driver (section 13) on Table S1.
  * The snap force and the open-branch gamma are derived here from the law:
  * a connector with uniform elongation w = gamma carries F = f(w) H, so the
  * closed branch ends at F* = f(l1) H = 0.18 * 2 pi R = 2.262 N (H = 2 pi R, the full

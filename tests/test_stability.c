@@ -1,4 +1,4 @@
-/* test_stability.c - the constrained reduced-Hessian criterion (section 13)
+/* test_stability.c - the constrained reduced-Hessian criterion (section 12)
  * against a finite perturbation test (perturb, relax with opts.relax). */
 #include "mft.h"
 #include "tests/mft_test.h"
