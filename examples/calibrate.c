@@ -1,8 +1,8 @@
-/* calibrate.c - run the S10 calibration and the residual loop of mft.h on a
- * data file and print the report.
+/* calibrate.c - the model-based calibration of mft.h and its effect loop on
+ * data files (CFT or MFT), with the report, the JSON and a picture.
  *
  *   cc -std=c99 -O2 -I. examples/calibrate.c -o calibrate -lm
- *   ./calibrate DATA.csv [--json FILE] [--svg FILE]
+ *   ./calibrate DATA.csv [--json FILE] [--svg FILE [--trial N]] [--quiet]
  *   ./calibrate SPEC1.csv SPEC2.csv ... [--columns t=Time,u=Extension,F=Load]
  *               [--sign compression-positive]   (one file per specimen, a
  *               machine's export: docs/CALIBRATION.md section 1)
@@ -19,9 +19,17 @@
  * Without --cft/--circ the circular law is Table S1's; without
  * --cft-helic/--helic the helical law is Table S1's (linear, 1.3 N/mm^2).
  *
- * --svg writes measured vs model (before and after the loop) for the first
- * held-out trial: force-displacement on the left, residual over time on
- * the right.
+ * The model-based fit of the CFT follows the measured history of each
+ * trial: force control (u fitted) or `# control: displacement` (F fitted);
+ * the MFT comparison follows the measured force history (MFT files under
+ * displacement control are refused by the library with that reason).
+ *
+ * --svg FILE draws data vs model before and after the loop for one trial
+ * (--trial N, else the trial with held-out rows whose measured channel
+ * spans the most): F-u on the left, the residual in the measured channel
+ * over time on the right (examples/mft_svg.h). --numbers FILE --tag TAG
+ * appends the figures README quotes (examples/cal_docs.h; make docs).
+ * A progress line over the fits goes to stderr; --quiet silences it.
  */
 #if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
 #define _POSIX_C_SOURCE 200809L
