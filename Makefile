@@ -117,6 +117,8 @@ CAL_TRUTH = awk -F': ' -v tag=$(2) '{v[$$1] = $$2} END {e = v["effect"]; printf 
   (e in v) ? v[e] : v["amplitude"], v["noise_sd"]}' $(1) >> docs/numbers.txt
 docs-calibration: | $(BUILD)
 	@mkdir -p $(BUILD)/docs docs/figures examples/data
+	@touch docs/numbers.txt; grep -v '^cal_' docs/numbers.txt > $(BUILD)/docs/numbers.tmp || true
+	@mv $(BUILD)/docs/numbers.tmp docs/numbers.txt
 	./$(BUILD)/gen_data --seed 3 --control force --effect friction --specimens 4 --trials 2 \
 	  --out examples/data/cft_force.csv --truth examples/data/cft_force_truth.txt
 	./$(BUILD)/gen_data --seed 3 --control displacement --effect compliance --specimens 4 --trials 2 \
