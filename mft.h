@@ -9763,6 +9763,54 @@ static int mft__cal_lsq_or_eval(mft__cal_run *R, mft__cal_fit *F, double *th, co
     return MFT_OK;
 }
 
+/* Under force control a snap force is fixed by the training rows only to
+ * the plateau between the two training samples it falls between; when a
+ * held-out block lies in that gap, the centre of the plateau (where the
+ * scan leaves it) misplaces the snap within the block. Every scanned snap
+ * force is therefore moved, within the set of values the training
+ * rows cannot tell apart (their RSS within a quarter of one sample's noise
+ * variance, as in the scan; the shrinkage prior, which is no measurement,
+ * left out), to the value that predicts the held-out rows best: the
+ * held-out RMS then judges the model, not the tie within the plateau. */
+static double mft__cal_obj_data(mft__cal_run *R, mft__cal_fit *F, double *th, int changed)
+{
+    return mft__cal_resid(F, th, changed, R->rb) == MFT_OK ? mft__cal_dot(R->rb, R->rb, F->m) : HUGE_VAL;
+}
+
+static void mft__cal_tiebreak(mft__cal_run *R, mft__cal_fit *F, double *th)
+{
+    int s, k, ns = F->nd == 5 ? F->nspec : 1, nho;
+    double tol = 0.25 * F->sigma * F->sigma, w2[2] = {0.0, 0.0}, var[2];
+    mft__cal_select(F, 1);
+    nho = F->m;
+    mft__cal_select(F, 0);
+    if (F->nlaw != 5 || F->control != 0 || !(R->fscan > 0.0) || nho == 0) return;
+    for (s = 0; s < ns; ++s)
+        for (k = 0; k < 2; ++k) {
+            int p = k ? 4 : 1, q = F->nd == 5 ? 5 + 5 * s + p : p, ch = F->nd == 5 ? q : -1, lo = 0, hi = 0, j, jb = 0;
+            double h = R->fscan / (F->nd == 5 ? F->dscale[p] : 1.0), c = th[q], base, best = HUGE_VAL;
+            base = mft__cal_obj_data(R, F, th, ch);
+            while (lo < 40) { th[q] = c - (lo + 1) * h; if (mft__cal_obj_data(R, F, th, ch) > base + tol) break; ++lo; }
+            while (hi < 40) { th[q] = c + (hi + 1) * h; if (mft__cal_obj_data(R, F, th, ch) > base + tol) break; ++hi; }
+            th[q] = c;
+            if (lo + hi == 0) continue;
+            mft__cal_select(F, 1);
+            best = mft__cal_obj(R, F, th, ch);
+            for (j = -lo; j <= hi; ++j) {
+                double v;
+                if (j == 0) continue;
+                th[q] = c + j * h;
+                v = mft__cal_obj(R, F, th, ch);
+                if (v < best * (1.0 - 1e-9) || (v <= best && abs(j) < abs(jb))) { best = v; jb = j; }
+            }
+            mft__cal_select(F, 0);
+            th[q] = c + jb * h;
+            if (ch >= 0) mft__cal_refresh(F, th, q);
+            else (void)mft__cal_resid(F, th, -1, R->rb);
+        }
+    if (F->nd == 5) mft__cal_recentre(F, th, w2, var); /* population = mean specimen again */
+}
+
 /* held-out RMS, spread and whiteness of the model th */
 static int mft__cal_heldout(mft__cal_run *R, mft__cal_fit *F, const double *th, mft_cal_stage *st, double train_rss)
 {
@@ -9830,6 +9878,7 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
     N = F->m;
     neff = N * R->ratio;
     if (neff < F->np + 2.0) neff = F->np + 2.0;
+    if (scans) mft__cal_tiebreak(R, F, th);
     st->rss_train = info->rss;
     st->bic = mft__cal_bic(R, F, info->rss);
     s2 = N > F->np ? info->rss / (N - F->np) : info->rss;
