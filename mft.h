@@ -10383,6 +10383,7 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
     mft__cal_layout(cf, use);
     starts = e == MFT_CAL_CREEP || e == MFT_CAL_REST_OFFSET ? 2 : ((e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) ? 3 : 1);
     if (e == MFT_CAL_SENSOR_OFFSET && R->d0_data != 0.0) starts = 2;
+    if (e == MFT_CAL_COMPLIANCE && F->nlaw > 0 && !F->use[MFT_CAL_P_COMPLIANCE]) starts = 3;
     cv = R->pm; /* scratch covariance */
     for (s = 0; s < starts; ++s) {
         double init[MFT_CAL_P_COUNT];
@@ -10401,6 +10402,23 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
                 memcpy(tstart, tl, sizeof tl);
                 for (p = 5; p < 5 + mft__cal_nblock(cf); ++p) tstart[p] = 0.0; /* specimens at the population */
             }
+        }
+        if (e == MFT_CAL_COMPLIANCE && s > 0 && starts == 3) {
+            /* a model without it has put the series spring into the folds
+             * (n/(Lc k) + C is all the data see on a branch): from the
+             * start law read off the data, the spring takes 30 % or 60 % of
+             * the closed-branch compliance and k1, k3 stiffen so that each
+             * branch keeps its slope */
+            double Lc = 2.0 * MFT__PI * cf->R, frac = s == 1 ? 0.3 : 0.6, C;
+            if (cf->nlaw == 5 && R->nstart > 0) {
+                memcpy(tstart, R->start[0], sizeof(double) * 5);
+                for (p = 5; p < 5 + mft__cal_nblock(cf); ++p) tstart[p] = 0.0;
+            }
+            C = frac * cf->folds / (Lc * tstart[0]);
+            tstart[cf->pidx[pe]] = C;
+            tstart[0] /= 1.0 - frac;
+            if (cf->nlaw == 5 && 1.0 / tstart[2] - C * Lc / cf->folds > 0.05 / tstart[2])
+                tstart[2] = 1.0 / (1.0 / tstart[2] - C * Lc / cf->folds);
         }
         memset(&cs, 0, sizeof cs);
         if (mft__cal_stage_fit(R, cf, tstart, &cs, cv, &ci, 0.99 * rob_cur) != MFT_OK) continue;

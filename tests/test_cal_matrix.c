@@ -57,7 +57,7 @@ static const char *const matrix_expect[2][GEN_FX_COUNT] = {
     /* force:        damping friction gravity rest_offset compliance creep sensor_offset none drift temperature stiffening */
     {"bf", "ff", "bf", "ff", "1f", "f9", "ff", "f7", "13", "31", "30"},
     /* displacement */
-    {"19", "91", "5b", "5b", "55", "31", "11", "7f", "33", "33", "31"}};
+    {"19", "91", "5f", "5b", "55", "31", "71", "7f", "33", "33", "31"}};
 
 static int expect_bits(int ctrl, int e, int k)
 {
