@@ -3937,6 +3937,27 @@ MFT__DEF mft_qs_opts mft_qs_opts_default(void)
     return o;
 }
 
+/* The snap of a step cut to its floor (docs/MODEL.md §16): past a limit
+ * point the state must travel to a distant branch, and the pseudo-transient
+ * flow passes the ghost of the vanished equilibrium slowly (the residual
+ * grows while the state escapes it, so the pseudo-time stays small): a
+ * relaxation from the last converged state with MFT__QS_SNAP_ITER times the
+ * Newton budget. x: in = the last converged state, out = the snapped one (or
+ * unchanged on failure). */
+#define MFT__QS_SNAP_ITER 200
+static int mft__qs_snap(const mft_model *M, const mft_qs_opts *o, const mft_load *ld, double *x, const double *xprev,
+                        int nx, void *work, mft_solve_info *inf)
+{
+    mft_newton_opts no = o->newton;
+    int st;
+    no.relax = 1;
+    no.max_iter = no.max_iter > MFT_NEWTON_MAX_ITER / MFT__QS_SNAP_ITER ? MFT_NEWTON_MAX_ITER : MFT__QS_SNAP_ITER * no.max_iter;
+    st = mft_newton(M, ld, x, &no, inf, work);
+    if (st == MFT_OK) st = mft__step_admissible(M, ld, x, xprev);
+    if (st != MFT_OK) memcpy(x, xprev, sizeof(double) * (size_t)nx);
+    return st;
+}
+
 /* Carry x from the equilibrium at load a to load b (loads lerped in t in
  * [0, 1]) with step cutting: a failed solve is retried from the last
  * converged state with half the step, down to 2^-max_cuts; each converged
@@ -3964,8 +3985,14 @@ static int mft__qs_advance(const mft_model *M, const mft_qs_opts *o, const mft_l
         if (st != MFT_OK) {
             memcpy(x, xprev, sizeof(double) * (size_t)nx);
             dt *= 0.5;
-            if (dt < floor_ * (1.0 - 1e-12)) return st;
-            continue;
+            if (dt < floor_ * (1.0 - 1e-12)) {
+                /* at the floor: a snap past a limit point (no equilibrium
+                 * nearby at any smaller step), relaxed at the end load of the
+                 * step with a long budget */
+                if (o->newton.no_fallback || mft__qs_snap(M, o, b, x, xprev, nx, work, inf) != MFT_OK) return st;
+                tt = 1.0;
+                st = MFT_OK;
+            } else continue;
         }
         ++*nsub;
         t = tt;
@@ -4840,6 +4867,7 @@ MFT__DEF int mft_continue_branch(const mft_model *M, const mft_cont_param *par, 
     return st;
 }
 
+#define MFT__CONT_JUMP_ITER 20000
 MFT__DEF int mft_cont_jump(const mft_model *M, const mft_cont_param *par, const mft_path *path, int k,
                            double rel_overload, double *xt, double *lam_out)
 {
@@ -4869,7 +4897,11 @@ MFT__DEF int mft_cont_jump(const mft_model *M, const mft_cont_param *par, const 
     if (dmax > 0.0) for (i = 0; i < pb.nq; ++i) xt[i] += 1e-3 * (path->pt[nb].x[i] - pt->x[i]) / dmax;
     {
         const mft_model *Mp = mft__cctx_at(&c, lam, &L, &st);
-        if (st == MFT_OK) st = mft_relax_stable(Mp, &L, xt, NULL, &si, NULL);
+        /* the flow from a limit point passes the ghost of the vanished
+         * equilibrium slowly (docs/MODEL.md §16): a long relaxation budget */
+        mft_sweep_opts so = mft_sweep_opts_default();
+        so.newton.max_iter = MFT__CONT_JUMP_ITER;
+        if (st == MFT_OK) st = mft_relax_stable(Mp, &L, xt, &so, &si, NULL);
         if (st == 1) st = MFT_ERR_NOT_CONVERGED; /* ended on a saddle */
         if (st == MFT_OK) {
             /* polish to the Newton tolerance (the relaxation stops looser) */

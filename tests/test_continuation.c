@@ -246,6 +246,92 @@ static int n_circ_open(const mft_model *M, const double *q)
     return n;
 }
 
+/* Potential energy (internal + external) and stability of x at Fz. */
+static double tc_energy_at(const mft_model *M, double Fz, const double *x, int *stable)
+{
+    mft_load L;
+    mft_energies e;
+    mft_stability_info si;
+    memset(&L, 0, sizeof L);
+    L.Fz = Fz;
+    mft_energies_eval(M, &L, x, &e);
+    *stable = mft_stability(M, &L, x, &si, NULL, NULL) == MFT_OK ? si.stable : -1;
+    return e.total;
+}
+
+/* max |q_a - q_b| */
+static double tc_qdist(const mft_model *M, const double *a, const double *b)
+{
+    double d = 0.0;
+    int i;
+    for (i = 0; i < M->nq; ++i) d = fmax(d, fabs(a[i] - b[i]));
+    return d;
+}
+
+/* The jump target xt at Ft from the limit point kf of path p: stable, lower
+ * in energy than the limit state at the same load, the state the force ramp
+ * h reaches after its snap (record `snap`, the target branch continued up
+ * to its load), and the target branch unloaded turns at a return limit
+ * point below the snap load whose jump lands back on the loading branch
+ * (the start state's branch). */
+static void check_jump_and_loop(const mft_model *M, const mft_cont_param *par, const mft_path *p, int kf, const double *xt,
+                                double Ft, const mft_history *h, int snap)
+{
+    mft_cont_opts o = mft_cont_opts_default();
+    mft_path t;
+    double Ef, Et, xr[TC_MAXX], Fr = 0.0, Fback = 0.0, d = HUGE_VAL;
+    int sf, stt, i, kr = -1, nx = p->nx, sr;
+    Ef = tc_energy_at(M, Ft, p->pt[kf].x, &sf);
+    Et = tc_energy_at(M, Ft, xt, &stt);
+    printf("   jump at F = %.9f N: %d -> %d circular folds open, uz %.4f -> ", Ft, n_circ_open(M, p->pt[kf].x), n_circ_open(M, xt),
+           p->pt[kf].end_uz);
+    {
+        mft_end e;
+        mft_end_outputs(M, xt, &e);
+        printf("%.4f mm, energy %.6f -> %.6f N mm, stable %d\n", e.uz, Ef, Et, stt);
+    }
+    EXPECT_NEAR(Ft, p->pt[kf].lambda, 1e-5 * p->pt[kf].lambda);
+    EXPECT_EQ_INT(stt, 1);
+    EXPECT_TRUE(Et < Ef - 1e-3);
+    EXPECT_TRUE(n_circ_open(M, xt) > n_circ_open(M, p->pt[kf].x));
+    /* the target branch, loaded to the ramp's first record after the snap
+     * and unloaded to its return limit point */
+    mft_path_alloc(&t, nx, 600);
+    o.ds = 0.01; o.lambda_min = -1.0; o.lambda_max = h->rec[snap].load.Fz; o.max_steps = 300;
+    EXPECT_EQ_INT(mft_continue(M, par, Ft, xt, &o, &t), MFT_OK);
+    EXPECT_EQ_INT(t.stop, MFT_STOP_BOUND);
+    d = tc_qdist(M, t.pt[t.count - 1].x, h->rec[snap].x);
+    printf("   target branch at the ramp's %.4f N: max |q - q_ramp| = %.2e\n", h->rec[snap].load.Fz, d);
+    EXPECT_TRUE(d < 1e-6);
+    o.direction = -1;
+    EXPECT_EQ_INT(mft_continue(M, par, Ft, xt, &o, &t), MFT_OK);
+    for (i = 1; i < t.count; ++i) if (t.pt[i].kind == MFT_PT_FOLD) { kr = i; Fr = t.pt[i].lambda; break; }
+    EXPECT_TRUE(kr > 0);
+    if (kr > 0) {
+        for (i = 0; i < kr; ++i) EXPECT_EQ_INT(t.pt[i].stable, 1); /* stable down to it */
+        EXPECT_EQ_INT(mft_cont_jump(M, par, &t, kr, 0.0, xr, &Fback), MFT_OK);
+        /* the loading branch (the start state's branch) unloaded to Fback */
+        {
+            mft_cont_opts o2 = mft_cont_opts_default();
+            mft_path q;
+            mft_path_alloc(&q, nx, 400);
+            o2.ds = 0.01; o2.lambda_min = Fback; o2.lambda_max = 1.0; o2.max_steps = 300; o2.direction = -1;
+            d = HUGE_VAL;
+            if (mft_continue(M, par, p->pt[0].lambda, p->pt[0].x, &o2, &q) == MFT_OK && q.stop == MFT_STOP_BOUND)
+                d = tc_qdist(M, q.pt[q.count - 1].x, xr);
+            mft_path_free(&q);
+        }
+        (void)tc_energy_at(M, Fback, xr, &sr);
+        printf("   hysteresis: snap up at %.6f N, the target branch turns back at %.6f N and jumps to %d open circular folds"
+               " (stable %d, %.2e from the loading branch)\n", p->pt[kf].lambda, Fr, n_circ_open(M, xr), sr, d);
+        EXPECT_TRUE(Fr < p->pt[kf].lambda - 0.1); /* a loop, not a reversible path */
+        EXPECT_EQ_INT(sr, 1);
+        EXPECT_EQ_INT(n_circ_open(M, xr), 0);
+        EXPECT_TRUE(d < 1e-6);
+    }
+    mft_path_free(&t);
+}
+
 static void test_mft_snap(void)
 {
     mft_model M;
@@ -286,23 +372,22 @@ static void test_mft_snap(void)
     qo.load_start.Fz = floor(Ffold * 100.0) / 100.0 - 0.02;
     qo.load_end.Fz = qo.load_start.Fz + 0.06;
     mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, qo.nsteps + 1);
-    /* since the clamped-chain model the ramp's relaxation can fail after the
-     * snap; the records up to there are kept and bracket the limit point */
-    i = mft_quasistatic(&M, &qo, &h);
-    printf("   ramp status: %s, %d records\n", i == MFT_OK ? "ok" : mft_result_string(i), h.count);
+    /* the ramp relaxes through the snaps (a step cut to its floor is
+     * relaxed with a long budget) and reaches its end */
+    EXPECT_EQ_INT(mft_quasistatic(&M, &qo, &h), MFT_OK);
+    EXPECT_EQ_INT(h.count, qo.nsteps + 1);
     for (s = 0; s < h.count; ++s) if (n_circ_open(&M, h.rec[s].x) > 0) { snap = s; break; }
     EXPECT_TRUE(snap > 0);
     if (snap > 0) {
         printf("   ramp: closed at %.4f N, snapped at %.4f N\n", h.rec[snap - 1].load.Fz, h.rec[snap].load.Fz);
         EXPECT_TRUE(h.rec[snap - 1].load.Fz < Ffold && Ffold <= h.rec[snap].load.Fz);
     }
-    /* the jump from the limit point (mft_cont_jump): printed, not asserted
-     * since the clamped-chain model (its relaxation from this limit point
-     * does not converge there; see the report of the change) */
-    {
-        int js = mft_cont_jump(&M, &par, &p, kf, 0.0, xt, &Ft);
-        printf("   jump from the limit point: %s, %d circular folds open\n", mft_result_string(js), js == MFT_OK ? n_circ_open(&M, xt) : -1);
-    }
+    /* the jump from the limit point (mft_cont_jump): a stable state of
+     * lower potential energy at the limit load, on the branch the ramp
+     * lands on after the snap, and whose own return limit point closes the
+     * hysteresis loop */
+    EXPECT_EQ_INT(mft_cont_jump(&M, &par, &p, kf, 0.0, xt, &Ft), MFT_OK);
+    if (snap > 0) check_jump_and_loop(&M, &par, &p, kf, xt, Ft, &h, snap);
     EXPECT_EQ_INT(mft_cont_jump(&M, &par, &p, 0, 0.0, xt, &Ft), MFT_ERR_ARG); /* not a fold */
     mft_history_free(&h);
     mft_path_free(&p);
@@ -431,6 +516,29 @@ static void test_qs_step_control(void)
     EXPECT_TRUE(mft_quasistatic(&M, &o, &h) != MFT_OK);
     EXPECT_TRUE(h.count >= 1 && h.failed_step >= 1);
     mft_history_free(&h);
+    /* a force ramp through the snaps of the Table S1 tube (0.02 N steps to
+     * 3 N): each step cut to its floor past a limit point is relaxed, every
+     * record is a stable equilibrium at its load */
+    {
+        int nst = 0, njump = 0;
+        memset(&o, 0, sizeof o);
+        o.nsteps = 150; o.load_end.Fz = 3.0; o.stability = 1;
+        mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, o.nsteps + 1);
+        EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h), MFT_OK);
+        EXPECT_EQ_INT(h.count, 151);
+        for (s = 0, mx = 0.0; s < h.count; ++s) {
+            mft_residual(&M, &h.rec[s].load, h.rec[s].x, r, NULL);
+            for (i = 0; i < h.nx; ++i) mx = fmax(mx, fabs(r[i]));
+            nst += h.rec[s].stable == 1;
+            if (s > 0 && h.rec[s].end.uz - h.rec[s - 1].end.uz > 0.3) ++njump;
+        }
+        printf("   ramp to 3 N: %d records, %d stable, %d snaps, max residual %.2e, end uz %.4f mm\n", h.count, nst, njump, mx,
+               h.rec[h.count - 1].end.uz);
+        EXPECT_EQ_INT(nst, h.count);
+        EXPECT_TRUE(njump >= 2);
+        EXPECT_TRUE(mx < 1e-8);
+        mft_history_free(&h);
+    }
     /* record 0 of ramps that start loaded: an equilibrium at its own load */
     {
         int ctl;
