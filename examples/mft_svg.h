@@ -788,6 +788,59 @@ static inline void msvg_mft_legend(msvg_plot *p)
     msvg_legend(p, msvg_mark(MSVG_MARK_DOT, "black", 4.0), "end point P");
 }
 
+/* A traced equilibrium path (mft_continue) on a panel: x = the end
+ * displacement end_uz (xsel 0) or the parameter lambda (xsel 1), y = the
+ * axial reaction. Runs of equal stability are drawn apart, `stable` for the
+ * stable points and `unstable` for the others; a point for which other_if
+ * (may be NULL) returns nonzero belongs to an `other` run instead (e.g.
+ * inadmissible states). With marks, the special points are marked: limit
+ * points (black triangles), branch points (green squares), contact changes
+ * (grey open circles); msvg_mft_path_legend adds their legend entries.
+ * Returns 1, or 0 when out of memory. */
+static inline int msvg_mft_path(msvg_plot *p, const mft_path *P, int xsel, msvg_style stable, msvg_style unstable,
+                                msvg_style other, int (*other_if)(void *, const mft_path_point *), void *user, int marks)
+{
+    double *xy;
+    int i = 0;
+    if (P->count < 1) return 1;
+    xy = (double *)malloc(sizeof(double) * 2 * (size_t)P->count);
+    if (!xy) return 0;
+    while (i + 1 < P->count) {
+        const mft_path_point *q = &P->pt[i + 1];
+        /* the run from point i: every following point of q's class */
+        int cls = other_if && other_if(user, q) ? 2 : q->stable == 1, n = 0, j = i;
+        for (;;) {
+            const mft_path_point *r = &P->pt[j];
+            xy[n] = xsel ? r->lambda : r->end_uz;
+            xy[P->count + n] = r->reaction;
+            ++n;
+            if (j + 1 >= P->count) break;
+            r = &P->pt[j + 1];
+            if ((other_if && other_if(user, r) ? 2 : r->stable == 1) != cls) break;
+            ++j;
+        }
+        msvg_curve(p, xy, xy + P->count, n, cls == 2 ? other : cls ? stable : unstable);
+        i = j;
+    }
+    free(xy);
+    if (marks)
+        for (i = 0; i < P->count; ++i) {
+            const mft_path_point *q = &P->pt[i];
+            double x = xsel ? q->lambda : q->end_uz;
+            if (q->kind == MFT_PT_FOLD) msvg_point(p, x, q->reaction, msvg_mark(MSVG_MARK_TRIANGLE, "black", 4.0));
+            else if (q->kind == MFT_PT_BRANCH) msvg_point(p, x, q->reaction, msvg_mark(MSVG_MARK_SQUARE, "#1a9a3a", 3.0));
+            else if (q->kind == MFT_PT_CONTACT) msvg_point(p, x, q->reaction, msvg_mark(MSVG_MARK_CIRCLE, "#777", 2.5));
+        }
+    return 1;
+}
+/* Legend entries of msvg_mft_path's special points (contact: with_contact). */
+static inline void msvg_mft_path_legend(msvg_plot *p, int with_contact)
+{
+    msvg_legend(p, msvg_mark(MSVG_MARK_TRIANGLE, "black", 4.0), "limit point (the parameter turns)");
+    msvg_legend(p, msvg_mark(MSVG_MARK_SQUARE, "#1a9a3a", 3.0), "branch point");
+    if (with_contact) msvg_legend(p, msvg_mark(MSVG_MARK_CIRCLE, "#777", 2.5), "contact change");
+}
+
 /* The development wrapped on the cylinder of radius R, (z, s) ->
  * (z, R cos(s/R), R sin(s/R)), seen by an orthographic camera turned by yaw
  * about the vertical and tilted down by pitch (degrees), painted back to

@@ -12,12 +12,13 @@
  *    point of the branch jumped to (continued down from the target), which
  *    closes the hysteresis loop.
  *
- *   cc -O2 -I.. path.c -lm && ./a.out [outdir]        (default out/)
+ *   cc -O2 -I.. path.c -lm && ./a.out [outdir] [--quiet]  (default out/; progress
+ *                                                      on stderr unless --quiet)
  *   ./a.out --compress                                 -10 mm compression runs
  * Writes path.csv, path_disp.csv, path_ramp.csv, path.svg. */
 #define MFT_IMPLEMENTATION
 #include "../mft.h"
-#include "mft_svg.h" /* ex_mkdir_p */
+#include "mft_svg.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -43,59 +44,64 @@ static void write_path_csv(const char *file, const mft_path *p, const char *para
     fclose(f);
 }
 
-/* ---- minimal SVG plotting -------------------------------------------- */
 /* top of the force range [N]: above the hand-derived snap force f(l1) H =
  * 0.18 N/mm * 2 pi R = 2.26 N of the Table S1 tube */
 #define FTOP 3.0
 
-typedef struct panel { double x0, y0, w, h, umin, umax, fmin, fmax; } panel;
-static double px(const panel *P, double u) { return P->x0 + P->w * (u - P->umin) / (P->umax - P->umin); }
-static double py(const panel *P, double F) { return P->y0 + P->h * (P->fmax - F) / (P->fmax - P->fmin); }
+#define COL_STABLE "#1f5fbf"
+#define COL_UNSTABLE "#d03020"
+#define COL_UP "#f08a00"
+#define COL_DOWN "#8a2be2"
 
-static void axes(FILE *f, const panel *P, const char *title)
+/* a force ramp's records (dots) and its jumps (dotted: end uz moving more
+ * than 0.3 mm in one record) */
+static void draw_ramp(msvg_plot *P, const mft_history *h, const char *col)
 {
-    double t;
-    fprintf(f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"none\" stroke=\"#444\"/>\n", P->x0, P->y0, P->w, P->h);
-    fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"13\">%s</text>\n", P->x0, P->y0 - 8, title);
-    for (t = 0.0; t <= P->umax + 1e-9; t += 1.0) {
-        fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#eee\"/>\n", px(P, t), P->y0, px(P, t), P->y0 + P->h);
-        fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"10\" text-anchor=\"middle\">%g</text>\n", px(P, t), P->y0 + P->h + 13, t);
-    }
-    for (t = -0.5; t <= P->fmax + 1e-9; t += 0.5) {
-        fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\"/>\n", P->x0, py(P, t), P->x0 + P->w, py(P, t), t == 0.0 ? "#999" : "#eee");
-        fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"10\" text-anchor=\"end\">%.1f</text>\n", P->x0 - 4, py(P, t) + 3, t);
-    }
-    fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"11\" text-anchor=\"middle\">end displacement u_z [mm]</text>\n", P->x0 + P->w / 2, P->y0 + P->h + 28);
-    fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"11\" transform=\"rotate(-90 %.1f %.1f)\" text-anchor=\"middle\">axial end force [N]</text>\n",
-            P->x0 - 34, P->y0 + P->h / 2, P->x0 - 34, P->y0 + P->h / 2);
+    int i;
+    msvg_curve_stride(P, &h->rec[0].end.uz, sizeof(mft_record), &h->rec[0].load.Fz, sizeof(mft_record), h->count,
+                      msvg_mark(MSVG_MARK_DOT, col, 1.3));
+    for (i = 1; i < h->count; ++i)
+        if (fabs(h->rec[i].end.uz - h->rec[i - 1].end.uz) > 0.3)
+            msvg_segment(P, h->rec[i - 1].end.uz, h->rec[i - 1].load.Fz, h->rec[i].end.uz, h->rec[i].load.Fz,
+                         msvg_dotted(col, 1.5), 0);
 }
 
-/* the path as runs of equal stability: stable solid, unstable dashed */
-static void draw_path(FILE *f, const panel *P, const mft_path *p, const char *cs, const char *cu)
+static void draw_picture(const char *file, const mft_path *pf, const mft_path *ret, double (*jumps)[4], int njump,
+                         const mft_path *pd, const mft_path *br, int nbr, const mft_history *up, const mft_history *down)
 {
-    int i = 0;
-    while (i + 1 < p->count) {
-        int st = p->pt[i + 1].stable, j = i;
-        fprintf(f, "<polyline fill=\"none\" stroke=\"%s\" stroke-width=\"%s\"%s points=\"", st ? cs : cu, st ? "2" : "1.5",
-                st ? "" : " stroke-dasharray=\"5,3\"");
-        fprintf(f, "%.1f,%.1f ", px(P, p->pt[i].end_uz), py(P, p->pt[i].reaction));
-        while (j + 1 < p->count && p->pt[j + 1].stable == st) {
-            ++j;
-            fprintf(f, "%.1f,%.1f ", px(P, p->pt[j].end_uz), py(P, p->pt[j].reaction));
-        }
-        fprintf(f, "\"/>\n");
-        i = j;
-    }
-    for (i = 0; i < p->count; ++i) {
-        const mft_path_point *q = &p->pt[i];
-        double x = px(P, q->end_uz), y = py(P, q->reaction);
-        if (q->kind == MFT_PT_FOLD)
-            fprintf(f, "<path d=\"M%.1f,%.1f l4.5,7.5 l-9,0 z\" fill=\"black\"/>\n", x, y - 5);
-        else if (q->kind == MFT_PT_BRANCH)
-            fprintf(f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"7\" height=\"7\" fill=\"#1a9a3a\"/>\n", x - 3.5, y - 3.5);
-        else if (q->kind == MFT_PT_CONTACT)
-            fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"2.5\" fill=\"none\" stroke=\"#777\"/>\n", x, y);
-    }
+    msvg g;
+    msvg_plot A, B;
+    msvg_style st = msvg_solid(COL_STABLE, 2.0), un = msvg_dashed(COL_UNSTABLE, 1.5);
+    int i;
+    if (!msvg_open(&g, file, 1240, 560)) { fprintf(stderr, "path: cannot write %s\n", file); return; }
+    msvg_title(&g, "Table S1 MFT (N = 6): equilibrium paths by pseudo-arclength continuation",
+               "left: continuation in the end force and the force-controlled ramp; right: prescribed end displacement");
+    msvg_plot_begin(&A, &g, 80, 70, 500, 400, -0.5, 9.5, -0.8, 4.6, "end displacement u_z [mm]", "axial end force F_z [N]",
+                    "stability under force control");
+    msvg_zero_lines(&A);
+    draw_ramp(&A, up, COL_UP);
+    draw_ramp(&A, down, COL_DOWN);
+    msvg_mft_path(&A, pf, 0, st, un, st, NULL, NULL, 1);
+    msvg_mft_path(&A, ret, 0, st, un, st, NULL, NULL, 1);
+    for (i = 0; i < njump; ++i)
+        msvg_segment(&A, jumps[i][0], jumps[i][1], jumps[i][2], jumps[i][3], msvg_solid("#222", 1.2), 1);
+    msvg_legend(&A, st, "stable");
+    msvg_legend(&A, un, "unstable");
+    msvg_mft_path_legend(&A, 1);
+    msvg_legend(&A, msvg_solid("#222", 1.2), "snap: limit point to jump target (mft_cont_jump)");
+    msvg_legend(&A, msvg_mark(MSVG_MARK_DOT, COL_UP, 2.5), "force ramp up, 0.02 N steps (jumps dotted)");
+    msvg_legend(&A, msvg_mark(MSVG_MARK_DOT, COL_DOWN, 2.5), "force ramp down from 3 N");
+    msvg_plot_end(&A);
+    msvg_plot_begin(&B, &g, 700, 70, 500, 400, -0.5, 9.5, -0.8, 4.6, "prescribed end displacement u_z [mm]",
+                    "axial reaction force [N]", "stability under displacement control");
+    msvg_zero_lines(&B);
+    for (i = 0; i < nbr; ++i) msvg_mft_path(&B, &br[i], 0, st, un, st, NULL, NULL, 1);
+    msvg_mft_path(&B, pd, 0, st, un, st, NULL, NULL, 1);
+    msvg_legend(&B, st, "stable");
+    msvg_legend(&B, un, "unstable");
+    msvg_mft_path_legend(&B, 1);
+    msvg_plot_end(&B);
+    if (!msvg_close(&g)) fprintf(stderr, "path: error writing %s\n", file);
 }
 
 /* ---- the -10 mm compression runs (step control) ------------------------ */
@@ -180,11 +186,14 @@ int main(int argc, char **argv)
     mft_history up, down;
     double x[MFT_STATE_MAX_X + 1], xt[MFT_STATE_MAX_X + 1], lt;
     int nx, nxd, i, nsnap = 0, nbr = 0;
+    double jumps[2][4]; /* limit point (uz, F) -> jump target (uz, F) */
     mft_path br[2];
     clock_t t0;
     FILE *f;
     if (argc > 1 && strcmp(argv[1], "--compress") == 0) return compress_runs();
-    if (argc > 1 && strcmp(argv[1], "--quiet") != 0) dir = argv[1];
+    ex_progress pr;
+    for (i = 1; i < argc; ++i) if (argv[i][0] != '-') dir = argv[i];
+    ex_progress_begin(&pr, "path", 4, ex_has_flag(argc, argv, "--quiet"));
     if (!ex_mkdir_p(dir)) return 1;
     if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return 1; }
     nx = mft_model_nx(&M, MFT_CONTROL_FORCE);
@@ -207,6 +216,7 @@ int main(int argc, char **argv)
     snprintf(path, sizeof path, "%s/path.csv", dir);
     write_path_csv(path, &pf, "Fz");
 
+    ex_progress_step(&pr, 1);
     /* 2. the same equilibria under displacement control */
     memset(&pard, 0, sizeof pard);
     pard.kind = MFT_PARAM_UZ;
@@ -243,6 +253,7 @@ int main(int argc, char **argv)
             }
         }
 
+    ex_progress_step(&pr, 2);
     /* 3. the force ramp up and down; the snaps as limit point + jump + return */
     memset(&qo, 0, sizeof qo);
     qo.nsteps = 150; qo.load_end.Fz = FTOP; qo.stability = 1;
@@ -269,6 +280,7 @@ int main(int argc, char **argv)
         for (i = 0; i < down.count; ++i) fprintf(f, "down,%d,%.8g,%.8g,%d\n", i, down.rec[i].load.Fz, down.rec[i].end.uz, down.rec[i].stable);
         fclose(f);
     }
+    ex_progress_step(&pr, 3);
     /* the first limit point where the stable loading branch ends */
     mft_path_alloc(&ret, nx, 2000);
     {
@@ -284,10 +296,11 @@ int main(int argc, char **argv)
             mft_state_label(bits, nb, lab);
             printf("snap (loading): limit point Fz = %.6f N at uz = %.4f mm (state %s) -> jumps to uz = %.4f mm (state %s, stable)\n",
                    pf.pt[i].lambda, pf.pt[i].end_uz, pf.pt[i].label, e.uz, lab);
+            jumps[nsnap][0] = pf.pt[i].end_uz; jumps[nsnap][1] = pf.pt[i].lambda; jumps[nsnap][2] = e.uz; jumps[nsnap][3] = lt;
             ++nsnap;
             Fup = pf.pt[i].lambda;
             /* the branch jumped to, unloaded until it ends: the return limit point */
-            o.lambda_min = -0.5; o.lambda_max = FTOP; o.direction = -1;
+            o.lambda_min = -1.0; o.lambda_max = FTOP; o.direction = -1;
             mft_continue(&M, &par, lt, xt, &o, &ret);
             for (i = 1; i < ret.count; ++i)
                 if (ret.pt[i].kind == MFT_PT_FOLD && ret.pt[i - 1].stable == 1) break;
@@ -297,50 +310,18 @@ int main(int argc, char **argv)
                 mft_state_label(bits, nb, lab);
                 printf("snap (unloading): limit point Fz = %.6f N at uz = %.4f mm (state %s) -> jumps to uz = %.4f mm (state %s, stable)\n",
                        ret.pt[i].lambda, ret.pt[i].end_uz, ret.pt[i].label, e.uz, lab);
+                jumps[nsnap][0] = ret.pt[i].end_uz; jumps[nsnap][1] = ret.pt[i].lambda; jumps[nsnap][2] = e.uz; jumps[nsnap][3] = lt;
                 printf("hysteresis loop: loading snaps at %.6f N, unloading snaps back at %.6f N\n", Fup, ret.pt[i].lambda);
                 ++nsnap;
             }
         }
     }
 
+    ex_progress_step(&pr, 4);
+    ex_progress_end(&pr);
     /* picture */
     snprintf(path, sizeof path, "%s/path.svg", dir);
-    f = fopen(path, "w");
-    if (!f) return 1;
-    {
-        panel A = {60, 50, 520, 380, 0.0, 9.5, -0.6, 3.1}, B = {680, 50, 520, 380, 0.0, 9.5, -0.6, 3.1};
-        fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1240\" height=\"530\" font-family=\"Helvetica,Arial\">\n"
-                   "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n");
-        axes(f, &A, "Table S1 MFT, continuation in the end force (stability under force control)");
-        draw_path(f, &A, &pf, "#1f5fbf", "#d03020");
-        /* the ramp: records and jumps */
-        for (i = 0; i < up.count; ++i)
-            fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"2\" fill=\"#f08a00\"/>\n", px(&A, up.rec[i].end.uz), py(&A, up.rec[i].load.Fz));
-        for (i = 0; i < down.count; ++i)
-            fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"2\" fill=\"#8a2be2\"/>\n", px(&A, down.rec[i].end.uz), py(&A, down.rec[i].load.Fz));
-        for (i = 1; i < up.count; ++i)
-            if (fabs(up.rec[i].end.uz - up.rec[i - 1].end.uz) > 0.3)
-                fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#f08a00\" stroke-width=\"1.5\" stroke-dasharray=\"2,2\"/>\n",
-                        px(&A, up.rec[i - 1].end.uz), py(&A, up.rec[i - 1].load.Fz), px(&A, up.rec[i].end.uz), py(&A, up.rec[i].load.Fz));
-        for (i = 1; i < down.count; ++i)
-            if (fabs(down.rec[i].end.uz - down.rec[i - 1].end.uz) > 0.3)
-                fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#8a2be2\" stroke-width=\"1.5\" stroke-dasharray=\"2,2\"/>\n",
-                        px(&A, down.rec[i - 1].end.uz), py(&A, down.rec[i - 1].load.Fz), px(&A, down.rec[i].end.uz), py(&A, down.rec[i].load.Fz));
-        axes(f, &B, "prescribed end displacement (stability under displacement control)");
-        for (i = 0; i < nbr; ++i) draw_path(f, &B, &br[i], "#1f5fbf", "#d03020");
-        draw_path(f, &B, &pd, "#1f5fbf", "#d03020");
-        /* legend */
-        fprintf(f, "<g font-size=\"11\" transform=\"translate(60,490)\">"
-                   "<line x1=\"0\" y1=\"0\" x2=\"24\" y2=\"0\" stroke=\"#1f5fbf\" stroke-width=\"2\"/><text x=\"30\" y=\"4\">stable</text>"
-                   "<line x1=\"90\" y1=\"0\" x2=\"114\" y2=\"0\" stroke=\"#d03020\" stroke-width=\"1.5\" stroke-dasharray=\"5,3\"/><text x=\"120\" y=\"4\">unstable</text>"
-                   "<path d=\"M196,-5 l4.5,7.5 l-9,0 z\"/><text x=\"206\" y=\"4\">limit point</text>"
-                   "<rect x=\"282\" y=\"-3.5\" width=\"7\" height=\"7\" fill=\"#1a9a3a\"/><text x=\"296\" y=\"4\">branch point</text>"
-                   "<circle cx=\"384\" cy=\"0\" r=\"2.5\" fill=\"none\" stroke=\"#777\"/><text x=\"392\" y=\"4\">contact change</text>"
-                   "<circle cx=\"490\" cy=\"0\" r=\"2.5\" fill=\"#f08a00\"/><text x=\"498\" y=\"4\">force ramp up (jumps dotted)</text>"
-                   "<circle cx=\"670\" cy=\"0\" r=\"2.5\" fill=\"#8a2be2\"/><text x=\"678\" y=\"4\">force ramp down</text></g>\n");
-        fprintf(f, "</svg>\n");
-    }
-    fclose(f);
+    draw_picture(path, &pf, &ret, jumps, nsnap, &pd, br, nbr, &up, &down);
     printf("wrote %s/path.csv, path_disp.csv, path_ramp.csv, path.svg (%d snaps reported)\n", dir, nsnap);
     mft_path_free(&pf); mft_path_free(&pd); mft_path_free(&ret);
     for (i = 0; i < nbr; ++i) mft_path_free(&br[i]);
