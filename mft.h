@@ -467,9 +467,13 @@ typedef struct mft_qs_opts {
     mft_newton_opts newton;
     int             stability;  /* 1: classify each step (default 0)               */
     int             max_cuts;   /* a failed step is halved up to max_cuts times
-                                   (floor: the step / 2^max_cuts) before the sweep
-                                   stops; each converged part doubles the step
-                                   again, up to the nominal one; default 10       */
+                                   (floor: the step / 2^max_cuts); each converged
+                                   part doubles the step again, up to the nominal
+                                   one; at the floor (a snap past a limit point),
+                                   unless newton.no_fallback, one pseudo-transient
+                                   relaxation at the step's end load with 200 x
+                                   newton.max_iter iterations before the sweep
+                                   stops (docs/MODEL.md §16); default 10          */
     int             no_cut;     /* 1: stop at the first failed step (no cutting)   */
     void (*progress)(void *user, int step, int nsteps); /* may be NULL            */
     void           *user;
@@ -684,7 +688,9 @@ MFTDEF int mft_continue_branch(const mft_model *model, const mft_cont_param *par
 /* The snap at a fold point of a force-controlled path: the load held at the
  * fold (pushed past it by rel_overload * |lambda|, default 1e-6 when <= 0),
  * the state perturbed along the path tangent beyond the fold and relaxed
- * (pseudo-transient Newton, then mft_relax_stable's escape from a saddle):
+ * (pseudo-transient Newton with a 20000-iteration budget: the flow passes
+ * the ghost of the vanished equilibrium slowly, docs/MODEL.md §15; then
+ * mft_relax_stable's escape from a saddle):
  * x_target (nx) is the stable equilibrium the structure jumps to at
  * *lambda_target. Returns MFT_OK, MFT_ERR_ARG if the point is not a fold,
  * or the relaxation's failure code. */

@@ -14,8 +14,11 @@
  *       already traced is dropped, any other starts a new branch, traced
  *       both ways until it leaves [0.02, 8] mm, closes, or 800 steps;
  *   (b) branch switching at every located branch point (both senses of the
- *       critical mode); a switched path whose first points lie on a branch
- *       already traced is dropped.
+ *       critical mode); a switched path whose 4th and 8th points lie on
+ *       branches already traced is dropped.
+ * A path stops where it leaves the admissible set, or where two checks in a
+ * row (every 8th point) find it on a branch already traced (one hit can be a
+ * crossing of two branches, past which the path is new).
  * The equilibria at the 33 displacements of the former map are where the
  * branches cross them (each crossing corrected by Newton at that uz,
  * classified by mft_stability). Admissible = every |phi| <= 1 rad and no
@@ -23,15 +26,19 @@
  *
  * With --compare the former map (isolated Newton solves from fold-state
  * seeds, the previous displacement's roots and deflation, kept below as
- * old_map) is run too and each of its equilibria is looked up among the
- * branch crossings.
+ * old_map: the reference set under the current model) is run too, each of
+ * its equilibria is looked up among the branch crossings, and each one that
+ * is not is accounted for: the branch through it is traced both ways (drawn
+ * green) and how its two ends stop says why the map did not reach it
+ * (s9_map_missed.csv, one row each).
  *
- *   cc -O2 -I.. s9_map.c -lm && ./a.out [outdir] [--compare]
+ *   cc -O2 -I.. s9_map.c -lm && ./a.out [outdir] [--compare] [--quiet]
+ *   (progress on stderr unless --quiet)
  * Writes s9_map.csv (branch crossings), s9_branches.csv (the traced points)
- * and s9_map.svg; with --compare also s9_map_old.csv. */
+ * and s9_map.svg; with --compare also s9_map_old.csv and s9_map_missed.csv. */
 #define MFT_IMPLEMENTATION
 #include "../mft.h"
-#include "mft_svg.h" /* ex_mkdir_p */
+#include "mft_svg.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -40,7 +47,8 @@
 #define NU 33
 #define NC 5
 #define MAXEQ 96
-#define MAXB 160    /* traced paths per C */
+#define MAXB 320    /* traced paths per C (with --compare: and the branches of
+                       the former map's equilibria off the map) */
 #define PCAP 1600   /* points per path while it is traced (then shrunk) */
 
 typedef struct eq { double x[MFT_STATE_MAX_X + 1]; int stable; double force; char label[20]; } eq;
@@ -50,6 +58,7 @@ static eq found[NC][NU][MAXEQ];   /* the former map's equilibria (--compare) */
 static int nfound[NC][NU];
 static eq cross[NC][NU][MAXEQ];   /* branch crossings of the grid */
 static int ncross[NC][NU];
+static int quiet; /* --quiet: no progress line on stderr */
 
 static double grid_uz(int iu) { return iu == 0 ? 0.02 : 8.0 * iu / (NU - 1); }
 
@@ -88,10 +97,12 @@ static double old_map(const char *dir)
     double umax = 8.0;
     clock_t t0 = clock();
     FILE *f;
+    ex_progress pr;
     snprintf(path, sizeof path, "%s/s9_map_old.csv", dir);
     f = fopen(path, "w");
     if (!f) return -1.0;
     fprintf(f, "C,k_helic,uz,index,label,stable,reaction,min_eig,source\n");
+    ex_progress_begin(&pr, "former map (C values)", NC, quiet);
     for (ic = 0; ic < NC; ++ic) {
         mft_config cfg = mft_config_default();
         mft_model M;
@@ -199,7 +210,9 @@ static double old_map(const char *dir)
             printf("old map C = %.3f (k_helic = %.3f): %d stable and %d unstable equilibria over %d displacements\n", Cs[ic],
                    0.9 * Cs[ic], ns, nu, NU);
         }
+        ex_progress_step(&pr, ic + 1);
     }
+    ex_progress_end(&pr);
     fclose(f);
     printf("old map: %d converged equilibria rejected as inadmissible (|phi| > 1 rad or a gap < -1e-3 mm)\n", nrej);
     printf("old map: %d Newton solves, %d did not converge; deflation: %d runs, %d new equilibria; %.1f s\n", totsolve, totfail,
@@ -211,6 +224,7 @@ static double old_map(const char *dir)
 typedef struct cmap {
     mft_path p[MAXB];
     int np, nseed_new, nseed_on, nswitch, nswitch_new;
+    int np_map;             /* paths of the map itself (the rest: --compare) */
     int nfold, nbranch, nsolves;
 } cmap;
 static cmap maps[NC];
@@ -255,7 +269,7 @@ static int on_map(const mft_model *M, const cmap *c, double uz, const double *x,
 /* A path ends where it leaves the admissible set or runs into a branch
  * already traced (checked every 8th point: the rest of that branch is on
  * the map). */
-typedef struct stopper { const mft_model *M; const cmap *c; const mft_path *self; int nx, calls, merged; } stopper;
+typedef struct stopper { const mft_model *M; const cmap *c; const mft_path *self; int nx, calls, merged, hits, shits; } stopper;
 /* keep only the points traced */
 static void shrink(mft_path *P)
 {
@@ -278,27 +292,38 @@ static int stop_check(void *u, double uz, const double *x)
 {
     stopper *s = (stopper *)u;
     if (!admissible(s->M, x)) return 1;
+    /* on a known branch at two checks in a row: a single hit can be a
+     * crossing of two branches (Newton from the known branch's interpolant
+     * converging to this path's root next to it), past which this path is
+     * new */
     if (++s->calls % 8 == 0) {
-        if (on_map(s->M, s->c, uz, x, s->nx)) { s->merged = 1; return 1; }
+        s->hits = on_map(s->M, s->c, uz, x, s->nx) ? s->hits + 1 : 0;
+        if (s->hits >= 2) { s->merged = 1; return 1; }
         /* or into its own earlier part (a loop entered at a crossing) */
         if (s->self->count > 40) {
             mft_path head = *s->self;
             head.count -= 30;
-            if (on_path(s->M, &head, uz, x, s->nx)) { s->merged = 2; return 1; }
+            s->shits = on_path(s->M, &head, uz, x, s->nx) ? s->shits + 1 : 0;
+            if (s->shits >= 2) { s->merged = 2; return 1; }
         }
     }
     return 0;
 }
 
-static void trace(const mft_model *M, const mft_cont_param *par, cmap *c, double uz, const double *x, int nx, int dir)
+/* How a traced path ended (trace's return). */
+enum { END_NONE = 0, END_BOUND, END_CLOSED, END_INADMISSIBLE, END_MERGED, END_SELF, END_STEPS, END_FAILED };
+static const char *end_name[] = {"none", "the displacement interval's end", "closed loop", "inadmissible states",
+                                 "a branch already traced", "its own earlier part", "the 800-step cap", "a failed step"};
+
+static int trace(const mft_model *M, const mft_cont_param *par, cmap *c, double uz, const double *x, int nx, int dir)
 {
     mft_cont_opts o = mft_cont_opts_default();
     mft_path *P;
     stopper st;
-    if (c->np >= MAXB) return;
+    if (c->np >= MAXB) return END_NONE;
     P = &c->p[c->np];
-    st.M = M; st.c = c; st.self = P; st.nx = nx; st.calls = 0; st.merged = 0;
-    if (mft_path_alloc(P, nx, PCAP) != MFT_OK) return;
+    st.M = M; st.c = c; st.self = P; st.nx = nx; st.calls = 0; st.merged = 0; st.hits = 0; st.shits = 0;
+    if (mft_path_alloc(P, nx, PCAP) != MFT_OK) return END_NONE;
     o.ds = 0.02; o.ds_max = 0.5; o.lambda_min = 0.02; o.lambda_max = 8.0; o.max_steps = 800;
     o.direction = dir; o.stop_closed = 1; o.no_contact = 1; o.tol_locate = 1e-5; o.corner_after = 3;
     o.stop = stop_check; o.stop_user = &st;
@@ -306,6 +331,99 @@ static void trace(const mft_model *M, const mft_cont_param *par, cmap *c, double
     shrink(P);
     c->nfold += P->nfold; c->nbranch += P->nbranch; c->nsolves += P->nsolves;
     ++c->np;
+    switch (P->stop) {
+    case MFT_STOP_BOUND: return END_BOUND;
+    case MFT_STOP_CLOSED: return END_CLOSED;
+    case MFT_STOP_USER: return st.merged == 1 ? END_MERGED : st.merged == 2 ? END_SELF : END_INADMISSIBLE;
+    case MFT_STOP_STEPS: return END_STEPS;
+    default: return END_FAILED;
+    }
+}
+
+/* Is the end of path Q near a located branch point of the map's own paths
+ * (within 0.05 mm in uz and 0.02 N)? */
+static int near_branch_point(const cmap *c, const mft_path *Q)
+{
+    const mft_path_point *e = &Q->pt[Q->count - 1];
+    int b, i;
+    for (b = 0; b < c->np_map; ++b)
+        for (i = 0; i < c->p[b].count; ++i) {
+            const mft_path_point *q = &c->p[b].pt[i];
+            if (q->kind == MFT_PT_BRANCH && fabs(q->lambda - e->lambda) < 0.05 && fabs(q->reaction - e->reaction) < 0.02) return 1;
+        }
+    return 0;
+}
+
+/* --compare: every equilibrium of the former map that no branch crossing
+ * matches is accounted for: the branch through it is traced both ways
+ * (added to the map as paths np_map..) and the ends of that branch are the
+ * reason the map did not reach it; a later one on such a branch is counted
+ * as on it. Writes s9_map_missed.csv; prints the counts. */
+static void account_missed(const char *dir)
+{
+    char path[512], msg[160];
+    int ic, iu, k, nmiss = 0, non_added = 0, why[8][8], nbp[3] = {0, 0, 0};
+    FILE *f;
+    memset(why, 0, sizeof why);
+    snprintf(path, sizeof path, "%s/s9_map_missed.csv", dir);
+    f = fopen(path, "w");
+    if (f) fprintf(f, "C,uz,label,stable,reaction,account,end_up,end_down\n");
+    for (ic = 0; ic < NC; ++ic) {
+        mft_config cfg = mft_config_default();
+        mft_model M;
+        mft_cont_param par;
+        int nx;
+        mft_law_linear(&cfg.helic_default, 0.9 * Cs[ic]);
+        if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) return;
+        nx = mft_model_nx(&M, MFT_CONTROL_DISP);
+        memset(&par, 0, sizeof par);
+        par.kind = MFT_PARAM_UZ;
+        for (iu = 0; iu < NU; ++iu)
+            for (k = 0; k < nfound[ic][iu]; ++k) {
+                const eq *e = &found[ic][iu][k];
+                int j, in = 0, a, b;
+                for (j = 0; j < ncross[ic][iu]; ++j) if (qd(e->x, cross[ic][iu][j].x, M.nq) < 1e-5) in = 1;
+                if (in) continue;
+                ++nmiss;
+                if (maps[ic].np > maps[ic].np_map) {
+                    cmap added = maps[ic];
+                    int nb;
+                    for (nb = 0; nb + maps[ic].np_map < maps[ic].np; ++nb) added.p[nb] = maps[ic].p[maps[ic].np_map + nb];
+                    added.np = maps[ic].np - maps[ic].np_map;
+                    if (on_map(&M, &added, grid_uz(iu), e->x, nx)) {
+                        ++non_added;
+                        if (f) fprintf(f, "%.6g,%.6g,%s,%d,%.9g,on a branch traced for an earlier one,,\n", Cs[ic], grid_uz(iu),
+                                       e->label, e->stable, e->force);
+                        continue;
+                    }
+                }
+                a = trace(&M, &par, &maps[ic], grid_uz(iu), e->x, nx, 1);
+                b = trace(&M, &par, &maps[ic], grid_uz(iu), e->x, nx, -1);
+                {
+                    /* merged ends at a located branch point of the map: 0, 1 or 2 */
+                    int nb = 0;
+                    if (a == END_MERGED && near_branch_point(&maps[ic], &maps[ic].p[maps[ic].np - 2])) ++nb;
+                    if (b == END_MERGED && near_branch_point(&maps[ic], &maps[ic].p[maps[ic].np - 1])) ++nb;
+                    ++nbp[nb];
+                    if (a > b) { int t = a; a = b; b = t; }
+                    ++why[a][b];
+                    if (f) fprintf(f, "%.6g,%.6g,%s,%d,%.9g,its branch traced (%d ends at a located branch point),%s,%s\n", Cs[ic],
+                                   grid_uz(iu), e->label, e->stable, e->force, nb, end_name[a], end_name[b]);
+                }
+            }
+    }
+    if (f) fclose(f);
+    printf("accounting: %d equilibria of the former map are not branch crossings of the map; tracing the branch through "
+           "each (both ways), %d lie on a branch traced for an earlier one and the others' branches end at:\n", nmiss,
+           non_added);
+    {
+        int a, b;
+        for (a = 0; a < 8; ++a)
+            for (b = a; b < 8; ++b)
+                if (why[a][b]) printf("  %4d  %s / %s\n", why[a][b], end_name[a], end_name[b]);
+    }
+    printf("  of these branches, %d / %d / %d have 0 / 1 / 2 ends at a located branch point of the map (within 0.05 mm, "
+           "0.02 N)\n", nbp[0], nbp[1], nbp[2]);
 }
 
 static double new_map(void)
@@ -314,6 +432,8 @@ static double new_map(void)
     clock_t t0 = clock();
     char msg[160];
     int ic;
+    ex_progress pr;
+    ex_progress_begin(&pr, "continuation map (C values)", NC, quiet);
     for (ic = 0; ic < NC; ++ic) {
         mft_config cfg = mft_config_default();
         mft_model M;
@@ -362,17 +482,19 @@ static double new_map(void)
                     mft_path *Q = &c->p[c->np];
                     int kk, isnew = 1;
                     stopper st;
-                    st.M = &M; st.c = c; st.self = Q; st.nx = nx; st.calls = 0; st.merged = 0;
+                    st.M = &M; st.c = c; st.self = Q; st.nx = nx; st.calls = 0; st.merged = 0; st.hits = 0; st.shits = 0;
                     if (mft_path_alloc(Q, nx, PCAP) != MFT_OK) break;
                     o.ds = 0.02; o.ds_max = 0.5; o.lambda_min = 0.02; o.lambda_max = 8.0;
                     o.stop_closed = 1; o.no_contact = 1; o.tol_locate = 1e-5; o.corner_after = 3;
                     ++c->nswitch;
                     /* a short unclassified probe first: new unless its first
                      * points beyond the switch lie on a known branch */
-                    o.max_steps = 4; o.no_stability = 1; o.no_locate = 1;
+                    o.max_steps = 8; o.no_stability = 1; o.no_locate = 1;
                     if (mft_continue_branch(&M, &par, P, i, sg, &o, Q) != MFT_OK && Q->count < 3) { mft_path_free(Q); continue; }
                     kk = Q->count > 4 ? 4 : Q->count - 1;
-                    if (kk < 1 || on_map(&M, c, Q->pt[kk].lambda, Q->pt[kk].x, nx)) isnew = 0;
+                    if (kk < 1 || (on_map(&M, c, Q->pt[kk].lambda, Q->pt[kk].x, nx) &&
+                                   on_map(&M, c, Q->pt[Q->count - 1].lambda, Q->pt[Q->count - 1].x, nx)))
+                        isnew = 0;
                     if (!isnew) { mft_path_free(Q); continue; }
                     o.max_steps = 800; o.no_stability = 0; o.no_locate = 0;
                     o.stop = stop_check; o.stop_user = &st;
@@ -384,6 +506,8 @@ static double new_map(void)
                 }
             }
         }
+        c->np_map = c->np;
+        ex_progress_step(&pr, ic + 1);
         /* crossings of the 33 displacements */
         for (iu = 0; iu < NU; ++iu) {
             double uz = grid_uz(iu);
@@ -418,43 +542,79 @@ static double new_map(void)
             }
         }
     }
+    ex_progress_end(&pr);
     return (double)(clock() - t0) / CLOCKS_PER_SEC;
 }
 
-static void svg_path(FILE *f, const mft_model *M, const mft_path *P, int ox, int oy, int pw, int ph, double fmin, double fmax)
+/* inadmissible points of a path (drawn grey) */
+static int inadmissible_pt(void *u, const mft_path_point *q) { return !admissible((const mft_model *)u, q->x); }
+
+#define FMIN -0.7
+#define FMAX 2.5
+
+/* the picture: one panel per C, reaction force over the prescribed
+ * displacement, branches styled by stability, special points marked; the
+ * former map's equilibria as dots when compare */
+static int draw_map(const char *file, int compare)
 {
-    int i = 0;
-    /* runs of equal (stable, admissible): stable solid, unstable dashed,
-     * inadmissible grey */
-    while (i + 1 < P->count) {
-        int st = P->pt[i + 1].stable, ad = admissible(M, P->pt[i + 1].x), j = i;
-        fprintf(f, "<polyline fill=\"none\" stroke=\"%s\" stroke-width=\"%s\"%s points=\"", !ad ? "#c8c8c8" : st ? "#1f5fbf" : "#d03020",
-                st && ad ? "1.6" : "1.1", st || !ad ? "" : " stroke-dasharray=\"4,2\"");
-        fprintf(f, "%.1f,%.1f ", ox + pw * P->pt[i].lambda / 8.0, oy + ph * (fmax - P->pt[i].reaction) / (fmax - fmin));
-        while (j + 1 < P->count && P->pt[j + 1].stable == st && admissible(M, P->pt[j + 1].x) == ad) {
-            ++j;
-            fprintf(f, "%.1f,%.1f ", ox + pw * P->pt[j].lambda / 8.0, oy + ph * (fmax - P->pt[j].reaction) / (fmax - fmin));
+    msvg g;
+    msvg_style st = msvg_solid("#1f5fbf", 1.6), un = msvg_dashed("#d03020", 1.1), gr = msvg_solid("#c8c8c8", 1.0);
+    msvg_style old = msvg_mark(MSVG_MARK_DOT, "black", 1.4);
+    msvg_style ast = msvg_solid("#2a9d3f", 1.6), aun = msvg_dashed("#2a9d3f", 1.1); /* --compare's added branches */
+    char msg[160];
+    int ic, b, iu, k;
+    if (!msvg_open(&g, file, 1340, 800)) { fprintf(stderr, "s9_map: cannot write %s\n", file); return 0; }
+    msvg_title(&g, "S9 displacement-controlled stability map by continuation, b = 0.58 (beta = 60 deg), Table S1 MFT N = 6",
+               "equilibrium branches over the prescribed end displacement for five stiffness ratios C = k_helic / 0.9");
+    for (ic = 0; ic < NC; ++ic) {
+        mft_config cfg = mft_config_default();
+        mft_model M;
+        msvg_plot P;
+        char title[64];
+        mft_law_linear(&cfg.helic_default, 0.9 * Cs[ic]);
+        if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) return 0;
+        snprintf(title, sizeof title, "C = %.3g (k_helic = %.3g N/mm^2)", Cs[ic], 0.9 * Cs[ic]);
+        msvg_plot_begin(&P, &g, 80 + 410 * (ic % 3), 80 + 350 * (ic / 3), 340, 260, 0.0, 8.0, FMIN, FMAX,
+                        "prescribed end displacement u_z [mm]", "axial reaction force [N]", title);
+        msvg_zero_lines(&P);
+        for (b = 0; b < maps[ic].np; ++b)
+            if (!msvg_mft_path(&P, &maps[ic].p[b], 1, b < maps[ic].np_map ? st : ast, b < maps[ic].np_map ? un : aun, gr,
+                               inadmissible_pt, &M, 1)) return 0;
+        if (compare)
+            for (iu = 0; iu < NU; ++iu)
+                for (k = 0; k < nfound[ic][iu]; ++k) msvg_point(&P, grid_uz(iu), found[ic][iu][k].force, old);
+        msvg_plot_end(&P);
+    }
+    {
+        /* the legend in the free sixth slot */
+        msvg_plot L;
+        memset(&L, 0, sizeof L);
+        L.g = &g; L.px = 80 + 410 * 2; L.py = 80 + 350; L.pw = 340; L.ph = 260;
+        L.legend_at = MSVG_LEGEND_TOP_LEFT;
+        msvg_legend(&L, st, "stable");
+        msvg_legend(&L, un, "unstable");
+        msvg_legend(&L, gr, "inadmissible (|phi| &gt; 1 rad or a gap &lt; -1e-3 mm)");
+        msvg_mft_path_legend(&L, 0);
+        if (compare) {
+            msvg_legend(&L, old, "former map (isolated solves + deflation)");
+            msvg_legend(&L, ast, "branch through a former-map point off the map");
+            msvg_legend(&L, aun, "the same, unstable");
         }
-        fprintf(f, "\"/>\n");
-        i = j;
+        msvg_plot_end(&L);
     }
-    for (i = 0; i < P->count; ++i) {
-        double x = ox + pw * P->pt[i].lambda / 8.0, y = oy + ph * (fmax - P->pt[i].reaction) / (fmax - fmin);
-        if (P->pt[i].kind == MFT_PT_FOLD) fprintf(f, "<path d=\"M%.1f,%.1f l3.5,6 l-7,0 z\" fill=\"black\"/>\n", x, y - 4);
-        if (P->pt[i].kind == MFT_PT_BRANCH) fprintf(f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"5\" height=\"5\" fill=\"#1a9a3a\"/>\n", x - 2.5, y - 2.5);
-    }
+    return msvg_close(&g);
 }
 
 int main(int argc, char **argv)
 {
     const char *dir = "out";
     int compare = 0, a, ic, iu, k, b;
-    double tnew, told = -1.0, fmin = -0.7, fmax = 1.6;
-    char path[512], msg[160];
+    double tnew, told = -1.0;
+    char path[512];
     FILE *f;
     for (a = 1; a < argc; ++a) {
         if (strcmp(argv[a], "--compare") == 0) compare = 1;
-        else if (strcmp(argv[a], "--quiet") == 0) continue;
+        else if (strcmp(argv[a], "--quiet") == 0) quiet = 1;
         else dir = argv[a];
     }
     if (!ex_mkdir_p(dir)) return 1; /* default output directory out/ */
@@ -516,52 +676,10 @@ int main(int argc, char **argv)
         }
         printf("former map: %d equilibria, %d on the branches, %d not (%d stable, %d unstable); %d branch crossings the former map "
                "did not find; former map %.1f s, continuation %.1f s\n", tot, hit, tot - hit, miss_st, miss_un, extra, told, tnew);
+        account_missed(dir);
     }
-    /* picture: one panel per C, reaction force vs prescribed displacement */
     snprintf(path, sizeof path, "%s/s9_map.svg", dir);
-    f = fopen(path, "w");
-    if (!f) return 1;
-    {
-        int W = 3 * 400 + 60, Hh = 2 * 340 + 60;
-        fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" font-family=\"Helvetica,Arial\">\n<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n", W, Hh);
-        fprintf(f, "<text x=\"10\" y=\"18\" font-size=\"13\">S9 displacement-controlled map by continuation, b = 0.58 (beta = 60 deg), Table S1 MFT N = 6: reaction force [N] vs end displacement [mm]</text>\n");
-        for (ic = 0; ic < NC; ++ic) {
-            mft_config cfg = mft_config_default();
-            mft_model M;
-            int ox = 50 + 400 * (ic % 3), oy = 40 + 340 * (ic / 3), pw = 360, ph = 290;
-            mft_law_linear(&cfg.helic_default, 0.9 * Cs[ic]);
-            if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) return 1;
-            fprintf(f, "<svg x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" overflow=\"hidden\"><g transform=\"translate(%d,%d)\">\n", ox, oy, pw, ph, -ox, -oy);
-            {
-                double yz = oy + ph * (fmax - 0.0) / (fmax - fmin);
-                fprintf(f, "<line x1=\"%d\" y1=\"%.1f\" x2=\"%d\" y2=\"%.1f\" stroke=\"#bbb\" stroke-dasharray=\"3,3\"/>\n", ox, yz, ox + pw, yz);
-            }
-            for (b = 0; b < maps[ic].np; ++b) svg_path(f, &M, &maps[ic].p[b], ox, oy, pw, ph, fmin, fmax);
-            if (compare)
-                for (iu = 0; iu < NU; ++iu)
-                    for (k = 0; k < nfound[ic][iu]; ++k)
-                        fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"1.3\" fill=\"black\"/>\n", ox + pw * grid_uz(iu) / 8.0,
-                                oy + ph * (fmax - found[ic][iu][k].force) / (fmax - fmin));
-            fprintf(f, "</g></svg>\n");
-            fprintf(f, "<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"none\" stroke=\"#444\"/>\n", ox, oy, pw, ph);
-            fprintf(f, "<text x=\"%d\" y=\"%d\" font-size=\"12\">C = %.3g</text>\n", ox + 5, oy + 14, Cs[ic]);
-            fprintf(f, "<text x=\"%d\" y=\"%d\" font-size=\"10\">0</text><text x=\"%d\" y=\"%d\" font-size=\"10\" text-anchor=\"end\">8 mm</text>\n",
-                    ox, oy + ph + 13, ox + pw, oy + ph + 13);
-            if (ic % 3 == 0)
-                fprintf(f, "<text x=\"%d\" y=\"%d\" font-size=\"10\" text-anchor=\"end\">%.2f</text><text x=\"%d\" y=\"%d\" font-size=\"10\" text-anchor=\"end\">%.2f</text>\n",
-                        ox - 3, oy + 8, fmax, ox - 3, oy + ph, fmin);
-            fprintf(f, "<text x=\"%d\" y=\"%d\" font-size=\"10\" text-anchor=\"middle\">prescribed u_z [mm]</text>\n", ox + pw / 2, oy + ph + 13);
-        }
-        fprintf(f, "<g font-size=\"11\" transform=\"translate(860,420)\">"
-                   "<line x1=\"0\" y1=\"0\" x2=\"24\" y2=\"0\" stroke=\"#1f5fbf\" stroke-width=\"1.6\"/><text x=\"30\" y=\"4\">stable</text>"
-                   "<line x1=\"0\" y1=\"20\" x2=\"24\" y2=\"20\" stroke=\"#d03020\" stroke-dasharray=\"4,2\"/><text x=\"30\" y=\"24\">unstable</text>"
-                   "<line x1=\"0\" y1=\"40\" x2=\"24\" y2=\"40\" stroke=\"#c8c8c8\"/><text x=\"30\" y=\"44\">inadmissible (|phi| &gt; 1 rad or a gap &lt; -1e-3 mm)</text>"
-                   "<path d=\"M12,56 l3.5,6 l-7,0 z\"/><text x=\"30\" y=\"64\">limit point (u_z turns)</text>"
-                   "<rect x=\"9.5\" y=\"77.5\" width=\"5\" height=\"5\" fill=\"#1a9a3a\"/><text x=\"30\" y=\"84\">branch point</text>"
-                   "%s</g>\n", compare ? "<circle cx=\"12\" cy=\"100\" r=\"1.6\"/><text x=\"30\" y=\"104\">equilibria of the former map (isolated solves + deflation)</text>" : "");
-        fprintf(f, "</svg>\n");
-    }
-    fclose(f);
+    if (!draw_map(path, compare)) return 1;
     printf("wrote %s/s9_map.csv, s9_branches.csv and s9_map.svg\n", dir);
     for (ic = 0; ic < NC; ++ic) for (b = 0; b < maps[ic].np; ++b) mft_path_free(&maps[ic].p[b]);
     return 0;
