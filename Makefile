@@ -100,7 +100,8 @@ docs: examples
 	$(call png,docs/design_map.svg,docs/design_map.png)
 	./$(BUILD)/s11_sweep docs/img > $(BUILD)/docs/s11_sweep.log
 	./$(BUILD)/s11_transitions docs/img > $(BUILD)/docs/s11_transitions.log
-	./$(BUILD)/s9_map docs/img > $(BUILD)/docs/s9_map.log
+	./$(BUILD)/s9_map docs/img --compare --quiet > $(BUILD)/docs/s9_map.log
+	$(call png,docs/img/s9_map.svg,docs/figures/s9_map.png)
 	./$(BUILD)/calibrate --quiet --svg docs/calibration_demo.svg > docs/calibration_demo.txt
 	$(call png,docs/calibration_demo.svg,docs/calibration_demo.png)
 	$(MAKE) --no-print-directory BUILD=$(BUILD) docs-calibration
