@@ -19,7 +19,11 @@
  *    (1, -1)/sqrt 2 is (f'(w1) + f'(w2))/2, which changes sign at u = 2 l1
  *    (F = 0.18) without a turn of u: a branch point.
  * The Table S1 MFT's first limit point is compared with the force ramp's
- * bracket of its snap, and the jump target with the ramp's state after it;
+ * bracket of its snap, and the jump target (stable, lower in potential
+ * energy at the limit load) with the ramp's state after it; the target's
+ * branch, unloaded, turns at its own limit point, whose jump lands back on
+ * the loading branch (the hysteresis loop); a 0.02 N ramp to 3 N relaxes
+ * through both snaps;
  * under displacement control its symmetric path (all connectors alike) has a
  * branch point, and switching there must reach states off the traced path;
  * forward and back along uz returns to the start state. */
