@@ -524,8 +524,9 @@ typedef struct mft_qs_opts {
     int             max_cuts;   /* a failed step is halved up to max_cuts times
                                    (floor: the step / 2^max_cuts); each converged
                                    part doubles the step again, up to the nominal
-                                   one; at the floor (a snap past a limit point),
-                                   unless newton.no_fallback, one pseudo-transient
+                                   one; at the floor under force control (a snap
+                                   past a limit point), unless newton.no_fallback,
+                                   one pseudo-transient
                                    relaxation at the step's end load with 200 x
                                    newton.max_iter iterations before the sweep
                                    stops (docs/MODEL.md §16); default 10          */
@@ -4006,10 +4007,12 @@ static int mft__qs_advance(const mft_model *M, const mft_qs_opts *o, const mft_l
             memcpy(x, xprev, sizeof(double) * (size_t)nx);
             dt *= 0.5;
             if (dt < floor_ * (1.0 - 1e-12)) {
-                /* at the floor: a snap past a limit point (no equilibrium
-                 * nearby at any smaller step), relaxed at the end load of the
-                 * step with a long budget */
-                if (o->newton.no_fallback || mft__qs_snap(M, o, b, x, xprev, nx, work, inf) != MFT_OK) return st;
+                /* at the floor under force control: a snap past a limit
+                 * point (no equilibrium nearby at any smaller step), relaxed
+                 * at the end load of the step with a long budget */
+                if (o->newton.no_fallback || b->control != MFT_CONTROL_FORCE ||
+                    mft__qs_snap(M, o, b, x, xprev, nx, work, inf) != MFT_OK)
+                    return st;
                 tt = 1.0;
                 st = MFT_OK;
             } else continue;
