@@ -114,13 +114,14 @@ extern "C" {
     X(MFT_ERR_LIMIT,         -12, "a work bound was reached (iterations, steps or substeps; the message names the bound to raise)") \
     X(MFT_ERR_CONTROL,       -13, "load control mismatch (the history or state vector was sized for the other MFT_CONTROL_*)") \
     X(MFT_ERR_IO,            -14, "a file could not be opened, read or written") \
-    X(MFT_ERR_INADMISSIBLE,  -15, "a converged step is not admissible (an element rotation beyond a quarter turn, a jump beyond the per-step bound, or a non-finite energy; docs/MODEL.md §8b): the history ends before it")
+    X(MFT_ERR_INADMISSIBLE,  -15, "a converged step is not admissible (an element rotation beyond a quarter turn, a jump beyond the per-step bound, or a non-finite energy; docs/MODEL.md §8b): the history ends before it") \
+    X(MFT_ERR_NOT_FOUND,     -16, "no such item (a state label not in the list)")
 
 typedef enum mft_result {
 #define MFT__X(name, val, msg) name = val,
     MFT__RESULT_LIST(MFT__X)
 #undef MFT__X
-    MFT_RESULT_MIN_ = -16
+    MFT_RESULT_MIN_ = -17
 } mft_result;
 
 /* Error text: the structs that report a result (mft_solve_info, mft_history,
@@ -154,12 +155,12 @@ typedef struct mft_law {
 } mft_law;
 
 /* Set up a general piecewise-linear law; copies k (nseg) and brk (nseg-1). */
-MFTDEF int mft_law_init(mft_law *law, int nseg, const double *k, const double *brk);
-MFTDEF int mft_law_linear(mft_law *law, double k);
-MFTDEF int mft_law_trilinear(mft_law *law, const double k[3], const double brk[2]);
+MFTDEF mft_result mft_law_init(mft_law *law, int nseg, const double *k, const double *brk);
+MFTDEF mft_result mft_law_linear(mft_law *law, double k);
+MFTDEF mft_result mft_law_trilinear(mft_law *law, const double k[3], const double brk[2]);
 /* Table S1 laws. */
-MFTDEF void mft_law_table_s1_circ(mft_law *law);
-MFTDEF void mft_law_table_s1_helic(mft_law *law);
+MFTDEF mft_result mft_law_table_s1_circ(mft_law *law);
+MFTDEF mft_result mft_law_table_s1_helic(mft_law *law);
 /* Index of the segment holding w (0..nseg-1). */
 MFTDEF int    mft_law_segment(const mft_law *law, double w);
 MFTDEF double mft_law_force(const mft_law *law, double w);     /* f(w)     */
@@ -170,7 +171,7 @@ MFTDEF double mft_law_stiffness(const mft_law *law, double w); /* f'(w)    */
 MFTDEF int mft_law_stable_phases(const mft_law *law, double *w_out, int max);
 /* MFT_OK if the law has an open stable phase w* > 0 (bistable), else
  * MFT_ERR_LAW_UNSTABLE. */
-MFTDEF int mft_law_check_bistable(const mft_law *law);
+MFTDEF mft_result mft_law_check_bistable(const mft_law *law);
 /* Phase of w: 0 = closed side (below the first negative-slope segment),
  * 2 = open side (beyond the last negative-slope segment), 1 = spinodal.
  * A law without a negative slope is all closed (0). */
@@ -187,7 +188,7 @@ MFTDEF int mft_law_phase(const mft_law *law, double w);
 MFTDEF double mft_strip_energy(const mft_law *law, double L, double wa, double wb,
                                double g[2], double h[3]);
 /* Length fractions of the strip in phase 0 (closed), 1 (spinodal), 2 (open). */
-MFTDEF void mft_strip_phase_fractions(const mft_law *law, double wa, double wb, double frac[3]);
+MFTDEF mft_result mft_strip_phase_fractions(const mft_law *law, double wa, double wb, double frac[3]);
 
 /* ======================================================================
  * 4 >>model : the structure description (immutable during a solve).
@@ -300,7 +301,7 @@ typedef struct mft_model {
 MFTDEF mft_config mft_config_default(void);
 /* Validate cfg and fill model. Returns MFT_OK or a negative code; msg (may be
  * NULL) receives a sentence naming the offending field (msg_len bytes). */
-MFTDEF int mft_model_init(mft_model *model, const mft_config *cfg, char *msg, size_t msg_len);
+MFTDEF mft_result mft_model_init(mft_model *model, const mft_config *cfg, char *msg, size_t msg_len);
 /* Size of the unknown vector x for the given control (MFT_CONTROL_*). */
 MFTDEF int mft_model_nx(const mft_model *model, int control);
 /* Length of one circular fold [mm] = model->H, the circumference of the tube
@@ -338,9 +339,9 @@ typedef struct mft_energies {
  * ==================================================================== */
 /* Boundary elongations [w0, wa] of module m's helical BiPlan (Eq. 12, with the
  * sign that makes opening positive, docs/MODEL.md). */
-MFTDEF void mft_module_elongations(const mft_model *model, const double *q, int m, double w[2]);
+MFTDEF mft_result mft_module_elongations(const mft_model *model, const double *q, int m, double w[2]);
 /* Constraint measures [g_C, g_F] of module m (Eq. 18). */
-MFTDEF void mft_module_constraints(const mft_model *model, const double *q, int m, double g[2]);
+MFTDEF mft_result mft_module_constraints(const mft_model *model, const double *q, int m, double g[2]);
 
 /* ======================================================================
  * 6 >>connector : SPC / TPC connectors evaluated on q.
@@ -361,20 +362,20 @@ MFTDEF int mft_connector_elongations(const mft_model *model, const double *q, in
  * the default MFT_CHAIN_CLAMPED the base face of module 0 is fixed and each
  * interface places its downstream module at the gap Eq. 15 uses; under
  * MFT_CHAIN_LITERAL Eqs. 22-24 as written (docs/MODEL.md §5). */
-MFTDEF void mft_global_nodes(const mft_model *model, const double *q, double *X);
+MFTDEF mft_result mft_global_nodes(const mft_model *model, const double *q, double *X);
 /* End point global position P[2] and end outputs (reaction left 0). */
-MFTDEF void mft_end_outputs(const mft_model *model, const double *q, mft_end *out);
+MFTDEF mft_result mft_end_outputs(const mft_model *model, const double *q, mft_end *out);
 
 /* ======================================================================
  * 9 >>assembly : the augmented system.
  * ==================================================================== */
 /* Energies at x (contact uses the multipliers in x). */
-MFTDEF void mft_energies_eval(const mft_model *model, const mft_load *load, const double *x,
-                              mft_energies *e);
+MFTDEF mft_result mft_energies_eval(const mft_model *model, const mft_load *load, const double *x,
+                                    mft_energies *e);
 /* Residual r (nx) and, if J != NULL, its Jacobian J (nx*nx, row-major,
  * J[i*nx+k] = dr_i/dx_k). Returns MFT_OK or MFT_ERR_NONFINITE. */
-MFTDEF int mft_residual(const mft_model *model, const mft_load *load, const double *x, double *r,
-                        double *J);
+MFTDEF mft_result mft_residual(const mft_model *model, const mft_load *load, const double *x, double *r,
+                               double *J);
 /* Potential Pi(q) - W_ext(q), its gradient g (nq) and Hessian Hs (nq*nq),
  * both optional (no constraints, no contact). */
 MFTDEF double mft_potential(const mft_model *model, const mft_load *load, const double *q,
@@ -384,11 +385,11 @@ MFTDEF double mft_potential(const mft_model *model, const mft_load *load, const 
  * 10 >>linalg : dense kernels.
  * ==================================================================== */
 /* Dense kernels (row-major). Return MFT_OK or MFT_ERR_SINGULAR. */
-MFTDEF int mft_lu_solve(int n, double *A, double *b, int *piv);
-MFTDEF int mft_cholesky_solve(int n, double *A, double *b);
+MFTDEF mft_result mft_lu_solve(int n, double *A, double *b, int *piv);
+MFTDEF mft_result mft_cholesky_solve(int n, double *A, double *b);
 /* Symmetric eigenvalues (cyclic Jacobi): A (n*n, destroyed), eig (n, ascending),
  * V (n*n, columns = eigenvectors) may be NULL. */
-MFTDEF void mft_sym_eig(int n, double *A, double *eig, double *V);
+MFTDEF mft_result mft_sym_eig(int n, double *A, double *eig, double *V);
 
 /* ======================================================================
  * 11 >>newton : Newton solvers and the Jacobian solve.
@@ -430,7 +431,7 @@ MFTDEF mft_newton_opts mft_newton_opts_default(void);
  * defaults; a negative, non-finite or out-of-range field gives MFT_ERR_ARG and
  * msg (MFT_MSG_LEN bytes, may be NULL) names it. */
 #define MFT_NEWTON_MAX_ITER 100000000
-MFTDEF int mft_newton_opts_resolve(const mft_newton_opts *in, mft_newton_opts *out, char *msg);
+MFTDEF mft_result mft_newton_opts_resolve(const mft_newton_opts *in, mft_newton_opts *out, char *msg);
 /* Bytes of workspace mft_newton needs for any model of at most nx unknowns:
  * every solver up to MFT_DENSE_WS_MAX_N (64) modules, the structured path
  * above (a dense solve there allocates its own workspace). */
@@ -440,20 +441,20 @@ MFTDEF size_t mft_newton_workspace_size_solver(int nx, int solver);
 /* Solve r(x) = 0 in place. work: mft_newton_workspace_size(nx) bytes, or NULL
  * to allocate with MFT_MALLOC (ctx = model->alloc_ctx). Returns info->status;
  * info->msg names the failing option field or bound. */
-MFTDEF int mft_newton(const mft_model *model, const mft_load *load, double *x,
-                      const mft_newton_opts *opts, mft_solve_info *info, void *work);
+MFTDEF mft_result mft_newton(const mft_model *model, const mft_load *load, double *x,
+                             const mft_newton_opts *opts, mft_solve_info *info, void *work);
 /* Solve J(x) dx = rhs with the Jacobian of mft_residual at x through the
  * given back end (MFT_SOLVER_*; LU = automatic choice, the normal-equation
  * solvers return the least-squares step). Returns MFT_OK, MFT_ERR_SINGULAR,
  * MFT_ERR_ARG, MFT_ERR_NOMEM or MFT_ERR_UNSUPPORTED. */
-MFTDEF int mft_jacobian_solve(const mft_model *model, const mft_load *load, const double *x, int solver,
-                              const double *rhs, double *dx);
+MFTDEF mft_result mft_jacobian_solve(const mft_model *model, const mft_load *load, const double *x, int solver,
+                                     const double *rhs, double *dx);
 /* Bordered system [J c; d^T e] [dx; ds] = [rhs; g] (an arc-length step), by
  * block elimination over one factorization of J (so J itself must be
  * regular; c = d = NULL is mft_jacobian_solve). */
-MFTDEF int mft_jacobian_solve_bordered(const mft_model *model, const mft_load *load, const double *x, int solver,
-                                       const double *rhs, const double *c, const double *d, double e, double g,
-                                       double *dx, double *ds);
+MFTDEF mft_result mft_jacobian_solve_bordered(const mft_model *model, const mft_load *load, const double *x, int solver,
+                                              const double *rhs, const double *c, const double *d, double e, double g,
+                                              double *dx, double *ds);
 
 /* ======================================================================
  * 12 >>stability : constrained reduced Hessian (Hessian of the Lagrangian on
@@ -469,8 +470,8 @@ typedef struct mft_stability_info {
 /* work: NULL to allocate, or mft_stability_workspace_size(nx) bytes.
  * dir (nq, may be NULL) receives the eigenvector of the smallest eigenvalue. */
 MFTDEF size_t mft_stability_workspace_size(int nx);
-MFTDEF int mft_stability(const mft_model *model, const mft_load *load, const double *x,
-                         mft_stability_info *info, double *dir, void *work);
+MFTDEF mft_result mft_stability(const mft_model *model, const mft_load *load, const double *x,
+                                mft_stability_info *info, double *dir, void *work);
 /* Fold states (0 closed / 1 open by the stable phase over the greater fraction
  * of the fold's length, S11). bits[] has 2N-1 entries in S11 order: from the
  * free end to the base: helical N-1, circular N-2, helical N-2, ..., circular 0,
@@ -484,11 +485,11 @@ MFTDEF int mft_fold_states(const mft_model *model, const double *q, int *bits);
  * solved from g_C = g_F = 0) with w_a = open_scale * w*; FREE_ENDS: phi1, phi2
  * give w0 = wa = open_scale * w* to first order. Connectors: gamma = w*.
  * A fold whose law has no open phase is left closed. Returns MFT_OK. */
-MFTDEF int mft_state_guess(const mft_model *model, const int *bits, double open_scale, double *x);
+MFTDEF mft_result mft_state_guess(const mft_model *model, const int *bits, double open_scale, double *x);
 /* Label of a bit string (S11/Fig. S4): hex of the bits with leading zeros
  * padded to whole hex digits. buf >= (nbits+3)/4+1 bytes, 0 <= nbits <= 64.
  * Returns MFT_OK or MFT_ERR_ARG (NULL, nbits out of range; buf untouched). */
-MFTDEF int mft_state_label(const int *bits, int nbits, char *buf);
+MFTDEF mft_result mft_state_label(const int *bits, int nbits, char *buf);
 
 /* ======================================================================
  * 13 >>quasistatic : incremental driver (S4, Fig. S2.B).
@@ -533,27 +534,27 @@ typedef struct mft_qs_opts {
 /* History storage: bytes for cap records, init into a caller buffer, or
  * allocate (pair with mft_history_free). */
 MFTDEF size_t mft_history_size(const mft_model *model, int control, int cap);
-MFTDEF int    mft_history_init(mft_history *h, const mft_model *model, int control, int cap,
-                               void *buf, size_t bytes);
-MFTDEF int    mft_history_alloc(mft_history *h, const mft_model *model, int control, int cap);
+MFTDEF mft_result mft_history_init(mft_history *h, const mft_model *model, int control, int cap,
+                                   void *buf, size_t bytes);
+MFTDEF mft_result mft_history_alloc(mft_history *h, const mft_model *model, int control, int cap);
 MFTDEF void   mft_history_free(mft_history *h);
 /* Reference relaxation (clamped base only) into x (nx for load->control). */
-MFTDEF int mft_reference(const mft_model *model, int control, double *x, mft_solve_info *info);
+MFTDEF mft_result mft_reference(const mft_model *model, int control, double *x, mft_solve_info *info);
 /* Run the sweep (opts NULL = defaults); the history holds record 0 (the
  * equilibrium at load_start: the reference, carried to load_start first when
  * that load is not zero) and one record per converged step. A step whose
  * Newton solve fails is cut (see max_cuts); when it still fails at the floor
  * the sweep stops, hist->status and hist->failed_step say why, and every
  * converged record is kept. */
-MFTDEF int mft_quasistatic(const mft_model *model, const mft_qs_opts *opts, mft_history *hist);
+MFTDEF mft_result mft_quasistatic(const mft_model *model, const mft_qs_opts *opts, mft_history *hist);
 /* Defaults (a zeroed struct or NULL resolves to the same): nsteps 40, zero
  * loads, Newton as mft_newton_opts_default(), stability 0. resolve: the values
  * mft_quasistatic uses, or MFT_ERR_ARG/_CONTROL/_NONFINITE naming the field. */
 #define MFT_QS_MAX_STEPS 10000000
 MFTDEF mft_qs_opts mft_qs_opts_default(void);
-MFTDEF int mft_qs_opts_resolve(const mft_qs_opts *in, mft_qs_opts *out, char *msg);
+MFTDEF mft_result mft_qs_opts_resolve(const mft_qs_opts *in, mft_qs_opts *out, char *msg);
 /* Write a history as CSV (one row per record). Returns MFT_OK or MFT_ERR_ARG. */
-MFTDEF int mft_history_write_csv(const mft_model *model, const mft_history *h, const char *path);
+MFTDEF mft_result mft_history_write_csv(const mft_model *model, const mft_history *h, const char *path);
 
 /* ======================================================================
  * 14 >>continuation : pseudo-arclength path following (docs/MODEL.md §15).
@@ -681,8 +682,8 @@ MFTDEF mft_cont_opts mft_cont_opts_default(void);
 /* Path storage: bytes for cap points of nx unknowns, init into a caller
  * buffer, or allocate (pair with mft_path_free). */
 MFTDEF size_t mft_path_size(int nx, int cap);
-MFTDEF int    mft_path_init(mft_path *path, int nx, int cap, void *buf, size_t bytes);
-MFTDEF int    mft_path_alloc(mft_path *path, int nx, int cap);
+MFTDEF mft_result mft_path_init(mft_path *path, int nx, int cap, void *buf, size_t bytes);
+MFTDEF mft_result mft_path_alloc(mft_path *path, int nx, int cap);
 MFTDEF void   mft_path_free(mft_path *path);
 /* Trace the path of a callback problem from (x0, lambda0); x0 need not be
  * converged (it is corrected at lambda0 first). Points: the start
@@ -690,17 +691,17 @@ MFTDEF void   mft_path_free(mft_path *path);
  * order, the bound (MFT_PT_END). Bounded by max_steps and the capacity;
  * on a failure every point traced so far is kept, path->status and
  * path->stop say why. Returns path->status. */
-MFTDEF int mft_continue_problem(const mft_cont_problem *problem, double lambda0, const double *x0,
-                                const mft_cont_opts *opts, mft_path *path);
+MFTDEF mft_result mft_continue_problem(const mft_cont_problem *problem, double lambda0, const double *x0,
+                                       const mft_cont_opts *opts, mft_path *path);
 /* The same on the MFT model (mft_residual, mft_stability), x0 sized for the
  * control of the parameter (mft_model_nx). */
-MFTDEF int mft_continue(const mft_model *model, const mft_cont_param *param, double lambda0,
-                        const double *x0, const mft_cont_opts *opts, mft_path *path);
+MFTDEF mft_result mft_continue(const mft_model *model, const mft_cont_param *param, double lambda0,
+                               const double *x0, const mft_cont_opts *opts, mft_path *path);
 /* Branch switching: from a located MFT_PT_BRANCH point of `from`, start a
  * new path along the critical eigenvector (sign +1 or -1) instead of the
  * traced branch. */
-MFTDEF int mft_continue_branch(const mft_model *model, const mft_cont_param *param, const mft_path *from,
-                               int point, int sign, const mft_cont_opts *opts, mft_path *path);
+MFTDEF mft_result mft_continue_branch(const mft_model *model, const mft_cont_param *param, const mft_path *from,
+                                      int point, int sign, const mft_cont_opts *opts, mft_path *path);
 /* The snap at a fold point of a force-controlled path: the load held at the
  * fold (pushed past it by rel_overload * |lambda|, default 1e-6 when <= 0),
  * the state perturbed along the path tangent beyond the fold and relaxed
@@ -708,8 +709,8 @@ MFTDEF int mft_continue_branch(const mft_model *model, const mft_cont_param *par
  * x_target (nx) is the stable equilibrium the structure jumps to at
  * *lambda_target. Returns MFT_OK, MFT_ERR_ARG if the point is not a fold,
  * or the relaxation's failure code. */
-MFTDEF int mft_cont_jump(const mft_model *model, const mft_cont_param *param, const mft_path *path,
-                         int point, double rel_overload, double *x_target, double *lambda_target);
+MFTDEF mft_result mft_cont_jump(const mft_model *model, const mft_cont_param *param, const mft_path *path,
+                                int point, double rel_overload, double *x_target, double *lambda_target);
 
 
 /* ======================================================================
@@ -730,18 +731,20 @@ MFTDEF int mft_cont_jump(const mft_model *model, const mft_cont_param *param, co
 
 /* Moment matrix of element e (1 or 2) in standard reference coordinates:
  * S = [[Izz, Izs, Sz], [Izs, Iss, Ss], [Sz, Ss, A]] (row-major 3x3). */
-MFTDEF void mft_element_moments(const mft_model *model, int e, double S[9]);
+MFTDEF mft_result mft_element_moments(const mft_model *model, int e, double S[9]);
 /* Mass matrix Mq (nq*nq, row-major) at q for surface density mu [N s^2/mm^3]
  * (mu == 0 => MFT_DYN_MU_DEFAULT; negative or NaN mu is MFT_ERR_ARG). dM (nq*nq*nq, may be NULL) receives
  * dM[(k*nq + i)*nq + j] = dM_ij/dq_k. Either output may be NULL. */
-MFTDEF int mft_mass_matrix(const mft_model *model, const double *q, double mu, double *Mq, double *dM);
-/* Kinetic energy T = 1/2 v^T M(q) v; NaN for NULL arguments or out of memory. */
-MFTDEF double mft_kinetic_energy(const mft_model *model, const double *q, const double *v, double mu);
+MFTDEF mft_result mft_mass_matrix(const mft_model *model, const double *q, double mu, double *Mq, double *dM);
+/* Kinetic energy *T = 1/2 v^T M(q) v. MFT_OK, MFT_ERR_ARG (NULL argument, mu
+ * negative or NaN) or MFT_ERR_NOMEM; *T is NaN unless MFT_OK. */
+MFTDEF mft_result mft_kinetic_energy(const mft_model *model, const double *q, const double *v, double mu,
+                                     double *T);
 /* Generalised inertia force f (nq) = d/dt(dT/dv) - dT/dq = M(q) a + c(q, v),
  * c_i = mu int (dr/dq_i) . (d2r/dq2 [v, v]) dA (Coriolis/centrifugal terms,
  * exact from the second derivatives of r). a may be NULL (taken as 0). */
-MFTDEF int mft_inertia_force(const mft_model *model, const double *q, const double *v, const double *a,
-                             double mu, double *f);
+MFTDEF mft_result mft_inertia_force(const mft_model *model, const double *q, const double *v, const double *a,
+                                    double mu, double *f);
 
 /* Implicit time integration (S4, Fig. S2.C): generalized-alpha in the
  * Arnold-Bruls form for index-3 constrained systems. At every step the full
@@ -831,17 +834,17 @@ typedef struct mft_dyn_history {
 MFTDEF mft_dyn_opts mft_dyn_opts_default(void);
 /* The values mft_dynamic uses (h_max derived when 0), or an error naming the
  * field (MFT_ERR_ARG, _NONFINITE, _CONTROL). */
-MFTDEF int mft_dyn_opts_resolve(const mft_dyn_opts *in, mft_dyn_opts *out, char *msg);
+MFTDEF mft_result mft_dyn_opts_resolve(const mft_dyn_opts *in, mft_dyn_opts *out, char *msg);
 MFTDEF size_t mft_dyn_history_size(const mft_model *model, int control, int cap);
-MFTDEF int    mft_dyn_history_init(mft_dyn_history *h, const mft_model *model, int control, int cap,
-                                   void *buf, size_t bytes);
-MFTDEF int    mft_dyn_history_alloc(mft_dyn_history *h, const mft_model *model, int control, int cap);
+MFTDEF mft_result mft_dyn_history_init(mft_dyn_history *h, const mft_model *model, int control, int cap,
+                                       void *buf, size_t bytes);
+MFTDEF mft_result mft_dyn_history_alloc(mft_dyn_history *h, const mft_model *model, int control, int cap);
 MFTDEF void   mft_dyn_history_free(mft_dyn_history *h);
 /* Run from the initial state to the last output time; cap >= outputs + 1.
  * A step that fails even at the smallest step size stops the run: hist->status
  * and hist->failed_t say why and every record so far is kept. */
-MFTDEF int mft_dynamic(const mft_model *model, const mft_dyn_opts *opts, mft_dyn_history *hist);
-MFTDEF int mft_dyn_history_write_csv(const mft_model *model, const mft_dyn_history *h, const char *path);
+MFTDEF mft_result mft_dynamic(const mft_model *model, const mft_dyn_opts *opts, mft_dyn_history *hist);
+MFTDEF mft_result mft_dyn_history_write_csv(const mft_model *model, const mft_dyn_history *h, const char *path);
 
 /* ======================================================================
  * 16 >>studies : fold-state sweeps, transition graphs, distributions, maps
@@ -901,42 +904,48 @@ MFTDEF int mft_fold_bit_circular(const mft_model *model, int j);
 /* Initial point x (force-control size) for a fold-state combination: closed
  * folds near w = 0, open folds toward the law's open stable phase. code holds
  * the bits (bit nbits-1-i of code = bits[i]). Returns MFT_OK. */
-MFTDEF int mft_sweep_seed(const mft_model *model, unsigned long long code, double *x);
+MFTDEF mft_result mft_sweep_seed(const mft_model *model, unsigned long long code, double *x);
 /* Relax x into a nearby equilibrium under load (NULL = unloaded, force
  * control; under MFT_CONTROL_DISP x has the extra multiplier) and classify
  * it. If the pseudo-transient run does not converge it is retried from the
  * start with Newton + line search (core fallback). Angles are wrapped into
  * (-pi, pi]. On a saddle, perturb along the unstable mode (both signs,
- * opts->perturb) and relax again unless no_perturb. Returns MFT_OK (x
- * stable), 1 (x converged but unstable), or a negative code. */
+ * opts->perturb) and relax again unless no_perturb. Returns MFT_OK when x
+ * converged, with *stable (may be NULL) = 1 for a stable equilibrium and 0
+ * for a saddle, or a negative code (then *stable = 0). */
 /* Defaults (a zeroed struct or NULL resolves to the same): tol_merge 1e-5,
  * perturb 0.02, max_angle pi/2, and the sweep's own relaxation settings
  * newton.max_iter 400, newton.tol_res 1e-7, newton.relax forced to 1 (the
  * rest as mft_newton_opts_default()). */
 MFTDEF mft_sweep_opts mft_sweep_opts_default(void);
-MFTDEF int mft_sweep_opts_resolve(const mft_sweep_opts *in, mft_sweep_opts *out, char *msg);
-MFTDEF int mft_relax_stable(const mft_model *model, const mft_load *load, double *x,
-                            const mft_sweep_opts *opts, mft_stability_info *si, int *rescued);
+MFTDEF mft_result mft_sweep_opts_resolve(const mft_sweep_opts *in, mft_sweep_opts *out, char *msg);
+MFTDEF mft_result mft_relax_stable(const mft_model *model, const mft_load *load, double *x,
+                                   const mft_sweep_opts *opts, int *stable, mft_stability_info *si,
+                                   int *rescued);
 /* All 2^n combinations (n = 2N-1 <= 30, N <= 15): seed, relax, keep the stable ones,
  * merge duplicates. states: caller array of cap entries; combo_state
  * (2^n, may be NULL) receives the kept state index of each combination or -1.
- * Returns the number of stable states (>= 0) or a negative code
- * (MFT_ERR_CAPACITY if more than cap states). */
-MFTDEF int mft_sweep(const mft_model *model, const mft_sweep_opts *opts, mft_state *states, int cap,
-                     int *combo_state, mft_sweep_info *info);
+ * *nstates receives the number of stable states kept (also on a failure: the
+ * states found so far). Returns MFT_OK or a negative code (MFT_ERR_CAPACITY
+ * if more than cap states). */
+MFTDEF mft_result mft_sweep(const mft_model *model, const mft_sweep_opts *opts, mft_state *states, int cap,
+                            int *nstates, int *combo_state, mft_sweep_info *info);
 /* Label <-> bits: parse a hex label into nbits bits (S11 order). */
-MFTDEF int mft_label_to_bits(const char *label, int nbits, int *bits);
-/* Index of the state with this label (first one), or -1. */
-MFTDEF int mft_state_find(const mft_state *s, int n, const char *label);
+MFTDEF mft_result mft_label_to_bits(const char *label, int nbits, int *bits);
+/* *index = the index of the first state with this label: MFT_OK, or
+ * MFT_ERR_NOT_FOUND (*index = -1), or MFT_ERR_ARG. */
+MFTDEF mft_result mft_state_find(const mft_state *s, int n, const char *label, int *index);
 /* Number of open helical folds of a state. */
 MFTDEF int mft_state_open_helical(const mft_model *model, const mft_state *s);
-/* Hamming-1 graph: edges[2e], edges[2e+1] (i < j). Returns the number of
- * edges, or MFT_ERR_CAPACITY if more than cap. */
-MFTDEF int mft_graph_hamming(const mft_state *s, int n, int *edges, int cap);
+/* Hamming-1 graph: edges[2e], edges[2e+1] (i < j), *nedges of them (at most
+ * cap). MFT_OK, MFT_ERR_ARG, or MFT_ERR_CAPACITY if more than cap. */
+MFTDEF mft_result mft_graph_hamming(const mft_state *s, int n, int *edges, int cap, int *nedges);
 /* Shortest path (BFS) over edges (directed = 0: both ways). path receives the
- * state indices from -> to; returns its number of nodes, 0 if unreachable. */
-MFTDEF int mft_graph_shortest_path(int n, const int *edges, int ne, int directed, int from, int to,
-                                   int *path, int cap);
+ * state indices from -> to, *len of them (0 if unreachable). alloc_ctx: the
+ * allocator user pointer of its scratch memory. MFT_OK, MFT_ERR_ARG,
+ * MFT_ERR_NOMEM, or MFT_ERR_CAPACITY if the path has more than cap nodes. */
+MFTDEF mft_result mft_graph_shortest_path(int n, const int *edges, int ne, int directed, int from, int to,
+                                          int *path, int cap, int *len, void *alloc_ctx);
 
 /* Mechanical transitions (beyond the Hamming graph). */
 enum { MFT_RAMP_FORCE_UP = 0, MFT_RAMP_FORCE_DOWN = 1, MFT_RAMP_DISP_UP = 2, MFT_RAMP_DISP_DOWN = 3 };
@@ -962,22 +971,23 @@ typedef struct mft_ramp_opts {
 /* Defaults (zeroed or NULL the same): fmax 3, umax 8, nsteps 60, nbisect 6,
  * ramps all four, sweep as mft_sweep_opts_default(). */
 MFTDEF mft_ramp_opts mft_ramp_opts_default(void);
-MFTDEF int mft_ramp_opts_resolve(const mft_ramp_opts *in, mft_ramp_opts *out, char *msg);
+MFTDEF mft_result mft_ramp_opts_resolve(const mft_ramp_opts *in, mft_ramp_opts *out, char *msg);
 /* From each state ramp the end load until the fold state changes; unload the
  * landed configuration back to zero load and match it among states. Writes up
- * to cap transitions; returns their number or a negative code. */
-MFTDEF int mft_transitions(const mft_model *model, const mft_state *s, int n, const mft_ramp_opts *opts,
-                           mft_transition *out, int cap);
+ * to cap transitions, *nout of them (also on a failure: those found so far).
+ * MFT_OK or a negative code (MFT_ERR_CAPACITY if more than cap). */
+MFTDEF mft_result mft_transitions(const mft_model *model, const mft_state *s, int n, const mft_ramp_opts *opts,
+                                  mft_transition *out, int cap, int *nout);
 
 /* Outputs. theta_ref > 0 normalises the end slope of the node colours. */
-MFTDEF int mft_states_write_csv(const char *path, const mft_model *model, const mft_state *s, int n,
-                                double theta_ref, double l0);
-MFTDEF int mft_graph_write_dot(const char *path, const mft_state *s, int n, const int *edges, int ne,
-                               const mft_transition *tr, int ntr, double theta_ref, const char *title);
-MFTDEF int mft_graph_write_svg(const char *path, const mft_state *s, int n, const int *edges, int ne,
-                               const mft_transition *tr, int ntr, double theta_ref, const char *title);
+MFTDEF mft_result mft_states_write_csv(const char *path, const mft_model *model, const mft_state *s, int n,
+                                       double theta_ref, double l0);
+MFTDEF mft_result mft_graph_write_dot(const char *path, const mft_state *s, int n, const int *edges, int ne,
+                                      const mft_transition *tr, int ntr, double theta_ref, const char *title);
+MFTDEF mft_result mft_graph_write_svg(const char *path, const mft_state *s, int n, const int *edges, int ne,
+                                      const mft_transition *tr, int ntr, double theta_ref, const char *title);
 /* Equal-weight histogram of v (n values) over [lo, hi) in nbins bins. */
-MFTDEF void mft_histogram(const double *v, int n, double lo, double hi, int nbins, int *counts);
+MFTDEF mft_result mft_histogram(const double *v, int n, double lo, double hi, int nbins, int *counts);
 /* Deflated Newton (Farrell, Birkisson and Funke 2015): Newton on
  * M(q) r(x) with M = prod_i (1/|q - q_i|^2 + 1) over nroots known roots
  * (roots[i*ld + k], k < nq), so that converging to a known root is
@@ -985,8 +995,8 @@ MFTDEF void mft_histogram(const double *v, int n, double lo, double hi, int nbin
  * The step is the Newton step scaled by 1/(1 - grad(log M).dq). opts: max_iter
  * (default 60), tol_res (default 1e-9), tol_step; relax and solver ignored
  * (built-in LU). Returns MFT_OK, MFT_ERR_NOT_CONVERGED or another code. */
-MFTDEF int mft_newton_deflated(const mft_model *model, const mft_load *load, double *x, const double *roots,
-                               int nroots, int ld, const mft_newton_opts *opts, mft_solve_info *info);
+MFTDEF mft_result mft_newton_deflated(const mft_model *model, const mft_load *load, double *x, const double *roots,
+                                      int nroots, int ld, const mft_newton_opts *opts, mft_solve_info *info);
 
 #ifndef MFT_NO_CALIBRATION /* the whole calibration layer can be left out */
 /* ======================================================================
@@ -1396,7 +1406,7 @@ MFT__DEF const char *mft_version(void) { return MFT_VERSION_STRING; }
 #if defined(__GNUC__) || defined(__clang__)
 __attribute__((format(printf, 3, 4)))
 #endif
-static int mft__fail(char *msg, int code, const char *fmt, ...)
+static mft_result mft__fail(char *msg, int code, const char *fmt, ...)
 {
     if (msg) {
         va_list ap;
@@ -1404,7 +1414,7 @@ static int mft__fail(char *msg, int code, const char *fmt, ...)
         vsnprintf(msg, MFT_MSG_LEN, fmt, ap);
         va_end(ap);
     }
-    return code;
+    return (mft_result)code;
 }
 /* value v is finite and in [lo, hi] */
 static int mft__in(double v, double lo, double hi) { return v == v && v >= lo && v <= hi; }
@@ -1424,7 +1434,7 @@ static int mft__load_check(const mft_load *ld, const char *pre, char *msg)
 }
 
 /* 2 >>laws */
-MFT__DEF int mft_law_init(mft_law *law, int nseg, const double *k_in, const double *brk_in)
+MFT__DEF mft_result mft_law_init(mft_law *law, int nseg, const double *k_in, const double *brk_in)
 {
     int j;
     double k[MFT_LAW_MAX_SEG], brk[MFT_LAW_MAX_SEG];
@@ -1459,20 +1469,20 @@ MFT__DEF int mft_law_init(mft_law *law, int nseg, const double *k_in, const doub
     return MFT_OK;
 }
 
-MFT__DEF int mft_law_linear(mft_law *law, double k) { return mft_law_init(law, 1, &k, NULL); }
+MFT__DEF mft_result mft_law_linear(mft_law *law, double k) { return mft_law_init(law, 1, &k, NULL); }
 
-MFT__DEF int mft_law_trilinear(mft_law *law, const double k[3], const double brk[2])
+MFT__DEF mft_result mft_law_trilinear(mft_law *law, const double k[3], const double brk[2])
 {
     return mft_law_init(law, 3, k, brk);
 }
 
-MFT__DEF void mft_law_table_s1_circ(mft_law *law)
+MFT__DEF mft_result mft_law_table_s1_circ(mft_law *law)
 {
     static const double k[3] = {0.9, -0.2, 0.6}, b[2] = {0.2, 1.3};
-    (void)mft_law_init(law, 3, k, b);
+    return mft_law_init(law, 3, k, b);
 }
 
-MFT__DEF void mft_law_table_s1_helic(mft_law *law) { (void)mft_law_linear(law, 1.3); }
+MFT__DEF mft_result mft_law_table_s1_helic(mft_law *law) { return mft_law_linear(law, 1.3); }
 
 /* a law usable by the evaluators: nseg in 1..MFT_LAW_MAX_SEG */
 static int mft__law_usable(const mft_law *law) { return law && law->nseg >= 1 && law->nseg <= MFT_LAW_MAX_SEG; }
@@ -1529,7 +1539,7 @@ MFT__DEF int mft_law_stable_phases(const mft_law *law, double *w_out, int max)
     return n;
 }
 
-MFT__DEF int mft_law_check_bistable(const mft_law *law)
+MFT__DEF mft_result mft_law_check_bistable(const mft_law *law)
 {
     double w[MFT_LAW_MAX_SEG];
     int n = mft_law_stable_phases(law, w, MFT_LAW_MAX_SEG), i;
@@ -1613,20 +1623,21 @@ MFT__DEF double mft_strip_energy(const mft_law *law, double L, double wa, double
     return L * acc[0];
 }
 
-MFT__DEF void mft_strip_phase_fractions(const mft_law *law, double wa, double wb, double frac[3])
+MFT__DEF mft_result mft_strip_phase_fractions(const mft_law *law, double wa, double wb, double frac[3])
 {
     double lo, hi, w0 = wa < wb ? wa : wb, w1 = wa < wb ? wb : wa, span = w1 - w0;
-    if (!frac) return;
+    if (!frac) return MFT_ERR_ARG;
     frac[0] = frac[1] = frac[2] = 0.0;
-    if (!mft__law_usable(law) || !mft__finite(wa) || !mft__finite(wb)) { frac[0] = frac[1] = frac[2] = 0.0 * HUGE_VAL; return; }
-    if (!mft__law_spinodal(law, &lo, &hi)) { frac[0] = 1.0; return; }
-    if (span <= 0.0) { frac[mft_law_phase(law, w0)] = 1.0; return; }
+    if (!mft__law_usable(law) || !mft__finite(wa) || !mft__finite(wb)) { frac[0] = frac[1] = frac[2] = 0.0 * HUGE_VAL; return MFT_ERR_ARG; }
+    if (!mft__law_spinodal(law, &lo, &hi)) { frac[0] = 1.0; return MFT_OK; }
+    if (span <= 0.0) { frac[mft_law_phase(law, w0)] = 1.0; return MFT_OK; }
     {
         double a = (lo < w0 ? w0 : (lo > w1 ? w1 : lo)), b = (hi < w0 ? w0 : (hi > w1 ? w1 : hi));
         frac[0] = (a - w0) / span;
         frac[1] = (b - a) / span;
         frac[2] = (w1 - b) / span;
     }
+    return MFT_OK;
 }
 
 /* 4 >>model */
@@ -1664,7 +1675,7 @@ static int mft__law_ok(const mft_law *L)
 
 static void mft__end_ref_compute(const mft_model *M, double P0[2]);
 
-MFT__DEF int mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size_t msg_len)
+MFT__DEF mft_result mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size_t msg_len)
 {
     mft_config c;
     mft_law hd, cd;
@@ -1892,22 +1903,24 @@ static int mft__kin_bad(const mft_model *M, const double *q, int idx, int lim)
     return !M || !q || M->N < 1 || M->N > MFT_MAX_MODULES || idx < 0 || idx >= lim;
 }
 
-MFT__DEF void mft_module_elongations(const mft_model *M, const double *q, int m, double w[2])
+MFT__DEF mft_result mft_module_elongations(const mft_model *M, const double *q, int m, double w[2])
 {
     mft__sc s;
-    if (!w) return;
-    if (mft__kin_bad(M, q, m, M ? M->N : 0)) { w[0] = w[1] = 0.0 * HUGE_VAL; return; }
+    if (!w) return MFT_ERR_ARG;
+    if (mft__kin_bad(M, q, m, M ? M->N : 0)) { w[0] = w[1] = 0.0 * HUGE_VAL; return MFT_ERR_ARG; }
     mft__module_w(M, q, m, 0, &s); w[0] = s.v;
     mft__module_w(M, q, m, 1, &s); w[1] = s.v;
+    return MFT_OK;
 }
 
-MFT__DEF void mft_module_constraints(const mft_model *M, const double *q, int m, double g[2])
+MFT__DEF mft_result mft_module_constraints(const mft_model *M, const double *q, int m, double g[2])
 {
     mft__sc s;
-    if (!g) return;
-    if (mft__kin_bad(M, q, m, M ? M->N : 0)) { g[0] = g[1] = 0.0 * HUGE_VAL; return; }
+    if (!g) return MFT_ERR_ARG;
+    if (mft__kin_bad(M, q, m, M ? M->N : 0)) { g[0] = g[1] = 0.0 * HUGE_VAL; return MFT_ERR_ARG; }
     mft__module_g(M, q, m, 0, &s); g[0] = s.v;
     mft__module_g(M, q, m, 1, &s); g[1] = s.v;
+    return MFT_OK;
 }
 
 /* 6 >>connector
@@ -2323,24 +2336,25 @@ static void mft__end_ref_compute(const mft_model *M, double P0[2])
 }
 static void mft__end_ref(const mft_model *M, double P0[2]) { P0[0] = M->end0[0]; P0[1] = M->end0[1]; }
 
-MFT__DEF void mft_end_outputs(const mft_model *M, const double *q, mft_end *out)
+MFT__DEF mft_result mft_end_outputs(const mft_model *M, const double *q, mft_end *out)
 {
     double P[2], P0[2];
-    if (!out) return;
-    if (mft__kin_bad(M, q, 0, 1)) { out->uz = out->us = out->theta = out->reaction = 0.0 * HUGE_VAL; return; }
+    if (!out) return MFT_ERR_ARG;
+    if (mft__kin_bad(M, q, 0, 1)) { out->uz = out->us = out->theta = out->reaction = 0.0 * HUGE_VAL; return MFT_ERR_ARG; }
     mft__chain_end(M, q, P, NULL, NULL, NULL, 0, 0.0, 0.0);
     mft__end_ref(M, P0);
     out->uz = P[0] - P0[0];
     out->us = P[1] - P0[1];
     out->theta = mft__end_slope(M, q, NULL);
     out->reaction = 0.0;
+    return MFT_OK;
 }
 
-MFT__DEF void mft_global_nodes(const mft_model *M, const double *q, double *X)
+MFT__DEF mft_result mft_global_nodes(const mft_model *M, const double *q, double *X)
 {
     double T[9];
     int m, nd;
-    if (!X || mft__kin_bad(M, q, 0, 1)) return;
+    if (!X || mft__kin_bad(M, q, 0, 1)) return MFT_ERR_ARG;
     memset(T, 0, sizeof T);
     T[0] = T[4] = T[8] = 1.0;
     for (m = 0; m < M->N; ++m) {
@@ -2357,6 +2371,7 @@ MFT__DEF void mft_global_nodes(const mft_model *M, const double *q, double *X)
             X[(m * MFT_NODES + nd) * 2 + 1] = T[3] * loc[0] + T[4] * loc[1] + T[5];
         }
     }
+    return MFT_OK;
 }
 
 /* Admissibility of a converged step (docs/MODEL.md §8b), shared by the
@@ -2520,14 +2535,14 @@ static void mft__contact_gap(const mft_model *M, const double *q, int k, mft__sc
     else mft__connector_gap(M, q, k - 2 * M->N, s);
 }
 
-MFT__DEF void mft_energies_eval(const mft_model *M, const mft_load *load, const double *x, mft_energies *e)
+MFT__DEF mft_result mft_energies_eval(const mft_model *M, const mft_load *load, const double *x, mft_energies *e)
 {
     int k;
     double eh, ec;
-    if (!e) return;
+    if (!e) return MFT_ERR_ARG;
     if (mft__kin_bad(M, x, 0, 1) || mft__load_check(load, "", NULL) != MFT_OK) {
         e->helical = e->connector = e->contact = e->external = e->total = 0.0 * HUGE_VAL;
-        return;
+        return MFT_ERR_ARG;
     }
     mft__internal(M, x, NULL, NULL, &eh, &ec);
     e->helical = eh;
@@ -2541,6 +2556,7 @@ MFT__DEF void mft_energies_eval(const mft_model *M, const mft_load *load, const 
     }
     e->external = load ? -mft__external(M, load, x, NULL, NULL, 0) : 0.0;
     e->total = e->helical + e->connector + e->external;
+    return MFT_OK;
 }
 
 /* ---- structured layout (docs/MODEL.md "structured solve") -------------
@@ -2789,13 +2805,13 @@ static int mft__residual_gen(const mft_model *M, const mft_load *load, const dou
     return MFT_OK;
 }
 
-MFT__DEF int mft_residual(const mft_model *M, const mft_load *load, const double *x, double *r, double *J)
+MFT__DEF mft_result mft_residual(const mft_model *M, const mft_load *load, const double *x, double *r, double *J)
 {
     mft__jsink s;
     if (!M) return MFT_ERR_ARG;
     s.H = J; s.ld = mft_model_nx(M, load && load->control == MFT_CONTROL_DISP ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE);
     s.L = NULL; s.B = NULL;
-    return mft__residual_gen(M, load, x, r, &s);
+    return (mft_result)(mft__residual_gen(M, load, x, r, &s));
 }
 
 /* 10 >>linalg */
@@ -2850,12 +2866,12 @@ static void mft__lu_apply(int n, const double *A, const int *piv, double *b)
         b[i] = s / A[i * n + i];
     }
 }
-MFT__DEF int mft_lu_solve(int n, double *A, double *b, int *piv)
+MFT__DEF mft_result mft_lu_solve(int n, double *A, double *b, int *piv)
 {
     int st;
     if (n < 0 || n > MFT__DENSE_MAX || (n > 0 && (!A || !b || !piv))) return MFT_ERR_ARG;
     st = mft__lu_factor(n, A, piv);
-    if (st != MFT_OK) return st;
+    if (st != MFT_OK) return (mft_result)st;
     mft__lu_apply(n, A, piv, b);
     return MFT_OK;
 }
@@ -2913,7 +2929,7 @@ static void mft__band_solve(int ne, int kl, int ku, int W, const double *B, cons
     }
 }
 
-MFT__DEF int mft_cholesky_solve(int n, double *A, double *b)
+MFT__DEF mft_result mft_cholesky_solve(int n, double *A, double *b)
 {
     int i, j, k;
     if (n < 0 || n > MFT__DENSE_MAX || (n > 0 && (!A || !b))) return MFT_ERR_ARG;
@@ -2942,10 +2958,10 @@ MFT__DEF int mft_cholesky_solve(int n, double *A, double *b)
     return MFT_OK;
 }
 
-MFT__DEF void mft_sym_eig(int n, double *A, double *eig, double *V)
+MFT__DEF mft_result mft_sym_eig(int n, double *A, double *eig, double *V)
 {
     int i, j, k, sweep;
-    if (n <= 0 || n > MFT__DENSE_MAX || !A || !eig) return;
+    if (n <= 0 || n > MFT__DENSE_MAX || !A || !eig) return MFT_ERR_ARG;
     if (V) { for (i = 0; i < n * n; ++i) V[i] = 0.0; for (i = 0; i < n; ++i) V[i * n + i] = 1.0; }
     for (sweep = 0; sweep < 100; ++sweep) {
         double off = 0.0, tot = 0.0;
@@ -2988,6 +3004,7 @@ MFT__DEF void mft_sym_eig(int n, double *A, double *eig, double *V)
             if (V) for (k = 0; k < n; ++k) { t = V[k * n + i]; V[k * n + i] = V[k * n + b]; V[k * n + b] = t; }
         }
     }
+    return MFT_OK;
 }
 
 #ifdef MFT_USE_LAPACKE
@@ -3021,7 +3038,7 @@ static int mft__newton_resolve(mft_newton_opts *o, const char *pre, char *msg)
     return MFT_OK;
 }
 
-MFT__DEF int mft_newton_opts_resolve(const mft_newton_opts *in, mft_newton_opts *out, char *msg)
+MFT__DEF mft_result mft_newton_opts_resolve(const mft_newton_opts *in, mft_newton_opts *out, char *msg)
 {
     mft_newton_opts o;
     int st;
@@ -3029,7 +3046,7 @@ MFT__DEF int mft_newton_opts_resolve(const mft_newton_opts *in, mft_newton_opts 
     if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_newton_opts_resolve: out is NULL");
     if (in) o = *in; else memset(&o, 0, sizeof o);
     st = mft__newton_resolve(&o, "newton.", msg);
-    if (st != MFT_OK) return st;
+    if (st != MFT_OK) return (mft_result)st;
     *out = o;
     return MFT_OK;
 }
@@ -3462,8 +3479,8 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
     return MFT_ERR_NOT_CONVERGED;
 }
 
-MFT__DEF int mft_newton(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
-                        mft_solve_info *info, void *work)
+MFT__DEF mft_result mft_newton(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
+                               mft_solve_info *info, void *work)
 {
     mft_newton_opts o;
     mft_solve_info dummy;
@@ -3472,25 +3489,25 @@ MFT__DEF int mft_newton(const mft_model *M, const mft_load *load, double *x, con
     void *mem = work;
     if (!info) info = &dummy;
     memset(info, 0, sizeof *info);
-    if (!M || !x) return info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton: %s is NULL", M ? "x" : "model");
+    if (!M || !x) return (mft_result)(info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton: %s is NULL", M ? "x" : "model"));
     if (opts) o = *opts; else memset(&o, 0, sizeof o);
     st = mft__newton_resolve(&o, "opts->", info->msg);
-    if (st != MFT_OK) return info->status = st;
+    if (st != MFT_OK) return (mft_result)(info->status = st);
     st = mft__load_check(load, "load->", info->msg);
-    if (st != MFT_OK) return info->status = st;
+    if (st != MFT_OK) return (mft_result)(info->status = st);
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
-    if (nx < 0) return info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton: model is not initialised (model->N = %d)", M->N);
+    if (nx < 0) return (mft_result)(info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton: model is not initialised (model->N = %d)", M->N));
     band = mft__use_band(o.solver, M->N);
     /* above MFT_DENSE_WS_MAX_N a workspace of mft_newton_workspace_size(nx)
      * bytes fits the structured path only: a dense solve allocates its own */
     if (work && !band && M->N > MFT_DENSE_WS_MAX_N) { work = NULL; mem = NULL; }
     if (!mem) {
         mem = MFT_MALLOC(mft_newton_workspace_size_solver(nx, o.solver), M->alloc_ctx);
-        if (!mem) return info->status = mft__fail(info->msg, MFT_ERR_NOMEM, "mft_newton: workspace allocation failed");
+        if (!mem) return (mft_result)(info->status = mft__fail(info->msg, MFT_ERR_NOMEM, "mft_newton: workspace allocation failed"));
     }
     if (band) {
         st = mft__nws_layout_band(&w, mem, M, load ? load->control : MFT_CONTROL_FORCE);
-        if (st != MFT_OK) { if (!work) MFT_FREE(mem, M->alloc_ctx); info->status = st; return st; }
+        if (st != MFT_OK) { if (!work) MFT_FREE(mem, M->alloc_ctx); info->status = st; return (mft_result)st; }
     } else mft__nws_layout(&w, mem, nx);
     if (o.relax) { info->relaxed = 1; st = mft__newton_run(M, load, x, nx, &o, 1, &w, info); }
     else {
@@ -3510,13 +3527,13 @@ MFT__DEF int mft_newton(const mft_model *M, const mft_load *load, double *x, con
                         o.max_iter, info->res_norm, o.tol_res);
     else if (st != MFT_OK && !info->msg[0]) (void)mft__fail(info->msg, st, "Newton: %s", mft_result_string(st));
     info->status = st;
-    return st;
+    return (mft_result)st;
 }
 
 /* Linear solves with the Jacobian at x (docs/MODEL.md "structured solve"). */
-MFT__DEF int mft_jacobian_solve_bordered(const mft_model *M, const mft_load *load, const double *x, int solver,
-                                         const double *rhs, const double *c, const double *d, double e, double g,
-                                         double *dx, double *ds)
+MFT__DEF mft_result mft_jacobian_solve_bordered(const mft_model *M, const mft_load *load, const double *x, int solver,
+                                                const double *rhs, const double *c, const double *d, double e, double g,
+                                                double *dx, double *ds)
 {
     int control = load ? load->control : MFT_CONTROL_FORCE, nx, i, st, band;
     mft__nws w;
@@ -3564,10 +3581,10 @@ MFT__DEF int mft_jacobian_solve_bordered(const mft_model *M, const mft_load *loa
     }
     for (i = 0; st == MFT_OK && i < nx; ++i) if (!mft__finite(dx[i])) st = MFT_ERR_NONFINITE;
     MFT_FREE(mem, M->alloc_ctx);
-    return st;
+    return (mft_result)st;
 }
-MFT__DEF int mft_jacobian_solve(const mft_model *M, const mft_load *load, const double *x, int solver,
-                                const double *rhs, double *dx)
+MFT__DEF mft_result mft_jacobian_solve(const mft_model *M, const mft_load *load, const double *x, int solver,
+                                       const double *rhs, double *dx)
 {
     return mft_jacobian_solve_bordered(M, load, x, solver, rhs, NULL, NULL, 0.0, 0.0, dx, NULL);
 }
@@ -3581,8 +3598,8 @@ MFT__DEF size_t mft_stability_workspace_size(int nx)
 
 static int mft__contact_active(double w, double lam) { return lam > w; }
 
-MFT__DEF int mft_stability(const mft_model *M, const mft_load *load, const double *x,
-                           mft_stability_info *info, double *dir, void *work)
+MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, const double *x,
+                                  mft_stability_info *info, double *dir, void *work)
 {
     int nx, nq, i, j, k, na = 0, nz = 0, disp;
     double *J, *A, *AtA, *V, *Z, *r, *ev, *sc, amax = 0.0;
@@ -3716,7 +3733,7 @@ static double mft__open_phase(const mft_law *law)
     return 0.0;
 }
 
-MFT__DEF int mft_state_guess(const mft_model *M, const int *bits, double open_scale, double *x)
+MFT__DEF mft_result mft_state_guess(const mft_model *M, const int *bits, double open_scale, double *x)
 {
     int nx = mft_model_nx(M, MFT_CONTROL_FORCE), m, b = 0, k;
     if (!M || !bits || !x || nx < 0) return MFT_ERR_ARG;
@@ -3778,7 +3795,7 @@ MFT__DEF int mft_state_guess(const mft_model *M, const int *bits, double open_sc
     return MFT_OK;
 }
 
-MFT__DEF int mft_state_label(const int *bits, int nbits, char *buf)
+MFT__DEF mft_result mft_state_label(const int *bits, int nbits, char *buf)
 {
     static const char hex[] = "0123456789ABCDEF";
     int nd, d, pad;
@@ -3805,7 +3822,7 @@ MFT__DEF size_t mft_history_size(const mft_model *M, int control, int cap)
     return (size_t)cap * (sizeof(mft_record) + sizeof(double) * (nx + nn)) + 16;
 }
 
-MFT__DEF int mft_history_init(mft_history *h, const mft_model *M, int control, int cap, void *buf, size_t bytes)
+MFT__DEF mft_result mft_history_init(mft_history *h, const mft_model *M, int control, int cap, void *buf, size_t bytes)
 {
     char *p = (char *)buf;
     int i, nx;
@@ -3833,7 +3850,7 @@ MFT__DEF int mft_history_init(mft_history *h, const mft_model *M, int control, i
     return MFT_OK;
 }
 
-MFT__DEF int mft_history_alloc(mft_history *h, const mft_model *M, int control, int cap)
+MFT__DEF mft_result mft_history_alloc(mft_history *h, const mft_model *M, int control, int cap)
 {
     size_t b;
     void *mem;
@@ -3844,7 +3861,7 @@ MFT__DEF int mft_history_alloc(mft_history *h, const mft_model *M, int control, 
     mem = MFT_MALLOC(b, M->alloc_ctx);
     if (!mem) { memset(h, 0, sizeof *h); return mft__fail(h->msg, MFT_ERR_NOMEM, "mft_history_alloc: %lu bytes", (unsigned long)b); }
     st = mft_history_init(h, M, control, cap, mem, b);
-    if (st != MFT_OK) { MFT_FREE(mem, M->alloc_ctx); return st; }
+    if (st != MFT_OK) { MFT_FREE(mem, M->alloc_ctx); return (mft_result)st; }
     h->owned = mem;
     h->alloc_ctx = M->alloc_ctx;
     return MFT_OK;
@@ -3856,7 +3873,7 @@ MFT__DEF void mft_history_free(mft_history *h)
     if (h) memset(h, 0, sizeof *h);
 }
 
-MFT__DEF int mft_reference(const mft_model *M, int control, double *x, mft_solve_info *info)
+MFT__DEF mft_result mft_reference(const mft_model *M, int control, double *x, mft_solve_info *info)
 {
     mft_load z;
     mft_newton_opts o = mft_newton_opts_default();
@@ -3872,7 +3889,7 @@ MFT__DEF int mft_reference(const mft_model *M, int control, double *x, mft_solve
      * the reference solve (S4); solve the force-controlled system here */
     k = mft_newton(M, &z, x, &o, info, NULL);
     if (control == MFT_CONTROL_DISP) x[nx - 1] = 0.0;
-    return k;
+    return (mft_result)k;
 }
 
 static void mft__load_lerp(const mft_load *a, const mft_load *b, double t, mft_load *o)
@@ -3931,14 +3948,14 @@ static int mft__qs_resolve(mft_qs_opts *o, char *msg)
     return MFT_OK;
 }
 
-MFT__DEF int mft_qs_opts_resolve(const mft_qs_opts *in, mft_qs_opts *out, char *msg)
+MFT__DEF mft_result mft_qs_opts_resolve(const mft_qs_opts *in, mft_qs_opts *out, char *msg)
 {
     mft_qs_opts o;
     int st;
     if (msg) msg[0] = 0;
     if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_qs_opts_resolve: out is NULL");
     if (in) o = *in; else memset(&o, 0, sizeof o);
-    if ((st = mft__qs_resolve(&o, msg)) != MFT_OK) return st;
+    if ((st = mft__qs_resolve(&o, msg)) != MFT_OK) return (mft_result)st;
     *out = o;
     return MFT_OK;
 }
@@ -3988,7 +4005,7 @@ static int mft__qs_advance(const mft_model *M, const mft_qs_opts *o, const mft_l
     return st;
 }
 
-MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_history *h)
+MFT__DEF mft_result mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_history *h)
 {
     mft_qs_opts o;
     mft_solve_info inf;
@@ -3998,17 +4015,17 @@ MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_hi
     mft_load l0, lprev;
     if (!h) return MFT_ERR_ARG;
     h->msg[0] = 0;
-    if (!M || !h->rec) return h->status = mft__fail(h->msg, MFT_ERR_ARG, "mft_quasistatic: %s", !M ? "model is NULL" : "history not initialised (mft_history_alloc)");
+    if (!M || !h->rec) return (mft_result)(h->status = mft__fail(h->msg, MFT_ERR_ARG, "mft_quasistatic: %s", !M ? "model is NULL" : "history not initialised (mft_history_alloc)"));
     if (opts) o = *opts; else memset(&o, 0, sizeof o);
-    if ((st = mft__qs_resolve(&o, h->msg)) != MFT_OK) return h->status = st;
+    if ((st = mft__qs_resolve(&o, h->msg)) != MFT_OK) return (mft_result)(h->status = st);
     nx = mft_model_nx(M, o.load_end.control);
     if (nx != h->nx)
-        return h->status = mft__fail(h->msg, MFT_ERR_CONTROL, "mft_quasistatic: history holds %d unknowns, opts->load_end.control = %d needs %d (allocate it with the same control)", h->nx, o.load_end.control, nx);
+        return (mft_result)(h->status = mft__fail(h->msg, MFT_ERR_CONTROL, "mft_quasistatic: history holds %d unknowns, opts->load_end.control = %d needs %d (allocate it with the same control)", h->nx, o.load_end.control, nx));
     h->count = 0; h->status = MFT_OK; h->failed_step = -1;
     /* round the workspace up so that x is 8-byte aligned (the size ends with
      * nx ints) */
     work = MFT_MALLOC((mft_newton_workspace_size(nx) + 15) / 16 * 16 + 2 * sizeof(double) * (size_t)nx, M->alloc_ctx);
-    if (!work) return h->status = mft__fail(h->msg, MFT_ERR_NOMEM, "mft_quasistatic: workspace allocation failed");
+    if (!work) return (mft_result)(h->status = mft__fail(h->msg, MFT_ERR_NOMEM, "mft_quasistatic: workspace allocation failed"));
     x = (double *)(void *)((char *)work + (mft_newton_workspace_size(nx) + 15) / 16 * 16);
     xprev = x + nx;
     st = mft_reference(M, o.load_end.control, x, &inf);
@@ -4072,10 +4089,10 @@ MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_hi
         if (o.progress) o.progress(o.user, s, o.nsteps);
     }
     MFT_FREE(work, M->alloc_ctx);
-    return h->status;
+    return (mft_result)h->status;
 }
 
-MFT__DEF int mft_history_write_csv(const mft_model *M, const mft_history *h, const char *path)
+MFT__DEF mft_result mft_history_write_csv(const mft_model *M, const mft_history *h, const char *path)
 {
     FILE *f;
     int i, m;
@@ -4139,7 +4156,7 @@ MFT__DEF size_t mft_path_size(int nx, int cap)
     return (size_t)cap * (sizeof(mft_path_point) + sizeof(double) * (size_t)nx) + 16;
 }
 
-MFT__DEF int mft_path_init(mft_path *p, int nx, int cap, void *buf, size_t bytes)
+MFT__DEF mft_result mft_path_init(mft_path *p, int nx, int cap, void *buf, size_t bytes)
 {
     char *c = (char *)buf;
     int i;
@@ -4157,7 +4174,7 @@ MFT__DEF int mft_path_init(mft_path *p, int nx, int cap, void *buf, size_t bytes
     return MFT_OK;
 }
 
-MFT__DEF int mft_path_alloc(mft_path *p, int nx, int cap)
+MFT__DEF mft_result mft_path_alloc(mft_path *p, int nx, int cap)
 {
     size_t b;
     void *mem;
@@ -4167,7 +4184,7 @@ MFT__DEF int mft_path_alloc(mft_path *p, int nx, int cap)
     mem = MFT_MALLOC(b, NULL);
     if (!mem) return MFT_ERR_NOMEM;
     st = mft_path_init(p, nx, cap, mem, b);
-    if (st != MFT_OK) { MFT_FREE(mem, NULL); return st; }
+    if (st != MFT_OK) { MFT_FREE(mem, NULL); return (mft_result)st; }
     p->owned = mem;
     return MFT_OK;
 }
@@ -4657,8 +4674,8 @@ static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const dou
     return p->status;
 }
 
-MFT__DEF int mft_continue_problem(const mft_cont_problem *pb, double lambda0, const double *x0,
-                                  const mft_cont_opts *opts, mft_path *p)
+MFT__DEF mft_result mft_continue_problem(const mft_cont_problem *pb, double lambda0, const double *x0,
+                                         const mft_cont_opts *opts, mft_path *p)
 {
     mft_cont_opts o;
     double *y;
@@ -4668,14 +4685,14 @@ MFT__DEF int mft_continue_problem(const mft_cont_problem *pb, double lambda0, co
     if (!mft__finite(lambda0) || !mft__finite(pb->h_lambda)) return MFT_ERR_NONFINITE;
     o = opts ? *opts : mft_cont_opts_default();
     st = mft__cont_opts_check(&o);
-    if (st != MFT_OK) { p->status = st; return st; }
+    if (st != MFT_OK) { p->status = st; return (mft_result)st; }
     y = (double *)MFT_MALLOC(sizeof(double) * ((size_t)pb->nx + 1), pb->alloc_ctx);
     if (!y) { p->status = MFT_ERR_NOMEM; return MFT_ERR_NOMEM; }
     memcpy(y, x0, sizeof(double) * (size_t)pb->nx);
     y[pb->nx] = lambda0;
     st = mft__cont_run(pb, y, NULL, &o, p);
     MFT_FREE(y, pb->alloc_ctx);
-    return st;
+    return (mft_result)st;
 }
 
 /* ---- the MFT model as a continuation problem ---- */
@@ -4799,8 +4816,8 @@ static int mft__cctx_init(mft__cctx *c, mft_cont_problem *pb, const mft_model *M
     return MFT_OK;
 }
 
-MFT__DEF int mft_continue(const mft_model *M, const mft_cont_param *par, double lambda0, const double *x0,
-                          const mft_cont_opts *opts, mft_path *p)
+MFT__DEF mft_result mft_continue(const mft_model *M, const mft_cont_param *par, double lambda0, const double *x0,
+                                 const mft_cont_opts *opts, mft_path *p)
 {
     mft__cctx c;
     mft_cont_problem pb;
@@ -4808,14 +4825,14 @@ MFT__DEF int mft_continue(const mft_model *M, const mft_cont_param *par, double 
     int st;
     if (!M || !par || !x0 || !p || !p->pt) return MFT_ERR_ARG;
     st = mft__cctx_init(&c, &pb, M, par, &mem);
-    if (st != MFT_OK) { if (mem) MFT_FREE(mem, M->alloc_ctx); p->status = st; return st; }
+    if (st != MFT_OK) { if (mem) MFT_FREE(mem, M->alloc_ctx); p->status = st; return (mft_result)st; }
     st = mft_continue_problem(&pb, lambda0, x0, opts, p);
     MFT_FREE(mem, M->alloc_ctx);
-    return st;
+    return (mft_result)st;
 }
 
-MFT__DEF int mft_continue_branch(const mft_model *M, const mft_cont_param *par, const mft_path *from, int k, int sign,
-                                 const mft_cont_opts *opts, mft_path *p)
+MFT__DEF mft_result mft_continue_branch(const mft_model *M, const mft_cont_param *par, const mft_path *from, int k, int sign,
+                                        const mft_cont_opts *opts, mft_path *p)
 {
     mft__cctx c;
     mft_cont_problem pb;
@@ -4829,9 +4846,9 @@ MFT__DEF int mft_continue_branch(const mft_model *M, const mft_cont_param *par, 
     if (from->pt[k].kind != MFT_PT_BRANCH || from->nx != p->nx) return MFT_ERR_ARG;
     o = opts ? *opts : mft_cont_opts_default();
     st = mft__cont_opts_check(&o);
-    if (st != MFT_OK) return st;
+    if (st != MFT_OK) return (mft_result)st;
     st = mft__cctx_init(&c, &pb, M, par, &mem);
-    if (st != MFT_OK) { if (mem) MFT_FREE(mem, M->alloc_ctx); return st; }
+    if (st != MFT_OK) { if (mem) MFT_FREE(mem, M->alloc_ctx); return (mft_result)st; }
     if (pb.nx != from->nx) { MFT_FREE(mem, M->alloc_ctx); return MFT_ERR_ARG; }
     y = (double *)MFT_MALLOC(sizeof(double) * 2 * ((size_t)pb.nx + 1), M->alloc_ctx);
     if (!y) { MFT_FREE(mem, M->alloc_ctx); return MFT_ERR_NOMEM; }
@@ -4851,11 +4868,11 @@ MFT__DEF int mft_continue_branch(const mft_model *M, const mft_cont_param *par, 
     else p->status = st;
     MFT_FREE(y, M->alloc_ctx);
     MFT_FREE(mem, M->alloc_ctx);
-    return st;
+    return (mft_result)st;
 }
 
-MFT__DEF int mft_cont_jump(const mft_model *M, const mft_cont_param *par, const mft_path *path, int k,
-                           double rel_overload, double *xt, double *lam_out)
+MFT__DEF mft_result mft_cont_jump(const mft_model *M, const mft_cont_param *par, const mft_path *path, int k,
+                                  double rel_overload, double *xt, double *lam_out)
 {
     mft__cctx c;
     mft_cont_problem pb;
@@ -4871,7 +4888,7 @@ MFT__DEF int mft_cont_jump(const mft_model *M, const mft_cont_param *par, const 
     if (!(rel_overload > 0.0)) rel_overload = 1e-6;
     if (!mft__finite(rel_overload)) return MFT_ERR_NONFINITE;
     st = mft__cctx_init(&c, &pb, M, par, &mem);
-    if (st != MFT_OK) { if (mem) MFT_FREE(mem, M->alloc_ctx); return st; }
+    if (st != MFT_OK) { if (mem) MFT_FREE(mem, M->alloc_ctx); return (mft_result)st; }
     if (pb.nx != path->nx) { MFT_FREE(mem, M->alloc_ctx); return MFT_ERR_ARG; }
     /* loading direction: the side the path came from */
     dl = pt->lambda >= path->pt[k - 1].lambda ? 1.0 : -1.0;
@@ -4883,8 +4900,9 @@ MFT__DEF int mft_cont_jump(const mft_model *M, const mft_cont_param *par, const 
     if (dmax > 0.0) for (i = 0; i < pb.nq; ++i) xt[i] += 1e-3 * (path->pt[nb].x[i] - pt->x[i]) / dmax;
     {
         const mft_model *Mp = mft__cctx_at(&c, lam, &L, &st);
-        if (st == MFT_OK) st = mft_relax_stable(Mp, &L, xt, NULL, &si, NULL);
-        if (st == 1) st = MFT_ERR_NOT_CONVERGED; /* ended on a saddle */
+        int stab = 0;
+        if (st == MFT_OK) st = mft_relax_stable(Mp, &L, xt, NULL, &stab, &si, NULL);
+        if (st == MFT_OK && !stab) st = MFT_ERR_NOT_CONVERGED; /* ended on a saddle */
         if (st == MFT_OK) {
             /* polish to the Newton tolerance (the relaxation stops looser) */
             mft_newton_opts no = mft_newton_opts_default();
@@ -4900,7 +4918,7 @@ MFT__DEF int mft_cont_jump(const mft_model *M, const mft_cont_param *par, const 
     }
     *lam_out = lam;
     MFT_FREE(mem, M->alloc_ctx);
-    return st;
+    return (mft_result)st;
 }
 
 /* 15 >>dynamic */
@@ -5049,20 +5067,21 @@ static void mft__poly_moments(const double (*p)[2], int n, double S[9])
     S[6] = Sz;  S[7] = Ss;  S[8] = A;
 }
 
-MFT__DEF void mft_element_moments(const mft_model *M, int e, double S[9])
+MFT__DEF mft_result mft_element_moments(const mft_model *M, int e, double S[9])
 {
     double p[4][2];
     static const int n1[4] = {MFT_NODE_A, MFT_NODE_B, MFT_NODE_C, MFT_NODE_D};
     static const int n2[3] = {MFT_NODE_E, MFT_NODE_F, MFT_NODE_G};
     int i, n = e == 1 ? 4 : 3;
-    if (!S) return;
-    if (!M || (e != 1 && e != 2)) { for (i = 0; i < 9; ++i) S[i] = 0.0 * HUGE_VAL; return; }
+    if (!S) return MFT_ERR_ARG;
+    if (!M || (e != 1 && e != 2)) { for (i = 0; i < 9; ++i) S[i] = 0.0 * HUGE_VAL; return MFT_ERR_ARG; }
     for (i = 0; i < n; ++i) {
         int nd = e == 1 ? n1[i] : n2[i];
         p[i][0] = M->node0[nd][0];
         p[i][1] = M->node0[nd][1];
     }
     mft__poly_moments((const double (*)[2])p, n, S);
+    return MFT_OK;
 }
 
 /* What mft__dyn_kin accumulates (NULL pointers are skipped). */
@@ -5138,7 +5157,7 @@ static void mft__dyn_kin(const mft_model *M, const double *q, mft__dynk *k, mft_
 
 static double mft__dyn_mu(double mu) { return mu > 0.0 ? mu : MFT_DYN_MU_DEFAULT; }
 
-MFT__DEF int mft_mass_matrix(const mft_model *M, const double *q, double mu, double *Mq, double *dM)
+MFT__DEF mft_result mft_mass_matrix(const mft_model *M, const double *q, double mu, double *Mq, double *dM)
 {
     mft__jet *jets;
     mft__dynk k;
@@ -5173,23 +5192,25 @@ MFT__DEF int mft_mass_matrix(const mft_model *M, const double *q, double mu, dou
     return MFT_OK;
 }
 
-MFT__DEF double mft_kinetic_energy(const mft_model *M, const double *q, const double *v, double mu)
+MFT__DEF mft_result mft_kinetic_energy(const mft_model *M, const double *q, const double *v, double mu, double *T)
 {
     mft__jet *jets;
     mft__dynk k;
-    if (!M || !q || !v || !mft__in(mu, 0.0, 1e6)) return 0.0 * HUGE_VAL; /* NaN: no kinetic energy */
+    if (T) *T = 0.0 * HUGE_VAL; /* NaN until computed */
+    if (!M || !q || !v || !T || !mft__in(mu, 0.0, 1e6)) return MFT_ERR_ARG;
     jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet), M->alloc_ctx);
-    if (!jets) return 0.0 * HUGE_VAL; /* NaN: out of memory */
+    if (!jets) return MFT_ERR_NOMEM;
     memset(&k, 0, sizeof k);
     k.mu = mft__dyn_mu(mu);
     k.v = v;
     mft__dyn_kin(M, q, &k, &jets[0], &jets[1]);
     MFT_FREE(jets, M->alloc_ctx);
-    return k.T;
+    *T = k.T;
+    return MFT_OK;
 }
 
-MFT__DEF int mft_inertia_force(const mft_model *M, const double *q, const double *v, const double *a,
-                               double mu, double *f)
+MFT__DEF mft_result mft_inertia_force(const mft_model *M, const double *q, const double *v, const double *a,
+                                      double mu, double *f)
 {
     mft__jet *jets;
     mft__dynk k;
@@ -5309,14 +5330,14 @@ static int mft__dyn_resolve(mft_dyn_opts *o, int derive, char *msg)
     return MFT_OK;
 }
 
-MFT__DEF int mft_dyn_opts_resolve(const mft_dyn_opts *in, mft_dyn_opts *out, char *msg)
+MFT__DEF mft_result mft_dyn_opts_resolve(const mft_dyn_opts *in, mft_dyn_opts *out, char *msg)
 {
     mft_dyn_opts o;
     int st;
     if (msg) msg[0] = 0;
     if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_dyn_opts_resolve: out is NULL");
     if (in) o = *in; else memset(&o, 0, sizeof o);
-    if ((st = mft__dyn_resolve(&o, 1, msg)) != MFT_OK) return st;
+    if ((st = mft__dyn_resolve(&o, 1, msg)) != MFT_OK) return (mft_result)st;
     *out = o;
     return MFT_OK;
 }
@@ -5337,8 +5358,8 @@ MFT__DEF size_t mft_dyn_history_size(const mft_model *M, int control, int cap)
     return (size_t)cap * (sizeof(mft_dyn_record) + sizeof(double) * (nx + (size_t)M->nq + nn)) + 16;
 }
 
-MFT__DEF int mft_dyn_history_init(mft_dyn_history *h, const mft_model *M, int control, int cap, void *buf,
-                                  size_t bytes)
+MFT__DEF mft_result mft_dyn_history_init(mft_dyn_history *h, const mft_model *M, int control, int cap, void *buf,
+                                         size_t bytes)
 {
     char *p = (char *)buf;
     int i, nx;
@@ -5367,7 +5388,7 @@ MFT__DEF int mft_dyn_history_init(mft_dyn_history *h, const mft_model *M, int co
     return MFT_OK;
 }
 
-MFT__DEF int mft_dyn_history_alloc(mft_dyn_history *h, const mft_model *M, int control, int cap)
+MFT__DEF mft_result mft_dyn_history_alloc(mft_dyn_history *h, const mft_model *M, int control, int cap)
 {
     size_t b;
     void *mem;
@@ -5378,7 +5399,7 @@ MFT__DEF int mft_dyn_history_alloc(mft_dyn_history *h, const mft_model *M, int c
     mem = MFT_MALLOC(b, M->alloc_ctx);
     if (!mem) { memset(h, 0, sizeof *h); return mft__fail(h->msg, MFT_ERR_NOMEM, "mft_dyn_history_alloc: %lu bytes", (unsigned long)b); }
     st = mft_dyn_history_init(h, M, control, cap, mem, b);
-    if (st != MFT_OK) { MFT_FREE(mem, M->alloc_ctx); return st; }
+    if (st != MFT_OK) { MFT_FREE(mem, M->alloc_ctx); return (mft_result)st; }
     h->owned = mem;
     h->alloc_ctx = M->alloc_ctx;
     return MFT_OK;
@@ -5689,7 +5710,7 @@ static void mft__dyn_store(mft__dyn *D, const mft_load *ld, const double *x, con
     mft_global_nodes(D->M, x, rec->nodes);
 }
 
-MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_history *h)
+MFT__DEF mft_result mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_history *h)
 {
     mft_dyn_opts o;
     mft__dyn D;
@@ -5705,9 +5726,9 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     long attempts = 0;
     if (!h) return MFT_ERR_ARG;
     h->msg[0] = 0;
-    if (!M || !h->rec) return h->status = mft__fail(h->msg, MFT_ERR_ARG, "mft_dynamic: %s", !M ? "model is NULL" : "history not initialised (mft_dyn_history_alloc)");
+    if (!M || !h->rec) return (mft_result)(h->status = mft__fail(h->msg, MFT_ERR_ARG, "mft_dynamic: %s", !M ? "model is NULL" : "history not initialised (mft_dyn_history_alloc)"));
     if (opts) o = *opts; else memset(&o, 0, sizeof o);
-    if ((st = mft__dyn_resolve(&o, 1, h->msg)) != MFT_OK) return h->status = st;
+    if ((st = mft__dyn_resolve(&o, 1, h->msg)) != MFT_OK) return (mft_result)(h->status = st);
     rho = o.rho_inf;
     nout = o.t_out ? o.n_t_out : o.n_out;
     hmax = o.h_max;
@@ -5718,7 +5739,7 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     nx = mft_model_nx(M, D.control);
     nq = M->nq;
     if (nx != h->nx)
-        return h->status = mft__fail(h->msg, MFT_ERR_CONTROL, "mft_dynamic: history holds %d unknowns, opts->load_end.control = %d needs %d (allocate it with the same control)", h->nx, D.control, nx);
+        return (mft_result)(h->status = mft__fail(h->msg, MFT_ERR_CONTROL, "mft_dynamic: history holds %d unknowns, opts->load_end.control = %d needs %d (allocate it with the same control)", h->nx, D.control, nx));
     D.nx = nx; D.nq = nq; D.mu = mft__dyn_mu(o.mu); D.t_end = o.t_end;
     D.am = (2.0 * rho - 1.0) / (rho + 1.0);
     D.af = rho / (rho + 1.0);
@@ -5728,7 +5749,7 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     h->ref_status = MFT_OK;
     nws = (mft_newton_workspace_size(nx) + 15) / 16 * 16; /* keep what follows 16-byte aligned */
     mem = MFT_MALLOC(nws + 2 * sizeof(mft__jet) + sizeof(double) * ((size_t)nq * nq + 12 * (size_t)nq + 3 * (size_t)nx), M->alloc_ctx);
-    if (!mem) return h->status = mft__fail(h->msg, MFT_ERR_NOMEM, "mft_dynamic: workspace allocation failed");
+    if (!mem) return (mft_result)(h->status = mft__fail(h->msg, MFT_ERR_NOMEM, "mft_dynamic: workspace allocation failed"));
     mft__nws_layout(&D.w, mem, nx);
     D.jets = (mft__jet *)(void *)((char *)mem + nws);
     D.Mq = (double *)(void *)(D.jets + 2);
@@ -5879,10 +5900,10 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
         if (o.progress) o.progress(o.user, kout + 1, nout);
     }
     MFT_FREE(mem, M->alloc_ctx);
-    return h->status;
+    return (mft_result)h->status;
 }
 
-MFT__DEF int mft_dyn_history_write_csv(const mft_model *M, const mft_dyn_history *h, const char *path)
+MFT__DEF mft_result mft_dyn_history_write_csv(const mft_model *M, const mft_dyn_history *h, const char *path)
 {
     FILE *f;
     int i, m;
@@ -6014,7 +6035,7 @@ static void mft__module_open(const mft_model *M, double *q, int m, double target
     (void)mft__module_wa_at(M, q, m, best_a);
 }
 
-MFT__DEF int mft_sweep_seed(const mft_model *M, unsigned long long code, double *x)
+MFT__DEF mft_result mft_sweep_seed(const mft_model *M, unsigned long long code, double *x)
 {
     int nb, m, j, k, nx;
     if (!M || !x || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
@@ -6078,13 +6099,13 @@ static int mft__sweep_resolve(mft_sweep_opts *o, const mft_sweep_opts *in, const
     }
 }
 
-MFT__DEF int mft_sweep_opts_resolve(const mft_sweep_opts *in, mft_sweep_opts *out, char *msg)
+MFT__DEF mft_result mft_sweep_opts_resolve(const mft_sweep_opts *in, mft_sweep_opts *out, char *msg)
 {
     mft_sweep_opts o;
     int st;
     if (msg) msg[0] = 0;
     if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_sweep_opts_resolve: out is NULL");
-    if ((st = mft__sweep_resolve(&o, in, "opts->", msg)) != MFT_OK) return st;
+    if ((st = mft__sweep_resolve(&o, in, "opts->", msg)) != MFT_OK) return (mft_result)st;
     *out = o;
     return MFT_OK;
 }
@@ -6117,13 +6138,13 @@ static int mft__ramp_resolve(mft_ramp_opts *o, const mft_ramp_opts *in, char *ms
     return MFT_OK;
 }
 
-MFT__DEF int mft_ramp_opts_resolve(const mft_ramp_opts *in, mft_ramp_opts *out, char *msg)
+MFT__DEF mft_result mft_ramp_opts_resolve(const mft_ramp_opts *in, mft_ramp_opts *out, char *msg)
 {
     mft_ramp_opts o;
     int st;
     if (msg) msg[0] = 0;
     if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_ramp_opts_resolve: out is NULL");
-    if ((st = mft__ramp_resolve(&o, in, msg)) != MFT_OK) return st;
+    if ((st = mft__ramp_resolve(&o, in, msg)) != MFT_OK) return (mft_result)st;
     *out = o;
     return MFT_OK;
 }
@@ -6150,8 +6171,8 @@ static void mft__wrap_angles(const mft_model *M, double *x)
         }
 }
 
-MFT__DEF int mft_relax_stable(const mft_model *M, const mft_load *load, double *x, const mft_sweep_opts *opts,
-                              mft_stability_info *si, int *rescued)
+MFT__DEF mft_result mft_relax_stable(const mft_model *M, const mft_load *load, double *x, const mft_sweep_opts *opts,
+                                     int *stable, mft_stability_info *si, int *rescued)
 {
     mft_sweep_opts o;
     mft_solve_info inf;
@@ -6161,12 +6182,13 @@ MFT__DEF int mft_relax_stable(const mft_model *M, const mft_load *load, double *
     if (!M || !x || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
     if (!si) si = &sdummy;
     if (rescued) *rescued = 0;
-    if ((st = mft__sweep_resolve(&o, opts, "opts->", NULL)) != MFT_OK) return st;
-    if ((st = mft__load_check(load, "load->", NULL)) != MFT_OK) return st;
+    if (stable) *stable = 0;
+    if ((st = mft__sweep_resolve(&o, opts, "opts->", NULL)) != MFT_OK) return (mft_result)st;
+    if ((st = mft__load_check(load, "load->", NULL)) != MFT_OK) return (mft_result)st;
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
     memcpy(xt, x, sizeof(double) * (size_t)nx);
     st = mft_newton(M, load, x, &o.newton, &inf, NULL);
-    if (st == MFT_ERR_NOMEM) return st; /* reported, not masked by the retry */
+    if (st == MFT_ERR_NOMEM) return (mft_result)st; /* reported, not masked by the retry */
     if (st != MFT_OK && st != MFT_ERR_NONFINITE) {
         /* the pseudo-transient run can cycle; retry from the start with
          * Newton + line search and the core's own relaxation fallback */
@@ -6176,33 +6198,43 @@ MFT__DEF int mft_relax_stable(const mft_model *M, const mft_load *load, double *
         memcpy(x, xt, sizeof(double) * (size_t)nx);
         st = mft_newton(M, load, x, &o2, &inf, NULL);
     }
-    if (st != MFT_OK) return st;
+    if (st != MFT_OK) return (mft_result)st;
     mft__wrap_angles(M, x);
     st = mft_stability(M, load, x, si, dir, NULL);
-    if (st != MFT_OK) return st;
-    if (si->stable) return MFT_OK;
-    if (o.no_perturb) return 1;
+    if (st != MFT_OK) return (mft_result)st;
+    if (si->stable || o.no_perturb || !(mft__maxabs(dir, M->nq) > 0.0)) {
+        if (stable) *stable = si->stable;
+        return MFT_OK;
+    }
     {
         double dm = mft__maxabs(dir, M->nq);
-        if (!(dm > 0.0)) return 1;
         for (sg = -1; sg <= 1; sg += 2) {
             mft_stability_info s2;
             memcpy(xt, x, sizeof(double) * (size_t)nx);
             for (i = 0; i < M->nq; ++i) xt[i] += sg * o.perturb * dir[i] / dm;
             st = mft_newton(M, load, xt, &o.newton, &inf, NULL);
-            if (st == MFT_ERR_NOMEM) return st;
+            if (st == MFT_ERR_NOMEM) return (mft_result)st;
             if (st != MFT_OK) continue;
             mft__wrap_angles(M, xt);
             st = mft_stability(M, load, xt, &s2, NULL, NULL);
-            if (st == MFT_ERR_NOMEM) return st;
+            if (st == MFT_ERR_NOMEM) return (mft_result)st;
             if (st != MFT_OK || !s2.stable) continue;
             memcpy(x, xt, sizeof(double) * (size_t)nx);
             *si = s2;
             if (rescued) *rescued = 1;
+            if (stable) *stable = 1;
             return MFT_OK;
         }
     }
-    return 1;
+    return MFT_OK; /* a saddle: *stable stays 0 */
+}
+
+/* mft_relax_stable folded into one int for the ramps: MFT_OK stable, 1 saddle,
+ * or the negative code. */
+static int mft__relax_code(const mft_model *M, const mft_load *load, double *x, const mft_sweep_opts *o)
+{
+    int stab = 0, rc = mft_relax_stable(M, load, x, o, &stab, NULL, NULL);
+    return rc < 0 ? rc : (stab ? MFT_OK : 1);
 }
 
 static double mft__qdist(const double *a, const double *b, int n)
@@ -6228,8 +6260,8 @@ static void mft__state_fill(const mft_model *M, const double *x, const mft_stabi
     s->min_eig = si ? si->min_eig : 0.0;
 }
 
-MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state *states, int cap,
-                       int *combo_state, mft_sweep_info *info)
+MFT__DEF mft_result mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state *states, int cap,
+                              int *nstates, int *combo_state, mft_sweep_info *info)
 {
     mft_sweep_opts o;
     mft_sweep_info dummy;
@@ -6238,12 +6270,13 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
     unsigned long long c, nc;
     if (!info) info = &dummy;
     memset(info, 0, sizeof *info);
-    if (!M || !states || mft_model_nx(M, MFT_CONTROL_FORCE) < 0)
-        return mft__fail(info->msg, MFT_ERR_ARG, "mft_sweep: %s", !M ? "model is NULL" : !states ? "states is NULL" : "model not initialised");
+    if (nstates) *nstates = 0;
+    if (!M || !states || !nstates || mft_model_nx(M, MFT_CONTROL_FORCE) < 0)
+        return mft__fail(info->msg, MFT_ERR_ARG, "mft_sweep: %s", !M ? "model is NULL" : !states ? "states is NULL" : !nstates ? "nstates is NULL" : "model not initialised");
     if (cap < 1) return mft__fail(info->msg, MFT_ERR_ARG, "mft_sweep: cap = %d must be >= 1", cap);
     {
         int st = mft__sweep_resolve(&o, opts, "opts->", info->msg);
-        if (st != MFT_OK) return st;
+        if (st != MFT_OK) return (mft_result)st;
     }
     nb = 2 * M->N - 1;
     /* the counters of mft_sweep_info are int */
@@ -6252,16 +6285,16 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
     info->ncombos = (int)nc;
     for (c = 0; c < nc; ++c) {
         mft_stability_info si;
-        int rc, resc = 0, bits[2 * MFT_MAX_MODULES], found = -1;
+        int rc, stab = 0, resc = 0, bits[2 * MFT_MAX_MODULES], found = -1;
         unsigned long long code;
         if (combo_state) combo_state[c] = -1;
         mft_sweep_seed(M, c, x);
-        rc = mft_relax_stable(M, NULL, x, &o, &si, &resc);
+        rc = mft_relax_stable(M, NULL, x, &o, &stab, &si, &resc);
         if (rc == MFT_ERR_NOMEM) return mft__fail(info->msg, rc, "mft_sweep: out of memory in the relaxation of combination %llu", c);
         if (rc < 0) { info->nfailed++; continue; }
         info->nconverged++;
-        if (rc == 1 || resc) info->nsaddle++;
-        if (rc == 1) continue;
+        if (!stab || resc) info->nsaddle++;
+        if (!stab) continue;
         if (resc) info->nrescued++;
         if (o.max_angle > 0.0) {
             int bad = 0;
@@ -6278,6 +6311,7 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
             mft__state_fill(M, x, &si, &states[n]);
             states[n].first_seed = (int)c;
             found = n++;
+            *nstates = n; /* the states kept so far, also on a later failure */
         }
         states[found].seeds++;
         if (combo_state) combo_state[c] = found;
@@ -6311,10 +6345,10 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
     }
     for (i = 0; i < n; ++i)
         if (states[i].twin && (i == 0 || states[i - 1].code != states[i].code)) info->ntwins++;
-    return n;
+    return MFT_OK;
 }
 
-MFT__DEF int mft_label_to_bits(const char *label, int nbits, int *bits)
+MFT__DEF mft_result mft_label_to_bits(const char *label, int nbits, int *bits)
 {
     unsigned long long c = 0;
     int nd, i, pad;
@@ -6335,12 +6369,14 @@ MFT__DEF int mft_label_to_bits(const char *label, int nbits, int *bits)
     return MFT_OK;
 }
 
-MFT__DEF int mft_state_find(const mft_state *s, int n, const char *label)
+MFT__DEF mft_result mft_state_find(const mft_state *s, int n, const char *label, int *index)
 {
     int i;
-    if (!label || n < 0 || (n > 0 && !s)) return MFT_ERR_ARG;
-    for (i = 0; i < n; ++i) if (strcmp(s[i].label, label) == 0) return i;
-    return -1;
+    if (index) *index = -1;
+    if (!label || !index || n < 0 || (n > 0 && !s)) return MFT_ERR_ARG;
+    for (i = 0; i < n; ++i)
+        if (strcmp(s[i].label, label) == 0) { *index = i; return MFT_OK; }
+    return MFT_ERR_NOT_FOUND;
 }
 
 MFT__DEF int mft_state_open_helical(const mft_model *M, const mft_state *s)
@@ -6358,27 +6394,30 @@ static int mft__popcount(unsigned long long v)
     return c;
 }
 
-MFT__DEF int mft_graph_hamming(const mft_state *s, int n, int *edges, int cap)
+MFT__DEF mft_result mft_graph_hamming(const mft_state *s, int n, int *edges, int cap, int *nedges)
 {
     int i, j, ne = 0;
-    if (n < 0 || cap < 0 || (n > 0 && !s) || (cap > 0 && !edges)) return MFT_ERR_ARG;
+    if (nedges) *nedges = 0;
+    if (!nedges || n < 0 || cap < 0 || (n > 0 && !s) || (cap > 0 && !edges)) return MFT_ERR_ARG;
     for (i = 0; i < n; ++i)
         for (j = i + 1; j < n; ++j)
             if (mft__popcount(s[i].code ^ s[j].code) == 1) {
                 if (ne >= cap) return MFT_ERR_CAPACITY;
                 edges[2 * ne] = i; edges[2 * ne + 1] = j;
-                ++ne;
+                *nedges = ++ne;
             }
-    return ne;
+    return MFT_OK;
 }
 
-MFT__DEF int mft_graph_shortest_path(int n, const int *edges, int ne, int directed, int from, int to, int *path,
-                                     int cap)
+MFT__DEF mft_result mft_graph_shortest_path(int n, const int *edges, int ne, int directed, int from, int to, int *path,
+                                            int cap, int *plen, void *alloc_ctx)
 {
     int *prev, *queue, head = 0, tail = 0, e, len = 0, v;
-    if (n < 1 || from < 0 || from >= n || to < 0 || to >= n || !path || cap < 1 || !mft__edges_ok(edges, ne, n))
+    if (plen) *plen = 0;
+    if (n < 1 || from < 0 || from >= n || to < 0 || to >= n || !path || !plen || cap < 1 ||
+        !mft__edges_ok(edges, ne, n))
         return MFT_ERR_ARG;
-    prev = (int *)MFT_MALLOC(sizeof(int) * 2 * (size_t)n, NULL);
+    prev = (int *)MFT_MALLOC(sizeof(int) * 2 * (size_t)n, alloc_ctx);
     if (!prev) return MFT_ERR_NOMEM;
     queue = prev + n;
     for (v = 0; v < n; ++v) prev[v] = -2;
@@ -6395,12 +6434,13 @@ MFT__DEF int mft_graph_shortest_path(int n, const int *edges, int ne, int direct
     }
     if (prev[to] != -2) {
         for (v = to; v != -1; v = prev[v]) ++len;
-        if (len > cap) { MFT_FREE(prev, NULL); return MFT_ERR_CAPACITY; }
+        if (len > cap) { MFT_FREE(prev, alloc_ctx); return MFT_ERR_CAPACITY; }
         e = len;
         for (v = to; v != -1; v = prev[v]) path[--e] = v;
     }
-    MFT_FREE(prev, NULL);
-    return len;
+    MFT_FREE(prev, alloc_ctx);
+    *plen = len;
+    return MFT_OK;
 }
 
 static void mft__ramp_load(int ramp, double val, double uz0, mft_load *ld)
@@ -6435,7 +6475,7 @@ static int mft__ramp_one(const mft_model *M, const mft_state *s, int n, int from
         int rc;
         memcpy(xh, xl, sizeof x);
         mft__ramp_load(ramp, val, uz0, &ld);
-        rc = mft_relax_stable(M, &ld, xh, &o->sweep, NULL, NULL);
+        rc = mft__relax_code(M, &ld, xh, &o->sweep);
         if (rc == MFT_ERR_NOMEM) return rc;
         if (rc == MFT_ERR_NONFINITE) return 0;
         mft_fold_states(M, xh, bits);
@@ -6449,7 +6489,7 @@ static int mft__ramp_one(const mft_model *M, const mft_state *s, int n, int from
         int rc;
         memcpy(x, xl, sizeof x);
         mft__ramp_load(ramp, mid, uz0, &ld);
-        rc = mft_relax_stable(M, &ld, x, &o->sweep, NULL, NULL);
+        rc = mft__relax_code(M, &ld, x, &o->sweep);
         if (rc == MFT_ERR_NOMEM) return rc;
         if (rc == MFT_ERR_NONFINITE) break;
         mft_fold_states(M, x, bits);
@@ -6474,12 +6514,12 @@ static int mft__ramp_one(const mft_model *M, const mft_state *s, int n, int from
             double val = hi * i / (ns > 0 ? ns : 1);
             int rc;
             mft__ramp_load(ramp, val, uz0, &ld);
-            rc = mft_relax_stable(M, &ld, xh, &o->sweep, NULL, NULL);
+            rc = mft__relax_code(M, &ld, xh, &o->sweep);
             if (rc == MFT_ERR_NOMEM) return rc;
             if (rc == MFT_ERR_NONFINITE) { t->to = -1; return 1; }
         }
         {
-            int rc = mft_relax_stable(M, NULL, xh, &o->sweep, NULL, NULL);
+            int rc = mft__relax_code(M, NULL, xh, &o->sweep);
             if (rc == MFT_ERR_NOMEM) return rc;
             if (rc != MFT_OK) { t->to = -1; return 1; }
         }
@@ -6496,13 +6536,15 @@ static int mft__ramp_one(const mft_model *M, const mft_state *s, int n, int from
     return 1;
 }
 
-MFT__DEF int mft_transitions(const mft_model *M, const mft_state *s, int n, const mft_ramp_opts *opts,
-                             mft_transition *out, int cap)
+MFT__DEF mft_result mft_transitions(const mft_model *M, const mft_state *s, int n, const mft_ramp_opts *opts,
+                                    mft_transition *out, int cap, int *nout)
 {
     mft_ramp_opts o;
     int i, r, nt = 0, st;
-    if (!M || !s || n < 0 || cap < 0 || (!out && cap > 0) || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
-    if ((st = mft__ramp_resolve(&o, opts, NULL)) != MFT_OK) return st;
+    if (nout) *nout = 0;
+    if (!M || !s || !nout || n < 0 || cap < 0 || (!out && cap > 0) || mft_model_nx(M, MFT_CONTROL_FORCE) < 0)
+        return MFT_ERR_ARG;
+    if ((st = mft__ramp_resolve(&o, opts, NULL)) != MFT_OK) return (mft_result)st;
     for (i = 0; i < n; ++i)
         if (s[i].nbits != 2 * M->N - 1 || s[i].nx != mft_model_nx(M, MFT_CONTROL_FORCE)) return MFT_ERR_ARG; /* not this model's states */
     for (i = 0; i < n; ++i)
@@ -6510,12 +6552,13 @@ MFT__DEF int mft_transitions(const mft_model *M, const mft_state *s, int n, cons
             mft_transition t;
             if (!(o.ramps & (1 << r))) continue;
             st = mft__ramp_one(M, s, n, i, r, &o, &t);
-            if (st < 0) return st; /* out of memory */
+            if (st < 0) return (mft_result)st; /* out of memory */
             if (!st) continue;
             if (nt >= cap) return MFT_ERR_CAPACITY;
             out[nt++] = t;
+            *nout = nt;
         }
-    return nt;
+    return MFT_OK;
 }
 
 static void mft__colour(double t, char *buf)
@@ -6536,8 +6579,8 @@ static const char *mft__ramp_name(int r)
     return r >= 0 && r < 4 ? nm[r] : "?";
 }
 
-MFT__DEF int mft_states_write_csv(const char *path, const mft_model *M, const mft_state *s, int n, double theta_ref,
-                                  double l0)
+MFT__DEF mft_result mft_states_write_csv(const char *path, const mft_model *M, const mft_state *s, int n, double theta_ref,
+                                         double l0)
 {
     FILE *f;
     int i, k;
@@ -6556,8 +6599,8 @@ MFT__DEF int mft_states_write_csv(const char *path, const mft_model *M, const mf
     return MFT_OK;
 }
 
-MFT__DEF int mft_graph_write_dot(const char *path, const mft_state *s, int n, const int *edges, int ne,
-                                 const mft_transition *tr, int ntr, double theta_ref, const char *title)
+MFT__DEF mft_result mft_graph_write_dot(const char *path, const mft_state *s, int n, const int *edges, int ne,
+                                        const mft_transition *tr, int ntr, double theta_ref, const char *title)
 {
     FILE *f;
     int i;
@@ -6584,8 +6627,8 @@ MFT__DEF int mft_graph_write_dot(const char *path, const mft_state *s, int n, co
     return MFT_OK;
 }
 
-MFT__DEF int mft_graph_write_svg(const char *path, const mft_state *s, int n, const int *edges, int ne,
-                                 const mft_transition *tr, int ntr, double theta_ref, const char *title)
+MFT__DEF mft_result mft_graph_write_svg(const char *path, const mft_state *s, int n, const int *edges, int ne,
+                                        const mft_transition *tr, int ntr, double theta_ref, const char *title)
 {
     FILE *f;
     double *px, *py;
@@ -6647,12 +6690,12 @@ MFT__DEF int mft_graph_write_svg(const char *path, const mft_state *s, int n, co
     return MFT_OK;
 }
 
-MFT__DEF void mft_histogram(const double *v, int n, double lo, double hi, int nbins, int *counts)
+MFT__DEF mft_result mft_histogram(const double *v, int n, double lo, double hi, int nbins, int *counts)
 {
     int i;
-    if (!counts || nbins < 1) return;
+    if (!counts || nbins < 1) return MFT_ERR_ARG;
     for (i = 0; i < nbins; ++i) counts[i] = 0;
-    if (!(hi > lo) || !mft__finite(hi - lo) || n < 0 || (n > 0 && !v)) return;
+    if (!(hi > lo) || !mft__finite(hi - lo) || n < 0 || (n > 0 && !v)) return MFT_ERR_ARG;
     for (i = 0; i < n; ++i) {
         double fb = floor((v[i] - lo) / (hi - lo) * nbins); /* checked before the int conversion */
         int b;
@@ -6661,10 +6704,11 @@ MFT__DEF void mft_histogram(const double *v, int n, double lo, double hi, int nb
         b = (int)fb;
         counts[b]++;
     }
+    return MFT_OK;
 }
 
-MFT__DEF int mft_newton_deflated(const mft_model *M, const mft_load *load, double *x, const double *roots,
-                                 int nroots, int ld, const mft_newton_opts *opts, mft_solve_info *info)
+MFT__DEF mft_result mft_newton_deflated(const mft_model *M, const mft_load *load, double *x, const double *roots,
+                                        int nroots, int ld, const mft_newton_opts *opts, mft_solve_info *info)
 {
     mft_newton_opts o;
     mft_solve_info dummy;
@@ -6673,16 +6717,16 @@ MFT__DEF int mft_newton_deflated(const mft_model *M, const mft_load *load, doubl
     if (!info) info = &dummy;
     memset(info, 0, sizeof *info);
     if (!M || !x || mft_model_nx(M, MFT_CONTROL_FORCE) < 0)
-        return info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton_deflated: %s", !M ? "model is NULL" : !x ? "x is NULL" : "model not initialised");
+        return (mft_result)(info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton_deflated: %s", !M ? "model is NULL" : !x ? "x is NULL" : "model not initialised"));
     if (nroots < 0 || (nroots > 0 && (!roots || ld < M->nq)))
-        return info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton_deflated: nroots = %d, ld = %d: need nroots >= 0 and, with roots, roots != NULL and ld >= nq = %d", nroots, ld, M->nq);
+        return (mft_result)(info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton_deflated: nroots = %d, ld = %d: need nroots >= 0 and, with roots, roots != NULL and ld >= nq = %d", nroots, ld, M->nq));
     if (opts) o = *opts; else memset(&o, 0, sizeof o);
-    if ((st = mft__newton_resolve(&o, "opts->", info->msg)) != MFT_OK) return info->status = st;
-    if ((st = mft__load_check(load, "load->", info->msg)) != MFT_OK) return info->status = st;
+    if ((st = mft__newton_resolve(&o, "opts->", info->msg)) != MFT_OK) return (mft_result)(info->status = st);
+    if ((st = mft__load_check(load, "load->", info->msg)) != MFT_OK) return (mft_result)(info->status = st);
     st = MFT_ERR_NOT_CONVERGED;
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
     J = (double *)MFT_MALLOC(sizeof(double) * ((size_t)nx * nx + 2 * (size_t)nx) + sizeof(int) * (size_t)nx, M->alloc_ctx);
-    if (!J) return info->status = mft__fail(info->msg, MFT_ERR_NOMEM, "mft_newton_deflated: workspace allocation failed");
+    if (!J) return (mft_result)(info->status = mft__fail(info->msg, MFT_ERR_NOMEM, "mft_newton_deflated: workspace allocation failed"));
     r = J + (size_t)nx * nx; dx = r + nx; piv = (int *)(void *)(dx + nx);
     for (it = 0; it < o.max_iter; ++it) {
         double res, wd = 0.0, tau, step;
@@ -6711,7 +6755,7 @@ MFT__DEF int mft_newton_deflated(const mft_model *M, const mft_load *load, doubl
     MFT_FREE(J, M->alloc_ctx);
     if (st == MFT_ERR_NOT_CONVERGED) (void)mft__fail(info->msg, st, "mft_newton_deflated: not converged in opts->max_iter = %d iterations", o.max_iter);
     else if (st != MFT_OK) (void)mft__fail(info->msg, st, "mft_newton_deflated: %s", mft_result_string(st));
-    return info->status = st;
+    return (mft_result)(info->status = st);
 }
 
 /* 17 >>calibration : the calibration layer; define

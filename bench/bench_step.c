@@ -172,7 +172,10 @@ static void sweep(int backend)
     mft_model_init(&M, &cfg, NULL, 0);
     memset(&so, 0, sizeof so);
     so.newton.solver = backend == B_BAND ? MFT_SOLVER_STRUCTURED : backend == B_DENSE ? MFT_SOLVER_DENSE_LU : MFT_SOLVER_LAPACK_LU;
-    sink_ += mft_sweep(&M, &so, st, 256, NULL, &info);
+    {
+        int ns = 0;
+        if (mft_sweep(&M, &so, st, 256, &ns, NULL, &info) == MFT_OK) sink_ += ns;
+    }
 }
 
 static void kernel(bcase *c, int k)

@@ -22,27 +22,26 @@ static void s11(const char *tag, double hf, int chain)
     mft_model M;
     mft_sweep_info info;
     double kh[3] = {1.3, -1.0, 1.3}, bh[2] = {0.2, 1.3}, l0, uz = 0.0, us = 0.0, u0 = 0.0;
-    int n, i, one = 0, i01;
+    int n = 0, i, one = 0, i01, i1b;
     c.n_modules = 4;
     c.H_factor = hf;
     c.chain = chain;
     mft_law_trilinear(&c.helic_default, kh, bh); /* chosen, not from the SI (docs/STUDIES.md §4) */
     mft_model_init(&M, &c, NULL, 0);
     l0 = M.N * M.l;
-    n = mft_sweep(&M, NULL, st, 512, NULL, &info);
+    if (mft_sweep(&M, NULL, st, 512, &n, NULL, &info) != MFT_OK) n = 0;
     for (i = 0; i < n; ++i) {
         one += mft_state_open_helical(&M, &st[i]) == 1;
         uz = fmax(uz, st[i].end.uz / l0);
         us = fmax(us, fabs(st[i].end.us) / l0);
     }
-    i01 = mft_state_find(st, n, "01");
-    if (i01 >= 0) {
+    if (mft_state_find(st, n, "01", &i01) == MFT_OK) {
         double X[4 * MFT_NODES * 2];
         mft_global_nodes(&M, st[i01].x, X);
         u0 = X[MFT_NODE_A * 2]; /* module 0's node A: the base face's axial position */
     }
     printf("s11_%s_states = %d\n", tag, n);
-    printf("s11_%s_has_1B = %d\n", tag, mft_state_find(st, n, "1B") >= 0);
+    printf("s11_%s_has_1B = %d\n", tag, mft_state_find(st, n, "1B", &i1b) == MFT_OK);
     printf("s11_%s_one_open_fraction = %.2f\n", tag, n ? (double)one / n : 0.0);
     printf("s11_%s_max_uz_over_l0 = %.3f\n", tag, uz);
     printf("s11_%s_max_abs_us_over_l0 = %.3f\n", tag, us);

@@ -42,7 +42,7 @@ static void score_cell(const mft_model *M, const mft_state *s, int n, score *sc)
     int peaks[10], np = 0, k, nsec = 0, secmax = 0;
     memset(sc, 0, sizeof *sc);
     sc->n = n;
-    sc->has1b = mft_state_find(s, n, "1B") >= 0;
+    sc->has1b = mft_state_find(s, n, "1B", &k) == MFT_OK;
     for (i = 0; i < n; ++i) if (fabs(s[i].end.theta) > fabs(tref)) tref = s[i].end.theta;
     for (i = 0; i < n; ++i) {
         double th = tref != 0.0 ? s[i].end.theta / tref : 0.0, e = s[i].end.uz / l0;
@@ -118,7 +118,7 @@ static int scan_cell(int kin, int law, double mid, double beta, double hf, int p
     mft_config cfg = mft_config_default();
     mft_model M;
     mft_sweep_info info;
-    int m, n, one = 0, i;
+    int m, n = 0, one = 0, i, rc;
     cfg.n_modules = 4;
     cfg.H_factor = hf;
     cfg.beta_deg = beta;
@@ -130,11 +130,10 @@ static int scan_cell(int kin, int law, double mid, double beta, double hf, int p
     for (m = 0; m < 4; ++m)
         cfg.hand[m] = hand && (m % 2) ? (hand == 1 ? MFT_HAND_MIRRORED : MFT_HAND_MIRRORED_Z) : MFT_HAND_STANDARD;
     if (mft_model_init(&M, &cfg, NULL, 0) != MFT_OK) return -1;
-    n = mft_sweep(&M, NULL, st, 512, NULL, &info);
-    if (n < 0) return n;
+    if ((rc = mft_sweep(&M, NULL, st, 512, &n, NULL, &info)) != MFT_OK) return rc;
     for (i = 0; i < n; ++i) one += mft_state_open_helical(&M, &st[i]) == 1;
     *frac = n ? (double)one / n : 0.0;
-    *has34_1b = n == 34 && mft_state_find(st, n, "1B") >= 0;
+    *has34_1b = n == 34 && mft_state_find(st, n, "1B", &i) == MFT_OK;
     *nfailed = info.nfailed;
     return n;
 }
@@ -238,8 +237,8 @@ int main(int argc, char **argv)
                     for (m = 0; m < 4; ++m)
                         cfg.hand[m] = hand && (m % 2) ? (hand == 1 ? MFT_HAND_MIRRORED : MFT_HAND_MIRRORED_Z) : MFT_HAND_STANDARD;
                     if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return 1; }
-                    n = mft_sweep(&M, NULL, st, 512, NULL, &info);
-                    if (n < 0) { fprintf(stderr, "sweep failed: %s\n", mft_result_string(n)); return 1; }
+                    mft_result rc = mft_sweep(&M, NULL, st, 512, &n, NULL, &info);
+                    if (rc != MFT_OK) { fprintf(stderr, "sweep failed: %s\n", mft_result_string(rc)); return 1; }
                     score_cell(&M, st, n, &sc);
                     meets = n == 34 && sc.has1b && sc.one_open_ok && sc.uni && sc.peak13 && sc.branches &&
                             sc.elong_modes == 2 && sc.zero_peak && sc.free_end_zero && sc.second_peak;

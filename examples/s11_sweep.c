@@ -41,7 +41,8 @@ int main(int argc, char **argv)
     mft_config cfg = mft_config_default();
     mft_model M;
     static mft_state st[256];
-    int edges[4096], path_idx[64], n, ne, i, k, from, to, np;
+    int edges[4096], path_idx[64], n = 0, ne, i, k, from, to, np;
+    mft_result rc;
     mft_sweep_info info;
     double kh[3] = {1.3, -1.0, 1.3}, bh[2] = {0.2, 1.3}, tref = 0.0, l0;
     double th[256], el[256], de[256];
@@ -57,9 +58,9 @@ int main(int argc, char **argv)
     cfg.n_modules = 4;
     mft_law_trilinear(&cfg.helic_default, kh, bh);
     if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return 1; }
-    n = mft_sweep(&M, NULL, st, 256, NULL, &info);
+    rc = mft_sweep(&M, NULL, st, 256, &n, NULL, &info);
     secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
-    if (n < 0) { fprintf(stderr, "sweep: %s\n", mft_result_string(n)); return 1; }
+    if (rc != MFT_OK) { fprintf(stderr, "sweep: %s\n", mft_result_string(rc)); return 1; }
     l0 = M.N * M.l;
     for (i = 0; i < n; ++i) if (fabs(st[i].end.theta) > fabs(tref)) tref = st[i].end.theta; /* signed */
     printf("four-module fully bistable MFT, helical law CHOSEN (not from the SI) k=[1.3,-1.0,1.3] brk=[0.2,1.3];\n");
@@ -78,14 +79,14 @@ int main(int argc, char **argv)
     printf("labels:");
     for (i = 0; i < n; ++i) printf(" %s", st[i].label);
     printf("\n");
-    ne = mft_graph_hamming(st, n, edges, 2048);
+    if (mft_graph_hamming(st, n, edges, 2048, &ne) != MFT_OK) ne = 0;
     printf("Hamming-1 edges: %d\n", ne);
-    from = mft_state_find(st, n, "00");
-    to = mft_state_find(st, n, "1B");
+    (void)mft_state_find(st, n, "00", &from); /* -1 when not found */
+    (void)mft_state_find(st, n, "1B", &to);
     if (to < 0) printf("1B (0011011) is NOT a stable state in this reading\n");
     else if (from < 0) printf("00 is not stable: no pathway\n");
     else {
-        np = mft_graph_shortest_path(n, edges, ne, 0, from, to, path_idx, 64);
+        if (mft_graph_shortest_path(n, edges, ne, 0, from, to, path_idx, 64, &np, M.alloc_ctx) != MFT_OK) np = 0;
         if (np <= 0) printf("pathway 00 -> 1B: none in the Hamming graph\n");
         else {
             printf("pathway (p2-style) 00 -> 1B:");
@@ -99,9 +100,9 @@ int main(int argc, char **argv)
         int allb[64] = {0}, t;
         for (k = 0; k < 2 * M.N - 1; ++k) allb[k] = 1;
         mft_state_label(allb, 2 * M.N - 1, top);
-        t = mft_state_find(st, n, top);
+        (void)mft_state_find(st, n, top, &t);
         if (from >= 0 && t >= 0) {
-            np = mft_graph_shortest_path(n, edges, ne, 0, from, t, path_idx, 64);
+            if (mft_graph_shortest_path(n, edges, ne, 0, from, t, path_idx, 64, &np, M.alloc_ctx) != MFT_OK) np = 0;
             printf("pathway 00 -> %s:", top);
             if (np <= 0) printf(" none");
             for (i = 0; i < np; ++i) printf(" %s%s", i ? "-> " : "", st[path_idx[i]].label);

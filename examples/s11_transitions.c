@@ -22,7 +22,8 @@ int main(int argc, char **argv)
 {
     int quiet = ex_has_flag(argc, argv, "--quiet"), a0 = 1 + (argc > 1 && !strcmp(argv[1], "--quiet"));
     const char *dir = argc > a0 ? argv[a0] : "out";
-    int mask = argc > a0 + 1 ? atoi(argv[a0 + 1]) : 15, r, got;
+    int mask = argc > a0 + 1 ? atoi(argv[a0 + 1]) : 15, r, got = 0;
+    mft_result rc;
     ex_progress prog;
     char path[512], msg[160];
     mft_config cfg = mft_config_default();
@@ -40,10 +41,9 @@ int main(int argc, char **argv)
     cfg.n_modules = 4;
     mft_law_trilinear(&cfg.helic_default, kh, bh);
     if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return 1; }
-    n = mft_sweep(&M, NULL, st, 256, NULL, NULL);
-    if (n < 0) return 1;
+    if (mft_sweep(&M, NULL, st, 256, &n, NULL, NULL) != MFT_OK) return 1;
     for (i = 0; i < n; ++i) if (fabs(st[i].end.theta) > fabs(tref)) tref = st[i].end.theta;
-    ne = mft_graph_hamming(st, n, edges, 2048);
+    if (mft_graph_hamming(st, n, edges, 2048, &ne) != MFT_OK) ne = 0;
     memset(&ro, 0, sizeof ro);
     ro.fmax = 3.0; ro.umax = 8.0; ro.nsteps = 60; ro.nbisect = 6;
     t0 = ex_now();
@@ -53,8 +53,8 @@ int main(int argc, char **argv)
         ex_progress_step(&prog, r);
         if (!(mask & (1 << r))) continue;
         ro.ramps = 1 << r;
-        got = mft_transitions(&M, st, n, &ro, tr + nt, 1024 - nt);
-        if (got < 0) { fprintf(stderr, "transitions: %s\n", mft_result_string(got)); return 1; }
+        rc = mft_transitions(&M, st, n, &ro, tr + nt, 1024 - nt, &got);
+        if (rc != MFT_OK) { fprintf(stderr, "transitions: %s\n", mft_result_string(rc)); return 1; }
         nt += got;
     }
     ex_progress_step(&prog, 4);

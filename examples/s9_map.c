@@ -137,7 +137,7 @@ static double old_map(const char *dir)
                         if (s >= ncomb) { ++totfail; continue; }
                         memcpy(x, x0, sizeof x0);
                         x[nx - 1] = 0.0;
-                        (void)mft_relax_stable(&M, NULL, x, NULL, NULL, NULL); /* unloaded, force control */
+                        (void)mft_relax_stable(&M, NULL, x, NULL, NULL, NULL, NULL); /* unloaded, force control */
                         x[nx - 1] = 0.0;
                         if (mft_newton(&M, &ld, x, &o, &inf, NULL) != MFT_OK) { ++totfail; continue; }
                     }
@@ -340,7 +340,7 @@ static double new_map(void)
                 memcpy(x0, x, sizeof x0);
                 if (newton_at(&M, useed[is], x) != MFT_OK) {
                     memcpy(x, x0, sizeof x0);
-                    (void)mft_relax_stable(&M, NULL, x, NULL, NULL, NULL);
+                    (void)mft_relax_stable(&M, NULL, x, NULL, NULL, NULL, NULL);
                     x[nx - 1] = 0.0;
                     if (newton_at(&M, useed[is], x) != MFT_OK) continue;
                 }

@@ -82,7 +82,7 @@ def _declare(L):
         "mftpy_hist_nodes": (I, [P, P, I, DP]), "mftpy_hist_free": (None, [P]),
         "mftpy_fold_states": (I, [P, DP, IP, S]), "mftpy_stability": (I, [P, I, DP, DP, IP, DP, S, Z]),
         "mftpy_sweep": (P, [P, I, IP, S, Z]), "mftpy_states_count": (I, [P]), "mftpy_states_info": (None, [P, IP]),
-        "mftpy_state_get": (I, [P, I, S, IP, DP, DP]), "mftpy_states_hamming": (I, [P, IP, I]),
+        "mftpy_state_get": (I, [P, I, S, IP, DP, DP]), "mftpy_states_hamming": (I, [P, IP, I, IP, S, Z]),
         "mftpy_states_free": (None, [P]),
         "mftpy_cal_parse": (P, [S, Z, IP, S, Z]), "mftpy_cal_load": (P, [S, IP, S, Z]),
         "mftpy_cal_samples": (I, [P]), "mftpy_cal_data_free": (None, [P]),
@@ -280,10 +280,10 @@ class Model(object):
                 nb = self._lib.mftpy_state_get(S, k, lab, bits, num, x)
                 states.append(State(lab.value.decode(), list(bits[:nb]), num[0], num[1], num[2], num[3], num[4],
                                     int(num[5]), bool(num[6]), _out(x)))
-            edges = (ctypes.c_int * (2 * 8192))()
-            ne = self._lib.mftpy_states_hamming(S, edges, 8192)
+            edges, ne = (ctypes.c_int * (2 * 8192))(), ctypes.c_int(0)
+            _check(self._lib.mftpy_states_hamming(S, edges, 8192, ctypes.byref(ne), msg, _MSG), msg)
             d = dict(zip(keys, info))
-            d["edges"] = [(edges[2 * e], edges[2 * e + 1]) for e in range(max(ne, 0))]
+            d["edges"] = [(edges[2 * e], edges[2 * e + 1]) for e in range(ne.value)]
             return states, d
         finally:
             self._lib.mftpy_states_free(S)

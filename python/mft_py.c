@@ -299,14 +299,14 @@ typedef struct pystates {
 MFTPY_API void *mftpy_sweep(const void *model, int cap, int *status, char *msg, size_t len)
 {
     pystates *S;
-    int n;
+    int n = 0;
     if (!model || cap < 1) { *status = say(msg, len, MFT_ERR_ARG, "sweep: need a model and cap >= 1"); return NULL; }
     S = (pystates *)calloc(1, sizeof *S);
     if (S) S->s = (mft_state *)malloc(sizeof(mft_state) * (size_t)cap);
     if (!S || !S->s) { free(S); *status = say(msg, len, MFT_ERR_NOMEM, "out of memory"); return NULL; }
-    n = mft_sweep((const mft_model *)model, NULL, S->s, cap, NULL, &S->info);
-    if (n < 0) {
-        *status = say(msg, len, n, "sweep: %s", mft_result_string(n));
+    *status = mft_sweep((const mft_model *)model, NULL, S->s, cap, &n, NULL, &S->info);
+    if (*status != MFT_OK) { /* the library's own sentence (it names the bound or field) */
+        say(msg, len, *status, "%s", S->info.msg[0] ? S->info.msg : mft_result_string(*status));
         free(S->s); free(S);
         return NULL;
     }
@@ -337,11 +337,13 @@ MFTPY_API int mftpy_state_get(const void *states, int k, char *label, int *bits,
     if (x) memcpy(x, s->x, sizeof(double) * (size_t)s->nx);
     return s->nbits;
 }
-/* Hamming-1 edges (pairs) into edges (2*cap); returns the count or a code */
-MFTPY_API int mftpy_states_hamming(const void *states, int *edges, int cap)
+/* Hamming-1 edges (pairs) into edges (2*cap), *ne of them; returns the status */
+MFTPY_API int mftpy_states_hamming(const void *states, int *edges, int cap, int *ne, char *msg, size_t len)
 {
     const pystates *S = (const pystates *)states;
-    return mft_graph_hamming(S->s, S->n, edges, cap);
+    mft_result st = mft_graph_hamming(S->s, S->n, edges, cap, ne);
+    if (st != MFT_OK) say(msg, len, st, "hamming graph (cap %d edges): %s", cap, mft_result_string(st));
+    return st;
 }
 MFTPY_API void mftpy_states_free(void *states)
 {

@@ -8,6 +8,8 @@
  *   EXPECT_NEAR(a, b, tol)       |a - b| <= tol; fails on NaN/Inf in a or b
  *   EXPECT_REL(a, b, rtol, atol) |a - b| <= atol + rtol*max(|a|,|b|), fails on NaN
  *   EXPECT_EQ_INT(a, b)          integer equality
+ *   EXPECT_MSG(cond, fmt, ...)   cond must be true; the printf-style message
+ *                                says what was measured (printed on failure)
  *
  * Counters are static to the one translation unit that includes this file.
  * Set MFT_TEST_VERBOSE=1 in the environment to print passing checks too.
@@ -81,6 +83,13 @@ static inline int mft_test_rel_(double a, double b, double rtol, double atol, co
         char mft_t_buf_[256];                                                                     \
         snprintf(mft_t_buf_, sizeof mft_t_buf_, "%s == %s (%ld vs %ld)", #a, #b, mft_t_a_, mft_t_b_); \
         mft_test_record_(mft_t_a_ == mft_t_b_, __FILE__, __LINE__, mft_t_buf_);                   \
+    } while (0)
+
+#define EXPECT_MSG(cond, ...)                                                                     \
+    do {                                                                                          \
+        char mft_t_msg_[900];                                                                     \
+        snprintf(mft_t_msg_, sizeof mft_t_msg_, __VA_ARGS__);                                     \
+        mft_test_record_((cond) ? 1 : 0, __FILE__, __LINE__, mft_t_msg_);                         \
     } while (0)
 
 /* Print a section header (also useful to locate failures). */

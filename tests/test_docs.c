@@ -109,9 +109,10 @@ int main(void)
         c.n_modules = 4;
         mft_law_trilinear(&c.helic_default, kh, bh);
         mft_model_init(&M, &c, NULL, 0);
-        n = mft_sweep(&M, NULL, st, 512, NULL, NULL);
+        int i1b = -1;
+        if (mft_sweep(&M, NULL, st, 512, &n, NULL, NULL) != MFT_OK) n = -1;
         snprintf(s, sizeof s, "%d", n); check_key(num, "s11_after_states", s);
-        snprintf(s, sizeof s, "%d", mft_state_find(st, n, "1B") >= 0); check_key(num, "s11_after_has_1B", s);
+        snprintf(s, sizeof s, "%d", mft_state_find(st, n, "1B", &i1b) == MFT_OK); check_key(num, "s11_after_has_1B", s);
     }
     TEST_SECTION("README.md and docs/MODEL.md quote those numbers");
     snprintf(s, sizeof s, "%.3f N", a[1]); check_quote(readme, "README.md", s);      /* 2.262 N */

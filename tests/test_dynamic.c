@@ -221,7 +221,7 @@ static void test_mass(void)
         check(err / sc < 1e-12, "c(q,v) from d2r/dq2 equals the Christoffel form", err / sc, 1e-12);
         mft_mass_matrix(&M, q, mu, Mq, NULL);
         for (i = 0; i < nq; ++i) for (j = 0; j < nq; ++j) Tr += 0.5 * v[i] * Mq[i * nq + j] * v[j];
-        T = mft_kinetic_energy(&M, q, v, mu);
+        if (mft_kinetic_energy(&M, q, v, mu, &T) != MFT_OK) T = 0.0 * HUGE_VAL;
         check(fabs(T - Tr) < 1e-12 * Tr, "kinetic energy = 1/2 v^T M v", fabs(T - Tr) / Tr, 1e-12);
         /* M a part */
         {

@@ -120,7 +120,7 @@ int main(void)
                     snprintf(buf, sizeof buf, "%s chain, %s, %s: max |M - M_fd| / max|M_fd| = %.2e",
                              ch == 0 ? "clamped" : "literal", hands[h][1], cons[c], err);
                     mft_test_record_(err < 1e-7, __FILE__, __LINE__, buf);
-                    T = mft_kinetic_energy(&M, q, v, mu);
+                    if (mft_kinetic_energy(&M, q, v, mu, &T) != MFT_OK) T = 0.0 * HUGE_VAL;
                     for (i = 0; i < nq; ++i)
                         for (j = 0; j < nq; ++j) Tf += 0.5 * v[i] * Mf[i * nq + j] * v[j];
                     snprintf(buf, sizeof buf, "  T = %.10g vs 1/2 v^T M_fd v = %.10g", T, Tf);

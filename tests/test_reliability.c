@@ -89,24 +89,63 @@ static void test_null_and_sizes(void)
     EXPECT_TRUE(mft_fold_bit_circular(&M, -1) < 0);
     EXPECT_TRUE(mft_fold_bit_helical(NULL, 0) < 0);
     EXPECT_EQ_INT(mft_sweep_seed(&M, 1ULL << 40, x), MFT_ERR_ARG);
-    EXPECT_TRUE(mft_state_find(NULL, 3, "0") < 0); /* no crash (-1: "not found" and MFT_ERR_ARG alike) */
-    EXPECT_TRUE(mft_graph_hamming(NULL, 3, NULL, 0) < 0);
     {
-        int edges[2] = {0, 9}, path[4];
-        EXPECT_EQ_INT(mft_graph_shortest_path(3, edges, 1, 0, 0, 1, path, 4), MFT_ERR_ARG); /* edge to 9 */
-        EXPECT_EQ_INT(mft_graph_shortest_path(3, NULL, 2, 0, 0, 1, path, 4), MFT_ERR_ARG);
+        /* counts and indices come back through out-parameters, never as a code */
+        int idx = 7, ne = 7, len = 7;
+        EXPECT_EQ_INT(mft_state_find(NULL, 3, "0", &idx), MFT_ERR_ARG);
+        EXPECT_EQ_INT(idx, -1);
+        EXPECT_EQ_INT(mft_state_find(NULL, 0, "0", &idx), MFT_ERR_NOT_FOUND); /* "not found" is its own code */
+        EXPECT_EQ_INT(idx, -1);
+        EXPECT_EQ_INT(mft_state_find(NULL, 0, "0", NULL), MFT_ERR_ARG);
+        EXPECT_EQ_INT(mft_graph_hamming(NULL, 3, NULL, 0, &ne), MFT_ERR_ARG);
+        EXPECT_EQ_INT(ne, 0);
+        EXPECT_EQ_INT(mft_graph_hamming(NULL, 0, NULL, 0, NULL), MFT_ERR_ARG);
+        {
+            int edges[2] = {0, 9}, path[4];
+            EXPECT_EQ_INT(mft_graph_shortest_path(3, edges, 1, 0, 0, 1, path, 4, &len, NULL), MFT_ERR_ARG); /* edge to 9 */
+            EXPECT_EQ_INT(mft_graph_shortest_path(3, NULL, 2, 0, 0, 1, path, 4, &len, NULL), MFT_ERR_ARG);
+            EXPECT_EQ_INT(len, 0);
+            edges[1] = 2;
+            EXPECT_EQ_INT(mft_graph_shortest_path(3, edges, 1, 0, 0, 1, path, 4, &len, NULL), MFT_OK); /* unreachable */
+            EXPECT_EQ_INT(len, 0);
+            EXPECT_EQ_INT(mft_graph_shortest_path(3, edges, 1, 0, 2, 0, path, 4, &len, NULL), MFT_OK);
+            EXPECT_TRUE(len == 2 && path[0] == 2 && path[1] == 0);
+            EXPECT_EQ_INT(mft_graph_shortest_path(3, edges, 1, 0, 2, 0, path, 1, &len, NULL), MFT_ERR_CAPACITY);
+        }
     }
     {
         /* the histogram converts only checked values to int */
         double v[4] = {0.5, 0.0 * HUGE_VAL, 1e300, -1e300};
         int cnt[2] = {7, 7};
-        mft_histogram(v, 4, 0.0, 1.0, 2, cnt);
+        EXPECT_EQ_INT(mft_histogram(v, 4, 0.0, 1.0, 2, cnt), MFT_OK);
         EXPECT_EQ_INT(cnt[0] + cnt[1], 1);
+        EXPECT_EQ_INT(mft_histogram(v, 4, 1.0, 0.0, 2, cnt), MFT_ERR_ARG); /* empty range */
     }
     /* law evaluators on a NULL law: NaN, not a crash */
     EXPECT_TRUE(mft_law_force(NULL, 0.1) != mft_law_force(NULL, 0.1));
     EXPECT_TRUE(mft_law_segment(NULL, 0.1) < 0);
-    EXPECT_TRUE(mft_kinetic_energy(NULL, x, x, 0.0) != mft_kinetic_energy(NULL, x, x, 0.0));
+    {
+        double T = 0.0;
+        EXPECT_EQ_INT(mft_kinetic_energy(NULL, x, x, 0.0, &T), MFT_ERR_ARG); /* told apart from out of memory */
+        EXPECT_TRUE(T != T);                                                /* NaN unless MFT_OK */
+        EXPECT_EQ_INT(mft_kinetic_energy(&M, x, x, -1.0, &T), MFT_ERR_ARG);
+        EXPECT_EQ_INT(mft_kinetic_energy(&M, x, x, 0.0, NULL), MFT_ERR_ARG);
+    }
+    {
+        /* the kinematics evaluators report bad input instead of only writing NaN */
+        double w[2], X[2 * 7 * MFT_MAX_MODULES], S[9];
+        mft_end e;
+        mft_energies en;
+        EXPECT_EQ_INT(mft_module_elongations(&M, x, M.N, w), MFT_ERR_ARG);
+        EXPECT_TRUE(w[0] != w[0]);
+        EXPECT_EQ_INT(mft_module_constraints(NULL, x, 0, w), MFT_ERR_ARG);
+        EXPECT_EQ_INT(mft_global_nodes(&M, NULL, X), MFT_ERR_ARG);
+        EXPECT_EQ_INT(mft_end_outputs(&M, NULL, &e), MFT_ERR_ARG);
+        EXPECT_EQ_INT(mft_energies_eval(NULL, NULL, x, &en), MFT_ERR_ARG);
+        EXPECT_EQ_INT(mft_element_moments(&M, 3, S), MFT_ERR_ARG);
+        EXPECT_EQ_INT(mft_strip_phase_fractions(NULL, 0.0, 0.1, S), MFT_ERR_ARG);
+        EXPECT_EQ_INT(mft_sym_eig(0, NULL, NULL, NULL), MFT_ERR_ARG);
+    }
 }
 
 /* ---- option fields: zero = default, out of range = error naming it ----- */

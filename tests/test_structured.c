@@ -285,7 +285,11 @@ static void test_workspace(void)
     {
         static mft_state st[2];
         EXPECT_EQ_INT(make_model(&M, 16, 0), MFT_OK);
-        EXPECT_EQ_INT(mft_sweep(&M, NULL, st, 2, NULL, NULL), MFT_ERR_CAPACITY);
+        {
+            int ns = -1;
+            EXPECT_EQ_INT(mft_sweep(&M, NULL, st, 2, &ns, NULL, NULL), MFT_ERR_CAPACITY);
+            EXPECT_EQ_INT(ns, 0); /* 2N-1 = 31 folds: refused before any relaxation */
+        }
     }
 }
 

@@ -3,19 +3,18 @@
  * labels, the Hamming graph and BFS.
  *   cc -std=c99 -O2 -I.. test_studies.c -lm && ./a.out */
 #include "mft.h"
-#include <math.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
+#include "tests/mft_test.h"
 
-static int npass = 0, nfail = 0;
-#define CHECK(cond, ...) do { if (cond) ++npass; else { ++nfail; printf("FAIL %s:%d: ", __FILE__, __LINE__); printf(__VA_ARGS__); printf("\n"); } } while (0)
+static mft_test_rng rng = {88172645463325252ULL};
+static double urand(void) { return mft_test_uniform(&rng, 0.0, 1.0); }
 
-static unsigned long long rng = 88172645463325252ULL;
-static double urand(void)
+/* The sweep's state count, or its negative code (the tests below compare
+ * the count with hand-derived values, so a failure shows up there too). */
+static int sweep_n(const mft_model *M, mft_state *st, int cap, int *combo, mft_sweep_info *info)
 {
-    rng ^= rng << 13; rng ^= rng >> 7; rng ^= rng << 17;
-    return (double)(rng >> 11) / 9007199254740992.0;
+    int n = -1;
+    mft_result rc = mft_sweep(M, NULL, st, cap, &n, combo, info);
+    return rc == MFT_OK ? n : (int)rc;
 }
 
 static const double KC[3] = {0.9, -0.2, 0.6}, BC[2] = {0.2, 1.3};
@@ -112,7 +111,7 @@ static void check_kept_stable(const mft_model *M, const mft_state *s, int n, con
             mft_state_label(bits, s[i].nbits, lab);
             if (strcmp(lab, s[i].label) != 0 || qdist(x, s[i].x, M->nq) > 1e-5) ++bad;
         }
-    CHECK(bad == 0, "%s: %d perturbed relaxations left their kept state", what, bad);
+    EXPECT_MSG(bad == 0, "%s: %d perturbed relaxations left their kept state", what, bad);
 }
 
 /* Every combination the sweep dropped: its relaxation (without the saddle
@@ -127,13 +126,13 @@ static void check_dropped_unstable(const mft_model *M, const int *combo, int nco
     for (c = 0; c < ncombo; ++c) {
         double x[MFT_STATE_MAX_X], x0[MFT_STATE_MAX_X];
         mft_stability_info si;
-        int rc, k, t, left = 0;
+        int rc, stab = 0, k, t, left = 0;
         if (combo[c] >= 0) continue;
         ++ndrop;
         mft_sweep_seed(M, (unsigned long long)c, x);
-        rc = mft_relax_stable(M, NULL, x, &so, &si, NULL);
+        rc = mft_relax_stable(M, NULL, x, &so, &stab, &si, NULL);
         if (rc < 0) continue; /* not converged: no equilibrium kept */
-        if (rc == 0) { ++bad; continue; } /* a stable state was dropped */
+        if (stab) { ++bad; continue; } /* a stable state was dropped */
         memcpy(x0, x, sizeof x0);
         for (t = 0; t < 4 && !left; ++t) {
             mft_newton_opts o = mft_newton_opts_default();
@@ -145,12 +144,13 @@ static void check_dropped_unstable(const mft_model *M, const int *combo, int nco
         }
         if (!left) ++bad;
     }
-    CHECK(bad == 0, "%s: %d of %d dropped combinations look stable", what, bad, ndrop);
+    EXPECT_MSG(bad == 0, "%s: %d of %d dropped combinations look stable", what, bad, ndrop);
 }
 
 static void check_graph(const mft_state *s, int n, const char *what)
 {
-    int edges[2 * 4096], ne = mft_graph_hamming(s, n, edges, 4096), i, j, e, expect = 0, ok = 1;
+    int edges[2 * 4096], ne = -1, i, j, e, expect = 0, ok = 1;
+    EXPECT_EQ_INT(mft_graph_hamming(s, n, edges, 4096, &ne), MFT_OK);
     for (i = 0; i < n; ++i)
         for (j = i + 1; j < n; ++j) {
             int d = 0, k, found = 0;
@@ -159,7 +159,7 @@ static void check_graph(const mft_state *s, int n, const char *what)
             if (d == 1) ++expect;
             if ((d == 1) != found) ok = 0;
         }
-    CHECK(ok && ne == expect, "%s: Hamming edges %d, expected %d", what, ne, expect);
+    EXPECT_MSG(ok && ne == expect, "%s: Hamming edges %d, expected %d", what, ne, expect);
 }
 
 int main(void)
@@ -183,9 +183,9 @@ int main(void)
             if (mft_law_wedge_moment(&a, w) < hmin) hmin = mft_law_wedge_moment(&a, w);
             if (mft_law_wedge_moment(&c, w) < hcmin) hcmin = mft_law_wedge_moment(&c, w);
         }
-        CHECK(err < 1e-6, "wedge moment vs quadrature: %g", err);
-        CHECK(hmin > 0.0, "Table S1 trilinear wedge moment min %g should be > 0", hmin);
-        CHECK(hcmin < 0.0, "chosen law wedge moment min %g should be < 0", hcmin);
+        EXPECT_MSG(err < 1e-6, "wedge moment vs quadrature: %g", err);
+        EXPECT_MSG(hmin > 0.0, "Table S1 trilinear wedge moment min %g should be > 0", hmin);
+        EXPECT_MSG(hcmin < 0.0, "chosen law wedge moment min %g should be < 0", hcmin);
     }
 
     /* labels round-trip: every 7-bit string, and 1B = 0011011 */
@@ -200,40 +200,40 @@ int main(void)
             for (b = 0; b < 7; ++b) if (back[b] != bits[b]) ok = 0;
             if (strtoul(lab, NULL, 16) != c) ok = 0;
         }
-        CHECK(ok, "labels do not round-trip");
+        EXPECT_MSG(ok, "labels do not round-trip");
         mft_label_to_bits("1B", 7, back);
-        CHECK(back[0] == 0 && back[1] == 0 && back[2] == 1 && back[3] == 1 && back[4] == 0 && back[5] == 1 && back[6] == 1,
+        EXPECT_MSG(back[0] == 0 && back[1] == 0 && back[2] == 1 && back[3] == 1 && back[4] == 0 && back[5] == 1 && back[6] == 1,
               "1B should be 0011011");
-        CHECK(mft_label_to_bits("9B", 7, back) == MFT_ERR_PARSE, "a nonzero padding bit must be rejected");
+        EXPECT_MSG(mft_label_to_bits("9B", 7, back) == MFT_ERR_PARSE, "a nonzero padding bit must be rejected");
     }
 
     /* one module, Table S1 linear helical law: convex strip energy, zero only
      * at q = 0 -> exactly one stable state, closed, label 0 */
     make(&M, 1, 0, 0);
-    n = mft_sweep(&M, NULL, st, 256, combo, &info);
-    CHECK(n == 1 && strcmp(st[0].label, "0") == 0, "1 module linear: %d states (expected 1, label 0)", n);
+    n = sweep_n(&M, st, 256, combo, &info);
+    EXPECT_MSG(n == 1 && strcmp(st[0].label, "0") == 0, "1 module linear: %d states (expected 1, label 0)", n);
     /* closed means w = 0 up to the contact smoothing: the SFB equation
      * sqrt(w^2+lam^2+eps^2) = w + lam gives 2 w lam = eps^2, so 0 < wa < eps
      * once lam > eps/2 */
     if (n >= 1) {
         double w[2], lam = st[0].x[M.nq + M.nmu + 1];
         mft_module_elongations(&M, st[0].x, 0, w);
-        CHECK(w[1] > 0.0 && w[1] < M.eps && fabs(2.0 * w[1] * lam - M.eps * M.eps) < 1e-3 * M.eps * M.eps,
+        EXPECT_MSG(w[1] > 0.0 && w[1] < M.eps && fabs(2.0 * w[1] * lam - M.eps * M.eps) < 1e-3 * M.eps * M.eps,
               "1 module linear: closed wa %g lam %g (2 wa lam = %g, eps^2 = %g)", w[1], lam, 2 * w[1] * lam, M.eps * M.eps);
     }
-    CHECK(count_manifold_minima(&M) == 1, "1 module linear: manifold scan found %d minima", count_manifold_minima(&M));
+    EXPECT_MSG(count_manifold_minima(&M) == 1, "1 module linear: manifold scan found %d minima", count_manifold_minima(&M));
     check_kept_stable(&M, st, n, "1 module linear");
     check_dropped_unstable(&M, combo, 2, "1 module linear");
 
     /* one module, chosen helical law: the number of stable states equals the
      * number of minima of E(phi1) along the 1-dof constraint manifold */
     make(&M, 1, 1, 0);
-    n = mft_sweep(&M, NULL, st, 256, combo, &info);
+    n = sweep_n(&M, st, 256, combo, &info);
     {
         int nm = count_manifold_minima(&M);
-        CHECK(n == nm && n == 2, "1 module chosen law: sweep %d states, manifold minima %d (expected 2)", n, nm);
-        CHECK(n == 2 && strcmp(st[0].label, "0") == 0 && strcmp(st[1].label, "1") == 0, "1 module chosen law: labels");
-        CHECK(n == 2 && st[1].x[1] < 0.0, "1 module chosen law: the open state should have phi1 < 0 (got %g)", n == 2 ? st[1].x[1] : 0.0);
+        EXPECT_MSG(n == nm && n == 2, "1 module chosen law: sweep %d states, manifold minima %d (expected 2)", n, nm);
+        EXPECT_MSG(n == 2 && strcmp(st[0].label, "0") == 0 && strcmp(st[1].label, "1") == 0, "1 module chosen law: labels");
+        EXPECT_MSG(n == 2 && st[1].x[1] < 0.0, "1 module chosen law: the open state should have phi1 < 0 (got %g)", n == 2 ? st[1].x[1] : 0.0);
     }
     check_kept_stable(&M, st, n, "1 module chosen law");
     check_dropped_unstable(&M, combo, 2, "1 module chosen law");
@@ -250,7 +250,7 @@ int main(void)
             const char *nm = con == MFT_CON_SPC ? "2 modules SPC" : "2 modules TPC";
             double ws = 1.3 + 0.04 / 0.6;
             make(&M, 2, 0, con);
-            n = mft_sweep(&M, NULL, st, 256, combo, &info);
+            n = sweep_n(&M, st, 256, combo, &info);
             if (con == MFT_CON_TPC) {
                 /* KNOWN CORE LIMITATION (not counted): the TPC gap is the
                  * minimum of four end elongations that tie at the closed
@@ -258,16 +258,16 @@ int main(void)
                  * lam*H_p and Newton cycles between ends (residual ~1e-3).
                  * Only the open state converges. */
                 printf("KNOWN (core, TPC closed state does not converge): %s: %d stable state(s) found, 2 derived by hand\n", nm, n);
-                CHECK(n >= 1 && strcmp(st[n - 1].label, "2") == 0 && fabs(st[n - 1].x[6] - ws) < 1e-3,
+                EXPECT_MSG(n >= 1 && strcmp(st[n - 1].label, "2") == 0 && fabs(st[n - 1].x[6] - ws) < 1e-3,
                       "%s: open state (gamma = w*) not found", nm);
                 continue;
             }
-            CHECK(n == 2, "%s: %d stable states (expected 2)", nm, n);
+            EXPECT_MSG(n == 2, "%s: %d stable states (expected 2)", nm, n);
             if (n == 2) {
-                CHECK(strcmp(st[0].label, "0") == 0 && strcmp(st[1].label, "2") == 0, "%s: labels %s %s", nm, st[0].label, st[1].label);
-                CHECK(fabs(st[0].x[6]) < 1e-3, "%s: closed gamma %g", nm, st[0].x[6]);
-                CHECK(fabs(st[1].x[6] - ws) < 1e-3, "%s: open gamma %g, expected %g", nm, st[1].x[6], ws);
-                CHECK(maxabs(st[1].x, 6) < 1e-3, "%s: open state angles not ~0", nm);
+                EXPECT_MSG(strcmp(st[0].label, "0") == 0 && strcmp(st[1].label, "2") == 0, "%s: labels %s %s", nm, st[0].label, st[1].label);
+                EXPECT_MSG(fabs(st[0].x[6]) < 1e-3, "%s: closed gamma %g", nm, st[0].x[6]);
+                EXPECT_MSG(fabs(st[1].x[6] - ws) < 1e-3, "%s: open gamma %g, expected %g", nm, st[1].x[6], ws);
+                EXPECT_MSG(maxabs(st[1].x, 6) < 1e-3, "%s: open state angles not ~0", nm);
             }
             check_kept_stable(&M, st, n, nm);
             check_dropped_unstable(&M, combo, 8, nm);
@@ -280,18 +280,18 @@ int main(void)
                 mft_solve_info inf;
                 mft_stability_info si;
                 mft_sweep_opts so;
-                int rc, resc;
+                int rc, resc, stab = 0;
                 memset(x, 0, sizeof x);
                 x[6] = 1.1;
                 for (i = 0; i < M.nlam; ++i) x[M.nq + M.nmu + i] = 0.0;
                 o.no_fallback = 1;
                 rc = mft_newton(&M, NULL, x, &o, &inf, NULL);
-                CHECK(rc == MFT_OK && fabs(x[6] - 1.1) < 1e-3, "%s: spinodal equilibrium not found (gamma %g)", nm, x[6]);
+                EXPECT_MSG(rc == MFT_OK && fabs(x[6] - 1.1) < 1e-3, "%s: spinodal equilibrium not found (gamma %g)", nm, x[6]);
                 mft_stability(&M, NULL, x, &si, NULL, NULL);
-                CHECK(!si.stable, "%s: spinodal equilibrium called stable", nm);
+                EXPECT_MSG(!si.stable, "%s: spinodal equilibrium called stable", nm);
                 memset(&so, 0, sizeof so);
-                rc = mft_relax_stable(&M, NULL, x, &so, &si, &resc);
-                CHECK(rc == MFT_OK && resc && (fabs(x[6]) < 1e-3 || fabs(x[6] - ws) < 1e-3),
+                rc = mft_relax_stable(&M, NULL, x, &so, &stab, &si, &resc);
+                EXPECT_MSG(rc == MFT_OK && stab && resc && (fabs(x[6]) < 1e-3 || fabs(x[6] - ws) < 1e-3),
                       "%s: perturbation did not reach a stable phase (rc %d gamma %g)", nm, rc, x[6]);
             }
         }
@@ -307,7 +307,7 @@ int main(void)
         mft_stability_info si;
         int rc;
         make(&M, 2, 0, MFT_CON_SPC);
-        n = mft_sweep(&M, NULL, st, 256, NULL, &info);
+        n = sweep_n(&M, st, 256, NULL, &info);
         if (n == 2) {
             memcpy(roots, st[0].x, sizeof(double) * (size_t)st[0].nx);
             memcpy(roots + MFT_STATE_MAX_X, st[1].x, sizeof(double) * (size_t)st[1].nx);
@@ -316,9 +316,9 @@ int main(void)
             o.tol_res = 1e-8;
             rc = mft_newton_deflated(&M, NULL, x, roots, 2, MFT_STATE_MAX_X, &o, &inf);
             mft_stability(&M, NULL, x, &si, NULL, NULL);
-            CHECK(rc == MFT_OK && fabs(x[6] - 1.1) < 1e-3 && !si.stable,
+            EXPECT_MSG(rc == MFT_OK && fabs(x[6] - 1.1) < 1e-3 && !si.stable,
                   "deflation: rc %d gamma %g stable %d (expected the unstable spinodal root 1.1)", rc, x[6], si.stable);
-        } else CHECK(0, "deflation test needs the two SPC states");
+        } else EXPECT_MSG(0, "deflation test needs the two SPC states");
     }
 
     /* mechanical transitions, two modules SPC. Hand: with the angles at 0
@@ -328,19 +328,19 @@ int main(void)
     {
         mft_transition tr[8];
         mft_ramp_opts ro;
-        int nt, k, up = -1, down = -1;
+        int nt = 0, k, up = -1, down = -1;
         make(&M, 2, 0, MFT_CON_SPC);
-        n = mft_sweep(&M, NULL, st, 256, NULL, &info);
+        n = sweep_n(&M, st, 256, NULL, &info);
         memset(&ro, 0, sizeof ro);
         ro.ramps = (1 << MFT_RAMP_FORCE_UP) | (1 << MFT_RAMP_FORCE_DOWN);
-        nt = mft_transitions(&M, st, n, &ro, tr, 8);
+        EXPECT_EQ_INT(mft_transitions(&M, st, n, &ro, tr, 8, &nt), MFT_OK);
         for (k = 0; k < nt; ++k) {
             if (tr[k].from == 0 && tr[k].ramp == MFT_RAMP_FORCE_UP) up = k;
             if (tr[k].from == 1 && tr[k].ramp == MFT_RAMP_FORCE_DOWN) down = k;
         }
-        CHECK(n == 2 && up >= 0 && tr[up].to == 1 && tr[up].nflip == 1 && fabs(tr[up].load - 0.18 * M.H) < 0.01,
+        EXPECT_MSG(n == 2 && up >= 0 && tr[up].to == 1 && tr[up].nflip == 1 && fabs(tr[up].load - 0.18 * M.H) < 0.01,
               "force-up snap 0 -> 2 at %g N, hand value %g", up >= 0 ? tr[up].load : 0.0, 0.18 * M.H);
-        CHECK(n == 2 && down >= 0 && tr[down].to == 0 && fabs(tr[down].load + 0.04 * M.H) < 0.01,
+        EXPECT_MSG(n == 2 && down >= 0 && tr[down].to == 0 && fabs(tr[down].load + 0.04 * M.H) < 0.01,
               "force-down snap 2 -> 0 at %g N, hand value %g", down >= 0 ? tr[down].load : 0.0, -0.04 * M.H);
     }
 
@@ -351,8 +351,8 @@ int main(void)
         c.n_modules = 2;
         mft_law_linear(&c.circ_default, 0.9);
         mft_model_init(&M, &c, msg, sizeof msg);
-        n = mft_sweep(&M, NULL, st, 256, combo, &info);
-        CHECK(n == 1 && strcmp(st[0].label, "0") == 0, "2 modules all linear: %d states", n);
+        n = sweep_n(&M, st, 256, combo, &info);
+        EXPECT_MSG(n == 1 && strcmp(st[0].label, "0") == 0, "2 modules all linear: %d states", n);
         check_dropped_unstable(&M, combo, 8, "2 modules all linear");
     }
 
@@ -360,16 +360,18 @@ int main(void)
      * BFS path lengths equal Hamming distances on a hypercube subgraph when
      * a path exists (never shorter) */
     make(&M, 4, 1, MFT_CON_DEFAULT);
-    n = mft_sweep(&M, NULL, st, 256, combo, &info);
-    CHECK(n > 8, "4 modules chosen law: only %d states", n);
+    n = sweep_n(&M, st, 256, combo, &info);
+    EXPECT_MSG(n > 8, "4 modules chosen law: only %d states", n);
     check_graph(st, n, "4 modules");
     check_kept_stable(&M, st, n, "4 modules");
     check_dropped_unstable(&M, combo, 128, "4 modules");
     {
-        int edges[2 * 4096], ne = mft_graph_hamming(st, n, edges, 4096), path[64], ok = 1, j;
+        int edges[2 * 4096], ne = 0, path[64], ok = 1, j;
+        EXPECT_EQ_INT(mft_graph_hamming(st, n, edges, 4096, &ne), MFT_OK);
         for (i = 0; i < n; ++i)
             for (j = 0; j < n; ++j) {
-                int np = mft_graph_shortest_path(n, edges, ne, 0, i, j, path, 64), d = 0, k;
+                int np = 0, d = 0, k;
+                if (mft_graph_shortest_path(n, edges, ne, 0, i, j, path, 64, &np, NULL) != MFT_OK) ok = 0;
                 for (k = 0; k < st[i].nbits; ++k) d += st[i].bits[k] != st[j].bits[k];
                 if (np > 0 && np - 1 < d) ok = 0;
                 if (np > 0 && (path[0] != i || path[np - 1] != j)) ok = 0;
@@ -381,8 +383,7 @@ int main(void)
                     if (!f) ok = 0;
                 }
             }
-        CHECK(ok, "BFS paths are not valid shortest Hamming paths");
+        EXPECT_MSG(ok, "BFS paths are not valid shortest Hamming paths");
     }
-    printf("%d passed, %d failed\n", npass, nfail);
-    return nfail ? 1 : 0;
+    return mft_test_report();
 }

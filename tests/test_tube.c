@@ -148,7 +148,7 @@ static void test_gaps_in_sweeps(void)
                 c.hand[j] = rd[r][1][j] == 'm' ? MFT_HAND_MIRRORED : rd[r][1][j] == 'z' ? MFT_HAND_MIRRORED_Z : MFT_HAND_STANDARD;
             mft_model_init(&M, &c, NULL, 0);
             for (j = 0; j < 3; ++j) ntpc_std += M.con[j] == MFT_CON_TPC && M.mir[j] != 2;
-            n = mft_sweep(&M, NULL, st, 512, NULL, &info);
+            if (mft_sweep(&M, NULL, st, 512, &n, NULL, &info) != MFT_OK) n = 0;
             memset(&g, 0, sizeof g);
             for (i = 0; i < n; ++i) gaps_state(&M, st[i].x, &g);
             snprintf(buf, sizeof buf, "%s %s %s: %d states; |SPC gap - Eq. 15| %.1e (x=0) %.1e (x=H); TPC origin %.1e/%.1e; overlap SPC %.1e, TPC (split upstream face) %.1e, TPC behind a standard module %.2f mm; base %.0e",

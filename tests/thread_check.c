@@ -38,8 +38,7 @@ static void run_job(job *j)
         mft_history_free(&h);
     } else {
         static mft_state st[128]; /* the one sweep job's (threaded run, then alone) */
-        j->nstates = mft_sweep(&M4, NULL, st, 128, NULL, NULL);
-        j->status = j->nstates < 0 ? j->nstates : MFT_OK;
+        j->status = mft_sweep(&M4, NULL, st, 128, &j->nstates, NULL, NULL);
     }
 }
 static void *thread_main(void *arg) { run_job((job *)arg); return NULL; }

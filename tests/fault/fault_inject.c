@@ -95,6 +95,7 @@ static int workload(fi_ctx *ctx, const char **where, int with_cal)
     mft_dyn_opts dyo = mft_dyn_opts_default();
     mft_state states[16];
     int combo[8], st = MFT_OK, bits[8], nst = 0;
+    double Tk = 0.0;
     double Mq[11 * 11], f[11], v[11], x[64], roots[64];
     mft_solve_info inf;
     mft_sweep_info si;
@@ -122,13 +123,12 @@ static int workload(fi_ctx *ctx, const char **where, int with_cal)
     memset(v, 0, sizeof v); v[1] = 0.1;
     STAGE(mft_mass_matrix(&M, dh.rec[dh.count - 1].x, 0.0, Mq, NULL));
     STAGE(mft_inertia_force(&M, dh.rec[dh.count - 1].x, v, NULL, 0.0, f));
-    STAGE(mft_kinetic_energy(&M, dh.rec[dh.count - 1].x, v, 0.0) >= 0.0 ? MFT_OK : MFT_ERR_NOMEM);
+    STAGE(mft_kinetic_energy(&M, dh.rec[dh.count - 1].x, v, 0.0, &Tk));
     /* s11_sweep.c on two modules, then deflation from the first state */
     cfg.n_modules = 2;
     STAGE(mft_model_init(&M2, &cfg, msg, sizeof msg));
-    st = mft_sweep(&M2, NULL, states, 16, combo, &si);
+    st = mft_sweep(&M2, NULL, states, 16, &nst, combo, &si);
     if (st < 0) { *where = "mft_sweep"; goto out; }
-    nst = st;
     memcpy(x, states[0].x, sizeof(double) * (size_t)states[0].nx);
     memcpy(roots, states[0].x, sizeof(double) * (size_t)M2.nq);
     x[1] += 0.05;
@@ -138,8 +138,9 @@ static int workload(fi_ctx *ctx, const char **where, int with_cal)
     {
         mft_ramp_opts ro = mft_ramp_opts_default();
         mft_transition tr[8];
+        int ntr = 0;
         ro.nsteps = 6; ro.nbisect = 2; ro.ramps = 1 << MFT_RAMP_FORCE_UP;
-        st = mft_transitions(&M2, states, nst, &ro, tr, 8);
+        st = mft_transitions(&M2, states, nst, &ro, tr, 8, &ntr);
         if (st < 0) { *where = "mft_transitions"; goto out; }
     }
     st = MFT_OK;

@@ -171,7 +171,7 @@ static void run_relax(const mft_model *M, rd *r)
     mft_stability_info si;
     double x[9 * MFT_MAX_MODULES + 1];
     unsigned long long code = (unsigned long long)u8(r) | ((unsigned long long)u8(r) << 8);
-    int st;
+    int st, stab = 0;
     if (u8(r) < 240) code &= (1ULL << (2 * M->N - 1)) - 1; /* mostly a valid combination */
     memset(&o, 0, sizeof o);
     o.tol_merge = dval(r, 1e-6, 1e-3);
@@ -183,9 +183,9 @@ static void run_relax(const mft_model *M, rd *r)
     st = mft_sweep_seed(M, code, x);
     FUZZ_ASSERT(code_ok(st));
     if (st != MFT_OK) return;
-    st = mft_relax_stable(M, NULL, x, &o, &si, NULL);
-    fz_n[6]++; fz_n[7] += st == MFT_OK;
-    FUZZ_ASSERT(st == 1 || code_ok(st));
+    st = mft_relax_stable(M, NULL, x, &o, &stab, &si, NULL);
+    fz_n[6]++; fz_n[7] += st == MFT_OK && stab;
+    FUZZ_ASSERT(code_ok(st) && (st == MFT_OK || !stab));
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)

@@ -32,7 +32,7 @@ static void *run_a(void *p)
     memset(a, 0, sizeof *a);
     a->st = mft_model_init(&M, &c, NULL, 0);
     if (a->st != MFT_OK) return NULL;
-    a->nstates = mft_sweep(&M, NULL, a->states, 16, NULL, &info);
+    if (mft_sweep(&M, NULL, a->states, 16, &a->nstates, NULL, &info) != MFT_OK) a->nstates = -1;
     if (a->nstates > 0) {
         memcpy(a->xdefl, a->states[0].x, sizeof(double) * (size_t)a->states[0].nx);
         a->xdefl[1] += 0.05;
