@@ -553,8 +553,10 @@ MFTDEF mft_result mft_quasistatic(const mft_model *model, const mft_qs_opts *opt
 #define MFT_QS_MAX_STEPS 10000000
 MFTDEF mft_qs_opts mft_qs_opts_default(void);
 MFTDEF mft_result mft_qs_opts_resolve(const mft_qs_opts *in, mft_qs_opts *out, char *msg);
-/* Write a history as CSV (one row per record). Returns MFT_OK or MFT_ERR_ARG. */
-MFTDEF mft_result mft_history_write_csv(const mft_model *model, const mft_history *h, const char *path);
+/* Write a history as CSV (one row per record; the coordinates as u<m>,
+ * phi1_<m>, phi2_<m>, gamma<j>). MFT_OK, MFT_ERR_ARG, or MFT_ERR_IO when the
+ * file cannot be opened or written. */
+MFTDEF mft_result mft_history_write_csv(const char *path, const mft_model *model, const mft_history *h);
 
 /* ======================================================================
  * 14 >>continuation : pseudo-arclength path following (docs/MODEL.md §15).
@@ -678,7 +680,13 @@ typedef struct mft_cont_param {
     void    *user;
 } mft_cont_param;
 
+/* Defaults (a zeroed struct or NULL resolves to the same): max_steps 400,
+ * ds 0.02, ds_min 1e-6, ds_max 0 (= 20 ds, derived by resolve), direction
+ * +1, lambda_weight 1, max_iter 12, tol_res 1e-10, tol_locate 1e-11, the
+ * rest 0. resolve: the values the path drivers use, or MFT_ERR_ARG /
+ * MFT_ERR_NONFINITE with msg (MFT_MSG_LEN bytes, may be NULL) naming the field. */
 MFTDEF mft_cont_opts mft_cont_opts_default(void);
+MFTDEF mft_result mft_cont_opts_resolve(const mft_cont_opts *in, mft_cont_opts *out, char *msg);
 /* Path storage: bytes for cap points of nx unknowns, init into a caller
  * buffer, or allocate (pair with mft_path_free). */
 MFTDEF size_t mft_path_size(int nx, int cap);
@@ -844,7 +852,10 @@ MFTDEF void   mft_dyn_history_free(mft_dyn_history *h);
  * A step that fails even at the smallest step size stops the run: hist->status
  * and hist->failed_t say why and every record so far is kept. */
 MFTDEF mft_result mft_dynamic(const mft_model *model, const mft_dyn_opts *opts, mft_dyn_history *hist);
-MFTDEF mft_result mft_dyn_history_write_csv(const mft_model *model, const mft_dyn_history *h, const char *path);
+/* Write a dynamic history as CSV (one row per record; coordinates as in
+ * mft_history_write_csv, then their velocities v_*). MFT_OK, MFT_ERR_ARG or
+ * MFT_ERR_IO. */
+MFTDEF mft_result mft_dyn_history_write_csv(const char *path, const mft_model *model, const mft_dyn_history *h);
 
 /* ======================================================================
  * 16 >>studies : fold-state sweeps, transition graphs, distributions, maps
@@ -3814,62 +3825,162 @@ MFT__DEF mft_result mft_state_label(const int *bits, int nbits, char *buf)
 }
 
 /* 13 >>quasistatic */
+/* One history mechanism behind both drivers (mft_history, mft_dyn_history):
+ * cap records of rec_size bytes, then each record's arrays of doubles; the
+ * layout names the record type for messages, the size of its struct and
+ * where its array pointers sit. Sizing, checking, carving a buffer,
+ * allocating, freeing and the CSV columns of the coordinates are here once. */
+typedef struct mft__hist_layout {
+    const char *who;      /* public name of the history type, for messages */
+    size_t      rec_size; /* sizeof the record struct                      */
+    int         narr;     /* arrays per record (x, [v,] nodes)             */
+    size_t      off[3];   /* offsetof(record, array pointer)                */
+    size_t      len[3];   /* doubles per array                              */
+} mft__hist_layout;
+
+static size_t mft__hist_bytes(const mft__hist_layout *L, int cap)
+{
+    size_t per = L->rec_size;
+    int a;
+    for (a = 0; a < L->narr; ++a) per += sizeof(double) * L->len[a];
+    return (size_t)cap * per + 16;
+}
+
+/* the arguments of an init or alloc: model, control, cap */
+static mft_result mft__hist_check(const mft__hist_layout *L, const mft_model *M, int control, int cap, char *msg)
+{
+    if (!M) return mft__fail(msg, MFT_ERR_ARG, "%s_init: model is NULL", L->who);
+    if (mft_model_nx(M, control) < 0)
+        return mft__fail(msg, MFT_ERR_ARG, "%s_init: control = %d (or the model is not initialised)", L->who, control);
+    if (cap < 1) return mft__fail(msg, MFT_ERR_ARG, "%s_init: cap = %d must be >= 1", L->who, cap);
+    return MFT_OK;
+}
+
+/* Carve buf into cap zeroed records whose array pointers are set; *recs =
+ * the first record. */
+static mft_result mft__hist_carve(const mft__hist_layout *L, const mft_model *M, int control, int cap, void *buf,
+                                  size_t bytes, char *msg, void **recs)
+{
+    char *p = (char *)buf, *arr;
+    int i, a;
+    mft_result st = mft__hist_check(L, M, control, cap, msg);
+    if (st != MFT_OK) return st;
+    if (!buf) return mft__fail(msg, MFT_ERR_ARG, "%s_init: buf is NULL", L->who);
+    if (bytes < mft__hist_bytes(L, cap))
+        return mft__fail(msg, MFT_ERR_NOMEM, "%s_init: %lu bytes given, %s_size says %lu", L->who,
+                         (unsigned long)bytes, L->who, (unsigned long)mft__hist_bytes(L, cap));
+    memset(p, 0, L->rec_size * (size_t)cap);
+    arr = p + L->rec_size * (size_t)cap;
+    for (i = 0; i < cap; ++i)
+        for (a = 0; a < L->narr; ++a) {
+            double *d = (double *)(void *)arr;
+            memcpy(p + L->rec_size * (size_t)i + L->off[a], &d, sizeof d);
+            arr += sizeof(double) * L->len[a];
+        }
+    *recs = p;
+    return MFT_OK;
+}
+
+/* Storage for an alloc from the model's allocator (NULL and a message when
+ * the arguments are bad or memory is short). */
+static void *mft__hist_mem(const mft__hist_layout *L, const mft_model *M, int control, int cap, char *msg,
+                           mft_result *st)
+{
+    void *mem;
+    if ((*st = mft__hist_check(L, M, control, cap, msg)) != MFT_OK) return NULL;
+    mem = MFT_MALLOC(mft__hist_bytes(L, cap), M->alloc_ctx);
+    if (!mem) *st = mft__fail(msg, MFT_ERR_NOMEM, "%s_alloc: %lu bytes", L->who, (unsigned long)mft__hist_bytes(L, cap));
+    return mem;
+}
+
+/* After the init into mem: keep mem as owned storage, or give it back. */
+static mft_result mft__hist_own(mft_result st, const mft_model *M, void *mem, void **owned, void **ctx)
+{
+    if (st != MFT_OK) { if (mem) MFT_FREE(mem, M->alloc_ctx); return st; }
+    *owned = mem;
+    *ctx = M->alloc_ctx;
+    return MFT_OK;
+}
+
+/* CSV: the fixed columns, then the nq coordinates named u<m>, phi1_<m>,
+ * phi2_<m>, gamma<j> and, with_v, their velocities (prefix v_). */
+static FILE *mft__hist_csv_open(const char *path, const char *fixed, const mft_model *M, int with_v)
+{
+    FILE *f = fopen(path, "w");
+    int m, k;
+    if (!f) return NULL;
+    fputs(fixed, f);
+    for (k = 0; k <= with_v; ++k) {
+        const char *p = k ? "v_" : "";
+        for (m = 0; m < M->N; ++m) fprintf(f, ",%su%d,%sphi1_%d,%sphi2_%d", p, m, p, m, p, m);
+        for (m = 0; m + 1 < M->N; ++m) fprintf(f, ",%sgamma%d", p, m);
+    }
+    fputc('\n', f);
+    return f;
+}
+static void mft__csv_vec(FILE *f, const double *v, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) fprintf(f, ",%.12g", v[i]);
+}
+static mft_result mft__csv_close(FILE *f)
+{
+    int bad = ferror(f) != 0;
+    bad |= fclose(f) != 0;
+    return bad ? MFT_ERR_IO : MFT_OK;
+}
+
+static void mft__hist_layout_qs(const mft_model *M, int control, mft__hist_layout *L)
+{
+    int nx = mft_model_nx(M, control);
+    memset(L, 0, sizeof *L);
+    L->who = "mft_history";
+    L->rec_size = sizeof(mft_record);
+    L->narr = 2;
+    L->off[0] = offsetof(mft_record, x);
+    L->off[1] = offsetof(mft_record, nodes);
+    L->len[0] = nx > 0 ? (size_t)nx : 0;
+    L->len[1] = nx > 0 ? (size_t)M->N * MFT_NODES * 2 : 0;
+}
+
 MFT__DEF size_t mft_history_size(const mft_model *M, int control, int cap)
 {
-    size_t nx, nn;
+    mft__hist_layout L;
     if (mft_model_nx(M, control) < 0 || cap < 1) return 0; /* NULL model, bad control or cap */
-    nx = (size_t)mft_model_nx(M, control); nn = (size_t)M->N * MFT_NODES * 2;
-    return (size_t)cap * (sizeof(mft_record) + sizeof(double) * (nx + nn)) + 16;
+    mft__hist_layout_qs(M, control, &L);
+    return mft__hist_bytes(&L, cap);
 }
 
 MFT__DEF mft_result mft_history_init(mft_history *h, const mft_model *M, int control, int cap, void *buf, size_t bytes)
 {
-    char *p = (char *)buf;
-    int i, nx;
-    size_t nn;
+    mft__hist_layout L;
+    void *recs = NULL;
+    mft_result st;
     if (!h) return MFT_ERR_ARG;
     memset(h, 0, sizeof *h);
-    if (!M) return mft__fail(h->msg, MFT_ERR_ARG, "mft_history_init: model is NULL");
-    if (mft_model_nx(M, control) < 0)
-        return mft__fail(h->msg, MFT_ERR_ARG, "mft_history_init: control = %d (or the model is not initialised)", control);
-    if (cap < 1) return mft__fail(h->msg, MFT_ERR_ARG, "mft_history_init: cap = %d must be >= 1", cap);
-    if (!buf) return mft__fail(h->msg, MFT_ERR_ARG, "mft_history_init: buf is NULL");
-    if (bytes < mft_history_size(M, control, cap))
-        return mft__fail(h->msg, MFT_ERR_NOMEM, "mft_history_init: %lu bytes given, mft_history_size says %lu",
-                         (unsigned long)bytes, (unsigned long)mft_history_size(M, control, cap));
-    nn = (size_t)M->N * MFT_NODES * 2;
-    nx = mft_model_nx(M, control);
-    h->cap = cap; h->nx = nx; h->N = M->N; h->failed_step = -1;
-    h->rec = (mft_record *)p;
-    p += sizeof(mft_record) * (size_t)cap;
-    for (i = 0; i < cap; ++i) {
-        memset(&h->rec[i], 0, sizeof(mft_record));
-        h->rec[i].x = (double *)(void *)p; p += sizeof(double) * (size_t)nx;
-        h->rec[i].nodes = (double *)(void *)p; p += sizeof(double) * nn;
-    }
+    mft__hist_layout_qs(M, control, &L);
+    if ((st = mft__hist_carve(&L, M, control, cap, buf, bytes, h->msg, &recs)) != MFT_OK) return st;
+    h->rec = (mft_record *)recs;
+    h->cap = cap; h->nx = mft_model_nx(M, control); h->N = M->N; h->failed_step = -1;
     return MFT_OK;
 }
 
 MFT__DEF mft_result mft_history_alloc(mft_history *h, const mft_model *M, int control, int cap)
 {
-    size_t b;
+    mft__hist_layout L;
+    mft_result st;
     void *mem;
-    int st;
     if (!h) return MFT_ERR_ARG;
-    b = mft_history_size(M, control, cap);
-    if (b == 0) return mft_history_init(h, M, control, cap, NULL, 0); /* names the bad argument */
-    mem = MFT_MALLOC(b, M->alloc_ctx);
-    if (!mem) { memset(h, 0, sizeof *h); return mft__fail(h->msg, MFT_ERR_NOMEM, "mft_history_alloc: %lu bytes", (unsigned long)b); }
-    st = mft_history_init(h, M, control, cap, mem, b);
-    if (st != MFT_OK) { MFT_FREE(mem, M->alloc_ctx); return (mft_result)st; }
-    h->owned = mem;
-    h->alloc_ctx = M->alloc_ctx;
-    return MFT_OK;
+    memset(h, 0, sizeof *h);
+    mft__hist_layout_qs(M, control, &L);
+    mem = mft__hist_mem(&L, M, control, cap, h->msg, &st);
+    if (st == MFT_OK) st = mft_history_init(h, M, control, cap, mem, mft__hist_bytes(&L, cap));
+    return mft__hist_own(st, M, mem, &h->owned, &h->alloc_ctx);
 }
 
 MFT__DEF void mft_history_free(mft_history *h)
 {
-    if (h && h->owned) { MFT_FREE(h->owned, h->alloc_ctx); }
+    if (h && h->owned) MFT_FREE(h->owned, h->alloc_ctx);
     if (h) memset(h, 0, sizeof *h);
 }
 
@@ -4092,27 +4203,23 @@ MFT__DEF mft_result mft_quasistatic(const mft_model *M, const mft_qs_opts *opts,
     return (mft_result)h->status;
 }
 
-MFT__DEF mft_result mft_history_write_csv(const mft_model *M, const mft_history *h, const char *path)
+MFT__DEF mft_result mft_history_write_csv(const char *path, const mft_model *M, const mft_history *h)
 {
     FILE *f;
-    int i, m;
-    if (!M || !h || !path) return MFT_ERR_ARG;
-    f = fopen(path, "w");
+    int i;
+    if (!M || !h || !path || (h->count > 0 && !h->rec)) return MFT_ERR_ARG;
+    f = mft__hist_csv_open(path, "step,t,Fz,uz_prescribed,reaction,end_uz,end_us,end_theta,E_helical,E_connector,"
+                                 "E_contact,E_external,E_total,iterations,relaxed,stable", M, 0);
     if (!f) return MFT_ERR_IO; /* could not open path */
-    fprintf(f, "step,t,Fz,uz_prescribed,reaction,end_uz,end_us,end_theta,E_helical,E_connector,E_contact,E_external,E_total,iterations,relaxed,stable");
-    for (m = 0; m < M->N; ++m) fprintf(f, ",u%d,phi1_%d,phi2_%d", m, m, m);
-    for (m = 0; m + 1 < M->N; ++m) fprintf(f, ",gamma%d", m);
-    fprintf(f, "\n");
     for (i = 0; i < h->count; ++i) {
         const mft_record *r = &h->rec[i];
         fprintf(f, "%d,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,%d,%d", i, r->t,
                 r->load.Fz, r->load.uz, r->end.reaction, r->end.uz, r->end.us, r->end.theta, r->e.helical,
                 r->e.connector, r->e.contact, r->e.external, r->e.total, r->iterations, r->relaxed, r->stable);
-        for (m = 0; m < M->nq; ++m) fprintf(f, ",%.12g", r->x[m]);
-        fprintf(f, "\n");
+        mft__csv_vec(f, r->x, M->nq);
+        fputc('\n', f);
     }
-    fclose(f);
-    return MFT_OK;
+    return mft__csv_close(f);
 }
 
 /* 14 >>continuation */
@@ -4120,6 +4227,14 @@ MFT__DEF mft_cont_opts mft_cont_opts_default(void)
 {
     mft_cont_opts o;
     memset(&o, 0, sizeof o);
+    o.max_steps = 400;
+    o.ds = 0.02;
+    o.ds_min = 1e-6;   /* ds_max stays 0: derived (20 ds) by resolve */
+    o.direction = 1;
+    o.lambda_weight = 1.0;
+    o.max_iter = 12;
+    o.tol_res = 1e-10;
+    o.tol_locate = 1e-11;
     return o;
 }
 
@@ -4147,6 +4262,33 @@ static int mft__cont_opts_check(const mft_cont_opts *o)
         !mft__finite(o->lambda_max) || !mft__finite(o->lambda_weight) || !mft__finite(o->tol_res) ||
         !mft__finite(o->tol_locate))
         return MFT_ERR_NONFINITE;
+    return MFT_OK;
+}
+
+MFT__DEF mft_result mft_cont_opts_resolve(const mft_cont_opts *in, mft_cont_opts *out, char *msg)
+{
+    static const char *dn[] = {"ds", "ds_min", "ds_max", "lambda_weight", "tol_res", "tol_locate", "lambda_min",
+                               "lambda_max"};
+    mft_cont_opts o;
+    double dv[8];
+    int i;
+    if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_cont_opts_resolve: out is NULL");
+    o = in ? *in : mft_cont_opts_default();
+    dv[0] = o.ds; dv[1] = o.ds_min; dv[2] = o.ds_max; dv[3] = o.lambda_weight;
+    dv[4] = o.tol_res; dv[5] = o.tol_locate; dv[6] = o.lambda_min; dv[7] = o.lambda_max;
+    for (i = 0; i < 8; ++i) {
+        if (!mft__finite(dv[i])) return mft__fail(msg, MFT_ERR_NONFINITE, "opts->%s is not finite", dn[i]);
+        if (i < 6 && dv[i] < 0.0) return mft__fail(msg, MFT_ERR_ARG, "opts->%s = %g must be >= 0", dn[i], dv[i]);
+    }
+    if (o.max_steps < 0) return mft__fail(msg, MFT_ERR_ARG, "opts->max_steps = %d must be >= 0", o.max_steps);
+    if (o.max_iter < 0) return mft__fail(msg, MFT_ERR_ARG, "opts->max_iter = %d must be >= 0", o.max_iter);
+    if (o.corner_after < 0) return mft__fail(msg, MFT_ERR_ARG, "opts->corner_after = %d must be >= 0", o.corner_after);
+    if (o.direction < -1 || o.direction > 1)
+        return mft__fail(msg, MFT_ERR_ARG, "opts->direction = %d must be -1, 0 or +1", o.direction);
+    if (mft__cont_opts_check(&o) != MFT_OK) return mft__fail(msg, MFT_ERR_ARG, "opts: a field is out of range");
+    mft__cont_fill(&o);
+    *out = o;
+    if (msg) msg[0] = 0;
     return MFT_OK;
 }
 
@@ -5350,64 +5492,60 @@ MFT__DEF mft_dyn_opts mft_dyn_opts_default(void)
     return o;
 }
 
+static void mft__hist_layout_dyn(const mft_model *M, int control, mft__hist_layout *L)
+{
+    int nx = mft_model_nx(M, control);
+    memset(L, 0, sizeof *L);
+    L->who = "mft_dyn_history";
+    L->rec_size = sizeof(mft_dyn_record);
+    L->narr = 3;
+    L->off[0] = offsetof(mft_dyn_record, x);
+    L->off[1] = offsetof(mft_dyn_record, v);
+    L->off[2] = offsetof(mft_dyn_record, nodes);
+    L->len[0] = nx > 0 ? (size_t)nx : 0;
+    L->len[1] = nx > 0 ? (size_t)M->nq : 0;
+    L->len[2] = nx > 0 ? (size_t)M->N * MFT_NODES * 2 : 0;
+}
+
 MFT__DEF size_t mft_dyn_history_size(const mft_model *M, int control, int cap)
 {
-    size_t nx, nn;
+    mft__hist_layout L;
     if (mft_model_nx(M, control) < 0 || cap < 1) return 0; /* NULL model, bad control or cap */
-    nx = (size_t)mft_model_nx(M, control); nn = (size_t)M->N * MFT_NODES * 2;
-    return (size_t)cap * (sizeof(mft_dyn_record) + sizeof(double) * (nx + (size_t)M->nq + nn)) + 16;
+    mft__hist_layout_dyn(M, control, &L);
+    return mft__hist_bytes(&L, cap);
 }
 
 MFT__DEF mft_result mft_dyn_history_init(mft_dyn_history *h, const mft_model *M, int control, int cap, void *buf,
                                          size_t bytes)
 {
-    char *p = (char *)buf;
-    int i, nx;
-    size_t nn;
+    mft__hist_layout L;
+    void *recs = NULL;
+    mft_result st;
     if (!h) return MFT_ERR_ARG;
     memset(h, 0, sizeof *h);
-    if (!M) return mft__fail(h->msg, MFT_ERR_ARG, "mft_dyn_history_init: model is NULL");
-    if (mft_model_nx(M, control) < 0)
-        return mft__fail(h->msg, MFT_ERR_ARG, "mft_dyn_history_init: control = %d (or the model is not initialised)", control);
-    if (cap < 1) return mft__fail(h->msg, MFT_ERR_ARG, "mft_dyn_history_init: cap = %d must be >= 1", cap);
-    if (!buf) return mft__fail(h->msg, MFT_ERR_ARG, "mft_dyn_history_init: buf is NULL");
-    if (bytes < mft_dyn_history_size(M, control, cap))
-        return mft__fail(h->msg, MFT_ERR_NOMEM, "mft_dyn_history_init: %lu bytes given, mft_dyn_history_size says %lu",
-                         (unsigned long)bytes, (unsigned long)mft_dyn_history_size(M, control, cap));
-    nn = (size_t)M->N * MFT_NODES * 2;
-    nx = mft_model_nx(M, control);
-    h->cap = cap; h->nx = nx; h->nq = M->nq; h->N = M->N; h->failed_t = -1.0;
-    h->rec = (mft_dyn_record *)(void *)p;
-    p += sizeof(mft_dyn_record) * (size_t)cap;
-    for (i = 0; i < cap; ++i) {
-        memset(&h->rec[i], 0, sizeof(mft_dyn_record));
-        h->rec[i].x = (double *)(void *)p; p += sizeof(double) * (size_t)nx;
-        h->rec[i].v = (double *)(void *)p; p += sizeof(double) * (size_t)M->nq;
-        h->rec[i].nodes = (double *)(void *)p; p += sizeof(double) * nn;
-    }
+    mft__hist_layout_dyn(M, control, &L);
+    if ((st = mft__hist_carve(&L, M, control, cap, buf, bytes, h->msg, &recs)) != MFT_OK) return st;
+    h->rec = (mft_dyn_record *)recs;
+    h->cap = cap; h->nx = mft_model_nx(M, control); h->nq = M->nq; h->N = M->N; h->failed_t = -1.0;
     return MFT_OK;
 }
 
 MFT__DEF mft_result mft_dyn_history_alloc(mft_dyn_history *h, const mft_model *M, int control, int cap)
 {
-    size_t b;
+    mft__hist_layout L;
+    mft_result st;
     void *mem;
-    int st;
     if (!h) return MFT_ERR_ARG;
-    b = mft_dyn_history_size(M, control, cap);
-    if (b == 0) return mft_dyn_history_init(h, M, control, cap, NULL, 0); /* names the bad argument */
-    mem = MFT_MALLOC(b, M->alloc_ctx);
-    if (!mem) { memset(h, 0, sizeof *h); return mft__fail(h->msg, MFT_ERR_NOMEM, "mft_dyn_history_alloc: %lu bytes", (unsigned long)b); }
-    st = mft_dyn_history_init(h, M, control, cap, mem, b);
-    if (st != MFT_OK) { MFT_FREE(mem, M->alloc_ctx); return (mft_result)st; }
-    h->owned = mem;
-    h->alloc_ctx = M->alloc_ctx;
-    return MFT_OK;
+    memset(h, 0, sizeof *h);
+    mft__hist_layout_dyn(M, control, &L);
+    mem = mft__hist_mem(&L, M, control, cap, h->msg, &st);
+    if (st == MFT_OK) st = mft_dyn_history_init(h, M, control, cap, mem, mft__hist_bytes(&L, cap));
+    return mft__hist_own(st, M, mem, &h->owned, &h->alloc_ctx);
 }
 
 MFT__DEF void mft_dyn_history_free(mft_dyn_history *h)
 {
-    if (h && h->owned) { MFT_FREE(h->owned, h->alloc_ctx); }
+    if (h && h->owned) MFT_FREE(h->owned, h->alloc_ctx);
     if (h) memset(h, 0, sizeof *h);
 }
 
@@ -5903,29 +6041,25 @@ MFT__DEF mft_result mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mf
     return (mft_result)h->status;
 }
 
-MFT__DEF mft_result mft_dyn_history_write_csv(const mft_model *M, const mft_dyn_history *h, const char *path)
+MFT__DEF mft_result mft_dyn_history_write_csv(const char *path, const mft_model *M, const mft_dyn_history *h)
 {
     FILE *f;
-    int i, m;
-    if (!M || !h || !path) return MFT_ERR_ARG;
-    f = fopen(path, "w");
+    int i;
+    if (!M || !h || !path || (h->count > 0 && !h->rec)) return MFT_ERR_ARG;
+    f = mft__hist_csv_open(path, "t,Fz,reaction,end_uz,end_us,end_theta,E_kinetic,E_helical,E_connector,E_contact,"
+                                 "W_external,E_dissipated,E_balance,steps,iterations,halvings,h_min", M, 1);
     if (!f) return MFT_ERR_IO; /* could not open path */
-    fprintf(f, "t,Fz,reaction,end_uz,end_us,end_theta,E_kinetic,E_helical,E_connector,E_contact,W_external,E_dissipated,E_balance,steps,iterations,halvings,h_min");
-    for (m = 0; m < M->nq; ++m) fprintf(f, ",q%d", m);
-    for (m = 0; m < M->nq; ++m) fprintf(f, ",v%d", m);
-    fprintf(f, "\n");
     for (i = 0; i < h->count; ++i) {
         const mft_dyn_record *r = &h->rec[i];
         fprintf(f, "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,%d,%d,%.6g", r->t,
                 r->load.Fz, r->end.reaction, r->end.uz, r->end.us, r->end.theta, r->kinetic, r->e.helical,
                 r->e.connector, r->e.contact, r->work, r->dissipated, r->balance, r->steps, r->iterations,
                 r->halvings, r->h_min < HUGE_VAL ? r->h_min : 0.0);
-        for (m = 0; m < M->nq; ++m) fprintf(f, ",%.12g", r->x[m]);
-        for (m = 0; m < M->nq; ++m) fprintf(f, ",%.12g", r->v[m]);
-        fprintf(f, "\n");
+        mft__csv_vec(f, r->x, M->nq);
+        mft__csv_vec(f, r->v, M->nq);
+        fputc('\n', f);
     }
-    fclose(f);
-    return MFT_OK;
+    return mft__csv_close(f);
 }
 
 /* 16 >>studies */

@@ -232,7 +232,7 @@ int main(int argc, char **argv)
 
     /* 5. outputs: the CSV and three pictures */
     snprintf(path, sizeof path, "%s/ramp.csv", out);
-    if (mft_history_write_csv(&M, &h, path) != MFT_OK) { fprintf(stderr, "ramp: cannot write '%s'\n", path); rc = 1; }
+    if (mft_history_write_csv(path, &M, &h) != MFT_OK) { fprintf(stderr, "ramp: cannot write '%s'\n", path); rc = 1; }
     else printf("wrote %s\n", path);
     snprintf(path, sizeof path, "%s/ramp_curve.svg", out);
     if (!write_curve(path, &M, &h, snap, F_hand)) { fprintf(stderr, "ramp: cannot write '%s'\n", path); rc = 1; }

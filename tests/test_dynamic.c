@@ -509,7 +509,7 @@ static void test_api(void)
     uzq = h.rec[h.count - 1].end.uz;
     printf("     displacement control to 2 mm: reaction %.6f N (quasi-static %.6f N), uz %.6f\n", Rdyn, Rqs, uzq);
     check(st == MFT_OK && fabs(Rdyn - Rqs) < 1e-6 && fabs(uzq - 2.0) < 1e-9, "displacement control: end reaction = quasi-static", fabs(Rdyn - Rqs), 1e-6);
-    check(mft_dyn_history_write_csv(&M, &h, "test_dynamic_history.csv") == MFT_OK, "history CSV written", 0.0, 0.0);
+    check(mft_dyn_history_write_csv("test_dynamic_history.csv", &M, &h) == MFT_OK, "history CSV written", 0.0, 0.0);
     {
         FILE *f = fopen("test_dynamic_history.csv", "r");
         int lines = 0;

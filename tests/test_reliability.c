@@ -278,7 +278,7 @@ static void test_option_errors(void)
     EXPECT_TRUE(has(msg, "n_modules"));
     show("config.n_modules = -2", MFT_ERR_ARG, msg);
     small_model(&M, 2);
-    EXPECT_EQ_INT(mft_history_write_csv(&M, &h, "/nonexistent-dir/rel/h.csv"), MFT_ERR_IO);
+    EXPECT_EQ_INT(mft_history_write_csv("/nonexistent-dir/rel/h.csv", &M, &h), MFT_ERR_IO);
     show("mft_history_write_csv to a missing directory", MFT_ERR_IO, "(code only)");
     EXPECT_TRUE(MFT_ERR_IO != MFT_ERR_CONTROL && MFT_ERR_CONTROL != MFT_ERR_GEOMETRY);
     EXPECT_TRUE(strstr(mft_result_string(MFT_ERR_LIMIT), "MFT_ERR_LIMIT") != NULL);
@@ -291,6 +291,15 @@ static int newton_eq(const mft_newton_opts *a, const mft_newton_opts *b)
 {
     return a->solver == b->solver && a->max_iter == b->max_iter && a->tol_res == b->tol_res &&
            a->tol_step == b->tol_step && a->relax == b->relax && a->no_fallback == b->no_fallback && a->lm == b->lm;
+}
+static int cont_eq(const mft_cont_opts *a, const mft_cont_opts *b)
+{
+    return a->max_steps == b->max_steps && a->ds == b->ds && a->ds_min == b->ds_min && a->ds_max == b->ds_max &&
+           a->lambda_min == b->lambda_min && a->lambda_max == b->lambda_max && a->direction == b->direction &&
+           a->lambda_weight == b->lambda_weight && a->max_iter == b->max_iter && a->tol_res == b->tol_res &&
+           a->tol_locate == b->tol_locate && a->no_locate == b->no_locate && a->no_stability == b->no_stability &&
+           a->stop_closed == b->stop_closed && a->no_contact == b->no_contact && a->stop == b->stop &&
+           a->stop_user == b->stop_user && a->corner_after == b->corner_after;
 }
 static int sweep_eq(const mft_sweep_opts *a, const mft_sweep_opts *b)
 {
@@ -367,6 +376,34 @@ static void test_defaults(void)
                 r0.ramps == r1.ramps && sweep_eq(&r0.sweep, &r1.sweep) && sweep_eq(&r0.sweep, &s0));
     EXPECT_TRUE(r0.fmax == 3.0 && r0.umax == 8.0 && r0.nsteps == 60 && r0.nbisect == 6 && r0.ramps == 15);
 
+    /* continuation: default, zeroed and NULL resolve to the same values */
+    {
+        mft_cont_opts c0, c1, c2, cz0;
+        memset(&cz0, 0, sizeof cz0);
+        EXPECT_EQ_INT(mft_cont_opts_resolve(&cz0, &c0, msg), MFT_OK);
+        c1 = mft_cont_opts_default();
+        EXPECT_EQ_INT(mft_cont_opts_resolve(&c1, &c1, msg), MFT_OK);
+        EXPECT_EQ_INT(mft_cont_opts_resolve(NULL, &c2, msg), MFT_OK);
+        EXPECT_TRUE(cont_eq(&c0, &c1) && cont_eq(&c0, &c2));
+        EXPECT_TRUE(c0.max_steps == 400 && c0.ds == 0.02 && c0.ds_min == 1e-6 && c0.direction == 1 &&
+                    c0.lambda_weight == 1.0 && c0.max_iter == 12 && c0.tol_res == 1e-10 && c0.tol_locate == 1e-11);
+        EXPECT_NEAR(c0.ds_max, 20.0 * 0.02, 1e-15); /* derived from ds */
+        cz0.ds = 0.1;
+        EXPECT_EQ_INT(mft_cont_opts_resolve(&cz0, &c0, msg), MFT_OK);
+        EXPECT_NEAR(c0.ds_max, 2.0, 1e-15);
+        cz0.tol_locate = -1.0;
+        EXPECT_EQ_INT(mft_cont_opts_resolve(&cz0, &c0, msg), MFT_ERR_ARG);
+        EXPECT_TRUE(has(msg, "tol_locate"));
+        cz0.tol_locate = 0.0;
+        cz0.direction = 2;
+        EXPECT_EQ_INT(mft_cont_opts_resolve(&cz0, &c0, msg), MFT_ERR_ARG);
+        EXPECT_TRUE(has(msg, "direction"));
+        cz0.direction = 0;
+        cz0.lambda_max = 0.0 * HUGE_VAL;
+        EXPECT_EQ_INT(mft_cont_opts_resolve(&cz0, &c0, msg), MFT_ERR_NONFINITE);
+        EXPECT_TRUE(has(msg, "lambda_max"));
+    }
+
     /* the configuration resolves in mft_model_init: zeroed == default */
     memset(&cz, 0, sizeof cz);
     EXPECT_EQ_INT(mft_model_init(&Mz, &cz, msg, sizeof msg), MFT_OK);
@@ -392,6 +429,66 @@ static void test_defaults(void)
     EXPECT_EQ_INT(mft_dynamic(&M, NULL, &dh), MFT_OK);
     EXPECT_EQ_INT(dh.count, 101);
     mft_dyn_history_free(&dh);
+}
+
+/* ---- one history mechanism behind both drivers --------------------------- */
+static int first_line(const char *path, char *buf, size_t n)
+{
+    FILE *f = fopen(path, "r");
+    int ok = f && fgets(buf, (int)n, f) != NULL;
+    if (f) fclose(f);
+    return ok;
+}
+
+static void test_history_core(void)
+{
+    mft_model M;
+    mft_history h;
+    mft_dyn_history dh;
+    static char buf[1 << 16];
+    char qs_head[4096], dyn_head[4096];
+    const char *qs_csv = "out_test_reliability_qs.csv", *dyn_csv = "out_test_reliability_dyn.csv";
+    size_t a, b;
+    TEST_SECTION("history: one core sizes, checks, carves and writes both history types");
+    small_model(&M, 3);
+    a = mft_history_size(&M, MFT_CONTROL_FORCE, 5);
+    b = mft_dyn_history_size(&M, MFT_CONTROL_FORCE, 5);
+    /* per record: the record struct, x (nx) and nodes (N*7*2); the dynamic one adds v (nq) */
+    EXPECT_EQ_INT(a, 5 * (sizeof(mft_record) + sizeof(double) * (size_t)(mft_model_nx(&M, 0) + 3 * 7 * 2)) + 16);
+    EXPECT_EQ_INT(b - a, 5 * (sizeof(mft_dyn_record) - sizeof(mft_record) + sizeof(double) * (size_t)M.nq));
+    EXPECT_EQ_INT(mft_history_size(NULL, MFT_CONTROL_FORCE, 5), 0);
+    EXPECT_EQ_INT(mft_dyn_history_size(&M, 7, 5), 0);
+    /* the same checks and messages, named after each type */
+    EXPECT_EQ_INT(mft_history_init(&h, NULL, MFT_CONTROL_FORCE, 5, buf, sizeof buf), MFT_ERR_ARG);
+    EXPECT_TRUE(has(h.msg, "mft_history_init: model is NULL"));
+    EXPECT_EQ_INT(mft_dyn_history_init(&dh, NULL, MFT_CONTROL_FORCE, 5, buf, sizeof buf), MFT_ERR_ARG);
+    EXPECT_TRUE(has(dh.msg, "mft_dyn_history_init: model is NULL"));
+    EXPECT_EQ_INT(mft_dyn_history_init(&dh, &M, MFT_CONTROL_FORCE, 5, buf, b - 1), MFT_ERR_NOMEM);
+    EXPECT_TRUE(has(dh.msg, "mft_dyn_history_size"));
+    EXPECT_EQ_INT(mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, 0), MFT_ERR_ARG);
+    EXPECT_TRUE(has(h.msg, "cap = 0"));
+    /* carved records: every array inside the buffer, disjoint and in order */
+    EXPECT_EQ_INT(mft_dyn_history_init(&dh, &M, MFT_CONTROL_FORCE, 5, buf, b), MFT_OK);
+    EXPECT_TRUE((char *)dh.rec[0].x >= buf + 5 * sizeof(mft_dyn_record) && dh.rec[0].v == dh.rec[0].x + dh.nx &&
+                dh.rec[0].nodes == dh.rec[0].v + M.nq && dh.rec[1].x == dh.rec[0].nodes + 3 * 7 * 2 &&
+                (char *)(dh.rec[4].nodes + 3 * 7 * 2) <= buf + b);
+    EXPECT_TRUE(dh.cap == 5 && dh.nq == M.nq && dh.failed_t == -1.0 && dh.owned == NULL);
+    /* both CSV writers name the coordinates the same way */
+    EXPECT_EQ_INT(mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, 3), MFT_OK);
+    EXPECT_EQ_INT(mft_history_write_csv(qs_csv, &M, &h), MFT_OK);
+    EXPECT_EQ_INT(mft_dyn_history_write_csv(dyn_csv, &M, &dh), MFT_OK);
+    EXPECT_TRUE(first_line(qs_csv, qs_head, sizeof qs_head) && first_line(dyn_csv, dyn_head, sizeof dyn_head));
+    {
+        const char *q = strstr(qs_head, ",u0,"), *d = strstr(dyn_head, ",u0,"), *v = strstr(dyn_head, ",v_u0,");
+        /* the coordinate block of the dynamic header is the quasi-static one */
+        EXPECT_TRUE(q && d && v && strlen(q) == (size_t)(v - d) + 1 && strncmp(q, d, (size_t)(v - d)) == 0);
+        EXPECT_TRUE(strstr(dyn_head, ",gamma1,v_u0,") != NULL && strstr(qs_head, ",phi2_2,gamma0,gamma1\n") != NULL);
+        EXPECT_TRUE(strstr(dyn_head, ",v_phi2_2,v_gamma0,v_gamma1\n") != NULL);
+    }
+    remove(qs_csv);
+    remove(dyn_csv);
+    EXPECT_EQ_INT(mft_history_write_csv(qs_csv, NULL, &h), MFT_ERR_ARG);
+    mft_history_free(&h);
 }
 
 /* ---- results are finite before MFT_OK ----------------------------------- */
@@ -426,6 +523,7 @@ int main(void)
     test_null_and_sizes();
     test_option_errors();
     test_defaults();
+    test_history_core();
     test_finite_results();
     return mft_test_report();
 }
