@@ -615,7 +615,8 @@ typedef struct mft_path {
     int nfold, nbranch, ncontact; /* located special points                       */
     int nsolves;         /* linear solves of the bordered system                  */
     mft_path_point *pt;  /* (cap)                                                */
-    void *owned;
+    void *owned;         /* memory owned by the path (mft_path_free)              */
+    void *alloc_ctx;     /* allocator user pointer of owned                       */
 } mft_path;
 
 typedef struct mft_cont_opts {
@@ -688,10 +689,11 @@ typedef struct mft_cont_param {
 MFTDEF mft_cont_opts mft_cont_opts_default(void);
 MFTDEF mft_result mft_cont_opts_resolve(const mft_cont_opts *in, mft_cont_opts *out, char *msg);
 /* Path storage: bytes for cap points of nx unknowns, init into a caller
- * buffer, or allocate (pair with mft_path_free). */
+ * buffer, or allocate with MFT_MALLOC(.., alloc_ctx) (pair with
+ * mft_path_free; pass model->alloc_ctx to use the model's allocator). */
 MFTDEF size_t mft_path_size(int nx, int cap);
 MFTDEF mft_result mft_path_init(mft_path *path, int nx, int cap, void *buf, size_t bytes);
-MFTDEF mft_result mft_path_alloc(mft_path *path, int nx, int cap);
+MFTDEF mft_result mft_path_alloc(mft_path *path, int nx, int cap, void *alloc_ctx);
 MFTDEF void   mft_path_free(mft_path *path);
 /* Trace the path of a callback problem from (x0, lambda0); x0 need not be
  * converged (it is corrected at lambda0 first). Points: the start
@@ -3857,14 +3859,11 @@ static mft_result mft__hist_check(const mft__hist_layout *L, const mft_model *M,
 }
 
 /* Carve buf into cap zeroed records whose array pointers are set; *recs =
- * the first record. */
-static mft_result mft__hist_carve(const mft__hist_layout *L, const mft_model *M, int control, int cap, void *buf,
-                                  size_t bytes, char *msg, void **recs)
+ * the first record (cap >= 1 checked by the caller). */
+static mft_result mft__hist_carve(const mft__hist_layout *L, int cap, void *buf, size_t bytes, char *msg, void **recs)
 {
     char *p = (char *)buf, *arr;
     int i, a;
-    mft_result st = mft__hist_check(L, M, control, cap, msg);
-    if (st != MFT_OK) return st;
     if (!buf) return mft__fail(msg, MFT_ERR_ARG, "%s_init: buf is NULL", L->who);
     if (bytes < mft__hist_bytes(L, cap))
         return mft__fail(msg, MFT_ERR_NOMEM, "%s_init: %lu bytes given, %s_size says %lu", L->who,
@@ -3893,12 +3892,13 @@ static void *mft__hist_mem(const mft__hist_layout *L, const mft_model *M, int co
     return mem;
 }
 
-/* After the init into mem: keep mem as owned storage, or give it back. */
-static mft_result mft__hist_own(mft_result st, const mft_model *M, void *mem, void **owned, void **ctx)
+/* After the init into mem: keep mem as owned storage (freed later with
+ * ctx), or give it back. */
+static mft_result mft__hist_own(mft_result st, void *ctx, void *mem, void **owned, void **owned_ctx)
 {
-    if (st != MFT_OK) { if (mem) MFT_FREE(mem, M->alloc_ctx); return st; }
+    if (st != MFT_OK) { if (mem) MFT_FREE(mem, ctx); return st; }
     *owned = mem;
-    *ctx = M->alloc_ctx;
+    *owned_ctx = ctx;
     return MFT_OK;
 }
 
@@ -3923,7 +3923,7 @@ static void mft__csv_vec(FILE *f, const double *v, int n)
     int i;
     for (i = 0; i < n; ++i) fprintf(f, ",%.12g", v[i]);
 }
-static mft_result mft__csv_close(FILE *f)
+static mft_result mft__file_close(FILE *f)
 {
     int bad = ferror(f) != 0;
     bad |= fclose(f) != 0;
@@ -3959,7 +3959,8 @@ MFT__DEF mft_result mft_history_init(mft_history *h, const mft_model *M, int con
     if (!h) return MFT_ERR_ARG;
     memset(h, 0, sizeof *h);
     mft__hist_layout_qs(M, control, &L);
-    if ((st = mft__hist_carve(&L, M, control, cap, buf, bytes, h->msg, &recs)) != MFT_OK) return st;
+    if ((st = mft__hist_check(&L, M, control, cap, h->msg)) != MFT_OK) return st;
+    if ((st = mft__hist_carve(&L, cap, buf, bytes, h->msg, &recs)) != MFT_OK) return st;
     h->rec = (mft_record *)recs;
     h->cap = cap; h->nx = mft_model_nx(M, control); h->N = M->N; h->failed_step = -1;
     return MFT_OK;
@@ -3975,7 +3976,7 @@ MFT__DEF mft_result mft_history_alloc(mft_history *h, const mft_model *M, int co
     mft__hist_layout_qs(M, control, &L);
     mem = mft__hist_mem(&L, M, control, cap, h->msg, &st);
     if (st == MFT_OK) st = mft_history_init(h, M, control, cap, mem, mft__hist_bytes(&L, cap));
-    return mft__hist_own(st, M, mem, &h->owned, &h->alloc_ctx);
+    return mft__hist_own(st, M ? M->alloc_ctx : NULL, mem, &h->owned, &h->alloc_ctx);
 }
 
 MFT__DEF void mft_history_free(mft_history *h)
@@ -4219,7 +4220,7 @@ MFT__DEF mft_result mft_history_write_csv(const char *path, const mft_model *M, 
         mft__csv_vec(f, r->x, M->nq);
         fputc('\n', f);
     }
-    return mft__csv_close(f);
+    return mft__file_close(f);
 }
 
 /* 14 >>continuation */
@@ -4292,48 +4293,53 @@ MFT__DEF mft_result mft_cont_opts_resolve(const mft_cont_opts *in, mft_cont_opts
     return MFT_OK;
 }
 
+/* path storage: the history core with one array (x) per point */
+static void mft__path_layout(int nx, mft__hist_layout *L)
+{
+    memset(L, 0, sizeof *L);
+    L->who = "mft_path";
+    L->rec_size = sizeof(mft_path_point);
+    L->narr = 1;
+    L->off[0] = offsetof(mft_path_point, x);
+    L->len[0] = nx > 0 ? (size_t)nx : 0;
+}
+
 MFT__DEF size_t mft_path_size(int nx, int cap)
 {
+    mft__hist_layout L;
     if (nx < 1 || cap < 1) return 0;
-    return (size_t)cap * (sizeof(mft_path_point) + sizeof(double) * (size_t)nx) + 16;
+    mft__path_layout(nx, &L);
+    return mft__hist_bytes(&L, cap);
 }
 
 MFT__DEF mft_result mft_path_init(mft_path *p, int nx, int cap, void *buf, size_t bytes)
 {
-    char *c = (char *)buf;
-    int i;
+    mft__hist_layout L;
+    void *pts = NULL;
+    mft_result st;
     if (!p || nx < 1 || cap < 1 || !buf) return MFT_ERR_ARG;
-    if (bytes < mft_path_size(nx, cap)) return MFT_ERR_NOMEM;
     memset(p, 0, sizeof *p);
+    mft__path_layout(nx, &L);
+    if ((st = mft__hist_carve(&L, cap, buf, bytes, NULL, &pts)) != MFT_OK) return st;
     p->cap = cap; p->nx = nx;
-    p->pt = (mft_path_point *)(void *)c;
-    c += sizeof(mft_path_point) * (size_t)cap;
-    for (i = 0; i < cap; ++i) {
-        memset(&p->pt[i], 0, sizeof(mft_path_point));
-        p->pt[i].x = (double *)(void *)c;
-        c += sizeof(double) * (size_t)nx;
-    }
+    p->pt = (mft_path_point *)pts;
     return MFT_OK;
 }
 
-MFT__DEF mft_result mft_path_alloc(mft_path *p, int nx, int cap)
+MFT__DEF mft_result mft_path_alloc(mft_path *p, int nx, int cap, void *alloc_ctx)
 {
-    size_t b;
     void *mem;
-    int st;
     if (!p || nx < 1 || cap < 1) return MFT_ERR_ARG;
-    b = mft_path_size(nx, cap);
-    mem = MFT_MALLOC(b, NULL);
+    memset(p, 0, sizeof *p);
+    mem = MFT_MALLOC(mft_path_size(nx, cap), alloc_ctx);
     if (!mem) return MFT_ERR_NOMEM;
-    st = mft_path_init(p, nx, cap, mem, b);
-    if (st != MFT_OK) { MFT_FREE(mem, NULL); return (mft_result)st; }
-    p->owned = mem;
-    return MFT_OK;
+    return mft__hist_own(mft_path_init(p, nx, cap, mem, mft_path_size(nx, cap)), alloc_ctx, mem, &p->owned,
+                         &p->alloc_ctx);
 }
 
 MFT__DEF void mft_path_free(mft_path *p)
 {
-    if (p && p->owned) MFT_FREE(p->owned, NULL);
+    if (p && p->owned) MFT_FREE(p->owned, p->alloc_ctx);
     if (p) memset(p, 0, sizeof *p);
 }
 
@@ -5524,7 +5530,8 @@ MFT__DEF mft_result mft_dyn_history_init(mft_dyn_history *h, const mft_model *M,
     if (!h) return MFT_ERR_ARG;
     memset(h, 0, sizeof *h);
     mft__hist_layout_dyn(M, control, &L);
-    if ((st = mft__hist_carve(&L, M, control, cap, buf, bytes, h->msg, &recs)) != MFT_OK) return st;
+    if ((st = mft__hist_check(&L, M, control, cap, h->msg)) != MFT_OK) return st;
+    if ((st = mft__hist_carve(&L, cap, buf, bytes, h->msg, &recs)) != MFT_OK) return st;
     h->rec = (mft_dyn_record *)recs;
     h->cap = cap; h->nx = mft_model_nx(M, control); h->nq = M->nq; h->N = M->N; h->failed_t = -1.0;
     return MFT_OK;
@@ -5540,7 +5547,7 @@ MFT__DEF mft_result mft_dyn_history_alloc(mft_dyn_history *h, const mft_model *M
     mft__hist_layout_dyn(M, control, &L);
     mem = mft__hist_mem(&L, M, control, cap, h->msg, &st);
     if (st == MFT_OK) st = mft_dyn_history_init(h, M, control, cap, mem, mft__hist_bytes(&L, cap));
-    return mft__hist_own(st, M, mem, &h->owned, &h->alloc_ctx);
+    return mft__hist_own(st, M ? M->alloc_ctx : NULL, mem, &h->owned, &h->alloc_ctx);
 }
 
 MFT__DEF void mft_dyn_history_free(mft_dyn_history *h)
@@ -6059,7 +6066,7 @@ MFT__DEF mft_result mft_dyn_history_write_csv(const char *path, const mft_model 
         mft__csv_vec(f, r->v, M->nq);
         fputc('\n', f);
     }
-    return mft__csv_close(f);
+    return mft__file_close(f);
 }
 
 /* 16 >>studies */
@@ -6761,36 +6768,37 @@ MFT__DEF mft_result mft_graph_write_dot(const char *path, const mft_state *s, in
     return MFT_OK;
 }
 
+/* Position of state i in the graph drawing: column = its number of open
+ * folds, row = its rank among the earlier states of that column, columns
+ * centred on the tallest (cnt: states per column, maxc: the tallest). */
+static void mft__graph_pos(const mft_state *s, int i, const int *cnt, int maxc, double *x, double *y)
+{
+    int l = mft__popcount(s[i].code), r = 0, j;
+    for (j = 0; j < i; ++j) r += mft__popcount(s[j].code) == l;
+    *x = 90 + 110 * l;
+    *y = 90 + 46 * (r + 0.5 * (maxc - cnt[l]));
+}
+
 MFT__DEF mft_result mft_graph_write_svg(const char *path, const mft_state *s, int n, const int *edges, int ne,
                                         const mft_transition *tr, int ntr, double theta_ref, const char *title)
 {
     FILE *f;
-    double *px, *py;
-    int i, e, maxl = 0, maxc = 1, *cnt, W, Hh;
+    double ax, ay, bx, by;
+    int i, e, maxl = 0, maxc = 1, cnt[70], W, Hh;
     char col[16];
     if (!path || n < 0 || (!s && n > 0) || !mft__edges_ok(edges, ne, n) || ntr < 0 || (ntr > 0 && !tr)) return MFT_ERR_ARG;
-    px = (double *)MFT_MALLOC(sizeof(double) * 2 * (size_t)(n + 1) + sizeof(int) * 70, NULL);
-    if (!px) return MFT_ERR_NOMEM;
-    py = px + n + 1;
-    cnt = (int *)(void *)(py + n + 1);
+    /* layout: column = number of open folds, rows by code (no allocation:
+     * each position is recomputed from the states, mft__graph_pos) */
     for (i = 0; i < 70; ++i) cnt[i] = 0;
-    /* layout: column = number of open folds, rows by code */
     for (i = 0; i < n; ++i) {
         int l = mft__popcount(s[i].code);
         if (l > maxl) maxl = l;
-        px[i] = l;
-        py[i] = cnt[l]++;
-        if (cnt[l] > maxc) maxc = cnt[l];
+        if (++cnt[l] > maxc) maxc = cnt[l];
     }
     W = 140 + 110 * (maxl + 1);
     Hh = 150 + 46 * maxc;
-    for (i = 0; i < n; ++i) {
-        int l = (int)px[i];
-        px[i] = 90 + 110 * l;
-        py[i] = 90 + 46 * (py[i] + 0.5 * (maxc - cnt[l]));
-    }
     f = fopen(path, "w");
-    if (!f) { MFT_FREE(px, NULL); return MFT_ERR_IO; /* could not open path */ }
+    if (!f) return MFT_ERR_IO; /* could not open path */
     fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" font-family=\"Helvetica,Arial\">\n", W, Hh);
     fprintf(f, "<defs><marker id=\"ar\" viewBox=\"0 0 10 10\" refX=\"10\" refY=\"5\" markerWidth=\"6\" markerHeight=\"6\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"#1f6fd0\"/></marker>"
                "<marker id=\"ao\" viewBox=\"0 0 10 10\" refX=\"10\" refY=\"5\" markerWidth=\"6\" markerHeight=\"6\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"#d07a1f\"/></marker></defs>\n");
@@ -6799,29 +6807,31 @@ MFT__DEF mft_result mft_graph_write_svg(const char *path, const mft_state *s, in
     fprintf(f, "<text x=\"10\" y=\"38\" font-size=\"11\">columns: number of open folds; grey lines: Hamming-1 pairs; arrows: mechanical transitions (blue force, orange displacement, thick = avalanche)</text>\n");
     fprintf(f, "<text x=\"10\" y=\"52\" font-size=\"11\">colour: end slope theta / theta_ref (white 0, red same sign as theta_ref, blue opposite)</text>\n");
     for (e = 0; e < ne; ++e) {
-        int a = edges[2 * e], b = edges[2 * e + 1];
-        fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#999\" stroke-width=\"1\"/>\n", px[a], py[a], px[b], py[b]);
+        mft__graph_pos(s, edges[2 * e], cnt, maxc, &ax, &ay);
+        mft__graph_pos(s, edges[2 * e + 1], cnt, maxc, &bx, &by);
+        fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#999\" stroke-width=\"1\"/>\n", ax, ay, bx, by);
     }
     for (e = 0; e < ntr; ++e) {
         int a = tr[e].from, b = tr[e].to;
         double dx, dy, d, mx, my;
         if (b < 0 || b == a) continue;
-        dx = px[b] - px[a]; dy = py[b] - py[a]; d = sqrt(dx * dx + dy * dy);
+        mft__graph_pos(s, a, cnt, maxc, &ax, &ay);
+        mft__graph_pos(s, b, cnt, maxc, &bx, &by);
+        dx = bx - ax; dy = by - ay; d = sqrt(dx * dx + dy * dy);
         if (d <= 0.0) continue;
-        mx = 0.5 * (px[a] + px[b]) - 0.2 * dy; my = 0.5 * (py[a] + py[b]) + 0.2 * dx;
+        mx = 0.5 * (ax + bx) - 0.2 * dy; my = 0.5 * (ay + by) + 0.2 * dx;
         fprintf(f, "<path d=\"M%.1f,%.1f Q%.1f,%.1f %.1f,%.1f\" fill=\"none\" stroke=\"%s\" stroke-width=\"%s\" marker-end=\"url(#%s)\" opacity=\"0.7\"/>\n",
-                px[a], py[a], mx, my, px[b] - 19 * dx / d, py[b] - 19 * dy / d, tr[e].ramp < 2 ? "#1f6fd0" : "#d07a1f",
+                ax, ay, mx, my, bx - 19 * dx / d, by - 19 * dy / d, tr[e].ramp < 2 ? "#1f6fd0" : "#d07a1f",
                 tr[e].nflip > 1 ? "2.2" : "1.2", tr[e].ramp < 2 ? "ar" : "ao");
     }
     for (i = 0; i < n; ++i) {
         mft__colour(theta_ref != 0.0 ? s[i].end.theta / theta_ref : 0.0, col);
-        fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"18\" fill=\"%s\" stroke=\"#333\"/>\n", px[i], py[i], col);
-        fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"12\" text-anchor=\"middle\">%s</text>\n", px[i], py[i] + 4, s[i].label);
+        mft__graph_pos(s, i, cnt, maxc, &ax, &ay);
+        fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"18\" fill=\"%s\" stroke=\"#333\"/>\n", ax, ay, col);
+        fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"12\" text-anchor=\"middle\">%s</text>\n", ax, ay + 4, s[i].label);
     }
     fprintf(f, "</svg>\n");
-    fclose(f);
-    MFT_FREE(px, NULL);
-    return MFT_OK;
+    return mft__file_close(f);
 }
 
 MFT__DEF mft_result mft_histogram(const double *v, int n, double lo, double hi, int nbins, int *counts)

@@ -155,7 +155,7 @@ static int compress_runs(void)
         memset(&par, 0, sizeof par);
         par.kind = MFT_PARAM_UZ;
         o.direction = -1; o.lambda_min = -10.0; o.lambda_max = 8.0; o.max_steps = 200;
-        if (mft_path_alloc(&p, mft_model_nx(&M, MFT_CONTROL_DISP), 400) != MFT_OK ||
+        if (mft_path_alloc(&p, mft_model_nx(&M, MFT_CONTROL_DISP), 400, M.alloc_ctx) != MFT_OK ||
             mft_reference(&M, MFT_CONTROL_DISP, x, NULL) != MFT_OK) return 1;
         mft_continue(&M, &par, 0.0, x, &o, &p);
         for (i = 0; i < p.count && p.pt[i].lambda <= 1e-9; ++i)
@@ -194,7 +194,7 @@ int main(int argc, char **argv)
     memset(&par, 0, sizeof par);
     par.kind = MFT_PARAM_FZ;
     o.ds = 0.02; o.lambda_min = -0.5; o.lambda_max = FTOP; o.max_steps = 3000;
-    if (mft_path_alloc(&pf, nx, 4000) != MFT_OK || mft_reference(&M, MFT_CONTROL_FORCE, x, NULL) != MFT_OK) return 1;
+    if (mft_path_alloc(&pf, nx, 4000, M.alloc_ctx) != MFT_OK || mft_reference(&M, MFT_CONTROL_FORCE, x, NULL) != MFT_OK) return 1;
     t0 = clock();
     mft_continue(&M, &par, 0.0, x, &o, &pf);
     printf("force continuation: %d points, %d limit points, %d branch points, %d contact changes, %d linear solves, "
@@ -211,7 +211,7 @@ int main(int argc, char **argv)
     memset(&pard, 0, sizeof pard);
     pard.kind = MFT_PARAM_UZ;
     o.lambda_min = 0.0; o.lambda_max = 8.0;
-    if (mft_path_alloc(&pd, nxd, 4000) != MFT_OK || mft_reference(&M, MFT_CONTROL_DISP, x, NULL) != MFT_OK) return 1;
+    if (mft_path_alloc(&pd, nxd, 4000, M.alloc_ctx) != MFT_OK || mft_reference(&M, MFT_CONTROL_DISP, x, NULL) != MFT_OK) return 1;
     t0 = clock();
     mft_continue(&M, &pard, 0.0, x, &o, &pd);
     printf("displacement continuation: %d points, %d limit points, %d branch points, %d contact changes, %.2f s (%s)\n",
@@ -231,7 +231,7 @@ int main(int argc, char **argv)
             int sg;
             for (sg = -1; sg <= 1; sg += 2) {
                 mft_path *b = &br[nbr];
-                if (mft_path_alloc(b, nxd, 4000) != MFT_OK) return 1;
+                if (mft_path_alloc(b, nxd, 4000, M.alloc_ctx) != MFT_OK) return 1;
                 o.max_steps = 400;
                 mft_continue_branch(&M, &pard, &pd, i, sg, &o, b);
                 o.max_steps = 3000;
@@ -270,7 +270,7 @@ int main(int argc, char **argv)
         fclose(f);
     }
     /* the first limit point where the stable loading branch ends */
-    mft_path_alloc(&ret, nx, 2000);
+    mft_path_alloc(&ret, nx, 2000, M.alloc_ctx);
     {
         mft_end e;
         int bits[64], nb;

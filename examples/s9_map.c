@@ -261,7 +261,7 @@ static void shrink(mft_path *P)
 {
     mft_path q;
     int i, nx = P->nx;
-    if (P->count < 1 || mft_path_alloc(&q, nx, P->count) != MFT_OK) return;
+    if (P->count < 1 || mft_path_alloc(&q, nx, P->count, P->alloc_ctx) != MFT_OK) return;
     for (i = 0; i < P->count; ++i) {
         double *x = q.pt[i].x;
         q.pt[i] = P->pt[i];
@@ -298,7 +298,7 @@ static void trace(const mft_model *M, const mft_cont_param *par, cmap *c, double
     if (c->np >= MAXB) return;
     P = &c->p[c->np];
     st.M = M; st.c = c; st.self = P; st.nx = nx; st.calls = 0; st.merged = 0;
-    if (mft_path_alloc(P, nx, PCAP) != MFT_OK) return;
+    if (mft_path_alloc(P, nx, PCAP, M->alloc_ctx) != MFT_OK) return;
     o.ds = 0.02; o.ds_max = 0.5; o.lambda_min = 0.02; o.lambda_max = 8.0; o.max_steps = 800;
     o.direction = dir; o.stop_closed = 1; o.no_contact = 1; o.tol_locate = 1e-5; o.corner_after = 3;
     o.stop = stop_check; o.stop_user = &st;
@@ -363,7 +363,7 @@ static double new_map(void)
                     int kk, isnew = 1;
                     stopper st;
                     st.M = &M; st.c = c; st.self = Q; st.nx = nx; st.calls = 0; st.merged = 0;
-                    if (mft_path_alloc(Q, nx, PCAP) != MFT_OK) break;
+                    if (mft_path_alloc(Q, nx, PCAP, M.alloc_ctx) != MFT_OK) break;
                     o.ds = 0.02; o.ds_max = 0.5; o.lambda_min = 0.02; o.lambda_max = 8.0;
                     o.stop_closed = 1; o.no_contact = 1; o.tol_locate = 1e-5; o.corner_after = 3;
                     ++c->nswitch;

@@ -86,7 +86,7 @@ static void test_one_fold(void)
     pb.residual = res_one;
     pb.h_lambda = 1.0;
     o.ds = 0.05; o.lambda_min = -0.1; o.lambda_max = 0.5;
-    mft_path_alloc(&p, 1, 400);
+    mft_path_alloc(&p, 1, 400, NULL);
     EXPECT_EQ_INT(mft_continue_problem(&pb, 0.0, &x0, &o, &p), MFT_OK);
     EXPECT_EQ_INT(p.stop, MFT_STOP_BOUND);
     EXPECT_EQ_INT(p.nfold, 2);
@@ -114,7 +114,7 @@ static void test_one_fold(void)
     EXPECT_NEAR(p.pt[p.count - 1].lambda, 0.5, 1e-12);
     EXPECT_NEAR(p.pt[p.count - 1].x[0], w_on_segment(&law1, 2, 0.5), 1e-9);
     /* back from the end: the same two folds, and the start branch again */
-    mft_path_alloc(&b, 1, 400);
+    mft_path_alloc(&b, 1, 400, NULL);
     o.direction = -1;
     EXPECT_EQ_INT(mft_continue_problem(&pb, 0.5, p.pt[p.count - 1].x, &o, &b), MFT_OK);
     EXPECT_EQ_INT(b.nfold, 2);
@@ -132,7 +132,7 @@ static void test_one_fold(void)
     {
         mft_path s;
         o.max_steps = 0;
-        mft_path_alloc(&s, 1, 4);
+        mft_path_alloc(&s, 1, 4, NULL);
         EXPECT_EQ_INT(mft_continue_problem(&pb, 0.0, &x0, &o, &s), MFT_ERR_CAPACITY);
         EXPECT_EQ_INT(s.count, 4);
         EXPECT_EQ_INT(s.stop, MFT_STOP_CAPACITY);
@@ -179,7 +179,7 @@ static void test_chain(void)
     pb.residual = res_chain;
     pb.h_lambda = 1.0;
     o.ds = 0.05; o.lambda_min = -0.2; o.lambda_max = 0.6;
-    mft_path_alloc(&p, 2, 800);
+    mft_path_alloc(&p, 2, 800, NULL);
     EXPECT_EQ_INT(mft_continue_problem(&pb, 0.0, x0, &o, &p), MFT_OK);
     EXPECT_EQ_INT(p.nfold, 8);
     for (i = 0; i < p.count; ++i) {
@@ -218,7 +218,7 @@ static void test_symmetric_branch(void)
     pb.residual = res_sym;
     pb.h_lambda = 1.0;
     o.ds = 0.05; o.lambda_min = -0.1; o.lambda_max = 1.0;
-    mft_path_alloc(&p, 3, 400);
+    mft_path_alloc(&p, 3, 400, NULL);
     EXPECT_EQ_INT(mft_continue_problem(&pb, 0.0, x0, &o, &p), MFT_OK);
     EXPECT_EQ_INT(p.nfold, 0); /* u never turns on the symmetric branch */
     EXPECT_TRUE(p.nbranch >= 1);
@@ -266,7 +266,7 @@ static void test_mft_snap(void)
     memset(&par, 0, sizeof par);
     par.kind = MFT_PARAM_FZ;
     o.ds = 0.02; o.lambda_min = -0.5 * Flaw; o.lambda_max = 1.5 * Flaw; o.max_steps = 200;
-    mft_path_alloc(&p, nx, 400);
+    mft_path_alloc(&p, nx, 400, NULL);
     EXPECT_TRUE(mft_continue(&M, &par, 0.0, x, &o, &p) == MFT_OK || p.stop == MFT_STOP_STEPS);
     for (i = 0; i < p.count; ++i) if (p.pt[i].kind == MFT_PT_FOLD) { kf = i; Ffold = p.pt[i].lambda; break; }
     EXPECT_TRUE(kf > 0);
@@ -323,8 +323,8 @@ static void test_mft_forward_back(void)
     memset(&par, 0, sizeof par);
     par.kind = MFT_PARAM_UZ;
     o.ds = 0.05; o.lambda_min = 0.02; o.lambda_max = 0.8;
-    mft_path_alloc(&p, nx, 200);
-    mft_path_alloc(&b, nx, 200);
+    mft_path_alloc(&p, nx, 200, NULL);
+    mft_path_alloc(&b, nx, 200, NULL);
     EXPECT_EQ_INT(mft_continue(&M, &par, 0.02, x, &o, &p), MFT_OK);
     EXPECT_EQ_INT(p.stop, MFT_STOP_BOUND);
     o.direction = -1;
@@ -356,8 +356,8 @@ static void test_mft_branch_switch(void)
     memset(&par, 0, sizeof par);
     par.kind = MFT_PARAM_UZ;
     o.ds = 0.05; o.lambda_min = 0.02; o.lambda_max = 3.0;
-    mft_path_alloc(&p, nx, 400);
-    mft_path_alloc(&q, nx, 400);
+    mft_path_alloc(&p, nx, 400, NULL);
+    mft_path_alloc(&q, nx, 400, NULL);
     EXPECT_EQ_INT(mft_continue(&M, &par, 0.02, x, &o, &p), MFT_OK);
     for (i = 0; i < p.count; ++i) if (p.pt[i].kind == MFT_PT_BRANCH) { kb = i; break; }
     EXPECT_TRUE(kb > 0);

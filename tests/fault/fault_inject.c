@@ -6,7 +6,8 @@
  * library calls of the examples: ramp.c (model, history, quasi-static ramp
  * with stability, CSV), s11_sweep.c (sweep with combination map), a dynamic
  * run (as in test_dynamic), the inertia functions, deflated Newton,
- * s11_transitions.c (a force ramp from each state), and
+ * s11_transitions.c (a force ramp from each state), the graph search and
+ * path storage, and
  * calibrate.c (parse a data file, run the calibration loop).
  *
  * One clean run counts K allocations; then for every k = 1..K the run is
@@ -142,6 +143,15 @@ static int workload(fi_ctx *ctx, const char **where, int with_cal)
         ro.nsteps = 6; ro.nbisect = 2; ro.ramps = 1 << MFT_RAMP_FORCE_UP;
         st = mft_transitions(&M2, states, nst, &ro, tr, 8, &ntr);
         if (st < 0) { *where = "mft_transitions"; goto out; }
+    }
+    /* the graph calls and path storage take the context too */
+    {
+        int edges[64], ne = 0, pth[16], len = 0;
+        mft_path p;
+        STAGE(mft_graph_hamming(states, nst, edges, 32, &ne));
+        STAGE(mft_graph_shortest_path(nst, edges, ne, 0, 0, nst - 1, pth, 16, &len, ctx));
+        STAGE(mft_path_alloc(&p, mft_model_nx(&M2, MFT_CONTROL_FORCE), 8, ctx));
+        mft_path_free(&p);
     }
     st = MFT_OK;
     /* calibrate.c */
