@@ -545,8 +545,12 @@ MFTDEF mft_result mft_reference(const mft_model *model, int control, double *x, 
  * that load is not zero) and one record per converged step. A step whose
  * Newton solve fails is cut (see max_cuts); when it still fails at the floor
  * the sweep stops, hist->status and hist->failed_step say why, and every
- * converged record is kept. */
-MFTDEF mft_result mft_quasistatic(const mft_model *model, const mft_qs_opts *opts, mft_history *hist);
+ * converged record is kept. work: NULL (allocate with MFT_MALLOC, ctx =
+ * model->alloc_ctx) or mft_quasistatic_workspace_size(model,
+ * opts->load_end.control) bytes aligned as malloc's; the reference relaxation
+ * and the stability classification still allocate their own. */
+MFTDEF size_t mft_quasistatic_workspace_size(const mft_model *model, int control);
+MFTDEF mft_result mft_quasistatic(const mft_model *model, const mft_qs_opts *opts, mft_history *hist, void *work);
 /* Defaults (a zeroed struct or NULL resolves to the same): nsteps 40, zero
  * loads, Newton as mft_newton_opts_default(), stability 0. resolve: the values
  * mft_quasistatic uses, or MFT_ERR_ARG/_CONTROL/_NONFINITE naming the field. */
@@ -745,16 +749,20 @@ MFTDEF mft_result mft_element_moments(const mft_model *model, int e, double S[9]
 /* Mass matrix Mq (nq*nq, row-major) at q for surface density mu [N s^2/mm^3]
  * (mu == 0 => MFT_DYN_MU_DEFAULT; negative or NaN mu is MFT_ERR_ARG). dM (nq*nq*nq, may be NULL) receives
  * dM[(k*nq + i)*nq + j] = dM_ij/dq_k. Either output may be NULL. */
-MFTDEF mft_result mft_mass_matrix(const mft_model *model, const double *q, double mu, double *Mq, double *dM);
+MFTDEF mft_result mft_mass_matrix(const mft_model *model, const double *q, double mu, double *Mq, double *dM,
+                                  void *work);
 /* Kinetic energy *T = 1/2 v^T M(q) v. MFT_OK, MFT_ERR_ARG (NULL argument, mu
  * negative or NaN) or MFT_ERR_NOMEM; *T is NaN unless MFT_OK. */
 MFTDEF mft_result mft_kinetic_energy(const mft_model *model, const double *q, const double *v, double mu,
-                                     double *T);
+                                     double *T, void *work);
 /* Generalised inertia force f (nq) = d/dt(dT/dv) - dT/dq = M(q) a + c(q, v),
  * c_i = mu int (dr/dq_i) . (d2r/dq2 [v, v]) dA (Coriolis/centrifugal terms,
  * exact from the second derivatives of r). a may be NULL (taken as 0). */
 MFTDEF mft_result mft_inertia_force(const mft_model *model, const double *q, const double *v, const double *a,
-                                    double mu, double *f);
+                                    double mu, double *f, void *work);
+/* work of the three inertia functions above: NULL (allocate with the
+ * model's ctx) or mft_inertia_workspace_size(model) bytes. */
+MFTDEF size_t mft_inertia_workspace_size(const mft_model *model);
 
 /* Implicit time integration (S4, Fig. S2.C): generalized-alpha in the
  * Arnold-Bruls form for index-3 constrained systems. At every step the full
@@ -852,8 +860,12 @@ MFTDEF mft_result mft_dyn_history_alloc(mft_dyn_history *h, const mft_model *mod
 MFTDEF void   mft_dyn_history_free(mft_dyn_history *h);
 /* Run from the initial state to the last output time; cap >= outputs + 1.
  * A step that fails even at the smallest step size stops the run: hist->status
- * and hist->failed_t say why and every record so far is kept. */
-MFTDEF mft_result mft_dynamic(const mft_model *model, const mft_dyn_opts *opts, mft_dyn_history *hist);
+ * and hist->failed_t say why and every record so far is kept. work: NULL
+ * (allocate with the model's ctx) or mft_dynamic_workspace_size(model,
+ * opts->load_end.control) bytes aligned as malloc's (the initial reference
+ * relaxation, when x0 is NULL, allocates its own). */
+MFTDEF size_t mft_dynamic_workspace_size(const mft_model *model, int control);
+MFTDEF mft_result mft_dynamic(const mft_model *model, const mft_dyn_opts *opts, mft_dyn_history *hist, void *work);
 /* Write a dynamic history as CSV (one row per record; coordinates as in
  * mft_history_write_csv, then their velocities v_*). MFT_OK, MFT_ERR_ARG or
  * MFT_ERR_IO. */
@@ -940,9 +952,12 @@ MFTDEF mft_result mft_relax_stable(const mft_model *model, const mft_load *load,
  * (2^n, may be NULL) receives the kept state index of each combination or -1.
  * *nstates receives the number of stable states kept (also on a failure: the
  * states found so far). Returns MFT_OK or a negative code (MFT_ERR_CAPACITY
- * if more than cap states). */
+ * if more than cap states). work: NULL (allocate with the model's ctx) or
+ * mft_sweep_workspace_size(model) bytes aligned as malloc's: with it the
+ * sweep allocates nothing up to MFT_DENSE_WS_MAX_N modules (0 when 2N-1 > 30). */
+MFTDEF size_t mft_sweep_workspace_size(const mft_model *model);
 MFTDEF mft_result mft_sweep(const mft_model *model, const mft_sweep_opts *opts, mft_state *states, int cap,
-                            int *nstates, int *combo_state, mft_sweep_info *info);
+                            int *nstates, int *combo_state, mft_sweep_info *info, void *work);
 /* Label <-> bits: parse a hex label into nbits bits (S11 order). */
 MFTDEF mft_result mft_label_to_bits(const char *label, int nbits, int *bits);
 /* *index = the index of the first state with this label: MFT_OK, or
@@ -1007,9 +1022,13 @@ MFTDEF mft_result mft_histogram(const double *v, int n, double lo, double hi, in
  * penalised and the iteration finds another equilibrium, stable or not.
  * The step is the Newton step scaled by 1/(1 - grad(log M).dq). opts: max_iter
  * (default 60), tol_res (default 1e-9), tol_step; relax and solver ignored
- * (built-in LU). Returns MFT_OK, MFT_ERR_NOT_CONVERGED or another code. */
+ * (built-in LU). Returns MFT_OK, MFT_ERR_NOT_CONVERGED or another code.
+ * work: NULL (allocate with the model's ctx) or
+ * mft_newton_deflated_workspace_size(nx) bytes (nx for load->control). */
+MFTDEF size_t mft_newton_deflated_workspace_size(int nx);
 MFTDEF mft_result mft_newton_deflated(const mft_model *model, const mft_load *load, double *x, const double *roots,
-                                      int nroots, int ld, const mft_newton_opts *opts, mft_solve_info *info);
+                                      int nroots, int ld, const mft_newton_opts *opts, mft_solve_info *info,
+                                      void *work);
 
 #ifndef MFT_NO_CALIBRATION /* the whole calibration layer can be left out */
 /* ======================================================================
@@ -1431,6 +1450,18 @@ static mft_result mft__fail(char *msg, int code, const char *fmt, ...)
 }
 /* value v is finite and in [lo, hi] */
 static int mft__in(double v, double lo, double hi) { return v == v && v >= lo && v <= hi; }
+
+/* The workspace pattern of every driver: the caller's work (its size from
+ * the matching *_workspace_size query) or, when work is NULL, bytes from
+ * MFT_MALLOC with the model's ctx; mft__ws_end frees only what was
+ * allocated here. */
+static void *mft__ws_begin(void *work, size_t bytes, void *ctx) { return work ? work : MFT_MALLOC(bytes, ctx); }
+static void mft__ws_end(void *work, void *mem, void *ctx)
+{
+    if (!work && mem) MFT_FREE(mem, ctx);
+    (void)ctx;
+}
+static size_t mft__align16(size_t b) { return (b + 15) / 16 * 16; }
 
 /* A load: control 0/1 and finite, bounded values (|value| <= 1e12). */
 static int mft__load_check(const mft_load *ld, const char *pre, char *msg)
@@ -4117,7 +4148,15 @@ static int mft__qs_advance(const mft_model *M, const mft_qs_opts *o, const mft_l
     return st;
 }
 
-MFT__DEF mft_result mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_history *h)
+MFT__DEF size_t mft_quasistatic_workspace_size(const mft_model *M, int control)
+{
+    int nx = mft_model_nx(M, control);
+    if (nx < 0) return 0;
+    /* the Newton workspace rounded up so that x is 16-byte aligned, x, xprev */
+    return mft__align16(mft_newton_workspace_size(nx)) + 2 * sizeof(double) * (size_t)nx;
+}
+
+MFT__DEF mft_result mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_history *h, void *ws)
 {
     mft_qs_opts o;
     mft_solve_info inf;
@@ -4134,15 +4173,13 @@ MFT__DEF mft_result mft_quasistatic(const mft_model *M, const mft_qs_opts *opts,
     if (nx != h->nx)
         return (mft_result)(h->status = mft__fail(h->msg, MFT_ERR_CONTROL, "mft_quasistatic: history holds %d unknowns, opts->load_end.control = %d needs %d (allocate it with the same control)", h->nx, o.load_end.control, nx));
     h->count = 0; h->status = MFT_OK; h->failed_step = -1;
-    /* round the workspace up so that x is 8-byte aligned (the size ends with
-     * nx ints) */
-    work = MFT_MALLOC((mft_newton_workspace_size(nx) + 15) / 16 * 16 + 2 * sizeof(double) * (size_t)nx, M->alloc_ctx);
+    work = mft__ws_begin(ws, mft_quasistatic_workspace_size(M, o.load_end.control), M->alloc_ctx);
     if (!work) return (mft_result)(h->status = mft__fail(h->msg, MFT_ERR_NOMEM, "mft_quasistatic: workspace allocation failed"));
-    x = (double *)(void *)((char *)work + (mft_newton_workspace_size(nx) + 15) / 16 * 16);
+    x = (double *)(void *)((char *)work + mft__align16(mft_newton_workspace_size(nx)));
     xprev = x + nx;
     st = mft_reference(M, o.load_end.control, x, &inf);
     if (st != MFT_OK) {
-        h->status = st; h->failed_step = 0; MFT_FREE(work, M->alloc_ctx);
+        h->status = st; h->failed_step = 0; mft__ws_end(ws, work, M->alloc_ctx);
         return mft__fail(h->msg, st, "reference state: %s", inf.msg);
     }
     l0 = o.load_start;
@@ -4165,12 +4202,12 @@ MFT__DEF mft_result mft_quasistatic(const mft_model *M, const mft_qs_opts *opts,
         if (rmax > tol) {
             st = mft__qs_advance(M, &o, &z, &l0, x, xprev, nx, work, &inf, &nsub);
             if (st != MFT_OK) {
-                h->status = st; h->failed_step = 0; MFT_FREE(work, M->alloc_ctx);
+                h->status = st; h->failed_step = 0; mft__ws_end(ws, work, M->alloc_ctx);
                 return mft__fail(h->msg, st, "carrying the reference to load_start: %s", inf.msg);
             }
         }
         if ((st = mft__store(M, &l0, x, nx, 0.0, &inf, &h->rec[h->count], o.stability)) != MFT_OK) {
-            h->status = st; h->failed_step = 0; MFT_FREE(work, M->alloc_ctx);
+            h->status = st; h->failed_step = 0; mft__ws_end(ws, work, M->alloc_ctx);
             return mft__fail(h->msg, st, "reference record: %s", mft_result_string(st));
         }
         h->rec[h->count++].substeps = nsub;
@@ -4200,7 +4237,7 @@ MFT__DEF mft_result mft_quasistatic(const mft_model *M, const mft_qs_opts *opts,
         lprev = ld;
         if (o.progress) o.progress(o.user, s, o.nsteps);
     }
-    MFT_FREE(work, M->alloc_ctx);
+    mft__ws_end(ws, work, M->alloc_ctx);
     return (mft_result)h->status;
 }
 
@@ -5305,7 +5342,13 @@ static void mft__dyn_kin(const mft_model *M, const double *q, mft__dynk *k, mft_
 
 static double mft__dyn_mu(double mu) { return mu > 0.0 ? mu : MFT_DYN_MU_DEFAULT; }
 
-MFT__DEF mft_result mft_mass_matrix(const mft_model *M, const double *q, double mu, double *Mq, double *dM)
+MFT__DEF size_t mft_inertia_workspace_size(const mft_model *M)
+{
+    if (mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return 0;
+    return 2 * sizeof(mft__jet) + sizeof(double) * (size_t)M->nq;
+}
+
+MFT__DEF mft_result mft_mass_matrix(const mft_model *M, const double *q, double mu, double *Mq, double *dM, void *work)
 {
     mft__jet *jets;
     mft__dynk k;
@@ -5313,7 +5356,7 @@ MFT__DEF mft_result mft_mass_matrix(const mft_model *M, const double *q, double 
     if (!M || !q || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || !mft__in(mu, 0.0, 1e6)) return MFT_ERR_ARG;
     nq = M->nq;
     for (i = 0; i < nq; ++i) if (!mft__finite(q[i])) return MFT_ERR_NONFINITE;
-    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet) + sizeof(double) * (size_t)nq, M->alloc_ctx);
+    jets = (mft__jet *)mft__ws_begin(work, mft_inertia_workspace_size(M), M->alloc_ctx);
     if (!jets) return MFT_ERR_NOMEM;
     memset(&k, 0, sizeof k);
     k.mu = mft__dyn_mu(mu);
@@ -5335,30 +5378,31 @@ MFT__DEF mft_result mft_mass_matrix(const mft_model *M, const double *q, double 
             mft__dyn_kin(M, q, &k, &jets[0], &jets[1]);
         }
     }
-    MFT_FREE(jets, M->alloc_ctx);
+    mft__ws_end(work, jets, M->alloc_ctx);
     if (Mq) for (i = 0; i < nq * nq; ++i) if (!mft__finite(Mq[i])) return MFT_ERR_NONFINITE;
     return MFT_OK;
 }
 
-MFT__DEF mft_result mft_kinetic_energy(const mft_model *M, const double *q, const double *v, double mu, double *T)
+MFT__DEF mft_result mft_kinetic_energy(const mft_model *M, const double *q, const double *v, double mu, double *T,
+                                       void *work)
 {
     mft__jet *jets;
     mft__dynk k;
     if (T) *T = 0.0 * HUGE_VAL; /* NaN until computed */
-    if (!M || !q || !v || !T || !mft__in(mu, 0.0, 1e6)) return MFT_ERR_ARG;
-    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet), M->alloc_ctx);
+    if (!M || !q || !v || !T || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || !mft__in(mu, 0.0, 1e6)) return MFT_ERR_ARG;
+    jets = (mft__jet *)mft__ws_begin(work, mft_inertia_workspace_size(M), M->alloc_ctx);
     if (!jets) return MFT_ERR_NOMEM;
     memset(&k, 0, sizeof k);
     k.mu = mft__dyn_mu(mu);
     k.v = v;
     mft__dyn_kin(M, q, &k, &jets[0], &jets[1]);
-    MFT_FREE(jets, M->alloc_ctx);
+    mft__ws_end(work, jets, M->alloc_ctx);
     *T = k.T;
     return MFT_OK;
 }
 
 MFT__DEF mft_result mft_inertia_force(const mft_model *M, const double *q, const double *v, const double *a,
-                                      double mu, double *f)
+                                      double mu, double *f, void *work)
 {
     mft__jet *jets;
     mft__dynk k;
@@ -5366,7 +5410,7 @@ MFT__DEF mft_result mft_inertia_force(const mft_model *M, const double *q, const
     if (!M || !q || !f || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || !mft__in(mu, 0.0, 1e6)) return MFT_ERR_ARG;
     for (i = 0; i < M->nq; ++i)
         if (!mft__finite(q[i]) || (v && !mft__finite(v[i])) || (a && !mft__finite(a[i]))) return MFT_ERR_NONFINITE;
-    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet), M->alloc_ctx);
+    jets = (mft__jet *)mft__ws_begin(work, mft_inertia_workspace_size(M), M->alloc_ctx);
     if (!jets) return MFT_ERR_NOMEM;
     memset(&k, 0, sizeof k);
     memset(f, 0, sizeof(double) * (size_t)M->nq);
@@ -5375,7 +5419,7 @@ MFT__DEF mft_result mft_inertia_force(const mft_model *M, const double *q, const
     k.acc = a;
     k.f = f;
     mft__dyn_kin(M, q, &k, &jets[0], &jets[1]);
-    MFT_FREE(jets, M->alloc_ctx);
+    mft__ws_end(work, jets, M->alloc_ctx);
     for (i = 0; i < M->nq; ++i) if (!mft__finite(f[i])) return MFT_ERR_NONFINITE;
     return MFT_OK;
 }
@@ -5796,7 +5840,7 @@ static int mft__dyn_impact(mft__dyn *D, const mft_load *ld, const double *x, dou
     unsigned char act[4 * MFT_MAX_MODULES];
     st = mft_residual(M, ld, x, w->r, w->J);
     if (st != MFT_OK) return st;
-    st = mft_mass_matrix(M, x, D->mu, D->Mq, NULL);
+    st = mft_mass_matrix(M, x, D->mu, D->Mq, NULL, D->jets); /* dM NULL: only the two jets are used */
     if (st != MFT_OK) return st;
     (void)mft__dyn_active(M, x, act);
     for (i = 0; i < nx - nq; ++i) {
@@ -5855,7 +5899,18 @@ static void mft__dyn_store(mft__dyn *D, const mft_load *ld, const double *x, con
     mft_global_nodes(D->M, x, rec->nodes);
 }
 
-MFT__DEF mft_result mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_history *h)
+MFT__DEF size_t mft_dynamic_workspace_size(const mft_model *M, int control)
+{
+    int nx = mft_model_nx(M, control);
+    size_t nq;
+    if (nx < 0) return 0;
+    nq = (size_t)M->nq;
+    /* the Newton workspace (16-byte aligned end), two jets, then doubles */
+    return mft__align16(mft_newton_workspace_size(nx)) + 2 * sizeof(mft__jet) +
+           sizeof(double) * (nq * nq + 12 * nq + 3 * (size_t)nx);
+}
+
+MFT__DEF mft_result mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_history *h, void *ws)
 {
     mft_dyn_opts o;
     mft__dyn D;
@@ -5892,8 +5947,8 @@ MFT__DEF mft_result mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mf
     D.bet = 0.25 * (D.gam + 0.5) * (D.gam + 0.5);
     h->count = 0; h->status = MFT_OK; h->failed_t = -1.0; h->total_steps = h->total_iterations = 0;
     h->ref_status = MFT_OK;
-    nws = (mft_newton_workspace_size(nx) + 15) / 16 * 16; /* keep what follows 16-byte aligned */
-    mem = MFT_MALLOC(nws + 2 * sizeof(mft__jet) + sizeof(double) * ((size_t)nq * nq + 12 * (size_t)nq + 3 * (size_t)nx), M->alloc_ctx);
+    nws = mft__align16(mft_newton_workspace_size(nx)); /* keep what follows 16-byte aligned */
+    mem = mft__ws_begin(ws, mft_dynamic_workspace_size(M, D.control), M->alloc_ctx);
     if (!mem) return (mft_result)(h->status = mft__fail(h->msg, MFT_ERR_NOMEM, "mft_dynamic: workspace allocation failed"));
     mft__nws_layout(&D.w, mem, nx);
     D.jets = (mft__jet *)(void *)((char *)mem + nws);
@@ -5919,7 +5974,7 @@ MFT__DEF mft_result mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mf
     mft__dyn_load(&D, 0.0, &ld);
     if (st == MFT_OK) st = mft__dyn_init_acc(&D, &ld, x, D.vn, D.qddn);
     if (st != MFT_OK) {
-        h->status = st; h->failed_t = 0.0; MFT_FREE(mem, M->alloc_ctx);
+        h->status = st; h->failed_t = 0.0; mft__ws_end(ws, mem, M->alloc_ctx);
         return mft__fail(h->msg, st, "initial state: %s", o.x0 ? mft_result_string(st) : inf.msg);
     }
     memcpy(D.an, D.qddn, sizeof(double) * (size_t)nq);
@@ -6044,7 +6099,7 @@ MFT__DEF mft_result mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mf
         }
         if (o.progress) o.progress(o.user, kout + 1, nout);
     }
-    MFT_FREE(mem, M->alloc_ctx);
+    mft__ws_end(ws, mem, M->alloc_ctx);
     return (mft_result)h->status;
 }
 
@@ -6312,8 +6367,24 @@ static void mft__wrap_angles(const mft_model *M, double *x)
         }
 }
 
+/* mft_relax_stable with the Newton and stability workspace (work: NULL or
+ * mft__relax_ws_size(nx) bytes; the solves run one after the other). */
+static size_t mft__relax_ws_size(int nx)
+{
+    size_t a = mft_newton_workspace_size(nx), b = mft_stability_workspace_size(nx);
+    return mft__align16(a > b ? a : b);
+}
+static mft_result mft__relax_stable_ws(const mft_model *M, const mft_load *load, double *x, const mft_sweep_opts *opts,
+                                       int *stable, mft_stability_info *si, int *rescued, void *work);
+
 MFT__DEF mft_result mft_relax_stable(const mft_model *M, const mft_load *load, double *x, const mft_sweep_opts *opts,
                                      int *stable, mft_stability_info *si, int *rescued)
+{
+    return mft__relax_stable_ws(M, load, x, opts, stable, si, rescued, NULL);
+}
+
+static mft_result mft__relax_stable_ws(const mft_model *M, const mft_load *load, double *x, const mft_sweep_opts *opts,
+                                       int *stable, mft_stability_info *si, int *rescued, void *work)
 {
     mft_sweep_opts o;
     mft_solve_info inf;
@@ -6328,7 +6399,7 @@ MFT__DEF mft_result mft_relax_stable(const mft_model *M, const mft_load *load, d
     if ((st = mft__load_check(load, "load->", NULL)) != MFT_OK) return (mft_result)st;
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
     memcpy(xt, x, sizeof(double) * (size_t)nx);
-    st = mft_newton(M, load, x, &o.newton, &inf, NULL);
+    st = mft_newton(M, load, x, &o.newton, &inf, work);
     if (st == MFT_ERR_NOMEM) return (mft_result)st; /* reported, not masked by the retry */
     if (st != MFT_OK && st != MFT_ERR_NONFINITE) {
         /* the pseudo-transient run can cycle; retry from the start with
@@ -6337,11 +6408,11 @@ MFT__DEF mft_result mft_relax_stable(const mft_model *M, const mft_load *load, d
         o2.relax = 0;
         o2.no_fallback = 0;
         memcpy(x, xt, sizeof(double) * (size_t)nx);
-        st = mft_newton(M, load, x, &o2, &inf, NULL);
+        st = mft_newton(M, load, x, &o2, &inf, work);
     }
     if (st != MFT_OK) return (mft_result)st;
     mft__wrap_angles(M, x);
-    st = mft_stability(M, load, x, si, dir, NULL);
+    st = mft_stability(M, load, x, si, dir, work);
     if (st != MFT_OK) return (mft_result)st;
     if (si->stable || o.no_perturb || !(mft__maxabs(dir, M->nq) > 0.0)) {
         if (stable) *stable = si->stable;
@@ -6353,11 +6424,11 @@ MFT__DEF mft_result mft_relax_stable(const mft_model *M, const mft_load *load, d
             mft_stability_info s2;
             memcpy(xt, x, sizeof(double) * (size_t)nx);
             for (i = 0; i < M->nq; ++i) xt[i] += sg * o.perturb * dir[i] / dm;
-            st = mft_newton(M, load, xt, &o.newton, &inf, NULL);
+            st = mft_newton(M, load, xt, &o.newton, &inf, work);
             if (st == MFT_ERR_NOMEM) return (mft_result)st;
             if (st != MFT_OK) continue;
             mft__wrap_angles(M, xt);
-            st = mft_stability(M, load, xt, &s2, NULL, NULL);
+            st = mft_stability(M, load, xt, &s2, NULL, work);
             if (st == MFT_ERR_NOMEM) return (mft_result)st;
             if (st != MFT_OK || !s2.stable) continue;
             memcpy(x, xt, sizeof(double) * (size_t)nx);
@@ -6401,12 +6472,23 @@ static void mft__state_fill(const mft_model *M, const double *x, const mft_stabi
     s->min_eig = si ? si->min_eig : 0.0;
 }
 
+MFT__DEF size_t mft_sweep_workspace_size(const mft_model *M)
+{
+    int nx = mft_model_nx(M, MFT_CONTROL_FORCE), nb;
+    if (nx < 0) return 0;
+    nb = 2 * M->N - 1;
+    if (nb > 30) return 0;
+    /* the relaxation's solves, then the state map (n + 1 + 2^nb ints, n <= 2^nb) */
+    return mft__relax_ws_size(nx) + sizeof(int) * (2 * ((size_t)1 << nb) + 1);
+}
+
 MFT__DEF mft_result mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state *states, int cap,
-                              int *nstates, int *combo_state, mft_sweep_info *info)
+                              int *nstates, int *combo_state, mft_sweep_info *info, void *work)
 {
     mft_sweep_opts o;
     mft_sweep_info dummy;
     double x[MFT_STATE_MAX_X];
+    char *mem;
     int nb, n = 0, i, j;
     unsigned long long c, nc;
     if (!info) info = &dummy;
@@ -6424,14 +6506,19 @@ MFT__DEF mft_result mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mf
     if (nb > 30) return mft__fail(info->msg, MFT_ERR_CAPACITY, "mft_sweep: 2N-1 = %d folds, at most 30 (2^30 combinations, N <= 15)", nb);
     nc = 1ULL << nb;
     info->ncombos = (int)nc;
+    mem = (char *)mft__ws_begin(work, mft_sweep_workspace_size(M), M->alloc_ctx);
+    if (!mem) return mft__fail(info->msg, MFT_ERR_NOMEM, "mft_sweep: workspace allocation failed");
     for (c = 0; c < nc; ++c) {
         mft_stability_info si;
         int rc, stab = 0, resc = 0, bits[2 * MFT_MAX_MODULES], found = -1;
         unsigned long long code;
         if (combo_state) combo_state[c] = -1;
         mft_sweep_seed(M, c, x);
-        rc = mft_relax_stable(M, NULL, x, &o, &stab, &si, &resc);
-        if (rc == MFT_ERR_NOMEM) return mft__fail(info->msg, rc, "mft_sweep: out of memory in the relaxation of combination %llu", c);
+        rc = mft__relax_stable_ws(M, NULL, x, &o, &stab, &si, &resc, mem);
+        if (rc == MFT_ERR_NOMEM) {
+            mft__ws_end(work, mem, M->alloc_ctx);
+            return mft__fail(info->msg, rc, "mft_sweep: out of memory in the relaxation of combination %llu", c);
+        }
         if (rc < 0) { info->nfailed++; continue; }
         info->nconverged++;
         if (!stab || resc) info->nsaddle++;
@@ -6448,7 +6535,10 @@ MFT__DEF mft_result mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mf
         for (i = 0; i < n; ++i)
             if (states[i].code == code && mft__qdist(states[i].x, x, M->nq) < o.tol_merge) { found = i; break; }
         if (found < 0) {
-            if (n >= cap) return mft__fail(info->msg, MFT_ERR_CAPACITY, "mft_sweep: more than cap = %d stable states", cap);
+            if (n >= cap) {
+                mft__ws_end(work, mem, M->alloc_ctx);
+                return mft__fail(info->msg, MFT_ERR_CAPACITY, "mft_sweep: more than cap = %d stable states", cap);
+            }
             mft__state_fill(M, x, &si, &states[n]);
             states[n].first_seed = (int)c;
             found = n++;
@@ -6463,8 +6553,7 @@ MFT__DEF mft_result mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mf
         int *oldseed = NULL, *seedmap = NULL;
         mft_state tmp;
         if (combo_state) {
-            oldseed = (int *)MFT_MALLOC(sizeof(int) * ((size_t)n + 1 + (size_t)nc), M->alloc_ctx);
-            if (!oldseed) return mft__fail(info->msg, MFT_ERR_NOMEM, "mft_sweep: allocation of the state map failed");
+            oldseed = (int *)(void *)(mem + mft__relax_ws_size(mft_model_nx(M, MFT_CONTROL_FORCE)));
             seedmap = oldseed + n + 1;
             for (i = 0; i < n; ++i) oldseed[i] = states[i].first_seed;
         }
@@ -6477,9 +6566,9 @@ MFT__DEF mft_result mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mf
             for (i = 0; i < n; ++i) seedmap[states[i].first_seed] = i;
             for (c = 0; c < nc; ++c)
                 if (combo_state[c] >= 0) combo_state[c] = seedmap[oldseed[combo_state[c]]];
-            MFT_FREE(oldseed, M->alloc_ctx);
         }
     }
+    mft__ws_end(work, mem, M->alloc_ctx);
     for (i = 0; i < n; ++i) {
         states[i].twin = 0;
         for (j = 0; j < n; ++j) if (j != i && states[j].code == states[i].code) states[i].twin = 1;
@@ -6851,8 +6940,15 @@ MFT__DEF mft_result mft_histogram(const double *v, int n, double lo, double hi, 
     return MFT_OK;
 }
 
+MFT__DEF size_t mft_newton_deflated_workspace_size(int nx)
+{
+    if (nx < 1 || nx > 9 * MFT_MAX_MODULES + 1) return 0;
+    return sizeof(double) * ((size_t)nx * nx + 2 * (size_t)nx) + sizeof(int) * (size_t)nx;
+}
+
 MFT__DEF mft_result mft_newton_deflated(const mft_model *M, const mft_load *load, double *x, const double *roots,
-                                        int nroots, int ld, const mft_newton_opts *opts, mft_solve_info *info)
+                                        int nroots, int ld, const mft_newton_opts *opts, mft_solve_info *info,
+                                        void *work)
 {
     mft_newton_opts o;
     mft_solve_info dummy;
@@ -6869,7 +6965,7 @@ MFT__DEF mft_result mft_newton_deflated(const mft_model *M, const mft_load *load
     if ((st = mft__load_check(load, "load->", info->msg)) != MFT_OK) return (mft_result)(info->status = st);
     st = MFT_ERR_NOT_CONVERGED;
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
-    J = (double *)MFT_MALLOC(sizeof(double) * ((size_t)nx * nx + 2 * (size_t)nx) + sizeof(int) * (size_t)nx, M->alloc_ctx);
+    J = (double *)mft__ws_begin(work, mft_newton_deflated_workspace_size(nx), M->alloc_ctx);
     if (!J) return (mft_result)(info->status = mft__fail(info->msg, MFT_ERR_NOMEM, "mft_newton_deflated: workspace allocation failed"));
     r = J + (size_t)nx * nx; dx = r + nx; piv = (int *)(void *)(dx + nx);
     for (it = 0; it < o.max_iter; ++it) {
@@ -6896,7 +6992,7 @@ MFT__DEF mft_result mft_newton_deflated(const mft_model *M, const mft_load *load
         for (i = 0; i < nx; ++i) x[i] += tau * dx[i];
     }
     for (i = 0; i < nx; ++i) if (!mft__finite(x[i])) st = MFT_ERR_NONFINITE;
-    MFT_FREE(J, M->alloc_ctx);
+    mft__ws_end(work, J, M->alloc_ctx);
     if (st == MFT_ERR_NOT_CONVERGED) (void)mft__fail(info->msg, st, "mft_newton_deflated: not converged in opts->max_iter = %d iterations", o.max_iter);
     else if (st != MFT_OK) (void)mft__fail(info->msg, st, "mft_newton_deflated: %s", mft_result_string(st));
     return (mft_result)(info->status = st);

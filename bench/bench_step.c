@@ -90,7 +90,7 @@ static int setup(bcase *c, int N, int backend)
     qo.load_end.Fz = 0.8;
     qo.newton.solver = MFT_SOLVER_STRUCTURED;
     mft_history_alloc(&h, &c->M, MFT_CONTROL_FORCE, 9);
-    mft_quasistatic(&c->M, &qo, &h);
+    mft_quasistatic(&c->M, &qo, &h, NULL);
     memcpy(c->x, h.rec[h.count - 1].x, sizeof(double) * (size_t)c->nx);
     mft_history_free(&h);
     return mft__nws_residual(&c->M, &c->L, c->x, c->w.r, c->w.J, &c->w);
@@ -154,7 +154,7 @@ static void ramp(bcase *c)
     qo.load_end.Fz = 0.8;
     qo.newton.solver = c->backend == B_BAND ? MFT_SOLVER_STRUCTURED : c->backend == B_DENSE ? MFT_SOLVER_DENSE_LU : MFT_SOLVER_LAPACK_LU;
     mft_history_alloc(&h, &c->M, MFT_CONTROL_FORCE, 11);
-    mft_quasistatic(&c->M, &qo, &h);
+    mft_quasistatic(&c->M, &qo, &h, NULL);
     sink_ += h.rec[h.count - 1].end.uz;
     mft_history_free(&h);
 }
@@ -174,7 +174,7 @@ static void sweep(int backend)
     so.newton.solver = backend == B_BAND ? MFT_SOLVER_STRUCTURED : backend == B_DENSE ? MFT_SOLVER_DENSE_LU : MFT_SOLVER_LAPACK_LU;
     {
         int ns = 0;
-        if (mft_sweep(&M, &so, st, 256, &ns, NULL, &info) == MFT_OK) sink_ += ns;
+        if (mft_sweep(&M, &so, st, 256, &ns, NULL, &info, NULL) == MFT_OK) sink_ += ns;
     }
 }
 

@@ -29,7 +29,7 @@ static void s11(const char *tag, double hf, int chain)
     mft_law_trilinear(&c.helic_default, kh, bh); /* chosen, not from the SI (docs/STUDIES.md §4) */
     mft_model_init(&M, &c, NULL, 0);
     l0 = M.N * M.l;
-    if (mft_sweep(&M, NULL, st, 512, &n, NULL, &info) != MFT_OK) n = 0;
+    if (mft_sweep(&M, NULL, st, 512, &n, NULL, &info, NULL) != MFT_OK) n = 0;
     for (i = 0; i < n; ++i) {
         one += mft_state_open_helical(&M, &st[i]) == 1;
         uz = fmax(uz, st[i].end.uz / l0);
@@ -62,7 +62,7 @@ static void ramp(const char *tag, double hf, int chain)
     o.nsteps = 32;
     o.load_end.Fz = 1.6;
     mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, o.nsteps + 1);
-    mft_quasistatic(&M, &o, &h);
+    mft_quasistatic(&M, &o, &h, NULL);
     for (s = 0; s < h.count && first < 0; ++s) {
         nb = mft_fold_states(&M, h.rec[s].x, bits);
         for (i = 1; i < nb; i += 2) if (bits[i]) { first = s; break; }
@@ -93,7 +93,7 @@ static void dyn(const char *tag, double hf, int chain)
     o.n_out = 40;
     o.load_end.Fz = 1.6;
     mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, o.n_out + 1);
-    st = mft_dynamic(&M, &o, &h);
+    st = mft_dynamic(&M, &o, &h, NULL);
     if (h.count > 0) {
         nb = mft_fold_states(&M, h.rec[h.count - 1].x, bits);
         mft_state_label(bits, nb, lab);

@@ -52,7 +52,7 @@ static void run_cell(cell *c)
     o.dq_max = 1.0;
     o.jacobian = 1;      /* modified Newton first */
     if ((c->status = mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, o.n_out + 1)) != MFT_OK) return;
-    c->status = mft_dynamic(&M, &o, &h);
+    c->status = mft_dynamic(&M, &o, &h, NULL);
     c->steps = h.total_steps;
     if (c->status == MFT_OK && h.count > 0) {
         const mft_dyn_record *r = &h.rec[h.count - 1];

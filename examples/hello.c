@@ -25,7 +25,7 @@ int main(void)
     qs.nsteps = 64;
     qs.load_end.Fz = 2.5;       /* N, axial end force at the end of the ramp */
     if (mft_history_alloc(&h, &model, MFT_CONTROL_FORCE, qs.nsteps + 1) != MFT_OK) return 1;
-    st = mft_quasistatic(&model, &qs, &h); /* converged records are kept even if st < 0 */
+    st = mft_quasistatic(&model, &qs, &h, NULL); /* converged records are kept even if st < 0 */
     printf("%s: %d records, end uz = %.3f mm at F = %.3f N\n", mft_result_string(st), h.count,
            h.rec[h.count - 1].end.uz, h.rec[h.count - 1].load.Fz);
 

@@ -124,7 +124,7 @@ static int compress_runs(void)
                 o.load_start.control = o.load_end.control = MFT_CONTROL_DISP;
                 o.load_end.uz = -10.0;
                 if (mft_history_alloc(&h, &M, MFT_CONTROL_DISP, o.nsteps + 1) != MFT_OK) return 1;
-                st = mft_quasistatic(&M, &o, &h);
+                st = mft_quasistatic(&M, &o, &h, NULL);
                 ++total;
                 for (i = 0; i < M.N; ++i) {
                     const double *x = h.rec[h.count - 1].x;
@@ -247,10 +247,10 @@ int main(int argc, char **argv)
     memset(&qo, 0, sizeof qo);
     qo.nsteps = 150; qo.load_end.Fz = FTOP; qo.stability = 1;
     if (mft_history_alloc(&up, &M, MFT_CONTROL_FORCE, qo.nsteps + 1) != MFT_OK) return 1;
-    mft_quasistatic(&M, &qo, &up);
+    mft_quasistatic(&M, &qo, &up, NULL);
     qo.nsteps = 175; qo.load_start.Fz = FTOP; qo.load_end.Fz = -0.5;
     if (mft_history_alloc(&down, &M, MFT_CONTROL_FORCE, qo.nsteps + 1) != MFT_OK) return 1;
-    mft_quasistatic(&M, &qo, &down);
+    mft_quasistatic(&M, &qo, &down, NULL);
     printf("force ramp: up %d records (%s), down %d records (%s)\n", up.count, up.status ? mft_result_string(up.status) : "ok",
            down.count, down.status ? mft_result_string(down.status) : "ok");
     for (i = 1; i < up.count; ++i)

@@ -188,7 +188,7 @@ int main(int argc, char **argv)
     ex_progress_begin(&prog, "ramp", steps, quiet);
     o.progress = ex_progress_cb;
     o.user = &prog;
-    st = mft_quasistatic(&M, &o, &h);
+    st = mft_quasistatic(&M, &o, &h, NULL);
     ex_progress_end(&prog);
     if (st != MFT_OK)
         fprintf(stderr, "ramp: step %d did not converge (%s); the %d converged records are kept\n", h.failed_step,

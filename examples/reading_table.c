@@ -130,7 +130,7 @@ static int scan_cell(int kin, int law, double mid, double beta, double hf, int p
     for (m = 0; m < 4; ++m)
         cfg.hand[m] = hand && (m % 2) ? (hand == 1 ? MFT_HAND_MIRRORED : MFT_HAND_MIRRORED_Z) : MFT_HAND_STANDARD;
     if (mft_model_init(&M, &cfg, NULL, 0) != MFT_OK) return -1;
-    if ((rc = mft_sweep(&M, NULL, st, 512, &n, NULL, &info)) != MFT_OK) return rc;
+    if ((rc = mft_sweep(&M, NULL, st, 512, &n, NULL, &info, NULL)) != MFT_OK) return rc;
     for (i = 0; i < n; ++i) one += mft_state_open_helical(&M, &st[i]) == 1;
     *frac = n ? (double)one / n : 0.0;
     *has34_1b = n == 34 && mft_state_find(st, n, "1B", &i) == MFT_OK;
@@ -237,7 +237,7 @@ int main(int argc, char **argv)
                     for (m = 0; m < 4; ++m)
                         cfg.hand[m] = hand && (m % 2) ? (hand == 1 ? MFT_HAND_MIRRORED : MFT_HAND_MIRRORED_Z) : MFT_HAND_STANDARD;
                     if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return 1; }
-                    mft_result rc = mft_sweep(&M, NULL, st, 512, &n, NULL, &info);
+                    mft_result rc = mft_sweep(&M, NULL, st, 512, &n, NULL, &info, NULL);
                     if (rc != MFT_OK) { fprintf(stderr, "sweep failed: %s\n", mft_result_string(rc)); return 1; }
                     score_cell(&M, st, n, &sc);
                     meets = n == 34 && sc.has1b && sc.one_open_ok && sc.uni && sc.peak13 && sc.branches &&

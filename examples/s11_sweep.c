@@ -58,7 +58,7 @@ int main(int argc, char **argv)
     cfg.n_modules = 4;
     mft_law_trilinear(&cfg.helic_default, kh, bh);
     if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return 1; }
-    rc = mft_sweep(&M, NULL, st, 256, &n, NULL, &info);
+    rc = mft_sweep(&M, NULL, st, 256, &n, NULL, &info, NULL);
     secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
     if (rc != MFT_OK) { fprintf(stderr, "sweep: %s\n", mft_result_string(rc)); return 1; }
     l0 = M.N * M.l;

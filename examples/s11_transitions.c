@@ -41,7 +41,7 @@ int main(int argc, char **argv)
     cfg.n_modules = 4;
     mft_law_trilinear(&cfg.helic_default, kh, bh);
     if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return 1; }
-    if (mft_sweep(&M, NULL, st, 256, &n, NULL, NULL) != MFT_OK) return 1;
+    if (mft_sweep(&M, NULL, st, 256, &n, NULL, NULL, NULL) != MFT_OK) return 1;
     for (i = 0; i < n; ++i) if (fabs(st[i].end.theta) > fabs(tref)) tref = st[i].end.theta;
     if (mft_graph_hamming(st, n, edges, 2048, &ne) != MFT_OK) ne = 0;
     memset(&ro, 0, sizeof ro);

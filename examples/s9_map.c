@@ -174,7 +174,7 @@ static double old_map(const char *dir)
                 x[nx - 1] = 0.0;
                 o.max_iter = 80; o.tol_res = 1e-7;
                 ++totsolve; ++ndefl;
-                if (mft_newton_deflated(&M, &ld, x, roots, nfound[ic][iu], MFT_STATE_MAX_X + 1, &o, &inf) != MFT_OK) { ++totfail; continue; }
+                if (mft_newton_deflated(&M, &ld, x, roots, nfound[ic][iu], MFT_STATE_MAX_X + 1, &o, &inf, NULL) != MFT_OK) { ++totfail; continue; }
                 if (!admissible(&M, x)) { ++nrej; continue; }
                 for (j = 0; j < nfound[ic][iu]; ++j) if (qd(found[ic][iu][j].x, x, M.nq) < 1e-5) dup = 1;
                 if (dup) continue;

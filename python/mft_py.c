@@ -161,7 +161,7 @@ MFTPY_API void *mftpy_quasistatic(const void *model, int control, int nsteps, co
     if (max_iter > 0) o.newton.max_iter = max_iter;
     if (tol_res > 0) o.newton.tol_res = tol_res;
     o.stability = stability;
-    *status = mft_quasistatic(M, &o, &h->qs);
+    *status = mft_quasistatic(M, &o, &h->qs, NULL);
     if (*status != MFT_OK)
         say(msg, len, *status, "quasistatic: step %d did not converge: %s (%d records kept)", h->qs.failed_step,
             mft_result_string(*status), h->qs.count);
@@ -193,7 +193,7 @@ MFTPY_API void *mftpy_dynamic(const void *model, double t_end, int n_out, const 
     if (rho_inf >= 0) o.rho_inf = rho_inf;
     if (mu > 0) o.mu = mu;
     if (dq_max > 0) o.dq_max = dq_max;
-    *status = mft_dynamic(M, &o, &h->dh);
+    *status = mft_dynamic(M, &o, &h->dh, NULL);
     if (*status != MFT_OK)
         say(msg, len, *status, "dynamic: stopped at t = %g s: %s (%d records kept)", h->dh.failed_t,
             mft_result_string(*status), h->dh.count);
@@ -304,7 +304,7 @@ MFTPY_API void *mftpy_sweep(const void *model, int cap, int *status, char *msg, 
     S = (pystates *)calloc(1, sizeof *S);
     if (S) S->s = (mft_state *)malloc(sizeof(mft_state) * (size_t)cap);
     if (!S || !S->s) { free(S); *status = say(msg, len, MFT_ERR_NOMEM, "out of memory"); return NULL; }
-    *status = mft_sweep((const mft_model *)model, NULL, S->s, cap, &n, NULL, &S->info);
+    *status = mft_sweep((const mft_model *)model, NULL, S->s, cap, &n, NULL, &S->info, NULL);
     if (*status != MFT_OK) { /* the library's own sentence (it names the bound or field) */
         say(msg, len, *status, "%s", S->info.msg[0] ? S->info.msg : mft_result_string(*status));
         free(S->s); free(S);

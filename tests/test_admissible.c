@@ -39,7 +39,7 @@ int main(void)
         o.load_end.Fz = 1.6;
         o.stability = 1;
         mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, o.nsteps + 1);
-        st = mft_quasistatic(&M, &o, &h);
+        st = mft_quasistatic(&M, &o, &h, NULL);
         printf("   status %s, %d records kept, failed step %d\n", mft_result_string(st), h.count, h.failed_step);
         EXPECT_EQ_INT(st, MFT_ERR_INADMISSIBLE);
         EXPECT_EQ_INT(h.status, MFT_ERR_INADMISSIBLE);
@@ -72,7 +72,7 @@ int main(void)
             o.nsteps = 40;
             o.load_end.M = -8000.0;
             mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, o.nsteps + 1);
-            st = mft_quasistatic(&M, &o, &h);
+            st = mft_quasistatic(&M, &o, &h, NULL);
             for (s = 0; s < h.count; ++s) worst = fmax(worst, max_rot(&M, h.rec[s].x));
             printf("   quasi-static: %s after %d records (M = %.0f N mm), largest kept rotation %.3f rad\n",
                    mft_result_string(st), h.count, h.count ? h.rec[h.count - 1].load.M : 0.0, worst);
@@ -90,7 +90,7 @@ int main(void)
             o.n_out = 20;
             o.load_end.M = -8000.0;
             mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, o.n_out + 1);
-            st = mft_dynamic(&M, &o, &h);
+            st = mft_dynamic(&M, &o, &h, NULL);
             for (s = 0; s < h.count; ++s) worst = fmax(worst, max_rot(&M, h.rec[s].x));
             printf("   dynamic: %s at t = %.4f s after %d records, largest kept rotation %.3f rad\n", mft_result_string(st),
                    h.failed_t, h.count, worst);

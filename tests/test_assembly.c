@@ -147,7 +147,7 @@ static void test_energy_work(void)
     o.nsteps = n;
     o.load_end.Fz = Fmax; /* below the snap force f(l1) H = 1.131 N */
     EXPECT_EQ_INT(mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, n + 1), MFT_OK);
-    EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h), MFT_OK);
+    EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h, NULL), MFT_OK);
     EXPECT_EQ_INT(h.count, n + 1);
     for (s = 1; s < h.count; ++s)
         W += 0.5 * (h.rec[s].load.Fz + h.rec[s - 1].load.Fz) * (h.rec[s].end.uz - h.rec[s - 1].end.uz);

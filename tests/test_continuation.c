@@ -288,7 +288,7 @@ static void test_mft_snap(void)
     mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, qo.nsteps + 1);
     /* since the clamped-chain model the ramp's relaxation can fail after the
      * snap; the records up to there are kept and bracket the limit point */
-    i = mft_quasistatic(&M, &qo, &h);
+    i = mft_quasistatic(&M, &qo, &h, NULL);
     printf("   ramp status: %s, %d records\n", i == MFT_OK ? "ok" : mft_result_string(i), h.count);
     for (s = 0; s < h.count; ++s) if (n_circ_open(&M, h.rec[s].x) > 0) { snap = s; break; }
     EXPECT_TRUE(snap > 0);
@@ -412,11 +412,11 @@ static void test_qs_step_control(void)
     o.newton.no_fallback = 1;
     mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, 3);
     o.no_cut = 1;
-    EXPECT_TRUE(mft_quasistatic(&M, &o, &h) != MFT_OK);
+    EXPECT_TRUE(mft_quasistatic(&M, &o, &h, NULL) != MFT_OK);
     EXPECT_EQ_INT(h.failed_step, 1);
     EXPECT_EQ_INT(h.count, 1); /* the reference is kept */
     o.no_cut = 0;
-    EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h), MFT_OK);
+    EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h, NULL), MFT_OK);
     EXPECT_EQ_INT(h.count, 3);
     for (s = 0; s < h.count; ++s) {
         mft_residual(&M, &h.rec[s].load, h.rec[s].x, r, NULL);
@@ -428,7 +428,7 @@ static void test_qs_step_control(void)
     EXPECT_TRUE(mx < 1e-8);
     EXPECT_NEAR(h.rec[2].load.Fz, 1.0, 1e-15);
     o.max_cuts = 1; /* the floor reached: stops, history kept */
-    EXPECT_TRUE(mft_quasistatic(&M, &o, &h) != MFT_OK);
+    EXPECT_TRUE(mft_quasistatic(&M, &o, &h, NULL) != MFT_OK);
     EXPECT_TRUE(h.count >= 1 && h.failed_step >= 1);
     mft_history_free(&h);
     /* record 0 of ramps that start loaded: an equilibrium at its own load */
@@ -441,7 +441,7 @@ static void test_qs_step_control(void)
             if (ctl == MFT_CONTROL_FORCE) { o.load_start.Fz = 0.6; o.load_end.Fz = 0.8; }
             else { o.load_start.uz = 0.5; o.load_end.uz = 0.7; }
             mft_history_alloc(&h, &M, ctl, 5);
-            EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h), MFT_OK);
+            EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h, NULL), MFT_OK);
             mft_residual(&M, &h.rec[0].load, h.rec[0].x, r, NULL);
             for (i = 0, mx = 0.0; i < h.nx; ++i) mx = fmax(mx, fabs(r[i]));
             printf("   %s start: record 0 residual %.2e, end uz %.6f\n", ctl ? "displacement" : "force", mx, h.rec[0].end.uz);

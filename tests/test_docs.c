@@ -69,7 +69,7 @@ static void ramp_numbers(double hf, int chain, double out[6])
     o.nsteps = 32;
     o.load_end.Fz = 1.6;
     mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, o.nsteps + 1);
-    mft_quasistatic(&M, &o, &h);
+    mft_quasistatic(&M, &o, &h, NULL);
     out[0] = mft_model_fold_length(&M);
     out[1] = 0.18 * out[0];
     out[2] = h.rec[h.count - 1].end.uz;
@@ -110,7 +110,7 @@ int main(void)
         mft_law_trilinear(&c.helic_default, kh, bh);
         mft_model_init(&M, &c, NULL, 0);
         int i1b = -1;
-        if (mft_sweep(&M, NULL, st, 512, &n, NULL, NULL) != MFT_OK) n = -1;
+        if (mft_sweep(&M, NULL, st, 512, &n, NULL, NULL, NULL) != MFT_OK) n = -1;
         snprintf(s, sizeof s, "%d", n); check_key(num, "s11_after_states", s);
         snprintf(s, sizeof s, "%d", mft_state_find(st, n, "1B", &i1b) == MFT_OK); check_key(num, "s11_after_has_1B", s);
     }

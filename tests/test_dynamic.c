@@ -170,7 +170,7 @@ static void test_mass(void)
             model3(&M, mir);
             nq = M.nq;
             random_q(&M, q, 0.3);
-            mft_mass_matrix(&M, q, mu, Mq, NULL);
+            mft_mass_matrix(&M, q, mu, Mq, NULL, NULL);
             mass_by_quadrature(&M, q, mu, Mr);
             sc = maxabs(Mr, nq * nq);
             for (i = 0; i < nq * nq; ++i) Mr[i] -= Mq[i];
@@ -187,15 +187,15 @@ static void test_mass(void)
     nq = M.nq;
     random_q(&M, q, 0.3);
     dM = (double *)malloc(sizeof(double) * (size_t)nq * nq * nq);
-    mft_mass_matrix(&M, q, mu, NULL, dM);
+    mft_mass_matrix(&M, q, mu, NULL, dM, NULL);
     {
         double err = 0.0, sc = 0.0, hs = 1e-6;
         for (k = 0; k < nq; ++k) {
             double qp[64], qm[64];
             memcpy(qp, q, sizeof q); memcpy(qm, q, sizeof q);
             qp[k] += hs; qm[k] -= hs;
-            mft_mass_matrix(&M, qp, mu, Mq, NULL);
-            mft_mass_matrix(&M, qm, mu, Mr, NULL);
+            mft_mass_matrix(&M, qp, mu, Mq, NULL, NULL);
+            mft_mass_matrix(&M, qm, mu, Mr, NULL, NULL);
             for (i = 0; i < nq * nq; ++i) {
                 double fd = (Mq[i] - Mr[i]) / (2.0 * hs), an = dM[(size_t)k * nq * nq + i];
                 if (fabs(fd - an) > err) err = fabs(fd - an);
@@ -209,7 +209,7 @@ static void test_mass(void)
     {
         double v[64], f[64], c2[64], T, Tr = 0.0, err = 0.0, sc = 0.0;
         for (i = 0; i < nq; ++i) v[i] = urand();
-        mft_inertia_force(&M, q, v, NULL, mu, f);
+        mft_inertia_force(&M, q, v, NULL, mu, f, NULL);
         for (i = 0; i < nq; ++i) {
             c2[i] = 0.0;
             for (j = 0; j < nq; ++j)
@@ -219,15 +219,15 @@ static void test_mass(void)
             if (fabs(c2[i]) > sc) sc = fabs(c2[i]);
         }
         check(err / sc < 1e-12, "c(q,v) from d2r/dq2 equals the Christoffel form", err / sc, 1e-12);
-        mft_mass_matrix(&M, q, mu, Mq, NULL);
+        mft_mass_matrix(&M, q, mu, Mq, NULL, NULL);
         for (i = 0; i < nq; ++i) for (j = 0; j < nq; ++j) Tr += 0.5 * v[i] * Mq[i * nq + j] * v[j];
-        if (mft_kinetic_energy(&M, q, v, mu, &T) != MFT_OK) T = 0.0 * HUGE_VAL;
+        if (mft_kinetic_energy(&M, q, v, mu, &T, NULL) != MFT_OK) T = 0.0 * HUGE_VAL;
         check(fabs(T - Tr) < 1e-12 * Tr, "kinetic energy = 1/2 v^T M v", fabs(T - Tr) / Tr, 1e-12);
         /* M a part */
         {
             double a[64], fa[64], e3 = 0.0, s3 = 0.0;
             for (i = 0; i < nq; ++i) a[i] = urand();
-            mft_inertia_force(&M, q, NULL, a, mu, fa);
+            mft_inertia_force(&M, q, NULL, a, mu, fa, NULL);
             for (i = 0; i < nq; ++i) {
                 double s = 0.0;
                 for (j = 0; j < nq; ++j) s += Mq[i * nq + j] * a[j];
@@ -272,7 +272,7 @@ static void test_energy(void)
     o.t_end = 8.0; o.n_out = nsteps; o.rho_inf = 1.0; o.mu = 1e-3; o.x0 = x;
     o.load_start.Fz = o.load_end.Fz = 1.0;
     mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, nsteps + 1);
-    st = mft_dynamic(&M, &o, &h);
+    st = mft_dynamic(&M, &o, &h, NULL);
     check(st == MFT_OK && h.count == nsteps + 1, "free oscillation: run completes", (double)st, 0.0);
     e0 = h.rec[0].balance;
     for (i = 1; i < h.count; ++i) {
@@ -301,7 +301,7 @@ static void run_fixed(const mft_model *M, const double *x0, double h, double rho
     o.load_start.Fz = 1.0; o.load_end.Fz = 1.25;
     o.newton.tol_res = 1e-12; o.newton.tol_step = 1e-12;
     mft_dyn_history_alloc(&hist, M, MFT_CONTROL_FORCE, 2);
-    st = mft_dynamic(M, &o, &hist);
+    st = mft_dynamic(M, &o, &hist, NULL);
     if (st != MFT_OK || hist.rec[1].halvings) printf("     run h=%g: status %d, halvings %d\n", h, st, hist.rec[1].halvings);
     (void)n;
     memcpy(qend, hist.rec[1].x, sizeof(double) * (size_t)M->nq);
@@ -351,7 +351,7 @@ static void test_quasistatic_limit(void)
     qo.nsteps = 16;
     qo.load_end.Fz = 0.8;
     mft_history_alloc(&qh, &M, MFT_CONTROL_FORCE, qo.nsteps + 1);
-    st = mft_quasistatic(&M, &qo, &qh);
+    st = mft_quasistatic(&M, &qo, &qh, NULL);
     uqs = qh.rec[qh.count - 1].end.uz;
     check(st == MFT_OK, "quasi-static reference sweep", (double)st, 0.0);
     for (k = 0; k < 3; ++k) {
@@ -360,7 +360,7 @@ static void test_quasistatic_limit(void)
         o.t_end = ramps[k]; o.n_out = 1; o.h_max = ramps[k] / 400.0; o.rho_inf = 0.8;
         o.load_end.Fz = 0.8;
         mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, 2);
-        st = mft_dynamic(&M, &o, &h);
+        st = mft_dynamic(&M, &o, &h, NULL);
         dev[k] = fabs(h.rec[h.count - 1].end.uz - uqs);
         printf("     ramp 0 -> 0.8 N in %.3f s: status %d, uz %.6f (quasi-static %.6f), |diff| %.3e\n", ramps[k], st,
                h.rec[h.count - 1].end.uz, uqs, dev[k]);
@@ -387,7 +387,7 @@ static void test_damping(void)
     o.load_start.Fz = o.load_end.Fz = 1.0;
     for (i = 0; i < M.N; ++i) { o.c_helic[i] = 1e-3; o.c_circ[i] = 1e-3; }
     mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, nsteps + 1);
-    st = mft_dynamic(&M, &o, &h);
+    st = mft_dynamic(&M, &o, &h, NULL);
     e0 = h.rec[0].balance;
     for (i = 1; i < h.count; ++i) if (fabs(h.rec[i].balance - e0) > dev) dev = fabs(h.rec[i].balance - e0);
     printf("     damped: dissipated %.3e N mm by t = 4 s, kinetic energy at the end %.3e N mm\n", h.rec[h.count - 1].dissipated, h.rec[h.count - 1].kinetic);
@@ -410,7 +410,7 @@ static void test_impacts_and_failure(void)
     o.t_end = 0.002; o.n_out = 40; o.h_max = 0.002 / 400.0; o.rho_inf = 0.8;
     o.load_end.Fz = 0.8;
     mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, 41);
-    st = mft_dynamic(&M, &o, &h);
+    st = mft_dynamic(&M, &o, &h, NULL);
     for (i = 1; i < h.count; ++i) {
         if (fabs(h.rec[i].balance - h.rec[0].balance) > dev) dev = fabs(h.rec[i].balance - h.rec[0].balance);
         if (h.rec[i].work > wmax) wmax = h.rec[i].work;
@@ -424,7 +424,7 @@ static void test_impacts_and_failure(void)
     o = mft_dyn_opts_default();
     o.t_end = 2.0; o.n_out = 20; o.load_end.Fz = 1.6; o.newton.max_iter = 1; o.max_halvings = 2;
     mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, 21);
-    st = mft_dynamic(&M, &o, &h);
+    st = mft_dynamic(&M, &o, &h, NULL);
     check(st < 0 && h.status == st && h.count >= 1 && h.failed_t >= 0.0, "failed step: status returned, history kept", (double)h.count, 1.0);
     mft_dyn_history_free(&h);
 }
@@ -467,7 +467,7 @@ static void test_rho_inf(void)
         o.load_start.Fz = o.load_end.Fz = 1.0;
         o.newton.tol_res = 1e-13; o.newton.tol_step = 1e-13;
         mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, n + 1);
-        st = mft_dynamic(&M, &o, &h);
+        st = mft_dynamic(&M, &o, &h, NULL);
         E0 = h.rec[0].balance;
         left = (h.rec[h.count - 1].balance - Eeq) / (E0 - Eeq);
         for (i = 0; i < M.nq; ++i) if (fabs(h.rec[h.count - 1].x[i] - xeq[i]) > dq) dq = fabs(h.rec[h.count - 1].x[i] - xeq[i]);
@@ -500,11 +500,11 @@ static void test_api(void)
     memset(&qo, 0, sizeof qo);
     qo.nsteps = 20; qo.load_end.control = MFT_CONTROL_DISP; qo.load_end.uz = 2.0;
     mft_history_alloc(&qh, &M, MFT_CONTROL_DISP, 21);
-    st = mft_quasistatic(&M, &qo, &qh);
+    st = mft_quasistatic(&M, &qo, &qh, NULL);
     Rqs = qh.rec[qh.count - 1].end.reaction;
     o.t_end = 1.0; o.n_out = 20; o.load_start.control = o.load_end.control = MFT_CONTROL_DISP; o.load_end.uz = 2.0;
     mft_dyn_history_alloc(&h, &M, MFT_CONTROL_DISP, 21);
-    st = mft_dynamic(&M, &o, &h);
+    st = mft_dynamic(&M, &o, &h, NULL);
     Rdyn = h.rec[h.count - 1].end.reaction;
     uzq = h.rec[h.count - 1].end.uz;
     printf("     displacement control to 2 mm: reaction %.6f N (quasi-static %.6f N), uz %.6f\n", Rdyn, Rqs, uzq);
@@ -532,7 +532,7 @@ static void test_api(void)
             p.load_start.Fz = 1.0; p.load_end.Fz = 1.05;
             if (k >= 0) p.newton.solver = solvers[k];
             mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, 2);
-            st = mft_dynamic(&M, &p, &h);
+            st = mft_dynamic(&M, &p, &h, NULL);
             if (k < 0) { memcpy(ref, h.rec[1].x, sizeof(double) * (size_t)M.nq); mft_dyn_history_free(&h); continue; }
 #ifndef MFT_USE_LAPACKE
             if (k >= 1) {
@@ -551,10 +551,10 @@ static void test_api(void)
     o = mft_dyn_opts_default();
     o.rho_inf = 1.5;
     mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, 4);
-    check(mft_dynamic(&M, &o, &h) == MFT_ERR_ARG, "rho_inf > 1 rejected", 0.0, 0.0);
+    check(mft_dynamic(&M, &o, &h, NULL) == MFT_ERR_ARG, "rho_inf > 1 rejected", 0.0, 0.0);
     o.rho_inf = 0.0;
     o.n_out = 10; /* needs 11 records, the history holds 4 */
-    st = mft_dynamic(&M, &o, &h);
+    st = mft_dynamic(&M, &o, &h, NULL);
     check(st == MFT_ERR_CAPACITY && h.count == 4, "too small a history: MFT_ERR_CAPACITY, records kept", (double)h.count, 4.0);
     mft_dyn_history_free(&h);
     {

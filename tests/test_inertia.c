@@ -111,7 +111,7 @@ int main(void)
                     nq = M.nq;
                     tc_random_q(&M, &rng, q, 0.4);
                     for (i = 0; i < nq; ++i) v[i] = mft_test_uniform(&rng, -1.0, 1.0);
-                    mft_mass_matrix(&M, q, mu, Ma, NULL);
+                    mft_mass_matrix(&M, q, mu, Ma, NULL, NULL);
                     mass_fd(&M, q, mu, Mf);
                     for (i = 0; i < nq * nq; ++i) scale = fmax(scale, fabs(Mf[i]));
                     for (i = 0; i < nq * nq; ++i) err = fmax(err, fabs(Ma[i] - Mf[i]));
@@ -120,7 +120,7 @@ int main(void)
                     snprintf(buf, sizeof buf, "%s chain, %s, %s: max |M - M_fd| / max|M_fd| = %.2e",
                              ch == 0 ? "clamped" : "literal", hands[h][1], cons[c], err);
                     mft_test_record_(err < 1e-7, __FILE__, __LINE__, buf);
-                    if (mft_kinetic_energy(&M, q, v, mu, &T) != MFT_OK) T = 0.0 * HUGE_VAL;
+                    if (mft_kinetic_energy(&M, q, v, mu, &T, NULL) != MFT_OK) T = 0.0 * HUGE_VAL;
                     for (i = 0; i < nq; ++i)
                         for (j = 0; j < nq; ++j) Tf += 0.5 * v[i] * Mf[i * nq + j] * v[j];
                     snprintf(buf, sizeof buf, "  T = %.10g vs 1/2 v^T M_fd v = %.10g", T, Tf);
@@ -128,7 +128,7 @@ int main(void)
                     /* inertia force at v = 0 is M a */
                     memset(v, 0, sizeof v);
                     for (i = 0; i < nq; ++i) a[i] = mft_test_uniform(&rng, -1.0, 1.0);
-                    mft_inertia_force(&M, q, v, a, mu, f);
+                    mft_inertia_force(&M, q, v, a, mu, f, NULL);
                     for (i = 0; i < nq; ++i) {
                         double s = 0.0;
                         for (j = 0; j < nq; ++j) s += Mf[i * nq + j] * a[j];

@@ -44,7 +44,7 @@ static void test_force_ramp(void)
     o.nsteps = (int)(Ff / dF + 0.5);
     o.load_end.Fz = Ff;
     mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, o.nsteps + 1);
-    EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h), MFT_OK);
+    EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h, NULL), MFT_OK);
     EXPECT_EQ_INT(h.count, o.nsteps + 1);
     /* The SPC connectors stay uniform (their slope is tan phi1 of a module
      * whose phi1 stays 0 under an end force at mid-face), so they snap at the
@@ -117,7 +117,7 @@ static void test_force_ramp(void)
         od.load_end.control = MFT_CONTROL_DISP;
         od.load_end.uz = h.rec[s40].end.uz;
         mft_history_alloc(&hd, &M, MFT_CONTROL_DISP, od.nsteps + 1);
-        EXPECT_EQ_INT(mft_quasistatic(&M, &od, &hd), MFT_OK);
+        EXPECT_EQ_INT(mft_quasistatic(&M, &od, &hd, NULL), MFT_OK);
         EXPECT_EQ_INT(hd.count, od.nsteps + 1);
         EXPECT_NEAR(hd.rec[hd.count - 1].end.reaction, h.rec[s40].load.Fz, 1e-6);
         EXPECT_NEAR(hd.rec[hd.count - 1].end.uz, h.rec[s40].end.uz, 1e-9);
@@ -141,7 +141,7 @@ static void test_failure_keeps_history(void)
                                which has no nearby root and needs the relaxation fallback */
     o.newton.no_fallback = 1;
     mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, o.nsteps + 1);
-    EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h), MFT_ERR_NOT_CONVERGED);
+    EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h, NULL), MFT_ERR_NOT_CONVERGED);
     EXPECT_EQ_INT(h.status, MFT_ERR_NOT_CONVERGED);
     printf("   failed_step = %d, count = %d\n", h.failed_step, h.count);
     EXPECT_TRUE(h.failed_step > 1);

@@ -79,11 +79,11 @@ static void test_null_and_sizes(void)
     EXPECT_EQ_INT(mft_state_label(bits, 7, lab), MFT_OK);
     EXPECT_TRUE(strcmp(lab, "59") == 0); /* 1011001 -> 0x59 */
     memset(roots, 0, sizeof roots);
-    EXPECT_EQ_INT(mft_newton_deflated(&M, NULL, x, roots, 1, -5, NULL, &inf), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_newton_deflated(&M, NULL, x, roots, 1, -5, NULL, &inf, NULL), MFT_ERR_ARG);
     EXPECT_TRUE(has(inf.msg, "ld"));
     show("mft_newton_deflated(..., ld = -5, ...)", MFT_ERR_ARG, inf.msg);
-    EXPECT_EQ_INT(mft_newton_deflated(&M, NULL, x, roots, -1, 0, NULL, &inf), MFT_ERR_ARG);
-    EXPECT_EQ_INT(mft_newton_deflated(&M, NULL, x, NULL, 2, M.nq, NULL, &inf), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_newton_deflated(&M, NULL, x, roots, -1, 0, NULL, &inf, NULL), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_newton_deflated(&M, NULL, x, NULL, 2, M.nq, NULL, &inf, NULL), MFT_ERR_ARG);
     /* studies */
     EXPECT_TRUE(mft_fold_bit_helical(&M, 5) < 0);
     EXPECT_TRUE(mft_fold_bit_circular(&M, -1) < 0);
@@ -126,10 +126,10 @@ static void test_null_and_sizes(void)
     EXPECT_TRUE(mft_law_segment(NULL, 0.1) < 0);
     {
         double T = 0.0;
-        EXPECT_EQ_INT(mft_kinetic_energy(NULL, x, x, 0.0, &T), MFT_ERR_ARG); /* told apart from out of memory */
+        EXPECT_EQ_INT(mft_kinetic_energy(NULL, x, x, 0.0, &T, NULL), MFT_ERR_ARG); /* told apart from out of memory */
         EXPECT_TRUE(T != T);                                                /* NaN unless MFT_OK */
-        EXPECT_EQ_INT(mft_kinetic_energy(&M, x, x, -1.0, &T), MFT_ERR_ARG);
-        EXPECT_EQ_INT(mft_kinetic_energy(&M, x, x, 0.0, NULL), MFT_ERR_ARG);
+        EXPECT_EQ_INT(mft_kinetic_energy(&M, x, x, -1.0, &T, NULL), MFT_ERR_ARG);
+        EXPECT_EQ_INT(mft_kinetic_energy(&M, x, x, 0.0, NULL, NULL), MFT_ERR_ARG);
     }
     {
         /* the kinematics evaluators report bad input instead of only writing NaN */
@@ -169,29 +169,29 @@ static void test_option_errors(void)
 
     q = mft_qs_opts_default();
     q.nsteps = -3;
-    EXPECT_EQ_INT(mft_quasistatic(&M, &q, &h), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_quasistatic(&M, &q, &h, NULL), MFT_ERR_ARG);
     EXPECT_TRUE(has(h.msg, "nsteps"));
     show("qs opts.nsteps = -3", MFT_ERR_ARG, h.msg);
     q = mft_qs_opts_default();
     q.newton.solver = 42;
-    st = mft_quasistatic(&M, &q, &h);
+    st = mft_quasistatic(&M, &q, &h, NULL);
     EXPECT_EQ_INT(st, MFT_ERR_ARG);
     EXPECT_TRUE(has(h.msg, "solver") && !has(h.msg, "LAPACKE"));
     show("qs opts.newton.solver = 42", st, h.msg);
     q = mft_qs_opts_default();
     q.load_end.control = MFT_CONTROL_DISP; /* history was sized for force control */
     q.load_end.uz = -1.0;
-    st = mft_quasistatic(&M, &q, &h);
+    st = mft_quasistatic(&M, &q, &h, NULL);
     EXPECT_EQ_INT(st, MFT_ERR_CONTROL);
     EXPECT_TRUE(has(h.msg, "control"));
     show("qs control DISP into a force-control history", st, h.msg);
     q = mft_qs_opts_default();
     q.load_end.Fz = 0.0 * HUGE_VAL;
-    EXPECT_EQ_INT(mft_quasistatic(&M, &q, &h), MFT_ERR_NONFINITE);
+    EXPECT_EQ_INT(mft_quasistatic(&M, &q, &h, NULL), MFT_ERR_NONFINITE);
     EXPECT_TRUE(has(h.msg, "load_end"));
     q = mft_qs_opts_default();
     q.stability = 3;
-    EXPECT_EQ_INT(mft_quasistatic(&M, &q, &h), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_quasistatic(&M, &q, &h, NULL), MFT_ERR_ARG);
     EXPECT_TRUE(has(h.msg, "stability"));
 
     /* Newton: max_iter above the bound is refused (it overflowed an int in the
@@ -219,45 +219,45 @@ static void test_option_errors(void)
     /* dynamics: NaN / inf times return (no hang), with the field named */
     d = mft_dyn_opts_default();
     d.h_max = 0.0 * HUGE_VAL;
-    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_NONFINITE);
+    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh, NULL), MFT_ERR_NONFINITE);
     EXPECT_TRUE(has(dh.msg, "h_max"));
     show("mft_dynamic h_max = NaN (never returned)", MFT_ERR_NONFINITE, dh.msg);
     d = mft_dyn_opts_default();
     d.t_end = 0.0 * HUGE_VAL;
-    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_NONFINITE);
+    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh, NULL), MFT_ERR_NONFINITE);
     EXPECT_TRUE(has(dh.msg, "t_end") && dh.count == 0);
     show("mft_dynamic t_end = NaN (MFT_OK, no steps)", MFT_ERR_NONFINITE, dh.msg);
     d.t_end = HUGE_VAL;
-    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_NONFINITE);
+    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh, NULL), MFT_ERR_NONFINITE);
     d = mft_dyn_opts_default();
     d.rho_inf = -0.5; /* was silently taken as 0 */
-    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh, NULL), MFT_ERR_ARG);
     EXPECT_TRUE(has(dh.msg, "rho_inf"));
     show("mft_dynamic rho_inf = -0.5 (was taken as 0)", MFT_ERR_ARG, dh.msg);
     d = mft_dyn_opts_default();
     d.mu = -1.0;
-    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh, NULL), MFT_ERR_ARG);
     EXPECT_TRUE(has(dh.msg, "mu"));
     d = mft_dyn_opts_default();
     d.c_helic[1] = -2.0;
-    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh, NULL), MFT_ERR_ARG);
     EXPECT_TRUE(has(dh.msg, "c_helic[1]"));
     d = mft_dyn_opts_default();
     d.n_t_out = 3; /* without t_out */
-    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh, NULL), MFT_ERR_ARG);
     d = mft_dyn_opts_default();
     d.t_end = 1e12; d.h_max = 1e-9; /* below the round-off of t */
-    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh, NULL), MFT_ERR_ARG);
     EXPECT_TRUE(has(dh.msg, "h_max"));
     /* a cap on the steps: 7 attempts, then MFT_ERR_LIMIT with the records so far */
     d = mft_dyn_opts_default();
     d.t_end = 0.01; d.n_out = 4; d.h_max = 0.0005; d.max_steps = 7; d.load_end.Fz = 0.2;
-    st = mft_dynamic(&M, &d, &dh);
+    st = mft_dynamic(&M, &d, &dh, NULL);
     EXPECT_EQ_INT(st, MFT_ERR_LIMIT);
     EXPECT_TRUE(has(dh.msg, "max_steps") && dh.count >= 1 && dh.failed_t >= 0.0);
     show("mft_dynamic max_steps = 7 (a run of ~20 steps)", st, dh.msg);
     d.max_steps = 0; /* default: the same run completes */
-    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh), MFT_OK);
+    EXPECT_EQ_INT(mft_dynamic(&M, &d, &dh, NULL), MFT_OK);
     EXPECT_EQ_INT(dh.count, 5);
 
     /* configuration: a negative H, absurd sizes, distinct codes from a
@@ -422,11 +422,11 @@ static void test_defaults(void)
     /* one rule for NULL options: NULL = defaults, in the drivers too */
     small_model(&M, 2);
     EXPECT_EQ_INT(mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, 41), MFT_OK);
-    EXPECT_EQ_INT(mft_quasistatic(&M, NULL, &h), MFT_OK);
+    EXPECT_EQ_INT(mft_quasistatic(&M, NULL, &h, NULL), MFT_OK);
     EXPECT_EQ_INT(h.count, 41);
     mft_history_free(&h);
     EXPECT_EQ_INT(mft_dyn_history_alloc(&dh, &M, MFT_CONTROL_FORCE, 101), MFT_OK);
-    EXPECT_EQ_INT(mft_dynamic(&M, NULL, &dh), MFT_OK);
+    EXPECT_EQ_INT(mft_dynamic(&M, NULL, &dh, NULL), MFT_OK);
     EXPECT_EQ_INT(dh.count, 101);
     mft_dyn_history_free(&dh);
 }
@@ -503,7 +503,7 @@ static void test_finite_results(void)
     EXPECT_EQ_INT(mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, 11), MFT_OK);
     q.nsteps = 10;
     q.load_end.Fz = 1.0;
-    EXPECT_EQ_INT(mft_quasistatic(&M, &q, &h), MFT_OK);
+    EXPECT_EQ_INT(mft_quasistatic(&M, &q, &h, NULL), MFT_OK);
     EXPECT_TRUE(h.msg[0] == 0);
     for (i = 0; i < h.count; ++i) {
         for (k = 0; k < h.nx; ++k) ok &= h.rec[i].x[k] == h.rec[i].x[k] && h.rec[i].x[k] - h.rec[i].x[k] == 0.0;
@@ -513,7 +513,7 @@ static void test_finite_results(void)
     /* a load the structure cannot carry: an error with the step named, records kept */
     q.load_end.Fz = 1e9;
     q.nsteps = 2;
-    EXPECT_TRUE(mft_quasistatic(&M, &q, &h) < 0);
+    EXPECT_TRUE(mft_quasistatic(&M, &q, &h, NULL) < 0);
     EXPECT_TRUE(h.count >= 1 && has(h.msg, "step"));
     mft_history_free(&h);
 }

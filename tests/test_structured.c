@@ -220,8 +220,8 @@ static void test_ramps(void)
                 else { o.load_end.Fz = 0.5; o.load_end.Fs = 0.02; o.load_end.M = 0.01; }
                 mft_history_alloc(&h1, &M, ctl, o.nsteps + 1);
                 mft_history_alloc(&h2, &M, ctl, o.nsteps + 1);
-                o.newton.solver = MFT_SOLVER_DENSE_LU; s1 = mft_quasistatic(&M, &o, &h1);
-                o.newton.solver = MFT_SOLVER_STRUCTURED; s2 = mft_quasistatic(&M, &o, &h2);
+                o.newton.solver = MFT_SOLVER_DENSE_LU; s1 = mft_quasistatic(&M, &o, &h1, NULL);
+                o.newton.solver = MFT_SOLVER_STRUCTURED; s2 = mft_quasistatic(&M, &o, &h2, NULL);
                 EXPECT_EQ_INT(s1, MFT_OK);
                 EXPECT_EQ_INT(s2, MFT_OK);
                 EXPECT_EQ_INT(h1.count, h2.count);
@@ -287,7 +287,7 @@ static void test_workspace(void)
         EXPECT_EQ_INT(make_model(&M, 16, 0), MFT_OK);
         {
             int ns = -1;
-            EXPECT_EQ_INT(mft_sweep(&M, NULL, st, 2, &ns, NULL, NULL), MFT_ERR_CAPACITY);
+            EXPECT_EQ_INT(mft_sweep(&M, NULL, st, 2, &ns, NULL, NULL, NULL), MFT_ERR_CAPACITY);
             EXPECT_EQ_INT(ns, 0); /* 2N-1 = 31 folds: refused before any relaxation */
         }
     }

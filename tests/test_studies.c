@@ -13,7 +13,7 @@ static double urand(void) { return mft_test_uniform(&rng, 0.0, 1.0); }
 static int sweep_n(const mft_model *M, mft_state *st, int cap, int *combo, mft_sweep_info *info)
 {
     int n = -1;
-    mft_result rc = mft_sweep(M, NULL, st, cap, &n, combo, info);
+    mft_result rc = mft_sweep(M, NULL, st, cap, &n, combo, info, NULL);
     return rc == MFT_OK ? n : (int)rc;
 }
 
@@ -314,7 +314,7 @@ int main(void)
             memcpy(x, st[1].x, sizeof(double) * (size_t)st[1].nx);
             x[6] = 1.3;
             o.tol_res = 1e-8;
-            rc = mft_newton_deflated(&M, NULL, x, roots, 2, MFT_STATE_MAX_X, &o, &inf);
+            rc = mft_newton_deflated(&M, NULL, x, roots, 2, MFT_STATE_MAX_X, &o, &inf, NULL);
             mft_stability(&M, NULL, x, &si, NULL, NULL);
             EXPECT_MSG(rc == MFT_OK && fabs(x[6] - 1.1) < 1e-3 && !si.stable,
                   "deflation: rc %d gamma %g stable %d (expected the unstable spinodal root 1.1)", rc, x[6], si.stable);

@@ -53,7 +53,7 @@ static double mft_snap(const mft_law *law, double R, int N, double Fmax, int n, 
     o.nsteps = n;
     o.load_end.Fz = Fmax;
     if (mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, n + 1) != MFT_OK) return -1.0;
-    mft_quasistatic(&M, &o, &h);
+    mft_quasistatic(&M, &o, &h, NULL);
     for (s = 0; s < h.count && Fs < 0.0; ++s) {
         int nb = mft_fold_states(&M, h.rec[s].x, bits);
         for (i = 1; i < nb; i += 2)
@@ -148,7 +148,7 @@ static void test_gaps_in_sweeps(void)
                 c.hand[j] = rd[r][1][j] == 'm' ? MFT_HAND_MIRRORED : rd[r][1][j] == 'z' ? MFT_HAND_MIRRORED_Z : MFT_HAND_STANDARD;
             mft_model_init(&M, &c, NULL, 0);
             for (j = 0; j < 3; ++j) ntpc_std += M.con[j] == MFT_CON_TPC && M.mir[j] != 2;
-            if (mft_sweep(&M, NULL, st, 512, &n, NULL, &info) != MFT_OK) n = 0;
+            if (mft_sweep(&M, NULL, st, 512, &n, NULL, &info, NULL) != MFT_OK) n = 0;
             memset(&g, 0, sizeof g);
             for (i = 0; i < n; ++i) gaps_state(&M, st[i].x, &g);
             snprintf(buf, sizeof buf, "%s %s %s: %d states; |SPC gap - Eq. 15| %.1e (x=0) %.1e (x=H); TPC origin %.1e/%.1e; overlap SPC %.1e, TPC (split upstream face) %.1e, TPC behind a standard module %.2f mm; base %.0e",

@@ -33,12 +33,12 @@ static void run_job(job *j)
         o.load_end.Fz = 1.6;
         o.stability = 1;
         if ((j->status = mft_history_alloc(&h, &M6, MFT_CONTROL_FORCE, o.nsteps + 1)) != MFT_OK) return;
-        j->status = mft_quasistatic(&M6, &o, &h);
+        j->status = mft_quasistatic(&M6, &o, &h, NULL);
         j->uz = h.rec[h.count - 1].end.uz; j->us = h.rec[h.count - 1].end.us; j->theta = h.rec[h.count - 1].end.theta;
         mft_history_free(&h);
     } else {
         static mft_state st[128]; /* the one sweep job's (threaded run, then alone) */
-        j->status = mft_sweep(&M4, NULL, st, 128, &j->nstates, NULL, NULL);
+        j->status = mft_sweep(&M4, NULL, st, 128, &j->nstates, NULL, NULL, NULL);
     }
 }
 static void *thread_main(void *arg) { run_job((job *)arg); return NULL; }

@@ -115,25 +115,25 @@ static int workload(fi_ctx *ctx, const char **where, int with_cal)
     /* ramp.c */
     STAGE(mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, 9));
     qo.nsteps = 8; qo.load_end.Fz = 1.0; qo.stability = 1;
-    STAGE(mft_quasistatic(&M, &qo, &h));
+    STAGE(mft_quasistatic(&M, &qo, &h, NULL));
     STAGE(mft_fold_states(&M, h.rec[h.count - 1].x, bits) == 2 * M.N - 1 ? MFT_OK : MFT_ERR_ARG);
     /* dynamics */
     STAGE(mft_dyn_history_alloc(&dh, &M, MFT_CONTROL_FORCE, 3));
     dyo.t_end = 0.004; dyo.n_out = 2; dyo.load_end.Fz = 0.3;
-    STAGE(mft_dynamic(&M, &dyo, &dh));
+    STAGE(mft_dynamic(&M, &dyo, &dh, NULL));
     memset(v, 0, sizeof v); v[1] = 0.1;
-    STAGE(mft_mass_matrix(&M, dh.rec[dh.count - 1].x, 0.0, Mq, NULL));
-    STAGE(mft_inertia_force(&M, dh.rec[dh.count - 1].x, v, NULL, 0.0, f));
-    STAGE(mft_kinetic_energy(&M, dh.rec[dh.count - 1].x, v, 0.0, &Tk));
+    STAGE(mft_mass_matrix(&M, dh.rec[dh.count - 1].x, 0.0, Mq, NULL, NULL));
+    STAGE(mft_inertia_force(&M, dh.rec[dh.count - 1].x, v, NULL, 0.0, f, NULL));
+    STAGE(mft_kinetic_energy(&M, dh.rec[dh.count - 1].x, v, 0.0, &Tk, NULL));
     /* s11_sweep.c on two modules, then deflation from the first state */
     cfg.n_modules = 2;
     STAGE(mft_model_init(&M2, &cfg, msg, sizeof msg));
-    st = mft_sweep(&M2, NULL, states, 16, &nst, combo, &si);
+    st = mft_sweep(&M2, NULL, states, 16, &nst, combo, &si, NULL);
     if (st < 0) { *where = "mft_sweep"; goto out; }
     memcpy(x, states[0].x, sizeof(double) * (size_t)states[0].nx);
     memcpy(roots, states[0].x, sizeof(double) * (size_t)M2.nq);
     x[1] += 0.05;
-    st = mft_newton_deflated(&M2, NULL, x, roots, 1, M2.nq, NULL, &inf);
+    st = mft_newton_deflated(&M2, NULL, x, roots, 1, M2.nq, NULL, &inf, NULL);
     if (st == MFT_ERR_NOMEM) { *where = "mft_newton_deflated"; goto out; }
     /* s11_transitions.c: force ramps from each state (short ramps) */
     {
@@ -169,6 +169,68 @@ out:
     return st;
 }
 
+/* Allocations of one call with ctx counted: with work NULL, then with a
+ * caller workspace of the size its query gives. */
+static long allocs_of(fi_ctx *c, long before) { return c->count - before; }
+
+static int workspace_counts(void)
+{
+    fi_ctx c;
+    mft_config cfg = mft_config_default();
+    mft_model M;
+    mft_state states[16];
+    mft_sweep_info si;
+    mft_solve_info inf;
+    mft_dyn_history dh;
+    mft_dyn_opts dyo = mft_dyn_opts_default();
+    mft_history h;
+    mft_qs_opts qo = mft_qs_opts_default();
+    double x[64], x0[64], v[16], Mq[16 * 16], f[16], T;
+    void *w;
+    long b, n_null, n_work, bad = 0;
+    int ns = 0;
+    memset(&c, 0, sizeof c);
+    cfg.n_modules = 2;
+    cfg.alloc_ctx = &c;
+    if (mft_model_init(&M, &cfg, NULL, 0) != MFT_OK) return 1;
+#define FI_WS(name, bytes, call_null, call_work, want_zero)                                                    \
+    do {                                                                                                     \
+        b = c.count; (void)(call_null); n_null = allocs_of(&c, b);                                           \
+        w = malloc(bytes);                                                                                   \
+        b = c.count; (void)(call_work); n_work = allocs_of(&c, b);                                           \
+        free(w);                                                                                             \
+        printf("workspace %-22s allocations: %ld with work NULL, %ld with a caller workspace of %lu bytes\n", \
+               name, n_null, n_work, (unsigned long)(bytes));                                                \
+        if (!(n_work < n_null && (!(want_zero) || n_work == 0))) { ++bad; printf("  FAIL workspace %s\n", name); } \
+    } while (0)
+    FI_WS("mft_sweep", mft_sweep_workspace_size(&M),
+          mft_sweep(&M, NULL, states, 16, &ns, NULL, &si, NULL), mft_sweep(&M, NULL, states, 16, &ns, NULL, &si, w), 1);
+    memcpy(x0, states[0].x, sizeof(double) * (size_t)states[0].nx);
+    memcpy(x, x0, sizeof x0); x[1] += 0.05;
+    FI_WS("mft_newton_deflated", mft_newton_deflated_workspace_size(mft_model_nx(&M, MFT_CONTROL_FORCE)),
+          mft_newton_deflated(&M, NULL, x, x0, 1, M.nq, NULL, &inf, NULL),
+          (memcpy(x, x0, sizeof x0), x[1] += 0.05, mft_newton_deflated(&M, NULL, x, x0, 1, M.nq, NULL, &inf, w)), 1);
+    memset(v, 0, sizeof v); v[1] = 0.1;
+    FI_WS("mft_mass_matrix", mft_inertia_workspace_size(&M), mft_mass_matrix(&M, x0, 0.0, Mq, NULL, NULL),
+          mft_mass_matrix(&M, x0, 0.0, Mq, NULL, w), 1);
+    FI_WS("mft_kinetic_energy", mft_inertia_workspace_size(&M), mft_kinetic_energy(&M, x0, v, 0.0, &T, NULL),
+          mft_kinetic_energy(&M, x0, v, 0.0, &T, w), 1);
+    FI_WS("mft_inertia_force", mft_inertia_workspace_size(&M), mft_inertia_force(&M, x0, v, NULL, 0.0, f, NULL),
+          mft_inertia_force(&M, x0, v, NULL, 0.0, f, w), 1);
+    if (mft_dyn_history_alloc(&dh, &M, MFT_CONTROL_FORCE, 3) != MFT_OK) return 1;
+    dyo.t_end = 0.004; dyo.n_out = 2; dyo.load_end.Fz = 0.3; dyo.x0 = x0;
+    FI_WS("mft_dynamic (x0 given)", mft_dynamic_workspace_size(&M, MFT_CONTROL_FORCE), mft_dynamic(&M, &dyo, &dh, NULL),
+          mft_dynamic(&M, &dyo, &dh, w), 0);
+    mft_dyn_history_free(&dh);
+    if (mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, 5) != MFT_OK) return 1;
+    qo.nsteps = 4; qo.load_end.Fz = 0.5;
+    FI_WS("mft_quasistatic", mft_quasistatic_workspace_size(&M, MFT_CONTROL_FORCE), mft_quasistatic(&M, &qo, &h, NULL),
+          mft_quasistatic(&M, &qo, &h, w), 0);
+    mft_history_free(&h);
+#undef FI_WS
+    return bad || c.live != 0;
+}
+
 int main(int argc, char **argv)
 {
     fi_ctx c;
@@ -199,6 +261,7 @@ int main(int argc, char **argv)
     }
     printf("allocation failures injected: %ld of %ld reached, %ld reported as MFT_ERR_NOMEM with nothing leaked\n",
            reported, K, reported - failed);
+    if (workspace_counts() == 0) ++passed; else ++failed;
     printf("%ld passed, %ld failed\n", passed, failed);
     return failed ? 1 : 0;
 }

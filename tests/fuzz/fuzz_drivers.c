@@ -102,7 +102,7 @@ static void run_qs(const mft_model *M, rd *r)
         FUZZ_ASSERT(hc != 0 && hc != 1); /* only a bad control is refused */
         return;
     }
-    st = mft_quasistatic(M, &o, &h);
+    st = mft_quasistatic(M, &o, &h, NULL);
     fz_n[2]++; fz_n[3] += st == MFT_OK; fz_qs[-st & 31]++;
     FUZZ_ASSERT(code_ok(st) && st == h.status);
     if (st != MFT_OK) FUZZ_ASSERT(h.msg[0] != 0);
@@ -153,7 +153,7 @@ static void run_dyn(const mft_model *M, rd *r)
     }
     if (st == MFT_OK && u8(r) < 224) cap = (res.t_out ? res.n_t_out : res.n_out) + 1;
     if (mft_dyn_history_alloc(&h, M, o.load_end.control == 1 ? 1 : 0, cap) != MFT_OK) return;
-    st = mft_dynamic(M, &o, &h);
+    st = mft_dynamic(M, &o, &h, NULL);
     fz_n[4]++; fz_n[5] += st == MFT_OK; fz_dy[-st & 31]++;
     FUZZ_ASSERT(code_ok(st) && st == h.status);
     if (st != MFT_OK) FUZZ_ASSERT(h.msg[0] != 0);

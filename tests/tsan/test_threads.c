@@ -32,11 +32,11 @@ static void *run_a(void *p)
     memset(a, 0, sizeof *a);
     a->st = mft_model_init(&M, &c, NULL, 0);
     if (a->st != MFT_OK) return NULL;
-    if (mft_sweep(&M, NULL, a->states, 16, &a->nstates, NULL, &info) != MFT_OK) a->nstates = -1;
+    if (mft_sweep(&M, NULL, a->states, 16, &a->nstates, NULL, &info, NULL) != MFT_OK) a->nstates = -1;
     if (a->nstates > 0) {
         memcpy(a->xdefl, a->states[0].x, sizeof(double) * (size_t)a->states[0].nx);
         a->xdefl[1] += 0.05;
-        (void)mft_newton_deflated(&M, NULL, a->xdefl, a->states[0].x, 1, a->states[0].nx, NULL, &inf);
+        (void)mft_newton_deflated(&M, NULL, a->xdefl, a->states[0].x, 1, a->states[0].nx, NULL, &inf, NULL);
     }
     return NULL;
 }
@@ -56,14 +56,14 @@ static void *run_b(void *p)
     if (mft_model_init(&M, &c, NULL, 0) != MFT_OK) { b->st_qs = -99; return NULL; }
     q.nsteps = 12; q.load_end.Fz = 1.2; q.stability = 1;
     if (mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, 13) != MFT_OK) { b->st_qs = -98; return NULL; }
-    b->st_qs = mft_quasistatic(&M, &q, &h);
+    b->st_qs = mft_quasistatic(&M, &q, &h, NULL);
     b->nrec = h.count;
     for (i = 0; i < h.count && i < 16; ++i) b->ends[i] = h.rec[i].end.uz;
     memcpy(b->x_last, h.rec[h.count - 1].x, sizeof(double) * (size_t)h.nx);
     mft_history_free(&h);
     d.t_end = 0.004; d.n_out = 4; d.load_end.Fz = 0.4;
     if (mft_dyn_history_alloc(&dh, &M, MFT_CONTROL_FORCE, 5) != MFT_OK) { b->st_dyn = -98; return NULL; }
-    b->st_dyn = mft_dynamic(&M, &d, &dh);
+    b->st_dyn = mft_dynamic(&M, &d, &dh, NULL);
     b->ndrec = dh.count;
     memcpy(b->dyn_x, dh.rec[dh.count - 1].x, sizeof(double) * (size_t)dh.nx);
     b->dyn_T = dh.rec[dh.count - 1].kinetic;
