@@ -26,12 +26,57 @@
  *                       mft_config.alloc_ctx, copied into the model and
  *                       passed by every allocation made for that model)
  *
- * OPTIONS STRUCTS (docs/RELIABILITY.md): each has mft_X_default() and
- *   mft_X_resolve(); a zeroed struct and NULL mean the defaults, the same
- *   values as mft_X_default(); a negative, non-finite or out-of-range field
- *   is an error whose msg (MFT_MSG_LEN) names the field. Every loop has a
- *   bound (iterations, steps, time-step attempts) that ends in MFT_ERR_LIMIT
- *   or MFT_ERR_NOT_CONVERGED, and MFT_OK only comes with finite results.
+ * API CONVENTIONS (the same in every section; README "API conventions")
+ *   Returns     A function that can fail returns mft_result: MFT_OK (0) or a
+ *               negative MFT_ERR_* code; mft_result_string(code) gives its
+ *               text. Counts, indices and flags come back through
+ *               out-parameters (mft_sweep *nstates, mft_graph_hamming
+ *               *nedges, mft_state_find *index, mft_relax_stable *stable,
+ *               mft_kinetic_energy *T). A function declared int is a query
+ *               returning a count, index or size >= 0, or -1 for invalid
+ *               arguments and nothing else (mft_model_nx, mft_law_segment,
+ *               mft_law_phase, mft_law_stable_phases, mft_fold_states,
+ *               mft_connector_elongations, mft_fold_bit_*,
+ *               mft_state_open_helical); a double is the value, NaN for
+ *               invalid arguments; a size_t query is 0 for invalid
+ *               arguments. void: the *_free functions only. User callbacks
+ *               return int, MFT_OK or a negative code.
+ *   Options     Each options struct mft_X_opts has mft_X_opts_default()
+ *               and mft_X_opts_resolve(in, out, msg). A zeroed struct and a
+ *               NULL pointer both mean the defaults, the same values
+ *               mft_X_opts_default() gives (resolve also fills the fields
+ *               derived from others, e.g. mft_dyn_opts.h_max); the drivers
+ *               resolve through the same private function. A negative,
+ *               non-finite or out-of-range field is an error whose message
+ *               names the field. mft_config: mft_config_default(), and
+ *               mft_model_init resolves it (NULL = defaults).
+ *   Workspaces  A driver or evaluator that needs scratch memory takes
+ *               `void *work` as its last argument: NULL allocates with
+ *               MFT_MALLOC and frees before returning; otherwise a caller
+ *               buffer of the matching *_workspace_size(...) bytes, aligned
+ *               as malloc's (mft_newton, mft_stability, mft_quasistatic,
+ *               mft_dynamic, mft_sweep, mft_newton_deflated, the inertia
+ *               functions). Result storage: *_size + *_init into a caller
+ *               buffer, or *_alloc and *_free (histories, paths).
+ *   Allocators  MFT_MALLOC(sz, ctx) / MFT_FREE(p, ctx): ctx is
+ *               mft_config.alloc_ctx, copied into the model and passed at
+ *               every allocation made for it; a function without a model
+ *               takes alloc_ctx itself (mft_path_alloc,
+ *               mft_graph_shortest_path, the data parser).
+ *   Errors      One channel: a struct that reports a result carries
+ *               msg[MFT_MSG_LEN] (mft_solve_info, mft_history,
+ *               mft_dyn_history, mft_sweep_info), a call without one takes
+ *               `char *msg` (the *_resolve functions, mft_model_init with
+ *               its length); the sentence names the argument, field or
+ *               bound ("" on success). Every loop has a bound that ends in
+ *               MFT_ERR_LIMIT or MFT_ERR_NOT_CONVERGED; MFT_OK only comes
+ *               with finite results; a driver that stops keeps every record
+ *               computed before (status and failed step say where).
+ *   Names       public mft_*, private mft__*; writers take the output path
+ *               first (mft_history_write_csv(path, model, h),
+ *               mft_states_write_csv(path, ...)); constants are typedef'd
+ *               enums (mft_control, mft_solver, mft_ramp_kind, ...) stored
+ *               in int fields.
  *
  * CONTENTS (the model's order, from the fold law up; each section has one
  * ">>name" marker on the declaration side and one on the implementation side,
@@ -67,13 +112,8 @@
  *   shared model under ThreadSanitizer (part of make test).
  *
  * ERROR HANDLING
- *   Failures are reported, never fatal: nothing prints, exits or aborts.
- *   Status results are MFT_OK (0) or a negative MFT_ERR_* code, and
- *   mft_result_string(code) gives its text. Bad input is refused with a code
- *   and, where the call takes a message buffer (mft_model_init, the data
- *   parser, the calibration report), a sentence naming the offending field.
- *   Drivers keep every record computed before a failure (history status and
- *   failed step say where it stopped).
+ *   Failures are reported, never fatal: nothing prints, exits or aborts
+ *   (see API CONVENTIONS above for codes and messages).
  */
 #ifndef MFT_H_INCLUDED
 #define MFT_H_INCLUDED
@@ -214,15 +254,19 @@ MFTDEF mft_result mft_strip_phase_fractions(const mft_law *law, double wa, doubl
 #endif
 #define MFT_NODES 7 /* A B C D E F G, SI S5.A */
 
-enum { MFT_CON_DEFAULT = 0, MFT_CON_SPC = 1, MFT_CON_TPC = 2 };
+typedef enum mft_connector_kind { MFT_CON_DEFAULT = 0, MFT_CON_SPC = 1, MFT_CON_TPC = 2 } mft_connector_kind;
 /* Handedness of a module (docs/MODEL.md §4):
  *  MIRRORED   : mirror image about its axis line s = 0 (s -> -s);
  *  MIRRORED_Z : mirror image about the plane z = l/2 across the tube axis: the
  *               helix handedness flips AND the faces swap ends, so its upstream
  *               face is element 1's full face B-C (an SPC faces it) and its
  *               downstream face is split H1 | H2 (a TPC faces it). */
-enum { MFT_HAND_DEFAULT = 0, MFT_HAND_STANDARD = 1, MFT_HAND_MIRRORED = 2, MFT_HAND_MIRRORED_Z = 3 };
-enum { MFT_CONTACT_DE_DEFAULT = 0, MFT_CONTACT_DE_OFF = 1, MFT_CONTACT_DE_ON = 2 };
+typedef enum mft_hand {
+    MFT_HAND_DEFAULT = 0, MFT_HAND_STANDARD = 1, MFT_HAND_MIRRORED = 2, MFT_HAND_MIRRORED_Z = 3
+} mft_hand;
+typedef enum mft_contact_de {
+    MFT_CONTACT_DE_DEFAULT = 0, MFT_CONTACT_DE_OFF = 1, MFT_CONTACT_DE_ON = 2
+} mft_contact_de;
 /* Module kinematics readings (docs/MODEL.md, reading study):
  *  LITERAL    : S5.A-S6 as written: pivots A, G, one shared u, g_C = g_F = 0 on
  *               every module -> one internal dof, the helical BiPlan is a wedge
@@ -231,7 +275,9 @@ enum { MFT_CONTACT_DE_DEFAULT = 0, MFT_CONTACT_DE_OFF = 1, MFT_CONTACT_DE_ON = 2
  *               every module: g_C, g_F are not imposed, the axial translation u
  *               (then a zero-energy gauge mode) is pinned to 0 by the g_C
  *               multiplier; phi1, phi2 set w0 and wa independently. */
-enum { MFT_KIN_DEFAULT = 0, MFT_KIN_LITERAL = 1, MFT_KIN_FREE_ENDS = 2, MFT_KIN_COUNT_ = 3 };
+typedef enum mft_kinematics {
+    MFT_KIN_DEFAULT = 0, MFT_KIN_LITERAL = 1, MFT_KIN_FREE_ENDS = 2, MFT_KIN_COUNT_ = 3
+} mft_kinematics;
 /* Global reconstruction (docs/MODEL.md §5):
  *  CLAMPED : (default) the base face of module 0 does not move; no module's own
  *            translation u enters the reconstruction; interface j places the
@@ -241,8 +287,12 @@ enum { MFT_KIN_DEFAULT = 0, MFT_KIN_LITERAL = 1, MFT_KIN_FREE_ENDS = 2, MFT_KIN_
  *            (TPC); the reconstructed SPC gap is then Eq. 15's gap.
  *  LITERAL : Eqs. 22-24 as written (u_0 translates the whole tube; the
  *            reconstructed SPC gap is gamma - u_k). */
-enum { MFT_CHAIN_DEFAULT = 0, MFT_CHAIN_CLAMPED = 1, MFT_CHAIN_LITERAL = 2, MFT_CHAIN_COUNT_ = 3 };
-enum { MFT_NODE_A, MFT_NODE_B, MFT_NODE_C, MFT_NODE_D, MFT_NODE_E, MFT_NODE_F, MFT_NODE_G };
+typedef enum mft_chain {
+    MFT_CHAIN_DEFAULT = 0, MFT_CHAIN_CLAMPED = 1, MFT_CHAIN_LITERAL = 2, MFT_CHAIN_COUNT_ = 3
+} mft_chain;
+typedef enum mft_node {
+    MFT_NODE_A, MFT_NODE_B, MFT_NODE_C, MFT_NODE_D, MFT_NODE_E, MFT_NODE_F, MFT_NODE_G
+} mft_node;
 
 /* Zero-initialised = Table S1 semi-bistable MFT with the documented choices. */
 typedef struct mft_config {
@@ -314,7 +364,7 @@ MFTDEF double mft_model_fold_length(const mft_model *model);
 /* ======================================================================
  * Loads (global frame, virtual work, S8 last paragraph).
  * ==================================================================== */
-enum { MFT_CONTROL_FORCE = 0, MFT_CONTROL_DISP = 1 };
+typedef enum mft_control { MFT_CONTROL_FORCE = 0, MFT_CONTROL_DISP = 1 } mft_control;
 typedef struct mft_load {
     int    control;   /* MFT_CONTROL_FORCE (default) or MFT_CONTROL_DISP         */
     double Fz, Fs;    /* end force [N]: axial (tension +) and transverse (s)     */
@@ -394,14 +444,14 @@ MFTDEF mft_result mft_sym_eig(int n, double *A, double *eig, double *V);
 /* ======================================================================
  * 11 >>newton : Newton solvers and the Jacobian solve.
  * ==================================================================== */
-enum {
+typedef enum mft_solver {
     MFT_SOLVER_LU = 0,          /* built-in Newton, partial-pivot LU (default)  */
     MFT_SOLVER_GN_CHOLESKY = 1, /* built-in Gauss-Newton, normal equations + Cholesky */
     MFT_SOLVER_LAPACK_LU = 2,   /* LAPACKE_dgesv (MFT_USE_LAPACKE)              */
     MFT_SOLVER_LAPACK_CHOL = 3, /* LAPACKE_dposv on the normal equations        */
     MFT_SOLVER_STRUCTURED = 4,  /* built-in structured (block-tridiagonal band) LU, O(N) */
     MFT_SOLVER_DENSE_LU = 5     /* built-in dense partial-pivot LU at every N   */
-};
+} mft_solver;
 /* MFT_SOLVER_LU picks the structured LU from MFT_STRUCTURED_MIN_N modules up
  * and the dense LU below (same answers to rounding, docs/MODEL.md
  * "structured solve"). */
@@ -587,12 +637,18 @@ MFTDEF mft_result mft_history_write_csv(const char *path, const mft_model *model
  * stability (constrained reduced Hessian, mft_stability) and the number of
  * its negative eigenvalues.
  * ==================================================================== */
-enum { MFT_PARAM_FZ = 0, MFT_PARAM_FS = 1, MFT_PARAM_M = 2, MFT_PARAM_UZ = 3, MFT_PARAM_USER = 4 };
-enum { MFT_PT_REGULAR = 0, MFT_PT_START = 1, MFT_PT_FOLD = 2, MFT_PT_BRANCH = 3, MFT_PT_CONTACT = 4,
-       MFT_PT_END = 5 };
+typedef enum mft_param_kind {
+    MFT_PARAM_FZ = 0, MFT_PARAM_FS = 1, MFT_PARAM_M = 2, MFT_PARAM_UZ = 3, MFT_PARAM_USER = 4
+} mft_param_kind;
+typedef enum mft_point_kind {
+    MFT_PT_REGULAR = 0, MFT_PT_START = 1, MFT_PT_FOLD = 2, MFT_PT_BRANCH = 3, MFT_PT_CONTACT = 4,
+    MFT_PT_END = 5
+} mft_point_kind;
 /* Why a path ended (mft_path.stop). */
-enum { MFT_STOP_NONE = 0, MFT_STOP_BOUND = 1, MFT_STOP_STEPS = 2, MFT_STOP_CLOSED = 3,
-       MFT_STOP_FAILED = 4, MFT_STOP_CAPACITY = 5, MFT_STOP_USER = 6 };
+typedef enum mft_stop_reason {
+    MFT_STOP_NONE = 0, MFT_STOP_BOUND = 1, MFT_STOP_STEPS = 2, MFT_STOP_CLOSED = 3,
+    MFT_STOP_FAILED = 4, MFT_STOP_CAPACITY = 5, MFT_STOP_USER = 6
+} mft_stop_reason;
 
 typedef struct mft_path_point {
     double lambda;      /* load parameter                                        */
@@ -976,7 +1032,9 @@ MFTDEF mft_result mft_graph_shortest_path(int n, const int *edges, int ne, int d
                                           int *path, int cap, int *len, void *alloc_ctx);
 
 /* Mechanical transitions (beyond the Hamming graph). */
-enum { MFT_RAMP_FORCE_UP = 0, MFT_RAMP_FORCE_DOWN = 1, MFT_RAMP_DISP_UP = 2, MFT_RAMP_DISP_DOWN = 3 };
+typedef enum mft_ramp_kind {
+    MFT_RAMP_FORCE_UP = 0, MFT_RAMP_FORCE_DOWN = 1, MFT_RAMP_DISP_UP = 2, MFT_RAMP_DISP_DOWN = 3
+} mft_ramp_kind;
 typedef struct mft_transition {
     int    from, to;     /* state indices; to = -1: landed in no listed state    */
     int    ramp;         /* MFT_RAMP_*                                          */
