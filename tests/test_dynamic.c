@@ -1,25 +1,19 @@
 /* tests/test_dynamic.c - inertia and the implicit time integrator.
  * Build: cc -std=c99 -O2 -I. tests/test_dynamic.c -o test_dynamic -lm */
 #include "mft.h"
+#include "tests/mft_test.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-static int g_pass = 0, g_fail = 0;
-static void check(int ok, const char *what, double got, double lim)
-{
-    if (ok) ++g_pass; else ++g_fail;
-    printf("%s %-58s %.3e (limit %.1e)\n", ok ? "PASS" : "FAIL", what, got, lim);
-}
+/* each check prints what it measured and its limit (mft_test.h records it) */
+#define check(ok, what, got, lim) \
+    EXPECT_MSG(ok, "%-58s %.3e (limit %.1e)", what, (double)(got), (double)(lim))
 
-/* fixed-seed LCG in [-1, 1] */
-static unsigned long g_seed = 12345UL;
-static double urand(void)
-{
-    g_seed = (g_seed * 1103515245UL + 12345UL) & 0x7fffffffUL;
-    return 2.0 * (double)g_seed / 2147483647.0 - 1.0;
-}
+/* fixed-seed uniform numbers in [-1, 1) */
+static mft_test_rng g_rng = {12345ULL};
+static double urand(void) { return mft_test_uniform(&g_rng, -1.0, 1.0); }
 
 static void model3(mft_model *M, int mirrored)
 {
@@ -574,6 +568,5 @@ int main(void)
     test_damping();
     test_impacts_and_failure();
     test_api();
-    printf("%d passed, %d failed\n", g_pass, g_fail);
-    return g_fail ? 1 : 0;
+    return mft_test_report();
 }
