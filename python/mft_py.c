@@ -33,6 +33,9 @@ static int say(char *msg, size_t len, int code, const char *fmt, ...)
     return code;
 }
 
+/* the library's own sentence (it names the field or bound), else the code's text */
+static const char *lib_msg(const char *m, int code) { return m && m[0] ? m : mft_result_string(code); }
+
 MFTPY_API const char *mftpy_version(void) { return mft_version(); }
 MFTPY_API const char *mftpy_result_string(int code) { return mft_result_string(code); }
 MFTPY_API void mftpy_free(void *p) { free(p); }
@@ -152,7 +155,7 @@ MFTPY_API void *mftpy_quasistatic(const void *model, int control, int nsteps, co
     if (!h) { *status = say(msg, len, MFT_ERR_NOMEM, "out of memory"); return NULL; }
     h->nx = mft_model_nx(M, control);
     *status = mft_history_alloc(&h->qs, M, control, nsteps + 1);
-    if (*status != MFT_OK) { say(msg, len, *status, "history: %s", mft_result_string(*status)); free(h); return NULL; }
+    if (*status != MFT_OK) { say(msg, len, *status, "history: %s", lib_msg(h->qs.msg, *status)); free(h); return NULL; }
     memset(&o, 0, sizeof o);
     o.nsteps = nsteps;
     set_load(&o.load_start, control, load_start);
@@ -163,8 +166,7 @@ MFTPY_API void *mftpy_quasistatic(const void *model, int control, int nsteps, co
     o.stability = stability;
     *status = mft_quasistatic(M, &o, &h->qs, NULL);
     if (*status != MFT_OK)
-        say(msg, len, *status, "quasistatic: step %d did not converge: %s (%d records kept)", h->qs.failed_step,
-            mft_result_string(*status), h->qs.count);
+        say(msg, len, *status, "quasistatic: %s (%d records kept)", lib_msg(h->qs.msg, *status), h->qs.count);
     return h;
 }
 
@@ -185,7 +187,7 @@ MFTPY_API void *mftpy_dynamic(const void *model, double t_end, int n_out, const 
     h->dyn = 1;
     h->nx = mft_model_nx(M, MFT_CONTROL_FORCE);
     *status = mft_dyn_history_alloc(&h->dh, M, MFT_CONTROL_FORCE, n_out + 1);
-    if (*status != MFT_OK) { say(msg, len, *status, "history: %s", mft_result_string(*status)); free(h); return NULL; }
+    if (*status != MFT_OK) { say(msg, len, *status, "history: %s", lib_msg(h->dh.msg, *status)); free(h); return NULL; }
     o = mft_dyn_opts_default();
     o.t_end = t_end;
     o.n_out = n_out;
@@ -196,7 +198,7 @@ MFTPY_API void *mftpy_dynamic(const void *model, double t_end, int n_out, const 
     *status = mft_dynamic(M, &o, &h->dh, NULL);
     if (*status != MFT_OK)
         say(msg, len, *status, "dynamic: stopped at t = %g s: %s (%d records kept)", h->dh.failed_t,
-            mft_result_string(*status), h->dh.count);
+            lib_msg(h->dh.msg, *status), h->dh.count);
     return h;
 }
 
@@ -306,7 +308,7 @@ MFTPY_API void *mftpy_sweep(const void *model, int cap, int *status, char *msg, 
     if (!S || !S->s) { free(S); *status = say(msg, len, MFT_ERR_NOMEM, "out of memory"); return NULL; }
     *status = mft_sweep((const mft_model *)model, NULL, S->s, cap, &n, NULL, &S->info, NULL);
     if (*status != MFT_OK) { /* the library's own sentence (it names the bound or field) */
-        say(msg, len, *status, "%s", S->info.msg[0] ? S->info.msg : mft_result_string(*status));
+        say(msg, len, *status, "%s", lib_msg(S->info.msg, *status));
         free(S->s); free(S);
         return NULL;
     }

@@ -110,7 +110,8 @@ class RampTest(unittest.TestCase):
             self.m.quasistatic(uz=30.0, steps=2, max_iter=3)
         e = c.exception
         self.assertLess(e.code, 0)
-        self.assertIn("did not converge", str(e))
+        self.assertIn("step 1 of 2", str(e))  # the library's own sentence: where it stopped
+        self.assertIn("max_iter", str(e))     # ... and the bound to raise
         self.assertGreaterEqual(len(e.history), 1)
         self.assertAlmostEqual(e.history["uz"][0], self.h["uz"][0], delta=1e-6)
 
