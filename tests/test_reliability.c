@@ -491,6 +491,47 @@ static void test_history_core(void)
     mft_history_free(&h);
 }
 
+/* ---- a caller workspace gives the same results as an allocating call ---- */
+static void test_workspaces(void)
+{
+    mft_model M;
+    mft_history h1, h2;
+    mft_qs_opts qo = mft_qs_opts_default();
+    static mft_state s1[16], s2[16];
+    int n1 = 0, n2 = 0, i, same = 1;
+    size_t wq, ws;
+    void *w;
+    TEST_SECTION("workspaces: the *_workspace_size buffer gives the results of work = NULL, bit for bit");
+    small_model(&M, 2);
+    wq = mft_quasistatic_workspace_size(&M, MFT_CONTROL_FORCE);
+    ws = mft_sweep_workspace_size(&M);
+    EXPECT_TRUE(wq > 0 && ws > 0);
+    EXPECT_EQ_INT(mft_quasistatic_workspace_size(NULL, MFT_CONTROL_FORCE), 0);
+    EXPECT_EQ_INT(mft_sweep_workspace_size(NULL), 0);
+    EXPECT_EQ_INT(mft_newton_deflated_workspace_size(0), 0);
+    EXPECT_EQ_INT(mft_inertia_workspace_size(NULL), 0);
+    qo.nsteps = 6; qo.load_end.Fz = 1.0;
+    EXPECT_EQ_INT(mft_history_alloc(&h1, &M, MFT_CONTROL_FORCE, 7), MFT_OK);
+    EXPECT_EQ_INT(mft_history_alloc(&h2, &M, MFT_CONTROL_FORCE, 7), MFT_OK);
+    w = malloc(wq > ws ? wq : ws);
+    EXPECT_EQ_INT(mft_quasistatic(&M, &qo, &h1, NULL), MFT_OK);
+    EXPECT_EQ_INT(mft_quasistatic(&M, &qo, &h2, w), MFT_OK);
+    EXPECT_EQ_INT(h1.count, h2.count);
+    for (i = 0; i < h1.count && i < h2.count; ++i)
+        if (memcmp(h1.rec[i].x, h2.rec[i].x, sizeof(double) * (size_t)h1.nx) != 0) same = 0;
+    EXPECT_TRUE(same);
+    EXPECT_EQ_INT(mft_sweep(&M, NULL, s1, 16, &n1, NULL, NULL, NULL), MFT_OK);
+    EXPECT_EQ_INT(mft_sweep(&M, NULL, s2, 16, &n2, NULL, NULL, w), MFT_OK);
+    EXPECT_TRUE(n1 == n2 && n1 == 2); /* two modules, Table S1: closed and the open connector */
+    for (i = 0; i < n1 && i < n2; ++i)
+        if (strcmp(s1[i].label, s2[i].label) != 0 || memcmp(s1[i].x, s2[i].x, sizeof(double) * (size_t)s1[i].nx) != 0)
+            same = 0;
+    EXPECT_TRUE(same);
+    free(w);
+    mft_history_free(&h1);
+    mft_history_free(&h2);
+}
+
 /* ---- results are finite before MFT_OK ----------------------------------- */
 static void test_finite_results(void)
 {
@@ -524,6 +565,7 @@ int main(void)
     test_option_errors();
     test_defaults();
     test_history_core();
+    test_workspaces();
     test_finite_results();
     return mft_test_report();
 }
