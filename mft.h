@@ -386,6 +386,9 @@ typedef struct mft_energies {
 
 /* ======================================================================
  * 5 >>module : module kinematics evaluated on q (no multipliers needed).
+ * The evaluators of sections 5-9 return MFT_ERR_ARG for a NULL pointer, an
+ * uninitialised model or an index out of range (and write NaN into the
+ * outputs they were given), else MFT_OK.
  * ==================================================================== */
 /* Boundary elongations [w0, wa] of module m's helical BiPlan (Eq. 12, with the
  * sign that makes opening positive, docs/MODEL.md). */
@@ -438,7 +441,8 @@ MFTDEF double mft_potential(const mft_model *model, const mft_load *load, const 
 MFTDEF mft_result mft_lu_solve(int n, double *A, double *b, int *piv);
 MFTDEF mft_result mft_cholesky_solve(int n, double *A, double *b);
 /* Symmetric eigenvalues (cyclic Jacobi): A (n*n, destroyed), eig (n, ascending),
- * V (n*n, columns = eigenvectors) may be NULL. */
+ * V (n*n, columns = eigenvectors) may be NULL. MFT_ERR_ARG for n out of
+ * 1..46340 or a NULL A or eig. */
 MFTDEF mft_result mft_sym_eig(int n, double *A, double *eig, double *V);
 
 /* ======================================================================
@@ -1072,7 +1076,9 @@ MFTDEF mft_result mft_graph_write_dot(const char *path, const mft_state *s, int 
                                       const mft_transition *tr, int ntr, double theta_ref, const char *title);
 MFTDEF mft_result mft_graph_write_svg(const char *path, const mft_state *s, int n, const int *edges, int ne,
                                       const mft_transition *tr, int ntr, double theta_ref, const char *title);
-/* Equal-weight histogram of v (n values) over [lo, hi) in nbins bins. */
+/* Equal-weight histogram of v (n values) over [lo, hi) in nbins bins (values
+ * outside or NaN are not counted). MFT_ERR_ARG for nbins < 1, an empty or
+ * non-finite range, or n < 0 (counts zeroed when they can be). */
 MFTDEF mft_result mft_histogram(const double *v, int n, double lo, double hi, int nbins, int *counts);
 /* Deflated Newton (Farrell, Birkisson and Funke 2015): Newton on
  * M(q) r(x) with M = prod_i (1/|q - q_i|^2 + 1) over nroots known roots
