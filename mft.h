@@ -56,8 +56,10 @@
  *               buffer of the matching *_workspace_size(...) bytes, aligned
  *               as malloc's (mft_newton, mft_stability, mft_quasistatic,
  *               mft_dynamic, mft_sweep, mft_newton_deflated, the inertia
- *               functions). Result storage: *_size + *_init into a caller
- *               buffer, or *_alloc and *_free (histories, paths).
+ *               functions); with it they allocate nothing up to
+ *               MFT_DENSE_WS_MAX_N (64) modules. Result storage: *_size
+ *               + *_init into a caller buffer, or *_alloc and *_free
+ *               (histories, paths).
  *   Allocators  MFT_MALLOC(sz, ctx) / MFT_FREE(p, ctx): ctx is
  *               mft_config.alloc_ctx, copied into the model and passed at
  *               every allocation made for it; a function without a model
@@ -601,8 +603,9 @@ MFTDEF mft_result mft_reference(const mft_model *model, int control, double *x, 
  * the sweep stops, hist->status and hist->failed_step say why, and every
  * converged record is kept. work: NULL (allocate with MFT_MALLOC, ctx =
  * model->alloc_ctx) or mft_quasistatic_workspace_size(model,
- * opts->load_end.control) bytes aligned as malloc's; the reference relaxation
- * and the stability classification still allocate their own. */
+ * opts->load_end.control) bytes aligned as malloc's: with it the ramp
+ * (reference, steps, stability) allocates nothing up to MFT_DENSE_WS_MAX_N
+ * (64) modules. */
 MFTDEF size_t mft_quasistatic_workspace_size(const mft_model *model, int control);
 MFTDEF mft_result mft_quasistatic(const mft_model *model, const mft_qs_opts *opts, mft_history *hist, void *work);
 /* Defaults (a zeroed struct or NULL resolves to the same): nsteps 40, zero
@@ -922,8 +925,8 @@ MFTDEF void   mft_dyn_history_free(mft_dyn_history *h);
  * A step that fails even at the smallest step size stops the run: hist->status
  * and hist->failed_t say why and every record so far is kept. work: NULL
  * (allocate with the model's ctx) or mft_dynamic_workspace_size(model,
- * opts->load_end.control) bytes aligned as malloc's (the initial reference
- * relaxation, when x0 is NULL, allocates its own). */
+ * opts->load_end.control) bytes aligned as malloc's: with it the run
+ * allocates nothing up to MFT_DENSE_WS_MAX_N (64) modules. */
 MFTDEF size_t mft_dynamic_workspace_size(const mft_model *model, int control);
 MFTDEF mft_result mft_dynamic(const mft_model *model, const mft_dyn_opts *opts, mft_dyn_history *hist, void *work);
 /* Write a dynamic history as CSV (one row per record; coordinates as in
@@ -1014,7 +1017,7 @@ MFTDEF mft_result mft_relax_stable(const mft_model *model, const mft_load *load,
  * states found so far). Returns MFT_OK or a negative code (MFT_ERR_CAPACITY
  * if more than cap states). work: NULL (allocate with the model's ctx) or
  * mft_sweep_workspace_size(model) bytes aligned as malloc's: with it the
- * sweep allocates nothing up to MFT_DENSE_WS_MAX_N modules (0 when 2N-1 > 30). */
+ * sweep allocates nothing (the size is 0 when 2N-1 > 30). */
 MFTDEF size_t mft_sweep_workspace_size(const mft_model *model);
 MFTDEF mft_result mft_sweep(const mft_model *model, const mft_sweep_opts *opts, mft_state *states, int cap,
                             int *nstates, int *combo_state, mft_sweep_info *info, void *work);
@@ -4080,7 +4083,22 @@ MFT__DEF void mft_history_free(mft_history *h)
     if (h) memset(h, 0, sizeof *h);
 }
 
+/* Scratch of one solve at a time, Newton or the stability test, for nx
+ * unknowns (the drivers run them one after the other in one block). */
+static size_t mft__solve_ws_size(int nx)
+{
+    size_t a = mft_newton_workspace_size(nx), b = mft_stability_workspace_size(nx);
+    return mft__align16(a > b ? a : b);
+}
+
+static mft_result mft__reference_ws(const mft_model *M, int control, double *x, mft_solve_info *info, void *work);
 MFT__DEF mft_result mft_reference(const mft_model *M, int control, double *x, mft_solve_info *info)
+{
+    return mft__reference_ws(M, control, x, info, NULL);
+}
+
+/* mft_reference with the Newton workspace (NULL: Newton allocates) */
+static mft_result mft__reference_ws(const mft_model *M, int control, double *x, mft_solve_info *info, void *work)
 {
     mft_load z;
     mft_newton_opts o = mft_newton_opts_default();
@@ -4094,7 +4112,7 @@ MFT__DEF mft_result mft_reference(const mft_model *M, int control, double *x, mf
     for (k = 0; k < M->nlam; ++k) x[M->nq + M->nmu + k] = mft__contact_off(M, k) ? 0.0 : M->eps;
     /* under displacement control the end constraint is only activated after
      * the reference solve (S4); solve the force-controlled system here */
-    k = mft_newton(M, &z, x, &o, info, NULL);
+    k = mft_newton(M, &z, x, &o, info, work);
     if (control == MFT_CONTROL_DISP) x[nx - 1] = 0.0;
     return (mft_result)k;
 }
@@ -4111,7 +4129,7 @@ static void mft__load_lerp(const mft_load *a, const mft_load *b, double t, mft_l
 /* Fill a record; MFT_OK, or the code of a failed stability test (out of
  * memory) or of a non-finite output. */
 static int mft__store(const mft_model *M, const mft_load *load, const double *x, int nx, double t,
-                      const mft_solve_info *inf, mft_record *rec, int stab)
+                      const mft_solve_info *inf, mft_record *rec, int stab, void *work)
 {
     rec->t = t;
     rec->load = *load;
@@ -4125,7 +4143,7 @@ static int mft__store(const mft_model *M, const mft_load *load, const double *x,
     rec->stable = -1;
     if (stab) {
         mft_stability_info si;
-        int st = mft_stability(M, load, x, &si, NULL, NULL);
+        int st = mft_stability(M, load, x, &si, NULL, work);
         if (st == MFT_ERR_NOMEM) return st;
         if (st == MFT_OK) rec->stable = si.stable;
     }
@@ -4216,8 +4234,8 @@ MFT__DEF size_t mft_quasistatic_workspace_size(const mft_model *M, int control)
 {
     int nx = mft_model_nx(M, control);
     if (nx < 0) return 0;
-    /* the Newton workspace rounded up so that x is 16-byte aligned, x, xprev */
-    return mft__align16(mft_newton_workspace_size(nx)) + 2 * sizeof(double) * (size_t)nx;
+    /* the solves' block (16-byte aligned end), x, xprev */
+    return mft__solve_ws_size(nx) + 2 * sizeof(double) * (size_t)nx;
 }
 
 MFT__DEF mft_result mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_history *h, void *ws)
@@ -4239,9 +4257,9 @@ MFT__DEF mft_result mft_quasistatic(const mft_model *M, const mft_qs_opts *opts,
     h->count = 0; h->status = MFT_OK; h->failed_step = -1;
     work = mft__ws_begin(ws, mft_quasistatic_workspace_size(M, o.load_end.control), M->alloc_ctx);
     if (!work) return (mft_result)(h->status = mft__fail(h->msg, MFT_ERR_NOMEM, "mft_quasistatic: workspace allocation failed"));
-    x = (double *)(void *)((char *)work + mft__align16(mft_newton_workspace_size(nx)));
+    x = (double *)(void *)((char *)work + mft__solve_ws_size(nx));
     xprev = x + nx;
-    st = mft_reference(M, o.load_end.control, x, &inf);
+    st = mft__reference_ws(M, o.load_end.control, x, &inf, work);
     if (st != MFT_OK) {
         h->status = st; h->failed_step = 0; mft__ws_end(ws, work, M->alloc_ctx);
         return mft__fail(h->msg, st, "reference state: %s", inf.msg);
@@ -4270,7 +4288,7 @@ MFT__DEF mft_result mft_quasistatic(const mft_model *M, const mft_qs_opts *opts,
                 return mft__fail(h->msg, st, "carrying the reference to load_start: %s", inf.msg);
             }
         }
-        if ((st = mft__store(M, &l0, x, nx, 0.0, &inf, &h->rec[h->count], o.stability)) != MFT_OK) {
+        if ((st = mft__store(M, &l0, x, nx, 0.0, &inf, &h->rec[h->count], o.stability, work)) != MFT_OK) {
             h->status = st; h->failed_step = 0; mft__ws_end(ws, work, M->alloc_ctx);
             return mft__fail(h->msg, st, "reference record: %s", mft_result_string(st));
         }
@@ -4292,7 +4310,7 @@ MFT__DEF mft_result mft_quasistatic(const mft_model *M, const mft_qs_opts *opts,
                             o.no_cut ? 0 : o.max_cuts, inf.msg);
             break;
         }
-        if ((st = mft__store(M, &ld, x, nx, t, &inf, &h->rec[h->count], o.stability)) != MFT_OK) {
+        if ((st = mft__store(M, &ld, x, nx, t, &inf, &h->rec[h->count], o.stability, work)) != MFT_OK) {
             h->status = st; h->failed_step = s;
             (void)mft__fail(h->msg, st, "record of step %d: %s", s, mft_result_string(st));
             break;
@@ -6025,7 +6043,7 @@ MFT__DEF mft_result mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mf
     /* initial state */
     if (o.x0) { memcpy(x, o.x0, sizeof(double) * (size_t)nx); st = MFT_OK; }
     else {
-        st = mft_reference(M, D.control, x, &inf);
+        st = mft__reference_ws(M, D.control, x, &inf, mem); /* the Newton block of mem */
         h->ref_status = st;
         /* the reference relaxation can stall at the contact kinks of the
          * all-closed state (q ~ 0); its iterate is then within a few 1e-4 N of
@@ -6432,12 +6450,7 @@ static void mft__wrap_angles(const mft_model *M, double *x)
 }
 
 /* mft_relax_stable with the Newton and stability workspace (work: NULL or
- * mft__relax_ws_size(nx) bytes; the solves run one after the other). */
-static size_t mft__relax_ws_size(int nx)
-{
-    size_t a = mft_newton_workspace_size(nx), b = mft_stability_workspace_size(nx);
-    return mft__align16(a > b ? a : b);
-}
+ * mft__solve_ws_size(nx) bytes). */
 static mft_result mft__relax_stable_ws(const mft_model *M, const mft_load *load, double *x, const mft_sweep_opts *opts,
                                        int *stable, mft_stability_info *si, int *rescued, void *work);
 
@@ -6543,7 +6556,7 @@ MFT__DEF size_t mft_sweep_workspace_size(const mft_model *M)
     nb = 2 * M->N - 1;
     if (nb > 30) return 0;
     /* the relaxation's solves, then the state map (n + 1 + 2^nb ints, n <= 2^nb) */
-    return mft__relax_ws_size(nx) + sizeof(int) * (2 * ((size_t)1 << nb) + 1);
+    return mft__solve_ws_size(nx) + sizeof(int) * (2 * ((size_t)1 << nb) + 1);
 }
 
 MFT__DEF mft_result mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state *states, int cap,
@@ -6617,7 +6630,7 @@ MFT__DEF mft_result mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mf
         int *oldseed = NULL, *seedmap = NULL;
         mft_state tmp;
         if (combo_state) {
-            oldseed = (int *)(void *)(mem + mft__relax_ws_size(mft_model_nx(M, MFT_CONTROL_FORCE)));
+            oldseed = (int *)(void *)(mem + mft__solve_ws_size(mft_model_nx(M, MFT_CONTROL_FORCE)));
             seedmap = oldseed + n + 1;
             for (i = 0; i < n; ++i) oldseed[i] = states[i].first_seed;
         }

@@ -218,14 +218,14 @@ static int workspace_counts(void)
     FI_WS("mft_inertia_force", mft_inertia_workspace_size(&M), mft_inertia_force(&M, x0, v, NULL, 0.0, f, NULL),
           mft_inertia_force(&M, x0, v, NULL, 0.0, f, w), 1);
     if (mft_dyn_history_alloc(&dh, &M, MFT_CONTROL_FORCE, 3) != MFT_OK) return 1;
-    dyo.t_end = 0.004; dyo.n_out = 2; dyo.load_end.Fz = 0.3; dyo.x0 = x0;
-    FI_WS("mft_dynamic (x0 given)", mft_dynamic_workspace_size(&M, MFT_CONTROL_FORCE), mft_dynamic(&M, &dyo, &dh, NULL),
-          mft_dynamic(&M, &dyo, &dh, w), 0);
+    dyo.t_end = 0.004; dyo.n_out = 2; dyo.load_end.Fz = 0.3; /* x0 NULL: the reference relaxation too */
+    FI_WS("mft_dynamic", mft_dynamic_workspace_size(&M, MFT_CONTROL_FORCE), mft_dynamic(&M, &dyo, &dh, NULL),
+          mft_dynamic(&M, &dyo, &dh, w), 1);
     mft_dyn_history_free(&dh);
     if (mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, 5) != MFT_OK) return 1;
-    qo.nsteps = 4; qo.load_end.Fz = 0.5;
+    qo.nsteps = 4; qo.load_end.Fz = 0.5; qo.stability = 1; /* reference, steps and stability */
     FI_WS("mft_quasistatic", mft_quasistatic_workspace_size(&M, MFT_CONTROL_FORCE), mft_quasistatic(&M, &qo, &h, NULL),
-          mft_quasistatic(&M, &qo, &h, w), 0);
+          mft_quasistatic(&M, &qo, &h, w), 1);
     mft_history_free(&h);
 #undef FI_WS
     return bad || c.live != 0;
