@@ -130,7 +130,7 @@ static int compress_runs(void)
                 o.load_start.control = o.load_end.control = MFT_CONTROL_DISP;
                 o.load_end.uz = -10.0;
                 if (mft_history_alloc(&h, &M, MFT_CONTROL_DISP, o.nsteps + 1) != MFT_OK) return 1;
-                st = mft_quasistatic(&M, &o, &h);
+                st = mft_quasistatic(&M, &o, &h, NULL);
                 ++total;
                 for (i = 0; i < M.N; ++i) {
                     const double *x = h.rec[h.count - 1].x;
@@ -161,7 +161,7 @@ static int compress_runs(void)
         memset(&par, 0, sizeof par);
         par.kind = MFT_PARAM_UZ;
         o.direction = -1; o.lambda_min = -10.0; o.lambda_max = 8.0; o.max_steps = 200;
-        if (mft_path_alloc(&p, mft_model_nx(&M, MFT_CONTROL_DISP), 400) != MFT_OK ||
+        if (mft_path_alloc(&p, mft_model_nx(&M, MFT_CONTROL_DISP), 400, M.alloc_ctx) != MFT_OK ||
             mft_reference(&M, MFT_CONTROL_DISP, x, NULL) != MFT_OK) return 1;
         mft_continue(&M, &par, 0.0, x, &o, &p);
         for (i = 0; i < p.count && p.pt[i].lambda <= 1e-9; ++i)
@@ -203,7 +203,7 @@ int main(int argc, char **argv)
     memset(&par, 0, sizeof par);
     par.kind = MFT_PARAM_FZ;
     o.ds = 0.02; o.lambda_min = -0.5; o.lambda_max = FTOP; o.max_steps = 3000;
-    if (mft_path_alloc(&pf, nx, 4000) != MFT_OK || mft_reference(&M, MFT_CONTROL_FORCE, x, NULL) != MFT_OK) return 1;
+    if (mft_path_alloc(&pf, nx, 4000, M.alloc_ctx) != MFT_OK || mft_reference(&M, MFT_CONTROL_FORCE, x, NULL) != MFT_OK) return 1;
     t0 = clock();
     mft_continue(&M, &par, 0.0, x, &o, &pf);
     printf("force continuation: %d points, %d limit points, %d branch points, %d contact changes, %d linear solves, "
@@ -221,7 +221,7 @@ int main(int argc, char **argv)
     memset(&pard, 0, sizeof pard);
     pard.kind = MFT_PARAM_UZ;
     o.lambda_min = 0.0; o.lambda_max = 8.0;
-    if (mft_path_alloc(&pd, nxd, 4000) != MFT_OK || mft_reference(&M, MFT_CONTROL_DISP, x, NULL) != MFT_OK) return 1;
+    if (mft_path_alloc(&pd, nxd, 4000, M.alloc_ctx) != MFT_OK || mft_reference(&M, MFT_CONTROL_DISP, x, NULL) != MFT_OK) return 1;
     t0 = clock();
     mft_continue(&M, &pard, 0.0, x, &o, &pd);
     printf("displacement continuation: %d points, %d limit points, %d branch points, %d contact changes, %.2f s (%s)\n",
@@ -241,7 +241,7 @@ int main(int argc, char **argv)
             int sg;
             for (sg = -1; sg <= 1; sg += 2) {
                 mft_path *b = &br[nbr];
-                if (mft_path_alloc(b, nxd, 4000) != MFT_OK) return 1;
+                if (mft_path_alloc(b, nxd, 4000, M.alloc_ctx) != MFT_OK) return 1;
                 o.max_steps = 400;
                 mft_continue_branch(&M, &pard, &pd, i, sg, &o, b);
                 o.max_steps = 3000;
@@ -258,10 +258,10 @@ int main(int argc, char **argv)
     memset(&qo, 0, sizeof qo);
     qo.nsteps = 150; qo.load_end.Fz = FTOP; qo.stability = 1;
     if (mft_history_alloc(&up, &M, MFT_CONTROL_FORCE, qo.nsteps + 1) != MFT_OK) return 1;
-    mft_quasistatic(&M, &qo, &up);
+    mft_quasistatic(&M, &qo, &up, NULL);
     qo.nsteps = 175; qo.load_start.Fz = FTOP; qo.load_end.Fz = -0.5;
     if (mft_history_alloc(&down, &M, MFT_CONTROL_FORCE, qo.nsteps + 1) != MFT_OK) return 1;
-    mft_quasistatic(&M, &qo, &down);
+    mft_quasistatic(&M, &qo, &down, NULL);
     printf("force ramp: up %d records (%s), down %d records (%s)\n", up.count, up.status ? mft_result_string(up.status) : "ok",
            down.count, down.status ? mft_result_string(down.status) : "ok");
     for (i = 1; i < up.count; ++i)
@@ -282,7 +282,7 @@ int main(int argc, char **argv)
     }
     ex_progress_step(&pr, 3);
     /* the first limit point where the stable loading branch ends */
-    mft_path_alloc(&ret, nx, 2000);
+    mft_path_alloc(&ret, nx, 2000, M.alloc_ctx);
     {
         mft_end e;
         int bits[64], nb;

@@ -148,7 +148,7 @@ static double old_map(const char *dir)
                         if (s >= ncomb) { ++totfail; continue; }
                         memcpy(x, x0, sizeof x0);
                         x[nx - 1] = 0.0;
-                        (void)mft_relax_stable(&M, NULL, x, NULL, NULL, NULL); /* unloaded, force control */
+                        (void)mft_relax_stable(&M, NULL, x, NULL, NULL, NULL, NULL); /* unloaded, force control */
                         x[nx - 1] = 0.0;
                         if (mft_newton(&M, &ld, x, &o, &inf, NULL) != MFT_OK) { ++totfail; continue; }
                     }
@@ -185,7 +185,7 @@ static double old_map(const char *dir)
                 x[nx - 1] = 0.0;
                 o.max_iter = 80; o.tol_res = 1e-7;
                 ++totsolve; ++ndefl;
-                if (mft_newton_deflated(&M, &ld, x, roots, nfound[ic][iu], MFT_STATE_MAX_X + 1, &o, &inf) != MFT_OK) { ++totfail; continue; }
+                if (mft_newton_deflated(&M, &ld, x, roots, nfound[ic][iu], MFT_STATE_MAX_X + 1, &o, &inf, NULL) != MFT_OK) { ++totfail; continue; }
                 if (!admissible(&M, x)) { ++nrej; continue; }
                 for (j = 0; j < nfound[ic][iu]; ++j) if (qd(found[ic][iu][j].x, x, M.nq) < 1e-5) dup = 1;
                 if (dup) continue;
@@ -275,7 +275,7 @@ static void shrink(mft_path *P)
 {
     mft_path q;
     int i, nx = P->nx;
-    if (P->count < 1 || mft_path_alloc(&q, nx, P->count) != MFT_OK) return;
+    if (P->count < 1 || mft_path_alloc(&q, nx, P->count, P->alloc_ctx) != MFT_OK) return;
     for (i = 0; i < P->count; ++i) {
         double *x = q.pt[i].x;
         q.pt[i] = P->pt[i];
@@ -323,7 +323,7 @@ static int trace(const mft_model *M, const mft_cont_param *par, cmap *c, double 
     if (c->np >= MAXB) return END_NONE;
     P = &c->p[c->np];
     st.M = M; st.c = c; st.self = P; st.nx = nx; st.calls = 0; st.merged = 0; st.hits = 0; st.shits = 0;
-    if (mft_path_alloc(P, nx, PCAP) != MFT_OK) return END_NONE;
+    if (mft_path_alloc(P, nx, PCAP, M->alloc_ctx) != MFT_OK) return END_NONE;
     o.ds = 0.02; o.ds_max = 0.5; o.lambda_min = 0.02; o.lambda_max = 8.0; o.max_steps = 800;
     o.direction = dir; o.stop_closed = 1; o.no_contact = 1; o.tol_locate = 1e-5; o.corner_after = 3;
     o.stop = stop_check; o.stop_user = &st;
@@ -460,7 +460,7 @@ static double new_map(void)
                 memcpy(x0, x, sizeof x0);
                 if (newton_at(&M, useed[is], x) != MFT_OK) {
                     memcpy(x, x0, sizeof x0);
-                    (void)mft_relax_stable(&M, NULL, x, NULL, NULL, NULL);
+                    (void)mft_relax_stable(&M, NULL, x, NULL, NULL, NULL, NULL);
                     x[nx - 1] = 0.0;
                     if (newton_at(&M, useed[is], x) != MFT_OK) continue;
                 }
@@ -483,7 +483,7 @@ static double new_map(void)
                     int kk, isnew = 1;
                     stopper st;
                     st.M = &M; st.c = c; st.self = Q; st.nx = nx; st.calls = 0; st.merged = 0; st.hits = 0; st.shits = 0;
-                    if (mft_path_alloc(Q, nx, PCAP) != MFT_OK) break;
+                    if (mft_path_alloc(Q, nx, PCAP, M.alloc_ctx) != MFT_OK) break;
                     o.ds = 0.02; o.ds_max = 0.5; o.lambda_min = 0.02; o.lambda_max = 8.0;
                     o.stop_closed = 1; o.no_contact = 1; o.tol_locate = 1e-5; o.corner_after = 3;
                     ++c->nswitch;
