@@ -1305,7 +1305,9 @@ typedef struct mft_cal_lsq_info {
     int    rank;               /* numerical rank of the column-scaled J    */
     double cond;               /* 2-norm condition of the column-scaled J  */
 } mft_cal_lsq_info;
-/* cov_unscaled (np x np, may be NULL) receives pinv(J^T J). */
+/* cov_unscaled (np x np, may be NULL) receives pinv(J^T J); a free
+ * parameter (nonzero step) that moves no residual gets an infinite
+ * variance there (it is not identified, not exact). */
 MFTDEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, double *theta,
                        const double *step, int max_iter, double *cov_unscaled,
                        mft_cal_lsq_info *info, void *alloc_ctx);
@@ -9185,6 +9187,8 @@ MFT__DEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, doub
         (void)resid(user, theta, -1, r);
         mft__cal_normal(J, r, m, np, JTJ, NULL);
         rank = mft__cal_pinv(JTJ, np, A, &cond, work);
+        for (i = 0; i < np; ++i)
+            if (step[i] != 0.0 && !(JTJ[i * np + i] > 0.0)) A[i * np + i] = HUGE_VAL;
         if (cov_unscaled) memcpy(cov_unscaled, A, sizeof(double) * (size_t)np * np);
         if (info) { info->rank = rank; info->cond = cond; }
     }
@@ -9292,6 +9296,10 @@ static int mft__cal_law_from(const double *th, int nlaw, mft_law *law)
     double k[3], b[2];
     if (nlaw == 1) return th[0] > 0.0 ? mft_law_linear(law, th[0]) : MFT_ERR_LAW;
     if (!(th[0] > 0.0 && th[1] > 0.0 && th[2] > 0.0)) return MFT_ERR_LAW;
+    /* the two stable branches of a fold within three decades of each
+     * other: a step that makes one branch rigid (its compliance handed to
+     * a series spring) is refused, not followed to k -> infinity */
+    if (th[0] > 1e3 * th[2] || th[2] > 1e3 * th[0]) return MFT_ERR_LAW;
     b[0] = th[1] / th[0];
     b[1] = th[3] + th[4] / th[2];
     if (!(b[1] > b[0])) return MFT_ERR_LAW;
@@ -10404,8 +10412,9 @@ static void mft__cal_spec_summary(mft_cal_report *rep, const mft__cal_fit *F, co
     for (k = 0; k < 5; ++k) {
         double v = 0.0;
         for (q = 0; q < np; ++q)
-            for (j = 0; j < np; ++j) v += g[k][q] * cov[(size_t)q * np + j] * g[k][j];
-        rep->spec_se[k] = sqrt(fabs(v));
+            for (j = 0; j < np; ++j)
+                if (g[k][q] != 0.0 && g[k][j] != 0.0) v += g[k][q] * cov[(size_t)q * np + j] * g[k][j];
+        rep->spec_se[k] = sqrt(fabs(v)); /* infinite: it depends on a parameter the data do not fix */
     }
 }
 
@@ -10981,6 +10990,26 @@ static void mft__cal_identify(mft__cal_run *R, mft_cal_report *rep, const double
                  L ? "; " : "");
 }
 
+/* law values of the median over specimens that depend on a parameter the
+ * data do not fix (infinite spec_se) are named in not_identified */
+static void mft__cal_unfixed(mft_cal_report *rep)
+{
+    static const char *const ln[5] = {"k1", "k2", "k3", "l1", "l2"};
+    char names[40] = "";
+    int k;
+    size_t L;
+    for (k = 0; k < 5 && rep->spec_n >= 2; ++k)
+        if (!mft__finite(rep->spec_se[k]) && !strstr(rep->not_identified, ln[k])) {
+            L = strlen(names);
+            snprintf(names + L, sizeof names - L, "%s%s", L ? ", " : "", ln[k]);
+            rep->n_unident++;
+        }
+    if (!names[0]) return;
+    L = strlen(rep->not_identified);
+    snprintf(rep->not_identified + L, sizeof rep->not_identified - L,
+             "%s%s: a parameter they depend on moves no residual of these data", L ? "; " : "", names);
+}
+
 /* final noise estimate, verdict */
 static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *th)
 {
@@ -11003,6 +11032,7 @@ static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *
     for (i = 0; i < 5; ++i) rep->dscale_[i] = F->dscale[i];
     mft__cal_fill_params(rep, F->d, F, th, R->cov);
     mft__cal_identify(R, rep, th);
+    mft__cal_unfixed(rep);
     names[0] = '\0';
     for (i = 0; i < rep->n_model; ++i) {
         int e = rep->model_effects[i], k, g = -1;

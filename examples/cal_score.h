@@ -149,7 +149,9 @@ GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *d
             double tv, sd = rep.spec_se[k], z;
             if (strstr(rep.not_identified, ln[k])) continue;
             cal__law_truth(p, ln[k], &tv, 0);
-            z = sd > 0.0 ? fabs(rep.spec_p[k] - tv) / sd : (rep.spec_p[k] == tv ? 0.0 : 1e9);
+            /* a zero or infinite SD the report does not call "not
+             * identified" is no uncertainty: it fails */
+            z = sd > 0.0 && sd < HUGE_VAL ? fabs(rep.spec_p[k] - tv) / sd : 1e9;
             if (z > sc->law_z) sc->law_z = z;
             sc->nlawp++;
         }
@@ -158,7 +160,7 @@ GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *d
             double tv, z;
             if (!cal__law_truth(p, rep.pname[i], &tv, 1)) continue;
             if (strstr(rep.not_identified, rep.pname[i])) continue;
-            z = rep.psd[i] > 0.0 ? fabs(rep.pval[i] - tv) / rep.psd[i] : (rep.pval[i] == tv ? 0.0 : 1e9);
+            z = rep.psd[i] > 0.0 && rep.psd[i] < HUGE_VAL ? fabs(rep.pval[i] - tv) / rep.psd[i] : 1e9;
             if (z > sc->law_z) sc->law_z = z;
             sc->nlawp++;
         }
