@@ -1279,7 +1279,9 @@ typedef struct mft_cft_model {
 
 /* Simulate one trial from its first sample, t (n) strictly increasing or
  * NULL (rate-independent only). Force control (m->control 0): in = F (n)
- * applied, zero-order hold between samples, out = u (n). Displacement
+ * applied, a straight ramp between samples (a step just after the earlier
+ * sample where the record holds the level before and after: a stepwise
+ * command), out = u (n). Displacement
  * control (1): in = crosshead position x (n), linear between samples, out
  * = F (n); x = sum w + C F + d0 with the machine compliance C in series, so
  * a fold can sit on its negative-stiffness segment while the rest of the
@@ -8567,26 +8569,28 @@ static void mft__cft_step(mft__cft_env *E, const double in[3], double dt, double
     out[2] = fe;
 }
 
-/* step doubling: accept the two half steps when they agree with the full
- * step to tol, else split (at most 2^depth substeps per sample) */
-static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fi, int depth, double tol,
+/* step doubling over dt while the fold load ramps from Fa to Fi (implicit
+ * Euler: each step takes the load at its end): accept the two half steps
+ * when they agree with the full step to tol, else split (at most 2^depth
+ * substeps per sample) */
+static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fa, double Fi, int depth, double tol,
                            const double *full_in)
 {
-    double full[3], half[3], two[3];
+    double full[3], half[3], two[3], Fm = 0.5 * (Fa + Fi);
     if (full_in) { full[0] = full_in[0]; full[1] = full_in[1]; full[2] = full_in[2]; }
     else mft__cft_step(E, st, dt, Fi, full);
     if (fabs(full[0] - st[0]) <= 1e-3 * tol && fabs(full[1] - st[1]) <= 1e-3 * tol * E->S * E->kv) {
         st[0] = full[0]; st[1] = full[1]; st[2] = full[2]; /* at rest */
         return;
     }
-    mft__cft_step(E, st, 0.5 * dt, Fi, half);
+    mft__cft_step(E, st, 0.5 * dt, Fm, half);
     mft__cft_step(E, half, 0.5 * dt, Fi, two);
     if (depth <= 0 || fabs(full[0] - two[0]) <= tol) {
         st[0] = two[0]; st[1] = two[1]; st[2] = two[2];
         return;
     }
-    mft__cft_adapt(E, st, 0.5 * dt, Fi, depth - 1, tol, half); /* its full step is `half` */
-    mft__cft_adapt(E, st, 0.5 * dt, Fi, depth - 1, tol, NULL);
+    mft__cft_adapt(E, st, 0.5 * dt, Fa, Fm, depth - 1, tol, half); /* its full step is `half` */
+    mft__cft_adapt(E, st, 0.5 * dt, Fm, Fi, depth - 1, tol, NULL);
 }
 
 /* quasi-static state of the folds at the first sample under the fold loads
@@ -8857,11 +8861,16 @@ MFT__DEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, co
         for (i = 0; i < n; ++i) {
             double sumw = 0.0;
             if (i == 0) mft__cft_start(&E, m, in[0], W, st);
+            /* between samples the force is a straight ramp, or a step
+             * just after the earlier sample where the record holds a
+             * level before and after it (a stepwise command) */
+            int step = i > 0 && in[i] != in[i - 1] && (i < 2 || in[i - 1] == in[i - 2]) && (i + 1 >= n || in[i + 1] == in[i]);
             for (j = 0; j < nf; ++j) {
                 double Fi = in[i] + W * (double)(nf - j);
                 if (i == 0) {
                 } else if (rate) {
-                    mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fi, depth, 2e-4, NULL);
+                    double Fa = (step ? in[i] : in[i - 1]) + W * (double)(nf - j);
+                    mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fa, Fi, depth, 2e-4, NULL);
                 } else if (in[i] != in[i - 1]) { /* rate independent: same F, same state */
                     double o[3];
                     mft__cft_step(&E, st[j], 1.0, Fi, o);

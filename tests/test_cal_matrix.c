@@ -55,7 +55,7 @@ static gen_family matrix_family(int control, int effect)
 enum { X_RUN = 1, X_VERDICT = 2, X_RMS = 4, X_LAW = 8 };
 static const char *const matrix_expect[2][GEN_FX_COUNT] = {
     /* force:        damping friction gravity rest_offset compliance creep sensor_offset none drift temperature stiffening */
-    {"bf", "ff", "bf", "ff", "1f", "f9", "ff", "f7", "13", "31", "30"},
+    {"f7", "ff", "bf", "ff", "1f", "f9", "ff", "f7", "13", "31", "30"},
     /* displacement */
     {"19", "91", "5f", "5b", "55", "31", "71", "7f", "33", "33", "31"}};
 
