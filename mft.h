@@ -238,6 +238,19 @@ enum { MFT_KIN_DEFAULT = 0, MFT_KIN_LITERAL = 1, MFT_KIN_FREE_ENDS = 2, MFT_KIN_
  *  LITERAL : Eqs. 22-24 as written (u_0 translates the whole tube; the
  *            reconstructed SPC gap is gamma - u_k). */
 enum { MFT_CHAIN_DEFAULT = 0, MFT_CHAIN_CLAMPED = 1, MFT_CHAIN_LITERAL = 2, MFT_CHAIN_COUNT_ = 3 };
+/* Connector gaps (docs/MODEL.md §4):
+ *  FACES : (default) each pair's end elongations are the axial gaps, at equal
+ *          height in the connector's frame, between the faces that actually
+ *          meet: a standard module's downstream face is element 1's whole face
+ *          B-C, its upstream face is split into A-D (0..H1) and E-G (H1..H); a
+ *          module mirrored in z has them the other way round. A split face
+ *          gives two pairs (0..H1 from the A end, H..H1 from the G end), two
+ *          whole faces one pair over 0..H. This is Eq. 15 where the faces are
+ *          the ones its formula assumes (SPC: whole | whole; TPC: split | split,
+ *          pair 1 with the SPC's sign), and the reconstruction's gaps in every
+ *          case. Interfaces touching a module mirrored in s keep EQ15.
+ *  EQ15  : Eq. 15 as written, whatever faces meet. */
+enum { MFT_CONFORM_DEFAULT = 0, MFT_CONFORM_FACES = 1, MFT_CONFORM_EQ15 = 2, MFT_CONFORM_COUNT_ = 3 };
 enum { MFT_NODE_A, MFT_NODE_B, MFT_NODE_C, MFT_NODE_D, MFT_NODE_E, MFT_NODE_F, MFT_NODE_G };
 
 /* Zero-initialised = Table S1 semi-bistable MFT with the documented choices. */
@@ -263,6 +276,7 @@ typedef struct mft_config {
                               default is ON under MFT_KIN_FREE_ENDS (regular there)  */
     int    kinematics;     /* MFT_KIN_*; default MFT_KIN_LITERAL                     */
     int    chain;          /* MFT_CHAIN_*; default MFT_CHAIN_CLAMPED                 */
+    int    connector_form; /* MFT_CONFORM_*; default MFT_CONFORM_FACES               */
     int    connector[MFT_MAX_MODULES]; /* (N-1) type of interface j; default
                               alternating SPC, TPC, SPC, ... (choice)               */
     int    hand[MFT_MAX_MODULES];      /* (N) handedness of module m; default standard */
@@ -287,6 +301,7 @@ typedef struct mft_model {
     int    contact_de;             /* 1: D/E contact enforced, 0: its multiplier is 0 */
     int    kin;                    /* MFT_KIN_LITERAL or MFT_KIN_FREE_ENDS           */
     int    chain;                  /* MFT_CHAIN_CLAMPED or MFT_CHAIN_LITERAL         */
+    int    conform;                /* MFT_CONFORM_FACES or MFT_CONFORM_EQ15          */
     mft_law helic[MFT_MAX_MODULES];
     mft_law circ[MFT_MAX_MODULES];
     double node0[MFT_NODES][2];    /* reference nodes of a standard module          */
@@ -338,8 +353,11 @@ typedef struct mft_energies {
 MFTDEF void mft_module_elongations(const mft_model *model, const double *q, int m, double w[2]);
 /* Constraint measures [g_C, g_F] of module m (Eq. 18). */
 MFTDEF void mft_module_constraints(const mft_model *model, const double *q, int m, double g[2]);
-/* End elongations of connector j's pairs: SPC -> 1 pair, TPC -> 2 pairs.
- * w[2*p+0] at x=0, w[2*p+1] at x=H_p (Eq. 15). Returns the number of pairs. */
+/* End elongations of connector j's pairs. Eq. 15 (MFT_CONFORM_EQ15): SPC -> 1
+ * pair, TPC -> 2 pairs. Face gaps (default): 1 pair over [0, H] where two
+ * whole faces meet, else 2 pairs (pair 1 over [0, H1] from the A end, pair 2
+ * over [H, H1] from the G end). w[2*p+0] at x=0, w[2*p+1] at x=H_p. Returns
+ * the number of pairs. */
 MFTDEF int mft_connector_elongations(const mft_model *model, const double *q, int j, double w[4]);
 /* Global node positions (Eq. 28): X[(m*7 + node)*2 + {0,1}], (N*7*2). Under
  * the default MFT_CHAIN_CLAMPED the base face of module 0 is fixed and each
@@ -1701,8 +1719,13 @@ MFT__DEF int mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size
         mft__msg(msg, msg_len, "config.chain must be MFT_CHAIN_DEFAULT, _CLAMPED or _LITERAL");
         return MFT_ERR_ARG;
     }
+    if (c.connector_form < 0 || c.connector_form >= MFT_CONFORM_COUNT_) {
+        mft__msg(msg, msg_len, "config.connector_form must be MFT_CONFORM_DEFAULT, _FACES or _EQ15");
+        return MFT_ERR_ARG;
+    }
     M->N = c.n_modules;
     M->chain = c.chain == MFT_CHAIN_LITERAL ? MFT_CHAIN_LITERAL : MFT_CHAIN_CLAMPED;
+    M->conform = c.connector_form == MFT_CONFORM_EQ15 ? MFT_CONFORM_EQ15 : MFT_CONFORM_FACES;
     M->alloc_ctx = c.alloc_ctx;
     M->kin = c.kinematics == MFT_KIN_FREE_ENDS ? MFT_KIN_FREE_ENDS : MFT_KIN_LITERAL;
     M->contact_de = c.contact_de == MFT_CONTACT_DE_ON ||
@@ -1901,12 +1924,156 @@ MFT__DEF void mft_module_constraints(const mft_model *M, const double *q, int m,
  * -phi for a module mirrored in s (its face runs the other way), +phi else. */
 static int mft__csig(const mft_model *M, int m) { return M->mir[m] == 1 ? -1 : 1; }
 
+/* dst += c * src, derivatives only (the value is the caller's). */
+static void mft__sc_axpy(mft__sc *dst, const mft__sc *src, double c)
+{
+    int i, k;
+    for (i = 0; i < src->n; ++i) {
+        int a = mft__sc_var(dst, src->idx[i]);
+        dst->g[a] += c * src->g[i];
+        for (k = 0; k < src->n; ++k) {
+            int b = mft__sc_var(dst, src->idx[k]);
+            dst->h[a][b] += c * src->h[i][k];
+        }
+    }
+}
+
+/* A small algebra on mft__sc (value, gradient, Hessian) so that the face
+ * gaps below are written as formulas: constants, coordinates, sums, products
+ * and tan / sin / cos of a scalar (chain rule). */
+static void mft__sc_coord(mft__sc *s, const double *q, int gi, double c)
+{
+    mft__sc_zero(s);
+    s->g[mft__sc_var(s, gi)] = c;
+    s->v = c * q[gi];
+}
+static void mft__sc_add(mft__sc *dst, const mft__sc *src, double c) { dst->v += c * src->v; mft__sc_axpy(dst, src, c); }
+static void mft__sc_fn(mft__sc *s, const mft__sc *a, double f0, double f1, double f2)
+{
+    mft__sc r = *a;
+    int i, k;
+    r.v = f0;
+    for (i = 0; i < a->n; ++i) {
+        r.g[i] = f1 * a->g[i];
+        for (k = 0; k < a->n; ++k) r.h[i][k] = f1 * a->h[i][k] + f2 * a->g[i] * a->g[k];
+    }
+    *s = r;
+}
+static void mft__sc_tan(mft__sc *s, const mft__sc *a)
+{
+    double t = tan(a->v), d = 1.0 + t * t;
+    mft__sc_fn(s, a, t, d, 2.0 * d * t);
+}
+static void mft__sc_sin(mft__sc *s, const mft__sc *a) { mft__sc_fn(s, a, sin(a->v), cos(a->v), -sin(a->v)); }
+static void mft__sc_cos(mft__sc *s, const mft__sc *a) { mft__sc_fn(s, a, cos(a->v), -sin(a->v), -cos(a->v)); }
+static void mft__sc_mul(mft__sc *s, const mft__sc *a, const mft__sc *b)
+{
+    mft__sc r;
+    int i, k;
+    mft__sc_zero(&r);
+    r.v = a->v * b->v;
+    mft__sc_axpy(&r, a, b->v);
+    mft__sc_axpy(&r, b, a->v);
+    for (i = 0; i < a->n; ++i)
+        for (k = 0; k < b->n; ++k) {
+            int x = mft__sc_var(&r, a->idx[i]), y = mft__sc_var(&r, b->idx[k]);
+            r.h[x][y] += a->g[i] * b->g[k];
+            r.h[y][x] += a->g[i] * b->g[k];
+        }
+    *s = r;
+}
+
+/* Which faces meet at interface j (MFT_CONFORM_FACES, docs/MODEL.md §4): the
+ * upstream module's downstream face is split (H1 | H2, both pivots on it)
+ * only when it is mirrored in z; the downstream module's upstream face is
+ * split unless it is mirrored in z. */
+static int mft__face_split(const mft_model *M, int m, int up) { return up ? M->mir[m] == 2 : M->mir[m] != 2; }
+static int mft__faces_form(const mft_model *M, int j)
+{
+    return M->conform == MFT_CONFORM_FACES && M->mir[j] != 1 && M->mir[j + 1] != 1;
+}
+
+/* Axial profile Z of module m's face at height h (piece 0: 0..H1, 1: H1..H)
+ * in the connector's frame, measured from the connector's anchor point (the
+ * face point the chain places at gap gamma: b upstream, c downstream, §5).
+ * th = rotation of the connector frame against module m's frame (phi1 of the
+ * upstream module for an SPC, 0 else). A whole face, and piece 0 of a split
+ * face, is the line through the anchor with tilt phi1 - th: Z = -h tan(phi1 -
+ * th). Piece 1 of a split face is the line through pivot G, a height H above
+ * the anchor in m's frame, at (H sin th, H cos th) in the connector frame,
+ * with tilt phi2 - th: Z = H sin th + (H cos th - h) tan(phi2 - th). */
+static void mft__face_profile(const mft_model *M, const double *q, int m, int up, int piece, double h,
+                              const mft__sc *th, mft__sc *Z)
+{
+    mft__sc a, t, sn, cs;
+    int second = piece == 1 && mft__face_split(M, m, up);
+    mft__sc_coord(&a, q, second ? MFT__IP2(m) : MFT__IP1(m), 1.0);
+    mft__sc_add(&a, th, -1.0);
+    mft__sc_tan(&t, &a);
+    mft__sc_zero(Z);
+    if (!second) { mft__sc_add(Z, &t, -h); return; }
+    mft__sc_sin(&sn, th);
+    mft__sc_cos(&cs, th);
+    mft__sc_zero(&a);
+    mft__sc_add(&a, &cs, M->H);
+    a.v -= h;
+    mft__sc_mul(Z, &a, &t);
+    mft__sc_add(Z, &sn, M->H);
+}
+
+/* Gap of connector j at height h on piece p: gamma + Z_n - Z_k. */
+static void mft__face_gap(const mft_model *M, const double *q, int j, int piece, double h, mft__sc *w)
+{
+    mft__sc th, Z;
+    if (M->con[j] == MFT_CON_SPC) mft__sc_coord(&th, q, MFT__IP1(j), 1.0);
+    else mft__sc_zero(&th);
+    mft__sc_coord(w, q, MFT__IG(M, j), 1.0);
+    mft__face_profile(M, q, j, 1, piece, h, &th, &Z);
+    mft__sc_add(w, &Z, -1.0);
+    mft__sc_zero(&th);
+    mft__face_profile(M, q, j + 1, 0, piece, h, &th, &Z);
+    mft__sc_add(w, &Z, 1.0);
+}
+
+/* MFT_CONFORM_FACES pairs: whole | whole -> one pair over 0..H (Eq. 15's
+ * SPC); otherwise pair 1 over 0..H1 from the A end (wa at h = 0) and pair 2
+ * over H..H1 from the G end (wa at h = H), both ending at the split h = H1. */
+static int mft__connector_pairs_faces(const mft_model *M, const double *q, int j, mft__sc wa[2],
+                                      mft__sc wb[2], double L[2])
+{
+    if (!mft__face_split(M, j, 1) && !mft__face_split(M, j + 1, 0)) {
+        mft__face_gap(M, q, j, 0, 0.0, &wa[0]);
+        mft__face_gap(M, q, j, 0, M->H, &wb[0]);
+        L[0] = M->H;
+        return 1;
+    }
+    mft__face_gap(M, q, j, 0, 0.0, &wa[0]);
+    mft__face_gap(M, q, j, 0, M->H1, &wb[0]);
+    mft__face_gap(M, q, j, 1, M->H, &wa[1]);
+    mft__face_gap(M, q, j, 1, M->H1, &wb[1]);
+    L[0] = M->H1;
+    L[1] = M->H2;
+    return 2;
+}
+
+/* 1 when pair 2's G-end elongation is gamma itself (as pair 1's A end): Eq. 15
+ * as written, or faces whose G ends the chain places at gap gamma (a split
+ * downstream face behind a TPC from a split face or an SPC from a whole one). */
+static int mft__connector_top_is_gamma(const mft_model *M, int j)
+{
+    int ks = mft__face_split(M, j, 1), ns = mft__face_split(M, j + 1, 0);
+    if (!mft__faces_form(M, j)) return 1;
+    return ns && (M->con[j] == MFT_CON_TPC ? ks : !ks);
+}
+
 /* Pair p of connector j: strip length L, end elongations wa (x=0), wb (x=L)
- * (Eq. 15). Angles enter through the module's own frame (sig*phi). */
+ * (Eq. 15, or the face gaps above). Angles enter through the module's own
+ * frame (sig*phi). */
 static int mft__connector_pairs(const mft_model *M, const double *q, int j, mft__sc wa[2],
                                 mft__sc wb[2], double L[2])
 {
     int gi = MFT__IG(M, j), k = j, n = j + 1, p, np;
+    if (mft__faces_form(M, j)) return mft__connector_pairs_faces(M, q, j, wa, wb, L);
     np = M->con[j] == MFT_CON_SPC ? 1 : 2;
     for (p = 0; p < np; ++p) {
         int a;
@@ -1960,33 +2127,22 @@ MFT__DEF int mft_connector_elongations(const mft_model *M, const double *q, int 
  * from one iteration to the next and cycles. We use the soft-min at the
  * smoothing scale of the SFB function, tau = eps:
  *     w_d = m - tau log((1/n) sum_i exp(-(w_i - m)/tau)),  m = min_i w_i,
- * over the n distinct end values (SPC: gamma, gamma - H tan phi1; TPC: gamma
- * and the two far ends). It equals the min where all ends tie (the reference
+ * over the n distinct end values (Eq. 15: SPC gamma, gamma - H tan phi1; TPC
+ * gamma and the two far ends; face gaps: also the G end where it is not
+ * gamma). It equals the min where all ends tie (the reference
  * state) and lies at most tau*log(n) above it once one end is a few tau below
  * the others, and where ends tie under contact it gives the
  * two-point resistance to relative rotation that a single min cannot
  * (docs/MODEL.md). d w_d = sum p_i d w_i, p_i the soft-max weights;
  * d2 w_d = sum p_i d2 w_i - (1/tau)(sum p_i dw_i dw_i^T - dw_d dw_d^T). */
-static void mft__sc_axpy(mft__sc *dst, const mft__sc *src, double c)
-{
-    int i, k;
-    for (i = 0; i < src->n; ++i) {
-        int a = mft__sc_var(dst, src->idx[i]);
-        dst->g[a] += c * src->g[i];
-        for (k = 0; k < src->n; ++k) {
-            int b = mft__sc_var(dst, src->idx[k]);
-            dst->h[a][b] += c * src->h[i][k];
-        }
-    }
-}
-
 static void mft__connector_gap(const mft_model *M, const double *q, int j, mft__sc *gap)
 {
-    mft__sc wa[2], wb[2], *e[3];
-    double L[2], m, S = 0.0, p[3], tau = M->eps > 0.0 ? M->eps : 1e-12;
+    mft__sc wa[2], wb[2], *e[4];
+    double L[2], m, S = 0.0, p[4], tau = M->eps > 0.0 ? M->eps : 1e-12;
     int np = mft__connector_pairs(M, q, j, wa, wb, L), ne = 0, i, a, b, k;
     e[ne++] = &wa[0];
     for (i = 0; i < np; ++i) e[ne++] = &wb[i];
+    if (np == 2 && !mft__connector_top_is_gamma(M, j)) e[ne++] = &wa[1];
     m = e[0]->v;
     for (i = 1; i < ne; ++i) if (e[i]->v < m) m = e[i]->v;
     for (i = 0; i < ne; ++i) { p[i] = exp(-(e[i]->v - m) / tau); S += p[i]; }
@@ -6030,11 +6186,12 @@ MFT__DEF int mft_sweep_seed(const mft_model *M, unsigned long long code, double 
         L[0] = np == 1 ? M->H : M->H1; L[1] = M->H2;
         for (p = 0; p < np; ++p) {
             lsum += L[p];
+            if (w[2 * p] < wmin) wmin = w[2 * p];
             if (w[2 * p + 1] < wmin) wmin = w[2 * p + 1];
         }
-        /* mean elongation over the pairs: each pair varies linearly 0 -> w_b */
+        /* mean elongation over the pairs: each pair varies linearly w_a -> w_b */
         mean = 0.0;
-        for (p = 0; p < np; ++p) mean += 0.5 * L[p] * w[2 * p + 1];
+        for (p = 0; p < np; ++p) mean += 0.5 * L[p] * (w[2 * p] + w[2 * p + 1]);
         mean /= lsum;
         if (mft__code_bit(code, nb, mft_fold_bit_circular(M, j))) x[gi] = mft__open_target(&M->circ[j]) - mean;
         else x[gi] = -wmin;

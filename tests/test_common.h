@@ -8,10 +8,12 @@
 
 /* Chain reconstruction used by tc_model (MFT_CHAIN_DEFAULT = clamped). */
 static int tc_chain = MFT_CHAIN_DEFAULT;
+/* Connector gaps used by tc_model (MFT_CONFORM_DEFAULT = the faces that meet). */
+static int tc_conform = MFT_CONFORM_DEFAULT;
 
 /* Model with N modules, connector string like "ST" (S = SPC, T = TPC) and
  * handedness string like "smz" (s standard, m mirrored in s, z mirrored in
- * z); NULL = default. The chain is tc_chain. */
+ * z); NULL = default. The chain is tc_chain, the connector form tc_conform. */
 static inline int tc_model(mft_model *M, int N, const char *con, const char *hand, int contact_de)
 {
     mft_config c = mft_config_default();
@@ -22,6 +24,7 @@ static inline int tc_model(mft_model *M, int N, const char *con, const char *han
     for (i = 0; hand && hand[i] && i < N; ++i)
         c.hand[i] = hand[i] == 'm' ? MFT_HAND_MIRRORED : hand[i] == 'z' ? MFT_HAND_MIRRORED_Z : MFT_HAND_STANDARD;
     c.chain = tc_chain;
+    c.connector_form = tc_conform;
     c.contact_de = contact_de ? MFT_CONTACT_DE_ON : MFT_CONTACT_DE_OFF;
     st = mft_model_init(M, &c, msg, sizeof msg);
     if (st != MFT_OK) printf("  model init failed: %s\n", msg);

@@ -140,7 +140,10 @@ static void test_reference(void)
         }
         for (j = 0; j + 1 < M.N; ++j) {
             np = mft_connector_elongations(&M, q, j, w);
-            EXPECT_EQ_INT(np, M.con[j] == MFT_CON_SPC ? 1 : 2);
+            /* Eq. 15 (and any interface touching an s-mirror): SPC 1 pair, TPC 2;
+             * face gaps: 1 pair only where two whole faces meet (standard -> z) */
+            if (M.mir[j] == 1 || M.mir[j + 1] == 1) EXPECT_EQ_INT(np, M.con[j] == MFT_CON_SPC ? 1 : 2);
+            else EXPECT_EQ_INT(np, M.mir[j] != 2 && M.mir[j + 1] == 2 ? 1 : 2);
             for (m = 0; m < 2 * np; ++m) maxabs = fmax(maxabs, fabs(w[m]));
         }
         EXPECT_NEAR(maxabs, 0.0, 0.0);
@@ -169,6 +172,7 @@ static void test_hand_formulas(void)
     mft_test_rng rng = {12345};
     int rep;
     TEST_SECTION("connector elongations and g_C, g_F against Eqs. 15, 18 written out by hand");
+    tc_conform = MFT_CONFORM_EQ15;
     for (rep = 0; rep < 20; ++rep) {
         mft_model M;
         double q[4 * MFT_MAX_MODULES], w[4], g[2];
@@ -204,16 +208,65 @@ static void test_hand_formulas(void)
             EXPECT_NEAR(g[1], (rF[0] - M.l) * M.cb + (rF[1] - M.H) * M.sb, 1e-13);
         }
     }
+    tc_conform = MFT_CONFORM_DEFAULT;
+}
+
+/* The default face gaps (docs/MODEL.md §4) written out by hand for the four
+ * face combinations: whole | split (standard -> standard), whole | whole
+ * (standard -> mirrored in z), split | split (z -> standard) and split | whole
+ * (z -> z), each behind an SPC (frame turned with phi1 of module k) and a
+ * TPC (frame not turned). Heights 0, H1 (pair 1) and H, H1 (pair 2). */
+static void test_face_formulas(void)
+{
+    static const char *hands[4] = {"ss", "sz", "zs", "zz"};
+    mft_test_rng rng = {2468};
+    int rep;
+    TEST_SECTION("face gaps (default connector form) written out by hand for every face combination");
+    for (rep = 0; rep < 32; ++rep) {
+        mft_model M;
+        double q[4 * MFT_MAX_MODULES], w[4], e[4];
+        int hs = rep % 4, tpc = (rep / 4) % 2, np, ks = hands[hs][0] == 'z', ns = hands[hs][1] != 'z', i;
+        tc_model(&M, 2, tpc ? "T" : "S", hands[hs], 0);
+        tc_random_q(&M, &rng, q, 0.3);
+        np = mft_connector_elongations(&M, q, 0, w);
+        {
+            double g = q[6], t1n = tan(q[4]), t2n = tan(q[5]), th = tpc ? 0.0 : q[1], H = M.H, H1 = M.H1;
+            double zk1 = tan(q[1] - th), zk2 = tan(q[2] - th);
+            /* profiles Z(h): whole / piece 1 -h tan(phi1 - th); piece 2 of a split face through G */
+#define ZK(h, p) ((p) && ks ? H * sin(th) + (H * cos(th) - (h)) * zk2 : -(h) * zk1)
+#define ZN(h, p) ((p) && ns ? (H - (h)) * t2n : -(h) * t1n)
+            e[0] = g + ZN(0.0, 0) - ZK(0.0, 0);
+            if (!ks && !ns) { e[1] = g + ZN(H, 0) - ZK(H, 0); e[2] = e[3] = 0.0; }
+            else {
+                e[1] = g + ZN(H1, 0) - ZK(H1, 0);
+                e[2] = g + ZN(H, 1) - ZK(H, 1);
+                e[3] = g + ZN(H1, 1) - ZK(H1, 1);
+            }
+#undef ZK
+#undef ZN
+            EXPECT_EQ_INT(np, !ks && !ns ? 1 : 2);
+            for (i = 0; i < 2 * np; ++i) EXPECT_NEAR(w[i], e[i], 1e-12);
+            /* Eq. 15 is the special case of the faces it assumes: SPC whole |
+             * whole, and TPC split | split with pair 1's sign that of the SPC */
+            if (!tpc && !ks && !ns) EXPECT_NEAR(w[1], g - H * t1n, 1e-12);
+            if (tpc && ks && ns) {
+                EXPECT_NEAR(w[1], g - H1 * (t1n - tan(q[1])), 1e-12);
+                EXPECT_NEAR(w[2], g, 1e-15);
+                EXPECT_NEAR(w[3], g + M.H2 * (t2n - tan(q[2])), 1e-12);
+            }
+        }
+    }
 }
 
 static void test_derivatives(void)
 {
-    const char *pat[6][3] = {{"ST", "sss", "std SPC,TPC"}, {"TS", "sss", "std TPC,SPC"}, {"ST", "mmm", "mirrored SPC,TPC"},
-                             {"TS", "msm", "alternating TPC,SPC"}, {"SS", "smm", "SPC,SPC"}, {"TT", "mss", "TPC,TPC"}};
+    const char *pat[9][3] = {{"ST", "sss", "std SPC,TPC"}, {"TS", "sss", "std TPC,SPC"}, {"ST", "mmm", "mirrored SPC,TPC"},
+                             {"TS", "msm", "alternating TPC,SPC"}, {"SS", "smm", "SPC,SPC"}, {"TT", "mss", "TPC,TPC"},
+                             {"ST", "szs", "alt-z SPC,TPC"}, {"TS", "zsz", "alt-z TPC,SPC"}, {"SS", "zzs", "z SPC,SPC"}};
     mft_test_rng rng = {777};
     int p, rep, m, j;
     TEST_SECTION("gradients and Hessians of g_C, g_F, w0, wa, connector gaps (FD)");
-    for (p = 0; p < 6; ++p)
+    for (p = 0; p < 9; ++p)
         for (rep = 0; rep < 3; ++rep) {
             mft_model M;
             double x[NXMAX];
@@ -506,6 +559,7 @@ int main(void)
     printf("test_kinematics (mft %s)\n", mft_version());
     test_reference();
     test_hand_formulas();
+    test_face_formulas();
     test_derivatives();
     test_potential_and_chain();
     test_model_notes();

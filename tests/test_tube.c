@@ -64,106 +64,151 @@ static double mft_snap(const mft_law *law, double R, int N, double Fmax, int n, 
 }
 
 
-/* ---- reconstruction vs energy gaps (docs/MODEL.md §5) ---- */
+/* ---- reconstruction vs energy gaps (docs/MODEL.md §4-5) ----
+ * Measured on the global node positions alone. The connector frame is the
+ * downstream module's frame (axes from its pivots A, G); heights h and axial
+ * positions z are taken from the upstream anchor b (node B of a standard
+ * module k, node A of one mirrored in z). Each face piece is the line through
+ * two of its nodes: upstream k whole B-C, split A-D | G-E; downstream n split
+ * A-D | G-E, whole B-C (mirrored in z). The reconstructed gap at height h on
+ * piece p is z_n(h) - z_k(h); the energy's are mft_connector_elongations at
+ * h = 0, H1 (pair 1) and H, H1 (pair 2), or 0, H (one pair). Overlap: the
+ * largest penetration of any face node of one module behind the other's face
+ * piece at that node's height. */
 static const double *nd(const double *X, int m, int n) { return X + (m * MFT_NODES + n) * 2; }
-static double cross2(const double *a, const double *b) { return a[0] * b[1] - a[1] * b[0]; }
 
 typedef struct gapstat {
-    double spc0, spcH, tpc_z, tpc_s, ovl_spc, ovl_tpc_match, ovl_tpc_std, base;
+    double gap_spc, gap_tpc, ovl_spc, ovl_tpc, base;
 } gapstat;
 
-/* One state: SPC gaps at x = 0 and x = H measured from the upstream face
- * (point B + x tau) along its normal to the downstream face line (the
- * geometric meaning of Eq. 15's w(x) = gamma - x tan phi1); TPC gap at the
- * pair origin along the upstream frame's axes; overlap = largest penetration
- * of a downstream face node behind the upstream face line. */
+typedef struct frame { double b[2], ez[2], es[2]; } frame;
+static double fh(const frame *f, const double *P) { return (P[0] - f->b[0]) * f->es[0] + (P[1] - f->b[1]) * f->es[1]; }
+static double fz(const frame *f, const double *P) { return (P[0] - f->b[0]) * f->ez[0] + (P[1] - f->b[1]) * f->ez[1]; }
+static double line_z(const frame *f, const double *P, const double *Q, double h)
+{
+    return fz(f, P) + (h - fh(f, P)) * (fz(f, Q) - fz(f, P)) / (fh(f, Q) - fh(f, P));
+}
+/* the two nodes of piece p of module m's face (up = upstream module) */
+static void piece_nodes(const mft_model *M, const double *X, int m, int up, int p, const double **P, const double **Q)
+{
+    int z = M->mir[m] == 2, split = up ? z : !z;
+    if (!split) { *P = nd(X, m, MFT_NODE_B); *Q = nd(X, m, MFT_NODE_C); return; }
+    *P = nd(X, m, p == 0 ? MFT_NODE_A : MFT_NODE_G);
+    *Q = nd(X, m, p == 0 ? MFT_NODE_D : MFT_NODE_E);
+}
+static double face_z(const mft_model *M, const double *X, const frame *f, int m, int up, double h)
+{
+    const double *P, *Q;
+    piece_nodes(M, X, m, up, h < M->H1 ? 0 : 1, &P, &Q);
+    return line_z(f, P, Q, h);
+}
+
 static void gaps_state(const mft_model *M, const double *x, gapstat *g)
 {
-    double X[MFT_MAX_MODULES * MFT_NODES * 2];
-    int j;
+    double X[MFT_MAX_MODULES * MFT_NODES * 2], X0[MFT_MAX_MODULES * MFT_NODES * 2], q0[4 * MFT_MAX_MODULES];
+    int j, i;
     mft_global_nodes(M, x, X);
-    g->base = fmax(g->base, fmax(fabs(nd(X, 0, MFT_NODE_A)[0]), fabs(nd(X, 0, MFT_NODE_A)[1])));
-    g->base = fmax(g->base, fmax(fabs(nd(X, 0, MFT_NODE_G)[0]), fabs(fabs(nd(X, 0, MFT_NODE_G)[1]) - M->H)));
-    for (j = 0; j + 1 < M->N; ++j) {
-        int k = j, n = j + 1, q, zk = M->mir[k] == 2, zn = M->mir[n] == 2, np;
-        double w[4], tau[2], nu[2], L, ez[2], es[2];
-        const double *B = nd(X, k, zk ? MFT_NODE_A : MFT_NODE_B), *C = nd(X, k, zk ? MFT_NODE_D : MFT_NODE_C);
-        const double *An = nd(X, n, zn ? MFT_NODE_B : MFT_NODE_A), *Dn = nd(X, n, zn ? MFT_NODE_C : MFT_NODE_D);
-        const double *Ak = nd(X, k, MFT_NODE_A), *Gk = nd(X, k, MFT_NODE_G);
-        static const int up_std[4] = {MFT_NODE_A, MFT_NODE_D, MFT_NODE_E, MFT_NODE_G}, up_z[4] = {MFT_NODE_B, MFT_NODE_C, MFT_NODE_B, MFT_NODE_C};
-        double ovl = 0.0;
-        np = mft_connector_elongations(M, x, j, w);
-        /* upstream frame axes from its pivots A, G (fixed in its frame) */
-        es[0] = (Gk[0] - Ak[0]) / (M->mir[k] == 1 ? -M->H : M->H);
-        es[1] = (Gk[1] - Ak[1]) / (M->mir[k] == 1 ? -M->H : M->H);
-        ez[0] = es[1]; ez[1] = -es[0];
-        tau[0] = C[0] - B[0]; tau[1] = C[1] - B[1];
-        L = hypot(tau[0], tau[1]); tau[0] /= L; tau[1] /= L;
-        nu[0] = tau[1]; nu[1] = -tau[0];
-        if (nu[0] * ez[0] + nu[1] * ez[1] < 0.0) { nu[0] = -nu[0]; nu[1] = -nu[1]; }
-        if (np == 1) {
-            double d[2] = {Dn[0] - An[0], Dn[1] - An[1]}, r0[2], rH[2];
-            double H = M->mir[k] == 1 ? -M->H : M->H; /* tau points from B toward C */
-            r0[0] = An[0] - B[0]; r0[1] = An[1] - B[1];
-            rH[0] = An[0] - (B[0] + fabs(H) * tau[0]); rH[1] = An[1] - (B[1] + fabs(H) * tau[1]);
-            g->spc0 = fmax(g->spc0, fabs(cross2(r0, d) / cross2(nu, d) - w[0]));
-            g->spcH = fmax(g->spcH, fabs(cross2(rH, d) / cross2(nu, d) - w[1]));
-        } else if (!zn) {
-            double r[2] = {An[0] - B[0], An[1] - B[1]};
-            g->tpc_z = fmax(g->tpc_z, fabs(r[0] * ez[0] + r[1] * ez[1] - w[0]));
-            g->tpc_s = fmax(g->tpc_s, fabs(r[0] * es[0] + r[1] * es[1]));
-        }
-        for (q = 0; q < 4; ++q) {
-            const double *P = nd(X, n, zn ? up_z[q] : up_std[q]);
-            double sd = (P[0] - B[0]) * nu[0] + (P[1] - B[1]) * nu[1];
-            if (-sd > ovl) ovl = -sd;
-        }
-        if (np == 1) g->ovl_spc = fmax(g->ovl_spc, ovl);
-        else if (zk) g->ovl_tpc_match = fmax(g->ovl_tpc_match, ovl);
-        else g->ovl_tpc_std = fmax(g->ovl_tpc_std, ovl);
+    memset(q0, 0, sizeof q0);
+    mft_global_nodes(M, q0, X0);
+    /* clamped base: module 0's pivots A and G stay at their reference places */
+    for (i = 0; i < 2; ++i) {
+        g->base = fmax(g->base, fabs(nd(X, 0, MFT_NODE_A)[i] - nd(X0, 0, MFT_NODE_A)[i]));
+        g->base = fmax(g->base, fabs(nd(X, 0, MFT_NODE_G)[i] - nd(X0, 0, MFT_NODE_G)[i]));
     }
+    for (j = 0; j + 1 < M->N; ++j) {
+        int k = j, n = j + 1, np, p, zk = M->mir[k] == 2, zn = M->mir[n] == 2;
+        static const int nodes_split[4] = {MFT_NODE_A, MFT_NODE_D, MFT_NODE_E, MFT_NODE_G}, nodes_whole[2] = {MFT_NODE_B, MFT_NODE_C};
+        double w[4], hs[4], err = 0.0, ovl = 0.0;
+        const double *An = nd(X, n, MFT_NODE_A), *Gn = nd(X, n, MFT_NODE_G), *P, *Q;
+        frame f;
+        f.es[0] = (Gn[0] - An[0]) / M->H; f.es[1] = (Gn[1] - An[1]) / M->H;
+        f.ez[0] = f.es[1]; f.ez[1] = -f.es[0];
+        memcpy(f.b, nd(X, k, zk ? MFT_NODE_A : MFT_NODE_B), sizeof f.b);
+        np = mft_connector_elongations(M, x, j, w);
+        hs[0] = 0.0; hs[1] = np == 1 ? M->H : M->H1; hs[2] = M->H; hs[3] = M->H1;
+        for (i = 0; i < 2 * np; ++i) {
+            double zn_, zk_;
+            p = i / 2;
+            piece_nodes(M, X, n, 0, p, &P, &Q); zn_ = line_z(&f, P, Q, hs[i]);
+            piece_nodes(M, X, k, 1, p, &P, &Q); zk_ = line_z(&f, P, Q, hs[i]);
+            err = fmax(err, fabs(zn_ - zk_ - w[i]));
+        }
+        /* penetration of either module's face nodes behind the other's face */
+        for (i = 0; i < (zn ? 2 : 4); ++i) {
+            const double *R = nd(X, n, zn ? nodes_whole[i] : nodes_split[i]);
+            ovl = fmax(ovl, face_z(M, X, &f, k, 1, fh(&f, R)) - fz(&f, R));
+        }
+        for (i = 0; i < (zk ? 4 : 2); ++i) {
+            const double *R = nd(X, k, zk ? nodes_split[i] : nodes_whole[i]);
+            ovl = fmax(ovl, fz(&f, R) - face_z(M, X, &f, n, 0, fh(&f, R)));
+        }
+        if (M->con[j] == MFT_CON_SPC) { g->gap_spc = fmax(g->gap_spc, err); g->ovl_spc = fmax(g->ovl_spc, ovl); }
+        else { g->gap_tpc = fmax(g->gap_tpc, err); g->ovl_tpc = fmax(g->ovl_tpc, ovl); }
+    }
+}
+
+static int has_label(const mft_state *st, int n, const char *lab)
+{
+    int i;
+    for (i = 0; i < n; ++i) if (strcmp(st[i].label, lab) == 0) return 1;
+    return 0;
 }
 
 static void test_gaps_in_sweeps(void)
 {
-    static const char *rd[6][2] = {{"STS", "ssss"}, {"SSS", "ssss"}, {"TTT", "ssss"}, {"TST", "ssss"},
-                                   {"STS", "szsz"}, {"SSS", "szsz"}};
+    static const char *rd[7][2] = {{"STS", "ssss"}, {"SSS", "ssss"}, {"TTT", "ssss"}, {"TST", "ssss"},
+                                   {"STS", "szsz"}, {"SSS", "szsz"}, {"TST", "zszs"}};
+    static const char *form[3] = {"clamped, face gaps (default)", "clamped, Eq. 15 as written", "literal chain, Eq. 15"};
     static mft_state st[512];
     double kh[3] = {1.3, -1.0, 1.3}, bh[2] = {0.2, 1.3};
-    int r, ch, i;
-    TEST_SECTION("clamped chain: reconstructed gaps equal the energy's gaps, no overlap, in every stable state of the sweeps");
-    for (ch = 0; ch < 2; ++ch)
-        for (r = 0; r < 6; ++r) {
+    int r, v, i;
+    TEST_SECTION("reconstructed gaps equal the energy's gaps and no two modules overlap, in every stable state of the sweeps");
+    for (v = 0; v < 3; ++v)
+        for (r = 0; r < 7; ++r) {
             mft_config c = mft_config_default();
             mft_model M;
             mft_sweep_info info;
             gapstat g;
-            int n, j, ntpc_std = 0;
-            char buf[300];
+            int n, j, one = 0;
+            char buf[400];
             c.n_modules = 4;
-            c.chain = ch == 0 ? MFT_CHAIN_CLAMPED : MFT_CHAIN_LITERAL;
+            c.chain = v == 2 ? MFT_CHAIN_LITERAL : MFT_CHAIN_CLAMPED;
+            c.connector_form = v == 0 ? MFT_CONFORM_FACES : MFT_CONFORM_EQ15;
             mft_law_trilinear(&c.helic_default, kh, bh); /* the chosen law of docs/STUDIES.md §4 */
             for (j = 0; j < 3; ++j) c.connector[j] = rd[r][0][j] == 'T' ? MFT_CON_TPC : MFT_CON_SPC;
             for (j = 0; j < 4; ++j)
                 c.hand[j] = rd[r][1][j] == 'm' ? MFT_HAND_MIRRORED : rd[r][1][j] == 'z' ? MFT_HAND_MIRRORED_Z : MFT_HAND_STANDARD;
             mft_model_init(&M, &c, NULL, 0);
-            for (j = 0; j < 3; ++j) ntpc_std += M.con[j] == MFT_CON_TPC && M.mir[j] != 2;
             n = mft_sweep(&M, NULL, st, 512, NULL, &info);
             memset(&g, 0, sizeof g);
-            for (i = 0; i < n; ++i) gaps_state(&M, st[i].x, &g);
-            snprintf(buf, sizeof buf, "%s %s %s: %d states; |SPC gap - Eq. 15| %.1e (x=0) %.1e (x=H); TPC origin %.1e/%.1e; overlap SPC %.1e, TPC (split upstream face) %.1e, TPC behind a standard module %.2f mm; base %.0e",
-                     ch == 0 ? "clamped" : "literal", rd[r][0], rd[r][1], n, g.spc0, g.spcH, g.tpc_z, g.tpc_s, g.ovl_spc,
-                     g.ovl_tpc_match, g.ovl_tpc_std, g.base);
-            if (ch == 0) {
-                mft_test_record_(n > 0 && g.spc0 < 1e-12 && g.spcH < 1e-12 && g.tpc_z < 1e-12 && g.tpc_s < 1e-12 &&
-                                     g.ovl_spc < 2e-4 && g.ovl_tpc_match < 2e-4 && g.base < 1e-14,
+            for (i = 0; i < n; ++i) {
+                int bits[16], nb = mft_fold_states(&M, st[i].x, bits), b, h = 0;
+                for (b = 0; b < nb; b += 2) h += bits[b];
+                one += h == 1;
+                gaps_state(&M, st[i].x, &g);
+            }
+            snprintf(buf, sizeof buf, "%s %s %s: %d states (1B %s, one open helical %d); |gap - energy| SPC %.1e, TPC %.1e mm; overlap SPC %.1e, TPC %.2e mm; base %.0e",
+                     form[v], rd[r][0], rd[r][1], n, has_label(st, n, "1B") ? "stable" : "not stable", one, g.gap_spc, g.gap_tpc,
+                     g.ovl_spc, g.ovl_tpc, g.base);
+            printf("   %s\n", buf);
+            if (v == 0) {
+                /* tau ln 4 = 1.4e-4 mm: the soft-min lets the most restrictive end
+                 * penetrate by at most that (docs/MODEL.md §3) */
+                mft_test_record_(n > 0 && g.gap_spc < 1e-12 && g.gap_tpc < 1e-12 && g.ovl_spc < 2e-4 && g.ovl_tpc < 2e-4 &&
+                                     g.base < 1e-14,
                                  __FILE__, __LINE__, buf);
+            } else if (v == 1) {
+                /* Eq. 15 as written: a TPC behind a standard module (whole face B-C)
+                 * puts pair 2's origin at gamma, the geometry at gamma + H tan phi1^(k):
+                 * the modules overlap by mm in the open-helical states */
+                int tpc_std = 0;
+                for (j = 0; j < 3; ++j) tpc_std |= M.con[j] == MFT_CON_TPC && M.mir[j] != 2;
+                mft_test_record_(!tpc_std || (g.gap_tpc > 1e-2 && g.ovl_tpc > 1.0), __FILE__, __LINE__, buf);
             } else {
                 /* the literal chain: the SPC gap is gamma - u_k (wrong by u_k) whenever an SPC is present */
                 int has_spc = strchr(rd[r][0], 'S') != NULL;
-                mft_test_record_(!has_spc || g.spc0 > 1e-3, __FILE__, __LINE__, buf);
+                mft_test_record_(!has_spc || g.gap_spc > 1e-3, __FILE__, __LINE__, buf);
             }
-            if (ch == 0 && ntpc_std) printf("   (a TPC behind a standard module: Eq. 15 pair 2 uses phi2 of a module whose downstream face is element 1)\n");
         }
 }
 
