@@ -239,7 +239,11 @@ enum { MFT_KIN_DEFAULT = 0, MFT_KIN_LITERAL = 1, MFT_KIN_FREE_ENDS = 2, MFT_KIN_
  *            reconstructed SPC gap is gamma - u_k). */
 enum { MFT_CHAIN_DEFAULT = 0, MFT_CHAIN_CLAMPED = 1, MFT_CHAIN_LITERAL = 2, MFT_CHAIN_COUNT_ = 3 };
 /* Connector gaps (docs/MODEL.md §4):
- *  FACES : (default) each pair's end elongations are the axial gaps, at equal
+ *  EQ15  : (default) Eq. 15 as written, whatever faces meet. Behind a module
+ *          whose downstream face is whole (a standard one) a TPC's pair 2
+ *          starts at gamma while the geometry puts it at gamma + H tan phi1^(k):
+ *          the reconstruction then overlaps (2.1-2.4 mm in the S11 sweeps).
+ *  FACES : each pair's end elongations are the axial gaps, at equal
  *          height in the connector's frame, between the faces that actually
  *          meet: a standard module's downstream face is element 1's whole face
  *          B-C, its upstream face is split into A-D (0..H1) and E-G (H1..H); a
@@ -248,8 +252,8 @@ enum { MFT_CHAIN_DEFAULT = 0, MFT_CHAIN_CLAMPED = 1, MFT_CHAIN_LITERAL = 2, MFT_
  *          whole faces one pair over 0..H. This is Eq. 15 where the faces are
  *          the ones its formula assumes (SPC: whole | whole; TPC: split | split,
  *          pair 1 with the SPC's sign), and the reconstruction's gaps in every
- *          case. Interfaces touching a module mirrored in s keep EQ15.
- *  EQ15  : Eq. 15 as written, whatever faces meet. */
+ *          case: the reconstruction is the structure the energy sees (no overlap).
+ *          Interfaces touching a module mirrored in s keep EQ15. */
 enum { MFT_CONFORM_DEFAULT = 0, MFT_CONFORM_FACES = 1, MFT_CONFORM_EQ15 = 2, MFT_CONFORM_COUNT_ = 3 };
 enum { MFT_NODE_A, MFT_NODE_B, MFT_NODE_C, MFT_NODE_D, MFT_NODE_E, MFT_NODE_F, MFT_NODE_G };
 
@@ -276,7 +280,7 @@ typedef struct mft_config {
                               default is ON under MFT_KIN_FREE_ENDS (regular there)  */
     int    kinematics;     /* MFT_KIN_*; default MFT_KIN_LITERAL                     */
     int    chain;          /* MFT_CHAIN_*; default MFT_CHAIN_CLAMPED                 */
-    int    connector_form; /* MFT_CONFORM_*; default MFT_CONFORM_FACES               */
+    int    connector_form; /* MFT_CONFORM_*; default MFT_CONFORM_EQ15                */
     int    connector[MFT_MAX_MODULES]; /* (N-1) type of interface j; default
                               alternating SPC, TPC, SPC, ... (choice)               */
     int    hand[MFT_MAX_MODULES];      /* (N) handedness of module m; default standard */
@@ -353,8 +357,8 @@ typedef struct mft_energies {
 MFTDEF void mft_module_elongations(const mft_model *model, const double *q, int m, double w[2]);
 /* Constraint measures [g_C, g_F] of module m (Eq. 18). */
 MFTDEF void mft_module_constraints(const mft_model *model, const double *q, int m, double g[2]);
-/* End elongations of connector j's pairs. Eq. 15 (MFT_CONFORM_EQ15): SPC -> 1
- * pair, TPC -> 2 pairs. Face gaps (default): 1 pair over [0, H] where two
+/* End elongations of connector j's pairs. Eq. 15 (MFT_CONFORM_EQ15, default):
+ * SPC -> 1 pair, TPC -> 2 pairs. Face gaps (MFT_CONFORM_FACES): 1 pair over [0, H] where two
  * whole faces meet, else 2 pairs (pair 1 over [0, H1] from the A end, pair 2
  * over [H, H1] from the G end). w[2*p+0] at x=0, w[2*p+1] at x=H_p. Returns
  * the number of pairs. */
@@ -1725,7 +1729,7 @@ MFT__DEF int mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size
     }
     M->N = c.n_modules;
     M->chain = c.chain == MFT_CHAIN_LITERAL ? MFT_CHAIN_LITERAL : MFT_CHAIN_CLAMPED;
-    M->conform = c.connector_form == MFT_CONFORM_EQ15 ? MFT_CONFORM_EQ15 : MFT_CONFORM_FACES;
+    M->conform = c.connector_form == MFT_CONFORM_FACES ? MFT_CONFORM_FACES : MFT_CONFORM_EQ15;
     M->alloc_ctx = c.alloc_ctx;
     M->kin = c.kinematics == MFT_KIN_FREE_ENDS ? MFT_KIN_FREE_ENDS : MFT_KIN_LITERAL;
     M->contact_de = c.contact_de == MFT_CONTACT_DE_ON ||

@@ -1,7 +1,10 @@
 /* examples/before_after.c - the figures that the tube convention (H = 2 pi R,
- * docs/MODEL.md §7) and the clamped chain (§5) move, printed before/after
- * from the code as it is. "before" = H = pi R with the literal chain (the
- * earlier defaults, still selectable), "after" = the defaults.
+ * docs/MODEL.md §7), the clamped chain (§5) and the face gaps of the
+ * connectors (§4) move, printed before/after from the code as it is.
+ * "before" = H = pi R, literal chain (the earlier defaults, still
+ * selectable); "after" = the defaults (H = 2 pi R, clamped chain, Eq. 15 as
+ * written); "faces" = the defaults with the face gaps of the connectors
+ * (config.connector_form = MFT_CONFORM_FACES).
  *
  *   cc -std=c99 -O2 -I. examples/before_after.c -o build/before_after -lm
  *   build/before_after            (about 1 s; make docs writes its output
@@ -16,16 +19,25 @@
 
 static mft_state st[512];
 
-static void s11(const char *tag, double hf, int chain)
+/* one configuration of the comparison */
+typedef struct variant { const char *tag; double hf; int chain, conform; } variant;
+static void apply(mft_config *c, const variant *v)
 {
+    c->H_factor = v->hf;
+    c->chain = v->chain;
+    c->connector_form = v->conform;
+}
+
+static void s11(const variant *v)
+{
+    const char *tag = v->tag;
     mft_config c = mft_config_default();
     mft_model M;
     mft_sweep_info info;
     double kh[3] = {1.3, -1.0, 1.3}, bh[2] = {0.2, 1.3}, l0, uz = 0.0, us = 0.0, u0 = 0.0;
     int n, i, one = 0, i01;
     c.n_modules = 4;
-    c.H_factor = hf;
-    c.chain = chain;
+    apply(&c, v);
     mft_law_trilinear(&c.helic_default, kh, bh); /* chosen, not from the SI (docs/STUDIES.md §4) */
     mft_model_init(&M, &c, NULL, 0);
     l0 = M.N * M.l;
@@ -49,15 +61,15 @@ static void s11(const char *tag, double hf, int chain)
     printf("s11_%s_state01_base_face_z = %.3f\n", tag, u0);
 }
 
-static void ramp(const char *tag, double hf, int chain)
+static void ramp(const variant *v)
 {
+    const char *tag = v->tag;
     mft_config c = mft_config_default();
     mft_model M;
     mft_qs_opts o;
     mft_history h;
     int s, first = -1, bits[2 * MFT_MAX_MODULES], nb, i;
-    c.H_factor = hf;
-    c.chain = chain;
+    apply(&c, v);
     mft_model_init(&M, &c, NULL, 0);
     memset(&o, 0, sizeof o);
     o.nsteps = 32;
@@ -79,16 +91,16 @@ static void ramp(const char *tag, double hf, int chain)
 }
 
 /* S9's dynamic ramp F = 0.8 t N, 0 <= t <= 2 s on the Table S1 tube */
-static void dyn(const char *tag, double hf, int chain)
+static void dyn(const variant *v)
 {
+    const char *tag = v->tag;
     mft_config c = mft_config_default();
     mft_model M;
     mft_dyn_opts o = mft_dyn_opts_default();
     mft_dyn_history h;
     int st, bits[2 * MFT_MAX_MODULES], nb;
     char lab[20] = "-";
-    c.H_factor = hf;
-    c.chain = chain;
+    apply(&c, v);
     mft_model_init(&M, &c, NULL, 0);
     o.t_end = 2.0;
     o.n_out = 40;
@@ -109,15 +121,24 @@ static void dyn(const char *tag, double hf, int chain)
 
 int main(void)
 {
-    printf("# written by build/before_after (make docs): before = H pi R + literal chain, after = defaults\n");
-    ramp("before", 1.0, MFT_CHAIN_LITERAL);
-    ramp("after", 2.0, MFT_CHAIN_CLAMPED);
-    ramp("2piR_literal", 2.0, MFT_CHAIN_LITERAL);
-    dyn("before", 1.0, MFT_CHAIN_LITERAL);
-    dyn("after", 2.0, MFT_CHAIN_CLAMPED);
-    s11("before", 1.0, MFT_CHAIN_LITERAL);
-    s11("piR_clamped", 1.0, MFT_CHAIN_CLAMPED);
-    s11("2piR_literal", 2.0, MFT_CHAIN_LITERAL);
-    s11("after", 2.0, MFT_CHAIN_CLAMPED);
+    static const variant before = {"before", 1.0, MFT_CHAIN_LITERAL, MFT_CONFORM_EQ15};
+    static const variant after = {"after", 2.0, MFT_CHAIN_CLAMPED, MFT_CONFORM_DEFAULT};
+    static const variant lit2 = {"2piR_literal", 2.0, MFT_CHAIN_LITERAL, MFT_CONFORM_EQ15};
+    static const variant cl1 = {"piR_clamped", 1.0, MFT_CHAIN_CLAMPED, MFT_CONFORM_EQ15};
+    static const variant faces = {"faces", 2.0, MFT_CHAIN_CLAMPED, MFT_CONFORM_FACES};
+    printf("# written by build/before_after (make docs): before = H pi R + literal chain, after = defaults,\n"
+           "# faces = defaults + connector_form = MFT_CONFORM_FACES\n");
+    ramp(&before);
+    ramp(&after);
+    ramp(&lit2);
+    ramp(&faces);
+    dyn(&before);
+    dyn(&after);
+    dyn(&faces);
+    s11(&before);
+    s11(&cl1);
+    s11(&lit2);
+    s11(&after);
+    s11(&faces);
     return 0;
 }

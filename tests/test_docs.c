@@ -56,7 +56,7 @@ static void check_quote(const char *doc, const char *docname, const char *quote)
     mft_test_record_(doc && strstr(doc, quote) != NULL, __FILE__, __LINE__, buf);
 }
 
-static void ramp_numbers(double hf, int chain, double out[6])
+static void ramp_numbers(double hf, int chain, int conform, double out[6])
 {
     mft_config c = mft_config_default();
     mft_model M;
@@ -64,6 +64,7 @@ static void ramp_numbers(double hf, int chain, double out[6])
     mft_history h;
     c.H_factor = hf;
     c.chain = chain;
+    c.connector_form = conform;
     mft_model_init(&M, &c, NULL, 0);
     memset(&o, 0, sizeof o);
     o.nsteps = 32;
@@ -89,8 +90,8 @@ int main(void)
     TEST_SECTION("docs/numbers.txt against the code (build/before_after entries recomputed)");
     EXPECT_TRUE(num != NULL && readme != NULL && model != NULL && counts != NULL);
     if (!num || !readme || !model || !counts) return mft_test_report();
-    ramp_numbers(2.0, MFT_CHAIN_CLAMPED, a);
-    ramp_numbers(1.0, MFT_CHAIN_LITERAL, b);
+    ramp_numbers(2.0, MFT_CHAIN_CLAMPED, MFT_CONFORM_DEFAULT, a);
+    ramp_numbers(1.0, MFT_CHAIN_LITERAL, MFT_CONFORM_EQ15, b);
     snprintf(s, sizeof s, "%.4f", a[0]); check_key(num, "ramp_after_fold_length_mm", s);
     snprintf(s, sizeof s, "%.4f", a[1]); check_key(num, "ramp_after_uniform_snap_N", s);
     snprintf(s, sizeof s, "%.3f", a[2]); check_key(num, "ramp_after_uz_at_1p6", s);

@@ -122,16 +122,19 @@ static double fn_end(const mft_model *M, const double *q, int which)
 
 static void test_reference(void)
 {
-    const char *pat[4][2] = {{"STSTS", "ssssss"}, {"TTTTT", "smsmsm"}, {"SSSSS", "mmmmmm"}, {"TSTST", "msmsms"}};
+    const char *pat[6][2] = {{"STSTS", "ssssss"}, {"TTTTT", "smsmsm"}, {"SSSSS", "mmmmmm"}, {"TSTST", "msmsms"},
+                             {"SSSSS", "ssssss"}, {"TTSST", "ssssss"}};
     int p, m, nd, j;
-    TEST_SECTION("q = 0: all elongations and constraints zero, nodes at the reference");
-    for (p = 0; p < 4; ++p) {
+    TEST_SECTION("q = 0: all elongations and constraints zero, nodes at the reference (Eq. 15 and face gaps)");
+    for (p = 0; p < 12; ++p) {
         mft_model M;
         double q[4 * MFT_MAX_MODULES], X[MFT_MAX_MODULES * MFT_NODES * 2], w[4], g[2];
         double maxabs = 0.0, nodeerr = 0.0;
         mft_end e;
         int np;
-        if (tc_model(&M, 6, pat[p][0], pat[p][1], 1) != MFT_OK) { EXPECT_TRUE(0); continue; }
+        tc_conform = p >= 6 ? MFT_CONFORM_FACES : MFT_CONFORM_EQ15;
+        if (tc_model(&M, 6, pat[p % 6][0], pat[p % 6][1], 1) != MFT_OK) { tc_conform = MFT_CONFORM_DEFAULT; EXPECT_TRUE(0); continue; }
+        tc_conform = MFT_CONFORM_DEFAULT;
         memset(q, 0, sizeof q);
         for (m = 0; m < M.N; ++m) {
             mft_module_elongations(&M, q, m, w);
@@ -142,7 +145,7 @@ static void test_reference(void)
             np = mft_connector_elongations(&M, q, j, w);
             /* Eq. 15 (and any interface touching an s-mirror): SPC 1 pair, TPC 2;
              * face gaps: 1 pair only where two whole faces meet (standard -> z) */
-            if (M.mir[j] == 1 || M.mir[j + 1] == 1) EXPECT_EQ_INT(np, M.con[j] == MFT_CON_SPC ? 1 : 2);
+            if (M.conform == MFT_CONFORM_EQ15 || M.mir[j] == 1 || M.mir[j + 1] == 1) EXPECT_EQ_INT(np, M.con[j] == MFT_CON_SPC ? 1 : 2);
             else EXPECT_EQ_INT(np, M.mir[j] != 2 && M.mir[j + 1] == 2 ? 1 : 2);
             for (m = 0; m < 2 * np; ++m) maxabs = fmax(maxabs, fabs(w[m]));
         }
@@ -172,7 +175,6 @@ static void test_hand_formulas(void)
     mft_test_rng rng = {12345};
     int rep;
     TEST_SECTION("connector elongations and g_C, g_F against Eqs. 15, 18 written out by hand");
-    tc_conform = MFT_CONFORM_EQ15;
     for (rep = 0; rep < 20; ++rep) {
         mft_model M;
         double q[4 * MFT_MAX_MODULES], w[4], g[2];
@@ -208,7 +210,6 @@ static void test_hand_formulas(void)
             EXPECT_NEAR(g[1], (rF[0] - M.l) * M.cb + (rF[1] - M.H) * M.sb, 1e-13);
         }
     }
-    tc_conform = MFT_CONFORM_DEFAULT;
 }
 
 /* The default face gaps (docs/MODEL.md §4) written out by hand for the four
@@ -221,7 +222,8 @@ static void test_face_formulas(void)
     static const char *hands[4] = {"ss", "sz", "zs", "zz"};
     mft_test_rng rng = {2468};
     int rep;
-    TEST_SECTION("face gaps (default connector form) written out by hand for every face combination");
+    TEST_SECTION("face gaps (MFT_CONFORM_FACES) written out by hand for every face combination");
+    tc_conform = MFT_CONFORM_FACES;
     for (rep = 0; rep < 32; ++rep) {
         mft_model M;
         double q[4 * MFT_MAX_MODULES], w[4], e[4];
@@ -256,6 +258,7 @@ static void test_face_formulas(void)
             }
         }
     }
+    tc_conform = MFT_CONFORM_DEFAULT;
 }
 
 static void test_derivatives(void)
@@ -265,30 +268,32 @@ static void test_derivatives(void)
                              {"ST", "szs", "alt-z SPC,TPC"}, {"TS", "zsz", "alt-z TPC,SPC"}, {"SS", "zzs", "z SPC,SPC"}};
     mft_test_rng rng = {777};
     int p, rep, m, j;
-    TEST_SECTION("gradients and Hessians of g_C, g_F, w0, wa, connector gaps (FD)");
-    for (p = 0; p < 9; ++p)
+    TEST_SECTION("gradients and Hessians of g_C, g_F, w0, wa, connector gaps (FD; Eq. 15 and face gaps)");
+    for (p = 0; p < 18; ++p)
         for (rep = 0; rep < 3; ++rep) {
             mft_model M;
             double x[NXMAX];
             int n;
             char what[120];
-            tc_model(&M, 3, pat[p][0], pat[p][1], 1);
+            tc_conform = p >= 9 ? MFT_CONFORM_FACES : MFT_CONFORM_EQ15;
+            tc_model(&M, 3, pat[p % 9][0], pat[p % 9][1], 1);
+            tc_conform = MFT_CONFORM_DEFAULT;
             n = mft_model_nx(&M, MFT_CONTROL_FORCE);
             memset(x, 0, sizeof x);
             tc_random_q(&M, &rng, x, 0.3);
             (void)n;
             for (m = 0; m < M.N; ++m) {
-                snprintf(what, sizeof what, "%s g_C[%d]", pat[p][2], m);
+                snprintf(what, sizeof what, "%s%s g_C[%d]", pat[p % 9][2], p >= 9 ? " faces" : "", m);
                 check_scalar(&M, x, M.nq + 2 * m, 1.0, fn_g, 2 * m, what);
-                snprintf(what, sizeof what, "%s g_F[%d]", pat[p][2], m);
+                snprintf(what, sizeof what, "%s g_F[%d]", pat[p % 9][2], m);
                 check_scalar(&M, x, M.nq + 2 * m + 1, 1.0, fn_g, 2 * m + 1, what);
-                snprintf(what, sizeof what, "%s w0[%d]", pat[p][2], m);
+                snprintf(what, sizeof what, "%s w0[%d]", pat[p % 9][2], m);
                 check_scalar(&M, x, M.nq + M.nmu + 2 * m, -1.0, fn_w, 2 * m, what);
-                snprintf(what, sizeof what, "%s wa[%d]", pat[p][2], m);
+                snprintf(what, sizeof what, "%s wa[%d]", pat[p % 9][2], m);
                 check_scalar(&M, x, M.nq + M.nmu + 2 * m + 1, -1.0, fn_w, 2 * m + 1, what);
             }
             for (j = 0; j + 1 < M.N; ++j) {
-                snprintf(what, sizeof what, "%s connector gap[%d]", pat[p][2], j);
+                snprintf(what, sizeof what, "%s connector gap[%d]", pat[p % 9][2], j);
                 check_scalar(&M, x, M.nq + M.nmu + 2 * M.N + j, -1.0, fn_gap, j, what);
             }
         }
@@ -304,8 +309,8 @@ static void test_potential_and_chain(void)
     mft_test_rng rng = {4242};
     int p, rep, i, k, c, ch;
     static double Ha[64 * 64], Hb[64 * 64], Hf[64 * 64];
-    TEST_SECTION("potential gradient/Hessian; end point, end slope and their derivatives via loads (clamped and literal chain)");
-    for (ch = 0; ch < 2; ++ch)
+    TEST_SECTION("potential gradient/Hessian; end point, end slope and their derivatives via loads (clamped and literal chain; Eq. 15 and face gaps)");
+    for (ch = 0; ch < 3; ++ch)
     for (p = 0; p < 7; ++p)
         for (rep = 0; rep < 3; ++rep) {
             mft_model M;
@@ -313,9 +318,11 @@ static void test_potential_and_chain(void)
             int nq;
             char buf[200];
             mft_load ld[3];
-            tc_chain = ch == 0 ? MFT_CHAIN_CLAMPED : MFT_CHAIN_LITERAL;
+            tc_chain = ch == 1 ? MFT_CHAIN_LITERAL : MFT_CHAIN_CLAMPED;
+            tc_conform = ch == 2 ? MFT_CONFORM_FACES : MFT_CONFORM_EQ15;
             tc_model(&M, 4, pat[p][0], pat[p][1], 0);
             tc_chain = MFT_CHAIN_DEFAULT;
+            tc_conform = MFT_CONFORM_DEFAULT;
             nq = M.nq;
             tc_random_q(&M, &rng, q, 0.3);
             /* unloaded potential: gradient vs FD of the value, Hessian vs FD of the gradient */

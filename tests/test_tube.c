@@ -158,7 +158,7 @@ static void test_gaps_in_sweeps(void)
 {
     static const char *rd[7][2] = {{"STS", "ssss"}, {"SSS", "ssss"}, {"TTT", "ssss"}, {"TST", "ssss"},
                                    {"STS", "szsz"}, {"SSS", "szsz"}, {"TST", "zszs"}};
-    static const char *form[3] = {"clamped, face gaps (default)", "clamped, Eq. 15 as written", "literal chain, Eq. 15"};
+    static const char *form[3] = {"clamped, face gaps (MFT_CONFORM_FACES)", "clamped, Eq. 15 as written (default)", "literal chain, Eq. 15"};
     static mft_state st[512];
     double kh[3] = {1.3, -1.0, 1.3}, bh[2] = {0.2, 1.3};
     int r, v, i;
