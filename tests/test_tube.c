@@ -65,6 +65,13 @@ static double mft_snap(const mft_law *law, double R, int N, double Fmax, int n, 
 
 
 /* ---- reconstruction vs energy gaps (docs/MODEL.md §4-5) ----
+ * Asserted: under MFT_CONFORM_FACES with the clamped chain the reconstructed
+ * gaps equal the energy's at every pair end (1e-12 mm) and no module
+ * penetrates another by more than the soft-min's tau ln 4; under Eq. 15 as
+ * written (the default) every sweep with a TPC behind a standard module
+ * overlaps by more than 1 mm (the derivation of §4: pair 2 starts at
+ * gamma + H tan phi1^(k), Eq. 15 puts it at gamma); under the literal chain
+ * the SPC gap is off by u_k. */
  * Measured on the global node positions alone. The connector frame is the
  * downstream module's frame (axes from its pivots A, G); heights h and axial
  * positions z are taken from the upstream anchor b (node B of a standard
