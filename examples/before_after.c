@@ -7,12 +7,13 @@
  * (config.connector_form = MFT_CONFORM_FACES).
  *
  *   cc -std=c99 -O2 -I. examples/before_after.c -o build/before_after -lm
- *   build/before_after            (about 1 s; make docs writes its output
- *                                  into docs/numbers.txt)
+ *   build/before_after [--quiet]  (1-2 s; make docs writes its output into
+ *                                  docs/numbers.txt; progress on stderr)
  * Every line is "key = value" so that tests/test_docs.c can check the
  * numbers quoted in README.md and docs/ against it. */
 #define MFT_IMPLEMENTATION
 #include "mft.h"
+#include "examples/mft_svg.h" /* ex_progress */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -119,8 +120,9 @@ static void dyn(const variant *v)
     mft_dyn_history_free(&h);
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+    ex_progress prog;
     static const variant before = {"before", 1.0, MFT_CHAIN_LITERAL, MFT_CONFORM_EQ15};
     static const variant after = {"after", 2.0, MFT_CHAIN_CLAMPED, MFT_CONFORM_DEFAULT};
     static const variant lit2 = {"2piR_literal", 2.0, MFT_CHAIN_LITERAL, MFT_CONFORM_EQ15};
@@ -128,17 +130,19 @@ int main(void)
     static const variant faces = {"faces", 2.0, MFT_CHAIN_CLAMPED, MFT_CONFORM_FACES};
     printf("# written by build/before_after (make docs): before = H pi R + literal chain, after = defaults,\n"
            "# faces = defaults + connector_form = MFT_CONFORM_FACES\n");
-    ramp(&before);
-    ramp(&after);
-    ramp(&lit2);
-    ramp(&faces);
-    dyn(&before);
-    dyn(&after);
-    dyn(&faces);
-    s11(&before);
-    s11(&cl1);
-    s11(&lit2);
-    s11(&after);
-    s11(&faces);
+    ex_progress_begin(&prog, "before/after", 12, ex_has_flag(argc, argv, "--quiet"));
+    ramp(&before); ex_progress_step(&prog, 1);
+    ramp(&after); ex_progress_step(&prog, 2);
+    ramp(&lit2); ex_progress_step(&prog, 3);
+    ramp(&faces); ex_progress_step(&prog, 4);
+    dyn(&before); ex_progress_step(&prog, 5);
+    dyn(&after); ex_progress_step(&prog, 6);
+    dyn(&faces); ex_progress_step(&prog, 7);
+    s11(&before); ex_progress_step(&prog, 8);
+    s11(&cl1); ex_progress_step(&prog, 9);
+    s11(&lit2); ex_progress_step(&prog, 10);
+    s11(&after); ex_progress_step(&prog, 11);
+    s11(&faces); ex_progress_step(&prog, 12);
+    ex_progress_end(&prog);
     return 0;
 }

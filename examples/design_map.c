@@ -78,7 +78,13 @@ static void panel(msvg *g, const cell *cs, int nb, int nc, int which, double px,
     msvg_plot_begin(&p, g, px, 90, 380, 380, B_MIN - db / 2, B_MAX + db / 2, C_MIN - dc / 2, C_MAX + dc / 2,
                     "geometric ratio b = cot &#946; [-]", "stiffness ratio C = k_helic / k_c1 [-]", title);
     msvg_heatmap(&p, nb, nc, v, lo, hi, 0, lab);
-    msvg_point(&p, 1.0 / tan(60.0 * MSVG_PI / 180.0), 1.3 / K_C1, msvg_mark(MSVG_MARK_DIAMOND, "white", 5.0));
+    {
+        /* Table S1's cell: an open diamond around the cell label, so the label stays readable */
+        msvg_style d = msvg_mark(MSVG_MARK_DIAMOND, "white", 15.0);
+        d.fill = "none";
+        d.width = 2.0;
+        msvg_point(&p, 1.0 / tan(60.0 * MSVG_PI / 180.0), 1.3 / K_C1, d);
+    }
     msvg_colorbar(&p, lo, hi, 0, unit);
     msvg_plot_end(&p);
 }
@@ -131,7 +137,7 @@ int main(int argc, char **argv)
     if (!msvg_open(&g, path, 1120, 560)) { fprintf(stderr, "cannot write %s\n", path); free(cs); return 1; }
     msvg_title(&g, "S9 force-controlled design map: Table S1 MFT, F(t) = 0.8 t N, end displacement at t = 2 s (F = 1.6 N)",
                "cell label: fold states at t = 2 s (S11 code, free end first; 2AA = all circular folds open); "
-               "white diamond: Table S1 (b = 0.577, C = 1.44); grey n/c: the run did not converge");
+               "white diamond outline: Table S1 (b = 0.577, C = 1.44); grey n/c: the run did not converge");
     panel(&g, cs, nb, nc, 0, 90, "axial end displacement u_z", "u_z at t = 2 s [mm]");
     panel(&g, cs, nb, nc, 1, 640, "radial end displacement u_s", "u_s at t = 2 s [mm]");
     if (!msvg_close(&g)) { fprintf(stderr, "cannot write %s\n", path); free(cs); return 1; }

@@ -11,7 +11,8 @@
  *        DIR/connectors.svg  SPC and TPC between two modules at a prescribed
  *                            end displacement, with the library's pair
  *                            elongations (Eq. 15) beside the gap between the
- *                            reconstructed nodes
+ *                            reconstructed nodes and the face gaps
+ *                            (MFT_CONFORM_FACES) of the same state
  * Every coordinate comes from mft_model_init, mft_global_nodes,
  * mft_module_elongations, mft_connector_elongations and mft_newton.
  */
@@ -27,11 +28,12 @@
 #define COL_NSP "#c2410c"
 #define NODE(X, m, k) msvg_mft_node((X), (m), MFT_NODE_##k)
 
-static int model(mft_model *M, int n, double H_factor, int hand, int con)
+static int model_form(mft_model *M, int n, double H_factor, int hand, int con, int form)
 {
     mft_config c = mft_config_default();
     char msg[200];
     int st;
+    c.connector_form = form;
     c.n_modules = n;
     c.H_factor = H_factor;
     c.hand[0] = hand;
@@ -39,6 +41,10 @@ static int model(mft_model *M, int n, double H_factor, int hand, int con)
     st = mft_model_init(M, &c, msg, sizeof msg);
     if (st != MFT_OK) fprintf(stderr, "draw_module: %s (%s)\n", mft_result_string(st), msg);
     return st == MFT_OK;
+}
+static int model(mft_model *M, int n, double H_factor, int hand, int con)
+{
+    return model_form(M, n, H_factor, hand, con, MFT_CONFORM_DEFAULT);
 }
 
 /* elements (filled, or dashed outlines when ref), creases and pivots of the
@@ -137,15 +143,15 @@ static int write_module_svg(const char *path)
 /* two modules joined by connector con, at a prescribed end displacement uz */
 static int connector_panel(msvg *g, int con, double uz, double px, double py)
 {
-    mft_model M;
+    mft_model M, Mf;
     mft_load L;
     mft_solve_info inf;
     msvg_plot p;
     double x[256], q0[4 * MFT_MAX_MODULES] = {0}, X0[2 * MFT_NODES * 2], X1[2 * MFT_NODES * 2], Xe[2 * MFT_NODES * 2];
-    double w[4], xy[16], ex = 3.0, gap[4], tz, ts, nrm;
+    double w[4], wf[4], xy[16], ex = 3.0, gap[4], tz, ts, nrm;
     static const int at[4] = {MFT_NODE_A, MFT_NODE_D, MFT_NODE_E, MFT_NODE_G};
     int i, np, st;
-    if (!model(&M, 2, 2.0, MFT_HAND_STANDARD, con)) return 0;
+    if (!model(&M, 2, 2.0, MFT_HAND_STANDARD, con) || !model_form(&Mf, 2, 2.0, MFT_HAND_STANDARD, con, MFT_CONFORM_FACES)) return 0;
     if (mft_model_nx(&M, MFT_CONTROL_DISP) > 256) return 0;
     st = mft_reference(&M, MFT_CONTROL_DISP, x, &inf); /* only the start point of the solve below */
     if (st != MFT_OK && st != MFT_ERR_NOT_CONVERGED) { fprintf(stderr, "draw_module: %s\n", mft_result_string(st)); return 0; }
@@ -160,6 +166,7 @@ static int connector_panel(msvg *g, int con, double uz, double px, double py)
     mft_global_nodes(&M, x, X1);
     for (i = 0; i < 2 * MFT_NODES * 2; ++i) Xe[i] = X0[i] + ex * (X1[i] - X0[i]); /* displacements x3 */
     np = mft_connector_elongations(&M, x, 0, w);
+    mft_connector_elongations(&Mf, x, 0, wf); /* the same coordinates read as face gaps (docs/MODEL.md §4) */
     /* gap of module 1's upstream nodes beyond module 0's face B-C (true scale) */
     tz = NODE(X1, 0, C)[0] - NODE(X1, 0, B)[0]; ts = NODE(X1, 0, C)[1] - NODE(X1, 0, B)[1]; nrm = sqrt(tz * tz + ts * ts);
     for (i = 0; i < 4; ++i)
@@ -182,6 +189,9 @@ static int connector_panel(msvg *g, int con, double uz, double px, double py)
     msvg_text(g, px, py + 34, 12, "start", "#555", "A %.4f, D %.4f, E %.4f, G %.4f mm", gap[0], gap[1], gap[2], gap[3]);
     msvg_text(g, px, py + 51, 12, "start", "#555", "gamma = %.4f mm, u(k) = %.4f mm, u(n) = %.4f mm", x[3 * M.N], msvg_clean(x[0], 5e-5),
               msvg_clean(x[3], 5e-5));
+    /* pair 1 ends at D (h = H1), pair 2 runs from G (h = H) to E (h = H1) */
+    msvg_text(g, px, py + 68, 12, "start", "#1f5fbf", "face gaps (MFT_CONFORM_FACES), same state: A %.4f, D %.4f, E %.4f, G %.4f mm",
+              wf[0], wf[1], wf[3], wf[2]);
     return 1;
 }
 
@@ -190,13 +200,13 @@ static int write_connectors_svg(const char *path)
     msvg g;
     msvg_plot leg;
     int ok;
-    if (!msvg_open(&g, path, 1250, 640)) return 0;
+    if (!msvg_open(&g, path, 1250, 660)) return 0;
     msvg_title(&g, "Circular-crease connectors between module k (upstream, left) and module n (downstream)",
                "H = 2&#960;R. Dashed: reference. Filled: equilibrium at a prescribed end displacement of 0.5 mm, "
                "displacements drawn &#215;3; the numbers below are unscaled");
     ok = connector_panel(&g, MFT_CON_SPC, 0.5, 70, 80) && connector_panel(&g, MFT_CON_TPC, 0.5, 660, 80);
     memset(&leg, 0, sizeof leg);
-    leg.g = &g; leg.px = 70; leg.py = 560; leg.pw = 1000; leg.ph = 0; leg.legend_at = MSVG_LEGEND_BELOW;
+    leg.g = &g; leg.px = 70; leg.py = 580; leg.pw = 1000; leg.ph = 0; leg.legend_at = MSVG_LEGEND_BELOW;
     msvg_legend(&leg, msvg_area(MSVG_COL_OPEN, MSVG_COL_OPEN, 0.35), "circular fold strip");
     msvg_legend(&leg, msvg_area(COL_CREASE, COL_CREASE, 0.3), "helical BiPlan D-C-F-E");
     msvg_legend(&leg, msvg_dashed("#888", 0.8), "reference q = 0");
