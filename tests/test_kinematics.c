@@ -561,6 +561,76 @@ static void test_model_notes(void)
     tc_chain = MFT_CHAIN_DEFAULT;
 }
 
+/* The connector's contact gap w_d (Eq. 20, soft-min) read back from its
+ * residual row: with the multiplier 0 the row is phi(w, 0) = sqrt(w^2 + eps^2)
+ * - w, so w = (eps^2 - r^2) / (2 r). */
+static double contact_gap(const mft_model *M, const double *q, int j)
+{
+    static double x[NXMAX], r[NXMAX];
+    int n = mft_model_nx(M, MFT_CONTROL_FORCE), k = M->nq + M->nmu + 2 * M->N + j;
+    double v;
+    memset(x, 0, sizeof x);
+    memcpy(x, q, sizeof(double) * (size_t)M->nq);
+    mft_residual(M, NULL, x, r, NULL);
+    (void)n;
+    v = r[k];
+    return (M->eps * M->eps - v * v) / (2.0 * v);
+}
+
+/* docs/MODEL.md §3: m <= w_d <= m + tau ln n over the n distinct ends, equal
+ * to m where the ends tie, tau ln n above it when one end lies far below the
+ * others (the most restrictive end may penetrate by up to tau ln n). */
+static void test_softmin_direction(void)
+{
+    static const struct { const char *con, *hand; int form, nend; } cs[4] = {
+        {"S", "ss", MFT_CONFORM_EQ15, 2}, {"T", "ss", MFT_CONFORM_EQ15, 3},
+        {"S", "ss", MFT_CONFORM_FACES, 3}, {"T", "ss", MFT_CONFORM_FACES, 4}};
+    mft_test_rng rng = {1357};
+    int c, rep;
+    TEST_SECTION("docs/MODEL.md §3: the connector gap lies between the min of its ends and tau ln n above it");
+    for (c = 0; c < 4; ++c) {
+        mft_model M;
+        double q[4 * MFT_MAX_MODULES], w[4], m, wd, worst_lo = 0.0, worst_hi = 0.0;
+        int np, i;
+        char buf[200];
+        tc_conform = cs[c].form;
+        tc_model(&M, 2, cs[c].con, cs[c].hand, 0);
+        tc_conform = MFT_CONFORM_DEFAULT;
+        /* ties: q = 0 except gamma -> every end equals gamma */
+        memset(q, 0, sizeof q);
+        q[6] = 0.01;
+        EXPECT_NEAR(contact_gap(&M, q, 0), 0.01, 1e-12);
+        /* one end far below the others: module k (0) closes its face top
+         * (TPC pair 2 behind a whole face) or module n (1) tilts (SPC end) */
+        memset(q, 0, sizeof q);
+        q[6] = 0.01;
+        if (cs[c].con[0] == 'S') q[4] = 0.05; else q[1] = cs[c].form == MFT_CONFORM_FACES ? -0.05 : 0.0;
+        if (cs[c].con[0] == 'T' && cs[c].form == MFT_CONFORM_EQ15) q[4] = -0.05;
+        np = mft_connector_elongations(&M, q, 0, w);
+        m = w[0];
+        for (i = 1; i < 2 * np; ++i) m = fmin(m, w[i]);
+        wd = contact_gap(&M, q, 0);
+        snprintf(buf, sizeof buf, "%s %s: one end %.3f mm below the rest: w_d - min = %.4e, tau ln %d = %.4e", cs[c].con,
+                 cs[c].form == MFT_CONFORM_FACES ? "faces" : "Eq. 15", 0.01 - m, wd - m, cs[c].nend, M.eps * log((double)cs[c].nend));
+        printf("   %s\n", buf);
+        mft_test_record_(fabs(wd - m - M.eps * log((double)cs[c].nend)) < 1e-9, __FILE__, __LINE__, buf);
+        /* random states: always inside [min, min + tau ln n] */
+        for (rep = 0; rep < 200; ++rep) {
+            tc_random_q(&M, &rng, q, 0.02);
+            q[6] = mft_test_uniform(&rng, -0.05, 0.05); /* near contact, where the soft-min acts */
+            np = mft_connector_elongations(&M, q, 0, w);
+            m = w[0];
+            for (i = 1; i < 2 * np; ++i) m = fmin(m, w[i]);
+            wd = contact_gap(&M, q, 0);
+            worst_lo = fmin(worst_lo, wd - m);
+            worst_hi = fmax(worst_hi, wd - m - M.eps * log((double)cs[c].nend));
+        }
+        printf("   random states: w_d - min >= %.1e, w_d - min - tau ln n <= %.1e\n", worst_lo, worst_hi);
+        EXPECT_TRUE(worst_lo > -1e-11);
+        EXPECT_TRUE(worst_hi < 1e-11);
+    }
+}
+
 int main(void)
 {
     printf("test_kinematics (mft %s)\n", mft_version());
@@ -570,6 +640,7 @@ int main(void)
     test_derivatives();
     test_potential_and_chain();
     test_model_notes();
+    test_softmin_direction();
     printf("   worst gradient rel err %.2e, worst Hessian rel err %.2e (bound %.0e)\n", worst_grad, worst_hess, TOL);
     return mft_test_report();
 }
