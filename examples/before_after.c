@@ -60,6 +60,16 @@ static void s11(const variant *v)
     printf("s11_%s_max_uz_over_l0 = %.3f\n", tag, uz);
     printf("s11_%s_max_abs_us_over_l0 = %.3f\n", tag, us);
     printf("s11_%s_state01_base_face_z = %.3f\n", tag, u0);
+    {
+        /* S12's end slope: theta / theta_ref in bins centred at 0, 1/3, 2/3, 1
+         * (theta_ref = the largest |theta|, signed) */
+        double tref = 0.0, th[512];
+        int cnt[4];
+        for (i = 0; i < n; ++i) if (fabs(st[i].end.theta) > fabs(tref)) tref = st[i].end.theta;
+        for (i = 0; i < n; ++i) th[i] = tref != 0.0 ? st[i].end.theta / tref : 0.0;
+        mft_histogram(th, n, -1.0 / 6.0, 1.0 + 1.0 / 6.0, 4, cnt);
+        printf("s11_%s_slope_counts_0_13_23_1 = %d %d %d %d\n", tag, cnt[0], cnt[1], cnt[2], cnt[3]);
+    }
 }
 
 static void ramp(const variant *v)
