@@ -71,7 +71,7 @@ static double mft_snap(const mft_law *law, double R, int N, double Fmax, int n, 
  * written (the default) every sweep with a TPC behind a standard module
  * overlaps by more than 1 mm (the derivation of §4: pair 2 starts at
  * gamma + H tan phi1^(k), Eq. 15 puts it at gamma); under the literal chain
- * the SPC gap is off by u_k. */
+ * the SPC gap is off by u_k.
  * Measured on the global node positions alone. The connector frame is the
  * downstream module's frame (axes from its pivots A, G); heights h and axial
  * positions z are taken from the upstream anchor b (node B of a standard
