@@ -94,7 +94,8 @@ static int write_states(const char *path, const mft_model *M, const mft_history 
                    M->H < 1.5 * MSVG_PI * M->R
                        ? "H = &#960;R: half the circumference is modelled (the other half is not drawn); "
                          "axes: picture plane, yaw -12&#176;, pitch 28&#176;"
-                       : "H = 2&#960;R: the whole circumference; axes: picture plane, yaw -12&#176;, pitch 28&#176;");
+                       : "H = 2&#960;R, the whole circumference; its seam s = 0 &#8801; H is not tied, so it parts under load; "
+                         "yaw -12&#176;, pitch 28&#176;");
     else
         msvg_title(&g, "Planar development under the axial end force (Table S1 MFT)",
                    "base clamped at z = 0; the strips between the rigid elements are the folds");
