@@ -85,7 +85,8 @@ static double mft_snap(const mft_law *law, double R, int N, double Fmax, int n, 
 static const double *nd(const double *X, int m, int n) { return X + (m * MFT_NODES + n) * 2; }
 
 typedef struct gapstat {
-    double gap_spc, gap_tpc, ovl_spc, ovl_tpc, base;
+    double gap_spc, gap_tpc, ovl_spc, ovl_tpc, base, top_law; /* top_law: |G-end gap - (gamma + H tan phi1^(k))| */
+    int ntop;
 } gapstat;
 
 typedef struct frame { double b[2], ez[2], es[2]; } frame;
@@ -139,6 +140,15 @@ static void gaps_state(const mft_model *M, const double *x, gapstat *g)
             piece_nodes(M, X, n, 0, p, &P, &Q); zn_ = line_z(&f, P, Q, hs[i]);
             piece_nodes(M, X, k, 1, p, &P, &Q); zk_ = line_z(&f, P, Q, hs[i]);
             err = fmax(err, fabs(zn_ - zk_ - w[i]));
+        }
+        /* the derivation of docs/MODEL.md §4: behind a whole upstream face a TPC's
+         * G end sits at gamma + H tan phi1^(k), whatever the energy says */
+        if (M->con[j] == MFT_CON_TPC && !zk && !zn) {
+            const double *Pk, *Qk;
+            piece_nodes(M, X, k, 1, 1, &Pk, &Qk);
+            g->top_law = fmax(g->top_law, fabs(fz(&f, Gn) - line_z(&f, Pk, Qk, M->H) -
+                                               (x[3 * M->N + j] + M->H * tan(x[3 * k + 1]))));
+            g->ntop++;
         }
         /* penetration of either module's face nodes behind the other's face */
         for (i = 0; i < (zn ? 2 : 4); ++i) {
@@ -198,6 +208,11 @@ static void test_gaps_in_sweeps(void)
                      form[v], rd[r][0], rd[r][1], n, has_label(st, n, "1B") ? "stable" : "not stable", one, g.gap_spc, g.gap_tpc,
                      g.ovl_spc, g.ovl_tpc, g.base);
             printf("   %s\n", buf);
+            if (g.ntop && v < 2) { /* the clamped chain places the TPC at b + [gamma, 0] */
+                snprintf(buf, sizeof buf, "%s %s %s: TPC behind a whole face, G-end gap = gamma + H tan phi1^(k) to %.1e mm (%d interfaces x states)",
+                         form[v], rd[r][0], rd[r][1], g.top_law, g.ntop);
+                mft_test_record_(g.top_law < 1e-12, __FILE__, __LINE__, buf);
+            }
             if (v == 0) {
                 /* tau ln 4 = 1.4e-4 mm: the soft-min lets the most restrictive end
                  * penetrate by at most that (docs/MODEL.md §3) */
