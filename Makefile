@@ -88,6 +88,7 @@ docs: examples
 	./$(BUILD)/draw_module docs/figures
 	$(call png,docs/figures/module.svg,docs/figures/module.png)
 	$(call png,docs/figures/connectors.svg,docs/figures/connectors.png)
+	$(call png,docs/figures/reconstruction.svg,docs/figures/reconstruction.png)
 	./$(BUILD)/ramp --out $(BUILD)/docs > $(BUILD)/docs/ramp.log
 	cp $(BUILD)/docs/ramp_planar.svg $(BUILD)/docs/ramp_cylinder.svg $(BUILD)/docs/ramp_curve.svg docs/figures/
 	$(call png,docs/figures/ramp_planar.svg,docs/figures/ramp_planar.png)

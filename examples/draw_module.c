@@ -13,8 +13,12 @@
  *                            elongations (Eq. 15) beside the gap between the
  *                            reconstructed nodes and the face gaps
  *                            (MFT_CONFORM_FACES) of the same state
+ *        DIR/reconstruction.svg  one stable state of the four-module tube
+ *                            (chosen helical law) under Eq. 15 and under the
+ *                            face gaps, with the gap at the TPC's node G
+ *                            (two sweeps, ~1 s: a progress line on stderr)
  * Every coordinate comes from mft_model_init, mft_global_nodes,
- * mft_module_elongations, mft_connector_elongations and mft_newton.
+ * mft_module_elongations, mft_connector_elongations, mft_newton and mft_sweep.
  */
 #if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
 #define _POSIX_C_SOURCE 200809L
@@ -215,15 +219,98 @@ static int write_connectors_svg(const char *path)
     return msvg_close(&g) && ok;
 }
 
+/* Axial gap at node G of module j+1 behind the upstream face of module j
+ * (line B-C of a standard module), in module j+1's frame (docs/MODEL.md §4). */
+static double gap_at_G(const mft_model *M, const double *X, int j)
+{
+    const double *An = msvg_mft_node(X, j + 1, MFT_NODE_A), *Gn = msvg_mft_node(X, j + 1, MFT_NODE_G);
+    const double *B = msvg_mft_node(X, j, MFT_NODE_B), *C = msvg_mft_node(X, j, MFT_NODE_C);
+    double es[2], ez[2], hb, zb, hc, zc, hg, zg;
+    es[0] = (Gn[0] - An[0]) / M->H; es[1] = (Gn[1] - An[1]) / M->H;
+    ez[0] = es[1]; ez[1] = -es[0];
+#define H_(P) (((P)[0] - B[0]) * es[0] + ((P)[1] - B[1]) * es[1])
+#define Z_(P) (((P)[0] - B[0]) * ez[0] + ((P)[1] - B[1]) * ez[1])
+    hb = H_(B); zb = Z_(B); hc = H_(C); zc = Z_(C); hg = H_(Gn); zg = Z_(Gn);
+#undef H_
+#undef Z_
+    return zg - (zb + (hg - hb) * (zc - zb) / (hc - hb));
+}
+
+/* One S11 state of the four-module tube (chosen helical law, SPC-TPC-SPC,
+ * standard) reconstructed under connector_form: the state whose module 1
+ * (upstream of the TPC) turns most open, or the state labelled want. */
+static int reconstruction_panel(msvg *g, int form, double px, double py, char *want)
+{
+    static mft_state st[256];
+    mft_config c = mft_config_default();
+    mft_model M;
+    msvg_plot p;
+    double kh[3] = {1.3, -1.0, 1.3}, bh[2] = {0.2, 1.3}, X[4 * MFT_NODES * 2], w[4], gG;
+    int n, i, best = -1;
+    char title[200];
+    c.n_modules = 4;
+    c.connector_form = form;
+    mft_law_trilinear(&c.helic_default, kh, bh); /* chosen, not from the SI (docs/STUDIES.md §4) */
+    if (mft_model_init(&M, &c, NULL, 0) != MFT_OK) return 0;
+    n = mft_sweep(&M, NULL, st, 256, NULL, NULL);
+    if (n <= 0) return 0;
+    for (i = 0; i < n; ++i) {
+        if (want[0] && !strcmp(st[i].label, want)) { best = i; break; }
+        if (best < 0 || st[i].x[4] < st[best].x[4]) best = i;
+    }
+    if (!want[0]) strcpy(want, st[best].label);
+    mft_global_nodes(&M, st[best].x, X);
+    gG = gap_at_G(&M, X, 1);
+    mft_connector_elongations(&M, st[best].x, 1, w);
+    snprintf(title, sizeof title, "%s: state %s of %d%s%s%s", form == MFT_CONFORM_FACES ? "face gaps (MFT_CONFORM_FACES)" : "Eq. 15 as written (default)",
+             st[best].label, n, strcmp(st[best].label, want) ? " (" : "", strcmp(st[best].label, want) ? want : "",
+             strcmp(st[best].label, want) ? " not stable)" : "");
+    printf("reconstruction, %s: state %s of %d, phi1 of module 1 = %.4f rad, gap at G of module 2 = %.3f mm, energy's TPC pair 2 starts at %.3f mm\n",
+           form == MFT_CONFORM_FACES ? "face gaps" : "Eq. 15", st[best].label, n, st[best].x[4], msvg_clean(gG, 5e-4), msvg_clean(w[2], 5e-4));
+    msvg_plot_begin_equal(&p, g, px, py, 24.0, -1.0, 17.0, -1.0, M.H + 1.0, "z [mm]", "s [mm]", title);
+    msvg_mft_planar(&p, &M, st[best].x);
+    msvg_point(&p, msvg_mft_node(X, 2, MFT_NODE_G)[0], msvg_mft_node(X, 2, MFT_NODE_G)[1], msvg_mark(MSVG_MARK_CIRCLE, "black", 6.0));
+    msvg_label(&p, msvg_mft_node(X, 2, MFT_NODE_G)[0], msvg_mft_node(X, 2, MFT_NODE_G)[1], 8, -8, 11, "start", "black", "G of module 2");
+    msvg_plot_end(&p);
+    msvg_text(g, px, p.py + p.ph + 52, 12, "start", "#222", "TPC at interface 1, node G of module 2: gap %.3f mm (nodes),", msvg_clean(gG, 5e-4));
+    msvg_text(g, px, p.py + p.ph + 69, 12, "start", "#222", "energy's pair 2 starts at %.3f mm; gamma + H tan(phi1 of module 1) = %.3f mm",
+              msvg_clean(w[2], 5e-4), msvg_clean(st[best].x[3 * M.N + 1] + M.H * tan(st[best].x[4]), 5e-4));
+    return 1;
+}
+
+static int write_reconstruction_svg(const char *path, int quiet)
+{
+    msvg g;
+    msvg_plot leg;
+    ex_progress prog;
+    char want[20] = "";
+    int ok;
+    if (!msvg_open(&g, path, 1180, 560)) return 0;
+    msvg_title(&g, "The reconstruction of one stable state under the two connector forms (four-module MFT, SPC-TPC-SPC, standard)",
+               "helical law chosen, not from the SI; true scale. Behind a standard module Eq. 15's TPC is no rigid gap: "
+               "module 2's top G lies behind module 1's face (docs/MODEL.md §4)");
+    ex_progress_begin(&prog, "reconstruction (two sweeps)", 2, quiet);
+    ok = reconstruction_panel(&g, MFT_CONFORM_EQ15, 70, 80, want);
+    ex_progress_step(&prog, 1);
+    ok = ok && reconstruction_panel(&g, MFT_CONFORM_FACES, 640, 80, want);
+    ex_progress_step(&prog, 2);
+    ex_progress_end(&prog);
+    memset(&leg, 0, sizeof leg);
+    leg.g = &g; leg.px = 70; leg.py = 500; leg.pw = 1000; leg.ph = 0; leg.legend_at = MSVG_LEGEND_BELOW;
+    msvg_mft_legend(&leg);
+    msvg_plot_end(&leg);
+    return msvg_close(&g) && ok;
+}
+
 int main(int argc, char **argv)
 {
     const char *dir = "out";
     char path[1024];
-    int rc = 0, i, ndir = 0;
+    int rc = 0, i, ndir = 0, quiet = ex_has_flag(argc, argv, "--quiet");
     for (i = 1; i < argc; ++i) {
-        if (!strcmp(argv[i], "--quiet")) continue; /* nothing to silence: it takes ~0.02 s */
+        if (!strcmp(argv[i], "--quiet")) continue; /* silences the progress of the two sweeps */
         if (argv[i][0] == '-' || ndir++) {
-            printf("usage: draw_module [--quiet] [DIR]   writes DIR/module.svg and DIR/connectors.svg (default DIR: out)\n");
+            printf("usage: draw_module [--quiet] [DIR]   writes DIR/module.svg, DIR/connectors.svg and DIR/reconstruction.svg (default DIR: out)\n");
             return strcmp(argv[i], "--help") && strcmp(argv[i], "-h") ? 2 : 0;
         }
         dir = argv[i];
@@ -234,6 +321,9 @@ int main(int argc, char **argv)
     else printf("wrote %s\n", path);
     snprintf(path, sizeof path, "%s/connectors.svg", dir);
     if (!write_connectors_svg(path)) { fprintf(stderr, "draw_module: cannot write '%s'\n", path); rc = 1; }
+    else printf("wrote %s\n", path);
+    snprintf(path, sizeof path, "%s/reconstruction.svg", dir);
+    if (!write_reconstruction_svg(path, quiet)) { fprintf(stderr, "draw_module: cannot write '%s'\n", path); rc = 1; }
     else printf("wrote %s\n", path);
     return rc;
 }
