@@ -7,7 +7,7 @@
  * (config.connector_form = MFT_CONFORM_FACES).
  *
  *   cc -std=c99 -O2 -I. examples/before_after.c -o build/before_after -lm
- *   build/before_after [--quiet]  (1-2 s; make docs writes its output into
+ *   build/before_after [--quiet]  (1-4 s; make docs writes its output into
  *                                  docs/numbers.txt; progress on stderr)
  * Every line is "key = value" so that tests/test_docs.c can check the
  * numbers quoted in README.md and docs/ against it. */
@@ -27,6 +27,37 @@ static void apply(mft_config *c, const variant *v)
     c->H_factor = v->hf;
     c->chain = v->chain;
     c->connector_form = v->conform;
+}
+
+/* Brute-force stability check of docs/STUDIES.md §10: every stable state
+ * perturbed 5 times (|dq| <= 1e-3, fixed seed) and relaxed again, by the
+ * pseudo-transient relaxation (relax = 1, 400 iterations) and by plain
+ * Newton; counts the states from which a relaxation did not come back to
+ * the same state. */
+static void perturb_back(const mft_model *M, const mft_state *s, int n, int relax, int *bad_states)
+{
+    unsigned long long r = 88172645463325252ULL;
+    int i, t, k;
+    *bad_states = 0;
+    for (i = 0; i < n; ++i) {
+        int bad = 0;
+        for (t = 0; t < 5; ++t) {
+            double x[MFT_STATE_MAX_X], d = 0.0;
+            mft_newton_opts o = mft_newton_opts_default();
+            mft_solve_info inf;
+            memcpy(x, s[i].x, sizeof(double) * (size_t)s[i].nx);
+            for (k = 0; k < M->nq; ++k) {
+                r ^= r << 13; r ^= r >> 7; r ^= r << 17;
+                x[k] += 1e-3 * (2.0 * (double)(r >> 11) / 9007199254740992.0 - 1.0);
+            }
+            o.relax = relax;
+            o.max_iter = 400;
+            if (mft_newton(M, NULL, x, &o, &inf, NULL) != MFT_OK) { bad = 1; continue; }
+            for (k = 0; k < M->nq; ++k) d = fmax(d, fabs(x[k] - s[i].x[k]));
+            if (d > 1e-5) bad = 1;
+        }
+        *bad_states += bad;
+    }
 }
 
 static void s11(const variant *v)
@@ -60,6 +91,13 @@ static void s11(const variant *v)
     printf("s11_%s_max_uz_over_l0 = %.3f\n", tag, uz);
     printf("s11_%s_max_abs_us_over_l0 = %.3f\n", tag, us);
     printf("s11_%s_state01_base_face_z = %.3f\n", tag, u0);
+    if (v->conform != MFT_CONFORM_EQ15 || v->chain == MFT_CHAIN_CLAMPED) {
+        int bp, bn;
+        perturb_back(&M, st, n, 1, &bp);
+        perturb_back(&M, st, n, 0, &bn);
+        printf("s11_%s_perturbed_not_back_relax = %d\n", tag, bp);
+        printf("s11_%s_perturbed_not_back_newton = %d\n", tag, bn);
+    }
     {
         /* S12's end slope: theta / theta_ref in bins centred at 0, 1/3, 2/3, 1
          * (theta_ref = the largest |theta|, signed) */
