@@ -26,12 +26,59 @@
  *                       mft_config.alloc_ctx, copied into the model and
  *                       passed by every allocation made for that model)
  *
- * OPTIONS STRUCTS (docs/RELIABILITY.md): each has mft_X_default() and
- *   mft_X_resolve(); a zeroed struct and NULL mean the defaults, the same
- *   values as mft_X_default(); a negative, non-finite or out-of-range field
- *   is an error whose msg (MFT_MSG_LEN) names the field. Every loop has a
- *   bound (iterations, steps, time-step attempts) that ends in MFT_ERR_LIMIT
- *   or MFT_ERR_NOT_CONVERGED, and MFT_OK only comes with finite results.
+ * API CONVENTIONS (the same in every section; README "API conventions")
+ *   Returns     A function that can fail returns mft_result: MFT_OK (0) or a
+ *               negative MFT_ERR_* code; mft_result_string(code) gives its
+ *               text. Counts, indices and flags come back through
+ *               out-parameters (mft_sweep *nstates, mft_graph_hamming
+ *               *nedges, mft_state_find *index, mft_relax_stable *stable,
+ *               mft_kinetic_energy *T). A function declared int is a query
+ *               returning a count, index or size >= 0, or -1 for invalid
+ *               arguments and nothing else (mft_model_nx, mft_law_segment,
+ *               mft_law_phase, mft_law_stable_phases, mft_fold_states,
+ *               mft_connector_elongations, mft_fold_bit_*,
+ *               mft_state_open_helical); a double is the value, NaN for
+ *               invalid arguments; a size_t query is 0 for invalid
+ *               arguments. void: the *_free functions only. User callbacks
+ *               return int, MFT_OK or a negative code.
+ *   Options     Each options struct mft_X_opts has mft_X_opts_default()
+ *               and mft_X_opts_resolve(in, out, msg). A zeroed struct and a
+ *               NULL pointer both mean the defaults, the same values
+ *               mft_X_opts_default() gives (resolve also fills the fields
+ *               derived from others, e.g. mft_dyn_opts.h_max); the drivers
+ *               resolve through the same private function. A negative,
+ *               non-finite or out-of-range field is an error whose message
+ *               names the field. mft_config: mft_config_default(), and
+ *               mft_model_init resolves it (NULL = defaults).
+ *   Workspaces  A driver or evaluator that needs scratch memory takes
+ *               `void *work` as its last argument: NULL allocates with
+ *               MFT_MALLOC and frees before returning; otherwise a caller
+ *               buffer of the matching *_workspace_size(...) bytes, aligned
+ *               as malloc's (mft_newton, mft_stability, mft_quasistatic,
+ *               mft_dynamic, mft_sweep, mft_newton_deflated, the inertia
+ *               functions); with it they allocate nothing up to
+ *               MFT_DENSE_WS_MAX_N (64) modules. Result storage: *_size
+ *               + *_init into a caller buffer, or *_alloc and *_free
+ *               (histories, paths).
+ *   Allocators  MFT_MALLOC(sz, ctx) / MFT_FREE(p, ctx): ctx is
+ *               mft_config.alloc_ctx, copied into the model and passed at
+ *               every allocation made for it; a function without a model
+ *               takes alloc_ctx itself (mft_path_alloc,
+ *               mft_graph_shortest_path, the data parser).
+ *   Errors      One channel: a struct that reports a result carries
+ *               msg[MFT_MSG_LEN] (mft_solve_info, mft_history,
+ *               mft_dyn_history, mft_sweep_info), a call without one takes
+ *               `char *msg` (the *_resolve functions, mft_model_init with
+ *               its length); the sentence names the argument, field or
+ *               bound ("" on success). Every loop has a bound that ends in
+ *               MFT_ERR_LIMIT or MFT_ERR_NOT_CONVERGED; MFT_OK only comes
+ *               with finite results; a driver that stops keeps every record
+ *               computed before (status and failed step say where).
+ *   Names       public mft_*, private mft__*; writers take the output path
+ *               first (mft_history_write_csv(path, model, h),
+ *               mft_states_write_csv(path, ...)); constants are typedef'd
+ *               enums (mft_control, mft_solver, mft_ramp_kind, ...) stored
+ *               in int fields.
  *
  * CONTENTS (the model's order, from the fold law up; each section has one
  * ">>name" marker on the declaration side and one on the implementation side,
@@ -67,13 +114,8 @@
  *   shared model under ThreadSanitizer (part of make test).
  *
  * ERROR HANDLING
- *   Failures are reported, never fatal: nothing prints, exits or aborts.
- *   Status results are MFT_OK (0) or a negative MFT_ERR_* code, and
- *   mft_result_string(code) gives its text. Bad input is refused with a code
- *   and, where the call takes a message buffer (mft_model_init, the data
- *   parser, the calibration report), a sentence naming the offending field.
- *   Drivers keep every record computed before a failure (history status and
- *   failed step say where it stopped).
+ *   Failures are reported, never fatal: nothing prints, exits or aborts
+ *   (see API CONVENTIONS above for codes and messages).
  */
 #ifndef MFT_H_INCLUDED
 #define MFT_H_INCLUDED
@@ -114,13 +156,14 @@ extern "C" {
     X(MFT_ERR_LIMIT,         -12, "a work bound was reached (iterations, steps or substeps; the message names the bound to raise)") \
     X(MFT_ERR_CONTROL,       -13, "load control mismatch (the history or state vector was sized for the other MFT_CONTROL_*)") \
     X(MFT_ERR_IO,            -14, "a file could not be opened, read or written") \
-    X(MFT_ERR_INADMISSIBLE,  -15, "a converged step is not admissible (an element rotation beyond a quarter turn, a jump beyond the per-step bound, or a non-finite energy; docs/MODEL.md §8b): the history ends before it")
+    X(MFT_ERR_INADMISSIBLE,  -15, "a converged step is not admissible (an element rotation beyond a quarter turn, a jump beyond the per-step bound, or a non-finite energy; docs/MODEL.md §8b): the history ends before it") \
+    X(MFT_ERR_NOT_FOUND,     -16, "no such item (a state label not in the list)")
 
 typedef enum mft_result {
 #define MFT__X(name, val, msg) name = val,
     MFT__RESULT_LIST(MFT__X)
 #undef MFT__X
-    MFT_RESULT_MIN_ = -16
+    MFT_RESULT_MIN_ = -17
 } mft_result;
 
 /* Error text: the structs that report a result (mft_solve_info, mft_history,
@@ -154,12 +197,12 @@ typedef struct mft_law {
 } mft_law;
 
 /* Set up a general piecewise-linear law; copies k (nseg) and brk (nseg-1). */
-MFTDEF int mft_law_init(mft_law *law, int nseg, const double *k, const double *brk);
-MFTDEF int mft_law_linear(mft_law *law, double k);
-MFTDEF int mft_law_trilinear(mft_law *law, const double k[3], const double brk[2]);
+MFTDEF mft_result mft_law_init(mft_law *law, int nseg, const double *k, const double *brk);
+MFTDEF mft_result mft_law_linear(mft_law *law, double k);
+MFTDEF mft_result mft_law_trilinear(mft_law *law, const double k[3], const double brk[2]);
 /* Table S1 laws. */
-MFTDEF void mft_law_table_s1_circ(mft_law *law);
-MFTDEF void mft_law_table_s1_helic(mft_law *law);
+MFTDEF mft_result mft_law_table_s1_circ(mft_law *law);
+MFTDEF mft_result mft_law_table_s1_helic(mft_law *law);
 /* Index of the segment holding w (0..nseg-1). */
 MFTDEF int    mft_law_segment(const mft_law *law, double w);
 MFTDEF double mft_law_force(const mft_law *law, double w);     /* f(w)     */
@@ -170,7 +213,7 @@ MFTDEF double mft_law_stiffness(const mft_law *law, double w); /* f'(w)    */
 MFTDEF int mft_law_stable_phases(const mft_law *law, double *w_out, int max);
 /* MFT_OK if the law has an open stable phase w* > 0 (bistable), else
  * MFT_ERR_LAW_UNSTABLE. */
-MFTDEF int mft_law_check_bistable(const mft_law *law);
+MFTDEF mft_result mft_law_check_bistable(const mft_law *law);
 /* Phase of w: 0 = closed side (below the first negative-slope segment),
  * 2 = open side (beyond the last negative-slope segment), 1 = spinodal.
  * A law without a negative slope is all closed (0). */
@@ -187,7 +230,7 @@ MFTDEF int mft_law_phase(const mft_law *law, double w);
 MFTDEF double mft_strip_energy(const mft_law *law, double L, double wa, double wb,
                                double g[2], double h[3]);
 /* Length fractions of the strip in phase 0 (closed), 1 (spinodal), 2 (open). */
-MFTDEF void mft_strip_phase_fractions(const mft_law *law, double wa, double wb, double frac[3]);
+MFTDEF mft_result mft_strip_phase_fractions(const mft_law *law, double wa, double wb, double frac[3]);
 
 /* ======================================================================
  * 4 >>model : the structure description (immutable during a solve).
@@ -213,15 +256,19 @@ MFTDEF void mft_strip_phase_fractions(const mft_law *law, double wa, double wb, 
 #endif
 #define MFT_NODES 7 /* A B C D E F G, SI S5.A */
 
-enum { MFT_CON_DEFAULT = 0, MFT_CON_SPC = 1, MFT_CON_TPC = 2 };
+typedef enum mft_connector_kind { MFT_CON_DEFAULT = 0, MFT_CON_SPC = 1, MFT_CON_TPC = 2 } mft_connector_kind;
 /* Handedness of a module (docs/MODEL.md §4):
  *  MIRRORED   : mirror image about its axis line s = 0 (s -> -s);
  *  MIRRORED_Z : mirror image about the plane z = l/2 across the tube axis: the
  *               helix handedness flips AND the faces swap ends, so its upstream
  *               face is element 1's full face B-C (an SPC faces it) and its
  *               downstream face is split H1 | H2 (a TPC faces it). */
-enum { MFT_HAND_DEFAULT = 0, MFT_HAND_STANDARD = 1, MFT_HAND_MIRRORED = 2, MFT_HAND_MIRRORED_Z = 3 };
-enum { MFT_CONTACT_DE_DEFAULT = 0, MFT_CONTACT_DE_OFF = 1, MFT_CONTACT_DE_ON = 2 };
+typedef enum mft_hand {
+    MFT_HAND_DEFAULT = 0, MFT_HAND_STANDARD = 1, MFT_HAND_MIRRORED = 2, MFT_HAND_MIRRORED_Z = 3
+} mft_hand;
+typedef enum mft_contact_de {
+    MFT_CONTACT_DE_DEFAULT = 0, MFT_CONTACT_DE_OFF = 1, MFT_CONTACT_DE_ON = 2
+} mft_contact_de;
 /* Module kinematics readings (docs/MODEL.md, reading study):
  *  LITERAL    : S5.A-S6 as written: pivots A, G, one shared u, g_C = g_F = 0 on
  *               every module -> one internal dof, the helical BiPlan is a wedge
@@ -230,7 +277,9 @@ enum { MFT_CONTACT_DE_DEFAULT = 0, MFT_CONTACT_DE_OFF = 1, MFT_CONTACT_DE_ON = 2
  *               every module: g_C, g_F are not imposed, the axial translation u
  *               (then a zero-energy gauge mode) is pinned to 0 by the g_C
  *               multiplier; phi1, phi2 set w0 and wa independently. */
-enum { MFT_KIN_DEFAULT = 0, MFT_KIN_LITERAL = 1, MFT_KIN_FREE_ENDS = 2, MFT_KIN_COUNT_ = 3 };
+typedef enum mft_kinematics {
+    MFT_KIN_DEFAULT = 0, MFT_KIN_LITERAL = 1, MFT_KIN_FREE_ENDS = 2, MFT_KIN_COUNT_ = 3
+} mft_kinematics;
 /* Global reconstruction (docs/MODEL.md §5):
  *  CLAMPED : (default) the base face of module 0 does not move; no module's own
  *            translation u enters the reconstruction; interface j places the
@@ -240,7 +289,9 @@ enum { MFT_KIN_DEFAULT = 0, MFT_KIN_LITERAL = 1, MFT_KIN_FREE_ENDS = 2, MFT_KIN_
  *            (TPC); the reconstructed SPC gap is then Eq. 15's gap.
  *  LITERAL : Eqs. 22-24 as written (u_0 translates the whole tube; the
  *            reconstructed SPC gap is gamma - u_k). */
-enum { MFT_CHAIN_DEFAULT = 0, MFT_CHAIN_CLAMPED = 1, MFT_CHAIN_LITERAL = 2, MFT_CHAIN_COUNT_ = 3 };
+typedef enum mft_chain {
+    MFT_CHAIN_DEFAULT = 0, MFT_CHAIN_CLAMPED = 1, MFT_CHAIN_LITERAL = 2, MFT_CHAIN_COUNT_ = 3
+} mft_chain;
 /* Connector gaps (docs/MODEL.md §4):
  *  EQ15  : (default) Eq. 15 as written, whatever faces meet. Behind a module
  *          whose downstream face is whole (a standard one) a TPC's pair 2
@@ -257,8 +308,12 @@ enum { MFT_CHAIN_DEFAULT = 0, MFT_CHAIN_CLAMPED = 1, MFT_CHAIN_LITERAL = 2, MFT_
  *          pair 1 with the SPC's sign), and the reconstruction's gaps in every
  *          case: the reconstruction is the structure the energy sees (no overlap).
  *          Interfaces touching a module mirrored in s keep EQ15. */
-enum { MFT_CONFORM_DEFAULT = 0, MFT_CONFORM_FACES = 1, MFT_CONFORM_EQ15 = 2, MFT_CONFORM_COUNT_ = 3 };
-enum { MFT_NODE_A, MFT_NODE_B, MFT_NODE_C, MFT_NODE_D, MFT_NODE_E, MFT_NODE_F, MFT_NODE_G };
+typedef enum mft_connector_form {
+    MFT_CONFORM_DEFAULT = 0, MFT_CONFORM_FACES = 1, MFT_CONFORM_EQ15 = 2, MFT_CONFORM_COUNT_ = 3
+} mft_connector_form;
+typedef enum mft_node {
+    MFT_NODE_A, MFT_NODE_B, MFT_NODE_C, MFT_NODE_D, MFT_NODE_E, MFT_NODE_F, MFT_NODE_G
+} mft_node;
 
 /* Zero-initialised = Table S1 semi-bistable MFT with the documented choices. */
 typedef struct mft_config {
@@ -319,7 +374,7 @@ typedef struct mft_model {
 MFTDEF mft_config mft_config_default(void);
 /* Validate cfg and fill model. Returns MFT_OK or a negative code; msg (may be
  * NULL) receives a sentence naming the offending field (msg_len bytes). */
-MFTDEF int mft_model_init(mft_model *model, const mft_config *cfg, char *msg, size_t msg_len);
+MFTDEF mft_result mft_model_init(mft_model *model, const mft_config *cfg, char *msg, size_t msg_len);
 /* Size of the unknown vector x for the given control (MFT_CONTROL_*). */
 MFTDEF int mft_model_nx(const mft_model *model, int control);
 /* Length of one circular fold [mm] = model->H, the circumference of the tube
@@ -332,7 +387,7 @@ MFTDEF double mft_model_fold_length(const mft_model *model);
 /* ======================================================================
  * Loads (global frame, virtual work, S8 last paragraph).
  * ==================================================================== */
-enum { MFT_CONTROL_FORCE = 0, MFT_CONTROL_DISP = 1 };
+typedef enum mft_control { MFT_CONTROL_FORCE = 0, MFT_CONTROL_DISP = 1 } mft_control;
 typedef struct mft_load {
     int    control;   /* MFT_CONTROL_FORCE (default) or MFT_CONTROL_DISP         */
     double Fz, Fs;    /* end force [N]: axial (tension +) and transverse (s)     */
@@ -354,12 +409,15 @@ typedef struct mft_energies {
 
 /* ======================================================================
  * 5 >>module : module kinematics evaluated on q (no multipliers needed).
+ * The evaluators of sections 5-9 return MFT_ERR_ARG for a NULL pointer, an
+ * uninitialised model or an index out of range (and write NaN into the
+ * outputs they were given), else MFT_OK.
  * ==================================================================== */
 /* Boundary elongations [w0, wa] of module m's helical BiPlan (Eq. 12, with the
  * sign that makes opening positive, docs/MODEL.md). */
-MFTDEF void mft_module_elongations(const mft_model *model, const double *q, int m, double w[2]);
+MFTDEF mft_result mft_module_elongations(const mft_model *model, const double *q, int m, double w[2]);
 /* Constraint measures [g_C, g_F] of module m (Eq. 18). */
-MFTDEF void mft_module_constraints(const mft_model *model, const double *q, int m, double g[2]);
+MFTDEF mft_result mft_module_constraints(const mft_model *model, const double *q, int m, double g[2]);
 
 /* ======================================================================
  * 6 >>connector : SPC / TPC connectors evaluated on q.
@@ -383,20 +441,20 @@ MFTDEF int mft_connector_elongations(const mft_model *model, const double *q, in
  * the default MFT_CHAIN_CLAMPED the base face of module 0 is fixed and each
  * interface places its downstream module at the gap Eq. 15 uses; under
  * MFT_CHAIN_LITERAL Eqs. 22-24 as written (docs/MODEL.md §5). */
-MFTDEF void mft_global_nodes(const mft_model *model, const double *q, double *X);
+MFTDEF mft_result mft_global_nodes(const mft_model *model, const double *q, double *X);
 /* End point global position P[2] and end outputs (reaction left 0). */
-MFTDEF void mft_end_outputs(const mft_model *model, const double *q, mft_end *out);
+MFTDEF mft_result mft_end_outputs(const mft_model *model, const double *q, mft_end *out);
 
 /* ======================================================================
  * 9 >>assembly : the augmented system.
  * ==================================================================== */
 /* Energies at x (contact uses the multipliers in x). */
-MFTDEF void mft_energies_eval(const mft_model *model, const mft_load *load, const double *x,
-                              mft_energies *e);
+MFTDEF mft_result mft_energies_eval(const mft_model *model, const mft_load *load, const double *x,
+                                    mft_energies *e);
 /* Residual r (nx) and, if J != NULL, its Jacobian J (nx*nx, row-major,
  * J[i*nx+k] = dr_i/dx_k). Returns MFT_OK or MFT_ERR_NONFINITE. */
-MFTDEF int mft_residual(const mft_model *model, const mft_load *load, const double *x, double *r,
-                        double *J);
+MFTDEF mft_result mft_residual(const mft_model *model, const mft_load *load, const double *x, double *r,
+                               double *J);
 /* Potential Pi(q) - W_ext(q), its gradient g (nq) and Hessian Hs (nq*nq),
  * both optional (no constraints, no contact). */
 MFTDEF double mft_potential(const mft_model *model, const mft_load *load, const double *q,
@@ -406,23 +464,24 @@ MFTDEF double mft_potential(const mft_model *model, const mft_load *load, const 
  * 10 >>linalg : dense kernels.
  * ==================================================================== */
 /* Dense kernels (row-major). Return MFT_OK or MFT_ERR_SINGULAR. */
-MFTDEF int mft_lu_solve(int n, double *A, double *b, int *piv);
-MFTDEF int mft_cholesky_solve(int n, double *A, double *b);
+MFTDEF mft_result mft_lu_solve(int n, double *A, double *b, int *piv);
+MFTDEF mft_result mft_cholesky_solve(int n, double *A, double *b);
 /* Symmetric eigenvalues (cyclic Jacobi): A (n*n, destroyed), eig (n, ascending),
- * V (n*n, columns = eigenvectors) may be NULL. */
-MFTDEF void mft_sym_eig(int n, double *A, double *eig, double *V);
+ * V (n*n, columns = eigenvectors) may be NULL. MFT_ERR_ARG for n out of
+ * 1..46340 or a NULL A or eig. */
+MFTDEF mft_result mft_sym_eig(int n, double *A, double *eig, double *V);
 
 /* ======================================================================
  * 11 >>newton : Newton solvers and the Jacobian solve.
  * ==================================================================== */
-enum {
+typedef enum mft_solver {
     MFT_SOLVER_LU = 0,          /* built-in Newton, partial-pivot LU (default)  */
     MFT_SOLVER_GN_CHOLESKY = 1, /* built-in Gauss-Newton, normal equations + Cholesky */
     MFT_SOLVER_LAPACK_LU = 2,   /* LAPACKE_dgesv (MFT_USE_LAPACKE)              */
     MFT_SOLVER_LAPACK_CHOL = 3, /* LAPACKE_dposv on the normal equations        */
     MFT_SOLVER_STRUCTURED = 4,  /* built-in structured (block-tridiagonal band) LU, O(N) */
     MFT_SOLVER_DENSE_LU = 5     /* built-in dense partial-pivot LU at every N   */
-};
+} mft_solver;
 /* MFT_SOLVER_LU picks the structured LU from MFT_STRUCTURED_MIN_N modules up
  * and the dense LU below (same answers to rounding, docs/MODEL.md
  * "structured solve"). */
@@ -452,7 +511,7 @@ MFTDEF mft_newton_opts mft_newton_opts_default(void);
  * defaults; a negative, non-finite or out-of-range field gives MFT_ERR_ARG and
  * msg (MFT_MSG_LEN bytes, may be NULL) names it. */
 #define MFT_NEWTON_MAX_ITER 100000000
-MFTDEF int mft_newton_opts_resolve(const mft_newton_opts *in, mft_newton_opts *out, char *msg);
+MFTDEF mft_result mft_newton_opts_resolve(const mft_newton_opts *in, mft_newton_opts *out, char *msg);
 /* Bytes of workspace mft_newton needs for any model of at most nx unknowns:
  * every solver up to MFT_DENSE_WS_MAX_N (64) modules, the structured path
  * above (a dense solve there allocates its own workspace). */
@@ -462,20 +521,20 @@ MFTDEF size_t mft_newton_workspace_size_solver(int nx, int solver);
 /* Solve r(x) = 0 in place. work: mft_newton_workspace_size(nx) bytes, or NULL
  * to allocate with MFT_MALLOC (ctx = model->alloc_ctx). Returns info->status;
  * info->msg names the failing option field or bound. */
-MFTDEF int mft_newton(const mft_model *model, const mft_load *load, double *x,
-                      const mft_newton_opts *opts, mft_solve_info *info, void *work);
+MFTDEF mft_result mft_newton(const mft_model *model, const mft_load *load, double *x,
+                             const mft_newton_opts *opts, mft_solve_info *info, void *work);
 /* Solve J(x) dx = rhs with the Jacobian of mft_residual at x through the
  * given back end (MFT_SOLVER_*; LU = automatic choice, the normal-equation
  * solvers return the least-squares step). Returns MFT_OK, MFT_ERR_SINGULAR,
  * MFT_ERR_ARG, MFT_ERR_NOMEM or MFT_ERR_UNSUPPORTED. */
-MFTDEF int mft_jacobian_solve(const mft_model *model, const mft_load *load, const double *x, int solver,
-                              const double *rhs, double *dx);
+MFTDEF mft_result mft_jacobian_solve(const mft_model *model, const mft_load *load, const double *x, int solver,
+                                     const double *rhs, double *dx);
 /* Bordered system [J c; d^T e] [dx; ds] = [rhs; g] (an arc-length step), by
  * block elimination over one factorization of J (so J itself must be
  * regular; c = d = NULL is mft_jacobian_solve). */
-MFTDEF int mft_jacobian_solve_bordered(const mft_model *model, const mft_load *load, const double *x, int solver,
-                                       const double *rhs, const double *c, const double *d, double e, double g,
-                                       double *dx, double *ds);
+MFTDEF mft_result mft_jacobian_solve_bordered(const mft_model *model, const mft_load *load, const double *x, int solver,
+                                              const double *rhs, const double *c, const double *d, double e, double g,
+                                              double *dx, double *ds);
 
 /* ======================================================================
  * 12 >>stability : constrained reduced Hessian (Hessian of the Lagrangian on
@@ -491,8 +550,8 @@ typedef struct mft_stability_info {
 /* work: NULL to allocate, or mft_stability_workspace_size(nx) bytes.
  * dir (nq, may be NULL) receives the eigenvector of the smallest eigenvalue. */
 MFTDEF size_t mft_stability_workspace_size(int nx);
-MFTDEF int mft_stability(const mft_model *model, const mft_load *load, const double *x,
-                         mft_stability_info *info, double *dir, void *work);
+MFTDEF mft_result mft_stability(const mft_model *model, const mft_load *load, const double *x,
+                                mft_stability_info *info, double *dir, void *work);
 /* Fold states (0 closed / 1 open by the stable phase over the greater fraction
  * of the fold's length, S11). bits[] has 2N-1 entries in S11 order: from the
  * free end to the base: helical N-1, circular N-2, helical N-2, ..., circular 0,
@@ -506,11 +565,11 @@ MFTDEF int mft_fold_states(const mft_model *model, const double *q, int *bits);
  * solved from g_C = g_F = 0) with w_a = open_scale * w*; FREE_ENDS: phi1, phi2
  * give w0 = wa = open_scale * w* to first order. Connectors: gamma = w*.
  * A fold whose law has no open phase is left closed. Returns MFT_OK. */
-MFTDEF int mft_state_guess(const mft_model *model, const int *bits, double open_scale, double *x);
+MFTDEF mft_result mft_state_guess(const mft_model *model, const int *bits, double open_scale, double *x);
 /* Label of a bit string (S11/Fig. S4): hex of the bits with leading zeros
  * padded to whole hex digits. buf >= (nbits+3)/4+1 bytes, 0 <= nbits <= 64.
  * Returns MFT_OK or MFT_ERR_ARG (NULL, nbits out of range; buf untouched). */
-MFTDEF int mft_state_label(const int *bits, int nbits, char *buf);
+MFTDEF mft_result mft_state_label(const int *bits, int nbits, char *buf);
 
 /* ======================================================================
  * 13 >>quasistatic : incremental driver (S4, Fig. S2.B).
@@ -555,27 +614,34 @@ typedef struct mft_qs_opts {
 /* History storage: bytes for cap records, init into a caller buffer, or
  * allocate (pair with mft_history_free). */
 MFTDEF size_t mft_history_size(const mft_model *model, int control, int cap);
-MFTDEF int    mft_history_init(mft_history *h, const mft_model *model, int control, int cap,
-                               void *buf, size_t bytes);
-MFTDEF int    mft_history_alloc(mft_history *h, const mft_model *model, int control, int cap);
+MFTDEF mft_result mft_history_init(mft_history *h, const mft_model *model, int control, int cap,
+                                   void *buf, size_t bytes);
+MFTDEF mft_result mft_history_alloc(mft_history *h, const mft_model *model, int control, int cap);
 MFTDEF void   mft_history_free(mft_history *h);
 /* Reference relaxation (clamped base only) into x (nx for load->control). */
-MFTDEF int mft_reference(const mft_model *model, int control, double *x, mft_solve_info *info);
+MFTDEF mft_result mft_reference(const mft_model *model, int control, double *x, mft_solve_info *info);
 /* Run the sweep (opts NULL = defaults); the history holds record 0 (the
  * equilibrium at load_start: the reference, carried to load_start first when
  * that load is not zero) and one record per converged step. A step whose
  * Newton solve fails is cut (see max_cuts); when it still fails at the floor
  * the sweep stops, hist->status and hist->failed_step say why, and every
- * converged record is kept. */
-MFTDEF int mft_quasistatic(const mft_model *model, const mft_qs_opts *opts, mft_history *hist);
+ * converged record is kept. work: NULL (allocate with MFT_MALLOC, ctx =
+ * model->alloc_ctx) or mft_quasistatic_workspace_size(model,
+ * opts->load_end.control) bytes aligned as malloc's: with it the ramp
+ * (reference, steps, stability) allocates nothing up to MFT_DENSE_WS_MAX_N
+ * (64) modules. */
+MFTDEF size_t mft_quasistatic_workspace_size(const mft_model *model, int control);
+MFTDEF mft_result mft_quasistatic(const mft_model *model, const mft_qs_opts *opts, mft_history *hist, void *work);
 /* Defaults (a zeroed struct or NULL resolves to the same): nsteps 40, zero
  * loads, Newton as mft_newton_opts_default(), stability 0. resolve: the values
  * mft_quasistatic uses, or MFT_ERR_ARG/_CONTROL/_NONFINITE naming the field. */
 #define MFT_QS_MAX_STEPS 10000000
 MFTDEF mft_qs_opts mft_qs_opts_default(void);
-MFTDEF int mft_qs_opts_resolve(const mft_qs_opts *in, mft_qs_opts *out, char *msg);
-/* Write a history as CSV (one row per record). Returns MFT_OK or MFT_ERR_ARG. */
-MFTDEF int mft_history_write_csv(const mft_model *model, const mft_history *h, const char *path);
+MFTDEF mft_result mft_qs_opts_resolve(const mft_qs_opts *in, mft_qs_opts *out, char *msg);
+/* Write a history as CSV (one row per record; the coordinates as u<m>,
+ * phi1_<m>, phi2_<m>, gamma<j>). MFT_OK, MFT_ERR_ARG, or MFT_ERR_IO when the
+ * file cannot be opened or written. */
+MFTDEF mft_result mft_history_write_csv(const char *path, const mft_model *model, const mft_history *h);
 
 /* ======================================================================
  * 14 >>continuation : pseudo-arclength path following (docs/MODEL.md §15).
@@ -602,12 +668,18 @@ MFTDEF int mft_history_write_csv(const mft_model *model, const mft_history *h, c
  * stability (constrained reduced Hessian, mft_stability) and the number of
  * its negative eigenvalues.
  * ==================================================================== */
-enum { MFT_PARAM_FZ = 0, MFT_PARAM_FS = 1, MFT_PARAM_M = 2, MFT_PARAM_UZ = 3, MFT_PARAM_USER = 4 };
-enum { MFT_PT_REGULAR = 0, MFT_PT_START = 1, MFT_PT_FOLD = 2, MFT_PT_BRANCH = 3, MFT_PT_CONTACT = 4,
-       MFT_PT_END = 5 };
+typedef enum mft_param_kind {
+    MFT_PARAM_FZ = 0, MFT_PARAM_FS = 1, MFT_PARAM_M = 2, MFT_PARAM_UZ = 3, MFT_PARAM_USER = 4
+} mft_param_kind;
+typedef enum mft_point_kind {
+    MFT_PT_REGULAR = 0, MFT_PT_START = 1, MFT_PT_FOLD = 2, MFT_PT_BRANCH = 3, MFT_PT_CONTACT = 4,
+    MFT_PT_END = 5
+} mft_point_kind;
 /* Why a path ended (mft_path.stop). */
-enum { MFT_STOP_NONE = 0, MFT_STOP_BOUND = 1, MFT_STOP_STEPS = 2, MFT_STOP_CLOSED = 3,
-       MFT_STOP_FAILED = 4, MFT_STOP_CAPACITY = 5, MFT_STOP_USER = 6 };
+typedef enum mft_stop_reason {
+    MFT_STOP_NONE = 0, MFT_STOP_BOUND = 1, MFT_STOP_STEPS = 2, MFT_STOP_CLOSED = 3,
+    MFT_STOP_FAILED = 4, MFT_STOP_CAPACITY = 5, MFT_STOP_USER = 6
+} mft_stop_reason;
 
 typedef struct mft_path_point {
     double lambda;      /* load parameter                                        */
@@ -634,7 +706,8 @@ typedef struct mft_path {
     int nfold, nbranch, ncontact; /* located special points                       */
     int nsolves;         /* linear solves of the bordered system                  */
     mft_path_point *pt;  /* (cap)                                                */
-    void *owned;
+    void *owned;         /* memory owned by the path (mft_path_free)              */
+    void *alloc_ctx;     /* allocator user pointer of owned                       */
 } mft_path;
 
 typedef struct mft_cont_opts {
@@ -699,12 +772,19 @@ typedef struct mft_cont_param {
     void    *user;
 } mft_cont_param;
 
+/* Defaults (a zeroed struct or NULL resolves to the same): max_steps 400,
+ * ds 0.02, ds_min 1e-6, ds_max 0 (= 20 ds, derived by resolve), direction
+ * +1, lambda_weight 1, max_iter 12, tol_res 1e-10, tol_locate 1e-11, the
+ * rest 0. resolve: the values the path drivers use, or MFT_ERR_ARG /
+ * MFT_ERR_NONFINITE with msg (MFT_MSG_LEN bytes, may be NULL) naming the field. */
 MFTDEF mft_cont_opts mft_cont_opts_default(void);
+MFTDEF mft_result mft_cont_opts_resolve(const mft_cont_opts *in, mft_cont_opts *out, char *msg);
 /* Path storage: bytes for cap points of nx unknowns, init into a caller
- * buffer, or allocate (pair with mft_path_free). */
+ * buffer, or allocate with MFT_MALLOC(.., alloc_ctx) (pair with
+ * mft_path_free; pass model->alloc_ctx to use the model's allocator). */
 MFTDEF size_t mft_path_size(int nx, int cap);
-MFTDEF int    mft_path_init(mft_path *path, int nx, int cap, void *buf, size_t bytes);
-MFTDEF int    mft_path_alloc(mft_path *path, int nx, int cap);
+MFTDEF mft_result mft_path_init(mft_path *path, int nx, int cap, void *buf, size_t bytes);
+MFTDEF mft_result mft_path_alloc(mft_path *path, int nx, int cap, void *alloc_ctx);
 MFTDEF void   mft_path_free(mft_path *path);
 /* Trace the path of a callback problem from (x0, lambda0); x0 need not be
  * converged (it is corrected at lambda0 first). Points: the start
@@ -712,17 +792,17 @@ MFTDEF void   mft_path_free(mft_path *path);
  * order, the bound (MFT_PT_END). Bounded by max_steps and the capacity;
  * on a failure every point traced so far is kept, path->status and
  * path->stop say why. Returns path->status. */
-MFTDEF int mft_continue_problem(const mft_cont_problem *problem, double lambda0, const double *x0,
-                                const mft_cont_opts *opts, mft_path *path);
+MFTDEF mft_result mft_continue_problem(const mft_cont_problem *problem, double lambda0, const double *x0,
+                                       const mft_cont_opts *opts, mft_path *path);
 /* The same on the MFT model (mft_residual, mft_stability), x0 sized for the
  * control of the parameter (mft_model_nx). */
-MFTDEF int mft_continue(const mft_model *model, const mft_cont_param *param, double lambda0,
-                        const double *x0, const mft_cont_opts *opts, mft_path *path);
+MFTDEF mft_result mft_continue(const mft_model *model, const mft_cont_param *param, double lambda0,
+                               const double *x0, const mft_cont_opts *opts, mft_path *path);
 /* Branch switching: from a located MFT_PT_BRANCH point of `from`, start a
  * new path along the critical eigenvector (sign +1 or -1) instead of the
  * traced branch. */
-MFTDEF int mft_continue_branch(const mft_model *model, const mft_cont_param *param, const mft_path *from,
-                               int point, int sign, const mft_cont_opts *opts, mft_path *path);
+MFTDEF mft_result mft_continue_branch(const mft_model *model, const mft_cont_param *param, const mft_path *from,
+                                      int point, int sign, const mft_cont_opts *opts, mft_path *path);
 /* The snap at a fold point of a force-controlled path: the load held at the
  * fold (pushed past it by rel_overload * |lambda|, default 1e-6 when <= 0),
  * the state perturbed along the path tangent beyond the fold and relaxed
@@ -730,8 +810,8 @@ MFTDEF int mft_continue_branch(const mft_model *model, const mft_cont_param *par
  * x_target (nx) is the stable equilibrium the structure jumps to at
  * *lambda_target. Returns MFT_OK, MFT_ERR_ARG if the point is not a fold,
  * or the relaxation's failure code. */
-MFTDEF int mft_cont_jump(const mft_model *model, const mft_cont_param *param, const mft_path *path,
-                         int point, double rel_overload, double *x_target, double *lambda_target);
+MFTDEF mft_result mft_cont_jump(const mft_model *model, const mft_cont_param *param, const mft_path *path,
+                                int point, double rel_overload, double *x_target, double *lambda_target);
 
 
 /* ======================================================================
@@ -752,18 +832,24 @@ MFTDEF int mft_cont_jump(const mft_model *model, const mft_cont_param *param, co
 
 /* Moment matrix of element e (1 or 2) in standard reference coordinates:
  * S = [[Izz, Izs, Sz], [Izs, Iss, Ss], [Sz, Ss, A]] (row-major 3x3). */
-MFTDEF void mft_element_moments(const mft_model *model, int e, double S[9]);
+MFTDEF mft_result mft_element_moments(const mft_model *model, int e, double S[9]);
 /* Mass matrix Mq (nq*nq, row-major) at q for surface density mu [N s^2/mm^3]
  * (mu == 0 => MFT_DYN_MU_DEFAULT; negative or NaN mu is MFT_ERR_ARG). dM (nq*nq*nq, may be NULL) receives
  * dM[(k*nq + i)*nq + j] = dM_ij/dq_k. Either output may be NULL. */
-MFTDEF int mft_mass_matrix(const mft_model *model, const double *q, double mu, double *Mq, double *dM);
-/* Kinetic energy T = 1/2 v^T M(q) v; NaN for NULL arguments or out of memory. */
-MFTDEF double mft_kinetic_energy(const mft_model *model, const double *q, const double *v, double mu);
+MFTDEF mft_result mft_mass_matrix(const mft_model *model, const double *q, double mu, double *Mq, double *dM,
+                                  void *work);
+/* Kinetic energy *T = 1/2 v^T M(q) v. MFT_OK, MFT_ERR_ARG (NULL argument, mu
+ * negative or NaN) or MFT_ERR_NOMEM; *T is NaN unless MFT_OK. */
+MFTDEF mft_result mft_kinetic_energy(const mft_model *model, const double *q, const double *v, double mu,
+                                     double *T, void *work);
 /* Generalised inertia force f (nq) = d/dt(dT/dv) - dT/dq = M(q) a + c(q, v),
  * c_i = mu int (dr/dq_i) . (d2r/dq2 [v, v]) dA (Coriolis/centrifugal terms,
  * exact from the second derivatives of r). a may be NULL (taken as 0). */
-MFTDEF int mft_inertia_force(const mft_model *model, const double *q, const double *v, const double *a,
-                             double mu, double *f);
+MFTDEF mft_result mft_inertia_force(const mft_model *model, const double *q, const double *v, const double *a,
+                                    double mu, double *f, void *work);
+/* work of the three inertia functions above: NULL (allocate with the
+ * model's ctx) or mft_inertia_workspace_size(model) bytes. */
+MFTDEF size_t mft_inertia_workspace_size(const mft_model *model);
 
 /* Implicit time integration (S4, Fig. S2.C): generalized-alpha in the
  * Arnold-Bruls form for index-3 constrained systems. At every step the full
@@ -853,17 +939,24 @@ typedef struct mft_dyn_history {
 MFTDEF mft_dyn_opts mft_dyn_opts_default(void);
 /* The values mft_dynamic uses (h_max derived when 0), or an error naming the
  * field (MFT_ERR_ARG, _NONFINITE, _CONTROL). */
-MFTDEF int mft_dyn_opts_resolve(const mft_dyn_opts *in, mft_dyn_opts *out, char *msg);
+MFTDEF mft_result mft_dyn_opts_resolve(const mft_dyn_opts *in, mft_dyn_opts *out, char *msg);
 MFTDEF size_t mft_dyn_history_size(const mft_model *model, int control, int cap);
-MFTDEF int    mft_dyn_history_init(mft_dyn_history *h, const mft_model *model, int control, int cap,
-                                   void *buf, size_t bytes);
-MFTDEF int    mft_dyn_history_alloc(mft_dyn_history *h, const mft_model *model, int control, int cap);
+MFTDEF mft_result mft_dyn_history_init(mft_dyn_history *h, const mft_model *model, int control, int cap,
+                                       void *buf, size_t bytes);
+MFTDEF mft_result mft_dyn_history_alloc(mft_dyn_history *h, const mft_model *model, int control, int cap);
 MFTDEF void   mft_dyn_history_free(mft_dyn_history *h);
 /* Run from the initial state to the last output time; cap >= outputs + 1.
  * A step that fails even at the smallest step size stops the run: hist->status
- * and hist->failed_t say why and every record so far is kept. */
-MFTDEF int mft_dynamic(const mft_model *model, const mft_dyn_opts *opts, mft_dyn_history *hist);
-MFTDEF int mft_dyn_history_write_csv(const mft_model *model, const mft_dyn_history *h, const char *path);
+ * and hist->failed_t say why and every record so far is kept. work: NULL
+ * (allocate with the model's ctx) or mft_dynamic_workspace_size(model,
+ * opts->load_end.control) bytes aligned as malloc's: with it the run
+ * allocates nothing up to MFT_DENSE_WS_MAX_N (64) modules. */
+MFTDEF size_t mft_dynamic_workspace_size(const mft_model *model, int control);
+MFTDEF mft_result mft_dynamic(const mft_model *model, const mft_dyn_opts *opts, mft_dyn_history *hist, void *work);
+/* Write a dynamic history as CSV (one row per record; coordinates as in
+ * mft_history_write_csv, then their velocities v_*). MFT_OK, MFT_ERR_ARG or
+ * MFT_ERR_IO. */
+MFTDEF mft_result mft_dyn_history_write_csv(const char *path, const mft_model *model, const mft_dyn_history *h);
 
 /* ======================================================================
  * 16 >>studies : fold-state sweeps, transition graphs, distributions, maps
@@ -923,45 +1016,56 @@ MFTDEF int mft_fold_bit_circular(const mft_model *model, int j);
 /* Initial point x (force-control size) for a fold-state combination: closed
  * folds near w = 0, open folds toward the law's open stable phase. code holds
  * the bits (bit nbits-1-i of code = bits[i]). Returns MFT_OK. */
-MFTDEF int mft_sweep_seed(const mft_model *model, unsigned long long code, double *x);
+MFTDEF mft_result mft_sweep_seed(const mft_model *model, unsigned long long code, double *x);
 /* Relax x into a nearby equilibrium under load (NULL = unloaded, force
  * control; under MFT_CONTROL_DISP x has the extra multiplier) and classify
  * it. If the pseudo-transient run does not converge it is retried from the
  * start with Newton + line search (core fallback). Angles are wrapped into
  * (-pi, pi]. On a saddle, perturb along the unstable mode (both signs,
- * opts->perturb) and relax again unless no_perturb. Returns MFT_OK (x
- * stable), 1 (x converged but unstable), or a negative code. */
+ * opts->perturb) and relax again unless no_perturb. Returns MFT_OK when x
+ * converged, with *stable (may be NULL) = 1 for a stable equilibrium and 0
+ * for a saddle, or a negative code (then *stable = 0). */
 /* Defaults (a zeroed struct or NULL resolves to the same): tol_merge 1e-5,
  * perturb 0.02, max_angle pi/2, and the sweep's own relaxation settings
  * newton.max_iter 400, newton.tol_res 1e-7, newton.relax forced to 1 (the
  * rest as mft_newton_opts_default()). */
 MFTDEF mft_sweep_opts mft_sweep_opts_default(void);
-MFTDEF int mft_sweep_opts_resolve(const mft_sweep_opts *in, mft_sweep_opts *out, char *msg);
-MFTDEF int mft_relax_stable(const mft_model *model, const mft_load *load, double *x,
-                            const mft_sweep_opts *opts, mft_stability_info *si, int *rescued);
+MFTDEF mft_result mft_sweep_opts_resolve(const mft_sweep_opts *in, mft_sweep_opts *out, char *msg);
+MFTDEF mft_result mft_relax_stable(const mft_model *model, const mft_load *load, double *x,
+                                   const mft_sweep_opts *opts, int *stable, mft_stability_info *si,
+                                   int *rescued);
 /* All 2^n combinations (n = 2N-1 <= 30, N <= 15): seed, relax, keep the stable ones,
  * merge duplicates. states: caller array of cap entries; combo_state
  * (2^n, may be NULL) receives the kept state index of each combination or -1.
- * Returns the number of stable states (>= 0) or a negative code
- * (MFT_ERR_CAPACITY if more than cap states). */
-MFTDEF int mft_sweep(const mft_model *model, const mft_sweep_opts *opts, mft_state *states, int cap,
-                     int *combo_state, mft_sweep_info *info);
+ * *nstates receives the number of stable states kept (also on a failure: the
+ * states found so far). Returns MFT_OK or a negative code (MFT_ERR_CAPACITY
+ * if more than cap states). work: NULL (allocate with the model's ctx) or
+ * mft_sweep_workspace_size(model) bytes aligned as malloc's: with it the
+ * sweep allocates nothing (the size is 0 when 2N-1 > 30). */
+MFTDEF size_t mft_sweep_workspace_size(const mft_model *model);
+MFTDEF mft_result mft_sweep(const mft_model *model, const mft_sweep_opts *opts, mft_state *states, int cap,
+                            int *nstates, int *combo_state, mft_sweep_info *info, void *work);
 /* Label <-> bits: parse a hex label into nbits bits (S11 order). */
-MFTDEF int mft_label_to_bits(const char *label, int nbits, int *bits);
-/* Index of the state with this label (first one), or -1. */
-MFTDEF int mft_state_find(const mft_state *s, int n, const char *label);
+MFTDEF mft_result mft_label_to_bits(const char *label, int nbits, int *bits);
+/* *index = the index of the first state with this label: MFT_OK, or
+ * MFT_ERR_NOT_FOUND (*index = -1), or MFT_ERR_ARG. */
+MFTDEF mft_result mft_state_find(const mft_state *s, int n, const char *label, int *index);
 /* Number of open helical folds of a state. */
 MFTDEF int mft_state_open_helical(const mft_model *model, const mft_state *s);
-/* Hamming-1 graph: edges[2e], edges[2e+1] (i < j). Returns the number of
- * edges, or MFT_ERR_CAPACITY if more than cap. */
-MFTDEF int mft_graph_hamming(const mft_state *s, int n, int *edges, int cap);
+/* Hamming-1 graph: edges[2e], edges[2e+1] (i < j), *nedges of them (at most
+ * cap). MFT_OK, MFT_ERR_ARG, or MFT_ERR_CAPACITY if more than cap. */
+MFTDEF mft_result mft_graph_hamming(const mft_state *s, int n, int *edges, int cap, int *nedges);
 /* Shortest path (BFS) over edges (directed = 0: both ways). path receives the
- * state indices from -> to; returns its number of nodes, 0 if unreachable. */
-MFTDEF int mft_graph_shortest_path(int n, const int *edges, int ne, int directed, int from, int to,
-                                   int *path, int cap);
+ * state indices from -> to, *len of them (0 if unreachable). alloc_ctx: the
+ * allocator user pointer of its scratch memory. MFT_OK, MFT_ERR_ARG,
+ * MFT_ERR_NOMEM, or MFT_ERR_CAPACITY if the path has more than cap nodes. */
+MFTDEF mft_result mft_graph_shortest_path(int n, const int *edges, int ne, int directed, int from, int to,
+                                          int *path, int cap, int *len, void *alloc_ctx);
 
 /* Mechanical transitions (beyond the Hamming graph). */
-enum { MFT_RAMP_FORCE_UP = 0, MFT_RAMP_FORCE_DOWN = 1, MFT_RAMP_DISP_UP = 2, MFT_RAMP_DISP_DOWN = 3 };
+typedef enum mft_ramp_kind {
+    MFT_RAMP_FORCE_UP = 0, MFT_RAMP_FORCE_DOWN = 1, MFT_RAMP_DISP_UP = 2, MFT_RAMP_DISP_DOWN = 3
+} mft_ramp_kind;
 typedef struct mft_transition {
     int    from, to;     /* state indices; to = -1: landed in no listed state    */
     int    ramp;         /* MFT_RAMP_*                                          */
@@ -984,31 +1088,38 @@ typedef struct mft_ramp_opts {
 /* Defaults (zeroed or NULL the same): fmax 3, umax 8, nsteps 60, nbisect 6,
  * ramps all four, sweep as mft_sweep_opts_default(). */
 MFTDEF mft_ramp_opts mft_ramp_opts_default(void);
-MFTDEF int mft_ramp_opts_resolve(const mft_ramp_opts *in, mft_ramp_opts *out, char *msg);
+MFTDEF mft_result mft_ramp_opts_resolve(const mft_ramp_opts *in, mft_ramp_opts *out, char *msg);
 /* From each state ramp the end load until the fold state changes; unload the
  * landed configuration back to zero load and match it among states. Writes up
- * to cap transitions; returns their number or a negative code. */
-MFTDEF int mft_transitions(const mft_model *model, const mft_state *s, int n, const mft_ramp_opts *opts,
-                           mft_transition *out, int cap);
+ * to cap transitions, *nout of them (also on a failure: those found so far).
+ * MFT_OK or a negative code (MFT_ERR_CAPACITY if more than cap). */
+MFTDEF mft_result mft_transitions(const mft_model *model, const mft_state *s, int n, const mft_ramp_opts *opts,
+                                  mft_transition *out, int cap, int *nout);
 
 /* Outputs. theta_ref > 0 normalises the end slope of the node colours. */
-MFTDEF int mft_states_write_csv(const char *path, const mft_model *model, const mft_state *s, int n,
-                                double theta_ref, double l0);
-MFTDEF int mft_graph_write_dot(const char *path, const mft_state *s, int n, const int *edges, int ne,
-                               const mft_transition *tr, int ntr, double theta_ref, const char *title);
-MFTDEF int mft_graph_write_svg(const char *path, const mft_state *s, int n, const int *edges, int ne,
-                               const mft_transition *tr, int ntr, double theta_ref, const char *title);
-/* Equal-weight histogram of v (n values) over [lo, hi) in nbins bins. */
-MFTDEF void mft_histogram(const double *v, int n, double lo, double hi, int nbins, int *counts);
+MFTDEF mft_result mft_states_write_csv(const char *path, const mft_model *model, const mft_state *s, int n,
+                                       double theta_ref, double l0);
+MFTDEF mft_result mft_graph_write_dot(const char *path, const mft_state *s, int n, const int *edges, int ne,
+                                      const mft_transition *tr, int ntr, double theta_ref, const char *title);
+MFTDEF mft_result mft_graph_write_svg(const char *path, const mft_state *s, int n, const int *edges, int ne,
+                                      const mft_transition *tr, int ntr, double theta_ref, const char *title);
+/* Equal-weight histogram of v (n values) over [lo, hi) in nbins bins (values
+ * outside or NaN are not counted). MFT_ERR_ARG for nbins < 1, an empty or
+ * non-finite range, or n < 0 (counts zeroed when they can be). */
+MFTDEF mft_result mft_histogram(const double *v, int n, double lo, double hi, int nbins, int *counts);
 /* Deflated Newton (Farrell, Birkisson and Funke 2015): Newton on
  * M(q) r(x) with M = prod_i (1/|q - q_i|^2 + 1) over nroots known roots
  * (roots[i*ld + k], k < nq), so that converging to a known root is
  * penalised and the iteration finds another equilibrium, stable or not.
  * The step is the Newton step scaled by 1/(1 - grad(log M).dq). opts: max_iter
  * (default 60), tol_res (default 1e-9), tol_step; relax and solver ignored
- * (built-in LU). Returns MFT_OK, MFT_ERR_NOT_CONVERGED or another code. */
-MFTDEF int mft_newton_deflated(const mft_model *model, const mft_load *load, double *x, const double *roots,
-                               int nroots, int ld, const mft_newton_opts *opts, mft_solve_info *info);
+ * (built-in LU). Returns MFT_OK, MFT_ERR_NOT_CONVERGED or another code.
+ * work: NULL (allocate with the model's ctx) or
+ * mft_newton_deflated_workspace_size(nx) bytes (nx for load->control). */
+MFTDEF size_t mft_newton_deflated_workspace_size(int nx);
+MFTDEF mft_result mft_newton_deflated(const mft_model *model, const mft_load *load, double *x, const double *roots,
+                                      int nroots, int ld, const mft_newton_opts *opts, mft_solve_info *info,
+                                      void *work);
 
 #ifndef MFT_NO_CALIBRATION /* the whole calibration layer can be left out */
 /* ======================================================================
@@ -1418,7 +1529,7 @@ MFT__DEF const char *mft_version(void) { return MFT_VERSION_STRING; }
 #if defined(__GNUC__) || defined(__clang__)
 __attribute__((format(printf, 3, 4)))
 #endif
-static int mft__fail(char *msg, int code, const char *fmt, ...)
+static mft_result mft__fail(char *msg, int code, const char *fmt, ...)
 {
     if (msg) {
         va_list ap;
@@ -1426,10 +1537,22 @@ static int mft__fail(char *msg, int code, const char *fmt, ...)
         vsnprintf(msg, MFT_MSG_LEN, fmt, ap);
         va_end(ap);
     }
-    return code;
+    return (mft_result)code;
 }
 /* value v is finite and in [lo, hi] */
 static int mft__in(double v, double lo, double hi) { return v == v && v >= lo && v <= hi; }
+
+/* The workspace pattern of every driver: the caller's work (its size from
+ * the matching *_workspace_size query) or, when work is NULL, bytes from
+ * MFT_MALLOC with the model's ctx; mft__ws_end frees only what was
+ * allocated here. */
+static void *mft__ws_begin(void *work, size_t bytes, void *ctx) { return work ? work : MFT_MALLOC(bytes, ctx); }
+static void mft__ws_end(void *work, void *mem, void *ctx)
+{
+    if (!work && mem) MFT_FREE(mem, ctx);
+    (void)ctx;
+}
+static size_t mft__align16(size_t b) { return (b + 15) / 16 * 16; }
 
 /* A load: control 0/1 and finite, bounded values (|value| <= 1e12). */
 static int mft__load_check(const mft_load *ld, const char *pre, char *msg)
@@ -1446,7 +1569,7 @@ static int mft__load_check(const mft_load *ld, const char *pre, char *msg)
 }
 
 /* 2 >>laws */
-MFT__DEF int mft_law_init(mft_law *law, int nseg, const double *k_in, const double *brk_in)
+MFT__DEF mft_result mft_law_init(mft_law *law, int nseg, const double *k_in, const double *brk_in)
 {
     int j;
     double k[MFT_LAW_MAX_SEG], brk[MFT_LAW_MAX_SEG];
@@ -1481,20 +1604,20 @@ MFT__DEF int mft_law_init(mft_law *law, int nseg, const double *k_in, const doub
     return MFT_OK;
 }
 
-MFT__DEF int mft_law_linear(mft_law *law, double k) { return mft_law_init(law, 1, &k, NULL); }
+MFT__DEF mft_result mft_law_linear(mft_law *law, double k) { return mft_law_init(law, 1, &k, NULL); }
 
-MFT__DEF int mft_law_trilinear(mft_law *law, const double k[3], const double brk[2])
+MFT__DEF mft_result mft_law_trilinear(mft_law *law, const double k[3], const double brk[2])
 {
     return mft_law_init(law, 3, k, brk);
 }
 
-MFT__DEF void mft_law_table_s1_circ(mft_law *law)
+MFT__DEF mft_result mft_law_table_s1_circ(mft_law *law)
 {
     static const double k[3] = {0.9, -0.2, 0.6}, b[2] = {0.2, 1.3};
-    (void)mft_law_init(law, 3, k, b);
+    return mft_law_init(law, 3, k, b);
 }
 
-MFT__DEF void mft_law_table_s1_helic(mft_law *law) { (void)mft_law_linear(law, 1.3); }
+MFT__DEF mft_result mft_law_table_s1_helic(mft_law *law) { return mft_law_linear(law, 1.3); }
 
 /* a law usable by the evaluators: nseg in 1..MFT_LAW_MAX_SEG */
 static int mft__law_usable(const mft_law *law) { return law && law->nseg >= 1 && law->nseg <= MFT_LAW_MAX_SEG; }
@@ -1551,7 +1674,7 @@ MFT__DEF int mft_law_stable_phases(const mft_law *law, double *w_out, int max)
     return n;
 }
 
-MFT__DEF int mft_law_check_bistable(const mft_law *law)
+MFT__DEF mft_result mft_law_check_bistable(const mft_law *law)
 {
     double w[MFT_LAW_MAX_SEG];
     int n = mft_law_stable_phases(law, w, MFT_LAW_MAX_SEG), i;
@@ -1635,20 +1758,21 @@ MFT__DEF double mft_strip_energy(const mft_law *law, double L, double wa, double
     return L * acc[0];
 }
 
-MFT__DEF void mft_strip_phase_fractions(const mft_law *law, double wa, double wb, double frac[3])
+MFT__DEF mft_result mft_strip_phase_fractions(const mft_law *law, double wa, double wb, double frac[3])
 {
     double lo, hi, w0 = wa < wb ? wa : wb, w1 = wa < wb ? wb : wa, span = w1 - w0;
-    if (!frac) return;
+    if (!frac) return MFT_ERR_ARG;
     frac[0] = frac[1] = frac[2] = 0.0;
-    if (!mft__law_usable(law) || !mft__finite(wa) || !mft__finite(wb)) { frac[0] = frac[1] = frac[2] = 0.0 * HUGE_VAL; return; }
-    if (!mft__law_spinodal(law, &lo, &hi)) { frac[0] = 1.0; return; }
-    if (span <= 0.0) { frac[mft_law_phase(law, w0)] = 1.0; return; }
+    if (!mft__law_usable(law) || !mft__finite(wa) || !mft__finite(wb)) { frac[0] = frac[1] = frac[2] = 0.0 * HUGE_VAL; return MFT_ERR_ARG; }
+    if (!mft__law_spinodal(law, &lo, &hi)) { frac[0] = 1.0; return MFT_OK; }
+    if (span <= 0.0) { frac[mft_law_phase(law, w0)] = 1.0; return MFT_OK; }
     {
         double a = (lo < w0 ? w0 : (lo > w1 ? w1 : lo)), b = (hi < w0 ? w0 : (hi > w1 ? w1 : hi));
         frac[0] = (a - w0) / span;
         frac[1] = (b - a) / span;
         frac[2] = (w1 - b) / span;
     }
+    return MFT_OK;
 }
 
 /* 4 >>model */
@@ -1686,7 +1810,7 @@ static int mft__law_ok(const mft_law *L)
 
 static void mft__end_ref_compute(const mft_model *M, double P0[2]);
 
-MFT__DEF int mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size_t msg_len)
+MFT__DEF mft_result mft_model_init(mft_model *M, const mft_config *cfg, char *msg, size_t msg_len)
 {
     mft_config c;
     mft_law hd, cd;
@@ -1919,22 +2043,24 @@ static int mft__kin_bad(const mft_model *M, const double *q, int idx, int lim)
     return !M || !q || M->N < 1 || M->N > MFT_MAX_MODULES || idx < 0 || idx >= lim;
 }
 
-MFT__DEF void mft_module_elongations(const mft_model *M, const double *q, int m, double w[2])
+MFT__DEF mft_result mft_module_elongations(const mft_model *M, const double *q, int m, double w[2])
 {
     mft__sc s;
-    if (!w) return;
-    if (mft__kin_bad(M, q, m, M ? M->N : 0)) { w[0] = w[1] = 0.0 * HUGE_VAL; return; }
+    if (!w) return MFT_ERR_ARG;
+    if (mft__kin_bad(M, q, m, M ? M->N : 0)) { w[0] = w[1] = 0.0 * HUGE_VAL; return MFT_ERR_ARG; }
     mft__module_w(M, q, m, 0, &s); w[0] = s.v;
     mft__module_w(M, q, m, 1, &s); w[1] = s.v;
+    return MFT_OK;
 }
 
-MFT__DEF void mft_module_constraints(const mft_model *M, const double *q, int m, double g[2])
+MFT__DEF mft_result mft_module_constraints(const mft_model *M, const double *q, int m, double g[2])
 {
     mft__sc s;
-    if (!g) return;
-    if (mft__kin_bad(M, q, m, M ? M->N : 0)) { g[0] = g[1] = 0.0 * HUGE_VAL; return; }
+    if (!g) return MFT_ERR_ARG;
+    if (mft__kin_bad(M, q, m, M ? M->N : 0)) { g[0] = g[1] = 0.0 * HUGE_VAL; return MFT_ERR_ARG; }
     mft__module_g(M, q, m, 0, &s); g[0] = s.v;
     mft__module_g(M, q, m, 1, &s); g[1] = s.v;
+    return MFT_OK;
 }
 
 /* 6 >>connector
@@ -2483,24 +2609,25 @@ static void mft__end_ref_compute(const mft_model *M, double P0[2])
 }
 static void mft__end_ref(const mft_model *M, double P0[2]) { P0[0] = M->end0[0]; P0[1] = M->end0[1]; }
 
-MFT__DEF void mft_end_outputs(const mft_model *M, const double *q, mft_end *out)
+MFT__DEF mft_result mft_end_outputs(const mft_model *M, const double *q, mft_end *out)
 {
     double P[2], P0[2];
-    if (!out) return;
-    if (mft__kin_bad(M, q, 0, 1)) { out->uz = out->us = out->theta = out->reaction = 0.0 * HUGE_VAL; return; }
+    if (!out) return MFT_ERR_ARG;
+    if (mft__kin_bad(M, q, 0, 1)) { out->uz = out->us = out->theta = out->reaction = 0.0 * HUGE_VAL; return MFT_ERR_ARG; }
     mft__chain_end(M, q, P, NULL, NULL, NULL, 0, 0.0, 0.0);
     mft__end_ref(M, P0);
     out->uz = P[0] - P0[0];
     out->us = P[1] - P0[1];
     out->theta = mft__end_slope(M, q, NULL);
     out->reaction = 0.0;
+    return MFT_OK;
 }
 
-MFT__DEF void mft_global_nodes(const mft_model *M, const double *q, double *X)
+MFT__DEF mft_result mft_global_nodes(const mft_model *M, const double *q, double *X)
 {
     double T[9];
     int m, nd;
-    if (!X || mft__kin_bad(M, q, 0, 1)) return;
+    if (!X || mft__kin_bad(M, q, 0, 1)) return MFT_ERR_ARG;
     memset(T, 0, sizeof T);
     T[0] = T[4] = T[8] = 1.0;
     for (m = 0; m < M->N; ++m) {
@@ -2517,6 +2644,7 @@ MFT__DEF void mft_global_nodes(const mft_model *M, const double *q, double *X)
             X[(m * MFT_NODES + nd) * 2 + 1] = T[3] * loc[0] + T[4] * loc[1] + T[5];
         }
     }
+    return MFT_OK;
 }
 
 /* Admissibility of a converged step (docs/MODEL.md §8b), shared by the
@@ -2680,14 +2808,14 @@ static void mft__contact_gap(const mft_model *M, const double *q, int k, mft__sc
     else mft__connector_gap(M, q, k - 2 * M->N, s);
 }
 
-MFT__DEF void mft_energies_eval(const mft_model *M, const mft_load *load, const double *x, mft_energies *e)
+MFT__DEF mft_result mft_energies_eval(const mft_model *M, const mft_load *load, const double *x, mft_energies *e)
 {
     int k;
     double eh, ec;
-    if (!e) return;
+    if (!e) return MFT_ERR_ARG;
     if (mft__kin_bad(M, x, 0, 1) || mft__load_check(load, "", NULL) != MFT_OK) {
         e->helical = e->connector = e->contact = e->external = e->total = 0.0 * HUGE_VAL;
-        return;
+        return MFT_ERR_ARG;
     }
     mft__internal(M, x, NULL, NULL, &eh, &ec);
     e->helical = eh;
@@ -2701,6 +2829,7 @@ MFT__DEF void mft_energies_eval(const mft_model *M, const mft_load *load, const 
     }
     e->external = load ? -mft__external(M, load, x, NULL, NULL, 0) : 0.0;
     e->total = e->helical + e->connector + e->external;
+    return MFT_OK;
 }
 
 /* ---- structured layout (docs/MODEL.md "structured solve") -------------
@@ -2949,13 +3078,13 @@ static int mft__residual_gen(const mft_model *M, const mft_load *load, const dou
     return MFT_OK;
 }
 
-MFT__DEF int mft_residual(const mft_model *M, const mft_load *load, const double *x, double *r, double *J)
+MFT__DEF mft_result mft_residual(const mft_model *M, const mft_load *load, const double *x, double *r, double *J)
 {
     mft__jsink s;
     if (!M) return MFT_ERR_ARG;
     s.H = J; s.ld = mft_model_nx(M, load && load->control == MFT_CONTROL_DISP ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE);
     s.L = NULL; s.B = NULL;
-    return mft__residual_gen(M, load, x, r, &s);
+    return (mft_result)(mft__residual_gen(M, load, x, r, &s));
 }
 
 /* 10 >>linalg */
@@ -3010,12 +3139,12 @@ static void mft__lu_apply(int n, const double *A, const int *piv, double *b)
         b[i] = s / A[i * n + i];
     }
 }
-MFT__DEF int mft_lu_solve(int n, double *A, double *b, int *piv)
+MFT__DEF mft_result mft_lu_solve(int n, double *A, double *b, int *piv)
 {
     int st;
     if (n < 0 || n > MFT__DENSE_MAX || (n > 0 && (!A || !b || !piv))) return MFT_ERR_ARG;
     st = mft__lu_factor(n, A, piv);
-    if (st != MFT_OK) return st;
+    if (st != MFT_OK) return (mft_result)st;
     mft__lu_apply(n, A, piv, b);
     return MFT_OK;
 }
@@ -3073,7 +3202,7 @@ static void mft__band_solve(int ne, int kl, int ku, int W, const double *B, cons
     }
 }
 
-MFT__DEF int mft_cholesky_solve(int n, double *A, double *b)
+MFT__DEF mft_result mft_cholesky_solve(int n, double *A, double *b)
 {
     int i, j, k;
     if (n < 0 || n > MFT__DENSE_MAX || (n > 0 && (!A || !b))) return MFT_ERR_ARG;
@@ -3102,10 +3231,10 @@ MFT__DEF int mft_cholesky_solve(int n, double *A, double *b)
     return MFT_OK;
 }
 
-MFT__DEF void mft_sym_eig(int n, double *A, double *eig, double *V)
+MFT__DEF mft_result mft_sym_eig(int n, double *A, double *eig, double *V)
 {
     int i, j, k, sweep;
-    if (n <= 0 || n > MFT__DENSE_MAX || !A || !eig) return;
+    if (n <= 0 || n > MFT__DENSE_MAX || !A || !eig) return MFT_ERR_ARG;
     if (V) { for (i = 0; i < n * n; ++i) V[i] = 0.0; for (i = 0; i < n; ++i) V[i * n + i] = 1.0; }
     for (sweep = 0; sweep < 100; ++sweep) {
         double off = 0.0, tot = 0.0;
@@ -3148,6 +3277,7 @@ MFT__DEF void mft_sym_eig(int n, double *A, double *eig, double *V)
             if (V) for (k = 0; k < n; ++k) { t = V[k * n + i]; V[k * n + i] = V[k * n + b]; V[k * n + b] = t; }
         }
     }
+    return MFT_OK;
 }
 
 #ifdef MFT_USE_LAPACKE
@@ -3181,7 +3311,7 @@ static int mft__newton_resolve(mft_newton_opts *o, const char *pre, char *msg)
     return MFT_OK;
 }
 
-MFT__DEF int mft_newton_opts_resolve(const mft_newton_opts *in, mft_newton_opts *out, char *msg)
+MFT__DEF mft_result mft_newton_opts_resolve(const mft_newton_opts *in, mft_newton_opts *out, char *msg)
 {
     mft_newton_opts o;
     int st;
@@ -3189,7 +3319,7 @@ MFT__DEF int mft_newton_opts_resolve(const mft_newton_opts *in, mft_newton_opts 
     if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_newton_opts_resolve: out is NULL");
     if (in) o = *in; else memset(&o, 0, sizeof o);
     st = mft__newton_resolve(&o, "newton.", msg);
-    if (st != MFT_OK) return st;
+    if (st != MFT_OK) return (mft_result)st;
     *out = o;
     return MFT_OK;
 }
@@ -3622,8 +3752,8 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
     return MFT_ERR_NOT_CONVERGED;
 }
 
-MFT__DEF int mft_newton(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
-                        mft_solve_info *info, void *work)
+MFT__DEF mft_result mft_newton(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
+                               mft_solve_info *info, void *work)
 {
     mft_newton_opts o;
     mft_solve_info dummy;
@@ -3632,25 +3762,25 @@ MFT__DEF int mft_newton(const mft_model *M, const mft_load *load, double *x, con
     void *mem = work;
     if (!info) info = &dummy;
     memset(info, 0, sizeof *info);
-    if (!M || !x) return info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton: %s is NULL", M ? "x" : "model");
+    if (!M || !x) return (mft_result)(info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton: %s is NULL", M ? "x" : "model"));
     if (opts) o = *opts; else memset(&o, 0, sizeof o);
     st = mft__newton_resolve(&o, "opts->", info->msg);
-    if (st != MFT_OK) return info->status = st;
+    if (st != MFT_OK) return (mft_result)(info->status = st);
     st = mft__load_check(load, "load->", info->msg);
-    if (st != MFT_OK) return info->status = st;
+    if (st != MFT_OK) return (mft_result)(info->status = st);
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
-    if (nx < 0) return info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton: model is not initialised (model->N = %d)", M->N);
+    if (nx < 0) return (mft_result)(info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton: model is not initialised (model->N = %d)", M->N));
     band = mft__use_band(o.solver, M->N);
     /* above MFT_DENSE_WS_MAX_N a workspace of mft_newton_workspace_size(nx)
      * bytes fits the structured path only: a dense solve allocates its own */
     if (work && !band && M->N > MFT_DENSE_WS_MAX_N) { work = NULL; mem = NULL; }
     if (!mem) {
         mem = MFT_MALLOC(mft_newton_workspace_size_solver(nx, o.solver), M->alloc_ctx);
-        if (!mem) return info->status = mft__fail(info->msg, MFT_ERR_NOMEM, "mft_newton: workspace allocation failed");
+        if (!mem) return (mft_result)(info->status = mft__fail(info->msg, MFT_ERR_NOMEM, "mft_newton: workspace allocation failed"));
     }
     if (band) {
         st = mft__nws_layout_band(&w, mem, M, load ? load->control : MFT_CONTROL_FORCE);
-        if (st != MFT_OK) { if (!work) MFT_FREE(mem, M->alloc_ctx); info->status = st; return st; }
+        if (st != MFT_OK) { if (!work) MFT_FREE(mem, M->alloc_ctx); info->status = st; return (mft_result)st; }
     } else mft__nws_layout(&w, mem, nx);
     if (o.relax) { info->relaxed = 1; st = mft__newton_run(M, load, x, nx, &o, 1, &w, info); }
     else {
@@ -3670,13 +3800,13 @@ MFT__DEF int mft_newton(const mft_model *M, const mft_load *load, double *x, con
                         o.max_iter, info->res_norm, o.tol_res);
     else if (st != MFT_OK && !info->msg[0]) (void)mft__fail(info->msg, st, "Newton: %s", mft_result_string(st));
     info->status = st;
-    return st;
+    return (mft_result)st;
 }
 
 /* Linear solves with the Jacobian at x (docs/MODEL.md "structured solve"). */
-MFT__DEF int mft_jacobian_solve_bordered(const mft_model *M, const mft_load *load, const double *x, int solver,
-                                         const double *rhs, const double *c, const double *d, double e, double g,
-                                         double *dx, double *ds)
+MFT__DEF mft_result mft_jacobian_solve_bordered(const mft_model *M, const mft_load *load, const double *x, int solver,
+                                                const double *rhs, const double *c, const double *d, double e, double g,
+                                                double *dx, double *ds)
 {
     int control = load ? load->control : MFT_CONTROL_FORCE, nx, i, st, band;
     mft__nws w;
@@ -3724,10 +3854,10 @@ MFT__DEF int mft_jacobian_solve_bordered(const mft_model *M, const mft_load *loa
     }
     for (i = 0; st == MFT_OK && i < nx; ++i) if (!mft__finite(dx[i])) st = MFT_ERR_NONFINITE;
     MFT_FREE(mem, M->alloc_ctx);
-    return st;
+    return (mft_result)st;
 }
-MFT__DEF int mft_jacobian_solve(const mft_model *M, const mft_load *load, const double *x, int solver,
-                                const double *rhs, double *dx)
+MFT__DEF mft_result mft_jacobian_solve(const mft_model *M, const mft_load *load, const double *x, int solver,
+                                       const double *rhs, double *dx)
 {
     return mft_jacobian_solve_bordered(M, load, x, solver, rhs, NULL, NULL, 0.0, 0.0, dx, NULL);
 }
@@ -3741,8 +3871,8 @@ MFT__DEF size_t mft_stability_workspace_size(int nx)
 
 static int mft__contact_active(double w, double lam) { return lam > w; }
 
-MFT__DEF int mft_stability(const mft_model *M, const mft_load *load, const double *x,
-                           mft_stability_info *info, double *dir, void *work)
+MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, const double *x,
+                                  mft_stability_info *info, double *dir, void *work)
 {
     int nx, nq, i, j, k, na = 0, nz = 0, disp;
     double *J, *A, *AtA, *V, *Z, *r, *ev, *sc, amax = 0.0;
@@ -3876,7 +4006,7 @@ static double mft__open_phase(const mft_law *law)
     return 0.0;
 }
 
-MFT__DEF int mft_state_guess(const mft_model *M, const int *bits, double open_scale, double *x)
+MFT__DEF mft_result mft_state_guess(const mft_model *M, const int *bits, double open_scale, double *x)
 {
     int nx = mft_model_nx(M, MFT_CONTROL_FORCE), m, b = 0, k;
     if (!M || !bits || !x || nx < 0) return MFT_ERR_ARG;
@@ -3938,7 +4068,7 @@ MFT__DEF int mft_state_guess(const mft_model *M, const int *bits, double open_sc
     return MFT_OK;
 }
 
-MFT__DEF int mft_state_label(const int *bits, int nbits, char *buf)
+MFT__DEF mft_result mft_state_label(const int *bits, int nbits, char *buf)
 {
     static const char hex[] = "0123456789ABCDEF";
     int nd, d, pad;
@@ -3957,66 +4087,180 @@ MFT__DEF int mft_state_label(const int *bits, int nbits, char *buf)
 }
 
 /* 13 >>quasistatic */
+/* One history mechanism behind both drivers (mft_history, mft_dyn_history):
+ * cap records of rec_size bytes, then each record's arrays of doubles; the
+ * layout names the record type for messages, the size of its struct and
+ * where its array pointers sit. Sizing, checking, carving a buffer,
+ * allocating, freeing and the CSV columns of the coordinates are here once. */
+typedef struct mft__hist_layout {
+    const char *who;      /* public name of the history type, for messages */
+    size_t      rec_size; /* sizeof the record struct                      */
+    int         narr;     /* arrays per record (x, [v,] nodes)             */
+    size_t      off[3];   /* offsetof(record, array pointer)                */
+    size_t      len[3];   /* doubles per array                              */
+} mft__hist_layout;
+
+static size_t mft__hist_bytes(const mft__hist_layout *L, int cap)
+{
+    size_t per = L->rec_size;
+    int a;
+    for (a = 0; a < L->narr; ++a) per += sizeof(double) * L->len[a];
+    return (size_t)cap * per + 16;
+}
+
+/* the arguments of an init or alloc: model, control, cap */
+static mft_result mft__hist_check(const mft__hist_layout *L, const mft_model *M, int control, int cap, char *msg)
+{
+    if (!M) return mft__fail(msg, MFT_ERR_ARG, "%s_init: model is NULL", L->who);
+    if (mft_model_nx(M, control) < 0)
+        return mft__fail(msg, MFT_ERR_ARG, "%s_init: control = %d (or the model is not initialised)", L->who, control);
+    if (cap < 1) return mft__fail(msg, MFT_ERR_ARG, "%s_init: cap = %d must be >= 1", L->who, cap);
+    return MFT_OK;
+}
+
+/* Carve buf into cap zeroed records whose array pointers are set; *recs =
+ * the first record (cap >= 1 checked by the caller). */
+static mft_result mft__hist_carve(const mft__hist_layout *L, int cap, void *buf, size_t bytes, char *msg, void **recs)
+{
+    char *p = (char *)buf, *arr;
+    int i, a;
+    if (!buf) return mft__fail(msg, MFT_ERR_ARG, "%s_init: buf is NULL", L->who);
+    if (bytes < mft__hist_bytes(L, cap))
+        return mft__fail(msg, MFT_ERR_NOMEM, "%s_init: %lu bytes given, %s_size says %lu", L->who,
+                         (unsigned long)bytes, L->who, (unsigned long)mft__hist_bytes(L, cap));
+    memset(p, 0, L->rec_size * (size_t)cap);
+    arr = p + L->rec_size * (size_t)cap;
+    for (i = 0; i < cap; ++i)
+        for (a = 0; a < L->narr; ++a) {
+            double *d = (double *)(void *)arr;
+            memcpy(p + L->rec_size * (size_t)i + L->off[a], &d, sizeof d);
+            arr += sizeof(double) * L->len[a];
+        }
+    *recs = p;
+    return MFT_OK;
+}
+
+/* Storage for an alloc from the model's allocator (NULL and a message when
+ * the arguments are bad or memory is short). */
+static void *mft__hist_mem(const mft__hist_layout *L, const mft_model *M, int control, int cap, char *msg,
+                           mft_result *st)
+{
+    void *mem;
+    if ((*st = mft__hist_check(L, M, control, cap, msg)) != MFT_OK) return NULL;
+    mem = MFT_MALLOC(mft__hist_bytes(L, cap), M->alloc_ctx);
+    if (!mem) *st = mft__fail(msg, MFT_ERR_NOMEM, "%s_alloc: %lu bytes", L->who, (unsigned long)mft__hist_bytes(L, cap));
+    return mem;
+}
+
+/* After the init into mem: keep mem as owned storage (freed later with
+ * ctx), or give it back. */
+static mft_result mft__hist_own(mft_result st, void *ctx, void *mem, void **owned, void **owned_ctx)
+{
+    if (st != MFT_OK) { if (mem) MFT_FREE(mem, ctx); return st; }
+    *owned = mem;
+    *owned_ctx = ctx;
+    return MFT_OK;
+}
+
+/* CSV: the fixed columns, then the nq coordinates named u<m>, phi1_<m>,
+ * phi2_<m>, gamma<j> and, with_v, their velocities (prefix v_). */
+static FILE *mft__hist_csv_open(const char *path, const char *fixed, const mft_model *M, int with_v)
+{
+    FILE *f = fopen(path, "w");
+    int m, k;
+    if (!f) return NULL;
+    fputs(fixed, f);
+    for (k = 0; k <= with_v; ++k) {
+        const char *p = k ? "v_" : "";
+        for (m = 0; m < M->N; ++m) fprintf(f, ",%su%d,%sphi1_%d,%sphi2_%d", p, m, p, m, p, m);
+        for (m = 0; m + 1 < M->N; ++m) fprintf(f, ",%sgamma%d", p, m);
+    }
+    fputc('\n', f);
+    return f;
+}
+static void mft__csv_vec(FILE *f, const double *v, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) fprintf(f, ",%.12g", v[i]);
+}
+static mft_result mft__file_close(FILE *f)
+{
+    int bad = ferror(f) != 0;
+    bad |= fclose(f) != 0;
+    return bad ? MFT_ERR_IO : MFT_OK;
+}
+
+static void mft__hist_layout_qs(const mft_model *M, int control, mft__hist_layout *L)
+{
+    int nx = mft_model_nx(M, control);
+    memset(L, 0, sizeof *L);
+    L->who = "mft_history";
+    L->rec_size = sizeof(mft_record);
+    L->narr = 2;
+    L->off[0] = offsetof(mft_record, x);
+    L->off[1] = offsetof(mft_record, nodes);
+    L->len[0] = nx > 0 ? (size_t)nx : 0;
+    L->len[1] = nx > 0 ? (size_t)M->N * MFT_NODES * 2 : 0;
+}
+
 MFT__DEF size_t mft_history_size(const mft_model *M, int control, int cap)
 {
-    size_t nx, nn;
+    mft__hist_layout L;
     if (mft_model_nx(M, control) < 0 || cap < 1) return 0; /* NULL model, bad control or cap */
-    nx = (size_t)mft_model_nx(M, control); nn = (size_t)M->N * MFT_NODES * 2;
-    return (size_t)cap * (sizeof(mft_record) + sizeof(double) * (nx + nn)) + 16;
+    mft__hist_layout_qs(M, control, &L);
+    return mft__hist_bytes(&L, cap);
 }
 
-MFT__DEF int mft_history_init(mft_history *h, const mft_model *M, int control, int cap, void *buf, size_t bytes)
+MFT__DEF mft_result mft_history_init(mft_history *h, const mft_model *M, int control, int cap, void *buf, size_t bytes)
 {
-    char *p = (char *)buf;
-    int i, nx;
-    size_t nn;
+    mft__hist_layout L;
+    void *recs = NULL;
+    mft_result st;
     if (!h) return MFT_ERR_ARG;
     memset(h, 0, sizeof *h);
-    if (!M) return mft__fail(h->msg, MFT_ERR_ARG, "mft_history_init: model is NULL");
-    if (mft_model_nx(M, control) < 0)
-        return mft__fail(h->msg, MFT_ERR_ARG, "mft_history_init: control = %d (or the model is not initialised)", control);
-    if (cap < 1) return mft__fail(h->msg, MFT_ERR_ARG, "mft_history_init: cap = %d must be >= 1", cap);
-    if (!buf) return mft__fail(h->msg, MFT_ERR_ARG, "mft_history_init: buf is NULL");
-    if (bytes < mft_history_size(M, control, cap))
-        return mft__fail(h->msg, MFT_ERR_NOMEM, "mft_history_init: %lu bytes given, mft_history_size says %lu",
-                         (unsigned long)bytes, (unsigned long)mft_history_size(M, control, cap));
-    nn = (size_t)M->N * MFT_NODES * 2;
-    nx = mft_model_nx(M, control);
-    h->cap = cap; h->nx = nx; h->N = M->N; h->failed_step = -1;
-    h->rec = (mft_record *)p;
-    p += sizeof(mft_record) * (size_t)cap;
-    for (i = 0; i < cap; ++i) {
-        memset(&h->rec[i], 0, sizeof(mft_record));
-        h->rec[i].x = (double *)(void *)p; p += sizeof(double) * (size_t)nx;
-        h->rec[i].nodes = (double *)(void *)p; p += sizeof(double) * nn;
-    }
+    mft__hist_layout_qs(M, control, &L);
+    if ((st = mft__hist_check(&L, M, control, cap, h->msg)) != MFT_OK) return st;
+    if ((st = mft__hist_carve(&L, cap, buf, bytes, h->msg, &recs)) != MFT_OK) return st;
+    h->rec = (mft_record *)recs;
+    h->cap = cap; h->nx = mft_model_nx(M, control); h->N = M->N; h->failed_step = -1;
     return MFT_OK;
 }
 
-MFT__DEF int mft_history_alloc(mft_history *h, const mft_model *M, int control, int cap)
+MFT__DEF mft_result mft_history_alloc(mft_history *h, const mft_model *M, int control, int cap)
 {
-    size_t b;
+    mft__hist_layout L;
+    mft_result st;
     void *mem;
-    int st;
     if (!h) return MFT_ERR_ARG;
-    b = mft_history_size(M, control, cap);
-    if (b == 0) return mft_history_init(h, M, control, cap, NULL, 0); /* names the bad argument */
-    mem = MFT_MALLOC(b, M->alloc_ctx);
-    if (!mem) { memset(h, 0, sizeof *h); return mft__fail(h->msg, MFT_ERR_NOMEM, "mft_history_alloc: %lu bytes", (unsigned long)b); }
-    st = mft_history_init(h, M, control, cap, mem, b);
-    if (st != MFT_OK) { MFT_FREE(mem, M->alloc_ctx); return st; }
-    h->owned = mem;
-    h->alloc_ctx = M->alloc_ctx;
-    return MFT_OK;
+    memset(h, 0, sizeof *h);
+    mft__hist_layout_qs(M, control, &L);
+    mem = mft__hist_mem(&L, M, control, cap, h->msg, &st);
+    if (st == MFT_OK) st = mft_history_init(h, M, control, cap, mem, mft__hist_bytes(&L, cap));
+    return mft__hist_own(st, M ? M->alloc_ctx : NULL, mem, &h->owned, &h->alloc_ctx);
 }
 
 MFT__DEF void mft_history_free(mft_history *h)
 {
-    if (h && h->owned) { MFT_FREE(h->owned, h->alloc_ctx); }
+    if (h && h->owned) MFT_FREE(h->owned, h->alloc_ctx);
     if (h) memset(h, 0, sizeof *h);
 }
 
-MFT__DEF int mft_reference(const mft_model *M, int control, double *x, mft_solve_info *info)
+/* Scratch of one solve at a time, Newton or the stability test, for nx
+ * unknowns (the drivers run them one after the other in one block). */
+static size_t mft__solve_ws_size(int nx)
+{
+    size_t a = mft_newton_workspace_size(nx), b = mft_stability_workspace_size(nx);
+    return mft__align16(a > b ? a : b);
+}
+
+static mft_result mft__reference_ws(const mft_model *M, int control, double *x, mft_solve_info *info, void *work);
+MFT__DEF mft_result mft_reference(const mft_model *M, int control, double *x, mft_solve_info *info)
+{
+    return mft__reference_ws(M, control, x, info, NULL);
+}
+
+/* mft_reference with the Newton workspace (NULL: Newton allocates) */
+static mft_result mft__reference_ws(const mft_model *M, int control, double *x, mft_solve_info *info, void *work)
 {
     mft_load z;
     mft_newton_opts o = mft_newton_opts_default();
@@ -4030,9 +4274,9 @@ MFT__DEF int mft_reference(const mft_model *M, int control, double *x, mft_solve
     for (k = 0; k < M->nlam; ++k) x[M->nq + M->nmu + k] = mft__contact_off(M, k) ? 0.0 : M->eps;
     /* under displacement control the end constraint is only activated after
      * the reference solve (S4); solve the force-controlled system here */
-    k = mft_newton(M, &z, x, &o, info, NULL);
+    k = mft_newton(M, &z, x, &o, info, work);
     if (control == MFT_CONTROL_DISP) x[nx - 1] = 0.0;
-    return k;
+    return (mft_result)k;
 }
 
 static void mft__load_lerp(const mft_load *a, const mft_load *b, double t, mft_load *o)
@@ -4047,7 +4291,7 @@ static void mft__load_lerp(const mft_load *a, const mft_load *b, double t, mft_l
 /* Fill a record; MFT_OK, or the code of a failed stability test (out of
  * memory) or of a non-finite output. */
 static int mft__store(const mft_model *M, const mft_load *load, const double *x, int nx, double t,
-                      const mft_solve_info *inf, mft_record *rec, int stab)
+                      const mft_solve_info *inf, mft_record *rec, int stab, void *work)
 {
     rec->t = t;
     rec->load = *load;
@@ -4061,7 +4305,7 @@ static int mft__store(const mft_model *M, const mft_load *load, const double *x,
     rec->stable = -1;
     if (stab) {
         mft_stability_info si;
-        int st = mft_stability(M, load, x, &si, NULL, NULL);
+        int st = mft_stability(M, load, x, &si, NULL, work);
         if (st == MFT_ERR_NOMEM) return st;
         if (st == MFT_OK) rec->stable = si.stable;
     }
@@ -4091,14 +4335,14 @@ static int mft__qs_resolve(mft_qs_opts *o, char *msg)
     return MFT_OK;
 }
 
-MFT__DEF int mft_qs_opts_resolve(const mft_qs_opts *in, mft_qs_opts *out, char *msg)
+MFT__DEF mft_result mft_qs_opts_resolve(const mft_qs_opts *in, mft_qs_opts *out, char *msg)
 {
     mft_qs_opts o;
     int st;
     if (msg) msg[0] = 0;
     if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_qs_opts_resolve: out is NULL");
     if (in) o = *in; else memset(&o, 0, sizeof o);
-    if ((st = mft__qs_resolve(&o, msg)) != MFT_OK) return st;
+    if ((st = mft__qs_resolve(&o, msg)) != MFT_OK) return (mft_result)st;
     *out = o;
     return MFT_OK;
 }
@@ -4148,7 +4392,15 @@ static int mft__qs_advance(const mft_model *M, const mft_qs_opts *o, const mft_l
     return st;
 }
 
-MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_history *h)
+MFT__DEF size_t mft_quasistatic_workspace_size(const mft_model *M, int control)
+{
+    int nx = mft_model_nx(M, control);
+    if (nx < 0) return 0;
+    /* the solves' block (16-byte aligned end), x, xprev */
+    return mft__solve_ws_size(nx) + 2 * sizeof(double) * (size_t)nx;
+}
+
+MFT__DEF mft_result mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_history *h, void *ws)
 {
     mft_qs_opts o;
     mft_solve_info inf;
@@ -4158,22 +4410,20 @@ MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_hi
     mft_load l0, lprev;
     if (!h) return MFT_ERR_ARG;
     h->msg[0] = 0;
-    if (!M || !h->rec) return h->status = mft__fail(h->msg, MFT_ERR_ARG, "mft_quasistatic: %s", !M ? "model is NULL" : "history not initialised (mft_history_alloc)");
+    if (!M || !h->rec) return (mft_result)(h->status = mft__fail(h->msg, MFT_ERR_ARG, "mft_quasistatic: %s", !M ? "model is NULL" : "history not initialised (mft_history_alloc)"));
     if (opts) o = *opts; else memset(&o, 0, sizeof o);
-    if ((st = mft__qs_resolve(&o, h->msg)) != MFT_OK) return h->status = st;
+    if ((st = mft__qs_resolve(&o, h->msg)) != MFT_OK) return (mft_result)(h->status = st);
     nx = mft_model_nx(M, o.load_end.control);
     if (nx != h->nx)
-        return h->status = mft__fail(h->msg, MFT_ERR_CONTROL, "mft_quasistatic: history holds %d unknowns, opts->load_end.control = %d needs %d (allocate it with the same control)", h->nx, o.load_end.control, nx);
+        return (mft_result)(h->status = mft__fail(h->msg, MFT_ERR_CONTROL, "mft_quasistatic: history holds %d unknowns, opts->load_end.control = %d needs %d (allocate it with the same control)", h->nx, o.load_end.control, nx));
     h->count = 0; h->status = MFT_OK; h->failed_step = -1;
-    /* round the workspace up so that x is 8-byte aligned (the size ends with
-     * nx ints) */
-    work = MFT_MALLOC((mft_newton_workspace_size(nx) + 15) / 16 * 16 + 2 * sizeof(double) * (size_t)nx, M->alloc_ctx);
-    if (!work) return h->status = mft__fail(h->msg, MFT_ERR_NOMEM, "mft_quasistatic: workspace allocation failed");
-    x = (double *)(void *)((char *)work + (mft_newton_workspace_size(nx) + 15) / 16 * 16);
+    work = mft__ws_begin(ws, mft_quasistatic_workspace_size(M, o.load_end.control), M->alloc_ctx);
+    if (!work) return (mft_result)(h->status = mft__fail(h->msg, MFT_ERR_NOMEM, "mft_quasistatic: workspace allocation failed"));
+    x = (double *)(void *)((char *)work + mft__solve_ws_size(nx));
     xprev = x + nx;
-    st = mft_reference(M, o.load_end.control, x, &inf);
+    st = mft__reference_ws(M, o.load_end.control, x, &inf, work);
     if (st != MFT_OK) {
-        h->status = st; h->failed_step = 0; MFT_FREE(work, M->alloc_ctx);
+        h->status = st; h->failed_step = 0; mft__ws_end(ws, work, M->alloc_ctx);
         return mft__fail(h->msg, st, "reference state: %s", inf.msg);
     }
     l0 = o.load_start;
@@ -4196,12 +4446,12 @@ MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_hi
         if (rmax > tol) {
             st = mft__qs_advance(M, &o, &z, &l0, x, xprev, nx, work, &inf, &nsub);
             if (st != MFT_OK) {
-                h->status = st; h->failed_step = 0; MFT_FREE(work, M->alloc_ctx);
+                h->status = st; h->failed_step = 0; mft__ws_end(ws, work, M->alloc_ctx);
                 return mft__fail(h->msg, st, "carrying the reference to load_start: %s", inf.msg);
             }
         }
-        if ((st = mft__store(M, &l0, x, nx, 0.0, &inf, &h->rec[h->count], o.stability)) != MFT_OK) {
-            h->status = st; h->failed_step = 0; MFT_FREE(work, M->alloc_ctx);
+        if ((st = mft__store(M, &l0, x, nx, 0.0, &inf, &h->rec[h->count], o.stability, work)) != MFT_OK) {
+            h->status = st; h->failed_step = 0; mft__ws_end(ws, work, M->alloc_ctx);
             return mft__fail(h->msg, st, "reference record: %s", mft_result_string(st));
         }
         h->rec[h->count++].substeps = nsub;
@@ -4222,7 +4472,7 @@ MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_hi
                             o.no_cut ? 0 : o.max_cuts, inf.msg);
             break;
         }
-        if ((st = mft__store(M, &ld, x, nx, t, &inf, &h->rec[h->count], o.stability)) != MFT_OK) {
+        if ((st = mft__store(M, &ld, x, nx, t, &inf, &h->rec[h->count], o.stability, work)) != MFT_OK) {
             h->status = st; h->failed_step = s;
             (void)mft__fail(h->msg, st, "record of step %d: %s", s, mft_result_string(st));
             break;
@@ -4231,31 +4481,27 @@ MFT__DEF int mft_quasistatic(const mft_model *M, const mft_qs_opts *opts, mft_hi
         lprev = ld;
         if (o.progress) o.progress(o.user, s, o.nsteps);
     }
-    MFT_FREE(work, M->alloc_ctx);
-    return h->status;
+    mft__ws_end(ws, work, M->alloc_ctx);
+    return (mft_result)h->status;
 }
 
-MFT__DEF int mft_history_write_csv(const mft_model *M, const mft_history *h, const char *path)
+MFT__DEF mft_result mft_history_write_csv(const char *path, const mft_model *M, const mft_history *h)
 {
     FILE *f;
-    int i, m;
-    if (!M || !h || !path) return MFT_ERR_ARG;
-    f = fopen(path, "w");
+    int i;
+    if (!M || !h || !path || (h->count > 0 && !h->rec)) return MFT_ERR_ARG;
+    f = mft__hist_csv_open(path, "step,t,Fz,uz_prescribed,reaction,end_uz,end_us,end_theta,E_helical,E_connector,"
+                                 "E_contact,E_external,E_total,iterations,relaxed,stable", M, 0);
     if (!f) return MFT_ERR_IO; /* could not open path */
-    fprintf(f, "step,t,Fz,uz_prescribed,reaction,end_uz,end_us,end_theta,E_helical,E_connector,E_contact,E_external,E_total,iterations,relaxed,stable");
-    for (m = 0; m < M->N; ++m) fprintf(f, ",u%d,phi1_%d,phi2_%d", m, m, m);
-    for (m = 0; m + 1 < M->N; ++m) fprintf(f, ",gamma%d", m);
-    fprintf(f, "\n");
     for (i = 0; i < h->count; ++i) {
         const mft_record *r = &h->rec[i];
         fprintf(f, "%d,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,%d,%d", i, r->t,
                 r->load.Fz, r->load.uz, r->end.reaction, r->end.uz, r->end.us, r->end.theta, r->e.helical,
                 r->e.connector, r->e.contact, r->e.external, r->e.total, r->iterations, r->relaxed, r->stable);
-        for (m = 0; m < M->nq; ++m) fprintf(f, ",%.12g", r->x[m]);
-        fprintf(f, "\n");
+        mft__csv_vec(f, r->x, M->nq);
+        fputc('\n', f);
     }
-    fclose(f);
-    return MFT_OK;
+    return mft__file_close(f);
 }
 
 /* 14 >>continuation */
@@ -4263,6 +4509,14 @@ MFT__DEF mft_cont_opts mft_cont_opts_default(void)
 {
     mft_cont_opts o;
     memset(&o, 0, sizeof o);
+    o.max_steps = 400;
+    o.ds = 0.02;
+    o.ds_min = 1e-6;   /* ds_max stays 0: derived (20 ds) by resolve */
+    o.direction = 1;
+    o.lambda_weight = 1.0;
+    o.max_iter = 12;
+    o.tol_res = 1e-10;
+    o.tol_locate = 1e-11;
     return o;
 }
 
@@ -4293,48 +4547,80 @@ static int mft__cont_opts_check(const mft_cont_opts *o)
     return MFT_OK;
 }
 
+MFT__DEF mft_result mft_cont_opts_resolve(const mft_cont_opts *in, mft_cont_opts *out, char *msg)
+{
+    static const char *dn[] = {"ds", "ds_min", "ds_max", "lambda_weight", "tol_res", "tol_locate", "lambda_min",
+                               "lambda_max"};
+    mft_cont_opts o;
+    double dv[8];
+    int i;
+    if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_cont_opts_resolve: out is NULL");
+    o = in ? *in : mft_cont_opts_default();
+    dv[0] = o.ds; dv[1] = o.ds_min; dv[2] = o.ds_max; dv[3] = o.lambda_weight;
+    dv[4] = o.tol_res; dv[5] = o.tol_locate; dv[6] = o.lambda_min; dv[7] = o.lambda_max;
+    for (i = 0; i < 8; ++i) {
+        if (!mft__finite(dv[i])) return mft__fail(msg, MFT_ERR_NONFINITE, "opts->%s is not finite", dn[i]);
+        if (i < 6 && dv[i] < 0.0) return mft__fail(msg, MFT_ERR_ARG, "opts->%s = %g must be >= 0", dn[i], dv[i]);
+    }
+    if (o.max_steps < 0) return mft__fail(msg, MFT_ERR_ARG, "opts->max_steps = %d must be >= 0", o.max_steps);
+    if (o.max_iter < 0) return mft__fail(msg, MFT_ERR_ARG, "opts->max_iter = %d must be >= 0", o.max_iter);
+    if (o.corner_after < 0) return mft__fail(msg, MFT_ERR_ARG, "opts->corner_after = %d must be >= 0", o.corner_after);
+    if (o.direction < -1 || o.direction > 1)
+        return mft__fail(msg, MFT_ERR_ARG, "opts->direction = %d must be -1, 0 or +1", o.direction);
+    if (mft__cont_opts_check(&o) != MFT_OK) return mft__fail(msg, MFT_ERR_ARG, "opts: a field is out of range");
+    mft__cont_fill(&o);
+    *out = o;
+    if (msg) msg[0] = 0;
+    return MFT_OK;
+}
+
+/* path storage: the history core with one array (x) per point */
+static void mft__path_layout(int nx, mft__hist_layout *L)
+{
+    memset(L, 0, sizeof *L);
+    L->who = "mft_path";
+    L->rec_size = sizeof(mft_path_point);
+    L->narr = 1;
+    L->off[0] = offsetof(mft_path_point, x);
+    L->len[0] = nx > 0 ? (size_t)nx : 0;
+}
+
 MFT__DEF size_t mft_path_size(int nx, int cap)
 {
+    mft__hist_layout L;
     if (nx < 1 || cap < 1) return 0;
-    return (size_t)cap * (sizeof(mft_path_point) + sizeof(double) * (size_t)nx) + 16;
+    mft__path_layout(nx, &L);
+    return mft__hist_bytes(&L, cap);
 }
 
-MFT__DEF int mft_path_init(mft_path *p, int nx, int cap, void *buf, size_t bytes)
+MFT__DEF mft_result mft_path_init(mft_path *p, int nx, int cap, void *buf, size_t bytes)
 {
-    char *c = (char *)buf;
-    int i;
+    mft__hist_layout L;
+    void *pts = NULL;
+    mft_result st;
     if (!p || nx < 1 || cap < 1 || !buf) return MFT_ERR_ARG;
-    if (bytes < mft_path_size(nx, cap)) return MFT_ERR_NOMEM;
     memset(p, 0, sizeof *p);
+    mft__path_layout(nx, &L);
+    if ((st = mft__hist_carve(&L, cap, buf, bytes, NULL, &pts)) != MFT_OK) return st;
     p->cap = cap; p->nx = nx;
-    p->pt = (mft_path_point *)(void *)c;
-    c += sizeof(mft_path_point) * (size_t)cap;
-    for (i = 0; i < cap; ++i) {
-        memset(&p->pt[i], 0, sizeof(mft_path_point));
-        p->pt[i].x = (double *)(void *)c;
-        c += sizeof(double) * (size_t)nx;
-    }
+    p->pt = (mft_path_point *)pts;
     return MFT_OK;
 }
 
-MFT__DEF int mft_path_alloc(mft_path *p, int nx, int cap)
+MFT__DEF mft_result mft_path_alloc(mft_path *p, int nx, int cap, void *alloc_ctx)
 {
-    size_t b;
     void *mem;
-    int st;
     if (!p || nx < 1 || cap < 1) return MFT_ERR_ARG;
-    b = mft_path_size(nx, cap);
-    mem = MFT_MALLOC(b, NULL);
+    memset(p, 0, sizeof *p);
+    mem = MFT_MALLOC(mft_path_size(nx, cap), alloc_ctx);
     if (!mem) return MFT_ERR_NOMEM;
-    st = mft_path_init(p, nx, cap, mem, b);
-    if (st != MFT_OK) { MFT_FREE(mem, NULL); return st; }
-    p->owned = mem;
-    return MFT_OK;
+    return mft__hist_own(mft_path_init(p, nx, cap, mem, mft_path_size(nx, cap)), alloc_ctx, mem, &p->owned,
+                         &p->alloc_ctx);
 }
 
 MFT__DEF void mft_path_free(mft_path *p)
 {
-    if (p && p->owned) MFT_FREE(p->owned, NULL);
+    if (p && p->owned) MFT_FREE(p->owned, p->alloc_ctx);
     if (p) memset(p, 0, sizeof *p);
 }
 
@@ -4817,8 +5103,8 @@ static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const dou
     return p->status;
 }
 
-MFT__DEF int mft_continue_problem(const mft_cont_problem *pb, double lambda0, const double *x0,
-                                  const mft_cont_opts *opts, mft_path *p)
+MFT__DEF mft_result mft_continue_problem(const mft_cont_problem *pb, double lambda0, const double *x0,
+                                         const mft_cont_opts *opts, mft_path *p)
 {
     mft_cont_opts o;
     double *y;
@@ -4828,14 +5114,14 @@ MFT__DEF int mft_continue_problem(const mft_cont_problem *pb, double lambda0, co
     if (!mft__finite(lambda0) || !mft__finite(pb->h_lambda)) return MFT_ERR_NONFINITE;
     o = opts ? *opts : mft_cont_opts_default();
     st = mft__cont_opts_check(&o);
-    if (st != MFT_OK) { p->status = st; return st; }
+    if (st != MFT_OK) { p->status = st; return (mft_result)st; }
     y = (double *)MFT_MALLOC(sizeof(double) * ((size_t)pb->nx + 1), pb->alloc_ctx);
     if (!y) { p->status = MFT_ERR_NOMEM; return MFT_ERR_NOMEM; }
     memcpy(y, x0, sizeof(double) * (size_t)pb->nx);
     y[pb->nx] = lambda0;
     st = mft__cont_run(pb, y, NULL, &o, p);
     MFT_FREE(y, pb->alloc_ctx);
-    return st;
+    return (mft_result)st;
 }
 
 /* ---- the MFT model as a continuation problem ---- */
@@ -4959,8 +5245,8 @@ static int mft__cctx_init(mft__cctx *c, mft_cont_problem *pb, const mft_model *M
     return MFT_OK;
 }
 
-MFT__DEF int mft_continue(const mft_model *M, const mft_cont_param *par, double lambda0, const double *x0,
-                          const mft_cont_opts *opts, mft_path *p)
+MFT__DEF mft_result mft_continue(const mft_model *M, const mft_cont_param *par, double lambda0, const double *x0,
+                                 const mft_cont_opts *opts, mft_path *p)
 {
     mft__cctx c;
     mft_cont_problem pb;
@@ -4968,14 +5254,14 @@ MFT__DEF int mft_continue(const mft_model *M, const mft_cont_param *par, double 
     int st;
     if (!M || !par || !x0 || !p || !p->pt) return MFT_ERR_ARG;
     st = mft__cctx_init(&c, &pb, M, par, &mem);
-    if (st != MFT_OK) { if (mem) MFT_FREE(mem, M->alloc_ctx); p->status = st; return st; }
+    if (st != MFT_OK) { if (mem) MFT_FREE(mem, M->alloc_ctx); p->status = st; return (mft_result)st; }
     st = mft_continue_problem(&pb, lambda0, x0, opts, p);
     MFT_FREE(mem, M->alloc_ctx);
-    return st;
+    return (mft_result)st;
 }
 
-MFT__DEF int mft_continue_branch(const mft_model *M, const mft_cont_param *par, const mft_path *from, int k, int sign,
-                                 const mft_cont_opts *opts, mft_path *p)
+MFT__DEF mft_result mft_continue_branch(const mft_model *M, const mft_cont_param *par, const mft_path *from, int k, int sign,
+                                        const mft_cont_opts *opts, mft_path *p)
 {
     mft__cctx c;
     mft_cont_problem pb;
@@ -4989,9 +5275,9 @@ MFT__DEF int mft_continue_branch(const mft_model *M, const mft_cont_param *par, 
     if (from->pt[k].kind != MFT_PT_BRANCH || from->nx != p->nx) return MFT_ERR_ARG;
     o = opts ? *opts : mft_cont_opts_default();
     st = mft__cont_opts_check(&o);
-    if (st != MFT_OK) return st;
+    if (st != MFT_OK) return (mft_result)st;
     st = mft__cctx_init(&c, &pb, M, par, &mem);
-    if (st != MFT_OK) { if (mem) MFT_FREE(mem, M->alloc_ctx); return st; }
+    if (st != MFT_OK) { if (mem) MFT_FREE(mem, M->alloc_ctx); return (mft_result)st; }
     if (pb.nx != from->nx) { MFT_FREE(mem, M->alloc_ctx); return MFT_ERR_ARG; }
     y = (double *)MFT_MALLOC(sizeof(double) * 2 * ((size_t)pb.nx + 1), M->alloc_ctx);
     if (!y) { MFT_FREE(mem, M->alloc_ctx); return MFT_ERR_NOMEM; }
@@ -5011,11 +5297,11 @@ MFT__DEF int mft_continue_branch(const mft_model *M, const mft_cont_param *par, 
     else p->status = st;
     MFT_FREE(y, M->alloc_ctx);
     MFT_FREE(mem, M->alloc_ctx);
-    return st;
+    return (mft_result)st;
 }
 
-MFT__DEF int mft_cont_jump(const mft_model *M, const mft_cont_param *par, const mft_path *path, int k,
-                           double rel_overload, double *xt, double *lam_out)
+MFT__DEF mft_result mft_cont_jump(const mft_model *M, const mft_cont_param *par, const mft_path *path, int k,
+                                  double rel_overload, double *xt, double *lam_out)
 {
     mft__cctx c;
     mft_cont_problem pb;
@@ -5031,7 +5317,7 @@ MFT__DEF int mft_cont_jump(const mft_model *M, const mft_cont_param *par, const 
     if (!(rel_overload > 0.0)) rel_overload = 1e-6;
     if (!mft__finite(rel_overload)) return MFT_ERR_NONFINITE;
     st = mft__cctx_init(&c, &pb, M, par, &mem);
-    if (st != MFT_OK) { if (mem) MFT_FREE(mem, M->alloc_ctx); return st; }
+    if (st != MFT_OK) { if (mem) MFT_FREE(mem, M->alloc_ctx); return (mft_result)st; }
     if (pb.nx != path->nx) { MFT_FREE(mem, M->alloc_ctx); return MFT_ERR_ARG; }
     /* loading direction: the side the path came from */
     dl = pt->lambda >= path->pt[k - 1].lambda ? 1.0 : -1.0;
@@ -5043,8 +5329,9 @@ MFT__DEF int mft_cont_jump(const mft_model *M, const mft_cont_param *par, const 
     if (dmax > 0.0) for (i = 0; i < pb.nq; ++i) xt[i] += 1e-3 * (path->pt[nb].x[i] - pt->x[i]) / dmax;
     {
         const mft_model *Mp = mft__cctx_at(&c, lam, &L, &st);
-        if (st == MFT_OK) st = mft_relax_stable(Mp, &L, xt, NULL, &si, NULL);
-        if (st == 1) st = MFT_ERR_NOT_CONVERGED; /* ended on a saddle */
+        int stab = 0;
+        if (st == MFT_OK) st = mft_relax_stable(Mp, &L, xt, NULL, &stab, &si, NULL);
+        if (st == MFT_OK && !stab) st = MFT_ERR_NOT_CONVERGED; /* ended on a saddle */
         if (st == MFT_OK) {
             /* polish to the Newton tolerance (the relaxation stops looser) */
             mft_newton_opts no = mft_newton_opts_default();
@@ -5060,7 +5347,7 @@ MFT__DEF int mft_cont_jump(const mft_model *M, const mft_cont_param *par, const 
     }
     *lam_out = lam;
     MFT_FREE(mem, M->alloc_ctx);
-    return st;
+    return (mft_result)st;
 }
 
 /* 15 >>dynamic */
@@ -5209,20 +5496,21 @@ static void mft__poly_moments(const double (*p)[2], int n, double S[9])
     S[6] = Sz;  S[7] = Ss;  S[8] = A;
 }
 
-MFT__DEF void mft_element_moments(const mft_model *M, int e, double S[9])
+MFT__DEF mft_result mft_element_moments(const mft_model *M, int e, double S[9])
 {
     double p[4][2];
     static const int n1[4] = {MFT_NODE_A, MFT_NODE_B, MFT_NODE_C, MFT_NODE_D};
     static const int n2[3] = {MFT_NODE_E, MFT_NODE_F, MFT_NODE_G};
     int i, n = e == 1 ? 4 : 3;
-    if (!S) return;
-    if (!M || (e != 1 && e != 2)) { for (i = 0; i < 9; ++i) S[i] = 0.0 * HUGE_VAL; return; }
+    if (!S) return MFT_ERR_ARG;
+    if (!M || (e != 1 && e != 2)) { for (i = 0; i < 9; ++i) S[i] = 0.0 * HUGE_VAL; return MFT_ERR_ARG; }
     for (i = 0; i < n; ++i) {
         int nd = e == 1 ? n1[i] : n2[i];
         p[i][0] = M->node0[nd][0];
         p[i][1] = M->node0[nd][1];
     }
     mft__poly_moments((const double (*)[2])p, n, S);
+    return MFT_OK;
 }
 
 /* What mft__dyn_kin accumulates (NULL pointers are skipped). */
@@ -5298,7 +5586,13 @@ static void mft__dyn_kin(const mft_model *M, const double *q, mft__dynk *k, mft_
 
 static double mft__dyn_mu(double mu) { return mu > 0.0 ? mu : MFT_DYN_MU_DEFAULT; }
 
-MFT__DEF int mft_mass_matrix(const mft_model *M, const double *q, double mu, double *Mq, double *dM)
+MFT__DEF size_t mft_inertia_workspace_size(const mft_model *M)
+{
+    if (mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return 0;
+    return 2 * sizeof(mft__jet) + sizeof(double) * (size_t)M->nq;
+}
+
+MFT__DEF mft_result mft_mass_matrix(const mft_model *M, const double *q, double mu, double *Mq, double *dM, void *work)
 {
     mft__jet *jets;
     mft__dynk k;
@@ -5306,7 +5600,7 @@ MFT__DEF int mft_mass_matrix(const mft_model *M, const double *q, double mu, dou
     if (!M || !q || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || !mft__in(mu, 0.0, 1e6)) return MFT_ERR_ARG;
     nq = M->nq;
     for (i = 0; i < nq; ++i) if (!mft__finite(q[i])) return MFT_ERR_NONFINITE;
-    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet) + sizeof(double) * (size_t)nq, M->alloc_ctx);
+    jets = (mft__jet *)mft__ws_begin(work, mft_inertia_workspace_size(M), M->alloc_ctx);
     if (!jets) return MFT_ERR_NOMEM;
     memset(&k, 0, sizeof k);
     k.mu = mft__dyn_mu(mu);
@@ -5328,28 +5622,31 @@ MFT__DEF int mft_mass_matrix(const mft_model *M, const double *q, double mu, dou
             mft__dyn_kin(M, q, &k, &jets[0], &jets[1]);
         }
     }
-    MFT_FREE(jets, M->alloc_ctx);
+    mft__ws_end(work, jets, M->alloc_ctx);
     if (Mq) for (i = 0; i < nq * nq; ++i) if (!mft__finite(Mq[i])) return MFT_ERR_NONFINITE;
     return MFT_OK;
 }
 
-MFT__DEF double mft_kinetic_energy(const mft_model *M, const double *q, const double *v, double mu)
+MFT__DEF mft_result mft_kinetic_energy(const mft_model *M, const double *q, const double *v, double mu, double *T,
+                                       void *work)
 {
     mft__jet *jets;
     mft__dynk k;
-    if (!M || !q || !v || !mft__in(mu, 0.0, 1e6)) return 0.0 * HUGE_VAL; /* NaN: no kinetic energy */
-    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet), M->alloc_ctx);
-    if (!jets) return 0.0 * HUGE_VAL; /* NaN: out of memory */
+    if (T) *T = 0.0 * HUGE_VAL; /* NaN until computed */
+    if (!M || !q || !v || !T || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || !mft__in(mu, 0.0, 1e6)) return MFT_ERR_ARG;
+    jets = (mft__jet *)mft__ws_begin(work, mft_inertia_workspace_size(M), M->alloc_ctx);
+    if (!jets) return MFT_ERR_NOMEM;
     memset(&k, 0, sizeof k);
     k.mu = mft__dyn_mu(mu);
     k.v = v;
     mft__dyn_kin(M, q, &k, &jets[0], &jets[1]);
-    MFT_FREE(jets, M->alloc_ctx);
-    return k.T;
+    mft__ws_end(work, jets, M->alloc_ctx);
+    *T = k.T;
+    return MFT_OK;
 }
 
-MFT__DEF int mft_inertia_force(const mft_model *M, const double *q, const double *v, const double *a,
-                               double mu, double *f)
+MFT__DEF mft_result mft_inertia_force(const mft_model *M, const double *q, const double *v, const double *a,
+                                      double mu, double *f, void *work)
 {
     mft__jet *jets;
     mft__dynk k;
@@ -5357,7 +5654,7 @@ MFT__DEF int mft_inertia_force(const mft_model *M, const double *q, const double
     if (!M || !q || !f || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || !mft__in(mu, 0.0, 1e6)) return MFT_ERR_ARG;
     for (i = 0; i < M->nq; ++i)
         if (!mft__finite(q[i]) || (v && !mft__finite(v[i])) || (a && !mft__finite(a[i]))) return MFT_ERR_NONFINITE;
-    jets = (mft__jet *)MFT_MALLOC(2 * sizeof(mft__jet), M->alloc_ctx);
+    jets = (mft__jet *)mft__ws_begin(work, mft_inertia_workspace_size(M), M->alloc_ctx);
     if (!jets) return MFT_ERR_NOMEM;
     memset(&k, 0, sizeof k);
     memset(f, 0, sizeof(double) * (size_t)M->nq);
@@ -5366,7 +5663,7 @@ MFT__DEF int mft_inertia_force(const mft_model *M, const double *q, const double
     k.acc = a;
     k.f = f;
     mft__dyn_kin(M, q, &k, &jets[0], &jets[1]);
-    MFT_FREE(jets, M->alloc_ctx);
+    mft__ws_end(work, jets, M->alloc_ctx);
     for (i = 0; i < M->nq; ++i) if (!mft__finite(f[i])) return MFT_ERR_NONFINITE;
     return MFT_OK;
 }
@@ -5469,14 +5766,14 @@ static int mft__dyn_resolve(mft_dyn_opts *o, int derive, char *msg)
     return MFT_OK;
 }
 
-MFT__DEF int mft_dyn_opts_resolve(const mft_dyn_opts *in, mft_dyn_opts *out, char *msg)
+MFT__DEF mft_result mft_dyn_opts_resolve(const mft_dyn_opts *in, mft_dyn_opts *out, char *msg)
 {
     mft_dyn_opts o;
     int st;
     if (msg) msg[0] = 0;
     if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_dyn_opts_resolve: out is NULL");
     if (in) o = *in; else memset(&o, 0, sizeof o);
-    if ((st = mft__dyn_resolve(&o, 1, msg)) != MFT_OK) return st;
+    if ((st = mft__dyn_resolve(&o, 1, msg)) != MFT_OK) return (mft_result)st;
     *out = o;
     return MFT_OK;
 }
@@ -5489,64 +5786,61 @@ MFT__DEF mft_dyn_opts mft_dyn_opts_default(void)
     return o;
 }
 
+static void mft__hist_layout_dyn(const mft_model *M, int control, mft__hist_layout *L)
+{
+    int nx = mft_model_nx(M, control);
+    memset(L, 0, sizeof *L);
+    L->who = "mft_dyn_history";
+    L->rec_size = sizeof(mft_dyn_record);
+    L->narr = 3;
+    L->off[0] = offsetof(mft_dyn_record, x);
+    L->off[1] = offsetof(mft_dyn_record, v);
+    L->off[2] = offsetof(mft_dyn_record, nodes);
+    L->len[0] = nx > 0 ? (size_t)nx : 0;
+    L->len[1] = nx > 0 ? (size_t)M->nq : 0;
+    L->len[2] = nx > 0 ? (size_t)M->N * MFT_NODES * 2 : 0;
+}
+
 MFT__DEF size_t mft_dyn_history_size(const mft_model *M, int control, int cap)
 {
-    size_t nx, nn;
+    mft__hist_layout L;
     if (mft_model_nx(M, control) < 0 || cap < 1) return 0; /* NULL model, bad control or cap */
-    nx = (size_t)mft_model_nx(M, control); nn = (size_t)M->N * MFT_NODES * 2;
-    return (size_t)cap * (sizeof(mft_dyn_record) + sizeof(double) * (nx + (size_t)M->nq + nn)) + 16;
+    mft__hist_layout_dyn(M, control, &L);
+    return mft__hist_bytes(&L, cap);
 }
 
-MFT__DEF int mft_dyn_history_init(mft_dyn_history *h, const mft_model *M, int control, int cap, void *buf,
-                                  size_t bytes)
+MFT__DEF mft_result mft_dyn_history_init(mft_dyn_history *h, const mft_model *M, int control, int cap, void *buf,
+                                         size_t bytes)
 {
-    char *p = (char *)buf;
-    int i, nx;
-    size_t nn;
+    mft__hist_layout L;
+    void *recs = NULL;
+    mft_result st;
     if (!h) return MFT_ERR_ARG;
     memset(h, 0, sizeof *h);
-    if (!M) return mft__fail(h->msg, MFT_ERR_ARG, "mft_dyn_history_init: model is NULL");
-    if (mft_model_nx(M, control) < 0)
-        return mft__fail(h->msg, MFT_ERR_ARG, "mft_dyn_history_init: control = %d (or the model is not initialised)", control);
-    if (cap < 1) return mft__fail(h->msg, MFT_ERR_ARG, "mft_dyn_history_init: cap = %d must be >= 1", cap);
-    if (!buf) return mft__fail(h->msg, MFT_ERR_ARG, "mft_dyn_history_init: buf is NULL");
-    if (bytes < mft_dyn_history_size(M, control, cap))
-        return mft__fail(h->msg, MFT_ERR_NOMEM, "mft_dyn_history_init: %lu bytes given, mft_dyn_history_size says %lu",
-                         (unsigned long)bytes, (unsigned long)mft_dyn_history_size(M, control, cap));
-    nn = (size_t)M->N * MFT_NODES * 2;
-    nx = mft_model_nx(M, control);
-    h->cap = cap; h->nx = nx; h->nq = M->nq; h->N = M->N; h->failed_t = -1.0;
-    h->rec = (mft_dyn_record *)(void *)p;
-    p += sizeof(mft_dyn_record) * (size_t)cap;
-    for (i = 0; i < cap; ++i) {
-        memset(&h->rec[i], 0, sizeof(mft_dyn_record));
-        h->rec[i].x = (double *)(void *)p; p += sizeof(double) * (size_t)nx;
-        h->rec[i].v = (double *)(void *)p; p += sizeof(double) * (size_t)M->nq;
-        h->rec[i].nodes = (double *)(void *)p; p += sizeof(double) * nn;
-    }
+    mft__hist_layout_dyn(M, control, &L);
+    if ((st = mft__hist_check(&L, M, control, cap, h->msg)) != MFT_OK) return st;
+    if ((st = mft__hist_carve(&L, cap, buf, bytes, h->msg, &recs)) != MFT_OK) return st;
+    h->rec = (mft_dyn_record *)recs;
+    h->cap = cap; h->nx = mft_model_nx(M, control); h->nq = M->nq; h->N = M->N; h->failed_t = -1.0;
     return MFT_OK;
 }
 
-MFT__DEF int mft_dyn_history_alloc(mft_dyn_history *h, const mft_model *M, int control, int cap)
+MFT__DEF mft_result mft_dyn_history_alloc(mft_dyn_history *h, const mft_model *M, int control, int cap)
 {
-    size_t b;
+    mft__hist_layout L;
+    mft_result st;
     void *mem;
-    int st;
     if (!h) return MFT_ERR_ARG;
-    b = mft_dyn_history_size(M, control, cap);
-    if (b == 0) return mft_dyn_history_init(h, M, control, cap, NULL, 0); /* names the bad argument */
-    mem = MFT_MALLOC(b, M->alloc_ctx);
-    if (!mem) { memset(h, 0, sizeof *h); return mft__fail(h->msg, MFT_ERR_NOMEM, "mft_dyn_history_alloc: %lu bytes", (unsigned long)b); }
-    st = mft_dyn_history_init(h, M, control, cap, mem, b);
-    if (st != MFT_OK) { MFT_FREE(mem, M->alloc_ctx); return st; }
-    h->owned = mem;
-    h->alloc_ctx = M->alloc_ctx;
-    return MFT_OK;
+    memset(h, 0, sizeof *h);
+    mft__hist_layout_dyn(M, control, &L);
+    mem = mft__hist_mem(&L, M, control, cap, h->msg, &st);
+    if (st == MFT_OK) st = mft_dyn_history_init(h, M, control, cap, mem, mft__hist_bytes(&L, cap));
+    return mft__hist_own(st, M ? M->alloc_ctx : NULL, mem, &h->owned, &h->alloc_ctx);
 }
 
 MFT__DEF void mft_dyn_history_free(mft_dyn_history *h)
 {
-    if (h && h->owned) { MFT_FREE(h->owned, h->alloc_ctx); }
+    if (h && h->owned) MFT_FREE(h->owned, h->alloc_ctx);
     if (h) memset(h, 0, sizeof *h);
 }
 
@@ -5790,7 +6084,7 @@ static int mft__dyn_impact(mft__dyn *D, const mft_load *ld, const double *x, dou
     unsigned char act[4 * MFT_MAX_MODULES];
     st = mft_residual(M, ld, x, w->r, w->J);
     if (st != MFT_OK) return st;
-    st = mft_mass_matrix(M, x, D->mu, D->Mq, NULL);
+    st = mft_mass_matrix(M, x, D->mu, D->Mq, NULL, D->jets); /* dM NULL: only the two jets are used */
     if (st != MFT_OK) return st;
     (void)mft__dyn_active(M, x, act);
     for (i = 0; i < nx - nq; ++i) {
@@ -5849,7 +6143,18 @@ static void mft__dyn_store(mft__dyn *D, const mft_load *ld, const double *x, con
     mft_global_nodes(D->M, x, rec->nodes);
 }
 
-MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_history *h)
+MFT__DEF size_t mft_dynamic_workspace_size(const mft_model *M, int control)
+{
+    int nx = mft_model_nx(M, control);
+    size_t nq;
+    if (nx < 0) return 0;
+    nq = (size_t)M->nq;
+    /* the Newton workspace (16-byte aligned end), two jets, then doubles */
+    return mft__align16(mft_newton_workspace_size(nx)) + 2 * sizeof(mft__jet) +
+           sizeof(double) * (nq * nq + 12 * nq + 3 * (size_t)nx);
+}
+
+MFT__DEF mft_result mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_history *h, void *ws)
 {
     mft_dyn_opts o;
     mft__dyn D;
@@ -5865,9 +6170,9 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     long attempts = 0;
     if (!h) return MFT_ERR_ARG;
     h->msg[0] = 0;
-    if (!M || !h->rec) return h->status = mft__fail(h->msg, MFT_ERR_ARG, "mft_dynamic: %s", !M ? "model is NULL" : "history not initialised (mft_dyn_history_alloc)");
+    if (!M || !h->rec) return (mft_result)(h->status = mft__fail(h->msg, MFT_ERR_ARG, "mft_dynamic: %s", !M ? "model is NULL" : "history not initialised (mft_dyn_history_alloc)"));
     if (opts) o = *opts; else memset(&o, 0, sizeof o);
-    if ((st = mft__dyn_resolve(&o, 1, h->msg)) != MFT_OK) return h->status = st;
+    if ((st = mft__dyn_resolve(&o, 1, h->msg)) != MFT_OK) return (mft_result)(h->status = st);
     rho = o.rho_inf;
     nout = o.t_out ? o.n_t_out : o.n_out;
     hmax = o.h_max;
@@ -5878,7 +6183,7 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     nx = mft_model_nx(M, D.control);
     nq = M->nq;
     if (nx != h->nx)
-        return h->status = mft__fail(h->msg, MFT_ERR_CONTROL, "mft_dynamic: history holds %d unknowns, opts->load_end.control = %d needs %d (allocate it with the same control)", h->nx, D.control, nx);
+        return (mft_result)(h->status = mft__fail(h->msg, MFT_ERR_CONTROL, "mft_dynamic: history holds %d unknowns, opts->load_end.control = %d needs %d (allocate it with the same control)", h->nx, D.control, nx));
     D.nx = nx; D.nq = nq; D.mu = mft__dyn_mu(o.mu); D.t_end = o.t_end;
     D.am = (2.0 * rho - 1.0) / (rho + 1.0);
     D.af = rho / (rho + 1.0);
@@ -5886,9 +6191,9 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     D.bet = 0.25 * (D.gam + 0.5) * (D.gam + 0.5);
     h->count = 0; h->status = MFT_OK; h->failed_t = -1.0; h->total_steps = h->total_iterations = 0;
     h->ref_status = MFT_OK;
-    nws = (mft_newton_workspace_size(nx) + 15) / 16 * 16; /* keep what follows 16-byte aligned */
-    mem = MFT_MALLOC(nws + 2 * sizeof(mft__jet) + sizeof(double) * ((size_t)nq * nq + 12 * (size_t)nq + 3 * (size_t)nx), M->alloc_ctx);
-    if (!mem) return h->status = mft__fail(h->msg, MFT_ERR_NOMEM, "mft_dynamic: workspace allocation failed");
+    nws = mft__align16(mft_newton_workspace_size(nx)); /* keep what follows 16-byte aligned */
+    mem = mft__ws_begin(ws, mft_dynamic_workspace_size(M, D.control), M->alloc_ctx);
+    if (!mem) return (mft_result)(h->status = mft__fail(h->msg, MFT_ERR_NOMEM, "mft_dynamic: workspace allocation failed"));
     mft__nws_layout(&D.w, mem, nx);
     D.jets = (mft__jet *)(void *)((char *)mem + nws);
     D.Mq = (double *)(void *)(D.jets + 2);
@@ -5900,7 +6205,7 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     /* initial state */
     if (o.x0) { memcpy(x, o.x0, sizeof(double) * (size_t)nx); st = MFT_OK; }
     else {
-        st = mft_reference(M, D.control, x, &inf);
+        st = mft__reference_ws(M, D.control, x, &inf, mem); /* the Newton block of mem */
         h->ref_status = st;
         /* the reference relaxation can stall at the contact kinks of the
          * all-closed state (q ~ 0); its iterate is then within a few 1e-4 N of
@@ -5913,7 +6218,7 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
     mft__dyn_load(&D, 0.0, &ld);
     if (st == MFT_OK) st = mft__dyn_init_acc(&D, &ld, x, D.vn, D.qddn);
     if (st != MFT_OK) {
-        h->status = st; h->failed_t = 0.0; MFT_FREE(mem, M->alloc_ctx);
+        h->status = st; h->failed_t = 0.0; mft__ws_end(ws, mem, M->alloc_ctx);
         return mft__fail(h->msg, st, "initial state: %s", o.x0 ? mft_result_string(st) : inf.msg);
     }
     memcpy(D.an, D.qddn, sizeof(double) * (size_t)nq);
@@ -6038,33 +6343,29 @@ MFT__DEF int mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mft_dyn_h
         }
         if (o.progress) o.progress(o.user, kout + 1, nout);
     }
-    MFT_FREE(mem, M->alloc_ctx);
-    return h->status;
+    mft__ws_end(ws, mem, M->alloc_ctx);
+    return (mft_result)h->status;
 }
 
-MFT__DEF int mft_dyn_history_write_csv(const mft_model *M, const mft_dyn_history *h, const char *path)
+MFT__DEF mft_result mft_dyn_history_write_csv(const char *path, const mft_model *M, const mft_dyn_history *h)
 {
     FILE *f;
-    int i, m;
-    if (!M || !h || !path) return MFT_ERR_ARG;
-    f = fopen(path, "w");
+    int i;
+    if (!M || !h || !path || (h->count > 0 && !h->rec)) return MFT_ERR_ARG;
+    f = mft__hist_csv_open(path, "t,Fz,reaction,end_uz,end_us,end_theta,E_kinetic,E_helical,E_connector,E_contact,"
+                                 "W_external,E_dissipated,E_balance,steps,iterations,halvings,h_min", M, 1);
     if (!f) return MFT_ERR_IO; /* could not open path */
-    fprintf(f, "t,Fz,reaction,end_uz,end_us,end_theta,E_kinetic,E_helical,E_connector,E_contact,W_external,E_dissipated,E_balance,steps,iterations,halvings,h_min");
-    for (m = 0; m < M->nq; ++m) fprintf(f, ",q%d", m);
-    for (m = 0; m < M->nq; ++m) fprintf(f, ",v%d", m);
-    fprintf(f, "\n");
     for (i = 0; i < h->count; ++i) {
         const mft_dyn_record *r = &h->rec[i];
         fprintf(f, "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,%d,%d,%.6g", r->t,
                 r->load.Fz, r->end.reaction, r->end.uz, r->end.us, r->end.theta, r->kinetic, r->e.helical,
                 r->e.connector, r->e.contact, r->work, r->dissipated, r->balance, r->steps, r->iterations,
                 r->halvings, r->h_min < HUGE_VAL ? r->h_min : 0.0);
-        for (m = 0; m < M->nq; ++m) fprintf(f, ",%.12g", r->x[m]);
-        for (m = 0; m < M->nq; ++m) fprintf(f, ",%.12g", r->v[m]);
-        fprintf(f, "\n");
+        mft__csv_vec(f, r->x, M->nq);
+        mft__csv_vec(f, r->v, M->nq);
+        fputc('\n', f);
     }
-    fclose(f);
-    return MFT_OK;
+    return mft__file_close(f);
 }
 
 /* 16 >>studies */
@@ -6174,7 +6475,7 @@ static void mft__module_open(const mft_model *M, double *q, int m, double target
     (void)mft__module_wa_at(M, q, m, best_a);
 }
 
-MFT__DEF int mft_sweep_seed(const mft_model *M, unsigned long long code, double *x)
+MFT__DEF mft_result mft_sweep_seed(const mft_model *M, unsigned long long code, double *x)
 {
     int nb, m, j, k, nx;
     if (!M || !x || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
@@ -6239,13 +6540,13 @@ static int mft__sweep_resolve(mft_sweep_opts *o, const mft_sweep_opts *in, const
     }
 }
 
-MFT__DEF int mft_sweep_opts_resolve(const mft_sweep_opts *in, mft_sweep_opts *out, char *msg)
+MFT__DEF mft_result mft_sweep_opts_resolve(const mft_sweep_opts *in, mft_sweep_opts *out, char *msg)
 {
     mft_sweep_opts o;
     int st;
     if (msg) msg[0] = 0;
     if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_sweep_opts_resolve: out is NULL");
-    if ((st = mft__sweep_resolve(&o, in, "opts->", msg)) != MFT_OK) return st;
+    if ((st = mft__sweep_resolve(&o, in, "opts->", msg)) != MFT_OK) return (mft_result)st;
     *out = o;
     return MFT_OK;
 }
@@ -6278,13 +6579,13 @@ static int mft__ramp_resolve(mft_ramp_opts *o, const mft_ramp_opts *in, char *ms
     return MFT_OK;
 }
 
-MFT__DEF int mft_ramp_opts_resolve(const mft_ramp_opts *in, mft_ramp_opts *out, char *msg)
+MFT__DEF mft_result mft_ramp_opts_resolve(const mft_ramp_opts *in, mft_ramp_opts *out, char *msg)
 {
     mft_ramp_opts o;
     int st;
     if (msg) msg[0] = 0;
     if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_ramp_opts_resolve: out is NULL");
-    if ((st = mft__ramp_resolve(&o, in, msg)) != MFT_OK) return st;
+    if ((st = mft__ramp_resolve(&o, in, msg)) != MFT_OK) return (mft_result)st;
     *out = o;
     return MFT_OK;
 }
@@ -6311,8 +6612,19 @@ static void mft__wrap_angles(const mft_model *M, double *x)
         }
 }
 
-MFT__DEF int mft_relax_stable(const mft_model *M, const mft_load *load, double *x, const mft_sweep_opts *opts,
-                              mft_stability_info *si, int *rescued)
+/* mft_relax_stable with the Newton and stability workspace (work: NULL or
+ * mft__solve_ws_size(nx) bytes). */
+static mft_result mft__relax_stable_ws(const mft_model *M, const mft_load *load, double *x, const mft_sweep_opts *opts,
+                                       int *stable, mft_stability_info *si, int *rescued, void *work);
+
+MFT__DEF mft_result mft_relax_stable(const mft_model *M, const mft_load *load, double *x, const mft_sweep_opts *opts,
+                                     int *stable, mft_stability_info *si, int *rescued)
+{
+    return mft__relax_stable_ws(M, load, x, opts, stable, si, rescued, NULL);
+}
+
+static mft_result mft__relax_stable_ws(const mft_model *M, const mft_load *load, double *x, const mft_sweep_opts *opts,
+                                       int *stable, mft_stability_info *si, int *rescued, void *work)
 {
     mft_sweep_opts o;
     mft_solve_info inf;
@@ -6322,12 +6634,13 @@ MFT__DEF int mft_relax_stable(const mft_model *M, const mft_load *load, double *
     if (!M || !x || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
     if (!si) si = &sdummy;
     if (rescued) *rescued = 0;
-    if ((st = mft__sweep_resolve(&o, opts, "opts->", NULL)) != MFT_OK) return st;
-    if ((st = mft__load_check(load, "load->", NULL)) != MFT_OK) return st;
+    if (stable) *stable = 0;
+    if ((st = mft__sweep_resolve(&o, opts, "opts->", NULL)) != MFT_OK) return (mft_result)st;
+    if ((st = mft__load_check(load, "load->", NULL)) != MFT_OK) return (mft_result)st;
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
     memcpy(xt, x, sizeof(double) * (size_t)nx);
-    st = mft_newton(M, load, x, &o.newton, &inf, NULL);
-    if (st == MFT_ERR_NOMEM) return st; /* reported, not masked by the retry */
+    st = mft_newton(M, load, x, &o.newton, &inf, work);
+    if (st == MFT_ERR_NOMEM) return (mft_result)st; /* reported, not masked by the retry */
     if (st != MFT_OK && st != MFT_ERR_NONFINITE) {
         /* the pseudo-transient run can cycle; retry from the start with
          * Newton + line search and the core's own relaxation fallback */
@@ -6335,35 +6648,45 @@ MFT__DEF int mft_relax_stable(const mft_model *M, const mft_load *load, double *
         o2.relax = 0;
         o2.no_fallback = 0;
         memcpy(x, xt, sizeof(double) * (size_t)nx);
-        st = mft_newton(M, load, x, &o2, &inf, NULL);
+        st = mft_newton(M, load, x, &o2, &inf, work);
     }
-    if (st != MFT_OK) return st;
+    if (st != MFT_OK) return (mft_result)st;
     mft__wrap_angles(M, x);
-    st = mft_stability(M, load, x, si, dir, NULL);
-    if (st != MFT_OK) return st;
-    if (si->stable) return MFT_OK;
-    if (o.no_perturb) return 1;
+    st = mft_stability(M, load, x, si, dir, work);
+    if (st != MFT_OK) return (mft_result)st;
+    if (si->stable || o.no_perturb || !(mft__maxabs(dir, M->nq) > 0.0)) {
+        if (stable) *stable = si->stable;
+        return MFT_OK;
+    }
     {
         double dm = mft__maxabs(dir, M->nq);
-        if (!(dm > 0.0)) return 1;
         for (sg = -1; sg <= 1; sg += 2) {
             mft_stability_info s2;
             memcpy(xt, x, sizeof(double) * (size_t)nx);
             for (i = 0; i < M->nq; ++i) xt[i] += sg * o.perturb * dir[i] / dm;
-            st = mft_newton(M, load, xt, &o.newton, &inf, NULL);
-            if (st == MFT_ERR_NOMEM) return st;
+            st = mft_newton(M, load, xt, &o.newton, &inf, work);
+            if (st == MFT_ERR_NOMEM) return (mft_result)st;
             if (st != MFT_OK) continue;
             mft__wrap_angles(M, xt);
-            st = mft_stability(M, load, xt, &s2, NULL, NULL);
-            if (st == MFT_ERR_NOMEM) return st;
+            st = mft_stability(M, load, xt, &s2, NULL, work);
+            if (st == MFT_ERR_NOMEM) return (mft_result)st;
             if (st != MFT_OK || !s2.stable) continue;
             memcpy(x, xt, sizeof(double) * (size_t)nx);
             *si = s2;
             if (rescued) *rescued = 1;
+            if (stable) *stable = 1;
             return MFT_OK;
         }
     }
-    return 1;
+    return MFT_OK; /* a saddle: *stable stays 0 */
+}
+
+/* mft_relax_stable folded into one int for the ramps: MFT_OK stable, 1 saddle,
+ * or the negative code. */
+static int mft__relax_code(const mft_model *M, const mft_load *load, double *x, const mft_sweep_opts *o)
+{
+    int stab = 0, rc = mft_relax_stable(M, load, x, o, &stab, NULL, NULL);
+    return rc < 0 ? rc : (stab ? MFT_OK : 1);
 }
 
 static double mft__qdist(const double *a, const double *b, int n)
@@ -6389,40 +6712,57 @@ static void mft__state_fill(const mft_model *M, const double *x, const mft_stabi
     s->min_eig = si ? si->min_eig : 0.0;
 }
 
-MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state *states, int cap,
-                       int *combo_state, mft_sweep_info *info)
+MFT__DEF size_t mft_sweep_workspace_size(const mft_model *M)
+{
+    int nx = mft_model_nx(M, MFT_CONTROL_FORCE), nb;
+    if (nx < 0) return 0;
+    nb = 2 * M->N - 1;
+    if (nb > 30) return 0;
+    /* the relaxation's solves, then the state map (n + 1 + 2^nb ints, n <= 2^nb) */
+    return mft__solve_ws_size(nx) + sizeof(int) * (2 * ((size_t)1 << nb) + 1);
+}
+
+MFT__DEF mft_result mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state *states, int cap,
+                              int *nstates, int *combo_state, mft_sweep_info *info, void *work)
 {
     mft_sweep_opts o;
     mft_sweep_info dummy;
     double x[MFT_STATE_MAX_X];
+    char *mem;
     int nb, n = 0, i, j;
     unsigned long long c, nc;
     if (!info) info = &dummy;
     memset(info, 0, sizeof *info);
-    if (!M || !states || mft_model_nx(M, MFT_CONTROL_FORCE) < 0)
-        return mft__fail(info->msg, MFT_ERR_ARG, "mft_sweep: %s", !M ? "model is NULL" : !states ? "states is NULL" : "model not initialised");
+    if (nstates) *nstates = 0;
+    if (!M || !states || !nstates || mft_model_nx(M, MFT_CONTROL_FORCE) < 0)
+        return mft__fail(info->msg, MFT_ERR_ARG, "mft_sweep: %s", !M ? "model is NULL" : !states ? "states is NULL" : !nstates ? "nstates is NULL" : "model not initialised");
     if (cap < 1) return mft__fail(info->msg, MFT_ERR_ARG, "mft_sweep: cap = %d must be >= 1", cap);
     {
         int st = mft__sweep_resolve(&o, opts, "opts->", info->msg);
-        if (st != MFT_OK) return st;
+        if (st != MFT_OK) return (mft_result)st;
     }
     nb = 2 * M->N - 1;
     /* the counters of mft_sweep_info are int */
     if (nb > 30) return mft__fail(info->msg, MFT_ERR_CAPACITY, "mft_sweep: 2N-1 = %d folds, at most 30 (2^30 combinations, N <= 15)", nb);
     nc = 1ULL << nb;
     info->ncombos = (int)nc;
+    mem = (char *)mft__ws_begin(work, mft_sweep_workspace_size(M), M->alloc_ctx);
+    if (!mem) return mft__fail(info->msg, MFT_ERR_NOMEM, "mft_sweep: workspace allocation failed");
     for (c = 0; c < nc; ++c) {
         mft_stability_info si;
-        int rc, resc = 0, bits[2 * MFT_MAX_MODULES], found = -1;
+        int rc, stab = 0, resc = 0, bits[2 * MFT_MAX_MODULES], found = -1;
         unsigned long long code;
         if (combo_state) combo_state[c] = -1;
         mft_sweep_seed(M, c, x);
-        rc = mft_relax_stable(M, NULL, x, &o, &si, &resc);
-        if (rc == MFT_ERR_NOMEM) return mft__fail(info->msg, rc, "mft_sweep: out of memory in the relaxation of combination %llu", c);
+        rc = mft__relax_stable_ws(M, NULL, x, &o, &stab, &si, &resc, mem);
+        if (rc == MFT_ERR_NOMEM) {
+            mft__ws_end(work, mem, M->alloc_ctx);
+            return mft__fail(info->msg, rc, "mft_sweep: out of memory in the relaxation of combination %llu", c);
+        }
         if (rc < 0) { info->nfailed++; continue; }
         info->nconverged++;
-        if (rc == 1 || resc) info->nsaddle++;
-        if (rc == 1) continue;
+        if (!stab || resc) info->nsaddle++;
+        if (!stab) continue;
         if (resc) info->nrescued++;
         if (o.max_angle > 0.0) {
             int bad = 0;
@@ -6435,10 +6775,14 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
         for (i = 0; i < n; ++i)
             if (states[i].code == code && mft__qdist(states[i].x, x, M->nq) < o.tol_merge) { found = i; break; }
         if (found < 0) {
-            if (n >= cap) return mft__fail(info->msg, MFT_ERR_CAPACITY, "mft_sweep: more than cap = %d stable states", cap);
+            if (n >= cap) {
+                mft__ws_end(work, mem, M->alloc_ctx);
+                return mft__fail(info->msg, MFT_ERR_CAPACITY, "mft_sweep: more than cap = %d stable states", cap);
+            }
             mft__state_fill(M, x, &si, &states[n]);
             states[n].first_seed = (int)c;
             found = n++;
+            *nstates = n; /* the states kept so far, also on a later failure */
         }
         states[found].seeds++;
         if (combo_state) combo_state[c] = found;
@@ -6449,8 +6793,7 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
         int *oldseed = NULL, *seedmap = NULL;
         mft_state tmp;
         if (combo_state) {
-            oldseed = (int *)MFT_MALLOC(sizeof(int) * ((size_t)n + 1 + (size_t)nc), M->alloc_ctx);
-            if (!oldseed) return mft__fail(info->msg, MFT_ERR_NOMEM, "mft_sweep: allocation of the state map failed");
+            oldseed = (int *)(void *)(mem + mft__solve_ws_size(mft_model_nx(M, MFT_CONTROL_FORCE)));
             seedmap = oldseed + n + 1;
             for (i = 0; i < n; ++i) oldseed[i] = states[i].first_seed;
         }
@@ -6463,19 +6806,19 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
             for (i = 0; i < n; ++i) seedmap[states[i].first_seed] = i;
             for (c = 0; c < nc; ++c)
                 if (combo_state[c] >= 0) combo_state[c] = seedmap[oldseed[combo_state[c]]];
-            MFT_FREE(oldseed, M->alloc_ctx);
         }
     }
+    mft__ws_end(work, mem, M->alloc_ctx);
     for (i = 0; i < n; ++i) {
         states[i].twin = 0;
         for (j = 0; j < n; ++j) if (j != i && states[j].code == states[i].code) states[i].twin = 1;
     }
     for (i = 0; i < n; ++i)
         if (states[i].twin && (i == 0 || states[i - 1].code != states[i].code)) info->ntwins++;
-    return n;
+    return MFT_OK;
 }
 
-MFT__DEF int mft_label_to_bits(const char *label, int nbits, int *bits)
+MFT__DEF mft_result mft_label_to_bits(const char *label, int nbits, int *bits)
 {
     unsigned long long c = 0;
     int nd, i, pad;
@@ -6496,12 +6839,14 @@ MFT__DEF int mft_label_to_bits(const char *label, int nbits, int *bits)
     return MFT_OK;
 }
 
-MFT__DEF int mft_state_find(const mft_state *s, int n, const char *label)
+MFT__DEF mft_result mft_state_find(const mft_state *s, int n, const char *label, int *index)
 {
     int i;
-    if (!label || n < 0 || (n > 0 && !s)) return MFT_ERR_ARG;
-    for (i = 0; i < n; ++i) if (strcmp(s[i].label, label) == 0) return i;
-    return -1;
+    if (index) *index = -1;
+    if (!label || !index || n < 0 || (n > 0 && !s)) return MFT_ERR_ARG;
+    for (i = 0; i < n; ++i)
+        if (strcmp(s[i].label, label) == 0) { *index = i; return MFT_OK; }
+    return MFT_ERR_NOT_FOUND;
 }
 
 MFT__DEF int mft_state_open_helical(const mft_model *M, const mft_state *s)
@@ -6519,27 +6864,30 @@ static int mft__popcount(unsigned long long v)
     return c;
 }
 
-MFT__DEF int mft_graph_hamming(const mft_state *s, int n, int *edges, int cap)
+MFT__DEF mft_result mft_graph_hamming(const mft_state *s, int n, int *edges, int cap, int *nedges)
 {
     int i, j, ne = 0;
-    if (n < 0 || cap < 0 || (n > 0 && !s) || (cap > 0 && !edges)) return MFT_ERR_ARG;
+    if (nedges) *nedges = 0;
+    if (!nedges || n < 0 || cap < 0 || (n > 0 && !s) || (cap > 0 && !edges)) return MFT_ERR_ARG;
     for (i = 0; i < n; ++i)
         for (j = i + 1; j < n; ++j)
             if (mft__popcount(s[i].code ^ s[j].code) == 1) {
                 if (ne >= cap) return MFT_ERR_CAPACITY;
                 edges[2 * ne] = i; edges[2 * ne + 1] = j;
-                ++ne;
+                *nedges = ++ne;
             }
-    return ne;
+    return MFT_OK;
 }
 
-MFT__DEF int mft_graph_shortest_path(int n, const int *edges, int ne, int directed, int from, int to, int *path,
-                                     int cap)
+MFT__DEF mft_result mft_graph_shortest_path(int n, const int *edges, int ne, int directed, int from, int to, int *path,
+                                            int cap, int *plen, void *alloc_ctx)
 {
     int *prev, *queue, head = 0, tail = 0, e, len = 0, v;
-    if (n < 1 || from < 0 || from >= n || to < 0 || to >= n || !path || cap < 1 || !mft__edges_ok(edges, ne, n))
+    if (plen) *plen = 0;
+    if (n < 1 || from < 0 || from >= n || to < 0 || to >= n || !path || !plen || cap < 1 ||
+        !mft__edges_ok(edges, ne, n))
         return MFT_ERR_ARG;
-    prev = (int *)MFT_MALLOC(sizeof(int) * 2 * (size_t)n, NULL);
+    prev = (int *)MFT_MALLOC(sizeof(int) * 2 * (size_t)n, alloc_ctx);
     if (!prev) return MFT_ERR_NOMEM;
     queue = prev + n;
     for (v = 0; v < n; ++v) prev[v] = -2;
@@ -6556,12 +6904,13 @@ MFT__DEF int mft_graph_shortest_path(int n, const int *edges, int ne, int direct
     }
     if (prev[to] != -2) {
         for (v = to; v != -1; v = prev[v]) ++len;
-        if (len > cap) { MFT_FREE(prev, NULL); return MFT_ERR_CAPACITY; }
+        if (len > cap) { MFT_FREE(prev, alloc_ctx); return MFT_ERR_CAPACITY; }
         e = len;
         for (v = to; v != -1; v = prev[v]) path[--e] = v;
     }
-    MFT_FREE(prev, NULL);
-    return len;
+    MFT_FREE(prev, alloc_ctx);
+    *plen = len;
+    return MFT_OK;
 }
 
 static void mft__ramp_load(int ramp, double val, double uz0, mft_load *ld)
@@ -6596,7 +6945,7 @@ static int mft__ramp_one(const mft_model *M, const mft_state *s, int n, int from
         int rc;
         memcpy(xh, xl, sizeof x);
         mft__ramp_load(ramp, val, uz0, &ld);
-        rc = mft_relax_stable(M, &ld, xh, &o->sweep, NULL, NULL);
+        rc = mft__relax_code(M, &ld, xh, &o->sweep);
         if (rc == MFT_ERR_NOMEM) return rc;
         if (rc == MFT_ERR_NONFINITE) return 0;
         mft_fold_states(M, xh, bits);
@@ -6610,7 +6959,7 @@ static int mft__ramp_one(const mft_model *M, const mft_state *s, int n, int from
         int rc;
         memcpy(x, xl, sizeof x);
         mft__ramp_load(ramp, mid, uz0, &ld);
-        rc = mft_relax_stable(M, &ld, x, &o->sweep, NULL, NULL);
+        rc = mft__relax_code(M, &ld, x, &o->sweep);
         if (rc == MFT_ERR_NOMEM) return rc;
         if (rc == MFT_ERR_NONFINITE) break;
         mft_fold_states(M, x, bits);
@@ -6635,12 +6984,12 @@ static int mft__ramp_one(const mft_model *M, const mft_state *s, int n, int from
             double val = hi * i / (ns > 0 ? ns : 1);
             int rc;
             mft__ramp_load(ramp, val, uz0, &ld);
-            rc = mft_relax_stable(M, &ld, xh, &o->sweep, NULL, NULL);
+            rc = mft__relax_code(M, &ld, xh, &o->sweep);
             if (rc == MFT_ERR_NOMEM) return rc;
             if (rc == MFT_ERR_NONFINITE) { t->to = -1; return 1; }
         }
         {
-            int rc = mft_relax_stable(M, NULL, xh, &o->sweep, NULL, NULL);
+            int rc = mft__relax_code(M, NULL, xh, &o->sweep);
             if (rc == MFT_ERR_NOMEM) return rc;
             if (rc != MFT_OK) { t->to = -1; return 1; }
         }
@@ -6657,13 +7006,15 @@ static int mft__ramp_one(const mft_model *M, const mft_state *s, int n, int from
     return 1;
 }
 
-MFT__DEF int mft_transitions(const mft_model *M, const mft_state *s, int n, const mft_ramp_opts *opts,
-                             mft_transition *out, int cap)
+MFT__DEF mft_result mft_transitions(const mft_model *M, const mft_state *s, int n, const mft_ramp_opts *opts,
+                                    mft_transition *out, int cap, int *nout)
 {
     mft_ramp_opts o;
     int i, r, nt = 0, st;
-    if (!M || !s || n < 0 || cap < 0 || (!out && cap > 0) || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
-    if ((st = mft__ramp_resolve(&o, opts, NULL)) != MFT_OK) return st;
+    if (nout) *nout = 0;
+    if (!M || !s || !nout || n < 0 || cap < 0 || (!out && cap > 0) || mft_model_nx(M, MFT_CONTROL_FORCE) < 0)
+        return MFT_ERR_ARG;
+    if ((st = mft__ramp_resolve(&o, opts, NULL)) != MFT_OK) return (mft_result)st;
     for (i = 0; i < n; ++i)
         if (s[i].nbits != 2 * M->N - 1 || s[i].nx != mft_model_nx(M, MFT_CONTROL_FORCE)) return MFT_ERR_ARG; /* not this model's states */
     for (i = 0; i < n; ++i)
@@ -6671,12 +7022,13 @@ MFT__DEF int mft_transitions(const mft_model *M, const mft_state *s, int n, cons
             mft_transition t;
             if (!(o.ramps & (1 << r))) continue;
             st = mft__ramp_one(M, s, n, i, r, &o, &t);
-            if (st < 0) return st; /* out of memory */
+            if (st < 0) return (mft_result)st; /* out of memory */
             if (!st) continue;
             if (nt >= cap) return MFT_ERR_CAPACITY;
             out[nt++] = t;
+            *nout = nt;
         }
-    return nt;
+    return MFT_OK;
 }
 
 static void mft__colour(double t, char *buf)
@@ -6697,8 +7049,8 @@ static const char *mft__ramp_name(int r)
     return r >= 0 && r < 4 ? nm[r] : "?";
 }
 
-MFT__DEF int mft_states_write_csv(const char *path, const mft_model *M, const mft_state *s, int n, double theta_ref,
-                                  double l0)
+MFT__DEF mft_result mft_states_write_csv(const char *path, const mft_model *M, const mft_state *s, int n, double theta_ref,
+                                         double l0)
 {
     FILE *f;
     int i, k;
@@ -6717,8 +7069,8 @@ MFT__DEF int mft_states_write_csv(const char *path, const mft_model *M, const mf
     return MFT_OK;
 }
 
-MFT__DEF int mft_graph_write_dot(const char *path, const mft_state *s, int n, const int *edges, int ne,
-                                 const mft_transition *tr, int ntr, double theta_ref, const char *title)
+MFT__DEF mft_result mft_graph_write_dot(const char *path, const mft_state *s, int n, const int *edges, int ne,
+                                        const mft_transition *tr, int ntr, double theta_ref, const char *title)
 {
     FILE *f;
     int i;
@@ -6745,36 +7097,37 @@ MFT__DEF int mft_graph_write_dot(const char *path, const mft_state *s, int n, co
     return MFT_OK;
 }
 
-MFT__DEF int mft_graph_write_svg(const char *path, const mft_state *s, int n, const int *edges, int ne,
-                                 const mft_transition *tr, int ntr, double theta_ref, const char *title)
+/* Position of state i in the graph drawing: column = its number of open
+ * folds, row = its rank among the earlier states of that column, columns
+ * centred on the tallest (cnt: states per column, maxc: the tallest). */
+static void mft__graph_pos(const mft_state *s, int i, const int *cnt, int maxc, double *x, double *y)
+{
+    int l = mft__popcount(s[i].code), r = 0, j;
+    for (j = 0; j < i; ++j) r += mft__popcount(s[j].code) == l;
+    *x = 90 + 110 * l;
+    *y = 90 + 46 * (r + 0.5 * (maxc - cnt[l]));
+}
+
+MFT__DEF mft_result mft_graph_write_svg(const char *path, const mft_state *s, int n, const int *edges, int ne,
+                                        const mft_transition *tr, int ntr, double theta_ref, const char *title)
 {
     FILE *f;
-    double *px, *py;
-    int i, e, maxl = 0, maxc = 1, *cnt, W, Hh;
+    double ax, ay, bx, by;
+    int i, e, maxl = 0, maxc = 1, cnt[70], W, Hh;
     char col[16];
     if (!path || n < 0 || (!s && n > 0) || !mft__edges_ok(edges, ne, n) || ntr < 0 || (ntr > 0 && !tr)) return MFT_ERR_ARG;
-    px = (double *)MFT_MALLOC(sizeof(double) * 2 * (size_t)(n + 1) + sizeof(int) * 70, NULL);
-    if (!px) return MFT_ERR_NOMEM;
-    py = px + n + 1;
-    cnt = (int *)(void *)(py + n + 1);
+    /* layout: column = number of open folds, rows by code (no allocation:
+     * each position is recomputed from the states, mft__graph_pos) */
     for (i = 0; i < 70; ++i) cnt[i] = 0;
-    /* layout: column = number of open folds, rows by code */
     for (i = 0; i < n; ++i) {
         int l = mft__popcount(s[i].code);
         if (l > maxl) maxl = l;
-        px[i] = l;
-        py[i] = cnt[l]++;
-        if (cnt[l] > maxc) maxc = cnt[l];
+        if (++cnt[l] > maxc) maxc = cnt[l];
     }
     W = 140 + 110 * (maxl + 1);
     Hh = 150 + 46 * maxc;
-    for (i = 0; i < n; ++i) {
-        int l = (int)px[i];
-        px[i] = 90 + 110 * l;
-        py[i] = 90 + 46 * (py[i] + 0.5 * (maxc - cnt[l]));
-    }
     f = fopen(path, "w");
-    if (!f) { MFT_FREE(px, NULL); return MFT_ERR_IO; /* could not open path */ }
+    if (!f) return MFT_ERR_IO; /* could not open path */
     fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" font-family=\"Helvetica,Arial\">\n", W, Hh);
     fprintf(f, "<defs><marker id=\"ar\" viewBox=\"0 0 10 10\" refX=\"10\" refY=\"5\" markerWidth=\"6\" markerHeight=\"6\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"#1f6fd0\"/></marker>"
                "<marker id=\"ao\" viewBox=\"0 0 10 10\" refX=\"10\" refY=\"5\" markerWidth=\"6\" markerHeight=\"6\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"#d07a1f\"/></marker></defs>\n");
@@ -6783,37 +7136,39 @@ MFT__DEF int mft_graph_write_svg(const char *path, const mft_state *s, int n, co
     fprintf(f, "<text x=\"10\" y=\"38\" font-size=\"11\">columns: number of open folds; grey lines: Hamming-1 pairs; arrows: mechanical transitions (blue force, orange displacement, thick = avalanche)</text>\n");
     fprintf(f, "<text x=\"10\" y=\"52\" font-size=\"11\">colour: end slope theta / theta_ref (white 0, red same sign as theta_ref, blue opposite)</text>\n");
     for (e = 0; e < ne; ++e) {
-        int a = edges[2 * e], b = edges[2 * e + 1];
-        fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#999\" stroke-width=\"1\"/>\n", px[a], py[a], px[b], py[b]);
+        mft__graph_pos(s, edges[2 * e], cnt, maxc, &ax, &ay);
+        mft__graph_pos(s, edges[2 * e + 1], cnt, maxc, &bx, &by);
+        fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#999\" stroke-width=\"1\"/>\n", ax, ay, bx, by);
     }
     for (e = 0; e < ntr; ++e) {
         int a = tr[e].from, b = tr[e].to;
         double dx, dy, d, mx, my;
         if (b < 0 || b == a) continue;
-        dx = px[b] - px[a]; dy = py[b] - py[a]; d = sqrt(dx * dx + dy * dy);
+        mft__graph_pos(s, a, cnt, maxc, &ax, &ay);
+        mft__graph_pos(s, b, cnt, maxc, &bx, &by);
+        dx = bx - ax; dy = by - ay; d = sqrt(dx * dx + dy * dy);
         if (d <= 0.0) continue;
-        mx = 0.5 * (px[a] + px[b]) - 0.2 * dy; my = 0.5 * (py[a] + py[b]) + 0.2 * dx;
+        mx = 0.5 * (ax + bx) - 0.2 * dy; my = 0.5 * (ay + by) + 0.2 * dx;
         fprintf(f, "<path d=\"M%.1f,%.1f Q%.1f,%.1f %.1f,%.1f\" fill=\"none\" stroke=\"%s\" stroke-width=\"%s\" marker-end=\"url(#%s)\" opacity=\"0.7\"/>\n",
-                px[a], py[a], mx, my, px[b] - 19 * dx / d, py[b] - 19 * dy / d, tr[e].ramp < 2 ? "#1f6fd0" : "#d07a1f",
+                ax, ay, mx, my, bx - 19 * dx / d, by - 19 * dy / d, tr[e].ramp < 2 ? "#1f6fd0" : "#d07a1f",
                 tr[e].nflip > 1 ? "2.2" : "1.2", tr[e].ramp < 2 ? "ar" : "ao");
     }
     for (i = 0; i < n; ++i) {
         mft__colour(theta_ref != 0.0 ? s[i].end.theta / theta_ref : 0.0, col);
-        fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"18\" fill=\"%s\" stroke=\"#333\"/>\n", px[i], py[i], col);
-        fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"12\" text-anchor=\"middle\">%s</text>\n", px[i], py[i] + 4, s[i].label);
+        mft__graph_pos(s, i, cnt, maxc, &ax, &ay);
+        fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"18\" fill=\"%s\" stroke=\"#333\"/>\n", ax, ay, col);
+        fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"12\" text-anchor=\"middle\">%s</text>\n", ax, ay + 4, s[i].label);
     }
     fprintf(f, "</svg>\n");
-    fclose(f);
-    MFT_FREE(px, NULL);
-    return MFT_OK;
+    return mft__file_close(f);
 }
 
-MFT__DEF void mft_histogram(const double *v, int n, double lo, double hi, int nbins, int *counts)
+MFT__DEF mft_result mft_histogram(const double *v, int n, double lo, double hi, int nbins, int *counts)
 {
     int i;
-    if (!counts || nbins < 1) return;
+    if (!counts || nbins < 1) return MFT_ERR_ARG;
     for (i = 0; i < nbins; ++i) counts[i] = 0;
-    if (!(hi > lo) || !mft__finite(hi - lo) || n < 0 || (n > 0 && !v)) return;
+    if (!(hi > lo) || !mft__finite(hi - lo) || n < 0 || (n > 0 && !v)) return MFT_ERR_ARG;
     for (i = 0; i < n; ++i) {
         double fb = floor((v[i] - lo) / (hi - lo) * nbins); /* checked before the int conversion */
         int b;
@@ -6822,10 +7177,18 @@ MFT__DEF void mft_histogram(const double *v, int n, double lo, double hi, int nb
         b = (int)fb;
         counts[b]++;
     }
+    return MFT_OK;
 }
 
-MFT__DEF int mft_newton_deflated(const mft_model *M, const mft_load *load, double *x, const double *roots,
-                                 int nroots, int ld, const mft_newton_opts *opts, mft_solve_info *info)
+MFT__DEF size_t mft_newton_deflated_workspace_size(int nx)
+{
+    if (nx < 1 || nx > 9 * MFT_MAX_MODULES + 1) return 0;
+    return sizeof(double) * ((size_t)nx * nx + 2 * (size_t)nx) + sizeof(int) * (size_t)nx;
+}
+
+MFT__DEF mft_result mft_newton_deflated(const mft_model *M, const mft_load *load, double *x, const double *roots,
+                                        int nroots, int ld, const mft_newton_opts *opts, mft_solve_info *info,
+                                        void *work)
 {
     mft_newton_opts o;
     mft_solve_info dummy;
@@ -6834,16 +7197,16 @@ MFT__DEF int mft_newton_deflated(const mft_model *M, const mft_load *load, doubl
     if (!info) info = &dummy;
     memset(info, 0, sizeof *info);
     if (!M || !x || mft_model_nx(M, MFT_CONTROL_FORCE) < 0)
-        return info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton_deflated: %s", !M ? "model is NULL" : !x ? "x is NULL" : "model not initialised");
+        return (mft_result)(info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton_deflated: %s", !M ? "model is NULL" : !x ? "x is NULL" : "model not initialised"));
     if (nroots < 0 || (nroots > 0 && (!roots || ld < M->nq)))
-        return info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton_deflated: nroots = %d, ld = %d: need nroots >= 0 and, with roots, roots != NULL and ld >= nq = %d", nroots, ld, M->nq);
+        return (mft_result)(info->status = mft__fail(info->msg, MFT_ERR_ARG, "mft_newton_deflated: nroots = %d, ld = %d: need nroots >= 0 and, with roots, roots != NULL and ld >= nq = %d", nroots, ld, M->nq));
     if (opts) o = *opts; else memset(&o, 0, sizeof o);
-    if ((st = mft__newton_resolve(&o, "opts->", info->msg)) != MFT_OK) return info->status = st;
-    if ((st = mft__load_check(load, "load->", info->msg)) != MFT_OK) return info->status = st;
+    if ((st = mft__newton_resolve(&o, "opts->", info->msg)) != MFT_OK) return (mft_result)(info->status = st);
+    if ((st = mft__load_check(load, "load->", info->msg)) != MFT_OK) return (mft_result)(info->status = st);
     st = MFT_ERR_NOT_CONVERGED;
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
-    J = (double *)MFT_MALLOC(sizeof(double) * ((size_t)nx * nx + 2 * (size_t)nx) + sizeof(int) * (size_t)nx, M->alloc_ctx);
-    if (!J) return info->status = mft__fail(info->msg, MFT_ERR_NOMEM, "mft_newton_deflated: workspace allocation failed");
+    J = (double *)mft__ws_begin(work, mft_newton_deflated_workspace_size(nx), M->alloc_ctx);
+    if (!J) return (mft_result)(info->status = mft__fail(info->msg, MFT_ERR_NOMEM, "mft_newton_deflated: workspace allocation failed"));
     r = J + (size_t)nx * nx; dx = r + nx; piv = (int *)(void *)(dx + nx);
     for (it = 0; it < o.max_iter; ++it) {
         double res, wd = 0.0, tau, step;
@@ -6869,10 +7232,10 @@ MFT__DEF int mft_newton_deflated(const mft_model *M, const mft_load *load, doubl
         for (i = 0; i < nx; ++i) x[i] += tau * dx[i];
     }
     for (i = 0; i < nx; ++i) if (!mft__finite(x[i])) st = MFT_ERR_NONFINITE;
-    MFT_FREE(J, M->alloc_ctx);
+    mft__ws_end(work, J, M->alloc_ctx);
     if (st == MFT_ERR_NOT_CONVERGED) (void)mft__fail(info->msg, st, "mft_newton_deflated: not converged in opts->max_iter = %d iterations", o.max_iter);
     else if (st != MFT_OK) (void)mft__fail(info->msg, st, "mft_newton_deflated: %s", mft_result_string(st));
-    return info->status = st;
+    return (mft_result)(info->status = st);
 }
 
 /* 17 >>calibration : the calibration layer; define

@@ -252,8 +252,7 @@ static int reconstruction_panel(msvg *g, int form, double px, double py, char *w
     c.connector_form = form;
     mft_law_trilinear(&c.helic_default, kh, bh); /* chosen, not from the SI (docs/STUDIES.md §4) */
     if (mft_model_init(&M, &c, NULL, 0) != MFT_OK) return 0;
-    n = mft_sweep(&M, NULL, st, 256, NULL, NULL);
-    if (n <= 0) return 0;
+    if (mft_sweep(&M, NULL, st, 256, &n, NULL, NULL, NULL) != MFT_OK || n <= 0) return 0;
     for (i = 0; i < n; ++i) {
         if (want[0] && !strcmp(st[i].label, want)) { best = i; break; }
         if (best < 0 || st[i].x[4] < st[best].x[4]) best = i;

@@ -86,7 +86,7 @@ static void test_one_fold(void)
     pb.residual = res_one;
     pb.h_lambda = 1.0;
     o.ds = 0.05; o.lambda_min = -0.1; o.lambda_max = 0.5;
-    mft_path_alloc(&p, 1, 400);
+    mft_path_alloc(&p, 1, 400, NULL);
     EXPECT_EQ_INT(mft_continue_problem(&pb, 0.0, &x0, &o, &p), MFT_OK);
     EXPECT_EQ_INT(p.stop, MFT_STOP_BOUND);
     EXPECT_EQ_INT(p.nfold, 2);
@@ -114,7 +114,7 @@ static void test_one_fold(void)
     EXPECT_NEAR(p.pt[p.count - 1].lambda, 0.5, 1e-12);
     EXPECT_NEAR(p.pt[p.count - 1].x[0], w_on_segment(&law1, 2, 0.5), 1e-9);
     /* back from the end: the same two folds, and the start branch again */
-    mft_path_alloc(&b, 1, 400);
+    mft_path_alloc(&b, 1, 400, NULL);
     o.direction = -1;
     EXPECT_EQ_INT(mft_continue_problem(&pb, 0.5, p.pt[p.count - 1].x, &o, &b), MFT_OK);
     EXPECT_EQ_INT(b.nfold, 2);
@@ -132,7 +132,7 @@ static void test_one_fold(void)
     {
         mft_path s;
         o.max_steps = 0;
-        mft_path_alloc(&s, 1, 4);
+        mft_path_alloc(&s, 1, 4, NULL);
         EXPECT_EQ_INT(mft_continue_problem(&pb, 0.0, &x0, &o, &s), MFT_ERR_CAPACITY);
         EXPECT_EQ_INT(s.count, 4);
         EXPECT_EQ_INT(s.stop, MFT_STOP_CAPACITY);
@@ -179,7 +179,7 @@ static void test_chain(void)
     pb.residual = res_chain;
     pb.h_lambda = 1.0;
     o.ds = 0.05; o.lambda_min = -0.2; o.lambda_max = 0.6;
-    mft_path_alloc(&p, 2, 800);
+    mft_path_alloc(&p, 2, 800, NULL);
     EXPECT_EQ_INT(mft_continue_problem(&pb, 0.0, x0, &o, &p), MFT_OK);
     EXPECT_EQ_INT(p.nfold, 8);
     for (i = 0; i < p.count; ++i) {
@@ -218,7 +218,7 @@ static void test_symmetric_branch(void)
     pb.residual = res_sym;
     pb.h_lambda = 1.0;
     o.ds = 0.05; o.lambda_min = -0.1; o.lambda_max = 1.0;
-    mft_path_alloc(&p, 3, 400);
+    mft_path_alloc(&p, 3, 400, NULL);
     EXPECT_EQ_INT(mft_continue_problem(&pb, 0.0, x0, &o, &p), MFT_OK);
     EXPECT_EQ_INT(p.nfold, 0); /* u never turns on the symmetric branch */
     EXPECT_TRUE(p.nbranch >= 1);
@@ -266,7 +266,7 @@ static void test_mft_snap(void)
     memset(&par, 0, sizeof par);
     par.kind = MFT_PARAM_FZ;
     o.ds = 0.02; o.lambda_min = -0.5 * Flaw; o.lambda_max = 1.5 * Flaw; o.max_steps = 200;
-    mft_path_alloc(&p, nx, 400);
+    mft_path_alloc(&p, nx, 400, NULL);
     EXPECT_TRUE(mft_continue(&M, &par, 0.0, x, &o, &p) == MFT_OK || p.stop == MFT_STOP_STEPS);
     for (i = 0; i < p.count; ++i) if (p.pt[i].kind == MFT_PT_FOLD) { kf = i; Ffold = p.pt[i].lambda; break; }
     EXPECT_TRUE(kf > 0);
@@ -288,7 +288,7 @@ static void test_mft_snap(void)
     mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, qo.nsteps + 1);
     /* since the clamped-chain model the ramp's relaxation can fail after the
      * snap; the records up to there are kept and bracket the limit point */
-    i = mft_quasistatic(&M, &qo, &h);
+    i = mft_quasistatic(&M, &qo, &h, NULL);
     printf("   ramp status: %s, %d records\n", i == MFT_OK ? "ok" : mft_result_string(i), h.count);
     for (s = 0; s < h.count; ++s) if (n_circ_open(&M, h.rec[s].x) > 0) { snap = s; break; }
     EXPECT_TRUE(snap > 0);
@@ -323,8 +323,8 @@ static void test_mft_forward_back(void)
     memset(&par, 0, sizeof par);
     par.kind = MFT_PARAM_UZ;
     o.ds = 0.05; o.lambda_min = 0.02; o.lambda_max = 0.8;
-    mft_path_alloc(&p, nx, 200);
-    mft_path_alloc(&b, nx, 200);
+    mft_path_alloc(&p, nx, 200, NULL);
+    mft_path_alloc(&b, nx, 200, NULL);
     EXPECT_EQ_INT(mft_continue(&M, &par, 0.02, x, &o, &p), MFT_OK);
     EXPECT_EQ_INT(p.stop, MFT_STOP_BOUND);
     o.direction = -1;
@@ -356,8 +356,8 @@ static void test_mft_branch_switch(void)
     memset(&par, 0, sizeof par);
     par.kind = MFT_PARAM_UZ;
     o.ds = 0.05; o.lambda_min = 0.02; o.lambda_max = 3.0;
-    mft_path_alloc(&p, nx, 400);
-    mft_path_alloc(&q, nx, 400);
+    mft_path_alloc(&p, nx, 400, NULL);
+    mft_path_alloc(&q, nx, 400, NULL);
     EXPECT_EQ_INT(mft_continue(&M, &par, 0.02, x, &o, &p), MFT_OK);
     for (i = 0; i < p.count; ++i) if (p.pt[i].kind == MFT_PT_BRANCH) { kb = i; break; }
     EXPECT_TRUE(kb > 0);
@@ -412,11 +412,11 @@ static void test_qs_step_control(void)
     o.newton.no_fallback = 1;
     mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, 3);
     o.no_cut = 1;
-    EXPECT_TRUE(mft_quasistatic(&M, &o, &h) != MFT_OK);
+    EXPECT_TRUE(mft_quasistatic(&M, &o, &h, NULL) != MFT_OK);
     EXPECT_EQ_INT(h.failed_step, 1);
     EXPECT_EQ_INT(h.count, 1); /* the reference is kept */
     o.no_cut = 0;
-    EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h), MFT_OK);
+    EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h, NULL), MFT_OK);
     EXPECT_EQ_INT(h.count, 3);
     for (s = 0; s < h.count; ++s) {
         mft_residual(&M, &h.rec[s].load, h.rec[s].x, r, NULL);
@@ -428,7 +428,7 @@ static void test_qs_step_control(void)
     EXPECT_TRUE(mx < 1e-8);
     EXPECT_NEAR(h.rec[2].load.Fz, 1.0, 1e-15);
     o.max_cuts = 1; /* the floor reached: stops, history kept */
-    EXPECT_TRUE(mft_quasistatic(&M, &o, &h) != MFT_OK);
+    EXPECT_TRUE(mft_quasistatic(&M, &o, &h, NULL) != MFT_OK);
     EXPECT_TRUE(h.count >= 1 && h.failed_step >= 1);
     mft_history_free(&h);
     /* record 0 of ramps that start loaded: an equilibrium at its own load */
@@ -441,7 +441,7 @@ static void test_qs_step_control(void)
             if (ctl == MFT_CONTROL_FORCE) { o.load_start.Fz = 0.6; o.load_end.Fz = 0.8; }
             else { o.load_start.uz = 0.5; o.load_end.uz = 0.7; }
             mft_history_alloc(&h, &M, ctl, 5);
-            EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h), MFT_OK);
+            EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h, NULL), MFT_OK);
             mft_residual(&M, &h.rec[0].load, h.rec[0].x, r, NULL);
             for (i = 0, mx = 0.0; i < h.nx; ++i) mx = fmax(mx, fabs(r[i]));
             printf("   %s start: record 0 residual %.2e, end uz %.6f\n", ctl ? "displacement" : "force", mx, h.rec[0].end.uz);

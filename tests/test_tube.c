@@ -53,7 +53,7 @@ static double mft_snap(const mft_law *law, double R, int N, double Fmax, int n, 
     o.nsteps = n;
     o.load_end.Fz = Fmax;
     if (mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, n + 1) != MFT_OK) return -1.0;
-    mft_quasistatic(&M, &o, &h);
+    mft_quasistatic(&M, &o, &h, NULL);
     for (s = 0; s < h.count && Fs < 0.0; ++s) {
         int nb = mft_fold_states(&M, h.rec[s].x, bits);
         for (i = 1; i < nb; i += 2)
@@ -196,7 +196,7 @@ static void test_gaps_in_sweeps(void)
             for (j = 0; j < 4; ++j)
                 c.hand[j] = rd[r][1][j] == 'm' ? MFT_HAND_MIRRORED : rd[r][1][j] == 'z' ? MFT_HAND_MIRRORED_Z : MFT_HAND_STANDARD;
             mft_model_init(&M, &c, NULL, 0);
-            n = mft_sweep(&M, NULL, st, 512, NULL, &info);
+            if (mft_sweep(&M, NULL, st, 512, &n, NULL, &info, NULL) != MFT_OK) n = 0;
             memset(&g, 0, sizeof g);
             for (i = 0; i < n; ++i) {
                 int bits[16], nb = mft_fold_states(&M, st[i].x, bits), b, h = 0;
