@@ -603,9 +603,14 @@ typedef struct mft_qs_opts {
     mft_newton_opts newton;
     int             stability;  /* 1: classify each step (default 0)               */
     int             max_cuts;   /* a failed step is halved up to max_cuts times
-                                   (floor: the step / 2^max_cuts) before the sweep
-                                   stops; each converged part doubles the step
-                                   again, up to the nominal one; default 10       */
+                                   (floor: the step / 2^max_cuts); each converged
+                                   part doubles the step again, up to the nominal
+                                   one; at the floor under force control (a snap
+                                   past a limit point), unless newton.no_fallback,
+                                   one pseudo-transient
+                                   relaxation at the step's end load with 200 x
+                                   newton.max_iter iterations before the sweep
+                                   stops (docs/MODEL.md §16); default 10          */
     int             no_cut;     /* 1: stop at the first failed step (no cutting)   */
     void (*progress)(void *user, int step, int nsteps); /* may be NULL            */
     void           *user;
@@ -806,7 +811,9 @@ MFTDEF mft_result mft_continue_branch(const mft_model *model, const mft_cont_par
 /* The snap at a fold point of a force-controlled path: the load held at the
  * fold (pushed past it by rel_overload * |lambda|, default 1e-6 when <= 0),
  * the state perturbed along the path tangent beyond the fold and relaxed
- * (pseudo-transient Newton, then mft_relax_stable's escape from a saddle):
+ * (pseudo-transient Newton with a 20000-iteration budget: the flow passes
+ * the ghost of the vanished equilibrium slowly, docs/MODEL.md §15; then
+ * mft_relax_stable's escape from a saddle):
  * x_target (nx) is the stable equilibrium the structure jumps to at
  * *lambda_target. Returns MFT_OK, MFT_ERR_ARG if the point is not a fold,
  * or the relaxation's failure code. */
@@ -4355,6 +4362,27 @@ MFT__DEF mft_qs_opts mft_qs_opts_default(void)
     return o;
 }
 
+/* The snap of a step cut to its floor (docs/MODEL.md §16): past a limit
+ * point the state must travel to a distant branch, and the pseudo-transient
+ * flow passes the ghost of the vanished equilibrium slowly (the residual
+ * grows while the state escapes it, so the pseudo-time stays small): a
+ * relaxation from the last converged state with MFT__QS_SNAP_ITER times the
+ * Newton budget. x: in = the last converged state, out = the snapped one (or
+ * unchanged on failure). */
+#define MFT__QS_SNAP_ITER 200
+static int mft__qs_snap(const mft_model *M, const mft_qs_opts *o, const mft_load *ld, double *x, const double *xprev,
+                        int nx, void *work, mft_solve_info *inf)
+{
+    mft_newton_opts no = o->newton;
+    int st;
+    no.relax = 1;
+    no.max_iter = no.max_iter > MFT_NEWTON_MAX_ITER / MFT__QS_SNAP_ITER ? MFT_NEWTON_MAX_ITER : MFT__QS_SNAP_ITER * no.max_iter;
+    st = mft_newton(M, ld, x, &no, inf, work);
+    if (st == MFT_OK) st = mft__step_admissible(M, ld, x, xprev);
+    if (st != MFT_OK) memcpy(x, xprev, sizeof(double) * (size_t)nx);
+    return st;
+}
+
 /* Carry x from the equilibrium at load a to load b (loads lerped in t in
  * [0, 1]) with step cutting: a failed solve is retried from the last
  * converged state with half the step, down to 2^-max_cuts; each converged
@@ -4382,8 +4410,16 @@ static int mft__qs_advance(const mft_model *M, const mft_qs_opts *o, const mft_l
         if (st != MFT_OK) {
             memcpy(x, xprev, sizeof(double) * (size_t)nx);
             dt *= 0.5;
-            if (dt < floor_ * (1.0 - 1e-12)) return st;
-            continue;
+            if (dt < floor_ * (1.0 - 1e-12)) {
+                /* at the floor under force control: a snap past a limit
+                 * point (no equilibrium nearby at any smaller step), relaxed
+                 * at the end load of the step with a long budget */
+                if (o->newton.no_fallback || b->control != MFT_CONTROL_FORCE ||
+                    mft__qs_snap(M, o, b, x, xprev, nx, work, inf) != MFT_OK)
+                    return st;
+                tt = 1.0;
+                st = MFT_OK;
+            } else continue;
         }
         ++*nsub;
         t = tt;
@@ -5300,6 +5336,7 @@ MFT__DEF mft_result mft_continue_branch(const mft_model *M, const mft_cont_param
     return (mft_result)st;
 }
 
+#define MFT__CONT_JUMP_ITER 20000
 MFT__DEF mft_result mft_cont_jump(const mft_model *M, const mft_cont_param *par, const mft_path *path, int k,
                                   double rel_overload, double *xt, double *lam_out)
 {
@@ -5329,8 +5366,12 @@ MFT__DEF mft_result mft_cont_jump(const mft_model *M, const mft_cont_param *par,
     if (dmax > 0.0) for (i = 0; i < pb.nq; ++i) xt[i] += 1e-3 * (path->pt[nb].x[i] - pt->x[i]) / dmax;
     {
         const mft_model *Mp = mft__cctx_at(&c, lam, &L, &st);
+        /* the flow from a limit point passes the ghost of the vanished
+         * equilibrium slowly (docs/MODEL.md §15): a long relaxation budget */
+        mft_sweep_opts so = mft_sweep_opts_default();
         int stab = 0;
-        if (st == MFT_OK) st = mft_relax_stable(Mp, &L, xt, NULL, &stab, &si, NULL);
+        so.newton.max_iter = MFT__CONT_JUMP_ITER;
+        if (st == MFT_OK) st = mft_relax_stable(Mp, &L, xt, &so, &stab, &si, NULL);
         if (st == MFT_OK && !stab) st = MFT_ERR_NOT_CONVERGED; /* ended on a saddle */
         if (st == MFT_OK) {
             /* polish to the Newton tolerance (the relaxation stops looser) */
