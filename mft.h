@@ -1202,13 +1202,23 @@ typedef int (*mft_cal_forward_fn)(void *user, const mft_cal_data *d, int trial,
 
 /* MFT forward model (structure: mft data): the quasi-static MFT of the core
  * (sections 4-14, zero config plus n_modules, R, l, beta_deg and the two
- * laws) stepped along a measured force history F (force control, any sign
- * of increment), each solve starting from the previous state; an increment
- * larger than max_dF is split; a snap is resolved by the core's relaxation
- * fallback (and, if that stalls, a longer relaxation). The specimen force
- * scale a multiplies every fold force: u(F; a) = u(F/a; 1). Effects that an
- * MFT admits here: compliance (u += C F) and sensor_offset (u += d0), both on
- * u only; every other effect parameter must be 0 (MFT_ERR_UNSUPPORTED). */
+ * laws), each solve starting from the previous state. The specimen force
+ * scale a multiplies every fold force: u(F; a) = u(F/a; 1).
+ * Force control (control 0): stepped along a measured force history F (any
+ * sign of increment); an increment larger than max_dF is split; a snap is
+ * resolved by the core's relaxation fallback (and, if that stalls, a longer
+ * relaxation). Effects: compliance (u += C F) and sensor_offset (u += d0).
+ * Displacement control (control 1): the input is the crosshead position x,
+ * the output the force F; the tube's end displacement u is prescribed to the
+ * core (MFT_CONTROL_DISP, the reaction as F) in increments of at most max_du
+ * and solves u + C F(u) + d0 = x per row (secant on u), so a fold on its
+ * negative-stiffness segment shows as a force drop, and compliance turns it
+ * into a snap. The closed tube is rigid in compression: u never goes below
+ * its rest position; a row that asks for less sits on the stop, with F =
+ * (x - d0 - u_rest)/C, or without compliance any F <= 0 (the stop carries
+ * whatever the machine pushes): F_meas[i] if F_meas is given and <= 0, else 0
+ * (docs/CALIBRATION.md section 11).
+ * Every other effect parameter must be 0 (MFT_ERR_UNSUPPORTED). */
 typedef struct mft_cal_mft_model {
     int     n_modules;         /* N, 1..MFT_MAX_MODULES                     */
     double  R, l, beta_deg;    /* geometry; 0 -> core defaults (2, 3.6, 60) */
@@ -1217,12 +1227,16 @@ typedef struct mft_cal_mft_model {
     double  effect[MFT_CAL_P_COUNT];
     double  max_dF;            /* largest force increment per solve [N] (0 -> 0.02) */
     double  tol_res;           /* Newton residual tolerance (0 -> 1e-9)     */
+    int     control;           /* 0 = force (default), 1 = displacement     */
+    double  max_du;            /* control 1: largest u increment per solve [mm] (0 -> 0.01) */
+    const double *F_meas;      /* control 1: measured F (n) or NULL (the stop rows) */
 } mft_cal_mft_model;
-/* Simulate one trial: F (n) applied in order, starting from the reference
- * state at F = 0. Writes u (n) and, if not NULL, ur (n, radial end
- * displacement) and theta (n, end slope). Returns MFT_OK or the code of a
- * solve that failed. */
-MFTDEF int mft_cal_mft_simulate(const mft_cal_mft_model *m, int n, const double *F, double *u,
+/* Simulate one trial from the reference state (F = 0, at rest): in (n) is F
+ * under force control, x under displacement control; out (n) is u, resp. F.
+ * Writes, if not NULL, ur (n, radial end displacement) and theta (n, end
+ * slope). Returns MFT_OK or the code of a solve that failed (out is written
+ * up to the row before it). */
+MFTDEF int mft_cal_mft_simulate(const mft_cal_mft_model *m, int n, const double *in, double *out,
                                 double *ur, double *theta, void *alloc_ctx);
 
 typedef struct mft_cal_options {
@@ -8464,60 +8478,29 @@ MFT__DEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, co
 
 
 /* ---- >>calibration-mft : the MFT forward model ------------------------- */
-MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const double *F, double *u,
-                                  double *ur, double *theta, void *alloc_ctx)
-{
-    mft_config c;
+/* one simulation's solver state: the core model, the unknowns x and a
+ * backup xs (nx each), the Newton workspace, and three option sets (the
+ * default, a long relaxation for a snap, the same with a loose tolerance) */
+typedef struct mft__cal_mftsim {
     mft_model *model;
+    double *x, *xs;
+    void *work;
+    int nx;
     mft_newton_opts o, o2, o3;
-    mft_solve_info inf;
     mft_load L;
+} mft__cal_mftsim;
+
+/* the force history F (n) -> u (n); u(F; a) = u(F/a; 1) */
+static int mft__cal_mft_force(mft__cal_mftsim *S, const mft_cal_mft_model *mm, int n, const double *F,
+                              double *u, double *ur, double *theta)
+{
+    double *x = S->x, *xs = S->xs, a = mm->force_scale > 0.0 ? mm->force_scale : 1.0, Fprev = 0.0;
+    double dFm = mm->max_dF > 0.0 ? mm->max_dF : 0.02, C = mm->effect[MFT_CAL_P_COMPLIANCE];
+    double d0 = mm->effect[MFT_CAL_P_SENSOR_OFFSET];
+    int i, rc = MFT_OK, nx = S->nx;
+    mft_solve_info inf;
     mft_end e;
-    double *x, *xs, a, dFm, Fprev = 0.0, C, d0;
-    void *mem, *work;
-    size_t wsz, msz;
-    int nx, i, p, rc;
-    if (!mm || !F || !u || n < 0) return MFT_ERR_ARG;
-    if (!mft__finite(mm->max_dF) || mm->max_dF < 0.0 || !mft__finite(mm->force_scale)) return MFT_ERR_ARG;
-    for (p = 0; p < MFT_CAL_P_COUNT; ++p)
-        if (p != MFT_CAL_P_COMPLIANCE && p != MFT_CAL_P_SENSOR_OFFSET && mm->effect[p] != 0.0)
-            return MFT_ERR_UNSUPPORTED;
-    a = mm->force_scale > 0.0 ? mm->force_scale : 1.0;
-    dFm = mm->max_dF > 0.0 ? mm->max_dF : 0.02;
-    C = mm->effect[MFT_CAL_P_COMPLIANCE];
-    d0 = mm->effect[MFT_CAL_P_SENSOR_OFFSET];
-    memset(&c, 0, sizeof c);
-    c.n_modules = mm->n_modules;
-    c.R = mm->R;
-    c.l = mm->l;
-    c.beta_deg = mm->beta_deg;
-    c.circ_default = mm->circ;
-    c.helic_default = mm->helic;
-    if (mm->n_modules < 1 || mm->n_modules > MFT_MAX_MODULES) return MFT_ERR_ARG;
-    msz = (sizeof(mft_model) + sizeof(double) - 1) / sizeof(double) * sizeof(double);
-    mem = MFT_MALLOC(msz + sizeof(double) * (size_t)(2 * (9 * MFT_MAX_MODULES + 2)) +
-                     mft_newton_workspace_size(9 * MFT_MAX_MODULES + 2), alloc_ctx);
-    if (!mem) return MFT_ERR_NOMEM;
-    model = (mft_model *)mem;
-    rc = mft_model_init(model, &c, NULL, 0);
-    if (rc) { MFT_FREE(mem, alloc_ctx); return rc; }
-    nx = mft_model_nx(model, MFT_CONTROL_FORCE);
-    x = (double *)((char *)mem + msz);
-    xs = x + (9 * MFT_MAX_MODULES + 2);
-    work = (void *)(xs + (9 * MFT_MAX_MODULES + 2));
-    wsz = mft_newton_workspace_size(nx);
-    (void)wsz;
-    rc = mft_reference(model, MFT_CONTROL_FORCE, x, &inf);
-    o = mft_newton_opts_default();
-    if (mm->tol_res > 0.0) o.tol_res = mm->tol_res;
-    o2 = o;
-    o2.relax = 1;
-    o2.max_iter = 2000;
-    o3 = o2;
-    o3.tol_res = 1e-6;
-    o3.tol_step = 1e-6;
-    memset(&L, 0, sizeof L);
-    L.control = MFT_CONTROL_FORCE;
+    S->L.control = MFT_CONTROL_FORCE;
     for (i = 0; i < n && rc == MFT_OK; ++i) {
         double target = F[i] / a;
         int k, nsub;
@@ -8539,22 +8522,197 @@ MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const doub
             for (tries = 0; tries < 3; ++tries, nn *= 4) {
                 if (tries) memcpy(x, xs, sizeof(double) * (size_t)nx);
                 for (j = 1, rc = MFT_OK; j <= nn && rc == MFT_OK; ++j) {
-                    L.Fz = f0 + (f1 - f0) * j / nn;
-                    rc = mft_newton(model, &L, x, &o, &inf, work);
-                    if (rc) rc = mft_newton(model, &L, x, &o2, &inf, work);
+                    S->L.Fz = f0 + (f1 - f0) * j / nn;
+                    rc = mft_newton(S->model, &S->L, x, &S->o, &inf, S->work);
+                    if (rc) rc = mft_newton(S->model, &S->L, x, &S->o2, &inf, S->work);
                 }
                 if (rc == MFT_OK) break;
             }
             if (rc) { /* last resort: a looser tolerance (a creeping contact multiplier) */
-                rc = mft_newton(model, &L, x, &o3, &inf, work);
+                rc = mft_newton(S->model, &S->L, x, &S->o3, &inf, S->work);
             }
         }
         Fprev = target;
-        mft_end_outputs(model, x, &e);
+        mft_end_outputs(S->model, x, &e);
         u[i] = e.uz + C * F[i] + d0;
         if (ur) ur[i] = e.us;
         if (theta) theta[i] = e.theta;
     }
+    return rc;
+}
+
+/* Displacement control: carry the state x (end displacement u1) to the end
+ * displacement u2 with MFT_CONTROL_DISP solves in increments of at most
+ * dum; a failed increment is redone from the start in 16, then 256 times
+ * smaller ones. Writes the reaction (unit force scale) to *F. */
+static int mft__cal_mft_dstep(mft__cal_mftsim *S, double *xb, double u1, double u2, double dum, double *F)
+{
+    mft_solve_info inf;
+    int k, nsub, tries, rc = MFT_OK;
+    double ns;
+    memcpy(xb, S->x, sizeof(double) * (size_t)S->nx);
+    for (tries = 0; tries < 3; ++tries, dum /= 16.0) {
+        ns = ceil(fabs(u2 - u1) / dum - 1e-9);
+        if (!(ns <= 1e6)) return MFT_ERR_CAPACITY;
+        nsub = ns < 1.0 ? 1 : (int)ns;
+        if (tries) memcpy(S->x, xb, sizeof(double) * (size_t)S->nx);
+        for (k = 1, rc = MFT_OK; k <= nsub && rc == MFT_OK; ++k) {
+            S->L.uz = u1 + (u2 - u1) * k / nsub;
+            rc = mft_newton(S->model, &S->L, S->x, &S->o, &inf, S->work);
+            if (rc) rc = mft_newton(S->model, &S->L, S->x, &S->o2, &inf, S->work);
+            if (rc) rc = mft_newton(S->model, &S->L, S->x, &S->o3, &inf, S->work);
+        }
+        if (rc == MFT_OK) break;
+    }
+    *F = -S->x[S->nx - 1];
+    return rc;
+}
+
+/* One row under displacement control: the tube's end displacement u solves
+ * h(u) = u + C F(u) - xt = 0 (xt = crosshead - d0, F = a times the unit
+ * reaction). Without compliance u = xt. With it, the state is marched from
+ * the last row's u in the direction that lowers |h| (first increment from
+ * the last tangent stiffness *kt, doubled up to dum) until h changes sign:
+ * the first root in the direction of motion, which is the stable state a
+ * compliant machine snaps to when the chain's descent is steeper than -1/C;
+ * then regula falsi (Illinois) in that last increment. The closed tube is
+ * rigid in compression: it cannot shorten below its rest position us
+ * (docs/CALIBRATION.md section 11), so a row with xt <= us sits on the stop,
+ * the state is carried to us and the force is what the stop carries:
+ * (xt - us)/C with compliance, any F <= 0 without (*on = 1). */
+static int mft__cal_mft_drow(mft__cal_mftsim *S, double *xb, double *xc, double xt, double C, double a,
+                             double us, double *up, double *Fp, double *kt, double dum, int *on)
+{
+    double ulo = *up, hlo = *up + C * *Fp - xt, uhi = ulo, hhi = hlo, step, Fu = 0.0, tol = 1e-10 * (1.0 + fabs(xt));
+    double Flo = *Fp, Fhi = *Fp;
+    int it, rc = MFT_OK, dir, side = 0;
+    size_t sz = sizeof(double) * (size_t)S->nx;
+    *on = xt <= us;
+    if (*on || C == 0.0) {
+        double ut = *on ? us : xt;
+        if (ut != *up) rc = mft__cal_mft_dstep(S, xb, *up, ut, dum, &Fu);
+        else Fu = *Fp / a;
+        if (*on) Fu = C > 0.0 ? (xt - us) / C / a : 0.0;
+        *up = ut;
+        *Fp = a * Fu;
+        return rc;
+    }
+    if (fabs(hlo) <= tol) return MFT_OK;
+    dir = hlo < 0.0 ? 1 : -1;
+    step = 1.5 * fabs(hlo / (1.0 + C * *kt));
+    step = step < 1e-12 ? 1e-12 : step > dum ? dum : step;
+    for (it = 0; fabs(hhi) > tol && (hhi > 0.0) == (hlo > 0.0); ++it) { /* march to a sign change */
+        if (it > 1000000) return MFT_ERR_CAPACITY;
+        if (it) { ulo = uhi; hlo = hhi; Flo = Fhi; step = 2.0 * step < dum ? 2.0 * step : dum; }
+        memcpy(xc, S->x, sz);
+        if (dir < 0 && ulo <= us) return MFT_ERR_NOT_CONVERGED; /* h(us) = us - xt < 0: cannot happen */
+        uhi = ulo + dir * step;
+        if (dir < 0 && uhi < us) uhi = us;
+        if ((rc = mft__cal_mft_dstep(S, xb, ulo, uhi, dum, &Fu))) return rc;
+        Fhi = a * Fu;
+        hhi = uhi + C * Fhi - xt;
+    }
+    for (it = 0; it < 200 && fabs(hhi) > tol && fabs(hlo) > tol && fabs(uhi - ulo) > tol; ++it) {
+        double um = uhi - hhi * (uhi - ulo) / (hhi - hlo), hm; /* Illinois on [ulo, uhi] */
+        memcpy(S->x, xc, sz);
+        if ((rc = mft__cal_mft_dstep(S, xb, ulo, um, dum, &Fu))) return rc;
+        hm = um + C * a * Fu - xt;
+        if ((hm > 0.0) == (hlo > 0.0)) {
+            ulo = um; hlo = hm; Flo = a * Fu; memcpy(xc, S->x, sz);
+            if (side == -1) hhi *= 0.5;
+            side = -1;
+        } else {
+            uhi = um; hhi = hm; Fhi = a * Fu;
+            if (side == 1) hlo *= 0.5;
+            side = 1;
+        }
+    }
+    if (fabs(hhi) > tol && fabs(hlo) > tol && fabs(uhi - ulo) > tol) return MFT_ERR_NOT_CONVERGED;
+    if (fabs(hlo) <= tol && !(fabs(hhi) <= tol)) { uhi = ulo; Fhi = Flo; side = -1; }
+    if (side == -1) { /* S->x is not at uhi: from the state at ulo (past a jump of F: the state after it) */
+        memcpy(S->x, xc, sz);
+        if (uhi != ulo && (rc = mft__cal_mft_dstep(S, xb, ulo, uhi, dum, &Fu))) return rc;
+    }
+    *kt = uhi != *up ? (Fhi - *Fp) / (uhi - *up) : *kt;
+    if (!(C * *kt > -0.9)) *kt = 0.0;
+    *up = uhi;
+    *Fp = Fhi;
+    return MFT_OK;
+}
+
+/* the crosshead history xh (n) -> F (n), from the reference state */
+static int mft__cal_mft_disp(mft__cal_mftsim *S, const mft_cal_mft_model *mm, int n, const double *xh,
+                             double *F, double *ur, double *theta)
+{
+    double a = mm->force_scale > 0.0 ? mm->force_scale : 1.0, C = mm->effect[MFT_CAL_P_COMPLIANCE];
+    double d0 = mm->effect[MFT_CAL_P_SENSOR_OFFSET], dum = mm->max_du > 0.0 ? mm->max_du : 0.01;
+    double *xb = S->xs, *xc = S->xs + S->nx, up, Fp = 0.0, kt = 0.0, us;
+    int i, on, rc = MFT_OK;
+    mft_end e;
+    S->L.control = MFT_CONTROL_DISP;
+    mft_end_outputs(S->model, S->x, &e);
+    up = us = e.uz; /* the rest position of the closed tube: the stop */
+    for (i = 0; i < n && rc == MFT_OK; ++i) {
+        if (!mft__finite(xh[i])) return MFT_ERR_NONFINITE;
+        rc = mft__cal_mft_drow(S, xb, xc, xh[i] - d0, C, a, us, &up, &Fp, &kt, dum, &on);
+        if (rc) break;
+        F[i] = on && C == 0.0 && mm->F_meas ? (mm->F_meas[i] < 0.0 ? mm->F_meas[i] : 0.0) : Fp;
+        mft_end_outputs(S->model, S->x, &e);
+        if (ur) ur[i] = e.us;
+        if (theta) theta[i] = e.theta;
+    }
+    return rc;
+}
+
+MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const double *in, double *out,
+                                  double *ur, double *theta, void *alloc_ctx)
+{
+    mft_config c;
+    mft__cal_mftsim S;
+    mft_solve_info inf;
+    void *mem;
+    size_t msz;
+    int p, rc;
+    if (!mm || !in || !out || n < 0) return MFT_ERR_ARG;
+    if (!mft__finite(mm->max_dF) || mm->max_dF < 0.0 || !mft__finite(mm->force_scale) || !mft__finite(mm->max_du) ||
+        mm->max_du < 0.0 || (mm->control != 0 && mm->control != 1))
+        return MFT_ERR_ARG;
+    for (p = 0; p < MFT_CAL_P_COUNT; ++p)
+        if (p != MFT_CAL_P_COMPLIANCE && p != MFT_CAL_P_SENSOR_OFFSET && mm->effect[p] != 0.0)
+            return MFT_ERR_UNSUPPORTED;
+    if (mm->control == 1 && !(mm->effect[MFT_CAL_P_COMPLIANCE] >= 0.0)) return MFT_ERR_ARG;
+    memset(&c, 0, sizeof c);
+    c.n_modules = mm->n_modules;
+    c.R = mm->R;
+    c.l = mm->l;
+    c.beta_deg = mm->beta_deg;
+    c.circ_default = mm->circ;
+    c.helic_default = mm->helic;
+    if (mm->n_modules < 1 || mm->n_modules > MFT_MAX_MODULES) return MFT_ERR_ARG;
+    msz = (sizeof(mft_model) + sizeof(double) - 1) / sizeof(double) * sizeof(double);
+    mem = MFT_MALLOC(msz + sizeof(double) * (size_t)(3 * (9 * MFT_MAX_MODULES + 2)) +
+                     mft_newton_workspace_size(9 * MFT_MAX_MODULES + 2), alloc_ctx);
+    if (!mem) return MFT_ERR_NOMEM;
+    memset(&S, 0, sizeof S);
+    S.model = (mft_model *)mem;
+    rc = mft_model_init(S.model, &c, NULL, 0);
+    if (rc) { MFT_FREE(mem, alloc_ctx); return rc; }
+    S.nx = mft_model_nx(S.model, mm->control == 1 ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE);
+    S.x = (double *)((char *)mem + msz);
+    S.xs = S.x + (9 * MFT_MAX_MODULES + 2);
+    S.work = (void *)(S.xs + 2 * (9 * MFT_MAX_MODULES + 2));
+    rc = mft_reference(S.model, mm->control == 1 ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE, S.x, &inf);
+    S.o = mft_newton_opts_default();
+    if (mm->tol_res > 0.0) S.o.tol_res = mm->tol_res;
+    S.o2 = S.o;
+    S.o2.relax = 1;
+    S.o2.max_iter = 2000;
+    S.o3 = S.o2;
+    S.o3.tol_res = 1e-6;
+    S.o3.tol_step = 1e-6;
+    if (rc == MFT_OK)
+        rc = mm->control == 1 ? mft__cal_mft_disp(&S, mm, n, in, out, ur, theta)
+                              : mft__cal_mft_force(&S, mm, n, in, out, ur, theta);
     MFT_FREE(mem, alloc_ctx);
     return rc;
 }
@@ -8579,6 +8737,15 @@ static int mft__cal_mft_forward(void *user, const mft_cal_data *d, int trial, co
     for (p = 0; p < MFT_CAL_P_COUNT; ++p)
         if (p != MFT_CAL_P_COMPLIANCE && p != MFT_CAL_P_SENSOR_OFFSET && effect[p] != 0.0)
             return MFT_ERR_UNSUPPORTED;
+    if (d->control == 1) { /* compliance and offset enter the solve: no cache */
+        mft_cal_mft_model m = W->base;
+        m.circ = *law;
+        m.force_scale = fs;
+        m.effect[MFT_CAL_P_COMPLIANCE] = effect[MFT_CAL_P_COMPLIANCE];
+        m.effect[MFT_CAL_P_SENSOR_OFFSET] = effect[MFT_CAL_P_SENSOR_OFFSET];
+        m.F_meas = F;
+        return mft_cal_mft_simulate(&m, n, d->col[MFT_CAL_COL_U] + a, u, NULL, NULL, W->ctx);
+    }
     /* two slots: the base point and one perturbed specimen scale alternate
      * in the finite-difference Jacobian */
     if (W->scale[2 * trial] == fs) slot = 0;
@@ -8614,6 +8781,7 @@ static int mft__cal_mft_install(const mft_cal_data *d, mft_cal_options *o, mft__
     if (o->mft_circ.nseg > 0) W->base.circ = o->mft_circ; else mft_law_table_s1_circ(&W->base.circ);
     if (o->mft_helic.nseg > 0) W->base.helic = o->mft_helic; else mft_law_table_s1_helic(&W->base.helic);
     W->base.max_dF = o->mft_max_dF;
+    W->base.control = d->control == 1;
     W->raw = raw;
     W->scale = raw + 2 * d->n;
     W->last = (int *)(W->scale + 2 * d->ntrial);
@@ -9989,10 +10157,6 @@ static int mft__cal_check(const mft_cal_data *d, const mft_cal_options *opt, cha
         if (d->modules < 1 || d->modules > MFT_MAX_MODULES || !(d->R > 0.0) || !mft__finite(d->R)) {
             snprintf(msg, cap, "an MFT file must declare '# modules: N' (1..%d) and '# R: radius'", MFT_MAX_MODULES);
             return MFT_ERR_ARG;
-        }
-        if (d->control == 1) {
-            snprintf(msg, cap, "MFT data under displacement control: the built-in MFT model follows force histories only");
-            return MFT_ERR_UNSUPPORTED;
         }
     } else if (d->folds < 1 || d->folds > MFT_CAL_MAX_FOLDS || !(d->R > 0.0) || !(d->R < 1e6)) {
         snprintf(msg, cap, "a CFT file must declare '# folds: N' (1..%d) and '# R: radius' (0 < R < 1e6 mm)", MFT_CAL_MAX_FOLDS);

@@ -21,8 +21,8 @@
  *
  * The model-based fit of the CFT follows the measured history of each
  * trial: force control (u fitted) or `# control: displacement` (F fitted);
- * the MFT comparison follows the measured force history (MFT files under
- * displacement control are refused by the library with that reason).
+ * the MFT comparison follows the measured history the same way (force, or
+ * under displacement control the crosshead position with F fitted).
  *
  * --svg FILE draws data vs model before and after the loop for one trial
  * (--trial N, else the trial with held-out rows whose measured channel
@@ -219,6 +219,11 @@ static void compare_ur_theta(const mft_cal_data *d, const mft_cal_report *rep, c
     if (m.circ.nseg == 0) mft_law_table_s1_circ(&m.circ);
     if (m.helic.nseg == 0) mft_law_table_s1_helic(&m.helic);
     m.max_dF = opt->mft_max_dF;
+    m.control = d->control == 1; /* then the fitted compliance and offset enter the state */
+    if (m.control) {
+        m.effect[MFT_CAL_P_COMPLIANCE] = rep->effect[MFT_CAL_P_COMPLIANCE];
+        m.effect[MFT_CAL_P_SENSOR_OFFSET] = rep->effect[MFT_CAL_P_SENSOR_OFFSET];
+    }
     for (tr = 0; tr < d->ntrial; ++tr) {
         int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a;
         double *u = (double *)malloc(sizeof(double) * (size_t)n * 3), *ur = u + n, *th = ur + n;
@@ -226,7 +231,9 @@ static void compare_ur_theta(const mft_cal_data *d, const mft_cal_report *rep, c
         m.force_scale = 1.0;
         snprintf(name, sizeof name, "eta_specimen_%d", d->spec_id[d->trial_spec[tr]]);
         for (k = 0; k < rep->np; ++k) if (!strcmp(rep->pname[k], name)) m.force_scale = exp(rep->pval[k]);
-        if (u && mft_cal_mft_simulate(&m, n, d->col[MFT_CAL_COL_F] + a, u, ur, th, NULL) == MFT_OK)
+        m.F_meas = m.control ? d->col[MFT_CAL_COL_F] + a : NULL;
+        if (u && mft_cal_mft_simulate(&m, n, d->col[m.control ? MFT_CAL_COL_U : MFT_CAL_COL_F] + a, u, ur, th,
+                                      NULL) == MFT_OK)
             for (i = 0; i < n; ++i) {
                 if (d->col[MFT_CAL_COL_UR]) { double e = d->col[MFT_CAL_COL_UR][a + i] - ur[i]; sr += e * e; rr += ur[i] * ur[i]; }
                 if (d->col[MFT_CAL_COL_THETA]) { double e = d->col[MFT_CAL_COL_THETA][a + i] - th[i]; st += e * e; rt += th[i] * th[i]; }

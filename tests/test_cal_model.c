@@ -124,6 +124,126 @@ static void test_start_open(void)
     EXPECT_EQ_INT(mft_cft_simulate(&m, 3, NULL, F, u, NULL), MFT_ERR_ARG);
 }
 
+/* the MFT comparison under displacement control. Data: the core driver
+ * (mft_quasistatic, MFT_CONTROL_DISP) pulls a 3-module MFT of the Table S1
+ * laws through its sawtooth in 0.01 mm steps; the comparison model, stepped
+ * along the same u, gives back the reaction, and the force-controlled model
+ * stepped along that reaction gives back u before the first force peak */
+enum { MD_STEPS = 260 };
+static int mft_disp_history(double *u, double *F)
+{
+    mft_config c = mft_config_default();
+    mft_model M;
+    mft_qs_opts o = mft_qs_opts_default();
+    mft_history h;
+    int k, n = 0;
+    c.n_modules = 3;
+    c.R = 2.0;
+    o.nsteps = MD_STEPS;
+    o.load_start.control = o.load_end.control = MFT_CONTROL_DISP;
+    o.load_end.uz = 0.01 * MD_STEPS;
+    if (mft_model_init(&M, &c, NULL, 0) || mft_history_alloc(&h, &M, MFT_CONTROL_DISP, MD_STEPS + 1)) return 0;
+    if (mft_quasistatic(&M, &o, &h) == MFT_OK)
+        for (k = 0; k < h.count; ++k) { u[n] = h.rec[k].load.uz; F[n++] = h.rec[k].end.reaction; }
+    mft_history_free(&h);
+    return n;
+}
+
+static void mft_disp_model(mft_cal_mft_model *m)
+{
+    memset(m, 0, sizeof *m);
+    m->n_modules = 3;
+    m->R = 2.0;
+    mft_law_table_s1_circ(&m->circ);
+    mft_law_table_s1_helic(&m->helic);
+}
+
+/* one displacement-controlled MFT file from (u, F): noise sd [N] added to F */
+static int mft_disp_file(mft_cal_data *d, const double *u, const double *F, int n, double sd)
+{
+    size_t cap = 64 * (size_t)n + 256, len;
+    char *s = (char *)malloc(cap);
+    unsigned long r = 12345UL;
+    int i, rc;
+    if (!s) return MFT_ERR_NOMEM;
+    len = (size_t)snprintf(s, cap, "# structure: mft\n# modules: 3\n# R: 2\n# control: displacement\nt,u,F\n");
+    for (i = 0; i < n; ++i) {
+        double g = 0.0;
+        int k;
+        for (k = 0; k < 12; ++k) { r = (r * 1103515245UL + 12345UL) & 0x7fffffffUL; g += (double)r / 2147483648.0; }
+        len += (size_t)snprintf(s + len, cap - len, "%d,%.17g,%.17g\n", i, u[i], F[i] + sd * (g - 6.0));
+    }
+    rc = mft_cal_parse(d, s, len, NULL);
+    free(s);
+    return rc;
+}
+
+static void test_mft_disp(void)
+{
+    double u[MD_STEPS + 1], F[MD_STEPS + 1], Fm[MD_STEPS + 1], um[MD_STEPS + 1], err = 0.0, uerr = 0.0, drop, rise = -1e300;
+    int n = mft_disp_history(u, F), i, peak = -1, valley;
+    mft_cal_mft_model m;
+    mft_cal_data d;
+    mft_cal_report rep;
+    TEST_SECTION("MFT comparison under displacement control");
+    EXPECT_EQ_INT(n, MD_STEPS + 1);
+    if (n != MD_STEPS + 1) return;
+    for (i = 1; i < n && (peak < 0 || F[i] <= F[i - 1]); ++i) if (peak < 0 && F[i] < F[i - 1]) peak = i - 1;
+    valley = i - 1;
+    drop = F[peak] - F[valley];
+    for (i = valley; i < n; ++i) if (F[i] > rise) rise = F[i];
+    printf("  core: %d rows to u = %.2f mm, first force peak %.4f N at u = %.2f mm, down to %.4f N at u = %.2f mm\n",
+           n, u[n - 1], F[peak], u[peak], F[valley], u[valley]);
+    /* the sawtooth: past the first peak a fold sits on its negative-stiffness
+     * segment and the force falls while the end is pulled further */
+    EXPECT_TRUE(peak > 10 && drop > 1.0 && valley > peak + 10 && rise > F[valley] + 1.0);
+    mft_disp_model(&m);
+    m.control = 1;
+    EXPECT_EQ_INT(mft_cal_mft_simulate(&m, n, u, Fm, NULL, NULL, NULL), MFT_OK);
+    for (i = 0; i < n; ++i) if (fabs(Fm[i] - F[i]) > err) err = fabs(Fm[i] - F[i]);
+    m.control = 0;
+    EXPECT_EQ_INT(mft_cal_mft_simulate(&m, peak + 1, F, um, NULL, NULL, NULL), MFT_OK);
+    for (i = 0; i < peak + 1; ++i) if (fabs(um[i] - u[i]) > uerr) uerr = fabs(um[i] - u[i]);
+    printf("  comparison model: max |F - F_core| = %.3g N (displacement control), max |u - u_core| = %.3g mm "
+           "to the peak (force control)\n", err, uerr);
+    EXPECT_NEAR(err, 0.0, 1e-8);
+    EXPECT_NEAR(uerr, 0.0, 1e-8);
+    /* the loop on noise-free data: residual in F, nothing added */
+    EXPECT_EQ_INT(mft_disp_file(&d, u, F, n, 0.0), MFT_OK);
+    EXPECT_EQ_INT(mft_cal_run(&d, NULL, &rep), MFT_OK);
+    printf("  loop, clean: rms before %.3g %s, after %.3g, %d effects added (%s)\n", rep.rms_before, rep.rms_unit,
+           rep.rms_after, rep.n_added, rep.message);
+    EXPECT_TRUE(strcmp(rep.rms_unit, "N") == 0 && rep.control == 1 && rep.is_mft == 1);
+    EXPECT_NEAR(rep.rms_before, 0.0, 1e-8);
+    EXPECT_EQ_INT(rep.n_added, 0);
+    mft_cal_data_free(&d);
+    /* with noise: the residual in F reaches the noise */
+    EXPECT_EQ_INT(mft_disp_file(&d, u, F, n, 0.01), MFT_OK);
+    EXPECT_EQ_INT(mft_cal_run(&d, NULL, &rep), MFT_OK);
+    printf("  loop, noise 0.01 N: rms before %.4g %s, after %.4g, noise floor %.4g, %d effects added\n", rep.rms_before,
+           rep.rms_unit, rep.rms_after, rep.noise_floor, rep.n_added);
+    EXPECT_TRUE(rep.rms_after <= 1.2 * 0.01 && rep.rms_after >= 0.8 * 0.01);
+    EXPECT_EQ_INT(rep.n_added, 0);
+    mft_cal_data_free(&d);
+    /* a compliant machine (0.2 mm/N, stiffer than the spinodal can hold):
+     * the descent becomes a snap, a force drop within one step */
+    mft_disp_model(&m);
+    m.control = 1;
+    m.effect[MFT_CAL_P_COMPLIANCE] = 0.2;
+    EXPECT_EQ_INT(mft_cal_mft_simulate(&m, n, u, Fm, NULL, NULL, NULL), MFT_OK);
+    for (i = 1, drop = 0.0; i < n; ++i) if (Fm[i - 1] - Fm[i] > drop) drop = Fm[i - 1] - Fm[i];
+    EXPECT_EQ_INT(mft_disp_file(&d, u, Fm, n, 0.01), MFT_OK);
+    EXPECT_EQ_INT(mft_cal_run(&d, NULL, &rep), MFT_OK);
+    printf("  compliance 0.2 mm/N: largest drop in one step %.4f N; loop: rms before %.4g %s, after %.4g, "
+           "compliance %.4g mm/N, %d effects added (first %d)\n", drop, rep.rms_before, rep.rms_unit, rep.rms_after,
+           rep.effect[MFT_CAL_P_COMPLIANCE], rep.n_added, rep.n_added ? rep.effects_added[0] : -1);
+    EXPECT_TRUE(drop > 0.5);
+    EXPECT_TRUE(rep.n_added >= 1 && rep.effects_added[0] == MFT_CAL_COMPLIANCE);
+    EXPECT_TRUE(rep.rms_after <= 1.2 * 0.01);
+    EXPECT_NEAR(rep.effect[MFT_CAL_P_COMPLIANCE], 0.2, 0.01);
+    mft_cal_data_free(&d);
+}
+
 /* bad input is an error code, never MFT_OK on garbage, never a hang */
 static void test_bad_input(void)
 {
@@ -183,6 +303,7 @@ int main(void)
     test_disp_compliance();
     test_disp_sawtooth();
     test_start_open();
+    test_mft_disp();
     test_bad_input();
     test_reports();
     return mft_test_report();
