@@ -104,7 +104,7 @@ static int write_svg(const char *path, const char *name, const mft_cal_data *d, 
                      const mft_cal_options *opt, int want_trial)
 {
     int n = d->n, tr, a, b, i, m, ok = 0, *ho = (int *)malloc(sizeof(int) * (size_t)n), disp = d->control == 1;
-    double *buf = (double *)malloc(sizeof(double) * (size_t)n * 8), *p0 = buf, *p1 = buf + n;
+    double *buf = (double *)malloc(sizeof(double) * (size_t)n * 9), *p0 = buf, *p1 = buf + n; /* 2n + 7 trial rows */
     const double *F = d->col[MFT_CAL_COL_F], *U = d->col[MFT_CAL_COL_U], *meas = disp ? F : U;
     const char *unit = rep->rms_unit[0] ? rep->rms_unit : "mm";
     double ulo = HUGE_VAL, uhi = -HUGE_VAL, flo = HUGE_VAL, fhi = -HUGE_VAL, tlo = HUGE_VAL, thi = -HUGE_VAL, rlo = HUGE_VAL, rhi = -HUGE_VAL;

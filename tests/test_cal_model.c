@@ -1,5 +1,6 @@
 /* test_cal_model.c - the CFT forward model of the calibration layer under
- * force and displacement control (closed forms), its start states, and the
+ * force and displacement control (closed forms), its start states, the MFT
+ * comparison model under displacement control (against the core driver), and the
  * robustness of the fit and its reports (non-finite input, bounded MFT
  * increments, JSON on failure and under a decimal-comma locale). */
 #include "mft.h"
@@ -186,6 +187,16 @@ static void test_mft_disp(void)
     mft_cal_data d;
     mft_cal_report rep;
     TEST_SECTION("MFT comparison under displacement control");
+    { /* one fold length: the comparison's MFT (H = 0 -> the development of the tube) has circular
+       * folds of the CFT's length Lc = 2 pi R, so a CFT law of radius R is used as calibrated */
+        mft_config c;
+        mft_model M;
+        memset(&c, 0, sizeof c);
+        c.n_modules = 3;
+        c.R = 2.0;
+        EXPECT_EQ_INT(mft_model_init(&M, &c, NULL, 0), MFT_OK);
+        EXPECT_NEAR(mft_model_fold_length(&M), 2.0 * PI_ * 2.0, 1e-12);
+    }
     EXPECT_EQ_INT(n, MD_STEPS + 1);
     if (n != MD_STEPS + 1) return;
     for (i = 1; i < n && (peak < 0 || F[i] <= F[i - 1]); ++i) if (peak < 0 && F[i] < F[i - 1]) peak = i - 1;
@@ -242,6 +253,38 @@ static void test_mft_disp(void)
     EXPECT_TRUE(rep.rms_after <= 1.2 * 0.01);
     EXPECT_NEAR(rep.effect[MFT_CAL_P_COMPLIANCE], 0.2, 0.01);
     mft_cal_data_free(&d);
+}
+
+/* the closed tube on its stop under displacement control: below its rest
+ * position us the reaction is what the stop carries (any F <= 0 on a rigid
+ * machine: the measured one, or 0 without it; (x - us)/C with compliance),
+ * and the state comes back unchanged; force control shows the contact
+ * regularisation's travel below us instead */
+static void test_mft_stop(void)
+{
+    mft_cal_mft_model m;
+    double x[3] = {0.3, -0.2, 0.3}, Fm[3] = {0.0, -1.5, 0.0}, F[3], us, Fc[2] = {0.0, -10.0}, uc[2];
+    mft_disp_model(&m);
+    EXPECT_EQ_INT(mft_cal_mft_simulate(&m, 2, Fc, uc, NULL, NULL, NULL), MFT_OK);
+    us = uc[0];
+    printf("  closed tube: rest position %.4g mm, at F = -10 N (force control) %.4g mm\n", us, uc[1]);
+    EXPECT_TRUE(us > 0.0 && us < 1e-3 && uc[1] < us && uc[1] > us - 1e-3);
+    m.control = 1;
+    m.F_meas = Fm;
+    EXPECT_EQ_INT(mft_cal_mft_simulate(&m, 3, x, F, NULL, NULL, NULL), MFT_OK);
+    EXPECT_NEAR(F[1], -1.5, 0.0);
+    EXPECT_NEAR(F[2], F[0], 1e-12);
+    EXPECT_TRUE(F[0] > 0.1);
+    Fm[1] = 0.4; /* tension measured on the stop: the stop carries none */
+    EXPECT_EQ_INT(mft_cal_mft_simulate(&m, 3, x, F, NULL, NULL, NULL), MFT_OK);
+    EXPECT_NEAR(F[1], 0.0, 0.0);
+    m.F_meas = NULL;
+    m.effect[MFT_CAL_P_COMPLIANCE] = 0.2;
+    EXPECT_EQ_INT(mft_cal_mft_simulate(&m, 3, x, F, NULL, NULL, NULL), MFT_OK);
+    EXPECT_NEAR(F[1], (-0.2 - us) / 0.2, 1e-15);
+    EXPECT_NEAR(F[2], F[0], 1e-9);
+    m.effect[MFT_CAL_P_COMPLIANCE] = -0.1;
+    EXPECT_EQ_INT(mft_cal_mft_simulate(&m, 3, x, F, NULL, NULL, NULL), MFT_ERR_ARG);
 }
 
 /* bad input is an error code, never MFT_OK on garbage, never a hang */
@@ -304,6 +347,7 @@ int main(void)
     test_disp_sawtooth();
     test_start_open();
     test_mft_disp();
+    test_mft_stop();
     test_bad_input();
     test_reports();
     return mft_test_report();
