@@ -102,7 +102,7 @@ static void run_qs(const mft_model *M, rd *r)
         FUZZ_ASSERT(hc != 0 && hc != 1); /* only a bad control is refused */
         return;
     }
-    st = mft_quasistatic(M, &o, &h);
+    st = mft_quasistatic(M, &o, &h, NULL);
     fz_n[2]++; fz_n[3] += st == MFT_OK; fz_qs[-st & 31]++;
     FUZZ_ASSERT(code_ok(st) && st == h.status);
     if (st != MFT_OK) FUZZ_ASSERT(h.msg[0] != 0);
@@ -153,7 +153,7 @@ static void run_dyn(const mft_model *M, rd *r)
     }
     if (st == MFT_OK && u8(r) < 224) cap = (res.t_out ? res.n_t_out : res.n_out) + 1;
     if (mft_dyn_history_alloc(&h, M, o.load_end.control == 1 ? 1 : 0, cap) != MFT_OK) return;
-    st = mft_dynamic(M, &o, &h);
+    st = mft_dynamic(M, &o, &h, NULL);
     fz_n[4]++; fz_n[5] += st == MFT_OK; fz_dy[-st & 31]++;
     FUZZ_ASSERT(code_ok(st) && st == h.status);
     if (st != MFT_OK) FUZZ_ASSERT(h.msg[0] != 0);
@@ -171,7 +171,7 @@ static void run_relax(const mft_model *M, rd *r)
     mft_stability_info si;
     double x[9 * MFT_MAX_MODULES + 1];
     unsigned long long code = (unsigned long long)u8(r) | ((unsigned long long)u8(r) << 8);
-    int st;
+    int st, stab = 0;
     if (u8(r) < 240) code &= (1ULL << (2 * M->N - 1)) - 1; /* mostly a valid combination */
     memset(&o, 0, sizeof o);
     o.tol_merge = dval(r, 1e-6, 1e-3);
@@ -183,9 +183,9 @@ static void run_relax(const mft_model *M, rd *r)
     st = mft_sweep_seed(M, code, x);
     FUZZ_ASSERT(code_ok(st));
     if (st != MFT_OK) return;
-    st = mft_relax_stable(M, NULL, x, &o, &si, NULL);
-    fz_n[6]++; fz_n[7] += st == MFT_OK;
-    FUZZ_ASSERT(st == 1 || code_ok(st));
+    st = mft_relax_stable(M, NULL, x, &o, &stab, &si, NULL);
+    fz_n[6]++; fz_n[7] += st == MFT_OK && stab;
+    FUZZ_ASSERT(code_ok(st) && (st == MFT_OK || !stab));
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
