@@ -144,7 +144,7 @@ static int mft_disp_history(double *u, double *F)
     o.load_start.control = o.load_end.control = MFT_CONTROL_DISP;
     o.load_end.uz = 0.01 * MD_STEPS;
     if (mft_model_init(&M, &c, NULL, 0) || mft_history_alloc(&h, &M, MFT_CONTROL_DISP, MD_STEPS + 1)) return 0;
-    if (mft_quasistatic(&M, &o, &h) == MFT_OK)
+    if (mft_quasistatic(&M, &o, &h, NULL) == MFT_OK)
         for (k = 0; k < h.count; ++k) { u[n] = h.rec[k].load.uz; F[n++] = h.rec[k].end.reaction; }
     mft_history_free(&h);
     return n;
