@@ -9000,6 +9000,7 @@ static int mft__cal_mft_drow(mft__cal_mftsim *S, double *xb, double *xc, double 
         return rc;
     }
     if (fabs(hlo) <= tol) return MFT_OK;
+    if (!(fabs(xt - *up) / dum <= 1e6)) return MFT_ERR_CAPACITY; /* as a rigid machine's increment */
     dir = hlo < 0.0 ? 1 : -1;
     step = 1.5 * fabs(hlo / (1.0 + C * *kt));
     step = step < 1e-12 ? 1e-12 : step > dum ? dum : step;

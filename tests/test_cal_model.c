@@ -303,6 +303,15 @@ static void test_bad_input(void)
     mm.n_modules = 2;
     EXPECT_EQ_INT(mft_cal_mft_simulate(&mm, 2, F2, u, NULL, NULL, NULL), MFT_ERR_CAPACITY); /* 3.3e6 increments */
     EXPECT_TRUE(mft_cal_mft_simulate(&mm, 2, F3, u, NULL, NULL, NULL) != MFT_OK);
+    mm.control = 1; /* a crosshead typo: 10^5 mm in 0.01 mm increments is refused, not run */
+    F2[1] = 1e5;
+    EXPECT_EQ_INT(mft_cal_mft_simulate(&mm, 2, F2, u, NULL, NULL, NULL), MFT_ERR_CAPACITY);
+    mm.effect[MFT_CAL_P_COMPLIANCE] = 0.1;
+    EXPECT_EQ_INT(mft_cal_mft_simulate(&mm, 2, F2, u, NULL, NULL, NULL), MFT_ERR_CAPACITY);
+    F2[1] = 0.0 / 0.0;
+    EXPECT_EQ_INT(mft_cal_mft_simulate(&mm, 2, F2, u, NULL, NULL, NULL), MFT_ERR_NONFINITE);
+    mm.control = 2;
+    EXPECT_EQ_INT(mft_cal_mft_simulate(&mm, 2, F2, u, NULL, NULL, NULL), MFT_ERR_ARG);
 }
 
 /* the loop refuses a non-finite sample with a message naming it, and the
