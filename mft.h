@@ -292,6 +292,25 @@ typedef enum mft_kinematics {
 typedef enum mft_chain {
     MFT_CHAIN_DEFAULT = 0, MFT_CHAIN_CLAMPED = 1, MFT_CHAIN_LITERAL = 2, MFT_CHAIN_COUNT_ = 3
 } mft_chain;
+/* Connector gaps (docs/MODEL.md §4):
+ *  EQ15  : (default) Eq. 15 as written, whatever faces meet. Behind a module
+ *          whose downstream face is whole (a standard one) a TPC's pair 2
+ *          starts at gamma while the geometry puts it at gamma + H tan phi1^(k):
+ *          the reconstruction then overlaps (2.1-2.4 mm in the S11 sweeps).
+ *  FACES : each pair's end elongations are the axial gaps, at equal
+ *          height in the connector's frame, between the faces that actually
+ *          meet: a standard module's downstream face is element 1's whole face
+ *          B-C, its upstream face is split into A-D (0..H1) and E-G (H1..H); a
+ *          module mirrored in z has them the other way round. A split face
+ *          gives two pairs (0..H1 from the A end, H..H1 from the G end), two
+ *          whole faces one pair over 0..H. This is Eq. 15 where the faces are
+ *          the ones its formula assumes (SPC: whole | whole; TPC: split | split,
+ *          pair 1 with the SPC's sign), and the reconstruction's gaps in every
+ *          case: the reconstruction is the structure the energy sees (no overlap).
+ *          Interfaces touching a module mirrored in s keep EQ15. */
+typedef enum mft_connector_form {
+    MFT_CONFORM_DEFAULT = 0, MFT_CONFORM_FACES = 1, MFT_CONFORM_EQ15 = 2, MFT_CONFORM_COUNT_ = 3
+} mft_connector_form;
 typedef enum mft_node {
     MFT_NODE_A, MFT_NODE_B, MFT_NODE_C, MFT_NODE_D, MFT_NODE_E, MFT_NODE_F, MFT_NODE_G
 } mft_node;
@@ -319,6 +338,7 @@ typedef struct mft_config {
                               default is ON under MFT_KIN_FREE_ENDS (regular there)  */
     int    kinematics;     /* MFT_KIN_*; default MFT_KIN_LITERAL                     */
     int    chain;          /* MFT_CHAIN_*; default MFT_CHAIN_CLAMPED                 */
+    int    connector_form; /* MFT_CONFORM_*; default MFT_CONFORM_EQ15                */
     int    connector[MFT_MAX_MODULES]; /* (N-1) type of interface j; default
                               alternating SPC, TPC, SPC, ... (choice)               */
     int    hand[MFT_MAX_MODULES];      /* (N) handedness of module m; default standard */
@@ -343,6 +363,7 @@ typedef struct mft_model {
     int    contact_de;             /* 1: D/E contact enforced, 0: its multiplier is 0 */
     int    kin;                    /* MFT_KIN_LITERAL or MFT_KIN_FREE_ENDS           */
     int    chain;                  /* MFT_CHAIN_CLAMPED or MFT_CHAIN_LITERAL         */
+    int    conform;                /* MFT_CONFORM_FACES or MFT_CONFORM_EQ15          */
     mft_law helic[MFT_MAX_MODULES];
     mft_law circ[MFT_MAX_MODULES];
     double node0[MFT_NODES][2];    /* reference nodes of a standard module          */
@@ -401,8 +422,11 @@ MFTDEF mft_result mft_module_constraints(const mft_model *model, const double *q
 /* ======================================================================
  * 6 >>connector : SPC / TPC connectors evaluated on q.
  * ==================================================================== */
-/* End elongations of connector j's pairs: SPC -> 1 pair, TPC -> 2 pairs.
- * w[2*p+0] at x=0, w[2*p+1] at x=H_p (Eq. 15). Returns the number of pairs. */
+/* End elongations of connector j's pairs. Eq. 15 (MFT_CONFORM_EQ15, default):
+ * SPC -> 1 pair, TPC -> 2 pairs. Face gaps (MFT_CONFORM_FACES): 1 pair over
+ * [0, H] where two whole faces meet, else 2 pairs (pair 1 over [0, H1] from
+ * the A end, pair 2 over [H, H1] from the G end). w[2*p+0] at x=0,
+ * w[2*p+1] at x=H_p. Returns the number of pairs. */
 MFTDEF int mft_connector_elongations(const mft_model *model, const double *q, int j, double w[4]);
 
 /* ======================================================================
@@ -1324,13 +1348,23 @@ typedef int (*mft_cal_forward_fn)(void *user, const mft_cal_data *d, int trial,
 
 /* MFT forward model (structure: mft data): the quasi-static MFT of the core
  * (sections 4-14, zero config plus n_modules, R, l, beta_deg and the two
- * laws) stepped along a measured force history F (force control, any sign
- * of increment), each solve starting from the previous state; an increment
- * larger than max_dF is split; a snap is resolved by the core's relaxation
- * fallback (and, if that stalls, a longer relaxation). The specimen force
- * scale a multiplies every fold force: u(F; a) = u(F/a; 1). Effects that an
- * MFT admits here: compliance (u += C F) and sensor_offset (u += d0), both on
- * u only; every other effect parameter must be 0 (MFT_ERR_UNSUPPORTED). */
+ * laws), each solve starting from the previous state. The specimen force
+ * scale a multiplies every fold force: u(F; a) = u(F/a; 1).
+ * Force control (control 0): stepped along a measured force history F (any
+ * sign of increment); an increment larger than max_dF is split; a snap is
+ * resolved by the core's relaxation fallback (and, if that stalls, a longer
+ * relaxation). Effects: compliance (u += C F) and sensor_offset (u += d0).
+ * Displacement control (control 1): the input is the crosshead position x,
+ * the output the force F; the tube's end displacement u is prescribed to the
+ * core (MFT_CONTROL_DISP, the reaction as F) in increments of at most max_du
+ * and solves u + C F(u) + d0 = x per row (secant on u), so a fold on its
+ * negative-stiffness segment shows as a force drop, and compliance turns it
+ * into a snap. The closed tube is rigid in compression: u never goes below
+ * its rest position; a row that asks for less sits on the stop, with F =
+ * (x - d0 - u_rest)/C, or without compliance any F <= 0 (the stop carries
+ * whatever the machine pushes): F_meas[i] if F_meas is given and <= 0, else 0
+ * (docs/CALIBRATION.md section 11).
+ * Every other effect parameter must be 0 (MFT_ERR_UNSUPPORTED). */
 typedef struct mft_cal_mft_model {
     int     n_modules;         /* N, 1..MFT_MAX_MODULES                     */
     double  R, l, beta_deg;    /* geometry; 0 -> core defaults (2, 3.6, 60) */
@@ -1339,12 +1373,16 @@ typedef struct mft_cal_mft_model {
     double  effect[MFT_CAL_P_COUNT];
     double  max_dF;            /* largest force increment per solve [N] (0 -> 0.02) */
     double  tol_res;           /* Newton residual tolerance (0 -> 1e-9)     */
+    int     control;           /* 0 = force (default), 1 = displacement     */
+    double  max_du;            /* control 1: largest u increment per solve [mm] (0 -> 0.01) */
+    const double *F_meas;      /* control 1: measured F (n) or NULL (the stop rows) */
 } mft_cal_mft_model;
-/* Simulate one trial: F (n) applied in order, starting from the reference
- * state at F = 0. Writes u (n) and, if not NULL, ur (n, radial end
- * displacement) and theta (n, end slope). Returns MFT_OK or the code of a
- * solve that failed. */
-MFTDEF int mft_cal_mft_simulate(const mft_cal_mft_model *m, int n, const double *F, double *u,
+/* Simulate one trial from the reference state (F = 0, at rest): in (n) is F
+ * under force control, x under displacement control; out (n) is u, resp. F.
+ * Writes, if not NULL, ur (n, radial end displacement) and theta (n, end
+ * slope). Returns MFT_OK or the code of a solve that failed (out is written
+ * up to the row before it). */
+MFTDEF int mft_cal_mft_simulate(const mft_cal_mft_model *m, int n, const double *in, double *out,
                                 double *ur, double *theta, void *alloc_ctx);
 
 typedef struct mft_cal_options {
@@ -1854,8 +1892,13 @@ MFT__DEF mft_result mft_model_init(mft_model *M, const mft_config *cfg, char *ms
         mft__msg(msg, msg_len, "config.chain must be MFT_CHAIN_DEFAULT, _CLAMPED or _LITERAL");
         return MFT_ERR_ARG;
     }
+    if (c.connector_form < 0 || c.connector_form >= MFT_CONFORM_COUNT_) {
+        mft__msg(msg, msg_len, "config.connector_form must be MFT_CONFORM_DEFAULT, _FACES or _EQ15");
+        return MFT_ERR_ARG;
+    }
     M->N = c.n_modules;
     M->chain = c.chain == MFT_CHAIN_LITERAL ? MFT_CHAIN_LITERAL : MFT_CHAIN_CLAMPED;
+    M->conform = c.connector_form == MFT_CONFORM_FACES ? MFT_CONFORM_FACES : MFT_CONFORM_EQ15;
     M->alloc_ctx = c.alloc_ctx;
     M->kin = c.kinematics == MFT_KIN_FREE_ENDS ? MFT_KIN_FREE_ENDS : MFT_KIN_LITERAL;
     M->contact_de = c.contact_de == MFT_CONTACT_DE_ON ||
@@ -2056,12 +2099,156 @@ MFT__DEF mft_result mft_module_constraints(const mft_model *M, const double *q, 
  * -phi for a module mirrored in s (its face runs the other way), +phi else. */
 static int mft__csig(const mft_model *M, int m) { return M->mir[m] == 1 ? -1 : 1; }
 
+/* dst += c * src, derivatives only (the value is the caller's). */
+static void mft__sc_axpy(mft__sc *dst, const mft__sc *src, double c)
+{
+    int i, k;
+    for (i = 0; i < src->n; ++i) {
+        int a = mft__sc_var(dst, src->idx[i]);
+        dst->g[a] += c * src->g[i];
+        for (k = 0; k < src->n; ++k) {
+            int b = mft__sc_var(dst, src->idx[k]);
+            dst->h[a][b] += c * src->h[i][k];
+        }
+    }
+}
+
+/* A small algebra on mft__sc (value, gradient, Hessian) so that the face
+ * gaps below are written as formulas: constants, coordinates, sums, products
+ * and tan / sin / cos of a scalar (chain rule). */
+static void mft__sc_coord(mft__sc *s, const double *q, int gi, double c)
+{
+    mft__sc_zero(s);
+    s->g[mft__sc_var(s, gi)] = c;
+    s->v = c * q[gi];
+}
+static void mft__sc_add(mft__sc *dst, const mft__sc *src, double c) { dst->v += c * src->v; mft__sc_axpy(dst, src, c); }
+static void mft__sc_fn(mft__sc *s, const mft__sc *a, double f0, double f1, double f2)
+{
+    mft__sc r = *a;
+    int i, k;
+    r.v = f0;
+    for (i = 0; i < a->n; ++i) {
+        r.g[i] = f1 * a->g[i];
+        for (k = 0; k < a->n; ++k) r.h[i][k] = f1 * a->h[i][k] + f2 * a->g[i] * a->g[k];
+    }
+    *s = r;
+}
+static void mft__sc_tan(mft__sc *s, const mft__sc *a)
+{
+    double t = tan(a->v), d = 1.0 + t * t;
+    mft__sc_fn(s, a, t, d, 2.0 * d * t);
+}
+static void mft__sc_sin(mft__sc *s, const mft__sc *a) { mft__sc_fn(s, a, sin(a->v), cos(a->v), -sin(a->v)); }
+static void mft__sc_cos(mft__sc *s, const mft__sc *a) { mft__sc_fn(s, a, cos(a->v), -sin(a->v), -cos(a->v)); }
+static void mft__sc_mul(mft__sc *s, const mft__sc *a, const mft__sc *b)
+{
+    mft__sc r;
+    int i, k;
+    mft__sc_zero(&r);
+    r.v = a->v * b->v;
+    mft__sc_axpy(&r, a, b->v);
+    mft__sc_axpy(&r, b, a->v);
+    for (i = 0; i < a->n; ++i)
+        for (k = 0; k < b->n; ++k) {
+            int x = mft__sc_var(&r, a->idx[i]), y = mft__sc_var(&r, b->idx[k]);
+            r.h[x][y] += a->g[i] * b->g[k];
+            r.h[y][x] += a->g[i] * b->g[k];
+        }
+    *s = r;
+}
+
+/* Which faces meet at interface j (MFT_CONFORM_FACES, docs/MODEL.md §4): the
+ * upstream module's downstream face is split (H1 | H2, both pivots on it)
+ * only when it is mirrored in z; the downstream module's upstream face is
+ * split unless it is mirrored in z. */
+static int mft__face_split(const mft_model *M, int m, int up) { return up ? M->mir[m] == 2 : M->mir[m] != 2; }
+static int mft__faces_form(const mft_model *M, int j)
+{
+    return M->conform == MFT_CONFORM_FACES && M->mir[j] != 1 && M->mir[j + 1] != 1;
+}
+
+/* Axial profile Z of module m's face at height h (piece 0: 0..H1, 1: H1..H)
+ * in the connector's frame, measured from the connector's anchor point (the
+ * face point the chain places at gap gamma: b upstream, c downstream, §5).
+ * th = rotation of the connector frame against module m's frame (phi1 of the
+ * upstream module for an SPC, 0 else). A whole face, and piece 0 of a split
+ * face, is the line through the anchor with tilt phi1 - th: Z = -h tan(phi1 -
+ * th). Piece 1 of a split face is the line through pivot G, a height H above
+ * the anchor in m's frame, at (H sin th, H cos th) in the connector frame,
+ * with tilt phi2 - th: Z = H sin th + (H cos th - h) tan(phi2 - th). */
+static void mft__face_profile(const mft_model *M, const double *q, int m, int up, int piece, double h,
+                              const mft__sc *th, mft__sc *Z)
+{
+    mft__sc a, t, sn, cs;
+    int second = piece == 1 && mft__face_split(M, m, up);
+    mft__sc_coord(&a, q, second ? MFT__IP2(m) : MFT__IP1(m), 1.0);
+    mft__sc_add(&a, th, -1.0);
+    mft__sc_tan(&t, &a);
+    mft__sc_zero(Z);
+    if (!second) { mft__sc_add(Z, &t, -h); return; }
+    mft__sc_sin(&sn, th);
+    mft__sc_cos(&cs, th);
+    mft__sc_zero(&a);
+    mft__sc_add(&a, &cs, M->H);
+    a.v -= h;
+    mft__sc_mul(Z, &a, &t);
+    mft__sc_add(Z, &sn, M->H);
+}
+
+/* Gap of connector j at height h on piece p: gamma + Z_n - Z_k. */
+static void mft__face_gap(const mft_model *M, const double *q, int j, int piece, double h, mft__sc *w)
+{
+    mft__sc th, Z;
+    if (M->con[j] == MFT_CON_SPC) mft__sc_coord(&th, q, MFT__IP1(j), 1.0);
+    else mft__sc_zero(&th);
+    mft__sc_coord(w, q, MFT__IG(M, j), 1.0);
+    mft__face_profile(M, q, j, 1, piece, h, &th, &Z);
+    mft__sc_add(w, &Z, -1.0);
+    mft__sc_zero(&th);
+    mft__face_profile(M, q, j + 1, 0, piece, h, &th, &Z);
+    mft__sc_add(w, &Z, 1.0);
+}
+
+/* MFT_CONFORM_FACES pairs: whole | whole -> one pair over 0..H (Eq. 15's
+ * SPC); otherwise pair 1 over 0..H1 from the A end (wa at h = 0) and pair 2
+ * over H..H1 from the G end (wa at h = H), both ending at the split h = H1. */
+static int mft__connector_pairs_faces(const mft_model *M, const double *q, int j, mft__sc wa[2],
+                                      mft__sc wb[2], double L[2])
+{
+    if (!mft__face_split(M, j, 1) && !mft__face_split(M, j + 1, 0)) {
+        mft__face_gap(M, q, j, 0, 0.0, &wa[0]);
+        mft__face_gap(M, q, j, 0, M->H, &wb[0]);
+        L[0] = M->H;
+        return 1;
+    }
+    mft__face_gap(M, q, j, 0, 0.0, &wa[0]);
+    mft__face_gap(M, q, j, 0, M->H1, &wb[0]);
+    mft__face_gap(M, q, j, 1, M->H, &wa[1]);
+    mft__face_gap(M, q, j, 1, M->H1, &wb[1]);
+    L[0] = M->H1;
+    L[1] = M->H2;
+    return 2;
+}
+
+/* 1 when pair 2's G-end elongation is gamma itself (as pair 1's A end): Eq. 15
+ * as written, or faces whose G ends the chain places at gap gamma (a split
+ * downstream face behind a TPC from a split face or an SPC from a whole one). */
+static int mft__connector_top_is_gamma(const mft_model *M, int j)
+{
+    int ks = mft__face_split(M, j, 1), ns = mft__face_split(M, j + 1, 0);
+    if (!mft__faces_form(M, j)) return 1;
+    return ns && (M->con[j] == MFT_CON_TPC ? ks : !ks);
+}
+
 /* Pair p of connector j: strip length L, end elongations wa (x=0), wb (x=L)
- * (Eq. 15). Angles enter through the module's own frame (sig*phi). */
+ * (Eq. 15, or the face gaps above). Angles enter through the module's own
+ * frame (sig*phi). */
 static int mft__connector_pairs(const mft_model *M, const double *q, int j, mft__sc wa[2],
                                 mft__sc wb[2], double L[2])
 {
     int gi = MFT__IG(M, j), k = j, n = j + 1, p, np;
+    if (mft__faces_form(M, j)) return mft__connector_pairs_faces(M, q, j, wa, wb, L);
     np = M->con[j] == MFT_CON_SPC ? 1 : 2;
     for (p = 0; p < np; ++p) {
         int a;
@@ -2115,33 +2302,22 @@ MFT__DEF int mft_connector_elongations(const mft_model *M, const double *q, int 
  * from one iteration to the next and cycles. We use the soft-min at the
  * smoothing scale of the SFB function, tau = eps:
  *     w_d = m - tau log((1/n) sum_i exp(-(w_i - m)/tau)),  m = min_i w_i,
- * over the n distinct end values (SPC: gamma, gamma - H tan phi1; TPC: gamma
- * and the two far ends). It equals the min where all ends tie (the reference
+ * over the n distinct end values (Eq. 15: SPC gamma, gamma - H tan phi1; TPC
+ * gamma and the two far ends; face gaps: also the G end where it is not
+ * gamma). It equals the min where all ends tie (the reference
  * state) and lies at most tau*log(n) above it once one end is a few tau below
  * the others, and where ends tie under contact it gives the
  * two-point resistance to relative rotation that a single min cannot
  * (docs/MODEL.md). d w_d = sum p_i d w_i, p_i the soft-max weights;
  * d2 w_d = sum p_i d2 w_i - (1/tau)(sum p_i dw_i dw_i^T - dw_d dw_d^T). */
-static void mft__sc_axpy(mft__sc *dst, const mft__sc *src, double c)
-{
-    int i, k;
-    for (i = 0; i < src->n; ++i) {
-        int a = mft__sc_var(dst, src->idx[i]);
-        dst->g[a] += c * src->g[i];
-        for (k = 0; k < src->n; ++k) {
-            int b = mft__sc_var(dst, src->idx[k]);
-            dst->h[a][b] += c * src->h[i][k];
-        }
-    }
-}
-
 static void mft__connector_gap(const mft_model *M, const double *q, int j, mft__sc *gap)
 {
-    mft__sc wa[2], wb[2], *e[3];
-    double L[2], m, S = 0.0, p[3], tau = M->eps > 0.0 ? M->eps : 1e-12;
+    mft__sc wa[2], wb[2], *e[4];
+    double L[2], m, S = 0.0, p[4], tau = M->eps > 0.0 ? M->eps : 1e-12;
     int np = mft__connector_pairs(M, q, j, wa, wb, L), ne = 0, i, a, b, k;
     e[ne++] = &wa[0];
     for (i = 0; i < np; ++i) e[ne++] = &wb[i];
+    if (np == 2 && !mft__connector_top_is_gamma(M, j)) e[ne++] = &wa[1];
     m = e[0]->v;
     for (i = 1; i < ne; ++i) if (e[i]->v < m) m = e[i]->v;
     for (i = 0; i < ne; ++i) { p[i] = exp(-(e[i]->v - m) / tau); S += p[i]; }
@@ -6390,11 +6566,12 @@ MFT__DEF mft_result mft_sweep_seed(const mft_model *M, unsigned long long code, 
         L[0] = np == 1 ? M->H : M->H1; L[1] = M->H2;
         for (p = 0; p < np; ++p) {
             lsum += L[p];
+            if (w[2 * p] < wmin) wmin = w[2 * p];
             if (w[2 * p + 1] < wmin) wmin = w[2 * p + 1];
         }
-        /* mean elongation over the pairs: each pair varies linearly 0 -> w_b */
+        /* mean elongation over the pairs: each pair varies linearly w_a -> w_b */
         mean = 0.0;
-        for (p = 0; p < np; ++p) mean += 0.5 * L[p] * w[2 * p + 1];
+        for (p = 0; p < np; ++p) mean += 0.5 * L[p] * (w[2 * p] + w[2 * p + 1]);
         mean /= lsum;
         if (mft__code_bit(code, nb, mft_fold_bit_circular(M, j))) x[gi] = mft__open_target(&M->circ[j]) - mean;
         else x[gi] = -wmin;
@@ -8889,60 +9066,29 @@ MFT__DEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, co
 
 
 /* ---- >>calibration-mft : the MFT forward model ------------------------- */
-MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const double *F, double *u,
-                                  double *ur, double *theta, void *alloc_ctx)
-{
-    mft_config c;
+/* one simulation's solver state: the core model, the unknowns x and a
+ * backup xs (nx each), the Newton workspace, and three option sets (the
+ * default, a long relaxation for a snap, the same with a loose tolerance) */
+typedef struct mft__cal_mftsim {
     mft_model *model;
+    double *x, *xs;
+    void *work;
+    int nx;
     mft_newton_opts o, o2, o3;
-    mft_solve_info inf;
     mft_load L;
+} mft__cal_mftsim;
+
+/* the force history F (n) -> u (n); u(F; a) = u(F/a; 1) */
+static int mft__cal_mft_force(mft__cal_mftsim *S, const mft_cal_mft_model *mm, int n, const double *F,
+                              double *u, double *ur, double *theta)
+{
+    double *x = S->x, *xs = S->xs, a = mm->force_scale > 0.0 ? mm->force_scale : 1.0, Fprev = 0.0;
+    double dFm = mm->max_dF > 0.0 ? mm->max_dF : 0.02, C = mm->effect[MFT_CAL_P_COMPLIANCE];
+    double d0 = mm->effect[MFT_CAL_P_SENSOR_OFFSET];
+    int i, rc = MFT_OK, nx = S->nx;
+    mft_solve_info inf;
     mft_end e;
-    double *x, *xs, a, dFm, Fprev = 0.0, C, d0;
-    void *mem, *work;
-    size_t wsz, msz;
-    int nx, i, p, rc;
-    if (!mm || !F || !u || n < 0) return MFT_ERR_ARG;
-    if (!mft__finite(mm->max_dF) || mm->max_dF < 0.0 || !mft__finite(mm->force_scale)) return MFT_ERR_ARG;
-    for (p = 0; p < MFT_CAL_P_COUNT; ++p)
-        if (p != MFT_CAL_P_COMPLIANCE && p != MFT_CAL_P_SENSOR_OFFSET && mm->effect[p] != 0.0)
-            return MFT_ERR_UNSUPPORTED;
-    a = mm->force_scale > 0.0 ? mm->force_scale : 1.0;
-    dFm = mm->max_dF > 0.0 ? mm->max_dF : 0.02;
-    C = mm->effect[MFT_CAL_P_COMPLIANCE];
-    d0 = mm->effect[MFT_CAL_P_SENSOR_OFFSET];
-    memset(&c, 0, sizeof c);
-    c.n_modules = mm->n_modules;
-    c.R = mm->R;
-    c.l = mm->l;
-    c.beta_deg = mm->beta_deg;
-    c.circ_default = mm->circ;
-    c.helic_default = mm->helic;
-    if (mm->n_modules < 1 || mm->n_modules > MFT_MAX_MODULES) return MFT_ERR_ARG;
-    msz = (sizeof(mft_model) + sizeof(double) - 1) / sizeof(double) * sizeof(double);
-    mem = MFT_MALLOC(msz + sizeof(double) * (size_t)(2 * (9 * MFT_MAX_MODULES + 2)) +
-                     mft_newton_workspace_size(9 * MFT_MAX_MODULES + 2), alloc_ctx);
-    if (!mem) return MFT_ERR_NOMEM;
-    model = (mft_model *)mem;
-    rc = mft_model_init(model, &c, NULL, 0);
-    if (rc) { MFT_FREE(mem, alloc_ctx); return rc; }
-    nx = mft_model_nx(model, MFT_CONTROL_FORCE);
-    x = (double *)((char *)mem + msz);
-    xs = x + (9 * MFT_MAX_MODULES + 2);
-    work = (void *)(xs + (9 * MFT_MAX_MODULES + 2));
-    wsz = mft_newton_workspace_size(nx);
-    (void)wsz;
-    rc = mft_reference(model, MFT_CONTROL_FORCE, x, &inf);
-    o = mft_newton_opts_default();
-    if (mm->tol_res > 0.0) o.tol_res = mm->tol_res;
-    o2 = o;
-    o2.relax = 1;
-    o2.max_iter = 2000;
-    o3 = o2;
-    o3.tol_res = 1e-6;
-    o3.tol_step = 1e-6;
-    memset(&L, 0, sizeof L);
-    L.control = MFT_CONTROL_FORCE;
+    S->L.control = MFT_CONTROL_FORCE;
     for (i = 0; i < n && rc == MFT_OK; ++i) {
         double target = F[i] / a;
         int k, nsub;
@@ -8964,22 +9110,198 @@ MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const doub
             for (tries = 0; tries < 3; ++tries, nn *= 4) {
                 if (tries) memcpy(x, xs, sizeof(double) * (size_t)nx);
                 for (j = 1, rc = MFT_OK; j <= nn && rc == MFT_OK; ++j) {
-                    L.Fz = f0 + (f1 - f0) * j / nn;
-                    rc = mft_newton(model, &L, x, &o, &inf, work);
-                    if (rc) rc = mft_newton(model, &L, x, &o2, &inf, work);
+                    S->L.Fz = f0 + (f1 - f0) * j / nn;
+                    rc = mft_newton(S->model, &S->L, x, &S->o, &inf, S->work);
+                    if (rc) rc = mft_newton(S->model, &S->L, x, &S->o2, &inf, S->work);
                 }
                 if (rc == MFT_OK) break;
             }
             if (rc) { /* last resort: a looser tolerance (a creeping contact multiplier) */
-                rc = mft_newton(model, &L, x, &o3, &inf, work);
+                rc = mft_newton(S->model, &S->L, x, &S->o3, &inf, S->work);
             }
         }
         Fprev = target;
-        mft_end_outputs(model, x, &e);
+        mft_end_outputs(S->model, x, &e);
         u[i] = e.uz + C * F[i] + d0;
         if (ur) ur[i] = e.us;
         if (theta) theta[i] = e.theta;
     }
+    return rc;
+}
+
+/* Displacement control: carry the state x (end displacement u1) to the end
+ * displacement u2 with MFT_CONTROL_DISP solves in increments of at most
+ * dum; a failed increment is redone from the start in 16, then 256 times
+ * smaller ones. Writes the reaction (unit force scale) to *F. */
+static int mft__cal_mft_dstep(mft__cal_mftsim *S, double *xb, double u1, double u2, double dum, double *F)
+{
+    mft_solve_info inf;
+    int k, nsub, tries, rc = MFT_OK;
+    double ns;
+    memcpy(xb, S->x, sizeof(double) * (size_t)S->nx);
+    for (tries = 0; tries < 3; ++tries, dum /= 16.0) {
+        ns = ceil(fabs(u2 - u1) / dum - 1e-9);
+        if (!(ns <= 1e6)) return MFT_ERR_CAPACITY;
+        nsub = ns < 1.0 ? 1 : (int)ns;
+        if (tries) memcpy(S->x, xb, sizeof(double) * (size_t)S->nx);
+        for (k = 1, rc = MFT_OK; k <= nsub && rc == MFT_OK; ++k) {
+            S->L.uz = u1 + (u2 - u1) * k / nsub;
+            rc = mft_newton(S->model, &S->L, S->x, &S->o, &inf, S->work);
+            if (rc) rc = mft_newton(S->model, &S->L, S->x, &S->o2, &inf, S->work);
+            if (rc) rc = mft_newton(S->model, &S->L, S->x, &S->o3, &inf, S->work);
+        }
+        if (rc == MFT_OK) break;
+    }
+    *F = -S->x[S->nx - 1];
+    return rc;
+}
+
+/* One row under displacement control: the tube's end displacement u solves
+ * h(u) = u + C F(u) - xt = 0 (xt = crosshead - d0, F = a times the unit
+ * reaction). Without compliance u = xt. With it, the state is marched from
+ * the last row's u in the direction that lowers |h| (first increment from
+ * the last tangent stiffness *kt, doubled up to dum) until h changes sign:
+ * the first root in the direction of motion, which is the stable state a
+ * compliant machine snaps to when the chain's descent is steeper than -1/C;
+ * then regula falsi (Illinois) in that last increment. The closed tube is
+ * rigid in compression: it cannot shorten below its rest position us
+ * (docs/CALIBRATION.md section 11), so a row with xt <= us sits on the stop,
+ * the state is carried to us and the force is what the stop carries:
+ * (xt - us)/C with compliance, any F <= 0 without (*on = 1). */
+static int mft__cal_mft_drow(mft__cal_mftsim *S, double *xb, double *xc, double xt, double C, double a,
+                             double us, double *up, double *Fp, double *kt, double dum, int *on)
+{
+    double ulo = *up, hlo = *up + C * *Fp - xt, uhi = ulo, hhi = hlo, step, Fu = 0.0, tol = 1e-10 * (1.0 + fabs(xt));
+    double Flo = *Fp, Fhi = *Fp;
+    int it, rc = MFT_OK, dir, side = 0;
+    size_t sz = sizeof(double) * (size_t)S->nx;
+    *on = xt <= us;
+    if (*on || C == 0.0) {
+        double ut = *on ? us : xt;
+        if (ut != *up) rc = mft__cal_mft_dstep(S, xb, *up, ut, dum, &Fu);
+        else Fu = *Fp / a;
+        if (*on) Fu = C > 0.0 ? (xt - us) / C / a : 0.0;
+        *up = ut;
+        *Fp = a * Fu;
+        return rc;
+    }
+    if (fabs(hlo) <= tol) return MFT_OK;
+    if (!(fabs(xt - *up) / dum <= 1e6)) return MFT_ERR_CAPACITY; /* as a rigid machine's increment */
+    dir = hlo < 0.0 ? 1 : -1;
+    step = 1.5 * fabs(hlo / (1.0 + C * *kt));
+    step = step < 1e-12 ? 1e-12 : step > dum ? dum : step;
+    for (it = 0; fabs(hhi) > tol && (hhi > 0.0) == (hlo > 0.0); ++it) { /* march to a sign change */
+        if (it > 1000000) return MFT_ERR_CAPACITY;
+        if (it) { ulo = uhi; hlo = hhi; Flo = Fhi; step = 2.0 * step < dum ? 2.0 * step : dum; }
+        memcpy(xc, S->x, sz);
+        if (dir < 0 && ulo <= us) return MFT_ERR_NOT_CONVERGED; /* h(us) = us - xt < 0: cannot happen */
+        uhi = ulo + dir * step;
+        if (dir < 0 && uhi < us) uhi = us;
+        if ((rc = mft__cal_mft_dstep(S, xb, ulo, uhi, dum, &Fu))) return rc;
+        Fhi = a * Fu;
+        hhi = uhi + C * Fhi - xt;
+    }
+    for (it = 0; it < 200 && fabs(hhi) > tol && fabs(hlo) > tol && fabs(uhi - ulo) > tol; ++it) {
+        double um = uhi - hhi * (uhi - ulo) / (hhi - hlo), hm; /* Illinois on [ulo, uhi] */
+        memcpy(S->x, xc, sz);
+        if ((rc = mft__cal_mft_dstep(S, xb, ulo, um, dum, &Fu))) return rc;
+        hm = um + C * a * Fu - xt;
+        if ((hm > 0.0) == (hlo > 0.0)) {
+            ulo = um; hlo = hm; Flo = a * Fu; memcpy(xc, S->x, sz);
+            if (side == -1) hhi *= 0.5;
+            side = -1;
+        } else {
+            uhi = um; hhi = hm; Fhi = a * Fu;
+            if (side == 1) hlo *= 0.5;
+            side = 1;
+        }
+    }
+    if (fabs(hhi) > tol && fabs(hlo) > tol && fabs(uhi - ulo) > tol) return MFT_ERR_NOT_CONVERGED;
+    if (fabs(hlo) <= tol && !(fabs(hhi) <= tol)) { uhi = ulo; Fhi = Flo; side = -1; }
+    if (side == -1) { /* S->x is not at uhi: from the state at ulo (past a jump of F: the state after it) */
+        memcpy(S->x, xc, sz);
+        if (uhi != ulo && (rc = mft__cal_mft_dstep(S, xb, ulo, uhi, dum, &Fu))) return rc;
+    }
+    *kt = uhi != *up ? (Fhi - *Fp) / (uhi - *up) : *kt;
+    if (!(C * *kt > -0.9)) *kt = 0.0;
+    *up = uhi;
+    *Fp = Fhi;
+    return MFT_OK;
+}
+
+/* the crosshead history xh (n) -> F (n), from the reference state */
+static int mft__cal_mft_disp(mft__cal_mftsim *S, const mft_cal_mft_model *mm, int n, const double *xh,
+                             double *F, double *ur, double *theta)
+{
+    double a = mm->force_scale > 0.0 ? mm->force_scale : 1.0, C = mm->effect[MFT_CAL_P_COMPLIANCE];
+    double d0 = mm->effect[MFT_CAL_P_SENSOR_OFFSET], dum = mm->max_du > 0.0 ? mm->max_du : 0.01;
+    double *xb = S->xs, *xc = S->xs + S->nx, up, Fp = 0.0, kt = 0.0, us;
+    int i, on, rc = MFT_OK;
+    mft_end e;
+    S->L.control = MFT_CONTROL_DISP;
+    mft_end_outputs(S->model, S->x, &e);
+    up = us = e.uz; /* the rest position of the closed tube: the stop */
+    for (i = 0; i < n && rc == MFT_OK; ++i) {
+        if (!mft__finite(xh[i])) return MFT_ERR_NONFINITE;
+        rc = mft__cal_mft_drow(S, xb, xc, xh[i] - d0, C, a, us, &up, &Fp, &kt, dum, &on);
+        if (rc) break;
+        F[i] = on && C == 0.0 && mm->F_meas ? (mm->F_meas[i] < 0.0 ? mm->F_meas[i] : 0.0) : Fp;
+        mft_end_outputs(S->model, S->x, &e);
+        if (ur) ur[i] = e.us;
+        if (theta) theta[i] = e.theta;
+    }
+    return rc;
+}
+
+MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const double *in, double *out,
+                                  double *ur, double *theta, void *alloc_ctx)
+{
+    mft_config c;
+    mft__cal_mftsim S;
+    mft_solve_info inf;
+    void *mem;
+    size_t msz;
+    int p, rc;
+    if (!mm || !in || !out || n < 0) return MFT_ERR_ARG;
+    if (!mft__finite(mm->max_dF) || mm->max_dF < 0.0 || !mft__finite(mm->force_scale) || !mft__finite(mm->max_du) ||
+        mm->max_du < 0.0 || (mm->control != 0 && mm->control != 1))
+        return MFT_ERR_ARG;
+    for (p = 0; p < MFT_CAL_P_COUNT; ++p)
+        if (p != MFT_CAL_P_COMPLIANCE && p != MFT_CAL_P_SENSOR_OFFSET && mm->effect[p] != 0.0)
+            return MFT_ERR_UNSUPPORTED;
+    if (mm->control == 1 && !(mm->effect[MFT_CAL_P_COMPLIANCE] >= 0.0)) return MFT_ERR_ARG;
+    memset(&c, 0, sizeof c);
+    c.n_modules = mm->n_modules;
+    c.R = mm->R;
+    c.l = mm->l;
+    c.beta_deg = mm->beta_deg;
+    c.circ_default = mm->circ;
+    c.helic_default = mm->helic;
+    if (mm->n_modules < 1 || mm->n_modules > MFT_MAX_MODULES) return MFT_ERR_ARG;
+    msz = (sizeof(mft_model) + sizeof(double) - 1) / sizeof(double) * sizeof(double);
+    mem = MFT_MALLOC(msz + sizeof(double) * (size_t)(3 * (9 * MFT_MAX_MODULES + 2)) +
+                     mft_newton_workspace_size(9 * MFT_MAX_MODULES + 2), alloc_ctx);
+    if (!mem) return MFT_ERR_NOMEM;
+    memset(&S, 0, sizeof S);
+    S.model = (mft_model *)mem;
+    rc = mft_model_init(S.model, &c, NULL, 0);
+    if (rc) { MFT_FREE(mem, alloc_ctx); return rc; }
+    S.nx = mft_model_nx(S.model, mm->control == 1 ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE);
+    S.x = (double *)((char *)mem + msz);
+    S.xs = S.x + (9 * MFT_MAX_MODULES + 2);
+    S.work = (void *)(S.xs + 2 * (9 * MFT_MAX_MODULES + 2));
+    rc = mft_reference(S.model, mm->control == 1 ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE, S.x, &inf);
+    S.o = mft_newton_opts_default();
+    if (mm->tol_res > 0.0) S.o.tol_res = mm->tol_res;
+    S.o2 = S.o;
+    S.o2.relax = 1;
+    S.o2.max_iter = 2000;
+    S.o3 = S.o2;
+    S.o3.tol_res = 1e-6;
+    S.o3.tol_step = 1e-6;
+    if (rc == MFT_OK)
+        rc = mm->control == 1 ? mft__cal_mft_disp(&S, mm, n, in, out, ur, theta)
+                              : mft__cal_mft_force(&S, mm, n, in, out, ur, theta);
     MFT_FREE(mem, alloc_ctx);
     return rc;
 }
@@ -9004,6 +9326,15 @@ static int mft__cal_mft_forward(void *user, const mft_cal_data *d, int trial, co
     for (p = 0; p < MFT_CAL_P_COUNT; ++p)
         if (p != MFT_CAL_P_COMPLIANCE && p != MFT_CAL_P_SENSOR_OFFSET && effect[p] != 0.0)
             return MFT_ERR_UNSUPPORTED;
+    if (d->control == 1) { /* compliance and offset enter the solve: no cache */
+        mft_cal_mft_model m = W->base;
+        m.circ = *law;
+        m.force_scale = fs;
+        m.effect[MFT_CAL_P_COMPLIANCE] = effect[MFT_CAL_P_COMPLIANCE];
+        m.effect[MFT_CAL_P_SENSOR_OFFSET] = effect[MFT_CAL_P_SENSOR_OFFSET];
+        m.F_meas = F;
+        return mft_cal_mft_simulate(&m, n, d->col[MFT_CAL_COL_U] + a, u, NULL, NULL, W->ctx);
+    }
     /* two slots: the base point and one perturbed specimen scale alternate
      * in the finite-difference Jacobian */
     if (W->scale[2 * trial] == fs) slot = 0;
@@ -9039,6 +9370,7 @@ static int mft__cal_mft_install(const mft_cal_data *d, mft_cal_options *o, mft__
     if (o->mft_circ.nseg > 0) W->base.circ = o->mft_circ; else mft_law_table_s1_circ(&W->base.circ);
     if (o->mft_helic.nseg > 0) W->base.helic = o->mft_helic; else mft_law_table_s1_helic(&W->base.helic);
     W->base.max_dF = o->mft_max_dF;
+    W->base.control = d->control == 1;
     W->raw = raw;
     W->scale = raw + 2 * d->n;
     W->last = (int *)(W->scale + 2 * d->ntrial);
@@ -10526,10 +10858,6 @@ static int mft__cal_check(const mft_cal_data *d, const mft_cal_options *opt, cha
         if (d->modules < 1 || d->modules > MFT_MAX_MODULES || !(d->R > 0.0) || !mft__finite(d->R)) {
             snprintf(msg, cap, "an MFT file must declare '# modules: N' (1..%d) and '# R: radius'", MFT_MAX_MODULES);
             return MFT_ERR_ARG;
-        }
-        if (d->control == 1) {
-            snprintf(msg, cap, "MFT data under displacement control: the built-in MFT model follows force histories only");
-            return MFT_ERR_UNSUPPORTED;
         }
     } else if (d->folds < 1 || d->folds > MFT_CAL_MAX_FOLDS || !(d->R > 0.0) || !(d->R < 1e6)) {
         snprintf(msg, cap, "a CFT file must declare '# folds: N' (1..%d) and '# R: radius' (0 < R < 1e6 mm)", MFT_CAL_MAX_FOLDS);

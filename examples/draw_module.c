@@ -11,9 +11,14 @@
  *        DIR/connectors.svg  SPC and TPC between two modules at a prescribed
  *                            end displacement, with the library's pair
  *                            elongations (Eq. 15) beside the gap between the
- *                            reconstructed nodes
+ *                            reconstructed nodes and the face gaps
+ *                            (MFT_CONFORM_FACES) of the same state
+ *        DIR/reconstruction.svg  one stable state of the four-module tube
+ *                            (chosen helical law) under Eq. 15 and under the
+ *                            face gaps, with the gap at the TPC's node G
+ *                            (two sweeps, ~1 s: a progress line on stderr)
  * Every coordinate comes from mft_model_init, mft_global_nodes,
- * mft_module_elongations, mft_connector_elongations and mft_newton.
+ * mft_module_elongations, mft_connector_elongations, mft_newton and mft_sweep.
  */
 #if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
 #define _POSIX_C_SOURCE 200809L
@@ -27,11 +32,12 @@
 #define COL_NSP "#c2410c"
 #define NODE(X, m, k) msvg_mft_node((X), (m), MFT_NODE_##k)
 
-static int model(mft_model *M, int n, double H_factor, int hand, int con)
+static int model_form(mft_model *M, int n, double H_factor, int hand, int con, int form)
 {
     mft_config c = mft_config_default();
     char msg[200];
     int st;
+    c.connector_form = form;
     c.n_modules = n;
     c.H_factor = H_factor;
     c.hand[0] = hand;
@@ -39,6 +45,10 @@ static int model(mft_model *M, int n, double H_factor, int hand, int con)
     st = mft_model_init(M, &c, msg, sizeof msg);
     if (st != MFT_OK) fprintf(stderr, "draw_module: %s (%s)\n", mft_result_string(st), msg);
     return st == MFT_OK;
+}
+static int model(mft_model *M, int n, double H_factor, int hand, int con)
+{
+    return model_form(M, n, H_factor, hand, con, MFT_CONFORM_DEFAULT);
 }
 
 /* elements (filled, or dashed outlines when ref), creases and pivots of the
@@ -137,15 +147,15 @@ static int write_module_svg(const char *path)
 /* two modules joined by connector con, at a prescribed end displacement uz */
 static int connector_panel(msvg *g, int con, double uz, double px, double py)
 {
-    mft_model M;
+    mft_model M, Mf;
     mft_load L;
     mft_solve_info inf;
     msvg_plot p;
     double x[256], q0[4 * MFT_MAX_MODULES] = {0}, X0[2 * MFT_NODES * 2], X1[2 * MFT_NODES * 2], Xe[2 * MFT_NODES * 2];
-    double w[4], xy[16], ex = 3.0, gap[4], tz, ts, nrm;
+    double w[4], wf[4], xy[16], ex = 3.0, gap[4], tz, ts, nrm;
     static const int at[4] = {MFT_NODE_A, MFT_NODE_D, MFT_NODE_E, MFT_NODE_G};
     int i, np, st;
-    if (!model(&M, 2, 2.0, MFT_HAND_STANDARD, con)) return 0;
+    if (!model(&M, 2, 2.0, MFT_HAND_STANDARD, con) || !model_form(&Mf, 2, 2.0, MFT_HAND_STANDARD, con, MFT_CONFORM_FACES)) return 0;
     if (mft_model_nx(&M, MFT_CONTROL_DISP) > 256) return 0;
     st = mft_reference(&M, MFT_CONTROL_DISP, x, &inf); /* only the start point of the solve below */
     if (st != MFT_OK && st != MFT_ERR_NOT_CONVERGED) { fprintf(stderr, "draw_module: %s\n", mft_result_string(st)); return 0; }
@@ -160,6 +170,7 @@ static int connector_panel(msvg *g, int con, double uz, double px, double py)
     mft_global_nodes(&M, x, X1);
     for (i = 0; i < 2 * MFT_NODES * 2; ++i) Xe[i] = X0[i] + ex * (X1[i] - X0[i]); /* displacements x3 */
     np = mft_connector_elongations(&M, x, 0, w);
+    mft_connector_elongations(&Mf, x, 0, wf); /* the same coordinates read as face gaps (docs/MODEL.md §4) */
     /* gap of module 1's upstream nodes beyond module 0's face B-C (true scale) */
     tz = NODE(X1, 0, C)[0] - NODE(X1, 0, B)[0]; ts = NODE(X1, 0, C)[1] - NODE(X1, 0, B)[1]; nrm = sqrt(tz * tz + ts * ts);
     for (i = 0; i < 4; ++i)
@@ -182,6 +193,9 @@ static int connector_panel(msvg *g, int con, double uz, double px, double py)
     msvg_text(g, px, py + 34, 12, "start", "#555", "A %.4f, D %.4f, E %.4f, G %.4f mm", gap[0], gap[1], gap[2], gap[3]);
     msvg_text(g, px, py + 51, 12, "start", "#555", "gamma = %.4f mm, u(k) = %.4f mm, u(n) = %.4f mm", x[3 * M.N], msvg_clean(x[0], 5e-5),
               msvg_clean(x[3], 5e-5));
+    /* pair 1 ends at D (h = H1), pair 2 runs from G (h = H) to E (h = H1) */
+    msvg_text(g, px, py + 68, 12, "start", "#1f5fbf", "face gaps (MFT_CONFORM_FACES), same state: A %.4f, D %.4f, E %.4f, G %.4f mm",
+              wf[0], wf[1], wf[3], wf[2]);
     return 1;
 }
 
@@ -190,13 +204,13 @@ static int write_connectors_svg(const char *path)
     msvg g;
     msvg_plot leg;
     int ok;
-    if (!msvg_open(&g, path, 1250, 640)) return 0;
+    if (!msvg_open(&g, path, 1250, 660)) return 0;
     msvg_title(&g, "Circular-crease connectors between module k (upstream, left) and module n (downstream)",
                "H = 2&#960;R. Dashed: reference. Filled: equilibrium at a prescribed end displacement of 0.5 mm, "
                "displacements drawn &#215;3; the numbers below are unscaled");
     ok = connector_panel(&g, MFT_CON_SPC, 0.5, 70, 80) && connector_panel(&g, MFT_CON_TPC, 0.5, 660, 80);
     memset(&leg, 0, sizeof leg);
-    leg.g = &g; leg.px = 70; leg.py = 560; leg.pw = 1000; leg.ph = 0; leg.legend_at = MSVG_LEGEND_BELOW;
+    leg.g = &g; leg.px = 70; leg.py = 580; leg.pw = 1000; leg.ph = 0; leg.legend_at = MSVG_LEGEND_BELOW;
     msvg_legend(&leg, msvg_area(MSVG_COL_OPEN, MSVG_COL_OPEN, 0.35), "circular fold strip");
     msvg_legend(&leg, msvg_area(COL_CREASE, COL_CREASE, 0.3), "helical BiPlan D-C-F-E");
     msvg_legend(&leg, msvg_dashed("#888", 0.8), "reference q = 0");
@@ -205,15 +219,97 @@ static int write_connectors_svg(const char *path)
     return msvg_close(&g) && ok;
 }
 
+/* Axial gap at node G of module j+1 behind the upstream face of module j
+ * (line B-C of a standard module), in module j+1's frame (docs/MODEL.md §4). */
+static double gap_at_G(const mft_model *M, const double *X, int j)
+{
+    const double *An = msvg_mft_node(X, j + 1, MFT_NODE_A), *Gn = msvg_mft_node(X, j + 1, MFT_NODE_G);
+    const double *B = msvg_mft_node(X, j, MFT_NODE_B), *C = msvg_mft_node(X, j, MFT_NODE_C);
+    double es[2], ez[2], hb, zb, hc, zc, hg, zg;
+    es[0] = (Gn[0] - An[0]) / M->H; es[1] = (Gn[1] - An[1]) / M->H;
+    ez[0] = es[1]; ez[1] = -es[0];
+#define H_(P) (((P)[0] - B[0]) * es[0] + ((P)[1] - B[1]) * es[1])
+#define Z_(P) (((P)[0] - B[0]) * ez[0] + ((P)[1] - B[1]) * ez[1])
+    hb = H_(B); zb = Z_(B); hc = H_(C); zc = Z_(C); hg = H_(Gn); zg = Z_(Gn);
+#undef H_
+#undef Z_
+    return zg - (zb + (hg - hb) * (zc - zb) / (hc - hb));
+}
+
+/* One S11 state of the four-module tube (chosen helical law, SPC-TPC-SPC,
+ * standard) reconstructed under connector_form: the state whose module 1
+ * (upstream of the TPC) turns most open, or the state labelled want. */
+static int reconstruction_panel(msvg *g, int form, double px, double py, char *want)
+{
+    static mft_state st[256];
+    mft_config c = mft_config_default();
+    mft_model M;
+    msvg_plot p;
+    double kh[3] = {1.3, -1.0, 1.3}, bh[2] = {0.2, 1.3}, X[4 * MFT_NODES * 2], w[4], gG;
+    int n, i, best = -1;
+    char title[200];
+    c.n_modules = 4;
+    c.connector_form = form;
+    mft_law_trilinear(&c.helic_default, kh, bh); /* chosen, not from the SI (docs/STUDIES.md §4) */
+    if (mft_model_init(&M, &c, NULL, 0) != MFT_OK) return 0;
+    if (mft_sweep(&M, NULL, st, 256, &n, NULL, NULL, NULL) != MFT_OK || n <= 0) return 0;
+    for (i = 0; i < n; ++i) {
+        if (want[0] && !strcmp(st[i].label, want)) { best = i; break; }
+        if (best < 0 || st[i].x[4] < st[best].x[4]) best = i;
+    }
+    if (!want[0]) strcpy(want, st[best].label);
+    mft_global_nodes(&M, st[best].x, X);
+    gG = gap_at_G(&M, X, 1);
+    mft_connector_elongations(&M, st[best].x, 1, w);
+    snprintf(title, sizeof title, "%s: state %s of %d%s%s%s", form == MFT_CONFORM_FACES ? "face gaps (MFT_CONFORM_FACES)" : "Eq. 15 as written (default)",
+             st[best].label, n, strcmp(st[best].label, want) ? " (" : "", strcmp(st[best].label, want) ? want : "",
+             strcmp(st[best].label, want) ? " not stable)" : "");
+    printf("reconstruction, %s: state %s of %d, phi1 of module 1 = %.4f rad, gap at G of module 2 = %.3f mm, energy's TPC pair 2 starts at %.3f mm\n",
+           form == MFT_CONFORM_FACES ? "face gaps" : "Eq. 15", st[best].label, n, st[best].x[4], msvg_clean(gG, 5e-4), msvg_clean(w[2], 5e-4));
+    msvg_plot_begin_equal(&p, g, px, py, 24.0, -1.0, 17.0, -1.0, M.H + 1.0, "z [mm]", "s [mm]", title);
+    msvg_mft_planar(&p, &M, st[best].x);
+    msvg_point(&p, msvg_mft_node(X, 2, MFT_NODE_G)[0], msvg_mft_node(X, 2, MFT_NODE_G)[1], msvg_mark(MSVG_MARK_CIRCLE, "black", 6.0));
+    msvg_label(&p, msvg_mft_node(X, 2, MFT_NODE_G)[0], msvg_mft_node(X, 2, MFT_NODE_G)[1], 8, -8, 11, "start", "black", "G of module 2");
+    msvg_plot_end(&p);
+    msvg_text(g, px, p.py + p.ph + 52, 12, "start", "#222", "TPC at interface 1, node G of module 2: gap %.3f mm (nodes),", msvg_clean(gG, 5e-4));
+    msvg_text(g, px, p.py + p.ph + 69, 12, "start", "#222", "energy's pair 2 starts at %.3f mm; gamma + H tan(phi1 of module 1) = %.3f mm",
+              msvg_clean(w[2], 5e-4), msvg_clean(st[best].x[3 * M.N + 1] + M.H * tan(st[best].x[4]), 5e-4));
+    return 1;
+}
+
+static int write_reconstruction_svg(const char *path, int quiet)
+{
+    msvg g;
+    msvg_plot leg;
+    ex_progress prog;
+    char want[20] = "";
+    int ok;
+    if (!msvg_open(&g, path, 1180, 560)) return 0;
+    msvg_title(&g, "The reconstruction of one stable state under the two connector forms (four-module MFT, SPC-TPC-SPC, standard)",
+               "helical law chosen, not from the SI; true scale. Behind a standard module Eq. 15's TPC is no rigid gap: "
+               "module 2's top G lies behind module 1's face (docs/MODEL.md §4)");
+    ex_progress_begin(&prog, "reconstruction (two sweeps)", 2, quiet);
+    ok = reconstruction_panel(&g, MFT_CONFORM_EQ15, 70, 80, want);
+    ex_progress_step(&prog, 1);
+    ok = ok && reconstruction_panel(&g, MFT_CONFORM_FACES, 640, 80, want);
+    ex_progress_step(&prog, 2);
+    ex_progress_end(&prog);
+    memset(&leg, 0, sizeof leg);
+    leg.g = &g; leg.px = 70; leg.py = 500; leg.pw = 1000; leg.ph = 0; leg.legend_at = MSVG_LEGEND_BELOW;
+    msvg_mft_legend(&leg);
+    msvg_plot_end(&leg);
+    return msvg_close(&g) && ok;
+}
+
 int main(int argc, char **argv)
 {
     const char *dir = "out";
     char path[1024];
-    int rc = 0, i, ndir = 0;
+    int rc = 0, i, ndir = 0, quiet = ex_has_flag(argc, argv, "--quiet");
     for (i = 1; i < argc; ++i) {
-        if (!strcmp(argv[i], "--quiet")) continue; /* nothing to silence: it takes ~0.02 s */
+        if (!strcmp(argv[i], "--quiet")) continue; /* silences the progress of the two sweeps */
         if (argv[i][0] == '-' || ndir++) {
-            printf("usage: draw_module [--quiet] [DIR]   writes DIR/module.svg and DIR/connectors.svg (default DIR: out)\n");
+            printf("usage: draw_module [--quiet] [DIR]   writes DIR/module.svg, DIR/connectors.svg and DIR/reconstruction.svg (default DIR: out)\n");
             return strcmp(argv[i], "--help") && strcmp(argv[i], "-h") ? 2 : 0;
         }
         dir = argv[i];
@@ -224,6 +320,9 @@ int main(int argc, char **argv)
     else printf("wrote %s\n", path);
     snprintf(path, sizeof path, "%s/connectors.svg", dir);
     if (!write_connectors_svg(path)) { fprintf(stderr, "draw_module: cannot write '%s'\n", path); rc = 1; }
+    else printf("wrote %s\n", path);
+    snprintf(path, sizeof path, "%s/reconstruction.svg", dir);
+    if (!write_reconstruction_svg(path, quiet)) { fprintf(stderr, "draw_module: cannot write '%s'\n", path); rc = 1; }
     else printf("wrote %s\n", path);
     return rc;
 }
