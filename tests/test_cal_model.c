@@ -38,6 +38,24 @@ static void test_disp_one_fold(void)
     EXPECT_TRUE(spin > 100); /* the spinodal is traced, not jumped */
 }
 
+/* two folds, rigid machine, the crosshead driven 0.01 mm past full fold
+ * contact: the contact takes 1000 Lc k1 per fold, F = 1000 Lc k1 x / n
+ * (finite, not a failure); back at x = 0.05 both folds open equally on the
+ * closed branch, F = Lc k1 x / n */
+static void test_disp_contact(void)
+{
+    mft_cft_model m;
+    double x[3] = {0.0, -0.01, 0.05}, F[3], Lc = 2.0 * PI_ * 2.0;
+    int rc;
+    cft_setup(&m, 2);
+    m.control = 1;
+    rc = mft_cft_simulate(&m, 3, NULL, x, F, NULL);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    EXPECT_NEAR(F[0], 0.0, 1e-12);
+    EXPECT_NEAR(F[1], 1e3 * Lc * 0.9 * -0.01 / 2.0, 1e-9);
+    EXPECT_NEAR(F[2], Lc * 0.9 * 0.05 / 2.0, 1e-9);
+}
+
 /* one fold with a machine compliance C in series: stable on the spinodal
  * while C < 1/(Lc |k2|), a snap at the peak force when C is larger */
 static void test_disp_compliance(void)
@@ -353,6 +371,7 @@ int main(void)
 {
     test_disp_one_fold();
     test_disp_compliance();
+    test_disp_contact();
     test_disp_sawtooth();
     test_start_open();
     test_mft_disp();
