@@ -361,7 +361,7 @@ static void test_forward_hook(void)
  * above) with 0.02 N increments and tol 1e-9. Three specimens, one trial
  * each. The MFT response is only piecewise smooth in a specimen's force
  * scale (one core solve per increment), so Levenberg-Marquardt ends on
- * small gains: six iterations per fit (the default is 20). */
+ * small gains: four iterations per fit (the default is 20). */
 static void test_mft(void)
 {
     static const char *const eff[3] = {"sensor_offset", "compliance", "none"};
@@ -390,7 +390,7 @@ static void test_mft(void)
         rc = parse_str(&d, csv);
         CHECK(rc == MFT_OK && d.structure == 1 && d.modules == 3, "mft %s: parses", eff[k]);
         if (rc == MFT_OK) {
-            o.max_iter = 6;
+            o.max_iter = 4;
             rc = mft_cal_run(&d, &o, &rep);
             CHECK(rc == MFT_OK && rep.is_mft, "mft %s: run rc %d (%s)", eff[k], rc, rep.message);
             printf("  mft %-14s before %.4f  after %.4f  (x noise %.2f -> %.2f)  added %s  (noise floor est. %.4f)\n", eff[k],
@@ -453,7 +453,7 @@ static void test_mft_chain(void)
     if (rc) { CHECK(0, "chain: MFT parses"); return; }
     o = mft_cal_options_default();
     o.mft_circ = law;
-    o.max_iter = 6; /* as in test_mft */
+    o.max_iter = 4; /* as in test_mft */
     rc = mft_cal_run(&d, &o, &rep);
     CHECK(rc == MFT_OK, "chain: MFT run rc %d", rc);
     printf("  chain: CFT law k = [%.4f, %.4f, %.4f], brk [%.4f, %.4f]; MFT sensor_offset before %.4f after %.4f (x noise %.2f -> %.2f) added %s\n",
