@@ -1161,7 +1161,7 @@ MFTDEF mft_result mft_newton_deflated(const mft_model *model, const mft_load *lo
  * sample).
  *
  * MFT data (structure: mft): the laws are held fixed (calibrated on CFT
- * data first, mft_cal_options.mft_circ / mft_helic) and the quasi-static
+ * data first, mft_cal_opts.mft_circ / mft_helic) and the quasi-static
  * MFT of sections 4-14 built from them (mft_cal_mft_simulate) is compared
  * with the measurements; the loop fits specimen force scales and the
  * effects an MFT admits here (compliance, sensor_offset).
@@ -1204,7 +1204,7 @@ typedef struct mft_cal_data {
     int    nignored;           /* ignored keys/columns (first 16 stored)   */
     char   ignored[MFT_CAL_MAX_IGNORED][48];
     int    err_line;           /* on MFT_ERR_PARSE: 1-based line, 0 = none */
-    char   err_msg[160];       /* on failure: the reason                   */
+    char   msg[160];       /* on failure: the reason                   */
     void  *alloc_ctx;
     void  *mem_d, *mem_i;      /* private: the two allocations            */
     /* how the file was read (set by every successful parse) */
@@ -1232,7 +1232,7 @@ typedef enum mft_cal_spec_source {
 
 /* How to read a file (a zeroed struct, or NULL, reads the documented
  * format with the alias list of docs/CALIBRATION.md). */
-typedef struct mft_cal_read_options {
+typedef struct mft_cal_read_opts {
     /* "t=Time,u=Extension,F=Load": the header name (case-insensitive, any
      * unit suffix "(mm)" or "[mm]" dropped) read as each column; columns
      * not named here are found through the alias list. NULL: aliases only. */
@@ -1241,28 +1241,28 @@ typedef struct mft_cal_read_options {
      * compression and shortening positive) or a list such as "F=-1,u=-1"
      * over F, u, ur, theta. NULL: signs as in the file. */
     const char *sign;
-} mft_cal_read_options;
+} mft_cal_read_opts;
 
 /* Parse len bytes of text (need not be NUL-terminated). On MFT_ERR_PARSE,
- * d->err_line (and err_field) and d->err_msg say where and why; nothing
+ * d->err_line (and err_field) and d->msg say where and why; nothing
  * stays allocated. On MFT_OK free with mft_cal_data_free. */
-MFTDEF int  mft_cal_parse(mft_cal_data *d, const char *text, size_t len, void *alloc_ctx);
+MFTDEF mft_result mft_cal_parse(mft_cal_data *d, const char *text, size_t len, void *alloc_ctx);
 /* The same with reading options (ro may be NULL; a malformed option string
- * gives MFT_ERR_ARG with err_msg naming it). */
-MFTDEF int  mft_cal_parse_ex(mft_cal_data *d, const char *text, size_t len,
-                             const mft_cal_read_options *ro, void *alloc_ctx);
-/* Read and parse a file (MFT_ERR_IO with err_msg set if it cannot be read:
+ * gives MFT_ERR_ARG with msg naming it). */
+MFTDEF mft_result mft_cal_parse_ex(mft_cal_data *d, const char *text, size_t len,
+                             const mft_cal_read_opts *ro, void *alloc_ctx);
+/* Read and parse a file (MFT_ERR_IO with msg set if it cannot be read:
  * missing, a directory, unreadable; MFT_ERR_ARG for a NULL argument). */
-MFTDEF int  mft_cal_load(mft_cal_data *d, const char *path, void *alloc_ctx);
-MFTDEF int  mft_cal_load_ex(mft_cal_data *d, const char *path, const mft_cal_read_options *ro,
+MFTDEF mft_result mft_cal_load(mft_cal_data *d, const char *path, void *alloc_ctx);
+MFTDEF mft_result mft_cal_load_ex(mft_cal_data *d, const char *path, const mft_cal_read_opts *ro,
                             void *alloc_ctx);
 /* Several files (one per specimen, or any split) read as one data set, in
  * the order given. The set-up keys declared in several files must agree and
  * the files must hold the same measured columns (t, F, u, ur, theta). A
  * file without a specimen column or "specimen:" key is specimen k (1-based
  * position in paths). On failure d->err_file is the index of the file. */
-MFTDEF int  mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *paths,
-                               const mft_cal_read_options *ro, void *alloc_ctx);
+MFTDEF mft_result mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *paths,
+                               const mft_cal_read_opts *ro, void *alloc_ctx);
 MFTDEF void mft_cal_data_free(mft_cal_data *d);
 
 /* Candidate effects, named exactly as in the output. */
@@ -1314,7 +1314,7 @@ typedef struct mft_cft_model {
  * meets a contact stiffness of 1000 a Lc k1 per fold.
  * w (n x folds, row-major) may be NULL. MFT_ERR_NONFINITE on a non-finite
  * input or result. */
-MFTDEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
+MFTDEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
                             double *out, double *w);
 
 /* Generic nonlinear least squares (Levenberg-Marquardt, forward-difference
@@ -1334,7 +1334,7 @@ typedef struct mft_cal_lsq_info {
 /* cov_unscaled (np x np, may be NULL) receives pinv(J^T J); a free
  * parameter (nonzero step) that moves no residual gets an infinite
  * variance there (it is not identified, not exact). */
-MFTDEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, double *theta,
+MFTDEF mft_result mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, double *theta,
                        const double *step, int max_iter, double *cov_unscaled,
                        mft_cal_lsq_info *info, void *alloc_ctx);
 
@@ -1382,10 +1382,10 @@ typedef struct mft_cal_mft_model {
  * Writes, if not NULL, ur (n, radial end displacement) and theta (n, end
  * slope). Returns MFT_OK or the code of a solve that failed (out is written
  * up to the row before it). */
-MFTDEF int mft_cal_mft_simulate(const mft_cal_mft_model *m, int n, const double *in, double *out,
+MFTDEF mft_result mft_cal_mft_simulate(const mft_cal_mft_model *m, int n, const double *in, double *out,
                                 double *ur, double *theta, void *alloc_ctx);
 
-typedef struct mft_cal_options {
+typedef struct mft_cal_opts {
     int      max_rounds;       /* effects added at most (0 -> 3)            */
     int      screen;           /* candidates refitted per round, best signature
                                   scores first (0 -> all 7)                 */
@@ -1402,8 +1402,12 @@ typedef struct mft_cal_options {
      * effects that apply to an MFT (compliance, sensor_offset). */
     mft_law  mft_circ, mft_helic;
     double   mft_max_dF;       /* force increment per solve (0 -> 0.02 N)   */
-} mft_cal_options;
-MFTDEF mft_cal_options mft_cal_options_default(void);
+} mft_cal_opts;
+MFTDEF mft_cal_opts mft_cal_opts_default(void);
+/* The values mft_cal_run will use for in (NULL = defaults): zero fields take
+ * the defaults above; a negative or out-of-range field gives MFT_ERR_ARG and
+ * msg (MFT_MSG_LEN bytes, may be NULL) names it. */
+MFTDEF mft_result mft_cal_opts_resolve(const mft_cal_opts *in, mft_cal_opts *out, char *msg);
 
 /* One model in the loop: the baseline or the model after an added effect. */
 typedef struct mft_cal_stage {
@@ -1485,18 +1489,18 @@ typedef struct mft_cal_report {
     /* private: models for mft_cal_predict */
     int     nlaw_, np_before_, np_after_, use_before_[MFT_CAL_P_COUNT], use_after_[MFT_CAL_P_COUNT];
     double  theta_before_[MFT_CAL_MAX_PARAMS], theta_after_[MFT_CAL_MAX_PARAMS], dscale_[5];
-    char    message[320];      /* reason when mft_cal_run fails             */
+    char    msg[320];      /* reason when mft_cal_run fails             */
     int     is_mft;            /* 1: MFT data compared with the built-in MFT model */
     mft_law mft_helic;         /* the helical law used (is_mft)             */
 } mft_cal_report;
 
 /* S10 calibration and the residual loop on a CFT data set; on MFT data the
  * comparison with the MFT built from the given laws, and the loop on it. */
-MFTDEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt, mft_cal_report *rep);
+MFTDEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt, mft_cal_report *rep);
 /* Model prediction of every sample (u, n) with the baseline (which = 0) or
  * the final model (which = 1); is_heldout (n, may be NULL) flags held-out rows. */
-MFTDEF int mft_cal_predict(const mft_cal_data *d, const mft_cal_report *rep,
-                           const mft_cal_options *opt, int which, double *u, int *is_heldout);
+MFTDEF mft_result mft_cal_predict(const mft_cal_data *d, const mft_cal_report *rep,
+                           const mft_cal_opts *opt, int which, double *u, int *is_heldout);
 /* Text / JSON report into buf (cap bytes, NUL-terminated, may be NULL with
  * cap 0): returns the length needed, excluding the NUL. */
 MFTDEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_data *d, char *buf, size_t cap);
@@ -7352,7 +7356,7 @@ static int mft__rd_fail(mft_cal_data *d, int line, int field, const char *msg, c
 {
     d->err_line = line;
     d->err_field = field;
-    snprintf(d->err_msg, sizeof d->err_msg, "%s%s%s", msg, detail ? ": " : "", detail ? detail : "");
+    snprintf(d->msg, sizeof d->msg, "%s%s%s", msg, detail ? ": " : "", detail ? detail : "");
     return MFT_ERR_PARSE;
 }
 
@@ -7730,7 +7734,7 @@ static int mft__rd_target(const char *s, const char *e)
     return -1;
 }
 
-static int mft__rd_opts_parse(mft_cal_data *d, const mft_cal_read_options *ro, mft__rd_opts *o)
+static int mft__rd_opts_parse(mft_cal_data *d, const mft_cal_read_opts *ro, mft__rd_opts *o)
 {
     int c;
     char det[48];
@@ -7748,17 +7752,17 @@ static int mft__rd_opts_parse(mft_cal_data *d, const mft_cal_read_options *ro, m
             mft__rd_trim(&ns, &ne);
             mft__rd_copy_clean(det, sizeof det, p, e);
             if (eq == e || ns == ne) {
-                snprintf(d->err_msg, sizeof d->err_msg, "columns option: '%s' is not COLUMN=NAME", det);
+                snprintf(d->msg, sizeof d->msg, "columns option: '%s' is not COLUMN=NAME", det);
                 return MFT_ERR_ARG;
             }
             c = mft__rd_target(ts, te);
             if (c < 0) {
-                snprintf(d->err_msg, sizeof d->err_msg,
+                snprintf(d->msg, sizeof d->msg,
                          "columns option: '%s': column must be trial, specimen, t, F, u, ur or theta", det);
                 return MFT_ERR_ARG;
             }
             if (o->cs[c]) {
-                snprintf(d->err_msg, sizeof d->err_msg, "columns option: %s given twice", mft__rd_colnames[c]);
+                snprintf(d->msg, sizeof d->msg, "columns option: %s given twice", mft__rd_colnames[c]);
                 return MFT_ERR_ARG;
             }
             o->cs[c] = ns;
@@ -7784,7 +7788,7 @@ static int mft__rd_opts_parse(mft_cal_data *d, const mft_cal_read_options *ro, m
             mft__rd_copy_clean(det, sizeof det, p, e);
             if (c < MFT_CAL_COL_F || !(mft__rd_eq(vs, ve, "-1", 0) || mft__rd_eq(vs, ve, "+1", 0) ||
                                        mft__rd_eq(vs, ve, "1", 0))) {
-                snprintf(d->err_msg, sizeof d->err_msg,
+                snprintf(d->msg, sizeof d->msg,
                          "sign option: '%s': use compression-positive or COLUMN=-1 with F, u, ur, theta", det);
                 return MFT_ERR_ARG;
             }
@@ -8027,15 +8031,15 @@ static void mft__rd_reset(mft_cal_data *d, void *alloc_ctx)
 static int mft__rd_failed(mft_cal_data *d, int rc)
 {
     int el = d->err_line, ef = d->err_field, efile = d->err_file;
-    char msg[sizeof d->err_msg];
+    char msg[sizeof d->msg];
     void *ctx = d->alloc_ctx;
-    memcpy(msg, d->err_msg, sizeof msg);
+    memcpy(msg, d->msg, sizeof msg);
     mft_cal_data_free(d);
     mft__rd_reset(d, ctx);
     d->err_line = el;
     d->err_field = ef;
     d->err_file = efile;
-    memcpy(d->err_msg, msg, sizeof msg);
+    memcpy(d->msg, msg, sizeof msg);
     return rc;
 }
 
@@ -8411,30 +8415,30 @@ static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mf
                    : has_spec_key ? MFT_CAL_SPEC_KEY : MFT_CAL_SPEC_NONE;
     if (!rc) rc = mft__rd_compact(d, &st, alloc_ctx);
     mft__rd_state_free(&st, alloc_ctx);
-    if (rc == MFT_ERR_NOMEM && !d->err_msg[0]) snprintf(d->err_msg, sizeof d->err_msg, "out of memory at line %d", line);
+    if (rc == MFT_ERR_NOMEM && !d->msg[0]) snprintf(d->msg, sizeof d->msg, "out of memory at line %d", line);
     return rc;
 }
 
-MFT__DEF int mft_cal_parse_ex(mft_cal_data *d, const char *text, size_t len,
-                              const mft_cal_read_options *ro, void *alloc_ctx)
+MFT__DEF mft_result mft_cal_parse_ex(mft_cal_data *d, const char *text, size_t len,
+                              const mft_cal_read_opts *ro, void *alloc_ctx)
 {
     mft__rd_opts o;
     int rc;
     if (!d) return MFT_ERR_ARG;
     mft__rd_reset(d, alloc_ctx);
     if (!text && len) {
-        snprintf(d->err_msg, sizeof d->err_msg, "text is NULL with len %lu", (unsigned long)len);
+        snprintf(d->msg, sizeof d->msg, "text is NULL with len %lu", (unsigned long)len);
         return MFT_ERR_ARG;
     }
-    if ((rc = mft__rd_opts_parse(d, ro, &o))) return rc;
+    if ((rc = mft__rd_opts_parse(d, ro, &o))) return (mft_result)(rc);
     d->nfiles = 1;
     rc = mft__rd_parse(d, text ? text : "", len, &o, alloc_ctx);
-    return rc ? mft__rd_failed(d, rc) : MFT_OK;
+    return (mft_result)(rc ? mft__rd_failed(d, rc) : MFT_OK);
 }
 
-MFT__DEF int mft_cal_parse(mft_cal_data *d, const char *text, size_t len, void *alloc_ctx)
+MFT__DEF mft_result mft_cal_parse(mft_cal_data *d, const char *text, size_t len, void *alloc_ctx)
 {
-    return mft_cal_parse_ex(d, text, len, NULL, alloc_ctx);
+    return (mft_result)(mft_cal_parse_ex(d, text, len, NULL, alloc_ctx));
 }
 
 /* whole file into a buffer, read in chunks (no size query: works on pipes
@@ -8448,7 +8452,7 @@ static int mft__rd_slurp(mft_cal_data *d, const char *path, char **out, size_t *
     errno = 0;
     fp = fopen(path, "rb");
     if (!fp) {
-        snprintf(d->err_msg, sizeof d->err_msg, "cannot open %.100s: %s", path,
+        snprintf(d->msg, sizeof d->msg, "cannot open %.100s: %s", path,
                  errno ? strerror(errno) : "unknown error");
         return MFT_ERR_IO;
     }
@@ -8459,7 +8463,7 @@ static int mft__rd_slurp(mft_cal_data *d, const char *path, char **out, size_t *
         n += got;
         if (got == 0) {
             if (ferror(fp)) {
-                snprintf(d->err_msg, sizeof d->err_msg, "cannot read %.100s: %s", path,
+                snprintf(d->msg, sizeof d->msg, "cannot read %.100s: %s", path,
                          errno == EISDIR ? "is a directory" : errno ? strerror(errno) : "read error");
                 rc = MFT_ERR_IO;
             }
@@ -8469,7 +8473,7 @@ static int mft__rd_slurp(mft_cal_data *d, const char *path, char **out, size_t *
     fclose(fp);
     if (rc) {
         if (buf) MFT_FREE(buf, ctx);
-        if (rc == MFT_ERR_NOMEM) snprintf(d->err_msg, sizeof d->err_msg, "out of memory reading %.100s", path);
+        if (rc == MFT_ERR_NOMEM) snprintf(d->msg, sizeof d->msg, "out of memory reading %.100s", path);
         return rc;
     }
     *out = buf;
@@ -8477,7 +8481,7 @@ static int mft__rd_slurp(mft_cal_data *d, const char *path, char **out, size_t *
     return MFT_OK;
 }
 
-MFT__DEF int mft_cal_load_ex(mft_cal_data *d, const char *path, const mft_cal_read_options *ro,
+MFT__DEF mft_result mft_cal_load_ex(mft_cal_data *d, const char *path, const mft_cal_read_opts *ro,
                              void *alloc_ctx)
 {
     char *buf = NULL;
@@ -8486,18 +8490,18 @@ MFT__DEF int mft_cal_load_ex(mft_cal_data *d, const char *path, const mft_cal_re
     mft__rd_opts o;
     if (!d) return MFT_ERR_ARG;
     mft__rd_reset(d, alloc_ctx);
-    if (!path) { snprintf(d->err_msg, sizeof d->err_msg, "path is NULL"); return MFT_ERR_ARG; }
-    if ((rc = mft__rd_opts_parse(d, ro, &o))) return rc;
-    if ((rc = mft__rd_slurp(d, path, &buf, &n, alloc_ctx))) return rc;
+    if (!path) { snprintf(d->msg, sizeof d->msg, "path is NULL"); return MFT_ERR_ARG; }
+    if ((rc = mft__rd_opts_parse(d, ro, &o))) return (mft_result)(rc);
+    if ((rc = mft__rd_slurp(d, path, &buf, &n, alloc_ctx))) return (mft_result)(rc);
     d->nfiles = 1;
     rc = mft__rd_parse(d, buf ? buf : "", n, &o, alloc_ctx);
     if (buf) MFT_FREE(buf, alloc_ctx);
-    return rc ? mft__rd_failed(d, rc) : MFT_OK;
+    return (mft_result)(rc ? mft__rd_failed(d, rc) : MFT_OK);
 }
 
-MFT__DEF int mft_cal_load(mft_cal_data *d, const char *path, void *alloc_ctx)
+MFT__DEF mft_result mft_cal_load(mft_cal_data *d, const char *path, void *alloc_ctx)
 {
-    return mft_cal_load_ex(d, path, NULL, alloc_ctx);
+    return (mft_result)(mft_cal_load_ex(d, path, NULL, alloc_ctx));
 }
 
 /* merge the set-up of file b (index k) into a; 0 or an error on a */
@@ -8543,8 +8547,8 @@ static int mft__rd_merge_keys(mft_cal_data *a, unsigned *aseen, const mft_cal_da
     return MFT_OK;
 }
 
-MFT__DEF int mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *paths,
-                                const mft_cal_read_options *ro, void *alloc_ctx)
+MFT__DEF mft_result mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *paths,
+                                const mft_cal_read_opts *ro, void *alloc_ctx)
 {
     mft_cal_data *part;
     mft__rd_hash specs;
@@ -8556,16 +8560,16 @@ MFT__DEF int mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *
     if (!d) return MFT_ERR_ARG;
     mft__rd_reset(d, alloc_ctx);
     if (nfiles < 1 || nfiles > 1000000 || !paths) {
-        snprintf(d->err_msg, sizeof d->err_msg, "nfiles must be in 1..1e6 and paths not NULL (nfiles %d)", nfiles);
+        snprintf(d->msg, sizeof d->msg, "nfiles must be in 1..1e6 and paths not NULL (nfiles %d)", nfiles);
         return MFT_ERR_ARG;
     }
     if (nfiles == 1) {
         rc = mft_cal_load_ex(d, paths[0], ro, alloc_ctx);
         if (rc) d->err_file = 0;
-        return rc;
+        return (mft_result)(rc);
     }
     part = (mft_cal_data *)MFT_MALLOC(sizeof(mft_cal_data) * (size_t)nfiles, alloc_ctx);
-    if (!part) { snprintf(d->err_msg, sizeof d->err_msg, "out of memory"); return MFT_ERR_NOMEM; }
+    if (!part) { snprintf(d->msg, sizeof d->msg, "out of memory"); return MFT_ERR_NOMEM; }
     memset(part, 0, sizeof(mft_cal_data) * (size_t)nfiles);
     memset(&specs, 0, sizeof specs);
     for (k = 0; k < nfiles; ++k) {
@@ -8573,7 +8577,7 @@ MFT__DEF int mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *
         if (rc) {
             d->err_line = part[k].err_line;
             d->err_field = part[k].err_field;
-            memcpy(d->err_msg, part[k].err_msg, sizeof d->err_msg);
+            memcpy(d->msg, part[k].msg, sizeof d->msg);
             d->err_file = k;
             break;
         }
@@ -8598,7 +8602,7 @@ MFT__DEF int mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *
     if (rc) {
         for (c = 0; c < nfiles; ++c) mft_cal_data_free(&part[c]);
         MFT_FREE(part, alloc_ctx);
-        return mft__rd_failed(d, rc);
+        return (mft_result)(mft__rd_failed(d, rc));
     }
     for (c = 0; c < MFT_CAL_COL_COUNT; ++c) {
         for (k = 0; k < nfiles; ++k) d->has[c] |= part[k].has[c];
@@ -8617,8 +8621,8 @@ MFT__DEF int mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *
         if (im) MFT_FREE(im, alloc_ctx);
         for (k = 0; k < nfiles; ++k) mft_cal_data_free(&part[k]);
         MFT_FREE(part, alloc_ctx);
-        snprintf(d->err_msg, sizeof d->err_msg, "out of memory");
-        return mft__rd_failed(d, MFT_ERR_NOMEM);
+        snprintf(d->msg, sizeof d->msg, "out of memory");
+        return (mft_result)(mft__rd_failed(d, MFT_ERR_NOMEM));
     }
     d->ntrial = (int)ntr;
     d->n = (int)nrow;
@@ -8677,7 +8681,7 @@ MFT__DEF int mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *
     for (k = 0; k < nfiles; ++k) mft_cal_data_free(&part[k]);
     MFT_FREE(part, alloc_ctx);
     if (specs.kv) MFT_FREE(specs.kv, alloc_ctx);
-    if (rc) { snprintf(d->err_msg, sizeof d->err_msg, "out of memory"); return mft__rd_failed(d, rc); }
+    if (rc) { snprintf(d->msg, sizeof d->msg, "out of memory"); return (mft_result)(mft__rd_failed(d, rc)); }
     return MFT_OK;
 }
 
@@ -8998,7 +9002,7 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
     return MFT_OK;
 }
 
-MFT__DEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
+MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
                               double *out, double *w_out)
 {
     double st[MFT_CAL_MAX_FOLDS][3], W, C, d0;
@@ -9032,7 +9036,7 @@ MFT__DEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, co
     if (rate) for (i = 1; i < n; ++i) if (!(t[i] > t[i - 1])) return MFT_ERR_ARG;
     if (m->control == 1) {
         rc = mft__cft_sim_disp(&E, m, n, t, in, out, w_out, W, C, d0);
-        if (rc) return rc;
+        if (rc) return (mft_result)(rc);
     } else {
         depth = m->substeps > 0 ? (m->substeps < 12 ? m->substeps : 12) : 6;
         for (i = 0; i < n; ++i) {
@@ -9253,7 +9257,7 @@ static int mft__cal_mft_disp(mft__cal_mftsim *S, const mft_cal_mft_model *mm, in
     return rc;
 }
 
-MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const double *in, double *out,
+MFT__DEF mft_result mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const double *in, double *out,
                                   double *ur, double *theta, void *alloc_ctx)
 {
     mft_config c;
@@ -9285,7 +9289,7 @@ MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const doub
     memset(&S, 0, sizeof S);
     S.model = (mft_model *)mem;
     rc = mft_model_init(S.model, &c, NULL, 0);
-    if (rc) { MFT_FREE(mem, alloc_ctx); return rc; }
+    if (rc) { MFT_FREE(mem, alloc_ctx); return (mft_result)(rc); }
     S.nx = mft_model_nx(S.model, mm->control == 1 ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE);
     S.x = (double *)((char *)mem + msz);
     S.xs = S.x + (9 * MFT_MAX_MODULES + 2);
@@ -9303,7 +9307,7 @@ MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const doub
         rc = mm->control == 1 ? mft__cal_mft_disp(&S, mm, n, in, out, ur, theta)
                               : mft__cal_mft_force(&S, mm, n, in, out, ur, theta);
     MFT_FREE(mem, alloc_ctx);
-    return rc;
+    return (mft_result)(rc);
 }
 
 /* the built-in forward function of the loop for MFT data: laws fixed, the
@@ -9358,7 +9362,7 @@ static int mft__cal_mft_forward(void *user, const mft_cal_data *d, int trial, co
 
 /* structure: mft and no forward function: install the built-in MFT model
  * (raw: 2n + 3 ntrial doubles). Returns 1 if installed. */
-static int mft__cal_mft_install(const mft_cal_data *d, mft_cal_options *o, mft__cal_mftfw *W, double *raw)
+static int mft__cal_mft_install(const mft_cal_data *d, mft_cal_opts *o, mft__cal_mftfw *W, double *raw)
 {
     int tr;
     memset(W, 0, sizeof *W);
@@ -9464,7 +9468,7 @@ static void mft__cal_jac(mft_cal_resid_fn resid, void *user, int np, int m, cons
     }
 }
 
-MFT__DEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, double *theta,
+MFT__DEF mft_result mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, double *theta,
                          const double *step, int max_iter, double *cov_unscaled,
                          mft_cal_lsq_info *info, void *alloc_ctx)
 {
@@ -9487,7 +9491,7 @@ MFT__DEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, doub
     dl = gv + np;
     rc = resid(user, theta, -1, r);
     if (rc == MFT_OK) for (i = 0; i < m; ++i) if (!mft__finite(r[i])) { rc = MFT_ERR_NONFINITE; break; }
-    if (rc != MFT_OK) { MFT_FREE(J, alloc_ctx); return rc; }
+    if (rc != MFT_OK) { MFT_FREE(J, alloc_ctx); return (mft_result)(rc); }
     rss = mft__cal_dot(r, r, m);
     at_theta = 1;
     for (it = 0; it < max_iter; ++it) {
@@ -9535,7 +9539,7 @@ MFT__DEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, doub
     }
     MFT_FREE(J, alloc_ctx);
     for (i = 0; i < np; ++i) if (!mft__finite(theta[i])) return MFT_ERR_NONFINITE;
-    return mft__finite(rss) ? MFT_OK : MFT_ERR_NONFINITE;
+    return (mft_result)(mft__finite(rss) ? MFT_OK : MFT_ERR_NONFINITE);
 }
 
 
@@ -9614,7 +9618,7 @@ static double mft__cal_noise_rough(const mft_cal_data *d, const double *y, doubl
  * tau enters as ln tau. */
 typedef struct mft__cal_fit {
     const mft_cal_data    *d;
-    const mft_cal_options *opt;
+    const mft_cal_opts *opt;
     int    nlaw, nd, nspec, np;
     int    use[MFT_CAL_P_COUNT], pidx[MFT_CAL_P_COUNT];
     int    folds, control;
@@ -10056,7 +10060,7 @@ static int mft__cal_s10_eval(const mft__cal_s10w *S, const int *cnt, unsigned *r
     return 2;
 }
 
-static int mft__cal_s10(const mft_cal_data *d, const mft_cal_options *opt, mft_cal_report *rep,
+static int mft__cal_s10(const mft_cal_data *d, const mft_cal_opts *opt, mft_cal_report *rep,
                         void *ctx)
 {
     const double *F = d->col[MFT_CAL_COL_F], *u = d->col[MFT_CAL_COL_U];
@@ -10299,9 +10303,9 @@ static int mft__cal_start_cloud(const mft_cal_data *d, double th[5])
 }
 
 /* ---- >>calibration-loop : residual analysis and effect selection -------- */
-MFT__DEF mft_cal_options mft_cal_options_default(void)
+MFT__DEF mft_cal_opts mft_cal_opts_default(void)
 {
-    mft_cal_options o;
+    mft_cal_opts o;
     memset(&o, 0, sizeof o);
     o.max_rounds = 3;
     o.screen = MFT_CAL_EFFECT_COUNT;
@@ -10800,7 +10804,7 @@ static void mft__cal_fill_params(mft_cal_report *rep, const mft_cal_data *d, con
 }
 
 static void mft__cal_setup(const mft_cal_data *d, mft__cal_fit *F, int nlaw, int *rset, int *roff,
-                           double *pred, double *tmp, const mft_cal_options *opt)
+                           double *pred, double *tmp, const mft_cal_opts *opt)
 {
     memset(F, 0, sizeof *F);
     F->d = d;
@@ -10836,7 +10840,7 @@ static void mft__cal_dscales(mft__cal_fit *F, const double *th)
 }
 
 
-static int mft__cal_check(const mft_cal_data *d, const mft_cal_options *opt, char *msg, size_t cap)
+static int mft__cal_check(const mft_cal_data *d, const mft_cal_opts *opt, char *msg, size_t cap)
 {
     static const char *const cn[MFT_CAL_COL_COUNT] = {"trial", "specimen", "t", "F", "u", "ur", "theta"};
     int c, i;
@@ -10908,7 +10912,7 @@ static double *mft__cal_alloc(mft__cal_run *R, const mft_cal_data *d, void *ctx,
 
 /* start values: the S10 recipe (force control), the first sawtooth
  * (displacement control), or nothing (MFT: the laws are given) */
-static int mft__cal_start(mft__cal_run *R, const mft_cal_data *d, const mft_cal_options *opt, mft_cal_report *rep,
+static int mft__cal_start(mft__cal_run *R, const mft_cal_data *d, const mft_cal_opts *opt, mft_cal_report *rep,
                           int mftb, double *th, int *nlaw)
 {
     int rc, i, k, kind[3] = {0, 0, 0};
@@ -10933,7 +10937,7 @@ static int mft__cal_start(mft__cal_run *R, const mft_cal_data *d, const mft_cal_
     kind[1] = mft__cal_start_cloud(d, c[1]);
     *nlaw = kind[0] == 5 || kind[1] == 5 ? 5 : (kind[0] || kind[1] ? 1 : 0);
     if (*nlaw == 0) {
-        snprintf(rep->message, sizeof rep->message,
+        snprintf(rep->msg, sizeof rep->msg,
                  "no start for the fit: no sample with F > 0 and u > 0 on the closed branch (%s)",
                  d->control ? "no crosshead travel under tension" : "the S10 recipe found no extension branch either");
         return MFT_ERR_LAW;
@@ -11099,7 +11103,7 @@ static int mft__cal_baseline(mft__cal_run *R, mft_cal_report *rep, double *th, m
         }
     }
     if (rc) {
-        snprintf(rep->message, sizeof rep->message, "baseline fit failed from every start: %s", mft_result_string(lastrc));
+        snprintf(rep->msg, sizeof rep->msg, "baseline fit failed from every start: %s", mft_result_string(lastrc));
         return lastrc ? lastrc : rc;
     }
     rep->start_spread = rmin > 0.0 ? (rmax - rmin) / rmin : 0.0;
@@ -11193,7 +11197,7 @@ static int mft__cal_accept(const mft_cal_stage *c, const mft_cal_stage *cur, dou
 /* one round of effect selection: score, refit the best-scored candidates,
  * add the best if it earns its place; ties form a group. Returns 1 if an
  * effect was added. */
-static int mft__cal_round(mft__cal_run *R, const mft_cal_options *opt, mft_cal_report *rep, double *th, int round)
+static int mft__cal_round(mft__cal_run *R, const mft_cal_opts *opt, mft_cal_report *rep, double *th, int round)
 {
     mft__cal_fit *F = &R->F, cf[MFT_CAL_EFFECT_COUNT];
     mft_cal_stage cur = rep->stage[rep->nstage - 1], cst[MFT_CAL_EFFECT_COUNT];
@@ -11405,19 +11409,51 @@ static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *
     }
 }
 
-static void mft__cal_resolve(mft_cal_options *o)
+/* The one place where calibration options are resolved: zero fields take
+ * the defaults of mft_cal_opts_default(); a field out of range is refused
+ * with msg naming it. */
+static int mft__cal_resolve(mft_cal_opts *o, char *msg)
 {
-    if (o->max_rounds <= 0) o->max_rounds = 3;
-    if (o->max_rounds > MFT_CAL_EFFECT_COUNT) o->max_rounds = MFT_CAL_EFFECT_COUNT;
-    if (o->screen <= 0 || o->screen > MFT_CAL_EFFECT_COUNT) o->screen = MFT_CAL_EFFECT_COUNT;
-    if (o->max_iter <= 0) o->max_iter = 20;
-    if (o->max_iter > 1000) o->max_iter = 1000;
-    if (!(o->min_gain > 0.0) || !(o->min_gain < 1.0)) o->min_gain = 0.05;
+    if (o->max_rounds == 0) o->max_rounds = 3;
+    if (o->screen == 0) o->screen = MFT_CAL_EFFECT_COUNT;
+    if (o->max_iter == 0) o->max_iter = 20;
+    if (o->min_gain == 0.0) o->min_gain = 0.05;
+    if (o->bootstrap == 0) o->bootstrap = 200;
+    if (o->seed == 0u) o->seed = 12345u;
+    if (o->max_rounds < 0 || o->max_rounds > MFT_CAL_EFFECT_COUNT)
+        return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts.max_rounds = %d: need 0 (default 3) .. %d", o->max_rounds,
+                         (int)MFT_CAL_EFFECT_COUNT);
+    if (o->screen < 0 || o->screen > MFT_CAL_EFFECT_COUNT)
+        return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts.screen = %d: need 0 (all) .. %d", o->screen,
+                         (int)MFT_CAL_EFFECT_COUNT);
+    if (o->max_iter < 0 || o->max_iter > 1000)
+        return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts.max_iter = %d: need 0 (default 20) .. 1000", o->max_iter);
+    if (!(o->min_gain > 0.0 && o->min_gain < 1.0))
+        return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts.min_gain = %g: need 0 (default 0.05) or a value in (0, 1)",
+                         o->min_gain);
+    if (o->bootstrap < 0 || o->bootstrap > 100000)
+        return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts.bootstrap = %d: need 0 (default 200) .. 100000", o->bootstrap);
+    if (!(o->mft_max_dF >= 0.0) || !mft__finite(o->mft_max_dF))
+        return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts.mft_max_dF = %g: need 0 (default 0.02 N) or a finite value > 0",
+                         o->mft_max_dF);
+    return MFT_OK;
 }
 
-MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, mft_cal_report *rep)
+MFT__DEF mft_result mft_cal_opts_resolve(const mft_cal_opts *in, mft_cal_opts *out, char *msg)
 {
-    mft_cal_options opt = opt_in ? *opt_in : mft_cal_options_default();
+    mft_cal_opts o;
+    int st;
+    if (msg) msg[0] = 0;
+    if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts_resolve: out is NULL");
+    if (in) o = *in; else memset(&o, 0, sizeof o);
+    if ((st = mft__cal_resolve(&o, msg)) != MFT_OK) return (mft_result)st;
+    *out = o;
+    return MFT_OK;
+}
+
+MFT__DEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt_in, mft_cal_report *rep)
+{
+    mft_cal_opts opt = opt_in ? *opt_in : mft_cal_opts_default();
     mft__cal_run R;
     mft__cal_fit *F = &R.F;
     int e, rc, nlaw = 0, round, *rset, *roff, mftb;
@@ -11429,20 +11465,26 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
     rep->noise_declared = -1.0;
     snprintf(rep->rms_unit, sizeof rep->rms_unit, "%s", d && d->control == 1 ? "N" : "mm");
     rep->control = d && d->control == 1;
-    mft__cal_resolve(&opt);
-    rc = mft__cal_check(d, &opt, rep->message, sizeof rep->message);
-    if (rc) return rc;
+    {
+        char m[MFT_MSG_LEN];
+        if ((rc = mft__cal_resolve(&opt, m)) != MFT_OK) {
+            snprintf(rep->msg, sizeof rep->msg, "%s", m);
+            return (mft_result)rc;
+        }
+    }
+    rc = mft__cal_check(d, &opt, rep->msg, sizeof rep->msg);
+    if (rc) return (mft_result)(rc);
     mftb = d->structure == 1 && !opt.forward;
     memset(&R, 0, sizeof R);
     R.ctx = opt.alloc_ctx;
     R.max_iter = opt.max_iter;
     mem = mft__cal_alloc(&R, d, opt.alloc_ctx, &pred, &tmp, &raw, &rset, &roff);
-    if (!mem) { snprintf(rep->message, sizeof rep->message, "out of memory for %d samples", d->n); return MFT_ERR_NOMEM; }
+    if (!mem) { snprintf(rep->msg, sizeof rep->msg, "out of memory for %d samples", d->n); return MFT_ERR_NOMEM; }
     (void)mft__cal_mft_install(d, &opt, &W, raw);
     rep->noise_declared = d->noise_sd;
     if (mftb) { rep->is_mft = 1; rep->mft_helic = W.base.helic; }
     rc = mft__cal_start(&R, d, &opt, rep, mftb, th, &nlaw);
-    if (rc) { MFT_FREE(mem, opt.alloc_ctx); return rc; }
+    if (rc) { MFT_FREE(mem, opt.alloc_ctx); return (mft_result)(rc); }
     mft__cal_setup(d, F, nlaw, rset, roff, pred, tmp, &opt);
     mft__cal_dscales(F, th);
     rep->nlaw_ = nlaw;
@@ -11462,7 +11504,7 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
     if (mftb)
         for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) rep->applicable[e] = e == MFT_CAL_COMPLIANCE || e == MFT_CAL_SENSOR_OFFSET;
     rc = mft__cal_baseline(&R, rep, th, &info);
-    if (rc) { MFT_FREE(mem, opt.alloc_ctx); return rc; }
+    if (rc) { MFT_FREE(mem, opt.alloc_ctx); return (mft_result)(rc); }
     /* the noise floor from the baseline residual; it sets the robust scale,
      * the prior rows and the effective sample size from here on */
     mft__cal_noise_of(&R, th, &sd, &rho);
@@ -11482,19 +11524,19 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
     mft__cal_finish(&R, rep, th);
     MFT_FREE(mem, opt.alloc_ctx);
     if (R.nomem) {
-        snprintf(rep->message, sizeof rep->message, "out of memory during the fit (a candidate's allocation failed)");
+        snprintf(rep->msg, sizeof rep->msg, "out of memory during the fit (a candidate's allocation failed)");
         return MFT_ERR_NOMEM;
     }
     return MFT_OK;
 }
 
-MFT__DEF int mft_cal_predict(const mft_cal_data *d, const mft_cal_report *rep,
-                             const mft_cal_options *opt, int which, double *u, int *is_heldout)
+MFT__DEF mft_result mft_cal_predict(const mft_cal_data *d, const mft_cal_report *rep,
+                             const mft_cal_opts *opt, int which, double *u, int *is_heldout)
 {
     mft__cal_fit F;
     int tr, *rset, *roff, maxlen = 0, use0[MFT_CAL_P_COUNT], p, rc = MFT_OK, i;
     double *tmp;
-    mft_cal_options o = opt ? *opt : mft_cal_options_default();
+    mft_cal_opts o = opt ? *opt : mft_cal_opts_default();
     mft__cal_mftfw W;
     if (!d || !rep || !u || (!rep->nlaw_ && !rep->is_mft)) return MFT_ERR_ARG;
     for (tr = 0; tr < d->ntrial; ++tr)
@@ -11512,7 +11554,7 @@ MFT__DEF int mft_cal_predict(const mft_cal_data *d, const mft_cal_report *rep,
         rc = mft__cal_sim_trial(&F, which ? rep->theta_after_ : rep->theta_before_, tr, u + d->trial_start[tr], NULL);
     if (is_heldout) for (i = 0; i < d->n; ++i) is_heldout[i] = rset[i];
     MFT_FREE(tmp, o.alloc_ctx);
-    return rc;
+    return (mft_result)(rc);
 }
 
 /* ---- >>calibration-report ----------------------------------------------- */
@@ -11588,7 +11630,7 @@ MFT__DEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_dat
         if (d->nignored > MFT_CAL_MAX_IGNORED)
             mft__cal_put(&sb, "ignored: ... %d more\n", d->nignored - MFT_CAL_MAX_IGNORED);
     }
-    if (rep->message[0]) mft__cal_put(&sb, "error: %s\n", rep->message);
+    if (rep->msg[0]) mft__cal_put(&sb, "error: %s\n", rep->msg);
     if (d && d->structure == 1)
         mft__cal_put(&sb, "MFT: %d modules, R %g mm, l %g mm, beta %g deg (0 = core default)\n", d->modules, d->R, d->l,
                      d->beta_deg);
@@ -11689,8 +11731,8 @@ MFT__DEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t
     sb.buf = buf; sb.cap = cap; sb.len = 0;
     if (buf && cap) buf[0] = '\0';
     if (!rep) return 0;
-    mft__cal_put(&sb, "{\n  \"ok\": %s,\n  \"error\": ", rep->message[0] ? "false" : "true");
-    if (rep->message[0]) mft__cal_put_str(&sb, rep->message); else mft__cal_put(&sb, "null");
+    mft__cal_put(&sb, "{\n  \"ok\": %s,\n  \"error\": ", rep->msg[0] ? "false" : "true");
+    if (rep->msg[0]) mft__cal_put_str(&sb, rep->msg); else mft__cal_put(&sb, "null");
     mft__cal_put(&sb, ",\n  \"control\": \"%s\",\n  \"rms_unit\": ", rep->control ? "displacement" : "force");
     mft__cal_put_str(&sb, rep->rms_unit[0] ? rep->rms_unit : "mm");
     mft__cal_put(&sb, ",\n  \"effects_added\": ");

@@ -55,7 +55,7 @@ static size_t cal_docs_lines(const char *tag, const mft_cal_report *rep, int rc,
     const char *u = rep->rms_unit[0] ? rep->rms_unit : "mm";
     buf[0] = 0;
     if (rc != MFT_OK) {
-        cal_docs_put(buf, cap, &len, "%s_failed = %.200s\n", tag, rep->message);
+        cal_docs_put(buf, cap, &len, "%s_failed = %.200s\n", tag, rep->msg);
         return len;
     }
     cal_docs_put(buf, cap, &len, "%s_rms = %.4g → %.4g %s\n", tag, rep->rms_before, rep->rms_after, u);

@@ -98,7 +98,7 @@ static int cal__anything_added(const mft_cal_report *rep)
     return rep->n_added > 0 || rep->n_model > 0 || rep->ngroup > 0;
 }
 
-GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *ds, const mft_cal_options *opt,
+GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *ds, const mft_cal_opts *opt,
                                      cal_score *sc, mft_cal_report *rep_out)
 {
     gen_str s = {NULL, 0, 0};
@@ -113,7 +113,7 @@ GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *d
     sc->rc = mft_cal_parse(&d, s.s, s.len, NULL);
     free(s.s);
     if (sc->rc != MFT_OK) {
-        snprintf(sc->msg, sizeof sc->msg, "parse: line %d: %s", d.err_line, d.err_msg);
+        snprintf(sc->msg, sizeof sc->msg, "parse: line %d: %s", d.err_line, d.msg);
         sc->secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
         return sc->rc;
     }
@@ -123,7 +123,7 @@ GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *d
     sc->secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
     if (rep_out) *rep_out = rep;
     if (sc->rc != MFT_OK) {
-        snprintf(sc->msg, sizeof sc->msg, "run: %.230s", rep.message);
+        snprintf(sc->msg, sizeof sc->msg, "run: %.230s", rep.msg);
         return sc->rc;
     }
     sc->ran = 1;

@@ -101,7 +101,7 @@ static void shade_heldout(msvg_plot *p, const double *t, const int *ho, int a, i
  * under displacement control), the residual in the measured channel over
  * time on the right, held-out blocks shaded. */
 static int write_svg(const char *path, const char *name, const mft_cal_data *d, const mft_cal_report *rep,
-                     const mft_cal_options *opt, int want_trial)
+                     const mft_cal_opts *opt, int want_trial)
 {
     int n = d->n, tr, a, b, i, m, ok = 0, *ho = (int *)malloc(sizeof(int) * (size_t)n), disp = d->control == 1;
     double *buf = (double *)malloc(sizeof(double) * (size_t)n * 9), *p0 = buf, *p1 = buf + n; /* 2n + 7 trial rows */
@@ -181,15 +181,15 @@ static int calibrate_cft(const char *path, mft_law *law)
 {
     mft_cal_data d;
     mft_cal_report rep;
-    mft_cal_options opt = mft_cal_options_default();
+    mft_cal_opts opt = mft_cal_opts_default();
     int rc = mft_cal_load(&d, path, NULL);
     if (rc) {
-        fprintf(stderr, "%s:%d: %s\n", path, d.err_line, d.err_msg);
+        fprintf(stderr, "%s:%d: %s\n", path, d.err_line, d.msg);
         return 1;
     }
     if (d.structure != 0) { fprintf(stderr, "%s: --cft needs a CFT data file\n", path); mft_cal_data_free(&d); return 1; }
     rc = mft_cal_run(&d, &opt, &rep);
-    if (rc) { fprintf(stderr, "%s: calibration failed: %s\n", path, rep.message); mft_cal_data_free(&d); return 1; }
+    if (rc) { fprintf(stderr, "%s: calibration failed: %s\n", path, rep.msg); mft_cal_data_free(&d); return 1; }
     *law = rep.law;
     printf("CFT calibration of %s: %d samples, S10 %s law", path, d.n, rep.s10_trilinear ? "trilinear" : "linear");
     if (rep.n_added) {
@@ -207,7 +207,7 @@ static int calibrate_cft(const char *path, mft_law *law)
 }
 
 /* ur and theta of the MFT data against the final model (they are not fitted) */
-static void compare_ur_theta(const mft_cal_data *d, const mft_cal_report *rep, const mft_cal_options *opt)
+static void compare_ur_theta(const mft_cal_data *d, const mft_cal_report *rep, const mft_cal_opts *opt)
 {
     int tr, i, k, cnt = 0;
     double sr = 0, st = 0, rr = 0, rt = 0;
@@ -334,14 +334,14 @@ int main(int argc, char **argv)
     const char *json = NULL, *svg = NULL, *numbers = NULL, *tag = "cal";
     mft_cal_data d;
     mft_cal_report rep;
-    mft_cal_options opt = mft_cal_options_default();
+    mft_cal_opts opt = mft_cal_opts_default();
     char *buf;
     size_t n;
     int i, rc, demo_mft = 0, trial = 0, quiet = 0;
     const char *cft = NULL, *cft_helic = NULL;
     const char *paths[256]; /* several data files (one per specimen) read as one set */
     int npath = 0;
-    mft_cal_read_options ro;
+    mft_cal_read_opts ro;
     ex_progress pr;
     memset(&ro, 0, sizeof ro);
     for (i = 1; i < argc; ++i) {
@@ -391,12 +391,12 @@ int main(int argc, char **argv)
     rc = mft_cal_load_files(&d, npath, paths, &ro, NULL);
     if (rc) {
         const char *bad = d.err_file >= 0 && d.err_file < npath ? paths[d.err_file] : "calibrate";
-        if (rc == MFT_ERR_PARSE && d.err_field > 0) fprintf(stderr, "%s:%d: field %d: %s\n", bad, d.err_line, d.err_field, d.err_msg);
-        else if (rc == MFT_ERR_PARSE) fprintf(stderr, "%s:%d: %s\n", bad, d.err_line, d.err_msg);
-        else fprintf(stderr, "%s: %s\n", bad, d.err_msg[0] ? d.err_msg : mft_result_string(rc));
+        if (rc == MFT_ERR_PARSE && d.err_field > 0) fprintf(stderr, "%s:%d: field %d: %s\n", bad, d.err_line, d.err_field, d.msg);
+        else if (rc == MFT_ERR_PARSE) fprintf(stderr, "%s:%d: %s\n", bad, d.err_line, d.msg);
+        else fprintf(stderr, "%s: %s\n", bad, d.msg[0] ? d.msg : mft_result_string(rc));
         if (json) { /* the JSON report is written on failure too, with the reason */
             memset(&rep, 0, sizeof rep);
-            snprintf(rep.message, sizeof rep.message, "%.100s:%d: %.180s", bad, d.err_line, d.err_msg[0] ? d.err_msg : mft_result_string(rc));
+            snprintf(rep.msg, sizeof rep.msg, "%.100s:%d: %.180s", bad, d.err_line, d.msg[0] ? d.msg : mft_result_string(rc));
             write_json(json, &rep);
         }
         return 1;
@@ -415,7 +415,7 @@ int main(int argc, char **argv)
     if (json && write_json(json, &rep) == 0) printf("json report: %s\n", json);
     if (numbers && write_numbers(numbers, tag, &rep, rc) == 0) printf("numbers: %s (%s_*)\n", numbers, tag);
     if (rc) {
-        fprintf(stderr, "calibrate: %s\n", rep.message[0] ? rep.message : mft_result_string(rc));
+        fprintf(stderr, "calibrate: %s\n", rep.msg[0] ? rep.msg : mft_result_string(rc));
         mft_cal_data_free(&d);
         return 1;
     }

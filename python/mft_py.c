@@ -362,7 +362,7 @@ MFTPY_API void *mftpy_cal_parse(const char *text, size_t n, int *status, char *m
     if (!d) { *status = say(msg, len, MFT_ERR_NOMEM, "out of memory"); return NULL; }
     *status = mft_cal_parse(d, text, n, NULL);
     if (*status != MFT_OK) {
-        say(msg, len, *status, "data line %d: %s", d->err_line, d->err_msg);
+        say(msg, len, *status, "data line %d: %s", d->err_line, d->msg);
         free(d);
         return NULL;
     }
@@ -374,8 +374,8 @@ MFTPY_API void *mftpy_cal_load(const char *path, int *status, char *msg, size_t 
     if (!d) { *status = say(msg, len, MFT_ERR_NOMEM, "out of memory"); return NULL; }
     *status = mft_cal_load(d, path, NULL);
     if (*status != MFT_OK) {
-        if (d->err_line > 0) say(msg, len, *status, "%s:%d: %s", path, d->err_line, d->err_msg);
-        else say(msg, len, *status, "%s: %s", path, d->err_msg[0] ? d->err_msg : mft_result_string(*status));
+        if (d->err_line > 0) say(msg, len, *status, "%s:%d: %s", path, d->err_line, d->msg);
+        else say(msg, len, *status, "%s: %s", path, d->msg[0] ? d->msg : mft_result_string(*status));
         free(d);
         return NULL;
     }
@@ -390,7 +390,7 @@ MFTPY_API void mftpy_cal_data_free(void *data)
 }
 
 typedef struct pycal {
-    mft_cal_options opt;
+    mft_cal_opts opt;
     mft_cal_report  rep;
 } pycal;
 
@@ -401,7 +401,7 @@ MFTPY_API void *mftpy_cal_run(const void *data, int max_rounds, int bootstrap, i
 {
     pycal *c = (pycal *)calloc(1, sizeof *c);
     if (!c) { *status = say(msg, len, MFT_ERR_NOMEM, "out of memory"); return NULL; }
-    c->opt = mft_cal_options_default();
+    c->opt = mft_cal_opts_default();
     if (max_rounds > 0) c->opt.max_rounds = max_rounds;
     if (bootstrap > 0) c->opt.bootstrap = bootstrap;
     if (screen > 0) c->opt.screen = screen;
@@ -413,7 +413,7 @@ MFTPY_API void *mftpy_cal_run(const void *data, int max_rounds, int bootstrap, i
     }
     *status = mft_cal_run((const mft_cal_data *)data, &c->opt, &c->rep);
     if (*status != MFT_OK) {
-        say(msg, len, *status, "calibration: %s", c->rep.message[0] ? c->rep.message : mft_result_string(*status));
+        say(msg, len, *status, "calibration: %s", c->rep.msg[0] ? c->rep.msg : mft_result_string(*status));
         free(c);
         return NULL;
     }

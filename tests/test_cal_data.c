@@ -27,7 +27,7 @@ static int write_text(const char *path, const char *text, size_t n)
     return fclose(fp) != 0;
 }
 
-static int load_str(mft_cal_data *d, const char *text, const mft_cal_read_options *ro)
+static int load_str(mft_cal_data *d, const char *text, const mft_cal_read_opts *ro)
 {
     const char *p = tpath(0, "one.csv");
     if (write_text(p, text, strlen(text))) return -100;
@@ -103,7 +103,7 @@ static void test_formats(void)
                      heads[i][0], heads[i][1], heads[i][2]);
             rc = load_str(&d, buf, NULL);
             EXPECT_EQ_INT(rc, MFT_OK);
-            if (rc) { printf("  alias set %d: %s\n", i, d.err_msg); continue; }
+            if (rc) { printf("  alias set %d: %s\n", i, d.msg); continue; }
             EXPECT_TRUE(d.n == 3 && d.ntrial == 2 && d.nspec == 2 && d.spec_id[1] == 4);
             EXPECT_NEAR(d.col[MFT_CAL_COL_U][2], 0.7, 0.0);
             EXPECT_NEAR(d.col[MFT_CAL_COL_F][1], 1.6, 0.0);
@@ -129,7 +129,7 @@ static void test_formats(void)
     if (rc == MFT_OK) { EXPECT_TRUE(!d.has[MFT_CAL_COL_T]); mft_cal_data_free(&d); }
     /* the columns option: names the file's own headers */
     {
-        mft_cal_read_options ro;
+        mft_cal_read_opts ro;
         memset(&ro, 0, sizeof ro);
         ro.columns = "t=Zeit,u=Weg,F=Kraft,specimen=Probe";
         rc = load_str(&d, "Probe;Zeit;Weg;Kraft;Force\n1;0,1;0,2;0,3;9\n2;0,1;0,4;0,5;9\n", &ro);
@@ -178,7 +178,7 @@ static void test_formats(void)
     {
         const char *txt = "Specimen: CFT-3\nOrientation: free_end_up\nSign: compression positive\n"
                           "\"Cycle\",\"Time\",\"Extension\",\"Load\"\n1,0.1,0.5,2\n2,0.1,0.25,1\n";
-        mft_cal_read_options ro;
+        mft_cal_read_opts ro;
         rc = load_str(&d, txt, NULL);
         EXPECT_EQ_INT(rc, MFT_OK);
         if (rc == MFT_OK) {
@@ -208,7 +208,7 @@ static void test_files(void)
 {
     mft_cal_data d;
     const char *paths[3];
-    mft_cal_read_options ro;
+    mft_cal_read_opts ro;
     int rc, k;
     for (k = 0; k < 3; ++k) {
         char buf[256], name[32];
@@ -244,25 +244,25 @@ static void test_files(void)
         write_text(p3[2], bad, strlen(bad));
         rc = mft_cal_load_files(&d, 3, p3, NULL, NULL);
         EXPECT_EQ_INT(rc, MFT_ERR_PARSE);
-        EXPECT_TRUE(d.err_file == 2 && d.err_line == 1 && has_sub(d.err_msg, "R"));
-        printf("  R differs: file %d line %d: %s\n", d.err_file, d.err_line, d.err_msg);
+        EXPECT_TRUE(d.err_file == 2 && d.err_line == 1 && has_sub(d.msg, "R"));
+        printf("  R differs: file %d line %d: %s\n", d.err_file, d.err_line, d.msg);
         /* different columns */
         bad = "Time;Extension;Load;ur\n0,1;0;0;0\n";
         write_text(p3[2], bad, strlen(bad));
         rc = mft_cal_load_files(&d, 3, p3, NULL, NULL);
         EXPECT_EQ_INT(rc, MFT_ERR_PARSE);
-        EXPECT_TRUE(d.err_file == 2 && d.err_line == 1 && has_sub(d.err_msg, "ur"));
+        EXPECT_TRUE(d.err_file == 2 && d.err_line == 1 && has_sub(d.msg, "ur"));
         /* a parse error in the second file */
         bad = "Time;Extension;Load\n0,1;0;0\n0,2;0x1;0\n";
         write_text(p3[1], bad, strlen(bad));
         rc = mft_cal_load_files(&d, 3, p3, NULL, NULL);
         EXPECT_EQ_INT(rc, MFT_ERR_PARSE);
-        EXPECT_TRUE(d.err_file == 1 && d.err_line == 3 && d.err_field == 2 && has_sub(d.err_msg, "hex"));
+        EXPECT_TRUE(d.err_file == 1 && d.err_line == 3 && d.err_field == 2 && has_sub(d.msg, "hex"));
         /* a missing file */
         p3[1] = tpath(5, "does_not_exist.csv");
         rc = mft_cal_load_files(&d, 3, p3, NULL, NULL);
         EXPECT_EQ_INT(rc, MFT_ERR_IO);
-        EXPECT_TRUE(d.err_file == 1 && has_sub(d.err_msg, "does_not_exist.csv"));
+        EXPECT_TRUE(d.err_file == 1 && has_sub(d.msg, "does_not_exist.csv"));
         rc = mft_cal_load_files(&d, 0, p3, NULL, NULL);
         EXPECT_EQ_INT(rc, MFT_ERR_ARG);
     }
@@ -278,7 +278,7 @@ static void test_machine_split(void)
     const char *paths[NS];
     char *p = plain;
     mft_cal_data a, b;
-    mft_cal_read_options ro;
+    mft_cal_read_opts ro;
     int s, t, r, i, rc1, rc2, same = 0;
     unsigned long long x = 42;
     p += sprintf(p, "# structure: cft\n# folds: 3\n# R: 2\n# gravity: free_end_down\ntrial,specimen,t,F,u\n");
@@ -307,7 +307,7 @@ static void test_machine_split(void)
     rc2 = mft_cal_load_files(&b, NS, paths, &ro, NULL);
     EXPECT_EQ_INT(rc1, MFT_OK);
     EXPECT_EQ_INT(rc2, MFT_OK);
-    if (rc2) printf("  machine split: file %d line %d: %s\n", b.err_file, b.err_line, b.err_msg);
+    if (rc2) printf("  machine split: file %d line %d: %s\n", b.err_file, b.err_line, b.msg);
     if (rc1 == MFT_OK && rc2 == MFT_OK) {
         EXPECT_TRUE(a.n == b.n && a.ntrial == b.ntrial && a.nspec == b.nspec && b.nspec == NS);
         EXPECT_TRUE(a.R == b.R && a.folds == b.folds && a.gravity == b.gravity && b.decimal_comma && b.sep == ';');
@@ -364,7 +364,7 @@ static void test_generator_exports(void)
         rc2 = mft_cal_load_files(&b, nf, paths, NULL, NULL);
         EXPECT_EQ_INT(rc1, MFT_OK);
         EXPECT_EQ_INT(rc2, MFT_OK);
-        if (rc2) printf("  generator seed %d: file %d line %d field %d: %s\n", seed, b.err_file, b.err_line, b.err_field, b.err_msg);
+        if (rc2) printf("  generator seed %d: file %d line %d field %d: %s\n", seed, b.err_file, b.err_line, b.err_field, b.msg);
         if (rc1 == MFT_OK && rc2 == MFT_OK) {
             EXPECT_TRUE(a.n == b.n && a.ntrial == b.ntrial && a.nspec == b.nspec && a.R == b.R && a.folds == b.folds &&
                         a.gravity == b.gravity && a.control == b.control);
@@ -429,7 +429,7 @@ static void test_rejections(void)
     int i, n = (int)(sizeof bad / sizeof bad[0]);
     for (i = 0; i < n; ++i) {
         mft_cal_data d;
-        mft_cal_read_options ro;
+        mft_cal_read_opts ro;
         int rc, ok;
         memset(&ro, 0, sizeof ro);
         ro.columns = bad[i].columns;
@@ -440,11 +440,11 @@ static void test_rejections(void)
             continue;
         }
         ok = rc == bad[i].rc && d.err_line == bad[i].line && d.err_field == bad[i].field &&
-             has_sub(d.err_msg, bad[i].m1) && has_sub(d.err_msg, bad[i].m2) && d.n == 0 && d.mem_d == NULL;
+             has_sub(d.msg, bad[i].m1) && has_sub(d.msg, bad[i].m2) && d.n == 0 && d.mem_d == NULL;
         if (rc == MFT_ERR_PARSE) ok = ok && d.err_line >= 1;
         if (!ok)
             printf("  case %d: rc %d (want %d) line %d (want %d) field %d (want %d) msg '%s'\n", i, rc,
-                   bad[i].rc, d.err_line, bad[i].line, d.err_field, bad[i].field, d.err_msg);
+                   bad[i].rc, d.err_line, bad[i].line, d.err_field, bad[i].field, d.msg);
         EXPECT_TRUE(ok);
         if (rc == MFT_OK) mft_cal_data_free(&d);
     }
@@ -453,18 +453,18 @@ static void test_rejections(void)
         static const char u16[] = "\xFF\xFE" "F\0,\0u\0\n\0";
         int rc = mft_cal_parse(&d, u16, sizeof u16 - 1, NULL);
         EXPECT_EQ_INT(rc, MFT_ERR_PARSE);
-        EXPECT_TRUE(d.err_line == 1 && has_sub(d.err_msg, "UTF-16"));
+        EXPECT_TRUE(d.err_line == 1 && has_sub(d.msg, "UTF-16"));
     }
     /* loading a directory or a missing file: a clear error, no huge allocation */
     {
         mft_cal_data d;
         int rc = mft_cal_load(&d, tmpdir, NULL);
         EXPECT_EQ_INT(rc, MFT_ERR_IO);
-        EXPECT_TRUE(has_sub(d.err_msg, "directory"));
-        printf("  directory: %s\n", d.err_msg);
+        EXPECT_TRUE(has_sub(d.msg, "directory"));
+        printf("  directory: %s\n", d.msg);
         rc = mft_cal_load(&d, tpath(6, "missing.csv"), NULL);
         EXPECT_EQ_INT(rc, MFT_ERR_IO);
-        EXPECT_TRUE(has_sub(d.err_msg, "cannot open") && has_sub(d.err_msg, "missing.csv"));
+        EXPECT_TRUE(has_sub(d.msg, "cannot open") && has_sub(d.msg, "missing.csv"));
         rc = mft_cal_load(&d, NULL, NULL);
         EXPECT_EQ_INT(rc, MFT_ERR_ARG);
         rc = mft_cal_parse(&d, NULL, 5, NULL);
@@ -628,7 +628,7 @@ static void test_round_trip(void)
             EXPECT_TRUE(err <= 6e-16); /* unit conversion adds one rounding */
             mft_cal_data_free(&d);
         } else
-            printf("  format %d: line %d: %s\n", fmt, d.err_line, d.err_msg);
+            printf("  format %d: line %d: %s\n", fmt, d.err_line, d.msg);
         free(text);
     }
 }
@@ -666,8 +666,8 @@ static void test_fuzz(void)
                 if (!(fabs(d.col[MFT_CAL_COL_U][k]) <= 1e9) || !(fabs(d.col[MFT_CAL_COL_F][k]) <= 1e9)) ++bad;
             if (d.trial_start[d.ntrial] != d.n) ++bad;
             mft_cal_data_free(&d);
-        } else if (rc != MFT_ERR_PARSE || d.err_line < 1 || (size_t)d.err_line > lines || !d.err_msg[0]) {
-            if (bad < 3) printf("  fuzz: rc %d line %d of %d: %s\n", rc, d.err_line, (int)lines, d.err_msg);
+        } else if (rc != MFT_ERR_PARSE || d.err_line < 1 || (size_t)d.err_line > lines || !d.msg[0]) {
+            if (bad < 3) printf("  fuzz: rc %d line %d of %d: %s\n", rc, d.err_line, (int)lines, d.msg);
             ++bad;
         }
     }

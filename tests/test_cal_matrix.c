@@ -22,12 +22,6 @@
 #include "tests/mft_test.h"
 #include "examples/cal_score.h"
 
-#define CHECK(cond, ...)                                                  \
-    do {                                                                  \
-        char chk_msg_[900];                                               \
-        snprintf(chk_msg_, sizeof chk_msg_, __VA_ARGS__);                 \
-        mft_test_record_((cond) ? 1 : 0, __FILE__, __LINE__, chk_msg_);   \
-    } while (0)
 
 #define MATRIX_DRAWS 2
 
@@ -83,7 +77,7 @@ int main(void)
                 char line[600];
                 unsigned long long seed = 7000ULL + 100ULL * (unsigned long long)ctrl + 10ULL * (unsigned long long)e + (unsigned long long)k;
                 int want = all ? (X_RUN | X_VERDICT | X_RMS | X_LAW) : expect_bits(ctrl, e, k), verdict, got;
-                if (gen_draw(&p, seed, &fam) || gen_run(&p, &fam, &d)) { CHECK(0, "draw/run seed %llu", seed); continue; }
+                if (gen_draw(&p, seed, &fam) || gen_run(&p, &fam, &d)) { EXPECT_MSG(0, "draw/run seed %llu", seed); continue; }
                 {
                     int t;
                     for (t = 0; t < p.ntrial; ++t) {
@@ -109,18 +103,18 @@ int main(void)
                       (sc.ran && sc.rms_ok && e <= GEN_FX_NONE ? X_RMS : 0) | (sc.ran && sc.law_ok && e <= GEN_FX_NONE ? X_LAW : 0);
                 table[ctrl][e][k] = "0123456789abcdef"[got];
                 table[ctrl][e][MATRIX_DRAWS] = '\0';
-                CHECK(sc.ran ? !strcmp(sc.unit, ctrl ? "N" : "mm") : (sc.rc != MFT_OK && sc.msg[0] != '\0'),
+                EXPECT_MSG(sc.ran ? !strcmp(sc.unit, ctrl ? "N" : "mm") : (sc.rc != MFT_OK && sc.msg[0] != '\0'),
                       "%s: an answer (rc %d), in the unit of the measured channel ('%s')", line, sc.rc, sc.unit);
-                if (want & X_RUN) CHECK(sc.ran, "%s: the loop runs", line);
-                if (want & X_VERDICT) CHECK(sc.ran && verdict, "%s: verdict", line);
-                if ((want & X_RMS) && e <= GEN_FX_NONE) CHECK(sc.ran && sc.rms_ok, "%s: rms_after <= 1.2 noise", line);
-                if ((want & X_LAW) && e <= GEN_FX_NONE) CHECK(sc.ran && sc.law_ok, "%s: law within 3 SD", line);
+                if (want & X_RUN) EXPECT_MSG(sc.ran, "%s: the loop runs", line);
+                if (want & X_VERDICT) EXPECT_MSG(sc.ran && verdict, "%s: verdict", line);
+                if ((want & X_RMS) && e <= GEN_FX_NONE) EXPECT_MSG(sc.ran && sc.rms_ok, "%s: rms_after <= 1.2 noise", line);
+                if ((want & X_LAW) && e <= GEN_FX_NONE) EXPECT_MSG(sc.ran && sc.law_ok, "%s: law within 3 SD", line);
             }
     printf("  matrix: %d of %d cases pass every criterion; %.1f s CPU in the loop\n", passes, runs, secs);
     printf("  protocols drawn: %d samples; trials: %d extension, %d contraction, %d cycle; stop before %d, at %d, through %d;\n"
            "  %d stepwise, %d with a hold, %d with a reversal, %d starting open under F < 0; %d files with one trial per specimen\n",
            samples, kinds[0], kinds[1], kinds[2], stops[0], stops[1], stops[2], stepwise, holds, revs, open_neg, one_tps);
-    CHECK(runs == 2 * GEN_FX_COUNT * MATRIX_DRAWS, "every case of the matrix drawn and run (%d)", runs);
+    EXPECT_MSG(runs == 2 * GEN_FX_COUNT * MATRIX_DRAWS, "every case of the matrix drawn and run (%d)", runs);
     if (print)
         for (ctrl = 0; ctrl < 2; ++ctrl) {
             printf("    {");

@@ -241,7 +241,7 @@ static void test_mft_disp(void)
     EXPECT_EQ_INT(mft_disp_file(&d, u, F, n, 0.0), MFT_OK);
     EXPECT_EQ_INT(mft_cal_run(&d, NULL, &rep), MFT_OK);
     printf("  loop, clean: rms before %.3g %s, after %.3g, %d effects added (%s)\n", rep.rms_before, rep.rms_unit,
-           rep.rms_after, rep.n_added, rep.message);
+           rep.rms_after, rep.n_added, rep.msg);
     EXPECT_TRUE(strcmp(rep.rms_unit, "N") == 0 && rep.control == 1 && rep.is_mft == 1);
     EXPECT_NEAR(rep.rms_before, 0.0, 1e-8);
     EXPECT_EQ_INT(rep.n_added, 0);
@@ -345,7 +345,7 @@ static void test_reports(void)
     d.col[MFT_CAL_COL_F][2] = 1e308; /* what a caller may put in the struct */
     rc = mft_cal_run(&d, NULL, &rep);
     EXPECT_TRUE(rc != MFT_OK);
-    EXPECT_TRUE(strstr(rep.message, "F = ") != NULL && strstr(rep.message, "row 3") != NULL);
+    EXPECT_TRUE(strstr(rep.msg, "F = ") != NULL && strstr(rep.msg, "row 3") != NULL);
     (void)mft_cal_report_json(&rep, js, sizeof js);
     EXPECT_TRUE(strstr(js, "\"ok\": false") && strstr(js, "\"error\": \"F = "));
     mft_cal_data_free(&d);
@@ -367,8 +367,50 @@ static void test_reports(void)
     EXPECT_TRUE(strstr(js, "\"rms_unit\": \"N\"") != NULL);
 }
 
+/* One defaults function per option struct: a zeroed struct, NULL and
+ * mft_cal_opts_default() resolve to the same values; a bad field is refused
+ * by name, by the resolve and by mft_cal_run. */
+static int cal_opts_eq(const mft_cal_opts *a, const mft_cal_opts *b)
+{
+    return a->max_rounds == b->max_rounds && a->screen == b->screen && a->max_iter == b->max_iter &&
+           a->min_gain == b->min_gain && a->bootstrap == b->bootstrap && a->seed == b->seed &&
+           a->mft_max_dF == b->mft_max_dF;
+}
+
+static void test_cal_opts(void)
+{
+    mft_cal_opts z, r0, r1, r2, bad;
+    mft_cal_report rep;
+    char msg[MFT_MSG_LEN];
+    TEST_SECTION("mft_cal_opts: default, zeroed and NULL resolve alike; bad fields named");
+    memset(&z, 0, sizeof z);
+    EXPECT_EQ_INT(mft_cal_opts_resolve(&z, &r0, msg), MFT_OK);
+    r1 = mft_cal_opts_default();
+    EXPECT_EQ_INT(mft_cal_opts_resolve(&r1, &r1, msg), MFT_OK);
+    EXPECT_EQ_INT(mft_cal_opts_resolve(NULL, &r2, msg), MFT_OK);
+    EXPECT_TRUE(cal_opts_eq(&r0, &r1) && cal_opts_eq(&r0, &r2));
+    EXPECT_TRUE(r0.max_rounds == 3 && r0.screen == MFT_CAL_EFFECT_COUNT && r0.max_iter == 20 && r0.bootstrap == 200 &&
+                r0.seed == 12345u && r0.min_gain == 0.05);
+    bad = mft_cal_opts_default();
+    bad.max_iter = -2;
+    EXPECT_EQ_INT(mft_cal_opts_resolve(&bad, &r0, msg), MFT_ERR_ARG);
+    EXPECT_TRUE(strstr(msg, "max_iter") != NULL);
+    bad = mft_cal_opts_default();
+    bad.min_gain = 1.5;
+    EXPECT_EQ_INT(mft_cal_opts_resolve(&bad, &r0, msg), MFT_ERR_ARG);
+    EXPECT_TRUE(strstr(msg, "min_gain") != NULL);
+    bad = mft_cal_opts_default();
+    bad.max_rounds = MFT_CAL_EFFECT_COUNT + 1;
+    EXPECT_EQ_INT(mft_cal_opts_resolve(&bad, &r0, msg), MFT_ERR_ARG);
+    EXPECT_TRUE(strstr(msg, "max_rounds") != NULL);
+    EXPECT_EQ_INT(mft_cal_opts_resolve(&z, NULL, msg), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_cal_run(NULL, &bad, &rep), MFT_ERR_ARG);
+    EXPECT_TRUE(strstr(rep.msg, "max_rounds") != NULL);
+}
+
 int main(void)
 {
+    test_cal_opts();
     test_disp_one_fold();
     test_disp_compliance();
     test_disp_contact();

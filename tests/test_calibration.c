@@ -10,8 +10,7 @@
 #include "examples/gen_data.c"
 #include <time.h>
 
-static int n_pass = 0, n_fail = 0;
-#define CHECK(cond, ...) do { if (cond) ++n_pass; else { ++n_fail; printf("FAIL %s:%d: ", __FILE__, __LINE__); printf(__VA_ARGS__); printf("\n"); } } while (0)
+#include "tests/mft_test.h"
 
 static int parse_str(mft_cal_data *d, const char *s) { return mft_cal_parse(d, s, strlen(s), NULL); }
 
@@ -22,12 +21,12 @@ static void test_parser(void)
                        "# a plain comment without colon\n"
                        "specimen,trial,t,F,u,extra\n1,1,0.1,0,0,5\n1,1,0.2,0.1,0.01,5\n\n2,2,0.1,0,0,5\n";
     int rc = parse_str(&d, good);
-    CHECK(rc == MFT_OK, "valid file parses (rc %d, line %d: %s)", rc, d.err_line, d.err_msg);
+    EXPECT_MSG(rc == MFT_OK, "valid file parses (rc %d, line %d: %s)", rc, d.err_line, d.msg);
     if (rc == MFT_OK) {
-        CHECK(d.n == 3 && d.ntrial == 2 && d.nspec == 2, "3 rows, 2 trials, 2 specimens (got %d %d %d)", d.n, d.ntrial, d.nspec);
-        CHECK(d.folds == 3 && d.R == 2.0 && d.gravity == MFT_CAL_GRAVITY_FREE_END_DOWN, "header keys read");
-        CHECK(d.nignored == 2, "unknown key and column reported as ignored (got %d)", d.nignored);
-        CHECK(d.col[MFT_CAL_COL_UR] == NULL && d.col[MFT_CAL_COL_F][1] == 0.1, "columns mapped by name");
+        EXPECT_MSG(d.n == 3 && d.ntrial == 2 && d.nspec == 2, "3 rows, 2 trials, 2 specimens (got %d %d %d)", d.n, d.ntrial, d.nspec);
+        EXPECT_MSG(d.folds == 3 && d.R == 2.0 && d.gravity == MFT_CAL_GRAVITY_FREE_END_DOWN, "header keys read");
+        EXPECT_MSG(d.nignored == 2, "unknown key and column reported as ignored (got %d)", d.nignored);
+        EXPECT_MSG(d.col[MFT_CAL_COL_UR] == NULL && d.col[MFT_CAL_COL_F][1] == 0.1, "columns mapped by name");
         mft_cal_data_free(&d);
     }
     {
@@ -50,15 +49,15 @@ static void test_parser(void)
         int i;
         for (i = 0; i < (int)(sizeof bad / sizeof bad[0]); ++i) {
             rc = parse_str(&d, bad[i].text);
-            CHECK(rc == MFT_ERR_PARSE && d.err_line == bad[i].line && d.err_msg[0],
-                  "%s: rc %d line %d (want %d) msg '%s'", bad[i].what, rc, d.err_line, bad[i].line, d.err_msg);
+            EXPECT_MSG(rc == MFT_ERR_PARSE && d.err_line == bad[i].line && d.msg[0],
+                  "%s: rc %d line %d (want %d) msg '%s'", bad[i].what, rc, d.err_line, bad[i].line, d.msg);
             if (rc == MFT_OK) mft_cal_data_free(&d);
         }
         {
             char nul[] = "F,u\n0,0\n0,0\n";
             nul[9] = '\0';
             rc = mft_cal_parse(&d, nul, sizeof nul - 1, NULL);
-            CHECK(rc == MFT_ERR_PARSE && d.err_line == 3, "NUL byte rejected on its line (rc %d line %d)", rc, d.err_line);
+            EXPECT_MSG(rc == MFT_ERR_PARSE && d.err_line == 3, "NUL byte rejected on its line (rc %d line %d)", rc, d.err_line);
         }
     }
 }
@@ -96,13 +95,13 @@ static void test_fuzz(void)
             ++ok;
             if (d.n < 1 || d.ntrial < 1 || d.trial_start[d.ntrial] != d.n) bad_line++;
             mft_cal_data_free(&d);
-        } else if (rc != MFT_ERR_PARSE || d.err_line < 1 || (size_t)d.err_line > lines || !d.err_msg[0]) {
-            if (bad_line < 3) printf("  fuzz: rc %d line %d of %d msg '%s'\n", rc, d.err_line, (int)lines, d.err_msg);
+        } else if (rc != MFT_ERR_PARSE || d.err_line < 1 || (size_t)d.err_line > lines || !d.msg[0]) {
+            if (bad_line < 3) printf("  fuzz: rc %d line %d of %d msg '%s'\n", rc, d.err_line, (int)lines, d.msg);
             bad_line++;
         }
     }
-    CHECK(bad_line == 0, "fuzz: every rejection names a line in the file and a reason (%d of %d bad)", bad_line, crashes_avoided);
-    CHECK(ok > 100 && ok < crashes_avoided, "fuzz: both accepted (%d) and rejected inputs", ok);
+    EXPECT_MSG(bad_line == 0, "fuzz: every rejection names a line in the file and a reason (%d of %d bad)", bad_line, crashes_avoided);
+    EXPECT_MSG(ok > 100 && ok < crashes_avoided, "fuzz: both accepted (%d) and rejected inputs", ok);
 }
 
 static void test_model(void)
@@ -119,16 +118,16 @@ static void test_model(void)
     for (i = 0; i < 200; ++i) F[i] = 3.0 * i / 199.0;
     for (i = 200; i < 400; ++i) F[i] = 3.0 - 4.0 * (i - 200) / 199.0;
     rc = mft_cft_simulate(&m, 400, NULL, F, u, NULL);
-    CHECK(rc == MFT_OK, "simulate rc %d", rc);
+    EXPECT_MSG(rc == MFT_OK, "simulate rc %d", rc);
     for (i = 1; i < 400; ++i) {
         if (up < 0 && u[i] - u[i - 1] > 1.0) up = i;
         if (down < 0 && u[i] - u[i - 1] < -1.0) down = i;
     }
-    CHECK(up > 0 && F[up - 1] < Fs && F[up] >= Fs, "snap open between %.4f and %.4f, expected %.4f", up > 0 ? F[up - 1] : 0, up > 0 ? F[up] : 0, Fs);
-    CHECK(down > 0 && F[down - 1] > Fc && F[down] <= Fc, "snap closed below %.4f", Fc);
-    CHECK(fabs(u[50] - 3 * F[50] / (Lc * 0.9)) < 1e-12, "closed branch u = n F/(Lc k1): %.12g vs %.12g", u[50], 3 * F[50] / (Lc * 0.9));
-    CHECK(fabs(u[up + 5] - 3 * (1.3 + (F[up + 5] / Lc - (0.18 - 0.22)) / 0.6)) < 1e-12, "open branch exact");
-    CHECK(u[399] == 0.0, "fold contact under compression: u = 0 (got %g)", u[399]);
+    EXPECT_MSG(up > 0 && F[up - 1] < Fs && F[up] >= Fs, "snap open between %.4f and %.4f, expected %.4f", up > 0 ? F[up - 1] : 0, up > 0 ? F[up] : 0, Fs);
+    EXPECT_MSG(down > 0 && F[down - 1] > Fc && F[down] <= Fc, "snap closed below %.4f", Fc);
+    EXPECT_MSG(fabs(u[50] - 3 * F[50] / (Lc * 0.9)) < 1e-12, "closed branch u = n F/(Lc k1): %.12g vs %.12g", u[50], 3 * F[50] / (Lc * 0.9));
+    EXPECT_MSG(fabs(u[up + 5] - 3 * (1.3 + (F[up + 5] / Lc - (0.18 - 0.22)) / 0.6)) < 1e-12, "open branch exact");
+    EXPECT_MSG(u[399] == 0.0, "fold contact under compression: u = 0 (got %g)", u[399]);
 }
 
 typedef struct run_result {
@@ -190,12 +189,12 @@ static void test_effects(void)
         run_result r;
         run_case(mft_cal_effect_name(e), 11 + (unsigned long long)e, 2, &r);
         if (e == MFT_CAL_SENSOR_OFFSET) sensor_case = r;
-        CHECK(r.rc == MFT_OK, "%s: run rc %d (%s)", mft_cal_effect_name(e), r.rc, r.rep.message);
+        EXPECT_MSG(r.rc == MFT_OK, "%s: run rc %d (%s)", mft_cal_effect_name(e), r.rc, r.rep.msg);
         print_case(mft_cal_effect_name(e), &r);
-        CHECK(r.rep.n_added >= 1 && r.rep.effects_added[0] == e, "%s: diagnosed first", mft_cal_effect_name(e));
-        CHECK(r.rep.rms_before > 3.0 * r.noise, "%s: before %.4f well above noise %.3f", mft_cal_effect_name(e), r.rep.rms_before, r.noise);
-        CHECK(r.rep.rms_after <= 1.5 * r.noise, "%s: after %.4f <= 1.5 x noise %.3f", mft_cal_effect_name(e), r.rep.rms_after, r.noise);
-        CHECK(!r.rep.unexplained, "%s: verdict explained", mft_cal_effect_name(e));
+        EXPECT_MSG(r.rep.n_added >= 1 && r.rep.effects_added[0] == e, "%s: diagnosed first", mft_cal_effect_name(e));
+        EXPECT_MSG(r.rep.rms_before > 3.0 * r.noise, "%s: before %.4f well above noise %.3f", mft_cal_effect_name(e), r.rep.rms_before, r.noise);
+        EXPECT_MSG(r.rep.rms_after <= 1.5 * r.noise, "%s: after %.4f <= 1.5 x noise %.3f", mft_cal_effect_name(e), r.rep.rms_after, r.noise);
+        EXPECT_MSG(!r.rep.unexplained, "%s: verdict explained", mft_cal_effect_name(e));
     }
 }
 
@@ -208,23 +207,23 @@ static void test_clean(void)
     char *js;
     size_t n;
     run_case("none", 5, 2, &r);
-    CHECK(r.rc == MFT_OK, "clean: rc %d", r.rc);
+    EXPECT_MSG(r.rc == MFT_OK, "clean: rc %d", r.rc);
     print_case("none", &r);
-    CHECK(r.rep.n_added == 0, "clean data: no effect added (%d)", r.rep.n_added);
-    CHECK(!r.rep.unexplained, "clean data: nothing unexplained");
-    CHECK(r.rep.rms_after <= 1.5 * r.noise, "clean data: held-out RMS %.4f <= 1.5 x noise", r.rep.rms_after);
-    CHECK(r.rep.s10_trilinear && r.rep.s10_rank == 5, "S10: trilinear law with full-rank covariance");
+    EXPECT_MSG(r.rep.n_added == 0, "clean data: no effect added (%d)", r.rep.n_added);
+    EXPECT_MSG(!r.rep.unexplained, "clean data: nothing unexplained");
+    EXPECT_MSG(r.rep.rms_after <= 1.5 * r.noise, "clean data: held-out RMS %.4f <= 1.5 x noise", r.rep.rms_after);
+    EXPECT_MSG(r.rep.s10_trilinear && r.rep.s10_rank == 5, "S10: trilinear law with full-rank covariance");
     for (i = 0; i < 5; ++i) {
         double z = (r.rep.s10_p[i] - truth[i]) / r.rep.s10_sd[i];
         printf("  S10 %s = %.4f +- %.4f (truth %.2f, z %.2f)\n", nm[i], r.rep.s10_p[i], r.rep.s10_sd[i], truth[i], z);
-        CHECK(r.rep.s10_sd[i] > 0.0 && fabs(z) <= 3.0, "S10 %s within 3 SD of the truth", nm[i]);
-        CHECK(r.rep.s10_sd[i] < 0.05 * fabs(truth[i]), "S10 %s uncertainty below 5%%", nm[i]);
+        EXPECT_MSG(r.rep.s10_sd[i] > 0.0 && fabs(z) <= 3.0, "S10 %s within 3 SD of the truth", nm[i]);
+        EXPECT_MSG(r.rep.s10_sd[i] < 0.05 * fabs(truth[i]), "S10 %s uncertainty below 5%%", nm[i]);
     }
-    CHECK(fabs(r.rep.noise_floor - r.noise) < 0.25 * r.noise, "noise floor %.4f estimated within 25%% of %.3f", r.rep.noise_floor, r.noise);
+    EXPECT_MSG(fabs(r.rep.noise_floor - r.noise) < 0.25 * r.noise, "noise floor %.4f estimated within 25%% of %.3f", r.rep.noise_floor, r.noise);
     n = mft_cal_report_json(&r.rep, NULL, 0);
     js = (char *)malloc(n + 1);
-    CHECK(mft_cal_report_json(&r.rep, js, n + 1) == n, "json length query agrees");
-    CHECK(strstr(js, "\"effects_added\": []") && strstr(js, "\"rms_before\"") && strstr(js, "\"rms_after\"") &&
+    EXPECT_MSG(mft_cal_report_json(&r.rep, js, n + 1) == n, "json length query agrees");
+    EXPECT_MSG(strstr(js, "\"effects_added\": []") && strstr(js, "\"rms_before\"") && strstr(js, "\"rms_after\"") &&
               strstr(js, "\"noise_floor\"") && strstr(js, "\"unexplained\": false") && strstr(js, "\"params\""),
           "json has the required keys");
     free(js);
@@ -240,9 +239,9 @@ static void test_outside(void)
          * periodic term was taken into the noise-floor estimate and the
          * verdict was "explained" */
         run_case(names[k], 21 + (unsigned long long)k, 3, &r);
-        CHECK(r.rc == MFT_OK, "%s: rc %d", names[k], r.rc);
+        EXPECT_MSG(r.rc == MFT_OK, "%s: rc %d", names[k], r.rc);
         print_case(names[k], &r);
-        CHECK(r.rep.unexplained, "%s: reported unexplained (or partly explained), not confidently attributed", names[k]);
+        EXPECT_MSG(r.rep.unexplained, "%s: reported unexplained (or partly explained), not confidently attributed", names[k]);
     }
 }
 
@@ -259,36 +258,36 @@ static void test_indistinct(void)
     c.specimens = 2;
     c.seed = 31;
     c.Fmin = -0.3;
-    if (gen_make(&c, &csv, &truth) || mft_cal_parse(&d, csv, strlen(csv), NULL)) { CHECK(0, "indistinct data"); return; }
+    if (gen_make(&c, &csv, &truth) || mft_cal_parse(&d, csv, strlen(csv), NULL)) { EXPECT_MSG(0, "indistinct data"); return; }
     free(csv);
     free(truth);
-    CHECK(mft_cal_run(&d, NULL, &rep) == MFT_OK, "indistinct run");
+    EXPECT_MSG(mft_cal_run(&d, NULL, &rep) == MFT_OK, "indistinct run");
     e0 = rep.n_model ? rep.model_effects[0] : -1;
     printf("  rest_offset, no contact: model carries %s, after %.4f mm, %d tie group(s)\n  indistinguishable: %s\n",
            mft_cal_effect_name(e0), rep.rms_after, rep.ngroup, rep.indistinct);
-    CHECK(e0 == MFT_CAL_REST_OFFSET || e0 == MFT_CAL_SENSOR_OFFSET, "an offset effect is in the model");
+    EXPECT_MSG(e0 == MFT_CAL_REST_OFFSET || e0 == MFT_CAL_SENSOR_OFFSET, "an offset effect is in the model");
     {
         int k, has_r = 0, has_s = 0;
         for (k = 0; rep.ngroup > 0 && k < rep.group[0].n; ++k) {
             has_r |= rep.group[0].effect[k] == MFT_CAL_REST_OFFSET;
             has_s |= rep.group[0].effect[k] == MFT_CAL_SENSOR_OFFSET;
         }
-        CHECK(rep.ngroup == 1 && has_r && has_s && strstr(rep.group[0].experiment, "contact"),
+        EXPECT_MSG(rep.ngroup == 1 && has_r && has_s && strstr(rep.group[0].experiment, "contact"),
               "rest_offset / sensor_offset form a tie group, with the separating experiment");
         for (k = 0; k < rep.n_added; ++k)
-            CHECK(rep.effects_added[k] != MFT_CAL_REST_OFFSET && rep.effects_added[k] != MFT_CAL_SENSOR_OFFSET,
+            EXPECT_MSG(rep.effects_added[k] != MFT_CAL_REST_OFFSET && rep.effects_added[k] != MFT_CAL_SENSOR_OFFSET,
                   "effects_added is no tie-break (%s)", mft_cal_effect_name(rep.effects_added[k]));
     }
     {
         size_t n = mft_cal_report_json(&rep, NULL, 0);
         char *js = (char *)malloc(n + 1);
         mft_cal_report_json(&rep, js, n + 1);
-        CHECK(strstr(js, "\"indistinguishable\": [\n    {\"effects\": [") && strstr(js, "\"effects_added\": []") &&
+        EXPECT_MSG(strstr(js, "\"indistinguishable\": [\n    {\"effects\": [") && strstr(js, "\"effects_added\": []") &&
                   strstr(js, "\"rms_unit\": \"mm\""),
               "json: indistinguishable is an array of groups, effects_added empty, rms_unit");
         free(js);
     }
-    CHECK(rep.rms_after <= 1.5 * c.noise_sd, "offset explains the data (%.4f)", rep.rms_after);
+    EXPECT_MSG(rep.rms_after <= 1.5 * c.noise_sd, "offset explains the data (%.4f)", rep.rms_after);
     mft_cal_data_free(&d);
 }
 
@@ -312,12 +311,12 @@ static void test_degenerate(void)
         int rc;
         if (parse_str(&d, files[i]) != MFT_OK) { ++bad; continue; }
         rc = mft_cal_run(&d, NULL, &rep);
-        if (rc != MFT_OK && !rep.message[0]) ++bad;
+        if (rc != MFT_OK && !rep.msg[0]) ++bad;
         (void)mft_cal_report_text(&rep, &d, txt, sizeof txt);
         (void)mft_cal_report_json(&rep, txt, sizeof txt);
         mft_cal_data_free(&d);
     }
-    CHECK(bad == 0, "degenerate files: clean failure with a message, or a report (%d bad)", bad);
+    EXPECT_MSG(bad == 0, "degenerate files: clean failure with a message, or a report (%d bad)", bad);
 }
 
 /* a forward model passed in by pointer (the MFT hook) reproduces the built-in one */
@@ -342,16 +341,16 @@ static void test_forward_hook(void)
     mft_cal_data d;
     mft_cal_report b;
     const mft_cal_report *a = &sensor_case.rep; /* built-in run: test_effects' */
-    mft_cal_options o = mft_cal_options_default();
+    mft_cal_opts o = mft_cal_opts_default();
     double noise;
-    if (make_data("sensor_offset", SENSOR_SEED, 2, &d, &noise)) { CHECK(0, "hook data"); return; }
-    CHECK(sensor_case.rc == MFT_OK, "built-in run");
+    if (make_data("sensor_offset", SENSOR_SEED, 2, &d, &noise)) { EXPECT_MSG(0, "hook data"); return; }
+    EXPECT_MSG(sensor_case.rc == MFT_OK, "built-in run");
     o.forward = fwd_cft;
-    CHECK(mft_cal_run(&d, &o, &b) == MFT_OK, "hooked run");
-    CHECK(a->rms_after == b.rms_after && a->n_added == b.n_added, "forward hook gives the built-in result (%.6g vs %.6g)", a->rms_after, b.rms_after);
+    EXPECT_MSG(mft_cal_run(&d, &o, &b) == MFT_OK, "hooked run");
+    EXPECT_MSG(a->rms_after == b.rms_after && a->n_added == b.n_added, "forward hook gives the built-in result (%.6g vs %.6g)", a->rms_after, b.rms_after);
     d.structure = 1;
     o.forward = NULL;
-    CHECK(mft_cal_run(&d, &o, &b) == MFT_ERR_ARG && b.message[0], "mft data without '# modules': rejected, with a reason");
+    EXPECT_MSG(mft_cal_run(&d, &o, &b) == MFT_ERR_ARG && b.msg[0], "mft data without '# modules': rejected, with a reason");
     mft_cal_data_free(&d);
 }
 
@@ -371,7 +370,7 @@ static void test_mft(void)
         gen_config c = gen_default();
         char *csv = NULL, *truth = NULL;
         mft_cal_data d;
-        mft_cal_options o = mft_cal_options_default();
+        mft_cal_opts o = mft_cal_opts_default();
         mft_cal_report rep;
         int rc;
         c.structure = 1;
@@ -385,26 +384,26 @@ static void test_mft(void)
         c.Fmin = -0.15;
         c.seed = 5 + (unsigned long long)k;
         rc = gen_make_mft(&c, &csv, &truth);
-        CHECK(rc == 0, "mft %s: generated (rc %d)", eff[k], rc);
+        EXPECT_MSG(rc == 0, "mft %s: generated (rc %d)", eff[k], rc);
         if (rc) continue;
         rc = parse_str(&d, csv);
-        CHECK(rc == MFT_OK && d.structure == 1 && d.modules == 3, "mft %s: parses", eff[k]);
+        EXPECT_MSG(rc == MFT_OK && d.structure == 1 && d.modules == 3, "mft %s: parses", eff[k]);
         if (rc == MFT_OK) {
             o.max_iter = 4;
             rc = mft_cal_run(&d, &o, &rep);
-            CHECK(rc == MFT_OK && rep.is_mft, "mft %s: run rc %d (%s)", eff[k], rc, rep.message);
+            EXPECT_MSG(rc == MFT_OK && rep.is_mft, "mft %s: run rc %d (%s)", eff[k], rc, rep.msg);
             printf("  mft %-14s before %.4f  after %.4f  (x noise %.2f -> %.2f)  added %s  (noise floor est. %.4f)\n", eff[k],
                    rep.rms_before, rep.rms_after, rep.rms_before / c.noise_sd, rep.rms_after / c.noise_sd,
                    rep.n_added ? mft_cal_effect_name(rep.effects_added[0]) : "none", rep.noise_floor);
             if (want[k] >= 0) {
-                CHECK(rep.n_added == 1 && rep.effects_added[0] == want[k], "mft %s: diagnosed (%d added)", eff[k], rep.n_added);
-                CHECK(rep.rms_before > 5.0 * c.noise_sd, "mft %s: before %.4f well above noise", eff[k], rep.rms_before);
-                CHECK(rep.rms_after <= 1.5 * c.noise_sd, "mft %s: after %.4f <= 1.5 x noise", eff[k], rep.rms_after);
+                EXPECT_MSG(rep.n_added == 1 && rep.effects_added[0] == want[k], "mft %s: diagnosed (%d added)", eff[k], rep.n_added);
+                EXPECT_MSG(rep.rms_before > 5.0 * c.noise_sd, "mft %s: before %.4f well above noise", eff[k], rep.rms_before);
+                EXPECT_MSG(rep.rms_after <= 1.5 * c.noise_sd, "mft %s: after %.4f <= 1.5 x noise", eff[k], rep.rms_after);
             } else {
-                CHECK(rep.n_added == 0, "mft clean: no effect added (%d)", rep.n_added);
-                CHECK(rep.rms_before <= 1.5 * c.noise_sd, "mft clean: comparison %.4f within 1.5 x noise", rep.rms_before);
+                EXPECT_MSG(rep.n_added == 0, "mft clean: no effect added (%d)", rep.n_added);
+                EXPECT_MSG(rep.rms_before <= 1.5 * c.noise_sd, "mft clean: comparison %.4f within 1.5 x noise", rep.rms_before);
             }
-            CHECK(!rep.applicable[MFT_CAL_DAMPING] && !rep.applicable[MFT_CAL_REST_OFFSET] && rep.applicable[MFT_CAL_COMPLIANCE],
+            EXPECT_MSG(!rep.applicable[MFT_CAL_DAMPING] && !rep.applicable[MFT_CAL_REST_OFFSET] && rep.applicable[MFT_CAL_COMPLIANCE],
                   "mft %s: only the effects the MFT model takes are candidates", eff[k]);
             mft_cal_data_free(&d);
         }
@@ -423,19 +422,19 @@ static void test_mft_chain(void)
     gen_config c = gen_default(), m = gen_default();
     char *csv = NULL, *truth = NULL;
     mft_cal_data d;
-    mft_cal_options o = mft_cal_options_default();
+    mft_cal_opts o = mft_cal_opts_default();
     mft_cal_report rep;
     mft_law law;
     int rc;
     c.specimens = 2;
     c.seed = 300;
-    if (gen_make(&c, &csv, &truth)) { CHECK(0, "chain: CFT generated"); return; }
+    if (gen_make(&c, &csv, &truth)) { EXPECT_MSG(0, "chain: CFT generated"); return; }
     rc = parse_str(&d, csv);
     free(csv); free(truth);
-    if (rc) { CHECK(0, "chain: CFT parses"); return; }
+    if (rc) { EXPECT_MSG(0, "chain: CFT parses"); return; }
     rc = mft_cal_run(&d, &o, &rep);
     mft_cal_data_free(&d);
-    CHECK(rc == MFT_OK && rep.law.nseg == 3, "chain: CFT calibration rc %d", rc);
+    EXPECT_MSG(rc == MFT_OK && rep.law.nseg == 3, "chain: CFT calibration rc %d", rc);
     if (rc) return;
     law = rep.law;
     m.structure = 1;
@@ -447,20 +446,20 @@ static void test_mft_chain(void)
     m.Fmin = -0.15;
     m.mft_dF = 0.01;
     m.seed = 400;
-    if (gen_make_mft(&m, &csv, &truth)) { CHECK(0, "chain: MFT generated"); return; }
+    if (gen_make_mft(&m, &csv, &truth)) { EXPECT_MSG(0, "chain: MFT generated"); return; }
     rc = parse_str(&d, csv);
     free(csv); free(truth);
-    if (rc) { CHECK(0, "chain: MFT parses"); return; }
-    o = mft_cal_options_default();
+    if (rc) { EXPECT_MSG(0, "chain: MFT parses"); return; }
+    o = mft_cal_opts_default();
     o.mft_circ = law;
     o.max_iter = 4; /* as in test_mft */
     rc = mft_cal_run(&d, &o, &rep);
-    CHECK(rc == MFT_OK, "chain: MFT run rc %d", rc);
+    EXPECT_MSG(rc == MFT_OK, "chain: MFT run rc %d", rc);
     printf("  chain: CFT law k = [%.4f, %.4f, %.4f], brk [%.4f, %.4f]; MFT sensor_offset before %.4f after %.4f (x noise %.2f -> %.2f) added %s\n",
            law.k[0], law.k[1], law.k[2], law.brk[0], law.brk[1], rep.rms_before, rep.rms_after, rep.rms_before / m.noise_sd,
            rep.rms_after / m.noise_sd, rep.n_added ? mft_cal_effect_name(rep.effects_added[0]) : "none");
-    CHECK(rep.n_added >= 1 && rep.effects_added[0] == MFT_CAL_SENSOR_OFFSET, "chain: sensor_offset diagnosed");
-    CHECK(rep.rms_after < 0.25 * rep.rms_before, "chain: after %.4f < before %.4f / 4", rep.rms_after, rep.rms_before);
+    EXPECT_MSG(rep.n_added >= 1 && rep.effects_added[0] == MFT_CAL_SENSOR_OFFSET, "chain: sensor_offset diagnosed");
+    EXPECT_MSG(rep.rms_after < 0.25 * rep.rms_before, "chain: after %.4f < before %.4f / 4", rep.rms_after, rep.rms_before);
     mft_cal_data_free(&d);
 }
 
@@ -486,6 +485,5 @@ int main(void)
     test_mft();
     test_mft_chain();
     printf("time %.1f s\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
-    printf("%d passed, %d failed\n", n_pass, n_fail);
-    return n_fail != 0;
+    return mft_test_report();
 }

@@ -101,8 +101,8 @@ static void check_calibration(const char *num)
     size_t w;
     for (w = 0; w < sizeof W / sizeof W[0]; ++w) {
         mft_cal_data d;
-        mft_cal_read_options ro;
-        mft_cal_options opt = mft_cal_options_default();
+        mft_cal_read_opts ro;
+        mft_cal_opts opt = mft_cal_opts_default();
         static mft_cal_report rep;
         char lines[4096], what[300], *line, *next;
         int nf = 0, rc;
@@ -111,7 +111,7 @@ static void check_calibration(const char *num)
         ro.columns = W[w].columns;
         ro.sign = W[w].sign;
         rc = mft_cal_load_files(&d, nf, W[w].files, &ro, NULL);
-        snprintf(what, sizeof what, "%s read (%s)", W[w].files[0], rc ? d.err_msg : "ok");
+        snprintf(what, sizeof what, "%s read (%s)", W[w].files[0], rc ? d.msg : "ok");
         mft_test_record_(rc == MFT_OK, __FILE__, __LINE__, what);
         if (rc) continue;
         memset(&rep, 0, sizeof rep);

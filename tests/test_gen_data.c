@@ -27,12 +27,6 @@
 #include "tests/mft_test.h"
 #include "examples/gen_data.h"
 
-#define CHECK(cond, ...)                                                  \
-    do {                                                                  \
-        char chk_msg_[400];                                               \
-        snprintf(chk_msg_, sizeof chk_msg_, __VA_ARGS__);                 \
-        mft_test_record_((cond) ? 1 : 0, __FILE__, __LINE__, chk_msg_);   \
-    } while (0)
 
 static gen_family small_family(int control, int effect)
 {
@@ -67,7 +61,7 @@ static void test_coverage(void)
     memset(seen_fx, 0, sizeof seen_fx);
     for (s = 1; s <= 300; ++s) {
         gen_protocol p;
-        if (gen_draw(&p, (unsigned long long)s, &f)) { CHECK(0, "draw %d failed", s); continue; }
+        if (gen_draw(&p, (unsigned long long)s, &f)) { EXPECT_MSG(0, "draw %d failed", s); continue; }
         seen_ctrl[p.control]++;
         seen_fx[p.effect]++;
         one_tps += p.tps == 1;
@@ -87,15 +81,15 @@ static void test_coverage(void)
             open_neg += pl->start_open && pl->start_F < 0.0;
         }
     }
-    CHECK(seen_ctrl[0] > 100 && seen_ctrl[1] > 100, "both control modes drawn (%d force, %d displacement)", seen_ctrl[0], seen_ctrl[1]);
-    for (t = 0; t < GEN_FX_COUNT; ++t) CHECK(seen_fx[t] >= 10, "effect %s drawn (%d of 300)", gen_fx_names[t], seen_fx[t]);
-    for (t = 0; t < 3; ++t) CHECK(seen_kind[t] > 50, "trial kind %s drawn (%d)", gen_kind_names[t], seen_kind[t]);
-    for (t = 0; t < 3; ++t) CHECK(seen_stop[t] > 50, "stop %s drawn (%d)", gen_stop_names[t], seen_stop[t]);
-    CHECK(stepwise > 50 && cont > 50 && holds > 50 && revs > 50 && open_neg > 50,
+    EXPECT_MSG(seen_ctrl[0] > 100 && seen_ctrl[1] > 100, "both control modes drawn (%d force, %d displacement)", seen_ctrl[0], seen_ctrl[1]);
+    for (t = 0; t < GEN_FX_COUNT; ++t) EXPECT_MSG(seen_fx[t] >= 10, "effect %s drawn (%d of 300)", gen_fx_names[t], seen_fx[t]);
+    for (t = 0; t < 3; ++t) EXPECT_MSG(seen_kind[t] > 50, "trial kind %s drawn (%d)", gen_kind_names[t], seen_kind[t]);
+    for (t = 0; t < 3; ++t) EXPECT_MSG(seen_stop[t] > 50, "stop %s drawn (%d)", gen_stop_names[t], seen_stop[t]);
+    EXPECT_MSG(stepwise > 50 && cont > 50 && holds > 50 && revs > 50 && open_neg > 50,
           "stepwise %d, continuous %d, holds %d, reversals %d, open starts under F < 0 %d", stepwise, cont, holds, revs, open_neg);
-    CHECK(one_tps > 20 && one_spec > 10 && ten_spec > 10, "one trial per specimen in %d files, one specimen in %d, ten in %d",
+    EXPECT_MSG(one_tps > 20 && one_spec > 10 && ten_spec > 10, "one trial per specimen in %d files, one specimen in %d, ten in %d",
           one_tps, one_spec, ten_spec);
-    CHECK(fs_lo < 1.5 && fs_hi > 15.0 && phi_hi > 0.7, "sampling %.2f..%.1f Hz, AR(1) up to %.2f", fs_lo, fs_hi, phi_hi);
+    EXPECT_MSG(fs_lo < 1.5 && fs_hi > 15.0 && phi_hi > 0.7, "sampling %.2f..%.1f Hz, AR(1) up to %.2f", fs_lo, fs_hi, phi_hi);
     {
         /* the S10 protocol as the SI states it */
         gen_family g = gen_family_s10();
@@ -109,7 +103,7 @@ static void test_coverage(void)
             good += ok;
             ++nd;
         }
-        CHECK(good == nd, "S10 preset: ten specimens, extension from closed and contraction from open, every trial ending at "
+        EXPECT_MSG(good == nd, "S10 preset: ten specimens, extension from closed and contraction from open, every trial ending at "
                           "its instability, continuous ramps at two rates (%d of %d draws)", good, nd);
     }
     {
@@ -118,11 +112,11 @@ static void test_coverage(void)
         gen_family g = small_family(-1, -1);
         gen_str sa = {NULL, 0, 0}, sb = {NULL, 0, 0};
         int ok = !gen_draw(&a, 77, &g) && !gen_draw(&b, 77, &g) && !gen_run(&a, &g, &da) && !gen_run(&b, &g, &db);
-        CHECK(ok, "seed 77 draws and runs twice");
+        EXPECT_MSG(ok, "seed 77 draws and runs twice");
         if (ok) {
             gen_write_csv(&a, &da, &sa);
             gen_write_csv(&b, &db, &sb);
-            CHECK(sa.len == sb.len && memcmp(sa.s, sb.s, sa.len) == 0, "same seed, same file (%d bytes)", (int)sa.len);
+            EXPECT_MSG(sa.len == sb.len && memcmp(sa.s, sb.s, sa.len) == 0, "same seed, same file (%d bytes)", (int)sa.len);
             free(sa.s); free(sb.s);
             gen_dataset_free(&da); gen_dataset_free(&db);
         }
@@ -144,7 +138,7 @@ static void test_force_closed_branch(void)
             gen_protocol p;
             gen_dataset d;
             int tr, i, j;
-            if (gen_draw(&p, 500u + 31u * (unsigned)k + (unsigned)s, &f) || gen_run(&p, &f, &d)) { CHECK(0, "draw/run %s %d", gen_fx_names[fx[k]], s); continue; }
+            if (gen_draw(&p, 500u + 31u * (unsigned)k + (unsigned)s, &f) || gen_run(&p, &f, &d)) { EXPECT_MSG(0, "draw/run %s %d", gen_fx_names[fx[k]], s); continue; }
             scale = p.folds * p.law_nom[3];
             for (tr = 0; tr < p.ntrial; ++tr) {
                 const gen_trial_plan *pl = &p.plan[tr];
@@ -185,9 +179,9 @@ static void test_force_closed_branch(void)
             }
             gen_dataset_free(&d);
         }
-        CHECK(checked > 100 && worst < 1e-8 * scale, "force control, %s: closed branch to %.2g of n l1 on %d samples",
+        EXPECT_MSG(checked > 100 && worst < 1e-8 * scale, "force control, %s: closed branch to %.2g of n l1 on %d samples",
               gen_fx_names[fx[k]], worst / scale, checked);
-        CHECK(snaps > 0 && snap_ok == snaps, "force control, %s: %d of %d first snaps at the instability force", gen_fx_names[fx[k]],
+        EXPECT_MSG(snaps > 0 && snap_ok == snaps, "force control, %s: %d of %d first snaps at the instability force", gen_fx_names[fx[k]],
               snap_ok, snaps);
     }
 }
@@ -207,7 +201,7 @@ static void test_disp_one_fold(void)
             gen_dataset d;
             int tr, i;
             f.folds_min = f.folds_max = 1;
-            if (gen_draw(&p, 900u + 17u * (unsigned)k + (unsigned)s, &f) || gen_run(&p, &f, &d)) { CHECK(0, "draw/run disp %s %d", gen_fx_names[fx[k]], s); continue; }
+            if (gen_draw(&p, 900u + 17u * (unsigned)k + (unsigned)s, &f) || gen_run(&p, &f, &d)) { EXPECT_MSG(0, "draw/run disp %s %d", gen_fx_names[fx[k]], s); continue; }
             f1 = 2.0 * 3.14159265358979323846 * p.R * p.law_nom[0] * p.law_nom[3];
             for (tr = 0; tr < p.ntrial; ++tr) {
                 const gen_trial_plan *pl = &p.plan[tr];
@@ -236,9 +230,9 @@ static void test_disp_one_fold(void)
             }
             gen_dataset_free(&d);
         }
-        CHECK(checked > 100 && worst < 1e-8 * f1, "displacement control, one fold, %s: F = law(X) to %.2g of F1 on %d samples",
+        EXPECT_MSG(checked > 100 && worst < 1e-8 * f1, "displacement control, one fold, %s: F = law(X) to %.2g of F1 on %d samples",
               gen_fx_names[fx[k]], worst / f1, checked);
-        CHECK(fx[k] == GEN_FX_COMPLIANCE || spin > 10, "displacement control, %s: %d samples held on the negative-stiffness segment",
+        EXPECT_MSG(fx[k] == GEN_FX_COMPLIANCE || spin > 10, "displacement control, %s: %d samples held on the negative-stiffness segment",
               gen_fx_names[fx[k]], spin);
     }
 }
@@ -261,7 +255,7 @@ static void test_noise(void)
             for (tr = 0; tr < p.ntrial; ++tr) est += p.plan[tr].wt[p.plan[tr].nwp - 1] * p.fs;
             if (est > 3000 && !gen_run(&p, &f, &d)) break;
         }
-        if (seed == 400) { CHECK(0, "no long record"); continue; }
+        if (seed == 400) { EXPECT_MSG(0, "no long record"); continue; }
         for (tr = 0; tr < p.ntrial; ++tr)
             for (i = d.trial_start[tr]; i < d.trial_start[tr + 1]; ++i) {
                 double e = (ctrl ? d.F[i] : d.u[i]) - d.clean[i];
@@ -275,7 +269,7 @@ static void test_noise(void)
             }
         {
             double sd = sqrt(s2 / n), rho = s01 / s00, se = sqrt((1.0 + p.noise_phi) / (1.0 - p.noise_phi) / n);
-            CHECK(fabs(sd / p.noise_sd - 1.0) < 6.0 * se + 0.02 && fabs(rho - p.noise_phi) < 0.06,
+            EXPECT_MSG(fabs(sd / p.noise_sd - 1.0) < 6.0 * se + 0.02 && fabs(rho - p.noise_phi) < 0.06,
                   "%s control noise: SD %.4g (drawn %.4g), lag-1 %.3f (drawn %.3f), %d samples", ctrl ? "displacement" : "force", sd,
                   p.noise_sd, rho, p.noise_phi, n);
         }
@@ -294,20 +288,20 @@ static void test_export(void)
     const char *c;
     f.spec_min = f.spec_max = 2;
     f.tps_min = f.tps_max = 2;
-    if (gen_draw(&p, 5, &f) || gen_run(&p, &f, &d)) { CHECK(0, "export draw"); return; }
+    if (gen_draw(&p, 5, &f) || gen_run(&p, &f, &d)) { EXPECT_MSG(0, "export draw"); return; }
     memset(&o, 0, sizeof o);
     o.sep = '\t';
     o.decimal_comma = 1;
     o.compression_positive = 1;
-    CHECK(gen_write_export(&p, &d, sp, &o, &s) == 0, "export written");
-    CHECK(s.s && strstr(s.s, "\"Time\"\t\"Extension\"\t\"Load\"") && strstr(s.s, "\"(s)\"\t\"(mm)\"\t\"(N)\"") &&
+    EXPECT_MSG(gen_write_export(&p, &d, sp, &o, &s) == 0, "export written");
+    EXPECT_MSG(s.s && strstr(s.s, "\"Time\"\t\"Extension\"\t\"Load\"") && strstr(s.s, "\"(s)\"\t\"(mm)\"\t\"(N)\"") &&
               strstr(s.s, "Sample name: CFT-1") && strstr(s.s, "\"Cycle\""),
           "export: preamble, quoted headers with a units row, a Cycle column for two trials");
     {
         char want[32];
         snprintf(want, sizeof want, "R: %g mm", p.R);
         for (c = want; *c; ++c) if (*c == '.') want[c - want] = ',';
-        CHECK(s.s && strstr(s.s, want) != NULL, "export: header value with unit, decimal comma ('%s')", want);
+        EXPECT_MSG(s.s && strstr(s.s, want) != NULL, "export: header value with unit, decimal comma ('%s')", want);
     }
     /* data rows: tab separated, decimal commas, no decimal point */
     c = s.s ? strstr(s.s, "\"(N)\"\n") : NULL;
@@ -323,7 +317,7 @@ static void test_export(void)
         }
     }
     for (tr = 0; tr < p.ntrial; ++tr) if (p.plan[tr].specimen == sp) rows -= d.trial_start[tr + 1] - d.trial_start[tr];
-    CHECK(c && rows == 0 && bad == 0, "export: one row per sample of the specimen (diff %d), %d decimal points", rows, bad);
+    EXPECT_MSG(c && rows == 0 && bad == 0, "export: one row per sample of the specimen (diff %d), %d decimal points", rows, bad);
     {
         /* sign: the first row after the open-start rest with F > 0 is written negative */
         int i, found = 0;
@@ -335,17 +329,17 @@ static void test_export(void)
                 found = strstr(s.s, num) != NULL;
                 break;
             }
-        CHECK(found, "export: compression positive flips the sign of the load");
+        EXPECT_MSG(found, "export: compression positive flips the sign of the load");
     }
     free(s.s);
     o.sep = ',';
     o.decimal_comma = 1;
     s.s = NULL; s.len = s.cap = 0;
     gen_write_export(&p, &d, 1, &o, &s);
-    CHECK(s.s && strstr(s.s, "\"Time\",\"Extension\",\"Load\"") && strstr(s.s, "Sample name: CFT-2"),
+    EXPECT_MSG(s.s && strstr(s.s, "\"Time\",\"Extension\",\"Load\"") && strstr(s.s, "Sample name: CFT-2"),
           "export with comma separator keeps decimal points");
     free(s.s);
-    CHECK(gen_write_export(&p, &d, 7, &o, &s) == -1, "export of a specimen that does not exist refused");
+    EXPECT_MSG(gen_write_export(&p, &d, 7, &o, &s) == -1, "export of a specimen that does not exist refused");
     gen_dataset_free(&d);
 }
 
@@ -361,14 +355,14 @@ static void test_export_roundtrip(void)
         gen_dataset d;
         gen_export_opts o;
         int sp;
-        if (gen_draw(&p, (unsigned long long)seed, &f) || gen_run(&p, &f, &d)) { CHECK(0, "round trip draw %d", seed); continue; }
+        if (gen_draw(&p, (unsigned long long)seed, &f) || gen_run(&p, &f, &d)) { EXPECT_MSG(0, "round trip draw %d", seed); continue; }
         memset(&o, 0, sizeof o);
         o.sep = seed % 3 == 0 ? '\t' : seed % 3 == 1 ? ';' : ',';
         o.decimal_comma = o.sep != ',';
         o.compression_positive = seed % 2;
         for (sp = 0; sp < p.nspec; ++sp) {
             gen_str s = {NULL, 0, 0};
-            mft_cal_read_options ro;
+            mft_cal_read_opts ro;
             mft_cal_data cd;
             int tr, k = 0, rc, good;
             gen_write_export(&p, &d, sp, &o, &s);
@@ -378,7 +372,7 @@ static void test_export_roundtrip(void)
             rc = mft_cal_parse_ex(&cd, s.s, s.len, &ro, NULL);
             free(s.s);
             ++files;
-            if (rc != MFT_OK) { printf("  seed %d specimen %d: %s (line %d)\n", seed, sp + 1, cd.err_msg, cd.err_line); continue; }
+            if (rc != MFT_OK) { printf("  seed %d specimen %d: %s (line %d)\n", seed, sp + 1, cd.msg, cd.err_line); continue; }
             good = cd.ntrial == p.tps && cd.folds == p.folds && fabs(cd.R - p.R) < 1e-12 && cd.control == p.control &&
                    cd.gravity == p.gravity;
             for (tr = 0; tr < p.ntrial; ++tr) {
@@ -396,7 +390,7 @@ static void test_export_roundtrip(void)
         }
         gen_dataset_free(&d);
     }
-    CHECK(files > 8 && ok == files && worst < 2e-6,
+    EXPECT_MSG(files > 8 && ok == files && worst < 2e-6,
           "machine export read back: %d of %d files (comma/semicolon/tab, decimal commas, sign), values to %.2g", ok, files, worst);
 }
 
@@ -420,7 +414,7 @@ static void test_against_library_model(void)
                 gen_protocol p;
                 gen_dataset d;
                 int tr;
-                if (gen_draw(&p, 300u + 13u * (unsigned)k + 101u * (unsigned)ctrl + (unsigned)s, &f) || gen_run(&p, &f, &d)) { CHECK(0, "draw"); continue; }
+                if (gen_draw(&p, 300u + 13u * (unsigned)k + 101u * (unsigned)ctrl + (unsigned)s, &f) || gen_run(&p, &f, &d)) { EXPECT_MSG(0, "draw"); continue; }
                 for (tr = 0; tr < p.ntrial; ++tr) {
                     const gen_trial_plan *pl = &p.plan[tr];
                     const double *q = p.spec_law[pl->specimen];
@@ -455,7 +449,7 @@ static void test_against_library_model(void)
                 }
                 gen_dataset_free(&d);
             }
-            CHECK(bad == 0 && trials > 5 && off * 50 <= nsamp, "%s control, %s: the library's forward model reproduces %d generated trials: "
+            EXPECT_MSG(bad == 0 && trials > 5 && off * 50 <= nsamp, "%s control, %s: the library's forward model reproduces %d generated trials: "
                   "%d of %d samples to %.3f x the noise, %d (a snap one sample apart) beyond 0.25 x",
                   ctrl ? "displacement" : "force", gen_fx_names[fx[k]], trials, nsamp - off, nsamp, worst, off);
         }

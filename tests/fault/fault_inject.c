@@ -102,7 +102,7 @@ static int workload(fi_ctx *ctx, const char **where, int with_cal)
     mft_sweep_info si;
     mft_cal_data d;
     mft_cal_report rep;
-    mft_cal_options co = mft_cal_options_default();
+    mft_cal_opts co = mft_cal_opts_default();
     char msg[256];
     memset(&h, 0, sizeof h);
     memset(&dh, 0, sizeof dh);
@@ -159,7 +159,7 @@ static int workload(fi_ctx *ctx, const char **where, int with_cal)
         STAGE(mft_cal_parse(&d, cal_text, cal_len, ctx));
         co.alloc_ctx = ctx; co.bootstrap = 8; co.max_rounds = 1;
         st = mft_cal_run(&d, &co, &rep);
-        if (getenv("FI_DEBUG")) printf("cal_run: %d %s\n", st, rep.message);
+        if (getenv("FI_DEBUG")) printf("cal_run: %d %s\n", st, rep.msg);
         if (st != MFT_OK) { *where = "mft_cal_run"; goto out; }
     }
 out:

@@ -2,7 +2,7 @@
  * on what they accept, through the public API only:
  *   mft_cal_parse (the bytes as given), mft_cal_load (the same bytes through
  *   a file, every 8th input), and mft_cal_run on small accepted CFT files.
- * Oracles: a rejected file says why (err_msg) and keeps nothing; an accepted
+ * Oracles: a rejected file says why (msg) and keeps nothing; an accepted
  * one has n rows, ntrial trials whose starts are increasing, finite F and u;
  * mft_cal_run returns a code of the result list (MFT_OK or a message) and
  * never a non-finite RMS with MFT_OK. */
@@ -32,7 +32,7 @@ static void check_data(const mft_cal_data *d)
 
 static void try_run(const mft_cal_data *d)
 {
-    mft_cal_options o = mft_cal_options_default();
+    mft_cal_opts o = mft_cal_opts_default();
     mft_cal_report rep;
     int st, i;
     double fmax = 0.0;
@@ -53,7 +53,7 @@ static void try_run(const mft_cal_data *d)
     st = mft_cal_run(d, &o, &rep);
     fz_c[1]++; fz_c[2] += st == MFT_OK;
     FUZZ_ASSERT(st <= 0 && st > MFT_RESULT_MIN_);
-    if (st != MFT_OK) FUZZ_ASSERT(rep.message[0] != 0);
+    if (st != MFT_OK) FUZZ_ASSERT(rep.msg[0] != 0);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -70,7 +70,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         try_run(&d);
         mft_cal_data_free(&d);
     } else {
-        FUZZ_ASSERT(d.err_msg[0] != 0);
+        FUZZ_ASSERT(d.msg[0] != 0);
     }
     if (++fuzz_cal_count % 8 == 0) {
         /* the loader on the same bytes (a file in the working directory) */
