@@ -2789,25 +2789,65 @@ MFT__DEF int mft_residual(const mft_model *M, const mft_load *load, const double
 #define MFT__DENSE_MAX 46340
 /* Dense LU with partial pivoting in place (multipliers below the diagonal,
  * piv[k] the row swapped with k), then the solve with it; mft_lu_solve is
- * the two in a row (the same operations as one interleaved pass). */
-static int mft__lu_factor_amax(int n, double *A, int *piv, double amax)
+ * the two in a row (the same operations as one interleaved pass).
+ * lists (NULL, or n*n + 2n ints): where the factors are not zero, so that
+ * factor and solve pass over those entries only (a Jacobian is mostly
+ * zeros): lists[k] is the start of step k's record, [nu, the columns j > k
+ * of row k of U that are not zero, nl, the rows i > k of column k of L that
+ * are not zero]. The entries skipped are zeros, so the numbers are those of
+ * the plain loops (up to the sign of a zero). */
+static int mft__lu_factor_amax(int n, double *A, int *piv, double amax, int *lists)
 {
-    int i, j, k;
+    int i, j, k, t, pos = n;
     for (k = 0; k < n; ++k) {
-        int p = k;
-        double best = fabs(A[k * n + k]);
-        for (i = k + 1; i < n; ++i) if (fabs(A[i * n + k]) > best) { best = fabs(A[i * n + k]); p = i; }
+        int p = k, nj = 0, nl = 0, *ju = NULL, *il = NULL;
+        double best = fabs(A[k * n + k]), akk = A[k * n + k];
+        const double *rk = A + (size_t)k * n;
+        if (lists) {
+            lists[k] = pos; ju = lists + pos + 1;
+            /* the pivot search lists the rows with a non-zero in column k */
+            il = ju + (n - 1 - k) + 1;
+            for (i = k + 1; i < n; ++i) {
+                double v = A[i * n + k];
+                if (v != 0.0) { il[nl++] = i; if (fabs(v) > best) { best = fabs(v); p = i; } }
+            }
+        } else
+            for (i = k + 1; i < n; ++i) if (fabs(A[i * n + k]) > best) { best = fabs(A[i * n + k]); p = i; }
         piv[k] = p;
         if (!(best > 1e-14 * amax)) return MFT_ERR_SINGULAR;
         /* columns >= k only: the multipliers of earlier columns stay with
          * the step that made them (mft__lu_apply replays the steps in order) */
         if (p != k)
-            for (j = k; j < n; ++j) { double t = A[k * n + j]; A[k * n + j] = A[p * n + j]; A[p * n + j] = t; }
-        for (i = k + 1; i < n; ++i) {
-            double f = A[i * n + k] / A[k * n + k];
-            if (f == 0.0) { A[i * n + k] = 0.0; continue; }
-            A[i * n + k] = f;
-            for (j = k + 1; j < n; ++j) A[i * n + j] -= f * A[k * n + j];
+            for (j = k; j < n; ++j) { double t2 = A[k * n + j]; A[k * n + j] = A[p * n + j]; A[p * n + j] = t2; }
+        if (!lists) {
+            for (i = k + 1; i < n; ++i) {
+                double *ai = A + (size_t)i * n, f = ai[k] / rk[k];
+                if (f == 0.0) { ai[k] = 0.0; continue; }
+                ai[k] = f;
+                for (j = k + 1; j < n; ++j) ai[j] -= f * rk[j];
+            }
+            continue;
+        }
+        for (j = k + 1; j < n; ++j) if (rk[j] != 0.0) ju[nj++] = j;
+        ju[-1] = nj;
+        /* row p now holds the old row k: it stays listed if that had a
+         * non-zero in column k */
+        il = ju + nj + 1;
+        {
+            int *src = ju + (n - 1 - k) + 1, m = 0;
+            for (t = 0; t < nl; ++t) {
+                double *ai, f;
+                i = src[t];
+                if (i == p && p != k && akk == 0.0) continue;
+                ai = A + (size_t)i * n;
+                f = ai[k] / rk[k];
+                if (f == 0.0) { ai[k] = 0.0; continue; }
+                ai[k] = f;
+                il[m++] = i;
+                for (j = 0; j < nj; ++j) ai[ju[j]] -= f * rk[ju[j]];
+            }
+            il[-1] = m;
+            pos += 2 + nj + m;
         }
     }
     return MFT_OK;
@@ -2817,13 +2857,18 @@ static int mft__lu_factor(int n, double *A, int *piv)
     int i;
     double amax = 0.0;
     for (i = 0; i < n * n; ++i) if (fabs(A[i]) > amax) amax = fabs(A[i]);
-    return mft__lu_factor_amax(n, A, piv, amax);
+    return mft__lu_factor_amax(n, A, piv, amax, NULL);
 }
-static void mft__lu_apply(int n, const double *A, const int *piv, double *b)
+static void mft__lu_apply(int n, const double *A, const int *piv, double *b, const int *lists)
 {
-    int i, j, k;
+    int i, j, k, t;
     for (k = 0; k < n; ++k) {
-        if (piv[k] != k) { double t = b[k]; b[k] = b[piv[k]]; b[piv[k]] = t; }
+        if (piv[k] != k) { double t2 = b[k]; b[k] = b[piv[k]]; b[piv[k]] = t2; }
+        if (lists) {
+            const int *ju = lists + lists[k] + 1, *il = ju + ju[-1] + 1;
+            for (t = 0; t < il[-1]; ++t) b[il[t]] -= A[il[t] * n + k] * b[k];
+            continue;
+        }
         for (i = k + 1; i < n; ++i) {
             double f = A[i * n + k];
             if (f == 0.0) continue;
@@ -2832,7 +2877,11 @@ static void mft__lu_apply(int n, const double *A, const int *piv, double *b)
     }
     for (i = n - 1; i >= 0; --i) {
         double s = b[i];
-        for (j = i + 1; j < n; ++j) s -= A[i * n + j] * b[j];
+        if (lists) {
+            const int *ju = lists + lists[i] + 1;
+            for (t = 0; t < ju[-1]; ++t) s -= A[i * n + ju[t]] * b[ju[t]];
+        } else
+            for (j = i + 1; j < n; ++j) s -= A[i * n + j] * b[j];
         b[i] = s / A[i * n + i];
     }
 }
@@ -2842,7 +2891,7 @@ MFT__DEF int mft_lu_solve(int n, double *A, double *b, int *piv)
     if (n < 0 || n > MFT__DENSE_MAX || (n > 0 && (!A || !b || !piv))) return MFT_ERR_ARG;
     st = mft__lu_factor(n, A, piv);
     if (st != MFT_OK) return st;
-    mft__lu_apply(n, A, piv, b);
+    mft__lu_apply(n, A, piv, b, NULL);
     return MFT_OK;
 }
 
@@ -3221,45 +3270,49 @@ static void mft__dense_scale(int n, double *A, double *rs, double *cs)
         for (j = 0; j < n; ++j) A[i * n + j] *= rs[i] * cs[j];
 }
 
-/* The dense LU solve of the Newton loop in three passes over J instead of
- * five: copy, diagonal shift (relaxation: shift[i] on the first ns
- * diagonal entries), equilibration and the largest entry fused; the same
- * numbers as copy + mft__dense_scale + mft_lu_solve. */
+/* The dense LU solve of the Newton loop: copy, diagonal shift (relaxation:
+ * shift[i] on the first ns diagonal entries), equilibration and the largest
+ * entry fused into one pass over J that lists the non-zero entries of each
+ * row (CSR in the free scratch sc of 2 n*n ints, n >= 3) and passes over
+ * those only; the factors' lists then take sc. The same numbers as copy +
+ * mft__dense_scale + mft_lu_solve. */
 static int mft__dense_lu_step(int n, const double *J, double *A, const double *shift, int ns, const double *r,
-                              double *dx, double *rs, double *cs, int *piv)
+                              double *dx, double *rs, double *cs, int *piv, int *sc)
 {
-    int i, j;
+    int i, j, t, *rp = sc, *ci = sc + n + 1;
     double amax = 0.0;
-    /* the diagonal entry of every row is handled apart from the loops over
-     * the off-diagonal ones, so the shifted value is used where it belongs */
+    rp[0] = 0;
+    for (j = 0; j < n; ++j) cs[j] = 0.0;
     for (i = 0; i < n; ++i) {
         const double *ji = J + (size_t)i * n;
-        double m = 0.0, d = fabs(i < ns ? ji[i] + shift[i] : ji[i]);
-        if (d > m) m = d;
-        for (j = 0; j < i; ++j) if (fabs(ji[j]) > m) m = fabs(ji[j]);
-        for (j = i + 1; j < n; ++j) if (fabs(ji[j]) > m) m = fabs(ji[j]);
-        rs[i] = m > 0.0 ? 1.0 / m : 1.0;
-        cs[i] = 0.0;
-    }
-    for (i = 0; i < n; ++i) {
-        const double *ji = J + (size_t)i * n;
-        double ri = rs[i], v = fabs(i < ns ? ji[i] + shift[i] : ji[i]) * ri;
-        for (j = 0; j < i; ++j) { double u = fabs(ji[j]) * ri; if (u > cs[j]) cs[j] = u; }
-        if (v > cs[i]) cs[i] = v;
-        for (j = i + 1; j < n; ++j) { double u = fabs(ji[j]) * ri; if (u > cs[j]) cs[j] = u; }
+        double m = 0.0, ri;
+        int q = rp[i];
+        /* the diagonal entry is listed (shifted) even when J has a zero there */
+        for (j = 0; j < i; ++j) if (ji[j] != 0.0) { ci[q++] = j; if (fabs(ji[j]) > m) m = fabs(ji[j]); }
+        ci[q++] = i;
+        if (fabs(i < ns ? ji[i] + shift[i] : ji[i]) > m) m = fabs(i < ns ? ji[i] + shift[i] : ji[i]);
+        for (j = i + 1; j < n; ++j) if (ji[j] != 0.0) { ci[q++] = j; if (fabs(ji[j]) > m) m = fabs(ji[j]); }
+        rp[i + 1] = q;
+        rs[i] = ri = m > 0.0 ? 1.0 / m : 1.0;
+        for (t = rp[i]; t < q; ++t) {
+            double v = ci[t] == i && i < ns ? ji[i] + shift[i] : ji[ci[t]], u = fabs(v) * ri;
+            if (u > cs[ci[t]]) cs[ci[t]] = u;
+        }
     }
     for (j = 0; j < n; ++j) cs[j] = cs[j] > 0.0 ? 1.0 / cs[j] : 1.0;
+    memset(A, 0, sizeof(double) * (size_t)n * (size_t)n);
     for (i = 0; i < n; ++i) {
         const double *ji = J + (size_t)i * n;
         double *ai = A + (size_t)i * n, ri = rs[i];
-        for (j = 0; j < i; ++j) { ai[j] = ji[j] * (ri * cs[j]); if (fabs(ai[j]) > amax) amax = fabs(ai[j]); }
-        ai[i] = (i < ns ? ji[i] + shift[i] : ji[i]) * (ri * cs[i]);
-        if (fabs(ai[i]) > amax) amax = fabs(ai[i]);
-        for (j = i + 1; j < n; ++j) { ai[j] = ji[j] * (ri * cs[j]); if (fabs(ai[j]) > amax) amax = fabs(ai[j]); }
+        for (t = rp[i]; t < rp[i + 1]; ++t) {
+            j = ci[t];
+            ai[j] = (j == i && i < ns ? ji[j] + shift[j] : ji[j]) * (ri * cs[j]);
+            if (fabs(ai[j]) > amax) amax = fabs(ai[j]);
+        }
         dx[i] = -r[i] * ri;
     }
-    if (mft__lu_factor_amax(n, A, piv, amax) != MFT_OK) return MFT_ERR_SINGULAR;
-    mft__lu_apply(n, A, piv, dx);
+    if (mft__lu_factor_amax(n, A, piv, amax, sc) != MFT_OK) return MFT_ERR_SINGULAR;
+    mft__lu_apply(n, A, piv, dx, sc);
     for (j = 0; j < n; ++j) dx[j] *= cs[j];
     return MFT_OK;
 }
@@ -3337,7 +3390,7 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
         if (res < o->tol_res && step < o->tol_step) { info->res_norm = res; info->step_norm = step; return MFT_OK; }
         if (!w->band && (o->solver == MFT_SOLVER_LU || o->solver == MFT_SOLVER_DENSE_LU)) {
             if (relax) for (i = 0; i < nq; ++i) w->b[i] = w->d0[i] / tau;
-            st = mft__dense_lu_step(nx, w->J, w->A, w->b, relax ? nq : 0, w->r, w->dx, w->rs, w->cs, w->piv);
+            st = mft__dense_lu_step(nx, w->J, w->A, w->b, relax ? nq : 0, w->r, w->dx, w->rs, w->cs, w->piv, (int *)w->N2);
         } else {
             memcpy(w->A, w->J, sizeof(double) * mft__nws_jsize(w, nx));
             if (relax) for (i = 0; i < nq; ++i) *mft__nws_diag(w, w->A, nx, i) += w->d0[i] / tau;
@@ -6004,7 +6057,19 @@ static void mft__module_open(const mft_model *M, double *q, int m, double target
     (void)mft__module_wa_at(M, q, m, best_a);
 }
 
-MFT__DEF int mft_sweep_seed(const mft_model *M, unsigned long long code, double *x)
+/* The opened coordinates (u, phi1, phi2) of every module, each found on
+ * its own by mft__module_open (they depend on the module only, not on the
+ * other folds of a combination): open[3 m .. 3 m + 2]. */
+static void mft__sweep_openings(const mft_model *M, double *open)
+{
+    int m;
+    memset(open, 0, sizeof(double) * 3 * (size_t)M->N);
+    for (m = 0; m < M->N; ++m) mft__module_open(M, open, m, mft__open_target(&M->helic[m]));
+}
+
+/* mft_sweep_seed with the module openings of mft__sweep_openings (open =
+ * NULL: each one searched here); the same x either way. */
+static int mft__sweep_seed_with(const mft_model *M, unsigned long long code, double *x, const double *open)
 {
     int nb, m, j, k, nx;
     if (!M || !x || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
@@ -6020,8 +6085,10 @@ MFT__DEF int mft_sweep_seed(const mft_model *M, unsigned long long code, double 
     nx = mft_model_nx(M, MFT_CONTROL_FORCE);
     memset(x, 0, sizeof(double) * (size_t)nx);
     for (m = 0; m < M->N; ++m)
-        if (mft__code_bit(code, nb, mft_fold_bit_helical(M, m)))
-            mft__module_open(M, x, m, mft__open_target(&M->helic[m]));
+        if (mft__code_bit(code, nb, mft_fold_bit_helical(M, m))) {
+            if (open) memcpy(x + 3 * m, open + 3 * m, 3 * sizeof(double));
+            else mft__module_open(M, x, m, mft__open_target(&M->helic[m]));
+        }
     for (j = 0; j + 1 < M->N; ++j) {
         double w[4], L[2], mean = 0.0, lsum = 0.0, wmin = 0.0;
         int np, p, gi = 3 * M->N + j;
@@ -6041,6 +6108,11 @@ MFT__DEF int mft_sweep_seed(const mft_model *M, unsigned long long code, double 
     }
     for (k = 0; k < M->nlam; ++k) x[M->nq + M->nmu + k] = mft__contact_off(M, k) ? 0.0 : M->eps;
     return MFT_OK;
+}
+
+MFT__DEF int mft_sweep_seed(const mft_model *M, unsigned long long code, double *x)
+{
+    return mft__sweep_seed_with(M, code, x, NULL);
 }
 
 /* The one place where sweep options are resolved (in NULL = defaults). */
@@ -6223,7 +6295,7 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
 {
     mft_sweep_opts o;
     mft_sweep_info dummy;
-    double x[MFT_STATE_MAX_X];
+    double x[MFT_STATE_MAX_X], open[3 * MFT_MAX_MODULES];
     int nb, n = 0, i, j;
     unsigned long long c, nc;
     if (!info) info = &dummy;
@@ -6240,12 +6312,13 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
     if (nb > 30) return mft__fail(info->msg, MFT_ERR_CAPACITY, "mft_sweep: 2N-1 = %d folds, at most 30 (2^30 combinations, N <= 15)", nb);
     nc = 1ULL << nb;
     info->ncombos = (int)nc;
+    if (M->kin == MFT_KIN_LITERAL) mft__sweep_openings(M, open);
     for (c = 0; c < nc; ++c) {
         mft_stability_info si;
         int rc, resc = 0, bits[2 * MFT_MAX_MODULES], found = -1;
         unsigned long long code;
         if (combo_state) combo_state[c] = -1;
-        mft_sweep_seed(M, c, x);
+        mft__sweep_seed_with(M, c, x, M->kin == MFT_KIN_LITERAL ? open : NULL);
         rc = mft_relax_stable(M, NULL, x, &o, &si, &resc);
         if (rc == MFT_ERR_NOMEM) return mft__fail(info->msg, rc, "mft_sweep: out of memory in the relaxation of combination %llu", c);
         if (rc < 0) { info->nfailed++; continue; }
