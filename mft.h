@@ -3391,11 +3391,21 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
         if (!w->band && (o->solver == MFT_SOLVER_LU || o->solver == MFT_SOLVER_DENSE_LU)) {
             if (relax) for (i = 0; i < nq; ++i) w->b[i] = w->d0[i] / tau;
             st = mft__dense_lu_step(nx, w->J, w->A, w->b, relax ? nq : 0, w->r, w->dx, w->rs, w->cs, w->piv, (int *)w->N2);
+        } else if (w->band) {
+            /* factored in place: J is not read again before the next
+             * assembly (the accepted point's Jacobian is assembled into N2,
+             * or J is reassembled), which saves a copy of the band per
+             * iteration; a failed factorization reassembles it below */
+            if (relax) for (i = 0; i < nq; ++i) *mft__nws_diag(w, w->J, nx, i) += w->d0[i] / tau;
+            st = mft__band_linsolve(&w->L, w->J, w->r, w->dx, w->rs, w->cs, w->re, w->piv);
+            if (st != MFT_OK && relax) {
+                int s2 = mft__nws_residual(M, load, x, w->r, w->J, w);
+                if (s2 != MFT_OK) return s2;
+            }
         } else {
             memcpy(w->A, w->J, sizeof(double) * mft__nws_jsize(w, nx));
             if (relax) for (i = 0; i < nq; ++i) *mft__nws_diag(w, w->A, nx, i) += w->d0[i] / tau;
-            if (w->band) st = mft__band_linsolve(&w->L, w->A, w->r, w->dx, w->rs, w->cs, w->re, w->piv);
-            else st = mft__linsolve(o->solver, nx, w->A, w->r, w->dx, w, o->lm);
+            st = mft__linsolve(o->solver, nx, w->A, w->r, w->dx, w, o->lm);
         }
         if (st != MFT_OK) {
             if (!relax) return st;
@@ -3423,7 +3433,12 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
             alpha *= 0.5;
             if (alpha < 1e-6) break;
         }
-        if (st != MFT_OK) { if (!relax) return st; tau *= 0.1; c_valid = 0; continue; }
+        if (st != MFT_OK) {
+            if (!relax) return st;
+            tau *= 0.1; c_valid = 0;
+            if (w->band && (st = mft__nws_residual(M, load, x, w->r, w->J, w)) != MFT_OK) return st;
+            continue;
+        }
         memcpy(x, w->xt, sizeof(double) * (size_t)nx);
         step *= alpha;
         if (alpha == 1.0) {

@@ -121,7 +121,7 @@ static void solve(bcase *c)
     if (c->backend == B_BAND) mft__band_fsolve(&w->L, w->A, w->rs, w->cs, w->piv, w->r, -1.0, w->dx, w->re);
     else if (c->backend == B_DENSE) {
         for (i = 0; i < n; ++i) w->dx[i] = -w->r[i] * w->rs[i];
-        mft__lu_apply(n, w->A, w->piv, w->dx);
+        mft__lu_apply(n, w->A, w->piv, w->dx, NULL);
         for (i = 0; i < n; ++i) w->dx[i] *= w->cs[i];
     }
 #ifdef MFT_USE_LAPACKE
