@@ -2898,37 +2898,38 @@ MFT__DEF int mft_lu_solve(int n, double *A, double *b, int *piv)
 /* Band LU with partial pivoting, row-major band storage: entry (i, j) at
  * B[i*W + j - i + kl] for j in [i - kl, i + kl + ku] (W = 2 kl + ku + 1; the
  * extra kl columns take the fill of the row interchanges, as in LAPACK's
- * gbtrf). The multipliers of column k stay where A(i, k) was. amax: the
- * largest |entry| (the singularity test is relative to it, as in
- * mft_lu_solve). */
-static int mft__band_lu(int ne, int kl, int ku, int W, double *B, int *piv, double amax)
+ * gbtrf). The multipliers of column k stay where A(i, k) was. One column
+ * per call (mft__band_factor runs them behind the equilibration, in one
+ * pass over the band); returns the pivot's magnitude (the singularity test
+ * is the caller's). Only the columns where the pivot row is not zero are
+ * updated (a Jacobian is mostly zeros): the numbers of the plain loops. */
+static double mft__band_lu_col(int ne, int kl, int ku, int W, double *B, int *piv, int k)
 {
-    int k, i, j;
-    for (k = 0; k < ne; ++k) {
-        int p = k, ilast = k + kl < ne - 1 ? k + kl : ne - 1, jlast = k + kl + ku < ne - 1 ? k + kl + ku : ne - 1;
-        double best = fabs(B[(size_t)k * W + kl]), piv_v;
-        for (i = k + 1; i <= ilast; ++i) {
-            double v = fabs(B[(size_t)i * W + (k - i + kl)]);
-            if (v > best) { best = v; p = i; }
-        }
-        piv[k] = p;
-        if (!(best > 1e-14 * amax)) return MFT_ERR_SINGULAR;
-        if (p != k) {
-            double *rk = B + (size_t)k * W + kl - k, *rp = B + (size_t)p * W + kl - p;
-            for (j = k; j <= jlast; ++j) { double t = rk[j]; rk[j] = rp[j]; rp[j] = t; }
-        }
-        piv_v = B[(size_t)k * W + kl];
-        {
-            const double *rk = B + (size_t)k * W + kl - k;
-            for (i = k + 1; i <= ilast; ++i) {
-                double *ri = B + (size_t)i * W + kl - i, f = ri[k] / piv_v;
-                if (f == 0.0) continue;
-                ri[k] = f;
-                for (j = k + 1; j <= jlast; ++j) ri[j] -= f * rk[j];
-            }
-        }
+    int p = k, i, j, t, nj = 0, jl[128], ilast = k + kl < ne - 1 ? k + kl : ne - 1,
+        jlast = k + kl + ku < ne - 1 ? k + kl + ku : ne - 1;
+    double best = fabs(B[(size_t)k * W + kl]), piv_v;
+    const double *rk;
+    for (i = k + 1; i <= ilast; ++i) {
+        double v = fabs(B[(size_t)i * W + (k - i + kl)]);
+        if (v > best) { best = v; p = i; }
     }
-    return MFT_OK;
+    piv[k] = p;
+    if (p != k) {
+        double *r1 = B + (size_t)k * W + kl - k, *r2 = B + (size_t)p * W + kl - p;
+        for (j = k; j <= jlast; ++j) { double t2 = r1[j]; r1[j] = r2[j]; r2[j] = t2; }
+    }
+    rk = B + (size_t)k * W + kl - k;
+    piv_v = rk[k];
+    if (jlast - k <= 128) { for (j = k + 1; j <= jlast; ++j) if (rk[j] != 0.0) jl[nj++] = j; }
+    else nj = -1;
+    for (i = k + 1; i <= ilast; ++i) {
+        double *ri = B + (size_t)i * W + kl - i, f = ri[k] / piv_v;
+        if (f == 0.0) continue;
+        ri[k] = f;
+        if (nj >= 0) for (t = 0; t < nj; ++t) ri[jl[t]] -= f * rk[jl[t]];
+        else for (j = k + 1; j <= jlast; ++j) ri[j] -= f * rk[j];
+    }
+    return best;
 }
 static void mft__band_solve(int ne, int kl, int ku, int W, const double *B, const int *piv, double *b)
 {
@@ -3187,31 +3188,41 @@ static size_t mft__nws_jsize(const mft__nws *w, int nx)
 
 /* Structured factorization (docs/MODEL.md "structured solve"): A (band of
  * the extended system) is equilibrated (row scales rs, column scales cs, the
- * same rule as the dense path) and factored in place. */
+ * same rule as the dense path) and factored in place, in one pass over the
+ * band: at step s row s gets its row scale and enters the column maxima,
+ * column s - kl is then complete, row s - kl - ku (whose columns all are) is
+ * scaled, and column s - 2 kl - ku (whose rows all are) is eliminated. The
+ * numbers are those of the three equilibration passes and then the LU; a
+ * pivot at or below 1e-14 times the largest scaled entry is reported once
+ * the pass is done (A and piv then hold no factorization). */
 static int mft__band_factor(mft__blay *L, double *A, double *rs, double *cs, int *piv)
 {
-    int ne = L->ne, kl = L->kl, ku = L->ku, W = L->W, i, j;
-    double amax = 0.0;
-    for (i = 0; i < ne; ++i) {
-        const double *ri = A + (size_t)i * W + kl - i;
-        int j0 = i - kl > 0 ? i - kl : 0, j1 = i + ku < ne - 1 ? i + ku : ne - 1;
-        double m = 0.0;
-        for (j = j0; j <= j1; ++j) if (fabs(ri[j]) > m) m = fabs(ri[j]);
-        rs[i] = m > 0.0 ? 1.0 / m : 1.0;
-        cs[i] = 0.0;
+    int ne = L->ne, kl = L->kl, ku = L->ku, W = L->W, j, s, nan = 0;
+    double amax = 0.0, bmin = HUGE_VAL;
+    for (j = 0; j < ne; ++j) cs[j] = 0.0;
+    for (s = 0; s < ne + 2 * kl + ku; ++s) {
+        int c = s - kl, i2 = s - kl - ku, k = i2 - kl;
+        if (s < ne) {
+            const double *ri = A + (size_t)s * W + kl - s;
+            int j0 = s - kl > 0 ? s - kl : 0, j1 = s + ku < ne - 1 ? s + ku : ne - 1;
+            double m = 0.0, r;
+            for (j = j0; j <= j1; ++j) if (fabs(ri[j]) > m) m = fabs(ri[j]);
+            rs[s] = r = m > 0.0 ? 1.0 / m : 1.0;
+            for (j = j0; j <= j1; ++j) { double v = fabs(ri[j]) * r; if (v > cs[j]) cs[j] = v; }
+        }
+        if (c >= 0 && c < ne) cs[c] = cs[c] > 0.0 ? 1.0 / cs[c] : 1.0;
+        if (i2 >= 0 && i2 < ne) {
+            double *ri = A + (size_t)i2 * W + kl - i2;
+            int j0 = i2 - kl > 0 ? i2 - kl : 0, j1 = i2 + ku < ne - 1 ? i2 + ku : ne - 1;
+            for (j = j0; j <= j1; ++j) { ri[j] *= rs[i2] * cs[j]; if (fabs(ri[j]) > amax) amax = fabs(ri[j]); }
+        }
+        if (k >= 0 && k < ne) {
+            double b = mft__band_lu_col(ne, kl, ku, W, A, piv, k);
+            if (b != b) nan = 1;
+            else if (b < bmin) bmin = b;
+        }
     }
-    for (i = 0; i < ne; ++i) {
-        const double *ri = A + (size_t)i * W + kl - i;
-        int j0 = i - kl > 0 ? i - kl : 0, j1 = i + ku < ne - 1 ? i + ku : ne - 1;
-        for (j = j0; j <= j1; ++j) { double v = fabs(ri[j]) * rs[i]; if (v > cs[j]) cs[j] = v; }
-    }
-    for (j = 0; j < ne; ++j) cs[j] = cs[j] > 0.0 ? 1.0 / cs[j] : 1.0;
-    for (i = 0; i < ne; ++i) {
-        double *ri = A + (size_t)i * W + kl - i;
-        int j0 = i - kl > 0 ? i - kl : 0, j1 = i + ku < ne - 1 ? i + ku : ne - 1;
-        for (j = j0; j <= j1; ++j) { ri[j] *= rs[i] * cs[j]; if (fabs(ri[j]) > amax) amax = fabs(ri[j]); }
-    }
-    return mft__band_lu(ne, kl, ku, W, A, piv, amax);
+    return nan || !(bmin > 1e-14 * amax) ? MFT_ERR_SINGULAR : MFT_OK;
 }
 /* x = s * A^-1 b on the unknowns (nx entries; the auxiliary rows get 0),
  * A factored by mft__band_factor; re: ne scratch. */
