@@ -23,6 +23,11 @@ endif
 BUILD   := build
 WARN    := -Wall -Wextra -Wpedantic -Werror
 CFLAGS  := -std=c99 -O2 $(WARN) -I.
+# make OPENMP=1: sweeps and maps run their independent cells on every core
+# (the same results with any thread count; OMP_NUM_THREADS sets the count)
+ifeq ($(OPENMP),1)
+CFLAGS  += -fopenmp
+endif
 LAPACKE := $(wildcard /usr/include/lapacke.h)
 
 .PHONY: all test demo bench clean reading-table examples python install uninstall docs

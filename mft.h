@@ -6316,14 +6316,19 @@ static void mft__state_fill(const mft_model *M, const double *x, const mft_stabi
     s->min_eig = si ? si->min_eig : 0.0;
 }
 
+/* combinations relaxed per batch of mft_sweep (its buffers: this many
+ * state vectors) */
+#ifndef MFT__SWEEP_CHUNK
+#define MFT__SWEEP_CHUNK 4096
+#endif
 MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state *states, int cap,
                        int *combo_state, mft_sweep_info *info)
 {
     mft_sweep_opts o;
     mft_sweep_info dummy;
-    double x[MFT_STATE_MAX_X], open[3 * MFT_MAX_MODULES];
-    int nb, n = 0, i, j;
-    unsigned long long c, nc;
+    double open[3 * MFT_MAX_MODULES], *cbuf;
+    int nb, n = 0, i, j, nxs, ck, *crc, *cresc;
+    unsigned long long c, nc, c0;
     if (!info) info = &dummy;
     memset(info, 0, sizeof *info);
     if (!M || !states || mft_model_nx(M, MFT_CONTROL_FORCE) < 0)
@@ -6339,38 +6344,69 @@ MFT__DEF int mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state
     nc = 1ULL << nb;
     info->ncombos = (int)nc;
     if (M->kin == MFT_KIN_LITERAL) mft__sweep_openings(M, open);
-    for (c = 0; c < nc; ++c) {
-        mft_stability_info si;
-        int rc, resc = 0, bits[2 * MFT_MAX_MODULES], found = -1;
-        unsigned long long code;
-        if (combo_state) combo_state[c] = -1;
-        mft__sweep_seed_with(M, c, x, M->kin == MFT_KIN_LITERAL ? open : NULL);
-        rc = mft_relax_stable(M, NULL, x, &o, &si, &resc);
-        if (rc == MFT_ERR_NOMEM) return mft__fail(info->msg, rc, "mft_sweep: out of memory in the relaxation of combination %llu", c);
-        if (rc < 0) { info->nfailed++; continue; }
-        info->nconverged++;
-        if (rc == 1 || resc) info->nsaddle++;
-        if (rc == 1) continue;
-        if (resc) info->nrescued++;
-        if (o.max_angle > 0.0) {
-            int bad = 0;
-            for (i = 0; i < M->N; ++i)
-                if (fabs(x[3 * i + 1]) > o.max_angle || fabs(x[3 * i + 2]) > o.max_angle) bad = 1;
-            if (bad) { info->ninadmissible++; continue; }
+    /* the relaxations of a chunk of combinations are independent (run in
+     * parallel when built with OpenMP), the merge into states runs after
+     * them in combination order: the same states for any thread count */
+    nxs = mft_model_nx(M, MFT_CONTROL_FORCE);
+    ck = nc < MFT__SWEEP_CHUNK ? (int)nc : MFT__SWEEP_CHUNK;
+    cbuf = (double *)MFT_MALLOC(sizeof(double) * (size_t)ck * (size_t)(nxs + 1) + sizeof(int) * 2 * (size_t)ck, M->alloc_ctx);
+    if (!cbuf) return mft__fail(info->msg, MFT_ERR_NOMEM, "mft_sweep: allocation of the relaxation buffers failed");
+    crc = (int *)(void *)(cbuf + (size_t)ck * (size_t)(nxs + 1));
+    cresc = crc + ck;
+    for (c0 = 0; c0 < nc; c0 += (unsigned long long)ck) {
+        int nck = nc - c0 < (unsigned long long)ck ? (int)(nc - c0) : ck, t;
+#ifdef _OPENMP
+#pragma omp parallel for schedule(dynamic, 1)
+#endif
+        for (t = 0; t < nck; ++t) {
+            mft_stability_info si;
+            double *xc = cbuf + (size_t)t * (size_t)(nxs + 1);
+            mft__sweep_seed_with(M, c0 + (unsigned long long)t, xc, M->kin == MFT_KIN_LITERAL ? open : NULL);
+            cresc[t] = 0;
+            crc[t] = mft_relax_stable(M, NULL, xc, &o, &si, &cresc[t]);
+            xc[nxs] = si.min_eig;
         }
-        mft_fold_states(M, x, bits);
-        code = mft__bits_code(bits, nb);
-        for (i = 0; i < n; ++i)
-            if (states[i].code == code && mft__qdist(states[i].x, x, M->nq) < o.tol_merge) { found = i; break; }
-        if (found < 0) {
-            if (n >= cap) return mft__fail(info->msg, MFT_ERR_CAPACITY, "mft_sweep: more than cap = %d stable states", cap);
-            mft__state_fill(M, x, &si, &states[n]);
-            states[n].first_seed = (int)c;
-            found = n++;
+        for (t = 0; t < nck; ++t) {
+            mft_stability_info si;
+            int rc = crc[t], resc = cresc[t], bits[2 * MFT_MAX_MODULES], found = -1;
+            unsigned long long code;
+            double *xc = cbuf + (size_t)t * (size_t)(nxs + 1);
+            c = c0 + (unsigned long long)t;
+            if (combo_state) combo_state[c] = -1;
+            if (rc == MFT_ERR_NOMEM) {
+                MFT_FREE(cbuf, M->alloc_ctx);
+                return mft__fail(info->msg, rc, "mft_sweep: out of memory in the relaxation of combination %llu", c);
+            }
+            if (rc < 0) { info->nfailed++; continue; }
+            info->nconverged++;
+            if (rc == 1 || resc) info->nsaddle++;
+            if (rc == 1) continue;
+            if (resc) info->nrescued++;
+            if (o.max_angle > 0.0) {
+                int bad = 0;
+                for (i = 0; i < M->N; ++i)
+                    if (fabs(xc[3 * i + 1]) > o.max_angle || fabs(xc[3 * i + 2]) > o.max_angle) bad = 1;
+                if (bad) { info->ninadmissible++; continue; }
+            }
+            mft_fold_states(M, xc, bits);
+            code = mft__bits_code(bits, nb);
+            for (i = 0; i < n; ++i)
+                if (states[i].code == code && mft__qdist(states[i].x, xc, M->nq) < o.tol_merge) { found = i; break; }
+            if (found < 0) {
+                if (n >= cap) {
+                    MFT_FREE(cbuf, M->alloc_ctx);
+                    return mft__fail(info->msg, MFT_ERR_CAPACITY, "mft_sweep: more than cap = %d stable states", cap);
+                }
+                si.min_eig = xc[nxs];
+                mft__state_fill(M, xc, &si, &states[n]);
+                states[n].first_seed = (int)c;
+                found = n++;
+            }
+            states[found].seeds++;
+            if (combo_state) combo_state[c] = found;
         }
-        states[found].seeds++;
-        if (combo_state) combo_state[c] = found;
     }
+    MFT_FREE(cbuf, M->alloc_ctx);
     /* sort by code (insertion sort), remap the combination indices through
      * first_seed (unique: each state was first reached by one combination) */
     {

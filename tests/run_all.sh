@@ -11,6 +11,7 @@
 #   fuzz, fault injection ....... tests/fuzz targets (MFT_FUZZ_SECONDS CPU s
 #                                 each, default 8), tests/fault (ASan)
 #   LAPACKE ..................... test_solvers with -DMFT_USE_LAPACKE
+#   OpenMP ...................... test_parallel with -fopenmp (1 against 2 threads)
 #   header-only ................. MFT_STATIC, and every example/bench file built
 #                                 as a user builds it (implementation included)
 #   ThreadSanitizer ............. tests/thread_check.c: threads sharing one model;
@@ -154,6 +155,16 @@ else
             run "lapacke_test_solvers" "$B/lapacke_test_solvers"
     else
         say "skipped: no /usr/include/lapacke.h (LAPACKE build; apt-get install liblapacke-dev to run it)"
+    fi
+
+    printf 'int main(void){return 0;}\n' > "$B/omp_probe.c"
+    if $CC -fopenmp "$B/omp_probe.c" -o "$B/omp_probe" >/dev/null 2>&1; then
+        say "== OpenMP ($CC -fopenmp): test_parallel, 1 against 2 threads"
+        build impl_omp $CC $CFLAGS -fopenmp -c tests/mft_impl.c -o "$B/impl_omp.o" &&
+            build omp_test_parallel $CC $CFLAGS -fopenmp tests/test_parallel.c "$B/impl_omp.o" -o "$B/omp_test_parallel" -lm &&
+            OMP_NUM_THREADS=2 run omp_test_parallel "$B/omp_test_parallel"
+    else
+        say "skipped: $CC has no -fopenmp (OpenMP build)"
     fi
 
     printf 'int main(void){return 0;}\n' > "$B/tsan_probe.c"
