@@ -13,6 +13,7 @@
 #                  from the code as it is (the only target that writes into
 #                  docs/; examples write to out/ otherwise), and docs/numbers.txt,
 #                  whose numbers tests/test_docs.c checks against README.md, docs/
+#   make shard-check  reading table as 3 shards + merge against one run (byte-identical)
 #   make clean     remove build/ and out/
 ifeq ($(origin CC),default)
 CC := gcc
@@ -30,7 +31,7 @@ CFLAGS  += -fopenmp
 endif
 LAPACKE := $(wildcard /usr/include/lapacke.h)
 
-.PHONY: all test demo bench clean reading-table examples python install uninstall docs
+.PHONY: all test demo bench clean reading-table shard-check examples python install uninstall docs
 PREFIX  ?= /usr/local
 DESTDIR ?=
 VERSION := $(shell sed -n 's/^\#define MFT_VERSION_STRING "\(.*\)"/\1/p' mft.h)
@@ -75,6 +76,10 @@ uninstall:
 	rm -f $(DESTDIR)$(PREFIX)/include/mft.h $(DESTDIR)$(PREFIX)/share/pkgconfig/mft.pc \
 	      $(DESTDIR)$(PREFIX)/share/pkgconfig/mft-lapacke.pc
 	rm -rf $(DESTDIR)$(PREFIX)/share/cmake/mft
+
+# the reading table split into K shards and merged, against one run (byte for byte)
+shard-check:
+	@CC="$(CC)" BUILD="$(BUILD)" bash tests/shard_check.sh
 
 # the reading study of docs/MODEL.md §12 (192 cells + the wider scan, a few
 # minutes on one core); writes out/ (make docs writes docs/)
