@@ -2447,23 +2447,29 @@ static double mft__acc_strip(const mft_law *law, double L, const mft__sc *wa, co
 
 /* Internal energy: helical and connector parts, gradient and Hessian
  * accumulated (g, H may be NULL). */
+/* the helical strip of module m, the strips of connector j (the terms of
+ * mft__internal, one at a time: the structured assembly interleaves them) */
+static void mft__asm_helical(const mft_model *M, const double *q, int m, double *g, const mft__jsink *H, double *eh)
+{
+    mft__sc w0, wa;
+    mft__module_w(M, q, m, 0, &w0);
+    mft__module_w(M, q, m, 1, &wa);
+    *eh += mft__acc_strip(&M->helic[m], M->a, &w0, &wa, g, H);
+}
+static void mft__asm_connector(const mft_model *M, const double *q, int j, double *g, const mft__jsink *H, double *ec)
+{
+    mft__sc wa[2], wb[2];
+    double L[2];
+    int np = mft__connector_pairs(M, q, j, wa, wb, L), p;
+    for (p = 0; p < np; ++p) *ec += mft__acc_strip(&M->circ[j], L[p], &wa[p], &wb[p], g, H);
+}
 static void mft__internal(const mft_model *M, const double *q, double *g, const mft__jsink *H,
                           double *eh, double *ec)
 {
-    int m, j, p;
+    int m, j;
     *eh = *ec = 0.0;
-    for (m = 0; m < M->N; ++m) {
-        mft__sc w0, wa;
-        mft__module_w(M, q, m, 0, &w0);
-        mft__module_w(M, q, m, 1, &wa);
-        *eh += mft__acc_strip(&M->helic[m], M->a, &w0, &wa, g, H);
-    }
-    for (j = 0; j + 1 < M->N; ++j) {
-        mft__sc wa[2], wb[2];
-        double L[2];
-        int np = mft__connector_pairs(M, q, j, wa, wb, L);
-        for (p = 0; p < np; ++p) *ec += mft__acc_strip(&M->circ[j], L[p], &wa[p], &wb[p], g, H);
-    }
+    for (m = 0; m < M->N; ++m) mft__asm_helical(M, q, m, g, H, eh);
+    for (j = 0; j + 1 < M->N; ++j) mft__asm_connector(M, q, j, g, H, ec);
 }
 
 /* External work W_ext = Fz (Pz-P0z) + Fs (Ps-P0s) + M theta. */
@@ -2609,22 +2615,28 @@ static int mft__blay_init(mft__blay *L, const mft_model *M, int control, void *m
 /* External work and the end-displacement constraint on the structured path:
  * r gets c.dP (c = [-Fz + nu, -Fs]) - M dtheta and, under DISP, the
  * constraint row; B (if not NULL) gets the within-factor Hessian, the S/T
- * couplings and the auxiliary rows. O(N). */
-static void mft__external_band(const mft_model *M, const mft_load *ld_, const double *x, double *r,
-                               mft__blay *L, double *B)
+ * couplings and the auxiliary rows. O(N). In three parts so that the
+ * structured assembly can interleave the per-factor terms with the others:
+ * mft__xb_pre (chain products, no output), mft__xb_factor (factor i: its
+ * terms of r and B), mft__xb_moment (the end moment's terms of module m),
+ * mft__xb_post (the constraint row). */
+typedef struct mft__xb {
+    int    trivial, disp;
+    double cz, cs, Mo, P[2];
+} mft__xb;
+
+static void mft__xb_pre(const mft_model *M, const mft_load *ld_, const double *x, mft__blay *L, mft__xb *c)
 {
-    int K = M->N, i, a, b, l, disp = L->disp, nx = L->nx;
-    double Fz = ld_ ? ld_->Fz : 0.0, Fs = ld_ ? ld_->Fs : 0.0, Mo = ld_ ? ld_->M : 0.0;
-    double nu = disp ? x[nx - 1] : 0.0, cz, cs, P[2], Pf[9];
+    int K = M->N, i, a, l, nx = L->nx;
+    double Fz = ld_ ? ld_->Fz : 0.0, Fs = ld_ ? ld_->Fs : 0.0, Pf[9];
     mft__factor *fac = L->fac;
     double *pre = L->pre, *suf = L->suf;
-    if (!disp && Fz == 0.0 && Fs == 0.0 && Mo == 0.0) {
-        if (B)
-            for (i = 0; i < K; ++i)
-                for (l = 0; l < 4; ++l) mft__badd(L, B, L->aux[i] + l, L->aux[i] + l, 1.0);
-        return;
-    }
-    cz = -Fz + nu; cs = -Fs;
+    memset(c, 0, sizeof *c);
+    c->disp = L->disp;
+    c->Mo = ld_ ? ld_->M : 0.0;
+    c->trivial = !c->disp && Fz == 0.0 && Fs == 0.0 && c->Mo == 0.0;
+    if (c->trivial) return;
+    c->cz = -Fz + (c->disp ? x[nx - 1] : 0.0); c->cs = -Fs;
     for (i = 0; i + 1 < K; ++i) mft__chain_factor(M, x, i, &fac[i]);
     mft__end_factor(M, x, &fac[K - 1]);
     memset(pre, 0, sizeof(double) * 9);
@@ -2636,7 +2648,7 @@ static void mft__external_band(const mft_model *M, const mft_load *ld_, const do
             suf[3 * i + l] = fac[i + 1].F[3 * l] * suf[3 * (i + 1)] + fac[i + 1].F[3 * l + 1] * suf[3 * (i + 1) + 1] +
                              fac[i + 1].F[3 * l + 2] * suf[3 * (i + 1) + 2];
     mft__mat3_mul(pre + 9 * (K - 1), fac[K - 1].F, Pf);
-    P[0] = Pf[2]; P[1] = Pf[5];
+    c->P[0] = Pf[2]; c->P[1] = Pf[5];
     /* inverse of the linear part of pre_{i+1} (the frame after factor i) */
     for (i = 0; i + 1 < K; ++i) {
         const double *T = pre + 9 * (i + 1);
@@ -2655,58 +2667,150 @@ static void mft__external_band(const mft_model *M, const mft_load *ld_, const do
                 const double *bi = L->binv + 4 * i;
                 double Y0 = A[0] * bi[0] + A[1] * bi[2], Y1 = A[0] * bi[1] + A[1] * bi[3];
                 double Y2 = A[3] * bi[0] + A[4] * bi[2], Y3 = A[3] * bi[1] + A[4] * bi[3];
-                u[0] = cz * Y0 + cs * Y2;
-                u[1] = cz * Y1 + cs * Y3;
+                u[0] = c->cz * Y0 + c->cs * Y2;
+                u[1] = c->cz * Y1 + c->cs * Y3;
             } else u[0] = u[1] = 0.0;
-            r[fac[i].idx[a]] += cz * w[0] + cs * w[1];
         }
     }
-    if (Mo != 0.0) {
-        (void)mft__end_slope(M, x, L->gt);
-        for (i = 0; i < M->nq; ++i) r[i] -= Mo * L->gt[i];
+    if (c->Mo != 0.0) (void)mft__end_slope(M, x, L->gt);
+}
+
+static void mft__xb_factor(const mft__xb *c, double *r, mft__blay *L, double *B, int i)
+{
+    const mft__factor *fac = L->fac;
+    const double *sf = L->suf + 3 * i;
+    int a, b, l, si = L->aux[i], ti = L->aux[i] + 2, K = L->K;
+    if (c->trivial) {
+        if (B) for (l = 0; l < 4; ++l) mft__badd(L, B, L->aux[i] + l, L->aux[i] + l, 1.0);
+        return;
     }
-    if (disp) {
-        double P0[2];
-        mft__end_ref(M, P0);
-        r[nx - 1] = P[0] - P0[0] - ld_->uz;
+    for (a = 0; a < fac[i].nv; ++a) {
+        const double *w = L->wv + 8 * i + 2 * a;
+        r[fac[i].idx[a]] += c->cz * w[0] + c->cs * w[1];
     }
     if (!B) return;
-    for (i = 0; i < K; ++i) {
-        const double *sf = suf + 3 * i;
-        int si = L->aux[i], ti = L->aux[i] + 2;
-        for (a = 0; a < fac[i].nv; ++a) {
-            const double *wa = L->wv + 8 * i + 2 * a, *ua = L->uv + 8 * i + 2 * a;
-            int pa = L->perm[fac[i].idx[a]];
-            for (b = 0; b < fac[i].nv; ++b) {
-                const double *wb = L->wv + 8 * i + 2 * b, *ub = L->uv + 8 * i + 2 * b;
-                double Bm[9], v0, v1;
-                mft__mat3_mul(pre + 9 * i, fac[i].d2F[a][b], Bm);
-                v0 = Bm[0] * sf[0] + Bm[1] * sf[1] + Bm[2] * sf[2];
-                v1 = Bm[3] * sf[0] + Bm[4] * sf[1] + Bm[5] * sf[2];
-                mft__badd(L, B, pa, L->perm[fac[i].idx[b]],
-                          cz * v0 + cs * v1 - (wa[0] * ub[0] + wa[1] * ub[1] + ua[0] * wb[0] + ua[1] * wb[1]));
-            }
-            for (l = 0; l < 2; ++l) {
-                mft__badd(L, B, pa, si + l, ua[l]);
-                mft__badd(L, B, pa, ti + l, wa[l]);
-                mft__badd(L, B, si + l, pa, -wa[l]);
-                mft__badd(L, B, ti + l, pa, -ua[l]);
-            }
+    for (a = 0; a < fac[i].nv; ++a) {
+        const double *wa = L->wv + 8 * i + 2 * a, *ua = L->uv + 8 * i + 2 * a;
+        int pa = L->perm[fac[i].idx[a]];
+        for (b = 0; b < fac[i].nv; ++b) {
+            const double *wb = L->wv + 8 * i + 2 * b, *ub = L->uv + 8 * i + 2 * b;
+            double Bm[9], v0, v1;
+            mft__mat3_mul(L->pre + 9 * i, fac[i].d2F[a][b], Bm);
+            v0 = Bm[0] * sf[0] + Bm[1] * sf[1] + Bm[2] * sf[2];
+            v1 = Bm[3] * sf[0] + Bm[4] * sf[1] + Bm[5] * sf[2];
+            mft__badd(L, B, pa, L->perm[fac[i].idx[b]],
+                      c->cz * v0 + c->cs * v1 - (wa[0] * ub[0] + wa[1] * ub[1] + ua[0] * wb[0] + ua[1] * wb[1]));
         }
         for (l = 0; l < 2; ++l) {
-            mft__badd(L, B, si + l, si + l, 1.0);
-            mft__badd(L, B, ti + l, ti + l, 1.0);
-            if (i + 1 < K) mft__badd(L, B, si + l, L->aux[i + 1] + l, -1.0);
-            if (i > 0) mft__badd(L, B, ti + l, L->aux[i - 1] + 2 + l, -1.0);
+            mft__badd(L, B, pa, si + l, ua[l]);
+            mft__badd(L, B, pa, ti + l, wa[l]);
+            mft__badd(L, B, si + l, pa, -wa[l]);
+            mft__badd(L, B, ti + l, pa, -ua[l]);
         }
-        if (i == 0 && disp) mft__badd(L, B, ti, L->nupos, -1.0);
     }
-    if (disp) mft__badd(L, B, L->nupos, L->aux[0], 1.0);
+    for (l = 0; l < 2; ++l) {
+        mft__badd(L, B, si + l, si + l, 1.0);
+        mft__badd(L, B, ti + l, ti + l, 1.0);
+        if (i + 1 < K) mft__badd(L, B, si + l, L->aux[i + 1] + l, -1.0);
+        if (i > 0) mft__badd(L, B, ti + l, L->aux[i - 1] + 2 + l, -1.0);
+    }
+    if (i == 0 && c->disp) mft__badd(L, B, ti, L->nupos, -1.0);
+}
+
+/* - M dtheta/dq on the coordinates of module m (u, phi1, phi2, gamma_m) */
+static void mft__xb_moment(const mft_model *M, const mft__xb *c, double *r, const mft__blay *L, int m)
+{
+    int k;
+    if (c->trivial || c->Mo == 0.0) return;
+    for (k = 0; k < 3; ++k) r[3 * m + k] -= c->Mo * L->gt[3 * m + k];
+    if (m + 1 < M->N) r[MFT__IG(M, m)] -= c->Mo * L->gt[MFT__IG(M, m)];
+}
+
+static void mft__xb_post(const mft_model *M, const mft_load *ld_, const mft__xb *c, double *r, mft__blay *L, double *B)
+{
+    if (c->trivial || !c->disp) return;
+    {
+        double P0[2];
+        mft__end_ref(M, P0);
+        r[L->nx - 1] = c->P[0] - P0[0] - ld_->uz;
+    }
+    if (B) mft__badd(L, B, L->nupos, L->aux[0], 1.0);
+}
+
+/* displacement constraints g_C, g_F (S6) of module m */
+static void mft__asm_gcons(const mft_model *M, const double *x, int m, double *r, const mft__jsink *J, int on)
+{
+    int k, i;
+    for (k = 0; k < 2; ++k) {
+        mft__sc g;
+        int row = M->nq + 2 * m + k;
+        double mu = x[row];
+        if (k == 1 && M->kin == MFT_KIN_FREE_ENDS) { r[row] = mu; if (on) mft__jadd(J, row, row, 1.0); continue; }
+        mft__module_g(M, x, m, k, &g);
+        r[row] = g.v;
+        mft__acc_g(r, &g, mu);
+        if (on) {
+            for (i = 0; i < g.n; ++i) { mft__jadd(J, row, g.idx[i], g.g[i]); mft__jadd(J, g.idx[i], row, g.g[i]); }
+            mft__jacc_h2(J, &g, mu);
+        }
+    }
+}
+
+/* contact k (S2, S7): -lambda w in the Lagrangian, its SFB row */
+static void mft__asm_contact(const mft_model *M, const double *x, int k, double *r, const mft__jsink *J, int on)
+{
+    mft__sc w;
+    int row = M->nq + M->nmu + k, i;
+    double lam = x[row], dw, dl;
+    if (mft__contact_off(M, k)) { r[row] = lam; if (on) mft__jadd(J, row, row, 1.0); return; }
+    mft__contact_gap(M, x, k, &w);
+    r[row] = mft__sfb(w.v, lam, M->eps, &dw, &dl);
+    mft__acc_g(r, &w, -lam);
+    if (on) {
+        for (i = 0; i < w.n; ++i) { mft__jadd(J, row, w.idx[i], dw * w.g[i]); mft__jadd(J, w.idx[i], row, -w.g[i]); }
+        mft__jadd(J, row, row, dl);
+        mft__jacc_h2(J, &w, -lam);
+    }
+}
+
+/* The structured assembly in one pass over the band. Its terms are those
+ * of the dense path in the same order for every entry: each kind of term
+ * (zeroing the rows of block m, helical strip m, connector j, end-load
+ * factor i, end moment, constraints, module contacts, connector contacts)
+ * runs over its index in increasing order, kind p lagging MFT__ASM_LAG
+ * indices behind kind p - 1. A term of index i touches the blocks i - 1 ..
+ * i + 1 only, so with a lag of 3 every entry still receives the kinds in
+ * that order, while the rows being written stay a few blocks wide (in
+ * cache) instead of one pass over the whole band per kind. */
+#define MFT__ASM_LAG 3
+static void mft__assemble_band(const mft_model *M, const mft_load *load, const double *x, double *r,
+                               const mft__jsink *J)
+{
+    mft__blay *L = J->L;
+    mft__xb c;
+    int N = M->N, s, nconn = M->nlam - 2 * N, last = N + 7 * MFT__ASM_LAG, on = J->B != NULL;
+    double eh = 0.0, ec = 0.0;
+    mft__xb_pre(M, load, x, L, &c);
+    for (s = 0; s < last; ++s) {
+        int i = s;
+        if (J->B && i < N) {
+            int b0 = i == 0 ? 0 : L->aux[i] - 3, b1 = i + 1 < N ? L->aux[i + 1] - 3 : L->ne;
+            memset(J->B + (size_t)b0 * (size_t)L->W, 0, sizeof(double) * (size_t)(b1 - b0) * (size_t)L->W);
+        }
+        if ((i -= MFT__ASM_LAG) >= 0 && i < N) mft__asm_helical(M, x, i, r, J, &eh);
+        if ((i -= MFT__ASM_LAG) >= 0 && i + 1 < N) mft__asm_connector(M, x, i, r, J, &ec);
+        if ((i -= MFT__ASM_LAG) >= 0 && i < N) mft__xb_factor(&c, r, L, J->B, i);
+        if ((i -= MFT__ASM_LAG) >= 0 && i < N) mft__xb_moment(M, &c, r, L, i);
+        if ((i -= MFT__ASM_LAG) >= 0 && i < N) mft__asm_gcons(M, x, i, r, J, on);
+        if ((i -= MFT__ASM_LAG) >= 0 && i < N) { mft__asm_contact(M, x, 2 * i, r, J, on); mft__asm_contact(M, x, 2 * i + 1, r, J, on); }
+        if ((i -= MFT__ASM_LAG) >= 0 && i < nconn) mft__asm_contact(M, x, 2 * N + i, r, J, on);
+    }
+    mft__xb_post(M, load, &c, r, L, J->B);
 }
 
 /* The residual and its Jacobian into a sink (dense, band, or none). On the
- * structured path (J->L set) the external work goes through
- * mft__external_band; the dense path is unchanged. */
+ * structured path (J->L set) mft__assemble_band; the dense path is
+ * unchanged. */
 static int mft__residual_gen(const mft_model *M, const mft_load *load, const double *x, double *r,
                              const mft__jsink *J)
 {
@@ -2718,46 +2822,19 @@ static int mft__residual_gen(const mft_model *M, const mft_load *load, const dou
     n = nq + M->nmu + M->nlam + (disp ? 1 : 0);
     for (i = 0; i < n; ++i) if (!mft__finite(x[i])) return MFT_ERR_NONFINITE;
     memset(r, 0, sizeof(double) * (size_t)n);
-    if (J->H) memset(J->H, 0, sizeof(double) * (size_t)n * (size_t)n);
-    if (J->B) memset(J->B, 0, sizeof(double) * (size_t)J->L->ne * (size_t)J->L->W);
-    if (J->L) J->L->bad = 0;
-    /* dPi/dq and d2Pi/dq2 straight into the first nq rows of r and J */
-    mft__internal(M, x, r, J, &eh, &ec);
-    if (J->L) mft__external_band(M, load, x, r, J->L, J->B);
-    else (void)mft__external(M, load, x, r, J->H, n);
-    /* displacement constraints g_C, g_F (S6) */
-    for (m = 0; m < M->N; ++m) {
-        for (k = 0; k < 2; ++k) {
-            mft__sc g;
-            int row = nq + 2 * m + k;
-            double mu = x[row];
-            if (k == 1 && M->kin == MFT_KIN_FREE_ENDS) { r[row] = mu; if (on) mft__jadd(J, row, row, 1.0); continue; }
-            mft__module_g(M, x, m, k, &g);
-            r[row] = g.v;
-            mft__acc_g(r, &g, mu);
-            if (on) {
-                for (i = 0; i < g.n; ++i) { mft__jadd(J, row, g.idx[i], g.g[i]); mft__jadd(J, g.idx[i], row, g.g[i]); }
-                mft__jacc_h2(J, &g, mu);
-            }
-        }
-    }
-    /* contact (S2, S7): -lambda w in the Lagrangian, SFB rows */
-    for (k = 0; k < M->nlam; ++k) {
-        mft__sc w;
-        int row = nq + M->nmu + k;
-        double lam = x[row], dw, dl;
-        if (mft__contact_off(M, k)) { r[row] = lam; if (on) mft__jadd(J, row, row, 1.0); continue; }
-        mft__contact_gap(M, x, k, &w);
-        r[row] = mft__sfb(w.v, lam, M->eps, &dw, &dl);
-        mft__acc_g(r, &w, -lam);
-        if (on) {
-            for (i = 0; i < w.n; ++i) { mft__jadd(J, row, w.idx[i], dw * w.g[i]); mft__jadd(J, w.idx[i], row, -w.g[i]); }
-            mft__jadd(J, row, row, dl);
-            mft__jacc_h2(J, &w, -lam);
-        }
+    if (J->L) {
+        J->L->bad = 0;
+        mft__assemble_band(M, load, x, r, J);
+    } else {
+        if (J->H) memset(J->H, 0, sizeof(double) * (size_t)n * (size_t)n);
+        /* dPi/dq and d2Pi/dq2 straight into the first nq rows of r and J */
+        mft__internal(M, x, r, J, &eh, &ec);
+        (void)mft__external(M, load, x, r, J->H, n);
+        for (m = 0; m < M->N; ++m) mft__asm_gcons(M, x, m, r, J, on);
+        for (k = 0; k < M->nlam; ++k) mft__asm_contact(M, x, k, r, J, on);
     }
     /* prescribed axial end displacement: nu (Pz - P0z - uz) (dense path;
-     * the structured path did it in mft__external_band) */
+     * the structured path did it in mft__xb_post) */
     if (disp && !J->L) {
         double P[2], P0[2], gz[4 * MFT_MAX_MODULES];
         int row = n - 1;

@@ -5,7 +5,7 @@
  *   cc -std=c99 -O2 -I. bench/bench_step.c -lm [-DMFT_USE_LAPACKE -llapacke]
  *   ./a.out [reps [csv [svg]]]      (make bench: reps 5, out/bench_step.*)
  *
- * For the Table S1 MFT of N = 2, 6, 24, 64, 128, 256, 1024 modules at a
+ * For the Table S1 MFT of N = 2, 6, 24, 64, 128, 1024 modules at a
  * converged state under an end force of 0.8 N it times, per back end (dense
  * built-in LU, structured band LU, LAPACKE dgetrf/dgetrs when built with it):
  *   assembly   residual + Jacobian (dense matrix or band)
@@ -20,12 +20,17 @@
  * dense built-in median by the other one (> 1: faster than dense). The dense
  * path is not run above N = 128 (O(N^2) memory, O(N^3) time). Nothing here
  * asserts a time. The CSV holds every figure; the SVG plots the medians
- * against N on log-log axes. */
+ * against N on log-log axes (examples/mft_svg.h). The fitted exponent of
+ * the structured load step and iteration between N = 64 and 1024 comes
+ * from batches of the two sizes run alternately (median and range of the
+ * per-pair exponents), so that a change of the machine's load between the
+ * two sizes does not enter it. */
 #ifndef MFT_MAX_MODULES
 #define MFT_MAX_MODULES 1024 /* the fixed arrays of mft_config / mft_model */
 #endif
 #define MFT_IMPLEMENTATION
 #include "../mft.h"
+#include "../examples/mft_svg.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -37,8 +42,9 @@
 #define HAVE_LAPACK 0
 #endif
 
-#define NN 7
-static const int Ns[NN] = {2, 6, 24, 64, 128, 256, 1024};
+#define NN 6
+static const int Ns[NN] = {2, 6, 24, 64, 128, 1024};
+enum { I64 = 3, I128 = 4, I1024 = 5 }; /* rows of Ns the summary reads */
 #define DENSE_MAX_N 128
 
 /* CPU time (C99 has no portable wall clock); ratios are what is reported */
@@ -223,52 +229,80 @@ static int runs(int in, int b, int k)
     return 1;
 }
 
+/* log10 of the medians against log10 N: colour = back end, dash = piece */
 static void svg(const char *path)
 {
-    FILE *f = fopen(path, "w");
     static const char *col[B_COUNT] = {"#c0392b", "#1f6fb2", "#27ae60"};
-    static const int kk[3] = {K_ASM, K_FAC, K_STEP};
-    static const char *dash[3] = {"", "6,3", "2,3"};
-    double x0 = 70, y0 = 40, w = 520, h = 360, lmin = 1e-7, lmax = 1e2;
-    int in, b, j, d;
-    if (!f) { printf("cannot write %s\n", path); return; }
-    fprintf(f, "<svg xmlns='http://www.w3.org/2000/svg' width='760' height='460' font-family='sans-serif' font-size='12'>\n"
-               "<rect width='760' height='460' fill='white'/>\n");
-    fprintf(f, "<text x='%g' y='22' font-size='14'>mft.h: CPU seconds per call against N (bench/bench_step.c, medians)</text>\n", x0);
-    for (d = -7; d <= 2; ++d) {
-        double y = y0 + h - (d - log10(lmin)) / (log10(lmax) - log10(lmin)) * h;
-        fprintf(f, "<line x1='%g' y1='%g' x2='%g' y2='%g' stroke='#ddd'/><text x='%g' y='%g' text-anchor='end'>1e%d</text>\n",
-                x0, y, x0 + w, y, x0 - 6, y + 4, d);
-    }
-    for (in = 0; in < NN; ++in) {
-        double x = x0 + log10((double)Ns[in] / 2.0) / log10(1024.0 / 2.0) * w;
-        fprintf(f, "<line x1='%g' y1='%g' x2='%g' y2='%g' stroke='#ddd'/><text x='%g' y='%g' text-anchor='middle'>%d</text>\n",
-                x, y0, x, y0 + h, x, y0 + h + 16, Ns[in]);
-    }
-    fprintf(f, "<text x='%g' y='%g' text-anchor='middle'>modules N</text>\n", x0 + w / 2, y0 + h + 34);
-    fprintf(f, "<rect x='%g' y='%g' width='%g' height='%g' fill='none' stroke='black'/>\n", x0, y0, w, h);
-    for (b = 0; b < B_COUNT; ++b)
-        for (j = 0; j < 3; ++j) {
-            int first = 1;
-            fprintf(f, "<polyline fill='none' stroke='%s' stroke-width='2' stroke-dasharray='%s' points='", col[b], dash[j]);
-            for (in = 0; in < NN; ++in) {
-                double v = T[in][b][kk[j]][0], x, y;
+    static const int kk[4] = {K_ASM, K_FAC, K_SOL, K_STEP};
+    msvg g;
+    msvg_plot p;
+    double lo = 0.0, hi = -12.0;
+    int in, b, j;
+    for (in = 0; in < NN; ++in)
+        for (b = 0; b < B_COUNT; ++b)
+            for (j = 0; j < 4; ++j) {
+                double v = T[in][b][kk[j]][0];
                 if (v <= 0.0) continue;
-                x = x0 + log10((double)Ns[in] / 2.0) / log10(1024.0 / 2.0) * w;
-                y = y0 + h - (log10(v) - log10(lmin)) / (log10(lmax) - log10(lmin)) * h;
-                fprintf(f, "%s%.1f,%.1f", first ? "" : " ", x, y);
-                first = 0;
+                if (log10(v) < lo) lo = log10(v);
+                if (log10(v) > hi) hi = log10(v);
             }
-            fprintf(f, "'/>\n");
-        }
+    lo = floor(lo); hi = ceil(hi);
+    if (!msvg_open(&g, path, 820, 520)) { printf("cannot write %s\n", path); return; }
+    msvg_title(&g, "mft.h solver cost against N: CPU seconds per call, medians (bench/bench_step.c)",
+               "log10 on both axes; colour: back end, dash: piece; dense stops at N = 128");
+    msvg_plot_begin(&p, &g, 80, 70, 520, 380, log10(2.0) - 0.1, log10(1024.0) + 0.1, lo, hi, "log10 N (modules)",
+                    "log10 CPU seconds per call", NULL);
     for (b = 0; b < B_COUNT; ++b)
-        fprintf(f, "<line x1='610' y1='%d' x2='640' y2='%d' stroke='%s' stroke-width='3'/><text x='646' y='%d'>%s</text>\n",
-                60 + 18 * b, 60 + 18 * b, col[b], 64 + 18 * b, bname[b]);
-    for (j = 0; j < 3; ++j)
-        fprintf(f, "<line x1='610' y1='%d' x2='640' y2='%d' stroke='black' stroke-width='2' stroke-dasharray='%s'/><text x='646' y='%d'>%s</text>\n",
-                130 + 18 * j, 130 + 18 * j, dash[j], 134 + 18 * j, kname[kk[j]]);
-    fprintf(f, "</svg>\n");
-    fclose(f);
+        for (j = 0; j < 4; ++j) {
+            double x[NN], y[NN];
+            int n = 0;
+            msvg_style st = j == 0 ? msvg_solid(col[b], 2.0) : j == 1 ? msvg_dashed(col[b], 2.0)
+                          : j == 2 ? msvg_dotted(col[b], 2.0) : msvg_solid(col[b], 3.5);
+            for (in = 0; in < NN; ++in) {
+                double v = T[in][b][kk[j]][0];
+                if (v <= 0.0) continue;
+                x[n] = log10((double)Ns[in]); y[n] = log10(v); ++n;
+            }
+            if (n > 0) msvg_curve(&p, x, y, n, st);
+        }
+    p.legend_at = MSVG_LEGEND_RIGHT;
+    for (b = 0; b < B_COUNT; ++b) msvg_legend(&p, msvg_solid(col[b], 3.0), bname[b]);
+    msvg_legend(&p, msvg_solid("#444", 2.0), "assembly");
+    msvg_legend(&p, msvg_dashed("#444", 2.0), "factorization");
+    msvg_legend(&p, msvg_dotted("#444", 2.0), "solve");
+    msvg_legend(&p, msvg_solid("#444", 3.5), "load step");
+    msvg_plot_end(&p);
+    if (!msvg_close(&g)) printf("cannot write %s\n", path);
+}
+
+/* the exponent of piece k of the structured path between N = 64 and 1024
+ * from reps pairs of batches run one after the other: median, min, max */
+static void paired_exponent(int k, int reps, double out[3])
+{
+    bcase a, b;
+    double *e = (double *)malloc(sizeof(double) * (size_t)reps);
+    int na = 1, r, i;
+    if (!e || setup(&a, 64, B_BAND) != MFT_OK || setup(&b, 1024, B_BAND) != MFT_OK) { out[0] = out[1] = out[2] = -1.0; free(e); return; }
+    for (;;) {
+        double t0 = now();
+        for (i = 0; i < na; ++i) kernel(&a, k);
+        if (now() - t0 >= 0.05 || na >= (1 << 20)) break;
+        na *= 2;
+    }
+    for (r = 0; r < reps; ++r) {
+        int nb = na / 16 > 0 ? na / 16 : 1;
+        double t0 = now(), ta, tb;
+        for (i = 0; i < na; ++i) kernel(&a, k);
+        ta = (now() - t0) / na;
+        t0 = now();
+        for (i = 0; i < nb; ++i) kernel(&b, k);
+        tb = (now() - t0) / nb;
+        e[r] = log(tb / ta) / log(1024.0 / 64.0);
+    }
+    qsort(e, (size_t)reps, sizeof(double), cmp);
+    out[0] = e[reps / 2]; out[1] = e[0]; out[2] = e[reps - 1];
+    teardown(&a); teardown(&b);
+    free(e);
 }
 
 int main(int argc, char **argv)
@@ -316,20 +350,26 @@ int main(int argc, char **argv)
             }
             printf("\n");
         }
-    if (f) fclose(f);
     /* the summary figures the README quotes */
     {
-        double s64 = T[3][B_BAND][K_STEP][0], s1024 = T[6][B_BAND][K_STEP][0];
-        printf("\nstructured vs dense at N = 128: load step x%.3g, iteration x%.3g, factor x%.3g, assembly x%.3g\n",
-               T[4][B_DENSE][K_STEP][0] / T[4][B_BAND][K_STEP][0], T[4][B_DENSE][K_ITER][0] / T[4][B_BAND][K_ITER][0],
-               T[4][B_DENSE][K_FAC][0] / T[4][B_BAND][K_FAC][0], T[4][B_DENSE][K_ASM][0] / T[4][B_BAND][K_ASM][0]);
-        printf("fitted exponent of the structured load step, N = 64 .. 1024: %.3f (iteration %.3f)\n",
-               log(s1024 / s64) / log(1024.0 / 64.0),
-               log(T[6][B_BAND][K_ITER][0] / T[3][B_BAND][K_ITER][0]) / log(1024.0 / 64.0));
+        double es[3], ei[3];
+        paired_exponent(K_STEP, reps < 7 ? 7 : reps, es);
+        paired_exponent(K_ITER, reps < 7 ? 7 : reps, ei);
+        printf("\nstructured vs dense at N = 128: load step x%.3g, iteration x%.3g, factor x%.3g, solve x%.3g, assembly x%.3g\n",
+               T[I128][B_DENSE][K_STEP][0] / T[I128][B_BAND][K_STEP][0], T[I128][B_DENSE][K_ITER][0] / T[I128][B_BAND][K_ITER][0],
+               T[I128][B_DENSE][K_FAC][0] / T[I128][B_BAND][K_FAC][0], T[I128][B_DENSE][K_SOL][0] / T[I128][B_BAND][K_SOL][0],
+               T[I128][B_DENSE][K_ASM][0] / T[I128][B_BAND][K_ASM][0]);
+        printf("fitted exponent of the structured load step, N = 64 .. 1024: %.3f [%.3f, %.3f] (iteration %.3f [%.3f, %.3f]; "
+               "alternating batches)\n", es[0], es[1], es[2], ei[0], ei[1], ei[2]);
         printf("N = 6 iteration / bare factorization: dense %.2f (auto path at N = 6)\n",
                T[1][B_DENSE][K_ITER][0] / T[1][B_DENSE][K_FAC][0]);
         printf("S11 sweep (N = 4, 128 combinations): dense %.2e s, structured %.2e s\n", T[0][B_DENSE][K_SWEEP][0],
                T[0][B_BAND][K_SWEEP][0]);
+        if (f) {
+            fprintf(f, "64-1024,,structured,exponent load step,%.4f,%.4f,%.4f,\n", es[0], es[1], es[2]);
+            fprintf(f, "64-1024,,structured,exponent iteration,%.4f,%.4f,%.4f,\n", ei[0], ei[1], ei[2]);
+            fclose(f);
+        }
     }
     printf("\nCSV: %s   plot: %s (dense stops at N = %d: O(N^2) memory, O(N^3) time)\n", csv, svgp, DENSE_MAX_N);
     svg(svgp);
