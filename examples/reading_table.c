@@ -46,7 +46,7 @@ static void score_cell(const mft_model *M, const mft_state *s, int n, score *sc)
     int peaks[10], np = 0, k, nsec = 0, secmax = 0;
     memset(sc, 0, sizeof *sc);
     sc->n = n;
-    sc->has1b = mft_state_find(s, n, "1B") >= 0;
+    sc->has1b = mft_state_find(s, n, "1B", &k) == MFT_OK;
     for (i = 0; i < n; ++i) if (fabs(s[i].end.theta) > fabs(tref)) tref = s[i].end.theta;
     for (i = 0; i < n; ++i) {
         double th = tref != 0.0 ? s[i].end.theta / tref : 0.0, e = s[i].end.uz / l0;
@@ -167,8 +167,10 @@ static int main_cell(int c, mft_state *st, unit_res *r)
     for (m = 0; m < 4; ++m)
         cfg.hand[m] = hand && (m % 2) ? (hand == 1 ? MFT_HAND_MIRRORED : MFT_HAND_MIRRORED_Z) : MFT_HAND_STANDARD;
     if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return 1; }
-    n = mft_sweep(&M, NULL, st, 512, NULL, &info);
-    if (n < 0) { fprintf(stderr, "sweep failed: %s\n", mft_result_string(n)); return 1; }
+    {
+        mft_result rc = mft_sweep(&M, NULL, st, 512, &n, NULL, &info, NULL);
+        if (rc != MFT_OK) { fprintf(stderr, "sweep failed: %s\n", mft_result_string(rc)); return 1; }
+    }
     score_cell(&M, st, n, &sc);
     r->meets = n == 34 && sc.has1b && sc.one_open_ok && sc.uni && sc.peak13 && sc.branches && sc.elong_modes == 2 &&
                sc.zero_peak && sc.free_end_zero && sc.second_peak;
@@ -196,7 +198,7 @@ static void wide_cell(int w, mft_state *st, unit_res *r)
     mft_config cfg = mft_config_default();
     mft_model M;
     mft_sweep_info info;
-    int kin, law, hand, im, ib, ih, pat, m, n, one = 0, i;
+    int kin, law, hand, im, ib, ih, pat, m, n = 0, one = 0, i, rc;
     (void)wide_index(w, &kin, &law, &hand, &im, &ib, &ih, &pat);
     r->n = -1; r->fr = 0.0; r->h341b = 0; r->fail = 0;
     cfg.n_modules = 4;
@@ -210,12 +212,11 @@ static void wide_cell(int w, mft_state *st, unit_res *r)
     for (m = 0; m < 4; ++m)
         cfg.hand[m] = hand && (m % 2) ? (hand == 1 ? MFT_HAND_MIRRORED : MFT_HAND_MIRRORED_Z) : MFT_HAND_STANDARD;
     if (mft_model_init(&M, &cfg, NULL, 0) != MFT_OK) return;
-    n = mft_sweep(&M, NULL, st, 512, NULL, &info);
+    if ((rc = mft_sweep(&M, NULL, st, 512, &n, NULL, &info, NULL)) != MFT_OK) { r->n = rc; return; }
     r->n = n;
-    if (n < 0) return;
     for (i = 0; i < n; ++i) one += mft_state_open_helical(&M, &st[i]) == 1;
     r->fr = n ? (double)one / n : 0.0;
-    r->h341b = n == 34 && mft_state_find(st, n, "1B") >= 0;
+    r->h341b = n == 34 && mft_state_find(st, n, "1B", &i) == MFT_OK;
     r->fail = info.nfailed;
 }
 

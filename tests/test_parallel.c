@@ -33,12 +33,12 @@ static void check_against_serial(const mft_model *M, const mft_state *st, int n,
     double x[MFT_STATE_MAX_X];
     for (c = 0; c < nc; ++c) {
         mft_stability_info si;
-        int rc, resc = 0;
+        int rc, resc = 0, stab = 0;
         mft_sweep_seed(M, (unsigned long long)c, x);
-        rc = mft_relax_stable(M, NULL, x, NULL, &si, &resc);
+        rc = mft_relax_stable(M, NULL, x, NULL, &stab, &si, &resc);
         if (combo[c] < 0) continue;
         /* a combination the sweep mapped to a state relaxed to a stable state */
-        if (rc != MFT_OK) ++bad_map;
+        if (rc != MFT_OK || !stab) ++bad_map;
         seeds[combo[c]]++;
         if (st[combo[c]].first_seed == c) {
             if (memcmp(st[combo[c]].x, x, sizeof(double) * (size_t)nx) != 0) ++bad_first;
@@ -57,10 +57,11 @@ int main(void)
     static int ca[128], cb[128];
     mft_model M;
     mft_sweep_info ia, ib;
-    int na, nb, i, same = 1;
+    int na = 0, nb = 0, i, same = 1;
+    void *ws;
     s11_model(&M);
     TEST_SECTION("S11 sweep (N = 4, 128 combinations): states against one-at-a-time relaxations");
-    na = mft_sweep(&M, NULL, a, 256, ca, &ia);
+    EXPECT_EQ_INT(mft_sweep(&M, NULL, a, 256, &na, ca, &ia, NULL), MFT_OK);
     EXPECT_EQ_INT(na, 54); /* examples/s11_sweep.c, docs/STUDIES.md */
     EXPECT_EQ_INT(ia.ncombos, 128);
     EXPECT_EQ_INT(ia.nconverged + ia.nfailed, 128);
@@ -68,18 +69,29 @@ int main(void)
 #ifdef _OPENMP
     TEST_SECTION("OpenMP: 1 thread against 2 threads, byte for byte");
     omp_set_num_threads(1);
-    na = mft_sweep(&M, NULL, a, 256, ca, &ia);
+    EXPECT_EQ_INT(mft_sweep(&M, NULL, a, 256, &na, ca, &ia, NULL), MFT_OK);
     omp_set_num_threads(2);
-    nb = mft_sweep(&M, NULL, b, 256, cb, &ib);
+    EXPECT_EQ_INT(mft_sweep(&M, NULL, b, 256, &nb, cb, &ib, NULL), MFT_OK);
     printf("   threads available: %d\n", omp_get_max_threads());
 #else
     TEST_SECTION("built without OpenMP: a second run, byte for byte");
-    nb = mft_sweep(&M, NULL, b, 256, cb, &ib);
+    EXPECT_EQ_INT(mft_sweep(&M, NULL, b, 256, &nb, cb, &ib, NULL), MFT_OK);
 #endif
     EXPECT_EQ_INT(na, nb);
     for (i = 0; i < na && i < nb; ++i) if (memcmp(&a[i], &b[i], sizeof a[i]) != 0) same = 0;
     EXPECT_TRUE(same);
     EXPECT_TRUE(memcmp(ca, cb, sizeof ca) == 0);
     EXPECT_TRUE(memcmp(&ia, &ib, sizeof ia) == 0);
+    TEST_SECTION("with a caller workspace (reused across combinations): the same bytes");
+    ws = malloc(mft_sweep_workspace_size(&M));
+    EXPECT_TRUE(ws != NULL);
+    if (ws) {
+        EXPECT_EQ_INT(mft_sweep(&M, NULL, b, 256, &nb, cb, &ib, ws), MFT_OK);
+        EXPECT_EQ_INT(na, nb);
+        for (i = 0, same = 1; i < na && i < nb; ++i) if (memcmp(&a[i], &b[i], sizeof a[i]) != 0) same = 0;
+        EXPECT_TRUE(same);
+        EXPECT_TRUE(memcmp(ca, cb, sizeof ca) == 0);
+        free(ws);
+    }
     return mft_test_report();
 }
