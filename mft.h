@@ -3070,13 +3070,6 @@ static int mft__lu_factor_amax(int n, double *A, int *piv, double amax, int *lis
     }
     return MFT_OK;
 }
-static int mft__lu_factor(int n, double *A, int *piv)
-{
-    int i;
-    double amax = 0.0;
-    for (i = 0; i < n * n; ++i) if (fabs(A[i]) > amax) amax = fabs(A[i]);
-    return mft__lu_factor_amax(n, A, piv, amax, NULL);
-}
 static void mft__lu_apply(int n, const double *A, const int *piv, double *b, const int *lists)
 {
     int i, j, k, t;
@@ -3103,13 +3096,17 @@ static void mft__lu_apply(int n, const double *A, const int *piv, double *b, con
         b[i] = s / A[i * n + i];
     }
 }
+/* up to this n mft_lu_solve keeps the factors' lists on the stack */
+#define MFT__LU_LIST_N 64
 MFT__DEF mft_result mft_lu_solve(int n, double *A, double *b, int *piv)
 {
-    int st;
+    int st, i, lists[MFT__LU_LIST_N * MFT__LU_LIST_N + 2 * MFT__LU_LIST_N], *ls = n <= MFT__LU_LIST_N ? lists : NULL;
+    double amax = 0.0;
     if (n < 0 || n > MFT__DENSE_MAX || (n > 0 && (!A || !b || !piv))) return MFT_ERR_ARG;
-    st = mft__lu_factor(n, A, piv);
+    for (i = 0; i < n * n; ++i) if (fabs(A[i]) > amax) amax = fabs(A[i]);
+    st = mft__lu_factor_amax(n, A, piv, amax, ls);
     if (st != MFT_OK) return (mft_result)st;
-    mft__lu_apply(n, A, piv, b, NULL);
+    mft__lu_apply(n, A, piv, b, ls);
     return MFT_OK;
 }
 

@@ -9,7 +9,8 @@
  * converged state under an end force of 0.8 N it times, per back end (dense
  * built-in LU, structured band LU, LAPACKE dgetrf/dgetrs when built with it):
  *   assembly   residual + Jacobian (dense matrix or band)
- *   factor     copy, equilibration and LU factorization
+ *   factor     copy, equilibration and LU factorization (dense: over the
+ *              non-zero entries, as the Newton loop does)
  *   solve      the triangular solves of one right-hand side
  *   iteration  one Newton iteration: factor + solve + assembly at the new point
  *   load step  a whole mft_newton solve of the step 0.80 -> 0.82 N
@@ -65,6 +66,7 @@ typedef struct bcase {
     mft_load  L;
     int       nx, backend;
     double   *x, *xs, *r, *ws;
+    int      *lists; /* dense: the LU's lists of non-zero entries (nx*nx + 2 nx ints) */
     mft__nws  w;
 } bcase;
 
@@ -85,6 +87,8 @@ static int setup(bcase *c, int N, int backend)
     c->x = (double *)malloc(sizeof(double) * (size_t)c->nx * 3);
     c->xs = c->x + c->nx; c->r = c->xs + c->nx;
     c->ws = (double *)malloc(mft_newton_workspace_size_solver(c->nx, solver));
+    c->lists = backend == B_DENSE ? (int *)malloc(sizeof(int) * ((size_t)c->nx * (size_t)c->nx + 2 * (size_t)c->nx)) : NULL;
+    if (backend == B_DENSE && !c->lists) return -1;
     if (!c->x || !c->ws) return -1;
     if (backend == B_BAND) st = mft__nws_layout_band(&c->w, c->ws, &c->M, MFT_CONTROL_FORCE);
     else { mft__nws_layout(&c->w, c->ws, c->nx); st = MFT_OK; }
@@ -102,7 +106,7 @@ static int setup(bcase *c, int N, int backend)
     return mft__nws_residual(&c->M, &c->L, c->x, c->w.r, c->w.J, &c->w);
 }
 
-static void teardown(bcase *c) { free(c->x); free(c->ws); }
+static void teardown(bcase *c) { free(c->x); free(c->ws); free(c->lists); }
 
 static void assemble(bcase *c) { mft__nws_residual(&c->M, &c->L, c->x, c->r, c->w.N2, &c->w); sink_ += c->r[0]; }
 
@@ -112,8 +116,13 @@ static void factor(bcase *c)
     memcpy(w->A, w->J, sizeof(double) * mft__nws_jsize(w, c->nx));
     if (c->backend == B_BAND) mft__band_factor(&w->L, w->A, w->rs, w->cs, w->piv);
     else if (c->backend == B_DENSE) {
+        /* as the Newton loop's dense step: equilibrated, then the LU over
+         * the non-zero entries (its lists in c->lists) */
+        int i, nn = c->nx * c->nx;
+        double amax = 0.0;
         mft__dense_scale(c->nx, w->A, w->rs, w->cs);
-        mft__lu_factor(c->nx, w->A, w->piv);
+        for (i = 0; i < nn; ++i) if (fabs(w->A[i]) > amax) amax = fabs(w->A[i]);
+        mft__lu_factor_amax(c->nx, w->A, w->piv, amax, c->lists);
     }
 #ifdef MFT_USE_LAPACKE
     else LAPACKE_dgetrf(LAPACK_ROW_MAJOR, c->nx, c->nx, w->A, c->nx, w->piv);
@@ -127,7 +136,7 @@ static void solve(bcase *c)
     if (c->backend == B_BAND) mft__band_fsolve(&w->L, w->A, w->rs, w->cs, w->piv, w->r, -1.0, w->dx, w->re);
     else if (c->backend == B_DENSE) {
         for (i = 0; i < n; ++i) w->dx[i] = -w->r[i] * w->rs[i];
-        mft__lu_apply(n, w->A, w->piv, w->dx, NULL);
+        mft__lu_apply(n, w->A, w->piv, w->dx, c->lists);
         for (i = 0; i < n; ++i) w->dx[i] *= w->cs[i];
     }
 #ifdef MFT_USE_LAPACKE
