@@ -98,6 +98,7 @@ docs: examples
 	./$(BUILD)/draw_module docs/figures
 	$(call png,docs/figures/module.svg,docs/figures/module.png)
 	$(call png,docs/figures/connectors.svg,docs/figures/connectors.png)
+	$(call png,docs/figures/reconstruction.svg,docs/figures/reconstruction.png)
 	./$(BUILD)/ramp --out $(BUILD)/docs > $(BUILD)/docs/ramp.log
 	cp $(BUILD)/docs/ramp_planar.svg $(BUILD)/docs/ramp_cylinder.svg $(BUILD)/docs/ramp_curve.svg docs/figures/
 	$(call png,docs/figures/ramp_planar.svg,docs/figures/ramp_planar.png)
@@ -110,7 +111,8 @@ docs: examples
 	$(call png,docs/design_map.svg,docs/design_map.png)
 	./$(BUILD)/s11_sweep docs/img > $(BUILD)/docs/s11_sweep.log
 	./$(BUILD)/s11_transitions docs/img > $(BUILD)/docs/s11_transitions.log
-	./$(BUILD)/s9_map docs/img > $(BUILD)/docs/s9_map.log
+	./$(BUILD)/s9_map docs/img --compare --quiet > $(BUILD)/docs/s9_map.log
+	$(call png,docs/img/s9_map.svg,docs/figures/s9_map.png)
 	./$(BUILD)/calibrate --quiet --svg docs/calibration_demo.svg > docs/calibration_demo.txt
 	$(call png,docs/calibration_demo.svg,docs/calibration_demo.png)
 	$(MAKE) --no-print-directory BUILD=$(BUILD) docs-calibration

@@ -292,6 +292,25 @@ typedef enum mft_kinematics {
 typedef enum mft_chain {
     MFT_CHAIN_DEFAULT = 0, MFT_CHAIN_CLAMPED = 1, MFT_CHAIN_LITERAL = 2, MFT_CHAIN_COUNT_ = 3
 } mft_chain;
+/* Connector gaps (docs/MODEL.md §4):
+ *  EQ15  : (default) Eq. 15 as written, whatever faces meet. Behind a module
+ *          whose downstream face is whole (a standard one) a TPC's pair 2
+ *          starts at gamma while the geometry puts it at gamma + H tan phi1^(k):
+ *          the reconstruction then overlaps (2.1-2.4 mm in the S11 sweeps).
+ *  FACES : each pair's end elongations are the axial gaps, at equal
+ *          height in the connector's frame, between the faces that actually
+ *          meet: a standard module's downstream face is element 1's whole face
+ *          B-C, its upstream face is split into A-D (0..H1) and E-G (H1..H); a
+ *          module mirrored in z has them the other way round. A split face
+ *          gives two pairs (0..H1 from the A end, H..H1 from the G end), two
+ *          whole faces one pair over 0..H. This is Eq. 15 where the faces are
+ *          the ones its formula assumes (SPC: whole | whole; TPC: split | split,
+ *          pair 1 with the SPC's sign), and the reconstruction's gaps in every
+ *          case: the reconstruction is the structure the energy sees (no overlap).
+ *          Interfaces touching a module mirrored in s keep EQ15. */
+typedef enum mft_connector_form {
+    MFT_CONFORM_DEFAULT = 0, MFT_CONFORM_FACES = 1, MFT_CONFORM_EQ15 = 2, MFT_CONFORM_COUNT_ = 3
+} mft_connector_form;
 typedef enum mft_node {
     MFT_NODE_A, MFT_NODE_B, MFT_NODE_C, MFT_NODE_D, MFT_NODE_E, MFT_NODE_F, MFT_NODE_G
 } mft_node;
@@ -319,6 +338,7 @@ typedef struct mft_config {
                               default is ON under MFT_KIN_FREE_ENDS (regular there)  */
     int    kinematics;     /* MFT_KIN_*; default MFT_KIN_LITERAL                     */
     int    chain;          /* MFT_CHAIN_*; default MFT_CHAIN_CLAMPED                 */
+    int    connector_form; /* MFT_CONFORM_*; default MFT_CONFORM_EQ15                */
     int    connector[MFT_MAX_MODULES]; /* (N-1) type of interface j; default
                               alternating SPC, TPC, SPC, ... (choice)               */
     int    hand[MFT_MAX_MODULES];      /* (N) handedness of module m; default standard */
@@ -343,6 +363,7 @@ typedef struct mft_model {
     int    contact_de;             /* 1: D/E contact enforced, 0: its multiplier is 0 */
     int    kin;                    /* MFT_KIN_LITERAL or MFT_KIN_FREE_ENDS           */
     int    chain;                  /* MFT_CHAIN_CLAMPED or MFT_CHAIN_LITERAL         */
+    int    conform;                /* MFT_CONFORM_FACES or MFT_CONFORM_EQ15          */
     mft_law helic[MFT_MAX_MODULES];
     mft_law circ[MFT_MAX_MODULES];
     double node0[MFT_NODES][2];    /* reference nodes of a standard module          */
@@ -401,8 +422,11 @@ MFTDEF mft_result mft_module_constraints(const mft_model *model, const double *q
 /* ======================================================================
  * 6 >>connector : SPC / TPC connectors evaluated on q.
  * ==================================================================== */
-/* End elongations of connector j's pairs: SPC -> 1 pair, TPC -> 2 pairs.
- * w[2*p+0] at x=0, w[2*p+1] at x=H_p (Eq. 15). Returns the number of pairs. */
+/* End elongations of connector j's pairs. Eq. 15 (MFT_CONFORM_EQ15, default):
+ * SPC -> 1 pair, TPC -> 2 pairs. Face gaps (MFT_CONFORM_FACES): 1 pair over
+ * [0, H] where two whole faces meet, else 2 pairs (pair 1 over [0, H1] from
+ * the A end, pair 2 over [H, H1] from the G end). w[2*p+0] at x=0,
+ * w[2*p+1] at x=H_p. Returns the number of pairs. */
 MFTDEF int mft_connector_elongations(const mft_model *model, const double *q, int j, double w[4]);
 
 /* ======================================================================
@@ -579,9 +603,14 @@ typedef struct mft_qs_opts {
     mft_newton_opts newton;
     int             stability;  /* 1: classify each step (default 0)               */
     int             max_cuts;   /* a failed step is halved up to max_cuts times
-                                   (floor: the step / 2^max_cuts) before the sweep
-                                   stops; each converged part doubles the step
-                                   again, up to the nominal one; default 10       */
+                                   (floor: the step / 2^max_cuts); each converged
+                                   part doubles the step again, up to the nominal
+                                   one; at the floor under force control (a snap
+                                   past a limit point), unless newton.no_fallback,
+                                   one pseudo-transient
+                                   relaxation at the step's end load with 200 x
+                                   newton.max_iter iterations before the sweep
+                                   stops (docs/MODEL.md §16); default 10          */
     int             no_cut;     /* 1: stop at the first failed step (no cutting)   */
     void (*progress)(void *user, int step, int nsteps); /* may be NULL            */
     void           *user;
@@ -782,7 +811,9 @@ MFTDEF mft_result mft_continue_branch(const mft_model *model, const mft_cont_par
 /* The snap at a fold point of a force-controlled path: the load held at the
  * fold (pushed past it by rel_overload * |lambda|, default 1e-6 when <= 0),
  * the state perturbed along the path tangent beyond the fold and relaxed
- * (pseudo-transient Newton, then mft_relax_stable's escape from a saddle):
+ * (pseudo-transient Newton with a 20000-iteration budget: the flow passes
+ * the ghost of the vanished equilibrium slowly, docs/MODEL.md §15; then
+ * mft_relax_stable's escape from a saddle):
  * x_target (nx) is the stable equilibrium the structure jumps to at
  * *lambda_target. Returns MFT_OK, MFT_ERR_ARG if the point is not a fold,
  * or the relaxation's failure code. */
@@ -1272,11 +1303,15 @@ typedef struct mft_cft_model {
 
 /* Simulate one trial from its first sample, t (n) strictly increasing or
  * NULL (rate-independent only). Force control (m->control 0): in = F (n)
- * applied, zero-order hold between samples, out = u (n). Displacement
+ * applied, a straight ramp between samples (a step just after the earlier
+ * sample where the record holds the level before and after: a stepwise
+ * command), out = u (n). Displacement
  * control (1): in = crosshead position x (n), linear between samples, out
  * = F (n); x = sum w + C F + d0 with the machine compliance C in series, so
  * a fold can sit on its negative-stiffness segment while the rest of the
- * chain holds it (friction is not modelled here: MFT_ERR_UNSUPPORTED).
+ * chain holds it (friction is not modelled here: MFT_ERR_UNSUPPORTED); a
+ * crosshead driven past full fold contact against a rigid machine (C = 0)
+ * meets a contact stiffness of 1000 a Lc k1 per fold.
  * w (n x folds, row-major) may be NULL. MFT_ERR_NONFINITE on a non-finite
  * input or result. */
 MFTDEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
@@ -1296,7 +1331,9 @@ typedef struct mft_cal_lsq_info {
     int    rank;               /* numerical rank of the column-scaled J    */
     double cond;               /* 2-norm condition of the column-scaled J  */
 } mft_cal_lsq_info;
-/* cov_unscaled (np x np, may be NULL) receives pinv(J^T J). */
+/* cov_unscaled (np x np, may be NULL) receives pinv(J^T J); a free
+ * parameter (nonzero step) that moves no residual gets an infinite
+ * variance there (it is not identified, not exact). */
 MFTDEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, double *theta,
                        const double *step, int max_iter, double *cov_unscaled,
                        mft_cal_lsq_info *info, void *alloc_ctx);
@@ -1311,13 +1348,23 @@ typedef int (*mft_cal_forward_fn)(void *user, const mft_cal_data *d, int trial,
 
 /* MFT forward model (structure: mft data): the quasi-static MFT of the core
  * (sections 4-14, zero config plus n_modules, R, l, beta_deg and the two
- * laws) stepped along a measured force history F (force control, any sign
- * of increment), each solve starting from the previous state; an increment
- * larger than max_dF is split; a snap is resolved by the core's relaxation
- * fallback (and, if that stalls, a longer relaxation). The specimen force
- * scale a multiplies every fold force: u(F; a) = u(F/a; 1). Effects that an
- * MFT admits here: compliance (u += C F) and sensor_offset (u += d0), both on
- * u only; every other effect parameter must be 0 (MFT_ERR_UNSUPPORTED). */
+ * laws), each solve starting from the previous state. The specimen force
+ * scale a multiplies every fold force: u(F; a) = u(F/a; 1).
+ * Force control (control 0): stepped along a measured force history F (any
+ * sign of increment); an increment larger than max_dF is split; a snap is
+ * resolved by the core's relaxation fallback (and, if that stalls, a longer
+ * relaxation). Effects: compliance (u += C F) and sensor_offset (u += d0).
+ * Displacement control (control 1): the input is the crosshead position x,
+ * the output the force F; the tube's end displacement u is prescribed to the
+ * core (MFT_CONTROL_DISP, the reaction as F) in increments of at most max_du
+ * and solves u + C F(u) + d0 = x per row (secant on u), so a fold on its
+ * negative-stiffness segment shows as a force drop, and compliance turns it
+ * into a snap. The closed tube is rigid in compression: u never goes below
+ * its rest position; a row that asks for less sits on the stop, with F =
+ * (x - d0 - u_rest)/C, or without compliance any F <= 0 (the stop carries
+ * whatever the machine pushes): F_meas[i] if F_meas is given and <= 0, else 0
+ * (docs/CALIBRATION.md section 11).
+ * Every other effect parameter must be 0 (MFT_ERR_UNSUPPORTED). */
 typedef struct mft_cal_mft_model {
     int     n_modules;         /* N, 1..MFT_MAX_MODULES                     */
     double  R, l, beta_deg;    /* geometry; 0 -> core defaults (2, 3.6, 60) */
@@ -1326,12 +1373,16 @@ typedef struct mft_cal_mft_model {
     double  effect[MFT_CAL_P_COUNT];
     double  max_dF;            /* largest force increment per solve [N] (0 -> 0.02) */
     double  tol_res;           /* Newton residual tolerance (0 -> 1e-9)     */
+    int     control;           /* 0 = force (default), 1 = displacement     */
+    double  max_du;            /* control 1: largest u increment per solve [mm] (0 -> 0.01) */
+    const double *F_meas;      /* control 1: measured F (n) or NULL (the stop rows) */
 } mft_cal_mft_model;
-/* Simulate one trial: F (n) applied in order, starting from the reference
- * state at F = 0. Writes u (n) and, if not NULL, ur (n, radial end
- * displacement) and theta (n, end slope). Returns MFT_OK or the code of a
- * solve that failed. */
-MFTDEF int mft_cal_mft_simulate(const mft_cal_mft_model *m, int n, const double *F, double *u,
+/* Simulate one trial from the reference state (F = 0, at rest): in (n) is F
+ * under force control, x under displacement control; out (n) is u, resp. F.
+ * Writes, if not NULL, ur (n, radial end displacement) and theta (n, end
+ * slope). Returns MFT_OK or the code of a solve that failed (out is written
+ * up to the row before it). */
+MFTDEF int mft_cal_mft_simulate(const mft_cal_mft_model *m, int n, const double *in, double *out,
                                 double *ur, double *theta, void *alloc_ctx);
 
 typedef struct mft_cal_options {
@@ -1406,6 +1457,10 @@ typedef struct mft_cal_report {
     int     nstart;            /* baseline starts that converged            */
     double  start_spread;      /* (max - min) / min of their held-out RMS   */
     double  spec_p[5], spec_sd[5]; /* k1,k2,k3,l1,l2: median, SD over specimens */
+    double  spec_se[5];        /* SD of each spec_p from the fit covariance
+                                  (delta method through the per-specimen
+                                  laws): the uncertainty of the median of
+                                  these specimens, not their spread        */
     int     spec_n;            /* specimens in that summary (0: none)       */
     int     n_open_snaps, n_close_snaps, n_spinodal; /* in the fitted model  */
     int     f2_bound;          /* 1: no fold closed again, f2 only bounded  */
@@ -1837,8 +1892,13 @@ MFT__DEF mft_result mft_model_init(mft_model *M, const mft_config *cfg, char *ms
         mft__msg(msg, msg_len, "config.chain must be MFT_CHAIN_DEFAULT, _CLAMPED or _LITERAL");
         return MFT_ERR_ARG;
     }
+    if (c.connector_form < 0 || c.connector_form >= MFT_CONFORM_COUNT_) {
+        mft__msg(msg, msg_len, "config.connector_form must be MFT_CONFORM_DEFAULT, _FACES or _EQ15");
+        return MFT_ERR_ARG;
+    }
     M->N = c.n_modules;
     M->chain = c.chain == MFT_CHAIN_LITERAL ? MFT_CHAIN_LITERAL : MFT_CHAIN_CLAMPED;
+    M->conform = c.connector_form == MFT_CONFORM_FACES ? MFT_CONFORM_FACES : MFT_CONFORM_EQ15;
     M->alloc_ctx = c.alloc_ctx;
     M->kin = c.kinematics == MFT_KIN_FREE_ENDS ? MFT_KIN_FREE_ENDS : MFT_KIN_LITERAL;
     M->contact_de = c.contact_de == MFT_CONTACT_DE_ON ||
@@ -2039,12 +2099,156 @@ MFT__DEF mft_result mft_module_constraints(const mft_model *M, const double *q, 
  * -phi for a module mirrored in s (its face runs the other way), +phi else. */
 static int mft__csig(const mft_model *M, int m) { return M->mir[m] == 1 ? -1 : 1; }
 
+/* dst += c * src, derivatives only (the value is the caller's). */
+static void mft__sc_axpy(mft__sc *dst, const mft__sc *src, double c)
+{
+    int i, k;
+    for (i = 0; i < src->n; ++i) {
+        int a = mft__sc_var(dst, src->idx[i]);
+        dst->g[a] += c * src->g[i];
+        for (k = 0; k < src->n; ++k) {
+            int b = mft__sc_var(dst, src->idx[k]);
+            dst->h[a][b] += c * src->h[i][k];
+        }
+    }
+}
+
+/* A small algebra on mft__sc (value, gradient, Hessian) so that the face
+ * gaps below are written as formulas: constants, coordinates, sums, products
+ * and tan / sin / cos of a scalar (chain rule). */
+static void mft__sc_coord(mft__sc *s, const double *q, int gi, double c)
+{
+    mft__sc_zero(s);
+    s->g[mft__sc_var(s, gi)] = c;
+    s->v = c * q[gi];
+}
+static void mft__sc_add(mft__sc *dst, const mft__sc *src, double c) { dst->v += c * src->v; mft__sc_axpy(dst, src, c); }
+static void mft__sc_fn(mft__sc *s, const mft__sc *a, double f0, double f1, double f2)
+{
+    mft__sc r = *a;
+    int i, k;
+    r.v = f0;
+    for (i = 0; i < a->n; ++i) {
+        r.g[i] = f1 * a->g[i];
+        for (k = 0; k < a->n; ++k) r.h[i][k] = f1 * a->h[i][k] + f2 * a->g[i] * a->g[k];
+    }
+    *s = r;
+}
+static void mft__sc_tan(mft__sc *s, const mft__sc *a)
+{
+    double t = tan(a->v), d = 1.0 + t * t;
+    mft__sc_fn(s, a, t, d, 2.0 * d * t);
+}
+static void mft__sc_sin(mft__sc *s, const mft__sc *a) { mft__sc_fn(s, a, sin(a->v), cos(a->v), -sin(a->v)); }
+static void mft__sc_cos(mft__sc *s, const mft__sc *a) { mft__sc_fn(s, a, cos(a->v), -sin(a->v), -cos(a->v)); }
+static void mft__sc_mul(mft__sc *s, const mft__sc *a, const mft__sc *b)
+{
+    mft__sc r;
+    int i, k;
+    mft__sc_zero(&r);
+    r.v = a->v * b->v;
+    mft__sc_axpy(&r, a, b->v);
+    mft__sc_axpy(&r, b, a->v);
+    for (i = 0; i < a->n; ++i)
+        for (k = 0; k < b->n; ++k) {
+            int x = mft__sc_var(&r, a->idx[i]), y = mft__sc_var(&r, b->idx[k]);
+            r.h[x][y] += a->g[i] * b->g[k];
+            r.h[y][x] += a->g[i] * b->g[k];
+        }
+    *s = r;
+}
+
+/* Which faces meet at interface j (MFT_CONFORM_FACES, docs/MODEL.md §4): the
+ * upstream module's downstream face is split (H1 | H2, both pivots on it)
+ * only when it is mirrored in z; the downstream module's upstream face is
+ * split unless it is mirrored in z. */
+static int mft__face_split(const mft_model *M, int m, int up) { return up ? M->mir[m] == 2 : M->mir[m] != 2; }
+static int mft__faces_form(const mft_model *M, int j)
+{
+    return M->conform == MFT_CONFORM_FACES && M->mir[j] != 1 && M->mir[j + 1] != 1;
+}
+
+/* Axial profile Z of module m's face at height h (piece 0: 0..H1, 1: H1..H)
+ * in the connector's frame, measured from the connector's anchor point (the
+ * face point the chain places at gap gamma: b upstream, c downstream, §5).
+ * th = rotation of the connector frame against module m's frame (phi1 of the
+ * upstream module for an SPC, 0 else). A whole face, and piece 0 of a split
+ * face, is the line through the anchor with tilt phi1 - th: Z = -h tan(phi1 -
+ * th). Piece 1 of a split face is the line through pivot G, a height H above
+ * the anchor in m's frame, at (H sin th, H cos th) in the connector frame,
+ * with tilt phi2 - th: Z = H sin th + (H cos th - h) tan(phi2 - th). */
+static void mft__face_profile(const mft_model *M, const double *q, int m, int up, int piece, double h,
+                              const mft__sc *th, mft__sc *Z)
+{
+    mft__sc a, t, sn, cs;
+    int second = piece == 1 && mft__face_split(M, m, up);
+    mft__sc_coord(&a, q, second ? MFT__IP2(m) : MFT__IP1(m), 1.0);
+    mft__sc_add(&a, th, -1.0);
+    mft__sc_tan(&t, &a);
+    mft__sc_zero(Z);
+    if (!second) { mft__sc_add(Z, &t, -h); return; }
+    mft__sc_sin(&sn, th);
+    mft__sc_cos(&cs, th);
+    mft__sc_zero(&a);
+    mft__sc_add(&a, &cs, M->H);
+    a.v -= h;
+    mft__sc_mul(Z, &a, &t);
+    mft__sc_add(Z, &sn, M->H);
+}
+
+/* Gap of connector j at height h on piece p: gamma + Z_n - Z_k. */
+static void mft__face_gap(const mft_model *M, const double *q, int j, int piece, double h, mft__sc *w)
+{
+    mft__sc th, Z;
+    if (M->con[j] == MFT_CON_SPC) mft__sc_coord(&th, q, MFT__IP1(j), 1.0);
+    else mft__sc_zero(&th);
+    mft__sc_coord(w, q, MFT__IG(M, j), 1.0);
+    mft__face_profile(M, q, j, 1, piece, h, &th, &Z);
+    mft__sc_add(w, &Z, -1.0);
+    mft__sc_zero(&th);
+    mft__face_profile(M, q, j + 1, 0, piece, h, &th, &Z);
+    mft__sc_add(w, &Z, 1.0);
+}
+
+/* MFT_CONFORM_FACES pairs: whole | whole -> one pair over 0..H (Eq. 15's
+ * SPC); otherwise pair 1 over 0..H1 from the A end (wa at h = 0) and pair 2
+ * over H..H1 from the G end (wa at h = H), both ending at the split h = H1. */
+static int mft__connector_pairs_faces(const mft_model *M, const double *q, int j, mft__sc wa[2],
+                                      mft__sc wb[2], double L[2])
+{
+    if (!mft__face_split(M, j, 1) && !mft__face_split(M, j + 1, 0)) {
+        mft__face_gap(M, q, j, 0, 0.0, &wa[0]);
+        mft__face_gap(M, q, j, 0, M->H, &wb[0]);
+        L[0] = M->H;
+        return 1;
+    }
+    mft__face_gap(M, q, j, 0, 0.0, &wa[0]);
+    mft__face_gap(M, q, j, 0, M->H1, &wb[0]);
+    mft__face_gap(M, q, j, 1, M->H, &wa[1]);
+    mft__face_gap(M, q, j, 1, M->H1, &wb[1]);
+    L[0] = M->H1;
+    L[1] = M->H2;
+    return 2;
+}
+
+/* 1 when pair 2's G-end elongation is gamma itself (as pair 1's A end): Eq. 15
+ * as written, or faces whose G ends the chain places at gap gamma (a split
+ * downstream face behind a TPC from a split face or an SPC from a whole one). */
+static int mft__connector_top_is_gamma(const mft_model *M, int j)
+{
+    int ks = mft__face_split(M, j, 1), ns = mft__face_split(M, j + 1, 0);
+    if (!mft__faces_form(M, j)) return 1;
+    return ns && (M->con[j] == MFT_CON_TPC ? ks : !ks);
+}
+
 /* Pair p of connector j: strip length L, end elongations wa (x=0), wb (x=L)
- * (Eq. 15). Angles enter through the module's own frame (sig*phi). */
+ * (Eq. 15, or the face gaps above). Angles enter through the module's own
+ * frame (sig*phi). */
 static int mft__connector_pairs(const mft_model *M, const double *q, int j, mft__sc wa[2],
                                 mft__sc wb[2], double L[2])
 {
     int gi = MFT__IG(M, j), k = j, n = j + 1, p, np;
+    if (mft__faces_form(M, j)) return mft__connector_pairs_faces(M, q, j, wa, wb, L);
     np = M->con[j] == MFT_CON_SPC ? 1 : 2;
     for (p = 0; p < np; ++p) {
         int a;
@@ -2098,33 +2302,22 @@ MFT__DEF int mft_connector_elongations(const mft_model *M, const double *q, int 
  * from one iteration to the next and cycles. We use the soft-min at the
  * smoothing scale of the SFB function, tau = eps:
  *     w_d = m - tau log((1/n) sum_i exp(-(w_i - m)/tau)),  m = min_i w_i,
- * over the n distinct end values (SPC: gamma, gamma - H tan phi1; TPC: gamma
- * and the two far ends). It equals the min where all ends tie (the reference
+ * over the n distinct end values (Eq. 15: SPC gamma, gamma - H tan phi1; TPC
+ * gamma and the two far ends; face gaps: also the G end where it is not
+ * gamma). It equals the min where all ends tie (the reference
  * state) and lies at most tau*log(n) above it once one end is a few tau below
  * the others, and where ends tie under contact it gives the
  * two-point resistance to relative rotation that a single min cannot
  * (docs/MODEL.md). d w_d = sum p_i d w_i, p_i the soft-max weights;
  * d2 w_d = sum p_i d2 w_i - (1/tau)(sum p_i dw_i dw_i^T - dw_d dw_d^T). */
-static void mft__sc_axpy(mft__sc *dst, const mft__sc *src, double c)
-{
-    int i, k;
-    for (i = 0; i < src->n; ++i) {
-        int a = mft__sc_var(dst, src->idx[i]);
-        dst->g[a] += c * src->g[i];
-        for (k = 0; k < src->n; ++k) {
-            int b = mft__sc_var(dst, src->idx[k]);
-            dst->h[a][b] += c * src->h[i][k];
-        }
-    }
-}
-
 static void mft__connector_gap(const mft_model *M, const double *q, int j, mft__sc *gap)
 {
-    mft__sc wa[2], wb[2], *e[3];
-    double L[2], m, S = 0.0, p[3], tau = M->eps > 0.0 ? M->eps : 1e-12;
+    mft__sc wa[2], wb[2], *e[4];
+    double L[2], m, S = 0.0, p[4], tau = M->eps > 0.0 ? M->eps : 1e-12;
     int np = mft__connector_pairs(M, q, j, wa, wb, L), ne = 0, i, a, b, k;
     e[ne++] = &wa[0];
     for (i = 0; i < np; ++i) e[ne++] = &wb[i];
+    if (np == 2 && !mft__connector_top_is_gamma(M, j)) e[ne++] = &wa[1];
     m = e[0]->v;
     for (i = 1; i < ne; ++i) if (e[i]->v < m) m = e[i]->v;
     for (i = 0; i < ne; ++i) { p[i] = exp(-(e[i]->v - m) / tau); S += p[i]; }
@@ -4346,6 +4539,27 @@ MFT__DEF mft_qs_opts mft_qs_opts_default(void)
     return o;
 }
 
+/* The snap of a step cut to its floor (docs/MODEL.md §16): past a limit
+ * point the state must travel to a distant branch, and the pseudo-transient
+ * flow passes the ghost of the vanished equilibrium slowly (the residual
+ * grows while the state escapes it, so the pseudo-time stays small): a
+ * relaxation from the last converged state with MFT__QS_SNAP_ITER times the
+ * Newton budget. x: in = the last converged state, out = the snapped one (or
+ * unchanged on failure). */
+#define MFT__QS_SNAP_ITER 200
+static int mft__qs_snap(const mft_model *M, const mft_qs_opts *o, const mft_load *ld, double *x, const double *xprev,
+                        int nx, void *work, mft_solve_info *inf)
+{
+    mft_newton_opts no = o->newton;
+    int st;
+    no.relax = 1;
+    no.max_iter = no.max_iter > MFT_NEWTON_MAX_ITER / MFT__QS_SNAP_ITER ? MFT_NEWTON_MAX_ITER : MFT__QS_SNAP_ITER * no.max_iter;
+    st = mft_newton(M, ld, x, &no, inf, work);
+    if (st == MFT_OK) st = mft__step_admissible(M, ld, x, xprev);
+    if (st != MFT_OK) memcpy(x, xprev, sizeof(double) * (size_t)nx);
+    return st;
+}
+
 /* Carry x from the equilibrium at load a to load b (loads lerped in t in
  * [0, 1]) with step cutting: a failed solve is retried from the last
  * converged state with half the step, down to 2^-max_cuts; each converged
@@ -4373,8 +4587,16 @@ static int mft__qs_advance(const mft_model *M, const mft_qs_opts *o, const mft_l
         if (st != MFT_OK) {
             memcpy(x, xprev, sizeof(double) * (size_t)nx);
             dt *= 0.5;
-            if (dt < floor_ * (1.0 - 1e-12)) return st;
-            continue;
+            if (dt < floor_ * (1.0 - 1e-12)) {
+                /* at the floor under force control: a snap past a limit
+                 * point (no equilibrium nearby at any smaller step), relaxed
+                 * at the end load of the step with a long budget */
+                if (o->newton.no_fallback || b->control != MFT_CONTROL_FORCE ||
+                    mft__qs_snap(M, o, b, x, xprev, nx, work, inf) != MFT_OK)
+                    return st;
+                tt = 1.0;
+                st = MFT_OK;
+            } else continue;
         }
         ++*nsub;
         t = tt;
@@ -5291,6 +5513,7 @@ MFT__DEF mft_result mft_continue_branch(const mft_model *M, const mft_cont_param
     return (mft_result)st;
 }
 
+#define MFT__CONT_JUMP_ITER 20000
 MFT__DEF mft_result mft_cont_jump(const mft_model *M, const mft_cont_param *par, const mft_path *path, int k,
                                   double rel_overload, double *xt, double *lam_out)
 {
@@ -5320,8 +5543,12 @@ MFT__DEF mft_result mft_cont_jump(const mft_model *M, const mft_cont_param *par,
     if (dmax > 0.0) for (i = 0; i < pb.nq; ++i) xt[i] += 1e-3 * (path->pt[nb].x[i] - pt->x[i]) / dmax;
     {
         const mft_model *Mp = mft__cctx_at(&c, lam, &L, &st);
+        /* the flow from a limit point passes the ghost of the vanished
+         * equilibrium slowly (docs/MODEL.md §15): a long relaxation budget */
+        mft_sweep_opts so = mft_sweep_opts_default();
         int stab = 0;
-        if (st == MFT_OK) st = mft_relax_stable(Mp, &L, xt, NULL, &stab, &si, NULL);
+        so.newton.max_iter = MFT__CONT_JUMP_ITER;
+        if (st == MFT_OK) st = mft_relax_stable(Mp, &L, xt, &so, &stab, &si, NULL);
         if (st == MFT_OK && !stab) st = MFT_ERR_NOT_CONVERGED; /* ended on a saddle */
         if (st == MFT_OK) {
             /* polish to the Newton tolerance (the relaxation stops looser) */
@@ -6506,11 +6733,12 @@ static mft_result mft__sweep_seed_with(const mft_model *M, unsigned long long co
         L[0] = np == 1 ? M->H : M->H1; L[1] = M->H2;
         for (p = 0; p < np; ++p) {
             lsum += L[p];
+            if (w[2 * p] < wmin) wmin = w[2 * p];
             if (w[2 * p + 1] < wmin) wmin = w[2 * p + 1];
         }
-        /* mean elongation over the pairs: each pair varies linearly 0 -> w_b */
+        /* mean elongation over the pairs: each pair varies linearly w_a -> w_b */
         mean = 0.0;
-        for (p = 0; p < np; ++p) mean += 0.5 * L[p] * w[2 * p + 1];
+        for (p = 0; p < np; ++p) mean += 0.5 * L[p] * (w[2 * p] + w[2 * p + 1]);
         mean /= lsum;
         if (mft__code_bit(code, nb, mft_fold_bit_circular(M, j))) x[gi] = mft__open_target(&M->circ[j]) - mean;
         else x[gi] = -wmin;
@@ -8759,26 +8987,28 @@ static void mft__cft_step(mft__cft_env *E, const double in[3], double dt, double
     out[2] = fe;
 }
 
-/* step doubling: accept the two half steps when they agree with the full
- * step to tol, else split (at most 2^depth substeps per sample) */
-static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fi, int depth, double tol,
+/* step doubling over dt while the fold load ramps from Fa to Fi (implicit
+ * Euler: each step takes the load at its end): accept the two half steps
+ * when they agree with the full step to tol, else split (at most 2^depth
+ * substeps per sample) */
+static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fa, double Fi, int depth, double tol,
                            const double *full_in)
 {
-    double full[3], half[3], two[3];
+    double full[3], half[3], two[3], Fm = 0.5 * (Fa + Fi);
     if (full_in) { full[0] = full_in[0]; full[1] = full_in[1]; full[2] = full_in[2]; }
     else mft__cft_step(E, st, dt, Fi, full);
     if (fabs(full[0] - st[0]) <= 1e-3 * tol && fabs(full[1] - st[1]) <= 1e-3 * tol * E->S * E->kv) {
         st[0] = full[0]; st[1] = full[1]; st[2] = full[2]; /* at rest */
         return;
     }
-    mft__cft_step(E, st, 0.5 * dt, Fi, half);
+    mft__cft_step(E, st, 0.5 * dt, Fm, half);
     mft__cft_step(E, half, 0.5 * dt, Fi, two);
     if (depth <= 0 || fabs(full[0] - two[0]) <= tol) {
         st[0] = two[0]; st[1] = two[1]; st[2] = two[2];
         return;
     }
-    mft__cft_adapt(E, st, 0.5 * dt, Fi, depth - 1, tol, half); /* its full step is `half` */
-    mft__cft_adapt(E, st, 0.5 * dt, Fi, depth - 1, tol, NULL);
+    mft__cft_adapt(E, st, 0.5 * dt, Fa, Fm, depth - 1, tol, half); /* its full step is `half` */
+    mft__cft_adapt(E, st, 0.5 * dt, Fm, Fi, depth - 1, tol, NULL);
 }
 
 /* quasi-static state of the folds at the first sample under the fold loads
@@ -8894,10 +9124,16 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
         if (!((nneg == 0 && Ct > 0.0) || (nneg == 1 && Ct < 0.0))) {
             if (nneg == 0) { /* every fold in contact, rigid machine */
                 double best = HUGE_VAL;
-                if (!(num > 0.0)) return fabs(num) <= 1e-12 * (1.0 + fabs(x)) ? MFT_OK : MFT_ERR_LAW_UNSTABLE;
                 for (j = 0; j < nf; ++j) {
                     double g0 = mft__cft_dc_G(D, j, 0.0);
                     if (g0 < best) { best = g0; ev = j; }
+                }
+                if (!(num > 0.0)) {
+                    /* the crosshead driven past full contact: the contact
+                     * takes a stiffness of 1000 S k1 per fold (a steep,
+                     * finite compressive force instead of none) */
+                    if (num < 0.0) D->F = best + num * 1e3 * D->E->S * L->k[0] / nf;
+                    return MFT_OK;
                 }
                 D->F = best;
                 D->seg[ev] = mft_law_segment(L, -w0);
@@ -9043,11 +9279,16 @@ MFT__DEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, co
         for (i = 0; i < n; ++i) {
             double sumw = 0.0;
             if (i == 0) mft__cft_start(&E, m, in[0], W, st);
+            /* between samples the force is a straight ramp, or a step
+             * just after the earlier sample where the record holds a
+             * level before and after it (a stepwise command) */
+            int step = i > 0 && in[i] != in[i - 1] && (i < 2 || in[i - 1] == in[i - 2]) && (i + 1 >= n || in[i + 1] == in[i]);
             for (j = 0; j < nf; ++j) {
                 double Fi = in[i] + W * (double)(nf - j);
                 if (i == 0) {
                 } else if (rate) {
-                    mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fi, depth, 2e-4, NULL);
+                    double Fa = (step ? in[i] : in[i - 1]) + W * (double)(nf - j);
+                    mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fa, Fi, depth, 2e-4, NULL);
                 } else if (in[i] != in[i - 1]) { /* rate independent: same F, same state */
                     double o[3];
                     mft__cft_step(&E, st[j], 1.0, Fi, o);
@@ -9066,60 +9307,29 @@ MFT__DEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, co
 
 
 /* ---- >>calibration-mft : the MFT forward model ------------------------- */
-MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const double *F, double *u,
-                                  double *ur, double *theta, void *alloc_ctx)
-{
-    mft_config c;
+/* one simulation's solver state: the core model, the unknowns x and a
+ * backup xs (nx each), the Newton workspace, and three option sets (the
+ * default, a long relaxation for a snap, the same with a loose tolerance) */
+typedef struct mft__cal_mftsim {
     mft_model *model;
+    double *x, *xs;
+    void *work;
+    int nx;
     mft_newton_opts o, o2, o3;
-    mft_solve_info inf;
     mft_load L;
+} mft__cal_mftsim;
+
+/* the force history F (n) -> u (n); u(F; a) = u(F/a; 1) */
+static int mft__cal_mft_force(mft__cal_mftsim *S, const mft_cal_mft_model *mm, int n, const double *F,
+                              double *u, double *ur, double *theta)
+{
+    double *x = S->x, *xs = S->xs, a = mm->force_scale > 0.0 ? mm->force_scale : 1.0, Fprev = 0.0;
+    double dFm = mm->max_dF > 0.0 ? mm->max_dF : 0.02, C = mm->effect[MFT_CAL_P_COMPLIANCE];
+    double d0 = mm->effect[MFT_CAL_P_SENSOR_OFFSET];
+    int i, rc = MFT_OK, nx = S->nx;
+    mft_solve_info inf;
     mft_end e;
-    double *x, *xs, a, dFm, Fprev = 0.0, C, d0;
-    void *mem, *work;
-    size_t wsz, msz;
-    int nx, i, p, rc;
-    if (!mm || !F || !u || n < 0) return MFT_ERR_ARG;
-    if (!mft__finite(mm->max_dF) || mm->max_dF < 0.0 || !mft__finite(mm->force_scale)) return MFT_ERR_ARG;
-    for (p = 0; p < MFT_CAL_P_COUNT; ++p)
-        if (p != MFT_CAL_P_COMPLIANCE && p != MFT_CAL_P_SENSOR_OFFSET && mm->effect[p] != 0.0)
-            return MFT_ERR_UNSUPPORTED;
-    a = mm->force_scale > 0.0 ? mm->force_scale : 1.0;
-    dFm = mm->max_dF > 0.0 ? mm->max_dF : 0.02;
-    C = mm->effect[MFT_CAL_P_COMPLIANCE];
-    d0 = mm->effect[MFT_CAL_P_SENSOR_OFFSET];
-    memset(&c, 0, sizeof c);
-    c.n_modules = mm->n_modules;
-    c.R = mm->R;
-    c.l = mm->l;
-    c.beta_deg = mm->beta_deg;
-    c.circ_default = mm->circ;
-    c.helic_default = mm->helic;
-    if (mm->n_modules < 1 || mm->n_modules > MFT_MAX_MODULES) return MFT_ERR_ARG;
-    msz = (sizeof(mft_model) + sizeof(double) - 1) / sizeof(double) * sizeof(double);
-    mem = MFT_MALLOC(msz + sizeof(double) * (size_t)(2 * (9 * MFT_MAX_MODULES + 2)) +
-                     mft_newton_workspace_size(9 * MFT_MAX_MODULES + 2), alloc_ctx);
-    if (!mem) return MFT_ERR_NOMEM;
-    model = (mft_model *)mem;
-    rc = mft_model_init(model, &c, NULL, 0);
-    if (rc) { MFT_FREE(mem, alloc_ctx); return rc; }
-    nx = mft_model_nx(model, MFT_CONTROL_FORCE);
-    x = (double *)((char *)mem + msz);
-    xs = x + (9 * MFT_MAX_MODULES + 2);
-    work = (void *)(xs + (9 * MFT_MAX_MODULES + 2));
-    wsz = mft_newton_workspace_size(nx);
-    (void)wsz;
-    rc = mft_reference(model, MFT_CONTROL_FORCE, x, &inf);
-    o = mft_newton_opts_default();
-    if (mm->tol_res > 0.0) o.tol_res = mm->tol_res;
-    o2 = o;
-    o2.relax = 1;
-    o2.max_iter = 2000;
-    o3 = o2;
-    o3.tol_res = 1e-6;
-    o3.tol_step = 1e-6;
-    memset(&L, 0, sizeof L);
-    L.control = MFT_CONTROL_FORCE;
+    S->L.control = MFT_CONTROL_FORCE;
     for (i = 0; i < n && rc == MFT_OK; ++i) {
         double target = F[i] / a;
         int k, nsub;
@@ -9141,22 +9351,198 @@ MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const doub
             for (tries = 0; tries < 3; ++tries, nn *= 4) {
                 if (tries) memcpy(x, xs, sizeof(double) * (size_t)nx);
                 for (j = 1, rc = MFT_OK; j <= nn && rc == MFT_OK; ++j) {
-                    L.Fz = f0 + (f1 - f0) * j / nn;
-                    rc = mft_newton(model, &L, x, &o, &inf, work);
-                    if (rc) rc = mft_newton(model, &L, x, &o2, &inf, work);
+                    S->L.Fz = f0 + (f1 - f0) * j / nn;
+                    rc = mft_newton(S->model, &S->L, x, &S->o, &inf, S->work);
+                    if (rc) rc = mft_newton(S->model, &S->L, x, &S->o2, &inf, S->work);
                 }
                 if (rc == MFT_OK) break;
             }
             if (rc) { /* last resort: a looser tolerance (a creeping contact multiplier) */
-                rc = mft_newton(model, &L, x, &o3, &inf, work);
+                rc = mft_newton(S->model, &S->L, x, &S->o3, &inf, S->work);
             }
         }
         Fprev = target;
-        mft_end_outputs(model, x, &e);
+        mft_end_outputs(S->model, x, &e);
         u[i] = e.uz + C * F[i] + d0;
         if (ur) ur[i] = e.us;
         if (theta) theta[i] = e.theta;
     }
+    return rc;
+}
+
+/* Displacement control: carry the state x (end displacement u1) to the end
+ * displacement u2 with MFT_CONTROL_DISP solves in increments of at most
+ * dum; a failed increment is redone from the start in 16, then 256 times
+ * smaller ones. Writes the reaction (unit force scale) to *F. */
+static int mft__cal_mft_dstep(mft__cal_mftsim *S, double *xb, double u1, double u2, double dum, double *F)
+{
+    mft_solve_info inf;
+    int k, nsub, tries, rc = MFT_OK;
+    double ns;
+    memcpy(xb, S->x, sizeof(double) * (size_t)S->nx);
+    for (tries = 0; tries < 3; ++tries, dum /= 16.0) {
+        ns = ceil(fabs(u2 - u1) / dum - 1e-9);
+        if (!(ns <= 1e6)) return MFT_ERR_CAPACITY;
+        nsub = ns < 1.0 ? 1 : (int)ns;
+        if (tries) memcpy(S->x, xb, sizeof(double) * (size_t)S->nx);
+        for (k = 1, rc = MFT_OK; k <= nsub && rc == MFT_OK; ++k) {
+            S->L.uz = u1 + (u2 - u1) * k / nsub;
+            rc = mft_newton(S->model, &S->L, S->x, &S->o, &inf, S->work);
+            if (rc) rc = mft_newton(S->model, &S->L, S->x, &S->o2, &inf, S->work);
+            if (rc) rc = mft_newton(S->model, &S->L, S->x, &S->o3, &inf, S->work);
+        }
+        if (rc == MFT_OK) break;
+    }
+    *F = -S->x[S->nx - 1];
+    return rc;
+}
+
+/* One row under displacement control: the tube's end displacement u solves
+ * h(u) = u + C F(u) - xt = 0 (xt = crosshead - d0, F = a times the unit
+ * reaction). Without compliance u = xt. With it, the state is marched from
+ * the last row's u in the direction that lowers |h| (first increment from
+ * the last tangent stiffness *kt, doubled up to dum) until h changes sign:
+ * the first root in the direction of motion, which is the stable state a
+ * compliant machine snaps to when the chain's descent is steeper than -1/C;
+ * then regula falsi (Illinois) in that last increment. The closed tube is
+ * rigid in compression: it cannot shorten below its rest position us
+ * (docs/CALIBRATION.md section 11), so a row with xt <= us sits on the stop,
+ * the state is carried to us and the force is what the stop carries:
+ * (xt - us)/C with compliance, any F <= 0 without (*on = 1). */
+static int mft__cal_mft_drow(mft__cal_mftsim *S, double *xb, double *xc, double xt, double C, double a,
+                             double us, double *up, double *Fp, double *kt, double dum, int *on)
+{
+    double ulo = *up, hlo = *up + C * *Fp - xt, uhi = ulo, hhi = hlo, step, Fu = 0.0, tol = 1e-10 * (1.0 + fabs(xt));
+    double Flo = *Fp, Fhi = *Fp;
+    int it, rc = MFT_OK, dir, side = 0;
+    size_t sz = sizeof(double) * (size_t)S->nx;
+    *on = xt <= us;
+    if (*on || C == 0.0) {
+        double ut = *on ? us : xt;
+        if (ut != *up) rc = mft__cal_mft_dstep(S, xb, *up, ut, dum, &Fu);
+        else Fu = *Fp / a;
+        if (*on) Fu = C > 0.0 ? (xt - us) / C / a : 0.0;
+        *up = ut;
+        *Fp = a * Fu;
+        return rc;
+    }
+    if (fabs(hlo) <= tol) return MFT_OK;
+    if (!(fabs(xt - *up) / dum <= 1e6)) return MFT_ERR_CAPACITY; /* as a rigid machine's increment */
+    dir = hlo < 0.0 ? 1 : -1;
+    step = 1.5 * fabs(hlo / (1.0 + C * *kt));
+    step = step < 1e-12 ? 1e-12 : step > dum ? dum : step;
+    for (it = 0; fabs(hhi) > tol && (hhi > 0.0) == (hlo > 0.0); ++it) { /* march to a sign change */
+        if (it > 1000000) return MFT_ERR_CAPACITY;
+        if (it) { ulo = uhi; hlo = hhi; Flo = Fhi; step = 2.0 * step < dum ? 2.0 * step : dum; }
+        memcpy(xc, S->x, sz);
+        if (dir < 0 && ulo <= us) return MFT_ERR_NOT_CONVERGED; /* h(us) = us - xt < 0: cannot happen */
+        uhi = ulo + dir * step;
+        if (dir < 0 && uhi < us) uhi = us;
+        if ((rc = mft__cal_mft_dstep(S, xb, ulo, uhi, dum, &Fu))) return rc;
+        Fhi = a * Fu;
+        hhi = uhi + C * Fhi - xt;
+    }
+    for (it = 0; it < 200 && fabs(hhi) > tol && fabs(hlo) > tol && fabs(uhi - ulo) > tol; ++it) {
+        double um = uhi - hhi * (uhi - ulo) / (hhi - hlo), hm; /* Illinois on [ulo, uhi] */
+        memcpy(S->x, xc, sz);
+        if ((rc = mft__cal_mft_dstep(S, xb, ulo, um, dum, &Fu))) return rc;
+        hm = um + C * a * Fu - xt;
+        if ((hm > 0.0) == (hlo > 0.0)) {
+            ulo = um; hlo = hm; Flo = a * Fu; memcpy(xc, S->x, sz);
+            if (side == -1) hhi *= 0.5;
+            side = -1;
+        } else {
+            uhi = um; hhi = hm; Fhi = a * Fu;
+            if (side == 1) hlo *= 0.5;
+            side = 1;
+        }
+    }
+    if (fabs(hhi) > tol && fabs(hlo) > tol && fabs(uhi - ulo) > tol) return MFT_ERR_NOT_CONVERGED;
+    if (fabs(hlo) <= tol && !(fabs(hhi) <= tol)) { uhi = ulo; Fhi = Flo; side = -1; }
+    if (side == -1) { /* S->x is not at uhi: from the state at ulo (past a jump of F: the state after it) */
+        memcpy(S->x, xc, sz);
+        if (uhi != ulo && (rc = mft__cal_mft_dstep(S, xb, ulo, uhi, dum, &Fu))) return rc;
+    }
+    *kt = uhi != *up ? (Fhi - *Fp) / (uhi - *up) : *kt;
+    if (!(C * *kt > -0.9)) *kt = 0.0;
+    *up = uhi;
+    *Fp = Fhi;
+    return MFT_OK;
+}
+
+/* the crosshead history xh (n) -> F (n), from the reference state */
+static int mft__cal_mft_disp(mft__cal_mftsim *S, const mft_cal_mft_model *mm, int n, const double *xh,
+                             double *F, double *ur, double *theta)
+{
+    double a = mm->force_scale > 0.0 ? mm->force_scale : 1.0, C = mm->effect[MFT_CAL_P_COMPLIANCE];
+    double d0 = mm->effect[MFT_CAL_P_SENSOR_OFFSET], dum = mm->max_du > 0.0 ? mm->max_du : 0.01;
+    double *xb = S->xs, *xc = S->xs + S->nx, up, Fp = 0.0, kt = 0.0, us;
+    int i, on, rc = MFT_OK;
+    mft_end e;
+    S->L.control = MFT_CONTROL_DISP;
+    mft_end_outputs(S->model, S->x, &e);
+    up = us = e.uz; /* the rest position of the closed tube: the stop */
+    for (i = 0; i < n && rc == MFT_OK; ++i) {
+        if (!mft__finite(xh[i])) return MFT_ERR_NONFINITE;
+        rc = mft__cal_mft_drow(S, xb, xc, xh[i] - d0, C, a, us, &up, &Fp, &kt, dum, &on);
+        if (rc) break;
+        F[i] = on && C == 0.0 && mm->F_meas ? (mm->F_meas[i] < 0.0 ? mm->F_meas[i] : 0.0) : Fp;
+        mft_end_outputs(S->model, S->x, &e);
+        if (ur) ur[i] = e.us;
+        if (theta) theta[i] = e.theta;
+    }
+    return rc;
+}
+
+MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const double *in, double *out,
+                                  double *ur, double *theta, void *alloc_ctx)
+{
+    mft_config c;
+    mft__cal_mftsim S;
+    mft_solve_info inf;
+    void *mem;
+    size_t msz;
+    int p, rc;
+    if (!mm || !in || !out || n < 0) return MFT_ERR_ARG;
+    if (!mft__finite(mm->max_dF) || mm->max_dF < 0.0 || !mft__finite(mm->force_scale) || !mft__finite(mm->max_du) ||
+        mm->max_du < 0.0 || (mm->control != 0 && mm->control != 1))
+        return MFT_ERR_ARG;
+    for (p = 0; p < MFT_CAL_P_COUNT; ++p)
+        if (p != MFT_CAL_P_COMPLIANCE && p != MFT_CAL_P_SENSOR_OFFSET && mm->effect[p] != 0.0)
+            return MFT_ERR_UNSUPPORTED;
+    if (mm->control == 1 && !(mm->effect[MFT_CAL_P_COMPLIANCE] >= 0.0)) return MFT_ERR_ARG;
+    memset(&c, 0, sizeof c);
+    c.n_modules = mm->n_modules;
+    c.R = mm->R;
+    c.l = mm->l;
+    c.beta_deg = mm->beta_deg;
+    c.circ_default = mm->circ;
+    c.helic_default = mm->helic;
+    if (mm->n_modules < 1 || mm->n_modules > MFT_MAX_MODULES) return MFT_ERR_ARG;
+    msz = (sizeof(mft_model) + sizeof(double) - 1) / sizeof(double) * sizeof(double);
+    mem = MFT_MALLOC(msz + sizeof(double) * (size_t)(3 * (9 * MFT_MAX_MODULES + 2)) +
+                     mft_newton_workspace_size(9 * MFT_MAX_MODULES + 2), alloc_ctx);
+    if (!mem) return MFT_ERR_NOMEM;
+    memset(&S, 0, sizeof S);
+    S.model = (mft_model *)mem;
+    rc = mft_model_init(S.model, &c, NULL, 0);
+    if (rc) { MFT_FREE(mem, alloc_ctx); return rc; }
+    S.nx = mft_model_nx(S.model, mm->control == 1 ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE);
+    S.x = (double *)((char *)mem + msz);
+    S.xs = S.x + (9 * MFT_MAX_MODULES + 2);
+    S.work = (void *)(S.xs + 2 * (9 * MFT_MAX_MODULES + 2));
+    rc = mft_reference(S.model, mm->control == 1 ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE, S.x, &inf);
+    S.o = mft_newton_opts_default();
+    if (mm->tol_res > 0.0) S.o.tol_res = mm->tol_res;
+    S.o2 = S.o;
+    S.o2.relax = 1;
+    S.o2.max_iter = 2000;
+    S.o3 = S.o2;
+    S.o3.tol_res = 1e-6;
+    S.o3.tol_step = 1e-6;
+    if (rc == MFT_OK)
+        rc = mm->control == 1 ? mft__cal_mft_disp(&S, mm, n, in, out, ur, theta)
+                              : mft__cal_mft_force(&S, mm, n, in, out, ur, theta);
     MFT_FREE(mem, alloc_ctx);
     return rc;
 }
@@ -9181,6 +9567,15 @@ static int mft__cal_mft_forward(void *user, const mft_cal_data *d, int trial, co
     for (p = 0; p < MFT_CAL_P_COUNT; ++p)
         if (p != MFT_CAL_P_COMPLIANCE && p != MFT_CAL_P_SENSOR_OFFSET && effect[p] != 0.0)
             return MFT_ERR_UNSUPPORTED;
+    if (d->control == 1) { /* compliance and offset enter the solve: no cache */
+        mft_cal_mft_model m = W->base;
+        m.circ = *law;
+        m.force_scale = fs;
+        m.effect[MFT_CAL_P_COMPLIANCE] = effect[MFT_CAL_P_COMPLIANCE];
+        m.effect[MFT_CAL_P_SENSOR_OFFSET] = effect[MFT_CAL_P_SENSOR_OFFSET];
+        m.F_meas = F;
+        return mft_cal_mft_simulate(&m, n, d->col[MFT_CAL_COL_U] + a, u, NULL, NULL, W->ctx);
+    }
     /* two slots: the base point and one perturbed specimen scale alternate
      * in the finite-difference Jacobian */
     if (W->scale[2 * trial] == fs) slot = 0;
@@ -9216,6 +9611,7 @@ static int mft__cal_mft_install(const mft_cal_data *d, mft_cal_options *o, mft__
     if (o->mft_circ.nseg > 0) W->base.circ = o->mft_circ; else mft_law_table_s1_circ(&W->base.circ);
     if (o->mft_helic.nseg > 0) W->base.helic = o->mft_helic; else mft_law_table_s1_helic(&W->base.helic);
     W->base.max_dF = o->mft_max_dF;
+    W->base.control = d->control == 1;
     W->raw = raw;
     W->scale = raw + 2 * d->n;
     W->last = (int *)(W->scale + 2 * d->ntrial);
@@ -9362,7 +9758,7 @@ MFT__DEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, doub
             } else lambda *= 4.0;
         }
         if (info) info->iterations = it + 1;
-        if (!accepted || gain < 1e-9) break;
+        if (!accepted || gain < 1e-6) break;
     }
     if (!at_theta) (void)resid(user, theta, -1, r);
     if (info) info->rss = rss;
@@ -9373,6 +9769,8 @@ MFT__DEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, doub
         (void)resid(user, theta, -1, r);
         mft__cal_normal(J, r, m, np, JTJ, NULL);
         rank = mft__cal_pinv(JTJ, np, A, &cond, work);
+        for (i = 0; i < np; ++i)
+            if (step[i] != 0.0 && !(JTJ[i * np + i] > 0.0)) A[i * np + i] = HUGE_VAL;
         if (cov_unscaled) memcpy(cov_unscaled, A, sizeof(double) * (size_t)np * np);
         if (info) { info->rank = rank; info->cond = cond; }
     }
@@ -9480,6 +9878,10 @@ static int mft__cal_law_from(const double *th, int nlaw, mft_law *law)
     double k[3], b[2];
     if (nlaw == 1) return th[0] > 0.0 ? mft_law_linear(law, th[0]) : MFT_ERR_LAW;
     if (!(th[0] > 0.0 && th[1] > 0.0 && th[2] > 0.0)) return MFT_ERR_LAW;
+    /* the two stable branches of a fold within three decades of each
+     * other: a step that makes one branch rigid (its compliance handed to
+     * a series spring) is refused, not followed to k -> infinity */
+    if (th[0] > 1e3 * th[2] || th[2] > 1e3 * th[0]) return MFT_ERR_LAW;
     b[0] = th[1] / th[0];
     b[1] = th[3] + th[4] / th[2];
     if (!(b[1] > b[0])) return MFT_ERR_LAW;
@@ -9680,7 +10082,10 @@ static void mft__cal_split(const mft_cal_data *d, int *rset)
  * correlation rho, var d1 = 2 s^2 (1 - rho)(3 - rho) and var d2 =
  * 2 s^2 (1 - rho^2)(3 - rho^2); their ratio fixes rho (bisection, it rises
  * monotonically), then s. Robust SDs (MAD) discard the isolated jumps of a
- * misplaced snap. work: 2 n doubles. */
+ * misplaced snap. A correlation at the top of the bracket (0.95) says the
+ * residual is smooth misfit rather than noise: s is then the value for
+ * white noise (the smallest noise the lag-1 differences allow) and rho is
+ * reported as 0.95. work: 2 n doubles. */
 static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work, double *sd, double *rho)
 {
     const mft_cal_data *d = F->d;
@@ -9711,6 +10116,7 @@ static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work,
         if ((1.0 + c) * (3.0 - c * c) / (3.0 - c) < q) lo = c; else hi = c;
     }
     *rho = c;
+    if (c > 0.9499) c = 0.0; /* at the top of the bracket */
     *sd = s1 / sqrt(2.0 * (1.0 - c) * (3.0 - c));
 }
 
@@ -10026,11 +10432,13 @@ static int mft__cal_s10(const mft_cal_data *d, const mft_cal_options *opt, mft_c
 /* ---- >>calibration-start : start values under displacement control ----- */
 /* The S10 recipe reads force-controlled branches. Under displacement
  * control the start is read off the first sawtooth of every trial that
- * rises from about F = 0: k1 from the rising part, f1 at the first peak, f2
- * at the valley after it, l2 from the crosshead travel between them (the
- * other folds unload meanwhile), k3 from the slope after the valley; the
- * median over trials. It is only a start: the fit moves all five. Returns 5
- * (trilinear), 1 (linear: no peak seen) or 0. */
+ * rises on the closed branch (from F = 0, or from a tension below the
+ * peak when the crosshead zero is off the tube's rest): k1 from the rising
+ * part, f1 at the first peak, f2 at the valley after it, l2 from the
+ * crosshead travel between them (the other folds unload meanwhile), k3
+ * from the slope after the valley; the median over trials. It is only a
+ * start: the fit moves all five. Returns 5 (trilinear), 1 (linear: no peak
+ * seen) or 0. */
 static double mft__cal_slope(const double *x, const double *y, int a, int b)
 {
     double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0, det;
@@ -10048,13 +10456,16 @@ static int mft__cal_start_disp(const mft_cal_data *d, double *work, double th[5]
     for (k = 0; k < 5; ++k) v[k] = work + (size_t)k * nt;
     for (tr = 0; tr < nt; ++tr) {
         int a = d->trial_start[tr], b = d->trial_start[tr + 1], i, ip = a, im, i1, i3;
-        double M = F[a], k1, s, Fm, l1, l2, f1, f2, k3 = 0.0, c3;
+        double M = F[a], k1, s, Fm, l1, l2, f1, f2, k3 = 0.0, c3, Mt = F[a];
         if (b - a < 8) continue;
+        for (i = a; i < b; ++i) if (F[i] > Mt) Mt = F[i];
+        /* the first peak: a drop by 30 % of the rise, once the rise is a
+         * third of the trial's (noise on an initial hold is no peak) */
         for (i = a; i < b; ++i) {
             if (F[i] > M) { M = F[i]; ip = i; }
-            else if (F[i] < M - 0.3 * (M - F[a])) break;
+            else if (M - F[a] > 0.33 * (Mt - F[a]) && F[i] < M - 0.3 * (M - F[a])) break;
         }
-        if (!(M > 0.0) || fabs(F[a]) > 0.2 * M) continue;
+        if (!(M > 0.0) || F[a] < -0.2 * M || F[a] > 0.7 * M) continue;
         for (i1 = a; i1 < ip && F[i1] < 0.8 * M; ++i1) {}
         s = mft__cal_slope(x, F, a, i1 > a + 2 ? i1 : ip + 1);
         if (!(s > 0.0)) continue;
@@ -10173,6 +10584,9 @@ typedef struct mft__cal_run {
     mft__cal_fit F;
     double nom[MFT_CAL_P_COUNT], step_nom[MFT_CAL_P_COUNT];
     double ratio, rho, noise_ref, dtm;
+    double d0_data;            /* sensor offset read off the data (u at F =
+                                  0 on the closed branch, see
+                                  mft__cal_offset_start), 0 if none        */
     double fscan;              /* scan step for the instability forces [N/mm] */
     double *r, *rb, *J, *th_tmp, *rt, *jtj, *pm, *work, *cov, *ccov, *cth;
     int npmax, rows;
@@ -10239,7 +10653,9 @@ static double mft__cal_obj(mft__cal_run *R, mft__cal_fit *F, double *th, int cha
 /* Scan theta[q] in steps h and move it to the centre of the lowest-RSS
  * plateau (the RSS is piecewise constant in an instability force between
  * force levels). A specimen's parameter re-simulates that specimen only.
- * Returns the plateau width. */
+ * Returns the plateau width, negated when the plateau reaches the edge of
+ * the last scan window (the data bound the value from one side only, or
+ * not at all: a specimen that never snaps there). */
 static double mft__cal_scan(mft__cal_run *R, mft__cal_fit *F, double *th, int q, double h)
 {
     double vals[13], c, best;
@@ -10265,7 +10681,7 @@ static double mft__cal_scan(mft__cal_run *R, mft__cal_fit *F, double *th, int q,
     }
     if (sp >= 0) mft__cal_refresh(F, th, q);
     else (void)mft__cal_resid(F, th, -1, R->rb);
-    return (hi - lo + 1) * h;
+    return (lo > 0 && hi < 12 ? 1.0 : -1.0) * (hi - lo + 1) * h;
 }
 
 /* the population snap forces become the mean over specimens (the model is
@@ -10289,30 +10705,34 @@ static void mft__cal_recentre(mft__cal_fit *F, double *th, const double *w2sum, 
 
 /* scan the snap forces: the population values, or every specimen's;
  * var (2): their variance (uniform within the plateau of the scan) */
-static void mft__cal_scan_snaps(mft__cal_run *R, mft__cal_fit *F, double *th, double h, double var[2])
+static void mft__cal_scan_snaps(mft__cal_run *R, mft__cal_fit *F, double *th, double h, double var[2], double *svar)
 {
-    int s;
+    int s, k;
     double w2[2] = {0.0, 0.0}, w;
     if (F->nlaw != 5 || F->control != 0 || !(R->fscan > 0.0)) return;
     if (F->use[MFT_CAL_P_WEIGHT]) /* the ring weight staggers the snaps */
         (void)mft__cal_scan(R, F, th, F->pidx[MFT_CAL_P_WEIGHT], h * MFT__PI * F->R);
     if (F->nd != 5) {
-        w = mft__cal_scan(R, F, th, 1, h);
+        w = fabs(mft__cal_scan(R, F, th, 1, h));
         var[0] = w * w / 12.0;
-        w = mft__cal_scan(R, F, th, 4, h);
+        w = fabs(mft__cal_scan(R, F, th, 4, h));
         var[1] = w * w / 12.0;
         return;
     }
     for (s = 0; s < F->nspec; ++s) {
-        /* coarse first: the RSS has local plateaus between force levels */
+        /* coarse first: the RSS has local plateaus between force levels;
+         * svar: the specimen's variance, the prior's where its data leave
+         * the value open */
         if (h >= R->fscan) {
             (void)mft__cal_scan(R, F, th, 5 + 5 * s + 1, 8.0 * h / F->dscale[1]);
             (void)mft__cal_scan(R, F, th, 5 + 5 * s + 4, 8.0 * h / F->dscale[4]);
         }
-        w = mft__cal_scan(R, F, th, 5 + 5 * s + 1, h / F->dscale[1]) * F->dscale[1];
-        w2[0] += w * w;
-        w = mft__cal_scan(R, F, th, 5 + 5 * s + 4, h / F->dscale[4]) * F->dscale[4];
-        w2[1] += w * w;
+        for (k = 0; k < 2; ++k) {
+            int p = k ? 4 : 1;
+            w = mft__cal_scan(R, F, th, 5 + 5 * s + p, h / F->dscale[p]) * F->dscale[p];
+            w2[k] += w * w;
+            if (svar) svar[2 * s + k] = w > 0.0 ? w * w / 12.0 : F->tau * F->tau * F->dscale[p] * F->dscale[p];
+        }
     }
     mft__cal_recentre(F, th, w2, var);
 }
@@ -10333,6 +10753,54 @@ static int mft__cal_lsq_or_eval(mft__cal_run *R, mft__cal_fit *F, double *th, co
     info->rss = mft__cal_dot(R->rb, R->rb, F->m);
     info->cond = 1.0;
     return MFT_OK;
+}
+
+/* Under force control a snap force is fixed by the training rows only to
+ * the plateau between the two training samples it falls between; when a
+ * held-out block lies in that gap, the centre of the plateau (where the
+ * scan leaves it) misplaces the snap within the block. Every scanned snap
+ * force is therefore moved, within the set of values the training
+ * rows cannot tell apart (their RSS within a quarter of one sample's noise
+ * variance, as in the scan; the shrinkage prior, which is no measurement,
+ * left out), to the value that predicts the held-out rows best: the
+ * held-out RMS then judges the model, not the tie within the plateau. */
+static double mft__cal_obj_data(mft__cal_run *R, mft__cal_fit *F, double *th, int changed)
+{
+    return mft__cal_resid(F, th, changed, R->rb) == MFT_OK ? mft__cal_dot(R->rb, R->rb, F->m) : HUGE_VAL;
+}
+
+static void mft__cal_tiebreak(mft__cal_run *R, mft__cal_fit *F, double *th)
+{
+    int s, k, ns = F->nd == 5 ? F->nspec : 1, nho;
+    double tol = 0.25 * F->sigma * F->sigma, w2[2] = {0.0, 0.0}, var[2];
+    mft__cal_select(F, 1);
+    nho = F->m;
+    mft__cal_select(F, 0);
+    if (F->nlaw != 5 || F->control != 0 || !(R->fscan > 0.0) || nho == 0) return;
+    for (s = 0; s < ns; ++s)
+        for (k = 0; k < 2; ++k) {
+            int p = k ? 4 : 1, q = F->nd == 5 ? 5 + 5 * s + p : p, ch = F->nd == 5 ? q : -1, lo = 0, hi = 0, j, jb = 0;
+            double h = R->fscan / (F->nd == 5 ? F->dscale[p] : 1.0), c = th[q], base, best = HUGE_VAL;
+            base = mft__cal_obj_data(R, F, th, ch);
+            while (lo < 40) { th[q] = c - (lo + 1) * h; if (mft__cal_obj_data(R, F, th, ch) > base + tol) break; ++lo; }
+            while (hi < 40) { th[q] = c + (hi + 1) * h; if (mft__cal_obj_data(R, F, th, ch) > base + tol) break; ++hi; }
+            th[q] = c;
+            if (lo + hi == 0) continue;
+            mft__cal_select(F, 1);
+            best = mft__cal_obj(R, F, th, ch);
+            for (j = -lo; j <= hi; ++j) {
+                double v;
+                if (j == 0) continue;
+                th[q] = c + j * h;
+                v = mft__cal_obj(R, F, th, ch);
+                if (v < best * (1.0 - 1e-9) || (v <= best && abs(j) < abs(jb))) { best = v; jb = j; }
+            }
+            mft__cal_select(F, 0);
+            th[q] = c + jb * h;
+            if (ch >= 0) mft__cal_refresh(F, th, q);
+            else (void)mft__cal_resid(F, th, -1, R->rb);
+        }
+    if (F->nd == 5) mft__cal_recentre(F, th, w2, var); /* population = mean specimen again */
 }
 
 /* held-out RMS, spread and whiteness of the model th */
@@ -10368,7 +10836,7 @@ static double mft__cal_bic(const mft__cal_run *R, const mft__cal_fit *F, double 
 static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_cal_stage *st,
                               double *cov, mft_cal_lsq_info *info, double abort_rss)
 {
-    double step[MFT_CAL_MAX_PARAMS], s2, neff, wid[2] = {0.0, 0.0};
+    double step[MFT_CAL_MAX_PARAMS], s2, neff, wid[2] = {0.0, 0.0}, svar[2 * MFT_CAL_MAX_SPEC];
     int rc, i, N, cyc, scans = F->nlaw == 5 && F->control == 0 && !F->use[MFT_CAL_P_DAMPING] && !F->use[MFT_CAL_P_CREEP_K];
     mft__cal_select(F, 0);
     /* robust (pseudo-Huber) fits alternate with the instability-force scans,
@@ -10379,7 +10847,7 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
         mft__cal_steps(R, F, th, step);
         rc = mft__cal_lsq_or_eval(R, F, th, step, NULL, info);
         if (rc) { F->delta = 0.0; return rc; }
-        mft__cal_scan_snaps(R, F, th, R->fscan, wid);
+        mft__cal_scan_snaps(R, F, th, R->fscan, wid, NULL);
         if (cyc == 0 && abort_rss > 0.0 && mft__cal_obj(R, F, th, -1) > abort_rss) {
             /* a candidate that does not reduce the robust training objective
              * of the current model after the first cycle is dropped (it
@@ -10390,10 +10858,10 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
     }
     F->delta = 0.0;
     if (scans) {
-        mft__cal_scan_snaps(R, F, th, R->fscan, wid);
+        mft__cal_scan_snaps(R, F, th, R->fscan, wid, NULL);
         {
             double w2[2];
-            mft__cal_scan_snaps(R, F, th, R->fscan / 12.0, w2);
+            mft__cal_scan_snaps(R, F, th, R->fscan / 12.0, w2, svar);
         }
     }
     mft__cal_steps(R, F, th, step);
@@ -10402,14 +10870,20 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
     N = F->m;
     neff = N * R->ratio;
     if (neff < F->np + 2.0) neff = F->np + 2.0;
+    if (scans) mft__cal_tiebreak(R, F, th);
     st->rss_train = info->rss;
     st->bic = mft__cal_bic(R, F, info->rss);
     s2 = N > F->np ? info->rss / (N - F->np) : info->rss;
     if (cov) {
         for (i = 0; i < F->np * F->np; ++i) cov[i] *= s2 / R->ratio;
-        if (scans) { /* from the scans */
+        if (scans) { /* from the scans: each specimen's plateau, and the mean's */
             cov[1 * F->np + 1] = wid[0];
             cov[4 * F->np + 4] = wid[1];
+            for (i = 0; F->nd == 5 && i < F->nspec; ++i) {
+                int q1 = 5 + 5 * i + 1, q4 = 5 + 5 * i + 4;
+                cov[q1 * F->np + q1] = svar[2 * i] / (F->dscale[1] * F->dscale[1]);
+                cov[q4 * F->np + q4] = svar[2 * i + 1] / (F->dscale[4] * F->dscale[4]);
+            }
         }
     }
     return mft__cal_heldout(R, F, th, st, info->rss);
@@ -10468,27 +10942,61 @@ static double mft__cal_score(mft__cal_run *R, mft__cal_fit *cur, const double *t
     return (rr > 0.0 && ss > 0.0) ? rs * rs / (rr * ss) : 0.0;
 }
 
-/* per-specimen laws: median and SD over specimens of k1, k2, k3, l1, l2 */
-static void mft__cal_spec_summary(mft_cal_report *rep, const mft__cal_fit *F, const double *th)
+/* per-specimen laws k1, k2, k3, l1, l2 of theta: their median (and SD
+ * over specimens, sd may be NULL); the number of specimens, 0 if one law
+ * is not trilinear */
+static int mft__cal_spec_values(const mft__cal_fit *F, const double *th, double med[5], double *sd)
 {
     double v[5][MFT_CAL_MAX_SPEC];
-    int s, k, n = 0;
-    rep->spec_n = 0;
-    if (F->nlaw != 5 || F->nd != 5) return;
+    int s, k;
     for (s = 0; s < F->nspec; ++s) {
         mft_cft_model m;
-        if (mft__cal_model(F, th, s, &m) != MFT_OK || m.law.nseg != 3) continue;
-        v[0][n] = m.law.k[0]; v[1][n] = m.law.k[1]; v[2][n] = m.law.k[2];
-        v[3][n] = m.law.brk[0]; v[4][n] = m.law.brk[1];
-        ++n;
+        if (mft__cal_model(F, th, s, &m) != MFT_OK || m.law.nseg != 3) return 0;
+        v[0][s] = m.law.k[0]; v[1][s] = m.law.k[1]; v[2][s] = m.law.k[2];
+        v[3][s] = m.law.brk[0]; v[4][s] = m.law.brk[1];
     }
-    rep->spec_n = n;
-    for (k = 0; k < 5 && n > 0; ++k) {
+    for (k = 0; k < 5; ++k) {
         double mean = 0.0, ss = 0.0;
-        for (s = 0; s < n; ++s) mean += v[k][s] / n;
-        for (s = 0; s < n; ++s) ss += (v[k][s] - mean) * (v[k][s] - mean);
-        rep->spec_sd[k] = n > 1 ? sqrt(ss / (n - 1)) : 0.0;
-        rep->spec_p[k] = mft__cal_median(v[k], n);
+        for (s = 0; s < F->nspec; ++s) mean += v[k][s] / F->nspec;
+        for (s = 0; s < F->nspec; ++s) ss += (v[k][s] - mean) * (v[k][s] - mean);
+        if (sd) sd[k] = F->nspec > 1 ? sqrt(ss / (F->nspec - 1)) : 0.0;
+        med[k] = mft__cal_median(v[k], F->nspec);
+    }
+    return F->nspec;
+}
+
+/* Per-specimen laws: median and SD over specimens of k1, k2, k3, l1, l2,
+ * and the SD of each median from the fit covariance cov (np x np): the
+ * gradient of the median with respect to theta by central differences,
+ * then g^T cov g. Under force control the population snap forces are the
+ * mean of the specimens' (their covariance entries hold the variance of
+ * that mean), so only the specimens' entries enter. */
+static void mft__cal_spec_summary(mft_cal_report *rep, const mft__cal_fit *F, const double *th, const double *cov)
+{
+    double tp[MFT_CAL_MAX_PARAMS], g[5][MFT_CAL_MAX_PARAMS], hi[5], lo[5];
+    int k, q, j, np = F->np;
+    rep->spec_n = 0;
+    if (F->nlaw != 5 || F->nd != 5) return;
+    if (!mft__cal_spec_values(F, th, rep->spec_p, rep->spec_sd)) return;
+    rep->spec_n = F->nspec;
+    memcpy(tp, th, sizeof(double) * (size_t)np);
+    for (q = 0; q < np; ++q) {
+        double h = 1e-6 * (fabs(th[q]) > 1e-3 ? fabs(th[q]) : 1e-3);
+        int ok;
+        tp[q] = th[q] + h;
+        ok = mft__cal_spec_values(F, tp, hi, NULL);
+        tp[q] = th[q] - h;
+        ok = ok && mft__cal_spec_values(F, tp, lo, NULL);
+        tp[q] = th[q];
+        for (k = 0; k < 5; ++k) g[k][q] = ok ? (hi[k] - lo[k]) / (2.0 * h) : 0.0;
+    }
+    if (mft__cal_scanned(F, 1)) for (k = 0; k < 5; ++k) g[k][1] = g[k][4] = 0.0;
+    for (k = 0; k < 5; ++k) {
+        double v = 0.0;
+        for (q = 0; q < np; ++q)
+            for (j = 0; j < np; ++j)
+                if (g[k][q] != 0.0 && g[k][j] != 0.0) v += g[k][q] * cov[(size_t)q * np + j] * g[k][j];
+        rep->spec_se[k] = sqrt(fabs(v)); /* infinite: it depends on a parameter the data do not fix */
     }
 }
 
@@ -10529,7 +11037,7 @@ static void mft__cal_fill_params(mft_cal_report *rep, const mft_cal_data *d, con
     }
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) rep->effect[p] = F->use[p] ? th[F->pidx[p]] : 0.0;
     if (F->use[MFT_CAL_P_CREEP_TAU]) rep->effect[MFT_CAL_P_CREEP_TAU] = exp(th[F->pidx[MFT_CAL_P_CREEP_TAU]]);
-    mft__cal_spec_summary(rep, F, th);
+    mft__cal_spec_summary(rep, F, th, cov);
 }
 
 static void mft__cal_setup(const mft_cal_data *d, mft__cal_fit *F, int nlaw, int *rset, int *roff,
@@ -10591,10 +11099,6 @@ static int mft__cal_check(const mft_cal_data *d, const mft_cal_options *opt, cha
         if (d->modules < 1 || d->modules > MFT_MAX_MODULES || !(d->R > 0.0) || !mft__finite(d->R)) {
             snprintf(msg, cap, "an MFT file must declare '# modules: N' (1..%d) and '# R: radius'", MFT_MAX_MODULES);
             return MFT_ERR_ARG;
-        }
-        if (d->control == 1) {
-            snprintf(msg, cap, "MFT data under displacement control: the built-in MFT model follows force histories only");
-            return MFT_ERR_UNSUPPORTED;
         }
     } else if (d->folds < 1 || d->folds > MFT_CAL_MAX_FOLDS || !(d->R > 0.0) || !(d->R < 1e6)) {
         snprintf(msg, cap, "a CFT file must declare '# folds: N' (1..%d) and '# R: radius' (0 < R < 1e6 mm)", MFT_CAL_MAX_FOLDS);
@@ -10690,6 +11194,52 @@ static int mft__cal_start(mft__cal_run *R, const mft_cal_data *d, const mft_cal_
     return MFT_OK;
 }
 
+/* A start for the sensor offset: the displacement at F = 0 on the closed
+ * branch. A trial that starts at rest (|F| < 2 % of the force range) gives
+ * its first u; one that starts under tension (a crosshead zero off the
+ * tube's rest: displacement control) the intercept of the line u(F)
+ * through its first samples (until F has moved by 5 % of the range, at
+ * most 20 samples). Trials starting under compression (open, or pushed
+ * into contact) give nothing; nor does a trial that starts open near F =
+ * 0, hence the smallest value over trials, 0 if none; work: ntrial
+ * doubles. */
+static double mft__cal_offset_start(const mft_cal_data *d, double Fr, double *work)
+{
+    const double *F = d->col[MFT_CAL_COL_F], *u = d->col[MFT_CAL_COL_U];
+    int tr, i, nd = 0;
+    for (tr = 0; tr < d->ntrial; ++tr) {
+        int a = d->trial_start[tr], b = d->trial_start[tr + 1];
+        double sf = 0, su = 0, sff = 0, sfu = 0, m = 0, det;
+        if (fabs(F[a]) < 0.02 * Fr) { work[nd++] = u[a]; continue; }
+        if (F[a] < 0.0) continue;
+        for (i = a; i < b && i < a + 20 && fabs(F[i] - F[a]) < 0.05 * Fr; ++i) {
+            sf += F[i]; su += u[i]; sff += F[i] * F[i]; sfu += F[i] * u[i]; m += 1.0;
+        }
+        det = m * sff - sf * sf;
+        if (m < 4.0 || !(det > 1e-12 * Fr * Fr * m * m)) continue;
+        if (!((m * sfu - sf * su) / det > 0.0)) continue;
+        work[nd++] = (su - (m * sfu - sf * su) / det * sf) / m;
+    }
+    return nd > 0 ? mft__cal_select_k(work, nd, 0) : 0.0;
+}
+
+/* the start law of the data with u shifted by -d0 (the displacement
+ * control recipe, else the data cloud): 5 if found, 0 otherwise
+ * (MFT_ERR_NOMEM sets R->nomem) */
+static int mft__cal_start_shifted(mft__cal_run *R, const mft_cal_data *d, double d0, double th[5])
+{
+    mft_cal_data dd = *d;
+    double *buf = (double *)MFT_MALLOC(sizeof(double) * ((size_t)d->n + 5 * (size_t)d->ntrial + 1), R->ctx);
+    int i, kind = 0;
+    if (!buf) { R->nomem = 1; return 0; }
+    for (i = 0; i < d->n; ++i) buf[i] = d->col[MFT_CAL_COL_U][i] - d0;
+    dd.col[MFT_CAL_COL_U] = buf;
+    if (d->control == 1) kind = mft__cal_start_disp(&dd, buf + d->n, th);
+    if (kind != 5) kind = mft__cal_start_cloud(&dd, th);
+    MFT_FREE(buf, R->ctx);
+    return kind == 5 ? 5 : 0;
+}
+
 /* data scales for start values and difference steps of the effects */
 static void mft__cal_scales(mft__cal_run *R, const mft_cal_data *d, const double *th)
 {
@@ -10729,6 +11279,7 @@ static void mft__cal_scales(mft__cal_run *R, const mft_cal_data *d, const double
     R->nom[MFT_CAL_P_CREEP_TAU] = log(5.0 * R->dtm);
     R->nom[MFT_CAL_P_SENSOR_OFFSET] = 0.01 * ur;
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) R->step_nom[p] = fabs(R->nom[p]);
+    R->d0_data = mft__cal_offset_start(d, Fr, R->rb);
 }
 
 /* noise floor and its lag-1 correlation from the training residual of th */
@@ -10760,9 +11311,11 @@ static int mft__cal_baseline(mft__cal_run *R, mft_cal_report *rep, double *th, m
     memcpy(t0, th, sizeof t0);
     memset(&bst, 0, sizeof bst);
     rep->nstart = 0;
-    if (R->nstart > 1) ns = R->nstart + 2;
+    /* every start law as read, then each perturbed (snap forces +-4 %,
+     * stiffnesses -+3 %): the fit must not hang on one start value */
+    if (R->nstart > 1) ns = 3 * R->nstart;
     for (s = 0; s < ns; ++s) {
-        int c = R->nstart > 1 ? (s < R->nstart ? s : 0) : 0, sp = R->nstart > 1 ? (s < R->nstart ? 0 : s - R->nstart + 1) : s;
+        int c = R->nstart > 1 ? s % R->nstart : 0, sp = R->nstart > 1 ? s / R->nstart : s;
         memcpy(tb, t0, sizeof tb);
         for (p = 0; p < F->nlaw && R->nstart > 0; ++p) tb[p] = R->start[c][p];
         if (F->nlaw == 5) {
@@ -10818,6 +11371,8 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
     *cf = *F;
     mft__cal_layout(cf, use);
     starts = e == MFT_CAL_CREEP || e == MFT_CAL_REST_OFFSET ? 2 : ((e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) ? 3 : 1);
+    if (e == MFT_CAL_SENSOR_OFFSET && R->d0_data != 0.0) starts = 2;
+    if (e == MFT_CAL_COMPLIANCE && F->nlaw > 0 && !F->use[MFT_CAL_P_COMPLIANCE]) starts = 3;
     cv = R->pm; /* scratch covariance */
     for (s = 0; s < starts; ++s) {
         double init[MFT_CAL_P_COUNT];
@@ -10826,7 +11381,34 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
         memcpy(init, R->nom, sizeof init);
         if (e == MFT_CAL_CREEP) init[MFT_CAL_P_CREEP_TAU] = log((s == 0 ? 3.0 : 30.0) * R->dtm);
         if (e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION || e == MFT_CAL_REST_OFFSET) init[pe] *= s == 0 ? 1.0 : (s == 1 ? 4.0 : 16.0);
+        if (e == MFT_CAL_SENSOR_OFFSET && s == 1) init[pe] = R->d0_data; /* the offset the data show at rest */
         mft__cal_map(F, th, cf, tstart, init);
+        if (e == MFT_CAL_SENSOR_OFFSET && s == 1 && cf->nlaw == 5) {
+            /* and the law read off the data corrected by it: an offset
+             * puts the baseline on the wrong branches */
+            double tl[5];
+            if (mft__cal_start_shifted(R, F->d, R->d0_data, tl) == 5) {
+                memcpy(tstart, tl, sizeof tl);
+                for (p = 5; p < 5 + mft__cal_nblock(cf); ++p) tstart[p] = 0.0; /* specimens at the population */
+            }
+        }
+        if (e == MFT_CAL_COMPLIANCE && s > 0 && starts == 3) {
+            /* a model without it has put the series spring into the folds
+             * (n/(Lc k) + C is all the data see on a branch): from the
+             * start law read off the data, the spring takes 30 % or 60 % of
+             * the closed-branch compliance and k1, k3 stiffen so that each
+             * branch keeps its slope */
+            double Lc = 2.0 * MFT__PI * cf->R, frac = s == 1 ? 0.3 : 0.6, C;
+            if (cf->nlaw == 5 && R->nstart > 0) {
+                memcpy(tstart, R->start[0], sizeof(double) * 5);
+                for (p = 5; p < 5 + mft__cal_nblock(cf); ++p) tstart[p] = 0.0;
+            }
+            C = frac * cf->folds / (Lc * tstart[0]);
+            tstart[cf->pidx[pe]] = C;
+            tstart[0] /= 1.0 - frac;
+            if (cf->nlaw == 5 && 1.0 / tstart[2] - C * Lc / cf->folds > 0.05 / tstart[2])
+                tstart[2] = 1.0 / (1.0 / tstart[2] - C * Lc / cf->folds);
+        }
         memset(&cs, 0, sizeof cs);
         if (mft__cal_stage_fit(R, cf, tstart, &cs, cv, &ci, 0.99 * rob_cur) != MFT_OK) continue;
         if (cs.rss_train < bestrss) {
@@ -10986,6 +11568,26 @@ static void mft__cal_identify(mft__cal_run *R, mft_cal_report *rep, const double
                  L ? "; " : "");
 }
 
+/* law values of the median over specimens that depend on a parameter the
+ * data do not fix (infinite spec_se) are named in not_identified */
+static void mft__cal_unfixed(mft_cal_report *rep)
+{
+    static const char *const ln[5] = {"k1", "k2", "k3", "l1", "l2"};
+    char names[40] = "";
+    int k;
+    size_t L;
+    for (k = 0; k < 5 && rep->spec_n >= 2; ++k)
+        if (!mft__finite(rep->spec_se[k]) && !strstr(rep->not_identified, ln[k])) {
+            L = strlen(names);
+            snprintf(names + L, sizeof names - L, "%s%s", L ? ", " : "", ln[k]);
+            rep->n_unident++;
+        }
+    if (!names[0]) return;
+    L = strlen(rep->not_identified);
+    snprintf(rep->not_identified + L, sizeof rep->not_identified - L,
+             "%s%s: a parameter they depend on moves no residual of these data", L ? "; " : "", names);
+}
+
 /* final noise estimate, verdict */
 static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *th)
 {
@@ -11008,6 +11610,7 @@ static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *
     for (i = 0; i < 5; ++i) rep->dscale_[i] = F->dscale[i];
     mft__cal_fill_params(rep, F->d, F, th, R->cov);
     mft__cal_identify(R, rep, th);
+    mft__cal_unfixed(rep);
     names[0] = '\0';
     for (i = 0; i < rep->n_model; ++i) {
         int e = rep->model_effects[i], k, g = -1;
@@ -11305,10 +11908,13 @@ MFT__DEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_dat
     if (rep->law.nseg == 3)
         mft__cal_put(&sb, "  law: k = [%.4f, %.4f, %.4f] N/mm^2, breakpoints [%.4f, %.4f] mm\n", rep->law.k[0],
                      rep->law.k[1], rep->law.k[2], rep->law.brk[0], rep->law.brk[1]);
-    if (rep->spec_n > 1)
+    if (rep->spec_n > 1) {
         mft__cal_put(&sb, "  per specimen (median +- SD over %d): k1 %.4f +- %.4f, k2 %.4f +- %.4f, k3 %.4f +- %.4f N/mm^2, "
                           "l1 %.4f +- %.4f, l2 %.4f +- %.4f mm\n", rep->spec_n, rep->spec_p[0], rep->spec_sd[0], rep->spec_p[1],
                      rep->spec_sd[1], rep->spec_p[2], rep->spec_sd[2], rep->spec_p[3], rep->spec_sd[3], rep->spec_p[4], rep->spec_sd[4]);
+        mft__cal_put(&sb, "  uncertainty of those medians (fit covariance): k1 %.3g, k2 %.3g, k3 %.3g N/mm^2, l1 %.3g, l2 %.3g mm\n",
+                     rep->spec_se[0], rep->spec_se[1], rep->spec_se[2], rep->spec_se[3], rep->spec_se[4]);
+    }
     mft__cal_put(&sb, "fitted model: %d fold openings, %d closings, %d fold-samples on the negative-stiffness segment\n",
                  rep->n_open_snaps, rep->n_close_snaps, rep->n_spinodal);
     if (rep->not_identified[0]) mft__cal_put(&sb, "not identified: %s\n", rep->not_identified);
@@ -11353,6 +11959,8 @@ MFT__DEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t
     for (i = 0; i < 5; ++i) { mft__cal_put(&sb, "%s", i ? ", " : ""); mft__cal_put_num(&sb, rep->spec_n ? rep->spec_p[i] : HUGE_VAL); }
     mft__cal_put(&sb, "], \"sd\": [");
     for (i = 0; i < 5; ++i) { mft__cal_put(&sb, "%s", i ? ", " : ""); mft__cal_put_num(&sb, rep->spec_n ? rep->spec_sd[i] : HUGE_VAL); }
+    mft__cal_put(&sb, "], \"median_sd\": [");
+    for (i = 0; i < 5; ++i) { mft__cal_put(&sb, "%s", i ? ", " : ""); mft__cal_put_num(&sb, rep->spec_n ? rep->spec_se[i] : HUGE_VAL); }
     mft__cal_put(&sb, "]}");
     mft__cal_put(&sb, ",\n  \"rms_before\": "); mft__cal_put_num(&sb, rep->rms_before);
     mft__cal_put(&sb, ",\n  \"rms_before_sd\": "); mft__cal_put_num(&sb, rep->rms_before_sd);
