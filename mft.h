@@ -854,7 +854,14 @@ MFTDEF mft_result mft_kinetic_energy(const mft_model *model, const double *q, co
  * exact from the second derivatives of r). a may be NULL (taken as 0). */
 MFTDEF mft_result mft_inertia_force(const mft_model *model, const double *q, const double *v, const double *a,
                                     double mu, double *f, void *work);
-/* work of the three inertia functions above: NULL (allocate with the
+/* Jacobian of the inertia force: Jq (nq*nq, row-major, may be NULL)
+ * receives df_i/dq_k at fixed v and a, Jv (may be NULL) df_i/dv_k = dc_i/dv_k
+ * (df/da is M). Analytic (docs/DYNAMICS.md §2) but for the third derivatives
+ * of the chain factors in their own coordinates, which are central
+ * differences of their analytic second derivatives. v, a may be NULL (0). */
+MFTDEF mft_result mft_inertia_jacobian(const mft_model *model, const double *q, const double *v, const double *a,
+                                       double mu, double *Jq, double *Jv, void *work);
+/* work of the four inertia functions above: NULL (allocate with the
  * model's ctx) or mft_inertia_workspace_size(model) bytes. */
 MFTDEF size_t mft_inertia_workspace_size(const mft_model *model);
 
@@ -5582,8 +5589,18 @@ typedef struct mft__jet {
     double P[9], Pd[9], Pdd[9];
     double dP[4 * MFT_MAX_MODULES][9];
     double dPd[4 * MFT_MAX_MODULES][9];
-    unsigned char live[4 * MFT_MAX_MODULES]; /* 1 where dP or dPd may be nonzero */
+    double dPdd[4 * MFT_MAX_MODULES][9]; /* partials of Pdd (inertia Jacobian only) */
+    unsigned char live[4 * MFT_MAX_MODULES]; /* 1 where dP, dPd or dPdd may be nonzero */
 } mft__jet;
+
+/* The chain as stored by the inertia Jacobian (per module). */
+typedef struct mft__irev {
+    mft__factor C;     /* chain factor between module m and m + 1            */
+    mft__factor L[2];  /* element factors of module m                         */
+    double pre[9];     /* product of the chain factors upstream of module m  */
+    double W[2][9];    /* weights of the two elements                        */
+    double A[9];       /* sum over downstream elements of (factors) W         */
+} mft__irev;
 
 static void mft__jet_identity(mft__jet *J, int nq)
 {
@@ -5592,17 +5609,20 @@ static void mft__jet_identity(mft__jet *J, int nq)
     memset(J->Pdd, 0, sizeof J->Pdd);
     memset(J->dP, 0, sizeof(double) * 9 * (size_t)nq);
     memset(J->dPd, 0, sizeof(double) * 9 * (size_t)nq);
+    memset(J->dPdd, 0, sizeof(double) * 9 * (size_t)nq);
     memset(J->live, 0, (size_t)nq);
     J->P[0] = J->P[4] = J->P[8] = 1.0;
 }
 
-static void mft__jet_copy(mft__jet *d, const mft__jet *s, int nq, int want_dpd)
+/* want: bit 1 copies dPd, bit 2 dPdd */
+static void mft__jet_copy(mft__jet *d, const mft__jet *s, int nq, int want)
 {
     memcpy(d->P, s->P, sizeof s->P);
     memcpy(d->Pd, s->Pd, sizeof s->Pd);
     memcpy(d->Pdd, s->Pdd, sizeof s->Pdd);
     memcpy(d->dP, s->dP, sizeof(double) * 9 * (size_t)nq);
-    if (want_dpd) memcpy(d->dPd, s->dPd, sizeof(double) * 9 * (size_t)nq);
+    if (want & 1) memcpy(d->dPd, s->dPd, sizeof(double) * 9 * (size_t)nq);
+    if (want & 2) memcpy(d->dPdd, s->dPdd, sizeof(double) * 9 * (size_t)nq);
     memcpy(d->live, s->live, (size_t)nq);
 }
 
@@ -5614,8 +5634,12 @@ static void mft__mat3_addmul(const double *A, const double *B, double c, double 
     for (k = 0; k < 9; ++k) C[k] += c * T[k];
 }
 
-/* J <- J * f. v (nq) may be NULL (no directional parts); want_dpd: update dPd. */
-static void mft__jet_mul(mft__jet *J, const mft__factor *f, const double *v, int nq, int want_dpd)
+/* J <- J * f. v (nq) may be NULL (no directional parts); want_dpd: update dPd.
+ * dFdd (may be NULL): the partials of Fdd = d2F[v, v] in the factor's own
+ * coordinates; with it (and v, want_dpd) dPdd is updated too, by the product
+ * rule on Pdd' = Pdd F + 2 Pd Fd + P Fdd. */
+static void mft__jet_mul3(mft__jet *J, const mft__factor *f, const double *v, int nq, int want_dpd,
+                          const double (*dFdd)[9])
 {
     double Fd[9], Fdd[9], dFd[4][9], T[9];
     int a, b, i, k;
@@ -5632,6 +5656,21 @@ static void mft__jet_mul(mft__jet *J, const mft__factor *f, const double *v, int
                 }
             }
         }
+    if (v && want_dpd && dFdd) { /* before dPd, Pd, Pdd and dP change */
+        for (i = 0; i < nq; ++i) {
+            if (!J->live[i]) continue;
+            mft__mat3_mul(J->dPdd[i], f->F, T);
+            mft__mat3_addmul(J->dPd[i], Fd, 2.0, T);
+            mft__mat3_addmul(J->dP[i], Fdd, 1.0, T);
+            memcpy(J->dPdd[i], T, sizeof T);
+        }
+        for (a = 0; a < f->nv; ++a) {
+            double *D3 = J->dPdd[f->idx[a]];
+            mft__mat3_addmul(J->Pdd, f->dF[a], 1.0, D3);
+            mft__mat3_addmul(J->Pd, dFd[a], 2.0, D3);
+            mft__mat3_addmul(J->P, dFdd[a], 1.0, D3);
+        }
+    }
     if (v && want_dpd) {
         for (i = 0; i < nq; ++i) {
             if (!J->live[i]) continue;
@@ -5656,6 +5695,11 @@ static void mft__jet_mul(mft__jet *J, const mft__factor *f, const double *v, int
     for (i = 0; i < nq; ++i) if (J->live[i]) mft__mat3_mul(J->dP[i], f->F, J->dP[i]);
     for (a = 0; a < f->nv; ++a) { mft__mat3_addmul(J->P, f->dF[a], 1.0, J->dP[f->idx[a]]); J->live[f->idx[a]] = 1; }
     mft__mat3_mul(J->P, f->F, J->P);
+}
+
+static void mft__jet_mul(mft__jet *J, const mft__factor *f, const double *v, int nq, int want_dpd)
+{
+    mft__jet_mul3(J, f, v, nq, want_dpd, NULL);
 }
 
 /* Local transform of element e of module m: r_loc = L [r0; 1], the affine
@@ -5811,7 +5855,7 @@ static double mft__dyn_mu(double mu) { return mu > 0.0 ? mu : MFT_DYN_MU_DEFAULT
 MFT__DEF size_t mft_inertia_workspace_size(const mft_model *M)
 {
     if (mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return 0;
-    return 2 * sizeof(mft__jet) + sizeof(double) * (size_t)M->nq;
+    return 2 * sizeof(mft__jet) + sizeof(mft__irev) * (size_t)M->N + sizeof(double) * (size_t)M->nq;
 }
 
 MFT__DEF mft_result mft_mass_matrix(const mft_model *M, const double *q, double mu, double *Mq, double *dM, void *work)
@@ -5887,6 +5931,210 @@ MFT__DEF mft_result mft_inertia_force(const mft_model *M, const double *q, const
     mft__dyn_kin(M, q, &k, &jets[0], &jets[1]);
     mft__ws_end(work, jets, M->alloc_ctx);
     for (i = 0; i < M->nq; ++i) if (!mft__finite(f[i])) return MFT_ERR_NONFINITE;
+    return MFT_OK;
+}
+
+/* Inertia Jacobian (docs/DYNAMICS.md §2). f_i = mu sum_e tr(dP_i S_e G_e'^T),
+ * G_e = sum_a acc_a dP_a + Pdd the acceleration of element e (rows z, s), so
+ *   df_i/dq_k = mu sum_e [tr(d2P_ik S G'^T) + tr(dP_i S (d2P[acc,k] + d3P[v,v,k])^T)],
+ *   df_i/dv_k = 2 mu sum_e tr(dP_i S d2P[v,k]^T),  df/dacc = M.
+ * The second group comes from two jet passes (directions v and acc); the
+ * first, the Hessian of phi(q) = sum_e tr(P_e(q) W_e) at fixed weights
+ * W_e = mu S_e G_e'^T, from one backward sweep over the stored chain. */
+
+static size_t mft__irev_size(const mft_model *M) { return sizeof(mft__irev) * (size_t)M->N; }
+
+static double mft__tr3(const double *X, const double *Y)
+{
+    double s = 0.0;
+    int r, c;
+    for (r = 0; r < 3; ++r)
+        for (c = 0; c < 3; ++c) s += X[3 * r + c] * Y[3 * c + r];
+    return s;
+}
+
+static void mft__inertia_factor(const mft_model *M, const double *q, int m, int e, mft__factor *f)
+{
+    if (e == 0) mft__chain_factor(M, q, m, f);
+    else mft__elem_factor(M, q, m, e, f);
+}
+
+/* dFdd[a] = d/dq_a of d2F[v, v] for the factor's own coordinates: central
+ * differences of the analytic second derivatives (section 8 gives no third
+ * derivatives), step 1e-4 (1 + |q_a|); qs: nq scratch. */
+static void mft__inertia_d3(const mft_model *M, const double *q, int m, int e, const mft__factor *f,
+                            const double *v, double dFdd[4][9], double *qs)
+{
+    int a, b, c, k, sgn;
+    memcpy(qs, q, sizeof(double) * (size_t)M->nq);
+    for (a = 0; a < f->nv; ++a) {
+        int i = f->idx[a];
+        double d = 1e-4 * (1.0 + fabs(q[i]));
+        memset(dFdd[a], 0, sizeof dFdd[a]);
+        for (sgn = -1; sgn <= 1; sgn += 2) {
+            mft__factor g;
+            qs[i] = q[i] + sgn * d;
+            mft__inertia_factor(M, qs, m, e, &g);
+            for (b = 0; b < g.nv; ++b)
+                for (c = 0; c < g.nv; ++c) {
+                    double w = sgn * v[g.idx[b]] * v[g.idx[c]] / (2.0 * d);
+                    for (k = 0; k < 9; ++k) dFdd[a][k] += w * g.d2F[b][c][k];
+                }
+        }
+        qs[i] = q[i];
+    }
+}
+
+/* One jet pass along dir: J[i*ld+k] += mu sum_e tr(dP_i S (cM dP_k + cv dPd_k
+ * + c3 dPdd_k)^T) over live i, k (c3 != 0 needs third derivatives: dir = v).
+ * rv (may be NULL) receives the factors, upstream products and weights
+ * W_e = mu S_e G_e'^T, G_e = sum_a acc_a dP_a + Pdd. */
+static void mft__inertia_pass(const mft_model *M, const double *q, const double *dir, const double *acc, double mu,
+                              double cM, double cv, double c3, double *J, int ld, mft__jet *mod, mft__jet *el,
+                              mft__irev *rv, double *qs)
+{
+    int nq = M->nq, m, e, i, j, r, want = dir ? (c3 != 0.0 ? 3 : 1) : 0;
+    double S[2][9], dFdd[4][9];
+    int used[4 * MFT_MAX_MODULES], nu;
+    mft_element_moments(M, 1, S[0]);
+    mft_element_moments(M, 2, S[1]);
+    mft__jet_identity(mod, nq);
+    for (m = 0; m < M->N; ++m) {
+        mft__factor f;
+        if (m > 0) {
+            mft__chain_factor(M, q, m - 1, &f);
+            if (want & 2) mft__inertia_d3(M, q, m - 1, 0, &f, dir, dFdd, qs);
+            mft__jet_mul3(mod, &f, dir, nq, want & 1, want & 2 ? (const double (*)[9])dFdd : NULL);
+            if (rv) rv[m - 1].C = f;
+        }
+        if (rv) memcpy(rv[m].pre, mod->P, sizeof mod->P);
+        for (e = 1; e <= 2; ++e) {
+            const double *Se = S[e - 1];
+            mft__jet_copy(el, mod, nq, want);
+            mft__elem_factor(M, q, m, e, &f);
+            if (want & 2) mft__inertia_d3(M, q, m, e, &f, dir, dFdd, qs);
+            mft__jet_mul3(el, &f, dir, nq, want & 1, want & 2 ? (const double (*)[9])dFdd : NULL);
+            nu = 0;
+            for (i = 0; i < nq; ++i) if (el->live[i]) used[nu++] = i;
+            for (i = 0; i < nu; ++i)
+                for (j = 0; j < nu; ++j) {
+                    int a = used[i], b = used[j];
+                    double s = 0.0;
+                    if (cM != 0.0) s += cM * mft__trace_xsy(el->dP[a], Se, el->dP[b]);
+                    if (cv != 0.0) s += cv * mft__trace_xsy(el->dP[a], Se, el->dPd[b]);
+                    if (c3 != 0.0) s += c3 * mft__trace_xsy(el->dP[a], Se, el->dPdd[b]);
+                    J[a * ld + b] += mu * s;
+                }
+            if (rv) {
+                double G[9], *W = rv[m].W[e - 1];
+                int c;
+                rv[m].L[e - 1] = f;
+                memset(G, 0, sizeof G);
+                if (acc) for (i = 0; i < nu; ++i) for (r = 0; r < 6; ++r) G[r] += acc[used[i]] * el->dP[used[i]][r];
+                if (dir) for (r = 0; r < 6; ++r) G[r] += el->Pdd[r];
+                for (r = 0; r < 3; ++r) /* W = mu S G'^T, G' = G with row 2 zero */
+                    for (c = 0; c < 3; ++c)
+                        W[3 * r + c] = c < 2 ? mu * (Se[3 * r] * G[3 * c] + Se[3 * r + 1] * G[3 * c + 1] +
+                                                     Se[3 * r + 2] * G[3 * c + 2]) : 0.0;
+            }
+        }
+    }
+}
+
+/* J[ia*ld+ib] += x and, when sym, J[ib*ld+ia] += x. */
+static void mft__inertia_put(double *J, int ld, int ia, int ib, double x, int sym)
+{
+    J[ia * ld + ib] += x;
+    if (sym) J[ib * ld + ia] += x;
+}
+
+/* Hessian of phi(q) = sum_e tr(P_e W_e) at fixed W into J, from the stored
+ * chain: same-factor pairs through d2F, pairs of factors a < b through
+ * tr(pre_a dF_a ... dF_b (downstream sum A)). O(N nq) matrix products. */
+static void mft__inertia_hess(const mft_model *M, mft__irev *rv, double *J, int ld)
+{
+    int N = M->N, m, e, a, al, be, n;
+    double T[9], X[9], Y[9];
+    for (m = N - 1; m >= 0; --m) {
+        memset(rv[m].A, 0, sizeof rv[m].A);
+        for (e = 0; e < 2; ++e) mft__mat3_addmul(rv[m].L[e].F, rv[m].W[e], 1.0, rv[m].A);
+        if (m + 1 < N) mft__mat3_addmul(rv[m].C.F, rv[m + 1].A, 1.0, rv[m].A);
+    }
+    for (m = 0; m < N; ++m) {
+        for (e = 0; e < 2; ++e) { /* element factor with itself */
+            const mft__factor *f = &rv[m].L[e];
+            for (al = 0; al < f->nv; ++al)
+                for (be = 0; be < f->nv; ++be) {
+                    mft__mat3_mul(rv[m].pre, f->d2F[al][be], T);
+                    mft__inertia_put(J, ld, f->idx[al], f->idx[be], mft__tr3(T, rv[m].W[e]), 0);
+                }
+        }
+        if (m + 1 >= N) continue;
+        for (al = 0; al < rv[m].C.nv; ++al) {
+            const mft__factor *f = &rv[m].C;
+            int ia = f->idx[al];
+            for (be = 0; be < f->nv; ++be) { /* chain factor with itself */
+                mft__mat3_mul(rv[m].pre, f->d2F[al][be], T);
+                mft__inertia_put(J, ld, ia, f->idx[be], mft__tr3(T, rv[m + 1].A), 0);
+            }
+            mft__mat3_mul(rv[m].pre, f->dF[al], X); /* pre_m dC_m, carried downstream */
+            for (n = m + 1; n < N; ++n) {
+                for (e = 0; e < 2; ++e)
+                    for (be = 0; be < rv[n].L[e].nv; ++be) {
+                        mft__mat3_mul(X, rv[n].L[e].dF[be], Y);
+                        mft__inertia_put(J, ld, ia, rv[n].L[e].idx[be], mft__tr3(Y, rv[n].W[e]), 1);
+                    }
+                if (n + 1 < N) {
+                    for (be = 0; be < rv[n].C.nv; ++be) {
+                        mft__mat3_mul(X, rv[n].C.dF[be], Y);
+                        mft__inertia_put(J, ld, ia, rv[n].C.idx[be], mft__tr3(Y, rv[n + 1].A), 1);
+                    }
+                    mft__mat3_mul(X, rv[n].C.F, X);
+                }
+            }
+        }
+    }
+    (void)a;
+}
+
+/* J (ld) += cM M + cv df/dv (+ df/dq when wantq) at (q, v, acc); v, acc may
+ * be NULL (zero). ws: two jets, N mft__irev, nq scratch doubles. */
+static void mft__inertia_jac(const mft_model *M, const double *q, const double *v, const double *acc, double mu,
+                             double cM, double cv, int wantq, double *J, int ld, void *ws)
+{
+    mft__jet *jets = (mft__jet *)ws;
+    mft__irev *rv = (mft__irev *)(void *)(jets + 2);
+    double *qs = (double *)(void *)((char *)rv + mft__irev_size(M));
+    mft__inertia_pass(M, q, v, acc, mu, cM, v ? 2.0 * cv : 0.0, wantq && v ? 1.0 : 0.0, J, ld, &jets[0],
+                      &jets[1], wantq ? rv : NULL, qs);
+    if (!wantq) return;
+    if (acc) mft__inertia_pass(M, q, acc, NULL, mu, 0.0, 1.0, 0.0, J, ld, &jets[0], &jets[1], NULL, qs);
+    mft__inertia_hess(M, rv, J, ld);
+}
+
+MFT__DEF mft_result mft_inertia_jacobian(const mft_model *M, const double *q, const double *v, const double *a,
+                                         double mu, double *Jq, double *Jv, void *work)
+{
+    void *ws;
+    int nq, i;
+    if (!M || !q || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || !mft__in(mu, 0.0, 1e6)) return MFT_ERR_ARG;
+    nq = M->nq;
+    for (i = 0; i < nq; ++i)
+        if (!mft__finite(q[i]) || (v && !mft__finite(v[i])) || (a && !mft__finite(a[i]))) return MFT_ERR_NONFINITE;
+    ws = mft__ws_begin(work, mft_inertia_workspace_size(M), M->alloc_ctx);
+    if (!ws) return MFT_ERR_NOMEM;
+    mu = mft__dyn_mu(mu);
+    if (Jq) {
+        memset(Jq, 0, sizeof(double) * (size_t)nq * (size_t)nq);
+        mft__inertia_jac(M, q, v, a, mu, 0.0, 0.0, 1, Jq, nq, ws);
+    }
+    if (Jv) {
+        memset(Jv, 0, sizeof(double) * (size_t)nq * (size_t)nq);
+        if (v) mft__inertia_jac(M, q, v, NULL, mu, 0.0, 1.0, 0, Jv, nq, ws);
+    }
+    mft__ws_end(work, ws, M->alloc_ctx);
+    for (i = 0; Jq && i < nq * nq; ++i) if (!mft__finite(Jq[i])) return MFT_ERR_NONFINITE;
+    for (i = 0; Jv && i < nq * nq; ++i) if (!mft__finite(Jv[i])) return MFT_ERR_NONFINITE;
     return MFT_OK;
 }
 
