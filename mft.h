@@ -888,8 +888,8 @@ typedef struct mft_dyn_opts {
                            perfectly inelastic impact, the loss is booked in
                            dissipated) and the integrator restarts from a consistent
                            acceleration; without it impacts pump energy in        */
-    int    jacobian;    /* 0: exact Newton (inertia and damping Jacobian by forward
-                           differences, default); 1: modified Newton (beta' M +
+    int    jacobian;    /* 0: exact Newton (analytic inertia Jacobian, damping
+                           q-partials by differences, default); 1: modified Newton (beta' M +
                            gamma' C only: cheaper per iteration, slower at impacts)   */
     double dq_max;      /* largest change of any coordinate in one step; default 0.2  */
     double rho_inf;     /* spectral radius at infinite frequency, in [0,1]; default 0
@@ -6322,7 +6322,7 @@ typedef struct mft__dyn {
     int                 nx, nq, control;
     double              am, af, gam, bet, mu, t_end;
     double              floor;  /* round-off level of the inertia rows            */
-    int                 fdjac;  /* 1: exact inertia Jacobian by differences       */
+    int                 fdjac;  /* 1: exact (analytic) inertia Jacobian           */
     double             *xp;
     mft__nws            w;
     mft__jet           *jets;
@@ -6347,16 +6347,25 @@ static void mft__dyn_kinematics(mft__dyn *D, const double *x, double h)
     }
 }
 
-/* Inertia + damping force (nq) at the coordinates xq (nq) of step h. */
-static void mft__dyn_force(mft__dyn *D, const double *xq, double h, double *f)
+/* q-partials of the fold damping force at fixed v1 by forward differences
+ * (only when some damping coefficient is nonzero; no inertia pass). */
+static void mft__dyn_damp_dq(mft__dyn *D, const double *x, double *J)
 {
-    mft__dynk k;
-    mft__dyn_kinematics(D, xq, h);
-    memset(f, 0, sizeof(double) * (size_t)D->nq);
-    memset(&k, 0, sizeof k);
-    k.mu = D->mu; k.v = D->v1; k.acc = D->qdd1; k.f = f;
-    mft__dyn_kin(D->M, xq, &k, &D->jets[0], &D->jets[1]);
-    (void)mft__dyn_damping(D->M, D->o, xq, D->v1, f, NULL, 0, 0.0);
+    int i, j, nq = D->nq, any = 0;
+    double *f0 = D->fd, *f1 = D->fd + nq, *xp = D->xp;
+    for (i = 0; i < D->M->N; ++i) any |= D->o->c_helic[i] != 0.0 || (i + 1 < D->M->N && D->o->c_circ[i] != 0.0);
+    if (!any) return;
+    memcpy(xp, x, sizeof(double) * (size_t)nq);
+    memset(f0, 0, sizeof(double) * (size_t)nq);
+    (void)mft__dyn_damping(D->M, D->o, xp, D->v1, f0, NULL, 0, 0.0);
+    for (j = 0; j < nq; ++j) {
+        double dj = 1e-7 * (1.0 + fabs(x[j]));
+        xp[j] = x[j] + dj;
+        memset(f1, 0, sizeof(double) * (size_t)nq);
+        (void)mft__dyn_damping(D->M, D->o, xp, D->v1, f1, NULL, 0, 0.0);
+        xp[j] = x[j];
+        for (i = 0; i < nq; ++i) J[i * D->nx + j] += (f1[i] - f0[i]) / dj;
+    }
 }
 
 /* Dynamic residual at t_{n+1}: static residual + inertia + damping. */
@@ -6382,19 +6391,12 @@ static int mft__dyn_res(mft__dyn *D, const mft_load *ld, const double *x, double
         /* the velocity terms matter only where inertia does: below 1e-6 of the
          * stiffness the modified Jacobian is as good and much cheaper */
         if (D->fdjac && mmax > 1e-6 * kmax) {
-            /* exact Jacobian of the inertia and damping forces by forward
-             * differences (dM/dq qdd, dc/dq and dc/dv included) */
-            double *f0 = D->fd, *f1 = D->fd + nq, *xp = D->xp;
-            memcpy(xp, x, sizeof(double) * (size_t)nq);
-            mft__dyn_force(D, xp, h, f0);
-            for (j = 0; j < nq; ++j) {
-                double dj = 1e-7 * (1.0 + fabs(x[j]));
-                xp[j] = x[j] + dj;
-                mft__dyn_force(D, xp, h, f1);
-                xp[j] = x[j];
-                for (i = 0; i < nq; ++i) J[i * nx + j] += (f1[i] - f0[i]) / dj;
-            }
-            mft__dyn_kinematics(D, x, h);
+            /* exact Jacobian of the inertia and damping forces: the analytic
+             * inertia Jacobian (dM/dq qdd, dc/dq and dc/dv included) */
+            double gv = D->gam / (D->bet * h);
+            mft__inertia_jac(D->M, x, D->v1, D->qdd1, D->mu, cb, gv, 1, J, nx, D->jets);
+            (void)mft__dyn_damping(D->M, D->o, x, D->v1, NULL, J, nx, gv);
+            mft__dyn_damp_dq(D, x, J);
         } else {
             for (i = 0; i < nq; ++i)
                 for (j = 0; j < nq; ++j) J[i * nx + j] += cb * D->Mq[i * nq + j];
@@ -6620,7 +6622,7 @@ MFT__DEF size_t mft_dynamic_workspace_size(const mft_model *M, int control)
     if (nx < 0) return 0;
     nq = (size_t)M->nq;
     /* the Newton workspace (16-byte aligned end), two jets, then doubles */
-    return mft__align16(mft_newton_workspace_size(nx)) + 2 * sizeof(mft__jet) +
+    return mft__align16(mft_newton_workspace_size(nx)) + mft_inertia_workspace_size(M) +
            sizeof(double) * (nq * nq + 12 * nq + 3 * (size_t)nx);
 }
 
@@ -6666,7 +6668,7 @@ MFT__DEF mft_result mft_dynamic(const mft_model *M, const mft_dyn_opts *opts, mf
     if (!mem) return (mft_result)(h->status = mft__fail(h->msg, MFT_ERR_NOMEM, "mft_dynamic: workspace allocation failed"));
     mft__nws_layout(&D.w, mem, nx);
     D.jets = (mft__jet *)(void *)((char *)mem + nws);
-    D.Mq = (double *)(void *)(D.jets + 2);
+    D.Mq = (double *)(void *)((char *)D.jets + mft_inertia_workspace_size(M));
     D.qs = D.Mq + (size_t)nq * nq; D.v1 = D.qs + nq; D.a1 = D.v1 + nq; D.qdd1 = D.a1 + nq;
     D.vn = D.qdd1 + nq; D.an = D.vn + nq; D.qddn = D.an + nq; D.fd = D.qddn + nq;
     D.xp = D.fd + 2 * nq;

@@ -11,7 +11,9 @@
  * the element's moment matrix (mft_element_moments: area, first and second
  * moments, the same closed form the library uses; its entries are checked
  * against the shoelace area here). T = 1/2 v^T M v and the inertia force
- * M a + c(q, v) at v = 0 are checked against the same matrix. */
+ * M a + c(q, v) at v = 0 are checked against the same matrix. The inertia
+ * Jacobian (df/dq at fixed v, a and df/dv, mft_inertia_jacobian) is checked
+ * against central differences of the force at random q, v, a. */
 #include "mft.h"
 #include "tests/mft_test.h"
 #include "tests/test_common.h"
@@ -76,6 +78,34 @@ static void mass_fd(const mft_model *M, const double *q, double mu, double *Mf)
         }
 }
 
+/* Jq, Jv of mft_inertia_jacobian against central differences of
+ * mft_inertia_force in q (v, a fixed) and in v; err[0], err[1]: max
+ * |J - J_fd| / max |J_fd|. Ja, Jf: nq*nq scratch. */
+static void jac_check(const mft_model *M, const double *q, const double *v, const double *a, double mu, double *Ja,
+                      double *Jf, double err[2])
+{
+    static double Jv[NQX * NQX];
+    double qp[NQX], fp[NQX], fm[NQX];
+    int nq = M->nq, i, k, w;
+    mft_inertia_jacobian(M, q, v, a, mu, Ja, Jv, NULL);
+    for (w = 0; w < 2; ++w) {
+        double scale = 0.0, e = 0.0;
+        const double *J = w == 0 ? Ja : Jv;
+        for (k = 0; k < nq; ++k) {
+            double d = 1e-6 * (1.0 + fabs(w == 0 ? q[k] : v[k]));
+            memcpy(qp, w == 0 ? q : v, sizeof(double) * (size_t)nq);
+            qp[k] += d;
+            mft_inertia_force(M, w == 0 ? qp : q, w == 0 ? v : qp, a, mu, fp, NULL);
+            qp[k] -= 2.0 * d;
+            mft_inertia_force(M, w == 0 ? qp : q, w == 0 ? v : qp, a, mu, fm, NULL);
+            for (i = 0; i < nq; ++i) Jf[i * nq + k] = (fp[i] - fm[i]) / (2.0 * d);
+        }
+        for (i = 0; i < nq * nq; ++i) scale = fmax(scale, fabs(Jf[i]));
+        for (i = 0; i < nq * nq; ++i) e = fmax(e, fabs(J[i] - Jf[i]));
+        err[w] = scale > 0.0 ? e / scale : e;
+    }
+}
+
 int main(void)
 {
     static const char *hands[4][2] = {{"ssss", "standard"}, {"mmmm", "mirrored in s"}, {"zzzz", "mirrored in z"},
@@ -138,5 +168,37 @@ int main(void)
                     mft_test_record_(ferr < 1e-6, __FILE__, __LINE__, buf);
                 }
     printf("   worst relative error of M: %.2e\n", worst);
+    TEST_SECTION("inertia Jacobian df/dq, df/dv against central differences of the force, every handedness x connector x chain");
+    worst = 0.0;
+    for (ch = 0; ch < 2; ++ch)
+        for (h = 0; h < 4; ++h)
+            for (c = 0; c < 3; ++c) {
+                mft_model M;
+                double q[NQX], v[NQX], a[NQX], ej[2];
+                char buf[256];
+                tc_chain = ch == 0 ? MFT_CHAIN_CLAMPED : MFT_CHAIN_LITERAL;
+                tc_model(&M, 4, cons[c], hands[h][0], 0);
+                tc_chain = MFT_CHAIN_DEFAULT;
+                tc_random_q(&M, &rng, q, 0.4);
+                for (i = 0; i < M.nq; ++i) v[i] = mft_test_uniform(&rng, -1.0, 1.0);
+                for (i = 0; i < M.nq; ++i) a[i] = mft_test_uniform(&rng, -1.0, 1.0);
+                jac_check(&M, q, v, a, mu, Ma, Mf, ej);
+                worst = fmax(worst, fmax(ej[0], ej[1]));
+                snprintf(buf, sizeof buf, "%s chain, %s, %s: df/dq %.2e, df/dv %.2e (relative to max |J_fd|)",
+                         ch == 0 ? "clamped" : "literal", hands[h][1], cons[c], ej[0], ej[1]);
+                mft_test_record_(ej[0] < 1e-6 && ej[1] < 1e-6, __FILE__, __LINE__, buf);
+            }
+    printf("   worst relative error of the inertia Jacobian: %.2e\n", worst);
+    TEST_SECTION("inertia Jacobian: bad input");
+    {
+        mft_model M;
+        double q[NQX];
+        tc_model(&M, 2, NULL, NULL, 0);
+        memset(q, 0, sizeof q);
+        EXPECT_EQ_INT(mft_inertia_jacobian(NULL, q, NULL, NULL, 0.0, Ma, NULL, NULL), MFT_ERR_ARG);
+        EXPECT_EQ_INT(mft_inertia_jacobian(&M, q, NULL, NULL, -1.0, Ma, NULL, NULL), MFT_ERR_ARG);
+        q[1] = 0.0 * HUGE_VAL;
+        EXPECT_EQ_INT(mft_inertia_jacobian(&M, q, NULL, NULL, 0.0, Ma, NULL, NULL), MFT_ERR_NONFINITE);
+    }
     return mft_test_report();
 }
