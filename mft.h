@@ -5994,7 +5994,7 @@ static void mft__inertia_pass(const mft_model *M, const double *q, const double 
                               mft__irev *rv, double *qs)
 {
     int nq = M->nq, m, e, i, j, r, want = dir ? (c3 != 0.0 ? 3 : 1) : 0;
-    double S[2][9], dFdd[4][9];
+    double S[2][9], dFdd[4][9], xs[6 * 4 * MFT_MAX_MODULES], ys[6 * 4 * MFT_MAX_MODULES];
     int used[4 * MFT_MAX_MODULES], nu;
     mft_element_moments(M, 1, S[0]);
     mft_element_moments(M, 2, S[1]);
@@ -6016,15 +6016,25 @@ static void mft__inertia_pass(const mft_model *M, const double *q, const double 
             mft__jet_mul3(el, &f, dir, nq, want & 1, want & 2 ? (const double (*)[9])dFdd : NULL);
             nu = 0;
             for (i = 0; i < nq; ++i) if (el->live[i]) used[nu++] = i;
-            for (i = 0; i < nu; ++i)
-                for (j = 0; j < nu; ++j) {
-                    int a = used[i], b = used[j];
-                    double s = 0.0;
-                    if (cM != 0.0) s += cM * mft__trace_xsy(el->dP[a], Se, el->dP[b]);
-                    if (cv != 0.0) s += cv * mft__trace_xsy(el->dP[a], Se, el->dPd[b]);
-                    if (c3 != 0.0) s += c3 * mft__trace_xsy(el->dP[a], Se, el->dPdd[b]);
-                    J[a * ld + b] += mu * s;
+            /* the pair sum is bilinear: X_a = mu dP_a S (rows z, s) once per a,
+             * Y_b = cM dP_b + cv dPd_b + c3 dPdd_b once per b, then a dot product */
+            for (i = 0; i < nu; ++i) {
+                const double *dp = el->dP[used[i]], *pd = el->dPd[used[i]], *pdd = el->dPdd[used[i]];
+                double *X = xs + 6 * i, *Y = ys + 6 * i;
+                for (r = 0; r < 6; ++r) {
+                    int rr = r / 3, cc = r % 3;
+                    X[r] = mu * (dp[3 * rr] * Se[cc] + dp[3 * rr + 1] * Se[3 + cc] + dp[3 * rr + 2] * Se[6 + cc]);
+                    Y[r] = cM * dp[r] + (cv != 0.0 ? cv * pd[r] : 0.0) + (c3 != 0.0 ? c3 * pdd[r] : 0.0);
                 }
+            }
+            for (i = 0; i < nu; ++i) {
+                const double *X = xs + 6 * i;
+                double *Jrow = J + (size_t)used[i] * ld;
+                for (j = 0; j < nu; ++j) {
+                    const double *Y = ys + 6 * j;
+                    Jrow[used[j]] += X[0] * Y[0] + X[1] * Y[1] + X[2] * Y[2] + X[3] * Y[3] + X[4] * Y[4] + X[5] * Y[5];
+                }
+            }
             if (rv) {
                 double G[9], *W = rv[m].W[e - 1];
                 int c;
