@@ -5804,10 +5804,25 @@ static double mft__trace_xsy(const double *X, const double *S, const double *Y)
     return s;
 }
 
+/* X (rows z, s of a 3x3) = mu D S for the top two rows of the 3x3 D. */
+static void mft__xs6(const double *D, const double *S, double mu, double *X)
+{
+    int r;
+    for (r = 0; r < 6; ++r) {
+        int rr = 3 * (r / 3), cc = r % 3;
+        X[r] = mu * (D[rr] * S[cc] + D[rr + 1] * S[3 + cc] + D[rr + 2] * S[6 + cc]);
+    }
+}
+
+static double mft__dot6(const double *x, const double *y)
+{
+    return x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3] + x[4] * y[4] + x[5] * y[5];
+}
+
 static void mft__dyn_kin(const mft_model *M, const double *q, mft__dynk *k, mft__jet *mod, mft__jet *el)
 {
     int nq = M->nq, m, e, i, j, want_dpd = k->dMv != NULL;
-    double S[2][9], Ga[9];
+    double S[2][9], Ga[9], xs[6 * 4 * MFT_MAX_MODULES], xds[6 * 4 * MFT_MAX_MODULES];
     int used[4 * MFT_MAX_MODULES], nu;
     mft_element_moments(M, 1, S[0]);
     mft_element_moments(M, 2, S[1]);
@@ -5826,15 +5841,20 @@ static void mft__dyn_kin(const mft_model *M, const double *q, mft__dynk *k, mft_
             mft__jet_mul(el, &f, k->v, nq, want_dpd);
             nu = 0;
             for (i = 0; i < nq; ++i) if (el->live[i]) used[nu++] = i;
-            if (k->Mq || k->dMv)
+            if (k->Mq || k->dMv) {
+                /* bilinear pair sums: X_a = mu dP_a S once per a, then dot products */
+                for (i = 0; i < nu; ++i) {
+                    mft__xs6(el->dP[used[i]], Se, k->mu, xs + 6 * i);
+                    if (k->dMv) mft__xs6(el->dPd[used[i]], Se, k->mu, xds + 6 * i);
+                }
                 for (i = 0; i < nu; ++i)
                     for (j = 0; j < nu; ++j) {
                         int a = used[i], b = used[j];
-                        if (k->Mq) k->Mq[a * nq + b] += k->mu * mft__trace_xsy(el->dP[a], Se, el->dP[b]);
+                        if (k->Mq) k->Mq[a * nq + b] += mft__dot6(xs + 6 * i, el->dP[b]);
                         if (k->dMv)
-                            k->dMv[a * nq + b] += k->mu * (mft__trace_xsy(el->dPd[a], Se, el->dP[b]) +
-                                                           mft__trace_xsy(el->dP[a], Se, el->dPd[b]));
+                            k->dMv[a * nq + b] += mft__dot6(xds + 6 * i, el->dP[b]) + mft__dot6(xs + 6 * i, el->dPd[b]);
                     }
+            }
             if (k->f) {
                 memset(Ga, 0, sizeof Ga);
                 if (k->acc)
@@ -6021,19 +6041,13 @@ static void mft__inertia_pass(const mft_model *M, const double *q, const double 
             for (i = 0; i < nu; ++i) {
                 const double *dp = el->dP[used[i]], *pd = el->dPd[used[i]], *pdd = el->dPdd[used[i]];
                 double *X = xs + 6 * i, *Y = ys + 6 * i;
-                for (r = 0; r < 6; ++r) {
-                    int rr = r / 3, cc = r % 3;
-                    X[r] = mu * (dp[3 * rr] * Se[cc] + dp[3 * rr + 1] * Se[3 + cc] + dp[3 * rr + 2] * Se[6 + cc]);
-                    Y[r] = cM * dp[r] + (cv != 0.0 ? cv * pd[r] : 0.0) + (c3 != 0.0 ? c3 * pdd[r] : 0.0);
-                }
+                mft__xs6(dp, Se, mu, X);
+                for (r = 0; r < 6; ++r) Y[r] = cM * dp[r] + (cv != 0.0 ? cv * pd[r] : 0.0) + (c3 != 0.0 ? c3 * pdd[r] : 0.0);
             }
             for (i = 0; i < nu; ++i) {
                 const double *X = xs + 6 * i;
                 double *Jrow = J + (size_t)used[i] * ld;
-                for (j = 0; j < nu; ++j) {
-                    const double *Y = ys + 6 * j;
-                    Jrow[used[j]] += X[0] * Y[0] + X[1] * Y[1] + X[2] * Y[2] + X[3] * Y[3] + X[4] * Y[4] + X[5] * Y[5];
-                }
+                for (j = 0; j < nu; ++j) Jrow[used[j]] += mft__dot6(X, ys + 6 * j);
             }
             if (rv) {
                 double G[9], *W = rv[m].W[e - 1];
