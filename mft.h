@@ -442,9 +442,11 @@ MFTDEF double mft_potential(const mft_model *model, const mft_load *load, const 
 /* Dense kernels (row-major). Return MFT_OK or MFT_ERR_SINGULAR. */
 MFTDEF mft_result mft_lu_solve(int n, double *A, double *b, int *piv);
 MFTDEF mft_result mft_cholesky_solve(int n, double *A, double *b);
-/* Symmetric eigenvalues (cyclic Jacobi): A (n*n, destroyed), eig (n, ascending),
+/* Symmetric eigenvalues (Householder tridiagonalisation + implicit QL): A (n*n,
+ * destroyed; its symmetric part is used), eig (n, ascending),
  * V (n*n, columns = eigenvectors) may be NULL. MFT_ERR_ARG for n out of
- * 1..46340 or a NULL A or eig. */
+ * 1..46340 or a NULL A or eig; MFT_ERR_NOT_CONVERGED if QL needs over 60 sweeps
+ * on one eigenvalue. */
 MFTDEF mft_result mft_sym_eig(int n, double *A, double *eig, double *V);
 
 /* ======================================================================
@@ -3076,43 +3078,124 @@ MFT__DEF mft_result mft_cholesky_solve(int n, double *A, double *b)
     return MFT_OK;
 }
 
-MFT__DEF mft_result mft_sym_eig(int n, double *A, double *eig, double *V)
+/* Householder reduction of the symmetric A (row-major, both triangles used
+ * through their mean) to tridiagonal form: d (n) the diagonal; the
+ * subdiagonal T[k+1][k] is left in A[k][k+1]; reflector k (k = 0..n-3) in
+ * column k below the diagonal, its 2/(v.v) in A[k][k]. */
+static void mft__tridiag(int n, double *A, double *d)
 {
-    int i, j, k, sweep;
-    if (n <= 0 || n > MFT__DENSE_MAX || !A || !eig) return MFT_ERR_ARG;
-    if (V) { for (i = 0; i < n * n; ++i) V[i] = 0.0; for (i = 0; i < n; ++i) V[i * n + i] = 1.0; }
-    for (sweep = 0; sweep < 100; ++sweep) {
-        double off = 0.0, tot = 0.0;
-        for (i = 0; i < n; ++i)
-            for (j = 0; j < n; ++j) { double v = A[i * n + j] * A[i * n + j]; tot += v; if (i != j) off += v; }
-        if (off <= 1e-30 * tot || off == 0.0) break;
-        for (i = 0; i < n; ++i)
-            for (j = i + 1; j < n; ++j) {
-                double apq = A[i * n + j], app, aqq, th, t, c, s;
-                if (fabs(apq) < 1e-300) continue;
-                app = A[i * n + i]; aqq = A[j * n + j];
-                th = (aqq - app) / (2.0 * apq);
-                t = (th >= 0.0 ? 1.0 : -1.0) / (fabs(th) + sqrt(th * th + 1.0));
-                c = 1.0 / sqrt(t * t + 1.0); s = t * c;
-                for (k = 0; k < n; ++k) {
-                    double akp = A[k * n + i], akq = A[k * n + j];
-                    A[k * n + i] = c * akp - s * akq;
-                    A[k * n + j] = s * akp + c * akq;
-                }
-                for (k = 0; k < n; ++k) {
-                    double apk = A[i * n + k], aqk = A[j * n + k];
-                    A[i * n + k] = c * apk - s * aqk;
-                    A[j * n + k] = s * apk + c * aqk;
-                }
+    int i, j, k;
+    for (i = 0; i < n; ++i)
+        for (j = i + 1; j < n; ++j) { double m = 0.5 * (A[i * n + j] + A[j * n + i]); A[i * n + j] = A[j * n + i] = m; }
+    for (k = 0; k + 2 < n; ++k) {
+        double sig = 0.0, x0 = A[(k + 1) * n + k], alpha, beta, kk = 0.0;
+        for (i = k + 2; i < n; ++i) sig += A[i * n + k] * A[i * n + k];
+        d[k] = A[k * n + k];
+        if (sig == 0.0) { A[k * n + k] = 0.0; A[k * n + k + 1] = x0; continue; }
+        alpha = x0 >= 0.0 ? -sqrt(x0 * x0 + sig) : sqrt(x0 * x0 + sig);
+        A[(k + 1) * n + k] = x0 - alpha;                 /* v in column k */
+        beta = 2.0 / ((x0 - alpha) * (x0 - alpha) + sig);
+        /* w = beta B v into row k (free past the diagonal), then q = w - (beta/2)(w.v) v */
+        for (i = k + 1; i < n; ++i) {
+            double s = 0.0;
+            for (j = k + 1; j < n; ++j) s += A[i * n + j] * A[j * n + k];
+            A[k * n + i] = beta * s;
+            kk += A[k * n + i] * A[i * n + k];
+        }
+        kk *= 0.5 * beta;
+        for (i = k + 1; i < n; ++i) A[k * n + i] -= kk * A[i * n + k];
+        for (i = k + 1; i < n; ++i)
+            for (j = k + 1; j < n; ++j) A[i * n + j] -= A[i * n + k] * A[k * n + j] + A[k * n + i] * A[j * n + k];
+        A[k * n + k] = beta;
+        A[k * n + k + 1] = alpha;
+    }
+    if (n >= 2) d[n - 2] = A[(n - 2) * n + n - 2];
+    d[n - 1] = A[(n - 1) * n + n - 1];
+}
+
+/* V = H_0 H_1 ... H_{n-3} from the reflectors mft__tridiag left in A. */
+static void mft__tridiag_q(int n, const double *A, double *V)
+{
+    int i, j, k;
+    for (i = 0; i < n * n; ++i) V[i] = 0.0;
+    for (i = 0; i < n; ++i) V[i * n + i] = 1.0;
+    for (k = n - 3; k >= 0; --k) {
+        double beta = A[k * n + k];
+        if (beta == 0.0) continue;
+        for (j = k + 1; j < n; ++j) {
+            double s = 0.0;
+            for (i = k + 1; i < n; ++i) s += A[i * n + k] * V[i * n + j];
+            s *= beta;
+            for (i = k + 1; i < n; ++i) V[i * n + j] -= s * A[i * n + k];
+        }
+    }
+}
+
+/* sqrt(a^2 + b^2) without overflow (libm's hypot is several times slower). */
+static double mft__hypot(double a, double b)
+{
+    double x = fabs(a), y = fabs(b), t;
+    if (x < y) { t = x; x = y; y = t; }
+    if (x == 0.0) return 0.0;
+    t = y / x;
+    return x * sqrt(1.0 + t * t);
+}
+
+/* Implicit QL with Wilkinson-type shifts on the tridiagonal (d, e), e[i] =
+ * T[i+1][i], e[n-1] = 0; rotations applied to the columns of V (may be
+ * NULL). Returns MFT_ERR_NOT_CONVERGED past 60 sweeps on one eigenvalue. */
+static int mft__tridiag_ql(int n, double *d, double *e, double *V)
+{
+    int l, m, i, k, it;
+    for (l = 0; l < n; ++l) {
+        for (it = 0;; ++it) {
+            double g, r, s, c, p;
+            for (m = l; m + 1 < n; ++m) {
+                double dd = fabs(d[m]) + fabs(d[m + 1]);
+                if (fabs(e[m]) <= 2.220446049250313e-16 * dd || fabs(e[m]) < 1e-300) break;
+            }
+            if (m == l) break;
+            if (it == 60) return MFT_ERR_NOT_CONVERGED;
+            g = (d[l + 1] - d[l]) / (2.0 * e[l]);
+            r = mft__hypot(g, 1.0);
+            g = d[m] - d[l] + e[l] / (g + (g >= 0.0 ? r : -r));
+            s = c = 1.0; p = 0.0;
+            for (i = m - 1; i >= l; --i) {
+                double f = s * e[i], b = c * e[i];
+                r = mft__hypot(f, g);
+                e[i + 1] = r;
+                if (r == 0.0) { d[i + 1] -= p; e[m] = 0.0; break; }
+                s = f / r; c = g / r;
+                g = d[i + 1] - p;
+                r = (d[i] - g) * s + 2.0 * c * b;
+                p = s * r;
+                d[i + 1] = g + p;
+                g = c * r - b;
                 if (V)
                     for (k = 0; k < n; ++k) {
-                        double vkp = V[k * n + i], vkq = V[k * n + j];
-                        V[k * n + i] = c * vkp - s * vkq;
-                        V[k * n + j] = s * vkp + c * vkq;
+                        double vi = V[k * n + i], vj = V[k * n + i + 1];
+                        V[k * n + i + 1] = s * vi + c * vj;
+                        V[k * n + i] = c * vi - s * vj;
                     }
             }
+            if (r == 0.0 && i >= l) continue;
+            d[l] -= p; e[l] = g; e[m] = 0.0;
+        }
     }
-    for (i = 0; i < n; ++i) eig[i] = A[i * n + i];
+    return MFT_OK;
+}
+
+MFT__DEF mft_result mft_sym_eig(int n, double *A, double *eig, double *V)
+{
+    int i, j, k, st;
+    double *e;
+    if (n <= 0 || n > MFT__DENSE_MAX || !A || !eig) return MFT_ERR_ARG;
+    mft__tridiag(n, A, eig);
+    if (V) mft__tridiag_q(n, A, V);
+    e = A + (size_t)n * (size_t)(n - 1); /* the last row: past every A[k][k+1] read */
+    for (k = 0; k + 1 < n; ++k) e[k] = A[k * n + k + 1];
+    e[n - 1] = 0.0;
+    st = mft__tridiag_ql(n, eig, e, V);
     /* sort ascending (with vectors) */
     for (i = 0; i < n; ++i) {
         int b = i;
@@ -3122,7 +3205,7 @@ MFT__DEF mft_result mft_sym_eig(int n, double *A, double *eig, double *V)
             if (V) for (k = 0; k < n; ++k) { t = V[k * n + i]; V[k * n + i] = V[k * n + b]; V[k * n + b] = t; }
         }
     }
-    return MFT_OK;
+    return (mft_result)st;
 }
 
 #ifdef MFT_USE_LAPACKE

@@ -1,5 +1,6 @@
 /* test_stability.c - the constrained reduced-Hessian criterion (section 12)
- * against a finite perturbation test (perturb, relax with opts.relax). */
+ * against a finite perturbation test (perturb, relax with opts.relax), and
+ * its symmetric eigen-solver (mft_sym_eig) on matrices of known spectrum. */
 #include "mft.h"
 #include "tests/mft_test.h"
 #include "tests/test_common.h"
@@ -19,6 +20,74 @@ static double perturb_relax(const mft_model *M, const mft_load *L, const double 
     return d;
 }
 
+/* A = Q diag(lam) Q^T, Q a product of n random Householder reflectors: the
+ * eigenvalues are lam (sorted), whatever the multiplicities. Returns the
+ * worst of |eig - lam| / max|lam|, the eigen-residual and ||V^T V - I||. */
+static double eig_known(int n, const double *lam, mft_test_rng *rng)
+{
+    static double A[40 * 40], A0[40 * 40], V[40 * 40], Q[40 * 40], ev[40], ls[40];
+    double u[40], worst = 0.0, sc = 0.0;
+    int i, j, k, r;
+    for (i = 0; i < n * n; ++i) Q[i] = 0.0;
+    for (i = 0; i < n; ++i) Q[i * n + i] = 1.0;
+    for (r = 0; r < n; ++r) {
+        double uu = 0.0;
+        for (i = 0; i < n; ++i) { u[i] = mft_test_uniform(rng, -1, 1); uu += u[i] * u[i]; }
+        for (j = 0; j < n; ++j) {
+            double s = 0.0;
+            for (i = 0; i < n; ++i) s += u[i] * Q[i * n + j];
+            for (i = 0; i < n; ++i) Q[i * n + j] -= 2.0 * s / uu * u[i];
+        }
+    }
+    for (i = 0; i < n; ++i)
+        for (j = 0; j < n; ++j) {
+            double s = 0.0;
+            for (k = 0; k < n; ++k) s += Q[i * n + k] * lam[k] * Q[j * n + k];
+            A[i * n + j] = A0[i * n + j] = s;
+        }
+    EXPECT_EQ_INT(mft_sym_eig(n, A, ev, V), MFT_OK);
+    for (i = 0; i < n; ++i) { ls[i] = lam[i]; sc = fmax(sc, fabs(lam[i])); }
+    for (i = 0; i < n; ++i) /* insertion sort of the expected spectrum */
+        for (j = i; j > 0 && ls[j] < ls[j - 1]; --j) { double t = ls[j]; ls[j] = ls[j - 1]; ls[j - 1] = t; }
+    if (!(sc > 0.0)) sc = 1.0;
+    for (i = 0; i < n; ++i) worst = fmax(worst, fabs(ev[i] - ls[i]) / sc);
+    for (j = 0; j < n; ++j)
+        for (i = 0; i < n; ++i) {
+            double s = -ev[j] * V[i * n + j], o = i == j ? -1.0 : 0.0;
+            for (k = 0; k < n; ++k) { s += A0[i * n + k] * V[k * n + j]; o += V[k * n + i] * V[k * n + j]; }
+            worst = fmax(worst, fmax(fabs(s) / sc, fabs(o)));
+        }
+    return worst;
+}
+
+static void test_sym_eig(mft_test_rng *rng)
+{
+    double lam[40], worst = 0.0, e[40], T[40 * 40];
+    int n, i, kind;
+    TEST_SECTION("mft_sym_eig: known spectra (random, repeated zeros, clusters, one value)");
+    for (n = 1; n <= 40; ++n)
+        for (kind = 0; kind < 4; ++kind) {
+            for (i = 0; i < n; ++i) {
+                if (kind == 0) lam[i] = mft_test_uniform(rng, -5, 5);
+                else if (kind == 1) lam[i] = i < n / 2 ? 0.0 : mft_test_uniform(rng, 0.5, 2); /* a null space */
+                else if (kind == 2) lam[i] = (i % 3) + 1e-9 * mft_test_uniform(rng, -1, 1);
+                else lam[i] = -3.0;
+            }
+            worst = fmax(worst, eig_known(n, lam, rng));
+        }
+    printf("   n = 1..40, 160 matrices: worst eigenvalue error / residual / orthogonality %.2e\n", worst);
+    EXPECT_TRUE(worst < 1e-12);
+    TEST_SECTION("mft_sym_eig: the second-difference matrix, 2 - 2 cos(k pi / (n + 1))");
+    n = 37;
+    for (i = 0; i < n * n; ++i) T[i] = 0.0;
+    for (i = 0; i < n; ++i) { T[i * n + i] = 2.0; if (i + 1 < n) T[i * n + i + 1] = T[(i + 1) * n + i] = -1.0; }
+    EXPECT_EQ_INT(mft_sym_eig(n, T, e, NULL), MFT_OK);
+    worst = 0.0;
+    for (i = 0; i < n; ++i) worst = fmax(worst, fabs(e[i] - (2.0 - 2.0 * cos((i + 1) * 3.14159265358979323846 / (n + 1)))));
+    printf("   n = %d: worst |eig - closed form| %.2e\n", n, worst);
+    EXPECT_TRUE(worst < 1e-13);
+}
+
 int main(void)
 {
     mft_model M;
@@ -28,6 +97,7 @@ int main(void)
     int n, nd, rep, i;
     mft_test_rng rng = {55};
     printf("test_stability (mft %s)\n", mft_version());
+    test_sym_eig(&rng);
     TEST_SECTION("reference state: stable");
     tc_model(&M, 6, NULL, NULL, 0);
     memset(&L, 0, sizeof L);
