@@ -3877,7 +3877,8 @@ MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, cons
         }
     for (i = 0; i < nz; ++i)
         for (j = i + 1; j < nz; ++j) { double m = 0.5 * (AtA[i * nz + j] + AtA[j * nz + i]); AtA[i * nz + j] = AtA[j * nz + i] = m; }
-    mft_sym_eig(nz, AtA, ev, V);
+    /* the vectors only for dir (QL gives the same eigenvalues with or without them) */
+    mft_sym_eig(nz, AtA, ev, dir ? V : NULL);
     for (i = 0; i < nz && i < 4 * MFT_MAX_MODULES; ++i) info->eig[i] = ev[i];
     info->min_eig = ev[0];
     {
