@@ -3799,6 +3799,61 @@ MFT__DEF size_t mft_stability_workspace_size(int nx)
 
 static int mft__contact_active(double w, double lam) { return lam > w; }
 
+/* The rank test of the null space: the nonzero eigenvalues of A^T A (nq x
+ * nq) are those of A A^T (na x na, into G); A (na x nq) has full row rank
+ * when all na exceed 1e-10 max(1, largest), the threshold on A^T A below. */
+static int mft__full_row_rank(int na, int nq, const double *A, double *G, double *ev)
+{
+    int i, j, k;
+    double amax = 0.0;
+    if (na == 0) return 1;
+    if (na >= nq) return 0;
+    for (i = 0; i < na; ++i)
+        for (j = 0; j < na; ++j) {
+            double s = 0.0;
+            for (k = 0; k < nq; ++k) s += A[i * nq + k] * A[j * nq + k];
+            G[i * na + j] = s;
+        }
+    if (mft_sym_eig(na, G, ev, NULL) != MFT_OK) return 0;
+    for (i = 0; i < na; ++i) if (fabs(ev[i]) > amax) amax = fabs(ev[i]);
+    return ev[0] > 1e-10 * (amax > 1.0 ? amax : 1.0);
+}
+
+/* Null space of A (na x nq, full row rank, destroyed) by Householder QR of
+ * A^T = H_0 ... H_{na-1} R: Z (nq x (nq - na), row stride nq) = the last
+ * nq - na columns of that product. beta: na doubles. Returns nq - na. */
+static int mft__null_qr(int na, int nq, double *A, double *beta, double *Z)
+{
+    int i, j, k, nz = nq - na;
+    for (k = 0; k < na; ++k) {
+        double *v = A + (size_t)k * nq, sig = 0.0, x0 = v[k], al;
+        for (j = k + 1; j < nq; ++j) sig += v[j] * v[j];
+        if (sig == 0.0 && x0 >= 0.0) { beta[k] = 0.0; continue; }
+        al = x0 >= 0.0 ? -sqrt(x0 * x0 + sig) : sqrt(x0 * x0 + sig);
+        v[k] = x0 - al;
+        beta[k] = 2.0 / (v[k] * v[k] + sig);
+        for (i = k + 1; i < na; ++i) { /* H_k on the later rows */
+            double *w = A + (size_t)i * nq, s = 0.0;
+            for (j = k; j < nq; ++j) s += v[j] * w[j];
+            s *= beta[k];
+            for (j = k; j < nq; ++j) w[j] -= s * v[j];
+        }
+    }
+    for (i = 0; i < nq; ++i)
+        for (j = 0; j < nz; ++j) Z[i * nq + j] = i == na + j ? 1.0 : 0.0;
+    for (k = na - 1; k >= 0; --k) {
+        const double *v = A + (size_t)k * nq;
+        if (beta[k] == 0.0) continue;
+        for (j = 0; j < nz; ++j) {
+            double s = 0.0;
+            for (i = k; i < nq; ++i) s += v[i] * Z[i * nq + j];
+            s *= beta[k];
+            for (i = k; i < nq; ++i) Z[i * nq + j] -= s * v[i];
+        }
+    }
+    return nz;
+}
+
 MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, const double *x,
                                   mft_stability_info *info, double *dir, void *work)
 {
@@ -3847,19 +3902,22 @@ MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, cons
         }
         ++na;
     }
-    for (i = 0; i < nq; ++i)
-        for (j = 0; j < nq; ++j) {
-            double s = 0.0;
-            for (k = 0; k < na; ++k) s += A[k * nq + i] * A[k * nq + j];
-            AtA[i * nq + j] = s;
-        }
-    mft_sym_eig(nq, AtA, ev, V);
-    for (i = 0; i < nq; ++i) if (fabs(ev[i]) > amax) amax = fabs(ev[i]);
-    for (i = 0; i < nq; ++i)
-        if (ev[i] <= 1e-10 * (amax > 1.0 ? amax : 1.0)) {
-            for (j = 0; j < nq; ++j) Z[j * nq + nz] = V[j * nq + i];
-            ++nz;
-        }
+    if (mft__full_row_rank(na, nq, A, AtA, ev)) nz = mft__null_qr(na, nq, A, r, Z);
+    else {
+        for (i = 0; i < nq; ++i)
+            for (j = 0; j < nq; ++j) {
+                double s = 0.0;
+                for (k = 0; k < na; ++k) s += A[k * nq + i] * A[k * nq + j];
+                AtA[i * nq + j] = s;
+            }
+        mft_sym_eig(nq, AtA, ev, V);
+        for (i = 0; i < nq; ++i) if (fabs(ev[i]) > amax) amax = fabs(ev[i]);
+        for (i = 0; i < nq; ++i)
+            if (ev[i] <= 1e-10 * (amax > 1.0 ? amax : 1.0)) {
+                for (j = 0; j < nq; ++j) Z[j * nq + nz] = V[j * nq + i];
+                ++nz;
+            }
+    }
     info->ndof = nz;
     if (nz == 0) { info->stable = 1; info->min_eig = HUGE_VAL; if (!work) MFT_FREE(mem, M->alloc_ctx); return MFT_OK; }
     /* reduced Hessian Z^T (S H S) Z, H = Hessian of the Lagrangian (the q block of J) */

@@ -88,6 +88,57 @@ static void test_sym_eig(mft_test_rng *rng)
     EXPECT_TRUE(worst < 1e-13);
 }
 
+/* The Table S1 MFT (linear helical law, as in S9) held at uz: the reduced
+ * eigenvector dir is tangent to the constraints (g_C, g_F and the end
+ * constraint rows annihilate it) and its Rayleigh quotient in the scaled
+ * coordinates is min_eig (checks the null space and the eigen-solve). */
+static void test_null_space(void)
+{
+    static double J[200 * 200], r[200];
+    double x[200], dir[200], wtan = 0.0, wray = 0.0;
+    mft_config cfg = mft_config_default();
+    mft_model M;
+    mft_load L;
+    mft_stability_info si;
+    char msg[200];
+    int nx, k, i, j, nst = 0, nun = 0;
+    TEST_SECTION("null space and reduced eigenvector on the Table S1 MFT under displacement control");
+    mft_law_linear(&cfg.helic_default, 0.9);
+    EXPECT_EQ_INT(mft_model_init(&M, &cfg, msg, sizeof msg), MFT_OK);
+    nx = mft_model_nx(&M, MFT_CONTROL_DISP);
+    memset(&L, 0, sizeof L);
+    L.control = MFT_CONTROL_DISP;
+    mft_reference(&M, MFT_CONTROL_DISP, x, NULL);
+    for (k = 1; k <= 16; ++k) {
+        double dmax = 0.0, num = 0.0, den = 0.0;
+        L.uz = 0.5 * k;
+        x[3 * M.N] = L.uz;
+        if (mft_newton(&M, &L, x, NULL, NULL, NULL) != MFT_OK) continue;
+        EXPECT_EQ_INT(mft_stability(&M, &L, x, &si, dir, NULL), MFT_OK);
+        if (si.ndof == 0) continue;
+        nst += si.stable; nun += !si.stable;
+        mft_residual(&M, &L, x, r, J);
+        for (i = 0; i < M.nq; ++i) dmax = fmax(dmax, fabs(J[i * nx + i]));
+        for (j = M.nq; j < nx; ++j) {
+            double g = 0.0, gn = 0.0, dn = 0.0;
+            if (j >= M.nq + M.nmu && j < M.nq + M.nmu + M.nlam) continue; /* contacts: active or not */
+            for (i = 0; i < M.nq; ++i) { g += J[i * nx + j] * dir[i]; gn += J[i * nx + j] * J[i * nx + j]; dn += dir[i] * dir[i]; }
+            wtan = fmax(wtan, fabs(g) / sqrt(gn * dn));
+        }
+        for (i = 0; i < M.nq; ++i) {
+            double d = fabs(J[i * nx + i]), sc = 1.0 / sqrt(d > 1e-6 * dmax ? d : 1e-6 * dmax);
+            den += dir[i] / sc * dir[i] / sc;
+            for (j = 0; j < M.nq; ++j) num += dir[i] * 0.5 * (J[i * nx + j] + J[j * nx + i]) * dir[j];
+        }
+        wray = fmax(wray, fabs(num / den - si.min_eig) / fmax(fabs(si.min_eig), 1e-3 * fabs(si.eig[si.ndof - 1])));
+    }
+    printf("   %d stable and %d unstable states: worst |g . dir| / |g||dir| %.2e, Rayleigh quotient vs min_eig %.2e\n",
+           nst, nun, wtan, wray);
+    EXPECT_TRUE(nst + nun >= 8);
+    EXPECT_TRUE(wtan < 1e-10);
+    EXPECT_TRUE(wray < 1e-9);
+}
+
 int main(void)
 {
     mft_model M;
@@ -98,6 +149,7 @@ int main(void)
     mft_test_rng rng = {55};
     printf("test_stability (mft %s)\n", mft_version());
     test_sym_eig(&rng);
+    test_null_space();
     TEST_SECTION("reference state: stable");
     tc_model(&M, 6, NULL, NULL, 0);
     memset(&L, 0, sizeof L);
