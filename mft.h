@@ -292,6 +292,25 @@ typedef enum mft_kinematics {
 typedef enum mft_chain {
     MFT_CHAIN_DEFAULT = 0, MFT_CHAIN_CLAMPED = 1, MFT_CHAIN_LITERAL = 2, MFT_CHAIN_COUNT_ = 3
 } mft_chain;
+/* Connector gaps (docs/MODEL.md §4):
+ *  EQ15  : (default) Eq. 15 as written, whatever faces meet. Behind a module
+ *          whose downstream face is whole (a standard one) a TPC's pair 2
+ *          starts at gamma while the geometry puts it at gamma + H tan phi1^(k):
+ *          the reconstruction then overlaps (2.1-2.4 mm in the S11 sweeps).
+ *  FACES : each pair's end elongations are the axial gaps, at equal
+ *          height in the connector's frame, between the faces that actually
+ *          meet: a standard module's downstream face is element 1's whole face
+ *          B-C, its upstream face is split into A-D (0..H1) and E-G (H1..H); a
+ *          module mirrored in z has them the other way round. A split face
+ *          gives two pairs (0..H1 from the A end, H..H1 from the G end), two
+ *          whole faces one pair over 0..H. This is Eq. 15 where the faces are
+ *          the ones its formula assumes (SPC: whole | whole; TPC: split | split,
+ *          pair 1 with the SPC's sign), and the reconstruction's gaps in every
+ *          case: the reconstruction is the structure the energy sees (no overlap).
+ *          Interfaces touching a module mirrored in s keep EQ15. */
+typedef enum mft_connector_form {
+    MFT_CONFORM_DEFAULT = 0, MFT_CONFORM_FACES = 1, MFT_CONFORM_EQ15 = 2, MFT_CONFORM_COUNT_ = 3
+} mft_connector_form;
 typedef enum mft_node {
     MFT_NODE_A, MFT_NODE_B, MFT_NODE_C, MFT_NODE_D, MFT_NODE_E, MFT_NODE_F, MFT_NODE_G
 } mft_node;
@@ -319,6 +338,7 @@ typedef struct mft_config {
                               default is ON under MFT_KIN_FREE_ENDS (regular there)  */
     int    kinematics;     /* MFT_KIN_*; default MFT_KIN_LITERAL                     */
     int    chain;          /* MFT_CHAIN_*; default MFT_CHAIN_CLAMPED                 */
+    int    connector_form; /* MFT_CONFORM_*; default MFT_CONFORM_EQ15                */
     int    connector[MFT_MAX_MODULES]; /* (N-1) type of interface j; default
                               alternating SPC, TPC, SPC, ... (choice)               */
     int    hand[MFT_MAX_MODULES];      /* (N) handedness of module m; default standard */
@@ -343,6 +363,7 @@ typedef struct mft_model {
     int    contact_de;             /* 1: D/E contact enforced, 0: its multiplier is 0 */
     int    kin;                    /* MFT_KIN_LITERAL or MFT_KIN_FREE_ENDS           */
     int    chain;                  /* MFT_CHAIN_CLAMPED or MFT_CHAIN_LITERAL         */
+    int    conform;                /* MFT_CONFORM_FACES or MFT_CONFORM_EQ15          */
     mft_law helic[MFT_MAX_MODULES];
     mft_law circ[MFT_MAX_MODULES];
     double node0[MFT_NODES][2];    /* reference nodes of a standard module          */
@@ -401,8 +422,11 @@ MFTDEF mft_result mft_module_constraints(const mft_model *model, const double *q
 /* ======================================================================
  * 6 >>connector : SPC / TPC connectors evaluated on q.
  * ==================================================================== */
-/* End elongations of connector j's pairs: SPC -> 1 pair, TPC -> 2 pairs.
- * w[2*p+0] at x=0, w[2*p+1] at x=H_p (Eq. 15). Returns the number of pairs. */
+/* End elongations of connector j's pairs. Eq. 15 (MFT_CONFORM_EQ15, default):
+ * SPC -> 1 pair, TPC -> 2 pairs. Face gaps (MFT_CONFORM_FACES): 1 pair over
+ * [0, H] where two whole faces meet, else 2 pairs (pair 1 over [0, H1] from
+ * the A end, pair 2 over [H, H1] from the G end). w[2*p+0] at x=0,
+ * w[2*p+1] at x=H_p. Returns the number of pairs. */
 MFTDEF int mft_connector_elongations(const mft_model *model, const double *q, int j, double w[4]);
 
 /* ======================================================================
@@ -1139,7 +1163,7 @@ MFTDEF mft_result mft_newton_deflated(const mft_model *model, const mft_load *lo
  * sample).
  *
  * MFT data (structure: mft): the laws are held fixed (calibrated on CFT
- * data first, mft_cal_options.mft_circ / mft_helic) and the quasi-static
+ * data first, mft_cal_opts.mft_circ / mft_helic) and the quasi-static
  * MFT of sections 4-14 built from them (mft_cal_mft_simulate) is compared
  * with the measurements; the loop fits specimen force scales and the
  * effects an MFT admits here (compliance, sensor_offset).
@@ -1182,7 +1206,7 @@ typedef struct mft_cal_data {
     int    nignored;           /* ignored keys/columns (first 16 stored)   */
     char   ignored[MFT_CAL_MAX_IGNORED][48];
     int    err_line;           /* on MFT_ERR_PARSE: 1-based line, 0 = none */
-    char   err_msg[160];       /* on failure: the reason                   */
+    char   msg[160];       /* on failure: the reason                   */
     void  *alloc_ctx;
     void  *mem_d, *mem_i;      /* private: the two allocations            */
     /* how the file was read (set by every successful parse) */
@@ -1210,7 +1234,7 @@ typedef enum mft_cal_spec_source {
 
 /* How to read a file (a zeroed struct, or NULL, reads the documented
  * format with the alias list of docs/CALIBRATION.md). */
-typedef struct mft_cal_read_options {
+typedef struct mft_cal_read_opts {
     /* "t=Time,u=Extension,F=Load": the header name (case-insensitive, any
      * unit suffix "(mm)" or "[mm]" dropped) read as each column; columns
      * not named here are found through the alias list. NULL: aliases only. */
@@ -1219,28 +1243,28 @@ typedef struct mft_cal_read_options {
      * compression and shortening positive) or a list such as "F=-1,u=-1"
      * over F, u, ur, theta. NULL: signs as in the file. */
     const char *sign;
-} mft_cal_read_options;
+} mft_cal_read_opts;
 
 /* Parse len bytes of text (need not be NUL-terminated). On MFT_ERR_PARSE,
- * d->err_line (and err_field) and d->err_msg say where and why; nothing
+ * d->err_line (and err_field) and d->msg say where and why; nothing
  * stays allocated. On MFT_OK free with mft_cal_data_free. */
-MFTDEF int  mft_cal_parse(mft_cal_data *d, const char *text, size_t len, void *alloc_ctx);
+MFTDEF mft_result mft_cal_parse(mft_cal_data *d, const char *text, size_t len, void *alloc_ctx);
 /* The same with reading options (ro may be NULL; a malformed option string
- * gives MFT_ERR_ARG with err_msg naming it). */
-MFTDEF int  mft_cal_parse_ex(mft_cal_data *d, const char *text, size_t len,
-                             const mft_cal_read_options *ro, void *alloc_ctx);
-/* Read and parse a file (MFT_ERR_IO with err_msg set if it cannot be read:
+ * gives MFT_ERR_ARG with msg naming it). */
+MFTDEF mft_result mft_cal_parse_ex(mft_cal_data *d, const char *text, size_t len,
+                             const mft_cal_read_opts *ro, void *alloc_ctx);
+/* Read and parse a file (MFT_ERR_IO with msg set if it cannot be read:
  * missing, a directory, unreadable; MFT_ERR_ARG for a NULL argument). */
-MFTDEF int  mft_cal_load(mft_cal_data *d, const char *path, void *alloc_ctx);
-MFTDEF int  mft_cal_load_ex(mft_cal_data *d, const char *path, const mft_cal_read_options *ro,
+MFTDEF mft_result mft_cal_load(mft_cal_data *d, const char *path, void *alloc_ctx);
+MFTDEF mft_result mft_cal_load_ex(mft_cal_data *d, const char *path, const mft_cal_read_opts *ro,
                             void *alloc_ctx);
 /* Several files (one per specimen, or any split) read as one data set, in
  * the order given. The set-up keys declared in several files must agree and
  * the files must hold the same measured columns (t, F, u, ur, theta). A
  * file without a specimen column or "specimen:" key is specimen k (1-based
  * position in paths). On failure d->err_file is the index of the file. */
-MFTDEF int  mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *paths,
-                               const mft_cal_read_options *ro, void *alloc_ctx);
+MFTDEF mft_result mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *paths,
+                               const mft_cal_read_opts *ro, void *alloc_ctx);
 MFTDEF void mft_cal_data_free(mft_cal_data *d);
 
 /* Candidate effects, named exactly as in the output. */
@@ -1281,14 +1305,18 @@ typedef struct mft_cft_model {
 
 /* Simulate one trial from its first sample, t (n) strictly increasing or
  * NULL (rate-independent only). Force control (m->control 0): in = F (n)
- * applied, zero-order hold between samples, out = u (n). Displacement
+ * applied, a straight ramp between samples (a step just after the earlier
+ * sample where the record holds the level before and after: a stepwise
+ * command), out = u (n). Displacement
  * control (1): in = crosshead position x (n), linear between samples, out
  * = F (n); x = sum w + C F + d0 with the machine compliance C in series, so
  * a fold can sit on its negative-stiffness segment while the rest of the
- * chain holds it (friction is not modelled here: MFT_ERR_UNSUPPORTED).
+ * chain holds it (friction is not modelled here: MFT_ERR_UNSUPPORTED); a
+ * crosshead driven past full fold contact against a rigid machine (C = 0)
+ * meets a contact stiffness of 1000 a Lc k1 per fold.
  * w (n x folds, row-major) may be NULL. MFT_ERR_NONFINITE on a non-finite
  * input or result. */
-MFTDEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
+MFTDEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
                             double *out, double *w);
 
 /* Generic nonlinear least squares (Levenberg-Marquardt, forward-difference
@@ -1305,8 +1333,10 @@ typedef struct mft_cal_lsq_info {
     int    rank;               /* numerical rank of the column-scaled J    */
     double cond;               /* 2-norm condition of the column-scaled J  */
 } mft_cal_lsq_info;
-/* cov_unscaled (np x np, may be NULL) receives pinv(J^T J). */
-MFTDEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, double *theta,
+/* cov_unscaled (np x np, may be NULL) receives pinv(J^T J); a free
+ * parameter (nonzero step) that moves no residual gets an infinite
+ * variance there (it is not identified, not exact). */
+MFTDEF mft_result mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, double *theta,
                        const double *step, int max_iter, double *cov_unscaled,
                        mft_cal_lsq_info *info, void *alloc_ctx);
 
@@ -1320,13 +1350,23 @@ typedef int (*mft_cal_forward_fn)(void *user, const mft_cal_data *d, int trial,
 
 /* MFT forward model (structure: mft data): the quasi-static MFT of the core
  * (sections 4-14, zero config plus n_modules, R, l, beta_deg and the two
- * laws) stepped along a measured force history F (force control, any sign
- * of increment), each solve starting from the previous state; an increment
- * larger than max_dF is split; a snap is resolved by the core's relaxation
- * fallback (and, if that stalls, a longer relaxation). The specimen force
- * scale a multiplies every fold force: u(F; a) = u(F/a; 1). Effects that an
- * MFT admits here: compliance (u += C F) and sensor_offset (u += d0), both on
- * u only; every other effect parameter must be 0 (MFT_ERR_UNSUPPORTED). */
+ * laws), each solve starting from the previous state. The specimen force
+ * scale a multiplies every fold force: u(F; a) = u(F/a; 1).
+ * Force control (control 0): stepped along a measured force history F (any
+ * sign of increment); an increment larger than max_dF is split; a snap is
+ * resolved by the core's relaxation fallback (and, if that stalls, a longer
+ * relaxation). Effects: compliance (u += C F) and sensor_offset (u += d0).
+ * Displacement control (control 1): the input is the crosshead position x,
+ * the output the force F; the tube's end displacement u is prescribed to the
+ * core (MFT_CONTROL_DISP, the reaction as F) in increments of at most max_du
+ * and solves u + C F(u) + d0 = x per row (secant on u), so a fold on its
+ * negative-stiffness segment shows as a force drop, and compliance turns it
+ * into a snap. The closed tube is rigid in compression: u never goes below
+ * its rest position; a row that asks for less sits on the stop, with F =
+ * (x - d0 - u_rest)/C, or without compliance any F <= 0 (the stop carries
+ * whatever the machine pushes): F_meas[i] if F_meas is given and <= 0, else 0
+ * (docs/CALIBRATION.md section 11).
+ * Every other effect parameter must be 0 (MFT_ERR_UNSUPPORTED). */
 typedef struct mft_cal_mft_model {
     int     n_modules;         /* N, 1..MFT_MAX_MODULES                     */
     double  R, l, beta_deg;    /* geometry; 0 -> core defaults (2, 3.6, 60) */
@@ -1335,15 +1375,19 @@ typedef struct mft_cal_mft_model {
     double  effect[MFT_CAL_P_COUNT];
     double  max_dF;            /* largest force increment per solve [N] (0 -> 0.02) */
     double  tol_res;           /* Newton residual tolerance (0 -> 1e-9)     */
+    int     control;           /* 0 = force (default), 1 = displacement     */
+    double  max_du;            /* control 1: largest u increment per solve [mm] (0 -> 0.01) */
+    const double *F_meas;      /* control 1: measured F (n) or NULL (the stop rows) */
 } mft_cal_mft_model;
-/* Simulate one trial: F (n) applied in order, starting from the reference
- * state at F = 0. Writes u (n) and, if not NULL, ur (n, radial end
- * displacement) and theta (n, end slope). Returns MFT_OK or the code of a
- * solve that failed. */
-MFTDEF int mft_cal_mft_simulate(const mft_cal_mft_model *m, int n, const double *F, double *u,
+/* Simulate one trial from the reference state (F = 0, at rest): in (n) is F
+ * under force control, x under displacement control; out (n) is u, resp. F.
+ * Writes, if not NULL, ur (n, radial end displacement) and theta (n, end
+ * slope). Returns MFT_OK or the code of a solve that failed (out is written
+ * up to the row before it). */
+MFTDEF mft_result mft_cal_mft_simulate(const mft_cal_mft_model *m, int n, const double *in, double *out,
                                 double *ur, double *theta, void *alloc_ctx);
 
-typedef struct mft_cal_options {
+typedef struct mft_cal_opts {
     int      max_rounds;       /* effects added at most (0 -> 3)            */
     int      screen;           /* candidates refitted per round, best signature
                                   scores first (0 -> all 7)                 */
@@ -1360,8 +1404,12 @@ typedef struct mft_cal_options {
      * effects that apply to an MFT (compliance, sensor_offset). */
     mft_law  mft_circ, mft_helic;
     double   mft_max_dF;       /* force increment per solve (0 -> 0.02 N)   */
-} mft_cal_options;
-MFTDEF mft_cal_options mft_cal_options_default(void);
+} mft_cal_opts;
+MFTDEF mft_cal_opts mft_cal_opts_default(void);
+/* The values mft_cal_run will use for in (NULL = defaults): zero fields take
+ * the defaults above; a negative or out-of-range field gives MFT_ERR_ARG and
+ * msg (MFT_MSG_LEN bytes, may be NULL) names it. */
+MFTDEF mft_result mft_cal_opts_resolve(const mft_cal_opts *in, mft_cal_opts *out, char *msg);
 
 /* One model in the loop: the baseline or the model after an added effect. */
 typedef struct mft_cal_stage {
@@ -1415,6 +1463,10 @@ typedef struct mft_cal_report {
     int     nstart;            /* baseline starts that converged            */
     double  start_spread;      /* (max - min) / min of their held-out RMS   */
     double  spec_p[5], spec_sd[5]; /* k1,k2,k3,l1,l2: median, SD over specimens */
+    double  spec_se[5];        /* SD of each spec_p from the fit covariance
+                                  (delta method through the per-specimen
+                                  laws): the uncertainty of the median of
+                                  these specimens, not their spread        */
     int     spec_n;            /* specimens in that summary (0: none)       */
     int     n_open_snaps, n_close_snaps, n_spinodal; /* in the fitted model  */
     int     f2_bound;          /* 1: no fold closed again, f2 only bounded  */
@@ -1439,18 +1491,18 @@ typedef struct mft_cal_report {
     /* private: models for mft_cal_predict */
     int     nlaw_, np_before_, np_after_, use_before_[MFT_CAL_P_COUNT], use_after_[MFT_CAL_P_COUNT];
     double  theta_before_[MFT_CAL_MAX_PARAMS], theta_after_[MFT_CAL_MAX_PARAMS], dscale_[5];
-    char    message[320];      /* reason when mft_cal_run fails             */
+    char    msg[320];      /* reason when mft_cal_run fails             */
     int     is_mft;            /* 1: MFT data compared with the built-in MFT model */
     mft_law mft_helic;         /* the helical law used (is_mft)             */
 } mft_cal_report;
 
 /* S10 calibration and the residual loop on a CFT data set; on MFT data the
  * comparison with the MFT built from the given laws, and the loop on it. */
-MFTDEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt, mft_cal_report *rep);
+MFTDEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt, mft_cal_report *rep);
 /* Model prediction of every sample (u, n) with the baseline (which = 0) or
  * the final model (which = 1); is_heldout (n, may be NULL) flags held-out rows. */
-MFTDEF int mft_cal_predict(const mft_cal_data *d, const mft_cal_report *rep,
-                           const mft_cal_options *opt, int which, double *u, int *is_heldout);
+MFTDEF mft_result mft_cal_predict(const mft_cal_data *d, const mft_cal_report *rep,
+                           const mft_cal_opts *opt, int which, double *u, int *is_heldout);
 /* Text / JSON report into buf (cap bytes, NUL-terminated, may be NULL with
  * cap 0): returns the length needed, excluding the NUL. */
 MFTDEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_data *d, char *buf, size_t cap);
@@ -1846,8 +1898,13 @@ MFT__DEF mft_result mft_model_init(mft_model *M, const mft_config *cfg, char *ms
         mft__msg(msg, msg_len, "config.chain must be MFT_CHAIN_DEFAULT, _CLAMPED or _LITERAL");
         return MFT_ERR_ARG;
     }
+    if (c.connector_form < 0 || c.connector_form >= MFT_CONFORM_COUNT_) {
+        mft__msg(msg, msg_len, "config.connector_form must be MFT_CONFORM_DEFAULT, _FACES or _EQ15");
+        return MFT_ERR_ARG;
+    }
     M->N = c.n_modules;
     M->chain = c.chain == MFT_CHAIN_LITERAL ? MFT_CHAIN_LITERAL : MFT_CHAIN_CLAMPED;
+    M->conform = c.connector_form == MFT_CONFORM_FACES ? MFT_CONFORM_FACES : MFT_CONFORM_EQ15;
     M->alloc_ctx = c.alloc_ctx;
     M->kin = c.kinematics == MFT_KIN_FREE_ENDS ? MFT_KIN_FREE_ENDS : MFT_KIN_LITERAL;
     M->contact_de = c.contact_de == MFT_CONTACT_DE_ON ||
@@ -2048,12 +2105,156 @@ MFT__DEF mft_result mft_module_constraints(const mft_model *M, const double *q, 
  * -phi for a module mirrored in s (its face runs the other way), +phi else. */
 static int mft__csig(const mft_model *M, int m) { return M->mir[m] == 1 ? -1 : 1; }
 
+/* dst += c * src, derivatives only (the value is the caller's). */
+static void mft__sc_axpy(mft__sc *dst, const mft__sc *src, double c)
+{
+    int i, k;
+    for (i = 0; i < src->n; ++i) {
+        int a = mft__sc_var(dst, src->idx[i]);
+        dst->g[a] += c * src->g[i];
+        for (k = 0; k < src->n; ++k) {
+            int b = mft__sc_var(dst, src->idx[k]);
+            dst->h[a][b] += c * src->h[i][k];
+        }
+    }
+}
+
+/* A small algebra on mft__sc (value, gradient, Hessian) so that the face
+ * gaps below are written as formulas: constants, coordinates, sums, products
+ * and tan / sin / cos of a scalar (chain rule). */
+static void mft__sc_coord(mft__sc *s, const double *q, int gi, double c)
+{
+    mft__sc_zero(s);
+    s->g[mft__sc_var(s, gi)] = c;
+    s->v = c * q[gi];
+}
+static void mft__sc_add(mft__sc *dst, const mft__sc *src, double c) { dst->v += c * src->v; mft__sc_axpy(dst, src, c); }
+static void mft__sc_fn(mft__sc *s, const mft__sc *a, double f0, double f1, double f2)
+{
+    mft__sc r = *a;
+    int i, k;
+    r.v = f0;
+    for (i = 0; i < a->n; ++i) {
+        r.g[i] = f1 * a->g[i];
+        for (k = 0; k < a->n; ++k) r.h[i][k] = f1 * a->h[i][k] + f2 * a->g[i] * a->g[k];
+    }
+    *s = r;
+}
+static void mft__sc_tan(mft__sc *s, const mft__sc *a)
+{
+    double t = tan(a->v), d = 1.0 + t * t;
+    mft__sc_fn(s, a, t, d, 2.0 * d * t);
+}
+static void mft__sc_sin(mft__sc *s, const mft__sc *a) { mft__sc_fn(s, a, sin(a->v), cos(a->v), -sin(a->v)); }
+static void mft__sc_cos(mft__sc *s, const mft__sc *a) { mft__sc_fn(s, a, cos(a->v), -sin(a->v), -cos(a->v)); }
+static void mft__sc_mul(mft__sc *s, const mft__sc *a, const mft__sc *b)
+{
+    mft__sc r;
+    int i, k;
+    mft__sc_zero(&r);
+    r.v = a->v * b->v;
+    mft__sc_axpy(&r, a, b->v);
+    mft__sc_axpy(&r, b, a->v);
+    for (i = 0; i < a->n; ++i)
+        for (k = 0; k < b->n; ++k) {
+            int x = mft__sc_var(&r, a->idx[i]), y = mft__sc_var(&r, b->idx[k]);
+            r.h[x][y] += a->g[i] * b->g[k];
+            r.h[y][x] += a->g[i] * b->g[k];
+        }
+    *s = r;
+}
+
+/* Which faces meet at interface j (MFT_CONFORM_FACES, docs/MODEL.md §4): the
+ * upstream module's downstream face is split (H1 | H2, both pivots on it)
+ * only when it is mirrored in z; the downstream module's upstream face is
+ * split unless it is mirrored in z. */
+static int mft__face_split(const mft_model *M, int m, int up) { return up ? M->mir[m] == 2 : M->mir[m] != 2; }
+static int mft__faces_form(const mft_model *M, int j)
+{
+    return M->conform == MFT_CONFORM_FACES && M->mir[j] != 1 && M->mir[j + 1] != 1;
+}
+
+/* Axial profile Z of module m's face at height h (piece 0: 0..H1, 1: H1..H)
+ * in the connector's frame, measured from the connector's anchor point (the
+ * face point the chain places at gap gamma: b upstream, c downstream, §5).
+ * th = rotation of the connector frame against module m's frame (phi1 of the
+ * upstream module for an SPC, 0 else). A whole face, and piece 0 of a split
+ * face, is the line through the anchor with tilt phi1 - th: Z = -h tan(phi1 -
+ * th). Piece 1 of a split face is the line through pivot G, a height H above
+ * the anchor in m's frame, at (H sin th, H cos th) in the connector frame,
+ * with tilt phi2 - th: Z = H sin th + (H cos th - h) tan(phi2 - th). */
+static void mft__face_profile(const mft_model *M, const double *q, int m, int up, int piece, double h,
+                              const mft__sc *th, mft__sc *Z)
+{
+    mft__sc a, t, sn, cs;
+    int second = piece == 1 && mft__face_split(M, m, up);
+    mft__sc_coord(&a, q, second ? MFT__IP2(m) : MFT__IP1(m), 1.0);
+    mft__sc_add(&a, th, -1.0);
+    mft__sc_tan(&t, &a);
+    mft__sc_zero(Z);
+    if (!second) { mft__sc_add(Z, &t, -h); return; }
+    mft__sc_sin(&sn, th);
+    mft__sc_cos(&cs, th);
+    mft__sc_zero(&a);
+    mft__sc_add(&a, &cs, M->H);
+    a.v -= h;
+    mft__sc_mul(Z, &a, &t);
+    mft__sc_add(Z, &sn, M->H);
+}
+
+/* Gap of connector j at height h on piece p: gamma + Z_n - Z_k. */
+static void mft__face_gap(const mft_model *M, const double *q, int j, int piece, double h, mft__sc *w)
+{
+    mft__sc th, Z;
+    if (M->con[j] == MFT_CON_SPC) mft__sc_coord(&th, q, MFT__IP1(j), 1.0);
+    else mft__sc_zero(&th);
+    mft__sc_coord(w, q, MFT__IG(M, j), 1.0);
+    mft__face_profile(M, q, j, 1, piece, h, &th, &Z);
+    mft__sc_add(w, &Z, -1.0);
+    mft__sc_zero(&th);
+    mft__face_profile(M, q, j + 1, 0, piece, h, &th, &Z);
+    mft__sc_add(w, &Z, 1.0);
+}
+
+/* MFT_CONFORM_FACES pairs: whole | whole -> one pair over 0..H (Eq. 15's
+ * SPC); otherwise pair 1 over 0..H1 from the A end (wa at h = 0) and pair 2
+ * over H..H1 from the G end (wa at h = H), both ending at the split h = H1. */
+static int mft__connector_pairs_faces(const mft_model *M, const double *q, int j, mft__sc wa[2],
+                                      mft__sc wb[2], double L[2])
+{
+    if (!mft__face_split(M, j, 1) && !mft__face_split(M, j + 1, 0)) {
+        mft__face_gap(M, q, j, 0, 0.0, &wa[0]);
+        mft__face_gap(M, q, j, 0, M->H, &wb[0]);
+        L[0] = M->H;
+        return 1;
+    }
+    mft__face_gap(M, q, j, 0, 0.0, &wa[0]);
+    mft__face_gap(M, q, j, 0, M->H1, &wb[0]);
+    mft__face_gap(M, q, j, 1, M->H, &wa[1]);
+    mft__face_gap(M, q, j, 1, M->H1, &wb[1]);
+    L[0] = M->H1;
+    L[1] = M->H2;
+    return 2;
+}
+
+/* 1 when pair 2's G-end elongation is gamma itself (as pair 1's A end): Eq. 15
+ * as written, or faces whose G ends the chain places at gap gamma (a split
+ * downstream face behind a TPC from a split face or an SPC from a whole one). */
+static int mft__connector_top_is_gamma(const mft_model *M, int j)
+{
+    int ks = mft__face_split(M, j, 1), ns = mft__face_split(M, j + 1, 0);
+    if (!mft__faces_form(M, j)) return 1;
+    return ns && (M->con[j] == MFT_CON_TPC ? ks : !ks);
+}
+
 /* Pair p of connector j: strip length L, end elongations wa (x=0), wb (x=L)
- * (Eq. 15). Angles enter through the module's own frame (sig*phi). */
+ * (Eq. 15, or the face gaps above). Angles enter through the module's own
+ * frame (sig*phi). */
 static int mft__connector_pairs(const mft_model *M, const double *q, int j, mft__sc wa[2],
                                 mft__sc wb[2], double L[2])
 {
     int gi = MFT__IG(M, j), k = j, n = j + 1, p, np;
+    if (mft__faces_form(M, j)) return mft__connector_pairs_faces(M, q, j, wa, wb, L);
     np = M->con[j] == MFT_CON_SPC ? 1 : 2;
     for (p = 0; p < np; ++p) {
         int a;
@@ -2107,33 +2308,22 @@ MFT__DEF int mft_connector_elongations(const mft_model *M, const double *q, int 
  * from one iteration to the next and cycles. We use the soft-min at the
  * smoothing scale of the SFB function, tau = eps:
  *     w_d = m - tau log((1/n) sum_i exp(-(w_i - m)/tau)),  m = min_i w_i,
- * over the n distinct end values (SPC: gamma, gamma - H tan phi1; TPC: gamma
- * and the two far ends). It equals the min where all ends tie (the reference
+ * over the n distinct end values (Eq. 15: SPC gamma, gamma - H tan phi1; TPC
+ * gamma and the two far ends; face gaps: also the G end where it is not
+ * gamma). It equals the min where all ends tie (the reference
  * state) and lies at most tau*log(n) above it once one end is a few tau below
  * the others, and where ends tie under contact it gives the
  * two-point resistance to relative rotation that a single min cannot
  * (docs/MODEL.md). d w_d = sum p_i d w_i, p_i the soft-max weights;
  * d2 w_d = sum p_i d2 w_i - (1/tau)(sum p_i dw_i dw_i^T - dw_d dw_d^T). */
-static void mft__sc_axpy(mft__sc *dst, const mft__sc *src, double c)
-{
-    int i, k;
-    for (i = 0; i < src->n; ++i) {
-        int a = mft__sc_var(dst, src->idx[i]);
-        dst->g[a] += c * src->g[i];
-        for (k = 0; k < src->n; ++k) {
-            int b = mft__sc_var(dst, src->idx[k]);
-            dst->h[a][b] += c * src->h[i][k];
-        }
-    }
-}
-
 static void mft__connector_gap(const mft_model *M, const double *q, int j, mft__sc *gap)
 {
-    mft__sc wa[2], wb[2], *e[3];
-    double L[2], m, S = 0.0, p[3], tau = M->eps > 0.0 ? M->eps : 1e-12;
+    mft__sc wa[2], wb[2], *e[4];
+    double L[2], m, S = 0.0, p[4], tau = M->eps > 0.0 ? M->eps : 1e-12;
     int np = mft__connector_pairs(M, q, j, wa, wb, L), ne = 0, i, a, b, k;
     e[ne++] = &wa[0];
     for (i = 0; i < np; ++i) e[ne++] = &wb[i];
+    if (np == 2 && !mft__connector_top_is_gamma(M, j)) e[ne++] = &wa[1];
     m = e[0]->v;
     for (i = 1; i < ne; ++i) if (e[i]->v < m) m = e[i]->v;
     for (i = 0; i < ne; ++i) { p[i] = exp(-(e[i]->v - m) / tau); S += p[i]; }
@@ -6522,11 +6712,12 @@ MFT__DEF mft_result mft_sweep_seed(const mft_model *M, unsigned long long code, 
         L[0] = np == 1 ? M->H : M->H1; L[1] = M->H2;
         for (p = 0; p < np; ++p) {
             lsum += L[p];
+            if (w[2 * p] < wmin) wmin = w[2 * p];
             if (w[2 * p + 1] < wmin) wmin = w[2 * p + 1];
         }
-        /* mean elongation over the pairs: each pair varies linearly 0 -> w_b */
+        /* mean elongation over the pairs: each pair varies linearly w_a -> w_b */
         mean = 0.0;
-        for (p = 0; p < np; ++p) mean += 0.5 * L[p] * w[2 * p + 1];
+        for (p = 0; p < np; ++p) mean += 0.5 * L[p] * (w[2 * p] + w[2 * p + 1]);
         mean /= lsum;
         if (mft__code_bit(code, nb, mft_fold_bit_circular(M, j))) x[gi] = mft__open_target(&M->circ[j]) - mean;
         else x[gi] = -wmin;
@@ -7307,7 +7498,7 @@ static int mft__rd_fail(mft_cal_data *d, int line, int field, const char *msg, c
 {
     d->err_line = line;
     d->err_field = field;
-    snprintf(d->err_msg, sizeof d->err_msg, "%s%s%s", msg, detail ? ": " : "", detail ? detail : "");
+    snprintf(d->msg, sizeof d->msg, "%s%s%s", msg, detail ? ": " : "", detail ? detail : "");
     return MFT_ERR_PARSE;
 }
 
@@ -7685,7 +7876,7 @@ static int mft__rd_target(const char *s, const char *e)
     return -1;
 }
 
-static int mft__rd_opts_parse(mft_cal_data *d, const mft_cal_read_options *ro, mft__rd_opts *o)
+static int mft__rd_opts_parse(mft_cal_data *d, const mft_cal_read_opts *ro, mft__rd_opts *o)
 {
     int c;
     char det[48];
@@ -7703,17 +7894,17 @@ static int mft__rd_opts_parse(mft_cal_data *d, const mft_cal_read_options *ro, m
             mft__rd_trim(&ns, &ne);
             mft__rd_copy_clean(det, sizeof det, p, e);
             if (eq == e || ns == ne) {
-                snprintf(d->err_msg, sizeof d->err_msg, "columns option: '%s' is not COLUMN=NAME", det);
+                snprintf(d->msg, sizeof d->msg, "columns option: '%s' is not COLUMN=NAME", det);
                 return MFT_ERR_ARG;
             }
             c = mft__rd_target(ts, te);
             if (c < 0) {
-                snprintf(d->err_msg, sizeof d->err_msg,
+                snprintf(d->msg, sizeof d->msg,
                          "columns option: '%s': column must be trial, specimen, t, F, u, ur or theta", det);
                 return MFT_ERR_ARG;
             }
             if (o->cs[c]) {
-                snprintf(d->err_msg, sizeof d->err_msg, "columns option: %s given twice", mft__rd_colnames[c]);
+                snprintf(d->msg, sizeof d->msg, "columns option: %s given twice", mft__rd_colnames[c]);
                 return MFT_ERR_ARG;
             }
             o->cs[c] = ns;
@@ -7739,7 +7930,7 @@ static int mft__rd_opts_parse(mft_cal_data *d, const mft_cal_read_options *ro, m
             mft__rd_copy_clean(det, sizeof det, p, e);
             if (c < MFT_CAL_COL_F || !(mft__rd_eq(vs, ve, "-1", 0) || mft__rd_eq(vs, ve, "+1", 0) ||
                                        mft__rd_eq(vs, ve, "1", 0))) {
-                snprintf(d->err_msg, sizeof d->err_msg,
+                snprintf(d->msg, sizeof d->msg,
                          "sign option: '%s': use compression-positive or COLUMN=-1 with F, u, ur, theta", det);
                 return MFT_ERR_ARG;
             }
@@ -7982,15 +8173,15 @@ static void mft__rd_reset(mft_cal_data *d, void *alloc_ctx)
 static int mft__rd_failed(mft_cal_data *d, int rc)
 {
     int el = d->err_line, ef = d->err_field, efile = d->err_file;
-    char msg[sizeof d->err_msg];
+    char msg[sizeof d->msg];
     void *ctx = d->alloc_ctx;
-    memcpy(msg, d->err_msg, sizeof msg);
+    memcpy(msg, d->msg, sizeof msg);
     mft_cal_data_free(d);
     mft__rd_reset(d, ctx);
     d->err_line = el;
     d->err_field = ef;
     d->err_file = efile;
-    memcpy(d->err_msg, msg, sizeof msg);
+    memcpy(d->msg, msg, sizeof msg);
     return rc;
 }
 
@@ -8366,30 +8557,30 @@ static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mf
                    : has_spec_key ? MFT_CAL_SPEC_KEY : MFT_CAL_SPEC_NONE;
     if (!rc) rc = mft__rd_compact(d, &st, alloc_ctx);
     mft__rd_state_free(&st, alloc_ctx);
-    if (rc == MFT_ERR_NOMEM && !d->err_msg[0]) snprintf(d->err_msg, sizeof d->err_msg, "out of memory at line %d", line);
+    if (rc == MFT_ERR_NOMEM && !d->msg[0]) snprintf(d->msg, sizeof d->msg, "out of memory at line %d", line);
     return rc;
 }
 
-MFT__DEF int mft_cal_parse_ex(mft_cal_data *d, const char *text, size_t len,
-                              const mft_cal_read_options *ro, void *alloc_ctx)
+MFT__DEF mft_result mft_cal_parse_ex(mft_cal_data *d, const char *text, size_t len,
+                              const mft_cal_read_opts *ro, void *alloc_ctx)
 {
     mft__rd_opts o;
     int rc;
     if (!d) return MFT_ERR_ARG;
     mft__rd_reset(d, alloc_ctx);
     if (!text && len) {
-        snprintf(d->err_msg, sizeof d->err_msg, "text is NULL with len %lu", (unsigned long)len);
+        snprintf(d->msg, sizeof d->msg, "text is NULL with len %lu", (unsigned long)len);
         return MFT_ERR_ARG;
     }
-    if ((rc = mft__rd_opts_parse(d, ro, &o))) return rc;
+    if ((rc = mft__rd_opts_parse(d, ro, &o))) return (mft_result)(rc);
     d->nfiles = 1;
     rc = mft__rd_parse(d, text ? text : "", len, &o, alloc_ctx);
-    return rc ? mft__rd_failed(d, rc) : MFT_OK;
+    return (mft_result)(rc ? mft__rd_failed(d, rc) : MFT_OK);
 }
 
-MFT__DEF int mft_cal_parse(mft_cal_data *d, const char *text, size_t len, void *alloc_ctx)
+MFT__DEF mft_result mft_cal_parse(mft_cal_data *d, const char *text, size_t len, void *alloc_ctx)
 {
-    return mft_cal_parse_ex(d, text, len, NULL, alloc_ctx);
+    return (mft_result)(mft_cal_parse_ex(d, text, len, NULL, alloc_ctx));
 }
 
 /* whole file into a buffer, read in chunks (no size query: works on pipes
@@ -8403,7 +8594,7 @@ static int mft__rd_slurp(mft_cal_data *d, const char *path, char **out, size_t *
     errno = 0;
     fp = fopen(path, "rb");
     if (!fp) {
-        snprintf(d->err_msg, sizeof d->err_msg, "cannot open %.100s: %s", path,
+        snprintf(d->msg, sizeof d->msg, "cannot open %.100s: %s", path,
                  errno ? strerror(errno) : "unknown error");
         return MFT_ERR_IO;
     }
@@ -8414,7 +8605,7 @@ static int mft__rd_slurp(mft_cal_data *d, const char *path, char **out, size_t *
         n += got;
         if (got == 0) {
             if (ferror(fp)) {
-                snprintf(d->err_msg, sizeof d->err_msg, "cannot read %.100s: %s", path,
+                snprintf(d->msg, sizeof d->msg, "cannot read %.100s: %s", path,
                          errno == EISDIR ? "is a directory" : errno ? strerror(errno) : "read error");
                 rc = MFT_ERR_IO;
             }
@@ -8424,7 +8615,7 @@ static int mft__rd_slurp(mft_cal_data *d, const char *path, char **out, size_t *
     fclose(fp);
     if (rc) {
         if (buf) MFT_FREE(buf, ctx);
-        if (rc == MFT_ERR_NOMEM) snprintf(d->err_msg, sizeof d->err_msg, "out of memory reading %.100s", path);
+        if (rc == MFT_ERR_NOMEM) snprintf(d->msg, sizeof d->msg, "out of memory reading %.100s", path);
         return rc;
     }
     *out = buf;
@@ -8432,7 +8623,7 @@ static int mft__rd_slurp(mft_cal_data *d, const char *path, char **out, size_t *
     return MFT_OK;
 }
 
-MFT__DEF int mft_cal_load_ex(mft_cal_data *d, const char *path, const mft_cal_read_options *ro,
+MFT__DEF mft_result mft_cal_load_ex(mft_cal_data *d, const char *path, const mft_cal_read_opts *ro,
                              void *alloc_ctx)
 {
     char *buf = NULL;
@@ -8441,18 +8632,18 @@ MFT__DEF int mft_cal_load_ex(mft_cal_data *d, const char *path, const mft_cal_re
     mft__rd_opts o;
     if (!d) return MFT_ERR_ARG;
     mft__rd_reset(d, alloc_ctx);
-    if (!path) { snprintf(d->err_msg, sizeof d->err_msg, "path is NULL"); return MFT_ERR_ARG; }
-    if ((rc = mft__rd_opts_parse(d, ro, &o))) return rc;
-    if ((rc = mft__rd_slurp(d, path, &buf, &n, alloc_ctx))) return rc;
+    if (!path) { snprintf(d->msg, sizeof d->msg, "path is NULL"); return MFT_ERR_ARG; }
+    if ((rc = mft__rd_opts_parse(d, ro, &o))) return (mft_result)(rc);
+    if ((rc = mft__rd_slurp(d, path, &buf, &n, alloc_ctx))) return (mft_result)(rc);
     d->nfiles = 1;
     rc = mft__rd_parse(d, buf ? buf : "", n, &o, alloc_ctx);
     if (buf) MFT_FREE(buf, alloc_ctx);
-    return rc ? mft__rd_failed(d, rc) : MFT_OK;
+    return (mft_result)(rc ? mft__rd_failed(d, rc) : MFT_OK);
 }
 
-MFT__DEF int mft_cal_load(mft_cal_data *d, const char *path, void *alloc_ctx)
+MFT__DEF mft_result mft_cal_load(mft_cal_data *d, const char *path, void *alloc_ctx)
 {
-    return mft_cal_load_ex(d, path, NULL, alloc_ctx);
+    return (mft_result)(mft_cal_load_ex(d, path, NULL, alloc_ctx));
 }
 
 /* merge the set-up of file b (index k) into a; 0 or an error on a */
@@ -8498,8 +8689,8 @@ static int mft__rd_merge_keys(mft_cal_data *a, unsigned *aseen, const mft_cal_da
     return MFT_OK;
 }
 
-MFT__DEF int mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *paths,
-                                const mft_cal_read_options *ro, void *alloc_ctx)
+MFT__DEF mft_result mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *paths,
+                                const mft_cal_read_opts *ro, void *alloc_ctx)
 {
     mft_cal_data *part;
     mft__rd_hash specs;
@@ -8511,16 +8702,16 @@ MFT__DEF int mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *
     if (!d) return MFT_ERR_ARG;
     mft__rd_reset(d, alloc_ctx);
     if (nfiles < 1 || nfiles > 1000000 || !paths) {
-        snprintf(d->err_msg, sizeof d->err_msg, "nfiles must be in 1..1e6 and paths not NULL (nfiles %d)", nfiles);
+        snprintf(d->msg, sizeof d->msg, "nfiles must be in 1..1e6 and paths not NULL (nfiles %d)", nfiles);
         return MFT_ERR_ARG;
     }
     if (nfiles == 1) {
         rc = mft_cal_load_ex(d, paths[0], ro, alloc_ctx);
         if (rc) d->err_file = 0;
-        return rc;
+        return (mft_result)(rc);
     }
     part = (mft_cal_data *)MFT_MALLOC(sizeof(mft_cal_data) * (size_t)nfiles, alloc_ctx);
-    if (!part) { snprintf(d->err_msg, sizeof d->err_msg, "out of memory"); return MFT_ERR_NOMEM; }
+    if (!part) { snprintf(d->msg, sizeof d->msg, "out of memory"); return MFT_ERR_NOMEM; }
     memset(part, 0, sizeof(mft_cal_data) * (size_t)nfiles);
     memset(&specs, 0, sizeof specs);
     for (k = 0; k < nfiles; ++k) {
@@ -8528,7 +8719,7 @@ MFT__DEF int mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *
         if (rc) {
             d->err_line = part[k].err_line;
             d->err_field = part[k].err_field;
-            memcpy(d->err_msg, part[k].err_msg, sizeof d->err_msg);
+            memcpy(d->msg, part[k].msg, sizeof d->msg);
             d->err_file = k;
             break;
         }
@@ -8553,7 +8744,7 @@ MFT__DEF int mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *
     if (rc) {
         for (c = 0; c < nfiles; ++c) mft_cal_data_free(&part[c]);
         MFT_FREE(part, alloc_ctx);
-        return mft__rd_failed(d, rc);
+        return (mft_result)(mft__rd_failed(d, rc));
     }
     for (c = 0; c < MFT_CAL_COL_COUNT; ++c) {
         for (k = 0; k < nfiles; ++k) d->has[c] |= part[k].has[c];
@@ -8572,8 +8763,8 @@ MFT__DEF int mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *
         if (im) MFT_FREE(im, alloc_ctx);
         for (k = 0; k < nfiles; ++k) mft_cal_data_free(&part[k]);
         MFT_FREE(part, alloc_ctx);
-        snprintf(d->err_msg, sizeof d->err_msg, "out of memory");
-        return mft__rd_failed(d, MFT_ERR_NOMEM);
+        snprintf(d->msg, sizeof d->msg, "out of memory");
+        return (mft_result)(mft__rd_failed(d, MFT_ERR_NOMEM));
     }
     d->ntrial = (int)ntr;
     d->n = (int)nrow;
@@ -8632,7 +8823,7 @@ MFT__DEF int mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *
     for (k = 0; k < nfiles; ++k) mft_cal_data_free(&part[k]);
     MFT_FREE(part, alloc_ctx);
     if (specs.kv) MFT_FREE(specs.kv, alloc_ctx);
-    if (rc) { snprintf(d->err_msg, sizeof d->err_msg, "out of memory"); return mft__rd_failed(d, rc); }
+    if (rc) { snprintf(d->msg, sizeof d->msg, "out of memory"); return (mft_result)(mft__rd_failed(d, rc)); }
     return MFT_OK;
 }
 
@@ -8701,26 +8892,28 @@ static void mft__cft_step(mft__cft_env *E, const double in[3], double dt, double
     out[2] = fe;
 }
 
-/* step doubling: accept the two half steps when they agree with the full
- * step to tol, else split (at most 2^depth substeps per sample) */
-static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fi, int depth, double tol,
+/* step doubling over dt while the fold load ramps from Fa to Fi (implicit
+ * Euler: each step takes the load at its end): accept the two half steps
+ * when they agree with the full step to tol, else split (at most 2^depth
+ * substeps per sample) */
+static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fa, double Fi, int depth, double tol,
                            const double *full_in)
 {
-    double full[3], half[3], two[3];
+    double full[3], half[3], two[3], Fm = 0.5 * (Fa + Fi);
     if (full_in) { full[0] = full_in[0]; full[1] = full_in[1]; full[2] = full_in[2]; }
     else mft__cft_step(E, st, dt, Fi, full);
     if (fabs(full[0] - st[0]) <= 1e-3 * tol && fabs(full[1] - st[1]) <= 1e-3 * tol * E->S * E->kv) {
         st[0] = full[0]; st[1] = full[1]; st[2] = full[2]; /* at rest */
         return;
     }
-    mft__cft_step(E, st, 0.5 * dt, Fi, half);
+    mft__cft_step(E, st, 0.5 * dt, Fm, half);
     mft__cft_step(E, half, 0.5 * dt, Fi, two);
     if (depth <= 0 || fabs(full[0] - two[0]) <= tol) {
         st[0] = two[0]; st[1] = two[1]; st[2] = two[2];
         return;
     }
-    mft__cft_adapt(E, st, 0.5 * dt, Fi, depth - 1, tol, half); /* its full step is `half` */
-    mft__cft_adapt(E, st, 0.5 * dt, Fi, depth - 1, tol, NULL);
+    mft__cft_adapt(E, st, 0.5 * dt, Fa, Fm, depth - 1, tol, half); /* its full step is `half` */
+    mft__cft_adapt(E, st, 0.5 * dt, Fm, Fi, depth - 1, tol, NULL);
 }
 
 /* quasi-static state of the folds at the first sample under the fold loads
@@ -8836,10 +9029,16 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
         if (!((nneg == 0 && Ct > 0.0) || (nneg == 1 && Ct < 0.0))) {
             if (nneg == 0) { /* every fold in contact, rigid machine */
                 double best = HUGE_VAL;
-                if (!(num > 0.0)) return fabs(num) <= 1e-12 * (1.0 + fabs(x)) ? MFT_OK : MFT_ERR_LAW_UNSTABLE;
                 for (j = 0; j < nf; ++j) {
                     double g0 = mft__cft_dc_G(D, j, 0.0);
                     if (g0 < best) { best = g0; ev = j; }
+                }
+                if (!(num > 0.0)) {
+                    /* the crosshead driven past full contact: the contact
+                     * takes a stiffness of 1000 S k1 per fold (a steep,
+                     * finite compressive force instead of none) */
+                    if (num < 0.0) D->F = best + num * 1e3 * D->E->S * L->k[0] / nf;
+                    return MFT_OK;
                 }
                 D->F = best;
                 D->seg[ev] = mft_law_segment(L, -w0);
@@ -8945,7 +9144,7 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
     return MFT_OK;
 }
 
-MFT__DEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
+MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
                               double *out, double *w_out)
 {
     double st[MFT_CAL_MAX_FOLDS][3], W, C, d0;
@@ -8979,17 +9178,22 @@ MFT__DEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, co
     if (rate) for (i = 1; i < n; ++i) if (!(t[i] > t[i - 1])) return MFT_ERR_ARG;
     if (m->control == 1) {
         rc = mft__cft_sim_disp(&E, m, n, t, in, out, w_out, W, C, d0);
-        if (rc) return rc;
+        if (rc) return (mft_result)(rc);
     } else {
         depth = m->substeps > 0 ? (m->substeps < 12 ? m->substeps : 12) : 6;
         for (i = 0; i < n; ++i) {
             double sumw = 0.0;
             if (i == 0) mft__cft_start(&E, m, in[0], W, st);
+            /* between samples the force is a straight ramp, or a step
+             * just after the earlier sample where the record holds a
+             * level before and after it (a stepwise command) */
+            int step = i > 0 && in[i] != in[i - 1] && (i < 2 || in[i - 1] == in[i - 2]) && (i + 1 >= n || in[i + 1] == in[i]);
             for (j = 0; j < nf; ++j) {
                 double Fi = in[i] + W * (double)(nf - j);
                 if (i == 0) {
                 } else if (rate) {
-                    mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fi, depth, 2e-4, NULL);
+                    double Fa = (step ? in[i] : in[i - 1]) + W * (double)(nf - j);
+                    mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fa, Fi, depth, 2e-4, NULL);
                 } else if (in[i] != in[i - 1]) { /* rate independent: same F, same state */
                     double o[3];
                     mft__cft_step(&E, st[j], 1.0, Fi, o);
@@ -9008,60 +9212,29 @@ MFT__DEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, co
 
 
 /* ---- >>calibration-mft : the MFT forward model ------------------------- */
-MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const double *F, double *u,
-                                  double *ur, double *theta, void *alloc_ctx)
-{
-    mft_config c;
+/* one simulation's solver state: the core model, the unknowns x and a
+ * backup xs (nx each), the Newton workspace, and three option sets (the
+ * default, a long relaxation for a snap, the same with a loose tolerance) */
+typedef struct mft__cal_mftsim {
     mft_model *model;
+    double *x, *xs;
+    void *work;
+    int nx;
     mft_newton_opts o, o2, o3;
-    mft_solve_info inf;
     mft_load L;
+} mft__cal_mftsim;
+
+/* the force history F (n) -> u (n); u(F; a) = u(F/a; 1) */
+static int mft__cal_mft_force(mft__cal_mftsim *S, const mft_cal_mft_model *mm, int n, const double *F,
+                              double *u, double *ur, double *theta)
+{
+    double *x = S->x, *xs = S->xs, a = mm->force_scale > 0.0 ? mm->force_scale : 1.0, Fprev = 0.0;
+    double dFm = mm->max_dF > 0.0 ? mm->max_dF : 0.02, C = mm->effect[MFT_CAL_P_COMPLIANCE];
+    double d0 = mm->effect[MFT_CAL_P_SENSOR_OFFSET];
+    int i, rc = MFT_OK, nx = S->nx;
+    mft_solve_info inf;
     mft_end e;
-    double *x, *xs, a, dFm, Fprev = 0.0, C, d0;
-    void *mem, *work;
-    size_t wsz, msz;
-    int nx, i, p, rc;
-    if (!mm || !F || !u || n < 0) return MFT_ERR_ARG;
-    if (!mft__finite(mm->max_dF) || mm->max_dF < 0.0 || !mft__finite(mm->force_scale)) return MFT_ERR_ARG;
-    for (p = 0; p < MFT_CAL_P_COUNT; ++p)
-        if (p != MFT_CAL_P_COMPLIANCE && p != MFT_CAL_P_SENSOR_OFFSET && mm->effect[p] != 0.0)
-            return MFT_ERR_UNSUPPORTED;
-    a = mm->force_scale > 0.0 ? mm->force_scale : 1.0;
-    dFm = mm->max_dF > 0.0 ? mm->max_dF : 0.02;
-    C = mm->effect[MFT_CAL_P_COMPLIANCE];
-    d0 = mm->effect[MFT_CAL_P_SENSOR_OFFSET];
-    memset(&c, 0, sizeof c);
-    c.n_modules = mm->n_modules;
-    c.R = mm->R;
-    c.l = mm->l;
-    c.beta_deg = mm->beta_deg;
-    c.circ_default = mm->circ;
-    c.helic_default = mm->helic;
-    if (mm->n_modules < 1 || mm->n_modules > MFT_MAX_MODULES) return MFT_ERR_ARG;
-    msz = (sizeof(mft_model) + sizeof(double) - 1) / sizeof(double) * sizeof(double);
-    mem = MFT_MALLOC(msz + sizeof(double) * (size_t)(2 * (9 * MFT_MAX_MODULES + 2)) +
-                     mft_newton_workspace_size(9 * MFT_MAX_MODULES + 2), alloc_ctx);
-    if (!mem) return MFT_ERR_NOMEM;
-    model = (mft_model *)mem;
-    rc = mft_model_init(model, &c, NULL, 0);
-    if (rc) { MFT_FREE(mem, alloc_ctx); return rc; }
-    nx = mft_model_nx(model, MFT_CONTROL_FORCE);
-    x = (double *)((char *)mem + msz);
-    xs = x + (9 * MFT_MAX_MODULES + 2);
-    work = (void *)(xs + (9 * MFT_MAX_MODULES + 2));
-    wsz = mft_newton_workspace_size(nx);
-    (void)wsz;
-    rc = mft_reference(model, MFT_CONTROL_FORCE, x, &inf);
-    o = mft_newton_opts_default();
-    if (mm->tol_res > 0.0) o.tol_res = mm->tol_res;
-    o2 = o;
-    o2.relax = 1;
-    o2.max_iter = 2000;
-    o3 = o2;
-    o3.tol_res = 1e-6;
-    o3.tol_step = 1e-6;
-    memset(&L, 0, sizeof L);
-    L.control = MFT_CONTROL_FORCE;
+    S->L.control = MFT_CONTROL_FORCE;
     for (i = 0; i < n && rc == MFT_OK; ++i) {
         double target = F[i] / a;
         int k, nsub;
@@ -9083,24 +9256,200 @@ MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const doub
             for (tries = 0; tries < 3; ++tries, nn *= 4) {
                 if (tries) memcpy(x, xs, sizeof(double) * (size_t)nx);
                 for (j = 1, rc = MFT_OK; j <= nn && rc == MFT_OK; ++j) {
-                    L.Fz = f0 + (f1 - f0) * j / nn;
-                    rc = mft_newton(model, &L, x, &o, &inf, work);
-                    if (rc) rc = mft_newton(model, &L, x, &o2, &inf, work);
+                    S->L.Fz = f0 + (f1 - f0) * j / nn;
+                    rc = mft_newton(S->model, &S->L, x, &S->o, &inf, S->work);
+                    if (rc) rc = mft_newton(S->model, &S->L, x, &S->o2, &inf, S->work);
                 }
                 if (rc == MFT_OK) break;
             }
             if (rc) { /* last resort: a looser tolerance (a creeping contact multiplier) */
-                rc = mft_newton(model, &L, x, &o3, &inf, work);
+                rc = mft_newton(S->model, &S->L, x, &S->o3, &inf, S->work);
             }
         }
         Fprev = target;
-        mft_end_outputs(model, x, &e);
+        mft_end_outputs(S->model, x, &e);
         u[i] = e.uz + C * F[i] + d0;
         if (ur) ur[i] = e.us;
         if (theta) theta[i] = e.theta;
     }
-    MFT_FREE(mem, alloc_ctx);
     return rc;
+}
+
+/* Displacement control: carry the state x (end displacement u1) to the end
+ * displacement u2 with MFT_CONTROL_DISP solves in increments of at most
+ * dum; a failed increment is redone from the start in 16, then 256 times
+ * smaller ones. Writes the reaction (unit force scale) to *F. */
+static int mft__cal_mft_dstep(mft__cal_mftsim *S, double *xb, double u1, double u2, double dum, double *F)
+{
+    mft_solve_info inf;
+    int k, nsub, tries, rc = MFT_OK;
+    double ns;
+    memcpy(xb, S->x, sizeof(double) * (size_t)S->nx);
+    for (tries = 0; tries < 3; ++tries, dum /= 16.0) {
+        ns = ceil(fabs(u2 - u1) / dum - 1e-9);
+        if (!(ns <= 1e6)) return MFT_ERR_CAPACITY;
+        nsub = ns < 1.0 ? 1 : (int)ns;
+        if (tries) memcpy(S->x, xb, sizeof(double) * (size_t)S->nx);
+        for (k = 1, rc = MFT_OK; k <= nsub && rc == MFT_OK; ++k) {
+            S->L.uz = u1 + (u2 - u1) * k / nsub;
+            rc = mft_newton(S->model, &S->L, S->x, &S->o, &inf, S->work);
+            if (rc) rc = mft_newton(S->model, &S->L, S->x, &S->o2, &inf, S->work);
+            if (rc) rc = mft_newton(S->model, &S->L, S->x, &S->o3, &inf, S->work);
+        }
+        if (rc == MFT_OK) break;
+    }
+    *F = -S->x[S->nx - 1];
+    return rc;
+}
+
+/* One row under displacement control: the tube's end displacement u solves
+ * h(u) = u + C F(u) - xt = 0 (xt = crosshead - d0, F = a times the unit
+ * reaction). Without compliance u = xt. With it, the state is marched from
+ * the last row's u in the direction that lowers |h| (first increment from
+ * the last tangent stiffness *kt, doubled up to dum) until h changes sign:
+ * the first root in the direction of motion, which is the stable state a
+ * compliant machine snaps to when the chain's descent is steeper than -1/C;
+ * then regula falsi (Illinois) in that last increment. The closed tube is
+ * rigid in compression: it cannot shorten below its rest position us
+ * (docs/CALIBRATION.md section 11), so a row with xt <= us sits on the stop,
+ * the state is carried to us and the force is what the stop carries:
+ * (xt - us)/C with compliance, any F <= 0 without (*on = 1). */
+static int mft__cal_mft_drow(mft__cal_mftsim *S, double *xb, double *xc, double xt, double C, double a,
+                             double us, double *up, double *Fp, double *kt, double dum, int *on)
+{
+    double ulo = *up, hlo = *up + C * *Fp - xt, uhi = ulo, hhi = hlo, step, Fu = 0.0, tol = 1e-10 * (1.0 + fabs(xt));
+    double Flo = *Fp, Fhi = *Fp;
+    int it, rc = MFT_OK, dir, side = 0;
+    size_t sz = sizeof(double) * (size_t)S->nx;
+    *on = xt <= us;
+    if (*on || C == 0.0) {
+        double ut = *on ? us : xt;
+        if (ut != *up) rc = mft__cal_mft_dstep(S, xb, *up, ut, dum, &Fu);
+        else Fu = *Fp / a;
+        if (*on) Fu = C > 0.0 ? (xt - us) / C / a : 0.0;
+        *up = ut;
+        *Fp = a * Fu;
+        return rc;
+    }
+    if (fabs(hlo) <= tol) return MFT_OK;
+    if (!(fabs(xt - *up) / dum <= 1e6)) return MFT_ERR_CAPACITY; /* as a rigid machine's increment */
+    dir = hlo < 0.0 ? 1 : -1;
+    step = 1.5 * fabs(hlo / (1.0 + C * *kt));
+    step = step < 1e-12 ? 1e-12 : step > dum ? dum : step;
+    for (it = 0; fabs(hhi) > tol && (hhi > 0.0) == (hlo > 0.0); ++it) { /* march to a sign change */
+        if (it > 1000000) return MFT_ERR_CAPACITY;
+        if (it) { ulo = uhi; hlo = hhi; Flo = Fhi; step = 2.0 * step < dum ? 2.0 * step : dum; }
+        memcpy(xc, S->x, sz);
+        if (dir < 0 && ulo <= us) return MFT_ERR_NOT_CONVERGED; /* h(us) = us - xt < 0: cannot happen */
+        uhi = ulo + dir * step;
+        if (dir < 0 && uhi < us) uhi = us;
+        if ((rc = mft__cal_mft_dstep(S, xb, ulo, uhi, dum, &Fu))) return rc;
+        Fhi = a * Fu;
+        hhi = uhi + C * Fhi - xt;
+    }
+    for (it = 0; it < 200 && fabs(hhi) > tol && fabs(hlo) > tol && fabs(uhi - ulo) > tol; ++it) {
+        double um = uhi - hhi * (uhi - ulo) / (hhi - hlo), hm; /* Illinois on [ulo, uhi] */
+        memcpy(S->x, xc, sz);
+        if ((rc = mft__cal_mft_dstep(S, xb, ulo, um, dum, &Fu))) return rc;
+        hm = um + C * a * Fu - xt;
+        if ((hm > 0.0) == (hlo > 0.0)) {
+            ulo = um; hlo = hm; Flo = a * Fu; memcpy(xc, S->x, sz);
+            if (side == -1) hhi *= 0.5;
+            side = -1;
+        } else {
+            uhi = um; hhi = hm; Fhi = a * Fu;
+            if (side == 1) hlo *= 0.5;
+            side = 1;
+        }
+    }
+    if (fabs(hhi) > tol && fabs(hlo) > tol && fabs(uhi - ulo) > tol) return MFT_ERR_NOT_CONVERGED;
+    if (fabs(hlo) <= tol && !(fabs(hhi) <= tol)) { uhi = ulo; Fhi = Flo; side = -1; }
+    if (side == -1) { /* S->x is not at uhi: from the state at ulo (past a jump of F: the state after it) */
+        memcpy(S->x, xc, sz);
+        if (uhi != ulo && (rc = mft__cal_mft_dstep(S, xb, ulo, uhi, dum, &Fu))) return rc;
+    }
+    *kt = uhi != *up ? (Fhi - *Fp) / (uhi - *up) : *kt;
+    if (!(C * *kt > -0.9)) *kt = 0.0;
+    *up = uhi;
+    *Fp = Fhi;
+    return MFT_OK;
+}
+
+/* the crosshead history xh (n) -> F (n), from the reference state */
+static int mft__cal_mft_disp(mft__cal_mftsim *S, const mft_cal_mft_model *mm, int n, const double *xh,
+                             double *F, double *ur, double *theta)
+{
+    double a = mm->force_scale > 0.0 ? mm->force_scale : 1.0, C = mm->effect[MFT_CAL_P_COMPLIANCE];
+    double d0 = mm->effect[MFT_CAL_P_SENSOR_OFFSET], dum = mm->max_du > 0.0 ? mm->max_du : 0.01;
+    double *xb = S->xs, *xc = S->xs + S->nx, up, Fp = 0.0, kt = 0.0, us;
+    int i, on, rc = MFT_OK;
+    mft_end e;
+    S->L.control = MFT_CONTROL_DISP;
+    mft_end_outputs(S->model, S->x, &e);
+    up = us = e.uz; /* the rest position of the closed tube: the stop */
+    for (i = 0; i < n && rc == MFT_OK; ++i) {
+        if (!mft__finite(xh[i])) return MFT_ERR_NONFINITE;
+        rc = mft__cal_mft_drow(S, xb, xc, xh[i] - d0, C, a, us, &up, &Fp, &kt, dum, &on);
+        if (rc) break;
+        F[i] = on && C == 0.0 && mm->F_meas ? (mm->F_meas[i] < 0.0 ? mm->F_meas[i] : 0.0) : Fp;
+        mft_end_outputs(S->model, S->x, &e);
+        if (ur) ur[i] = e.us;
+        if (theta) theta[i] = e.theta;
+    }
+    return rc;
+}
+
+MFT__DEF mft_result mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const double *in, double *out,
+                                  double *ur, double *theta, void *alloc_ctx)
+{
+    mft_config c;
+    mft__cal_mftsim S;
+    mft_solve_info inf;
+    void *mem;
+    size_t msz;
+    int p, rc;
+    if (!mm || !in || !out || n < 0) return MFT_ERR_ARG;
+    if (!mft__finite(mm->max_dF) || mm->max_dF < 0.0 || !mft__finite(mm->force_scale) || !mft__finite(mm->max_du) ||
+        mm->max_du < 0.0 || (mm->control != 0 && mm->control != 1))
+        return MFT_ERR_ARG;
+    for (p = 0; p < MFT_CAL_P_COUNT; ++p)
+        if (p != MFT_CAL_P_COMPLIANCE && p != MFT_CAL_P_SENSOR_OFFSET && mm->effect[p] != 0.0)
+            return MFT_ERR_UNSUPPORTED;
+    if (mm->control == 1 && !(mm->effect[MFT_CAL_P_COMPLIANCE] >= 0.0)) return MFT_ERR_ARG;
+    memset(&c, 0, sizeof c);
+    c.n_modules = mm->n_modules;
+    c.R = mm->R;
+    c.l = mm->l;
+    c.beta_deg = mm->beta_deg;
+    c.circ_default = mm->circ;
+    c.helic_default = mm->helic;
+    if (mm->n_modules < 1 || mm->n_modules > MFT_MAX_MODULES) return MFT_ERR_ARG;
+    msz = (sizeof(mft_model) + sizeof(double) - 1) / sizeof(double) * sizeof(double);
+    mem = MFT_MALLOC(msz + sizeof(double) * (size_t)(3 * (9 * MFT_MAX_MODULES + 2)) +
+                     mft_newton_workspace_size(9 * MFT_MAX_MODULES + 2), alloc_ctx);
+    if (!mem) return MFT_ERR_NOMEM;
+    memset(&S, 0, sizeof S);
+    S.model = (mft_model *)mem;
+    rc = mft_model_init(S.model, &c, NULL, 0);
+    if (rc) { MFT_FREE(mem, alloc_ctx); return (mft_result)(rc); }
+    S.nx = mft_model_nx(S.model, mm->control == 1 ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE);
+    S.x = (double *)((char *)mem + msz);
+    S.xs = S.x + (9 * MFT_MAX_MODULES + 2);
+    S.work = (void *)(S.xs + 2 * (9 * MFT_MAX_MODULES + 2));
+    rc = mft_reference(S.model, mm->control == 1 ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE, S.x, &inf);
+    S.o = mft_newton_opts_default();
+    if (mm->tol_res > 0.0) S.o.tol_res = mm->tol_res;
+    S.o2 = S.o;
+    S.o2.relax = 1;
+    S.o2.max_iter = 2000;
+    S.o3 = S.o2;
+    S.o3.tol_res = 1e-6;
+    S.o3.tol_step = 1e-6;
+    if (rc == MFT_OK)
+        rc = mm->control == 1 ? mft__cal_mft_disp(&S, mm, n, in, out, ur, theta)
+                              : mft__cal_mft_force(&S, mm, n, in, out, ur, theta);
+    MFT_FREE(mem, alloc_ctx);
+    return (mft_result)(rc);
 }
 
 /* the built-in forward function of the loop for MFT data: laws fixed, the
@@ -9123,6 +9472,15 @@ static int mft__cal_mft_forward(void *user, const mft_cal_data *d, int trial, co
     for (p = 0; p < MFT_CAL_P_COUNT; ++p)
         if (p != MFT_CAL_P_COMPLIANCE && p != MFT_CAL_P_SENSOR_OFFSET && effect[p] != 0.0)
             return MFT_ERR_UNSUPPORTED;
+    if (d->control == 1) { /* compliance and offset enter the solve: no cache */
+        mft_cal_mft_model m = W->base;
+        m.circ = *law;
+        m.force_scale = fs;
+        m.effect[MFT_CAL_P_COMPLIANCE] = effect[MFT_CAL_P_COMPLIANCE];
+        m.effect[MFT_CAL_P_SENSOR_OFFSET] = effect[MFT_CAL_P_SENSOR_OFFSET];
+        m.F_meas = F;
+        return mft_cal_mft_simulate(&m, n, d->col[MFT_CAL_COL_U] + a, u, NULL, NULL, W->ctx);
+    }
     /* two slots: the base point and one perturbed specimen scale alternate
      * in the finite-difference Jacobian */
     if (W->scale[2 * trial] == fs) slot = 0;
@@ -9146,7 +9504,7 @@ static int mft__cal_mft_forward(void *user, const mft_cal_data *d, int trial, co
 
 /* structure: mft and no forward function: install the built-in MFT model
  * (raw: 2n + 3 ntrial doubles). Returns 1 if installed. */
-static int mft__cal_mft_install(const mft_cal_data *d, mft_cal_options *o, mft__cal_mftfw *W, double *raw)
+static int mft__cal_mft_install(const mft_cal_data *d, mft_cal_opts *o, mft__cal_mftfw *W, double *raw)
 {
     int tr;
     memset(W, 0, sizeof *W);
@@ -9158,6 +9516,7 @@ static int mft__cal_mft_install(const mft_cal_data *d, mft_cal_options *o, mft__
     if (o->mft_circ.nseg > 0) W->base.circ = o->mft_circ; else mft_law_table_s1_circ(&W->base.circ);
     if (o->mft_helic.nseg > 0) W->base.helic = o->mft_helic; else mft_law_table_s1_helic(&W->base.helic);
     W->base.max_dF = o->mft_max_dF;
+    W->base.control = d->control == 1;
     W->raw = raw;
     W->scale = raw + 2 * d->n;
     W->last = (int *)(W->scale + 2 * d->ntrial);
@@ -9251,7 +9610,7 @@ static void mft__cal_jac(mft_cal_resid_fn resid, void *user, int np, int m, cons
     }
 }
 
-MFT__DEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, double *theta,
+MFT__DEF mft_result mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, double *theta,
                          const double *step, int max_iter, double *cov_unscaled,
                          mft_cal_lsq_info *info, void *alloc_ctx)
 {
@@ -9274,7 +9633,7 @@ MFT__DEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, doub
     dl = gv + np;
     rc = resid(user, theta, -1, r);
     if (rc == MFT_OK) for (i = 0; i < m; ++i) if (!mft__finite(r[i])) { rc = MFT_ERR_NONFINITE; break; }
-    if (rc != MFT_OK) { MFT_FREE(J, alloc_ctx); return rc; }
+    if (rc != MFT_OK) { MFT_FREE(J, alloc_ctx); return (mft_result)(rc); }
     rss = mft__cal_dot(r, r, m);
     at_theta = 1;
     for (it = 0; it < max_iter; ++it) {
@@ -9304,7 +9663,7 @@ MFT__DEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, doub
             } else lambda *= 4.0;
         }
         if (info) info->iterations = it + 1;
-        if (!accepted || gain < 1e-9) break;
+        if (!accepted || gain < 1e-6) break;
     }
     if (!at_theta) (void)resid(user, theta, -1, r);
     if (info) info->rss = rss;
@@ -9315,12 +9674,14 @@ MFT__DEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, doub
         (void)resid(user, theta, -1, r);
         mft__cal_normal(J, r, m, np, JTJ, NULL);
         rank = mft__cal_pinv(JTJ, np, A, &cond, work);
+        for (i = 0; i < np; ++i)
+            if (step[i] != 0.0 && !(JTJ[i * np + i] > 0.0)) A[i * np + i] = HUGE_VAL;
         if (cov_unscaled) memcpy(cov_unscaled, A, sizeof(double) * (size_t)np * np);
         if (info) { info->rank = rank; info->cond = cond; }
     }
     MFT_FREE(J, alloc_ctx);
     for (i = 0; i < np; ++i) if (!mft__finite(theta[i])) return MFT_ERR_NONFINITE;
-    return mft__finite(rss) ? MFT_OK : MFT_ERR_NONFINITE;
+    return (mft_result)(mft__finite(rss) ? MFT_OK : MFT_ERR_NONFINITE);
 }
 
 
@@ -9399,7 +9760,7 @@ static double mft__cal_noise_rough(const mft_cal_data *d, const double *y, doubl
  * tau enters as ln tau. */
 typedef struct mft__cal_fit {
     const mft_cal_data    *d;
-    const mft_cal_options *opt;
+    const mft_cal_opts *opt;
     int    nlaw, nd, nspec, np;
     int    use[MFT_CAL_P_COUNT], pidx[MFT_CAL_P_COUNT];
     int    folds, control;
@@ -9422,6 +9783,10 @@ static int mft__cal_law_from(const double *th, int nlaw, mft_law *law)
     double k[3], b[2];
     if (nlaw == 1) return th[0] > 0.0 ? mft_law_linear(law, th[0]) : MFT_ERR_LAW;
     if (!(th[0] > 0.0 && th[1] > 0.0 && th[2] > 0.0)) return MFT_ERR_LAW;
+    /* the two stable branches of a fold within three decades of each
+     * other: a step that makes one branch rigid (its compliance handed to
+     * a series spring) is refused, not followed to k -> infinity */
+    if (th[0] > 1e3 * th[2] || th[2] > 1e3 * th[0]) return MFT_ERR_LAW;
     b[0] = th[1] / th[0];
     b[1] = th[3] + th[4] / th[2];
     if (!(b[1] > b[0])) return MFT_ERR_LAW;
@@ -9622,7 +9987,10 @@ static void mft__cal_split(const mft_cal_data *d, int *rset)
  * correlation rho, var d1 = 2 s^2 (1 - rho)(3 - rho) and var d2 =
  * 2 s^2 (1 - rho^2)(3 - rho^2); their ratio fixes rho (bisection, it rises
  * monotonically), then s. Robust SDs (MAD) discard the isolated jumps of a
- * misplaced snap. work: 2 n doubles. */
+ * misplaced snap. A correlation at the top of the bracket (0.95) says the
+ * residual is smooth misfit rather than noise: s is then the value for
+ * white noise (the smallest noise the lag-1 differences allow) and rho is
+ * reported as 0.95. work: 2 n doubles. */
 static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work, double *sd, double *rho)
 {
     const mft_cal_data *d = F->d;
@@ -9653,6 +10021,7 @@ static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work,
         if ((1.0 + c) * (3.0 - c * c) / (3.0 - c) < q) lo = c; else hi = c;
     }
     *rho = c;
+    if (c > 0.9499) c = 0.0; /* at the top of the bracket */
     *sd = s1 / sqrt(2.0 * (1.0 - c) * (3.0 - c));
 }
 
@@ -9833,7 +10202,7 @@ static int mft__cal_s10_eval(const mft__cal_s10w *S, const int *cnt, unsigned *r
     return 2;
 }
 
-static int mft__cal_s10(const mft_cal_data *d, const mft_cal_options *opt, mft_cal_report *rep,
+static int mft__cal_s10(const mft_cal_data *d, const mft_cal_opts *opt, mft_cal_report *rep,
                         void *ctx)
 {
     const double *F = d->col[MFT_CAL_COL_F], *u = d->col[MFT_CAL_COL_U];
@@ -9968,11 +10337,13 @@ static int mft__cal_s10(const mft_cal_data *d, const mft_cal_options *opt, mft_c
 /* ---- >>calibration-start : start values under displacement control ----- */
 /* The S10 recipe reads force-controlled branches. Under displacement
  * control the start is read off the first sawtooth of every trial that
- * rises from about F = 0: k1 from the rising part, f1 at the first peak, f2
- * at the valley after it, l2 from the crosshead travel between them (the
- * other folds unload meanwhile), k3 from the slope after the valley; the
- * median over trials. It is only a start: the fit moves all five. Returns 5
- * (trilinear), 1 (linear: no peak seen) or 0. */
+ * rises on the closed branch (from F = 0, or from a tension below the
+ * peak when the crosshead zero is off the tube's rest): k1 from the rising
+ * part, f1 at the first peak, f2 at the valley after it, l2 from the
+ * crosshead travel between them (the other folds unload meanwhile), k3
+ * from the slope after the valley; the median over trials. It is only a
+ * start: the fit moves all five. Returns 5 (trilinear), 1 (linear: no peak
+ * seen) or 0. */
 static double mft__cal_slope(const double *x, const double *y, int a, int b)
 {
     double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0, det;
@@ -9990,13 +10361,16 @@ static int mft__cal_start_disp(const mft_cal_data *d, double *work, double th[5]
     for (k = 0; k < 5; ++k) v[k] = work + (size_t)k * nt;
     for (tr = 0; tr < nt; ++tr) {
         int a = d->trial_start[tr], b = d->trial_start[tr + 1], i, ip = a, im, i1, i3;
-        double M = F[a], k1, s, Fm, l1, l2, f1, f2, k3 = 0.0, c3;
+        double M = F[a], k1, s, Fm, l1, l2, f1, f2, k3 = 0.0, c3, Mt = F[a];
         if (b - a < 8) continue;
+        for (i = a; i < b; ++i) if (F[i] > Mt) Mt = F[i];
+        /* the first peak: a drop by 30 % of the rise, once the rise is a
+         * third of the trial's (noise on an initial hold is no peak) */
         for (i = a; i < b; ++i) {
             if (F[i] > M) { M = F[i]; ip = i; }
-            else if (F[i] < M - 0.3 * (M - F[a])) break;
+            else if (M - F[a] > 0.33 * (Mt - F[a]) && F[i] < M - 0.3 * (M - F[a])) break;
         }
-        if (!(M > 0.0) || fabs(F[a]) > 0.2 * M) continue;
+        if (!(M > 0.0) || F[a] < -0.2 * M || F[a] > 0.7 * M) continue;
         for (i1 = a; i1 < ip && F[i1] < 0.8 * M; ++i1) {}
         s = mft__cal_slope(x, F, a, i1 > a + 2 ? i1 : ip + 1);
         if (!(s > 0.0)) continue;
@@ -10071,9 +10445,9 @@ static int mft__cal_start_cloud(const mft_cal_data *d, double th[5])
 }
 
 /* ---- >>calibration-loop : residual analysis and effect selection -------- */
-MFT__DEF mft_cal_options mft_cal_options_default(void)
+MFT__DEF mft_cal_opts mft_cal_opts_default(void)
 {
-    mft_cal_options o;
+    mft_cal_opts o;
     memset(&o, 0, sizeof o);
     o.max_rounds = 3;
     o.screen = MFT_CAL_EFFECT_COUNT;
@@ -10115,6 +10489,9 @@ typedef struct mft__cal_run {
     mft__cal_fit F;
     double nom[MFT_CAL_P_COUNT], step_nom[MFT_CAL_P_COUNT];
     double ratio, rho, noise_ref, dtm;
+    double d0_data;            /* sensor offset read off the data (u at F =
+                                  0 on the closed branch, see
+                                  mft__cal_offset_start), 0 if none        */
     double fscan;              /* scan step for the instability forces [N/mm] */
     double *r, *rb, *J, *th_tmp, *rt, *jtj, *pm, *work, *cov, *ccov, *cth;
     int npmax, rows;
@@ -10181,7 +10558,9 @@ static double mft__cal_obj(mft__cal_run *R, mft__cal_fit *F, double *th, int cha
 /* Scan theta[q] in steps h and move it to the centre of the lowest-RSS
  * plateau (the RSS is piecewise constant in an instability force between
  * force levels). A specimen's parameter re-simulates that specimen only.
- * Returns the plateau width. */
+ * Returns the plateau width, negated when the plateau reaches the edge of
+ * the last scan window (the data bound the value from one side only, or
+ * not at all: a specimen that never snaps there). */
 static double mft__cal_scan(mft__cal_run *R, mft__cal_fit *F, double *th, int q, double h)
 {
     double vals[13], c, best;
@@ -10207,7 +10586,7 @@ static double mft__cal_scan(mft__cal_run *R, mft__cal_fit *F, double *th, int q,
     }
     if (sp >= 0) mft__cal_refresh(F, th, q);
     else (void)mft__cal_resid(F, th, -1, R->rb);
-    return (hi - lo + 1) * h;
+    return (lo > 0 && hi < 12 ? 1.0 : -1.0) * (hi - lo + 1) * h;
 }
 
 /* the population snap forces become the mean over specimens (the model is
@@ -10231,30 +10610,34 @@ static void mft__cal_recentre(mft__cal_fit *F, double *th, const double *w2sum, 
 
 /* scan the snap forces: the population values, or every specimen's;
  * var (2): their variance (uniform within the plateau of the scan) */
-static void mft__cal_scan_snaps(mft__cal_run *R, mft__cal_fit *F, double *th, double h, double var[2])
+static void mft__cal_scan_snaps(mft__cal_run *R, mft__cal_fit *F, double *th, double h, double var[2], double *svar)
 {
-    int s;
+    int s, k;
     double w2[2] = {0.0, 0.0}, w;
     if (F->nlaw != 5 || F->control != 0 || !(R->fscan > 0.0)) return;
     if (F->use[MFT_CAL_P_WEIGHT]) /* the ring weight staggers the snaps */
         (void)mft__cal_scan(R, F, th, F->pidx[MFT_CAL_P_WEIGHT], h * MFT__PI * F->R);
     if (F->nd != 5) {
-        w = mft__cal_scan(R, F, th, 1, h);
+        w = fabs(mft__cal_scan(R, F, th, 1, h));
         var[0] = w * w / 12.0;
-        w = mft__cal_scan(R, F, th, 4, h);
+        w = fabs(mft__cal_scan(R, F, th, 4, h));
         var[1] = w * w / 12.0;
         return;
     }
     for (s = 0; s < F->nspec; ++s) {
-        /* coarse first: the RSS has local plateaus between force levels */
+        /* coarse first: the RSS has local plateaus between force levels;
+         * svar: the specimen's variance, the prior's where its data leave
+         * the value open */
         if (h >= R->fscan) {
             (void)mft__cal_scan(R, F, th, 5 + 5 * s + 1, 8.0 * h / F->dscale[1]);
             (void)mft__cal_scan(R, F, th, 5 + 5 * s + 4, 8.0 * h / F->dscale[4]);
         }
-        w = mft__cal_scan(R, F, th, 5 + 5 * s + 1, h / F->dscale[1]) * F->dscale[1];
-        w2[0] += w * w;
-        w = mft__cal_scan(R, F, th, 5 + 5 * s + 4, h / F->dscale[4]) * F->dscale[4];
-        w2[1] += w * w;
+        for (k = 0; k < 2; ++k) {
+            int p = k ? 4 : 1;
+            w = mft__cal_scan(R, F, th, 5 + 5 * s + p, h / F->dscale[p]) * F->dscale[p];
+            w2[k] += w * w;
+            if (svar) svar[2 * s + k] = w > 0.0 ? w * w / 12.0 : F->tau * F->tau * F->dscale[p] * F->dscale[p];
+        }
     }
     mft__cal_recentre(F, th, w2, var);
 }
@@ -10275,6 +10658,54 @@ static int mft__cal_lsq_or_eval(mft__cal_run *R, mft__cal_fit *F, double *th, co
     info->rss = mft__cal_dot(R->rb, R->rb, F->m);
     info->cond = 1.0;
     return MFT_OK;
+}
+
+/* Under force control a snap force is fixed by the training rows only to
+ * the plateau between the two training samples it falls between; when a
+ * held-out block lies in that gap, the centre of the plateau (where the
+ * scan leaves it) misplaces the snap within the block. Every scanned snap
+ * force is therefore moved, within the set of values the training
+ * rows cannot tell apart (their RSS within a quarter of one sample's noise
+ * variance, as in the scan; the shrinkage prior, which is no measurement,
+ * left out), to the value that predicts the held-out rows best: the
+ * held-out RMS then judges the model, not the tie within the plateau. */
+static double mft__cal_obj_data(mft__cal_run *R, mft__cal_fit *F, double *th, int changed)
+{
+    return mft__cal_resid(F, th, changed, R->rb) == MFT_OK ? mft__cal_dot(R->rb, R->rb, F->m) : HUGE_VAL;
+}
+
+static void mft__cal_tiebreak(mft__cal_run *R, mft__cal_fit *F, double *th)
+{
+    int s, k, ns = F->nd == 5 ? F->nspec : 1, nho;
+    double tol = 0.25 * F->sigma * F->sigma, w2[2] = {0.0, 0.0}, var[2];
+    mft__cal_select(F, 1);
+    nho = F->m;
+    mft__cal_select(F, 0);
+    if (F->nlaw != 5 || F->control != 0 || !(R->fscan > 0.0) || nho == 0) return;
+    for (s = 0; s < ns; ++s)
+        for (k = 0; k < 2; ++k) {
+            int p = k ? 4 : 1, q = F->nd == 5 ? 5 + 5 * s + p : p, ch = F->nd == 5 ? q : -1, lo = 0, hi = 0, j, jb = 0;
+            double h = R->fscan / (F->nd == 5 ? F->dscale[p] : 1.0), c = th[q], base, best = HUGE_VAL;
+            base = mft__cal_obj_data(R, F, th, ch);
+            while (lo < 40) { th[q] = c - (lo + 1) * h; if (mft__cal_obj_data(R, F, th, ch) > base + tol) break; ++lo; }
+            while (hi < 40) { th[q] = c + (hi + 1) * h; if (mft__cal_obj_data(R, F, th, ch) > base + tol) break; ++hi; }
+            th[q] = c;
+            if (lo + hi == 0) continue;
+            mft__cal_select(F, 1);
+            best = mft__cal_obj(R, F, th, ch);
+            for (j = -lo; j <= hi; ++j) {
+                double v;
+                if (j == 0) continue;
+                th[q] = c + j * h;
+                v = mft__cal_obj(R, F, th, ch);
+                if (v < best * (1.0 - 1e-9) || (v <= best && abs(j) < abs(jb))) { best = v; jb = j; }
+            }
+            mft__cal_select(F, 0);
+            th[q] = c + jb * h;
+            if (ch >= 0) mft__cal_refresh(F, th, q);
+            else (void)mft__cal_resid(F, th, -1, R->rb);
+        }
+    if (F->nd == 5) mft__cal_recentre(F, th, w2, var); /* population = mean specimen again */
 }
 
 /* held-out RMS, spread and whiteness of the model th */
@@ -10310,7 +10741,7 @@ static double mft__cal_bic(const mft__cal_run *R, const mft__cal_fit *F, double 
 static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_cal_stage *st,
                               double *cov, mft_cal_lsq_info *info, double abort_rss)
 {
-    double step[MFT_CAL_MAX_PARAMS], s2, neff, wid[2] = {0.0, 0.0};
+    double step[MFT_CAL_MAX_PARAMS], s2, neff, wid[2] = {0.0, 0.0}, svar[2 * MFT_CAL_MAX_SPEC];
     int rc, i, N, cyc, scans = F->nlaw == 5 && F->control == 0 && !F->use[MFT_CAL_P_DAMPING] && !F->use[MFT_CAL_P_CREEP_K];
     mft__cal_select(F, 0);
     /* robust (pseudo-Huber) fits alternate with the instability-force scans,
@@ -10321,7 +10752,7 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
         mft__cal_steps(R, F, th, step);
         rc = mft__cal_lsq_or_eval(R, F, th, step, NULL, info);
         if (rc) { F->delta = 0.0; return rc; }
-        mft__cal_scan_snaps(R, F, th, R->fscan, wid);
+        mft__cal_scan_snaps(R, F, th, R->fscan, wid, NULL);
         if (cyc == 0 && abort_rss > 0.0 && mft__cal_obj(R, F, th, -1) > abort_rss) {
             /* a candidate that does not reduce the robust training objective
              * of the current model after the first cycle is dropped (it
@@ -10332,10 +10763,10 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
     }
     F->delta = 0.0;
     if (scans) {
-        mft__cal_scan_snaps(R, F, th, R->fscan, wid);
+        mft__cal_scan_snaps(R, F, th, R->fscan, wid, NULL);
         {
             double w2[2];
-            mft__cal_scan_snaps(R, F, th, R->fscan / 12.0, w2);
+            mft__cal_scan_snaps(R, F, th, R->fscan / 12.0, w2, svar);
         }
     }
     mft__cal_steps(R, F, th, step);
@@ -10344,14 +10775,20 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
     N = F->m;
     neff = N * R->ratio;
     if (neff < F->np + 2.0) neff = F->np + 2.0;
+    if (scans) mft__cal_tiebreak(R, F, th);
     st->rss_train = info->rss;
     st->bic = mft__cal_bic(R, F, info->rss);
     s2 = N > F->np ? info->rss / (N - F->np) : info->rss;
     if (cov) {
         for (i = 0; i < F->np * F->np; ++i) cov[i] *= s2 / R->ratio;
-        if (scans) { /* from the scans */
+        if (scans) { /* from the scans: each specimen's plateau, and the mean's */
             cov[1 * F->np + 1] = wid[0];
             cov[4 * F->np + 4] = wid[1];
+            for (i = 0; F->nd == 5 && i < F->nspec; ++i) {
+                int q1 = 5 + 5 * i + 1, q4 = 5 + 5 * i + 4;
+                cov[q1 * F->np + q1] = svar[2 * i] / (F->dscale[1] * F->dscale[1]);
+                cov[q4 * F->np + q4] = svar[2 * i + 1] / (F->dscale[4] * F->dscale[4]);
+            }
         }
     }
     return mft__cal_heldout(R, F, th, st, info->rss);
@@ -10410,27 +10847,61 @@ static double mft__cal_score(mft__cal_run *R, mft__cal_fit *cur, const double *t
     return (rr > 0.0 && ss > 0.0) ? rs * rs / (rr * ss) : 0.0;
 }
 
-/* per-specimen laws: median and SD over specimens of k1, k2, k3, l1, l2 */
-static void mft__cal_spec_summary(mft_cal_report *rep, const mft__cal_fit *F, const double *th)
+/* per-specimen laws k1, k2, k3, l1, l2 of theta: their median (and SD
+ * over specimens, sd may be NULL); the number of specimens, 0 if one law
+ * is not trilinear */
+static int mft__cal_spec_values(const mft__cal_fit *F, const double *th, double med[5], double *sd)
 {
     double v[5][MFT_CAL_MAX_SPEC];
-    int s, k, n = 0;
-    rep->spec_n = 0;
-    if (F->nlaw != 5 || F->nd != 5) return;
+    int s, k;
     for (s = 0; s < F->nspec; ++s) {
         mft_cft_model m;
-        if (mft__cal_model(F, th, s, &m) != MFT_OK || m.law.nseg != 3) continue;
-        v[0][n] = m.law.k[0]; v[1][n] = m.law.k[1]; v[2][n] = m.law.k[2];
-        v[3][n] = m.law.brk[0]; v[4][n] = m.law.brk[1];
-        ++n;
+        if (mft__cal_model(F, th, s, &m) != MFT_OK || m.law.nseg != 3) return 0;
+        v[0][s] = m.law.k[0]; v[1][s] = m.law.k[1]; v[2][s] = m.law.k[2];
+        v[3][s] = m.law.brk[0]; v[4][s] = m.law.brk[1];
     }
-    rep->spec_n = n;
-    for (k = 0; k < 5 && n > 0; ++k) {
+    for (k = 0; k < 5; ++k) {
         double mean = 0.0, ss = 0.0;
-        for (s = 0; s < n; ++s) mean += v[k][s] / n;
-        for (s = 0; s < n; ++s) ss += (v[k][s] - mean) * (v[k][s] - mean);
-        rep->spec_sd[k] = n > 1 ? sqrt(ss / (n - 1)) : 0.0;
-        rep->spec_p[k] = mft__cal_median(v[k], n);
+        for (s = 0; s < F->nspec; ++s) mean += v[k][s] / F->nspec;
+        for (s = 0; s < F->nspec; ++s) ss += (v[k][s] - mean) * (v[k][s] - mean);
+        if (sd) sd[k] = F->nspec > 1 ? sqrt(ss / (F->nspec - 1)) : 0.0;
+        med[k] = mft__cal_median(v[k], F->nspec);
+    }
+    return F->nspec;
+}
+
+/* Per-specimen laws: median and SD over specimens of k1, k2, k3, l1, l2,
+ * and the SD of each median from the fit covariance cov (np x np): the
+ * gradient of the median with respect to theta by central differences,
+ * then g^T cov g. Under force control the population snap forces are the
+ * mean of the specimens' (their covariance entries hold the variance of
+ * that mean), so only the specimens' entries enter. */
+static void mft__cal_spec_summary(mft_cal_report *rep, const mft__cal_fit *F, const double *th, const double *cov)
+{
+    double tp[MFT_CAL_MAX_PARAMS], g[5][MFT_CAL_MAX_PARAMS], hi[5], lo[5];
+    int k, q, j, np = F->np;
+    rep->spec_n = 0;
+    if (F->nlaw != 5 || F->nd != 5) return;
+    if (!mft__cal_spec_values(F, th, rep->spec_p, rep->spec_sd)) return;
+    rep->spec_n = F->nspec;
+    memcpy(tp, th, sizeof(double) * (size_t)np);
+    for (q = 0; q < np; ++q) {
+        double h = 1e-6 * (fabs(th[q]) > 1e-3 ? fabs(th[q]) : 1e-3);
+        int ok;
+        tp[q] = th[q] + h;
+        ok = mft__cal_spec_values(F, tp, hi, NULL);
+        tp[q] = th[q] - h;
+        ok = ok && mft__cal_spec_values(F, tp, lo, NULL);
+        tp[q] = th[q];
+        for (k = 0; k < 5; ++k) g[k][q] = ok ? (hi[k] - lo[k]) / (2.0 * h) : 0.0;
+    }
+    if (mft__cal_scanned(F, 1)) for (k = 0; k < 5; ++k) g[k][1] = g[k][4] = 0.0;
+    for (k = 0; k < 5; ++k) {
+        double v = 0.0;
+        for (q = 0; q < np; ++q)
+            for (j = 0; j < np; ++j)
+                if (g[k][q] != 0.0 && g[k][j] != 0.0) v += g[k][q] * cov[(size_t)q * np + j] * g[k][j];
+        rep->spec_se[k] = sqrt(fabs(v)); /* infinite: it depends on a parameter the data do not fix */
     }
 }
 
@@ -10471,11 +10942,11 @@ static void mft__cal_fill_params(mft_cal_report *rep, const mft_cal_data *d, con
     }
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) rep->effect[p] = F->use[p] ? th[F->pidx[p]] : 0.0;
     if (F->use[MFT_CAL_P_CREEP_TAU]) rep->effect[MFT_CAL_P_CREEP_TAU] = exp(th[F->pidx[MFT_CAL_P_CREEP_TAU]]);
-    mft__cal_spec_summary(rep, F, th);
+    mft__cal_spec_summary(rep, F, th, cov);
 }
 
 static void mft__cal_setup(const mft_cal_data *d, mft__cal_fit *F, int nlaw, int *rset, int *roff,
-                           double *pred, double *tmp, const mft_cal_options *opt)
+                           double *pred, double *tmp, const mft_cal_opts *opt)
 {
     memset(F, 0, sizeof *F);
     F->d = d;
@@ -10511,7 +10982,7 @@ static void mft__cal_dscales(mft__cal_fit *F, const double *th)
 }
 
 
-static int mft__cal_check(const mft_cal_data *d, const mft_cal_options *opt, char *msg, size_t cap)
+static int mft__cal_check(const mft_cal_data *d, const mft_cal_opts *opt, char *msg, size_t cap)
 {
     static const char *const cn[MFT_CAL_COL_COUNT] = {"trial", "specimen", "t", "F", "u", "ur", "theta"};
     int c, i;
@@ -10533,10 +11004,6 @@ static int mft__cal_check(const mft_cal_data *d, const mft_cal_options *opt, cha
         if (d->modules < 1 || d->modules > MFT_MAX_MODULES || !(d->R > 0.0) || !mft__finite(d->R)) {
             snprintf(msg, cap, "an MFT file must declare '# modules: N' (1..%d) and '# R: radius'", MFT_MAX_MODULES);
             return MFT_ERR_ARG;
-        }
-        if (d->control == 1) {
-            snprintf(msg, cap, "MFT data under displacement control: the built-in MFT model follows force histories only");
-            return MFT_ERR_UNSUPPORTED;
         }
     } else if (d->folds < 1 || d->folds > MFT_CAL_MAX_FOLDS || !(d->R > 0.0) || !(d->R < 1e6)) {
         snprintf(msg, cap, "a CFT file must declare '# folds: N' (1..%d) and '# R: radius' (0 < R < 1e6 mm)", MFT_CAL_MAX_FOLDS);
@@ -10587,7 +11054,7 @@ static double *mft__cal_alloc(mft__cal_run *R, const mft_cal_data *d, void *ctx,
 
 /* start values: the S10 recipe (force control), the first sawtooth
  * (displacement control), or nothing (MFT: the laws are given) */
-static int mft__cal_start(mft__cal_run *R, const mft_cal_data *d, const mft_cal_options *opt, mft_cal_report *rep,
+static int mft__cal_start(mft__cal_run *R, const mft_cal_data *d, const mft_cal_opts *opt, mft_cal_report *rep,
                           int mftb, double *th, int *nlaw)
 {
     int rc, i, k, kind[3] = {0, 0, 0};
@@ -10612,7 +11079,7 @@ static int mft__cal_start(mft__cal_run *R, const mft_cal_data *d, const mft_cal_
     kind[1] = mft__cal_start_cloud(d, c[1]);
     *nlaw = kind[0] == 5 || kind[1] == 5 ? 5 : (kind[0] || kind[1] ? 1 : 0);
     if (*nlaw == 0) {
-        snprintf(rep->message, sizeof rep->message,
+        snprintf(rep->msg, sizeof rep->msg,
                  "no start for the fit: no sample with F > 0 and u > 0 on the closed branch (%s)",
                  d->control ? "no crosshead travel under tension" : "the S10 recipe found no extension branch either");
         return MFT_ERR_LAW;
@@ -10630,6 +11097,52 @@ static int mft__cal_start(mft__cal_run *R, const mft_cal_data *d, const mft_cal_
         }
     for (k = 0; k < 5; ++k) th[k] = R->start[0][k];
     return MFT_OK;
+}
+
+/* A start for the sensor offset: the displacement at F = 0 on the closed
+ * branch. A trial that starts at rest (|F| < 2 % of the force range) gives
+ * its first u; one that starts under tension (a crosshead zero off the
+ * tube's rest: displacement control) the intercept of the line u(F)
+ * through its first samples (until F has moved by 5 % of the range, at
+ * most 20 samples). Trials starting under compression (open, or pushed
+ * into contact) give nothing; nor does a trial that starts open near F =
+ * 0, hence the smallest value over trials, 0 if none; work: ntrial
+ * doubles. */
+static double mft__cal_offset_start(const mft_cal_data *d, double Fr, double *work)
+{
+    const double *F = d->col[MFT_CAL_COL_F], *u = d->col[MFT_CAL_COL_U];
+    int tr, i, nd = 0;
+    for (tr = 0; tr < d->ntrial; ++tr) {
+        int a = d->trial_start[tr], b = d->trial_start[tr + 1];
+        double sf = 0, su = 0, sff = 0, sfu = 0, m = 0, det;
+        if (fabs(F[a]) < 0.02 * Fr) { work[nd++] = u[a]; continue; }
+        if (F[a] < 0.0) continue;
+        for (i = a; i < b && i < a + 20 && fabs(F[i] - F[a]) < 0.05 * Fr; ++i) {
+            sf += F[i]; su += u[i]; sff += F[i] * F[i]; sfu += F[i] * u[i]; m += 1.0;
+        }
+        det = m * sff - sf * sf;
+        if (m < 4.0 || !(det > 1e-12 * Fr * Fr * m * m)) continue;
+        if (!((m * sfu - sf * su) / det > 0.0)) continue;
+        work[nd++] = (su - (m * sfu - sf * su) / det * sf) / m;
+    }
+    return nd > 0 ? mft__cal_select_k(work, nd, 0) : 0.0;
+}
+
+/* the start law of the data with u shifted by -d0 (the displacement
+ * control recipe, else the data cloud): 5 if found, 0 otherwise
+ * (MFT_ERR_NOMEM sets R->nomem) */
+static int mft__cal_start_shifted(mft__cal_run *R, const mft_cal_data *d, double d0, double th[5])
+{
+    mft_cal_data dd = *d;
+    double *buf = (double *)MFT_MALLOC(sizeof(double) * ((size_t)d->n + 5 * (size_t)d->ntrial + 1), R->ctx);
+    int i, kind = 0;
+    if (!buf) { R->nomem = 1; return 0; }
+    for (i = 0; i < d->n; ++i) buf[i] = d->col[MFT_CAL_COL_U][i] - d0;
+    dd.col[MFT_CAL_COL_U] = buf;
+    if (d->control == 1) kind = mft__cal_start_disp(&dd, buf + d->n, th);
+    if (kind != 5) kind = mft__cal_start_cloud(&dd, th);
+    MFT_FREE(buf, R->ctx);
+    return kind == 5 ? 5 : 0;
 }
 
 /* data scales for start values and difference steps of the effects */
@@ -10671,6 +11184,7 @@ static void mft__cal_scales(mft__cal_run *R, const mft_cal_data *d, const double
     R->nom[MFT_CAL_P_CREEP_TAU] = log(5.0 * R->dtm);
     R->nom[MFT_CAL_P_SENSOR_OFFSET] = 0.01 * ur;
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) R->step_nom[p] = fabs(R->nom[p]);
+    R->d0_data = mft__cal_offset_start(d, Fr, R->rb);
 }
 
 /* noise floor and its lag-1 correlation from the training residual of th */
@@ -10702,9 +11216,11 @@ static int mft__cal_baseline(mft__cal_run *R, mft_cal_report *rep, double *th, m
     memcpy(t0, th, sizeof t0);
     memset(&bst, 0, sizeof bst);
     rep->nstart = 0;
-    if (R->nstart > 1) ns = R->nstart + 2;
+    /* every start law as read, then each perturbed (snap forces +-4 %,
+     * stiffnesses -+3 %): the fit must not hang on one start value */
+    if (R->nstart > 1) ns = 3 * R->nstart;
     for (s = 0; s < ns; ++s) {
-        int c = R->nstart > 1 ? (s < R->nstart ? s : 0) : 0, sp = R->nstart > 1 ? (s < R->nstart ? 0 : s - R->nstart + 1) : s;
+        int c = R->nstart > 1 ? s % R->nstart : 0, sp = R->nstart > 1 ? s / R->nstart : s;
         memcpy(tb, t0, sizeof tb);
         for (p = 0; p < F->nlaw && R->nstart > 0; ++p) tb[p] = R->start[c][p];
         if (F->nlaw == 5) {
@@ -10729,7 +11245,7 @@ static int mft__cal_baseline(mft__cal_run *R, mft_cal_report *rep, double *th, m
         }
     }
     if (rc) {
-        snprintf(rep->message, sizeof rep->message, "baseline fit failed from every start: %s", mft_result_string(lastrc));
+        snprintf(rep->msg, sizeof rep->msg, "baseline fit failed from every start: %s", mft_result_string(lastrc));
         return lastrc ? lastrc : rc;
     }
     rep->start_spread = rmin > 0.0 ? (rmax - rmin) / rmin : 0.0;
@@ -10760,6 +11276,8 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
     *cf = *F;
     mft__cal_layout(cf, use);
     starts = e == MFT_CAL_CREEP || e == MFT_CAL_REST_OFFSET ? 2 : ((e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) ? 3 : 1);
+    if (e == MFT_CAL_SENSOR_OFFSET && R->d0_data != 0.0) starts = 2;
+    if (e == MFT_CAL_COMPLIANCE && F->nlaw > 0 && !F->use[MFT_CAL_P_COMPLIANCE]) starts = 3;
     cv = R->pm; /* scratch covariance */
     for (s = 0; s < starts; ++s) {
         double init[MFT_CAL_P_COUNT];
@@ -10768,7 +11286,34 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
         memcpy(init, R->nom, sizeof init);
         if (e == MFT_CAL_CREEP) init[MFT_CAL_P_CREEP_TAU] = log((s == 0 ? 3.0 : 30.0) * R->dtm);
         if (e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION || e == MFT_CAL_REST_OFFSET) init[pe] *= s == 0 ? 1.0 : (s == 1 ? 4.0 : 16.0);
+        if (e == MFT_CAL_SENSOR_OFFSET && s == 1) init[pe] = R->d0_data; /* the offset the data show at rest */
         mft__cal_map(F, th, cf, tstart, init);
+        if (e == MFT_CAL_SENSOR_OFFSET && s == 1 && cf->nlaw == 5) {
+            /* and the law read off the data corrected by it: an offset
+             * puts the baseline on the wrong branches */
+            double tl[5];
+            if (mft__cal_start_shifted(R, F->d, R->d0_data, tl) == 5) {
+                memcpy(tstart, tl, sizeof tl);
+                for (p = 5; p < 5 + mft__cal_nblock(cf); ++p) tstart[p] = 0.0; /* specimens at the population */
+            }
+        }
+        if (e == MFT_CAL_COMPLIANCE && s > 0 && starts == 3) {
+            /* a model without it has put the series spring into the folds
+             * (n/(Lc k) + C is all the data see on a branch): from the
+             * start law read off the data, the spring takes 30 % or 60 % of
+             * the closed-branch compliance and k1, k3 stiffen so that each
+             * branch keeps its slope */
+            double Lc = 2.0 * MFT__PI * cf->R, frac = s == 1 ? 0.3 : 0.6, C;
+            if (cf->nlaw == 5 && R->nstart > 0) {
+                memcpy(tstart, R->start[0], sizeof(double) * 5);
+                for (p = 5; p < 5 + mft__cal_nblock(cf); ++p) tstart[p] = 0.0;
+            }
+            C = frac * cf->folds / (Lc * tstart[0]);
+            tstart[cf->pidx[pe]] = C;
+            tstart[0] /= 1.0 - frac;
+            if (cf->nlaw == 5 && 1.0 / tstart[2] - C * Lc / cf->folds > 0.05 / tstart[2])
+                tstart[2] = 1.0 / (1.0 / tstart[2] - C * Lc / cf->folds);
+        }
         memset(&cs, 0, sizeof cs);
         if (mft__cal_stage_fit(R, cf, tstart, &cs, cv, &ci, 0.99 * rob_cur) != MFT_OK) continue;
         if (cs.rss_train < bestrss) {
@@ -10794,7 +11339,7 @@ static int mft__cal_accept(const mft_cal_stage *c, const mft_cal_stage *cur, dou
 /* one round of effect selection: score, refit the best-scored candidates,
  * add the best if it earns its place; ties form a group. Returns 1 if an
  * effect was added. */
-static int mft__cal_round(mft__cal_run *R, const mft_cal_options *opt, mft_cal_report *rep, double *th, int round)
+static int mft__cal_round(mft__cal_run *R, const mft_cal_opts *opt, mft_cal_report *rep, double *th, int round)
 {
     mft__cal_fit *F = &R->F, cf[MFT_CAL_EFFECT_COUNT];
     mft_cal_stage cur = rep->stage[rep->nstage - 1], cst[MFT_CAL_EFFECT_COUNT];
@@ -10928,6 +11473,26 @@ static void mft__cal_identify(mft__cal_run *R, mft_cal_report *rep, const double
                  L ? "; " : "");
 }
 
+/* law values of the median over specimens that depend on a parameter the
+ * data do not fix (infinite spec_se) are named in not_identified */
+static void mft__cal_unfixed(mft_cal_report *rep)
+{
+    static const char *const ln[5] = {"k1", "k2", "k3", "l1", "l2"};
+    char names[40] = "";
+    int k;
+    size_t L;
+    for (k = 0; k < 5 && rep->spec_n >= 2; ++k)
+        if (!mft__finite(rep->spec_se[k]) && !strstr(rep->not_identified, ln[k])) {
+            L = strlen(names);
+            snprintf(names + L, sizeof names - L, "%s%s", L ? ", " : "", ln[k]);
+            rep->n_unident++;
+        }
+    if (!names[0]) return;
+    L = strlen(rep->not_identified);
+    snprintf(rep->not_identified + L, sizeof rep->not_identified - L,
+             "%s%s: a parameter they depend on moves no residual of these data", L ? "; " : "", names);
+}
+
 /* final noise estimate, verdict */
 static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *th)
 {
@@ -10950,6 +11515,7 @@ static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *
     for (i = 0; i < 5; ++i) rep->dscale_[i] = F->dscale[i];
     mft__cal_fill_params(rep, F->d, F, th, R->cov);
     mft__cal_identify(R, rep, th);
+    mft__cal_unfixed(rep);
     names[0] = '\0';
     for (i = 0; i < rep->n_model; ++i) {
         int e = rep->model_effects[i], k, g = -1;
@@ -10985,19 +11551,51 @@ static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *
     }
 }
 
-static void mft__cal_resolve(mft_cal_options *o)
+/* The one place where calibration options are resolved: zero fields take
+ * the defaults of mft_cal_opts_default(); a field out of range is refused
+ * with msg naming it. */
+static int mft__cal_resolve(mft_cal_opts *o, char *msg)
 {
-    if (o->max_rounds <= 0) o->max_rounds = 3;
-    if (o->max_rounds > MFT_CAL_EFFECT_COUNT) o->max_rounds = MFT_CAL_EFFECT_COUNT;
-    if (o->screen <= 0 || o->screen > MFT_CAL_EFFECT_COUNT) o->screen = MFT_CAL_EFFECT_COUNT;
-    if (o->max_iter <= 0) o->max_iter = 20;
-    if (o->max_iter > 1000) o->max_iter = 1000;
-    if (!(o->min_gain > 0.0) || !(o->min_gain < 1.0)) o->min_gain = 0.05;
+    if (o->max_rounds == 0) o->max_rounds = 3;
+    if (o->screen == 0) o->screen = MFT_CAL_EFFECT_COUNT;
+    if (o->max_iter == 0) o->max_iter = 20;
+    if (o->min_gain == 0.0) o->min_gain = 0.05;
+    if (o->bootstrap == 0) o->bootstrap = 200;
+    if (o->seed == 0u) o->seed = 12345u;
+    if (o->max_rounds < 0 || o->max_rounds > MFT_CAL_EFFECT_COUNT)
+        return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts.max_rounds = %d: need 0 (default 3) .. %d", o->max_rounds,
+                         (int)MFT_CAL_EFFECT_COUNT);
+    if (o->screen < 0 || o->screen > MFT_CAL_EFFECT_COUNT)
+        return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts.screen = %d: need 0 (all) .. %d", o->screen,
+                         (int)MFT_CAL_EFFECT_COUNT);
+    if (o->max_iter < 0 || o->max_iter > 1000)
+        return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts.max_iter = %d: need 0 (default 20) .. 1000", o->max_iter);
+    if (!(o->min_gain > 0.0 && o->min_gain < 1.0))
+        return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts.min_gain = %g: need 0 (default 0.05) or a value in (0, 1)",
+                         o->min_gain);
+    if (o->bootstrap < 0 || o->bootstrap > 100000)
+        return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts.bootstrap = %d: need 0 (default 200) .. 100000", o->bootstrap);
+    if (!(o->mft_max_dF >= 0.0) || !mft__finite(o->mft_max_dF))
+        return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts.mft_max_dF = %g: need 0 (default 0.02 N) or a finite value > 0",
+                         o->mft_max_dF);
+    return MFT_OK;
 }
 
-MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, mft_cal_report *rep)
+MFT__DEF mft_result mft_cal_opts_resolve(const mft_cal_opts *in, mft_cal_opts *out, char *msg)
 {
-    mft_cal_options opt = opt_in ? *opt_in : mft_cal_options_default();
+    mft_cal_opts o;
+    int st;
+    if (msg) msg[0] = 0;
+    if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts_resolve: out is NULL");
+    if (in) o = *in; else memset(&o, 0, sizeof o);
+    if ((st = mft__cal_resolve(&o, msg)) != MFT_OK) return (mft_result)st;
+    *out = o;
+    return MFT_OK;
+}
+
+MFT__DEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt_in, mft_cal_report *rep)
+{
+    mft_cal_opts opt = opt_in ? *opt_in : mft_cal_opts_default();
     mft__cal_run R;
     mft__cal_fit *F = &R.F;
     int e, rc, nlaw = 0, round, *rset, *roff, mftb;
@@ -11009,20 +11607,26 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
     rep->noise_declared = -1.0;
     snprintf(rep->rms_unit, sizeof rep->rms_unit, "%s", d && d->control == 1 ? "N" : "mm");
     rep->control = d && d->control == 1;
-    mft__cal_resolve(&opt);
-    rc = mft__cal_check(d, &opt, rep->message, sizeof rep->message);
-    if (rc) return rc;
+    {
+        char m[MFT_MSG_LEN];
+        if ((rc = mft__cal_resolve(&opt, m)) != MFT_OK) {
+            snprintf(rep->msg, sizeof rep->msg, "%s", m);
+            return (mft_result)rc;
+        }
+    }
+    rc = mft__cal_check(d, &opt, rep->msg, sizeof rep->msg);
+    if (rc) return (mft_result)(rc);
     mftb = d->structure == 1 && !opt.forward;
     memset(&R, 0, sizeof R);
     R.ctx = opt.alloc_ctx;
     R.max_iter = opt.max_iter;
     mem = mft__cal_alloc(&R, d, opt.alloc_ctx, &pred, &tmp, &raw, &rset, &roff);
-    if (!mem) { snprintf(rep->message, sizeof rep->message, "out of memory for %d samples", d->n); return MFT_ERR_NOMEM; }
+    if (!mem) { snprintf(rep->msg, sizeof rep->msg, "out of memory for %d samples", d->n); return MFT_ERR_NOMEM; }
     (void)mft__cal_mft_install(d, &opt, &W, raw);
     rep->noise_declared = d->noise_sd;
     if (mftb) { rep->is_mft = 1; rep->mft_helic = W.base.helic; }
     rc = mft__cal_start(&R, d, &opt, rep, mftb, th, &nlaw);
-    if (rc) { MFT_FREE(mem, opt.alloc_ctx); return rc; }
+    if (rc) { MFT_FREE(mem, opt.alloc_ctx); return (mft_result)(rc); }
     mft__cal_setup(d, F, nlaw, rset, roff, pred, tmp, &opt);
     mft__cal_dscales(F, th);
     rep->nlaw_ = nlaw;
@@ -11042,7 +11646,7 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
     if (mftb)
         for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) rep->applicable[e] = e == MFT_CAL_COMPLIANCE || e == MFT_CAL_SENSOR_OFFSET;
     rc = mft__cal_baseline(&R, rep, th, &info);
-    if (rc) { MFT_FREE(mem, opt.alloc_ctx); return rc; }
+    if (rc) { MFT_FREE(mem, opt.alloc_ctx); return (mft_result)(rc); }
     /* the noise floor from the baseline residual; it sets the robust scale,
      * the prior rows and the effective sample size from here on */
     mft__cal_noise_of(&R, th, &sd, &rho);
@@ -11062,19 +11666,19 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
     mft__cal_finish(&R, rep, th);
     MFT_FREE(mem, opt.alloc_ctx);
     if (R.nomem) {
-        snprintf(rep->message, sizeof rep->message, "out of memory during the fit (a candidate's allocation failed)");
+        snprintf(rep->msg, sizeof rep->msg, "out of memory during the fit (a candidate's allocation failed)");
         return MFT_ERR_NOMEM;
     }
     return MFT_OK;
 }
 
-MFT__DEF int mft_cal_predict(const mft_cal_data *d, const mft_cal_report *rep,
-                             const mft_cal_options *opt, int which, double *u, int *is_heldout)
+MFT__DEF mft_result mft_cal_predict(const mft_cal_data *d, const mft_cal_report *rep,
+                             const mft_cal_opts *opt, int which, double *u, int *is_heldout)
 {
     mft__cal_fit F;
     int tr, *rset, *roff, maxlen = 0, use0[MFT_CAL_P_COUNT], p, rc = MFT_OK, i;
     double *tmp;
-    mft_cal_options o = opt ? *opt : mft_cal_options_default();
+    mft_cal_opts o = opt ? *opt : mft_cal_opts_default();
     mft__cal_mftfw W;
     if (!d || !rep || !u || (!rep->nlaw_ && !rep->is_mft)) return MFT_ERR_ARG;
     for (tr = 0; tr < d->ntrial; ++tr)
@@ -11092,7 +11696,7 @@ MFT__DEF int mft_cal_predict(const mft_cal_data *d, const mft_cal_report *rep,
         rc = mft__cal_sim_trial(&F, which ? rep->theta_after_ : rep->theta_before_, tr, u + d->trial_start[tr], NULL);
     if (is_heldout) for (i = 0; i < d->n; ++i) is_heldout[i] = rset[i];
     MFT_FREE(tmp, o.alloc_ctx);
-    return rc;
+    return (mft_result)(rc);
 }
 
 /* ---- >>calibration-report ----------------------------------------------- */
@@ -11168,7 +11772,7 @@ MFT__DEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_dat
         if (d->nignored > MFT_CAL_MAX_IGNORED)
             mft__cal_put(&sb, "ignored: ... %d more\n", d->nignored - MFT_CAL_MAX_IGNORED);
     }
-    if (rep->message[0]) mft__cal_put(&sb, "error: %s\n", rep->message);
+    if (rep->msg[0]) mft__cal_put(&sb, "error: %s\n", rep->msg);
     if (d && d->structure == 1)
         mft__cal_put(&sb, "MFT: %d modules, R %g mm, l %g mm, beta %g deg (0 = core default)\n", d->modules, d->R, d->l,
                      d->beta_deg);
@@ -11247,10 +11851,13 @@ MFT__DEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_dat
     if (rep->law.nseg == 3)
         mft__cal_put(&sb, "  law: k = [%.4f, %.4f, %.4f] N/mm^2, breakpoints [%.4f, %.4f] mm\n", rep->law.k[0],
                      rep->law.k[1], rep->law.k[2], rep->law.brk[0], rep->law.brk[1]);
-    if (rep->spec_n > 1)
+    if (rep->spec_n > 1) {
         mft__cal_put(&sb, "  per specimen (median +- SD over %d): k1 %.4f +- %.4f, k2 %.4f +- %.4f, k3 %.4f +- %.4f N/mm^2, "
                           "l1 %.4f +- %.4f, l2 %.4f +- %.4f mm\n", rep->spec_n, rep->spec_p[0], rep->spec_sd[0], rep->spec_p[1],
                      rep->spec_sd[1], rep->spec_p[2], rep->spec_sd[2], rep->spec_p[3], rep->spec_sd[3], rep->spec_p[4], rep->spec_sd[4]);
+        mft__cal_put(&sb, "  uncertainty of those medians (fit covariance): k1 %.3g, k2 %.3g, k3 %.3g N/mm^2, l1 %.3g, l2 %.3g mm\n",
+                     rep->spec_se[0], rep->spec_se[1], rep->spec_se[2], rep->spec_se[3], rep->spec_se[4]);
+    }
     mft__cal_put(&sb, "fitted model: %d fold openings, %d closings, %d fold-samples on the negative-stiffness segment\n",
                  rep->n_open_snaps, rep->n_close_snaps, rep->n_spinodal);
     if (rep->not_identified[0]) mft__cal_put(&sb, "not identified: %s\n", rep->not_identified);
@@ -11266,8 +11873,8 @@ MFT__DEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t
     sb.buf = buf; sb.cap = cap; sb.len = 0;
     if (buf && cap) buf[0] = '\0';
     if (!rep) return 0;
-    mft__cal_put(&sb, "{\n  \"ok\": %s,\n  \"error\": ", rep->message[0] ? "false" : "true");
-    if (rep->message[0]) mft__cal_put_str(&sb, rep->message); else mft__cal_put(&sb, "null");
+    mft__cal_put(&sb, "{\n  \"ok\": %s,\n  \"error\": ", rep->msg[0] ? "false" : "true");
+    if (rep->msg[0]) mft__cal_put_str(&sb, rep->msg); else mft__cal_put(&sb, "null");
     mft__cal_put(&sb, ",\n  \"control\": \"%s\",\n  \"rms_unit\": ", rep->control ? "displacement" : "force");
     mft__cal_put_str(&sb, rep->rms_unit[0] ? rep->rms_unit : "mm");
     mft__cal_put(&sb, ",\n  \"effects_added\": ");
@@ -11295,6 +11902,8 @@ MFT__DEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t
     for (i = 0; i < 5; ++i) { mft__cal_put(&sb, "%s", i ? ", " : ""); mft__cal_put_num(&sb, rep->spec_n ? rep->spec_p[i] : HUGE_VAL); }
     mft__cal_put(&sb, "], \"sd\": [");
     for (i = 0; i < 5; ++i) { mft__cal_put(&sb, "%s", i ? ", " : ""); mft__cal_put_num(&sb, rep->spec_n ? rep->spec_sd[i] : HUGE_VAL); }
+    mft__cal_put(&sb, "], \"median_sd\": [");
+    for (i = 0; i < 5; ++i) { mft__cal_put(&sb, "%s", i ? ", " : ""); mft__cal_put_num(&sb, rep->spec_n ? rep->spec_se[i] : HUGE_VAL); }
     mft__cal_put(&sb, "]}");
     mft__cal_put(&sb, ",\n  \"rms_before\": "); mft__cal_put_num(&sb, rep->rms_before);
     mft__cal_put(&sb, ",\n  \"rms_before_sd\": "); mft__cal_put_num(&sb, rep->rms_before_sd);

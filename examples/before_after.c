@@ -1,31 +1,75 @@
 /* examples/before_after.c - the figures that the tube convention (H = 2 pi R,
- * docs/MODEL.md §7) and the clamped chain (§5) move, printed before/after
- * from the code as it is. "before" = H = pi R with the literal chain (the
- * earlier defaults, still selectable), "after" = the defaults.
+ * docs/MODEL.md §7), the clamped chain (§5) and the face gaps of the
+ * connectors (§4) move, printed before/after from the code as it is.
+ * "before" = H = pi R, literal chain (the earlier defaults, still
+ * selectable); "after" = the defaults (H = 2 pi R, clamped chain, Eq. 15 as
+ * written); "faces" = the defaults with the face gaps of the connectors
+ * (config.connector_form = MFT_CONFORM_FACES).
  *
  *   cc -std=c99 -O2 -I. examples/before_after.c -o build/before_after -lm
- *   build/before_after            (about 1 s; make docs writes its output
- *                                  into docs/numbers.txt)
+ *   build/before_after [--quiet]  (1-4 s; make docs writes its output into
+ *                                  docs/numbers.txt; progress on stderr)
  * Every line is "key = value" so that tests/test_docs.c can check the
  * numbers quoted in README.md and docs/ against it. */
 #define MFT_IMPLEMENTATION
 #include "mft.h"
+#include "examples/mft_svg.h" /* ex_progress */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 static mft_state st[512];
 
-static void s11(const char *tag, double hf, int chain)
+/* one configuration of the comparison */
+typedef struct variant { const char *tag; double hf; int chain, conform; } variant;
+static void apply(mft_config *c, const variant *v)
 {
+    c->H_factor = v->hf;
+    c->chain = v->chain;
+    c->connector_form = v->conform;
+}
+
+/* Brute-force stability check of docs/STUDIES.md §10: every stable state
+ * perturbed 5 times (|dq| <= 1e-3, fixed seed) and relaxed again, by the
+ * pseudo-transient relaxation (relax = 1, 400 iterations) and by plain
+ * Newton; counts the states from which a relaxation did not come back to
+ * the same state. */
+static void perturb_back(const mft_model *M, const mft_state *s, int n, int relax, int *bad_states)
+{
+    unsigned long long r = 88172645463325252ULL;
+    int i, t, k;
+    *bad_states = 0;
+    for (i = 0; i < n; ++i) {
+        int bad = 0;
+        for (t = 0; t < 5; ++t) {
+            double x[MFT_STATE_MAX_X], d = 0.0;
+            mft_newton_opts o = mft_newton_opts_default();
+            mft_solve_info inf;
+            memcpy(x, s[i].x, sizeof(double) * (size_t)s[i].nx);
+            for (k = 0; k < M->nq; ++k) {
+                r ^= r << 13; r ^= r >> 7; r ^= r << 17;
+                x[k] += 1e-3 * (2.0 * (double)(r >> 11) / 9007199254740992.0 - 1.0);
+            }
+            o.relax = relax;
+            o.max_iter = 400;
+            if (mft_newton(M, NULL, x, &o, &inf, NULL) != MFT_OK) { bad = 1; continue; }
+            for (k = 0; k < M->nq; ++k) d = fmax(d, fabs(x[k] - s[i].x[k]));
+            if (d > 1e-5) bad = 1;
+        }
+        *bad_states += bad;
+    }
+}
+
+static void s11(const variant *v)
+{
+    const char *tag = v->tag;
     mft_config c = mft_config_default();
     mft_model M;
     mft_sweep_info info;
     double kh[3] = {1.3, -1.0, 1.3}, bh[2] = {0.2, 1.3}, l0, uz = 0.0, us = 0.0, u0 = 0.0;
     int n = 0, i, one = 0, i01, i1b;
     c.n_modules = 4;
-    c.H_factor = hf;
-    c.chain = chain;
+    apply(&c, v);
     mft_law_trilinear(&c.helic_default, kh, bh); /* chosen, not from the SI (docs/STUDIES.md §4) */
     mft_model_init(&M, &c, NULL, 0);
     l0 = M.N * M.l;
@@ -46,17 +90,34 @@ static void s11(const char *tag, double hf, int chain)
     printf("s11_%s_max_uz_over_l0 = %.3f\n", tag, uz);
     printf("s11_%s_max_abs_us_over_l0 = %.3f\n", tag, us);
     printf("s11_%s_state01_base_face_z = %.3f\n", tag, u0);
+    if (v->conform != MFT_CONFORM_EQ15 || v->chain == MFT_CHAIN_CLAMPED) {
+        int bp, bn;
+        perturb_back(&M, st, n, 1, &bp);
+        perturb_back(&M, st, n, 0, &bn);
+        printf("s11_%s_perturbed_not_back_relax = %d\n", tag, bp);
+        printf("s11_%s_perturbed_not_back_newton = %d\n", tag, bn);
+    }
+    {
+        /* S12's end slope: theta / theta_ref in bins centred at 0, 1/3, 2/3, 1
+         * (theta_ref = the largest |theta|, signed) */
+        double tref = 0.0, th[512];
+        int cnt[4];
+        for (i = 0; i < n; ++i) if (fabs(st[i].end.theta) > fabs(tref)) tref = st[i].end.theta;
+        for (i = 0; i < n; ++i) th[i] = tref != 0.0 ? st[i].end.theta / tref : 0.0;
+        mft_histogram(th, n, -1.0 / 6.0, 1.0 + 1.0 / 6.0, 4, cnt);
+        printf("s11_%s_slope_counts_0_13_23_1 = %d %d %d %d\n", tag, cnt[0], cnt[1], cnt[2], cnt[3]);
+    }
 }
 
-static void ramp(const char *tag, double hf, int chain)
+static void ramp(const variant *v)
 {
+    const char *tag = v->tag;
     mft_config c = mft_config_default();
     mft_model M;
     mft_qs_opts o;
     mft_history h;
     int s, first = -1, bits[2 * MFT_MAX_MODULES], nb, i;
-    c.H_factor = hf;
-    c.chain = chain;
+    apply(&c, v);
     mft_model_init(&M, &c, NULL, 0);
     memset(&o, 0, sizeof o);
     o.nsteps = 32;
@@ -78,16 +139,16 @@ static void ramp(const char *tag, double hf, int chain)
 }
 
 /* S9's dynamic ramp F = 0.8 t N, 0 <= t <= 2 s on the Table S1 tube */
-static void dyn(const char *tag, double hf, int chain)
+static void dyn(const variant *v)
 {
+    const char *tag = v->tag;
     mft_config c = mft_config_default();
     mft_model M;
     mft_dyn_opts o = mft_dyn_opts_default();
     mft_dyn_history h;
     int st, bits[2 * MFT_MAX_MODULES], nb;
     char lab[20] = "-";
-    c.H_factor = hf;
-    c.chain = chain;
+    apply(&c, v);
     mft_model_init(&M, &c, NULL, 0);
     o.t_end = 2.0;
     o.n_out = 40;
@@ -106,17 +167,29 @@ static void dyn(const char *tag, double hf, int chain)
     mft_dyn_history_free(&h);
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
-    printf("# written by build/before_after (make docs): before = H pi R + literal chain, after = defaults\n");
-    ramp("before", 1.0, MFT_CHAIN_LITERAL);
-    ramp("after", 2.0, MFT_CHAIN_CLAMPED);
-    ramp("2piR_literal", 2.0, MFT_CHAIN_LITERAL);
-    dyn("before", 1.0, MFT_CHAIN_LITERAL);
-    dyn("after", 2.0, MFT_CHAIN_CLAMPED);
-    s11("before", 1.0, MFT_CHAIN_LITERAL);
-    s11("piR_clamped", 1.0, MFT_CHAIN_CLAMPED);
-    s11("2piR_literal", 2.0, MFT_CHAIN_LITERAL);
-    s11("after", 2.0, MFT_CHAIN_CLAMPED);
+    ex_progress prog;
+    static const variant before = {"before", 1.0, MFT_CHAIN_LITERAL, MFT_CONFORM_EQ15};
+    static const variant after = {"after", 2.0, MFT_CHAIN_CLAMPED, MFT_CONFORM_DEFAULT};
+    static const variant lit2 = {"2piR_literal", 2.0, MFT_CHAIN_LITERAL, MFT_CONFORM_EQ15};
+    static const variant cl1 = {"piR_clamped", 1.0, MFT_CHAIN_CLAMPED, MFT_CONFORM_EQ15};
+    static const variant faces = {"faces", 2.0, MFT_CHAIN_CLAMPED, MFT_CONFORM_FACES};
+    printf("# written by build/before_after (make docs): before = H pi R + literal chain, after = defaults,\n"
+           "# faces = defaults + connector_form = MFT_CONFORM_FACES\n");
+    ex_progress_begin(&prog, "before/after", 12, ex_has_flag(argc, argv, "--quiet"));
+    ramp(&before); ex_progress_step(&prog, 1);
+    ramp(&after); ex_progress_step(&prog, 2);
+    ramp(&lit2); ex_progress_step(&prog, 3);
+    ramp(&faces); ex_progress_step(&prog, 4);
+    dyn(&before); ex_progress_step(&prog, 5);
+    dyn(&after); ex_progress_step(&prog, 6);
+    dyn(&faces); ex_progress_step(&prog, 7);
+    s11(&before); ex_progress_step(&prog, 8);
+    s11(&cl1); ex_progress_step(&prog, 9);
+    s11(&lit2); ex_progress_step(&prog, 10);
+    s11(&after); ex_progress_step(&prog, 11);
+    s11(&faces); ex_progress_step(&prog, 12);
+    ex_progress_end(&prog);
     return 0;
 }

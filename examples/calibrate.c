@@ -21,8 +21,8 @@
  *
  * The model-based fit of the CFT follows the measured history of each
  * trial: force control (u fitted) or `# control: displacement` (F fitted);
- * the MFT comparison follows the measured force history (MFT files under
- * displacement control are refused by the library with that reason).
+ * the MFT comparison follows the measured history the same way (force, or
+ * under displacement control the crosshead position with F fitted).
  *
  * --svg FILE draws data vs model before and after the loop for one trial
  * (--trial N, else the trial with held-out rows whose measured channel
@@ -101,10 +101,10 @@ static void shade_heldout(msvg_plot *p, const double *t, const int *ho, int a, i
  * under displacement control), the residual in the measured channel over
  * time on the right, held-out blocks shaded. */
 static int write_svg(const char *path, const char *name, const mft_cal_data *d, const mft_cal_report *rep,
-                     const mft_cal_options *opt, int want_trial)
+                     const mft_cal_opts *opt, int want_trial)
 {
     int n = d->n, tr, a, b, i, m, ok = 0, *ho = (int *)malloc(sizeof(int) * (size_t)n), disp = d->control == 1;
-    double *buf = (double *)malloc(sizeof(double) * (size_t)n * 8), *p0 = buf, *p1 = buf + n;
+    double *buf = (double *)malloc(sizeof(double) * (size_t)n * 9), *p0 = buf, *p1 = buf + n; /* 2n + 7 trial rows */
     const double *F = d->col[MFT_CAL_COL_F], *U = d->col[MFT_CAL_COL_U], *meas = disp ? F : U;
     const char *unit = rep->rms_unit[0] ? rep->rms_unit : "mm";
     double ulo = HUGE_VAL, uhi = -HUGE_VAL, flo = HUGE_VAL, fhi = -HUGE_VAL, tlo = HUGE_VAL, thi = -HUGE_VAL, rlo = HUGE_VAL, rhi = -HUGE_VAL;
@@ -181,15 +181,15 @@ static int calibrate_cft(const char *path, mft_law *law)
 {
     mft_cal_data d;
     mft_cal_report rep;
-    mft_cal_options opt = mft_cal_options_default();
+    mft_cal_opts opt = mft_cal_opts_default();
     int rc = mft_cal_load(&d, path, NULL);
     if (rc) {
-        fprintf(stderr, "%s:%d: %s\n", path, d.err_line, d.err_msg);
+        fprintf(stderr, "%s:%d: %s\n", path, d.err_line, d.msg);
         return 1;
     }
     if (d.structure != 0) { fprintf(stderr, "%s: --cft needs a CFT data file\n", path); mft_cal_data_free(&d); return 1; }
     rc = mft_cal_run(&d, &opt, &rep);
-    if (rc) { fprintf(stderr, "%s: calibration failed: %s\n", path, rep.message); mft_cal_data_free(&d); return 1; }
+    if (rc) { fprintf(stderr, "%s: calibration failed: %s\n", path, rep.msg); mft_cal_data_free(&d); return 1; }
     *law = rep.law;
     printf("CFT calibration of %s: %d samples, S10 %s law", path, d.n, rep.s10_trilinear ? "trilinear" : "linear");
     if (rep.n_added) {
@@ -207,7 +207,7 @@ static int calibrate_cft(const char *path, mft_law *law)
 }
 
 /* ur and theta of the MFT data against the final model (they are not fitted) */
-static void compare_ur_theta(const mft_cal_data *d, const mft_cal_report *rep, const mft_cal_options *opt)
+static void compare_ur_theta(const mft_cal_data *d, const mft_cal_report *rep, const mft_cal_opts *opt)
 {
     int tr, i, k, cnt = 0;
     double sr = 0, st = 0, rr = 0, rt = 0;
@@ -219,6 +219,11 @@ static void compare_ur_theta(const mft_cal_data *d, const mft_cal_report *rep, c
     if (m.circ.nseg == 0) mft_law_table_s1_circ(&m.circ);
     if (m.helic.nseg == 0) mft_law_table_s1_helic(&m.helic);
     m.max_dF = opt->mft_max_dF;
+    m.control = d->control == 1; /* then the fitted compliance and offset enter the state */
+    if (m.control) {
+        m.effect[MFT_CAL_P_COMPLIANCE] = rep->effect[MFT_CAL_P_COMPLIANCE];
+        m.effect[MFT_CAL_P_SENSOR_OFFSET] = rep->effect[MFT_CAL_P_SENSOR_OFFSET];
+    }
     for (tr = 0; tr < d->ntrial; ++tr) {
         int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a;
         double *u = (double *)malloc(sizeof(double) * (size_t)n * 3), *ur = u + n, *th = ur + n;
@@ -226,7 +231,9 @@ static void compare_ur_theta(const mft_cal_data *d, const mft_cal_report *rep, c
         m.force_scale = 1.0;
         snprintf(name, sizeof name, "eta_specimen_%d", d->spec_id[d->trial_spec[tr]]);
         for (k = 0; k < rep->np; ++k) if (!strcmp(rep->pname[k], name)) m.force_scale = exp(rep->pval[k]);
-        if (u && mft_cal_mft_simulate(&m, n, d->col[MFT_CAL_COL_F] + a, u, ur, th, NULL) == MFT_OK)
+        m.F_meas = m.control ? d->col[MFT_CAL_COL_F] + a : NULL;
+        if (u && mft_cal_mft_simulate(&m, n, d->col[m.control ? MFT_CAL_COL_U : MFT_CAL_COL_F] + a, u, ur, th,
+                                      NULL) == MFT_OK)
             for (i = 0; i < n; ++i) {
                 if (d->col[MFT_CAL_COL_UR]) { double e = d->col[MFT_CAL_COL_UR][a + i] - ur[i]; sr += e * e; rr += ur[i] * ur[i]; }
                 if (d->col[MFT_CAL_COL_THETA]) { double e = d->col[MFT_CAL_COL_THETA][a + i] - th[i]; st += e * e; rt += th[i] * th[i]; }
@@ -327,14 +334,14 @@ int main(int argc, char **argv)
     const char *json = NULL, *svg = NULL, *numbers = NULL, *tag = "cal";
     mft_cal_data d;
     mft_cal_report rep;
-    mft_cal_options opt = mft_cal_options_default();
+    mft_cal_opts opt = mft_cal_opts_default();
     char *buf;
     size_t n;
     int i, rc, demo_mft = 0, trial = 0, quiet = 0;
     const char *cft = NULL, *cft_helic = NULL;
     const char *paths[256]; /* several data files (one per specimen) read as one set */
     int npath = 0;
-    mft_cal_read_options ro;
+    mft_cal_read_opts ro;
     ex_progress pr;
     memset(&ro, 0, sizeof ro);
     for (i = 1; i < argc; ++i) {
@@ -384,12 +391,12 @@ int main(int argc, char **argv)
     rc = mft_cal_load_files(&d, npath, paths, &ro, NULL);
     if (rc) {
         const char *bad = d.err_file >= 0 && d.err_file < npath ? paths[d.err_file] : "calibrate";
-        if (rc == MFT_ERR_PARSE && d.err_field > 0) fprintf(stderr, "%s:%d: field %d: %s\n", bad, d.err_line, d.err_field, d.err_msg);
-        else if (rc == MFT_ERR_PARSE) fprintf(stderr, "%s:%d: %s\n", bad, d.err_line, d.err_msg);
-        else fprintf(stderr, "%s: %s\n", bad, d.err_msg[0] ? d.err_msg : mft_result_string(rc));
+        if (rc == MFT_ERR_PARSE && d.err_field > 0) fprintf(stderr, "%s:%d: field %d: %s\n", bad, d.err_line, d.err_field, d.msg);
+        else if (rc == MFT_ERR_PARSE) fprintf(stderr, "%s:%d: %s\n", bad, d.err_line, d.msg);
+        else fprintf(stderr, "%s: %s\n", bad, d.msg[0] ? d.msg : mft_result_string(rc));
         if (json) { /* the JSON report is written on failure too, with the reason */
             memset(&rep, 0, sizeof rep);
-            snprintf(rep.message, sizeof rep.message, "%.100s:%d: %.180s", bad, d.err_line, d.err_msg[0] ? d.err_msg : mft_result_string(rc));
+            snprintf(rep.msg, sizeof rep.msg, "%.100s:%d: %.180s", bad, d.err_line, d.msg[0] ? d.msg : mft_result_string(rc));
             write_json(json, &rep);
         }
         return 1;
@@ -408,7 +415,7 @@ int main(int argc, char **argv)
     if (json && write_json(json, &rep) == 0) printf("json report: %s\n", json);
     if (numbers && write_numbers(numbers, tag, &rep, rc) == 0) printf("numbers: %s (%s_*)\n", numbers, tag);
     if (rc) {
-        fprintf(stderr, "calibrate: %s\n", rep.message[0] ? rep.message : mft_result_string(rc));
+        fprintf(stderr, "calibrate: %s\n", rep.msg[0] ? rep.msg : mft_result_string(rc));
         mft_cal_data_free(&d);
         return 1;
     }

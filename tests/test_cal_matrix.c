@@ -8,8 +8,10 @@
  * noise and the effect's size). Each case is scored by examples/cal_score.h:
  * the right effect named (or a tie group holding it), nothing added on
  * clean data, an outside effect reported unexplained, held-out rms_after
- * <= 1.2 x the noise in the measured channel, the law within 3 of its
- * reported SD.
+ * <= 1.2 x the noise in the measured channel, the law (median over
+ * specimens) within 3 of the reported SD of that median from the fit
+ * covariance (not the spread over specimens, which a wrong specimen law
+ * inflates).
  *
  * Every case is run and printed. The criteria asserted are those the loop
  * meets on this matrix (MATRIX_EXPECT below, from the scores in the
@@ -20,12 +22,6 @@
 #include "tests/mft_test.h"
 #include "examples/cal_score.h"
 
-#define CHECK(cond, ...)                                                  \
-    do {                                                                  \
-        char chk_msg_[900];                                               \
-        snprintf(chk_msg_, sizeof chk_msg_, __VA_ARGS__);                 \
-        mft_test_record_((cond) ? 1 : 0, __FILE__, __LINE__, chk_msg_);   \
-    } while (0)
 
 #define MATRIX_DRAWS 2
 
@@ -53,9 +49,9 @@ static gen_family matrix_family(int control, int effect)
 enum { X_RUN = 1, X_VERDICT = 2, X_RMS = 4, X_LAW = 8 };
 static const char *const matrix_expect[2][GEN_FX_COUNT] = {
     /* force:        damping friction gravity rest_offset compliance creep sensor_offset none drift temperature stiffening */
-    {"bf", "97", "3f", "71", "1f", "19", "71", "ff", "13", "31", "30"},
+    {"f7", "ff", "bf", "ff", "1f", "f9", "ff", "f7", "13", "31", "30"},
     /* displacement */
-    {"91", "11", "51", "5b", "55", "99", "00", "ff", "11", "33", "33"}};
+    {"19", "91", "5f", "5b", "55", "31", "71", "7f", "33", "33", "31"}};
 
 static int expect_bits(int ctrl, int e, int k)
 {
@@ -81,7 +77,7 @@ int main(void)
                 char line[600];
                 unsigned long long seed = 7000ULL + 100ULL * (unsigned long long)ctrl + 10ULL * (unsigned long long)e + (unsigned long long)k;
                 int want = all ? (X_RUN | X_VERDICT | X_RMS | X_LAW) : expect_bits(ctrl, e, k), verdict, got;
-                if (gen_draw(&p, seed, &fam) || gen_run(&p, &fam, &d)) { CHECK(0, "draw/run seed %llu", seed); continue; }
+                if (gen_draw(&p, seed, &fam) || gen_run(&p, &fam, &d)) { EXPECT_MSG(0, "draw/run seed %llu", seed); continue; }
                 {
                     int t;
                     for (t = 0; t < p.ntrial; ++t) {
@@ -107,18 +103,18 @@ int main(void)
                       (sc.ran && sc.rms_ok && e <= GEN_FX_NONE ? X_RMS : 0) | (sc.ran && sc.law_ok && e <= GEN_FX_NONE ? X_LAW : 0);
                 table[ctrl][e][k] = "0123456789abcdef"[got];
                 table[ctrl][e][MATRIX_DRAWS] = '\0';
-                CHECK(sc.ran ? !strcmp(sc.unit, ctrl ? "N" : "mm") : (sc.rc != MFT_OK && sc.msg[0] != '\0'),
+                EXPECT_MSG(sc.ran ? !strcmp(sc.unit, ctrl ? "N" : "mm") : (sc.rc != MFT_OK && sc.msg[0] != '\0'),
                       "%s: an answer (rc %d), in the unit of the measured channel ('%s')", line, sc.rc, sc.unit);
-                if (want & X_RUN) CHECK(sc.ran, "%s: the loop runs", line);
-                if (want & X_VERDICT) CHECK(sc.ran && verdict, "%s: verdict", line);
-                if ((want & X_RMS) && e <= GEN_FX_NONE) CHECK(sc.ran && sc.rms_ok, "%s: rms_after <= 1.2 noise", line);
-                if ((want & X_LAW) && e <= GEN_FX_NONE) CHECK(sc.ran && sc.law_ok, "%s: law within 3 SD", line);
+                if (want & X_RUN) EXPECT_MSG(sc.ran, "%s: the loop runs", line);
+                if (want & X_VERDICT) EXPECT_MSG(sc.ran && verdict, "%s: verdict", line);
+                if ((want & X_RMS) && e <= GEN_FX_NONE) EXPECT_MSG(sc.ran && sc.rms_ok, "%s: rms_after <= 1.2 noise", line);
+                if ((want & X_LAW) && e <= GEN_FX_NONE) EXPECT_MSG(sc.ran && sc.law_ok, "%s: law within 3 SD", line);
             }
     printf("  matrix: %d of %d cases pass every criterion; %.1f s CPU in the loop\n", passes, runs, secs);
     printf("  protocols drawn: %d samples; trials: %d extension, %d contraction, %d cycle; stop before %d, at %d, through %d;\n"
            "  %d stepwise, %d with a hold, %d with a reversal, %d starting open under F < 0; %d files with one trial per specimen\n",
            samples, kinds[0], kinds[1], kinds[2], stops[0], stops[1], stops[2], stepwise, holds, revs, open_neg, one_tps);
-    CHECK(runs == 2 * GEN_FX_COUNT * MATRIX_DRAWS, "every case of the matrix drawn and run (%d)", runs);
+    EXPECT_MSG(runs == 2 * GEN_FX_COUNT * MATRIX_DRAWS, "every case of the matrix drawn and run (%d)", runs);
     if (print)
         for (ctrl = 0; ctrl < 2; ++ctrl) {
             printf("    {");

@@ -57,7 +57,7 @@ static void check_quote(const char *doc, const char *docname, const char *quote)
     mft_test_record_(doc && strstr(doc, quote) != NULL, __FILE__, __LINE__, buf);
 }
 
-static void ramp_numbers(double hf, int chain, double out[6])
+static void ramp_numbers(double hf, int chain, int conform, double out[6])
 {
     mft_config c = mft_config_default();
     mft_model M;
@@ -65,6 +65,7 @@ static void ramp_numbers(double hf, int chain, double out[6])
     mft_history h;
     c.H_factor = hf;
     c.chain = chain;
+    c.connector_form = conform;
     mft_model_init(&M, &c, NULL, 0);
     memset(&o, 0, sizeof o);
     o.nsteps = 32;
@@ -100,8 +101,8 @@ static void check_calibration(const char *num)
     size_t w;
     for (w = 0; w < sizeof W / sizeof W[0]; ++w) {
         mft_cal_data d;
-        mft_cal_read_options ro;
-        mft_cal_options opt = mft_cal_options_default();
+        mft_cal_read_opts ro;
+        mft_cal_opts opt = mft_cal_opts_default();
         static mft_cal_report rep;
         char lines[4096], what[300], *line, *next;
         int nf = 0, rc;
@@ -110,7 +111,7 @@ static void check_calibration(const char *num)
         ro.columns = W[w].columns;
         ro.sign = W[w].sign;
         rc = mft_cal_load_files(&d, nf, W[w].files, &ro, NULL);
-        snprintf(what, sizeof what, "%s read (%s)", W[w].files[0], rc ? d.err_msg : "ok");
+        snprintf(what, sizeof what, "%s read (%s)", W[w].files[0], rc ? d.msg : "ok");
         mft_test_record_(rc == MFT_OK, __FILE__, __LINE__, what);
         if (rc) continue;
         memset(&rep, 0, sizeof rep);
@@ -161,8 +162,8 @@ int main(void)
     TEST_SECTION("docs/numbers.txt against the code (build/before_after entries recomputed)");
     EXPECT_TRUE(num != NULL && readme != NULL && model != NULL && counts != NULL);
     if (!num || !readme || !model || !counts) return mft_test_report();
-    ramp_numbers(2.0, MFT_CHAIN_CLAMPED, a);
-    ramp_numbers(1.0, MFT_CHAIN_LITERAL, b);
+    ramp_numbers(2.0, MFT_CHAIN_CLAMPED, MFT_CONFORM_DEFAULT, a);
+    ramp_numbers(1.0, MFT_CHAIN_LITERAL, MFT_CONFORM_EQ15, b);
     snprintf(s, sizeof s, "%.4f", a[0]); check_key(num, "ramp_after_fold_length_mm", s);
     snprintf(s, sizeof s, "%.4f", a[1]); check_key(num, "ramp_after_uniform_snap_N", s);
     snprintf(s, sizeof s, "%.3f", a[2]); check_key(num, "ramp_after_uz_at_1p6", s);

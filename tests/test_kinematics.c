@@ -122,16 +122,19 @@ static double fn_end(const mft_model *M, const double *q, int which)
 
 static void test_reference(void)
 {
-    const char *pat[4][2] = {{"STSTS", "ssssss"}, {"TTTTT", "smsmsm"}, {"SSSSS", "mmmmmm"}, {"TSTST", "msmsms"}};
+    const char *pat[6][2] = {{"STSTS", "ssssss"}, {"TTTTT", "smsmsm"}, {"SSSSS", "mmmmmm"}, {"TSTST", "msmsms"},
+                             {"SSSSS", "ssssss"}, {"TTSST", "ssssss"}};
     int p, m, nd, j;
-    TEST_SECTION("q = 0: all elongations and constraints zero, nodes at the reference");
-    for (p = 0; p < 4; ++p) {
+    TEST_SECTION("q = 0: all elongations and constraints zero, nodes at the reference (Eq. 15 and face gaps)");
+    for (p = 0; p < 12; ++p) {
         mft_model M;
         double q[4 * MFT_MAX_MODULES], X[MFT_MAX_MODULES * MFT_NODES * 2], w[4], g[2];
         double maxabs = 0.0, nodeerr = 0.0;
         mft_end e;
         int np;
-        if (tc_model(&M, 6, pat[p][0], pat[p][1], 1) != MFT_OK) { EXPECT_TRUE(0); continue; }
+        tc_conform = p >= 6 ? MFT_CONFORM_FACES : MFT_CONFORM_EQ15;
+        if (tc_model(&M, 6, pat[p % 6][0], pat[p % 6][1], 1) != MFT_OK) { tc_conform = MFT_CONFORM_DEFAULT; EXPECT_TRUE(0); continue; }
+        tc_conform = MFT_CONFORM_DEFAULT;
         memset(q, 0, sizeof q);
         for (m = 0; m < M.N; ++m) {
             mft_module_elongations(&M, q, m, w);
@@ -140,7 +143,10 @@ static void test_reference(void)
         }
         for (j = 0; j + 1 < M.N; ++j) {
             np = mft_connector_elongations(&M, q, j, w);
-            EXPECT_EQ_INT(np, M.con[j] == MFT_CON_SPC ? 1 : 2);
+            /* Eq. 15 (and any interface touching an s-mirror): SPC 1 pair, TPC 2;
+             * face gaps: 1 pair only where two whole faces meet (standard -> z) */
+            if (M.conform == MFT_CONFORM_EQ15 || M.mir[j] == 1 || M.mir[j + 1] == 1) EXPECT_EQ_INT(np, M.con[j] == MFT_CON_SPC ? 1 : 2);
+            else EXPECT_EQ_INT(np, M.mir[j] != 2 && M.mir[j + 1] == 2 ? 1 : 2);
             for (m = 0; m < 2 * np; ++m) maxabs = fmax(maxabs, fabs(w[m]));
         }
         EXPECT_NEAR(maxabs, 0.0, 0.0);
@@ -206,36 +212,88 @@ static void test_hand_formulas(void)
     }
 }
 
+/* The default face gaps (docs/MODEL.md §4) written out by hand for the four
+ * face combinations: whole | split (standard -> standard), whole | whole
+ * (standard -> mirrored in z), split | split (z -> standard) and split | whole
+ * (z -> z), each behind an SPC (frame turned with phi1 of module k) and a
+ * TPC (frame not turned). Heights 0, H1 (pair 1) and H, H1 (pair 2). */
+static void test_face_formulas(void)
+{
+    static const char *hands[4] = {"ss", "sz", "zs", "zz"};
+    mft_test_rng rng = {2468};
+    int rep;
+    TEST_SECTION("face gaps (MFT_CONFORM_FACES) written out by hand for every face combination");
+    tc_conform = MFT_CONFORM_FACES;
+    for (rep = 0; rep < 32; ++rep) {
+        mft_model M;
+        double q[4 * MFT_MAX_MODULES], w[4], e[4];
+        int hs = rep % 4, tpc = (rep / 4) % 2, np, ks = hands[hs][0] == 'z', ns = hands[hs][1] != 'z', i;
+        tc_model(&M, 2, tpc ? "T" : "S", hands[hs], 0);
+        tc_random_q(&M, &rng, q, 0.3);
+        np = mft_connector_elongations(&M, q, 0, w);
+        {
+            double g = q[6], t1n = tan(q[4]), t2n = tan(q[5]), th = tpc ? 0.0 : q[1], H = M.H, H1 = M.H1;
+            double zk1 = tan(q[1] - th), zk2 = tan(q[2] - th);
+            /* profiles Z(h): whole / piece 1 -h tan(phi1 - th); piece 2 of a split face through G */
+#define ZK(h, p) ((p) && ks ? H * sin(th) + (H * cos(th) - (h)) * zk2 : -(h) * zk1)
+#define ZN(h, p) ((p) && ns ? (H - (h)) * t2n : -(h) * t1n)
+            e[0] = g + ZN(0.0, 0) - ZK(0.0, 0);
+            if (!ks && !ns) { e[1] = g + ZN(H, 0) - ZK(H, 0); e[2] = e[3] = 0.0; }
+            else {
+                e[1] = g + ZN(H1, 0) - ZK(H1, 0);
+                e[2] = g + ZN(H, 1) - ZK(H, 1);
+                e[3] = g + ZN(H1, 1) - ZK(H1, 1);
+            }
+#undef ZK
+#undef ZN
+            EXPECT_EQ_INT(np, !ks && !ns ? 1 : 2);
+            for (i = 0; i < 2 * np; ++i) EXPECT_NEAR(w[i], e[i], 1e-12);
+            /* Eq. 15 is the special case of the faces it assumes: SPC whole |
+             * whole, and TPC split | split with pair 1's sign that of the SPC */
+            if (!tpc && !ks && !ns) EXPECT_NEAR(w[1], g - H * t1n, 1e-12);
+            if (tpc && ks && ns) {
+                EXPECT_NEAR(w[1], g - H1 * (t1n - tan(q[1])), 1e-12);
+                EXPECT_NEAR(w[2], g, 1e-15);
+                EXPECT_NEAR(w[3], g + M.H2 * (t2n - tan(q[2])), 1e-12);
+            }
+        }
+    }
+    tc_conform = MFT_CONFORM_DEFAULT;
+}
+
 static void test_derivatives(void)
 {
-    const char *pat[6][3] = {{"ST", "sss", "std SPC,TPC"}, {"TS", "sss", "std TPC,SPC"}, {"ST", "mmm", "mirrored SPC,TPC"},
-                             {"TS", "msm", "alternating TPC,SPC"}, {"SS", "smm", "SPC,SPC"}, {"TT", "mss", "TPC,TPC"}};
+    const char *pat[9][3] = {{"ST", "sss", "std SPC,TPC"}, {"TS", "sss", "std TPC,SPC"}, {"ST", "mmm", "mirrored SPC,TPC"},
+                             {"TS", "msm", "alternating TPC,SPC"}, {"SS", "smm", "SPC,SPC"}, {"TT", "mss", "TPC,TPC"},
+                             {"ST", "szs", "alt-z SPC,TPC"}, {"TS", "zsz", "alt-z TPC,SPC"}, {"SS", "zzs", "z SPC,SPC"}};
     mft_test_rng rng = {777};
     int p, rep, m, j;
-    TEST_SECTION("gradients and Hessians of g_C, g_F, w0, wa, connector gaps (FD)");
-    for (p = 0; p < 6; ++p)
+    TEST_SECTION("gradients and Hessians of g_C, g_F, w0, wa, connector gaps (FD; Eq. 15 and face gaps)");
+    for (p = 0; p < 18; ++p)
         for (rep = 0; rep < 3; ++rep) {
             mft_model M;
             double x[NXMAX];
             int n;
             char what[120];
-            tc_model(&M, 3, pat[p][0], pat[p][1], 1);
+            tc_conform = p >= 9 ? MFT_CONFORM_FACES : MFT_CONFORM_EQ15;
+            tc_model(&M, 3, pat[p % 9][0], pat[p % 9][1], 1);
+            tc_conform = MFT_CONFORM_DEFAULT;
             n = mft_model_nx(&M, MFT_CONTROL_FORCE);
             memset(x, 0, sizeof x);
             tc_random_q(&M, &rng, x, 0.3);
             (void)n;
             for (m = 0; m < M.N; ++m) {
-                snprintf(what, sizeof what, "%s g_C[%d]", pat[p][2], m);
+                snprintf(what, sizeof what, "%s%s g_C[%d]", pat[p % 9][2], p >= 9 ? " faces" : "", m);
                 check_scalar(&M, x, M.nq + 2 * m, 1.0, fn_g, 2 * m, what);
-                snprintf(what, sizeof what, "%s g_F[%d]", pat[p][2], m);
+                snprintf(what, sizeof what, "%s g_F[%d]", pat[p % 9][2], m);
                 check_scalar(&M, x, M.nq + 2 * m + 1, 1.0, fn_g, 2 * m + 1, what);
-                snprintf(what, sizeof what, "%s w0[%d]", pat[p][2], m);
+                snprintf(what, sizeof what, "%s w0[%d]", pat[p % 9][2], m);
                 check_scalar(&M, x, M.nq + M.nmu + 2 * m, -1.0, fn_w, 2 * m, what);
-                snprintf(what, sizeof what, "%s wa[%d]", pat[p][2], m);
+                snprintf(what, sizeof what, "%s wa[%d]", pat[p % 9][2], m);
                 check_scalar(&M, x, M.nq + M.nmu + 2 * m + 1, -1.0, fn_w, 2 * m + 1, what);
             }
             for (j = 0; j + 1 < M.N; ++j) {
-                snprintf(what, sizeof what, "%s connector gap[%d]", pat[p][2], j);
+                snprintf(what, sizeof what, "%s connector gap[%d]", pat[p % 9][2], j);
                 check_scalar(&M, x, M.nq + M.nmu + 2 * M.N + j, -1.0, fn_gap, j, what);
             }
         }
@@ -251,8 +309,8 @@ static void test_potential_and_chain(void)
     mft_test_rng rng = {4242};
     int p, rep, i, k, c, ch;
     static double Ha[64 * 64], Hb[64 * 64], Hf[64 * 64];
-    TEST_SECTION("potential gradient/Hessian; end point, end slope and their derivatives via loads (clamped and literal chain)");
-    for (ch = 0; ch < 2; ++ch)
+    TEST_SECTION("potential gradient/Hessian; end point, end slope and their derivatives via loads (clamped and literal chain; Eq. 15 and face gaps)");
+    for (ch = 0; ch < 3; ++ch)
     for (p = 0; p < 7; ++p)
         for (rep = 0; rep < 3; ++rep) {
             mft_model M;
@@ -260,9 +318,11 @@ static void test_potential_and_chain(void)
             int nq;
             char buf[200];
             mft_load ld[3];
-            tc_chain = ch == 0 ? MFT_CHAIN_CLAMPED : MFT_CHAIN_LITERAL;
+            tc_chain = ch == 1 ? MFT_CHAIN_LITERAL : MFT_CHAIN_CLAMPED;
+            tc_conform = ch == 2 ? MFT_CONFORM_FACES : MFT_CONFORM_EQ15;
             tc_model(&M, 4, pat[p][0], pat[p][1], 0);
             tc_chain = MFT_CHAIN_DEFAULT;
+            tc_conform = MFT_CONFORM_DEFAULT;
             nq = M.nq;
             tc_random_q(&M, &rng, q, 0.3);
             /* unloaded potential: gradient vs FD of the value, Hessian vs FD of the gradient */
@@ -501,14 +561,86 @@ static void test_model_notes(void)
     tc_chain = MFT_CHAIN_DEFAULT;
 }
 
+/* The connector's contact gap w_d (Eq. 20, soft-min) read back from its
+ * residual row: with the multiplier 0 the row is phi(w, 0) = sqrt(w^2 + eps^2)
+ * - w, so w = (eps^2 - r^2) / (2 r). */
+static double contact_gap(const mft_model *M, const double *q, int j)
+{
+    static double x[NXMAX], r[NXMAX];
+    int n = mft_model_nx(M, MFT_CONTROL_FORCE), k = M->nq + M->nmu + 2 * M->N + j;
+    double v;
+    memset(x, 0, sizeof x);
+    memcpy(x, q, sizeof(double) * (size_t)M->nq);
+    mft_residual(M, NULL, x, r, NULL);
+    (void)n;
+    v = r[k];
+    return (M->eps * M->eps - v * v) / (2.0 * v);
+}
+
+/* docs/MODEL.md §3: m <= w_d <= m + tau ln n over the n distinct ends, equal
+ * to m where the ends tie, tau ln n above it when one end lies far below the
+ * others (the most restrictive end may penetrate by up to tau ln n). */
+static void test_softmin_direction(void)
+{
+    static const struct { const char *con, *hand; int form, nend; } cs[4] = {
+        {"S", "ss", MFT_CONFORM_EQ15, 2}, {"T", "ss", MFT_CONFORM_EQ15, 3},
+        {"S", "ss", MFT_CONFORM_FACES, 3}, {"T", "ss", MFT_CONFORM_FACES, 4}};
+    mft_test_rng rng = {1357};
+    int c, rep;
+    TEST_SECTION("docs/MODEL.md §3: the connector gap lies between the min of its ends and tau ln n above it");
+    for (c = 0; c < 4; ++c) {
+        mft_model M;
+        double q[4 * MFT_MAX_MODULES], w[4], m, wd, worst_lo = 0.0, worst_hi = 0.0;
+        int np, i;
+        char buf[200];
+        tc_conform = cs[c].form;
+        tc_model(&M, 2, cs[c].con, cs[c].hand, 0);
+        tc_conform = MFT_CONFORM_DEFAULT;
+        /* ties: q = 0 except gamma -> every end equals gamma */
+        memset(q, 0, sizeof q);
+        q[6] = 0.01;
+        EXPECT_NEAR(contact_gap(&M, q, 0), 0.01, 1e-12);
+        /* one end far below the others: module k (0) closes its face top
+         * (TPC pair 2 behind a whole face) or module n (1) tilts (SPC end) */
+        memset(q, 0, sizeof q);
+        q[6] = 0.01;
+        if (cs[c].con[0] == 'S') q[4] = 0.05; else q[1] = cs[c].form == MFT_CONFORM_FACES ? -0.05 : 0.0;
+        if (cs[c].con[0] == 'T' && cs[c].form == MFT_CONFORM_EQ15) q[4] = -0.05;
+        np = mft_connector_elongations(&M, q, 0, w);
+        m = w[0];
+        for (i = 1; i < 2 * np; ++i) m = fmin(m, w[i]);
+        wd = contact_gap(&M, q, 0);
+        snprintf(buf, sizeof buf, "%s %s: one end %.3f mm below the rest: w_d - min = %.4e, tau ln %d = %.4e", cs[c].con,
+                 cs[c].form == MFT_CONFORM_FACES ? "faces" : "Eq. 15", 0.01 - m, wd - m, cs[c].nend, M.eps * log((double)cs[c].nend));
+        printf("   %s\n", buf);
+        mft_test_record_(fabs(wd - m - M.eps * log((double)cs[c].nend)) < 1e-9, __FILE__, __LINE__, buf);
+        /* random states: always inside [min, min + tau ln n] */
+        for (rep = 0; rep < 200; ++rep) {
+            tc_random_q(&M, &rng, q, 0.02);
+            q[6] = mft_test_uniform(&rng, -0.05, 0.05); /* near contact, where the soft-min acts */
+            np = mft_connector_elongations(&M, q, 0, w);
+            m = w[0];
+            for (i = 1; i < 2 * np; ++i) m = fmin(m, w[i]);
+            wd = contact_gap(&M, q, 0);
+            worst_lo = fmin(worst_lo, wd - m);
+            worst_hi = fmax(worst_hi, wd - m - M.eps * log((double)cs[c].nend));
+        }
+        printf("   random states: w_d - min >= %.1e, w_d - min - tau ln n <= %.1e\n", worst_lo, worst_hi);
+        EXPECT_TRUE(worst_lo > -1e-11);
+        EXPECT_TRUE(worst_hi < 1e-11);
+    }
+}
+
 int main(void)
 {
     printf("test_kinematics (mft %s)\n", mft_version());
     test_reference();
     test_hand_formulas();
+    test_face_formulas();
     test_derivatives();
     test_potential_and_chain();
     test_model_notes();
+    test_softmin_direction();
     printf("   worst gradient rel err %.2e, worst Hessian rel err %.2e (bound %.0e)\n", worst_grad, worst_hess, TOL);
     return mft_test_report();
 }
