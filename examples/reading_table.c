@@ -13,6 +13,7 @@
  *   cc -O2 -I. examples/reading_table.c -lm && ./a.out [table.md [counts.md]]
  *   ./a.out [--main-only] --shard k/K shard_k.txt       (k = 1..K: a share of the cells)
  *   ./a.out --merge table.md counts.md shard_*.txt      (byte-identical to one run)
+ * Progress (cells done, time left) on stderr unless --quiet.
  * --main-only: the 192 cells without the wider scan. Built with -fopenmp
  * (make OPENMP=1) the cells run on every core; the output is the same.
  *
@@ -27,6 +28,7 @@
  * wedge can stay open, docs/STUDIES.md §4). */
 #define MFT_IMPLEMENTATION
 #include "../mft.h"
+#include "mft_svg.h" /* ex_progress */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -222,9 +224,12 @@ static void wide_cell(int w, mft_state *st, unit_res *r)
 
 /* compute the units u with u % K == k (the valid ones), in parallel under
  * OpenMP; 0 or 1 (a table cell failed) */
-static int compute(unit_res *R, int k, int K, int main_only)
+static int compute(unit_res *R, int k, int K, int main_only, int quiet)
 {
-    int u, bad = 0, nu = main_only ? NMAIN : NUNIT;
+    int u, bad = 0, nu = main_only ? NMAIN : NUNIT, total = 0, ndone = 0;
+    ex_progress pr;
+    for (u = 0; u < nu; ++u) total += u % K == k && unit_valid(u);
+    ex_progress_begin(&pr, "reading table (cells)", total, quiet);
 #ifdef _OPENMP
 #pragma omp parallel for schedule(dynamic, 1) reduction(| : bad)
 #endif
@@ -237,7 +242,12 @@ static int compute(unit_res *R, int k, int K, int main_only)
         else wide_cell(u - NMAIN, st, &R[u]);
         R[u].done = 1;
         free(st);
+#ifdef _OPENMP
+#pragma omp critical(reading_table_progress)
+#endif
+        ex_progress_step(&pr, ++ndone);
     }
+    ex_progress_end(&pr);
     return bad;
 }
 
@@ -413,10 +423,13 @@ static int shard_read(const char *path, unit_res *R, int *main_only)
 int main(int argc, char **argv)
 {
     const char *out = "out/reading_table.md", *cout_ = NULL, *shard_path = NULL;
-    int k = 0, K = 1, main_only = 0, a = 1, u, st;
+    int k = 0, K = 1, main_only = 0, a = 1, u, st, quiet = 0, i, j;
     unit_res *R = (unit_res *)calloc(NUNIT, sizeof(unit_res));
     clock_t t0 = clock();
     if (!R) { fprintf(stderr, "out of memory\n"); return 1; }
+    for (i = j = 1; i < argc; ++i) /* --quiet anywhere: no progress line on stderr */
+        if (!strcmp(argv[i], "--quiet")) quiet = 1; else argv[j++] = argv[i];
+    argc = j;
     if (a < argc && !strcmp(argv[a], "--main-only")) { main_only = 1; ++a; }
     if (a < argc && !strcmp(argv[a], "--merge")) {
         /* --merge table.md counts.md shard...: the output of one run */
@@ -443,7 +456,7 @@ int main(int argc, char **argv)
         if (a < argc) out = argv[a++];
         if (a < argc) cout_ = argv[a++];
     }
-    if (compute(R, k, K, main_only)) return 1;
+    if (compute(R, k, K, main_only, quiet)) return 1;
     if (shard_path) st = shard_write(shard_path, R, k, K, main_only);
     else st = render(R, out, cout_, main_only);
     printf("%.1f s CPU\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
