@@ -11,6 +11,9 @@
  *                                  docs/numbers.txt; progress on stderr)
  * Every line is "key = value" so that tests/test_docs.c can check the
  * numbers quoted in README.md and docs/ against it. */
+#if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 200809L /* isatty: a progress line rewritten in place on a terminal */
+#endif
 #define MFT_IMPLEMENTATION
 #include "mft.h"
 #include "examples/mft_svg.h" /* ex_progress */

@@ -41,7 +41,7 @@
 #include <unistd.h>
 #define EX_STDERR_IS_TTY() isatty(fileno(stderr))
 #else
-#define EX_STDERR_IS_TTY() 1
+#define EX_STDERR_IS_TTY() 0 /* unknown: one line per tenth, as into a file */
 #endif
 
 #define MSVG_PI 3.14159265358979323846

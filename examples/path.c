@@ -16,6 +16,9 @@
  *                                                      on stderr unless --quiet)
  *   ./a.out --compress                                 -10 mm compression runs
  * Writes path.csv, path_disp.csv, path_ramp.csv, path.svg. */
+#if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 200809L /* isatty: a progress line rewritten in place on a terminal */
+#endif
 #define MFT_IMPLEMENTATION
 #include "../mft.h"
 #include "mft_svg.h"

@@ -26,6 +26,9 @@
  * The CHOSEN helical law k = [1.3, -1.0, 1.3] N/mm^2, breakpoints [0.2, 1.3]
  * mm is NOT FROM THE SI (its wedge moment h(w) < 0 near w* so a helical
  * wedge can stay open, docs/STUDIES.md §4). */
+#if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 200809L /* isatty: a progress line rewritten in place on a terminal */
+#endif
 #define MFT_IMPLEMENTATION
 #include "../mft.h"
 #include "mft_svg.h" /* ex_progress */

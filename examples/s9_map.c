@@ -36,6 +36,9 @@
  *   (progress on stderr unless --quiet)
  * Writes s9_map.csv (branch crossings), s9_branches.csv (the traced points)
  * and s9_map.svg; with --compare also s9_map_old.csv and s9_map_missed.csv. */
+#if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 200809L /* isatty: a progress line rewritten in place on a terminal */
+#endif
 #define MFT_IMPLEMENTATION
 #include "../mft.h"
 #include "mft_svg.h"
