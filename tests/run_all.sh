@@ -36,15 +36,37 @@ total_f=0
 T0=$(date +%s)
 
 say() { printf '%s\n' "$*"; }
-secs() { awk -v a="$1" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b-a}'; }
+TF="$B/.times"
+# cpu_ms: CPU (user+sys) of every finished child so far, in ms, into CPU
+# (bash's times builtin, run in this shell: a subshell would count nothing)
+cpu_ms() {
+    local l
+    times >"$TF"; { read -r l; read -r l; } <"$TF"
+    CPU=0
+    [[ $l =~ ^([0-9]+)m([0-9]+)\.([0-9]+)s\ ([0-9]+)m([0-9]+)\.([0-9]+)s$ ]] || return 0
+    CPU=$(( (10#${BASH_REMATCH[1]} * 60 + 10#${BASH_REMATCH[2]}) * 1000 + 10#${BASH_REMATCH[3]}
+          + (10#${BASH_REMATCH[4]} * 60 + 10#${BASH_REMATCH[5]}) * 1000 + 10#${BASH_REMATCH[6]} ))
+}
+sec() { printf '%d.%d' $(( $1 / 1000 )) $(( $1 % 1000 / 100 )); } # ms -> "s.d"
+# stage NAME HEADER: close the previous stage (its CPU goes to the summary), open NAME
+stage_names=(); stage_ms=(); stage_name=""; stage_t0=0
+stage() {
+    cpu_ms
+    if [[ -n $stage_name ]]; then stage_names+=("$stage_name"); stage_ms+=($((CPU - stage_t0))); fi
+    stage_name=$1; stage_t0=$CPU
+    [[ -n ${2:-} ]] && say "$2"
+    return 0
+}
+BUILD_MS=0 # CPU of the last build(), shown on the result line of its run()
 
 # run NAME BINARY: run a test binary, read its final line, print one line
 run() {
     local name=$1 bin=$2 log="$B/$1.log" line p f rc t0
     shift 2 # any further arguments go to the binary
-    t0=$(date +%s.%N)
+    cpu_ms; t0=$CPU
     "$bin" "$@" >"$log" 2>&1
     rc=$?
+    cpu_ms
     line=$(tail -n 1 "$log")
     if [[ $line =~ ^([0-9]+)\ passed,\ ([0-9]+)\ failed$ ]]; then
         p=${BASH_REMATCH[1]}; f=${BASH_REMATCH[2]}
@@ -56,23 +78,29 @@ run() {
     fi
     if [[ $f -ne 0 ]]; then grep -E "FAIL|error|runtime error|ERROR" "$log" | head -n 30; fi
     total_p=$((total_p + p)); total_f=$((total_f + f))
-    printf '  %-30s %6d passed, %3d failed  (%s s)\n' "$name" "$p" "$f" "$(secs "$t0")"
+    printf '  %-30s %6d passed, %3d failed  (CPU s: build %s, run %s)\n' "$name" "$p" "$f" "$(sec $BUILD_MS)" "$(sec $((CPU - t0)))"
+    BUILD_MS=0
 }
 
 # build NAME CMD...: one build, counted as a failure if it does not compile
 build() {
-    local name=$1; shift
-    if ! "$@" >"$B/$name.build.log" 2>&1; then
+    local name=$1 t0 rc=0; shift
+    cpu_ms; t0=$CPU
+    "$@" >"$B/$name.build.log" 2>&1 || rc=1
+    cpu_ms; BUILD_MS=$((CPU - t0))
+    if [[ $rc -ne 0 ]]; then
         say "!! build failed: $name"; head -n 40 "$B/$name.build.log"
         total_f=$((total_f + 1))
         return 1
     fi
+    case $name in impl_*|*_impl|static_check|fault_inject|thread_check|example_*) printf '  %-30s built (CPU s: %s)\n' "$name" "$(sec $BUILD_MS)";; esac
     return 0
 }
 
 tests=()
 for src in tests/test_*.c; do tests+=("$(basename "$src" .c)"); done
 
+stage "C99"
 say "== C99 ($CC -std=c99 -O2 strict): implementation once, then each test"
 if build impl_c99 $CC $CFLAGS -c tests/mft_impl.c -o "$B/impl_c99.o"; then
     for t in "${tests[@]}"; do
@@ -80,6 +108,7 @@ if build impl_c99 $CC $CFLAGS -c tests/mft_impl.c -o "$B/impl_c99.o"; then
     done
 fi
 
+stage "hello"
 say "== hello (examples/hello.c, the README snippet, built and run as a user does)"
 if build hello $CC $CFLAGS examples/hello.c -o "$B/hello" -lm; then
     if "$B/hello" >"$B/hello.log" 2>&1; then
@@ -90,6 +119,7 @@ if build hello $CC $CFLAGS examples/hello.c -o "$B/hello" -lm; then
 fi
 
 if command -v python3 >/dev/null 2>&1; then
+    stage "Python"
     say "== Python (python/mft.py over build/tests/libmft.so)"
     build libmft $CC $CFLAGS -fPIC -shared -fvisibility=hidden python/mft_py.c -o "$B/libmft.so" -lm &&
         MFT_LIB="$B/libmft.so" run python_test python3 python/test_mft.py
@@ -101,6 +131,7 @@ if [[ ${MFT_TEST_QUICK:-0} != 0 ]]; then
     say "skipped: C++, clang, sanitizers, LAPACKE, header-only builds (MFT_TEST_QUICK=1)"
 else
     if command -v "$CXX" >/dev/null 2>&1; then
+        stage "C++"
         say "== C++ ($CXX -x c++ -O1): implementation once, every test built and run"
         if build impl_cxx $CXX -x c++ -O1 -Wall -Wextra -Werror -I. -c tests/mft_impl.c -o "$B/impl_cxx.o"; then
             for t in "${tests[@]}"; do
@@ -113,6 +144,7 @@ else
     fi
 
     if command -v "$CLANG" >/dev/null 2>&1; then
+        stage "clang"
         say "== clang -std=c99 strict: implementation and every test compiled"
         n=0
         build clang_impl $CLANG -std=c99 -O1 $WARN -I. -c tests/mft_impl.c -o "$B/impl_clang.o" && n=$((n + 1))
@@ -124,6 +156,7 @@ else
         say "skipped: no $CLANG (clang build; install clang to run it)"
     fi
 
+    stage "ASan+UBSan"
     say "== ASan + UBSan ($CC -O1): implementation once, then $ASAN_TESTS"
     if build impl_asan $CC -std=c99 -O1 -g $WARN -I. $ASAN -c tests/mft_impl.c -o "$B/impl_asan.o"; then
         for t in $ASAN_TESTS; do
@@ -135,6 +168,7 @@ else
 
     # reliability (docs/RELIABILITY.md): bounded fuzz pass, fault injection
     FZ=${MFT_FUZZ_SECONDS:-8}
+    stage "fuzz"
     say "== fuzz under ASan + UBSan (plain-C driver): committed corpus + mutations, $FZ s CPU per target"
     for t in cal drivers; do
         build "fuzz_$t" $CC -std=c99 -O1 -g $WARN -I. $ASAN -DMFT_FUZZ_STANDALONE "tests/fuzz/fuzz_$t.c" "$B/impl_asan.o" \
@@ -142,11 +176,13 @@ else
             MFT_FUZZ_TMP="$B/fuzz_load.tmp" run "fuzz_$t" "$B/fuzz_$t" -t "$FZ" -n 1000000 tests/fuzz/corpus/$t/* &&
             grep -h "^fuzz " "$B/fuzz_$t.log"
     done
+    stage "fault injection"
     say "== fault injection under ASan (every allocation of the workload failed in turn)"
     build fault_inject $CC -std=c99 -O1 -g $WARN -I. $ASAN tests/fault/fault_inject.c -o "$B/fault_inject" -lm &&
         ASAN_OPTIONS=detect_leaks=1 run fault_inject "$B/fault_inject" && grep -h "^allocation failures" "$B/fault_inject.log"
 
     if [[ -f /usr/include/lapacke.h ]]; then
+        stage "LAPACKE"
         say "== LAPACKE (-DMFT_USE_LAPACKE): test_solvers"
         build impl_lapacke $CC $CFLAGS -DMFT_USE_LAPACKE -c tests/mft_impl.c -o "$B/impl_lapacke.o" &&
             build lapacke_test_solvers $CC $CFLAGS -DMFT_USE_LAPACKE tests/test_solvers.c "$B/impl_lapacke.o" \
@@ -158,9 +194,11 @@ else
 
     printf 'int main(void){return 0;}\n' > "$B/tsan_probe.c"
     if $CC -fsanitize=thread -pthread "$B/tsan_probe.c" -o "$B/tsan_probe" >/dev/null 2>&1 && "$B/tsan_probe" >/dev/null 2>&1; then
+        stage "TSan thread_check"
         say "== ThreadSanitizer ($CC -fsanitize=thread): tests/thread_check.c, 4 threads on shared models"
         build thread_check $CC -std=c99 -O1 -g $WARN -I. -fsanitize=thread tests/thread_check.c -o "$B/thread_check" -lm -pthread &&
             run thread_check "$B/thread_check"
+        stage "TSan threads"
         say "== ThreadSanitizer: tests/tsan/test_threads.c, two different studies (sweep + deflation; ramp + dynamics) in two threads"
         build impl_tsan $CC -std=c99 -O1 -g $WARN -I. -fsanitize=thread -c tests/mft_impl.c -o "$B/impl_tsan.o" &&
             build tsan_threads $CC -std=c99 -O1 -g $WARN -I. -fsanitize=thread tests/tsan/test_threads.c "$B/impl_tsan.o" \
@@ -169,6 +207,7 @@ else
         say "skipped: no ThreadSanitizer with $CC (thread-safety check)"
     fi
 
+    stage "header-only"
     say "== header-only builds as users build them: MFT_STATIC (-O2), examples and bench (-O0)"
     printf '#define MFT_STATIC\n#define MFT_IMPLEMENTATION\n#include "mft.h"\nint main(void){return 0;}\n' > "$B/static_check.c"
     n=0; m=0
@@ -182,6 +221,10 @@ else
 fi
 
 say
+stage ""
+say "== CPU (user+sys) per stage, s:"
+for i in "${!stage_names[@]}"; do printf '  %-20s %6s\n' "${stage_names[$i]}" "$(sec ${stage_ms[$i]})"; done
+cpu_ms; say "  total                $(sec $CPU)"
 say "== $(( $(date +%s) - T0 )) s"
 say "$total_p passed, $total_f failed"
 [[ $total_f -eq 0 ]]
