@@ -37,9 +37,8 @@ test:
 $(BUILD):
 	@mkdir -p $(BUILD)
 
-demo: | $(BUILD)
-	$(CC) $(CFLAGS) examples/ramp.c -o $(BUILD)/ramp -lm
-	./$(BUILD)/ramp
+demo: $(BUILD)/ramp
+	$(BUILD)/ramp
 
 ifneq ($(LAPACKE),)
 BENCH_FLAGS := -DMFT_USE_LAPACKE
@@ -73,8 +72,7 @@ uninstall:
 
 # the reading study of docs/MODEL.md §12 (192 cells + the wider scan, a few
 # minutes on one core); writes out/ (make docs writes docs/)
-reading-table: | $(BUILD)
-	$(CC) $(CFLAGS) examples/reading_table.c -o $(BUILD)/reading_table -lm
+reading-table: $(BUILD)/reading_table
 	@mkdir -p out
 	./$(BUILD)/reading_table out/reading_table.md out/reading_counts.md
 
@@ -106,6 +104,19 @@ docs: examples
 	./$(BUILD)/reading_table docs/reading_table.md docs/reading_counts.md > $(BUILD)/docs/reading_table.log
 	@echo "docs/ regenerated; run make test (tests/test_docs.c checks docs/numbers.txt against the code and README.md)"
 
-# build every example program into build/
-examples: | $(BUILD)
-	@for f in examples/*.c; do n=$$(basename $$f .c); echo "cc $$f"; $(CC) $(CFLAGS) $$f -o $(BUILD)/$$n -lm || exit 1; done
+# build every example program into build/ (make -j builds them in parallel).
+# The implementation is compiled once, into $(BUILD)/mft_impl.o, and linked
+# into every example: -DMFT__IMPLEMENTATION_DONE (the header's include-once
+# guard of its implementation) skips the copy each example would compile
+# after its own #define MFT_IMPLEMENTATION. Each example still builds alone as
+# README shows (cc -std=c99 -O2 -I. examples/X.c -lm): make test checks that.
+EXAMPLE_BIN := $(patsubst examples/%.c,$(BUILD)/%,$(wildcard examples/*.c))
+examples: $(EXAMPLE_BIN)
+
+$(BUILD)/mft_impl.o: mft.h | $(BUILD)
+	$(CC) $(CFLAGS) -DMFT_IMPLEMENTATION -x c -c mft.h -o $@
+
+$(EXAMPLE_BIN): $(BUILD)/%: examples/%.c $(BUILD)/mft_impl.o | $(BUILD)
+	$(CC) $(CFLAGS) -DMFT__IMPLEMENTATION_DONE -MMD -MP -MT $@ -MF $@.d $< $(BUILD)/mft_impl.o -o $@ -lm
+
+-include $(EXAMPLE_BIN:=.d)

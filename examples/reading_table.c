@@ -23,6 +23,7 @@
  * wedge can stay open, docs/STUDIES.md §4). */
 #define MFT_IMPLEMENTATION
 #include "../mft.h"
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
