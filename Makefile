@@ -1,8 +1,12 @@
 # mft.h - build, tests, demo, packaging. Outputs go to build/ (and out/).
-#   make           build every example program into build/
-#   make test      build and run every tests/test_*.c (C99 strict, C++, clang,
-#                  ASan/UBSan, LAPACKE when available), examples/hello.c and
-#                  the Python tests when python3 exists; final "N passed, N failed"
+#   make           build every example program into build/ (the implementation
+#                  compiled once and linked into each; make -j in parallel)
+#   make test      tests/run_all.sh: every tests/test_*.c built and run as
+#                  C99 (strict) and C++ (when g++ exists), ASan/UBSan and TSan
+#                  runs, fuzz, fault injection, clang and LAPACKE builds when
+#                  installed, examples/hello.c, every example built as a user
+#                  does, the Python tests when python3 exists; one line per
+#                  test, the CPU per stage, and "N passed, N failed"
 #   make demo      build and run examples/ramp.c (pictures in out/)
 #   make bench     solver cost against N per back end (bench/bench_step.c; CSV + SVG in build/)
 #   make python    build/libmft.so for the Python module python/mft.py

@@ -1,26 +1,40 @@
 #!/usr/bin/env bash
 # tests/run_all.sh - driven by `make test`.
 #
-# The implementation (tests/mft_impl.c) is compiled once per build variant and
-# linked into every test, as a user's program links its one
-# MFT_IMPLEMENTATION file:
-#   C99 gcc -O2 strict .......... every tests/test_*.c is built and run
-#   C++ (g++ -x c++) ............ every test built, every test run
-#   clang -std=c99 strict ....... implementation and every test compiled
-#   ASan + UBSan ................ the implementation and the listed tests run
-#   fuzz, fault injection ....... tests/fuzz targets (MFT_FUZZ_SECONDS CPU s
-#                                 each, default 8), tests/fault (ASan)
+# The implementation is compiled once per build variant (tests/mft_impl.c;
+# tests/fault/mft_impl_fault.c for the sanitizer one) and linked into every
+# test, as a user's program links its one MFT_IMPLEMENTATION file:
+#   C99 gcc -O2 strict .......... every tests/test_*.c built and run
+#   hello ....................... examples/hello.c (the README snippet) built
+#                                 as README says (cc -std=c99, implementation
+#                                 included) and run
+#   Python ...................... libmft.so + python/test_mft.py (python3 only)
+#   C++ (g++ -x c++) ............ every test built and run
+#   clang -std=c99 strict ....... implementation compiled, every test checked
+#                                 (-fsyntax-only)
+#   ASan + UBSan ................ the implementation (on the fault-injection
+#                                 allocator, a user's MFT_MALLOC) and the
+#                                 listed tests run
+#   fuzz ........................ tests/fuzz targets under ASan + UBSan: the
+#                                 committed corpus replayed, then mutations for
+#                                 MFT_FUZZ_SECONDS CPU s per target (default 2;
+#                                 .ci/run adds a longer libFuzzer pass)
+#   fault injection ............. tests/fault/fault_inject.c on that build
 #   LAPACKE ..................... test_solvers with -DMFT_USE_LAPACKE
-#   header-only ................. MFT_STATIC, and every example/bench file built
-#                                 as a user builds it (implementation included)
 #   ThreadSanitizer ............. tests/thread_check.c: threads sharing one model;
 #                                 tests/tsan/test_threads.c: two studies at once
-#   hello ....................... examples/hello.c (the README snippet) built and run
-#   Python ...................... build/libmft.so + python/test_mft.py (python3 only)
-# A variant whose compiler or library is missing prints "skipped: ..." and
-# counts nothing. Each result line is printed as soon as it is known; the
-# closing line is "N passed, N failed". Exits nonzero on any failure.
-# Environment: CC, CXX, CLANG, BUILD; MFT_TEST_QUICK=1 runs only the C99 pass.
+#   header-only ................. MFT_STATIC; every other example and bench file
+#                                 checked as a user builds it (implementation
+#                                 included, -fsyntax-only) and linked against
+#                                 the C99 implementation (its own -O0 build
+#                                 where it sets an MFT_ option)
+# Sanitizer builds use -O1 -g1 (line tables: reports keep file:line).
+# A variant whose compiler or library is missing prints "skipped: no ..." and
+# counts nothing. Each result line is printed as soon as it is known, with
+# the CPU time (user+sys) of its build and run; then the CPU per stage, and
+# the closing line "N passed, N failed". Exits nonzero on any failure.
+# Environment: CC, CXX, CLANG, BUILD; MFT_TEST_QUICK=1 runs only the first
+# three stages; MFT_FUZZ_SECONDS.
 set -u
 CC=${CC:-gcc}
 CXX=${CXX:-g++}
@@ -28,8 +42,10 @@ CLANG=${CLANG:-clang}
 B=${BUILD:-build}/tests
 WARN="-Wall -Wextra -Wpedantic -Werror"
 CFLAGS="-std=c99 -O2 $WARN -I."
+SAN="-std=c99 -O1 -g1 $WARN -I."
 ASAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 ASAN_TESTS="test_laws test_assembly test_quasistatic test_solvers test_stability test_reliability"
+FZ=${MFT_FUZZ_SECONDS:-2}
 mkdir -p "$B"
 total_p=0
 total_f=0
@@ -48,21 +64,41 @@ cpu_ms() {
           + (10#${BASH_REMATCH[4]} * 60 + 10#${BASH_REMATCH[5]}) * 1000 + 10#${BASH_REMATCH[6]} ))
 }
 sec() { printf '%d.%d' $(( $1 / 1000 )) $(( $1 % 1000 / 100 )); } # ms -> "s.d"
-# stage NAME HEADER: close the previous stage (its CPU goes to the summary), open NAME
+
+# stage NAME HEADER: close the previous stage (its CPU goes to the summary),
+# open NAME and print its header
 stage_names=(); stage_ms=(); stage_name=""; stage_t0=0
 stage() {
     cpu_ms
     if [[ -n $stage_name ]]; then stage_names+=("$stage_name"); stage_ms+=($((CPU - stage_t0))); fi
     stage_name=$1; stage_t0=$CPU
-    [[ -n ${2:-} ]] && say "$2"
+    if [[ -n ${2:-} ]]; then say "== $2"; fi
     return 0
 }
-BUILD_MS=0 # CPU of the last build(), shown on the result line of its run()
 
-# run NAME BINARY: run a test binary, read its final line, print one line
+# build NAME CMD...: one build, counted as a failure if it does not compile;
+# its CPU goes into BUILD_MS (shown by the next run, or by built)
+BUILD_MS=0
+failed_names=()
+build() {
+    local name=$1 t0 rc=0; shift
+    cpu_ms; t0=$CPU
+    "$@" >"$B/$name.build.log" 2>&1 || rc=1
+    cpu_ms; BUILD_MS=$((CPU - t0))
+    if [[ $rc -ne 0 ]]; then
+        say "!! build failed: $name"; head -n 40 "$B/$name.build.log"
+        total_f=$((total_f + 1)); failed_names+=("$name (build)")
+        return 1
+    fi
+    return 0
+}
+# built NAME [WHAT]: the line of a build that has no run of its own
+built() { printf '  %-30s built%s  (CPU s: build %s)\n' "$1" "${2:+ ($2)}" "$(sec $BUILD_MS)"; BUILD_MS=0; }
+
+# run NAME BINARY [ARGS]: run a test binary, read its final line, print one line
 run() {
     local name=$1 bin=$2 log="$B/$1.log" line p f rc t0
-    shift 2 # any further arguments go to the binary
+    shift 2
     cpu_ms; t0=$CPU
     "$bin" "$@" >"$log" 2>&1
     rc=$?
@@ -78,153 +114,162 @@ run() {
     fi
     if [[ $f -ne 0 ]]; then grep -E "FAIL|error|runtime error|ERROR" "$log" | head -n 30; fi
     total_p=$((total_p + p)); total_f=$((total_f + f))
+    if [[ $f -ne 0 ]]; then failed_names+=("$name"); fi
     printf '  %-30s %6d passed, %3d failed  (CPU s: build %s, run %s)\n' "$name" "$p" "$f" "$(sec $BUILD_MS)" "$(sec $((CPU - t0)))"
     BUILD_MS=0
 }
 
-# build NAME CMD...: one build, counted as a failure if it does not compile
-build() {
-    local name=$1 t0 rc=0; shift
-    cpu_ms; t0=$CPU
-    "$@" >"$B/$name.build.log" 2>&1 || rc=1
-    cpu_ms; BUILD_MS=$((CPU - t0))
-    if [[ $rc -ne 0 ]]; then
-        say "!! build failed: $name"; head -n 40 "$B/$name.build.log"
-        total_f=$((total_f + 1))
-        return 1
-    fi
-    case $name in impl_*|*_impl|static_check|fault_inject|thread_check|example_*) printf '  %-30s built (CPU s: %s)\n' "$name" "$(sec $BUILD_MS)";; esac
-    return 0
-}
+# probe CMD...: does CMD build (and run) a trivial program? (a missing or
+# broken compiler or sanitizer runtime is skipped, not failed)
+printf 'int main(void){return 0;}\n' >"$B/probe.c"
+probe() { "$@" "$B/probe.c" -o "$B/probe" >/dev/null 2>&1 && "$B/probe" >/dev/null 2>&1; }
 
 tests=()
 for src in tests/test_*.c; do tests+=("$(basename "$src" .c)"); done
 
-stage "C99"
-say "== C99 ($CC -std=c99 -O2 strict): implementation once, then each test"
+stage C99 "C99 ($CC -std=c99 -O2 strict): implementation once, then each test"
 if build impl_c99 $CC $CFLAGS -c tests/mft_impl.c -o "$B/impl_c99.o"; then
+    built impl_c99
     for t in "${tests[@]}"; do
         build "$t" $CC $CFLAGS "tests/$t.c" "$B/impl_c99.o" -o "$B/$t" -lm && run "$t" "$B/$t"
     done
 fi
 
-stage "hello"
-say "== hello (examples/hello.c, the README snippet, built and run as a user does)"
-if build hello $CC $CFLAGS examples/hello.c -o "$B/hello" -lm; then
-    if "$B/hello" >"$B/hello.log" 2>&1; then
-        total_p=$((total_p + 1)); printf '  %-30s %6d passed, %3d failed\n' hello 1 0
-    else
-        total_f=$((total_f + 1)); say "!! hello failed:"; cat "$B/hello.log"
-    fi
+stage hello "hello (examples/hello.c, the README snippet, built as README says: cc -std=c99 hello.c -lm, and run)"
+if build hello $CC -std=c99 $WARN -I. examples/hello.c -o "$B/hello" -lm; then
+    cpu_ms; t0=$CPU
+    if "$B/hello" >"$B/hello.log" 2>&1; then hp=1 hf=0; else hp=0 hf=1; fi
+    cpu_ms
+    total_p=$((total_p + hp)); total_f=$((total_f + hf))
+    printf '  %-30s %6d passed, %3d failed  (CPU s: build %s, run %s)\n' hello $hp $hf "$(sec $BUILD_MS)" "$(sec $((CPU - t0)))"
+    [[ $hf -eq 0 ]] || { cat "$B/hello.log"; failed_names+=(hello); }
+    BUILD_MS=0
 fi
 
 if command -v python3 >/dev/null 2>&1; then
-    stage "Python"
-    say "== Python (python/mft.py over build/tests/libmft.so)"
-    build libmft $CC $CFLAGS -fPIC -shared -fvisibility=hidden python/mft_py.c -o "$B/libmft.so" -lm &&
+    stage Python "Python (python/mft.py over $B/libmft.so, -O0)"
+    build libmft $CC -std=c99 -O0 $WARN -I. -fPIC -shared -fvisibility=hidden python/mft_py.c -o "$B/libmft.so" -lm &&
         MFT_LIB="$B/libmft.so" run python_test python3 python/test_mft.py
 else
-    say "skipped: no python3 (Python module tests)"
+    say "skipped: no python3 (the Python module and its tests; apt-get install python3)"
 fi
 
 if [[ ${MFT_TEST_QUICK:-0} != 0 ]]; then
-    say "skipped: C++, clang, sanitizers, LAPACKE, header-only builds (MFT_TEST_QUICK=1)"
+    say "skipped: C++, clang, sanitizers, fuzz, fault injection, LAPACKE, header-only builds (MFT_TEST_QUICK=1)"
 else
-    if command -v "$CXX" >/dev/null 2>&1; then
-        stage "C++"
-        say "== C++ ($CXX -x c++ -O1): implementation once, every test built and run"
-        if build impl_cxx $CXX -x c++ -O1 -Wall -Wextra -Werror -I. -c tests/mft_impl.c -o "$B/impl_cxx.o"; then
+    if probe $CXX -x c++; then
+        stage C++ "C++ ($CXX -x c++ -O1): implementation once, every test built and run"
+        if build impl_cxx $CXX -x c++ -O1 $WARN -I. -c tests/mft_impl.c -o "$B/impl_cxx.o"; then
+            built impl_cxx
             for t in "${tests[@]}"; do
-                build "cxx_$t" $CXX -x c++ -O1 -Wall -Wextra -Werror -I. "tests/$t.c" -x none "$B/impl_cxx.o" -o "$B/cxx_$t" -lm &&
+                build "cxx_$t" $CXX -x c++ -O1 $WARN -I. "tests/$t.c" -x none "$B/impl_cxx.o" -o "$B/cxx_$t" -lm &&
                     run "cxx_$t" "$B/cxx_$t"
             done
         fi
     else
-        say "skipped: no $CXX (C++ build; install g++ to run it)"
+        say "skipped: no g++ (CXX=$CXX cannot build a C++ program): the C++ build and run of every test; apt-get install g++"
     fi
 
-    if command -v "$CLANG" >/dev/null 2>&1; then
-        stage "clang"
-        say "== clang -std=c99 strict: implementation and every test compiled"
+    if probe $CLANG -std=c99; then
+        stage clang "clang -std=c99 strict: implementation compiled (-O0), every test checked (-fsyntax-only)"
         n=0
-        build clang_impl $CLANG -std=c99 -O1 $WARN -I. -c tests/mft_impl.c -o "$B/impl_clang.o" && n=$((n + 1))
+        build clang_impl $CLANG -std=c99 -O0 $WARN -I. -c tests/mft_impl.c -o "$B/impl_clang.o" && n=$((n + 1))
         for t in "${tests[@]}"; do
             build "clang_$t" $CLANG -std=c99 $WARN -I. -fsyntax-only "tests/$t.c" && n=$((n + 1))
         done
-        say "  clang: $n of $(( ${#tests[@]} + 1 )) translation units compiled"
+        cpu_ms; BUILD_MS=$((CPU - stage_t0))
+        built clang "$n of $(( ${#tests[@]} + 1 )) translation units"
     else
-        say "skipped: no $CLANG (clang build; install clang to run it)"
+        say "skipped: no clang (CLANG=$CLANG cannot build a program): the strict clang compile of the implementation and every test; apt-get install clang"
     fi
 
-    stage "ASan+UBSan"
-    say "== ASan + UBSan ($CC -O1): implementation once, then $ASAN_TESTS"
-    if build impl_asan $CC -std=c99 -O1 -g $WARN -I. $ASAN -c tests/mft_impl.c -o "$B/impl_asan.o"; then
-        for t in $ASAN_TESTS; do
-            [[ -f tests/$t.c ]] || continue
-            build "asan_$t" $CC -std=c99 -O1 -g $WARN -I. $ASAN "tests/$t.c" "$B/impl_asan.o" -o "$B/asan_$t" -lm &&
-                ASAN_OPTIONS=detect_leaks=1 run "asan_$t" "$B/asan_$t"
+    if probe $CC $ASAN; then
+        stage "ASan+UBSan" "ASan + UBSan ($CC -O1 -g1): implementation once, then $ASAN_TESTS"
+        asan_ok=0
+        # the ASan variant is the implementation on the fault-injection
+        # allocator (tests/fault/fault_alloc.h: plain malloc unless a
+        # context asks to fail), so the fault injection needs no build of its own
+        if build impl_asan $CC $SAN $ASAN -c tests/fault/mft_impl_fault.c -o "$B/impl_asan.o"; then
+            asan_ok=1; built impl_asan
+            for t in $ASAN_TESTS; do
+                [[ -f tests/$t.c ]] || continue
+                build "asan_$t" $CC $SAN $ASAN "tests/$t.c" "$B/impl_asan.o" -o "$B/asan_$t" -lm &&
+                    ASAN_OPTIONS=detect_leaks=1 run "asan_$t" "$B/asan_$t"
+            done
+        fi
+
+        # reliability (docs/RELIABILITY.md): bounded fuzz pass, fault injection
+        stage fuzz "fuzz under ASan + UBSan (plain-C driver): committed corpus replayed, then mutations for $FZ s CPU per target"
+        for t in cal drivers; do
+            [[ $asan_ok -eq 1 ]] || break
+            build "fuzz_$t" $CC $SAN $ASAN -DMFT_FUZZ_STANDALONE "tests/fuzz/fuzz_$t.c" "$B/impl_asan.o" \
+                -o "$B/fuzz_$t" -lm &&
+                MFT_FUZZ_TMP="$B/fuzz_load.tmp" run "fuzz_$t" "$B/fuzz_$t" -t "$FZ" -n 1000000 tests/fuzz/corpus/$t/* &&
+                grep -h "^fuzz " "$B/fuzz_$t.log"
         done
+        stage "fault injection" "fault injection under ASan (every allocation of the workload failed in turn)"
+        [[ $asan_ok -eq 1 ]] &&
+            build fault_inject $CC $SAN $ASAN tests/fault/fault_inject.c "$B/impl_asan.o" -o "$B/fault_inject" -lm &&
+            ASAN_OPTIONS=detect_leaks=1 run fault_inject "$B/fault_inject" && grep -h "^allocation failures" "$B/fault_inject.log"
+    else
+        say "skipped: no ASan/UBSan runtime with $CC: the sanitizer runs, fuzz and fault injection (libasan and libubsan come with gcc on Debian)"
     fi
-
-    # reliability (docs/RELIABILITY.md): bounded fuzz pass, fault injection
-    FZ=${MFT_FUZZ_SECONDS:-8}
-    stage "fuzz"
-    say "== fuzz under ASan + UBSan (plain-C driver): committed corpus + mutations, $FZ s CPU per target"
-    for t in cal drivers; do
-        build "fuzz_$t" $CC -std=c99 -O1 -g $WARN -I. $ASAN -DMFT_FUZZ_STANDALONE "tests/fuzz/fuzz_$t.c" "$B/impl_asan.o" \
-            -o "$B/fuzz_$t" -lm &&
-            MFT_FUZZ_TMP="$B/fuzz_load.tmp" run "fuzz_$t" "$B/fuzz_$t" -t "$FZ" -n 1000000 tests/fuzz/corpus/$t/* &&
-            grep -h "^fuzz " "$B/fuzz_$t.log"
-    done
-    stage "fault injection"
-    say "== fault injection under ASan (every allocation of the workload failed in turn)"
-    build fault_inject $CC -std=c99 -O1 -g $WARN -I. $ASAN tests/fault/fault_inject.c -o "$B/fault_inject" -lm &&
-        ASAN_OPTIONS=detect_leaks=1 run fault_inject "$B/fault_inject" && grep -h "^allocation failures" "$B/fault_inject.log"
 
     if [[ -f /usr/include/lapacke.h ]]; then
-        stage "LAPACKE"
-        say "== LAPACKE (-DMFT_USE_LAPACKE): test_solvers"
-        build impl_lapacke $CC $CFLAGS -DMFT_USE_LAPACKE -c tests/mft_impl.c -o "$B/impl_lapacke.o" &&
-            build lapacke_test_solvers $CC $CFLAGS -DMFT_USE_LAPACKE tests/test_solvers.c "$B/impl_lapacke.o" \
+        stage LAPACKE "LAPACKE (-DMFT_USE_LAPACKE, -O1): test_solvers"
+        build impl_lapacke $CC -std=c99 -O1 $WARN -I. -DMFT_USE_LAPACKE -c tests/mft_impl.c -o "$B/impl_lapacke.o" &&
+            built impl_lapacke &&
+            build lapacke_test_solvers $CC -std=c99 -O1 $WARN -I. -DMFT_USE_LAPACKE tests/test_solvers.c "$B/impl_lapacke.o" \
                 -o "$B/lapacke_test_solvers" -llapacke -lm &&
             run "lapacke_test_solvers" "$B/lapacke_test_solvers"
     else
-        say "skipped: no /usr/include/lapacke.h (LAPACKE build; apt-get install liblapacke-dev to run it)"
+        say "skipped: no /usr/include/lapacke.h: the LAPACKE back ends; apt-get install liblapacke-dev"
     fi
 
-    printf 'int main(void){return 0;}\n' > "$B/tsan_probe.c"
-    if $CC -fsanitize=thread -pthread "$B/tsan_probe.c" -o "$B/tsan_probe" >/dev/null 2>&1 && "$B/tsan_probe" >/dev/null 2>&1; then
-        stage "TSan thread_check"
-        say "== ThreadSanitizer ($CC -fsanitize=thread): tests/thread_check.c, 4 threads on shared models"
-        build thread_check $CC -std=c99 -O1 -g $WARN -I. -fsanitize=thread tests/thread_check.c -o "$B/thread_check" -lm -pthread &&
-            run thread_check "$B/thread_check"
-        stage "TSan threads"
-        say "== ThreadSanitizer: tests/tsan/test_threads.c, two different studies (sweep + deflation; ramp + dynamics) in two threads"
-        build impl_tsan $CC -std=c99 -O1 -g $WARN -I. -fsanitize=thread -c tests/mft_impl.c -o "$B/impl_tsan.o" &&
-            build tsan_threads $CC -std=c99 -O1 -g $WARN -I. -fsanitize=thread tests/tsan/test_threads.c "$B/impl_tsan.o" \
+    if probe $CC -fsanitize=thread -pthread; then
+        stage TSan "ThreadSanitizer ($CC -fsanitize=thread -O1 -g1): implementation once, then two thread tests"
+        if build impl_tsan $CC $SAN -fsanitize=thread -c tests/mft_impl.c -o "$B/impl_tsan.o"; then
+            built impl_tsan
+            say "  thread_check: 4 threads on shared models; tsan_threads: two studies (sweep + deflation; ramp + dynamics) in two threads"
+            build thread_check $CC $SAN -fsanitize=thread tests/thread_check.c "$B/impl_tsan.o" -o "$B/thread_check" -lm -pthread &&
+                TSAN_OPTIONS=halt_on_error=1 run thread_check "$B/thread_check"
+            build tsan_threads $CC $SAN -fsanitize=thread tests/tsan/test_threads.c "$B/impl_tsan.o" \
                 -o "$B/tsan_threads" -lm -pthread && TSAN_OPTIONS=halt_on_error=1 run tsan_threads "$B/tsan_threads"
+        fi
     else
         say "skipped: no ThreadSanitizer with $CC (thread-safety check)"
     fi
 
-    stage "header-only"
-    say "== header-only builds as users build them: MFT_STATIC (-O2), examples and bench (-O0)"
+    stage header-only "header-only builds: MFT_STATIC (-O2); every example and bench file as a user builds it"
     printf '#define MFT_STATIC\n#define MFT_IMPLEMENTATION\n#include "mft.h"\nint main(void){return 0;}\n' > "$B/static_check.c"
-    n=0; m=0
-    build static_check $CC $CFLAGS "$B/static_check.c" -o "$B/static_check" -lm && n=$((n + 1)); m=$((m + 1))
+    n=0; m=1
+    build static_check $CC $CFLAGS "$B/static_check.c" -o "$B/static_check" -lm && n=$((n + 1))
     for src in examples/*.c bench/*.c; do
-        [[ -f $src ]] || continue
+        [[ -f $src && $src != examples/hello.c ]] || continue # hello: its own stage, built whole
         name=$(basename "$src" .c); m=$((m + 1))
-        build "example_$name" $CC -std=c99 -O0 $WARN -I. "$src" -o "$B/ex_$name" -lm && n=$((n + 1))
+        # 1. the file as a user compiles it, implementation included: every
+        #    diagnostic of the front end (the implementation's own code
+        #    generation is the C99 stage's, from the same source)
+        build "user_$name" $CC -std=c99 $WARN -I. -fsyntax-only "$src" || continue
+        # 2. linked: against the C99 implementation, or as a whole program
+        #    where it sets an MFT_ option before the include (its own variant)
+        if grep -Eq '^#define MFT_[A-Z_]+' <(grep -v '^#define MFT_IMPLEMENTATION' "$src"); then
+            build "link_$name" $CC -std=c99 -O0 $WARN -I. "$src" -o "$B/ex_$name" -lm && n=$((n + 1))
+        elif [[ -f $B/impl_c99.o ]]; then
+            build "link_$name" $CC -std=c99 -O0 $WARN -I. -DMFT__IMPLEMENTATION_DONE "$src" "$B/impl_c99.o" -o "$B/ex_$name" -lm &&
+                n=$((n + 1))
+        fi
     done
-    say "  $n of $m programs built"
+    cpu_ms; BUILD_MS=$((CPU - stage_t0))
+    built header-only "$n of $m programs"
 fi
 
-say
 stage ""
-say "== CPU (user+sys) per stage, s:"
+say
+say "== CPU (user+sys) per stage, s"
 for i in "${!stage_names[@]}"; do printf '  %-20s %6s\n' "${stage_names[$i]}" "$(sec ${stage_ms[$i]})"; done
-cpu_ms; say "  total                $(sec $CPU)"
-say "== $(( $(date +%s) - T0 )) s"
+cpu_ms
+say "  total                $(sec $CPU)   ($(( $(date +%s) - T0 )) s wall)"
+if [[ ${#failed_names[@]} -gt 0 ]]; then say "== failed: ${failed_names[*]} (logs in $B/)"; fi
 say "$total_p passed, $total_f failed"
 [[ $total_f -eq 0 ]]

@@ -6,10 +6,10 @@
  * of every step) and a state sweep; each result must equal, bit for bit,
  * the same call made alone on the main thread. A data race in the library
  * makes ThreadSanitizer fail the run; a result that differs fails a check.
- * Prints "N passed, N failed".
+ * Prints "N passed, N failed". Linked with the ThreadSanitizer build of
+ * tests/mft_impl.c (the one implementation of that variant).
  */
 #define _POSIX_C_SOURCE 200809L
-#define MFT_IMPLEMENTATION
 #include "mft.h"
 #include <pthread.h>
 #include <stdio.h>

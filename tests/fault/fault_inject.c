@@ -1,8 +1,9 @@
 /* fault_inject.c - allocation-failure injection (docs/RELIABILITY.md).
  *
- * A user program (it defines MFT_IMPLEMENTATION with its own MFT_MALLOC /
- * MFT_FREE, as a user embedding mft.h does) whose allocator counts the
- * allocations made with its context and fails the k-th. The workload is the
+ * A user program with its own MFT_MALLOC / MFT_FREE (tests/fault/fault_alloc.h,
+ * built into the implementation by tests/fault/mft_impl_fault.c, as a user
+ * embedding mft.h does) whose allocator counts the allocations made with
+ * its context and fails the k-th. The workload is the
  * library calls of the examples: ramp.c (model, history, quasi-static ramp
  * with stability, CSV), s11_sweep.c (sweep with combination map), a dynamic
  * run (as in test_dynamic), the inertia functions, deflated Newton,
@@ -15,41 +16,11 @@
  * under ASan with detect_leaks=1, a leak also fails the exit), and every
  * allocation must carry the caller's context (none with ctx NULL).
  * Prints "N passed, N failed" like the test harness. */
+#include "mft.h"
+#include "tests/fault/fault_alloc.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-typedef struct fi_ctx {
-    long count;   /* allocations asked with this context             */
-    long fail_at; /* the allocation to fail (0 = none)                */
-    long live;    /* allocated minus freed                            */
-    long failed;  /* 1 once the injected failure happened             */
-} fi_ctx;
-
-static long fi_null_ctx = 0; /* allocations that arrived without the context */
-
-static void *fi_malloc(size_t sz, void *ctx)
-{
-    fi_ctx *c = (fi_ctx *)ctx;
-    void *p;
-    if (!c) { ++fi_null_ctx; return malloc(sz); }
-    if (++c->count == c->fail_at) { c->failed = 1; return NULL; }
-    p = malloc(sz);
-    if (p) ++c->live;
-    return p;
-}
-static void fi_free(void *p, void *ctx)
-{
-    fi_ctx *c = (fi_ctx *)ctx;
-    if (!p) return;
-    if (c) --c->live;
-    free(p);
-}
-
-#define MFT_MALLOC(sz, ctx) fi_malloc((sz), (ctx))
-#define MFT_FREE(p, ctx) fi_free((p), (ctx))
-#define MFT_IMPLEMENTATION
-#include "mft.h"
 
 /* calibrate.c's input: a CFT data file made by the CFT forward model itself
  * (2 folds, Table S1 law, 2 specimens x 2 force ramps 0 -> 4 N) */

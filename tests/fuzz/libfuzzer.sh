@@ -5,7 +5,7 @@
 # tests/fuzz/corpus/NAME is read, never written); crashes to build/fuzz/.
 # `make test` runs the same targets through the plain-C driver instead
 # (tests/fuzz/fuzz_main.h), so CI needs no libFuzzer.
-set -eu
+set -euo pipefail # a crash (nonzero exit) fails the script through the pipe to tail
 cd "$(dirname "$0")/../.."
 S=${1:-60}
 CLANG=${CLANG:-clang}
