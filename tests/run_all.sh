@@ -243,10 +243,11 @@ else
     stage header-only "header-only builds: MFT_STATIC (-O2); every example and bench file as a user builds it"
     printf '#define MFT_STATIC\n#define MFT_IMPLEMENTATION\n#include "mft.h"\nint main(void){return 0;}\n' > "$B/static_check.c"
     n=0; m=1
-    build static_check $CC $CFLAGS "$B/static_check.c" -o "$B/static_check" -lm && n=$((n + 1))
+    build static_check $CC $CFLAGS "$B/static_check.c" -o "$B/static_check" -lm && n=$((n + 1)) && built "MFT_STATIC"
     for src in examples/*.c bench/*.c; do
         [[ -f $src && $src != examples/hello.c ]] || continue # hello: its own stage, built whole
         name=$(basename "$src" .c); m=$((m + 1))
+        cpu_ms; t0=$CPU
         # 1. the file as a user compiles it, implementation included: every
         #    diagnostic of the front end (the implementation's own code
         #    generation is the C99 stage's, from the same source)
@@ -254,14 +255,20 @@ else
         # 2. linked: against the C99 implementation, or as a whole program
         #    where it sets an MFT_ option before the include (its own variant)
         if grep -Eq '^#define MFT_[A-Z_]+' <(grep -v '^#define MFT_IMPLEMENTATION' "$src"); then
-            build "link_$name" $CC -std=c99 -O0 $WARN -I. "$src" -o "$B/ex_$name" -lm && n=$((n + 1))
+            how="whole, -O0"
+            build "link_$name" $CC -std=c99 -O0 $WARN -I. "$src" -o "$B/ex_$name" -lm || continue
         elif [[ -f $B/impl_c99.o ]]; then
-            build "link_$name" $CC -std=c99 -O0 $WARN -I. -DMFT__IMPLEMENTATION_DONE "$src" "$B/impl_c99.o" -o "$B/ex_$name" -lm &&
-                n=$((n + 1))
+            how="linked to impl_c99.o"
+            build "link_$name" $CC -std=c99 -O0 $WARN -I. -DMFT__IMPLEMENTATION_DONE "$src" "$B/impl_c99.o" \
+                -o "$B/ex_$name" -lm || continue
+        else
+            continue
         fi
+        n=$((n + 1))
+        cpu_ms; BUILD_MS=$((CPU - t0))
+        built "$src" "$how"
     done
-    cpu_ms; BUILD_MS=$((CPU - stage_t0))
-    built header-only "$n of $m programs"
+    say "  header-only: $n of $m programs built"
 fi
 
 stage ""
