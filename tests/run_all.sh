@@ -63,7 +63,7 @@ cpu_ms() {
     CPU=$(( (10#${BASH_REMATCH[1]} * 60 + 10#${BASH_REMATCH[2]}) * 1000 + 10#${BASH_REMATCH[3]}
           + (10#${BASH_REMATCH[4]} * 60 + 10#${BASH_REMATCH[5]}) * 1000 + 10#${BASH_REMATCH[6]} ))
 }
-sec() { printf '%d.%d' $(( $1 / 1000 )) $(( $1 % 1000 / 100 )); } # ms -> "s.d"
+sec() { local d=$(( ($1 + 50) / 100 )); printf "%d.%d" $(( d / 10 )) $(( d % 10 )); } # ms -> "s.d", rounded
 
 # stage NAME HEADER: close the previous stage (its CPU goes to the summary),
 # open NAME and print its header
