@@ -94,7 +94,8 @@ static int write_states(const char *path, const mft_model *M, const mft_history 
                    M->H < 1.5 * MSVG_PI * M->R
                        ? "H = &#960;R: half the circumference is modelled (the other half is not drawn); "
                          "axes: picture plane, yaw -12&#176;, pitch 28&#176;"
-                       : "H = 2&#960;R: the whole circumference; axes: picture plane, yaw -12&#176;, pitch 28&#176;");
+                       : "H = 2&#960;R, the whole circumference; its seam s = 0 &#8801; H is not tied, so it parts under load; "
+                         "yaw -12&#176;, pitch 28&#176;");
     else
         msvg_title(&g, "Planar development under the axial end force (Table S1 MFT)",
                    "base clamped at z = 0; the strips between the rigid elements are the folds");
@@ -188,7 +189,7 @@ int main(int argc, char **argv)
     ex_progress_begin(&prog, "ramp", steps, quiet);
     o.progress = ex_progress_cb;
     o.user = &prog;
-    st = mft_quasistatic(&M, &o, &h);
+    st = mft_quasistatic(&M, &o, &h, NULL);
     ex_progress_end(&prog);
     if (st != MFT_OK)
         fprintf(stderr, "ramp: step %d did not converge (%s); the %d converged records are kept\n", h.failed_step,
@@ -232,7 +233,7 @@ int main(int argc, char **argv)
 
     /* 5. outputs: the CSV and three pictures */
     snprintf(path, sizeof path, "%s/ramp.csv", out);
-    if (mft_history_write_csv(&M, &h, path) != MFT_OK) { fprintf(stderr, "ramp: cannot write '%s'\n", path); rc = 1; }
+    if (mft_history_write_csv(path, &M, &h) != MFT_OK) { fprintf(stderr, "ramp: cannot write '%s'\n", path); rc = 1; }
     else printf("wrote %s\n", path);
     snprintf(path, sizeof path, "%s/ramp_curve.svg", out);
     if (!write_curve(path, &M, &h, snap, F_hand)) { fprintf(stderr, "ramp: cannot write '%s'\n", path); rc = 1; }

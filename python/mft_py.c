@@ -33,6 +33,9 @@ static int say(char *msg, size_t len, int code, const char *fmt, ...)
     return code;
 }
 
+/* the library's own sentence (it names the field or bound), else the code's text */
+static const char *lib_msg(const char *m, int code) { return m && m[0] ? m : mft_result_string(code); }
+
 MFTPY_API const char *mftpy_version(void) { return mft_version(); }
 MFTPY_API const char *mftpy_result_string(int code) { return mft_result_string(code); }
 MFTPY_API void mftpy_free(void *p) { free(p); }
@@ -152,7 +155,7 @@ MFTPY_API void *mftpy_quasistatic(const void *model, int control, int nsteps, co
     if (!h) { *status = say(msg, len, MFT_ERR_NOMEM, "out of memory"); return NULL; }
     h->nx = mft_model_nx(M, control);
     *status = mft_history_alloc(&h->qs, M, control, nsteps + 1);
-    if (*status != MFT_OK) { say(msg, len, *status, "history: %s", mft_result_string(*status)); free(h); return NULL; }
+    if (*status != MFT_OK) { say(msg, len, *status, "history: %s", lib_msg(h->qs.msg, *status)); free(h); return NULL; }
     memset(&o, 0, sizeof o);
     o.nsteps = nsteps;
     set_load(&o.load_start, control, load_start);
@@ -161,10 +164,9 @@ MFTPY_API void *mftpy_quasistatic(const void *model, int control, int nsteps, co
     if (max_iter > 0) o.newton.max_iter = max_iter;
     if (tol_res > 0) o.newton.tol_res = tol_res;
     o.stability = stability;
-    *status = mft_quasistatic(M, &o, &h->qs);
+    *status = mft_quasistatic(M, &o, &h->qs, NULL);
     if (*status != MFT_OK)
-        say(msg, len, *status, "quasistatic: step %d did not converge: %s (%d records kept)", h->qs.failed_step,
-            mft_result_string(*status), h->qs.count);
+        say(msg, len, *status, "quasistatic: %s (%d records kept)", lib_msg(h->qs.msg, *status), h->qs.count);
     return h;
 }
 
@@ -185,7 +187,7 @@ MFTPY_API void *mftpy_dynamic(const void *model, double t_end, int n_out, const 
     h->dyn = 1;
     h->nx = mft_model_nx(M, MFT_CONTROL_FORCE);
     *status = mft_dyn_history_alloc(&h->dh, M, MFT_CONTROL_FORCE, n_out + 1);
-    if (*status != MFT_OK) { say(msg, len, *status, "history: %s", mft_result_string(*status)); free(h); return NULL; }
+    if (*status != MFT_OK) { say(msg, len, *status, "history: %s", lib_msg(h->dh.msg, *status)); free(h); return NULL; }
     o = mft_dyn_opts_default();
     o.t_end = t_end;
     o.n_out = n_out;
@@ -193,10 +195,10 @@ MFTPY_API void *mftpy_dynamic(const void *model, double t_end, int n_out, const 
     if (rho_inf >= 0) o.rho_inf = rho_inf;
     if (mu > 0) o.mu = mu;
     if (dq_max > 0) o.dq_max = dq_max;
-    *status = mft_dynamic(M, &o, &h->dh);
+    *status = mft_dynamic(M, &o, &h->dh, NULL);
     if (*status != MFT_OK)
         say(msg, len, *status, "dynamic: stopped at t = %g s: %s (%d records kept)", h->dh.failed_t,
-            mft_result_string(*status), h->dh.count);
+            lib_msg(h->dh.msg, *status), h->dh.count);
     return h;
 }
 
@@ -299,14 +301,14 @@ typedef struct pystates {
 MFTPY_API void *mftpy_sweep(const void *model, int cap, int *status, char *msg, size_t len)
 {
     pystates *S;
-    int n;
+    int n = 0;
     if (!model || cap < 1) { *status = say(msg, len, MFT_ERR_ARG, "sweep: need a model and cap >= 1"); return NULL; }
     S = (pystates *)calloc(1, sizeof *S);
     if (S) S->s = (mft_state *)malloc(sizeof(mft_state) * (size_t)cap);
     if (!S || !S->s) { free(S); *status = say(msg, len, MFT_ERR_NOMEM, "out of memory"); return NULL; }
-    n = mft_sweep((const mft_model *)model, NULL, S->s, cap, NULL, &S->info);
-    if (n < 0) {
-        *status = say(msg, len, n, "sweep: %s", mft_result_string(n));
+    *status = mft_sweep((const mft_model *)model, NULL, S->s, cap, &n, NULL, &S->info, NULL);
+    if (*status != MFT_OK) { /* the library's own sentence (it names the bound or field) */
+        say(msg, len, *status, "%s", lib_msg(S->info.msg, *status));
         free(S->s); free(S);
         return NULL;
     }
@@ -337,11 +339,13 @@ MFTPY_API int mftpy_state_get(const void *states, int k, char *label, int *bits,
     if (x) memcpy(x, s->x, sizeof(double) * (size_t)s->nx);
     return s->nbits;
 }
-/* Hamming-1 edges (pairs) into edges (2*cap); returns the count or a code */
-MFTPY_API int mftpy_states_hamming(const void *states, int *edges, int cap)
+/* Hamming-1 edges (pairs) into edges (2*cap), *ne of them; returns the status */
+MFTPY_API int mftpy_states_hamming(const void *states, int *edges, int cap, int *ne, char *msg, size_t len)
 {
     const pystates *S = (const pystates *)states;
-    return mft_graph_hamming(S->s, S->n, edges, cap);
+    mft_result st = mft_graph_hamming(S->s, S->n, edges, cap, ne);
+    if (st != MFT_OK) say(msg, len, st, "hamming graph (cap %d edges): %s", cap, mft_result_string(st));
+    return st;
 }
 MFTPY_API void mftpy_states_free(void *states)
 {

@@ -57,7 +57,7 @@ static void check_quote(const char *doc, const char *docname, const char *quote)
     mft_test_record_(doc && strstr(doc, quote) != NULL, __FILE__, __LINE__, buf);
 }
 
-static void ramp_numbers(double hf, int chain, double out[6])
+static void ramp_numbers(double hf, int chain, int conform, double out[6])
 {
     mft_config c = mft_config_default();
     mft_model M;
@@ -65,12 +65,13 @@ static void ramp_numbers(double hf, int chain, double out[6])
     mft_history h;
     c.H_factor = hf;
     c.chain = chain;
+    c.connector_form = conform;
     mft_model_init(&M, &c, NULL, 0);
     memset(&o, 0, sizeof o);
     o.nsteps = 32;
     o.load_end.Fz = 1.6;
     mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, o.nsteps + 1);
-    mft_quasistatic(&M, &o, &h);
+    mft_quasistatic(&M, &o, &h, NULL);
     out[0] = mft_model_fold_length(&M);
     out[1] = 0.18 * out[0];
     out[2] = h.rec[h.count - 1].end.uz;
@@ -161,8 +162,8 @@ int main(void)
     TEST_SECTION("docs/numbers.txt against the code (build/before_after entries recomputed)");
     EXPECT_TRUE(num != NULL && readme != NULL && model != NULL && counts != NULL);
     if (!num || !readme || !model || !counts) return mft_test_report();
-    ramp_numbers(2.0, MFT_CHAIN_CLAMPED, a);
-    ramp_numbers(1.0, MFT_CHAIN_LITERAL, b);
+    ramp_numbers(2.0, MFT_CHAIN_CLAMPED, MFT_CONFORM_DEFAULT, a);
+    ramp_numbers(1.0, MFT_CHAIN_LITERAL, MFT_CONFORM_EQ15, b);
     snprintf(s, sizeof s, "%.4f", a[0]); check_key(num, "ramp_after_fold_length_mm", s);
     snprintf(s, sizeof s, "%.4f", a[1]); check_key(num, "ramp_after_uniform_snap_N", s);
     snprintf(s, sizeof s, "%.3f", a[2]); check_key(num, "ramp_after_uz_at_1p6", s);
@@ -181,9 +182,10 @@ int main(void)
         c.n_modules = 4;
         mft_law_trilinear(&c.helic_default, kh, bh);
         mft_model_init(&M, &c, NULL, 0);
-        n = mft_sweep(&M, NULL, st, 512, NULL, NULL);
+        int i1b = -1;
+        if (mft_sweep(&M, NULL, st, 512, &n, NULL, NULL, NULL) != MFT_OK) n = -1;
         snprintf(s, sizeof s, "%d", n); check_key(num, "s11_after_states", s);
-        snprintf(s, sizeof s, "%d", mft_state_find(st, n, "1B") >= 0); check_key(num, "s11_after_has_1B", s);
+        snprintf(s, sizeof s, "%d", mft_state_find(st, n, "1B", &i1b) == MFT_OK); check_key(num, "s11_after_has_1B", s);
     }
     TEST_SECTION("README.md and docs/MODEL.md quote those numbers");
     snprintf(s, sizeof s, "%.3f N", a[1]); check_quote(readme, "README.md", s);      /* 2.262 N */
