@@ -1161,7 +1161,7 @@ MFTDEF mft_result mft_newton_deflated(const mft_model *model, const mft_load *lo
  * sample).
  *
  * MFT data (structure: mft): the laws are held fixed (calibrated on CFT
- * data first, mft_cal_options.mft_circ / mft_helic) and the quasi-static
+ * data first, mft_cal_opts.mft_circ / mft_helic) and the quasi-static
  * MFT of sections 4-14 built from them (mft_cal_mft_simulate) is compared
  * with the measurements; the loop fits specimen force scales and the
  * effects an MFT admits here (compliance, sensor_offset).
@@ -1204,7 +1204,7 @@ typedef struct mft_cal_data {
     int    nignored;           /* ignored keys/columns (first 16 stored)   */
     char   ignored[MFT_CAL_MAX_IGNORED][48];
     int    err_line;           /* on MFT_ERR_PARSE: 1-based line, 0 = none */
-    char   err_msg[160];       /* on failure: the reason                   */
+    char   msg[160];       /* on failure: the reason                   */
     void  *alloc_ctx;
     void  *mem_d, *mem_i;      /* private: the two allocations            */
     /* how the file was read (set by every successful parse) */
@@ -1232,7 +1232,7 @@ typedef enum mft_cal_spec_source {
 
 /* How to read a file (a zeroed struct, or NULL, reads the documented
  * format with the alias list of docs/CALIBRATION.md). */
-typedef struct mft_cal_read_options {
+typedef struct mft_cal_read_opts {
     /* "t=Time,u=Extension,F=Load": the header name (case-insensitive, any
      * unit suffix "(mm)" or "[mm]" dropped) read as each column; columns
      * not named here are found through the alias list. NULL: aliases only. */
@@ -1241,28 +1241,28 @@ typedef struct mft_cal_read_options {
      * compression and shortening positive) or a list such as "F=-1,u=-1"
      * over F, u, ur, theta. NULL: signs as in the file. */
     const char *sign;
-} mft_cal_read_options;
+} mft_cal_read_opts;
 
 /* Parse len bytes of text (need not be NUL-terminated). On MFT_ERR_PARSE,
- * d->err_line (and err_field) and d->err_msg say where and why; nothing
+ * d->err_line (and err_field) and d->msg say where and why; nothing
  * stays allocated. On MFT_OK free with mft_cal_data_free. */
-MFTDEF int  mft_cal_parse(mft_cal_data *d, const char *text, size_t len, void *alloc_ctx);
+MFTDEF mft_result mft_cal_parse(mft_cal_data *d, const char *text, size_t len, void *alloc_ctx);
 /* The same with reading options (ro may be NULL; a malformed option string
- * gives MFT_ERR_ARG with err_msg naming it). */
-MFTDEF int  mft_cal_parse_ex(mft_cal_data *d, const char *text, size_t len,
-                             const mft_cal_read_options *ro, void *alloc_ctx);
-/* Read and parse a file (MFT_ERR_IO with err_msg set if it cannot be read:
+ * gives MFT_ERR_ARG with msg naming it). */
+MFTDEF mft_result mft_cal_parse_ex(mft_cal_data *d, const char *text, size_t len,
+                             const mft_cal_read_opts *ro, void *alloc_ctx);
+/* Read and parse a file (MFT_ERR_IO with msg set if it cannot be read:
  * missing, a directory, unreadable; MFT_ERR_ARG for a NULL argument). */
-MFTDEF int  mft_cal_load(mft_cal_data *d, const char *path, void *alloc_ctx);
-MFTDEF int  mft_cal_load_ex(mft_cal_data *d, const char *path, const mft_cal_read_options *ro,
+MFTDEF mft_result mft_cal_load(mft_cal_data *d, const char *path, void *alloc_ctx);
+MFTDEF mft_result mft_cal_load_ex(mft_cal_data *d, const char *path, const mft_cal_read_opts *ro,
                             void *alloc_ctx);
 /* Several files (one per specimen, or any split) read as one data set, in
  * the order given. The set-up keys declared in several files must agree and
  * the files must hold the same measured columns (t, F, u, ur, theta). A
  * file without a specimen column or "specimen:" key is specimen k (1-based
  * position in paths). On failure d->err_file is the index of the file. */
-MFTDEF int  mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *paths,
-                               const mft_cal_read_options *ro, void *alloc_ctx);
+MFTDEF mft_result mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *paths,
+                               const mft_cal_read_opts *ro, void *alloc_ctx);
 MFTDEF void mft_cal_data_free(mft_cal_data *d);
 
 /* Candidate effects, named exactly as in the output. */
@@ -1303,14 +1303,18 @@ typedef struct mft_cft_model {
 
 /* Simulate one trial from its first sample, t (n) strictly increasing or
  * NULL (rate-independent only). Force control (m->control 0): in = F (n)
- * applied, zero-order hold between samples, out = u (n). Displacement
+ * applied, a straight ramp between samples (a step just after the earlier
+ * sample where the record holds the level before and after: a stepwise
+ * command), out = u (n). Displacement
  * control (1): in = crosshead position x (n), linear between samples, out
  * = F (n); x = sum w + C F + d0 with the machine compliance C in series, so
  * a fold can sit on its negative-stiffness segment while the rest of the
- * chain holds it (friction is not modelled here: MFT_ERR_UNSUPPORTED).
+ * chain holds it (friction is not modelled here: MFT_ERR_UNSUPPORTED); a
+ * crosshead driven past full fold contact against a rigid machine (C = 0)
+ * meets a contact stiffness of 1000 a Lc k1 per fold.
  * w (n x folds, row-major) may be NULL. MFT_ERR_NONFINITE on a non-finite
  * input or result. */
-MFTDEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
+MFTDEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
                             double *out, double *w);
 
 /* Generic nonlinear least squares (Levenberg-Marquardt, forward-difference
@@ -1327,8 +1331,10 @@ typedef struct mft_cal_lsq_info {
     int    rank;               /* numerical rank of the column-scaled J    */
     double cond;               /* 2-norm condition of the column-scaled J  */
 } mft_cal_lsq_info;
-/* cov_unscaled (np x np, may be NULL) receives pinv(J^T J). */
-MFTDEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, double *theta,
+/* cov_unscaled (np x np, may be NULL) receives pinv(J^T J); a free
+ * parameter (nonzero step) that moves no residual gets an infinite
+ * variance there (it is not identified, not exact). */
+MFTDEF mft_result mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, double *theta,
                        const double *step, int max_iter, double *cov_unscaled,
                        mft_cal_lsq_info *info, void *alloc_ctx);
 
@@ -1376,10 +1382,10 @@ typedef struct mft_cal_mft_model {
  * Writes, if not NULL, ur (n, radial end displacement) and theta (n, end
  * slope). Returns MFT_OK or the code of a solve that failed (out is written
  * up to the row before it). */
-MFTDEF int mft_cal_mft_simulate(const mft_cal_mft_model *m, int n, const double *in, double *out,
+MFTDEF mft_result mft_cal_mft_simulate(const mft_cal_mft_model *m, int n, const double *in, double *out,
                                 double *ur, double *theta, void *alloc_ctx);
 
-typedef struct mft_cal_options {
+typedef struct mft_cal_opts {
     int      max_rounds;       /* effects added at most (0 -> 3)            */
     int      screen;           /* candidates refitted per round, best signature
                                   scores first (0 -> all 7)                 */
@@ -1396,8 +1402,12 @@ typedef struct mft_cal_options {
      * effects that apply to an MFT (compliance, sensor_offset). */
     mft_law  mft_circ, mft_helic;
     double   mft_max_dF;       /* force increment per solve (0 -> 0.02 N)   */
-} mft_cal_options;
-MFTDEF mft_cal_options mft_cal_options_default(void);
+} mft_cal_opts;
+MFTDEF mft_cal_opts mft_cal_opts_default(void);
+/* The values mft_cal_run will use for in (NULL = defaults): zero fields take
+ * the defaults above; a negative or out-of-range field gives MFT_ERR_ARG and
+ * msg (MFT_MSG_LEN bytes, may be NULL) names it. */
+MFTDEF mft_result mft_cal_opts_resolve(const mft_cal_opts *in, mft_cal_opts *out, char *msg);
 
 /* One model in the loop: the baseline or the model after an added effect. */
 typedef struct mft_cal_stage {
@@ -1451,6 +1461,10 @@ typedef struct mft_cal_report {
     int     nstart;            /* baseline starts that converged            */
     double  start_spread;      /* (max - min) / min of their held-out RMS   */
     double  spec_p[5], spec_sd[5]; /* k1,k2,k3,l1,l2: median, SD over specimens */
+    double  spec_se[5];        /* SD of each spec_p from the fit covariance
+                                  (delta method through the per-specimen
+                                  laws): the uncertainty of the median of
+                                  these specimens, not their spread        */
     int     spec_n;            /* specimens in that summary (0: none)       */
     int     n_open_snaps, n_close_snaps, n_spinodal; /* in the fitted model  */
     int     f2_bound;          /* 1: no fold closed again, f2 only bounded  */
@@ -1475,18 +1489,18 @@ typedef struct mft_cal_report {
     /* private: models for mft_cal_predict */
     int     nlaw_, np_before_, np_after_, use_before_[MFT_CAL_P_COUNT], use_after_[MFT_CAL_P_COUNT];
     double  theta_before_[MFT_CAL_MAX_PARAMS], theta_after_[MFT_CAL_MAX_PARAMS], dscale_[5];
-    char    message[320];      /* reason when mft_cal_run fails             */
+    char    msg[320];      /* reason when mft_cal_run fails             */
     int     is_mft;            /* 1: MFT data compared with the built-in MFT model */
     mft_law mft_helic;         /* the helical law used (is_mft)             */
 } mft_cal_report;
 
 /* S10 calibration and the residual loop on a CFT data set; on MFT data the
  * comparison with the MFT built from the given laws, and the loop on it. */
-MFTDEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt, mft_cal_report *rep);
+MFTDEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt, mft_cal_report *rep);
 /* Model prediction of every sample (u, n) with the baseline (which = 0) or
  * the final model (which = 1); is_heldout (n, may be NULL) flags held-out rows. */
-MFTDEF int mft_cal_predict(const mft_cal_data *d, const mft_cal_report *rep,
-                           const mft_cal_options *opt, int which, double *u, int *is_heldout);
+MFTDEF mft_result mft_cal_predict(const mft_cal_data *d, const mft_cal_report *rep,
+                           const mft_cal_opts *opt, int which, double *u, int *is_heldout);
 /* Text / JSON report into buf (cap bytes, NUL-terminated, may be NULL with
  * cap 0): returns the length needed, excluding the NUL. */
 MFTDEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_data *d, char *buf, size_t cap);
@@ -7342,7 +7356,7 @@ static int mft__rd_fail(mft_cal_data *d, int line, int field, const char *msg, c
 {
     d->err_line = line;
     d->err_field = field;
-    snprintf(d->err_msg, sizeof d->err_msg, "%s%s%s", msg, detail ? ": " : "", detail ? detail : "");
+    snprintf(d->msg, sizeof d->msg, "%s%s%s", msg, detail ? ": " : "", detail ? detail : "");
     return MFT_ERR_PARSE;
 }
 
@@ -7720,7 +7734,7 @@ static int mft__rd_target(const char *s, const char *e)
     return -1;
 }
 
-static int mft__rd_opts_parse(mft_cal_data *d, const mft_cal_read_options *ro, mft__rd_opts *o)
+static int mft__rd_opts_parse(mft_cal_data *d, const mft_cal_read_opts *ro, mft__rd_opts *o)
 {
     int c;
     char det[48];
@@ -7738,17 +7752,17 @@ static int mft__rd_opts_parse(mft_cal_data *d, const mft_cal_read_options *ro, m
             mft__rd_trim(&ns, &ne);
             mft__rd_copy_clean(det, sizeof det, p, e);
             if (eq == e || ns == ne) {
-                snprintf(d->err_msg, sizeof d->err_msg, "columns option: '%s' is not COLUMN=NAME", det);
+                snprintf(d->msg, sizeof d->msg, "columns option: '%s' is not COLUMN=NAME", det);
                 return MFT_ERR_ARG;
             }
             c = mft__rd_target(ts, te);
             if (c < 0) {
-                snprintf(d->err_msg, sizeof d->err_msg,
+                snprintf(d->msg, sizeof d->msg,
                          "columns option: '%s': column must be trial, specimen, t, F, u, ur or theta", det);
                 return MFT_ERR_ARG;
             }
             if (o->cs[c]) {
-                snprintf(d->err_msg, sizeof d->err_msg, "columns option: %s given twice", mft__rd_colnames[c]);
+                snprintf(d->msg, sizeof d->msg, "columns option: %s given twice", mft__rd_colnames[c]);
                 return MFT_ERR_ARG;
             }
             o->cs[c] = ns;
@@ -7774,7 +7788,7 @@ static int mft__rd_opts_parse(mft_cal_data *d, const mft_cal_read_options *ro, m
             mft__rd_copy_clean(det, sizeof det, p, e);
             if (c < MFT_CAL_COL_F || !(mft__rd_eq(vs, ve, "-1", 0) || mft__rd_eq(vs, ve, "+1", 0) ||
                                        mft__rd_eq(vs, ve, "1", 0))) {
-                snprintf(d->err_msg, sizeof d->err_msg,
+                snprintf(d->msg, sizeof d->msg,
                          "sign option: '%s': use compression-positive or COLUMN=-1 with F, u, ur, theta", det);
                 return MFT_ERR_ARG;
             }
@@ -8017,15 +8031,15 @@ static void mft__rd_reset(mft_cal_data *d, void *alloc_ctx)
 static int mft__rd_failed(mft_cal_data *d, int rc)
 {
     int el = d->err_line, ef = d->err_field, efile = d->err_file;
-    char msg[sizeof d->err_msg];
+    char msg[sizeof d->msg];
     void *ctx = d->alloc_ctx;
-    memcpy(msg, d->err_msg, sizeof msg);
+    memcpy(msg, d->msg, sizeof msg);
     mft_cal_data_free(d);
     mft__rd_reset(d, ctx);
     d->err_line = el;
     d->err_field = ef;
     d->err_file = efile;
-    memcpy(d->err_msg, msg, sizeof msg);
+    memcpy(d->msg, msg, sizeof msg);
     return rc;
 }
 
@@ -8401,30 +8415,30 @@ static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mf
                    : has_spec_key ? MFT_CAL_SPEC_KEY : MFT_CAL_SPEC_NONE;
     if (!rc) rc = mft__rd_compact(d, &st, alloc_ctx);
     mft__rd_state_free(&st, alloc_ctx);
-    if (rc == MFT_ERR_NOMEM && !d->err_msg[0]) snprintf(d->err_msg, sizeof d->err_msg, "out of memory at line %d", line);
+    if (rc == MFT_ERR_NOMEM && !d->msg[0]) snprintf(d->msg, sizeof d->msg, "out of memory at line %d", line);
     return rc;
 }
 
-MFT__DEF int mft_cal_parse_ex(mft_cal_data *d, const char *text, size_t len,
-                              const mft_cal_read_options *ro, void *alloc_ctx)
+MFT__DEF mft_result mft_cal_parse_ex(mft_cal_data *d, const char *text, size_t len,
+                              const mft_cal_read_opts *ro, void *alloc_ctx)
 {
     mft__rd_opts o;
     int rc;
     if (!d) return MFT_ERR_ARG;
     mft__rd_reset(d, alloc_ctx);
     if (!text && len) {
-        snprintf(d->err_msg, sizeof d->err_msg, "text is NULL with len %lu", (unsigned long)len);
+        snprintf(d->msg, sizeof d->msg, "text is NULL with len %lu", (unsigned long)len);
         return MFT_ERR_ARG;
     }
-    if ((rc = mft__rd_opts_parse(d, ro, &o))) return rc;
+    if ((rc = mft__rd_opts_parse(d, ro, &o))) return (mft_result)(rc);
     d->nfiles = 1;
     rc = mft__rd_parse(d, text ? text : "", len, &o, alloc_ctx);
-    return rc ? mft__rd_failed(d, rc) : MFT_OK;
+    return (mft_result)(rc ? mft__rd_failed(d, rc) : MFT_OK);
 }
 
-MFT__DEF int mft_cal_parse(mft_cal_data *d, const char *text, size_t len, void *alloc_ctx)
+MFT__DEF mft_result mft_cal_parse(mft_cal_data *d, const char *text, size_t len, void *alloc_ctx)
 {
-    return mft_cal_parse_ex(d, text, len, NULL, alloc_ctx);
+    return (mft_result)(mft_cal_parse_ex(d, text, len, NULL, alloc_ctx));
 }
 
 /* whole file into a buffer, read in chunks (no size query: works on pipes
@@ -8438,7 +8452,7 @@ static int mft__rd_slurp(mft_cal_data *d, const char *path, char **out, size_t *
     errno = 0;
     fp = fopen(path, "rb");
     if (!fp) {
-        snprintf(d->err_msg, sizeof d->err_msg, "cannot open %.100s: %s", path,
+        snprintf(d->msg, sizeof d->msg, "cannot open %.100s: %s", path,
                  errno ? strerror(errno) : "unknown error");
         return MFT_ERR_IO;
     }
@@ -8449,7 +8463,7 @@ static int mft__rd_slurp(mft_cal_data *d, const char *path, char **out, size_t *
         n += got;
         if (got == 0) {
             if (ferror(fp)) {
-                snprintf(d->err_msg, sizeof d->err_msg, "cannot read %.100s: %s", path,
+                snprintf(d->msg, sizeof d->msg, "cannot read %.100s: %s", path,
                          errno == EISDIR ? "is a directory" : errno ? strerror(errno) : "read error");
                 rc = MFT_ERR_IO;
             }
@@ -8459,7 +8473,7 @@ static int mft__rd_slurp(mft_cal_data *d, const char *path, char **out, size_t *
     fclose(fp);
     if (rc) {
         if (buf) MFT_FREE(buf, ctx);
-        if (rc == MFT_ERR_NOMEM) snprintf(d->err_msg, sizeof d->err_msg, "out of memory reading %.100s", path);
+        if (rc == MFT_ERR_NOMEM) snprintf(d->msg, sizeof d->msg, "out of memory reading %.100s", path);
         return rc;
     }
     *out = buf;
@@ -8467,7 +8481,7 @@ static int mft__rd_slurp(mft_cal_data *d, const char *path, char **out, size_t *
     return MFT_OK;
 }
 
-MFT__DEF int mft_cal_load_ex(mft_cal_data *d, const char *path, const mft_cal_read_options *ro,
+MFT__DEF mft_result mft_cal_load_ex(mft_cal_data *d, const char *path, const mft_cal_read_opts *ro,
                              void *alloc_ctx)
 {
     char *buf = NULL;
@@ -8476,18 +8490,18 @@ MFT__DEF int mft_cal_load_ex(mft_cal_data *d, const char *path, const mft_cal_re
     mft__rd_opts o;
     if (!d) return MFT_ERR_ARG;
     mft__rd_reset(d, alloc_ctx);
-    if (!path) { snprintf(d->err_msg, sizeof d->err_msg, "path is NULL"); return MFT_ERR_ARG; }
-    if ((rc = mft__rd_opts_parse(d, ro, &o))) return rc;
-    if ((rc = mft__rd_slurp(d, path, &buf, &n, alloc_ctx))) return rc;
+    if (!path) { snprintf(d->msg, sizeof d->msg, "path is NULL"); return MFT_ERR_ARG; }
+    if ((rc = mft__rd_opts_parse(d, ro, &o))) return (mft_result)(rc);
+    if ((rc = mft__rd_slurp(d, path, &buf, &n, alloc_ctx))) return (mft_result)(rc);
     d->nfiles = 1;
     rc = mft__rd_parse(d, buf ? buf : "", n, &o, alloc_ctx);
     if (buf) MFT_FREE(buf, alloc_ctx);
-    return rc ? mft__rd_failed(d, rc) : MFT_OK;
+    return (mft_result)(rc ? mft__rd_failed(d, rc) : MFT_OK);
 }
 
-MFT__DEF int mft_cal_load(mft_cal_data *d, const char *path, void *alloc_ctx)
+MFT__DEF mft_result mft_cal_load(mft_cal_data *d, const char *path, void *alloc_ctx)
 {
-    return mft_cal_load_ex(d, path, NULL, alloc_ctx);
+    return (mft_result)(mft_cal_load_ex(d, path, NULL, alloc_ctx));
 }
 
 /* merge the set-up of file b (index k) into a; 0 or an error on a */
@@ -8533,8 +8547,8 @@ static int mft__rd_merge_keys(mft_cal_data *a, unsigned *aseen, const mft_cal_da
     return MFT_OK;
 }
 
-MFT__DEF int mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *paths,
-                                const mft_cal_read_options *ro, void *alloc_ctx)
+MFT__DEF mft_result mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *paths,
+                                const mft_cal_read_opts *ro, void *alloc_ctx)
 {
     mft_cal_data *part;
     mft__rd_hash specs;
@@ -8546,16 +8560,16 @@ MFT__DEF int mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *
     if (!d) return MFT_ERR_ARG;
     mft__rd_reset(d, alloc_ctx);
     if (nfiles < 1 || nfiles > 1000000 || !paths) {
-        snprintf(d->err_msg, sizeof d->err_msg, "nfiles must be in 1..1e6 and paths not NULL (nfiles %d)", nfiles);
+        snprintf(d->msg, sizeof d->msg, "nfiles must be in 1..1e6 and paths not NULL (nfiles %d)", nfiles);
         return MFT_ERR_ARG;
     }
     if (nfiles == 1) {
         rc = mft_cal_load_ex(d, paths[0], ro, alloc_ctx);
         if (rc) d->err_file = 0;
-        return rc;
+        return (mft_result)(rc);
     }
     part = (mft_cal_data *)MFT_MALLOC(sizeof(mft_cal_data) * (size_t)nfiles, alloc_ctx);
-    if (!part) { snprintf(d->err_msg, sizeof d->err_msg, "out of memory"); return MFT_ERR_NOMEM; }
+    if (!part) { snprintf(d->msg, sizeof d->msg, "out of memory"); return MFT_ERR_NOMEM; }
     memset(part, 0, sizeof(mft_cal_data) * (size_t)nfiles);
     memset(&specs, 0, sizeof specs);
     for (k = 0; k < nfiles; ++k) {
@@ -8563,7 +8577,7 @@ MFT__DEF int mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *
         if (rc) {
             d->err_line = part[k].err_line;
             d->err_field = part[k].err_field;
-            memcpy(d->err_msg, part[k].err_msg, sizeof d->err_msg);
+            memcpy(d->msg, part[k].msg, sizeof d->msg);
             d->err_file = k;
             break;
         }
@@ -8588,7 +8602,7 @@ MFT__DEF int mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *
     if (rc) {
         for (c = 0; c < nfiles; ++c) mft_cal_data_free(&part[c]);
         MFT_FREE(part, alloc_ctx);
-        return mft__rd_failed(d, rc);
+        return (mft_result)(mft__rd_failed(d, rc));
     }
     for (c = 0; c < MFT_CAL_COL_COUNT; ++c) {
         for (k = 0; k < nfiles; ++k) d->has[c] |= part[k].has[c];
@@ -8607,8 +8621,8 @@ MFT__DEF int mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *
         if (im) MFT_FREE(im, alloc_ctx);
         for (k = 0; k < nfiles; ++k) mft_cal_data_free(&part[k]);
         MFT_FREE(part, alloc_ctx);
-        snprintf(d->err_msg, sizeof d->err_msg, "out of memory");
-        return mft__rd_failed(d, MFT_ERR_NOMEM);
+        snprintf(d->msg, sizeof d->msg, "out of memory");
+        return (mft_result)(mft__rd_failed(d, MFT_ERR_NOMEM));
     }
     d->ntrial = (int)ntr;
     d->n = (int)nrow;
@@ -8667,7 +8681,7 @@ MFT__DEF int mft_cal_load_files(mft_cal_data *d, int nfiles, const char *const *
     for (k = 0; k < nfiles; ++k) mft_cal_data_free(&part[k]);
     MFT_FREE(part, alloc_ctx);
     if (specs.kv) MFT_FREE(specs.kv, alloc_ctx);
-    if (rc) { snprintf(d->err_msg, sizeof d->err_msg, "out of memory"); return mft__rd_failed(d, rc); }
+    if (rc) { snprintf(d->msg, sizeof d->msg, "out of memory"); return (mft_result)(mft__rd_failed(d, rc)); }
     return MFT_OK;
 }
 
@@ -8736,26 +8750,28 @@ static void mft__cft_step(mft__cft_env *E, const double in[3], double dt, double
     out[2] = fe;
 }
 
-/* step doubling: accept the two half steps when they agree with the full
- * step to tol, else split (at most 2^depth substeps per sample) */
-static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fi, int depth, double tol,
+/* step doubling over dt while the fold load ramps from Fa to Fi (implicit
+ * Euler: each step takes the load at its end): accept the two half steps
+ * when they agree with the full step to tol, else split (at most 2^depth
+ * substeps per sample) */
+static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fa, double Fi, int depth, double tol,
                            const double *full_in)
 {
-    double full[3], half[3], two[3];
+    double full[3], half[3], two[3], Fm = 0.5 * (Fa + Fi);
     if (full_in) { full[0] = full_in[0]; full[1] = full_in[1]; full[2] = full_in[2]; }
     else mft__cft_step(E, st, dt, Fi, full);
     if (fabs(full[0] - st[0]) <= 1e-3 * tol && fabs(full[1] - st[1]) <= 1e-3 * tol * E->S * E->kv) {
         st[0] = full[0]; st[1] = full[1]; st[2] = full[2]; /* at rest */
         return;
     }
-    mft__cft_step(E, st, 0.5 * dt, Fi, half);
+    mft__cft_step(E, st, 0.5 * dt, Fm, half);
     mft__cft_step(E, half, 0.5 * dt, Fi, two);
     if (depth <= 0 || fabs(full[0] - two[0]) <= tol) {
         st[0] = two[0]; st[1] = two[1]; st[2] = two[2];
         return;
     }
-    mft__cft_adapt(E, st, 0.5 * dt, Fi, depth - 1, tol, half); /* its full step is `half` */
-    mft__cft_adapt(E, st, 0.5 * dt, Fi, depth - 1, tol, NULL);
+    mft__cft_adapt(E, st, 0.5 * dt, Fa, Fm, depth - 1, tol, half); /* its full step is `half` */
+    mft__cft_adapt(E, st, 0.5 * dt, Fm, Fi, depth - 1, tol, NULL);
 }
 
 /* quasi-static state of the folds at the first sample under the fold loads
@@ -8871,10 +8887,16 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
         if (!((nneg == 0 && Ct > 0.0) || (nneg == 1 && Ct < 0.0))) {
             if (nneg == 0) { /* every fold in contact, rigid machine */
                 double best = HUGE_VAL;
-                if (!(num > 0.0)) return fabs(num) <= 1e-12 * (1.0 + fabs(x)) ? MFT_OK : MFT_ERR_LAW_UNSTABLE;
                 for (j = 0; j < nf; ++j) {
                     double g0 = mft__cft_dc_G(D, j, 0.0);
                     if (g0 < best) { best = g0; ev = j; }
+                }
+                if (!(num > 0.0)) {
+                    /* the crosshead driven past full contact: the contact
+                     * takes a stiffness of 1000 S k1 per fold (a steep,
+                     * finite compressive force instead of none) */
+                    if (num < 0.0) D->F = best + num * 1e3 * D->E->S * L->k[0] / nf;
+                    return MFT_OK;
                 }
                 D->F = best;
                 D->seg[ev] = mft_law_segment(L, -w0);
@@ -8980,7 +9002,7 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
     return MFT_OK;
 }
 
-MFT__DEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
+MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
                               double *out, double *w_out)
 {
     double st[MFT_CAL_MAX_FOLDS][3], W, C, d0;
@@ -9014,17 +9036,22 @@ MFT__DEF int mft_cft_simulate(const mft_cft_model *m, int n, const double *t, co
     if (rate) for (i = 1; i < n; ++i) if (!(t[i] > t[i - 1])) return MFT_ERR_ARG;
     if (m->control == 1) {
         rc = mft__cft_sim_disp(&E, m, n, t, in, out, w_out, W, C, d0);
-        if (rc) return rc;
+        if (rc) return (mft_result)(rc);
     } else {
         depth = m->substeps > 0 ? (m->substeps < 12 ? m->substeps : 12) : 6;
         for (i = 0; i < n; ++i) {
             double sumw = 0.0;
             if (i == 0) mft__cft_start(&E, m, in[0], W, st);
+            /* between samples the force is a straight ramp, or a step
+             * just after the earlier sample where the record holds a
+             * level before and after it (a stepwise command) */
+            int step = i > 0 && in[i] != in[i - 1] && (i < 2 || in[i - 1] == in[i - 2]) && (i + 1 >= n || in[i + 1] == in[i]);
             for (j = 0; j < nf; ++j) {
                 double Fi = in[i] + W * (double)(nf - j);
                 if (i == 0) {
                 } else if (rate) {
-                    mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fi, depth, 2e-4, NULL);
+                    double Fa = (step ? in[i] : in[i - 1]) + W * (double)(nf - j);
+                    mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fa, Fi, depth, 2e-4, NULL);
                 } else if (in[i] != in[i - 1]) { /* rate independent: same F, same state */
                     double o[3];
                     mft__cft_step(&E, st[j], 1.0, Fi, o);
@@ -9230,7 +9257,7 @@ static int mft__cal_mft_disp(mft__cal_mftsim *S, const mft_cal_mft_model *mm, in
     return rc;
 }
 
-MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const double *in, double *out,
+MFT__DEF mft_result mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const double *in, double *out,
                                   double *ur, double *theta, void *alloc_ctx)
 {
     mft_config c;
@@ -9262,7 +9289,7 @@ MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const doub
     memset(&S, 0, sizeof S);
     S.model = (mft_model *)mem;
     rc = mft_model_init(S.model, &c, NULL, 0);
-    if (rc) { MFT_FREE(mem, alloc_ctx); return rc; }
+    if (rc) { MFT_FREE(mem, alloc_ctx); return (mft_result)(rc); }
     S.nx = mft_model_nx(S.model, mm->control == 1 ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE);
     S.x = (double *)((char *)mem + msz);
     S.xs = S.x + (9 * MFT_MAX_MODULES + 2);
@@ -9280,7 +9307,7 @@ MFT__DEF int mft_cal_mft_simulate(const mft_cal_mft_model *mm, int n, const doub
         rc = mm->control == 1 ? mft__cal_mft_disp(&S, mm, n, in, out, ur, theta)
                               : mft__cal_mft_force(&S, mm, n, in, out, ur, theta);
     MFT_FREE(mem, alloc_ctx);
-    return rc;
+    return (mft_result)(rc);
 }
 
 /* the built-in forward function of the loop for MFT data: laws fixed, the
@@ -9335,7 +9362,7 @@ static int mft__cal_mft_forward(void *user, const mft_cal_data *d, int trial, co
 
 /* structure: mft and no forward function: install the built-in MFT model
  * (raw: 2n + 3 ntrial doubles). Returns 1 if installed. */
-static int mft__cal_mft_install(const mft_cal_data *d, mft_cal_options *o, mft__cal_mftfw *W, double *raw)
+static int mft__cal_mft_install(const mft_cal_data *d, mft_cal_opts *o, mft__cal_mftfw *W, double *raw)
 {
     int tr;
     memset(W, 0, sizeof *W);
@@ -9441,7 +9468,7 @@ static void mft__cal_jac(mft_cal_resid_fn resid, void *user, int np, int m, cons
     }
 }
 
-MFT__DEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, double *theta,
+MFT__DEF mft_result mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, double *theta,
                          const double *step, int max_iter, double *cov_unscaled,
                          mft_cal_lsq_info *info, void *alloc_ctx)
 {
@@ -9464,7 +9491,7 @@ MFT__DEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, doub
     dl = gv + np;
     rc = resid(user, theta, -1, r);
     if (rc == MFT_OK) for (i = 0; i < m; ++i) if (!mft__finite(r[i])) { rc = MFT_ERR_NONFINITE; break; }
-    if (rc != MFT_OK) { MFT_FREE(J, alloc_ctx); return rc; }
+    if (rc != MFT_OK) { MFT_FREE(J, alloc_ctx); return (mft_result)(rc); }
     rss = mft__cal_dot(r, r, m);
     at_theta = 1;
     for (it = 0; it < max_iter; ++it) {
@@ -9494,7 +9521,7 @@ MFT__DEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, doub
             } else lambda *= 4.0;
         }
         if (info) info->iterations = it + 1;
-        if (!accepted || gain < 1e-9) break;
+        if (!accepted || gain < 1e-6) break;
     }
     if (!at_theta) (void)resid(user, theta, -1, r);
     if (info) info->rss = rss;
@@ -9505,12 +9532,14 @@ MFT__DEF int mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, doub
         (void)resid(user, theta, -1, r);
         mft__cal_normal(J, r, m, np, JTJ, NULL);
         rank = mft__cal_pinv(JTJ, np, A, &cond, work);
+        for (i = 0; i < np; ++i)
+            if (step[i] != 0.0 && !(JTJ[i * np + i] > 0.0)) A[i * np + i] = HUGE_VAL;
         if (cov_unscaled) memcpy(cov_unscaled, A, sizeof(double) * (size_t)np * np);
         if (info) { info->rank = rank; info->cond = cond; }
     }
     MFT_FREE(J, alloc_ctx);
     for (i = 0; i < np; ++i) if (!mft__finite(theta[i])) return MFT_ERR_NONFINITE;
-    return mft__finite(rss) ? MFT_OK : MFT_ERR_NONFINITE;
+    return (mft_result)(mft__finite(rss) ? MFT_OK : MFT_ERR_NONFINITE);
 }
 
 
@@ -9589,7 +9618,7 @@ static double mft__cal_noise_rough(const mft_cal_data *d, const double *y, doubl
  * tau enters as ln tau. */
 typedef struct mft__cal_fit {
     const mft_cal_data    *d;
-    const mft_cal_options *opt;
+    const mft_cal_opts *opt;
     int    nlaw, nd, nspec, np;
     int    use[MFT_CAL_P_COUNT], pidx[MFT_CAL_P_COUNT];
     int    folds, control;
@@ -9612,6 +9641,10 @@ static int mft__cal_law_from(const double *th, int nlaw, mft_law *law)
     double k[3], b[2];
     if (nlaw == 1) return th[0] > 0.0 ? mft_law_linear(law, th[0]) : MFT_ERR_LAW;
     if (!(th[0] > 0.0 && th[1] > 0.0 && th[2] > 0.0)) return MFT_ERR_LAW;
+    /* the two stable branches of a fold within three decades of each
+     * other: a step that makes one branch rigid (its compliance handed to
+     * a series spring) is refused, not followed to k -> infinity */
+    if (th[0] > 1e3 * th[2] || th[2] > 1e3 * th[0]) return MFT_ERR_LAW;
     b[0] = th[1] / th[0];
     b[1] = th[3] + th[4] / th[2];
     if (!(b[1] > b[0])) return MFT_ERR_LAW;
@@ -9812,7 +9845,10 @@ static void mft__cal_split(const mft_cal_data *d, int *rset)
  * correlation rho, var d1 = 2 s^2 (1 - rho)(3 - rho) and var d2 =
  * 2 s^2 (1 - rho^2)(3 - rho^2); their ratio fixes rho (bisection, it rises
  * monotonically), then s. Robust SDs (MAD) discard the isolated jumps of a
- * misplaced snap. work: 2 n doubles. */
+ * misplaced snap. A correlation at the top of the bracket (0.95) says the
+ * residual is smooth misfit rather than noise: s is then the value for
+ * white noise (the smallest noise the lag-1 differences allow) and rho is
+ * reported as 0.95. work: 2 n doubles. */
 static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work, double *sd, double *rho)
 {
     const mft_cal_data *d = F->d;
@@ -9843,6 +9879,7 @@ static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work,
         if ((1.0 + c) * (3.0 - c * c) / (3.0 - c) < q) lo = c; else hi = c;
     }
     *rho = c;
+    if (c > 0.9499) c = 0.0; /* at the top of the bracket */
     *sd = s1 / sqrt(2.0 * (1.0 - c) * (3.0 - c));
 }
 
@@ -10023,7 +10060,7 @@ static int mft__cal_s10_eval(const mft__cal_s10w *S, const int *cnt, unsigned *r
     return 2;
 }
 
-static int mft__cal_s10(const mft_cal_data *d, const mft_cal_options *opt, mft_cal_report *rep,
+static int mft__cal_s10(const mft_cal_data *d, const mft_cal_opts *opt, mft_cal_report *rep,
                         void *ctx)
 {
     const double *F = d->col[MFT_CAL_COL_F], *u = d->col[MFT_CAL_COL_U];
@@ -10158,11 +10195,13 @@ static int mft__cal_s10(const mft_cal_data *d, const mft_cal_options *opt, mft_c
 /* ---- >>calibration-start : start values under displacement control ----- */
 /* The S10 recipe reads force-controlled branches. Under displacement
  * control the start is read off the first sawtooth of every trial that
- * rises from about F = 0: k1 from the rising part, f1 at the first peak, f2
- * at the valley after it, l2 from the crosshead travel between them (the
- * other folds unload meanwhile), k3 from the slope after the valley; the
- * median over trials. It is only a start: the fit moves all five. Returns 5
- * (trilinear), 1 (linear: no peak seen) or 0. */
+ * rises on the closed branch (from F = 0, or from a tension below the
+ * peak when the crosshead zero is off the tube's rest): k1 from the rising
+ * part, f1 at the first peak, f2 at the valley after it, l2 from the
+ * crosshead travel between them (the other folds unload meanwhile), k3
+ * from the slope after the valley; the median over trials. It is only a
+ * start: the fit moves all five. Returns 5 (trilinear), 1 (linear: no peak
+ * seen) or 0. */
 static double mft__cal_slope(const double *x, const double *y, int a, int b)
 {
     double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0, det;
@@ -10180,13 +10219,16 @@ static int mft__cal_start_disp(const mft_cal_data *d, double *work, double th[5]
     for (k = 0; k < 5; ++k) v[k] = work + (size_t)k * nt;
     for (tr = 0; tr < nt; ++tr) {
         int a = d->trial_start[tr], b = d->trial_start[tr + 1], i, ip = a, im, i1, i3;
-        double M = F[a], k1, s, Fm, l1, l2, f1, f2, k3 = 0.0, c3;
+        double M = F[a], k1, s, Fm, l1, l2, f1, f2, k3 = 0.0, c3, Mt = F[a];
         if (b - a < 8) continue;
+        for (i = a; i < b; ++i) if (F[i] > Mt) Mt = F[i];
+        /* the first peak: a drop by 30 % of the rise, once the rise is a
+         * third of the trial's (noise on an initial hold is no peak) */
         for (i = a; i < b; ++i) {
             if (F[i] > M) { M = F[i]; ip = i; }
-            else if (F[i] < M - 0.3 * (M - F[a])) break;
+            else if (M - F[a] > 0.33 * (Mt - F[a]) && F[i] < M - 0.3 * (M - F[a])) break;
         }
-        if (!(M > 0.0) || fabs(F[a]) > 0.2 * M) continue;
+        if (!(M > 0.0) || F[a] < -0.2 * M || F[a] > 0.7 * M) continue;
         for (i1 = a; i1 < ip && F[i1] < 0.8 * M; ++i1) {}
         s = mft__cal_slope(x, F, a, i1 > a + 2 ? i1 : ip + 1);
         if (!(s > 0.0)) continue;
@@ -10261,9 +10303,9 @@ static int mft__cal_start_cloud(const mft_cal_data *d, double th[5])
 }
 
 /* ---- >>calibration-loop : residual analysis and effect selection -------- */
-MFT__DEF mft_cal_options mft_cal_options_default(void)
+MFT__DEF mft_cal_opts mft_cal_opts_default(void)
 {
-    mft_cal_options o;
+    mft_cal_opts o;
     memset(&o, 0, sizeof o);
     o.max_rounds = 3;
     o.screen = MFT_CAL_EFFECT_COUNT;
@@ -10305,6 +10347,9 @@ typedef struct mft__cal_run {
     mft__cal_fit F;
     double nom[MFT_CAL_P_COUNT], step_nom[MFT_CAL_P_COUNT];
     double ratio, rho, noise_ref, dtm;
+    double d0_data;            /* sensor offset read off the data (u at F =
+                                  0 on the closed branch, see
+                                  mft__cal_offset_start), 0 if none        */
     double fscan;              /* scan step for the instability forces [N/mm] */
     double *r, *rb, *J, *th_tmp, *rt, *jtj, *pm, *work, *cov, *ccov, *cth;
     int npmax, rows;
@@ -10371,7 +10416,9 @@ static double mft__cal_obj(mft__cal_run *R, mft__cal_fit *F, double *th, int cha
 /* Scan theta[q] in steps h and move it to the centre of the lowest-RSS
  * plateau (the RSS is piecewise constant in an instability force between
  * force levels). A specimen's parameter re-simulates that specimen only.
- * Returns the plateau width. */
+ * Returns the plateau width, negated when the plateau reaches the edge of
+ * the last scan window (the data bound the value from one side only, or
+ * not at all: a specimen that never snaps there). */
 static double mft__cal_scan(mft__cal_run *R, mft__cal_fit *F, double *th, int q, double h)
 {
     double vals[13], c, best;
@@ -10397,7 +10444,7 @@ static double mft__cal_scan(mft__cal_run *R, mft__cal_fit *F, double *th, int q,
     }
     if (sp >= 0) mft__cal_refresh(F, th, q);
     else (void)mft__cal_resid(F, th, -1, R->rb);
-    return (hi - lo + 1) * h;
+    return (lo > 0 && hi < 12 ? 1.0 : -1.0) * (hi - lo + 1) * h;
 }
 
 /* the population snap forces become the mean over specimens (the model is
@@ -10421,30 +10468,34 @@ static void mft__cal_recentre(mft__cal_fit *F, double *th, const double *w2sum, 
 
 /* scan the snap forces: the population values, or every specimen's;
  * var (2): their variance (uniform within the plateau of the scan) */
-static void mft__cal_scan_snaps(mft__cal_run *R, mft__cal_fit *F, double *th, double h, double var[2])
+static void mft__cal_scan_snaps(mft__cal_run *R, mft__cal_fit *F, double *th, double h, double var[2], double *svar)
 {
-    int s;
+    int s, k;
     double w2[2] = {0.0, 0.0}, w;
     if (F->nlaw != 5 || F->control != 0 || !(R->fscan > 0.0)) return;
     if (F->use[MFT_CAL_P_WEIGHT]) /* the ring weight staggers the snaps */
         (void)mft__cal_scan(R, F, th, F->pidx[MFT_CAL_P_WEIGHT], h * MFT__PI * F->R);
     if (F->nd != 5) {
-        w = mft__cal_scan(R, F, th, 1, h);
+        w = fabs(mft__cal_scan(R, F, th, 1, h));
         var[0] = w * w / 12.0;
-        w = mft__cal_scan(R, F, th, 4, h);
+        w = fabs(mft__cal_scan(R, F, th, 4, h));
         var[1] = w * w / 12.0;
         return;
     }
     for (s = 0; s < F->nspec; ++s) {
-        /* coarse first: the RSS has local plateaus between force levels */
+        /* coarse first: the RSS has local plateaus between force levels;
+         * svar: the specimen's variance, the prior's where its data leave
+         * the value open */
         if (h >= R->fscan) {
             (void)mft__cal_scan(R, F, th, 5 + 5 * s + 1, 8.0 * h / F->dscale[1]);
             (void)mft__cal_scan(R, F, th, 5 + 5 * s + 4, 8.0 * h / F->dscale[4]);
         }
-        w = mft__cal_scan(R, F, th, 5 + 5 * s + 1, h / F->dscale[1]) * F->dscale[1];
-        w2[0] += w * w;
-        w = mft__cal_scan(R, F, th, 5 + 5 * s + 4, h / F->dscale[4]) * F->dscale[4];
-        w2[1] += w * w;
+        for (k = 0; k < 2; ++k) {
+            int p = k ? 4 : 1;
+            w = mft__cal_scan(R, F, th, 5 + 5 * s + p, h / F->dscale[p]) * F->dscale[p];
+            w2[k] += w * w;
+            if (svar) svar[2 * s + k] = w > 0.0 ? w * w / 12.0 : F->tau * F->tau * F->dscale[p] * F->dscale[p];
+        }
     }
     mft__cal_recentre(F, th, w2, var);
 }
@@ -10465,6 +10516,54 @@ static int mft__cal_lsq_or_eval(mft__cal_run *R, mft__cal_fit *F, double *th, co
     info->rss = mft__cal_dot(R->rb, R->rb, F->m);
     info->cond = 1.0;
     return MFT_OK;
+}
+
+/* Under force control a snap force is fixed by the training rows only to
+ * the plateau between the two training samples it falls between; when a
+ * held-out block lies in that gap, the centre of the plateau (where the
+ * scan leaves it) misplaces the snap within the block. Every scanned snap
+ * force is therefore moved, within the set of values the training
+ * rows cannot tell apart (their RSS within a quarter of one sample's noise
+ * variance, as in the scan; the shrinkage prior, which is no measurement,
+ * left out), to the value that predicts the held-out rows best: the
+ * held-out RMS then judges the model, not the tie within the plateau. */
+static double mft__cal_obj_data(mft__cal_run *R, mft__cal_fit *F, double *th, int changed)
+{
+    return mft__cal_resid(F, th, changed, R->rb) == MFT_OK ? mft__cal_dot(R->rb, R->rb, F->m) : HUGE_VAL;
+}
+
+static void mft__cal_tiebreak(mft__cal_run *R, mft__cal_fit *F, double *th)
+{
+    int s, k, ns = F->nd == 5 ? F->nspec : 1, nho;
+    double tol = 0.25 * F->sigma * F->sigma, w2[2] = {0.0, 0.0}, var[2];
+    mft__cal_select(F, 1);
+    nho = F->m;
+    mft__cal_select(F, 0);
+    if (F->nlaw != 5 || F->control != 0 || !(R->fscan > 0.0) || nho == 0) return;
+    for (s = 0; s < ns; ++s)
+        for (k = 0; k < 2; ++k) {
+            int p = k ? 4 : 1, q = F->nd == 5 ? 5 + 5 * s + p : p, ch = F->nd == 5 ? q : -1, lo = 0, hi = 0, j, jb = 0;
+            double h = R->fscan / (F->nd == 5 ? F->dscale[p] : 1.0), c = th[q], base, best = HUGE_VAL;
+            base = mft__cal_obj_data(R, F, th, ch);
+            while (lo < 40) { th[q] = c - (lo + 1) * h; if (mft__cal_obj_data(R, F, th, ch) > base + tol) break; ++lo; }
+            while (hi < 40) { th[q] = c + (hi + 1) * h; if (mft__cal_obj_data(R, F, th, ch) > base + tol) break; ++hi; }
+            th[q] = c;
+            if (lo + hi == 0) continue;
+            mft__cal_select(F, 1);
+            best = mft__cal_obj(R, F, th, ch);
+            for (j = -lo; j <= hi; ++j) {
+                double v;
+                if (j == 0) continue;
+                th[q] = c + j * h;
+                v = mft__cal_obj(R, F, th, ch);
+                if (v < best * (1.0 - 1e-9) || (v <= best && abs(j) < abs(jb))) { best = v; jb = j; }
+            }
+            mft__cal_select(F, 0);
+            th[q] = c + jb * h;
+            if (ch >= 0) mft__cal_refresh(F, th, q);
+            else (void)mft__cal_resid(F, th, -1, R->rb);
+        }
+    if (F->nd == 5) mft__cal_recentre(F, th, w2, var); /* population = mean specimen again */
 }
 
 /* held-out RMS, spread and whiteness of the model th */
@@ -10500,7 +10599,7 @@ static double mft__cal_bic(const mft__cal_run *R, const mft__cal_fit *F, double 
 static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_cal_stage *st,
                               double *cov, mft_cal_lsq_info *info, double abort_rss)
 {
-    double step[MFT_CAL_MAX_PARAMS], s2, neff, wid[2] = {0.0, 0.0};
+    double step[MFT_CAL_MAX_PARAMS], s2, neff, wid[2] = {0.0, 0.0}, svar[2 * MFT_CAL_MAX_SPEC];
     int rc, i, N, cyc, scans = F->nlaw == 5 && F->control == 0 && !F->use[MFT_CAL_P_DAMPING] && !F->use[MFT_CAL_P_CREEP_K];
     mft__cal_select(F, 0);
     /* robust (pseudo-Huber) fits alternate with the instability-force scans,
@@ -10511,7 +10610,7 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
         mft__cal_steps(R, F, th, step);
         rc = mft__cal_lsq_or_eval(R, F, th, step, NULL, info);
         if (rc) { F->delta = 0.0; return rc; }
-        mft__cal_scan_snaps(R, F, th, R->fscan, wid);
+        mft__cal_scan_snaps(R, F, th, R->fscan, wid, NULL);
         if (cyc == 0 && abort_rss > 0.0 && mft__cal_obj(R, F, th, -1) > abort_rss) {
             /* a candidate that does not reduce the robust training objective
              * of the current model after the first cycle is dropped (it
@@ -10522,10 +10621,10 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
     }
     F->delta = 0.0;
     if (scans) {
-        mft__cal_scan_snaps(R, F, th, R->fscan, wid);
+        mft__cal_scan_snaps(R, F, th, R->fscan, wid, NULL);
         {
             double w2[2];
-            mft__cal_scan_snaps(R, F, th, R->fscan / 12.0, w2);
+            mft__cal_scan_snaps(R, F, th, R->fscan / 12.0, w2, svar);
         }
     }
     mft__cal_steps(R, F, th, step);
@@ -10534,14 +10633,20 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
     N = F->m;
     neff = N * R->ratio;
     if (neff < F->np + 2.0) neff = F->np + 2.0;
+    if (scans) mft__cal_tiebreak(R, F, th);
     st->rss_train = info->rss;
     st->bic = mft__cal_bic(R, F, info->rss);
     s2 = N > F->np ? info->rss / (N - F->np) : info->rss;
     if (cov) {
         for (i = 0; i < F->np * F->np; ++i) cov[i] *= s2 / R->ratio;
-        if (scans) { /* from the scans */
+        if (scans) { /* from the scans: each specimen's plateau, and the mean's */
             cov[1 * F->np + 1] = wid[0];
             cov[4 * F->np + 4] = wid[1];
+            for (i = 0; F->nd == 5 && i < F->nspec; ++i) {
+                int q1 = 5 + 5 * i + 1, q4 = 5 + 5 * i + 4;
+                cov[q1 * F->np + q1] = svar[2 * i] / (F->dscale[1] * F->dscale[1]);
+                cov[q4 * F->np + q4] = svar[2 * i + 1] / (F->dscale[4] * F->dscale[4]);
+            }
         }
     }
     return mft__cal_heldout(R, F, th, st, info->rss);
@@ -10600,27 +10705,61 @@ static double mft__cal_score(mft__cal_run *R, mft__cal_fit *cur, const double *t
     return (rr > 0.0 && ss > 0.0) ? rs * rs / (rr * ss) : 0.0;
 }
 
-/* per-specimen laws: median and SD over specimens of k1, k2, k3, l1, l2 */
-static void mft__cal_spec_summary(mft_cal_report *rep, const mft__cal_fit *F, const double *th)
+/* per-specimen laws k1, k2, k3, l1, l2 of theta: their median (and SD
+ * over specimens, sd may be NULL); the number of specimens, 0 if one law
+ * is not trilinear */
+static int mft__cal_spec_values(const mft__cal_fit *F, const double *th, double med[5], double *sd)
 {
     double v[5][MFT_CAL_MAX_SPEC];
-    int s, k, n = 0;
-    rep->spec_n = 0;
-    if (F->nlaw != 5 || F->nd != 5) return;
+    int s, k;
     for (s = 0; s < F->nspec; ++s) {
         mft_cft_model m;
-        if (mft__cal_model(F, th, s, &m) != MFT_OK || m.law.nseg != 3) continue;
-        v[0][n] = m.law.k[0]; v[1][n] = m.law.k[1]; v[2][n] = m.law.k[2];
-        v[3][n] = m.law.brk[0]; v[4][n] = m.law.brk[1];
-        ++n;
+        if (mft__cal_model(F, th, s, &m) != MFT_OK || m.law.nseg != 3) return 0;
+        v[0][s] = m.law.k[0]; v[1][s] = m.law.k[1]; v[2][s] = m.law.k[2];
+        v[3][s] = m.law.brk[0]; v[4][s] = m.law.brk[1];
     }
-    rep->spec_n = n;
-    for (k = 0; k < 5 && n > 0; ++k) {
+    for (k = 0; k < 5; ++k) {
         double mean = 0.0, ss = 0.0;
-        for (s = 0; s < n; ++s) mean += v[k][s] / n;
-        for (s = 0; s < n; ++s) ss += (v[k][s] - mean) * (v[k][s] - mean);
-        rep->spec_sd[k] = n > 1 ? sqrt(ss / (n - 1)) : 0.0;
-        rep->spec_p[k] = mft__cal_median(v[k], n);
+        for (s = 0; s < F->nspec; ++s) mean += v[k][s] / F->nspec;
+        for (s = 0; s < F->nspec; ++s) ss += (v[k][s] - mean) * (v[k][s] - mean);
+        if (sd) sd[k] = F->nspec > 1 ? sqrt(ss / (F->nspec - 1)) : 0.0;
+        med[k] = mft__cal_median(v[k], F->nspec);
+    }
+    return F->nspec;
+}
+
+/* Per-specimen laws: median and SD over specimens of k1, k2, k3, l1, l2,
+ * and the SD of each median from the fit covariance cov (np x np): the
+ * gradient of the median with respect to theta by central differences,
+ * then g^T cov g. Under force control the population snap forces are the
+ * mean of the specimens' (their covariance entries hold the variance of
+ * that mean), so only the specimens' entries enter. */
+static void mft__cal_spec_summary(mft_cal_report *rep, const mft__cal_fit *F, const double *th, const double *cov)
+{
+    double tp[MFT_CAL_MAX_PARAMS], g[5][MFT_CAL_MAX_PARAMS], hi[5], lo[5];
+    int k, q, j, np = F->np;
+    rep->spec_n = 0;
+    if (F->nlaw != 5 || F->nd != 5) return;
+    if (!mft__cal_spec_values(F, th, rep->spec_p, rep->spec_sd)) return;
+    rep->spec_n = F->nspec;
+    memcpy(tp, th, sizeof(double) * (size_t)np);
+    for (q = 0; q < np; ++q) {
+        double h = 1e-6 * (fabs(th[q]) > 1e-3 ? fabs(th[q]) : 1e-3);
+        int ok;
+        tp[q] = th[q] + h;
+        ok = mft__cal_spec_values(F, tp, hi, NULL);
+        tp[q] = th[q] - h;
+        ok = ok && mft__cal_spec_values(F, tp, lo, NULL);
+        tp[q] = th[q];
+        for (k = 0; k < 5; ++k) g[k][q] = ok ? (hi[k] - lo[k]) / (2.0 * h) : 0.0;
+    }
+    if (mft__cal_scanned(F, 1)) for (k = 0; k < 5; ++k) g[k][1] = g[k][4] = 0.0;
+    for (k = 0; k < 5; ++k) {
+        double v = 0.0;
+        for (q = 0; q < np; ++q)
+            for (j = 0; j < np; ++j)
+                if (g[k][q] != 0.0 && g[k][j] != 0.0) v += g[k][q] * cov[(size_t)q * np + j] * g[k][j];
+        rep->spec_se[k] = sqrt(fabs(v)); /* infinite: it depends on a parameter the data do not fix */
     }
 }
 
@@ -10661,11 +10800,11 @@ static void mft__cal_fill_params(mft_cal_report *rep, const mft_cal_data *d, con
     }
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) rep->effect[p] = F->use[p] ? th[F->pidx[p]] : 0.0;
     if (F->use[MFT_CAL_P_CREEP_TAU]) rep->effect[MFT_CAL_P_CREEP_TAU] = exp(th[F->pidx[MFT_CAL_P_CREEP_TAU]]);
-    mft__cal_spec_summary(rep, F, th);
+    mft__cal_spec_summary(rep, F, th, cov);
 }
 
 static void mft__cal_setup(const mft_cal_data *d, mft__cal_fit *F, int nlaw, int *rset, int *roff,
-                           double *pred, double *tmp, const mft_cal_options *opt)
+                           double *pred, double *tmp, const mft_cal_opts *opt)
 {
     memset(F, 0, sizeof *F);
     F->d = d;
@@ -10701,7 +10840,7 @@ static void mft__cal_dscales(mft__cal_fit *F, const double *th)
 }
 
 
-static int mft__cal_check(const mft_cal_data *d, const mft_cal_options *opt, char *msg, size_t cap)
+static int mft__cal_check(const mft_cal_data *d, const mft_cal_opts *opt, char *msg, size_t cap)
 {
     static const char *const cn[MFT_CAL_COL_COUNT] = {"trial", "specimen", "t", "F", "u", "ur", "theta"};
     int c, i;
@@ -10773,7 +10912,7 @@ static double *mft__cal_alloc(mft__cal_run *R, const mft_cal_data *d, void *ctx,
 
 /* start values: the S10 recipe (force control), the first sawtooth
  * (displacement control), or nothing (MFT: the laws are given) */
-static int mft__cal_start(mft__cal_run *R, const mft_cal_data *d, const mft_cal_options *opt, mft_cal_report *rep,
+static int mft__cal_start(mft__cal_run *R, const mft_cal_data *d, const mft_cal_opts *opt, mft_cal_report *rep,
                           int mftb, double *th, int *nlaw)
 {
     int rc, i, k, kind[3] = {0, 0, 0};
@@ -10798,7 +10937,7 @@ static int mft__cal_start(mft__cal_run *R, const mft_cal_data *d, const mft_cal_
     kind[1] = mft__cal_start_cloud(d, c[1]);
     *nlaw = kind[0] == 5 || kind[1] == 5 ? 5 : (kind[0] || kind[1] ? 1 : 0);
     if (*nlaw == 0) {
-        snprintf(rep->message, sizeof rep->message,
+        snprintf(rep->msg, sizeof rep->msg,
                  "no start for the fit: no sample with F > 0 and u > 0 on the closed branch (%s)",
                  d->control ? "no crosshead travel under tension" : "the S10 recipe found no extension branch either");
         return MFT_ERR_LAW;
@@ -10816,6 +10955,52 @@ static int mft__cal_start(mft__cal_run *R, const mft_cal_data *d, const mft_cal_
         }
     for (k = 0; k < 5; ++k) th[k] = R->start[0][k];
     return MFT_OK;
+}
+
+/* A start for the sensor offset: the displacement at F = 0 on the closed
+ * branch. A trial that starts at rest (|F| < 2 % of the force range) gives
+ * its first u; one that starts under tension (a crosshead zero off the
+ * tube's rest: displacement control) the intercept of the line u(F)
+ * through its first samples (until F has moved by 5 % of the range, at
+ * most 20 samples). Trials starting under compression (open, or pushed
+ * into contact) give nothing; nor does a trial that starts open near F =
+ * 0, hence the smallest value over trials, 0 if none; work: ntrial
+ * doubles. */
+static double mft__cal_offset_start(const mft_cal_data *d, double Fr, double *work)
+{
+    const double *F = d->col[MFT_CAL_COL_F], *u = d->col[MFT_CAL_COL_U];
+    int tr, i, nd = 0;
+    for (tr = 0; tr < d->ntrial; ++tr) {
+        int a = d->trial_start[tr], b = d->trial_start[tr + 1];
+        double sf = 0, su = 0, sff = 0, sfu = 0, m = 0, det;
+        if (fabs(F[a]) < 0.02 * Fr) { work[nd++] = u[a]; continue; }
+        if (F[a] < 0.0) continue;
+        for (i = a; i < b && i < a + 20 && fabs(F[i] - F[a]) < 0.05 * Fr; ++i) {
+            sf += F[i]; su += u[i]; sff += F[i] * F[i]; sfu += F[i] * u[i]; m += 1.0;
+        }
+        det = m * sff - sf * sf;
+        if (m < 4.0 || !(det > 1e-12 * Fr * Fr * m * m)) continue;
+        if (!((m * sfu - sf * su) / det > 0.0)) continue;
+        work[nd++] = (su - (m * sfu - sf * su) / det * sf) / m;
+    }
+    return nd > 0 ? mft__cal_select_k(work, nd, 0) : 0.0;
+}
+
+/* the start law of the data with u shifted by -d0 (the displacement
+ * control recipe, else the data cloud): 5 if found, 0 otherwise
+ * (MFT_ERR_NOMEM sets R->nomem) */
+static int mft__cal_start_shifted(mft__cal_run *R, const mft_cal_data *d, double d0, double th[5])
+{
+    mft_cal_data dd = *d;
+    double *buf = (double *)MFT_MALLOC(sizeof(double) * ((size_t)d->n + 5 * (size_t)d->ntrial + 1), R->ctx);
+    int i, kind = 0;
+    if (!buf) { R->nomem = 1; return 0; }
+    for (i = 0; i < d->n; ++i) buf[i] = d->col[MFT_CAL_COL_U][i] - d0;
+    dd.col[MFT_CAL_COL_U] = buf;
+    if (d->control == 1) kind = mft__cal_start_disp(&dd, buf + d->n, th);
+    if (kind != 5) kind = mft__cal_start_cloud(&dd, th);
+    MFT_FREE(buf, R->ctx);
+    return kind == 5 ? 5 : 0;
 }
 
 /* data scales for start values and difference steps of the effects */
@@ -10857,6 +11042,7 @@ static void mft__cal_scales(mft__cal_run *R, const mft_cal_data *d, const double
     R->nom[MFT_CAL_P_CREEP_TAU] = log(5.0 * R->dtm);
     R->nom[MFT_CAL_P_SENSOR_OFFSET] = 0.01 * ur;
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) R->step_nom[p] = fabs(R->nom[p]);
+    R->d0_data = mft__cal_offset_start(d, Fr, R->rb);
 }
 
 /* noise floor and its lag-1 correlation from the training residual of th */
@@ -10888,9 +11074,11 @@ static int mft__cal_baseline(mft__cal_run *R, mft_cal_report *rep, double *th, m
     memcpy(t0, th, sizeof t0);
     memset(&bst, 0, sizeof bst);
     rep->nstart = 0;
-    if (R->nstart > 1) ns = R->nstart + 2;
+    /* every start law as read, then each perturbed (snap forces +-4 %,
+     * stiffnesses -+3 %): the fit must not hang on one start value */
+    if (R->nstart > 1) ns = 3 * R->nstart;
     for (s = 0; s < ns; ++s) {
-        int c = R->nstart > 1 ? (s < R->nstart ? s : 0) : 0, sp = R->nstart > 1 ? (s < R->nstart ? 0 : s - R->nstart + 1) : s;
+        int c = R->nstart > 1 ? s % R->nstart : 0, sp = R->nstart > 1 ? s / R->nstart : s;
         memcpy(tb, t0, sizeof tb);
         for (p = 0; p < F->nlaw && R->nstart > 0; ++p) tb[p] = R->start[c][p];
         if (F->nlaw == 5) {
@@ -10915,7 +11103,7 @@ static int mft__cal_baseline(mft__cal_run *R, mft_cal_report *rep, double *th, m
         }
     }
     if (rc) {
-        snprintf(rep->message, sizeof rep->message, "baseline fit failed from every start: %s", mft_result_string(lastrc));
+        snprintf(rep->msg, sizeof rep->msg, "baseline fit failed from every start: %s", mft_result_string(lastrc));
         return lastrc ? lastrc : rc;
     }
     rep->start_spread = rmin > 0.0 ? (rmax - rmin) / rmin : 0.0;
@@ -10946,6 +11134,8 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
     *cf = *F;
     mft__cal_layout(cf, use);
     starts = e == MFT_CAL_CREEP || e == MFT_CAL_REST_OFFSET ? 2 : ((e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) ? 3 : 1);
+    if (e == MFT_CAL_SENSOR_OFFSET && R->d0_data != 0.0) starts = 2;
+    if (e == MFT_CAL_COMPLIANCE && F->nlaw > 0 && !F->use[MFT_CAL_P_COMPLIANCE]) starts = 3;
     cv = R->pm; /* scratch covariance */
     for (s = 0; s < starts; ++s) {
         double init[MFT_CAL_P_COUNT];
@@ -10954,7 +11144,34 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
         memcpy(init, R->nom, sizeof init);
         if (e == MFT_CAL_CREEP) init[MFT_CAL_P_CREEP_TAU] = log((s == 0 ? 3.0 : 30.0) * R->dtm);
         if (e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION || e == MFT_CAL_REST_OFFSET) init[pe] *= s == 0 ? 1.0 : (s == 1 ? 4.0 : 16.0);
+        if (e == MFT_CAL_SENSOR_OFFSET && s == 1) init[pe] = R->d0_data; /* the offset the data show at rest */
         mft__cal_map(F, th, cf, tstart, init);
+        if (e == MFT_CAL_SENSOR_OFFSET && s == 1 && cf->nlaw == 5) {
+            /* and the law read off the data corrected by it: an offset
+             * puts the baseline on the wrong branches */
+            double tl[5];
+            if (mft__cal_start_shifted(R, F->d, R->d0_data, tl) == 5) {
+                memcpy(tstart, tl, sizeof tl);
+                for (p = 5; p < 5 + mft__cal_nblock(cf); ++p) tstart[p] = 0.0; /* specimens at the population */
+            }
+        }
+        if (e == MFT_CAL_COMPLIANCE && s > 0 && starts == 3) {
+            /* a model without it has put the series spring into the folds
+             * (n/(Lc k) + C is all the data see on a branch): from the
+             * start law read off the data, the spring takes 30 % or 60 % of
+             * the closed-branch compliance and k1, k3 stiffen so that each
+             * branch keeps its slope */
+            double Lc = 2.0 * MFT__PI * cf->R, frac = s == 1 ? 0.3 : 0.6, C;
+            if (cf->nlaw == 5 && R->nstart > 0) {
+                memcpy(tstart, R->start[0], sizeof(double) * 5);
+                for (p = 5; p < 5 + mft__cal_nblock(cf); ++p) tstart[p] = 0.0;
+            }
+            C = frac * cf->folds / (Lc * tstart[0]);
+            tstart[cf->pidx[pe]] = C;
+            tstart[0] /= 1.0 - frac;
+            if (cf->nlaw == 5 && 1.0 / tstart[2] - C * Lc / cf->folds > 0.05 / tstart[2])
+                tstart[2] = 1.0 / (1.0 / tstart[2] - C * Lc / cf->folds);
+        }
         memset(&cs, 0, sizeof cs);
         if (mft__cal_stage_fit(R, cf, tstart, &cs, cv, &ci, 0.99 * rob_cur) != MFT_OK) continue;
         if (cs.rss_train < bestrss) {
@@ -10980,7 +11197,7 @@ static int mft__cal_accept(const mft_cal_stage *c, const mft_cal_stage *cur, dou
 /* one round of effect selection: score, refit the best-scored candidates,
  * add the best if it earns its place; ties form a group. Returns 1 if an
  * effect was added. */
-static int mft__cal_round(mft__cal_run *R, const mft_cal_options *opt, mft_cal_report *rep, double *th, int round)
+static int mft__cal_round(mft__cal_run *R, const mft_cal_opts *opt, mft_cal_report *rep, double *th, int round)
 {
     mft__cal_fit *F = &R->F, cf[MFT_CAL_EFFECT_COUNT];
     mft_cal_stage cur = rep->stage[rep->nstage - 1], cst[MFT_CAL_EFFECT_COUNT];
@@ -11114,6 +11331,26 @@ static void mft__cal_identify(mft__cal_run *R, mft_cal_report *rep, const double
                  L ? "; " : "");
 }
 
+/* law values of the median over specimens that depend on a parameter the
+ * data do not fix (infinite spec_se) are named in not_identified */
+static void mft__cal_unfixed(mft_cal_report *rep)
+{
+    static const char *const ln[5] = {"k1", "k2", "k3", "l1", "l2"};
+    char names[40] = "";
+    int k;
+    size_t L;
+    for (k = 0; k < 5 && rep->spec_n >= 2; ++k)
+        if (!mft__finite(rep->spec_se[k]) && !strstr(rep->not_identified, ln[k])) {
+            L = strlen(names);
+            snprintf(names + L, sizeof names - L, "%s%s", L ? ", " : "", ln[k]);
+            rep->n_unident++;
+        }
+    if (!names[0]) return;
+    L = strlen(rep->not_identified);
+    snprintf(rep->not_identified + L, sizeof rep->not_identified - L,
+             "%s%s: a parameter they depend on moves no residual of these data", L ? "; " : "", names);
+}
+
 /* final noise estimate, verdict */
 static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *th)
 {
@@ -11136,6 +11373,7 @@ static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *
     for (i = 0; i < 5; ++i) rep->dscale_[i] = F->dscale[i];
     mft__cal_fill_params(rep, F->d, F, th, R->cov);
     mft__cal_identify(R, rep, th);
+    mft__cal_unfixed(rep);
     names[0] = '\0';
     for (i = 0; i < rep->n_model; ++i) {
         int e = rep->model_effects[i], k, g = -1;
@@ -11171,19 +11409,51 @@ static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *
     }
 }
 
-static void mft__cal_resolve(mft_cal_options *o)
+/* The one place where calibration options are resolved: zero fields take
+ * the defaults of mft_cal_opts_default(); a field out of range is refused
+ * with msg naming it. */
+static int mft__cal_resolve(mft_cal_opts *o, char *msg)
 {
-    if (o->max_rounds <= 0) o->max_rounds = 3;
-    if (o->max_rounds > MFT_CAL_EFFECT_COUNT) o->max_rounds = MFT_CAL_EFFECT_COUNT;
-    if (o->screen <= 0 || o->screen > MFT_CAL_EFFECT_COUNT) o->screen = MFT_CAL_EFFECT_COUNT;
-    if (o->max_iter <= 0) o->max_iter = 20;
-    if (o->max_iter > 1000) o->max_iter = 1000;
-    if (!(o->min_gain > 0.0) || !(o->min_gain < 1.0)) o->min_gain = 0.05;
+    if (o->max_rounds == 0) o->max_rounds = 3;
+    if (o->screen == 0) o->screen = MFT_CAL_EFFECT_COUNT;
+    if (o->max_iter == 0) o->max_iter = 20;
+    if (o->min_gain == 0.0) o->min_gain = 0.05;
+    if (o->bootstrap == 0) o->bootstrap = 200;
+    if (o->seed == 0u) o->seed = 12345u;
+    if (o->max_rounds < 0 || o->max_rounds > MFT_CAL_EFFECT_COUNT)
+        return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts.max_rounds = %d: need 0 (default 3) .. %d", o->max_rounds,
+                         (int)MFT_CAL_EFFECT_COUNT);
+    if (o->screen < 0 || o->screen > MFT_CAL_EFFECT_COUNT)
+        return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts.screen = %d: need 0 (all) .. %d", o->screen,
+                         (int)MFT_CAL_EFFECT_COUNT);
+    if (o->max_iter < 0 || o->max_iter > 1000)
+        return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts.max_iter = %d: need 0 (default 20) .. 1000", o->max_iter);
+    if (!(o->min_gain > 0.0 && o->min_gain < 1.0))
+        return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts.min_gain = %g: need 0 (default 0.05) or a value in (0, 1)",
+                         o->min_gain);
+    if (o->bootstrap < 0 || o->bootstrap > 100000)
+        return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts.bootstrap = %d: need 0 (default 200) .. 100000", o->bootstrap);
+    if (!(o->mft_max_dF >= 0.0) || !mft__finite(o->mft_max_dF))
+        return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts.mft_max_dF = %g: need 0 (default 0.02 N) or a finite value > 0",
+                         o->mft_max_dF);
+    return MFT_OK;
 }
 
-MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, mft_cal_report *rep)
+MFT__DEF mft_result mft_cal_opts_resolve(const mft_cal_opts *in, mft_cal_opts *out, char *msg)
 {
-    mft_cal_options opt = opt_in ? *opt_in : mft_cal_options_default();
+    mft_cal_opts o;
+    int st;
+    if (msg) msg[0] = 0;
+    if (!out) return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts_resolve: out is NULL");
+    if (in) o = *in; else memset(&o, 0, sizeof o);
+    if ((st = mft__cal_resolve(&o, msg)) != MFT_OK) return (mft_result)st;
+    *out = o;
+    return MFT_OK;
+}
+
+MFT__DEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt_in, mft_cal_report *rep)
+{
+    mft_cal_opts opt = opt_in ? *opt_in : mft_cal_opts_default();
     mft__cal_run R;
     mft__cal_fit *F = &R.F;
     int e, rc, nlaw = 0, round, *rset, *roff, mftb;
@@ -11195,20 +11465,26 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
     rep->noise_declared = -1.0;
     snprintf(rep->rms_unit, sizeof rep->rms_unit, "%s", d && d->control == 1 ? "N" : "mm");
     rep->control = d && d->control == 1;
-    mft__cal_resolve(&opt);
-    rc = mft__cal_check(d, &opt, rep->message, sizeof rep->message);
-    if (rc) return rc;
+    {
+        char m[MFT_MSG_LEN];
+        if ((rc = mft__cal_resolve(&opt, m)) != MFT_OK) {
+            snprintf(rep->msg, sizeof rep->msg, "%s", m);
+            return (mft_result)rc;
+        }
+    }
+    rc = mft__cal_check(d, &opt, rep->msg, sizeof rep->msg);
+    if (rc) return (mft_result)(rc);
     mftb = d->structure == 1 && !opt.forward;
     memset(&R, 0, sizeof R);
     R.ctx = opt.alloc_ctx;
     R.max_iter = opt.max_iter;
     mem = mft__cal_alloc(&R, d, opt.alloc_ctx, &pred, &tmp, &raw, &rset, &roff);
-    if (!mem) { snprintf(rep->message, sizeof rep->message, "out of memory for %d samples", d->n); return MFT_ERR_NOMEM; }
+    if (!mem) { snprintf(rep->msg, sizeof rep->msg, "out of memory for %d samples", d->n); return MFT_ERR_NOMEM; }
     (void)mft__cal_mft_install(d, &opt, &W, raw);
     rep->noise_declared = d->noise_sd;
     if (mftb) { rep->is_mft = 1; rep->mft_helic = W.base.helic; }
     rc = mft__cal_start(&R, d, &opt, rep, mftb, th, &nlaw);
-    if (rc) { MFT_FREE(mem, opt.alloc_ctx); return rc; }
+    if (rc) { MFT_FREE(mem, opt.alloc_ctx); return (mft_result)(rc); }
     mft__cal_setup(d, F, nlaw, rset, roff, pred, tmp, &opt);
     mft__cal_dscales(F, th);
     rep->nlaw_ = nlaw;
@@ -11228,7 +11504,7 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
     if (mftb)
         for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) rep->applicable[e] = e == MFT_CAL_COMPLIANCE || e == MFT_CAL_SENSOR_OFFSET;
     rc = mft__cal_baseline(&R, rep, th, &info);
-    if (rc) { MFT_FREE(mem, opt.alloc_ctx); return rc; }
+    if (rc) { MFT_FREE(mem, opt.alloc_ctx); return (mft_result)(rc); }
     /* the noise floor from the baseline residual; it sets the robust scale,
      * the prior rows and the effective sample size from here on */
     mft__cal_noise_of(&R, th, &sd, &rho);
@@ -11248,19 +11524,19 @@ MFT__DEF int mft_cal_run(const mft_cal_data *d, const mft_cal_options *opt_in, m
     mft__cal_finish(&R, rep, th);
     MFT_FREE(mem, opt.alloc_ctx);
     if (R.nomem) {
-        snprintf(rep->message, sizeof rep->message, "out of memory during the fit (a candidate's allocation failed)");
+        snprintf(rep->msg, sizeof rep->msg, "out of memory during the fit (a candidate's allocation failed)");
         return MFT_ERR_NOMEM;
     }
     return MFT_OK;
 }
 
-MFT__DEF int mft_cal_predict(const mft_cal_data *d, const mft_cal_report *rep,
-                             const mft_cal_options *opt, int which, double *u, int *is_heldout)
+MFT__DEF mft_result mft_cal_predict(const mft_cal_data *d, const mft_cal_report *rep,
+                             const mft_cal_opts *opt, int which, double *u, int *is_heldout)
 {
     mft__cal_fit F;
     int tr, *rset, *roff, maxlen = 0, use0[MFT_CAL_P_COUNT], p, rc = MFT_OK, i;
     double *tmp;
-    mft_cal_options o = opt ? *opt : mft_cal_options_default();
+    mft_cal_opts o = opt ? *opt : mft_cal_opts_default();
     mft__cal_mftfw W;
     if (!d || !rep || !u || (!rep->nlaw_ && !rep->is_mft)) return MFT_ERR_ARG;
     for (tr = 0; tr < d->ntrial; ++tr)
@@ -11278,7 +11554,7 @@ MFT__DEF int mft_cal_predict(const mft_cal_data *d, const mft_cal_report *rep,
         rc = mft__cal_sim_trial(&F, which ? rep->theta_after_ : rep->theta_before_, tr, u + d->trial_start[tr], NULL);
     if (is_heldout) for (i = 0; i < d->n; ++i) is_heldout[i] = rset[i];
     MFT_FREE(tmp, o.alloc_ctx);
-    return rc;
+    return (mft_result)(rc);
 }
 
 /* ---- >>calibration-report ----------------------------------------------- */
@@ -11354,7 +11630,7 @@ MFT__DEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_dat
         if (d->nignored > MFT_CAL_MAX_IGNORED)
             mft__cal_put(&sb, "ignored: ... %d more\n", d->nignored - MFT_CAL_MAX_IGNORED);
     }
-    if (rep->message[0]) mft__cal_put(&sb, "error: %s\n", rep->message);
+    if (rep->msg[0]) mft__cal_put(&sb, "error: %s\n", rep->msg);
     if (d && d->structure == 1)
         mft__cal_put(&sb, "MFT: %d modules, R %g mm, l %g mm, beta %g deg (0 = core default)\n", d->modules, d->R, d->l,
                      d->beta_deg);
@@ -11433,10 +11709,13 @@ MFT__DEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_dat
     if (rep->law.nseg == 3)
         mft__cal_put(&sb, "  law: k = [%.4f, %.4f, %.4f] N/mm^2, breakpoints [%.4f, %.4f] mm\n", rep->law.k[0],
                      rep->law.k[1], rep->law.k[2], rep->law.brk[0], rep->law.brk[1]);
-    if (rep->spec_n > 1)
+    if (rep->spec_n > 1) {
         mft__cal_put(&sb, "  per specimen (median +- SD over %d): k1 %.4f +- %.4f, k2 %.4f +- %.4f, k3 %.4f +- %.4f N/mm^2, "
                           "l1 %.4f +- %.4f, l2 %.4f +- %.4f mm\n", rep->spec_n, rep->spec_p[0], rep->spec_sd[0], rep->spec_p[1],
                      rep->spec_sd[1], rep->spec_p[2], rep->spec_sd[2], rep->spec_p[3], rep->spec_sd[3], rep->spec_p[4], rep->spec_sd[4]);
+        mft__cal_put(&sb, "  uncertainty of those medians (fit covariance): k1 %.3g, k2 %.3g, k3 %.3g N/mm^2, l1 %.3g, l2 %.3g mm\n",
+                     rep->spec_se[0], rep->spec_se[1], rep->spec_se[2], rep->spec_se[3], rep->spec_se[4]);
+    }
     mft__cal_put(&sb, "fitted model: %d fold openings, %d closings, %d fold-samples on the negative-stiffness segment\n",
                  rep->n_open_snaps, rep->n_close_snaps, rep->n_spinodal);
     if (rep->not_identified[0]) mft__cal_put(&sb, "not identified: %s\n", rep->not_identified);
@@ -11452,8 +11731,8 @@ MFT__DEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t
     sb.buf = buf; sb.cap = cap; sb.len = 0;
     if (buf && cap) buf[0] = '\0';
     if (!rep) return 0;
-    mft__cal_put(&sb, "{\n  \"ok\": %s,\n  \"error\": ", rep->message[0] ? "false" : "true");
-    if (rep->message[0]) mft__cal_put_str(&sb, rep->message); else mft__cal_put(&sb, "null");
+    mft__cal_put(&sb, "{\n  \"ok\": %s,\n  \"error\": ", rep->msg[0] ? "false" : "true");
+    if (rep->msg[0]) mft__cal_put_str(&sb, rep->msg); else mft__cal_put(&sb, "null");
     mft__cal_put(&sb, ",\n  \"control\": \"%s\",\n  \"rms_unit\": ", rep->control ? "displacement" : "force");
     mft__cal_put_str(&sb, rep->rms_unit[0] ? rep->rms_unit : "mm");
     mft__cal_put(&sb, ",\n  \"effects_added\": ");
@@ -11481,6 +11760,8 @@ MFT__DEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t
     for (i = 0; i < 5; ++i) { mft__cal_put(&sb, "%s", i ? ", " : ""); mft__cal_put_num(&sb, rep->spec_n ? rep->spec_p[i] : HUGE_VAL); }
     mft__cal_put(&sb, "], \"sd\": [");
     for (i = 0; i < 5; ++i) { mft__cal_put(&sb, "%s", i ? ", " : ""); mft__cal_put_num(&sb, rep->spec_n ? rep->spec_sd[i] : HUGE_VAL); }
+    mft__cal_put(&sb, "], \"median_sd\": [");
+    for (i = 0; i < 5; ++i) { mft__cal_put(&sb, "%s", i ? ", " : ""); mft__cal_put_num(&sb, rep->spec_n ? rep->spec_se[i] : HUGE_VAL); }
     mft__cal_put(&sb, "]}");
     mft__cal_put(&sb, ",\n  \"rms_before\": "); mft__cal_put_num(&sb, rep->rms_before);
     mft__cal_put(&sb, ",\n  \"rms_before_sd\": "); mft__cal_put_num(&sb, rep->rms_before_sd);

@@ -13,11 +13,12 @@
  *                   displacement control);
  *   library / clean each identified law value of the report's median over
  *                   specimens (k1 k2 k3 l1 l2) within 3 SD of the median of
- *                   the drawn specimens, the SD being that of a median
- *                   (1.25 x the reported SD over specimens / sqrt(J))
- *                   combined with the reported SD of the population value
- *                   of the same name; with one specimen, the population
- *                   values it names within 3 of their reported SD.
+ *                   the drawn specimens, the SD being the report's
+ *                   uncertainty of that median from the fit covariance
+ *                   (spec_se; the spread over specimens does not enter: the
+ *                   truth is the median of the same specimens); with one
+ *                   specimen, the law values it names within 3 of their
+ *                   reported SD.
  */
 #ifndef CAL_SCORE_H
 #define CAL_SCORE_H
@@ -97,7 +98,7 @@ static int cal__anything_added(const mft_cal_report *rep)
     return rep->n_added > 0 || rep->n_model > 0 || rep->ngroup > 0;
 }
 
-GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *ds, const mft_cal_options *opt,
+GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *ds, const mft_cal_opts *opt,
                                      cal_score *sc, mft_cal_report *rep_out)
 {
     gen_str s = {NULL, 0, 0};
@@ -112,7 +113,7 @@ GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *d
     sc->rc = mft_cal_parse(&d, s.s, s.len, NULL);
     free(s.s);
     if (sc->rc != MFT_OK) {
-        snprintf(sc->msg, sizeof sc->msg, "parse: line %d: %s", d.err_line, d.err_msg);
+        snprintf(sc->msg, sizeof sc->msg, "parse: line %d: %s", d.err_line, d.msg);
         sc->secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
         return sc->rc;
     }
@@ -122,7 +123,7 @@ GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *d
     sc->secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
     if (rep_out) *rep_out = rep;
     if (sc->rc != MFT_OK) {
-        snprintf(sc->msg, sizeof sc->msg, "run: %.230s", rep.message);
+        snprintf(sc->msg, sizeof sc->msg, "run: %.230s", rep.msg);
         return sc->rc;
     }
     sc->ran = 1;
@@ -137,21 +138,20 @@ GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *d
     sc->named = GEN_FX_IN_LIBRARY(p->effect) && cal__named(&rep, p->effect);
     sc->clean_ok = !cal__anything_added(&rep) && !rep.unexplained;
     /* the law: the median over specimens the report gives (spec_p), against
-     * the median of the drawn specimens, in units of the SD of a median
-     * (1.25 x its SD over specimens / sqrt(J)) combined with the reported
-     * SD of the population value of the same name (k1, k3); a value the
-     * report lists as not identified is skipped. With one specimen (or no
-     * summary): the population values it names within their reported SD. */
+     * the median of the drawn specimens, in units of the report's SD of
+     * that median (spec_se, from the fit covariance); a value the report
+     * lists as not identified is skipped. With one specimen (or no
+     * summary): the law values it names within their reported SD. */
     if (rep.spec_n >= 2) {
         static const char *const ln[5] = {"k1", "k2", "k3", "l1", "l2"};
         int k;
         for (k = 0; k < 5; ++k) {
-            double tv, sm = 1.2533 * rep.spec_sd[k] / sqrt((double)rep.spec_n), sp = 0.0, sd, z;
+            double tv, sd = rep.spec_se[k], z;
             if (strstr(rep.not_identified, ln[k])) continue;
-            for (i = 0; i < rep.np; ++i) if (!strcmp(rep.pname[i], ln[k])) sp = rep.psd[i];
-            sd = sqrt(sm * sm + sp * sp);
             cal__law_truth(p, ln[k], &tv, 0);
-            z = sd > 0.0 ? fabs(rep.spec_p[k] - tv) / sd : (rep.spec_p[k] == tv ? 0.0 : 1e9);
+            /* a zero or infinite SD the report does not call "not
+             * identified" is no uncertainty: it fails */
+            z = sd > 0.0 && sd < HUGE_VAL ? fabs(rep.spec_p[k] - tv) / sd : 1e9;
             if (z > sc->law_z) sc->law_z = z;
             sc->nlawp++;
         }
@@ -160,7 +160,7 @@ GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *d
             double tv, z;
             if (!cal__law_truth(p, rep.pname[i], &tv, 1)) continue;
             if (strstr(rep.not_identified, rep.pname[i])) continue;
-            z = rep.psd[i] > 0.0 ? fabs(rep.pval[i] - tv) / rep.psd[i] : (rep.pval[i] == tv ? 0.0 : 1e9);
+            z = rep.psd[i] > 0.0 && rep.psd[i] < HUGE_VAL ? fabs(rep.pval[i] - tv) / rep.psd[i] : 1e9;
             if (z > sc->law_z) sc->law_z = z;
             sc->nlawp++;
         }
