@@ -2784,23 +2784,29 @@ static double mft__acc_strip(const mft_law *law, double L, const mft__sc *wa, co
 
 /* Internal energy: helical and connector parts, gradient and Hessian
  * accumulated (g, H may be NULL). */
+/* the helical strip of module m, the strips of connector j (the terms of
+ * mft__internal, one at a time: the structured assembly interleaves them) */
+static void mft__asm_helical(const mft_model *M, const double *q, int m, double *g, const mft__jsink *H, double *eh)
+{
+    mft__sc w0, wa;
+    mft__module_w(M, q, m, 0, &w0);
+    mft__module_w(M, q, m, 1, &wa);
+    *eh += mft__acc_strip(&M->helic[m], M->a, &w0, &wa, g, H);
+}
+static void mft__asm_connector(const mft_model *M, const double *q, int j, double *g, const mft__jsink *H, double *ec)
+{
+    mft__sc wa[2], wb[2];
+    double L[2];
+    int np = mft__connector_pairs(M, q, j, wa, wb, L), p;
+    for (p = 0; p < np; ++p) *ec += mft__acc_strip(&M->circ[j], L[p], &wa[p], &wb[p], g, H);
+}
 static void mft__internal(const mft_model *M, const double *q, double *g, const mft__jsink *H,
                           double *eh, double *ec)
 {
-    int m, j, p;
+    int m, j;
     *eh = *ec = 0.0;
-    for (m = 0; m < M->N; ++m) {
-        mft__sc w0, wa;
-        mft__module_w(M, q, m, 0, &w0);
-        mft__module_w(M, q, m, 1, &wa);
-        *eh += mft__acc_strip(&M->helic[m], M->a, &w0, &wa, g, H);
-    }
-    for (j = 0; j + 1 < M->N; ++j) {
-        mft__sc wa[2], wb[2];
-        double L[2];
-        int np = mft__connector_pairs(M, q, j, wa, wb, L);
-        for (p = 0; p < np; ++p) *ec += mft__acc_strip(&M->circ[j], L[p], &wa[p], &wb[p], g, H);
-    }
+    for (m = 0; m < M->N; ++m) mft__asm_helical(M, q, m, g, H, eh);
+    for (j = 0; j + 1 < M->N; ++j) mft__asm_connector(M, q, j, g, H, ec);
 }
 
 /* External work W_ext = Fz (Pz-P0z) + Fs (Ps-P0s) + M theta. */
@@ -2947,22 +2953,28 @@ static int mft__blay_init(mft__blay *L, const mft_model *M, int control, void *m
 /* External work and the end-displacement constraint on the structured path:
  * r gets c.dP (c = [-Fz + nu, -Fs]) - M dtheta and, under DISP, the
  * constraint row; B (if not NULL) gets the within-factor Hessian, the S/T
- * couplings and the auxiliary rows. O(N). */
-static void mft__external_band(const mft_model *M, const mft_load *ld_, const double *x, double *r,
-                               mft__blay *L, double *B)
+ * couplings and the auxiliary rows. O(N). In three parts so that the
+ * structured assembly can interleave the per-factor terms with the others:
+ * mft__xb_pre (chain products, no output), mft__xb_factor (factor i: its
+ * terms of r and B), mft__xb_moment (the end moment's terms of module m),
+ * mft__xb_post (the constraint row). */
+typedef struct mft__xb {
+    int    trivial, disp;
+    double cz, cs, Mo, P[2];
+} mft__xb;
+
+static void mft__xb_pre(const mft_model *M, const mft_load *ld_, const double *x, mft__blay *L, mft__xb *c)
 {
-    int K = M->N, i, a, b, l, disp = L->disp, nx = L->nx;
-    double Fz = ld_ ? ld_->Fz : 0.0, Fs = ld_ ? ld_->Fs : 0.0, Mo = ld_ ? ld_->M : 0.0;
-    double nu = disp ? x[nx - 1] : 0.0, cz, cs, P[2], Pf[9];
+    int K = M->N, i, a, l, nx = L->nx;
+    double Fz = ld_ ? ld_->Fz : 0.0, Fs = ld_ ? ld_->Fs : 0.0, Pf[9];
     mft__factor *fac = L->fac;
     double *pre = L->pre, *suf = L->suf;
-    if (!disp && Fz == 0.0 && Fs == 0.0 && Mo == 0.0) {
-        if (B)
-            for (i = 0; i < K; ++i)
-                for (l = 0; l < 4; ++l) mft__badd(L, B, L->aux[i] + l, L->aux[i] + l, 1.0);
-        return;
-    }
-    cz = -Fz + nu; cs = -Fs;
+    memset(c, 0, sizeof *c);
+    c->disp = L->disp;
+    c->Mo = ld_ ? ld_->M : 0.0;
+    c->trivial = !c->disp && Fz == 0.0 && Fs == 0.0 && c->Mo == 0.0;
+    if (c->trivial) return;
+    c->cz = -Fz + (c->disp ? x[nx - 1] : 0.0); c->cs = -Fs;
     for (i = 0; i + 1 < K; ++i) mft__chain_factor(M, x, i, &fac[i]);
     mft__end_factor(M, x, &fac[K - 1]);
     memset(pre, 0, sizeof(double) * 9);
@@ -2974,7 +2986,7 @@ static void mft__external_band(const mft_model *M, const mft_load *ld_, const do
             suf[3 * i + l] = fac[i + 1].F[3 * l] * suf[3 * (i + 1)] + fac[i + 1].F[3 * l + 1] * suf[3 * (i + 1) + 1] +
                              fac[i + 1].F[3 * l + 2] * suf[3 * (i + 1) + 2];
     mft__mat3_mul(pre + 9 * (K - 1), fac[K - 1].F, Pf);
-    P[0] = Pf[2]; P[1] = Pf[5];
+    c->P[0] = Pf[2]; c->P[1] = Pf[5];
     /* inverse of the linear part of pre_{i+1} (the frame after factor i) */
     for (i = 0; i + 1 < K; ++i) {
         const double *T = pre + 9 * (i + 1);
@@ -2993,58 +3005,150 @@ static void mft__external_band(const mft_model *M, const mft_load *ld_, const do
                 const double *bi = L->binv + 4 * i;
                 double Y0 = A[0] * bi[0] + A[1] * bi[2], Y1 = A[0] * bi[1] + A[1] * bi[3];
                 double Y2 = A[3] * bi[0] + A[4] * bi[2], Y3 = A[3] * bi[1] + A[4] * bi[3];
-                u[0] = cz * Y0 + cs * Y2;
-                u[1] = cz * Y1 + cs * Y3;
+                u[0] = c->cz * Y0 + c->cs * Y2;
+                u[1] = c->cz * Y1 + c->cs * Y3;
             } else u[0] = u[1] = 0.0;
-            r[fac[i].idx[a]] += cz * w[0] + cs * w[1];
         }
     }
-    if (Mo != 0.0) {
-        (void)mft__end_slope(M, x, L->gt);
-        for (i = 0; i < M->nq; ++i) r[i] -= Mo * L->gt[i];
+    if (c->Mo != 0.0) (void)mft__end_slope(M, x, L->gt);
+}
+
+static void mft__xb_factor(const mft__xb *c, double *r, mft__blay *L, double *B, int i)
+{
+    const mft__factor *fac = L->fac;
+    const double *sf = L->suf + 3 * i;
+    int a, b, l, si = L->aux[i], ti = L->aux[i] + 2, K = L->K;
+    if (c->trivial) {
+        if (B) for (l = 0; l < 4; ++l) mft__badd(L, B, L->aux[i] + l, L->aux[i] + l, 1.0);
+        return;
     }
-    if (disp) {
-        double P0[2];
-        mft__end_ref(M, P0);
-        r[nx - 1] = P[0] - P0[0] - ld_->uz;
+    for (a = 0; a < fac[i].nv; ++a) {
+        const double *w = L->wv + 8 * i + 2 * a;
+        r[fac[i].idx[a]] += c->cz * w[0] + c->cs * w[1];
     }
     if (!B) return;
-    for (i = 0; i < K; ++i) {
-        const double *sf = suf + 3 * i;
-        int si = L->aux[i], ti = L->aux[i] + 2;
-        for (a = 0; a < fac[i].nv; ++a) {
-            const double *wa = L->wv + 8 * i + 2 * a, *ua = L->uv + 8 * i + 2 * a;
-            int pa = L->perm[fac[i].idx[a]];
-            for (b = 0; b < fac[i].nv; ++b) {
-                const double *wb = L->wv + 8 * i + 2 * b, *ub = L->uv + 8 * i + 2 * b;
-                double Bm[9], v0, v1;
-                mft__mat3_mul(pre + 9 * i, fac[i].d2F[a][b], Bm);
-                v0 = Bm[0] * sf[0] + Bm[1] * sf[1] + Bm[2] * sf[2];
-                v1 = Bm[3] * sf[0] + Bm[4] * sf[1] + Bm[5] * sf[2];
-                mft__badd(L, B, pa, L->perm[fac[i].idx[b]],
-                          cz * v0 + cs * v1 - (wa[0] * ub[0] + wa[1] * ub[1] + ua[0] * wb[0] + ua[1] * wb[1]));
-            }
-            for (l = 0; l < 2; ++l) {
-                mft__badd(L, B, pa, si + l, ua[l]);
-                mft__badd(L, B, pa, ti + l, wa[l]);
-                mft__badd(L, B, si + l, pa, -wa[l]);
-                mft__badd(L, B, ti + l, pa, -ua[l]);
-            }
+    for (a = 0; a < fac[i].nv; ++a) {
+        const double *wa = L->wv + 8 * i + 2 * a, *ua = L->uv + 8 * i + 2 * a;
+        int pa = L->perm[fac[i].idx[a]];
+        for (b = 0; b < fac[i].nv; ++b) {
+            const double *wb = L->wv + 8 * i + 2 * b, *ub = L->uv + 8 * i + 2 * b;
+            double Bm[9], v0, v1;
+            mft__mat3_mul(L->pre + 9 * i, fac[i].d2F[a][b], Bm);
+            v0 = Bm[0] * sf[0] + Bm[1] * sf[1] + Bm[2] * sf[2];
+            v1 = Bm[3] * sf[0] + Bm[4] * sf[1] + Bm[5] * sf[2];
+            mft__badd(L, B, pa, L->perm[fac[i].idx[b]],
+                      c->cz * v0 + c->cs * v1 - (wa[0] * ub[0] + wa[1] * ub[1] + ua[0] * wb[0] + ua[1] * wb[1]));
         }
         for (l = 0; l < 2; ++l) {
-            mft__badd(L, B, si + l, si + l, 1.0);
-            mft__badd(L, B, ti + l, ti + l, 1.0);
-            if (i + 1 < K) mft__badd(L, B, si + l, L->aux[i + 1] + l, -1.0);
-            if (i > 0) mft__badd(L, B, ti + l, L->aux[i - 1] + 2 + l, -1.0);
+            mft__badd(L, B, pa, si + l, ua[l]);
+            mft__badd(L, B, pa, ti + l, wa[l]);
+            mft__badd(L, B, si + l, pa, -wa[l]);
+            mft__badd(L, B, ti + l, pa, -ua[l]);
         }
-        if (i == 0 && disp) mft__badd(L, B, ti, L->nupos, -1.0);
     }
-    if (disp) mft__badd(L, B, L->nupos, L->aux[0], 1.0);
+    for (l = 0; l < 2; ++l) {
+        mft__badd(L, B, si + l, si + l, 1.0);
+        mft__badd(L, B, ti + l, ti + l, 1.0);
+        if (i + 1 < K) mft__badd(L, B, si + l, L->aux[i + 1] + l, -1.0);
+        if (i > 0) mft__badd(L, B, ti + l, L->aux[i - 1] + 2 + l, -1.0);
+    }
+    if (i == 0 && c->disp) mft__badd(L, B, ti, L->nupos, -1.0);
+}
+
+/* - M dtheta/dq on the coordinates of module m (u, phi1, phi2, gamma_m) */
+static void mft__xb_moment(const mft_model *M, const mft__xb *c, double *r, const mft__blay *L, int m)
+{
+    int k;
+    if (c->trivial || c->Mo == 0.0) return;
+    for (k = 0; k < 3; ++k) r[3 * m + k] -= c->Mo * L->gt[3 * m + k];
+    if (m + 1 < M->N) r[MFT__IG(M, m)] -= c->Mo * L->gt[MFT__IG(M, m)];
+}
+
+static void mft__xb_post(const mft_model *M, const mft_load *ld_, const mft__xb *c, double *r, mft__blay *L, double *B)
+{
+    if (c->trivial || !c->disp) return;
+    {
+        double P0[2];
+        mft__end_ref(M, P0);
+        r[L->nx - 1] = c->P[0] - P0[0] - ld_->uz;
+    }
+    if (B) mft__badd(L, B, L->nupos, L->aux[0], 1.0);
+}
+
+/* displacement constraints g_C, g_F (S6) of module m */
+static void mft__asm_gcons(const mft_model *M, const double *x, int m, double *r, const mft__jsink *J, int on)
+{
+    int k, i;
+    for (k = 0; k < 2; ++k) {
+        mft__sc g;
+        int row = M->nq + 2 * m + k;
+        double mu = x[row];
+        if (k == 1 && M->kin == MFT_KIN_FREE_ENDS) { r[row] = mu; if (on) mft__jadd(J, row, row, 1.0); continue; }
+        mft__module_g(M, x, m, k, &g);
+        r[row] = g.v;
+        mft__acc_g(r, &g, mu);
+        if (on) {
+            for (i = 0; i < g.n; ++i) { mft__jadd(J, row, g.idx[i], g.g[i]); mft__jadd(J, g.idx[i], row, g.g[i]); }
+            mft__jacc_h2(J, &g, mu);
+        }
+    }
+}
+
+/* contact k (S2, S7): -lambda w in the Lagrangian, its SFB row */
+static void mft__asm_contact(const mft_model *M, const double *x, int k, double *r, const mft__jsink *J, int on)
+{
+    mft__sc w;
+    int row = M->nq + M->nmu + k, i;
+    double lam = x[row], dw, dl;
+    if (mft__contact_off(M, k)) { r[row] = lam; if (on) mft__jadd(J, row, row, 1.0); return; }
+    mft__contact_gap(M, x, k, &w);
+    r[row] = mft__sfb(w.v, lam, M->eps, &dw, &dl);
+    mft__acc_g(r, &w, -lam);
+    if (on) {
+        for (i = 0; i < w.n; ++i) { mft__jadd(J, row, w.idx[i], dw * w.g[i]); mft__jadd(J, w.idx[i], row, -w.g[i]); }
+        mft__jadd(J, row, row, dl);
+        mft__jacc_h2(J, &w, -lam);
+    }
+}
+
+/* The structured assembly in one pass over the band. Its terms are those
+ * of the dense path in the same order for every entry: each kind of term
+ * (zeroing the rows of block m, helical strip m, connector j, end-load
+ * factor i, end moment, constraints, module contacts, connector contacts)
+ * runs over its index in increasing order, kind p lagging MFT__ASM_LAG
+ * indices behind kind p - 1. A term of index i touches the blocks i - 1 ..
+ * i + 1 only, so with a lag of 3 every entry still receives the kinds in
+ * that order, while the rows being written stay a few blocks wide (in
+ * cache) instead of one pass over the whole band per kind. */
+#define MFT__ASM_LAG 3
+static void mft__assemble_band(const mft_model *M, const mft_load *load, const double *x, double *r,
+                               const mft__jsink *J)
+{
+    mft__blay *L = J->L;
+    mft__xb c;
+    int N = M->N, s, nconn = M->nlam - 2 * N, last = N + 7 * MFT__ASM_LAG, on = J->B != NULL;
+    double eh = 0.0, ec = 0.0;
+    mft__xb_pre(M, load, x, L, &c);
+    for (s = 0; s < last; ++s) {
+        int i = s;
+        if (J->B && i < N) {
+            int b0 = i == 0 ? 0 : L->aux[i] - 3, b1 = i + 1 < N ? L->aux[i + 1] - 3 : L->ne;
+            memset(J->B + (size_t)b0 * (size_t)L->W, 0, sizeof(double) * (size_t)(b1 - b0) * (size_t)L->W);
+        }
+        if ((i -= MFT__ASM_LAG) >= 0 && i < N) mft__asm_helical(M, x, i, r, J, &eh);
+        if ((i -= MFT__ASM_LAG) >= 0 && i + 1 < N) mft__asm_connector(M, x, i, r, J, &ec);
+        if ((i -= MFT__ASM_LAG) >= 0 && i < N) mft__xb_factor(&c, r, L, J->B, i);
+        if ((i -= MFT__ASM_LAG) >= 0 && i < N) mft__xb_moment(M, &c, r, L, i);
+        if ((i -= MFT__ASM_LAG) >= 0 && i < N) mft__asm_gcons(M, x, i, r, J, on);
+        if ((i -= MFT__ASM_LAG) >= 0 && i < N) { mft__asm_contact(M, x, 2 * i, r, J, on); mft__asm_contact(M, x, 2 * i + 1, r, J, on); }
+        if ((i -= MFT__ASM_LAG) >= 0 && i < nconn) mft__asm_contact(M, x, 2 * N + i, r, J, on);
+    }
+    mft__xb_post(M, load, &c, r, L, J->B);
 }
 
 /* The residual and its Jacobian into a sink (dense, band, or none). On the
- * structured path (J->L set) the external work goes through
- * mft__external_band; the dense path is unchanged. */
+ * structured path (J->L set) mft__assemble_band; the dense path is
+ * unchanged. */
 static int mft__residual_gen(const mft_model *M, const mft_load *load, const double *x, double *r,
                              const mft__jsink *J)
 {
@@ -3056,46 +3160,19 @@ static int mft__residual_gen(const mft_model *M, const mft_load *load, const dou
     n = nq + M->nmu + M->nlam + (disp ? 1 : 0);
     for (i = 0; i < n; ++i) if (!mft__finite(x[i])) return MFT_ERR_NONFINITE;
     memset(r, 0, sizeof(double) * (size_t)n);
-    if (J->H) memset(J->H, 0, sizeof(double) * (size_t)n * (size_t)n);
-    if (J->B) memset(J->B, 0, sizeof(double) * (size_t)J->L->ne * (size_t)J->L->W);
-    if (J->L) J->L->bad = 0;
-    /* dPi/dq and d2Pi/dq2 straight into the first nq rows of r and J */
-    mft__internal(M, x, r, J, &eh, &ec);
-    if (J->L) mft__external_band(M, load, x, r, J->L, J->B);
-    else (void)mft__external(M, load, x, r, J->H, n);
-    /* displacement constraints g_C, g_F (S6) */
-    for (m = 0; m < M->N; ++m) {
-        for (k = 0; k < 2; ++k) {
-            mft__sc g;
-            int row = nq + 2 * m + k;
-            double mu = x[row];
-            if (k == 1 && M->kin == MFT_KIN_FREE_ENDS) { r[row] = mu; if (on) mft__jadd(J, row, row, 1.0); continue; }
-            mft__module_g(M, x, m, k, &g);
-            r[row] = g.v;
-            mft__acc_g(r, &g, mu);
-            if (on) {
-                for (i = 0; i < g.n; ++i) { mft__jadd(J, row, g.idx[i], g.g[i]); mft__jadd(J, g.idx[i], row, g.g[i]); }
-                mft__jacc_h2(J, &g, mu);
-            }
-        }
-    }
-    /* contact (S2, S7): -lambda w in the Lagrangian, SFB rows */
-    for (k = 0; k < M->nlam; ++k) {
-        mft__sc w;
-        int row = nq + M->nmu + k;
-        double lam = x[row], dw, dl;
-        if (mft__contact_off(M, k)) { r[row] = lam; if (on) mft__jadd(J, row, row, 1.0); continue; }
-        mft__contact_gap(M, x, k, &w);
-        r[row] = mft__sfb(w.v, lam, M->eps, &dw, &dl);
-        mft__acc_g(r, &w, -lam);
-        if (on) {
-            for (i = 0; i < w.n; ++i) { mft__jadd(J, row, w.idx[i], dw * w.g[i]); mft__jadd(J, w.idx[i], row, -w.g[i]); }
-            mft__jadd(J, row, row, dl);
-            mft__jacc_h2(J, &w, -lam);
-        }
+    if (J->L) {
+        J->L->bad = 0;
+        mft__assemble_band(M, load, x, r, J);
+    } else {
+        if (J->H) memset(J->H, 0, sizeof(double) * (size_t)n * (size_t)n);
+        /* dPi/dq and d2Pi/dq2 straight into the first nq rows of r and J */
+        mft__internal(M, x, r, J, &eh, &ec);
+        (void)mft__external(M, load, x, r, J->H, n);
+        for (m = 0; m < M->N; ++m) mft__asm_gcons(M, x, m, r, J, on);
+        for (k = 0; k < M->nlam; ++k) mft__asm_contact(M, x, k, r, J, on);
     }
     /* prescribed axial end displacement: nu (Pz - P0z - uz) (dense path;
-     * the structured path did it in mft__external_band) */
+     * the structured path did it in mft__xb_post) */
     if (disp && !J->L) {
         double P[2], P0[2], gz[4 * MFT_MAX_MODULES];
         int row = n - 1;
@@ -3127,41 +3204,79 @@ MFT__DEF mft_result mft_residual(const mft_model *M, const mft_load *load, const
 #define MFT__DENSE_MAX 46340
 /* Dense LU with partial pivoting in place (multipliers below the diagonal,
  * piv[k] the row swapped with k), then the solve with it; mft_lu_solve is
- * the two in a row (the same operations as one interleaved pass). */
-static int mft__lu_factor_amax(int n, double *A, int *piv, double amax)
+ * the two in a row (the same operations as one interleaved pass).
+ * lists (NULL, or n*n + 2n ints): where the factors are not zero, so that
+ * factor and solve pass over those entries only (a Jacobian is mostly
+ * zeros): lists[k] is the start of step k's record, [nu, the columns j > k
+ * of row k of U that are not zero, nl, the rows i > k of column k of L that
+ * are not zero]. The entries skipped are zeros, so the numbers are those of
+ * the plain loops (up to the sign of a zero). */
+static int mft__lu_factor_amax(int n, double *A, int *piv, double amax, int *lists)
 {
-    int i, j, k;
+    int i, j, k, t, pos = n;
     for (k = 0; k < n; ++k) {
-        int p = k;
-        double best = fabs(A[k * n + k]);
-        for (i = k + 1; i < n; ++i) if (fabs(A[i * n + k]) > best) { best = fabs(A[i * n + k]); p = i; }
+        int p = k, nj = 0, nl = 0, *ju = NULL, *il = NULL;
+        double best = fabs(A[k * n + k]), akk = A[k * n + k];
+        const double *rk = A + (size_t)k * n;
+        if (lists) {
+            lists[k] = pos; ju = lists + pos + 1;
+            /* the pivot search lists the rows with a non-zero in column k */
+            il = ju + (n - 1 - k) + 1;
+            for (i = k + 1; i < n; ++i) {
+                double v = A[i * n + k];
+                if (v != 0.0) { il[nl++] = i; if (fabs(v) > best) { best = fabs(v); p = i; } }
+            }
+        } else
+            for (i = k + 1; i < n; ++i) if (fabs(A[i * n + k]) > best) { best = fabs(A[i * n + k]); p = i; }
         piv[k] = p;
         if (!(best > 1e-14 * amax)) return MFT_ERR_SINGULAR;
         /* columns >= k only: the multipliers of earlier columns stay with
          * the step that made them (mft__lu_apply replays the steps in order) */
         if (p != k)
-            for (j = k; j < n; ++j) { double t = A[k * n + j]; A[k * n + j] = A[p * n + j]; A[p * n + j] = t; }
-        for (i = k + 1; i < n; ++i) {
-            double f = A[i * n + k] / A[k * n + k];
-            if (f == 0.0) { A[i * n + k] = 0.0; continue; }
-            A[i * n + k] = f;
-            for (j = k + 1; j < n; ++j) A[i * n + j] -= f * A[k * n + j];
+            for (j = k; j < n; ++j) { double t2 = A[k * n + j]; A[k * n + j] = A[p * n + j]; A[p * n + j] = t2; }
+        if (!lists) {
+            for (i = k + 1; i < n; ++i) {
+                double *ai = A + (size_t)i * n, f = ai[k] / rk[k];
+                if (f == 0.0) { ai[k] = 0.0; continue; }
+                ai[k] = f;
+                for (j = k + 1; j < n; ++j) ai[j] -= f * rk[j];
+            }
+            continue;
+        }
+        for (j = k + 1; j < n; ++j) if (rk[j] != 0.0) ju[nj++] = j;
+        ju[-1] = nj;
+        /* row p now holds the old row k: it stays listed if that had a
+         * non-zero in column k */
+        il = ju + nj + 1;
+        {
+            int *src = ju + (n - 1 - k) + 1, m = 0;
+            for (t = 0; t < nl; ++t) {
+                double *ai, f;
+                i = src[t];
+                if (i == p && p != k && akk == 0.0) continue;
+                ai = A + (size_t)i * n;
+                f = ai[k] / rk[k];
+                if (f == 0.0) { ai[k] = 0.0; continue; }
+                ai[k] = f;
+                il[m++] = i;
+                for (j = 0; j < nj; ++j) ai[ju[j]] -= f * rk[ju[j]];
+            }
+            il[-1] = m;
+            pos += 2 + nj + m;
         }
     }
     return MFT_OK;
 }
-static int mft__lu_factor(int n, double *A, int *piv)
+static void mft__lu_apply(int n, const double *A, const int *piv, double *b, const int *lists)
 {
-    int i;
-    double amax = 0.0;
-    for (i = 0; i < n * n; ++i) if (fabs(A[i]) > amax) amax = fabs(A[i]);
-    return mft__lu_factor_amax(n, A, piv, amax);
-}
-static void mft__lu_apply(int n, const double *A, const int *piv, double *b)
-{
-    int i, j, k;
+    int i, j, k, t;
     for (k = 0; k < n; ++k) {
-        if (piv[k] != k) { double t = b[k]; b[k] = b[piv[k]]; b[piv[k]] = t; }
+        if (piv[k] != k) { double t2 = b[k]; b[k] = b[piv[k]]; b[piv[k]] = t2; }
+        if (lists) {
+            const int *ju = lists + lists[k] + 1, *il = ju + ju[-1] + 1;
+            for (t = 0; t < il[-1]; ++t) b[il[t]] -= A[il[t] * n + k] * b[k];
+            continue;
+        }
         for (i = k + 1; i < n; ++i) {
             double f = A[i * n + k];
             if (f == 0.0) continue;
@@ -3170,54 +3285,63 @@ static void mft__lu_apply(int n, const double *A, const int *piv, double *b)
     }
     for (i = n - 1; i >= 0; --i) {
         double s = b[i];
-        for (j = i + 1; j < n; ++j) s -= A[i * n + j] * b[j];
+        if (lists) {
+            const int *ju = lists + lists[i] + 1;
+            for (t = 0; t < ju[-1]; ++t) s -= A[i * n + ju[t]] * b[ju[t]];
+        } else
+            for (j = i + 1; j < n; ++j) s -= A[i * n + j] * b[j];
         b[i] = s / A[i * n + i];
     }
 }
+/* up to this n mft_lu_solve keeps the factors' lists on the stack */
+#define MFT__LU_LIST_N 64
 MFT__DEF mft_result mft_lu_solve(int n, double *A, double *b, int *piv)
 {
-    int st;
+    int st, i, lists[MFT__LU_LIST_N * MFT__LU_LIST_N + 2 * MFT__LU_LIST_N], *ls = n <= MFT__LU_LIST_N ? lists : NULL;
+    double amax = 0.0;
     if (n < 0 || n > MFT__DENSE_MAX || (n > 0 && (!A || !b || !piv))) return MFT_ERR_ARG;
-    st = mft__lu_factor(n, A, piv);
+    for (i = 0; i < n * n; ++i) if (fabs(A[i]) > amax) amax = fabs(A[i]);
+    st = mft__lu_factor_amax(n, A, piv, amax, ls);
     if (st != MFT_OK) return (mft_result)st;
-    mft__lu_apply(n, A, piv, b);
+    mft__lu_apply(n, A, piv, b, ls);
     return MFT_OK;
 }
 
 /* Band LU with partial pivoting, row-major band storage: entry (i, j) at
  * B[i*W + j - i + kl] for j in [i - kl, i + kl + ku] (W = 2 kl + ku + 1; the
  * extra kl columns take the fill of the row interchanges, as in LAPACK's
- * gbtrf). The multipliers of column k stay where A(i, k) was. amax: the
- * largest |entry| (the singularity test is relative to it, as in
- * mft_lu_solve). */
-static int mft__band_lu(int ne, int kl, int ku, int W, double *B, int *piv, double amax)
+ * gbtrf). The multipliers of column k stay where A(i, k) was. One column
+ * per call (mft__band_factor runs them behind the equilibration, in one
+ * pass over the band); returns the pivot's magnitude (the singularity test
+ * is the caller's). Only the columns where the pivot row is not zero are
+ * updated (a Jacobian is mostly zeros): the numbers of the plain loops. */
+static double mft__band_lu_col(int ne, int kl, int ku, int W, double *B, int *piv, int k)
 {
-    int k, i, j;
-    for (k = 0; k < ne; ++k) {
-        int p = k, ilast = k + kl < ne - 1 ? k + kl : ne - 1, jlast = k + kl + ku < ne - 1 ? k + kl + ku : ne - 1;
-        double best = fabs(B[(size_t)k * W + kl]), piv_v;
-        for (i = k + 1; i <= ilast; ++i) {
-            double v = fabs(B[(size_t)i * W + (k - i + kl)]);
-            if (v > best) { best = v; p = i; }
-        }
-        piv[k] = p;
-        if (!(best > 1e-14 * amax)) return MFT_ERR_SINGULAR;
-        if (p != k) {
-            double *rk = B + (size_t)k * W + kl - k, *rp = B + (size_t)p * W + kl - p;
-            for (j = k; j <= jlast; ++j) { double t = rk[j]; rk[j] = rp[j]; rp[j] = t; }
-        }
-        piv_v = B[(size_t)k * W + kl];
-        {
-            const double *rk = B + (size_t)k * W + kl - k;
-            for (i = k + 1; i <= ilast; ++i) {
-                double *ri = B + (size_t)i * W + kl - i, f = ri[k] / piv_v;
-                if (f == 0.0) continue;
-                ri[k] = f;
-                for (j = k + 1; j <= jlast; ++j) ri[j] -= f * rk[j];
-            }
-        }
+    int p = k, i, j, t, nj = 0, jl[128], ilast = k + kl < ne - 1 ? k + kl : ne - 1,
+        jlast = k + kl + ku < ne - 1 ? k + kl + ku : ne - 1;
+    double best = fabs(B[(size_t)k * W + kl]), piv_v;
+    const double *rk;
+    for (i = k + 1; i <= ilast; ++i) {
+        double v = fabs(B[(size_t)i * W + (k - i + kl)]);
+        if (v > best) { best = v; p = i; }
     }
-    return MFT_OK;
+    piv[k] = p;
+    if (p != k) {
+        double *r1 = B + (size_t)k * W + kl - k, *r2 = B + (size_t)p * W + kl - p;
+        for (j = k; j <= jlast; ++j) { double t2 = r1[j]; r1[j] = r2[j]; r2[j] = t2; }
+    }
+    rk = B + (size_t)k * W + kl - k;
+    piv_v = rk[k];
+    if (jlast - k <= 128) { for (j = k + 1; j <= jlast; ++j) if (rk[j] != 0.0) jl[nj++] = j; }
+    else nj = -1;
+    for (i = k + 1; i <= ilast; ++i) {
+        double *ri = B + (size_t)i * W + kl - i, f = ri[k] / piv_v;
+        if (f == 0.0) continue;
+        ri[k] = f;
+        if (nj >= 0) for (t = 0; t < nj; ++t) ri[jl[t]] -= f * rk[jl[t]];
+        else for (j = k + 1; j <= jlast; ++j) ri[j] -= f * rk[j];
+    }
+    return best;
 }
 static void mft__band_solve(int ne, int kl, int ku, int W, const double *B, const int *piv, double *b)
 {
@@ -3477,31 +3601,41 @@ static size_t mft__nws_jsize(const mft__nws *w, int nx)
 
 /* Structured factorization (docs/MODEL.md "structured solve"): A (band of
  * the extended system) is equilibrated (row scales rs, column scales cs, the
- * same rule as the dense path) and factored in place. */
+ * same rule as the dense path) and factored in place, in one pass over the
+ * band: at step s row s gets its row scale and enters the column maxima,
+ * column s - kl is then complete, row s - kl - ku (whose columns all are) is
+ * scaled, and column s - 2 kl - ku (whose rows all are) is eliminated. The
+ * numbers are those of the three equilibration passes and then the LU; a
+ * pivot at or below 1e-14 times the largest scaled entry is reported once
+ * the pass is done (A and piv then hold no factorization). */
 static int mft__band_factor(mft__blay *L, double *A, double *rs, double *cs, int *piv)
 {
-    int ne = L->ne, kl = L->kl, ku = L->ku, W = L->W, i, j;
-    double amax = 0.0;
-    for (i = 0; i < ne; ++i) {
-        const double *ri = A + (size_t)i * W + kl - i;
-        int j0 = i - kl > 0 ? i - kl : 0, j1 = i + ku < ne - 1 ? i + ku : ne - 1;
-        double m = 0.0;
-        for (j = j0; j <= j1; ++j) if (fabs(ri[j]) > m) m = fabs(ri[j]);
-        rs[i] = m > 0.0 ? 1.0 / m : 1.0;
-        cs[i] = 0.0;
+    int ne = L->ne, kl = L->kl, ku = L->ku, W = L->W, j, s, nan = 0;
+    double amax = 0.0, bmin = HUGE_VAL;
+    for (j = 0; j < ne; ++j) cs[j] = 0.0;
+    for (s = 0; s < ne + 2 * kl + ku; ++s) {
+        int c = s - kl, i2 = s - kl - ku, k = i2 - kl;
+        if (s < ne) {
+            const double *ri = A + (size_t)s * W + kl - s;
+            int j0 = s - kl > 0 ? s - kl : 0, j1 = s + ku < ne - 1 ? s + ku : ne - 1;
+            double m = 0.0, r;
+            for (j = j0; j <= j1; ++j) if (fabs(ri[j]) > m) m = fabs(ri[j]);
+            rs[s] = r = m > 0.0 ? 1.0 / m : 1.0;
+            for (j = j0; j <= j1; ++j) { double v = fabs(ri[j]) * r; if (v > cs[j]) cs[j] = v; }
+        }
+        if (c >= 0 && c < ne) cs[c] = cs[c] > 0.0 ? 1.0 / cs[c] : 1.0;
+        if (i2 >= 0 && i2 < ne) {
+            double *ri = A + (size_t)i2 * W + kl - i2;
+            int j0 = i2 - kl > 0 ? i2 - kl : 0, j1 = i2 + ku < ne - 1 ? i2 + ku : ne - 1;
+            for (j = j0; j <= j1; ++j) { ri[j] *= rs[i2] * cs[j]; if (fabs(ri[j]) > amax) amax = fabs(ri[j]); }
+        }
+        if (k >= 0 && k < ne) {
+            double b = mft__band_lu_col(ne, kl, ku, W, A, piv, k);
+            if (b != b) nan = 1;
+            else if (b < bmin) bmin = b;
+        }
     }
-    for (i = 0; i < ne; ++i) {
-        const double *ri = A + (size_t)i * W + kl - i;
-        int j0 = i - kl > 0 ? i - kl : 0, j1 = i + ku < ne - 1 ? i + ku : ne - 1;
-        for (j = j0; j <= j1; ++j) { double v = fabs(ri[j]) * rs[i]; if (v > cs[j]) cs[j] = v; }
-    }
-    for (j = 0; j < ne; ++j) cs[j] = cs[j] > 0.0 ? 1.0 / cs[j] : 1.0;
-    for (i = 0; i < ne; ++i) {
-        double *ri = A + (size_t)i * W + kl - i;
-        int j0 = i - kl > 0 ? i - kl : 0, j1 = i + ku < ne - 1 ? i + ku : ne - 1;
-        for (j = j0; j <= j1; ++j) { ri[j] *= rs[i] * cs[j]; if (fabs(ri[j]) > amax) amax = fabs(ri[j]); }
-    }
-    return mft__band_lu(ne, kl, ku, W, A, piv, amax);
+    return nan || !(bmin > 1e-14 * amax) ? MFT_ERR_SINGULAR : MFT_OK;
 }
 /* x = s * A^-1 b on the unknowns (nx entries; the auxiliary rows get 0),
  * A factored by mft__band_factor; re: ne scratch. */
@@ -3560,45 +3694,49 @@ static void mft__dense_scale(int n, double *A, double *rs, double *cs)
         for (j = 0; j < n; ++j) A[i * n + j] *= rs[i] * cs[j];
 }
 
-/* The dense LU solve of the Newton loop in three passes over J instead of
- * five: copy, diagonal shift (relaxation: shift[i] on the first ns
- * diagonal entries), equilibration and the largest entry fused; the same
- * numbers as copy + mft__dense_scale + mft_lu_solve. */
+/* The dense LU solve of the Newton loop: copy, diagonal shift (relaxation:
+ * shift[i] on the first ns diagonal entries), equilibration and the largest
+ * entry fused into one pass over J that lists the non-zero entries of each
+ * row (CSR in the free scratch sc of 2 n*n ints, n >= 3) and passes over
+ * those only; the factors' lists then take sc. The same numbers as copy +
+ * mft__dense_scale + mft_lu_solve. */
 static int mft__dense_lu_step(int n, const double *J, double *A, const double *shift, int ns, const double *r,
-                              double *dx, double *rs, double *cs, int *piv)
+                              double *dx, double *rs, double *cs, int *piv, int *sc)
 {
-    int i, j;
+    int i, j, t, *rp = sc, *ci = sc + n + 1;
     double amax = 0.0;
-    /* the diagonal entry of every row is handled apart from the loops over
-     * the off-diagonal ones, so the shifted value is used where it belongs */
+    rp[0] = 0;
+    for (j = 0; j < n; ++j) cs[j] = 0.0;
     for (i = 0; i < n; ++i) {
         const double *ji = J + (size_t)i * n;
-        double m = 0.0, d = fabs(i < ns ? ji[i] + shift[i] : ji[i]);
-        if (d > m) m = d;
-        for (j = 0; j < i; ++j) if (fabs(ji[j]) > m) m = fabs(ji[j]);
-        for (j = i + 1; j < n; ++j) if (fabs(ji[j]) > m) m = fabs(ji[j]);
-        rs[i] = m > 0.0 ? 1.0 / m : 1.0;
-        cs[i] = 0.0;
-    }
-    for (i = 0; i < n; ++i) {
-        const double *ji = J + (size_t)i * n;
-        double ri = rs[i], v = fabs(i < ns ? ji[i] + shift[i] : ji[i]) * ri;
-        for (j = 0; j < i; ++j) { double u = fabs(ji[j]) * ri; if (u > cs[j]) cs[j] = u; }
-        if (v > cs[i]) cs[i] = v;
-        for (j = i + 1; j < n; ++j) { double u = fabs(ji[j]) * ri; if (u > cs[j]) cs[j] = u; }
+        double m = 0.0, ri;
+        int q = rp[i];
+        /* the diagonal entry is listed (shifted) even when J has a zero there */
+        for (j = 0; j < i; ++j) if (ji[j] != 0.0) { ci[q++] = j; if (fabs(ji[j]) > m) m = fabs(ji[j]); }
+        ci[q++] = i;
+        if (fabs(i < ns ? ji[i] + shift[i] : ji[i]) > m) m = fabs(i < ns ? ji[i] + shift[i] : ji[i]);
+        for (j = i + 1; j < n; ++j) if (ji[j] != 0.0) { ci[q++] = j; if (fabs(ji[j]) > m) m = fabs(ji[j]); }
+        rp[i + 1] = q;
+        rs[i] = ri = m > 0.0 ? 1.0 / m : 1.0;
+        for (t = rp[i]; t < q; ++t) {
+            double v = ci[t] == i && i < ns ? ji[i] + shift[i] : ji[ci[t]], u = fabs(v) * ri;
+            if (u > cs[ci[t]]) cs[ci[t]] = u;
+        }
     }
     for (j = 0; j < n; ++j) cs[j] = cs[j] > 0.0 ? 1.0 / cs[j] : 1.0;
+    memset(A, 0, sizeof(double) * (size_t)n * (size_t)n);
     for (i = 0; i < n; ++i) {
         const double *ji = J + (size_t)i * n;
         double *ai = A + (size_t)i * n, ri = rs[i];
-        for (j = 0; j < i; ++j) { ai[j] = ji[j] * (ri * cs[j]); if (fabs(ai[j]) > amax) amax = fabs(ai[j]); }
-        ai[i] = (i < ns ? ji[i] + shift[i] : ji[i]) * (ri * cs[i]);
-        if (fabs(ai[i]) > amax) amax = fabs(ai[i]);
-        for (j = i + 1; j < n; ++j) { ai[j] = ji[j] * (ri * cs[j]); if (fabs(ai[j]) > amax) amax = fabs(ai[j]); }
+        for (t = rp[i]; t < rp[i + 1]; ++t) {
+            j = ci[t];
+            ai[j] = (j == i && i < ns ? ji[j] + shift[j] : ji[j]) * (ri * cs[j]);
+            if (fabs(ai[j]) > amax) amax = fabs(ai[j]);
+        }
         dx[i] = -r[i] * ri;
     }
-    if (mft__lu_factor_amax(n, A, piv, amax) != MFT_OK) return MFT_ERR_SINGULAR;
-    mft__lu_apply(n, A, piv, dx);
+    if (mft__lu_factor_amax(n, A, piv, amax, sc) != MFT_OK) return MFT_ERR_SINGULAR;
+    mft__lu_apply(n, A, piv, dx, sc);
     for (j = 0; j < n; ++j) dx[j] *= cs[j];
     return MFT_OK;
 }
@@ -3676,12 +3814,22 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
         if (res < o->tol_res && step < o->tol_step) { info->res_norm = res; info->step_norm = step; return MFT_OK; }
         if (!w->band && (o->solver == MFT_SOLVER_LU || o->solver == MFT_SOLVER_DENSE_LU)) {
             if (relax) for (i = 0; i < nq; ++i) w->b[i] = w->d0[i] / tau;
-            st = mft__dense_lu_step(nx, w->J, w->A, w->b, relax ? nq : 0, w->r, w->dx, w->rs, w->cs, w->piv);
+            st = mft__dense_lu_step(nx, w->J, w->A, w->b, relax ? nq : 0, w->r, w->dx, w->rs, w->cs, w->piv, (int *)w->N2);
+        } else if (w->band) {
+            /* factored in place: J is not read again before the next
+             * assembly (the accepted point's Jacobian is assembled into N2,
+             * or J is reassembled), which saves a copy of the band per
+             * iteration; a failed factorization reassembles it below */
+            if (relax) for (i = 0; i < nq; ++i) *mft__nws_diag(w, w->J, nx, i) += w->d0[i] / tau;
+            st = mft__band_linsolve(&w->L, w->J, w->r, w->dx, w->rs, w->cs, w->re, w->piv);
+            if (st != MFT_OK && relax) {
+                int s2 = mft__nws_residual(M, load, x, w->r, w->J, w);
+                if (s2 != MFT_OK) return s2;
+            }
         } else {
             memcpy(w->A, w->J, sizeof(double) * mft__nws_jsize(w, nx));
             if (relax) for (i = 0; i < nq; ++i) *mft__nws_diag(w, w->A, nx, i) += w->d0[i] / tau;
-            if (w->band) st = mft__band_linsolve(&w->L, w->A, w->r, w->dx, w->rs, w->cs, w->re, w->piv);
-            else st = mft__linsolve(o->solver, nx, w->A, w->r, w->dx, w, o->lm);
+            st = mft__linsolve(o->solver, nx, w->A, w->r, w->dx, w, o->lm);
         }
         if (st != MFT_OK) {
             if (!relax) return st;
@@ -3709,7 +3857,12 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
             alpha *= 0.5;
             if (alpha < 1e-6) break;
         }
-        if (st != MFT_OK) { if (!relax) return st; tau *= 0.1; c_valid = 0; continue; }
+        if (st != MFT_OK) {
+            if (!relax) return st;
+            tau *= 0.1; c_valid = 0;
+            if (w->band && (st = mft__nws_residual(M, load, x, w->r, w->J, w)) != MFT_OK) return st;
+            continue;
+        }
         memcpy(x, w->xt, sizeof(double) * (size_t)nx);
         step *= alpha;
         if (alpha == 1.0) {
@@ -6544,7 +6697,19 @@ static void mft__module_open(const mft_model *M, double *q, int m, double target
     (void)mft__module_wa_at(M, q, m, best_a);
 }
 
-MFT__DEF mft_result mft_sweep_seed(const mft_model *M, unsigned long long code, double *x)
+/* The opened coordinates (u, phi1, phi2) of every module, each found on
+ * its own by mft__module_open (they depend on the module only, not on the
+ * other folds of a combination): open[3 m .. 3 m + 2]. */
+static void mft__sweep_openings(const mft_model *M, double *open)
+{
+    int m;
+    memset(open, 0, sizeof(double) * 3 * (size_t)M->N);
+    for (m = 0; m < M->N; ++m) mft__module_open(M, open, m, mft__open_target(&M->helic[m]));
+}
+
+/* mft_sweep_seed with the module openings of mft__sweep_openings (open =
+ * NULL: each one searched here); the same x either way. */
+static mft_result mft__sweep_seed_with(const mft_model *M, unsigned long long code, double *x, const double *open)
 {
     int nb, m, j, k, nx;
     if (!M || !x || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
@@ -6560,8 +6725,10 @@ MFT__DEF mft_result mft_sweep_seed(const mft_model *M, unsigned long long code, 
     nx = mft_model_nx(M, MFT_CONTROL_FORCE);
     memset(x, 0, sizeof(double) * (size_t)nx);
     for (m = 0; m < M->N; ++m)
-        if (mft__code_bit(code, nb, mft_fold_bit_helical(M, m)))
-            mft__module_open(M, x, m, mft__open_target(&M->helic[m]));
+        if (mft__code_bit(code, nb, mft_fold_bit_helical(M, m))) {
+            if (open) memcpy(x + 3 * m, open + 3 * m, 3 * sizeof(double));
+            else mft__module_open(M, x, m, mft__open_target(&M->helic[m]));
+        }
     for (j = 0; j + 1 < M->N; ++j) {
         double w[4], L[2], mean = 0.0, lsum = 0.0, wmin = 0.0;
         int np, p, gi = 3 * M->N + j;
@@ -6582,6 +6749,11 @@ MFT__DEF mft_result mft_sweep_seed(const mft_model *M, unsigned long long code, 
     }
     for (k = 0; k < M->nlam; ++k) x[M->nq + M->nmu + k] = mft__contact_off(M, k) ? 0.0 : M->eps;
     return MFT_OK;
+}
+
+MFT__DEF mft_result mft_sweep_seed(const mft_model *M, unsigned long long code, double *x)
+{
+    return mft__sweep_seed_with(M, code, x, NULL);
 }
 
 /* The one place where sweep options are resolved (in NULL = defaults). */
@@ -6781,14 +6953,47 @@ static void mft__state_fill(const mft_model *M, const double *x, const mft_stabi
     s->min_eig = si ? si->min_eig : 0.0;
 }
 
-MFT__DEF size_t mft_sweep_workspace_size(const mft_model *M)
+/* mft_sweep relaxes its combinations in batches of MFT__SWEEP_CHUNK (their
+ * results wait there for the merge); built with OpenMP, up to
+ * MFT_SWEEP_MAX_THREADS threads share a batch, each with its own solve
+ * scratch in the sweep's workspace. */
+#ifndef MFT__SWEEP_CHUNK
+#define MFT__SWEEP_CHUNK 4096
+#endif
+#ifdef _OPENMP
+#include <omp.h>
+#ifndef MFT_SWEEP_MAX_THREADS
+#define MFT_SWEEP_MAX_THREADS 16
+#endif
+#else
+#undef MFT_SWEEP_MAX_THREADS
+#define MFT_SWEEP_MAX_THREADS 1
+#endif
+
+/* the sweep's workspace: MFT_SWEEP_MAX_THREADS solve scratches, the batch
+ * (state vector + min eigenvalue per combination, then three ints: code,
+ * stable, rescued) and the state map (2^nb + 1 + n ints, n <= 2^nb) */
+typedef struct mft__swl { size_t solve, batch, total; int ck, nx; } mft__swl;
+static int mft__sweep_layout(const mft_model *M, mft__swl *L)
 {
     int nx = mft_model_nx(M, MFT_CONTROL_FORCE), nb;
+    size_t nc;
     if (nx < 0) return 0;
     nb = 2 * M->N - 1;
     if (nb > 30) return 0;
-    /* the relaxation's solves, then the state map (n + 1 + 2^nb ints, n <= 2^nb) */
-    return mft__solve_ws_size(nx) + sizeof(int) * (2 * ((size_t)1 << nb) + 1);
+    nc = (size_t)1 << nb;
+    L->nx = nx;
+    L->ck = nc < MFT__SWEEP_CHUNK ? (int)nc : MFT__SWEEP_CHUNK;
+    L->solve = mft__solve_ws_size(nx);
+    L->batch = mft__align16(sizeof(double) * (size_t)L->ck * (size_t)(nx + 1) + sizeof(int) * 3 * (size_t)L->ck);
+    L->total = L->solve * MFT_SWEEP_MAX_THREADS + L->batch + sizeof(int) * (2 * nc + 1);
+    return 1;
+}
+
+MFT__DEF size_t mft_sweep_workspace_size(const mft_model *M)
+{
+    mft__swl L;
+    return M && mft__sweep_layout(M, &L) ? L.total : 0;
 }
 
 MFT__DEF mft_result mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mft_state *states, int cap,
@@ -6796,10 +7001,11 @@ MFT__DEF mft_result mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mf
 {
     mft_sweep_opts o;
     mft_sweep_info dummy;
-    double x[MFT_STATE_MAX_X];
+    mft__swl lay;
+    double open[3 * MFT_MAX_MODULES], *cbuf;
     char *mem;
-    int nb, n = 0, i, j;
-    unsigned long long c, nc;
+    int nb, n = 0, i, j, nthr = 1, *crc, *cstab, *cresc;
+    unsigned long long c, nc, c0;
     if (!info) info = &dummy;
     memset(info, 0, sizeof *info);
     if (nstates) *nstates = 0;
@@ -6815,46 +7021,81 @@ MFT__DEF mft_result mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mf
     if (nb > 30) return mft__fail(info->msg, MFT_ERR_CAPACITY, "mft_sweep: 2N-1 = %d folds, at most 30 (2^30 combinations, N <= 15)", nb);
     nc = 1ULL << nb;
     info->ncombos = (int)nc;
-    mem = (char *)mft__ws_begin(work, mft_sweep_workspace_size(M), M->alloc_ctx);
+    (void)mft__sweep_layout(M, &lay);
+    mem = (char *)mft__ws_begin(work, lay.total, M->alloc_ctx);
     if (!mem) return mft__fail(info->msg, MFT_ERR_NOMEM, "mft_sweep: workspace allocation failed");
-    for (c = 0; c < nc; ++c) {
-        mft_stability_info si;
-        int rc, stab = 0, resc = 0, bits[2 * MFT_MAX_MODULES], found = -1;
-        unsigned long long code;
-        if (combo_state) combo_state[c] = -1;
-        mft_sweep_seed(M, c, x);
-        rc = mft__relax_stable_ws(M, NULL, x, &o, &stab, &si, &resc, mem);
-        if (rc == MFT_ERR_NOMEM) {
-            mft__ws_end(work, mem, M->alloc_ctx);
-            return mft__fail(info->msg, rc, "mft_sweep: out of memory in the relaxation of combination %llu", c);
+    cbuf = (double *)(void *)(mem + lay.solve * MFT_SWEEP_MAX_THREADS);
+    crc = (int *)(void *)(cbuf + (size_t)lay.ck * (size_t)(lay.nx + 1));
+    cstab = crc + lay.ck;
+    cresc = cstab + lay.ck;
+#ifdef _OPENMP
+    nthr = omp_get_max_threads();
+    if (nthr > MFT_SWEEP_MAX_THREADS) nthr = MFT_SWEEP_MAX_THREADS;
+    if (nthr < 1) nthr = 1;
+#endif
+    if (M->kin == MFT_KIN_LITERAL) mft__sweep_openings(M, open);
+    /* the relaxations of a batch are independent (in parallel under
+     * OpenMP), the merge into states runs after them in combination
+     * order: the same states for any thread count */
+    for (c0 = 0; c0 < nc; c0 += (unsigned long long)lay.ck) {
+        int nck = nc - c0 < (unsigned long long)lay.ck ? (int)(nc - c0) : lay.ck, t;
+#ifdef _OPENMP
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nthr)
+#endif
+        for (t = 0; t < nck; ++t) {
+            mft_stability_info si;
+            double *xc = cbuf + (size_t)t * (size_t)(lay.nx + 1);
+            int slot = 0;
+#ifdef _OPENMP
+            slot = omp_get_thread_num();
+#endif
+            mft__sweep_seed_with(M, c0 + (unsigned long long)t, xc, M->kin == MFT_KIN_LITERAL ? open : NULL);
+            cresc[t] = 0; cstab[t] = 0;
+            crc[t] = mft__relax_stable_ws(M, NULL, xc, &o, &cstab[t], &si, &cresc[t], mem + lay.solve * (size_t)slot);
+            xc[lay.nx] = si.min_eig;
         }
-        if (rc < 0) { info->nfailed++; continue; }
-        info->nconverged++;
-        if (!stab || resc) info->nsaddle++;
-        if (!stab) continue;
-        if (resc) info->nrescued++;
-        if (o.max_angle > 0.0) {
-            int bad = 0;
-            for (i = 0; i < M->N; ++i)
-                if (fabs(x[3 * i + 1]) > o.max_angle || fabs(x[3 * i + 2]) > o.max_angle) bad = 1;
-            if (bad) { info->ninadmissible++; continue; }
-        }
-        mft_fold_states(M, x, bits);
-        code = mft__bits_code(bits, nb);
-        for (i = 0; i < n; ++i)
-            if (states[i].code == code && mft__qdist(states[i].x, x, M->nq) < o.tol_merge) { found = i; break; }
-        if (found < 0) {
-            if (n >= cap) {
+        (void)nthr;
+        for (t = 0; t < nck; ++t) {
+            mft_stability_info si;
+            int rc = crc[t], stab = cstab[t], resc = cresc[t], bits[2 * MFT_MAX_MODULES], found = -1;
+            unsigned long long code;
+            double *x = cbuf + (size_t)t * (size_t)(lay.nx + 1);
+            c = c0 + (unsigned long long)t;
+            if (combo_state) combo_state[c] = -1;
+            if (rc == MFT_ERR_NOMEM) {
                 mft__ws_end(work, mem, M->alloc_ctx);
-                return mft__fail(info->msg, MFT_ERR_CAPACITY, "mft_sweep: more than cap = %d stable states", cap);
+                return mft__fail(info->msg, rc, "mft_sweep: out of memory in the relaxation of combination %llu", c);
             }
-            mft__state_fill(M, x, &si, &states[n]);
-            states[n].first_seed = (int)c;
-            found = n++;
-            *nstates = n; /* the states kept so far, also on a later failure */
+            if (rc < 0) { info->nfailed++; continue; }
+            info->nconverged++;
+            if (!stab || resc) info->nsaddle++;
+            if (!stab) continue;
+            if (resc) info->nrescued++;
+            if (o.max_angle > 0.0) {
+                int bad = 0;
+                for (i = 0; i < M->N; ++i)
+                    if (fabs(x[3 * i + 1]) > o.max_angle || fabs(x[3 * i + 2]) > o.max_angle) bad = 1;
+                if (bad) { info->ninadmissible++; continue; }
+            }
+            mft_fold_states(M, x, bits);
+            code = mft__bits_code(bits, nb);
+            for (i = 0; i < n; ++i)
+                if (states[i].code == code && mft__qdist(states[i].x, x, M->nq) < o.tol_merge) { found = i; break; }
+            if (found < 0) {
+                if (n >= cap) {
+                    mft__ws_end(work, mem, M->alloc_ctx);
+                    return mft__fail(info->msg, MFT_ERR_CAPACITY, "mft_sweep: more than cap = %d stable states", cap);
+                }
+                memset(&si, 0, sizeof si);
+                si.min_eig = x[lay.nx];
+                mft__state_fill(M, x, &si, &states[n]);
+                states[n].first_seed = (int)c;
+                found = n++;
+                *nstates = n; /* the states kept so far, also on a later failure */
+            }
+            states[found].seeds++;
+            if (combo_state) combo_state[c] = found;
         }
-        states[found].seeds++;
-        if (combo_state) combo_state[c] = found;
     }
     /* sort by code (insertion sort), remap the combination indices through
      * first_seed (unique: each state was first reached by one combination) */
@@ -6862,7 +7103,7 @@ MFT__DEF mft_result mft_sweep(const mft_model *M, const mft_sweep_opts *opts, mf
         int *oldseed = NULL, *seedmap = NULL;
         mft_state tmp;
         if (combo_state) {
-            oldseed = (int *)(void *)(mem + mft__solve_ws_size(mft_model_nx(M, MFT_CONTROL_FORCE)));
+            oldseed = (int *)(void *)(mem + lay.solve * MFT_SWEEP_MAX_THREADS + lay.batch);
             seedmap = oldseed + n + 1;
             for (i = 0; i < n; ++i) oldseed[i] = states[i].first_seed;
         }

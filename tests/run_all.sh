@@ -21,6 +21,7 @@
 #                                 .ci/run adds a longer libFuzzer pass)
 #   fault injection ............. tests/fault/fault_inject.c on that build
 #   LAPACKE ..................... test_solvers with -DMFT_USE_LAPACKE
+#   OpenMP ...................... test_parallel with -fopenmp (1 against 2 threads)
 #   ThreadSanitizer ............. tests/thread_check.c: threads sharing one model;
 #                                 tests/tsan/test_threads.c: two studies at once
 #   header-only ................. MFT_STATIC; every other example and bench file
@@ -155,7 +156,7 @@ else
 fi
 
 if [[ ${MFT_TEST_QUICK:-0} != 0 ]]; then
-    say "skipped: C++, clang, sanitizers, fuzz, fault injection, LAPACKE, header-only builds (MFT_TEST_QUICK=1)"
+    say "skipped: C++, clang, sanitizers, fuzz, fault injection, LAPACKE, OpenMP, header-only builds (MFT_TEST_QUICK=1)"
 else
     if probe $CXX -x c++; then
         stage C++ "C++ ($CXX -x c++ -O1): implementation once, every test built and run"
@@ -224,6 +225,16 @@ else
             run "lapacke_test_solvers" "$B/lapacke_test_solvers"
     else
         say "skipped: no /usr/include/lapacke.h: the LAPACKE back ends; apt-get install liblapacke-dev"
+    fi
+
+    if probe $CC -fopenmp; then
+        stage OpenMP "OpenMP ($CC -fopenmp -O1): implementation once, test_parallel with 1 against 2 threads"
+        build impl_omp $CC -std=c99 -O1 $WARN -I. -fopenmp -c tests/mft_impl.c -o "$B/impl_omp.o" && built impl_omp &&
+            build omp_test_parallel $CC -std=c99 -O1 $WARN -I. -fopenmp tests/test_parallel.c "$B/impl_omp.o" \
+                -o "$B/omp_test_parallel" -lm &&
+            OMP_NUM_THREADS=2 run omp_test_parallel "$B/omp_test_parallel"
+    else
+        say "skipped: $CC has no -fopenmp (the OpenMP build)"
     fi
 
     if probe $CC -fsanitize=thread -pthread; then
