@@ -28,11 +28,7 @@
  * wedge can stay open, docs/STUDIES.md §4). */
 #define MFT_IMPLEMENTATION
 #include "../mft.h"
-<<<<<<< HEAD
-#include <math.h>
-=======
 #include "mft_svg.h" /* ex_progress */
->>>>>>> main
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
