@@ -1,5 +1,6 @@
 /* test_stability.c - the constrained reduced-Hessian criterion (section 12)
- * against a finite perturbation test (perturb, relax with opts.relax). */
+ * against a finite perturbation test (perturb, relax with opts.relax), and
+ * its symmetric eigen-solver (mft_sym_eig) on matrices of known spectrum. */
 #include "mft.h"
 #include "tests/mft_test.h"
 #include "tests/test_common.h"
@@ -19,6 +20,125 @@ static double perturb_relax(const mft_model *M, const mft_load *L, const double 
     return d;
 }
 
+/* A = Q diag(lam) Q^T, Q a product of n random Householder reflectors: the
+ * eigenvalues are lam (sorted), whatever the multiplicities. Returns the
+ * worst of |eig - lam| / max|lam|, the eigen-residual and ||V^T V - I||. */
+static double eig_known(int n, const double *lam, mft_test_rng *rng)
+{
+    static double A[40 * 40], A0[40 * 40], V[40 * 40], Q[40 * 40], ev[40], ls[40];
+    double u[40], worst = 0.0, sc = 0.0;
+    int i, j, k, r;
+    for (i = 0; i < n * n; ++i) Q[i] = 0.0;
+    for (i = 0; i < n; ++i) Q[i * n + i] = 1.0;
+    for (r = 0; r < n; ++r) {
+        double uu = 0.0;
+        for (i = 0; i < n; ++i) { u[i] = mft_test_uniform(rng, -1, 1); uu += u[i] * u[i]; }
+        for (j = 0; j < n; ++j) {
+            double s = 0.0;
+            for (i = 0; i < n; ++i) s += u[i] * Q[i * n + j];
+            for (i = 0; i < n; ++i) Q[i * n + j] -= 2.0 * s / uu * u[i];
+        }
+    }
+    for (i = 0; i < n; ++i)
+        for (j = 0; j < n; ++j) {
+            double s = 0.0;
+            for (k = 0; k < n; ++k) s += Q[i * n + k] * lam[k] * Q[j * n + k];
+            A[i * n + j] = A0[i * n + j] = s;
+        }
+    EXPECT_EQ_INT(mft_sym_eig(n, A, ev, V), MFT_OK);
+    for (i = 0; i < n; ++i) { ls[i] = lam[i]; sc = fmax(sc, fabs(lam[i])); }
+    for (i = 0; i < n; ++i) /* insertion sort of the expected spectrum */
+        for (j = i; j > 0 && ls[j] < ls[j - 1]; --j) { double t = ls[j]; ls[j] = ls[j - 1]; ls[j - 1] = t; }
+    if (!(sc > 0.0)) sc = 1.0;
+    for (i = 0; i < n; ++i) worst = fmax(worst, fabs(ev[i] - ls[i]) / sc);
+    for (j = 0; j < n; ++j)
+        for (i = 0; i < n; ++i) {
+            double s = -ev[j] * V[i * n + j], o = i == j ? -1.0 : 0.0;
+            for (k = 0; k < n; ++k) { s += A0[i * n + k] * V[k * n + j]; o += V[k * n + i] * V[k * n + j]; }
+            worst = fmax(worst, fmax(fabs(s) / sc, fabs(o)));
+        }
+    return worst;
+}
+
+static void test_sym_eig(mft_test_rng *rng)
+{
+    double lam[40], worst = 0.0, e[40], T[40 * 40];
+    int n, i, kind;
+    TEST_SECTION("mft_sym_eig: known spectra (random, repeated zeros, clusters, one value)");
+    for (n = 1; n <= 40; ++n)
+        for (kind = 0; kind < 4; ++kind) {
+            for (i = 0; i < n; ++i) {
+                if (kind == 0) lam[i] = mft_test_uniform(rng, -5, 5);
+                else if (kind == 1) lam[i] = i < n / 2 ? 0.0 : mft_test_uniform(rng, 0.5, 2); /* a null space */
+                else if (kind == 2) lam[i] = (i % 3) + 1e-9 * mft_test_uniform(rng, -1, 1);
+                else lam[i] = -3.0;
+            }
+            worst = fmax(worst, eig_known(n, lam, rng));
+        }
+    printf("   n = 1..40, 160 matrices: worst eigenvalue error / residual / orthogonality %.2e\n", worst);
+    EXPECT_TRUE(worst < 1e-12);
+    TEST_SECTION("mft_sym_eig: the second-difference matrix, 2 - 2 cos(k pi / (n + 1))");
+    n = 37;
+    for (i = 0; i < n * n; ++i) T[i] = 0.0;
+    for (i = 0; i < n; ++i) { T[i * n + i] = 2.0; if (i + 1 < n) T[i * n + i + 1] = T[(i + 1) * n + i] = -1.0; }
+    EXPECT_EQ_INT(mft_sym_eig(n, T, e, NULL), MFT_OK);
+    worst = 0.0;
+    for (i = 0; i < n; ++i) worst = fmax(worst, fabs(e[i] - (2.0 - 2.0 * cos((i + 1) * 3.14159265358979323846 / (n + 1)))));
+    printf("   n = %d: worst |eig - closed form| %.2e\n", n, worst);
+    EXPECT_TRUE(worst < 1e-13);
+}
+
+/* The Table S1 MFT (linear helical law, as in S9) held at uz: the reduced
+ * eigenvector dir is tangent to the constraints (g_C, g_F and the end
+ * constraint rows annihilate it) and its Rayleigh quotient in the scaled
+ * coordinates is min_eig (checks the null space and the eigen-solve). */
+static void test_null_space(void)
+{
+    static double J[200 * 200], r[200];
+    double x[200], dir[200], wtan = 0.0, wray = 0.0;
+    mft_config cfg = mft_config_default();
+    mft_model M;
+    mft_load L;
+    mft_stability_info si;
+    char msg[200];
+    int nx, k, i, j, nst = 0, nun = 0;
+    TEST_SECTION("null space and reduced eigenvector on the Table S1 MFT under displacement control");
+    mft_law_linear(&cfg.helic_default, 0.9);
+    EXPECT_EQ_INT(mft_model_init(&M, &cfg, msg, sizeof msg), MFT_OK);
+    nx = mft_model_nx(&M, MFT_CONTROL_DISP);
+    memset(&L, 0, sizeof L);
+    L.control = MFT_CONTROL_DISP;
+    mft_reference(&M, MFT_CONTROL_DISP, x, NULL);
+    for (k = 1; k <= 16; ++k) {
+        double dmax = 0.0, num = 0.0, den = 0.0;
+        L.uz = 0.5 * k;
+        x[3 * M.N] = L.uz;
+        if (mft_newton(&M, &L, x, NULL, NULL, NULL) != MFT_OK) continue;
+        EXPECT_EQ_INT(mft_stability(&M, &L, x, &si, dir, NULL), MFT_OK);
+        if (si.ndof == 0) continue;
+        nst += si.stable; nun += !si.stable;
+        mft_residual(&M, &L, x, r, J);
+        for (i = 0; i < M.nq; ++i) dmax = fmax(dmax, fabs(J[i * nx + i]));
+        for (j = M.nq; j < nx; ++j) {
+            double g = 0.0, gn = 0.0, dn = 0.0;
+            if (j >= M.nq + M.nmu && j < M.nq + M.nmu + M.nlam) continue; /* contacts: active or not */
+            for (i = 0; i < M.nq; ++i) { g += J[i * nx + j] * dir[i]; gn += J[i * nx + j] * J[i * nx + j]; dn += dir[i] * dir[i]; }
+            wtan = fmax(wtan, fabs(g) / sqrt(gn * dn));
+        }
+        for (i = 0; i < M.nq; ++i) {
+            double d = fabs(J[i * nx + i]), sc = 1.0 / sqrt(d > 1e-6 * dmax ? d : 1e-6 * dmax);
+            den += dir[i] / sc * dir[i] / sc;
+            for (j = 0; j < M.nq; ++j) num += dir[i] * 0.5 * (J[i * nx + j] + J[j * nx + i]) * dir[j];
+        }
+        wray = fmax(wray, fabs(num / den - si.min_eig) / fmax(fabs(si.min_eig), 1e-3 * fabs(si.eig[si.ndof - 1])));
+    }
+    printf("   %d stable and %d unstable states: worst |g . dir| / |g||dir| %.2e, Rayleigh quotient vs min_eig %.2e\n",
+           nst, nun, wtan, wray);
+    EXPECT_TRUE(nst + nun >= 8);
+    EXPECT_TRUE(wtan < 1e-10);
+    EXPECT_TRUE(wray < 1e-9);
+}
+
 int main(void)
 {
     mft_model M;
@@ -28,6 +148,8 @@ int main(void)
     int n, nd, rep, i;
     mft_test_rng rng = {55};
     printf("test_stability (mft %s)\n", mft_version());
+    test_sym_eig(&rng);
+    test_null_space();
     TEST_SECTION("reference state: stable");
     tc_model(&M, 6, NULL, NULL, 0);
     memset(&L, 0, sizeof L);
