@@ -1,8 +1,12 @@
 # mft.h - build, tests, demo, packaging. Outputs go to build/ (and out/).
-#   make           build every example program into build/
-#   make test      build and run every tests/test_*.c (C99 strict, C++, clang,
-#                  ASan/UBSan, LAPACKE when available), examples/hello.c and
-#                  the Python tests when python3 exists; final "N passed, N failed"
+#   make           build every example program into build/ (the implementation
+#                  compiled once and linked into each; make -j in parallel)
+#   make test      tests/run_all.sh: every tests/test_*.c built and run as
+#                  C99 (strict) and C++ (when g++ exists), ASan/UBSan and TSan
+#                  runs, fuzz, fault injection, clang and LAPACKE builds when
+#                  installed, examples/hello.c, every example built as a user
+#                  does, the Python tests when python3 exists; one line per
+#                  test, the CPU per stage, and "N passed, N failed"
 #   make demo      build and run examples/ramp.c (pictures in out/)
 #   make bench     solver cost against N per back end (bench/bench_step.c; CSV + SVG in build/)
 #   make python    build/libmft.so for the Python module python/mft.py
@@ -43,9 +47,8 @@ test:
 $(BUILD):
 	@mkdir -p $(BUILD)
 
-demo: | $(BUILD)
-	$(CC) $(CFLAGS) examples/ramp.c -o $(BUILD)/ramp -lm
-	./$(BUILD)/ramp
+demo: $(BUILD)/ramp
+	$(BUILD)/ramp
 
 ifneq ($(LAPACKE),)
 BENCH_FLAGS := -DMFT_USE_LAPACKE
@@ -83,8 +86,7 @@ shard-check:
 
 # the reading study of docs/MODEL.md §12 (192 cells + the wider scan, a few
 # minutes on one core); writes out/ (make docs writes docs/)
-reading-table: | $(BUILD)
-	$(CC) $(CFLAGS) examples/reading_table.c -o $(BUILD)/reading_table -lm
+reading-table: $(BUILD)/reading_table
 	@mkdir -p out
 	./$(BUILD)/reading_table out/reading_table.md out/reading_counts.md
 
@@ -127,7 +129,7 @@ docs: examples
 # (docs/calib_sweep.md, carried verbatim by README). Part of make docs.
 CAL_TRUTH = awk -F': ' -v tag=$(2) '{v[$$1] = $$2} END {e = v["effect"]; printf "%s_truth = %s %s, noise SD %s\n", tag, e, \
   (e in v) ? v[e] : v["amplitude"], v["noise_sd"]}' $(1) >> docs/numbers.txt
-docs-calibration: | $(BUILD)
+docs-calibration: $(BUILD)/gen_data $(BUILD)/calibrate $(BUILD)/calib_sweep
 	@mkdir -p $(BUILD)/docs docs/figures examples/data
 	@touch docs/numbers.txt; grep -v '^cal_' docs/numbers.txt > $(BUILD)/docs/numbers.tmp || true
 	@mv $(BUILD)/docs/numbers.tmp docs/numbers.txt
@@ -156,6 +158,19 @@ docs-calibration: | $(BUILD)
 	$(call png,docs/figures/cal_export.svg,docs/figures/cal_export.png)
 	$(call png,docs/figures/cal_mft.svg,docs/figures/cal_mft.png)
 
-# build every example program into build/
-examples: | $(BUILD)
-	@for f in examples/*.c; do n=$$(basename $$f .c); echo "cc $$f"; $(CC) $(CFLAGS) $$f -o $(BUILD)/$$n -lm || exit 1; done
+# build every example program into build/ (make -j builds them in parallel).
+# The implementation is compiled once, into $(BUILD)/mft_impl.o, and linked
+# into every example: -DMFT__IMPLEMENTATION_DONE (the header's include-once
+# guard of its implementation) skips the copy each example would compile
+# after its own #define MFT_IMPLEMENTATION. Each example still builds alone as
+# README shows (cc -std=c99 -O2 -I. examples/X.c -lm): make test checks that.
+EXAMPLE_BIN := $(patsubst examples/%.c,$(BUILD)/%,$(wildcard examples/*.c))
+examples: $(EXAMPLE_BIN)
+
+$(BUILD)/mft_impl.o: mft.h | $(BUILD)
+	$(CC) $(CFLAGS) -DMFT_IMPLEMENTATION -x c -c mft.h -o $@
+
+$(EXAMPLE_BIN): $(BUILD)/%: examples/%.c $(BUILD)/mft_impl.o | $(BUILD)
+	$(CC) $(CFLAGS) -DMFT__IMPLEMENTATION_DONE -MMD -MP -MT $@ -MF $@.d $< $(BUILD)/mft_impl.o -o $@ -lm
+
+-include $(EXAMPLE_BIN:=.d)
