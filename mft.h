@@ -1479,7 +1479,7 @@ typedef struct mft_cal_report {
     int     f2_bound;          /* 1: no fold closed again, f2 only bounded  */
     double  f2_bound_value;    /* f2 < this [N/mm]                          */
     int     n_unident;         /* law values the data do not fix            */
-    char    not_identified[400];
+    char    not_identified[700];
     double  rms_before, rms_after, rms_before_sd, rms_after_sd;
     double  score[MFT_CAL_EFFECT_COUNT];     /* first-round signature score (0..1) */
     double  tried_rms[MFT_CAL_EFFECT_COUNT]; /* first-round held-out RMS if refitted, else -1 */
@@ -11017,7 +11017,37 @@ typedef struct mft__cal_run {
     int nomem;                 /* an allocation failed somewhere a candidate
                                   could otherwise just be dropped: the run
                                   reports MFT_ERR_NOMEM instead of a result */
+    double comply_corr;        /* largest |corr(C, k1 or k3)| of the last
+                                  compliance fit (candidate or in the model),
+                                  0 if none: near 1, C and the law
+                                  stiffnesses are one direction of the fit */
+    double comply_rms;         /* held-out RMS of that candidate, -1 if none */
+    double comply_cur;         /* and of the model it was tried against     */
+    double comply_C;           /* its C [mm/N]                              */
 } mft__cal_run;
+
+/* what separates a series compliance from softer folds */
+static const char mft__cal_comply_sep[] =
+    "a stiffness-free reference test of the machine, or trials that reach the snaps";
+
+/* largest |correlation| of the compliance parameter with k1 or k3 in the
+ * covariance cov of fit f; 0 if f has no compliance or no law stiffness */
+static double mft__cal_comply_corr(const mft__cal_fit *f, const double *cov)
+{
+    int q, j, k, np = f->np, law[2] = {0, 2};
+    double best = 0.0;
+    if (!f->use[MFT_CAL_P_COMPLIANCE] || f->nlaw < 1) return 0.0;
+    q = f->pidx[MFT_CAL_P_COMPLIANCE];
+    for (k = 0; k < (f->nlaw == 5 ? 2 : 1); ++k) {
+        double vq = cov[q * np + q], vj, c;
+        j = law[k];
+        vj = cov[j * np + j];
+        if (!(vq > 0.0) || !(vj > 0.0)) continue;
+        c = fabs(cov[q * np + j]) / sqrt(vq * vj);
+        if (mft__finite(c) && c > best) best = c;
+    }
+    return best;
+}
 
 static void mft__cal_steps(const mft__cal_run *R, const mft__cal_fit *F, const double *th, double *step)
 {
@@ -11851,6 +11881,48 @@ static int mft__cal_accept(const mft_cal_stage *c, const mft_cal_stage *cur, dou
     return c->z > 3.0 && c->bic < cur->bic && c->rms < (1.0 - min_gain) * cur->rms;
 }
 
+/* the compliance fit f (parameters th, covariance cov, held-out RMS rms
+ * against cur without it) recorded: its C counts as not separable from
+ * k1, k3 when the two are one direction of the fit (|corr| > 0.95) and
+ * the C that direction allows (|C| + 1 SD; only the SD when fitted is
+ * set, for a C the loop kept) is at least 5 % of the closed-branch fold
+ * compliance n/(Lc k1). A linear law (no snap) is left out: its one
+ * stiffness is the slope of folds and machine together, and the report
+ * already says the law is linear as far as the data go. */
+static void mft__cal_comply_record(mft__cal_run *R, const mft__cal_fit *f, const double *th, const double *cov, double rms,
+                                   double cur, int fitted)
+{
+    int q = f->pidx[MFT_CAL_P_COMPLIANCE];
+    double c = mft__cal_comply_corr(f, cov), Lc = 2.0 * MFT__PI * f->R, sdC = sqrt(cov[q * f->np + q]);
+    double allow = (fitted ? 0.0 : fabs(th[q])) + sdC;
+    R->comply_rms = rms;
+    R->comply_cur = cur;
+    R->comply_C = th[q];
+    R->comply_corr = f->nlaw == 5 && th[0] > 0.0 && allow * Lc * th[0] / f->folds > 0.05 ? c : 0.0;
+}
+
+/* when the loop stopped before trying a compliance (the baseline already
+ * at the noise): its candidate fitted once, only to record whether the
+ * data could tell it from the law; the model is not changed */
+static void mft__cal_comply_probe(mft__cal_run *R, const mft_cal_report *rep, double *th)
+{
+    mft__cal_fit *F = &R->F, cf;
+    mft_cal_stage cs;
+    mft_cal_lsq_info ci;
+    double rob, *cth = R->cth + (size_t)MFT_CAL_COMPLIANCE * MFT_CAL_MAX_PARAMS;
+    double *ccov = R->ccov + (size_t)MFT_CAL_COMPLIANCE * R->npmax * R->npmax;
+    if (!rep->applicable[MFT_CAL_COMPLIANCE] || F->use[MFT_CAL_P_COMPLIANCE] || R->comply_rms >= 0.0 || F->nlaw < 1 ||
+        (F->opt && F->opt->forward))
+        return;
+    mft__cal_select(F, 0);
+    F->delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
+    rob = mft__cal_obj(R, F, th, -1);
+    F->delta = 0.0;
+    if (mft__cal_try(R, th, MFT_CAL_COMPLIANCE, rob, &cf, &cs, cth, ccov, &ci))
+        mft__cal_comply_record(R, &cf, cth, ccov, cs.rms, rep->stage[rep->nstage - 1].rms, 0);
+    mft__cal_select(F, 0);
+}
+
 /* one round of effect selection: score, refit the best-scored candidates,
  * add the best if it earns its place; ties form a group. Returns 1 if an
  * effect was added. */
@@ -11885,6 +11957,8 @@ static int mft__cal_round(mft__cal_run *R, const mft_cal_opts *opt, mft_cal_repo
                              R->ccov + (size_t)e * q, &cinfo[e]);
         if (!ok[e]) continue;
         if (round == 0) rep->tried_rms[e] = cst[e].rms;
+        if (e == MFT_CAL_COMPLIANCE)
+            mft__cal_comply_record(R, &cf[e], R->cth + (size_t)e * MFT_CAL_MAX_PARAMS, R->ccov + (size_t)e * q, cst[e].rms, cur.rms, 0);
         if (cst[e].rms < best_rms && mft__cal_accept(&cst[e], &cur, opt->min_gain)) { best_rms = cst[e].rms; best = e; }
     }
     if (best < 0) return 0;
@@ -11895,14 +11969,20 @@ static int mft__cal_round(mft__cal_run *R, const mft_cal_opts *opt, mft_cal_repo
         g->effect[g->n++] = best;
         for (k = 0; k < no && k < opt->screen; ++k) {
             e = order[k];
-            if (e == best || !ok[e] || !mft__cal_accept(&cst[e], &cur, opt->min_gain) || cst[e].rms > 1.05 * best_rms) continue;
+            if (e == best || !ok[e] || cst[e].rms > 1.05 * best_rms) continue;
+            /* a compliance whose C is one direction with k1, k3 fits as
+             * well without earning its own z: tied all the same */
+            if (!mft__cal_accept(&cst[e], &cur, opt->min_gain) &&
+                !(e == MFT_CAL_COMPLIANCE && R->comply_corr > 0.95))
+                continue;
             g->effect[g->n++] = e;
         }
         if (g->n > 1) {
             size_t L = strlen(rep->indistinct), Lg = 0;
             g->experiment[0] = '\0';
             for (i = 1; i < g->n; ++i) {
-                const char *sep = mft__cal_separate(best, g->effect[i]);
+                const char *sep = g->effect[i] == MFT_CAL_COMPLIANCE && R->comply_corr > 0.95 ? mft__cal_comply_sep
+                                                                                              : mft__cal_separate(best, g->effect[i]);
                 if (!strstr(g->experiment, sep)) {
                     snprintf(g->experiment + Lg, sizeof g->experiment - Lg, "%s%s", Lg ? "; " : "", sep);
                     Lg = strlen(g->experiment);
@@ -12008,6 +12088,30 @@ static void mft__cal_unfixed(mft_cal_report *rep)
              "%s%s: a parameter they depend on moves no residual of these data", L ? "; " : "", names);
 }
 
+/* a series compliance C the data cannot tell from softer folds (on a
+ * stable branch n/(Lc k) + C is all they see; only the snaps, where k2
+ * and C interact, separate them): said in not_identified, whether the
+ * loop left C out, tied it or kept it */
+static void mft__cal_comply_note(mft__cal_run *R, mft_cal_report *rep, const double *th)
+{
+    size_t L = strlen(rep->not_identified);
+    if (R->F.use[MFT_CAL_P_COMPLIANCE])
+        mft__cal_comply_record(R, &R->F, th, R->cov, rep->stage[rep->nstage - 1].rms, rep->stage[rep->nstage - 1].rms, 1);
+    if (!(R->comply_corr > 0.95) || R->comply_rms < 0.0) return;
+    if (R->F.use[MFT_CAL_P_COMPLIANCE]) {
+        snprintf(rep->not_identified + L, sizeof rep->not_identified - L,
+                 "%sk1, k3 and compliance_C separately: |corr(C, k)| %.3f and C = %.3g mm/N moves by more than 5 %% of the "
+                 "fold compliance n/(Lc k1) within 1 SD; to separate them: %s",
+                 L ? "; " : "", R->comply_corr, R->comply_C, mft__cal_comply_sep);
+        return;
+    }
+    snprintf(rep->not_identified + L, sizeof rep->not_identified - L,
+             "%sk1, k3 and compliance_C separately: a series spring is softer folds on the stable branches "
+             "(|corr(C, k)| %.3f; C = %.3g mm/N fits with held-out RMS %.4g against %.4g %s without), "
+             "only n/(Lc k) + C is fixed; to separate them: %s",
+             L ? "; " : "", R->comply_corr, R->comply_C, R->comply_rms, R->comply_cur, rep->rms_unit, mft__cal_comply_sep);
+}
+
 /* final noise estimate, verdict */
 static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *th)
 {
@@ -12031,6 +12135,7 @@ static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *
     mft__cal_fill_params(rep, F->d, F, th, R->cov);
     mft__cal_identify(R, rep, th);
     mft__cal_unfixed(rep);
+    mft__cal_comply_note(R, rep, th);
     names[0] = '\0';
     for (i = 0; i < rep->n_model; ++i) {
         int e = rep->model_effects[i], k, g = -1;
@@ -12135,6 +12240,7 @@ MFT__DEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt_i
     memset(&R, 0, sizeof R);
     R.ctx = opt.alloc_ctx;
     R.max_iter = opt.max_iter;
+    R.comply_rms = -1.0;
     mem = mft__cal_alloc(&R, d, opt.alloc_ctx, &pred, &tmp, &raw, &rset, &roff);
     if (!mem) { snprintf(rep->msg, sizeof rep->msg, "out of memory for %d samples", d->n); return MFT_ERR_NOMEM; }
     (void)mft__cal_mft_install(d, &opt, &W, raw);
@@ -12178,6 +12284,7 @@ MFT__DEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt_i
         if (rep->stage[rep->nstage - 1].rms <= 1.1 * R.noise_ref) break; /* nothing left above the noise */
         if (!mft__cal_round(&R, &opt, rep, th, round)) break;
     }
+    mft__cal_comply_probe(&R, rep, th);
     mft__cal_finish(&R, rep, th);
     MFT_FREE(mem, opt.alloc_ctx);
     if (R.nomem) {
