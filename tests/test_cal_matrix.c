@@ -49,9 +49,32 @@ static gen_family matrix_family(int control, int effect)
 enum { X_RUN = 1, X_VERDICT = 2, X_RMS = 4, X_LAW = 8 };
 static const char *const matrix_expect[2][GEN_FX_COUNT] = {
     /* force:        damping friction gravity rest_offset compliance creep sensor_offset none drift temperature stiffening */
-    {"f7", "ff", "bf", "ff", "1f", "f9", "ff", "f7", "13", "31", "30"},
+    {"f7", "ff", "bf", "ff", "9f", "f9", "ff", "f7", "13", "31", "30"},
     /* displacement */
     {"19", "91", "5f", "5b", "55", "31", "71", "7f", "33", "33", "31"}};
+
+/* A series compliance the data cannot tell from the fold stiffnesses is
+ * said as such: seed 7140 (displacement control: on the stable branches a
+ * spring C in series with n folds is each fold softer by C/n; the
+ * baseline reaches 0.8 x the noise, |corr(C, k)| = 1 in the fit with C)
+ * and seed 7040 (force control: a small C absorbed into k1, k3) name
+ * k1, k3 and compliance_C as not identified, with the separating
+ * experiment, in the report and its JSON; seed 7041, where the loop
+ * identifies C, does not. */
+static void check_compliance_note(unsigned long long seed, const mft_cal_report *rep)
+{
+    int want = seed == 7140ULL || seed == 7040ULL, said;
+    char json[16384];
+    if (seed != 7140ULL && seed != 7040ULL && seed != 7041ULL) return;
+    said = strstr(rep->not_identified, "k1, k3 and compliance_C separately") != NULL &&
+           strstr(rep->not_identified, "a stiffness-free reference test of the machine, or trials that reach the snaps") != NULL;
+    EXPECT_MSG(said == want, "seed %llu: compliance %s as not identified: '%s'", seed, want ? "named" : "not named",
+               rep->not_identified);
+    if (!want) return;
+    EXPECT_TRUE(mft_cal_report_json(rep, json, sizeof json) < sizeof json);
+    EXPECT_MSG(strstr(json, "\"not_identified\": \"") && strstr(json, "compliance_C separately"),
+               "seed %llu: the JSON not_identified names the compliance", seed);
+}
 
 static int expect_bits(int ctrl, int e, int k)
 {
@@ -74,6 +97,7 @@ int main(void)
                 gen_protocol p;
                 gen_dataset d;
                 cal_score sc;
+                mft_cal_report rep;
                 char line[600];
                 unsigned long long seed = 7000ULL + 100ULL * (unsigned long long)ctrl + 10ULL * (unsigned long long)e + (unsigned long long)k;
                 int want = all ? (X_RUN | X_VERDICT | X_RMS | X_LAW) : expect_bits(ctrl, e, k), verdict, got;
@@ -91,7 +115,8 @@ int main(void)
                     one_tps += p.tps == 1;
                     samples += d.n;
                 }
-                cal_score_case(&p, &d, NULL, &sc, NULL);
+                cal_score_case(&p, &d, NULL, &sc, &rep);
+                if (sc.ran) check_compliance_note(seed, &rep);
                 gen_dataset_free(&d);
                 secs += sc.secs;
                 ++runs;
