@@ -129,7 +129,7 @@ static int write_svg(const char *path, const char *name, const mft_cal_data *d, 
     }
     msvg_grow(&rlo, &rhi, -1.5 * rep->noise_floor); msvg_grow(&rlo, &rhi, 1.5 * rep->noise_floor);
     msvg_nice_range(&ulo, &uhi, 6); msvg_nice_range(&flo, &fhi, 5); msvg_nice_range(&rlo, &rhi, 5);
-    if (!msvg_open(&g, path, 1060, 520)) { fprintf(stderr, "calibrate: cannot write %s\n", path); goto done; }
+    if (!msvg_open(&g, path, 1060, 560)) { fprintf(stderr, "calibrate: cannot write %s\n", path); goto done; }
     snprintf(sub, sizeof sub, "held-out RMS %.4g &#8594; %.4g %s, noise floor %.4g %s; effects added:", rep->rms_before,
              rep->rms_after, unit, rep->noise_floor, unit);
     for (i = 0; i < rep->n_added; ++i)
@@ -168,7 +168,23 @@ static int write_svg(const char *path, const char *name, const mft_cal_data *d, 
     msvg_legend(&pl, msvg_dotted("#555", 1.2), "&#177; noise floor");
     msvg_legend(&pl, msvg_area("#fff1c2", NULL, 1.0), "held out");
     msvg_plot_end(&pl);
-    msvg_text(&g, 80, 505, 12, "start", "#222", "verdict: %.150s", rep->verdict);
+    { /* the verdict, wrapped at spaces into lines of at most 140 characters */
+        const char *v = rep->verdict;
+        int line = 0, n;
+        char head[16];
+        while (*v && line < 3) {
+            n = (int)strlen(v);
+            if (n > 140) {
+                n = 140;
+                while (n > 40 && v[n] != ' ') --n;
+            }
+            snprintf(head, sizeof head, "%s", line ? "" : "verdict: ");
+            msvg_text(&g, 80, 505 + 16 * line, 12, "start", "#222", "%s%.*s", head, n, v);
+            v += n;
+            while (*v == ' ') ++v;
+            ++line;
+        }
+    }
     ok = msvg_close(&g);
 done:
     free(ho);
