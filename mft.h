@@ -4030,6 +4030,35 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
     return MFT_ERR_NOT_CONVERGED;
 }
 
+/* Finish of a relaxation that did not converge (docs/MODEL.md §8, "Newton
+ * finish"): where the damped flow ends in a limit cycle around a contact
+ * kink (the two ends of a connector gap taking turns as its minimum, a
+ * period-2 cycle the pseudo-time step cannot damp: the soft-min switches
+ * over tau = eps while the iterates move 1e-3), plain Newton with its line
+ * search converges from the relaxed point. Its root replaces the relaxed
+ * point only if it is the same state: the same fold states (the basin the
+ * flow chose) and stable (the constrained reduced Hessian, §9), so a
+ * relaxation still returns only stable states; else x is the relaxed point
+ * again and the result stays MFT_ERR_NOT_CONVERGED. */
+static int mft__relax_finish(const mft_model *M, const mft_load *load, double *x, int nx,
+                             const mft_newton_opts *o, mft__nws *w, mft_solve_info *info)
+{
+    int b0[2 * MFT_MAX_MODULES], b1[2 * MFT_MAX_MODULES], nb, i, st, same;
+    mft_stability_info si;
+    memcpy(w->x0, x, sizeof(double) * (size_t)nx);
+    nb = mft_fold_states(M, x, b0);
+    st = mft__newton_run(M, load, x, nx, o, 0, w, info);
+    same = st == MFT_OK && mft_fold_states(M, x, b1) == nb;
+    for (i = 0; same && i < nb; ++i) same = b0[i] == b1[i];
+    if (same) {
+        st = mft_stability(M, load, x, &si, NULL, NULL);
+        same = st == MFT_OK && si.stable;
+    }
+    if (same) return MFT_OK;
+    memcpy(x, w->x0, sizeof(double) * (size_t)nx);
+    return st == MFT_ERR_NOMEM ? st : MFT_ERR_NOT_CONVERGED;
+}
+
 MFT__DEF mft_result mft_newton(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
                                mft_solve_info *info, void *work)
 {
@@ -4071,6 +4100,7 @@ MFT__DEF mft_result mft_newton(const mft_model *M, const mft_load *load, double 
             st = mft__newton_run(M, load, x, nx, &o, 1, &w, info);
         }
     }
+    if (st == MFT_ERR_NOT_CONVERGED && info->relaxed) st = mft__relax_finish(M, load, x, nx, &o, &w, info);
     for (i = 0; i < nx; ++i) if (!mft__finite(x[i])) st = MFT_ERR_NONFINITE;
     if (!work) MFT_FREE(mem, M->alloc_ctx);
     if (st == MFT_ERR_NOT_CONVERGED)
