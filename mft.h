@@ -293,12 +293,13 @@ typedef enum mft_chain {
     MFT_CHAIN_DEFAULT = 0, MFT_CHAIN_CLAMPED = 1, MFT_CHAIN_LITERAL = 2, MFT_CHAIN_COUNT_ = 3
 } mft_chain;
 /* Connector gaps (docs/MODEL.md §4):
- *  EQ15  : (default) Eq. 15 as written, whatever faces meet. Behind a module
+ *  EQ15  : Eq. 15 as written, whatever faces meet. Behind a module
  *          whose downstream face is whole (a standard one) a TPC's pair 2
  *          starts at gamma while the geometry puts it at gamma + H tan phi1^(k):
  *          the reconstruction then overlaps (2.1-2.4 mm in the S11 sweeps).
- *  FACES : each pair's end elongations are the axial gaps, at equal
- *          height in the connector's frame, between the faces that actually
+ *  FACES : (default; a documented deviation from Eq. 15 as written) each
+ *          pair's end elongations are the axial gaps, at equal height in
+ *          the connector's frame, between the faces that actually
  *          meet: a standard module's downstream face is element 1's whole face
  *          B-C, its upstream face is split into A-D (0..H1) and E-G (H1..H); a
  *          module mirrored in z has them the other way round. A split face
@@ -338,7 +339,10 @@ typedef struct mft_config {
                               default is ON under MFT_KIN_FREE_ENDS (regular there)  */
     int    kinematics;     /* MFT_KIN_*; default MFT_KIN_LITERAL                     */
     int    chain;          /* MFT_CHAIN_*; default MFT_CHAIN_CLAMPED                 */
-    int    connector_form; /* MFT_CONFORM_*; default MFT_CONFORM_EQ15                */
+    int    connector_form; /* MFT_CONFORM_*; default MFT_CONFORM_FACES (the gaps of
+                              the faces that meet, so the reconstruction is the
+                              structure the energy sees); MFT_CONFORM_EQ15 = Eq. 15
+                              as written (docs/MODEL.md §4)                          */
     int    connector[MFT_MAX_MODULES]; /* (N-1) type of interface j; default
                               alternating SPC, TPC, SPC, ... (choice)               */
     int    hand[MFT_MAX_MODULES];      /* (N) handedness of module m; default standard */
@@ -422,8 +426,8 @@ MFTDEF mft_result mft_module_constraints(const mft_model *model, const double *q
 /* ======================================================================
  * 6 >>connector : SPC / TPC connectors evaluated on q.
  * ==================================================================== */
-/* End elongations of connector j's pairs. Eq. 15 (MFT_CONFORM_EQ15, default):
- * SPC -> 1 pair, TPC -> 2 pairs. Face gaps (MFT_CONFORM_FACES): 1 pair over
+/* End elongations of connector j's pairs. Eq. 15 (MFT_CONFORM_EQ15):
+ * SPC -> 1 pair, TPC -> 2 pairs. Face gaps (MFT_CONFORM_FACES, default): 1 pair over
  * [0, H] where two whole faces meet, else 2 pairs (pair 1 over [0, H1] from
  * the A end, pair 2 over [H, H1] from the G end). w[2*p+0] at x=0,
  * w[2*p+1] at x=H_p. Returns the number of pairs. */
@@ -1911,7 +1915,7 @@ MFT__DEF mft_result mft_model_init(mft_model *M, const mft_config *cfg, char *ms
     }
     M->N = c.n_modules;
     M->chain = c.chain == MFT_CHAIN_LITERAL ? MFT_CHAIN_LITERAL : MFT_CHAIN_CLAMPED;
-    M->conform = c.connector_form == MFT_CONFORM_FACES ? MFT_CONFORM_FACES : MFT_CONFORM_EQ15;
+    M->conform = c.connector_form == MFT_CONFORM_EQ15 ? MFT_CONFORM_EQ15 : MFT_CONFORM_FACES;
     M->alloc_ctx = c.alloc_ctx;
     M->kin = c.kinematics == MFT_KIN_FREE_ENDS ? MFT_KIN_FREE_ENDS : MFT_KIN_LITERAL;
     M->contact_de = c.contact_de == MFT_CONTACT_DE_ON ||
@@ -4031,15 +4035,20 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
 }
 
 /* Finish of a relaxation that did not converge (docs/MODEL.md §8, "Newton
- * finish"): where the damped flow ends in a limit cycle around a contact
+ * finish"). Where the damped flow ends in a limit cycle around a contact
  * kink (the two ends of a connector gap taking turns as its minimum, a
  * period-2 cycle the pseudo-time step cannot damp: the soft-min switches
  * over tau = eps while the iterates move 1e-3), plain Newton with its line
- * search converges from the relaxed point. Its root replaces the relaxed
- * point only if it is the same state: the same fold states (the basin the
- * flow chose) and stable (the constrained reduced Hessian, §9), so a
- * relaxation still returns only stable states; else x is the relaxed point
- * again and the result stays MFT_ERR_NOT_CONVERGED. */
+ * search converges from the relaxed point. Where a closed module is held
+ * both by its own fold contact and by a connector's two ends, the split of
+ * the force between the two multipliers is fixed only through the
+ * smoothing, and Newton can stall a few 1e-5 from the root with that split
+ * wrong; the relaxation, run again from there, settles it (its q damping
+ * leaves the multipliers free). The result replaces the relaxed point only
+ * if it is the same state: the same fold states (the basin the flow chose)
+ * and stable (the constrained reduced Hessian, §9), so a relaxation still
+ * returns only stable states; else x is the relaxed point again and the
+ * result stays MFT_ERR_NOT_CONVERGED. */
 static int mft__relax_finish(const mft_model *M, const mft_load *load, double *x, int nx,
                              const mft_newton_opts *o, mft__nws *w, mft_solve_info *info)
 {
@@ -4048,6 +4057,7 @@ static int mft__relax_finish(const mft_model *M, const mft_load *load, double *x
     memcpy(w->x0, x, sizeof(double) * (size_t)nx);
     nb = mft_fold_states(M, x, b0);
     st = mft__newton_run(M, load, x, nx, o, 0, w, info);
+    if (st == MFT_ERR_NOT_CONVERGED) st = mft__newton_run(M, load, x, nx, o, 1, w, info);
     same = st == MFT_OK && mft_fold_states(M, x, b1) == nb;
     for (i = 0; same && i < nb; ++i) same = b0[i] == b1[i];
     if (same) {

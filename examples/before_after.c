@@ -1,10 +1,11 @@
 /* examples/before_after.c - the figures that the tube convention (H = 2 pi R,
  * docs/MODEL.md §7), the clamped chain (§5) and the face gaps of the
  * connectors (§4) move, printed before/after from the code as it is.
- * "before" = H = pi R, literal chain (the earlier defaults, still
- * selectable); "after" = the defaults (H = 2 pi R, clamped chain, Eq. 15 as
- * written); "faces" = the defaults with the face gaps of the connectors
- * (config.connector_form = MFT_CONFORM_FACES).
+ * "before" = H = pi R, literal chain, Eq. 15 as written (the earlier
+ * defaults, still selectable); "after" = the defaults (H = 2 pi R, clamped
+ * chain, face gaps of the connectors); "eq15" = the defaults with Eq. 15 as
+ * written (config.connector_form = MFT_CONFORM_EQ15, the default before the
+ * face gaps).
  *
  *   cc -std=c99 -O2 -I. examples/before_after.c -o build/before_after -lm
  *   build/before_after [--quiet]  (1-4 s; make docs writes its output into
@@ -88,6 +89,7 @@ static void s11(const variant *v)
         u0 = X[MFT_NODE_A * 2]; /* module 0's node A: the base face's axial position */
     }
     printf("s11_%s_states = %d\n", tag, n);
+    printf("s11_%s_failed_relaxations = %d\n", tag, n ? info.nfailed : -1);
     printf("s11_%s_has_1B = %d\n", tag, mft_state_find(st, n, "1B", &i1b) == MFT_OK);
     printf("s11_%s_one_open_fraction = %.2f\n", tag, n ? (double)one / n : 0.0);
     printf("s11_%s_max_uz_over_l0 = %.3f\n", tag, uz);
@@ -175,24 +177,24 @@ int main(int argc, char **argv)
     ex_progress prog;
     static const variant before = {"before", 1.0, MFT_CHAIN_LITERAL, MFT_CONFORM_EQ15};
     static const variant after = {"after", 2.0, MFT_CHAIN_CLAMPED, MFT_CONFORM_DEFAULT};
+    static const variant eq15 = {"eq15", 2.0, MFT_CHAIN_CLAMPED, MFT_CONFORM_EQ15};
     static const variant lit2 = {"2piR_literal", 2.0, MFT_CHAIN_LITERAL, MFT_CONFORM_EQ15};
     static const variant cl1 = {"piR_clamped", 1.0, MFT_CHAIN_CLAMPED, MFT_CONFORM_EQ15};
-    static const variant faces = {"faces", 2.0, MFT_CHAIN_CLAMPED, MFT_CONFORM_FACES};
-    printf("# written by build/before_after (make docs): before = H pi R + literal chain, after = defaults,\n"
-           "# faces = defaults + connector_form = MFT_CONFORM_FACES\n");
+    printf("# written by build/before_after (make docs): before = H pi R + literal chain + Eq. 15, after = defaults,\n"
+           "# eq15 = defaults + connector_form = MFT_CONFORM_EQ15 (Eq. 15 as written)\n");
     ex_progress_begin(&prog, "before/after", 12, ex_has_flag(argc, argv, "--quiet"));
     ramp(&before); ex_progress_step(&prog, 1);
     ramp(&after); ex_progress_step(&prog, 2);
     ramp(&lit2); ex_progress_step(&prog, 3);
-    ramp(&faces); ex_progress_step(&prog, 4);
+    ramp(&eq15); ex_progress_step(&prog, 4);
     dyn(&before); ex_progress_step(&prog, 5);
     dyn(&after); ex_progress_step(&prog, 6);
-    dyn(&faces); ex_progress_step(&prog, 7);
+    dyn(&eq15); ex_progress_step(&prog, 7);
     s11(&before); ex_progress_step(&prog, 8);
     s11(&cl1); ex_progress_step(&prog, 9);
     s11(&lit2); ex_progress_step(&prog, 10);
     s11(&after); ex_progress_step(&prog, 11);
-    s11(&faces); ex_progress_step(&prog, 12);
+    s11(&eq15); ex_progress_step(&prog, 12);
     ex_progress_end(&prog);
     return 0;
 }

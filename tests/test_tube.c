@@ -65,10 +65,13 @@ static double mft_snap(const mft_law *law, double R, int N, double Fmax, int n, 
 
 
 /* ---- reconstruction vs energy gaps (docs/MODEL.md §4-5) ----
- * Asserted: under MFT_CONFORM_FACES with the clamped chain the reconstructed
- * gaps equal the energy's at every pair end (1e-12 mm) and no module
- * penetrates another by more than the soft-min's tau ln 4; under Eq. 15 as
- * written (the default) every sweep with a TPC behind a standard module
+ * Asserted: under the defaults (face gaps, MFT_CONFORM_FACES, and the clamped
+ * chain) the reconstructed gaps equal the energy's at every pair end
+ * (1e-12 mm), no module penetrates another by more than the soft-min's
+ * tau ln 4, every relaxation of the sweep converges and every kept state
+ * comes back from 5 random perturbations (|dq| <= 1e-3, the brute-force check
+ * of tests/test_studies.c); under Eq. 15 as written (MFT_CONFORM_EQ15, the
+ * default before the face gaps) every sweep with a TPC behind a standard module
  * overlaps by more than 1 mm (the derivation of §4: pair 2 starts at
  * gamma + H tan phi1^(k), Eq. 15 puts it at gamma); under the literal chain
  * the SPC gap is off by u_k.
@@ -164,6 +167,35 @@ static void gaps_state(const mft_model *M, const double *x, gapstat *g)
     }
 }
 
+/* States of st that come back from 5 random perturbations |dq| <= 1e-3 under
+ * the pseudo-transient relaxation (relax = 1, 400 iterations): the same fold
+ * states and q within 1e-5 (the brute-force check of tests/test_studies.c). */
+static int perturbed_back(const mft_model *M, const mft_state *st, int n)
+{
+    static mft_test_rng rng = {88172645463325252ULL};
+    int i, t, k, back = 0;
+    for (i = 0; i < n; ++i) {
+        int ok = 1;
+        for (t = 0; t < 5; ++t) {
+            double x[MFT_STATE_MAX_X], d = 0.0;
+            mft_newton_opts o = mft_newton_opts_default();
+            mft_solve_info inf;
+            int bits[2 * MFT_MAX_MODULES], nb, b;
+            memcpy(x, st[i].x, sizeof(double) * (size_t)st[i].nx);
+            for (k = 0; k < M->nq; ++k) x[k] += 1e-3 * mft_test_uniform(&rng, -1.0, 1.0);
+            o.relax = 1;
+            o.max_iter = 400;
+            if (mft_newton(M, NULL, x, &o, &inf, NULL) != MFT_OK) { ok = 0; continue; }
+            for (k = 0; k < M->nq; ++k) d = fmax(d, fabs(x[k] - st[i].x[k]));
+            nb = mft_fold_states(M, x, bits);
+            for (b = 0; b < nb; ++b) if (bits[b] != st[i].bits[b]) ok = 0;
+            if (d > 1e-5) ok = 0;
+        }
+        back += ok;
+    }
+    return back;
+}
+
 static int has_label(const mft_state *st, int n, const char *lab)
 {
     int i;
@@ -175,7 +207,7 @@ static void test_gaps_in_sweeps(void)
 {
     static const char *rd[7][2] = {{"STS", "ssss"}, {"SSS", "ssss"}, {"TTT", "ssss"}, {"TST", "ssss"},
                                    {"STS", "szsz"}, {"SSS", "szsz"}, {"TST", "zszs"}};
-    static const char *form[3] = {"clamped, face gaps (MFT_CONFORM_FACES)", "clamped, Eq. 15 as written (default)", "literal chain, Eq. 15"};
+    static const char *form[3] = {"defaults: clamped, face gaps", "clamped, Eq. 15 as written (MFT_CONFORM_EQ15)", "literal chain, Eq. 15"};
     static mft_state st[512];
     double kh[3] = {1.3, -1.0, 1.3}, bh[2] = {0.2, 1.3};
     int r, v, i;
@@ -190,7 +222,7 @@ static void test_gaps_in_sweeps(void)
             char buf[400];
             c.n_modules = 4;
             c.chain = v == 2 ? MFT_CHAIN_LITERAL : MFT_CHAIN_CLAMPED;
-            c.connector_form = v == 0 ? MFT_CONFORM_FACES : MFT_CONFORM_EQ15;
+            if (v > 0) c.connector_form = MFT_CONFORM_EQ15; /* v == 0: the default */
             mft_law_trilinear(&c.helic_default, kh, bh); /* the chosen law of docs/STUDIES.md §4 */
             for (j = 0; j < 3; ++j) c.connector[j] = rd[r][0][j] == 'T' ? MFT_CON_TPC : MFT_CON_SPC;
             for (j = 0; j < 4; ++j)
@@ -204,9 +236,9 @@ static void test_gaps_in_sweeps(void)
                 one += h == 1;
                 gaps_state(&M, st[i].x, &g);
             }
-            snprintf(buf, sizeof buf, "%s %s %s: %d states (1B %s, one open helical %d); |gap - energy| SPC %.1e, TPC %.1e mm; overlap SPC %.1e, TPC %.2e mm; base %.0e",
-                     form[v], rd[r][0], rd[r][1], n, has_label(st, n, "1B") ? "stable" : "not stable", one, g.gap_spc, g.gap_tpc,
-                     g.ovl_spc, g.ovl_tpc, g.base);
+            snprintf(buf, sizeof buf, "%s %s %s: %d states (1B %s, one open helical %d, %d failed relaxations); |gap - energy| SPC %.1e, TPC %.1e mm; overlap SPC %.1e, TPC %.2e mm; base %.0e",
+                     form[v], rd[r][0], rd[r][1], n, has_label(st, n, "1B") ? "stable" : "not stable", one, info.nfailed,
+                     g.gap_spc, g.gap_tpc, g.ovl_spc, g.ovl_tpc, g.base);
             printf("   %s\n", buf);
             if (g.ntop && v < 2) { /* the clamped chain places the TPC at b + [gamma, 0] */
                 snprintf(buf, sizeof buf, "%s %s %s: TPC behind a whole face, G-end gap = gamma + H tan phi1^(k) to %.1e mm (%d interfaces x states)",
@@ -214,11 +246,18 @@ static void test_gaps_in_sweeps(void)
                 mft_test_record_(g.top_law < 1e-12, __FILE__, __LINE__, buf);
             }
             if (v == 0) {
+                int back;
                 /* tau ln 4 = 1.4e-4 mm: the soft-min lets the most restrictive end
                  * penetrate by at most that (docs/MODEL.md §3) */
-                mft_test_record_(n > 0 && g.gap_spc < 1e-12 && g.gap_tpc < 1e-12 && g.ovl_spc < 2e-4 && g.ovl_tpc < 2e-4 &&
-                                     g.base < 1e-14,
+                mft_test_record_(M.conform == MFT_CONFORM_FACES && n > 0 && g.gap_spc < 1e-12 && g.gap_tpc < 1e-12 &&
+                                     g.ovl_spc < 2e-4 && g.ovl_tpc < 2e-4 && g.base < 1e-14,
                                  __FILE__, __LINE__, buf);
+                /* the pseudo-transient relaxation finds every state and returns
+                 * to each (docs/MODEL.md §8, Newton finish) */
+                back = perturbed_back(&M, st, n);
+                snprintf(buf, sizeof buf, "%s %s %s: %d of %d relaxations failed; %d of %d states came back from 5 perturbations",
+                         form[v], rd[r][0], rd[r][1], info.nfailed, info.ncombos, back, n);
+                mft_test_record_(info.nfailed == 0 && back == n, __FILE__, __LINE__, buf);
             } else if (v == 1) {
                 /* Eq. 15 as written: a TPC behind a standard module (whole face B-C)
                  * puts pair 2's origin at gamma, the geometry at gamma + H tan phi1^(k):
