@@ -3639,6 +3639,9 @@ typedef struct mft__nws {
     int       band;  /* 1: J, A, N2 are bands of the structured layout L     */
     mft__blay L;
     double   *re;    /* (ne) extended right-hand side / solution            */
+    int       stuck;  /* 1: the last relaxation run ended stuck: it closed a
+                         limit cycle, or its residual had not beaten its best
+                         by 10 % for its last MFT__RELAX_STUCK iterations     */
 } mft__nws;
 
 static void mft__nws_layout(mft__nws *w, void *mem, int nx)
@@ -3884,12 +3887,13 @@ static int mft__linsolve(int solver, int n, double *A, const double *r, double *
  * continuation (relax = 1: A = J + D/tau on the q block, tau grown by the
  * switched-evolution-relaxation rule, so the iterates follow a damped
  * gradient flow into a stable equilibrium and end with full Newton steps). */
+#define MFT__RELAX_STUCK 100
 static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, int nx,
                            const mft_newton_opts *o, int relax, mft__nws *w, mft_solve_info *info)
 {
     int it, i, st, nq = M->nq;
     double res, res0 = 0.0, tau = 1.0, step = HUGE_VAL, best = HUGE_VAL, tau_cap = 1e12;
-    int since_best = 0;
+    int since_best = 0, it_best = 0;
     /* stall test of the relaxation (docs/MODEL.md §8, "stall test"): a run
      * that has entered a limit cycle (Brent's cycle finding on the state:
      * q back within 1e-10 (1 + |q|) of a saved point with the same tau,
@@ -3897,6 +3901,7 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
      * repeats it until max_iter, so it gives up there */
     double c_tau = 0.0, c_best = 0.0, c_cap = 0.0;
     int c_since = 0, c_power = 1, c_lam = 0, c_on = relax && w->xc != NULL, c_valid = 0, c_period = 0;
+    w->stuck = 0;
     st = mft__nws_residual(M, load, x, w->r, w->J, w);
     if (st != MFT_OK) return st;
     res = mft__maxabs(w->r, nx);
@@ -3980,7 +3985,7 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
                  * residual has not beaten its best for 15 iterations, fall back
                  * to the damped flow (tau at its floor, capped for 30 more
                  * iterations) which crosses the kink */
-                if (rn < 0.9 * best) { best = rn; since_best = 0; }
+                if (rn < 0.9 * best) { best = rn; since_best = 0; it_best = it; }
                 else if (++since_best >= 15) { tau = 0.5; tau_cap = 4.0; since_best = -15; }
                 if (since_best == 0 && tau_cap < 1e12) tau_cap *= 4.0;
                 if (tau > tau_cap) tau = tau_cap;
@@ -4014,6 +4019,7 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
                     it += skip;
                     info->iterations += skip;
                     c_on = 0;
+                    w->stuck = 1;
                     continue;
                 }
                 c_period = c_lam + 1;
@@ -4031,10 +4037,14 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
     info->res_norm = res;
     info->step_norm = step;
     if (res < o->tol_res && step < o->tol_step) return MFT_OK;
+    if (relax && o->max_iter - it_best > MFT__RELAX_STUCK) w->stuck = 1;
     return MFT_ERR_NOT_CONVERGED;
 }
 
-/* Finish of a relaxation that did not converge (docs/MODEL.md §8, "Newton
+/* Finish of a relaxation that ended stuck: it closed a limit cycle (the
+ * stall test of mft__newton_run) or its residual had not improved by 10 %
+ * in its last MFT__RELAX_STUCK iterations; a run that is still making
+ * progress when max_iter runs out is left alone (docs/MODEL.md §8, "Newton
  * finish"). Where the damped flow ends in a limit cycle around a contact
  * kink (the two ends of a connector gap taking turns as its minimum, a
  * period-2 cycle the pseudo-time step cannot damp: the soft-min switches
@@ -4110,7 +4120,7 @@ MFT__DEF mft_result mft_newton(const mft_model *M, const mft_load *load, double 
             st = mft__newton_run(M, load, x, nx, &o, 1, &w, info);
         }
     }
-    if (st == MFT_ERR_NOT_CONVERGED && info->relaxed) st = mft__relax_finish(M, load, x, nx, &o, &w, info);
+    if (st == MFT_ERR_NOT_CONVERGED && info->relaxed && w.stuck) st = mft__relax_finish(M, load, x, nx, &o, &w, info);
     for (i = 0; i < nx; ++i) if (!mft__finite(x[i])) st = MFT_ERR_NONFINITE;
     if (!work) MFT_FREE(mem, M->alloc_ctx);
     if (st == MFT_ERR_NOT_CONVERGED)

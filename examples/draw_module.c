@@ -10,12 +10,14 @@
  *                            zoom on the short face H1 of the default module
  *        DIR/connectors.svg  SPC and TPC between two modules at a prescribed
  *                            end displacement, with the library's pair
- *                            elongations (Eq. 15) beside the gap between the
- *                            reconstructed nodes and the face gaps
- *                            (MFT_CONFORM_FACES) of the same state
+ *                            elongations (the face gaps, the default) beside
+ *                            the gap between the reconstructed nodes and
+ *                            Eq. 15 as written (MFT_CONFORM_EQ15) read on the
+ *                            same state
  *        DIR/reconstruction.svg  one stable state of the four-module tube
- *                            (chosen helical law) under Eq. 15 and under the
- *                            face gaps, with the gap at the TPC's node G
+ *                            (chosen helical law) under Eq. 15 as written and
+ *                            under the face gaps (the default), with the gap
+ *                            at the TPC's node G
  *                            (two sweeps, ~1 s: a progress line on stderr)
  * Every coordinate comes from mft_model_init, mft_global_nodes,
  * mft_module_elongations, mft_connector_elongations, mft_newton and mft_sweep.
@@ -147,15 +149,15 @@ static int write_module_svg(const char *path)
 /* two modules joined by connector con, at a prescribed end displacement uz */
 static int connector_panel(msvg *g, int con, double uz, double px, double py)
 {
-    mft_model M, Mf;
+    mft_model M, Me;
     mft_load L;
     mft_solve_info inf;
     msvg_plot p;
     double x[256], q0[4 * MFT_MAX_MODULES] = {0}, X0[2 * MFT_NODES * 2], X1[2 * MFT_NODES * 2], Xe[2 * MFT_NODES * 2];
-    double w[4], wf[4], xy[16], ex = 3.0, gap[4], tz, ts, nrm;
+    double w[4], we[4], xy[16], ex = 3.0, gap[4], tz, ts, nrm;
     static const int at[4] = {MFT_NODE_A, MFT_NODE_D, MFT_NODE_E, MFT_NODE_G};
-    int i, np, st;
-    if (!model(&M, 2, 2.0, MFT_HAND_STANDARD, con) || !model_form(&Mf, 2, 2.0, MFT_HAND_STANDARD, con, MFT_CONFORM_FACES)) return 0;
+    int i, np, npe, st;
+    if (!model(&M, 2, 2.0, MFT_HAND_STANDARD, con) || !model_form(&Me, 2, 2.0, MFT_HAND_STANDARD, con, MFT_CONFORM_EQ15)) return 0;
     if (mft_model_nx(&M, MFT_CONTROL_DISP) > 256) return 0;
     st = mft_reference(&M, MFT_CONTROL_DISP, x, &inf); /* only the start point of the solve below */
     if (st != MFT_OK && st != MFT_ERR_NOT_CONVERGED) { fprintf(stderr, "draw_module: %s\n", mft_result_string(st)); return 0; }
@@ -170,11 +172,14 @@ static int connector_panel(msvg *g, int con, double uz, double px, double py)
     mft_global_nodes(&M, x, X1);
     for (i = 0; i < 2 * MFT_NODES * 2; ++i) Xe[i] = X0[i] + ex * (X1[i] - X0[i]); /* displacements x3 */
     np = mft_connector_elongations(&M, x, 0, w);
-    mft_connector_elongations(&Mf, x, 0, wf); /* the same coordinates read as face gaps (docs/MODEL.md §4) */
+    npe = mft_connector_elongations(&Me, x, 0, we); /* the same coordinates read by Eq. 15 as written (docs/MODEL.md §4) */
     /* gap of module 1's upstream nodes beyond module 0's face B-C (true scale) */
     tz = NODE(X1, 0, C)[0] - NODE(X1, 0, B)[0]; ts = NODE(X1, 0, C)[1] - NODE(X1, 0, B)[1]; nrm = sqrt(tz * tz + ts * ts);
     for (i = 0; i < 4; ++i)
         gap[i] = ((msvg_mft_node(X1, 1, at[i])[0] - NODE(X1, 0, B)[0]) * ts - (msvg_mft_node(X1, 1, at[i])[1] - NODE(X1, 0, B)[1]) * tz) / nrm;
+    printf("%s at uz = %.2f mm: node gaps A %.4f, D %.4f, E %.4f, G %.4f mm; face gaps (default) %.4f %.4f %.4f %.4f; Eq. 15 %.4f %.4f %.4f %.4f\n",
+           con == MFT_CON_SPC ? "SPC" : "TPC", uz, gap[0], gap[1], gap[2], gap[3], w[0], w[1], np > 1 ? w[2] : 0.0, np > 1 ? w[3] : 0.0,
+           we[0], we[1], npe > 1 ? we[2] : 0.0, npe > 1 ? we[3] : 0.0);
     msvg_plot_begin_equal(&p, g, px, py, 26.0, -1.0, 2 * M.l + 4.0, -1.0, M.H + 1.0, "z [mm]", "s [mm]",
                           con == MFT_CON_SPC ? "SPC: one pair over the whole face, x &#8712; [0, H]"
                                              : "TPC: two pairs, over [0, H1] (element 1) and [0, H2] (element 2)");
@@ -186,16 +191,20 @@ static int connector_panel(msvg *g, int con, double uz, double px, double py)
     msvg_clip_end(&p);
     msvg_plot_end(&p);
     py = p.py + p.ph + 56;
-    if (np == 1) msvg_text(g, px, py, 12, "start", "#222", "library pair elongation (Eq. 15): w = %.4f &#8594; %.4f mm", w[0], w[1]);
-    else msvg_text(g, px, py, 12, "start", "#222", "library pair elongations (Eq. 15): 1: w = %.4f &#8594; %.4f, 2: w = %.4f &#8594; %.4f mm",
-                   w[0], w[1], w[2], w[3]);
+    /* face gaps: pair 1 from A (h = 0) to D (h = H1), pair 2 from G (h = H) to E (h = H1) */
+    if (np == 1) msvg_text(g, px, py, 12, "start", "#222", "library pair elongation (face gaps, default): w = %.4f &#8594; %.4f mm", w[0], w[1]);
+    else msvg_text(g, px, py, 12, "start", "#222", "library pair elongations (face gaps, default): A %.4f, D %.4f, E %.4f, G %.4f mm",
+                   w[0], w[1], w[3], w[2]);
     msvg_text(g, px, py + 17, 12, "start", "#555", "gap of the reconstructed nodes of module n beyond face B-C of module k:");
     msvg_text(g, px, py + 34, 12, "start", "#555", "A %.4f, D %.4f, E %.4f, G %.4f mm", gap[0], gap[1], gap[2], gap[3]);
     msvg_text(g, px, py + 51, 12, "start", "#555", "gamma = %.4f mm, u(k) = %.4f mm, u(n) = %.4f mm", x[3 * M.N], msvg_clean(x[0], 5e-5),
               msvg_clean(x[3], 5e-5));
-    /* pair 1 ends at D (h = H1), pair 2 runs from G (h = H) to E (h = H1) */
-    msvg_text(g, px, py + 68, 12, "start", "#1f5fbf", "face gaps (MFT_CONFORM_FACES), same state: A %.4f, D %.4f, E %.4f, G %.4f mm",
-              wf[0], wf[1], wf[3], wf[2]);
+    if (npe == 1)
+        msvg_text(g, px, py + 68, 12, "start", "#1f5fbf", "Eq. 15 as written (MFT_CONFORM_EQ15), same state: w = %.4f &#8594; %.4f mm",
+                  we[0], we[1]);
+    else
+        msvg_text(g, px, py + 68, 12, "start", "#1f5fbf", "Eq. 15 as written (MFT_CONFORM_EQ15), same state: 1: w = %.4f &#8594; %.4f, 2: w = %.4f &#8594; %.4f mm",
+                  we[0], we[1], we[2], we[3]);
     return 1;
 }
 
@@ -261,7 +270,7 @@ static int reconstruction_panel(msvg *g, int form, double px, double py, char *w
     mft_global_nodes(&M, st[best].x, X);
     gG = gap_at_G(&M, X, 1);
     mft_connector_elongations(&M, st[best].x, 1, w);
-    snprintf(title, sizeof title, "%s: state %s of %d%s%s%s", form == MFT_CONFORM_FACES ? "face gaps (MFT_CONFORM_FACES)" : "Eq. 15 as written (default)",
+    snprintf(title, sizeof title, "%s: state %s of %d%s%s%s", form == MFT_CONFORM_FACES ? "face gaps (default)" : "Eq. 15 as written (MFT_CONFORM_EQ15)",
              st[best].label, n, strcmp(st[best].label, want) ? " (" : "", strcmp(st[best].label, want) ? want : "",
              strcmp(st[best].label, want) ? " not stable)" : "");
     printf("reconstruction, %s: state %s of %d, phi1 of module 1 = %.4f rad, gap at G of module 2 = %.3f mm, energy's TPC pair 2 starts at %.3f mm\n",

@@ -33,6 +33,7 @@ SPC, TPC = 1, 2
 _HAND = {"default": 0, "standard": 1, "mirrored": 2, "mirrored_z": 3}
 _KIN = {"default": 0, "literal": 1, "free_ends": 2}
 _CONTACT_DE = {"default": 0, "off": 1, "on": 2}
+_CONFORM = {"default": 0, "faces": 1, "eq15": 2}
 _MSG = 512
 
 
@@ -134,7 +135,8 @@ class Model(object):
     MFT with the documented choices.
 
     Keywords: n_modules, R, l, beta_deg, H, H_factor, eps, end_s (scalars);
-    kinematics ('literal' or 'free_ends'), contact_de ('off' or 'on');
+    kinematics ('literal' or 'free_ends'), contact_de ('off' or 'on'),
+    connector_form ('faces', the default, or 'eq15': Eq. 15 as written);
     connector (list of 'SPC'/'TPC' per interface), hand (list of 'standard',
     'mirrored', 'mirrored_z' per module); circ_law, helic_law (default laws
     for every fold: a slope, or (slopes, breakpoints)); circ, helic (lists of
@@ -169,6 +171,8 @@ class Model(object):
                         val = _KIN[val]
                     if key == "contact_de" and isinstance(val, str):
                         val = _CONTACT_DE[val]
+                    if key == "connector_form" and isinstance(val, str):
+                        val = _CONFORM[val]
                     _check(L.mftpy_config_set(c, key.encode(), 0, float(val), msg, _MSG), msg)
             st = ctypes.c_int(0)
             self._h = L.mftpy_model_new(c, ctypes.byref(st), msg, _MSG)

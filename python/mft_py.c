@@ -63,6 +63,7 @@ MFTPY_API int mftpy_config_set(void *cfg, const char *key, int index, double v, 
     else if (!strcmp(key, "end_s")) c->end_s = v;
     else if (!strcmp(key, "contact_de")) c->contact_de = (int)v;
     else if (!strcmp(key, "kinematics")) c->kinematics = (int)v;
+    else if (!strcmp(key, "connector_form")) c->connector_form = (int)v;
     else if (!strcmp(key, "connector") || !strcmp(key, "hand")) {
         if (index < 0 || index >= MFT_MAX_MODULES)
             return say(msg, len, MFT_ERR_ARG, "%s index %d out of range 0..%d", key, index, MFT_MAX_MODULES - 1);

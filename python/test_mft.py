@@ -46,9 +46,11 @@ class ModelTest(unittest.TestCase):
 class RampTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        cls.m = mft.Model()
+        # Eq. 15 as written (the hand derivation below needs its uniform SPC;
+        # the face gaps, the default, are checked in tests/test_quasistatic.c):
         # every connector carries F = f(gamma) H; the closed branch ends at
         # f(l1) = 0.9 * 0.2 N/mm, so the snap force is 0.18 H: ramp past it
+        cls.m = mft.Model(connector_form="eq15")
         cls.F_hand = 0.18 * cls.m.H
         cls.F_end = 1.4 * cls.F_hand
         cls.h = cls.m.quasistatic(F=cls.F_end, steps=64, stability=True)

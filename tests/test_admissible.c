@@ -3,7 +3,7 @@
  * beyond the per-step bound, non-finite energy. They stop with
  * MFT_ERR_INADMISSIBLE and keep the history up to the last admissible step.
  * Cases: (1) the literal S7 (D/E contact on) on the reading that found it
- * (literal chain, H = pi R): the Newton iterate of the 0.15 N step converges
+ * (literal chain, H = pi R, Eq. 15 as written): the Newton iterate of the 0.15 N step converges
  * to a "state" with rotations ~2e5 rad, which a driver used to store as
  * converged and stable; (2) an end moment ramped past the quarter turn,
  * under the quasi-static and the dynamic driver. */
@@ -33,6 +33,7 @@ int main(void)
         c.contact_de = MFT_CONTACT_DE_ON;
         c.chain = MFT_CHAIN_LITERAL;
         c.H_factor = 1.0;
+        c.connector_form = MFT_CONFORM_EQ15; /* the literal SI: Eq. 15 as written */
         EXPECT_EQ_INT(mft_model_init(&M, &c, NULL, 0), MFT_OK);
         memset(&o, 0, sizeof o);
         o.nsteps = 32;

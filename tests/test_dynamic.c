@@ -392,15 +392,20 @@ static void test_damping(void)
 
 /* A fast ramp through contact closures: every impact is booked as dissipated
  * energy, so the balance stays at its initial value; and the error path: a
- * run whose steps cannot converge stops with a status and keeps its history. */
+ * run whose steps cannot converge stops with a status and keeps its history.
+ * The ramp runs on the default four-module tube (SPC-TPC-SPC): on the
+ * three-module one the face gaps (the default connector form) close no
+ * contact in this ramp (Eq. 15 as written closed 2). */
 static void test_impacts_and_failure(void)
 {
     mft_model M;
     mft_dyn_opts o = mft_dyn_opts_default();
     mft_dyn_history h;
+    mft_config c4 = mft_config_default();
     double dev = 0.0, wmax = 0.0;
     int i, st, imp = 0;
-    model3(&M, 0);
+    c4.n_modules = 4;
+    if (mft_model_init(&M, &c4, NULL, 0) != MFT_OK) { printf("model init failed\n"); exit(2); }
     o.t_end = 0.002; o.n_out = 40; o.h_max = 0.002 / 400.0; o.rho_inf = 0.8;
     o.load_end.Fz = 0.8;
     mft_dyn_history_alloc(&h, &M, MFT_CONTROL_FORCE, 41);

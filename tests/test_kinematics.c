@@ -179,7 +179,9 @@ static void test_hand_formulas(void)
         mft_model M;
         double q[4 * MFT_MAX_MODULES], w[4], g[2];
         int N = 3, np;
+        tc_conform = MFT_CONFORM_EQ15; /* Eq. 15 as written; the face gaps have their own section below */
         tc_model(&M, N, rep % 2 ? "ST" : "TS", rep % 4 < 2 ? "sss" : "msm", 0);
+        tc_conform = MFT_CONFORM_DEFAULT;
         tc_random_q(&M, &rng, q, 0.3);
         /* interface 0 joins module 0 (k) to module 1 (n) */
         np = mft_connector_elongations(&M, q, 0, w);

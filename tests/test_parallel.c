@@ -62,7 +62,7 @@ int main(void)
     s11_model(&M);
     TEST_SECTION("S11 sweep (N = 4, 128 combinations): states against one-at-a-time relaxations");
     EXPECT_EQ_INT(mft_sweep(&M, NULL, a, 256, &na, ca, &ia, NULL), MFT_OK);
-    EXPECT_EQ_INT(na, 54); /* examples/s11_sweep.c, docs/STUDIES.md */
+    EXPECT_EQ_INT(na, 48); /* examples/s11_sweep.c, docs/STUDIES.md (face gaps; 54 under Eq. 15 as written) */
     EXPECT_EQ_INT(ia.ncombos, 128);
     EXPECT_EQ_INT(ia.nconverged + ia.nfailed, 128);
     check_against_serial(&M, a, na, ca);

@@ -4,10 +4,25 @@
  * closed branch ends at F* = f(l1) H = 0.18 * 2 pi R = 2.262 N (H = 2 pi R, the full
  * development, docs/MODEL.md §7), and on the open branch f(gamma) = F/H on the
  * third segment: gamma = l2 + (F/H - f(l2))/k3. The ramp goes to 3 N, past F*
- * (the SI's 1.6 N stays below F* for the full tube). */
+ * (the SI's 1.6 N stays below F* for the full tube). With a non-uniform
+ * elongation w(h) the same holds for its mean over the face: every pair end
+ * moves with gamma (dw/dgamma = 1), so the connector's axial force is
+ * int f(w(h)) dh = H f(mean w) where f is linear (the third segment), and the
+ * largest end reaches l1 no later than the mean, at F <= F*. */
 #include "mft.h"
 #include "tests/mft_test.h"
 #include "tests/test_common.h"
+
+/* mean elongation of connector j over its face (strips are linear in h) */
+static double mean_elongation(const mft_model *M, const double *x, int j)
+{
+    double w[4], L[2], s = 0.0;
+    int np = mft_connector_elongations(M, x, j, w), p;
+    L[0] = np == 1 ? M->H : M->H1;
+    L[1] = M->H2;
+    for (p = 0; p < np; ++p) s += L[p] * 0.5 * (w[2 * p] + w[2 * p + 1]);
+    return s / M->H;
+}
 
 static int n_circ_open(const mft_model *M, const double *q)
 {
@@ -25,16 +40,23 @@ static int n_circ_open_type(const mft_model *M, const double *q, int tpc)
     return n;
 }
 
-static void test_force_ramp(void)
+/* form: MFT_CONFORM_EQ15 (Eq. 15 as written: the SPC gap is uniform, its
+ * slope tan phi1 of a downstream module whose phi1 stays 0) or the default
+ * face gaps (an SPC behind a standard module has element 2's edge over
+ * H1..H, and every module turns: no connector stays uniform) */
+static void test_force_ramp(int form)
 {
     mft_model M;
     mft_qs_opts o;
     mft_history h;
     mft_law c;
-    int s, snap = -1, j;
+    int s, snap = -1, j, eq15 = form == MFT_CONFORM_EQ15;
     double dF = 0.025, Ff = 3.0, Fsnap, w2, gam_open;
-    TEST_SECTION("Table S1 force ramp: snap force and open-branch gamma from the law");
+    TEST_SECTION(eq15 ? "Table S1 force ramp, Eq. 15 as written: snap force and open-branch gamma from the law"
+                      : "Table S1 force ramp, face gaps (default): every fold open by F*, open-branch mean elongation from the law");
+    tc_conform = form;
     tc_model(&M, 6, NULL, NULL, 0);
+    tc_conform = MFT_CONFORM_DEFAULT;
     mft_law_table_s1_circ(&c);
     Fsnap = mft_law_force(&c, c.brk[0]) * M.H;
     w2 = c.brk[1];
@@ -58,21 +80,31 @@ static void test_force_ramp(void)
         int stpc = -1;
         printf("   all %d circular folds open first at step %d, F = %.3f N (previous step %.3f N: %d open)\n", M.N - 1, snap,
                h.rec[snap].load.Fz, h.rec[snap - 1].load.Fz, n_circ_open(&M, h.rec[snap - 1].x));
-        EXPECT_TRUE(h.rec[snap].load.Fz >= Fsnap);
-        EXPECT_TRUE(h.rec[snap - 1].load.Fz < Fsnap); /* first step past F* */
-        EXPECT_EQ_INT(n_circ_open_type(&M, h.rec[snap - 1].x, 0), 0); /* no SPC open before F* */
+        EXPECT_TRUE(h.rec[snap].load.Fz < Fsnap + dF); /* open by the first step past F* */
+        if (eq15) {
+            EXPECT_TRUE(h.rec[snap].load.Fz >= Fsnap);
+            EXPECT_TRUE(h.rec[snap - 1].load.Fz < Fsnap); /* first step past F* */
+            EXPECT_EQ_INT(n_circ_open_type(&M, h.rec[snap - 1].x, 0), 0); /* no SPC open before F* */
+        }
         for (s = 0; s < h.count; ++s)
             if (n_circ_open_type(&M, h.rec[s].x, 1) == M.N / 2 - (M.N % 2 == 0 ? 1 : 0)) { stpc = s; break; }
         printf("   the %d TPC folds open first at F = %.3f N (<= F* = %.3f N)\n", M.N / 2 - 1, stpc >= 0 ? h.rec[stpc].load.Fz : -1.0, Fsnap);
         EXPECT_TRUE(stpc > 0 && h.rec[stpc].load.Fz <= Fsnap + dF);
-        if (stpc > 0) EXPECT_EQ_INT(n_circ_open(&M, h.rec[stpc - 1].x), 0);
+        if (stpc > 0 && eq15) EXPECT_EQ_INT(n_circ_open(&M, h.rec[stpc - 1].x), 0);
     }
     for (j = 0; j + 1 < M.N; ++j) {
         double g = h.rec[h.count - 1].x[3 * M.N + j];
-        EXPECT_REL(g, gam_open, 2e-3, 0.0); /* helical/SPC rotations make w slightly non-uniform */
+        /* the mean elongation is the law's (up to the turn of the connector
+         * frames, |theta| < 0.03 rad: measured within 5e-4 under both forms);
+         * under Eq. 15 gamma itself is, up to the small helical/SPC rotations,
+         * while the face gaps put gamma 2 % off (element ends, not the mean) */
+        EXPECT_REL(mean_elongation(&M, h.rec[h.count - 1].x, j), gam_open, 1e-3, 0.0);
+        if (eq15) EXPECT_REL(g, gam_open, 2e-3, 0.0);
     }
     printf("   final gammas: ");
     for (j = 0; j + 1 < M.N; ++j) printf("%.5f ", h.rec[h.count - 1].x[3 * M.N + j]);
+    printf("; mean elongations: ");
+    for (j = 0; j + 1 < M.N; ++j) printf("%.5f ", mean_elongation(&M, h.rec[h.count - 1].x, j));
     printf("\n");
     /* every kept record is an equilibrium */
     {
@@ -209,7 +241,8 @@ static void test_invalid_configs(void)
 int main(void)
 {
     printf("test_quasistatic (mft %s)\n", mft_version());
-    test_force_ramp();
+    test_force_ramp(MFT_CONFORM_EQ15);
+    test_force_ramp(MFT_CONFORM_DEFAULT);
     test_failure_keeps_history();
     test_invalid_configs();
     return mft_test_report();

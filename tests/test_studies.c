@@ -20,12 +20,15 @@ static int sweep_n(const mft_model *M, mft_state *st, int cap, int *combo, mft_s
 static const double KC[3] = {0.9, -0.2, 0.6}, BC[2] = {0.2, 1.3};
 static const double KH[3] = {1.3, -1.0, 1.3}, BH[2] = {0.2, 1.3}; /* chosen, not from the SI */
 
+static int make_form = MFT_CONFORM_DEFAULT; /* connector form of make() */
+
 static void make(mft_model *M, int N, int helic, int con)
 {
     mft_config c = mft_config_default();
     char msg[160];
     int j, st;
     c.n_modules = N;
+    c.connector_form = make_form;
     if (helic == 1) mft_law_trilinear(&c.helic_default, KH, BH);
     if (helic == 2) mft_law_trilinear(&c.helic_default, KC, BC);
     for (j = 0; j + 1 < N; ++j) c.connector[j] = con;
@@ -321,15 +324,21 @@ int main(void)
         } else EXPECT_MSG(0, "deflation test needs the two SPC states");
     }
 
-    /* mechanical transitions, two modules SPC. Hand: with the angles at 0
-     * the end force F loads the connector uniformly, H f(gamma) = F, so the
-     * closed branch ends at F = f(l1) H = 0.18 H (snap to the open phase) and
-     * the open branch at F = f(l2) H = -0.04 H (snap back closed). */
-    {
+    /* mechanical transitions, two modules SPC. Hand, under Eq. 15 as written:
+     * with the angles at 0 the end force F loads the connector uniformly,
+     * H f(gamma) = F, so the closed branch ends at F = f(l1) H = 0.18 H (snap
+     * to the open phase) and the open branch at F = f(l2) H = -0.04 H (snap
+     * back closed). Under the face gaps (default) the connector meets
+     * element 2's edge over H1..H and is not uniform once the module turns:
+     * its force int f(w(h)) dh lies between H min f and H max f, so the snap
+     * up comes at or below 0.18 H and the snap back at or above -0.04 H. */
+    for (b = 0; b < 2; ++b) {
         mft_transition tr[8];
         mft_ramp_opts ro;
         int nt = 0, k, up = -1, down = -1;
+        make_form = b == 0 ? MFT_CONFORM_EQ15 : MFT_CONFORM_DEFAULT;
         make(&M, 2, 0, MFT_CON_SPC);
+        make_form = MFT_CONFORM_DEFAULT;
         n = sweep_n(&M, st, 256, NULL, &info);
         memset(&ro, 0, sizeof ro);
         ro.ramps = (1 << MFT_RAMP_FORCE_UP) | (1 << MFT_RAMP_FORCE_DOWN);
@@ -338,10 +347,19 @@ int main(void)
             if (tr[k].from == 0 && tr[k].ramp == MFT_RAMP_FORCE_UP) up = k;
             if (tr[k].from == 1 && tr[k].ramp == MFT_RAMP_FORCE_DOWN) down = k;
         }
-        EXPECT_MSG(n == 2 && up >= 0 && tr[up].to == 1 && tr[up].nflip == 1 && fabs(tr[up].load - 0.18 * M.H) < 0.01,
-              "force-up snap 0 -> 2 at %g N, hand value %g", up >= 0 ? tr[up].load : 0.0, 0.18 * M.H);
-        EXPECT_MSG(n == 2 && down >= 0 && tr[down].to == 0 && fabs(tr[down].load + 0.04 * M.H) < 0.01,
-              "force-down snap 2 -> 0 at %g N, hand value %g", down >= 0 ? tr[down].load : 0.0, -0.04 * M.H);
+        printf("   2 modules SPC, %s: snap up at %.4f N, back at %.4f N (uniform connector: %.4f, %.4f N)\n",
+               b == 0 ? "Eq. 15" : "face gaps", up >= 0 ? tr[up].load : 0.0, down >= 0 ? tr[down].load : 0.0, 0.18 * M.H, -0.04 * M.H);
+        if (b == 0) {
+            EXPECT_MSG(n == 2 && up >= 0 && tr[up].to == 1 && tr[up].nflip == 1 && fabs(tr[up].load - 0.18 * M.H) < 0.01,
+                  "force-up snap 0 -> 2 at %g N, hand value %g", up >= 0 ? tr[up].load : 0.0, 0.18 * M.H);
+            EXPECT_MSG(n == 2 && down >= 0 && tr[down].to == 0 && fabs(tr[down].load + 0.04 * M.H) < 0.01,
+                  "force-down snap 2 -> 0 at %g N, hand value %g", down >= 0 ? tr[down].load : 0.0, -0.04 * M.H);
+        } else {
+            EXPECT_MSG(n == 2 && up >= 0 && tr[up].to == 1 && tr[up].nflip == 1 && tr[up].load < 0.18 * M.H + 0.01,
+                  "face gaps: force-up snap 0 -> 2 at %g N, bound %g", up >= 0 ? tr[up].load : 0.0, 0.18 * M.H);
+            EXPECT_MSG(n == 2 && down >= 0 && tr[down].to == 0 && tr[down].load > -0.04 * M.H - 0.01,
+                  "face gaps: force-down snap 2 -> 0 at %g N, bound %g", down >= 0 ? tr[down].load : 0.0, -0.04 * M.H);
+        }
     }
 
     /* two modules, linear circular law as well: all monostable -> 1 state */
