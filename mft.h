@@ -3640,8 +3640,9 @@ typedef struct mft__nws {
     mft__blay L;
     double   *re;    /* (ne) extended right-hand side / solution            */
     int       stuck;  /* 1: the last relaxation run ended stuck: it closed a
-                         limit cycle, or its residual had not beaten its best
-                         by 10 % for its last MFT__RELAX_STUCK iterations     */
+                         limit cycle, or its last MFT__RELAX_STUCK iterations
+                         did not reach a tenth of the best residual before
+                         them (runs of at least 2 MFT__RELAX_STUCK)           */
 } mft__nws;
 
 static void mft__nws_layout(mft__nws *w, void *mem, int nx)
@@ -3893,7 +3894,8 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
 {
     int it, i, st, nq = M->nq;
     double res, res0 = 0.0, tau = 1.0, step = HUGE_VAL, best = HUGE_VAL, tau_cap = 1e12;
-    int since_best = 0, it_best = 0;
+    int since_best = 0;
+    double b_old = HUGE_VAL, b_new = HUGE_VAL; /* best residual before / in the last MFT__RELAX_STUCK iterations */
     /* stall test of the relaxation (docs/MODEL.md §8, "stall test"): a run
      * that has entered a limit cycle (Brent's cycle finding on the state:
      * q back within 1e-10 (1 + |q|) of a saved point with the same tau,
@@ -3985,7 +3987,8 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
                  * residual has not beaten its best for 15 iterations, fall back
                  * to the damped flow (tau at its floor, capped for 30 more
                  * iterations) which crosses the kink */
-                if (rn < 0.9 * best) { best = rn; since_best = 0; it_best = it; }
+                if (it < o->max_iter - MFT__RELAX_STUCK) b_old = fmin(b_old, rn); else b_new = fmin(b_new, rn);
+                if (rn < 0.9 * best) { best = rn; since_best = 0; }
                 else if (++since_best >= 15) { tau = 0.5; tau_cap = 4.0; since_best = -15; }
                 if (since_best == 0 && tau_cap < 1e12) tau_cap *= 4.0;
                 if (tau > tau_cap) tau = tau_cap;
@@ -4037,15 +4040,16 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
     info->res_norm = res;
     info->step_norm = step;
     if (res < o->tol_res && step < o->tol_step) return MFT_OK;
-    if (relax && o->max_iter - it_best > MFT__RELAX_STUCK) w->stuck = 1;
+    if (relax && o->max_iter >= 2 * MFT__RELAX_STUCK && b_new > 0.1 * b_old) w->stuck = 1;
     return MFT_ERR_NOT_CONVERGED;
 }
 
 /* Finish of a relaxation that ended stuck: it closed a limit cycle (the
- * stall test of mft__newton_run) or its residual had not improved by 10 %
- * in its last MFT__RELAX_STUCK iterations; a run that is still making
- * progress when max_iter runs out is left alone (docs/MODEL.md §8, "Newton
- * finish"). Where the damped flow ends in a limit cycle around a contact
+ * stall test of mft__newton_run), or in a run of at least 2 MFT__RELAX_STUCK
+ * iterations its last MFT__RELAX_STUCK did not bring the residual below a
+ * tenth of its best before them; a run that is still making progress, or
+ * too short to tell, is left alone, so max_iter keeps bounding it
+ * (docs/MODEL.md §8, "Newton finish"). Where the damped flow ends in a limit cycle around a contact
  * kink (the two ends of a connector gap taking turns as its minimum, a
  * period-2 cycle the pseudo-time step cannot damp: the soft-min switches
  * over tau = eps while the iterates move 1e-3), plain Newton with its line
