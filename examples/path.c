@@ -226,7 +226,15 @@ int main(int argc, char **argv)
     o.lambda_min = 0.0; o.lambda_max = 8.0;
     if (mft_path_alloc(&pd, nxd, 4000, M.alloc_ctx) != MFT_OK || mft_reference(&M, MFT_CONTROL_DISP, x, NULL) != MFT_OK) return 1;
     t0 = clock();
-    mft_continue(&M, &pard, 0.0, x, &o, &pd);
+    {
+        /* from the reference's own end displacement (the contact smoothing's
+         * ~1.6e-4 mm), where x is an equilibrium: under the face gaps the
+         * closed tube's contacts tie at every face end and the correction to
+         * uz = 0 takes more than the corrector's iterations */
+        mft_end e0;
+        mft_end_outputs(&M, x, &e0);
+        mft_continue(&M, &pard, e0.uz, x, &o, &pd);
+    }
     printf("displacement continuation: %d points, %d limit points, %d branch points, %d contact changes, %.2f s (%s)\n",
            pd.count, pd.nfold, pd.nbranch, pd.ncontact, (double)(clock() - t0) / CLOCKS_PER_SEC,
            pd.status == MFT_OK ? "reached the bound" : mft_result_string(pd.status));
