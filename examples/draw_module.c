@@ -181,8 +181,8 @@ static int connector_panel(msvg *g, int con, double uz, double px, double py)
            con == MFT_CON_SPC ? "SPC" : "TPC", uz, gap[0], gap[1], gap[2], gap[3], w[0], w[1], np > 1 ? w[2] : 0.0, np > 1 ? w[3] : 0.0,
            we[0], we[1], npe > 1 ? we[2] : 0.0, npe > 1 ? we[3] : 0.0);
     msvg_plot_begin_equal(&p, g, px, py, 26.0, -1.0, 2 * M.l + 4.0, -1.0, M.H + 1.0, "z [mm]", "s [mm]",
-                          con == MFT_CON_SPC ? "SPC: one pair over the whole face, x &#8712; [0, H]"
-                                             : "TPC: two pairs, over [0, H1] (element 1) and [0, H2] (element 2)");
+                          con == MFT_CON_SPC ? "SPC (frame turned with face B-C): pairs over [0, H1] and [H1, H]"
+                                             : "TPC (frame not turned): pairs over [0, H1] and [H1, H]");
     msvg_clip_begin(&p);
     draw_modules(&p, &M, Xe, 0);
     i = msvg_mft_part(Xe, 0, 3, xy);
@@ -200,10 +200,10 @@ static int connector_panel(msvg *g, int con, double uz, double px, double py)
     msvg_text(g, px, py + 51, 12, "start", "#555", "gamma = %.4f mm, u(k) = %.4f mm, u(n) = %.4f mm", x[3 * M.N], msvg_clean(x[0], 5e-5),
               msvg_clean(x[3], 5e-5));
     if (npe == 1)
-        msvg_text(g, px, py + 68, 12, "start", "#1f5fbf", "Eq. 15 as written (MFT_CONFORM_EQ15), same state: w = %.4f &#8594; %.4f mm",
+        msvg_text(g, px, py + 68, 12, "start", "#1f5fbf", "Eq. 15 as written, same state: w = %.4f &#8594; %.4f mm",
                   we[0], we[1]);
     else
-        msvg_text(g, px, py + 68, 12, "start", "#1f5fbf", "Eq. 15 as written (MFT_CONFORM_EQ15), same state: 1: w = %.4f &#8594; %.4f, 2: w = %.4f &#8594; %.4f mm",
+        msvg_text(g, px, py + 68, 12, "start", "#1f5fbf", "Eq. 15 as written, same state: 1: %.4f &#8594; %.4f, 2: %.4f &#8594; %.4f mm",
                   we[0], we[1], we[2], we[3]);
     return 1;
 }
