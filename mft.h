@@ -4062,7 +4062,9 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
  * if it is the same state: the same fold states (the basin the flow chose)
  * and stable (the constrained reduced Hessian, §9), so a relaxation still
  * returns only stable states; else x is the relaxed point again and the
- * result stays MFT_ERR_NOT_CONVERGED. */
+ * result stays MFT_ERR_NOT_CONVERGED. Admissibility (§8b) stays the
+ * callers' test, as for any converged relaxation (the sweep's max_angle,
+ * the drivers' per-step check). */
 static int mft__relax_finish(const mft_model *M, const mft_load *load, double *x, int nx,
                              const mft_newton_opts *o, mft__nws *w, mft_solve_info *info)
 {
