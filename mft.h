@@ -754,7 +754,11 @@ typedef struct mft_cont_opts {
  * (nq, may be NULL) gets the eigenvector of the smallest eigenvalue.
  * annotate (may be NULL) adds problem outputs to a stored point. h_lambda:
  * step of the central difference for dR/dlambda (0: 1e-6 (1 + |lambda|); a
- * residual affine in lambda is differenced exactly with any step). */
+ * residual affine in lambda is differenced exactly with any step).
+ * dlambda (may be NULL: the central difference) fills rl (nx) with
+ * dR/dlambda at (x, lambda), given r = R there; returns MFT_OK or a
+ * negative code (mft_continue: exact under displacement control, one
+ * difference of step 1 for a load, which R is affine in). */
 typedef struct mft_cont_problem {
     int nx, nq;
     int (*residual)(void *user, double lambda, const double *x, double *r, double *J);
@@ -764,6 +768,7 @@ typedef struct mft_cont_problem {
     double h_lambda;
     void *user;
     void *alloc_ctx;     /* handed to MFT_MALLOC/MFT_FREE (mft_continue: the model's) */
+    int (*dlambda)(void *user, double lambda, const double *x, const double *r, double *rl);
 } mft_cont_problem;
 
 /* The parameter of mft_continue: which component of `load` lambda sets.
@@ -4991,7 +4996,7 @@ MFT__DEF void mft_path_free(mft_path *p)
 }
 
 /* Workspace of one continuation run. y = (x, lambda) has n1 = nx + 1
- * entries. The only linear-algebra call is mft__cont_lsolve. */
+ * entries. The only factorization is mft__cont_lsolve's. */
 typedef struct mft__cw {
     const mft_cont_problem *pb;
     mft_cont_opts o;
@@ -5001,11 +5006,26 @@ typedef struct mft__cw {
                              converged corrector (NULL: unknown)                */
     double *J, *B, *r, *rl, *rp, *dy, *c, *ya, *ta, *yb, *tb, *yp, *tp, *ys;
     double *sd, *sc, *ov; /* step predictor direction, its constraint (sc.sd = 1), orientation */
-    int *piv;
+    int *piv, *lists;     /* pivots and non-zero lists of the factors in B         */
+    const double *lu_at, *lu_c; /* the corrector converged at lu_at with the factors of
+                             its last iteration (constraint row lu_c) still in B:
+                             the tangent there is one solve with them (NULL: none) */
 } mft__cw;
 
-/* The one linear solve of the driver (dense LU on the bordered system). */
-static int mft__cont_lsolve(mft__cw *w, double *A, double *b) { ++w->nsolves; return mft_lu_solve(w->n1, A, b, w->piv); }
+/* The one factorization of the driver (dense LU on the bordered system),
+ * and the solve; the factors stay in A (mft__cont_tangent solves with them
+ * again). */
+static int mft__cont_lsolve(mft__cw *w, double *A, double *b)
+{
+    int i, nn = w->n1 * w->n1;
+    double amax = 0.0;
+    ++w->nsolves;
+    w->lu_at = NULL;
+    for (i = 0; i < nn; ++i) if (fabs(A[i]) > amax) amax = fabs(A[i]);
+    if (mft__lu_factor_amax(w->n1, A, w->piv, amax, w->lists) != MFT_OK) return MFT_ERR_SINGULAR;
+    mft__lu_apply(w->n1, A, w->piv, b, w->lists);
+    return MFT_OK;
+}
 
 static int mft__cont_eval(mft__cw *w, const double *y, double *r, double *J, double *rl)
 {
@@ -5015,6 +5035,7 @@ static int mft__cont_eval(mft__cw *w, const double *y, double *r, double *J, dou
     if (J) w->jat = NULL;
     st = pb->residual(pb->user, lam, y, r, J);
     if (st != MFT_OK || !rl) return st;
+    if (pb->dlambda) return pb->dlambda(pb->user, lam, y, r, rl);
     st = pb->residual(pb->user, lam + h, y, rl, NULL);
     if (st != MFT_OK) return st;
     st = pb->residual(pb->user, lam - h, y, w->rp, NULL);
@@ -5047,8 +5068,9 @@ static void mft__cont_border(mft__cw *w, const double *c)
  * c is the weighted direction (n1). Returns MFT_OK or a negative code. */
 static int mft__cont_correct(mft__cw *w, const double *yref, const double *c, double sigma, double *y, int *iters)
 {
-    int it, i, st;
+    int it, i, st, fac = 0;
     double rn = HUGE_VAL, g;
+    w->lu_at = NULL;
     for (it = 0; it <= w->o.max_iter; ++it) {
         st = mft__cont_eval(w, y, w->r, w->J, w->rl);
         if (st != MFT_OK) return st;
@@ -5060,6 +5082,7 @@ static int mft__cont_correct(mft__cw *w, const double *yref, const double *c, do
         if (rn < w->o.tol_res && fabs(g) < 1e-12 * (1.0 + fabs(sigma))) {
             if (iters) *iters = it;
             w->jat = y; /* J, rl at the converged y: the tangent reuses them */
+            if (fac) { w->lu_at = y; w->lu_c = c; } /* or the last factors */
             return MFT_OK;
         }
         if (it == w->o.max_iter) break;
@@ -5067,9 +5090,37 @@ static int mft__cont_correct(mft__cw *w, const double *yref, const double *c, do
         for (i = 0; i < w->nx; ++i) w->dy[i] = -w->r[i];
         w->dy[w->nx] = -g;
         if (mft__cont_lsolve(w, w->B, w->dy) != MFT_OK) return MFT_ERR_SINGULAR;
+        fac = 1;
         for (i = 0; i < w->n1; ++i) y[i] += w->dy[i];
     }
     if (iters) *iters = it;
+    return MFT_ERR_NOT_CONVERGED;
+}
+
+/* The solve [J rl; c^T] t = e_n1 at the converged point with the factors of
+ * the corrector's last iteration (one corrector step away), refined against
+ * the bordered matrix at the point (w->J, w->rl, c) until every row's
+ * residual is below 1e-13 of the row's |terms| (at most 3 times; MFT_ERR_
+ * NOT_CONVERGED if not: across a corner of a law the factors do not fit). */
+static int mft__cont_refine(mft__cw *w, const double *c, double *t)
+{
+    int i, k, pass, nx = w->nx, n1 = w->n1;
+    double *r = w->dy;
+    mft__lu_apply(n1, w->B, w->piv, t, w->lists);
+    for (pass = 0; pass < 4; ++pass) {
+        int bad = 0;
+        for (i = 0; i <= nx; ++i) {
+            const double *a = i < nx ? w->J + (size_t)i * nx : c;
+            double s = i < nx ? w->rl[i] * t[nx] : c[nx] * t[nx], m = fabs(s);
+            for (k = 0; k < nx; ++k) if (a[k] != 0.0) { s += a[k] * t[k]; m += fabs(a[k] * t[k]); }
+            r[i] = (i == nx ? 1.0 : 0.0) - s;
+            if (fabs(r[i]) > 1e-13 * m) bad = 1;
+        }
+        if (!bad) return MFT_OK;
+        if (pass == 3) break;
+        mft__lu_apply(n1, w->B, w->piv, r, w->lists);
+        for (i = 0; i < n1; ++i) t[i] += r[i];
+    }
     return MFT_ERR_NOT_CONVERGED;
 }
 
@@ -5082,15 +5133,19 @@ static int mft__cont_tangent(mft__cw *w, const double *y, const double *c, doubl
 {
     int i, st;
     double nrm;
-    if (w->jat != y) {
-        st = mft__cont_eval(w, y, w->r, w->J, w->rl);
-        if (st != MFT_OK) return st;
-    }
-    w->jat = NULL;
-    mft__cont_border(w, c);
     for (i = 0; i < w->n1; ++i) t[i] = 0.0;
     t[w->nx] = 1.0;
-    if (mft__cont_lsolve(w, w->B, t) != MFT_OK) return MFT_ERR_SINGULAR;
+    if (!(w->lu_at == y && w->lu_c == c && w->jat == y && mft__cont_refine(w, c, t) == MFT_OK)) {
+        for (i = 0; i < w->n1; ++i) t[i] = 0.0;
+        t[w->nx] = 1.0;
+        if (w->jat != y) {
+            st = mft__cont_eval(w, y, w->r, w->J, w->rl);
+            if (st != MFT_OK) return st;
+        }
+        mft__cont_border(w, c);
+        if (mft__cont_lsolve(w, w->B, t) != MFT_OK) return MFT_ERR_SINGULAR;
+    }
+    w->jat = NULL;
     nrm = sqrt(mft__cont_dot(w, t, t));
     if (!(nrm > 0.0) || !mft__finite(nrm)) return MFT_ERR_SINGULAR;
     for (i = 0; i < w->n1; ++i) t[i] /= nrm;
@@ -5331,7 +5386,7 @@ static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const dou
     mft__cont_fill(&w.o);
     w.nx = pb->nx; w.n1 = pb->nx + 1; w.nq = pb->nq;
     n1 = (size_t)w.n1;
-    bytes = sizeof(double) * ((size_t)w.nx * (size_t)w.nx + n1 * n1 + (18 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(int) * n1 + 64;
+    bytes = sizeof(double) * ((size_t)w.nx * (size_t)w.nx + n1 * n1 + (18 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(int) * (n1 * n1 + 3 * n1) + 64;
     p->count = 0; p->status = MFT_OK; p->stop = MFT_STOP_NONE; p->nfold = p->nbranch = p->ncontact = 0;
     p->nsolves = 0;
     mem = MFT_MALLOC(bytes, pb->alloc_ctx);
@@ -5344,6 +5399,7 @@ static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const dou
     ystart = tev[MFT__CONT_MAXEV - 1] + n1; tstart = ystart + n1;
     w.sd = tstart + n1; w.sc = w.sd + n1; w.ov = w.sc + n1;
     w.piv = (int *)(void *)(w.ov + n1);
+    w.lists = w.piv + n1;
     bounded = w.o.lambda_min < w.o.lambda_max;
     lo = w.o.lambda_min; hi = w.o.lambda_max;
     ds = w.o.ds;
@@ -5527,6 +5583,22 @@ static int mft__cctx_residual(void *u, double lam, const double *x, double *r, d
     return mft_residual(M, &L, x, r, J);
 }
 
+/* dR/dlambda: under displacement control lambda = uz enters the last row
+ * only (-1); a load enters R affinely: R(lambda + 1) - R(lambda). */
+static int mft__cctx_dlambda(void *u, double lam, const double *x, const double *r, double *rl)
+{
+    mft__cctx *c = (mft__cctx *)u;
+    int i, st;
+    if (c->par.kind == MFT_PARAM_UZ) {
+        for (i = 0; i < c->nx; ++i) rl[i] = 0.0;
+        rl[c->nx - 1] = -1.0;
+        return MFT_OK;
+    }
+    st = mft__cctx_residual(u, lam + 1.0, x, rl, NULL);
+    if (st == MFT_OK) for (i = 0; i < c->nx; ++i) rl[i] -= r[i];
+    return st;
+}
+
 static int mft__cctx_stability(void *u, double lam, const double *x, int *stable, int *nneg, int *ndof,
                                double *min_eig, unsigned long long *active, double *dir)
 {
@@ -5606,6 +5678,7 @@ static int mft__cctx_init(mft__cctx *c, mft_cont_problem *pb, const mft_model *M
     pb->stability = mft__cctx_stability;
     pb->annotate = mft__cctx_annotate;
     pb->h_lambda = par->kind == MFT_PARAM_USER ? 0.0 : 1.0; /* the loads enter R affinely: exact */
+    pb->dlambda = par->kind == MFT_PARAM_USER ? NULL : mft__cctx_dlambda;
     pb->user = c;
     pb->alloc_ctx = M->alloc_ctx;
     return MFT_OK;

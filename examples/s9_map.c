@@ -245,7 +245,8 @@ static int newton_at(const mft_model *M, double uz, double *x)
 }
 
 /* Does equilibrium x at uz lie on path P? Segments of P that straddle uz are
- * interpolated, the interpolant is corrected by Newton at uz and compared. */
+ * interpolated, the interpolant (if near enough) is corrected by Newton at
+ * uz and compared. */
 static int on_path(const mft_model *M, const mft_path *P, double uz, const double *x, int nx)
 {
     int i, k;
@@ -255,7 +256,9 @@ static int on_path(const mft_model *M, const mft_path *P, double uz, const doubl
         if ((a - uz) * (b - uz) > 0.0 || a == b) continue;
         t = (uz - a) / (b - a);
         for (k = 0; k < nx; ++k) y[k] = P->pt[i].x[k] + t * (P->pt[i + 1].x[k] - P->pt[i].x[k]);
-        if (qd(y, x, M->nq) > 0.2) continue;
+        /* farther from x than the segment's arc can bow out of its chord
+         * (even through a corner step): not this segment */
+        if (qd(y, x, M->nq) > 0.2 || qd(y, x, M->nq) > 0.6 * qd(P->pt[i].x, P->pt[i + 1].x, M->nq) + 1e-3) continue;
         if (newton_at(M, uz, y) != MFT_OK) continue;
         if (qd(y, x, M->nq) < 1e-5) return 1;
     }
