@@ -4209,11 +4209,85 @@ static int mft__null_qr(int na, int nq, double *A, double *beta, double *Z)
     return nz;
 }
 
+/* The constrained reduced Hessian of J (nx x nx, row-major, its q block the
+ * Hessian of the Lagrangian): the constraint gradients are the q parts of
+ * the columns rows[0..na-1] (>= nq) of J, each in the scaled coordinates sc
+ * (nq, NULL: none) and normalised; the null space Z of the active rows from
+ * a Householder QR of their transpose when they have full rank (rank test on
+ * A A^T), else from the eigenvectors of A^T A; the eigenvalues of
+ * Z^T S H S Z into info (ndof, stable, min_eig, eig) and, if dir, S Z v0 (v0
+ * the eigenvector of the smallest). work: 4 nx^2 + 2 nx doubles. One
+ * mechanism for mft_stability and the continuation of a callback problem. */
+static int mft__reduced_hessian(int nx, int nq, const double *J, const int *rows, int na, const double *sc,
+                                mft_stability_info *info, double *dir, double *work)
+{
+    int i, j, k, nz = 0;
+    double *A = work, *AtA = A + (size_t)nx * nx, *V = AtA + (size_t)nx * nx, *Z = V + (size_t)nx * nx;
+    double *r = Z + (size_t)nx * nx, *ev = r + nx, amax = 0.0;
+#define MFT__SC(i) (sc ? sc[i] : 1.0)
+    for (k = 0; k < na; ++k) {
+        double nrm = 0.0;
+        for (j = 0; j < nq; ++j) { A[k * nq + j] = J[j * nx + rows[k]] * MFT__SC(j); nrm += A[k * nq + j] * A[k * nq + j]; }
+        nrm = sqrt(nrm);
+        if (nrm > 0.0) for (j = 0; j < nq; ++j) A[k * nq + j] /= nrm;
+    }
+    if (mft__full_row_rank(na, nq, A, AtA, ev)) nz = mft__null_qr(na, nq, A, r, Z);
+    else {
+        for (i = 0; i < nq; ++i)
+            for (j = 0; j < nq; ++j) {
+                double s = 0.0;
+                for (k = 0; k < na; ++k) s += A[k * nq + i] * A[k * nq + j];
+                AtA[i * nq + j] = s;
+            }
+        mft_sym_eig(nq, AtA, ev, V);
+        for (i = 0; i < nq; ++i) if (fabs(ev[i]) > amax) amax = fabs(ev[i]);
+        for (i = 0; i < nq; ++i)
+            if (ev[i] <= 1e-10 * (amax > 1.0 ? amax : 1.0)) {
+                for (j = 0; j < nq; ++j) Z[j * nq + nz] = V[j * nq + i];
+                ++nz;
+            }
+    }
+    info->ndof = nz;
+    if (nz == 0) { info->stable = 1; info->min_eig = HUGE_VAL; return MFT_OK; }
+    /* reduced Hessian Z^T (S H S) Z, H = Hessian of the Lagrangian (the q block of J) */
+    for (i = 0; i < nq; ++i)
+        for (j = 0; j < nz; ++j) {
+            double s = 0.0;
+            for (k = 0; k < nq; ++k) s += MFT__SC(i) * J[i * nx + k] * MFT__SC(k) * Z[k * nq + j];
+            A[i * nz + j] = s;
+        }
+    for (i = 0; i < nz; ++i)
+        for (j = 0; j < nz; ++j) {
+            double s = 0.0;
+            for (k = 0; k < nq; ++k) s += Z[k * nq + i] * A[k * nz + j];
+            AtA[i * nz + j] = s;
+        }
+    for (i = 0; i < nz; ++i)
+        for (j = i + 1; j < nz; ++j) { double m = 0.5 * (AtA[i * nz + j] + AtA[j * nz + i]); AtA[i * nz + j] = AtA[j * nz + i] = m; }
+    /* the vectors only for dir (QL gives the same eigenvalues with or without them) */
+    mft_sym_eig(nz, AtA, ev, dir ? V : NULL);
+    for (i = 0; i < nz && i < 4 * MFT_MAX_MODULES; ++i) info->eig[i] = ev[i];
+    info->min_eig = ev[0];
+    {
+        double emax = fabs(ev[nz - 1]) > fabs(ev[0]) ? fabs(ev[nz - 1]) : fabs(ev[0]);
+        info->stable = ev[0] > 1e-9 * (emax > 0.0 ? emax : 1.0);
+    }
+    if (dir)
+        for (i = 0; i < nq; ++i) {
+            double s = 0.0;
+            for (k = 0; k < nz; ++k) s += Z[i * nq + k] * V[k * nz + 0];
+            dir[i] = MFT__SC(i) * s;
+        }
+#undef MFT__SC
+    if (!mft__finite(info->min_eig)) return MFT_ERR_NONFINITE;
+    return MFT_OK;
+}
+
 MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, const double *x,
                                   mft_stability_info *info, double *dir, void *work)
 {
-    int nx, nq, i, j, k, na = 0, nz = 0, disp;
-    double *J, *A, *AtA, *V, *Z, *r, *ev, *sc, amax = 0.0;
+    int nx, nq, i, k, na = 0, disp, st, rows[MFT_STATE_MAX_X + 1];
+    double *J, *r, *sc;
     void *mem = work;
     if (!M || !x || !info || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || mft__load_check(load, "", NULL) != MFT_OK)
         return MFT_ERR_ARG;
@@ -4222,8 +4296,8 @@ MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, cons
     disp = load && load->control == MFT_CONTROL_DISP;
     nx = mft_model_nx(M, disp ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE);
     if (!mem) { mem = MFT_MALLOC(mft_stability_workspace_size(nx), M->alloc_ctx); if (!mem) return MFT_ERR_NOMEM; }
-    J = (double *)mem; A = J + (size_t)nx * nx; AtA = A + (size_t)nx * nx; V = AtA + (size_t)nx * nx;
-    Z = V + (size_t)nx * nx; r = Z + (size_t)nx * nx; ev = r + nx; sc = ev + nx;
+    /* J, then the core's 4 nx^2 + 2 nx, then r and sc */
+    J = (double *)mem; r = J + (size_t)5 * nx * nx + 2 * (size_t)nx; sc = r + nx;
     if (mft_residual(M, load, x, r, J) != MFT_OK) { if (!work) MFT_FREE(mem, M->alloc_ctx); return MFT_ERR_NONFINITE; }
     /* coordinate scaling (the Hessian diagonal): inertia is invariant, the
      * rank decisions are better conditioned (u is ~1/H1 times stiffer). */
@@ -4248,65 +4322,11 @@ MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, cons
             use = mft__contact_active(w.v, x[row]);
             if (use) info->nactive++;
         } else use = 1;
-        if (!use) continue;
-        {
-            double nrm = 0.0;
-            for (j = 0; j < nq; ++j) { A[na * nq + j] = J[j * nx + row] * sc[j]; nrm += A[na * nq + j] * A[na * nq + j]; }
-            nrm = sqrt(nrm);
-            if (nrm > 0.0) for (j = 0; j < nq; ++j) A[na * nq + j] /= nrm;
-        }
-        ++na;
+        if (use) rows[na++] = row;
     }
-    if (mft__full_row_rank(na, nq, A, AtA, ev)) nz = mft__null_qr(na, nq, A, r, Z);
-    else {
-        for (i = 0; i < nq; ++i)
-            for (j = 0; j < nq; ++j) {
-                double s = 0.0;
-                for (k = 0; k < na; ++k) s += A[k * nq + i] * A[k * nq + j];
-                AtA[i * nq + j] = s;
-            }
-        mft_sym_eig(nq, AtA, ev, V);
-        for (i = 0; i < nq; ++i) if (fabs(ev[i]) > amax) amax = fabs(ev[i]);
-        for (i = 0; i < nq; ++i)
-            if (ev[i] <= 1e-10 * (amax > 1.0 ? amax : 1.0)) {
-                for (j = 0; j < nq; ++j) Z[j * nq + nz] = V[j * nq + i];
-                ++nz;
-            }
-    }
-    info->ndof = nz;
-    if (nz == 0) { info->stable = 1; info->min_eig = HUGE_VAL; if (!work) MFT_FREE(mem, M->alloc_ctx); return MFT_OK; }
-    /* reduced Hessian Z^T (S H S) Z, H = Hessian of the Lagrangian (the q block of J) */
-    for (i = 0; i < nq; ++i)
-        for (j = 0; j < nz; ++j) {
-            double s = 0.0;
-            for (k = 0; k < nq; ++k) s += sc[i] * J[i * nx + k] * sc[k] * Z[k * nq + j];
-            A[i * nz + j] = s;
-        }
-    for (i = 0; i < nz; ++i)
-        for (j = 0; j < nz; ++j) {
-            double s = 0.0;
-            for (k = 0; k < nq; ++k) s += Z[k * nq + i] * A[k * nz + j];
-            AtA[i * nz + j] = s;
-        }
-    for (i = 0; i < nz; ++i)
-        for (j = i + 1; j < nz; ++j) { double m = 0.5 * (AtA[i * nz + j] + AtA[j * nz + i]); AtA[i * nz + j] = AtA[j * nz + i] = m; }
-    /* the vectors only for dir (QL gives the same eigenvalues with or without them) */
-    mft_sym_eig(nz, AtA, ev, dir ? V : NULL);
-    for (i = 0; i < nz && i < 4 * MFT_MAX_MODULES; ++i) info->eig[i] = ev[i];
-    info->min_eig = ev[0];
-    {
-        double emax = fabs(ev[nz - 1]) > fabs(ev[0]) ? fabs(ev[nz - 1]) : fabs(ev[0]);
-        info->stable = ev[0] > 1e-9 * (emax > 0.0 ? emax : 1.0);
-    }
-    if (dir)
-        for (i = 0; i < nq; ++i) {
-            double s = 0.0;
-            for (k = 0; k < nz; ++k) s += Z[i * nq + k] * V[k * nz + 0];
-            dir[i] = sc[i] * s;
-        }
+    st = mft__reduced_hessian(nx, nq, J, rows, na, sc, info, dir, J + (size_t)nx * nx);
     if (!work) MFT_FREE(mem, M->alloc_ctx);
-    if (!mft__finite(info->min_eig)) return MFT_ERR_NONFINITE;
-    return MFT_OK;
+    return (mft_result)st;
 }
 
 static int mft__strip_open(const mft_law *law, const double *wa, const double *wb, const double *L, int np)
@@ -5159,59 +5179,38 @@ static int mft__cont_tangent_from(mft__cw *w, const double *ya, const double *y,
     return mft__cont_tangent(w, y, w->sc, t);
 }
 
+/* Negative eigenvalues of a reduced Hessian (below -1e-9 of the largest in
+ * magnitude). */
+static int mft__cont_nneg(const mft_stability_info *si)
+{
+    int i, n = 0, nz = si->ndof < 4 * MFT_MAX_MODULES ? si->ndof : 4 * MFT_MAX_MODULES;
+    double emax;
+    if (nz <= 0) return 0;
+    emax = fabs(si->eig[0]) > fabs(si->eig[nz - 1]) ? fabs(si->eig[0]) : fabs(si->eig[nz - 1]);
+    if (!(emax > 0.0)) emax = 1.0;
+    for (i = 0; i < nz; ++i) if (si->eig[i] < -1e-9 * emax) ++n;
+    return n;
+}
+
 /* Reduced Hessian of a callback problem from J: q block, rows nq.. as
- * equality constraints (null space from the eigenvectors of A^T A). */
+ * equality constraints, unscaled (mft_stability's core). */
 static int mft__cont_generic_stab(mft__cw *w, const double *y, int *stable, int *nneg, int *ndof, double *min_eig,
                                   double *dir)
 {
-    int nx = w->nx, nq = w->nq, nc = nx - nq, i, j, k, nz = 0, st;
-    double *AtA, *V, *Z, *HZ, *ev, amax = 0.0, emax;
-    size_t q2 = (size_t)nq * (size_t)nq;
+    int nx = w->nx, nq = w->nq, i, st, rows[MFT_STATE_MAX_X + 1];
+    mft_stability_info si;
     void *mem;
+    if (nx - nq > MFT_STATE_MAX_X + 1) return MFT_ERR_ARG;
     st = mft__cont_eval(w, y, w->r, w->J, NULL);
     if (st != MFT_OK) return st;
-    mem = MFT_MALLOC(sizeof(double) * (4 * q2 + (size_t)nq), w->pb->alloc_ctx);
+    mem = MFT_MALLOC(sizeof(double) * (4 * (size_t)nx * (size_t)nx + 2 * (size_t)nx), w->pb->alloc_ctx);
     if (!mem) return MFT_ERR_NOMEM;
-    AtA = (double *)mem; V = AtA + q2; Z = V + q2; HZ = Z + q2; ev = HZ + q2;
-    for (i = 0; i < nq; ++i)
-        for (j = 0; j < nq; ++j) {
-            double s = 0.0;
-            for (k = 0; k < nc; ++k) s += w->J[(nq + k) * nx + i] * w->J[(nq + k) * nx + j];
-            AtA[i * nq + j] = s;
-        }
-    mft_sym_eig(nq, AtA, ev, V);
-    for (i = 0; i < nq; ++i) if (fabs(ev[i]) > amax) amax = fabs(ev[i]);
-    for (i = 0; i < nq; ++i)
-        if (ev[i] <= 1e-10 * (amax > 1.0 ? amax : 1.0)) { for (j = 0; j < nq; ++j) Z[j * nq + nz] = V[j * nq + i]; ++nz; }
-    *ndof = nz; *nneg = 0; *stable = 1; *min_eig = HUGE_VAL;
-    if (nz > 0) {
-        for (i = 0; i < nq; ++i)
-            for (j = 0; j < nz; ++j) {
-                double s = 0.0;
-                for (k = 0; k < nq; ++k) s += 0.5 * (w->J[i * nx + k] + w->J[k * nx + i]) * Z[k * nq + j];
-                HZ[i * nz + j] = s;
-            }
-        for (i = 0; i < nz; ++i)
-            for (j = 0; j < nz; ++j) {
-                double s = 0.0;
-                for (k = 0; k < nq; ++k) s += Z[k * nq + i] * HZ[k * nz + j];
-                AtA[i * nz + j] = s;
-            }
-        mft_sym_eig(nz, AtA, ev, V);
-        emax = fabs(ev[0]) > fabs(ev[nz - 1]) ? fabs(ev[0]) : fabs(ev[nz - 1]);
-        if (!(emax > 0.0)) emax = 1.0;
-        for (i = 0; i < nz; ++i) if (ev[i] < -1e-9 * emax) ++*nneg;
-        *min_eig = ev[0];
-        *stable = ev[0] > 1e-9 * emax;
-        if (dir)
-            for (i = 0; i < nq; ++i) {
-                double s = 0.0;
-                for (k = 0; k < nz; ++k) s += Z[i * nq + k] * V[k * nz];
-                dir[i] = s;
-            }
-    }
+    for (i = nq; i < nx; ++i) rows[i - nq] = i;
+    memset(&si, 0, sizeof si);
+    st = mft__reduced_hessian(nx, nq, w->J, rows, nx - nq, NULL, &si, dir, (double *)mem);
     MFT_FREE(mem, w->pb->alloc_ctx);
-    return MFT_OK;
+    *stable = si.stable; *ndof = si.ndof; *min_eig = si.min_eig; *nneg = mft__cont_nneg(&si);
+    return st;
 }
 
 typedef struct mft__cpt { int stable, nneg, ndof; double min_eig; unsigned long long active; } mft__cpt;
@@ -5605,8 +5604,7 @@ static int mft__cctx_stability(void *u, double lam, const double *x, int *stable
     mft__cctx *c = (mft__cctx *)u;
     mft_load L;
     mft_stability_info si;
-    int st, i, k;
-    double emax;
+    int st, k;
     const mft_model *M = mft__cctx_at(c, lam, &L, &st);
     if (st != MFT_OK) return st;
     st = mft_stability(M, &L, x, &si, dir, c->swork);
@@ -5614,13 +5612,7 @@ static int mft__cctx_stability(void *u, double lam, const double *x, int *stable
     *stable = si.stable;
     *ndof = si.ndof;
     *min_eig = si.min_eig;
-    *nneg = 0;
-    if (si.ndof > 0) {
-        int nz = si.ndof < 4 * MFT_MAX_MODULES ? si.ndof : 4 * MFT_MAX_MODULES;
-        emax = fabs(si.eig[0]) > fabs(si.eig[nz - 1]) ? fabs(si.eig[0]) : fabs(si.eig[nz - 1]);
-        if (!(emax > 0.0)) emax = 1.0;
-        for (i = 0; i < nz; ++i) if (si.eig[i] < -1e-9 * emax) ++*nneg;
-    }
+    *nneg = mft__cont_nneg(&si);
     *active = 0ULL;
     for (k = 0; k < M->nlam && k < 64; ++k) {
         mft__sc g;
