@@ -811,7 +811,8 @@ MFTDEF mft_result mft_continue_problem(const mft_cont_problem *problem, double l
 MFTDEF mft_result mft_continue(const mft_model *model, const mft_cont_param *param, double lambda0,
                                const double *x0, const mft_cont_opts *opts, mft_path *path);
 /* Branch switching: from a located MFT_PT_BRANCH point of `from`, start a
- * new path along the critical eigenvector (sign +1 or -1) instead of the
+ * new path along the critical eigenvector (sign +1 or -1: the reduced-
+ * Hessian mode whose eigenvalue is nearest zero there) instead of the
  * traced branch. */
 MFTDEF mft_result mft_continue_branch(const mft_model *model, const mft_cont_param *param, const mft_path *from,
                                       int point, int sign, const mft_cont_opts *opts, mft_path *path);
@@ -4216,12 +4217,13 @@ static int mft__null_qr(int na, int nq, double *A, double *beta, double *Z)
  * a Householder QR of their transpose when they have full rank (rank test on
  * A A^T), else from the eigenvectors of A^T A; the eigenvalues of
  * Z^T S H S Z into info (ndof, stable, min_eig, eig) and, if dir, S Z v0 (v0
- * the eigenvector of the smallest). work: 4 nx^2 + 2 nx doubles. One
- * mechanism for mft_stability and the continuation of a callback problem. */
+ * the eigenvector of the smallest, or with nearest of the one nearest zero:
+ * the critical mode at a branch point on an unstable branch). work: 4 nx^2
+ * + 2 nx doubles. One mechanism for mft_stability and the continuation. */
 static int mft__reduced_hessian(int nx, int nq, const double *J, const int *rows, int na, const double *sc,
-                                mft_stability_info *info, double *dir, double *work)
+                                int nearest, mft_stability_info *info, double *dir, double *work)
 {
-    int i, j, k, nz = 0;
+    int i, j, k, nz = 0, iv = 0;
     double *A = work, *AtA = A + (size_t)nx * nx, *V = AtA + (size_t)nx * nx, *Z = V + (size_t)nx * nx;
     double *r = Z + (size_t)nx * nx, *ev = r + nx, amax = 0.0;
 #define MFT__SC(i) (sc ? sc[i] : 1.0)
@@ -4272,10 +4274,11 @@ static int mft__reduced_hessian(int nx, int nq, const double *J, const int *rows
         double emax = fabs(ev[nz - 1]) > fabs(ev[0]) ? fabs(ev[nz - 1]) : fabs(ev[0]);
         info->stable = ev[0] > 1e-9 * (emax > 0.0 ? emax : 1.0);
     }
+    if (nearest) for (i = 1; i < nz; ++i) if (fabs(ev[i]) < fabs(ev[iv])) iv = i;
     if (dir)
         for (i = 0; i < nq; ++i) {
             double s = 0.0;
-            for (k = 0; k < nz; ++k) s += Z[i * nq + k] * V[k * nz + 0];
+            for (k = 0; k < nz; ++k) s += Z[i * nq + k] * V[k * nz + iv];
             dir[i] = MFT__SC(i) * s;
         }
 #undef MFT__SC
@@ -4283,8 +4286,9 @@ static int mft__reduced_hessian(int nx, int nq, const double *J, const int *rows
     return MFT_OK;
 }
 
-MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, const double *x,
-                                  mft_stability_info *info, double *dir, void *work)
+/* mft_stability; with nearest, dir is the mode nearest zero (above). */
+static int mft__stability_at(const mft_model *M, const mft_load *load, const double *x, mft_stability_info *info,
+                             double *dir, int nearest, void *work)
 {
     int nx, nq, i, k, na = 0, disp, st, rows[MFT_STATE_MAX_X + 1];
     double *J, *r, *sc;
@@ -4324,9 +4328,15 @@ MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, cons
         } else use = 1;
         if (use) rows[na++] = row;
     }
-    st = mft__reduced_hessian(nx, nq, J, rows, na, sc, info, dir, J + (size_t)nx * nx);
+    st = mft__reduced_hessian(nx, nq, J, rows, na, sc, nearest, info, dir, J + (size_t)nx * nx);
     if (!work) MFT_FREE(mem, M->alloc_ctx);
-    return (mft_result)st;
+    return st;
+}
+
+MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, const double *x,
+                                  mft_stability_info *info, double *dir, void *work)
+{
+    return (mft_result)mft__stability_at(M, load, x, info, dir, 0, work);
 }
 
 static int mft__strip_open(const mft_law *law, const double *wa, const double *wb, const double *L, int np)
@@ -5207,7 +5217,7 @@ static int mft__cont_generic_stab(mft__cw *w, const double *y, int *stable, int 
     if (!mem) return MFT_ERR_NOMEM;
     for (i = nq; i < nx; ++i) rows[i - nq] = i;
     memset(&si, 0, sizeof si);
-    st = mft__reduced_hessian(nx, nq, w->J, rows, nx - nq, NULL, &si, dir, (double *)mem);
+    st = mft__reduced_hessian(nx, nq, w->J, rows, nx - nq, NULL, 0, &si, dir, (double *)mem);
     MFT_FREE(mem, w->pb->alloc_ctx);
     *stable = si.stable; *ndof = si.ndof; *min_eig = si.min_eig; *nneg = mft__cont_nneg(&si);
     return st;
@@ -5698,9 +5708,8 @@ MFT__DEF mft_result mft_continue_branch(const mft_model *M, const mft_cont_param
     mft_cont_problem pb;
     mft_cont_opts o;
     void *mem;
-    double *y, *t, nrm = 0.0, dmin;
-    int st, i, stable, nneg, ndof;
-    unsigned long long act;
+    double *y, *t, nrm = 0.0;
+    int st, i;
     if (!M || !par || !from || !p || !p->pt || !from->pt || k < 0 || k >= from->count || (sign != 1 && sign != -1))
         return MFT_ERR_ARG;
     if (from->pt[k].kind != MFT_PT_BRANCH || from->nx != p->nx) return MFT_ERR_ARG;
@@ -5716,8 +5725,15 @@ MFT__DEF mft_result mft_continue_branch(const mft_model *M, const mft_cont_param
     memcpy(y, from->pt[k].x, sizeof(double) * (size_t)pb.nx);
     y[pb.nx] = from->pt[k].lambda;
     for (i = 0; i <= pb.nx; ++i) t[i] = 0.0;
-    /* the critical eigenvector (q block) with dlambda = 0 */
-    st = mft__cctx_stability(&c, y[pb.nx], y, &stable, &nneg, &ndof, &dmin, &act, t);
+    /* the critical mode (q block) with dlambda = 0: the reduced-Hessian
+     * eigenvector whose eigenvalue is nearest zero (the one that crossed;
+     * on an unstable branch not the smallest) */
+    {
+        mft_load L;
+        mft_stability_info si;
+        const mft_model *Mp = mft__cctx_at(&c, y[pb.nx], &L, &st);
+        if (st == MFT_OK) st = mft__stability_at(Mp, &L, y, &si, t, 1, c.swork);
+    }
     if (st == MFT_OK) {
         for (i = 0; i < pb.nq; ++i) nrm += t[i] * t[i];
         nrm = sqrt(nrm);

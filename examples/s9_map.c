@@ -302,7 +302,7 @@ static int stop_check(void *u, double uz, const double *x)
      * crossing of two branches (Newton from the known branch's interpolant
      * converging to this path's root next to it), past which this path is
      * new */
-    if (++s->calls % 8 == 0) {
+    if (++s->calls % 4 == 0) {
         s->hits = on_map(s->M, s->c, uz, x, s->nx) ? s->hits + 1 : 0;
         if (s->hits >= 2) { s->merged = 1; return 1; }
         /* or into its own earlier part (a loop entered at a crossing) */
@@ -321,17 +321,28 @@ enum { END_NONE = 0, END_BOUND, END_CLOSED, END_INADMISSIBLE, END_MERGED, END_SE
 static const char *end_name[] = {"none", "the displacement interval's end", "closed loop", "inadmissible states",
                                  "a branch already traced", "its own earlier part", "the 800-step cap", "a failed step"};
 
-static int trace(const mft_model *M, const mft_cont_param *par, cmap *c, double uz, const double *x, int nx, int dir)
+/* The continuation options of every path of the map: uz in [0.02, 8] mm,
+ * steps 0.02 to 0.5, corrector to 1e-8 (each crossing of the grid is
+ * corrected again by Newton to 1e-9), special points located to 1e-5 in
+ * arclength, the corner step after 3 cuts, contact changes not reported. */
+static mft_cont_opts path_opts(void)
 {
     mft_cont_opts o = mft_cont_opts_default();
+    o.ds = 0.02; o.ds_max = 0.5; o.lambda_min = 0.02; o.lambda_max = 8.0; o.tol_res = 1e-8;
+    o.stop_closed = 1; o.no_contact = 1; o.tol_locate = 1e-5; o.corner_after = 3;
+    return o;
+}
+
+static int trace(const mft_model *M, const mft_cont_param *par, cmap *c, double uz, const double *x, int nx, int dir)
+{
+    mft_cont_opts o = path_opts();
     mft_path *P;
     stopper st;
     if (c->np >= MAXB) return END_NONE;
     P = &c->p[c->np];
     st.M = M; st.c = c; st.self = P; st.nx = nx; st.calls = 0; st.merged = 0; st.hits = 0; st.shits = 0;
     if (mft_path_alloc(P, nx, PCAP, M->alloc_ctx) != MFT_OK) return END_NONE;
-    o.ds = 0.02; o.ds_max = 0.5; o.lambda_min = 0.02; o.lambda_max = 8.0; o.max_steps = 800;
-    o.direction = dir; o.stop_closed = 1; o.no_contact = 1; o.tol_locate = 1e-5; o.corner_after = 3;
+    o.max_steps = 800; o.direction = dir;
     o.stop = stop_check; o.stop_user = &st;
     mft_continue(M, par, uz, x, &o, P);
     shrink(P);
@@ -432,9 +443,85 @@ static void account_missed(const char *dir)
            "0.02 N)\n", nbp[0], nbp[1], nbp[2]);
 }
 
-static double new_map(void)
+/* Fold-state seeds: the 2^(N-1) circular combinations solved by plain
+ * Newton at uz = 0.02, 2, 4, 6, 8 mm (pass 0; a seed on which it fails is
+ * relaxed unloaded first) or at the other displacements of the grid (pass
+ * 1, plain Newton only); a seed equilibrium on the map is dropped, any
+ * other starts a branch traced both ways. */
+static void seed_pass(const mft_model *M, const mft_cont_param *par, cmap *c, int pass)
 {
     static const double useed[5] = {0.02, 2.0, 4.0, 6.0, 8.0};
+    int nx = mft_model_nx(M, MFT_CONTROL_DISP), ncomb = 1 << (M->N - 1), is, s, j;
+    for (is = 0; is < (pass == 0 ? 5 : NU); ++is) {
+        double us = pass == 0 ? useed[is] : grid_uz(is);
+        if (pass == 1 && (is == 0 || is % 8 == 0)) continue; /* 0.02, 2, 4, 6, 8: pass 0 */
+        for (s = 0; s < ncomb; ++s) {
+            double x[MFT_STATE_MAX_X + 1], x0[MFT_STATE_MAX_X + 1];
+            unsigned long long code = 0;
+            memset(x, 0, sizeof x);
+            for (j = 0; j + 1 < M->N; ++j)
+                if ((s >> j) & 1) code |= 1ULL << (2 * M->N - 2 - mft_fold_bit_circular(M, j));
+            mft_sweep_seed(M, code, x);
+            x[nx - 1] = 0.0;
+            memcpy(x0, x, sizeof x0);
+            if (newton_at(M, us, x) != MFT_OK) {
+                if (pass == 1) continue;
+                memcpy(x, x0, sizeof x0);
+                (void)mft_relax_stable(M, NULL, x, NULL, NULL, NULL, NULL);
+                x[nx - 1] = 0.0;
+                if (newton_at(M, us, x) != MFT_OK) continue;
+            }
+            if (!admissible(M, x)) continue;
+            if (on_map(M, c, us, x, nx)) { ++c->nseed_on; continue; }
+            ++c->nseed_new;
+            trace(M, par, c, us, x, nx, 1);
+            trace(M, par, c, us, x, nx, -1);
+        }
+    }
+}
+
+/* Branch switching at every branch point of the paths from *b on (the
+ * switched paths included, while there is room); *b ends past the last. */
+static void switch_pass(const mft_model *M, const mft_cont_param *par, cmap *c, int *bp)
+{
+    int b, i, nx = mft_model_nx(M, MFT_CONTROL_DISP);
+    for (b = *bp; b < c->np && c->np < MAXB; ++b) {
+        mft_path *P = &c->p[b];
+        for (i = 0; i < P->count && c->np < MAXB; ++i) {
+            int sg;
+            if (P->pt[i].kind != MFT_PT_BRANCH) continue;
+            for (sg = -1; sg <= 1 && c->np < MAXB; sg += 2) {
+                mft_cont_opts o = path_opts();
+                mft_path *Q = &c->p[c->np];
+                int kk, isnew = 1;
+                stopper st;
+                st.M = M; st.c = c; st.self = Q; st.nx = nx; st.calls = 0; st.merged = 0; st.hits = 0; st.shits = 0;
+                if (mft_path_alloc(Q, nx, PCAP, M->alloc_ctx) != MFT_OK) break;
+                ++c->nswitch;
+                /* a short unclassified probe first: new unless its first
+                 * points beyond the switch lie on a known branch */
+                o.max_steps = 8; o.no_stability = 1; o.no_locate = 1;
+                if (mft_continue_branch(M, par, P, i, sg, &o, Q) != MFT_OK && Q->count < 3) { mft_path_free(Q); continue; }
+                kk = Q->count > 4 ? 4 : Q->count - 1;
+                if (kk < 1 || (on_map(M, c, Q->pt[kk].lambda, Q->pt[kk].x, nx) &&
+                               on_map(M, c, Q->pt[Q->count - 1].lambda, Q->pt[Q->count - 1].x, nx)))
+                    isnew = 0;
+                if (!isnew) { mft_path_free(Q); continue; }
+                o.max_steps = 800; o.no_stability = 0; o.no_locate = 0;
+                o.stop = stop_check; o.stop_user = &st;
+                if (mft_continue_branch(M, par, P, i, sg, &o, Q) != MFT_OK && Q->count < 3) { mft_path_free(Q); continue; }
+                ++c->nswitch_new;
+                shrink(Q);
+                c->nfold += Q->nfold; c->nbranch += Q->nbranch; c->nsolves += Q->nsolves;
+                ++c->np;
+            }
+        }
+    }
+    *bp = b;
+}
+
+static double new_map(void)
+{
     clock_t t0 = clock();
     char msg[160];
     int ic;
@@ -445,73 +532,20 @@ static double new_map(void)
         mft_model M;
         mft_cont_param par;
         cmap *c = &maps[ic];
-        int nx, ncomb, is, s, b, i, iu, k;
+        int nx, b, i, iu, k;
         mft_law_linear(&cfg.helic_default, 0.9 * Cs[ic]);
         if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return -1.0; }
         nx = mft_model_nx(&M, MFT_CONTROL_DISP);
-        ncomb = 1 << (M.N - 1);
         memset(&par, 0, sizeof par);
         par.kind = MFT_PARAM_UZ;
-        /* (a) fold-state seeds at a few displacements */
-        for (is = 0; is < 5; ++is)
-            for (s = 0; s < ncomb; ++s) {
-                double x[MFT_STATE_MAX_X + 1], x0[MFT_STATE_MAX_X + 1];
-                unsigned long long code = 0;
-                int j;
-                memset(x, 0, sizeof x);
-                for (j = 0; j + 1 < M.N; ++j)
-                    if ((s >> j) & 1) code |= 1ULL << (2 * M.N - 2 - mft_fold_bit_circular(&M, j));
-                mft_sweep_seed(&M, code, x);
-                x[nx - 1] = 0.0;
-                memcpy(x0, x, sizeof x0);
-                if (newton_at(&M, useed[is], x) != MFT_OK) {
-                    memcpy(x, x0, sizeof x0);
-                    (void)mft_relax_stable(&M, NULL, x, NULL, NULL, NULL, NULL);
-                    x[nx - 1] = 0.0;
-                    if (newton_at(&M, useed[is], x) != MFT_OK) continue;
-                }
-                if (!admissible(&M, x)) continue;
-                if (on_map(&M, c, useed[is], x, nx)) { ++c->nseed_on; continue; }
-                ++c->nseed_new;
-                trace(&M, &par, c, useed[is], x, nx, 1);
-                trace(&M, &par, c, useed[is], x, nx, -1);
-            }
-        /* (b) branch switching at every branch point found so far (and on the
-         * switched paths too, while there is room) */
-        for (b = 0; b < c->np && c->np < MAXB; ++b) {
-            mft_path *P = &c->p[b];
-            for (i = 0; i < P->count && c->np < MAXB; ++i) {
-                int sg;
-                if (P->pt[i].kind != MFT_PT_BRANCH) continue;
-                for (sg = -1; sg <= 1 && c->np < MAXB; sg += 2) {
-                    mft_cont_opts o = mft_cont_opts_default();
-                    mft_path *Q = &c->p[c->np];
-                    int kk, isnew = 1;
-                    stopper st;
-                    st.M = &M; st.c = c; st.self = Q; st.nx = nx; st.calls = 0; st.merged = 0; st.hits = 0; st.shits = 0;
-                    if (mft_path_alloc(Q, nx, PCAP, M.alloc_ctx) != MFT_OK) break;
-                    o.ds = 0.02; o.ds_max = 0.5; o.lambda_min = 0.02; o.lambda_max = 8.0;
-                    o.stop_closed = 1; o.no_contact = 1; o.tol_locate = 1e-5; o.corner_after = 3;
-                    ++c->nswitch;
-                    /* a short unclassified probe first: new unless its first
-                     * points beyond the switch lie on a known branch */
-                    o.max_steps = 8; o.no_stability = 1; o.no_locate = 1;
-                    if (mft_continue_branch(&M, &par, P, i, sg, &o, Q) != MFT_OK && Q->count < 3) { mft_path_free(Q); continue; }
-                    kk = Q->count > 4 ? 4 : Q->count - 1;
-                    if (kk < 1 || (on_map(&M, c, Q->pt[kk].lambda, Q->pt[kk].x, nx) &&
-                                   on_map(&M, c, Q->pt[Q->count - 1].lambda, Q->pt[Q->count - 1].x, nx)))
-                        isnew = 0;
-                    if (!isnew) { mft_path_free(Q); continue; }
-                    o.max_steps = 800; o.no_stability = 0; o.no_locate = 0;
-                    o.stop = stop_check; o.stop_user = &st;
-                    if (mft_continue_branch(&M, &par, P, i, sg, &o, Q) != MFT_OK && Q->count < 3) { mft_path_free(Q); continue; }
-                    ++c->nswitch_new;
-                    shrink(Q);
-                    c->nfold += Q->nfold; c->nbranch += Q->nbranch; c->nsolves += Q->nsolves;
-                    ++c->np;
-                }
-            }
-        }
+        /* (a) fold-state seeds at a few displacements, (b) branch switching,
+         * (c) seeds at the other displacements of the grid, switching on
+         * the paths they add */
+        seed_pass(&M, &par, c, 0);
+        b = 0;
+        switch_pass(&M, &par, c, &b);
+        seed_pass(&M, &par, c, 1);
+        switch_pass(&M, &par, c, &b);
         c->np_map = c->np;
         ex_progress_step(&pr, ic + 1);
         /* crossings of the 33 displacements */
