@@ -69,6 +69,14 @@ static int res_sym(void *u, double uz, const double *x, double *r, double *J)
     return MFT_OK;
 }
 
+/* dR/du of res_sym, given (the problem's dlambda): u enters the last row */
+static int dl_sym(void *u, double uz, const double *x, const double *r, double *rl)
+{
+    (void)u; (void)uz; (void)x; (void)r;
+    rl[0] = 0.0; rl[1] = 0.0; rl[2] = 1.0;
+    return MFT_OK;
+}
+
 /* w on the segment `seg` of law L where f = F */
 static double w_on_segment(const mft_law *L, int seg, double F)
 {
@@ -239,6 +247,23 @@ static void test_symmetric_branch(void)
             EXPECT_TRUE(p.pt[i - 1].min_eig > 0.0 && q->min_eig < 0.0);
             EXPECT_NEAR(q->min_eig, -0.2, 1e-9); /* (f' + f')/2 on the falling segment */
         }
+    }
+    /* dR/du given by the problem instead of differenced: the same path */
+    {
+        mft_path p2;
+        double dmax = 0.0;
+        pb.dlambda = dl_sym;
+        mft_path_alloc(&p2, 3, 400, NULL);
+        EXPECT_EQ_INT(mft_continue_problem(&pb, 0.0, x0, &o, &p2), MFT_OK);
+        EXPECT_EQ_INT(p2.count, p.count);
+        EXPECT_EQ_INT(p2.nbranch, p.nbranch);
+        for (i = 0; i < p.count && i < p2.count; ++i) {
+            dmax = fmax(dmax, fabs(p2.pt[i].lambda - p.pt[i].lambda));
+            EXPECT_EQ_INT(p2.pt[i].kind, p.pt[i].kind);
+        }
+        printf("   with dR/du given: %d points, max |du| against the differenced path %.2e\n", p2.count, dmax);
+        EXPECT_TRUE(dmax < 1e-10);
+        mft_path_free(&p2);
     }
     mft_path_free(&p);
 }
