@@ -14,10 +14,13 @@
  *       already traced is dropped, any other starts a new branch, traced
  *       both ways until it leaves [0.02, 8] mm, closes, or 800 steps;
  *   (b) branch switching at every located branch point (both senses of the
- *       critical mode); a switched path whose 4th and 8th points lie on
- *       branches already traced is dropped.
+ *       critical mode, the reduced-Hessian mode nearest zero); a switched
+ *       path whose 4th and 8th points lie on branches already traced is
+ *       dropped;
+ *   (c) the seeds of (a) at the other 28 displacements of the grid (plain
+ *       Newton only), then (b) on the paths they add.
  * A path stops where it leaves the admissible set, or where two checks in a
- * row (every 8th point) find it on a branch already traced (one hit can be a
+ * row (every 4th point) find it on a branch already traced (one hit can be a
  * crossing of two branches, past which the path is new).
  * The equilibria at the 33 displacements of the former map are where the
  * branches cross them (each crossing corrected by Newton at that uz,
