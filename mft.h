@@ -1399,7 +1399,7 @@ typedef struct mft_cal_opts {
     int      screen;           /* candidates refitted per round, best signature
                                   scores first (0 -> all 7)                 */
     int      max_iter;         /* LM iterations per fit (0 -> 20)           */
-    double   min_gain;         /* relative held-out RMS gain to accept (0 -> 0.05) */
+    double   min_gain;         /* unused (0 -> 0.05): kept for compatibility */
     int      bootstrap;        /* S10 bootstrap resamples (0 -> 200)        */
     unsigned seed;             /* bootstrap seed (0 -> 12345)               */
     mft_cal_forward_fn forward;/* NULL -> built-in CFT model                */
@@ -11009,6 +11009,8 @@ typedef struct mft__cal_run {
                                   mft__cal_offset_start), 0 if none        */
     double fscan;              /* scan step for the instability forces [N/mm] */
     double *r, *rb, *J, *th_tmp, *rt, *jtj, *pm, *work, *cov, *ccov, *cth;
+    double *rcov;              /* covariance of the current model refitted
+                                  from a candidate's law (mft__cal_round)   */
     int npmax, rows;
     void *ctx;
     int max_iter;
@@ -11572,7 +11574,7 @@ static double *mft__cal_alloc(mft__cal_run *R, const mft_cal_data *d, void *ctx,
     for (tr = 0; tr < d->ntrial; ++tr)
         if (d->trial_start[tr + 1] - d->trial_start[tr] > maxlen) maxlen = d->trial_start[tr + 1] - d->trial_start[tr];
     need = 3 * (size_t)rows + MFT_CAL_MAX_PARAMS + (size_t)rows * np + 2 * (size_t)d->n + (size_t)maxlen +
-           2 * (size_t)d->n + 3 * (size_t)d->ntrial + 8 * q + 2 * (size_t)np +
+           2 * (size_t)d->n + 3 * (size_t)d->ntrial + 9 * q + 2 * (size_t)np +
            (size_t)MFT_CAL_EFFECT_COUNT * (q + MFT_CAL_MAX_PARAMS) + (size_t)d->n + (size_t)d->ntrial + 16;
     mem = (double *)MFT_MALLOC(sizeof(double) * need, ctx);
     if (!mem) return NULL;
@@ -11592,7 +11594,8 @@ static double *mft__cal_alloc(mft__cal_run *R, const mft_cal_data *d, void *ctx,
     R->work = R->cov + q;                    /* 2 q + 2 np */
     R->ccov = R->work + 2 * q + 2 * (size_t)np;
     R->cth = R->ccov + (size_t)MFT_CAL_EFFECT_COUNT * q;
-    *rset = (int *)(R->cth + (size_t)MFT_CAL_EFFECT_COUNT * MFT_CAL_MAX_PARAMS);
+    R->rcov = R->cth + (size_t)MFT_CAL_EFFECT_COUNT * MFT_CAL_MAX_PARAMS;
+    *rset = (int *)(R->rcov + q);
     *roff = *rset + d->n;
     return mem;
 }
@@ -11807,13 +11810,70 @@ static int mft__cal_baseline(mft__cal_run *R, mft_cal_report *rep, double *th, m
     return MFT_OK;
 }
 
+/* theta t of fit f (compliance in it) moved to series compliance C with
+ * every branch kept: each specimen's k1 and k3 stiffen so that n/(Lc k)
+ * + C is unchanged (f1, f2 and the open stable phase do not move), the
+ * population the mean specimen again. 0 if a branch would be left with
+ * less than 10 % of its compliance for the folds. */
+static int mft__cal_comply_set(const mft__cal_fit *f, double *t, double C)
+{
+    double tl[MFT_CAL_MAX_SPEC][5], Lc = 2.0 * MFT__PI * f->R, c0 = t[f->pidx[MFT_CAL_P_COMPLIANCE]];
+    int s, k, ns = f->nd == f->nlaw && f->nspec > 1 ? f->nspec : 1, p;
+    if (f->nlaw < 1 || f->folds < 1) return 0;
+    for (s = 0; s < ns; ++s) {
+        mft__cal_law_values(f, t, ns > 1 ? s : -1, tl[s]);
+        for (k = 0; k < (f->nlaw == 5 ? 2 : 1); ++k) {
+            double *kv = &tl[s][2 * k], cf = 1.0 / *kv + (c0 - C) * Lc / f->folds;
+            if (!(*kv > 0.0) || !(cf > 0.1 / *kv)) return 0;
+            *kv = 1.0 / cf;
+        }
+    }
+    for (k = 0; k < (f->nlaw == 5 ? 2 : 1); ++k) {
+        double mean = 0.0;
+        p = 2 * k;
+        for (s = 0; s < ns; ++s) mean += tl[s][p] / ns;
+        t[p] = mean;
+        for (s = 0; s + 1 < ns; ++s) t[f->nlaw + s * f->nd + p] = (tl[s][p] - mean) / f->dscale[p];
+    }
+    t[f->pidx[MFT_CAL_P_COMPLIANCE]] = C;
+    return 1;
+}
+
+/* 1-D scan of the compliance candidate: C from 5 % to 90 % of the
+ * closed-branch fold compliance n/(Lc k1) of t, every branch kept
+ * (mft__cal_comply_set); t moves to the C of the lowest robust training
+ * objective. The branches alone cannot tell C from softer folds: the
+ * scan is decided by the snaps (the sawtooth of displacement control, the
+ * jump sizes of force control), where C and k2 interact. */
+static void mft__cal_comply_scan(mft__cal_run *R, mft__cal_fit *cf, double *t)
+{
+    static const double frac[9] = {0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.75, 0.9};
+    double best = HUGE_VAL, tb[MFT_CAL_MAX_PARAMS], tt[MFT_CAL_MAX_PARAMS], c1;
+    int k, np = cf->np;
+    if (!(t[0] > 0.0)) return;
+    c1 = cf->folds / (2.0 * MFT__PI * cf->R * t[0]);
+    t[cf->pidx[MFT_CAL_P_COMPLIANCE]] = 0.0; /* the branches of the model without it */
+    memcpy(tb, t, sizeof(double) * (size_t)np);
+    mft__cal_select(cf, 0);
+    cf->delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
+    for (k = 0; k < 9; ++k) {
+        double v;
+        memcpy(tt, t, sizeof(double) * (size_t)np);
+        if (!mft__cal_comply_set(cf, tt, frac[k] * c1)) continue;
+        v = mft__cal_obj(R, cf, tt, -1);
+        if (v < best) { best = v; memcpy(tb, tt, sizeof(double) * (size_t)np); }
+    }
+    cf->delta = 0.0;
+    memcpy(t, tb, sizeof(double) * (size_t)np);
+}
+
 /* candidate e refitted from the current model (several starts where the
  * effect moves the snaps or enters through a time constant); 1 if it fitted */
 static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur, mft__cal_fit *cf,
                         mft_cal_stage *cst, double *cth, double *ccov, mft_cal_lsq_info *cinfo)
 {
     mft__cal_fit *F = &R->F;
-    int use[MFT_CAL_P_COUNT], pe = mft__cal_eff_param[e], p, s, ok = 0, starts;
+    int use[MFT_CAL_P_COUNT], pe = mft__cal_eff_param[e], p, s, ok = 0, starts, fresh;
     double bestrss = HUGE_VAL, tstart[MFT_CAL_MAX_PARAMS], *cv = R->cov + 0;
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) use[p] = F->use[p];
     use[pe] = 1;
@@ -11823,6 +11883,9 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
     starts = e == MFT_CAL_CREEP || e == MFT_CAL_REST_OFFSET ? 2 : ((e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) ? 3 : 1);
     if (e == MFT_CAL_SENSOR_OFFSET && R->d0_data != 0.0) starts = 2;
     if (e == MFT_CAL_COMPLIANCE && F->nlaw > 0 && !F->use[MFT_CAL_P_COMPLIANCE]) starts = 3;
+    /* under displacement control the fit has many local optima (a snap a
+     * sample early or late): one more start from the law read off the data */
+    fresh = F->control == 1 && F->nlaw == 5 && R->nstart > 0 && e != MFT_CAL_COMPLIANCE ? starts++ : -1;
     cv = R->pm; /* scratch covariance */
     for (s = 0; s < starts; ++s) {
         double init[MFT_CAL_P_COUNT];
@@ -11833,6 +11896,10 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
         if (e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION || e == MFT_CAL_REST_OFFSET) init[pe] *= s == 0 ? 1.0 : (s == 1 ? 4.0 : 16.0);
         if (e == MFT_CAL_SENSOR_OFFSET && s == 1) init[pe] = R->d0_data; /* the offset the data show at rest */
         mft__cal_map(F, th, cf, tstart, init);
+        if (s == fresh) {
+            memcpy(tstart, R->start[0], sizeof(double) * 5);
+            for (p = 5; p < 5 + mft__cal_nblock(cf); ++p) tstart[p] = 0.0;
+        }
         if (e == MFT_CAL_SENSOR_OFFSET && s == 1 && cf->nlaw == 5) {
             /* and the law read off the data corrected by it: an offset
              * puts the baseline on the wrong branches */
@@ -11845,22 +11912,17 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
         if (e == MFT_CAL_COMPLIANCE && s > 0 && starts == 3) {
             /* a model without it has put the series spring into the folds
              * (n/(Lc k) + C is all the data see on a branch): from the
-             * start law read off the data, the spring takes 30 % or 60 % of
-             * the closed-branch compliance and k1, k3 stiffen so that each
-             * branch keeps its slope */
-            double Lc = 2.0 * MFT__PI * cf->R, frac = s == 1 ? 0.3 : 0.6, C;
-            if (cf->nlaw == 5 && R->nstart > 0) {
+             * current model (s = 1) or the start law read off the data
+             * (s = 2), the best C of a scan that hands part of the fold
+             * compliance to the spring */
+            if (s == 2 && cf->nlaw == 5 && R->nstart > 0) {
                 memcpy(tstart, R->start[0], sizeof(double) * 5);
                 for (p = 5; p < 5 + mft__cal_nblock(cf); ++p) tstart[p] = 0.0;
             }
-            C = frac * cf->folds / (Lc * tstart[0]);
-            tstart[cf->pidx[pe]] = C;
-            tstart[0] /= 1.0 - frac;
-            if (cf->nlaw == 5 && 1.0 / tstart[2] - C * Lc / cf->folds > 0.05 / tstart[2])
-                tstart[2] = 1.0 / (1.0 / tstart[2] - C * Lc / cf->folds);
+            mft__cal_comply_scan(R, cf, tstart);
         }
         memset(&cs, 0, sizeof cs);
-        if (mft__cal_stage_fit(R, cf, tstart, &cs, cv, &ci, 0.99 * rob_cur) != MFT_OK) continue;
+        if (mft__cal_stage_fit(R, cf, tstart, &cs, cv, &ci, 0.999 * rob_cur) != MFT_OK) continue;
         if (cs.rss_train < bestrss) {
             int q = cf->pidx[pe];
             bestrss = cs.rss_train;
@@ -11876,9 +11938,24 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
     return ok;
 }
 
-static int mft__cal_accept(const mft_cal_stage *c, const mft_cal_stage *cur, double min_gain)
+/* chi-squared quantiles at 0.999 for 1..3 degrees of freedom */
+static const double mft__cal_chi2_999[3] = {10.828, 13.816, 16.266};
+
+/* Is candidate c (np_c parameters) a significant improvement on the model
+ * cur (np_cur) it nests? The likelihood-ratio statistic of the training
+ * rows, n_eff/N (RSS_cur - RSS_c) / s^2 with s^2 = RSS_c / (N - np_c)
+ * the noise floor of the candidate's own residual (misfit it leaves counts
+ * as noise, so structure is not taken for signal), against the 0.999
+ * chi-squared quantile of the added parameters; and the held-out RMS
+ * must not rise (a fit that only bends to the training rows). */
+static int mft__cal_accept(const mft__cal_run *R, const mft_cal_stage *c, int np_c, const mft_cal_stage *cur, int np_cur,
+                           int N)
 {
-    return c->z > 3.0 && c->bic < cur->bic && c->rms < (1.0 - min_gain) * cur->rms;
+    int df = np_c - np_cur;
+    double s2 = N > np_c ? c->rss_train / (N - np_c) : 0.0, lr;
+    if (df < 1 || !(s2 > 0.0)) return 0;
+    lr = R->ratio * (cur->rss_train - c->rss_train) / s2;
+    return lr > mft__cal_chi2_999[df < 3 ? df - 1 : 2] && c->rms <= cur->rms;
 }
 
 /* the compliance fit f (parameters th, covariance cov, held-out RMS rms
@@ -11923,6 +12000,67 @@ static void mft__cal_comply_probe(mft__cal_run *R, const mft_cal_report *rep, do
     mft__cal_select(F, 0);
 }
 
+/* the current model refitted from candidate fit cf's parameters cth
+ * without its effect: rst its stage, rth its parameters, covariance in
+ * R->pm; 1 if it fitted */
+static int mft__cal_restricted(mft__cal_run *R, const mft__cal_fit *cf, const double *cth, mft_cal_stage *rst, double *rth)
+{
+    mft__cal_fit *F = &R->F;
+    mft_cal_lsq_info inf;
+    int rc;
+    mft__cal_map(cf, cth, F, rth, R->nom);
+    memset(rst, 0, sizeof *rst);
+    rc = mft__cal_stage_fit(R, F, rth, rst, R->pm, &inf, 0.0);
+    mft__cal_select(F, 0);
+    return rc == MFT_OK;
+}
+
+/* the current stage replaced by the same model better fitted (st, th);
+ * for the baseline, the "before" figures too */
+static void mft__cal_refit_stage(mft__cal_run *R, mft_cal_report *rep, const mft_cal_stage *st, const double *th)
+{
+    rep->stage[rep->nstage - 1] = *st;
+    if (rep->nstage > 1) return;
+    rep->rms_before = st->rms;
+    rep->rms_before_sd = st->rms_sd;
+    memcpy(rep->theta_before_, th, sizeof(double) * (size_t)R->F.np);
+}
+
+/* the model refitted from perturbed starts (snap forces +-4 %, branch
+ * stiffnesses -+3 %, as the baseline): the fit under displacement control
+ * has many local optima (a snap one sample early or late); the best
+ * training fit is kept. Returns 1 if it moved. */
+static int mft__cal_polish(mft__cal_run *R, mft_cal_report *rep, double *th)
+{
+    static const double fac[2][3] = {{1.04, 0.96, 1.03}, {0.96, 1.04, 0.97}};
+    mft__cal_fit *F = &R->F;
+    mft_cal_stage best = rep->stage[rep->nstage - 1], st;
+    mft_cal_lsq_info inf;
+    double tb[MFT_CAL_MAX_PARAMS];
+    int s, moved = 0;
+    if (F->nlaw != 5) return 0;
+    for (s = 0; s < 2; ++s) {
+        memcpy(tb, th, sizeof(double) * (size_t)F->np);
+        tb[4] += (fac[s][1] - 1.0) * fabs(tb[1]);
+        tb[1] *= fac[s][0];
+        tb[0] *= fac[s][2];
+        tb[2] *= fac[s][2];
+        memset(&st, 0, sizeof st);
+        if (mft__cal_stage_fit(R, F, tb, &st, R->pm, &inf, 0.0) != MFT_OK || !(st.rss_train < best.rss_train)) continue;
+        st.effect = best.effect;
+        st.z = best.z;
+        best = st;
+        memcpy(th, tb, sizeof(double) * (size_t)F->np);
+        memcpy(R->cov, R->pm, sizeof(double) * (size_t)F->np * F->np);
+        rep->rank = inf.rank;
+        rep->cond = inf.cond;
+        moved = 1;
+    }
+    mft__cal_select(F, 0);
+    if (moved) mft__cal_refit_stage(R, rep, &best, th);
+    return moved;
+}
+
 /* one round of effect selection: score, refit the best-scored candidates,
  * add the best if it earns its place; ties form a group. Returns 1 if an
  * effect was added. */
@@ -11931,8 +12069,9 @@ static int mft__cal_round(mft__cal_run *R, const mft_cal_opts *opt, mft_cal_repo
     mft__cal_fit *F = &R->F, cf[MFT_CAL_EFFECT_COUNT];
     mft_cal_stage cur = rep->stage[rep->nstage - 1], cst[MFT_CAL_EFFECT_COUNT];
     mft_cal_lsq_info cinfo[MFT_CAL_EFFECT_COUNT];
-    double score[MFT_CAL_EFFECT_COUNT], best_rms = HUGE_VAL, rob_cur;
-    int order[MFT_CAL_EFFECT_COUNT], ok[MFT_CAL_EFFECT_COUNT], no = 0, i, k, e, best = -1;
+    mft_cal_stage ref = cur;
+    double score[MFT_CAL_EFFECT_COUNT], best_rms = HUGE_VAL, rob_cur, rth[MFT_CAL_MAX_PARAMS];
+    int order[MFT_CAL_EFFECT_COUNT], ok[MFT_CAL_EFFECT_COUNT], no = 0, i, k, e, best = -1, refit = 0;
     size_t q = (size_t)R->npmax * R->npmax;
     mft__cal_select(F, 0);
     F->delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
@@ -11959,7 +12098,39 @@ static int mft__cal_round(mft__cal_run *R, const mft_cal_opts *opt, mft_cal_repo
         if (round == 0) rep->tried_rms[e] = cst[e].rms;
         if (e == MFT_CAL_COMPLIANCE)
             mft__cal_comply_record(R, &cf[e], R->cth + (size_t)e * MFT_CAL_MAX_PARAMS, R->ccov + (size_t)e * q, cst[e].rms, cur.rms, 0);
-        if (cst[e].rms < best_rms && mft__cal_accept(&cst[e], &cur, opt->min_gain)) { best_rms = cst[e].rms; best = e; }
+    }
+    /* a candidate that passes against the current model may only have
+     * found a better optimum of that model: the current model is refitted
+     * from each such candidate's law (its effect removed) and every
+     * candidate is tested against the best of these fits, the maximum of
+     * the model it nests */
+    for (k = 0; k < no && k < opt->screen; ++k) {
+        mft_cal_stage rs;
+        double tt[MFT_CAL_MAX_PARAMS];
+        e = order[k];
+        if (!ok[e] || !mft__cal_accept(R, &cst[e], cf[e].np, &cur, F->np, rep->ntrain) ||
+            !mft__cal_restricted(R, &cf[e], R->cth + (size_t)e * MFT_CAL_MAX_PARAMS, &rs, tt) ||
+            !(rs.rss_train < ref.rss_train))
+            continue;
+        ref = rs;
+        ref.effect = cur.effect;
+        ref.z = cur.z;
+        memcpy(rth, tt, sizeof(double) * (size_t)F->np);
+        memcpy(R->rcov, R->pm, sizeof(double) * (size_t)F->np * F->np);
+        refit = 1;
+    }
+    for (k = 0; k < no && k < opt->screen; ++k) {
+        e = order[k];
+        if (ok[e] && cst[e].rms < best_rms && mft__cal_accept(R, &cst[e], cf[e].np, &ref, F->np, rep->ntrain)) {
+            best_rms = cst[e].rms;
+            best = e;
+        }
+    }
+    if (best < 0 && refit) { /* no effect: the current model, better fitted */
+        memcpy(th, rth, sizeof(double) * (size_t)F->np);
+        memcpy(R->cov, R->rcov, sizeof(double) * (size_t)F->np * F->np);
+        mft__cal_refit_stage(R, rep, &ref, th);
+        return 2;
     }
     if (best < 0) return 0;
     {
@@ -11972,7 +12143,7 @@ static int mft__cal_round(mft__cal_run *R, const mft_cal_opts *opt, mft_cal_repo
             if (e == best || !ok[e] || cst[e].rms > 1.05 * best_rms) continue;
             /* a compliance whose C is one direction with k1, k3 fits as
              * well without earning its own z: tied all the same */
-            if (!mft__cal_accept(&cst[e], &cur, opt->min_gain) &&
+            if (!mft__cal_accept(R, &cst[e], cf[e].np, &ref, F->np, rep->ntrain) &&
                 !(e == MFT_CAL_COMPLIANCE && R->comply_corr > 0.95))
                 continue;
             g->effect[g->n++] = e;
@@ -12275,7 +12446,9 @@ MFT__DEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt_i
     rep->noise_rho = rho;
     if (d->noise_sd < 0.0 && sd > 0.0) R.noise_ref = sd;
     F->sigma = R.noise_ref > 0.0 ? R.noise_ref : 1e-3;
-    R.rho = rho > 0.0 ? rho : 0.0;
+    /* a correlation at the top of the bracket is smooth misfit, not noise:
+     * the samples then count as independent (as the white-noise sd does) */
+    R.rho = rho > 0.0 && rho < 0.9499 ? rho : 0.0;
     R.ratio = (1.0 - R.rho) / (1.0 + R.rho);
     rep->n_eff_ratio = R.ratio;
     mft__cal_select(F, 0);
@@ -12283,7 +12456,12 @@ MFT__DEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt_i
     for (round = 0; round < opt.max_rounds; ++round) {
         if (rep->stage[rep->nstage - 1].rms <= 1.1 * R.noise_ref) break; /* nothing left above the noise */
         if (!mft__cal_round(&R, &opt, rep, th, round)) break;
+        /* the noise floor again from the residual of the better model (the
+         * baseline's can hold misfit); the prior rows keep their scale */
+        mft__cal_noise_of(&R, th, &sd, &rho);
+        if (d->noise_sd < 0.0 && sd > 0.0 && sd < R.noise_ref) R.noise_ref = sd;
     }
+    if (rep->stage[rep->nstage - 1].rms > 1.1 * R.noise_ref) (void)mft__cal_polish(&R, rep, th);
     mft__cal_comply_probe(&R, rep, th);
     mft__cal_finish(&R, rep, th);
     MFT_FREE(mem, opt.alloc_ctx);

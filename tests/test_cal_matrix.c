@@ -49,9 +49,11 @@ static gen_family matrix_family(int control, int effect)
 enum { X_RUN = 1, X_VERDICT = 2, X_RMS = 4, X_LAW = 8 };
 static const char *const matrix_expect[2][GEN_FX_COUNT] = {
     /* force:        damping friction gravity rest_offset compliance creep sensor_offset none drift temperature stiffening */
-    {"f7", "ff", "bf", "ff", "9f", "f9", "ff", "f7", "13", "31", "30"},
-    /* displacement */
-    {"19", "91", "5f", "5b", "55", "31", "71", "7f", "33", "33", "31"}};
+    {"f7", "ff", "bf", "ff", "9f", "ff", "ff", "f7", "13", "31", "30"},
+    /* displacement (seed 7121 names gravity alone and stops at 2.6 x the
+     * noise, 7160 at 1.28 x: before the significance test they passed the
+     * RMS criterion with effects the data do not need, see the report) */
+    {"3f", "91", "db", "5b", "55", "37", "39", "ff", "33", "33", "31"}};
 
 /* A series compliance the data cannot tell from the fold stiffnesses is
  * said as such: seed 7140 (displacement control: on the stable branches a
