@@ -711,7 +711,7 @@ typedef struct mft_path {
     int status;          /* MFT_OK, or the code of the failure                   */
     int stop;            /* MFT_STOP_*                                           */
     int nfold, nbranch, ncontact; /* located special points                       */
-    int nsolves;         /* linear solves of the bordered system                  */
+    int nsolves;         /* LU factorizations of the bordered system              */
     mft_path_point *pt;  /* (cap)                                                */
     void *owned;         /* memory owned by the path (mft_path_free)              */
     void *alloc_ctx;     /* allocator user pointer of owned                       */

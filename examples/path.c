@@ -209,7 +209,7 @@ int main(int argc, char **argv)
     if (mft_path_alloc(&pf, nx, 4000, M.alloc_ctx) != MFT_OK || mft_reference(&M, MFT_CONTROL_FORCE, x, NULL) != MFT_OK) return 1;
     t0 = clock();
     mft_continue(&M, &par, 0.0, x, &o, &pf);
-    printf("force continuation: %d points, %d limit points, %d branch points, %d contact changes, %d linear solves, "
+    printf("force continuation: %d points, %d limit points, %d branch points, %d contact changes, %d factorizations, "
            "%.2f s (%s)\n", pf.count, pf.nfold, pf.nbranch, pf.ncontact, pf.nsolves, (double)(clock() - t0) / CLOCKS_PER_SEC,
            pf.status == MFT_OK ? "reached the bound" : mft_result_string(pf.status));
     for (i = 0; i < pf.count; ++i)

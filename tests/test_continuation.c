@@ -118,7 +118,7 @@ static void test_one_fold(void)
             ++nf;
         }
     }
-    printf("   %d points, max |F - f(w)| = %.2e, %d linear solves\n", p.count, worst, p.nsolves);
+    printf("   %d points, max |F - f(w)| = %.2e, %d factorizations\n", p.count, worst, p.nsolves);
     EXPECT_TRUE(worst < 1e-9);
     EXPECT_TRUE(nreg > 10);
     EXPECT_TRUE(stab_ok);
