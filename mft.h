@@ -715,7 +715,7 @@ typedef struct mft_path {
     int status;          /* MFT_OK, or the code of the failure                   */
     int stop;            /* MFT_STOP_*                                           */
     int nfold, nbranch, ncontact; /* located special points                       */
-    int nsolves;         /* linear solves of the bordered system                  */
+    int nsolves;         /* LU factorizations of the bordered system              */
     mft_path_point *pt;  /* (cap)                                                */
     void *owned;         /* memory owned by the path (mft_path_free)              */
     void *alloc_ctx;     /* allocator user pointer of owned                       */
@@ -758,7 +758,11 @@ typedef struct mft_cont_opts {
  * (nq, may be NULL) gets the eigenvector of the smallest eigenvalue.
  * annotate (may be NULL) adds problem outputs to a stored point. h_lambda:
  * step of the central difference for dR/dlambda (0: 1e-6 (1 + |lambda|); a
- * residual affine in lambda is differenced exactly with any step). */
+ * residual affine in lambda is differenced exactly with any step).
+ * dlambda (may be NULL: the central difference) fills rl (nx) with
+ * dR/dlambda at (x, lambda), given r = R there; returns MFT_OK or a
+ * negative code (mft_continue: exact under displacement control, one
+ * difference of step 1 for a load, which R is affine in). */
 typedef struct mft_cont_problem {
     int nx, nq;
     int (*residual)(void *user, double lambda, const double *x, double *r, double *J);
@@ -768,6 +772,7 @@ typedef struct mft_cont_problem {
     double h_lambda;
     void *user;
     void *alloc_ctx;     /* handed to MFT_MALLOC/MFT_FREE (mft_continue: the model's) */
+    int (*dlambda)(void *user, double lambda, const double *x, const double *r, double *rl);
 } mft_cont_problem;
 
 /* The parameter of mft_continue: which component of `load` lambda sets.
@@ -810,7 +815,8 @@ MFTDEF mft_result mft_continue_problem(const mft_cont_problem *problem, double l
 MFTDEF mft_result mft_continue(const mft_model *model, const mft_cont_param *param, double lambda0,
                                const double *x0, const mft_cont_opts *opts, mft_path *path);
 /* Branch switching: from a located MFT_PT_BRANCH point of `from`, start a
- * new path along the critical eigenvector (sign +1 or -1) instead of the
+ * new path along the critical eigenvector (sign +1 or -1: the reduced-
+ * Hessian mode whose eigenvalue is nearest zero there) instead of the
  * traced branch. */
 MFTDEF mft_result mft_continue_branch(const mft_model *model, const mft_cont_param *param, const mft_path *from,
                                       int point, int sign, const mft_cont_opts *opts, mft_path *path);
@@ -1403,7 +1409,7 @@ typedef struct mft_cal_opts {
     int      screen;           /* candidates refitted per round, best signature
                                   scores first (0 -> all 7)                 */
     int      max_iter;         /* LM iterations per fit (0 -> 20)           */
-    double   min_gain;         /* relative held-out RMS gain to accept (0 -> 0.05) */
+    double   min_gain;         /* unused (0 -> 0.05): kept for compatibility */
     int      bootstrap;        /* S10 bootstrap resamples (0 -> 200)        */
     unsigned seed;             /* bootstrap seed (0 -> 12345)               */
     mft_cal_forward_fn forward;/* NULL -> built-in CFT model                */
@@ -4260,11 +4266,88 @@ static int mft__null_qr(int na, int nq, double *A, double *beta, double *Z)
     return nz;
 }
 
-MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, const double *x,
-                                  mft_stability_info *info, double *dir, void *work)
+/* The constrained reduced Hessian of J (nx x nx, row-major, its q block the
+ * Hessian of the Lagrangian): the constraint gradients are the q parts of
+ * the columns rows[0..na-1] (>= nq) of J, each in the scaled coordinates sc
+ * (nq, NULL: none) and normalised; the null space Z of the active rows from
+ * a Householder QR of their transpose when they have full rank (rank test on
+ * A A^T), else from the eigenvectors of A^T A; the eigenvalues of
+ * Z^T S H S Z into info (ndof, stable, min_eig, eig) and, if dir, S Z v0 (v0
+ * the eigenvector of the smallest, or with nearest of the one nearest zero:
+ * the critical mode at a branch point on an unstable branch). work: 4 nx^2
+ * + 2 nx doubles. One mechanism for mft_stability and the continuation. */
+static int mft__reduced_hessian(int nx, int nq, const double *J, const int *rows, int na, const double *sc,
+                                int nearest, mft_stability_info *info, double *dir, double *work)
 {
-    int nx, nq, i, j, k, na = 0, nz = 0, disp;
-    double *J, *A, *AtA, *V, *Z, *r, *ev, *sc, amax = 0.0;
+    int i, j, k, nz = 0, iv = 0;
+    double *A = work, *AtA = A + (size_t)nx * nx, *V = AtA + (size_t)nx * nx, *Z = V + (size_t)nx * nx;
+    double *r = Z + (size_t)nx * nx, *ev = r + nx, amax = 0.0;
+#define MFT__SC(i) (sc ? sc[i] : 1.0)
+    for (k = 0; k < na; ++k) {
+        double nrm = 0.0;
+        for (j = 0; j < nq; ++j) { A[k * nq + j] = J[j * nx + rows[k]] * MFT__SC(j); nrm += A[k * nq + j] * A[k * nq + j]; }
+        nrm = sqrt(nrm);
+        if (nrm > 0.0) for (j = 0; j < nq; ++j) A[k * nq + j] /= nrm;
+    }
+    if (mft__full_row_rank(na, nq, A, AtA, ev)) nz = mft__null_qr(na, nq, A, r, Z);
+    else {
+        for (i = 0; i < nq; ++i)
+            for (j = 0; j < nq; ++j) {
+                double s = 0.0;
+                for (k = 0; k < na; ++k) s += A[k * nq + i] * A[k * nq + j];
+                AtA[i * nq + j] = s;
+            }
+        mft_sym_eig(nq, AtA, ev, V);
+        for (i = 0; i < nq; ++i) if (fabs(ev[i]) > amax) amax = fabs(ev[i]);
+        for (i = 0; i < nq; ++i)
+            if (ev[i] <= 1e-10 * (amax > 1.0 ? amax : 1.0)) {
+                for (j = 0; j < nq; ++j) Z[j * nq + nz] = V[j * nq + i];
+                ++nz;
+            }
+    }
+    info->ndof = nz;
+    if (nz == 0) { info->stable = 1; info->min_eig = HUGE_VAL; return MFT_OK; }
+    /* reduced Hessian Z^T (S H S) Z, H = Hessian of the Lagrangian (the q block of J) */
+    for (i = 0; i < nq; ++i)
+        for (j = 0; j < nz; ++j) {
+            double s = 0.0;
+            for (k = 0; k < nq; ++k) s += MFT__SC(i) * J[i * nx + k] * MFT__SC(k) * Z[k * nq + j];
+            A[i * nz + j] = s;
+        }
+    for (i = 0; i < nz; ++i)
+        for (j = 0; j < nz; ++j) {
+            double s = 0.0;
+            for (k = 0; k < nq; ++k) s += Z[k * nq + i] * A[k * nz + j];
+            AtA[i * nz + j] = s;
+        }
+    for (i = 0; i < nz; ++i)
+        for (j = i + 1; j < nz; ++j) { double m = 0.5 * (AtA[i * nz + j] + AtA[j * nz + i]); AtA[i * nz + j] = AtA[j * nz + i] = m; }
+    /* the vectors only for dir (QL gives the same eigenvalues with or without them) */
+    mft_sym_eig(nz, AtA, ev, dir ? V : NULL);
+    for (i = 0; i < nz && i < 4 * MFT_MAX_MODULES; ++i) info->eig[i] = ev[i];
+    info->min_eig = ev[0];
+    {
+        double emax = fabs(ev[nz - 1]) > fabs(ev[0]) ? fabs(ev[nz - 1]) : fabs(ev[0]);
+        info->stable = ev[0] > 1e-9 * (emax > 0.0 ? emax : 1.0);
+    }
+    if (nearest) for (i = 1; i < nz; ++i) if (fabs(ev[i]) < fabs(ev[iv])) iv = i;
+    if (dir)
+        for (i = 0; i < nq; ++i) {
+            double s = 0.0;
+            for (k = 0; k < nz; ++k) s += Z[i * nq + k] * V[k * nz + iv];
+            dir[i] = MFT__SC(i) * s;
+        }
+#undef MFT__SC
+    if (!mft__finite(info->min_eig)) return MFT_ERR_NONFINITE;
+    return MFT_OK;
+}
+
+/* mft_stability; with nearest, dir is the mode nearest zero (above). */
+static int mft__stability_at(const mft_model *M, const mft_load *load, const double *x, mft_stability_info *info,
+                             double *dir, int nearest, void *work)
+{
+    int nx, nq, i, k, na = 0, disp, st, rows[MFT_STATE_MAX_X + 1];
+    double *J, *r, *sc;
     void *mem = work;
     if (!M || !x || !info || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || mft__load_check(load, "", NULL) != MFT_OK)
         return MFT_ERR_ARG;
@@ -4273,8 +4356,8 @@ MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, cons
     disp = load && load->control == MFT_CONTROL_DISP;
     nx = mft_model_nx(M, disp ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE);
     if (!mem) { mem = MFT_MALLOC(mft_stability_workspace_size(nx), M->alloc_ctx); if (!mem) return MFT_ERR_NOMEM; }
-    J = (double *)mem; A = J + (size_t)nx * nx; AtA = A + (size_t)nx * nx; V = AtA + (size_t)nx * nx;
-    Z = V + (size_t)nx * nx; r = Z + (size_t)nx * nx; ev = r + nx; sc = ev + nx;
+    /* J, then the core's 4 nx^2 + 2 nx, then r and sc */
+    J = (double *)mem; r = J + (size_t)5 * nx * nx + 2 * (size_t)nx; sc = r + nx;
     if (mft_residual(M, load, x, r, J) != MFT_OK) { if (!work) MFT_FREE(mem, M->alloc_ctx); return MFT_ERR_NONFINITE; }
     /* coordinate scaling (the Hessian diagonal): inertia is invariant, the
      * rank decisions are better conditioned (u is ~1/H1 times stiffer). */
@@ -4299,65 +4382,17 @@ MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, cons
             use = mft__contact_active(w.v, x[row]);
             if (use) info->nactive++;
         } else use = 1;
-        if (!use) continue;
-        {
-            double nrm = 0.0;
-            for (j = 0; j < nq; ++j) { A[na * nq + j] = J[j * nx + row] * sc[j]; nrm += A[na * nq + j] * A[na * nq + j]; }
-            nrm = sqrt(nrm);
-            if (nrm > 0.0) for (j = 0; j < nq; ++j) A[na * nq + j] /= nrm;
-        }
-        ++na;
+        if (use) rows[na++] = row;
     }
-    if (mft__full_row_rank(na, nq, A, AtA, ev)) nz = mft__null_qr(na, nq, A, r, Z);
-    else {
-        for (i = 0; i < nq; ++i)
-            for (j = 0; j < nq; ++j) {
-                double s = 0.0;
-                for (k = 0; k < na; ++k) s += A[k * nq + i] * A[k * nq + j];
-                AtA[i * nq + j] = s;
-            }
-        mft_sym_eig(nq, AtA, ev, V);
-        for (i = 0; i < nq; ++i) if (fabs(ev[i]) > amax) amax = fabs(ev[i]);
-        for (i = 0; i < nq; ++i)
-            if (ev[i] <= 1e-10 * (amax > 1.0 ? amax : 1.0)) {
-                for (j = 0; j < nq; ++j) Z[j * nq + nz] = V[j * nq + i];
-                ++nz;
-            }
-    }
-    info->ndof = nz;
-    if (nz == 0) { info->stable = 1; info->min_eig = HUGE_VAL; if (!work) MFT_FREE(mem, M->alloc_ctx); return MFT_OK; }
-    /* reduced Hessian Z^T (S H S) Z, H = Hessian of the Lagrangian (the q block of J) */
-    for (i = 0; i < nq; ++i)
-        for (j = 0; j < nz; ++j) {
-            double s = 0.0;
-            for (k = 0; k < nq; ++k) s += sc[i] * J[i * nx + k] * sc[k] * Z[k * nq + j];
-            A[i * nz + j] = s;
-        }
-    for (i = 0; i < nz; ++i)
-        for (j = 0; j < nz; ++j) {
-            double s = 0.0;
-            for (k = 0; k < nq; ++k) s += Z[k * nq + i] * A[k * nz + j];
-            AtA[i * nz + j] = s;
-        }
-    for (i = 0; i < nz; ++i)
-        for (j = i + 1; j < nz; ++j) { double m = 0.5 * (AtA[i * nz + j] + AtA[j * nz + i]); AtA[i * nz + j] = AtA[j * nz + i] = m; }
-    /* the vectors only for dir (QL gives the same eigenvalues with or without them) */
-    mft_sym_eig(nz, AtA, ev, dir ? V : NULL);
-    for (i = 0; i < nz && i < 4 * MFT_MAX_MODULES; ++i) info->eig[i] = ev[i];
-    info->min_eig = ev[0];
-    {
-        double emax = fabs(ev[nz - 1]) > fabs(ev[0]) ? fabs(ev[nz - 1]) : fabs(ev[0]);
-        info->stable = ev[0] > 1e-9 * (emax > 0.0 ? emax : 1.0);
-    }
-    if (dir)
-        for (i = 0; i < nq; ++i) {
-            double s = 0.0;
-            for (k = 0; k < nz; ++k) s += Z[i * nq + k] * V[k * nz + 0];
-            dir[i] = sc[i] * s;
-        }
+    st = mft__reduced_hessian(nx, nq, J, rows, na, sc, nearest, info, dir, J + (size_t)nx * nx);
     if (!work) MFT_FREE(mem, M->alloc_ctx);
-    if (!mft__finite(info->min_eig)) return MFT_ERR_NONFINITE;
-    return MFT_OK;
+    return st;
+}
+
+MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, const double *x,
+                                  mft_stability_info *info, double *dir, void *work)
+{
+    return (mft_result)mft__stability_at(M, load, x, info, dir, 0, work);
 }
 
 static int mft__strip_open(const mft_law *law, const double *wa, const double *wb, const double *L, int np)
@@ -5047,7 +5082,7 @@ MFT__DEF void mft_path_free(mft_path *p)
 }
 
 /* Workspace of one continuation run. y = (x, lambda) has n1 = nx + 1
- * entries. The only linear-algebra call is mft__cont_lsolve. */
+ * entries. The only factorization is mft__cont_lsolve's. */
 typedef struct mft__cw {
     const mft_cont_problem *pb;
     mft_cont_opts o;
@@ -5057,11 +5092,26 @@ typedef struct mft__cw {
                              converged corrector (NULL: unknown)                */
     double *J, *B, *r, *rl, *rp, *dy, *c, *ya, *ta, *yb, *tb, *yp, *tp, *ys;
     double *sd, *sc, *ov; /* step predictor direction, its constraint (sc.sd = 1), orientation */
-    int *piv;
+    int *piv, *lists;     /* pivots and non-zero lists of the factors in B         */
+    const double *lu_at, *lu_c; /* the corrector converged at lu_at with the factors of
+                             its last iteration (constraint row lu_c) still in B:
+                             the tangent there is one solve with them (NULL: none) */
 } mft__cw;
 
-/* The one linear solve of the driver (dense LU on the bordered system). */
-static int mft__cont_lsolve(mft__cw *w, double *A, double *b) { ++w->nsolves; return mft_lu_solve(w->n1, A, b, w->piv); }
+/* The one factorization of the driver (dense LU on the bordered system),
+ * and the solve; the factors stay in A (mft__cont_tangent solves with them
+ * again). */
+static int mft__cont_lsolve(mft__cw *w, double *A, double *b)
+{
+    int i, nn = w->n1 * w->n1;
+    double amax = 0.0;
+    ++w->nsolves;
+    w->lu_at = NULL;
+    for (i = 0; i < nn; ++i) if (fabs(A[i]) > amax) amax = fabs(A[i]);
+    if (mft__lu_factor_amax(w->n1, A, w->piv, amax, w->lists) != MFT_OK) return MFT_ERR_SINGULAR;
+    mft__lu_apply(w->n1, A, w->piv, b, w->lists);
+    return MFT_OK;
+}
 
 static int mft__cont_eval(mft__cw *w, const double *y, double *r, double *J, double *rl)
 {
@@ -5071,6 +5121,7 @@ static int mft__cont_eval(mft__cw *w, const double *y, double *r, double *J, dou
     if (J) w->jat = NULL;
     st = pb->residual(pb->user, lam, y, r, J);
     if (st != MFT_OK || !rl) return st;
+    if (pb->dlambda) return pb->dlambda(pb->user, lam, y, r, rl);
     st = pb->residual(pb->user, lam + h, y, rl, NULL);
     if (st != MFT_OK) return st;
     st = pb->residual(pb->user, lam - h, y, w->rp, NULL);
@@ -5103,8 +5154,9 @@ static void mft__cont_border(mft__cw *w, const double *c)
  * c is the weighted direction (n1). Returns MFT_OK or a negative code. */
 static int mft__cont_correct(mft__cw *w, const double *yref, const double *c, double sigma, double *y, int *iters)
 {
-    int it, i, st;
+    int it, i, st, fac = 0;
     double rn = HUGE_VAL, g;
+    w->lu_at = NULL;
     for (it = 0; it <= w->o.max_iter; ++it) {
         st = mft__cont_eval(w, y, w->r, w->J, w->rl);
         if (st != MFT_OK) return st;
@@ -5116,6 +5168,7 @@ static int mft__cont_correct(mft__cw *w, const double *yref, const double *c, do
         if (rn < w->o.tol_res && fabs(g) < 1e-12 * (1.0 + fabs(sigma))) {
             if (iters) *iters = it;
             w->jat = y; /* J, rl at the converged y: the tangent reuses them */
+            if (fac) { w->lu_at = y; w->lu_c = c; } /* or the last factors */
             return MFT_OK;
         }
         if (it == w->o.max_iter) break;
@@ -5123,9 +5176,37 @@ static int mft__cont_correct(mft__cw *w, const double *yref, const double *c, do
         for (i = 0; i < w->nx; ++i) w->dy[i] = -w->r[i];
         w->dy[w->nx] = -g;
         if (mft__cont_lsolve(w, w->B, w->dy) != MFT_OK) return MFT_ERR_SINGULAR;
+        fac = 1;
         for (i = 0; i < w->n1; ++i) y[i] += w->dy[i];
     }
     if (iters) *iters = it;
+    return MFT_ERR_NOT_CONVERGED;
+}
+
+/* The solve [J rl; c^T] t = e_n1 at the converged point with the factors of
+ * the corrector's last iteration (one corrector step away), refined against
+ * the bordered matrix at the point (w->J, w->rl, c) until every row's
+ * residual is below 1e-13 of the row's |terms| (at most 3 times; MFT_ERR_
+ * NOT_CONVERGED if not: across a corner of a law the factors do not fit). */
+static int mft__cont_refine(mft__cw *w, const double *c, double *t)
+{
+    int i, k, pass, nx = w->nx, n1 = w->n1;
+    double *r = w->dy;
+    mft__lu_apply(n1, w->B, w->piv, t, w->lists);
+    for (pass = 0; pass < 4; ++pass) {
+        int bad = 0;
+        for (i = 0; i <= nx; ++i) {
+            const double *a = i < nx ? w->J + (size_t)i * nx : c;
+            double s = i < nx ? w->rl[i] * t[nx] : c[nx] * t[nx], m = fabs(s);
+            for (k = 0; k < nx; ++k) if (a[k] != 0.0) { s += a[k] * t[k]; m += fabs(a[k] * t[k]); }
+            r[i] = (i == nx ? 1.0 : 0.0) - s;
+            if (fabs(r[i]) > 1e-13 * m) bad = 1;
+        }
+        if (!bad) return MFT_OK;
+        if (pass == 3) break;
+        mft__lu_apply(n1, w->B, w->piv, r, w->lists);
+        for (i = 0; i < n1; ++i) t[i] += r[i];
+    }
     return MFT_ERR_NOT_CONVERGED;
 }
 
@@ -5138,15 +5219,19 @@ static int mft__cont_tangent(mft__cw *w, const double *y, const double *c, doubl
 {
     int i, st;
     double nrm;
-    if (w->jat != y) {
-        st = mft__cont_eval(w, y, w->r, w->J, w->rl);
-        if (st != MFT_OK) return st;
-    }
-    w->jat = NULL;
-    mft__cont_border(w, c);
     for (i = 0; i < w->n1; ++i) t[i] = 0.0;
     t[w->nx] = 1.0;
-    if (mft__cont_lsolve(w, w->B, t) != MFT_OK) return MFT_ERR_SINGULAR;
+    if (!(w->lu_at == y && w->lu_c == c && w->jat == y && mft__cont_refine(w, c, t) == MFT_OK)) {
+        for (i = 0; i < w->n1; ++i) t[i] = 0.0;
+        t[w->nx] = 1.0;
+        if (w->jat != y) {
+            st = mft__cont_eval(w, y, w->r, w->J, w->rl);
+            if (st != MFT_OK) return st;
+        }
+        mft__cont_border(w, c);
+        if (mft__cont_lsolve(w, w->B, t) != MFT_OK) return MFT_ERR_SINGULAR;
+    }
+    w->jat = NULL;
     nrm = sqrt(mft__cont_dot(w, t, t));
     if (!(nrm > 0.0) || !mft__finite(nrm)) return MFT_ERR_SINGULAR;
     for (i = 0; i < w->n1; ++i) t[i] /= nrm;
@@ -5160,59 +5245,38 @@ static int mft__cont_tangent_from(mft__cw *w, const double *ya, const double *y,
     return mft__cont_tangent(w, y, w->sc, t);
 }
 
+/* Negative eigenvalues of a reduced Hessian (below -1e-9 of the largest in
+ * magnitude). */
+static int mft__cont_nneg(const mft_stability_info *si)
+{
+    int i, n = 0, nz = si->ndof < 4 * MFT_MAX_MODULES ? si->ndof : 4 * MFT_MAX_MODULES;
+    double emax;
+    if (nz <= 0) return 0;
+    emax = fabs(si->eig[0]) > fabs(si->eig[nz - 1]) ? fabs(si->eig[0]) : fabs(si->eig[nz - 1]);
+    if (!(emax > 0.0)) emax = 1.0;
+    for (i = 0; i < nz; ++i) if (si->eig[i] < -1e-9 * emax) ++n;
+    return n;
+}
+
 /* Reduced Hessian of a callback problem from J: q block, rows nq.. as
- * equality constraints (null space from the eigenvectors of A^T A). */
+ * equality constraints, unscaled (mft_stability's core). */
 static int mft__cont_generic_stab(mft__cw *w, const double *y, int *stable, int *nneg, int *ndof, double *min_eig,
                                   double *dir)
 {
-    int nx = w->nx, nq = w->nq, nc = nx - nq, i, j, k, nz = 0, st;
-    double *AtA, *V, *Z, *HZ, *ev, amax = 0.0, emax;
-    size_t q2 = (size_t)nq * (size_t)nq;
+    int nx = w->nx, nq = w->nq, i, st, rows[MFT_STATE_MAX_X + 1];
+    mft_stability_info si;
     void *mem;
+    if (nx - nq > MFT_STATE_MAX_X + 1) return MFT_ERR_ARG;
     st = mft__cont_eval(w, y, w->r, w->J, NULL);
     if (st != MFT_OK) return st;
-    mem = MFT_MALLOC(sizeof(double) * (4 * q2 + (size_t)nq), w->pb->alloc_ctx);
+    mem = MFT_MALLOC(sizeof(double) * (4 * (size_t)nx * (size_t)nx + 2 * (size_t)nx), w->pb->alloc_ctx);
     if (!mem) return MFT_ERR_NOMEM;
-    AtA = (double *)mem; V = AtA + q2; Z = V + q2; HZ = Z + q2; ev = HZ + q2;
-    for (i = 0; i < nq; ++i)
-        for (j = 0; j < nq; ++j) {
-            double s = 0.0;
-            for (k = 0; k < nc; ++k) s += w->J[(nq + k) * nx + i] * w->J[(nq + k) * nx + j];
-            AtA[i * nq + j] = s;
-        }
-    mft_sym_eig(nq, AtA, ev, V);
-    for (i = 0; i < nq; ++i) if (fabs(ev[i]) > amax) amax = fabs(ev[i]);
-    for (i = 0; i < nq; ++i)
-        if (ev[i] <= 1e-10 * (amax > 1.0 ? amax : 1.0)) { for (j = 0; j < nq; ++j) Z[j * nq + nz] = V[j * nq + i]; ++nz; }
-    *ndof = nz; *nneg = 0; *stable = 1; *min_eig = HUGE_VAL;
-    if (nz > 0) {
-        for (i = 0; i < nq; ++i)
-            for (j = 0; j < nz; ++j) {
-                double s = 0.0;
-                for (k = 0; k < nq; ++k) s += 0.5 * (w->J[i * nx + k] + w->J[k * nx + i]) * Z[k * nq + j];
-                HZ[i * nz + j] = s;
-            }
-        for (i = 0; i < nz; ++i)
-            for (j = 0; j < nz; ++j) {
-                double s = 0.0;
-                for (k = 0; k < nq; ++k) s += Z[k * nq + i] * HZ[k * nz + j];
-                AtA[i * nz + j] = s;
-            }
-        mft_sym_eig(nz, AtA, ev, V);
-        emax = fabs(ev[0]) > fabs(ev[nz - 1]) ? fabs(ev[0]) : fabs(ev[nz - 1]);
-        if (!(emax > 0.0)) emax = 1.0;
-        for (i = 0; i < nz; ++i) if (ev[i] < -1e-9 * emax) ++*nneg;
-        *min_eig = ev[0];
-        *stable = ev[0] > 1e-9 * emax;
-        if (dir)
-            for (i = 0; i < nq; ++i) {
-                double s = 0.0;
-                for (k = 0; k < nz; ++k) s += Z[i * nq + k] * V[k * nz];
-                dir[i] = s;
-            }
-    }
+    for (i = nq; i < nx; ++i) rows[i - nq] = i;
+    memset(&si, 0, sizeof si);
+    st = mft__reduced_hessian(nx, nq, w->J, rows, nx - nq, NULL, 0, &si, dir, (double *)mem);
     MFT_FREE(mem, w->pb->alloc_ctx);
-    return MFT_OK;
+    *stable = si.stable; *ndof = si.ndof; *min_eig = si.min_eig; *nneg = mft__cont_nneg(&si);
+    return st;
 }
 
 typedef struct mft__cpt { int stable, nneg, ndof; double min_eig; unsigned long long active; } mft__cpt;
@@ -5387,7 +5451,7 @@ static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const dou
     mft__cont_fill(&w.o);
     w.nx = pb->nx; w.n1 = pb->nx + 1; w.nq = pb->nq;
     n1 = (size_t)w.n1;
-    bytes = sizeof(double) * ((size_t)w.nx * (size_t)w.nx + n1 * n1 + (18 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(int) * n1 + 64;
+    bytes = sizeof(double) * ((size_t)w.nx * (size_t)w.nx + n1 * n1 + (18 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(int) * (n1 * n1 + 3 * n1) + 64;
     p->count = 0; p->status = MFT_OK; p->stop = MFT_STOP_NONE; p->nfold = p->nbranch = p->ncontact = 0;
     p->nsolves = 0;
     mem = MFT_MALLOC(bytes, pb->alloc_ctx);
@@ -5400,6 +5464,7 @@ static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const dou
     ystart = tev[MFT__CONT_MAXEV - 1] + n1; tstart = ystart + n1;
     w.sd = tstart + n1; w.sc = w.sd + n1; w.ov = w.sc + n1;
     w.piv = (int *)(void *)(w.ov + n1);
+    w.lists = w.piv + n1;
     bounded = w.o.lambda_min < w.o.lambda_max;
     lo = w.o.lambda_min; hi = w.o.lambda_max;
     ds = w.o.ds;
@@ -5583,14 +5648,29 @@ static int mft__cctx_residual(void *u, double lam, const double *x, double *r, d
     return mft_residual(M, &L, x, r, J);
 }
 
+/* dR/dlambda: under displacement control lambda = uz enters the last row
+ * only (-1); a load enters R affinely: R(lambda + 1) - R(lambda). */
+static int mft__cctx_dlambda(void *u, double lam, const double *x, const double *r, double *rl)
+{
+    mft__cctx *c = (mft__cctx *)u;
+    int i, st;
+    if (c->par.kind == MFT_PARAM_UZ) {
+        for (i = 0; i < c->nx; ++i) rl[i] = 0.0;
+        rl[c->nx - 1] = -1.0;
+        return MFT_OK;
+    }
+    st = mft__cctx_residual(u, lam + 1.0, x, rl, NULL);
+    if (st == MFT_OK) for (i = 0; i < c->nx; ++i) rl[i] -= r[i];
+    return st;
+}
+
 static int mft__cctx_stability(void *u, double lam, const double *x, int *stable, int *nneg, int *ndof,
                                double *min_eig, unsigned long long *active, double *dir)
 {
     mft__cctx *c = (mft__cctx *)u;
     mft_load L;
     mft_stability_info si;
-    int st, i, k;
-    double emax;
+    int st, k;
     const mft_model *M = mft__cctx_at(c, lam, &L, &st);
     if (st != MFT_OK) return st;
     st = mft_stability(M, &L, x, &si, dir, c->swork);
@@ -5598,13 +5678,7 @@ static int mft__cctx_stability(void *u, double lam, const double *x, int *stable
     *stable = si.stable;
     *ndof = si.ndof;
     *min_eig = si.min_eig;
-    *nneg = 0;
-    if (si.ndof > 0) {
-        int nz = si.ndof < 4 * MFT_MAX_MODULES ? si.ndof : 4 * MFT_MAX_MODULES;
-        emax = fabs(si.eig[0]) > fabs(si.eig[nz - 1]) ? fabs(si.eig[0]) : fabs(si.eig[nz - 1]);
-        if (!(emax > 0.0)) emax = 1.0;
-        for (i = 0; i < nz; ++i) if (si.eig[i] < -1e-9 * emax) ++*nneg;
-    }
+    *nneg = mft__cont_nneg(&si);
     *active = 0ULL;
     for (k = 0; k < M->nlam && k < 64; ++k) {
         mft__sc g;
@@ -5662,6 +5736,7 @@ static int mft__cctx_init(mft__cctx *c, mft_cont_problem *pb, const mft_model *M
     pb->stability = mft__cctx_stability;
     pb->annotate = mft__cctx_annotate;
     pb->h_lambda = par->kind == MFT_PARAM_USER ? 0.0 : 1.0; /* the loads enter R affinely: exact */
+    pb->dlambda = par->kind == MFT_PARAM_USER ? NULL : mft__cctx_dlambda;
     pb->user = c;
     pb->alloc_ctx = M->alloc_ctx;
     return MFT_OK;
@@ -5689,9 +5764,8 @@ MFT__DEF mft_result mft_continue_branch(const mft_model *M, const mft_cont_param
     mft_cont_problem pb;
     mft_cont_opts o;
     void *mem;
-    double *y, *t, nrm = 0.0, dmin;
-    int st, i, stable, nneg, ndof;
-    unsigned long long act;
+    double *y, *t, nrm = 0.0;
+    int st, i;
     if (!M || !par || !from || !p || !p->pt || !from->pt || k < 0 || k >= from->count || (sign != 1 && sign != -1))
         return MFT_ERR_ARG;
     if (from->pt[k].kind != MFT_PT_BRANCH || from->nx != p->nx) return MFT_ERR_ARG;
@@ -5707,8 +5781,15 @@ MFT__DEF mft_result mft_continue_branch(const mft_model *M, const mft_cont_param
     memcpy(y, from->pt[k].x, sizeof(double) * (size_t)pb.nx);
     y[pb.nx] = from->pt[k].lambda;
     for (i = 0; i <= pb.nx; ++i) t[i] = 0.0;
-    /* the critical eigenvector (q block) with dlambda = 0 */
-    st = mft__cctx_stability(&c, y[pb.nx], y, &stable, &nneg, &ndof, &dmin, &act, t);
+    /* the critical mode (q block) with dlambda = 0: the reduced-Hessian
+     * eigenvector whose eigenvalue is nearest zero (the one that crossed;
+     * on an unstable branch not the smallest) */
+    {
+        mft_load L;
+        mft_stability_info si;
+        const mft_model *Mp = mft__cctx_at(&c, y[pb.nx], &L, &st);
+        if (st == MFT_OK) st = mft__stability_at(Mp, &L, y, &si, t, 1, c.swork);
+    }
     if (st == MFT_OK) {
         for (i = 0; i < pb.nq; ++i) nrm += t[i] * t[i];
         nrm = sqrt(nrm);
@@ -11065,6 +11146,8 @@ typedef struct mft__cal_run {
                                   mft__cal_offset_start), 0 if none        */
     double fscan;              /* scan step for the instability forces [N/mm] */
     double *r, *rb, *J, *th_tmp, *rt, *jtj, *pm, *work, *cov, *ccov, *cth;
+    double *rcov;              /* covariance of the current model refitted
+                                  from a candidate's law (mft__cal_round)   */
     int npmax, rows;
     void *ctx;
     int max_iter;
@@ -11628,7 +11711,7 @@ static double *mft__cal_alloc(mft__cal_run *R, const mft_cal_data *d, void *ctx,
     for (tr = 0; tr < d->ntrial; ++tr)
         if (d->trial_start[tr + 1] - d->trial_start[tr] > maxlen) maxlen = d->trial_start[tr + 1] - d->trial_start[tr];
     need = 3 * (size_t)rows + MFT_CAL_MAX_PARAMS + (size_t)rows * np + 2 * (size_t)d->n + (size_t)maxlen +
-           2 * (size_t)d->n + 3 * (size_t)d->ntrial + 8 * q + 2 * (size_t)np +
+           2 * (size_t)d->n + 3 * (size_t)d->ntrial + 9 * q + 2 * (size_t)np +
            (size_t)MFT_CAL_EFFECT_COUNT * (q + MFT_CAL_MAX_PARAMS) + (size_t)d->n + (size_t)d->ntrial + 16;
     mem = (double *)MFT_MALLOC(sizeof(double) * need, ctx);
     if (!mem) return NULL;
@@ -11648,7 +11731,8 @@ static double *mft__cal_alloc(mft__cal_run *R, const mft_cal_data *d, void *ctx,
     R->work = R->cov + q;                    /* 2 q + 2 np */
     R->ccov = R->work + 2 * q + 2 * (size_t)np;
     R->cth = R->ccov + (size_t)MFT_CAL_EFFECT_COUNT * q;
-    *rset = (int *)(R->cth + (size_t)MFT_CAL_EFFECT_COUNT * MFT_CAL_MAX_PARAMS);
+    R->rcov = R->cth + (size_t)MFT_CAL_EFFECT_COUNT * MFT_CAL_MAX_PARAMS;
+    *rset = (int *)(R->rcov + q);
     *roff = *rset + d->n;
     return mem;
 }
@@ -11863,13 +11947,70 @@ static int mft__cal_baseline(mft__cal_run *R, mft_cal_report *rep, double *th, m
     return MFT_OK;
 }
 
+/* theta t of fit f (compliance in it) moved to series compliance C with
+ * every branch kept: each specimen's k1 and k3 stiffen so that n/(Lc k)
+ * + C is unchanged (f1, f2 and the open stable phase do not move), the
+ * population the mean specimen again. 0 if a branch would be left with
+ * less than 10 % of its compliance for the folds. */
+static int mft__cal_comply_set(const mft__cal_fit *f, double *t, double C)
+{
+    double tl[MFT_CAL_MAX_SPEC][5], Lc = 2.0 * MFT__PI * f->R, c0 = t[f->pidx[MFT_CAL_P_COMPLIANCE]];
+    int s, k, ns = f->nd == f->nlaw && f->nspec > 1 ? f->nspec : 1, p;
+    if (f->nlaw < 1 || f->folds < 1) return 0;
+    for (s = 0; s < ns; ++s) {
+        mft__cal_law_values(f, t, ns > 1 ? s : -1, tl[s]);
+        for (k = 0; k < (f->nlaw == 5 ? 2 : 1); ++k) {
+            double *kv = &tl[s][2 * k], cf = 1.0 / *kv + (c0 - C) * Lc / f->folds;
+            if (!(*kv > 0.0) || !(cf > 0.1 / *kv)) return 0;
+            *kv = 1.0 / cf;
+        }
+    }
+    for (k = 0; k < (f->nlaw == 5 ? 2 : 1); ++k) {
+        double mean = 0.0;
+        p = 2 * k;
+        for (s = 0; s < ns; ++s) mean += tl[s][p] / ns;
+        t[p] = mean;
+        for (s = 0; s + 1 < ns; ++s) t[f->nlaw + s * f->nd + p] = (tl[s][p] - mean) / f->dscale[p];
+    }
+    t[f->pidx[MFT_CAL_P_COMPLIANCE]] = C;
+    return 1;
+}
+
+/* 1-D scan of the compliance candidate: C from 5 % to 90 % of the
+ * closed-branch fold compliance n/(Lc k1) of t, every branch kept
+ * (mft__cal_comply_set); t moves to the C of the lowest robust training
+ * objective. The branches alone cannot tell C from softer folds: the
+ * scan is decided by the snaps (the sawtooth of displacement control, the
+ * jump sizes of force control), where C and k2 interact. */
+static void mft__cal_comply_scan(mft__cal_run *R, mft__cal_fit *cf, double *t)
+{
+    static const double frac[9] = {0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.75, 0.9};
+    double best = HUGE_VAL, tb[MFT_CAL_MAX_PARAMS], tt[MFT_CAL_MAX_PARAMS], c1;
+    int k, np = cf->np;
+    if (!(t[0] > 0.0)) return;
+    c1 = cf->folds / (2.0 * MFT__PI * cf->R * t[0]);
+    t[cf->pidx[MFT_CAL_P_COMPLIANCE]] = 0.0; /* the branches of the model without it */
+    memcpy(tb, t, sizeof(double) * (size_t)np);
+    mft__cal_select(cf, 0);
+    cf->delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
+    for (k = 0; k < 9; ++k) {
+        double v;
+        memcpy(tt, t, sizeof(double) * (size_t)np);
+        if (!mft__cal_comply_set(cf, tt, frac[k] * c1)) continue;
+        v = mft__cal_obj(R, cf, tt, -1);
+        if (v < best) { best = v; memcpy(tb, tt, sizeof(double) * (size_t)np); }
+    }
+    cf->delta = 0.0;
+    memcpy(t, tb, sizeof(double) * (size_t)np);
+}
+
 /* candidate e refitted from the current model (several starts where the
  * effect moves the snaps or enters through a time constant); 1 if it fitted */
 static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur, mft__cal_fit *cf,
                         mft_cal_stage *cst, double *cth, double *ccov, mft_cal_lsq_info *cinfo)
 {
     mft__cal_fit *F = &R->F;
-    int use[MFT_CAL_P_COUNT], pe = mft__cal_eff_param[e], p, s, ok = 0, starts;
+    int use[MFT_CAL_P_COUNT], pe = mft__cal_eff_param[e], p, s, ok = 0, starts, fresh;
     double bestrss = HUGE_VAL, tstart[MFT_CAL_MAX_PARAMS], *cv = R->cov + 0;
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) use[p] = F->use[p];
     use[pe] = 1;
@@ -11879,6 +12020,9 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
     starts = e == MFT_CAL_CREEP || e == MFT_CAL_REST_OFFSET ? 2 : ((e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) ? 3 : 1);
     if (e == MFT_CAL_SENSOR_OFFSET && R->d0_data != 0.0) starts = 2;
     if (e == MFT_CAL_COMPLIANCE && F->nlaw > 0 && !F->use[MFT_CAL_P_COMPLIANCE]) starts = 3;
+    /* under displacement control the fit has many local optima (a snap a
+     * sample early or late): one more start from the law read off the data */
+    fresh = F->control == 1 && F->nlaw == 5 && R->nstart > 0 && e != MFT_CAL_COMPLIANCE ? starts++ : -1;
     cv = R->pm; /* scratch covariance */
     for (s = 0; s < starts; ++s) {
         double init[MFT_CAL_P_COUNT];
@@ -11889,6 +12033,10 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
         if (e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION || e == MFT_CAL_REST_OFFSET) init[pe] *= s == 0 ? 1.0 : (s == 1 ? 4.0 : 16.0);
         if (e == MFT_CAL_SENSOR_OFFSET && s == 1) init[pe] = R->d0_data; /* the offset the data show at rest */
         mft__cal_map(F, th, cf, tstart, init);
+        if (s == fresh) {
+            memcpy(tstart, R->start[0], sizeof(double) * 5);
+            for (p = 5; p < 5 + mft__cal_nblock(cf); ++p) tstart[p] = 0.0;
+        }
         if (e == MFT_CAL_SENSOR_OFFSET && s == 1 && cf->nlaw == 5) {
             /* and the law read off the data corrected by it: an offset
              * puts the baseline on the wrong branches */
@@ -11901,22 +12049,17 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
         if (e == MFT_CAL_COMPLIANCE && s > 0 && starts == 3) {
             /* a model without it has put the series spring into the folds
              * (n/(Lc k) + C is all the data see on a branch): from the
-             * start law read off the data, the spring takes 30 % or 60 % of
-             * the closed-branch compliance and k1, k3 stiffen so that each
-             * branch keeps its slope */
-            double Lc = 2.0 * MFT__PI * cf->R, frac = s == 1 ? 0.3 : 0.6, C;
-            if (cf->nlaw == 5 && R->nstart > 0) {
+             * current model (s = 1) or the start law read off the data
+             * (s = 2), the best C of a scan that hands part of the fold
+             * compliance to the spring */
+            if (s == 2 && cf->nlaw == 5 && R->nstart > 0) {
                 memcpy(tstart, R->start[0], sizeof(double) * 5);
                 for (p = 5; p < 5 + mft__cal_nblock(cf); ++p) tstart[p] = 0.0;
             }
-            C = frac * cf->folds / (Lc * tstart[0]);
-            tstart[cf->pidx[pe]] = C;
-            tstart[0] /= 1.0 - frac;
-            if (cf->nlaw == 5 && 1.0 / tstart[2] - C * Lc / cf->folds > 0.05 / tstart[2])
-                tstart[2] = 1.0 / (1.0 / tstart[2] - C * Lc / cf->folds);
+            mft__cal_comply_scan(R, cf, tstart);
         }
         memset(&cs, 0, sizeof cs);
-        if (mft__cal_stage_fit(R, cf, tstart, &cs, cv, &ci, 0.99 * rob_cur) != MFT_OK) continue;
+        if (mft__cal_stage_fit(R, cf, tstart, &cs, cv, &ci, 0.999 * rob_cur) != MFT_OK) continue;
         if (cs.rss_train < bestrss) {
             int q = cf->pidx[pe];
             bestrss = cs.rss_train;
@@ -11932,9 +12075,24 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
     return ok;
 }
 
-static int mft__cal_accept(const mft_cal_stage *c, const mft_cal_stage *cur, double min_gain)
+/* chi-squared quantiles at 0.999 for 1..3 degrees of freedom */
+static const double mft__cal_chi2_999[3] = {10.828, 13.816, 16.266};
+
+/* Is candidate c (np_c parameters) a significant improvement on the model
+ * cur (np_cur) it nests? The likelihood-ratio statistic of the training
+ * rows, n_eff/N (RSS_cur - RSS_c) / s^2 with s^2 = RSS_c / (N - np_c)
+ * the noise floor of the candidate's own residual (misfit it leaves counts
+ * as noise, so structure is not taken for signal), against the 0.999
+ * chi-squared quantile of the added parameters; and the held-out RMS
+ * must not rise (a fit that only bends to the training rows). */
+static int mft__cal_accept(const mft__cal_run *R, const mft_cal_stage *c, int np_c, const mft_cal_stage *cur, int np_cur,
+                           int N)
 {
-    return c->z > 3.0 && c->bic < cur->bic && c->rms < (1.0 - min_gain) * cur->rms;
+    int df = np_c - np_cur;
+    double s2 = N > np_c ? c->rss_train / (N - np_c) : 0.0, lr;
+    if (df < 1 || !(s2 > 0.0)) return 0;
+    lr = R->ratio * (cur->rss_train - c->rss_train) / s2;
+    return lr > mft__cal_chi2_999[df < 3 ? df - 1 : 2] && c->rms <= cur->rms;
 }
 
 /* the compliance fit f (parameters th, covariance cov, held-out RMS rms
@@ -11979,6 +12137,67 @@ static void mft__cal_comply_probe(mft__cal_run *R, const mft_cal_report *rep, do
     mft__cal_select(F, 0);
 }
 
+/* the current model refitted from candidate fit cf's parameters cth
+ * without its effect: rst its stage, rth its parameters, covariance in
+ * R->pm; 1 if it fitted */
+static int mft__cal_restricted(mft__cal_run *R, const mft__cal_fit *cf, const double *cth, mft_cal_stage *rst, double *rth)
+{
+    mft__cal_fit *F = &R->F;
+    mft_cal_lsq_info inf;
+    int rc;
+    mft__cal_map(cf, cth, F, rth, R->nom);
+    memset(rst, 0, sizeof *rst);
+    rc = mft__cal_stage_fit(R, F, rth, rst, R->pm, &inf, 0.0);
+    mft__cal_select(F, 0);
+    return rc == MFT_OK;
+}
+
+/* the current stage replaced by the same model better fitted (st, th);
+ * for the baseline, the "before" figures too */
+static void mft__cal_refit_stage(mft__cal_run *R, mft_cal_report *rep, const mft_cal_stage *st, const double *th)
+{
+    rep->stage[rep->nstage - 1] = *st;
+    if (rep->nstage > 1) return;
+    rep->rms_before = st->rms;
+    rep->rms_before_sd = st->rms_sd;
+    memcpy(rep->theta_before_, th, sizeof(double) * (size_t)R->F.np);
+}
+
+/* the model refitted from perturbed starts (snap forces +-4 %, branch
+ * stiffnesses -+3 %, as the baseline): the fit under displacement control
+ * has many local optima (a snap one sample early or late); the best
+ * training fit is kept. Returns 1 if it moved. */
+static int mft__cal_polish(mft__cal_run *R, mft_cal_report *rep, double *th)
+{
+    static const double fac[2][3] = {{1.04, 0.96, 1.03}, {0.96, 1.04, 0.97}};
+    mft__cal_fit *F = &R->F;
+    mft_cal_stage best = rep->stage[rep->nstage - 1], st;
+    mft_cal_lsq_info inf;
+    double tb[MFT_CAL_MAX_PARAMS];
+    int s, moved = 0;
+    if (F->nlaw != 5) return 0;
+    for (s = 0; s < 2; ++s) {
+        memcpy(tb, th, sizeof(double) * (size_t)F->np);
+        tb[4] += (fac[s][1] - 1.0) * fabs(tb[1]);
+        tb[1] *= fac[s][0];
+        tb[0] *= fac[s][2];
+        tb[2] *= fac[s][2];
+        memset(&st, 0, sizeof st);
+        if (mft__cal_stage_fit(R, F, tb, &st, R->pm, &inf, 0.0) != MFT_OK || !(st.rss_train < best.rss_train)) continue;
+        st.effect = best.effect;
+        st.z = best.z;
+        best = st;
+        memcpy(th, tb, sizeof(double) * (size_t)F->np);
+        memcpy(R->cov, R->pm, sizeof(double) * (size_t)F->np * F->np);
+        rep->rank = inf.rank;
+        rep->cond = inf.cond;
+        moved = 1;
+    }
+    mft__cal_select(F, 0);
+    if (moved) mft__cal_refit_stage(R, rep, &best, th);
+    return moved;
+}
+
 /* one round of effect selection: score, refit the best-scored candidates,
  * add the best if it earns its place; ties form a group. Returns 1 if an
  * effect was added. */
@@ -11987,8 +12206,9 @@ static int mft__cal_round(mft__cal_run *R, const mft_cal_opts *opt, mft_cal_repo
     mft__cal_fit *F = &R->F, cf[MFT_CAL_EFFECT_COUNT];
     mft_cal_stage cur = rep->stage[rep->nstage - 1], cst[MFT_CAL_EFFECT_COUNT];
     mft_cal_lsq_info cinfo[MFT_CAL_EFFECT_COUNT];
-    double score[MFT_CAL_EFFECT_COUNT], best_rms = HUGE_VAL, rob_cur;
-    int order[MFT_CAL_EFFECT_COUNT], ok[MFT_CAL_EFFECT_COUNT], no = 0, i, k, e, best = -1;
+    mft_cal_stage ref = cur;
+    double score[MFT_CAL_EFFECT_COUNT], best_rms = HUGE_VAL, rob_cur, rth[MFT_CAL_MAX_PARAMS];
+    int order[MFT_CAL_EFFECT_COUNT], ok[MFT_CAL_EFFECT_COUNT], no = 0, i, k, e, best = -1, refit = 0;
     size_t q = (size_t)R->npmax * R->npmax;
     mft__cal_select(F, 0);
     F->delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
@@ -12015,7 +12235,39 @@ static int mft__cal_round(mft__cal_run *R, const mft_cal_opts *opt, mft_cal_repo
         if (round == 0) rep->tried_rms[e] = cst[e].rms;
         if (e == MFT_CAL_COMPLIANCE)
             mft__cal_comply_record(R, &cf[e], R->cth + (size_t)e * MFT_CAL_MAX_PARAMS, R->ccov + (size_t)e * q, cst[e].rms, cur.rms, 0);
-        if (cst[e].rms < best_rms && mft__cal_accept(&cst[e], &cur, opt->min_gain)) { best_rms = cst[e].rms; best = e; }
+    }
+    /* a candidate that passes against the current model may only have
+     * found a better optimum of that model: the current model is refitted
+     * from each such candidate's law (its effect removed) and every
+     * candidate is tested against the best of these fits, the maximum of
+     * the model it nests */
+    for (k = 0; k < no && k < opt->screen; ++k) {
+        mft_cal_stage rs;
+        double tt[MFT_CAL_MAX_PARAMS];
+        e = order[k];
+        if (!ok[e] || !mft__cal_accept(R, &cst[e], cf[e].np, &cur, F->np, rep->ntrain) ||
+            !mft__cal_restricted(R, &cf[e], R->cth + (size_t)e * MFT_CAL_MAX_PARAMS, &rs, tt) ||
+            !(rs.rss_train < ref.rss_train))
+            continue;
+        ref = rs;
+        ref.effect = cur.effect;
+        ref.z = cur.z;
+        memcpy(rth, tt, sizeof(double) * (size_t)F->np);
+        memcpy(R->rcov, R->pm, sizeof(double) * (size_t)F->np * F->np);
+        refit = 1;
+    }
+    for (k = 0; k < no && k < opt->screen; ++k) {
+        e = order[k];
+        if (ok[e] && cst[e].rms < best_rms && mft__cal_accept(R, &cst[e], cf[e].np, &ref, F->np, rep->ntrain)) {
+            best_rms = cst[e].rms;
+            best = e;
+        }
+    }
+    if (best < 0 && refit) { /* no effect: the current model, better fitted */
+        memcpy(th, rth, sizeof(double) * (size_t)F->np);
+        memcpy(R->cov, R->rcov, sizeof(double) * (size_t)F->np * F->np);
+        mft__cal_refit_stage(R, rep, &ref, th);
+        return 2;
     }
     if (best < 0) return 0;
     {
@@ -12028,7 +12280,7 @@ static int mft__cal_round(mft__cal_run *R, const mft_cal_opts *opt, mft_cal_repo
             if (e == best || !ok[e] || cst[e].rms > 1.05 * best_rms) continue;
             /* a compliance whose C is one direction with k1, k3 fits as
              * well without earning its own z: tied all the same */
-            if (!mft__cal_accept(&cst[e], &cur, opt->min_gain) &&
+            if (!mft__cal_accept(R, &cst[e], cf[e].np, &ref, F->np, rep->ntrain) &&
                 !(e == MFT_CAL_COMPLIANCE && R->comply_corr > 0.95))
                 continue;
             g->effect[g->n++] = e;
@@ -12331,7 +12583,9 @@ MFT__DEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt_i
     rep->noise_rho = rho;
     if (d->noise_sd < 0.0 && sd > 0.0) R.noise_ref = sd;
     F->sigma = R.noise_ref > 0.0 ? R.noise_ref : 1e-3;
-    R.rho = rho > 0.0 ? rho : 0.0;
+    /* a correlation at the top of the bracket is smooth misfit, not noise:
+     * the samples then count as independent (as the white-noise sd does) */
+    R.rho = rho > 0.0 && rho < 0.9499 ? rho : 0.0;
     R.ratio = (1.0 - R.rho) / (1.0 + R.rho);
     rep->n_eff_ratio = R.ratio;
     mft__cal_select(F, 0);
@@ -12339,7 +12593,12 @@ MFT__DEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt_i
     for (round = 0; round < opt.max_rounds; ++round) {
         if (rep->stage[rep->nstage - 1].rms <= 1.1 * R.noise_ref) break; /* nothing left above the noise */
         if (!mft__cal_round(&R, &opt, rep, th, round)) break;
+        /* the noise floor again from the residual of the better model (the
+         * baseline's can hold misfit); the prior rows keep their scale */
+        mft__cal_noise_of(&R, th, &sd, &rho);
+        if (d->noise_sd < 0.0 && sd > 0.0 && sd < R.noise_ref) R.noise_ref = sd;
     }
+    if (rep->stage[rep->nstage - 1].rms > 1.1 * R.noise_ref) (void)mft__cal_polish(&R, rep, th);
     mft__cal_comply_probe(&R, rep, th);
     mft__cal_finish(&R, rep, th);
     MFT_FREE(mem, opt.alloc_ctx);
