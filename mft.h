@@ -1554,6 +1554,20 @@ MFTDEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t c
 
 #define MFT__PI 3.14159265358979323846
 
+/* Relaxation trace (instrumentation, off by default): a program that
+ * defines MFT_RELAX_TRACE(where, status, iterations) before the
+ * implementation is told of every solver run of mft_newton (where "newton",
+ * "relax" or "fallback": that run's status and iterations) and of the
+ * outcome of every mft_relax_stable ("stable": the status of the relaxation
+ * and its retry, before any perturbation, with their iterations;
+ * "perturb": one perturbed relaxation of a saddle; "skip": iterations of
+ * a limit cycle skipped, counted in the run's iterations but not done;
+ * "cut": a run a stall test ended early). The macro runs in the
+ * solver's thread. examples/reading_table.c --iterations uses it. */
+#ifndef MFT_RELAX_TRACE
+#define MFT_RELAX_TRACE(where, status, iterations) ((void)0)
+#endif
+
 static int mft__finite(double v) { return v == v && v - v == 0.0; }
 
 /* 1 >>results */
@@ -3876,14 +3890,27 @@ static int mft__linsolve(int solver, int n, double *A, const double *r, double *
     return MFT_OK;
 }
 
+/* The state of a pseudo-transient run between two iterations. A run that
+ * used its budget without converging saves it (it > 0) and a later run
+ * with a larger budget resumes from it: the same iterates as one longer run
+ * (mft_relax_stable's retry continues its first relaxation instead of
+ * repeating it). cyc: the period of a limit cycle the run skipped. */
+typedef struct mft__ptc {
+    int    it, since_best, c_since, c_power, c_lam, c_on, c_valid, c_period, cyc;
+    double tau, tau_cap, best, step, c_tau, c_best, c_cap;
+    double x[MFT_STATE_MAX_X + 1], d0[MFT_STATE_MAX_X + 1], xc[MFT_STATE_MAX_X + 1];
+} mft__ptc;
+
 /* One run of Newton (relax = 0, with backtracking on |r|^2) or pseudo-transient
  * continuation (relax = 1: A = J + D/tau on the q block, tau grown by the
  * switched-evolution-relaxation rule, so the iterates follow a damped
- * gradient flow into a stable equilibrium and end with full Newton steps). */
+ * gradient flow into a stable equilibrium and end with full Newton steps).
+ * ps (relax = 1, may be NULL): resumed from when ps->it > 0 (x is then
+ * ps->x), saved into when the run ends unconverged at its budget. */
 static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, int nx,
-                           const mft_newton_opts *o, int relax, mft__nws *w, mft_solve_info *info)
+                           const mft_newton_opts *o, int relax, mft__nws *w, mft_solve_info *info, mft__ptc *ps)
 {
-    int it, i, st, nq = M->nq;
+    int it, it0 = 0, i, st, nq = M->nq, cyc = 0;
     double res, res0 = 0.0, tau = 1.0, step = HUGE_VAL, best = HUGE_VAL, tau_cap = 1e12;
     int since_best = 0;
     /* stall test of the relaxation (docs/MODEL.md §8, "stall test"): a run
@@ -3893,12 +3920,29 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
      * repeats it until max_iter, so it gives up there */
     double c_tau = 0.0, c_best = 0.0, c_cap = 0.0;
     int c_since = 0, c_power = 1, c_lam = 0, c_on = relax && w->xc != NULL, c_valid = 0, c_period = 0;
+    if (!relax) ps = NULL;
+    if (ps && ps->it > 0) memcpy(x, ps->x, sizeof(double) * (size_t)nx);
     st = mft__nws_residual(M, load, x, w->r, w->J, w);
     if (st != MFT_OK) return st;
     res = mft__maxabs(w->r, nx);
-    for (i = 0; i < nq; ++i) w->d0[i] = fabs(*mft__nws_diag(w, w->J, nx, i)) + 1e-12;
+    if (ps && ps->it > 0) {
+        it0 = ps->it; since_best = ps->since_best; c_since = ps->c_since; c_power = ps->c_power; c_lam = ps->c_lam;
+        c_on = ps->c_on; c_valid = ps->c_valid; c_period = ps->c_period; cyc = ps->cyc;
+        tau = ps->tau; tau_cap = ps->tau_cap; best = ps->best; step = ps->step;
+        c_tau = ps->c_tau; c_best = ps->c_best; c_cap = ps->c_cap;
+        memcpy(w->d0, ps->d0, sizeof(double) * (size_t)nq);
+        if (c_on) memcpy(w->xc, ps->xc, sizeof(double) * (size_t)nx);
+        if (cyc > 0 && o->max_iter > it0) {
+            /* the limit cycle goes on: skip its whole periods again */
+            int skip = (o->max_iter - it0) / cyc * cyc;
+            it0 += skip;
+            info->iterations += skip;
+            MFT_RELAX_TRACE("skip", MFT_ERR_NOT_CONVERGED, skip);
+        }
+        ps->it = 0;
+    } else for (i = 0; i < nq; ++i) w->d0[i] = fabs(*mft__nws_diag(w, w->J, nx, i)) + 1e-12;
     res0 = res;
-    for (it = 0; it < o->max_iter; ++it) {
+    for (it = it0; it < o->max_iter; ++it) {
         double f0 = mft__norm2sq(w->r, nx), alpha = 1.0, xn;
         info->iterations++;
         if (res < o->tol_res && step < o->tol_step) { info->res_norm = res; info->step_norm = step; return MFT_OK; }
@@ -4009,7 +4053,9 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
                     int left = o->max_iter - 1 - it, skip = left / c_period * c_period;
                     it += skip;
                     info->iterations += skip;
+                    MFT_RELAX_TRACE("skip", MFT_ERR_NOT_CONVERGED, skip);
                     c_on = 0;
+                    cyc = c_period;
                     continue;
                 }
                 c_period = c_lam + 1;
@@ -4027,11 +4073,33 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
     info->res_norm = res;
     info->step_norm = step;
     if (res < o->tol_res && step < o->tol_step) return MFT_OK;
+    if (ps) {
+        ps->it = it; ps->since_best = since_best; ps->c_since = c_since; ps->c_power = c_power; ps->c_lam = c_lam;
+        ps->c_on = c_on; ps->c_valid = c_valid; ps->c_period = c_period; ps->cyc = cyc;
+        ps->tau = tau; ps->tau_cap = tau_cap; ps->best = best; ps->step = step;
+        ps->c_tau = c_tau; ps->c_best = c_best; ps->c_cap = c_cap;
+        memcpy(ps->x, x, sizeof(double) * (size_t)nx);
+        memcpy(ps->d0, w->d0, sizeof(double) * (size_t)nq);
+        if (c_on) memcpy(ps->xc, w->xc, sizeof(double) * (size_t)nx);
+    }
     return MFT_ERR_NOT_CONVERGED;
 }
 
+/* mft_newton with a pseudo-transient run state ps (NULL: none): a relaxation
+ * (opts->relax = 1) that uses its budget saves into it; with ps->it > 0 the
+ * fallback relaxation of a Newton run resumes it (the caller's first
+ * relaxation from the same start point) instead of starting again. */
+static mft_result mft__newton_ps(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
+                                 mft_solve_info *info, void *work, mft__ptc *ps);
+
 MFT__DEF mft_result mft_newton(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
                                mft_solve_info *info, void *work)
+{
+    return mft__newton_ps(M, load, x, opts, info, work, NULL);
+}
+
+static mft_result mft__newton_ps(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
+                                 mft_solve_info *info, void *work, mft__ptc *ps)
 {
     mft_newton_opts o;
     mft_solve_info dummy;
@@ -4060,15 +4128,24 @@ MFT__DEF mft_result mft_newton(const mft_model *M, const mft_load *load, double 
         st = mft__nws_layout_band(&w, mem, M, load ? load->control : MFT_CONTROL_FORCE);
         if (st != MFT_OK) { if (!work) MFT_FREE(mem, M->alloc_ctx); info->status = st; return (mft_result)st; }
     } else mft__nws_layout(&w, mem, nx);
-    if (o.relax) { info->relaxed = 1; st = mft__newton_run(M, load, x, nx, &o, 1, &w, info); }
-    else {
+    if (o.relax) {
+        info->relaxed = 1;
+        st = mft__newton_run(M, load, x, nx, &o, 1, &w, info, ps);
+        MFT_RELAX_TRACE("relax", st, info->iterations);
+    } else {
+        int it0;
         memcpy(w.x0, x, sizeof(double) * (size_t)nx); /* keep the start for the fallback */
-        st = mft__newton_run(M, load, x, nx, &o, 0, &w, info);
+        st = mft__newton_run(M, load, x, nx, &o, 0, &w, info, NULL);
+        MFT_RELAX_TRACE("newton", st, info->iterations);
         if (st != MFT_OK && st != MFT_ERR_NONFINITE && !o.no_fallback) {
-            memcpy(x, w.x0, sizeof(double) * (size_t)nx); /* relax from the start point */
+            /* relax from the start point (or go on with ps's relaxation) */
+            memcpy(x, w.x0, sizeof(double) * (size_t)nx);
             info->relaxed = 1;
             o.max_iter = o.max_iter > MFT_NEWTON_MAX_ITER / 4 ? MFT_NEWTON_MAX_ITER : 4 * o.max_iter;
-            st = mft__newton_run(M, load, x, nx, &o, 1, &w, info);
+            it0 = info->iterations;
+            st = mft__newton_run(M, load, x, nx, &o, 1, &w, info, ps);
+            MFT_RELAX_TRACE("fallback", st, info->iterations - it0);
+            (void)it0;
         }
     }
     for (i = 0; i < nx; ++i) if (!mft__finite(x[i])) st = MFT_ERR_NONFINITE;
@@ -7287,6 +7364,7 @@ static mft_result mft__relax_stable_ws(const mft_model *M, const mft_load *load,
     mft_solve_info inf;
     mft_stability_info sdummy;
     double dir[4 * MFT_MAX_MODULES], xt[MFT_STATE_MAX_X + 1];
+    mft__ptc ps;
     int st, nx, sg, i;
     if (!M || !x || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
     if (!si) si = &sdummy;
@@ -7296,16 +7374,25 @@ static mft_result mft__relax_stable_ws(const mft_model *M, const mft_load *load,
     if ((st = mft__load_check(load, "load->", NULL)) != MFT_OK) return (mft_result)st;
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
     memcpy(xt, x, sizeof(double) * (size_t)nx);
-    st = mft_newton(M, load, x, &o.newton, &inf, work);
+    ps.it = 0;
+    st = mft__newton_ps(M, load, x, &o.newton, &inf, work, &ps);
     if (st == MFT_ERR_NOMEM) return (mft_result)st; /* reported, not masked by the retry */
-    if (st != MFT_OK && st != MFT_ERR_NONFINITE) {
-        /* the pseudo-transient run can cycle; retry from the start with
-         * Newton + line search and the core's own relaxation fallback */
-        mft_newton_opts o2 = o.newton;
-        o2.relax = 0;
-        o2.no_fallback = 0;
-        memcpy(x, xt, sizeof(double) * (size_t)nx);
-        st = mft_newton(M, load, x, &o2, &inf, work);
+    {
+        int it1 = inf.iterations;
+        if (st != MFT_OK && st != MFT_ERR_NONFINITE) {
+            /* the pseudo-transient run can cycle; retry from the start with
+             * Newton + line search and the core's own relaxation fallback,
+             * which goes on with the first relaxation (ps) where it stopped:
+             * the iterates of a relaxation from the start with 4 x the budget */
+            mft_newton_opts o2 = o.newton;
+            o2.relax = 0;
+            o2.no_fallback = 0;
+            memcpy(x, xt, sizeof(double) * (size_t)nx);
+            st = mft__newton_ps(M, load, x, &o2, &inf, work, &ps);
+            it1 += inf.iterations;
+        }
+        MFT_RELAX_TRACE("stable", st, it1);
+        (void)it1;
     }
     if (st != MFT_OK) return (mft_result)st;
     mft__wrap_angles(M, x);
@@ -7322,6 +7409,7 @@ static mft_result mft__relax_stable_ws(const mft_model *M, const mft_load *load,
             memcpy(xt, x, sizeof(double) * (size_t)nx);
             for (i = 0; i < M->nq; ++i) xt[i] += sg * o.perturb * dir[i] / dm;
             st = mft_newton(M, load, xt, &o.newton, &inf, work);
+            MFT_RELAX_TRACE("perturb", st, inf.iterations);
             if (st == MFT_ERR_NOMEM) return (mft_result)st;
             if (st != MFT_OK) continue;
             mft__wrap_angles(M, xt);

@@ -13,7 +13,9 @@
  *   cc -O2 -I. examples/reading_table.c -lm && ./a.out [table.md [counts.md]]
  *   ./a.out [--main-only] --shard k/K shard_k.txt       (k = 1..K: a share of the cells)
  *   ./a.out --merge table.md counts.md shard_*.txt      (byte-identical to one run)
- * Progress (cells done, time left) on stderr unless --quiet.
+ * Progress (cells done, time left) on stderr unless --quiet; --iterations
+ * (anywhere, one-thread build): the Newton iterations of the relaxations,
+ * converged against failed, on stderr (examples/relax_trace.h).
  * --main-only: the 192 cells without the wider scan. Built with -fopenmp
  * (make OPENMP=1) the cells run on every core; the output is the same.
  *
@@ -30,6 +32,7 @@
 #define _POSIX_C_SOURCE 200809L /* isatty: a progress line rewritten in place on a terminal */
 #endif
 #define MFT_IMPLEMENTATION
+#include "relax_trace.h" /* --iterations: where the Newton iterations went */
 #include "../mft.h"
 #include "mft_svg.h" /* ex_progress */
 #include <stdio.h>
@@ -426,12 +429,14 @@ static int shard_read(const char *path, unit_res *R, int *main_only)
 int main(int argc, char **argv)
 {
     const char *out = "out/reading_table.md", *cout_ = NULL, *shard_path = NULL;
-    int k = 0, K = 1, main_only = 0, a = 1, u, st, quiet = 0, i, j;
+    int k = 0, K = 1, main_only = 0, a = 1, u, st, quiet = 0, iters = 0, i, j;
     unit_res *R = (unit_res *)calloc(NUNIT, sizeof(unit_res));
     clock_t t0 = clock();
     if (!R) { fprintf(stderr, "out of memory\n"); return 1; }
-    for (i = j = 1; i < argc; ++i) /* --quiet anywhere: no progress line on stderr */
-        if (!strcmp(argv[i], "--quiet")) quiet = 1; else argv[j++] = argv[i];
+    for (i = j = 1; i < argc; ++i) /* --quiet, --iterations anywhere */
+        if (!strcmp(argv[i], "--quiet")) quiet = 1;
+        else if (!strcmp(argv[i], "--iterations")) iters = 1;
+        else argv[j++] = argv[i];
     argc = j;
     if (a < argc && !strcmp(argv[a], "--main-only")) { main_only = 1; ++a; }
     if (a < argc && !strcmp(argv[a], "--merge")) {
@@ -463,6 +468,7 @@ int main(int argc, char **argv)
     if (shard_path) st = shard_write(shard_path, R, k, K, main_only);
     else st = render(R, out, cout_, main_only);
     printf("%.1f s CPU\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
+    if (iters) ex_relax_trace_print(stderr, "reading table");
     free(R);
     return st;
 }

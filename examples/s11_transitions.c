@@ -5,24 +5,27 @@
  * configuration is unloaded and matched among the stable states.
  *
  *   cc -std=c99 -O2 -I. examples/s11_transitions.c -o build/s11_transitions -lm
- *   build/s11_transitions [--quiet] [outdir [ramp-mask]]    (default out/, 15)
+ *   build/s11_transitions [--quiet] [--iterations] [outdir [ramp-mask]]    (default out/, 15)
  *
  * ramp-mask: 1 = force up, 2 = force down, 4 = displacement up, 8 = down.
  * The four ramps run one after another (a progress line on stderr).
+ * --iterations: the Newton iterations of the relaxations (sweep, then
+ * ramps), converged against failed, on stderr (examples/relax_trace.h).
  * Writes s11_transitions.csv, s11_mech.dot and s11_mech.svg (drawn by the
  * library: Hamming graph in grey, mechanical transitions as arrows). */
 #if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
 #define _POSIX_C_SOURCE 200809L
 #endif
 #define MFT_IMPLEMENTATION
+#include "relax_trace.h" /* --iterations: where the Newton iterations went */
 #include "mft.h"
 #include "mft_svg.h"
 
 int main(int argc, char **argv)
 {
-    int quiet = ex_has_flag(argc, argv, "--quiet"), a0 = 1 + (argc > 1 && !strcmp(argv[1], "--quiet"));
-    const char *dir = argc > a0 ? argv[a0] : "out";
-    int mask = argc > a0 + 1 ? atoi(argv[a0 + 1]) : 15, r, got = 0;
+    int quiet = ex_has_flag(argc, argv, "--quiet"), iters = ex_has_flag(argc, argv, "--iterations"), a0 = 1, r, got = 0;
+    const char *dir;
+    int mask;
     mft_result rc;
     ex_progress prog;
     char path[512], msg[160];
@@ -37,11 +40,18 @@ int main(int argc, char **argv)
     FILE *f;
     static const char *rn[4] = {"force up", "force down", "disp up", "disp down"};
 
+    for (r = a0 = 1; r < argc; ++r) /* --quiet, --iterations anywhere */
+        if (strcmp(argv[r], "--quiet") && strcmp(argv[r], "--iterations")) argv[a0++] = argv[r];
+    argc = a0;
+    a0 = 1;
+    dir = argc > a0 ? argv[a0] : "out";
+    mask = argc > a0 + 1 ? atoi(argv[a0 + 1]) : 15;
     if (!ex_mkdir_p(dir)) return 1;
     cfg.n_modules = 4;
     mft_law_trilinear(&cfg.helic_default, kh, bh);
     if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return 1; }
     if (mft_sweep(&M, NULL, st, 256, &n, NULL, NULL, NULL) != MFT_OK) return 1;
+    if (iters) { ex_relax_trace_print(stderr, "S11 sweep"); memset(&ex_rt, 0, sizeof ex_rt); }
     for (i = 0; i < n; ++i) if (fabs(st[i].end.theta) > fabs(tref)) tref = st[i].end.theta;
     if (mft_graph_hamming(st, n, edges, 2048, &ne) != MFT_OK) ne = 0;
     memset(&ro, 0, sizeof ro);
@@ -59,6 +69,7 @@ int main(int argc, char **argv)
     }
     ex_progress_step(&prog, 4);
     ex_progress_end(&prog);
+    if (iters) ex_relax_trace_print(stderr, "transitions (ramps)");
     printf("%d stable states (helical law chosen, not from the SI); %d mechanical transitions in %.1f s\n", n, nt,
            ex_now() - t0);
     snprintf(path, sizeof path, "%s/s11_transitions.csv", dir);
