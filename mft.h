@@ -3901,6 +3901,14 @@ typedef struct mft__ptc {
     double x[MFT_STATE_MAX_X + 1], d0[MFT_STATE_MAX_X + 1], xc[MFT_STATE_MAX_X + 1];
 } mft__ptc;
 
+/* The status message of a relaxation caught in a limit cycle. */
+static void mft__cycle_msg(char *msg, int period, int it, double res)
+{
+    (void)mft__fail(msg, MFT_ERR_NOT_CONVERGED,
+                    "relaxation: limit cycle (period %d, seen by iteration %d, residual %.3g): more iterations cannot help",
+                    period, it, res);
+}
+
 /* One run of Newton (relax = 0, with backtracking on |r|^2) or pseudo-transient
  * continuation (relax = 1: A = J + D/tau on the q block, tau grown by the
  * switched-evolution-relaxation rule, so the iterates follow a damped
@@ -3933,8 +3941,10 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
         memcpy(w->d0, ps->d0, sizeof(double) * (size_t)nq);
         if (c_on) memcpy(w->xc, ps->xc, sizeof(double) * (size_t)nx);
         if (cyc > 0 && o->max_iter > it0) {
-            /* the limit cycle goes on: skip its whole periods again */
+            /* the limit cycle goes on: skip its whole periods, run the rest
+             * (the final iterate of the full run, as above) */
             int skip = (o->max_iter - it0) / cyc * cyc;
+            mft__cycle_msg(info->msg, cyc, it0, res);
             it0 += skip;
             info->iterations += skip;
             MFT_RELAX_TRACE("skip", MFT_ERR_NOT_CONVERGED, skip);
@@ -4046,16 +4056,20 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
                 /* closed with period c_lam + 1; stop once a second period
                  * from a fresh save closes with the same length */
                 if (c_period == c_lam + 1) {
-                    /* a limit cycle: more iterations cannot help. Skip the
-                     * remaining whole periods and run the rest, so that the
-                     * final iterate (callers may use it) is the one of the
-                     * full run up to the cycle's rounding */
+                    /* a limit cycle: more iterations cannot help. A
+                     * resumable run (ps) stops here: its resumption or
+                     * its caller's retry goes on from this state. Else skip
+                     * the remaining whole periods and run the rest, so that
+                     * the final iterate (callers may use it) is the one of
+                     * the full run up to the cycle's rounding */
                     int left = o->max_iter - 1 - it, skip = left / c_period * c_period;
+                    c_on = 0;
+                    cyc = c_period;
+                    mft__cycle_msg(info->msg, cyc, it + 1, res);
+                    if (ps) { ++it; MFT_RELAX_TRACE("cut", MFT_ERR_NOT_CONVERGED, it); break; }
                     it += skip;
                     info->iterations += skip;
                     MFT_RELAX_TRACE("skip", MFT_ERR_NOT_CONVERGED, skip);
-                    c_on = 0;
-                    cyc = c_period;
                     continue;
                 }
                 c_period = c_lam + 1;
@@ -4150,7 +4164,8 @@ static mft_result mft__newton_ps(const mft_model *M, const mft_load *load, doubl
     }
     for (i = 0; i < nx; ++i) if (!mft__finite(x[i])) st = MFT_ERR_NONFINITE;
     if (!work) MFT_FREE(mem, M->alloc_ctx);
-    if (st == MFT_ERR_NOT_CONVERGED)
+    if (st == MFT_OK) info->msg[0] = 0;
+    if (st == MFT_ERR_NOT_CONVERGED && !info->msg[0])
         (void)mft__fail(info->msg, st, "Newton: not converged in opts->max_iter = %d iterations (residual %.3g, tol_res %.3g)",
                         o.max_iter, info->res_norm, o.tol_res);
     else if (st != MFT_OK && !info->msg[0]) (void)mft__fail(info->msg, st, "Newton: %s", mft_result_string(st));
