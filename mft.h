@@ -1036,7 +1036,9 @@ MFTDEF mft_result mft_sweep_seed(const mft_model *model, unsigned long long code
 /* Relax x into a nearby equilibrium under load (NULL = unloaded, force
  * control; under MFT_CONTROL_DISP x has the extra multiplier) and classify
  * it. If the pseudo-transient run does not converge it is retried from the
- * start with Newton + line search (core fallback). Angles are wrapped into
+ * start with Newton + line search (core fallback, whose relaxation goes on
+ * from where the first run stopped: on a failure x is the iterate of one
+ * relaxation from the start with 4 x newton.max_iter). Angles are wrapped into
  * (-pi, pi]. On a saddle, perturb along the unstable mode (both signs,
  * opts->perturb) and relax again unless no_perturb. Returns MFT_OK when x
  * converged, with *stable (may be NULL) = 1 for a stable equilibrium and 0
@@ -3923,9 +3925,10 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
     int since_best = 0;
     /* stall test of the relaxation (docs/MODEL.md §8, "stall test"): a run
      * that has entered a limit cycle (Brent's cycle finding on the state:
-     * q back within 1e-10 (1 + |q|) of a saved point with the same tau,
-     * best residual, kick counter and cap, the residual far from converged)
-     * repeats it until max_iter, so it gives up there */
+     * x back within 1e-13 (1 + |x|) of a saved point with the same tau,
+     * best residual, kick counter and cap, the residual far from converged,
+     * twice with the same period) would repeat it until max_iter: it gives
+     * up there (MFT_ERR_NOT_CONVERGED, mft__cycle_msg) */
     double c_tau = 0.0, c_best = 0.0, c_cap = 0.0;
     int c_since = 0, c_power = 1, c_lam = 0, c_on = relax && w->xc != NULL, c_valid = 0, c_period = 0;
     if (!relax) ps = NULL;
