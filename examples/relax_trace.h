@@ -44,12 +44,26 @@ static void ex_relax_trace(const char *where, int status, int iterations)
         for (k = 0; k < EX_RT_NKIND; ++k) { ex_rt.perturb_it += ex_rt.pending[k]; ex_rt.pending[k] = 0; }
     }
 }
+/* make links every example against one build/mft_impl.o compiled without
+ * the hook (-DMFT__IMPLEMENTATION_DONE): the counts need the implementation
+ * in the program (cc -O2 -I. examples/reading_table.c -lm) */
+#ifdef MFT__IMPLEMENTATION_DONE
+#define EX_RELAX_TRACE_ON 0
+#else
+#define EX_RELAX_TRACE_ON 1
 #define MFT_RELAX_TRACE(where, status, iterations) ex_relax_trace(where, status, iterations)
+#endif
 
 static void ex_relax_trace_print(FILE *f, const char *what)
 {
     long long tot = ex_rt.perturb_it, t[2];
     int j;
+    (void)ex_relax_trace;
+    if (!EX_RELAX_TRACE_ON) {
+        fprintf(f, "%s: no iteration counts (the implementation was compiled without MFT_RELAX_TRACE; build the "
+                   "example with cc -O2 -I. examples/<name>.c -lm)\n", what);
+        return;
+    }
     for (j = 0; j < 2; ++j) {
         t[j] = ex_rt.it[j][EX_RT_RELAX] + ex_rt.it[j][EX_RT_NEWTON] + ex_rt.it[j][EX_RT_FALLBACK];
         tot += t[j];
