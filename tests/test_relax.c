@@ -5,7 +5,9 @@
  * for 300 iterations (its residual far above its best for over 100 of them)
  * and then converges is not cut off; mft_relax_stable's retry, which
  * continues the first relaxation instead of repeating it, ends on the
- * iterate of one relaxation from the start with the retry's budget.
+ * iterate of one relaxation from the start with the retry's budget; an end
+ * force the relaxation cannot balance ends in a cycle too, at the same
+ * iteration under any budget.
  *   cc -std=c99 -O2 -I. tests/test_relax.c tests/mft_impl.c -lm && ./a.out */
 #include "mft.h"
 #include "tests/mft_test.h"
@@ -99,6 +101,32 @@ int main(void)
     mft_sweep_seed(&M, 114ULL, y);
     EXPECT_EQ_INT(mft_relax_stable(&M, NULL, y, NULL, &stab, NULL, NULL), MFT_OK);
     EXPECT_EQ_INT(stab, 1);
+    /* 3. under load: the S11 model (chosen helical law, not from the SI)
+     * pressed by a 10 N end force from the all-closed seed, which the
+     * relaxation does not balance (residual ~100 N): it gives up, whatever
+     * the budget, where the kink cool-down starts to repeat */
+    {
+        double kh[3] = {1.3, -1.0, 1.3}, bh[2] = {0.2, 1.3};
+        mft_config cfg = mft_config_default();
+        mft_newton_opts o = mft_sweep_opts_default().newton;
+        mft_load ld;
+        int b, at[2] = {0, 0}, budget[2] = {400, 40000};
+        cfg.n_modules = 4;
+        mft_law_trilinear(&cfg.helic_default, kh, bh);
+        EXPECT_EQ_INT(mft_model_init(&M, &cfg, NULL, 0), MFT_OK);
+        memset(&ld, 0, sizeof ld);
+        ld.Fz = -10.0;
+        for (b = 0; b < 2; ++b) {
+            mft_sweep_seed(&M, 0ULL, x);
+            o.max_iter = budget[b];
+            st = mft_newton(&M, &ld, x, &o, &inf, NULL);
+            EXPECT_EQ_INT(st, MFT_ERR_NOT_CONVERGED);
+            at[b] = seen_at(inf.msg);
+            EXPECT_MSG(inf.res_norm > 1.0, "residual %g", inf.res_norm);
+        }
+        EXPECT_MSG(at[0] > 0 && at[0] == at[1], "cycle seen by iteration %d (budget 400) and %d (budget 40000): %s", at[0],
+                   at[1], inf.msg);
+    }
     (void)nx;
     return mft_test_report();
 }
