@@ -1046,7 +1046,9 @@ MFTDEF mft_result mft_sweep_seed(const mft_model *model, unsigned long long code
 /* Relax x into a nearby equilibrium under load (NULL = unloaded, force
  * control; under MFT_CONTROL_DISP x has the extra multiplier) and classify
  * it. If the pseudo-transient run does not converge it is retried from the
- * start with Newton + line search (core fallback). Angles are wrapped into
+ * start with Newton + line search (core fallback, whose relaxation goes on
+ * from where the first run stopped: on a failure x is the iterate of one
+ * relaxation from the start with 4 x newton.max_iter). Angles are wrapped into
  * (-pi, pi]. On a saddle, perturb along the unstable mode (both signs,
  * opts->perturb) and relax again unless no_perturb. Returns MFT_OK when x
  * converged, with *stable (may be NULL) = 1 for a stable equilibrium and 0
@@ -1563,6 +1565,20 @@ MFTDEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t c
 #endif
 
 #define MFT__PI 3.14159265358979323846
+
+/* Relaxation trace (instrumentation, off by default): a program that
+ * defines MFT_RELAX_TRACE(where, status, iterations) before the
+ * implementation is told of every solver run of mft_newton (where "newton",
+ * "relax" or "fallback": that run's status and iterations) and of the
+ * outcome of every mft_relax_stable ("stable": the status of the relaxation
+ * and its retry, before any perturbation, with their iterations;
+ * "perturb": one perturbed relaxation of a saddle; "skip": iterations of
+ * a limit cycle skipped, counted in the run's iterations but not done;
+ * "cut": a run a stall test ended early). The macro runs in the
+ * solver's thread. examples/reading_table.c --iterations uses it. */
+#ifndef MFT_RELAX_TRACE
+#define MFT_RELAX_TRACE(where, status, iterations) ((void)0)
+#endif
 
 static int mft__finite(double v) { return v == v && v - v == 0.0; }
 
@@ -2262,6 +2278,18 @@ static int mft__connector_top_is_gamma(const mft_model *M, int j)
     int ks = mft__face_split(M, j, 1), ns = mft__face_split(M, j + 1, 0);
     if (!mft__faces_form(M, j)) return 1;
     return ns && (M->con[j] == MFT_CON_TPC ? ks : !ks);
+}
+
+/* 1 when some connector's contact gap is the soft-min over two ends a face
+ * apart (face gaps with a G end that is not gamma: the case the
+ * relaxation's Newton finish is for, docs/MODEL.md §8); never under Eq. 15. */
+static int mft__has_two_ended_gap(const mft_model *M)
+{
+    int j;
+    for (j = 0; j + 1 < M->N; ++j)
+        if (mft__faces_form(M, j) && (mft__face_split(M, j, 1) || mft__face_split(M, j + 1, 0)) &&
+            !mft__connector_top_is_gamma(M, j)) return 1;
+    return 0;
 }
 
 /* Pair p of connector j: strip length L, end elongations wa (x=0), wb (x=L)
@@ -3890,32 +3918,73 @@ static int mft__linsolve(int solver, int n, double *A, const double *r, double *
     return MFT_OK;
 }
 
+/* The state of a pseudo-transient run between two iterations. A run that
+ * used its budget without converging saves it (it > 0) and a later run
+ * with a larger budget resumes from it: the same iterates as one longer run
+ * (mft_relax_stable's retry continues its first relaxation instead of
+ * repeating it). cyc: the period of a limit cycle the run skipped. */
+typedef struct mft__ptc {
+    int    it, since_best, c_since, c_power, c_lam, c_on, c_valid, c_period, cyc;
+    double tau, tau_cap, best, step, c_tau, c_best, c_cap;
+    double x[MFT_STATE_MAX_X + 1], d0[MFT_STATE_MAX_X + 1], xc[MFT_STATE_MAX_X + 1];
+} mft__ptc;
+
+/* The status message of a relaxation caught in a limit cycle. */
+static void mft__cycle_msg(char *msg, int period, int it, double res)
+{
+    (void)mft__fail(msg, MFT_ERR_NOT_CONVERGED,
+                    "relaxation: limit cycle (period %d, seen by iteration %d, residual %.3g): more iterations cannot help",
+                    period, it, res);
+}
+
 /* One run of Newton (relax = 0, with backtracking on |r|^2) or pseudo-transient
  * continuation (relax = 1: A = J + D/tau on the q block, tau grown by the
  * switched-evolution-relaxation rule, so the iterates follow a damped
- * gradient flow into a stable equilibrium and end with full Newton steps). */
+ * gradient flow into a stable equilibrium and end with full Newton steps).
+ * ps (relax = 1, may be NULL): resumed from when ps->it > 0 (x is then
+ * ps->x), saved into when the run ends unconverged at its budget. */
 #define MFT__RELAX_STUCK 100
 static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, int nx,
-                           const mft_newton_opts *o, int relax, mft__nws *w, mft_solve_info *info)
+                           const mft_newton_opts *o, int relax, mft__nws *w, mft_solve_info *info, mft__ptc *ps)
 {
-    int it, i, st, nq = M->nq;
+    int it, it0 = 0, i, st, nq = M->nq, cyc = 0;
     double res, res0 = 0.0, tau = 1.0, step = HUGE_VAL, best = HUGE_VAL, tau_cap = 1e12;
     int since_best = 0;
     double b_old = HUGE_VAL, b_new = HUGE_VAL; /* best residual before / in the last MFT__RELAX_STUCK iterations */
     /* stall test of the relaxation (docs/MODEL.md §8, "stall test"): a run
      * that has entered a limit cycle (Brent's cycle finding on the state:
-     * q back within 1e-10 (1 + |q|) of a saved point with the same tau,
-     * best residual, kick counter and cap, the residual far from converged)
-     * repeats it until max_iter, so it gives up there */
+     * x back within 1e-13 (1 + |x|) of a saved point with the same tau,
+     * best residual, kick counter and cap, the residual far from converged,
+     * twice with the same period) would repeat it until max_iter: it gives
+     * up there (MFT_ERR_NOT_CONVERGED, mft__cycle_msg) */
     double c_tau = 0.0, c_best = 0.0, c_cap = 0.0;
     int c_since = 0, c_power = 1, c_lam = 0, c_on = relax && w->xc != NULL, c_valid = 0, c_period = 0;
     w->stuck = 0;
+    if (!relax) ps = NULL;
+    if (ps && ps->it > 0) memcpy(x, ps->x, sizeof(double) * (size_t)nx);
     st = mft__nws_residual(M, load, x, w->r, w->J, w);
     if (st != MFT_OK) return st;
     res = mft__maxabs(w->r, nx);
-    for (i = 0; i < nq; ++i) w->d0[i] = fabs(*mft__nws_diag(w, w->J, nx, i)) + 1e-12;
+    if (ps && ps->it > 0) {
+        it0 = ps->it; since_best = ps->since_best; c_since = ps->c_since; c_power = ps->c_power; c_lam = ps->c_lam;
+        c_on = ps->c_on; c_valid = ps->c_valid; c_period = ps->c_period; cyc = ps->cyc;
+        tau = ps->tau; tau_cap = ps->tau_cap; best = ps->best; step = ps->step;
+        c_tau = ps->c_tau; c_best = ps->c_best; c_cap = ps->c_cap;
+        memcpy(w->d0, ps->d0, sizeof(double) * (size_t)nq);
+        if (c_on) memcpy(w->xc, ps->xc, sizeof(double) * (size_t)nx);
+        if (cyc > 0 && o->max_iter > it0) {
+            /* the limit cycle goes on: skip its whole periods, run the rest
+             * (the final iterate of the full run, as above) */
+            int skip = (o->max_iter - it0) / cyc * cyc;
+            mft__cycle_msg(info->msg, cyc, it0, res);
+            it0 += skip;
+            info->iterations += skip;
+            MFT_RELAX_TRACE("skip", MFT_ERR_NOT_CONVERGED, skip);
+        }
+        ps->it = 0;
+    } else for (i = 0; i < nq; ++i) w->d0[i] = fabs(*mft__nws_diag(w, w->J, nx, i)) + 1e-12;
     res0 = res;
-    for (it = 0; it < o->max_iter; ++it) {
+    for (it = it0; it < o->max_iter; ++it) {
         double f0 = mft__norm2sq(w->r, nx), alpha = 1.0, xn;
         info->iterations++;
         if (res < o->tol_res && step < o->tol_step) { info->res_norm = res; info->step_norm = step; return MFT_OK; }
@@ -4020,15 +4089,21 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
                 /* closed with period c_lam + 1; stop once a second period
                  * from a fresh save closes with the same length */
                 if (c_period == c_lam + 1) {
-                    /* a limit cycle: more iterations cannot help. Skip the
-                     * remaining whole periods and run the rest, so that the
-                     * final iterate (callers may use it) is the one of the
-                     * full run up to the cycle's rounding */
+                    /* a limit cycle: more iterations cannot help. A
+                     * resumable run (ps) stops here: its resumption or
+                     * its caller's retry goes on from this state. Else skip
+                     * the remaining whole periods and run the rest, so that
+                     * the final iterate (callers may use it) is the one of
+                     * the full run up to the cycle's rounding */
                     int left = o->max_iter - 1 - it, skip = left / c_period * c_period;
+                    c_on = 0;
+                    cyc = c_period;
+                    w->stuck = 1;
+                    mft__cycle_msg(info->msg, cyc, it + 1, res);
+                    if (ps) { ++it; MFT_RELAX_TRACE("cut", MFT_ERR_NOT_CONVERGED, it); break; }
                     it += skip;
                     info->iterations += skip;
-                    c_on = 0;
-                    w->stuck = 1;
+                    MFT_RELAX_TRACE("skip", MFT_ERR_NOT_CONVERGED, skip);
                     continue;
                 }
                 c_period = c_lam + 1;
@@ -4047,6 +4122,15 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
     info->step_norm = step;
     if (res < o->tol_res && step < o->tol_step) return MFT_OK;
     if (relax && o->max_iter >= 2 * MFT__RELAX_STUCK && b_new > 0.1 * b_old) w->stuck = 1;
+    if (ps) {
+        ps->it = it; ps->since_best = since_best; ps->c_since = c_since; ps->c_power = c_power; ps->c_lam = c_lam;
+        ps->c_on = c_on; ps->c_valid = c_valid; ps->c_period = c_period; ps->cyc = cyc;
+        ps->tau = tau; ps->tau_cap = tau_cap; ps->best = best; ps->step = step;
+        ps->c_tau = c_tau; ps->c_best = c_best; ps->c_cap = c_cap;
+        memcpy(ps->x, x, sizeof(double) * (size_t)nx);
+        memcpy(ps->d0, w->d0, sizeof(double) * (size_t)nq);
+        if (c_on) memcpy(ps->xc, w->xc, sizeof(double) * (size_t)nx);
+    }
     return MFT_ERR_NOT_CONVERGED;
 }
 
@@ -4064,7 +4148,9 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
  * the force between the two multipliers is fixed only through the
  * smoothing, and Newton can stall a few 1e-5 from the root with that split
  * wrong; the relaxation, run again from there, settles it (its q damping
- * leaves the multipliers free). The result replaces the relaxed point only
+ * leaves the multipliers free). Newton's line search can also stall at one
+ * phase of a cycle and not at the next: last, Newton is tried from each of
+ * the next 16 points of the damped flow from the relaxed point. The result replaces the relaxed point only
  * if it is the same state: the same fold states (the basin the flow chose)
  * and stable (the constrained reduced Hessian, §9), so a relaxation still
  * returns only stable states; else x is the relaxed point again and the
@@ -4076,10 +4162,23 @@ static int mft__relax_finish(const mft_model *M, const mft_load *load, double *x
 {
     int b0[2 * MFT_MAX_MODULES], b1[2 * MFT_MAX_MODULES], nb, i, st, same;
     mft_stability_info si;
+    mft_newton_opts o1 = *o;
+    int k;
     memcpy(w->x0, x, sizeof(double) * (size_t)nx);
     nb = mft_fold_states(M, x, b0);
-    st = mft__newton_run(M, load, x, nx, o, 0, w, info);
-    if (st == MFT_ERR_NOT_CONVERGED) st = mft__newton_run(M, load, x, nx, o, 1, w, info);
+    st = mft__newton_run(M, load, x, nx, o, 0, w, info, NULL);
+    if (st == MFT_ERR_NOT_CONVERGED) st = mft__newton_run(M, load, x, nx, o, 1, w, info, NULL);
+    /* Newton's line search can stall at one phase of a cycle and not at
+     * another: step along the damped flow from the relaxed point, one
+     * iteration at a time, and try Newton from each of the next 16 points */
+    o1.max_iter = 1;
+    if (st == MFT_ERR_NOT_CONVERGED) memcpy(x, w->x0, sizeof(double) * (size_t)nx);
+    for (k = 0; k < 16 && st == MFT_ERR_NOT_CONVERGED; ++k) {
+        (void)mft__newton_run(M, load, x, nx, &o1, 1, w, info, NULL);
+        memcpy(w->xc, x, sizeof(double) * (size_t)nx); /* the walk point (xc is scratch between runs) */
+        st = mft__newton_run(M, load, x, nx, o, 0, w, info, NULL);
+        if (st == MFT_ERR_NOT_CONVERGED) memcpy(x, w->xc, sizeof(double) * (size_t)nx);
+    }
     same = st == MFT_OK && mft_fold_states(M, x, b1) == nb;
     for (i = 0; same && i < nb; ++i) same = b0[i] == b1[i];
     if (same) {
@@ -4091,8 +4190,21 @@ static int mft__relax_finish(const mft_model *M, const mft_load *load, double *x
     return st == MFT_ERR_NOMEM ? st : MFT_ERR_NOT_CONVERGED;
 }
 
+/* mft_newton with a pseudo-transient run state ps (NULL: none): a relaxation
+ * (opts->relax = 1) that uses its budget saves into it; with ps->it > 0 the
+ * fallback relaxation of a Newton run resumes it (the caller's first
+ * relaxation from the same start point) instead of starting again. */
+static mft_result mft__newton_ps(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
+                                 mft_solve_info *info, void *work, mft__ptc *ps);
+
 MFT__DEF mft_result mft_newton(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
                                mft_solve_info *info, void *work)
+{
+    return mft__newton_ps(M, load, x, opts, info, work, NULL);
+}
+
+static mft_result mft__newton_ps(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
+                                 mft_solve_info *info, void *work, mft__ptc *ps)
 {
     mft_newton_opts o;
     mft_solve_info dummy;
@@ -4121,21 +4233,37 @@ MFT__DEF mft_result mft_newton(const mft_model *M, const mft_load *load, double 
         st = mft__nws_layout_band(&w, mem, M, load ? load->control : MFT_CONTROL_FORCE);
         if (st != MFT_OK) { if (!work) MFT_FREE(mem, M->alloc_ctx); info->status = st; return (mft_result)st; }
     } else mft__nws_layout(&w, mem, nx);
-    if (o.relax) { info->relaxed = 1; st = mft__newton_run(M, load, x, nx, &o, 1, &w, info); }
-    else {
+    if (o.relax) {
+        info->relaxed = 1;
+        st = mft__newton_run(M, load, x, nx, &o, 1, &w, info, ps);
+        MFT_RELAX_TRACE("relax", st, info->iterations);
+    } else {
+        int it0;
         memcpy(w.x0, x, sizeof(double) * (size_t)nx); /* keep the start for the fallback */
-        st = mft__newton_run(M, load, x, nx, &o, 0, &w, info);
+        st = mft__newton_run(M, load, x, nx, &o, 0, &w, info, NULL);
+        MFT_RELAX_TRACE("newton", st, info->iterations);
         if (st != MFT_OK && st != MFT_ERR_NONFINITE && !o.no_fallback) {
-            memcpy(x, w.x0, sizeof(double) * (size_t)nx); /* relax from the start point */
+            /* relax from the start point (or go on with ps's relaxation) */
+            memcpy(x, w.x0, sizeof(double) * (size_t)nx);
             info->relaxed = 1;
             o.max_iter = o.max_iter > MFT_NEWTON_MAX_ITER / 4 ? MFT_NEWTON_MAX_ITER : 4 * o.max_iter;
-            st = mft__newton_run(M, load, x, nx, &o, 1, &w, info);
+            it0 = info->iterations;
+            st = mft__newton_run(M, load, x, nx, &o, 1, &w, info, ps);
+            MFT_RELAX_TRACE("fallback", st, info->iterations - it0);
+            (void)it0;
         }
     }
-    if (st == MFT_ERR_NOT_CONVERGED && info->relaxed && w.stuck) st = mft__relax_finish(M, load, x, nx, &o, &w, info);
+    /* a relaxation that ended stuck, in a model with a two-ended connector
+     * gap (face gaps; never under Eq. 15), is finished by Newton (mft__relax_finish);
+     * one that used its budget without a cycle under mft_relax_stable (ps
+     * saved for resumption) waits for the retry, which goes on with it */
+    if (st == MFT_ERR_NOT_CONVERGED && info->relaxed && w.stuck && mft__has_two_ended_gap(M) &&
+        !(ps && o.relax && ps->it > 0 && ps->cyc == 0))
+        st = mft__relax_finish(M, load, x, nx, &o, &w, info);
     for (i = 0; i < nx; ++i) if (!mft__finite(x[i])) st = MFT_ERR_NONFINITE;
     if (!work) MFT_FREE(mem, M->alloc_ctx);
-    if (st == MFT_ERR_NOT_CONVERGED)
+    if (st == MFT_OK) info->msg[0] = 0;
+    if (st == MFT_ERR_NOT_CONVERGED && !info->msg[0])
         (void)mft__fail(info->msg, st, "Newton: not converged in opts->max_iter = %d iterations (residual %.3g, tol_res %.3g)",
                         o.max_iter, info->res_norm, o.tol_res);
     else if (st != MFT_OK && !info->msg[0]) (void)mft__fail(info->msg, st, "Newton: %s", mft_result_string(st));
@@ -7424,6 +7552,7 @@ static mft_result mft__relax_stable_ws(const mft_model *M, const mft_load *load,
     mft_solve_info inf;
     mft_stability_info sdummy;
     double dir[4 * MFT_MAX_MODULES], xt[MFT_STATE_MAX_X + 1];
+    mft__ptc ps;
     int st, nx, sg, i;
     if (!M || !x || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
     if (!si) si = &sdummy;
@@ -7433,16 +7562,25 @@ static mft_result mft__relax_stable_ws(const mft_model *M, const mft_load *load,
     if ((st = mft__load_check(load, "load->", NULL)) != MFT_OK) return (mft_result)st;
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
     memcpy(xt, x, sizeof(double) * (size_t)nx);
-    st = mft_newton(M, load, x, &o.newton, &inf, work);
+    ps.it = 0;
+    st = mft__newton_ps(M, load, x, &o.newton, &inf, work, &ps);
     if (st == MFT_ERR_NOMEM) return (mft_result)st; /* reported, not masked by the retry */
-    if (st != MFT_OK && st != MFT_ERR_NONFINITE) {
-        /* the pseudo-transient run can cycle; retry from the start with
-         * Newton + line search and the core's own relaxation fallback */
-        mft_newton_opts o2 = o.newton;
-        o2.relax = 0;
-        o2.no_fallback = 0;
-        memcpy(x, xt, sizeof(double) * (size_t)nx);
-        st = mft_newton(M, load, x, &o2, &inf, work);
+    {
+        int it1 = inf.iterations;
+        if (st != MFT_OK && st != MFT_ERR_NONFINITE) {
+            /* the pseudo-transient run can cycle; retry from the start with
+             * Newton + line search and the core's own relaxation fallback,
+             * which goes on with the first relaxation (ps) where it stopped:
+             * the iterates of a relaxation from the start with 4 x the budget */
+            mft_newton_opts o2 = o.newton;
+            o2.relax = 0;
+            o2.no_fallback = 0;
+            memcpy(x, xt, sizeof(double) * (size_t)nx);
+            st = mft__newton_ps(M, load, x, &o2, &inf, work, &ps);
+            it1 += inf.iterations;
+        }
+        MFT_RELAX_TRACE("stable", st, it1);
+        (void)it1;
     }
     if (st != MFT_OK) return (mft_result)st;
     mft__wrap_angles(M, x);
@@ -7459,6 +7597,7 @@ static mft_result mft__relax_stable_ws(const mft_model *M, const mft_load *load,
             memcpy(xt, x, sizeof(double) * (size_t)nx);
             for (i = 0; i < M->nq; ++i) xt[i] += sg * o.perturb * dir[i] / dm;
             st = mft_newton(M, load, xt, &o.newton, &inf, work);
+            MFT_RELAX_TRACE("perturb", st, inf.iterations);
             if (st == MFT_ERR_NOMEM) return (mft_result)st;
             if (st != MFT_OK) continue;
             mft__wrap_angles(M, xt);
