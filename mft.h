@@ -5037,6 +5037,10 @@ typedef struct mft__cw {
     double *J, *B, *r, *rl, *rp, *dy, *c, *ya, *ta, *yb, *tb, *yp, *tp, *ys;
     double *sd, *sc, *ov; /* step predictor direction, its constraint (sc.sd = 1), orientation */
     int *piv, *lists;     /* pivots and non-zero lists of the factors in B         */
+    int *perm, *pinv, *deg; /* B = P [J rl; c^T] P^T: perm[k] the entry of y in
+                             place k (a band ordering of J's pattern), pinv its
+                             inverse; perm[0] < 0 until mft__cont_order ran     */
+    double *pv;           /* permuted right-hand side                              */
     const double *lu_at, *lu_c; /* the corrector converged at lu_at with the factors of
                              its last iteration (constraint row lu_c) still in B:
                              the tangent there is one solve with them (NULL: none) */
@@ -5045,6 +5049,15 @@ typedef struct mft__cw {
 /* The one factorization of the driver (dense LU on the bordered system),
  * and the solve; the factors stay in A (mft__cont_tangent solves with them
  * again). */
+/* The solve with the factors in w->B: b (n1, the order of y) in place. */
+static void mft__cont_apply(mft__cw *w, double *b)
+{
+    int i;
+    for (i = 0; i < w->n1; ++i) w->pv[i] = b[w->perm[i]];
+    mft__lu_apply(w->n1, w->B, w->piv, w->pv, w->lists);
+    for (i = 0; i < w->n1; ++i) b[w->perm[i]] = w->pv[i];
+}
+
 static int mft__cont_lsolve(mft__cw *w, double *A, double *b)
 {
     int i, nn = w->n1 * w->n1;
@@ -5053,8 +5066,38 @@ static int mft__cont_lsolve(mft__cw *w, double *A, double *b)
     w->lu_at = NULL;
     for (i = 0; i < nn; ++i) if (fabs(A[i]) > amax) amax = fabs(A[i]);
     if (mft__lu_factor_amax(w->n1, A, w->piv, amax, w->lists) != MFT_OK) return MFT_ERR_SINGULAR;
-    mft__lu_apply(w->n1, A, w->piv, b, w->lists);
+    mft__cont_apply(w, b);
     return MFT_OK;
+}
+
+/* The order of the bordered system's unknowns (once per run, from the
+ * pattern of the first J): reverse Cuthill-McKee on the graph of J + J^T,
+ * the border (lambda) last. The chain of modules couples neighbours only,
+ * so the factors stay in a band and the LU (mft__lu_factor_amax passes over
+ * non-zeros only) does a fraction of the dense work. The numbers are those
+ * of the unpermuted system up to rounding (pivoting is partial either way). */
+static void mft__cont_order(mft__cw *w)
+{
+    int nx = w->nx, i, k, head = 0, tail = 0, *q = w->perm, *seen = w->pinv;
+    for (i = 0; i < nx; ++i) {
+        w->deg[i] = 0; seen[i] = 0;
+        for (k = 0; k < nx; ++k) if (k != i && (w->J[i * nx + k] != 0.0 || w->J[k * nx + i] != 0.0)) ++w->deg[i];
+    }
+    while (tail < nx) {
+        int start = -1;
+        for (i = 0; i < nx; ++i) if (!seen[i] && (start < 0 || w->deg[i] < w->deg[start])) start = i;
+        q[tail++] = start; seen[start] = 1;
+        while (head < tail) {
+            int v = q[head++], first = tail, a, b;
+            for (k = 0; k < nx; ++k)
+                if (!seen[k] && (w->J[v * nx + k] != 0.0 || w->J[k * nx + v] != 0.0)) { q[tail++] = k; seen[k] = 1; }
+            for (a = first + 1; a < tail; ++a) /* neighbours by degree */
+                for (b = a; b > first && w->deg[q[b]] < w->deg[q[b - 1]]; --b) { int t = q[b]; q[b] = q[b - 1]; q[b - 1] = t; }
+        }
+    }
+    for (i = 0; i < nx / 2; ++i) { int t = q[i]; q[i] = q[nx - 1 - i]; q[nx - 1 - i] = t; }
+    q[nx] = nx;
+    for (i = 0; i <= nx; ++i) w->pinv[q[i]] = i;
 }
 
 static int mft__cont_eval(mft__cw *w, const double *y, double *r, double *J, double *rl)
@@ -5087,11 +5130,14 @@ static double mft__cont_dot(const mft__cw *w, const double *a, const double *b)
 static void mft__cont_border(mft__cw *w, const double *c)
 {
     int i, k, nx = w->nx, n1 = w->n1;
+    const int *pi = w->pinv;
+    if (w->perm[0] < 0) mft__cont_order(w);
     for (i = 0; i < nx; ++i) {
-        for (k = 0; k < nx; ++k) w->B[i * n1 + k] = w->J[i * nx + k];
-        w->B[i * n1 + nx] = w->rl[i];
+        double *row = w->B + (size_t)pi[i] * n1;
+        for (k = 0; k < nx; ++k) row[pi[k]] = w->J[i * nx + k];
+        row[pi[nx]] = w->rl[i];
     }
-    for (k = 0; k < n1; ++k) w->B[nx * n1 + k] = c[k];
+    for (k = 0; k < n1; ++k) w->B[(size_t)pi[nx] * n1 + pi[k]] = c[k];
 }
 
 /* Corrector: Newton on R(y) = 0, c.(y - yref) = sigma, from y (in/out).
@@ -5136,7 +5182,7 @@ static int mft__cont_refine(mft__cw *w, const double *c, double *t)
 {
     int i, k, pass, nx = w->nx, n1 = w->n1;
     double *r = w->dy;
-    mft__lu_apply(n1, w->B, w->piv, t, w->lists);
+    mft__cont_apply(w, t);
     for (pass = 0; pass < 4; ++pass) {
         int bad = 0;
         for (i = 0; i <= nx; ++i) {
@@ -5148,7 +5194,7 @@ static int mft__cont_refine(mft__cw *w, const double *c, double *t)
         }
         if (!bad) return MFT_OK;
         if (pass == 3) break;
-        mft__lu_apply(n1, w->B, w->piv, r, w->lists);
+        mft__cont_apply(w, r);
         for (i = 0; i < n1; ++i) t[i] += r[i];
     }
     return MFT_ERR_NOT_CONVERGED;
@@ -5395,7 +5441,7 @@ static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const dou
     mft__cont_fill(&w.o);
     w.nx = pb->nx; w.n1 = pb->nx + 1; w.nq = pb->nq;
     n1 = (size_t)w.n1;
-    bytes = sizeof(double) * ((size_t)w.nx * (size_t)w.nx + n1 * n1 + (18 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(int) * (n1 * n1 + 3 * n1) + 64;
+    bytes = sizeof(double) * ((size_t)w.nx * (size_t)w.nx + n1 * n1 + (19 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(int) * (n1 * n1 + 6 * n1) + 64;
     p->count = 0; p->status = MFT_OK; p->stop = MFT_STOP_NONE; p->nfold = p->nbranch = p->ncontact = 0;
     p->nsolves = 0;
     mem = MFT_MALLOC(bytes, pb->alloc_ctx);
@@ -5407,8 +5453,11 @@ static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const dou
     for (e = 0; e < MFT__CONT_MAXEV; ++e) { yev[e] = w.ys + n1 * (size_t)(1 + 2 * e); tev[e] = yev[e] + n1; }
     ystart = tev[MFT__CONT_MAXEV - 1] + n1; tstart = ystart + n1;
     w.sd = tstart + n1; w.sc = w.sd + n1; w.ov = w.sc + n1;
-    w.piv = (int *)(void *)(w.ov + n1);
+    w.pv = w.ov + n1;
+    w.piv = (int *)(void *)(w.pv + n1);
     w.lists = w.piv + n1;
+    w.perm = w.lists + n1 * n1 + 2 * n1; w.pinv = w.perm + n1; w.deg = w.pinv + n1;
+    w.perm[0] = -1;
     bounded = w.o.lambda_min < w.o.lambda_max;
     lo = w.o.lambda_min; hi = w.o.lambda_max;
     ds = w.o.ds;
