@@ -696,7 +696,8 @@ typedef struct mft_path_point {
     int    stable;      /* 1 stable, 0 unstable, -1 not classified                */
     int    nneg;        /* negative reduced-Hessian eigenvalues (-1 unknown)      */
     int    ndof;        /* dimension of the reduced Hessian                       */
-    int    nactive;     /* active contacts                                       */
+    int    nactive;     /* active contacts (-1: not evaluated, with no_stability
+                           and no_contact both set)                              */
     int    iterations;  /* corrector iterations                                  */
     double min_eig;     /* smallest reduced eigenvalue (scaled coordinates)      */
     double reaction;    /* mft_continue: axial end force [N] (the multiplier
@@ -5269,7 +5270,7 @@ static int mft__cont_generic_stab(mft__cw *w, const double *y, int *stable, int 
     return st;
 }
 
-typedef struct mft__cpt { int stable, nneg, ndof; double min_eig; unsigned long long active; } mft__cpt;
+typedef struct mft__cpt { int stable, nneg, ndof, nactive; double min_eig; unsigned long long active; } mft__cpt;
 #define MFT__CONT_MAXEV 10
 
 static int mft__cont_classify(mft__cw *w, const double *y, mft__cpt *c, double *dir)
@@ -5277,6 +5278,7 @@ static int mft__cont_classify(mft__cw *w, const double *y, mft__cpt *c, double *
     const mft_cont_problem *pb = w->pb;
     memset(c, 0, sizeof *c);
     if (w->o.no_stability) { c->stable = -1; c->nneg = -1; }
+    if (w->o.no_stability && w->o.no_contact) { c->nactive = -1; return MFT_OK; } /* nothing to evaluate */
     if (pb->stability) {
         int st = pb->stability(pb->user, y[w->nx], y, &c->stable, &c->nneg, &c->ndof, &c->min_eig, &c->active, dir);
         if (w->o.no_stability) { c->stable = -1; c->nneg = -1; }
@@ -5300,7 +5302,7 @@ static int mft__cont_store(mft__cw *w, mft_path *p, const double *y, const doubl
     pt->tl = t ? t[w->nx] : 0.0;
     pt->kind = kind;
     pt->stable = c->stable; pt->nneg = c->nneg; pt->ndof = c->ndof; pt->min_eig = c->min_eig;
-    pt->nactive = mft__cont_popcount(c->active);
+    pt->nactive = c->nactive < 0 ? -1 : mft__cont_popcount(c->active);
     pt->iterations = iters;
     pt->reaction = 0.0; pt->end_uz = 0.0; pt->label[0] = 0;
     if (w->pb->annotate) w->pb->annotate(w->pb->user, pt->lambda, pt->x, pt);

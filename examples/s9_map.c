@@ -243,7 +243,9 @@ static int newton_at(const mft_model *M, double uz, double *x)
     memset(&ld, 0, sizeof ld);
     ld.control = MFT_CONTROL_DISP;
     ld.uz = uz;
-    o.relax = 0; o.no_fallback = 1; o.max_iter = 40; o.tol_res = 1e-9;
+    /* the residual to 1e-9; the step test at 1e-6 spares the iteration that
+     * only confirms it (quadratic convergence: the next step would be ~1e-12) */
+    o.relax = 0; o.no_fallback = 1; o.max_iter = 40; o.tol_res = 1e-9; o.tol_step = 1e-6;
     return mft_newton(M, &ld, x, &o, &inf, NULL);
 }
 
