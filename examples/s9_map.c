@@ -65,6 +65,11 @@ static int nfound[NC][NU];
 static eq cross[NC][NU][MAXEQ];   /* branch crossings of the grid */
 static int ncross[NC][NU];
 static int quiet; /* --quiet: no progress line on stderr */
+/* CPU time of the continuation map's phases: seeds at 5 / at 28
+ * displacements (their Newton solves apart), the two switching passes, the
+ * crossings of the grid */
+enum { PH_SEED0, PH_SOLVE0, PH_SWITCH0, PH_SEED1, PH_SOLVE1, PH_SWITCH1, PH_CROSS, PH_N };
+static clock_t phase[PH_N];
 
 static double grid_uz(int iu) { return iu == 0 ? 0.02 : 8.0 * iu / (NU - 1); }
 
@@ -469,12 +474,17 @@ static void seed_pass(const mft_model *M, const mft_cont_param *par, cmap *c, in
             mft_sweep_seed(M, code, x);
             x[nx - 1] = 0.0;
             memcpy(x0, x, sizeof x0);
-            if (newton_at(M, us, x) != MFT_OK) {
-                if (pass == 1) continue;
-                memcpy(x, x0, sizeof x0);
-                (void)mft_relax_stable(M, NULL, x, NULL, NULL, NULL, NULL);
-                x[nx - 1] = 0.0;
-                if (newton_at(M, us, x) != MFT_OK) continue;
+            {
+                clock_t t0 = clock();
+                int ok = newton_at(M, us, x) == MFT_OK;
+                if (!ok && pass == 0) {
+                    memcpy(x, x0, sizeof x0);
+                    (void)mft_relax_stable(M, NULL, x, NULL, NULL, NULL, NULL);
+                    x[nx - 1] = 0.0;
+                    ok = newton_at(M, us, x) == MFT_OK;
+                }
+                phase[pass == 0 ? PH_SOLVE0 : PH_SOLVE1] += clock() - t0;
+                if (!ok) continue;
             }
             if (!admissible(M, x)) continue;
             if (on_map(M, c, us, x, nx)) { ++c->nseed_on; continue; }
@@ -538,6 +548,7 @@ static double new_map(void)
         mft_cont_param par;
         cmap *c = &maps[ic];
         int nx, b, i, iu, k;
+        clock_t tc;
         mft_law_linear(&cfg.helic_default, 0.9 * Cs[ic]);
         if (mft_model_init(&M, &cfg, msg, sizeof msg) != MFT_OK) { fprintf(stderr, "%s\n", msg); return -1.0; }
         nx = mft_model_nx(&M, MFT_CONTROL_DISP);
@@ -546,14 +557,22 @@ static double new_map(void)
         /* (a) fold-state seeds at a few displacements, (b) branch switching,
          * (c) seeds at the other displacements of the grid, switching on
          * the paths they add */
-        seed_pass(&M, &par, c, 0);
-        b = 0;
-        switch_pass(&M, &par, c, &b);
-        seed_pass(&M, &par, c, 1);
-        switch_pass(&M, &par, c, &b);
+        {
+            clock_t t1 = clock();
+            seed_pass(&M, &par, c, 0);
+            phase[PH_SEED0] += clock() - t1; t1 = clock();
+            b = 0;
+            switch_pass(&M, &par, c, &b);
+            phase[PH_SWITCH0] += clock() - t1; t1 = clock();
+            seed_pass(&M, &par, c, 1);
+            phase[PH_SEED1] += clock() - t1; t1 = clock();
+            switch_pass(&M, &par, c, &b);
+            phase[PH_SWITCH1] += clock() - t1;
+        }
         c->np_map = c->np;
         ex_progress_step(&pr, ic + 1);
         /* crossings of the 33 displacements */
+        tc = clock();
         for (iu = 0; iu < NU; ++iu) {
             double uz = grid_uz(iu);
             mft_load ld;
@@ -586,6 +605,7 @@ static double new_map(void)
                 }
             }
         }
+        phase[PH_CROSS] += clock() - tc;
     }
     ex_progress_end(&pr);
     return (double)(clock() - t0) / CLOCKS_PER_SEC;
@@ -675,6 +695,12 @@ int main(int argc, char **argv)
                c->nswitch_new, c->nfold, c->nbranch, ns, nu, NU);
     }
     printf("continuation map: %.1f s\n", tnew);
+#define PHS(k) ((double)phase[k] / CLOCKS_PER_SEC)
+    printf("continuation map, CPU by phase: seeds at 5 displacements %.1f s (their Newton solves %.1f s), first switching "
+           "pass %.1f s, seeds at the other 28 %.1f s (Newton solves %.1f s), second switching pass %.1f s, crossings of "
+           "the grid %.1f s\n", PHS(PH_SEED0), PHS(PH_SOLVE0), PHS(PH_SWITCH0), PHS(PH_SEED1), PHS(PH_SOLVE1), PHS(PH_SWITCH1),
+           PHS(PH_CROSS));
+#undef PHS
     /* crossings and branches as CSV */
     snprintf(path, sizeof path, "%s/s9_map.csv", dir);
     f = fopen(path, "w");
