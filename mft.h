@@ -5042,6 +5042,7 @@ typedef struct mft__cw {
                              place k (a band ordering of J's pattern), pinv its
                              inverse; perm[0] < 0 until mft__cont_order ran     */
     double *pv;           /* permuted right-hand side                              */
+    double bmax;          /* largest |entry| of B (mft__cont_border)               */
     const double *lu_at, *lu_c; /* the corrector converged at lu_at with the factors of
                              its last iteration (constraint row lu_c) still in B:
                              the tangent there is one solve with them (NULL: none) */
@@ -5059,14 +5060,13 @@ static void mft__cont_apply(mft__cw *w, double *b)
     for (i = 0; i < w->n1; ++i) b[w->perm[i]] = w->pv[i];
 }
 
-static int mft__cont_lsolve(mft__cw *w, double *A, double *b)
+/* Factor w->B (filled by mft__cont_border, its largest |entry| bmax) and
+ * solve for b in place. */
+static int mft__cont_lsolve(mft__cw *w, double *b)
 {
-    int i, nn = w->n1 * w->n1;
-    double amax = 0.0;
     ++w->nsolves;
     w->lu_at = NULL;
-    for (i = 0; i < nn; ++i) if (fabs(A[i]) > amax) amax = fabs(A[i]);
-    if (mft__lu_factor_amax(w->n1, A, w->piv, amax, w->lists) != MFT_OK) return MFT_ERR_SINGULAR;
+    if (mft__lu_factor_amax(w->n1, w->B, w->piv, w->bmax, w->lists) != MFT_OK) return MFT_ERR_SINGULAR;
     mft__cont_apply(w, b);
     return MFT_OK;
 }
@@ -5132,13 +5132,17 @@ static void mft__cont_border(mft__cw *w, const double *c)
 {
     int i, k, nx = w->nx, n1 = w->n1;
     const int *pi = w->pinv;
+    double amax = 0.0;
     if (w->perm[0] < 0) mft__cont_order(w);
     for (i = 0; i < nx; ++i) {
         double *row = w->B + (size_t)pi[i] * n1;
-        for (k = 0; k < nx; ++k) row[pi[k]] = w->J[i * nx + k];
+        const double *ji = w->J + (size_t)i * nx;
+        for (k = 0; k < nx; ++k) { row[pi[k]] = ji[k]; if (fabs(ji[k]) > amax) amax = fabs(ji[k]); }
         row[pi[nx]] = w->rl[i];
+        if (fabs(w->rl[i]) > amax) amax = fabs(w->rl[i]);
     }
-    for (k = 0; k < n1; ++k) w->B[(size_t)pi[nx] * n1 + pi[k]] = c[k];
+    for (k = 0; k < n1; ++k) { w->B[(size_t)pi[nx] * n1 + pi[k]] = c[k]; if (fabs(c[k]) > amax) amax = fabs(c[k]); }
+    w->bmax = amax;
 }
 
 /* Corrector: Newton on R(y) = 0, c.(y - yref) = sigma, from y (in/out).
@@ -5166,7 +5170,7 @@ static int mft__cont_correct(mft__cw *w, const double *yref, const double *c, do
         mft__cont_border(w, c);
         for (i = 0; i < w->nx; ++i) w->dy[i] = -w->r[i];
         w->dy[w->nx] = -g;
-        if (mft__cont_lsolve(w, w->B, w->dy) != MFT_OK) return MFT_ERR_SINGULAR;
+        if (mft__cont_lsolve(w, w->dy) != MFT_OK) return MFT_ERR_SINGULAR;
         fac = 1;
         for (i = 0; i < w->n1; ++i) y[i] += w->dy[i];
     }
@@ -5220,7 +5224,7 @@ static int mft__cont_tangent(mft__cw *w, const double *y, const double *c, doubl
             if (st != MFT_OK) return st;
         }
         mft__cont_border(w, c);
-        if (mft__cont_lsolve(w, w->B, t) != MFT_OK) return MFT_ERR_SINGULAR;
+        if (mft__cont_lsolve(w, t) != MFT_OK) return MFT_ERR_SINGULAR;
     }
     w->jat = NULL;
     nrm = sqrt(mft__cont_dot(w, t, t));
