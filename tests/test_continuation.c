@@ -451,6 +451,21 @@ static void test_mft_forward_back(void)
     EXPECT_TRUE(d < 1e-8);
     EXPECT_NEAR(p.pt[p.count - 1].end_uz, 0.8, 1e-9); /* the constraint holds */
     for (i = 0; i < p.count; ++i) EXPECT_EQ_INT(p.pt[i].stable, 1);
+    /* no stability and no contact events: the same points, nothing classified */
+    o.direction = 1; o.no_stability = 1; o.no_contact = 1;
+    EXPECT_EQ_INT(mft_continue(&M, &par, 0.02, x, &o, &b), MFT_OK);
+    EXPECT_EQ_INT(b.count, p.count);
+    d = 0.0;
+    for (i = 0; i < b.count && i < p.count; ++i) {
+        int j;
+        for (j = 0; j < nx; ++j) d = fmax(d, fabs(b.pt[i].x[j] - p.pt[i].x[j]));
+        EXPECT_EQ_INT(b.pt[i].stable, -1);
+        EXPECT_EQ_INT(b.pt[i].nneg, -1);
+        EXPECT_EQ_INT(b.pt[i].nactive, -1);
+        EXPECT_TRUE(p.pt[i].nactive >= 0);
+    }
+    printf("   unclassified run: %d points, max |x - x_classified| = %.2e\n", b.count, d);
+    EXPECT_TRUE(d < 1e-12);
     mft_path_free(&p);
     mft_path_free(&b);
 }
