@@ -9467,14 +9467,58 @@ static void mft__cft_start(mft__cft_env *E, const mft_cft_model *m, double F0, d
 typedef struct mft__cft_dc {
     mft__cft_env *E;
     int nf;
-    double A, rel, C, d0, F;
+    double A, rel, C, d0, F, Ff;
     double w[MFT_CAL_MAX_FOLDS], wn[MFT_CAL_MAX_FOLDS], qr[MFT_CAL_MAX_FOLDS], Wg[MFT_CAL_MAX_FOLDS];
+    double fr[MFT_CAL_MAX_FOLDS];  /* friction of a sliding fold: +Ff opening, -Ff closing, 0 stuck */
     int seg[MFT_CAL_MAX_FOLDS], dir[MFT_CAL_MAX_FOLDS]; /* seg -1: contact at w = 0 */
+    int stk[MFT_CAL_MAX_FOLDS];    /* 1: stuck by friction (w_j held) */
 } mft__cft_dc;
 
+/* the force that holds fold j at w: a sliding fold's friction included */
 static double mft__cft_dc_G(const mft__cft_dc *D, int j, double w)
 {
-    return D->E->S * mft_law_force(D->E->law, w - D->E->w0) + D->A * (w - D->wn[j]) + D->qr[j] - D->Wg[j];
+    return D->E->S * mft_law_force(D->E->law, w - D->E->w0) + D->A * (w - D->wn[j]) + D->qr[j] - D->Wg[j] + D->fr[j];
+}
+
+/* fold j starts to slide in direction s (+1 opening, -1 closing) */
+static void mft__cft_dc_slide(mft__cft_dc *D, int j, int s)
+{
+    D->stk[j] = 0;
+    D->fr[j] = s > 0 ? D->Ff : -D->Ff;
+    D->dir[j] = s;
+}
+
+/* no fold sliding and a rigid machine (C = 0): the force jumps to the
+ * first threshold in the direction of travel num: a fold in contact is
+ * released at G_j(0), a stuck fold slides at G_j(w_j) +- Ff. Returns 1 if
+ * a fold was set moving, 0 if the step is done. */
+static int mft__cft_dc_rigid(mft__cft_dc *D, double num)
+{
+    const mft_law *L = D->E->law;
+    double up = HUGE_VAL, dn = -HUGE_VAL, stop = HUGE_VAL;
+    int j, ju = -1, jd = -1;
+    for (j = 0; j < D->nf; ++j) {
+        double g;
+        if (D->seg[j] >= 0 && !D->stk[j]) continue;
+        g = D->seg[j] < 0 ? mft__cft_dc_G(D, j, 0.0) : mft__cft_dc_G(D, j, D->w[j]) + D->Ff;
+        if (g < up) { up = g; ju = j; }
+        if (D->seg[j] < 0) {
+            g -= D->fr[j] + D->Ff;
+            if (g < stop) stop = g;
+        } else if (D->w[j] > 0.0 && g - 2.0 * D->Ff > dn) { dn = g - 2.0 * D->Ff; jd = j; }
+    }
+    if (num > 0.0) {
+        D->F = up;
+        if (D->seg[ju] < 0) { D->seg[ju] = mft_law_segment(L, -D->E->w0); D->dir[ju] = 1; }
+        else mft__cft_dc_slide(D, ju, 1);
+        return 1;
+    }
+    if (num < 0.0 && jd >= 0) { D->F = dn; mft__cft_dc_slide(D, jd, -1); return 1; }
+    /* the crosshead driven past full contact: the contact takes a
+     * stiffness of 1000 S k1 per fold (a steep, finite compressive force
+     * instead of none) */
+    if (num < 0.0) D->F = stop + num * 1e3 * D->E->S * L->k[0] / D->nf;
+    return 0;
 }
 
 static double mft__cft_dc_slope(const mft__cft_dc *D, int j)
@@ -9522,45 +9566,36 @@ static int mft__cft_dc_snap(mft__cft_dc *D, int j)
     return 1;
 }
 
-/* move the chain to the crosshead position x; MFT_OK or a failure code */
+/* move the chain to the crosshead position x; MFT_OK or a failure code.
+ * Folds stuck by friction carry no motion (like contact) and slide when
+ * the force reaches G_j(w_j) +- Ff in the direction of dF; a sliding fold
+ * whose move would reverse it sticks instead (docs/CALIBRATION.md §2). */
 static int mft__cft_dc_march(mft__cft_dc *D, double x)
 {
     const mft_law *L = D->E->law;
     double w0 = D->E->w0;
-    int it, j, nf = D->nf, maxev = 32 + 8 * nf * L->nseg;
+    int it, j, nf = D->nf, maxev = 32 + 8 * nf * L->nseg, fresh = -1;
+    if (D->Ff > 0.0) maxev += 8 * nf;
     for (it = 0; it < maxev; ++it) {
         double Ct = D->C, num, sumw = 0.0, dF, lam = 1.0, dw[MFT_CAL_MAX_FOLDS];
-        int nneg = 0, neg = -1, ev = -1, kind = 0;
+        int nneg = 0, neg = -1, ev = -1, kind = 0, rev = -1;
         for (j = 0; j < nf; ++j) sumw += D->w[j];
         num = x - (sumw + D->C * D->F + D->d0);
         for (j = 0; j < nf; ++j) {
             double g;
-            if (D->seg[j] < 0) continue;
+            if (D->seg[j] < 0 || D->stk[j]) continue;
             g = mft__cft_dc_slope(D, j);
             Ct += 1.0 / g;
             num += (mft__cft_dc_G(D, j, D->w[j]) - D->F) / g;
             if (g < 0.0) { ++nneg; neg = j; }
         }
         if (!((nneg == 0 && Ct > 0.0) || (nneg == 1 && Ct < 0.0))) {
-            if (nneg == 0) { /* every fold in contact, rigid machine */
-                double best = HUGE_VAL;
-                for (j = 0; j < nf; ++j) {
-                    double g0 = mft__cft_dc_G(D, j, 0.0);
-                    if (g0 < best) { best = g0; ev = j; }
-                }
-                if (!(num > 0.0)) {
-                    /* the crosshead driven past full contact: the contact
-                     * takes a stiffness of 1000 S k1 per fold (a steep,
-                     * finite compressive force instead of none) */
-                    if (num < 0.0) D->F = best + num * 1e3 * D->E->S * L->k[0] / nf;
-                    return MFT_OK;
-                }
-                D->F = best;
-                D->seg[ev] = mft_law_segment(L, -w0);
-                D->dir[ev] = 1;
+            if (nneg == 0) { /* no fold sliding, rigid machine */
+                if (!mft__cft_dc_rigid(D, num)) return MFT_OK;
                 continue;
             }
-            if (neg < 0 || !mft__cft_dc_snap(D, neg)) return MFT_ERR_LAW_UNSTABLE;
+            if (D->Ff > 0.0) D->fr[neg] = D->dir[neg] >= 0 ? D->Ff : -D->Ff;
+            if (!mft__cft_dc_snap(D, neg)) return MFT_ERR_LAW_UNSTABLE;
             continue;
         }
         dF = num / Ct;
@@ -9576,7 +9611,17 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
                 }
                 continue;
             }
+            if (D->stk[j]) { /* stuck: slides when F reaches G_j(w_j) +- Ff */
+                double g0 = mft__cft_dc_G(D, j, D->w[j]);
+                if (dF > 0.0 || (dF < 0.0 && D->w[j] > 0.0)) {
+                    l = (g0 + (dF > 0.0 ? D->Ff : -D->Ff) - D->F) / dF;
+                    if (l < 0.0) l = 0.0;
+                    if (l < lam) { lam = l; ev = j; kind = dF > 0.0 ? 5 : 6; }
+                }
+                continue;
+            }
             dw[j] = (dF - (mft__cft_dc_G(D, j, D->w[j]) - D->F)) / mft__cft_dc_slope(D, j);
+            if (D->Ff > 0.0 && dw[j] * D->fr[j] < 0.0 && j != fresh && rev < 0) rev = j;
             if (dw[j] > 0.0 && D->seg[j] + 1 < L->nseg) {
                 b = w0 + L->brk[D->seg[j]];
                 l = (b - D->w[j]) / dw[j];
@@ -9592,6 +9637,12 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
                 if (l < lam) { lam = l; ev = j; kind = k2; }
             }
         }
+        if (rev >= 0) { /* a sliding fold that would reverse sticks */
+            D->stk[rev] = 1;
+            D->fr[rev] = 0.0;
+            fresh = -1;
+            continue;
+        }
         D->F += lam * dF;
         for (j = 0; j < nf; ++j) {
             D->w[j] += lam * dw[j];
@@ -9599,10 +9650,12 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
             else if (dw[j] < 0.0) D->dir[j] = -1;
         }
         if (ev < 0) return MFT_OK;
+        fresh = kind >= 5 ? ev : -1;
         if (kind == 1) { D->w[ev] = w0 + L->brk[D->seg[ev]]; D->seg[ev]++; }
         else if (kind == 2) { D->seg[ev]--; D->w[ev] = w0 + L->brk[D->seg[ev]]; }
-        else if (kind == 4) { D->w[ev] = 0.0; D->seg[ev] = -1; }
-        else { D->w[ev] = 0.0; D->seg[ev] = mft_law_segment(L, -w0); D->dir[ev] = 1; }
+        else if (kind == 4) { D->w[ev] = 0.0; D->seg[ev] = -1; D->fr[ev] = D->Ff; }
+        else if (kind == 3) { D->w[ev] = 0.0; D->seg[ev] = mft_law_segment(L, -w0); D->dir[ev] = 1; }
+        else mft__cft_dc_slide(D, ev, kind == 5 ? 1 : -1);
     }
     return MFT_ERR_NOT_CONVERGED;
 }
@@ -9613,12 +9666,12 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
     mft__cft_dc D;
     double st[MFT_CAL_MAX_FOLDS][3];
     int i, j, k, nf = m->folds, rate = t && (E->c > 0.0 || E->kv > 0.0), nsub, rc;
-    if (E->Ff > 0.0) return MFT_ERR_UNSUPPORTED; /* friction: force control only */
     memset(&D, 0, sizeof D);
     D.E = E;
     D.nf = nf;
     D.C = C;
     D.d0 = d0;
+    D.Ff = E->Ff;
     nsub = rate ? (m->substeps > 0 ? (m->substeps < 10 ? 1 << m->substeps : 1024) : 8) : 1;
     /* at rest at F = 0, then quasi-statically to the first position */
     mft__cft_start(E, m, 0.0, W, st);
@@ -9628,7 +9681,9 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
         D.w[j] = D.wn[j] = st[j][0];
         D.Wg[j] = W * (double)(nf - j);
         D.dir[j] = 1;
+        D.stk[j] = D.Ff > 0.0; /* at rest: friction holds every fold */
         D.seg[j] = mft__cft_dc_seg_at(&D, j);
+        if (D.seg[j] < 0) D.stk[j] = 0, D.fr[j] = D.Ff;
     }
     for (i = 0; i < n; ++i) {
         double sumw = 0.0;

@@ -1,0 +1,251 @@
+/* test_cal_friction.c - Coulomb fold friction in the CFT forward model under
+ * displacement control (docs/CALIBRATION.md section 2): closed forms on a
+ * linear and on the trilinear fold law (the loading and unloading branches
+ * offset by +-Ff, the stick band of 2 Ff at a reversal with no fold
+ * motion), agreement with the force-controlled friction model on the same
+ * history, the derivative dF/dFf the fit's finite differences take against
+ * its closed form, and friction with damping under a hold. */
+#include "mft.h"
+#include "mft_test.h"
+
+#define PI_ 3.14159265358979323846
+
+static void linear_setup(mft_cft_model *m, double k, double Ff, double C)
+{
+    memset(m, 0, sizeof *m);
+    (void)mft_law_linear(&m->law, k);
+    m->folds = 1;
+    m->R = 2.0;
+    m->control = 1;
+    m->effect[MFT_CAL_P_FRICTION] = Ff;
+    m->effect[MFT_CAL_P_COMPLIANCE] = C;
+}
+
+/* up to X, down to Xd, up to X2 (nup, ndn, nup2 samples per leg) */
+static int triangle(double *x, double X, double Xd, double X2, int nup, int ndn, int nup2)
+{
+    int i, n = 0;
+    for (i = 0; i <= nup; ++i) x[n++] = X * i / nup;
+    for (i = 1; i <= ndn; ++i) x[n++] = X + (Xd - X) * i / ndn;
+    for (i = 1; i <= nup2; ++i) x[n++] = Xd + (X2 - Xd) * i / nup2;
+    return n;
+}
+
+/* one fold, linear law, rigid machine: F = S k x + Ff while opening, S k x
+ * - Ff while closing; at the reversal the force drops by 2 Ff + S k dx
+ * between the samples around it */
+static void test_linear_rigid(void)
+{
+    mft_cft_model m;
+    double x[200], F[200], w[200], S = 2.0 * PI_ * 2.0, k = 0.5, Ff = 0.3, eup = 0.0, edn = 0.0;
+    int i, n, rc;
+    TEST_SECTION("one fold, linear law, rigid machine");
+    linear_setup(&m, k, Ff, 0.0);
+    n = triangle(x, 1.0, 0.4, 1.2, 50, 30, 40);
+    rc = mft_cft_simulate(&m, n, NULL, x, F, w);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    EXPECT_NEAR(F[0], 0.0, 1e-12); /* at rest at x = 0 */
+    for (i = 1; i < n; ++i) {
+        double s = x[i] > x[i - 1] ? 1.0 : -1.0, e = fabs(F[i] - (S * k * x[i] + s * Ff));
+        if (i <= 50 || i > 80) { if (e > eup) eup = e; } else if (e > edn) edn = e;
+        EXPECT_NEAR(w[i], x[i], 1e-12);
+    }
+    EXPECT_NEAR(eup, 0.0, 1e-10);
+    EXPECT_NEAR(edn, 0.0, 1e-10);
+    EXPECT_NEAR(F[50] - F[51], 2.0 * Ff + S * k * (x[50] - x[51]), 1e-10);
+    EXPECT_NEAR(F[81] - F[80], 2.0 * Ff + S * k * (x[81] - x[80]), 1e-10);
+}
+
+/* the same fold behind a compliance C: at the reversal the fold sticks
+ * while the force falls by 2 Ff along the machine line F = Fpk - (X - x)/C;
+ * on the sliding branches S k w = F -+ Ff with x = w + C F */
+static void test_linear_stick_band(void)
+{
+    mft_cft_model m;
+    double x[512], F[512], w[512], S = 2.0 * PI_ * 2.0, k = 0.5, Ff = 0.3, C = 0.1, X = 1.0;
+    double band = 2.0 * Ff * C, eslide = 0.0, estick = 0.0;
+    int i, n, rc, nstick = 0, nslide = 0;
+    TEST_SECTION("one fold, linear law, compliance: the stick band");
+    linear_setup(&m, k, Ff, C);
+    n = triangle(x, X, 0.2, 1.1, 100, 160, 180);
+    rc = mft_cft_simulate(&m, n, NULL, x, F, w);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    for (i = 1; i < n; ++i) {
+        int down = i > 100 && i <= 260;
+        double s = down ? -1.0 : 1.0;
+        if (!down && i <= 100 && x[i] <= C * Ff + 1e-9) { /* held at rest: F = x / C */
+            EXPECT_NEAR(w[i], 0.0, 0.0);
+            EXPECT_NEAR(F[i], x[i] / C, 1e-12);
+        } else if (down && x[i] > X - band - 1e-9) { /* stuck at the peak */
+            EXPECT_NEAR(w[i], w[100], 1e-14);
+            if (fabs(F[i] - (F[100] - (X - x[i]) / C)) > estick) estick = fabs(F[i] - (F[100] - (X - x[i]) / C));
+            ++nstick;
+        } else if (down || i <= 100 || x[i] > 0.2 + band + 1e-9) {
+            double e = fabs(S * k * w[i] - (F[i] - s * Ff)) + fabs(x[i] - (w[i] + C * F[i]));
+            if (e > eslide) eslide = e;
+            ++nslide;
+        } else EXPECT_NEAR(w[i], w[260], 1e-14); /* stuck at the lower reversal */
+    }
+    EXPECT_TRUE(nstick >= 10);
+    EXPECT_TRUE(nslide >= 300);
+    EXPECT_NEAR(estick, 0.0, 1e-10);
+    EXPECT_NEAR(eslide, 0.0, 1e-10);
+    /* the whole band: the force at its end is 2 Ff below the peak, w unchanged */
+    {
+        double xe[3] = {0.0, X, X - band}, Fe[3], we[3];
+        rc = mft_cft_simulate(&m, 3, NULL, xe, Fe, we);
+        EXPECT_EQ_INT(rc, MFT_OK);
+        EXPECT_NEAR(Fe[1] - Fe[2], 2.0 * Ff, 1e-10);
+        EXPECT_NEAR(we[2], we[1], 1e-14);
+        EXPECT_NEAR(Fe[1], (X + Ff / (S * k)) / (1.0 / (S * k) + C), 1e-10);
+    }
+}
+
+/* one fold, the trilinear law (negative middle slope), rigid machine:
+ * F = Lc f(x) + Ff opening along the whole law, the spinodal included,
+ * and Lc f(x) - Ff closing back */
+static void test_trilinear_rigid(void)
+{
+    mft_cft_model m;
+    double x[400], F[400], Lc = 2.0 * PI_ * 2.0, Ff = 0.05, err = 0.0;
+    int i, n, rc, spin = 0;
+    TEST_SECTION("one fold, trilinear law, rigid machine: the law shifted by +-Ff");
+    memset(&m, 0, sizeof m);
+    mft_law_table_s1_circ(&m.law); /* k = [0.9, -0.2, 0.6], breakpoints [0.2, 1.3] */
+    m.folds = 1;
+    m.R = 2.0;
+    m.control = 1;
+    m.effect[MFT_CAL_P_FRICTION] = Ff;
+    n = triangle(x, 2.0, 0.05, 0.06, 200, 195, 1);
+    rc = mft_cft_simulate(&m, n, NULL, x, F, NULL);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    for (i = 1; i < n; ++i) {
+        double s = x[i] > x[i - 1] ? 1.0 : -1.0, e = fabs(F[i] - (Lc * mft_law_force(&m.law, x[i]) + s * Ff));
+        if (e > err) err = e;
+        spin += x[i] > 0.2 && x[i] < 1.3;
+    }
+    EXPECT_NEAR(err, 0.0, 1e-9);
+    EXPECT_TRUE(spin > 200); /* the spinodal traced opening and closing */
+}
+
+/* force control and displacement control on one history: three folds
+ * under gravity (each fold its own load), friction, a monotone trilinear
+ * law and a compliance; the force history with reversals gives u under
+ * force control, and that crosshead history gives back the force and the
+ * fold openings under displacement control */
+static void test_force_consistency(void)
+{
+    mft_cft_model m;
+    double k[3] = {0.9, 0.25, 0.6}, brk[2] = {0.2, 0.9}, Fin[600], u[600], Fdc[600], wf[1800], wd[1800];
+    double eF = 0.0, ew = 0.0, legs[6] = {0.0, 6.0, 1.5, 4.5, -0.1, 7.0}, span = 0.0;
+    int i, l, n = 0, rc, nleg = 80;
+    TEST_SECTION("displacement control gives back the force-controlled history");
+    memset(&m, 0, sizeof m);
+    (void)mft_law_trilinear(&m.law, k, brk);
+    m.folds = 3;
+    m.R = 2.0;
+    m.gravity_sign = 1.0;
+    m.effect[MFT_CAL_P_WEIGHT] = 0.2;
+    m.effect[MFT_CAL_P_FRICTION] = 0.25;
+    m.effect[MFT_CAL_P_COMPLIANCE] = 0.03;
+    m.effect[MFT_CAL_P_REST_OFFSET] = 0.05;
+    m.effect[MFT_CAL_P_SENSOR_OFFSET] = 0.01;
+    Fin[n++] = 0.0;
+    for (l = 0; l + 1 < 6; ++l)
+        for (i = 1; i <= nleg; ++i) Fin[n++] = legs[l] + (legs[l + 1] - legs[l]) * i / nleg;
+    rc = mft_cft_simulate(&m, n, NULL, Fin, u, wf);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    m.control = 1;
+    rc = mft_cft_simulate(&m, n, NULL, u, Fdc, wd);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    for (i = 0; i < n; ++i) {
+        if (fabs(Fdc[i] - Fin[i]) > eF) eF = fabs(Fdc[i] - Fin[i]);
+        for (l = 0; l < 3; ++l) if (fabs(wd[3 * i + l] - wf[3 * i + l]) > ew) ew = fabs(wd[3 * i + l] - wf[3 * i + l]);
+        if (wf[3 * i] > span) span = wf[3 * i];
+    }
+    EXPECT_TRUE(span > 0.9); /* the clamp fold reached the third segment */
+    EXPECT_NEAR(eF, 0.0, 1e-9);
+    EXPECT_NEAR(ew, 0.0, 1e-9);
+}
+
+/* dF/dFf as the fit takes it (finite differences of the forward model)
+ * against the closed form of the linear fold behind a compliance: 0 while
+ * the fold is held at rest (x < C Ff), +1/(1 + C S k) while opening and in
+ * the stick band that follows,
+ * -1/(1 + C S k) while closing; with a rigid machine and the trilinear
+ * law +-1 at every sample */
+static void test_dF_dFf(void)
+{
+    mft_cft_model m;
+    double x[400], Fp[400], Fm[400], S = 2.0 * PI_ * 2.0, k = 0.5, Ff = 0.3, C = 0.1, h = 1e-5, X = 1.0;
+    double g = 1.0 / (1.0 + C * S * k), err = 0.0, band = 2.0 * Ff * C;
+    int i, n, rc, nchk = 0;
+    TEST_SECTION("dF/dFf: finite differences against the closed form");
+    linear_setup(&m, k, Ff + h, C);
+    n = triangle(x, X, 0.2, 0.2, 100, 160, 1);
+    rc = mft_cft_simulate(&m, n, NULL, x, Fp, NULL);
+    m.effect[MFT_CAL_P_FRICTION] = Ff - h;
+    rc |= mft_cft_simulate(&m, n, NULL, x, Fm, NULL);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    for (i = 1; i <= 260; ++i) {
+        double d = (Fp[i] - Fm[i]) / (2.0 * h), want;
+        if (fabs(x[i] - (i > 100 ? X - band : C * Ff)) < 1e-3) continue; /* the kinks where a band ends */
+        want = i <= 100 ? (x[i] < C * Ff ? 0.0 : g) : x[i] > X - band ? g : -g;
+        if (fabs(d - want) > err) err = fabs(d - want);
+        ++nchk;
+    }
+    EXPECT_TRUE(nchk > 250);
+    EXPECT_NEAR(err, 0.0, 1e-6);
+    memset(&m, 0, sizeof m);
+    mft_law_table_s1_circ(&m.law);
+    m.folds = 1;
+    m.R = 2.0;
+    m.control = 1;
+    m.effect[MFT_CAL_P_FRICTION] = 0.05 + h;
+    n = triangle(x, 2.0, 0.05, 0.06, 200, 195, 1);
+    rc = mft_cft_simulate(&m, n, NULL, x, Fp, NULL);
+    m.effect[MFT_CAL_P_FRICTION] = 0.05 - h;
+    rc |= mft_cft_simulate(&m, n, NULL, x, Fm, NULL);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    err = 0.0;
+    for (i = 1; i < n; ++i) {
+        double d = (Fp[i] - Fm[i]) / (2.0 * h), want = x[i] > x[i - 1] ? 1.0 : -1.0;
+        if (fabs(d - want) > err) err = fabs(d - want);
+    }
+    EXPECT_NEAR(err, 0.0, 1e-6);
+}
+
+/* friction with damping under a hold: the linear fold behind a
+ * compliance, driven up at 1 mm/s and held; the damper relaxes and the
+ * force settles on the rate-independent opening branch S k w = F - Ff
+ * (x = w + C F) at the hold position */
+static void test_hold_damping(void)
+{
+    mft_cft_model m;
+    double t[301], x[301], F[301], S = 2.0 * PI_ * 2.0, k = 0.5, Ff = 0.3, C = 0.1, X = 1.0, Fri;
+    int i, rc;
+    TEST_SECTION("friction and damping under a hold");
+    linear_setup(&m, k, Ff, C);
+    m.effect[MFT_CAL_P_DAMPING] = 0.5;
+    for (i = 0; i <= 300; ++i) {
+        t[i] = 0.01 * i;
+        x[i] = i <= 100 ? X * i / 100.0 : X;
+    }
+    rc = mft_cft_simulate(&m, 301, t, x, F, NULL);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    Fri = (X + Ff / (S * k)) / (1.0 / (S * k) + C);
+    EXPECT_TRUE(F[100] > Fri + 0.1);  /* the damper carries force while driven */
+    EXPECT_NEAR(F[300], Fri, 1e-6);   /* and none once it has relaxed */
+    for (i = 101; i <= 300; ++i) EXPECT_TRUE(F[i] <= F[i - 1] + 1e-12); /* relaxation, no rebound */
+}
+
+int main(void)
+{
+    test_linear_rigid();
+    test_linear_stick_band();
+    test_trilinear_rigid();
+    test_force_consistency();
+    test_dF_dFf();
+    test_hold_damping();
+    return mft_test_report();
+}
