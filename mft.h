@@ -9347,14 +9347,23 @@ MFT__DEF mft_result mft_cal_load_files(mft_cal_data *d, int nfiles, const char *
  * from wn in the direction of -h(wn) segment by segment: the first root met
  * is the equilibrium on the current branch, or, when the branch ends, on the
  * next one (a snap). Contact clamps at w = 0. *ok = 0 if no root exists. */
+/* f(x) and its segment, as mft_law_force and mft_law_segment give them
+ * (the law is checked once per simulation) */
+static double mft__cft_f(const mft_law *law, double x, int *seg)
+{
+    int j = 0;
+    while (j + 1 < law->nseg && x >= law->brk[j]) ++j;
+    *seg = j;
+    return j == 0 ? law->k[0] * x : law->fb[j - 1] + law->k[j] * (x - law->brk[j - 1]);
+}
+
 static double mft__cft_fold_solve(const mft_law *law, double S, double w0, double A,
                                   double wn, double rhs, int *ok)
 {
-    double x = wn, hx = S * mft_law_force(law, wn - w0) - rhs;
     int j, nseg = law->nseg;
+    double x = wn, hx = S * mft__cft_f(law, wn - w0, &j) - rhs;
     if (hx == 0.0) return x;
     if (hx < 0.0) {
-        j = mft_law_segment(law, x - w0);
         for (;;) {
             double s = S * law->k[j] + A;
             double xe = j + 1 < nseg ? w0 + law->brk[j] : HUGE_VAL;
@@ -9369,7 +9378,6 @@ static double mft__cft_fold_solve(const mft_law *law, double S, double w0, doubl
             if (hx >= 0.0) return x;
         }
     }
-    j = mft_law_segment(law, x - w0);
     if (j > 0 && x - w0 <= law->brk[j - 1]) --j;
     for (;;) {
         double s = S * law->k[j] + A;
@@ -9386,17 +9394,33 @@ static double mft__cft_fold_solve(const mft_law *law, double S, double w0, doubl
     }
 }
 
+#define MFT__CFT_LVL 16 /* step lengths cached: adapt depth + 1 (<= 13), and slot 15 for dt = 1 */
 typedef struct mft__cft_env {
     const mft_law *law;
     double S, c, Ff, w0, kv, tau;
     int ok;
+    /* the step coefficients of each step length in use, by level (a step
+     * of the adapt at depth d has level d + 1, its half steps level d) */
+    double cdt[MFT__CFT_LVL], cA[MFT__CFT_LVL], crel[MFT__CFT_LVL];
 } mft__cft_env;
 
-/* one implicit-Euler step of length dt under the fold load Fi */
-static void mft__cft_step(mft__cft_env *E, const double in[3], double dt, double Fi, double out[3])
+static void mft__cft_env_reset(mft__cft_env *E)
 {
-    double fe = in[2], wn = in[0], qn = in[1];
-    double rel = E->kv > 0.0 ? 1.0 / (1.0 + dt / E->tau) : 0.0, A = E->c / dt + E->S * E->kv * rel, w;
+    int l;
+    for (l = 0; l < MFT__CFT_LVL; ++l) E->cdt[l] = 0.0; /* no step has dt = 0 */
+}
+
+/* one implicit-Euler step of length dt (level lvl) under the fold load Fi */
+static void mft__cft_step(mft__cft_env *E, const double in[3], double dt, int lvl, double Fi, double out[3])
+{
+    double fe = in[2], wn = in[0], qn = in[1], rel, A, w;
+    if (E->cdt[lvl] != dt) {
+        E->cdt[lvl] = dt;
+        E->crel[lvl] = E->kv > 0.0 ? 1.0 / (1.0 + dt / E->tau) : 0.0;
+        E->cA[lvl] = E->c / dt + E->S * E->kv * E->crel[lvl];
+    }
+    rel = E->crel[lvl];
+    A = E->cA[lvl];
     if (E->Ff > 0.0) {
         if (fe < Fi - E->Ff) fe = Fi - E->Ff;
         if (fe > Fi + E->Ff) fe = Fi + E->Ff;
@@ -9416,13 +9440,13 @@ static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fa, 
 {
     double full[3], half[3], two[3], Fm = 0.5 * (Fa + Fi);
     if (full_in) { full[0] = full_in[0]; full[1] = full_in[1]; full[2] = full_in[2]; }
-    else mft__cft_step(E, st, dt, Fi, full);
+    else mft__cft_step(E, st, dt, depth + 1, Fi, full);
     if (fabs(full[0] - st[0]) <= 1e-3 * tol && fabs(full[1] - st[1]) <= 1e-3 * tol * E->S * E->kv) {
         st[0] = full[0]; st[1] = full[1]; st[2] = full[2]; /* at rest */
         return;
     }
-    mft__cft_step(E, st, 0.5 * dt, Fm, half);
-    mft__cft_step(E, half, 0.5 * dt, Fi, two);
+    mft__cft_step(E, st, 0.5 * dt, depth, Fm, half);
+    mft__cft_step(E, half, 0.5 * dt, depth, Fi, two);
     if (depth <= 0 || fabs(full[0] - two[0]) <= tol) {
         st[0] = two[0]; st[1] = two[1]; st[2] = two[2];
         return;
@@ -9442,12 +9466,13 @@ static void mft__cft_start(mft__cft_env *E, const mft_cft_model *m, double F0, d
     double wopen = E->w0 + (m->law.nseg > 1 ? m->law.brk[m->law.nseg - 2] : 0.0);
     Q.c = 0.0;
     Q.kv = 0.0;
+    mft__cft_env_reset(&Q);
     for (j = 0; j < nf; ++j) {
         double z[3];
         z[0] = j < m->start_open ? (wopen > 0.0 ? wopen : 0.0) : 0.0;
         z[1] = 0.0;
         z[2] = 0.0;
-        mft__cft_step(&Q, z, 1.0, F0 + W * (double)(nf - j), st[j]);
+        mft__cft_step(&Q, z, 1.0, MFT__CFT_LVL - 1, F0 + W * (double)(nf - j), st[j]);
     }
     E->ok &= Q.ok;
 }
@@ -9491,8 +9516,10 @@ static void mft__cft_dc_slide(mft__cft_dc *D, int j, int s)
 /* no fold sliding and a rigid machine (C = 0): the force jumps to the
  * first threshold in the direction of travel num: a fold in contact is
  * released at G_j(0), a stuck fold slides at G_j(w_j) +- Ff. Returns 1 if
- * a fold was set moving, 0 if the step is done. */
-static int mft__cft_dc_rigid(mft__cft_dc *D, double num)
+ * a fold was set moving, 0 if the step is done. With friction a travel
+ * within roundoff of x is none (else two stuck folds could trade the
+ * sliding at each step of a hold, the force jumping by 2 Ff each time). */
+static int mft__cft_dc_rigid(mft__cft_dc *D, double num, double x)
 {
     const mft_law *L = D->E->law;
     double up = HUGE_VAL, dn = -HUGE_VAL, stop = HUGE_VAL;
@@ -9502,11 +9529,12 @@ static int mft__cft_dc_rigid(mft__cft_dc *D, double num)
         if (D->seg[j] >= 0 && !D->stk[j]) continue;
         g = D->seg[j] < 0 ? mft__cft_dc_G(D, j, 0.0) : mft__cft_dc_G(D, j, D->w[j]) + D->Ff;
         if (g < up) { up = g; ju = j; }
-        if (D->seg[j] < 0) {
-            g -= D->fr[j] + D->Ff;
+        if (D->seg[j] < 0 || !(D->w[j] > 0.0)) { /* on the stop (a stuck fold at w = 0 too) */
+            g -= (D->seg[j] < 0 ? D->fr[j] : D->Ff) + D->Ff;
             if (g < stop) stop = g;
-        } else if (D->w[j] > 0.0 && g - 2.0 * D->Ff > dn) { dn = g - 2.0 * D->Ff; jd = j; }
+        } else if (g - 2.0 * D->Ff > dn) { dn = g - 2.0 * D->Ff; jd = j; }
     }
+    if (D->Ff > 0.0 && fabs(num) <= 1e-12 * (1.0 + fabs(x))) return 0;
     if (num > 0.0) {
         D->F = up;
         if (D->seg[ju] < 0) { D->seg[ju] = mft_law_segment(L, -D->E->w0); D->dir[ju] = 1; }
@@ -9591,7 +9619,7 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
         }
         if (!((nneg == 0 && Ct > 0.0) || (nneg == 1 && Ct < 0.0))) {
             if (nneg == 0) { /* no fold sliding, rigid machine */
-                if (!mft__cft_dc_rigid(D, num)) return MFT_OK;
+                if (!mft__cft_dc_rigid(D, num, x)) return MFT_OK;
                 continue;
             }
             if (D->Ff > 0.0) D->fr[neg] = D->dir[neg] >= 0 ? D->Ff : -D->Ff;
@@ -9739,6 +9767,7 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
     E.kv = m->effect[MFT_CAL_P_CREEP_K];
     E.tau = m->effect[MFT_CAL_P_CREEP_TAU];
     E.ok = 1;
+    mft__cft_env_reset(&E);
     W = m->effect[MFT_CAL_P_WEIGHT] * m->gravity_sign;
     C = m->effect[MFT_CAL_P_COMPLIANCE];
     d0 = m->effect[MFT_CAL_P_SENSOR_OFFSET];
@@ -9753,6 +9782,11 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
         depth = m->substeps > 0 ? (m->substeps < 12 ? m->substeps : 12) : 6;
         for (i = 0; i < n; ++i) {
             double sumw = 0.0;
+            if (i > 0 && !rate && in[i] == in[i - 1]) { /* rate independent: same F, same state */
+                out[i] = out[i - 1];
+                if (w_out) memcpy(w_out + (size_t)i * nf, w_out + (size_t)(i - 1) * nf, sizeof(double) * (size_t)nf);
+                continue;
+            }
             if (i == 0) mft__cft_start(&E, m, in[0], W, st);
             /* between samples the force is a straight ramp, or a step
              * just after the earlier sample where the record holds a
@@ -9764,9 +9798,9 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
                 } else if (rate) {
                     double Fa = (step ? in[i] : in[i - 1]) + W * (double)(nf - j);
                     mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fa, Fi, depth, 2e-4, NULL);
-                } else if (in[i] != in[i - 1]) { /* rate independent: same F, same state */
+                } else { /* rate independent: one solve at the new F */
                     double o[3];
-                    mft__cft_step(&E, st[j], 1.0, Fi, o);
+                    mft__cft_step(&E, st[j], 1.0, MFT__CFT_LVL - 1, Fi, o);
                     st[j][0] = o[0]; st[j][1] = o[1]; st[j][2] = o[2];
                 }
                 sumw += st[j][0];
@@ -12318,7 +12352,6 @@ MFT__DEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt_i
     for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) { rep->applicable[e] = 1; rep->tried_rms[e] = -1.0; }
     if (!d->col[MFT_CAL_COL_T]) rep->applicable[MFT_CAL_DAMPING] = rep->applicable[MFT_CAL_CREEP] = 0;
     if (F->gsign == 0.0) rep->applicable[MFT_CAL_GRAVITY] = 0;
-    if (F->control) rep->applicable[MFT_CAL_FRICTION] = 0; /* not modelled under displacement control */
     if (mftb)
         for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) rep->applicable[e] = e == MFT_CAL_COMPLIANCE || e == MFT_CAL_SENSOR_OFFSET;
     rc = mft__cal_baseline(&R, rep, th, &info);

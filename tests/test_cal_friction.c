@@ -239,6 +239,37 @@ static void test_hold_damping(void)
     for (i = 101; i <= 300; ++i) EXPECT_TRUE(F[i] <= F[i - 1] + 1e-12); /* relaxation, no rebound */
 }
 
+/* two folds under gravity with damping and friction on a rigid machine,
+ * driven and held: while held the folds relax against each other and the
+ * force relaxes with them, without a jump at any step (with every fold
+ * stuck and C = 0 a travel at roundoff must not make the force jump by
+ * 2 Ff to set a fold sliding) */
+static void test_hold_rigid_two_folds(void)
+{
+    mft_cft_model m;
+    double t[301], x[301], F[301], jump = 0.0;
+    int i, rc;
+    TEST_SECTION("two folds, damping and friction, rigid machine, held");
+    memset(&m, 0, sizeof m);
+    mft_law_table_s1_circ(&m.law);
+    m.folds = 2;
+    m.R = 1.1;
+    m.control = 1;
+    m.gravity_sign = 1.0;
+    m.effect[MFT_CAL_P_WEIGHT] = 0.1;
+    m.effect[MFT_CAL_P_DAMPING] = 0.33;
+    m.effect[MFT_CAL_P_FRICTION] = 0.25;
+    for (i = 0; i <= 300; ++i) {
+        t[i] = 0.01 * i;
+        x[i] = i <= 60 ? 0.3 * i / 60.0 : 0.3;
+    }
+    rc = mft_cft_simulate(&m, 301, t, x, F, NULL);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    for (i = 62; i <= 300; ++i) if (fabs(F[i] - F[i - 1]) > jump) jump = fabs(F[i] - F[i - 1]);
+    EXPECT_TRUE(jump < 0.05);
+    EXPECT_TRUE(F[300] > 0.0 && F[300] < F[60]);
+}
+
 int main(void)
 {
     test_linear_rigid();
@@ -247,5 +278,6 @@ int main(void)
     test_force_consistency();
     test_dF_dFf();
     test_hold_damping();
+    test_hold_rigid_two_folds();
     return mft_test_report();
 }

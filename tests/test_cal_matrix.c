@@ -51,7 +51,7 @@ static const char *const matrix_expect[2][GEN_FX_COUNT] = {
     /* force:        damping friction gravity rest_offset compliance creep sensor_offset none drift temperature stiffening */
     {"f7", "ff", "bf", "ff", "9f", "f9", "ff", "f7", "13", "31", "30"},
     /* displacement */
-    {"19", "91", "5f", "5b", "55", "31", "71", "7f", "33", "33", "31"}};
+    {"19", "b9", "5f", "5b", "55", "31", "71", "7f", "33", "33", "31"}};
 
 /* A series compliance the data cannot tell from the fold stiffnesses is
  * said as such: seed 7140 (displacement control: on the stable branches a
