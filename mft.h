@@ -9410,7 +9410,8 @@ static void mft__cft_env_reset(mft__cft_env *E)
     for (l = 0; l < MFT__CFT_LVL; ++l) E->cdt[l] = 0.0; /* no step has dt = 0 */
 }
 
-/* one implicit-Euler step of length dt (level lvl) under the fold load Fi */
+/* one implicit-Euler step of length dt (level lvl) under the fold load Fi
+ * (out may be in) */
 static void mft__cft_step(mft__cft_env *E, const double in[3], double dt, int lvl, double Fi, double out[3])
 {
     double fe = in[2], wn = in[0], qn = in[1], rel, A, w;
@@ -9438,9 +9439,11 @@ static void mft__cft_step(mft__cft_env *E, const double in[3], double dt, int lv
 static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fa, double Fi, int depth, double tol,
                            const double *full_in)
 {
-    double full[3], half[3], two[3], Fm = 0.5 * (Fa + Fi);
-    if (full_in) { full[0] = full_in[0]; full[1] = full_in[1]; full[2] = full_in[2]; }
-    else mft__cft_step(E, st, dt, depth + 1, Fi, full);
+    /* full_in is read in place: a copy would load it as a pair, which the
+     * three single stores that wrote it cannot forward (a stall) */
+    double fb[3], half[3], two[3], Fm = 0.5 * (Fa + Fi);
+    const double *full = full_in;
+    if (!full) { mft__cft_step(E, st, dt, depth + 1, Fi, fb); full = fb; }
     if (fabs(full[0] - st[0]) <= 1e-3 * tol && fabs(full[1] - st[1]) <= 1e-3 * tol * E->S * E->kv) {
         st[0] = full[0]; st[1] = full[1]; st[2] = full[2]; /* at rest */
         return;
@@ -9502,7 +9505,8 @@ typedef struct mft__cft_dc {
 /* the force that holds fold j at w: a sliding fold's friction included */
 static double mft__cft_dc_G(const mft__cft_dc *D, int j, double w)
 {
-    return D->E->S * mft_law_force(D->E->law, w - D->E->w0) + D->A * (w - D->wn[j]) + D->qr[j] - D->Wg[j] + D->fr[j];
+    int s;
+    return D->E->S * mft__cft_f(D->E->law, w - D->E->w0, &s) + D->A * (w - D->wn[j]) + D->qr[j] - D->Wg[j] + D->fr[j];
 }
 
 /* fold j starts to slide in direction s (+1 opening, -1 closing) */
@@ -9605,16 +9609,17 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
     int it, j, nf = D->nf, maxev = 32 + 8 * nf * L->nseg, fresh = -1;
     if (D->Ff > 0.0) maxev += 8 * nf;
     for (it = 0; it < maxev; ++it) {
-        double Ct = D->C, num, sumw = 0.0, dF, lam = 1.0, dw[MFT_CAL_MAX_FOLDS];
+        double Ct = D->C, num, sumw = 0.0, dF, lam = 1.0, dw[MFT_CAL_MAX_FOLDS], mj[MFT_CAL_MAX_FOLDS], gj[MFT_CAL_MAX_FOLDS];
         int nneg = 0, neg = -1, ev = -1, kind = 0, rev = -1;
         for (j = 0; j < nf; ++j) sumw += D->w[j];
         num = x - (sumw + D->C * D->F + D->d0);
         for (j = 0; j < nf; ++j) {
             double g;
             if (D->seg[j] < 0 || D->stk[j]) continue;
-            g = mft__cft_dc_slope(D, j);
+            g = gj[j] = mft__cft_dc_slope(D, j);
+            mj[j] = mft__cft_dc_G(D, j, D->w[j]) - D->F; /* the fold's remaining imbalance */
             Ct += 1.0 / g;
-            num += (mft__cft_dc_G(D, j, D->w[j]) - D->F) / g;
+            num += mj[j] / g;
             if (g < 0.0) { ++nneg; neg = j; }
         }
         if (!((nneg == 0 && Ct > 0.0) || (nneg == 1 && Ct < 0.0))) {
@@ -9648,7 +9653,7 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
                 }
                 continue;
             }
-            dw[j] = (dF - (mft__cft_dc_G(D, j, D->w[j]) - D->F)) / mft__cft_dc_slope(D, j);
+            dw[j] = (dF - mj[j]) / gj[j];
             if (D->Ff > 0.0 && dw[j] * D->fr[j] < 0.0 && j != fresh && rev < 0) rev = j;
             if (dw[j] > 0.0 && D->seg[j] + 1 < L->nseg) {
                 b = w0 + L->brk[D->seg[j]];
@@ -9798,10 +9803,8 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
                 } else if (rate) {
                     double Fa = (step ? in[i] : in[i - 1]) + W * (double)(nf - j);
                     mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fa, Fi, depth, 2e-4, NULL);
-                } else { /* rate independent: one solve at the new F */
-                    double o[3];
-                    mft__cft_step(&E, st[j], 1.0, MFT__CFT_LVL - 1, Fi, o);
-                    st[j][0] = o[0]; st[j][1] = o[1]; st[j][2] = o[2];
+                } else { /* rate independent: one solve at the new F (in place) */
+                    mft__cft_step(&E, st[j], 1.0, MFT__CFT_LVL - 1, Fi, st[j]);
                 }
                 sumw += st[j][0];
             }
