@@ -9747,10 +9747,19 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
     return MFT_OK;
 }
 
+/* 1 if every v[0..n-1] is finite (v - v is 0 exactly then, NaN else);
+ * without a branch per value */
+static int mft__cft_finite_all(const double *v, int n)
+{
+    int i, bad = 0;
+    for (i = 0; i < n; ++i) bad |= !(v[i] - v[i] == 0.0);
+    return !bad;
+}
+
 MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
                               double *out, double *w_out)
 {
-    double st[MFT_CAL_MAX_FOLDS][3], W, C, d0;
+    double st[MFT_CAL_MAX_FOLDS][3], W, C, d0, uo = 0.0;
     mft__cft_env E;
     int nf, i, j, p, rate, depth, rc;
     if (!m || !in || !out || n < 0) return MFT_ERR_ARG;
@@ -9763,7 +9772,7 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
     for (j = 0; j < m->law.nseg; ++j)
         if (!mft__finite(m->law.k[j]) || (j + 1 < m->law.nseg && !mft__finite(m->law.brk[j]))) return MFT_ERR_NONFINITE;
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) if (!mft__finite(m->effect[p])) return MFT_ERR_NONFINITE;
-    for (i = 0; i < n; ++i) if (!mft__finite(in[i]) || (t && !mft__finite(t[i]))) return MFT_ERR_NONFINITE;
+    if (!mft__cft_finite_all(in, n) || (t && !mft__cft_finite_all(t, n))) return MFT_ERR_NONFINITE;
     E.law = &m->law;
     E.S = 2.0 * MFT__PI * m->R * (m->force_scale > 0.0 ? m->force_scale : 1.0);
     E.c = m->effect[MFT_CAL_P_DAMPING];
@@ -9788,7 +9797,7 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
         for (i = 0; i < n; ++i) {
             double sumw = 0.0;
             if (i > 0 && !rate && in[i] == in[i - 1]) { /* rate independent: same F, same state */
-                out[i] = out[i - 1];
+                out[i] = uo;
                 if (w_out) memcpy(w_out + (size_t)i * nf, w_out + (size_t)(i - 1) * nf, sizeof(double) * (size_t)nf);
                 continue;
             }
@@ -9809,12 +9818,11 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
                 sumw += st[j][0];
             }
             if (!E.ok) return MFT_ERR_LAW_UNSTABLE;
-            out[i] = sumw + C * in[i] + d0;
+            out[i] = uo = sumw + C * in[i] + d0;
             if (w_out) for (j = 0; j < nf; ++j) w_out[(size_t)i * nf + j] = st[j][0];
         }
     }
-    for (i = 0; i < n; ++i) if (!mft__finite(out[i])) return MFT_ERR_NONFINITE;
-    return MFT_OK;
+    return mft__cft_finite_all(out, n) ? MFT_OK : MFT_ERR_NONFINITE;
 }
 
 
