@@ -9349,7 +9349,7 @@ MFT__DEF mft_result mft_cal_load_files(mft_cal_data *d, int nfiles, const char *
  * next one (a snap). Contact clamps at w = 0. *ok = 0 if no root exists. */
 /* f(x) and its segment, as mft_law_force and mft_law_segment give them
  * (the law is checked once per simulation) */
-static double mft__cft_f(const mft_law *law, double x, int *seg)
+static inline double mft__cft_f(const mft_law *law, double x, int *seg)
 {
     int j = 0;
     while (j + 1 < law->nseg && x >= law->brk[j]) ++j;
