@@ -12535,9 +12535,9 @@ MFT__DEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt_i
     if (!d->col[MFT_CAL_COL_T]) rep->applicable[MFT_CAL_DAMPING] = rep->applicable[MFT_CAL_CREEP] = 0;
     if (F->gsign == 0.0) rep->applicable[MFT_CAL_GRAVITY] = 0;
     /* friction is modelled under displacement control (mft_cft_simulate),
-     * not yet a candidate there: with it, the model its fit nests becomes
-     * the reference on a sensor-offset draw of tests/test_cal_matrix.c
-     * (seed 7161) whose law then misses its criterion (CALIBRATION.md §8) */
+     * not yet a candidate there: with it the selection on a sensor-offset
+     * draw of tests/test_cal_matrix.c (seed 7161) takes another path and
+     * its law misses the criterion asserted (CALIBRATION.md §8) */
     if (F->control) rep->applicable[MFT_CAL_FRICTION] = 0;
     if (mftb)
         for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) rep->applicable[e] = e == MFT_CAL_COMPLIANCE || e == MFT_CAL_SENSOR_OFFSET;
