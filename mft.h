@@ -9464,12 +9464,18 @@ static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fa, 
 static void mft__cft_start(mft__cft_env *E, const mft_cft_model *m, double F0, double W,
                            double st[][3])
 {
-    mft__cft_env Q = *E;
+    mft__cft_env Q; /* E without rate effects; its steps use the one level below */
     int j, nf = m->folds;
     double wopen = E->w0 + (m->law.nseg > 1 ? m->law.brk[m->law.nseg - 2] : 0.0);
+    Q.law = E->law;
+    Q.S = E->S;
     Q.c = 0.0;
+    Q.Ff = E->Ff;
+    Q.w0 = E->w0;
     Q.kv = 0.0;
-    mft__cft_env_reset(&Q);
+    Q.tau = E->tau;
+    Q.ok = 1;
+    Q.cdt[MFT__CFT_LVL - 1] = 0.0;
     for (j = 0; j < nf; ++j) {
         double z[3];
         z[0] = j < m->start_open ? (wopen > 0.0 ? wopen : 0.0) : 0.0;
@@ -9699,9 +9705,9 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
     mft__cft_dc D;
     double st[MFT_CAL_MAX_FOLDS][3];
     int i, j, k, nf = m->folds, rate = t && (E->c > 0.0 || E->kv > 0.0), nsub, rc;
-    memset(&D, 0, sizeof D);
-    D.E = E;
+    D.E = E; /* the fold arrays are set for the nf folds below */
     D.nf = nf;
+    D.A = D.rel = 0.0;
     D.C = C;
     D.d0 = d0;
     D.Ff = E->Ff;
@@ -9712,6 +9718,7 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
     D.F = 0.0;
     for (j = 0; j < nf; ++j) {
         D.w[j] = D.wn[j] = st[j][0];
+        D.qr[j] = D.fr[j] = 0.0;
         D.Wg[j] = W * (double)(nf - j);
         D.dir[j] = 1;
         D.stk[j] = D.Ff > 0.0; /* at rest: friction holds every fold */
