@@ -20,16 +20,18 @@
 #                                 MFT_FUZZ_SECONDS CPU s per target (default 2;
 #                                 .ci/run adds a longer libFuzzer pass)
 #   fault injection ............. tests/fault/fault_inject.c on that build
-#   LAPACKE ..................... test_solvers with -DMFT_USE_LAPACKE
-#   OpenMP ...................... test_parallel with -fopenmp (1 against 2 threads)
+#   LAPACKE + OpenMP ............ one build with -DMFT_USE_LAPACKE -fopenmp
+#                                 (either alone when the other is missing):
+#                                 test_solvers on the LAPACKE back ends,
+#                                 test_parallel with 1 against 2 threads
 #   ThreadSanitizer ............. tests/thread_check.c: threads sharing one model;
 #                                 tests/tsan/test_threads.c: two studies at once
 #   header-only ................. MFT_STATIC; every other example and bench file
 #                                 checked as a user builds it (implementation
 #                                 included, -fsyntax-only) and linked against
-#                                 the C99 implementation (its own -O0 build
-#                                 where it sets an MFT_ option)
-# Sanitizer builds use -O1 -g1 (line tables: reports keep file:line).
+#                                 the C99 implementation; one that sets an
+#                                 MFT_ option is built whole (-O0) instead
+# Sanitizer builds use -Og -g1 (line tables: reports keep file:line).
 # A variant whose compiler or library is missing prints "skipped: no ..." and
 # counts nothing. Each result line is printed as soon as it is known, with
 # the CPU time (user+sys) of its build and run; then the CPU per stage, and
@@ -43,7 +45,13 @@ CLANG=${CLANG:-clang}
 B=${BUILD:-build}/tests
 WARN="-Wall -Wextra -Wpedantic -Werror"
 CFLAGS="-std=c99 -O2 $WARN -I."
-SAN="-std=c99 -O1 -g1 $WARN -I."
+# -Og for the sanitizer and LAPACKE/OpenMP builds: about half the compile
+# time of -O1 (ASan+UBSan implementation 8 s against 13 s of CPU, TSan 3.6
+# against 5.4, plain 2.5 against 5) and the same run times; the C99 stage's
+# -O2 and the C++ stage's -O1 build the optimized code
+OPT_SAN="-Og -g1"
+OPT_EXT="-Og"
+SAN="-std=c99 $OPT_SAN $WARN -I."
 ASAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 ASAN_TESTS="test_laws test_assembly test_quasistatic test_solvers test_stability test_reliability"
 FZ=${MFT_FUZZ_SECONDS:-2}
@@ -185,7 +193,7 @@ else
     fi
 
     if probe $CC $ASAN; then
-        stage "ASan+UBSan" "ASan + UBSan ($CC -O1 -g1): implementation once, then $ASAN_TESTS"
+        stage "ASan+UBSan" "ASan + UBSan ($CC $OPT_SAN): implementation once, then $ASAN_TESTS"
         asan_ok=0
         # the ASan variant is the implementation on the fault-injection
         # allocator (tests/fault/fault_alloc.h: plain malloc unless a
@@ -216,29 +224,38 @@ else
         say "skipped: no ASan/UBSan runtime with $CC: the sanitizer runs, fuzz and fault injection (libasan and libubsan come with gcc on Debian)"
     fi
 
+    # LAPACKE and OpenMP: one build holds both (each is an option of its
+    # own: the LAPACKE back ends are chosen by mft_solve_opts.solver, the
+    # OpenMP loops run the independent cells of sweeps and maps)
+    ext_flags=""; ext_libs=""; ext_what=""
     if [[ -f /usr/include/lapacke.h ]]; then
-        stage LAPACKE "LAPACKE (-DMFT_USE_LAPACKE, -O1): test_solvers"
-        build impl_lapacke $CC -std=c99 -O1 $WARN -I. -DMFT_USE_LAPACKE -c tests/mft_impl.c -o "$B/impl_lapacke.o" &&
-            built impl_lapacke &&
-            build lapacke_test_solvers $CC -std=c99 -O1 $WARN -I. -DMFT_USE_LAPACKE tests/test_solvers.c "$B/impl_lapacke.o" \
-                -o "$B/lapacke_test_solvers" -llapacke -lm &&
-            run "lapacke_test_solvers" "$B/lapacke_test_solvers"
+        ext_flags="-DMFT_USE_LAPACKE"; ext_libs="-llapacke"; ext_what="LAPACKE (test_solvers)"
     else
         say "skipped: no /usr/include/lapacke.h: the LAPACKE back ends; apt-get install liblapacke-dev"
     fi
-
     if probe $CC -fopenmp; then
-        stage OpenMP "OpenMP ($CC -fopenmp -O1): implementation once, test_parallel with 1 against 2 threads"
-        build impl_omp $CC -std=c99 -O1 $WARN -I. -fopenmp -c tests/mft_impl.c -o "$B/impl_omp.o" && built impl_omp &&
-            build omp_test_parallel $CC -std=c99 -O1 $WARN -I. -fopenmp tests/test_parallel.c "$B/impl_omp.o" \
-                -o "$B/omp_test_parallel" -lm &&
-            OMP_NUM_THREADS=2 run omp_test_parallel "$B/omp_test_parallel"
+        ext_flags="$ext_flags -fopenmp"; ext_what="${ext_what:+$ext_what + }OpenMP (test_parallel, 1 against 2 threads)"
     else
         say "skipped: $CC has no -fopenmp (the OpenMP build)"
     fi
+    if [[ -n $ext_flags ]]; then
+        EXT="-std=c99 $OPT_EXT $WARN -I. $ext_flags"
+        stage LAPACKE+OpenMP "$ext_what: $CC $OPT_EXT $ext_flags, implementation once"
+        if build impl_ext $CC $EXT -c tests/mft_impl.c -o "$B/impl_ext.o"; then
+            built impl_ext
+            [[ $ext_flags == *MFT_USE_LAPACKE* ]] &&
+                build lapacke_test_solvers $CC $EXT tests/test_solvers.c "$B/impl_ext.o" \
+                    -o "$B/lapacke_test_solvers" $ext_libs -lm &&
+                run lapacke_test_solvers "$B/lapacke_test_solvers"
+            [[ $ext_flags == *-fopenmp* ]] &&
+                build omp_test_parallel $CC $EXT tests/test_parallel.c "$B/impl_ext.o" \
+                    -o "$B/omp_test_parallel" $ext_libs -lm &&
+                OMP_NUM_THREADS=2 run omp_test_parallel "$B/omp_test_parallel"
+        fi
+    fi
 
     if probe $CC -fsanitize=thread -pthread; then
-        stage TSan "ThreadSanitizer ($CC -fsanitize=thread -O1 -g1): implementation once, then two thread tests"
+        stage TSan "ThreadSanitizer ($CC -fsanitize=thread $OPT_SAN): implementation once, then two thread tests"
         if build impl_tsan $CC $SAN -fsanitize=thread -c tests/mft_impl.c -o "$B/impl_tsan.o"; then
             built impl_tsan
             say "  thread_check: 4 threads on shared models; tsan_threads: two studies (sweep + deflation; ramp + dynamics) in two threads"
@@ -259,21 +276,22 @@ else
         [[ -f $src && $src != examples/hello.c ]] || continue # hello: its own stage, built whole
         name=$(basename "$src" .c); m=$((m + 1))
         cpu_ms; t0=$CPU
-        # 1. the file as a user compiles it, implementation included: every
-        #    diagnostic of the front end (the implementation's own code
-        #    generation is the C99 stage's, from the same source)
-        build "user_$name" $CC -std=c99 $WARN -I. -fsyntax-only "$src" || continue
-        # 2. linked: against the C99 implementation, or as a whole program
-        #    where it sets an MFT_ option before the include (its own variant)
+        # a file that sets an MFT_ option before the include is its own
+        # variant: built whole (-O0), which holds every diagnostic the
+        # front end gives
         if grep -Eq '^#define MFT_[A-Z_]+' <(grep -v '^#define MFT_IMPLEMENTATION' "$src"); then
             how="whole, -O0"
             build "link_$name" $CC -std=c99 -O0 $WARN -I. "$src" -o "$B/ex_$name" -lm || continue
-        elif [[ -f $B/impl_c99.o ]]; then
+        else
+            # 1. the file as a user compiles it, implementation included: every
+            #    diagnostic of the front end (the implementation's own code
+            #    generation is the C99 stage's, from the same source)
+            build "user_$name" $CC -std=c99 $WARN -I. -fsyntax-only "$src" || continue
+            # 2. linked against the C99 implementation
+            [[ -f $B/impl_c99.o ]] || continue
             how="linked to impl_c99.o"
             build "link_$name" $CC -std=c99 -O0 $WARN -I. -DMFT__IMPLEMENTATION_DONE "$src" "$B/impl_c99.o" \
                 -o "$B/ex_$name" -lm || continue
-        else
-            continue
         fi
         n=$((n + 1))
         cpu_ms; BUILD_MS=$((CPU - t0))
