@@ -111,8 +111,12 @@ static void test_coverage(void)
         gen_dataset da, db;
         gen_family g = small_family(-1, -1);
         gen_str sa = {NULL, 0, 0}, sb = {NULL, 0, 0};
-        int ok = !gen_draw(&a, 77, &g) && !gen_draw(&b, 77, &g) && !gen_run(&a, &g, &da) && !gen_run(&b, &g, &db);
-        EXPECT_MSG(ok, "seed 77 draws and runs twice");
+        /* seed 219: damping under displacement control, 3 specimens of one
+         * trial (the damped substeps inside the solve for the force), 89
+         * samples; seed 77, the same case with 542, took 6x the CPU */
+        int ok = !gen_draw(&a, 219, &g) && !gen_draw(&b, 219, &g) && !gen_run(&a, &g, &da) && !gen_run(&b, &g, &db);
+        EXPECT_MSG(ok && a.effect == GEN_FX_DAMPING && a.control == GEN_CTRL_DISP && a.nspec == 3,
+                   "seed 219 draws and runs twice (damping, displacement control, 3 specimens: %s)", ok ? "yes" : "no");
         if (ok) {
             gen_write_csv(&a, &da, &sa);
             gen_write_csv(&b, &db, &sb);
