@@ -9,7 +9,8 @@
 #                                 as README says (cc -std=c99, implementation
 #                                 included) and run
 #   Python ...................... libmft.so + python/test_mft.py (python3 only)
-#   C++ (g++ -x c++) ............ every test built and run
+#   C++ (g++ -x c++) ............ every test built and run (the
+#                                 implementation -O2, the tests -O1)
 #   clang -std=c99 strict ....... implementation compiled, every test checked
 #                                 (-fsyntax-only)
 #   ASan + UBSan ................ the implementation (on the fault-injection
@@ -167,8 +168,10 @@ if [[ ${MFT_TEST_QUICK:-0} != 0 ]]; then
     say "skipped: C++, clang, sanitizers, fuzz, fault injection, LAPACKE, OpenMP, header-only builds (MFT_TEST_QUICK=1)"
 else
     if probe $CXX -x c++; then
-        stage C++ "C++ ($CXX -x c++ -O1): implementation once, every test built and run"
-        if build impl_cxx $CXX -x c++ -O1 $WARN -I. -c tests/mft_impl.c -o "$B/impl_cxx.o"; then
+        # the implementation at -O2 (3 s more to compile than -O1, 9 s less
+        # to run the calibration tests), the tests at -O1
+        stage C++ "C++ ($CXX -x c++): implementation once (-O2), every test built (-O1) and run"
+        if build impl_cxx $CXX -x c++ -O2 $WARN -I. -c tests/mft_impl.c -o "$B/impl_cxx.o"; then
             built impl_cxx
             for t in "${tests[@]}"; do
                 build "cxx_$t" $CXX -x c++ -O1 $WARN -I. "tests/$t.c" -x none "$B/impl_cxx.o" -o "$B/cxx_$t" -lm &&
