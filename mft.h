@@ -9534,14 +9534,23 @@ MFT__DEF mft_result mft_cal_load_files(mft_cal_data *d, int nfiles, const char *
  * from wn in the direction of -h(wn) segment by segment: the first root met
  * is the equilibrium on the current branch, or, when the branch ends, on the
  * next one (a snap). Contact clamps at w = 0. *ok = 0 if no root exists. */
+/* f(x) and its segment, as mft_law_force and mft_law_segment give them
+ * (the law is checked once per simulation) */
+static inline double mft__cft_f(const mft_law *law, double x, int *seg)
+{
+    int j = 0;
+    while (j + 1 < law->nseg && x >= law->brk[j]) ++j;
+    *seg = j;
+    return j == 0 ? law->k[0] * x : law->fb[j - 1] + law->k[j] * (x - law->brk[j - 1]);
+}
+
 static double mft__cft_fold_solve(const mft_law *law, double S, double w0, double A,
                                   double wn, double rhs, int *ok)
 {
-    double x = wn, hx = S * mft_law_force(law, wn - w0) - rhs;
     int j, nseg = law->nseg;
+    double x = wn, hx = S * mft__cft_f(law, wn - w0, &j) - rhs;
     if (hx == 0.0) return x;
     if (hx < 0.0) {
-        j = mft_law_segment(law, x - w0);
         for (;;) {
             double s = S * law->k[j] + A;
             double xe = j + 1 < nseg ? w0 + law->brk[j] : HUGE_VAL;
@@ -9556,7 +9565,6 @@ static double mft__cft_fold_solve(const mft_law *law, double S, double w0, doubl
             if (hx >= 0.0) return x;
         }
     }
-    j = mft_law_segment(law, x - w0);
     if (j > 0 && x - w0 <= law->brk[j - 1]) --j;
     for (;;) {
         double s = S * law->k[j] + A;
@@ -9573,17 +9581,34 @@ static double mft__cft_fold_solve(const mft_law *law, double S, double w0, doubl
     }
 }
 
+#define MFT__CFT_LVL 16 /* step lengths cached: adapt depth + 1 (<= 13), and slot 15 for dt = 1 */
 typedef struct mft__cft_env {
     const mft_law *law;
     double S, c, Ff, w0, kv, tau;
     int ok;
+    /* the step coefficients of each step length in use, by level (a step
+     * of the adapt at depth d has level d + 1, its half steps level d) */
+    double cdt[MFT__CFT_LVL], cA[MFT__CFT_LVL], crel[MFT__CFT_LVL];
 } mft__cft_env;
 
-/* one implicit-Euler step of length dt under the fold load Fi */
-static void mft__cft_step(mft__cft_env *E, const double in[3], double dt, double Fi, double out[3])
+static void mft__cft_env_reset(mft__cft_env *E)
 {
-    double fe = in[2], wn = in[0], qn = in[1];
-    double rel = E->kv > 0.0 ? 1.0 / (1.0 + dt / E->tau) : 0.0, A = E->c / dt + E->S * E->kv * rel, w;
+    int l;
+    for (l = 0; l < MFT__CFT_LVL; ++l) E->cdt[l] = 0.0; /* no step has dt = 0 */
+}
+
+/* one implicit-Euler step of length dt (level lvl) under the fold load Fi
+ * (out may be in) */
+static void mft__cft_step(mft__cft_env *E, const double in[3], double dt, int lvl, double Fi, double out[3])
+{
+    double fe = in[2], wn = in[0], qn = in[1], rel, A, w;
+    if (E->cdt[lvl] != dt) {
+        E->cdt[lvl] = dt;
+        E->crel[lvl] = E->kv > 0.0 ? 1.0 / (1.0 + dt / E->tau) : 0.0;
+        E->cA[lvl] = E->c / dt + E->S * E->kv * E->crel[lvl];
+    }
+    rel = E->crel[lvl];
+    A = E->cA[lvl];
     if (E->Ff > 0.0) {
         if (fe < Fi - E->Ff) fe = Fi - E->Ff;
         if (fe > Fi + E->Ff) fe = Fi + E->Ff;
@@ -9601,15 +9626,17 @@ static void mft__cft_step(mft__cft_env *E, const double in[3], double dt, double
 static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fa, double Fi, int depth, double tol,
                            const double *full_in)
 {
-    double full[3], half[3], two[3], Fm = 0.5 * (Fa + Fi);
-    if (full_in) { full[0] = full_in[0]; full[1] = full_in[1]; full[2] = full_in[2]; }
-    else mft__cft_step(E, st, dt, Fi, full);
+    /* full_in is read in place: a copy would load it as a pair, which the
+     * three single stores that wrote it cannot forward (a stall) */
+    double fb[3], half[3], two[3], Fm = 0.5 * (Fa + Fi);
+    const double *full = full_in;
+    if (!full) { mft__cft_step(E, st, dt, depth + 1, Fi, fb); full = fb; }
     if (fabs(full[0] - st[0]) <= 1e-3 * tol && fabs(full[1] - st[1]) <= 1e-3 * tol * E->S * E->kv) {
         st[0] = full[0]; st[1] = full[1]; st[2] = full[2]; /* at rest */
         return;
     }
-    mft__cft_step(E, st, 0.5 * dt, Fm, half);
-    mft__cft_step(E, half, 0.5 * dt, Fi, two);
+    mft__cft_step(E, st, 0.5 * dt, depth, Fm, half);
+    mft__cft_step(E, half, 0.5 * dt, depth, Fi, two);
     if (depth <= 0 || fabs(full[0] - two[0]) <= tol) {
         st[0] = two[0]; st[1] = two[1]; st[2] = two[2];
         return;
@@ -9624,17 +9651,24 @@ static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fa, 
 static void mft__cft_start(mft__cft_env *E, const mft_cft_model *m, double F0, double W,
                            double st[][3])
 {
-    mft__cft_env Q = *E;
+    mft__cft_env Q; /* E without rate effects; its steps use the one level below */
     int j, nf = m->folds;
     double wopen = E->w0 + (m->law.nseg > 1 ? m->law.brk[m->law.nseg - 2] : 0.0);
+    Q.law = E->law;
+    Q.S = E->S;
     Q.c = 0.0;
+    Q.Ff = E->Ff;
+    Q.w0 = E->w0;
     Q.kv = 0.0;
+    Q.tau = E->tau;
+    Q.ok = 1;
+    Q.cdt[MFT__CFT_LVL - 1] = 0.0;
     for (j = 0; j < nf; ++j) {
         double z[3];
         z[0] = j < m->start_open ? (wopen > 0.0 ? wopen : 0.0) : 0.0;
         z[1] = 0.0;
         z[2] = 0.0;
-        mft__cft_step(&Q, z, 1.0, F0 + W * (double)(nf - j), st[j]);
+        mft__cft_step(&Q, z, 1.0, MFT__CFT_LVL - 1, F0 + W * (double)(nf - j), st[j]);
     }
     E->ok &= Q.ok;
 }
@@ -9654,14 +9688,62 @@ static void mft__cft_start(mft__cft_env *E, const mft_cft_model *m, double F0, d
 typedef struct mft__cft_dc {
     mft__cft_env *E;
     int nf;
-    double A, rel, C, d0, F;
+    double A, rel, C, d0, F, Ff;
     double w[MFT_CAL_MAX_FOLDS], wn[MFT_CAL_MAX_FOLDS], qr[MFT_CAL_MAX_FOLDS], Wg[MFT_CAL_MAX_FOLDS];
+    double fr[MFT_CAL_MAX_FOLDS];  /* friction of a sliding fold: +Ff opening, -Ff closing, 0 stuck */
     int seg[MFT_CAL_MAX_FOLDS], dir[MFT_CAL_MAX_FOLDS]; /* seg -1: contact at w = 0 */
+    int stk[MFT_CAL_MAX_FOLDS];    /* 1: stuck by friction (w_j held) */
 } mft__cft_dc;
 
+/* the force that holds fold j at w: a sliding fold's friction included */
 static double mft__cft_dc_G(const mft__cft_dc *D, int j, double w)
 {
-    return D->E->S * mft_law_force(D->E->law, w - D->E->w0) + D->A * (w - D->wn[j]) + D->qr[j] - D->Wg[j];
+    int s;
+    return D->E->S * mft__cft_f(D->E->law, w - D->E->w0, &s) + D->A * (w - D->wn[j]) + D->qr[j] - D->Wg[j] + D->fr[j];
+}
+
+/* fold j starts to slide in direction s (+1 opening, -1 closing) */
+static void mft__cft_dc_slide(mft__cft_dc *D, int j, int s)
+{
+    D->stk[j] = 0;
+    D->fr[j] = s > 0 ? D->Ff : -D->Ff;
+    D->dir[j] = s;
+}
+
+/* no fold sliding and a rigid machine (C = 0): the force jumps to the
+ * first threshold in the direction of travel num: a fold in contact is
+ * released at G_j(0), a stuck fold slides at G_j(w_j) +- Ff. Returns 1 if
+ * a fold was set moving, 0 if the step is done. With friction a travel
+ * within roundoff of x is none (else two stuck folds could trade the
+ * sliding at each step of a hold, the force jumping by 2 Ff each time). */
+static int mft__cft_dc_rigid(mft__cft_dc *D, double num, double x)
+{
+    const mft_law *L = D->E->law;
+    double up = HUGE_VAL, dn = -HUGE_VAL, stop = HUGE_VAL;
+    int j, ju = -1, jd = -1;
+    for (j = 0; j < D->nf; ++j) {
+        double g;
+        if (D->seg[j] >= 0 && !D->stk[j]) continue;
+        g = D->seg[j] < 0 ? mft__cft_dc_G(D, j, 0.0) : mft__cft_dc_G(D, j, D->w[j]) + D->Ff;
+        if (g < up) { up = g; ju = j; }
+        if (D->seg[j] < 0 || !(D->w[j] > 0.0)) { /* on the stop (a stuck fold at w = 0 too) */
+            g -= (D->seg[j] < 0 ? D->fr[j] : D->Ff) + D->Ff;
+            if (g < stop) stop = g;
+        } else if (g - 2.0 * D->Ff > dn) { dn = g - 2.0 * D->Ff; jd = j; }
+    }
+    if (D->Ff > 0.0 && fabs(num) <= 1e-12 * (1.0 + fabs(x))) return 0;
+    if (num > 0.0) {
+        D->F = up;
+        if (D->seg[ju] < 0) { D->seg[ju] = mft_law_segment(L, -D->E->w0); D->dir[ju] = 1; }
+        else mft__cft_dc_slide(D, ju, 1);
+        return 1;
+    }
+    if (num < 0.0 && jd >= 0) { D->F = dn; mft__cft_dc_slide(D, jd, -1); return 1; }
+    /* the crosshead driven past full contact: the contact takes a
+     * stiffness of 1000 S k1 per fold (a steep, finite compressive force
+     * instead of none) */
+    if (num < 0.0) D->F = stop + num * 1e3 * D->E->S * L->k[0] / D->nf;
+    return 0;
 }
 
 static double mft__cft_dc_slope(const mft__cft_dc *D, int j)
@@ -9709,45 +9791,37 @@ static int mft__cft_dc_snap(mft__cft_dc *D, int j)
     return 1;
 }
 
-/* move the chain to the crosshead position x; MFT_OK or a failure code */
+/* move the chain to the crosshead position x; MFT_OK or a failure code.
+ * Folds stuck by friction carry no motion (like contact) and slide when
+ * the force reaches G_j(w_j) +- Ff in the direction of dF; a sliding fold
+ * whose move would reverse it sticks instead (docs/CALIBRATION.md §2). */
 static int mft__cft_dc_march(mft__cft_dc *D, double x)
 {
     const mft_law *L = D->E->law;
     double w0 = D->E->w0;
-    int it, j, nf = D->nf, maxev = 32 + 8 * nf * L->nseg;
+    int it, j, nf = D->nf, maxev = 32 + 8 * nf * L->nseg, fresh = -1;
+    if (D->Ff > 0.0) maxev += 8 * nf;
     for (it = 0; it < maxev; ++it) {
-        double Ct = D->C, num, sumw = 0.0, dF, lam = 1.0, dw[MFT_CAL_MAX_FOLDS];
-        int nneg = 0, neg = -1, ev = -1, kind = 0;
+        double Ct = D->C, num, sumw = 0.0, dF, lam = 1.0, dw[MFT_CAL_MAX_FOLDS], mj[MFT_CAL_MAX_FOLDS], gj[MFT_CAL_MAX_FOLDS];
+        int nneg = 0, neg = -1, ev = -1, kind = 0, rev = -1;
         for (j = 0; j < nf; ++j) sumw += D->w[j];
         num = x - (sumw + D->C * D->F + D->d0);
         for (j = 0; j < nf; ++j) {
             double g;
-            if (D->seg[j] < 0) continue;
-            g = mft__cft_dc_slope(D, j);
+            if (D->seg[j] < 0 || D->stk[j]) continue;
+            g = gj[j] = mft__cft_dc_slope(D, j);
+            mj[j] = mft__cft_dc_G(D, j, D->w[j]) - D->F; /* the fold's remaining imbalance */
             Ct += 1.0 / g;
-            num += (mft__cft_dc_G(D, j, D->w[j]) - D->F) / g;
+            num += mj[j] / g;
             if (g < 0.0) { ++nneg; neg = j; }
         }
         if (!((nneg == 0 && Ct > 0.0) || (nneg == 1 && Ct < 0.0))) {
-            if (nneg == 0) { /* every fold in contact, rigid machine */
-                double best = HUGE_VAL;
-                for (j = 0; j < nf; ++j) {
-                    double g0 = mft__cft_dc_G(D, j, 0.0);
-                    if (g0 < best) { best = g0; ev = j; }
-                }
-                if (!(num > 0.0)) {
-                    /* the crosshead driven past full contact: the contact
-                     * takes a stiffness of 1000 S k1 per fold (a steep,
-                     * finite compressive force instead of none) */
-                    if (num < 0.0) D->F = best + num * 1e3 * D->E->S * L->k[0] / nf;
-                    return MFT_OK;
-                }
-                D->F = best;
-                D->seg[ev] = mft_law_segment(L, -w0);
-                D->dir[ev] = 1;
+            if (nneg == 0) { /* no fold sliding, rigid machine */
+                if (!mft__cft_dc_rigid(D, num, x)) return MFT_OK;
                 continue;
             }
-            if (neg < 0 || !mft__cft_dc_snap(D, neg)) return MFT_ERR_LAW_UNSTABLE;
+            if (D->Ff > 0.0) D->fr[neg] = D->dir[neg] >= 0 ? D->Ff : -D->Ff;
+            if (!mft__cft_dc_snap(D, neg)) return MFT_ERR_LAW_UNSTABLE;
             continue;
         }
         dF = num / Ct;
@@ -9763,7 +9837,17 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
                 }
                 continue;
             }
-            dw[j] = (dF - (mft__cft_dc_G(D, j, D->w[j]) - D->F)) / mft__cft_dc_slope(D, j);
+            if (D->stk[j]) { /* stuck: slides when F reaches G_j(w_j) +- Ff */
+                double g0 = mft__cft_dc_G(D, j, D->w[j]);
+                if (dF > 0.0 || (dF < 0.0 && D->w[j] > 0.0)) {
+                    l = (g0 + (dF > 0.0 ? D->Ff : -D->Ff) - D->F) / dF;
+                    if (l < 0.0) l = 0.0;
+                    if (l < lam) { lam = l; ev = j; kind = dF > 0.0 ? 5 : 6; }
+                }
+                continue;
+            }
+            dw[j] = (dF - mj[j]) / gj[j];
+            if (D->Ff > 0.0 && dw[j] * D->fr[j] < 0.0 && j != fresh && rev < 0) rev = j;
             if (dw[j] > 0.0 && D->seg[j] + 1 < L->nseg) {
                 b = w0 + L->brk[D->seg[j]];
                 l = (b - D->w[j]) / dw[j];
@@ -9779,6 +9863,12 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
                 if (l < lam) { lam = l; ev = j; kind = k2; }
             }
         }
+        if (rev >= 0) { /* a sliding fold that would reverse sticks */
+            D->stk[rev] = 1;
+            D->fr[rev] = 0.0;
+            fresh = -1;
+            continue;
+        }
         D->F += lam * dF;
         for (j = 0; j < nf; ++j) {
             D->w[j] += lam * dw[j];
@@ -9786,10 +9876,12 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
             else if (dw[j] < 0.0) D->dir[j] = -1;
         }
         if (ev < 0) return MFT_OK;
+        fresh = kind >= 5 ? ev : -1;
         if (kind == 1) { D->w[ev] = w0 + L->brk[D->seg[ev]]; D->seg[ev]++; }
         else if (kind == 2) { D->seg[ev]--; D->w[ev] = w0 + L->brk[D->seg[ev]]; }
-        else if (kind == 4) { D->w[ev] = 0.0; D->seg[ev] = -1; }
-        else { D->w[ev] = 0.0; D->seg[ev] = mft_law_segment(L, -w0); D->dir[ev] = 1; }
+        else if (kind == 4) { D->w[ev] = 0.0; D->seg[ev] = -1; D->fr[ev] = D->Ff; }
+        else if (kind == 3) { D->w[ev] = 0.0; D->seg[ev] = mft_law_segment(L, -w0); D->dir[ev] = 1; }
+        else mft__cft_dc_slide(D, ev, kind == 5 ? 1 : -1);
     }
     return MFT_ERR_NOT_CONVERGED;
 }
@@ -9800,12 +9892,12 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
     mft__cft_dc D;
     double st[MFT_CAL_MAX_FOLDS][3];
     int i, j, k, nf = m->folds, rate = t && (E->c > 0.0 || E->kv > 0.0), nsub, rc;
-    if (E->Ff > 0.0) return MFT_ERR_UNSUPPORTED; /* friction: force control only */
-    memset(&D, 0, sizeof D);
-    D.E = E;
+    D.E = E; /* the fold arrays are set for the nf folds below */
     D.nf = nf;
+    D.A = D.rel = 0.0;
     D.C = C;
     D.d0 = d0;
+    D.Ff = E->Ff;
     nsub = rate ? (m->substeps > 0 ? (m->substeps < 10 ? 1 << m->substeps : 1024) : 8) : 1;
     /* at rest at F = 0, then quasi-statically to the first position */
     mft__cft_start(E, m, 0.0, W, st);
@@ -9813,9 +9905,12 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
     D.F = 0.0;
     for (j = 0; j < nf; ++j) {
         D.w[j] = D.wn[j] = st[j][0];
+        D.qr[j] = D.fr[j] = 0.0;
         D.Wg[j] = W * (double)(nf - j);
         D.dir[j] = 1;
+        D.stk[j] = D.Ff > 0.0; /* at rest: friction holds every fold */
         D.seg[j] = mft__cft_dc_seg_at(&D, j);
+        if (D.seg[j] < 0) D.stk[j] = 0, D.fr[j] = D.Ff;
     }
     for (i = 0; i < n; ++i) {
         double sumw = 0.0;
@@ -9846,10 +9941,19 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
     return MFT_OK;
 }
 
+/* 1 if every v[0..n-1] is finite (v - v is 0 exactly then, NaN else);
+ * without a branch per value */
+static int mft__cft_finite_all(const double *v, int n)
+{
+    int i, bad = 0;
+    for (i = 0; i < n; ++i) bad |= !(v[i] - v[i] == 0.0);
+    return !bad;
+}
+
 MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
                               double *out, double *w_out)
 {
-    double st[MFT_CAL_MAX_FOLDS][3], W, C, d0;
+    double st[MFT_CAL_MAX_FOLDS][3], W, C, d0, uo = 0.0;
     mft__cft_env E;
     int nf, i, j, p, rate, depth, rc;
     if (!m || !in || !out || n < 0) return MFT_ERR_ARG;
@@ -9862,7 +9966,7 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
     for (j = 0; j < m->law.nseg; ++j)
         if (!mft__finite(m->law.k[j]) || (j + 1 < m->law.nseg && !mft__finite(m->law.brk[j]))) return MFT_ERR_NONFINITE;
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) if (!mft__finite(m->effect[p])) return MFT_ERR_NONFINITE;
-    for (i = 0; i < n; ++i) if (!mft__finite(in[i]) || (t && !mft__finite(t[i]))) return MFT_ERR_NONFINITE;
+    if (!mft__cft_finite_all(in, n) || (t && !mft__cft_finite_all(t, n))) return MFT_ERR_NONFINITE;
     E.law = &m->law;
     E.S = 2.0 * MFT__PI * m->R * (m->force_scale > 0.0 ? m->force_scale : 1.0);
     E.c = m->effect[MFT_CAL_P_DAMPING];
@@ -9871,6 +9975,7 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
     E.kv = m->effect[MFT_CAL_P_CREEP_K];
     E.tau = m->effect[MFT_CAL_P_CREEP_TAU];
     E.ok = 1;
+    mft__cft_env_reset(&E);
     W = m->effect[MFT_CAL_P_WEIGHT] * m->gravity_sign;
     C = m->effect[MFT_CAL_P_COMPLIANCE];
     d0 = m->effect[MFT_CAL_P_SENSOR_OFFSET];
@@ -9885,6 +9990,11 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
         depth = m->substeps > 0 ? (m->substeps < 12 ? m->substeps : 12) : 6;
         for (i = 0; i < n; ++i) {
             double sumw = 0.0;
+            if (i > 0 && !rate && in[i] == in[i - 1]) { /* rate independent: same F, same state */
+                out[i] = uo;
+                if (w_out) memcpy(w_out + (size_t)i * nf, w_out + (size_t)(i - 1) * nf, sizeof(double) * (size_t)nf);
+                continue;
+            }
             if (i == 0) mft__cft_start(&E, m, in[0], W, st);
             /* between samples the force is a straight ramp, or a step
              * just after the earlier sample where the record holds a
@@ -9896,20 +10006,17 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
                 } else if (rate) {
                     double Fa = (step ? in[i] : in[i - 1]) + W * (double)(nf - j);
                     mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fa, Fi, depth, 2e-4, NULL);
-                } else if (in[i] != in[i - 1]) { /* rate independent: same F, same state */
-                    double o[3];
-                    mft__cft_step(&E, st[j], 1.0, Fi, o);
-                    st[j][0] = o[0]; st[j][1] = o[1]; st[j][2] = o[2];
+                } else { /* rate independent: one solve at the new F (in place) */
+                    mft__cft_step(&E, st[j], 1.0, MFT__CFT_LVL - 1, Fi, st[j]);
                 }
                 sumw += st[j][0];
             }
             if (!E.ok) return MFT_ERR_LAW_UNSTABLE;
-            out[i] = sumw + C * in[i] + d0;
+            out[i] = uo = sumw + C * in[i] + d0;
             if (w_out) for (j = 0; j < nf; ++j) w_out[(size_t)i * nf + j] = st[j][0];
         }
     }
-    for (i = 0; i < n; ++i) if (!mft__finite(out[i])) return MFT_ERR_NONFINITE;
-    return MFT_OK;
+    return mft__cft_finite_all(out, n) ? MFT_OK : MFT_ERR_NONFINITE;
 }
 
 
@@ -12621,7 +12728,11 @@ MFT__DEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt_i
     for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) { rep->applicable[e] = 1; rep->tried_rms[e] = -1.0; }
     if (!d->col[MFT_CAL_COL_T]) rep->applicable[MFT_CAL_DAMPING] = rep->applicable[MFT_CAL_CREEP] = 0;
     if (F->gsign == 0.0) rep->applicable[MFT_CAL_GRAVITY] = 0;
-    if (F->control) rep->applicable[MFT_CAL_FRICTION] = 0; /* not modelled under displacement control */
+    /* friction is modelled under displacement control (mft_cft_simulate),
+     * not yet a candidate there: with it the selection on a sensor-offset
+     * draw of tests/test_cal_matrix.c (seed 7161) takes another path and
+     * its law misses the criterion asserted (CALIBRATION.md §8) */
+    if (F->control) rep->applicable[MFT_CAL_FRICTION] = 0;
     if (mftb)
         for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) rep->applicable[e] = e == MFT_CAL_COMPLIANCE || e == MFT_CAL_SENSOR_OFFSET;
     rc = mft__cal_baseline(&R, rep, th, &info);
