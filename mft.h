@@ -10290,6 +10290,7 @@ typedef struct mft__cal_fit {
     double  delta;   /* > 0: pseudo-Huber residuals with this scale             */
     double *tmp;     /* (longest trial)                                         */
     double  dscale[5], tau, sigma;
+    int     one_spec;  /* > 0: the residual covers specimen one_spec - 1 only */
     mft_law fixed;   /* nlaw == 0 (MFT data): the circular law, held fixed      */
 } mft__cal_fit;
 
@@ -10459,6 +10460,7 @@ static void mft__cal_select(mft__cal_fit *F, int which)
     F->m = 0;
     for (tr = 0; tr < d->ntrial; ++tr) {
         F->roff[tr] = F->m;
+        if (F->one_spec > 0 && d->trial_spec[tr] != F->one_spec - 1) continue;
         for (i = d->trial_start[tr]; i < d->trial_start[tr + 1]; ++i) F->m += F->rset[i] == which;
     }
     F->roff[d->ntrial] = F->m;
@@ -11839,6 +11841,223 @@ static int mft__cal_comply_set(const mft__cal_fit *f, double *t, double C)
     return 1;
 }
 
+/* theta t of fit f given every specimen's law values tl (5 each): the
+ * population the mean specimen, the deviations from it */
+static void mft__cal_put_laws(const mft__cal_fit *f, double *t, double tl[][5])
+{
+    int s, k, ns = f->nspec;
+    for (k = 0; k < 5; ++k) {
+        double mean = 0.0;
+        for (s = 0; s < ns; ++s) mean += tl[s][k] / ns;
+        t[k] = mean;
+        for (s = 0; s + 1 < ns; ++s) t[5 + 5 * s + k] = (tl[s][k] - mean) / f->dscale[k];
+        t[5 + 5 * (ns - 1) + k] = 0.0; /* implied */
+    }
+}
+
+/* Specimen s's branches read off its training rows. On a sample where no
+ * fold is on the spinodal or in contact, the folds' travel X = x - C F -
+ * d0 - n w0 = (F/Lc) (n_c/k1 + n_o/k3) + n_o ws is linear in (1/k1, 1/k3,
+ * ws): least squares with the counts n_c, n_o of closed and open folds
+ * from the model th first, then twice with each sample's count the one
+ * its travel is nearest to on the branches read. The spinodal keeps its
+ * slope k2 (under displacement control it decides whether a fold snaps
+ * or is held) and the snap forces leave the range of the forces each
+ * branch was read at. The fit alone cannot move k3 or ws across the point
+ * where the contraction trials' open folds would close; this start is on
+ * the far side. 1 if tl was read. */
+static int mft__cal_branch_fold_counts(const mft__cal_fit *cf, const mft_cft_model *m, const double *w, int *no)
+{
+    int j, nc = 0, nf = cf->folds;
+    *no = 0;
+    for (j = 0; j < nf; ++j) {
+        int ph = w[j] > 0.0 ? mft_law_phase(&m->law, w[j] - m->effect[MFT_CAL_P_REST_OFFSET]) : 1;
+        if (ph == 0) ++nc; else if (ph == 2) ++*no;
+    }
+    return nc + *no == nf;
+}
+
+static int mft__cal_branch_read(const mft__cal_fit *cf, const double *th, int s, double *wbuf, size_t wcap, double *ybuf,
+                                double noise, int iter, const double *kf, int nkf, double tl[][5])
+{
+    const mft_cal_data *d = cf->d;
+    double p[3] = {0, 0, 0}, Lc = 2.0 * MFT__PI * cf->R, C, d0, w0, fo = HUGE_VAL, fc = -HUGE_VAL;
+    int tr, i, j, k, nf = cf->folds, pass;
+    mft_cft_model m;
+    if (cf->use[MFT_CAL_P_WEIGHT] || mft__cal_model(cf, th, s, &m) != MFT_OK || m.law.nseg != 3) return 0;
+    C = m.effect[MFT_CAL_P_COMPLIANCE];
+    d0 = m.effect[MFT_CAL_P_SENSOR_OFFSET];
+    w0 = m.effect[MFT_CAL_P_REST_OFFSET];
+    for (pass = 0; pass < 4; ++pass) {
+        double M[9] = {0}, b[3] = {0}, Mi[9], wk[40], cond;
+        if (pass > 0 && pass < 3 && !iter) continue;
+        int nrow = 0, nopen = 0;
+        for (tr = 0; tr < d->ntrial; ++tr) {
+            int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a;
+            if (d->trial_spec[tr] != s) continue;
+            if (pass == 0 && ((size_t)n * nf > wcap || mft__cal_sim_trial(cf, th, tr, ybuf, wbuf) != MFT_OK)) continue;
+            for (i = 0; i < n; ++i) {
+                double Fi = cf->ymeas[a + i], X = cf->xin[a + i] - C * Fi - d0 - nf * w0, f = Fi / Lc, row[3], eb = HUGE_VAL;
+                int no = 0;
+                if (cf->rset[a + i] != 0) continue;
+                if (pass == 0) {
+                    if (!mft__cal_branch_fold_counts(cf, &m, wbuf + (size_t)i * nf, &no)) continue;
+                } else
+                    for (k = 0; k <= nf; ++k) {
+                        double e = fabs(X - f * ((nf - k) * p[0] + k * p[1]) - k * p[2]);
+                        if (e < eb) { eb = e; no = k; }
+                    }
+                if (pass == 3) {
+                    if (no > 0 && f < fo) fo = f;
+                    if (no < nf && f > fc) fc = f;
+                    continue;
+                }
+                row[0] = f * (nf - no); row[1] = f * no; row[2] = no;
+                for (j = 0; j < 3; ++j) {
+                    b[j] += row[j] * X;
+                    for (k = 0; k < 3; ++k) M[3 * j + k] += row[j] * row[k];
+                }
+                ++nrow;
+                nopen += no > 0;
+            }
+        }
+        if (pass == 3) break;
+        if (nrow < 4 || nopen < 2 || mft__cal_pinv(M, 3, Mi, &cond, wk) < 3) return 0;
+        for (j = 0; j < 3; ++j) p[j] = Mi[3 * j] * b[0] + Mi[3 * j + 1] * b[1] + Mi[3 * j + 2] * b[2];
+        if (!(p[0] > 0.0 && p[1] > 0.0 && p[2] > 0.0)) return 0;
+    }
+    for (k = 0; k < nkf; ++k) { /* the spinodal slope k2 kf[k] times the model's */
+        double k2 = kf[k] * m.law.k[1], den;
+        mft__cal_law_values(cf, th, s, tl[k]);
+        tl[k][0] = 1.0 / p[0];
+        tl[k][2] = 1.0 / p[1];
+        tl[k][3] = p[2];
+        if (tl[k][1] < fc + noise / Lc) tl[k][1] = fc + noise / Lc;
+        den = 1.0 / tl[k][2] - 1.0 / k2;
+        if (k2 < 0.0 && den > 0.0) tl[k][4] = (tl[k][1] / tl[k][0] - tl[k][1] / k2 - tl[k][3]) / den;
+        if (tl[k][4] > fo - noise / Lc) tl[k][4] = fo - noise / Lc;
+    }
+    return 1;
+}
+
+/* law values tl (k1, f1, k3, ws, f2) with the spinodal slope k2 times
+ * fac, the branches and f1 kept (f2 follows); 0 if that law is not valid */
+static int mft__cal_k2_scaled(double tl[5], double fac)
+{
+    double l1 = tl[1] / tl[0], l2 = tl[3] + tl[4] / tl[2], k2, den;
+    if (!(l2 > l1) || !(tl[0] > 0.0) || !(tl[2] > 0.0)) return 0;
+    k2 = fac * (tl[4] - tl[1]) / (l2 - l1);
+    den = 1.0 / tl[2] - 1.0 / k2;
+    if (!(k2 < 0.0) || !(den > 0.0)) return 0;
+    tl[4] = (l1 - tl[1] / k2 - tl[3]) / den;
+    return tl[3] + tl[4] / tl[2] > l1;
+}
+
+/* robust training objective of specimen s's rows alone (no prior rows) */
+static double mft__cal_spec_obj(mft__cal_run *R, const mft__cal_fit *cf, const double *t, int s)
+{
+    mft__cal_fit G = *cf;
+    double v;
+    G.one_spec = s + 1;
+    mft__cal_select(&G, 0);
+    G.mprior = 0;
+    G.delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
+    v = G.m > 0 && mft__cal_resid(&G, t, -1, R->rb) == MFT_OK ? mft__cal_dot(R->rb, R->rb, G.m) : HUGE_VAL;
+    return v;
+}
+
+/* every specimen's law replaced by the best (its own rows' robust
+ * objective; a specimen's rows depend on its law and the effects only) of
+ * its law and its branches read off the data (mft__cal_branch_read: in
+ * the model's phases, then iterated on the samples' nearest counts; and
+ * both again in the phases of the other specimens' mean law, for a law
+ * that puts the folds in no readable phase) */
+static void mft__cal_branches(mft__cal_run *R, const mft__cal_fit *cf, double *t)
+{
+    static const double kf[3] = {1.0, 0.88, 1.12};
+    double tl[MFT_CAL_MAX_SPEC][5], tc[3][5], tn[MFT_CAL_MAX_PARAMS], mean[5], best;
+    int s, k, v, o, sw, ns = cf->nspec;
+    size_t cap = (size_t)R->rows * R->npmax;
+    if (cf->nlaw != 5 || cf->nd != 5 || ns < 2 || cf->control != 1) return;
+    for (s = 0; s < ns; ++s) mft__cal_law_values(cf, t, s, tl[s]);
+    for (sw = 0; sw < 2 * ns; ++sw) { /* twice: the others' mean read too */
+        s = sw % ns;
+        mft__cal_put_laws(cf, tn, tl);
+        for (k = 5 * (ns + 1); k < cf->np; ++k) tn[k] = t[k];
+        best = mft__cal_spec_obj(R, cf, tn, s);
+        for (v = 0; v < 4; ++v) {
+            double tm[MFT_CAL_MAX_SPEC][5], val;
+            memcpy(tm, tl, sizeof tm);
+            if (v >= 2) {
+                for (k = 0; k < 5; ++k) {
+                    mean[k] = 0.0;
+                    for (o = 0; o < ns; ++o) if (o != s) mean[k] += tl[o][k] / (ns - 1);
+                    tm[s][k] = mean[k];
+                }
+            }
+            mft__cal_put_laws(cf, tn, tm);
+            for (k = 5 * (ns + 1); k < cf->np; ++k) tn[k] = t[k];
+            if (!mft__cal_branch_read(cf, tn, s, R->J, cap, R->rt, R->noise_ref, v & 1, kf, 3, tc)) continue;
+            for (o = 0; o < 3; ++o) {
+                memcpy(tm[s], tc[o], sizeof tc[o]);
+                mft__cal_put_laws(cf, tn, tm);
+                val = mft__cal_spec_obj(R, cf, tn, s);
+                if (val < best) { best = val; memcpy(tl[s], tc[o], sizeof tc[o]); }
+            }
+        }
+    }
+    mft__cal_put_laws(cf, tn, tl);
+    for (k = 5 * (ns + 1); k < cf->np; ++k) tn[k] = t[k];
+    memcpy(t, tn, sizeof(double) * (size_t)cf->np);
+}
+
+/* Each specimen's law refitted alone on its own trials, the effects held
+ * (its 5 law values by LM, no prior, from its own law in t and from the
+ * population's; the better training fit kept), then the population the
+ * mean specimen again. Under displacement control the joint fit moves a
+ * specimen's law only together with the implied last one and against
+ * the prior, and a law that puts a contraction trial's open folds past
+ * the closing snap is a wall it does not cross; alone, a specimen has 5
+ * parameters and none of that. Returns the robust training objective of
+ * the result (HUGE_VAL if a specimen failed: t is then unchanged). */
+static double mft__cal_spec_refit(mft__cal_run *R, mft__cal_fit *cf, double *t)
+{
+    double tl[MFT_CAL_MAX_SPEC][5], g[MFT_CAL_MAX_PARAMS], gb[MFT_CAL_MAX_PARAMS], step[MFT_CAL_MAX_PARAMS], v;
+    int s, k, p, st, ns = cf->nspec, np = cf->np;
+    mft__cal_fit G;
+    mft_cal_lsq_info inf;
+    if (cf->nlaw != 5 || cf->nd != 5 || ns < 2 || cf->control != 1) return HUGE_VAL;
+    G = *cf;
+    G.nd = 0;
+    mft__cal_layout(&G, cf->use);
+    G.delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
+    for (s = 0; s < ns; ++s) {
+        double best = HUGE_VAL;
+        G.one_spec = s + 1;
+        mft__cal_select(&G, 0);
+        if (G.m == 0) { mft__cal_law_values(cf, t, s, tl[s]); continue; }
+        for (st = 0; st < 4; ++st) {
+            mft__cal_law_values(cf, t, st == 1 ? -1 : s, g);
+            if (st >= 2 && !mft__cal_k2_scaled(g, st == 2 ? 1.12 : 0.88)) continue;
+            for (p = 0; p < MFT_CAL_P_COUNT; ++p) if (G.use[p]) g[G.pidx[p]] = t[cf->pidx[p]];
+            mft__cal_steps(R, &G, g, step);
+            for (k = 5; k < G.np; ++k) step[k] = 0.0; /* the effects are the model's */
+            if (mft_cal_lsq(mft__cal_resid, &G, G.np, G.m, g, step, R->max_iter, NULL, &inf, R->ctx) != MFT_OK) continue;
+            if (inf.rss < best) { best = inf.rss; memcpy(gb, g, sizeof(double) * 5); }
+        }
+        if (!(best < HUGE_VAL)) return HUGE_VAL;
+        memcpy(tl[s], gb, sizeof(double) * 5);
+    }
+    mft__cal_put_laws(cf, g, tl);
+    for (k = 5 + 5 * ns; k < np; ++k) g[k] = t[k];
+    mft__cal_select(cf, 0);
+    cf->delta = G.delta;
+    v = mft__cal_obj(R, cf, g, -1);
+    cf->delta = 0.0;
+    if (v < HUGE_VAL) memcpy(t, g, sizeof(double) * (size_t)np);
+    return v;
+}
+
 /* 1-D scan of the compliance candidate: C from 5 % to 90 % of the
  * closed-branch fold compliance n/(Lc k1) of t, every branch kept
  * (mft__cal_comply_set); t moves to the C of the lowest robust training
@@ -11848,23 +12067,45 @@ static int mft__cal_comply_set(const mft__cal_fit *f, double *t, double C)
 static void mft__cal_comply_scan(mft__cal_run *R, mft__cal_fit *cf, double *t)
 {
     static const double frac[9] = {0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.75, 0.9};
-    double best = HUGE_VAL, tb[MFT_CAL_MAX_PARAMS], tt[MFT_CAL_MAX_PARAMS], c1;
-    int k, np = cf->np;
+    double top[3][MFT_CAL_MAX_PARAMS], tv[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, tt[MFT_CAL_MAX_PARAMS], c1, best = HUGE_VAL;
+    int k, j, np = cf->np, ntop = cf->control == 1 && cf->nd == 5 ? 3 : 1;
     if (!(t[0] > 0.0)) return;
     c1 = cf->folds / (2.0 * MFT__PI * cf->R * t[0]);
     t[cf->pidx[MFT_CAL_P_COMPLIANCE]] = 0.0; /* the branches of the model without it */
-    memcpy(tb, t, sizeof(double) * (size_t)np);
     mft__cal_select(cf, 0);
-    cf->delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
     for (k = 0; k < 9; ++k) {
         double v;
         memcpy(tt, t, sizeof(double) * (size_t)np);
         if (!mft__cal_comply_set(cf, tt, frac[k] * c1)) continue;
+        mft__cal_branches(R, cf, tt);
+        mft__cal_select(cf, 0);
+        cf->delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
         v = mft__cal_obj(R, cf, tt, -1);
-        if (v < best) { best = v; memcpy(tb, tt, sizeof(double) * (size_t)np); }
+        cf->delta = 0.0;
+        for (j = ntop - 1; j >= 0 && v < tv[j]; --j) {
+            if (j + 1 < ntop) { tv[j + 1] = tv[j]; memcpy(top[j + 1], top[j], sizeof(double) * (size_t)np); }
+            tv[j] = v;
+            memcpy(top[j], tt, sizeof(double) * (size_t)np);
+        }
     }
-    cf->delta = 0.0;
-    memcpy(t, tb, sizeof(double) * (size_t)np);
+    if (!(tv[0] < HUGE_VAL)) return;
+    memcpy(t, top[0], sizeof(double) * (size_t)np);
+    if (ntop == 1) return;
+    /* the best few C with every specimen's law refitted there */
+    for (j = 0; j < ntop && tv[j] < HUGE_VAL; ++j) {
+        double v = mft__cal_spec_refit(R, cf, top[j]);
+        if (v < best) { best = v; memcpy(t, top[j], sizeof(double) * (size_t)np); }
+    }
+    /* and C refined about the best: the snaps fix it finer than the grid */
+    for (k = 0; k < 4 && best < HUGE_VAL; ++k) {
+        static const double fine[4] = {0.86, 1.16, 0.93, 1.08};
+        double v, C = t[cf->pidx[MFT_CAL_P_COMPLIANCE]];
+        memcpy(tt, t, sizeof(double) * (size_t)np);
+        if (!mft__cal_comply_set(cf, tt, fine[k] * C)) continue;
+        mft__cal_branches(R, cf, tt);
+        v = mft__cal_spec_refit(R, cf, tt);
+        if (v < best) { best = v; memcpy(t, tt, sizeof(double) * (size_t)np); }
+    }
 }
 
 /* candidate e refitted from the current model (several starts where the
@@ -11934,6 +12175,8 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
             memcpy(cth, tstart, sizeof(double) * (size_t)cf->np);
             ok = 1;
         }
+        /* a start that reached the noise leaves the others nothing to find */
+        if (ok && bestrss <= 1.1025 * R->noise_ref * R->noise_ref * cf->m) break;
     }
     return ok;
 }

@@ -50,10 +50,10 @@ enum { X_RUN = 1, X_VERDICT = 2, X_RMS = 4, X_LAW = 8 };
 static const char *const matrix_expect[2][GEN_FX_COUNT] = {
     /* force:        damping friction gravity rest_offset compliance creep sensor_offset none drift temperature stiffening */
     {"f7", "ff", "bf", "ff", "9f", "ff", "ff", "f7", "13", "31", "30"},
-    /* displacement (seed 7121 names gravity alone and stops at 2.6 x the
-     * noise, 7160 at 1.28 x: before the significance test they passed the
-     * RMS criterion with effects the data do not need, see the report) */
-    {"3f", "91", "db", "5b", "55", "37", "39", "ff", "33", "33", "31"}};
+    /* displacement (seeds 7121 and 7161 reach the noise since each
+     * specimen's branches are read off the data under compliance, but
+     * their law lands outside 3 SD: 3.1 and 306; 7160 names the offset) */
+    {"3f", "91", "d7", "5b", "55", "37", "77", "ff", "33", "33", "31"}};
 
 /* A series compliance the data cannot tell from the fold stiffnesses is
  * said as such: seed 7140 (displacement control: on the stable branches a
