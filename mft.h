@@ -12036,10 +12036,19 @@ static double mft__cal_spec_refit(mft__cal_run *R, mft__cal_fit *cf, double *t)
         G.one_spec = s + 1;
         mft__cal_select(&G, 0);
         if (G.m == 0) { mft__cal_law_values(cf, t, s, tl[s]); continue; }
-        for (st = 0; st < 4; ++st) {
-            mft__cal_law_values(cf, t, st == 1 ? -1 : s, g);
-            if (st >= 2 && !mft__cal_k2_scaled(g, st == 2 ? 1.12 : 0.88)) continue;
-            for (p = 0; p < MFT_CAL_P_COUNT; ++p) if (G.use[p]) g[G.pidx[p]] = t[cf->pidx[p]];
+        double sv[4], sg[4][MFT_CAL_MAX_PARAMS];
+        int ord[4] = {0, 1, 2, 3}, i, j;
+        for (st = 0; st < 4; ++st) { /* the starts, screened by their objective */
+            sv[st] = HUGE_VAL;
+            mft__cal_law_values(cf, t, st == 1 ? -1 : s, sg[st]);
+            if (st >= 2 && !mft__cal_k2_scaled(sg[st], st == 2 ? 1.12 : 0.88)) continue;
+            for (p = 0; p < MFT_CAL_P_COUNT; ++p) if (G.use[p]) sg[st][G.pidx[p]] = t[cf->pidx[p]];
+            sv[st] = mft__cal_obj(R, &G, sg[st], -1);
+        }
+        for (i = 1; i < 4; ++i)
+            for (j = i; j > 0 && sv[ord[j]] < sv[ord[j - 1]]; --j) { k = ord[j]; ord[j] = ord[j - 1]; ord[j - 1] = k; }
+        for (i = 0; i < 3 && sv[ord[i]] < HUGE_VAL; ++i) { /* LM from the best three */
+            memcpy(g, sg[ord[i]], sizeof(double) * (size_t)G.np);
             mft__cal_steps(R, &G, g, step);
             for (k = 5; k < G.np; ++k) step[k] = 0.0; /* the effects are the model's */
             if (mft_cal_lsq(mft__cal_resid, &G, G.np, G.m, g, step, R->max_iter, NULL, &inf, R->ctx) != MFT_OK) continue;
