@@ -711,7 +711,7 @@ typedef struct mft_path {
     int status;          /* MFT_OK, or the code of the failure                   */
     int stop;            /* MFT_STOP_*                                           */
     int nfold, nbranch, ncontact; /* located special points                       */
-    int nsolves;         /* linear solves of the bordered system                  */
+    int nsolves;         /* LU factorizations of the bordered system              */
     mft_path_point *pt;  /* (cap)                                                */
     void *owned;         /* memory owned by the path (mft_path_free)              */
     void *alloc_ctx;     /* allocator user pointer of owned                       */
@@ -754,7 +754,11 @@ typedef struct mft_cont_opts {
  * (nq, may be NULL) gets the eigenvector of the smallest eigenvalue.
  * annotate (may be NULL) adds problem outputs to a stored point. h_lambda:
  * step of the central difference for dR/dlambda (0: 1e-6 (1 + |lambda|); a
- * residual affine in lambda is differenced exactly with any step). */
+ * residual affine in lambda is differenced exactly with any step).
+ * dlambda (may be NULL: the central difference) fills rl (nx) with
+ * dR/dlambda at (x, lambda), given r = R there; returns MFT_OK or a
+ * negative code (mft_continue: exact under displacement control, one
+ * difference of step 1 for a load, which R is affine in). */
 typedef struct mft_cont_problem {
     int nx, nq;
     int (*residual)(void *user, double lambda, const double *x, double *r, double *J);
@@ -764,6 +768,7 @@ typedef struct mft_cont_problem {
     double h_lambda;
     void *user;
     void *alloc_ctx;     /* handed to MFT_MALLOC/MFT_FREE (mft_continue: the model's) */
+    int (*dlambda)(void *user, double lambda, const double *x, const double *r, double *rl);
 } mft_cont_problem;
 
 /* The parameter of mft_continue: which component of `load` lambda sets.
@@ -806,7 +811,8 @@ MFTDEF mft_result mft_continue_problem(const mft_cont_problem *problem, double l
 MFTDEF mft_result mft_continue(const mft_model *model, const mft_cont_param *param, double lambda0,
                                const double *x0, const mft_cont_opts *opts, mft_path *path);
 /* Branch switching: from a located MFT_PT_BRANCH point of `from`, start a
- * new path along the critical eigenvector (sign +1 or -1) instead of the
+ * new path along the critical eigenvector (sign +1 or -1: the reduced-
+ * Hessian mode whose eigenvalue is nearest zero there) instead of the
  * traced branch. */
 MFTDEF mft_result mft_continue_branch(const mft_model *model, const mft_cont_param *param, const mft_path *from,
                                       int point, int sign, const mft_cont_opts *opts, mft_path *path);
@@ -1036,7 +1042,9 @@ MFTDEF mft_result mft_sweep_seed(const mft_model *model, unsigned long long code
 /* Relax x into a nearby equilibrium under load (NULL = unloaded, force
  * control; under MFT_CONTROL_DISP x has the extra multiplier) and classify
  * it. If the pseudo-transient run does not converge it is retried from the
- * start with Newton + line search (core fallback). Angles are wrapped into
+ * start with Newton + line search (core fallback, whose relaxation goes on
+ * from where the first run stopped: on a failure x is the iterate of one
+ * relaxation from the start with 4 x newton.max_iter). Angles are wrapped into
  * (-pi, pi]. On a saddle, perturb along the unstable mode (both signs,
  * opts->perturb) and relax again unless no_perturb. Returns MFT_OK when x
  * converged, with *stable (may be NULL) = 1 for a stable equilibrium and 0
@@ -1553,6 +1561,20 @@ MFTDEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t c
 #endif
 
 #define MFT__PI 3.14159265358979323846
+
+/* Relaxation trace (instrumentation, off by default): a program that
+ * defines MFT_RELAX_TRACE(where, status, iterations) before the
+ * implementation is told of every solver run of mft_newton (where "newton",
+ * "relax" or "fallback": that run's status and iterations) and of the
+ * outcome of every mft_relax_stable ("stable": the status of the relaxation
+ * and its retry, before any perturbation, with their iterations;
+ * "perturb": one perturbed relaxation of a saddle; "skip": iterations of
+ * a limit cycle skipped, counted in the run's iterations but not done;
+ * "cut": a run a stall test ended early). The macro runs in the
+ * solver's thread. examples/reading_table.c --iterations uses it. */
+#ifndef MFT_RELAX_TRACE
+#define MFT_RELAX_TRACE(where, status, iterations) ((void)0)
+#endif
 
 static int mft__finite(double v) { return v == v && v - v == 0.0; }
 
@@ -3876,29 +3898,70 @@ static int mft__linsolve(int solver, int n, double *A, const double *r, double *
     return MFT_OK;
 }
 
+/* The state of a pseudo-transient run between two iterations. A run that
+ * used its budget without converging saves it (it > 0) and a later run
+ * with a larger budget resumes from it: the same iterates as one longer run
+ * (mft_relax_stable's retry continues its first relaxation instead of
+ * repeating it). cyc: the period of a limit cycle the run skipped. */
+typedef struct mft__ptc {
+    int    it, since_best, c_since, c_power, c_lam, c_on, c_valid, c_period, cyc;
+    double tau, tau_cap, best, step, c_tau, c_best, c_cap;
+    double x[MFT_STATE_MAX_X + 1], d0[MFT_STATE_MAX_X + 1], xc[MFT_STATE_MAX_X + 1];
+} mft__ptc;
+
+/* The status message of a relaxation caught in a limit cycle. */
+static void mft__cycle_msg(char *msg, int period, int it, double res)
+{
+    (void)mft__fail(msg, MFT_ERR_NOT_CONVERGED,
+                    "relaxation: limit cycle (period %d, seen by iteration %d, residual %.3g): more iterations cannot help",
+                    period, it, res);
+}
+
 /* One run of Newton (relax = 0, with backtracking on |r|^2) or pseudo-transient
  * continuation (relax = 1: A = J + D/tau on the q block, tau grown by the
  * switched-evolution-relaxation rule, so the iterates follow a damped
- * gradient flow into a stable equilibrium and end with full Newton steps). */
+ * gradient flow into a stable equilibrium and end with full Newton steps).
+ * ps (relax = 1, may be NULL): resumed from when ps->it > 0 (x is then
+ * ps->x), saved into when the run ends unconverged at its budget. */
 static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, int nx,
-                           const mft_newton_opts *o, int relax, mft__nws *w, mft_solve_info *info)
+                           const mft_newton_opts *o, int relax, mft__nws *w, mft_solve_info *info, mft__ptc *ps)
 {
-    int it, i, st, nq = M->nq;
+    int it, it0 = 0, i, st, nq = M->nq, cyc = 0;
     double res, res0 = 0.0, tau = 1.0, step = HUGE_VAL, best = HUGE_VAL, tau_cap = 1e12;
     int since_best = 0;
     /* stall test of the relaxation (docs/MODEL.md §8, "stall test"): a run
      * that has entered a limit cycle (Brent's cycle finding on the state:
-     * q back within 1e-10 (1 + |q|) of a saved point with the same tau,
-     * best residual, kick counter and cap, the residual far from converged)
-     * repeats it until max_iter, so it gives up there */
+     * x back within 1e-13 (1 + |x|) of a saved point with the same tau,
+     * best residual, kick counter and cap, the residual far from converged,
+     * twice with the same period) would repeat it until max_iter: it gives
+     * up there (MFT_ERR_NOT_CONVERGED, mft__cycle_msg) */
     double c_tau = 0.0, c_best = 0.0, c_cap = 0.0;
     int c_since = 0, c_power = 1, c_lam = 0, c_on = relax && w->xc != NULL, c_valid = 0, c_period = 0;
+    if (!relax) ps = NULL;
+    if (ps && ps->it > 0) memcpy(x, ps->x, sizeof(double) * (size_t)nx);
     st = mft__nws_residual(M, load, x, w->r, w->J, w);
     if (st != MFT_OK) return st;
     res = mft__maxabs(w->r, nx);
-    for (i = 0; i < nq; ++i) w->d0[i] = fabs(*mft__nws_diag(w, w->J, nx, i)) + 1e-12;
+    if (ps && ps->it > 0) {
+        it0 = ps->it; since_best = ps->since_best; c_since = ps->c_since; c_power = ps->c_power; c_lam = ps->c_lam;
+        c_on = ps->c_on; c_valid = ps->c_valid; c_period = ps->c_period; cyc = ps->cyc;
+        tau = ps->tau; tau_cap = ps->tau_cap; best = ps->best; step = ps->step;
+        c_tau = ps->c_tau; c_best = ps->c_best; c_cap = ps->c_cap;
+        memcpy(w->d0, ps->d0, sizeof(double) * (size_t)nq);
+        if (c_on) memcpy(w->xc, ps->xc, sizeof(double) * (size_t)nx);
+        if (cyc > 0 && o->max_iter > it0) {
+            /* the limit cycle goes on: skip its whole periods, run the rest
+             * (the final iterate of the full run, as above) */
+            int skip = (o->max_iter - it0) / cyc * cyc;
+            mft__cycle_msg(info->msg, cyc, it0, res);
+            it0 += skip;
+            info->iterations += skip;
+            MFT_RELAX_TRACE("skip", MFT_ERR_NOT_CONVERGED, skip);
+        }
+        ps->it = 0;
+    } else for (i = 0; i < nq; ++i) w->d0[i] = fabs(*mft__nws_diag(w, w->J, nx, i)) + 1e-12;
     res0 = res;
-    for (it = 0; it < o->max_iter; ++it) {
+    for (it = it0; it < o->max_iter; ++it) {
         double f0 = mft__norm2sq(w->r, nx), alpha = 1.0, xn;
         info->iterations++;
         if (res < o->tol_res && step < o->tol_step) { info->res_norm = res; info->step_norm = step; return MFT_OK; }
@@ -4002,14 +4065,20 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
                 /* closed with period c_lam + 1; stop once a second period
                  * from a fresh save closes with the same length */
                 if (c_period == c_lam + 1) {
-                    /* a limit cycle: more iterations cannot help. Skip the
-                     * remaining whole periods and run the rest, so that the
-                     * final iterate (callers may use it) is the one of the
-                     * full run up to the cycle's rounding */
+                    /* a limit cycle: more iterations cannot help. A
+                     * resumable run (ps) stops here: its resumption or
+                     * its caller's retry goes on from this state. Else skip
+                     * the remaining whole periods and run the rest, so that
+                     * the final iterate (callers may use it) is the one of
+                     * the full run up to the cycle's rounding */
                     int left = o->max_iter - 1 - it, skip = left / c_period * c_period;
+                    c_on = 0;
+                    cyc = c_period;
+                    mft__cycle_msg(info->msg, cyc, it + 1, res);
+                    if (ps) { ++it; MFT_RELAX_TRACE("cut", MFT_ERR_NOT_CONVERGED, it); break; }
                     it += skip;
                     info->iterations += skip;
-                    c_on = 0;
+                    MFT_RELAX_TRACE("skip", MFT_ERR_NOT_CONVERGED, skip);
                     continue;
                 }
                 c_period = c_lam + 1;
@@ -4027,11 +4096,33 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
     info->res_norm = res;
     info->step_norm = step;
     if (res < o->tol_res && step < o->tol_step) return MFT_OK;
+    if (ps) {
+        ps->it = it; ps->since_best = since_best; ps->c_since = c_since; ps->c_power = c_power; ps->c_lam = c_lam;
+        ps->c_on = c_on; ps->c_valid = c_valid; ps->c_period = c_period; ps->cyc = cyc;
+        ps->tau = tau; ps->tau_cap = tau_cap; ps->best = best; ps->step = step;
+        ps->c_tau = c_tau; ps->c_best = c_best; ps->c_cap = c_cap;
+        memcpy(ps->x, x, sizeof(double) * (size_t)nx);
+        memcpy(ps->d0, w->d0, sizeof(double) * (size_t)nq);
+        if (c_on) memcpy(ps->xc, w->xc, sizeof(double) * (size_t)nx);
+    }
     return MFT_ERR_NOT_CONVERGED;
 }
 
+/* mft_newton with a pseudo-transient run state ps (NULL: none): a relaxation
+ * (opts->relax = 1) that uses its budget saves into it; with ps->it > 0 the
+ * fallback relaxation of a Newton run resumes it (the caller's first
+ * relaxation from the same start point) instead of starting again. */
+static mft_result mft__newton_ps(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
+                                 mft_solve_info *info, void *work, mft__ptc *ps);
+
 MFT__DEF mft_result mft_newton(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
                                mft_solve_info *info, void *work)
+{
+    return mft__newton_ps(M, load, x, opts, info, work, NULL);
+}
+
+static mft_result mft__newton_ps(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
+                                 mft_solve_info *info, void *work, mft__ptc *ps)
 {
     mft_newton_opts o;
     mft_solve_info dummy;
@@ -4060,20 +4151,30 @@ MFT__DEF mft_result mft_newton(const mft_model *M, const mft_load *load, double 
         st = mft__nws_layout_band(&w, mem, M, load ? load->control : MFT_CONTROL_FORCE);
         if (st != MFT_OK) { if (!work) MFT_FREE(mem, M->alloc_ctx); info->status = st; return (mft_result)st; }
     } else mft__nws_layout(&w, mem, nx);
-    if (o.relax) { info->relaxed = 1; st = mft__newton_run(M, load, x, nx, &o, 1, &w, info); }
-    else {
+    if (o.relax) {
+        info->relaxed = 1;
+        st = mft__newton_run(M, load, x, nx, &o, 1, &w, info, ps);
+        MFT_RELAX_TRACE("relax", st, info->iterations);
+    } else {
+        int it0;
         memcpy(w.x0, x, sizeof(double) * (size_t)nx); /* keep the start for the fallback */
-        st = mft__newton_run(M, load, x, nx, &o, 0, &w, info);
+        st = mft__newton_run(M, load, x, nx, &o, 0, &w, info, NULL);
+        MFT_RELAX_TRACE("newton", st, info->iterations);
         if (st != MFT_OK && st != MFT_ERR_NONFINITE && !o.no_fallback) {
-            memcpy(x, w.x0, sizeof(double) * (size_t)nx); /* relax from the start point */
+            /* relax from the start point (or go on with ps's relaxation) */
+            memcpy(x, w.x0, sizeof(double) * (size_t)nx);
             info->relaxed = 1;
             o.max_iter = o.max_iter > MFT_NEWTON_MAX_ITER / 4 ? MFT_NEWTON_MAX_ITER : 4 * o.max_iter;
-            st = mft__newton_run(M, load, x, nx, &o, 1, &w, info);
+            it0 = info->iterations;
+            st = mft__newton_run(M, load, x, nx, &o, 1, &w, info, ps);
+            MFT_RELAX_TRACE("fallback", st, info->iterations - it0);
+            (void)it0;
         }
     }
     for (i = 0; i < nx; ++i) if (!mft__finite(x[i])) st = MFT_ERR_NONFINITE;
     if (!work) MFT_FREE(mem, M->alloc_ctx);
-    if (st == MFT_ERR_NOT_CONVERGED)
+    if (st == MFT_OK) info->msg[0] = 0;
+    if (st == MFT_ERR_NOT_CONVERGED && !info->msg[0])
         (void)mft__fail(info->msg, st, "Newton: not converged in opts->max_iter = %d iterations (residual %.3g, tol_res %.3g)",
                         o.max_iter, info->res_norm, o.tol_res);
     else if (st != MFT_OK && !info->msg[0]) (void)mft__fail(info->msg, st, "Newton: %s", mft_result_string(st));
@@ -4204,11 +4305,88 @@ static int mft__null_qr(int na, int nq, double *A, double *beta, double *Z)
     return nz;
 }
 
-MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, const double *x,
-                                  mft_stability_info *info, double *dir, void *work)
+/* The constrained reduced Hessian of J (nx x nx, row-major, its q block the
+ * Hessian of the Lagrangian): the constraint gradients are the q parts of
+ * the columns rows[0..na-1] (>= nq) of J, each in the scaled coordinates sc
+ * (nq, NULL: none) and normalised; the null space Z of the active rows from
+ * a Householder QR of their transpose when they have full rank (rank test on
+ * A A^T), else from the eigenvectors of A^T A; the eigenvalues of
+ * Z^T S H S Z into info (ndof, stable, min_eig, eig) and, if dir, S Z v0 (v0
+ * the eigenvector of the smallest, or with nearest of the one nearest zero:
+ * the critical mode at a branch point on an unstable branch). work: 4 nx^2
+ * + 2 nx doubles. One mechanism for mft_stability and the continuation. */
+static int mft__reduced_hessian(int nx, int nq, const double *J, const int *rows, int na, const double *sc,
+                                int nearest, mft_stability_info *info, double *dir, double *work)
 {
-    int nx, nq, i, j, k, na = 0, nz = 0, disp;
-    double *J, *A, *AtA, *V, *Z, *r, *ev, *sc, amax = 0.0;
+    int i, j, k, nz = 0, iv = 0;
+    double *A = work, *AtA = A + (size_t)nx * nx, *V = AtA + (size_t)nx * nx, *Z = V + (size_t)nx * nx;
+    double *r = Z + (size_t)nx * nx, *ev = r + nx, amax = 0.0;
+#define MFT__SC(i) (sc ? sc[i] : 1.0)
+    for (k = 0; k < na; ++k) {
+        double nrm = 0.0;
+        for (j = 0; j < nq; ++j) { A[k * nq + j] = J[j * nx + rows[k]] * MFT__SC(j); nrm += A[k * nq + j] * A[k * nq + j]; }
+        nrm = sqrt(nrm);
+        if (nrm > 0.0) for (j = 0; j < nq; ++j) A[k * nq + j] /= nrm;
+    }
+    if (mft__full_row_rank(na, nq, A, AtA, ev)) nz = mft__null_qr(na, nq, A, r, Z);
+    else {
+        for (i = 0; i < nq; ++i)
+            for (j = 0; j < nq; ++j) {
+                double s = 0.0;
+                for (k = 0; k < na; ++k) s += A[k * nq + i] * A[k * nq + j];
+                AtA[i * nq + j] = s;
+            }
+        mft_sym_eig(nq, AtA, ev, V);
+        for (i = 0; i < nq; ++i) if (fabs(ev[i]) > amax) amax = fabs(ev[i]);
+        for (i = 0; i < nq; ++i)
+            if (ev[i] <= 1e-10 * (amax > 1.0 ? amax : 1.0)) {
+                for (j = 0; j < nq; ++j) Z[j * nq + nz] = V[j * nq + i];
+                ++nz;
+            }
+    }
+    info->ndof = nz;
+    if (nz == 0) { info->stable = 1; info->min_eig = HUGE_VAL; return MFT_OK; }
+    /* reduced Hessian Z^T (S H S) Z, H = Hessian of the Lagrangian (the q block of J) */
+    for (i = 0; i < nq; ++i)
+        for (j = 0; j < nz; ++j) {
+            double s = 0.0;
+            for (k = 0; k < nq; ++k) s += MFT__SC(i) * J[i * nx + k] * MFT__SC(k) * Z[k * nq + j];
+            A[i * nz + j] = s;
+        }
+    for (i = 0; i < nz; ++i)
+        for (j = 0; j < nz; ++j) {
+            double s = 0.0;
+            for (k = 0; k < nq; ++k) s += Z[k * nq + i] * A[k * nz + j];
+            AtA[i * nz + j] = s;
+        }
+    for (i = 0; i < nz; ++i)
+        for (j = i + 1; j < nz; ++j) { double m = 0.5 * (AtA[i * nz + j] + AtA[j * nz + i]); AtA[i * nz + j] = AtA[j * nz + i] = m; }
+    /* the vectors only for dir (QL gives the same eigenvalues with or without them) */
+    mft_sym_eig(nz, AtA, ev, dir ? V : NULL);
+    for (i = 0; i < nz && i < 4 * MFT_MAX_MODULES; ++i) info->eig[i] = ev[i];
+    info->min_eig = ev[0];
+    {
+        double emax = fabs(ev[nz - 1]) > fabs(ev[0]) ? fabs(ev[nz - 1]) : fabs(ev[0]);
+        info->stable = ev[0] > 1e-9 * (emax > 0.0 ? emax : 1.0);
+    }
+    if (nearest) for (i = 1; i < nz; ++i) if (fabs(ev[i]) < fabs(ev[iv])) iv = i;
+    if (dir)
+        for (i = 0; i < nq; ++i) {
+            double s = 0.0;
+            for (k = 0; k < nz; ++k) s += Z[i * nq + k] * V[k * nz + iv];
+            dir[i] = MFT__SC(i) * s;
+        }
+#undef MFT__SC
+    if (!mft__finite(info->min_eig)) return MFT_ERR_NONFINITE;
+    return MFT_OK;
+}
+
+/* mft_stability; with nearest, dir is the mode nearest zero (above). */
+static int mft__stability_at(const mft_model *M, const mft_load *load, const double *x, mft_stability_info *info,
+                             double *dir, int nearest, void *work)
+{
+    int nx, nq, i, k, na = 0, disp, st, rows[MFT_STATE_MAX_X + 1];
+    double *J, *r, *sc;
     void *mem = work;
     if (!M || !x || !info || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || mft__load_check(load, "", NULL) != MFT_OK)
         return MFT_ERR_ARG;
@@ -4217,8 +4395,8 @@ MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, cons
     disp = load && load->control == MFT_CONTROL_DISP;
     nx = mft_model_nx(M, disp ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE);
     if (!mem) { mem = MFT_MALLOC(mft_stability_workspace_size(nx), M->alloc_ctx); if (!mem) return MFT_ERR_NOMEM; }
-    J = (double *)mem; A = J + (size_t)nx * nx; AtA = A + (size_t)nx * nx; V = AtA + (size_t)nx * nx;
-    Z = V + (size_t)nx * nx; r = Z + (size_t)nx * nx; ev = r + nx; sc = ev + nx;
+    /* J, then the core's 4 nx^2 + 2 nx, then r and sc */
+    J = (double *)mem; r = J + (size_t)5 * nx * nx + 2 * (size_t)nx; sc = r + nx;
     if (mft_residual(M, load, x, r, J) != MFT_OK) { if (!work) MFT_FREE(mem, M->alloc_ctx); return MFT_ERR_NONFINITE; }
     /* coordinate scaling (the Hessian diagonal): inertia is invariant, the
      * rank decisions are better conditioned (u is ~1/H1 times stiffer). */
@@ -4243,65 +4421,17 @@ MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, cons
             use = mft__contact_active(w.v, x[row]);
             if (use) info->nactive++;
         } else use = 1;
-        if (!use) continue;
-        {
-            double nrm = 0.0;
-            for (j = 0; j < nq; ++j) { A[na * nq + j] = J[j * nx + row] * sc[j]; nrm += A[na * nq + j] * A[na * nq + j]; }
-            nrm = sqrt(nrm);
-            if (nrm > 0.0) for (j = 0; j < nq; ++j) A[na * nq + j] /= nrm;
-        }
-        ++na;
+        if (use) rows[na++] = row;
     }
-    if (mft__full_row_rank(na, nq, A, AtA, ev)) nz = mft__null_qr(na, nq, A, r, Z);
-    else {
-        for (i = 0; i < nq; ++i)
-            for (j = 0; j < nq; ++j) {
-                double s = 0.0;
-                for (k = 0; k < na; ++k) s += A[k * nq + i] * A[k * nq + j];
-                AtA[i * nq + j] = s;
-            }
-        mft_sym_eig(nq, AtA, ev, V);
-        for (i = 0; i < nq; ++i) if (fabs(ev[i]) > amax) amax = fabs(ev[i]);
-        for (i = 0; i < nq; ++i)
-            if (ev[i] <= 1e-10 * (amax > 1.0 ? amax : 1.0)) {
-                for (j = 0; j < nq; ++j) Z[j * nq + nz] = V[j * nq + i];
-                ++nz;
-            }
-    }
-    info->ndof = nz;
-    if (nz == 0) { info->stable = 1; info->min_eig = HUGE_VAL; if (!work) MFT_FREE(mem, M->alloc_ctx); return MFT_OK; }
-    /* reduced Hessian Z^T (S H S) Z, H = Hessian of the Lagrangian (the q block of J) */
-    for (i = 0; i < nq; ++i)
-        for (j = 0; j < nz; ++j) {
-            double s = 0.0;
-            for (k = 0; k < nq; ++k) s += sc[i] * J[i * nx + k] * sc[k] * Z[k * nq + j];
-            A[i * nz + j] = s;
-        }
-    for (i = 0; i < nz; ++i)
-        for (j = 0; j < nz; ++j) {
-            double s = 0.0;
-            for (k = 0; k < nq; ++k) s += Z[k * nq + i] * A[k * nz + j];
-            AtA[i * nz + j] = s;
-        }
-    for (i = 0; i < nz; ++i)
-        for (j = i + 1; j < nz; ++j) { double m = 0.5 * (AtA[i * nz + j] + AtA[j * nz + i]); AtA[i * nz + j] = AtA[j * nz + i] = m; }
-    /* the vectors only for dir (QL gives the same eigenvalues with or without them) */
-    mft_sym_eig(nz, AtA, ev, dir ? V : NULL);
-    for (i = 0; i < nz && i < 4 * MFT_MAX_MODULES; ++i) info->eig[i] = ev[i];
-    info->min_eig = ev[0];
-    {
-        double emax = fabs(ev[nz - 1]) > fabs(ev[0]) ? fabs(ev[nz - 1]) : fabs(ev[0]);
-        info->stable = ev[0] > 1e-9 * (emax > 0.0 ? emax : 1.0);
-    }
-    if (dir)
-        for (i = 0; i < nq; ++i) {
-            double s = 0.0;
-            for (k = 0; k < nz; ++k) s += Z[i * nq + k] * V[k * nz + 0];
-            dir[i] = sc[i] * s;
-        }
+    st = mft__reduced_hessian(nx, nq, J, rows, na, sc, nearest, info, dir, J + (size_t)nx * nx);
     if (!work) MFT_FREE(mem, M->alloc_ctx);
-    if (!mft__finite(info->min_eig)) return MFT_ERR_NONFINITE;
-    return MFT_OK;
+    return st;
+}
+
+MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, const double *x,
+                                  mft_stability_info *info, double *dir, void *work)
+{
+    return (mft_result)mft__stability_at(M, load, x, info, dir, 0, work);
 }
 
 static int mft__strip_open(const mft_law *law, const double *wa, const double *wb, const double *L, int np)
@@ -4991,7 +5121,7 @@ MFT__DEF void mft_path_free(mft_path *p)
 }
 
 /* Workspace of one continuation run. y = (x, lambda) has n1 = nx + 1
- * entries. The only linear-algebra call is mft__cont_lsolve. */
+ * entries. The only factorization is mft__cont_lsolve's. */
 typedef struct mft__cw {
     const mft_cont_problem *pb;
     mft_cont_opts o;
@@ -5001,11 +5131,26 @@ typedef struct mft__cw {
                              converged corrector (NULL: unknown)                */
     double *J, *B, *r, *rl, *rp, *dy, *c, *ya, *ta, *yb, *tb, *yp, *tp, *ys;
     double *sd, *sc, *ov; /* step predictor direction, its constraint (sc.sd = 1), orientation */
-    int *piv;
+    int *piv, *lists;     /* pivots and non-zero lists of the factors in B         */
+    const double *lu_at, *lu_c; /* the corrector converged at lu_at with the factors of
+                             its last iteration (constraint row lu_c) still in B:
+                             the tangent there is one solve with them (NULL: none) */
 } mft__cw;
 
-/* The one linear solve of the driver (dense LU on the bordered system). */
-static int mft__cont_lsolve(mft__cw *w, double *A, double *b) { ++w->nsolves; return mft_lu_solve(w->n1, A, b, w->piv); }
+/* The one factorization of the driver (dense LU on the bordered system),
+ * and the solve; the factors stay in A (mft__cont_tangent solves with them
+ * again). */
+static int mft__cont_lsolve(mft__cw *w, double *A, double *b)
+{
+    int i, nn = w->n1 * w->n1;
+    double amax = 0.0;
+    ++w->nsolves;
+    w->lu_at = NULL;
+    for (i = 0; i < nn; ++i) if (fabs(A[i]) > amax) amax = fabs(A[i]);
+    if (mft__lu_factor_amax(w->n1, A, w->piv, amax, w->lists) != MFT_OK) return MFT_ERR_SINGULAR;
+    mft__lu_apply(w->n1, A, w->piv, b, w->lists);
+    return MFT_OK;
+}
 
 static int mft__cont_eval(mft__cw *w, const double *y, double *r, double *J, double *rl)
 {
@@ -5015,6 +5160,7 @@ static int mft__cont_eval(mft__cw *w, const double *y, double *r, double *J, dou
     if (J) w->jat = NULL;
     st = pb->residual(pb->user, lam, y, r, J);
     if (st != MFT_OK || !rl) return st;
+    if (pb->dlambda) return pb->dlambda(pb->user, lam, y, r, rl);
     st = pb->residual(pb->user, lam + h, y, rl, NULL);
     if (st != MFT_OK) return st;
     st = pb->residual(pb->user, lam - h, y, w->rp, NULL);
@@ -5047,8 +5193,9 @@ static void mft__cont_border(mft__cw *w, const double *c)
  * c is the weighted direction (n1). Returns MFT_OK or a negative code. */
 static int mft__cont_correct(mft__cw *w, const double *yref, const double *c, double sigma, double *y, int *iters)
 {
-    int it, i, st;
+    int it, i, st, fac = 0;
     double rn = HUGE_VAL, g;
+    w->lu_at = NULL;
     for (it = 0; it <= w->o.max_iter; ++it) {
         st = mft__cont_eval(w, y, w->r, w->J, w->rl);
         if (st != MFT_OK) return st;
@@ -5060,6 +5207,7 @@ static int mft__cont_correct(mft__cw *w, const double *yref, const double *c, do
         if (rn < w->o.tol_res && fabs(g) < 1e-12 * (1.0 + fabs(sigma))) {
             if (iters) *iters = it;
             w->jat = y; /* J, rl at the converged y: the tangent reuses them */
+            if (fac) { w->lu_at = y; w->lu_c = c; } /* or the last factors */
             return MFT_OK;
         }
         if (it == w->o.max_iter) break;
@@ -5067,9 +5215,37 @@ static int mft__cont_correct(mft__cw *w, const double *yref, const double *c, do
         for (i = 0; i < w->nx; ++i) w->dy[i] = -w->r[i];
         w->dy[w->nx] = -g;
         if (mft__cont_lsolve(w, w->B, w->dy) != MFT_OK) return MFT_ERR_SINGULAR;
+        fac = 1;
         for (i = 0; i < w->n1; ++i) y[i] += w->dy[i];
     }
     if (iters) *iters = it;
+    return MFT_ERR_NOT_CONVERGED;
+}
+
+/* The solve [J rl; c^T] t = e_n1 at the converged point with the factors of
+ * the corrector's last iteration (one corrector step away), refined against
+ * the bordered matrix at the point (w->J, w->rl, c) until every row's
+ * residual is below 1e-13 of the row's |terms| (at most 3 times; MFT_ERR_
+ * NOT_CONVERGED if not: across a corner of a law the factors do not fit). */
+static int mft__cont_refine(mft__cw *w, const double *c, double *t)
+{
+    int i, k, pass, nx = w->nx, n1 = w->n1;
+    double *r = w->dy;
+    mft__lu_apply(n1, w->B, w->piv, t, w->lists);
+    for (pass = 0; pass < 4; ++pass) {
+        int bad = 0;
+        for (i = 0; i <= nx; ++i) {
+            const double *a = i < nx ? w->J + (size_t)i * nx : c;
+            double s = i < nx ? w->rl[i] * t[nx] : c[nx] * t[nx], m = fabs(s);
+            for (k = 0; k < nx; ++k) if (a[k] != 0.0) { s += a[k] * t[k]; m += fabs(a[k] * t[k]); }
+            r[i] = (i == nx ? 1.0 : 0.0) - s;
+            if (fabs(r[i]) > 1e-13 * m) bad = 1;
+        }
+        if (!bad) return MFT_OK;
+        if (pass == 3) break;
+        mft__lu_apply(n1, w->B, w->piv, r, w->lists);
+        for (i = 0; i < n1; ++i) t[i] += r[i];
+    }
     return MFT_ERR_NOT_CONVERGED;
 }
 
@@ -5082,15 +5258,19 @@ static int mft__cont_tangent(mft__cw *w, const double *y, const double *c, doubl
 {
     int i, st;
     double nrm;
-    if (w->jat != y) {
-        st = mft__cont_eval(w, y, w->r, w->J, w->rl);
-        if (st != MFT_OK) return st;
-    }
-    w->jat = NULL;
-    mft__cont_border(w, c);
     for (i = 0; i < w->n1; ++i) t[i] = 0.0;
     t[w->nx] = 1.0;
-    if (mft__cont_lsolve(w, w->B, t) != MFT_OK) return MFT_ERR_SINGULAR;
+    if (!(w->lu_at == y && w->lu_c == c && w->jat == y && mft__cont_refine(w, c, t) == MFT_OK)) {
+        for (i = 0; i < w->n1; ++i) t[i] = 0.0;
+        t[w->nx] = 1.0;
+        if (w->jat != y) {
+            st = mft__cont_eval(w, y, w->r, w->J, w->rl);
+            if (st != MFT_OK) return st;
+        }
+        mft__cont_border(w, c);
+        if (mft__cont_lsolve(w, w->B, t) != MFT_OK) return MFT_ERR_SINGULAR;
+    }
+    w->jat = NULL;
     nrm = sqrt(mft__cont_dot(w, t, t));
     if (!(nrm > 0.0) || !mft__finite(nrm)) return MFT_ERR_SINGULAR;
     for (i = 0; i < w->n1; ++i) t[i] /= nrm;
@@ -5104,59 +5284,38 @@ static int mft__cont_tangent_from(mft__cw *w, const double *ya, const double *y,
     return mft__cont_tangent(w, y, w->sc, t);
 }
 
+/* Negative eigenvalues of a reduced Hessian (below -1e-9 of the largest in
+ * magnitude). */
+static int mft__cont_nneg(const mft_stability_info *si)
+{
+    int i, n = 0, nz = si->ndof < 4 * MFT_MAX_MODULES ? si->ndof : 4 * MFT_MAX_MODULES;
+    double emax;
+    if (nz <= 0) return 0;
+    emax = fabs(si->eig[0]) > fabs(si->eig[nz - 1]) ? fabs(si->eig[0]) : fabs(si->eig[nz - 1]);
+    if (!(emax > 0.0)) emax = 1.0;
+    for (i = 0; i < nz; ++i) if (si->eig[i] < -1e-9 * emax) ++n;
+    return n;
+}
+
 /* Reduced Hessian of a callback problem from J: q block, rows nq.. as
- * equality constraints (null space from the eigenvectors of A^T A). */
+ * equality constraints, unscaled (mft_stability's core). */
 static int mft__cont_generic_stab(mft__cw *w, const double *y, int *stable, int *nneg, int *ndof, double *min_eig,
                                   double *dir)
 {
-    int nx = w->nx, nq = w->nq, nc = nx - nq, i, j, k, nz = 0, st;
-    double *AtA, *V, *Z, *HZ, *ev, amax = 0.0, emax;
-    size_t q2 = (size_t)nq * (size_t)nq;
+    int nx = w->nx, nq = w->nq, i, st, rows[MFT_STATE_MAX_X + 1];
+    mft_stability_info si;
     void *mem;
+    if (nx - nq > MFT_STATE_MAX_X + 1) return MFT_ERR_ARG;
     st = mft__cont_eval(w, y, w->r, w->J, NULL);
     if (st != MFT_OK) return st;
-    mem = MFT_MALLOC(sizeof(double) * (4 * q2 + (size_t)nq), w->pb->alloc_ctx);
+    mem = MFT_MALLOC(sizeof(double) * (4 * (size_t)nx * (size_t)nx + 2 * (size_t)nx), w->pb->alloc_ctx);
     if (!mem) return MFT_ERR_NOMEM;
-    AtA = (double *)mem; V = AtA + q2; Z = V + q2; HZ = Z + q2; ev = HZ + q2;
-    for (i = 0; i < nq; ++i)
-        for (j = 0; j < nq; ++j) {
-            double s = 0.0;
-            for (k = 0; k < nc; ++k) s += w->J[(nq + k) * nx + i] * w->J[(nq + k) * nx + j];
-            AtA[i * nq + j] = s;
-        }
-    mft_sym_eig(nq, AtA, ev, V);
-    for (i = 0; i < nq; ++i) if (fabs(ev[i]) > amax) amax = fabs(ev[i]);
-    for (i = 0; i < nq; ++i)
-        if (ev[i] <= 1e-10 * (amax > 1.0 ? amax : 1.0)) { for (j = 0; j < nq; ++j) Z[j * nq + nz] = V[j * nq + i]; ++nz; }
-    *ndof = nz; *nneg = 0; *stable = 1; *min_eig = HUGE_VAL;
-    if (nz > 0) {
-        for (i = 0; i < nq; ++i)
-            for (j = 0; j < nz; ++j) {
-                double s = 0.0;
-                for (k = 0; k < nq; ++k) s += 0.5 * (w->J[i * nx + k] + w->J[k * nx + i]) * Z[k * nq + j];
-                HZ[i * nz + j] = s;
-            }
-        for (i = 0; i < nz; ++i)
-            for (j = 0; j < nz; ++j) {
-                double s = 0.0;
-                for (k = 0; k < nq; ++k) s += Z[k * nq + i] * HZ[k * nz + j];
-                AtA[i * nz + j] = s;
-            }
-        mft_sym_eig(nz, AtA, ev, V);
-        emax = fabs(ev[0]) > fabs(ev[nz - 1]) ? fabs(ev[0]) : fabs(ev[nz - 1]);
-        if (!(emax > 0.0)) emax = 1.0;
-        for (i = 0; i < nz; ++i) if (ev[i] < -1e-9 * emax) ++*nneg;
-        *min_eig = ev[0];
-        *stable = ev[0] > 1e-9 * emax;
-        if (dir)
-            for (i = 0; i < nq; ++i) {
-                double s = 0.0;
-                for (k = 0; k < nz; ++k) s += Z[i * nq + k] * V[k * nz];
-                dir[i] = s;
-            }
-    }
+    for (i = nq; i < nx; ++i) rows[i - nq] = i;
+    memset(&si, 0, sizeof si);
+    st = mft__reduced_hessian(nx, nq, w->J, rows, nx - nq, NULL, 0, &si, dir, (double *)mem);
     MFT_FREE(mem, w->pb->alloc_ctx);
-    return MFT_OK;
+    *stable = si.stable; *ndof = si.ndof; *min_eig = si.min_eig; *nneg = mft__cont_nneg(&si);
+    return st;
 }
 
 typedef struct mft__cpt { int stable, nneg, ndof; double min_eig; unsigned long long active; } mft__cpt;
@@ -5331,7 +5490,7 @@ static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const dou
     mft__cont_fill(&w.o);
     w.nx = pb->nx; w.n1 = pb->nx + 1; w.nq = pb->nq;
     n1 = (size_t)w.n1;
-    bytes = sizeof(double) * ((size_t)w.nx * (size_t)w.nx + n1 * n1 + (18 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(int) * n1 + 64;
+    bytes = sizeof(double) * ((size_t)w.nx * (size_t)w.nx + n1 * n1 + (18 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(int) * (n1 * n1 + 3 * n1) + 64;
     p->count = 0; p->status = MFT_OK; p->stop = MFT_STOP_NONE; p->nfold = p->nbranch = p->ncontact = 0;
     p->nsolves = 0;
     mem = MFT_MALLOC(bytes, pb->alloc_ctx);
@@ -5344,6 +5503,7 @@ static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const dou
     ystart = tev[MFT__CONT_MAXEV - 1] + n1; tstart = ystart + n1;
     w.sd = tstart + n1; w.sc = w.sd + n1; w.ov = w.sc + n1;
     w.piv = (int *)(void *)(w.ov + n1);
+    w.lists = w.piv + n1;
     bounded = w.o.lambda_min < w.o.lambda_max;
     lo = w.o.lambda_min; hi = w.o.lambda_max;
     ds = w.o.ds;
@@ -5527,14 +5687,29 @@ static int mft__cctx_residual(void *u, double lam, const double *x, double *r, d
     return mft_residual(M, &L, x, r, J);
 }
 
+/* dR/dlambda: under displacement control lambda = uz enters the last row
+ * only (-1); a load enters R affinely: R(lambda + 1) - R(lambda). */
+static int mft__cctx_dlambda(void *u, double lam, const double *x, const double *r, double *rl)
+{
+    mft__cctx *c = (mft__cctx *)u;
+    int i, st;
+    if (c->par.kind == MFT_PARAM_UZ) {
+        for (i = 0; i < c->nx; ++i) rl[i] = 0.0;
+        rl[c->nx - 1] = -1.0;
+        return MFT_OK;
+    }
+    st = mft__cctx_residual(u, lam + 1.0, x, rl, NULL);
+    if (st == MFT_OK) for (i = 0; i < c->nx; ++i) rl[i] -= r[i];
+    return st;
+}
+
 static int mft__cctx_stability(void *u, double lam, const double *x, int *stable, int *nneg, int *ndof,
                                double *min_eig, unsigned long long *active, double *dir)
 {
     mft__cctx *c = (mft__cctx *)u;
     mft_load L;
     mft_stability_info si;
-    int st, i, k;
-    double emax;
+    int st, k;
     const mft_model *M = mft__cctx_at(c, lam, &L, &st);
     if (st != MFT_OK) return st;
     st = mft_stability(M, &L, x, &si, dir, c->swork);
@@ -5542,13 +5717,7 @@ static int mft__cctx_stability(void *u, double lam, const double *x, int *stable
     *stable = si.stable;
     *ndof = si.ndof;
     *min_eig = si.min_eig;
-    *nneg = 0;
-    if (si.ndof > 0) {
-        int nz = si.ndof < 4 * MFT_MAX_MODULES ? si.ndof : 4 * MFT_MAX_MODULES;
-        emax = fabs(si.eig[0]) > fabs(si.eig[nz - 1]) ? fabs(si.eig[0]) : fabs(si.eig[nz - 1]);
-        if (!(emax > 0.0)) emax = 1.0;
-        for (i = 0; i < nz; ++i) if (si.eig[i] < -1e-9 * emax) ++*nneg;
-    }
+    *nneg = mft__cont_nneg(&si);
     *active = 0ULL;
     for (k = 0; k < M->nlam && k < 64; ++k) {
         mft__sc g;
@@ -5606,6 +5775,7 @@ static int mft__cctx_init(mft__cctx *c, mft_cont_problem *pb, const mft_model *M
     pb->stability = mft__cctx_stability;
     pb->annotate = mft__cctx_annotate;
     pb->h_lambda = par->kind == MFT_PARAM_USER ? 0.0 : 1.0; /* the loads enter R affinely: exact */
+    pb->dlambda = par->kind == MFT_PARAM_USER ? NULL : mft__cctx_dlambda;
     pb->user = c;
     pb->alloc_ctx = M->alloc_ctx;
     return MFT_OK;
@@ -5633,9 +5803,8 @@ MFT__DEF mft_result mft_continue_branch(const mft_model *M, const mft_cont_param
     mft_cont_problem pb;
     mft_cont_opts o;
     void *mem;
-    double *y, *t, nrm = 0.0, dmin;
-    int st, i, stable, nneg, ndof;
-    unsigned long long act;
+    double *y, *t, nrm = 0.0;
+    int st, i;
     if (!M || !par || !from || !p || !p->pt || !from->pt || k < 0 || k >= from->count || (sign != 1 && sign != -1))
         return MFT_ERR_ARG;
     if (from->pt[k].kind != MFT_PT_BRANCH || from->nx != p->nx) return MFT_ERR_ARG;
@@ -5651,8 +5820,15 @@ MFT__DEF mft_result mft_continue_branch(const mft_model *M, const mft_cont_param
     memcpy(y, from->pt[k].x, sizeof(double) * (size_t)pb.nx);
     y[pb.nx] = from->pt[k].lambda;
     for (i = 0; i <= pb.nx; ++i) t[i] = 0.0;
-    /* the critical eigenvector (q block) with dlambda = 0 */
-    st = mft__cctx_stability(&c, y[pb.nx], y, &stable, &nneg, &ndof, &dmin, &act, t);
+    /* the critical mode (q block) with dlambda = 0: the reduced-Hessian
+     * eigenvector whose eigenvalue is nearest zero (the one that crossed;
+     * on an unstable branch not the smallest) */
+    {
+        mft_load L;
+        mft_stability_info si;
+        const mft_model *Mp = mft__cctx_at(&c, y[pb.nx], &L, &st);
+        if (st == MFT_OK) st = mft__stability_at(Mp, &L, y, &si, t, 1, c.swork);
+    }
     if (st == MFT_OK) {
         for (i = 0; i < pb.nq; ++i) nrm += t[i] * t[i];
         nrm = sqrt(nrm);
@@ -7287,6 +7463,7 @@ static mft_result mft__relax_stable_ws(const mft_model *M, const mft_load *load,
     mft_solve_info inf;
     mft_stability_info sdummy;
     double dir[4 * MFT_MAX_MODULES], xt[MFT_STATE_MAX_X + 1];
+    mft__ptc ps;
     int st, nx, sg, i;
     if (!M || !x || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
     if (!si) si = &sdummy;
@@ -7296,16 +7473,25 @@ static mft_result mft__relax_stable_ws(const mft_model *M, const mft_load *load,
     if ((st = mft__load_check(load, "load->", NULL)) != MFT_OK) return (mft_result)st;
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
     memcpy(xt, x, sizeof(double) * (size_t)nx);
-    st = mft_newton(M, load, x, &o.newton, &inf, work);
+    ps.it = 0;
+    st = mft__newton_ps(M, load, x, &o.newton, &inf, work, &ps);
     if (st == MFT_ERR_NOMEM) return (mft_result)st; /* reported, not masked by the retry */
-    if (st != MFT_OK && st != MFT_ERR_NONFINITE) {
-        /* the pseudo-transient run can cycle; retry from the start with
-         * Newton + line search and the core's own relaxation fallback */
-        mft_newton_opts o2 = o.newton;
-        o2.relax = 0;
-        o2.no_fallback = 0;
-        memcpy(x, xt, sizeof(double) * (size_t)nx);
-        st = mft_newton(M, load, x, &o2, &inf, work);
+    {
+        int it1 = inf.iterations;
+        if (st != MFT_OK && st != MFT_ERR_NONFINITE) {
+            /* the pseudo-transient run can cycle; retry from the start with
+             * Newton + line search and the core's own relaxation fallback,
+             * which goes on with the first relaxation (ps) where it stopped:
+             * the iterates of a relaxation from the start with 4 x the budget */
+            mft_newton_opts o2 = o.newton;
+            o2.relax = 0;
+            o2.no_fallback = 0;
+            memcpy(x, xt, sizeof(double) * (size_t)nx);
+            st = mft__newton_ps(M, load, x, &o2, &inf, work, &ps);
+            it1 += inf.iterations;
+        }
+        MFT_RELAX_TRACE("stable", st, it1);
+        (void)it1;
     }
     if (st != MFT_OK) return (mft_result)st;
     mft__wrap_angles(M, x);
@@ -7322,6 +7508,7 @@ static mft_result mft__relax_stable_ws(const mft_model *M, const mft_load *load,
             memcpy(xt, x, sizeof(double) * (size_t)nx);
             for (i = 0; i < M->nq; ++i) xt[i] += sg * o.perturb * dir[i] / dm;
             st = mft_newton(M, load, xt, &o.newton, &inf, work);
+            MFT_RELAX_TRACE("perturb", st, inf.iterations);
             if (st == MFT_ERR_NOMEM) return (mft_result)st;
             if (st != MFT_OK) continue;
             mft__wrap_angles(M, xt);
