@@ -1043,7 +1043,9 @@ MFTDEF mft_result mft_sweep_seed(const mft_model *model, unsigned long long code
 /* Relax x into a nearby equilibrium under load (NULL = unloaded, force
  * control; under MFT_CONTROL_DISP x has the extra multiplier) and classify
  * it. If the pseudo-transient run does not converge it is retried from the
- * start with Newton + line search (core fallback). Angles are wrapped into
+ * start with Newton + line search (core fallback, whose relaxation goes on
+ * from where the first run stopped: on a failure x is the iterate of one
+ * relaxation from the start with 4 x newton.max_iter). Angles are wrapped into
  * (-pi, pi]. On a saddle, perturb along the unstable mode (both signs,
  * opts->perturb) and relax again unless no_perturb. Returns MFT_OK when x
  * converged, with *stable (may be NULL) = 1 for a stable equilibrium and 0
@@ -1560,6 +1562,20 @@ MFTDEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t c
 #endif
 
 #define MFT__PI 3.14159265358979323846
+
+/* Relaxation trace (instrumentation, off by default): a program that
+ * defines MFT_RELAX_TRACE(where, status, iterations) before the
+ * implementation is told of every solver run of mft_newton (where "newton",
+ * "relax" or "fallback": that run's status and iterations) and of the
+ * outcome of every mft_relax_stable ("stable": the status of the relaxation
+ * and its retry, before any perturbation, with their iterations;
+ * "perturb": one perturbed relaxation of a saddle; "skip": iterations of
+ * a limit cycle skipped, counted in the run's iterations but not done;
+ * "cut": a run a stall test ended early). The macro runs in the
+ * solver's thread. examples/reading_table.c --iterations uses it. */
+#ifndef MFT_RELAX_TRACE
+#define MFT_RELAX_TRACE(where, status, iterations) ((void)0)
+#endif
 
 static int mft__finite(double v) { return v == v && v - v == 0.0; }
 
@@ -3883,29 +3899,70 @@ static int mft__linsolve(int solver, int n, double *A, const double *r, double *
     return MFT_OK;
 }
 
+/* The state of a pseudo-transient run between two iterations. A run that
+ * used its budget without converging saves it (it > 0) and a later run
+ * with a larger budget resumes from it: the same iterates as one longer run
+ * (mft_relax_stable's retry continues its first relaxation instead of
+ * repeating it). cyc: the period of a limit cycle the run skipped. */
+typedef struct mft__ptc {
+    int    it, since_best, c_since, c_power, c_lam, c_on, c_valid, c_period, cyc;
+    double tau, tau_cap, best, step, c_tau, c_best, c_cap;
+    double x[MFT_STATE_MAX_X + 1], d0[MFT_STATE_MAX_X + 1], xc[MFT_STATE_MAX_X + 1];
+} mft__ptc;
+
+/* The status message of a relaxation caught in a limit cycle. */
+static void mft__cycle_msg(char *msg, int period, int it, double res)
+{
+    (void)mft__fail(msg, MFT_ERR_NOT_CONVERGED,
+                    "relaxation: limit cycle (period %d, seen by iteration %d, residual %.3g): more iterations cannot help",
+                    period, it, res);
+}
+
 /* One run of Newton (relax = 0, with backtracking on |r|^2) or pseudo-transient
  * continuation (relax = 1: A = J + D/tau on the q block, tau grown by the
  * switched-evolution-relaxation rule, so the iterates follow a damped
- * gradient flow into a stable equilibrium and end with full Newton steps). */
+ * gradient flow into a stable equilibrium and end with full Newton steps).
+ * ps (relax = 1, may be NULL): resumed from when ps->it > 0 (x is then
+ * ps->x), saved into when the run ends unconverged at its budget. */
 static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, int nx,
-                           const mft_newton_opts *o, int relax, mft__nws *w, mft_solve_info *info)
+                           const mft_newton_opts *o, int relax, mft__nws *w, mft_solve_info *info, mft__ptc *ps)
 {
-    int it, i, st, nq = M->nq;
+    int it, it0 = 0, i, st, nq = M->nq, cyc = 0;
     double res, res0 = 0.0, tau = 1.0, step = HUGE_VAL, best = HUGE_VAL, tau_cap = 1e12;
     int since_best = 0;
     /* stall test of the relaxation (docs/MODEL.md §8, "stall test"): a run
      * that has entered a limit cycle (Brent's cycle finding on the state:
-     * q back within 1e-10 (1 + |q|) of a saved point with the same tau,
-     * best residual, kick counter and cap, the residual far from converged)
-     * repeats it until max_iter, so it gives up there */
+     * x back within 1e-13 (1 + |x|) of a saved point with the same tau,
+     * best residual, kick counter and cap, the residual far from converged,
+     * twice with the same period) would repeat it until max_iter: it gives
+     * up there (MFT_ERR_NOT_CONVERGED, mft__cycle_msg) */
     double c_tau = 0.0, c_best = 0.0, c_cap = 0.0;
     int c_since = 0, c_power = 1, c_lam = 0, c_on = relax && w->xc != NULL, c_valid = 0, c_period = 0;
+    if (!relax) ps = NULL;
+    if (ps && ps->it > 0) memcpy(x, ps->x, sizeof(double) * (size_t)nx);
     st = mft__nws_residual(M, load, x, w->r, w->J, w);
     if (st != MFT_OK) return st;
     res = mft__maxabs(w->r, nx);
-    for (i = 0; i < nq; ++i) w->d0[i] = fabs(*mft__nws_diag(w, w->J, nx, i)) + 1e-12;
+    if (ps && ps->it > 0) {
+        it0 = ps->it; since_best = ps->since_best; c_since = ps->c_since; c_power = ps->c_power; c_lam = ps->c_lam;
+        c_on = ps->c_on; c_valid = ps->c_valid; c_period = ps->c_period; cyc = ps->cyc;
+        tau = ps->tau; tau_cap = ps->tau_cap; best = ps->best; step = ps->step;
+        c_tau = ps->c_tau; c_best = ps->c_best; c_cap = ps->c_cap;
+        memcpy(w->d0, ps->d0, sizeof(double) * (size_t)nq);
+        if (c_on) memcpy(w->xc, ps->xc, sizeof(double) * (size_t)nx);
+        if (cyc > 0 && o->max_iter > it0) {
+            /* the limit cycle goes on: skip its whole periods, run the rest
+             * (the final iterate of the full run, as above) */
+            int skip = (o->max_iter - it0) / cyc * cyc;
+            mft__cycle_msg(info->msg, cyc, it0, res);
+            it0 += skip;
+            info->iterations += skip;
+            MFT_RELAX_TRACE("skip", MFT_ERR_NOT_CONVERGED, skip);
+        }
+        ps->it = 0;
+    } else for (i = 0; i < nq; ++i) w->d0[i] = fabs(*mft__nws_diag(w, w->J, nx, i)) + 1e-12;
     res0 = res;
-    for (it = 0; it < o->max_iter; ++it) {
+    for (it = it0; it < o->max_iter; ++it) {
         double f0 = mft__norm2sq(w->r, nx), alpha = 1.0, xn;
         info->iterations++;
         if (res < o->tol_res && step < o->tol_step) { info->res_norm = res; info->step_norm = step; return MFT_OK; }
@@ -4009,14 +4066,20 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
                 /* closed with period c_lam + 1; stop once a second period
                  * from a fresh save closes with the same length */
                 if (c_period == c_lam + 1) {
-                    /* a limit cycle: more iterations cannot help. Skip the
-                     * remaining whole periods and run the rest, so that the
-                     * final iterate (callers may use it) is the one of the
-                     * full run up to the cycle's rounding */
+                    /* a limit cycle: more iterations cannot help. A
+                     * resumable run (ps) stops here: its resumption or
+                     * its caller's retry goes on from this state. Else skip
+                     * the remaining whole periods and run the rest, so that
+                     * the final iterate (callers may use it) is the one of
+                     * the full run up to the cycle's rounding */
                     int left = o->max_iter - 1 - it, skip = left / c_period * c_period;
+                    c_on = 0;
+                    cyc = c_period;
+                    mft__cycle_msg(info->msg, cyc, it + 1, res);
+                    if (ps) { ++it; MFT_RELAX_TRACE("cut", MFT_ERR_NOT_CONVERGED, it); break; }
                     it += skip;
                     info->iterations += skip;
-                    c_on = 0;
+                    MFT_RELAX_TRACE("skip", MFT_ERR_NOT_CONVERGED, skip);
                     continue;
                 }
                 c_period = c_lam + 1;
@@ -4034,11 +4097,33 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
     info->res_norm = res;
     info->step_norm = step;
     if (res < o->tol_res && step < o->tol_step) return MFT_OK;
+    if (ps) {
+        ps->it = it; ps->since_best = since_best; ps->c_since = c_since; ps->c_power = c_power; ps->c_lam = c_lam;
+        ps->c_on = c_on; ps->c_valid = c_valid; ps->c_period = c_period; ps->cyc = cyc;
+        ps->tau = tau; ps->tau_cap = tau_cap; ps->best = best; ps->step = step;
+        ps->c_tau = c_tau; ps->c_best = c_best; ps->c_cap = c_cap;
+        memcpy(ps->x, x, sizeof(double) * (size_t)nx);
+        memcpy(ps->d0, w->d0, sizeof(double) * (size_t)nq);
+        if (c_on) memcpy(ps->xc, w->xc, sizeof(double) * (size_t)nx);
+    }
     return MFT_ERR_NOT_CONVERGED;
 }
 
+/* mft_newton with a pseudo-transient run state ps (NULL: none): a relaxation
+ * (opts->relax = 1) that uses its budget saves into it; with ps->it > 0 the
+ * fallback relaxation of a Newton run resumes it (the caller's first
+ * relaxation from the same start point) instead of starting again. */
+static mft_result mft__newton_ps(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
+                                 mft_solve_info *info, void *work, mft__ptc *ps);
+
 MFT__DEF mft_result mft_newton(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
                                mft_solve_info *info, void *work)
+{
+    return mft__newton_ps(M, load, x, opts, info, work, NULL);
+}
+
+static mft_result mft__newton_ps(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
+                                 mft_solve_info *info, void *work, mft__ptc *ps)
 {
     mft_newton_opts o;
     mft_solve_info dummy;
@@ -4067,20 +4152,30 @@ MFT__DEF mft_result mft_newton(const mft_model *M, const mft_load *load, double 
         st = mft__nws_layout_band(&w, mem, M, load ? load->control : MFT_CONTROL_FORCE);
         if (st != MFT_OK) { if (!work) MFT_FREE(mem, M->alloc_ctx); info->status = st; return (mft_result)st; }
     } else mft__nws_layout(&w, mem, nx);
-    if (o.relax) { info->relaxed = 1; st = mft__newton_run(M, load, x, nx, &o, 1, &w, info); }
-    else {
+    if (o.relax) {
+        info->relaxed = 1;
+        st = mft__newton_run(M, load, x, nx, &o, 1, &w, info, ps);
+        MFT_RELAX_TRACE("relax", st, info->iterations);
+    } else {
+        int it0;
         memcpy(w.x0, x, sizeof(double) * (size_t)nx); /* keep the start for the fallback */
-        st = mft__newton_run(M, load, x, nx, &o, 0, &w, info);
+        st = mft__newton_run(M, load, x, nx, &o, 0, &w, info, NULL);
+        MFT_RELAX_TRACE("newton", st, info->iterations);
         if (st != MFT_OK && st != MFT_ERR_NONFINITE && !o.no_fallback) {
-            memcpy(x, w.x0, sizeof(double) * (size_t)nx); /* relax from the start point */
+            /* relax from the start point (or go on with ps's relaxation) */
+            memcpy(x, w.x0, sizeof(double) * (size_t)nx);
             info->relaxed = 1;
             o.max_iter = o.max_iter > MFT_NEWTON_MAX_ITER / 4 ? MFT_NEWTON_MAX_ITER : 4 * o.max_iter;
-            st = mft__newton_run(M, load, x, nx, &o, 1, &w, info);
+            it0 = info->iterations;
+            st = mft__newton_run(M, load, x, nx, &o, 1, &w, info, ps);
+            MFT_RELAX_TRACE("fallback", st, info->iterations - it0);
+            (void)it0;
         }
     }
     for (i = 0; i < nx; ++i) if (!mft__finite(x[i])) st = MFT_ERR_NONFINITE;
     if (!work) MFT_FREE(mem, M->alloc_ctx);
-    if (st == MFT_ERR_NOT_CONVERGED)
+    if (st == MFT_OK) info->msg[0] = 0;
+    if (st == MFT_ERR_NOT_CONVERGED && !info->msg[0])
         (void)mft__fail(info->msg, st, "Newton: not converged in opts->max_iter = %d iterations (residual %.3g, tol_res %.3g)",
                         o.max_iter, info->res_norm, o.tol_res);
     else if (st != MFT_OK && !info->msg[0]) (void)mft__fail(info->msg, st, "Newton: %s", mft_result_string(st));
@@ -7423,6 +7518,7 @@ static mft_result mft__relax_stable_ws(const mft_model *M, const mft_load *load,
     mft_solve_info inf;
     mft_stability_info sdummy;
     double dir[4 * MFT_MAX_MODULES], xt[MFT_STATE_MAX_X + 1];
+    mft__ptc ps;
     int st, nx, sg, i;
     if (!M || !x || mft_model_nx(M, MFT_CONTROL_FORCE) < 0) return MFT_ERR_ARG;
     if (!si) si = &sdummy;
@@ -7432,16 +7528,25 @@ static mft_result mft__relax_stable_ws(const mft_model *M, const mft_load *load,
     if ((st = mft__load_check(load, "load->", NULL)) != MFT_OK) return (mft_result)st;
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
     memcpy(xt, x, sizeof(double) * (size_t)nx);
-    st = mft_newton(M, load, x, &o.newton, &inf, work);
+    ps.it = 0;
+    st = mft__newton_ps(M, load, x, &o.newton, &inf, work, &ps);
     if (st == MFT_ERR_NOMEM) return (mft_result)st; /* reported, not masked by the retry */
-    if (st != MFT_OK && st != MFT_ERR_NONFINITE) {
-        /* the pseudo-transient run can cycle; retry from the start with
-         * Newton + line search and the core's own relaxation fallback */
-        mft_newton_opts o2 = o.newton;
-        o2.relax = 0;
-        o2.no_fallback = 0;
-        memcpy(x, xt, sizeof(double) * (size_t)nx);
-        st = mft_newton(M, load, x, &o2, &inf, work);
+    {
+        int it1 = inf.iterations;
+        if (st != MFT_OK && st != MFT_ERR_NONFINITE) {
+            /* the pseudo-transient run can cycle; retry from the start with
+             * Newton + line search and the core's own relaxation fallback,
+             * which goes on with the first relaxation (ps) where it stopped:
+             * the iterates of a relaxation from the start with 4 x the budget */
+            mft_newton_opts o2 = o.newton;
+            o2.relax = 0;
+            o2.no_fallback = 0;
+            memcpy(x, xt, sizeof(double) * (size_t)nx);
+            st = mft__newton_ps(M, load, x, &o2, &inf, work, &ps);
+            it1 += inf.iterations;
+        }
+        MFT_RELAX_TRACE("stable", st, it1);
+        (void)it1;
     }
     if (st != MFT_OK) return (mft_result)st;
     mft__wrap_angles(M, x);
@@ -7458,6 +7563,7 @@ static mft_result mft__relax_stable_ws(const mft_model *M, const mft_load *load,
             memcpy(xt, x, sizeof(double) * (size_t)nx);
             for (i = 0; i < M->nq; ++i) xt[i] += sg * o.perturb * dir[i] / dm;
             st = mft_newton(M, load, xt, &o.newton, &inf, work);
+            MFT_RELAX_TRACE("perturb", st, inf.iterations);
             if (st == MFT_ERR_NOMEM) return (mft_result)st;
             if (st != MFT_OK) continue;
             mft__wrap_angles(M, xt);
@@ -9483,14 +9589,23 @@ MFT__DEF mft_result mft_cal_load_files(mft_cal_data *d, int nfiles, const char *
  * from wn in the direction of -h(wn) segment by segment: the first root met
  * is the equilibrium on the current branch, or, when the branch ends, on the
  * next one (a snap). Contact clamps at w = 0. *ok = 0 if no root exists. */
+/* f(x) and its segment, as mft_law_force and mft_law_segment give them
+ * (the law is checked once per simulation) */
+static inline double mft__cft_f(const mft_law *law, double x, int *seg)
+{
+    int j = 0;
+    while (j + 1 < law->nseg && x >= law->brk[j]) ++j;
+    *seg = j;
+    return j == 0 ? law->k[0] * x : law->fb[j - 1] + law->k[j] * (x - law->brk[j - 1]);
+}
+
 static double mft__cft_fold_solve(const mft_law *law, double S, double w0, double A,
                                   double wn, double rhs, int *ok)
 {
-    double x = wn, hx = S * mft_law_force(law, wn - w0) - rhs;
     int j, nseg = law->nseg;
+    double x = wn, hx = S * mft__cft_f(law, wn - w0, &j) - rhs;
     if (hx == 0.0) return x;
     if (hx < 0.0) {
-        j = mft_law_segment(law, x - w0);
         for (;;) {
             double s = S * law->k[j] + A;
             double xe = j + 1 < nseg ? w0 + law->brk[j] : HUGE_VAL;
@@ -9505,7 +9620,6 @@ static double mft__cft_fold_solve(const mft_law *law, double S, double w0, doubl
             if (hx >= 0.0) return x;
         }
     }
-    j = mft_law_segment(law, x - w0);
     if (j > 0 && x - w0 <= law->brk[j - 1]) --j;
     for (;;) {
         double s = S * law->k[j] + A;
@@ -9522,17 +9636,34 @@ static double mft__cft_fold_solve(const mft_law *law, double S, double w0, doubl
     }
 }
 
+#define MFT__CFT_LVL 16 /* step lengths cached: adapt depth + 1 (<= 13), and slot 15 for dt = 1 */
 typedef struct mft__cft_env {
     const mft_law *law;
     double S, c, Ff, w0, kv, tau;
     int ok;
+    /* the step coefficients of each step length in use, by level (a step
+     * of the adapt at depth d has level d + 1, its half steps level d) */
+    double cdt[MFT__CFT_LVL], cA[MFT__CFT_LVL], crel[MFT__CFT_LVL];
 } mft__cft_env;
 
-/* one implicit-Euler step of length dt under the fold load Fi */
-static void mft__cft_step(mft__cft_env *E, const double in[3], double dt, double Fi, double out[3])
+static void mft__cft_env_reset(mft__cft_env *E)
 {
-    double fe = in[2], wn = in[0], qn = in[1];
-    double rel = E->kv > 0.0 ? 1.0 / (1.0 + dt / E->tau) : 0.0, A = E->c / dt + E->S * E->kv * rel, w;
+    int l;
+    for (l = 0; l < MFT__CFT_LVL; ++l) E->cdt[l] = 0.0; /* no step has dt = 0 */
+}
+
+/* one implicit-Euler step of length dt (level lvl) under the fold load Fi
+ * (out may be in) */
+static void mft__cft_step(mft__cft_env *E, const double in[3], double dt, int lvl, double Fi, double out[3])
+{
+    double fe = in[2], wn = in[0], qn = in[1], rel, A, w;
+    if (E->cdt[lvl] != dt) {
+        E->cdt[lvl] = dt;
+        E->crel[lvl] = E->kv > 0.0 ? 1.0 / (1.0 + dt / E->tau) : 0.0;
+        E->cA[lvl] = E->c / dt + E->S * E->kv * E->crel[lvl];
+    }
+    rel = E->crel[lvl];
+    A = E->cA[lvl];
     if (E->Ff > 0.0) {
         if (fe < Fi - E->Ff) fe = Fi - E->Ff;
         if (fe > Fi + E->Ff) fe = Fi + E->Ff;
@@ -9550,15 +9681,17 @@ static void mft__cft_step(mft__cft_env *E, const double in[3], double dt, double
 static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fa, double Fi, int depth, double tol,
                            const double *full_in)
 {
-    double full[3], half[3], two[3], Fm = 0.5 * (Fa + Fi);
-    if (full_in) { full[0] = full_in[0]; full[1] = full_in[1]; full[2] = full_in[2]; }
-    else mft__cft_step(E, st, dt, Fi, full);
+    /* full_in is read in place: a copy would load it as a pair, which the
+     * three single stores that wrote it cannot forward (a stall) */
+    double fb[3], half[3], two[3], Fm = 0.5 * (Fa + Fi);
+    const double *full = full_in;
+    if (!full) { mft__cft_step(E, st, dt, depth + 1, Fi, fb); full = fb; }
     if (fabs(full[0] - st[0]) <= 1e-3 * tol && fabs(full[1] - st[1]) <= 1e-3 * tol * E->S * E->kv) {
         st[0] = full[0]; st[1] = full[1]; st[2] = full[2]; /* at rest */
         return;
     }
-    mft__cft_step(E, st, 0.5 * dt, Fm, half);
-    mft__cft_step(E, half, 0.5 * dt, Fi, two);
+    mft__cft_step(E, st, 0.5 * dt, depth, Fm, half);
+    mft__cft_step(E, half, 0.5 * dt, depth, Fi, two);
     if (depth <= 0 || fabs(full[0] - two[0]) <= tol) {
         st[0] = two[0]; st[1] = two[1]; st[2] = two[2];
         return;
@@ -9573,17 +9706,24 @@ static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fa, 
 static void mft__cft_start(mft__cft_env *E, const mft_cft_model *m, double F0, double W,
                            double st[][3])
 {
-    mft__cft_env Q = *E;
+    mft__cft_env Q; /* E without rate effects; its steps use the one level below */
     int j, nf = m->folds;
     double wopen = E->w0 + (m->law.nseg > 1 ? m->law.brk[m->law.nseg - 2] : 0.0);
+    Q.law = E->law;
+    Q.S = E->S;
     Q.c = 0.0;
+    Q.Ff = E->Ff;
+    Q.w0 = E->w0;
     Q.kv = 0.0;
+    Q.tau = E->tau;
+    Q.ok = 1;
+    Q.cdt[MFT__CFT_LVL - 1] = 0.0;
     for (j = 0; j < nf; ++j) {
         double z[3];
         z[0] = j < m->start_open ? (wopen > 0.0 ? wopen : 0.0) : 0.0;
         z[1] = 0.0;
         z[2] = 0.0;
-        mft__cft_step(&Q, z, 1.0, F0 + W * (double)(nf - j), st[j]);
+        mft__cft_step(&Q, z, 1.0, MFT__CFT_LVL - 1, F0 + W * (double)(nf - j), st[j]);
     }
     E->ok &= Q.ok;
 }
@@ -9603,14 +9743,62 @@ static void mft__cft_start(mft__cft_env *E, const mft_cft_model *m, double F0, d
 typedef struct mft__cft_dc {
     mft__cft_env *E;
     int nf;
-    double A, rel, C, d0, F;
+    double A, rel, C, d0, F, Ff;
     double w[MFT_CAL_MAX_FOLDS], wn[MFT_CAL_MAX_FOLDS], qr[MFT_CAL_MAX_FOLDS], Wg[MFT_CAL_MAX_FOLDS];
+    double fr[MFT_CAL_MAX_FOLDS];  /* friction of a sliding fold: +Ff opening, -Ff closing, 0 stuck */
     int seg[MFT_CAL_MAX_FOLDS], dir[MFT_CAL_MAX_FOLDS]; /* seg -1: contact at w = 0 */
+    int stk[MFT_CAL_MAX_FOLDS];    /* 1: stuck by friction (w_j held) */
 } mft__cft_dc;
 
+/* the force that holds fold j at w: a sliding fold's friction included */
 static double mft__cft_dc_G(const mft__cft_dc *D, int j, double w)
 {
-    return D->E->S * mft_law_force(D->E->law, w - D->E->w0) + D->A * (w - D->wn[j]) + D->qr[j] - D->Wg[j];
+    int s;
+    return D->E->S * mft__cft_f(D->E->law, w - D->E->w0, &s) + D->A * (w - D->wn[j]) + D->qr[j] - D->Wg[j] + D->fr[j];
+}
+
+/* fold j starts to slide in direction s (+1 opening, -1 closing) */
+static void mft__cft_dc_slide(mft__cft_dc *D, int j, int s)
+{
+    D->stk[j] = 0;
+    D->fr[j] = s > 0 ? D->Ff : -D->Ff;
+    D->dir[j] = s;
+}
+
+/* no fold sliding and a rigid machine (C = 0): the force jumps to the
+ * first threshold in the direction of travel num: a fold in contact is
+ * released at G_j(0), a stuck fold slides at G_j(w_j) +- Ff. Returns 1 if
+ * a fold was set moving, 0 if the step is done. With friction a travel
+ * within roundoff of x is none (else two stuck folds could trade the
+ * sliding at each step of a hold, the force jumping by 2 Ff each time). */
+static int mft__cft_dc_rigid(mft__cft_dc *D, double num, double x)
+{
+    const mft_law *L = D->E->law;
+    double up = HUGE_VAL, dn = -HUGE_VAL, stop = HUGE_VAL;
+    int j, ju = -1, jd = -1;
+    for (j = 0; j < D->nf; ++j) {
+        double g;
+        if (D->seg[j] >= 0 && !D->stk[j]) continue;
+        g = D->seg[j] < 0 ? mft__cft_dc_G(D, j, 0.0) : mft__cft_dc_G(D, j, D->w[j]) + D->Ff;
+        if (g < up) { up = g; ju = j; }
+        if (D->seg[j] < 0 || !(D->w[j] > 0.0)) { /* on the stop (a stuck fold at w = 0 too) */
+            g -= (D->seg[j] < 0 ? D->fr[j] : D->Ff) + D->Ff;
+            if (g < stop) stop = g;
+        } else if (g - 2.0 * D->Ff > dn) { dn = g - 2.0 * D->Ff; jd = j; }
+    }
+    if (D->Ff > 0.0 && fabs(num) <= 1e-12 * (1.0 + fabs(x))) return 0;
+    if (num > 0.0) {
+        D->F = up;
+        if (D->seg[ju] < 0) { D->seg[ju] = mft_law_segment(L, -D->E->w0); D->dir[ju] = 1; }
+        else mft__cft_dc_slide(D, ju, 1);
+        return 1;
+    }
+    if (num < 0.0 && jd >= 0) { D->F = dn; mft__cft_dc_slide(D, jd, -1); return 1; }
+    /* the crosshead driven past full contact: the contact takes a
+     * stiffness of 1000 S k1 per fold (a steep, finite compressive force
+     * instead of none) */
+    if (num < 0.0) D->F = stop + num * 1e3 * D->E->S * L->k[0] / D->nf;
+    return 0;
 }
 
 static double mft__cft_dc_slope(const mft__cft_dc *D, int j)
@@ -9658,45 +9846,37 @@ static int mft__cft_dc_snap(mft__cft_dc *D, int j)
     return 1;
 }
 
-/* move the chain to the crosshead position x; MFT_OK or a failure code */
+/* move the chain to the crosshead position x; MFT_OK or a failure code.
+ * Folds stuck by friction carry no motion (like contact) and slide when
+ * the force reaches G_j(w_j) +- Ff in the direction of dF; a sliding fold
+ * whose move would reverse it sticks instead (docs/CALIBRATION.md §2). */
 static int mft__cft_dc_march(mft__cft_dc *D, double x)
 {
     const mft_law *L = D->E->law;
     double w0 = D->E->w0;
-    int it, j, nf = D->nf, maxev = 32 + 8 * nf * L->nseg;
+    int it, j, nf = D->nf, maxev = 32 + 8 * nf * L->nseg, fresh = -1;
+    if (D->Ff > 0.0) maxev += 8 * nf;
     for (it = 0; it < maxev; ++it) {
-        double Ct = D->C, num, sumw = 0.0, dF, lam = 1.0, dw[MFT_CAL_MAX_FOLDS];
-        int nneg = 0, neg = -1, ev = -1, kind = 0;
+        double Ct = D->C, num, sumw = 0.0, dF, lam = 1.0, dw[MFT_CAL_MAX_FOLDS], mj[MFT_CAL_MAX_FOLDS], gj[MFT_CAL_MAX_FOLDS];
+        int nneg = 0, neg = -1, ev = -1, kind = 0, rev = -1;
         for (j = 0; j < nf; ++j) sumw += D->w[j];
         num = x - (sumw + D->C * D->F + D->d0);
         for (j = 0; j < nf; ++j) {
             double g;
-            if (D->seg[j] < 0) continue;
-            g = mft__cft_dc_slope(D, j);
+            if (D->seg[j] < 0 || D->stk[j]) continue;
+            g = gj[j] = mft__cft_dc_slope(D, j);
+            mj[j] = mft__cft_dc_G(D, j, D->w[j]) - D->F; /* the fold's remaining imbalance */
             Ct += 1.0 / g;
-            num += (mft__cft_dc_G(D, j, D->w[j]) - D->F) / g;
+            num += mj[j] / g;
             if (g < 0.0) { ++nneg; neg = j; }
         }
         if (!((nneg == 0 && Ct > 0.0) || (nneg == 1 && Ct < 0.0))) {
-            if (nneg == 0) { /* every fold in contact, rigid machine */
-                double best = HUGE_VAL;
-                for (j = 0; j < nf; ++j) {
-                    double g0 = mft__cft_dc_G(D, j, 0.0);
-                    if (g0 < best) { best = g0; ev = j; }
-                }
-                if (!(num > 0.0)) {
-                    /* the crosshead driven past full contact: the contact
-                     * takes a stiffness of 1000 S k1 per fold (a steep,
-                     * finite compressive force instead of none) */
-                    if (num < 0.0) D->F = best + num * 1e3 * D->E->S * L->k[0] / nf;
-                    return MFT_OK;
-                }
-                D->F = best;
-                D->seg[ev] = mft_law_segment(L, -w0);
-                D->dir[ev] = 1;
+            if (nneg == 0) { /* no fold sliding, rigid machine */
+                if (!mft__cft_dc_rigid(D, num, x)) return MFT_OK;
                 continue;
             }
-            if (neg < 0 || !mft__cft_dc_snap(D, neg)) return MFT_ERR_LAW_UNSTABLE;
+            if (D->Ff > 0.0) D->fr[neg] = D->dir[neg] >= 0 ? D->Ff : -D->Ff;
+            if (!mft__cft_dc_snap(D, neg)) return MFT_ERR_LAW_UNSTABLE;
             continue;
         }
         dF = num / Ct;
@@ -9712,7 +9892,17 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
                 }
                 continue;
             }
-            dw[j] = (dF - (mft__cft_dc_G(D, j, D->w[j]) - D->F)) / mft__cft_dc_slope(D, j);
+            if (D->stk[j]) { /* stuck: slides when F reaches G_j(w_j) +- Ff */
+                double g0 = mft__cft_dc_G(D, j, D->w[j]);
+                if (dF > 0.0 || (dF < 0.0 && D->w[j] > 0.0)) {
+                    l = (g0 + (dF > 0.0 ? D->Ff : -D->Ff) - D->F) / dF;
+                    if (l < 0.0) l = 0.0;
+                    if (l < lam) { lam = l; ev = j; kind = dF > 0.0 ? 5 : 6; }
+                }
+                continue;
+            }
+            dw[j] = (dF - mj[j]) / gj[j];
+            if (D->Ff > 0.0 && dw[j] * D->fr[j] < 0.0 && j != fresh && rev < 0) rev = j;
             if (dw[j] > 0.0 && D->seg[j] + 1 < L->nseg) {
                 b = w0 + L->brk[D->seg[j]];
                 l = (b - D->w[j]) / dw[j];
@@ -9728,6 +9918,12 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
                 if (l < lam) { lam = l; ev = j; kind = k2; }
             }
         }
+        if (rev >= 0) { /* a sliding fold that would reverse sticks */
+            D->stk[rev] = 1;
+            D->fr[rev] = 0.0;
+            fresh = -1;
+            continue;
+        }
         D->F += lam * dF;
         for (j = 0; j < nf; ++j) {
             D->w[j] += lam * dw[j];
@@ -9735,10 +9931,12 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
             else if (dw[j] < 0.0) D->dir[j] = -1;
         }
         if (ev < 0) return MFT_OK;
+        fresh = kind >= 5 ? ev : -1;
         if (kind == 1) { D->w[ev] = w0 + L->brk[D->seg[ev]]; D->seg[ev]++; }
         else if (kind == 2) { D->seg[ev]--; D->w[ev] = w0 + L->brk[D->seg[ev]]; }
-        else if (kind == 4) { D->w[ev] = 0.0; D->seg[ev] = -1; }
-        else { D->w[ev] = 0.0; D->seg[ev] = mft_law_segment(L, -w0); D->dir[ev] = 1; }
+        else if (kind == 4) { D->w[ev] = 0.0; D->seg[ev] = -1; D->fr[ev] = D->Ff; }
+        else if (kind == 3) { D->w[ev] = 0.0; D->seg[ev] = mft_law_segment(L, -w0); D->dir[ev] = 1; }
+        else mft__cft_dc_slide(D, ev, kind == 5 ? 1 : -1);
     }
     return MFT_ERR_NOT_CONVERGED;
 }
@@ -9749,12 +9947,12 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
     mft__cft_dc D;
     double st[MFT_CAL_MAX_FOLDS][3];
     int i, j, k, nf = m->folds, rate = t && (E->c > 0.0 || E->kv > 0.0), nsub, rc;
-    if (E->Ff > 0.0) return MFT_ERR_UNSUPPORTED; /* friction: force control only */
-    memset(&D, 0, sizeof D);
-    D.E = E;
+    D.E = E; /* the fold arrays are set for the nf folds below */
     D.nf = nf;
+    D.A = D.rel = 0.0;
     D.C = C;
     D.d0 = d0;
+    D.Ff = E->Ff;
     nsub = rate ? (m->substeps > 0 ? (m->substeps < 10 ? 1 << m->substeps : 1024) : 8) : 1;
     /* at rest at F = 0, then quasi-statically to the first position */
     mft__cft_start(E, m, 0.0, W, st);
@@ -9762,9 +9960,12 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
     D.F = 0.0;
     for (j = 0; j < nf; ++j) {
         D.w[j] = D.wn[j] = st[j][0];
+        D.qr[j] = D.fr[j] = 0.0;
         D.Wg[j] = W * (double)(nf - j);
         D.dir[j] = 1;
+        D.stk[j] = D.Ff > 0.0; /* at rest: friction holds every fold */
         D.seg[j] = mft__cft_dc_seg_at(&D, j);
+        if (D.seg[j] < 0) D.stk[j] = 0, D.fr[j] = D.Ff;
     }
     for (i = 0; i < n; ++i) {
         double sumw = 0.0;
@@ -9795,10 +9996,19 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
     return MFT_OK;
 }
 
+/* 1 if every v[0..n-1] is finite (v - v is 0 exactly then, NaN else);
+ * without a branch per value */
+static int mft__cft_finite_all(const double *v, int n)
+{
+    int i, bad = 0;
+    for (i = 0; i < n; ++i) bad |= !(v[i] - v[i] == 0.0);
+    return !bad;
+}
+
 MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
                               double *out, double *w_out)
 {
-    double st[MFT_CAL_MAX_FOLDS][3], W, C, d0;
+    double st[MFT_CAL_MAX_FOLDS][3], W, C, d0, uo = 0.0;
     mft__cft_env E;
     int nf, i, j, p, rate, depth, rc;
     if (!m || !in || !out || n < 0) return MFT_ERR_ARG;
@@ -9811,7 +10021,7 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
     for (j = 0; j < m->law.nseg; ++j)
         if (!mft__finite(m->law.k[j]) || (j + 1 < m->law.nseg && !mft__finite(m->law.brk[j]))) return MFT_ERR_NONFINITE;
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) if (!mft__finite(m->effect[p])) return MFT_ERR_NONFINITE;
-    for (i = 0; i < n; ++i) if (!mft__finite(in[i]) || (t && !mft__finite(t[i]))) return MFT_ERR_NONFINITE;
+    if (!mft__cft_finite_all(in, n) || (t && !mft__cft_finite_all(t, n))) return MFT_ERR_NONFINITE;
     E.law = &m->law;
     E.S = 2.0 * MFT__PI * m->R * (m->force_scale > 0.0 ? m->force_scale : 1.0);
     E.c = m->effect[MFT_CAL_P_DAMPING];
@@ -9820,6 +10030,7 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
     E.kv = m->effect[MFT_CAL_P_CREEP_K];
     E.tau = m->effect[MFT_CAL_P_CREEP_TAU];
     E.ok = 1;
+    mft__cft_env_reset(&E);
     W = m->effect[MFT_CAL_P_WEIGHT] * m->gravity_sign;
     C = m->effect[MFT_CAL_P_COMPLIANCE];
     d0 = m->effect[MFT_CAL_P_SENSOR_OFFSET];
@@ -9834,6 +10045,11 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
         depth = m->substeps > 0 ? (m->substeps < 12 ? m->substeps : 12) : 6;
         for (i = 0; i < n; ++i) {
             double sumw = 0.0;
+            if (i > 0 && !rate && in[i] == in[i - 1]) { /* rate independent: same F, same state */
+                out[i] = uo;
+                if (w_out) memcpy(w_out + (size_t)i * nf, w_out + (size_t)(i - 1) * nf, sizeof(double) * (size_t)nf);
+                continue;
+            }
             if (i == 0) mft__cft_start(&E, m, in[0], W, st);
             /* between samples the force is a straight ramp, or a step
              * just after the earlier sample where the record holds a
@@ -9845,20 +10061,17 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
                 } else if (rate) {
                     double Fa = (step ? in[i] : in[i - 1]) + W * (double)(nf - j);
                     mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fa, Fi, depth, 2e-4, NULL);
-                } else if (in[i] != in[i - 1]) { /* rate independent: same F, same state */
-                    double o[3];
-                    mft__cft_step(&E, st[j], 1.0, Fi, o);
-                    st[j][0] = o[0]; st[j][1] = o[1]; st[j][2] = o[2];
+                } else { /* rate independent: one solve at the new F (in place) */
+                    mft__cft_step(&E, st[j], 1.0, MFT__CFT_LVL - 1, Fi, st[j]);
                 }
                 sumw += st[j][0];
             }
             if (!E.ok) return MFT_ERR_LAW_UNSTABLE;
-            out[i] = sumw + C * in[i] + d0;
+            out[i] = uo = sumw + C * in[i] + d0;
             if (w_out) for (j = 0; j < nf; ++j) w_out[(size_t)i * nf + j] = st[j][0];
         }
     }
-    for (i = 0; i < n; ++i) if (!mft__finite(out[i])) return MFT_ERR_NONFINITE;
-    return MFT_OK;
+    return mft__cft_finite_all(out, n) ? MFT_OK : MFT_ERR_NONFINITE;
 }
 
 
@@ -10426,6 +10639,7 @@ typedef struct mft__cal_fit {
     double  delta;   /* > 0: pseudo-Huber residuals with this scale             */
     double *tmp;     /* (longest trial)                                         */
     double  dscale[5], tau, sigma;
+    int     one_spec;  /* > 0: the residual covers specimen one_spec - 1 only */
     mft_law fixed;   /* nlaw == 0 (MFT data): the circular law, held fixed      */
 } mft__cal_fit;
 
@@ -10595,6 +10809,7 @@ static void mft__cal_select(mft__cal_fit *F, int which)
     F->m = 0;
     for (tr = 0; tr < d->ntrial; ++tr) {
         F->roff[tr] = F->m;
+        if (F->one_spec > 0 && d->trial_spec[tr] != F->one_spec - 1) continue;
         for (i = d->trial_start[tr]; i < d->trial_start[tr + 1]; ++i) F->m += F->rset[i] == which;
     }
     F->roff[d->ntrial] = F->m;
@@ -11975,6 +12190,232 @@ static int mft__cal_comply_set(const mft__cal_fit *f, double *t, double C)
     return 1;
 }
 
+/* theta t of fit f given every specimen's law values tl (5 each): the
+ * population the mean specimen, the deviations from it */
+static void mft__cal_put_laws(const mft__cal_fit *f, double *t, double tl[][5])
+{
+    int s, k, ns = f->nspec;
+    for (k = 0; k < 5; ++k) {
+        double mean = 0.0;
+        for (s = 0; s < ns; ++s) mean += tl[s][k] / ns;
+        t[k] = mean;
+        for (s = 0; s + 1 < ns; ++s) t[5 + 5 * s + k] = (tl[s][k] - mean) / f->dscale[k];
+        t[5 + 5 * (ns - 1) + k] = 0.0; /* implied */
+    }
+}
+
+/* Specimen s's branches read off its training rows. On a sample where no
+ * fold is on the spinodal or in contact, the folds' travel X = x - C F -
+ * d0 - n w0 = (F/Lc) (n_c/k1 + n_o/k3) + n_o ws is linear in (1/k1, 1/k3,
+ * ws): least squares with the counts n_c, n_o of closed and open folds
+ * from the model th first, then twice with each sample's count the one
+ * its travel is nearest to on the branches read. The spinodal keeps its
+ * slope k2 (under displacement control it decides whether a fold snaps
+ * or is held) and the snap forces leave the range of the forces each
+ * branch was read at. The fit alone cannot move k3 or ws across the point
+ * where the contraction trials' open folds would close; this start is on
+ * the far side. 1 if tl was read. */
+static int mft__cal_branch_fold_counts(const mft__cal_fit *cf, const mft_cft_model *m, const double *w, int *no)
+{
+    int j, nc = 0, nf = cf->folds;
+    *no = 0;
+    for (j = 0; j < nf; ++j) {
+        int ph = w[j] > 0.0 ? mft_law_phase(&m->law, w[j] - m->effect[MFT_CAL_P_REST_OFFSET]) : 1;
+        if (ph == 0) ++nc; else if (ph == 2) ++*no;
+    }
+    return nc + *no == nf;
+}
+
+static int mft__cal_branch_read(const mft__cal_fit *cf, const double *th, int s, double *wbuf, size_t wcap, double *ybuf,
+                                double noise, int iter, const double *kf, int nkf, double tl[][5])
+{
+    const mft_cal_data *d = cf->d;
+    double p[3] = {0, 0, 0}, Lc = 2.0 * MFT__PI * cf->R, C, d0, w0, fo = HUGE_VAL, fc = -HUGE_VAL;
+    int tr, i, j, k, nf = cf->folds, pass;
+    mft_cft_model m;
+    if (cf->use[MFT_CAL_P_WEIGHT] || mft__cal_model(cf, th, s, &m) != MFT_OK || m.law.nseg != 3) return 0;
+    C = m.effect[MFT_CAL_P_COMPLIANCE];
+    d0 = m.effect[MFT_CAL_P_SENSOR_OFFSET];
+    w0 = m.effect[MFT_CAL_P_REST_OFFSET];
+    for (pass = 0; pass < 4; ++pass) {
+        double M[9] = {0}, b[3] = {0}, Mi[9], wk[40], cond;
+        if (pass > 0 && pass < 3 && !iter) continue;
+        int nrow = 0, nopen = 0;
+        for (tr = 0; tr < d->ntrial; ++tr) {
+            int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a;
+            if (d->trial_spec[tr] != s) continue;
+            if (pass == 0 && ((size_t)n * nf > wcap || mft__cal_sim_trial(cf, th, tr, ybuf, wbuf) != MFT_OK)) continue;
+            for (i = 0; i < n; ++i) {
+                double Fi = cf->ymeas[a + i], X = cf->xin[a + i] - C * Fi - d0 - nf * w0, f = Fi / Lc, row[3], eb = HUGE_VAL;
+                int no = 0;
+                if (cf->rset[a + i] != 0) continue;
+                if (pass == 0) {
+                    if (!mft__cal_branch_fold_counts(cf, &m, wbuf + (size_t)i * nf, &no)) continue;
+                } else
+                    for (k = 0; k <= nf; ++k) {
+                        double e = fabs(X - f * ((nf - k) * p[0] + k * p[1]) - k * p[2]);
+                        if (e < eb) { eb = e; no = k; }
+                    }
+                if (pass == 3) {
+                    if (no > 0 && f < fo) fo = f;
+                    if (no < nf && f > fc) fc = f;
+                    continue;
+                }
+                row[0] = f * (nf - no); row[1] = f * no; row[2] = no;
+                for (j = 0; j < 3; ++j) {
+                    b[j] += row[j] * X;
+                    for (k = 0; k < 3; ++k) M[3 * j + k] += row[j] * row[k];
+                }
+                ++nrow;
+                nopen += no > 0;
+            }
+        }
+        if (pass == 3) break;
+        if (nrow < 4 || nopen < 2 || mft__cal_pinv(M, 3, Mi, &cond, wk) < 3) return 0;
+        for (j = 0; j < 3; ++j) p[j] = Mi[3 * j] * b[0] + Mi[3 * j + 1] * b[1] + Mi[3 * j + 2] * b[2];
+        if (!(p[0] > 0.0 && p[1] > 0.0 && p[2] > 0.0)) return 0;
+    }
+    for (k = 0; k < nkf; ++k) { /* the spinodal slope k2 kf[k] times the model's */
+        double k2 = kf[k] * m.law.k[1], den;
+        mft__cal_law_values(cf, th, s, tl[k]);
+        tl[k][0] = 1.0 / p[0];
+        tl[k][2] = 1.0 / p[1];
+        tl[k][3] = p[2];
+        if (tl[k][1] < fc + noise / Lc) tl[k][1] = fc + noise / Lc;
+        den = 1.0 / tl[k][2] - 1.0 / k2;
+        if (k2 < 0.0 && den > 0.0) tl[k][4] = (tl[k][1] / tl[k][0] - tl[k][1] / k2 - tl[k][3]) / den;
+        if (tl[k][4] > fo - noise / Lc) tl[k][4] = fo - noise / Lc;
+    }
+    return 1;
+}
+
+/* law values tl (k1, f1, k3, ws, f2) with the spinodal slope k2 times
+ * fac, the branches and f1 kept (f2 follows); 0 if that law is not valid */
+static int mft__cal_k2_scaled(double tl[5], double fac)
+{
+    double l1 = tl[1] / tl[0], l2 = tl[3] + tl[4] / tl[2], k2, den;
+    if (!(l2 > l1) || !(tl[0] > 0.0) || !(tl[2] > 0.0)) return 0;
+    k2 = fac * (tl[4] - tl[1]) / (l2 - l1);
+    den = 1.0 / tl[2] - 1.0 / k2;
+    if (!(k2 < 0.0) || !(den > 0.0)) return 0;
+    tl[4] = (l1 - tl[1] / k2 - tl[3]) / den;
+    return tl[3] + tl[4] / tl[2] > l1;
+}
+
+/* robust training objective of specimen s's rows alone (no prior rows) */
+static double mft__cal_spec_obj(mft__cal_run *R, const mft__cal_fit *cf, const double *t, int s)
+{
+    mft__cal_fit G = *cf;
+    double v;
+    G.one_spec = s + 1;
+    mft__cal_select(&G, 0);
+    G.mprior = 0;
+    G.delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
+    v = G.m > 0 && mft__cal_resid(&G, t, -1, R->rb) == MFT_OK ? mft__cal_dot(R->rb, R->rb, G.m) : HUGE_VAL;
+    return v;
+}
+
+/* every specimen's law replaced by the best (its own rows' robust
+ * objective; a specimen's rows depend on its law and the effects only) of
+ * its law and its branches read off the data (mft__cal_branch_read: in
+ * the model's phases, then iterated on the samples' nearest counts; and
+ * both again in the phases of the other specimens' mean law, for a law
+ * that puts the folds in no readable phase) */
+static void mft__cal_branches(mft__cal_run *R, const mft__cal_fit *cf, double *t)
+{
+    static const double kf[3] = {1.0, 0.88, 1.12};
+    double tl[MFT_CAL_MAX_SPEC][5], tc[3][5], tn[MFT_CAL_MAX_PARAMS], mean[5], best;
+    int s, k, v, o, sw, ns = cf->nspec;
+    size_t cap = (size_t)R->rows * R->npmax;
+    if (cf->nlaw != 5 || cf->nd != 5 || ns < 2 || cf->control != 1) return;
+    for (s = 0; s < ns; ++s) mft__cal_law_values(cf, t, s, tl[s]);
+    for (sw = 0; sw < 2 * ns; ++sw) { /* twice: the others' mean read too */
+        s = sw % ns;
+        mft__cal_put_laws(cf, tn, tl);
+        for (k = 5 * (ns + 1); k < cf->np; ++k) tn[k] = t[k];
+        best = mft__cal_spec_obj(R, cf, tn, s);
+        for (v = 0; v < 4; ++v) {
+            double tm[MFT_CAL_MAX_SPEC][5], val;
+            memcpy(tm, tl, sizeof tm);
+            if (v >= 2) {
+                for (k = 0; k < 5; ++k) {
+                    mean[k] = 0.0;
+                    for (o = 0; o < ns; ++o) if (o != s) mean[k] += tl[o][k] / (ns - 1);
+                    tm[s][k] = mean[k];
+                }
+            }
+            mft__cal_put_laws(cf, tn, tm);
+            for (k = 5 * (ns + 1); k < cf->np; ++k) tn[k] = t[k];
+            if (!mft__cal_branch_read(cf, tn, s, R->J, cap, R->rt, R->noise_ref, v & 1, kf, 3, tc)) continue;
+            for (o = 0; o < 3; ++o) {
+                memcpy(tm[s], tc[o], sizeof tc[o]);
+                mft__cal_put_laws(cf, tn, tm);
+                val = mft__cal_spec_obj(R, cf, tn, s);
+                if (val < best) { best = val; memcpy(tl[s], tc[o], sizeof tc[o]); }
+            }
+        }
+    }
+    mft__cal_put_laws(cf, tn, tl);
+    for (k = 5 * (ns + 1); k < cf->np; ++k) tn[k] = t[k];
+    memcpy(t, tn, sizeof(double) * (size_t)cf->np);
+}
+
+/* Each specimen's law refitted alone on its own trials, the effects held
+ * (its 5 law values by LM, no prior, from its own law in t and from the
+ * population's; the better training fit kept), then the population the
+ * mean specimen again. Under displacement control the joint fit moves a
+ * specimen's law only together with the implied last one and against
+ * the prior, and a law that puts a contraction trial's open folds past
+ * the closing snap is a wall it does not cross; alone, a specimen has 5
+ * parameters and none of that. Returns the robust training objective of
+ * the result (HUGE_VAL if a specimen failed: t is then unchanged). */
+static double mft__cal_spec_refit(mft__cal_run *R, mft__cal_fit *cf, double *t)
+{
+    double tl[MFT_CAL_MAX_SPEC][5], g[MFT_CAL_MAX_PARAMS], gb[MFT_CAL_MAX_PARAMS], step[MFT_CAL_MAX_PARAMS], v;
+    int s, k, p, st, ns = cf->nspec, np = cf->np;
+    mft__cal_fit G;
+    mft_cal_lsq_info inf;
+    if (cf->nlaw != 5 || cf->nd != 5 || ns < 2 || cf->control != 1) return HUGE_VAL;
+    G = *cf;
+    G.nd = 0;
+    mft__cal_layout(&G, cf->use);
+    G.delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
+    for (s = 0; s < ns; ++s) {
+        double best = HUGE_VAL;
+        G.one_spec = s + 1;
+        mft__cal_select(&G, 0);
+        if (G.m == 0) { mft__cal_law_values(cf, t, s, tl[s]); continue; }
+        double sv[4], sg[4][MFT_CAL_MAX_PARAMS];
+        int ord[4] = {0, 1, 2, 3}, i, j;
+        for (st = 0; st < 4; ++st) { /* the starts, screened by their objective */
+            sv[st] = HUGE_VAL;
+            mft__cal_law_values(cf, t, st == 1 ? -1 : s, sg[st]);
+            if (st >= 2 && !mft__cal_k2_scaled(sg[st], st == 2 ? 1.12 : 0.88)) continue;
+            for (p = 0; p < MFT_CAL_P_COUNT; ++p) if (G.use[p]) sg[st][G.pidx[p]] = t[cf->pidx[p]];
+            sv[st] = mft__cal_obj(R, &G, sg[st], -1);
+        }
+        for (i = 1; i < 4; ++i)
+            for (j = i; j > 0 && sv[ord[j]] < sv[ord[j - 1]]; --j) { k = ord[j]; ord[j] = ord[j - 1]; ord[j - 1] = k; }
+        for (i = 0; i < 3 && sv[ord[i]] < HUGE_VAL; ++i) { /* LM from the best three */
+            memcpy(g, sg[ord[i]], sizeof(double) * (size_t)G.np);
+            mft__cal_steps(R, &G, g, step);
+            for (k = 5; k < G.np; ++k) step[k] = 0.0; /* the effects are the model's */
+            if (mft_cal_lsq(mft__cal_resid, &G, G.np, G.m, g, step, R->max_iter, NULL, &inf, R->ctx) != MFT_OK) continue;
+            if (inf.rss < best) { best = inf.rss; memcpy(gb, g, sizeof(double) * 5); }
+        }
+        if (!(best < HUGE_VAL)) return HUGE_VAL;
+        memcpy(tl[s], gb, sizeof(double) * 5);
+    }
+    mft__cal_put_laws(cf, g, tl);
+    for (k = 5 + 5 * ns; k < np; ++k) g[k] = t[k];
+    mft__cal_select(cf, 0);
+    cf->delta = G.delta;
+    v = mft__cal_obj(R, cf, g, -1);
+    cf->delta = 0.0;
+    if (v < HUGE_VAL) memcpy(t, g, sizeof(double) * (size_t)np);
+    return v;
+}
+
 /* 1-D scan of the compliance candidate: C from 5 % to 90 % of the
  * closed-branch fold compliance n/(Lc k1) of t, every branch kept
  * (mft__cal_comply_set); t moves to the C of the lowest robust training
@@ -11984,23 +12425,45 @@ static int mft__cal_comply_set(const mft__cal_fit *f, double *t, double C)
 static void mft__cal_comply_scan(mft__cal_run *R, mft__cal_fit *cf, double *t)
 {
     static const double frac[9] = {0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.75, 0.9};
-    double best = HUGE_VAL, tb[MFT_CAL_MAX_PARAMS], tt[MFT_CAL_MAX_PARAMS], c1;
-    int k, np = cf->np;
+    double top[3][MFT_CAL_MAX_PARAMS], tv[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, tt[MFT_CAL_MAX_PARAMS], c1, best = HUGE_VAL;
+    int k, j, np = cf->np, ntop = cf->control == 1 && cf->nd == 5 ? 3 : 1;
     if (!(t[0] > 0.0)) return;
     c1 = cf->folds / (2.0 * MFT__PI * cf->R * t[0]);
     t[cf->pidx[MFT_CAL_P_COMPLIANCE]] = 0.0; /* the branches of the model without it */
-    memcpy(tb, t, sizeof(double) * (size_t)np);
     mft__cal_select(cf, 0);
-    cf->delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
     for (k = 0; k < 9; ++k) {
         double v;
         memcpy(tt, t, sizeof(double) * (size_t)np);
         if (!mft__cal_comply_set(cf, tt, frac[k] * c1)) continue;
+        mft__cal_branches(R, cf, tt);
+        mft__cal_select(cf, 0);
+        cf->delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
         v = mft__cal_obj(R, cf, tt, -1);
-        if (v < best) { best = v; memcpy(tb, tt, sizeof(double) * (size_t)np); }
+        cf->delta = 0.0;
+        for (j = ntop - 1; j >= 0 && v < tv[j]; --j) {
+            if (j + 1 < ntop) { tv[j + 1] = tv[j]; memcpy(top[j + 1], top[j], sizeof(double) * (size_t)np); }
+            tv[j] = v;
+            memcpy(top[j], tt, sizeof(double) * (size_t)np);
+        }
     }
-    cf->delta = 0.0;
-    memcpy(t, tb, sizeof(double) * (size_t)np);
+    if (!(tv[0] < HUGE_VAL)) return;
+    memcpy(t, top[0], sizeof(double) * (size_t)np);
+    if (ntop == 1) return;
+    /* the best few C with every specimen's law refitted there */
+    for (j = 0; j < ntop && tv[j] < HUGE_VAL; ++j) {
+        double v = mft__cal_spec_refit(R, cf, top[j]);
+        if (v < best) { best = v; memcpy(t, top[j], sizeof(double) * (size_t)np); }
+    }
+    /* and C refined about the best: the snaps fix it finer than the grid */
+    for (k = 0; k < 4 && best < HUGE_VAL; ++k) {
+        static const double fine[4] = {0.86, 1.16, 0.93, 1.08};
+        double v, C = t[cf->pidx[MFT_CAL_P_COMPLIANCE]];
+        memcpy(tt, t, sizeof(double) * (size_t)np);
+        if (!mft__cal_comply_set(cf, tt, fine[k] * C)) continue;
+        mft__cal_branches(R, cf, tt);
+        v = mft__cal_spec_refit(R, cf, tt);
+        if (v < best) { best = v; memcpy(t, tt, sizeof(double) * (size_t)np); }
+    }
 }
 
 /* candidate e refitted from the current model (several starts where the
@@ -12070,6 +12533,8 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
             memcpy(cth, tstart, sizeof(double) * (size_t)cf->np);
             ok = 1;
         }
+        /* a start that reached the noise leaves the others nothing to find */
+        if (ok && bestrss <= 1.1025 * R->noise_ref * R->noise_ref * cf->m) break;
     }
     return ok;
 }
@@ -12570,7 +13035,11 @@ MFT__DEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt_i
     for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) { rep->applicable[e] = 1; rep->tried_rms[e] = -1.0; }
     if (!d->col[MFT_CAL_COL_T]) rep->applicable[MFT_CAL_DAMPING] = rep->applicable[MFT_CAL_CREEP] = 0;
     if (F->gsign == 0.0) rep->applicable[MFT_CAL_GRAVITY] = 0;
-    if (F->control) rep->applicable[MFT_CAL_FRICTION] = 0; /* not modelled under displacement control */
+    /* friction is modelled under displacement control (mft_cft_simulate),
+     * not yet a candidate there: with it the selection on a sensor-offset
+     * draw of tests/test_cal_matrix.c (seed 7161) takes another path and
+     * its law misses the criterion asserted (CALIBRATION.md §8) */
+    if (F->control) rep->applicable[MFT_CAL_FRICTION] = 0;
     if (mftb)
         for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) rep->applicable[e] = e == MFT_CAL_COMPLIANCE || e == MFT_CAL_SENSOR_OFFSET;
     rc = mft__cal_baseline(&R, rep, th, &info);
