@@ -700,7 +700,8 @@ typedef struct mft_path_point {
     int    stable;      /* 1 stable, 0 unstable, -1 not classified                */
     int    nneg;        /* negative reduced-Hessian eigenvalues (-1 unknown)      */
     int    ndof;        /* dimension of the reduced Hessian                       */
-    int    nactive;     /* active contacts                                       */
+    int    nactive;     /* active contacts (-1: not evaluated, with no_stability
+                           and no_contact both set)                              */
     int    iterations;  /* corrector iterations                                  */
     double min_eig;     /* smallest reduced eigenvalue (scaled coordinates)      */
     double reaction;    /* mft_continue: axial end force [N] (the multiplier
@@ -5221,6 +5222,11 @@ typedef struct mft__cw {
     double *J, *B, *r, *rl, *rp, *dy, *c, *ya, *ta, *yb, *tb, *yp, *tp, *ys;
     double *sd, *sc, *ov; /* step predictor direction, its constraint (sc.sd = 1), orientation */
     int *piv, *lists;     /* pivots and non-zero lists of the factors in B         */
+    int *perm, *pinv, *deg; /* B = P [J rl; c^T] P^T: perm[k] the entry of y in
+                             place k (a band ordering of J's pattern), pinv its
+                             inverse; perm[0] < 0 until mft__cont_order ran     */
+    double *pv;           /* permuted right-hand side                              */
+    double bmax;          /* largest |entry| of B (mft__cont_border)               */
     const double *lu_at, *lu_c; /* the corrector converged at lu_at with the factors of
                              its last iteration (constraint row lu_c) still in B:
                              the tangent there is one solve with them (NULL: none) */
@@ -5229,16 +5235,54 @@ typedef struct mft__cw {
 /* The one factorization of the driver (dense LU on the bordered system),
  * and the solve; the factors stay in A (mft__cont_tangent solves with them
  * again). */
-static int mft__cont_lsolve(mft__cw *w, double *A, double *b)
+/* The solve with the factors in w->B: b (n1, the order of y) in place. */
+static void mft__cont_apply(mft__cw *w, double *b)
 {
-    int i, nn = w->n1 * w->n1;
-    double amax = 0.0;
+    int i;
+    for (i = 0; i < w->n1; ++i) w->pv[i] = b[w->perm[i]];
+    mft__lu_apply(w->n1, w->B, w->piv, w->pv, w->lists);
+    for (i = 0; i < w->n1; ++i) b[w->perm[i]] = w->pv[i];
+}
+
+/* Factor w->B (filled by mft__cont_border, its largest |entry| bmax) and
+ * solve for b in place. */
+static int mft__cont_lsolve(mft__cw *w, double *b)
+{
     ++w->nsolves;
     w->lu_at = NULL;
-    for (i = 0; i < nn; ++i) if (fabs(A[i]) > amax) amax = fabs(A[i]);
-    if (mft__lu_factor_amax(w->n1, A, w->piv, amax, w->lists) != MFT_OK) return MFT_ERR_SINGULAR;
-    mft__lu_apply(w->n1, A, w->piv, b, w->lists);
+    if (mft__lu_factor_amax(w->n1, w->B, w->piv, w->bmax, w->lists) != MFT_OK) return MFT_ERR_SINGULAR;
+    mft__cont_apply(w, b);
     return MFT_OK;
+}
+
+/* The order of the bordered system's unknowns (once per run, from the
+ * pattern of the first J): reverse Cuthill-McKee on the graph of J + J^T,
+ * the border (lambda) last. The chain of modules couples neighbours only,
+ * so the factors stay in a band and the LU (mft__lu_factor_amax passes over
+ * non-zeros only) does a fraction of the dense work. The numbers are those
+ * of the unpermuted system up to rounding (pivoting is partial either way). */
+static void mft__cont_order(mft__cw *w)
+{
+    int nx = w->nx, i, k, head = 0, tail = 0, *q = w->perm, *seen = w->pinv;
+    for (i = 0; i < nx; ++i) {
+        w->deg[i] = 0; seen[i] = 0;
+        for (k = 0; k < nx; ++k) if (k != i && (w->J[i * nx + k] != 0.0 || w->J[k * nx + i] != 0.0)) ++w->deg[i];
+    }
+    while (tail < nx) {
+        int start = -1;
+        for (i = 0; i < nx; ++i) if (!seen[i] && (start < 0 || w->deg[i] < w->deg[start])) start = i;
+        q[tail++] = start; seen[start] = 1;
+        while (head < tail) {
+            int v = q[head++], first = tail, a, b;
+            for (k = 0; k < nx; ++k)
+                if (!seen[k] && (w->J[v * nx + k] != 0.0 || w->J[k * nx + v] != 0.0)) { q[tail++] = k; seen[k] = 1; }
+            for (a = first + 1; a < tail; ++a) /* neighbours by degree */
+                for (b = a; b > first && w->deg[q[b]] < w->deg[q[b - 1]]; --b) { int t = q[b]; q[b] = q[b - 1]; q[b - 1] = t; }
+        }
+    }
+    for (i = 0; i < nx / 2; ++i) { int t = q[i]; q[i] = q[nx - 1 - i]; q[nx - 1 - i] = t; }
+    q[nx] = nx;
+    for (i = 0; i <= nx; ++i) w->pinv[q[i]] = i;
 }
 
 static int mft__cont_eval(mft__cw *w, const double *y, double *r, double *J, double *rl)
@@ -5271,11 +5315,18 @@ static double mft__cont_dot(const mft__cw *w, const double *a, const double *b)
 static void mft__cont_border(mft__cw *w, const double *c)
 {
     int i, k, nx = w->nx, n1 = w->n1;
+    const int *pi = w->pinv;
+    double amax = 0.0;
+    if (w->perm[0] < 0) mft__cont_order(w);
     for (i = 0; i < nx; ++i) {
-        for (k = 0; k < nx; ++k) w->B[i * n1 + k] = w->J[i * nx + k];
-        w->B[i * n1 + nx] = w->rl[i];
+        double *row = w->B + (size_t)pi[i] * n1;
+        const double *ji = w->J + (size_t)i * nx;
+        for (k = 0; k < nx; ++k) { row[pi[k]] = ji[k]; if (fabs(ji[k]) > amax) amax = fabs(ji[k]); }
+        row[pi[nx]] = w->rl[i];
+        if (fabs(w->rl[i]) > amax) amax = fabs(w->rl[i]);
     }
-    for (k = 0; k < n1; ++k) w->B[nx * n1 + k] = c[k];
+    for (k = 0; k < n1; ++k) { w->B[(size_t)pi[nx] * n1 + pi[k]] = c[k]; if (fabs(c[k]) > amax) amax = fabs(c[k]); }
+    w->bmax = amax;
 }
 
 /* Corrector: Newton on R(y) = 0, c.(y - yref) = sigma, from y (in/out).
@@ -5303,7 +5354,7 @@ static int mft__cont_correct(mft__cw *w, const double *yref, const double *c, do
         mft__cont_border(w, c);
         for (i = 0; i < w->nx; ++i) w->dy[i] = -w->r[i];
         w->dy[w->nx] = -g;
-        if (mft__cont_lsolve(w, w->B, w->dy) != MFT_OK) return MFT_ERR_SINGULAR;
+        if (mft__cont_lsolve(w, w->dy) != MFT_OK) return MFT_ERR_SINGULAR;
         fac = 1;
         for (i = 0; i < w->n1; ++i) y[i] += w->dy[i];
     }
@@ -5320,7 +5371,7 @@ static int mft__cont_refine(mft__cw *w, const double *c, double *t)
 {
     int i, k, pass, nx = w->nx, n1 = w->n1;
     double *r = w->dy;
-    mft__lu_apply(n1, w->B, w->piv, t, w->lists);
+    mft__cont_apply(w, t);
     for (pass = 0; pass < 4; ++pass) {
         int bad = 0;
         for (i = 0; i <= nx; ++i) {
@@ -5332,7 +5383,7 @@ static int mft__cont_refine(mft__cw *w, const double *c, double *t)
         }
         if (!bad) return MFT_OK;
         if (pass == 3) break;
-        mft__lu_apply(n1, w->B, w->piv, r, w->lists);
+        mft__cont_apply(w, r);
         for (i = 0; i < n1; ++i) t[i] += r[i];
     }
     return MFT_ERR_NOT_CONVERGED;
@@ -5357,7 +5408,7 @@ static int mft__cont_tangent(mft__cw *w, const double *y, const double *c, doubl
             if (st != MFT_OK) return st;
         }
         mft__cont_border(w, c);
-        if (mft__cont_lsolve(w, w->B, t) != MFT_OK) return MFT_ERR_SINGULAR;
+        if (mft__cont_lsolve(w, t) != MFT_OK) return MFT_ERR_SINGULAR;
     }
     w->jat = NULL;
     nrm = sqrt(mft__cont_dot(w, t, t));
@@ -5407,7 +5458,7 @@ static int mft__cont_generic_stab(mft__cw *w, const double *y, int *stable, int 
     return st;
 }
 
-typedef struct mft__cpt { int stable, nneg, ndof; double min_eig; unsigned long long active; } mft__cpt;
+typedef struct mft__cpt { int stable, nneg, ndof, nactive; double min_eig; unsigned long long active; } mft__cpt;
 #define MFT__CONT_MAXEV 10
 
 static int mft__cont_classify(mft__cw *w, const double *y, mft__cpt *c, double *dir)
@@ -5415,6 +5466,7 @@ static int mft__cont_classify(mft__cw *w, const double *y, mft__cpt *c, double *
     const mft_cont_problem *pb = w->pb;
     memset(c, 0, sizeof *c);
     if (w->o.no_stability) { c->stable = -1; c->nneg = -1; }
+    if (w->o.no_stability && w->o.no_contact) { c->nactive = -1; return MFT_OK; } /* nothing to evaluate */
     if (pb->stability) {
         int st = pb->stability(pb->user, y[w->nx], y, &c->stable, &c->nneg, &c->ndof, &c->min_eig, &c->active, dir);
         if (w->o.no_stability) { c->stable = -1; c->nneg = -1; }
@@ -5438,7 +5490,7 @@ static int mft__cont_store(mft__cw *w, mft_path *p, const double *y, const doubl
     pt->tl = t ? t[w->nx] : 0.0;
     pt->kind = kind;
     pt->stable = c->stable; pt->nneg = c->nneg; pt->ndof = c->ndof; pt->min_eig = c->min_eig;
-    pt->nactive = mft__cont_popcount(c->active);
+    pt->nactive = c->nactive < 0 ? -1 : mft__cont_popcount(c->active);
     pt->iterations = iters;
     pt->reaction = 0.0; pt->end_uz = 0.0; pt->label[0] = 0;
     if (w->pb->annotate) w->pb->annotate(w->pb->user, pt->lambda, pt->x, pt);
@@ -5579,7 +5631,7 @@ static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const dou
     mft__cont_fill(&w.o);
     w.nx = pb->nx; w.n1 = pb->nx + 1; w.nq = pb->nq;
     n1 = (size_t)w.n1;
-    bytes = sizeof(double) * ((size_t)w.nx * (size_t)w.nx + n1 * n1 + (18 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(int) * (n1 * n1 + 3 * n1) + 64;
+    bytes = sizeof(double) * ((size_t)w.nx * (size_t)w.nx + n1 * n1 + (19 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(int) * (n1 * n1 + 6 * n1) + 64;
     p->count = 0; p->status = MFT_OK; p->stop = MFT_STOP_NONE; p->nfold = p->nbranch = p->ncontact = 0;
     p->nsolves = 0;
     mem = MFT_MALLOC(bytes, pb->alloc_ctx);
@@ -5591,8 +5643,11 @@ static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const dou
     for (e = 0; e < MFT__CONT_MAXEV; ++e) { yev[e] = w.ys + n1 * (size_t)(1 + 2 * e); tev[e] = yev[e] + n1; }
     ystart = tev[MFT__CONT_MAXEV - 1] + n1; tstart = ystart + n1;
     w.sd = tstart + n1; w.sc = w.sd + n1; w.ov = w.sc + n1;
-    w.piv = (int *)(void *)(w.ov + n1);
+    w.pv = w.ov + n1;
+    w.piv = (int *)(void *)(w.pv + n1);
     w.lists = w.piv + n1;
+    w.perm = w.lists + n1 * n1 + 2 * n1; w.pinv = w.perm + n1; w.deg = w.pinv + n1;
+    w.perm[0] = -1;
     bounded = w.o.lambda_min < w.o.lambda_max;
     lo = w.o.lambda_min; hi = w.o.lambda_max;
     ds = w.o.ds;
@@ -9623,14 +9678,23 @@ MFT__DEF mft_result mft_cal_load_files(mft_cal_data *d, int nfiles, const char *
  * from wn in the direction of -h(wn) segment by segment: the first root met
  * is the equilibrium on the current branch, or, when the branch ends, on the
  * next one (a snap). Contact clamps at w = 0. *ok = 0 if no root exists. */
+/* f(x) and its segment, as mft_law_force and mft_law_segment give them
+ * (the law is checked once per simulation) */
+static inline double mft__cft_f(const mft_law *law, double x, int *seg)
+{
+    int j = 0;
+    while (j + 1 < law->nseg && x >= law->brk[j]) ++j;
+    *seg = j;
+    return j == 0 ? law->k[0] * x : law->fb[j - 1] + law->k[j] * (x - law->brk[j - 1]);
+}
+
 static double mft__cft_fold_solve(const mft_law *law, double S, double w0, double A,
                                   double wn, double rhs, int *ok)
 {
-    double x = wn, hx = S * mft_law_force(law, wn - w0) - rhs;
     int j, nseg = law->nseg;
+    double x = wn, hx = S * mft__cft_f(law, wn - w0, &j) - rhs;
     if (hx == 0.0) return x;
     if (hx < 0.0) {
-        j = mft_law_segment(law, x - w0);
         for (;;) {
             double s = S * law->k[j] + A;
             double xe = j + 1 < nseg ? w0 + law->brk[j] : HUGE_VAL;
@@ -9645,7 +9709,6 @@ static double mft__cft_fold_solve(const mft_law *law, double S, double w0, doubl
             if (hx >= 0.0) return x;
         }
     }
-    j = mft_law_segment(law, x - w0);
     if (j > 0 && x - w0 <= law->brk[j - 1]) --j;
     for (;;) {
         double s = S * law->k[j] + A;
@@ -9662,17 +9725,34 @@ static double mft__cft_fold_solve(const mft_law *law, double S, double w0, doubl
     }
 }
 
+#define MFT__CFT_LVL 16 /* step lengths cached: adapt depth + 1 (<= 13), and slot 15 for dt = 1 */
 typedef struct mft__cft_env {
     const mft_law *law;
     double S, c, Ff, w0, kv, tau;
     int ok;
+    /* the step coefficients of each step length in use, by level (a step
+     * of the adapt at depth d has level d + 1, its half steps level d) */
+    double cdt[MFT__CFT_LVL], cA[MFT__CFT_LVL], crel[MFT__CFT_LVL];
 } mft__cft_env;
 
-/* one implicit-Euler step of length dt under the fold load Fi */
-static void mft__cft_step(mft__cft_env *E, const double in[3], double dt, double Fi, double out[3])
+static void mft__cft_env_reset(mft__cft_env *E)
 {
-    double fe = in[2], wn = in[0], qn = in[1];
-    double rel = E->kv > 0.0 ? 1.0 / (1.0 + dt / E->tau) : 0.0, A = E->c / dt + E->S * E->kv * rel, w;
+    int l;
+    for (l = 0; l < MFT__CFT_LVL; ++l) E->cdt[l] = 0.0; /* no step has dt = 0 */
+}
+
+/* one implicit-Euler step of length dt (level lvl) under the fold load Fi
+ * (out may be in) */
+static void mft__cft_step(mft__cft_env *E, const double in[3], double dt, int lvl, double Fi, double out[3])
+{
+    double fe = in[2], wn = in[0], qn = in[1], rel, A, w;
+    if (E->cdt[lvl] != dt) {
+        E->cdt[lvl] = dt;
+        E->crel[lvl] = E->kv > 0.0 ? 1.0 / (1.0 + dt / E->tau) : 0.0;
+        E->cA[lvl] = E->c / dt + E->S * E->kv * E->crel[lvl];
+    }
+    rel = E->crel[lvl];
+    A = E->cA[lvl];
     if (E->Ff > 0.0) {
         if (fe < Fi - E->Ff) fe = Fi - E->Ff;
         if (fe > Fi + E->Ff) fe = Fi + E->Ff;
@@ -9690,15 +9770,17 @@ static void mft__cft_step(mft__cft_env *E, const double in[3], double dt, double
 static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fa, double Fi, int depth, double tol,
                            const double *full_in)
 {
-    double full[3], half[3], two[3], Fm = 0.5 * (Fa + Fi);
-    if (full_in) { full[0] = full_in[0]; full[1] = full_in[1]; full[2] = full_in[2]; }
-    else mft__cft_step(E, st, dt, Fi, full);
+    /* full_in is read in place: a copy would load it as a pair, which the
+     * three single stores that wrote it cannot forward (a stall) */
+    double fb[3], half[3], two[3], Fm = 0.5 * (Fa + Fi);
+    const double *full = full_in;
+    if (!full) { mft__cft_step(E, st, dt, depth + 1, Fi, fb); full = fb; }
     if (fabs(full[0] - st[0]) <= 1e-3 * tol && fabs(full[1] - st[1]) <= 1e-3 * tol * E->S * E->kv) {
         st[0] = full[0]; st[1] = full[1]; st[2] = full[2]; /* at rest */
         return;
     }
-    mft__cft_step(E, st, 0.5 * dt, Fm, half);
-    mft__cft_step(E, half, 0.5 * dt, Fi, two);
+    mft__cft_step(E, st, 0.5 * dt, depth, Fm, half);
+    mft__cft_step(E, half, 0.5 * dt, depth, Fi, two);
     if (depth <= 0 || fabs(full[0] - two[0]) <= tol) {
         st[0] = two[0]; st[1] = two[1]; st[2] = two[2];
         return;
@@ -9713,17 +9795,24 @@ static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fa, 
 static void mft__cft_start(mft__cft_env *E, const mft_cft_model *m, double F0, double W,
                            double st[][3])
 {
-    mft__cft_env Q = *E;
+    mft__cft_env Q; /* E without rate effects; its steps use the one level below */
     int j, nf = m->folds;
     double wopen = E->w0 + (m->law.nseg > 1 ? m->law.brk[m->law.nseg - 2] : 0.0);
+    Q.law = E->law;
+    Q.S = E->S;
     Q.c = 0.0;
+    Q.Ff = E->Ff;
+    Q.w0 = E->w0;
     Q.kv = 0.0;
+    Q.tau = E->tau;
+    Q.ok = 1;
+    Q.cdt[MFT__CFT_LVL - 1] = 0.0;
     for (j = 0; j < nf; ++j) {
         double z[3];
         z[0] = j < m->start_open ? (wopen > 0.0 ? wopen : 0.0) : 0.0;
         z[1] = 0.0;
         z[2] = 0.0;
-        mft__cft_step(&Q, z, 1.0, F0 + W * (double)(nf - j), st[j]);
+        mft__cft_step(&Q, z, 1.0, MFT__CFT_LVL - 1, F0 + W * (double)(nf - j), st[j]);
     }
     E->ok &= Q.ok;
 }
@@ -9743,14 +9832,62 @@ static void mft__cft_start(mft__cft_env *E, const mft_cft_model *m, double F0, d
 typedef struct mft__cft_dc {
     mft__cft_env *E;
     int nf;
-    double A, rel, C, d0, F;
+    double A, rel, C, d0, F, Ff;
     double w[MFT_CAL_MAX_FOLDS], wn[MFT_CAL_MAX_FOLDS], qr[MFT_CAL_MAX_FOLDS], Wg[MFT_CAL_MAX_FOLDS];
+    double fr[MFT_CAL_MAX_FOLDS];  /* friction of a sliding fold: +Ff opening, -Ff closing, 0 stuck */
     int seg[MFT_CAL_MAX_FOLDS], dir[MFT_CAL_MAX_FOLDS]; /* seg -1: contact at w = 0 */
+    int stk[MFT_CAL_MAX_FOLDS];    /* 1: stuck by friction (w_j held) */
 } mft__cft_dc;
 
+/* the force that holds fold j at w: a sliding fold's friction included */
 static double mft__cft_dc_G(const mft__cft_dc *D, int j, double w)
 {
-    return D->E->S * mft_law_force(D->E->law, w - D->E->w0) + D->A * (w - D->wn[j]) + D->qr[j] - D->Wg[j];
+    int s;
+    return D->E->S * mft__cft_f(D->E->law, w - D->E->w0, &s) + D->A * (w - D->wn[j]) + D->qr[j] - D->Wg[j] + D->fr[j];
+}
+
+/* fold j starts to slide in direction s (+1 opening, -1 closing) */
+static void mft__cft_dc_slide(mft__cft_dc *D, int j, int s)
+{
+    D->stk[j] = 0;
+    D->fr[j] = s > 0 ? D->Ff : -D->Ff;
+    D->dir[j] = s;
+}
+
+/* no fold sliding and a rigid machine (C = 0): the force jumps to the
+ * first threshold in the direction of travel num: a fold in contact is
+ * released at G_j(0), a stuck fold slides at G_j(w_j) +- Ff. Returns 1 if
+ * a fold was set moving, 0 if the step is done. With friction a travel
+ * within roundoff of x is none (else two stuck folds could trade the
+ * sliding at each step of a hold, the force jumping by 2 Ff each time). */
+static int mft__cft_dc_rigid(mft__cft_dc *D, double num, double x)
+{
+    const mft_law *L = D->E->law;
+    double up = HUGE_VAL, dn = -HUGE_VAL, stop = HUGE_VAL;
+    int j, ju = -1, jd = -1;
+    for (j = 0; j < D->nf; ++j) {
+        double g;
+        if (D->seg[j] >= 0 && !D->stk[j]) continue;
+        g = D->seg[j] < 0 ? mft__cft_dc_G(D, j, 0.0) : mft__cft_dc_G(D, j, D->w[j]) + D->Ff;
+        if (g < up) { up = g; ju = j; }
+        if (D->seg[j] < 0 || !(D->w[j] > 0.0)) { /* on the stop (a stuck fold at w = 0 too) */
+            g -= (D->seg[j] < 0 ? D->fr[j] : D->Ff) + D->Ff;
+            if (g < stop) stop = g;
+        } else if (g - 2.0 * D->Ff > dn) { dn = g - 2.0 * D->Ff; jd = j; }
+    }
+    if (D->Ff > 0.0 && fabs(num) <= 1e-12 * (1.0 + fabs(x))) return 0;
+    if (num > 0.0) {
+        D->F = up;
+        if (D->seg[ju] < 0) { D->seg[ju] = mft_law_segment(L, -D->E->w0); D->dir[ju] = 1; }
+        else mft__cft_dc_slide(D, ju, 1);
+        return 1;
+    }
+    if (num < 0.0 && jd >= 0) { D->F = dn; mft__cft_dc_slide(D, jd, -1); return 1; }
+    /* the crosshead driven past full contact: the contact takes a
+     * stiffness of 1000 S k1 per fold (a steep, finite compressive force
+     * instead of none) */
+    if (num < 0.0) D->F = stop + num * 1e3 * D->E->S * L->k[0] / D->nf;
+    return 0;
 }
 
 static double mft__cft_dc_slope(const mft__cft_dc *D, int j)
@@ -9798,45 +9935,37 @@ static int mft__cft_dc_snap(mft__cft_dc *D, int j)
     return 1;
 }
 
-/* move the chain to the crosshead position x; MFT_OK or a failure code */
+/* move the chain to the crosshead position x; MFT_OK or a failure code.
+ * Folds stuck by friction carry no motion (like contact) and slide when
+ * the force reaches G_j(w_j) +- Ff in the direction of dF; a sliding fold
+ * whose move would reverse it sticks instead (docs/CALIBRATION.md §2). */
 static int mft__cft_dc_march(mft__cft_dc *D, double x)
 {
     const mft_law *L = D->E->law;
     double w0 = D->E->w0;
-    int it, j, nf = D->nf, maxev = 32 + 8 * nf * L->nseg;
+    int it, j, nf = D->nf, maxev = 32 + 8 * nf * L->nseg, fresh = -1;
+    if (D->Ff > 0.0) maxev += 8 * nf;
     for (it = 0; it < maxev; ++it) {
-        double Ct = D->C, num, sumw = 0.0, dF, lam = 1.0, dw[MFT_CAL_MAX_FOLDS];
-        int nneg = 0, neg = -1, ev = -1, kind = 0;
+        double Ct = D->C, num, sumw = 0.0, dF, lam = 1.0, dw[MFT_CAL_MAX_FOLDS], mj[MFT_CAL_MAX_FOLDS], gj[MFT_CAL_MAX_FOLDS];
+        int nneg = 0, neg = -1, ev = -1, kind = 0, rev = -1;
         for (j = 0; j < nf; ++j) sumw += D->w[j];
         num = x - (sumw + D->C * D->F + D->d0);
         for (j = 0; j < nf; ++j) {
             double g;
-            if (D->seg[j] < 0) continue;
-            g = mft__cft_dc_slope(D, j);
+            if (D->seg[j] < 0 || D->stk[j]) continue;
+            g = gj[j] = mft__cft_dc_slope(D, j);
+            mj[j] = mft__cft_dc_G(D, j, D->w[j]) - D->F; /* the fold's remaining imbalance */
             Ct += 1.0 / g;
-            num += (mft__cft_dc_G(D, j, D->w[j]) - D->F) / g;
+            num += mj[j] / g;
             if (g < 0.0) { ++nneg; neg = j; }
         }
         if (!((nneg == 0 && Ct > 0.0) || (nneg == 1 && Ct < 0.0))) {
-            if (nneg == 0) { /* every fold in contact, rigid machine */
-                double best = HUGE_VAL;
-                for (j = 0; j < nf; ++j) {
-                    double g0 = mft__cft_dc_G(D, j, 0.0);
-                    if (g0 < best) { best = g0; ev = j; }
-                }
-                if (!(num > 0.0)) {
-                    /* the crosshead driven past full contact: the contact
-                     * takes a stiffness of 1000 S k1 per fold (a steep,
-                     * finite compressive force instead of none) */
-                    if (num < 0.0) D->F = best + num * 1e3 * D->E->S * L->k[0] / nf;
-                    return MFT_OK;
-                }
-                D->F = best;
-                D->seg[ev] = mft_law_segment(L, -w0);
-                D->dir[ev] = 1;
+            if (nneg == 0) { /* no fold sliding, rigid machine */
+                if (!mft__cft_dc_rigid(D, num, x)) return MFT_OK;
                 continue;
             }
-            if (neg < 0 || !mft__cft_dc_snap(D, neg)) return MFT_ERR_LAW_UNSTABLE;
+            if (D->Ff > 0.0) D->fr[neg] = D->dir[neg] >= 0 ? D->Ff : -D->Ff;
+            if (!mft__cft_dc_snap(D, neg)) return MFT_ERR_LAW_UNSTABLE;
             continue;
         }
         dF = num / Ct;
@@ -9852,7 +9981,17 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
                 }
                 continue;
             }
-            dw[j] = (dF - (mft__cft_dc_G(D, j, D->w[j]) - D->F)) / mft__cft_dc_slope(D, j);
+            if (D->stk[j]) { /* stuck: slides when F reaches G_j(w_j) +- Ff */
+                double g0 = mft__cft_dc_G(D, j, D->w[j]);
+                if (dF > 0.0 || (dF < 0.0 && D->w[j] > 0.0)) {
+                    l = (g0 + (dF > 0.0 ? D->Ff : -D->Ff) - D->F) / dF;
+                    if (l < 0.0) l = 0.0;
+                    if (l < lam) { lam = l; ev = j; kind = dF > 0.0 ? 5 : 6; }
+                }
+                continue;
+            }
+            dw[j] = (dF - mj[j]) / gj[j];
+            if (D->Ff > 0.0 && dw[j] * D->fr[j] < 0.0 && j != fresh && rev < 0) rev = j;
             if (dw[j] > 0.0 && D->seg[j] + 1 < L->nseg) {
                 b = w0 + L->brk[D->seg[j]];
                 l = (b - D->w[j]) / dw[j];
@@ -9868,6 +10007,12 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
                 if (l < lam) { lam = l; ev = j; kind = k2; }
             }
         }
+        if (rev >= 0) { /* a sliding fold that would reverse sticks */
+            D->stk[rev] = 1;
+            D->fr[rev] = 0.0;
+            fresh = -1;
+            continue;
+        }
         D->F += lam * dF;
         for (j = 0; j < nf; ++j) {
             D->w[j] += lam * dw[j];
@@ -9875,10 +10020,12 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
             else if (dw[j] < 0.0) D->dir[j] = -1;
         }
         if (ev < 0) return MFT_OK;
+        fresh = kind >= 5 ? ev : -1;
         if (kind == 1) { D->w[ev] = w0 + L->brk[D->seg[ev]]; D->seg[ev]++; }
         else if (kind == 2) { D->seg[ev]--; D->w[ev] = w0 + L->brk[D->seg[ev]]; }
-        else if (kind == 4) { D->w[ev] = 0.0; D->seg[ev] = -1; }
-        else { D->w[ev] = 0.0; D->seg[ev] = mft_law_segment(L, -w0); D->dir[ev] = 1; }
+        else if (kind == 4) { D->w[ev] = 0.0; D->seg[ev] = -1; D->fr[ev] = D->Ff; }
+        else if (kind == 3) { D->w[ev] = 0.0; D->seg[ev] = mft_law_segment(L, -w0); D->dir[ev] = 1; }
+        else mft__cft_dc_slide(D, ev, kind == 5 ? 1 : -1);
     }
     return MFT_ERR_NOT_CONVERGED;
 }
@@ -9889,12 +10036,12 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
     mft__cft_dc D;
     double st[MFT_CAL_MAX_FOLDS][3];
     int i, j, k, nf = m->folds, rate = t && (E->c > 0.0 || E->kv > 0.0), nsub, rc;
-    if (E->Ff > 0.0) return MFT_ERR_UNSUPPORTED; /* friction: force control only */
-    memset(&D, 0, sizeof D);
-    D.E = E;
+    D.E = E; /* the fold arrays are set for the nf folds below */
     D.nf = nf;
+    D.A = D.rel = 0.0;
     D.C = C;
     D.d0 = d0;
+    D.Ff = E->Ff;
     nsub = rate ? (m->substeps > 0 ? (m->substeps < 10 ? 1 << m->substeps : 1024) : 8) : 1;
     /* at rest at F = 0, then quasi-statically to the first position */
     mft__cft_start(E, m, 0.0, W, st);
@@ -9902,9 +10049,12 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
     D.F = 0.0;
     for (j = 0; j < nf; ++j) {
         D.w[j] = D.wn[j] = st[j][0];
+        D.qr[j] = D.fr[j] = 0.0;
         D.Wg[j] = W * (double)(nf - j);
         D.dir[j] = 1;
+        D.stk[j] = D.Ff > 0.0; /* at rest: friction holds every fold */
         D.seg[j] = mft__cft_dc_seg_at(&D, j);
+        if (D.seg[j] < 0) D.stk[j] = 0, D.fr[j] = D.Ff;
     }
     for (i = 0; i < n; ++i) {
         double sumw = 0.0;
@@ -9935,10 +10085,19 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
     return MFT_OK;
 }
 
+/* 1 if every v[0..n-1] is finite (v - v is 0 exactly then, NaN else);
+ * without a branch per value */
+static int mft__cft_finite_all(const double *v, int n)
+{
+    int i, bad = 0;
+    for (i = 0; i < n; ++i) bad |= !(v[i] - v[i] == 0.0);
+    return !bad;
+}
+
 MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
                               double *out, double *w_out)
 {
-    double st[MFT_CAL_MAX_FOLDS][3], W, C, d0;
+    double st[MFT_CAL_MAX_FOLDS][3], W, C, d0, uo = 0.0;
     mft__cft_env E;
     int nf, i, j, p, rate, depth, rc;
     if (!m || !in || !out || n < 0) return MFT_ERR_ARG;
@@ -9951,7 +10110,7 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
     for (j = 0; j < m->law.nseg; ++j)
         if (!mft__finite(m->law.k[j]) || (j + 1 < m->law.nseg && !mft__finite(m->law.brk[j]))) return MFT_ERR_NONFINITE;
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) if (!mft__finite(m->effect[p])) return MFT_ERR_NONFINITE;
-    for (i = 0; i < n; ++i) if (!mft__finite(in[i]) || (t && !mft__finite(t[i]))) return MFT_ERR_NONFINITE;
+    if (!mft__cft_finite_all(in, n) || (t && !mft__cft_finite_all(t, n))) return MFT_ERR_NONFINITE;
     E.law = &m->law;
     E.S = 2.0 * MFT__PI * m->R * (m->force_scale > 0.0 ? m->force_scale : 1.0);
     E.c = m->effect[MFT_CAL_P_DAMPING];
@@ -9960,6 +10119,7 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
     E.kv = m->effect[MFT_CAL_P_CREEP_K];
     E.tau = m->effect[MFT_CAL_P_CREEP_TAU];
     E.ok = 1;
+    mft__cft_env_reset(&E);
     W = m->effect[MFT_CAL_P_WEIGHT] * m->gravity_sign;
     C = m->effect[MFT_CAL_P_COMPLIANCE];
     d0 = m->effect[MFT_CAL_P_SENSOR_OFFSET];
@@ -9974,6 +10134,11 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
         depth = m->substeps > 0 ? (m->substeps < 12 ? m->substeps : 12) : 6;
         for (i = 0; i < n; ++i) {
             double sumw = 0.0;
+            if (i > 0 && !rate && in[i] == in[i - 1]) { /* rate independent: same F, same state */
+                out[i] = uo;
+                if (w_out) memcpy(w_out + (size_t)i * nf, w_out + (size_t)(i - 1) * nf, sizeof(double) * (size_t)nf);
+                continue;
+            }
             if (i == 0) mft__cft_start(&E, m, in[0], W, st);
             /* between samples the force is a straight ramp, or a step
              * just after the earlier sample where the record holds a
@@ -9985,20 +10150,17 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
                 } else if (rate) {
                     double Fa = (step ? in[i] : in[i - 1]) + W * (double)(nf - j);
                     mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fa, Fi, depth, 2e-4, NULL);
-                } else if (in[i] != in[i - 1]) { /* rate independent: same F, same state */
-                    double o[3];
-                    mft__cft_step(&E, st[j], 1.0, Fi, o);
-                    st[j][0] = o[0]; st[j][1] = o[1]; st[j][2] = o[2];
+                } else { /* rate independent: one solve at the new F (in place) */
+                    mft__cft_step(&E, st[j], 1.0, MFT__CFT_LVL - 1, Fi, st[j]);
                 }
                 sumw += st[j][0];
             }
             if (!E.ok) return MFT_ERR_LAW_UNSTABLE;
-            out[i] = sumw + C * in[i] + d0;
+            out[i] = uo = sumw + C * in[i] + d0;
             if (w_out) for (j = 0; j < nf; ++j) w_out[(size_t)i * nf + j] = st[j][0];
         }
     }
-    for (i = 0; i < n; ++i) if (!mft__finite(out[i])) return MFT_ERR_NONFINITE;
-    return MFT_OK;
+    return mft__cft_finite_all(out, n) ? MFT_OK : MFT_ERR_NONFINITE;
 }
 
 
@@ -10566,6 +10728,7 @@ typedef struct mft__cal_fit {
     double  delta;   /* > 0: pseudo-Huber residuals with this scale             */
     double *tmp;     /* (longest trial)                                         */
     double  dscale[5], tau, sigma;
+    int     one_spec;  /* > 0: the residual covers specimen one_spec - 1 only */
     mft_law fixed;   /* nlaw == 0 (MFT data): the circular law, held fixed      */
 } mft__cal_fit;
 
@@ -10735,6 +10898,7 @@ static void mft__cal_select(mft__cal_fit *F, int which)
     F->m = 0;
     for (tr = 0; tr < d->ntrial; ++tr) {
         F->roff[tr] = F->m;
+        if (F->one_spec > 0 && d->trial_spec[tr] != F->one_spec - 1) continue;
         for (i = d->trial_start[tr]; i < d->trial_start[tr + 1]; ++i) F->m += F->rset[i] == which;
     }
     F->roff[d->ntrial] = F->m;
@@ -10771,14 +10935,35 @@ static void mft__cal_split(const mft_cal_data *d, int *rset)
     }
 }
 
+/* SD of v[0..n) about its median, robust and efficient: a start from the
+ * MAD, then twice the SD of the values within 3 SD of the median, divided
+ * by the SD of a unit normal truncated at +-3 (0.98658). v is overwritten
+ * by |v - median|. On 8 trials of 35 samples, white or AR(1) with rho up to
+ * 0.4, it halves the scatter of the noise SD estimated below against the
+ * MAD alone (SD of the estimate 11-32 % -> 7-25 %). */
+static double mft__cal_clipped_sd(double *v, int n)
+{
+    double s = mft__cal_robust_sd(v, n), ss; /* v becomes |v - median| */
+    int i, it, k;
+    for (it = 0; it < 2 && s > 0.0; ++it) {
+        ss = 0.0;
+        k = 0;
+        for (i = 0; i < n; ++i)
+            if (v[i] < 3.0 * s) { ss += v[i] * v[i]; ++k; }
+        if (k < 2) break;
+        s = sqrt(ss / k) / 0.98658;
+    }
+    return s;
+}
+
 /* noise SD and lag-1 correlation from the residual r of the rows in set
  * `which`. Second differences at lag 1 and 2, d1 = r_i - 2 r_{i-1} +
  * r_{i-2} and d2 = r_i - 2 r_{i-2} + r_{i-4}, remove any misfit that is
  * locally linear in the sample index; for AR(1) noise of SD s and lag-1
  * correlation rho, var d1 = 2 s^2 (1 - rho)(3 - rho) and var d2 =
  * 2 s^2 (1 - rho^2)(3 - rho^2); their ratio fixes rho (bisection, it rises
- * monotonically), then s. Robust SDs (MAD) discard the isolated jumps of a
- * misplaced snap. A correlation at the top of the bracket (0.95) says the
+ * monotonically), then s. Robust SDs (clipped, mft__cal_clipped_sd)
+ * discard the isolated jumps of a misplaced snap. A correlation at the top of the bracket (0.95) says the
  * residual is smooth misfit rather than noise: s is then the value for
  * white noise (the smallest noise the lag-1 differences allow) and rho is
  * reported as 0.95. work: 2 n doubles. */
@@ -10803,8 +10988,8 @@ static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work,
     *sd = 0.0;
     *rho = 0.0;
     if (n1 < 10 || n2 < 10) return;
-    s1 = mft__cal_robust_sd(d1, n1);
-    s2 = mft__cal_robust_sd(d2, n2);
+    s1 = mft__cal_clipped_sd(d1, n1);
+    s2 = mft__cal_clipped_sd(d2, n2);
     if (!(s1 > 0.0)) return;
     q = s2 * s2 / (s1 * s1);
     for (j = 0; j < 60; ++j) {
@@ -12115,6 +12300,232 @@ static int mft__cal_comply_set(const mft__cal_fit *f, double *t, double C)
     return 1;
 }
 
+/* theta t of fit f given every specimen's law values tl (5 each): the
+ * population the mean specimen, the deviations from it */
+static void mft__cal_put_laws(const mft__cal_fit *f, double *t, double tl[][5])
+{
+    int s, k, ns = f->nspec;
+    for (k = 0; k < 5; ++k) {
+        double mean = 0.0;
+        for (s = 0; s < ns; ++s) mean += tl[s][k] / ns;
+        t[k] = mean;
+        for (s = 0; s + 1 < ns; ++s) t[5 + 5 * s + k] = (tl[s][k] - mean) / f->dscale[k];
+        t[5 + 5 * (ns - 1) + k] = 0.0; /* implied */
+    }
+}
+
+/* Specimen s's branches read off its training rows. On a sample where no
+ * fold is on the spinodal or in contact, the folds' travel X = x - C F -
+ * d0 - n w0 = (F/Lc) (n_c/k1 + n_o/k3) + n_o ws is linear in (1/k1, 1/k3,
+ * ws): least squares with the counts n_c, n_o of closed and open folds
+ * from the model th first, then twice with each sample's count the one
+ * its travel is nearest to on the branches read. The spinodal keeps its
+ * slope k2 (under displacement control it decides whether a fold snaps
+ * or is held) and the snap forces leave the range of the forces each
+ * branch was read at. The fit alone cannot move k3 or ws across the point
+ * where the contraction trials' open folds would close; this start is on
+ * the far side. 1 if tl was read. */
+static int mft__cal_branch_fold_counts(const mft__cal_fit *cf, const mft_cft_model *m, const double *w, int *no)
+{
+    int j, nc = 0, nf = cf->folds;
+    *no = 0;
+    for (j = 0; j < nf; ++j) {
+        int ph = w[j] > 0.0 ? mft_law_phase(&m->law, w[j] - m->effect[MFT_CAL_P_REST_OFFSET]) : 1;
+        if (ph == 0) ++nc; else if (ph == 2) ++*no;
+    }
+    return nc + *no == nf;
+}
+
+static int mft__cal_branch_read(const mft__cal_fit *cf, const double *th, int s, double *wbuf, size_t wcap, double *ybuf,
+                                double noise, int iter, const double *kf, int nkf, double tl[][5])
+{
+    const mft_cal_data *d = cf->d;
+    double p[3] = {0, 0, 0}, Lc = 2.0 * MFT__PI * cf->R, C, d0, w0, fo = HUGE_VAL, fc = -HUGE_VAL;
+    int tr, i, j, k, nf = cf->folds, pass;
+    mft_cft_model m;
+    if (cf->use[MFT_CAL_P_WEIGHT] || mft__cal_model(cf, th, s, &m) != MFT_OK || m.law.nseg != 3) return 0;
+    C = m.effect[MFT_CAL_P_COMPLIANCE];
+    d0 = m.effect[MFT_CAL_P_SENSOR_OFFSET];
+    w0 = m.effect[MFT_CAL_P_REST_OFFSET];
+    for (pass = 0; pass < 4; ++pass) {
+        double M[9] = {0}, b[3] = {0}, Mi[9], wk[40], cond;
+        if (pass > 0 && pass < 3 && !iter) continue;
+        int nrow = 0, nopen = 0;
+        for (tr = 0; tr < d->ntrial; ++tr) {
+            int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a;
+            if (d->trial_spec[tr] != s) continue;
+            if (pass == 0 && ((size_t)n * nf > wcap || mft__cal_sim_trial(cf, th, tr, ybuf, wbuf) != MFT_OK)) continue;
+            for (i = 0; i < n; ++i) {
+                double Fi = cf->ymeas[a + i], X = cf->xin[a + i] - C * Fi - d0 - nf * w0, f = Fi / Lc, row[3], eb = HUGE_VAL;
+                int no = 0;
+                if (cf->rset[a + i] != 0) continue;
+                if (pass == 0) {
+                    if (!mft__cal_branch_fold_counts(cf, &m, wbuf + (size_t)i * nf, &no)) continue;
+                } else
+                    for (k = 0; k <= nf; ++k) {
+                        double e = fabs(X - f * ((nf - k) * p[0] + k * p[1]) - k * p[2]);
+                        if (e < eb) { eb = e; no = k; }
+                    }
+                if (pass == 3) {
+                    if (no > 0 && f < fo) fo = f;
+                    if (no < nf && f > fc) fc = f;
+                    continue;
+                }
+                row[0] = f * (nf - no); row[1] = f * no; row[2] = no;
+                for (j = 0; j < 3; ++j) {
+                    b[j] += row[j] * X;
+                    for (k = 0; k < 3; ++k) M[3 * j + k] += row[j] * row[k];
+                }
+                ++nrow;
+                nopen += no > 0;
+            }
+        }
+        if (pass == 3) break;
+        if (nrow < 4 || nopen < 2 || mft__cal_pinv(M, 3, Mi, &cond, wk) < 3) return 0;
+        for (j = 0; j < 3; ++j) p[j] = Mi[3 * j] * b[0] + Mi[3 * j + 1] * b[1] + Mi[3 * j + 2] * b[2];
+        if (!(p[0] > 0.0 && p[1] > 0.0 && p[2] > 0.0)) return 0;
+    }
+    for (k = 0; k < nkf; ++k) { /* the spinodal slope k2 kf[k] times the model's */
+        double k2 = kf[k] * m.law.k[1], den;
+        mft__cal_law_values(cf, th, s, tl[k]);
+        tl[k][0] = 1.0 / p[0];
+        tl[k][2] = 1.0 / p[1];
+        tl[k][3] = p[2];
+        if (tl[k][1] < fc + noise / Lc) tl[k][1] = fc + noise / Lc;
+        den = 1.0 / tl[k][2] - 1.0 / k2;
+        if (k2 < 0.0 && den > 0.0) tl[k][4] = (tl[k][1] / tl[k][0] - tl[k][1] / k2 - tl[k][3]) / den;
+        if (tl[k][4] > fo - noise / Lc) tl[k][4] = fo - noise / Lc;
+    }
+    return 1;
+}
+
+/* law values tl (k1, f1, k3, ws, f2) with the spinodal slope k2 times
+ * fac, the branches and f1 kept (f2 follows); 0 if that law is not valid */
+static int mft__cal_k2_scaled(double tl[5], double fac)
+{
+    double l1 = tl[1] / tl[0], l2 = tl[3] + tl[4] / tl[2], k2, den;
+    if (!(l2 > l1) || !(tl[0] > 0.0) || !(tl[2] > 0.0)) return 0;
+    k2 = fac * (tl[4] - tl[1]) / (l2 - l1);
+    den = 1.0 / tl[2] - 1.0 / k2;
+    if (!(k2 < 0.0) || !(den > 0.0)) return 0;
+    tl[4] = (l1 - tl[1] / k2 - tl[3]) / den;
+    return tl[3] + tl[4] / tl[2] > l1;
+}
+
+/* robust training objective of specimen s's rows alone (no prior rows) */
+static double mft__cal_spec_obj(mft__cal_run *R, const mft__cal_fit *cf, const double *t, int s)
+{
+    mft__cal_fit G = *cf;
+    double v;
+    G.one_spec = s + 1;
+    mft__cal_select(&G, 0);
+    G.mprior = 0;
+    G.delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
+    v = G.m > 0 && mft__cal_resid(&G, t, -1, R->rb) == MFT_OK ? mft__cal_dot(R->rb, R->rb, G.m) : HUGE_VAL;
+    return v;
+}
+
+/* every specimen's law replaced by the best (its own rows' robust
+ * objective; a specimen's rows depend on its law and the effects only) of
+ * its law and its branches read off the data (mft__cal_branch_read: in
+ * the model's phases, then iterated on the samples' nearest counts; and
+ * both again in the phases of the other specimens' mean law, for a law
+ * that puts the folds in no readable phase) */
+static void mft__cal_branches(mft__cal_run *R, const mft__cal_fit *cf, double *t)
+{
+    static const double kf[3] = {1.0, 0.88, 1.12};
+    double tl[MFT_CAL_MAX_SPEC][5], tc[3][5], tn[MFT_CAL_MAX_PARAMS], mean[5], best;
+    int s, k, v, o, sw, ns = cf->nspec;
+    size_t cap = (size_t)R->rows * R->npmax;
+    if (cf->nlaw != 5 || cf->nd != 5 || ns < 2 || cf->control != 1) return;
+    for (s = 0; s < ns; ++s) mft__cal_law_values(cf, t, s, tl[s]);
+    for (sw = 0; sw < 2 * ns; ++sw) { /* twice: the others' mean read too */
+        s = sw % ns;
+        mft__cal_put_laws(cf, tn, tl);
+        for (k = 5 * (ns + 1); k < cf->np; ++k) tn[k] = t[k];
+        best = mft__cal_spec_obj(R, cf, tn, s);
+        for (v = 0; v < 4; ++v) {
+            double tm[MFT_CAL_MAX_SPEC][5], val;
+            memcpy(tm, tl, sizeof tm);
+            if (v >= 2) {
+                for (k = 0; k < 5; ++k) {
+                    mean[k] = 0.0;
+                    for (o = 0; o < ns; ++o) if (o != s) mean[k] += tl[o][k] / (ns - 1);
+                    tm[s][k] = mean[k];
+                }
+            }
+            mft__cal_put_laws(cf, tn, tm);
+            for (k = 5 * (ns + 1); k < cf->np; ++k) tn[k] = t[k];
+            if (!mft__cal_branch_read(cf, tn, s, R->J, cap, R->rt, R->noise_ref, v & 1, kf, 3, tc)) continue;
+            for (o = 0; o < 3; ++o) {
+                memcpy(tm[s], tc[o], sizeof tc[o]);
+                mft__cal_put_laws(cf, tn, tm);
+                val = mft__cal_spec_obj(R, cf, tn, s);
+                if (val < best) { best = val; memcpy(tl[s], tc[o], sizeof tc[o]); }
+            }
+        }
+    }
+    mft__cal_put_laws(cf, tn, tl);
+    for (k = 5 * (ns + 1); k < cf->np; ++k) tn[k] = t[k];
+    memcpy(t, tn, sizeof(double) * (size_t)cf->np);
+}
+
+/* Each specimen's law refitted alone on its own trials, the effects held
+ * (its 5 law values by LM, no prior, from its own law in t and from the
+ * population's; the better training fit kept), then the population the
+ * mean specimen again. Under displacement control the joint fit moves a
+ * specimen's law only together with the implied last one and against
+ * the prior, and a law that puts a contraction trial's open folds past
+ * the closing snap is a wall it does not cross; alone, a specimen has 5
+ * parameters and none of that. Returns the robust training objective of
+ * the result (HUGE_VAL if a specimen failed: t is then unchanged). */
+static double mft__cal_spec_refit(mft__cal_run *R, mft__cal_fit *cf, double *t)
+{
+    double tl[MFT_CAL_MAX_SPEC][5], g[MFT_CAL_MAX_PARAMS], gb[MFT_CAL_MAX_PARAMS], step[MFT_CAL_MAX_PARAMS], v;
+    int s, k, p, st, ns = cf->nspec, np = cf->np;
+    mft__cal_fit G;
+    mft_cal_lsq_info inf;
+    if (cf->nlaw != 5 || cf->nd != 5 || ns < 2 || cf->control != 1) return HUGE_VAL;
+    G = *cf;
+    G.nd = 0;
+    mft__cal_layout(&G, cf->use);
+    G.delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
+    for (s = 0; s < ns; ++s) {
+        double best = HUGE_VAL;
+        G.one_spec = s + 1;
+        mft__cal_select(&G, 0);
+        if (G.m == 0) { mft__cal_law_values(cf, t, s, tl[s]); continue; }
+        double sv[4], sg[4][MFT_CAL_MAX_PARAMS];
+        int ord[4] = {0, 1, 2, 3}, i, j;
+        for (st = 0; st < 4; ++st) { /* the starts, screened by their objective */
+            sv[st] = HUGE_VAL;
+            mft__cal_law_values(cf, t, st == 1 ? -1 : s, sg[st]);
+            if (st >= 2 && !mft__cal_k2_scaled(sg[st], st == 2 ? 1.12 : 0.88)) continue;
+            for (p = 0; p < MFT_CAL_P_COUNT; ++p) if (G.use[p]) sg[st][G.pidx[p]] = t[cf->pidx[p]];
+            sv[st] = mft__cal_obj(R, &G, sg[st], -1);
+        }
+        for (i = 1; i < 4; ++i)
+            for (j = i; j > 0 && sv[ord[j]] < sv[ord[j - 1]]; --j) { k = ord[j]; ord[j] = ord[j - 1]; ord[j - 1] = k; }
+        for (i = 0; i < 3 && sv[ord[i]] < HUGE_VAL; ++i) { /* LM from the best three */
+            memcpy(g, sg[ord[i]], sizeof(double) * (size_t)G.np);
+            mft__cal_steps(R, &G, g, step);
+            for (k = 5; k < G.np; ++k) step[k] = 0.0; /* the effects are the model's */
+            if (mft_cal_lsq(mft__cal_resid, &G, G.np, G.m, g, step, R->max_iter, NULL, &inf, R->ctx) != MFT_OK) continue;
+            if (inf.rss < best) { best = inf.rss; memcpy(gb, g, sizeof(double) * 5); }
+        }
+        if (!(best < HUGE_VAL)) return HUGE_VAL;
+        memcpy(tl[s], gb, sizeof(double) * 5);
+    }
+    mft__cal_put_laws(cf, g, tl);
+    for (k = 5 + 5 * ns; k < np; ++k) g[k] = t[k];
+    mft__cal_select(cf, 0);
+    cf->delta = G.delta;
+    v = mft__cal_obj(R, cf, g, -1);
+    cf->delta = 0.0;
+    if (v < HUGE_VAL) memcpy(t, g, sizeof(double) * (size_t)np);
+    return v;
+}
+
 /* 1-D scan of the compliance candidate: C from 5 % to 90 % of the
  * closed-branch fold compliance n/(Lc k1) of t, every branch kept
  * (mft__cal_comply_set); t moves to the C of the lowest robust training
@@ -12124,23 +12535,45 @@ static int mft__cal_comply_set(const mft__cal_fit *f, double *t, double C)
 static void mft__cal_comply_scan(mft__cal_run *R, mft__cal_fit *cf, double *t)
 {
     static const double frac[9] = {0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.75, 0.9};
-    double best = HUGE_VAL, tb[MFT_CAL_MAX_PARAMS], tt[MFT_CAL_MAX_PARAMS], c1;
-    int k, np = cf->np;
+    double top[3][MFT_CAL_MAX_PARAMS], tv[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, tt[MFT_CAL_MAX_PARAMS], c1, best = HUGE_VAL;
+    int k, j, np = cf->np, ntop = cf->control == 1 && cf->nd == 5 ? 3 : 1;
     if (!(t[0] > 0.0)) return;
     c1 = cf->folds / (2.0 * MFT__PI * cf->R * t[0]);
     t[cf->pidx[MFT_CAL_P_COMPLIANCE]] = 0.0; /* the branches of the model without it */
-    memcpy(tb, t, sizeof(double) * (size_t)np);
     mft__cal_select(cf, 0);
-    cf->delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
     for (k = 0; k < 9; ++k) {
         double v;
         memcpy(tt, t, sizeof(double) * (size_t)np);
         if (!mft__cal_comply_set(cf, tt, frac[k] * c1)) continue;
+        mft__cal_branches(R, cf, tt);
+        mft__cal_select(cf, 0);
+        cf->delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
         v = mft__cal_obj(R, cf, tt, -1);
-        if (v < best) { best = v; memcpy(tb, tt, sizeof(double) * (size_t)np); }
+        cf->delta = 0.0;
+        for (j = ntop - 1; j >= 0 && v < tv[j]; --j) {
+            if (j + 1 < ntop) { tv[j + 1] = tv[j]; memcpy(top[j + 1], top[j], sizeof(double) * (size_t)np); }
+            tv[j] = v;
+            memcpy(top[j], tt, sizeof(double) * (size_t)np);
+        }
     }
-    cf->delta = 0.0;
-    memcpy(t, tb, sizeof(double) * (size_t)np);
+    if (!(tv[0] < HUGE_VAL)) return;
+    memcpy(t, top[0], sizeof(double) * (size_t)np);
+    if (ntop == 1) return;
+    /* the best few C with every specimen's law refitted there */
+    for (j = 0; j < ntop && tv[j] < HUGE_VAL; ++j) {
+        double v = mft__cal_spec_refit(R, cf, top[j]);
+        if (v < best) { best = v; memcpy(t, top[j], sizeof(double) * (size_t)np); }
+    }
+    /* and C refined about the best: the snaps fix it finer than the grid */
+    for (k = 0; k < 4 && best < HUGE_VAL; ++k) {
+        static const double fine[4] = {0.86, 1.16, 0.93, 1.08};
+        double v, C = t[cf->pidx[MFT_CAL_P_COMPLIANCE]];
+        memcpy(tt, t, sizeof(double) * (size_t)np);
+        if (!mft__cal_comply_set(cf, tt, fine[k] * C)) continue;
+        mft__cal_branches(R, cf, tt);
+        v = mft__cal_spec_refit(R, cf, tt);
+        if (v < best) { best = v; memcpy(t, tt, sizeof(double) * (size_t)np); }
+    }
 }
 
 /* candidate e refitted from the current model (several starts where the
@@ -12210,6 +12643,8 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
             memcpy(cth, tstart, sizeof(double) * (size_t)cf->np);
             ok = 1;
         }
+        /* a start that reached the noise leaves the others nothing to find */
+        if (ok && bestrss <= 1.1025 * R->noise_ref * R->noise_ref * cf->m) break;
     }
     return ok;
 }
@@ -12710,7 +13145,11 @@ MFT__DEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt_i
     for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) { rep->applicable[e] = 1; rep->tried_rms[e] = -1.0; }
     if (!d->col[MFT_CAL_COL_T]) rep->applicable[MFT_CAL_DAMPING] = rep->applicable[MFT_CAL_CREEP] = 0;
     if (F->gsign == 0.0) rep->applicable[MFT_CAL_GRAVITY] = 0;
-    if (F->control) rep->applicable[MFT_CAL_FRICTION] = 0; /* not modelled under displacement control */
+    /* friction is modelled under displacement control (mft_cft_simulate),
+     * not yet a candidate there: with it the selection on a sensor-offset
+     * draw of tests/test_cal_matrix.c (seed 7161) takes another path and
+     * its law misses the criterion asserted (CALIBRATION.md §8) */
+    if (F->control) rep->applicable[MFT_CAL_FRICTION] = 0;
     if (mftb)
         for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) rep->applicable[e] = e == MFT_CAL_COMPLIANCE || e == MFT_CAL_SENSOR_OFFSET;
     rc = mft__cal_baseline(&R, rep, th, &info);
