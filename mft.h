@@ -293,12 +293,13 @@ typedef enum mft_chain {
     MFT_CHAIN_DEFAULT = 0, MFT_CHAIN_CLAMPED = 1, MFT_CHAIN_LITERAL = 2, MFT_CHAIN_COUNT_ = 3
 } mft_chain;
 /* Connector gaps (docs/MODEL.md §4):
- *  EQ15  : (default) Eq. 15 as written, whatever faces meet. Behind a module
+ *  EQ15  : Eq. 15 as written, whatever faces meet. Behind a module
  *          whose downstream face is whole (a standard one) a TPC's pair 2
  *          starts at gamma while the geometry puts it at gamma + H tan phi1^(k):
  *          the reconstruction then overlaps (2.1-2.4 mm in the S11 sweeps).
- *  FACES : each pair's end elongations are the axial gaps, at equal
- *          height in the connector's frame, between the faces that actually
+ *  FACES : (default; a documented deviation from Eq. 15 as written) each
+ *          pair's end elongations are the axial gaps, at equal height in
+ *          the connector's frame, between the faces that actually
  *          meet: a standard module's downstream face is element 1's whole face
  *          B-C, its upstream face is split into A-D (0..H1) and E-G (H1..H); a
  *          module mirrored in z has them the other way round. A split face
@@ -338,7 +339,10 @@ typedef struct mft_config {
                               default is ON under MFT_KIN_FREE_ENDS (regular there)  */
     int    kinematics;     /* MFT_KIN_*; default MFT_KIN_LITERAL                     */
     int    chain;          /* MFT_CHAIN_*; default MFT_CHAIN_CLAMPED                 */
-    int    connector_form; /* MFT_CONFORM_*; default MFT_CONFORM_EQ15                */
+    int    connector_form; /* MFT_CONFORM_*; default MFT_CONFORM_FACES (the gaps of
+                              the faces that meet, so the reconstruction is the
+                              structure the energy sees); MFT_CONFORM_EQ15 = Eq. 15
+                              as written (docs/MODEL.md §4)                          */
     int    connector[MFT_MAX_MODULES]; /* (N-1) type of interface j; default
                               alternating SPC, TPC, SPC, ... (choice)               */
     int    hand[MFT_MAX_MODULES];      /* (N) handedness of module m; default standard */
@@ -422,8 +426,8 @@ MFTDEF mft_result mft_module_constraints(const mft_model *model, const double *q
 /* ======================================================================
  * 6 >>connector : SPC / TPC connectors evaluated on q.
  * ==================================================================== */
-/* End elongations of connector j's pairs. Eq. 15 (MFT_CONFORM_EQ15, default):
- * SPC -> 1 pair, TPC -> 2 pairs. Face gaps (MFT_CONFORM_FACES): 1 pair over
+/* End elongations of connector j's pairs. Eq. 15 (MFT_CONFORM_EQ15):
+ * SPC -> 1 pair, TPC -> 2 pairs. Face gaps (MFT_CONFORM_FACES, default): 1 pair over
  * [0, H] where two whole faces meet, else 2 pairs (pair 1 over [0, H1] from
  * the A end, pair 2 over [H, H1] from the G end). w[2*p+0] at x=0,
  * w[2*p+1] at x=H_p. Returns the number of pairs. */
@@ -1934,7 +1938,7 @@ MFT__DEF mft_result mft_model_init(mft_model *M, const mft_config *cfg, char *ms
     }
     M->N = c.n_modules;
     M->chain = c.chain == MFT_CHAIN_LITERAL ? MFT_CHAIN_LITERAL : MFT_CHAIN_CLAMPED;
-    M->conform = c.connector_form == MFT_CONFORM_FACES ? MFT_CONFORM_FACES : MFT_CONFORM_EQ15;
+    M->conform = c.connector_form == MFT_CONFORM_EQ15 ? MFT_CONFORM_EQ15 : MFT_CONFORM_FACES;
     M->alloc_ctx = c.alloc_ctx;
     M->kin = c.kinematics == MFT_KIN_FREE_ENDS ? MFT_KIN_FREE_ENDS : MFT_KIN_LITERAL;
     M->contact_de = c.contact_de == MFT_CONTACT_DE_ON ||
@@ -2275,6 +2279,18 @@ static int mft__connector_top_is_gamma(const mft_model *M, int j)
     int ks = mft__face_split(M, j, 1), ns = mft__face_split(M, j + 1, 0);
     if (!mft__faces_form(M, j)) return 1;
     return ns && (M->con[j] == MFT_CON_TPC ? ks : !ks);
+}
+
+/* 1 when some connector's contact gap is the soft-min over two ends a face
+ * apart (face gaps with a G end that is not gamma: the case the
+ * relaxation's Newton finish is for, docs/MODEL.md §8); never under Eq. 15. */
+static int mft__has_two_ended_gap(const mft_model *M)
+{
+    int j;
+    for (j = 0; j + 1 < M->N; ++j)
+        if (mft__faces_form(M, j) && (mft__face_split(M, j, 1) || mft__face_split(M, j + 1, 0)) &&
+            !mft__connector_top_is_gamma(M, j)) return 1;
+    return 0;
 }
 
 /* Pair p of connector j: strip length L, end elongations wa (x=0), wb (x=L)
@@ -3658,6 +3674,10 @@ typedef struct mft__nws {
     int       band;  /* 1: J, A, N2 are bands of the structured layout L     */
     mft__blay L;
     double   *re;    /* (ne) extended right-hand side / solution            */
+    int       stuck;  /* 1: the last relaxation run ended stuck: it closed a
+                         limit cycle, or its last MFT__RELAX_STUCK iterations
+                         did not reach a tenth of the best residual before
+                         them (runs of at least 2 MFT__RELAX_STUCK)           */
 } mft__nws;
 
 static void mft__nws_layout(mft__nws *w, void *mem, int nx)
@@ -3924,12 +3944,14 @@ static void mft__cycle_msg(char *msg, int period, int it, double res)
  * gradient flow into a stable equilibrium and end with full Newton steps).
  * ps (relax = 1, may be NULL): resumed from when ps->it > 0 (x is then
  * ps->x), saved into when the run ends unconverged at its budget. */
+#define MFT__RELAX_STUCK 100
 static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, int nx,
                            const mft_newton_opts *o, int relax, mft__nws *w, mft_solve_info *info, mft__ptc *ps)
 {
     int it, it0 = 0, i, st, nq = M->nq, cyc = 0;
     double res, res0 = 0.0, tau = 1.0, step = HUGE_VAL, best = HUGE_VAL, tau_cap = 1e12;
     int since_best = 0;
+    double b_old = HUGE_VAL, b_new = HUGE_VAL; /* best residual before / in the last MFT__RELAX_STUCK iterations */
     /* stall test of the relaxation (docs/MODEL.md §8, "stall test"): a run
      * that has entered a limit cycle (Brent's cycle finding on the state:
      * x back within 1e-13 (1 + |x|) of a saved point with the same tau,
@@ -3938,6 +3960,7 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
      * up there (MFT_ERR_NOT_CONVERGED, mft__cycle_msg) */
     double c_tau = 0.0, c_best = 0.0, c_cap = 0.0;
     int c_since = 0, c_power = 1, c_lam = 0, c_on = relax && w->xc != NULL, c_valid = 0, c_period = 0;
+    w->stuck = 0;
     if (!relax) ps = NULL;
     if (ps && ps->it > 0) memcpy(x, ps->x, sizeof(double) * (size_t)nx);
     st = mft__nws_residual(M, load, x, w->r, w->J, w);
@@ -4040,6 +4063,7 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
                  * residual has not beaten its best for 15 iterations, fall back
                  * to the damped flow (tau at its floor, capped for 30 more
                  * iterations) which crosses the kink */
+                if (it < o->max_iter - MFT__RELAX_STUCK) b_old = fmin(b_old, rn); else b_new = fmin(b_new, rn);
                 if (rn < 0.9 * best) { best = rn; since_best = 0; }
                 else if (++since_best >= 15) { tau = 0.5; tau_cap = 4.0; since_best = -15; }
                 if (since_best == 0 && tau_cap < 1e12) tau_cap *= 4.0;
@@ -4075,6 +4099,7 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
                     int left = o->max_iter - 1 - it, skip = left / c_period * c_period;
                     c_on = 0;
                     cyc = c_period;
+                    w->stuck = 1;
                     mft__cycle_msg(info->msg, cyc, it + 1, res);
                     if (ps) { ++it; MFT_RELAX_TRACE("cut", MFT_ERR_NOT_CONVERGED, it); break; }
                     it += skip;
@@ -4097,6 +4122,7 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
     info->res_norm = res;
     info->step_norm = step;
     if (res < o->tol_res && step < o->tol_step) return MFT_OK;
+    if (relax && o->max_iter >= 2 * MFT__RELAX_STUCK && b_new > 0.1 * b_old) w->stuck = 1;
     if (ps) {
         ps->it = it; ps->since_best = since_best; ps->c_since = c_since; ps->c_power = c_power; ps->c_lam = c_lam;
         ps->c_on = c_on; ps->c_valid = c_valid; ps->c_period = c_period; ps->cyc = cyc;
@@ -4107,6 +4133,62 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
         if (c_on) memcpy(ps->xc, w->xc, sizeof(double) * (size_t)nx);
     }
     return MFT_ERR_NOT_CONVERGED;
+}
+
+/* Finish of a relaxation that ended stuck: it closed a limit cycle (the
+ * stall test of mft__newton_run), or in a run of at least 2 MFT__RELAX_STUCK
+ * iterations its last MFT__RELAX_STUCK did not bring the residual below a
+ * tenth of its best before them; a run that is still making progress, or
+ * too short to tell, is left alone, so max_iter keeps bounding it
+ * (docs/MODEL.md §8, "Newton finish"). Where the damped flow ends in a limit cycle around a contact
+ * kink (the two ends of a connector gap taking turns as its minimum, a
+ * period-2 cycle the pseudo-time step cannot damp: the soft-min switches
+ * over tau = eps while the iterates move 1e-3), plain Newton with its line
+ * search converges from the relaxed point. Where a closed module is held
+ * both by its own fold contact and by a connector's two ends, the split of
+ * the force between the two multipliers is fixed only through the
+ * smoothing, and Newton can stall a few 1e-5 from the root with that split
+ * wrong; the relaxation, run again from there, settles it (its q damping
+ * leaves the multipliers free). Newton's line search can also stall at one
+ * phase of a cycle and not at the next: last, Newton is tried from each of
+ * the next 16 points of the damped flow from the relaxed point. The result replaces the relaxed point only
+ * if it is the same state: the same fold states (the basin the flow chose)
+ * and stable (the constrained reduced Hessian, §9), so a relaxation still
+ * returns only stable states; else x is the relaxed point again and the
+ * result stays MFT_ERR_NOT_CONVERGED. Admissibility (§8b) stays the
+ * callers' test, as for any converged relaxation (the sweep's max_angle,
+ * the drivers' per-step check). */
+static int mft__relax_finish(const mft_model *M, const mft_load *load, double *x, int nx,
+                             const mft_newton_opts *o, mft__nws *w, mft_solve_info *info)
+{
+    int b0[2 * MFT_MAX_MODULES], b1[2 * MFT_MAX_MODULES], nb, i, st, same;
+    mft_stability_info si;
+    mft_newton_opts o1 = *o;
+    int k;
+    memcpy(w->x0, x, sizeof(double) * (size_t)nx);
+    nb = mft_fold_states(M, x, b0);
+    st = mft__newton_run(M, load, x, nx, o, 0, w, info, NULL);
+    if (st == MFT_ERR_NOT_CONVERGED) st = mft__newton_run(M, load, x, nx, o, 1, w, info, NULL);
+    /* Newton's line search can stall at one phase of a cycle and not at
+     * another: step along the damped flow from the relaxed point, one
+     * iteration at a time, and try Newton from each of the next 16 points */
+    o1.max_iter = 1;
+    if (st == MFT_ERR_NOT_CONVERGED) memcpy(x, w->x0, sizeof(double) * (size_t)nx);
+    for (k = 0; k < 16 && st == MFT_ERR_NOT_CONVERGED; ++k) {
+        (void)mft__newton_run(M, load, x, nx, &o1, 1, w, info, NULL);
+        memcpy(w->xc, x, sizeof(double) * (size_t)nx); /* the walk point (xc is scratch between runs) */
+        st = mft__newton_run(M, load, x, nx, o, 0, w, info, NULL);
+        if (st == MFT_ERR_NOT_CONVERGED) memcpy(x, w->xc, sizeof(double) * (size_t)nx);
+    }
+    same = st == MFT_OK && mft_fold_states(M, x, b1) == nb;
+    for (i = 0; same && i < nb; ++i) same = b0[i] == b1[i];
+    if (same) {
+        st = mft_stability(M, load, x, &si, NULL, NULL);
+        same = st == MFT_OK && si.stable;
+    }
+    if (same) return MFT_OK;
+    memcpy(x, w->x0, sizeof(double) * (size_t)nx);
+    return st == MFT_ERR_NOMEM ? st : MFT_ERR_NOT_CONVERGED;
 }
 
 /* mft_newton with a pseudo-transient run state ps (NULL: none): a relaxation
@@ -4172,6 +4254,13 @@ static mft_result mft__newton_ps(const mft_model *M, const mft_load *load, doubl
             (void)it0;
         }
     }
+    /* a relaxation that ended stuck, in a model with a two-ended connector
+     * gap (face gaps; never under Eq. 15), is finished by Newton (mft__relax_finish);
+     * one that used its budget without a cycle under mft_relax_stable (ps
+     * saved for resumption) waits for the retry, which goes on with it */
+    if (st == MFT_ERR_NOT_CONVERGED && info->relaxed && w.stuck && mft__has_two_ended_gap(M) &&
+        !(ps && o.relax && ps->it > 0 && ps->cyc == 0))
+        st = mft__relax_finish(M, load, x, nx, &o, &w, info);
     for (i = 0; i < nx; ++i) if (!mft__finite(x[i])) st = MFT_ERR_NONFINITE;
     if (!work) MFT_FREE(mem, M->alloc_ctx);
     if (st == MFT_OK) info->msg[0] = 0;

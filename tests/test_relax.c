@@ -24,6 +24,10 @@ static void cell(mft_model *M, int kin, int pat, int hand, int hf)
     char msg[160];
     int m;
     cfg.n_modules = 4;
+    /* Eq. 15 as written, where these cases were found: under the face gaps
+     * (the default) a stuck relaxation of a model with a two-ended
+     * connector gap is finished by Newton (docs/MODEL.md §8) */
+    cfg.connector_form = MFT_CONFORM_EQ15;
     cfg.H_factor = hf;
     cfg.kinematics = kin ? MFT_KIN_FREE_ENDS : MFT_KIN_LITERAL;
     mft_law_trilinear(&cfg.helic_default, kc, bc);
@@ -112,6 +116,7 @@ int main(void)
         mft_load ld;
         int b, at[2] = {0, 0}, budget[2] = {400, 40000};
         cfg.n_modules = 4;
+        cfg.connector_form = MFT_CONFORM_EQ15; /* as in cell() */
         mft_law_trilinear(&cfg.helic_default, kh, bh);
         EXPECT_EQ_INT(mft_model_init(&M, &cfg, NULL, 0), MFT_OK);
         memset(&ld, 0, sizeof ld);
