@@ -55,6 +55,12 @@
 #define MAXEQ 96
 #define MAXB 320    /* traced paths per C (with --compare: and the branches of
                        the former map's equilibria off the map) */
+#ifndef BP_TOL
+#define BP_TOL 1e-3
+#endif
+#ifndef BP_COS
+#define BP_COS 0.9
+#endif
 #define PCAP 1600   /* points per path while it is traced (then shrunk) */
 
 typedef struct eq { double x[MFT_STATE_MAX_X + 1]; int stable; double force; char label[20]; } eq;
@@ -234,12 +240,16 @@ static double old_map(const char *dir)
 /* ---- the map on continuation ------------------------------------------ */
 typedef struct cmap {
     mft_path p[MAXB];
-    int np, nseed_new, nseed_on, nswitch, nswitch_new;
+    int np, nseed_new, nseed_on, nswitch, nswitch_new, nswitch_skip;
     int np_map;             /* paths of the map itself (the rest: --compare) */
     int nfold, nbranch, nsolves;
 } cmap;
 static cmap maps[NC];
 
+static int last_iters;
+#ifdef S9_HIST
+static int hist[2][2][64];
+#endif
 static int newton_at(const mft_model *M, double uz, double *x)
 {
     mft_load ld;
@@ -251,7 +261,11 @@ static int newton_at(const mft_model *M, double uz, double *x)
     /* the residual to 1e-9; the step test at 1e-6 spares the iteration that
      * only confirms it (quadratic convergence: the next step would be ~1e-12) */
     o.relax = 0; o.no_fallback = 1; o.max_iter = 40; o.tol_res = 1e-9; o.tol_step = 1e-6;
-    return mft_newton(M, &ld, x, &o, &inf, NULL);
+    {
+        int r = mft_newton(M, &ld, x, &o, &inf, NULL);
+        last_iters = inf.iterations;
+        return r;
+    }
 }
 
 /* Does equilibrium x at uz lie on path P? Segments of P that straddle uz are
@@ -484,6 +498,9 @@ static void seed_pass(const mft_model *M, const mft_cont_param *par, cmap *c, in
                     ok = newton_at(M, us, x) == MFT_OK;
                 }
                 phase[pass == 0 ? PH_SOLVE0 : PH_SOLVE1] += clock() - t0;
+#ifdef S9_HIST
+                hist[pass][ok][last_iters < 63 ? last_iters : 63]++;
+#endif
                 if (!ok) continue;
             }
             if (!admissible(M, x)) continue;
@@ -495,8 +512,50 @@ static void seed_pass(const mft_model *M, const mft_cont_param *par, cmap *c, in
     }
 }
 
+/* Is branch point i of path b also a located branch point inside another
+ * traced path? Then the two branches that cross there are both on the map
+ * (b, and the other path through the point both ways), and switching there
+ * could only retrace one of them. */
+/* |cosine| of the angle between the secants of paths P (around point i)
+ * and Q (around j) in (q, uz) */
+static double secant_cos(const mft_model *M, const mft_path *P, int i, const mft_path *Q, int j)
+{
+    double pp = 0.0, qq = 0.0, pq = 0.0, dp, dq;
+    int k;
+    for (k = 0; k <= M->nq; ++k) {
+        dp = k < M->nq ? P->pt[i + 1].x[k] - P->pt[i - 1].x[k] : P->pt[i + 1].lambda - P->pt[i - 1].lambda;
+        dq = k < M->nq ? Q->pt[j + 1].x[k] - Q->pt[j - 1].x[k] : Q->pt[j + 1].lambda - Q->pt[j - 1].lambda;
+        pp += dp * dp; qq += dq * dq; pq += dp * dq;
+    }
+    return pp > 0.0 && qq > 0.0 ? fabs(pq) / sqrt(pp * qq) : 1.0;
+}
+
+/* a simple branch point: one eigenvalue crosses zero there */
+static int bp_simple(const mft_path *P, int i)
+{
+    return i >= 1 && i + 1 < P->count && P->pt[i - 1].nneg >= 0 && P->pt[i + 1].nneg >= 0 &&
+           abs(P->pt[i - 1].nneg - P->pt[i + 1].nneg) == 1;
+}
+
+static int bp_traced_both(const mft_model *M, const cmap *c, int b, int i)
+{
+    const mft_path *P = &c->p[b];
+    const mft_path_point *a = &P->pt[i];
+    int q, j;
+    if (!bp_simple(P, i)) return 0;
+    for (q = 0; q < c->np; ++q) {
+        const mft_path *Q = &c->p[q];
+        if (q == b) continue;
+        for (j = 1; j + 1 < Q->count; ++j)
+            if (Q->pt[j].kind == MFT_PT_BRANCH && bp_simple(Q, j) && fabs(Q->pt[j].lambda - a->lambda) < BP_TOL &&
+                qd(Q->pt[j].x, a->x, M->nq) < BP_TOL && secant_cos(M, P, i, Q, j) < BP_COS) return 1;
+    }
+    return 0;
+}
+
 /* Branch switching at every branch point of the paths from *b on (the
- * switched paths included, while there is room); *b ends past the last. */
+ * switched paths included, while there is room) that is not a branch point
+ * of another path too; *b ends past the last. */
 static void switch_pass(const mft_model *M, const mft_cont_param *par, cmap *c, int *bp)
 {
     int b, i, nx = mft_model_nx(M, MFT_CONTROL_DISP);
@@ -505,6 +564,9 @@ static void switch_pass(const mft_model *M, const mft_cont_param *par, cmap *c, 
         for (i = 0; i < P->count && c->np < MAXB; ++i) {
             int sg;
             if (P->pt[i].kind != MFT_PT_BRANCH) continue;
+#ifndef NO_BPSKIP
+            if (bp_traced_both(M, c, b, i)) { ++c->nswitch_skip; continue; }
+#endif
             for (sg = -1; sg <= 1 && c->np < MAXB; sg += 2) {
                 mft_cont_opts o = path_opts();
                 mft_path *Q = &c->p[c->np];
@@ -695,12 +757,21 @@ int main(int argc, char **argv)
                c->nswitch_new, c->nfold, c->nbranch, ns, nu, NU);
     }
     printf("continuation map: %.1f s\n", tnew);
+#ifdef S9_HIST
+    { int p_, o_, i_; for (p_ = 0; p_ < 2; ++p_) for (o_ = 0; o_ < 2; ++o_) { fprintf(stderr, "pass %d ok %d:", p_, o_); for (i_ = 0; i_ < 64; ++i_) if (hist[p_][o_][i_]) fprintf(stderr, " %d:%d", i_, hist[p_][o_][i_]); fprintf(stderr, "\n"); } }
+#endif
 #define PHS(k) ((double)phase[k] / CLOCKS_PER_SEC)
     printf("continuation map, CPU by phase: seeds at 5 displacements %.1f s (their Newton solves %.1f s), first switching "
            "pass %.1f s, seeds at the other 28 %.1f s (Newton solves %.1f s), second switching pass %.1f s, crossings of "
            "the grid %.1f s\n", PHS(PH_SEED0), PHS(PH_SOLVE0), PHS(PH_SWITCH0), PHS(PH_SEED1), PHS(PH_SOLVE1), PHS(PH_SWITCH1),
            PHS(PH_CROSS));
 #undef PHS
+    {
+        int np_ = 0, ns_ = 0;
+        for (ic = 0; ic < NC; ++ic) { np_ += maps[ic].nswitch; ns_ += maps[ic].nswitch_skip; }
+        printf("branch switching: %d probes; %d branch points not probed (located on two traced paths: both branches "
+               "through them on the map)\n", np_, ns_);
+    }
     /* crossings and branches as CSV */
     snprintf(path, sizeof path, "%s/s9_map.csv", dir);
     f = fopen(path, "w");
