@@ -16,7 +16,9 @@
  *   (b) branch switching at every located branch point (both senses of the
  *       critical mode, the reduced-Hessian mode nearest zero); a switched
  *       path whose 4th and 8th points lie on branches already traced is
- *       dropped;
+ *       dropped; a simple branch point (one eigenvalue crossing zero) that
+ *       another path crosses with a distinct tangent and locates too is not
+ *       probed: both branches through it are traced;
  *   (c) the seeds of (a) at the other 28 displacements of the grid (plain
  *       Newton only), then (b) on the paths they add.
  * A path stops where it leaves the admissible set, or where two checks in a
@@ -55,12 +57,8 @@
 #define MAXEQ 96
 #define MAXB 320    /* traced paths per C (with --compare: and the branches of
                        the former map's equilibria off the map) */
-#ifndef BP_TOL
-#define BP_TOL 1e-3
-#endif
-#ifndef BP_COS
-#define BP_COS 0.9
-#endif
+#define BP_TOL 1e-3 /* two located branch points this close (mm, rad, N) are one */
+#define BP_COS 0.9  /* secants at a branch point less parallel than this: two branches */
 #define PCAP 1600   /* points per path while it is traced (then shrunk) */
 
 typedef struct eq { double x[MFT_STATE_MAX_X + 1]; int stable; double force; char label[20]; } eq;
@@ -246,10 +244,6 @@ typedef struct cmap {
 } cmap;
 static cmap maps[NC];
 
-static int last_iters;
-#ifdef S9_HIST
-static int hist[2][2][64];
-#endif
 static int newton_at(const mft_model *M, double uz, double *x)
 {
     mft_load ld;
@@ -261,11 +255,7 @@ static int newton_at(const mft_model *M, double uz, double *x)
     /* the residual to 1e-9; the step test at 1e-6 spares the iteration that
      * only confirms it (quadratic convergence: the next step would be ~1e-12) */
     o.relax = 0; o.no_fallback = 1; o.max_iter = 40; o.tol_res = 1e-9; o.tol_step = 1e-6;
-    {
-        int r = mft_newton(M, &ld, x, &o, &inf, NULL);
-        last_iters = inf.iterations;
-        return r;
-    }
+    return mft_newton(M, &ld, x, &o, &inf, NULL);
 }
 
 /* Does equilibrium x at uz lie on path P? Segments of P that straddle uz are
@@ -498,9 +488,6 @@ static void seed_pass(const mft_model *M, const mft_cont_param *par, cmap *c, in
                     ok = newton_at(M, us, x) == MFT_OK;
                 }
                 phase[pass == 0 ? PH_SOLVE0 : PH_SOLVE1] += clock() - t0;
-#ifdef S9_HIST
-                hist[pass][ok][last_iters < 63 ? last_iters : 63]++;
-#endif
                 if (!ok) continue;
             }
             if (!admissible(M, x)) continue;
@@ -564,9 +551,7 @@ static void switch_pass(const mft_model *M, const mft_cont_param *par, cmap *c, 
         for (i = 0; i < P->count && c->np < MAXB; ++i) {
             int sg;
             if (P->pt[i].kind != MFT_PT_BRANCH) continue;
-#ifndef NO_BPSKIP
             if (bp_traced_both(M, c, b, i)) { ++c->nswitch_skip; continue; }
-#endif
             for (sg = -1; sg <= 1 && c->np < MAXB; sg += 2) {
                 mft_cont_opts o = path_opts();
                 mft_path *Q = &c->p[c->np];
@@ -757,9 +742,6 @@ int main(int argc, char **argv)
                c->nswitch_new, c->nfold, c->nbranch, ns, nu, NU);
     }
     printf("continuation map: %.1f s\n", tnew);
-#ifdef S9_HIST
-    { int p_, o_, i_; for (p_ = 0; p_ < 2; ++p_) for (o_ = 0; o_ < 2; ++o_) { fprintf(stderr, "pass %d ok %d:", p_, o_); for (i_ = 0; i_ < 64; ++i_) if (hist[p_][o_][i_]) fprintf(stderr, " %d:%d", i_, hist[p_][o_][i_]); fprintf(stderr, "\n"); } }
-#endif
 #define PHS(k) ((double)phase[k] / CLOCKS_PER_SEC)
     printf("continuation map, CPU by phase: seeds at 5 displacements %.1f s (their Newton solves %.1f s), first switching "
            "pass %.1f s, seeds at the other 28 %.1f s (Newton solves %.1f s), second switching pass %.1f s, crossings of "
