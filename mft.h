@@ -12526,17 +12526,35 @@ static double mft__cal_spec_refit(mft__cal_run *R, mft__cal_fit *cf, double *t)
     return v;
 }
 
+/* C of the refitted t (its objective best) refined about it: the snaps
+ * fix it finer than the scan's grid; returns the objective reached */
+static double mft__cal_comply_fine(mft__cal_run *R, mft__cal_fit *cf, double *t, double best)
+{
+    static const double fine[4] = {0.86, 1.16, 0.93, 1.08};
+    double tt[MFT_CAL_MAX_PARAMS];
+    int k;
+    for (k = 0; k < 4 && best < HUGE_VAL; ++k) {
+        double v, C = t[cf->pidx[MFT_CAL_P_COMPLIANCE]];
+        memcpy(tt, t, sizeof(double) * (size_t)cf->np);
+        if (!mft__cal_comply_set(cf, tt, fine[k] * C)) continue;
+        mft__cal_branches(R, cf, tt);
+        v = mft__cal_spec_refit(R, cf, tt);
+        if (v < best) { best = v; memcpy(t, tt, sizeof(double) * (size_t)cf->np); }
+    }
+    return best;
+}
+
 /* 1-D scan of the compliance candidate: C from 5 % to 90 % of the
  * closed-branch fold compliance n/(Lc k1) of t, every branch kept
  * (mft__cal_comply_set); t moves to the C of the lowest robust training
  * objective. The branches alone cannot tell C from softer folds: the
  * scan is decided by the snaps (the sawtooth of displacement control, the
  * jump sizes of force control), where C and k2 interact. */
-static void mft__cal_comply_scan(mft__cal_run *R, mft__cal_fit *cf, double *t)
+static void mft__cal_comply_scan(mft__cal_run *R, mft__cal_fit *cf, double *t, double *alt, double *altv)
 {
     static const double frac[9] = {0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.75, 0.9};
     double top[3][MFT_CAL_MAX_PARAMS], tv[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, tt[MFT_CAL_MAX_PARAMS], c1, best = HUGE_VAL;
-    int k, j, np = cf->np, ntop = cf->control == 1 && cf->nd == 5 ? 3 : 1;
+    int k, j, ib = -1, np = cf->np, ntop = cf->control == 1 && cf->nd == 5 ? 3 : 1;
     if (!(t[0] > 0.0)) return;
     c1 = cf->folds / (2.0 * MFT__PI * cf->R * t[0]);
     t[cf->pidx[MFT_CAL_P_COMPLIANCE]] = 0.0; /* the branches of the model without it */
@@ -12561,19 +12579,20 @@ static void mft__cal_comply_scan(mft__cal_run *R, mft__cal_fit *cf, double *t)
     if (ntop == 1) return;
     /* the best few C with every specimen's law refitted there */
     for (j = 0; j < ntop && tv[j] < HUGE_VAL; ++j) {
-        double v = mft__cal_spec_refit(R, cf, top[j]);
-        if (v < best) { best = v; memcpy(t, top[j], sizeof(double) * (size_t)np); }
+        tv[j] = mft__cal_spec_refit(R, cf, top[j]);
+        if (tv[j] < best) { best = tv[j]; memcpy(t, top[j], sizeof(double) * (size_t)np); ib = j; }
     }
-    /* and C refined about the best: the snaps fix it finer than the grid */
-    for (k = 0; k < 4 && best < HUGE_VAL; ++k) {
-        static const double fine[4] = {0.86, 1.16, 0.93, 1.08};
-        double v, C = t[cf->pidx[MFT_CAL_P_COMPLIANCE]];
-        memcpy(tt, t, sizeof(double) * (size_t)np);
-        if (!mft__cal_comply_set(cf, tt, fine[k] * C)) continue;
-        mft__cal_branches(R, cf, tt);
-        v = mft__cal_spec_refit(R, cf, tt);
-        if (v < best) { best = v; memcpy(t, tt, sizeof(double) * (size_t)np); }
+    /* the best refitted C of another basin (at least 1.5 times apart): the
+     * robust objective at one scale ranks basins whose misfit differs in
+     * kind (a snap a sample off against a slope), so the caller fits it too */
+    for (j = 0; j < ntop && ib >= 0 && alt; ++j) {
+        double ca = top[j][cf->pidx[MFT_CAL_P_COMPLIANCE]], cb = top[ib][cf->pidx[MFT_CAL_P_COMPLIANCE]];
+        if (j == ib || !(tv[j] < *altv) || !(ca > 1.5 * cb || cb > 1.5 * ca)) continue;
+        *altv = tv[j];
+        memcpy(alt, top[j], sizeof(double) * (size_t)np);
     }
+    mft__cal_comply_fine(R, cf, t, best);
+    if (alt && *altv < HUGE_VAL) *altv = mft__cal_comply_fine(R, cf, alt, *altv);
 }
 
 /* candidate e refitted from the current model (several starts where the
@@ -12583,7 +12602,7 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
 {
     mft__cal_fit *F = &R->F;
     int use[MFT_CAL_P_COUNT], pe = mft__cal_eff_param[e], p, s, ok = 0, starts, fresh;
-    double bestrss = HUGE_VAL, tstart[MFT_CAL_MAX_PARAMS], *cv = R->cov + 0;
+    double bestrss = HUGE_VAL, tstart[MFT_CAL_MAX_PARAMS], alt[MFT_CAL_MAX_PARAMS], altv = HUGE_VAL, *cv = R->cov + 0;
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) use[p] = F->use[p];
     use[pe] = 1;
     if (e == MFT_CAL_CREEP) use[MFT_CAL_P_CREEP_TAU] = 1;
@@ -12591,7 +12610,7 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
     mft__cal_layout(cf, use);
     starts = e == MFT_CAL_CREEP || e == MFT_CAL_REST_OFFSET ? 2 : ((e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) ? 3 : 1);
     if (e == MFT_CAL_SENSOR_OFFSET && R->d0_data != 0.0) starts = 2;
-    if (e == MFT_CAL_COMPLIANCE && F->nlaw > 0 && !F->use[MFT_CAL_P_COMPLIANCE]) starts = 3;
+    if (e == MFT_CAL_COMPLIANCE && F->nlaw > 0 && !F->use[MFT_CAL_P_COMPLIANCE]) starts = 4;
     /* under displacement control the fit has many local optima (a snap a
      * sample early or late): one more start from the law read off the data */
     fresh = F->control == 1 && F->nlaw == 5 && R->nstart > 0 && e != MFT_CAL_COMPLIANCE ? starts++ : -1;
@@ -12618,7 +12637,10 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
                 for (p = 5; p < 5 + mft__cal_nblock(cf); ++p) tstart[p] = 0.0; /* specimens at the population */
             }
         }
-        if (e == MFT_CAL_COMPLIANCE && s > 0 && starts == 3) {
+        if (e == MFT_CAL_COMPLIANCE && s == 3 && starts == 4) { /* the scans' best other basin */
+            if (!(altv < HUGE_VAL)) continue;
+            memcpy(tstart, alt, sizeof(double) * (size_t)cf->np);
+        } else if (e == MFT_CAL_COMPLIANCE && s > 0 && starts == 4) {
             /* a model without it has put the series spring into the folds
              * (n/(Lc k) + C is all the data see on a branch): from the
              * current model (s = 1) or the start law read off the data
@@ -12628,7 +12650,7 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
                 memcpy(tstart, R->start[0], sizeof(double) * 5);
                 for (p = 5; p < 5 + mft__cal_nblock(cf); ++p) tstart[p] = 0.0;
             }
-            mft__cal_comply_scan(R, cf, tstart);
+            mft__cal_comply_scan(R, cf, tstart, alt, &altv);
         }
         memset(&cs, 0, sizeof cs);
         if (mft__cal_stage_fit(R, cf, tstart, &cs, cv, &ci, 0.999 * rob_cur) != MFT_OK) continue;
