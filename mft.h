@@ -12554,7 +12554,7 @@ static void mft__cal_comply_scan(mft__cal_run *R, mft__cal_fit *cf, double *t, d
 {
     static const double frac[9] = {0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.75, 0.9};
     double top[3][MFT_CAL_MAX_PARAMS], tv[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, tt[MFT_CAL_MAX_PARAMS], c1, best = HUGE_VAL;
-    int k, j, ib = -1, np = cf->np, ntop = cf->control == 1 && cf->nd == 5 ? 3 : 1;
+    int k, j, ib = -1, ia = -1, np = cf->np, ntop = cf->control == 1 && cf->nd == 5 ? 3 : 1;
     if (!(t[0] > 0.0)) return;
     c1 = cf->folds / (2.0 * MFT__PI * cf->R * t[0]);
     t[cf->pidx[MFT_CAL_P_COMPLIANCE]] = 0.0; /* the branches of the model without it */
@@ -12590,9 +12590,10 @@ static void mft__cal_comply_scan(mft__cal_run *R, mft__cal_fit *cf, double *t, d
         if (j == ib || !(tv[j] < *altv) || !(ca > 1.5 * cb || cb > 1.5 * ca)) continue;
         *altv = tv[j];
         memcpy(alt, top[j], sizeof(double) * (size_t)np);
+        ia = j;
     }
     mft__cal_comply_fine(R, cf, t, best);
-    if (alt && *altv < HUGE_VAL) *altv = mft__cal_comply_fine(R, cf, alt, *altv);
+    if (ia >= 0) *altv = mft__cal_comply_fine(R, cf, alt, *altv); /* a new one */
 }
 
 /* candidate e refitted from the current model (several starts where the
