@@ -12549,7 +12549,9 @@ static double mft__cal_comply_fine(mft__cal_run *R, mft__cal_fit *cf, double *t,
  * (mft__cal_comply_set); t moves to the C of the lowest robust training
  * objective. The branches alone cannot tell C from softer folds: the
  * scan is decided by the snaps (the sawtooth of displacement control, the
- * jump sizes of force control), where C and k2 interact. */
+ * jump sizes of force control), where C and k2 interact. alt, *altv:
+ * the best refitted C of another basin so far (HUGE_VAL: none), replaced
+ * when this scan finds a better one (alt may be NULL). */
 static void mft__cal_comply_scan(mft__cal_run *R, mft__cal_fit *cf, double *t, double *alt, double *altv)
 {
     static const double frac[9] = {0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.75, 0.9};
