@@ -217,6 +217,16 @@ int main(void)
         const char *body = strchr(counts, '\n'); /* skip the generator comment */
         check_quote(readme, "README.md", body ? body + 1 : counts);
     }
+    TEST_SECTION("README.md quotes the wider scan's largest single-open fraction from docs/reading_table.md");
+    {
+        char *table = slurp("docs/reading_table.md"), q[64];
+        const char *key = "the largest single-open fraction anywhere is ", *at = table ? strstr(table, key) : NULL;
+        double v = 0.0;
+        EXPECT_MSG(at && sscanf(at + strlen(key), "%lf", &v) == 1, "docs/reading_table.md states the largest single-open fraction");
+        snprintf(q, sizeof q, "largest fraction %.2f", v);
+        check_quote(readme, "README.md", q);
+        free(table);
+    }
     free(num); free(readme); free(model); free(counts);
     return mft_test_report();
 }
