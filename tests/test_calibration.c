@@ -156,21 +156,34 @@ static int make_data(const char *effect, unsigned long long seed, int trials, mf
     return rc;
 }
 
-static void run_case(const char *effect, unsigned long long seed, int trials, run_result *out)
+/* keep != NULL: the parsed data stay there (the caller frees them);
+ * returns 1 when they did */
+static int run_case_keep(const char *effect, unsigned long long seed, int trials, run_result *out, mft_cal_data *keep)
 {
     mft_cal_data d;
     clock_t t0 = clock();
     memset(&out->rep, 0, sizeof out->rep);
     out->rc = make_data(effect, seed, trials, &d, &out->noise);
-    if (out->rc) return;
+    if (out->rc) return 0;
     out->rc = mft_cal_run(&d, NULL, &out->rep);
-    mft_cal_data_free(&d);
+    if (keep) *keep = d;
+    else mft_cal_data_free(&d);
     out->secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
+    return keep != NULL;
 }
 
-/* the sensor_offset case of test_effects, compared with the forward hook */
-static run_result sensor_case;
-#define SENSOR_SEED (11 + MFT_CAL_SENSOR_OFFSET)
+static void run_case(const char *effect, unsigned long long seed, int trials, run_result *out)
+{
+    run_case_keep(effect, seed, trials, out, NULL);
+}
+
+/* computed once, checked by several tests: the sensor_offset case of
+ * test_effects (its data and its built-in run) is compared with the
+ * forward hook; the clean case's calibrated law is the CFT stage of
+ * test_mft_chain */
+static run_result sensor_case, clean_case;
+static mft_cal_data sensor_data;
+static int sensor_data_ok;
 
 static void print_case(const char *effect, const run_result *r)
 {
@@ -187,8 +200,9 @@ static void test_effects(void)
     int e;
     for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) {
         run_result r;
-        run_case(mft_cal_effect_name(e), 11 + (unsigned long long)e, 2, &r);
-        if (e == MFT_CAL_SENSOR_OFFSET) sensor_case = r;
+        int keep = e == MFT_CAL_SENSOR_OFFSET;
+            if (run_case_keep(mft_cal_effect_name(e), 11 + (unsigned long long)e, 2, &r, keep ? &sensor_data : NULL)) sensor_data_ok = 1;
+        if (keep) sensor_case = r;
         EXPECT_MSG(r.rc == MFT_OK, "%s: run rc %d (%s)", mft_cal_effect_name(e), r.rc, r.rep.msg);
         print_case(mft_cal_effect_name(e), &r);
         EXPECT_MSG(r.rep.n_added >= 1 && r.rep.effects_added[0] == e, "%s: diagnosed first", mft_cal_effect_name(e));
@@ -207,6 +221,7 @@ static void test_clean(void)
     char *js;
     size_t n;
     run_case("none", 5, 2, &r);
+    clean_case = r;
     EXPECT_MSG(r.rc == MFT_OK, "clean: rc %d", r.rc);
     print_case("none", &r);
     EXPECT_MSG(r.rep.n_added == 0, "clean data: no effect added (%d)", r.rep.n_added);
@@ -338,12 +353,11 @@ static int fwd_cft(void *user, const mft_cal_data *d, int trial, const mft_law *
 
 static void test_forward_hook(void)
 {
-    mft_cal_data d;
+    mft_cal_data d = sensor_data; /* test_effects' data and built-in run */
     mft_cal_report b;
-    const mft_cal_report *a = &sensor_case.rep; /* built-in run: test_effects' */
+    const mft_cal_report *a = &sensor_case.rep;
     mft_cal_opts o = mft_cal_opts_default();
-    double noise;
-    if (make_data("sensor_offset", SENSOR_SEED, 2, &d, &noise)) { EXPECT_MSG(0, "hook data"); return; }
+    if (!sensor_data_ok) { EXPECT_MSG(0, "hook data"); return; }
     EXPECT_MSG(sensor_case.rc == MFT_OK, "built-in run");
     o.forward = fwd_cft;
     EXPECT_MSG(mft_cal_run(&d, &o, &b) == MFT_OK, "hooked run");
@@ -412,31 +426,24 @@ static void test_mft(void)
     }
 }
 
-/* The whole S10 chain: the circular law calibrated on clean CFT data (2
- * specimens with 3% force scatter, so the law is the geometric-mean CFT
- * specimen, not Table S1), then held fixed in the MFT comparison. The law
+/* The whole S10 chain: the circular law calibrated on clean CFT data
+ * (test_clean's run: 2 specimens x 2 trials with 3% force scatter, so the
+ * law is the geometric-mean CFT specimen, not Table S1), then held fixed in
+ * the MFT comparison. The law
  * error propagates into the MFT residual, so only the diagnosis and a large
  * gain are asserted here; the figures are printed (docs §11). */
 static void test_mft_chain(void)
 {
-    gen_config c = gen_default(), m = gen_default();
+    gen_config m = gen_default();
     char *csv = NULL, *truth = NULL;
     mft_cal_data d;
-    mft_cal_opts o = mft_cal_opts_default();
+    mft_cal_opts o;
     mft_cal_report rep;
     mft_law law;
-    int rc;
-    c.specimens = 2;
-    c.seed = 300;
-    if (gen_make(&c, &csv, &truth)) { EXPECT_MSG(0, "chain: CFT generated"); return; }
-    rc = parse_str(&d, csv);
-    free(csv); free(truth);
-    if (rc) { EXPECT_MSG(0, "chain: CFT parses"); return; }
-    rc = mft_cal_run(&d, &o, &rep);
-    mft_cal_data_free(&d);
-    EXPECT_MSG(rc == MFT_OK && rep.law.nseg == 3, "chain: CFT calibration rc %d", rc);
+    int rc = clean_case.rc;
+    EXPECT_MSG(rc == MFT_OK && clean_case.rep.law.nseg == 3, "chain: CFT calibration rc %d", rc);
     if (rc) return;
-    law = rep.law;
+    law = clean_case.rep.law;
     m.structure = 1;
     m.effect = "sensor_offset";
     m.specimens = 3;
