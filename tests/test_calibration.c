@@ -250,10 +250,12 @@ static void test_outside(void)
     int k;
     for (k = 0; k < 2; ++k) {
         run_result r;
-        /* three trials: with two (the longest record 4x shorter) the
-         * periodic term was taken into the noise-floor estimate and the
-         * verdict was "explained" */
-        run_case(names[k], 21 + (unsigned long long)k, 3, &r);
+        /* stiffening: the two trials the seven effects above are
+         * diagnosed from (a verdict from the protocol at which the inside
+         * effects are attributed). periodic: three trials; with two (the
+         * longest record 4x shorter) the periodic term was taken into the
+         * noise-floor estimate and the verdict was "explained" */
+        run_case(names[k], 21 + (unsigned long long)k, k == 0 ? 2 : 3, &r);
         EXPECT_MSG(r.rc == MFT_OK, "%s: rc %d", names[k], r.rc);
         print_case(names[k], &r);
         EXPECT_MSG(r.rep.unexplained, "%s: reported unexplained (or partly explained), not confidently attributed", names[k]);
@@ -271,6 +273,7 @@ static void test_indistinct(void)
     int e0;
     c.effect = "rest_offset";
     c.specimens = 2;
+    c.trials = 2; /* the tie is structural (no contact: both offsets predict the same data), not a matter of record length */
     c.seed = 31;
     c.Fmin = -0.3;
     if (gen_make(&c, &csv, &truth) || mft_cal_parse(&d, csv, strlen(csv), NULL)) { EXPECT_MSG(0, "indistinct data"); return; }
