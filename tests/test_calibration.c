@@ -377,7 +377,12 @@ static void test_forward_hook(void)
  * above) with 0.02 N increments and tol 1e-9. Three specimens, one trial
  * each. The MFT response is only piecewise smooth in a specimen's force
  * scale (one core solve per increment), so Levenberg-Marquardt ends on
- * small gains: four iterations per fit (the default is 20). */
+ * small gains: four iterations per fit (the default is 20). The force
+ * levels of these files are the generator's dF (0.06 N) apart and the path
+ * has no snap (Fmax 1.6 N is below the first force peak): the equilibrium
+ * at a level does not depend on the increments that reach it, so the loop
+ * takes one solve per level (mft_max_dF = dF; the default 0.02 N takes
+ * three, and every figure printed below is the same to the digits shown). */
 static void test_mft(void)
 {
     static const char *const eff[3] = {"sensor_offset", "compliance", "none"};
@@ -407,6 +412,7 @@ static void test_mft(void)
         EXPECT_MSG(rc == MFT_OK && d.structure == 1 && d.modules == 3, "mft %s: parses", eff[k]);
         if (rc == MFT_OK) {
             o.max_iter = 4;
+            o.mft_max_dF = c.dF;
             rc = mft_cal_run(&d, &o, &rep);
             EXPECT_MSG(rc == MFT_OK && rep.is_mft, "mft %s: run rc %d (%s)", eff[k], rc, rep.msg);
             printf("  mft %-14s before %.4f  after %.4f  (x noise %.2f -> %.2f)  added %s  (noise floor est. %.4f)\n", eff[k],
@@ -463,6 +469,7 @@ static void test_mft_chain(void)
     o = mft_cal_opts_default();
     o.mft_circ = law;
     o.max_iter = 4; /* as in test_mft */
+    o.mft_max_dF = m.dF; /* one solve per force level, as in test_mft */
     rc = mft_cal_run(&d, &o, &rep);
     EXPECT_MSG(rc == MFT_OK, "chain: MFT run rc %d", rc);
     printf("  chain: CFT law k = [%.4f, %.4f, %.4f], brk [%.4f, %.4f]; MFT sensor_offset before %.4f after %.4f (x noise %.2f -> %.2f) added %s\n",
