@@ -201,7 +201,7 @@ static void test_effects(void)
     for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) {
         run_result r;
         int keep = e == MFT_CAL_SENSOR_OFFSET;
-            if (run_case_keep(mft_cal_effect_name(e), 11 + (unsigned long long)e, 2, &r, keep ? &sensor_data : NULL)) sensor_data_ok = 1;
+        if (run_case_keep(mft_cal_effect_name(e), 11 + (unsigned long long)e, 2, &r, keep ? &sensor_data : NULL)) sensor_data_ok = 1;
         if (keep) sensor_case = r;
         EXPECT_MSG(r.rc == MFT_OK, "%s: run rc %d (%s)", mft_cal_effect_name(e), r.rc, r.rep.msg);
         print_case(mft_cal_effect_name(e), &r);
@@ -374,15 +374,16 @@ static void test_forward_hook(void)
 /* MFT comparison: data from the core's quasi-static MFT (3 modules, Table S1
  * laws, 0.01 N force increments, Newton tol 1e-11) with a hidden effect;
  * the loop uses the same laws as given (the S10 step on CFT data is tested
- * above) with 0.02 N increments and tol 1e-9. Three specimens, one trial
+ * above) with one solve per force level (below) and tol 1e-9. Three specimens, one trial
  * each. The MFT response is only piecewise smooth in a specimen's force
  * scale (one core solve per increment), so Levenberg-Marquardt ends on
  * small gains: four iterations per fit (the default is 20). The force
  * levels of these files are the generator's dF (0.06 N) apart and the path
- * has no snap (Fmax 1.6 N is below the first force peak): the equilibrium
- * at a level does not depend on the increments that reach it, so the loop
- * takes one solve per level (mft_max_dF = dF; the default 0.02 N takes
- * three, and every figure printed below is the same to the digits shown). */
+ * has no snap, so the equilibrium at a level does not depend on the
+ * increments that reach it: the loop takes one solve per level
+ * (mft_max_dF = dF) instead of the default 0.02 N's three. With 0.02, 0.03
+ * and 0.06 N the three cases' RMS before and after and noise floors agree
+ * to 6 digits (a /tmp comparison, not committed). */
 static void test_mft(void)
 {
     static const char *const eff[3] = {"sensor_offset", "compliance", "none"};
@@ -438,9 +439,9 @@ static void test_mft(void)
 /* The whole S10 chain: the circular law calibrated on clean CFT data
  * (test_clean's run: 2 specimens x 2 trials with 3% force scatter, so the
  * law is the geometric-mean CFT specimen, not Table S1), then held fixed in
- * the MFT comparison. The law
- * error propagates into the MFT residual, so only the diagnosis and a large
- * gain are asserted here; the figures are printed (docs §11). */
+ * the MFT comparison. The law error propagates into the MFT residual, so
+ * only the diagnosis and a large gain are asserted here; the figures are
+ * printed (docs §11). */
 static void test_mft_chain(void)
 {
     gen_config m = gen_default();
