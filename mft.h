@@ -2362,11 +2362,13 @@ MFT__DEF int mft_connector_elongations(const mft_model *M, const double *q, int 
  * two-point resistance to relative rotation that a single min cannot
  * (docs/MODEL.md). d w_d = sum p_i d w_i, p_i the soft-max weights;
  * d2 w_d = sum p_i d2 w_i - (1/tau)(sum p_i dw_i dw_i^T - dw_d dw_d^T). */
-static void mft__connector_gap(const mft_model *M, const double *q, int j, mft__sc *gap)
+/* the gap from connector j's np pairs (wa, wb) as mft__connector_pairs gives them */
+static void mft__connector_gap_of(const mft_model *M, int j, const mft__sc wa[2], const mft__sc wb[2], int np,
+                                  mft__sc *gap)
 {
-    mft__sc wa[2], wb[2], *e[4];
-    double L[2], m, S = 0.0, p[4], tau = M->eps > 0.0 ? M->eps : 1e-12;
-    int np = mft__connector_pairs(M, q, j, wa, wb, L), ne = 0, i, a, b, k;
+    const mft__sc *e[4];
+    double m, S = 0.0, p[4], tau = M->eps > 0.0 ? M->eps : 1e-12;
+    int ne = 0, i, a, b, k;
     e[ne++] = &wa[0];
     for (i = 0; i < np; ++i) e[ne++] = &wb[i];
     if (np == 2 && !mft__connector_top_is_gamma(M, j)) e[ne++] = &wa[1];
@@ -2387,6 +2389,13 @@ static void mft__connector_gap(const mft_model *M, const double *q, int j, mft__
     }
     for (a = 0; a < gap->n; ++a)
         for (b = 0; b < gap->n; ++b) gap->h[a][b] += gap->g[a] * gap->g[b] / tau;
+}
+static void mft__connector_gap(const mft_model *M, const double *q, int j, mft__sc *gap)
+{
+    mft__sc wa[2], wb[2];
+    double L[2];
+    int np = mft__connector_pairs(M, q, j, wa, wb, L);
+    mft__connector_gap_of(M, j, wa, wb, np, gap);
 }
 
 /* 7 >>contact : smoothed Fischer-Burmeister function (Eq. 2). */
@@ -2841,20 +2850,25 @@ static void mft__asm_helical(const mft_model *M, const double *q, int m, double 
     mft__module_w(M, q, m, 1, &wa);
     *eh += mft__acc_strip(&M->helic[m], M->a, &w0, &wa, g, H);
 }
-static void mft__asm_connector(const mft_model *M, const double *q, int j, double *g, const mft__jsink *H, double *ec)
+/* gap (NULL: not wanted): connector j's contact gap from the same pairs, so
+ * that an assembly computes the face gaps once for both uses */
+static void mft__asm_connector(const mft_model *M, const double *q, int j, double *g, const mft__jsink *H, double *ec,
+                               mft__sc *gap)
 {
     mft__sc wa[2], wb[2];
     double L[2];
     int np = mft__connector_pairs(M, q, j, wa, wb, L), p;
     for (p = 0; p < np; ++p) *ec += mft__acc_strip(&M->circ[j], L[p], &wa[p], &wb[p], g, H);
+    if (gap) mft__connector_gap_of(M, j, wa, wb, np, gap);
 }
+/* gaps (NULL, or N - 1 entries): the connectors' contact gaps as a by-product */
 static void mft__internal(const mft_model *M, const double *q, double *g, const mft__jsink *H,
-                          double *eh, double *ec)
+                          double *eh, double *ec, mft__sc *gaps)
 {
     int m, j;
     *eh = *ec = 0.0;
     for (m = 0; m < M->N; ++m) mft__asm_helical(M, q, m, g, H, eh);
-    for (j = 0; j + 1 < M->N; ++j) mft__asm_connector(M, q, j, g, H, ec);
+    for (j = 0; j + 1 < M->N; ++j) mft__asm_connector(M, q, j, g, H, ec, gaps ? &gaps[j] : NULL);
 }
 
 /* External work W_ext = Fz (Pz-P0z) + Fs (Ps-P0s) + M theta. */
@@ -2882,7 +2896,7 @@ MFT__DEF double mft_potential(const mft_model *M, const mft_load *load, const do
     hs.H = Hs; hs.ld = M->nq; hs.L = NULL; hs.B = NULL;
     if (g) memset(g, 0, sizeof(double) * (size_t)M->nq);
     if (Hs) memset(Hs, 0, sizeof(double) * (size_t)M->nq * (size_t)M->nq);
-    mft__internal(M, q, g, &hs, &eh, &ec);
+    mft__internal(M, q, g, &hs, &eh, &ec, NULL);
     W = mft__external(M, load, q, g, Hs, M->nq);
     return eh + ec - W;
 }
@@ -2906,7 +2920,7 @@ MFT__DEF mft_result mft_energies_eval(const mft_model *M, const mft_load *load, 
         e->helical = e->connector = e->contact = e->external = e->total = 0.0 * HUGE_VAL;
         return MFT_ERR_ARG;
     }
-    mft__internal(M, x, NULL, NULL, &eh, &ec);
+    mft__internal(M, x, NULL, NULL, &eh, &ec, NULL);
     e->helical = eh;
     e->connector = ec;
     e->contact = 0.0;
@@ -3142,14 +3156,17 @@ static void mft__asm_gcons(const mft_model *M, const double *x, int m, double *r
     }
 }
 
-/* contact k (S2, S7): -lambda w in the Lagrangian, its SFB row */
-static void mft__asm_contact(const mft_model *M, const double *x, int k, double *r, const mft__jsink *J, int on)
+/* contact k (S2, S7): -lambda w in the Lagrangian, its SFB row; gap: its
+ * gap if already computed (else NULL) */
+static void mft__asm_contact(const mft_model *M, const double *x, int k, double *r, const mft__jsink *J, int on,
+                             const mft__sc *gap)
 {
     mft__sc w;
     int row = M->nq + M->nmu + k, i;
     double lam = x[row], dw, dl;
     if (mft__contact_off(M, k)) { r[row] = lam; if (on) mft__jadd(J, row, row, 1.0); return; }
-    mft__contact_gap(M, x, k, &w);
+    if (gap) w = *gap;
+    else mft__contact_gap(M, x, k, &w);
     r[row] = mft__sfb(w.v, lam, M->eps, &dw, &dl);
     mft__acc_g(r, &w, -lam);
     if (on) {
@@ -3169,6 +3186,9 @@ static void mft__asm_contact(const mft_model *M, const double *x, int k, double 
  * that order, while the rows being written stay a few blocks wide (in
  * cache) instead of one pass over the whole band per kind. */
 #define MFT__ASM_LAG 3
+/* connector j's gap, made with its energy term, waits 5 lags for its
+ * contact term: a ring of this many slots holds the ones in flight */
+#define MFT__GAP_RING (6 * MFT__ASM_LAG)
 static void mft__assemble_band(const mft_model *M, const mft_load *load, const double *x, double *r,
                                const mft__jsink *J)
 {
@@ -3176,6 +3196,7 @@ static void mft__assemble_band(const mft_model *M, const mft_load *load, const d
     mft__xb c;
     int N = M->N, s, nconn = M->nlam - 2 * N, last = N + 7 * MFT__ASM_LAG, on = J->B != NULL;
     double eh = 0.0, ec = 0.0;
+    mft__sc gaps[MFT__GAP_RING];
     mft__xb_pre(M, load, x, L, &c);
     for (s = 0; s < last; ++s) {
         int i = s;
@@ -3184,12 +3205,12 @@ static void mft__assemble_band(const mft_model *M, const mft_load *load, const d
             memset(J->B + (size_t)b0 * (size_t)L->W, 0, sizeof(double) * (size_t)(b1 - b0) * (size_t)L->W);
         }
         if ((i -= MFT__ASM_LAG) >= 0 && i < N) mft__asm_helical(M, x, i, r, J, &eh);
-        if ((i -= MFT__ASM_LAG) >= 0 && i + 1 < N) mft__asm_connector(M, x, i, r, J, &ec);
+        if ((i -= MFT__ASM_LAG) >= 0 && i + 1 < N) mft__asm_connector(M, x, i, r, J, &ec, &gaps[i % MFT__GAP_RING]);
         if ((i -= MFT__ASM_LAG) >= 0 && i < N) mft__xb_factor(&c, r, L, J->B, i);
         if ((i -= MFT__ASM_LAG) >= 0 && i < N) mft__xb_moment(M, &c, r, L, i);
         if ((i -= MFT__ASM_LAG) >= 0 && i < N) mft__asm_gcons(M, x, i, r, J, on);
-        if ((i -= MFT__ASM_LAG) >= 0 && i < N) { mft__asm_contact(M, x, 2 * i, r, J, on); mft__asm_contact(M, x, 2 * i + 1, r, J, on); }
-        if ((i -= MFT__ASM_LAG) >= 0 && i < nconn) mft__asm_contact(M, x, 2 * N + i, r, J, on);
+        if ((i -= MFT__ASM_LAG) >= 0 && i < N) { mft__asm_contact(M, x, 2 * i, r, J, on, NULL); mft__asm_contact(M, x, 2 * i + 1, r, J, on, NULL); }
+        if ((i -= MFT__ASM_LAG) >= 0 && i < nconn) mft__asm_contact(M, x, 2 * N + i, r, J, on, &gaps[i % MFT__GAP_RING]);
     }
     mft__xb_post(M, load, &c, r, L, J->B);
 }
@@ -3202,6 +3223,7 @@ static int mft__residual_gen(const mft_model *M, const mft_load *load, const dou
 {
     int nq, disp, n, i, m, k, on = mft__jon(J);
     double eh, ec;
+    mft__sc gaps[MFT_MAX_MODULES - 1]; /* the dense path's connector gaps (sections 6, 7) */
     if (!M || !x || !r || (load && load->control != MFT_CONTROL_FORCE && load->control != MFT_CONTROL_DISP))
         return MFT_ERR_ARG;
     nq = M->nq; disp = load && load->control == MFT_CONTROL_DISP;
@@ -3214,10 +3236,10 @@ static int mft__residual_gen(const mft_model *M, const mft_load *load, const dou
     } else {
         if (J->H) memset(J->H, 0, sizeof(double) * (size_t)n * (size_t)n);
         /* dPi/dq and d2Pi/dq2 straight into the first nq rows of r and J */
-        mft__internal(M, x, r, J, &eh, &ec);
+        mft__internal(M, x, r, J, &eh, &ec, gaps);
         (void)mft__external(M, load, x, r, J->H, n);
         for (m = 0; m < M->N; ++m) mft__asm_gcons(M, x, m, r, J, on);
-        for (k = 0; k < M->nlam; ++k) mft__asm_contact(M, x, k, r, J, on);
+        for (k = 0; k < M->nlam; ++k) mft__asm_contact(M, x, k, r, J, on, k < 2 * M->N ? NULL : &gaps[k - 2 * M->N]);
     }
     /* prescribed axial end displacement: nu (Pz - P0z - uz) (dense path;
      * the structured path did it in mft__xb_post) */
