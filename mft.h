@@ -2861,14 +2861,14 @@ static void mft__asm_connector(const mft_model *M, const double *q, int j, doubl
     for (p = 0; p < np; ++p) *ec += mft__acc_strip(&M->circ[j], L[p], &wa[p], &wb[p], g, H);
     if (gap) mft__connector_gap_of(M, j, wa, wb, np, gap);
 }
-/* gaps (NULL, or N - 1 entries): the connectors' contact gaps as a by-product */
+/* gaps: the contact gaps of connectors 0..ngap-1 as a by-product (ngap = 0: none) */
 static void mft__internal(const mft_model *M, const double *q, double *g, const mft__jsink *H,
-                          double *eh, double *ec, mft__sc *gaps)
+                          double *eh, double *ec, mft__sc *gaps, int ngap)
 {
     int m, j;
     *eh = *ec = 0.0;
     for (m = 0; m < M->N; ++m) mft__asm_helical(M, q, m, g, H, eh);
-    for (j = 0; j + 1 < M->N; ++j) mft__asm_connector(M, q, j, g, H, ec, gaps ? &gaps[j] : NULL);
+    for (j = 0; j + 1 < M->N; ++j) mft__asm_connector(M, q, j, g, H, ec, j < ngap ? &gaps[j] : NULL);
 }
 
 /* External work W_ext = Fz (Pz-P0z) + Fs (Ps-P0s) + M theta. */
@@ -2896,7 +2896,7 @@ MFT__DEF double mft_potential(const mft_model *M, const mft_load *load, const do
     hs.H = Hs; hs.ld = M->nq; hs.L = NULL; hs.B = NULL;
     if (g) memset(g, 0, sizeof(double) * (size_t)M->nq);
     if (Hs) memset(Hs, 0, sizeof(double) * (size_t)M->nq * (size_t)M->nq);
-    mft__internal(M, q, g, &hs, &eh, &ec, NULL);
+    mft__internal(M, q, g, &hs, &eh, &ec, NULL, 0);
     W = mft__external(M, load, q, g, Hs, M->nq);
     return eh + ec - W;
 }
@@ -2920,7 +2920,7 @@ MFT__DEF mft_result mft_energies_eval(const mft_model *M, const mft_load *load, 
         e->helical = e->connector = e->contact = e->external = e->total = 0.0 * HUGE_VAL;
         return MFT_ERR_ARG;
     }
-    mft__internal(M, x, NULL, NULL, &eh, &ec, NULL);
+    mft__internal(M, x, NULL, NULL, &eh, &ec, NULL, 0);
     e->helical = eh;
     e->connector = ec;
     e->contact = 0.0;
@@ -3189,6 +3189,9 @@ static void mft__asm_contact(const mft_model *M, const double *x, int k, double 
 /* connector j's gap, made with its energy term, waits 5 lags for its
  * contact term: a ring of this many slots holds the ones in flight */
 #define MFT__GAP_RING (6 * MFT__ASM_LAG)
+/* the dense path keeps the gaps of its first connectors (a bounded stack
+ * array whatever MFT_MAX_MODULES is); further ones are computed again */
+#define MFT__GAP_DENSE 32
 static void mft__assemble_band(const mft_model *M, const mft_load *load, const double *x, double *r,
                                const mft__jsink *J)
 {
@@ -3223,7 +3226,8 @@ static int mft__residual_gen(const mft_model *M, const mft_load *load, const dou
 {
     int nq, disp, n, i, m, k, on = mft__jon(J);
     double eh, ec;
-    mft__sc gaps[MFT_MAX_MODULES - 1]; /* the dense path's connector gaps (sections 6, 7) */
+    mft__sc gaps[MFT__GAP_DENSE]; /* the dense path's connector gaps (sections 6, 7) */
+    int ng;
     if (!M || !x || !r || (load && load->control != MFT_CONTROL_FORCE && load->control != MFT_CONTROL_DISP))
         return MFT_ERR_ARG;
     nq = M->nq; disp = load && load->control == MFT_CONTROL_DISP;
@@ -3236,10 +3240,12 @@ static int mft__residual_gen(const mft_model *M, const mft_load *load, const dou
     } else {
         if (J->H) memset(J->H, 0, sizeof(double) * (size_t)n * (size_t)n);
         /* dPi/dq and d2Pi/dq2 straight into the first nq rows of r and J */
-        mft__internal(M, x, r, J, &eh, &ec, gaps);
+        ng = M->N - 1 < MFT__GAP_DENSE ? M->N - 1 : MFT__GAP_DENSE;
+        mft__internal(M, x, r, J, &eh, &ec, gaps, ng);
         (void)mft__external(M, load, x, r, J->H, n);
         for (m = 0; m < M->N; ++m) mft__asm_gcons(M, x, m, r, J, on);
-        for (k = 0; k < M->nlam; ++k) mft__asm_contact(M, x, k, r, J, on, k < 2 * M->N ? NULL : &gaps[k - 2 * M->N]);
+        for (k = 0; k < M->nlam; ++k)
+            mft__asm_contact(M, x, k, r, J, on, k >= 2 * M->N && k - 2 * M->N < ng ? &gaps[k - 2 * M->N] : NULL);
     }
     /* prescribed axial end displacement: nu (Pz - P0z - uz) (dense path;
      * the structured path did it in mft__xb_post) */
