@@ -11493,6 +11493,8 @@ typedef struct mft__cal_run {
     mft__cal_fit F;
     double nom[MFT_CAL_P_COUNT], step_nom[MFT_CAL_P_COUNT];
     double ratio, rho, noise_ref, dtm;
+    int ntau;                  /* octaves of the creep time from dtm to the
+                                  longest trial (starts of its fit, 1..7)   */
     double d0_data;            /* sensor offset read off the data (u at F =
                                   0 on the closed branch, see
                                   mft__cal_offset_start), 0 if none        */
@@ -12203,6 +12205,10 @@ static void mft__cal_scales(mft__cal_run *R, const mft_cal_data *d, const double
                 R->rb[nd++] = d->col[MFT_CAL_COL_T][i] - d->col[MFT_CAL_COL_T][i - 1];
         if (nd > 0) R->dtm = mft__cal_select_k(R->rb, nd, nd / 2);
     }
+    for (R->ntau = 1, tr = 0; d->col[MFT_CAL_COL_T] && tr < d->ntrial; ++tr) {
+        double T = d->col[MFT_CAL_COL_T][d->trial_start[tr + 1] - 1] - d->col[MFT_CAL_COL_T][d->trial_start[tr]];
+        while (R->ntau < 7 && R->dtm * (double)(1 << R->ntau) <= T) R->ntau++;
+    }
     nd = 0;
     for (tr = 0; tr < d->ntrial; ++tr)
         for (i = d->trial_start[tr] + 1; i < d->trial_start[tr + 1]; ++i) {
@@ -12639,7 +12645,7 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
     if (e == MFT_CAL_CREEP) use[MFT_CAL_P_CREEP_TAU] = 1;
     *cf = *F;
     mft__cal_layout(cf, use);
-    starts = e == MFT_CAL_CREEP || e == MFT_CAL_REST_OFFSET ? 2 : ((e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) ? 3 : 1);
+    starts = e == MFT_CAL_CREEP ? 1 + R->ntau : e == MFT_CAL_REST_OFFSET ? 2 : ((e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION) ? 3 : 1);
     if (e == MFT_CAL_SENSOR_OFFSET && R->d0_data != 0.0) starts = 2;
     if (e == MFT_CAL_COMPLIANCE && F->nlaw > 0 && !F->use[MFT_CAL_P_COMPLIANCE]) starts = 4;
     /* under displacement control the fit has many local optima (a snap a
@@ -12651,10 +12657,18 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
         mft_cal_stage cs;
         mft_cal_lsq_info ci;
         memcpy(init, R->nom, sizeof init);
-        if (e == MFT_CAL_CREEP) init[MFT_CAL_P_CREEP_TAU] = log((s == 0 ? 3.0 : 30.0) * R->dtm);
+        if (e == MFT_CAL_CREEP) init[MFT_CAL_P_CREEP_TAU] = log((s == 0 ? 3.0 : (double)(1 << (s - 1))) * R->dtm);
         if (e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION || e == MFT_CAL_REST_OFFSET) init[pe] *= s == 0 ? 1.0 : (s == 1 ? 4.0 : 16.0);
         if (e == MFT_CAL_SENSOR_OFFSET && s == 1) init[pe] = R->d0_data; /* the offset the data show at rest */
         mft__cal_map(F, th, cf, tstart, init);
+        /* creep: from the current model at tau = 3 dtm, then from its
+         * population law with every specimen at it, tau = dtm, 2 dtm, ...
+         * up to the longest trial (R->ntau octaves). A model without creep
+         * has bent each specimen's law to its own trials' loading in time;
+         * those deviations hold the fit in a local optimum, and the fit
+         * in tau alone has basins about an octave wide */
+        if (e == MFT_CAL_CREEP && s >= 1 && s <= R->ntau)
+            for (p = cf->nlaw; p < cf->nlaw + mft__cal_nblock(cf); ++p) tstart[p] = 0.0; /* specimens at the population */
         if (s == fresh) {
             memcpy(tstart, R->start[0], sizeof(double) * 5);
             for (p = 5; p < 5 + mft__cal_nblock(cf); ++p) tstart[p] = 0.0;
@@ -13198,11 +13212,6 @@ MFT__DEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt_i
     for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) { rep->applicable[e] = 1; rep->tried_rms[e] = -1.0; }
     if (!d->col[MFT_CAL_COL_T]) rep->applicable[MFT_CAL_DAMPING] = rep->applicable[MFT_CAL_CREEP] = 0;
     if (F->gsign == 0.0) rep->applicable[MFT_CAL_GRAVITY] = 0;
-    /* friction is modelled under displacement control (mft_cft_simulate),
-     * not yet a candidate there: with it the selection on a sensor-offset
-     * draw of tests/test_cal_matrix.c (seed 7161) takes another path and
-     * its law misses the criterion asserted (CALIBRATION.md §8) */
-    if (F->control) rep->applicable[MFT_CAL_FRICTION] = 0;
     if (mftb)
         for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) rep->applicable[e] = e == MFT_CAL_COMPLIANCE || e == MFT_CAL_SENSOR_OFFSET;
     rc = mft__cal_baseline(&R, rep, th, &info);

@@ -50,12 +50,10 @@ enum { X_RUN = 1, X_VERDICT = 2, X_RMS = 4, X_LAW = 8 };
 static const char *const matrix_expect[2][GEN_FX_COUNT] = {
     /* force:        damping friction gravity rest_offset compliance creep sensor_offset none drift temperature stiffening */
     {"f7", "ff", "bf", "ff", "ff", "ff", "ff", "f7", "13", "33", "30"},
-    /* displacement (7161 reaches the noise since each specimen's branches
-     * are read off the data under compliance, but its law lands outside
-     * 3 SD; 7151 (creep) lost its creep fit with the clipped noise SDs:
-     * the creep refit stops in a local optimum at 0.81 N held out, where
-     * it reached 0.026 N before) */
-    {"3f", "91", "df", "5b", "55", "31", "77", "ff", "33", "33", "31"}};
+    /* displacement (7161 reaches the noise, but its law lands outside 3
+     * SD; 7110 names friction at 1.43 x the noise, a file of one trial:
+     * nothing is held out) */
+    {"3f", "b1", "df", "5b", "55", "3f", "77", "ff", "33", "33", "31"}};
 
 /* A series compliance the data cannot tell from the fold stiffnesses is
  * said as such: seed 7140 (displacement control: on the stable branches a
