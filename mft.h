@@ -10591,6 +10591,29 @@ static void mft__cal_jac(mft_cal_resid_fn resid, void *user, int np, int m, cons
     }
 }
 
+/* J from mft__cal_jac made one-sided-safe: each entry the smaller of the
+ * forward and the backward difference when they agree in sign, else 0
+ * (minmod). A residual that jumps within the step (a snap under
+ * displacement control moving across a sample) gives one huge one-sided
+ * difference and a small other one: that jump is no derivative, and
+ * counted as one it shrinks the covariance by orders of magnitude. */
+static void mft__cal_jac_limit(mft_cal_resid_fn resid, void *user, int np, int m, const double *theta,
+                               const double *step, const double *r, double *J, double *th, double *rt)
+{
+    int j, i;
+    for (j = 0; j < np; ++j) {
+        double h = step[j];
+        if (h == 0.0) continue;
+        memcpy(th, theta, sizeof(double) * (size_t)np);
+        th[j] -= h;
+        if (resid(user, th, j, rt) != MFT_OK) continue;
+        for (i = 0; i < m; ++i) {
+            double f = J[(size_t)i * np + j], b = (r[i] - rt[i]) / h;
+            J[(size_t)i * np + j] = f * b > 0.0 ? (fabs(f) < fabs(b) ? f : b) : 0.0;
+        }
+    }
+}
+
 MFT__DEF mft_result mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int m, double *theta,
                          const double *step, int max_iter, double *cov_unscaled,
                          mft_cal_lsq_info *info, void *alloc_ctx)
@@ -10652,6 +10675,7 @@ MFT__DEF mft_result mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int 
         double cond = 0.0;
         int rank;
         mft__cal_jac(resid, user, np, m, theta, step, r, J, th, rt);
+        mft__cal_jac_limit(resid, user, np, m, theta, step, r, J, th, rt);
         (void)resid(user, theta, -1, r);
         mft__cal_normal(J, r, m, np, JTJ, NULL);
         rank = mft__cal_pinv(JTJ, np, A, &cond, work);
