@@ -962,17 +962,21 @@ GEN_UNUSED static double gen_cmd(const gen_trial_plan *pl, double t)
 
 /* displacement control: the end force F with sum_i w_i(F) + C F = Xt over
  * one step; sum w_i(F) is non-decreasing in F, so the root is bracketed
- * and found by Newton with bisection; F stays put while every fold sticks */
+ * and found by Newton with bisection; F stays put while every fold sticks.
+ * With friction and a rigid machine the roots can fill an interval (every
+ * fold stuck over the stick band): the one nearest the force the step
+ * starts from is taken, its edge (the force changes only as much as the
+ * folds need to slide), not an arbitrary point inside */
 GEN_UNUSED static int gen_solve_F(gen_chain *ch, double Xt, double C, double *Fio, double dt, double s)
 {
     double F = *Fio, dG, G = gen_chain_step(ch, F, dt, s, 0, &dG) + C * F - Xt, lo, hi, step = 1e-3;
-    int it;
+    int it, up = G < 0.0;
     if (fabs(G) < 1e-12) { gen_chain_step(ch, F, dt, s, 1, NULL); return 0; }
     lo = hi = F;
     for (it = 0; it < 80; ++it) {
         double Fn = G < 0.0 ? lo + step : hi - step, Gn = gen_chain_step(ch, Fn, dt, s, 0, &dG) + C * Fn - Xt;
-        if (G < 0.0) { if (Gn >= 0.0) { hi = Fn; break; } lo = Fn; }
-        else { if (Gn <= 0.0) { lo = Fn; break; } hi = Fn; }
+        if (G < 0.0) { if (Gn >= -1e-12) { hi = Fn; break; } lo = Fn; }
+        else { if (Gn <= 1e-12) { lo = Fn; break; } hi = Fn; }
         step *= 2.0;
     }
     if (it == 80) { if (getenv("GEN_DEBUG")) fprintf(stderr, "solve_F: X %g F %g G %g w0 %g\n", Xt, *Fio, G, ch->w[0]); return -1; } /* no force reaches the crosshead position */
@@ -980,11 +984,11 @@ GEN_UNUSED static int gen_solve_F(gen_chain *ch, double Xt, double C, double *Fi
     for (it = 0; it < 200; ++it) {
         double Fn;
         G = gen_chain_step(ch, F, dt, s, 0, &dG) + C * F - Xt;
-        if (fabs(G) < 1e-12) break;
-        if (G > 0.0) hi = F; else lo = F;
+        if (fabs(G) < 1e-12 && dG + C > 0.0) break;
+        if (up ? G >= -1e-12 : G > 1e-12) hi = F; else lo = F;
         Fn = dG + C > 0.0 ? F - G / (dG + C) : 0.5 * (lo + hi);
         if (!(Fn > lo && Fn < hi)) Fn = 0.5 * (lo + hi);
-        if (hi - lo < 1e-13) break;
+        if (hi - lo < 1e-13) { if (!(dG + C > 0.0)) F = up ? hi : lo; break; }
         F = Fn;
     }
     gen_chain_step(ch, F, dt, s, 1, NULL);
