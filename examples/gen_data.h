@@ -1036,6 +1036,12 @@ GEN_UNUSED static int gen_run(const gen_protocol *p, const gen_family *fam, gen_
      * arm) are resolved with 64x more steps (converged to 3 % of the noise
      * against 4x more again) */
     if ((p->c > 0.0 || p->kv > 0.0) && K < 1024) K *= 64;
+    /* friction under displacement control: the stick and slip of the
+     * folds through a snap are resolved with 16x more steps (seed 7111 of
+     * tests/test_cal_matrix.c: its first trial, through three snaps open,
+     * agrees with the CFT model at the drawn truth to 0.006 N, against
+     * 0.32 N at 16 steps) */
+    else if (p->Ff > 0.0 && p->control == GEN_CTRL_DISP && K < 1024) K *= 16;
     double dt = 1.0 / p->fs;
     memset(d, 0, sizeof *d);
     d->ntrial = p->ntrial;

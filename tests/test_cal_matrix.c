@@ -50,10 +50,11 @@ enum { X_RUN = 1, X_VERDICT = 2, X_RMS = 4, X_LAW = 8 };
 static const char *const matrix_expect[2][GEN_FX_COUNT] = {
     /* force:        damping friction gravity rest_offset compliance creep sensor_offset none drift temperature stiffening */
     {"f7", "ff", "bf", "ff", "ff", "ff", "ff", "f7", "13", "33", "30"},
-    /* displacement (7111: the model at the drawn truth differs from the
-     * generator once a fold snaps closed with the others stuck by
-     * friction, CALIBRATION.md section 8) */
-    {"3f", "f3", "df", "5b", "55", "3f", "7f", "ff", "33", "33", "31"}};
+    /* displacement (7111 names friction at 3.97 x the noise: where the
+     * folds slide into the negative-stiffness segment the generator keeps
+     * them together, the model lets one go alone, CALIBRATION.md
+     * section 8) */
+    {"3f", "fb", "df", "5b", "55", "3f", "7f", "ff", "33", "33", "31"}};
 
 /* A series compliance the data cannot tell from the fold stiffnesses is
  * said as such: seed 7140 (displacement control: on the stable branches a
