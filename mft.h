@@ -1424,6 +1424,9 @@ typedef struct mft_cal_opts {
      * effects that apply to an MFT (compliance, sensor_offset). */
     mft_law  mft_circ, mft_helic;
     double   mft_max_dF;       /* force increment per solve (0 -> 0.02 N)   */
+    double   huber;            /* pseudo-Huber constant of the robust fits, in
+                                  noise-floor SDs (0 -> 3): the answer should
+                                  not depend on it (tests/test_calibration.c) */
 } mft_cal_opts;
 MFTDEF mft_cal_opts mft_cal_opts_default(void);
 /* The values mft_cal_run will use for in (NULL = defaults): zero fields take
@@ -11459,6 +11462,7 @@ MFT__DEF mft_cal_opts mft_cal_opts_default(void)
     o.min_gain = 0.05;
     o.bootstrap = 200;
     o.seed = 12345u;
+    o.huber = 3.0;
     return o;
 }
 
@@ -11515,7 +11519,51 @@ typedef struct mft__cal_run {
     double comply_rms;         /* held-out RMS of that candidate, -1 if none */
     double comply_cur;         /* and of the model it was tried against     */
     double comply_C;           /* its C [mm/N]                              */
+    double huber;              /* mft_cal_opts.huber                        */
+    double hbeta;              /* E chi(Z) of that pseudo-Huber, Z ~ N(0,1)  */
 } mft__cal_run;
+
+/* chi(x) = x rho'(x) - rho(x) = c^2 (1 - 1/sqrt(1 + (x/c)^2)) of the
+ * pseudo-Huber function rho(x) = c^2 (sqrt(1 + (x/c)^2) - 1) with constant
+ * c; E chi(Z) for a unit normal Z (Simpson's rule on [-10, 10]) */
+static double mft__cal_chi(double x, double c) { return c * c * (1.0 - 1.0 / sqrt(1.0 + x * x / (c * c))); }
+static double mft__cal_hbeta(double c)
+{
+    int i, n = 2000;
+    double h = 20.0 / n, sum = 0.0;
+    for (i = 0; i <= n; ++i) {
+        double z = -10.0 + i * h, w = i == 0 || i == n ? 1.0 : (i % 2 ? 4.0 : 2.0);
+        sum += w * mft__cal_chi(z, c) * exp(-0.5 * z * z);
+    }
+    return sum * h / 3.0 / sqrt(2.0 * MFT__PI);
+}
+
+/* The robust scale of the residuals r[0..m): the s with mean chi(r_i/s) =
+ * E chi(Z), the scale that minimises Huber's objective with a concurrent
+ * scale, sum_i s rho(r_i/s) + m E chi(Z) s. It is the SD for normal
+ * residuals; a few large ones (samples beside a misplaced snap) raise it
+ * by a bounded amount. Scale-equivariant (r times a gives s times a) and
+ * set by the residuals alone: models whose misfits differ in kind are
+ * ranked on one footing, with no scale fixed beforehand (a Huber loss at
+ * a fixed scale ranks "a few large residuals" against "many small ones"
+ * by that scale). Fixed-point iteration s^2 <- s^2 mean chi(r/s) / E chi
+ * from the RMS (monotone: chi(x)/x^2 decreases). */
+static double mft__cal_mscale(const mft__cal_run *R, const double *r, int m)
+{
+    double s2 = 0.0, c = R->huber;
+    int i, it;
+    if (m <= 0) return HUGE_VAL;
+    for (i = 0; i < m; ++i) s2 += r[i] * r[i];
+    s2 /= m;
+    for (it = 0; it < 60 && s2 > 0.0; ++it) {
+        double sum = 0.0, s = sqrt(s2), nx;
+        for (i = 0; i < m; ++i) sum += mft__cal_chi(r[i] / s, c);
+        nx = s2 * sum / (m * R->hbeta);
+        if (fabs(nx - s2) <= 1e-10 * s2) { s2 = nx; break; }
+        s2 = nx;
+    }
+    return sqrt(s2);
+}
 
 /* what separates a series compliance from softer folds */
 static const char mft__cal_comply_sep[] =
@@ -11589,6 +11637,26 @@ static void mft__cal_refresh(mft__cal_fit *F, const double *th, int q)
 static double mft__cal_obj(mft__cal_run *R, mft__cal_fit *F, double *th, int changed)
 {
     return mft__cal_resid(F, th, changed, R->rb) == MFT_OK ? mft__cal_dot(R->rb, R->rb, F->m + F->mprior) : HUGE_VAL;
+}
+
+/* the robust objective of th: the robust scale (mft__cal_mscale) of its
+ * training residual in the measured channel (the data rows of the
+ * selection of F); it ranks the laws and compliances of the compliance
+ * profile (mft__cal_comply_scan) */
+static double mft__cal_robj(mft__cal_run *R, mft__cal_fit *F, const double *th)
+{
+    double dl = F->delta, v = HUGE_VAL;
+    F->delta = 0.0;
+    if (mft__cal_resid(F, th, -1, R->rb) == MFT_OK) v = mft__cal_mscale(R, R->rb, F->m);
+    F->delta = dl;
+    return v;
+}
+
+/* the pseudo-Huber scale at the noise floor (the LM fits of a stage and the
+ * screen of a candidate against the current model: one scale for both) */
+static double mft__cal_nscale(const mft__cal_run *R)
+{
+    return R->huber * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
 }
 
 /* Scan theta[q] in steps h and move it to the centre of the lowest-RSS
@@ -11783,7 +11851,7 @@ static int mft__cal_stage_fit(mft__cal_run *R, mft__cal_fit *F, double *th, mft_
     /* robust (pseudo-Huber) fits alternate with the instability-force scans,
      * so that samples on the wrong side of a mis-placed snap do not drag the
      * branch and effect parameters; the last fit is plain least squares */
-    F->delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
+    F->delta = mft__cal_nscale(R);
     for (cyc = 0; cyc < (scans ? 3 : 1); ++cyc) {
         mft__cal_steps(R, F, th, step);
         rc = mft__cal_lsq_or_eval(R, F, th, step, NULL, info);
@@ -12448,8 +12516,7 @@ static double mft__cal_spec_obj(mft__cal_run *R, const mft__cal_fit *cf, const d
     G.one_spec = s + 1;
     mft__cal_select(&G, 0);
     G.mprior = 0;
-    G.delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
-    v = G.m > 0 && mft__cal_resid(&G, t, -1, R->rb) == MFT_OK ? mft__cal_dot(R->rb, R->rb, G.m) : HUGE_VAL;
+    v = G.m > 0 ? mft__cal_robj(R, &G, t) : HUGE_VAL;
     return v;
 }
 
@@ -12517,7 +12584,6 @@ static double mft__cal_spec_refit(mft__cal_run *R, mft__cal_fit *cf, double *t)
     G = *cf;
     G.nd = 0;
     mft__cal_layout(&G, cf->use);
-    G.delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
     for (s = 0; s < ns; ++s) {
         double best = HUGE_VAL;
         G.one_spec = s + 1;
@@ -12530,10 +12596,13 @@ static double mft__cal_spec_refit(mft__cal_run *R, mft__cal_fit *cf, double *t)
             mft__cal_law_values(cf, t, st == 1 ? -1 : s, sg[st]);
             if (st >= 2 && !mft__cal_k2_scaled(sg[st], st == 2 ? 1.12 : 0.88)) continue;
             for (p = 0; p < MFT_CAL_P_COUNT; ++p) if (G.use[p]) sg[st][G.pidx[p]] = t[cf->pidx[p]];
-            sv[st] = mft__cal_obj(R, &G, sg[st], -1);
+            sv[st] = mft__cal_robj(R, &G, sg[st]);
         }
         for (i = 1; i < 4; ++i)
             for (j = i; j > 0 && sv[ord[j]] < sv[ord[j - 1]]; --j) { k = ord[j]; ord[j] = ord[j - 1]; ord[j - 1] = k; }
+        /* the three fits at the Huber scale of the noise floor (their
+         * robust RSS compared) */
+        G.delta = mft__cal_nscale(R);
         for (i = 0; i < 3 && sv[ord[i]] < HUGE_VAL; ++i) { /* LM from the best three */
             memcpy(g, sg[ord[i]], sizeof(double) * (size_t)G.np);
             mft__cal_steps(R, &G, g, step);
@@ -12547,9 +12616,7 @@ static double mft__cal_spec_refit(mft__cal_run *R, mft__cal_fit *cf, double *t)
     mft__cal_put_laws(cf, g, tl);
     for (k = 5 + 5 * ns; k < np; ++k) g[k] = t[k];
     mft__cal_select(cf, 0);
-    cf->delta = G.delta;
-    v = mft__cal_obj(R, cf, g, -1);
-    cf->delta = 0.0;
+    v = mft__cal_robj(R, cf, g);
     if (v < HUGE_VAL) memcpy(t, g, sizeof(double) * (size_t)np);
     return v;
 }
@@ -12572,32 +12639,36 @@ static double mft__cal_comply_fine(mft__cal_run *R, mft__cal_fit *cf, double *t,
     return best;
 }
 
-/* 1-D scan of the compliance candidate: C from 5 % to 90 % of the
+/* 1-D profile of the compliance candidate: C from 5 % to 90 % of the
  * closed-branch fold compliance n/(Lc k1) of t, every branch kept
  * (mft__cal_comply_set); t moves to the C of the lowest robust training
- * objective. The branches alone cannot tell C from softer folds: the
- * scan is decided by the snaps (the sawtooth of displacement control, the
- * jump sizes of force control), where C and k2 interact. alt, *altv:
- * the best refitted C of another basin so far (HUGE_VAL: none), replaced
- * when this scan finds a better one (alt may be NULL). */
+ * objective (the robust scale of the residual, mft__cal_robj: no scale
+ * fixed beforehand, so C values whose misfits differ in kind compare on
+ * one footing). The branches alone cannot tell C from softer folds:
+ * the profile is decided by the snaps (the sawtooth of displacement
+ * control, the jump sizes of force control), where C and k2 interact.
+ * Under displacement control with several specimens, every specimen's
+ * branches are read off its data and its law refitted alone at every C
+ * of the grid (a profile over C, not a ranking of unfitted models).
+ * alt, *altv: the best C of another basin so far (HUGE_VAL: none),
+ * replaced when this profile finds a better one (alt may be NULL). */
 static void mft__cal_comply_scan(mft__cal_run *R, mft__cal_fit *cf, double *t, double *alt, double *altv)
 {
     static const double frac[9] = {0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.75, 0.9};
-    double top[3][MFT_CAL_MAX_PARAMS], tv[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, tt[MFT_CAL_MAX_PARAMS], c1, best = HUGE_VAL;
-    int k, j, ib = -1, ia = -1, np = cf->np, ntop = cf->control == 1 && cf->nd == 5 ? 3 : 1;
+    double top[3][MFT_CAL_MAX_PARAMS], tv[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, tt[MFT_CAL_MAX_PARAMS], c1;
+    int k, j, ia = -1, np = cf->np, prof = cf->control == 1 && cf->nd == 5, ntop = prof ? 3 : 1;
     if (!(t[0] > 0.0)) return;
     c1 = cf->folds / (2.0 * MFT__PI * cf->R * t[0]);
     t[cf->pidx[MFT_CAL_P_COMPLIANCE]] = 0.0; /* the branches of the model without it */
     mft__cal_select(cf, 0);
     for (k = 0; k < 9; ++k) {
-        double v;
+        double v = HUGE_VAL;
         memcpy(tt, t, sizeof(double) * (size_t)np);
         if (!mft__cal_comply_set(cf, tt, frac[k] * c1)) continue;
         mft__cal_branches(R, cf, tt);
+        if (prof) v = mft__cal_spec_refit(R, cf, tt);
         mft__cal_select(cf, 0);
-        cf->delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
-        v = mft__cal_obj(R, cf, tt, -1);
-        cf->delta = 0.0;
+        if (!(v < HUGE_VAL)) v = mft__cal_robj(R, cf, tt);
         for (j = ntop - 1; j >= 0 && v < tv[j]; --j) {
             if (j + 1 < ntop) { tv[j + 1] = tv[j]; memcpy(top[j + 1], top[j], sizeof(double) * (size_t)np); }
             tv[j] = v;
@@ -12606,23 +12677,19 @@ static void mft__cal_comply_scan(mft__cal_run *R, mft__cal_fit *cf, double *t, d
     }
     if (!(tv[0] < HUGE_VAL)) return;
     memcpy(t, top[0], sizeof(double) * (size_t)np);
-    if (ntop == 1) return;
-    /* the best few C with every specimen's law refitted there */
-    for (j = 0; j < ntop && tv[j] < HUGE_VAL; ++j) {
-        tv[j] = mft__cal_spec_refit(R, cf, top[j]);
-        if (tv[j] < best) { best = tv[j]; memcpy(t, top[j], sizeof(double) * (size_t)np); ib = j; }
-    }
-    /* the best refitted C of another basin (at least 1.5 times apart): the
-     * robust objective at one scale ranks basins whose misfit differs in
-     * kind (a snap a sample off against a slope), so the caller fits it too */
-    for (j = 0; j < ntop && ib >= 0 && alt; ++j) {
-        double ca = top[j][cf->pidx[MFT_CAL_P_COMPLIANCE]], cb = top[ib][cf->pidx[MFT_CAL_P_COMPLIANCE]];
-        if (j == ib || !(tv[j] < *altv) || !(ca > 1.5 * cb || cb > 1.5 * ca)) continue;
+    if (!prof) return;
+    /* the best C of another basin (at least 1.5 times apart): a local
+     * optimum of the profile the caller fits too, so that the
+     * least-squares fit of the candidate decides between the two */
+    for (j = 1; j < ntop && alt; ++j) {
+        double ca = top[j][cf->pidx[MFT_CAL_P_COMPLIANCE]], cb = top[0][cf->pidx[MFT_CAL_P_COMPLIANCE]];
+        if (!(tv[j] < *altv) || !(ca > 1.5 * cb || cb > 1.5 * ca)) continue;
         *altv = tv[j];
         memcpy(alt, top[j], sizeof(double) * (size_t)np);
         ia = j;
+        break;
     }
-    mft__cal_comply_fine(R, cf, t, best);
+    mft__cal_comply_fine(R, cf, t, tv[0]);
     if (ia >= 0) *altv = mft__cal_comply_fine(R, cf, alt, *altv); /* a new one */
 }
 
@@ -12696,8 +12763,12 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
             memcpy(cth, tstart, sizeof(double) * (size_t)cf->np);
             ok = 1;
         }
-        /* a start that reached the noise leaves the others nothing to find */
-        if (ok && bestrss <= 1.1025 * R->noise_ref * R->noise_ref * cf->m) break;
+        /* a start that reached the noise leaves the others nothing to find;
+         * not so for a compliance: on the training rows at the noise, a
+         * snap inside a held-out block can still sit samples off (the
+         * training rows do not fix it), so its starts are all fitted and
+         * the best training fit kept */
+        if (ok && bestrss <= 1.1025 * R->noise_ref * R->noise_ref * cf->m && e != MFT_CAL_COMPLIANCE) break;
     }
     return ok;
 }
@@ -12750,16 +12821,14 @@ static void mft__cal_comply_probe(mft__cal_run *R, const mft_cal_report *rep, do
     mft__cal_fit *F = &R->F, cf;
     mft_cal_stage cs;
     mft_cal_lsq_info ci;
-    double rob, *cth = R->cth + (size_t)MFT_CAL_COMPLIANCE * MFT_CAL_MAX_PARAMS;
+    double *cth = R->cth + (size_t)MFT_CAL_COMPLIANCE * MFT_CAL_MAX_PARAMS;
     double *ccov = R->ccov + (size_t)MFT_CAL_COMPLIANCE * R->npmax * R->npmax;
     if (!rep->applicable[MFT_CAL_COMPLIANCE] || F->use[MFT_CAL_P_COMPLIANCE] || R->comply_rms >= 0.0 || F->nlaw < 1 ||
         (F->opt && F->opt->forward))
         return;
-    mft__cal_select(F, 0);
-    F->delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
-    rob = mft__cal_obj(R, F, th, -1);
-    F->delta = 0.0;
-    if (mft__cal_try(R, th, MFT_CAL_COMPLIANCE, rob, &cf, &cs, cth, ccov, &ci))
+    /* no early drop (abort objective 0): a C the data cannot tell from the
+     * law leaves the objective flat, and that is what is to be recorded */
+    if (mft__cal_try(R, th, MFT_CAL_COMPLIANCE, 0.0, &cf, &cs, cth, ccov, &ci))
         mft__cal_comply_record(R, &cf, cth, ccov, cs.rms, rep->stage[rep->nstage - 1].rms, 0);
     mft__cal_select(F, 0);
 }
@@ -12838,7 +12907,7 @@ static int mft__cal_round(mft__cal_run *R, const mft_cal_opts *opt, mft_cal_repo
     int order[MFT_CAL_EFFECT_COUNT], ok[MFT_CAL_EFFECT_COUNT], no = 0, i, k, e, best = -1, refit = 0;
     size_t q = (size_t)R->npmax * R->npmax;
     mft__cal_select(F, 0);
-    F->delta = 3.0 * (R->noise_ref > 0.0 ? R->noise_ref : 1e-3);
+    F->delta = mft__cal_nscale(R);
     rob_cur = mft__cal_obj(R, F, th, -1);
     F->delta = 0.0;
     for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) {
@@ -13035,15 +13104,16 @@ static void mft__cal_comply_note(mft__cal_run *R, mft_cal_report *rep, const dou
     if (!(R->comply_corr > 0.95) || R->comply_rms < 0.0) return;
     if (R->F.use[MFT_CAL_P_COMPLIANCE]) {
         snprintf(rep->not_identified + L, sizeof rep->not_identified - L,
-                 "%sk1, k3 and compliance_C separately: |corr(C, k)| %.3f and C = %.3g mm/N moves by more than 5 %% of the "
-                 "fold compliance n/(Lc k1) within 1 SD; to separate them: %s",
+                 "%sk1, k2, k3, l1, l2 and compliance_C separately (the snap forces and the open rest length are "
+                 "fixed): |corr(C, k)| %.3f and C = %.3g mm/N moves by more than 5 %% of the fold compliance "
+                 "n/(Lc k1) within 1 SD; to separate them: %s",
                  L ? "; " : "", R->comply_corr, R->comply_C, mft__cal_comply_sep);
         return;
     }
     snprintf(rep->not_identified + L, sizeof rep->not_identified - L,
-             "%sk1, k3 and compliance_C separately: a series spring is softer folds on the stable branches "
-             "(|corr(C, k)| %.3f; C = %.3g mm/N fits with held-out RMS %.4g against %.4g %s without), "
-             "only n/(Lc k) + C is fixed; to separate them: %s",
+             "%sk1, k2, k3, l1, l2 and compliance_C separately (the snap forces and the open rest length are fixed): "
+             "a series spring is softer folds on the stable branches (|corr(C, k)| %.3f; C = %.3g mm/N fits with "
+             "held-out RMS %.4g against %.4g %s without), only n/(Lc k) + C is fixed; to separate them: %s",
              L ? "; " : "", R->comply_corr, R->comply_C, R->comply_rms, R->comply_cur, rep->rms_unit, mft__cal_comply_sep);
 }
 
@@ -13117,6 +13187,9 @@ static int mft__cal_resolve(mft_cal_opts *o, char *msg)
     if (o->min_gain == 0.0) o->min_gain = 0.05;
     if (o->bootstrap == 0) o->bootstrap = 200;
     if (o->seed == 0u) o->seed = 12345u;
+    if (o->huber == 0.0) o->huber = 3.0;
+    if (!(o->huber >= 1.0 && o->huber <= 10.0))
+        return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts.huber = %g: need 0 (default 3) or a value in [1, 10]", o->huber);
     if (o->max_rounds < 0 || o->max_rounds > MFT_CAL_EFFECT_COUNT)
         return mft__fail(msg, MFT_ERR_ARG, "mft_cal_opts.max_rounds = %d: need 0 (default 3) .. %d", o->max_rounds,
                          (int)MFT_CAL_EFFECT_COUNT);
@@ -13175,6 +13248,8 @@ MFT__DEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt_i
     memset(&R, 0, sizeof R);
     R.ctx = opt.alloc_ctx;
     R.max_iter = opt.max_iter;
+    R.huber = opt.huber;
+    R.hbeta = mft__cal_hbeta(opt.huber);
     R.comply_rms = -1.0;
     mem = mft__cal_alloc(&R, d, opt.alloc_ctx, &pred, &tmp, &raw, &rset, &roff);
     if (!mem) { snprintf(rep->msg, sizeof rep->msg, "out of memory for %d samples", d->n); return MFT_ERR_NOMEM; }

@@ -16,9 +16,11 @@
  *                   the drawn specimens, the SD being the report's
  *                   uncertainty of that median from the fit covariance
  *                   (spec_se; the spread over specimens does not enter: the
- *                   truth is the median of the same specimens); with one
- *                   specimen, the law values it names within 3 of their
- *                   reported SD.
+ *                   truth is the median of the same specimens); when k1 or
+ *                   k3 is not identified, w_open (and f1, f2 without
+ *                   friction or gravity in the model) within 3 of their
+ *                   reported SD of the mean specimen; with one specimen,
+ *                   the law values it names within 3 of their reported SD.
  */
 #ifndef CAL_SCORE_H
 #define CAL_SCORE_H
@@ -80,6 +82,24 @@ static int cal__law_truth(const gen_protocol *p, const char *name, double *out, 
     return 1;
 }
 
+/* does the report say the effect's parameter cannot be told from the law
+ * ("... and compliance_C separately" in not_identified: the data fix only
+ * a combination of the two, so the effect is named as possible, with the
+ * experiment that would separate it)? */
+static int cal__named_unidentified(const mft_cal_report *rep, int effect)
+{
+    const char *name = mft_cal_effect_name(effect), *s = rep->not_identified;
+    size_t L = strlen(name);
+    while ((s = strstr(s, name)) != NULL) {
+        const char *w = s + L;
+        s = w;
+        if (*w != '_') continue;
+        while (*w && *w != ' ' && *w != ',' && *w != ';') ++w;
+        if (!strncmp(w, " separately", 11)) return 1;
+    }
+    return 0;
+}
+
 /* is the effect named: added, in the fitted model, or in a group the
  * report calls indistinguishable (the group then stands for its members) */
 static int cal__named(const mft_cal_report *rep, int effect)
@@ -89,7 +109,7 @@ static int cal__named(const mft_cal_report *rep, int effect)
     for (i = 0; i < rep->n_model; ++i) if (rep->model_effects[i] == effect) return 1;
     for (g = 0; g < rep->ngroup; ++g)
         for (i = 0; i < rep->group[g].n; ++i) if (rep->group[g].effect[i] == effect) return 1;
-    return 0;
+    return cal__named_unidentified(rep, effect);
 }
 
 /* anything attributed to an effect (clean data must have none) */
@@ -144,14 +164,28 @@ GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *d
      * summary): the law values it names within their reported SD. */
     if (rep.spec_n >= 2) {
         static const char *const ln[5] = {"k1", "k2", "k3", "l1", "l2"};
-        int k;
+        int k, skipped = 0, apparent = 0;
         for (k = 0; k < 5; ++k) {
             double tv, sd = rep.spec_se[k], z;
-            if (strstr(rep.not_identified, ln[k])) continue;
+            if (strstr(rep.not_identified, ln[k])) { skipped += k == 0 || k == 2; continue; }
             cal__law_truth(p, ln[k], &tv, 0);
             /* a zero or infinite SD the report does not call "not
              * identified" is no uncertainty: it fails */
             z = sd > 0.0 && sd < HUGE_VAL ? fabs(rep.spec_p[k] - tv) / sd : 1e9;
+            if (z > sc->law_z) sc->law_z = z;
+            sc->nlawp++;
+        }
+        /* stiffnesses the data cannot fix: the values they do fix (the
+         * population snap forces and open rest length, the mean specimen,
+         * against the mean of the drawn specimens) are judged instead */
+        for (i = 0; i < rep.np; ++i) /* with these, f1 and f2 are apparent snap forces, not the law's */
+            if (!strncmp(rep.pname[i], "friction", 8) || !strncmp(rep.pname[i], "gravity", 7)) apparent = 1;
+        for (i = 0; skipped && i < rep.np; ++i) {
+            double tv, z;
+            if (strcmp(rep.pname[i], "w_open") && (apparent || (strcmp(rep.pname[i], "f1") && strcmp(rep.pname[i], "f2"))))
+                continue;
+            if (strstr(rep.not_identified, rep.pname[i]) || !cal__law_truth(p, rep.pname[i], &tv, 1)) continue;
+            z = rep.psd[i] > 0.0 && rep.psd[i] < HUGE_VAL ? fabs(rep.pval[i] - tv) / rep.psd[i] : 1e9;
             if (z > sc->law_z) sc->law_z = z;
             sc->nlawp++;
         }

@@ -293,6 +293,7 @@ static int usage(void)
     fprintf(stderr, "usage: calibrate [DATA.csv ...] [--json FILE] [--svg FILE [--trial N]] [--quiet]\n"
                     "                 [--columns t=Time,u=Extension,F=Load] [--sign compression-positive]\n"
                     "                 [--cft CFT.csv] [--cft-helic HCFT.csv] [--circ k1,k2,k3,l1,l2] [--helic K]\n"
+                    "                 [--huber C]   (pseudo-Huber constant in noise SDs, default 3)\n"
                     "                 [--numbers FILE --tag TAG]   (append the figures README quotes)\n"
                     "       calibrate --demo-mft [--json FILE] [--svg FILE]\n");
     return 2;
@@ -368,6 +369,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--numbers") && i + 1 < argc) numbers = argv[++i];
         else if (!strcmp(argv[i], "--tag") && i + 1 < argc) tag = argv[++i];
         else if (!strcmp(argv[i], "--quiet")) quiet = 1;
+        else if (!strcmp(argv[i], "--huber") && i + 1 < argc) opt.huber = atof(argv[++i]);
         else if (!strcmp(argv[i], "--cft") && i + 1 < argc) cft = argv[++i];
         else if (!strcmp(argv[i], "--cft-helic") && i + 1 < argc) cft_helic = argv[++i];
         else if (!strcmp(argv[i], "--demo-mft")) demo_mft = 1;

@@ -481,6 +481,83 @@ static void test_mft_chain(void)
     mft_cal_data_free(&d);
 }
 
+/* The answer against the pseudo-Huber constant c (mft_cal_opts.huber,
+ * default 3 noise SDs), on README's two walk-through files (gen_data
+ * --seed 3, four specimens x two trials). Force control, friction hidden:
+ * c x 0.8 and x 1.2 give friction named with Ff and the held-out RMS
+ * within 1 % of the default run's. Displacement control, compliance
+ * hidden: the search (baseline starts, compliance profile, refits) still
+ * depends on any perturbation of its path, down to one ulp of c (c = 3.6
+ * less one ulp: C = 0.068 mm/N at 2.9 x the noise; docs/CALIBRATION.md
+ * section 4), so a rate is asserted over c = 2.4, 2.6, ..., 3.6 (0.8 to
+ * 1.2 x the default): compliance named in every run, and in at least 6 of
+ * the 7 C within 20 % of the truth with the held-out RMS <= 1.25 x the
+ * true noise SD (the loop before the profile of section 4 met that in 3
+ * of the 7). */
+static int huber_run(const mft_cal_data *d, double c, int e, double *v, mft_cal_report *rep)
+{
+    mft_cal_opts o = mft_cal_opts_default();
+    int i;
+    o.huber = c;
+    *v = 0.0;
+    if (mft_cal_run(d, &o, rep) != MFT_OK) return 0;
+    for (i = 0; i < rep->np; ++i)
+        if (!strncmp(rep->pname[i], mft_cal_effect_name(e), strlen(mft_cal_effect_name(e)))) *v = rep->pval[i];
+    printf("  %s control, Huber constant %.2f: %s = %.4g, held-out RMS %.4g %s\n", d->control ? "displacement" : "force", c,
+           mft_cal_effect_name(e), *v, rep->rms_after, rep->rms_unit);
+    return rep->n_added == 1 && rep->effects_added[0] == e;
+}
+
+static void test_huber_scale(void)
+{
+    int ctl;
+    for (ctl = 0; ctl < 2; ++ctl) {
+        gen_family fam = gen_family_default();
+        gen_protocol p;
+        gen_dataset ds;
+        gen_str s = {NULL, 0, 0};
+        mft_cal_data d;
+        mft_cal_report rep;
+        double v, v0, r0;
+        int k, good = 0, e = ctl ? MFT_CAL_COMPLIANCE : MFT_CAL_FRICTION;
+        fam.control = ctl ? GEN_CTRL_DISP : GEN_CTRL_FORCE;
+        fam.effect = gen_fx_index(mft_cal_effect_name(e));
+        fam.spec_min = fam.spec_max = 4;
+        fam.tps_min = fam.tps_max = 2;
+        if (gen_draw(&p, 3, &fam) || gen_run(&p, &fam, &ds)) { EXPECT_MSG(0, "huber: draw seed 3"); continue; }
+        gen_write_csv(&p, &ds, &s);
+        gen_dataset_free(&ds);
+        EXPECT_TRUE(mft_cal_parse(&d, s.s, s.len, NULL) == MFT_OK);
+        free(s.s);
+        if (!ctl) {
+            EXPECT_MSG(huber_run(&d, 3.0, e, &v0, &rep), "force: friction named");
+            r0 = rep.rms_after;
+            for (k = 0; k < 2; ++k) {
+                double c = 3.0 * (k ? 1.2 : 0.8);
+                EXPECT_MSG(huber_run(&d, c, e, &v, &rep), "force, huber %.2f: friction named", c);
+                EXPECT_MSG(fabs(v / v0 - 1.0) <= 0.01 && fabs(rep.rms_after / r0 - 1.0) <= 0.01,
+                           "force, huber %.2f: Ff %.4g and RMS %.4g within 1 %% of %.4g, %.4g", c, v, rep.rms_after, v0, r0);
+            }
+        } else {
+            for (k = 0; k < 7; ++k) {
+                double c = 2.4 + 0.2 * k;
+                int named = huber_run(&d, c, e, &v, &rep);
+                EXPECT_MSG(named, "displacement, huber %.2f: compliance named", c);
+                good += named && fabs(v / p.C - 1.0) <= 0.20 && rep.rms_after <= 1.25 * p.noise_sd;
+            }
+            printf("  displacement control: %d of 7 with C within 20 %% of %.4g and RMS <= 1.25 x %.4g N\n", good, p.C,
+                   p.noise_sd);
+            EXPECT_MSG(good >= 6, "displacement: %d of 7 Huber constants reach the answer (>= 6)", good);
+        }
+        {
+            mft_cal_opts o = mft_cal_opts_default();
+            o.huber = 0.5;
+            EXPECT_MSG(mft_cal_run(&d, &o, &rep) == MFT_ERR_ARG && strstr(rep.msg, "huber"), "huber 0.5 refused by name");
+        }
+        mft_cal_data_free(&d);
+    }
+}
+
 int main(void)
 {
     clock_t t0 = clock();
@@ -502,6 +579,8 @@ int main(void)
     printf("MFT comparison (laws given, hidden effect)\n");
     test_mft();
     test_mft_chain();
+    printf("robust fits: the answer against the Huber constant\n");
+    test_huber_scale();
     printf("time %.1f s\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
     return mft_test_report();
 }
