@@ -2034,12 +2034,18 @@ typedef struct mft__sc {
     double h[MFT__SC_MAX][MFT__SC_MAX];
 } mft__sc;
 
-static void mft__sc_zero(mft__sc *s) { memset(s, 0, sizeof *s); }
+/* Only the entries of the n coordinates in use are ever read: a zero scalar
+ * is v = 0, n = 0, and mft__sc_var zeroes the gradient entry and the Hessian
+ * row and column of a coordinate when it enters (no memset of the whole
+ * struct; the same numbers). */
+static void mft__sc_zero(mft__sc *s) { s->v = 0.0; s->n = 0; }
 static int mft__sc_var(mft__sc *s, int gi)
 {
-    int i;
-    for (i = 0; i < s->n; ++i) if (s->idx[i] == gi) return i;
-    s->idx[s->n] = gi;
+    int i, n = s->n;
+    for (i = 0; i < n; ++i) if (s->idx[i] == gi) return i;
+    s->idx[n] = gi;
+    s->g[n] = 0.0;
+    for (i = 0; i <= n; ++i) s->h[n][i] = s->h[i][n] = 0.0;
     return s->n++;
 }
 
@@ -2139,17 +2145,20 @@ MFT__DEF mft_result mft_module_constraints(const mft_model *M, const double *q, 
  * -phi for a module mirrored in s (its face runs the other way), +phi else. */
 static int mft__csig(const mft_model *M, int m) { return M->mir[m] == 1 ? -1 : 1; }
 
-/* dst += c * src, derivatives only (the value is the caller's). */
+/* dst's slots of src's coordinates (entered into dst in src's order) */
+static void mft__sc_map(mft__sc *dst, const mft__sc *src, int *a)
+{
+    int i;
+    for (i = 0; i < src->n; ++i) a[i] = mft__sc_var(dst, src->idx[i]);
+}
+/* dst += c * src, derivatives only (the value is the caller's); dst != src. */
 static void mft__sc_axpy(mft__sc *dst, const mft__sc *src, double c)
 {
-    int i, k;
-    for (i = 0; i < src->n; ++i) {
-        int a = mft__sc_var(dst, src->idx[i]);
-        dst->g[a] += c * src->g[i];
-        for (k = 0; k < src->n; ++k) {
-            int b = mft__sc_var(dst, src->idx[k]);
-            dst->h[a][b] += c * src->h[i][k];
-        }
+    int i, k, a[MFT__SC_MAX], n = src->n;
+    mft__sc_map(dst, src, a);
+    for (i = 0; i < n; ++i) {
+        dst->g[a[i]] += c * src->g[i];
+        for (k = 0; k < n; ++k) dst->h[a[i]][a[k]] += c * src->h[i][k];
     }
 }
 
@@ -2163,16 +2172,16 @@ static void mft__sc_coord(mft__sc *s, const double *q, int gi, double c)
     s->v = c * q[gi];
 }
 static void mft__sc_add(mft__sc *dst, const mft__sc *src, double c) { dst->v += c * src->v; mft__sc_axpy(dst, src, c); }
+/* s = f(a) by the chain rule, f0..f2 = f, f', f'' at a->v (s may be a: the
+ * Hessian is made before the gradient it reads is overwritten) */
 static void mft__sc_fn(mft__sc *s, const mft__sc *a, double f0, double f1, double f2)
 {
-    mft__sc r = *a;
-    int i, k;
-    r.v = f0;
-    for (i = 0; i < a->n; ++i) {
-        r.g[i] = f1 * a->g[i];
-        for (k = 0; k < a->n; ++k) r.h[i][k] = f1 * a->h[i][k] + f2 * a->g[i] * a->g[k];
-    }
-    *s = r;
+    int i, k, n = a->n;
+    if (s != a) { s->n = n; for (i = 0; i < n; ++i) s->idx[i] = a->idx[i]; }
+    for (i = 0; i < n; ++i)
+        for (k = 0; k < n; ++k) s->h[i][k] = f1 * a->h[i][k] + f2 * a->g[i] * a->g[k];
+    for (i = 0; i < n; ++i) s->g[i] = f1 * a->g[i];
+    s->v = f0;
 }
 static void mft__sc_tan(mft__sc *s, const mft__sc *a)
 {
@@ -2184,16 +2193,17 @@ static void mft__sc_cos(mft__sc *s, const mft__sc *a) { mft__sc_fn(s, a, cos(a->
 static void mft__sc_mul(mft__sc *s, const mft__sc *a, const mft__sc *b)
 {
     mft__sc r;
-    int i, k;
+    int i, k, ia[MFT__SC_MAX], ib[MFT__SC_MAX];
     mft__sc_zero(&r);
     r.v = a->v * b->v;
     mft__sc_axpy(&r, a, b->v);
     mft__sc_axpy(&r, b, a->v);
+    mft__sc_map(&r, a, ia); /* a's and b's coordinates are in r already */
+    mft__sc_map(&r, b, ib);
     for (i = 0; i < a->n; ++i)
         for (k = 0; k < b->n; ++k) {
-            int x = mft__sc_var(&r, a->idx[i]), y = mft__sc_var(&r, b->idx[k]);
-            r.h[x][y] += a->g[i] * b->g[k];
-            r.h[y][x] += a->g[i] * b->g[k];
+            r.h[ia[i]][ib[k]] += a->g[i] * b->g[k];
+            r.h[ib[k]][ia[i]] += a->g[i] * b->g[k];
         }
     *s = r;
 }
@@ -2216,56 +2226,86 @@ static int mft__faces_form(const mft_model *M, int j)
  * face, is the line through the anchor with tilt phi1 - th: Z = -h tan(phi1 -
  * th). Piece 1 of a split face is the line through pivot G, a height H above
  * the anchor in m's frame, at (H sin th, H cos th) in the connector frame,
- * with tilt phi2 - th: Z = H sin th + (H cos th - h) tan(phi2 - th). */
-static void mft__face_profile(const mft_model *M, const double *q, int m, int up, int piece, double h,
-                              const mft__sc *th, mft__sc *Z)
+ * with tilt phi2 - th: Z = H sin th + (H cos th - h) tan(phi2 - th).
+ * mft__face_line_of makes the line of one face piece once for every height
+ * it is needed at (t = tan(phi - th); for piece 1 of a split face also
+ * sin th, cos th), mft__face_line_z its Z at height h. */
+typedef struct mft__face_line {
+    int    second;      /* 1: piece 1 of a split face (the line through G) */
+    mft__sc t, sn, cs;  /* sn, cs: only when second                        */
+} mft__face_line;
+static void mft__face_line_of(const mft_model *M, const double *q, int m, int up, int piece, const mft__sc *th,
+                              mft__face_line *f)
 {
-    mft__sc a, t, sn, cs;
-    int second = piece == 1 && mft__face_split(M, m, up);
-    mft__sc_coord(&a, q, second ? MFT__IP2(m) : MFT__IP1(m), 1.0);
+    mft__sc a;
+    f->second = piece == 1 && mft__face_split(M, m, up);
+    mft__sc_coord(&a, q, f->second ? MFT__IP2(m) : MFT__IP1(m), 1.0);
     mft__sc_add(&a, th, -1.0);
-    mft__sc_tan(&t, &a);
+    mft__sc_tan(&f->t, &a);
+    if (!f->second) return;
+    mft__sc_sin(&f->sn, th);
+    mft__sc_cos(&f->cs, th);
+}
+/* Z of that line at height h */
+static void mft__face_line_z(const mft_model *M, const mft__face_line *f, double h, mft__sc *Z)
+{
+    mft__sc a;
     mft__sc_zero(Z);
-    if (!second) { mft__sc_add(Z, &t, -h); return; }
-    mft__sc_sin(&sn, th);
-    mft__sc_cos(&cs, th);
+    if (!f->second) { mft__sc_add(Z, &f->t, -h); return; }
     mft__sc_zero(&a);
-    mft__sc_add(&a, &cs, M->H);
+    mft__sc_add(&a, &f->cs, M->H);
     a.v -= h;
-    mft__sc_mul(Z, &a, &t);
-    mft__sc_add(Z, &sn, M->H);
+    mft__sc_mul(Z, &a, &f->t);
+    mft__sc_add(Z, &f->sn, M->H);
 }
 
-/* Gap of connector j at height h on piece p: gamma + Z_n - Z_k. */
-static void mft__face_gap(const mft_model *M, const double *q, int j, int piece, double h, mft__sc *w)
+/* The two face lines that meet at connector j on piece p: lk of the
+ * upstream module's downstream face (in the connector frame, th = phi1 of
+ * module j for an SPC), ln of the downstream module's upstream face. */
+static void mft__face_lines(const mft_model *M, const double *q, int j, int piece, mft__face_line *lk,
+                            mft__face_line *ln)
 {
-    mft__sc th, Z;
+    mft__sc th;
     if (M->con[j] == MFT_CON_SPC) mft__sc_coord(&th, q, MFT__IP1(j), 1.0);
     else mft__sc_zero(&th);
-    mft__sc_coord(w, q, MFT__IG(M, j), 1.0);
-    mft__face_profile(M, q, j, 1, piece, h, &th, &Z);
-    mft__sc_add(w, &Z, -1.0);
+    mft__face_line_of(M, q, j, 1, piece, &th, lk);
     mft__sc_zero(&th);
-    mft__face_profile(M, q, j + 1, 0, piece, h, &th, &Z);
+    mft__face_line_of(M, q, j + 1, 0, piece, &th, ln);
+}
+
+/* Gap of connector j at height h between the lines lk, ln of one piece:
+ * gamma + Z_n - Z_k. */
+static void mft__face_gap(const mft_model *M, const double *q, int j, const mft__face_line *lk,
+                          const mft__face_line *ln, double h, mft__sc *w)
+{
+    mft__sc Z;
+    mft__sc_coord(w, q, MFT__IG(M, j), 1.0);
+    mft__face_line_z(M, lk, h, &Z);
+    mft__sc_add(w, &Z, -1.0);
+    mft__face_line_z(M, ln, h, &Z);
     mft__sc_add(w, &Z, 1.0);
 }
 
 /* MFT_CONFORM_FACES pairs: whole | whole -> one pair over 0..H (Eq. 15's
  * SPC); otherwise pair 1 over 0..H1 from the A end (wa at h = 0) and pair 2
- * over H..H1 from the G end (wa at h = H), both ending at the split h = H1. */
+ * over H..H1 from the G end (wa at h = H), both ending at the split h = H1.
+ * Each piece's two face lines are made once for both of its heights. */
 static int mft__connector_pairs_faces(const mft_model *M, const double *q, int j, mft__sc wa[2],
                                       mft__sc wb[2], double L[2])
 {
+    mft__face_line lk, ln;
+    mft__face_lines(M, q, j, 0, &lk, &ln);
     if (!mft__face_split(M, j, 1) && !mft__face_split(M, j + 1, 0)) {
-        mft__face_gap(M, q, j, 0, 0.0, &wa[0]);
-        mft__face_gap(M, q, j, 0, M->H, &wb[0]);
+        mft__face_gap(M, q, j, &lk, &ln, 0.0, &wa[0]);
+        mft__face_gap(M, q, j, &lk, &ln, M->H, &wb[0]);
         L[0] = M->H;
         return 1;
     }
-    mft__face_gap(M, q, j, 0, 0.0, &wa[0]);
-    mft__face_gap(M, q, j, 0, M->H1, &wb[0]);
-    mft__face_gap(M, q, j, 1, M->H, &wa[1]);
-    mft__face_gap(M, q, j, 1, M->H1, &wb[1]);
+    mft__face_gap(M, q, j, &lk, &ln, 0.0, &wa[0]);
+    mft__face_gap(M, q, j, &lk, &ln, M->H1, &wb[0]);
+    mft__face_lines(M, q, j, 1, &lk, &ln);
+    mft__face_gap(M, q, j, &lk, &ln, M->H, &wa[1]);
+    mft__face_gap(M, q, j, &lk, &ln, M->H1, &wb[1]);
     L[0] = M->H1;
     L[1] = M->H2;
     return 2;
