@@ -2053,9 +2053,12 @@ static int mft__sc_var(mft__sc *s, int gi)
 /* t[0] is ((R(alpha) - I) p) . n, computed with cos(alpha) - 1 = -2 sin^2(alpha/2)
  * so that the second-order opening of a wedge (w0 ~ u^2, docs/MODEL.md §2) is
  * not lost to cancellation; t[1], t[2] are d/dalpha and d2/dalpha2. */
-static void mft__rot_dot(double al, const double p[2], const double n[2], double t[3])
+/* tr = cos al, sin al, sin(al/2): the trigonometry of mft__rot_dot_t, made
+ * once where one angle enters several terms */
+static void mft__rot_trig(double al, double tr[3]) { tr[0] = cos(al); tr[1] = sin(al); tr[2] = sin(0.5 * al); }
+static void mft__rot_dot_t(const double tr[3], const double p[2], const double n[2], double t[3])
 {
-    double c = cos(al), s = sin(al), h = sin(0.5 * al), cm1 = -2.0 * h * h;
+    double c = tr[0], s = tr[1], h = tr[2], cm1 = -2.0 * h * h;
     double dz = cm1 * p[0] - s * p[1], ds = s * p[0] + cm1 * p[1];
     double rz = c * p[0] - s * p[1], rs = s * p[0] + c * p[1];
     t[0] = dz * n[0] + ds * n[1];
@@ -2063,22 +2066,32 @@ static void mft__rot_dot(double al, const double p[2], const double n[2], double
     t[2] = -(rz * n[0] + rs * n[1]);
 }
 
-/* Add c * T(sig*phi) (variable gi) into s. */
-static void mft__sc_add_rot(mft__sc *s, int gi, double phi, int sig, const double p[2],
-                            const double n[2], double c)
+/* Add c * T(sig*phi) (variable gi, tr = mft__rot_trig(sig*phi)) into s. */
+static void mft__sc_add_rot_t(mft__sc *s, int gi, const double tr[3], int sig, const double p[2],
+                              const double n[2], double c)
 {
     double t[3];
     int k = mft__sc_var(s, gi);
-    mft__rot_dot(sig * phi, p, n, t);
+    mft__rot_dot_t(tr, p, n, t);
     s->v += c * t[0];
     s->g[k] += c * sig * t[1];
     s->h[k][k] += c * t[2];
+}
+static void mft__sc_add_rot(mft__sc *s, int gi, double phi, int sig, const double p[2],
+                            const double n[2], double c)
+{
+    double tr[3];
+    mft__rot_trig(sig * phi, tr);
+    mft__sc_add_rot_t(s, gi, tr, sig, p, n, c);
 }
 
 /* w0 (which = 0) or wa (which = 1) of module m, opening positive:
  * w = (r_elem2 - r_elem1) . n_sp, n_sp = [-sin b, cos b] in the module's own
  * (standard) frame; the SI's Eq. 10 difference reversed (docs/MODEL.md). */
-static void mft__module_w(const mft_model *M, const double *q, int m, int which, mft__sc *s)
+/* tr1, tr2: mft__rot_trig of sig*phi1, sig*phi2 (mft__module_w2 makes them
+ * once for both elongations of the module) */
+static void mft__module_w_t(const mft_model *M, int m, int which, const double tr1[3], const double tr2[3],
+                            mft__sc *s)
 {
     double n[2], p1[2], p2[2];
     int sg = M->sig[m];
@@ -2089,8 +2102,24 @@ static void mft__module_w(const mft_model *M, const double *q, int m, int which,
     /* w = ((R2 - I) p2 - (R1 - I) p1) . n_sp: the reference part
      * (p2 + [0,H] - p1) . n_sp vanishes because D = E and C = F at q = 0 */
     s->v = 0.0;
-    mft__sc_add_rot(s, MFT__IP2(m), q[MFT__IP2(m)], sg, p2, n, 1.0);
-    mft__sc_add_rot(s, MFT__IP1(m), q[MFT__IP1(m)], sg, p1, n, -1.0);
+    mft__sc_add_rot_t(s, MFT__IP2(m), tr2, sg, p2, n, 1.0);
+    mft__sc_add_rot_t(s, MFT__IP1(m), tr1, sg, p1, n, -1.0);
+}
+static void mft__module_w(const mft_model *M, const double *q, int m, int which, mft__sc *s)
+{
+    double tr1[3], tr2[3];
+    mft__rot_trig(M->sig[m] * q[MFT__IP1(m)], tr1);
+    mft__rot_trig(M->sig[m] * q[MFT__IP2(m)], tr2);
+    mft__module_w_t(M, m, which, tr1, tr2, s);
+}
+/* w[0] = w0, w[1] = wa of module m */
+static void mft__module_w2(const mft_model *M, const double *q, int m, mft__sc w[2])
+{
+    double tr1[3], tr2[3];
+    mft__rot_trig(M->sig[m] * q[MFT__IP1(m)], tr1);
+    mft__rot_trig(M->sig[m] * q[MFT__IP2(m)], tr2);
+    mft__module_w_t(M, m, 0, tr1, tr2, &w[0]);
+    mft__module_w_t(M, m, 1, tr1, tr2, &w[1]);
 }
 
 /* g_C (which = 0) or g_F (which = 1), Eq. 18. */
@@ -2883,12 +2912,13 @@ static double mft__acc_strip(const mft_law *law, double L, const mft__sc *wa, co
  * accumulated (g, H may be NULL). */
 /* the helical strip of module m, the strips of connector j (the terms of
  * mft__internal, one at a time: the structured assembly interleaves them) */
-static void mft__asm_helical(const mft_model *M, const double *q, int m, double *g, const mft__jsink *H, double *eh)
+/* ws (NULL: not wanted): keeps w0, wa for the module's contact terms */
+static void mft__asm_helical(const mft_model *M, const double *q, int m, double *g, const mft__jsink *H, double *eh,
+                             mft__sc *ws)
 {
-    mft__sc w0, wa;
-    mft__module_w(M, q, m, 0, &w0);
-    mft__module_w(M, q, m, 1, &wa);
-    *eh += mft__acc_strip(&M->helic[m], M->a, &w0, &wa, g, H);
+    mft__sc w[2], *p = ws ? ws : w;
+    mft__module_w2(M, q, m, p);
+    *eh += mft__acc_strip(&M->helic[m], M->a, &p[0], &p[1], g, H);
 }
 /* gap (NULL: not wanted): connector j's contact gap from the same pairs, so
  * that an assembly computes the face gaps once for both uses */
@@ -2901,13 +2931,14 @@ static void mft__asm_connector(const mft_model *M, const double *q, int j, doubl
     for (p = 0; p < np; ++p) *ec += mft__acc_strip(&M->circ[j], L[p], &wa[p], &wb[p], g, H);
     if (gap) mft__connector_gap_of(M, j, wa, wb, np, gap);
 }
-/* gaps: the contact gaps of connectors 0..ngap-1 as a by-product (ngap = 0: none) */
+/* gaps: the contact gaps of connectors 0..ngap-1 as a by-product (ngap = 0:
+ * none); ws: w0, wa of modules 0..ngap (2 per module, NULL: none) */
 static void mft__internal(const mft_model *M, const double *q, double *g, const mft__jsink *H,
-                          double *eh, double *ec, mft__sc *gaps, int ngap)
+                          double *eh, double *ec, mft__sc *gaps, int ngap, mft__sc *ws)
 {
     int m, j;
     *eh = *ec = 0.0;
-    for (m = 0; m < M->N; ++m) mft__asm_helical(M, q, m, g, H, eh);
+    for (m = 0; m < M->N; ++m) mft__asm_helical(M, q, m, g, H, eh, ws && m <= ngap ? &ws[2 * m] : NULL);
     for (j = 0; j + 1 < M->N; ++j) mft__asm_connector(M, q, j, g, H, ec, j < ngap ? &gaps[j] : NULL);
 }
 
@@ -2936,7 +2967,7 @@ MFT__DEF double mft_potential(const mft_model *M, const mft_load *load, const do
     hs.H = Hs; hs.ld = M->nq; hs.L = NULL; hs.B = NULL;
     if (g) memset(g, 0, sizeof(double) * (size_t)M->nq);
     if (Hs) memset(Hs, 0, sizeof(double) * (size_t)M->nq * (size_t)M->nq);
-    mft__internal(M, q, g, &hs, &eh, &ec, NULL, 0);
+    mft__internal(M, q, g, &hs, &eh, &ec, NULL, 0, NULL);
     W = mft__external(M, load, q, g, Hs, M->nq);
     return eh + ec - W;
 }
@@ -2960,7 +2991,7 @@ MFT__DEF mft_result mft_energies_eval(const mft_model *M, const mft_load *load, 
         e->helical = e->connector = e->contact = e->external = e->total = 0.0 * HUGE_VAL;
         return MFT_ERR_ARG;
     }
-    mft__internal(M, x, NULL, NULL, &eh, &ec, NULL, 0);
+    mft__internal(M, x, NULL, NULL, &eh, &ec, NULL, 0, NULL);
     e->helical = eh;
     e->connector = ec;
     e->contact = 0.0;
@@ -3201,18 +3232,18 @@ static void mft__asm_gcons(const mft_model *M, const double *x, int m, double *r
 static void mft__asm_contact(const mft_model *M, const double *x, int k, double *r, const mft__jsink *J, int on,
                              const mft__sc *gap)
 {
-    mft__sc w;
+    mft__sc wl;
+    const mft__sc *w = gap ? gap : &wl;
     int row = M->nq + M->nmu + k, i;
     double lam = x[row], dw, dl;
     if (mft__contact_off(M, k)) { r[row] = lam; if (on) mft__jadd(J, row, row, 1.0); return; }
-    if (gap) w = *gap;
-    else mft__contact_gap(M, x, k, &w);
-    r[row] = mft__sfb(w.v, lam, M->eps, &dw, &dl);
-    mft__acc_g(r, &w, -lam);
+    if (!gap) mft__contact_gap(M, x, k, &wl);
+    r[row] = mft__sfb(w->v, lam, M->eps, &dw, &dl);
+    mft__acc_g(r, w, -lam);
     if (on) {
-        for (i = 0; i < w.n; ++i) { mft__jadd(J, row, w.idx[i], dw * w.g[i]); mft__jadd(J, w.idx[i], row, -w.g[i]); }
+        for (i = 0; i < w->n; ++i) { mft__jadd(J, row, w->idx[i], dw * w->g[i]); mft__jadd(J, w->idx[i], row, -w->g[i]); }
         mft__jadd(J, row, row, dl);
-        mft__jacc_h2(J, &w, -lam);
+        mft__jacc_h2(J, w, -lam);
     }
 }
 
@@ -3239,7 +3270,7 @@ static void mft__assemble_band(const mft_model *M, const mft_load *load, const d
     mft__xb c;
     int N = M->N, s, nconn = M->nlam - 2 * N, last = N + 7 * MFT__ASM_LAG, on = J->B != NULL;
     double eh = 0.0, ec = 0.0;
-    mft__sc gaps[MFT__GAP_RING];
+    mft__sc gaps[MFT__GAP_RING], ws[2 * MFT__GAP_RING]; /* ws: module w0, wa, made with the helical term */
     mft__xb_pre(M, load, x, L, &c);
     for (s = 0; s < last; ++s) {
         int i = s;
@@ -3247,12 +3278,15 @@ static void mft__assemble_band(const mft_model *M, const mft_load *load, const d
             int b0 = i == 0 ? 0 : L->aux[i] - 3, b1 = i + 1 < N ? L->aux[i + 1] - 3 : L->ne;
             memset(J->B + (size_t)b0 * (size_t)L->W, 0, sizeof(double) * (size_t)(b1 - b0) * (size_t)L->W);
         }
-        if ((i -= MFT__ASM_LAG) >= 0 && i < N) mft__asm_helical(M, x, i, r, J, &eh);
+        if ((i -= MFT__ASM_LAG) >= 0 && i < N) mft__asm_helical(M, x, i, r, J, &eh, &ws[2 * (i % MFT__GAP_RING)]);
         if ((i -= MFT__ASM_LAG) >= 0 && i + 1 < N) mft__asm_connector(M, x, i, r, J, &ec, &gaps[i % MFT__GAP_RING]);
         if ((i -= MFT__ASM_LAG) >= 0 && i < N) mft__xb_factor(&c, r, L, J->B, i);
         if ((i -= MFT__ASM_LAG) >= 0 && i < N) mft__xb_moment(M, &c, r, L, i);
         if ((i -= MFT__ASM_LAG) >= 0 && i < N) mft__asm_gcons(M, x, i, r, J, on);
-        if ((i -= MFT__ASM_LAG) >= 0 && i < N) { mft__asm_contact(M, x, 2 * i, r, J, on, NULL); mft__asm_contact(M, x, 2 * i + 1, r, J, on, NULL); }
+        if ((i -= MFT__ASM_LAG) >= 0 && i < N) {
+            mft__asm_contact(M, x, 2 * i, r, J, on, &ws[2 * (i % MFT__GAP_RING)]);
+            mft__asm_contact(M, x, 2 * i + 1, r, J, on, &ws[2 * (i % MFT__GAP_RING) + 1]);
+        }
         if ((i -= MFT__ASM_LAG) >= 0 && i < nconn) mft__asm_contact(M, x, 2 * N + i, r, J, on, &gaps[i % MFT__GAP_RING]);
     }
     mft__xb_post(M, load, &c, r, L, J->B);
@@ -3267,6 +3301,7 @@ static int mft__residual_gen(const mft_model *M, const mft_load *load, const dou
     int nq, disp, n, i, m, k, on = mft__jon(J);
     double eh, ec;
     mft__sc gaps[MFT__GAP_DENSE]; /* the dense path's connector gaps (sections 6, 7) */
+    mft__sc ws[2 * MFT__GAP_DENSE + 2]; /* ... and module elongations w0, wa (sections 5, 7) */
     int ng;
     if (!M || !x || !r || (load && load->control != MFT_CONTROL_FORCE && load->control != MFT_CONTROL_DISP))
         return MFT_ERR_ARG;
@@ -3281,11 +3316,15 @@ static int mft__residual_gen(const mft_model *M, const mft_load *load, const dou
         if (J->H) memset(J->H, 0, sizeof(double) * (size_t)n * (size_t)n);
         /* dPi/dq and d2Pi/dq2 straight into the first nq rows of r and J */
         ng = M->N - 1 < MFT__GAP_DENSE ? M->N - 1 : MFT__GAP_DENSE;
-        mft__internal(M, x, r, J, &eh, &ec, gaps, ng);
+        mft__internal(M, x, r, J, &eh, &ec, gaps, ng, ws);
         (void)mft__external(M, load, x, r, J->H, n);
         for (m = 0; m < M->N; ++m) mft__asm_gcons(M, x, m, r, J, on);
-        for (k = 0; k < M->nlam; ++k)
-            mft__asm_contact(M, x, k, r, J, on, k >= 2 * M->N && k - 2 * M->N < ng ? &gaps[k - 2 * M->N] : NULL);
+        for (k = 0; k < M->nlam; ++k) {
+            const mft__sc *pre = NULL;
+            if (k < 2 * M->N) { if (k / 2 <= ng) pre = &ws[k]; }
+            else if (k - 2 * M->N < ng) pre = &gaps[k - 2 * M->N];
+            mft__asm_contact(M, x, k, r, J, on, pre);
+        }
     }
     /* prescribed axial end displacement: nu (Pz - P0z - uz) (dense path;
      * the structured path did it in mft__xb_post) */
