@@ -815,6 +815,18 @@ MFTDEF mft_result mft_continue_problem(const mft_cont_problem *problem, double l
  * control of the parameter (mft_model_nx). */
 MFTDEF mft_result mft_continue(const mft_model *model, const mft_cont_param *param, double lambda0,
                                const double *x0, const mft_cont_opts *opts, mft_path *path);
+/* The path's corrector at fixed lambda: x (nx, in place) corrected to an
+ * equilibrium at lambda by plain Newton on the bordered system (the start
+ * of every path; no line search), at most opts->max_iter iterations to
+ * opts->tol_res (max-norm of R), given up when |R| > 1e8 or, after 6
+ * iterations, > 1e-4 (cycling between the pieces of a law): a start that
+ * fails costs a few iterations. Its basins are not mft_newton's (whose
+ * line search pulls a start toward lower |R|). *iterations (may be NULL)
+ * gets the count. Returns MFT_OK, MFT_ERR_NOT_CONVERGED or MFT_ERR_SINGULAR
+ * (x is then the last iterate), MFT_ERR_ARG / MFT_ERR_NONFINITE for bad
+ * input. */
+MFTDEF mft_result mft_cont_solve(const mft_model *model, const mft_cont_param *param, double lambda, double *x,
+                                 const mft_cont_opts *opts, int *iterations);
 /* Branch switching: from a located MFT_PT_BRANCH point of `from`, start a
  * new path along the critical eigenvector (sign +1 or -1: the reduced-
  * Hessian mode whose eigenvalue is nearest zero there) instead of the
@@ -5641,41 +5653,66 @@ static int mft__cont_corner(mft__cw *w, double h, double dmax, double *ds, int *
     return st;
 }
 
+/* The workspace of a run (opts filled): the arrays of w, the event slots
+ * and the start after w->ys (mft__cont_run carves those). Returns the
+ * memory to free (MFT_FREE with pb->alloc_ctx), NULL when out of memory. */
+static void *mft__cw_open(mft__cw *w, const mft_cont_problem *pb, const mft_cont_opts *opts)
+{
+    size_t n1 = (size_t)pb->nx + 1, nx = (size_t)pb->nx, bytes;
+    void *mem;
+    double *tail;
+    memset(w, 0, sizeof *w);
+    w->pb = pb;
+    w->o = *opts;
+    mft__cont_fill(&w->o);
+    w->nx = pb->nx; w->n1 = pb->nx + 1; w->nq = pb->nq;
+    bytes = sizeof(double) * (nx * nx + n1 * n1 + (19 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(int) * (n1 * n1 + 6 * n1) + 64;
+    mem = MFT_MALLOC(bytes, pb->alloc_ctx);
+    if (!mem) return NULL;
+    w->J = (double *)mem; w->B = w->J + nx * nx;
+    w->r = w->B + n1 * n1; w->rl = w->r + n1; w->rp = w->rl + n1; w->dy = w->rp + n1; w->c = w->dy + n1;
+    w->ya = w->c + n1; w->ta = w->ya + n1; w->yb = w->ta + n1; w->tb = w->yb + n1; w->yp = w->tb + n1; w->tp = w->yp + n1;
+    w->ys = w->tp + n1;
+    tail = w->ys + n1 * (size_t)(1 + 2 * MFT__CONT_MAXEV) + 2 * n1; /* event slots, start point and tangent */
+    w->sd = tail; w->sc = w->sd + n1; w->ov = w->sc + n1;
+    w->pv = w->ov + n1;
+    w->piv = (int *)(void *)(w->pv + n1);
+    w->lists = w->piv + n1;
+    w->perm = w->lists + n1 * n1 + 2 * n1; w->pinv = w->perm + n1; w->deg = w->pinv + n1;
+    w->perm[0] = -1;
+    return mem;
+}
+
+/* The corrector at fixed lambda (y = (x, lambda), in place): the start of
+ * a path, and mft_cont_solve. */
+static int mft__cont_fixed(mft__cw *w, double *y, int *iters)
+{
+    int i;
+    memcpy(w->yb, y, sizeof(double) * (size_t)w->n1);
+    for (i = 0; i < w->n1; ++i) w->c[i] = 0.0;
+    w->c[w->nx] = 1.0;
+    return mft__cont_correct(w, w->yb, w->c, 0.0, y, iters);
+}
+
 static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const double *t0, const mft_cont_opts *opts,
                          mft_path *p)
 {
     mft__cw w;
     void *mem;
-    size_t n1, bytes;
+    size_t n1;
     int st, i, step, iters = 0, bounded, nev, e, ncut;
     double ds, s = 0.0, lo, hi, sig, len;
     mft__cpt ca, cb, cev[MFT__CONT_MAXEV];
     double sev[MFT__CONT_MAXEV];
     int kev[MFT__CONT_MAXEV];
     double *yev[MFT__CONT_MAXEV], *tev[MFT__CONT_MAXEV], *ystart, *tstart;
-    memset(&w, 0, sizeof w);
-    w.pb = pb;
-    w.o = *opts;
-    mft__cont_fill(&w.o);
-    w.nx = pb->nx; w.n1 = pb->nx + 1; w.nq = pb->nq;
-    n1 = (size_t)w.n1;
-    bytes = sizeof(double) * ((size_t)w.nx * (size_t)w.nx + n1 * n1 + (19 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(int) * (n1 * n1 + 6 * n1) + 64;
     p->count = 0; p->status = MFT_OK; p->stop = MFT_STOP_NONE; p->nfold = p->nbranch = p->ncontact = 0;
     p->nsolves = 0;
-    mem = MFT_MALLOC(bytes, pb->alloc_ctx);
+    mem = mft__cw_open(&w, pb, opts);
     if (!mem) { p->status = MFT_ERR_NOMEM; p->stop = MFT_STOP_FAILED; return MFT_ERR_NOMEM; }
-    w.J = (double *)mem; w.B = w.J + (size_t)w.nx * (size_t)w.nx;
-    w.r = w.B + n1 * n1; w.rl = w.r + n1; w.rp = w.rl + n1; w.dy = w.rp + n1; w.c = w.dy + n1;
-    w.ya = w.c + n1; w.ta = w.ya + n1; w.yb = w.ta + n1; w.tb = w.yb + n1; w.yp = w.tb + n1; w.tp = w.yp + n1;
-    w.ys = w.tp + n1;
+    n1 = (size_t)w.n1;
     for (e = 0; e < MFT__CONT_MAXEV; ++e) { yev[e] = w.ys + n1 * (size_t)(1 + 2 * e); tev[e] = yev[e] + n1; }
     ystart = tev[MFT__CONT_MAXEV - 1] + n1; tstart = ystart + n1;
-    w.sd = tstart + n1; w.sc = w.sd + n1; w.ov = w.sc + n1;
-    w.pv = w.ov + n1;
-    w.piv = (int *)(void *)(w.pv + n1);
-    w.lists = w.piv + n1;
-    w.perm = w.lists + n1 * n1 + 2 * n1; w.pinv = w.perm + n1; w.deg = w.pinv + n1;
-    w.perm[0] = -1;
     bounded = w.o.lambda_min < w.o.lambda_max;
     lo = w.o.lambda_min; hi = w.o.lambda_max;
     ds = w.o.ds;
@@ -5686,10 +5723,7 @@ static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const dou
         if (st == MFT_OK && !(mft__maxabs(w.r, w.nx) < 1e3 * w.o.tol_res)) st = MFT_ERR_NOT_CONVERGED;
     } else {
         /* the start, corrected at fixed lambda0 */
-        memcpy(w.yb, y0, sizeof(double) * n1);
-        for (i = 0; i < w.n1; ++i) w.c[i] = 0.0;
-        w.c[w.nx] = 1.0;
-        st = mft__cont_correct(&w, w.yb, w.c, 0.0, w.ya, &iters);
+        st = mft__cont_fixed(&w, w.ya, &iters);
         for (i = 0; i < w.n1; ++i) w.ov[i] = 0.0;
         w.ov[w.nx] = (double)w.o.direction;
         if (st == MFT_OK) st = mft__cont_tangent(&w, w.ya, w.ov, w.ta);
@@ -5964,6 +5998,35 @@ MFT__DEF mft_result mft_continue(const mft_model *M, const mft_cont_param *par, 
     st = mft__cctx_init(&c, &pb, M, par, &mem);
     if (st != MFT_OK) { if (mem) MFT_FREE(mem, M->alloc_ctx); p->status = st; return (mft_result)st; }
     st = mft_continue_problem(&pb, lambda0, x0, opts, p);
+    MFT_FREE(mem, M->alloc_ctx);
+    return (mft_result)st;
+}
+
+MFT__DEF mft_result mft_cont_solve(const mft_model *M, const mft_cont_param *par, double lambda, double *x,
+                                   const mft_cont_opts *opts, int *iterations)
+{
+    mft__cctx c;
+    mft_cont_problem pb;
+    mft_cont_opts o;
+    mft__cw w;
+    void *mem, *wmem;
+    int st, it = 0;
+    if (iterations) *iterations = 0;
+    if (!M || !par || !x) return MFT_ERR_ARG;
+    if (!mft__finite(lambda)) return MFT_ERR_NONFINITE;
+    o = opts ? *opts : mft_cont_opts_default();
+    st = mft__cont_opts_check(&o);
+    if (st != MFT_OK) return (mft_result)st;
+    st = mft__cctx_init(&c, &pb, M, par, &mem);
+    if (st != MFT_OK) { if (mem) MFT_FREE(mem, M->alloc_ctx); return (mft_result)st; }
+    wmem = mft__cw_open(&w, &pb, &o);
+    if (!wmem) { MFT_FREE(mem, M->alloc_ctx); return MFT_ERR_NOMEM; }
+    memcpy(w.ya, x, sizeof(double) * (size_t)pb.nx);
+    w.ya[pb.nx] = lambda;
+    st = mft__cont_fixed(&w, w.ya, &it);
+    memcpy(x, w.ya, sizeof(double) * (size_t)pb.nx);
+    if (iterations) *iterations = it;
+    MFT_FREE(wmem, M->alloc_ctx);
     MFT_FREE(mem, M->alloc_ctx);
     return (mft_result)st;
 }

@@ -258,6 +258,16 @@ static int newton_at(const mft_model *M, double uz, double *x)
     return mft_newton(M, &ld, x, &o, &inf, NULL);
 }
 
+/* A fold-state seed at uz by the paths' corrector (plain Newton, no line
+ * search: a seed that does not converge is given up within a few
+ * iterations), to the residual of newton_at in at most 40 iterations. */
+static int seed_solve(const mft_model *M, const mft_cont_param *par, double uz, double *x)
+{
+    mft_cont_opts o = mft_cont_opts_default();
+    o.max_iter = 40; o.tol_res = 1e-9;
+    return mft_cont_solve(M, par, uz, x, &o, NULL);
+}
+
 /* Does equilibrium x at uz lie on path P? Segments of P that straddle uz are
  * interpolated, the interpolant (if near enough) is corrected by Newton at
  * uz and compared. */
@@ -480,7 +490,7 @@ static void seed_pass(const mft_model *M, const mft_cont_param *par, cmap *c, in
             memcpy(x0, x, sizeof x0);
             {
                 clock_t t0 = clock();
-                int ok = newton_at(M, us, x) == MFT_OK;
+                int ok = (pass == 0 ? newton_at(M, us, x) : seed_solve(M, par, us, x)) == MFT_OK;
                 if (!ok && pass == 0) {
                     memcpy(x, x0, sizeof x0);
                     (void)mft_relax_stable(M, NULL, x, NULL, NULL, NULL, NULL);
