@@ -4511,12 +4511,16 @@ static int mft__reduced_hessian(int nx, int nq, const double *J, const int *rows
     return MFT_OK;
 }
 
-/* mft_stability; with nearest, dir is the mode nearest zero (above). */
-static int mft__stability_at(const mft_model *M, const mft_load *load, const double *x, mft_stability_info *info,
-                             double *dir, int nearest, void *work)
+/* mft_stability; with nearest, dir is the mode nearest zero (above). Jx
+ * (NULL: evaluated here) is mft_residual's Jacobian at (load, x) when the
+ * caller has it; active (may be NULL) gets the mask of the active contacts
+ * (bit k: contact multiplier k, k < 64). */
+static int mft__stability_at(const mft_model *M, const mft_load *load, const double *x, const double *Jx,
+                             mft_stability_info *info, double *dir, int nearest, unsigned long long *active, void *work)
 {
     int nx, nq, i, k, na = 0, disp, st, rows[MFT_STATE_MAX_X + 1];
-    double *J, *r, *sc;
+    double *r, *sc;
+    const double *J;
     void *mem = work;
     if (!M || !x || !info || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || mft__load_check(load, "", NULL) != MFT_OK)
         return MFT_ERR_ARG;
@@ -4526,8 +4530,11 @@ static int mft__stability_at(const mft_model *M, const mft_load *load, const dou
     nx = mft_model_nx(M, disp ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE);
     if (!mem) { mem = MFT_MALLOC(mft_stability_workspace_size(nx), M->alloc_ctx); if (!mem) return MFT_ERR_NOMEM; }
     /* J, then the core's 4 nx^2 + 2 nx, then r and sc */
-    J = (double *)mem; r = J + (size_t)5 * nx * nx + 2 * (size_t)nx; sc = r + nx;
-    if (mft_residual(M, load, x, r, J) != MFT_OK) { if (!work) MFT_FREE(mem, M->alloc_ctx); return MFT_ERR_NONFINITE; }
+    r = (double *)mem + (size_t)5 * nx * nx + 2 * (size_t)nx; sc = r + nx;
+    if (active) *active = 0ULL;
+    if (Jx) J = Jx;
+    else if (mft_residual(M, load, x, r, (double *)mem) != MFT_OK) { if (!work) MFT_FREE(mem, M->alloc_ctx); return MFT_ERR_NONFINITE; }
+    else J = (const double *)mem;
     /* coordinate scaling (the Hessian diagonal): inertia is invariant, the
      * rank decisions are better conditioned (u is ~1/H1 times stiffer). */
     {
@@ -4550,10 +4557,11 @@ static int mft__stability_at(const mft_model *M, const mft_load *load, const dou
             mft__contact_gap(M, x, k - M->nmu, &w);
             use = mft__contact_active(w.v, x[row]);
             if (use) info->nactive++;
+            if (use && active && k - M->nmu < 64) *active |= 1ULL << (k - M->nmu);
         } else use = 1;
         if (use) rows[na++] = row;
     }
-    st = mft__reduced_hessian(nx, nq, J, rows, na, sc, nearest, info, dir, J + (size_t)nx * nx);
+    st = mft__reduced_hessian(nx, nq, J, rows, na, sc, nearest, info, dir, (double *)mem + (size_t)nx * nx);
     if (!work) MFT_FREE(mem, M->alloc_ctx);
     return st;
 }
@@ -4561,7 +4569,7 @@ static int mft__stability_at(const mft_model *M, const mft_load *load, const dou
 MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, const double *x,
                                   mft_stability_info *info, double *dir, void *work)
 {
-    return (mft_result)mft__stability_at(M, load, x, info, dir, 0, work);
+    return (mft_result)mft__stability_at(M, load, x, NULL, info, dir, 0, NULL, work);
 }
 
 static int mft__strip_open(const mft_law *law, const double *wa, const double *wb, const double *L, int np)
@@ -5863,6 +5871,9 @@ typedef struct mft__cctx {
     mft_cont_param par;
     int control, nx;
     void *swork;            /* mft_stability workspace */
+    const double *jbuf;     /* where the last residual with a Jacobian wrote it, */
+    double jlam, *jx;       /* at (jlam, jx); jbuf NULL: none (the driver's w->J
+                               keeps it until its next evaluation with J) */
 } mft__cctx;
 
 static const mft_model *mft__cctx_at(mft__cctx *c, double lam, mft_load *L, int *st)
@@ -5890,7 +5901,10 @@ static int mft__cctx_residual(void *u, double lam, const double *x, double *r, d
     int st;
     const mft_model *M = mft__cctx_at(c, lam, &L, &st);
     if (st != MFT_OK) return st;
-    return mft_residual(M, &L, x, r, J);
+    if (J) c->jbuf = NULL;
+    st = mft_residual(M, &L, x, r, J);
+    if (J && st == MFT_OK) { c->jbuf = J; c->jlam = lam; memcpy(c->jx, x, sizeof(double) * (size_t)c->nx); }
+    return st;
 }
 
 /* dR/dlambda: under displacement control lambda = uz enters the last row
@@ -5915,22 +5929,17 @@ static int mft__cctx_stability(void *u, double lam, const double *x, int *stable
     mft__cctx *c = (mft__cctx *)u;
     mft_load L;
     mft_stability_info si;
-    int st, k;
+    int st, known;
     const mft_model *M = mft__cctx_at(c, lam, &L, &st);
     if (st != MFT_OK) return st;
-    st = mft_stability(M, &L, x, &si, dir, c->swork);
+    /* the Jacobian the corrector evaluated at this point, if it was the last */
+    known = c->jbuf && c->jlam == lam && memcmp(c->jx, x, sizeof(double) * (size_t)c->nx) == 0;
+    st = mft__stability_at(M, &L, x, known ? c->jbuf : NULL, &si, dir, 0, active, c->swork);
     if (st != MFT_OK) return st;
     *stable = si.stable;
     *ndof = si.ndof;
     *min_eig = si.min_eig;
     *nneg = mft__cont_nneg(&si);
-    *active = 0ULL;
-    for (k = 0; k < M->nlam && k < 64; ++k) {
-        mft__sc g;
-        if (mft__contact_off(M, k)) continue;
-        mft__contact_gap(M, x, k, &g);
-        if (mft__contact_active(g.v, x[M->nq + M->nmu + k])) *active |= 1ULL << k;
-    }
     return MFT_OK;
 }
 
@@ -5969,10 +5978,11 @@ static int mft__cctx_init(mft__cctx *c, mft_cont_problem *pb, const mft_model *M
     nx = mft_model_nx(M, c->control);
     c->nx = nx;
     sw = (mft_stability_workspace_size(nx) + 15) / 16 * 16;
-    *mem = MFT_MALLOC(sw + sizeof(mft_model), M->alloc_ctx);
+    *mem = MFT_MALLOC(sw + (sizeof(mft_model) + 15) / 16 * 16 + sizeof(double) * (size_t)nx, M->alloc_ctx);
     if (!*mem) return MFT_ERR_NOMEM;
     c->swork = *mem;
     c->Mw = (mft_model *)(void *)((char *)*mem + sw);
+    c->jx = (double *)(void *)((char *)*mem + sw + (sizeof(mft_model) + 15) / 16 * 16);
     memcpy(c->Mw, M, sizeof *M);
     memset(pb, 0, sizeof *pb);
     pb->nx = nx;
@@ -6062,7 +6072,7 @@ MFT__DEF mft_result mft_continue_branch(const mft_model *M, const mft_cont_param
         mft_load L;
         mft_stability_info si;
         const mft_model *Mp = mft__cctx_at(&c, y[pb.nx], &L, &st);
-        if (st == MFT_OK) st = mft__stability_at(Mp, &L, y, &si, t, 1, c.swork);
+        if (st == MFT_OK) st = mft__stability_at(Mp, &L, y, NULL, &si, t, 1, NULL, c.swork);
     }
     if (st == MFT_OK) {
         for (i = 0; i < pb.nq; ++i) nrm += t[i] * t[i];
