@@ -4477,12 +4477,18 @@ static int mft__reduced_hessian(int nx, int nq, const double *J, const int *rows
     info->ndof = nz;
     if (nz == 0) { info->stable = 1; info->min_eig = HUGE_VAL; return MFT_OK; }
     /* reduced Hessian Z^T (S H S) Z, H = Hessian of the Lagrangian (the q block of J) */
-    for (i = 0; i < nq; ++i)
-        for (j = 0; j < nz; ++j) {
-            double s = 0.0;
-            for (k = 0; k < nq; ++k) s += MFT__SC(i) * J[i * nx + k] * MFT__SC(k) * Z[k * nq + j];
-            A[i * nz + j] = s;
+    for (i = 0; i < nq; ++i) {
+        /* over the non-zeros of row i of H (the same sums: the terms left
+         * out are zeros) */
+        double *ai = A + (size_t)i * nz;
+        for (j = 0; j < nz; ++j) ai[j] = 0.0;
+        for (k = 0; k < nq; ++k) {
+            double f;
+            if (J[i * nx + k] == 0.0) continue;
+            f = MFT__SC(i) * J[i * nx + k] * MFT__SC(k);
+            for (j = 0; j < nz; ++j) ai[j] += f * Z[k * nq + j];
         }
+    }
     for (i = 0; i < nz; ++i)
         for (j = 0; j < nz; ++j) {
             double s = 0.0;
