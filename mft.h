@@ -5391,6 +5391,7 @@ static int mft__cont_correct(mft__cw *w, const double *yref, const double *c, do
     double rn = HUGE_VAL, g;
     w->lu_at = NULL;
     for (it = 0; it <= w->o.max_iter; ++it) {
+        if (iters) *iters = it; /* the count so far, on every return */
         st = mft__cont_eval(w, y, w->r, w->J, w->rl);
         if (st != MFT_OK) return st;
         rn = mft__maxabs(w->r, w->nx);

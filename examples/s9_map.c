@@ -395,6 +395,22 @@ static int near_branch_point(const cmap *c, const mft_path *Q)
     return 0;
 }
 
+/* Changes of the number of active contacts between consecutive points of
+ * P, and its located branch points. */
+static int contact_changes(const mft_path *P)
+{
+    int i, n = 0;
+    for (i = 1; i < P->count; ++i)
+        if (P->pt[i].nactive >= 0 && P->pt[i - 1].nactive >= 0 && P->pt[i].nactive != P->pt[i - 1].nactive) ++n;
+    return n;
+}
+static int branch_points(const mft_path *P)
+{
+    int i, n = 0;
+    for (i = 0; i < P->count; ++i) n += P->pt[i].kind == MFT_PT_BRANCH;
+    return n;
+}
+
 /* --compare: every equilibrium of the former map that no branch crossing
  * matches is accounted for: the branch through it is traced both ways
  * (added to the map as paths np_map..) and the ends of that branch are the
@@ -403,12 +419,13 @@ static int near_branch_point(const cmap *c, const mft_path *Q)
 static void account_missed(const char *dir)
 {
     char path[512], msg[160];
-    int ic, iu, k, nmiss = 0, non_added = 0, why[8][8], nbp[3] = {0, 0, 0};
+    int ic, iu, k, nmiss = 0, non_added = 0, why[8][8], nbp[3] = {0, 0, 0}, ncc = 0, nbb = 0;
     FILE *f;
     memset(why, 0, sizeof why);
     snprintf(path, sizeof path, "%s/s9_map_missed.csv", dir);
     f = fopen(path, "w");
-    if (f) fprintf(f, "C,uz,label,stable,reaction,account,end_up,end_down\n");
+    if (f) fprintf(f, "C,uz,label,stable,reaction,account,end_up,end_down,active_contacts,contact_changes_up,"
+                      "contact_changes_down,branch_points_up,branch_points_down\n");
     for (ic = 0; ic < NC; ++ic) {
         mft_config cfg = mft_config_default();
         mft_model M;
@@ -442,14 +459,19 @@ static void account_missed(const char *dir)
                 b = trace(&M, &par, &maps[ic], grid_uz(iu), e->x, nx, -1);
                 {
                     /* merged ends at a located branch point of the map: 0, 1 or 2 */
-                    int nb = 0;
-                    if (a == END_MERGED && near_branch_point(&maps[ic], &maps[ic].p[maps[ic].np - 2])) ++nb;
-                    if (b == END_MERGED && near_branch_point(&maps[ic], &maps[ic].p[maps[ic].np - 1])) ++nb;
+                    const mft_path *up = &maps[ic].p[maps[ic].np - 2], *dn = &maps[ic].p[maps[ic].np - 1];
+                    int nb = 0, cu = contact_changes(up), cd = contact_changes(dn), bu = branch_points(up),
+                        bd = branch_points(dn);
+                    if (a == END_MERGED && near_branch_point(&maps[ic], up)) ++nb;
+                    if (b == END_MERGED && near_branch_point(&maps[ic], dn)) ++nb;
                     ++nbp[nb];
+                    if (cu > 0 && cd > 0) ++ncc;
+                    if (bu == 0 && bd == 0) ++nbb;
+                    if (f) fprintf(f, "%.6g,%.6g,%s,%d,%.9g,its branch traced (%d ends at a located branch point),%s,%s,%d,%d,%d,%d,%d\n",
+                                   Cs[ic], grid_uz(iu), e->label, e->stable, e->force, nb, end_name[a], end_name[b],
+                                   up->count > 0 ? up->pt[0].nactive : -1, cu, cd, bu, bd);
                     if (a > b) { int t = a; a = b; b = t; }
                     ++why[a][b];
-                    if (f) fprintf(f, "%.6g,%.6g,%s,%d,%.9g,its branch traced (%d ends at a located branch point),%s,%s\n", Cs[ic],
-                                   grid_uz(iu), e->label, e->stable, e->force, nb, end_name[a], end_name[b]);
                 }
             }
     }
@@ -464,7 +486,9 @@ static void account_missed(const char *dir)
                 if (why[a][b]) printf("  %4d  %s / %s\n", why[a][b], end_name[a], end_name[b]);
     }
     printf("  of these branches, %d / %d / %d have 0 / 1 / 2 ends at a located branch point of the map (within 0.05 mm, "
-           "0.02 N)\n", nbp[0], nbp[1], nbp[2]);
+           "0.02 N); %d locate no branch point of their own; %d change their set of active contacts on the way to both "
+           "ends (a junction where a contact opens or closes: no eigenvalue passes through zero, no switch starts)\n",
+           nbp[0], nbp[1], nbp[2], nbb, ncc);
 }
 
 /* Fold-state seeds: the 2^(N-1) circular combinations solved by plain

@@ -470,6 +470,89 @@ static void test_mft_forward_back(void)
     mft_path_free(&b);
 }
 
+/* mft_cont_solve (the corrector at fixed uz) returns a traced point from a
+ * perturbed start; each point's classification (whose reduced Hessian uses
+ * the corrector's Jacobian at the point) equals mft_stability there; a start
+ * far from any equilibrium is given up within the corrector's 6-iteration
+ * rule; bad input is refused. */
+static void test_mft_cont_solve(void)
+{
+    mft_model M;
+    mft_cont_param par;
+    mft_cont_opts o = mft_cont_opts_default(), so = mft_cont_opts_default();
+    mft_path p;
+    double x[TC_MAXX], y[TC_MAXX], d = 0.0, r[TC_MAXX], rn = 0.0;
+    int nx, i, k, it = -1, same = 0;
+    TEST_SECTION("mft_cont_solve: the path corrector at fixed uz; point stability equals mft_stability");
+    tc_model(&M, 6, NULL, NULL, 0);
+    nx = mft_model_nx(&M, MFT_CONTROL_DISP);
+    EXPECT_EQ_INT(mft_reference(&M, MFT_CONTROL_DISP, x, NULL), MFT_OK);
+    memset(&par, 0, sizeof par);
+    par.kind = MFT_PARAM_UZ;
+    o.ds = 0.05; o.lambda_min = 0.02; o.lambda_max = 0.8;
+    mft_path_alloc(&p, nx, 200, NULL);
+    EXPECT_EQ_INT(mft_continue(&M, &par, 0.02, x, &o, &p), MFT_OK);
+    k = p.count / 2;
+    memcpy(y, p.pt[k].x, sizeof(double) * (size_t)nx);
+    for (i = 0; i < M.nq; ++i) y[i] += 1e-3 * ((i % 3) - 1.0);
+    so.tol_res = 1e-11;
+    EXPECT_EQ_INT(mft_cont_solve(&M, &par, p.pt[k].lambda, y, &so, &it), MFT_OK);
+    for (i = 0; i < M.nq; ++i) d = fmax(d, fabs(y[i] - p.pt[k].x[i]));
+    {
+        mft_load ld;
+        memset(&ld, 0, sizeof ld);
+        ld.control = MFT_CONTROL_DISP;
+        ld.uz = p.pt[k].lambda;
+        EXPECT_EQ_INT(mft_residual(&M, &ld, y, r, NULL), MFT_OK);
+        for (i = 0; i < nx; ++i) rn = fmax(rn, fabs(r[i]));
+    }
+    printf("   point %d at uz %.4f mm: corrected in %d iterations, |R| %.2e, max |q - q_path| %.2e\n", k, p.pt[k].lambda, it,
+           rn, d);
+    EXPECT_TRUE(it >= 1 && it <= 6);
+    EXPECT_TRUE(rn < 1e-11);
+    EXPECT_TRUE(d < 1e-7);
+    for (k = 0; k < p.count; ++k) {
+        mft_load ld;
+        mft_stability_info si;
+        memset(&ld, 0, sizeof ld);
+        ld.control = MFT_CONTROL_DISP;
+        ld.uz = p.pt[k].lambda;
+        EXPECT_EQ_INT(mft_stability(&M, &ld, p.pt[k].x, &si, NULL, NULL), MFT_OK);
+        same += si.min_eig == p.pt[k].min_eig && si.stable == p.pt[k].stable && si.nactive == p.pt[k].nactive &&
+                si.ndof == p.pt[k].ndof;
+    }
+    printf("   %d of %d points: min_eig, stable, ndof, nactive equal to mft_stability's\n", same, p.count);
+    EXPECT_EQ_INT(same, p.count);
+    /* a start with every coordinate at -+0.2 at uz = 4 mm: the corrector
+     * (no line search) is still above 1e-4 after 6 iterations and gives up
+     * there; mft_newton's line search reaches an equilibrium */
+    for (i = 0; i < M.nq; ++i) y[i] = 0.2 * ((i % 2) ? 1.0 : -1.0);
+    for (i = M.nq; i < nx; ++i) y[i] = 0.0;
+    memcpy(x, y, sizeof(double) * (size_t)nx);
+    so.max_iter = 40;
+    k = mft_cont_solve(&M, &par, 4.0, y, &so, &it);
+    {
+        mft_load ld;
+        mft_newton_opts no = mft_newton_opts_default();
+        mft_solve_info inf;
+        memset(&ld, 0, sizeof ld);
+        ld.control = MFT_CONTROL_DISP;
+        ld.uz = 4.0;
+        no.relax = 0; no.no_fallback = 1; no.max_iter = 40;
+        EXPECT_EQ_INT(mft_newton(&M, &ld, x, &no, &inf, NULL), MFT_OK);
+        printf("   start at -+0.2 rad/mm, uz 4 mm: mft_cont_solve code %d after %d iterations; mft_newton converges in %d\n", k,
+               it, inf.iterations);
+    }
+    EXPECT_EQ_INT(k, MFT_ERR_NOT_CONVERGED);
+    EXPECT_EQ_INT(it, 6);
+    EXPECT_EQ_INT(mft_reference(&M, MFT_CONTROL_DISP, x, NULL), MFT_OK);
+    EXPECT_EQ_INT(mft_cont_solve(&M, &par, 0.5, NULL, &so, &it), MFT_ERR_ARG);
+    EXPECT_EQ_INT(mft_cont_solve(&M, &par, NAN, x, &so, &it), MFT_ERR_NONFINITE);
+    so.max_iter = -1;
+    EXPECT_EQ_INT(mft_cont_solve(&M, &par, 0.5, x, &so, &it), MFT_ERR_ARG);
+    mft_path_free(&p);
+}
+
 static void test_mft_branch_switch(void)
 {
     mft_model M;
@@ -616,6 +699,7 @@ int main(void)
     test_symmetric_branch();
     test_mft_snap();
     test_mft_forward_back();
+    test_mft_cont_solve();
     test_mft_branch_switch();
     test_qs_step_control();
     return mft_test_report();
