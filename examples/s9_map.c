@@ -19,8 +19,10 @@
  *       dropped; a simple branch point (one eigenvalue crossing zero) that
  *       another path crosses with a distinct tangent and locates too is not
  *       probed: both branches through it are traced;
- *   (c) the seeds of (a) at the other 28 displacements of the grid (plain
- *       Newton only), then (b) on the paths they add.
+ *   (c) the seeds of (a) at the other 28 displacements of the grid, solved
+ *       by the paths' corrector (mft_cont_solve: plain Newton, given up
+ *       within 6 iterations where it does not converge), then (b) on the
+ *       paths they add.
  * A path stops where it leaves the admissible set, or where two checks in a
  * row (every 4th point) find it on a branch already traced (one hit can be a
  * crossing of two branches, past which the path is new).
@@ -34,8 +36,9 @@
  * old_map: the reference set under the current model) is run too, each of
  * its equilibria is looked up among the branch crossings, and each one that
  * is not is accounted for: the branch through it is traced both ways (drawn
- * green) and how its two ends stop says why the map did not reach it
- * (s9_map_missed.csv, one row each).
+ * green) and how its two ends stop, the active contacts at it and their
+ * changes and the branch points along each half say why the map did not
+ * reach it (s9_map_missed.csv, one row each).
  *
  *   cc -O2 -I.. s9_map.c -lm && ./a.out [outdir] [--compare] [--quiet]
  *   (progress on stderr unless --quiet)
