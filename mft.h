@@ -9820,21 +9820,28 @@ static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fa, 
 /* quasi-static state of the folds at the first sample under the fold loads
  * Fi = F + W (n - j): the first start_open folds are started on the open
  * branch (they stay there if it exists at that load), the others closed */
+/* Q: E without rate effects (the quasi-static start); its steps use the one
+ * level below */
+static void mft__cft_quasi(const mft__cft_env *E, mft__cft_env *Q)
+{
+    Q->law = E->law;
+    Q->S = E->S;
+    Q->c = 0.0;
+    Q->Ff = E->Ff;
+    Q->w0 = E->w0;
+    Q->kv = 0.0;
+    Q->tau = E->tau;
+    Q->ok = 1;
+    Q->cdt[MFT__CFT_LVL - 1] = 0.0;
+}
+
 static void mft__cft_start(mft__cft_env *E, const mft_cft_model *m, double F0, double W,
                            double st[][3])
 {
-    mft__cft_env Q; /* E without rate effects; its steps use the one level below */
+    mft__cft_env Q;
     int j, nf = m->folds;
     double wopen = E->w0 + (m->law.nseg > 1 ? m->law.brk[m->law.nseg - 2] : 0.0);
-    Q.law = E->law;
-    Q.S = E->S;
-    Q.c = 0.0;
-    Q.Ff = E->Ff;
-    Q.w0 = E->w0;
-    Q.kv = 0.0;
-    Q.tau = E->tau;
-    Q.ok = 1;
-    Q.cdt[MFT__CFT_LVL - 1] = 0.0;
+    mft__cft_quasi(E, &Q);
     for (j = 0; j < nf; ++j) {
         double z[3];
         z[0] = j < m->start_open ? (wopen > 0.0 ? wopen : 0.0) : 0.0;
@@ -10122,14 +10129,12 @@ static int mft__cft_finite_all(const double *v, int n)
     return !bad;
 }
 
-MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
-                              double *out, double *w_out)
+/* the checks of mft_cft_simulate and its environment E, W, C, d0 (MFT_OK
+ * or the error code it returns) */
+static int mft__cft_setup(const mft_cft_model *m, int n, const double *t, const double *in, mft__cft_env *E,
+                          double *W, double *C, double *d0)
 {
-    double st[MFT_CAL_MAX_FOLDS][3], W, C, d0, uo = 0.0;
-    mft__cft_env E;
-    int nf, i, j, p, rate, depth, rc;
-    if (!m || !in || !out || n < 0) return MFT_ERR_ARG;
-    nf = m->folds;
+    int nf = m->folds, i, j, p;
     if (nf < 1 || nf > MFT_CAL_MAX_FOLDS || !(m->R > 0.0) || !mft__finite(m->R) || m->law.nseg < 1 ||
         m->law.nseg > MFT_LAW_MAX_SEG || m->start_open < 0 || m->start_open > nf ||
         (m->control != 0 && m->control != 1) || !mft__finite(m->force_scale) || m->force_scale < 0.0 ||
@@ -10139,22 +10144,75 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
         if (!mft__finite(m->law.k[j]) || (j + 1 < m->law.nseg && !mft__finite(m->law.brk[j]))) return MFT_ERR_NONFINITE;
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) if (!mft__finite(m->effect[p])) return MFT_ERR_NONFINITE;
     if (!mft__cft_finite_all(in, n) || (t && !mft__cft_finite_all(t, n))) return MFT_ERR_NONFINITE;
-    E.law = &m->law;
-    E.S = 2.0 * MFT__PI * m->R * (m->force_scale > 0.0 ? m->force_scale : 1.0);
-    E.c = m->effect[MFT_CAL_P_DAMPING];
-    E.Ff = m->effect[MFT_CAL_P_FRICTION];
-    E.w0 = m->effect[MFT_CAL_P_REST_OFFSET];
-    E.kv = m->effect[MFT_CAL_P_CREEP_K];
-    E.tau = m->effect[MFT_CAL_P_CREEP_TAU];
-    E.ok = 1;
-    mft__cft_env_reset(&E);
-    W = m->effect[MFT_CAL_P_WEIGHT] * m->gravity_sign;
-    C = m->effect[MFT_CAL_P_COMPLIANCE];
-    d0 = m->effect[MFT_CAL_P_SENSOR_OFFSET];
-    if (!mft__finite(E.S) || E.c < 0.0 || E.Ff < 0.0 || E.kv < 0.0 || C < 0.0 || (E.kv > 0.0 && !(E.tau > 0.0)))
+    E->law = &m->law;
+    E->S = 2.0 * MFT__PI * m->R * (m->force_scale > 0.0 ? m->force_scale : 1.0);
+    E->c = m->effect[MFT_CAL_P_DAMPING];
+    E->Ff = m->effect[MFT_CAL_P_FRICTION];
+    E->w0 = m->effect[MFT_CAL_P_REST_OFFSET];
+    E->kv = m->effect[MFT_CAL_P_CREEP_K];
+    E->tau = m->effect[MFT_CAL_P_CREEP_TAU];
+    E->ok = 1;
+    mft__cft_env_reset(E);
+    *W = m->effect[MFT_CAL_P_WEIGHT] * m->gravity_sign;
+    *C = m->effect[MFT_CAL_P_COMPLIANCE];
+    *d0 = m->effect[MFT_CAL_P_SENSOR_OFFSET];
+    if (!mft__finite(E->S) || E->c < 0.0 || E->Ff < 0.0 || E->kv < 0.0 || *C < 0.0 || (E->kv > 0.0 && !(E->tau > 0.0)))
         return MFT_ERR_ARG;
+    if (t && (E->c > 0.0 || E->kv > 0.0))
+        for (i = 1; i < n; ++i) if (!(t[i] > t[i - 1])) return MFT_ERR_ARG;
+    return MFT_OK;
+}
+
+/* Force control, the first sample for every number k = 0..folds of folds
+ * started open: y0[k] and ok[k] (0 where mft_cft_simulate of that sample
+ * with start_open = k fails), the same numbers as those calls; each fold's
+ * two start states are solved once. MFT_OK, or the code of the checks. */
+static int mft__cft_first_force(const mft_cft_model *m, const double *t, const double *in, double *y0, int *ok)
+{
+    mft_cft_model m0 = *m;
+    mft__cft_env E, Q;
+    double W, C, d0, w[2][MFT_CAL_MAX_FOLDS], wopen;
+    int okf[2][MFT_CAL_MAX_FOLDS], j, k, o, nf = m->folds, rc;
+    m0.start_open = 0;
+    rc = mft__cft_setup(&m0, 1, t, in, &E, &W, &C, &d0);
+    if (rc || m->control != 0) return rc ? rc : MFT_ERR_ARG;
+    mft__cft_quasi(&E, &Q);
+    wopen = E.w0 + (m->law.nseg > 1 ? m->law.brk[m->law.nseg - 2] : 0.0);
+    for (j = 0; j < nf; ++j)
+        for (o = 0; o < 2; ++o) { /* as mft__cft_start: closed (o = 0) or open */
+            double z[3], st[3];
+            z[0] = o ? (wopen > 0.0 ? wopen : 0.0) : 0.0;
+            z[1] = 0.0;
+            z[2] = 0.0;
+            Q.ok = 1;
+            mft__cft_step(&Q, z, 1.0, MFT__CFT_LVL - 1, in[0] + W * (double)(nf - j), st);
+            w[o][j] = st[0];
+            okf[o][j] = Q.ok;
+        }
+    for (k = 0; k <= nf; ++k) { /* the sum in the order of mft_cft_simulate */
+        double sumw = 0.0;
+        ok[k] = 1;
+        for (j = 0; j < nf; ++j) {
+            sumw += w[j < k][j];
+            ok[k] &= okf[j < k][j];
+        }
+        y0[k] = sumw + C * in[0] + d0;
+        ok[k] &= mft__cft_finite_all(&y0[k], 1);
+    }
+    return MFT_OK;
+}
+
+MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
+                              double *out, double *w_out)
+{
+    double st[MFT_CAL_MAX_FOLDS][3], W, C, d0, uo = 0.0;
+    mft__cft_env E;
+    int nf, i, j, rate, depth, rc;
+    if (!m || !in || !out || n < 0) return MFT_ERR_ARG;
+    rc = mft__cft_setup(m, n, t, in, &E, &W, &C, &d0);
+    if (rc) return (mft_result)(rc);
+    nf = m->folds;
     rate = t && (E.c > 0.0 || E.kv > 0.0);
-    if (rate) for (i = 1; i < n; ++i) if (!(t[i] > t[i - 1])) return MFT_ERR_ARG;
     if (m->control == 1) {
         rc = mft__cft_sim_disp(&E, m, n, t, in, out, w_out, W, C, d0);
         if (rc) return (mft_result)(rc);
@@ -10596,7 +10654,7 @@ MFT__DEF mft_result mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int 
                          mft_cal_lsq_info *info, void *alloc_ctx)
 {
     double *J, *r, *rt, *th, *JTJ, *A, *gv, *dl, *work, rss, lambda = 1e-3;
-    int it, i, rc, at_theta;
+    int it, i, rc, at_theta, jac_at_theta = 0; /* J holds the Jacobian at theta */
     size_t need;
     if (info) memset(info, 0, sizeof *info);
     if (!resid || !theta || !step || np < 1 || np > MFT_CAL_MAX_PARAMS || m < 1 || max_iter < 0) return MFT_ERR_ARG;
@@ -10622,6 +10680,7 @@ MFT__DEF mft_result mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int 
         int tries, accepted = 0;
         if (!at_theta) { (void)resid(user, theta, -1, r); at_theta = 1; }
         mft__cal_jac(resid, user, np, m, theta, step, r, J, th, rt);
+        jac_at_theta = 1;
         mft__cal_normal(J, r, m, np, JTJ, gv);
         for (tries = 0; tries < 12 && !accepted; ++tries) {
             double rssn;
@@ -10639,6 +10698,7 @@ MFT__DEF mft_result mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int 
                 memcpy(r, rt, sizeof(double) * (size_t)m);
                 rss = rssn;
                 at_theta = 1;
+                jac_at_theta = 0;
                 accepted = 1;
                 lambda = lambda / 3.0 > 1e-9 ? lambda / 3.0 : 1e-9;
             } else lambda *= 4.0;
@@ -10651,8 +10711,10 @@ MFT__DEF mft_result mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int 
     if (cov_unscaled || info) {
         double cond = 0.0;
         int rank;
-        mft__cal_jac(resid, user, np, m, theta, step, r, J, th, rt);
-        (void)resid(user, theta, -1, r);
+        /* the columns (calls with changed >= 0) leave the state of the
+         * last call with -1 (at theta) as it is; after an iteration that
+         * accepted no step, J is the Jacobian at theta already */
+        if (!jac_at_theta) mft__cal_jac(resid, user, np, m, theta, step, r, J, th, rt);
         mft__cal_normal(J, r, m, np, JTJ, NULL);
         rank = mft__cal_pinv(JTJ, np, A, &cond, work);
         for (i = 0; i < np; ++i)
@@ -10859,7 +10921,16 @@ static int mft__cal_sim_trial(const mft__cal_fit *F, const double *th, int tr, d
     if (rc) return rc;
     if (F->opt && F->opt->forward)
         return F->opt->forward(F->opt->forward_user, d, tr, &m.law, m.force_scale, m.effect, y);
-    if (m.law.nseg > 1)
+    if (m.law.nseg > 1 && m.control == 0) { /* every k at once, the same y0 */
+        double y0[MFT_CAL_MAX_FOLDS + 1];
+        int ok[MFT_CAL_MAX_FOLDS + 1];
+        if (mft__cft_first_force(&m, t, F->xin + a, y0, ok) == MFT_OK)
+            for (k = 0; k <= m.folds; ++k)
+                if (ok[k] && fabs(y0[k] - F->ymeas[a]) < err - 1e-12 * (1.0 + fabs(y0[k]))) {
+                    err = fabs(y0[k] - F->ymeas[a]);
+                    best = k;
+                }
+    } else if (m.law.nseg > 1)
         for (k = 0; k <= m.folds; ++k) {
             double y0;
             m.start_open = k;
@@ -11597,18 +11668,34 @@ static double mft__cal_obj(mft__cal_run *R, mft__cal_fit *F, double *th, int cha
  * Returns the plateau width, negated when the plateau reaches the edge of
  * the last scan window (the data bound the value from one side only, or
  * not at all: a specimen that never snaps there). */
+/* the objective at th with th[q] = x, from seen (the values already
+ * evaluated in this scan: a window that does not move, or moves by whole
+ * steps, meets the same points again) or evaluated and added */
+typedef struct mft__cal_seen { double x[6 * 13], v[6 * 13]; int n; } mft__cal_seen;
+static double mft__cal_obj_seen(mft__cal_run *R, mft__cal_fit *F, double *th, int q, double x, int ch,
+                                mft__cal_seen *S)
+{
+    int i;
+    for (i = 0; i < S->n; ++i)
+        if (memcmp(&S->x[i], &x, sizeof x) == 0) return S->v[i];
+    th[q] = x;
+    S->x[S->n] = x;
+    return S->v[S->n++] = mft__cal_obj(R, F, th, ch);
+}
+
 static double mft__cal_scan(mft__cal_run *R, mft__cal_fit *F, double *th, int q, double h)
 {
     double vals[13], c, best;
     int k, kb, lo = 6, hi = 6, pass, sp = mft__cal_param_spec(F, q), ch = sp >= 0 ? q : -1;
     double tol = F->mprior > 0 ? 0.25 * F->sigma * F->sigma : 0.0;
+    mft__cal_seen seen;
+    seen.n = 0;
     for (pass = 0; pass < 6; ++pass) {
         c = th[q];
         best = HUGE_VAL;
         kb = 6;
         for (k = 0; k < 13; ++k) {
-            th[q] = c + (k - 6) * h;
-            vals[k] = mft__cal_obj(R, F, th, ch);
+            vals[k] = mft__cal_obj_seen(R, F, th, q, c + (k - 6) * h, ch, &seen);
             if (vals[k] < best || (vals[k] == best && abs(k - 6) < abs(kb - 6))) { best = vals[k]; kb = k; }
         }
         /* a plateau: equal to within a quarter of one sample's noise
