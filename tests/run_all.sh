@@ -4,7 +4,9 @@
 # The implementation is compiled once per build variant (tests/mft_impl.c;
 # tests/fault/mft_impl_fault.c for the sanitizer one) and linked into every
 # test, as a user's program links its one MFT_IMPLEMENTATION file:
-#   C99 gcc -O2 strict .......... every tests/test_*.c built and run
+#   C99 gcc strict .............. every tests/test_*.c built and run (the
+#                                 implementation -O2, the tests -O0 but
+#                                 the three whose own code is hot)
 #   hello ....................... examples/hello.c (the README snippet) built
 #                                 as README says (cc -std=c99, implementation
 #                                 included) and run
@@ -137,11 +139,18 @@ probe() { "$@" "$B/probe.c" -o "$B/probe" >/dev/null 2>&1 && "$B/probe" >/dev/nu
 tests=()
 for src in tests/test_*.c; do tests+=("$(basename "$src" .c)"); done
 
-stage C99 "C99 ($CC -std=c99 -O2 strict): implementation once, then each test"
+# the C99 test bodies at -O0 (a third of the -O2 compile time; the time of
+# a run is the implementation's, -O2), but for those whose own code is hot
+# (a data generator in the test: 1-2 s more per run at -O0 than at -O2).
+# The -O1 C++ build of every test below keeps the warnings that need the
+# optimizer's flow analysis (-Wmaybe-uninitialized) on every test file.
+HOT_TESTS=" test_cal_matrix test_calibration test_gen_data "
+stage C99 "C99 ($CC -std=c99 strict): implementation once (-O2), then each test (-O0; -O2:$HOT_TESTS)"
 if build impl_c99 $CC $CFLAGS -c tests/mft_impl.c -o "$B/impl_c99.o"; then
     built impl_c99
     for t in "${tests[@]}"; do
-        build "$t" $CC $CFLAGS "tests/$t.c" "$B/impl_c99.o" -o "$B/$t" -lm && run "$t" "$B/$t"
+        topt=-O0; [[ $HOT_TESTS == *" $t "* ]] && topt=-O2
+        build "$t" $CC $CFLAGS $topt "tests/$t.c" "$B/impl_c99.o" -o "$B/$t" -lm && run "$t" "$B/$t"
     done
 fi
 
