@@ -10065,32 +10065,39 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
     return MFT_ERR_NOT_CONVERGED;
 }
 
+/* the chain at rest at F = 0 in the fold states st (mft__cft_start) */
+static void mft__cft_dc_init(mft__cft_dc *D, mft__cft_env *E, int nf, double st[][3], double W, double C, double d0)
+{
+    int j;
+    D->E = E;
+    D->nf = nf;
+    D->A = D->rel = 0.0;
+    D->C = C;
+    D->d0 = d0;
+    D->Ff = E->Ff;
+    D->F = 0.0;
+    for (j = 0; j < nf; ++j) {
+        D->w[j] = D->wn[j] = st[j][0];
+        D->qr[j] = D->fr[j] = 0.0;
+        D->Wg[j] = W * (double)(nf - j);
+        D->dir[j] = 1;
+        D->stk[j] = D->Ff > 0.0; /* at rest: friction holds every fold */
+        D->seg[j] = mft__cft_dc_seg_at(D, j);
+        if (D->seg[j] < 0) D->stk[j] = 0, D->fr[j] = D->Ff;
+    }
+}
+
 static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, const double *t,
                              const double *x, double *F, double *w_out, double W, double C, double d0)
 {
     mft__cft_dc D;
     double st[MFT_CAL_MAX_FOLDS][3];
     int i, j, k, nf = m->folds, rate = t && (E->c > 0.0 || E->kv > 0.0), nsub, rc;
-    D.E = E; /* the fold arrays are set for the nf folds below */
-    D.nf = nf;
-    D.A = D.rel = 0.0;
-    D.C = C;
-    D.d0 = d0;
-    D.Ff = E->Ff;
     nsub = rate ? (m->substeps > 0 ? (m->substeps < 10 ? 1 << m->substeps : 1024) : 8) : 1;
     /* at rest at F = 0, then quasi-statically to the first position */
     mft__cft_start(E, m, 0.0, W, st);
     if (!E->ok) return MFT_ERR_LAW_UNSTABLE;
-    D.F = 0.0;
-    for (j = 0; j < nf; ++j) {
-        D.w[j] = D.wn[j] = st[j][0];
-        D.qr[j] = D.fr[j] = 0.0;
-        D.Wg[j] = W * (double)(nf - j);
-        D.dir[j] = 1;
-        D.stk[j] = D.Ff > 0.0; /* at rest: friction holds every fold */
-        D.seg[j] = mft__cft_dc_seg_at(&D, j);
-        if (D.seg[j] < 0) D.stk[j] = 0, D.fr[j] = D.Ff;
-    }
+    mft__cft_dc_init(&D, E, nf, st, W, C, d0);
     for (i = 0; i < n; ++i) {
         double sumw = 0.0;
         if (i == 0 || !rate) {
@@ -10163,40 +10170,49 @@ static int mft__cft_setup(const mft_cft_model *m, int n, const double *t, const 
     return MFT_OK;
 }
 
-/* Force control, the first sample for every number k = 0..folds of folds
- * started open: y0[k] and ok[k] (0 where mft_cft_simulate of that sample
- * with start_open = k fails), the same numbers as those calls; each fold's
- * two start states are solved once. MFT_OK, or the code of the checks. */
-static int mft__cft_first_force(const mft_cft_model *m, const double *t, const double *in, double *y0, int *ok)
+/* The first sample for every number k = 0..folds of folds started open:
+ * y0[k] and ok[k] (0 where mft_cft_simulate of that one sample with
+ * start_open = k fails), the same numbers as those calls; the checks and
+ * each fold's two start states (closed, open) are done once. MFT_OK, or
+ * the code of the checks. */
+static int mft__cft_first(const mft_cft_model *m, const double *t, const double *in, double *y0, int *ok)
 {
     mft_cft_model m0 = *m;
     mft__cft_env E, Q;
-    double W, C, d0, w[2][MFT_CAL_MAX_FOLDS], wopen;
+    double W, C, d0, s[2][MFT_CAL_MAX_FOLDS][3], wopen, F0;
     int okf[2][MFT_CAL_MAX_FOLDS], j, k, o, nf = m->folds, rc;
     m0.start_open = 0;
     rc = mft__cft_setup(&m0, 1, t, in, &E, &W, &C, &d0);
-    if (rc || m->control != 0) return rc ? rc : MFT_ERR_ARG;
+    if (rc) return rc;
+    F0 = m->control == 1 ? 0.0 : in[0]; /* displacement control: at rest at F = 0 first */
     mft__cft_quasi(&E, &Q);
     wopen = E.w0 + (m->law.nseg > 1 ? m->law.brk[m->law.nseg - 2] : 0.0);
     for (j = 0; j < nf; ++j)
-        for (o = 0; o < 2; ++o) { /* as mft__cft_start: closed (o = 0) or open */
-            double z[3], st[3];
+        for (o = 0; o < 2; ++o) { /* as mft__cft_start */
+            double z[3];
             z[0] = o ? (wopen > 0.0 ? wopen : 0.0) : 0.0;
             z[1] = 0.0;
             z[2] = 0.0;
             Q.ok = 1;
-            mft__cft_step(&Q, z, 1.0, MFT__CFT_LVL - 1, in[0] + W * (double)(nf - j), st);
-            w[o][j] = st[0];
+            mft__cft_step(&Q, z, 1.0, MFT__CFT_LVL - 1, F0 + W * (double)(nf - j), s[o][j]);
             okf[o][j] = Q.ok;
         }
-    for (k = 0; k <= nf; ++k) { /* the sum in the order of mft_cft_simulate */
-        double sumw = 0.0;
+    for (k = 0; k <= nf; ++k) {
+        double sumw = 0.0, st[MFT_CAL_MAX_FOLDS][3];
         ok[k] = 1;
-        for (j = 0; j < nf; ++j) {
-            sumw += w[j < k][j];
-            ok[k] &= okf[j < k][j];
+        for (j = 0; j < nf; ++j) { /* the sum in the order of mft_cft_simulate */
+            o = j < k;
+            memcpy(st[j], s[o][j], sizeof st[j]);
+            sumw += s[o][j][0];
+            ok[k] &= okf[o][j];
         }
-        y0[k] = sumw + C * in[0] + d0;
+        if (m->control == 1 && ok[k]) {
+            mft__cft_dc D;
+            mft__cft_dc_init(&D, &E, nf, st, W, C, d0);
+            ok[k] = mft__cft_dc_march(&D, in[0]) == MFT_OK;
+            y0[k] = D.F;
+        } else
+            y0[k] = sumw + C * in[0] + d0;
         ok[k] &= mft__cft_finite_all(&y0[k], 1);
     }
     return MFT_OK;
@@ -10921,22 +10937,16 @@ static int mft__cal_sim_trial(const mft__cal_fit *F, const double *th, int tr, d
     if (rc) return rc;
     if (F->opt && F->opt->forward)
         return F->opt->forward(F->opt->forward_user, d, tr, &m.law, m.force_scale, m.effect, y);
-    if (m.law.nseg > 1 && m.control == 0) { /* every k at once, the same y0 */
+    if (m.law.nseg > 1) { /* the first sample of every k at once */
         double y0[MFT_CAL_MAX_FOLDS + 1];
         int ok[MFT_CAL_MAX_FOLDS + 1];
-        if (mft__cft_first_force(&m, t, F->xin + a, y0, ok) == MFT_OK)
+        if (mft__cft_first(&m, t, F->xin + a, y0, ok) == MFT_OK)
             for (k = 0; k <= m.folds; ++k)
                 if (ok[k] && fabs(y0[k] - F->ymeas[a]) < err - 1e-12 * (1.0 + fabs(y0[k]))) {
                     err = fabs(y0[k] - F->ymeas[a]);
                     best = k;
                 }
-    } else if (m.law.nseg > 1)
-        for (k = 0; k <= m.folds; ++k) {
-            double y0;
-            m.start_open = k;
-            if (mft_cft_simulate(&m, 1, t, F->xin + a, &y0, NULL) != MFT_OK) continue;
-            if (fabs(y0 - F->ymeas[a]) < err - 1e-12 * (1.0 + fabs(y0))) { err = fabs(y0 - F->ymeas[a]); best = k; }
-        }
+    }
     m.start_open = best;
     return mft_cft_simulate(&m, n, t, F->xin + a, y, w);
 }
