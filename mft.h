@@ -815,6 +815,18 @@ MFTDEF mft_result mft_continue_problem(const mft_cont_problem *problem, double l
  * control of the parameter (mft_model_nx). */
 MFTDEF mft_result mft_continue(const mft_model *model, const mft_cont_param *param, double lambda0,
                                const double *x0, const mft_cont_opts *opts, mft_path *path);
+/* The path's corrector at fixed lambda: x (nx, in place) corrected to an
+ * equilibrium at lambda by plain Newton on the bordered system (the start
+ * of every path; no line search), at most opts->max_iter iterations to
+ * opts->tol_res (max-norm of R), given up when |R| > 1e8 or, after 6
+ * iterations, > 1e-4 (cycling between the pieces of a law): a start that
+ * fails costs a few iterations. Its basins are not mft_newton's (whose
+ * line search pulls a start toward lower |R|). *iterations (may be NULL)
+ * gets the count. Returns MFT_OK, MFT_ERR_NOT_CONVERGED or MFT_ERR_SINGULAR
+ * (x is then the last iterate), MFT_ERR_ARG / MFT_ERR_NONFINITE for bad
+ * input. */
+MFTDEF mft_result mft_cont_solve(const mft_model *model, const mft_cont_param *param, double lambda, double *x,
+                                 const mft_cont_opts *opts, int *iterations);
 /* Branch switching: from a located MFT_PT_BRANCH point of `from`, start a
  * new path along the critical eigenvector (sign +1 or -1: the reduced-
  * Hessian mode whose eigenvalue is nearest zero there) instead of the
@@ -4547,12 +4559,18 @@ static int mft__reduced_hessian(int nx, int nq, const double *J, const int *rows
     info->ndof = nz;
     if (nz == 0) { info->stable = 1; info->min_eig = HUGE_VAL; return MFT_OK; }
     /* reduced Hessian Z^T (S H S) Z, H = Hessian of the Lagrangian (the q block of J) */
-    for (i = 0; i < nq; ++i)
-        for (j = 0; j < nz; ++j) {
-            double s = 0.0;
-            for (k = 0; k < nq; ++k) s += MFT__SC(i) * J[i * nx + k] * MFT__SC(k) * Z[k * nq + j];
-            A[i * nz + j] = s;
+    for (i = 0; i < nq; ++i) {
+        /* over the non-zeros of row i of H (the same sums: the terms left
+         * out are zeros) */
+        double *ai = A + (size_t)i * nz;
+        for (j = 0; j < nz; ++j) ai[j] = 0.0;
+        for (k = 0; k < nq; ++k) {
+            double f;
+            if (J[i * nx + k] == 0.0) continue;
+            f = MFT__SC(i) * J[i * nx + k] * MFT__SC(k);
+            for (j = 0; j < nz; ++j) ai[j] += f * Z[k * nq + j];
         }
+    }
     for (i = 0; i < nz; ++i)
         for (j = 0; j < nz; ++j) {
             double s = 0.0;
@@ -4581,12 +4599,16 @@ static int mft__reduced_hessian(int nx, int nq, const double *J, const int *rows
     return MFT_OK;
 }
 
-/* mft_stability; with nearest, dir is the mode nearest zero (above). */
-static int mft__stability_at(const mft_model *M, const mft_load *load, const double *x, mft_stability_info *info,
-                             double *dir, int nearest, void *work)
+/* mft_stability; with nearest, dir is the mode nearest zero (above). Jx
+ * (NULL: evaluated here) is mft_residual's Jacobian at (load, x) when the
+ * caller has it; active (may be NULL) gets the mask of the active contacts
+ * (bit k: contact multiplier k, k < 64). */
+static int mft__stability_at(const mft_model *M, const mft_load *load, const double *x, const double *Jx,
+                             mft_stability_info *info, double *dir, int nearest, unsigned long long *active, void *work)
 {
     int nx, nq, i, k, na = 0, disp, st, rows[MFT_STATE_MAX_X + 1];
-    double *J, *r, *sc;
+    double *r, *sc;
+    const double *J;
     void *mem = work;
     if (!M || !x || !info || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || mft__load_check(load, "", NULL) != MFT_OK)
         return MFT_ERR_ARG;
@@ -4596,8 +4618,11 @@ static int mft__stability_at(const mft_model *M, const mft_load *load, const dou
     nx = mft_model_nx(M, disp ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE);
     if (!mem) { mem = MFT_MALLOC(mft_stability_workspace_size(nx), M->alloc_ctx); if (!mem) return MFT_ERR_NOMEM; }
     /* J, then the core's 4 nx^2 + 2 nx, then r and sc */
-    J = (double *)mem; r = J + (size_t)5 * nx * nx + 2 * (size_t)nx; sc = r + nx;
-    if (mft_residual(M, load, x, r, J) != MFT_OK) { if (!work) MFT_FREE(mem, M->alloc_ctx); return MFT_ERR_NONFINITE; }
+    r = (double *)mem + (size_t)5 * nx * nx + 2 * (size_t)nx; sc = r + nx;
+    if (active) *active = 0ULL;
+    if (Jx) J = Jx;
+    else if (mft_residual(M, load, x, r, (double *)mem) != MFT_OK) { if (!work) MFT_FREE(mem, M->alloc_ctx); return MFT_ERR_NONFINITE; }
+    else J = (const double *)mem;
     /* coordinate scaling (the Hessian diagonal): inertia is invariant, the
      * rank decisions are better conditioned (u is ~1/H1 times stiffer). */
     {
@@ -4620,10 +4645,11 @@ static int mft__stability_at(const mft_model *M, const mft_load *load, const dou
             mft__contact_gap(M, x, k - M->nmu, &w);
             use = mft__contact_active(w.v, x[row]);
             if (use) info->nactive++;
+            if (use && active && k - M->nmu < 64) *active |= 1ULL << (k - M->nmu);
         } else use = 1;
         if (use) rows[na++] = row;
     }
-    st = mft__reduced_hessian(nx, nq, J, rows, na, sc, nearest, info, dir, J + (size_t)nx * nx);
+    st = mft__reduced_hessian(nx, nq, J, rows, na, sc, nearest, info, dir, (double *)mem + (size_t)nx * nx);
     if (!work) MFT_FREE(mem, M->alloc_ctx);
     return st;
 }
@@ -4631,7 +4657,7 @@ static int mft__stability_at(const mft_model *M, const mft_load *load, const dou
 MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, const double *x,
                                   mft_stability_info *info, double *dir, void *work)
 {
-    return (mft_result)mft__stability_at(M, load, x, info, dir, 0, work);
+    return (mft_result)mft__stability_at(M, load, x, NULL, info, dir, 0, NULL, work);
 }
 
 static int mft__strip_open(const mft_law *law, const double *wa, const double *wb, const double *L, int np)
@@ -5447,6 +5473,7 @@ static int mft__cont_correct(mft__cw *w, const double *yref, const double *c, do
     double rn = HUGE_VAL, g;
     w->lu_at = NULL;
     for (it = 0; it <= w->o.max_iter; ++it) {
+        if (iters) *iters = it; /* the count so far, on every return */
         st = mft__cont_eval(w, y, w->r, w->J, w->rl);
         if (st != MFT_OK) return st;
         rn = mft__maxabs(w->r, w->nx);
@@ -5723,41 +5750,66 @@ static int mft__cont_corner(mft__cw *w, double h, double dmax, double *ds, int *
     return st;
 }
 
+/* The workspace of a run (opts filled): the arrays of w, the event slots
+ * and the start after w->ys (mft__cont_run carves those). Returns the
+ * memory to free (MFT_FREE with pb->alloc_ctx), NULL when out of memory. */
+static void *mft__cw_open(mft__cw *w, const mft_cont_problem *pb, const mft_cont_opts *opts)
+{
+    size_t n1 = (size_t)pb->nx + 1, nx = (size_t)pb->nx, bytes;
+    void *mem;
+    double *tail;
+    memset(w, 0, sizeof *w);
+    w->pb = pb;
+    w->o = *opts;
+    mft__cont_fill(&w->o);
+    w->nx = pb->nx; w->n1 = pb->nx + 1; w->nq = pb->nq;
+    bytes = sizeof(double) * (nx * nx + n1 * n1 + (19 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(int) * (n1 * n1 + 6 * n1) + 64;
+    mem = MFT_MALLOC(bytes, pb->alloc_ctx);
+    if (!mem) return NULL;
+    w->J = (double *)mem; w->B = w->J + nx * nx;
+    w->r = w->B + n1 * n1; w->rl = w->r + n1; w->rp = w->rl + n1; w->dy = w->rp + n1; w->c = w->dy + n1;
+    w->ya = w->c + n1; w->ta = w->ya + n1; w->yb = w->ta + n1; w->tb = w->yb + n1; w->yp = w->tb + n1; w->tp = w->yp + n1;
+    w->ys = w->tp + n1;
+    tail = w->ys + n1 * (size_t)(1 + 2 * MFT__CONT_MAXEV) + 2 * n1; /* event slots, start point and tangent */
+    w->sd = tail; w->sc = w->sd + n1; w->ov = w->sc + n1;
+    w->pv = w->ov + n1;
+    w->piv = (int *)(void *)(w->pv + n1);
+    w->lists = w->piv + n1;
+    w->perm = w->lists + n1 * n1 + 2 * n1; w->pinv = w->perm + n1; w->deg = w->pinv + n1;
+    w->perm[0] = -1;
+    return mem;
+}
+
+/* The corrector at fixed lambda (y = (x, lambda), in place): the start of
+ * a path, and mft_cont_solve. */
+static int mft__cont_fixed(mft__cw *w, double *y, int *iters)
+{
+    int i;
+    memcpy(w->yb, y, sizeof(double) * (size_t)w->n1);
+    for (i = 0; i < w->n1; ++i) w->c[i] = 0.0;
+    w->c[w->nx] = 1.0;
+    return mft__cont_correct(w, w->yb, w->c, 0.0, y, iters);
+}
+
 static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const double *t0, const mft_cont_opts *opts,
                          mft_path *p)
 {
     mft__cw w;
     void *mem;
-    size_t n1, bytes;
+    size_t n1;
     int st, i, step, iters = 0, bounded, nev, e, ncut;
     double ds, s = 0.0, lo, hi, sig, len;
     mft__cpt ca, cb, cev[MFT__CONT_MAXEV];
     double sev[MFT__CONT_MAXEV];
     int kev[MFT__CONT_MAXEV];
     double *yev[MFT__CONT_MAXEV], *tev[MFT__CONT_MAXEV], *ystart, *tstart;
-    memset(&w, 0, sizeof w);
-    w.pb = pb;
-    w.o = *opts;
-    mft__cont_fill(&w.o);
-    w.nx = pb->nx; w.n1 = pb->nx + 1; w.nq = pb->nq;
-    n1 = (size_t)w.n1;
-    bytes = sizeof(double) * ((size_t)w.nx * (size_t)w.nx + n1 * n1 + (19 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(int) * (n1 * n1 + 6 * n1) + 64;
     p->count = 0; p->status = MFT_OK; p->stop = MFT_STOP_NONE; p->nfold = p->nbranch = p->ncontact = 0;
     p->nsolves = 0;
-    mem = MFT_MALLOC(bytes, pb->alloc_ctx);
+    mem = mft__cw_open(&w, pb, opts);
     if (!mem) { p->status = MFT_ERR_NOMEM; p->stop = MFT_STOP_FAILED; return MFT_ERR_NOMEM; }
-    w.J = (double *)mem; w.B = w.J + (size_t)w.nx * (size_t)w.nx;
-    w.r = w.B + n1 * n1; w.rl = w.r + n1; w.rp = w.rl + n1; w.dy = w.rp + n1; w.c = w.dy + n1;
-    w.ya = w.c + n1; w.ta = w.ya + n1; w.yb = w.ta + n1; w.tb = w.yb + n1; w.yp = w.tb + n1; w.tp = w.yp + n1;
-    w.ys = w.tp + n1;
+    n1 = (size_t)w.n1;
     for (e = 0; e < MFT__CONT_MAXEV; ++e) { yev[e] = w.ys + n1 * (size_t)(1 + 2 * e); tev[e] = yev[e] + n1; }
     ystart = tev[MFT__CONT_MAXEV - 1] + n1; tstart = ystart + n1;
-    w.sd = tstart + n1; w.sc = w.sd + n1; w.ov = w.sc + n1;
-    w.pv = w.ov + n1;
-    w.piv = (int *)(void *)(w.pv + n1);
-    w.lists = w.piv + n1;
-    w.perm = w.lists + n1 * n1 + 2 * n1; w.pinv = w.perm + n1; w.deg = w.pinv + n1;
-    w.perm[0] = -1;
     bounded = w.o.lambda_min < w.o.lambda_max;
     lo = w.o.lambda_min; hi = w.o.lambda_max;
     ds = w.o.ds;
@@ -5768,10 +5820,7 @@ static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const dou
         if (st == MFT_OK && !(mft__maxabs(w.r, w.nx) < 1e3 * w.o.tol_res)) st = MFT_ERR_NOT_CONVERGED;
     } else {
         /* the start, corrected at fixed lambda0 */
-        memcpy(w.yb, y0, sizeof(double) * n1);
-        for (i = 0; i < w.n1; ++i) w.c[i] = 0.0;
-        w.c[w.nx] = 1.0;
-        st = mft__cont_correct(&w, w.yb, w.c, 0.0, w.ya, &iters);
+        st = mft__cont_fixed(&w, w.ya, &iters);
         for (i = 0; i < w.n1; ++i) w.ov[i] = 0.0;
         w.ov[w.nx] = (double)w.o.direction;
         if (st == MFT_OK) st = mft__cont_tangent(&w, w.ya, w.ov, w.ta);
@@ -5911,6 +5960,9 @@ typedef struct mft__cctx {
     mft_cont_param par;
     int control, nx;
     void *swork;            /* mft_stability workspace */
+    const double *jbuf;     /* where the last residual with a Jacobian wrote it, */
+    double jlam, *jx;       /* at (jlam, jx); jbuf NULL: none (the driver's w->J
+                               keeps it until its next evaluation with J) */
 } mft__cctx;
 
 static const mft_model *mft__cctx_at(mft__cctx *c, double lam, mft_load *L, int *st)
@@ -5938,7 +5990,10 @@ static int mft__cctx_residual(void *u, double lam, const double *x, double *r, d
     int st;
     const mft_model *M = mft__cctx_at(c, lam, &L, &st);
     if (st != MFT_OK) return st;
-    return mft_residual(M, &L, x, r, J);
+    if (J) c->jbuf = NULL;
+    st = mft_residual(M, &L, x, r, J);
+    if (J && st == MFT_OK) { c->jbuf = J; c->jlam = lam; memcpy(c->jx, x, sizeof(double) * (size_t)c->nx); }
+    return st;
 }
 
 /* dR/dlambda: under displacement control lambda = uz enters the last row
@@ -5963,22 +6018,17 @@ static int mft__cctx_stability(void *u, double lam, const double *x, int *stable
     mft__cctx *c = (mft__cctx *)u;
     mft_load L;
     mft_stability_info si;
-    int st, k;
+    int st, known;
     const mft_model *M = mft__cctx_at(c, lam, &L, &st);
     if (st != MFT_OK) return st;
-    st = mft_stability(M, &L, x, &si, dir, c->swork);
+    /* the Jacobian the corrector evaluated at this point, if it was the last */
+    known = c->jbuf && c->jlam == lam && memcmp(c->jx, x, sizeof(double) * (size_t)c->nx) == 0;
+    st = mft__stability_at(M, &L, x, known ? c->jbuf : NULL, &si, dir, 0, active, c->swork);
     if (st != MFT_OK) return st;
     *stable = si.stable;
     *ndof = si.ndof;
     *min_eig = si.min_eig;
     *nneg = mft__cont_nneg(&si);
-    *active = 0ULL;
-    for (k = 0; k < M->nlam && k < 64; ++k) {
-        mft__sc g;
-        if (mft__contact_off(M, k)) continue;
-        mft__contact_gap(M, x, k, &g);
-        if (mft__contact_active(g.v, x[M->nq + M->nmu + k])) *active |= 1ULL << k;
-    }
     return MFT_OK;
 }
 
@@ -6017,10 +6067,11 @@ static int mft__cctx_init(mft__cctx *c, mft_cont_problem *pb, const mft_model *M
     nx = mft_model_nx(M, c->control);
     c->nx = nx;
     sw = (mft_stability_workspace_size(nx) + 15) / 16 * 16;
-    *mem = MFT_MALLOC(sw + sizeof(mft_model), M->alloc_ctx);
+    *mem = MFT_MALLOC(sw + (sizeof(mft_model) + 15) / 16 * 16 + sizeof(double) * (size_t)nx, M->alloc_ctx);
     if (!*mem) return MFT_ERR_NOMEM;
     c->swork = *mem;
     c->Mw = (mft_model *)(void *)((char *)*mem + sw);
+    c->jx = (double *)(void *)((char *)*mem + sw + (sizeof(mft_model) + 15) / 16 * 16);
     memcpy(c->Mw, M, sizeof *M);
     memset(pb, 0, sizeof *pb);
     pb->nx = nx;
@@ -6046,6 +6097,35 @@ MFT__DEF mft_result mft_continue(const mft_model *M, const mft_cont_param *par, 
     st = mft__cctx_init(&c, &pb, M, par, &mem);
     if (st != MFT_OK) { if (mem) MFT_FREE(mem, M->alloc_ctx); p->status = st; return (mft_result)st; }
     st = mft_continue_problem(&pb, lambda0, x0, opts, p);
+    MFT_FREE(mem, M->alloc_ctx);
+    return (mft_result)st;
+}
+
+MFT__DEF mft_result mft_cont_solve(const mft_model *M, const mft_cont_param *par, double lambda, double *x,
+                                   const mft_cont_opts *opts, int *iterations)
+{
+    mft__cctx c;
+    mft_cont_problem pb;
+    mft_cont_opts o;
+    mft__cw w;
+    void *mem, *wmem;
+    int st, it = 0;
+    if (iterations) *iterations = 0;
+    if (!M || !par || !x) return MFT_ERR_ARG;
+    if (!mft__finite(lambda)) return MFT_ERR_NONFINITE;
+    o = opts ? *opts : mft_cont_opts_default();
+    st = mft__cont_opts_check(&o);
+    if (st != MFT_OK) return (mft_result)st;
+    st = mft__cctx_init(&c, &pb, M, par, &mem);
+    if (st != MFT_OK) { if (mem) MFT_FREE(mem, M->alloc_ctx); return (mft_result)st; }
+    wmem = mft__cw_open(&w, &pb, &o);
+    if (!wmem) { MFT_FREE(mem, M->alloc_ctx); return MFT_ERR_NOMEM; }
+    memcpy(w.ya, x, sizeof(double) * (size_t)pb.nx);
+    w.ya[pb.nx] = lambda;
+    st = mft__cont_fixed(&w, w.ya, &it);
+    memcpy(x, w.ya, sizeof(double) * (size_t)pb.nx);
+    if (iterations) *iterations = it;
+    MFT_FREE(wmem, M->alloc_ctx);
     MFT_FREE(mem, M->alloc_ctx);
     return (mft_result)st;
 }
@@ -6081,7 +6161,7 @@ MFT__DEF mft_result mft_continue_branch(const mft_model *M, const mft_cont_param
         mft_load L;
         mft_stability_info si;
         const mft_model *Mp = mft__cctx_at(&c, y[pb.nx], &L, &st);
-        if (st == MFT_OK) st = mft__stability_at(Mp, &L, y, &si, t, 1, c.swork);
+        if (st == MFT_OK) st = mft__stability_at(Mp, &L, y, NULL, &si, t, 1, NULL, c.swork);
     }
     if (st == MFT_OK) {
         for (i = 0; i < pb.nq; ++i) nrm += t[i] * t[i];
