@@ -18,6 +18,7 @@
 #define MFT_IMPLEMENTATION
 #include "mft.h"
 #include "examples/mft_svg.h" /* ex_progress */
+#include "examples/perturb_back.h"
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -33,35 +34,21 @@ static void apply(mft_config *c, const variant *v)
     c->connector_form = v->conform;
 }
 
-/* Brute-force stability check of docs/STUDIES.md §10: every stable state
- * perturbed 5 times (|dq| <= 1e-3, fixed seed) and relaxed again, by the
- * pseudo-transient relaxation (relax = 1, 400 iterations) and by plain
- * Newton; counts the states from which a relaxation did not come back to
- * the same state. */
-static void perturb_back(const mft_model *M, const mft_state *s, int n, int relax, int *bad_states)
+/* Brute-force stability check of docs/STUDIES.md §10 (examples/perturb_back.h):
+ * every stable state perturbed 5 times (|dq| <= 1e-3, fixed seed: the same
+ * xorshift sequence for each count), by the pseudo-transient relaxation and
+ * by plain Newton; counts the states that did not come back. */
+static double xorshift_draw(void *rng)
+{
+    unsigned long long *r = (unsigned long long *)rng;
+    *r ^= *r << 13; *r ^= *r >> 7; *r ^= *r << 17;
+    return 2.0 * (double)(*r >> 11) / 9007199254740992.0 - 1.0;
+}
+
+static int not_back(const mft_model *M, const mft_state *s, int n, int relax)
 {
     unsigned long long r = 88172645463325252ULL;
-    int i, t, k;
-    *bad_states = 0;
-    for (i = 0; i < n; ++i) {
-        int bad = 0;
-        for (t = 0; t < 5; ++t) {
-            double x[MFT_STATE_MAX_X], d = 0.0;
-            mft_newton_opts o = mft_newton_opts_default();
-            mft_solve_info inf;
-            memcpy(x, s[i].x, sizeof(double) * (size_t)s[i].nx);
-            for (k = 0; k < M->nq; ++k) {
-                r ^= r << 13; r ^= r >> 7; r ^= r << 17;
-                x[k] += 1e-3 * (2.0 * (double)(r >> 11) / 9007199254740992.0 - 1.0);
-            }
-            o.relax = relax;
-            o.max_iter = 400;
-            if (mft_newton(M, NULL, x, &o, &inf, NULL) != MFT_OK) { bad = 1; continue; }
-            for (k = 0; k < M->nq; ++k) d = fmax(d, fabs(x[k] - s[i].x[k]));
-            if (d > 1e-5) bad = 1;
-        }
-        *bad_states += bad;
-    }
+    return n - ex_perturbed_back(M, s, n, relax, xorshift_draw, &r);
 }
 
 static void s11(const variant *v)
@@ -96,9 +83,7 @@ static void s11(const variant *v)
     printf("s11_%s_max_abs_us_over_l0 = %.3f\n", tag, us);
     printf("s11_%s_state01_base_face_z = %.3f\n", tag, u0);
     if (v->conform != MFT_CONFORM_EQ15 || v->chain == MFT_CHAIN_CLAMPED) {
-        int bp, bn;
-        perturb_back(&M, st, n, 1, &bp);
-        perturb_back(&M, st, n, 0, &bn);
+        int bp = not_back(&M, st, n, 1), bn = not_back(&M, st, n, 0);
         printf("s11_%s_perturbed_not_back_relax = %d\n", tag, bp);
         printf("s11_%s_perturbed_not_back_newton = %d\n", tag, bn);
     }

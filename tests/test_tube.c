@@ -13,6 +13,7 @@
 #include "mft.h"
 #include "tests/mft_test.h"
 #include "tests/test_common.h"
+#include "examples/perturb_back.h"
 
 /* first force of a ramp 0..Fmax (n steps) at which the CFT's u jumps by more
  * than 10x the previous increment */
@@ -168,32 +169,14 @@ static void gaps_state(const mft_model *M, const double *x, gapstat *g)
 }
 
 /* States of st that come back from 5 random perturbations |dq| <= 1e-3 under
- * the pseudo-transient relaxation (relax = 1, 400 iterations): the same fold
- * states and q within 1e-5 (the brute-force check of tests/test_studies.c). */
+ * the pseudo-transient relaxation (examples/perturb_back.h: the same fold
+ * states and q within 1e-5); one generator across all calls. */
+static double tube_draw(void *rng) { return mft_test_uniform((mft_test_rng *)rng, -1.0, 1.0); }
+
 static int perturbed_back(const mft_model *M, const mft_state *st, int n)
 {
     static mft_test_rng rng = {88172645463325252ULL};
-    int i, t, k, back = 0;
-    for (i = 0; i < n; ++i) {
-        int ok = 1;
-        for (t = 0; t < 5; ++t) {
-            double x[MFT_STATE_MAX_X], d = 0.0;
-            mft_newton_opts o = mft_newton_opts_default();
-            mft_solve_info inf;
-            int bits[2 * MFT_MAX_MODULES], nb, b;
-            memcpy(x, st[i].x, sizeof(double) * (size_t)st[i].nx);
-            for (k = 0; k < M->nq; ++k) x[k] += 1e-3 * mft_test_uniform(&rng, -1.0, 1.0);
-            o.relax = 1;
-            o.max_iter = 400;
-            if (mft_newton(M, NULL, x, &o, &inf, NULL) != MFT_OK) { ok = 0; continue; }
-            for (k = 0; k < M->nq; ++k) d = fmax(d, fabs(x[k] - st[i].x[k]));
-            nb = mft_fold_states(M, x, bits);
-            for (b = 0; b < nb; ++b) if (bits[b] != st[i].bits[b]) ok = 0;
-            if (d > 1e-5) ok = 0;
-        }
-        back += ok;
-    }
-    return back;
+    return ex_perturbed_back(M, st, n, 1, tube_draw, &rng);
 }
 
 static int has_label(const mft_state *st, int n, const char *lab)
