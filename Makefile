@@ -160,9 +160,8 @@ docs-calibration: $(BUILD)/gen_data $(BUILD)/calibrate $(BUILD)/calib_sweep
 
 # build every example program into build/ (make -j builds them in parallel).
 # The implementation is compiled once, into $(BUILD)/mft_impl.o, and linked
-# into every example: -DMFT__IMPLEMENTATION_DONE (the header's include-once
-# guard of its implementation) skips the copy each example would compile
-# after its own #define MFT_IMPLEMENTATION. Each example still builds alone as
+# into every example: -DMFT_NO_IMPLEMENTATION (mft.h, USAGE) skips the copy
+# each example would compile after its own #define MFT_IMPLEMENTATION. Each example still builds alone as
 # README shows (cc -std=c99 -O2 -I. examples/X.c -lm): make test checks that.
 EXAMPLE_BIN := $(patsubst examples/%.c,$(BUILD)/%,$(wildcard examples/*.c))
 examples: $(EXAMPLE_BIN)
@@ -171,6 +170,6 @@ $(BUILD)/mft_impl.o: mft.h | $(BUILD)
 	$(CC) $(CFLAGS) -DMFT_IMPLEMENTATION -x c -c mft.h -o $@
 
 $(EXAMPLE_BIN): $(BUILD)/%: examples/%.c $(BUILD)/mft_impl.o | $(BUILD)
-	$(CC) $(CFLAGS) -DMFT__IMPLEMENTATION_DONE -MMD -MP -MT $@ -MF $@.d $< $(BUILD)/mft_impl.o -o $@ -lm
+	$(CC) $(CFLAGS) -DMFT_NO_IMPLEMENTATION -MMD -MP -MT $@ -MF $@.d $< $(BUILD)/mft_impl.o -o $@ -lm
 
 -include $(EXAMPLE_BIN:=.d)

@@ -17,6 +17,12 @@
  *   when MFT_USE_LAPACKE is defined). Installed (make install): the flags
  *   come from `pkg-config --cflags --libs mft` (or mft-lapacke), and CMake's
  *   find_package(mft) / add_subdirectory give the target mft::mft.
+ *   MFT_NO_IMPLEMENTATION: this file only declares, even where it defines
+ *   MFT_IMPLEMENTATION; the implementation is linked from elsewhere. A
+ *   program written to build alone (cc prog.c -lm) then also links one
+ *   shared copy: cc -DMFT_NO_IMPLEMENTATION prog.c mft_impl.o -lm, with
+ *   mft_impl.o compiled once from a file that defines MFT_IMPLEMENTATION
+ *   (`make examples` builds every example so).
  *
  * OPTIONS (define before including the implementation)
  *   MFT_STATIC          make every function static (private to one file)
@@ -1540,7 +1546,9 @@ MFTDEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t c
 /* ====================================================================== */
 /* ========================== IMPLEMENTATION ============================ */
 /* ====================================================================== */
-#ifdef MFT_IMPLEMENTATION
+/* MFT_NO_IMPLEMENTATION (public, USAGE above) wins over MFT_IMPLEMENTATION;
+ * MFT__IMPLEMENTATION_DONE is the private include-once guard */
+#if defined(MFT_IMPLEMENTATION) && !defined(MFT_NO_IMPLEMENTATION)
 #ifndef MFT__IMPLEMENTATION_DONE
 #define MFT__IMPLEMENTATION_DONE
 
@@ -13777,7 +13785,7 @@ MFT__DEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t
 #endif /* MFT_NO_CALIBRATION */
 
 #endif /* MFT__IMPLEMENTATION_DONE */
-#endif /* MFT_IMPLEMENTATION */
+#endif /* MFT_IMPLEMENTATION && !MFT_NO_IMPLEMENTATION */
 
 /*
 ------------------------------------------------------------------------------

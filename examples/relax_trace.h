@@ -45,9 +45,9 @@ static void ex_relax_trace(const char *where, int status, int iterations)
     }
 }
 /* make links every example against one build/mft_impl.o compiled without
- * the hook (-DMFT__IMPLEMENTATION_DONE): the counts need the implementation
+ * the hook (-DMFT_NO_IMPLEMENTATION): the counts need the implementation
  * in the program (cc -O2 -I. examples/reading_table.c -lm) */
-#ifdef MFT__IMPLEMENTATION_DONE
+#ifdef MFT_NO_IMPLEMENTATION
 #define EX_RELAX_TRACE_ON 0
 #else
 #define EX_RELAX_TRACE_ON 1

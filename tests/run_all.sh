@@ -302,7 +302,7 @@ else
             # 2. linked against the C99 implementation
             [[ -f $B/impl_c99.o ]] || continue
             how="linked to impl_c99.o"
-            build "link_$name" $CC -std=c99 -O0 $WARN -I. -DMFT__IMPLEMENTATION_DONE "$src" "$B/impl_c99.o" \
+            build "link_$name" $CC -std=c99 -O0 $WARN -I. -DMFT_NO_IMPLEMENTATION "$src" "$B/impl_c99.o" \
                 -o "$B/ex_$name" -lm || continue
         fi
         n=$((n + 1))
