@@ -17,6 +17,12 @@
  *   when MFT_USE_LAPACKE is defined). Installed (make install): the flags
  *   come from `pkg-config --cflags --libs mft` (or mft-lapacke), and CMake's
  *   find_package(mft) / add_subdirectory give the target mft::mft.
+ *   MFT_NO_IMPLEMENTATION: this file only declares, even where it defines
+ *   MFT_IMPLEMENTATION; the implementation is linked from elsewhere. A
+ *   program written to build alone (cc prog.c -lm) then also links one
+ *   shared copy: cc -DMFT_NO_IMPLEMENTATION prog.c mft_impl.o -lm, with
+ *   mft_impl.o compiled once from a file that defines MFT_IMPLEMENTATION
+ *   (`make examples` builds every example so).
  *
  * OPTIONS (define before including the implementation)
  *   MFT_STATIC          make every function static (private to one file)
@@ -815,6 +821,18 @@ MFTDEF mft_result mft_continue_problem(const mft_cont_problem *problem, double l
  * control of the parameter (mft_model_nx). */
 MFTDEF mft_result mft_continue(const mft_model *model, const mft_cont_param *param, double lambda0,
                                const double *x0, const mft_cont_opts *opts, mft_path *path);
+/* The path's corrector at fixed lambda: x (nx, in place) corrected to an
+ * equilibrium at lambda by plain Newton on the bordered system (the start
+ * of every path; no line search), at most opts->max_iter iterations to
+ * opts->tol_res (max-norm of R), given up when |R| > 1e8 or, after 6
+ * iterations, > 1e-4 (cycling between the pieces of a law): a start that
+ * fails costs a few iterations. Its basins are not mft_newton's (whose
+ * line search pulls a start toward lower |R|). *iterations (may be NULL)
+ * gets the count. Returns MFT_OK, MFT_ERR_NOT_CONVERGED or MFT_ERR_SINGULAR
+ * (x is then the last iterate), MFT_ERR_ARG / MFT_ERR_NONFINITE for bad
+ * input. */
+MFTDEF mft_result mft_cont_solve(const mft_model *model, const mft_cont_param *param, double lambda, double *x,
+                                 const mft_cont_opts *opts, int *iterations);
 /* Branch switching: from a located MFT_PT_BRANCH point of `from`, start a
  * new path along the critical eigenvector (sign +1 or -1: the reduced-
  * Hessian mode whose eigenvalue is nearest zero there) instead of the
@@ -1540,7 +1558,9 @@ MFTDEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t c
 /* ====================================================================== */
 /* ========================== IMPLEMENTATION ============================ */
 /* ====================================================================== */
-#ifdef MFT_IMPLEMENTATION
+/* MFT_NO_IMPLEMENTATION (public, USAGE above) wins over MFT_IMPLEMENTATION;
+ * MFT__IMPLEMENTATION_DONE is the private include-once guard */
+#if defined(MFT_IMPLEMENTATION) && !defined(MFT_NO_IMPLEMENTATION)
 #ifndef MFT__IMPLEMENTATION_DONE
 #define MFT__IMPLEMENTATION_DONE
 
@@ -4547,12 +4567,18 @@ static int mft__reduced_hessian(int nx, int nq, const double *J, const int *rows
     info->ndof = nz;
     if (nz == 0) { info->stable = 1; info->min_eig = HUGE_VAL; return MFT_OK; }
     /* reduced Hessian Z^T (S H S) Z, H = Hessian of the Lagrangian (the q block of J) */
-    for (i = 0; i < nq; ++i)
-        for (j = 0; j < nz; ++j) {
-            double s = 0.0;
-            for (k = 0; k < nq; ++k) s += MFT__SC(i) * J[i * nx + k] * MFT__SC(k) * Z[k * nq + j];
-            A[i * nz + j] = s;
+    for (i = 0; i < nq; ++i) {
+        /* over the non-zeros of row i of H (the same sums: the terms left
+         * out are zeros) */
+        double *ai = A + (size_t)i * nz;
+        for (j = 0; j < nz; ++j) ai[j] = 0.0;
+        for (k = 0; k < nq; ++k) {
+            double f;
+            if (J[i * nx + k] == 0.0) continue;
+            f = MFT__SC(i) * J[i * nx + k] * MFT__SC(k);
+            for (j = 0; j < nz; ++j) ai[j] += f * Z[k * nq + j];
         }
+    }
     for (i = 0; i < nz; ++i)
         for (j = 0; j < nz; ++j) {
             double s = 0.0;
@@ -4581,12 +4607,16 @@ static int mft__reduced_hessian(int nx, int nq, const double *J, const int *rows
     return MFT_OK;
 }
 
-/* mft_stability; with nearest, dir is the mode nearest zero (above). */
-static int mft__stability_at(const mft_model *M, const mft_load *load, const double *x, mft_stability_info *info,
-                             double *dir, int nearest, void *work)
+/* mft_stability; with nearest, dir is the mode nearest zero (above). Jx
+ * (NULL: evaluated here) is mft_residual's Jacobian at (load, x) when the
+ * caller has it; active (may be NULL) gets the mask of the active contacts
+ * (bit k: contact multiplier k, k < 64). */
+static int mft__stability_at(const mft_model *M, const mft_load *load, const double *x, const double *Jx,
+                             mft_stability_info *info, double *dir, int nearest, unsigned long long *active, void *work)
 {
     int nx, nq, i, k, na = 0, disp, st, rows[MFT_STATE_MAX_X + 1];
-    double *J, *r, *sc;
+    double *r, *sc;
+    const double *J;
     void *mem = work;
     if (!M || !x || !info || mft_model_nx(M, MFT_CONTROL_FORCE) < 0 || mft__load_check(load, "", NULL) != MFT_OK)
         return MFT_ERR_ARG;
@@ -4596,8 +4626,11 @@ static int mft__stability_at(const mft_model *M, const mft_load *load, const dou
     nx = mft_model_nx(M, disp ? MFT_CONTROL_DISP : MFT_CONTROL_FORCE);
     if (!mem) { mem = MFT_MALLOC(mft_stability_workspace_size(nx), M->alloc_ctx); if (!mem) return MFT_ERR_NOMEM; }
     /* J, then the core's 4 nx^2 + 2 nx, then r and sc */
-    J = (double *)mem; r = J + (size_t)5 * nx * nx + 2 * (size_t)nx; sc = r + nx;
-    if (mft_residual(M, load, x, r, J) != MFT_OK) { if (!work) MFT_FREE(mem, M->alloc_ctx); return MFT_ERR_NONFINITE; }
+    r = (double *)mem + (size_t)5 * nx * nx + 2 * (size_t)nx; sc = r + nx;
+    if (active) *active = 0ULL;
+    if (Jx) J = Jx;
+    else if (mft_residual(M, load, x, r, (double *)mem) != MFT_OK) { if (!work) MFT_FREE(mem, M->alloc_ctx); return MFT_ERR_NONFINITE; }
+    else J = (const double *)mem;
     /* coordinate scaling (the Hessian diagonal): inertia is invariant, the
      * rank decisions are better conditioned (u is ~1/H1 times stiffer). */
     {
@@ -4620,10 +4653,11 @@ static int mft__stability_at(const mft_model *M, const mft_load *load, const dou
             mft__contact_gap(M, x, k - M->nmu, &w);
             use = mft__contact_active(w.v, x[row]);
             if (use) info->nactive++;
+            if (use && active && k - M->nmu < 64) *active |= 1ULL << (k - M->nmu);
         } else use = 1;
         if (use) rows[na++] = row;
     }
-    st = mft__reduced_hessian(nx, nq, J, rows, na, sc, nearest, info, dir, J + (size_t)nx * nx);
+    st = mft__reduced_hessian(nx, nq, J, rows, na, sc, nearest, info, dir, (double *)mem + (size_t)nx * nx);
     if (!work) MFT_FREE(mem, M->alloc_ctx);
     return st;
 }
@@ -4631,7 +4665,7 @@ static int mft__stability_at(const mft_model *M, const mft_load *load, const dou
 MFT__DEF mft_result mft_stability(const mft_model *M, const mft_load *load, const double *x,
                                   mft_stability_info *info, double *dir, void *work)
 {
-    return (mft_result)mft__stability_at(M, load, x, info, dir, 0, work);
+    return (mft_result)mft__stability_at(M, load, x, NULL, info, dir, 0, NULL, work);
 }
 
 static int mft__strip_open(const mft_law *law, const double *wa, const double *wb, const double *L, int np)
@@ -5447,6 +5481,7 @@ static int mft__cont_correct(mft__cw *w, const double *yref, const double *c, do
     double rn = HUGE_VAL, g;
     w->lu_at = NULL;
     for (it = 0; it <= w->o.max_iter; ++it) {
+        if (iters) *iters = it; /* the count so far, on every return */
         st = mft__cont_eval(w, y, w->r, w->J, w->rl);
         if (st != MFT_OK) return st;
         rn = mft__maxabs(w->r, w->nx);
@@ -5723,41 +5758,66 @@ static int mft__cont_corner(mft__cw *w, double h, double dmax, double *ds, int *
     return st;
 }
 
+/* The workspace of a run (opts filled): the arrays of w, the event slots
+ * and the start after w->ys (mft__cont_run carves those). Returns the
+ * memory to free (MFT_FREE with pb->alloc_ctx), NULL when out of memory. */
+static void *mft__cw_open(mft__cw *w, const mft_cont_problem *pb, const mft_cont_opts *opts)
+{
+    size_t n1 = (size_t)pb->nx + 1, nx = (size_t)pb->nx, bytes;
+    void *mem;
+    double *tail;
+    memset(w, 0, sizeof *w);
+    w->pb = pb;
+    w->o = *opts;
+    mft__cont_fill(&w->o);
+    w->nx = pb->nx; w->n1 = pb->nx + 1; w->nq = pb->nq;
+    bytes = sizeof(double) * (nx * nx + n1 * n1 + (19 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(int) * (n1 * n1 + 6 * n1) + 64;
+    mem = MFT_MALLOC(bytes, pb->alloc_ctx);
+    if (!mem) return NULL;
+    w->J = (double *)mem; w->B = w->J + nx * nx;
+    w->r = w->B + n1 * n1; w->rl = w->r + n1; w->rp = w->rl + n1; w->dy = w->rp + n1; w->c = w->dy + n1;
+    w->ya = w->c + n1; w->ta = w->ya + n1; w->yb = w->ta + n1; w->tb = w->yb + n1; w->yp = w->tb + n1; w->tp = w->yp + n1;
+    w->ys = w->tp + n1;
+    tail = w->ys + n1 * (size_t)(1 + 2 * MFT__CONT_MAXEV) + 2 * n1; /* event slots, start point and tangent */
+    w->sd = tail; w->sc = w->sd + n1; w->ov = w->sc + n1;
+    w->pv = w->ov + n1;
+    w->piv = (int *)(void *)(w->pv + n1);
+    w->lists = w->piv + n1;
+    w->perm = w->lists + n1 * n1 + 2 * n1; w->pinv = w->perm + n1; w->deg = w->pinv + n1;
+    w->perm[0] = -1;
+    return mem;
+}
+
+/* The corrector at fixed lambda (y = (x, lambda), in place): the start of
+ * a path, and mft_cont_solve. */
+static int mft__cont_fixed(mft__cw *w, double *y, int *iters)
+{
+    int i;
+    memcpy(w->yb, y, sizeof(double) * (size_t)w->n1);
+    for (i = 0; i < w->n1; ++i) w->c[i] = 0.0;
+    w->c[w->nx] = 1.0;
+    return mft__cont_correct(w, w->yb, w->c, 0.0, y, iters);
+}
+
 static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const double *t0, const mft_cont_opts *opts,
                          mft_path *p)
 {
     mft__cw w;
     void *mem;
-    size_t n1, bytes;
+    size_t n1;
     int st, i, step, iters = 0, bounded, nev, e, ncut;
     double ds, s = 0.0, lo, hi, sig, len;
     mft__cpt ca, cb, cev[MFT__CONT_MAXEV];
     double sev[MFT__CONT_MAXEV];
     int kev[MFT__CONT_MAXEV];
     double *yev[MFT__CONT_MAXEV], *tev[MFT__CONT_MAXEV], *ystart, *tstart;
-    memset(&w, 0, sizeof w);
-    w.pb = pb;
-    w.o = *opts;
-    mft__cont_fill(&w.o);
-    w.nx = pb->nx; w.n1 = pb->nx + 1; w.nq = pb->nq;
-    n1 = (size_t)w.n1;
-    bytes = sizeof(double) * ((size_t)w.nx * (size_t)w.nx + n1 * n1 + (19 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(int) * (n1 * n1 + 6 * n1) + 64;
     p->count = 0; p->status = MFT_OK; p->stop = MFT_STOP_NONE; p->nfold = p->nbranch = p->ncontact = 0;
     p->nsolves = 0;
-    mem = MFT_MALLOC(bytes, pb->alloc_ctx);
+    mem = mft__cw_open(&w, pb, opts);
     if (!mem) { p->status = MFT_ERR_NOMEM; p->stop = MFT_STOP_FAILED; return MFT_ERR_NOMEM; }
-    w.J = (double *)mem; w.B = w.J + (size_t)w.nx * (size_t)w.nx;
-    w.r = w.B + n1 * n1; w.rl = w.r + n1; w.rp = w.rl + n1; w.dy = w.rp + n1; w.c = w.dy + n1;
-    w.ya = w.c + n1; w.ta = w.ya + n1; w.yb = w.ta + n1; w.tb = w.yb + n1; w.yp = w.tb + n1; w.tp = w.yp + n1;
-    w.ys = w.tp + n1;
+    n1 = (size_t)w.n1;
     for (e = 0; e < MFT__CONT_MAXEV; ++e) { yev[e] = w.ys + n1 * (size_t)(1 + 2 * e); tev[e] = yev[e] + n1; }
     ystart = tev[MFT__CONT_MAXEV - 1] + n1; tstart = ystart + n1;
-    w.sd = tstart + n1; w.sc = w.sd + n1; w.ov = w.sc + n1;
-    w.pv = w.ov + n1;
-    w.piv = (int *)(void *)(w.pv + n1);
-    w.lists = w.piv + n1;
-    w.perm = w.lists + n1 * n1 + 2 * n1; w.pinv = w.perm + n1; w.deg = w.pinv + n1;
-    w.perm[0] = -1;
     bounded = w.o.lambda_min < w.o.lambda_max;
     lo = w.o.lambda_min; hi = w.o.lambda_max;
     ds = w.o.ds;
@@ -5768,10 +5828,7 @@ static int mft__cont_run(const mft_cont_problem *pb, const double *y0, const dou
         if (st == MFT_OK && !(mft__maxabs(w.r, w.nx) < 1e3 * w.o.tol_res)) st = MFT_ERR_NOT_CONVERGED;
     } else {
         /* the start, corrected at fixed lambda0 */
-        memcpy(w.yb, y0, sizeof(double) * n1);
-        for (i = 0; i < w.n1; ++i) w.c[i] = 0.0;
-        w.c[w.nx] = 1.0;
-        st = mft__cont_correct(&w, w.yb, w.c, 0.0, w.ya, &iters);
+        st = mft__cont_fixed(&w, w.ya, &iters);
         for (i = 0; i < w.n1; ++i) w.ov[i] = 0.0;
         w.ov[w.nx] = (double)w.o.direction;
         if (st == MFT_OK) st = mft__cont_tangent(&w, w.ya, w.ov, w.ta);
@@ -5911,6 +5968,9 @@ typedef struct mft__cctx {
     mft_cont_param par;
     int control, nx;
     void *swork;            /* mft_stability workspace */
+    const double *jbuf;     /* where the last residual with a Jacobian wrote it, */
+    double jlam, *jx;       /* at (jlam, jx); jbuf NULL: none (the driver's w->J
+                               keeps it until its next evaluation with J) */
 } mft__cctx;
 
 static const mft_model *mft__cctx_at(mft__cctx *c, double lam, mft_load *L, int *st)
@@ -5938,7 +5998,10 @@ static int mft__cctx_residual(void *u, double lam, const double *x, double *r, d
     int st;
     const mft_model *M = mft__cctx_at(c, lam, &L, &st);
     if (st != MFT_OK) return st;
-    return mft_residual(M, &L, x, r, J);
+    if (J) c->jbuf = NULL;
+    st = mft_residual(M, &L, x, r, J);
+    if (J && st == MFT_OK) { c->jbuf = J; c->jlam = lam; memcpy(c->jx, x, sizeof(double) * (size_t)c->nx); }
+    return st;
 }
 
 /* dR/dlambda: under displacement control lambda = uz enters the last row
@@ -5963,22 +6026,17 @@ static int mft__cctx_stability(void *u, double lam, const double *x, int *stable
     mft__cctx *c = (mft__cctx *)u;
     mft_load L;
     mft_stability_info si;
-    int st, k;
+    int st, known;
     const mft_model *M = mft__cctx_at(c, lam, &L, &st);
     if (st != MFT_OK) return st;
-    st = mft_stability(M, &L, x, &si, dir, c->swork);
+    /* the Jacobian the corrector evaluated at this point, if it was the last */
+    known = c->jbuf && c->jlam == lam && memcmp(c->jx, x, sizeof(double) * (size_t)c->nx) == 0;
+    st = mft__stability_at(M, &L, x, known ? c->jbuf : NULL, &si, dir, 0, active, c->swork);
     if (st != MFT_OK) return st;
     *stable = si.stable;
     *ndof = si.ndof;
     *min_eig = si.min_eig;
     *nneg = mft__cont_nneg(&si);
-    *active = 0ULL;
-    for (k = 0; k < M->nlam && k < 64; ++k) {
-        mft__sc g;
-        if (mft__contact_off(M, k)) continue;
-        mft__contact_gap(M, x, k, &g);
-        if (mft__contact_active(g.v, x[M->nq + M->nmu + k])) *active |= 1ULL << k;
-    }
     return MFT_OK;
 }
 
@@ -6017,10 +6075,11 @@ static int mft__cctx_init(mft__cctx *c, mft_cont_problem *pb, const mft_model *M
     nx = mft_model_nx(M, c->control);
     c->nx = nx;
     sw = (mft_stability_workspace_size(nx) + 15) / 16 * 16;
-    *mem = MFT_MALLOC(sw + sizeof(mft_model), M->alloc_ctx);
+    *mem = MFT_MALLOC(sw + (sizeof(mft_model) + 15) / 16 * 16 + sizeof(double) * (size_t)nx, M->alloc_ctx);
     if (!*mem) return MFT_ERR_NOMEM;
     c->swork = *mem;
     c->Mw = (mft_model *)(void *)((char *)*mem + sw);
+    c->jx = (double *)(void *)((char *)*mem + sw + (sizeof(mft_model) + 15) / 16 * 16);
     memcpy(c->Mw, M, sizeof *M);
     memset(pb, 0, sizeof *pb);
     pb->nx = nx;
@@ -6046,6 +6105,35 @@ MFT__DEF mft_result mft_continue(const mft_model *M, const mft_cont_param *par, 
     st = mft__cctx_init(&c, &pb, M, par, &mem);
     if (st != MFT_OK) { if (mem) MFT_FREE(mem, M->alloc_ctx); p->status = st; return (mft_result)st; }
     st = mft_continue_problem(&pb, lambda0, x0, opts, p);
+    MFT_FREE(mem, M->alloc_ctx);
+    return (mft_result)st;
+}
+
+MFT__DEF mft_result mft_cont_solve(const mft_model *M, const mft_cont_param *par, double lambda, double *x,
+                                   const mft_cont_opts *opts, int *iterations)
+{
+    mft__cctx c;
+    mft_cont_problem pb;
+    mft_cont_opts o;
+    mft__cw w;
+    void *mem, *wmem;
+    int st, it = 0;
+    if (iterations) *iterations = 0;
+    if (!M || !par || !x) return MFT_ERR_ARG;
+    if (!mft__finite(lambda)) return MFT_ERR_NONFINITE;
+    o = opts ? *opts : mft_cont_opts_default();
+    st = mft__cont_opts_check(&o);
+    if (st != MFT_OK) return (mft_result)st;
+    st = mft__cctx_init(&c, &pb, M, par, &mem);
+    if (st != MFT_OK) { if (mem) MFT_FREE(mem, M->alloc_ctx); return (mft_result)st; }
+    wmem = mft__cw_open(&w, &pb, &o);
+    if (!wmem) { MFT_FREE(mem, M->alloc_ctx); return MFT_ERR_NOMEM; }
+    memcpy(w.ya, x, sizeof(double) * (size_t)pb.nx);
+    w.ya[pb.nx] = lambda;
+    st = mft__cont_fixed(&w, w.ya, &it);
+    memcpy(x, w.ya, sizeof(double) * (size_t)pb.nx);
+    if (iterations) *iterations = it;
+    MFT_FREE(wmem, M->alloc_ctx);
     MFT_FREE(mem, M->alloc_ctx);
     return (mft_result)st;
 }
@@ -6081,7 +6169,7 @@ MFT__DEF mft_result mft_continue_branch(const mft_model *M, const mft_cont_param
         mft_load L;
         mft_stability_info si;
         const mft_model *Mp = mft__cctx_at(&c, y[pb.nx], &L, &st);
-        if (st == MFT_OK) st = mft__stability_at(Mp, &L, y, &si, t, 1, c.swork);
+        if (st == MFT_OK) st = mft__stability_at(Mp, &L, y, NULL, &si, t, 1, NULL, c.swork);
     }
     if (st == MFT_OK) {
         for (i = 0; i < pb.nq; ++i) nrm += t[i] * t[i];
@@ -9902,21 +9990,28 @@ static void mft__cft_adapt(mft__cft_env *E, double st[3], double dt, double Fa, 
 /* quasi-static state of the folds at the first sample under the fold loads
  * Fi = F + W (n - j): the first start_open folds are started on the open
  * branch (they stay there if it exists at that load), the others closed */
+/* Q: E without rate effects (the quasi-static start); its steps use the one
+ * level below */
+static void mft__cft_quasi(const mft__cft_env *E, mft__cft_env *Q)
+{
+    Q->law = E->law;
+    Q->S = E->S;
+    Q->c = 0.0;
+    Q->Ff = E->Ff;
+    Q->w0 = E->w0;
+    Q->kv = 0.0;
+    Q->tau = E->tau;
+    Q->ok = 1;
+    Q->cdt[MFT__CFT_LVL - 1] = 0.0;
+}
+
 static void mft__cft_start(mft__cft_env *E, const mft_cft_model *m, double F0, double W,
                            double st[][3])
 {
-    mft__cft_env Q; /* E without rate effects; its steps use the one level below */
+    mft__cft_env Q;
     int j, nf = m->folds;
     double wopen = E->w0 + (m->law.nseg > 1 ? m->law.brk[m->law.nseg - 2] : 0.0);
-    Q.law = E->law;
-    Q.S = E->S;
-    Q.c = 0.0;
-    Q.Ff = E->Ff;
-    Q.w0 = E->w0;
-    Q.kv = 0.0;
-    Q.tau = E->tau;
-    Q.ok = 1;
-    Q.cdt[MFT__CFT_LVL - 1] = 0.0;
+    mft__cft_quasi(E, &Q);
     for (j = 0; j < nf; ++j) {
         double z[3];
         z[0] = j < m->start_open ? (wopen > 0.0 ? wopen : 0.0) : 0.0;
@@ -10140,32 +10235,39 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
     return MFT_ERR_NOT_CONVERGED;
 }
 
+/* the chain at rest at F = 0 in the fold states st (mft__cft_start) */
+static void mft__cft_dc_init(mft__cft_dc *D, mft__cft_env *E, int nf, double st[][3], double W, double C, double d0)
+{
+    int j;
+    D->E = E;
+    D->nf = nf;
+    D->A = D->rel = 0.0;
+    D->C = C;
+    D->d0 = d0;
+    D->Ff = E->Ff;
+    D->F = 0.0;
+    for (j = 0; j < nf; ++j) {
+        D->w[j] = D->wn[j] = st[j][0];
+        D->qr[j] = D->fr[j] = 0.0;
+        D->Wg[j] = W * (double)(nf - j);
+        D->dir[j] = 1;
+        D->stk[j] = D->Ff > 0.0; /* at rest: friction holds every fold */
+        D->seg[j] = mft__cft_dc_seg_at(D, j);
+        if (D->seg[j] < 0) D->stk[j] = 0, D->fr[j] = D->Ff;
+    }
+}
+
 static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, const double *t,
                              const double *x, double *F, double *w_out, double W, double C, double d0)
 {
     mft__cft_dc D;
     double st[MFT_CAL_MAX_FOLDS][3];
     int i, j, k, nf = m->folds, rate = t && (E->c > 0.0 || E->kv > 0.0), nsub, rc;
-    D.E = E; /* the fold arrays are set for the nf folds below */
-    D.nf = nf;
-    D.A = D.rel = 0.0;
-    D.C = C;
-    D.d0 = d0;
-    D.Ff = E->Ff;
     nsub = rate ? (m->substeps > 0 ? (m->substeps < 10 ? 1 << m->substeps : 1024) : 8) : 1;
     /* at rest at F = 0, then quasi-statically to the first position */
     mft__cft_start(E, m, 0.0, W, st);
     if (!E->ok) return MFT_ERR_LAW_UNSTABLE;
-    D.F = 0.0;
-    for (j = 0; j < nf; ++j) {
-        D.w[j] = D.wn[j] = st[j][0];
-        D.qr[j] = D.fr[j] = 0.0;
-        D.Wg[j] = W * (double)(nf - j);
-        D.dir[j] = 1;
-        D.stk[j] = D.Ff > 0.0; /* at rest: friction holds every fold */
-        D.seg[j] = mft__cft_dc_seg_at(&D, j);
-        if (D.seg[j] < 0) D.stk[j] = 0, D.fr[j] = D.Ff;
-    }
+    mft__cft_dc_init(&D, E, nf, st, W, C, d0);
     for (i = 0; i < n; ++i) {
         double sumw = 0.0;
         if (i == 0 || !rate) {
@@ -10204,14 +10306,12 @@ static int mft__cft_finite_all(const double *v, int n)
     return !bad;
 }
 
-MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
-                              double *out, double *w_out)
+/* the checks of mft_cft_simulate and its environment E, W, C, d0 (MFT_OK
+ * or the error code it returns) */
+static int mft__cft_setup(const mft_cft_model *m, int n, const double *t, const double *in, mft__cft_env *E,
+                          double *W, double *C, double *d0)
 {
-    double st[MFT_CAL_MAX_FOLDS][3], W, C, d0, uo = 0.0;
-    mft__cft_env E;
-    int nf, i, j, p, rate, depth, rc;
-    if (!m || !in || !out || n < 0) return MFT_ERR_ARG;
-    nf = m->folds;
+    int nf = m->folds, i, j, p;
     if (nf < 1 || nf > MFT_CAL_MAX_FOLDS || !(m->R > 0.0) || !mft__finite(m->R) || m->law.nseg < 1 ||
         m->law.nseg > MFT_LAW_MAX_SEG || m->start_open < 0 || m->start_open > nf ||
         (m->control != 0 && m->control != 1) || !mft__finite(m->force_scale) || m->force_scale < 0.0 ||
@@ -10221,22 +10321,84 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
         if (!mft__finite(m->law.k[j]) || (j + 1 < m->law.nseg && !mft__finite(m->law.brk[j]))) return MFT_ERR_NONFINITE;
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) if (!mft__finite(m->effect[p])) return MFT_ERR_NONFINITE;
     if (!mft__cft_finite_all(in, n) || (t && !mft__cft_finite_all(t, n))) return MFT_ERR_NONFINITE;
-    E.law = &m->law;
-    E.S = 2.0 * MFT__PI * m->R * (m->force_scale > 0.0 ? m->force_scale : 1.0);
-    E.c = m->effect[MFT_CAL_P_DAMPING];
-    E.Ff = m->effect[MFT_CAL_P_FRICTION];
-    E.w0 = m->effect[MFT_CAL_P_REST_OFFSET];
-    E.kv = m->effect[MFT_CAL_P_CREEP_K];
-    E.tau = m->effect[MFT_CAL_P_CREEP_TAU];
-    E.ok = 1;
-    mft__cft_env_reset(&E);
-    W = m->effect[MFT_CAL_P_WEIGHT] * m->gravity_sign;
-    C = m->effect[MFT_CAL_P_COMPLIANCE];
-    d0 = m->effect[MFT_CAL_P_SENSOR_OFFSET];
-    if (!mft__finite(E.S) || E.c < 0.0 || E.Ff < 0.0 || E.kv < 0.0 || C < 0.0 || (E.kv > 0.0 && !(E.tau > 0.0)))
+    E->law = &m->law;
+    E->S = 2.0 * MFT__PI * m->R * (m->force_scale > 0.0 ? m->force_scale : 1.0);
+    E->c = m->effect[MFT_CAL_P_DAMPING];
+    E->Ff = m->effect[MFT_CAL_P_FRICTION];
+    E->w0 = m->effect[MFT_CAL_P_REST_OFFSET];
+    E->kv = m->effect[MFT_CAL_P_CREEP_K];
+    E->tau = m->effect[MFT_CAL_P_CREEP_TAU];
+    E->ok = 1;
+    mft__cft_env_reset(E);
+    *W = m->effect[MFT_CAL_P_WEIGHT] * m->gravity_sign;
+    *C = m->effect[MFT_CAL_P_COMPLIANCE];
+    *d0 = m->effect[MFT_CAL_P_SENSOR_OFFSET];
+    if (!mft__finite(E->S) || E->c < 0.0 || E->Ff < 0.0 || E->kv < 0.0 || *C < 0.0 || (E->kv > 0.0 && !(E->tau > 0.0)))
         return MFT_ERR_ARG;
+    if (t && (E->c > 0.0 || E->kv > 0.0))
+        for (i = 1; i < n; ++i) if (!(t[i] > t[i - 1])) return MFT_ERR_ARG;
+    return MFT_OK;
+}
+
+/* The first sample for every number k = 0..folds of folds started open:
+ * y0[k] and ok[k] (0 where mft_cft_simulate of that one sample with
+ * start_open = k fails), the same numbers as those calls; the checks and
+ * each fold's two start states (closed, open) are done once. MFT_OK, or
+ * the code of the checks. */
+static int mft__cft_first(const mft_cft_model *m, const double *t, const double *in, double *y0, int *ok)
+{
+    mft_cft_model m0 = *m;
+    mft__cft_env E, Q;
+    double W, C, d0, s[2][MFT_CAL_MAX_FOLDS][3], wopen, F0;
+    int okf[2][MFT_CAL_MAX_FOLDS], j, k, o, nf = m->folds, rc;
+    m0.start_open = 0;
+    rc = mft__cft_setup(&m0, 1, t, in, &E, &W, &C, &d0);
+    if (rc) return rc;
+    F0 = m->control == 1 ? 0.0 : in[0]; /* displacement control: at rest at F = 0 first */
+    mft__cft_quasi(&E, &Q);
+    wopen = E.w0 + (m->law.nseg > 1 ? m->law.brk[m->law.nseg - 2] : 0.0);
+    for (j = 0; j < nf; ++j)
+        for (o = 0; o < 2; ++o) { /* as mft__cft_start */
+            double z[3];
+            z[0] = o ? (wopen > 0.0 ? wopen : 0.0) : 0.0;
+            z[1] = 0.0;
+            z[2] = 0.0;
+            Q.ok = 1;
+            mft__cft_step(&Q, z, 1.0, MFT__CFT_LVL - 1, F0 + W * (double)(nf - j), s[o][j]);
+            okf[o][j] = Q.ok;
+        }
+    for (k = 0; k <= nf; ++k) {
+        double sumw = 0.0, st[MFT_CAL_MAX_FOLDS][3];
+        ok[k] = 1;
+        for (j = 0; j < nf; ++j) { /* the sum in the order of mft_cft_simulate */
+            o = j < k;
+            memcpy(st[j], s[o][j], sizeof st[j]);
+            sumw += s[o][j][0];
+            ok[k] &= okf[o][j];
+        }
+        if (m->control == 1 && ok[k]) {
+            mft__cft_dc D;
+            mft__cft_dc_init(&D, &E, nf, st, W, C, d0);
+            ok[k] = mft__cft_dc_march(&D, in[0]) == MFT_OK;
+            y0[k] = D.F;
+        } else
+            y0[k] = sumw + C * in[0] + d0;
+        ok[k] &= mft__cft_finite_all(&y0[k], 1);
+    }
+    return MFT_OK;
+}
+
+MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
+                              double *out, double *w_out)
+{
+    double st[MFT_CAL_MAX_FOLDS][3], W, C, d0, uo = 0.0;
+    mft__cft_env E;
+    int nf, i, j, rate, depth, rc;
+    if (!m || !in || !out || n < 0) return MFT_ERR_ARG;
+    rc = mft__cft_setup(m, n, t, in, &E, &W, &C, &d0);
+    if (rc) return (mft_result)(rc);
+    nf = m->folds;
     rate = t && (E.c > 0.0 || E.kv > 0.0);
-    if (rate) for (i = 1; i < n; ++i) if (!(t[i] > t[i - 1])) return MFT_ERR_ARG;
     if (m->control == 1) {
         rc = mft__cft_sim_disp(&E, m, n, t, in, out, w_out, W, C, d0);
         if (rc) return (mft_result)(rc);
@@ -10701,7 +10863,7 @@ MFT__DEF mft_result mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int 
                          mft_cal_lsq_info *info, void *alloc_ctx)
 {
     double *J, *r, *rt, *th, *JTJ, *A, *gv, *dl, *work, rss, lambda = 1e-3;
-    int it, i, rc, at_theta;
+    int it, i, rc, at_theta, jac_at_theta = 0; /* J holds the Jacobian at theta */
     size_t need;
     if (info) memset(info, 0, sizeof *info);
     if (!resid || !theta || !step || np < 1 || np > MFT_CAL_MAX_PARAMS || m < 1 || max_iter < 0) return MFT_ERR_ARG;
@@ -10727,6 +10889,7 @@ MFT__DEF mft_result mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int 
         int tries, accepted = 0;
         if (!at_theta) { (void)resid(user, theta, -1, r); at_theta = 1; }
         mft__cal_jac(resid, user, np, m, theta, step, r, J, th, rt);
+        jac_at_theta = 1;
         mft__cal_normal(J, r, m, np, JTJ, gv);
         for (tries = 0; tries < 12 && !accepted; ++tries) {
             double rssn;
@@ -10744,6 +10907,7 @@ MFT__DEF mft_result mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int 
                 memcpy(r, rt, sizeof(double) * (size_t)m);
                 rss = rssn;
                 at_theta = 1;
+                jac_at_theta = 0;
                 accepted = 1;
                 lambda = lambda / 3.0 > 1e-9 ? lambda / 3.0 : 1e-9;
             } else lambda *= 4.0;
@@ -10756,9 +10920,11 @@ MFT__DEF mft_result mft_cal_lsq(mft_cal_resid_fn resid, void *user, int np, int 
     if (cov_unscaled || info) {
         double cond = 0.0;
         int rank;
-        mft__cal_jac(resid, user, np, m, theta, step, r, J, th, rt);
+        /* the columns (calls with changed >= 0) leave the state of the
+         * last call with -1 (at theta) as it is; after an iteration that
+         * accepted no step, J is the Jacobian at theta already */
+        if (!jac_at_theta) mft__cal_jac(resid, user, np, m, theta, step, r, J, th, rt);
         mft__cal_jac_limit(resid, user, np, m, theta, step, r, J, th, rt);
-        (void)resid(user, theta, -1, r);
         mft__cal_normal(J, r, m, np, JTJ, NULL);
         rank = mft__cal_pinv(JTJ, np, A, &cond, work);
         for (i = 0; i < np; ++i)
@@ -10965,13 +11131,16 @@ static int mft__cal_sim_trial(const mft__cal_fit *F, const double *th, int tr, d
     if (rc) return rc;
     if (F->opt && F->opt->forward)
         return F->opt->forward(F->opt->forward_user, d, tr, &m.law, m.force_scale, m.effect, y);
-    if (m.law.nseg > 1)
-        for (k = 0; k <= m.folds; ++k) {
-            double y0;
-            m.start_open = k;
-            if (mft_cft_simulate(&m, 1, t, F->xin + a, &y0, NULL) != MFT_OK) continue;
-            if (fabs(y0 - F->ymeas[a]) < err - 1e-12 * (1.0 + fabs(y0))) { err = fabs(y0 - F->ymeas[a]); best = k; }
-        }
+    if (m.law.nseg > 1) { /* the first sample of every k at once */
+        double y0[MFT_CAL_MAX_FOLDS + 1];
+        int ok[MFT_CAL_MAX_FOLDS + 1];
+        if (mft__cft_first(&m, t, F->xin + a, y0, ok) == MFT_OK)
+            for (k = 0; k <= m.folds; ++k)
+                if (ok[k] && fabs(y0[k] - F->ymeas[a]) < err - 1e-12 * (1.0 + fabs(y0[k]))) {
+                    err = fabs(y0[k] - F->ymeas[a]);
+                    best = k;
+                }
+    }
     m.start_open = best;
     return mft_cft_simulate(&m, n, t, F->xin + a, y, w);
 }
@@ -11770,18 +11939,34 @@ static double mft__cal_nscale(const mft__cal_run *R)
  * Returns the plateau width, negated when the plateau reaches the edge of
  * the last scan window (the data bound the value from one side only, or
  * not at all: a specimen that never snaps there). */
+/* the objective at th with th[q] = x, from seen (the values already
+ * evaluated in this scan: a window that does not move, or moves by whole
+ * steps, meets the same points again) or evaluated and added */
+typedef struct mft__cal_seen { double x[6 * 13], v[6 * 13]; int n; } mft__cal_seen;
+static double mft__cal_obj_seen(mft__cal_run *R, mft__cal_fit *F, double *th, int q, double x, int ch,
+                                mft__cal_seen *S)
+{
+    int i;
+    for (i = 0; i < S->n; ++i)
+        if (memcmp(&S->x[i], &x, sizeof x) == 0) return S->v[i];
+    th[q] = x;
+    S->x[S->n] = x;
+    return S->v[S->n++] = mft__cal_obj(R, F, th, ch);
+}
+
 static double mft__cal_scan(mft__cal_run *R, mft__cal_fit *F, double *th, int q, double h)
 {
     double vals[13], c, best;
     int k, kb, lo = 6, hi = 6, pass, sp = mft__cal_param_spec(F, q), ch = sp >= 0 ? q : -1;
     double tol = F->mprior > 0 ? 0.25 * F->sigma * F->sigma : 0.0;
+    mft__cal_seen seen;
+    seen.n = 0;
     for (pass = 0; pass < 6; ++pass) {
         c = th[q];
         best = HUGE_VAL;
         kb = 6;
         for (k = 0; k < 13; ++k) {
-            th[q] = c + (k - 6) * h;
-            vals[k] = mft__cal_obj(R, F, th, ch);
+            vals[k] = mft__cal_obj_seen(R, F, th, q, c + (k - 6) * h, ch, &seen);
             if (vals[k] < best || (vals[k] == best && abs(k - 6) < abs(kb - 6))) { best = vals[k]; kb = k; }
         }
         /* a plateau: equal to within a quarter of one sample's noise
@@ -13713,7 +13898,7 @@ MFT__DEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t
 #endif /* MFT_NO_CALIBRATION */
 
 #endif /* MFT__IMPLEMENTATION_DONE */
-#endif /* MFT_IMPLEMENTATION */
+#endif /* MFT_IMPLEMENTATION && !MFT_NO_IMPLEMENTATION */
 
 /*
 ------------------------------------------------------------------------------
