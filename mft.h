@@ -1525,6 +1525,8 @@ typedef struct mft_cal_report {
     int     np;
     char    pname[MFT_CAL_MAX_PARAMS][24];
     double  pval[MFT_CAL_MAX_PARAMS], psd[MFT_CAL_MAX_PARAMS];
+    int     pstate[MFT_CAL_MAX_PARAMS]; /* MFT_CAL_SD_*: what psd means; psd
+                                  is NaN for every state but MFT_CAL_SD_OK  */
     int     rank;              /* of the final LM Jacobian                  */
     double  cond;
     mft_law law;               /* final law (population: mean specimen)     */
@@ -1536,6 +1538,18 @@ typedef struct mft_cal_report {
     int     is_mft;            /* 1: MFT data compared with the built-in MFT model */
     mft_law mft_helic;         /* the helical law used (is_mft)             */
 } mft_cal_report;
+
+/* What the SD of a fitted parameter is (mft_cal_report.pstate). Only
+ * MFT_CAL_SD_OK is a measurement; the others are not identified and their
+ * psd is NaN (null in the JSON, with "sd_status"):
+ *   HELD     the fit held the parameter fixed (a rate effect under force
+ *            control moves the specimens' snap forces, not the population's)
+ *   LOWER    the data bound it from below only: the snap force of a
+ *            specimen (or their mean) whose trials end before the
+ *            instability; pval is the least value they allow
+ *   UPPER    the same from above (the closing snap force f2)
+ *   UNFIXED  no residual of these data moves it */
+enum { MFT_CAL_SD_OK = 0, MFT_CAL_SD_HELD, MFT_CAL_SD_LOWER, MFT_CAL_SD_UPPER, MFT_CAL_SD_UNFIXED };
 
 /* S10 calibration and the residual loop on a CFT data set; on MFT data the
  * comparison with the MFT built from the given laws, and the loop on it. */
@@ -12264,16 +12278,78 @@ static int mft__cal_spec_values(const mft__cal_fit *F, const double *th, double 
     return F->nspec;
 }
 
+/* move specimen s's value of law parameter p by dv and no other
+ * specimen's (s = -1, or one specimen: the population value). The last
+ * specimen's deviation is minus the sum of the others' unless p is
+ * scanned, so the population takes dv / nspec and the others' deviations
+ * give it back. */
+static void mft__cal_shift_spec(const mft__cal_fit *F, double *th, int s, int p, double dv)
+{
+    int k, last = F->nspec - 1;
+    if (s < 0 || F->nd != F->nlaw || F->nspec < 2) { th[p] += dv; return; }
+    if (mft__cal_scanned(F, p)) { th[F->nlaw + s * F->nd + p] += dv / F->dscale[p]; return; }
+    th[p] += dv / F->nspec;
+    for (k = 0; k < last; ++k) th[F->nlaw + k * F->nd + p] -= dv / (F->nspec * F->dscale[p]);
+    if (s < last) th[F->nlaw + s * F->nd + p] += dv / F->dscale[p];
+}
+
+/* RSS of the plain residual over every data row (training and held out) */
+static double mft__cal_rss_all(mft__cal_run *R, mft__cal_fit *F, double *th)
+{
+    double v = 0.0, dl = F->delta;
+    int w;
+    F->delta = 0.0;
+    for (w = 0; w < 2; ++w) {
+        mft__cal_select(F, w);
+        if (F->m > 0) v += mft__cal_obj_data(R, F, th, -1);
+    }
+    mft__cal_select(F, 0);
+    F->delta = dl;
+    return v;
+}
+
+/* A snap force that a specimen's trials only bound (they end before its
+ * instability, or never reach it) is no measurement, whatever curvature
+ * of the residual the fit finds at it (a model that reaches its peak on
+ * a trial's last samples has a residual that is linear in the peak force
+ * from below and flat from above). Test: moved out of the trials' reach
+ * (f1 up, f2 down, by a fifth of f1 - f2, halved while that law is not
+ * valid), the model's residual over every row grows by less than 9 noise
+ * variances (3 SD on the effective sample size); then bnd[s][0] (f1) or
+ * bnd[s][1] (f2) is 1. The model at th is left as it was. */
+static void mft__cal_snap_bounds(mft__cal_run *R, mft__cal_fit *F, double *th, double s2, int (*bnd)[2])
+{
+    double base, tl[5], t2[MFT_CAL_MAX_PARAMS];
+    int s, k, h, ns = F->nd == 5 ? F->nspec : 1;
+    memset(bnd, 0, sizeof(int) * 2 * MFT_CAL_MAX_SPEC);
+    if (F->nlaw != 5 || (F->opt && F->opt->forward) || !(s2 > 0.0)) return;
+    base = mft__cal_rss_all(R, F, th);
+    for (s = 0; s < ns; ++s) {
+        mft__cal_law_values(F, th, F->nd == 5 ? s : -1, tl);
+        for (k = 0; k < 2; ++k) {
+            double dv = (k ? -0.2 : 0.2) * (tl[1] - tl[4]), v = HUGE_VAL;
+            for (h = 0; h < 4 && !(v < HUGE_VAL); ++h, dv *= 0.5) {
+                memcpy(t2, th, sizeof(double) * (size_t)F->np);
+                mft__cal_shift_spec(F, t2, F->nd == 5 ? s : -1, k ? 4 : 1, dv);
+                v = mft__cal_rss_all(R, F, t2);
+            }
+            bnd[s][k] = v < HUGE_VAL && v - base < 9.0 * s2 / (R->ratio > 0.0 ? R->ratio : 1.0);
+        }
+    }
+    (void)mft__cal_rss_all(R, F, th);
+}
+
 /* Per-specimen laws: median and SD over specimens of k1, k2, k3, l1, l2,
  * and the SD of each median from the fit covariance cov (np x np): the
  * gradient of the median with respect to theta by central differences,
  * then g^T cov g. Under force control the population snap forces are the
  * mean of the specimens' (their covariance entries hold the variance of
  * that mean), so only the specimens' entries enter. */
-static void mft__cal_spec_summary(mft_cal_report *rep, const mft__cal_fit *F, const double *th, const double *cov)
+static void mft__cal_spec_summary(mft_cal_report *rep, const mft__cal_fit *F, const double *th, const double *cov,
+                                  const int (*bnd)[2])
 {
     double tp[MFT_CAL_MAX_PARAMS], g[5][MFT_CAL_MAX_PARAMS], hi[5], lo[5];
-    int k, q, j, np = F->np;
+    int k, q, j, s, np = F->np;
     rep->spec_n = 0;
     if (F->nlaw != 5 || F->nd != 5) return;
     if (!mft__cal_spec_values(F, th, rep->spec_p, rep->spec_sd)) return;
@@ -12297,17 +12373,57 @@ static void mft__cal_spec_summary(mft_cal_report *rep, const mft__cal_fit *F, co
                 if (g[k][q] != 0.0 && g[k][j] != 0.0) v += g[k][q] * cov[(size_t)q * np + j] * g[k][j];
         rep->spec_se[k] = sqrt(fabs(v)); /* infinite: it depends on a parameter the data do not fix */
     }
+    /* a median that moves with a snap force the data only bound is not
+     * identified either (with one bounded specimen of three, when that
+     * specimen is the median one) */
+    for (s = 0; s < F->nspec; ++s)
+        for (j = 0; j < 2; ++j) {
+            double tl[5];
+            if (!bnd[s][j]) continue;
+            mft__cal_law_values(F, th, s, tl);
+            memcpy(tp, th, sizeof(double) * (size_t)np);
+            mft__cal_shift_spec(F, tp, s, j ? 4 : 1, (j ? -1e-3 : 1e-3) * (tl[1] - tl[4]));
+            if (!mft__cal_spec_values(F, tp, hi, NULL)) continue;
+            for (k = 0; k < 5; ++k)
+                if (hi[k] != rep->spec_p[k]) rep->spec_se[k] = HUGE_VAL;
+        }
+}
+
+/* SD and state of theta[q] for the report (step: the steps of the final
+ * fit, 0 where it held a parameter; bnd: mft__cal_snap_bounds). The last
+ * specimen's deviation, minus the sum of the others', gets the SD of that
+ * sum; a snap force the data only bound (a specimen's, or the population's
+ * when any specimen's is) is a one-sided bound; a parameter the fit held
+ * and no scan measured is not identified. */
+static void mft__cal_param_sd(mft_cal_report *rep, int n, const mft__cal_fit *F, int q, const double *step,
+                              const double *cov, const int (*bnd)[2])
+{
+    int np = F->np, sp = mft__cal_param_spec(F, q), p = sp >= 0 ? (q - F->nlaw) % F->nd : q;
+    int a, b, s, k = F->nlaw == 5 && q < F->nlaw + mft__cal_nblock(F) ? (p == 1 ? 0 : p == 4 ? 1 : -1) : -1, any = 0;
+    double v = cov[(size_t)q * np + q];
+    rep->pstate[n] = MFT_CAL_SD_OK;
+    if (sp >= 0 && sp == F->nspec - 1 && !mft__cal_scanned(F, p)) { /* implied */
+        v = 0.0;
+        for (a = 0; a < sp; ++a)
+            for (b = 0; b < sp; ++b) v += cov[(size_t)(F->nlaw + F->nd * a + p) * np + F->nlaw + F->nd * b + p];
+    } else if (step[q] == 0.0 && v == 0.0) rep->pstate[n] = MFT_CAL_SD_HELD;
+    if (!(v < HUGE_VAL)) rep->pstate[n] = MFT_CAL_SD_UNFIXED;
+    if (k >= 0) {
+        for (s = 0; s < (F->nd == 5 ? F->nspec : 1); ++s) any |= bnd[s][k];
+        if (sp >= 0 ? bnd[sp][k] : any) rep->pstate[n] = k ? MFT_CAL_SD_UPPER : MFT_CAL_SD_LOWER;
+    }
+    rep->psd[n] = rep->pstate[n] == MFT_CAL_SD_OK ? sqrt(fabs(v)) : NAN;
 }
 
 static void mft__cal_fill_params(mft_cal_report *rep, const mft_cal_data *d, const mft__cal_fit *F,
-                                 const double *th, const double *cov)
+                                 const double *th, const double *cov, const double *step, const int (*bnd)[2])
 {
     static const char *const lawn[5] = {"k1", "f1", "k3", "w_open", "f2"};
     int i, p, n = 0;
     for (i = 0; i < F->nlaw; ++i) {
         snprintf(rep->pname[n], sizeof rep->pname[0], "%s", lawn[i]);
         rep->pval[n] = th[i];
-        rep->psd[n] = sqrt(fabs(cov[i * F->np + i]));
+        mft__cal_param_sd(rep, n, F, i, step, cov, bnd);
         ++n;
     }
     for (i = 0; i < mft__cal_nblock(F); ++i) {
@@ -12317,7 +12433,7 @@ static void mft__cal_fill_params(mft_cal_report *rep, const mft_cal_data *d, con
         else
             snprintf(rep->pname[n], sizeof rep->pname[0], "eta_specimen_%d", d->spec_id[i]);
         rep->pval[n] = th[q];
-        rep->psd[n] = sqrt(fabs(cov[q * F->np + q]));
+        mft__cal_param_sd(rep, n, F, q, step, cov, bnd);
         ++n;
     }
     for (p = 0; p < MFT_CAL_P_COUNT; ++p)
@@ -12325,7 +12441,7 @@ static void mft__cal_fill_params(mft_cal_report *rep, const mft_cal_data *d, con
             int q = F->pidx[p];
             snprintf(rep->pname[n], sizeof rep->pname[0], "%s", mft__cal_pnames[p]);
             rep->pval[n] = th[q];
-            rep->psd[n] = sqrt(fabs(cov[q * F->np + q]));
+            mft__cal_param_sd(rep, n, F, q, step, cov, bnd);
             ++n;
         }
     rep->np = n;
@@ -12336,7 +12452,7 @@ static void mft__cal_fill_params(mft_cal_report *rep, const mft_cal_data *d, con
     }
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) rep->effect[p] = F->use[p] ? th[F->pidx[p]] : 0.0;
     if (F->use[MFT_CAL_P_CREEP_TAU]) rep->effect[MFT_CAL_P_CREEP_TAU] = exp(th[F->pidx[MFT_CAL_P_CREEP_TAU]]);
-    mft__cal_spec_summary(rep, F, th, cov);
+    mft__cal_spec_summary(rep, F, th, cov, bnd);
 }
 
 static void mft__cal_setup(const mft_cal_data *d, mft__cal_fit *F, int nlaw, int *rset, int *roff,
@@ -13374,6 +13490,43 @@ static void mft__cal_identify(mft__cal_run *R, mft_cal_report *rep, const double
                  L ? "; " : "");
 }
 
+/* the fitted parameters that are no measurement (pstate), named in
+ * not_identified with the reason: held by the fit, or a snap force that
+ * the trials of a specimen only bound */
+static void mft__cal_sd_note(mft_cal_report *rep, const mft_cal_data *d, const mft__cal_fit *F, const int (*bnd)[2])
+{
+    char held[120] = "";
+    int i, s, k;
+    size_t L;
+    for (i = 0; i < rep->np; ++i) {
+        if (rep->pstate[i] != MFT_CAL_SD_HELD || strncmp(rep->pname[i], "dev_", 4) == 0) continue;
+        L = strlen(held);
+        snprintf(held + L, sizeof held - L, "%s%s", L ? ", " : "", rep->pname[i]);
+    }
+    L = strlen(rep->not_identified);
+    if (held[0])
+        snprintf(rep->not_identified + L, sizeof rep->not_identified - L,
+                 "%s%s: held fixed by the fit (with a rate effect the specimens' snap forces move, not the population's), "
+                 "no SD", L ? "; " : "", held);
+    for (k = 0; k < 2; ++k) {
+        int n = 0;
+        for (s = 0; s < (F->nd == 5 ? F->nspec : 1); ++s) {
+            double tl[5];
+            if (!bnd[s][k]) continue;
+            mft__cal_law_values(F, rep->theta_after_, F->nd == 5 ? s : -1, tl);
+            L = strlen(rep->not_identified);
+            snprintf(rep->not_identified + L, sizeof rep->not_identified - L, "%s%s%d (%s %.4g)",
+                     n ? ", " : L ? "; " : "", n ? "" : k ? "f2 of specimen " : "f1 of specimen ",
+                     F->nd == 5 ? d->spec_id[s] : d->spec_id[0], k ? "<=" : ">=", tl[k ? 4 : 1]);
+            ++n;
+        }
+        L = strlen(rep->not_identified);
+        if (n)
+            snprintf(rep->not_identified + L, sizeof rep->not_identified - L,
+                     " N/mm only bounded: the trials end before that snap");
+    }
+}
+
 /* law values of the median over specimens that depend on a parameter the
  * data do not fix (infinite spec_se) are named in not_identified */
 static void mft__cal_unfixed(mft_cal_report *rep)
@@ -13391,7 +13544,7 @@ static void mft__cal_unfixed(mft_cal_report *rep)
     if (!names[0]) return;
     L = strlen(rep->not_identified);
     snprintf(rep->not_identified + L, sizeof rep->not_identified - L,
-             "%s%s: a parameter they depend on moves no residual of these data", L ? "; " : "", names);
+             "%s%s: a parameter they depend on is not fixed by these data", L ? "; " : "", names);
 }
 
 /* a series compliance C the data cannot tell from softer folds (on a
@@ -13439,8 +13592,16 @@ static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *
     memcpy(rep->theta_after_, th, sizeof(double) * (size_t)F->np);
     for (i = 0; i < MFT_CAL_P_COUNT; ++i) { rep->use_after_[i] = F->use[i]; rep->use_before_[i] = 0; }
     for (i = 0; i < 5; ++i) rep->dscale_[i] = F->dscale[i];
-    mft__cal_fill_params(rep, F->d, F, th, R->cov);
-    mft__cal_identify(R, rep, th);
+    {
+        double step[MFT_CAL_MAX_PARAMS], tb[MFT_CAL_MAX_PARAMS];
+        int bnd[MFT_CAL_MAX_SPEC][2];
+        memcpy(tb, th, sizeof(double) * (size_t)F->np);
+        mft__cal_steps(R, F, tb, step);
+        mft__cal_snap_bounds(R, F, tb, rep->noise_floor * rep->noise_floor, bnd);
+        mft__cal_fill_params(rep, F->d, F, th, R->cov, step, (const int (*)[2])bnd);
+        mft__cal_identify(R, rep, th);
+        mft__cal_sd_note(rep, F->d, F, (const int (*)[2])bnd);
+    }
     mft__cal_unfixed(rep);
     mft__cal_comply_note(R, rep, th);
     names[0] = '\0';
@@ -13668,6 +13829,10 @@ static void mft__cal_put_str(mft__cal_sb *sb, const char *s)
     mft__cal_put(sb, "\"");
 }
 
+/* mft_cal_report.pstate in the text report and the JSON ("sd_status") */
+static const char *const mft__cal_sd_states[5] = {"measured", "held fixed by the fit", "lower bound",
+                                                   "upper bound", "moves no residual"};
+
 /* JSON numbers are "C"-locale by definition: whatever decimal separator
  * the caller's locale gives printf becomes '.' */
 static void mft__cal_put_num(mft__cal_sb *sb, double v)
@@ -13787,7 +13952,11 @@ MFT__DEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_dat
     mft__cal_put(&sb, "fitted parameters (SD from the covariance, scaled by s^2 and N/n_eff; rank %d, condition %.3g):\n",
                  rep->rank, rep->cond);
     for (i = 0; i < rep->np; ++i)
-        mft__cal_put(&sb, "  %-18s %12.6g +- %.3g\n", rep->pname[i], rep->pval[i], rep->psd[i]);
+        if (rep->pstate[i] == MFT_CAL_SD_OK)
+            mft__cal_put(&sb, "  %-18s %12.6g +- %.3g\n", rep->pname[i], rep->pval[i], rep->psd[i]);
+        else
+            mft__cal_put(&sb, "  %-18s %12.6g    (%s, not identified)\n", rep->pname[i], rep->pval[i],
+                         mft__cal_sd_states[rep->pstate[i]]);
     if (rep->law.nseg == 3)
         mft__cal_put(&sb, "  law: k = [%.4f, %.4f, %.4f] N/mm^2, breakpoints [%.4f, %.4f] mm\n", rep->law.k[0],
                      rep->law.k[1], rep->law.k[2], rep->law.brk[0], rep->law.brk[1]);
@@ -13862,7 +14031,7 @@ MFT__DEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t
         mft__cal_put_str(&sb, rep->pname[i]);
         mft__cal_put(&sb, ": {\"value\": "); mft__cal_put_num(&sb, rep->pval[i]);
         mft__cal_put(&sb, ", \"sd\": "); mft__cal_put_num(&sb, rep->psd[i]);
-        mft__cal_put(&sb, "}");
+        mft__cal_put(&sb, ", \"sd_status\": \"%s\"}", mft__cal_sd_states[rep->pstate[i]]);
     }
     mft__cal_put(&sb, "\n  },\n  \"law\": {\"k\": [");
     for (i = 0; i < rep->law.nseg; ++i) { mft__cal_put(&sb, "%s", i ? ", " : ""); mft__cal_put_num(&sb, rep->law.k[i]); }

@@ -21,6 +21,12 @@
  *                   friction or gravity in the model) within 3 of their
  *                   reported SD of the mean specimen; with one specimen,
  *                   the law values it names within 3 of their reported SD.
+ *                   A value the report does not call measured (pstate not
+ *                   MFT_CAL_SD_OK: held fixed by the fit, a snap force the
+ *                   trials only bound, no residual moves it; its SD is
+ *                   NaN) or names in not_identified is not judged: it has
+ *                   no SD to judge it against. A zero or infinite SD the
+ *                   report calls measured fails.
  */
 #ifndef CAL_SCORE_H
 #define CAL_SCORE_H
@@ -184,7 +190,9 @@ GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *d
             double tv, z;
             if (strcmp(rep.pname[i], "w_open") && (apparent || (strcmp(rep.pname[i], "f1") && strcmp(rep.pname[i], "f2"))))
                 continue;
-            if (strstr(rep.not_identified, rep.pname[i]) || !cal__law_truth(p, rep.pname[i], &tv, 1)) continue;
+            if (rep.pstate[i] != MFT_CAL_SD_OK || strstr(rep.not_identified, rep.pname[i]) ||
+                !cal__law_truth(p, rep.pname[i], &tv, 1))
+                continue;
             z = rep.psd[i] > 0.0 && rep.psd[i] < HUGE_VAL ? fabs(rep.pval[i] - tv) / rep.psd[i] : 1e9;
             if (z > sc->law_z) sc->law_z = z;
             sc->nlawp++;
@@ -193,7 +201,7 @@ GEN_UNUSED static int cal_score_case(const gen_protocol *p, const gen_dataset *d
         for (i = 0; i < rep.np; ++i) {
             double tv, z;
             if (!cal__law_truth(p, rep.pname[i], &tv, 1)) continue;
-            if (strstr(rep.not_identified, rep.pname[i])) continue;
+            if (rep.pstate[i] != MFT_CAL_SD_OK || strstr(rep.not_identified, rep.pname[i])) continue;
             z = rep.psd[i] > 0.0 && rep.psd[i] < HUGE_VAL ? fabs(rep.pval[i] - tv) / rep.psd[i] : 1e9;
             if (z > sc->law_z) sc->law_z = z;
             sc->nlawp++;

@@ -49,22 +49,22 @@ static gen_family matrix_family(int control, int effect)
 enum { X_RUN = 1, X_VERDICT = 2, X_RMS = 4, X_LAW = 8 };
 static const char *const matrix_expect[2][GEN_FX_COUNT] = {
     /* force:        damping friction gravity rest_offset compliance creep sensor_offset none drift temperature stiffening */
-    /* (7060, sensor offset: the report names k1, k3 with compliance_C as
-     * not identified, so the law is judged on f1, f2, w_open, one of which
-     * lies 4 SD off; 7051, creep: the law is judged on f1, f2, w_open too,
-     * and with a rate effect the population snap forces are held by LM
-     * (their specimens' deviations move), so their reported SD is 0) */
-    {"f7", "ff", "bf", "ff", "ff", "f7", "7f", "f7", "13", "33", "30"},
+    /* (7051, creep: k1, k3 are not identified beside a compliance and two
+     * specimens' trials end before their snaps, so f1, f2 are reported as
+     * bounds (no SD) and the law is judged on w_open alone, 17 SD off;
+     * 7060, sensor offset: f1, f2 bounded the same way, w_open within
+     * 0.1 SD) */
+    {"f7", "ff", "bf", "ff", "ff", "f7", "ff", "f7", "13", "33", "30"},
     /* displacement (7110, friction: at the noise, its law 3.9 SD off;
      * 7151, creep: 1.05 x the noise, its law 6.6 SD off; 7111: friction named at 3.97 x the noise, where the folds
      * slide into the negative-stiffness segment the generator keeps them
      * together and the model lets one go alone, CALIBRATION.md section 8;
      * 7120 (gravity hidden, creep chosen): the stiffnesses are not
      * identified beside a compliance and the apparent f1 of a model
-     * without gravity is off; 7140: named, at the noise, but the f1 of a
-     * specimen whose trials stop before its snap is only bounded by its
-     * data, and its SD is far too small; 7150, creep: 1.56 x the noise) */
-    {"3f", "7b", "5f", "5b", "7f", "37", "3f", "ff", "33", "33", "31"}};
+     * without gravity is off; 7140: the f1 and f2 of the specimen whose
+     * trials stop before its snaps are reported as bounds, the law judged
+     * on w_open; 7150, creep: 1.56 x the noise) */
+    {"3f", "7b", "5f", "5b", "ff", "37", "3f", "ff", "33", "33", "31"}};
 
 /* A series compliance the data cannot tell from the fold stiffnesses is
  * said as such: seeds 7140 and 7141 (displacement control, one fold, C
