@@ -12432,7 +12432,7 @@ static void mft__cal_fill_params(mft_cal_report *rep, const mft_cal_data *d, con
             snprintf(rep->pname[n], sizeof rep->pname[0], "dev_%s_spec_%d", lawn[i % F->nd], d->spec_id[i / F->nd]);
         else
             snprintf(rep->pname[n], sizeof rep->pname[0], "eta_specimen_%d", d->spec_id[i]);
-        rep->pval[n] = th[q];
+        rep->pval[n] = mft__cal_dev(F, th, i / F->nd, i % F->nd); /* the last specimen's: implied */
         mft__cal_param_sd(rep, n, F, q, step, cov, bnd);
         ++n;
     }

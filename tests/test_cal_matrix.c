@@ -89,6 +89,49 @@ static void check_compliance_note(unsigned long long seed, const mft_cal_report 
                "seed %llu: the JSON not_identified names the compliance", seed);
 }
 
+/* No parameter is reported as known exactly: each one the report calls
+ * measured has an SD > 0 and finite, every other one an SD of NaN, null in
+ * the JSON with its sd_status. Seed 7140 (displacement control): the
+ * trials of specimen 2 end before its snaps, so its f1 (and the
+ * population's, their mean) is a lower bound, named in not_identified,
+ * not a measurement (the fit put its peak on the last samples, where the
+ * residual is linear in f1 from below and flat from above). Seed 7051
+ * (force control, creep): the population snap forces, which the fit holds
+ * while the specimens' move, have no SD of 0. */
+static int param_index(const mft_cal_report *rep, const char *name)
+{
+    int i;
+    for (i = 0; i < rep->np; ++i) if (!strcmp(rep->pname[i], name)) return i;
+    return -1;
+}
+
+static void check_sd_states(unsigned long long seed, const mft_cal_report *rep)
+{
+    static char json[65536];
+    int i, bad = 0, nulls = 0, f1 = param_index(rep, "f1"), d2 = param_index(rep, "dev_f1_spec_2");
+    const char *s;
+    for (i = 0; i < rep->np; ++i) {
+        int ok = rep->pstate[i] == MFT_CAL_SD_OK;
+        if (ok ? !(rep->psd[i] > 0.0 && rep->psd[i] < HUGE_VAL) : !isnan(rep->psd[i])) ++bad;
+        nulls += !ok;
+    }
+    EXPECT_MSG(bad == 0, "seed %llu: %d parameters with an SD that does not match their state", seed, bad);
+    EXPECT_TRUE(mft_cal_report_json(rep, json, sizeof json) < sizeof json);
+    for (s = json, i = 0; (s = strstr(s, "\"sd\": null, \"sd_status\": \"")) != NULL; ++s)
+        i += strncmp(s + 26, "measured", 8) != 0;
+    EXPECT_MSG(i == nulls, "seed %llu: JSON params with sd null and a status: %d of %d", seed, i, nulls);
+    if (seed == 7140ULL) {
+        EXPECT_MSG(d2 >= 0 && rep->pstate[d2] == MFT_CAL_SD_LOWER && f1 >= 0 && rep->pstate[f1] == MFT_CAL_SD_LOWER,
+                   "seed 7140: f1 of specimen 2 and of the population reported as lower bounds");
+        EXPECT_MSG(strstr(rep->not_identified, "f1 of specimen 2 (>=") != NULL, "seed 7140: the bound named: '%.300s'",
+                   rep->not_identified);
+        EXPECT_TRUE(strstr(json, "\"dev_f1_spec_2\": {\"value\": ") && strstr(json, "\"sd_status\": \"lower bound\""));
+    }
+    if (seed == 7051ULL)
+        EXPECT_MSG(f1 >= 0 && rep->pstate[f1] != MFT_CAL_SD_OK && isnan(rep->psd[f1]),
+                   "seed 7051: the population f1 is not reported with an SD");
+}
+
 static int expect_bits(int ctrl, int e, int k)
 {
     char c = matrix_expect[ctrl][e][k];
@@ -130,6 +173,7 @@ int main(void)
                 }
                 cal_score_case(&p, &d, NULL, &sc, &rep);
                 if (sc.ran) check_compliance_note(seed, &rep);
+                if (sc.ran) check_sd_states(seed, &rep);
                 gen_dataset_free(&d);
                 secs += sc.secs;
                 ++runs;
