@@ -35,7 +35,7 @@ CFLAGS  += -fopenmp
 endif
 LAPACKE := $(wildcard /usr/include/lapacke.h)
 
-.PHONY: all test demo bench clean reading-table shard-check examples python install uninstall docs docs-calibration
+.PHONY: all test demo bench clean reading-table shard-check examples python install uninstall docs docs-calibration lab
 PREFIX  ?= /usr/local
 DESTDIR ?=
 VERSION := $(shell sed -n 's/^\#define MFT_VERSION_STRING "\(.*\)"/\1/p' mft.h)
@@ -129,6 +129,15 @@ docs: examples
 # (docs/calib_sweep.md, carried verbatim by README). Part of make docs.
 CAL_TRUTH = awk -F': ' -v tag=$(2) '{v[$$1] = $$2} END {e = v["effect"]; printf "%s_truth = %s %s, noise SD %s\n", tag, e, \
   (e in v) ? v[e] : v["amplitude"], v["noise_sd"]}' $(1) >> docs/numbers.txt
+# make lab [LAB_N=20] [LAB_SEED=1]: draw LAB_N lab-like data sets with the
+# independent generator tests/lab/labgen.py (Python 3, stdlib only), run
+# calibrate on each as README tells a user to and print the summary table
+# (out/lab/summary.md; every file under out/lab). Not part of make test.
+LAB_N    ?= 20
+LAB_SEED ?= 1
+lab: $(BUILD)/calibrate
+	python3 tests/lab/run_lab.py --n $(LAB_N) --first-seed $(LAB_SEED) --calibrate $(BUILD)/calibrate --out out/lab
+
 docs-calibration: $(BUILD)/gen_data $(BUILD)/calibrate $(BUILD)/calib_sweep
 	@mkdir -p $(BUILD)/docs docs/figures examples/data
 	@touch docs/numbers.txt; grep -v '^cal_' docs/numbers.txt > $(BUILD)/docs/numbers.tmp || true

@@ -1263,6 +1263,12 @@ typedef struct mft_cal_read_opts {
      * compression and shortening positive) or a list such as "F=-1,u=-1"
      * over F, u, ur, theta. NULL: signs as in the file. */
     const char *sign;
+    /* set-up keys for files whose preamble lacks them or names them
+     * otherwise: "folds=3,R=2 mm,control=displacement" (KEY=VALUE pairs
+     * separated by ',' or ';', keys and values as the set-up keys of
+     * docs/CALIBRATION.md section 1, specimen and sign excepted). A value
+     * given here wins over the file's. NULL: the files' keys only. */
+    const char *setup;
 } mft_cal_read_opts;
 
 /* Parse len bytes of text (need not be NUL-terminated). On MFT_ERR_PARSE,
@@ -8610,6 +8616,21 @@ static int mft__rd_hash_find(const mft__rd_hash *h, int key)
     }
 }
 
+/* the value of key whose owner[value] is who (several entries may share a
+ * key: the trials of one number in several specimens), or -1 */
+static int mft__rd_hash_find_of(const mft__rd_hash *h, int key, const int *owner, int who)
+{
+    size_t i;
+    if (!h->cap) return -1;
+    i = ((unsigned)key * 2654435761u) & (h->cap - 1);
+    for (;;) {
+        int v = h->kv[2 * i + 1];
+        if (v < 0) return -1;
+        if (h->kv[2 * i] == key && owner[v] == who) return v;
+        i = (i + 1) & (h->cap - 1);
+    }
+}
+
 static int mft__rd_hash_put(mft__rd_hash *h, int key, int val, void *ctx)
 {
     size_t i;
@@ -8662,14 +8683,16 @@ static int mft__rd_grow(void **p, size_t *cap, size_t need, size_t el, void *ctx
  * 1 force, 2 length, 3 angle; returns the factor to s, N, mm, rad, or 0 */
 static double mft__rd_unit(const char *s, const char *e, int kind)
 {
-    static const char *const nm[4][6] = {{"s", "sec", "ms", "min", "h", NULL},
-                                         {"N", "kN", "mN", NULL, NULL, NULL},
-                                         {"mm", "m", "cm", "um", "\xC2\xB5m", "\xCE\xBCm"},
-                                         {"rad", "mrad", "deg", "\xC2\xB0", NULL, NULL}};
-    static const double fac[4][6] = {{1, 1, 1e-3, 60, 3600, 0},
-                                     {1, 1e3, 1e-3, 0, 0, 0},
-                                     {1, 1e3, 10, 1e-3, 1e-3, 1e-3},
-                                     {1, 1e-3, MFT__PI / 180.0, MFT__PI / 180.0, 0, 0}};
+    /* the micro and degree signs in UTF-8, and as the single bytes of
+     * Latin-1 / Windows-1252 (0xB5, 0xB0), which many machine exports use */
+    static const char *const nm[4][7] = {{"s", "sec", "ms", "min", "h", NULL, NULL},
+                                         {"N", "kN", "mN", NULL, NULL, NULL, NULL},
+                                         {"mm", "m", "cm", "um", "\xC2\xB5m", "\xCE\xBCm", "\xB5m"},
+                                         {"rad", "mrad", "deg", "\xC2\xB0", "\xB0", NULL, NULL}};
+    static const double fac[4][7] = {{1, 1, 1e-3, 60, 3600, 0, 0},
+                                     {1, 1e3, 1e-3, 0, 0, 0, 0},
+                                     {1, 1e3, 10, 1e-3, 1e-3, 1e-3, 1e-3},
+                                     {1, 1e-3, MFT__PI / 180.0, MFT__PI / 180.0, MFT__PI / 180.0, 0, 0}};
     int i;
     for (;;) {
         mft__rd_trim(&s, &e);
@@ -8679,7 +8702,7 @@ static double mft__rd_unit(const char *s, const char *e, int kind)
     }
     if (s == e) return 1.0; /* no unit given: the canonical one */
     if (kind < 0 || kind > 3) return 1.0;
-    for (i = 0; i < 6 && nm[kind][i]; ++i)
+    for (i = 0; i < 7 && nm[kind][i]; ++i)
         if (mft__rd_eq(s, e, nm[kind][i], 0)) return fac[kind][i];
     return 0.0;
 }
@@ -8740,7 +8763,10 @@ typedef struct mft__rd_opts {
     const char *cs[MFT_CAL_COL_COUNT], *ce[MFT_CAL_COL_COUNT]; /* --columns names */
     double sign[MFT_CAL_COL_COUNT];
     int sign_set;              /* the sign option was given: it wins over a "sign:" key */
+    const char *setup;         /* the setup option (checked), applied after each file */
 } mft__rd_opts;
+
+static int mft__rd_setup(mft_cal_data *d, const char *setup);
 
 static int mft__rd_target(const char *s, const char *e)
 {
@@ -8757,6 +8783,15 @@ static int mft__rd_opts_parse(mft_cal_data *d, const mft_cal_read_opts *ro, mft_
     memset(o, 0, sizeof *o);
     for (c = 0; c < MFT_CAL_COL_COUNT; ++c) o->sign[c] = 1.0;
     if (!ro) return MFT_OK;
+    if (ro->setup) { /* checked on a scratch data set: a bad option fails before any file is read */
+        mft_cal_data scratch;
+        memset(&scratch, 0, sizeof scratch);
+        if (mft__rd_setup(&scratch, ro->setup)) {
+            memcpy(d->msg, scratch.msg, sizeof d->msg);
+            return MFT_ERR_ARG;
+        }
+        o->setup = ro->setup;
+    }
     if (ro->columns) {
         const char *p = ro->columns, *q = p + strlen(p);
         while (p < q) {
@@ -8816,10 +8851,12 @@ static int mft__rd_opts_parse(mft_cal_data *d, const mft_cal_read_opts *ro, mft_
 }
 
 /* ---- set-up keys ---- */
-#define MFT__RD_NKEY 13
+#define MFT__RD_NKEY 16
 static const char *const mft__rd_keys[MFT__RD_NKEY] = {
     "structure", "folds", "modules", "R", "l", "beta_deg", "control", "gravity", "noise_sd", "specimen",
-    "sign", "radius", "orientation"};
+    "sign", "radius", "orientation", "diameter", "control_mode", "number_of_folds"};
+/* keys 11.. are other names of the keys 0..10 (a diameter is halved) */
+static const int mft__rd_key_of[MFT__RD_NKEY] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 3, 7, 3, 6, 1};
 
 /* value text [vs, ve) = number and optional unit; kind as mft__rd_unit */
 static int mft__rd_key_num(const char *vs, const char *ve, int kind, double *x, int *bad_unit)
@@ -8847,7 +8884,7 @@ static int mft__rd_key(mft_cal_data *d, int line, const char *p, const char *q, 
                                                            "horizontal"};
     const char *colon = p, *ks, *ke, *vs, *ve;
     char det[96];
-    int idx = -1, i, bu = 0;
+    int idx = -1, i, bu = 0, half;
     double x = 0.0;
     while (colon < q && *colon != ':') ++colon;
     if (colon == q) return MFT_OK; /* a plain comment */
@@ -8857,8 +8894,8 @@ static int mft__rd_key(mft_cal_data *d, int line, const char *p, const char *q, 
     if (ks == ke) return MFT_OK;
     for (i = 0; i < MFT__RD_NKEY; ++i)
         if (mft__rd_eq(ks, ke, mft__rd_keys[i], 1)) idx = i;
-    if (idx == 11) idx = 3;      /* radius */
-    if (idx == 12) idx = 7;      /* orientation */
+    half = idx == 13; /* diameter */
+    if (idx >= 0) idx = mft__rd_key_of[idx];
     if (idx < 0) {
         if (d->nignored < MFT_CAL_MAX_IGNORED)
             mft__rd_copy_clean(d->ignored[d->nignored], sizeof d->ignored[0], ks, ve);
@@ -8896,6 +8933,7 @@ static int mft__rd_key(mft_cal_data *d, int line, const char *p, const char *q, 
                 return mft__rd_fail(d, line, 0, "must be in [0, 1e6] mm", det);
             d->noise_sd = x;
         } else {
+            if (half) x *= 0.5;
             if (!(x > 0.0 && x <= MFT__RD_LEN_LIMIT))
                 return mft__rd_fail(d, line, 0, "must be a length in (0, 1e6] mm", det);
             if (idx == 3) d->R = x; else d->l = x;
@@ -8910,9 +8948,20 @@ static int mft__rd_key(mft_cal_data *d, int line, const char *p, const char *q, 
         d->beta_deg = x;
         break;
     case 6:
-        if (mft__rd_eq(vs, ve, "force", 1)) d->control = 0;
-        else if (mft__rd_eq(vs, ve, "displacement", 1) || mft__rd_eq(vs, ve, "position", 1)) d->control = 1;
-        else return mft__rd_fail(d, line, 0, "control must be force or displacement", NULL);
+        {   /* the words testing machines use for the controlled quantity */
+            static const char *const wf[] = {"force", "load", "force_control", "load_control", NULL};
+            static const char *const wd[] = {"displacement", "position", "crosshead", "stroke", "extension",
+                                             "displacement_control", "position_control", "crosshead_control",
+                                             "stroke_control", NULL};
+            int v = -1;
+            for (i = 0; wf[i]; ++i) if (mft__rd_eq(vs, ve, wf[i], 1)) v = 0;
+            for (i = 0; wd[i]; ++i) if (mft__rd_eq(vs, ve, wd[i], 1)) v = 1;
+            if (v < 0)
+                return mft__rd_fail(d, line, 0,
+                                    "control must be force or displacement (also read: load, position, crosshead, "
+                                    "stroke, extension)", NULL);
+            d->control = v;
+        }
         break;
     case 7:
         for (i = 0; i < MFT_CAL_GRAVITY_COUNT; ++i)
@@ -8943,6 +8992,45 @@ static int mft__rd_key(mft_cal_data *d, int line, const char *p, const char *q, 
         else
             return mft__rd_fail(d, line, 0, "sign must be tension positive or compression positive", NULL);
         break;
+    }
+    return MFT_OK;
+}
+
+/* the setup option "key=value,key=value" applied to d (a value given here
+ * replaces the file's); MFT_ERR_ARG with msg "setup option: ..." */
+static int mft__rd_setup(mft_cal_data *d, const char *setup)
+{
+    const char *p = setup, *q = setup + strlen(setup);
+    unsigned seen = 0;
+    int dummy = 0, has = 0;
+    while (p < q) {
+        const char *e = p, *eq, *ks, *ke;
+        char buf[128], det[64];
+        int idx = -1, i, n;
+        while (e < q && *e != ',' && *e != ';') ++e;
+        for (eq = p; eq < e && *eq != '='; ++eq) {}
+        ks = p; ke = eq;
+        mft__rd_trim(&ks, &ke);
+        mft__rd_copy_clean(det, sizeof det, p, e);
+        for (i = 0; eq < e && i < MFT__RD_NKEY; ++i)
+            if (mft__rd_eq(ks, ke, mft__rd_keys[i], 1)) idx = mft__rd_key_of[i];
+        if (eq == e || idx < 0 || idx == 9 || idx == 10) {
+            snprintf(d->msg, sizeof d->msg, "setup option: '%.30s': use KEY=VALUE, KEY one of structure, folds, "
+                     "modules, R, l, beta_deg, control, gravity, noise_sd", det);
+            return MFT_ERR_ARG;
+        }
+        n = snprintf(buf, sizeof buf, "%.*s: %.*s", (int)(eq - p), p, (int)(e - eq - 1), eq + 1);
+        if (n < 0 || n >= (int)sizeof buf ||
+            mft__rd_key(d, 0, buf, buf + n, &seen, 0, &dummy, &has) != MFT_OK) {
+            char m[sizeof d->msg];
+            memcpy(m, d->msg, sizeof m);
+            if (n < 0 || n >= (int)sizeof buf) snprintf(m, sizeof m, "too long");
+            snprintf(d->msg, sizeof d->msg, "setup option: '%.40s': %.100s", det, m);
+            d->err_line = 0;
+            return MFT_ERR_ARG;
+        }
+        d->key_line_[idx] = d->header_line_ > 0 ? d->header_line_ : 1; /* declared, for several files */
+        p = e < q ? e + 1 : e;
     }
     return MFT_OK;
 }
@@ -8979,6 +9067,57 @@ static int mft__rd_preamble(mft_cal_data *d, int line, const char *p, const char
         }
     }
     return mft__rd_key(d, line, buf, buf + n, seen, 0, spec_key, has_spec_key);
+}
+
+/* [p, q) is the same text as [s, e) */
+static int mft__rd_same(const char *p, const char *q, const char *s, const char *e)
+{
+    return s && (size_t)(q - p) == (size_t)(e - s) && memcmp(p, s, (size_t)(q - p)) == 0;
+}
+
+/* a data-section line whose first field is "Key: ..." (a letter first) */
+static int mft__rd_key_line(const mft__rd_fld *f, int nf)
+{
+    const char *c;
+    if (nf < 1 || f[0].s == f[0].e) return 0;
+    if (!((*f[0].s >= 'A' && *f[0].s <= 'Z') || (*f[0].s >= 'a' && *f[0].s <= 'z'))) return 0;
+    for (c = f[0].s; c < f[0].e; ++c)
+        if (*c == ':') return 1;
+    return 0;
+}
+
+/* A "Key: value" line among the data rows, as exports of several blocks
+ * write them (a block per specimen, each with its preamble): unknown keys are
+ * kept as ignored, "specimen" starts the rows of that specimen (when the file
+ * has no specimen column), and a set-up key may repeat the value the earlier
+ * rows were read with but not change it. */
+static int mft__rd_block_key(mft_cal_data *d, int line, const char *p, const char *q, int *spec_key,
+                             int *has_spec_key, int *new_block)
+{
+    mft_cal_data copy = *d, *tmp = &copy; /* the key reader writes scalars only */
+    unsigned seen = 0;
+    int sk = *spec_key, hk = 0, rc, i;
+    rc = mft__rd_preamble(tmp, line, p, q, &seen, &sk, &hk);
+    if (rc) {
+        d->err_line = tmp->err_line;
+        d->err_field = tmp->err_field;
+        memcpy(d->msg, tmp->msg, sizeof d->msg);
+    } else if (tmp->structure != d->structure || tmp->folds != d->folds || tmp->modules != d->modules ||
+               tmp->R != d->R || tmp->l != d->l || tmp->beta_deg != d->beta_deg || tmp->control != d->control ||
+               tmp->gravity != d->gravity || tmp->noise_sd != d->noise_sd || tmp->sign_key_ != d->sign_key_) {
+        for (i = 0; i < 11 && !(seen & (1u << i)); ++i) {}
+        rc = mft__rd_fail(d, line, 0, "set-up key among the data rows changes the value the rows above were read "
+                          "with", mft__rd_keys[i < 11 ? i : 0]);
+    } else {
+        d->nignored = tmp->nignored;
+        memcpy(d->ignored, tmp->ignored, sizeof d->ignored);
+        if (hk) {
+            *new_block = 1;
+            *spec_key = sk;
+            *has_spec_key = 1;
+        }
+    }
+    return rc;
 }
 
 /* ---- the parser ---- */
@@ -9209,8 +9348,10 @@ static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mf
     mft__rd_fld f[MFT__RD_MAXF + 1];
     size_t i, pos = 0;
     int line = 0, state = 0, ncols = 0, colmap[MFT__RD_MAXF + 1], c, rc = MFT_OK, cur_trial = 0,
-        cur_spec = 0, auto_trial = 0, cand_line = 0, spec_key = 0, has_spec_key = 0, mark_seen = 0;
-    double hunit[MFT__RD_MAXF + 1], fac[MFT_CAL_COL_COUNT], last_t = 0.0;
+        cur_spec = 0, auto_trial = 0, cand_line = 0, spec_key = 0, has_spec_key = 0, mark_seen = 0,
+        new_block = 0, after_hdr = 0;
+    double hunit[MFT__RD_MAXF + 1], fac[MFT_CAL_COL_COUNT], last_t = 0.0, trial_t0 = 0.0;
+    const char *hdr_s = NULL, *hdr_e = NULL, *uni_s = NULL, *uni_e = NULL; /* header and units row */
     int shift[MFT_CAL_COL_COUNT];
     unsigned seen = 0;
     char det[120], cand[48];
@@ -9251,6 +9392,8 @@ static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mf
                 ncols = nf;
                 d->sep = sep;
                 d->header_line_ = line;
+                hdr_s = p;
+                hdr_e = q;
                 state = 1;
                 { /* every later line may be a data row: one block of the kept columns */
                     size_t rows = 1, nk = 0, at = pos;
@@ -9293,8 +9436,15 @@ static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mf
             continue;
         }
         {
-            int nf = mft__rd_split(p, q, d->sep, f, MFT__RD_MAXF), tr, sp, anynum = 0, mk;
+            int nf, tr, sp, anynum = 0, mk, si;
             double v[MFT_CAL_COL_COUNT], x;
+            if (state == 2 && mft__rd_same(p, q, hdr_s, hdr_e)) { /* the header again: a new block */
+                new_block = after_hdr = 1;
+                continue;
+            }
+            if (state == 2 && after_hdr && mft__rd_same(p, q, uni_s, uni_e)) { after_hdr = 0; continue; }
+            after_hdr = 0;
+            nf = mft__rd_split(p, q, d->sep, f, MFT__RD_MAXF);
             if (nf < 0) { rc = mft__rd_fail(d, line, 0, "unterminated quote", NULL); break; }
             if (nf == ncols + 1 && f[nf - 1].s == f[nf - 1].e) --nf; /* trailing separator */
             if (state == 1) {
@@ -9302,10 +9452,25 @@ static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mf
                     if (colmap[i] >= 0 && !mft__rd_field_num(f[i].s, f[i].e, d->sep != ',' || f[i].quoted, 0, &x, &mk)) anynum = 1;
                 if (!anynum) { /* a units row */
                     rc = mft__rd_units(d, f, nf, colmap, ncols, hunit, line);
+                    uni_s = p;
+                    uni_e = q;
                     state = 2;
                     continue;
                 }
                 state = 2;
+            }
+            if (mft__rd_key_line(f, nf)) { /* "Key: value" of a block's preamble */
+                if ((rc = mft__rd_block_key(d, line, p, q, &spec_key, &has_spec_key, &new_block))) break;
+                continue;
+            }
+            for (i = 0, anynum = 0; i < (size_t)nf && !anynum; ++i)
+                anynum = !mft__rd_field_num(f[i].s, f[i].e, d->sep != ',' || f[i].quoted, 0, &x, &mk);
+            if (!anynum) {
+                char txt[40];
+                mft__rd_copy_clean(txt, sizeof txt, p, q);
+                rc = mft__rd_fail(d, line, 0, "text among the data rows (a footer? a block of rows starts with the "
+                                  "header line again)", txt);
+                break;
             }
             if (nf > ncols) {
                 snprintf(det, sizeof det, "found %d, expected %d", nf, ncols);
@@ -9363,18 +9528,19 @@ static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mf
             if (!d->has[MFT_CAL_COL_SPECIMEN] && has_spec_key) v[MFT_CAL_COL_SPECIMEN] = spec_key;
             tr = (int)v[MFT_CAL_COL_TRIAL];
             sp = (int)v[MFT_CAL_COL_SPECIMEN];
-            if (!d->has[MFT_CAL_COL_TRIAL]) { /* no trial column: one trial per specimen block */
-                if (d->n > 0 && sp != cur_spec) ++auto_trial;
+            if (!d->has[MFT_CAL_COL_TRIAL]) { /* no trial column: a new trial per specimen, block or t restart */
+                if (d->n > 0 && (sp != cur_spec || new_block || (d->has[MFT_CAL_COL_T] && v[MFT_CAL_COL_T] <= trial_t0)))
+                    ++auto_trial;
                 tr = auto_trial;
             }
-            if (d->n == 0 || tr != cur_trial) {
-                int si;
-                if (mft__rd_hash_find(&st.trials, tr) >= 0) {
-                    snprintf(det, sizeof det, "trial %d", tr);
+            new_block = 0;
+            if (d->n == 0 || tr != cur_trial || sp != cur_spec) { /* a trial is (specimen, trial number) */
+                si = mft__rd_hash_find(&st.specs, sp);
+                if (si >= 0 && mft__rd_hash_find_of(&st.trials, tr, st.tsp, si) >= 0) {
+                    snprintf(det, sizeof det, "trial %d of specimen %d", tr, sp);
                     rc = mft__rd_fail(d, line, 0, "rows of a trial must be contiguous", det);
                     break;
                 }
-                si = mft__rd_hash_find(&st.specs, sp);
                 if (si < 0) {
                     si = d->nspec;
                     if ((rc = mft__rd_grow((void **)&st.sid, &st.spcap, (size_t)d->nspec + 1, sizeof(int), alloc_ctx)) ||
@@ -9400,15 +9566,12 @@ static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mf
                 d->ntrial++;
                 cur_trial = tr;
                 cur_spec = sp;
-            } else {
-                if (sp != cur_spec) {
-                    rc = mft__rd_fail(d, line, 0, "specimen changes within a trial", NULL);
-                    break;
-                }
-                if (d->has[MFT_CAL_COL_T] && !(v[MFT_CAL_COL_T] > last_t)) {
-                    rc = mft__rd_fail(d, line, 0, "t must increase strictly within a trial", NULL);
-                    break;
-                }
+                trial_t0 = v[MFT_CAL_COL_T];
+            } else if (d->has[MFT_CAL_COL_T] && !(v[MFT_CAL_COL_T] > last_t)) {
+                char tdet[64];
+                snprintf(tdet, sizeof tdet, "%.6g after %.6g s", v[MFT_CAL_COL_T], last_t);
+                rc = mft__rd_fail(d, line, 0, "t must increase strictly within a trial", tdet);
+                break;
             }
             last_t = v[MFT_CAL_COL_T];
             if ((size_t)d->n >= st.rowcap) { rc = mft__rd_fail(d, line, 0, "internal: row count", NULL); break; }
@@ -9426,6 +9589,7 @@ static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mf
             rc = mft__rd_fail(d, line, 0, "no header line naming the columns F and u (e.g. trial,specimen,t,F,u)", NULL);
     }
     if (!rc && d->n == 0) rc = mft__rd_fail(d, line, 0, "no data rows", NULL);
+    if (!rc && o->setup) rc = mft__rd_setup(d, o->setup); /* checked already: cannot fail */
     d->decimal_comma = mark_seen == ',';
     d->spec_source = d->has[MFT_CAL_COL_SPECIMEN] ? MFT_CAL_SPEC_COLUMN
                    : has_spec_key ? MFT_CAL_SPEC_KEY : MFT_CAL_SPEC_NONE;

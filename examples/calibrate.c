@@ -6,6 +6,8 @@
  *   ./calibrate SPEC1.csv SPEC2.csv ... [--columns t=Time,u=Extension,F=Load]
  *               [--sign compression-positive]   (one file per specimen, a
  *               machine's export: docs/CALIBRATION.md section 1)
+ *               [--setup "folds=3,R=2 mm,control=displacement"]   (set-up keys
+ *               the files lack or name otherwise; a value here wins)
  *   ./calibrate            (no file: generates out/demo.csv with a hidden effect
  *                           and calibrates it)
  *
@@ -292,6 +294,7 @@ static int usage(void)
 {
     fprintf(stderr, "usage: calibrate [DATA.csv ...] [--json FILE] [--svg FILE [--trial N]] [--quiet]\n"
                     "                 [--columns t=Time,u=Extension,F=Load] [--sign compression-positive]\n"
+                    "                 [--setup \"folds=3,R=2 mm,control=displacement\"]\n"
                     "                 [--cft CFT.csv] [--cft-helic HCFT.csv] [--circ k1,k2,k3,l1,l2] [--helic K]\n"
                     "                 [--numbers FILE --tag TAG]   (append the figures README quotes)\n"
                     "       calibrate --demo-mft [--json FILE] [--svg FILE]\n");
@@ -373,6 +376,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--demo-mft")) demo_mft = 1;
         else if (!strcmp(argv[i], "--columns") && i + 1 < argc) ro.columns = argv[++i];
         else if (!strcmp(argv[i], "--sign") && i + 1 < argc) ro.sign = argv[++i];
+        else if (!strcmp(argv[i], "--setup") && i + 1 < argc) ro.setup = argv[++i];
         else if (!strcmp(argv[i], "--circ") && i + 1 < argc && parse_list(argv[i + 1], v, 5) == 5) {
             double b[2] = {v[3], v[4]};
             ++i;

@@ -676,6 +676,130 @@ static void test_fuzz(void)
     EXPECT_TRUE(ok > 100 && ok < 20000);
 }
 
+/* 10. exports as lab machines write them beyond one block of one trial:
+ * trials whose time restarts (no trial column), trial numbers restarting
+ * per specimen, blocks that repeat the header with a "Specimen:" line,
+ * Latin-1 micro and degree signs, the control and diameter keys machines
+ * use, and the setup option for keys a file lacks */
+static void test_lab_exports(void)
+{
+    mft_cal_data d;
+    mft_cal_read_opts ro;
+    int rc;
+    memset(&ro, 0, sizeof ro);
+    /* one file, three trials one after the other, t restarting each time */
+    rc = load_str(&d, "R: 2 mm\nFolds: 3\n\"Time\";\"Extension\";\"Load\"\n\"s\";\"mm\";\"N\"\n"
+                      "0,1;0,01;0,1\n0,2;0,02;0,2\n0,3;0,03;0,3\n0,1;0,5;-0,1\n0,2;0,4;-0,2\n0,05;0,7;1,5\n", NULL);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    if (rc == MFT_OK) {
+        EXPECT_EQ_INT(d.n, 6);
+        EXPECT_EQ_INT(d.ntrial, 3);
+        EXPECT_TRUE(d.trial_start[1] == 3 && d.trial_start[2] == 5 && d.trial_start[3] == 6);
+        EXPECT_NEAR(d.col[MFT_CAL_COL_U][3], 0.5, 0.0);
+        EXPECT_NEAR(d.col[MFT_CAL_COL_F][4], -0.2, 0.0);
+        EXPECT_NEAR(d.col[MFT_CAL_COL_T][5], 0.05, 0.0);
+        mft_cal_data_free(&d);
+    }
+    /* a t that falls back but not to the trial's start is still an error, with both times */
+    rc = load_str(&d, "F,u,t\n0,0,0.1\n0,0,0.3\n0,0,0.2\n", NULL);
+    EXPECT_EQ_INT(rc, MFT_ERR_PARSE);
+    EXPECT_TRUE(d.err_line == 4 && has_sub(d.msg, "t must increase") && has_sub(d.msg, "0.2 after 0.3"));
+    /* trial numbers that restart with each specimen: (specimen, trial) is the trial */
+    rc = load_str(&d, "# R: 2\n# folds: 3\nSpecimen,Cycle,Time,Extension,Load\n1,1,0.1,0.01,0.1\n1,1,0.2,0.02,0.2\n"
+                      "1,2,0.1,0.03,0.3\n2,1,0.1,0.04,0.4\n2,1,0.2,0.05,0.5\n2,2,0.1,0.06,0.6\n", NULL);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    if (rc == MFT_OK) {
+        EXPECT_EQ_INT(d.ntrial, 4);
+        EXPECT_EQ_INT(d.nspec, 2);
+        EXPECT_TRUE(d.trial_id[2] == 1 && d.spec_id[d.trial_spec[2]] == 2 && d.trial_start[2] == 3);
+        EXPECT_TRUE(d.trial_id[3] == 2 && d.spec_id[d.trial_spec[3]] == 2);
+        EXPECT_NEAR(d.col[MFT_CAL_COL_F][5], 0.6, 0.0);
+        mft_cal_data_free(&d);
+    }
+    /* ... but a trial of one specimen coming back after another is not contiguous */
+    rc = load_str(&d, "Specimen,Cycle,F,u\n1,1,0,0\n2,1,0,0\n1,1,0,0\n", NULL);
+    EXPECT_EQ_INT(rc, MFT_ERR_PARSE);
+    EXPECT_TRUE(d.err_line == 4 && has_sub(d.msg, "contiguous") && has_sub(d.msg, "trial 1 of specimen 1"));
+    /* blocks: each specimen with its preamble lines and the header (and units row) again */
+    rc = load_str(&d, "Test report\r\nR: 2 mm\r\nFolds: 3\r\nSpecimen: CFT-1\r\n\"Time\";\"Extension\";\"Load\"\r\n"
+                      "\"s\";\"mm\";\"kN\"\r\n0,1;0,01;0,0001\r\n0,2;0,02;0,0002\r\n\r\n"
+                      "Specimen: CFT-2\r\nR: 2,0 mm\r\nOperator: N.N.\r\n\"Time\";\"Extension\";\"Load\"\r\n"
+                      "\"s\";\"mm\";\"kN\"\r\n0,1;0,03;0,0003\r\n0,2;0,04;0,0004\r\n", NULL);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    if (rc == MFT_OK) {
+        EXPECT_EQ_INT(d.n, 4);
+        EXPECT_EQ_INT(d.ntrial, 2);
+        EXPECT_EQ_INT(d.nspec, 2);
+        EXPECT_TRUE(d.spec_id[d.trial_spec[0]] == 1 && d.spec_id[d.trial_spec[1]] == 2);
+        EXPECT_NEAR(d.col[MFT_CAL_COL_F][2], 0.3, 1e-15); /* kN of the units row, in every block */
+        EXPECT_NEAR(d.col[MFT_CAL_COL_U][3], 0.04, 0.0);
+        EXPECT_TRUE(d.nignored >= 1);
+        mft_cal_data_free(&d);
+    }
+    /* a block that changes a set-up value is refused, naming the key */
+    rc = load_str(&d, "R: 2 mm\nFolds: 3\nTime,Extension,Load\n0.1,0,0\nSpecimen: 2\nR: 3 mm\nTime,Extension,Load\n"
+                      "0.1,0,0\n", NULL);
+    EXPECT_EQ_INT(rc, MFT_ERR_PARSE);
+    EXPECT_TRUE(d.err_line == 6 && has_sub(d.msg, "changes the value") && has_sub(d.msg, ": R"));
+    /* a footer line: named as text among the data rows */
+    rc = load_str(&d, "R: 2 mm\nTime,Extension,Load\n0.1,0,0\n0.2,0,0\nEnd of data\n", NULL);
+    EXPECT_EQ_INT(rc, MFT_ERR_PARSE);
+    EXPECT_TRUE(d.err_line == 5 && has_sub(d.msg, "text among the data rows") && has_sub(d.msg, "End of data"));
+    /* Latin-1 (Windows-1252) micro and degree signs in the units */
+    rc = load_str(&d, "R: 2 mm\nTime [s]\tCrosshead [\xB5m]\tForce [N]\tSlope [\xB0]\n0,1\t10\t0,1\t90\n", NULL);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    if (rc == MFT_OK) {
+        EXPECT_NEAR(d.col[MFT_CAL_COL_U][0], 0.01, 1e-17);
+        EXPECT_NEAR(d.col[MFT_CAL_COL_THETA][0], 2.0 * atan(1.0), 1e-15);
+        mft_cal_data_free(&d);
+    }
+    /* the words machines use: "Control mode: Position", a diameter, "Number of folds" */
+    rc = load_str(&d, "Control mode: Position\nDiameter: 5 mm\nNumber of folds: 4\nTime,Extension,Load\n0.1,0,0\n", NULL);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    if (rc == MFT_OK) {
+        EXPECT_TRUE(d.control == 1 && d.folds == 4);
+        EXPECT_NEAR(d.R, 2.5, 0.0);
+        mft_cal_data_free(&d);
+    }
+    rc = load_str(&d, "Control mode: Stroke control\nR: 2\nTime,Extension,Load\n0.1,0,0\n", NULL);
+    EXPECT_TRUE(rc == MFT_OK && d.control == 1);
+    if (rc == MFT_OK) mft_cal_data_free(&d);
+    /* the setup option: keys the file lacks, and a value that wins over the file's */
+    ro.setup = "folds=5, R=1,5 mm";
+    rc = load_str(&d, "Control: force\nTime,Extension,Load\n0.1,0,0\n", &ro);
+    EXPECT_EQ_INT(rc, MFT_ERR_ARG); /* ',' separates the pairs: "5 mm" is no pair */
+    EXPECT_TRUE(has_sub(d.msg, "setup option") && has_sub(d.msg, "5 mm"));
+    ro.setup = "folds=5; R=1500 um; control=displacement";
+    rc = load_str(&d, "Control: force\nFolds: 3\nTime,Extension,Load\n0.1,0,0\n", &ro);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    if (rc == MFT_OK) {
+        EXPECT_TRUE(d.folds == 5 && d.control == 1);
+        EXPECT_NEAR(d.R, 1.5, 1e-15);
+        mft_cal_data_free(&d);
+    }
+    ro.setup = "folds=sixty";
+    rc = load_str(&d, "Time,Extension,Load\n0.1,0,0\n", &ro);
+    EXPECT_TRUE(rc == MFT_ERR_ARG && has_sub(d.msg, "setup option") && has_sub(d.msg, "1..64"));
+    ro.setup = "specimen=3";
+    rc = load_str(&d, "Time,Extension,Load\n0.1,0,0\n", &ro);
+    EXPECT_TRUE(rc == MFT_ERR_ARG && has_sub(d.msg, "KEY one of"));
+    {   /* several files: the option holds for each, so they agree */
+        const char *paths[2];
+        paths[0] = tpath(1, "lab_a.txt");
+        paths[1] = tpath(2, "lab_b.txt");
+        EXPECT_TRUE(write_text(paths[0], "R: 2 mm\nTime,Extension,Load\n0.1,0,0\n", 35) == 0);
+        EXPECT_TRUE(write_text(paths[1], "R: 2 mm\nFolds: 2\nTime,Extension,Load\n0.1,0,1\n", 45) == 0);
+        ro.setup = "folds=3";
+        rc = mft_cal_load_files(&d, 2, paths, &ro, NULL);
+        EXPECT_EQ_INT(rc, MFT_OK);
+        if (rc == MFT_OK) {
+            EXPECT_TRUE(d.folds == 3 && d.nspec == 2 && d.n == 2);
+            EXPECT_NEAR(d.col[MFT_CAL_COL_F][1], 1.0, 0.0);
+            mft_cal_data_free(&d);
+        }
+    }
+}
+
 int main(void)
 {
     const char *base = getenv("TMPDIR");
@@ -699,6 +823,7 @@ int main(void)
     test_locale();
     test_round_trip();
     test_fuzz();
+    test_lab_exports();
     {
         char cmd[400];
         snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmpdir);
