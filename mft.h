@@ -8740,12 +8740,27 @@ static int mft__rd_alias(const char *s, const char *e)
     return -1;
 }
 
-/* split a header field "Load (kN)" / "Load [kN]" into name and unit */
+/* split a header field "Load (kN)" / "Load [kN]" / "Load/kN" into name and
+ * unit (after a '/' only a unit the reader knows: "Load/Unload" stays a name) */
 static void mft__rd_name_unit(const char *s, const char *e, const char **ne, const char **us)
 {
     const char *p = e;
     *ne = e;
     *us = e;
+    for (p = e; p > s && p[-1] != '/'; --p) {}
+    if (p > s + 1) { /* p: after the last '/' */
+        const char *a = p, *b = e;
+        int kind;
+        mft__rd_trim(&a, &b);
+        for (kind = 0; kind < 4 && a < b; ++kind)
+            if (mft__rd_unit(a, b, kind) != 0.0) {
+                *ne = p - 1;
+                *us = p;
+                while (*ne > s && mft__rd_space((*ne)[-1])) --*ne;
+                return;
+            }
+    }
+    p = e;
     if (s < e && (e[-1] == ')' || e[-1] == ']')) {
         char open = e[-1] == ')' ? '(' : '[';
         for (p = e - 1; p > s; --p)
@@ -9387,6 +9402,7 @@ static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mf
             double x;
             if (nf < 0) { rc = mft__rd_fail(d, line, 0, "unterminated quote", NULL); break; }
             if (nf > 32) { rc = mft__rd_fail(d, line, 0, "more than 32 columns", NULL); break; }
+            while (nf > 1 && f[nf - 1].s == f[nf - 1].e) --nf; /* empty fields a spreadsheet pads with */
             if (mft__rd_header(d, o, f, nf, colmap, hunit, line, &rc)) {
                 if (rc) break;
                 ncols = nf;
@@ -9446,7 +9462,7 @@ static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mf
             after_hdr = 0;
             nf = mft__rd_split(p, q, d->sep, f, MFT__RD_MAXF);
             if (nf < 0) { rc = mft__rd_fail(d, line, 0, "unterminated quote", NULL); break; }
-            if (nf == ncols + 1 && f[nf - 1].s == f[nf - 1].e) --nf; /* trailing separator */
+            while (nf > ncols && f[nf - 1].s == f[nf - 1].e) --nf; /* trailing separators */
             if (state == 1) {
                 for (i = 0; i < (size_t)nf && i < (size_t)ncols; ++i) /* kept columns only */
                     if (colmap[i] >= 0 && !mft__rd_field_num(f[i].s, f[i].e, d->sep != ',' || f[i].quoted, 0, &x, &mk)) anynum = 1;

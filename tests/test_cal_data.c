@@ -745,6 +745,25 @@ static void test_lab_exports(void)
     rc = load_str(&d, "R: 2 mm\nTime,Extension,Load\n0.1,0,0\n0.2,0,0\nEnd of data\n", NULL);
     EXPECT_EQ_INT(rc, MFT_ERR_PARSE);
     EXPECT_TRUE(d.err_line == 5 && has_sub(d.msg, "text among the data rows") && has_sub(d.msg, "End of data"));
+    /* a spreadsheet's padding: empty fields after the last column, in any number */
+    rc = load_str(&d, "R:;2 mm;;;\nFolds:;3;;;\nTime;Extension;Load;;\ns;mm;kN;;\n0,1;0,01;0,1;;\n0,2;0,02;0,2;;;\n"
+                      "0,3;0,03;0,3\n", NULL);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    if (rc == MFT_OK) {
+        EXPECT_TRUE(d.n == 3 && d.folds == 3 && d.R == 2.0);
+        EXPECT_NEAR(d.col[MFT_CAL_COL_F][2], 300.0, 1e-12);
+        mft_cal_data_free(&d);
+    }
+    /* units after a slash (Time/s, Load/kN); "Load/Unload" is a name, not a unit */
+    rc = load_str(&d, "Time/ms,Load/Unload,Extension / um,Load/kN\n100,7,250,0.002\n", NULL);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    if (rc == MFT_OK) {
+        EXPECT_NEAR(d.col[MFT_CAL_COL_T][0], 0.1, 1e-16);
+        EXPECT_NEAR(d.col[MFT_CAL_COL_U][0], 0.25, 1e-16);
+        EXPECT_NEAR(d.col[MFT_CAL_COL_F][0], 2.0, 1e-15);
+        EXPECT_TRUE(d.nignored == 1 && strcmp(d.colname[MFT_CAL_COL_F], "Load") == 0);
+        mft_cal_data_free(&d);
+    }
     /* Latin-1 (Windows-1252) micro and degree signs in the units */
     rc = load_str(&d, "R: 2 mm\nTime [s]\tCrosshead [\xB5m]\tForce [N]\tSlope [\xB0]\n0,1\t10\t0,1\t90\n", NULL);
     EXPECT_EQ_INT(rc, MFT_OK);

@@ -406,7 +406,7 @@ def build_run(seed, args):
                 tr.append(("cyc", legs, 0.0, False))
             else:
                 wopen0 = lw.w_open(0.0)
-                v = rate * 0.25  # mm/s
+                v = rate * 2.0  # mm/s: 0.1-0.8 and 3-8 times that
                 legs = []
                 x = 0.0
                 for c in range(rng.randint(1, 2)):
@@ -475,7 +475,7 @@ def build_run(seed, args):
 
 # ---------------------------------------------------------------- writers
 
-STYLES = ["zwick", "instron", "tabbed", "mts", "plainish"]
+STYLES = ["zwick", "instron", "tabbed", "mts", "plainish", "series", "blocks"]
 
 
 def fmt(x, nd, comma):
@@ -485,95 +485,135 @@ def fmt(x, nd, comma):
     return s.replace(".", ",") if comma else s
 
 
+def style_of(style, rng):
+    """separator, decimal comma, column names (trial, t, u, F), units, a units
+    row, quoting, extra calibrate options"""
+    S = {"trial": True, "spec_col": False, "one_file": False, "blocks": False, "latin1": False, "args": []}
+    if style == "zwick":
+        S.update(sep=";", comma=rng.random() < 0.8, quote=True, unitrow=True,
+                 names=["Test no", "Time", "Standard travel", "Standard force"],
+                 units=["", "s", "mm", "kN" if rng.random() < 0.5 else "N"])
+        S["trial"] = rng.random() < 0.5  # without it, time restarts at each trial
+    elif style == "instron":
+        S.update(sep=",", comma=False, quote=True, unitrow=True, names=["Cycle", "Time", "Extension", "Load"],
+                 units=["", "(s)", "(mm)", "(N)"])
+    elif style == "tabbed":
+        S.update(sep="\t", comma=rng.random() < 0.5, quote=False, unitrow=False,
+                 names=["Run", "Time [s]", "Crosshead [\xb5m]" if rng.random() < 0.5 else "Crosshead [mm]",
+                        "Force [N]"], units=None)
+        S["latin1"] = True
+    elif style == "mts":
+        S.update(sep=rng.choice([",", ";", "\t"]), comma=False, quote=rng.random() < 0.5, unitrow=True,
+                 names=["Segment", "Running Time", "Axial Displacement", "Axial Force"],
+                 units=["", "ms" if rng.random() < 0.5 else "sec", "mm", "N"])
+        S["args"] = ["--columns", "trial=Segment,t=Running Time,u=Axial Displacement,F=Axial Force"]
+    elif style == "series":  # one file: specimen and cycle columns, cycles restart per specimen
+        S.update(sep=";", comma=True, quote=False, unitrow=True, names=["Cycle", "Time", "Elongation", "Force"],
+                 units=["", "s", "mm", "N"], spec_col=True, one_file=True)
+    elif style == "blocks":  # one file: a block per specimen, each with its preamble and header
+        S.update(sep="\t", comma=rng.random() < 0.5, quote=True, unitrow=True,
+                 names=["Test no", "Time", "Extension", "Load"], units=["", "s", "mm", "N"], one_file=True, blocks=True)
+    else:
+        S.update(sep=",", comma=False, quote=False, unitrow=False, units=None,
+                 names=["trial", "time", "displacement", "force"])
+    if S["sep"] == ",":
+        S["comma"] = False
+    return S
+
+
+def preamble(style, P, j, comma, disp, first):
+    """the set-up lines of specimen j, worded as each machine words them"""
+    R = fmt(P["R_mm"], 2, comma) + " mm"
+    n = P["folds"]
+    if style == "zwick":
+        return ["Test report", "Machine: UTM Z005", "Customer: lab", "Sample name: CFT-%d" % (j + 1),
+                "Specimen: CFT-%d" % (j + 1), "R: " + R, "Folds: %d" % n,
+                "Control: %s" % ("displacement" if disp else "force"), "Test speed: %s mm/min" % fmt(5.0, 1, comma)]
+    if style == "instron":
+        return ['"Sample: %d"' % (j + 1), '"R:","%s mm"' % fmt(P["R_mm"], 2, False), '"Folds:","%d"' % n,
+                '"Control:","%s"' % ("displacement" if disp else "force"), '"Operator:","N.N."', ""]
+    if style == "tabbed":
+        return ["Lab export v2", "Diameter:\t%s mm" % fmt(2 * P["R_mm"], 2, comma), "Number of folds:\t%d" % n,
+                "Control mode:\t%s" % ("Position" if disp else "Load"), "Date:\t2026-12-21 10:00"]
+    if style == "mts":
+        return ["MTS TestSuite export", "Specimen: %d" % (j + 1), "R: " + R, "Folds: %d" % n,
+                "Control: %s" % ("displacement" if disp else "force")]
+    if style == "series":
+        return ["Series export", "R: " + R, "Folds: %d" % n, "Control: %s" % ("crosshead" if disp else "force")]
+    if style == "blocks":
+        return (["Series report"] if first else [""]) + ["Specimen: %d" % (j + 1), "R: " + R, "Folds: %d" % n,
+                                                          "Control: %s" % ("displacement" if disp else "force")]
+    return ["# R: %s mm" % fmt(P["R_mm"], 2, False), "# folds: %d" % n,
+            "# control: %s" % ("displacement" if disp else "force")]
+
+
 def write_files(P, data, outdir, rng, style=None):
     os.makedirs(outdir, exist_ok=True)
     style = style or rng.choice(STYLES)
     P["style"] = style
     disp = P["control"] == "displacement"
+    S = style_of(style, rng)
+    sep, comma, quote = S["sep"], S["comma"], S["quote"]
     compress_pos = rng.random() < 0.35
     declare_sign = compress_pos and rng.random() < 0.5
     P["compression_positive"] = compress_pos
     P["sign_declared"] = declare_sign
-    args = []
-    # per style: separator, decimal comma, names, units, preamble format
-    if style == "zwick":
-        sep, comma = ";", rng.random() < 0.8
-        names = ["Test no", "Time", "Standard travel", "Standard force"]
-        units = ["", "s", "mm", "kN" if rng.random() < 0.5 else "N"]
-        unitrow, quote = True, True
-    elif style == "instron":
-        sep, comma = ",", False
-        names = ["Cycle", "Time", "Extension", "Load"]
-        units = ["", "(s)", "(mm)", "(N)"]
-        unitrow, quote = True, True
-    elif style == "tabbed":
-        sep, comma = "\t", rng.random() < 0.5
-        names = ["Run", "Time [s]", "Crosshead [mm]", "Force [N]"]
-        units = None
-        unitrow, quote = False, False
-    elif style == "mts":
-        sep, comma = rng.choice([",", ";", "\t"]), False
-        names = ["Segment", "Running Time", "Axial Displacement", "Axial Force"]
-        units = ["", "ms" if rng.random() < 0.5 else "sec", "mm", "N"]
-        unitrow, quote = True, rng.random() < 0.5
-        args += ["--columns", "trial=Segment,t=Running Time,u=Axial Displacement,F=Axial Force"]
-    else:
-        sep, comma = ",", False
-        names = ["trial", "time", "displacement", "force"]
-        units = None
-        unitrow, quote = False, False
-    if sep == ",":
-        comma = False
     P["sep"] = {",": "comma", ";": "semicolon", "\t": "tab"}[sep]
     P["decimal_comma"] = comma
+    P["trial_column"] = S["trial"]
+    args = list(S["args"])
     if compress_pos and not declare_sign:
         args += ["--sign", "compression-positive"]
-    kN = units is not None and units[3] == "kN"
-    tscale = 1000.0 if units is not None and units[1] == "ms" else 1.0
+    units = S["units"]
+    names = list(S["names"]) if S["trial"] else list(S["names"][1:])
+    if units is not None and not S["trial"]:
+        units = units[1:]
+    if S["spec_col"]:
+        names = ["Specimen"] + names
+        units = [""] + units
+    fU = 1000.0 if "\xb5m" in names[-2] else 1.0
+    kN = units is not None and units[-1] == "kN"
+    tscale = 1000.0 if units is not None and "ms" in units else 1.0
     sgn = -1.0 if compress_pos else 1.0
 
-    def q(s):
-        return '"' + s.replace('"', '""') + '"' if quote else s
+    def q(x):
+        return '"' + x.replace('"', '""') + '"' if quote else x
 
-    def num(x, nd):
-        s = fmt(x, nd, comma)
-        return q(s) if quote and rng.random() < 0 else s
+    def header():
+        h = [sep.join(q(x) for x in names)]
+        if S["unitrow"]:
+            h.append(sep.join(q(x) for x in units))
+        return h
 
-    paths = []
-    for j, trials in enumerate(data):
+    def rows(j, trials):
+        out = []
+        for k, trial in enumerate(trials):
+            for t, F, u in trial:
+                f = ([str(j + 1)] if S["spec_col"] else []) + ([str(k + 1)] if S["trial"] else [])
+                f += [fmt(t * tscale, 3 if tscale == 1 else 1, comma), fmt(sgn * u * fU, 5 if fU == 1 else 2, comma),
+                      fmt(sgn * F / (1000.0 if kN else 1.0), 8 if kN else 5, comma)]
+                out.append(sep.join(f))
+        return out
+
+    sign_line = [("# " if style == "plainish" else "") + "Sign: compression positive"] if declare_sign else []
+    files = []
+    if S["one_file"]:
         lines = []
-        Rtxt = fmt(P["R_mm"], 2, comma) + " mm"
-        if style == "zwick":
-            lines += ["Test report", "Machine: UTM Z005", "Customer: lab", "Sample name: CFT-%d" % (j + 1),
-                      "Specimen: CFT-%d" % (j + 1), "R: " + Rtxt, "Folds: %d" % P["folds"],
-                      "Control: %s" % ("displacement" if disp else "force"), "Test speed: %s mm/min" % fmt(5.0, 1, comma)]
-        elif style == "instron":
-            lines += ['"Sample: %d"' % (j + 1), '"R:","%s mm"' % fmt(P["R_mm"], 2, False),
-                      '"Folds:","%d"' % P["folds"],
-                      '"Control:","%s"' % ("displacement" if disp else "force"), '"Operator:","N.N."', ""]
-        elif style == "tabbed":
-            lines += ["Lab export v2", "R:\t%s" % Rtxt, "Folds:\t%d" % P["folds"],
-                      "Control:\t%s" % ("position" if disp else "force"), "Date:\t2026-12-21 10:00"]
-        elif style == "mts":
-            lines += ["MTS TestSuite export", "Specimen: %d" % (j + 1), "R: " + Rtxt, "Folds: %d" % P["folds"],
-                      "Control: %s" % ("displacement" if disp else "force")]
-        else:
-            lines += ["# R: %s mm" % fmt(P["R_mm"], 2, False), "# folds: %d" % P["folds"],
-                      "# control: %s" % ("displacement" if disp else "force")]
-        if declare_sign:
-            lines.append(("# " if style == "plainish" else "") + "Sign: compression positive")
-        lines.append(sep.join(q(s) for s in names))
-        if unitrow:
-            lines.append(sep.join(q(s) for s in units))
-        for k, rows in enumerate(trials):
-            for t, F, u in rows:
-                Fv = sgn * F / (1000.0 if kN else 1.0)
-                lines.append(sep.join([str(k + 1), fmt(t * tscale, 3 if tscale == 1 else 1, comma),
-                                       fmt(sgn * u, 5, comma), fmt(Fv, 8 if kN else 5, comma)]))
-        ext = ".csv" if sep == "," else ".txt"
-        path = os.path.join(outdir, "specimen_%02d%s" % (j + 1, ext))
-        with open(path, "w", newline="") as fp:
-            fp.write(("\r\n" if style in ("zwick", "mts") else "\n").join(lines) + "\n")
+        for j, trials in enumerate(data):
+            if S["blocks"] or j == 0:
+                lines += preamble(style, P, j, comma, disp, j == 0) + (sign_line if j == 0 else []) + header()
+            lines += rows(j, trials)
+        files.append(("series", lines))
+    else:
+        for j, trials in enumerate(data):
+            files.append(("specimen_%02d" % (j + 1), preamble(style, P, j, comma, disp, True) + sign_line +
+                          header() + rows(j, trials)))
+    paths = []
+    eol = "\r\n" if style in ("zwick", "mts", "blocks") else "\n"
+    for name, lines in files:
+        path = os.path.join(outdir, name + (".csv" if sep == "," else ".txt"))
+        with open(path, "wb") as fp:  # Latin-1, as Windows machine software writes it
+            fp.write((eol.join(lines) + eol).encode("latin-1"))
         paths.append(path)
     return paths, args
 
@@ -583,7 +623,7 @@ def write_truth(P, law, specs, outdir):
         for k in ("seed", "protocol", "control", "effect", "specimens", "folds", "R_mm", "scatter",
                   "fs", "fs_drawn", "duration_s", "noise_sd", "noise_tau_s", "noise_phi", "trials_per_kind",
                   "snaps_seen", "snap_trials", "style", "sep", "decimal_comma", "compression_positive",
-                  "sign_declared"):
+                  "sign_declared", "trial_column"):
             fp.write("%s = %s\n" % (k, P[k]))
         fp.write("noise_unit = %s\n" % ("N" if P["control"] == "displacement" else "mm"))
         for k, v in P["eff"].items():
@@ -609,7 +649,7 @@ def main():
     ap.add_argument("--trials", type=int, help="trials of each kind per specimen")
     ap.add_argument("--fs", type=float, help="sampling rate, Hz (5-500 drawn)")
     ap.add_argument("--style", choices=STYLES)
-    ap.add_argument("--max-samples", type=float, default=30000.0)
+    ap.add_argument("--max-samples", type=float, default=12000.0)
     a = ap.parse_args()
     P, law, specs, data = build_run(a.seed, a)
     rng = random.Random(a.seed * 7919 + 1)
