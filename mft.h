@@ -12222,7 +12222,9 @@ static int mft__cal_check(const mft_cal_data *d, const mft_cal_opts *opt, char *
             return MFT_ERR_ARG;
         }
     } else if (d->folds < 1 || d->folds > MFT_CAL_MAX_FOLDS || !(d->R > 0.0) || !(d->R < 1e6)) {
-        snprintf(msg, cap, "a CFT file must declare '# folds: N' (1..%d) and '# R: radius' (0 < R < 1e6 mm)", MFT_CAL_MAX_FOLDS);
+        int nf = d->folds < 1 || d->folds > MFT_CAL_MAX_FOLDS, nr = !(d->R > 0.0) || !(d->R < 1e6);
+        snprintf(msg, cap, "CFT data need %s%s%s: a 'Folds: 3' or 'R: 2 mm' line, or the setup option",
+                 nf ? "the number of folds (1..64)" : "", nf && nr ? " and " : "", nr ? "R (0 < R < 1e6 mm)" : "");
         return MFT_ERR_ARG;
     }
     if (d->nspec > MFT_CAL_MAX_SPEC) {

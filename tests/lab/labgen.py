@@ -354,6 +354,8 @@ def build_run(seed, args):
     P["R_mm"] = round(rng.uniform(1.5, 3.0), 2)
     law = draw_law(rng)
     P["scatter"] = rng.uniform(0.0, 0.06)
+    if args.scatter is not None:
+        P["scatter"] = args.scatter
     fs = args.fs or math.exp(rng.uniform(math.log(5.0), math.log(500.0)))
     P["fs_drawn"] = fs
     eff = {}
@@ -649,6 +651,7 @@ def main():
     ap.add_argument("--trials", type=int, help="trials of each kind per specimen")
     ap.add_argument("--fs", type=float, help="sampling rate, Hz (5-500 drawn)")
     ap.add_argument("--style", choices=STYLES)
+    ap.add_argument("--scatter", type=float, help="lognormal SD of every law value over specimens (0-0.06 drawn)")
     ap.add_argument("--max-samples", type=float, default=12000.0)
     a = ap.parse_args()
     P, law, specs, data = build_run(a.seed, a)
