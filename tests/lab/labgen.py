@@ -122,10 +122,12 @@ class Chain:
     def __init__(self, law, n, R, eff):
         self.Lc = 2.0 * math.pi * R
         self.law = law
-        # a fold-to-fold imperfection of 3e-4 in l1 (about 1e-4 N in the snap
+        # a fold-to-fold imperfection of 1e-6 in l1 (about 1e-6 N in the snap
         # force): identical folds would leave the chain on the symmetric,
-        # unstable spinodal state under displacement control
-        self.folds = [Fold(Law(law.k[0], law.k[1], law.k[2], law.l1 * (1.0 - 3e-4 * i), law.l2), self.Lc)
+        # unstable spinodal state under displacement control; small enough
+        # that the folds snap together under force control, as in a model
+        # of identical folds
+        self.folds = [Fold(Law(law.k[0], law.k[1], law.k[2], law.l1 * (1.0 - 1e-6 * i), law.l2), self.Lc)
                       for i in range(n)]
         self.eff = eff
         # numerical viscosity: every relaxation step is a monotone root problem
