@@ -384,7 +384,17 @@ int main(int argc, char **argv)
         } else if (!strcmp(argv[i], "--helic") && i + 1 < argc && parse_list(argv[i + 1], v, 1) == 1) {
             ++i;
             if (mft_law_linear(&opt.mft_helic, v[0])) { fprintf(stderr, "calibrate: --helic: invalid law\n"); return 2; }
-        } else if (argv[i][0] == '-') return usage();
+        } else if (argv[i][0] == '-') {
+            int takes = !strcmp(argv[i], "--json") || !strcmp(argv[i], "--svg") || !strcmp(argv[i], "--trial") ||
+                        !strcmp(argv[i], "--numbers") || !strcmp(argv[i], "--tag") || !strcmp(argv[i], "--cft") ||
+                        !strcmp(argv[i], "--cft-helic") || !strcmp(argv[i], "--columns") ||
+                        !strcmp(argv[i], "--sign") || !strcmp(argv[i], "--setup") || !strcmp(argv[i], "--circ") ||
+                        !strcmp(argv[i], "--helic");
+            if (takes && i + 1 >= argc) fprintf(stderr, "calibrate: %s needs a value\n", argv[i]);
+            else if (takes) fprintf(stderr, "calibrate: %s: bad value '%s'\n", argv[i], argv[i + 1]);
+            else fprintf(stderr, "calibrate: unknown option %s\n", argv[i]);
+            return usage();
+        }
         else if (npath < (int)(sizeof paths / sizeof paths[0])) paths[npath++] = argv[i];
         else { fprintf(stderr, "calibrate: more than %d data files\n", (int)(sizeof paths / sizeof paths[0])); return 2; }
     }
