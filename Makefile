@@ -132,11 +132,14 @@ CAL_TRUTH = awk -F': ' -v tag=$(2) '{v[$$1] = $$2} END {e = v["effect"]; printf 
 # make lab [LAB_N=20] [LAB_SEED=1]: draw LAB_N lab-like data sets with the
 # independent generator tests/lab/labgen.py (Python 3, stdlib only), run
 # calibrate on each as README tells a user to and print the summary table
-# (out/lab/summary.md; every file under out/lab). Not part of make test.
+# (out/lab/summary.md; every file under out/lab), with the residual of the
+# library's model under the true laws (tests/lab/truth_rms.c). Not part of make test.
 LAB_N    ?= 20
 LAB_SEED ?= 1
-lab: $(BUILD)/calibrate
-	python3 tests/lab/run_lab.py --n $(LAB_N) --first-seed $(LAB_SEED) --calibrate $(BUILD)/calibrate --out out/lab
+lab: $(BUILD)/calibrate | $(BUILD)
+	$(CC) $(CFLAGS) tests/lab/truth_rms.c -o $(BUILD)/lab_truth_rms -lm
+	python3 tests/lab/run_lab.py --n $(LAB_N) --first-seed $(LAB_SEED) --calibrate $(BUILD)/calibrate \
+	  --truth-rms $(BUILD)/lab_truth_rms --out out/lab
 
 docs-calibration: $(BUILD)/gen_data $(BUILD)/calibrate $(BUILD)/calib_sweep
 	@mkdir -p $(BUILD)/docs docs/figures examples/data

@@ -15,6 +15,10 @@ effects_added or inside an indistinguishable group with it; clean data with
 nothing added and not unexplained; the outside effect `drift` reported
 unexplained), rms_after / true noise SD (measured channel), and the worst
 relative error of the five law values (specimen medians) against the truth.
+With --truth-rms (build/lab_truth_rms, tests/lab/truth_rms.c) it also runs
+the library's forward model with the TRUE laws and effect on each draw:
+its robust residual scale over the noise (about 1: the model describes the
+draw, so a worse rms_after is the fit's doing).
 """
 import argparse
 import json
@@ -118,7 +122,18 @@ def run_one(seed, a):
     r["ties"] = rep.get("indistinguishable") or []
     r["unexplained"] = rep.get("unexplained")
     r["noise_floor_ratio"] = rep["noise_floor"] / sd if rep.get("noise_floor") else None
+    r["truth_robust"] = truth_robust(a, d, args)
     return r
+
+
+def truth_robust(a, d, args):
+    """robust residual scale / noise of the true model (None if not run)"""
+    if not a.truth_rms or not os.path.exists(a.truth_rms):
+        return None
+    p = subprocess.run([a.truth_rms, os.path.join(d, "truth.txt")] + args, capture_output=True, text=True,
+                       timeout=a.timeout)
+    w = p.stdout.split()
+    return float(w[3]) if len(w) >= 4 and w[2] == "robust" else None
 
 
 def fmtf(x, nd=2):
@@ -132,6 +147,7 @@ def main():
     ap.add_argument("--calibrate", default="build/calibrate")
     ap.add_argument("--timeout", type=int, default=300)
     ap.add_argument("--out", default="out/lab")
+    ap.add_argument("--truth-rms", default="", help="build/lab_truth_rms: the true model's residual on each draw")
     a = ap.parse_args()
     if not os.path.abspath(a.out).startswith(os.path.abspath("out")):
         sys.exit("run_lab.py: --out must be under out/")
@@ -140,17 +156,21 @@ def main():
     for s in range(a.first_seed, a.first_seed + a.n):
         r = run_one(s, a)
         rows.append(r)
+        with open(os.path.join(a.out, "seed_%d" % s, "result.json"), "w") as fp:
+            json.dump(r, fp, indent=1)
         t = r.get("truth", {})
         print("seed %d: %s %s %s fx=%s spec=%s folds=%s fs=%.0f: %s%s" % (
             s, t.get("protocol"), t.get("control"), t.get("effect"), t.get("style"), t.get("specimens"),
             t.get("folds"), float(t.get("fs", 0)), r["status"],
-            (" right=%s rms/noise=%s floor/noise=%s law_err=%s added=%s unexpl=%s (%.0f s)" % (
+            (" right=%s rms/noise=%s floor/noise=%s law_err=%s added=%s unexpl=%s truth=%s (%.0f s)" % (
                 r["right"], fmtf(r["ratio"]), fmtf(r["noise_floor_ratio"]), fmtf(r["law_err"], 3), ",".join(r["added"]) or "-",
-                r["unexplained"], r["wall"])) if r["status"] == "ran" else ": " + str(r.get("msg"))), flush=True)
+                r["unexplained"], fmtf(r["truth_robust"]), r["wall"])) if r["status"] == "ran" else ": " + str(r.get("msg"))),
+            flush=True)
     # summary per effect x control
     keys = sorted({(r.get("truth", {}).get("effect", "?"), r.get("truth", {}).get("control", "?")) for r in rows})
     lines = ["| hidden effect | control | draws | refused | crashed | verdict right | rms_after <= 1.2x noise | "
-             "rms_after / noise, median | law error, median |", "|---|---|---|---|---|---|---|---|---|"]
+             "rms_after / noise, median | law error, median | true model, robust / noise |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
 
     def med(v):
         v = sorted(x for x in v if x is not None)
@@ -164,9 +184,9 @@ def main():
         cr = sum(1 for r in rs if r["status"] in ("crashed", "bad-json", "gen-failed"))
         ok = sum(1 for r in ran if r["right"])
         within = sum(1 for r in ran if r["ratio"] is not None and r["ratio"] <= 1.2)
-        lines.append("| %s | %s | %d | %d | %d | %d | %d | %s | %s |" % (
+        lines.append("| %s | %s | %d | %d | %d | %d | %d | %s | %s | %s |" % (
             e, c, len(rs), ref, cr, ok, within, fmtf(med(r["ratio"] for r in ran)),
-            fmtf(med(r["law_err"] for r in ran), 3)))
+            fmtf(med(r["law_err"] for r in ran), 3), fmtf(med(r.get("truth_robust") for r in ran))))
     refusals = ["- seed %d: %s" % (r["seed"], r.get("msg")) for r in rows if r["status"] != "ran"]
     text = "\n".join(lines) + ("\n\nrefused / crashed:\n" + "\n".join(refusals) if refusals else "") + "\n"
     print("\n" + text)
