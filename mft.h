@@ -9396,6 +9396,12 @@ static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mf
             rc = mft__rd_key(d, line, p + 1, q, &seen, state == 2, &spec_key, &has_spec_key);
             continue;
         }
+        if (state ? d->sep == '\t' : memchr(p, '\t', (size_t)(q - p)) != NULL) {
+            /* a tab-separated line: a leading tab is an empty first field (a units row "\ts\tmm\tN") */
+            const char *r = text + s;
+            while (r < p && *r != '\t') ++r;
+            p = r;
+        }
         if (state == 0) {
             char sep = mft__rd_sep_of(p, q);
             int nf = mft__rd_split(p, q, sep, f, MFT__RD_MAXF), isnum = 1, isdata, mk;

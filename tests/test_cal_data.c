@@ -745,6 +745,22 @@ static void test_lab_exports(void)
     rc = load_str(&d, "R: 2 mm\nTime,Extension,Load\n0.1,0,0\n0.2,0,0\nEnd of data\n", NULL);
     EXPECT_EQ_INT(rc, MFT_ERR_PARSE);
     EXPECT_TRUE(d.err_line == 5 && has_sub(d.msg, "text among the data rows") && has_sub(d.msg, "End of data"));
+    /* tab-separated with an empty first field: the units row of a trial column, a row without a label */
+    ro.columns = "trial=Segment,t=Running Time,u=Axial Displacement,F=Axial Force";
+    rc = load_str(&d, "R: 2 mm\nSegment\tRunning Time\tAxial Displacement\tAxial Force\n\tms\tum\tkN\n"
+                      "1\t100\t250\t0,002\n\t200\t500\t0,003\n", &ro);
+    EXPECT_EQ_INT(rc, MFT_ERR_PARSE); /* the empty first field stays field 1 */
+    EXPECT_TRUE(d.err_line == 5 && d.err_field == 1 && has_sub(d.msg, "empty field") && has_sub(d.msg, "Segment"));
+    rc = load_str(&d, "R: 2 mm\nSegment\tRunning Time\tAxial Displacement\tAxial Force\n\tms\tum\tkN\n"
+                      "1\t100\t250\t0,002\n1\t200\t500\t0,003\n", &ro);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    if (rc == MFT_OK) {
+        EXPECT_NEAR(d.col[MFT_CAL_COL_T][1], 0.2, 1e-16);
+        EXPECT_NEAR(d.col[MFT_CAL_COL_U][1], 0.5, 1e-16);
+        EXPECT_NEAR(d.col[MFT_CAL_COL_F][1], 3.0, 1e-15);
+        mft_cal_data_free(&d);
+    }
+    ro.columns = NULL;
     /* a spreadsheet's padding: empty fields after the last column, in any number */
     rc = load_str(&d, "R:;2 mm;;;\nFolds:;3;;;\nTime;Extension;Load;;\ns;mm;kN;;\n0,1;0,01;0,1;;\n0,2;0,02;0,2;;;\n"
                       "0,3;0,03;0,3\n", NULL);

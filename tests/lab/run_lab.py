@@ -156,6 +156,7 @@ def main():
     for s in range(a.first_seed, a.first_seed + a.n):
         r = run_one(s, a)
         rows.append(r)
+        os.makedirs(os.path.join(a.out, "seed_%d" % s), exist_ok=True)
         with open(os.path.join(a.out, "seed_%d" % s, "result.json"), "w") as fp:
             json.dump(r, fp, indent=1)
         t = r.get("truth", {})
