@@ -122,18 +122,18 @@ def run_one(seed, a):
     r["ties"] = rep.get("indistinguishable") or []
     r["unexplained"] = rep.get("unexplained")
     r["noise_floor_ratio"] = rep["noise_floor"] / sd if rep.get("noise_floor") else None
-    r["truth_robust"] = truth_robust(a, d, args)
+    r["truth_rms"], r["truth_robust"] = truth_model(a, d, args)
     return r
 
 
-def truth_robust(a, d, args):
-    """robust residual scale / noise of the true model (None if not run)"""
+def truth_model(a, d, args):
+    """(RMS, robust scale) / noise of the true model's residual (None if not run)"""
     if not a.truth_rms or not os.path.exists(a.truth_rms):
-        return None
+        return None, None
     p = subprocess.run([a.truth_rms, os.path.join(d, "truth.txt")] + args, capture_output=True, text=True,
                        timeout=a.timeout)
     w = p.stdout.split()
-    return float(w[3]) if len(w) >= 4 and w[2] == "robust" else None
+    return (float(w[1]), float(w[3])) if len(w) >= 4 and w[2] == "robust" else (None, None)
 
 
 def fmtf(x, nd=2):
@@ -163,14 +163,14 @@ def main():
         print("seed %d: %s %s %s fx=%s spec=%s folds=%s fs=%.0f: %s%s" % (
             s, t.get("protocol"), t.get("control"), t.get("effect"), t.get("style"), t.get("specimens"),
             t.get("folds"), float(t.get("fs", 0)), r["status"],
-            (" right=%s rms/noise=%s floor/noise=%s law_err=%s added=%s unexpl=%s truth=%s (%.0f s)" % (
+            (" right=%s rms/noise=%s floor/noise=%s law_err=%s added=%s unexpl=%s truth=%s/%s (%.0f s)" % (
                 r["right"], fmtf(r["ratio"]), fmtf(r["noise_floor_ratio"]), fmtf(r["law_err"], 3), ",".join(r["added"]) or "-",
-                r["unexplained"], fmtf(r["truth_robust"]), r["wall"])) if r["status"] == "ran" else ": " + str(r.get("msg"))),
+                r["unexplained"], fmtf(r["truth_rms"]), fmtf(r["truth_robust"]), r["wall"])) if r["status"] == "ran" else ": " + str(r.get("msg"))),
             flush=True)
     # summary per effect x control
     keys = sorted({(r.get("truth", {}).get("effect", "?"), r.get("truth", {}).get("control", "?")) for r in rows})
     lines = ["| hidden effect | control | draws | refused | crashed | verdict right | rms_after <= 1.2x noise | "
-             "rms_after / noise, median | law error, median | true model, robust / noise |",
+             "rms_after / noise, median | law error, median | true model: rms / noise, robust / noise (medians) |",
              "|---|---|---|---|---|---|---|---|---|---|"]
 
     def med(v):
@@ -187,7 +187,8 @@ def main():
         within = sum(1 for r in ran if r["ratio"] is not None and r["ratio"] <= 1.2)
         lines.append("| %s | %s | %d | %d | %d | %d | %d | %s | %s | %s |" % (
             e, c, len(rs), ref, cr, ok, within, fmtf(med(r["ratio"] for r in ran)),
-            fmtf(med(r["law_err"] for r in ran), 3), fmtf(med(r.get("truth_robust") for r in ran))))
+            fmtf(med(r["law_err"] for r in ran), 3), "%s, %s" % (fmtf(med(r.get("truth_rms") for r in ran)),
+                                                                 fmtf(med(r.get("truth_robust") for r in ran)))))
     refusals = ["- seed %d: %s" % (r["seed"], r.get("msg")) for r in rows if r["status"] != "ran"]
     text = "\n".join(lines) + ("\n\nrefused / crashed:\n" + "\n".join(refusals) if refusals else "") + "\n"
     print("\n" + text)
