@@ -73,7 +73,8 @@ def law_error(truth, rep):
 
 def run_one(seed, a):
     d = os.path.join(a.out, "seed_%d" % seed)
-    gen = subprocess.run([sys.executable, os.path.join(HERE, "labgen.py"), "--seed", str(seed), "--out", d],
+    gen = subprocess.run([sys.executable, os.path.join(HERE, "labgen.py"), "--seed", str(seed), "--out", d,
+                          "--max-samples", str(a.max_samples)],
                          capture_output=True, text=True)
     if gen.returncode:
         return {"seed": seed, "status": "gen-failed", "msg": gen.stderr.strip().splitlines()[-1:]}
@@ -147,6 +148,7 @@ def main():
     ap.add_argument("--calibrate", default="build/calibrate")
     ap.add_argument("--timeout", type=int, default=300)
     ap.add_argument("--out", default="out/lab")
+    ap.add_argument("--max-samples", type=int, default=12000, help="labgen's sample budget per draw")
     ap.add_argument("--truth-rms", default="", help="build/lab_truth_rms: the true model's residual on each draw")
     a = ap.parse_args()
     if not os.path.abspath(a.out).startswith(os.path.abspath("out")):
