@@ -58,7 +58,7 @@ def law_error(truth, rep):
     names = ("k1", "k2", "k3", "l1", "l2")
     sp = rep.get("specimens") or {}
     med = sp.get("median") if isinstance(sp, dict) else None
-    if not med:
+    if not med or None in med:  # no specimen summary: the law itself
         law = rep.get("law") or {}
         k, b = law.get("k") or [], law.get("brk") or []
         if len(k) != 3 or len(b) != 2:
@@ -66,6 +66,8 @@ def law_error(truth, rep):
         med = list(k) + list(b)
     worst = 0.0
     for n, v in zip(names, med):
+        if v is None:  # null in the JSON: a value the fit did not give
+            return None
         tv = float(truth["law_median_" + n])
         worst = max(worst, abs(v - tv) / abs(tv))
     return worst
@@ -148,6 +150,7 @@ def main():
     ap.add_argument("--calibrate", default="build/calibrate")
     ap.add_argument("--timeout", type=int, default=300)
     ap.add_argument("--out", default="out/lab")
+    ap.add_argument("--resume", action="store_true", help="keep the draws that have a result.json")
     ap.add_argument("--max-samples", type=int, default=12000, help="labgen's sample budget per draw")
     ap.add_argument("--truth-rms", default="", help="build/lab_truth_rms: the true model's residual on each draw")
     a = ap.parse_args()
@@ -156,7 +159,12 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     rows = []
     for s in range(a.first_seed, a.first_seed + a.n):
-        r = run_one(s, a)
+        done = os.path.join(a.out, "seed_%d" % s, "result.json")
+        if a.resume and os.path.exists(done):
+            with open(done) as fp:
+                r = json.load(fp)
+        else:
+            r = run_one(s, a)
         rows.append(r)
         os.makedirs(os.path.join(a.out, "seed_%d" % s), exist_ok=True)
         with open(os.path.join(a.out, "seed_%d" % s, "result.json"), "w") as fp:
