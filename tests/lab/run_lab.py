@@ -185,7 +185,9 @@ def main():
 
     def med(v):
         v = sorted(x for x in v if x is not None)
-        return v[len(v) // 2] if v else None
+        if not v:
+            return None
+        return v[len(v) // 2] if len(v) % 2 else 0.5 * (v[len(v) // 2 - 1] + v[len(v) // 2])
     tot = [0, 0, 0, 0, 0]
     for e, c in keys + [("all", "all")]:
         rs = [r for r in rows if (e == "all" or (r.get("truth", {}).get("effect") == e and
