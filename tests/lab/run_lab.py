@@ -76,7 +76,8 @@ def law_error(truth, rep):
 def run_one(seed, a):
     d = os.path.join(a.out, "seed_%d" % seed)
     gen = subprocess.run([sys.executable, os.path.join(HERE, "labgen.py"), "--seed", str(seed), "--out", d,
-                          "--max-samples", str(a.max_samples)],
+                          "--max-samples", str(a.max_samples)] +
+                         (["--effect", a.effect] if a.effect else []) + (["--protocol", a.protocol] if a.protocol else []),
                          capture_output=True, text=True)
     if gen.returncode:
         return {"seed": seed, "status": "gen-failed", "msg": gen.stderr.strip().splitlines()[-1:]}
@@ -150,6 +151,8 @@ def main():
     ap.add_argument("--calibrate", default="build/calibrate")
     ap.add_argument("--timeout", type=int, default=300)
     ap.add_argument("--out", default="out/lab")
+    ap.add_argument("--effect", help="hide this effect in every draw (labgen --effect)")
+    ap.add_argument("--protocol", help="this protocol in every draw (labgen --protocol)")
     ap.add_argument("--resume", action="store_true", help="keep the draws that have a result.json")
     ap.add_argument("--max-samples", type=int, default=12000, help="labgen's sample budget per draw")
     ap.add_argument("--truth-rms", default="", help="build/lab_truth_rms: the true model's residual on each draw")
