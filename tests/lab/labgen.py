@@ -236,6 +236,13 @@ class Chain:
         self._commit(wstart, dt)
         return F
 
+    def substeps(self):
+        """implicit steps per sample interval, the command ramped between
+        samples: one without rate effects (the model is rate independent),
+        16 with creep (LABGEN_SUBSTEPS in the environment to check the
+        convergence: 8, 16 and 64 give the same files to well below the noise)"""
+        return int(os.environ.get("LABGEN_SUBSTEPS", "16")) if self.kv > 0.0 else 1
+
     def states(self):
         return "".join("1" if fd.w > fd.law.l2 else ("s" if fd.w > fd.law.l1 else "0") for fd in self.folds)
 
@@ -300,8 +307,9 @@ def ramp_program(rng, start, end, rate, hold_p=0.3, rev_p=0.3):
 
 
 def expand(legs, start, fs, t0=0.0):
-    """sample the legs at fs: list of (t, value)"""
-    out = []
+    """sample the legs at fs: list of (t, value), the start at rest first
+    (the machine records from t0)"""
+    out = [(t0, start)]
     t, v = t0, start
     dt = 1.0 / fs
     for kind, target, p in legs:
@@ -332,8 +340,12 @@ def simulate_force_trial(rng, chain, prog, start_open, F0, stop_at_snap, after_s
     rows = []
     dt = 1.0 / fs
     snapped_at = None
+    m = chain.substeps()
+    Fp = F0
     for i, (t, F) in enumerate(prog):
-        u = chain.step_force(F, dt)
+        for k in range(1, m + 1):  # the command is a ramp between samples
+            u = chain.step_force(Fp + (F - Fp) * k / m, dt / m)
+        Fp = F
         rows.append((t, F, u))
         st = chain.states()
         if snapped_at is None and st != before:
@@ -454,8 +466,12 @@ def build_run(seed, args):
                 ch.set_closed(0.0)
                 rows = []
                 F = 0.0
+                xp = 0.0
+                m = ch.substeps()
                 for t, x in prog:
-                    F = ch.step_disp(x, 1.0 / fs, F)
+                    for k in range(1, m + 1):  # the crosshead moves linearly between samples
+                        F = ch.step_disp(xp + (x - xp) * k / m, 1.0 / (fs * m), F)
+                    xp = x
                     rows.append((t, F, x))
             # noise and the hidden measurement effects
             e_ar = 0.0
