@@ -19,8 +19,10 @@
  *       dropped; a simple branch point (one eigenvalue crossing zero) that
  *       another path crosses with a distinct tangent and locates too is not
  *       probed: both branches through it are traced;
- *   (c) the seeds of (a) at the other 28 displacements of the grid (plain
- *       Newton only), then (b) on the paths they add.
+ *   (c) the seeds of (a) at the other 28 displacements of the grid, solved
+ *       by the paths' corrector (mft_cont_solve: plain Newton, given up
+ *       within 6 iterations where it does not converge), then (b) on the
+ *       paths they add.
  * A path stops where it leaves the admissible set, or where two checks in a
  * row (every 4th point) find it on a branch already traced (one hit can be a
  * crossing of two branches, past which the path is new).
@@ -34,8 +36,9 @@
  * old_map: the reference set under the current model) is run too, each of
  * its equilibria is looked up among the branch crossings, and each one that
  * is not is accounted for: the branch through it is traced both ways (drawn
- * green) and how its two ends stop says why the map did not reach it
- * (s9_map_missed.csv, one row each).
+ * green) and how its two ends stop, the active contacts at it and their
+ * changes and the branch points along each half say why the map did not
+ * reach it (s9_map_missed.csv, one row each).
  *
  *   cc -O2 -I.. s9_map.c -lm && ./a.out [outdir] [--compare] [--quiet]
  *   (progress on stderr unless --quiet)
@@ -258,6 +261,16 @@ static int newton_at(const mft_model *M, double uz, double *x)
     return mft_newton(M, &ld, x, &o, &inf, NULL);
 }
 
+/* A fold-state seed at uz by the paths' corrector (plain Newton, no line
+ * search: a seed that does not converge is given up within a few
+ * iterations), to the residual of newton_at in at most 40 iterations. */
+static int seed_solve(const mft_model *M, const mft_cont_param *par, double uz, double *x)
+{
+    mft_cont_opts o = mft_cont_opts_default();
+    o.max_iter = 40; o.tol_res = 1e-9;
+    return mft_cont_solve(M, par, uz, x, &o, NULL);
+}
+
 /* Does equilibrium x at uz lie on path P? Segments of P that straddle uz are
  * interpolated, the interpolant (if near enough) is corrected by Newton at
  * uz and compared. */
@@ -385,6 +398,22 @@ static int near_branch_point(const cmap *c, const mft_path *Q)
     return 0;
 }
 
+/* Changes of the number of active contacts between consecutive points of
+ * P, and its located branch points. */
+static int contact_changes(const mft_path *P)
+{
+    int i, n = 0;
+    for (i = 1; i < P->count; ++i)
+        if (P->pt[i].nactive >= 0 && P->pt[i - 1].nactive >= 0 && P->pt[i].nactive != P->pt[i - 1].nactive) ++n;
+    return n;
+}
+static int branch_points(const mft_path *P)
+{
+    int i, n = 0;
+    for (i = 0; i < P->count; ++i) n += P->pt[i].kind == MFT_PT_BRANCH;
+    return n;
+}
+
 /* --compare: every equilibrium of the former map that no branch crossing
  * matches is accounted for: the branch through it is traced both ways
  * (added to the map as paths np_map..) and the ends of that branch are the
@@ -393,12 +422,13 @@ static int near_branch_point(const cmap *c, const mft_path *Q)
 static void account_missed(const char *dir)
 {
     char path[512], msg[160];
-    int ic, iu, k, nmiss = 0, non_added = 0, why[8][8], nbp[3] = {0, 0, 0};
+    int ic, iu, k, nmiss = 0, non_added = 0, why[8][8], nbp[3] = {0, 0, 0}, ncc = 0, nbb = 0;
     FILE *f;
     memset(why, 0, sizeof why);
     snprintf(path, sizeof path, "%s/s9_map_missed.csv", dir);
     f = fopen(path, "w");
-    if (f) fprintf(f, "C,uz,label,stable,reaction,account,end_up,end_down\n");
+    if (f) fprintf(f, "C,uz,label,stable,reaction,account,end_up,end_down,active_contacts,contact_changes_up,"
+                      "contact_changes_down,branch_points_up,branch_points_down\n");
     for (ic = 0; ic < NC; ++ic) {
         mft_config cfg = mft_config_default();
         mft_model M;
@@ -432,14 +462,19 @@ static void account_missed(const char *dir)
                 b = trace(&M, &par, &maps[ic], grid_uz(iu), e->x, nx, -1);
                 {
                     /* merged ends at a located branch point of the map: 0, 1 or 2 */
-                    int nb = 0;
-                    if (a == END_MERGED && near_branch_point(&maps[ic], &maps[ic].p[maps[ic].np - 2])) ++nb;
-                    if (b == END_MERGED && near_branch_point(&maps[ic], &maps[ic].p[maps[ic].np - 1])) ++nb;
+                    const mft_path *up = &maps[ic].p[maps[ic].np - 2], *dn = &maps[ic].p[maps[ic].np - 1];
+                    int nb = 0, cu = contact_changes(up), cd = contact_changes(dn), bu = branch_points(up),
+                        bd = branch_points(dn);
+                    if (a == END_MERGED && near_branch_point(&maps[ic], up)) ++nb;
+                    if (b == END_MERGED && near_branch_point(&maps[ic], dn)) ++nb;
                     ++nbp[nb];
+                    if (cu > 0 && cd > 0) ++ncc;
+                    if (bu == 0 && bd == 0) ++nbb;
+                    if (f) fprintf(f, "%.6g,%.6g,%s,%d,%.9g,its branch traced (%d ends at a located branch point),%s,%s,%d,%d,%d,%d,%d\n",
+                                   Cs[ic], grid_uz(iu), e->label, e->stable, e->force, nb, end_name[a], end_name[b],
+                                   up->count > 0 ? up->pt[0].nactive : -1, cu, cd, bu, bd);
                     if (a > b) { int t = a; a = b; b = t; }
                     ++why[a][b];
-                    if (f) fprintf(f, "%.6g,%.6g,%s,%d,%.9g,its branch traced (%d ends at a located branch point),%s,%s\n", Cs[ic],
-                                   grid_uz(iu), e->label, e->stable, e->force, nb, end_name[a], end_name[b]);
                 }
             }
     }
@@ -454,7 +489,9 @@ static void account_missed(const char *dir)
                 if (why[a][b]) printf("  %4d  %s / %s\n", why[a][b], end_name[a], end_name[b]);
     }
     printf("  of these branches, %d / %d / %d have 0 / 1 / 2 ends at a located branch point of the map (within 0.05 mm, "
-           "0.02 N)\n", nbp[0], nbp[1], nbp[2]);
+           "0.02 N); %d locate no branch point of their own; %d change their set of active contacts on the way to both "
+           "ends (a junction where a contact opens or closes: no eigenvalue passes through zero, no switch starts)\n",
+           nbp[0], nbp[1], nbp[2], nbb, ncc);
 }
 
 /* Fold-state seeds: the 2^(N-1) circular combinations solved by plain
@@ -480,7 +517,7 @@ static void seed_pass(const mft_model *M, const mft_cont_param *par, cmap *c, in
             memcpy(x0, x, sizeof x0);
             {
                 clock_t t0 = clock();
-                int ok = newton_at(M, us, x) == MFT_OK;
+                int ok = (pass == 0 ? newton_at(M, us, x) : seed_solve(M, par, us, x)) == MFT_OK;
                 if (!ok && pass == 0) {
                     memcpy(x, x0, sizeof x0);
                     (void)mft_relax_stable(M, NULL, x, NULL, NULL, NULL, NULL);
