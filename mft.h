@@ -11459,6 +11459,84 @@ static double mft__cal_clipped_sd(double *v, int n)
     return s;
 }
 
+/* lags 1, 2, 4, ..., 32 of the slow-noise fit below */
+#define MFT__CAL_NLAG 6
+
+/* robust variance of the lag-L second differences d_L = r_i - 2 r_{i-L} +
+ * r_{i-2L} of the rows of set `which` (dense: the residual by data row);
+ * -1 with fewer than 10. v: n doubles. */
+static double mft__cal_lag_var(const mft__cal_fit *F, const double *dense, double *v, int L)
+{
+    const mft_cal_data *d = F->d;
+    int tr, i, m = 0;
+    double s;
+    for (tr = 0; tr < d->ntrial; ++tr)
+        for (i = d->trial_start[tr] + 2 * L; i < d->trial_start[tr + 1]; ++i)
+            if (F->rset[i] == F->which && F->rset[i - L] == F->which && F->rset[i - 2 * L] == F->which)
+                v[m++] = dense[i] - 2.0 * dense[i - L] + dense[i - 2 * L];
+    if (m < 10) return -1.0;
+    s = mft__cal_clipped_sd(v, m);
+    return s * s;
+}
+
+/* relative least-squares fit of v_L by s^2 g_L(rho) + c L^4, c >= 0, with
+ * g_L = 2 (1 - rho^L)(3 - rho^L); returns the mean squared relative
+ * deviation, *a the fitted s^2 */
+static double mft__cal_lag_fit(const double *v, const int *lag, int nl, double rho, double *a)
+{
+    double Sgg = 0.0, Sgh = 0.0, Shh = 0.0, Sg = 0.0, Sh = 0.0, c = 0.0, det, cost = 0.0;
+    double g[MFT__CAL_NLAG], h[MFT__CAL_NLAG];
+    int j;
+    for (j = 0; j < nl; ++j) {
+        double p = pow(rho, lag[j]), L2 = (double)lag[j] * lag[j];
+        g[j] = 2.0 * (1.0 - p) * (3.0 - p) / v[j];
+        h[j] = L2 * L2 / v[j];
+        Sgg += g[j] * g[j]; Sgh += g[j] * h[j]; Shh += h[j] * h[j]; Sg += g[j]; Sh += h[j];
+    }
+    det = Sgg * Shh - Sgh * Sgh;
+    *a = det > 0.0 ? (Sg * Shh - Sh * Sgh) / det : 0.0;
+    if (det > 0.0) c = (Sh * Sgg - Sg * Sgh) / det;
+    if (!(det > 0.0) || c < 0.0 || *a <= 0.0) { c = 0.0; *a = Sg / Sgg; }
+    for (j = 0; j < nl; ++j) cost += (*a * g[j] + c * h[j] - 1.0) * (*a * g[j] + c * h[j] - 1.0);
+    return cost / nl;
+}
+
+/* slow AR(1) noise, which lags 1 and 2 cannot tell from smooth misfit (at
+ * rho = 0.92 their variance ratio is 0.4 % below its value at 0.95): the
+ * variances of d_L at L = 1, 2, 4, ..., 32 rise as 2 s^2 (1 - rho^L)(3 -
+ * rho^L) towards 6 s^2 once rho^L is small, smooth misfit of curvature
+ * adds about c L^4. rho on a grid over [-0.5, 0.95], s^2 and c >= 0 in
+ * relative least squares. Accepted (returns 1, *sd the marginal SD) when
+ * rho is below the top of the grid and the fit is within 5 % RMS of the
+ * six variances (on the lab draw with AR(1) 0.92 it is 4 %, on residuals
+ * of out-of-library effects 6-35 %). work: 2 n doubles. */
+static int mft__cal_noise_slow(const mft__cal_fit *F, const double *r, double *work, double *sd, double *rho)
+{
+    const mft_cal_data *d = F->d;
+    int tr, i, j, k, nl = 0, lag[MFT__CAL_NLAG];
+    double v[MFT__CAL_NLAG], best = HUGE_VAL, a, c, s = 0.0, rb = 0.0;
+    for (tr = 0; tr < d->ntrial; ++tr)
+        for (i = d->trial_start[tr], k = F->roff[tr]; i < d->trial_start[tr + 1]; ++i)
+            work[i] = F->rset[i] == F->which ? r[k++] : 0.0;
+    for (j = 0; j < MFT__CAL_NLAG; ++j) {
+        double vj = mft__cal_lag_var(F, work, work + d->n, 1 << j);
+        if (!(vj > 0.0)) break;
+        lag[nl] = 1 << j;
+        v[nl++] = vj;
+    }
+    if (nl < MFT__CAL_NLAG) return 0;
+    for (j = 0; j <= 725; ++j) {
+        double cost;
+        c = -0.5 + 0.002 * j;
+        cost = mft__cal_lag_fit(v, lag, nl, c, &a);
+        if (cost < best) { best = cost; rb = c; s = sqrt(a); }
+    }
+    if (rb > 0.9499 || !(best <= 0.05 * 0.05)) return 0;
+    *sd = s;
+    *rho = rb;
+    return 1;
+}
+
 /* noise SD and lag-1 correlation from the residual r of the rows in set
  * `which`. Second differences at lag 1 and 2, d1 = r_i - 2 r_{i-1} +
  * r_{i-2} and d2 = r_i - 2 r_{i-2} + r_{i-4}, remove any misfit that is
@@ -11466,8 +11544,9 @@ static double mft__cal_clipped_sd(double *v, int n)
  * correlation rho, var d1 = 2 s^2 (1 - rho)(3 - rho) and var d2 =
  * 2 s^2 (1 - rho^2)(3 - rho^2); their ratio fixes rho (bisection, it rises
  * monotonically), then s. Robust SDs (clipped, mft__cal_clipped_sd)
- * discard the isolated jumps of a misplaced snap. A correlation at the top of the bracket (0.95) says the
- * residual is smooth misfit rather than noise: s is then the value for
+ * discard the isolated jumps of a misplaced snap. A correlation at the top
+ * of the bracket (0.95) is either slow noise (mft__cal_noise_slow, the
+ * longer lags tell) or smooth misfit rather than noise: s is then the value for
  * white noise (the smallest noise the lag-1 differences allow) and rho is
  * reported as 0.95. work: 2 n doubles. */
 static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work, double *sd, double *rho)
@@ -11500,6 +11579,7 @@ static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work,
         if ((1.0 + c) * (3.0 - c * c) / (3.0 - c) < q) lo = c; else hi = c;
     }
     *rho = c;
+    if (c > 0.9499 && mft__cal_noise_slow(F, r, work, sd, rho)) return; /* slow noise, not misfit */
     if (c > 0.9499) c = 0.0; /* at the top of the bracket */
     *sd = s1 / sqrt(2.0 * (1.0 - c) * (3.0 - c));
 }
