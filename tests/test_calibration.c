@@ -558,6 +558,54 @@ static void test_huber_scale(void)
     }
 }
 
+/* The noise floor is the marginal SD of the noise in the measured channel
+ * (what rms_after measures), also for slow AR(1) noise whose lag-1 and
+ * lag-2 differences alone cannot tell it from smooth misfit. Clean force-
+ * controlled draw (2 specimens x 2 trials, 50-100 Hz, 150-250 samples per
+ * leg, seed 3, 2980 samples), the AR(1) coefficient set to 0, 0.6 and 0.92
+ * (correlation time 12 samples): floor within 15 % of the true SD, the
+ * correlation within 0.07, nothing added, nothing unexplained. Before the
+ * slow-noise fit the 0.92 case gave a floor of 0.24 x the SD (the white-noise
+ * value of the lag-1 differences) and a robust fit at that scale that ended
+ * at 57 x the noise. */
+static void test_noise_floor(void)
+{
+    const double phis[3] = {0.0, 0.6, 0.92};
+    int k;
+    for (k = 0; k < 3; ++k) {
+        gen_family fam = gen_family_default();
+        gen_protocol p;
+        gen_dataset ds;
+        gen_str s = {NULL, 0, 0};
+        mft_cal_data d;
+        mft_cal_report rep;
+        mft_cal_opts o = mft_cal_opts_default();
+        fam.control = GEN_CTRL_FORCE;
+        fam.effect = GEN_FX_NONE;
+        fam.spec_min = fam.spec_max = 2;
+        fam.tps_min = fam.tps_max = 2;
+        fam.fs_min = 50.0; fam.fs_max = 100.0;
+        fam.nfast_min = 150; fam.nfast_max = 250;
+        fam.max_samples = 6000;
+        if (gen_draw(&p, 3, &fam)) { EXPECT_MSG(0, "noise floor: draw seed 3"); continue; }
+        p.noise_phi = phis[k];
+        if (gen_run(&p, &fam, &ds)) { EXPECT_MSG(0, "noise floor: run seed 3"); continue; }
+        gen_write_csv(&p, &ds, &s);
+        gen_dataset_free(&ds);
+        EXPECT_TRUE(mft_cal_parse(&d, s.s, s.len, NULL) == MFT_OK);
+        free(s.s);
+        EXPECT_TRUE(mft_cal_run(&d, &o, &rep) == MFT_OK);
+        printf("  AR(1) %.2f, SD %.4g mm: floor %.4g mm (%.3f x), correlation %.3f, held-out RMS %.3f x, added %d\n", p.noise_phi,
+               p.noise_sd, rep.noise_floor, rep.noise_floor / p.noise_sd, rep.noise_rho, rep.rms_after / p.noise_sd, rep.n_added);
+        EXPECT_MSG(fabs(rep.noise_floor / p.noise_sd - 1.0) <= 0.15, "AR(1) %.2f: floor %.4g within 15 %% of the SD %.4g",
+                   p.noise_phi, rep.noise_floor, p.noise_sd);
+        EXPECT_MSG(fabs(rep.noise_rho - p.noise_phi) <= 0.07, "AR(1) %.2f: correlation %.3f within 0.07", p.noise_phi, rep.noise_rho);
+        EXPECT_MSG(rep.n_added == 0 && !rep.unexplained, "AR(1) %.2f: clean data, nothing added or unexplained", p.noise_phi);
+        EXPECT_MSG(rep.rms_after <= 1.2 * p.noise_sd, "AR(1) %.2f: held-out RMS %.3g <= 1.2 x the SD", p.noise_phi, rep.rms_after);
+        mft_cal_data_free(&d);
+    }
+}
+
 int main(void)
 {
     clock_t t0 = clock();
@@ -581,6 +629,8 @@ int main(void)
     test_mft_chain();
     printf("robust fits: the answer against the Huber constant\n");
     test_huber_scale();
+    printf("noise floor of correlated noise (AR(1) 0, 0.6, 0.92)\n");
+    test_noise_floor();
     printf("time %.1f s\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
     return mft_test_report();
 }
