@@ -10042,6 +10042,10 @@ typedef struct mft__cft_dc {
     double fr[MFT_CAL_MAX_FOLDS];  /* friction of a sliding fold: +Ff opening, -Ff closing, 0 stuck */
     int seg[MFT_CAL_MAX_FOLDS], dir[MFT_CAL_MAX_FOLDS]; /* seg -1: contact at w = 0 */
     int stk[MFT_CAL_MAX_FOLDS];    /* 1: stuck by friction (w_j held) */
+    /* each law segment's slope g = S k + A and 1/g, for the A of gA
+     * (mft__cft_dc_slopes; A changes only with the step length) */
+    double gs[MFT_LAW_MAX_SEG], rg[MFT_LAW_MAX_SEG], gA;
+    int gset;
 } mft__cft_dc;
 
 /* the force that holds fold j at w: a sliding fold's friction included */
@@ -10095,10 +10099,17 @@ static int mft__cft_dc_rigid(mft__cft_dc *D, double num, double x)
     return 0;
 }
 
-static double mft__cft_dc_slope(const mft__cft_dc *D, int j)
+static void mft__cft_dc_slopes(mft__cft_dc *D)
 {
-    double g = D->E->S * D->E->law->k[D->seg[j]] + D->A;
-    return fabs(g) > 1e-300 ? g : 1e-300;
+    int s;
+    if (D->gset && D->gA == D->A) return;
+    for (s = 0; s < D->E->law->nseg; ++s) {
+        double g = D->E->S * D->E->law->k[s] + D->A;
+        D->gs[s] = fabs(g) > 1e-300 ? g : 1e-300;
+        D->rg[s] = 1.0 / D->gs[s];
+    }
+    D->gA = D->A;
+    D->gset = 1;
 }
 
 /* the segment index of the law holding opening w (j - 1 at an exact lower
@@ -10140,6 +10151,21 @@ static int mft__cft_dc_snap(mft__cft_dc *D, int j)
     return 1;
 }
 
+/* a fold at distance n from its next breakpoint, moving d != 0 per unit of
+ * the step: the fraction l = n / d (0 if negative) becomes the earliest
+ * event if below *lam (returns 1). The division is skipped where n lies
+ * beyond the rounded product *lam d: the exact n / d then exceeds *lam, so
+ * its rounding cannot fall below it (the same outcome, bit for bit). */
+static int mft__cft_dc_sooner(double n, double d, double *lam)
+{
+    double p = *lam * d, l;
+    if (d > 0.0 ? n > p : n < p) return 0;
+    l = n / d;
+    if (l < 0.0) l = 0.0;
+    if (l < *lam) { *lam = l; return 1; }
+    return 0;
+}
+
 /* move the chain to the crosshead position x; MFT_OK or a failure code.
  * Folds stuck by friction carry no motion (like contact) and slide when
  * the force reaches G_j(w_j) +- Ff in the direction of dF; a sliding fold
@@ -10150,6 +10176,7 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
     double w0 = D->E->w0;
     int it, j, nf = D->nf, maxev = 32 + 8 * nf * L->nseg, fresh = -1;
     if (D->Ff > 0.0) maxev += 8 * nf;
+    mft__cft_dc_slopes(D);
     for (it = 0; it < maxev; ++it) {
         double Ct = D->C, num, sumw = 0.0, dF, lam = 1.0, dw[MFT_CAL_MAX_FOLDS], mj[MFT_CAL_MAX_FOLDS], gj[MFT_CAL_MAX_FOLDS];
         int nneg = 0, neg = -1, ev = -1, kind = 0, rev = -1;
@@ -10158,9 +10185,9 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
         for (j = 0; j < nf; ++j) {
             double g;
             if (D->seg[j] < 0 || D->stk[j]) continue;
-            g = gj[j] = mft__cft_dc_slope(D, j);
+            g = gj[j] = D->gs[D->seg[j]];
             mj[j] = mft__cft_dc_G(D, j, D->w[j]) - D->F; /* the fold's remaining imbalance */
-            Ct += 1.0 / g;
+            Ct += D->rg[D->seg[j]];
             num += mj[j] / g;
             if (g < 0.0) { ++nneg; neg = j; }
         }
@@ -10199,17 +10226,13 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
             if (D->Ff > 0.0 && dw[j] * D->fr[j] < 0.0 && j != fresh && rev < 0) rev = j;
             if (dw[j] > 0.0 && D->seg[j] + 1 < L->nseg) {
                 b = w0 + L->brk[D->seg[j]];
-                l = (b - D->w[j]) / dw[j];
-                if (l < 0.0) l = 0.0;
-                if (l < lam) { lam = l; ev = j; kind = 1; }
+                if (mft__cft_dc_sooner(b - D->w[j], dw[j], &lam)) { ev = j; kind = 1; }
             } else if (dw[j] < 0.0) {
                 double lo = D->seg[j] > 0 ? w0 + L->brk[D->seg[j] - 1] : -HUGE_VAL;
                 int k2 = 2;
                 b = lo;
                 if (!(lo > 0.0)) { b = 0.0; k2 = 4; }
-                l = (b - D->w[j]) / dw[j];
-                if (l < 0.0) l = 0.0;
-                if (l < lam) { lam = l; ev = j; kind = k2; }
+                if (mft__cft_dc_sooner(b - D->w[j], dw[j], &lam)) { ev = j; kind = k2; }
             }
         }
         if (rev >= 0) { /* a sliding fold that would reverse sticks */
@@ -10246,6 +10269,7 @@ static void mft__cft_dc_init(mft__cft_dc *D, mft__cft_env *E, int nf, double st[
     D->d0 = d0;
     D->Ff = E->Ff;
     D->F = 0.0;
+    D->gset = 0;
     for (j = 0; j < nf; ++j) {
         D->w[j] = D->wn[j] = st[j][0];
         D->qr[j] = D->fr[j] = 0.0;
@@ -11030,7 +11054,45 @@ typedef struct mft__cal_fit {
     double  dscale[5], tau, sigma;
     int     one_spec;  /* > 0: the residual covers specimen one_spec - 1 only */
     mft_law fixed;   /* nlaw == 0 (MFT data): the circular law, held fixed      */
+    struct mft__cal_memo *memo; /* the last simulations of each trial, or NULL */
 } mft__cal_fit;
+
+/* The last MFT__CAL_MEMO simulations of each trial, keyed by the bytes of
+ * their model (mft__cal_model into a zeroed struct): the same vector is
+ * simulated again by the held-out pass after the training one, by a scan
+ * at a point it visited before and by a Jacobian taken again at the same
+ * theta. A hit copies the stored prediction, which the simulation (a pure
+ * function of the model and the trial's data) would reproduce bit for bit. */
+#define MFT__CAL_MEMO 8
+typedef struct mft__cal_memo {
+    double *y;              /* (MFT__CAL_MEMO n) slot k of trial tr at k n + start */
+    mft_cft_model *key;     /* (MFT__CAL_MEMO ntrial) */
+    int *used, *next;       /* (MFT__CAL_MEMO ntrial) 1 if stored; (ntrial) slot to replace */
+    int n;
+} mft__cal_memo;
+
+static const double *mft__cal_memo_find(const mft__cal_memo *M, const mft_cft_model *m, int tr, int a)
+{
+    int k;
+    if (!M) return NULL;
+    for (k = 0; k < MFT__CAL_MEMO; ++k) {
+        int s = tr * MFT__CAL_MEMO + k;
+        if (M->used[s] && memcmp(&M->key[s], m, sizeof *m) == 0) return M->y + (size_t)k * M->n + a;
+    }
+    return NULL;
+}
+
+static void mft__cal_memo_put(mft__cal_memo *M, const mft_cft_model *m, int tr, int a, int n, const double *y)
+{
+    int k, s;
+    if (!M) return;
+    k = M->next[tr];
+    M->next[tr] = (k + 1) % MFT__CAL_MEMO;
+    s = tr * MFT__CAL_MEMO + k;
+    memcpy(&M->key[s], m, sizeof *m);
+    memcpy(M->y + (size_t)k * M->n + a, y, sizeof(double) * (size_t)n);
+    M->used[s] = 1;
+}
 
 static int mft__cal_law_from(const double *th, int nlaw, mft_law *law)
 {
@@ -11126,11 +11188,18 @@ static int mft__cal_sim_trial(const mft__cal_fit *F, const double *th, int tr, d
     int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a, rc, k, best = 0;
     const double *t = d->col[MFT_CAL_COL_T] ? d->col[MFT_CAL_COL_T] + a : NULL;
     double err = HUGE_VAL;
-    mft_cft_model m;
+    const double *hit;
+    mft_cft_model m, key;
+    memset(&m, 0, sizeof m); /* every byte of the memo's key set */
     rc = mft__cal_model(F, th, d->trial_spec[tr], &m);
     if (rc) return rc;
     if (F->opt && F->opt->forward)
         return F->opt->forward(F->opt->forward_user, d, tr, &m.law, m.force_scale, m.effect, y);
+    if (!w && (hit = mft__cal_memo_find(F->memo, &m, tr, a)) != NULL) {
+        memcpy(y, hit, sizeof(double) * (size_t)n);
+        return MFT_OK;
+    }
+    memcpy(&key, &m, sizeof m);
     if (m.law.nseg > 1) { /* the first sample of every k at once */
         double y0[MFT_CAL_MAX_FOLDS + 1];
         int ok[MFT_CAL_MAX_FOLDS + 1];
@@ -11142,7 +11211,9 @@ static int mft__cal_sim_trial(const mft__cal_fit *F, const double *th, int tr, d
                 }
     }
     m.start_open = best;
-    return mft_cft_simulate(&m, n, t, F->xin + a, y, w);
+    rc = mft_cft_simulate(&m, n, t, F->xin + a, y, w);
+    if (!w && rc == MFT_OK) mft__cal_memo_put(F->memo, &key, tr, a, n, y);
+    return rc;
 }
 
 /* specimen whose block holds theta index q, or -1 (a global parameter) */
@@ -11795,6 +11866,7 @@ typedef struct mft__cal_run {
     double comply_C;           /* its C [mm/N]                              */
     double huber;              /* mft_cal_opts.huber                        */
     double hbeta;              /* E chi(Z) of that pseudo-Huber, Z ~ N(0,1)  */
+    mft__cal_memo memo;        /* F.memo: in the block of mft__cal_alloc    */
 } mft__cal_run;
 
 /* chi(x) = x rho'(x) - rho(x) = c^2 (1 - 1/sqrt(1 + (x/c)^2)) of the
@@ -12415,7 +12487,8 @@ static double *mft__cal_alloc(mft__cal_run *R, const mft_cal_data *d, void *ctx,
                               double **raw, int **rset, int **roff)
 {
     int tr, maxlen = 0, np = 5 + 5 * d->nspec + MFT_CAL_P_COUNT, rows = d->n + 5 * d->nspec;
-    size_t need, q = (size_t)np * np;
+    size_t need, q = (size_t)np * np, base, nkey = (size_t)MFT__CAL_MEMO * d->ntrial;
+    size_t kd = (sizeof(mft_cft_model) + sizeof(double) - 1) / sizeof(double); /* a key in doubles */
     double *mem;
     if (np > MFT_CAL_MAX_PARAMS) np = MFT_CAL_MAX_PARAMS;
     for (tr = 0; tr < d->ntrial; ++tr)
@@ -12423,8 +12496,16 @@ static double *mft__cal_alloc(mft__cal_run *R, const mft_cal_data *d, void *ctx,
     need = 3 * (size_t)rows + MFT_CAL_MAX_PARAMS + (size_t)rows * np + 2 * (size_t)d->n + (size_t)maxlen +
            2 * (size_t)d->n + 3 * (size_t)d->ntrial + 9 * q + 2 * (size_t)np +
            (size_t)MFT_CAL_EFFECT_COUNT * (q + MFT_CAL_MAX_PARAMS) + (size_t)d->n + (size_t)d->ntrial + 16;
+    base = need; /* the memo: y, keys, then the used and next flags */
+    need += (size_t)MFT__CAL_MEMO * d->n + nkey * kd + (nkey + (size_t)d->ntrial) / 2 + 1;
     mem = (double *)MFT_MALLOC(sizeof(double) * need, ctx);
     if (!mem) return NULL;
+    R->memo.n = d->n;
+    R->memo.y = mem + base;
+    R->memo.key = (mft_cft_model *)(void *)(R->memo.y + (size_t)MFT__CAL_MEMO * d->n);
+    R->memo.used = (int *)(void *)(R->memo.y + (size_t)MFT__CAL_MEMO * d->n + nkey * kd);
+    R->memo.next = R->memo.used + nkey;
+    memset(R->memo.used, 0, sizeof(int) * (nkey + (size_t)d->ntrial));
     R->npmax = np;
     R->rows = rows;
     R->r = mem;
@@ -13561,6 +13642,7 @@ MFT__DEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt_i
     rc = mft__cal_start(&R, d, &opt, rep, mftb, th, &nlaw);
     if (rc) { MFT_FREE(mem, opt.alloc_ctx); return (mft_result)(rc); }
     mft__cal_setup(d, F, nlaw, rset, roff, pred, tmp, &opt);
+    F->memo = &R.memo;
     mft__cal_dscales(F, th);
     rep->nlaw_ = nlaw;
     mft__cal_select(F, 1);
