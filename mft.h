@@ -11062,36 +11062,42 @@ typedef struct mft__cal_fit {
  * simulated again by the held-out pass after the training one, by a scan
  * at a point it visited before and by a Jacobian taken again at the same
  * theta. A hit copies the stored prediction, which the simulation (a pure
- * function of the model and the trial's data) would reproduce bit for bit. */
+ * function of the model and the trial's data) would reproduce bit for bit.
+ * A second table keeps the number of folds started open (the choice of
+ * mft__cal_sim_trial) by the model without its rate terms, which that
+ * choice does not read (mft__cft_first runs the rate-free start). */
 #define MFT__CAL_MEMO 8
+enum { MFT__CAL_MEMO_SIM, MFT__CAL_MEMO_START };
 typedef struct mft__cal_memo {
-    double *y;              /* (MFT__CAL_MEMO n) slot k of trial tr at k n + start */
-    mft_cft_model *key;     /* (MFT__CAL_MEMO ntrial) */
-    int *used, *next;       /* (MFT__CAL_MEMO ntrial) 1 if stored; (ntrial) slot to replace */
-    int n;
+    double *y;          /* (MFT__CAL_MEMO n) simulation slot k of a trial at k n + its start */
+    mft_cft_model *key; /* (2 MFT__CAL_MEMO ntrial) by table, trial, slot */
+    int *val;           /* (2 MFT__CAL_MEMO ntrial) 0 empty, else 1 + the value (folds open) */
+    int *next;          /* (2 ntrial) slot to replace next */
+    int n, ntrial;
 } mft__cal_memo;
 
-static const double *mft__cal_memo_find(const mft__cal_memo *M, const mft_cft_model *m, int tr, int a)
+/* slot of key m for trial tr in table tab, or -1 */
+static int mft__cal_memo_find(const mft__cal_memo *M, int tab, const mft_cft_model *m, int tr)
 {
-    int k;
-    if (!M) return NULL;
-    for (k = 0; k < MFT__CAL_MEMO; ++k) {
-        int s = tr * MFT__CAL_MEMO + k;
-        if (M->used[s] && memcmp(&M->key[s], m, sizeof *m) == 0) return M->y + (size_t)k * M->n + a;
-    }
-    return NULL;
+    int k, s0;
+    if (!M) return -1;
+    s0 = (tab * M->ntrial + tr) * MFT__CAL_MEMO;
+    for (k = 0; k < MFT__CAL_MEMO; ++k)
+        if (M->val[s0 + k] && memcmp(&M->key[s0 + k], m, sizeof *m) == 0) return k;
+    return -1;
 }
 
-static void mft__cal_memo_put(mft__cal_memo *M, const mft_cft_model *m, int tr, int a, int n, const double *y)
+/* store key m with value v (>= 0) in the oldest slot; the slot, or -1 */
+static int mft__cal_memo_put(mft__cal_memo *M, int tab, const mft_cft_model *m, int tr, int v)
 {
-    int k, s;
-    if (!M) return;
-    k = M->next[tr];
-    M->next[tr] = (k + 1) % MFT__CAL_MEMO;
-    s = tr * MFT__CAL_MEMO + k;
-    memcpy(&M->key[s], m, sizeof *m);
-    memcpy(M->y + (size_t)k * M->n + a, y, sizeof(double) * (size_t)n);
-    M->used[s] = 1;
+    int k, q;
+    if (!M) return -1;
+    q = tab * M->ntrial + tr;
+    k = M->next[q];
+    M->next[q] = (k + 1) % MFT__CAL_MEMO;
+    memcpy(&M->key[q * MFT__CAL_MEMO + k], m, sizeof *m);
+    M->val[q * MFT__CAL_MEMO + k] = 1 + v;
+    return k;
 }
 
 static int mft__cal_law_from(const double *th, int nlaw, mft_law *law)
@@ -11188,19 +11194,22 @@ static int mft__cal_sim_trial(const mft__cal_fit *F, const double *th, int tr, d
     int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a, rc, k, best = 0;
     const double *t = d->col[MFT_CAL_COL_T] ? d->col[MFT_CAL_COL_T] + a : NULL;
     double err = HUGE_VAL;
-    const double *hit;
     mft_cft_model m, key;
-    memset(&m, 0, sizeof m); /* every byte of the memo's key set */
+    memset(&m, 0, sizeof m); /* every byte of the memo's keys set */
     rc = mft__cal_model(F, th, d->trial_spec[tr], &m);
     if (rc) return rc;
     if (F->opt && F->opt->forward)
         return F->opt->forward(F->opt->forward_user, d, tr, &m.law, m.force_scale, m.effect, y);
-    if (!w && (hit = mft__cal_memo_find(F->memo, &m, tr, a)) != NULL) {
-        memcpy(y, hit, sizeof(double) * (size_t)n);
+    if (!w && (k = mft__cal_memo_find(F->memo, MFT__CAL_MEMO_SIM, &m, tr)) >= 0) {
+        memcpy(y, F->memo->y + (size_t)k * F->memo->n + a, sizeof(double) * (size_t)n);
         return MFT_OK;
     }
     memcpy(&key, &m, sizeof m);
-    if (m.law.nseg > 1) { /* the first sample of every k at once */
+    key.effect[MFT_CAL_P_DAMPING] = key.effect[MFT_CAL_P_CREEP_K] = key.effect[MFT_CAL_P_CREEP_TAU] = 0.0;
+    key.substeps = 0;
+    if (m.law.nseg > 1 && (k = mft__cal_memo_find(F->memo, MFT__CAL_MEMO_START, &key, tr)) >= 0)
+        best = F->memo->val[(MFT__CAL_MEMO_START * F->memo->ntrial + tr) * MFT__CAL_MEMO + k] - 1;
+    else if (m.law.nseg > 1) { /* the first sample of every k at once */
         double y0[MFT_CAL_MAX_FOLDS + 1];
         int ok[MFT_CAL_MAX_FOLDS + 1];
         if (mft__cft_first(&m, t, F->xin + a, y0, ok) == MFT_OK)
@@ -11209,10 +11218,13 @@ static int mft__cal_sim_trial(const mft__cal_fit *F, const double *th, int tr, d
                     err = fabs(y0[k] - F->ymeas[a]);
                     best = k;
                 }
+        (void)mft__cal_memo_put(F->memo, MFT__CAL_MEMO_START, &key, tr, best);
     }
+    memcpy(&key, &m, sizeof m); /* the simulation's key */
     m.start_open = best;
     rc = mft_cft_simulate(&m, n, t, F->xin + a, y, w);
-    if (!w && rc == MFT_OK) mft__cal_memo_put(F->memo, &key, tr, a, n, y);
+    if (!w && rc == MFT_OK && (k = mft__cal_memo_put(F->memo, MFT__CAL_MEMO_SIM, &key, tr, 0)) >= 0)
+        memcpy(F->memo->y + (size_t)k * F->memo->n + a, y, sizeof(double) * (size_t)n);
     return rc;
 }
 
@@ -12487,7 +12499,7 @@ static double *mft__cal_alloc(mft__cal_run *R, const mft_cal_data *d, void *ctx,
                               double **raw, int **rset, int **roff)
 {
     int tr, maxlen = 0, np = 5 + 5 * d->nspec + MFT_CAL_P_COUNT, rows = d->n + 5 * d->nspec;
-    size_t need, q = (size_t)np * np, base, nkey = (size_t)MFT__CAL_MEMO * d->ntrial;
+    size_t need, q = (size_t)np * np, base, nkey = 2 * (size_t)MFT__CAL_MEMO * d->ntrial;
     size_t kd = (sizeof(mft_cft_model) + sizeof(double) - 1) / sizeof(double); /* a key in doubles */
     double *mem;
     if (np > MFT_CAL_MAX_PARAMS) np = MFT_CAL_MAX_PARAMS;
@@ -12497,15 +12509,16 @@ static double *mft__cal_alloc(mft__cal_run *R, const mft_cal_data *d, void *ctx,
            2 * (size_t)d->n + 3 * (size_t)d->ntrial + 9 * q + 2 * (size_t)np +
            (size_t)MFT_CAL_EFFECT_COUNT * (q + MFT_CAL_MAX_PARAMS) + (size_t)d->n + (size_t)d->ntrial + 16;
     base = need; /* the memo: y, keys, then the used and next flags */
-    need += (size_t)MFT__CAL_MEMO * d->n + nkey * kd + (nkey + (size_t)d->ntrial) / 2 + 1;
+    need += (size_t)MFT__CAL_MEMO * d->n + nkey * kd + (nkey + 2 * (size_t)d->ntrial) / 2 + 1;
     mem = (double *)MFT_MALLOC(sizeof(double) * need, ctx);
     if (!mem) return NULL;
     R->memo.n = d->n;
+    R->memo.ntrial = d->ntrial;
     R->memo.y = mem + base;
     R->memo.key = (mft_cft_model *)(void *)(R->memo.y + (size_t)MFT__CAL_MEMO * d->n);
-    R->memo.used = (int *)(void *)(R->memo.y + (size_t)MFT__CAL_MEMO * d->n + nkey * kd);
-    R->memo.next = R->memo.used + nkey;
-    memset(R->memo.used, 0, sizeof(int) * (nkey + (size_t)d->ntrial));
+    R->memo.val = (int *)(void *)(R->memo.y + (size_t)MFT__CAL_MEMO * d->n + nkey * kd);
+    R->memo.next = R->memo.val + nkey;
+    memset(R->memo.val, 0, sizeof(int) * (nkey + 2 * (size_t)d->ntrial));
     R->npmax = np;
     R->rows = rows;
     R->r = mem;
