@@ -10049,7 +10049,7 @@ typedef struct mft__cft_dc {
 } mft__cft_dc;
 
 /* the force that holds fold j at w: a sliding fold's friction included */
-static double mft__cft_dc_G(const mft__cft_dc *D, int j, double w)
+static inline double mft__cft_dc_G(const mft__cft_dc *D, int j, double w)
 {
     int s;
     return D->E->S * mft__cft_f(D->E->law, w - D->E->w0, &s) + D->A * (w - D->wn[j]) + D->qr[j] - D->Wg[j] + D->fr[j];
