@@ -12508,7 +12508,7 @@ static double *mft__cal_alloc(mft__cal_run *R, const mft_cal_data *d, void *ctx,
     need = 3 * (size_t)rows + MFT_CAL_MAX_PARAMS + (size_t)rows * np + 2 * (size_t)d->n + (size_t)maxlen +
            2 * (size_t)d->n + 3 * (size_t)d->ntrial + 9 * q + 2 * (size_t)np +
            (size_t)MFT_CAL_EFFECT_COUNT * (q + MFT_CAL_MAX_PARAMS) + (size_t)d->n + (size_t)d->ntrial + 16;
-    base = need; /* the memo: y, keys, then the used and next flags */
+    base = need; /* the memo: y, keys, then the val and next flags */
     need += (size_t)MFT__CAL_MEMO * d->n + nkey * kd + (nkey + 2 * (size_t)d->ntrial) / 2 + 1;
     mem = (double *)MFT_MALLOC(sizeof(double) * need, ctx);
     if (!mem) return NULL;
