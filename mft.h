@@ -11082,8 +11082,10 @@ static int mft__cal_memo_find(const mft__cal_memo *M, int tab, const mft_cft_mod
     int k, s0;
     if (!M) return -1;
     s0 = (tab * M->ntrial + tr) * MFT__CAL_MEMO;
-    for (k = 0; k < MFT__CAL_MEMO; ++k)
-        if (M->val[s0 + k] && memcmp(&M->key[s0 + k], m, sizeof *m) == 0) return k;
+    for (k = 0; k < MFT__CAL_MEMO; ++k) /* the effects first: a column of a Jacobian differs there */
+        if (M->val[s0 + k] && memcmp(M->key[s0 + k].effect, m->effect, sizeof m->effect) == 0 &&
+            memcmp(&M->key[s0 + k], m, sizeof *m) == 0)
+            return k;
     return -1;
 }
 
