@@ -6,6 +6,8 @@
  *   ./calibrate SPEC1.csv SPEC2.csv ... [--columns t=Time,u=Extension,F=Load]
  *               [--sign compression-positive]   (one file per specimen, a
  *               machine's export: docs/CALIBRATION.md section 1)
+ *               [--setup "folds=3,R=2 mm,control=displacement"]   (set-up keys
+ *               the files lack or name otherwise; a value here wins)
  *   ./calibrate            (no file: generates out/demo.csv with a hidden effect
  *                           and calibrates it)
  *
@@ -292,6 +294,7 @@ static int usage(void)
 {
     fprintf(stderr, "usage: calibrate [DATA.csv ...] [--json FILE] [--svg FILE [--trial N]] [--quiet]\n"
                     "                 [--columns t=Time,u=Extension,F=Load] [--sign compression-positive]\n"
+                    "                 [--setup \"folds=3,R=2 mm,control=displacement\"]\n"
                     "                 [--cft CFT.csv] [--cft-helic HCFT.csv] [--circ k1,k2,k3,l1,l2] [--helic K]\n"
                     "                 [--huber C]   (pseudo-Huber constant in noise SDs, default 3)\n"
                     "                 [--numbers FILE --tag TAG]   (append the figures README quotes)\n"
@@ -375,6 +378,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--demo-mft")) demo_mft = 1;
         else if (!strcmp(argv[i], "--columns") && i + 1 < argc) ro.columns = argv[++i];
         else if (!strcmp(argv[i], "--sign") && i + 1 < argc) ro.sign = argv[++i];
+        else if (!strcmp(argv[i], "--setup") && i + 1 < argc) ro.setup = argv[++i];
         else if (!strcmp(argv[i], "--circ") && i + 1 < argc && parse_list(argv[i + 1], v, 5) == 5) {
             double b[2] = {v[3], v[4]};
             ++i;
@@ -382,7 +386,17 @@ int main(int argc, char **argv)
         } else if (!strcmp(argv[i], "--helic") && i + 1 < argc && parse_list(argv[i + 1], v, 1) == 1) {
             ++i;
             if (mft_law_linear(&opt.mft_helic, v[0])) { fprintf(stderr, "calibrate: --helic: invalid law\n"); return 2; }
-        } else if (argv[i][0] == '-') return usage();
+        } else if (argv[i][0] == '-') {
+            int takes = !strcmp(argv[i], "--json") || !strcmp(argv[i], "--svg") || !strcmp(argv[i], "--trial") ||
+                        !strcmp(argv[i], "--numbers") || !strcmp(argv[i], "--tag") || !strcmp(argv[i], "--cft") ||
+                        !strcmp(argv[i], "--cft-helic") || !strcmp(argv[i], "--columns") ||
+                        !strcmp(argv[i], "--sign") || !strcmp(argv[i], "--setup") || !strcmp(argv[i], "--circ") ||
+                        !strcmp(argv[i], "--helic");
+            if (takes && i + 1 >= argc) fprintf(stderr, "calibrate: %s needs a value\n", argv[i]);
+            else if (takes) fprintf(stderr, "calibrate: %s: bad value '%s'\n", argv[i], argv[i + 1]);
+            else fprintf(stderr, "calibrate: unknown option %s\n", argv[i]);
+            return usage();
+        }
         else if (npath < (int)(sizeof paths / sizeof paths[0])) paths[npath++] = argv[i];
         else { fprintf(stderr, "calibrate: more than %d data files\n", (int)(sizeof paths / sizeof paths[0])); return 2; }
     }
