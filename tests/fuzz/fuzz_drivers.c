@@ -8,8 +8,11 @@
  * message (msg) naming the cause; MFT_OK means every stored record is
  * finite; a run never exceeds its own bounds (it returns: a hang is what the
  * fuzzer's timeout reports). Runs are kept small after validation: a
- * configuration that resolves is clamped to at most 4 modules, 12 load steps
- * and 400 time steps (the unclamped values went through the checks). */
+ * configuration that resolves is clamped to at most 4 modules, 12 load steps,
+ * 20 Newton iterations in a ramp and 400 time steps (the unclamped values went through
+ * the checks): a ramp that fails at its floor also runs the fallback
+ * relaxation of 200 x max_iter iterations, which at 100 iterations took 1 s
+ * at -O2 (about 20 s, libFuzzer's timeout, under ASan + UBSan). */
 #include "mft.h"
 #define FUZZ_NAME "drivers"
 #include "tests/fuzz/fuzz_main.h"
@@ -95,7 +98,7 @@ static void run_qs(const mft_model *M, rd *r)
     FUZZ_ASSERT(code_ok(st));
     if (st != MFT_OK) FUZZ_ASSERT(msg[0] != 0);
     if (st == MFT_OK && res.nsteps > 12) o.nsteps = 12; /* keep the run small */
-    if (st == MFT_OK && res.newton.max_iter > 100) o.newton.max_iter = 100;
+    if (st == MFT_OK && res.newton.max_iter > 20) o.newton.max_iter = 20;
     /* mostly a history that fits the options (control and records) */
     if (st == MFT_OK && u8(r) < 224) { hc = res.load_end.control; cap = (o.nsteps > 0 ? o.nsteps : 40) + 1; }
     if (mft_history_alloc(&h, M, hc == 1 ? MFT_CONTROL_DISP : (hc == 0 ? MFT_CONTROL_FORCE : hc), cap) != MFT_OK) {
