@@ -508,14 +508,29 @@ static int huber_run(const mft_cal_data *d, double c, int e, double *v, mft_cal_
     return rep->n_added == 1 && rep->effects_added[0] == e;
 }
 
+/* Simulate the drawn protocol p of family fam and parse its CSV into d,
+ * as a user's file would be read. 1 on success; a failure is reported
+ * under tag. */
+static int drawn_data(gen_protocol *p, const gen_family *fam, mft_cal_data *d, const char *tag)
+{
+    gen_dataset ds;
+    gen_str s = {NULL, 0, 0};
+    int st;
+    if (gen_run(p, fam, &ds)) { EXPECT_MSG(0, "%s: run", tag); return 0; }
+    gen_write_csv(p, &ds, &s);
+    gen_dataset_free(&ds);
+    st = mft_cal_parse(d, s.s, s.len, NULL);
+    free(s.s);
+    EXPECT_MSG(st == MFT_OK, "%s: parsed (%d)", tag, st);
+    return st == MFT_OK;
+}
+
 static void test_huber_scale(void)
 {
     int ctl;
     for (ctl = 0; ctl < 2; ++ctl) {
         gen_family fam = gen_family_default();
         gen_protocol p;
-        gen_dataset ds;
-        gen_str s = {NULL, 0, 0};
         mft_cal_data d;
         mft_cal_report rep;
         double v, v0, r0;
@@ -524,11 +539,8 @@ static void test_huber_scale(void)
         fam.effect = gen_fx_index(mft_cal_effect_name(e));
         fam.spec_min = fam.spec_max = 4;
         fam.tps_min = fam.tps_max = 2;
-        if (gen_draw(&p, 3, &fam) || gen_run(&p, &fam, &ds)) { EXPECT_MSG(0, "huber: draw seed 3"); continue; }
-        gen_write_csv(&p, &ds, &s);
-        gen_dataset_free(&ds);
-        EXPECT_TRUE(mft_cal_parse(&d, s.s, s.len, NULL) == MFT_OK);
-        free(s.s);
+        if (gen_draw(&p, 3, &fam)) { EXPECT_MSG(0, "huber: draw seed 3"); continue; }
+        if (!drawn_data(&p, &fam, &d, "huber, seed 3")) continue;
         if (!ctl) {
             EXPECT_MSG(huber_run(&d, 3.0, e, &v0, &rep), "force: friction named");
             r0 = rep.rms_after;
@@ -575,8 +587,6 @@ static void test_noise_floor(void)
     for (k = 0; k < 3; ++k) {
         gen_family fam = gen_family_default();
         gen_protocol p;
-        gen_dataset ds;
-        gen_str s = {NULL, 0, 0};
         mft_cal_data d;
         mft_cal_report rep;
         mft_cal_opts o = mft_cal_opts_default();
@@ -589,11 +599,7 @@ static void test_noise_floor(void)
         fam.max_samples = 6000;
         if (gen_draw(&p, 3, &fam)) { EXPECT_MSG(0, "noise floor: draw seed 3"); continue; }
         p.noise_phi = phis[k];
-        if (gen_run(&p, &fam, &ds)) { EXPECT_MSG(0, "noise floor: run seed 3"); continue; }
-        gen_write_csv(&p, &ds, &s);
-        gen_dataset_free(&ds);
-        EXPECT_TRUE(mft_cal_parse(&d, s.s, s.len, NULL) == MFT_OK);
-        free(s.s);
+        if (!drawn_data(&p, &fam, &d, "noise floor, seed 3")) continue;
         EXPECT_TRUE(mft_cal_run(&d, &o, &rep) == MFT_OK);
         printf("  AR(1) %.2f, SD %.4g mm: floor %.4g mm (%.3f x), correlation %.3f, held-out RMS %.3f x, added %d\n", p.noise_phi,
                p.noise_sd, rep.noise_floor, rep.noise_floor / p.noise_sd, rep.noise_rho, rep.rms_after / p.noise_sd, rep.n_added);

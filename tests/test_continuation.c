@@ -422,6 +422,23 @@ static void test_mft_snap(void)
     mft_path_free(&p);
 }
 
+/* The Table S1 MFT under displacement traced forward from uz = 0.02 to 0.8
+ * mm (ds 0.05) into p (200 points allocated): the path two sections share.
+ * x holds the reference state; returns nx. */
+static int tc_disp_path(mft_model *M, mft_cont_param *par, mft_cont_opts *o, double *x, mft_path *p)
+{
+    int nx;
+    tc_model(M, 6, NULL, NULL, 0);
+    nx = mft_model_nx(M, MFT_CONTROL_DISP);
+    EXPECT_EQ_INT(mft_reference(M, MFT_CONTROL_DISP, x, NULL), MFT_OK);
+    memset(par, 0, sizeof *par);
+    par->kind = MFT_PARAM_UZ;
+    o->ds = 0.05; o->lambda_min = 0.02; o->lambda_max = 0.8;
+    mft_path_alloc(p, nx, 200, NULL);
+    EXPECT_EQ_INT(mft_continue(M, par, 0.02, x, o, p), MFT_OK);
+    return nx;
+}
+
 static void test_mft_forward_back(void)
 {
     mft_model M;
@@ -431,15 +448,8 @@ static void test_mft_forward_back(void)
     double x[TC_MAXX], d = 0.0;
     int nx, i;
     TEST_SECTION("Table S1 MFT under displacement: forward to 0.8 mm and back returns to the same state");
-    tc_model(&M, 6, NULL, NULL, 0);
-    nx = mft_model_nx(&M, MFT_CONTROL_DISP);
-    EXPECT_EQ_INT(mft_reference(&M, MFT_CONTROL_DISP, x, NULL), MFT_OK);
-    memset(&par, 0, sizeof par);
-    par.kind = MFT_PARAM_UZ;
-    o.ds = 0.05; o.lambda_min = 0.02; o.lambda_max = 0.8;
-    mft_path_alloc(&p, nx, 200, NULL);
+    nx = tc_disp_path(&M, &par, &o, x, &p);
     mft_path_alloc(&b, nx, 200, NULL);
-    EXPECT_EQ_INT(mft_continue(&M, &par, 0.02, x, &o, &p), MFT_OK);
     EXPECT_EQ_INT(p.stop, MFT_STOP_BOUND);
     o.direction = -1;
     EXPECT_EQ_INT(mft_continue(&M, &par, 0.8, p.pt[p.count - 1].x, &o, &b), MFT_OK);
@@ -484,14 +494,7 @@ static void test_mft_cont_solve(void)
     double x[TC_MAXX], y[TC_MAXX], d = 0.0, r[TC_MAXX], rn = 0.0;
     int nx, i, k, it = -1, same = 0;
     TEST_SECTION("mft_cont_solve: the path corrector at fixed uz; point stability equals mft_stability");
-    tc_model(&M, 6, NULL, NULL, 0);
-    nx = mft_model_nx(&M, MFT_CONTROL_DISP);
-    EXPECT_EQ_INT(mft_reference(&M, MFT_CONTROL_DISP, x, NULL), MFT_OK);
-    memset(&par, 0, sizeof par);
-    par.kind = MFT_PARAM_UZ;
-    o.ds = 0.05; o.lambda_min = 0.02; o.lambda_max = 0.8;
-    mft_path_alloc(&p, nx, 200, NULL);
-    EXPECT_EQ_INT(mft_continue(&M, &par, 0.02, x, &o, &p), MFT_OK);
+    nx = tc_disp_path(&M, &par, &o, x, &p);
     k = p.count / 2;
     memcpy(y, p.pt[k].x, sizeof(double) * (size_t)nx);
     for (i = 0; i < M.nq; ++i) y[i] += 1e-3 * ((i % 3) - 1.0);
