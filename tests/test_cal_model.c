@@ -122,6 +122,106 @@ static void test_disp_sawtooth(void)
     EXPECT_NEAR(serr, 0.0, 1e-6);
 }
 
+/* creep under displacement control, tau -> infinity (1e12 s against 1 s
+ * samples): the creep arm is a spring kv in parallel, q = Lc kv (w - w_0),
+ * so each fold follows the tri-linear law with every slope raised by kv.
+ * Three folds, rigid machine, the Table S1 law (k2 = -0.2):
+ *   kv = 0.1: k2 + kv < 0, the symmetric state is unstable; one fold
+ *     crosses the spinodal, the two others unload, the chain held there by
+ *     2/(Lc (k1 + kv)) + 1/(Lc (k2 + kv)) < 0, dF/dx the inverse of that sum;
+ *   kv = 0.4: k2 + kv > 0, every fold's implicit-step stiffness is
+ *     positive, the symmetric state is the stable one: the three folds
+ *     cross the spinodal together, w_0 = w_1 = w_2, dF/dx = Lc (k2 + kv)/3
+ *     (CALIBRATION.md section 2, the symmetric branch under creep). */
+static void creep_spring_run(double kv, double *x, double *F, double *w)
+{
+    mft_cft_model m;
+    double t[601];
+    int i;
+    cft_setup(&m, 3);
+    m.control = 1;
+    m.effect[MFT_CAL_P_CREEP_K] = kv;
+    m.effect[MFT_CAL_P_CREEP_TAU] = 1e12;
+    for (i = 0; i <= 600; ++i) { t[i] = i; x[i] = 4.5 * i / 600.0; }
+    EXPECT_EQ_INT(mft_cft_simulate(&m, 601, t, x, F, w), MFT_OK);
+}
+
+static int on_spinodal(double w) { return w > 0.2 + 1e-9 && w < 1.3 - 1e-9; }
+
+static void test_disp_creep_spring(void)
+{
+    static double x[601], F[601], w[601 * 3];
+    double Lc = 2.0 * PI_ * 2.0, alone = 1.0 / (2.0 / (Lc * 1.0) + 1.0 / (Lc * -0.1)), together = Lc * 0.2 / 3.0;
+    double e1 = 0.0, e2 = 0.0, spread = 0.0;
+    int i, j, n1 = 0, n3 = 0, nmax = 0;
+    creep_spring_run(0.1, x, F, w);
+    for (i = 1; i <= 600; ++i) {
+        int ns = 0, ns0 = 0, nc = 0;
+        for (j = 0; j < 3; ++j) {
+            ns += on_spinodal(w[i * 3 + j]);
+            ns0 += on_spinodal(w[(i - 1) * 3 + j]);
+            nc += w[i * 3 + j] < 0.2 - 1e-9 && w[(i - 1) * 3 + j] < 0.2 - 1e-9;
+        }
+        if (ns > nmax) nmax = ns;
+        if (ns == 1 && ns0 == 1 && nc == 2) {
+            e1 = fmax(e1, fabs((F[i] - F[i - 1]) / (x[i] - x[i - 1]) - alone));
+            ++n1;
+        }
+    }
+    EXPECT_EQ_INT(nmax, 1);
+    EXPECT_TRUE(n1 > 30);
+    EXPECT_NEAR(e1, 0.0, 1e-6);
+    creep_spring_run(0.4, x, F, w);
+    for (i = 1; i <= 600; ++i) {
+        int ns = 0;
+        for (j = 0; j < 3; ++j) {
+            ns += on_spinodal(w[i * 3 + j]) && on_spinodal(w[(i - 1) * 3 + j]);
+            spread = fmax(spread, fabs(w[i * 3 + j] - w[i * 3]));
+        }
+        if (ns == 3) {
+            e2 = fmax(e2, fabs((F[i] - F[i - 1]) / (x[i] - x[i - 1]) - together));
+            ++n3;
+        }
+    }
+    EXPECT_NEAR(spread, 0.0, 1e-12);
+    EXPECT_TRUE(n3 > 100);
+    EXPECT_NEAR(e2, 0.0, 1e-6);
+}
+
+/* the symmetric crossing under creep is stable at each instant but not in
+ * the long run: with a finite tau the creep force relaxes, and a
+ * fold-to-fold difference on the spinodal grows. Two folds held on the
+ * spinodal (x fixed), a weight W making their loads differ by W (the
+ * model's one fold-to-fold difference): with k = k2 on both folds,
+ * Lc k2 dw + dq = W for the difference dw = w_0 - w_1, dq = q_0 - q_1, and
+ * each implicit step of length h multiplies dw - W/(Lc k2) by
+ *   r = (k2 + kv) / (k2 + kv + k2 h / tau)  (> 1 for k2 < 0 < k2 + kv),
+ * the implicit-Euler form of the growth rate -k2 / ((k2 + kv) tau); so the
+ * difference's increments over a sample (8 steps) grow by r^8 exactly. */
+static void test_disp_creep_split(void)
+{
+    mft_cft_model m;
+    double t[80], x[80], F[80], w[160], tau = 2.0, kv = 0.3, h = 0.1 / 8.0, r = (-0.2 + kv) / (-0.2 + kv - 0.2 * h / tau);
+    double err = 0.0, d[80];
+    int i, ok = 1;
+    cft_setup(&m, 2);
+    m.control = 1;
+    m.gravity_sign = 1.0;
+    m.effect[MFT_CAL_P_WEIGHT] = 1e-6;
+    m.effect[MFT_CAL_P_CREEP_K] = kv;
+    m.effect[MFT_CAL_P_CREEP_TAU] = tau;
+    for (i = 0; i < 80; ++i) { t[i] = 0.1 * i; x[i] = i < 20 ? 1.5 * i / 19.0 : 1.5; }
+    EXPECT_EQ_INT(mft_cft_simulate(&m, 80, t, x, F, w), MFT_OK);
+    for (i = 0; i < 80; ++i) d[i] = w[2 * i] - w[2 * i + 1];
+    for (i = 22; i < 80; ++i) {
+        ok &= on_spinodal(w[2 * i]) && on_spinodal(w[2 * i + 1]);
+        err = fmax(err, fabs((d[i] - d[i - 1]) / (d[i - 1] - d[i - 2]) / pow(r, 8.0) - 1.0));
+    }
+    EXPECT_TRUE(ok);
+    EXPECT_TRUE(fabs(d[79]) > 100.0 * fabs(d[22])); /* it grows: the symmetric state is unstable */
+    EXPECT_NEAR(err, 0.0, 1e-6);
+}
+
 /* force control from an open start: F = -0.3 N held, u on the open branch
  * w = l2 + (F/Lc - f(l2))/k3 per fold; started closed the folds sit in
  * contact (u = 0) */
@@ -415,6 +515,8 @@ int main(void)
     test_disp_compliance();
     test_disp_contact();
     test_disp_sawtooth();
+    test_disp_creep_spring();
+    test_disp_creep_split();
     test_start_open();
     test_mft_disp();
     test_mft_stop();
