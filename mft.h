@@ -10458,10 +10458,25 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
     return MFT_ERR_NOT_CONVERGED;
 }
 
+/* The seed of the fold-to-fold imperfection under displacement control
+ * with a rate effect, relative to the snap force Lc |f(l1)|: fold j
+ * carries MFT__CFT_SEED Lc |f(l1)| (n - j) more load (the pattern of a
+ * weight, fold 0 ahead). With creep or damping identical folds can cross
+ * the spinodal together, stable at each instant but not over time
+ * (CALIBRATION.md section 2, the symmetric branch under creep): the seed
+ * lets one fold pull ahead at the rate the rate effect sets, where exactly
+ * identical folds never would. 1e-12: the smallest seed that stays four
+ * decades above rounding (so the parting does not depend on it), far below
+ * any real imperfection. Without a rate effect no seed is needed: the
+ * symmetric state is unstable at once and the first fold by index reaching
+ * a breakpoint goes alone (mft__cft_dc_march takes the events in order). */
+#define MFT__CFT_SEED 1e-12
+
 /* the chain at rest at F = 0 in the fold states st (mft__cft_start) */
 static void mft__cft_dc_init(mft__cft_dc *D, mft__cft_env *E, int nf, double st[][3], double W, double C, double d0)
 {
     int j;
+    double seed = E->law->nseg > 1 && (E->c > 0.0 || E->kv > 0.0) ? MFT__CFT_SEED * E->S * fabs(E->law->fb[0]) : 0.0;
     D->E = E;
     D->nf = nf;
     D->A = D->rel = 0.0;
@@ -10473,7 +10488,7 @@ static void mft__cft_dc_init(mft__cft_dc *D, mft__cft_env *E, int nf, double st[
     for (j = 0; j < nf; ++j) {
         D->w[j] = D->wn[j] = st[j][0];
         D->qr[j] = D->fr[j] = 0.0;
-        D->Wg[j] = W * (double)(nf - j);
+        D->Wg[j] = (W + seed) * (double)(nf - j);
         D->dir[j] = 1;
         D->stk[j] = D->Ff > 0.0; /* at rest: friction holds every fold */
         D->seg[j] = mft__cft_dc_seg_at(D, j);

@@ -131,8 +131,10 @@ static void test_disp_sawtooth(void)
  *     2/(Lc (k1 + kv)) + 1/(Lc (k2 + kv)) < 0, dF/dx the inverse of that sum;
  *   kv = 0.4: k2 + kv > 0, every fold's implicit-step stiffness is
  *     positive, the symmetric state is the stable one: the three folds
- *     cross the spinodal together, w_0 = w_1 = w_2, dF/dx = Lc (k2 + kv)/3
- *     (CALIBRATION.md section 2, the symmetric branch under creep). */
+ *     cross the spinodal together, w_0 = w_1 = w_2 but for the model's
+ *     seed (mft.h MFT__CFT_SEED), which does not grow without relaxation,
+ *     dF/dx = Lc (k2 + kv)/3 (CALIBRATION.md section 2, the symmetric
+ *     branch under creep). */
 static void creep_spring_run(double kv, double *x, double *F, double *w)
 {
     mft_cft_model m;
@@ -183,7 +185,9 @@ static void test_disp_creep_spring(void)
             ++n3;
         }
     }
-    EXPECT_NEAR(spread, 0.0, 1e-12);
+    /* the seed's offset two folds apart on the spinodal, 2e-12 Lc f(l1) /
+     * (Lc (k2 + kv)), and no growth (1 % for the rounding of w) */
+    EXPECT_TRUE(spread <= 2.0 * 1e-12 * 0.18 / 0.2 * 1.01);
     EXPECT_TRUE(n3 > 100);
     EXPECT_NEAR(e2, 0.0, 1e-6);
 }
@@ -191,35 +195,52 @@ static void test_disp_creep_spring(void)
 /* the symmetric crossing under creep is stable at each instant but not in
  * the long run: with a finite tau the creep force relaxes, and a
  * fold-to-fold difference on the spinodal grows. Two folds held on the
- * spinodal (x fixed), a weight W making their loads differ by W (the
- * model's one fold-to-fold difference): with k = k2 on both folds,
- * Lc k2 dw + dq = W for the difference dw = w_0 - w_1, dq = q_0 - q_1, and
- * each implicit step of length h multiplies dw - W/(Lc k2) by
+ * spinodal (x fixed), their loads differing by D: a weight W and the
+ * model's seed (1e-12 Lc f(l1), mft.h MFT__CFT_SEED). With k = k2 on both
+ * folds, Lc k2 dw + dq = D for the difference dw = w_0 - w_1, dq = q_0 -
+ * q_1, and each implicit step of length h multiplies dw - D/(Lc k2) by
  *   r = (k2 + kv) / (k2 + kv + k2 h / tau)  (> 1 for k2 < 0 < k2 + kv),
  * the implicit-Euler form of the growth rate -k2 / ((k2 + kv) tau); so the
- * difference's increments over a sample (8 steps) grow by r^8 exactly. */
-static void test_disp_creep_split(void)
+ * difference's increments over a sample (8 steps) grow by r^8 exactly, and
+ * the folds part: with W = 1e-6 N, and without a weight from the seed
+ * alone (exactly identical folds would stay together for ever), one fold
+ * on the open branch (w > l2) and the other back on the closed (w < l1)
+ * at the end of the hold. */
+static void creep_split_run(double W)
 {
+    enum { NS = 400 };
     mft_cft_model m;
-    double t[80], x[80], F[80], w[160], tau = 2.0, kv = 0.3, h = 0.1 / 8.0, r = (-0.2 + kv) / (-0.2 + kv - 0.2 * h / tau);
-    double err = 0.0, d[80];
-    int i, ok = 1;
+    static double t[NS], x[NS], F[NS], w[2 * NS], d[NS];
+    double tau = 2.0, kv = 0.3, h = 0.1 / 8.0, r = (-0.2 + kv) / (-0.2 + kv - 0.2 * h / tau), err = 0.0;
+    int i, ok = 1, checked = 0;
     cft_setup(&m, 2);
     m.control = 1;
     m.gravity_sign = 1.0;
-    m.effect[MFT_CAL_P_WEIGHT] = 1e-6;
+    m.effect[MFT_CAL_P_WEIGHT] = W;
     m.effect[MFT_CAL_P_CREEP_K] = kv;
     m.effect[MFT_CAL_P_CREEP_TAU] = tau;
-    for (i = 0; i < 80; ++i) { t[i] = 0.1 * i; x[i] = i < 20 ? 1.5 * i / 19.0 : 1.5; }
-    EXPECT_EQ_INT(mft_cft_simulate(&m, 80, t, x, F, w), MFT_OK);
-    for (i = 0; i < 80; ++i) d[i] = w[2 * i] - w[2 * i + 1];
-    for (i = 22; i < 80; ++i) {
-        ok &= on_spinodal(w[2 * i]) && on_spinodal(w[2 * i + 1]);
-        err = fmax(err, fabs((d[i] - d[i - 1]) / (d[i - 1] - d[i - 2]) / pow(r, 8.0) - 1.0));
+    for (i = 0; i < NS; ++i) { t[i] = 0.1 * i; x[i] = i < 20 ? 1.5 * i / 19.0 : 1.5; }
+    EXPECT_EQ_INT(mft_cft_simulate(&m, NS, t, x, F, w), MFT_OK);
+    for (i = 0; i < NS; ++i) d[i] = w[2 * i] - w[2 * i + 1];
+    for (i = 22; i < NS; ++i) {
+        double i1 = d[i] - d[i - 1], i0 = d[i - 1] - d[i - 2];
+        if (!(on_spinodal(w[2 * i]) && on_spinodal(w[2 * i + 1]))) break;
+        if (fabs(i0) < 1e-9) continue; /* below: rounding of w (1e-16) counts */
+        err = fmax(err, fabs(i1 / i0 / pow(r, 8.0) - 1.0));
+        ++checked;
     }
+    ok = w[2 * (NS - 1)] > 1.3 && w[2 * (NS - 1) + 1] < 0.2;
+    printf("  creep split, W = %g N: %d samples on the growth, max |ratio/r^8 - 1| %.2e, end w = %.4f, %.4f mm\n", W,
+           checked, err, w[2 * (NS - 1)], w[2 * (NS - 1) + 1]);
+    EXPECT_TRUE(checked > 10);
+    EXPECT_NEAR(err, 0.0, 1e-5);
     EXPECT_TRUE(ok);
-    EXPECT_TRUE(fabs(d[79]) > 100.0 * fabs(d[22])); /* it grows: the symmetric state is unstable */
-    EXPECT_NEAR(err, 0.0, 1e-6);
+}
+
+static void test_disp_creep_split(void)
+{
+    creep_split_run(1e-6);
+    creep_split_run(0.0);
 }
 
 /* force control from an open start: F = -0.3 N held, u on the open branch
