@@ -1352,7 +1352,8 @@ typedef struct mft_cft_model {
  * applied, a straight ramp between samples (a step just after the earlier
  * sample where the record holds the level before and after: a stepwise
  * command), out = u (n). Displacement
- * control (1): in = crosshead position x (n), linear between samples, out
+ * control (1): in = crosshead position x (n), linear between samples (a
+ * step the same way as the force of a stepwise command), out
  * = F (n); x = sum w + C F + d0 with the machine compliance C in series, so
  * a fold can sit on its negative-stiffness segment while the rest of the
  * chain holds it (friction is not modelled here: MFT_ERR_UNSUPPORTED); a
@@ -10496,6 +10497,14 @@ static void mft__cft_dc_init(mft__cft_dc *D, mft__cft_env *E, int nf, double st[
     }
 }
 
+/* 1 if the command in changes between samples i - 1 and i while it holds
+ * its level before (i - 2) and after (i + 1): a step just after sample
+ * i - 1 (a stepwise command), not a ramp */
+static int mft__cft_is_step(const double *in, int n, int i)
+{
+    return i > 0 && in[i] != in[i - 1] && (i < 2 || in[i - 1] == in[i - 2]) && (i + 1 >= n || in[i + 1] == in[i]);
+}
+
 static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, const double *t,
                              const double *x, double *F, double *w_out, double W, double C, double d0)
 {
@@ -10519,11 +10528,15 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
         } else {
             double dt = (t[i] - t[i - 1]) / nsub;
             double rel = E->kv > 0.0 ? 1.0 / (1.0 + dt / E->tau) : 0.0;
+            /* a straight ramp, or a step just after the earlier sample where
+             * the record holds a level before and after it (a stepwise
+             * command, as under force control) */
+            int step = mft__cft_is_step(x, n, i);
             D.A = E->c / dt + E->S * E->kv * rel;
             D.rel = rel;
             for (k = 1; k <= nsub; ++k) {
                 for (j = 0; j < nf; ++j) { D.wn[j] = D.w[j]; D.qr[j] = st[j][1] * rel; }
-                rc = mft__cft_dc_march(&D, x[i - 1] + (x[i] - x[i - 1]) * (double)k / nsub);
+                rc = mft__cft_dc_march(&D, step ? x[i] : x[i - 1] + (x[i] - x[i - 1]) * (double)k / nsub);
                 if (rc) return rc;
                 for (j = 0; j < nf; ++j) st[j][1] = (st[j][1] + E->S * E->kv * (D.w[j] - D.wn[j])) * rel;
             }
@@ -10654,7 +10667,7 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
             /* between samples the force is a straight ramp, or a step
              * just after the earlier sample where the record holds a
              * level before and after it (a stepwise command) */
-            int step = i > 0 && in[i] != in[i - 1] && (i < 2 || in[i - 1] == in[i - 2]) && (i + 1 >= n || in[i + 1] == in[i]);
+            int step = mft__cft_is_step(in, n, i);
             for (j = 0; j < nf; ++j) {
                 double Fi = in[i] + W * (double)(nf - j);
                 if (i == 0) {

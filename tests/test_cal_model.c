@@ -243,6 +243,38 @@ static void test_disp_creep_split(void)
     creep_split_run(0.0);
 }
 
+/* a stepwise crosshead command with a rate effect: where the record holds
+ * a level before and after a change, the crosshead steps just after the
+ * earlier sample (as the force command does under force control), else it
+ * ramps. One fold on its closed branch (k1 = 0.9), damping c = 1 N s/mm, a
+ * machine compliance C = 0.05 mm/N, x = 0, 0, 0.2, 0.2 at 1 s: each of the
+ * 8 implicit steps h = 1/8 s of the interval after the step solves
+ * x = w + C F, F = Lc k1 w + c (w - w_prev)/h, so w - w_eq shrinks by
+ *   rho = (C c/h) / (1 + C Lc k1 + C c/h),   w_eq = x / (1 + C Lc k1),
+ * per step: w = w_eq (1 - rho^8) at the end of it and w_eq (1 - rho^16) a
+ * sample later, F = (x - w)/C. With x = 0, 0, 0.2, 0.3 (no level after the
+ * change) the crosshead ramps, and F differs. */
+static void test_disp_stepwise(void)
+{
+    mft_cft_model m;
+    double t[4] = {0.0, 1.0, 2.0, 3.0}, x[4] = {0.0, 0.0, 0.2, 0.2}, F[4], w[4], Lc = 2.0 * PI_ * 2.0, C = 0.05, h = 0.125;
+    double rho = (C / h) / (1.0 + C * Lc * 0.9 + C / h), weq = 0.2 / (1.0 + C * Lc * 0.9);
+    cft_setup(&m, 1);
+    m.control = 1;
+    m.effect[MFT_CAL_P_DAMPING] = 1.0;
+    m.effect[MFT_CAL_P_COMPLIANCE] = C;
+    EXPECT_EQ_INT(mft_cft_simulate(&m, 4, t, x, F, w), MFT_OK);
+    EXPECT_NEAR(w[2], weq * (1.0 - pow(rho, 8.0)), 1e-12);
+    EXPECT_NEAR(w[3], weq * (1.0 - pow(rho, 16.0)), 1e-12);
+    EXPECT_NEAR(F[2], (0.2 - w[2]) / C, 1e-9);
+    x[3] = 0.3;
+    {
+        double Fs = F[2];
+        EXPECT_EQ_INT(mft_cft_simulate(&m, 4, t, x, F, w), MFT_OK);
+        EXPECT_TRUE(fabs(F[2] - Fs) > 1e-2);
+    }
+}
+
 /* force control from an open start: F = -0.3 N held, u on the open branch
  * w = l2 + (F/Lc - f(l2))/k3 per fold; started closed the folds sit in
  * contact (u = 0) */
@@ -538,6 +570,7 @@ int main(void)
     test_disp_sawtooth();
     test_disp_creep_spring();
     test_disp_creep_split();
+    test_disp_stepwise();
     test_start_open();
     test_mft_disp();
     test_mft_stop();
