@@ -165,6 +165,11 @@ int main(int argc, char **argv)
     static const variant eq15 = {"eq15", 2.0, MFT_CHAIN_CLAMPED, MFT_CONFORM_EQ15};
     static const variant lit2 = {"2piR_literal", 2.0, MFT_CHAIN_LITERAL, MFT_CONFORM_EQ15};
     static const variant cl1 = {"piR_clamped", 1.0, MFT_CHAIN_CLAMPED, MFT_CONFORM_EQ15};
+    int rc = ex_check_args(argc, argv,
+                           "usage: before_after [--quiet]   the figures the tube convention, the clamped chain\n"
+                           "                                and the face gaps move, as key = value lines on stdout\n",
+                           "--quiet");
+    if (rc >= 0) return rc;
     printf("# written by build/before_after (make docs): before = H pi R + literal chain + Eq. 15, after = defaults,\n"
            "# eq15 = defaults + connector_form = MFT_CONFORM_EQ15 (Eq. 15 as written)\n");
     ex_progress_begin(&prog, "before/after", 12, ex_has_flag(argc, argv, "--quiet"));

@@ -95,6 +95,8 @@ int main(int argc, char **argv)
     double secs = 0.0;
     int fp_added[2] = {0, 0}, fp_unexpl[2] = {0, 0};
     ex_progress pr;
+    static const char usage[] = "usage: calib_sweep [N=4] [first seed=1] [-v] [-s10] [--md FILE] [--quiet]\n";
+    if ((i = ex_check_args(argc, argv, usage, "-v -s10 --quiet --md=")) >= 0) return i;
     for (i = 1; i < argc; ++i) {
         if (!strcmp(argv[i], "-v")) verbose = 1;
         else if (!strcmp(argv[i], "-s10")) s10 = 1;
@@ -103,7 +105,7 @@ int main(int argc, char **argv)
         else if (argv[i][0] != '-' && npos == 0) { N = atoi(argv[i]); ++npos; }
         else if (argv[i][0] != '-' && npos == 1) { seed0 = strtoull(argv[i], NULL, 10); ++npos; }
         else {
-            fprintf(stderr, "usage: calib_sweep [N=4] [first seed=1] [-v] [-s10] [--md FILE] [--quiet]\n");
+            fputs(usage, stderr);
             return 2;
         }
     }

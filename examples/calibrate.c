@@ -290,16 +290,16 @@ static int write_numbers(const char *path, const char *tag, const mft_cal_report
     return fclose(fp) != 0;
 }
 
-static int usage(void)
+static int usage(FILE *f, int rc)
 {
-    fprintf(stderr, "usage: calibrate [DATA.csv ...] [--json FILE] [--svg FILE [--trial N]] [--quiet]\n"
-                    "                 [--columns t=Time,u=Extension,F=Load] [--sign compression-positive]\n"
-                    "                 [--setup \"folds=3,R=2 mm,control=displacement\"]\n"
-                    "                 [--cft CFT.csv] [--cft-helic HCFT.csv] [--circ k1,k2,k3,l1,l2] [--helic K]\n"
-                    "                 [--huber C]   (pseudo-Huber constant in noise SDs, default 3)\n"
-                    "                 [--numbers FILE --tag TAG]   (append the figures README quotes)\n"
-                    "       calibrate --demo-mft [--json FILE] [--svg FILE]\n");
-    return 2;
+    fprintf(f, "usage: calibrate [DATA.csv ...] [--json FILE] [--svg FILE [--trial N]] [--quiet]\n"
+               "                 [--columns t=Time,u=Extension,F=Load] [--sign compression-positive]\n"
+               "                 [--setup \"folds=3,R=2 mm,control=displacement\"]\n"
+               "                 [--cft CFT.csv] [--cft-helic HCFT.csv] [--circ k1,k2,k3,l1,l2] [--helic K]\n"
+               "                 [--huber C]   (pseudo-Huber constant in noise SDs, default 3)\n"
+               "                 [--numbers FILE --tag TAG]   (append the figures README quotes)\n"
+               "       calibrate --demo-mft [--json FILE] [--svg FILE]\n");
+    return rc;
 }
 
 /* generate the data of --demo-mft (laws from a clean CFT set, a sensor
@@ -364,6 +364,8 @@ int main(int argc, char **argv)
     mft_cal_read_opts ro;
     ex_progress pr;
     memset(&ro, 0, sizeof ro);
+    for (i = 1; i < argc; ++i)
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) return usage(stdout, 0);
     for (i = 1; i < argc; ++i) {
         double v[5];
         if (!strcmp(argv[i], "--json") && i + 1 < argc) json = argv[++i];
@@ -395,7 +397,7 @@ int main(int argc, char **argv)
             if (takes && i + 1 >= argc) fprintf(stderr, "calibrate: %s needs a value\n", argv[i]);
             else if (takes) fprintf(stderr, "calibrate: %s: bad value '%s'\n", argv[i], argv[i + 1]);
             else fprintf(stderr, "calibrate: unknown option %s\n", argv[i]);
-            return usage();
+            return usage(stderr, 2);
         }
         else if (npath < (int)(sizeof paths / sizeof paths[0])) paths[npath++] = argv[i];
         else { fprintf(stderr, "calibrate: more than %d data files\n", (int)(sizeof paths / sizeof paths[0])); return 2; }

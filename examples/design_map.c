@@ -98,12 +98,14 @@ int main(int argc, char **argv)
     ex_progress prog;
     FILE *f;
     msvg g;
+    static const char usage[] = "usage: design_map [--quiet] [nb nC [prefix]]   (nb, nC in 1..64; default 8 8 out/design_map)\n";
+    if ((i = ex_check_args(argc, argv, usage, "--quiet")) >= 0) return i;
     for (i = 1; i < argc; ++i)
         if (strcmp(argv[i], "--quiet") && na < 3) pos[na++] = argv[i];
     if (na >= 1) nb = atoi(pos[0]);
     if (na >= 2) nc = atoi(pos[1]);
     if (na >= 3) prefix = pos[2];
-    if (nb < 1 || nc < 1 || nb > 64 || nc > 64) { fprintf(stderr, "usage: design_map [--quiet] [nb nC [prefix]] (1..64)\n"); return 2; }
+    if (nb < 1 || nc < 1 || nb > 64 || nc > 64) { fputs(usage, stderr); return 2; }
     if (na < 3 && !ex_mkdir_p("out")) return 1;
     cs = (cell *)calloc((size_t)nb * nc, sizeof *cs);
     if (!cs) return 1;

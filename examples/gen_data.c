@@ -43,6 +43,17 @@ static int gen_write(const char *path, const char *s)
     return 0;
 }
 
+static int gen_usage_legacy(FILE *f, int rc)
+{
+    fprintf(f,
+            "usage: gen_data --legacy [--effect none|damping|friction|gravity|rest_offset|compliance|creep|sensor_offset|stiffening|periodic]\n"
+            "                [--amp X] [--tau S] [--seed N] [--specimens J] [--trials T] [--folds N]\n"
+            "                [--noise SD] [--scatter S] [--gravity 0..3] [--dF N] [--Fmin N] [--Fmax N]\n"
+            "                [--declare-noise] [--out FILE] [--truth FILE]\n"
+            "                [--structure cft|mft] [--modules N] [--R mm] [--l mm] [--beta deg] [--samples K]\n"
+            "  mft: effects none, compliance, sensor_offset, periodic; defaults 3 modules, Fmax 1.6, Fmin -0.15 N\n");
+    return rc;
+}
 static int gen_main_legacy(int argc, char **argv)
 {
     gen_config c = gen_default();
@@ -52,6 +63,7 @@ static int gen_main_legacy(int argc, char **argv)
     for (i = 1; i < argc; ++i) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(a, "--legacy")) continue;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) return gen_usage_legacy(stdout, 0);
         if (!strcmp(a, "--declare-noise")) { c.declare_noise = 1; continue; }
         if (!v) { fprintf(stderr, "gen_data: %s needs a value\n", a); return 2; }
         if (!strcmp(a, "--effect")) c.effect = v;
@@ -79,14 +91,7 @@ static int gen_main_legacy(int argc, char **argv)
             else if (!strcmp(v, "mft")) c.structure = 1;
             else { fprintf(stderr, "gen_data: --structure cft or mft\n"); return 2; }
         } else {
-            fprintf(stderr,
-                    "usage: gen_data --legacy [--effect none|damping|friction|gravity|rest_offset|compliance|creep|sensor_offset|stiffening|periodic]\n"
-                    "                [--amp X] [--tau S] [--seed N] [--specimens J] [--trials T] [--folds N]\n"
-                    "                [--noise SD] [--scatter S] [--gravity 0..3] [--dF N] [--Fmin N] [--Fmax N]\n"
-                    "                [--declare-noise] [--out FILE] [--truth FILE]\n"
-                    "                [--structure cft|mft] [--modules N] [--R mm] [--l mm] [--beta deg] [--samples K]\n"
-                    "  mft: effects none, compliance, sensor_offset, periodic; defaults 3 modules, Fmax 1.6, Fmin -0.15 N\n");
-            return 2;
+            return gen_usage_legacy(stderr, 2);
         }
         ++i;
     }
@@ -109,6 +114,20 @@ static int gen_main_legacy(int argc, char **argv)
     return rc;
 }
 
+static int gen_usage(FILE *f, int rc)
+{
+    fprintf(f,
+            "usage: gen_data [--seed N] [--effect NAME|random] [--control force|displacement|random]\n"
+            "                [--preset family|s10] [--specimens J] [--trials T] [--folds N] [--amp-scale X]\n"
+            "                [--out FILE] [--truth FILE]\n"
+            "                [--export PREFIX [--sep comma|semicolon|tab] [--decimal-comma]\n"
+            "                 [--compression-positive] [--per-trial]]\n"
+            "  effects: damping friction gravity rest_offset compliance creep sensor_offset\n"
+            "           none drift temperature stiffening (the last three are outside the library)\n"
+            "       gen_data --legacy ...   the fixed protocol (gen_data --legacy --help)\n");
+    return rc;
+}
+
 static int gen_main_family(int argc, char **argv)
 {
     gen_family fam = gen_family_default();
@@ -122,6 +141,7 @@ static int gen_main_family(int argc, char **argv)
     eo.sep = ';';
     for (i = 1; i < argc; ++i) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) return gen_usage(stdout, 0);
         if (!strcmp(a, "--decimal-comma")) { eo.decimal_comma = 1; continue; }
         if (!strcmp(a, "--compression-positive")) { eo.compression_positive = 1; continue; }
         if (!strcmp(a, "--per-trial")) { per_trial = 1; continue; }
@@ -154,16 +174,7 @@ static int gen_main_family(int argc, char **argv)
             eo.sep = !strcmp(v, "tab") ? '\t' : !strcmp(v, "semicolon") ? ';' : !strcmp(v, "comma") ? ',' : 0;
             if (!eo.sep) { fprintf(stderr, "gen_data: --sep comma|semicolon|tab\n"); return 2; }
         } else {
-            fprintf(stderr,
-                    "usage: gen_data [--seed N] [--effect NAME|random] [--control force|displacement|random]\n"
-                    "                [--preset family|s10] [--specimens J] [--trials T] [--folds N] [--amp-scale X]\n"
-                    "                [--out FILE] [--truth FILE]\n"
-                    "                [--export PREFIX [--sep comma|semicolon|tab] [--decimal-comma]\n"
-                    "                 [--compression-positive] [--per-trial]]\n"
-                    "  effects: damping friction gravity rest_offset compliance creep sensor_offset\n"
-                    "           none drift temperature stiffening (the last three are outside the library)\n"
-                    "       gen_data --legacy ...   the fixed protocol (gen_data --legacy --help)\n");
-            return 2;
+            return gen_usage(stderr, 2);
         }
         ++i;
     }

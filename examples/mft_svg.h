@@ -679,6 +679,43 @@ static inline int ex_has_flag(int argc, char **argv, const char *flag)
     return 0;
 }
 
+/* The examples' command-line check, one for all: "--help" or "-h" prints
+ * usage on stdout and gives 0; a word that starts with '-' (and is not a
+ * negative number) and is not among the space-separated options of known
+ * prints "prog: unknown option X" and usage on stderr and gives 2; else -1
+ * (go on). An option listed with a trailing '=' ("--md=") takes a value,
+ * which is skipped; one without its value gives 2 too. */
+static inline int ex_is_option(const char *a)
+{
+    return a[0] == '-' && a[1] != 0 && !(a[1] >= '0' && a[1] <= '9') && a[1] != '.';
+}
+static inline int ex_check_args(int argc, char **argv, const char *usage, const char *known)
+{
+    int i;
+    for (i = 1; i < argc; ++i)
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) { fputs(usage, stdout); return 0; }
+    for (i = 1; i < argc; ++i) {
+        const char *k = known, *a = argv[i];
+        size_t n = strlen(a);
+        int found = 0;
+        if (!ex_is_option(a)) continue;
+        while (*k && !found) {
+            size_t m = strcspn(k, " ");
+            if (m == n && !strncmp(k, a, n)) found = 1;
+            else if (m == n + 1 && k[n] == '=' && !strncmp(k, a, n)) found = 2;
+            k += m;
+            while (*k == ' ') ++k;
+        }
+        if (found == 2 && i + 1 >= argc) {
+            fprintf(stderr, "%s: %s needs a value\n%s", argv[0], a, usage);
+            return 2;
+        }
+        if (!found) { fprintf(stderr, "%s: unknown option %s\n%s", argv[0], a, usage); return 2; }
+        if (found == 2) ++i;
+    }
+    return -1;
+}
+
 /* ------------------------------------------------------------------ *
  * MFT pictures (need mft.h declared before this header).
  * ------------------------------------------------------------------ */

@@ -193,8 +193,14 @@ int main(int argc, char **argv)
     mft_path br[2];
     clock_t t0;
     FILE *f;
-    if (argc > 1 && strcmp(argv[1], "--compress") == 0) return compress_runs();
     ex_progress pr;
+    if ((i = ex_check_args(argc, argv,
+                           "usage: path [DIR] [--quiet]   the force and displacement paths, the ramp's snaps\n"
+                           "              (writes DIR/path.csv, path_disp.csv, path_ramp.csv, path.svg; default DIR out)\n"
+                           "       path --compress          the -10 mm compression runs\n",
+                           "--quiet --compress")) >= 0)
+        return i;
+    if (ex_has_flag(argc, argv, "--compress")) return compress_runs();
     for (i = 1; i < argc; ++i) if (argv[i][0] != '-') dir = argv[i];
     ex_progress_begin(&pr, "path", 4, ex_has_flag(argc, argv, "--quiet"));
     if (!ex_mkdir_p(dir)) return 1;

@@ -432,6 +432,14 @@ int main(int argc, char **argv)
     int k = 0, K = 1, main_only = 0, a = 1, u, st, quiet = 0, iters = 0, i, j;
     unit_res *R = (unit_res *)calloc(NUNIT, sizeof(unit_res));
     clock_t t0 = clock();
+    if ((st = ex_check_args(argc, argv,
+                            "usage: reading_table [--quiet] [--iterations] [--main-only] [table.md [counts.md]]\n"
+                            "       reading_table [--main-only] --shard k/K shard_k.txt   (a share of the cells)\n"
+                            "       reading_table --merge table.md counts.md shard_*.txt  (byte-identical to one run)\n",
+                            "--quiet --iterations --main-only --merge --shard=")) >= 0) {
+        free(R);
+        return st;
+    }
     if (!R) { fprintf(stderr, "out of memory\n"); return 1; }
     for (i = j = 1; i < argc; ++i) /* --quiet, --iterations anywhere */
         if (!strcmp(argv[i], "--quiet")) quiet = 1;

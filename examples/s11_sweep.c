@@ -52,6 +52,8 @@ int main(int argc, char **argv)
     FILE *f;
     msvg g;
 
+    if ((i = ex_check_args(argc, argv, "usage: s11_sweep [--quiet] [outdir]   (default out/)\n", "--quiet")) >= 0)
+        return i;
     for (i = 1; i < argc; ++i) /* [--quiet] [outdir]: --quiet accepted, the sweep takes ~0.1 s */
         if (strcmp(argv[i], "--quiet")) dir = argv[i];
     if (!ex_mkdir_p(dir)) return 1;

@@ -40,6 +40,11 @@ int main(int argc, char **argv)
     FILE *f;
     static const char *rn[4] = {"force up", "force down", "disp up", "disp down"};
 
+    if ((r = ex_check_args(argc, argv,
+                           "usage: s11_transitions [--quiet] [--iterations] [outdir [ramp-mask]]   (default out/, 15)\n"
+                           "  ramp-mask: 1 = force up, 2 = force down, 4 = displacement up, 8 = down\n",
+                           "--quiet --iterations")) >= 0)
+        return r;
     for (r = a0 = 1; r < argc; ++r) /* --quiet, --iterations anywhere */
         if (strcmp(argv[r], "--quiet") && strcmp(argv[r], "--iterations")) argv[a0++] = argv[r];
     argc = a0;
