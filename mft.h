@@ -3409,9 +3409,93 @@ MFT__DEF mft_result mft_residual(const mft_model *M, const mft_load *load, const
  * of row k of U that are not zero, nl, the rows i > k of column k of L that
  * are not zero]. The entries skipped are zeros, so the numbers are those of
  * the plain loops (up to the sign of a zero). */
+/* index of the lowest set bit of v (v != 0) */
+static int mft__ctz64(unsigned long long v)
+{
+#if defined(__GNUC__) || defined(__clang__)
+    return __builtin_ctzll(v);
+#else
+    int n = 0;
+    while (!(v & 1ULL)) { v >>= 1; ++n; }
+    return n;
+#endif
+}
+#define MFT__BIT(i) (1ULL << (i))
+
+/* bit j set where a[j] != 0 (n <= 64), without a branch per entry */
+static unsigned long long mft__nz_mask(const double *a, int n)
+{
+    unsigned long long m = 0ULL;
+    int j;
+    for (j = 0; j < n; ++j) m |= (unsigned long long)(a[j] != 0.0) << j;
+    return m;
+}
+
+/* mft__lu_factor_amax with lists for n <= 64: the same steps (pivot, swaps,
+ * multipliers, updates, in the same order, hence the same numbers), but the
+ * searches run over the bits of each row's and column's pattern (a superset
+ * of its non-zeros, kept up to date through the row interchanges and the
+ * fill) instead of over all n entries. rows (NULL: taken from A): the
+ * pattern of each row of A on entry (bit j: A(i, j) may be non-zero). */
+static int mft__lu_factor_bits(int n, double *A, int *piv, double amax, int *lists, const unsigned long long *rows)
+{
+    unsigned long long row[64], col[64], m;
+    int i, j, k, t, pos = n;
+    for (j = 0; j < n; ++j) col[j] = 0ULL;
+    for (i = 0; i < n; ++i) {
+        row[i] = rows ? rows[i] : mft__nz_mask(A + (size_t)i * n, n);
+        for (m = row[i]; m; m &= m - 1) col[mft__ctz64(m)] |= MFT__BIT(i);
+    }
+    for (k = 0; k < n; ++k) {
+        unsigned long long ge = ~0ULL << k, gt = k + 1 < 64 ? ~0ULL << (k + 1) : 0ULL, jm = 0ULL;
+        int p = k, nj = 0, nl = 0, *ju = lists + pos + 1, *il;
+        double best = fabs(A[(size_t)k * n + k]), *rk = A + (size_t)k * n;
+        lists[k] = pos;
+        for (m = col[k] & gt; m; m &= m - 1) {
+            double v = fabs(A[(size_t)mft__ctz64(m) * n + k]);
+            if (v > best) { best = v; p = mft__ctz64(m); }
+        }
+        piv[k] = p;
+        if (!(best > 1e-14 * amax)) return MFT_ERR_SINGULAR;
+        if (p != k) { /* columns >= k of rows k and p, and their patterns */
+            double *ap = A + (size_t)p * n;
+            unsigned long long rk_ = row[k], rp_ = row[p];
+            for (m = (rk_ | rp_) & ge; m; m &= m - 1) { double t2; j = mft__ctz64(m); t2 = rk[j]; rk[j] = ap[j]; ap[j] = t2; }
+            for (m = (rk_ ^ rp_) & ge; m; m &= m - 1) col[mft__ctz64(m)] ^= MFT__BIT(k) | MFT__BIT(p);
+            row[k] = (rk_ & ~ge) | (rp_ & ge);
+            row[p] = (rp_ & ~ge) | (rk_ & ge);
+        }
+        for (m = row[k] & gt; m; m &= m - 1) {
+            j = mft__ctz64(m);
+            if (rk[j] != 0.0) { ju[nj++] = j; jm |= MFT__BIT(j); }
+        }
+        ju[-1] = nj;
+        il = ju + nj + 1;
+        for (m = col[k] & gt; m; m &= m - 1) {
+            double *ai, f;
+            unsigned long long fill;
+            i = mft__ctz64(m);
+            ai = A + (size_t)i * n;
+            if (ai[k] == 0.0) continue;
+            f = ai[k] / rk[k];
+            if (f == 0.0) { ai[k] = 0.0; continue; }
+            ai[k] = f;
+            il[nl++] = i;
+            for (t = 0; t < nj; ++t) ai[ju[t]] -= f * rk[ju[t]];
+            fill = jm & ~row[i];
+            row[i] |= fill;
+            for (; fill; fill &= fill - 1) col[mft__ctz64(fill)] |= MFT__BIT(i);
+        }
+        il[-1] = nl;
+        pos += 2 + nj + nl;
+    }
+    return MFT_OK;
+}
+
 static int mft__lu_factor_amax(int n, double *A, int *piv, double amax, int *lists)
 {
     int i, j, k, t, pos = n;
+    if (lists && n <= 64) return mft__lu_factor_bits(n, A, piv, amax, lists, NULL);
     for (k = 0; k < n; ++k) {
         int p = k, nj = 0, nl = 0, *ju = NULL, *il = NULL;
         double best = fabs(A[k * n + k]), akk = A[k * n + k];
@@ -5391,6 +5475,9 @@ typedef struct mft__cw {
                              inverse; perm[0] < 0 until mft__cont_order ran     */
     double *pv;           /* permuted right-hand side                              */
     double bmax;          /* largest |entry| of B (mft__cont_border)               */
+    unsigned long long *jm, *bm; /* n1 <= 64: the non-zeros of each row of w->J (valid
+                             while jm_ok) and of B as mft__cont_border filled it */
+    int jm_ok, bm_ok;
     const double *lu_at, *lu_c; /* the corrector converged at lu_at with the factors of
                              its last iteration (constraint row lu_c) still in B:
                              the tangent there is one solve with them (NULL: none) */
@@ -5414,7 +5501,9 @@ static int mft__cont_lsolve(mft__cw *w, double *b)
 {
     ++w->nsolves;
     w->lu_at = NULL;
-    if (mft__lu_factor_amax(w->n1, w->B, w->piv, w->bmax, w->lists) != MFT_OK) return MFT_ERR_SINGULAR;
+    if (w->bm_ok) {
+        if (mft__lu_factor_bits(w->n1, w->B, w->piv, w->bmax, w->lists, w->bm) != MFT_OK) return MFT_ERR_SINGULAR;
+    } else if (mft__lu_factor_amax(w->n1, w->B, w->piv, w->bmax, w->lists) != MFT_OK) return MFT_ERR_SINGULAR;
     mft__cont_apply(w, b);
     return MFT_OK;
 }
@@ -5454,8 +5543,12 @@ static int mft__cont_eval(mft__cw *w, const double *y, double *r, double *J, dou
     const mft_cont_problem *pb = w->pb;
     double lam = y[w->nx], h = pb->h_lambda > 0.0 ? pb->h_lambda : 1e-6 * (1.0 + fabs(lam));
     int st, i;
-    if (J) w->jat = NULL;
+    if (J) { w->jat = NULL; w->jm_ok = 0; }
     st = pb->residual(pb->user, lam, y, r, J);
+    if (J == w->J && st == MFT_OK && w->n1 <= 64) {
+        for (i = 0; i < w->nx; ++i) w->jm[i] = mft__nz_mask(J + (size_t)i * w->nx, w->nx);
+        w->jm_ok = 1;
+    }
     if (st != MFT_OK || !rl) return st;
     if (pb->dlambda) return pb->dlambda(pb->user, lam, y, r, rl);
     st = pb->residual(pb->user, lam + h, y, rl, NULL);
@@ -5482,6 +5575,32 @@ static void mft__cont_border(mft__cw *w, const double *c)
     const int *pi = w->pinv;
     double amax = 0.0;
     if (w->perm[0] < 0) mft__cont_order(w);
+    if (w->jm_ok) { /* the non-zeros only, and B's pattern for the LU */
+        memset(w->B, 0, sizeof(double) * (size_t)n1 * (size_t)n1);
+        for (i = 0; i < n1; ++i) w->bm[i] = 0ULL;
+        for (i = 0; i < nx; ++i) {
+            double *row = w->B + (size_t)pi[i] * n1;
+            const double *ji = w->J + (size_t)i * nx;
+            unsigned long long m, b = 0ULL;
+            for (m = w->jm[i]; m; m &= m - 1) {
+                k = mft__ctz64(m);
+                row[pi[k]] = ji[k]; b |= MFT__BIT(pi[k]);
+                if (fabs(ji[k]) > amax) amax = fabs(ji[k]);
+            }
+            if (w->rl[i] != 0.0) { row[pi[nx]] = w->rl[i]; b |= MFT__BIT(pi[nx]); }
+            if (fabs(w->rl[i]) > amax) amax = fabs(w->rl[i]);
+            w->bm[pi[i]] = b;
+        }
+        for (k = 0; k < n1; ++k) {
+            w->B[(size_t)pi[nx] * n1 + pi[k]] = c[k];
+            if (c[k] != 0.0) w->bm[pi[nx]] |= MFT__BIT(pi[k]);
+            if (fabs(c[k]) > amax) amax = fabs(c[k]);
+        }
+        w->bmax = amax;
+        w->bm_ok = 1;
+        return;
+    }
+    w->bm_ok = 0; /* the LU finds the pattern itself */
     for (i = 0; i < nx; ++i) {
         double *row = w->B + (size_t)pi[i] * n1;
         const double *ji = w->J + (size_t)i * nx;
@@ -5542,7 +5661,11 @@ static int mft__cont_refine(mft__cw *w, const double *c, double *t)
         for (i = 0; i <= nx; ++i) {
             const double *a = i < nx ? w->J + (size_t)i * nx : c;
             double s = i < nx ? w->rl[i] * t[nx] : c[nx] * t[nx], m = fabs(s);
-            for (k = 0; k < nx; ++k) if (a[k] != 0.0) { s += a[k] * t[k]; m += fabs(a[k] * t[k]); }
+            if (i < nx && w->jm_ok) { /* the same terms, over the row's non-zeros */
+                unsigned long long b;
+                for (b = w->jm[i]; b; b &= b - 1) { k = mft__ctz64(b); s += a[k] * t[k]; m += fabs(a[k] * t[k]); }
+            } else
+                for (k = 0; k < nx; ++k) if (a[k] != 0.0) { s += a[k] * t[k]; m += fabs(a[k] * t[k]); }
             r[i] = (i == nx ? 1.0 : 0.0) - s;
             if (fabs(r[i]) > 1e-13 * m) bad = 1;
         }
@@ -5791,7 +5914,8 @@ static void *mft__cw_open(mft__cw *w, const mft_cont_problem *pb, const mft_cont
     w->o = *opts;
     mft__cont_fill(&w->o);
     w->nx = pb->nx; w->n1 = pb->nx + 1; w->nq = pb->nq;
-    bytes = sizeof(double) * (nx * nx + n1 * n1 + (19 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(int) * (n1 * n1 + 6 * n1) + 64;
+    bytes = sizeof(double) * (nx * nx + n1 * n1 + (19 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(unsigned long long) * 2 * n1 +
+            sizeof(int) * (n1 * n1 + 6 * n1) + 64;
     mem = MFT_MALLOC(bytes, pb->alloc_ctx);
     if (!mem) return NULL;
     w->J = (double *)mem; w->B = w->J + nx * nx;
@@ -5801,7 +5925,8 @@ static void *mft__cw_open(mft__cw *w, const mft_cont_problem *pb, const mft_cont
     tail = w->ys + n1 * (size_t)(1 + 2 * MFT__CONT_MAXEV) + 2 * n1; /* event slots, start point and tangent */
     w->sd = tail; w->sc = w->sd + n1; w->ov = w->sc + n1;
     w->pv = w->ov + n1;
-    w->piv = (int *)(void *)(w->pv + n1);
+    w->jm = (unsigned long long *)(void *)(w->pv + n1); w->bm = w->jm + n1;
+    w->piv = (int *)(void *)(w->bm + n1);
     w->lists = w->piv + n1;
     w->perm = w->lists + n1 * n1 + 2 * n1; w->pinv = w->perm + n1; w->deg = w->pinv + n1;
     w->perm[0] = -1;
