@@ -4574,21 +4574,51 @@ MFT__DEF size_t mft_stability_workspace_size(int nx)
 
 static int mft__contact_active(double w, double lam) { return lam > w; }
 
+/* Does Cholesky succeed on G - s I (n x n)? L: n * n doubles of scratch. */
+static int mft__chol_shift_ok(int n, const double *G, double s, double *L)
+{
+    int i, j, k;
+    for (i = 0; i < n; ++i)
+        for (j = 0; j <= i; ++j) L[i * n + j] = G[i * n + j] - (i == j ? s : 0.0);
+    for (j = 0; j < n; ++j) {
+        double d = L[j * n + j];
+        for (k = 0; k < j; ++k) d -= L[j * n + k] * L[j * n + k];
+        if (!(d > 0.0)) return 0; /* a NaN too */
+        d = sqrt(d);
+        L[j * n + j] = d;
+        for (i = j + 1; i < n; ++i) {
+            double v = L[i * n + j];
+            for (k = 0; k < j; ++k) v -= L[i * n + k] * L[j * n + k];
+            L[i * n + j] = v / d;
+        }
+    }
+    return 1;
+}
+
 /* The rank test of the null space: the nonzero eigenvalues of A^T A (nq x
  * nq) are those of A A^T (na x na, into G); A (na x nq) has full row rank
- * when all na exceed 1e-10 max(1, largest), the threshold on A^T A below. */
+ * when all na exceed 1e-10 max(1, largest), the threshold on A^T A below.
+ * The rows of A are unit vectors or zero, so the largest lies in [t / na, t]
+ * (t = trace G) and the threshold in [1e-10 max(1, t / na), 1e-10 max(1, t)]:
+ * Cholesky of G shifted by twice the top of that range decides "full rank",
+ * of G shifted by half its bottom "not full rank" (rounding in either, and
+ * in the eigenvalues, is ~1e-15 t, far inside those margins); only in
+ * between are the eigenvalues computed. G: 2 na^2 doubles. */
 static int mft__full_row_rank(int na, int nq, const double *A, double *G, double *ev)
 {
     int i, j, k;
-    double amax = 0.0;
+    double amax = 0.0, t = 0.0;
     if (na == 0) return 1;
     if (na >= nq) return 0;
     for (i = 0; i < na; ++i)
-        for (j = 0; j < na; ++j) {
+        for (j = i; j < na; ++j) { /* symmetric: the same products either way */
             double s = 0.0;
             for (k = 0; k < nq; ++k) s += A[i * nq + k] * A[j * nq + k];
-            G[i * na + j] = s;
+            G[i * na + j] = G[j * na + i] = s;
         }
+    for (i = 0; i < na; ++i) t += G[i * na + i];
+    if (mft__chol_shift_ok(na, G, 2e-10 * (t > 1.0 ? t : 1.0), G + (size_t)na * na)) return 1;
+    if (!mft__chol_shift_ok(na, G, 0.5e-10 * (t / na > 1.0 ? t / na : 1.0), G + (size_t)na * na)) return 0;
     if (mft_sym_eig(na, G, ev, NULL) != MFT_OK) return 0;
     for (i = 0; i < na; ++i) if (fabs(ev[i]) > amax) amax = fabs(ev[i]);
     return ev[0] > 1e-10 * (amax > 1.0 ? amax : 1.0);
