@@ -3422,12 +3422,21 @@ static int mft__ctz64(unsigned long long v)
 }
 #define MFT__BIT(i) (1ULL << (i))
 
-/* bit j set where a[j] != 0 (n <= 64), without a branch per entry */
+/* bit j set where a[j] != 0 (n <= 64, a NaN counts as non-zero), without a
+ * branch per entry; two entries per compare where SSE2 is there */
+#if !defined(MFT_NO_SSE2) && (defined(__SSE2__) || defined(_M_X64))
+#include <emmintrin.h>
+#define MFT__SSE2 1
+#endif
 static unsigned long long mft__nz_mask(const double *a, int n)
 {
     unsigned long long m = 0ULL;
-    int j;
-    for (j = 0; j < n; ++j) m |= (unsigned long long)(a[j] != 0.0) << j;
+    int j = 0;
+#ifdef MFT__SSE2
+    const __m128d z = _mm_setzero_pd();
+    for (; j + 2 <= n; j += 2) m |= (unsigned long long)_mm_movemask_pd(_mm_cmpneq_pd(_mm_loadu_pd(a + j), z)) << j;
+#endif
+    for (; j < n; ++j) m |= (unsigned long long)(a[j] != 0.0) << j;
     return m;
 }
 
