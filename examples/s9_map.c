@@ -271,10 +271,48 @@ static int seed_solve(const mft_model *M, const mft_cont_param *par, double uz, 
     return mft_cont_solve(M, par, uz, x, &o, NULL);
 }
 
+/* Newton at uz from y, the interpolant of segment i of a traced path (one
+ * that is complete: its points stay put and unchanged to the end of the
+ * run). With memo the result is kept, keyed by the segment and uz: the seed
+ * checks and the crossings of the grid correct the same interpolants at the
+ * same displacements again and again, and the same start gives the same
+ * result. */
+#define MEMO_SLOTS (1 << 15)
+#define MEMO_MAX 24000
+typedef struct memo_ent { const mft_path_point *seg; double uz; int st; double y[MFT_STATE_MAX_X + 1]; } memo_ent;
+static memo_ent *memo_pool;
+static int memo_slot[MEMO_SLOTS], memo_n; /* slot: entry + 1, 0 empty */
+static long memo_hits;
+
+static int seg_newton(const mft_model *M, const mft_path_point *seg, double uz, double *y, int nx, int memo)
+{
+    size_t h;
+    int st;
+    if (!memo) return newton_at(M, uz, y);
+    h = ((size_t)seg / sizeof(mft_path_point) * 40503u + (size_t)(uz * 4096.0)) % MEMO_SLOTS;
+    for (; memo_slot[h]; h = (h + 1) % MEMO_SLOTS) {
+        const memo_ent *e = &memo_pool[memo_slot[h] - 1];
+        if (e->seg == seg && e->uz == uz) {
+            ++memo_hits;
+            if (e->st == MFT_OK) memcpy(y, e->y, sizeof(double) * (size_t)nx);
+            return e->st;
+        }
+    }
+    st = newton_at(M, uz, y);
+    if (!memo_pool) memo_pool = (memo_ent *)malloc(sizeof(memo_ent) * MEMO_MAX);
+    if (memo_pool && memo_n < MEMO_MAX) {
+        memo_ent *e = &memo_pool[memo_n++];
+        e->seg = seg; e->uz = uz; e->st = st;
+        memcpy(e->y, y, sizeof(double) * (size_t)nx);
+        memo_slot[h] = memo_n;
+    }
+    return st;
+}
+
 /* Does equilibrium x at uz lie on path P? Segments of P that straddle uz are
  * interpolated, the interpolant (if near enough) is corrected by Newton at
- * uz and compared. */
-static int on_path(const mft_model *M, const mft_path *P, double uz, const double *x, int nx)
+ * uz and compared. memo: P is complete (seg_newton). */
+static int on_path(const mft_model *M, const mft_path *P, double uz, const double *x, int nx, int memo)
 {
     int i, k;
     double y[MFT_STATE_MAX_X + 1];
@@ -286,16 +324,17 @@ static int on_path(const mft_model *M, const mft_path *P, double uz, const doubl
         /* farther from x than the segment's arc can bow out of its chord
          * (even through a corner step): not this segment */
         if (qd(y, x, M->nq) > 0.2 || qd(y, x, M->nq) > 0.6 * qd(P->pt[i].x, P->pt[i + 1].x, M->nq) + 1e-3) continue;
-        if (newton_at(M, uz, y) != MFT_OK) continue;
+        if (seg_newton(M, &P->pt[i], uz, y, nx, memo) != MFT_OK) continue;
         if (qd(y, x, M->nq) < 1e-5) return 1;
     }
     return 0;
 }
 
-static int on_map(const mft_model *M, const cmap *c, double uz, const double *x, int nx)
+/* memo: at a displacement of the grid (its paths are complete) */
+static int on_map(const mft_model *M, const cmap *c, double uz, const double *x, int nx, int memo)
 {
     int b;
-    for (b = 0; b < c->np; ++b) if (on_path(M, &c->p[b], uz, x, nx)) return 1;
+    for (b = 0; b < c->np; ++b) if (on_path(M, &c->p[b], uz, x, nx, memo)) return 1;
     return 0;
 }
 
@@ -330,13 +369,13 @@ static int stop_check(void *u, double uz, const double *x)
      * converging to this path's root next to it), past which this path is
      * new */
     if (++s->calls % 4 == 0) {
-        s->hits = on_map(s->M, s->c, uz, x, s->nx) ? s->hits + 1 : 0;
+        s->hits = on_map(s->M, s->c, uz, x, s->nx, 0) ? s->hits + 1 : 0;
         if (s->hits >= 2) { s->merged = 1; return 1; }
         /* or into its own earlier part (a loop entered at a crossing) */
         if (s->self->count > 40) {
             mft_path head = *s->self;
             head.count -= 30;
-            s->shits = on_path(s->M, &head, uz, x, s->nx) ? s->shits + 1 : 0;
+            s->shits = on_path(s->M, &head, uz, x, s->nx, 0) ? s->shits + 1 : 0;
             if (s->shits >= 2) { s->merged = 2; return 1; }
         }
     }
@@ -451,7 +490,7 @@ static void account_missed(const char *dir)
                     int nb;
                     for (nb = 0; nb + maps[ic].np_map < maps[ic].np; ++nb) added.p[nb] = maps[ic].p[maps[ic].np_map + nb];
                     added.np = maps[ic].np - maps[ic].np_map;
-                    if (on_map(&M, &added, grid_uz(iu), e->x, nx)) {
+                    if (on_map(&M, &added, grid_uz(iu), e->x, nx, 1)) {
                         ++non_added;
                         if (f) fprintf(f, "%.6g,%.6g,%s,%d,%.9g,on a branch traced for an earlier one,,\n", Cs[ic], grid_uz(iu),
                                        e->label, e->stable, e->force);
@@ -528,7 +567,7 @@ static void seed_pass(const mft_model *M, const mft_cont_param *par, cmap *c, in
                 if (!ok) continue;
             }
             if (!admissible(M, x)) continue;
-            if (on_map(M, c, us, x, nx)) { ++c->nseed_on; continue; }
+            if (on_map(M, c, us, x, nx, 1)) { ++c->nseed_on; continue; }
             ++c->nseed_new;
             trace(M, par, c, us, x, nx, 1);
             trace(M, par, c, us, x, nx, -1);
@@ -602,8 +641,8 @@ static void switch_pass(const mft_model *M, const mft_cont_param *par, cmap *c, 
                 o.max_steps = 8; o.no_stability = 1; o.no_locate = 1;
                 if (mft_continue_branch(M, par, P, i, sg, &o, Q) != MFT_OK && Q->count < 3) { mft_path_free(Q); continue; }
                 kk = Q->count > 4 ? 4 : Q->count - 1;
-                if (kk < 1 || (on_map(M, c, Q->pt[kk].lambda, Q->pt[kk].x, nx) &&
-                               on_map(M, c, Q->pt[Q->count - 1].lambda, Q->pt[Q->count - 1].x, nx)))
+                if (kk < 1 || (on_map(M, c, Q->pt[kk].lambda, Q->pt[kk].x, nx, 0) &&
+                               on_map(M, c, Q->pt[Q->count - 1].lambda, Q->pt[Q->count - 1].x, nx, 0)))
                     isnew = 0;
                 if (!isnew) { mft_path_free(Q); continue; }
                 o.max_steps = 800; o.no_stability = 0; o.no_locate = 0;
@@ -674,7 +713,7 @@ static double new_map(void)
                     if (i + 2 < P->count && P->pt[i + 1].lambda == uz) continue; /* counted once */
                     t = (uz - a) / (bb - a);
                     for (k = 0; k < nx; ++k) y[k] = P->pt[i].x[k] + t * (P->pt[i + 1].x[k] - P->pt[i].x[k]);
-                    if (newton_at(&M, uz, y) != MFT_OK || !admissible(&M, y)) continue;
+                    if (seg_newton(&M, &P->pt[i], uz, y, nx, 1) != MFT_OK || !admissible(&M, y)) continue;
                     for (k = 0; k < ncross[ic][iu]; ++k) if (qd(cross[ic][iu][k].x, y, M.nq) < 1e-5) dup = 1;
                     if (dup || ncross[ic][iu] >= MAXEQ) continue;
                     if (mft_stability(&M, &ld, y, &si, NULL, NULL) != MFT_OK) continue;
@@ -764,7 +803,13 @@ int main(int argc, char **argv)
     for (a = 1; a < argc; ++a) {
         if (strcmp(argv[a], "--compare") == 0) compare = 1;
         else if (strcmp(argv[a], "--quiet") == 0) quiet = 1;
-        else dir = argv[a];
+        else if (strcmp(argv[a], "--help") == 0 || strcmp(argv[a], "-h") == 0) {
+            printf("usage: s9_map [outdir] [--compare] [--quiet]   (outdir: default out)\n");
+            return 0;
+        } else if (argv[a][0] == '-') {
+            fprintf(stderr, "s9_map: unknown option '%s' (usage: s9_map [outdir] [--compare] [--quiet])\n", argv[a]);
+            return 2;
+        } else dir = argv[a];
     }
     if (!ex_mkdir_p(dir)) return 1; /* default output directory out/ */
     tnew = new_map();
@@ -843,5 +888,6 @@ int main(int argc, char **argv)
     if (!draw_map(path, compare)) return 1;
     printf("wrote %s/s9_map.csv, s9_branches.csv and s9_map.svg\n", dir);
     for (ic = 0; ic < NC; ++ic) for (b = 0; b < maps[ic].np; ++b) mft_path_free(&maps[ic].p[b]);
+    free(memo_pool);
     return 0;
 }
