@@ -2538,6 +2538,16 @@ static void mft__mat3_mul(const double *A, const double *B, double *C)
         for (k = 0; k < 3; ++k) T[3 * i + k] = A[3 * i] * B[k] + A[3 * i + 1] * B[3 + k] + A[3 * i + 2] * B[6 + k];
     memcpy(C, T, sizeof T);
 }
+/* rows 0 and 1 of A B into C[0..5] (C may be A), each entry as mft__mat3_mul
+ * computes it: where only the z and s rows of a product are used */
+static void mft__mat23_mul(const double *A, const double *B, double *C)
+{
+    int i, k;
+    double T[6];
+    for (i = 0; i < 2; ++i)
+        for (k = 0; k < 3; ++k) T[3 * i + k] = A[3 * i] * B[k] + A[3 * i + 1] * B[3 + k] + A[3 * i + 2] * B[6 + k];
+    memcpy(C, T, sizeof T);
+}
 
 /* The module's own translation as it enters the reconstruction: u under the
  * literal chain, 0 under the clamped chain (docs/MODEL.md §5). */
@@ -2756,34 +2766,34 @@ static void mft__chain_end(const mft_model *M, const double *q, double P[2], dou
     if (gs) memset(gs, 0, sizeof(double) * (size_t)M->nq);
     for (i = 0; i < K; ++i) {
         for (a = 0; a < fac[i].nv; ++a) {
-            double A[9], v[3];
-            mft__mat3_mul(pre[i], fac[i].dF[a], A);
+            double A[6], v[3]; /* rows z and s of the products (row 2 is not read) */
+            mft__mat23_mul(pre[i], fac[i].dF[a], A);
             for (r = 0; r < 2; ++r) v[r] = A[3 * r] * suf[i][0] + A[3 * r + 1] * suf[i][1] + A[3 * r + 2] * suf[i][2];
             if (gz) gz[fac[i].idx[a]] += v[0];
             if (gs) gs[fac[i].idx[a]] += v[1];
             if (!Hs) continue;
             for (b = 0; b < fac[i].nv; ++b) {
-                double B[9], w0, w1;
-                mft__mat3_mul(pre[i], fac[i].d2F[a][b], B);
+                double B[6], w0, w1;
+                mft__mat23_mul(pre[i], fac[i].d2F[a][b], B);
                 w0 = B[0] * suf[i][0] + B[1] * suf[i][1] + B[2] * suf[i][2];
                 w1 = B[3] * suf[i][0] + B[4] * suf[i][1] + B[5] * suf[i][2];
                 Hs[fac[i].idx[a] * ld + fac[i].idx[b]] += cz * w0 + cs * w1;
             }
             /* cross terms with later factors */
             {
-                double Bm[9];
+                double Bm[6];
                 memcpy(Bm, A, sizeof A);
                 for (jj = i + 1; jj < K; ++jj) {
                     for (b = 0; b < fac[jj].nv; ++b) {
-                        double C[9], w0, w1;
+                        double C[6], w0, w1;
                         int ia = fac[i].idx[a], ib = fac[jj].idx[b];
-                        mft__mat3_mul(Bm, fac[jj].dF[b], C);
+                        mft__mat23_mul(Bm, fac[jj].dF[b], C);
                         w0 = C[0] * suf[jj][0] + C[1] * suf[jj][1] + C[2] * suf[jj][2];
                         w1 = C[3] * suf[jj][0] + C[4] * suf[jj][1] + C[5] * suf[jj][2];
                         Hs[ia * ld + ib] += cz * w0 + cs * w1;
                         Hs[ib * ld + ia] += cz * w0 + cs * w1;
                     }
-                    mft__mat3_mul(Bm, fac[jj].F, Bm);
+                    mft__mat23_mul(Bm, fac[jj].F, Bm);
                 }
             }
         }
