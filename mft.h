@@ -5524,8 +5524,9 @@ typedef struct mft__cw {
                              inverse; perm[0] < 0 until mft__cont_order ran     */
     double *pv;           /* permuted right-hand side                              */
     double bmax;          /* largest |entry| of B (mft__cont_border)               */
-    unsigned long long *jm, *bm; /* n1 <= 64: the non-zeros of each row of w->J (valid
-                             while jm_ok) and of B as mft__cont_border filled it */
+    unsigned long long *jm, *bm; /* n1 <= 64: the non-zeros of each row of w->J (jm_ok 1;
+                             -1: J is current, its patterns not made yet, 0: not
+                             current) and of B as mft__cont_border filled it (bm_ok) */
     int jm_ok, bm_ok;
     const double *lu_at, *lu_c; /* the corrector converged at lu_at with the factors of
                              its last iteration (constraint row lu_c) still in B:
@@ -5594,10 +5595,7 @@ static int mft__cont_eval(mft__cw *w, const double *y, double *r, double *J, dou
     int st, i;
     if (J) { w->jat = NULL; w->jm_ok = 0; }
     st = pb->residual(pb->user, lam, y, r, J);
-    if (J == w->J && st == MFT_OK && w->n1 <= 64) {
-        for (i = 0; i < w->nx; ++i) w->jm[i] = mft__nz_mask(J + (size_t)i * w->nx, w->nx);
-        w->jm_ok = 1;
-    }
+    if (J == w->J && st == MFT_OK && w->n1 <= 64) w->jm_ok = -1; /* the row patterns when asked for */
     if (st != MFT_OK || !rl) return st;
     if (pb->dlambda) return pb->dlambda(pb->user, lam, y, r, rl);
     st = pb->residual(pb->user, lam + h, y, rl, NULL);
@@ -5617,6 +5615,17 @@ static double mft__cont_dot(const mft__cw *w, const double *a, const double *b)
     return s + wl * wl * a[w->nx] * b[w->nx];
 }
 
+/* Are the row patterns of w->J at hand (n1 <= 64; made on first use)? */
+static int mft__cont_jm(mft__cw *w)
+{
+    int i;
+    if (w->jm_ok < 0) {
+        for (i = 0; i < w->nx; ++i) w->jm[i] = mft__nz_mask(w->J + (size_t)i * w->nx, w->nx);
+        w->jm_ok = 1;
+    }
+    return w->jm_ok;
+}
+
 /* Bordered matrix [J rl; c^T] into w->B from w->J, w->rl and c (n1). */
 static void mft__cont_border(mft__cw *w, const double *c)
 {
@@ -5624,7 +5633,7 @@ static void mft__cont_border(mft__cw *w, const double *c)
     const int *pi = w->pinv;
     double amax = 0.0;
     if (w->perm[0] < 0) mft__cont_order(w);
-    if (w->jm_ok) { /* the non-zeros only, and B's pattern for the LU */
+    if (mft__cont_jm(w)) { /* the non-zeros only, and B's pattern for the LU */
         memset(w->B, 0, sizeof(double) * (size_t)n1 * (size_t)n1);
         for (i = 0; i < n1; ++i) w->bm[i] = 0ULL;
         for (i = 0; i < nx; ++i) {
@@ -5710,7 +5719,7 @@ static int mft__cont_refine(mft__cw *w, const double *c, double *t)
         for (i = 0; i <= nx; ++i) {
             const double *a = i < nx ? w->J + (size_t)i * nx : c;
             double s = i < nx ? w->rl[i] * t[nx] : c[nx] * t[nx], m = fabs(s);
-            if (i < nx && w->jm_ok) { /* the same terms, over the row's non-zeros */
+            if (i < nx && mft__cont_jm(w)) { /* the same terms, over the row's non-zeros */
                 unsigned long long b;
                 for (b = w->jm[i]; b; b &= b - 1) { k = mft__ctz64(b); s += a[k] * t[k]; m += fabs(a[k] * t[k]); }
             } else
