@@ -241,6 +241,7 @@ static double old_map(const char *dir)
 /* ---- the map on continuation ------------------------------------------ */
 typedef struct cmap {
     mft_path p[MAXB];
+    double lo[MAXB], hi[MAXB]; /* the range of uz over each path's points */
     int np, nseed_new, nseed_on, nswitch, nswitch_new, nswitch_skip;
     int np_map;             /* paths of the map itself (the rest: --compare) */
     int nfold, nbranch, nsolves;
@@ -330,12 +331,27 @@ static int on_path(const mft_model *M, const mft_path *P, double uz, const doubl
     return 0;
 }
 
-/* memo: at a displacement of the grid (its paths are complete) */
+/* memo: at a displacement of the grid (its paths are complete). A path
+ * whose points all lie on one side of uz has no segment that straddles it. */
 static int on_map(const mft_model *M, const cmap *c, double uz, const double *x, int nx, int memo)
 {
     int b;
-    for (b = 0; b < c->np; ++b) if (on_path(M, &c->p[b], uz, x, nx, memo)) return 1;
+    for (b = 0; b < c->np; ++b)
+        if (uz >= c->lo[b] && uz <= c->hi[b] && on_path(M, &c->p[b], uz, x, nx, memo)) return 1;
     return 0;
+}
+
+/* path b is complete: its range of uz for on_map */
+static void add_path(cmap *c)
+{
+    const mft_path *P = &c->p[c->np];
+    int i;
+    c->lo[c->np] = HUGE_VAL; c->hi[c->np] = -HUGE_VAL;
+    for (i = 0; i < P->count; ++i) {
+        if (P->pt[i].lambda < c->lo[c->np]) c->lo[c->np] = P->pt[i].lambda;
+        if (P->pt[i].lambda > c->hi[c->np]) c->hi[c->np] = P->pt[i].lambda;
+    }
+    ++c->np;
 }
 
 /* A path ends where it leaves the admissible set or runs into a branch
@@ -413,7 +429,7 @@ static int trace(const mft_model *M, const mft_cont_param *par, cmap *c, double 
     mft_continue(M, par, uz, x, &o, P);
     shrink(P);
     c->nfold += P->nfold; c->nbranch += P->nbranch; c->nsolves += P->nsolves;
-    ++c->np;
+    add_path(c);
     switch (P->stop) {
     case MFT_STOP_BOUND: return END_BOUND;
     case MFT_STOP_CLOSED: return END_CLOSED;
@@ -488,7 +504,11 @@ static void account_missed(const char *dir)
                 if (maps[ic].np > maps[ic].np_map) {
                     cmap added = maps[ic];
                     int nb;
-                    for (nb = 0; nb + maps[ic].np_map < maps[ic].np; ++nb) added.p[nb] = maps[ic].p[maps[ic].np_map + nb];
+                    for (nb = 0; nb + maps[ic].np_map < maps[ic].np; ++nb) {
+                        added.p[nb] = maps[ic].p[maps[ic].np_map + nb];
+                        added.lo[nb] = maps[ic].lo[maps[ic].np_map + nb];
+                        added.hi[nb] = maps[ic].hi[maps[ic].np_map + nb];
+                    }
                     added.np = maps[ic].np - maps[ic].np_map;
                     if (on_map(&M, &added, grid_uz(iu), e->x, nx, 1)) {
                         ++non_added;
@@ -651,7 +671,7 @@ static void switch_pass(const mft_model *M, const mft_cont_param *par, cmap *c, 
                 ++c->nswitch_new;
                 shrink(Q);
                 c->nfold += Q->nfold; c->nbranch += Q->nbranch; c->nsolves += Q->nsolves;
-                ++c->np;
+                add_path(c);
             }
         }
     }
