@@ -691,6 +691,94 @@ static void test_qs_step_control(void)
     }
 }
 
+/* The LU of the bordered systems (mft__lu_factor_amax over the non-zeros;
+ * for n <= 64 through bit masks of each row's and column's pattern, kept
+ * through the interchanges and the fill): bit for bit the textbook
+ * elimination with partial pivoting (the first row of largest |entry| in
+ * the column, the diagonal first), b eliminated as an extra column, then
+ * back substitution over every column, on sparse matrices with a full last
+ * row and column (a bordered Jacobian), entries from a small set (ties
+ * between pivot candidates) and zero diagonals (interchanges, fill). */
+static unsigned tl_rng(unsigned *s) { *s = *s * 1103515245u + 12345u; return (*s >> 8) & 0xffffu; }
+static int tl_textbook(int n, double *A, double *b, int *piv)
+{
+    int i, j, k;
+    double amax = 0.0;
+    for (i = 0; i < n * n; ++i) if (fabs(A[i]) > amax) amax = fabs(A[i]);
+    for (k = 0; k < n; ++k) {
+        int p = k;
+        double best = fabs(A[k * n + k]);
+        for (i = k + 1; i < n; ++i) if (fabs(A[i * n + k]) > best) { best = fabs(A[i * n + k]); p = i; }
+        piv[k] = p;
+        if (!(best > 1e-14 * amax)) return -1; /* mft_lu_solve's singularity test */
+        for (j = k; j < n; ++j) { double t = A[k * n + j]; A[k * n + j] = A[p * n + j]; A[p * n + j] = t; }
+        { double t = b[k]; b[k] = b[p]; b[p] = t; }
+        for (i = k + 1; i < n; ++i) {
+            double f = A[i * n + k] / A[k * n + k];
+            if (f == 0.0) continue;
+            for (j = k + 1; j < n; ++j) A[i * n + j] -= f * A[k * n + j];
+            b[i] -= f * b[k];
+        }
+    }
+    for (i = n - 1; i >= 0; --i) {
+        double s = b[i];
+        for (j = i + 1; j < n; ++j) s -= A[i * n + j] * b[j];
+        b[i] = s / A[i * n + i];
+    }
+    return 0;
+}
+static void test_lu_patterns(void)
+{
+    static const int ns[] = {3, 9, 24, 54, 63, 64, 65, 80};
+    static const double vals[] = {1.0, -1.0, 0.5, -0.5, 2.0, 0.25, -3.0, 1.5};
+    static double A[80 * 80], A2[80 * 80];
+    double b[80], b2[80];
+    int piv[80], piv2[80], t, c, i, j, same_piv = 0, same_x = 0, swaps = 0, cases = 0, singular_ok = 0, nsing = 0;
+    unsigned seed = 12345u;
+    for (t = 0; t < (int)(sizeof ns / sizeof ns[0]); ++t)
+        for (c = 0; c < 12; ++c) {
+            int n = ns[t], st1, st2, ok = 1;
+            for (i = 0; i < n; ++i) {
+                for (j = 0; j < n; ++j) {
+                    int dense = i == n - 1 || j == n - 1, near = abs(i - j) <= 2;
+                    unsigned r = tl_rng(&seed);
+                    A[i * n + j] = (dense || (near && r % 3 != 0) || r % 29 == 0) ? vals[tl_rng(&seed) % 8] * (1.0 + (r % 7) / 8.0) : 0.0;
+                }
+                if (tl_rng(&seed) % 4 == 0) A[i * n + i] = 0.0; /* an interchange there */
+                b[i] = vals[tl_rng(&seed) % 8] + i * 0.125;
+            }
+            memcpy(A2, A, sizeof(double) * (size_t)n * (size_t)n);
+            memcpy(b2, b, sizeof(double) * (size_t)n);
+            for (i = 0; i < n; ++i) piv[i] = piv2[i] = -1;
+            st1 = mft_lu_solve(n, A, b, piv);
+            st2 = tl_textbook(n, A2, b2, piv2);
+            ++cases;
+            if (st1 != MFT_OK || st2 != 0) { /* singular: both, at the same step */
+                ok = st1 == MFT_ERR_SINGULAR && st2 != 0;
+                for (i = 0; ok && i < n && piv2[i] >= 0; ++i) ok = piv[i] == piv2[i];
+                same_piv += ok; same_x += ok; ++nsing;
+                continue;
+            }
+            for (i = 0; i < n; ++i) { if (piv[i] != piv2[i]) ok = 0; if (piv[i] != i) ++swaps; }
+            same_piv += ok;
+            ok = 1;
+            for (i = 0; i < n; ++i) if (!(b[i] == b2[i])) ok = 0;
+            same_x += ok;
+        }
+    EXPECT_MSG(same_piv == cases, "LU pivots as the textbook's in %d of %d sparse bordered systems", same_piv, cases);
+    EXPECT_MSG(same_x == cases, "LU solutions bit for bit the textbook's in %d of %d", same_x, cases);
+    EXPECT_MSG(swaps > 10 * cases && nsing < cases / 4, "the systems need interchanges (%d in %d systems; %d singular)", swaps,
+               cases, nsing);
+    /* a zero column: singular either way */
+    for (t = 0; t < 3; ++t) {
+        int n = ns[t + 3];
+        for (i = 0; i < n * n; ++i) A[i] = (i % 5 == 0) ? 1.0 + i % 3 : 0.0;
+        for (i = 0; i < n; ++i) { A[i * n + n / 2] = 0.0; A[i * n + i] += i == n / 2 ? 0.0 : 4.0; b[i] = 1.0; }
+        singular_ok += mft_lu_solve(n, A, b, piv) == MFT_ERR_SINGULAR;
+    }
+    EXPECT_EQ_INT(singular_ok, 3);
+}
+
 int main(void)
 {
     double k[3] = {0.9, -0.2, 0.6}, b[2] = {0.2, 1.3}, k2[3] = {1.35, -0.3, 0.9};
@@ -705,5 +793,6 @@ int main(void)
     test_mft_cont_solve();
     test_mft_branch_switch();
     test_qs_step_control();
+    test_lu_patterns();
     return mft_test_report();
 }
