@@ -4629,12 +4629,24 @@ static int mft__full_row_rank(int na, int nq, const double *A, double *G, double
     double amax = 0.0, t = 0.0;
     if (na == 0) return 1;
     if (na >= nq) return 0;
-    for (i = 0; i < na; ++i)
-        for (j = i; j < na; ++j) { /* symmetric: the same products either way */
-            double s = 0.0;
-            for (k = 0; k < nq; ++k) s += A[i * nq + k] * A[j * nq + k];
-            G[i * na + j] = G[j * na + i] = s;
-        }
+    if (nq <= 64 && na <= 64) {
+        /* over the entries both rows have: the terms left out are zeros, and
+         * a sum from +0 that adds a zero stays what it was */
+        unsigned long long m[64], b;
+        for (i = 0; i < na; ++i) m[i] = mft__nz_mask(A + (size_t)i * nq, nq);
+        for (i = 0; i < na; ++i)
+            for (j = i; j < na; ++j) {
+                double s = 0.0;
+                for (b = m[i] & m[j]; b; b &= b - 1) { k = mft__ctz64(b); s += A[i * nq + k] * A[j * nq + k]; }
+                G[i * na + j] = G[j * na + i] = s;
+            }
+    } else
+        for (i = 0; i < na; ++i)
+            for (j = i; j < na; ++j) { /* symmetric: the same products either way */
+                double s = 0.0;
+                for (k = 0; k < nq; ++k) s += A[i * nq + k] * A[j * nq + k];
+                G[i * na + j] = G[j * na + i] = s;
+            }
     for (i = 0; i < na; ++i) t += G[i * na + i];
     if (mft__chol_shift_ok(na, G, 2e-10 * (t > 1.0 ? t : 1.0), G + (size_t)na * na)) return 1;
     if (!mft__chol_shift_ok(na, G, 0.5e-10 * (t / na > 1.0 ? t / na : 1.0), G + (size_t)na * na)) return 0;
