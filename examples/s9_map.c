@@ -820,16 +820,13 @@ int main(int argc, char **argv)
     double tnew, told = -1.0;
     char path[512];
     FILE *f;
+    a = ex_check_args(argc, argv, "usage: s9_map [outdir] [--compare] [--quiet]   (outdir: default out)\n",
+                      "--compare --quiet");
+    if (a >= 0) return a;
     for (a = 1; a < argc; ++a) {
         if (strcmp(argv[a], "--compare") == 0) compare = 1;
         else if (strcmp(argv[a], "--quiet") == 0) quiet = 1;
-        else if (strcmp(argv[a], "--help") == 0 || strcmp(argv[a], "-h") == 0) {
-            printf("usage: s9_map [outdir] [--compare] [--quiet]   (outdir: default out)\n");
-            return 0;
-        } else if (argv[a][0] == '-') {
-            fprintf(stderr, "s9_map: unknown option '%s' (usage: s9_map [outdir] [--compare] [--quiet])\n", argv[a]);
-            return 2;
-        } else dir = argv[a];
+        else dir = argv[a];
     }
     if (!ex_mkdir_p(dir)) return 1; /* default output directory out/ */
     tnew = new_map();
