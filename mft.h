@@ -2540,7 +2540,7 @@ static void mft__mat3_mul(const double *A, const double *B, double *C)
 }
 /* rows 0 and 1 of A B into C[0..5] (C may be A), each entry as mft__mat3_mul
  * computes it: where only the z and s rows of a product are used */
-static void mft__mat23_mul(const double *A, const double *B, double *C)
+static inline void mft__mat23_mul(const double *A, const double *B, double *C)
 {
     int i, k;
     double T[6];
