@@ -12,7 +12,10 @@
 #                                 included) and run
 #   Python ...................... libmft.so + python/test_mft.py (python3 only)
 #   C++ (g++ -x c++) ............ every test built and run (the
-#                                 implementation -O2, the tests -O1)
+#                                 implementation -O1, the tests -Og); the
+#                                 two calibration tests on their
+#                                 MFT_TEST_SUBSET=1 cases, whose output
+#                                 lines must equal the C99 run's
 #   clang -std=c99 strict ....... implementation compiled, every test checked
 #                                 (-fsyntax-only)
 #   ASan + UBSan ................ the implementation (on the fault-injection
@@ -131,6 +134,28 @@ run() {
     BUILD_MS=0
 }
 
+# same_lines NAME A B: one check, passed when every line of log A but its
+# last ("N passed, N failed") is a line of log B, CPU-time figures (" 1.2s",
+# "time 30.9 s" at a line's end) masked in both: a subset run (A) printing
+# what the full run (B) printed for the same cases
+same_lines() {
+    local name=$1 a=$2 b=$3 diff p=1 f=0 t0
+    cpu_ms; t0=$CPU
+    mask() { sed -E 's/ [0-9]+\.[0-9] ?s$/ <CPU s>/' "$1"; }
+    if [[ -s $a && -s $b ]]; then
+        diff=$(grep -Fxvf <(mask "$b") <(mask "$a" | sed '$d'))
+    else
+        diff="(missing log: $a or $b)"
+    fi
+    if [[ -n $diff ]]; then
+        p=0; f=1; failed_names+=("$name")
+        say "!! $name: lines of $a not in $b:"; printf '%s\n' "$diff" | head -n 20
+    fi
+    cpu_ms
+    total_p=$((total_p + p)); total_f=$((total_f + f))
+    printf '  %-30s %6d passed, %3d failed  (CPU s: build 0.0, run %s)\n' "$name" "$p" "$f" "$(sec $((CPU - t0)))"
+}
+
 # probe CMD...: does CMD build (and run) a trivial program? (a missing or
 # broken compiler or sanitizer runtime is skipped, not failed)
 printf 'int main(void){return 0;}\n' >"$B/probe.c"
@@ -145,11 +170,17 @@ for src in tests/test_*.c; do tests+=("$(basename "$src" .c)"); done
 # The -O1 C++ build of every test below keeps the warnings that need the
 # optimizer's flow analysis (-Wmaybe-uninitialized) on every test file.
 HOT_TESTS=" test_cal_matrix test_calibration test_gen_data "
+# the tests whose C++ run takes the cases of MFT_TEST_SUBSET=1 (a tenth of
+# their CPU; every assertion of a case it runs; the full set is the C99
+# pass's). Their C++ lines must equal the C99 run's (same_lines): the C99
+# stage runs first.
+SUBSET_TESTS=" test_cal_matrix test_calibration "
 stage C99 "C99 ($CC -std=c99 strict): implementation once (-O2), then each test (-O0; -O2:$HOT_TESTS)"
 if build impl_c99 $CC $CFLAGS -c tests/mft_impl.c -o "$B/impl_c99.o"; then
     built impl_c99
     for t in "${tests[@]}"; do
         topt=-O0; [[ $HOT_TESTS == *" $t "* ]] && topt=-O2
+        rm -f "$B/$t.log" # same_lines (C++ stage) reads this run's, never an older one
         build "$t" $CC $CFLAGS $topt "tests/$t.c" "$B/impl_c99.o" -o "$B/$t" -lm && run "$t" "$B/$t"
     done
 fi
@@ -177,14 +208,20 @@ if [[ ${MFT_TEST_QUICK:-0} != 0 ]]; then
     say "skipped: C++, clang, sanitizers, fuzz, fault injection, LAPACKE, OpenMP, header-only builds (MFT_TEST_QUICK=1)"
 else
     if probe $CXX -x c++; then
-        # the implementation at -O2 (3 s more to compile than -O1, 9 s less
-        # to run the calibration tests), the tests at -O1
-        stage C++ "C++ ($CXX -x c++): implementation once (-O2), every test built (-O1) and run"
-        if build impl_cxx $CXX -x c++ -O2 $WARN -I. -c tests/mft_impl.c -o "$B/impl_cxx.o"; then
+        # the implementation at -O1 (4.5 s of CPU against 9 s at -O2; the
+        # runs here are short), the tests at -Og (its flow analysis gives
+        # -Wmaybe-uninitialized, 2 s less than -O1 over the tests)
+        stage C++ "C++ ($CXX -x c++): implementation once (-O1), every test built (-Og) and run (${SUBSET_TESTS# }on MFT_TEST_SUBSET=1, lines = C99's)"
+        if build impl_cxx $CXX -x c++ -O1 $WARN -I. -c tests/mft_impl.c -o "$B/impl_cxx.o"; then
             built impl_cxx
             for t in "${tests[@]}"; do
-                build "cxx_$t" $CXX -x c++ -O1 $WARN -I. "tests/$t.c" -x none "$B/impl_cxx.o" -o "$B/cxx_$t" -lm &&
+                build "cxx_$t" $CXX -x c++ -Og $WARN -I. "tests/$t.c" -x none "$B/impl_cxx.o" -o "$B/cxx_$t" -lm || continue
+                if [[ $SUBSET_TESTS == *" $t "* ]]; then
+                    MFT_TEST_SUBSET=1 run "cxx_$t" "$B/cxx_$t"
+                    same_lines "cxx_$t = C99" "$B/cxx_$t.log" "$B/$t.log"
+                else
                     run "cxx_$t" "$B/cxx_$t"
+                fi
             done
         fi
     else

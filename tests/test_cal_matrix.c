@@ -17,6 +17,8 @@
  * meets on this matrix (MATRIX_EXPECT below, from the scores in the
  * report of the generator's branch); MFT_CAL_MATRIX_ALL=1 asserts every
  * criterion of every case. The larger sweep is examples/calib_sweep.c.
+ * MFT_TEST_SUBSET=1 runs the six cases of subset_seed below (the C++ pass
+ * of tests/run_all.sh, which checks that their lines equal the C99 pass's).
  */
 #include "mft.h"
 #include "tests/mft_test.h"
@@ -132,6 +134,20 @@ static void check_sd_states(unsigned long long seed, const mft_cal_report *rep)
                    "seed 7051: the population f1 is not reported with an SD");
 }
 
+/* the subset (MFT_TEST_SUBSET=1), each case with all its assertions: per
+ * control mode an identified compliance (7040) and one named as not
+ * identified beside a lower bound (7140), the creep case whose population
+ * f1 has no SD (7051), an error answer (7101, force), clean data (7171) and
+ * an outside effect (7181) */
+static const unsigned long long subset_seed[2][3] = {{7040ULL, 7051ULL, 7101ULL}, {7140ULL, 7171ULL, 7181ULL}};
+
+static int in_subset(int ctrl, unsigned long long seed)
+{
+    int i;
+    for (i = 0; i < 3; ++i) if (subset_seed[ctrl][i] == seed) return 1;
+    return 0;
+}
+
 static int expect_bits(int ctrl, int e, int k)
 {
     char c = matrix_expect[ctrl][e][k];
@@ -142,6 +158,7 @@ int main(void)
 {
     int all = getenv("MFT_CAL_MATRIX_ALL") && getenv("MFT_CAL_MATRIX_ALL")[0] == '1', ctrl, e, k;
     int print = getenv("MFT_CAL_MATRIX_PRINT") && getenv("MFT_CAL_MATRIX_PRINT")[0] == '1';
+    int subset = getenv("MFT_TEST_SUBSET") && getenv("MFT_TEST_SUBSET")[0] == '1';
     char table[2][GEN_FX_COUNT][MATRIX_DRAWS + 1];
     int runs = 0, passes = 0, kinds[3] = {0, 0, 0}, stops[3] = {0, 0, 0}, stepwise = 0, holds = 0, revs = 0, open_neg = 0;
     int one_tps = 0, samples = 0;
@@ -157,6 +174,7 @@ int main(void)
                 char line[600];
                 unsigned long long seed = 7000ULL + 100ULL * (unsigned long long)ctrl + 10ULL * (unsigned long long)e + (unsigned long long)k;
                 int want = all ? (X_RUN | X_VERDICT | X_RMS | X_LAW) : expect_bits(ctrl, e, k), verdict, got;
+                if (subset && !in_subset(ctrl, seed)) continue;
                 if (gen_draw(&p, seed, &fam) || gen_run(&p, &fam, &d)) { EXPECT_MSG(0, "draw/run seed %llu", seed); continue; }
                 {
                     int t;
@@ -192,12 +210,12 @@ int main(void)
                 if ((want & X_RMS) && e <= GEN_FX_NONE) EXPECT_MSG(sc.ran && sc.rms_ok, "%s: rms_after <= 1.2 noise", line);
                 if ((want & X_LAW) && e <= GEN_FX_NONE) EXPECT_MSG(sc.ran && sc.law_ok, "%s: law within 3 SD", line);
             }
-    printf("  matrix: %d of %d cases pass every criterion; %.1f s CPU in the loop\n", passes, runs, secs);
-    printf("  protocols drawn: %d samples; trials: %d extension, %d contraction, %d cycle; stop before %d, at %d, through %d;\n"
+    if (!subset) printf("  matrix: %d of %d cases pass every criterion; %.1f s CPU in the loop\n", passes, runs, secs);
+    if (!subset) printf("  protocols drawn: %d samples; trials: %d extension, %d contraction, %d cycle; stop before %d, at %d, through %d;\n"
            "  %d stepwise, %d with a hold, %d with a reversal, %d starting open under F < 0; %d files with one trial per specimen\n",
            samples, kinds[0], kinds[1], kinds[2], stops[0], stops[1], stops[2], stepwise, holds, revs, open_neg, one_tps);
-    EXPECT_MSG(runs == 2 * GEN_FX_COUNT * MATRIX_DRAWS, "every case of the matrix drawn and run (%d)", runs);
-    if (print)
+    EXPECT_MSG(runs == (subset ? 6 : 2 * GEN_FX_COUNT * MATRIX_DRAWS), "every case of the matrix drawn and run (%d)", runs);
+    if (print && !subset)
         for (ctrl = 0; ctrl < 2; ++ctrl) {
             printf("    {");
             for (e = 0; e < GEN_FX_COUNT; ++e) printf("\"%s\"%s", table[ctrl][e], e + 1 < GEN_FX_COUNT ? ", " : "}");

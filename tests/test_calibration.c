@@ -5,12 +5,20 @@
  * Data come from examples/gen_data.c (included as a library): each of the
  * seven candidate effects hidden in turn, clean data, and two effects
  * outside the candidate list. Every figure checked is computed here.
+ *
+ * MFT_TEST_SUBSET=1 (the C++ pass of tests/run_all.sh, which checks that
+ * its lines equal the C99 pass's full run) runs every section but the
+ * hidden effects other than sensor_offset, the effects outside the list,
+ * the MFT cases other than compliance, the Huber constants and the noise
+ * floor; what it runs keeps every assertion.
  */
 #define GEN_DATA_NO_MAIN
 #include "examples/gen_data.c"
 #include <time.h>
 
 #include "tests/mft_test.h"
+
+static int subset; /* MFT_TEST_SUBSET=1: see above */
 
 static int parse_str(mft_cal_data *d, const char *s) { return mft_cal_parse(d, s, strlen(s), NULL); }
 
@@ -201,6 +209,7 @@ static void test_effects(void)
     for (e = 0; e < MFT_CAL_EFFECT_COUNT; ++e) {
         run_result r;
         int keep = e == MFT_CAL_SENSOR_OFFSET;
+        if (subset && !keep) continue;
         if (run_case_keep(mft_cal_effect_name(e), 11 + (unsigned long long)e, 2, &r, keep ? &sensor_data : NULL)) sensor_data_ok = 1;
         if (keep) sensor_case = r;
         EXPECT_MSG(r.rc == MFT_OK, "%s: run rc %d (%s)", mft_cal_effect_name(e), r.rc, r.rep.msg);
@@ -248,6 +257,7 @@ static void test_outside(void)
 {
     static const char *const names[2] = {"stiffening", "periodic"};
     int k;
+    if (subset) return;
     for (k = 0; k < 2; ++k) {
         run_result r;
         /* stiffening: the two trials the seven effects above are
@@ -389,7 +399,7 @@ static void test_mft(void)
     static const char *const eff[3] = {"sensor_offset", "compliance", "none"};
     static const int want[3] = {MFT_CAL_SENSOR_OFFSET, MFT_CAL_COMPLIANCE, -1};
     int k;
-    for (k = 0; k < 3; ++k) {
+    for (k = subset; k < 3 - subset; ++k) {
         gen_config c = gen_default();
         char *csv = NULL, *truth = NULL;
         mft_cal_data d;
@@ -528,6 +538,7 @@ static int drawn_data(gen_protocol *p, const gen_family *fam, mft_cal_data *d, c
 static void test_huber_scale(void)
 {
     int ctl;
+    if (subset) return;
     for (ctl = 0; ctl < 2; ++ctl) {
         gen_family fam = gen_family_default();
         gen_protocol p;
@@ -584,6 +595,7 @@ static void test_noise_floor(void)
 {
     const double phis[3] = {0.0, 0.6, 0.92};
     int k;
+    if (subset) return;
     for (k = 0; k < 3; ++k) {
         gen_family fam = gen_family_default();
         gen_protocol p;
@@ -615,6 +627,7 @@ static void test_noise_floor(void)
 int main(void)
 {
     clock_t t0 = clock();
+    subset = getenv("MFT_TEST_SUBSET") && getenv("MFT_TEST_SUBSET")[0] == '1';
     printf("parser\n");
     test_parser();
     test_fuzz();
