@@ -210,12 +210,16 @@ else
     if probe $CXX -x c++; then
         # the implementation at -O1 (4.5 s of CPU against 9 s at -O2; the
         # runs here are short), the tests at -Og (its flow analysis gives
-        # -Wmaybe-uninitialized, 2 s less than -O1 over the tests)
+        # -Wmaybe-uninitialized, 2 s less than -O1 over the tests);
+        # -ffp-contract=off as -std=c99 implies for gcc (g++ would fuse a
+        # multiply-add where the target has one, and same_lines compares
+        # printed figures with the C99 run's)
+        CXXF="-x c++ -ffp-contract=off $WARN -I."
         stage C++ "C++ ($CXX -x c++): implementation once (-O1), every test built (-Og) and run (${SUBSET_TESTS# }on MFT_TEST_SUBSET=1, lines = C99's)"
-        if build impl_cxx $CXX -x c++ -O1 $WARN -I. -c tests/mft_impl.c -o "$B/impl_cxx.o"; then
+        if build impl_cxx $CXX $CXXF -O1 -c tests/mft_impl.c -o "$B/impl_cxx.o"; then
             built impl_cxx
             for t in "${tests[@]}"; do
-                build "cxx_$t" $CXX -x c++ -Og $WARN -I. "tests/$t.c" -x none "$B/impl_cxx.o" -o "$B/cxx_$t" -lm || continue
+                build "cxx_$t" $CXX $CXXF -Og "tests/$t.c" -x none "$B/impl_cxx.o" -o "$B/cxx_$t" -lm || continue
                 if [[ $SUBSET_TESTS == *" $t "* ]]; then
                     MFT_TEST_SUBSET=1 run "cxx_$t" "$B/cxx_$t"
                     same_lines "cxx_$t = C99" "$B/cxx_$t.log" "$B/$t.log"
