@@ -2,7 +2,8 @@
 #   make           build every example program into build/ (the implementation
 #                  compiled once and linked into each; make -j in parallel)
 #   make test      tests/run_all.sh: every tests/test_*.c built and run as
-#                  C99 (strict) and C++ (when g++ exists), ASan/UBSan and TSan
+#                  C99 (strict) and C++ (when g++ exists; the calibration
+#                  tests on a subset checked against C99), ASan/UBSan and TSan
 #                  runs, fuzz, fault injection, clang and LAPACKE builds when
 #                  installed, examples/hello.c, every example built as a user
 #                  does, the Python tests when python3 exists; one line per
