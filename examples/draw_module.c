@@ -315,12 +315,13 @@ int main(int argc, char **argv)
     const char *dir = "out";
     char path[1024];
     int rc = 0, i, ndir = 0, quiet = ex_has_flag(argc, argv, "--quiet");
+    static const char usage[] =
+        "usage: draw_module [--quiet] [DIR]   writes DIR/module.svg, DIR/connectors.svg and DIR/reconstruction.svg (default DIR: out)\n";
+    if ((rc = ex_check_args(argc, argv, usage, "--quiet")) >= 0) return rc;
+    rc = 0;
     for (i = 1; i < argc; ++i) {
         if (!strcmp(argv[i], "--quiet")) continue; /* silences the progress of the two sweeps */
-        if (argv[i][0] == '-' || ndir++) {
-            printf("usage: draw_module [--quiet] [DIR]   writes DIR/module.svg, DIR/connectors.svg and DIR/reconstruction.svg (default DIR: out)\n");
-            return strcmp(argv[i], "--help") && strcmp(argv[i], "-h") ? 2 : 0;
-        }
+        if (ndir++) { fprintf(stderr, "draw_module: one DIR only ('%s' and '%s')\n%s", dir, argv[i], usage); return 2; }
         dir = argv[i];
     }
     if (!ex_mkdir_p(dir)) return 1;

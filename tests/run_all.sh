@@ -351,6 +351,26 @@ else
         built "$src" "$how"
     done
     say "  header-only: $n of $m programs built"
+    # every example program: --help prints its usage on stdout and gives 0,
+    # an unknown option is refused by name with 2 (run in an empty
+    # directory: neither may write anything)
+    hp=0; hf=0; mkdir -p "$B/cli" && rm -rf "$B/cli"/* 2>/dev/null
+    for src in examples/*.c; do
+        name=$(basename "$src" .c)
+        [[ $name != hello && -x $B/ex_$name ]] || continue
+        bin=$(cd "$B" && pwd)/ex_$name
+        (cd "$B/cli" && timeout 20 "$bin" --help >out.txt 2>err.txt); rc=$?
+        if [[ $rc -eq 0 ]] && grep -q '^usage:' "$B/cli/out.txt"; then hp=$((hp + 1)); else
+            hf=$((hf + 1)); failed_names+=("$name --help"); say "!! $name --help: exit $rc, stdout: $(head -c 200 "$B/cli/out.txt")"; fi
+        (cd "$B/cli" && timeout 20 "$bin" --no-such-option >out.txt 2>err.txt); rc=$?
+        if [[ $rc -eq 2 ]] && grep -q -- '--no-such-option' "$B/cli/err.txt"; then hp=$((hp + 1)); else
+            hf=$((hf + 1)); failed_names+=("$name --no-such-option"); say "!! $name --no-such-option: exit $rc, stderr: $(head -c 200 "$B/cli/err.txt")"; fi
+        rm -f "$B/cli/out.txt" "$B/cli/err.txt"
+        if [[ -n $(ls -A "$B/cli") ]]; then
+            hf=$((hf + 1)); failed_names+=("$name wrote files"); say "!! $name --help / unknown option wrote: $(ls -A "$B/cli")"; rm -rf "$B/cli"/* "$B/cli"/.[!.]* 2>/dev/null; fi
+    done
+    total_p=$((total_p + hp)); total_f=$((total_f + hf))
+    printf '  %-30s %6d passed, %3d failed\n' "examples --help, unknown option" $hp $hf
 fi
 
 stage ""
