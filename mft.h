@@ -11718,6 +11718,83 @@ static void mft__cal_rms(const mft__cal_fit *F, const double *r, double *rms, do
     *sd = nt > 1 ? sqrt(fabs(s2 - s1 * s1 / nt) / (nt - 1)) : 0.0;
 }
 
+/* does a fold of the model change its phase (closed, negative-stiffness
+ * segment, open) between the states wa and wb (nf openings each): a snap,
+ * or the kink where a fold enters or leaves the negative-stiffness segment
+ * (under displacement control a steep stable descent there is, sampled,
+ * a snap too) */
+static int mft__cal_snaps(const mft_law *L, double w0, const double *wa, const double *wb, int nf)
+{
+    int j;
+    for (j = 0; j < nf; ++j) {
+        int pa = wa[j] > 0.0 ? mft_law_phase(L, wa[j] - w0) : 0, pb = wb[j] > 0.0 ? mft_law_phase(L, wb[j] - w0) : 0;
+        if (pa != pb) return 1;
+    }
+    return 0;
+}
+
+/* The value the other branch of a snap takes at row i: the model's value
+ * at row k, the nearest row across the snap, moved to row i's input x_i
+ * along the line through rows k and k2 (the next row on that side, when
+ * the model does not snap between them), the move no larger than the
+ * branch's change between k and k2 (a noisy input whose steps are small
+ * gives a slope of noise). */
+static double mft__cal_branch_at(const double *y, const double *x, int i, int k, int k2, int ok2)
+{
+    double dy, dx, v;
+    if (!ok2) return y[k];
+    dy = y[k] - y[k2];
+    dx = x[k] - x[k2];
+    if (!(dx != 0.0)) return y[k];
+    v = dy / dx * (x[i] - x[k]);
+    if (fabs(v) > fabs(dy)) v = v > 0.0 ? fabs(dy) : -fabs(dy);
+    return y[k] + v;
+}
+
+/* Held-out residuals r (set 1, as mft__cal_resid wrote them) made blind
+ * to a snap's timing within one sampling interval (docs/CALIBRATION.md
+ * section 4, "The held-out score at a snap"): at a row next to an
+ * interval in which the model snaps, the residual is taken against the
+ * nearer of the model's value and the other branch's value at that row
+ * (mft__cal_branch_at). Only the built-in CFT model (its fold openings say
+ * where it snaps); wbuf: wcap doubles for the openings of one trial. */
+static void mft__cal_snap_blind(const mft__cal_fit *F, const double *th, double *r, double *wbuf, size_t wcap)
+{
+    const mft_cal_data *d = F->d;
+    int tr, i, nf = F->folds;
+    if ((F->opt && F->opt->forward) || F->nlaw == 0 || F->which != 1) return;
+    for (tr = 0; tr < d->ntrial; ++tr) {
+        int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a, k = F->roff[tr];
+        const double *y = F->tmp, *x = F->xin + a, *w = wbuf;
+        mft_cft_model m;
+        double w0;
+        if (F->roff[tr + 1] == k || (size_t)n * nf > wcap) continue;
+        if (mft__cal_model(F, th, d->trial_spec[tr], &m) != MFT_OK || m.law.nseg != 3) continue;
+        if (mft__cal_sim_trial(F, th, tr, F->tmp, wbuf) != MFT_OK) continue;
+        w0 = m.effect[MFT_CAL_P_REST_OFFSET];
+        for (i = 0; i < n; ++i) {
+            double e, best;
+            int lo, hi;
+            if (F->rset[a + i] != 1) continue;
+            e = r[k];
+            best = fabs(e);
+            lo = i > 0 && mft__cal_snaps(&m.law, w0, w + (size_t)(i - 1) * nf, w + (size_t)i * nf, nf);
+            hi = i + 1 < n && mft__cal_snaps(&m.law, w0, w + (size_t)i * nf, w + (size_t)(i + 1) * nf, nf);
+            if (lo) { /* the model snapped into row i: the branch it left */
+                int ok2 = i > 1 && !mft__cal_snaps(&m.law, w0, w + (size_t)(i - 2) * nf, w + (size_t)(i - 1) * nf, nf);
+                double ea = mft__cal_branch_at(y, x, i, i - 1, i - 2, ok2) - F->ymeas[a + i];
+                if (fabs(ea) < best) { best = fabs(ea); e = ea; }
+            }
+            if (hi) { /* the model snaps after row i: the branch it reaches */
+                int ok2 = i + 2 < n && !mft__cal_snaps(&m.law, w0, w + (size_t)(i + 1) * nf, w + (size_t)(i + 2) * nf, nf);
+                double ea = mft__cal_branch_at(y, x, i, i + 1, i + 2, ok2) - F->ymeas[a + i];
+                if (fabs(ea) < best) { best = fabs(ea); e = ea; }
+            }
+            r[k++] = e;
+        }
+    }
+}
+
 
 /* ---- >>calibration-s10 : median over specimens, branch fits ------------- */
 typedef struct mft__cal_pt { double f, w; int unit; } mft__cal_pt;
@@ -12475,6 +12552,7 @@ static int mft__cal_heldout(mft__cal_run *R, mft__cal_fit *F, const double *th, 
     mft__cal_select(F, 1);
     if (F->m > 0) {
         rc = mft__cal_resid(F, th, -1, R->r);
+        if (!rc && F->delta == 0.0) mft__cal_snap_blind(F, th, R->r, R->J, (size_t)R->rows * R->npmax);
         if (!rc) {
             mft__cal_rms(F, R->r, &st->rms, &st->rms_sd);
             st->white_p = mft__cal_whiteness(F, R->r, R->rho);
@@ -13078,6 +13156,37 @@ static void mft__cal_noise_of(mft__cal_run *R, const double *th, double *sd, dou
     F->delta = dl;
 }
 
+static void mft__cal_branches(mft__cal_run *R, const mft__cal_fit *cf, double *t);
+static double mft__cal_spec_refit(mft__cal_run *R, mft__cal_fit *cf, double *t);
+
+/* Under displacement control with several specimens the baseline's best
+ * start is also refitted specimen by specimen (docs/CALIBRATION.md
+ * section 4, "Start values"): every specimen's branches read off its own
+ * training rows (mft__cal_branches), its law refitted alone on them
+ * (mft__cal_spec_refit), then the joint fit. The joint fit moves one
+ * specimen's law only together with the implied last specimen and
+ * against the prior, and cannot leave a specimen's local optimum (a snap
+ * a sample early or late, open folds of a contraction trial that any
+ * change of k3 or ws alone closes); alone, a specimen has five
+ * parameters and none of that. The result replaces th (and *st, *inf,
+ * R->ccov hold its stage) when its training RSS is below rss0: 1, else 0. */
+static int mft__cal_baseline_reads(mft__cal_run *R, double *th, double rss0, mft_cal_stage *st, mft_cal_lsq_info *inf)
+{
+    mft__cal_fit *F = &R->F;
+    double t[MFT_CAL_MAX_PARAMS];
+    mft_cal_stage s0;
+    if (F->control != 1 || F->nlaw != 5 || F->nd != 5 || F->nspec < 2) return 0;
+    memcpy(t, th, sizeof(double) * (size_t)F->np);
+    mft__cal_select(F, 0);
+    mft__cal_branches(R, F, t);
+    if (!(mft__cal_spec_refit(R, F, t) < HUGE_VAL)) return 0;
+    memset(&s0, 0, sizeof s0);
+    if (mft__cal_stage_fit(R, F, t, &s0, R->ccov, inf, 0.0) != MFT_OK || !(s0.rss_train < rss0)) return 0;
+    *st = s0;
+    memcpy(th, t, sizeof(double) * (size_t)F->np);
+    return 1;
+}
+
 /* baseline: the start refined on the training rows, from several starts
  * (the snap forces and the branch slopes moved by a few percent); the best
  * training fit is kept, the spread of the held-out RMS over starts is
@@ -13126,6 +13235,14 @@ static int mft__cal_baseline(mft__cal_run *R, mft_cal_report *rep, double *th, m
     if (rc) {
         snprintf(rep->msg, sizeof rep->msg, "baseline fit failed from every start: %s", mft_result_string(lastrc));
         return lastrc ? lastrc : rc;
+    }
+    if (mft__cal_baseline_reads(R, th, best_rss, &st, &inf)) { /* a better training fit from the specimen-wise reads */
+        bst = st;
+        *info = inf;
+        memcpy(R->cov, R->ccov, sizeof(double) * (size_t)F->np * F->np);
+        rep->nstart++;
+        if (st.rms < rmin) rmin = st.rms;
+        if (st.rms > rmax) rmax = st.rms;
     }
     rep->start_spread = rmin > 0.0 ? (rmax - rmin) / rmin : 0.0;
     bst.effect = -1;
