@@ -13203,6 +13203,7 @@ static int mft__cal_baseline(mft__cal_run *R, mft_cal_report *rep, double *th, m
     mft__cal_layout(F, use0);
     memcpy(t0, th, sizeof t0);
     memset(&bst, 0, sizeof bst);
+    memset(info, 0, sizeof *info);
     rep->nstart = 0;
     /* every start law as read, then each perturbed (snap forces +-4 %,
      * stiffnesses -+3 %): the fit must not hang on one start value */
