@@ -13156,37 +13156,6 @@ static void mft__cal_noise_of(mft__cal_run *R, const double *th, double *sd, dou
     F->delta = dl;
 }
 
-static void mft__cal_branches(mft__cal_run *R, const mft__cal_fit *cf, double *t);
-static double mft__cal_spec_refit(mft__cal_run *R, mft__cal_fit *cf, double *t);
-
-/* Under displacement control with several specimens the baseline's best
- * start is also refitted specimen by specimen (docs/CALIBRATION.md
- * section 4, "Start values"): every specimen's branches read off its own
- * training rows (mft__cal_branches), its law refitted alone on them
- * (mft__cal_spec_refit), then the joint fit. The joint fit moves one
- * specimen's law only together with the implied last specimen and
- * against the prior, and cannot leave a specimen's local optimum (a snap
- * a sample early or late, open folds of a contraction trial that any
- * change of k3 or ws alone closes); alone, a specimen has five
- * parameters and none of that. The result replaces th (and *st, *inf,
- * R->ccov hold its stage) when its training RSS is below rss0: 1, else 0. */
-static int mft__cal_baseline_reads(mft__cal_run *R, double *th, double rss0, mft_cal_stage *st, mft_cal_lsq_info *inf)
-{
-    mft__cal_fit *F = &R->F;
-    double t[MFT_CAL_MAX_PARAMS];
-    mft_cal_stage s0;
-    if (F->control != 1 || F->nlaw != 5 || F->nd != 5 || F->nspec < 2) return 0;
-    memcpy(t, th, sizeof(double) * (size_t)F->np);
-    mft__cal_select(F, 0);
-    mft__cal_branches(R, F, t);
-    if (!(mft__cal_spec_refit(R, F, t) < HUGE_VAL)) return 0;
-    memset(&s0, 0, sizeof s0);
-    if (mft__cal_stage_fit(R, F, t, &s0, R->ccov, inf, 0.0) != MFT_OK || !(s0.rss_train < rss0)) return 0;
-    *st = s0;
-    memcpy(th, t, sizeof(double) * (size_t)F->np);
-    return 1;
-}
-
 /* baseline: the start refined on the training rows, from several starts
  * (the snap forces and the branch slopes moved by a few percent); the best
  * training fit is kept, the spread of the held-out RMS over starts is
@@ -13203,7 +13172,6 @@ static int mft__cal_baseline(mft__cal_run *R, mft_cal_report *rep, double *th, m
     mft__cal_layout(F, use0);
     memcpy(t0, th, sizeof t0);
     memset(&bst, 0, sizeof bst);
-    memset(info, 0, sizeof *info);
     rep->nstart = 0;
     /* every start law as read, then each perturbed (snap forces +-4 %,
      * stiffnesses -+3 %): the fit must not hang on one start value */
@@ -13236,14 +13204,6 @@ static int mft__cal_baseline(mft__cal_run *R, mft_cal_report *rep, double *th, m
     if (rc) {
         snprintf(rep->msg, sizeof rep->msg, "baseline fit failed from every start: %s", mft_result_string(lastrc));
         return lastrc ? lastrc : rc;
-    }
-    if (mft__cal_baseline_reads(R, th, best_rss, &st, &inf)) { /* a better training fit from the specimen-wise reads */
-        bst = st;
-        *info = inf;
-        memcpy(R->cov, R->ccov, sizeof(double) * (size_t)F->np * F->np);
-        rep->nstart++;
-        if (st.rms < rmin) rmin = st.rms;
-        if (st.rms > rmax) rmax = st.rms;
     }
     rep->start_spread = rmin > 0.0 ? (rmax - rmin) / rmin : 0.0;
     bst.effect = -1;
