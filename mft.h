@@ -1525,6 +1525,15 @@ typedef struct mft_cal_report {
     double  tried_rms[MFT_CAL_EFFECT_COUNT]; /* first-round held-out RMS if refitted, else -1 */
     int     applicable[MFT_CAL_EFFECT_COUNT];
     int     unexplained;       /* 1 if structure remains that nothing explains */
+    /* the drift probe (outside the effect list): a trend b (t - t0) in the
+     * measured channel from each trial's first sample, tested on the
+     * final model's training residual (score test, CALIBRATION.md s. 4) */
+    int     trend_found;       /* 1: significant and material: unexplained   */
+    int     trend_won;         /* 1: it beat the best candidate of a round,
+                                  which was then not added                 */
+    double  trend_rate;        /* b [mm/s or N/s], per sample without t     */
+    double  trend_stat;        /* statistic (chi-squared, 1 dof, if none)    */
+    double  trend_share;       /* variance it explains / noise floor^2       */
     char    verdict[400];
     char    indistinct[400];   /* "" or which effects cannot be told apart and how to separate them */
     /* final parameters */
@@ -11622,23 +11631,13 @@ static int mft__cal_noise_slow(const mft__cal_fit *F, const double *r, double *w
     return 1;
 }
 
-/* noise SD and lag-1 correlation from the residual r of the rows in set
- * `which`. Second differences at lag 1 and 2, d1 = r_i - 2 r_{i-1} +
- * r_{i-2} and d2 = r_i - 2 r_{i-2} + r_{i-4}, remove any misfit that is
- * locally linear in the sample index; for AR(1) noise of SD s and lag-1
- * correlation rho, var d1 = 2 s^2 (1 - rho)(3 - rho) and var d2 =
- * 2 s^2 (1 - rho^2)(3 - rho^2); their ratio fixes rho (bisection, it rises
- * monotonically), then s. Robust SDs (clipped, mft__cal_clipped_sd)
- * discard the isolated jumps of a misplaced snap. A correlation at the top
- * of the bracket (0.95) is either slow noise (mft__cal_noise_slow, the
- * longer lags tell) or smooth misfit rather than noise: s is then the value for
- * white noise (the smallest noise the lag-1 differences allow) and rho is
- * reported as 0.95. work: 2 n doubles. */
-static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work, double *sd, double *rho)
+/* the lag-1 and lag-2 second differences of the residual r of the rows
+ * in set `which` (consecutive rows of that set only), into d1 and d2 */
+static void mft__cal_d12(const mft__cal_fit *F, const double *r, double *d1, double *d2, int *n1, int *n2)
 {
     const mft_cal_data *d = F->d;
-    int tr, i, j, n1 = 0, n2 = 0;
-    double *d1 = work, *d2 = work + d->n, s1, s2, q, lo = -0.5, hi = 0.95, c = 0.0;
+    int tr, i, j;
+    *n1 = *n2 = 0;
     for (tr = 0; tr < d->ntrial; ++tr) {
         int a = d->trial_start[tr], k = F->roff[tr], idx[5];
         double v[5];
@@ -11648,12 +11647,38 @@ static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work,
             for (j = 4; j > 0; --j) { idx[j] = idx[j - 1]; v[j] = v[j - 1]; }
             idx[0] = i;
             v[0] = r[k++];
-            if (idx[1] == i - 1 && idx[2] == i - 2) d1[n1++] = v[0] - 2.0 * v[1] + v[2];
-            if (idx[4] == i - 4 && idx[2] == i - 2) d2[n2++] = v[0] - 2.0 * v[2] + v[4];
+            if (idx[1] == i - 1 && idx[2] == i - 2) d1[(*n1)++] = v[0] - 2.0 * v[1] + v[2];
+            if (idx[4] == i - 4 && idx[2] == i - 2) d2[(*n2)++] = v[0] - 2.0 * v[2] + v[4];
         }
     }
+}
+
+/* noise SD and lag-1 correlation from the residual r of the rows in set
+ * `which`. Second differences at lag 1 and 2, d1 = r_i - 2 r_{i-1} + r_{i-2} and
+ * d2 = r_i - 2 r_{i-2} + r_{i-4}, which remove any misfit that is locally
+ * linear in the sample index; for AR(1) noise of SD s and lag-1
+ * correlation rho, var d1 = 2 s^2 (1 - rho)(3 - rho) and var d2 =
+ * 2 s^2 (1 - rho^2)(3 - rho^2); their ratio fixes rho (bisection, it rises
+ * monotonically), then s. The ratio flattens towards the top (1.93 at
+ * rho = 0.80, 1.995 at 0.948): from rho = 0.7 on, a relative error of the
+ * ratio passes to s four times over or more (d ln s / d ln q = 4.0 at 0.7,
+ * 8.2 at 0.8), and its sampling scatter of a few percent moves rho by 0.1
+ * and s by 15-50 %.
+ * There the six lags of mft__cal_noise_slow decide when they fit AR(1)
+ * noise (CALIBRATION.md section 4). Robust SDs (clipped,
+ * mft__cal_clipped_sd) discard the isolated jumps of a misplaced snap. A
+ * correlation at the top of the bracket (0.95) the six lags do not fit is
+ * smooth misfit rather than noise: s is then the value for white noise
+ * (the smallest noise the lag-1 differences allow) and rho is reported as
+ * 0.95. work: 2 n doubles. */
+static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work, double *sd, double *rho)
+{
+    const mft_cal_data *d = F->d;
+    int j, n1, n2;
+    double *d1 = work, *d2 = work + d->n, s1, s2, q, lo = -0.5, hi = 0.95, c = 0.0;
     *sd = 0.0;
     *rho = 0.0;
+    mft__cal_d12(F, r, d1, d2, &n1, &n2);
     if (n1 < 10 || n2 < 10) return;
     s1 = mft__cal_clipped_sd(d1, n1);
     s2 = mft__cal_clipped_sd(d2, n2);
@@ -11664,7 +11689,7 @@ static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work,
         if ((1.0 + c) * (3.0 - c * c) / (3.0 - c) < q) lo = c; else hi = c;
     }
     *rho = c;
-    if (c > 0.9499 && mft__cal_noise_slow(F, r, work, sd, rho)) return; /* slow noise, not misfit */
+    if (c >= 0.7 && mft__cal_noise_slow(F, r, work, sd, rho)) return; /* slow noise: the six lags tell */
     if (c > 0.9499) c = 0.0; /* at the top of the bracket */
     *sd = s1 / sqrt(2.0 * (1.0 - c) * (3.0 - c));
 }
@@ -12606,6 +12631,83 @@ static double mft__cal_score(mft__cal_run *R, mft__cal_fit *cur, const double *t
     }
     return (rr > 0.0 && ss > 0.0) ? rs * rs / (rr * ss) : 0.0;
 }
+
+/* The drift probe (CALIBRATION.md section 4, "Outside the list: a trend
+ * in time"): a term b (t - t0) in the measured channel, t0 the first
+ * sample of each trial (a sensor zeroed at the start of every trial), one
+ * rate b for all trials; no t column: the sample index. Not an effect of
+ * the model: a score (Lagrange-multiplier) test at the model thc, the
+ * trend projected orthogonally to the columns of the model's Jacobian
+ * (what the law and the effects can absorb of it), on the training and
+ * prior rows, the residual clipped at 3 s as for the signatures. Returns
+ * the statistic n_eff/N (r.z)^2 / (s^2 z.z), chi-squared with one degree
+ * of freedom under noise of SD s alone; *ss the training sum of squares
+ * the trend explains to first order, *share that per training row over
+ * s^2, *rate b (of the measurement, the residual being model - data). */
+static double mft__cal_trend(mft__cal_run *R, mft__cal_fit *cur, const double *thc, double s, double *ss, double *share,
+                             double *rate)
+{
+    const mft_cal_data *d = cur->d;
+    const double *t = d->col[MFT_CAL_COL_T];
+    double step[MFT_CAL_MAX_PARAMS], js[MFT_CAL_MAX_PARAMS], x[MFT_CAL_MAX_PARAMS], cond, rz = 0.0, zz = 0.0;
+    double *r = R->rb, *z = R->rt, *J = R->J, cl = 3.0 * s;
+    int np = cur->np, m, mm, tr, i, j, k;
+    *ss = *share = *rate = 0.0;
+    if (!(s > 0.0)) return 0.0;
+    mft__cal_select(cur, 0);
+    m = cur->m;
+    mm = m + cur->mprior;
+    if (m < 2 || mft__cal_resid(cur, thc, -1, r)) return 0.0;
+    mft__cal_steps(R, cur, thc, step);
+    mft__cal_jac(mft__cal_resid, cur, np, mm, thc, step, r, J, R->th_tmp, z);
+    if (mft__cal_resid(cur, thc, -1, r)) return 0.0;
+    for (tr = 0; tr < d->ntrial; ++tr) {
+        int a = d->trial_start[tr];
+        if (cur->one_spec > 0 && d->trial_spec[tr] != cur->one_spec - 1) continue;
+        for (i = a, k = cur->roff[tr]; i < d->trial_start[tr + 1]; ++i)
+            if (cur->rset[i] == cur->which) z[k++] = t ? t[i] - t[a] : (double)(i - a);
+    }
+    for (k = m; k < mm; ++k) z[k] = 0.0;
+    for (i = 0; i < np; ++i) {
+        js[i] = 0.0;
+        for (k = 0; k < mm; ++k) js[i] += J[(size_t)k * np + i] * z[k];
+    }
+    mft__cal_normal(J, r, mm, np, R->jtj, NULL);
+    if (np > 0) (void)mft__cal_pinv(R->jtj, np, R->pm, &cond, R->work);
+    for (i = 0; i < np; ++i) {
+        x[i] = 0.0;
+        for (j = 0; j < np; ++j) x[i] += R->pm[i * np + j] * js[j];
+    }
+    for (k = 0; k < mm; ++k) {
+        double zp = z[k], rc = r[k] > cl ? cl : (r[k] < -cl ? -cl : r[k]);
+        for (i = 0; i < np; ++i) zp -= J[(size_t)k * np + i] * x[i];
+        rz += rc * zp;
+        zz += zp * zp;
+    }
+    if (!(zz > 0.0)) return 0.0;
+    *ss = rz * rz / zz;
+    *share = *ss / (m * s * s);
+    *rate = -rz / zz;
+    return R->ratio * *ss / (s * s);
+}
+
+/* training sum of squares of the model th with every residual clipped at
+ * 3 s (the scale of mft__cal_trend's sums: samples beside a misplaced
+ * snap count as 3 s, not as their millimetres) */
+static double mft__cal_clipped_rss(mft__cal_run *R, mft__cal_fit *F, const double *th, double s)
+{
+    double sum = 0.0, c2 = 9.0 * s * s;
+    int k;
+    mft__cal_select(F, 0);
+    if (mft__cal_resid(F, th, -1, R->rb)) return HUGE_VAL;
+    for (k = 0; k < F->m; ++k) sum += R->rb[k] * R->rb[k] < c2 ? R->rb[k] * R->rb[k] : c2;
+    return sum;
+}
+
+/* a trend that matters: significant at the candidates' level (0.999) and
+ * explaining at least 1.1^2 - 1 = 0.21 noise variances per row, the margin
+ * by which the loop calls a model at the noise (rms <= 1.1 x floor) */
+static int mft__cal_trend_matters(double stat, double share) { return stat > 10.828 && share > 0.21; }
 
 /* per-specimen laws k1, k2, k3, l1, l2 of theta: their median (and SD
  * over specimens, sd may be NULL); the number of specimens, 0 if one law
@@ -13741,6 +13843,25 @@ static int mft__cal_round(mft__cal_run *R, const mft_cal_opts *opt, mft_cal_repo
             best = e;
         }
     }
+    if (best >= 0) {
+        /* the drift probe competes with the best candidate: when a trend
+         * in time that matters explains, to first order, at least the
+         * training sum of squares (residuals clipped at 3 noise SD) that
+         * the candidate's refit removed, the residual is not that
+         * effect's and nothing is added (CALIBRATION.md section 4) */
+        double tss, tsh, trate, tst = mft__cal_trend(R, F, refit ? rth : th, R->noise_ref, &tss, &tsh, &trate), gain;
+        gain = mft__cal_clipped_rss(R, F, refit ? rth : th, R->noise_ref) -
+               mft__cal_clipped_rss(R, &cf[best], R->cth + (size_t)best * MFT_CAL_MAX_PARAMS, R->noise_ref);
+        if (mft__cal_trend_matters(tst, tsh) && tss >= gain) {
+            rep->trend_won = 1;
+            if (refit) { /* the current model, better fitted, is kept */
+                memcpy(th, rth, sizeof(double) * (size_t)F->np);
+                memcpy(R->cov, R->rcov, sizeof(double) * (size_t)F->np * F->np);
+                mft__cal_refit_stage(R, rep, &ref, th);
+            }
+            return 0;
+        }
+    }
     if (best < 0 && refit) { /* no effect: the current model, better fitted */
         memcpy(th, rth, sizeof(double) * (size_t)F->np);
         memcpy(R->cov, R->rcov, sizeof(double) * (size_t)F->np * F->np);
@@ -13941,7 +14062,7 @@ static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *
 {
     mft__cal_fit *F = &R->F;
     mft_cal_stage fin = rep->stage[rep->nstage - 1];
-    double sd, rho, ratio, ref;
+    double sd, rho, ratio, ref, tss;
     char names[200];
     const char *what = rep->ntest > 0 ? "held-out" : "in-sample", *unit = rep->rms_unit;
     size_t L;
@@ -13984,8 +14105,19 @@ static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *
             snprintf(names + L, sizeof names - L, "}");
         }
     }
-    rep->unexplained = ratio > 1.3;
-    if (!rep->unexplained)
+    rep->trend_stat = mft__cal_trend(R, F, th, ref, &tss, &rep->trend_share, &rep->trend_rate);
+    rep->trend_found = mft__cal_trend_matters(rep->trend_stat, rep->trend_share);
+    rep->unexplained = ratio > 1.3 || rep->trend_found;
+    if (rep->trend_found)
+        snprintf(rep->verdict, sizeof rep->verdict,
+                 "unexplained%s%s%s: a trend in time within the trials remains (%.3g %s/%s from each trial's start, "
+                 "%.2f noise variances per sample, statistic %.3g; a drift of the sensor or load cell is outside the "
+                 "effect list%s); %s RMS %.3g %s = %.2f x noise floor %.3g %s",
+                 rep->n_model ? " (partly explained by " : "", rep->n_model ? names : "", rep->n_model ? ")" : "",
+                 rep->trend_rate, unit, F->d->col[MFT_CAL_COL_T] ? "s" : "sample", rep->trend_share, rep->trend_stat,
+                 rep->trend_won ? "; it explains more than the best candidate did, which was not added" : "", what,
+                 fin.rms, unit, ratio, ref, unit);
+    else if (!rep->unexplained)
         snprintf(rep->verdict, sizeof rep->verdict,
                  "%s%s: %s RMS %.3g %s = %.2f x noise floor %.3g %s; residual whiteness p = %.2g",
                  rep->n_model ? "explained after adding " : "no effect needed", names, what, fin.rms, unit, ratio, ref, unit,
@@ -14336,6 +14468,10 @@ MFT__DEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_dat
                  rep->n_open_snaps, rep->n_close_snaps, rep->n_spinodal);
     if (rep->not_identified[0]) mft__cal_put(&sb, "not identified: %s\n", rep->not_identified);
     if (rep->indistinct[0]) mft__cal_put(&sb, "indistinguishable: %s\n", rep->indistinct);
+    mft__cal_put(&sb, "drift probe (a trend in time from each trial's start, outside the effect list): %.3g %s/%s, "
+                      "%.3g noise variances per sample, statistic %.3g (chi-squared, 1 dof): %s\n",
+                 rep->trend_rate, rep->rms_unit, d && d->col[MFT_CAL_COL_T] ? "s" : "sample", rep->trend_share, rep->trend_stat,
+                 rep->trend_found ? "present" : "not found");
     mft__cal_put(&sb, "verdict: %s\n", rep->verdict);
     return sb.len;
 }
@@ -14388,6 +14524,12 @@ MFT__DEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t
     mft__cal_put(&sb, ",\n  \"noise_declared\": ");
     if (rep->noise_declared >= 0.0) mft__cal_put_num(&sb, rep->noise_declared); else mft__cal_put(&sb, "null");
     mft__cal_put(&sb, ",\n  \"unexplained\": %s", rep->unexplained ? "true" : "false");
+    mft__cal_put(&sb, ",\n  \"trend\": {\"found\": %s, \"beat_candidate\": %s, \"rate\": ", rep->trend_found ? "true" : "false",
+                 rep->trend_won ? "true" : "false");
+    mft__cal_put_num(&sb, rep->trend_rate);
+    mft__cal_put(&sb, ", \"statistic\": "); mft__cal_put_num(&sb, rep->trend_stat);
+    mft__cal_put(&sb, ", \"share\": "); mft__cal_put_num(&sb, rep->trend_share);
+    mft__cal_put(&sb, "}");
     mft__cal_put(&sb, ",\n  \"verdict\": "); mft__cal_put_str(&sb, rep->verdict);
     mft__cal_put(&sb, ",\n  \"indistinguishable_text\": "); mft__cal_put_str(&sb, rep->indistinct);
     mft__cal_put(&sb, ",\n  \"params\": {");

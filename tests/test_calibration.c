@@ -582,9 +582,9 @@ static void test_huber_scale(void)
  * at 57 x the noise. */
 static void test_noise_floor(void)
 {
-    const double phis[3] = {0.0, 0.6, 0.92};
+    const double phis[4] = {0.0, 0.6, 0.8, 0.92};
     int k;
-    for (k = 0; k < 3; ++k) {
+    for (k = 0; k < 4; ++k) {
         gen_family fam = gen_family_default();
         gen_protocol p;
         mft_cal_data d;
@@ -606,10 +606,61 @@ static void test_noise_floor(void)
         EXPECT_MSG(fabs(rep.noise_floor / p.noise_sd - 1.0) <= 0.15, "AR(1) %.2f: floor %.4g within 15 %% of the SD %.4g",
                    p.noise_phi, rep.noise_floor, p.noise_sd);
         EXPECT_MSG(fabs(rep.noise_rho - p.noise_phi) <= 0.07, "AR(1) %.2f: correlation %.3f within 0.07", p.noise_phi, rep.noise_rho);
-        EXPECT_MSG(rep.n_added == 0 && !rep.unexplained, "AR(1) %.2f: clean data, nothing added or unexplained", p.noise_phi);
+        EXPECT_MSG(rep.n_added == 0 && !rep.unexplained && !rep.trend_found,
+                   "AR(1) %.2f: clean data, nothing added or unexplained, no trend (statistic %.3g, %.3g noise variances)",
+                   p.noise_phi, rep.trend_stat, rep.trend_share);
         EXPECT_MSG(rep.rms_after <= 1.2 * p.noise_sd, "AR(1) %.2f: held-out RMS %.3g <= 1.2 x the SD", p.noise_phi, rep.rms_after);
         mft_cal_data_free(&d);
     }
+}
+
+/* A drift outside the effect list is reported, not absorbed (CALIBRATION.md
+ * section 4, the drift probe): the clean draw of test_noise_floor (AR(1)
+ * 0.8) with a sensor drift b (t - t0) added to u from the first sample of
+ * every trial, b such that it reaches 1.5 x the noise SD at the end of the
+ * mean trial (its RMS over a trial is 0.87 x the noise SD). Before the
+ * probe the loop reported such data as explained (the law bent to the
+ * drift); now: the trend found, unexplained, nothing added, its rate within
+ * 25 % of b (0.001348 against 0.001489 mm/s) and in the JSON. The same
+ * draw without the drift finds no trend (test_noise_floor). */
+static void test_drift(void)
+{
+    gen_family fam = gen_family_default();
+    gen_protocol p;
+    mft_cal_data d;
+    mft_cal_report rep;
+    double *t, *u, b, mean = 0.0;
+    int tr, i;
+    char json[65536];
+    fam.control = GEN_CTRL_FORCE;
+    fam.effect = GEN_FX_NONE;
+    fam.spec_min = fam.spec_max = 2;
+    fam.tps_min = fam.tps_max = 2;
+    fam.fs_min = 50.0; fam.fs_max = 100.0;
+    fam.nfast_min = 150; fam.nfast_max = 250;
+    fam.max_samples = 6000;
+    if (gen_draw(&p, 3, &fam)) { EXPECT_MSG(0, "drift: draw seed 3"); return; }
+    p.noise_phi = 0.8;
+    if (!drawn_data(&p, &fam, &d, "drift, seed 3")) return;
+    t = d.col[MFT_CAL_COL_T];
+    u = d.col[MFT_CAL_COL_U];
+    for (tr = 0; tr < d.ntrial; ++tr) mean += t[d.trial_start[tr + 1] - 1] - t[d.trial_start[tr]];
+    mean /= d.ntrial;
+    b = 1.5 * p.noise_sd / mean;
+    for (tr = 0; tr < d.ntrial; ++tr)
+        for (i = d.trial_start[tr]; i < d.trial_start[tr + 1]; ++i) u[i] += b * (t[i] - t[d.trial_start[tr]]);
+    EXPECT_TRUE(mft_cal_run(&d, NULL, &rep) == MFT_OK);
+    printf("  sensor drift %.4g mm/s (mean trial %.1f s): found %d (rate %.4g, statistic %.3g, %.3g noise variances), "
+           "unexplained %d, added %d, held-out RMS %.3f x the noise\n", b, mean, rep.trend_found, rep.trend_rate, rep.trend_stat,
+           rep.trend_share, rep.unexplained, rep.n_added, rep.rms_after / p.noise_sd);
+    EXPECT_MSG(rep.trend_found && rep.unexplained, "drift: the trend found and the verdict unexplained: %s", rep.verdict);
+    EXPECT_MSG(rep.n_added == 0 && rep.ngroup == 0, "drift: not absorbed by an effect (%d added, %d tie groups)", rep.n_added,
+               rep.ngroup);
+    EXPECT_MSG(fabs(rep.trend_rate / b - 1.0) <= 0.25, "drift: rate %.4g within 25 %% of %.4g", rep.trend_rate, b);
+    EXPECT_MSG(strstr(rep.verdict, "a trend in time within the trials remains") != NULL, "drift: the verdict says so");
+    EXPECT_TRUE(mft_cal_report_json(&rep, json, sizeof json) < sizeof json);
+    EXPECT_MSG(strstr(json, "\"trend\": {\"found\": true") != NULL, "drift: the JSON says so");
+    mft_cal_data_free(&d);
 }
 
 int main(void)
@@ -635,8 +686,10 @@ int main(void)
     test_mft_chain();
     printf("robust fits: the answer against the Huber constant\n");
     test_huber_scale();
-    printf("noise floor of correlated noise (AR(1) 0, 0.6, 0.92)\n");
+    printf("noise floor of correlated noise (AR(1) 0, 0.6, 0.8, 0.92)\n");
     test_noise_floor();
+    printf("a drift outside the effect list\n");
+    test_drift();
     printf("time %.1f s\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
     return mft_test_report();
 }
