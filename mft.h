@@ -1531,7 +1531,13 @@ typedef struct mft_cal_report {
     int     trend_found;       /* 1: significant and material: unexplained   */
     int     trend_won;         /* 1: it beat the best candidate of a round,
                                   which was then not added                 */
-    double  trend_rate;        /* b [mm/s or N/s], per sample without t     */
+    int     trend_kind;        /* 0: in the measured channel (a sensor, or the
+                                  load cell under displacement control);
+                                  1: in the controlled input (the load cell
+                                  under force control, the crosshead under
+                                  displacement control)                    */
+    double  trend_rate;        /* b [mm/s or N/s, the unit of that channel],
+                                  per sample without t                     */
     double  trend_stat;        /* statistic (chi-squared, 1 dof, if none)    */
     double  trend_share;       /* variance it explains / noise floor^2       */
     char    verdict[400];
@@ -12635,7 +12641,11 @@ static double mft__cal_score(mft__cal_run *R, mft__cal_fit *cur, const double *t
 /* The drift probe (CALIBRATION.md section 4, "Outside the list: a trend
  * in time"): a term b (t - t0) in the measured channel, t0 the first
  * sample of each trial (a sensor zeroed at the start of every trial), one
- * rate b for all trials; no t column: the sample index. Not an effect of
+ * rate b for all trials; no t column: the sample index. kind 1: the same
+ * trend in the controlled input (the load cell under force control), whose
+ * column is the model's response to it (a finite difference of the whole
+ * simulation at a step of 1e-6 of the input's range per longest trial).
+ * Not an effect of
  * the model: a score (Lagrange-multiplier) test at the model thc, the
  * trend projected orthogonally to the columns of the model's Jacobian
  * (what the law and the effects can absorb of it), on the training and
@@ -12644,8 +12654,8 @@ static double mft__cal_score(mft__cal_run *R, mft__cal_fit *cur, const double *t
  * of freedom under noise of SD s alone; *ss the training sum of squares
  * the trend explains to first order, *share that per training row over
  * s^2, *rate b (of the measurement, the residual being model - data). */
-static double mft__cal_trend(mft__cal_run *R, mft__cal_fit *cur, const double *thc, double s, double *ss, double *share,
-                             double *rate)
+static double mft__cal_trend(mft__cal_run *R, mft__cal_fit *cur, const double *thc, int kind, double s, double *ss,
+                             double *share, double *rate)
 {
     const mft_cal_data *d = cur->d;
     const double *t = d->col[MFT_CAL_COL_T];
@@ -12661,11 +12671,34 @@ static double mft__cal_trend(mft__cal_run *R, mft__cal_fit *cur, const double *t
     mft__cal_steps(R, cur, thc, step);
     mft__cal_jac(mft__cal_resid, cur, np, mm, thc, step, r, J, R->th_tmp, z);
     if (mft__cal_resid(cur, thc, -1, r)) return 0.0;
-    for (tr = 0; tr < d->ntrial; ++tr) {
-        int a = d->trial_start[tr];
-        if (cur->one_spec > 0 && d->trial_spec[tr] != cur->one_spec - 1) continue;
-        for (i = a, k = cur->roff[tr]; i < d->trial_start[tr + 1]; ++i)
-            if (cur->rset[i] == cur->which) z[k++] = t ? t[i] - t[a] : (double)(i - a);
+    if (kind == 0) {
+        for (tr = 0; tr < d->ntrial; ++tr) {
+            int a = d->trial_start[tr];
+            if (cur->one_spec > 0 && d->trial_spec[tr] != cur->one_spec - 1) continue;
+            for (i = a, k = cur->roff[tr]; i < d->trial_start[tr + 1]; ++i)
+                if (cur->rset[i] == cur->which) z[k++] = t ? t[i] - t[a] : (double)(i - a);
+        }
+    } else { /* the model's response to eps (t - t0) added to its input */
+        mft__cal_fit G = *cur;
+        double *xp = R->r, xmax = 0.0, tmax = 0.0, eps;
+        if (cur->opt && cur->opt->forward) return 0.0; /* a plug-in model reads the data, not xin */
+        for (tr = 0; tr < d->ntrial; ++tr) {
+            int a = d->trial_start[tr], b = d->trial_start[tr + 1] - 1;
+            double len = t ? t[b] - t[a] : (double)(b - a);
+            if (len > tmax) tmax = len;
+            for (i = a; i <= b; ++i) if (fabs(cur->xin[i]) > xmax) xmax = fabs(cur->xin[i]);
+        }
+        if (!(tmax > 0.0) || !(xmax > 0.0)) return 0.0;
+        eps = 1e-6 * xmax / tmax; /* small: the branches' response, not snaps moved across samples */
+        for (tr = 0; tr < d->ntrial; ++tr) {
+            int a = d->trial_start[tr];
+            for (i = a; i < d->trial_start[tr + 1]; ++i) xp[i] = cur->xin[i] + eps * (t ? t[i] - t[a] : (double)(i - a));
+        }
+        G.xin = xp;
+        G.memo = NULL;
+        if (mft__cal_resid(&G, thc, -1, z) != MFT_OK) { (void)mft__cal_resid(cur, thc, -1, r); return 0.0; }
+        if (mft__cal_resid(cur, thc, -1, r)) return 0.0;
+        for (k = 0; k < m; ++k) z[k] = (z[k] - r[k]) / eps;
     }
     for (k = m; k < mm; ++k) z[k] = 0.0;
     for (i = 0; i < np; ++i) {
@@ -12704,10 +12737,30 @@ static double mft__cal_clipped_rss(mft__cal_run *R, mft__cal_fit *F, const doubl
     return sum;
 }
 
-/* a trend that matters: significant at the candidates' level (0.999) and
- * explaining at least 1.1^2 - 1 = 0.21 noise variances per row, the margin
- * by which the loop calls a model at the noise (rms <= 1.1 x floor) */
-static int mft__cal_trend_matters(double stat, double share) { return stat > 10.828 && share > 0.21; }
+/* a trend that matters: significant at the candidates' level (0.999 for
+ * the pair of probes, 0.9995 each: 12.116) and explaining at least 1.1^2 -
+ * 1 = 0.21 noise variances per row, the margin by which the loop calls a
+ * model at the noise (rms <= 1.1 x floor) */
+static int mft__cal_trend_matters(double stat, double share) { return stat > 12.116 && share > 0.21; }
+
+/* both probes (measured channel, controlled input) at the model th: the one
+ * that matters with the larger statistic (else the measured channel's);
+ * returns its statistic, *kind which */
+static double mft__cal_trends(mft__cal_run *R, mft__cal_fit *F, const double *th, double s, int *kind, double *ss,
+                              double *share, double *rate)
+{
+    double st0 = mft__cal_trend(R, F, th, 0, s, ss, share, rate), ss1, sh1, r1;
+    double st1 = mft__cal_trend(R, F, th, 1, s, &ss1, &sh1, &r1);
+    *kind = 0;
+    if (mft__cal_trend_matters(st1, sh1) && (!mft__cal_trend_matters(st0, *share) || st1 > st0)) {
+        *kind = 1;
+        *ss = ss1;
+        *share = sh1;
+        *rate = r1;
+        return st1;
+    }
+    return st0;
+}
 
 /* per-specimen laws k1, k2, k3, l1, l2 of theta: their median (and SD
  * over specimens, sd may be NULL); the number of specimens, 0 if one law
@@ -13845,20 +13898,26 @@ static int mft__cal_round(mft__cal_run *R, const mft_cal_opts *opt, mft_cal_repo
     }
     if (best >= 0) {
         /* the drift probe competes with the best candidate: when a trend
-         * in time that matters explains, to first order, at least the
+         * in time that matters is the larger part of what the current
+         * model leaves above the noise (half its robust variance above
+         * the floor's at least) and explains, to first order, at least the
          * training sum of squares (residuals clipped at 3 noise SD) that
          * the candidate's refit removed, the residual is not that
          * effect's and nothing is added (CALIBRATION.md section 4) */
-        double tss, tsh, trate, tst = mft__cal_trend(R, F, refit ? rth : th, R->noise_ref, &tss, &tsh, &trate), gain;
-        gain = mft__cal_clipped_rss(R, F, refit ? rth : th, R->noise_ref) -
-               mft__cal_clipped_rss(R, &cf[best], R->cth + (size_t)best * MFT_CAL_MAX_PARAMS, R->noise_ref);
-        if (mft__cal_trend_matters(tst, tsh) && tss >= gain) {
+        double tss, tsh, trate, gain, tst, sm, s = R->noise_ref;
+        int tk;
+        tst = mft__cal_trends(R, F, refit ? rth : th, s, &tk, &tss, &tsh, &trate);
+        gain = mft__cal_clipped_rss(R, F, refit ? rth : th, s);
+        sm = mft__cal_mscale(R, R->rb, F->m); /* the current model's robust scale */
+        gain -= mft__cal_clipped_rss(R, &cf[best], R->cth + (size_t)best * MFT_CAL_MAX_PARAMS, s);
+        if (mft__cal_trend_matters(tst, tsh) && tsh >= 0.5 * (sm * sm / (s * s) - 1.0) && tss >= gain) {
             rep->trend_won = 1;
             if (refit) { /* the current model, better fitted, is kept */
                 memcpy(th, rth, sizeof(double) * (size_t)F->np);
                 memcpy(R->cov, R->rcov, sizeof(double) * (size_t)F->np * F->np);
                 mft__cal_refit_stage(R, rep, &ref, th);
             }
+            (void)mft__cal_resid(F, th, -1, R->rb); /* its predictions back in place */
             return 0;
         }
     }
@@ -14105,16 +14164,18 @@ static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *
             snprintf(names + L, sizeof names - L, "}");
         }
     }
-    rep->trend_stat = mft__cal_trend(R, F, th, ref, &tss, &rep->trend_share, &rep->trend_rate);
+    rep->trend_stat = mft__cal_trends(R, F, th, ref, &rep->trend_kind, &tss, &rep->trend_share, &rep->trend_rate);
     rep->trend_found = mft__cal_trend_matters(rep->trend_stat, rep->trend_share);
     rep->unexplained = ratio > 1.3 || rep->trend_found;
     if (rep->trend_found)
         snprintf(rep->verdict, sizeof rep->verdict,
-                 "unexplained%s%s%s: a trend in time within the trials remains (%.3g %s/%s from each trial's start, "
+                 "unexplained%s%s%s: a trend in time within the trials remains (%s %.3g %s/%s from each trial's start, "
                  "%.2f noise variances per sample, statistic %.3g; a drift of the sensor or load cell is outside the "
                  "effect list%s); %s RMS %.3g %s = %.2f x noise floor %.3g %s",
                  rep->n_model ? " (partly explained by " : "", rep->n_model ? names : "", rep->n_model ? ")" : "",
-                 rep->trend_rate, unit, F->d->col[MFT_CAL_COL_T] ? "s" : "sample", rep->trend_share, rep->trend_stat,
+                 rep->trend_kind ? "in the controlled input," : "in the measured channel,", rep->trend_rate,
+                 rep->trend_kind ? (F->control ? "mm" : "N") : unit, F->d->col[MFT_CAL_COL_T] ? "s" : "sample",
+                 rep->trend_share, rep->trend_stat,
                  rep->trend_won ? "; it explains more than the best candidate did, which was not added" : "", what,
                  fin.rms, unit, ratio, ref, unit);
     else if (!rep->unexplained)
@@ -14468,10 +14529,11 @@ MFT__DEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_dat
                  rep->n_open_snaps, rep->n_close_snaps, rep->n_spinodal);
     if (rep->not_identified[0]) mft__cal_put(&sb, "not identified: %s\n", rep->not_identified);
     if (rep->indistinct[0]) mft__cal_put(&sb, "indistinguishable: %s\n", rep->indistinct);
-    mft__cal_put(&sb, "drift probe (a trend in time from each trial's start, outside the effect list): %.3g %s/%s, "
+    mft__cal_put(&sb, "drift probe (a trend in time from each trial's start, outside the effect list): in the %s, %.3g %s/%s, "
                       "%.3g noise variances per sample, statistic %.3g (chi-squared, 1 dof): %s\n",
-                 rep->trend_rate, rep->rms_unit, d && d->col[MFT_CAL_COL_T] ? "s" : "sample", rep->trend_share, rep->trend_stat,
-                 rep->trend_found ? "present" : "not found");
+                 rep->trend_kind ? "controlled input" : "measured channel", rep->trend_rate,
+                 rep->trend_kind ? (rep->control ? "mm" : "N") : rep->rms_unit, d && d->col[MFT_CAL_COL_T] ? "s" : "sample",
+                 rep->trend_share, rep->trend_stat, rep->trend_found ? "present" : "not found");
     mft__cal_put(&sb, "verdict: %s\n", rep->verdict);
     return sb.len;
 }
@@ -14524,8 +14586,8 @@ MFT__DEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t
     mft__cal_put(&sb, ",\n  \"noise_declared\": ");
     if (rep->noise_declared >= 0.0) mft__cal_put_num(&sb, rep->noise_declared); else mft__cal_put(&sb, "null");
     mft__cal_put(&sb, ",\n  \"unexplained\": %s", rep->unexplained ? "true" : "false");
-    mft__cal_put(&sb, ",\n  \"trend\": {\"found\": %s, \"beat_candidate\": %s, \"rate\": ", rep->trend_found ? "true" : "false",
-                 rep->trend_won ? "true" : "false");
+    mft__cal_put(&sb, ",\n  \"trend\": {\"found\": %s, \"beat_candidate\": %s, \"channel\": \"%s\", \"rate\": ",
+                 rep->trend_found ? "true" : "false", rep->trend_won ? "true" : "false", rep->trend_kind ? "input" : "measured");
     mft__cal_put_num(&sb, rep->trend_rate);
     mft__cal_put(&sb, ", \"statistic\": "); mft__cal_put_num(&sb, rep->trend_stat);
     mft__cal_put(&sb, ", \"share\": "); mft__cal_put_num(&sb, rep->trend_share);
