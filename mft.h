@@ -12645,32 +12645,25 @@ static double mft__cal_score(mft__cal_run *R, mft__cal_fit *cur, const double *t
  * trend in the controlled input (the load cell under force control), whose
  * column is the model's response to it (a finite difference of the whole
  * simulation at a step of 1e-6 of the input's range per longest trial).
- * Not an effect of
- * the model: a score (Lagrange-multiplier) test at the model thc, the
- * trend projected orthogonally to the columns of the model's Jacobian
- * (what the law and the effects can absorb of it), on the training and
- * prior rows, the residual clipped at 3 s as for the signatures. Returns
- * the statistic n_eff/N (r.z)^2 / (s^2 z.z), chi-squared with one degree
- * of freedom under noise of SD s alone; *ss the training sum of squares
- * the trend explains to first order, *share that per training row over
- * s^2, *rate b (of the measurement, the residual being model - data). */
-static double mft__cal_trend(mft__cal_run *R, mft__cal_fit *cur, const double *thc, int kind, double s, double *ss,
-                             double *share, double *rate)
+ * Not an effect of the model: a score (Lagrange-multiplier) test at the
+ * model, the trend projected orthogonally to the columns of the model's
+ * Jacobian (what the law and the effects can absorb of it), on the
+ * training and prior rows, the residual clipped at 3 s as for the
+ * signatures. The statistic n_eff/N (r.z)^2 / (s^2 z.z) is chi-squared with
+ * one degree of freedom under noise of SD s alone; *ss the training sum of
+ * squares the trend explains to first order, *share that per training row
+ * over s^2, *rate b (to add to the channel, the residual being model -
+ * data). */
+
+/* the trend column z of the probe (kind 0: measured channel, 1:
+ * controlled input) on the training rows of cur at thc, 0 on its prior
+ * rows; r holds cur's residual at thc (restored after kind 1). 0 when
+ * there is none. */
+static int mft__cal_trend_col(mft__cal_run *R, mft__cal_fit *cur, const double *thc, int kind, double *r, double *z)
 {
     const mft_cal_data *d = cur->d;
     const double *t = d->col[MFT_CAL_COL_T];
-    double step[MFT_CAL_MAX_PARAMS], js[MFT_CAL_MAX_PARAMS], x[MFT_CAL_MAX_PARAMS], cond, rz = 0.0, zz = 0.0;
-    double *r = R->rb, *z = R->rt, *J = R->J, cl = 3.0 * s;
-    int np = cur->np, m, mm, tr, i, j, k;
-    *ss = *share = *rate = 0.0;
-    if (!(s > 0.0)) return 0.0;
-    mft__cal_select(cur, 0);
-    m = cur->m;
-    mm = m + cur->mprior;
-    if (m < 2 || mft__cal_resid(cur, thc, -1, r)) return 0.0;
-    mft__cal_steps(R, cur, thc, step);
-    mft__cal_jac(mft__cal_resid, cur, np, mm, thc, step, r, J, R->th_tmp, z);
-    if (mft__cal_resid(cur, thc, -1, r)) return 0.0;
+    int tr, i, k, m = cur->m;
     if (kind == 0) {
         for (tr = 0; tr < d->ntrial; ++tr) {
             int a = d->trial_start[tr];
@@ -12681,14 +12674,14 @@ static double mft__cal_trend(mft__cal_run *R, mft__cal_fit *cur, const double *t
     } else { /* the model's response to eps (t - t0) added to its input */
         mft__cal_fit G = *cur;
         double *xp = R->r, xmax = 0.0, tmax = 0.0, eps;
-        if (cur->opt && cur->opt->forward) return 0.0; /* a plug-in model reads the data, not xin */
+        if (cur->opt && cur->opt->forward) return 0; /* a plug-in model reads the data, not xin */
         for (tr = 0; tr < d->ntrial; ++tr) {
             int a = d->trial_start[tr], b = d->trial_start[tr + 1] - 1;
             double len = t ? t[b] - t[a] : (double)(b - a);
             if (len > tmax) tmax = len;
             for (i = a; i <= b; ++i) if (fabs(cur->xin[i]) > xmax) xmax = fabs(cur->xin[i]);
         }
-        if (!(tmax > 0.0) || !(xmax > 0.0)) return 0.0;
+        if (!(tmax > 0.0) || !(xmax > 0.0)) return 0;
         eps = 1e-6 * xmax / tmax; /* small: the branches' response, not snaps moved across samples */
         for (tr = 0; tr < d->ntrial; ++tr) {
             int a = d->trial_start[tr];
@@ -12696,17 +12689,27 @@ static double mft__cal_trend(mft__cal_run *R, mft__cal_fit *cur, const double *t
         }
         G.xin = xp;
         G.memo = NULL;
-        if (mft__cal_resid(&G, thc, -1, z) != MFT_OK) { (void)mft__cal_resid(cur, thc, -1, r); return 0.0; }
-        if (mft__cal_resid(cur, thc, -1, r)) return 0.0;
+        k = mft__cal_resid(&G, thc, -1, z) == MFT_OK;
+        if (mft__cal_resid(cur, thc, -1, r) != MFT_OK || !k) return 0;
         for (k = 0; k < m; ++k) z[k] = (z[k] - r[k]) / eps;
     }
-    for (k = m; k < mm; ++k) z[k] = 0.0;
+    for (k = m; k < m + cur->mprior; ++k) z[k] = 0.0;
+    return 1;
+}
+
+/* the score test of column z against the residual r (mm rows) and the
+ * Jacobian J (np columns, R->pm its pseudo-inverse normal matrix):
+ * returns the statistic, *ss, *share, *rate as mft__cal_trends says */
+static double mft__cal_trend_test(const mft__cal_run *R, const double *J, int np, int m, int mm, const double *r,
+                                  const double *z, double s, double *ss, double *share, double *rate)
+{
+    double js[MFT_CAL_MAX_PARAMS], x[MFT_CAL_MAX_PARAMS], rz = 0.0, zz = 0.0, cl = 3.0 * s;
+    int i, j, k;
+    *ss = *share = *rate = 0.0;
     for (i = 0; i < np; ++i) {
         js[i] = 0.0;
         for (k = 0; k < mm; ++k) js[i] += J[(size_t)k * np + i] * z[k];
     }
-    mft__cal_normal(J, r, mm, np, R->jtj, NULL);
-    if (np > 0) (void)mft__cal_pinv(R->jtj, np, R->pm, &cond, R->work);
     for (i = 0; i < np; ++i) {
         x[i] = 0.0;
         for (j = 0; j < np; ++j) x[i] += R->pm[i * np + j] * js[j];
@@ -12743,15 +12746,29 @@ static double mft__cal_clipped_rss(mft__cal_run *R, mft__cal_fit *F, const doubl
  * model at the noise (rms <= 1.1 x floor) */
 static int mft__cal_trend_matters(double stat, double share) { return stat > 12.116 && share > 0.21; }
 
-/* both probes (measured channel, controlled input) at the model th: the one
- * that matters with the larger statistic (else the measured channel's);
- * returns its statistic, *kind which */
+/* both probes (measured channel, controlled input) at the model th, one
+ * Jacobian for the two: the one that matters with the larger statistic
+ * (else the measured channel's); returns its statistic, *kind which */
 static double mft__cal_trends(mft__cal_run *R, mft__cal_fit *F, const double *th, double s, int *kind, double *ss,
                               double *share, double *rate)
 {
-    double st0 = mft__cal_trend(R, F, th, 0, s, ss, share, rate), ss1, sh1, r1;
-    double st1 = mft__cal_trend(R, F, th, 1, s, &ss1, &sh1, &r1);
+    double step[MFT_CAL_MAX_PARAMS], cond, st0 = 0.0, st1 = 0.0, ss1 = 0.0, sh1 = 0.0, r1 = 0.0;
+    double *r = R->rb, *z = R->rt, *J = R->J;
+    int np = F->np, m, mm;
     *kind = 0;
+    *ss = *share = *rate = 0.0;
+    if (!(s > 0.0)) return 0.0;
+    mft__cal_select(F, 0);
+    m = F->m;
+    mm = m + F->mprior;
+    if (m < 2 || mft__cal_resid(F, th, -1, r)) return 0.0;
+    mft__cal_steps(R, F, th, step);
+    mft__cal_jac(mft__cal_resid, F, np, mm, th, step, r, J, R->th_tmp, z);
+    if (mft__cal_resid(F, th, -1, r)) return 0.0;
+    mft__cal_normal(J, r, mm, np, R->jtj, NULL);
+    if (np > 0) (void)mft__cal_pinv(R->jtj, np, R->pm, &cond, R->work);
+    if (mft__cal_trend_col(R, F, th, 0, r, z)) st0 = mft__cal_trend_test(R, J, np, m, mm, r, z, s, ss, share, rate);
+    if (mft__cal_trend_col(R, F, th, 1, r, z)) st1 = mft__cal_trend_test(R, J, np, m, mm, r, z, s, &ss1, &sh1, &r1);
     if (mft__cal_trend_matters(st1, sh1) && (!mft__cal_trend_matters(st0, *share) || st1 > st0)) {
         *kind = 1;
         *ss = ss1;
