@@ -660,6 +660,49 @@ static void test_drift(void)
     EXPECT_MSG(strstr(rep.verdict, "a trend in time within the trials remains") != NULL, "drift: the verdict says so");
     EXPECT_TRUE(mft_cal_report_json(&rep, json, sizeof json) < sizeof json);
     EXPECT_MSG(strstr(json, "\"trend\": {\"found\": true") != NULL, "drift: the JSON says so");
+    EXPECT_MSG(rep.trend_kind == 0 && strstr(json, "\"channel\": \"measured\"") != NULL, "drift: in the measured channel");
+    mft_cal_data_free(&d);
+}
+
+/* The same draw with a load-cell drift instead: the recorded force runs
+ * 0.2 N ahead of the force on the tube at the end of the mean trial (F +
+ * b (t - t0) written, F applied). The input probe finds it: kind 1, the
+ * rate negative (the tube felt F - b t) and within a factor 2 of -b (the
+ * first-order rate across the snaps: 0.66 b), unexplained, nothing added. */
+static void test_drift_input(void)
+{
+    gen_family fam = gen_family_default();
+    gen_protocol p;
+    mft_cal_data d;
+    mft_cal_report rep;
+    double *t, *F, b, mean = 0.0;
+    int tr, i;
+    fam.control = GEN_CTRL_FORCE;
+    fam.effect = GEN_FX_NONE;
+    fam.spec_min = fam.spec_max = 2;
+    fam.tps_min = fam.tps_max = 2;
+    fam.fs_min = 50.0; fam.fs_max = 100.0;
+    fam.nfast_min = 150; fam.nfast_max = 250;
+    fam.max_samples = 6000;
+    if (gen_draw(&p, 3, &fam)) { EXPECT_MSG(0, "input drift: draw seed 3"); return; }
+    p.noise_phi = 0.8;
+    if (!drawn_data(&p, &fam, &d, "input drift, seed 3")) return;
+    t = d.col[MFT_CAL_COL_T];
+    F = d.col[MFT_CAL_COL_F];
+    for (tr = 0; tr < d.ntrial; ++tr) mean += t[d.trial_start[tr + 1] - 1] - t[d.trial_start[tr]];
+    mean /= d.ntrial;
+    b = 0.2 / mean;
+    for (tr = 0; tr < d.ntrial; ++tr)
+        for (i = d.trial_start[tr]; i < d.trial_start[tr + 1]; ++i) F[i] += b * (t[i] - t[d.trial_start[tr]]);
+    EXPECT_TRUE(mft_cal_run(&d, NULL, &rep) == MFT_OK);
+    printf("  load-cell drift %.4g N/s: found %d in the %s (rate %.4g, statistic %.3g, %.3g noise variances), unexplained %d, "
+           "added %d\n", b, rep.trend_found, rep.trend_kind ? "input" : "measured channel", rep.trend_rate, rep.trend_stat,
+           rep.trend_share, rep.unexplained, rep.n_added);
+    EXPECT_MSG(rep.trend_found && rep.trend_kind == 1 && rep.unexplained, "input drift: found in the input, unexplained: %s",
+               rep.verdict);
+    EXPECT_MSG(rep.trend_rate < -0.5 * b && rep.trend_rate > -2.0 * b, "input drift: rate %.4g within a factor 2 of %.4g",
+               rep.trend_rate, -b);
+    EXPECT_MSG(rep.n_added == 0 && rep.ngroup == 0, "input drift: not absorbed (%d added)", rep.n_added);
     mft_cal_data_free(&d);
 }
 
@@ -690,6 +733,7 @@ int main(void)
     test_noise_floor();
     printf("a drift outside the effect list\n");
     test_drift();
+    test_drift_input();
     printf("time %.1f s\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
     return mft_test_report();
 }
