@@ -14187,13 +14187,13 @@ static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *
     if (rep->trend_found)
         snprintf(rep->verdict, sizeof rep->verdict,
                  "unexplained%s%s%s: a trend in time within the trials remains (%s %.3g %s/%s from each trial's start, "
-                 "%.2f noise variances per sample, statistic %.3g; a drift of the sensor or load cell is outside the "
+                 "%.2f noise variances per sample, statistic %.3g; drift is outside the "
                  "effect list%s); %s RMS %.3g %s = %.2f x noise floor %.3g %s",
                  rep->n_model ? " (partly explained by " : "", rep->n_model ? names : "", rep->n_model ? ")" : "",
                  rep->trend_kind ? "in the controlled input," : "in the measured channel,", rep->trend_rate,
                  rep->trend_kind ? (F->control ? "mm" : "N") : unit, F->d->col[MFT_CAL_COL_T] ? "s" : "sample",
                  rep->trend_share, rep->trend_stat,
-                 rep->trend_won ? "; it explains more than the best candidate did, which was not added" : "", what,
+                 rep->trend_won ? "; it beat the best candidate, not added" : "", what,
                  fin.rms, unit, ratio, ref, unit);
     else if (!rep->unexplained)
         snprintf(rep->verdict, sizeof rep->verdict,
