@@ -631,8 +631,9 @@ static void test_noise_floor(void)
  * 0.8) with a sensor drift b (t - t0) added to u from the first sample of
  * every trial, b such that it reaches 1.5 x the noise SD at the end of the
  * mean trial (its RMS over a trial is 0.87 x the noise SD). Before the
- * probe the loop reported such data as explained (the law bent to the
- * drift); now: the trend found, unexplained, nothing added, its rate within
+ * probe the loop reported such data as "explained after adding
+ * sensor_offset, one of {rest_offset, friction}" (1.03 x the floor); now: the trend found, beating the best candidate of the first
+ * round (which is then not added), unexplained, nothing added, its rate within
  * 25 % of b (0.001348 against 0.001489 mm/s) and in the JSON. The same
  * draw without the drift finds no trend (test_noise_floor). */
 static void test_drift(void)
@@ -662,9 +663,11 @@ static void test_drift(void)
     for (tr = 0; tr < d.ntrial; ++tr)
         for (i = d.trial_start[tr]; i < d.trial_start[tr + 1]; ++i) u[i] += b * (t[i] - t[d.trial_start[tr]]);
     EXPECT_TRUE(mft_cal_run(&d, NULL, &rep) == MFT_OK);
-    printf("  sensor drift %.4g mm/s (mean trial %.1f s): found %d (rate %.4g, statistic %.3g, %.3g noise variances), "
-           "unexplained %d, added %d, held-out RMS %.3f x the noise\n", b, mean, rep.trend_found, rep.trend_rate, rep.trend_stat,
-           rep.trend_share, rep.unexplained, rep.n_added, rep.rms_after / p.noise_sd);
+    printf("  sensor drift %.4g mm/s (mean trial %.1f s): found %d, beat a candidate %d (rate %.4g, statistic %.3g, "
+           "%.3g noise variances), unexplained %d, added %d, held-out RMS %.3f x the noise\n", b, mean, rep.trend_found,
+           rep.trend_won, rep.trend_rate, rep.trend_stat, rep.trend_share, rep.unexplained, rep.n_added,
+           rep.rms_after / p.noise_sd);
+    EXPECT_MSG(rep.trend_won, "drift: the trend beat the best candidate of a round (the competition of section 4)");
     EXPECT_MSG(rep.trend_found && rep.unexplained, "drift: the trend found and the verdict unexplained: %s", rep.verdict);
     EXPECT_MSG(rep.n_added == 0 && rep.ngroup == 0, "drift: not absorbed by an effect (%d added, %d tie groups)", rep.n_added,
                rep.ngroup);
