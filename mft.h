@@ -1526,6 +1526,21 @@ typedef struct mft_cal_report {
     double  tried_rms[MFT_CAL_EFFECT_COUNT]; /* first-round held-out RMS if refitted, else -1 */
     int     applicable[MFT_CAL_EFFECT_COUNT];
     int     unexplained;       /* 1 if structure remains that nothing explains */
+    /* the drift probe (outside the effect list): a trend b (t - t0) in the
+     * measured channel from each trial's first sample, tested on the
+     * final model's training residual (score test, CALIBRATION.md s. 4) */
+    int     trend_found;       /* 1: significant and material: unexplained   */
+    int     trend_won;         /* 1: it beat the best candidate of a round,
+                                  which was then not added                 */
+    int     trend_kind;        /* 0: in the measured channel (a sensor, or the
+                                  load cell under displacement control);
+                                  1: in the controlled input (the load cell
+                                  under force control, the crosshead under
+                                  displacement control)                    */
+    double  trend_rate;        /* b [mm/s or N/s, the unit of that channel],
+                                  per sample without t                     */
+    double  trend_stat;        /* statistic (chi-squared, 1 dof, if none)    */
+    double  trend_share;       /* variance it explains / noise floor^2       */
     char    verdict[400];
     char    indistinct[400];   /* "" or which effects cannot be told apart and how to separate them */
     /* final parameters */
@@ -11845,23 +11860,13 @@ static int mft__cal_noise_slow(const mft__cal_fit *F, const double *r, double *w
     return 1;
 }
 
-/* noise SD and lag-1 correlation from the residual r of the rows in set
- * `which`. Second differences at lag 1 and 2, d1 = r_i - 2 r_{i-1} +
- * r_{i-2} and d2 = r_i - 2 r_{i-2} + r_{i-4}, remove any misfit that is
- * locally linear in the sample index; for AR(1) noise of SD s and lag-1
- * correlation rho, var d1 = 2 s^2 (1 - rho)(3 - rho) and var d2 =
- * 2 s^2 (1 - rho^2)(3 - rho^2); their ratio fixes rho (bisection, it rises
- * monotonically), then s. Robust SDs (clipped, mft__cal_clipped_sd)
- * discard the isolated jumps of a misplaced snap. A correlation at the top
- * of the bracket (0.95) is either slow noise (mft__cal_noise_slow, the
- * longer lags tell) or smooth misfit rather than noise: s is then the value for
- * white noise (the smallest noise the lag-1 differences allow) and rho is
- * reported as 0.95. work: 2 n doubles. */
-static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work, double *sd, double *rho)
+/* the lag-1 and lag-2 second differences of the residual r of the rows
+ * in set `which` (consecutive rows of that set only), into d1 and d2 */
+static void mft__cal_d12(const mft__cal_fit *F, const double *r, double *d1, double *d2, int *n1, int *n2)
 {
     const mft_cal_data *d = F->d;
-    int tr, i, j, n1 = 0, n2 = 0;
-    double *d1 = work, *d2 = work + d->n, s1, s2, q, lo = -0.5, hi = 0.95, c = 0.0;
+    int tr, i, j;
+    *n1 = *n2 = 0;
     for (tr = 0; tr < d->ntrial; ++tr) {
         int a = d->trial_start[tr], k = F->roff[tr], idx[5];
         double v[5];
@@ -11871,12 +11876,38 @@ static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work,
             for (j = 4; j > 0; --j) { idx[j] = idx[j - 1]; v[j] = v[j - 1]; }
             idx[0] = i;
             v[0] = r[k++];
-            if (idx[1] == i - 1 && idx[2] == i - 2) d1[n1++] = v[0] - 2.0 * v[1] + v[2];
-            if (idx[4] == i - 4 && idx[2] == i - 2) d2[n2++] = v[0] - 2.0 * v[2] + v[4];
+            if (idx[1] == i - 1 && idx[2] == i - 2) d1[(*n1)++] = v[0] - 2.0 * v[1] + v[2];
+            if (idx[4] == i - 4 && idx[2] == i - 2) d2[(*n2)++] = v[0] - 2.0 * v[2] + v[4];
         }
     }
+}
+
+/* noise SD and lag-1 correlation from the residual r of the rows in set
+ * `which`. Second differences at lag 1 and 2, d1 = r_i - 2 r_{i-1} + r_{i-2} and
+ * d2 = r_i - 2 r_{i-2} + r_{i-4}, which remove any misfit that is locally
+ * linear in the sample index; for AR(1) noise of SD s and lag-1
+ * correlation rho, var d1 = 2 s^2 (1 - rho)(3 - rho) and var d2 =
+ * 2 s^2 (1 - rho^2)(3 - rho^2); their ratio fixes rho (bisection, it rises
+ * monotonically), then s. The ratio flattens towards the top (1.93 at
+ * rho = 0.80, 1.995 at 0.948): from rho = 0.7 on, a relative error of the
+ * ratio passes to s four times over or more (d ln s / d ln q = 4.0 at 0.7,
+ * 8.2 at 0.8), and its sampling scatter of a few percent moves rho by 0.1
+ * and s by 15-50 %.
+ * There the six lags of mft__cal_noise_slow decide when they fit AR(1)
+ * noise (CALIBRATION.md section 4). Robust SDs (clipped,
+ * mft__cal_clipped_sd) discard the isolated jumps of a misplaced snap. A
+ * correlation at the top of the bracket (0.95) the six lags do not fit is
+ * smooth misfit rather than noise: s is then the value for white noise
+ * (the smallest noise the lag-1 differences allow) and rho is reported as
+ * 0.95. work: 2 n doubles. */
+static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work, double *sd, double *rho)
+{
+    const mft_cal_data *d = F->d;
+    int j, n1, n2;
+    double *d1 = work, *d2 = work + d->n, s1, s2, q, lo = -0.5, hi = 0.95, c = 0.0;
     *sd = 0.0;
     *rho = 0.0;
+    mft__cal_d12(F, r, d1, d2, &n1, &n2);
     if (n1 < 10 || n2 < 10) return;
     s1 = mft__cal_clipped_sd(d1, n1);
     s2 = mft__cal_clipped_sd(d2, n2);
@@ -11887,7 +11918,7 @@ static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work,
         if ((1.0 + c) * (3.0 - c * c) / (3.0 - c) < q) lo = c; else hi = c;
     }
     *rho = c;
-    if (c > 0.9499 && mft__cal_noise_slow(F, r, work, sd, rho)) return; /* slow noise, not misfit */
+    if (c >= 0.7 && mft__cal_noise_slow(F, r, work, sd, rho)) return; /* slow noise: the six lags tell */
     if (c > 0.9499) c = 0.0; /* at the top of the bracket */
     *sd = s1 / sqrt(2.0 * (1.0 - c) * (3.0 - c));
 }
@@ -12906,6 +12937,147 @@ static double mft__cal_score(mft__cal_run *R, mft__cal_fit *cur, const double *t
         ss += sp * sp;
     }
     return (rr > 0.0 && ss > 0.0) ? rs * rs / (rr * ss) : 0.0;
+}
+
+/* The drift probe (CALIBRATION.md section 4, "Outside the list: a trend
+ * in time"): a term b (t - t0) in the measured channel, t0 the first
+ * sample of each trial (a sensor zeroed at the start of every trial), one
+ * rate b for all trials; no t column: the sample index. kind 1: the same
+ * trend in the controlled input (the load cell under force control), whose
+ * column is the model's response to it (a finite difference of the whole
+ * simulation at a step of 1e-6 of the input's range per longest trial).
+ * Not an effect of the model: a score (Lagrange-multiplier) test at the
+ * model, the trend projected orthogonally to the columns of the model's
+ * Jacobian (what the law and the effects can absorb of it), on the
+ * training and prior rows, the residual clipped at 3 s as for the
+ * signatures. The statistic n_eff/N (r.z)^2 / (s^2 z.z) is chi-squared with
+ * one degree of freedom under noise of SD s alone; *ss the training sum of
+ * squares the trend explains to first order, *share that per training row
+ * over s^2, *rate b (to add to the channel, the residual being model -
+ * data). */
+
+/* the trend column z of the probe (kind 0: measured channel, 1:
+ * controlled input) on the training rows of cur at thc, 0 on its prior
+ * rows; r holds cur's residual at thc (restored after kind 1). 0 when
+ * there is none. */
+static int mft__cal_trend_col(mft__cal_run *R, mft__cal_fit *cur, const double *thc, int kind, double *r, double *z)
+{
+    const mft_cal_data *d = cur->d;
+    const double *t = d->col[MFT_CAL_COL_T];
+    int tr, i, k, m = cur->m;
+    if (kind == 0) {
+        for (tr = 0; tr < d->ntrial; ++tr) {
+            int a = d->trial_start[tr];
+            if (cur->one_spec > 0 && d->trial_spec[tr] != cur->one_spec - 1) continue;
+            for (i = a, k = cur->roff[tr]; i < d->trial_start[tr + 1]; ++i)
+                if (cur->rset[i] == cur->which) z[k++] = t ? t[i] - t[a] : (double)(i - a);
+        }
+    } else { /* the model's response to eps (t - t0) added to its input */
+        mft__cal_fit G = *cur;
+        double *xp = R->r, xmax = 0.0, tmax = 0.0, eps;
+        if (cur->opt && cur->opt->forward) return 0; /* a plug-in model reads the data, not xin */
+        for (tr = 0; tr < d->ntrial; ++tr) {
+            int a = d->trial_start[tr], b = d->trial_start[tr + 1] - 1;
+            double len = t ? t[b] - t[a] : (double)(b - a);
+            if (len > tmax) tmax = len;
+            for (i = a; i <= b; ++i) if (fabs(cur->xin[i]) > xmax) xmax = fabs(cur->xin[i]);
+        }
+        if (!(tmax > 0.0) || !(xmax > 0.0)) return 0;
+        eps = 1e-6 * xmax / tmax; /* small: the branches' response, not snaps moved across samples */
+        for (tr = 0; tr < d->ntrial; ++tr) {
+            int a = d->trial_start[tr];
+            for (i = a; i < d->trial_start[tr + 1]; ++i) xp[i] = cur->xin[i] + eps * (t ? t[i] - t[a] : (double)(i - a));
+        }
+        G.xin = xp;
+        G.memo = NULL;
+        k = mft__cal_resid(&G, thc, -1, z) == MFT_OK;
+        if (mft__cal_resid(cur, thc, -1, r) != MFT_OK || !k) return 0;
+        for (k = 0; k < m; ++k) z[k] = (z[k] - r[k]) / eps;
+    }
+    for (k = m; k < m + cur->mprior; ++k) z[k] = 0.0;
+    return 1;
+}
+
+/* the score test of column z against the residual r (mm rows) and the
+ * Jacobian J (np columns, R->pm its pseudo-inverse normal matrix):
+ * returns the statistic, *ss, *share, *rate as mft__cal_trends says */
+static double mft__cal_trend_test(const mft__cal_run *R, const double *J, int np, int m, int mm, const double *r,
+                                  const double *z, double s, double *ss, double *share, double *rate)
+{
+    double js[MFT_CAL_MAX_PARAMS], x[MFT_CAL_MAX_PARAMS], rz = 0.0, zz = 0.0, cl = 3.0 * s;
+    int i, j, k;
+    *ss = *share = *rate = 0.0;
+    for (i = 0; i < np; ++i) {
+        js[i] = 0.0;
+        for (k = 0; k < mm; ++k) js[i] += J[(size_t)k * np + i] * z[k];
+    }
+    for (i = 0; i < np; ++i) {
+        x[i] = 0.0;
+        for (j = 0; j < np; ++j) x[i] += R->pm[i * np + j] * js[j];
+    }
+    for (k = 0; k < mm; ++k) {
+        double zp = z[k], rc = r[k] > cl ? cl : (r[k] < -cl ? -cl : r[k]);
+        for (i = 0; i < np; ++i) zp -= J[(size_t)k * np + i] * x[i];
+        rz += rc * zp;
+        zz += zp * zp;
+    }
+    if (!(zz > 0.0)) return 0.0;
+    *ss = rz * rz / zz;
+    *share = *ss / (m * s * s);
+    *rate = -rz / zz;
+    return R->ratio * *ss / (s * s);
+}
+
+/* training sum of squares of the model th with every residual clipped at
+ * 3 s (the scale of mft__cal_trend's sums: samples beside a misplaced
+ * snap count as 3 s, not as their millimetres) */
+static double mft__cal_clipped_rss(mft__cal_run *R, mft__cal_fit *F, const double *th, double s)
+{
+    double sum = 0.0, c2 = 9.0 * s * s;
+    int k;
+    mft__cal_select(F, 0);
+    if (mft__cal_resid(F, th, -1, R->rb)) return HUGE_VAL;
+    for (k = 0; k < F->m; ++k) sum += R->rb[k] * R->rb[k] < c2 ? R->rb[k] * R->rb[k] : c2;
+    return sum;
+}
+
+/* a trend that matters: significant at the candidates' level (0.999 for
+ * the pair of probes, 0.9995 each: 12.116) and explaining at least 1.1^2 -
+ * 1 = 0.21 noise variances per row, the margin by which the loop calls a
+ * model at the noise (rms <= 1.1 x floor) */
+static int mft__cal_trend_matters(double stat, double share) { return stat > 12.116 && share > 0.21; }
+
+/* both probes (measured channel, controlled input) at the model th, one
+ * Jacobian for the two: the one that matters with the larger statistic
+ * (else the measured channel's); returns its statistic, *kind which */
+static double mft__cal_trends(mft__cal_run *R, mft__cal_fit *F, const double *th, double s, int *kind, double *ss,
+                              double *share, double *rate)
+{
+    double step[MFT_CAL_MAX_PARAMS], cond, st0 = 0.0, st1 = 0.0, ss1 = 0.0, sh1 = 0.0, r1 = 0.0;
+    double *r = R->rb, *z = R->rt, *J = R->J;
+    int np = F->np, m, mm;
+    *kind = 0;
+    *ss = *share = *rate = 0.0;
+    if (!(s > 0.0)) return 0.0;
+    mft__cal_select(F, 0);
+    m = F->m;
+    mm = m + F->mprior;
+    if (m < 2 || mft__cal_resid(F, th, -1, r)) return 0.0;
+    mft__cal_steps(R, F, th, step);
+    mft__cal_jac(mft__cal_resid, F, np, mm, th, step, r, J, R->th_tmp, z);
+    if (mft__cal_resid(F, th, -1, r)) return 0.0;
+    mft__cal_normal(J, r, mm, np, R->jtj, NULL);
+    if (np > 0) (void)mft__cal_pinv(R->jtj, np, R->pm, &cond, R->work);
+    if (mft__cal_trend_col(R, F, th, 0, r, z)) st0 = mft__cal_trend_test(R, J, np, m, mm, r, z, s, ss, share, rate);
+    if (mft__cal_trend_col(R, F, th, 1, r, z)) st1 = mft__cal_trend_test(R, J, np, m, mm, r, z, s, &ss1, &sh1, &r1);
+    if (mft__cal_trend_matters(st1, sh1) && (!mft__cal_trend_matters(st0, *share) || st1 > st0)) {
+        *kind = 1;
+        *ss = ss1;
+        *share = sh1;
+        *rate = r1;
+        return st1;
+    }
+    return st0;
 }
 
 /* per-specimen laws k1, k2, k3, l1, l2 of theta: their median (and SD
@@ -14042,6 +14214,31 @@ static int mft__cal_round(mft__cal_run *R, const mft_cal_opts *opt, mft_cal_repo
             best = e;
         }
     }
+    if (best >= 0) {
+        /* the drift probe competes with the best candidate: when a trend
+         * in time that matters is the larger part of what the current
+         * model leaves above the noise (half its robust variance above
+         * the floor's at least) and explains, to first order, at least the
+         * training sum of squares (residuals clipped at 3 noise SD) that
+         * the candidate's refit removed, the residual is not that
+         * effect's and nothing is added (CALIBRATION.md section 4) */
+        double tss, tsh, trate, gain, tst, sm, s = R->noise_ref;
+        int tk;
+        tst = mft__cal_trends(R, F, refit ? rth : th, s, &tk, &tss, &tsh, &trate);
+        gain = mft__cal_clipped_rss(R, F, refit ? rth : th, s);
+        sm = mft__cal_mscale(R, R->rb, F->m); /* the current model's robust scale */
+        gain -= mft__cal_clipped_rss(R, &cf[best], R->cth + (size_t)best * MFT_CAL_MAX_PARAMS, s);
+        if (mft__cal_trend_matters(tst, tsh) && tsh >= 0.5 * (sm * sm / (s * s) - 1.0) && tss >= gain) {
+            rep->trend_won = 1;
+            if (refit) { /* the current model, better fitted, is kept */
+                memcpy(th, rth, sizeof(double) * (size_t)F->np);
+                memcpy(R->cov, R->rcov, sizeof(double) * (size_t)F->np * F->np);
+                mft__cal_refit_stage(R, rep, &ref, th);
+            }
+            (void)mft__cal_resid(F, th, -1, R->rb); /* its predictions back in place */
+            return 0;
+        }
+    }
     if (best < 0 && refit) { /* no effect: the current model, better fitted */
         memcpy(th, rth, sizeof(double) * (size_t)F->np);
         memcpy(R->cov, R->rcov, sizeof(double) * (size_t)F->np * F->np);
@@ -14242,7 +14439,7 @@ static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *
 {
     mft__cal_fit *F = &R->F;
     mft_cal_stage fin = rep->stage[rep->nstage - 1];
-    double sd, rho, ratio, ref;
+    double sd, rho, ratio, ref, tss;
     char names[200];
     const char *what = rep->ntest > 0 ? "held-out" : "in-sample", *unit = rep->rms_unit;
     size_t L;
@@ -14285,8 +14482,21 @@ static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *
             snprintf(names + L, sizeof names - L, "}");
         }
     }
-    rep->unexplained = ratio > 1.3;
-    if (!rep->unexplained)
+    rep->trend_stat = mft__cal_trends(R, F, th, ref, &rep->trend_kind, &tss, &rep->trend_share, &rep->trend_rate);
+    rep->trend_found = mft__cal_trend_matters(rep->trend_stat, rep->trend_share);
+    rep->unexplained = ratio > 1.3 || rep->trend_found;
+    if (rep->trend_found)
+        snprintf(rep->verdict, sizeof rep->verdict,
+                 "unexplained%s%s%s: a trend in time within the trials remains (%s %.3g %s/%s from each trial's start, "
+                 "%.2f noise variances per sample, statistic %.3g; drift is outside the "
+                 "effect list%s); %s RMS %.3g %s = %.2f x noise floor %.3g %s",
+                 rep->n_model ? " (partly explained by " : "", rep->n_model ? names : "", rep->n_model ? ")" : "",
+                 rep->trend_kind ? "in the controlled input," : "in the measured channel,", rep->trend_rate,
+                 rep->trend_kind ? (F->control ? "mm" : "N") : unit, F->d->col[MFT_CAL_COL_T] ? "s" : "sample",
+                 rep->trend_share, rep->trend_stat,
+                 rep->trend_won ? "; it beat the best candidate, not added" : "", what,
+                 fin.rms, unit, ratio, ref, unit);
+    else if (!rep->unexplained)
         snprintf(rep->verdict, sizeof rep->verdict,
                  "%s%s: %s RMS %.3g %s = %.2f x noise floor %.3g %s; residual whiteness p = %.2g",
                  rep->n_model ? "explained after adding " : "no effect needed", names, what, fin.rms, unit, ratio, ref, unit,
@@ -14637,6 +14847,11 @@ MFT__DEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_dat
                  rep->n_open_snaps, rep->n_close_snaps, rep->n_spinodal);
     if (rep->not_identified[0]) mft__cal_put(&sb, "not identified: %s\n", rep->not_identified);
     if (rep->indistinct[0]) mft__cal_put(&sb, "indistinguishable: %s\n", rep->indistinct);
+    mft__cal_put(&sb, "drift probe (a trend in time from each trial's start, outside the effect list): in the %s, %.3g %s/%s, "
+                      "%.3g noise variances per sample, statistic %.3g (chi-squared, 1 dof): %s\n",
+                 rep->trend_kind ? "controlled input" : "measured channel", rep->trend_rate,
+                 rep->trend_kind ? (rep->control ? "mm" : "N") : rep->rms_unit, d && d->col[MFT_CAL_COL_T] ? "s" : "sample",
+                 rep->trend_share, rep->trend_stat, rep->trend_found ? "present" : "not found");
     mft__cal_put(&sb, "verdict: %s\n", rep->verdict);
     return sb.len;
 }
@@ -14689,6 +14904,12 @@ MFT__DEF size_t mft_cal_report_json(const mft_cal_report *rep, char *buf, size_t
     mft__cal_put(&sb, ",\n  \"noise_declared\": ");
     if (rep->noise_declared >= 0.0) mft__cal_put_num(&sb, rep->noise_declared); else mft__cal_put(&sb, "null");
     mft__cal_put(&sb, ",\n  \"unexplained\": %s", rep->unexplained ? "true" : "false");
+    mft__cal_put(&sb, ",\n  \"trend\": {\"found\": %s, \"beat_candidate\": %s, \"channel\": \"%s\", \"rate\": ",
+                 rep->trend_found ? "true" : "false", rep->trend_won ? "true" : "false", rep->trend_kind ? "input" : "measured");
+    mft__cal_put_num(&sb, rep->trend_rate);
+    mft__cal_put(&sb, ", \"statistic\": "); mft__cal_put_num(&sb, rep->trend_stat);
+    mft__cal_put(&sb, ", \"share\": "); mft__cal_put_num(&sb, rep->trend_share);
+    mft__cal_put(&sb, "}");
     mft__cal_put(&sb, ",\n  \"verdict\": "); mft__cal_put_str(&sb, rep->verdict);
     mft__cal_put(&sb, ",\n  \"indistinguishable_text\": "); mft__cal_put_str(&sb, rep->indistinct);
     mft__cal_put(&sb, ",\n  \"params\": {");
