@@ -11727,6 +11727,7 @@ typedef struct mft__cal_s10w {
     int next, nopn;
     double *b1, *b1w, *b2, *b2w; /* instability bracket mid-points and widths */
     int *b1u, *b2u, nb1, nb2;
+    int *b2bound;                /* 1: a b2 entry only bounds the instability */
     int nunit;
     double *scratch;             /* 2 * 64 */
 } mft__cal_s10w;
@@ -11846,13 +11847,104 @@ static int mft__cal_s10_eval(const mft__cal_s10w *S, const int *cnt, unsigned *r
     return 2;
 }
 
+/* Trials that start open (the S10 contraction branch: recorded from the
+ * open state at F ~ 0 down to the closing instability). A trial starts open
+ * when its first closing jump comes before any opening jump, or, with no
+ * snap in it, when its first u lies above the lowest first u of all trials
+ * by more than half the largest opening jump seen (its folds are already
+ * open). Jumps as below: larger than 0.4 x the trial's u range / folds. */
+static void mft__cal_s10_open_starts(const mft_cal_data *d, double nf, int *open0)
+{
+    const double *u = d->col[MFT_CAL_COL_U];
+    double jopen = 0.0, ufirst = HUGE_VAL;
+    int tr, i;
+    for (tr = 0; tr < d->ntrial; ++tr) {
+        int a0 = d->trial_start[tr], a1 = d->trial_start[tr + 1], first = 0;
+        double umin = HUGE_VAL, umax = -HUGE_VAL, thr;
+        for (i = a0; i < a1; ++i) {
+            if (u[i] < umin) umin = u[i];
+            if (u[i] > umax) umax = u[i];
+        }
+        thr = 0.4 * (umax - umin) / nf;
+        for (i = a0 + 1; i < a1 && !first; ++i) {
+            double du = u[i] - u[i - 1];
+            if (fabs(du) > thr) first = du > 0.0 ? 1 : -1;
+            if (du > jopen && du > thr) jopen = du;
+        }
+        for (; i < a1; ++i) if (u[i] - u[i - 1] > thr && u[i] - u[i - 1] > jopen) jopen = u[i] - u[i - 1];
+        if (a1 > a0 && u[a0] < ufirst) ufirst = u[a0];
+        open0[tr] = first == 0 ? 2 : first < 0; /* 2: no snap, decided below */
+    }
+    for (tr = 0; tr < d->ntrial; ++tr)
+        if (open0[tr] == 2) {
+            int a0 = d->trial_start[tr];
+            open0[tr] = jopen > 0.0 && d->trial_start[tr + 1] > a0 && u[a0] - ufirst > 0.5 * jopen;
+        }
+}
+
+/* A trial that starts open: its settled samples up to the first closing
+ * jump are open-branch points; the jump brackets the closing instability
+ * (measured), or, with none, the lowest force held open bounds it. */
+static void mft__cal_s10_open_trial(mft__cal_s10w *S, const double *F, const double *u, int a0, int a1,
+                                    int unit, double Lc, double nf)
+{
+    double umin = HUGE_VAL, umax = -HUGE_VAL, thr, fhi = HUGE_VAL, step = 0.0;
+    int i, i2 = -1;
+    for (i = a0; i < a1; ++i) {
+        if (u[i] < umin) umin = u[i];
+        if (u[i] > umax) umax = u[i];
+    }
+    thr = 0.4 * (umax - umin) / nf;
+    for (i = a0 + 1; i < a1; ++i) if (u[i] - u[i - 1] < -thr) { i2 = i; break; }
+    for (i = a0; i < (i2 >= 0 ? i2 : a1); ++i) {
+        int settled = i + 1 >= a1 || F[i + 1] != F[i];
+        if (F[i] < fhi) fhi = F[i];
+        if (i > a0 && fabs(F[i] - F[i - 1]) > step) step = fabs(F[i] - F[i - 1]);
+        if (settled) {
+            S->opn[S->nopn].f = F[i] / Lc;
+            S->opn[S->nopn].w = u[i] / nf;
+            S->opn[S->nopn].unit = unit;
+            S->nopn++;
+        }
+    }
+    if (fhi == HUGE_VAL) return;
+    if (i2 >= 0) {
+        S->b2[S->nb2] = 0.5 * (fhi + F[i2]) / Lc;
+        S->b2w[S->nb2] = fabs(fhi - F[i2]) / Lc;
+        S->b2bound[S->nb2] = 0;
+    } else {
+        S->b2[S->nb2] = (fhi - 0.5 * step) / Lc;
+        S->b2w[S->nb2] = step / Lc;
+        S->b2bound[S->nb2] = 1;
+    }
+    S->b2u[S->nb2++] = unit;
+}
+
+/* Where some trial measured the closing instability, the trials that only
+ * bound it (they ended open: "below the lowest force held open", a bound
+ * that may lie far above the measured value) are left out of the median.
+ * Returns 1 when only bounds remain (the SI's f2 is then a bound). */
+static int mft__cal_s10_drop_bounds(mft__cal_s10w *S)
+{
+    int i, j = 0, measured = 0;
+    for (i = 0; i < S->nb2; ++i) measured += !S->b2bound[i];
+    if (!measured) return S->nb2 > 0;
+    for (i = 0; i < S->nb2; ++i)
+        if (!S->b2bound[i]) {
+            S->b2[j] = S->b2[i]; S->b2w[j] = S->b2w[i]; S->b2u[j] = S->b2u[i]; S->b2bound[j] = 0;
+            ++j;
+        }
+    S->nb2 = j;
+    return 0;
+}
+
 static int mft__cal_s10(const mft_cal_data *d, const mft_cal_opts *opt, mft_cal_report *rep,
                         void *ctx)
 {
     const double *F = d->col[MFT_CAL_COL_F], *u = d->col[MFT_CAL_COL_U];
     double Lc = 2.0 * MFT__PI * d->R, nf = (double)d->folds;
     mft__cal_s10w S;
-    int tr, i, unit_is_spec = d->nspec >= 3, cnt[64], b, B, kind, nok = 0;
+    int tr, i, unit_is_spec = d->nspec >= 3, cnt[64], b, B, kind, nok = 0, *open0s;
     double *mem, p[5], f1 = 0, f2 = 0, cond = 1.0, sum[5], sxy[25];
     unsigned rng = opt->seed ? opt->seed : 12345u;
     memset(&S, 0, sizeof S);
@@ -11869,12 +11961,19 @@ static int mft__cal_s10(const mft_cal_data *d, const mft_cal_opts *opt, mft_cal_
     S.b1u = (int *)(S.b2w + d->ntrial);
     S.b2u = S.b1u + 2 * d->ntrial;
     S.scratch = S.b2w + 4 * d->ntrial;
+    open0s = S.b1u + d->ntrial; /* the second halves of b1u, b2u: never bracket entries */
+    S.b2bound = S.b2u + d->ntrial;
+    mft__cal_s10_open_starts(d, nf, open0s);
     for (tr = 0; tr < d->ntrial; ++tr) {
         int a0 = d->trial_start[tr], a1 = d->trial_start[tr + 1], unit, i1 = -1, i2 = -1;
         double umin = HUGE_VAL, umax = -HUGE_VAL, jump = 0.0, jthr, flo = -HUGE_VAL, fhi2 = HUGE_VAL;
-        int ilast = -1;
+        int ilast = -1, open0 = open0s[tr];
         unit = unit_is_spec ? d->trial_spec[tr] : tr;
         if (unit >= 64) continue;
+        if (open0) { /* the open branch from the first sample to the closing snap */
+            mft__cal_s10_open_trial(&S, F, u, a0, a1, unit, Lc, nf);
+            continue;
+        }
         for (i = a0; i < a1; ++i) {
             if (u[i] < umin) umin = u[i];
             if (u[i] > umax) umax = u[i];
@@ -11917,6 +12016,7 @@ static int mft__cal_s10(const mft_cal_data *d, const mft_cal_opts *opt, mft_cal_
         if (i2 >= 0) {
             S.b2[S.nb2] = 0.5 * (fhi2 + F[i2]) / Lc;
             S.b2w[S.nb2] = fabs(fhi2 - F[i2]) / Lc;
+            S.b2bound[S.nb2] = 0;
             S.b2u[S.nb2++] = unit;
         } else if (fhi2 < HUGE_VAL) {
             /* never closed again: the contraction instability lies below the
@@ -11924,10 +12024,11 @@ static int mft__cal_s10(const mft_cal_data *d, const mft_cal_opts *opt, mft_cal_
             double wf = fabs(F[i1] - flo);
             S.b2[S.nb2] = (fhi2 - 0.5 * wf) / Lc;
             S.b2w[S.nb2] = wf / Lc;
+            S.b2bound[S.nb2] = 1;
             S.b2u[S.nb2++] = unit;
-            rep->s10_f2_bound = 1;
         }
     }
+    rep->s10_f2_bound = mft__cal_s10_drop_bounds(&S);
     if (S.nb2 == 0) S.nb1 = 0; /* no open branch seen: linear law */
     for (i = 0; i < S.nunit; ++i) cnt[i] = 1;
     kind = mft__cal_s10_eval(&S, cnt, NULL, p, &f1, &f2, &cond);

@@ -612,6 +612,59 @@ static void test_noise_floor(void)
     }
 }
 
+/* The S10 recipe (the start and the reported comparison) on the S10
+ * protocol as the SI states it: extension trials from the closed state up
+ * to the opening instability, contraction trials from the open state at
+ * F = 0 down to the closing one (gen_family_s10, 3 specimens x 4 trials, no
+ * effect, seeds 1-6). The contraction trials start open: their open branch
+ * and their closing snap are the SI's phase 2. Before they were read (only
+ * an open branch between two snaps of one trial counted), the recipe failed
+ * on 5 of these 6 draws and gave k3 = 1.33 against 0.62 on the sixth, with
+ * f2 "only bounded". Each S10 value within 10 % of the specimens' median
+ * law, f2 measured. */
+static void test_s10_protocol(void)
+{
+    static const char *nm[5] = {"k1", "k2", "k3", "l1", "l2"};
+    int seed;
+    for (seed = 1; seed <= 6; ++seed) {
+        gen_family fam = gen_family_s10();
+        gen_protocol p;
+        mft_cal_data d;
+        mft_cal_report rep;
+        mft_cal_opts o = mft_cal_opts_default();
+        double truth[5], v[GEN_MAX_SPEC], worst = 0.0;
+        int i, j, k, nopen = 0, wj = 0;
+        fam.effect = GEN_FX_NONE;
+        fam.spec_min = fam.spec_max = 3;
+        fam.max_samples = 3000;
+        if (gen_draw(&p, (unsigned long long)seed, &fam)) { EXPECT_MSG(0, "S10 protocol: draw seed %d", seed); continue; }
+        if (!drawn_data(&p, &fam, &d, "S10 protocol")) continue;
+        for (j = 0; j < 5; ++j) { /* the specimens' median of each law value */
+            for (i = 0; i < p.nspec; ++i) v[i] = p.spec_law[i][j];
+            for (i = 0; i < p.nspec; ++i)
+                for (k = i + 1; k < p.nspec; ++k)
+                    if (v[k] < v[i]) { double t = v[i]; v[i] = v[k]; v[k] = t; }
+            truth[j] = p.nspec % 2 ? v[p.nspec / 2] : 0.5 * (v[p.nspec / 2 - 1] + v[p.nspec / 2]);
+        }
+        for (i = 0; i < d.ntrial; ++i) nopen += d.col[MFT_CAL_COL_F][d.trial_start[i]] < 0.0;
+        o.max_rounds = 1;
+        o.screen = 1;
+        EXPECT_TRUE(mft_cal_run(&d, &o, &rep) == MFT_OK);
+        for (j = 0; j < 5; ++j) {
+            double e = fabs(rep.s10_p[j] / truth[j] - 1.0);
+            if (e > worst) { worst = e; wj = j; }
+        }
+        printf("  seed %d: %d trials, %d start open; S10 k1 k2 k3 = %.3f %.3f %.3f, l1 l2 = %.3f %.3f; worst %s %.1f %%\n", seed,
+               d.ntrial, nopen, rep.s10_p[0], rep.s10_p[1], rep.s10_p[2], rep.s10_p[3], rep.s10_p[4], nm[wj], 100.0 * worst);
+        EXPECT_MSG(nopen > 0, "seed %d: the draw has contraction trials from the open state", seed);
+        EXPECT_MSG(rep.s10_ok && rep.s10_trilinear, "seed %d: S10 recipe gives a tri-linear law", seed);
+        EXPECT_MSG(!rep.s10_f2_bound, "seed %d: the closing instability measured, not bounded", seed);
+        EXPECT_MSG(worst <= 0.10, "seed %d: every S10 value within 10 %% of the specimens' median (worst %s %.1f %%)", seed,
+                   nm[wj], 100.0 * worst);
+        mft_cal_data_free(&d);
+    }
+}
+
 int main(void)
 {
     clock_t t0 = clock();
@@ -635,6 +688,8 @@ int main(void)
     test_mft_chain();
     printf("robust fits: the answer against the Huber constant\n");
     test_huber_scale();
+    printf("S10 recipe on the S10 protocol (contraction trials from the open state)\n");
+    test_s10_protocol();
     printf("noise floor of correlated noise (AR(1) 0, 0.6, 0.92)\n");
     test_noise_floor();
     printf("time %.1f s\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
