@@ -2538,6 +2538,16 @@ static void mft__mat3_mul(const double *A, const double *B, double *C)
         for (k = 0; k < 3; ++k) T[3 * i + k] = A[3 * i] * B[k] + A[3 * i + 1] * B[3 + k] + A[3 * i + 2] * B[6 + k];
     memcpy(C, T, sizeof T);
 }
+/* rows 0 and 1 of A B into C[0..5] (C may be A), each entry as mft__mat3_mul
+ * computes it: where only the z and s rows of a product are used */
+static inline void mft__mat23_mul(const double *A, const double *B, double *C)
+{
+    int i, k;
+    double T[6];
+    for (i = 0; i < 2; ++i)
+        for (k = 0; k < 3; ++k) T[3 * i + k] = A[3 * i] * B[k] + A[3 * i + 1] * B[3 + k] + A[3 * i + 2] * B[6 + k];
+    memcpy(C, T, sizeof T);
+}
 
 /* The module's own translation as it enters the reconstruction: u under the
  * literal chain, 0 under the clamped chain (docs/MODEL.md §5). */
@@ -2756,34 +2766,34 @@ static void mft__chain_end(const mft_model *M, const double *q, double P[2], dou
     if (gs) memset(gs, 0, sizeof(double) * (size_t)M->nq);
     for (i = 0; i < K; ++i) {
         for (a = 0; a < fac[i].nv; ++a) {
-            double A[9], v[3];
-            mft__mat3_mul(pre[i], fac[i].dF[a], A);
+            double A[6], v[3]; /* rows z and s of the products (row 2 is not read) */
+            mft__mat23_mul(pre[i], fac[i].dF[a], A);
             for (r = 0; r < 2; ++r) v[r] = A[3 * r] * suf[i][0] + A[3 * r + 1] * suf[i][1] + A[3 * r + 2] * suf[i][2];
             if (gz) gz[fac[i].idx[a]] += v[0];
             if (gs) gs[fac[i].idx[a]] += v[1];
             if (!Hs) continue;
             for (b = 0; b < fac[i].nv; ++b) {
-                double B[9], w0, w1;
-                mft__mat3_mul(pre[i], fac[i].d2F[a][b], B);
+                double B[6], w0, w1;
+                mft__mat23_mul(pre[i], fac[i].d2F[a][b], B);
                 w0 = B[0] * suf[i][0] + B[1] * suf[i][1] + B[2] * suf[i][2];
                 w1 = B[3] * suf[i][0] + B[4] * suf[i][1] + B[5] * suf[i][2];
                 Hs[fac[i].idx[a] * ld + fac[i].idx[b]] += cz * w0 + cs * w1;
             }
             /* cross terms with later factors */
             {
-                double Bm[9];
+                double Bm[6];
                 memcpy(Bm, A, sizeof A);
                 for (jj = i + 1; jj < K; ++jj) {
                     for (b = 0; b < fac[jj].nv; ++b) {
-                        double C[9], w0, w1;
+                        double C[6], w0, w1;
                         int ia = fac[i].idx[a], ib = fac[jj].idx[b];
-                        mft__mat3_mul(Bm, fac[jj].dF[b], C);
+                        mft__mat23_mul(Bm, fac[jj].dF[b], C);
                         w0 = C[0] * suf[jj][0] + C[1] * suf[jj][1] + C[2] * suf[jj][2];
                         w1 = C[3] * suf[jj][0] + C[4] * suf[jj][1] + C[5] * suf[jj][2];
                         Hs[ia * ld + ib] += cz * w0 + cs * w1;
                         Hs[ib * ld + ia] += cz * w0 + cs * w1;
                     }
-                    mft__mat3_mul(Bm, fac[jj].F, Bm);
+                    mft__mat23_mul(Bm, fac[jj].F, Bm);
                 }
             }
         }
@@ -3409,9 +3419,102 @@ MFT__DEF mft_result mft_residual(const mft_model *M, const mft_load *load, const
  * of row k of U that are not zero, nl, the rows i > k of column k of L that
  * are not zero]. The entries skipped are zeros, so the numbers are those of
  * the plain loops (up to the sign of a zero). */
+/* index of the lowest set bit of v (v != 0) */
+static int mft__ctz64(unsigned long long v)
+{
+#if defined(__GNUC__) || defined(__clang__)
+    return __builtin_ctzll(v);
+#else
+    int n = 0;
+    while (!(v & 1ULL)) { v >>= 1; ++n; }
+    return n;
+#endif
+}
+#define MFT__BIT(i) (1ULL << (i))
+
+/* bit j set where a[j] != 0 (n <= 64, a NaN counts as non-zero), without a
+ * branch per entry; two entries per compare where SSE2 is there */
+#if !defined(MFT_NO_SSE2) && (defined(__SSE2__) || defined(_M_X64))
+#include <emmintrin.h>
+#define MFT__SSE2 1
+#endif
+static unsigned long long mft__nz_mask(const double *a, int n)
+{
+    unsigned long long m = 0ULL;
+    int j = 0;
+#ifdef MFT__SSE2
+    const __m128d z = _mm_setzero_pd();
+    for (; j + 2 <= n; j += 2) m |= (unsigned long long)_mm_movemask_pd(_mm_cmpneq_pd(_mm_loadu_pd(a + j), z)) << j;
+#endif
+    for (; j < n; ++j) m |= (unsigned long long)(a[j] != 0.0) << j;
+    return m;
+}
+
+/* mft__lu_factor_amax with lists for n <= 64: the same steps (pivot, swaps,
+ * multipliers, updates, in the same order, hence the same numbers), but the
+ * searches run over the bits of each row's and column's pattern (a superset
+ * of its non-zeros, kept up to date through the row interchanges and the
+ * fill) instead of over all n entries. rows (NULL: taken from A): the
+ * pattern of each row of A on entry (bit j: A(i, j) may be non-zero). */
+static int mft__lu_factor_bits(int n, double *A, int *piv, double amax, int *lists, const unsigned long long *rows)
+{
+    unsigned long long row[64], col[64], m;
+    int i, j, k, t, pos = n;
+    for (j = 0; j < n; ++j) col[j] = 0ULL;
+    for (i = 0; i < n; ++i) {
+        row[i] = rows ? rows[i] : mft__nz_mask(A + (size_t)i * n, n);
+        for (m = row[i]; m; m &= m - 1) col[mft__ctz64(m)] |= MFT__BIT(i);
+    }
+    for (k = 0; k < n; ++k) {
+        unsigned long long ge = ~0ULL << k, gt = k + 1 < 64 ? ~0ULL << (k + 1) : 0ULL, jm = 0ULL;
+        int p = k, nj = 0, nl = 0, *ju = lists + pos + 1, *il;
+        double best = fabs(A[(size_t)k * n + k]), *rk = A + (size_t)k * n;
+        lists[k] = pos;
+        for (m = col[k] & gt; m; m &= m - 1) {
+            double v = fabs(A[(size_t)mft__ctz64(m) * n + k]);
+            if (v > best) { best = v; p = mft__ctz64(m); }
+        }
+        piv[k] = p;
+        if (!(best > 1e-14 * amax)) return MFT_ERR_SINGULAR;
+        if (p != k) { /* columns >= k of rows k and p, and their patterns */
+            double *ap = A + (size_t)p * n;
+            unsigned long long rk_ = row[k], rp_ = row[p];
+            for (m = (rk_ | rp_) & ge; m; m &= m - 1) { double t2; j = mft__ctz64(m); t2 = rk[j]; rk[j] = ap[j]; ap[j] = t2; }
+            for (m = (rk_ ^ rp_) & ge; m; m &= m - 1) col[mft__ctz64(m)] ^= MFT__BIT(k) | MFT__BIT(p);
+            row[k] = (rk_ & ~ge) | (rp_ & ge);
+            row[p] = (rp_ & ~ge) | (rk_ & ge);
+        }
+        for (m = row[k] & gt; m; m &= m - 1) {
+            j = mft__ctz64(m);
+            if (rk[j] != 0.0) { ju[nj++] = j; jm |= MFT__BIT(j); }
+        }
+        ju[-1] = nj;
+        il = ju + nj + 1;
+        for (m = col[k] & gt; m; m &= m - 1) {
+            double *ai, f;
+            unsigned long long fill;
+            i = mft__ctz64(m);
+            ai = A + (size_t)i * n;
+            if (ai[k] == 0.0) continue;
+            f = ai[k] / rk[k];
+            if (f == 0.0) { ai[k] = 0.0; continue; }
+            ai[k] = f;
+            il[nl++] = i;
+            for (t = 0; t < nj; ++t) ai[ju[t]] -= f * rk[ju[t]];
+            fill = jm & ~row[i];
+            row[i] |= fill;
+            for (; fill; fill &= fill - 1) col[mft__ctz64(fill)] |= MFT__BIT(i);
+        }
+        il[-1] = nl;
+        pos += 2 + nj + nl;
+    }
+    return MFT_OK;
+}
+
 static int mft__lu_factor_amax(int n, double *A, int *piv, double amax, int *lists)
 {
     int i, j, k, t, pos = n;
+    if (lists && n <= 64) return mft__lu_factor_bits(n, A, piv, amax, lists, NULL);
     for (k = 0; k < n; ++k) {
         int p = k, nj = 0, nl = 0, *ju = NULL, *il = NULL;
         double best = fabs(A[k * n + k]), akk = A[k * n + k];
@@ -4490,21 +4593,63 @@ MFT__DEF size_t mft_stability_workspace_size(int nx)
 
 static int mft__contact_active(double w, double lam) { return lam > w; }
 
+/* Does Cholesky succeed on G - s I (n x n)? L: n * n doubles of scratch. */
+static int mft__chol_shift_ok(int n, const double *G, double s, double *L)
+{
+    int i, j, k;
+    for (i = 0; i < n; ++i)
+        for (j = 0; j <= i; ++j) L[i * n + j] = G[i * n + j] - (i == j ? s : 0.0);
+    for (j = 0; j < n; ++j) {
+        double d = L[j * n + j];
+        for (k = 0; k < j; ++k) d -= L[j * n + k] * L[j * n + k];
+        if (!(d > 0.0)) return 0; /* a NaN too */
+        d = sqrt(d);
+        L[j * n + j] = d;
+        for (i = j + 1; i < n; ++i) {
+            double v = L[i * n + j];
+            for (k = 0; k < j; ++k) v -= L[i * n + k] * L[j * n + k];
+            L[i * n + j] = v / d;
+        }
+    }
+    return 1;
+}
+
 /* The rank test of the null space: the nonzero eigenvalues of A^T A (nq x
  * nq) are those of A A^T (na x na, into G); A (na x nq) has full row rank
- * when all na exceed 1e-10 max(1, largest), the threshold on A^T A below. */
+ * when all na exceed 1e-10 max(1, largest), the threshold on A^T A below.
+ * The rows of A are unit vectors or zero, so the largest lies in [t / na, t]
+ * (t = trace G) and the threshold in [1e-10 max(1, t / na), 1e-10 max(1, t)]:
+ * Cholesky of G shifted by twice the top of that range decides "full rank",
+ * of G shifted by half its bottom "not full rank" (rounding in either, and
+ * in the eigenvalues, is ~1e-15 t, far inside those margins); only in
+ * between are the eigenvalues computed. G: 2 na^2 doubles. */
 static int mft__full_row_rank(int na, int nq, const double *A, double *G, double *ev)
 {
     int i, j, k;
-    double amax = 0.0;
+    double amax = 0.0, t = 0.0;
     if (na == 0) return 1;
     if (na >= nq) return 0;
-    for (i = 0; i < na; ++i)
-        for (j = 0; j < na; ++j) {
-            double s = 0.0;
-            for (k = 0; k < nq; ++k) s += A[i * nq + k] * A[j * nq + k];
-            G[i * na + j] = s;
-        }
+    if (nq <= 64 && na <= 64) {
+        /* over the entries both rows have: the terms left out are zeros, and
+         * a sum from +0 that adds a zero stays what it was */
+        unsigned long long m[64], b;
+        for (i = 0; i < na; ++i) m[i] = mft__nz_mask(A + (size_t)i * nq, nq);
+        for (i = 0; i < na; ++i)
+            for (j = i; j < na; ++j) {
+                double s = 0.0;
+                for (b = m[i] & m[j]; b; b &= b - 1) { k = mft__ctz64(b); s += A[i * nq + k] * A[j * nq + k]; }
+                G[i * na + j] = G[j * na + i] = s;
+            }
+    } else
+        for (i = 0; i < na; ++i)
+            for (j = i; j < na; ++j) { /* symmetric: the same products either way */
+                double s = 0.0;
+                for (k = 0; k < nq; ++k) s += A[i * nq + k] * A[j * nq + k];
+                G[i * na + j] = G[j * na + i] = s;
+            }
+    for (i = 0; i < na; ++i) t += G[i * na + i];
+    if (mft__chol_shift_ok(na, G, 2e-10 * (t > 1.0 ? t : 1.0), G + (size_t)na * na)) return 1;
+    if (!mft__chol_shift_ok(na, G, 0.5e-10 * (t / na > 1.0 ? t / na : 1.0), G + (size_t)na * na)) return 0;
     if (mft_sym_eig(na, G, ev, NULL) != MFT_OK) return 0;
     for (i = 0; i < na; ++i) if (fabs(ev[i]) > amax) amax = fabs(ev[i]);
     return ev[0] > 1e-10 * (amax > 1.0 ? amax : 1.0);
@@ -5391,6 +5536,10 @@ typedef struct mft__cw {
                              inverse; perm[0] < 0 until mft__cont_order ran     */
     double *pv;           /* permuted right-hand side                              */
     double bmax;          /* largest |entry| of B (mft__cont_border)               */
+    unsigned long long *jm, *bm; /* n1 <= 64: the non-zeros of each row of w->J (jm_ok 1;
+                             -1: J is current, its patterns not made yet, 0: not
+                             current) and of B as mft__cont_border filled it (bm_ok) */
+    int jm_ok, bm_ok;
     const double *lu_at, *lu_c; /* the corrector converged at lu_at with the factors of
                              its last iteration (constraint row lu_c) still in B:
                              the tangent there is one solve with them (NULL: none) */
@@ -5414,7 +5563,9 @@ static int mft__cont_lsolve(mft__cw *w, double *b)
 {
     ++w->nsolves;
     w->lu_at = NULL;
-    if (mft__lu_factor_amax(w->n1, w->B, w->piv, w->bmax, w->lists) != MFT_OK) return MFT_ERR_SINGULAR;
+    if (w->bm_ok) {
+        if (mft__lu_factor_bits(w->n1, w->B, w->piv, w->bmax, w->lists, w->bm) != MFT_OK) return MFT_ERR_SINGULAR;
+    } else if (mft__lu_factor_amax(w->n1, w->B, w->piv, w->bmax, w->lists) != MFT_OK) return MFT_ERR_SINGULAR;
     mft__cont_apply(w, b);
     return MFT_OK;
 }
@@ -5454,8 +5605,9 @@ static int mft__cont_eval(mft__cw *w, const double *y, double *r, double *J, dou
     const mft_cont_problem *pb = w->pb;
     double lam = y[w->nx], h = pb->h_lambda > 0.0 ? pb->h_lambda : 1e-6 * (1.0 + fabs(lam));
     int st, i;
-    if (J) w->jat = NULL;
+    if (J) { w->jat = NULL; w->jm_ok = 0; }
     st = pb->residual(pb->user, lam, y, r, J);
+    if (J == w->J && st == MFT_OK && w->n1 <= 64) w->jm_ok = -1; /* the row patterns when asked for */
     if (st != MFT_OK || !rl) return st;
     if (pb->dlambda) return pb->dlambda(pb->user, lam, y, r, rl);
     st = pb->residual(pb->user, lam + h, y, rl, NULL);
@@ -5475,6 +5627,17 @@ static double mft__cont_dot(const mft__cw *w, const double *a, const double *b)
     return s + wl * wl * a[w->nx] * b[w->nx];
 }
 
+/* Are the row patterns of w->J at hand (n1 <= 64; made on first use)? */
+static int mft__cont_jm(mft__cw *w)
+{
+    int i;
+    if (w->jm_ok < 0) {
+        for (i = 0; i < w->nx; ++i) w->jm[i] = mft__nz_mask(w->J + (size_t)i * w->nx, w->nx);
+        w->jm_ok = 1;
+    }
+    return w->jm_ok;
+}
+
 /* Bordered matrix [J rl; c^T] into w->B from w->J, w->rl and c (n1). */
 static void mft__cont_border(mft__cw *w, const double *c)
 {
@@ -5482,6 +5645,32 @@ static void mft__cont_border(mft__cw *w, const double *c)
     const int *pi = w->pinv;
     double amax = 0.0;
     if (w->perm[0] < 0) mft__cont_order(w);
+    if (mft__cont_jm(w)) { /* the non-zeros only, and B's pattern for the LU */
+        memset(w->B, 0, sizeof(double) * (size_t)n1 * (size_t)n1);
+        for (i = 0; i < n1; ++i) w->bm[i] = 0ULL;
+        for (i = 0; i < nx; ++i) {
+            double *row = w->B + (size_t)pi[i] * n1;
+            const double *ji = w->J + (size_t)i * nx;
+            unsigned long long m, b = 0ULL;
+            for (m = w->jm[i]; m; m &= m - 1) {
+                k = mft__ctz64(m);
+                row[pi[k]] = ji[k]; b |= MFT__BIT(pi[k]);
+                if (fabs(ji[k]) > amax) amax = fabs(ji[k]);
+            }
+            if (w->rl[i] != 0.0) { row[pi[nx]] = w->rl[i]; b |= MFT__BIT(pi[nx]); }
+            if (fabs(w->rl[i]) > amax) amax = fabs(w->rl[i]);
+            w->bm[pi[i]] = b;
+        }
+        for (k = 0; k < n1; ++k) {
+            w->B[(size_t)pi[nx] * n1 + pi[k]] = c[k];
+            if (c[k] != 0.0) w->bm[pi[nx]] |= MFT__BIT(pi[k]);
+            if (fabs(c[k]) > amax) amax = fabs(c[k]);
+        }
+        w->bmax = amax;
+        w->bm_ok = 1;
+        return;
+    }
+    w->bm_ok = 0; /* the LU finds the pattern itself */
     for (i = 0; i < nx; ++i) {
         double *row = w->B + (size_t)pi[i] * n1;
         const double *ji = w->J + (size_t)i * nx;
@@ -5542,7 +5731,11 @@ static int mft__cont_refine(mft__cw *w, const double *c, double *t)
         for (i = 0; i <= nx; ++i) {
             const double *a = i < nx ? w->J + (size_t)i * nx : c;
             double s = i < nx ? w->rl[i] * t[nx] : c[nx] * t[nx], m = fabs(s);
-            for (k = 0; k < nx; ++k) if (a[k] != 0.0) { s += a[k] * t[k]; m += fabs(a[k] * t[k]); }
+            if (i < nx && mft__cont_jm(w)) { /* the same terms, over the row's non-zeros */
+                unsigned long long b;
+                for (b = w->jm[i]; b; b &= b - 1) { k = mft__ctz64(b); s += a[k] * t[k]; m += fabs(a[k] * t[k]); }
+            } else
+                for (k = 0; k < nx; ++k) if (a[k] != 0.0) { s += a[k] * t[k]; m += fabs(a[k] * t[k]); }
             r[i] = (i == nx ? 1.0 : 0.0) - s;
             if (fabs(r[i]) > 1e-13 * m) bad = 1;
         }
@@ -5791,7 +5984,8 @@ static void *mft__cw_open(mft__cw *w, const mft_cont_problem *pb, const mft_cont
     w->o = *opts;
     mft__cont_fill(&w->o);
     w->nx = pb->nx; w->n1 = pb->nx + 1; w->nq = pb->nq;
-    bytes = sizeof(double) * (nx * nx + n1 * n1 + (19 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(int) * (n1 * n1 + 6 * n1) + 64;
+    bytes = sizeof(double) * (nx * nx + n1 * n1 + (19 + 2 * MFT__CONT_MAXEV) * n1) + sizeof(unsigned long long) * 2 * n1 +
+            sizeof(int) * (n1 * n1 + 6 * n1) + 64;
     mem = MFT_MALLOC(bytes, pb->alloc_ctx);
     if (!mem) return NULL;
     w->J = (double *)mem; w->B = w->J + nx * nx;
@@ -5801,7 +5995,8 @@ static void *mft__cw_open(mft__cw *w, const mft_cont_problem *pb, const mft_cont
     tail = w->ys + n1 * (size_t)(1 + 2 * MFT__CONT_MAXEV) + 2 * n1; /* event slots, start point and tangent */
     w->sd = tail; w->sc = w->sd + n1; w->ov = w->sc + n1;
     w->pv = w->ov + n1;
-    w->piv = (int *)(void *)(w->pv + n1);
+    w->jm = (unsigned long long *)(void *)(w->pv + n1); w->bm = w->jm + n1;
+    w->piv = (int *)(void *)(w->bm + n1);
     w->lists = w->piv + n1;
     w->perm = w->lists + n1 * n1 + 2 * n1; w->pinv = w->perm + n1; w->deg = w->pinv + n1;
     w->perm[0] = -1;
@@ -11718,6 +11913,83 @@ static void mft__cal_rms(const mft__cal_fit *F, const double *r, double *rms, do
     *sd = nt > 1 ? sqrt(fabs(s2 - s1 * s1 / nt) / (nt - 1)) : 0.0;
 }
 
+/* does a fold of the model change its phase (closed, negative-stiffness
+ * segment, open) between the states wa and wb (nf openings each): a snap,
+ * or the kink where a fold enters or leaves the negative-stiffness segment
+ * (under displacement control a steep stable descent there is, sampled,
+ * a snap too) */
+static int mft__cal_snaps(const mft_law *L, double w0, const double *wa, const double *wb, int nf)
+{
+    int j;
+    for (j = 0; j < nf; ++j) {
+        int pa = wa[j] > 0.0 ? mft_law_phase(L, wa[j] - w0) : 0, pb = wb[j] > 0.0 ? mft_law_phase(L, wb[j] - w0) : 0;
+        if (pa != pb) return 1;
+    }
+    return 0;
+}
+
+/* The value the other branch of a snap takes at row i: the model's value
+ * at row k, the nearest row across the snap, moved to row i's input x_i
+ * along the line through rows k and k2 (the next row on that side, when
+ * the model does not snap between them), the move no larger than the
+ * branch's change between k and k2 (a noisy input whose steps are small
+ * gives a slope of noise). */
+static double mft__cal_branch_at(const double *y, const double *x, int i, int k, int k2, int ok2)
+{
+    double dy, dx, v;
+    if (!ok2) return y[k];
+    dy = y[k] - y[k2];
+    dx = x[k] - x[k2];
+    if (!(dx != 0.0)) return y[k];
+    v = dy / dx * (x[i] - x[k]);
+    if (fabs(v) > fabs(dy)) v = v > 0.0 ? fabs(dy) : -fabs(dy);
+    return y[k] + v;
+}
+
+/* Held-out residuals r (set 1, as mft__cal_resid wrote them) made blind
+ * to a snap's timing within one sampling interval (docs/CALIBRATION.md
+ * section 4, "The held-out score at a snap"): at a row next to an
+ * interval in which the model snaps, the residual is taken against the
+ * nearer of the model's value and the other branch's value at that row
+ * (mft__cal_branch_at). Only the built-in CFT model (its fold openings say
+ * where it snaps); wbuf: wcap doubles for the openings of one trial. */
+static void mft__cal_snap_blind(const mft__cal_fit *F, const double *th, double *r, double *wbuf, size_t wcap)
+{
+    const mft_cal_data *d = F->d;
+    int tr, i, nf = F->folds;
+    if ((F->opt && F->opt->forward) || F->nlaw == 0 || F->which != 1) return;
+    for (tr = 0; tr < d->ntrial; ++tr) {
+        int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a, k = F->roff[tr];
+        const double *y = F->tmp, *x = F->xin + a, *w = wbuf;
+        mft_cft_model m;
+        double w0;
+        if (F->roff[tr + 1] == k || (size_t)n * nf > wcap) continue;
+        if (mft__cal_model(F, th, d->trial_spec[tr], &m) != MFT_OK || m.law.nseg != 3) continue;
+        if (mft__cal_sim_trial(F, th, tr, F->tmp, wbuf) != MFT_OK) continue;
+        w0 = m.effect[MFT_CAL_P_REST_OFFSET];
+        for (i = 0; i < n; ++i) {
+            double e, best;
+            int lo, hi;
+            if (F->rset[a + i] != 1) continue;
+            e = r[k];
+            best = fabs(e);
+            lo = i > 0 && mft__cal_snaps(&m.law, w0, w + (size_t)(i - 1) * nf, w + (size_t)i * nf, nf);
+            hi = i + 1 < n && mft__cal_snaps(&m.law, w0, w + (size_t)i * nf, w + (size_t)(i + 1) * nf, nf);
+            if (lo) { /* the model snapped into row i: the branch it left */
+                int ok2 = i > 1 && !mft__cal_snaps(&m.law, w0, w + (size_t)(i - 2) * nf, w + (size_t)(i - 1) * nf, nf);
+                double ea = mft__cal_branch_at(y, x, i, i - 1, i - 2, ok2) - F->ymeas[a + i];
+                if (fabs(ea) < best) { best = fabs(ea); e = ea; }
+            }
+            if (hi) { /* the model snaps after row i: the branch it reaches */
+                int ok2 = i + 2 < n && !mft__cal_snaps(&m.law, w0, w + (size_t)(i + 1) * nf, w + (size_t)(i + 2) * nf, nf);
+                double ea = mft__cal_branch_at(y, x, i, i + 1, i + 2, ok2) - F->ymeas[a + i];
+                if (fabs(ea) < best) { best = fabs(ea); e = ea; }
+            }
+            r[k++] = e;
+        }
+    }
+}
+
 
 /* ---- >>calibration-s10 : median over specimens, branch fits ------------- */
 typedef struct mft__cal_pt { double f, w; int unit; } mft__cal_pt;
@@ -12576,6 +12848,7 @@ static int mft__cal_heldout(mft__cal_run *R, mft__cal_fit *F, const double *th, 
     mft__cal_select(F, 1);
     if (F->m > 0) {
         rc = mft__cal_resid(F, th, -1, R->r);
+        if (!rc && F->delta == 0.0) mft__cal_snap_blind(F, th, R->r, R->J, (size_t)R->rows * R->npmax);
         if (!rc) {
             mft__cal_rms(F, R->r, &st->rms, &st->rms_sd);
             st->white_p = mft__cal_whiteness(F, R->r, R->rho);
