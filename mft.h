@@ -1352,7 +1352,8 @@ typedef struct mft_cft_model {
  * applied, a straight ramp between samples (a step just after the earlier
  * sample where the record holds the level before and after: a stepwise
  * command), out = u (n). Displacement
- * control (1): in = crosshead position x (n), linear between samples, out
+ * control (1): in = crosshead position x (n), linear between samples (a
+ * step the same way as the force of a stepwise command), out
  * = F (n); x = sum w + C F + d0 with the machine compliance C in series, so
  * a fold can sit on its negative-stiffness segment while the rest of the
  * chain holds it (friction is not modelled here: MFT_ERR_UNSUPPORTED); a
@@ -10653,10 +10654,25 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
     return MFT_ERR_NOT_CONVERGED;
 }
 
+/* The seed of the fold-to-fold imperfection under displacement control
+ * with a rate effect, relative to the snap force Lc |f(l1)|: fold j
+ * carries MFT__CFT_SEED Lc |f(l1)| (n - j) more load (the pattern of a
+ * weight, fold 0 ahead). With creep or damping identical folds can cross
+ * the spinodal together, stable at each instant but not over time
+ * (CALIBRATION.md section 2, the symmetric branch under creep): the seed
+ * lets one fold pull ahead at the rate the rate effect sets, where exactly
+ * identical folds never would. 1e-12: the smallest seed that stays four
+ * decades above rounding (so the parting does not depend on it), far below
+ * any real imperfection. Without a rate effect no seed is needed: the
+ * symmetric state is unstable at once and the first fold by index reaching
+ * a breakpoint goes alone (mft__cft_dc_march takes the events in order). */
+#define MFT__CFT_SEED 1e-12
+
 /* the chain at rest at F = 0 in the fold states st (mft__cft_start) */
 static void mft__cft_dc_init(mft__cft_dc *D, mft__cft_env *E, int nf, double st[][3], double W, double C, double d0)
 {
     int j;
+    double seed = E->law->nseg > 1 && (E->c > 0.0 || E->kv > 0.0) ? MFT__CFT_SEED * E->S * fabs(E->law->fb[0]) : 0.0;
     D->E = E;
     D->nf = nf;
     D->A = D->rel = 0.0;
@@ -10668,12 +10684,20 @@ static void mft__cft_dc_init(mft__cft_dc *D, mft__cft_env *E, int nf, double st[
     for (j = 0; j < nf; ++j) {
         D->w[j] = D->wn[j] = st[j][0];
         D->qr[j] = D->fr[j] = 0.0;
-        D->Wg[j] = W * (double)(nf - j);
+        D->Wg[j] = (W + seed) * (double)(nf - j);
         D->dir[j] = 1;
         D->stk[j] = D->Ff > 0.0; /* at rest: friction holds every fold */
         D->seg[j] = mft__cft_dc_seg_at(D, j);
         if (D->seg[j] < 0) D->stk[j] = 0, D->fr[j] = D->Ff;
     }
+}
+
+/* 1 if the command in changes between samples i - 1 and i while it holds
+ * its level before (i - 2) and after (i + 1): a step just after sample
+ * i - 1 (a stepwise command), not a ramp */
+static int mft__cft_is_step(const double *in, int n, int i)
+{
+    return i > 0 && in[i] != in[i - 1] && (i < 2 || in[i - 1] == in[i - 2]) && (i + 1 >= n || in[i + 1] == in[i]);
 }
 
 static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, const double *t,
@@ -10699,11 +10723,15 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
         } else {
             double dt = (t[i] - t[i - 1]) / nsub;
             double rel = E->kv > 0.0 ? 1.0 / (1.0 + dt / E->tau) : 0.0;
+            /* a straight ramp, or a step just after the earlier sample where
+             * the record holds a level before and after it (a stepwise
+             * command, as under force control) */
+            int step = mft__cft_is_step(x, n, i);
             D.A = E->c / dt + E->S * E->kv * rel;
             D.rel = rel;
             for (k = 1; k <= nsub; ++k) {
                 for (j = 0; j < nf; ++j) { D.wn[j] = D.w[j]; D.qr[j] = st[j][1] * rel; }
-                rc = mft__cft_dc_march(&D, x[i - 1] + (x[i] - x[i - 1]) * (double)k / nsub);
+                rc = mft__cft_dc_march(&D, step ? x[i] : x[i - 1] + (x[i] - x[i - 1]) * (double)k / nsub);
                 if (rc) return rc;
                 for (j = 0; j < nf; ++j) st[j][1] = (st[j][1] + E->S * E->kv * (D.w[j] - D.wn[j])) * rel;
             }
@@ -10834,7 +10862,7 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
             /* between samples the force is a straight ramp, or a step
              * just after the earlier sample where the record holds a
              * level before and after it (a stepwise command) */
-            int step = i > 0 && in[i] != in[i - 1] && (i < 2 || in[i - 1] == in[i - 2]) && (i + 1 >= n || in[i + 1] == in[i]);
+            int step = mft__cft_is_step(in, n, i);
             for (j = 0; j < nf; ++j) {
                 double Fi = in[i] + W * (double)(nf - j);
                 if (i == 0) {
