@@ -11960,61 +11960,76 @@ static int mft__cal_snaps(const mft_law *L, double w0, const double *wa, const d
  * at row k, the nearest row across the snap, moved to row i's input x_i
  * along the line through rows k and k2 (the next row on that side, when
  * the model does not snap between them), the move no larger than the
- * branch's change between k and k2 (a noisy input whose steps are small
- * gives a slope of noise). */
+ * branch's change between k and k2 times the rows from k to i (a noisy
+ * input whose steps are small gives a slope of noise). */
 static double mft__cal_branch_at(const double *y, const double *x, int i, int k, int k2, int ok2)
 {
-    double dy, dx, v;
+    double dy, dx, v, cap;
     if (!ok2) return y[k];
     dy = y[k] - y[k2];
     dx = x[k] - x[k2];
     if (!(dx != 0.0)) return y[k];
     v = dy / dx * (x[i] - x[k]);
-    if (fabs(v) > fabs(dy)) v = v > 0.0 ? fabs(dy) : -fabs(dy);
+    cap = fabs(dy) * (double)(i > k ? i - k : k - i);
+    if (fabs(v) > cap) v = v > 0.0 ? cap : -cap;
     return y[k] + v;
 }
 
 /* Held-out residuals r (set 1, as mft__cal_resid wrote them) made blind
- * to a snap's timing within one sampling interval (docs/CALIBRATION.md
- * section 4, "The held-out score at a snap"): at a row next to an
- * interval in which the model snaps, the residual is taken against the
+ * to a snap's timing where the training rows do not pin it
+ * (docs/CALIBRATION.md section 4, "The held-out score at a snap"): at a
+ * held-out row with only held-out rows between it and an interval in
+ * which the model snaps (force control: the row beside the interval, or
+ * any row of a held-out block the snap falls in; displacement control:
+ * the row beside the interval only), the residual is taken against the
  * nearer of the model's value and the other branch's value at that row
  * (mft__cal_branch_at). Only the built-in CFT model (its fold openings say
  * where it snaps); wbuf: wcap doubles for the openings of one trial. */
 static void mft__cal_snap_blind(const mft__cal_fit *F, const double *th, double *r, double *wbuf, size_t wcap)
 {
     const mft_cal_data *d = F->d;
-    int tr, i, nf = F->folds;
+    int tr, i, j, nf = F->folds;
     if ((F->opt && F->opt->forward) || F->nlaw == 0 || F->which != 1) return;
     for (tr = 0; tr < d->ntrial; ++tr) {
         int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a, k = F->roff[tr];
         const double *y = F->tmp, *x = F->xin + a, *w = wbuf;
+        const int *hold = F->rset + a;
         mft_cft_model m;
         double w0;
         if (F->roff[tr + 1] == k || (size_t)n * nf > wcap) continue;
         if (mft__cal_model(F, th, d->trial_spec[tr], &m) != MFT_OK || m.law.nseg != 3) continue;
         if (mft__cal_sim_trial(F, th, tr, F->tmp, wbuf) != MFT_OK) continue;
         w0 = m.effect[MFT_CAL_P_REST_OFFSET];
+#define MFT__CAL_SNAPS(p, q) mft__cal_snaps(&m.law, w0, w + (size_t)(p) * nf, w + (size_t)(q) * nf, nf)
         for (i = 0; i < n; ++i) {
             double e, best;
-            int lo, hi;
-            if (F->rset[a + i] != 1) continue;
+            int lo = -1, hi = -1;
+            if (hold[i] != 1) continue;
             e = r[k];
             best = fabs(e);
-            lo = i > 0 && mft__cal_snaps(&m.law, w0, w + (size_t)(i - 1) * nf, w + (size_t)i * nf, nf);
-            hi = i + 1 < n && mft__cal_snaps(&m.law, w0, w + (size_t)i * nf, w + (size_t)(i + 1) * nf, nf);
-            if (lo) { /* the model snapped into row i: the branch it left */
-                int ok2 = i > 1 && !mft__cal_snaps(&m.law, w0, w + (size_t)(i - 2) * nf, w + (size_t)(i - 1) * nf, nf);
-                double ea = mft__cal_branch_at(y, x, i, i - 1, i - 2, ok2) - F->ymeas[a + i];
+            /* the model snapped between rows lo - 1 and lo <= i, held-out rows lo..i - 1 between */
+            for (j = i; j >= 1; --j) {
+                if (MFT__CAL_SNAPS(j - 1, j)) { lo = j; break; }
+                if (hold[j - 1] != 1 || (F->control && j < i + 1)) break;
+            }
+            /* it snaps between rows hi - 1 >= i and hi, held-out rows i + 1..hi - 1 between */
+            for (j = i; j + 1 < n; ++j) {
+                if (MFT__CAL_SNAPS(j, j + 1)) { hi = j + 1; break; }
+                if (hold[j + 1] != 1 || (F->control && j + 1 > i)) break;
+            }
+            if (lo >= 0) { /* the branch it left */
+                int ok2 = lo > 1 && !MFT__CAL_SNAPS(lo - 2, lo - 1);
+                double ea = mft__cal_branch_at(y, x, i, lo - 1, lo - 2, ok2) - F->ymeas[a + i];
                 if (fabs(ea) < best) { best = fabs(ea); e = ea; }
             }
-            if (hi) { /* the model snaps after row i: the branch it reaches */
-                int ok2 = i + 2 < n && !mft__cal_snaps(&m.law, w0, w + (size_t)(i + 1) * nf, w + (size_t)(i + 2) * nf, nf);
-                double ea = mft__cal_branch_at(y, x, i, i + 1, i + 2, ok2) - F->ymeas[a + i];
+            if (hi >= 0) { /* the branch it reaches */
+                int ok2 = hi + 1 < n && !MFT__CAL_SNAPS(hi, hi + 1);
+                double ea = mft__cal_branch_at(y, x, i, hi, hi + 1, ok2) - F->ymeas[a + i];
                 if (fabs(ea) < best) { best = fabs(ea); e = ea; }
             }
             r[k++] = e;
         }
+#undef MFT__CAL_SNAPS
     }
 }
 
