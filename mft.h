@@ -11991,61 +11991,76 @@ static int mft__cal_snaps(const mft_law *L, double w0, const double *wa, const d
  * at row k, the nearest row across the snap, moved to row i's input x_i
  * along the line through rows k and k2 (the next row on that side, when
  * the model does not snap between them), the move no larger than the
- * branch's change between k and k2 (a noisy input whose steps are small
- * gives a slope of noise). */
+ * branch's change between k and k2 times the rows from k to i (a noisy
+ * input whose steps are small gives a slope of noise). */
 static double mft__cal_branch_at(const double *y, const double *x, int i, int k, int k2, int ok2)
 {
-    double dy, dx, v;
+    double dy, dx, v, cap;
     if (!ok2) return y[k];
     dy = y[k] - y[k2];
     dx = x[k] - x[k2];
     if (!(dx != 0.0)) return y[k];
     v = dy / dx * (x[i] - x[k]);
-    if (fabs(v) > fabs(dy)) v = v > 0.0 ? fabs(dy) : -fabs(dy);
+    cap = fabs(dy) * (double)(i > k ? i - k : k - i);
+    if (fabs(v) > cap) v = v > 0.0 ? cap : -cap;
     return y[k] + v;
 }
 
 /* Held-out residuals r (set 1, as mft__cal_resid wrote them) made blind
- * to a snap's timing within one sampling interval (docs/CALIBRATION.md
- * section 4, "The held-out score at a snap"): at a row next to an
- * interval in which the model snaps, the residual is taken against the
+ * to a snap's timing where the training rows do not pin it
+ * (docs/CALIBRATION.md section 4, "The held-out score at a snap"): at a
+ * held-out row with only held-out rows between it and an interval in
+ * which the model snaps (force control: the row beside the interval, or
+ * any row of a held-out block the snap falls in; displacement control:
+ * the row beside the interval only), the residual is taken against the
  * nearer of the model's value and the other branch's value at that row
  * (mft__cal_branch_at). Only the built-in CFT model (its fold openings say
  * where it snaps); wbuf: wcap doubles for the openings of one trial. */
 static void mft__cal_snap_blind(const mft__cal_fit *F, const double *th, double *r, double *wbuf, size_t wcap)
 {
     const mft_cal_data *d = F->d;
-    int tr, i, nf = F->folds;
+    int tr, i, j, nf = F->folds;
     if ((F->opt && F->opt->forward) || F->nlaw == 0 || F->which != 1) return;
     for (tr = 0; tr < d->ntrial; ++tr) {
         int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a, k = F->roff[tr];
         const double *y = F->tmp, *x = F->xin + a, *w = wbuf;
+        const int *hold = F->rset + a;
         mft_cft_model m;
         double w0;
         if (F->roff[tr + 1] == k || (size_t)n * nf > wcap) continue;
         if (mft__cal_model(F, th, d->trial_spec[tr], &m) != MFT_OK || m.law.nseg != 3) continue;
         if (mft__cal_sim_trial(F, th, tr, F->tmp, wbuf) != MFT_OK) continue;
         w0 = m.effect[MFT_CAL_P_REST_OFFSET];
+#define MFT__CAL_SNAPS(p, q) mft__cal_snaps(&m.law, w0, w + (size_t)(p) * nf, w + (size_t)(q) * nf, nf)
         for (i = 0; i < n; ++i) {
             double e, best;
-            int lo, hi;
-            if (F->rset[a + i] != 1) continue;
+            int lo = -1, hi = -1;
+            if (hold[i] != 1) continue;
             e = r[k];
             best = fabs(e);
-            lo = i > 0 && mft__cal_snaps(&m.law, w0, w + (size_t)(i - 1) * nf, w + (size_t)i * nf, nf);
-            hi = i + 1 < n && mft__cal_snaps(&m.law, w0, w + (size_t)i * nf, w + (size_t)(i + 1) * nf, nf);
-            if (lo) { /* the model snapped into row i: the branch it left */
-                int ok2 = i > 1 && !mft__cal_snaps(&m.law, w0, w + (size_t)(i - 2) * nf, w + (size_t)(i - 1) * nf, nf);
-                double ea = mft__cal_branch_at(y, x, i, i - 1, i - 2, ok2) - F->ymeas[a + i];
+            /* the model snapped between rows lo - 1 and lo <= i, held-out rows lo..i - 1 between */
+            for (j = i; j >= 1; --j) {
+                if (MFT__CAL_SNAPS(j - 1, j)) { lo = j; break; }
+                if (hold[j - 1] != 1 || (F->control && j < i + 1)) break;
+            }
+            /* it snaps between rows hi - 1 >= i and hi, held-out rows i + 1..hi - 1 between */
+            for (j = i; j + 1 < n; ++j) {
+                if (MFT__CAL_SNAPS(j, j + 1)) { hi = j + 1; break; }
+                if (hold[j + 1] != 1 || (F->control && j + 1 > i)) break;
+            }
+            if (lo >= 0) { /* the branch it left */
+                int ok2 = lo > 1 && !MFT__CAL_SNAPS(lo - 2, lo - 1);
+                double ea = mft__cal_branch_at(y, x, i, lo - 1, lo - 2, ok2) - F->ymeas[a + i];
                 if (fabs(ea) < best) { best = fabs(ea); e = ea; }
             }
-            if (hi) { /* the model snaps after row i: the branch it reaches */
-                int ok2 = i + 2 < n && !mft__cal_snaps(&m.law, w0, w + (size_t)(i + 1) * nf, w + (size_t)(i + 2) * nf, nf);
-                double ea = mft__cal_branch_at(y, x, i, i + 1, i + 2, ok2) - F->ymeas[a + i];
+            if (hi >= 0) { /* the branch it reaches */
+                int ok2 = hi + 1 < n && !MFT__CAL_SNAPS(hi, hi + 1);
+                double ea = mft__cal_branch_at(y, x, i, hi, hi + 1, ok2) - F->ymeas[a + i];
                 if (fabs(ea) < best) { best = fabs(ea); e = ea; }
             }
             r[k++] = e;
         }
+#undef MFT__CAL_SNAPS
     }
 }
 
@@ -12058,6 +12073,7 @@ typedef struct mft__cal_s10w {
     int next, nopn;
     double *b1, *b1w, *b2, *b2w; /* instability bracket mid-points and widths */
     int *b1u, *b2u, nb1, nb2;
+    int *b2bound;                /* 1: a b2 entry only bounds the instability */
     int nunit;
     double *scratch;             /* 2 * 64 */
 } mft__cal_s10w;
@@ -12177,13 +12193,104 @@ static int mft__cal_s10_eval(const mft__cal_s10w *S, const int *cnt, unsigned *r
     return 2;
 }
 
+/* Trials that start open (the S10 contraction branch: recorded from the
+ * open state at F ~ 0 down to the closing instability). A trial starts open
+ * when its first closing jump comes before any opening jump, or, with no
+ * snap in it, when its first u lies above the lowest first u of all trials
+ * by more than half the largest opening jump seen (its folds are already
+ * open). Jumps as below: larger than 0.4 x the trial's u range / folds. */
+static void mft__cal_s10_open_starts(const mft_cal_data *d, double nf, int *open0)
+{
+    const double *u = d->col[MFT_CAL_COL_U];
+    double jopen = 0.0, ufirst = HUGE_VAL;
+    int tr, i;
+    for (tr = 0; tr < d->ntrial; ++tr) {
+        int a0 = d->trial_start[tr], a1 = d->trial_start[tr + 1], first = 0;
+        double umin = HUGE_VAL, umax = -HUGE_VAL, thr;
+        for (i = a0; i < a1; ++i) {
+            if (u[i] < umin) umin = u[i];
+            if (u[i] > umax) umax = u[i];
+        }
+        thr = 0.4 * (umax - umin) / nf;
+        for (i = a0 + 1; i < a1 && !first; ++i) {
+            double du = u[i] - u[i - 1];
+            if (fabs(du) > thr) first = du > 0.0 ? 1 : -1;
+            if (du > jopen && du > thr) jopen = du;
+        }
+        for (; i < a1; ++i) if (u[i] - u[i - 1] > thr && u[i] - u[i - 1] > jopen) jopen = u[i] - u[i - 1];
+        if (a1 > a0 && u[a0] < ufirst) ufirst = u[a0];
+        open0[tr] = first == 0 ? 2 : first < 0; /* 2: no snap, decided below */
+    }
+    for (tr = 0; tr < d->ntrial; ++tr)
+        if (open0[tr] == 2) {
+            int a0 = d->trial_start[tr];
+            open0[tr] = jopen > 0.0 && d->trial_start[tr + 1] > a0 && u[a0] - ufirst > 0.5 * jopen;
+        }
+}
+
+/* A trial that starts open: its settled samples up to the first closing
+ * jump are open-branch points; the jump brackets the closing instability
+ * (measured), or, with none, the lowest force held open bounds it. */
+static void mft__cal_s10_open_trial(mft__cal_s10w *S, const double *F, const double *u, int a0, int a1,
+                                    int unit, double Lc, double nf)
+{
+    double umin = HUGE_VAL, umax = -HUGE_VAL, thr, fhi = HUGE_VAL, step = 0.0;
+    int i, i2 = -1;
+    for (i = a0; i < a1; ++i) {
+        if (u[i] < umin) umin = u[i];
+        if (u[i] > umax) umax = u[i];
+    }
+    thr = 0.4 * (umax - umin) / nf;
+    for (i = a0 + 1; i < a1; ++i) if (u[i] - u[i - 1] < -thr) { i2 = i; break; }
+    for (i = a0; i < (i2 >= 0 ? i2 : a1); ++i) {
+        int settled = i + 1 >= a1 || F[i + 1] != F[i];
+        if (F[i] < fhi) fhi = F[i];
+        if (i > a0 && fabs(F[i] - F[i - 1]) > step) step = fabs(F[i] - F[i - 1]);
+        if (settled) {
+            S->opn[S->nopn].f = F[i] / Lc;
+            S->opn[S->nopn].w = u[i] / nf;
+            S->opn[S->nopn].unit = unit;
+            S->nopn++;
+        }
+    }
+    if (fhi == HUGE_VAL) return;
+    if (i2 >= 0) {
+        S->b2[S->nb2] = 0.5 * (fhi + F[i2]) / Lc;
+        S->b2w[S->nb2] = fabs(fhi - F[i2]) / Lc;
+        S->b2bound[S->nb2] = 0;
+    } else {
+        S->b2[S->nb2] = (fhi - 0.5 * step) / Lc;
+        S->b2w[S->nb2] = step / Lc;
+        S->b2bound[S->nb2] = 1;
+    }
+    S->b2u[S->nb2++] = unit;
+}
+
+/* Where some trial measured the closing instability, the trials that only
+ * bound it (they ended open: "below the lowest force held open", a bound
+ * that may lie far above the measured value) are left out of the median.
+ * Returns 1 when only bounds remain (the SI's f2 is then a bound). */
+static int mft__cal_s10_drop_bounds(mft__cal_s10w *S)
+{
+    int i, j = 0, measured = 0;
+    for (i = 0; i < S->nb2; ++i) measured += !S->b2bound[i];
+    if (!measured) return S->nb2 > 0;
+    for (i = 0; i < S->nb2; ++i)
+        if (!S->b2bound[i]) {
+            S->b2[j] = S->b2[i]; S->b2w[j] = S->b2w[i]; S->b2u[j] = S->b2u[i]; S->b2bound[j] = 0;
+            ++j;
+        }
+    S->nb2 = j;
+    return 0;
+}
+
 static int mft__cal_s10(const mft_cal_data *d, const mft_cal_opts *opt, mft_cal_report *rep,
                         void *ctx)
 {
     const double *F = d->col[MFT_CAL_COL_F], *u = d->col[MFT_CAL_COL_U];
     double Lc = 2.0 * MFT__PI * d->R, nf = (double)d->folds;
     mft__cal_s10w S;
-    int tr, i, unit_is_spec = d->nspec >= 3, cnt[64], b, B, kind, nok = 0;
+    int tr, i, unit_is_spec = d->nspec >= 3, cnt[64], b, B, kind, nok = 0, *open0s;
     double *mem, p[5], f1 = 0, f2 = 0, cond = 1.0, sum[5], sxy[25];
     unsigned rng = opt->seed ? opt->seed : 12345u;
     memset(&S, 0, sizeof S);
@@ -12200,12 +12307,19 @@ static int mft__cal_s10(const mft_cal_data *d, const mft_cal_opts *opt, mft_cal_
     S.b1u = (int *)(S.b2w + d->ntrial);
     S.b2u = S.b1u + 2 * d->ntrial;
     S.scratch = S.b2w + 4 * d->ntrial;
+    open0s = S.b1u + d->ntrial; /* the second halves of b1u, b2u: never bracket entries */
+    S.b2bound = S.b2u + d->ntrial;
+    mft__cal_s10_open_starts(d, nf, open0s);
     for (tr = 0; tr < d->ntrial; ++tr) {
         int a0 = d->trial_start[tr], a1 = d->trial_start[tr + 1], unit, i1 = -1, i2 = -1;
         double umin = HUGE_VAL, umax = -HUGE_VAL, jump = 0.0, jthr, flo = -HUGE_VAL, fhi2 = HUGE_VAL;
-        int ilast = -1;
+        int ilast = -1, open0 = open0s[tr];
         unit = unit_is_spec ? d->trial_spec[tr] : tr;
         if (unit >= 64) continue;
+        if (open0) { /* the open branch from the first sample to the closing snap */
+            mft__cal_s10_open_trial(&S, F, u, a0, a1, unit, Lc, nf);
+            continue;
+        }
         for (i = a0; i < a1; ++i) {
             if (u[i] < umin) umin = u[i];
             if (u[i] > umax) umax = u[i];
@@ -12248,6 +12362,7 @@ static int mft__cal_s10(const mft_cal_data *d, const mft_cal_opts *opt, mft_cal_
         if (i2 >= 0) {
             S.b2[S.nb2] = 0.5 * (fhi2 + F[i2]) / Lc;
             S.b2w[S.nb2] = fabs(fhi2 - F[i2]) / Lc;
+            S.b2bound[S.nb2] = 0;
             S.b2u[S.nb2++] = unit;
         } else if (fhi2 < HUGE_VAL) {
             /* never closed again: the contraction instability lies below the
@@ -12255,10 +12370,11 @@ static int mft__cal_s10(const mft_cal_data *d, const mft_cal_opts *opt, mft_cal_
             double wf = fabs(F[i1] - flo);
             S.b2[S.nb2] = (fhi2 - 0.5 * wf) / Lc;
             S.b2w[S.nb2] = wf / Lc;
+            S.b2bound[S.nb2] = 1;
             S.b2u[S.nb2++] = unit;
-            rep->s10_f2_bound = 1;
         }
     }
+    rep->s10_f2_bound = mft__cal_s10_drop_bounds(&S);
     if (S.nb2 == 0) S.nb1 = 0; /* no open branch seen: linear law */
     for (i = 0; i < S.nunit; ++i) cnt[i] = 1;
     kind = mft__cal_s10_eval(&S, cnt, NULL, p, &f1, &f2, &cond);
