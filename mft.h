@@ -4095,6 +4095,15 @@ static void mft__cycle_msg(char *msg, int period, int it, double res)
  * ps (relax = 1, may be NULL): resumed from when ps->it > 0 (x is then
  * ps->x), saved into when the run ends unconverged at its budget. */
 #define MFT__RELAX_STUCK 100
+static int mft__relax_polish(const mft_model *M, const mft_load *load, double *x, int nx, const mft_newton_opts *o,
+                             mft__nws *w, mft_solve_info *info, mft__ptc *ps);
+/* mft__relax_polish: tried once, at this iteration of a run, when the
+ * pseudo-time is at most MFT__POLISH_TAU; its Newton budget; the largest
+ * distance (|dq|inf) from the iterate to the root it accepts */
+#define MFT__POLISH_AT 30
+#define MFT__POLISH_TAU 1.0
+#define MFT__POLISH_ITER 30
+#define MFT__POLISH_DIST 0.05
 static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, int nx,
                            const mft_newton_opts *o, int relax, mft__nws *w, mft_solve_info *info, mft__ptc *ps)
 {
@@ -4110,6 +4119,9 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
      * up there (MFT_ERR_NOT_CONVERGED, mft__cycle_msg) */
     double c_tau = 0.0, c_best = 0.0, c_cap = 0.0;
     int c_since = 0, c_power = 1, c_lam = 0, c_on = relax && w->xc != NULL, c_valid = 0, c_period = 0;
+    /* Newton polish (mft__relax_polish): mft_relax_stable's first runs (ps)
+     * in two-ended-gap models */
+    int polish = relax && ps && !(ps->it > 0) && mft__has_two_ended_gap(M);
     w->stuck = 0;
     if (!relax) ps = NULL;
     if (ps && ps->it > 0) memcpy(x, ps->x, sizeof(double) * (size_t)nx);
@@ -4139,6 +4151,10 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
         double f0 = mft__norm2sq(w->r, nx), alpha = 1.0, xn;
         info->iterations++;
         if (res < o->tol_res && step < o->tol_step) { info->res_norm = res; info->step_norm = step; return MFT_OK; }
+        if (polish && it == MFT__POLISH_AT && tau <= MFT__POLISH_TAU) {
+            int sp = mft__relax_polish(M, load, x, nx, o, w, info, ps);
+            if (sp != 0) return sp > 0 ? MFT_OK : sp;
+        }
         if (!w->band && (o->solver == MFT_SOLVER_LU || o->solver == MFT_SOLVER_DENSE_LU)) {
             if (relax) for (i = 0; i < nq; ++i) w->b[i] = w->d0[i] / tau;
             st = mft__dense_lu_step(nx, w->J, w->A, w->b, relax ? nq : 0, w->r, w->dx, w->rs, w->cs, w->piv, (int *)w->N2);
@@ -4339,6 +4355,54 @@ static int mft__relax_finish(const mft_model *M, const mft_load *load, double *x
     if (same) return MFT_OK;
     memcpy(x, w->x0, sizeof(double) * (size_t)nx);
     return st == MFT_ERR_NOMEM ? st : MFT_ERR_NOT_CONVERGED;
+}
+
+/* Newton finish of a relaxation still running (mft_relax_stable's runs,
+ * ps != NULL, in a model with a two-ended connector gap): plain Newton with
+ * its line search from the current iterate x, at most MFT__POLISH_ITER
+ * iterations. Taken only where the flow is already in the basin of a
+ * stable minimum: Newton converges, to the same fold states as x, and the
+ * constrained reduced Hessian there is positive definite (stable, §9);
+ * there Newton converges quadratically to the minimum the damped flow
+ * approaches (docs/MODEL.md §8, "Newton polish"). Returns 1 (x is the
+ * root, info has its norms), 0 (not taken: x, the Jacobian and residual
+ * of w at x, w->d0 and w->stuck are as before, so the relaxation goes on
+ * with the same iterates) or a negative code (out of memory). ps->x and
+ * ps->d0 hold the saved iterate (they are free while a run is going). */
+static int mft__relax_polish(const mft_model *M, const mft_load *load, double *x, int nx, const mft_newton_opts *o,
+                             mft__nws *w, mft_solve_info *info, mft__ptc *ps)
+{
+    int b0[2 * MFT_MAX_MODULES], b1[2 * MFT_MAX_MODULES], nb, i, st, same, stuck = w->stuck;
+    double d = 0.0;
+    mft_newton_opts on = *o;
+    mft_solve_info in;
+    mft_stability_info si;
+    memset(&in, 0, sizeof in);
+    memcpy(ps->x, x, sizeof(double) * (size_t)nx);
+    memcpy(ps->d0, w->d0, sizeof(double) * (size_t)M->nq);
+    nb = mft_fold_states(M, x, b0);
+    on.max_iter = MFT__POLISH_ITER;
+    st = mft__newton_run(M, load, x, nx, &on, 0, w, &in, NULL);
+    info->iterations += in.iterations;
+    for (i = 0; i < M->nq; ++i) if (fabs(x[i] - ps->x[i]) > d) d = fabs(x[i] - ps->x[i]);
+    same = st == MFT_OK && d <= MFT__POLISH_DIST && mft_fold_states(M, x, b1) == nb;
+    for (i = 0; same && i < nb; ++i) same = b0[i] == b1[i];
+    if (same) {
+        st = mft_stability(M, load, x, &si, NULL, NULL);
+        if (st == MFT_ERR_NOMEM) return st;
+        same = st == MFT_OK && si.stable;
+    }
+    if (same) {
+        info->res_norm = in.res_norm;
+        info->step_norm = in.step_norm;
+        w->stuck = 0;
+        return 1;
+    }
+    memcpy(x, ps->x, sizeof(double) * (size_t)nx);
+    memcpy(w->d0, ps->d0, sizeof(double) * (size_t)M->nq);
+    w->stuck = stuck;
+    st = mft__nws_residual(M, load, x, w->r, w->J, w);
+    return st == MFT_OK ? 0 : st;
 }
 
 /* mft_newton with a pseudo-transient run state ps (NULL: none): a relaxation
