@@ -3824,6 +3824,12 @@ typedef struct mft__nws {
     int       band;  /* 1: J, A, N2 are bands of the structured layout L     */
     mft__blay L;
     double   *re;    /* (ne) extended right-hand side / solution            */
+    int       window; /* > 0: a relaxation run gives up when its residual has
+                         not fallen below half its best for this many
+                         iterations (mft__qs_snap's stall test); 0: off     */
+    int       fin_iter; /* > 0: the Newton budget of each Newton run of
+                         mft__relax_finish (a snap: the ramp's own, not the
+                         snap's 200 x); 0: the run's max_iter               */
     int       stuck;  /* 1: the last relaxation run ended stuck: it closed a
                          limit cycle, or its last MFT__RELAX_STUCK iterations
                          did not reach a tenth of the best residual before
@@ -3843,6 +3849,7 @@ static void mft__nws_layout(mft__nws *w, void *mem, int nx)
     w->x0 = p; p += n; w->xc = p; p += n;
     w->piv = (int *)p;
     w->re = NULL;
+    w->window = w->fin_iter = 0;
 }
 
 static int mft__nws_layout_band(mft__nws *w, void *mem, const mft_model *M, int control)
@@ -3853,6 +3860,7 @@ static int mft__nws_layout_band(mft__nws *w, void *mem, const mft_model *M, int 
     if (mft__blay_dims(nx, &N, &d, &ne, &kl) != MFT_OK) return MFT_ERR_ARG;
     e = (size_t)ne; W = (size_t)(3 * kl + 1);
     w->band = 1;
+    w->window = w->fin_iter = 0;
     w->J = p; p += e * W;
     w->A = p; p += e * W;
     w->N2 = p; p += e * W;
@@ -4080,6 +4088,18 @@ typedef struct mft__ptc {
     double x[MFT_STATE_MAX_X + 1], d0[MFT_STATE_MAX_X + 1], xc[MFT_STATE_MAX_X + 1];
 } mft__ptc;
 
+/* The stall test of a snap's relaxation (mft__qs_snap, docs/MODEL.md §16):
+ * it gives up when its residual has not fallen below half its best for
+ * MFT__QS_SNAP_WINDOW times the ramp's Newton budget (a tenth of the
+ * snap's), at least MFT__QS_SNAP_WINDOW_MIN iterations */
+#define MFT__QS_SNAP_WINDOW 20
+#define MFT__QS_SNAP_WINDOW_MIN 1000
+static int mft__qs_window(int max_iter)
+{
+    return max_iter > MFT_NEWTON_MAX_ITER / MFT__QS_SNAP_WINDOW ? MFT_NEWTON_MAX_ITER
+           : (MFT__QS_SNAP_WINDOW * max_iter > MFT__QS_SNAP_WINDOW_MIN ? MFT__QS_SNAP_WINDOW * max_iter : MFT__QS_SNAP_WINDOW_MIN);
+}
+
 /* The status message of a relaxation caught in a limit cycle. */
 static void mft__cycle_msg(char *msg, int period, int it, double res)
 {
@@ -4122,6 +4142,10 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
     /* Newton polish (mft__relax_polish): mft_relax_stable's first runs (ps)
      * in two-ended-gap models */
     int polish = relax && ps && !(ps->it > 0) && mft__has_two_ended_gap(M);
+    /* the window stall test (w->window > 0, docs/MODEL.md §16): the best
+     * residual by halves and the iteration it was reached at */
+    double wbest = HUGE_VAL;
+    int wbest_it = 0;
     w->stuck = 0;
     if (!relax) ps = NULL;
     if (ps && ps->it > 0) memcpy(x, ps->x, sizeof(double) * (size_t)nx);
@@ -4147,6 +4171,7 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
         ps->it = 0;
     } else for (i = 0; i < nq; ++i) w->d0[i] = fabs(*mft__nws_diag(w, w->J, nx, i)) + 1e-12;
     res0 = res;
+    wbest = res; wbest_it = it0;
     for (it = it0; it < o->max_iter; ++it) {
         double f0 = mft__norm2sq(w->r, nx), alpha = 1.0, xn;
         info->iterations++;
@@ -4236,6 +4261,17 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
                 if (tau > tau_cap) tau = tau_cap;
                 if (tau > 1e12) tau = 1e12;
                 if (tau < 0.5) tau = 0.5;
+                if (w->window > 0) {
+                    if (rn < 0.5 * wbest) { wbest = rn; wbest_it = it + 1; }
+                    else if (it + 1 - wbest_it >= w->window) {
+                        res = rn; ++it;
+                        w->stuck = 1;
+                        (void)mft__fail(info->msg, MFT_ERR_NOT_CONVERGED,
+                                        "relaxation stalled at iteration %d (residual %.2g not halved in %d)", it, rn, w->window);
+                        MFT_RELAX_TRACE("cut", MFT_ERR_NOT_CONVERGED, it);
+                        break;
+                    }
+                }
             }
             else if (alpha < 1e-3 && rn > 0.999 * res) { res = rn; break; } /* stalled */
             res = rn;
@@ -4329,11 +4365,14 @@ static int mft__relax_finish(const mft_model *M, const mft_load *load, double *x
 {
     int b0[2 * MFT_MAX_MODULES], b1[2 * MFT_MAX_MODULES], nb, i, st, same;
     mft_stability_info si;
-    mft_newton_opts o1 = *o;
+    mft_newton_opts o1 = *o, on = *o;
     int k;
+    char msg[MFT_MSG_LEN]; /* why the relaxation failed: kept if the finish fails too */
+    memcpy(msg, info->msg, sizeof msg);
+    if (w->fin_iter > 0 && w->fin_iter < on.max_iter) on.max_iter = w->fin_iter;
     memcpy(w->x0, x, sizeof(double) * (size_t)nx);
     nb = mft_fold_states(M, x, b0);
-    st = mft__newton_run(M, load, x, nx, o, 0, w, info, NULL);
+    st = mft__newton_run(M, load, x, nx, &on, 0, w, info, NULL);
     if (st == MFT_ERR_NOT_CONVERGED) st = mft__newton_run(M, load, x, nx, o, 1, w, info, NULL);
     /* Newton's line search can stall at one phase of a cycle and not at
      * another: step along the damped flow from the relaxed point, one
@@ -4343,7 +4382,7 @@ static int mft__relax_finish(const mft_model *M, const mft_load *load, double *x
     for (k = 0; k < 16 && st == MFT_ERR_NOT_CONVERGED; ++k) {
         (void)mft__newton_run(M, load, x, nx, &o1, 1, w, info, NULL);
         memcpy(w->xc, x, sizeof(double) * (size_t)nx); /* the walk point (xc is scratch between runs) */
-        st = mft__newton_run(M, load, x, nx, o, 0, w, info, NULL);
+        st = mft__newton_run(M, load, x, nx, &on, 0, w, info, NULL);
         if (st == MFT_ERR_NOT_CONVERGED) memcpy(x, w->xc, sizeof(double) * (size_t)nx);
     }
     same = st == MFT_OK && mft_fold_states(M, x, b1) == nb;
@@ -4354,6 +4393,7 @@ static int mft__relax_finish(const mft_model *M, const mft_load *load, double *x
     }
     if (same) return MFT_OK;
     memcpy(x, w->x0, sizeof(double) * (size_t)nx);
+    memcpy(info->msg, msg, sizeof msg);
     return st == MFT_ERR_NOMEM ? st : MFT_ERR_NOT_CONVERGED;
 }
 
@@ -4410,16 +4450,16 @@ static int mft__relax_polish(const mft_model *M, const mft_load *load, double *x
  * fallback relaxation of a Newton run resumes it (the caller's first
  * relaxation from the same start point) instead of starting again. */
 static mft_result mft__newton_ps(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
-                                 mft_solve_info *info, void *work, mft__ptc *ps);
+                                 mft_solve_info *info, void *work, mft__ptc *ps, int snap_iter);
 
 MFT__DEF mft_result mft_newton(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
                                mft_solve_info *info, void *work)
 {
-    return mft__newton_ps(M, load, x, opts, info, work, NULL);
+    return mft__newton_ps(M, load, x, opts, info, work, NULL, 0);
 }
 
 static mft_result mft__newton_ps(const mft_model *M, const mft_load *load, double *x, const mft_newton_opts *opts,
-                                 mft_solve_info *info, void *work, mft__ptc *ps)
+                                 mft_solve_info *info, void *work, mft__ptc *ps, int snap_iter)
 {
     mft_newton_opts o;
     mft_solve_info dummy;
@@ -4448,6 +4488,7 @@ static mft_result mft__newton_ps(const mft_model *M, const mft_load *load, doubl
         st = mft__nws_layout_band(&w, mem, M, load ? load->control : MFT_CONTROL_FORCE);
         if (st != MFT_OK) { if (!work) MFT_FREE(mem, M->alloc_ctx); info->status = st; return (mft_result)st; }
     } else mft__nws_layout(&w, mem, nx);
+    if (snap_iter > 0) { w.window = mft__qs_window(snap_iter); w.fin_iter = snap_iter; }
     if (o.relax) {
         info->relaxed = 1;
         st = mft__newton_run(M, load, x, nx, &o, 1, &w, info, ps);
@@ -5155,7 +5196,7 @@ static int mft__qs_snap(const mft_model *M, const mft_qs_opts *o, const mft_load
     int st;
     no.relax = 1;
     no.max_iter = no.max_iter > MFT_NEWTON_MAX_ITER / MFT__QS_SNAP_ITER ? MFT_NEWTON_MAX_ITER : MFT__QS_SNAP_ITER * no.max_iter;
-    st = mft_newton(M, ld, x, &no, inf, work);
+    st = mft__newton_ps(M, ld, x, &no, inf, work, NULL, o->newton.max_iter);
     if (st == MFT_OK) st = mft__step_admissible(M, ld, x, xprev);
     if (st != MFT_OK) memcpy(x, xprev, sizeof(double) * (size_t)nx);
     return st;
@@ -7900,7 +7941,7 @@ static mft_result mft__relax_stable_ws(const mft_model *M, const mft_load *load,
     nx = mft_model_nx(M, load ? load->control : MFT_CONTROL_FORCE);
     memcpy(xt, x, sizeof(double) * (size_t)nx);
     ps.it = 0;
-    st = mft__newton_ps(M, load, x, &o.newton, &inf, work, &ps);
+    st = mft__newton_ps(M, load, x, &o.newton, &inf, work, &ps, 0);
     if (st == MFT_ERR_NOMEM) return (mft_result)st; /* reported, not masked by the retry */
     {
         int it1 = inf.iterations;
@@ -7913,7 +7954,7 @@ static mft_result mft__relax_stable_ws(const mft_model *M, const mft_load *load,
             o2.relax = 0;
             o2.no_fallback = 0;
             memcpy(x, xt, sizeof(double) * (size_t)nx);
-            st = mft__newton_ps(M, load, x, &o2, &inf, work, &ps);
+            st = mft__newton_ps(M, load, x, &o2, &inf, work, &ps, 0);
             it1 += inf.iterations;
         }
         MFT_RELAX_TRACE("stable", st, it1);

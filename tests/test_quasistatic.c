@@ -238,6 +238,69 @@ static void test_invalid_configs(void)
 #undef CHK
 }
 
+/* A ramp that cannot converge: in this four-module face-gap tube (literal
+ * kinematics, SPC-default-SPC, D/E contact on, eps = 2.1e-4; the case of
+ * tests/fuzz/fuzz_drivers.c, rounded) the residual has a floor between
+ * 7.8e-7 and 1e-5 N, so with tol_res = 7.8e-7 (Gauss-Newton, max_iter 100)
+ * carrying the reference to the start load fails at every cut and at the
+ * floor's snap relaxation (200 x max_iter iterations). The snap's stall test
+ * (docs/MODEL.md §16) ends it when its residual has not halved for
+ * 20 x max_iter iterations: at best iteration + 2000 for max_iter 100, a
+ * tenth of the budget, with MFT_ERR_NOT_CONVERGED and a message saying so.
+ * With tol_res = 1e-5, above the floor, the same ramp runs all its steps. */
+static void hopeless_model(mft_model *M)
+{
+    mft_config c;
+    char msg[160];
+    memset(&c, 0, sizeof c);
+    c.n_modules = 4; c.R = 2.14; c.l = 3.28; c.beta_deg = 51.2; c.eps = 2.1e-4; c.end_s = 0.04;
+    c.contact_de = MFT_CONTACT_DE_ON; c.kinematics = MFT_KIN_LITERAL;
+    c.connector[0] = c.connector[2] = MFT_CON_SPC; c.connector[1] = MFT_CON_DEFAULT;
+    c.hand[0] = c.hand[3] = MFT_HAND_MIRRORED; c.hand[1] = c.hand[2] = MFT_HAND_STANDARD;
+    if (mft_model_init(M, &c, msg, sizeof msg) != MFT_OK) { printf("model: %s\n", msg); exit(2); }
+}
+static int hopeless_ramp(const mft_model *M, int max_iter, double tol_res, mft_history *h)
+{
+    mft_qs_opts o;
+    memset(&o, 0, sizeof o);
+    o.nsteps = 12;
+    o.load_start.Fz = 0.58;
+    o.load_end.Fz = 0.74; o.load_end.M = -0.44;
+    o.newton.solver = MFT_SOLVER_GN_CHOLESKY; o.newton.max_iter = max_iter; o.newton.relax = 1;
+    o.newton.tol_res = tol_res; o.newton.tol_step = 3.3e-7; o.newton.lm = 2.3e-11;
+    mft_history_alloc(h, M, MFT_CONTROL_FORCE, o.nsteps + 1);
+    return mft_quasistatic(M, &o, h, NULL);
+}
+static void test_hopeless_snap(void)
+{
+    mft_model M;
+    mft_history h;
+    int mi[2] = {100, 200}, k;
+    TEST_SECTION("a snap relaxation that cannot converge stops at its stall test, a tenth of its budget");
+    hopeless_model(&M);
+    for (k = 0; k < 2; ++k) {
+        const char *p;
+        int at = -1, win = -1;
+        double r = 0.0;
+        EXPECT_EQ_INT(hopeless_ramp(&M, mi[k], 7.8e-7, &h), MFT_ERR_NOT_CONVERGED);
+        printf("   max_iter %d: %s\n", mi[k], h.msg);
+        EXPECT_EQ_INT(h.status, MFT_ERR_NOT_CONVERGED);
+        EXPECT_EQ_INT(h.failed_step, 0);
+        EXPECT_EQ_INT(h.count, 0);
+        p = strstr(h.msg, "relaxation stalled at iteration ");
+        EXPECT_TRUE(p != NULL && strstr(h.msg, "carrying the reference to load_start") == h.msg);
+        if (p) EXPECT_EQ_INT(sscanf(p, "relaxation stalled at iteration %d (residual %lf not halved in %d)", &at, &r, &win), 3);
+        EXPECT_EQ_INT(win, 20 * mi[k]);
+        /* stopped within one window of its best, far short of the budget */
+        EXPECT_TRUE(at >= win && at <= 2 * win && at < 200 * mi[k] / 5);
+        EXPECT_TRUE(r > 7.8e-7);
+        mft_history_free(&h);
+    }
+    EXPECT_EQ_INT(hopeless_ramp(&M, 100, 1e-5, &h), MFT_OK);
+    EXPECT_EQ_INT(h.count, 13);
+    mft_history_free(&h);
+}
+
 int main(void)
 {
     printf("test_quasistatic (mft %s)\n", mft_version());
@@ -245,5 +308,6 @@ int main(void)
     test_force_ramp(MFT_CONFORM_DEFAULT);
     test_failure_keeps_history();
     test_invalid_configs();
+    test_hopeless_snap();
     return mft_test_report();
 }
