@@ -3825,7 +3825,7 @@ typedef struct mft__nws {
     mft__blay L;
     double   *re;    /* (ne) extended right-hand side / solution            */
     int       window; /* > 0: a relaxation run gives up when its residual has
-                         not fallen below half its best for this many
+                         stayed within 0.5 .. 10 x its best for this many
                          iterations (mft__qs_snap's stall test); 0: off     */
     int       fin_iter; /* > 0: the Newton budget of each Newton run of
                          mft__relax_finish (a snap: the ramp's own, not the
@@ -4089,9 +4089,11 @@ typedef struct mft__ptc {
 } mft__ptc;
 
 /* The stall test of a snap's relaxation (mft__qs_snap, docs/MODEL.md §16):
- * it gives up when its residual has not fallen below half its best for
- * MFT__QS_SNAP_WINDOW times the ramp's Newton budget (a tenth of the
- * snap's), at least MFT__QS_SNAP_WINDOW_MIN iterations */
+ * it gives up when its residual has stayed flat, neither below half its
+ * best nor above 10 x it (a passage past the ghost of a vanished
+ * equilibrium lifts it above), for MFT__QS_SNAP_WINDOW times the ramp's
+ * Newton budget (a tenth of the snap's), at least MFT__QS_SNAP_WINDOW_MIN
+ * iterations */
 #define MFT__QS_SNAP_WINDOW 20
 #define MFT__QS_SNAP_WINDOW_MIN 1000
 static int mft__qs_window(int max_iter)
@@ -4143,7 +4145,8 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
      * in two-ended-gap models */
     int polish = relax && ps && !(ps->it > 0) && mft__has_two_ended_gap(M);
     /* the window stall test (w->window > 0, docs/MODEL.md §16): the best
-     * residual by halves and the iteration it was reached at */
+     * residual by halves, and the iteration from which the residual has
+     * stayed within 0.5 .. 10 x it */
     double wbest = HUGE_VAL;
     int wbest_it = 0;
     w->stuck = 0;
@@ -4262,12 +4265,15 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
                 if (tau > 1e12) tau = 1e12;
                 if (tau < 0.5) tau = 0.5;
                 if (w->window > 0) {
+                    /* wbest_it: where the residual last halved its best or
+                     * rose above 10 x it (the escape from a ghost) */
                     if (rn < 0.5 * wbest) { wbest = rn; wbest_it = it + 1; }
+                    else if (rn > 10.0 * wbest) wbest_it = it + 1;
                     else if (it + 1 - wbest_it >= w->window) {
                         res = rn; ++it;
                         w->stuck = 1;
                         (void)mft__fail(info->msg, MFT_ERR_NOT_CONVERGED,
-                                        "relaxation stalled at iteration %d (residual %.2g not halved in %d)", it, rn, w->window);
+                                        "relaxation stalled at iteration %d (residual %.2g flat for %d)", it, rn, w->window);
                         MFT_RELAX_TRACE("cut", MFT_ERR_NOT_CONVERGED, it);
                         break;
                     }

@@ -244,8 +244,9 @@ static void test_invalid_configs(void)
  * 7.8e-7 and 1e-5 N, so with tol_res = 7.8e-7 (Gauss-Newton, max_iter 100)
  * carrying the reference to the start load fails at every cut and at the
  * floor's snap relaxation (200 x max_iter iterations). The snap's stall test
- * (docs/MODEL.md §16) ends it when its residual has not halved for
- * 20 x max_iter iterations: at best iteration + 2000 for max_iter 100, a
+ * (docs/MODEL.md §16) ends it when its residual has stayed flat (within
+ * 0.5 .. 10 x its best) for 20 x max_iter iterations: for max_iter 100 at
+ * iteration 2131 of the 20000, a
  * tenth of the budget, with MFT_ERR_NOT_CONVERGED and a message saying so.
  * With tol_res = 1e-5, above the floor, the same ramp runs all its steps. */
 static void hopeless_model(mft_model *M)
@@ -289,7 +290,7 @@ static void test_hopeless_snap(void)
         EXPECT_EQ_INT(h.count, 0);
         p = strstr(h.msg, "relaxation stalled at iteration ");
         EXPECT_TRUE(p != NULL && strstr(h.msg, "carrying the reference to load_start") == h.msg);
-        if (p) EXPECT_EQ_INT(sscanf(p, "relaxation stalled at iteration %d (residual %lf not halved in %d)", &at, &r, &win), 3);
+        if (p) EXPECT_EQ_INT(sscanf(p, "relaxation stalled at iteration %d (residual %lf flat for %d)", &at, &r, &win), 3);
         EXPECT_EQ_INT(win, 20 * mi[k]);
         /* stopped within one window of its best, far short of the budget */
         EXPECT_TRUE(at >= win && at <= 2 * win && at < 200 * mi[k] / 5);
@@ -301,6 +302,40 @@ static void test_hopeless_snap(void)
     mft_history_free(&h);
 }
 
+/* The stall test leaves slow snaps alone: past a limit point the flow
+ * passes the ghost of the vanished equilibrium for thousands of iterations
+ * with its residual above 10 x its best (docs/MODEL.md §16). The Table S1
+ * six-module tube from 2.0 to 2.5 N in 1 mN steps (default Newton budget:
+ * window 1200, snap budget 12000) snaps at 2.199 N in 6550 iterations and at
+ * 2.205 N in 1636, and runs all 500 steps. */
+static void test_slow_snap_kept(void)
+{
+    mft_model M;
+    mft_config c = mft_config_default();
+    mft_qs_opts o;
+    mft_history h;
+    char msg[160];
+    int i, nlong = 0, imax = 0;
+    TEST_SECTION("snaps longer than the stall test's window are not cut");
+    c.n_modules = 6;
+    EXPECT_EQ_INT(mft_model_init(&M, &c, msg, sizeof msg), MFT_OK);
+    memset(&o, 0, sizeof o);
+    o.nsteps = 500;
+    o.load_start.Fz = 2.0;
+    o.load_end.Fz = 2.5;
+    mft_history_alloc(&h, &M, MFT_CONTROL_FORCE, o.nsteps + 1);
+    EXPECT_EQ_INT(mft_quasistatic(&M, &o, &h, NULL), MFT_OK);
+    EXPECT_EQ_INT(h.count, 501);
+    for (i = 0; i < h.count; ++i) {
+        if (h.rec[i].relaxed && h.rec[i].iterations > 1200) ++nlong;
+        if (h.rec[i].iterations > imax) imax = h.rec[i].iterations;
+    }
+    printf("   %d records reached by a relaxation of more than 1200 iterations (longest %d)\n", nlong, imax);
+    EXPECT_EQ_INT(nlong, 2);
+    EXPECT_TRUE(imax > 5 * 1200);
+    mft_history_free(&h);
+}
+
 int main(void)
 {
     printf("test_quasistatic (mft %s)\n", mft_version());
@@ -309,5 +344,6 @@ int main(void)
     test_failure_keeps_history();
     test_invalid_configs();
     test_hopeless_snap();
+    test_slow_snap_kept();
     return mft_test_report();
 }
