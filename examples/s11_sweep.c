@@ -54,7 +54,7 @@ int main(int argc, char **argv)
 
     if ((i = ex_check_args(argc, argv, "usage: s11_sweep [--quiet] [outdir]   (default out/)\n", "--quiet")) >= 0)
         return i;
-    for (i = 1; i < argc; ++i) /* [--quiet] [outdir]: --quiet accepted, the sweep takes ~0.1 s */
+    for (i = 1; i < argc; ++i) /* [--quiet] [outdir]: --quiet accepted, the sweep takes ~0.02 s */
         if (strcmp(argv[i], "--quiet")) dir = argv[i];
     if (!ex_mkdir_p(dir)) return 1;
     cfg.n_modules = 4;
