@@ -10321,7 +10321,11 @@ static int mft__cft_dc_seg_at(const mft__cft_dc *D, int j)
 }
 
 /* snap fold j at the present force to the first segment with g > 0 in the
- * direction dir; returns 0 if there is none */
+ * direction dir; returns 0 if there is none. With friction the fold is put
+ * at that segment's entry (its breakpoint) and the march takes it on from
+ * there with the force the crosshead leaves: each fold of a snap keeps its
+ * direction (docs/CALIBRATION.md §2); without friction both reach the same
+ * equilibrium. */
 static int mft__cft_dc_snap(mft__cft_dc *D, int j)
 {
     const mft_law *L = D->E->law;
@@ -10331,7 +10335,7 @@ static int mft__cft_dc_snap(mft__cft_dc *D, int j)
         for (s = D->seg[j] + 1; s < ns; ++s) {
             double lo = w0 + L->brk[s - 1], g = S * L->k[s] + D->A, hi = s + 1 < ns ? w0 + L->brk[s] : HUGE_VAL, w;
             if (!(g > 0.0)) continue;
-            w = lo + (D->F - mft__cft_dc_G(D, j, lo)) / g;
+            w = D->Ff > 0.0 ? lo : lo + (D->F - mft__cft_dc_G(D, j, lo)) / g;
             if (w >= lo && w < hi) { D->w[j] = w; D->seg[j] = s; return 1; }
         }
         return 0;
@@ -10341,6 +10345,7 @@ static int mft__cft_dc_snap(mft__cft_dc *D, int j)
         if (!(g > 0.0)) continue;
         if (hi <= 0.0) break;
         w = hi + (D->F - mft__cft_dc_G(D, j, hi)) / g;
+        if (D->Ff > 0.0) { D->w[j] = hi; D->seg[j] = s; return 1; }
         if (w < hi && w >= lo) {
             if (w <= 0.0) { D->w[j] = 0.0; D->seg[j] = -1; } else { D->w[j] = w; D->seg[j] = s; }
             return 1;
@@ -10349,6 +10354,37 @@ static int mft__cft_dc_snap(mft__cft_dc *D, int j)
     D->w[j] = 0.0; /* into contact */
     D->seg[j] = -1;
     return 1;
+}
+
+/* friction, a sliding fold on a segment with g < 0 and the chain unstable
+ * with every sliding fold free: the fold furthest into its segment in its
+ * sliding direction s leads (ties: the lowest index); its motion moves F
+ * against s, so every other fold sliding in direction s sticks (one with
+ * g > 0 would reverse; one with g < 0 could follow, but the uniform path is
+ * unstable in the limit of a small viscosity, docs/CALIBRATION.md §2).
+ * Returns the number of folds stuck (0: the chain snaps as without
+ * friction). */
+static int mft__cft_dc_localise(mft__cft_dc *D)
+{
+    const mft_law *L = D->E->law;
+    double w0 = D->E->w0, best = -HUGE_VAL;
+    int j, lead = -1, nst = 0;
+    for (j = 0; j < D->nf; ++j) {
+        int s = D->seg[j];
+        double a;
+        if (s < 0 || D->stk[j] || !(D->gs[s] < 0.0)) continue;
+        a = D->fr[j] > 0.0 ? D->w[j] - (s > 0 ? w0 + L->brk[s - 1] : 0.0)
+                           : (s + 1 < L->nseg ? w0 + L->brk[s] : HUGE_VAL) - D->w[j];
+        if (a > best) { best = a; lead = j; }
+    }
+    if (lead < 0) return 0;
+    for (j = 0; j < D->nf; ++j)
+        if (j != lead && D->seg[j] >= 0 && !D->stk[j] && D->fr[j] * D->fr[lead] > 0.0) {
+            D->stk[j] = 1;
+            D->fr[j] = 0.0;
+            ++nst;
+        }
+    return nst;
 }
 
 /* a fold at distance n from its next breakpoint, moving d != 0 per unit of
@@ -10396,6 +10432,7 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
                 if (!mft__cft_dc_rigid(D, num, x)) return MFT_OK;
                 continue;
             }
+            if (D->Ff > 0.0 && mft__cft_dc_localise(D)) continue;
             if (D->Ff > 0.0) D->fr[neg] = D->dir[neg] >= 0 ? D->Ff : -D->Ff;
             if (!mft__cft_dc_snap(D, neg)) return MFT_ERR_LAW_UNSTABLE;
             continue;

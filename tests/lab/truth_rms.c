@@ -108,11 +108,6 @@ int main(int argc, char **argv)
         else if (np < 256) paths[np++] = argv[i];
     }
     if (mft_cal_load_files(&d, np, paths, &ro, NULL)) { printf("truth_rms/noise n/a: %s\n", d.msg); return 1; }
-    if (d.control && T.eff[MFT_CAL_P_FRICTION] > 0.0) {
-        printf("truth_rms/noise n/a: friction under displacement control is not in mft_cft_simulate\n");
-        mft_cal_data_free(&d);
-        return 0;
-    }
     absr = (double *)malloc(sizeof(double) * (size_t)d.n);
     for (tr = 0; tr < d.ntrial && absr; ++tr) {
         double s;
