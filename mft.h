@@ -10406,11 +10406,11 @@ static int mft__cft_dc_sooner(double n, double d, double *lam)
  * Folds stuck by friction carry no motion (like contact) and slide when
  * the force reaches G_j(w_j) +- Ff in the direction of dF; a sliding fold
  * whose move would reverse it sticks instead (docs/CALIBRATION.md §2). */
-static int mft__cft_dc_march(mft__cft_dc *D, double x)
+static int mft__cft_dc_march(mft__cft_dc *D, double xend)
 {
     const mft_law *L = D->E->law;
-    double w0 = D->E->w0;
-    int it, j, nf = D->nf, maxev = 32 + 8 * nf * L->nseg, fresh = -1;
+    double w0 = D->E->w0, x = xend;
+    int it, j, nf = D->nf, maxev = 32 + 8 * nf * L->nseg, fresh = -1, held = 0;
     if (D->Ff > 0.0) maxev += 8 * nf;
     mft__cft_dc_slopes(D);
     for (it = 0; it < maxev; ++it) {
@@ -10429,10 +10429,15 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
         }
         if (!((nneg == 0 && Ct > 0.0) || (nneg == 1 && Ct < 0.0))) {
             if (nneg == 0) { /* no fold sliding, rigid machine */
-                if (!mft__cft_dc_rigid(D, num, x)) return MFT_OK;
-                continue;
+                if (mft__cft_dc_rigid(D, num, x)) continue;
+                if (held) { x = xend; held = 0; continue; }
+                return MFT_OK;
             }
             if (D->Ff > 0.0 && mft__cft_dc_localise(D)) continue;
+            if (D->Ff > 0.0 && !held) { /* the snap settles where the crosshead is now */
+                x = sumw + D->C * D->F + D->d0;
+                held = 1;
+            }
             if (D->Ff > 0.0) D->fr[neg] = D->dir[neg] >= 0 ? D->Ff : -D->Ff;
             if (!mft__cft_dc_snap(D, neg)) return MFT_ERR_LAW_UNSTABLE;
             continue;
@@ -10484,7 +10489,10 @@ static int mft__cft_dc_march(mft__cft_dc *D, double x)
             if (dw[j] > 0.0) D->dir[j] = 1;
             else if (dw[j] < 0.0) D->dir[j] = -1;
         }
-        if (ev < 0) return MFT_OK;
+        if (ev < 0) {
+            if (held) { x = xend; held = 0; continue; }
+            return MFT_OK;
+        }
         fresh = kind >= 5 ? ev : -1;
         if (kind == 1) { D->w[ev] = w0 + L->brk[D->seg[ev]]; D->seg[ev]++; }
         else if (kind == 2) { D->seg[ev]--; D->w[ev] = w0 + L->brk[D->seg[ev]]; }
@@ -10518,13 +10526,45 @@ static void mft__cft_dc_init(mft__cft_dc *D, mft__cft_env *E, int nf, double st[
     }
 }
 
-static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, const double *t,
-                             const double *x, double *F, double *w_out, double W, double C, double d0)
+static double mft__cal_select_k(double *v, int n, int k);
+
+/* Friction under displacement control: the crosshead record read as the
+ * command plus white sensor noise. A chain whose folds all stick behind a
+ * rigid machine turns any reversal of x into a force step of 2 Ff, so a
+ * reversal within the record's noise band is noise: xf holds the last
+ * extreme until x has come back by more than the band
+ *   band = 2 a s,  s = 1.4826 median|x_{i+1} - 2 x_i + x_{i-1}| / sqrt 6,
+ *   a = sqrt(2 ln(100 n))
+ * (the second differences of a ramp vanish, those of white noise of SD s
+ * have SD sqrt(6) s; by the Chernoff bound P(|e| > a s) <= exp(-a^2 / 2),
+ * all n samples lie within a s of the command with probability >= 99 %).
+ * A record without noise has band 0 and xf = x. xf and the scratch d2
+ * hold n doubles each. docs/CALIBRATION.md §2. */
+static void mft__cft_dc_denoise(const double *x, int n, double *xf, double *d2)
+{
+    double band = 0.0, xe = n > 0 ? x[0] : 0.0;
+    int i, sgn = 0;
+    if (n >= 8) {
+        for (i = 1; i + 1 < n; ++i) d2[i - 1] = fabs(x[i + 1] - 2.0 * x[i] + x[i - 1]);
+        band = 2.0 * sqrt(2.0 * log(100.0 * n)) * 1.4826 * mft__cal_select_k(d2, n - 2, (n - 2) / 2) / sqrt(6.0);
+    }
+    for (i = 0; i < n; ++i) {
+        double dx = x[i] - xe;
+        if (sgn == 0 ? fabs(dx) > band : dx * sgn >= 0.0 || -dx * sgn > band) {
+            if (dx != 0.0) sgn = dx > 0.0 ? 1 : -1;
+            xe = x[i];
+        }
+        xf[i] = xe;
+    }
+}
+
+/* the march of mft__cft_sim_disp along the crosshead history x */
+static int mft__cft_dc_run(mft__cft_env *E, const mft_cft_model *m, int n, const double *t, const double *x,
+                           double *F, double *w_out, double W, double C, double d0, int rate, int nsub)
 {
     mft__cft_dc D;
     double st[MFT_CAL_MAX_FOLDS][3];
-    int i, j, k, nf = m->folds, rate = t && (E->c > 0.0 || E->kv > 0.0), nsub, rc;
-    nsub = rate ? (m->substeps > 0 ? (m->substeps < 10 ? 1 << m->substeps : 1024) : 8) : 1;
+    int i, j, k, nf = m->folds, rc;
     /* at rest at F = 0, then quasi-statically to the first position */
     mft__cft_start(E, m, 0.0, W, st);
     if (!E->ok) return MFT_ERR_LAW_UNSTABLE;
@@ -10556,6 +10596,22 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
         (void)sumw;
     }
     return MFT_OK;
+}
+
+static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, const double *t,
+                             const double *xr, double *F, double *w_out, double W, double C, double d0)
+{
+    double *xf = NULL;
+    int rate = t && (E->c > 0.0 || E->kv > 0.0), nsub, rc;
+    nsub = rate ? (m->substeps > 0 ? (m->substeps < 10 ? 1 << m->substeps : 1024) : 8) : 1;
+    if (E->Ff > 0.0 && n > 0) { /* the record's noise band (friction only) */
+        xf = (double *)MFT_MALLOC(sizeof(double) * 2 * (size_t)n, NULL);
+        if (!xf) return MFT_ERR_NOMEM;
+        mft__cft_dc_denoise(xr, n, xf, xf + n);
+    }
+    rc = mft__cft_dc_run(E, m, n, t, xf ? xf : xr, F, w_out, W, C, d0, rate, nsub);
+    if (xf) MFT_FREE(xf, NULL);
+    return rc;
 }
 
 /* 1 if every v[0..n-1] is finite (v - v is 0 exactly then, NaN else);

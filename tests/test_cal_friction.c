@@ -270,6 +270,116 @@ static void test_hold_rigid_two_folds(void)
     EXPECT_TRUE(F[300] > 0.0 && F[300] < F[60]);
 }
 
+/* three identical folds of a softening law behind a rigid machine, the
+ * crosshead drawn open (docs/CALIBRATION.md section 2, friction under
+ * displacement control). Closed forms, with S = 2 pi R:
+ *   A  all three slide open:       F = S k1 x / 3 + Ff,  up to x = 3 l1;
+ *   B  one fold leads down its negative slope, the others stick at l1:
+ *      F = S (f1 + k2 (x - 3 l1)) + Ff, until F has fallen by 2 Ff, at
+ *      x_r = 3 l1 + 2 Ff / (S |k2|), where the stuck folds slide closed;
+ *   snap (2 / (S k1) > 1 / (S |k2|)), settled at x_r: the leader slides
+ *      open on the open branch, the others closed on the closed one,
+ *      S k1 w_c - Ff = S (f2 + k3 (w_L - l2)) + Ff,  w_L + 2 w_c = x_r;
+ *   C  on from x_r the closed folds stick (their motion reverses) and the
+ *      leader slides: F = F_r + S k3 (x - x_r), until F_r + 2 Ff;
+ *   D  all slide open: dF/dx = 1 / (1 / (S k3) + 2 / (S k1)).
+ * Without friction's stick the chain would snap at the peak; a snap
+ * settled at the next sample's crosshead position instead of x_r would
+ * leave the closed folds sliding there, F = S k1 w_c' - Ff. */
+static void test_three_folds_snap(void)
+{
+    mft_cft_model m;
+    double k[3] = {0.5, -0.3, 0.5}, brk[2] = {0.3, 0.9}, S = 2.0 * PI_ * 2.0, Ff = 0.2;
+    double f1 = k[0] * brk[0], f2 = f1 + k[1] * (brk[1] - brk[0]), xr = 3.0 * brk[0] + 2.0 * Ff / (S * -k[1]);
+    double wL = (0.5 * k[0] * xr - 2.0 * Ff / S - f2 + k[2] * brk[1]) / (0.5 * k[0] + k[2]), wc = 0.5 * (xr - wL);
+    double Fr = S * k[0] * wc - Ff, xc = xr + 2.0 * Ff / (S * k[2]), kD = 1.0 / (1.0 / (S * k[2]) + 2.0 / (S * k[0]));
+    double x[400], F[400], w[1200], eA = 0.0, eB = 0.0, eC = 0.0, eD = 0.0, estick = 0.0, FD0 = 0.0, xD0 = 0.0;
+    int i, n = 300, rc, nA = 0, nB = 0, nC = 0, nD = 0;
+    TEST_SECTION("three folds, softening law, rigid machine: stick, localised descent, snap settled in place");
+    EXPECT_TRUE(wL > brk[1] && wc > 0.0 && wc < brk[0]); /* the closed form's own branch conditions */
+    memset(&m, 0, sizeof m);
+    EXPECT_EQ_INT(mft_law_trilinear(&m.law, k, brk), MFT_OK);
+    m.folds = 3;
+    m.R = 2.0;
+    m.control = 1;
+    m.effect[MFT_CAL_P_FRICTION] = Ff;
+    for (i = 0; i < n; ++i) x[i] = 1.4 * i / (n - 1);
+    rc = mft_cft_simulate(&m, n, NULL, x, F, w);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    for (i = 1; i < n; ++i) {
+        double e, *wi = w + 3 * i;
+        if (x[i] <= 3.0 * brk[0]) {
+            e = fabs(F[i] - (S * k[0] * x[i] / 3.0 + Ff)); if (e > eA) eA = e; ++nA;
+        } else if (x[i] < xr) {
+            e = fabs(F[i] - (S * (f1 + k[1] * (x[i] - 3.0 * brk[0])) + Ff)); if (e > eB) eB = e; ++nB;
+            e = fabs(wi[1] - brk[0]) + fabs(wi[2] - brk[0]); if (e > estick) estick = e;
+        } else if (x[i] < xc) {
+            e = fabs(F[i] - (Fr + S * k[2] * (x[i] - xr))); if (e > eC) eC = e; ++nC;
+            e = fabs(wi[1] - wc) + fabs(wi[2] - wc); if (e > estick) estick = e;
+        } else if (x[i] > xc + 0.01) {
+            if (!nD) { FD0 = F[i]; xD0 = x[i]; }
+            else { e = fabs(F[i] - (FD0 + kD * (x[i] - xD0))); if (e > eD) eD = e; }
+            ++nD;
+        }
+    }
+    EXPECT_TRUE(nA > 50 && nB > 5 && nC > 5 && nD > 50);
+    EXPECT_NEAR(eA, 0.0, 1e-9);
+    EXPECT_NEAR(eB, 0.0, 1e-9);  /* one fold alone on k2 (three together: slope S k2 / 3) */
+    EXPECT_NEAR(estick, 0.0, 1e-9);
+    EXPECT_NEAR(eC, 0.0, 1e-9);  /* the snap settled at x_r, then the leader alone on k3 */
+    EXPECT_NEAR(eD, 0.0, 1e-9);
+}
+
+/* a deterministic standard normal draw (sum of 12 uniforms - 6) */
+static double pseudo_normal(unsigned *s)
+{
+    double z = -6.0;
+    int i;
+    for (i = 0; i < 12; ++i) {
+        *s = *s * 1664525u + 1013904223u;
+        z += (*s >> 8) / 16777216.0;
+    }
+    return z;
+}
+
+/* one linear fold behind a rigid machine, the crosshead record with white
+ * sensor noise of SD s: loaded, held, unloaded. A reversal inside the
+ * record's noise band is noise (the band 2 s sqrt(2 ln(100 n)), s from
+ * the second differences), so the held force stays on the opening line
+ * S k x + Ff (to S k times the band) instead of flipping by 2 Ff with the
+ * noise's sign; the unloading, a reversal far beyond the band, still
+ * drops the force by 2 Ff. */
+static void test_noisy_hold(void)
+{
+    mft_cft_model m;
+    double x[700], F[700], S = 2.0 * PI_ * 2.0, k = 0.5, Ff = 0.3, s = 1e-4, X = 1.0, jump = 0.0, band;
+    double eup = 0.0, edn = 0.0;
+    unsigned seed = 12345u;
+    int i, n = 700, rc;
+    TEST_SECTION("one fold, rigid machine, noisy crosshead record: a hold does not flip the force by 2 Ff");
+    linear_setup(&m, k, Ff, 0.0);
+    for (i = 0; i < n; ++i) {
+        double c = i <= 100 ? X * i / 100.0 : i <= 500 ? X : X - 0.005 * (i - 500);
+        x[i] = c + s * pseudo_normal(&seed);
+    }
+    band = 2.0 * s * sqrt(2.0 * log(100.0 * n));
+    rc = mft_cft_simulate(&m, n, NULL, x, F, NULL);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    for (i = 101; i <= 500; ++i) {
+        double e = fabs(F[i] - (S * k * X + Ff));
+        if (e > eup) eup = e;
+        if (fabs(F[i] - F[i - 1]) > jump) jump = fabs(F[i] - F[i - 1]);
+    }
+    for (i = 503; i < n; ++i) {
+        double e = fabs(F[i] - (S * k * x[i] - Ff));
+        if (e > edn) edn = e;
+    }
+    EXPECT_TRUE(eup < 2.0 * S * k * band);
+    EXPECT_TRUE(jump < 0.1 * Ff);
+    EXPECT_TRUE(edn < 2.0 * S * k * band); /* closing on S k x - Ff */
+    EXPECT_NEAR(F[100] - F[503], 2.0 * Ff + S * k * (x[100] - x[503]), 2.0 * S * k * band);
+}
+
 int main(void)
 {
     test_linear_rigid();
@@ -279,5 +389,7 @@ int main(void)
     test_dF_dFf();
     test_hold_damping();
     test_hold_rigid_two_folds();
+    test_three_folds_snap();
+    test_noisy_hold();
     return mft_test_report();
 }
