@@ -10538,16 +10538,20 @@ static double mft__cal_select_k(double *v, int n, int k);
  * (the second differences of a ramp vanish, those of white noise of SD s
  * have SD sqrt(6) s; by the Chernoff bound P(|e| > a s) <= exp(-a^2 / 2),
  * all n samples lie within a s of the command with probability >= 99 %).
- * A record without noise has band 0 and xf = x. xf and the scratch d2
+ * A record that repeats a value at one sample in ten or more is a command
+ * without noise (sensor noise does not repeat its values; a staircase
+ * would read as noise): band 0 and xf = x, as for a record without noise. xf and the scratch d2
  * hold n doubles each. docs/CALIBRATION.md §2. */
 static void mft__cft_dc_denoise(const double *x, int n, double *xf, double *d2)
 {
     double band = 0.0, xe = n > 0 ? x[0] : 0.0;
     int i, sgn = 0;
-    if (n >= 8) {
+    for (i = 1; i < n; ++i) sgn += x[i] == x[i - 1];
+    if (n >= 8 && 10 * sgn < n - 1) { /* else a command that holds its values exactly: no noise */
         for (i = 1; i + 1 < n; ++i) d2[i - 1] = fabs(x[i + 1] - 2.0 * x[i] + x[i - 1]);
         band = 2.0 * sqrt(2.0 * log(100.0 * n)) * 1.4826 * mft__cal_select_k(d2, n - 2, (n - 2) / 2) / sqrt(6.0);
     }
+    sgn = 0;
     for (i = 0; i < n; ++i) {
         double dx = x[i] - xe;
         if (sgn == 0 ? fabs(dx) > band : dx * sgn >= 0.0 || -dx * sgn > band) {

@@ -378,6 +378,14 @@ static void test_noisy_hold(void)
     EXPECT_TRUE(jump < 0.1 * Ff);
     EXPECT_TRUE(edn < 2.0 * S * k * band); /* closing on S k x - Ff */
     EXPECT_NEAR(F[100] - F[503], 2.0 * Ff + S * k * (x[100] - x[503]), 2.0 * S * k * band);
+    /* a staircase command (each level held 3 samples, its steps a large
+     * part of the second differences) is a record without noise: the one
+     * step back is a reversal, F = S k x - Ff after it */
+    for (i = 0; i < 36; ++i) x[i] = i < 33 ? 0.1 * (i / 3) : 0.9;
+    rc = mft_cft_simulate(&m, 36, NULL, x, F, NULL);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    EXPECT_NEAR(F[32], S * k * 1.0 + Ff, 1e-12);
+    EXPECT_NEAR(F[35], S * k * 0.9 - Ff, 1e-12);
 }
 
 int main(void)
