@@ -236,6 +236,37 @@ class Chain:
         self._commit(wstart, dt)
         return F
 
+    def disp_sample(self, xp, x, dt, F):
+        """the crosshead from xp to x (linear) over one sample interval dt:
+        substeps() implicit steps; returns F. With friction and no rate
+        effect the stick and slip of the folds depend on the path, which one
+        relaxation per sample does not follow: in the softening segment it
+        lets every fold slide a while before all but one stick (the force
+        then sits up to 0.3 N from the limit of small steps on seed 5), and
+        after a jump of the crosshead a fold can slide past the force the
+        chain settles at and stick inside its band. An interval in which a
+        fold slides on its softening segment, one changes phase, or one that
+        moved ends off its sliding line is redone in 256 steps (256 agree
+        with 1024 to 0.0005 N through the first snap of seed 5)"""
+        m = self.substeps()
+        if self.Ff > 0.0 and m == 1:
+            saved = [(fd.w, fd.q) for fd in self.folds]
+            before = self.states()
+            F1 = self.step_disp(x, dt, F)
+            after = self.states()
+            slid = any(a == "s" and fd.w != w for a, fd, (w, _) in zip(after, self.folds, saved))
+            off = any(fd.w != w and fd.w > 0.0 and
+                      abs(abs(F1 - self.Lc * fd.law.f(fd.w)) - self.Ff) > 1e-9 * (1.0 + abs(F1))
+                      for fd, (w, _) in zip(self.folds, saved))
+            if not slid and not off and before == after:
+                return F1
+            for fd, (w, q) in zip(self.folds, saved):
+                fd.w, fd.q = w, q
+            m = 256
+        for k in range(1, m + 1):
+            F = self.step_disp(xp + (x - xp) * k / m, dt / m, F)
+        return F
+
     def substeps(self):
         """implicit steps per sample interval, the command ramped between
         samples: one without rate effects (the model is rate independent),
@@ -467,10 +498,8 @@ def build_run(seed, args):
                 rows = []
                 F = 0.0
                 xp = 0.0
-                m = ch.substeps()
-                for t, x in prog:
-                    for k in range(1, m + 1):  # the crosshead moves linearly between samples
-                        F = ch.step_disp(xp + (x - xp) * k / m, 1.0 / (fs * m), F)
+                for t, x in prog:  # the crosshead moves linearly between samples
+                    F = ch.disp_sample(xp, x, 1.0 / fs, F)
                     xp = x
                     rows.append((t, F, x))
             # noise and the hidden measurement effects
