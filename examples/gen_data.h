@@ -1076,8 +1076,15 @@ GEN_UNUSED static int gen_run(const gen_protocol *p, const gen_family *fam, gen_
             double meas, clean, rec, sum = 0.0, dT;
             int k;
             if (j > 0) {
+                /* friction under displacement control, rate independent: a
+                 * step of a stepwise crosshead is a fast move, and the stick
+                 * and slip follow its path, so the substeps ramp it (else
+                 * the first substep takes the whole step in one relaxation) */
+                int ramp = pl->step > 0.0 && p->control == GEN_CTRL_DISP && p->Ff > 0.0 && ch.c == 0.0 && ch.kv == 0.0;
+                double v0 = ramp ? gen_cmd(pl, t) : 0.0, v1 = ramp ? gen_cmd(pl, t + dt) : 0.0;
                 for (k = 1; k <= K; ++k) {
-                    double tk = t + k * dts, v = gen_cmd(pl, tk), ts = pl->t_session + tk, s = 1.0 - p->temp_beta * gen_temp(p, ts);
+                    double tk = t + k * dts, v = ramp ? v0 + (v1 - v0) * k / K : gen_cmd(pl, tk), ts = pl->t_session + tk,
+                           s = 1.0 - p->temp_beta * gen_temp(p, ts);
                     if (p->control == GEN_CTRL_FORCE) {
                         F = v - p->drift_rate * tk;
                         gen_chain_step(&ch, F, dts, s, 1, NULL);

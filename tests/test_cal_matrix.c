@@ -58,15 +58,13 @@ static const char *const matrix_expect[2][GEN_FX_COUNT] = {
      * 0.1 SD) */
     {"f7", "ff", "bf", "ff", "ff", "f7", "ff", "f7", "13", "33", "30"},
     /* displacement (7151, creep: 1.05 x the noise, its law 6.6 SD off;
-     * 7111: friction named after creep, 11.6 x the noise: where the folds
-     * slide into the negative-stiffness segment the generator keeps them
-     * together and the model lets one go alone, CALIBRATION.md section 8;
+
      * 7120 (gravity hidden, creep chosen): the stiffnesses are not
      * identified beside a compliance and the apparent f1 of a model
      * without gravity is off; 7140: the f1 and f2 of the specimen whose
      * trials stop before its snaps are reported as bounds, the law judged
      * on w_open; 7150, creep: 1.56 x the noise) */
-    {"3f", "fb", "5f", "5b", "ff", "37", "3f", "ff", "33", "33", "31"}};
+    {"3f", "ff", "5f", "5b", "ff", "37", "3f", "ff", "33", "33", "31"}};
 
 /* A series compliance the data cannot tell from the fold stiffnesses is
  * said as such: seeds 7140 and 7141 (displacement control, one fold, C
