@@ -58,7 +58,6 @@ static const char *const matrix_expect[2][GEN_FX_COUNT] = {
      * 0.1 SD) */
     {"f7", "ff", "bf", "ff", "ff", "f7", "ff", "f7", "13", "33", "30"},
     /* displacement (7151, creep: 1.05 x the noise, its law 6.6 SD off;
-
      * 7120 (gravity hidden, creep chosen): the stiffnesses are not
      * identified beside a compliance and the apparent f1 of a model
      * without gravity is off; 7140: the f1 and f2 of the specimen whose
