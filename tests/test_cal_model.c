@@ -122,6 +122,159 @@ static void test_disp_sawtooth(void)
     EXPECT_NEAR(serr, 0.0, 1e-6);
 }
 
+/* creep under displacement control, tau -> infinity (1e12 s against 1 s
+ * samples): the creep arm is a spring kv in parallel, q = Lc kv (w - w_0),
+ * so each fold follows the tri-linear law with every slope raised by kv.
+ * Three folds, rigid machine, the Table S1 law (k2 = -0.2):
+ *   kv = 0.1: k2 + kv < 0, the symmetric state is unstable; one fold
+ *     crosses the spinodal, the two others unload, the chain held there by
+ *     2/(Lc (k1 + kv)) + 1/(Lc (k2 + kv)) < 0, dF/dx the inverse of that sum;
+ *   kv = 0.4: k2 + kv > 0, every fold's implicit-step stiffness is
+ *     positive, the symmetric state is the stable one: the three folds
+ *     cross the spinodal together, w_0 = w_1 = w_2 but for the model's
+ *     seed (mft.h MFT__CFT_SEED), which does not grow without relaxation,
+ *     dF/dx = Lc (k2 + kv)/3 (CALIBRATION.md section 2, the symmetric
+ *     branch under creep). */
+static void creep_spring_run(double kv, double *x, double *F, double *w)
+{
+    mft_cft_model m;
+    double t[601];
+    int i;
+    cft_setup(&m, 3);
+    m.control = 1;
+    m.effect[MFT_CAL_P_CREEP_K] = kv;
+    m.effect[MFT_CAL_P_CREEP_TAU] = 1e12;
+    for (i = 0; i <= 600; ++i) { t[i] = i; x[i] = 4.5 * i / 600.0; }
+    EXPECT_EQ_INT(mft_cft_simulate(&m, 601, t, x, F, w), MFT_OK);
+}
+
+static int on_spinodal(double w) { return w > 0.2 + 1e-9 && w < 1.3 - 1e-9; }
+
+static void test_disp_creep_spring(void)
+{
+    static double x[601], F[601], w[601 * 3];
+    double Lc = 2.0 * PI_ * 2.0, alone = 1.0 / (2.0 / (Lc * 1.0) + 1.0 / (Lc * -0.1)), together = Lc * 0.2 / 3.0;
+    double e1 = 0.0, e2 = 0.0, spread = 0.0;
+    int i, j, n1 = 0, n3 = 0, nmax = 0;
+    creep_spring_run(0.1, x, F, w);
+    for (i = 1; i <= 600; ++i) {
+        int ns = 0, ns0 = 0, nc = 0;
+        for (j = 0; j < 3; ++j) {
+            ns += on_spinodal(w[i * 3 + j]);
+            ns0 += on_spinodal(w[(i - 1) * 3 + j]);
+            nc += w[i * 3 + j] < 0.2 - 1e-9 && w[(i - 1) * 3 + j] < 0.2 - 1e-9;
+        }
+        if (ns > nmax) nmax = ns;
+        if (ns == 1 && ns0 == 1 && nc == 2) {
+            e1 = fmax(e1, fabs((F[i] - F[i - 1]) / (x[i] - x[i - 1]) - alone));
+            ++n1;
+        }
+    }
+    EXPECT_EQ_INT(nmax, 1);
+    EXPECT_TRUE(n1 > 30);
+    EXPECT_NEAR(e1, 0.0, 1e-6);
+    creep_spring_run(0.4, x, F, w);
+    for (i = 1; i <= 600; ++i) {
+        int ns = 0;
+        for (j = 0; j < 3; ++j) {
+            ns += on_spinodal(w[i * 3 + j]) && on_spinodal(w[(i - 1) * 3 + j]);
+            spread = fmax(spread, fabs(w[i * 3 + j] - w[i * 3]));
+        }
+        if (ns == 3) {
+            e2 = fmax(e2, fabs((F[i] - F[i - 1]) / (x[i] - x[i - 1]) - together));
+            ++n3;
+        }
+    }
+    /* the seed's offset two folds apart on the spinodal, 2e-12 Lc f(l1) /
+     * (Lc (k2 + kv)), and no growth (1 % for the rounding of w) */
+    EXPECT_TRUE(spread <= 2.0 * 1e-12 * 0.18 / 0.2 * 1.01);
+    EXPECT_TRUE(n3 > 100);
+    EXPECT_NEAR(e2, 0.0, 1e-6);
+}
+
+/* the symmetric crossing under creep is stable at each instant but not in
+ * the long run: with a finite tau the creep force relaxes, and a
+ * fold-to-fold difference on the spinodal grows. Two folds held on the
+ * spinodal (x fixed), their loads differing by D: a weight W and the
+ * model's seed (1e-12 Lc f(l1), mft.h MFT__CFT_SEED). With k = k2 on both
+ * folds, Lc k2 dw + dq = D for the difference dw = w_0 - w_1, dq = q_0 -
+ * q_1, and each implicit step of length h multiplies dw - D/(Lc k2) by
+ *   r = (k2 + kv) / (k2 + kv + k2 h / tau)  (> 1 for k2 < 0 < k2 + kv),
+ * the implicit-Euler form of the growth rate -k2 / ((k2 + kv) tau); so the
+ * difference's increments over a sample (8 steps) grow by r^8 exactly, and
+ * the folds part: with W = 1e-6 N, and without a weight from the seed
+ * alone (exactly identical folds would stay together for ever), one fold
+ * on the open branch (w > l2) and the other back on the closed (w < l1)
+ * at the end of the hold. */
+static void creep_split_run(double W)
+{
+    enum { NS = 400 };
+    mft_cft_model m;
+    static double t[NS], x[NS], F[NS], w[2 * NS], d[NS];
+    double tau = 2.0, kv = 0.3, h = 0.1 / 8.0, r = (-0.2 + kv) / (-0.2 + kv - 0.2 * h / tau), err = 0.0;
+    int i, ok = 1, checked = 0;
+    cft_setup(&m, 2);
+    m.control = 1;
+    m.gravity_sign = 1.0;
+    m.effect[MFT_CAL_P_WEIGHT] = W;
+    m.effect[MFT_CAL_P_CREEP_K] = kv;
+    m.effect[MFT_CAL_P_CREEP_TAU] = tau;
+    for (i = 0; i < NS; ++i) { t[i] = 0.1 * i; x[i] = i < 20 ? 1.5 * i / 19.0 : 1.5; }
+    EXPECT_EQ_INT(mft_cft_simulate(&m, NS, t, x, F, w), MFT_OK);
+    for (i = 0; i < NS; ++i) d[i] = w[2 * i] - w[2 * i + 1];
+    for (i = 22; i < NS; ++i) {
+        double i1 = d[i] - d[i - 1], i0 = d[i - 1] - d[i - 2];
+        if (!(on_spinodal(w[2 * i]) && on_spinodal(w[2 * i + 1]))) break;
+        if (fabs(i0) < 1e-9) continue; /* below: rounding of w (1e-16) counts */
+        err = fmax(err, fabs(i1 / i0 / pow(r, 8.0) - 1.0));
+        ++checked;
+    }
+    ok = w[2 * (NS - 1)] > 1.3 && w[2 * (NS - 1) + 1] < 0.2;
+    printf("  creep split, W = %g N: %d samples on the growth, max |ratio/r^8 - 1| %.2e, end w = %.4f, %.4f mm\n", W,
+           checked, err, w[2 * (NS - 1)], w[2 * (NS - 1) + 1]);
+    EXPECT_TRUE(checked > 10);
+    EXPECT_NEAR(err, 0.0, 1e-5);
+    EXPECT_TRUE(ok);
+}
+
+static void test_disp_creep_split(void)
+{
+    creep_split_run(1e-6);
+    creep_split_run(0.0);
+}
+
+/* a stepwise crosshead command with a rate effect: where the record holds
+ * a level before and after a change, the crosshead steps just after the
+ * earlier sample (as the force command does under force control), else it
+ * ramps. One fold on its closed branch (k1 = 0.9), damping c = 1 N s/mm, a
+ * machine compliance C = 0.05 mm/N, x = 0, 0, 0.2, 0.2 at 1 s: each of the
+ * 8 implicit steps h = 1/8 s of the interval after the step solves
+ * x = w + C F, F = Lc k1 w + c (w - w_prev)/h, so w - w_eq shrinks by
+ *   rho = (C c/h) / (1 + C Lc k1 + C c/h),   w_eq = x / (1 + C Lc k1),
+ * per step: w = w_eq (1 - rho^8) at the end of it and w_eq (1 - rho^16) a
+ * sample later, F = (x - w)/C. With x = 0, 0, 0.2, 0.3 (no level after the
+ * change) the crosshead ramps, and F differs. */
+static void test_disp_stepwise(void)
+{
+    mft_cft_model m;
+    double t[4] = {0.0, 1.0, 2.0, 3.0}, x[4] = {0.0, 0.0, 0.2, 0.2}, F[4], w[4], Lc = 2.0 * PI_ * 2.0, C = 0.05, h = 0.125;
+    double rho = (C / h) / (1.0 + C * Lc * 0.9 + C / h), weq = 0.2 / (1.0 + C * Lc * 0.9);
+    cft_setup(&m, 1);
+    m.control = 1;
+    m.effect[MFT_CAL_P_DAMPING] = 1.0;
+    m.effect[MFT_CAL_P_COMPLIANCE] = C;
+    EXPECT_EQ_INT(mft_cft_simulate(&m, 4, t, x, F, w), MFT_OK);
+    EXPECT_NEAR(w[2], weq * (1.0 - pow(rho, 8.0)), 1e-12);
+    EXPECT_NEAR(w[3], weq * (1.0 - pow(rho, 16.0)), 1e-12);
+    EXPECT_NEAR(F[2], (0.2 - w[2]) / C, 1e-9);
+    x[3] = 0.3;
+    {
+        double Fs = F[2];
+        EXPECT_EQ_INT(mft_cft_simulate(&m, 4, t, x, F, w), MFT_OK);
+        EXPECT_TRUE(fabs(F[2] - Fs) > 1e-2);
+    }
+}
+
 /* force control from an open start: F = -0.3 N held, u on the open branch
  * w = l2 + (F/Lc - f(l2))/k3 per fold; started closed the folds sit in
  * contact (u = 0) */
@@ -415,6 +568,9 @@ int main(void)
     test_disp_compliance();
     test_disp_contact();
     test_disp_sawtooth();
+    test_disp_creep_spring();
+    test_disp_creep_split();
+    test_disp_stepwise();
     test_start_open();
     test_mft_disp();
     test_mft_stop();
