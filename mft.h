@@ -14810,8 +14810,8 @@ static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *
     rep->trend_stat = mft__cal_trends(R, F, th, ref, &rep->trend_kind, &tss, &rep->trend_share, &rep->trend_rate);
     rep->trend_found = mft__cal_trend_matters(rep->trend_stat, rep->trend_share);
     rep->unexplained = ratio > 1.3 || rep->trend_found;
-    if (rep->trend_found)
-        snprintf(rep->verdict, sizeof rep->verdict,
+    if (rep->trend_found) {
+        int nw = snprintf(rep->verdict, sizeof rep->verdict,
                  "unexplained%s%s%s: a trend in time within the trials remains (%s %.3g %s/%s from each trial's start, "
                  "%.2f noise variances per sample, statistic %.3g; drift is outside the "
                  "effect list%s); %s RMS %.3g %s = %.2f x noise floor %.3g %s",
@@ -14821,7 +14821,8 @@ static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *
                  rep->trend_share, rep->trend_stat,
                  rep->trend_won ? "; it beat the best candidate, not added" : "", what,
                  fin.rms, unit, ratio, ref, unit);
-    else if (!rep->unexplained)
+        if (nw >= (int)sizeof rep->verdict) memcpy(rep->verdict + sizeof rep->verdict - 4, "...", 4); /* cut: say so */
+    } else if (!rep->unexplained)
         snprintf(rep->verdict, sizeof rep->verdict,
                  "%s%s: %s RMS %.3g %s = %.2f x noise floor %.3g %s; residual whiteness p = %.2g",
                  rep->n_model ? "explained after adding " : "no effect needed", names, what, fin.rms, unit, ratio, ref, unit,
