@@ -41,10 +41,18 @@ def read_truth(path):
     return t
 
 
+def group_effects(g):
+    """effect names of one indistinguishable group: the report writes
+    {"effects": [...], "experiment": "..."}; a bare list or name is read too"""
+    if isinstance(g, dict):
+        return list(g.get("effects") or [])
+    return g if isinstance(g, list) else [g]
+
+
 def verdict_right(truth, rep):
     eff = truth["effect"]
     added = rep.get("effects_added") or []
-    ties = [e for g in (rep.get("indistinguishable") or []) for e in (g if isinstance(g, list) else [g])]
+    ties = [e for g in (rep.get("indistinguishable") or []) for e in group_effects(g)]
     unexpl = bool(rep.get("unexplained"))
     if eff in LIBRARY_EFFECTS:
         return (eff in added or eff in ties) and not unexpl
