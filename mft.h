@@ -9974,6 +9974,10 @@ static int mft__rd_parse(mft_cal_data *d, const char *text, size_t len, const mf
             after_hdr = 0;
             nf = mft__rd_split(p, q, d->sep, f, MFT__RD_MAXF);
             if (nf < 0) { rc = mft__rd_fail(d, line, 0, "unterminated quote", NULL); break; }
+            if (nf > MFT__RD_MAXF) { /* f[MFT__RD_MAXF] is not filled: never read it */
+                rc = mft__rd_fail(d, line, 0, "more than 64 fields in a row", NULL);
+                break;
+            }
             while (nf > ncols && f[nf - 1].s == f[nf - 1].e) --nf; /* trailing separators */
             if (state == 1) {
                 for (i = 0; i < (size_t)nf && i < (size_t)ncols; ++i) /* kept columns only */

@@ -410,6 +410,7 @@ static void test_rejections(void)
         {"t,u,F\n0,1,25,0\n", NULL, MFT_ERR_PARSE, 2, 4, "too many fields", "expected 3"},
         {"Time,Force,Load,u\n0,0,0,0\n", NULL, MFT_ERR_PARSE, 1, 3, "duplicate column", "Load read as F"},
         {"\"Time\",\"Load,u\n0,0,0\n", NULL, MFT_ERR_PARSE, 1, 0, "unterminated quote", ""},
+        {"F,u\n0,0\n1,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,,2\n", NULL, MFT_ERR_PARSE, 3, 0, "more than 64 fields", ""},
         {"Kraft,Weg\n0,0\n", NULL, MFT_ERR_PARSE, 1, 0, "header must name the columns F and u", "Kraft,Weg"},
         {"Report\n0,0\n", NULL, MFT_ERR_PARSE, 2, 0, "data row before a header", ""},
         {"Zeit,Weg,Kraft\n0,0,0\n", "u=Weg,F=Load", MFT_ERR_PARSE, 1, 0, "header", "Zeit,Weg,Kraft"},
