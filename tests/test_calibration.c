@@ -581,6 +581,36 @@ static void test_huber_scale(void)
     }
 }
 
+/* The clean force-controlled draw that the noise-floor and drift tests
+ * share: gen_data family, 2 specimens x 2 trials, 50-100 Hz, 150-250
+ * samples per leg, seed 3 (2980 samples), the AR(1) coefficient set to
+ * phi. 1 with the data in d (and the mean trial duration in *mean, if
+ * asked); 0 with the failure reported under tag. */
+static int clean_draw3(double phi, gen_protocol *p, mft_cal_data *d, double *mean, const char *tag)
+{
+    gen_family fam = gen_family_default();
+    char what[64];
+    int tr;
+    fam.control = GEN_CTRL_FORCE;
+    fam.effect = GEN_FX_NONE;
+    fam.spec_min = fam.spec_max = 2;
+    fam.tps_min = fam.tps_max = 2;
+    fam.fs_min = 50.0; fam.fs_max = 100.0;
+    fam.nfast_min = 150; fam.nfast_max = 250;
+    fam.max_samples = 6000;
+    if (gen_draw(p, 3, &fam)) { EXPECT_MSG(0, "%s: draw seed 3", tag); return 0; }
+    p->noise_phi = phi;
+    snprintf(what, sizeof what, "%s, seed 3", tag);
+    if (!drawn_data(p, &fam, d, what)) return 0;
+    if (mean) {
+        const double *t = d->col[MFT_CAL_COL_T];
+        *mean = 0.0;
+        for (tr = 0; tr < d->ntrial; ++tr) *mean += t[d->trial_start[tr + 1] - 1] - t[d->trial_start[tr]];
+        *mean /= d->ntrial;
+    }
+    return 1;
+}
+
 /* The noise floor is the marginal SD of the noise in the measured channel
  * (what rms_after measures), also for slow AR(1) noise whose lag-1 and
  * lag-2 differences alone cannot tell it from smooth misfit. Clean force-
@@ -597,21 +627,11 @@ static void test_noise_floor(void)
     int k;
     if (subset) return;
     for (k = 0; k < 4; ++k) {
-        gen_family fam = gen_family_default();
         gen_protocol p;
         mft_cal_data d;
         mft_cal_report rep;
         mft_cal_opts o = mft_cal_opts_default();
-        fam.control = GEN_CTRL_FORCE;
-        fam.effect = GEN_FX_NONE;
-        fam.spec_min = fam.spec_max = 2;
-        fam.tps_min = fam.tps_max = 2;
-        fam.fs_min = 50.0; fam.fs_max = 100.0;
-        fam.nfast_min = 150; fam.nfast_max = 250;
-        fam.max_samples = 6000;
-        if (gen_draw(&p, 3, &fam)) { EXPECT_MSG(0, "noise floor: draw seed 3"); continue; }
-        p.noise_phi = phis[k];
-        if (!drawn_data(&p, &fam, &d, "noise floor, seed 3")) continue;
+        if (!clean_draw3(phis[k], &p, &d, NULL, "noise floor")) continue;
         EXPECT_TRUE(mft_cal_run(&d, &o, &rep) == MFT_OK);
         printf("  AR(1) %.2f, SD %.4g mm: floor %.4g mm (%.3f x), correlation %.3f, held-out RMS %.3f x, added %d\n", p.noise_phi,
                p.noise_sd, rep.noise_floor, rep.noise_floor / p.noise_sd, rep.noise_rho, rep.rms_after / p.noise_sd, rep.n_added);
@@ -638,27 +658,15 @@ static void test_noise_floor(void)
  * draw without the drift finds no trend (test_noise_floor). */
 static void test_drift(void)
 {
-    gen_family fam = gen_family_default();
     gen_protocol p;
     mft_cal_data d;
     mft_cal_report rep;
-    double *t, *u, b, mean = 0.0;
+    double *t, *u, b, mean;
     int tr, i;
     char json[65536];
-    fam.control = GEN_CTRL_FORCE;
-    fam.effect = GEN_FX_NONE;
-    fam.spec_min = fam.spec_max = 2;
-    fam.tps_min = fam.tps_max = 2;
-    fam.fs_min = 50.0; fam.fs_max = 100.0;
-    fam.nfast_min = 150; fam.nfast_max = 250;
-    fam.max_samples = 6000;
-    if (gen_draw(&p, 3, &fam)) { EXPECT_MSG(0, "drift: draw seed 3"); return; }
-    p.noise_phi = 0.8;
-    if (!drawn_data(&p, &fam, &d, "drift, seed 3")) return;
+    if (!clean_draw3(0.8, &p, &d, &mean, "drift")) return;
     t = d.col[MFT_CAL_COL_T];
     u = d.col[MFT_CAL_COL_U];
-    for (tr = 0; tr < d.ntrial; ++tr) mean += t[d.trial_start[tr + 1] - 1] - t[d.trial_start[tr]];
-    mean /= d.ntrial;
     b = 1.5 * p.noise_sd / mean;
     for (tr = 0; tr < d.ntrial; ++tr)
         for (i = d.trial_start[tr]; i < d.trial_start[tr + 1]; ++i) u[i] += b * (t[i] - t[d.trial_start[tr]]);
@@ -692,27 +700,15 @@ static void test_drift(void)
  * CALIBRATION.md section 9). */
 static void test_drift_input(void)
 {
-    gen_family fam = gen_family_default();
     gen_protocol p;
     mft_cal_data d;
     mft_cal_report rep;
-    double *t, *F, b, mean = 0.0;
+    double *t, *F, b, mean;
     int tr, i;
     if (subset) return;
-    fam.control = GEN_CTRL_FORCE;
-    fam.effect = GEN_FX_NONE;
-    fam.spec_min = fam.spec_max = 2;
-    fam.tps_min = fam.tps_max = 2;
-    fam.fs_min = 50.0; fam.fs_max = 100.0;
-    fam.nfast_min = 150; fam.nfast_max = 250;
-    fam.max_samples = 6000;
-    if (gen_draw(&p, 3, &fam)) { EXPECT_MSG(0, "input drift: draw seed 3"); return; }
-    p.noise_phi = 0.8;
-    if (!drawn_data(&p, &fam, &d, "input drift, seed 3")) return;
+    if (!clean_draw3(0.8, &p, &d, &mean, "input drift")) return;
     t = d.col[MFT_CAL_COL_T];
     F = d.col[MFT_CAL_COL_F];
-    for (tr = 0; tr < d.ntrial; ++tr) mean += t[d.trial_start[tr + 1] - 1] - t[d.trial_start[tr]];
-    mean /= d.ntrial;
     b = 0.2 / mean;
     for (tr = 0; tr < d.ntrial; ++tr)
         for (i = d.trial_start[tr]; i < d.trial_start[tr + 1]; ++i) F[i] += b * (t[i] - t[d.trial_start[tr]]);
