@@ -3678,14 +3678,17 @@ static void mft__band_solve(int ne, int kl, int ku, int W, const double *B, cons
     }
 }
 
-MFT__DEF mft_result mft_cholesky_solve(int n, double *A, double *b)
+/* In-place Cholesky of the symmetric A (n x n, row-major, lower triangle
+ * read and overwritten by L): 1, or 0 where a pivot is not positive (a
+ * NaN too). The one factorization of the solver below and of the
+ * stability section's definiteness test. */
+static int mft__chol_factor(int n, double *A)
 {
     int i, j, k;
-    if (n < 0 || n > MFT__DENSE_MAX || (n > 0 && (!A || !b))) return MFT_ERR_ARG;
     for (j = 0; j < n; ++j) {
         double d = A[j * n + j];
         for (k = 0; k < j; ++k) d -= A[j * n + k] * A[j * n + k];
-        if (!(d > 0.0)) return MFT_ERR_SINGULAR;
+        if (!(d > 0.0)) return 0;
         d = sqrt(d);
         A[j * n + j] = d;
         for (i = j + 1; i < n; ++i) {
@@ -3694,6 +3697,14 @@ MFT__DEF mft_result mft_cholesky_solve(int n, double *A, double *b)
             A[i * n + j] = s / d;
         }
     }
+    return 1;
+}
+
+MFT__DEF mft_result mft_cholesky_solve(int n, double *A, double *b)
+{
+    int i, k;
+    if (n < 0 || n > MFT__DENSE_MAX || (n > 0 && (!A || !b))) return MFT_ERR_ARG;
+    if (!mft__chol_factor(n, A)) return MFT_ERR_SINGULAR;
     for (i = 0; i < n; ++i) {
         double s = b[i];
         for (k = 0; k < i; ++k) s -= A[i * n + k] * b[k];
@@ -4723,22 +4734,10 @@ static int mft__contact_active(double w, double lam) { return lam > w; }
 /* Does Cholesky succeed on G - s I (n x n)? L: n * n doubles of scratch. */
 static int mft__chol_shift_ok(int n, const double *G, double s, double *L)
 {
-    int i, j, k;
+    int i, j;
     for (i = 0; i < n; ++i)
         for (j = 0; j <= i; ++j) L[i * n + j] = G[i * n + j] - (i == j ? s : 0.0);
-    for (j = 0; j < n; ++j) {
-        double d = L[j * n + j];
-        for (k = 0; k < j; ++k) d -= L[j * n + k] * L[j * n + k];
-        if (!(d > 0.0)) return 0; /* a NaN too */
-        d = sqrt(d);
-        L[j * n + j] = d;
-        for (i = j + 1; i < n; ++i) {
-            double v = L[i * n + j];
-            for (k = 0; k < j; ++k) v -= L[i * n + k] * L[j * n + k];
-            L[i * n + j] = v / d;
-        }
-    }
-    return 1;
+    return mft__chol_factor(n, L);
 }
 
 /* The rank test of the null space: the nonzero eigenvalues of A^T A (nq x

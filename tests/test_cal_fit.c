@@ -14,27 +14,12 @@
  * negative-stiffness segment at row 100) count against the nearer branch. */
 #include "mft.h"
 #include "tests/mft_test.h"
+#include "tests/cal_forward.h"
 
 #define N 200
 static const double law_k[3] = {0.9, -0.6, 0.6}, law_b[2] = {0.2, 0.5};
 static const double NOISE = 0.01; /* N */
 
-static int fwd(void *user, const mft_cal_data *d, int trial, const mft_law *law, double force_scale,
-               const double effect[MFT_CAL_P_COUNT], double *out)
-{
-    mft_cft_model m;
-    int a = d->trial_start[trial];
-    (void)user;
-    memset(&m, 0, sizeof m);
-    m.law = *law;
-    m.folds = d->folds;
-    m.R = d->R;
-    m.control = d->control;
-    m.force_scale = force_scale;
-    memcpy(m.effect, effect, sizeof m.effect);
-    return mft_cft_simulate(&m, d->trial_start[trial + 1] - a, d->col[MFT_CAL_COL_T] + a, d->col[MFT_CAL_COL_U] + a, out,
-                            NULL);
-}
 
 /* a unit normal from a fixed LCG (Box-Muller) */
 static double gauss(unsigned long long *s)
@@ -99,7 +84,7 @@ static void test_snap_in_heldout_block(void)
     o.screen = 1;
     rc = load(&d, t, x, Fd);
     EXPECT_MSG(rc == MFT_OK && mft_cal_run(&d, &o, &on) == MFT_OK, "run on the data (%s)", d.msg);
-    o.forward = fwd;
+    o.forward = tc_cal_forward;
     EXPECT_MSG(rc == MFT_OK && mft_cal_run(&d, &o, &hook) == MFT_OK, "run through the forward hook");
     mft_cal_data_free(&d);
     for (k = 0; k < 3; ++k) same = same && on.law.k[k] == hook.law.k[k];

@@ -17,6 +17,7 @@
 #include <time.h>
 
 #include "tests/mft_test.h"
+#include "tests/cal_forward.h"
 
 static int subset; /* MFT_TEST_SUBSET=1: see above */
 
@@ -347,23 +348,8 @@ static void test_degenerate(void)
     EXPECT_MSG(bad == 0, "degenerate files: clean failure with a message, or a report (%d bad)", bad);
 }
 
-/* a forward model passed in by pointer (the MFT hook) reproduces the built-in one */
-static int fwd_cft(void *user, const mft_cal_data *d, int trial, const mft_law *law, double force_scale,
-                   const double effect[MFT_CAL_P_COUNT], double *u_out)
-{
-    mft_cft_model m;
-    int a = d->trial_start[trial];
-    (void)user;
-    memset(&m, 0, sizeof m);
-    m.law = *law;
-    m.folds = d->folds;
-    m.R = d->R;
-    m.force_scale = force_scale;
-    m.gravity_sign = d->gravity == MFT_CAL_GRAVITY_FREE_END_DOWN ? 1.0 : d->gravity == MFT_CAL_GRAVITY_FREE_END_UP ? -1.0 : 0.0;
-    memcpy(m.effect, effect, sizeof m.effect);
-    return mft_cft_simulate(&m, d->trial_start[trial + 1] - a, d->col[MFT_CAL_COL_T] + a, d->col[MFT_CAL_COL_F] + a, u_out, NULL);
-}
-
+/* a forward model passed in by pointer (the MFT hook; tests/cal_forward.h)
+ * reproduces the built-in one */
 static void test_forward_hook(void)
 {
     mft_cal_data d = sensor_data; /* test_effects' data and built-in run */
@@ -372,7 +358,7 @@ static void test_forward_hook(void)
     mft_cal_opts o = mft_cal_opts_default();
     if (!sensor_data_ok) { EXPECT_MSG(0, "hook data"); return; }
     EXPECT_MSG(sensor_case.rc == MFT_OK, "built-in run");
-    o.forward = fwd_cft;
+    o.forward = tc_cal_forward;
     EXPECT_MSG(mft_cal_run(&d, &o, &b) == MFT_OK, "hooked run");
     EXPECT_MSG(a->rms_after == b.rms_after && a->n_added == b.n_added, "forward hook gives the built-in result (%.6g vs %.6g)", a->rms_after, b.rms_after);
     d.structure = 1;
