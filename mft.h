@@ -11062,12 +11062,23 @@ static int mft__cft_first(const mft_cft_model *m, const double *t, const double 
     return MFT_OK;
 }
 
+/* Under force control without weight every fold carries the same load, and
+ * a step is a pure function of the fold's state and its load: a fold that
+ * starts in the state of the one before it stays its copy. tw[j] = 1 marks
+ * such a fold (mft_cft_simulate copies it instead of stepping it: the same
+ * numbers). */
+static void mft__cft_twins(int nf, double st[][3], double W, int *tw)
+{
+    int j;
+    for (j = 0; j < nf; ++j) tw[j] = j > 0 && W == 0.0 && memcmp(st[j], st[j - 1], sizeof st[j]) == 0;
+}
+
 MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
                               double *out, double *w_out)
 {
     double st[MFT_CAL_MAX_FOLDS][3], W, C, d0, uo = 0.0;
     mft__cft_env E;
-    int nf, i, j, rate, depth, rc;
+    int nf, i, j, rate, depth, rc, tw[MFT_CAL_MAX_FOLDS];
     if (!m || !in || !out || n < 0) return MFT_ERR_ARG;
     rc = mft__cft_setup(m, n, t, in, &E, &W, &C, &d0);
     if (rc) return (mft_result)(rc);
@@ -11085,7 +11096,10 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
                 if (w_out) memcpy(w_out + (size_t)i * nf, w_out + (size_t)(i - 1) * nf, sizeof(double) * (size_t)nf);
                 continue;
             }
-            if (i == 0) mft__cft_start(&E, m, in[0], W, st);
+            if (i == 0) {
+                mft__cft_start(&E, m, in[0], W, st);
+                mft__cft_twins(nf, st, W, tw);
+            }
             /* between samples the force is a straight ramp, or a step
              * just after the earlier sample where the record holds a
              * level before and after it (a stepwise command) */
@@ -11093,6 +11107,8 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
             for (j = 0; j < nf; ++j) {
                 double Fi = in[i] + W * (double)(nf - j);
                 if (i == 0) {
+                } else if (tw[j]) {
+                    memcpy(st[j], st[j - 1], sizeof st[j]);
                 } else if (rate) {
                     double Fa = (step ? in[i] : in[i - 1]) + W * (double)(nf - j);
                     mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fa, Fi, depth, 2e-4, NULL);
