@@ -11064,13 +11064,14 @@ static int mft__cft_first(const mft_cft_model *m, const double *t, const double 
 
 /* Under force control without weight every fold carries the same load, and
  * a step is a pure function of the fold's state and its load: a fold that
- * starts in the state of the one before it stays its copy. tw[j] = 1 marks
- * such a fold (mft_cft_simulate copies it instead of stepping it: the same
- * numbers). */
+ * starts in the state of the one before it stays its copy. tw[j] is the
+ * first fold of fold j's run of such copies (mft_cft_simulate steps that one
+ * and reads it for the others: the same numbers). */
 static void mft__cft_twins(int nf, double st[][3], double W, int *tw)
 {
     int j;
-    for (j = 0; j < nf; ++j) tw[j] = j > 0 && W == 0.0 && memcmp(st[j], st[j - 1], sizeof st[j]) == 0;
+    for (j = 0; j < nf; ++j)
+        tw[j] = j > 0 && W == 0.0 && memcmp(st[j], st[j - 1], sizeof st[j]) == 0 ? tw[j - 1] : j;
 }
 
 MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double *t, const double *in,
@@ -11106,20 +11107,18 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
             int step = mft__cft_is_step(in, n, i);
             for (j = 0; j < nf; ++j) {
                 double Fi = in[i] + W * (double)(nf - j);
-                if (i == 0) {
-                } else if (tw[j]) {
-                    memcpy(st[j], st[j - 1], sizeof st[j]);
+                if (i == 0 || tw[j] != j) {
                 } else if (rate) {
                     double Fa = (step ? in[i] : in[i - 1]) + W * (double)(nf - j);
                     mft__cft_adapt(&E, st[j], t[i] - t[i - 1], Fa, Fi, depth, 2e-4, NULL);
                 } else { /* rate independent: one solve at the new F (in place) */
                     mft__cft_step(&E, st[j], 1.0, MFT__CFT_LVL - 1, Fi, st[j]);
                 }
-                sumw += st[j][0];
+                sumw += st[tw[j]][0];
             }
             if (!E.ok) return MFT_ERR_LAW_UNSTABLE;
             out[i] = uo = sumw + C * in[i] + d0;
-            if (w_out) for (j = 0; j < nf; ++j) w_out[(size_t)i * nf + j] = st[j][0];
+            if (w_out) for (j = 0; j < nf; ++j) w_out[(size_t)i * nf + j] = st[tw[j]][0];
         }
     }
     return mft__cft_finite_all(out, n) ? MFT_OK : MFT_ERR_NONFINITE;
