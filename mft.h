@@ -11730,7 +11730,11 @@ typedef struct mft__cal_fit {
  * function of the model and the trial's data) would reproduce bit for bit.
  * A second table keeps the number of folds started open (the choice of
  * mft__cal_sim_trial) by the model without its rate terms, which that
- * choice does not read (mft__cft_first runs the rate-free start). */
+ * choice does not read (mft__cft_first runs the rate-free start). The
+ * residual rows last made from each trial's prediction at a base point
+ * (mft__cal_resid) are kept with that prediction, the selection and the
+ * pseudo-Huber scale: rows asked again of the same bits are copied (a
+ * Jacobian column that does not move the trial, a point visited again). */
 #define MFT__CAL_MEMO 8
 enum { MFT__CAL_MEMO_SIM, MFT__CAL_MEMO_START };
 typedef struct mft__cal_memo {
@@ -11738,6 +11742,9 @@ typedef struct mft__cal_memo {
     mft_cft_model *key; /* (2 MFT__CAL_MEMO ntrial) by table, trial, slot */
     int *val;           /* (2 MFT__CAL_MEMO ntrial) 0 empty, else 1 + the value (folds open) */
     int *next;          /* (2 ntrial) slot to replace next */
+    double *rp, *rr;    /* (n each) by trial: the prediction its rows were made from, and those rows */
+    double *rd;         /* (ntrial) their pseudo-Huber scale */
+    int *rw;            /* (ntrial) their selection (F->which), -1 none */
     int n, ntrial;
 } mft__cal_memo;
 
@@ -11916,6 +11923,7 @@ static int mft__cal_resid(void *user, const double *th, int changed, double *r)
 {
     mft__cal_fit *F = (mft__cal_fit *)user;
     const mft_cal_data *d = F->d;
+    mft__cal_memo *M = F->memo;
     int tr, i, rc;
     for (tr = 0; tr < d->ntrial; ++tr) {
         int a = d->trial_start[tr], n = d->trial_start[tr + 1] - a, need, k = F->roff[tr];
@@ -11927,6 +11935,11 @@ static int mft__cal_resid(void *user, const double *th, int changed, double *r)
             rc = mft__cal_sim_trial(F, th, tr, dst, NULL);
             if (rc) return rc;
         }
+        if (M && M->rw[tr] == F->which && memcmp(&M->rd[tr], &F->delta, sizeof F->delta) == 0 &&
+            memcmp(M->rp + a, dst, sizeof(double) * (size_t)n) == 0) { /* rows made from these bits before */
+            memcpy(r + k, M->rr + a, sizeof(double) * (size_t)(F->roff[tr + 1] - k));
+            continue;
+        }
         for (i = 0; i < n; ++i) {
             double e;
             if (F->rset[a + i] != F->which) continue;
@@ -11937,6 +11950,12 @@ static int mft__cal_resid(void *user, const double *th, int changed, double *r)
                 e = e < 0.0 ? -sqrt(2.0 * rho) : sqrt(2.0 * rho);
             }
             r[k++] = e;
+        }
+        if (M && changed < 0) { /* a base point: its rows kept */
+            memcpy(M->rp + a, dst, sizeof(double) * (size_t)n);
+            memcpy(M->rr + a, r + F->roff[tr], sizeof(double) * (size_t)(k - F->roff[tr]));
+            M->rd[tr] = F->delta;
+            M->rw[tr] = F->which;
         }
     }
     for (i = 0; i < F->mprior; ++i) r[F->m + i] = F->sigma * mft__cal_dev(F, th, i / F->nd, i % F->nd) / F->tau;
@@ -13710,8 +13729,9 @@ static double *mft__cal_alloc(mft__cal_run *R, const mft_cal_data *d, void *ctx,
     need = 3 * (size_t)rows + MFT_CAL_MAX_PARAMS + (size_t)rows * np + 2 * (size_t)d->n + (size_t)maxlen +
            2 * (size_t)d->n + 3 * (size_t)d->ntrial + 9 * q + 2 * (size_t)np +
            (size_t)MFT_CAL_EFFECT_COUNT * (q + MFT_CAL_MAX_PARAMS) + (size_t)d->n + (size_t)d->ntrial + 16;
-    base = need; /* the memo: y, keys, then the val and next flags */
-    need += (size_t)MFT__CAL_MEMO * d->n + nkey * kd + (nkey + 2 * (size_t)d->ntrial) / 2 + 1;
+    base = need; /* the memo: y, keys, the val, next and rw flags, then rp, rr and rd */
+    need += (size_t)MFT__CAL_MEMO * d->n + nkey * kd + (nkey + 3 * (size_t)d->ntrial) / 2 + 1 + 2 * (size_t)d->n +
+            (size_t)d->ntrial;
     mem = (double *)MFT_MALLOC(sizeof(double) * need, ctx);
     if (!mem) return NULL;
     R->memo.n = d->n;
@@ -13721,6 +13741,11 @@ static double *mft__cal_alloc(mft__cal_run *R, const mft_cal_data *d, void *ctx,
     R->memo.val = (int *)(void *)(R->memo.y + (size_t)MFT__CAL_MEMO * d->n + nkey * kd);
     R->memo.next = R->memo.val + nkey;
     memset(R->memo.val, 0, sizeof(int) * (nkey + 2 * (size_t)d->ntrial));
+    R->memo.rw = R->memo.next + 2 * d->ntrial;
+    for (tr = 0; tr < d->ntrial; ++tr) R->memo.rw[tr] = -1;
+    R->memo.rp = R->memo.y + (size_t)MFT__CAL_MEMO * d->n + nkey * kd + (nkey + 3 * (size_t)d->ntrial) / 2 + 1;
+    R->memo.rr = R->memo.rp + d->n;
+    R->memo.rd = R->memo.rr + d->n;
     R->npmax = np;
     R->rows = rows;
     R->r = mem;
