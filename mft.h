@@ -12747,6 +12747,42 @@ static int mft__cal_start_cloud(const mft_cal_data *d, double th[5])
     return 5;
 }
 
+/* A start when no sample lies on the closed branch under tension (every
+ * trial starts open and stays at F <= 0, closing into fold contact): the
+ * open band as mft__cal_start_cloud reads it (w > 0.6 wmax: the line w =
+ * ws + f / k3, f2 its smallest force). The closed branch is then seen in
+ * contact only, where k1 and f1 move no prediction: they start at a
+ * stiffer closed branch, k1 = 1.5 k3, and l1 = 0.15 l2, above every force
+ * of the data; the fit reports what the data fix. Returns 5, or 0 (no
+ * open band). */
+static int mft__cal_start_open(const mft_cal_data *d, double th[5])
+{
+    const double *F = d->col[MFT_CAL_COL_F], *u = d->col[MFT_CAL_COL_U];
+    double Lc = 2.0 * MFT__PI * d->R, nf = (double)d->folds, wmax = 0.0, fmax = 0.0, f2 = HUGE_VAL;
+    double sx = 0, sy = 0, sxx = 0, sxy = 0, cnt = 0, det, k3, ws, l2;
+    int i;
+    for (i = 0; i < d->n; ++i) {
+        if (u[i] / nf > wmax) wmax = u[i] / nf;
+        if (F[i] / Lc > fmax) fmax = F[i] / Lc;
+    }
+    for (i = 0; i < d->n && wmax > 0.0; ++i) {
+        double f = F[i] / Lc, w = u[i] / nf;
+        if (w > 0.6 * wmax) { sx += f; sy += w; sxx += f * f; sxy += f * w; cnt += 1.0; if (f < f2) f2 = f; }
+    }
+    det = cnt * sxx - sx * sx;
+    if (cnt < 3.0 || !(det > 0.0) || !(cnt * sxy - sx * sy > 0.0)) return 0;
+    k3 = det / (cnt * sxy - sx * sy);
+    ws = (sy - sx / k3) / cnt;
+    l2 = ws + f2 / k3;
+    if (!(k3 > 0.0) || !(l2 > 0.0) || !(f2 < 0.15 * 1.5 * k3 * l2) || !(fmax < 0.15 * 1.5 * k3 * l2)) return 0;
+    th[0] = 1.5 * k3;
+    th[1] = 0.15 * th[0] * l2;
+    th[2] = k3;
+    th[3] = ws;
+    th[4] = f2;
+    return 5;
+}
+
 /* ---- >>calibration-loop : residual analysis and effect selection -------- */
 MFT__DEF mft_cal_opts mft_cal_opts_default(void)
 {
@@ -13754,6 +13790,7 @@ static int mft__cal_start(mft__cal_run *R, const mft_cal_data *d, const mft_cal_
     } else kind[0] = mft__cal_start_disp(d, R->J, c[0]);
     kind[1] = mft__cal_start_cloud(d, c[1]);
     *nlaw = kind[0] == 5 || kind[1] == 5 ? 5 : (kind[0] || kind[1] ? 1 : 0);
+    if (*nlaw == 0) *nlaw = kind[1] = mft__cal_start_open(d, c[1]); /* the open branch alone */
     if (*nlaw == 0) {
         snprintf(rep->msg, sizeof rep->msg,
                  "no start for the fit: no sample with F > 0 and u > 0 on the closed branch (%s)",

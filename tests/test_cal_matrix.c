@@ -55,8 +55,12 @@ static const char *const matrix_expect[2][GEN_FX_COUNT] = {
      * specimens' trials end before their snaps, so f1, f2 are reported as
      * bounds (no SD) and the law is judged on w_open alone, 17 SD off;
      * 7060, sensor offset: f1, f2 bounded the same way, w_open within
-     * 0.1 SD) */
-    {"f7", "ff", "bf", "ff", "ff", "f7", "ff", "f7", "13", "33", "30"},
+     * 0.1 SD; 7101, stiffening: every trial at F <= 0, the start read
+     * off the open branch alone; its open band spans under 0.1 mm of w,
+     * where the quadratic term reads as a stiffer k3 (0.70 against 0.62
+     * and 0.64 drawn), so the loop ends at the noise with nothing added
+     * and nothing unexplained: these data do not show the effect) */
+    {"f7", "ff", "bf", "ff", "ff", "f7", "ff", "f7", "13", "33", "31"},
     /* displacement (7151, creep: 1.06 x the noise, its law 6.9 SD off;
      * 7120 (gravity hidden, creep chosen): the stiffnesses are not
      * identified beside a compliance and the apparent f1 of a model
@@ -133,11 +137,27 @@ static void check_sd_states(unsigned long long seed, const mft_cal_report *rep)
                    "seed 7051: the population f1 is not reported with an SD");
 }
 
+/* Seed 7101 under force control (open-branch stiffening): every trial
+ * starts open and stays at F <= 0 (one closes into contact), so no sample
+ * lies on the closed branch under tension and the start is read off the
+ * open branch alone; the loop runs (it answered "no start" before), k3
+ * and w_open are measured, k1 (it moves no prediction: the closed tube is
+ * in contact) and f1 (no trial reaches it) are not. */
+static void check_open_start(int ctrl, unsigned long long seed, const mft_cal_report *rep)
+{
+    int k1 = param_index(rep, "k1"), f1 = param_index(rep, "f1"), k3 = param_index(rep, "k3"), wo = param_index(rep, "w_open");
+    if (ctrl != 0 || seed != 7101ULL) return;
+    EXPECT_MSG(k1 >= 0 && f1 >= 0 && rep->pstate[k1] != MFT_CAL_SD_OK && rep->pstate[f1] != MFT_CAL_SD_OK,
+               "seed 7101: k1 and f1 are not reported as measured");
+    EXPECT_MSG(k3 >= 0 && wo >= 0 && rep->pstate[k3] == MFT_CAL_SD_OK && rep->pstate[wo] == MFT_CAL_SD_OK,
+               "seed 7101: k3 and w_open are measured");
+}
+
 /* the subset (MFT_TEST_SUBSET=1), each case with all its assertions: per
  * control mode an identified compliance (7040) and one named as not
  * identified beside a lower bound (7140), the creep case whose population
- * f1 has no SD (7051), an error answer (7101, force), clean data (7171) and
- * an outside effect (7181) */
+ * f1 has no SD (7051), the start from the open branch alone (7101, force),
+ * clean data (7171) and an outside effect (7181) */
 static const unsigned long long subset_seed[2][3] = {{7040ULL, 7051ULL, 7101ULL}, {7140ULL, 7171ULL, 7181ULL}};
 
 static int in_subset(int ctrl, unsigned long long seed)
@@ -191,6 +211,7 @@ int main(void)
                 cal_score_case(&p, &d, NULL, &sc, &rep);
                 if (sc.ran) check_compliance_note(seed, &rep);
                 if (sc.ran) check_sd_states(seed, &rep);
+                if (sc.ran) check_open_start(ctrl, seed, &rep);
                 gen_dataset_free(&d);
                 secs += sc.secs;
                 ++runs;
