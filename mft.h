@@ -1210,6 +1210,7 @@ MFTDEF mft_result mft_newton_deflated(const mft_model *model, const mft_load *lo
 #define MFT_CAL_MAX_SPEC    32
 #define MFT_CAL_MAX_PARAMS  176 /* 5 law + 5 per specimen (32) + 8 effects */
 #define MFT_CAL_MAX_IGNORED 16
+#define MFT_CAL_MAX_STEP_IDS 64 /* trial numbers a "command: stepwise" key lists */
 
 typedef enum mft_cal_column {
     MFT_CAL_COL_TRIAL, MFT_CAL_COL_SPECIMEN, MFT_CAL_COL_T, MFT_CAL_COL_F,
@@ -1239,6 +1240,10 @@ typedef struct mft_cal_data {
     int   *trial_start;        /* (ntrial + 1) first row of each trial     */
     int   *trial_id;           /* (ntrial) trial number from the file      */
     int   *trial_spec;         /* (ntrial) index into spec_id              */
+    int   *trial_stepwise;     /* (ntrial) 1: a stepwise command (the
+                                  "command" key): the input of each sample
+                                  held over the interval that ends at it;
+                                  0: a ramp between samples               */
     int    nspec;
     int   *spec_id;            /* (nspec) specimen numbers (see spec_source) */
     int    nignored;           /* ignored keys/columns (first 16 stored)   */
@@ -1258,6 +1263,9 @@ typedef struct mft_cal_data {
     double unit_factor[MFT_CAL_COL_COUNT]; /* file value x factor x sign =
                                              stored value                */
     int    key_line_[16];      /* private: line of each set-up key         */
+    int    command_;           /* private: "command" key, 1 stepwise       */
+    int    nstep_ids_;         /* private: its trial numbers (0: all)      */
+    int    step_ids_[MFT_CAL_MAX_STEP_IDS];
     int    header_line_;       /* private: line of the header              */
     int    sign_key_;          /* private: file's "sign:" key, -1 compression positive */
 } mft_cal_data;
@@ -1345,13 +1353,17 @@ typedef struct mft_cft_model {
     int     substeps;          /* with damping/creep: at most 2^substeps
                                   implicit-Euler steps per sample interval,
                                   chosen by step doubling (0 -> 6)        */
+    int     stepwise;          /* 1: a stepwise command: in[i] is applied
+                                  over the whole interval (t[i-1], t[i]]
+                                  (a step just after each sample); 0: a
+                                  ramp, steps read off the record (below) */
 } mft_cft_model;
 
 /* Simulate one trial from its first sample, t (n) strictly increasing or
  * NULL (rate-independent only). Force control (m->control 0): in = F (n)
  * applied, a straight ramp between samples (a step just after the earlier
  * sample where the record holds the level before and after: a stepwise
- * command), out = u (n). Displacement
+ * command; every interval a step with m->stepwise), out = u (n). Displacement
  * control (1): in = crosshead position x (n), linear between samples (a
  * step the same way as the force of a stepwise command), out
  * = F (n); x = sum w + C F + d0 with the machine compliance C in series, so
@@ -9371,14 +9383,14 @@ static int mft__rd_opts_parse(mft_cal_data *d, const mft_cal_read_opts *ro, mft_
 }
 
 /* ---- set-up keys ---- */
-#define MFT__RD_NKEY 16
+#define MFT__RD_NKEY 17
 static const char *const mft__rd_keys[MFT__RD_NKEY] = {
     "structure", "folds", "modules", "R", "l", "beta_deg", "control", "gravity", "noise_sd", "specimen",
-    "sign", "radius", "orientation", "diameter", "control_mode", "number_of_folds"};
-/* keys 11.. are other names of the keys 0..10 (a diameter is halved) */
-static const int mft__rd_key_of[MFT__RD_NKEY] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 3, 7, 3, 6, 1};
+    "sign", "radius", "orientation", "diameter", "control_mode", "number_of_folds", "command"};
+/* keys 11..15 are other names of the keys 0..10 (a diameter is halved);
+ * key 16 is the command's kind (11) */
+static const int mft__rd_key_of[MFT__RD_NKEY] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 3, 7, 3, 6, 1, 11};
 
-/* value text [vs, ve) = number and optional unit; kind as mft__rd_unit */
 static int mft__rd_key_num(const char *vs, const char *ve, int kind, double *x, int *bad_unit)
 {
     const char *end = vs;
@@ -9395,6 +9407,37 @@ static int mft__rd_key_num(const char *vs, const char *ve, int kind, double *x, 
     return 2; /* a unit was given */
 }
 
+/* the "command" key: ramp, or stepwise with the trial numbers it applies
+ * to (none listed: every trial), e.g. "stepwise 2 5" or "stepwise 2, 5" */
+static int mft__rd_command(mft_cal_data *d, int line, const char *vs, const char *ve)
+{
+    static const char *const why = "command must be ramp or stepwise, optionally followed by the trial numbers "
+                                   "it applies to (e.g. stepwise 2 5)";
+    const char *a = vs;
+    int bu = 0;
+    d->nstep_ids_ = 0;
+    if (mft__rd_eq(vs, ve, "ramp", 1)) { d->command_ = 0; return MFT_OK; }
+    if (ve - vs < 8 || !mft__rd_eq(vs, vs + 8, "stepwise", 1) ||
+        (ve > vs + 8 && vs[8] != ' ' && vs[8] != ',' && vs[8] != '\t'))
+        return mft__rd_fail(d, line, 0, why, "command");
+    d->command_ = 1;
+    for (a = vs + 8; a < ve;) {
+        const char *b;
+        double x;
+        while (a < ve && (*a == ' ' || *a == ',' || *a == '\t')) ++a;
+        if (a == ve) break;
+        for (b = a; b < ve && *b != ' ' && *b != ',' && *b != '\t'; ++b) {}
+        if (!mft__rd_key_num(a, b, -1, &x, &bu) || x != floor(x) || fabs(x) > 1e9)
+            return mft__rd_fail(d, line, 0, why, "command");
+        if (d->nstep_ids_ >= MFT_CAL_MAX_STEP_IDS)
+            return mft__rd_fail(d, line, 0, "command: at most 64 trial numbers (stepwise alone: every trial)", "command");
+        d->step_ids_[d->nstep_ids_++] = (int)x;
+        a = b;
+    }
+    return MFT_OK;
+}
+
+/* value text [vs, ve) = number and optional unit; kind as mft__rd_unit */
 /* "key: value" in [p, q) (after '#' or a preamble line); after_data: a
  * data row was read already (a set-up key is then an error) */
 static int mft__rd_key(mft_cal_data *d, int line, const char *p, const char *q, unsigned *seen,
@@ -9504,6 +9547,8 @@ static int mft__rd_key(mft_cal_data *d, int line, const char *p, const char *q, 
         *spec_key = (int)x;
         *has_spec_key = 1;
         break;
+    case 11:
+        return mft__rd_command(d, line, vs, ve);
     default: /* sign convention of the file */
         if (mft__rd_eq(vs, ve, "compression positive", 1) || mft__rd_eq(vs, ve, "compression_positive", 1))
             d->sign_key_ = -1;
@@ -9536,7 +9581,7 @@ static int mft__rd_setup(mft_cal_data *d, const char *setup)
             if (mft__rd_eq(ks, ke, mft__rd_keys[i], 1)) idx = mft__rd_key_of[i];
         if (eq == e || idx < 0 || idx == 9 || idx == 10) {
             snprintf(d->msg, sizeof d->msg, "setup option: '%.30s': use KEY=VALUE, KEY one of structure, folds, "
-                     "modules, R, l, beta_deg, control, gravity, noise_sd", det);
+                     "modules, R, l, beta_deg, control, gravity, noise_sd, command", det);
             return MFT_ERR_ARG;
         }
         n = snprintf(buf, sizeof buf, "%.*s: %.*s", (int)(eq - p), p, (int)(e - eq - 1), eq + 1);
@@ -9661,11 +9706,28 @@ static void mft__rd_state_free(mft__rd_state *st, void *ctx)
     memset(st, 0, sizeof *st);
 }
 
+/* trial_stepwise from the "command" key: every trial, or those whose trial
+ * number it lists (a number no trial of the file has is an error) */
+static int mft__rd_stepwise(mft_cal_data *d)
+{
+    int t, k;
+    for (t = 0; t < d->ntrial; ++t) d->trial_stepwise[t] = d->command_ && d->nstep_ids_ == 0;
+    for (k = 0; k < d->nstep_ids_; ++k) {
+        int hit = 0;
+        char det[64];
+        for (t = 0; t < d->ntrial; ++t)
+            if (d->trial_id[t] == d->step_ids_[k]) d->trial_stepwise[t] = hit = 1;
+        snprintf(det, sizeof det, "command: trial %d", d->step_ids_[k]);
+        if (!hit) return mft__rd_fail(d, d->key_line_[11], 0, "stepwise names a trial number the file does not hold", det);
+    }
+    return MFT_OK;
+}
+
 /* the column block (columns moved down to n rows each, in place) and the
  * trial arrays (copied to one exact allocation) become the data set */
 static int mft__rd_compact(mft_cal_data *d, mft__rd_state *st, void *ctx)
 {
-    size_t ni = 3 * (size_t)d->ntrial + 1 + (size_t)d->nspec, off = 0;
+    size_t ni = 4 * (size_t)d->ntrial + 1 + (size_t)d->nspec, off = 0;
     int c;
     int *im = (int *)MFT_MALLOC(sizeof(int) * ni, ctx);
     if (!im) return MFT_ERR_NOMEM;
@@ -9679,7 +9741,8 @@ static int mft__rd_compact(mft_cal_data *d, mft__rd_state *st, void *ctx)
     d->trial_start = im;
     d->trial_id = im + d->ntrial + 1;
     d->trial_spec = im + 2 * d->ntrial + 1;
-    d->spec_id = im + 3 * d->ntrial + 1;
+    d->trial_stepwise = im + 3 * d->ntrial + 1;
+    d->spec_id = im + 4 * d->ntrial + 1;
     memcpy(d->trial_start, st->ts, sizeof(int) * (size_t)d->ntrial);
     d->trial_start[d->ntrial] = d->n;
     memcpy(d->trial_id, st->tid, sizeof(int) * (size_t)d->ntrial);
@@ -9688,7 +9751,7 @@ static int mft__rd_compact(mft_cal_data *d, mft__rd_state *st, void *ctx)
     d->mem_d = st->block;
     st->block = NULL;
     d->mem_i = im;
-    return MFT_OK;
+    return mft__rd_stepwise(d);
 }
 
 static void mft__rd_reset(mft_cal_data *d, void *alloc_ctx)
@@ -9726,7 +9789,7 @@ MFT__DEF void mft_cal_data_free(mft_cal_data *d)
     d->mem_d = d->mem_i = NULL;
     d->n = d->ntrial = d->nspec = 0;
     memset(d->col, 0, sizeof d->col);
-    d->trial_start = d->trial_id = d->trial_spec = d->spec_id = NULL;
+    d->trial_start = d->trial_id = d->trial_spec = d->spec_id = d->trial_stepwise = NULL;
 }
 
 /* two ranges equal, case-insensitive with ' ', '-', '_' alike */
@@ -10326,7 +10389,7 @@ MFT__DEF mft_result mft_cal_load_files(mft_cal_data *d, int nfiles, const char *
         if (d->has[c]) nd += nrow;
     /* specimen ids: column or key of the file, else its number 1..nfiles */
     dm = (double *)MFT_MALLOC(sizeof(double) * (nd ? nd : 1), alloc_ctx);
-    im = (int *)MFT_MALLOC(sizeof(int) * (3 * ntr + 1 + ntr), alloc_ctx);
+    im = (int *)MFT_MALLOC(sizeof(int) * (4 * ntr + 1 + ntr), alloc_ctx);
     if (!dm || !im) {
         if (dm) MFT_FREE(dm, alloc_ctx);
         if (im) MFT_FREE(im, alloc_ctx);
@@ -10340,7 +10403,8 @@ MFT__DEF mft_result mft_cal_load_files(mft_cal_data *d, int nfiles, const char *
     d->trial_start = im;
     d->trial_id = im + ntr + 1;
     d->trial_spec = im + 2 * ntr + 1;
-    d->spec_id = im + 3 * ntr + 1;
+    d->trial_stepwise = im + 3 * ntr + 1;
+    d->spec_id = im + 4 * ntr + 1;
     off = 0;
     for (c = 0; c < MFT_CAL_COL_COUNT; ++c) {
         d->col[c] = NULL;
@@ -10362,6 +10426,7 @@ MFT__DEF mft_result mft_cal_load_files(mft_cal_data *d, int nfiles, const char *
                 d->trial_start[tr] = (int)row + b->trial_start[t];
                 d->trial_id[tr] = b->trial_id[t];
                 d->trial_spec[tr] = si;
+                d->trial_stepwise[tr] = b->trial_stepwise[t]; /* the file's own command key */
                 for (r = b->trial_start[t]; r < b->trial_start[t + 1]; ++r) {
                     d->col[MFT_CAL_COL_TRIAL][row + (size_t)r] = b->trial_id[t];
                     d->col[MFT_CAL_COL_SPECIMEN][row + (size_t)r] = sid;
@@ -10937,7 +11002,7 @@ static int mft__cft_dc_run(mft__cft_env *E, const mft_cft_model *m, int n, const
             /* a straight ramp, or a step just after the earlier sample where
              * the record holds a level before and after it (a stepwise
              * command, as under force control) */
-            int step = mft__cft_is_step(x, n, i);
+            int step = m->stepwise || mft__cft_is_step(x, n, i);
             D.A = E->c / dt + E->S * E->kv * rel;
             D.rel = rel;
             for (k = 1; k <= nsub; ++k) {
@@ -10988,7 +11053,8 @@ static int mft__cft_setup(const mft_cft_model *m, int n, const double *t, const 
     int nf = m->folds, i, j, p;
     if (nf < 1 || nf > MFT_CAL_MAX_FOLDS || !(m->R > 0.0) || !mft__finite(m->R) || m->law.nseg < 1 ||
         m->law.nseg > MFT_LAW_MAX_SEG || m->start_open < 0 || m->start_open > nf ||
-        (m->control != 0 && m->control != 1) || !mft__finite(m->force_scale) || m->force_scale < 0.0 ||
+        (m->control != 0 && m->control != 1) || (m->stepwise != 0 && m->stepwise != 1) ||
+        !mft__finite(m->force_scale) || m->force_scale < 0.0 ||
         !mft__finite(m->gravity_sign))
         return MFT_ERR_ARG;
     for (j = 0; j < m->law.nseg; ++j)
@@ -11089,7 +11155,7 @@ MFT__DEF mft_result mft_cft_simulate(const mft_cft_model *m, int n, const double
             /* between samples the force is a straight ramp, or a step
              * just after the earlier sample where the record holds a
              * level before and after it (a stepwise command) */
-            int step = mft__cft_is_step(in, n, i);
+            int step = m->stepwise || mft__cft_is_step(in, n, i);
             for (j = 0; j < nf; ++j) {
                 double Fi = in[i] + W * (double)(nf - j);
                 if (i == 0) {
@@ -11850,6 +11916,7 @@ static int mft__cal_sim_trial(const mft__cal_fit *F, const double *th, int tr, d
     memset(&m, 0, sizeof m); /* every byte of the memo's keys set */
     rc = mft__cal_model(F, th, d->trial_spec[tr], &m);
     if (rc) return rc;
+    m.stepwise = d->trial_stepwise ? d->trial_stepwise[tr] : 0;
     if (F->opt && F->opt->forward)
         return F->opt->forward(F->opt->forward_user, d, tr, &m.law, m.force_scale, m.effect, y);
     if (!w && (k = mft__cal_memo_find(F->memo, MFT__CAL_MEMO_SIM, &m, tr)) >= 0) {

@@ -1140,6 +1140,34 @@ GEN_UNUSED static int gen_run(const gen_protocol *p, const gen_family *fam, gen_
 /* ---- writers ---- */
 GEN_UNUSED static const char *const gen_gravity_names[4] = {"none", "free_end_down", "free_end_up", "horizontal"};
 
+/* The "command" set-up key (docs/CALIBRATION.md section 1) when a trial
+ * of the file is stepwise (gen_cmd: the level of each sample interval is
+ * the one recorded at its end): "stepwise" alone when every trial is,
+ * else "stepwise" and the numbers of those trials. sp < 0: every trial,
+ * numbered 1, 2, ... as gen_write_csv writes them; sp >= 0: the trials of
+ * that specimen, numbered 1, 2, ... as its export's Cycle column (or the
+ * only, trial-th one when trial >= 1). Nothing when no trial is stepwise
+ * (the default, a ramp). */
+GEN_UNUSED static void gen_put_command(const gen_protocol *p, int sp, int trial, const char *key, gen_str *out)
+{
+    int t, k = 0, n = 0, ns = 0;
+    for (t = 0; t < p->ntrial; ++t) {
+        if (sp >= 0 && p->plan[t].specimen != sp) continue;
+        ++k;
+        if (trial >= 1 && k != trial) continue;
+        ++n;
+        ns += p->plan[t].step > 0.0;
+    }
+    if (ns == 0) return;
+    gen_put(out, "%s stepwise", key);
+    for (t = 0, k = 0; ns < n && t < p->ntrial; ++t) {
+        if (sp >= 0 && p->plan[t].specimen != sp) continue;
+        ++k;
+        if (p->plan[t].step > 0.0) gen_put(out, " %d", sp >= 0 ? k : t + 1);
+    }
+    gen_put(out, "\n");
+}
+
 /* the library's CSV: header keys, one header line, all specimens */
 GEN_UNUSED static void gen_write_csv(const gen_protocol *p, const gen_dataset *d, gen_str *out)
 {
@@ -1147,6 +1175,7 @@ GEN_UNUSED static void gen_write_csv(const gen_protocol *p, const gen_dataset *d
     int i, j;
     gen_put(out, "# structure: cft\n# folds: %d\n# R: %g\n# control: %s\n# gravity: %s\n", p->folds, p->R,
             p->control == GEN_CTRL_FORCE ? "force" : "displacement", gen_gravity_names[p->gravity & 3]);
+    gen_put_command(p, -1, 0, "# command:", out);
     gen_put(out, "# generator: gen_data family, seed %llu (protocol and effect not declared)\n", p->seed);
     for (j = 0; j < 5; ++j) gen_put(out, "%s%s", cn[p->col_order[j]], j < 4 ? "," : "\n");
     for (i = 0; i < d->n; ++i)
@@ -1195,9 +1224,11 @@ GEN_UNUSED static int gen_write_export(const gen_protocol *p, const gen_dataset 
     if (dc) { char *c; for (c = Rtxt; *c; ++c) if (*c == '.') *c = ','; }
     gen_put(out, "Test Report\nMethod: CFT %s test\nOperator: gen_data\nSample name: CFT-%d\nSpecimen: %d\n",
             p->control == GEN_CTRL_FORCE ? "load-controlled" : "crosshead-controlled", sp + 1, sp + 1);
-    gen_put(out, "R: %s mm\nFolds: %d\nGravity: %s\nControl: %s\nSign: %s\n\n", Rtxt, p->folds,
+    gen_put(out, "R: %s mm\nFolds: %d\nGravity: %s\nControl: %s\nSign: %s\n", Rtxt, p->folds,
             gen_gravity_names[p->gravity & 3], p->control == GEN_CTRL_FORCE ? "force" : "displacement",
             o->compression_positive ? "compression positive" : "tension positive");
+    gen_put_command(p, sp, o->trial, "Command:", out);
+    gen_put(out, "\n");
     if (multi) gen_put(out, "\"Cycle\"%c", sep);
     gen_put(out, "\"Time\"%c\"Extension\"%c\"Load\"\n", sep, sep);
     if (multi) gen_put(out, "\"\"%c", sep);

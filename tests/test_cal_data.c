@@ -328,7 +328,7 @@ static void test_machine_split(void)
  * separators, decimal commas, sign conventions and one file per trial */
 static void test_generator_exports(void)
 {
-    int seed, total = 0, same_all = 0;
+    int seed, total = 0, same_all = 0, nstep = 0, ndrawn = 0;
     for (seed = 1; seed <= 6; ++seed) {
         gen_family fam = gen_family_default();
         gen_protocol p;
@@ -339,6 +339,7 @@ static void test_generator_exports(void)
         const char *paths[64];
         int sp, k, nf = 0, rc1, rc2, i, same = 0;
         if (gen_draw(&p, (unsigned long long)seed, &fam) || gen_run(&p, &fam, &gd)) { EXPECT_TRUE(0); continue; }
+        for (i = 0; i < p.ntrial; ++i) ndrawn += p.plan[i].step > 0.0;
         memset(&eo, 0, sizeof eo);
         eo.sep = seed % 3 == 0 ? ',' : seed % 3 == 1 ? ';' : '\t';
         eo.decimal_comma = eo.sep != ',' && seed % 2 == 0;
@@ -372,8 +373,12 @@ static void test_generator_exports(void)
                 same += a.col[MFT_CAL_COL_F][i] == b.col[MFT_CAL_COL_F][i] && a.col[MFT_CAL_COL_U][i] == b.col[MFT_CAL_COL_U][i] &&
                         a.col[MFT_CAL_COL_T][i] == b.col[MFT_CAL_COL_T][i];
             EXPECT_EQ_INT(same, a.n);
-            for (i = 0; i < a.ntrial && a.ntrial == b.ntrial; ++i)
+            for (i = 0; i < a.ntrial && a.ntrial == b.ntrial; ++i) {
                 EXPECT_TRUE(a.trial_start[i] == b.trial_start[i] && a.spec_id[a.trial_spec[i]] == b.spec_id[b.trial_spec[i]]);
+                /* the command key of the CSV and of the exports: the drawn stepwise trials */
+                EXPECT_TRUE(a.trial_stepwise[i] == (p.plan[i].step > 0.0) && b.trial_stepwise[i] == a.trial_stepwise[i]);
+                nstep += a.trial_stepwise[i];
+            }
             total += a.n;
             same_all += same;
         }
@@ -383,7 +388,59 @@ static void test_generator_exports(void)
         free(csv.s);
         gen_dataset_free(&gd);
     }
-    printf("  generator exports: %d of %d rows identical to the plain CSV\n", same_all, total);
+    printf("  generator exports: %d of %d rows identical to the plain CSV; %d stepwise trials declared (%d drawn)\n",
+           same_all, total, nstep, ndrawn);
+    EXPECT_TRUE(nstep > 0 && nstep == ndrawn);
+}
+
+/* the "command" key: absent or ramp, every trial a ramp; stepwise alone,
+ * every trial; stepwise with trial numbers (spaces or commas), those
+ * trials (of every specimen that numbers a trial so); a machine preamble
+ * line; the setup option replaces the file's; several files, each its own */
+static void test_command_key(void)
+{
+    static const char *const text[5] = {
+        "trial,specimen,F,u\n1,1,0,0\n2,1,0,0\n3,1,0,0\n1,2,0,0\n",
+        "# command: ramp\ntrial,specimen,F,u\n1,1,0,0\n2,1,0,0\n3,1,0,0\n1,2,0,0\n",
+        "# command: stepwise\ntrial,specimen,F,u\n1,1,0,0\n2,1,0,0\n3,1,0,0\n1,2,0,0\n",
+        "# Command: Stepwise 1, 3\ntrial,specimen,F,u\n1,1,0,0\n2,1,0,0\n3,1,0,0\n1,2,0,0\n",
+        "Test report\nCommand: stepwise 2\n\"Specimen\";\"Cycle\";\"Load\";\"Extension\"\n1;1;0;0\n1;2;0;0\n1;3;0;0\n2;1;0;0\n"};
+    static const int want[5][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {1, 1, 1, 1}, {1, 0, 1, 1}, {0, 1, 0, 0}};
+    mft_cal_read_opts ro;
+    mft_cal_data d;
+    const char *paths[2];
+    int i, t, rc;
+    for (i = 0; i < 5; ++i) {
+        rc = load_str(&d, text[i], NULL);
+        EXPECT_EQ_INT(rc, MFT_OK);
+        if (rc) { printf("  command key case %d: %s\n", i, d.msg); continue; }
+        EXPECT_EQ_INT(d.ntrial, 4);
+        for (t = 0; t < 4 && d.ntrial == 4; ++t)
+            EXPECT_MSG(d.trial_stepwise[t] == want[i][t], "command key case %d, trial %d: stepwise %d", i, t, d.trial_stepwise[t]);
+        mft_cal_data_free(&d);
+    }
+    memset(&ro, 0, sizeof ro);
+    ro.setup = "command=stepwise 3";
+    rc = load_str(&d, text[2], &ro);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    if (rc == MFT_OK) {
+        EXPECT_TRUE(d.trial_stepwise[0] == 0 && d.trial_stepwise[1] == 0 && d.trial_stepwise[2] == 1 && d.trial_stepwise[3] == 0);
+        mft_cal_data_free(&d);
+    }
+    ro.setup = "command=steps";
+    rc = load_str(&d, text[0], &ro);
+    EXPECT_TRUE(rc == MFT_ERR_ARG && has_sub(d.msg, "setup option") && has_sub(d.msg, "command must be ramp or stepwise"));
+    write_text(tpath(1, "cmd_a.csv"), text[2], strlen(text[2]));
+    write_text(tpath(2, "cmd_b.csv"), text[0], strlen(text[0]));
+    paths[0] = pathbuf[1];
+    paths[1] = pathbuf[2];
+    rc = mft_cal_load_files(&d, 2, paths, NULL, NULL);
+    EXPECT_EQ_INT(rc, MFT_OK);
+    if (rc == MFT_OK) {
+        EXPECT_EQ_INT(d.ntrial, 8);
+        for (t = 0; t < 8 && d.ntrial == 8; ++t) EXPECT_EQ_INT(d.trial_stepwise[t], t < 4);
+        mft_cal_data_free(&d);
+    }
 }
 
 /* 3. every bad input: its code, line, field and what the message names */
@@ -425,6 +482,12 @@ static void test_rejections(void)
         {"# specimen: 2.5\nF,u\n0,0\n", NULL, MFT_ERR_PARSE, 1, 0, "integer", "specimen"},
         {"Specimen: CFT\nF,u\n0,0\n", NULL, MFT_ERR_PARSE, 1, 0, "integer", "Specimen"},
         {"Sign: sideways\nF,u\n0,0\n", NULL, MFT_ERR_PARSE, 1, 0, "sign must be", "compression positive"},
+        {"# command: staircase\nF,u\n0,0\n", NULL, MFT_ERR_PARSE, 1, 0, "command must be ramp or stepwise", "command"},
+        {"# command: stepwise two\nF,u\n0,0\n", NULL, MFT_ERR_PARSE, 1, 0, "trial numbers", "command"},
+        {"# command: stepwise 2.5\nF,u\n0,0\n", NULL, MFT_ERR_PARSE, 1, 0, "command must be", "command"},
+        {"# command: stepwise2\nF,u\n0,0\n", NULL, MFT_ERR_PARSE, 1, 0, "command must be", "command"},
+        {"# R: 2\n# command: stepwise 7\ntrial,F,u\n1,0,0\n2,0,0\n", NULL, MFT_ERR_PARSE, 2, 0, "names a trial number", "command: trial 7"},
+        {"# command: ramp\nCommand: stepwise\nF,u\n0,0\n", NULL, MFT_ERR_PARSE, 2, 0, "duplicate key", "Command"},
         {"F,u\n", "u=A", MFT_ERR_PARSE, 1, 0, "header must name", "F,u"},
     };
     int i, n = (int)(sizeof bad / sizeof bad[0]);
@@ -854,6 +917,7 @@ int main(void)
     test_machine_split();
     test_generator_exports();
     test_rejections();
+    test_command_key();
     test_numbers();
     test_many_trials();
     test_locale();

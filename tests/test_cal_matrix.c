@@ -51,25 +51,30 @@ static gen_family matrix_family(int control, int effect)
 enum { X_RUN = 1, X_VERDICT = 2, X_RMS = 4, X_LAW = 8 };
 static const char *const matrix_expect[2][GEN_FX_COUNT] = {
     /* force:        damping friction gravity rest_offset compliance creep sensor_offset none drift temperature stiffening */
-    /* (7051, creep: k1, k3 are not identified beside a compliance and two
-     * specimens' trials end before their snaps, so f1, f2 are reported as
-     * bounds (no SD) and the law is judged on w_open alone, 17 SD off;
-     * 7060, sensor offset: f1, f2 bounded the same way, w_open within
-     * 0.1 SD; 7101, stiffening: every trial at F <= 0, the start read
-     * off the open branch alone; its open band spans under 0.1 mm of w,
-     * where the quadratic term reads as a stiffer k3 (0.70 against 0.62
-     * and 0.64 drawn), so the loop ends at the noise with nothing added
-     * and nothing unexplained: these data do not show the effect) */
-    {"f7", "ff", "bf", "ff", "ff", "f7", "ff", "f7", "13", "33", "31"},
-    /* displacement (7151, creep: 1.06 x the noise, its law 6.9 SD off;
+    /* (7051, creep: its second trial is a stepwise command whose level
+     * changes at every sample, declared by the file's command key: creep
+     * and damping named, 1.18 x the noise, w_open within 0.3 SD (read as
+     * a ramp: 0.64 x, w_open 17 SD off); 7060, sensor offset: f1, f2
+     * bounded (no SD), the law judged on w_open, within 0.1 SD; 7101,
+     * stiffening: every trial at F <= 0, the start read off the open
+     * branch alone; its open band spans under 0.1 mm of w, where the
+     * quadratic term reads as a stiffer k3 (0.70 against 0.62 and 0.64
+     * drawn), so the loop ends at the noise with nothing added and
+     * nothing unexplained: these data do not show the effect) */
+    {"ff", "ff", "bf", "ff", "ff", "ff", "ff", "f7", "13", "33", "31"},
+    /* displacement (7151, creep: at the default Huber constant 3 every
+     * start of the creep candidate ends at 0.77 N held out and nothing is
+     * added, 28.7 x the noise; at 2.9, 3.1 and 3.3 it names creep at 1.06
+     * x the noise, the law within 1.0, 1.0 and 2.6 SD: declaring the
+     * stepwise command of its ninth trial (at the truth that trial is at
+     * 1.06 x the noise read as steps, 6.27 x read as a ramp) moved the
+     * search's path, docs/CALIBRATION.md section 9, sensitive dependence;
      * 7120 (gravity hidden, creep chosen): the stiffnesses are not
      * identified beside a compliance and the apparent f1 of a model
      * without gravity is off; 7140: the f1 and f2 of the specimen whose
      * trials stop before its snaps are reported as bounds, the law judged
-     * on w_open; 7150, creep: at the noise, its law 3.8 SD off; 7160,
-     * sensor offset: compliance named first, at the noise, its law 4.6 SD
-     * off) */
-    {"3f", "ff", "5f", "5b", "ff", "77", "7f", "ff", "33", "33", "31"}};
+     * on w_open; 7150, creep: at the noise, its law 3.8 SD off) */
+    {"3f", "ff", "5f", "5b", "ff", "71", "ff", "ff", "33", "33", "31"}};
 
 /* A series compliance the data cannot tell from the fold stiffnesses is
  * said as such: seeds 7140 and 7141 (displacement control, one fold, C

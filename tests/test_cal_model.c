@@ -275,6 +275,54 @@ static void test_disp_stepwise(void)
     }
 }
 
+/* m.stepwise = 1 (the "command: stepwise" key): every sample's level is
+ * held over the interval that ends at it, also where the record holds no
+ * level before and after a change. Displacement control, as above, x = 0,
+ * 0, 0.2, 0.3: the second step relaxes from w[2] towards w_eq3 = 0.3 /
+ * (1 + C Lc k1), w[3] = w_eq3 + (w[2] - w_eq3) rho^8. Force control, one
+ * fold on its closed branch, c = Lc k1 (relaxation time 1 s), F = 0, 0.5,
+ * 0.8 N at 1 s, substeps = 1: the full step and its two halves differ by
+ * more than the tolerance, so each interval is four implicit steps h =
+ * 1/4 s of (Lc k1 + c/h) w = F + (c/h) w_prev, w - F/(Lc k1) shrinking by
+ * r = 1/(1 + Lc k1 h / c) = 0.8 per step: w[1] = w_eq1 (1 - r^4), w[2] =
+ * w_eq2 + (w[1] - w_eq2) r^4. Read as a ramp the same records differ; a
+ * record that holds its levels (0, 0, 0.5, 0.5) gives the same bits
+ * either way. */
+static void test_stepwise_flag(void)
+{
+    mft_cft_model m;
+    double t[4] = {0.0, 1.0, 2.0, 3.0}, x[4] = {0.0, 0.0, 0.2, 0.3}, F[4], w[4], Lc = 2.0 * PI_ * 2.0, C = 0.05, h = 0.125;
+    double rho = (C / h) / (1.0 + C * Lc * 0.9 + C / h), weq2 = 0.2 / (1.0 + C * Lc * 0.9), weq3 = 0.3 / (1.0 + C * Lc * 0.9);
+    double Fc[3] = {0.0, 0.5, 0.8}, u[3], ur[3], r = 0.8, e1 = 0.5 / (Lc * 0.9), e2 = 0.8 / (Lc * 0.9), w1;
+    double Fh[4] = {0.0, 0.0, 0.5, 0.5}, uh[4], uh1[4];
+    cft_setup(&m, 1);
+    m.control = 1;
+    m.effect[MFT_CAL_P_DAMPING] = 1.0;
+    m.effect[MFT_CAL_P_COMPLIANCE] = C;
+    m.stepwise = 1;
+    EXPECT_EQ_INT(mft_cft_simulate(&m, 4, t, x, F, w), MFT_OK);
+    EXPECT_NEAR(w[2], weq2 * (1.0 - pow(rho, 8.0)), 1e-12);
+    EXPECT_NEAR(w[3], weq3 + (w[2] - weq3) * pow(rho, 8.0), 1e-12);
+    EXPECT_NEAR(F[3], (0.3 - w[3]) / C, 1e-9);
+    cft_setup(&m, 1);
+    m.effect[MFT_CAL_P_DAMPING] = Lc * 0.9;
+    m.substeps = 1;
+    m.stepwise = 1;
+    EXPECT_EQ_INT(mft_cft_simulate(&m, 3, t, Fc, u, NULL), MFT_OK);
+    w1 = e1 * (1.0 - pow(r, 4.0));
+    EXPECT_NEAR(u[1], w1, 1e-12);
+    EXPECT_NEAR(u[2], e2 + (w1 - e2) * pow(r, 4.0), 1e-12);
+    m.stepwise = 0;
+    EXPECT_EQ_INT(mft_cft_simulate(&m, 3, t, Fc, ur, NULL), MFT_OK);
+    EXPECT_TRUE(fabs(ur[1] - u[1]) > 1e-3 && fabs(ur[2] - u[2]) > 1e-3);
+    EXPECT_EQ_INT(mft_cft_simulate(&m, 4, t, Fh, uh, NULL), MFT_OK);
+    m.stepwise = 1;
+    EXPECT_EQ_INT(mft_cft_simulate(&m, 4, t, Fh, uh1, NULL), MFT_OK);
+    EXPECT_TRUE(memcmp(uh, uh1, sizeof uh) == 0);
+    m.stepwise = 2;
+    EXPECT_EQ_INT(mft_cft_simulate(&m, 4, t, Fh, uh1, NULL), MFT_ERR_ARG);
+}
+
 /* force control from an open start: F = -0.3 N held, u on the open branch
  * w = l2 + (F/Lc - f(l2))/k3 per fold; started closed the folds sit in
  * contact (u = 0) */
@@ -571,6 +619,7 @@ int main(void)
     test_disp_creep_spring();
     test_disp_creep_split();
     test_disp_stepwise();
+    test_stepwise_flag();
     test_start_open();
     test_mft_disp();
     test_mft_stop();

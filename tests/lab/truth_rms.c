@@ -73,6 +73,7 @@ static int trial_ss(const mft_cal_data *d, const truth *T, int tr, double *ss, d
     m.folds = d->folds;
     m.control = d->control;
     m.R = d->R;
+    m.stepwise = d->trial_stepwise[tr]; /* the file's command key, as the fit reads it */
     memcpy(m.effect, T->eff, sizeof m.effect);
     for (so = 0; so <= d->folds; ++so) {
         double s = 0.0;
