@@ -15185,6 +15185,10 @@ MFT__DEF size_t mft_cal_report_text(const mft_cal_report *rep, const mft_cal_dat
             mft__cal_put(&sb, "ignored: %s\n", d->ignored[i]);
         if (d->nignored > MFT_CAL_MAX_IGNORED)
             mft__cal_put(&sb, "ignored: ... %d more\n", d->nignored - MFT_CAL_MAX_IGNORED);
+        for (i = 0, e = 0; d->trial_stepwise && i < d->ntrial; ++i) e += d->trial_stepwise[i] != 0;
+        if (e)
+            mft__cal_put(&sb, "command: stepwise in %d of %d trials (the command key): the input of each sample held "
+                         "over the interval that ends at it\n", e, d->ntrial);
     }
     if (rep->msg[0]) mft__cal_put(&sb, "error: %s\n", rep->msg);
     if (d && d->structure == 1)

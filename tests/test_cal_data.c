@@ -417,6 +417,20 @@ static void test_command_key(void)
         EXPECT_EQ_INT(d.ntrial, 4);
         for (t = 0; t < 4 && d.ntrial == 4; ++t)
             EXPECT_MSG(d.trial_stepwise[t] == want[i][t], "command key case %d, trial %d: stepwise %d", i, t, d.trial_stepwise[t]);
+        if (i == 3) { /* the report says what it read */
+            static mft_cal_report rep;
+            static char txt[8192];
+            memset(&rep, 0, sizeof rep);
+            (void)mft_cal_report_text(&rep, &d, txt, sizeof txt);
+            EXPECT_MSG(has_sub(txt, "command: stepwise in 3 of 4 trials"), "report: '%.200s'", txt);
+        }
+        if (i == 0) {
+            static mft_cal_report rep;
+            static char txt[8192];
+            memset(&rep, 0, sizeof rep);
+            (void)mft_cal_report_text(&rep, &d, txt, sizeof txt);
+            EXPECT_TRUE(!has_sub(txt, "command:"));
+        }
         mft_cal_data_free(&d);
     }
     memset(&ro, 0, sizeof ro);
