@@ -9391,6 +9391,7 @@ static const char *const mft__rd_keys[MFT__RD_NKEY] = {
  * key 16 is the command's kind (11) */
 static const int mft__rd_key_of[MFT__RD_NKEY] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 3, 7, 3, 6, 1, 11};
 
+/* value text [vs, ve) = number and optional unit; kind as mft__rd_unit */
 static int mft__rd_key_num(const char *vs, const char *ve, int kind, double *x, int *bad_unit)
 {
     const char *end = vs;
@@ -9437,7 +9438,6 @@ static int mft__rd_command(mft_cal_data *d, int line, const char *vs, const char
     return MFT_OK;
 }
 
-/* value text [vs, ve) = number and optional unit; kind as mft__rd_unit */
 /* "key: value" in [p, q) (after '#' or a preamble line); after_data: a
  * data row was read already (a set-up key is then an error) */
 static int mft__rd_key(mft_cal_data *d, int line, const char *p, const char *q, unsigned *seen,
@@ -9669,10 +9669,12 @@ static int mft__rd_block_key(mft_cal_data *d, int line, const char *p, const cha
         memcpy(d->msg, tmp->msg, sizeof d->msg);
     } else if (tmp->structure != d->structure || tmp->folds != d->folds || tmp->modules != d->modules ||
                tmp->R != d->R || tmp->l != d->l || tmp->beta_deg != d->beta_deg || tmp->control != d->control ||
-               tmp->gravity != d->gravity || tmp->noise_sd != d->noise_sd || tmp->sign_key_ != d->sign_key_) {
-        for (i = 0; i < 11 && !(seen & (1u << i)); ++i) {}
+               tmp->gravity != d->gravity || tmp->noise_sd != d->noise_sd || tmp->sign_key_ != d->sign_key_ ||
+               tmp->command_ != d->command_ || tmp->nstep_ids_ != d->nstep_ids_ ||
+               memcmp(tmp->step_ids_, d->step_ids_, sizeof(int) * (size_t)d->nstep_ids_) != 0) {
+        for (i = 0; i < 12 && !(seen & (1u << i)); ++i) {}
         rc = mft__rd_fail(d, line, 0, "set-up key among the data rows changes the value the rows above were read "
-                          "with", mft__rd_keys[i < 11 ? i : 0]);
+                          "with", i == 11 ? "command" : mft__rd_keys[i < 11 ? i : 0]);
     } else {
         d->nignored = tmp->nignored;
         memcpy(d->ignored, tmp->ignored, sizeof d->ignored);
@@ -13860,7 +13862,8 @@ static int mft__cal_start(mft__cal_run *R, const mft_cal_data *d, const mft_cal_
     if (*nlaw == 0) *nlaw = kind[1] = mft__cal_start_open(d, c[1]); /* the open branch alone */
     if (*nlaw == 0) {
         snprintf(rep->msg, sizeof rep->msg,
-                 "no start for the fit: no sample with F > 0 and u > 0 on the closed branch (%s)",
+                 "no start for the fit: no sample with F > 0 and u > 0 on the closed branch, and no open branch to "
+                 "read one from (%s)",
                  d->control ? "no crosshead travel under tension" : "the S10 recipe found no extension branch either");
         return MFT_ERR_LAW;
     }

@@ -502,6 +502,10 @@ static void test_rejections(void)
         {"# command: stepwise2\nF,u\n0,0\n", NULL, MFT_ERR_PARSE, 1, 0, "command must be", "command"},
         {"# R: 2\n# command: stepwise 7\ntrial,F,u\n1,0,0\n2,0,0\n", NULL, MFT_ERR_PARSE, 2, 0, "names a trial number", "command: trial 7"},
         {"# command: ramp\nCommand: stepwise\nF,u\n0,0\n", NULL, MFT_ERR_PARSE, 2, 0, "duplicate key", "Command"},
+        {"Specimen: 1\nCommand: stepwise 1\n\"Cycle\";\"Load\";\"Extension\"\n1;0;0\n2;0;0\nSpecimen: 2\nCommand: stepwise 2\n\"Cycle\";\"Load\";\"Extension\"\n1;0;0\n",
+         NULL, MFT_ERR_PARSE, 7, 0, "changes the value", "command"},
+        {"Specimen: 1\nCommand: stepwise 1\n\"Cycle\";\"Load\";\"Extension\"\n1;0;0\n2;0;0\nSpecimen: 2\nCommand: stepwise 1\n\"Cycle\";\"Load\";\"Extension\"\n1;0;0\n",
+         NULL, MFT_OK, 0, 0, "", ""},
         {"F,u\n", "u=A", MFT_ERR_PARSE, 1, 0, "header must name", "F,u"},
     };
     int i, n = (int)(sizeof bad / sizeof bad[0]);
