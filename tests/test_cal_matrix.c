@@ -71,7 +71,15 @@ static const char *const matrix_expect[2][GEN_FX_COUNT] = {
      * search's path, docs/CALIBRATION.md section 9, sensitive dependence;
      * 7120 (gravity hidden, creep chosen): the stiffnesses are not
      * identified beside a compliance and the apparent f1 of a model
-     * without gravity is off; 7140: the f1 and f2 of the specimen whose
+     * without gravity is off; its tube has one fold, where gravity is a
+     * constant load: the gravity candidate recovers W (0.1205 N, 0.1206
+     * drawn) at 0.0302 N held out, creep wins at 0.0261 N with kv 0.002
+     * and its time not identified (another law optimum, k1 0.965 against
+     * 1.05 drawn), on 24 held-out samples; 7130 (rest offset, one fold):
+     * the noise floor read off the baseline residual is 0.0585 N, 1.27 x
+     * the drawn 0.0459, the held-out RMS 0.70 x that floor, so the
+     * baseline (k1 0.42 against 0.71 drawn, the offset absorbed) stands
+     * and no candidate is refitted; 7140: the f1 and f2 of the specimen whose
      * trials stop before its snaps are reported as bounds, the law judged
      * on w_open; 7150, creep: at the noise, its law 3.8 SD off) */
     {"3f", "ff", "5f", "5b", "ff", "71", "ff", "ff", "33", "33", "31"}};
