@@ -4117,30 +4117,78 @@ static void mft__dense_scale(int n, double *A, double *rs, double *cs)
 
 /* The dense LU solve of the Newton loop: copy, diagonal shift (relaxation:
  * shift[i] on the first ns diagonal entries), equilibration and the largest
- * entry fused into one pass over J that lists the non-zero entries of each
- * row (CSR in the free scratch sc of 2 n*n ints, n >= 3) and passes over
- * those only; the factors' lists then take sc. The same numbers as copy +
- * mft__dense_scale + mft_lu_solve. */
+ * entry fused into one pass over J that finds the non-zero entries of each
+ * row and passes over those only: for n <= 64 as a bit pattern per row
+ * (mft__nz_mask, the pattern mft__lu_factor_bits then starts from), else
+ * as lists (CSR in the free scratch sc of 2 n*n ints, n >= 3); the factors'
+ * lists then take sc. The same numbers as copy + mft__dense_scale +
+ * mft_lu_solve (the maxima do not depend on the order of the entries). */
+static double mft__dense_shifted(const double *ji, int i, int j, const double *shift, int ns)
+{
+    return j == i && i < ns ? ji[i] + shift[i] : ji[j];
+}
+static int mft__dense_lu_step_bits(int n, const double *J, double *A, const double *shift, int ns, const double *r,
+                                   double *dx, double *rs, double *cs, int *piv, int *sc)
+{
+    unsigned long long row[64], m;
+    int i, j;
+    double amax = 0.0;
+    row[0] = 0ULL; /* n >= 1 */
+    for (j = 0; j < n; ++j) cs[j] = 0.0;
+    for (i = 0; i < n; ++i) {
+        const double *ji = J + (size_t)i * n;
+        double mx = 0.0, ri;
+        /* the diagonal entry is listed (shifted) even when J has a zero there */
+        row[i] = mft__nz_mask(ji, n) | MFT__BIT(i);
+        for (m = row[i]; m; m &= m - 1) {
+            double v = fabs(mft__dense_shifted(ji, i, mft__ctz64(m), shift, ns));
+            if (v > mx) mx = v;
+        }
+        rs[i] = ri = mx > 0.0 ? 1.0 / mx : 1.0;
+        for (m = row[i]; m; m &= m - 1) {
+            double u;
+            j = mft__ctz64(m);
+            u = fabs(mft__dense_shifted(ji, i, j, shift, ns)) * ri;
+            if (u > cs[j]) cs[j] = u;
+        }
+    }
+    for (j = 0; j < n; ++j) cs[j] = cs[j] > 0.0 ? 1.0 / cs[j] : 1.0;
+    memset(A, 0, sizeof(double) * (size_t)n * (size_t)n);
+    for (i = 0; i < n; ++i) {
+        const double *ji = J + (size_t)i * n;
+        double *ai = A + (size_t)i * n, ri = rs[i];
+        unsigned long long nz = 0ULL;
+        for (m = row[i]; m; m &= m - 1) {
+            j = mft__ctz64(m);
+            ai[j] = mft__dense_shifted(ji, i, j, shift, ns) * (ri * cs[j]);
+            if (ai[j] != 0.0 || ai[j] != ai[j]) nz |= MFT__BIT(j);
+            if (fabs(ai[j]) > amax) amax = fabs(ai[j]);
+        }
+        row[i] = nz; /* the pattern of A's row, as mft__nz_mask would find it */
+        dx[i] = -r[i] * ri;
+    }
+    if (mft__lu_factor_bits(n, A, piv, amax, sc, row) != MFT_OK) return MFT_ERR_SINGULAR;
+    mft__lu_apply(n, A, piv, dx, sc);
+    for (j = 0; j < n; ++j) dx[j] *= cs[j];
+    return MFT_OK;
+}
 static int mft__dense_lu_step(int n, const double *J, double *A, const double *shift, int ns, const double *r,
                               double *dx, double *rs, double *cs, int *piv, int *sc)
 {
     int i, j, t, *rp = sc, *ci = sc + n + 1;
     double amax = 0.0;
+    if (n <= 64) return mft__dense_lu_step_bits(n, J, A, shift, ns, r, dx, rs, cs, piv, sc);
     rp[0] = 0;
     for (j = 0; j < n; ++j) cs[j] = 0.0;
     for (i = 0; i < n; ++i) {
         const double *ji = J + (size_t)i * n;
         double m = 0.0, ri;
         int q = rp[i];
-        /* the diagonal entry is listed (shifted) even when J has a zero there */
-        for (j = 0; j < i; ++j) if (ji[j] != 0.0) { ci[q++] = j; if (fabs(ji[j]) > m) m = fabs(ji[j]); }
-        ci[q++] = i;
-        if (fabs(i < ns ? ji[i] + shift[i] : ji[i]) > m) m = fabs(i < ns ? ji[i] + shift[i] : ji[i]);
-        for (j = i + 1; j < n; ++j) if (ji[j] != 0.0) { ci[q++] = j; if (fabs(ji[j]) > m) m = fabs(ji[j]); }
+        for (j = 0; j < n; ++j) if (ji[j] != 0.0 || j == i) { ci[q++] = j; if (fabs(mft__dense_shifted(ji, i, j, shift, ns)) > m) m = fabs(mft__dense_shifted(ji, i, j, shift, ns)); }
         rp[i + 1] = q;
         rs[i] = ri = m > 0.0 ? 1.0 / m : 1.0;
         for (t = rp[i]; t < q; ++t) {
-            double v = ci[t] == i && i < ns ? ji[i] + shift[i] : ji[ci[t]], u = fabs(v) * ri;
+            double u = fabs(mft__dense_shifted(ji, i, ci[t], shift, ns)) * ri;
             if (u > cs[ci[t]]) cs[ci[t]] = u;
         }
     }
@@ -4151,7 +4199,7 @@ static int mft__dense_lu_step(int n, const double *J, double *A, const double *s
         double *ai = A + (size_t)i * n, ri = rs[i];
         for (t = rp[i]; t < rp[i + 1]; ++t) {
             j = ci[t];
-            ai[j] = (j == i && i < ns ? ji[j] + shift[j] : ji[j]) * (ri * cs[j]);
+            ai[j] = mft__dense_shifted(ji, i, j, shift, ns) * (ri * cs[j]);
             if (fabs(ai[j]) > amax) amax = fabs(ai[j]);
         }
         dx[i] = -r[i] * ri;
