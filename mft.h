@@ -4288,6 +4288,46 @@ static void mft__cycle_msg(char *msg, int period, int it, double res)
                     period, it, res);
 }
 
+/* The window stall test of a snap's relaxation (w->window > 0,
+ * docs/MODEL.md §16). While the residual stays flat (within 0.5 .. 10 x its
+ * best) it is looked at every half window: the run goes on only if, over
+ * the last half window, (a) the total potential energy went down by more
+ * than 1e-12 of the sum of its terms' magnitudes (far above the rounding of
+ * that sum: the flow is still travelling, as past the ghost of a vanished
+ * equilibrium, where the residual stays up while the state moves), and (b)
+ * the residual can still reach tol_res within the budget: at the rate its
+ * smallest value fell from the half window before (geometric, the rate of a
+ * flow creeping into a minimum), or at once when it did not fall (the
+ * travel is not a creep, its end is not predictable). Else it stops:
+ * more iterations cannot help. */
+static double mft__stall_energy(const mft_model *M, const mft_load *load, const double *x, double *tol)
+{
+    mft_energies e;
+    if (mft_energies_eval(M, load, x, &e) != MFT_OK) { *tol = HUGE_VAL; return 0.0; }
+    *tol = 1e-12 * (fabs(e.helical) + fabs(e.connector) + fabs(e.external));
+    return e.total;
+}
+/* iterations the residual needs from r1 to tol at the rate r0 -> r1 over n
+ * iterations (0: the rate is not a creep, see above; INT_MAX: never) */
+static int mft__stall_need(double r0, double r1, int n, double tol)
+{
+    double k;
+    if (!(r1 < r0) || !(r0 < HUGE_VAL)) return 0;
+    if (r1 <= tol) return 0;
+    k = n * log(tol / r1) / log(r1 / r0);
+    return k < 1e9 ? (int)ceil(k) : 1000000000;
+}
+/* (short: a driver's history puts its step in front, in MFT_MSG_LEN) */
+static void mft__stall_msg(char *msg, int it, double rn, int window, double drop, double tol, int need, int left)
+{
+    if (!(drop > tol))
+        (void)mft__fail(msg, MFT_ERR_NOT_CONVERGED, "relaxation stalled at iteration %d: energy not falling (residual %.2g flat for %d)",
+                        it, rn, window);
+    else
+        (void)mft__fail(msg, MFT_ERR_NOT_CONVERGED, "relaxation stalled at iteration %d: creeping, %d more needed, %d left",
+                        it, need, left);
+}
+
 /* One run of Newton (relax = 0, with backtracking on |r|^2) or pseudo-transient
  * continuation (relax = 1: A = J + D/tau on the q block, tau grown by the
  * switched-evolution-relaxation rule, so the iterates follow a damped
@@ -4325,7 +4365,7 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
     /* the window stall test (w->window > 0, docs/MODEL.md §16): the best
      * residual by halves, and the iteration from which the residual has
      * stayed within 0.5 .. 10 x it */
-    double wbest = HUGE_VAL;
+    double wbest = HUGE_VAL, wen = 0.0, wtol = 0.0, wmin = HUGE_VAL, wmin_a = HUGE_VAL;
     int wbest_it = 0;
     w->stuck = 0;
     if (!relax) ps = NULL;
@@ -4444,16 +4484,26 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
                 if (tau < 0.5) tau = 0.5;
                 if (w->window > 0) {
                     /* wbest_it: where the residual last halved its best or
-                     * rose above 10 x it (the escape from a ghost) */
+                     * rose above 10 x it (the escape from a ghost), or
+                     * where the window test last let the run go on */
+                    int flat = it + 1 - wbest_it, half = w->window / 2;
                     if (rn < 0.5 * wbest) { wbest = rn; wbest_it = it + 1; }
                     else if (rn > 10.0 * wbest) wbest_it = it + 1;
-                    else if (it + 1 - wbest_it >= w->window) {
-                        res = rn; ++it;
-                        w->stuck = 1;
-                        (void)mft__fail(info->msg, MFT_ERR_NOT_CONVERGED,
-                                        "relaxation stalled at iteration %d (residual %.2g flat for %d)", it, rn, w->window);
-                        MFT_RELAX_TRACE("cut", MFT_ERR_NOT_CONVERGED, it);
-                        break;
+                    if (wbest_it == it + 1) wmin = HUGE_VAL; /* the flat stretch starts again */
+                    else if ((wmin = fmin(wmin, rn)), flat == half) {
+                        wen = mft__stall_energy(M, load, x, &wtol); wmin_a = wmin; wmin = HUGE_VAL;
+                    } else if (flat >= w->window) {
+                        double e = mft__stall_energy(M, load, x, &wtol);
+                        int need = mft__stall_need(wmin_a, wmin, half, o->tol_res);
+                        if (wen - e > wtol && it + 1 + need <= o->max_iter) {
+                            wbest_it = it + 1 - half; wen = e; wmin_a = wmin; wmin = HUGE_VAL; /* it can still arrive */
+                        } else {
+                            res = rn; ++it;
+                            w->stuck = 1;
+                            mft__stall_msg(info->msg, it, rn, w->window, wen - e, wtol, need, o->max_iter - it);
+                            MFT_RELAX_TRACE("cut", MFT_ERR_NOT_CONVERGED, it);
+                            break;
+                        }
                     }
                 }
             }

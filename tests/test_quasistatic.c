@@ -240,15 +240,18 @@ static void test_invalid_configs(void)
 
 /* A ramp that cannot converge: in this four-module face-gap tube (literal
  * kinematics, SPC-default-SPC, D/E contact on, eps = 2.1e-4; the case of
- * tests/fuzz/fuzz_drivers.c, rounded) the residual has a floor between
- * 7.8e-7 and 1e-5 N, so with tol_res = 7.8e-7 (Gauss-Newton, max_iter 100)
- * carrying the reference to the start load fails at every cut and at the
- * floor's snap relaxation (200 x max_iter iterations). The snap's stall test
- * (docs/MODEL.md §16) ends it when its residual has stayed flat (within
- * 0.5 .. 10 x its best) for 20 x max_iter iterations: for max_iter 100 at
- * iteration 2131 of the 20000, a
- * tenth of the budget, with MFT_ERR_NOT_CONVERGED and a message saying so.
- * With tol_res = 1e-5, above the floor, the same ramp runs all its steps. */
+ * tests/fuzz/fuzz_drivers.c, rounded) the relaxations creep: the residual,
+ * 1e-6 .. 1e-5 N, falls about 1 % per 1000 iterations, so with tol_res =
+ * 7.8e-7 (Gauss-Newton, max_iter 100) carrying the reference to the start
+ * load fails at every cut and at the floor's snap relaxation (200 x
+ * max_iter iterations). The snap's stall test (docs/MODEL.md §16) looks at
+ * it once its residual has stayed flat (within 0.5 .. 10 x its best) for 20
+ * x max_iter iterations, and every half window after: it stops when, at
+ * the rate seen, the creep cannot reach tol_res within the budget (for
+ * max_iter 100 at iteration 5407 of the 20000), with MFT_ERR_NOT_CONVERGED
+ * and a message saying so. With tol_res = 1e-5 the same ramp runs all its
+ * steps (tests/test_relax.c: at 3e-6 the carry creeps there, 9906
+ * iterations). */
 static void hopeless_model(mft_model *M)
 {
     mft_config c;
@@ -277,12 +280,11 @@ static void test_hopeless_snap(void)
     mft_model M;
     mft_history h;
     int mi[2] = {100, 200}, k;
-    TEST_SECTION("a snap relaxation that cannot converge stops at its stall test, a tenth of its budget");
+    TEST_SECTION("a snap relaxation that cannot converge stops at its stall test, short of its budget");
     hopeless_model(&M);
     for (k = 0; k < 2; ++k) {
         const char *p;
-        int at = -1, win = -1;
-        double r = 0.0;
+        int at = -1, need = -1, left = -1;
         EXPECT_EQ_INT(hopeless_ramp(&M, mi[k], 7.8e-7, &h), MFT_ERR_NOT_CONVERGED);
         printf("   max_iter %d: %s\n", mi[k], h.msg);
         EXPECT_EQ_INT(h.status, MFT_ERR_NOT_CONVERGED);
@@ -290,11 +292,11 @@ static void test_hopeless_snap(void)
         EXPECT_EQ_INT(h.count, 0);
         p = strstr(h.msg, "relaxation stalled at iteration ");
         EXPECT_TRUE(p != NULL && strstr(h.msg, "carrying the reference to load_start") == h.msg);
-        if (p) EXPECT_EQ_INT(sscanf(p, "relaxation stalled at iteration %d (residual %lf flat for %d)", &at, &r, &win), 3);
-        EXPECT_EQ_INT(win, 20 * mi[k]);
-        /* stopped within one window of its best, far short of the budget */
-        EXPECT_TRUE(at >= win && at <= 2 * win && at < 200 * mi[k] / 5);
-        EXPECT_TRUE(r > 7.8e-7);
+        if (p) EXPECT_EQ_INT(sscanf(p, "relaxation stalled at iteration %d: creeping, %d more needed, %d left", &at, &need, &left), 3);
+        /* looked at once a window (20 x max_iter) is flat, stopped far
+         * short of the budget: its creep needs more than the rest */
+        EXPECT_TRUE(at >= 20 * mi[k] && at < 200 * mi[k] / 2);
+        EXPECT_TRUE(need > left && left == 200 * mi[k] - at);
         mft_history_free(&h);
     }
     EXPECT_EQ_INT(hopeless_ramp(&M, 100, 1e-5, &h), MFT_OK);

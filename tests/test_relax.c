@@ -7,7 +7,9 @@
  * continues the first relaxation instead of repeating it, ends on the
  * iterate of one relaxation from the start with the retry's budget; an end
  * force the relaxation cannot balance ends in a cycle too, at the same
- * iteration under any budget.
+ * iteration under any budget; the window stall test of a snap's
+ * relaxation lets a creep that reaches tol_res within its budget run past
+ * a flat window and stops one that cannot, keeping the records before it.
  *   cc -std=c99 -O2 -I. tests/test_relax.c tests/mft_impl.c -lm && ./a.out */
 #include "mft.h"
 #include "tests/mft_test.h"
@@ -51,6 +53,32 @@ static int seen_at(const char *msg)
 {
     const char *p = strstr(msg, "seen by iteration ");
     return p ? atoi(p + 18) : -1;
+}
+
+/* A ramp of the creeping tube (the case of tests/fuzz/fuzz_drivers.c,
+ * rounded, as in tests/test_quasistatic.c): literal kinematics, SPC,
+ * default, SPC connectors (face gaps), D/E contact on, eps = 2.1e-4;
+ * Gauss-Newton with max_iter 100 (snap relaxations of 20000 iterations,
+ * stall window 2000), from Fz = f0 to Fz = f1, M = m1 in 12 steps. */
+static int creep_ramp(mft_model *M, double f0, double f1, double m1, double tol_res, mft_history *h)
+{
+    mft_config c;
+    mft_qs_opts o;
+    char msg[160];
+    memset(&c, 0, sizeof c);
+    c.n_modules = 4; c.R = 2.14; c.l = 3.28; c.beta_deg = 51.2; c.eps = 2.1e-4; c.end_s = 0.04;
+    c.contact_de = MFT_CONTACT_DE_ON; c.kinematics = MFT_KIN_LITERAL;
+    c.connector[0] = c.connector[2] = MFT_CON_SPC; c.connector[1] = MFT_CON_DEFAULT;
+    c.hand[0] = c.hand[3] = MFT_HAND_MIRRORED; c.hand[1] = c.hand[2] = MFT_HAND_STANDARD;
+    if (mft_model_init(M, &c, msg, sizeof msg) != MFT_OK) { printf("model: %s\n", msg); exit(2); }
+    memset(&o, 0, sizeof o);
+    o.nsteps = 12;
+    o.load_start.Fz = f0;
+    o.load_end.Fz = f1; o.load_end.M = m1;
+    o.newton.solver = MFT_SOLVER_GN_CHOLESKY; o.newton.max_iter = 100; o.newton.relax = 1;
+    o.newton.tol_res = tol_res; o.newton.tol_step = 3.3e-7; o.newton.lm = 2.3e-11;
+    mft_history_alloc(h, M, MFT_CONTROL_FORCE, o.nsteps + 1);
+    return mft_quasistatic(M, &o, h, NULL);
 }
 
 int main(void)
@@ -131,6 +159,40 @@ int main(void)
         }
         EXPECT_MSG(at[0] > 0 && at[0] == at[1], "cycle seen by iteration %d (budget 400) and %d (budget 40000): %s", at[0],
                    at[1], inf.msg);
+    }
+    /* 4. the window stall test of a snap's relaxation (docs/MODEL.md §16)
+     * in a four-module face-gap tube whose relaxations creep (residual
+     * 1e-6 .. 1e-5 N falling about 1 % per 1000 iterations): a slow one
+     * that converges is not cut, a hopeless one stops early */
+    {
+        mft_history h;
+        const char *p;
+        int at = -1, need = -1, left = -1;
+        /* a creep that arrives: the carry to 0.58 N at tol_res 3e-6 flows
+         * for ~9900 iterations, residual within 0.5 .. 10 x its best for
+         * more than a window (2000): the energy still falls and the
+         * residual's rate reaches tol_res within the budget */
+        EXPECT_EQ_INT(creep_ramp(&M, 0.58, 0.74, -0.44, 3e-6, &h), MFT_OK);
+        EXPECT_EQ_INT(h.count, 13);
+        printf("   carry at tol_res 3e-6: %d iterations (window 2000, budget 20000)\n", h.rec[0].iterations);
+        EXPECT_MSG(h.rec[0].relaxed && h.rec[0].iterations > 4 * 2000, "record 0: %d iterations", h.rec[0].iterations);
+        EXPECT_TRUE(h.rec[12].iterations < 20);
+        mft_history_free(&h);
+        /* hopeless: from 0.1 to 0.6 N at tol_res 7.8e-7 the third step's
+         * snap relaxation creeps too slowly to reach tol_res in its 20000:
+         * it stops at its first look (one window), the three converged
+         * records kept */
+        EXPECT_EQ_INT(creep_ramp(&M, 0.1, 0.6, 0.0, 7.8e-7, &h), MFT_ERR_NOT_CONVERGED);
+        printf("   hopeless: %s\n", h.msg);
+        EXPECT_EQ_INT(h.status, MFT_ERR_NOT_CONVERGED);
+        EXPECT_EQ_INT(h.failed_step, 3);
+        EXPECT_EQ_INT(h.count, 3);
+        p = strstr(h.msg, "relaxation stalled at iteration ");
+        EXPECT_TRUE(p != NULL);
+        if (p) EXPECT_EQ_INT(sscanf(p, "relaxation stalled at iteration %d: creeping, %d more needed, %d left", &at, &need, &left), 3);
+        EXPECT_MSG(at >= 2000 && at < 20000 / 4, "stalled at %d of 20000 (window 2000)", at);
+        EXPECT_MSG(need > left && left == 20000 - at, "needs %d, %d left", need, left);
+        mft_history_free(&h);
     }
     (void)nx;
     return mft_test_report();
