@@ -3954,9 +3954,10 @@ typedef struct mft__nws {
     int       band;  /* 1: J, A, N2 are bands of the structured layout L     */
     mft__blay L;
     double   *re;    /* (ne) extended right-hand side / solution            */
-    int       window; /* > 0: a relaxation run gives up when its residual has
-                         stayed within 0.5 .. 10 x its best for this many
-                         iterations (mft__qs_snap's stall test); 0: off     */
+    int       window; /* > 0: a relaxation run whose residual has stayed
+                         within 0.5 .. 10 x its best for this many
+                         iterations is looked at by the stall test of
+                         mft__qs_snap (mft__stall_energy); 0: off            */
     int       fin_iter; /* > 0: the Newton budget of each Newton run of
                          mft__relax_finish (a snap: the ramp's own, not the
                          snap's 200 x); 0: the run's max_iter               */
@@ -4266,12 +4267,13 @@ typedef struct mft__ptc {
     double x[MFT_STATE_MAX_X + 1], d0[MFT_STATE_MAX_X + 1], xc[MFT_STATE_MAX_X + 1];
 } mft__ptc;
 
-/* The stall test of a snap's relaxation (mft__qs_snap, docs/MODEL.md §16):
- * it gives up when its residual has stayed flat, neither below half its
- * best nor above 10 x it (a passage past the ghost of a vanished
- * equilibrium lifts it above), for MFT__QS_SNAP_WINDOW times the ramp's
- * Newton budget (a tenth of the snap's), at least MFT__QS_SNAP_WINDOW_MIN
- * iterations */
+/* The window of the stall test of a snap's relaxation (mft__qs_snap,
+ * mft__stall_energy, docs/MODEL.md §16): a run whose residual has stayed
+ * flat, neither below half its best nor above 10 x it (a passage past the
+ * ghost of a vanished equilibrium lifts it above), for MFT__QS_SNAP_WINDOW
+ * times the ramp's Newton budget (a tenth of the snap's), at least
+ * MFT__QS_SNAP_WINDOW_MIN iterations, is looked at then and every half
+ * window after */
 #define MFT__QS_SNAP_WINDOW 20
 #define MFT__QS_SNAP_WINDOW_MIN 1000
 static int mft__qs_window(int max_iter)
@@ -4362,9 +4364,11 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
     /* Newton polish (mft__relax_polish): mft_relax_stable's first runs (ps)
      * in two-ended-gap models */
     int polish = relax && ps && !(ps->it > 0) && mft__has_two_ended_gap(M);
-    /* the window stall test (w->window > 0, docs/MODEL.md §16): the best
-     * residual by halves, and the iteration from which the residual has
-     * stayed within 0.5 .. 10 x it */
+    /* the window stall test (w->window > 0, mft__stall_energy): the best
+     * residual by halves, the iteration from which the residual has stayed
+     * within 0.5 .. 10 x it, the energy at the last half-window mark and
+     * the smallest residual in the half window before it (wmin_a) and
+     * since (wmin) */
     double wbest = HUGE_VAL, wen = 0.0, wtol = 0.0, wmin = HUGE_VAL, wmin_a = HUGE_VAL;
     int wbest_it = 0;
     w->stuck = 0;
