@@ -11140,13 +11140,20 @@ static int mft__cft_sim_disp(mft__cft_env *E, const mft_cft_model *m, int n, con
     return rc;
 }
 
-/* 1 if every v[0..n-1] is finite (v - v is 0 exactly then, NaN else);
- * without a branch per value */
+/* 1 if every v[0..n-1] is finite: v - v is 0 exactly then, NaN else, and
+ * a sum of them 0 or NaN (four sums, without a branch per value) */
 static int mft__cft_finite_all(const double *v, int n)
 {
-    int i, bad = 0;
-    for (i = 0; i < n; ++i) bad |= !(v[i] - v[i] == 0.0);
-    return !bad;
+    double s[4] = {0.0, 0.0, 0.0, 0.0};
+    int i;
+    for (i = 0; i + 4 <= n; i += 4) {
+        s[0] += v[i] - v[i];
+        s[1] += v[i + 1] - v[i + 1];
+        s[2] += v[i + 2] - v[i + 2];
+        s[3] += v[i + 3] - v[i + 3];
+    }
+    for (; i < n; ++i) s[0] += v[i] - v[i];
+    return s[0] + s[1] + s[2] + s[3] == 0.0;
 }
 
 /* the checks of mft_cft_simulate and its environment E, W, C, d0 (MFT_OK
