@@ -13879,69 +13879,6 @@ static void mft__cal_noise_of(mft__cal_run *R, const double *th, double *sd, dou
     F->delta = dl;
 }
 
-/* baseline: the start refined on the training rows, from several starts
- * (the snap forces and the branch slopes moved by a few percent); the best
- * training fit is kept, the spread of the held-out RMS over starts is
- * reported */
-static int mft__cal_baseline(mft__cal_run *R, mft_cal_report *rep, double *th, mft_cal_lsq_info *info)
-{
-    static const double fac[3][3] = {{1.0, 1.0, 1.0}, {1.04, 0.96, 1.03}, {0.96, 1.04, 0.97}};
-    mft__cal_fit *F = &R->F;
-    double best_rss = HUGE_VAL, rmin = HUGE_VAL, rmax = 0.0, tb[MFT_CAL_MAX_PARAMS], t0[MFT_CAL_MAX_PARAMS];
-    int use0[MFT_CAL_P_COUNT], p, s, ns = F->nlaw == 5 ? 3 : 1, rc = MFT_ERR_NOT_CONVERGED, lastrc = MFT_OK;
-    mft_cal_stage st, bst;
-    mft_cal_lsq_info inf;
-    for (p = 0; p < MFT_CAL_P_COUNT; ++p) use0[p] = 0;
-    mft__cal_layout(F, use0);
-    memcpy(t0, th, sizeof t0);
-    memset(&bst, 0, sizeof bst);
-    rep->nstart = 0;
-    /* every start law as read, then each perturbed (snap forces +-4 %,
-     * stiffnesses -+3 %): the fit must not hang on one start value */
-    if (R->nstart > 1) ns = 3 * R->nstart;
-    for (s = 0; s < ns; ++s) {
-        int c = R->nstart > 1 ? s % R->nstart : 0, sp = R->nstart > 1 ? s / R->nstart : s;
-        memcpy(tb, t0, sizeof tb);
-        for (p = 0; p < F->nlaw && R->nstart > 0; ++p) tb[p] = R->start[c][p];
-        if (F->nlaw == 5) {
-            tb[4] += (fac[sp][1] - 1.0) * fabs(tb[1]);
-            tb[1] *= fac[sp][0];
-            tb[0] *= fac[sp][2];
-            tb[2] *= fac[sp][2];
-        }
-        memset(&st, 0, sizeof st);
-        lastrc = mft__cal_stage_fit(R, F, tb, &st, R->ccov, &inf, 0.0);
-        if (lastrc) continue;
-        rep->nstart++;
-        if (st.rms < rmin) rmin = st.rms;
-        if (st.rms > rmax) rmax = st.rms;
-        if (st.rss_train < best_rss) {
-            best_rss = st.rss_train;
-            bst = st;
-            *info = inf;
-            memcpy(th, tb, sizeof(double) * (size_t)F->np);
-            memcpy(R->cov, R->ccov, sizeof(double) * (size_t)F->np * F->np);
-            rc = MFT_OK;
-        }
-    }
-    if (rc) {
-        snprintf(rep->msg, sizeof rep->msg, "baseline fit failed from every start: %s", mft_result_string(lastrc));
-        return lastrc ? lastrc : rc;
-    }
-    rep->start_spread = rmin > 0.0 ? (rmax - rmin) / rmin : 0.0;
-    bst.effect = -1;
-    bst.z = 0.0;
-    rep->stage[0] = bst;
-    rep->nstage = 1;
-    rep->rms_before = bst.rms;
-    rep->rms_before_sd = bst.rms_sd;
-    rep->np_before_ = F->np;
-    memcpy(rep->theta_before_, th, sizeof(double) * (size_t)F->np);
-    rep->rank = info->rank;
-    rep->cond = info->cond;
-    return MFT_OK;
-}
-
 /* theta t of fit f (compliance in it) moved to series compliance C with
  * every branch kept: each specimen's k1 and k3 stiffen so that n/(Lc k)
  * + C is unchanged (f1, f2 and the open stable phase do not move), the
@@ -14214,6 +14151,175 @@ static double mft__cal_comply_fine(mft__cal_run *R, mft__cal_fit *cf, double *t,
     return best;
 }
 
+/* One search (CALIBRATION.md section 4), used by the baseline, by every
+ * candidate and by the last polish: each start polished by the same stage
+ * fit (mft__cal_stage_fit), the answer the lowest training objective
+ * (an incumbent, when given, is a start already polished); then, under
+ * displacement control with several specimens, the winner refitted
+ * specimen by specimen (mft__cal_search_respec) is one more start, so
+ * that the answer hangs neither on one start nor on a specimen's local
+ * optimum. */
+#define MFT__CAL_NOPT 16
+typedef struct mft__cal_search {
+    mft__cal_fit *F;
+    double abort_rss;          /* a start dropped after its first cycle above
+                                  this robust objective (0: never)          */
+    int nfit, ok, lastrc;      /* starts fitted; a winner; the last failure */
+    double rmin, rmax;         /* held-out RMS over the fitted starts       */
+    double th[MFT_CAL_MAX_PARAMS];
+    mft_cal_stage st;          /* the winner (rss_train HUGE_VAL: none yet) */
+    int nopt;                  /* optima kept for mft__cal_search_mix       */
+    double opt[MFT__CAL_NOPT][MFT_CAL_MAX_PARAMS];
+    mft_cal_lsq_info info;
+    double *cov, *scratch;     /* np x np: the winner's covariance, a fit's */
+} mft__cal_search;
+
+static void mft__cal_search_init(mft__cal_search *S, mft__cal_fit *F, double *cov, double *scratch, double abort_rss)
+{
+    memset(S, 0, sizeof *S);
+    S->F = F;
+    S->cov = cov;
+    S->scratch = scratch;
+    S->abort_rss = abort_rss;
+    S->rmin = HUGE_VAL;
+    S->st.rss_train = HUGE_VAL;
+    S->lastrc = MFT_ERR_NOT_CONVERGED;
+}
+
+/* start t fitted (t moves to its optimum); 1 if it is the new winner */
+static int mft__cal_search_fit(mft__cal_run *R, mft__cal_search *S, double *t)
+{
+    mft__cal_fit *F = S->F;
+    mft_cal_stage st;
+    mft_cal_lsq_info inf;
+    memset(&st, 0, sizeof st);
+    S->lastrc = mft__cal_stage_fit(R, F, t, &st, S->scratch, &inf, S->abort_rss);
+    if (S->lastrc) return 0;
+    S->nfit++;
+    if (st.rms < S->rmin) S->rmin = st.rms;
+    if (st.rms > S->rmax) S->rmax = st.rms;
+    if (S->nopt < MFT__CAL_NOPT) memcpy(S->opt[S->nopt++], t, sizeof(double) * (size_t)F->np);
+    if (!(st.rss_train < S->st.rss_train)) return 0;
+    S->st = st;
+    S->info = inf;
+    S->ok = 1;
+    memcpy(S->th, t, sizeof(double) * (size_t)F->np);
+    memcpy(S->cov, S->scratch, sizeof(double) * (size_t)F->np * F->np);
+    return 1;
+}
+
+/* one start polished: fitted, then (under displacement control with
+ * several specimens) its optimum refitted specimen by specimen (every
+ * specimen's branches read off its own training rows, mft__cal_branches,
+ * its law refitted alone, mft__cal_spec_refit) and fitted again, both
+ * optima candidates for the answer. 1 if the start won. */
+static int mft__cal_search_start(mft__cal_run *R, mft__cal_search *S, double *t)
+{
+    mft__cal_fit *F = S->F;
+    double t2[MFT_CAL_MAX_PARAMS], v;
+    int won = mft__cal_search_fit(R, S, t);
+    if (S->lastrc || F->nlaw != 5 || F->nd != 5 || F->nspec < 2 || F->control != 1) return won;
+    memcpy(t2, t, sizeof(double) * (size_t)F->np);
+    mft__cal_branches(R, F, t2);
+    v = mft__cal_spec_refit(R, F, t2);
+    if (!(v < HUGE_VAL)) return won;
+    if (F->use[MFT_CAL_P_COMPLIANCE]) (void)mft__cal_comply_fine(R, F, t2, v); /* and at C nearby */
+    return mft__cal_search_fit(R, S, t2) || won;
+}
+
+/* the search's end: a specimen's rows depend on its law and the effects
+ * only, so each specimen of the winner takes the best (its own rows'
+ * robust objective) of its laws in every optimum the search met (moved to
+ * the winner's compliance with its branches kept, mft__cal_comply_set),
+ * and the result is fitted as one more start; under displacement control
+ * with several specimens. 1 if it won. */
+static int mft__cal_search_mix(mft__cal_run *R, mft__cal_search *S)
+{
+    mft__cal_fit *F = S->F;
+    double tl[MFT_CAL_MAX_SPEC][5], tm[MFT_CAL_MAX_SPEC][5], best[MFT_CAL_MAX_SPEC], t[MFT_CAL_MAX_PARAMS],
+        o[MFT_CAL_MAX_PARAMS];
+    int s, k, j, ch = 0, ns = F->nspec, np = F->np, qc = F->use[MFT_CAL_P_COMPLIANCE] ? F->pidx[MFT_CAL_P_COMPLIANCE] : -1;
+    if (!S->ok || S->nopt < 2 || F->nlaw != 5 || F->nd != 5 || ns < 2 || F->control != 1) return 0;
+    memcpy(t, S->th, sizeof(double) * (size_t)np);
+    for (s = 0; s < ns; ++s) {
+        mft__cal_law_values(F, t, s, tl[s]);
+        best[s] = mft__cal_spec_obj(R, F, t, s);
+    }
+    for (k = 0; k < S->nopt; ++k) {
+        memcpy(o, S->opt[k], sizeof(double) * (size_t)np);
+        if (qc >= 0 && !mft__cal_comply_set(F, o, t[qc])) continue;
+        for (s = 0; s < ns; ++s) {
+            double v;
+            memcpy(tm, tl, sizeof tm);
+            mft__cal_law_values(F, o, s, tm[s]);
+            mft__cal_put_laws(F, t, tm);
+            v = mft__cal_spec_obj(R, F, t, s);
+            if (v < best[s]) { best[s] = v; memcpy(tl[s], tm[s], sizeof tm[s]); ch = 1; }
+        }
+    }
+    if (!ch) return 0;
+    mft__cal_put_laws(F, t, tl);
+    for (j = 5 * (ns + 1); j < np; ++j) t[j] = S->th[j];
+    return mft__cal_search_fit(R, S, t);
+}
+
+/* start t moved by a few percent (p = 1, 2: snap forces +-4 %, branch
+ * stiffnesses -+3 %; p = 0: as it is) */
+static void mft__cal_perturb(const mft__cal_fit *F, double *t, int p)
+{
+    static const double fac[3][3] = {{1.0, 1.0, 1.0}, {1.04, 0.96, 1.03}, {0.96, 1.04, 0.97}};
+    if (F->nlaw != 5) return;
+    t[4] += (fac[p][1] - 1.0) * fabs(t[1]);
+    t[1] *= fac[p][0];
+    t[0] *= fac[p][2];
+    t[2] *= fac[p][2];
+}
+
+/* baseline: the search (mft__cal_search) from every start law as read and
+ * each perturbed (mft__cal_perturb), then the winner refitted specimen by
+ * specimen; the spread of the held-out RMS over the starts is reported */
+static int mft__cal_baseline(mft__cal_run *R, mft_cal_report *rep, double *th, mft_cal_lsq_info *info)
+{
+    mft__cal_fit *F = &R->F;
+    double tb[MFT_CAL_MAX_PARAMS], t0[MFT_CAL_MAX_PARAMS];
+    int use0[MFT_CAL_P_COUNT], p, s, ns = F->nlaw == 5 ? 3 : 1;
+    mft__cal_search S;
+    mft_cal_stage bst;
+    for (p = 0; p < MFT_CAL_P_COUNT; ++p) use0[p] = 0;
+    mft__cal_layout(F, use0);
+    memcpy(t0, th, sizeof t0);
+    mft__cal_search_init(&S, F, R->cov, R->ccov, 0.0);
+    if (R->nstart > 1) ns = 3 * R->nstart;
+    for (s = 0; s < ns; ++s) {
+        int c = R->nstart > 1 ? s % R->nstart : 0, sp = R->nstart > 1 ? s / R->nstart : s;
+        memcpy(tb, t0, sizeof tb);
+        for (p = 0; p < F->nlaw && R->nstart > 0; ++p) tb[p] = R->start[c][p];
+        mft__cal_perturb(F, tb, sp);
+        (void)mft__cal_search_start(R, &S, tb);
+    }
+    (void)mft__cal_search_mix(R, &S);
+    rep->nstart = S.nfit;
+    if (!S.ok) {
+        snprintf(rep->msg, sizeof rep->msg, "baseline fit failed from every start: %s", mft_result_string(S.lastrc));
+        return S.lastrc ? S.lastrc : MFT_ERR_NOT_CONVERGED;
+    }
+    memcpy(th, S.th, sizeof(double) * (size_t)F->np);
+    *info = S.info;
+    bst = S.st;
+    rep->start_spread = S.rmin > 0.0 ? (S.rmax - S.rmin) / S.rmin : 0.0;
+    bst.effect = -1;
+    bst.z = 0.0;
+    rep->stage[0] = bst;
+    rep->nstage = 1;
+    rep->rms_before = bst.rms;
+    rep->rms_before_sd = bst.rms_sd;
+    rep->np_before_ = F->np;
+    memcpy(rep->theta_before_, th, sizeof(double) * (size_t)F->np);
+    rep->rank = info->rank;
+    rep->cond = info->cond;
+    return MFT_OK;
+}
+
 /* 1-D profile of the compliance candidate: C from 5 % to 90 % of the
  * closed-branch fold compliance n/(Lc k1) of t, every branch kept
  * (mft__cal_comply_set); t moves to the C of the lowest robust training
@@ -14274,8 +14380,9 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
                         mft_cal_stage *cst, double *cth, double *ccov, mft_cal_lsq_info *cinfo)
 {
     mft__cal_fit *F = &R->F;
-    int use[MFT_CAL_P_COUNT], pe = mft__cal_eff_param[e], p, s, ok = 0, starts, fresh;
-    double bestrss = HUGE_VAL, tstart[MFT_CAL_MAX_PARAMS], alt[MFT_CAL_MAX_PARAMS], altv = HUGE_VAL, *cv = R->cov + 0;
+    int use[MFT_CAL_P_COUNT], pe = mft__cal_eff_param[e], p, s, starts, fresh;
+    double tstart[MFT_CAL_MAX_PARAMS], alt[MFT_CAL_MAX_PARAMS], altv = HUGE_VAL;
+    mft__cal_search S;
     for (p = 0; p < MFT_CAL_P_COUNT; ++p) use[p] = F->use[p];
     use[pe] = 1;
     if (e == MFT_CAL_CREEP) use[MFT_CAL_P_CREEP_TAU] = 1;
@@ -14287,11 +14394,9 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
     /* under displacement control the fit has many local optima (a snap a
      * sample early or late): one more start from the law read off the data */
     fresh = F->control == 1 && F->nlaw == 5 && R->nstart > 0 && e != MFT_CAL_COMPLIANCE ? starts++ : -1;
-    cv = R->pm; /* scratch covariance */
+    mft__cal_search_init(&S, cf, ccov, R->pm, 0.999 * rob_cur);
     for (s = 0; s < starts; ++s) {
         double init[MFT_CAL_P_COUNT];
-        mft_cal_stage cs;
-        mft_cal_lsq_info ci;
         memcpy(init, R->nom, sizeof init);
         if (e == MFT_CAL_CREEP) init[MFT_CAL_P_CREEP_TAU] = log((s == 0 ? 3.0 : (double)(1 << (s - 1))) * R->dtm);
         if (e == MFT_CAL_GRAVITY || e == MFT_CAL_FRICTION || e == MFT_CAL_REST_OFFSET) init[pe] *= s == 0 ? 1.0 : (s == 1 ? 4.0 : 16.0);
@@ -14333,27 +14438,25 @@ static int mft__cal_try(mft__cal_run *R, const double *th, int e, double rob_cur
             }
             mft__cal_comply_scan(R, cf, tstart, alt, &altv);
         }
-        memset(&cs, 0, sizeof cs);
-        if (mft__cal_stage_fit(R, cf, tstart, &cs, cv, &ci, 0.999 * rob_cur) != MFT_OK) continue;
-        if (cs.rss_train < bestrss) {
-            int q = cf->pidx[pe];
-            bestrss = cs.rss_train;
-            *cinfo = ci;
-            memcpy(ccov, cv, sizeof(double) * (size_t)cf->np * cf->np);
-            *cst = cs;
-            cst->effect = e;
-            cst->z = cv[q * cf->np + q] > 0.0 ? fabs(tstart[q]) / sqrt(cv[q * cf->np + q]) : 0.0;
-            memcpy(cth, tstart, sizeof(double) * (size_t)cf->np);
-            ok = 1;
-        }
+        (void)mft__cal_search_start(R, &S, tstart);
         /* a start that reached the noise leaves the others nothing to find;
          * not so for a compliance: on the training rows at the noise, a
          * snap inside a held-out block can still sit samples off (the
          * training rows do not fix it), so its starts are all fitted and
          * the best training fit kept */
-        if (ok && bestrss <= 1.1025 * R->noise_ref * R->noise_ref * cf->m && e != MFT_CAL_COMPLIANCE) break;
+        if (S.ok && S.st.rss_train <= 1.1025 * R->noise_ref * R->noise_ref * cf->m && e != MFT_CAL_COMPLIANCE) break;
     }
-    return ok;
+    (void)mft__cal_search_mix(R, &S);
+    if (!S.ok) return 0;
+    {
+        int q = cf->pidx[pe];
+        *cinfo = S.info;
+        *cst = S.st;
+        cst->effect = e;
+        cst->z = ccov[q * cf->np + q] > 0.0 ? fabs(S.th[q]) / sqrt(ccov[q * cf->np + q]) : 0.0;
+        memcpy(cth, S.th, sizeof(double) * (size_t)cf->np);
+    }
+    return 1;
 }
 
 /* chi-squared quantiles at 0.999 for 1..3 degrees of freedom */
@@ -14442,39 +14545,38 @@ static void mft__cal_refit_stage(mft__cal_run *R, mft_cal_report *rep, const mft
     memcpy(rep->theta_before_, th, sizeof(double) * (size_t)R->F.np);
 }
 
-/* the model refitted from perturbed starts (snap forces +-4 %, branch
- * stiffnesses -+3 %, as the baseline): the fit under displacement control
- * has many local optima (a snap one sample early or late); the best
- * training fit is kept. Returns 1 if it moved. */
+/* the model refitted by the search (mft__cal_search) from perturbed starts
+ * (mft__cal_perturb) and specimen by specimen, the current fit the
+ * incumbent: the fit under displacement control has many local optima (a
+ * snap one sample early or late). Returns 1 if it moved. */
 static int mft__cal_polish(mft__cal_run *R, mft_cal_report *rep, double *th)
 {
-    static const double fac[2][3] = {{1.04, 0.96, 1.03}, {0.96, 1.04, 0.97}};
     mft__cal_fit *F = &R->F;
-    mft_cal_stage best = rep->stage[rep->nstage - 1], st;
-    mft_cal_lsq_info inf;
+    mft_cal_stage cur = rep->stage[rep->nstage - 1];
     double tb[MFT_CAL_MAX_PARAMS];
     int s, moved = 0;
+    mft__cal_search S;
     if (F->nlaw != 5) return 0;
-    for (s = 0; s < 2; ++s) {
+    mft__cal_search_init(&S, F, R->cov, R->pm, 0.0);
+    S.st = cur;
+    S.ok = 1;
+    memcpy(S.th, th, sizeof(double) * (size_t)F->np);
+    memcpy(S.opt[S.nopt++], th, sizeof(double) * (size_t)F->np);
+    for (s = 1; s <= 2; ++s) {
         memcpy(tb, th, sizeof(double) * (size_t)F->np);
-        tb[4] += (fac[s][1] - 1.0) * fabs(tb[1]);
-        tb[1] *= fac[s][0];
-        tb[0] *= fac[s][2];
-        tb[2] *= fac[s][2];
-        memset(&st, 0, sizeof st);
-        if (mft__cal_stage_fit(R, F, tb, &st, R->pm, &inf, 0.0) != MFT_OK || !(st.rss_train < best.rss_train)) continue;
-        st.effect = best.effect;
-        st.z = best.z;
-        best = st;
-        memcpy(th, tb, sizeof(double) * (size_t)F->np);
-        memcpy(R->cov, R->pm, sizeof(double) * (size_t)F->np * F->np);
-        rep->rank = inf.rank;
-        rep->cond = inf.cond;
-        moved = 1;
+        mft__cal_perturb(F, tb, s);
+        moved |= mft__cal_search_start(R, &S, tb);
     }
+    moved |= mft__cal_search_mix(R, &S);
     mft__cal_select(F, 0);
-    if (moved) mft__cal_refit_stage(R, rep, &best, th);
-    return moved;
+    if (!moved) return 0;
+    S.st.effect = cur.effect;
+    S.st.z = cur.z;
+    memcpy(th, S.th, sizeof(double) * (size_t)F->np);
+    rep->rank = S.info.rank;
+    rep->cond = S.info.cond;
+    mft__cal_refit_stage(R, rep, &S.st, th);
+    return 1;
 }
 
 /* one round of effect selection: score, refit the best-scored candidates,
