@@ -14078,15 +14078,16 @@ static void mft__cal_branches(mft__cal_run *R, const mft__cal_fit *cf, double *t
 }
 
 /* Each specimen's law refitted alone on its own trials, the effects held
- * (its 5 law values by LM, no prior, from its own law in t and from the
- * population's; the better training fit kept), then the population the
+ * (its 5 law values by LM, no prior, from the best nlm of four starts by
+ * their objective: its own law in t, the population's, k2 x 1.12 and x
+ * 0.88; the best training fit kept), then the population the
  * mean specimen again. Under displacement control the joint fit moves a
  * specimen's law only together with the implied last one and against
  * the prior, and a law that puts a contraction trial's open folds past
  * the closing snap is a wall it does not cross; alone, a specimen has 5
  * parameters and none of that. Returns the robust training objective of
  * the result (HUGE_VAL if a specimen failed: t is then unchanged). */
-static double mft__cal_spec_refit(mft__cal_run *R, mft__cal_fit *cf, double *t)
+static double mft__cal_spec_refit(mft__cal_run *R, mft__cal_fit *cf, double *t, int nlm)
 {
     double tl[MFT_CAL_MAX_SPEC][5], g[MFT_CAL_MAX_PARAMS], gb[MFT_CAL_MAX_PARAMS], step[MFT_CAL_MAX_PARAMS], v;
     int s, k, p, st, ns = cf->nspec, np = cf->np;
@@ -14115,7 +14116,7 @@ static double mft__cal_spec_refit(mft__cal_run *R, mft__cal_fit *cf, double *t)
         /* the three fits at the Huber scale of the noise floor (their
          * robust RSS compared) */
         G.delta = mft__cal_nscale(R);
-        for (i = 0; i < 3 && sv[ord[i]] < HUGE_VAL; ++i) { /* LM from the best three */
+        for (i = 0; i < nlm && sv[ord[i]] < HUGE_VAL; ++i) { /* LM from the best nlm */
             memcpy(g, sg[ord[i]], sizeof(double) * (size_t)G.np);
             mft__cal_steps(R, &G, g, step);
             for (k = 5; k < G.np; ++k) step[k] = 0.0; /* the effects are the model's */
@@ -14145,7 +14146,7 @@ static double mft__cal_comply_fine(mft__cal_run *R, mft__cal_fit *cf, double *t,
         memcpy(tt, t, sizeof(double) * (size_t)cf->np);
         if (!mft__cal_comply_set(cf, tt, fine[k] * C)) continue;
         mft__cal_branches(R, cf, tt);
-        v = mft__cal_spec_refit(R, cf, tt);
+        v = mft__cal_spec_refit(R, cf, tt, 3);
         if (v < best) { best = v; memcpy(t, tt, sizeof(double) * (size_t)cf->np); }
     }
     return best;
@@ -14208,23 +14209,31 @@ static int mft__cal_search_fit(mft__cal_run *R, mft__cal_search *S, double *t)
     return 1;
 }
 
-/* one start polished: fitted, then (under displacement control with
- * several specimens) its optimum refitted specimen by specimen (every
+/* an optimum t of the search refitted specimen by specimen (every
  * specimen's branches read off its own training rows, mft__cal_branches,
- * its law refitted alone, mft__cal_spec_refit) and fitted again, both
- * optima candidates for the answer. 1 if the start won. */
-static int mft__cal_search_start(mft__cal_run *R, mft__cal_search *S, double *t)
+ * its law refitted alone, mft__cal_spec_refit, with a compliance at C
+ * nearby too, mft__cal_comply_fine) and fitted again; under displacement
+ * control with several specimens. 1 if it won. */
+static int mft__cal_search_respec(mft__cal_run *R, mft__cal_search *S, const double *t)
 {
     mft__cal_fit *F = S->F;
     double t2[MFT_CAL_MAX_PARAMS], v;
-    int won = mft__cal_search_fit(R, S, t);
-    if (S->lastrc || F->nlaw != 5 || F->nd != 5 || F->nspec < 2 || F->control != 1) return won;
+    if (F->nlaw != 5 || F->nd != 5 || F->nspec < 2 || F->control != 1) return 0;
     memcpy(t2, t, sizeof(double) * (size_t)F->np);
     mft__cal_branches(R, F, t2);
-    v = mft__cal_spec_refit(R, F, t2);
-    if (!(v < HUGE_VAL)) return won;
-    if (F->use[MFT_CAL_P_COMPLIANCE]) (void)mft__cal_comply_fine(R, F, t2, v); /* and at C nearby */
-    return mft__cal_search_fit(R, S, t2) || won;
+    v = mft__cal_spec_refit(R, F, t2, 1);
+    if (!(v < HUGE_VAL)) return 0;
+    if (F->use[MFT_CAL_P_COMPLIANCE]) (void)mft__cal_comply_fine(R, F, t2, v);
+    return mft__cal_search_fit(R, S, t2);
+}
+
+/* one start polished: fitted, then its optimum refitted specimen by
+ * specimen (mft__cal_search_respec). 1 if the start won. */
+static int mft__cal_search_start(mft__cal_run *R, mft__cal_search *S, double *t)
+{
+    int won = mft__cal_search_fit(R, S, t);
+    if (S->lastrc) return won;
+    return mft__cal_search_respec(R, S, t) || won;
 }
 
 /* the search's end: a specimen's rows depend on its law and the effects
@@ -14347,7 +14356,7 @@ static void mft__cal_comply_scan(mft__cal_run *R, mft__cal_fit *cf, double *t, d
         memcpy(tt, t, sizeof(double) * (size_t)np);
         if (!mft__cal_comply_set(cf, tt, frac[k] * c1)) continue;
         mft__cal_branches(R, cf, tt);
-        if (prof) v = mft__cal_spec_refit(R, cf, tt);
+        if (prof) v = mft__cal_spec_refit(R, cf, tt, 3);
         mft__cal_select(cf, 0);
         if (!(v < HUGE_VAL)) v = mft__cal_robj(R, cf, tt);
         for (j = ntop - 1; j >= 0 && v < tv[j]; --j) {
@@ -14519,19 +14528,29 @@ static void mft__cal_comply_probe(mft__cal_run *R, const mft_cal_report *rep, do
     mft__cal_select(F, 0);
 }
 
-/* the current model refitted from candidate fit cf's parameters cth
- * without its effect: rst its stage, rth its parameters, covariance in
+/* the current model refitted by the search (mft__cal_search_start, then
+ * mft__cal_search_mix) from candidate fit cf's parameters cth without its
+ * effect (a compliance handed back to the folds, every branch kept,
+ * mft__cal_comply_set): rst its stage, rth its parameters, covariance in
  * R->pm; 1 if it fitted */
 static int mft__cal_restricted(mft__cal_run *R, const mft__cal_fit *cf, const double *cth, mft_cal_stage *rst, double *rth)
 {
     mft__cal_fit *F = &R->F;
-    mft_cal_lsq_info inf;
-    int rc;
-    mft__cal_map(cf, cth, F, rth, R->nom);
-    memset(rst, 0, sizeof *rst);
-    rc = mft__cal_stage_fit(R, F, rth, rst, R->pm, &inf, 0.0);
+    double t[MFT_CAL_MAX_PARAMS];
+    mft__cal_search S;
+    memcpy(t, cth, sizeof(double) * (size_t)cf->np);
+    /* a compliance handed back to the folds, the branches kept */
+    if (cf->use[MFT_CAL_P_COMPLIANCE] && !F->use[MFT_CAL_P_COMPLIANCE] && !mft__cal_comply_set(cf, t, 0.0))
+        memcpy(t, cth, sizeof(double) * (size_t)cf->np);
+    mft__cal_map(cf, t, F, rth, R->nom);
+    mft__cal_search_init(&S, F, R->pm, R->jtj, 0.0);
+    (void)mft__cal_search_start(R, &S, rth);
+    (void)mft__cal_search_mix(R, &S);
     mft__cal_select(F, 0);
-    return rc == MFT_OK;
+    if (!S.ok) return 0;
+    *rst = S.st;
+    memcpy(rth, S.th, sizeof(double) * (size_t)F->np);
+    return 1;
 }
 
 /* the current stage replaced by the same model better fitted (st, th);
