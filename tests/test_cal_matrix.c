@@ -57,15 +57,13 @@ static const char *const matrix_expect[2][GEN_FX_COUNT] = {
      * 7060, sensor offset: f1, f2 bounded the same way, w_open within
      * 0.1 SD) */
     {"f7", "ff", "bf", "ff", "ff", "f7", "ff", "f7", "13", "33", "30"},
-    /* displacement (7151, creep: 1.06 x the noise, its law 6.9 SD off;
-     * 7120 (gravity hidden, creep chosen): the stiffnesses are not
-     * identified beside a compliance and the apparent f1 of a model
-     * without gravity is off; 7140: the f1 and f2 of the specimen whose
-     * trials stop before its snaps are reported as bounds, the law judged
-     * on w_open; 7150, creep: at the noise, its law 3.8 SD off; 7160,
-     * sensor offset: compliance named first, at the noise, its law 4.6 SD
-     * off) */
-    {"3f", "ff", "5f", "5b", "ff", "77", "7f", "ff", "33", "33", "31"}};
+    /* displacement (7120 (gravity hidden, creep chosen): the stiffnesses
+     * are not identified beside a compliance and the apparent f1 of a
+     * model without gravity is off; 7121, gravity: at the noise, its law
+     * 3.2 SD off; 7140: the f1 and f2 of the specimen whose trials stop
+     * before its snaps are reported as bounds, the law judged on w_open;
+     * 7150, creep: at the noise, its law 3.7 SD off) */
+    {"3f", "ff", "57", "5b", "ff", "7f", "ff", "ff", "33", "33", "31"}};
 
 /* A series compliance the data cannot tell from the fold stiffnesses is
  * said as such: seeds 7140 and 7141 (displacement control, one fold, C
