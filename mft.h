@@ -14153,13 +14153,15 @@ static double mft__cal_comply_fine(mft__cal_run *R, mft__cal_fit *cf, double *t,
 }
 
 /* One search (CALIBRATION.md section 4), used by the baseline, by every
- * candidate and by the last polish: each start polished by the same stage
- * fit (mft__cal_stage_fit), the answer the lowest training objective
- * (an incumbent, when given, is a start already polished); then, under
- * displacement control with several specimens, the winner refitted
- * specimen by specimen (mft__cal_search_respec) is one more start, so
- * that the answer hangs neither on one start nor on a specimen's local
- * optimum. */
+ * candidate, by the current model's refit from a candidate and by the
+ * last polish: each start polished the same way (mft__cal_search_start:
+ * the stage fit, then under displacement control with several specimens
+ * its optimum refitted specimen by specimen and fitted again), then every
+ * specimen of the winner given its best law over the optima met
+ * (mft__cal_search_mix) and fitted once more; the answer the lowest
+ * training objective of all (an incumbent, when given, is a start already
+ * polished), so that it hangs neither on one start, nor on which stage
+ * came first, nor on a specimen's local optimum. */
 #define MFT__CAL_NOPT 16
 typedef struct mft__cal_search {
     mft__cal_fit *F;
@@ -14285,8 +14287,8 @@ static void mft__cal_perturb(const mft__cal_fit *F, double *t, int p)
 }
 
 /* baseline: the search (mft__cal_search) from every start law as read and
- * each perturbed (mft__cal_perturb), then the winner refitted specimen by
- * specimen; the spread of the held-out RMS over the starts is reported */
+ * each perturbed (mft__cal_perturb); the spread of the held-out RMS over
+ * the fitted starts is reported */
 static int mft__cal_baseline(mft__cal_run *R, mft_cal_report *rep, double *th, mft_cal_lsq_info *info)
 {
     mft__cal_fit *F = &R->F;
