@@ -14380,7 +14380,8 @@ typedef struct mft__cal_search {
     double rmin, rmax;         /* held-out RMS over the fitted starts       */
     double th[MFT_CAL_MAX_PARAMS];
     mft_cal_stage st;          /* the winner (rss_train HUGE_VAL: none yet) */
-    int nopt;                  /* optima kept for mft__cal_search_mix       */
+    int nopt;                  /* optima kept for mft__cal_search_mix (the
+                                  first MFT__CAL_NOPT met)                  */
     double opt[MFT__CAL_NOPT][MFT_CAL_MAX_PARAMS];
     mft_cal_lsq_info info;
     double *cov, *scratch;     /* np x np: the winner's covariance, a fit's */
