@@ -26,7 +26,7 @@ endif
 ifeq ($(origin CXX),default)
 CXX := g++
 endif
-BUILD   := build
+BUILD   ?= build
 WARN    := -Wall -Wextra -Wpedantic -Werror
 CFLAGS  := -std=c99 -O2 $(WARN) -I.
 # make OPENMP=1: sweeps and maps run their independent cells on every core
@@ -36,7 +36,7 @@ CFLAGS  += -fopenmp
 endif
 LAPACKE := $(wildcard /usr/include/lapacke.h)
 
-.PHONY: all test demo bench clean reading-table shard-check examples python install uninstall docs docs-calibration lab
+.PHONY: FORCE all test demo bench clean reading-table shard-check examples python install uninstall docs docs-calibration lab
 PREFIX  ?= /usr/local
 DESTDIR ?=
 VERSION := $(shell sed -n 's/^\#define MFT_VERSION_STRING "\(.*\)"/\1/p' mft.h)
@@ -179,10 +179,18 @@ docs-calibration: $(BUILD)/gen_data $(BUILD)/calibrate $(BUILD)/calib_sweep
 EXAMPLE_BIN := $(patsubst examples/%.c,$(BUILD)/%,$(wildcard examples/*.c))
 examples: $(EXAMPLE_BIN)
 
-$(BUILD)/mft_impl.o: mft.h | $(BUILD)
+# $(BUILD)/flags.txt holds the compiler and flags of the last build and is
+# rewritten only when they change (make OPENMP=1, CC=clang, an upgraded
+# compiler): everything built from them depends on it, so a change rebuilds
+BUILD_ID := $(CC) $(CFLAGS) | $(shell $(CC) --version 2>&1 | head -n 1)
+$(BUILD)/flags.txt: FORCE | $(BUILD)
+	@printf '%s\n' '$(BUILD_ID)' | cmp -s - $@ || printf '%s\n' '$(BUILD_ID)' > $@
+FORCE:
+
+$(BUILD)/mft_impl.o: mft.h $(BUILD)/flags.txt | $(BUILD)
 	$(CC) $(CFLAGS) -DMFT_IMPLEMENTATION -x c -c mft.h -o $@
 
-$(EXAMPLE_BIN): $(BUILD)/%: examples/%.c $(BUILD)/mft_impl.o | $(BUILD)
+$(EXAMPLE_BIN): $(BUILD)/%: examples/%.c $(BUILD)/mft_impl.o $(BUILD)/flags.txt | $(BUILD)
 	$(CC) $(CFLAGS) -DMFT_NO_IMPLEMENTATION -MMD -MP -MT $@ -MF $@.d $< $(BUILD)/mft_impl.o -o $@ -lm
 
 -include $(EXAMPLE_BIN:=.d)

@@ -92,23 +92,85 @@ stage() {
 }
 
 # build NAME CMD...: one build, counted as a failure if it does not compile;
-# its CPU goes into BUILD_MS (shown by the next run, or by built)
-BUILD_MS=0
+# its CPU goes into BUILD_MS (shown by the next run, or by built).
+# Incremental: the build is skipped ("build cached") when $B/NAME.stamp holds
+# the key of this very build: the exact command line, the compiler's
+# identity (path, size, mtime, --version), the include-path environment, and
+# the MD5 of every input - each file on the command line (the source, a
+# linked object) and each header the compiler read (its -MD depfile, system
+# headers too) - and of the output. Any change to one of them rebuilds; a
+# failed build leaves no stamp; a fresh clone has none (everything built).
+# MFT_TEST_REBUILD=1 rebuilds everything.
+BUILD_MS=0 BUILD_N=0 BUILD_NC=0
+REBUILD=${MFT_TEST_REBUILD:-0}
 failed_names=()
+declare -A cc_ids=()
+# build_key DEPFILE OUT CMD...: the key described above, on stdout;
+# nonzero when it cannot be made (no depfile, an input missing, a path
+# with a space), and then the build is never skipped
+build_key() {
+    local dep=$1 out=$2 a txt files=() deps=()
+    shift 2
+    [[ -f $dep ]] || return 1
+    txt=$(<"$dep")
+    [[ $txt == *'\ '* ]] && return 1
+    txt=${txt//$'\\\n'/ }; txt=${txt#*: }
+    [[ $txt == *$'\n'* ]] && return 1
+    read -ra deps <<<"$txt"
+    for a in "$@"; do [[ -f $a && $a != "$out" && $a != "$dep" ]] && files+=("$a"); done
+    [[ -n $out ]] && files+=("$out")
+    [[ -n ${cc_ids[$1]:-} ]] || return 1
+    printf 'cmd'; printf ' %q' "$@"; printf '\n'
+    printf 'compiler %s\nenv %s|%s|%s|%s|%s\n' "${cc_ids[$1]}" "${CPATH:-}" "${C_INCLUDE_PATH:-}" \
+        "${CPLUS_INCLUDE_PATH:-}" "${LIBRARY_PATH:-}" "${GCC_EXEC_PREFIX:-}"
+    md5sum -- "${files[@]}" "${deps[@]}" || return 1
+}
+# cc_id CC: the compiler's identity into cc_ids (once per compiler a run)
+cc_id() {
+    local p
+    [[ -z ${cc_ids[$1]+x} ]] || return 0
+    cc_ids[$1]=""
+    p=$(command -v "$1") && cc_ids[$1]="$p $(stat -L -c '%s %Y' "$p") $("$1" --version 2>&1 | head -n 1)"
+    return 0
+}
 build() {
-    local name=$1 t0 rc=0; shift
+    local name=$1 t0 rc=0 out="" prev="" a key dep="$B/$1.d" stamp="$B/$1.stamp" start="$B/$1.start"
+    shift
     cpu_ms; t0=$CPU
-    "$@" >"$B/$name.build.log" 2>&1 || rc=1
-    cpu_ms; BUILD_MS=$((CPU - t0))
+    cc_id "$1"; BUILD_N=$((BUILD_N + 1))
+    for a in "$@"; do [[ $prev == -o ]] && out=$a; prev=$a; done
+    if [[ $REBUILD == 0 && -f $stamp ]] && key=$(build_key "$dep" "$out" "$@" -MD -MF "$dep" 2>/dev/null) &&
+        [[ $key == "$(<"$stamp")" ]]; then
+        cpu_ms; BUILD_MS=$((BUILD_MS + CPU - t0)); BUILD_NC=$((BUILD_NC + 1))
+        return 0
+    fi
+    rm -f "$stamp" "$dep"; : >"$start"
+    "$@" -MD -MF "$dep" >"$B/$name.build.log" 2>&1 || rc=1
+    cpu_ms; BUILD_MS=$((BUILD_MS + CPU - t0))
     if [[ $rc -ne 0 ]]; then
         say "!! build failed: $name"; head -n 40 "$B/$name.build.log"
         total_f=$((total_f + 1)); failed_names+=("$name (build)")
         return 1
     fi
+    # the stamp, unless an input changed while the build ran (then the
+    # output may be of either content: the next run builds again)
+    if key=$(build_key "$dep" "$out" "$@" -MD -MF "$dep" 2>/dev/null); then
+        for a in $(sed -n 's/^[0-9a-f]\{32\}  //p' <<<"$key"); do
+            [[ $a == "$out" || ! $a -nt $start ]] || { key=""; break; }
+        done
+        [[ -n $key ]] && printf '%s\n' "$key" >"$stamp"
+    fi
+    rm -f "$start"
     return 0
 }
+# build_cpu: the build figure of a result line, the CPU of its builds since
+# the last line ("cached" when every one was skipped); resets the count
+build_cpu() {
+    if [[ $BUILD_N -gt 0 && $BUILD_NC -eq $BUILD_N ]]; then printf 'cached'; else sec $BUILD_MS; fi
+    BUILD_MS=0 BUILD_N=0 BUILD_NC=0
+}
 # built NAME [WHAT]: the line of a build that has no run of its own
-built() { printf '  %-30s built%s  (CPU s: build %s)\n' "$1" "${2:+ ($2)}" "$(sec $BUILD_MS)"; BUILD_MS=0; }
+built() { printf '  %-30s built%s  (CPU s: build %s)\n' "$1" "${2:+ ($2)}" "$(build_cpu)"; BUILD_MS=0 BUILD_N=0 BUILD_NC=0; }
 
 # run NAME BINARY [ARGS]: run a test binary, read its final line, print one line
 run() {
@@ -130,8 +192,8 @@ run() {
     if [[ $f -ne 0 ]]; then grep -E "FAIL|error|runtime error|ERROR" "$log" | head -n 30; fi
     total_p=$((total_p + p)); total_f=$((total_f + f))
     if [[ $f -ne 0 ]]; then failed_names+=("$name"); fi
-    printf '  %-30s %6d passed, %3d failed  (CPU s: build %s, run %s)\n' "$name" "$p" "$f" "$(sec $BUILD_MS)" "$(sec $((CPU - t0)))"
-    BUILD_MS=0
+    printf '  %-30s %6d passed, %3d failed  (CPU s: build %s, run %s)\n' "$name" "$p" "$f" "$(build_cpu)" "$(sec $((CPU - t0)))"
+    BUILD_MS=0 BUILD_N=0 BUILD_NC=0
 }
 
 # same_lines NAME A B: one check, passed when every line of log A but its
@@ -191,9 +253,9 @@ if build hello $CC -std=c99 $WARN -I. examples/hello.c -o "$B/hello" -lm; then
     if "$B/hello" >"$B/hello.log" 2>&1; then hp=1 hf=0; else hp=0 hf=1; fi
     cpu_ms
     total_p=$((total_p + hp)); total_f=$((total_f + hf))
-    printf '  %-30s %6d passed, %3d failed  (CPU s: build %s, run %s)\n' hello $hp $hf "$(sec $BUILD_MS)" "$(sec $((CPU - t0)))"
+    printf '  %-30s %6d passed, %3d failed  (CPU s: build %s, run %s)\n' hello $hp $hf "$(build_cpu)" "$(sec $((CPU - t0)))"
     [[ $hf -eq 0 ]] || { cat "$B/hello.log"; failed_names+=(hello); }
-    BUILD_MS=0
+    BUILD_MS=0 BUILD_N=0 BUILD_NC=0
 fi
 
 if command -v python3 >/dev/null 2>&1; then
@@ -327,7 +389,7 @@ else
     build static_check $CC $CFLAGS "$B/static_check.c" -o "$B/static_check" -lm && n=$((n + 1)) && built "MFT_STATIC"
     for src in examples/*.c bench/*.c; do
         [[ -f $src && $src != examples/hello.c ]] || continue # hello: its own stage, built whole
-        name=$(basename "$src" .c); m=$((m + 1))
+        name=$(basename "$src" .c); m=$((m + 1)); BUILD_MS=0 BUILD_N=0 BUILD_NC=0
         cpu_ms; t0=$CPU
         # a file that sets an MFT_ option before the include is its own
         # variant: built whole (-O0), which holds every diagnostic the
