@@ -42,8 +42,13 @@
 # counts nothing. Each result line is printed as soon as it is known, with
 # the CPU time (user+sys) of its build and run; then the CPU per stage, and
 # the closing line "N passed, N failed". Exits nonzero on any failure.
-# Environment: CC, CXX, CLANG, BUILD; MFT_TEST_QUICK=1 runs only the first
-# three stages; MFT_FUZZ_SECONDS.
+# Builds are incremental (see build below): one whose command line, compiler
+# and input files (the source, every header it read, a linked object) are
+# those of its last successful build, with its output unchanged, is skipped
+# and its line says "build cached"; the tests always run.
+# Environment: CC, CXX, CLANG, BUILD (outputs under $BUILD/tests, default
+# build); MFT_TEST_QUICK=1 runs only the first three stages;
+# MFT_FUZZ_SECONDS; MFT_TEST_REBUILD=1 builds everything again.
 set -u
 CC=${CC:-gcc}
 CXX=${CXX:-g++}
