@@ -96,39 +96,61 @@ stage() {
     return 0
 }
 
-# build NAME CMD...: one build, counted as a failure if it does not compile;
-# its CPU goes into BUILD_MS (shown by the next run, or by built).
+# build [-p] NAME CMD...: one build, counted as a failure if it does not
+# compile; its CPU goes into BUILD_MS (shown by the next run, or by built).
 # Incremental: the build is skipped ("build cached") when $B/NAME.stamp holds
 # the key of this very build: the exact command line, the compiler's
-# identity (path, size, mtime, --version), the include-path environment, and
-# the MD5 of every input - each file on the command line (the source, a
-# linked object) and each header the compiler read (its -MD depfile, system
-# headers too) - and of the output. Any change to one of them rebuilds; a
-# failed build leaves no stamp; a fresh clone has none (everything built).
-# MFT_TEST_REBUILD=1 rebuilds everything.
+# identity (path, size, mtime, --version), the include-path environment and
+# working directory, the MD5 of the output, and the MD5 of every input -
+# each file on the command line (the source, a linked object) and each
+# header the compiler read (its -MD depfile, system headers too). A
+# failed build leaves no stamp; a fresh clone has none (everything built);
+# MFT_TEST_REBUILD=1 builds everything.
+# -p (gcc/g++ compiles, -c, of a test that does not define
+# MFT_IMPLEMENTATION): when only an input's MD5 differs, the compile is
+# still skipped if the MD5 of its text after directives (gcc -E
+# -fdirectives-only: includes and #if resolved, macros and comments kept
+# unexpanded) is that of its last build - so an edit inside mft.h's
+# implementation section rebuilds the implementation variants and relinks
+# the tests, not every test (that section is compiled, with every warning,
+# by each variant's implementation build of the same run).
 BUILD_MS=0 BUILD_N=0 BUILD_NC=0
 REBUILD=${MFT_TEST_REBUILD:-0}
 failed_names=()
 declare -A cc_ids=()
-# build_key DEPFILE OUT CMD...: the key described above, on stdout;
-# nonzero when it cannot be made (no depfile, an input missing, a path
-# with a space), and then the build is never skipped
+# build_key DEPFILE OUT CMD...: the key described above, on stdout: three
+# lines (command, compiler, environment), then "md5  file" lines, the
+# output's first; nonzero when an input cannot be read or a path in the
+# depfile has a space (the build is then never skipped). A depfile that is
+# missing gives no header lines (a link: the compiler writes none), which
+# a compile's stamp does not match.
 build_key() {
     local dep=$1 out=$2 a txt files=() deps=()
     shift 2
-    [[ -f $dep ]] || return 1
-    txt=$(<"$dep")
-    [[ $txt == *'\ '* ]] && return 1
-    txt=${txt//$'\\\n'/ }; txt=${txt#*: }
-    [[ $txt == *$'\n'* ]] && return 1
-    read -ra deps <<<"$txt"
-    for a in "$@"; do [[ -f $a && $a != "$out" && $a != "$dep" ]] && files+=("$a"); done
+    if [[ -f $dep ]]; then
+        read -r -d '' txt <"$dep"
+        [[ $txt == *'\ '* ]] && return 1
+        txt=${txt//$'\\\n'/ }; txt=${txt#*: }; txt=${txt%$'\n'}
+        [[ $txt == *$'\n'* ]] && return 1
+        read -ra deps <<<"$txt"
+    fi
     [[ -n $out ]] && files+=("$out")
+    for a in "$@"; do [[ -f $a && $a != "$out" && $a != "$dep" ]] && files+=("$a"); done
     [[ -n ${cc_ids[$1]:-} ]] || return 1
     printf 'cmd'; printf ' %q' "$@"; printf '\n'
-    printf 'compiler %s\nenv %s|%s|%s|%s|%s\n' "${cc_ids[$1]}" "${CPATH:-}" "${C_INCLUDE_PATH:-}" \
+    printf 'compiler %s\nenv %s|%s|%s|%s|%s|%s\n' "${cc_ids[$1]}" "$PWD" "${CPATH:-}" "${C_INCLUDE_PATH:-}" \
         "${CPLUS_INCLUDE_PATH:-}" "${LIBRARY_PATH:-}" "${GCC_EXEC_PREFIX:-}"
     md5sum -- "${files[@]}" "${deps[@]}" || return 1
+}
+# pp_key CMD...: the MD5 of the compile's text after directives (CMD less
+# -c and -o FILE, with -E -fdirectives-only)
+pp_key() {
+    local a skip=0 cmd=()
+    for a in "$@"; do
+        if [[ $skip == 1 ]]; then skip=0; elif [[ $a == -o ]]; then skip=1; elif [[ $a != -c ]]; then cmd+=("$a"); fi
+    done
+    "${cmd[@]}" -E -fdirectives-only 2>/dev/null | md5sum
+    [[ ${PIPESTATUS[0]} == 0 ]]
 }
 # cc_id CC: the compiler's identity into cc_ids (once per compiler a run)
 cc_id() {
@@ -138,23 +160,34 @@ cc_id() {
     p=$(command -v "$1") && cc_ids[$1]="$p $(stat -L -c '%s %Y' "$p") $("$1" --version 2>&1 | head -n 1)"
     return 0
 }
+# head4 TEXT: its first four lines (command, compiler, environment, output)
+head4() { local l; mapfile -t -n 4 l <<<"$1"; printf '%s\n' "${l[@]}"; }
 build() {
-    local name=$1 t0 rc=0 out="" prev="" a key dep="$B/$1.d" stamp="$B/$1.stamp" start="$B/$1.start"
-    shift
+    local pp=0 name t0 rc=0 out="" prev="" a key="" old="" ppk oldpp
+    [[ $1 == -p ]] && { pp=1; shift; }
+    name=$1; shift
+    local dep="$B/$name.d" stamp="$B/$name.stamp" ppf="$B/$name.pp" start="$B/$name.start"
     cpu_ms; t0=$CPU
     cc_id "$1"; BUILD_N=$((BUILD_N + 1))
     for a in "$@"; do [[ $prev == -o ]] && out=$a; prev=$a; done
-    if [[ $REBUILD == 0 && -f $stamp ]] && key=$(build_key "$dep" "$out" "$@" -MD -MF "$dep" 2>/dev/null) &&
-        [[ $key == "$(<"$stamp")" ]]; then
-        cpu_ms; BUILD_MS=$((BUILD_MS + CPU - t0)); BUILD_NC=$((BUILD_NC + 1))
-        return 0
+    if [[ $REBUILD == 0 && -f $stamp ]] && build_key "$dep" "$out" "$@" -MD -MF "$dep" >"$B/$name.key" 2>/dev/null; then
+        read -r -d '' key <"$B/$name.key"; read -r -d '' old <"$stamp"
+        if [[ $key != "$old" && $pp == 1 && -n $out && -f $ppf ]] && [[ "$(head4 "$key")" == "$(head4 "$old")" ]]; then
+            read -r oldpp <"$ppf"; ppk=$(pp_key "$@") && [[ $ppk == "$oldpp" ]] && old=$key && mv "$B/$name.key" "$stamp"
+        fi
+        if [[ $key == "$old" ]]; then
+            rm -f "$B/$name.key"
+            cpu_ms; BUILD_MS=$((BUILD_MS + CPU - t0)); BUILD_NC=$((BUILD_NC + 1))
+            return 0
+        fi
     fi
-    rm -f "$stamp" "$dep"; : >"$start"
+    rm -f "$stamp" "$ppf" "$dep" "$B/$name.key"; : >"$start"
     "$@" -MD -MF "$dep" >"$B/$name.build.log" 2>&1 || rc=1
     cpu_ms; BUILD_MS=$((BUILD_MS + CPU - t0))
     if [[ $rc -ne 0 ]]; then
         say "!! build failed: $name"; head -n 40 "$B/$name.build.log"
         total_f=$((total_f + 1)); failed_names+=("$name (build)")
+        rm -f "$start"
         return 1
     fi
     # the stamp, unless an input changed while the build ran (then the
@@ -163,10 +196,24 @@ build() {
         for a in $(sed -n 's/^[0-9a-f]\{32\}  //p' <<<"$key"); do
             [[ $a == "$out" || ! $a -nt $start ]] || { key=""; break; }
         done
-        [[ -n $key ]] && printf '%s\n' "$key" >"$stamp"
+        if [[ -n $key ]]; then
+            [[ $pp == 1 ]] && { pp_key "$@" >"$ppf" || rm -f "$ppf"; }
+            printf '%s\n' "$key" >"$stamp"
+        fi
     fi
     rm -f "$start"
     return 0
+}
+# build_linked NAME "LINK ARGS" CMD...: CMD (a compiler, its flags and a
+# source) compiled with -c into $B/NAME.o (build -p), then linked by the same
+# compiler into the program: CC $B/NAME.o LINK ARGS (the implementation
+# object, -o, libraries; a sanitizer's or OpenMP's flag)
+build_linked() {
+    local name=$1 link=$2
+    shift 2
+    build -p "$name.o" "$@" -c -o "$B/$name.o" || return 1
+    # shellcheck disable=SC2086 # LINK ARGS: words, as $CFLAGS
+    build "$name" "$1" "$B/$name.o" $link
 }
 # build_cpu: the build figure of a result line, the CPU of its builds since
 # the last line ("cached" when every one was skipped); resets the count
@@ -248,7 +295,7 @@ if build impl_c99 $CC $CFLAGS -c tests/mft_impl.c -o "$B/impl_c99.o"; then
     for t in "${tests[@]}"; do
         topt=-O0; [[ $HOT_TESTS == *" $t "* ]] && topt=-O2
         rm -f "$B/$t.log" # same_lines (C++ stage) reads this run's, never an older one
-        build "$t" $CC $CFLAGS $topt "tests/$t.c" "$B/impl_c99.o" -o "$B/$t" -lm && run "$t" "$B/$t"
+        build_linked "$t" "$B/impl_c99.o -o $B/$t -lm" $CC $CFLAGS $topt "tests/$t.c" && run "$t" "$B/$t"
     done
 fi
 
@@ -286,7 +333,7 @@ else
         if build impl_cxx $CXX $CXXF -O1 -c tests/mft_impl.c -o "$B/impl_cxx.o"; then
             built impl_cxx
             for t in "${tests[@]}"; do
-                build "cxx_$t" $CXX $CXXF -Og "tests/$t.c" -x none "$B/impl_cxx.o" -o "$B/cxx_$t" -lm || continue
+                build_linked "cxx_$t" "$B/impl_cxx.o -o $B/cxx_$t -lm" $CXX $CXXF -Og "tests/$t.c" || continue
                 if [[ $SUBSET_TESTS == *" $t "* ]]; then
                     MFT_TEST_SUBSET=1 run "cxx_$t" "$B/cxx_$t"
                     same_lines "cxx_$t = C99" "$B/cxx_$t.log" "$B/$t.log"
@@ -322,7 +369,7 @@ else
             asan_ok=1; built impl_asan
             for t in $ASAN_TESTS; do
                 [[ -f tests/$t.c ]] || continue
-                build "asan_$t" $CC $SAN $ASAN "tests/$t.c" "$B/impl_asan.o" -o "$B/asan_$t" -lm &&
+                build_linked "asan_$t" "$ASAN $B/impl_asan.o -o $B/asan_$t -lm" $CC $SAN $ASAN "tests/$t.c" &&
                     ASAN_OPTIONS=detect_leaks=1 run "asan_$t" "$B/asan_$t"
             done
         fi
@@ -331,14 +378,14 @@ else
         stage fuzz "fuzz under ASan + UBSan (plain-C driver): committed corpus replayed, then mutations for $FZ s CPU per target"
         for t in cal drivers; do
             [[ $asan_ok -eq 1 ]] || break
-            build "fuzz_$t" $CC $SAN $ASAN -DMFT_FUZZ_STANDALONE "tests/fuzz/fuzz_$t.c" "$B/impl_asan.o" \
-                -o "$B/fuzz_$t" -lm &&
+            build_linked "fuzz_$t" "$ASAN $B/impl_asan.o -o $B/fuzz_$t -lm" \
+                $CC $SAN $ASAN -DMFT_FUZZ_STANDALONE "tests/fuzz/fuzz_$t.c" &&
                 MFT_FUZZ_TMP="$B/fuzz_load.tmp" run "fuzz_$t" "$B/fuzz_$t" -t "$FZ" -n 1000000 tests/fuzz/corpus/$t/* &&
                 grep -h "^fuzz " "$B/fuzz_$t.log"
         done
         stage "fault injection" "fault injection under ASan (every allocation of the workload failed in turn)"
         [[ $asan_ok -eq 1 ]] &&
-            build fault_inject $CC $SAN $ASAN tests/fault/fault_inject.c "$B/impl_asan.o" -o "$B/fault_inject" -lm &&
+            build_linked fault_inject "$ASAN $B/impl_asan.o -o $B/fault_inject -lm" $CC $SAN $ASAN tests/fault/fault_inject.c &&
             ASAN_OPTIONS=detect_leaks=1 run fault_inject "$B/fault_inject" && grep -h "^allocation failures" "$B/fault_inject.log"
     else
         say "skipped: no ASan/UBSan runtime with $CC: the sanitizer runs, fuzz and fault injection (libasan and libubsan come with gcc on Debian)"
@@ -364,12 +411,12 @@ else
         if build impl_ext $CC $EXT -c tests/mft_impl.c -o "$B/impl_ext.o"; then
             built impl_ext
             [[ $ext_flags == *MFT_USE_LAPACKE* ]] &&
-                build lapacke_test_solvers $CC $EXT tests/test_solvers.c "$B/impl_ext.o" \
-                    -o "$B/lapacke_test_solvers" $ext_libs -lm &&
+                build_linked lapacke_test_solvers "$ext_flags $B/impl_ext.o -o $B/lapacke_test_solvers $ext_libs -lm" \
+                    $CC $EXT tests/test_solvers.c &&
                 run lapacke_test_solvers "$B/lapacke_test_solvers"
             [[ $ext_flags == *-fopenmp* ]] &&
-                build omp_test_parallel $CC $EXT tests/test_parallel.c "$B/impl_ext.o" \
-                    -o "$B/omp_test_parallel" $ext_libs -lm &&
+                build_linked omp_test_parallel "$ext_flags $B/impl_ext.o -o $B/omp_test_parallel $ext_libs -lm" \
+                    $CC $EXT tests/test_parallel.c &&
                 OMP_NUM_THREADS=2 run omp_test_parallel "$B/omp_test_parallel"
         fi
     fi
@@ -379,10 +426,11 @@ else
         if build impl_tsan $CC $SAN -fsanitize=thread -c tests/mft_impl.c -o "$B/impl_tsan.o"; then
             built impl_tsan
             say "  thread_check: 4 threads on shared models; tsan_threads: two studies (sweep + deflation; ramp + dynamics) in two threads"
-            build thread_check $CC $SAN -fsanitize=thread tests/thread_check.c "$B/impl_tsan.o" -o "$B/thread_check" -lm -pthread &&
+            build_linked thread_check "-fsanitize=thread $B/impl_tsan.o -o $B/thread_check -lm -pthread" \
+                $CC $SAN -fsanitize=thread -pthread tests/thread_check.c &&
                 TSAN_OPTIONS=halt_on_error=1 run thread_check "$B/thread_check"
-            build tsan_threads $CC $SAN -fsanitize=thread tests/tsan/test_threads.c "$B/impl_tsan.o" \
-                -o "$B/tsan_threads" -lm -pthread && TSAN_OPTIONS=halt_on_error=1 run tsan_threads "$B/tsan_threads"
+            build_linked tsan_threads "-fsanitize=thread $B/impl_tsan.o -o $B/tsan_threads -lm -pthread" \
+                $CC $SAN -fsanitize=thread -pthread tests/tsan/test_threads.c && TSAN_OPTIONS=halt_on_error=1 run tsan_threads "$B/tsan_threads"
         fi
     else
         say "skipped: no ThreadSanitizer with $CC (thread-safety check)"
@@ -410,8 +458,8 @@ else
             # 2. linked against the C99 implementation
             [[ -f $B/impl_c99.o ]] || continue
             how="linked to impl_c99.o"
-            build "link_$name" $CC -std=c99 -O0 $WARN -I. -DMFT_NO_IMPLEMENTATION "$src" "$B/impl_c99.o" \
-                -o "$B/ex_$name" -lm || continue
+            build_linked "link_$name" "$B/impl_c99.o -o $B/ex_$name -lm" \
+                $CC -std=c99 -O0 $WARN -I. -DMFT_NO_IMPLEMENTATION "$src" || continue
         fi
         n=$((n + 1))
         cpu_ms; BUILD_MS=$((CPU - t0))
