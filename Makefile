@@ -7,7 +7,10 @@
 #                  runs, fuzz, fault injection, clang and LAPACKE builds when
 #                  installed, examples/hello.c, every example built as a user
 #                  does, the Python tests when python3 exists; one line per
-#                  test, the CPU per stage, and "N passed, N failed"
+#                  test, the CPU per stage, and "N passed, N failed". A build
+#                  whose command, compiler and inputs are unchanged is
+#                  skipped ("build cached"; MFT_TEST_REBUILD=1 builds all).
+#                  BUILD=dir (environment or make variable) moves build/
 #   make demo      build and run examples/ramp.c (pictures in out/)
 #   make bench     solver cost against N per back end (bench/bench_step.c; CSV + SVG in build/)
 #   make python    build/libmft.so for the Python module python/mft.py
