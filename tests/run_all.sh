@@ -192,12 +192,14 @@ build() {
     fi
     # the stamp, unless an input changed while the build ran (then the
     # output may be of either content: the next run builds again)
+    # (both keys are made before that test)
+    ppk=""; [[ $pp == 1 ]] && { ppk=$(pp_key "$@") || ppk=""; }
     if key=$(build_key "$dep" "$out" "$@" -MD -MF "$dep" 2>/dev/null); then
         for a in $(sed -n 's/^[0-9a-f]\{32\}  //p' <<<"$key"); do
             [[ $a == "$out" || ! $a -nt $start ]] || { key=""; break; }
         done
         if [[ -n $key ]]; then
-            [[ $pp == 1 ]] && { pp_key "$@" >"$ppf" || rm -f "$ppf"; }
+            [[ -n $ppk ]] && printf '%s\n' "$ppk" >"$ppf"
             printf '%s\n' "$key" >"$stamp"
         fi
     fi
