@@ -6019,25 +6019,11 @@ static int mft__cont_probe_from(mft__cw *w, const double *ya, const double *y0, 
     return mft__cont_correct(w, ya, w->sc, sigma, y, NULL);
 }
 
-/* Point at parameter sigma of the current step, predicted on the chord
- * between its converged points y0 (parameter s0) and y1 (s1): inside a
- * bracket the chord is second-order close to the path, the tangent from
- * one end first-order only. */
-static int mft__cont_probe_chord(mft__cw *w, const double *ya, const double *y0, double s0, const double *y1, double s1,
-                                 double sigma, double *y)
-{
-    int i;
-    double f = (sigma - s0) / (s1 - s0);
-    for (i = 0; i < w->n1; ++i) y[i] = y0[i] + f * (y1[i] - y0[i]);
-    return mft__cont_correct(w, ya, w->sc, sigma, y, NULL);
-}
-
 /* Locate an event of `kind` inside (0, ds] of the step from ya (whose
  * converged end is yb) by bisection on an indicator: fold -> sign of
  * t_lambda (sa at ya), branch -> nneg, contact -> the active mask. Each
- * probe is predicted on the chord between the bracket ends (then, if that
- * fails, from either end along the step's direction). The point returned
- * lies just past the event. */
+ * probe is predicted from the nearer bracket end. The point returned lies
+ * just past the event. */
 static int mft__cont_locate(mft__cw *w, int kind, const double *ya, double a, const double *y0, double sa,
                             const mft__cpt *ca, double ds, const double *yb, double *sig_out, double *y_out,
                             double *t_out, mft__cpt *c_out)
@@ -6051,8 +6037,7 @@ static int mft__cont_locate(mft__cw *w, int kind, const double *ya, double a, co
         double m = 0.5 * (a + b);
         int same;
         ++it;
-        st = kind == MFT_PT_FOLD ? mft__cont_probe_chord(w, ya, ylo, a, y_out, b, m, w->ys) : MFT_ERR_NOT_CONVERGED;
-        if (st != MFT_OK) st = mft__cont_probe_from(w, ya, ylo, a, m, w->ys);
+        st = mft__cont_probe_from(w, ya, ylo, a, m, w->ys);
         if (st != MFT_OK) st = mft__cont_probe_from(w, ya, y_out, b, m, w->ys);
         if (st != MFT_OK) { /* Newton cycling between the pieces of a kink: more iterations */
             int mi = w->o.max_iter;
