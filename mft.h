@@ -2564,6 +2564,15 @@ static inline void mft__mat23_mul(const double *A, const double *B, double *C)
         for (k = 0; k < 3; ++k) T[3 * i + k] = A[3 * i] * B[k] + A[3 * i + 1] * B[3 + k] + A[3 * i + 2] * B[6 + k];
     memcpy(C, T, sizeof T);
 }
+/* row 0 alone (C may be A), each entry as above */
+static inline void mft__mat13_mul(const double *A, const double *B, double *C)
+{
+    double c0 = A[0] * B[0] + A[1] * B[3] + A[2] * B[6], c1 = A[0] * B[1] + A[1] * B[4] + A[2] * B[7];
+    C[2] = A[0] * B[2] + A[1] * B[5] + A[2] * B[8];
+    C[0] = c0; C[1] = c1;
+}
+/* rows 0..nr-1 (nr 1 or 2) */
+#define mft__mat2r_mul(A, B, C, nr) ((nr) == 2 ? mft__mat23_mul(A, B, C) : mft__mat13_mul(A, B, C))
 
 /* The module's own translation as it enters the reconstruction: u under the
  * literal chain, 0 under the clamped chain (docs/MODEL.md §5). */
@@ -2740,6 +2749,14 @@ static void mft__end_factor(const mft_model *M, const double *q, mft__factor *f)
     f->d2F[0][0][2] = lin[0] * d2[0]; f->d2F[0][0][5] = lin[1] * d2[1];
 }
 
+/* cz (row z of B) . su + cs (row s) . su; nr = 1: row z only (cs = 0) */
+static inline double mft__end_w(const double *B, const double *su, double cz, double cs, int nr)
+{
+    double w0 = B[0] * su[0] + B[1] * su[1] + B[2] * su[2];
+    if (nr == 1) return cz * w0;
+    return cz * w0 + cs * (B[3] * su[0] + B[4] * su[1] + B[5] * su[2]);
+}
+
 /* End point P (global) with gradients gz, gs (nq, may be NULL) and, if Hs is
  * not NULL, Hs[a*ld+b] += cz d2Pz + cs d2Ps. */
 static void mft__chain_end(const mft_model *M, const double *q, double P[2], double *gz, double *gs,
@@ -2750,7 +2767,7 @@ static void mft__chain_end(const mft_model *M, const double *q, double P[2], dou
     mft__factor fac_s[64], *fac = fac_s;
     double pre_s[64][9], suf_s[64][3], (*pre)[9] = pre_s, (*suf)[3] = suf_s;
     void *heap = NULL;
-    int K = M->N, i, jj, a, b, r;
+    int K = M->N, i, jj, a, b, r, nr;
     if (K > 64) {
         heap = MFT_MALLOC((sizeof(mft__factor) + 12 * sizeof(double)) * (size_t)K, M->alloc_ctx);
         if (!heap) {
@@ -2780,20 +2797,22 @@ static void mft__chain_end(const mft_model *M, const double *q, double P[2], dou
     }
     if (gz) memset(gz, 0, sizeof(double) * (size_t)M->nq);
     if (gs) memset(gs, 0, sizeof(double) * (size_t)M->nq);
+    /* nr: the rows of the products that are read, z and s, or z alone when
+     * neither gs nor the s part of Hs is asked for (displacement control:
+     * cs = 0; the terms left out would add cs * w1 = 0) */
+    nr = gs || cs != 0.0 ? 2 : 1;
     for (i = 0; i < K; ++i) {
         for (a = 0; a < fac[i].nv; ++a) {
             double A[6], v[3]; /* rows z and s of the products (row 2 is not read) */
-            mft__mat23_mul(pre[i], fac[i].dF[a], A);
-            for (r = 0; r < 2; ++r) v[r] = A[3 * r] * suf[i][0] + A[3 * r + 1] * suf[i][1] + A[3 * r + 2] * suf[i][2];
+            mft__mat2r_mul(pre[i], fac[i].dF[a], A, nr);
+            for (r = 0; r < nr; ++r) v[r] = A[3 * r] * suf[i][0] + A[3 * r + 1] * suf[i][1] + A[3 * r + 2] * suf[i][2];
             if (gz) gz[fac[i].idx[a]] += v[0];
             if (gs) gs[fac[i].idx[a]] += v[1];
             if (!Hs) continue;
             for (b = 0; b < fac[i].nv; ++b) {
-                double B[6], w0, w1;
-                mft__mat23_mul(pre[i], fac[i].d2F[a][b], B);
-                w0 = B[0] * suf[i][0] + B[1] * suf[i][1] + B[2] * suf[i][2];
-                w1 = B[3] * suf[i][0] + B[4] * suf[i][1] + B[5] * suf[i][2];
-                Hs[fac[i].idx[a] * ld + fac[i].idx[b]] += cz * w0 + cs * w1;
+                double B[6];
+                mft__mat2r_mul(pre[i], fac[i].d2F[a][b], B, nr);
+                Hs[fac[i].idx[a] * ld + fac[i].idx[b]] += mft__end_w(B, suf[i], cz, cs, nr);
             }
             /* cross terms with later factors */
             {
@@ -2801,15 +2820,14 @@ static void mft__chain_end(const mft_model *M, const double *q, double P[2], dou
                 memcpy(Bm, A, sizeof A);
                 for (jj = i + 1; jj < K; ++jj) {
                     for (b = 0; b < fac[jj].nv; ++b) {
-                        double C[6], w0, w1;
+                        double C[6], w;
                         int ia = fac[i].idx[a], ib = fac[jj].idx[b];
-                        mft__mat23_mul(Bm, fac[jj].dF[b], C);
-                        w0 = C[0] * suf[jj][0] + C[1] * suf[jj][1] + C[2] * suf[jj][2];
-                        w1 = C[3] * suf[jj][0] + C[4] * suf[jj][1] + C[5] * suf[jj][2];
-                        Hs[ia * ld + ib] += cz * w0 + cs * w1;
-                        Hs[ib * ld + ia] += cz * w0 + cs * w1;
+                        mft__mat2r_mul(Bm, fac[jj].dF[b], C, nr);
+                        w = mft__end_w(C, suf[jj], cz, cs, nr);
+                        Hs[ia * ld + ib] += w;
+                        Hs[ib * ld + ia] += w;
                     }
-                    mft__mat23_mul(Bm, fac[jj].F, Bm);
+                    mft__mat2r_mul(Bm, fac[jj].F, Bm, nr);
                 }
             }
         }
