@@ -4822,13 +4822,30 @@ static int mft__null_qr(int na, int nq, double *A, double *beta, double *Z)
     for (i = 0; i < nq; ++i)
         for (j = 0; j < nz; ++j) Z[i * nq + j] = i == na + j ? 1.0 : 0.0;
     for (k = na - 1; k >= 0; --k) {
+        /* H_k on every column j of Z, the rows i >= k swept in order for
+         * all j at once: each column's sum s_j and update are the ones of
+         * a column at a time (row-wise access) */
         const double *v = A + (size_t)k * nq;
+        double s[64];
         if (beta[k] == 0.0) continue;
-        for (j = 0; j < nz; ++j) {
-            double s = 0.0;
-            for (i = k; i < nq; ++i) s += v[i] * Z[i * nq + j];
-            s *= beta[k];
-            for (i = k; i < nq; ++i) Z[i * nq + j] -= s * v[i];
+        if (nz > 64) {
+            for (j = 0; j < nz; ++j) {
+                double t = 0.0;
+                for (i = k; i < nq; ++i) t += v[i] * Z[i * nq + j];
+                t *= beta[k];
+                for (i = k; i < nq; ++i) Z[i * nq + j] -= t * v[i];
+            }
+            continue;
+        }
+        for (j = 0; j < nz; ++j) s[j] = 0.0;
+        for (i = k; i < nq; ++i) {
+            const double *zi = Z + (size_t)i * nq;
+            for (j = 0; j < nz; ++j) s[j] += v[i] * zi[j];
+        }
+        for (j = 0; j < nz; ++j) s[j] *= beta[k];
+        for (i = k; i < nq; ++i) {
+            double *zi = Z + (size_t)i * nq;
+            for (j = 0; j < nz; ++j) zi[j] -= s[j] * v[i];
         }
     }
     return nz;
@@ -4888,12 +4905,16 @@ static int mft__reduced_hessian(int nx, int nq, const double *J, const int *rows
             for (j = 0; j < nz; ++j) ai[j] += f * Z[k * nq + j];
         }
     }
-    for (i = 0; i < nz; ++i)
-        for (j = 0; j < nz; ++j) {
-            double s = 0.0;
-            for (k = 0; k < nq; ++k) s += Z[k * nq + i] * A[k * nz + j];
-            AtA[i * nz + j] = s;
+    /* Z^T (H Z): the sums over k in order for every (i, j) at once (each
+     * entry's sum as the one of an entry at a time, row-wise access) */
+    for (i = 0; i < nz * nz; ++i) AtA[i] = 0.0;
+    for (k = 0; k < nq; ++k) {
+        const double *zk = Z + (size_t)k * nq, *ak = A + (size_t)k * nz;
+        for (i = 0; i < nz; ++i) {
+            double *ri = AtA + (size_t)i * nz, zki = zk[i];
+            for (j = 0; j < nz; ++j) ri[j] += zki * ak[j];
         }
+    }
     for (i = 0; i < nz; ++i)
         for (j = i + 1; j < nz; ++j) { double m = 0.5 * (AtA[i * nz + j] + AtA[j * nz + i]); AtA[i * nz + j] = AtA[j * nz + i] = m; }
     /* the vectors only for dir (QL gives the same eigenvalues with or without them) */
@@ -5684,6 +5705,8 @@ typedef struct mft__cw {
                              -1: J is current, its patterns not made yet, 0: not
                              current) and of B as mft__cont_border filled it (bm_ok) */
     int jm_ok, bm_ok;
+    int bz;               /* 1: B holds the factors of a completed bit-mask LU, whose
+                             non-zeros are its diagonal and its lists (w->lists) */
     const double *lu_at, *lu_c; /* the corrector converged at lu_at with the factors of
                              its last iteration (constraint row lu_c) still in B:
                              the tangent there is one solve with them (NULL: none) */
@@ -5709,6 +5732,7 @@ static int mft__cont_lsolve(mft__cw *w, double *b)
     w->lu_at = NULL;
     if (w->bm_ok) {
         if (mft__lu_factor_bits(w->n1, w->B, w->piv, w->bmax, w->lists, w->bm) != MFT_OK) return MFT_ERR_SINGULAR;
+        w->bz = 1;
     } else if (mft__lu_factor_amax(w->n1, w->B, w->piv, w->bmax, w->lists) != MFT_OK) return MFT_ERR_SINGULAR;
     mft__cont_apply(w, b);
     return MFT_OK;
@@ -5782,6 +5806,23 @@ static int mft__cont_jm(mft__cw *w)
     return w->jm_ok;
 }
 
+/* B to zero: where the factors of the last LU are not zero (its diagonal
+ * and lists; any other entry is a zero the next LU reads only where J or
+ * the fill puts a value), else all of it. */
+static void mft__cont_clear(mft__cw *w)
+{
+    int k, t, n1 = w->n1;
+    if (!w->bz) { memset(w->B, 0, sizeof(double) * (size_t)n1 * (size_t)n1); return; }
+    for (k = 0; k < n1; ++k) {
+        const int *ju = w->lists + w->lists[k] + 1, *il = ju + ju[-1] + 1;
+        double *rk = w->B + (size_t)k * n1;
+        rk[k] = 0.0;
+        for (t = 0; t < ju[-1]; ++t) rk[ju[t]] = 0.0;
+        for (t = 0; t < il[-1]; ++t) w->B[(size_t)il[t] * n1 + k] = 0.0;
+    }
+    w->bz = 0;
+}
+
 /* Bordered matrix [J rl; c^T] into w->B from w->J, w->rl and c (n1). */
 static void mft__cont_border(mft__cw *w, const double *c)
 {
@@ -5790,7 +5831,7 @@ static void mft__cont_border(mft__cw *w, const double *c)
     double amax = 0.0;
     if (w->perm[0] < 0) mft__cont_order(w);
     if (mft__cont_jm(w)) { /* the non-zeros only, and B's pattern for the LU */
-        memset(w->B, 0, sizeof(double) * (size_t)n1 * (size_t)n1);
+        mft__cont_clear(w);
         for (i = 0; i < n1; ++i) w->bm[i] = 0ULL;
         for (i = 0; i < nx; ++i) {
             double *row = w->B + (size_t)pi[i] * n1;
@@ -5815,6 +5856,7 @@ static void mft__cont_border(mft__cw *w, const double *c)
         return;
     }
     w->bm_ok = 0; /* the LU finds the pattern itself */
+    w->bz = 0;
     for (i = 0; i < nx; ++i) {
         double *row = w->B + (size_t)pi[i] * n1;
         const double *ji = w->J + (size_t)i * nx;
