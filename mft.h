@@ -4924,30 +4924,13 @@ static int mft__null_qr(int na, int nq, double *A, double *beta, double *Z)
     for (i = 0; i < nq; ++i)
         for (j = 0; j < nz; ++j) Z[i * nq + j] = i == na + j ? 1.0 : 0.0;
     for (k = na - 1; k >= 0; --k) {
-        /* H_k on every column j of Z, the rows i >= k swept in order for
-         * all j at once: each column's sum s_j and update are the ones of
-         * a column at a time (row-wise access) */
         const double *v = A + (size_t)k * nq;
-        double s[64];
         if (beta[k] == 0.0) continue;
-        if (nz > 64) {
-            for (j = 0; j < nz; ++j) {
-                double t = 0.0;
-                for (i = k; i < nq; ++i) t += v[i] * Z[i * nq + j];
-                t *= beta[k];
-                for (i = k; i < nq; ++i) Z[i * nq + j] -= t * v[i];
-            }
-            continue;
-        }
-        for (j = 0; j < nz; ++j) s[j] = 0.0;
-        for (i = k; i < nq; ++i) {
-            const double *zi = Z + (size_t)i * nq;
-            for (j = 0; j < nz; ++j) s[j] += v[i] * zi[j];
-        }
-        for (j = 0; j < nz; ++j) s[j] *= beta[k];
-        for (i = k; i < nq; ++i) {
-            double *zi = Z + (size_t)i * nq;
-            for (j = 0; j < nz; ++j) zi[j] -= s[j] * v[i];
+        for (j = 0; j < nz; ++j) {
+            double s = 0.0;
+            for (i = k; i < nq; ++i) s += v[i] * Z[i * nq + j];
+            s *= beta[k];
+            for (i = k; i < nq; ++i) Z[i * nq + j] -= s * v[i];
         }
     }
     return nz;
@@ -5007,16 +4990,12 @@ static int mft__reduced_hessian(int nx, int nq, const double *J, const int *rows
             for (j = 0; j < nz; ++j) ai[j] += f * Z[k * nq + j];
         }
     }
-    /* Z^T (H Z): the sums over k in order for every (i, j) at once (each
-     * entry's sum as the one of an entry at a time, row-wise access) */
-    for (i = 0; i < nz * nz; ++i) AtA[i] = 0.0;
-    for (k = 0; k < nq; ++k) {
-        const double *zk = Z + (size_t)k * nq, *ak = A + (size_t)k * nz;
-        for (i = 0; i < nz; ++i) {
-            double *ri = AtA + (size_t)i * nz, zki = zk[i];
-            for (j = 0; j < nz; ++j) ri[j] += zki * ak[j];
+    for (i = 0; i < nz; ++i)
+        for (j = 0; j < nz; ++j) {
+            double s = 0.0;
+            for (k = 0; k < nq; ++k) s += Z[k * nq + i] * A[k * nz + j];
+            AtA[i * nz + j] = s;
         }
-    }
     for (i = 0; i < nz; ++i)
         for (j = i + 1; j < nz; ++j) { double m = 0.5 * (AtA[i * nz + j] + AtA[j * nz + i]); AtA[i * nz + j] = AtA[j * nz + i] = m; }
     /* the vectors only for dir (QL gives the same eigenvalues with or without them) */
