@@ -11994,13 +11994,17 @@ static double mft__cal_clipped_sd(double *v, int n)
     return s;
 }
 
-/* lags 1, 2, 4, ..., 32 of the slow-noise fit below */
-#define MFT__CAL_NLAG 6
+/* the lags of the slow-noise fit below: the full ladder (ratio 4/3 to
+ * 3/2, CALIBRATION.md section 4) for the reported floor, every second one
+ * of its first ten (1, 2, 4, ..., 32: mft__cal_lag6) for the loop's */
+#define MFT__CAL_NLAG 16
+static const int mft__cal_lags[MFT__CAL_NLAG] = {1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128, 192, 256};
+static const int mft__cal_lag6[6] = {0, 1, 3, 5, 7, 9};
 
 /* robust variance of the lag-L second differences d_L = r_i - 2 r_{i-L} +
  * r_{i-2L} of the rows of set `which` (dense: the residual by data row);
- * -1 with fewer than 10. v: n doubles. */
-static double mft__cal_lag_var(const mft__cal_fit *F, const double *dense, double *v, int L)
+ * -1 with fewer than mmin; *count the differences. v: n doubles. */
+static double mft__cal_lag_var(const mft__cal_fit *F, const double *dense, double *v, int L, int mmin, int *count)
 {
     const mft_cal_data *d = F->d;
     int tr, i, m = 0;
@@ -12009,66 +12013,154 @@ static double mft__cal_lag_var(const mft__cal_fit *F, const double *dense, doubl
         for (i = d->trial_start[tr] + 2 * L; i < d->trial_start[tr + 1]; ++i)
             if (F->rset[i] == F->which && F->rset[i - L] == F->which && F->rset[i - 2 * L] == F->which)
                 v[m++] = dense[i] - 2.0 * dense[i - L] + dense[i - 2 * L];
-    if (m < 10) return -1.0;
+    *count = m;
+    if (m < mmin) return -1.0;
     s = mft__cal_clipped_sd(v, m);
     return s * s;
 }
 
-/* relative least-squares fit of v_L by s^2 g_L(rho) + c L^4, c >= 0, with
- * g_L = 2 (1 - rho^L)(3 - rho^L); returns the mean squared relative
- * deviation, *a the fitted s^2 */
-static double mft__cal_lag_fit(const double *v, const int *lag, int nl, double rho, double *a)
+/* the 3 x 3 system G x = h restricted to the columns in mask (bit k:
+ * column k), by Gaussian elimination; 0 when singular or a value < 0 */
+static int mft__cal_lag_solve(const double G[9], const double h[3], int mask, double x[3])
 {
-    double Sgg = 0.0, Sgh = 0.0, Shh = 0.0, Sg = 0.0, Sh = 0.0, c = 0.0, det, cost = 0.0;
-    double g[MFT__CAL_NLAG], h[MFT__CAL_NLAG];
+    double A[3][4];
+    int idx[3], n = 0, i, j, k;
+    for (k = 0; k < 3; ++k) { x[k] = 0.0; if (mask >> k & 1) idx[n++] = k; }
+    for (i = 0; i < n; ++i) {
+        for (j = 0; j < n; ++j) A[i][j] = G[idx[i] * 3 + idx[j]];
+        A[i][n] = h[idx[i]];
+    }
+    for (k = 0; k < n; ++k) {
+        if (!(A[k][k] > 1e-12 * G[idx[k] * 3 + idx[k]])) return 0;
+        for (i = 0; i < n; ++i) {
+            double f = A[i][k] / A[k][k];
+            if (i == k) continue;
+            for (j = k; j <= n; ++j) A[i][j] -= f * A[k][j];
+        }
+    }
+    for (k = 0; k < n; ++k) if (!((x[idx[k]] = A[k][n] / A[k][k]) >= 0.0)) return 0;
+    return 1;
+}
+
+/* relative least-squares fit of the lag variances v_L by a g_L(rho) + 6 w
+ * + c L^4 with a, w, c >= 0 and g_L = 2 (1 - rho^L)(3 - rho^L) (AR(1)
+ * noise of variance a, white noise of variance w, smooth misfit of
+ * curvature): the subsets of the columns in masks solved, the best
+ * feasible one kept (all seven: the exact non-negative solution). Returns
+ * the mean squared relative deviation, x = (a, w, c). */
+static double mft__cal_lag_fit(const double *v, const int *lag, int nl, double rho, const int *masks, int nm, double x[3])
+{
+    double col[3][MFT__CAL_NLAG], G[9], h[3], best = HUGE_VAL, y[3];
+    int j, k, l, q;
+    for (j = 0; j < nl; ++j) {
+        double p = pow(rho, lag[j]), L2 = (double)lag[j] * lag[j];
+        col[0][j] = 2.0 * (1.0 - p) * (3.0 - p) / v[j];
+        col[1][j] = 6.0 / v[j];
+        col[2][j] = L2 * L2 / v[j];
+    }
+    for (k = 0; k < 3; ++k) {
+        h[k] = 0.0;
+        for (j = 0; j < nl; ++j) h[k] += col[k][j];
+        for (l = 0; l < 3; ++l) {
+            G[k * 3 + l] = 0.0;
+            for (j = 0; j < nl; ++j) G[k * 3 + l] += col[k][j] * col[l][j];
+        }
+    }
+    x[0] = x[1] = x[2] = 0.0;
+    for (q = 0; q < nm; ++q) {
+        double cost = 0.0;
+        if (!mft__cal_lag_solve(G, h, masks[q], y)) continue;
+        for (j = 0; j < nl; ++j) {
+            double e = y[0] * col[0][j] + y[1] * col[1][j] + y[2] * col[2][j] - 1.0;
+            cost += e * e;
+        }
+        if (cost < best) { best = cost; memcpy(x, y, sizeof y); }
+    }
+    return best / nl;
+}
+
+/* relative sampling variance of the variance of m lag-L second
+ * differences of AR(1) noise (variance a, correlation rho) plus white
+ * noise (variance w): 2 K / m with K = 1 + 2 sum_j corr_j^2 over the
+ * correlations of the difference series at separation j (Bartlett) */
+static double mft__cal_lag_relvar(int L, double rho, double a, double w, int m)
+{
+    static const int sg[3] = {1, -2, 1};
+    double c0 = 0.0, K = 1.0;
+    int j, p, q, jmax = 2 * L + (int)(5.0 / (1.0 - fabs(rho)));
+    for (j = 0; j < jmax && j < 3000; ++j) {
+        double c = 0.0;
+        for (p = 0; p < 3; ++p)
+            for (q = 0; q < 3; ++q) {
+                int lg = abs(j + (q - p) * L);
+                c += sg[p] * sg[q] * (a * pow(rho, lg) + (lg == 0 ? w : 0.0));
+            }
+        if (j == 0) c0 = c;
+        else K += 2.0 * (c / c0) * (c / c0);
+    }
+    return 2.0 * K / m;
+}
+
+/* chi-squared per degree of freedom of the fit x at rho against the
+ * sampling errors of the variances (mft__cal_lag_relvar) */
+static double mft__cal_lag_chi(const double *v, const int *lag, const int *cnt, int nl, double rho, const double x[3])
+{
+    double chi = 0.0;
     int j;
     for (j = 0; j < nl; ++j) {
         double p = pow(rho, lag[j]), L2 = (double)lag[j] * lag[j];
-        g[j] = 2.0 * (1.0 - p) * (3.0 - p) / v[j];
-        h[j] = L2 * L2 / v[j];
-        Sgg += g[j] * g[j]; Sgh += g[j] * h[j]; Shh += h[j] * h[j]; Sg += g[j]; Sh += h[j];
+        double e = (2.0 * x[0] * (1.0 - p) * (3.0 - p) + 6.0 * x[1] + x[2] * L2 * L2) / v[j] - 1.0;
+        chi += e * e / mft__cal_lag_relvar(lag[j], rho, x[0], x[1], cnt[j]);
     }
-    det = Sgg * Shh - Sgh * Sgh;
-    *a = det > 0.0 ? (Sg * Shh - Sh * Sgh) / det : 0.0;
-    if (det > 0.0) c = (Sh * Sgg - Sg * Sgh) / det;
-    if (!(det > 0.0) || c < 0.0 || *a <= 0.0) { c = 0.0; *a = Sg / Sgg; }
-    for (j = 0; j < nl; ++j) cost += (*a * g[j] + c * h[j] - 1.0) * (*a * g[j] + c * h[j] - 1.0);
-    return cost / nl;
+    return chi / (nl - 3);
 }
 
 /* slow AR(1) noise, which lags 1 and 2 cannot tell from smooth misfit (at
- * rho = 0.92 their variance ratio is 0.4 % below its value at 0.95): the
- * variances of d_L at L = 1, 2, 4, ..., 32 rise as 2 s^2 (1 - rho^L)(3 -
- * rho^L) towards 6 s^2 once rho^L is small, smooth misfit of curvature
- * adds about c L^4. rho on a grid over [-0.5, 0.95], s^2 and c >= 0 in
- * relative least squares. Accepted (returns 1, *sd the marginal SD) when
- * rho is below the top of the grid and the fit is within 5 % RMS of the
- * six variances (on the lab draw with AR(1) 0.92 it is 4 %, on residuals
- * of out-of-library effects 6-35 %). work: 2 n doubles. */
-static int mft__cal_noise_slow(const mft__cal_fit *F, const double *r, double *work, double *sd, double *rho)
+ * rho = 0.92 their variance ratio is 0.4 % below its value at 0.95), and
+ * (full) AR(1) noise beside white noise, which pulls the lag-1
+ * correlation of the sum down: the variances of d_L rise as 2 a (1 -
+ * rho^L)(3 - rho^L) + 6 w towards 6 (a + w) once rho^L is small, smooth
+ * misfit of curvature adds about c L^4 (CALIBRATION.md section 4).
+ * full: the 16 lags of mft__cal_lags while each has 50 differences (at
+ * least 8), rho on a grid over [-0.5, 0.99], a, w, c >= 0; accepted when
+ * rho is below the top, the plateau is seen (rho^L <= 0.1 at the largest
+ * lag) and chi-squared per degree of freedom is at most 3. Not full (the
+ * loop's floor): the six lags 1, 2, 4, ..., 32 (10 differences each),
+ * w = 0, rho over [-0.5, 0.95], accepted below the top within 5 % RMS of
+ * the six variances. Returns 1 when accepted: *sd the marginal SD sqrt(a
+ * + w), *rho the correlation of the AR(1) process with the same marginal
+ * and long-run variance (what n_eff and the drift probe need; rho for w =
+ * 0). work: 2 n doubles. */
+static int mft__cal_noise_slow(const mft__cal_fit *F, const double *r, double *work, int full, double *sd, double *rho)
 {
+    static const int mfull[7] = {1, 2, 3, 4, 5, 6, 7}, mloop[2] = {5, 1}; /* {a, c}, {a} */
     const mft_cal_data *d = F->d;
-    int tr, i, j, k, nl = 0, lag[MFT__CAL_NLAG];
-    double v[MFT__CAL_NLAG], best = HUGE_VAL, a, c, s = 0.0, rb = 0.0;
+    int tr, i, j, k, nl = 0, lag[MFT__CAL_NLAG], cnt[MFT__CAL_NLAG], nlag = full ? MFT__CAL_NLAG : 6;
+    int ngrid = full ? 745 : 725;
+    double v[MFT__CAL_NLAG], best = HUGE_VAL, x[3], xb[3] = {0.0, 0.0, 0.0}, c, rb = 0.0, lr;
     for (tr = 0; tr < d->ntrial; ++tr)
         for (i = d->trial_start[tr], k = F->roff[tr]; i < d->trial_start[tr + 1]; ++i)
             work[i] = F->rset[i] == F->which ? r[k++] : 0.0;
-    for (j = 0; j < MFT__CAL_NLAG; ++j) {
-        double vj = mft__cal_lag_var(F, work, work + d->n, 1 << j);
+    for (j = 0; j < nlag; ++j) {
+        int L = mft__cal_lags[full ? j : mft__cal_lag6[j]];
+        double vj = mft__cal_lag_var(F, work, work + d->n, L, full ? 50 : 10, &cnt[nl]);
         if (!(vj > 0.0)) break;
-        lag[nl] = 1 << j;
+        lag[nl] = L;
         v[nl++] = vj;
     }
-    if (nl < MFT__CAL_NLAG) return 0;
-    for (j = 0; j <= 725; ++j) {
+    if (nl < (full ? 8 : 6)) return 0;
+    for (j = 0; j <= ngrid; ++j) {
         double cost;
         c = -0.5 + 0.002 * j;
-        cost = mft__cal_lag_fit(v, lag, nl, c, &a);
-        if (cost < best) { best = cost; rb = c; s = sqrt(a); }
+        cost = mft__cal_lag_fit(v, lag, nl, c, full ? mfull : mloop, full ? 7 : 2, x);
+        if (cost < best) { best = cost; rb = c; memcpy(xb, x, sizeof x); }
     }
-    if (rb > 0.9499 || !(best <= 0.05 * 0.05)) return 0;
-    *sd = s;
-    *rho = rb;
+    if (!(xb[0] + xb[1] > 0.0)) return 0;
+    if (!full && (rb > 0.9499 || !(best <= 0.05 * 0.05))) return 0;
+    if (full && (rb > 0.9899 || pow(rb, lag[nl - 1]) > 0.1 || !(mft__cal_lag_chi(v, lag, cnt, nl, rb, xb) <= 3.0))) return 0;
+    *sd = sqrt(xb[0] + xb[1]);
+    lr = (xb[0] * (1.0 + rb) / (1.0 - rb) + xb[1]) / (xb[0] + xb[1]); /* (1 + rho)/(1 - rho) */
+    *rho = xb[1] > 0.0 ? (lr - 1.0) / (lr + 1.0) : rb;
     return 1;
 }
 
@@ -12104,35 +12196,41 @@ static void mft__cal_d12(const mft__cal_fit *F, const double *r, double *d1, dou
  * rho = 0.80, 1.995 at 0.948): from rho = 0.7 on, a relative error of the
  * ratio passes to s four times over or more (d ln s / d ln q = 4.0 at 0.7,
  * 8.2 at 0.8), and its sampling scatter of a few percent moves rho by 0.1
- * and s by 15-50 %.
- * There the six lags of mft__cal_noise_slow decide when they fit AR(1)
- * noise (CALIBRATION.md section 4). Robust SDs (clipped,
- * mft__cal_clipped_sd) discard the isolated jumps of a misplaced snap. A
- * correlation at the top of the bracket (0.95) the six lags do not fit is
- * smooth misfit rather than noise: s is then the value for white noise
- * (the smallest noise the lag-1 differences allow) and rho is reported as
- * 0.95. work: 2 n doubles. */
-static void mft__cal_noise(const mft__cal_fit *F, const double *r, double *work, double *sd, double *rho)
+ * and s by 15-50 %; a white part beside AR(1) noise pulls rho down.
+ * There mft__cal_noise_slow decides (CALIBRATION.md section 4): full (the
+ * reported floor, the verdict's), its 16-lag fit when it is accepted and
+ * rho >= 0.7 by either estimate; not full (the loop's floor: the robust
+ * scale, the prior rows, n_eff), its six-lag fit when rho >= 0.7 here.
+ * Robust SDs (clipped, mft__cal_clipped_sd) discard the isolated jumps of
+ * a misplaced snap. A correlation at the top of the bracket (0.95) the
+ * lags do not fit is smooth misfit rather than noise: s is then the value
+ * for white noise (the smallest noise the lag-1 differences allow), rho is
+ * reported as 0.95 and the return is 1 (else 0). work: 2 n doubles. */
+static int mft__cal_noise(const mft__cal_fit *F, const double *r, double *work, int full, double *sd, double *rho)
 {
     const mft_cal_data *d = F->d;
     int j, n1, n2;
-    double *d1 = work, *d2 = work + d->n, s1, s2, q, lo = -0.5, hi = 0.95, c = 0.0;
+    double *d1 = work, *d2 = work + d->n, s1, s2, q, lo = -0.5, hi = 0.95, c = 0.0, ss, rs;
     *sd = 0.0;
     *rho = 0.0;
     mft__cal_d12(F, r, d1, d2, &n1, &n2);
-    if (n1 < 10 || n2 < 10) return;
+    if (n1 < 10 || n2 < 10) return 0;
     s1 = mft__cal_clipped_sd(d1, n1);
     s2 = mft__cal_clipped_sd(d2, n2);
-    if (!(s1 > 0.0)) return;
+    if (!(s1 > 0.0)) return 0;
     q = s2 * s2 / (s1 * s1);
     for (j = 0; j < 60; ++j) {
         c = 0.5 * (lo + hi);
         if ((1.0 + c) * (3.0 - c * c) / (3.0 - c) < q) lo = c; else hi = c;
     }
     *rho = c;
-    if (c >= 0.7 && mft__cal_noise_slow(F, r, work, sd, rho)) return; /* slow noise: the six lags tell */
-    if (c > 0.9499) c = 0.0; /* at the top of the bracket */
-    *sd = s1 / sqrt(2.0 * (1.0 - c) * (3.0 - c));
+    if ((full || c >= 0.7) && mft__cal_noise_slow(F, r, work, full, &ss, &rs) && (c >= 0.7 || rs >= 0.7)) {
+        *sd = ss; /* slow noise: the lags tell */
+        *rho = rs;
+        return 0;
+    }
+    *sd = s1 / sqrt(2.0 * (1.0 - (c > 0.9499 ? 0.0 : c)) * (3.0 - (c > 0.9499 ? 0.0 : c)));
+    return c > 0.9499; /* at the top of the bracket */
 }
 
 /* Ljung-Box on the AR(1)-prewhitened residual, lags 1..10, Wilson-Hilferty p. */
@@ -13330,7 +13428,7 @@ static int mft__cal_trend_col(mft__cal_run *R, mft__cal_fit *cur, const double *
  * Jacobian J (np columns, R->pm its pseudo-inverse normal matrix):
  * returns the statistic, *ss, *share, *rate as mft__cal_trends says */
 static double mft__cal_trend_test(const mft__cal_run *R, const double *J, int np, int m, int mm, const double *r,
-                                  const double *z, double s, double *ss, double *share, double *rate)
+                                  const double *z, double s, double neff, double *ss, double *share, double *rate)
 {
     double js[MFT_CAL_MAX_PARAMS], x[MFT_CAL_MAX_PARAMS], rz = 0.0, zz = 0.0, cl = 3.0 * s;
     int i, j, k;
@@ -13353,7 +13451,7 @@ static double mft__cal_trend_test(const mft__cal_run *R, const double *J, int np
     *ss = rz * rz / zz;
     *share = *ss / (m * s * s);
     *rate = -rz / zz;
-    return R->ratio * *ss / (s * s);
+    return neff * *ss / (s * s);
 }
 
 /* training sum of squares of the model th with every residual clipped at
@@ -13370,16 +13468,15 @@ static double mft__cal_clipped_rss(mft__cal_run *R, mft__cal_fit *F, const doubl
 }
 
 /* a trend that matters: significant at the candidates' level (0.999 for
- * the pair of probes, 0.9995 each: 12.116) and explaining at least 1.1^2 -
- * 1 = 0.21 noise variances per row, the margin by which the loop calls a
- * model at the noise (rms <= 1.1 x floor) */
-static int mft__cal_trend_matters(double stat, double share) { return stat > 12.116 && share > 0.21; }
+ * the pair of probes, 0.9995 each: 12.116) under the AR(1) noise of the
+ * floor (the statistic carries n_eff / N), however small its share */
+static int mft__cal_trend_matters(double stat) { return stat > 12.116; }
 
 /* both probes (measured channel, controlled input) at the model th, one
  * Jacobian for the two: the one that matters with the larger statistic
  * (else the measured channel's); returns its statistic, *kind which */
-static double mft__cal_trends(mft__cal_run *R, mft__cal_fit *F, const double *th, double s, int *kind, double *ss,
-                              double *share, double *rate)
+static double mft__cal_trends(mft__cal_run *R, mft__cal_fit *F, const double *th, double s, double neff, int *kind,
+                              double *ss, double *share, double *rate)
 {
     double step[MFT_CAL_MAX_PARAMS], cond, st0 = 0.0, st1 = 0.0, ss1 = 0.0, sh1 = 0.0, r1 = 0.0;
     double *r = R->rb, *z = R->rt, *J = R->J;
@@ -13396,9 +13493,9 @@ static double mft__cal_trends(mft__cal_run *R, mft__cal_fit *F, const double *th
     if (mft__cal_resid(F, th, -1, r)) return 0.0;
     mft__cal_normal(J, r, mm, np, R->jtj, NULL);
     if (np > 0) (void)mft__cal_pinv(R->jtj, np, R->pm, &cond, R->work);
-    if (mft__cal_trend_col(R, F, th, 0, r, z)) st0 = mft__cal_trend_test(R, J, np, m, mm, r, z, s, ss, share, rate);
-    if (mft__cal_trend_col(R, F, th, 1, r, z)) st1 = mft__cal_trend_test(R, J, np, m, mm, r, z, s, &ss1, &sh1, &r1);
-    if (mft__cal_trend_matters(st1, sh1) && (!mft__cal_trend_matters(st0, *share) || st1 > st0)) {
+    if (mft__cal_trend_col(R, F, th, 0, r, z)) st0 = mft__cal_trend_test(R, J, np, m, mm, r, z, s, neff, ss, share, rate);
+    if (mft__cal_trend_col(R, F, th, 1, r, z)) st1 = mft__cal_trend_test(R, J, np, m, mm, r, z, s, neff, &ss1, &sh1, &r1);
+    if (mft__cal_trend_matters(st1) && (!mft__cal_trend_matters(st0) || st1 > st0)) {
         *kind = 1;
         *ss = ss1;
         *share = sh1;
@@ -13867,16 +13964,20 @@ static void mft__cal_scales(mft__cal_run *R, const mft_cal_data *d, const double
     R->d0_data = mft__cal_offset_start(d, Fr, R->rb);
 }
 
-/* noise floor and its lag-1 correlation from the training residual of th */
-static void mft__cal_noise_of(mft__cal_run *R, const double *th, double *sd, double *rho)
+/* noise floor and its lag-1 correlation from the training residual of th
+ * (full: the reported floor; mft__cal_noise says which); 1 when the
+ * correlation is at the top of the lag-1/2 bracket (smooth misfit) */
+static int mft__cal_noise_of(mft__cal_run *R, const double *th, int full, double *sd, double *rho)
 {
     mft__cal_fit *F = &R->F;
     double dl = F->delta;
+    int top = 0;
     F->delta = 0.0;
     mft__cal_select(F, 0);
     *sd = *rho = 0.0;
-    if (mft__cal_resid(F, th, -1, R->r) == MFT_OK) mft__cal_noise(F, R->r, R->J, sd, rho);
+    if (mft__cal_resid(F, th, -1, R->r) == MFT_OK) top = mft__cal_noise(F, R->r, R->J, full, sd, rho);
     F->delta = dl;
+    return top;
 }
 
 /* baseline: the start refined on the training rows, from several starts
@@ -14552,11 +14653,11 @@ static int mft__cal_round(mft__cal_run *R, const mft_cal_opts *opt, mft_cal_repo
          * effect's and nothing is added (CALIBRATION.md section 4) */
         double tss, tsh, trate, gain, tst, sm, s = R->noise_ref;
         int tk;
-        tst = mft__cal_trends(R, F, refit ? rth : th, s, &tk, &tss, &tsh, &trate);
+        tst = mft__cal_trends(R, F, refit ? rth : th, s, R->ratio, &tk, &tss, &tsh, &trate);
         gain = mft__cal_clipped_rss(R, F, refit ? rth : th, s);
         sm = mft__cal_mscale(R, R->rb, F->m); /* the current model's robust scale */
         gain -= mft__cal_clipped_rss(R, &cf[best], R->cth + (size_t)best * MFT_CAL_MAX_PARAMS, s);
-        if (mft__cal_trend_matters(tst, tsh) && tsh >= 0.5 * (sm * sm / (s * s) - 1.0) && tss >= gain) {
+        if (mft__cal_trend_matters(tst) && tsh >= 0.5 * (sm * sm / (s * s) - 1.0) && tss >= gain) {
             rep->trend_won = 1;
             if (refit) { /* the current model, better fitted, is kept */
                 memcpy(th, rth, sizeof(double) * (size_t)F->np);
@@ -14767,12 +14868,12 @@ static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *
 {
     mft__cal_fit *F = &R->F;
     mft_cal_stage fin = rep->stage[rep->nstage - 1];
-    double sd, rho, ratio, ref, tss;
+    double sd, rho, ratio, ref, tss, neff;
     char names[200];
     const char *what = rep->ntest > 0 ? "held-out" : "in-sample", *unit = rep->rms_unit;
     size_t L;
-    int i;
-    mft__cal_noise_of(R, th, &sd, &rho);
+    int i, top;
+    top = mft__cal_noise_of(R, th, 1, &sd, &rho);
     if (sd > 0.0) { rep->noise_floor = sd; rep->noise_rho = rho; }
     ref = rep->noise_declared >= 0.0 ? rep->noise_declared : rep->noise_floor;
     ratio = ref > 0.0 ? fin.rms / ref : HUGE_VAL;
@@ -14810,8 +14911,11 @@ static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *
             snprintf(names + L, sizeof names - L, "}");
         }
     }
-    rep->trend_stat = mft__cal_trends(R, F, th, ref, &rep->trend_kind, &tss, &rep->trend_share, &rep->trend_rate);
-    rep->trend_found = mft__cal_trend_matters(rep->trend_stat, rep->trend_share);
+    /* the probe's n_eff from the reported floor's correlation (the loop's
+     * can be the lag-1/2 value of slow noise beside white noise) */
+    neff = top || !(rep->noise_rho > 0.0) ? 1.0 : (1.0 - rep->noise_rho) / (1.0 + rep->noise_rho);
+    rep->trend_stat = mft__cal_trends(R, F, th, ref, neff, &rep->trend_kind, &tss, &rep->trend_share, &rep->trend_rate);
+    rep->trend_found = mft__cal_trend_matters(rep->trend_stat);
     rep->unexplained = ratio > 1.3 || rep->trend_found;
     if (rep->trend_found) {
         int nw = snprintf(rep->verdict, sizeof rep->verdict,
@@ -14947,7 +15051,7 @@ MFT__DEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt_i
     if (rc) { MFT_FREE(mem, opt.alloc_ctx); return (mft_result)(rc); }
     /* the noise floor from the baseline residual; it sets the robust scale,
      * the prior rows and the effective sample size from here on */
-    mft__cal_noise_of(&R, th, &sd, &rho);
+    mft__cal_noise_of(&R, th, 0, &sd, &rho);
     rep->noise_floor = sd;
     rep->noise_rho = rho;
     if (d->noise_sd < 0.0 && sd > 0.0) R.noise_ref = sd;
@@ -14964,7 +15068,7 @@ MFT__DEF mft_result mft_cal_run(const mft_cal_data *d, const mft_cal_opts *opt_i
         if (!mft__cal_round(&R, &opt, rep, th, round)) break;
         /* the noise floor again from the residual of the better model (the
          * baseline's can hold misfit); the prior rows keep their scale */
-        mft__cal_noise_of(&R, th, &sd, &rho);
+        mft__cal_noise_of(&R, th, 0, &sd, &rho);
         if (d->noise_sd < 0.0 && sd > 0.0 && sd < R.noise_ref) R.noise_ref = sd;
     }
     if (rep->stage[rep->nstage - 1].rms > 1.1 * R.noise_ref) (void)mft__cal_polish(&R, rep, th);

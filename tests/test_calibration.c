@@ -609,10 +609,10 @@ static int clean_draw3(double phi, gen_protocol *p, mft_cal_data *d, double *mea
  * at 57 x the noise. */
 static void test_noise_floor(void)
 {
-    const double phis[4] = {0.0, 0.6, 0.8, 0.92};
+    const double phis[6] = {0.0, 0.6, 0.8, 0.92, 0.95, 0.97};
     int k;
     if (subset) return;
-    for (k = 0; k < 4; ++k) {
+    for (k = 0; k < 6; ++k) {
         gen_protocol p;
         mft_cal_data d;
         mft_cal_report rep;
@@ -628,6 +628,39 @@ static void test_noise_floor(void)
                    "AR(1) %.2f: clean data, nothing added or unexplained, no trend (statistic %.3g, %.3g noise variances)",
                    p.noise_phi, rep.trend_stat, rep.trend_share);
         EXPECT_MSG(rep.rms_after <= 1.2 * p.noise_sd, "AR(1) %.2f: held-out RMS %.3g <= 1.2 x the SD", p.noise_phi, rep.rms_after);
+        mft_cal_data_free(&d);
+    }
+}
+
+/* The floor is robust to a slowly varying misfit (the reason for the
+ * differences): the clean draw of test_noise_floor at AR(1) 0.92 and 0.97
+ * with A sin(pi (t - t0) / T) added to u in every trial (T its duration, A
+ * the noise SD: a bump no effect of the list has, its RMS 0.71 x the
+ * noise). The floor within 15 % of the SD, the correlation within 0.07. */
+static void test_noise_misfit(void)
+{
+    const double phis[2] = {0.92, 0.97};
+    int k, tr, i;
+    if (subset) return;
+    for (k = 0; k < 2; ++k) {
+        gen_protocol p;
+        mft_cal_data d;
+        mft_cal_report rep;
+        const double *t;
+        if (!clean_draw3(phis[k], &p, &d, NULL, "noise floor beside misfit")) continue;
+        t = d.col[MFT_CAL_COL_T];
+        for (tr = 0; tr < d.ntrial; ++tr) {
+            int a = d.trial_start[tr], b = d.trial_start[tr + 1] - 1;
+            for (i = a; i <= b; ++i) d.col[MFT_CAL_COL_U][i] += p.noise_sd * sin(3.14159265358979323846 * (t[i] - t[a]) / (t[b] - t[a]));
+        }
+        EXPECT_TRUE(mft_cal_run(&d, NULL, &rep) == MFT_OK);
+        printf("  AR(1) %.2f + a bump of 1 SD per trial: floor %.3f x the SD, correlation %.3f, held-out RMS %.3f x, added %d, "
+               "unexplained %d, trend %d\n", p.noise_phi, rep.noise_floor / p.noise_sd, rep.noise_rho, rep.rms_after / p.noise_sd,
+               rep.n_added, rep.unexplained, rep.trend_found);
+        EXPECT_MSG(fabs(rep.noise_floor / p.noise_sd - 1.0) <= 0.15, "AR(1) %.2f beside misfit: floor %.4g within 15 %% of the SD %.4g",
+                   p.noise_phi, rep.noise_floor, p.noise_sd);
+        EXPECT_MSG(fabs(rep.noise_rho - p.noise_phi) <= 0.07, "AR(1) %.2f beside misfit: correlation %.3f within 0.07", p.noise_phi,
+                   rep.noise_rho);
         mft_cal_data_free(&d);
     }
 }
@@ -700,8 +733,8 @@ static void test_drift_input(void)
         for (i = d.trial_start[tr]; i < d.trial_start[tr + 1]; ++i) F[i] += b * (t[i] - t[d.trial_start[tr]]);
     EXPECT_TRUE(mft_cal_run(&d, NULL, &rep) == MFT_OK);
     printf("  load-cell drift %.4g N/s: found %d in the %s (rate %.4g, statistic %.3g, %.3g noise variances), unexplained %d, "
-           "added %d\n", b, rep.trend_found, rep.trend_kind ? "input" : "measured channel", rep.trend_rate, rep.trend_stat,
-           rep.trend_share, rep.unexplained, rep.n_added);
+           "added %d, floor %.3f x the SD\n", b, rep.trend_found, rep.trend_kind ? "input" : "measured channel", rep.trend_rate,
+           rep.trend_stat, rep.trend_share, rep.unexplained, rep.n_added, rep.noise_floor / p.noise_sd);
     EXPECT_MSG(rep.trend_found && rep.trend_kind == 1 && rep.unexplained, "input drift: found in the input, unexplained: %s",
                rep.verdict);
     printf("  input drift: rate %.4g against -b = %.4g (%s a factor 2); %d effects added beside it (%s)\n", rep.trend_rate, -b,
@@ -789,8 +822,9 @@ int main(void)
     test_huber_scale();
     printf("S10 recipe on the S10 protocol (contraction trials from the open state)\n");
     test_s10_protocol();
-    printf("noise floor of correlated noise (AR(1) 0, 0.6, 0.8, 0.92)\n");
+    printf("noise floor of correlated noise (AR(1) 0, 0.6, 0.8, 0.92, 0.95, 0.97)\n");
     test_noise_floor();
+    test_noise_misfit();
     printf("a drift outside the effect list\n");
     test_drift();
     test_drift_input();
