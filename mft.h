@@ -13469,14 +13469,22 @@ static double mft__cal_clipped_rss(mft__cal_run *R, mft__cal_fit *F, const doubl
 
 /* a trend that matters: significant at the candidates' level (0.999 for
  * the pair of probes, 0.9995 each: 12.116) under the AR(1) noise of the
- * floor (the statistic carries n_eff / N), however small its share */
-static int mft__cal_trend_matters(double stat) { return stat > 12.116; }
+ * floor (the statistic carries n_eff / N); with `material` also
+ * explaining at least 1.1^2 - 1 = 0.21 noise variances per row, the margin
+ * by which the loop calls a model at the noise (rms <= 1.1 x floor): in
+ * the rounds' competition, and in the verdict when the floor is the
+ * white-noise value of smooth misfit (no noise model to test against) */
+static int mft__cal_trend_matters(double stat, double share, int material)
+{
+    return stat > 12.116 && (!material || share > 0.21);
+}
 
 /* both probes (measured channel, controlled input) at the model th, one
- * Jacobian for the two: the one that matters with the larger statistic
+ * Jacobian for the two, tested with n_eff / N = neff (material: see
+ * mft__cal_trend_matters): the one that matters with the larger statistic
  * (else the measured channel's); returns its statistic, *kind which */
-static double mft__cal_trends(mft__cal_run *R, mft__cal_fit *F, const double *th, double s, double neff, int *kind,
-                              double *ss, double *share, double *rate)
+static double mft__cal_trends(mft__cal_run *R, mft__cal_fit *F, const double *th, double s, double neff, int material,
+                              int *kind, double *ss, double *share, double *rate)
 {
     double step[MFT_CAL_MAX_PARAMS], cond, st0 = 0.0, st1 = 0.0, ss1 = 0.0, sh1 = 0.0, r1 = 0.0;
     double *r = R->rb, *z = R->rt, *J = R->J;
@@ -13495,7 +13503,7 @@ static double mft__cal_trends(mft__cal_run *R, mft__cal_fit *F, const double *th
     if (np > 0) (void)mft__cal_pinv(R->jtj, np, R->pm, &cond, R->work);
     if (mft__cal_trend_col(R, F, th, 0, r, z)) st0 = mft__cal_trend_test(R, J, np, m, mm, r, z, s, neff, ss, share, rate);
     if (mft__cal_trend_col(R, F, th, 1, r, z)) st1 = mft__cal_trend_test(R, J, np, m, mm, r, z, s, neff, &ss1, &sh1, &r1);
-    if (mft__cal_trend_matters(st1) && (!mft__cal_trend_matters(st0) || st1 > st0)) {
+    if (mft__cal_trend_matters(st1, sh1, material) && (!mft__cal_trend_matters(st0, *share, material) || st1 > st0)) {
         *kind = 1;
         *ss = ss1;
         *share = sh1;
@@ -14653,11 +14661,11 @@ static int mft__cal_round(mft__cal_run *R, const mft_cal_opts *opt, mft_cal_repo
          * effect's and nothing is added (CALIBRATION.md section 4) */
         double tss, tsh, trate, gain, tst, sm, s = R->noise_ref;
         int tk;
-        tst = mft__cal_trends(R, F, refit ? rth : th, s, R->ratio, &tk, &tss, &tsh, &trate);
+        tst = mft__cal_trends(R, F, refit ? rth : th, s, R->ratio, 1, &tk, &tss, &tsh, &trate);
         gain = mft__cal_clipped_rss(R, F, refit ? rth : th, s);
         sm = mft__cal_mscale(R, R->rb, F->m); /* the current model's robust scale */
         gain -= mft__cal_clipped_rss(R, &cf[best], R->cth + (size_t)best * MFT_CAL_MAX_PARAMS, s);
-        if (mft__cal_trend_matters(tst) && tsh >= 0.5 * (sm * sm / (s * s) - 1.0) && tss >= gain) {
+        if (mft__cal_trend_matters(tst, tsh, 1) && tsh >= 0.5 * (sm * sm / (s * s) - 1.0) && tss >= gain) {
             rep->trend_won = 1;
             if (refit) { /* the current model, better fitted, is kept */
                 memcpy(th, rth, sizeof(double) * (size_t)F->np);
@@ -14914,8 +14922,8 @@ static void mft__cal_finish(mft__cal_run *R, mft_cal_report *rep, const double *
     /* the probe's n_eff from the reported floor's correlation (the loop's
      * can be the lag-1/2 value of slow noise beside white noise) */
     neff = top || !(rep->noise_rho > 0.0) ? 1.0 : (1.0 - rep->noise_rho) / (1.0 + rep->noise_rho);
-    rep->trend_stat = mft__cal_trends(R, F, th, ref, neff, &rep->trend_kind, &tss, &rep->trend_share, &rep->trend_rate);
-    rep->trend_found = mft__cal_trend_matters(rep->trend_stat);
+    rep->trend_stat = mft__cal_trends(R, F, th, ref, neff, top, &rep->trend_kind, &tss, &rep->trend_share, &rep->trend_rate);
+    rep->trend_found = mft__cal_trend_matters(rep->trend_stat, rep->trend_share, top);
     rep->unexplained = ratio > 1.3 || rep->trend_found;
     if (rep->trend_found) {
         int nw = snprintf(rep->verdict, sizeof rep->verdict,
