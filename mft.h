@@ -12045,10 +12045,12 @@ static int mft__cal_lag_solve(const double G[9], const double h[3], int mask, do
 /* relative least-squares fit of the lag variances v_L by a g_L(rho) + 6 w
  * + c L^4 with a, w, c >= 0 and g_L = 2 (1 - rho^L)(3 - rho^L) (AR(1)
  * noise of variance a, white noise of variance w, smooth misfit of
- * curvature): the subsets of the columns in masks solved, the best
- * feasible one kept (all seven: the exact non-negative solution). Returns
- * the mean squared relative deviation, x = (a, w, c). */
-static double mft__cal_lag_fit(const double *v, const int *lag, int nl, double rho, const int *masks, int nm, double x[3])
+ * curvature), lag j weighted by wt[j]: the subsets of the columns in masks
+ * solved, the best feasible one kept (all seven: the exact non-negative
+ * solution). Returns the weighted mean squared relative deviation, x =
+ * (a, w, c). */
+static double mft__cal_lag_fit(const double *v, const double *wt, const int *lag, int nl, double rho, const int *masks,
+                               int nm, double x[3])
 {
     double col[3][MFT__CAL_NLAG], G[9], h[3], best = HUGE_VAL, y[3];
     int j, k, l, q;
@@ -12060,10 +12062,10 @@ static double mft__cal_lag_fit(const double *v, const int *lag, int nl, double r
     }
     for (k = 0; k < 3; ++k) {
         h[k] = 0.0;
-        for (j = 0; j < nl; ++j) h[k] += col[k][j];
+        for (j = 0; j < nl; ++j) h[k] += wt[j] * col[k][j];
         for (l = 0; l < 3; ++l) {
             G[k * 3 + l] = 0.0;
-            for (j = 0; j < nl; ++j) G[k * 3 + l] += col[k][j] * col[l][j];
+            for (j = 0; j < nl; ++j) G[k * 3 + l] += wt[j] * col[k][j] * col[l][j];
         }
     }
     x[0] = x[1] = x[2] = 0.0;
@@ -12072,7 +12074,7 @@ static double mft__cal_lag_fit(const double *v, const int *lag, int nl, double r
         if (!mft__cal_lag_solve(G, h, masks[q], y)) continue;
         for (j = 0; j < nl; ++j) {
             double e = y[0] * col[0][j] + y[1] * col[1][j] + y[2] * col[2][j] - 1.0;
-            cost += e * e;
+            cost += wt[j] * e * e;
         }
         if (cost < best) { best = cost; memcpy(x, y, sizeof y); }
     }
@@ -12122,7 +12124,9 @@ static double mft__cal_lag_chi(const double *v, const int *lag, const int *cnt, 
  * rho^L)(3 - rho^L) + 6 w towards 6 (a + w) once rho^L is small, smooth
  * misfit of curvature adds about c L^4 (CALIBRATION.md section 4).
  * full: the 16 lags of mft__cal_lags while each has 50 differences (at
- * least 8), rho on a grid over [-0.5, 0.99], a, w, c >= 0; accepted when
+ * least 8), rho on a grid over [-0.5, 0.99], a, w, c >= 0, fitted twice
+ * (the second time each lag weighted by 1 / its relative sampling
+ * variance at the first fit, mft__cal_lag_relvar); accepted when
  * rho is below the top, the plateau is seen (rho^L <= 0.1 at the largest
  * lag) and chi-squared per degree of freedom is at most 3. Not full (the
  * loop's floor): the six lags 1, 2, 4, ..., 32 (10 differences each),
@@ -12137,7 +12141,8 @@ static int mft__cal_noise_slow(const mft__cal_fit *F, const double *r, double *w
     const mft_cal_data *d = F->d;
     int tr, i, j, k, nl = 0, lag[MFT__CAL_NLAG], cnt[MFT__CAL_NLAG], nlag = full ? MFT__CAL_NLAG : 6;
     int ngrid = full ? 745 : 725;
-    double v[MFT__CAL_NLAG], best = HUGE_VAL, x[3], xb[3] = {0.0, 0.0, 0.0}, c, rb = 0.0, lr;
+    double v[MFT__CAL_NLAG], wt[MFT__CAL_NLAG], best, x[3], xb[3] = {0.0, 0.0, 0.0}, c, rb = 0.0, lr, sw;
+    int pass;
     for (tr = 0; tr < d->ntrial; ++tr)
         for (i = d->trial_start[tr], k = F->roff[tr]; i < d->trial_start[tr + 1]; ++i)
             work[i] = F->rset[i] == F->which ? r[k++] : 0.0;
@@ -12146,14 +12151,23 @@ static int mft__cal_noise_slow(const mft__cal_fit *F, const double *r, double *w
         double vj = mft__cal_lag_var(F, work, work + d->n, L, full ? 50 : 10, &cnt[nl]);
         if (!(vj > 0.0)) break;
         lag[nl] = L;
+        wt[nl] = 1.0;
         v[nl++] = vj;
     }
     if (nl < (full ? 8 : 6)) return 0;
-    for (j = 0; j <= ngrid; ++j) {
-        double cost;
-        c = -0.5 + 0.002 * j;
-        cost = mft__cal_lag_fit(v, lag, nl, c, full ? mfull : mloop, full ? 7 : 2, x);
-        if (cost < best) { best = cost; rb = c; memcpy(xb, x, sizeof x); }
+    for (pass = 0; pass < (full ? 2 : 1); ++pass) {
+        if (pass) { /* again, each lag weighted by its sampling precision at the first fit */
+            if (!(xb[0] + xb[1] > 0.0)) return 0;
+            for (j = 0, sw = 0.0; j < nl; ++j) sw += wt[j] = 1.0 / mft__cal_lag_relvar(lag[j], rb, xb[0], xb[1], cnt[j]);
+            for (j = 0; j < nl; ++j) wt[j] *= nl / sw;
+        }
+        best = HUGE_VAL;
+        for (j = 0; j <= ngrid; ++j) {
+            double cost;
+            c = -0.5 + 0.002 * j;
+            cost = mft__cal_lag_fit(v, wt, lag, nl, c, full ? mfull : mloop, full ? 7 : 2, x);
+            if (cost < best) { best = cost; rb = c; memcpy(xb, x, sizeof x); }
+        }
     }
     if (!(xb[0] + xb[1] > 0.0)) return 0;
     if (!full && (rb > 0.9499 || !(best <= 0.05 * 0.05))) return 0;

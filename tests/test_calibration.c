@@ -601,12 +601,14 @@ static int clean_draw3(double phi, gen_protocol *p, mft_cal_data *d, double *mea
  * (what rms_after measures), also for slow AR(1) noise whose lag-1 and
  * lag-2 differences alone cannot tell it from smooth misfit. Clean force-
  * controlled draw (2 specimens x 2 trials, 50-100 Hz, 150-250 samples per
- * leg, seed 3, 2980 samples), the AR(1) coefficient set to 0, 0.6 and 0.92
- * (correlation time 12 samples): floor within 15 % of the true SD, the
- * correlation within 0.07, nothing added, nothing unexplained. Before the
- * slow-noise fit the 0.92 case gave a floor of 0.24 x the SD (the white-noise
- * value of the lag-1 differences) and a robust fit at that scale that ended
- * at 57 x the noise. */
+ * leg, seed 3, 2980 samples), the AR(1) coefficient set to 0, 0.6, 0.8,
+ * 0.92, 0.95 and 0.97 (correlation time 12 to 33 samples): floor within
+ * 15 % of the true SD, the correlation within 0.07, nothing added, nothing
+ * unexplained, no trend. Before the slow-noise fit the 0.92 case gave a
+ * floor of 0.24 x the SD (the white-noise value of the lag-1 differences)
+ * and a robust fit at that scale that ended at 57 x the noise; before the
+ * 16-lag fit (CALIBRATION.md section 4) 0.95 and 0.97 gave 0.19 and 0.14 x
+ * the SD, and a trend found in these clean data. */
 static void test_noise_floor(void)
 {
     const double phis[6] = {0.0, 0.6, 0.8, 0.92, 0.95, 0.97};
