@@ -3954,9 +3954,10 @@ typedef struct mft__nws {
     int       band;  /* 1: J, A, N2 are bands of the structured layout L     */
     mft__blay L;
     double   *re;    /* (ne) extended right-hand side / solution            */
-    int       window; /* > 0: a relaxation run gives up when its residual has
-                         stayed within 0.5 .. 10 x its best for this many
-                         iterations (mft__qs_snap's stall test); 0: off     */
+    int       window; /* > 0: a relaxation run whose residual has stayed
+                         within 0.5 .. 10 x its best for this many
+                         iterations is looked at by the stall test of
+                         mft__qs_snap (mft__stall_energy); 0: off            */
     int       fin_iter; /* > 0: the Newton budget of each Newton run of
                          mft__relax_finish (a snap: the ramp's own, not the
                          snap's 200 x); 0: the run's max_iter               */
@@ -4117,30 +4118,78 @@ static void mft__dense_scale(int n, double *A, double *rs, double *cs)
 
 /* The dense LU solve of the Newton loop: copy, diagonal shift (relaxation:
  * shift[i] on the first ns diagonal entries), equilibration and the largest
- * entry fused into one pass over J that lists the non-zero entries of each
- * row (CSR in the free scratch sc of 2 n*n ints, n >= 3) and passes over
- * those only; the factors' lists then take sc. The same numbers as copy +
- * mft__dense_scale + mft_lu_solve. */
+ * entry fused into one pass over J that finds the non-zero entries of each
+ * row and passes over those only: for n <= 64 as a bit pattern per row
+ * (mft__nz_mask, the pattern mft__lu_factor_bits then starts from), else
+ * as lists (CSR in the free scratch sc of 2 n*n ints, n >= 3); the factors'
+ * lists then take sc. The same numbers as copy + mft__dense_scale +
+ * mft_lu_solve (the maxima do not depend on the order of the entries). */
+static double mft__dense_shifted(const double *ji, int i, int j, const double *shift, int ns)
+{
+    return j == i && i < ns ? ji[i] + shift[i] : ji[j];
+}
+static int mft__dense_lu_step_bits(int n, const double *J, double *A, const double *shift, int ns, const double *r,
+                                   double *dx, double *rs, double *cs, int *piv, int *sc)
+{
+    unsigned long long row[64], m;
+    int i, j;
+    double amax = 0.0;
+    row[0] = 0ULL; /* n >= 1 */
+    for (j = 0; j < n; ++j) cs[j] = 0.0;
+    for (i = 0; i < n; ++i) {
+        const double *ji = J + (size_t)i * n;
+        double mx = 0.0, ri;
+        /* the diagonal entry is listed (shifted) even when J has a zero there */
+        row[i] = mft__nz_mask(ji, n) | MFT__BIT(i);
+        for (m = row[i]; m; m &= m - 1) {
+            double v = fabs(mft__dense_shifted(ji, i, mft__ctz64(m), shift, ns));
+            if (v > mx) mx = v;
+        }
+        rs[i] = ri = mx > 0.0 ? 1.0 / mx : 1.0;
+        for (m = row[i]; m; m &= m - 1) {
+            double u;
+            j = mft__ctz64(m);
+            u = fabs(mft__dense_shifted(ji, i, j, shift, ns)) * ri;
+            if (u > cs[j]) cs[j] = u;
+        }
+    }
+    for (j = 0; j < n; ++j) cs[j] = cs[j] > 0.0 ? 1.0 / cs[j] : 1.0;
+    memset(A, 0, sizeof(double) * (size_t)n * (size_t)n);
+    for (i = 0; i < n; ++i) {
+        const double *ji = J + (size_t)i * n;
+        double *ai = A + (size_t)i * n, ri = rs[i];
+        unsigned long long nz = 0ULL;
+        for (m = row[i]; m; m &= m - 1) {
+            j = mft__ctz64(m);
+            ai[j] = mft__dense_shifted(ji, i, j, shift, ns) * (ri * cs[j]);
+            if (ai[j] != 0.0 || ai[j] != ai[j]) nz |= MFT__BIT(j);
+            if (fabs(ai[j]) > amax) amax = fabs(ai[j]);
+        }
+        row[i] = nz; /* the pattern of A's row, as mft__nz_mask would find it */
+        dx[i] = -r[i] * ri;
+    }
+    if (mft__lu_factor_bits(n, A, piv, amax, sc, row) != MFT_OK) return MFT_ERR_SINGULAR;
+    mft__lu_apply(n, A, piv, dx, sc);
+    for (j = 0; j < n; ++j) dx[j] *= cs[j];
+    return MFT_OK;
+}
 static int mft__dense_lu_step(int n, const double *J, double *A, const double *shift, int ns, const double *r,
                               double *dx, double *rs, double *cs, int *piv, int *sc)
 {
     int i, j, t, *rp = sc, *ci = sc + n + 1;
     double amax = 0.0;
+    if (n <= 64) return mft__dense_lu_step_bits(n, J, A, shift, ns, r, dx, rs, cs, piv, sc);
     rp[0] = 0;
     for (j = 0; j < n; ++j) cs[j] = 0.0;
     for (i = 0; i < n; ++i) {
         const double *ji = J + (size_t)i * n;
         double m = 0.0, ri;
         int q = rp[i];
-        /* the diagonal entry is listed (shifted) even when J has a zero there */
-        for (j = 0; j < i; ++j) if (ji[j] != 0.0) { ci[q++] = j; if (fabs(ji[j]) > m) m = fabs(ji[j]); }
-        ci[q++] = i;
-        if (fabs(i < ns ? ji[i] + shift[i] : ji[i]) > m) m = fabs(i < ns ? ji[i] + shift[i] : ji[i]);
-        for (j = i + 1; j < n; ++j) if (ji[j] != 0.0) { ci[q++] = j; if (fabs(ji[j]) > m) m = fabs(ji[j]); }
+        for (j = 0; j < n; ++j) if (ji[j] != 0.0 || j == i) { ci[q++] = j; if (fabs(mft__dense_shifted(ji, i, j, shift, ns)) > m) m = fabs(mft__dense_shifted(ji, i, j, shift, ns)); }
         rp[i + 1] = q;
         rs[i] = ri = m > 0.0 ? 1.0 / m : 1.0;
         for (t = rp[i]; t < q; ++t) {
-            double v = ci[t] == i && i < ns ? ji[i] + shift[i] : ji[ci[t]], u = fabs(v) * ri;
+            double u = fabs(mft__dense_shifted(ji, i, ci[t], shift, ns)) * ri;
             if (u > cs[ci[t]]) cs[ci[t]] = u;
         }
     }
@@ -4151,7 +4200,7 @@ static int mft__dense_lu_step(int n, const double *J, double *A, const double *s
         double *ai = A + (size_t)i * n, ri = rs[i];
         for (t = rp[i]; t < rp[i + 1]; ++t) {
             j = ci[t];
-            ai[j] = (j == i && i < ns ? ji[j] + shift[j] : ji[j]) * (ri * cs[j]);
+            ai[j] = mft__dense_shifted(ji, i, j, shift, ns) * (ri * cs[j]);
             if (fabs(ai[j]) > amax) amax = fabs(ai[j]);
         }
         dx[i] = -r[i] * ri;
@@ -4218,12 +4267,13 @@ typedef struct mft__ptc {
     double x[MFT_STATE_MAX_X + 1], d0[MFT_STATE_MAX_X + 1], xc[MFT_STATE_MAX_X + 1];
 } mft__ptc;
 
-/* The stall test of a snap's relaxation (mft__qs_snap, docs/MODEL.md §16):
- * it gives up when its residual has stayed flat, neither below half its
- * best nor above 10 x it (a passage past the ghost of a vanished
- * equilibrium lifts it above), for MFT__QS_SNAP_WINDOW times the ramp's
- * Newton budget (a tenth of the snap's), at least MFT__QS_SNAP_WINDOW_MIN
- * iterations */
+/* The window of the stall test of a snap's relaxation (mft__qs_snap,
+ * mft__stall_energy, docs/MODEL.md §16): a run whose residual has stayed
+ * flat, neither below half its best nor above 10 x it (a passage past the
+ * ghost of a vanished equilibrium lifts it above), for MFT__QS_SNAP_WINDOW
+ * times the ramp's Newton budget (a tenth of the snap's), at least
+ * MFT__QS_SNAP_WINDOW_MIN iterations, is looked at then and every half
+ * window after */
 #define MFT__QS_SNAP_WINDOW 20
 #define MFT__QS_SNAP_WINDOW_MIN 1000
 static int mft__qs_window(int max_iter)
@@ -4238,6 +4288,46 @@ static void mft__cycle_msg(char *msg, int period, int it, double res)
     (void)mft__fail(msg, MFT_ERR_NOT_CONVERGED,
                     "relaxation: limit cycle (period %d, seen by iteration %d, residual %.3g): more iterations cannot help",
                     period, it, res);
+}
+
+/* The window stall test of a snap's relaxation (w->window > 0,
+ * docs/MODEL.md §16). While the residual stays flat (within 0.5 .. 10 x its
+ * best) it is looked at every half window: the run goes on only if, over
+ * the last half window, (a) the total potential energy went down by more
+ * than 1e-12 of the sum of its terms' magnitudes (far above the rounding of
+ * that sum: the flow is still travelling, as past the ghost of a vanished
+ * equilibrium, where the residual stays up while the state moves), and (b)
+ * the residual can still reach tol_res within the budget: at the rate its
+ * smallest value fell from the half window before (geometric, the rate of a
+ * flow creeping into a minimum), or at once when it did not fall (the
+ * travel is not a creep, its end is not predictable). Else it stops:
+ * more iterations cannot help. */
+static double mft__stall_energy(const mft_model *M, const mft_load *load, const double *x, double *tol)
+{
+    mft_energies e;
+    if (mft_energies_eval(M, load, x, &e) != MFT_OK) { *tol = HUGE_VAL; return 0.0; }
+    *tol = 1e-12 * (fabs(e.helical) + fabs(e.connector) + fabs(e.external));
+    return e.total;
+}
+/* iterations the residual needs from r1 to tol at the rate r0 -> r1 over n
+ * iterations (0: the rate is not a creep, see above; INT_MAX: never) */
+static int mft__stall_need(double r0, double r1, int n, double tol)
+{
+    double k;
+    if (!(r1 < r0) || !(r0 < HUGE_VAL)) return 0;
+    if (r1 <= tol) return 0;
+    k = n * log(tol / r1) / log(r1 / r0);
+    return k < 1e9 ? (int)ceil(k) : 1000000000;
+}
+/* (short: a driver's history puts its step in front, in MFT_MSG_LEN) */
+static void mft__stall_msg(char *msg, int it, double rn, int window, double drop, double tol, int need, int left)
+{
+    if (!(drop > tol))
+        (void)mft__fail(msg, MFT_ERR_NOT_CONVERGED, "relaxation stalled at iteration %d: energy not falling (residual %.2g flat for %d)",
+                        it, rn, window);
+    else
+        (void)mft__fail(msg, MFT_ERR_NOT_CONVERGED, "relaxation stalled at iteration %d: creeping, %d more needed, %d left",
+                        it, need, left);
 }
 
 /* One run of Newton (relax = 0, with backtracking on |r|^2) or pseudo-transient
@@ -4274,10 +4364,12 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
     /* Newton polish (mft__relax_polish): mft_relax_stable's first runs (ps)
      * in two-ended-gap models */
     int polish = relax && ps && !(ps->it > 0) && mft__has_two_ended_gap(M);
-    /* the window stall test (w->window > 0, docs/MODEL.md §16): the best
-     * residual by halves, and the iteration from which the residual has
-     * stayed within 0.5 .. 10 x it */
-    double wbest = HUGE_VAL;
+    /* the window stall test (w->window > 0, mft__stall_energy): the best
+     * residual by halves, the iteration from which the residual has stayed
+     * within 0.5 .. 10 x it, the energy at the last half-window mark and
+     * the smallest residual in the half window before it (wmin_a) and
+     * since (wmin) */
+    double wbest = HUGE_VAL, wen = 0.0, wtol = 0.0, wmin = HUGE_VAL, wmin_a = HUGE_VAL;
     int wbest_it = 0;
     w->stuck = 0;
     if (!relax) ps = NULL;
@@ -4396,16 +4488,26 @@ static int mft__newton_run(const mft_model *M, const mft_load *load, double *x, 
                 if (tau < 0.5) tau = 0.5;
                 if (w->window > 0) {
                     /* wbest_it: where the residual last halved its best or
-                     * rose above 10 x it (the escape from a ghost) */
+                     * rose above 10 x it (the escape from a ghost), or
+                     * where the window test last let the run go on */
+                    int flat = it + 1 - wbest_it, half = w->window / 2;
                     if (rn < 0.5 * wbest) { wbest = rn; wbest_it = it + 1; }
                     else if (rn > 10.0 * wbest) wbest_it = it + 1;
-                    else if (it + 1 - wbest_it >= w->window) {
-                        res = rn; ++it;
-                        w->stuck = 1;
-                        (void)mft__fail(info->msg, MFT_ERR_NOT_CONVERGED,
-                                        "relaxation stalled at iteration %d (residual %.2g flat for %d)", it, rn, w->window);
-                        MFT_RELAX_TRACE("cut", MFT_ERR_NOT_CONVERGED, it);
-                        break;
+                    if (wbest_it == it + 1) wmin = HUGE_VAL; /* the flat stretch starts again */
+                    else if ((wmin = fmin(wmin, rn)), flat == half) {
+                        wen = mft__stall_energy(M, load, x, &wtol); wmin_a = wmin; wmin = HUGE_VAL;
+                    } else if (flat >= w->window) {
+                        double e = mft__stall_energy(M, load, x, &wtol);
+                        int need = mft__stall_need(wmin_a, wmin, half, o->tol_res);
+                        if (wen - e > wtol && it + 1 + need <= o->max_iter) {
+                            wbest_it = it + 1 - half; wen = e; wmin_a = wmin; wmin = HUGE_VAL; /* it can still arrive */
+                        } else {
+                            res = rn; ++it;
+                            w->stuck = 1;
+                            mft__stall_msg(info->msg, it, rn, w->window, wen - e, wtol, need, o->max_iter - it);
+                            MFT_RELAX_TRACE("cut", MFT_ERR_NOT_CONVERGED, it);
+                            break;
+                        }
                     }
                 }
             }
