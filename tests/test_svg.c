@@ -5,6 +5,7 @@
 #if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
 #define _POSIX_C_SOURCE 200809L
 #endif
+#include <stdlib.h>
 #include "mft.h"
 #include "examples/mft_svg.h"
 #include "tests/mft_test.h"
@@ -55,7 +56,8 @@ int main(void)
     EXPECT_TRUE(lo < 2.0 && hi > 2.0);
 
     TEST_SECTION("data to pixels");
-    snprintf(dir, sizeof dir, "build/tests/svg_out/a/b");
+    /* under the build directory the runner uses (BUILD, default build) */
+    snprintf(dir, sizeof dir, "%s/tests/svg_out/a/b", getenv("BUILD") && *getenv("BUILD") ? getenv("BUILD") : "build");
     EXPECT_TRUE(ex_mkdir_p(dir));
     EXPECT_TRUE(ex_mkdir_p(dir)); /* existing: fine */
     snprintf(path, sizeof path, "%s/plot.svg", dir);
