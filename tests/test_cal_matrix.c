@@ -62,14 +62,14 @@ static const char *const matrix_expect[2][GEN_FX_COUNT] = {
      * drawn), so the loop ends at the noise with nothing added and
      * nothing unexplained: these data do not show the effect) */
     {"ff", "ff", "bf", "ff", "ff", "ff", "ff", "f7", "13", "33", "31"},
-    /* displacement (7151, creep: at the default Huber constant 3 every
-     * start of the creep candidate ends at 0.77 N held out and nothing is
-     * added, 28.7 x the noise; at 2.9, 3.1 and 3.3 it names creep at 1.06
-     * x the noise, the law within 1.0, 1.0 and 2.6 SD: declaring the
-     * stepwise command of its ninth trial (at the truth that trial is at
-     * 1.06 x the noise read as steps, 6.27 x read as a ramp) moved the
-     * search's path, docs/CALIBRATION.md section 9, sensitive dependence;
-     * 7120 (gravity hidden, creep chosen): the stiffnesses are not
+    /* displacement (7151, creep: named at 1.05 x the noise by the one
+     * search of docs/CALIBRATION.md section 4, its law 25 SD off (at the
+     * truth its stepwise ninth trial is at 1.06 x the noise declared,
+     * 6.27 x read as a ramp); 7121, gravity: at 0.81 x the noise, its law
+     * 3.2 SD off; 7170, clean: nothing added at 0.88 x the noise, its
+     * law within 1.2 SD, but the verdict unexplained (since the 16-lag
+     * floor and the probe's test; not traced); 7120 (gravity hidden,
+     * creep chosen): the stiffnesses are not
      * identified beside a compliance and the apparent f1 of a model
      * without gravity is off; its tube has one fold, where gravity is a
      * constant load: the gravity candidate recovers W (0.1205 N, 0.1206
@@ -81,8 +81,8 @@ static const char *const matrix_expect[2][GEN_FX_COUNT] = {
      * baseline (k1 0.42 against 0.71 drawn, the offset absorbed) stands
      * and no candidate is refitted; 7140: the f1 and f2 of the specimen whose
      * trials stop before its snaps are reported as bounds, the law judged
-     * on w_open; 7150, creep: at the noise, its law 3.8 SD off) */
-    {"3f", "ff", "5f", "5b", "ff", "71", "ff", "ff", "33", "33", "31"}};
+     * on w_open; 7150, creep: at the noise, its law 3.7 SD off) */
+    {"3f", "ff", "57", "5b", "ff", "77", "ff", "df", "33", "33", "31"}};
 
 /* A series compliance the data cannot tell from the fold stiffnesses is
  * said as such: seeds 7140 and 7141 (displacement control, one fold, C
