@@ -12392,7 +12392,7 @@ static int mft__cal_noise_slow(const mft__cal_fit *F, const double *r, double *w
     const mft_cal_data *d = F->d;
     int tr, i, j, k, nl = 0, lag[MFT__CAL_NLAG], cnt[MFT__CAL_NLAG], nlag = full ? MFT__CAL_NLAG : 6;
     int ngrid = full ? 745 : 725;
-    double v[MFT__CAL_NLAG], wt[MFT__CAL_NLAG], best, x[3], xb[3] = {0.0, 0.0, 0.0}, c, rb = 0.0, lr, sw;
+    double v[MFT__CAL_NLAG], wt[MFT__CAL_NLAG], best = HUGE_VAL, x[3], xb[3] = {0.0, 0.0, 0.0}, c, rb = 0.0, lr, sw;
     int pass;
     for (tr = 0; tr < d->ntrial; ++tr)
         for (i = d->trial_start[tr], k = F->roff[tr]; i < d->trial_start[tr + 1]; ++i)
