@@ -2558,24 +2558,19 @@ typedef struct mft__factor {
     double d2F[4][4][9];
 } mft__factor;
 
-static void mft__mat3_mul(const double *A, const double *B, double *C)
+/* the first `rows` rows of the 3x3 product A B into C (C may be A or B) */
+static inline void mft__mat_rows_mul(const double *A, const double *B, double *C, int rows)
 {
     int i, k;
     double T[9];
-    for (i = 0; i < 3; ++i)
+    for (i = 0; i < rows; ++i)
         for (k = 0; k < 3; ++k) T[3 * i + k] = A[3 * i] * B[k] + A[3 * i + 1] * B[3 + k] + A[3 * i + 2] * B[6 + k];
-    memcpy(C, T, sizeof T);
+    memcpy(C, T, (size_t)(3 * rows) * sizeof *T);
 }
+static void mft__mat3_mul(const double *A, const double *B, double *C) { mft__mat_rows_mul(A, B, C, 3); }
 /* rows 0 and 1 of A B into C[0..5] (C may be A), each entry as mft__mat3_mul
  * computes it: where only the z and s rows of a product are used */
-static inline void mft__mat23_mul(const double *A, const double *B, double *C)
-{
-    int i, k;
-    double T[6];
-    for (i = 0; i < 2; ++i)
-        for (k = 0; k < 3; ++k) T[3 * i + k] = A[3 * i] * B[k] + A[3 * i + 1] * B[3 + k] + A[3 * i + 2] * B[6 + k];
-    memcpy(C, T, sizeof T);
-}
+static inline void mft__mat23_mul(const double *A, const double *B, double *C) { mft__mat_rows_mul(A, B, C, 2); }
 /* row 0 alone (C may be A), each entry as above */
 static inline void mft__mat13_mul(const double *A, const double *B, double *C)
 {

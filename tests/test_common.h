@@ -2,6 +2,8 @@
  * with MFT_IMPLEMENTATION and tests/mft_test.h). */
 #ifndef MFT_TEST_COMMON_H
 #define MFT_TEST_COMMON_H
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #define TC_MAXX (4 * MFT_MAX_MODULES + 2 * MFT_MAX_MODULES + 3 * MFT_MAX_MODULES + 1)
@@ -10,6 +12,22 @@
 static int tc_chain = MFT_CHAIN_DEFAULT;
 /* Connector gaps used by tc_model (MFT_CONFORM_DEFAULT = the faces that meet). */
 static int tc_conform = MFT_CONFORM_DEFAULT;
+
+/* The creeping tube (the case of tests/fuzz/fuzz_drivers.c, rounded):
+ * literal kinematics, SPC, default, SPC connectors (face gaps), D/E contact
+ * on, eps = 2.1e-4; exits when the model is refused. Shared by the snap
+ * stall tests of test_quasistatic.c and test_relax.c. */
+static inline void tc_creeping_tube(mft_model *M)
+{
+    mft_config c;
+    char msg[160];
+    memset(&c, 0, sizeof c);
+    c.n_modules = 4; c.R = 2.14; c.l = 3.28; c.beta_deg = 51.2; c.eps = 2.1e-4; c.end_s = 0.04;
+    c.contact_de = MFT_CONTACT_DE_ON; c.kinematics = MFT_KIN_LITERAL;
+    c.connector[0] = c.connector[2] = MFT_CON_SPC; c.connector[1] = MFT_CON_DEFAULT;
+    c.hand[0] = c.hand[3] = MFT_HAND_MIRRORED; c.hand[1] = c.hand[2] = MFT_HAND_STANDARD;
+    if (mft_model_init(M, &c, msg, sizeof msg) != MFT_OK) { printf("model: %s\n", msg); exit(2); }
+}
 
 /* Model with N modules, connector string like "ST" (S = SPC, T = TPC) and
  * handedness string like "smz" (s standard, m mirrored in s, z mirrored in

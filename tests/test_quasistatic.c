@@ -252,17 +252,6 @@ static void test_invalid_configs(void)
  * and a message saying so. With tol_res = 1e-5 the same ramp runs all its
  * steps (tests/test_relax.c: at 3e-6 the carry creeps there, 9906
  * iterations). */
-static void hopeless_model(mft_model *M)
-{
-    mft_config c;
-    char msg[160];
-    memset(&c, 0, sizeof c);
-    c.n_modules = 4; c.R = 2.14; c.l = 3.28; c.beta_deg = 51.2; c.eps = 2.1e-4; c.end_s = 0.04;
-    c.contact_de = MFT_CONTACT_DE_ON; c.kinematics = MFT_KIN_LITERAL;
-    c.connector[0] = c.connector[2] = MFT_CON_SPC; c.connector[1] = MFT_CON_DEFAULT;
-    c.hand[0] = c.hand[3] = MFT_HAND_MIRRORED; c.hand[1] = c.hand[2] = MFT_HAND_STANDARD;
-    if (mft_model_init(M, &c, msg, sizeof msg) != MFT_OK) { printf("model: %s\n", msg); exit(2); }
-}
 static int hopeless_ramp(const mft_model *M, int max_iter, double tol_res, mft_history *h)
 {
     mft_qs_opts o;
@@ -281,7 +270,7 @@ static void test_hopeless_snap(void)
     mft_history h;
     int mi[2] = {100, 200}, k;
     TEST_SECTION("a snap relaxation that cannot converge stops at its stall test, short of its budget");
-    hopeless_model(&M);
+    tc_creeping_tube(&M);
     for (k = 0; k < 2; ++k) {
         const char *p;
         int at = -1, need = -1, left = -1;

@@ -13,6 +13,7 @@
  *   cc -std=c99 -O2 -I. tests/test_relax.c tests/mft_impl.c -lm && ./a.out */
 #include "mft.h"
 #include "tests/mft_test.h"
+#include "tests/test_common.h"
 #include <stdlib.h>
 
 /* the reading-table cell of the Table S1 trilinear law (docs/STUDIES.md):
@@ -62,15 +63,8 @@ static int seen_at(const char *msg)
  * stall window 2000), from Fz = f0 to Fz = f1, M = m1 in 12 steps. */
 static int creep_ramp(mft_model *M, double f0, double f1, double m1, double tol_res, mft_history *h)
 {
-    mft_config c;
     mft_qs_opts o;
-    char msg[160];
-    memset(&c, 0, sizeof c);
-    c.n_modules = 4; c.R = 2.14; c.l = 3.28; c.beta_deg = 51.2; c.eps = 2.1e-4; c.end_s = 0.04;
-    c.contact_de = MFT_CONTACT_DE_ON; c.kinematics = MFT_KIN_LITERAL;
-    c.connector[0] = c.connector[2] = MFT_CON_SPC; c.connector[1] = MFT_CON_DEFAULT;
-    c.hand[0] = c.hand[3] = MFT_HAND_MIRRORED; c.hand[1] = c.hand[2] = MFT_HAND_STANDARD;
-    if (mft_model_init(M, &c, msg, sizeof msg) != MFT_OK) { printf("model: %s\n", msg); exit(2); }
+    tc_creeping_tube(M);
     memset(&o, 0, sizeof o);
     o.nsteps = 12;
     o.load_start.Fz = f0;
