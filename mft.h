@@ -12265,27 +12265,34 @@ static double mft__cal_lag_var(const mft__cal_fit *F, const double *dense, doubl
     return s * s;
 }
 
-/* the 3 x 3 system G x = h restricted to the columns in mask (bit k:
- * column k), by Gaussian elimination; 0 when singular or a value < 0 */
+/* the 3 x 3 normal system G x = h restricted to the columns in mask (bit
+ * k: column k), by the core's Cholesky solver; 0 when a pivot falls below
+ * 1e-12 of its diagonal (collinear columns: at rho^L ~ 0 the AR(1) column
+ * is the white one) or a value is < 0 */
 static int mft__cal_lag_solve(const double G[9], const double h[3], int mask, double x[3])
 {
-    double A[3][4];
+    double A[9], b[3];
     int idx[3], n = 0, i, j, k;
     for (k = 0; k < 3; ++k) { x[k] = 0.0; if (mask >> k & 1) idx[n++] = k; }
     for (i = 0; i < n; ++i) {
-        for (j = 0; j < n; ++j) A[i][j] = G[idx[i] * 3 + idx[j]];
-        A[i][n] = h[idx[i]];
+        for (j = 0; j < n; ++j) A[i * n + j] = G[idx[i] * 3 + idx[j]];
+        b[i] = h[idx[i]];
     }
-    for (k = 0; k < n; ++k) {
-        if (!(A[k][k] > 1e-12 * G[idx[k] * 3 + idx[k]])) return 0;
-        for (i = 0; i < n; ++i) {
-            double f = A[i][k] / A[k][k];
-            if (i == k) continue;
-            for (j = k; j <= n; ++j) A[i][j] -= f * A[k][j];
-        }
-    }
-    for (k = 0; k < n; ++k) if (!((x[idx[k]] = A[k][n] / A[k][k]) >= 0.0)) return 0;
+    if (mft_cholesky_solve(n, A, b) != MFT_OK) return 0;
+    for (k = 0; k < n; ++k)
+        if (!(A[k * n + k] * A[k * n + k] > 1e-12 * G[idx[k] * 3 + idx[k]]) || !((x[idx[k]] = b[k]) >= 0.0)) return 0;
     return 1;
+}
+
+/* the lag-L variance of the model (CALIBRATION.md section 4), per unit of
+ * each term: 2 (1 - rho^L)(3 - rho^L) for AR(1) noise of variance a, 6 for
+ * white noise of variance w, L^4 for smooth misfit of curvature c */
+static void mft__cal_lag_terms(int L, double rho, double g[3])
+{
+    double p = pow(rho, L), L2 = (double)L * L;
+    g[0] = 2.0 * (1.0 - p) * (3.0 - p);
+    g[1] = 6.0;
+    g[2] = L2 * L2;
 }
 
 /* relative least-squares fit of the lag variances v_L by a g_L(rho) + 6 w
@@ -12301,10 +12308,9 @@ static double mft__cal_lag_fit(const double *v, const double *wt, const int *lag
     double col[3][MFT__CAL_NLAG], G[9], h[3], best = HUGE_VAL, y[3];
     int j, k, l, q;
     for (j = 0; j < nl; ++j) {
-        double p = pow(rho, lag[j]), L2 = (double)lag[j] * lag[j];
-        col[0][j] = 2.0 * (1.0 - p) * (3.0 - p) / v[j];
-        col[1][j] = 6.0 / v[j];
-        col[2][j] = L2 * L2 / v[j];
+        double g[3];
+        mft__cal_lag_terms(lag[j], rho, g);
+        for (k = 0; k < 3; ++k) col[k][j] = g[k] / v[j];
     }
     for (k = 0; k < 3; ++k) {
         h[k] = 0.0;
@@ -12356,8 +12362,9 @@ static double mft__cal_lag_chi(const double *v, const int *lag, const int *cnt, 
     double chi = 0.0;
     int j;
     for (j = 0; j < nl; ++j) {
-        double p = pow(rho, lag[j]), L2 = (double)lag[j] * lag[j];
-        double e = (2.0 * x[0] * (1.0 - p) * (3.0 - p) + 6.0 * x[1] + x[2] * L2 * L2) / v[j] - 1.0;
+        double g[3], e;
+        mft__cal_lag_terms(lag[j], rho, g);
+        e = (x[0] * g[0] + x[1] * g[1] + x[2] * g[2]) / v[j] - 1.0;
         chi += e * e / mft__cal_lag_relvar(lag[j], rho, x[0], x[1], cnt[j]);
     }
     return chi / (nl - 3);
@@ -14625,6 +14632,13 @@ static int mft__cal_search_fit(mft__cal_run *R, mft__cal_search *S, double *t)
     return 1;
 }
 
+/* the search's specimen-wise steps apply: displacement control, several
+ * specimens, the five-value law per specimen */
+static int mft__cal_search_specwise(const mft__cal_fit *F)
+{
+    return F->nlaw == 5 && F->nd == 5 && F->nspec > 1 && F->control == 1;
+}
+
 /* an optimum t of the search refitted specimen by specimen (every
  * specimen's branches read off its own training rows, mft__cal_branches,
  * its law refitted alone, mft__cal_spec_refit, with a compliance at C
@@ -14634,7 +14648,7 @@ static int mft__cal_search_respec(mft__cal_run *R, mft__cal_search *S, const dou
 {
     mft__cal_fit *F = S->F;
     double t2[MFT_CAL_MAX_PARAMS], v;
-    if (F->nlaw != 5 || F->nd != 5 || F->nspec < 2 || F->control != 1) return 0;
+    if (!mft__cal_search_specwise(F)) return 0;
     memcpy(t2, t, sizeof(double) * (size_t)F->np);
     mft__cal_branches(R, F, t2);
     v = mft__cal_spec_refit(R, F, t2, 1);
@@ -14664,7 +14678,7 @@ static int mft__cal_search_mix(mft__cal_run *R, mft__cal_search *S)
     double tl[MFT_CAL_MAX_SPEC][5], tm[MFT_CAL_MAX_SPEC][5], best[MFT_CAL_MAX_SPEC], t[MFT_CAL_MAX_PARAMS],
         o[MFT_CAL_MAX_PARAMS];
     int s, k, j, ch = 0, ns = F->nspec, np = F->np, qc = F->use[MFT_CAL_P_COMPLIANCE] ? F->pidx[MFT_CAL_P_COMPLIANCE] : -1;
-    if (!S->ok || S->nopt < 2 || F->nlaw != 5 || F->nd != 5 || ns < 2 || F->control != 1) return 0;
+    if (!S->ok || S->nopt < 2 || !mft__cal_search_specwise(F)) return 0;
     memcpy(t, S->th, sizeof(double) * (size_t)np);
     for (s = 0; s < ns; ++s) {
         mft__cal_law_values(F, t, s, tl[s]);
